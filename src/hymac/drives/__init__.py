@@ -1,0 +1,1 @@
+"""Drives: dc motors (armature circuits) and their controllers."""

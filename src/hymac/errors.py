@@ -1,0 +1,53 @@
+"""The exception hierarchy of hymac.
+
+Every error a user can cause by giving bad input is an :class:`InputError` whose message
+names the field, the value and the constraint it broke, e.g.::
+
+    slider_crank.rod_length = 0.05: must exceed crank_radius + |offset| = 0.06 m
+    (the linkage cannot assemble)
+
+The CLI prints such messages without a traceback and exits with status 2.
+"""
+
+from __future__ import annotations
+
+__all__ = ["HymacError", "InputError", "FeasibilityError", "SingularityError"]
+
+
+class HymacError(Exception):
+    """Base class of every error raised on purpose by hymac."""
+
+
+class InputError(HymacError, ValueError):
+    """A value given by the user breaks a constraint.
+
+    Parameters
+    ----------
+    field : str
+        Dotted name of the offending field, e.g. ``"slider_crank.rod_length"``.
+    value : object
+        The value that was given.
+    constraint : str
+        What the value must satisfy, in words a designer understands.
+    """
+
+    def __init__(self, field: str, value: object, constraint: str) -> None:
+        self.field = field
+        self.value = value
+        self.constraint = constraint
+        super().__init__(f"{field} = {_show(value)}: {constraint}")
+
+
+class FeasibilityError(InputError):
+    """Inputs that are each valid but together describe a motion the machine cannot make
+    (a motion outside the stroke, a slider reaching a dead centre at speed, ...)."""
+
+
+class SingularityError(HymacError, ArithmeticError):
+    """A quantity is unbounded at a point where the user asked for a finite value."""
+
+
+def _show(value: object) -> str:
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    return repr(value)
