@@ -1,0 +1,99 @@
+"""Evaluate many knot-table motions at once (design sweeps of 10^4-10^5 candidates).
+
+Every design is the quintic-segment motion of :meth:`MotionProfile.from_knots` (eq. 2.13);
+the designs share the number of knots but not the knot times. The arithmetic is the same,
+operation for operation, as that of ``MotionProfile.from_knots(k).evaluate(t)``, so the two
+agree bit for bit.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hymac.errors import InputError
+from hymac.motion.laws import horner_derivatives, quintic_coefficients
+
+__all__ = ["evaluate_knots_batch"]
+
+
+def evaluate_knots_batch(knots, t, wrap: bool = True, name: str = "knots"):
+    """Position, velocity, acceleration and jerk of B knot-table motions at m times.
+
+    Parameters
+    ----------
+    knots : array_like, shape (B, n, 4)
+        For each design, rows (t [s], x [m], v [m/s], a [m/s^2]), n >= 2, times strictly
+        increasing; the period of design b is ``knots[b, -1, 0] - knots[b, 0, 0]``.
+    t : array_like, shape (m,)
+        Times. [s]
+    wrap : bool
+        Map ``t`` periodically into each design's cycle; without it every time must lie
+        inside every design's [t_0, t_n].
+    name : str
+        Field name of ``knots`` in error messages.
+
+    Returns
+    -------
+    x, v, a, j : numpy.ndarray, each shape (B, m)
+        [m], [m/s], [m/s^2], [m/s^3].
+
+    Notes
+    -----
+    No Python loop over designs: the segment of each (design, time) pair is found by
+    counting the interior knots at or before it (a loop over the n - 2 interior knots),
+    and the coefficients are gathered with fancy indexing.
+    """
+    k = _validated(knots, name)
+    t = np.asarray(t, dtype=float)
+    if t.ndim != 1:
+        raise InputError("t", t.shape, "must be a 1-D array of times [s]")
+    bad_t = ~np.isfinite(t)
+    if bad_t.any():
+        i = int(np.argmax(bad_t))
+        raise InputError(f"t[{i}]", float(t[i]), "must be finite")
+    times = k[..., 0]
+    h = times[:, 1:] - times[:, :-1]
+    coeffs = quintic_coefficients(k[:, :-1, 1], k[:, :-1, 2], k[:, :-1, 3],
+                                  k[:, 1:, 1], k[:, 1:, 2], k[:, 1:, 3], h, name=name)
+    t_start = times[:, :1]
+    t_end = times[:, -1:]
+    if wrap:
+        tw = t_start + np.mod(t[None, :] - t_start, t_end - t_start)
+    else:
+        outside = (t[None, :] < t_start) | (t[None, :] > t_end)
+        if outside.any():
+            b, i = np.argwhere(outside)[0]
+            raise InputError(f"t[{i}]", float(t[i]),
+                             f"must lie in [{t_start[b, 0]:g}, {t_end[b, 0]:g}] s, the cycle of "
+                             f"{name}[{b}] (or evaluate with wrap=True)")
+        tw = np.broadcast_to(t[None, :], (k.shape[0], t.size))
+    # A time at a knot belongs to the segment starting there; t_n to the last segment.
+    idx = np.zeros(tw.shape, dtype=np.intp)
+    for i in range(1, k.shape[1] - 1):
+        idx += tw >= times[:, i:i + 1]
+    rows = np.arange(k.shape[0])[:, None]
+    tau = tw - times[rows, idx]
+    gathered = [coeffs[rows, idx, c] for c in range(coeffs.shape[-1])]
+    return horner_derivatives(gathered, tau, 4)
+
+
+def _validated(knots, name: str) -> np.ndarray:
+    try:
+        k = np.asarray(knots, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(name, knots, "must be an array of knot tables, shape (B, n, 4)") from None
+    if k.ndim != 3 or k.shape[2] != 4 or k.shape[0] < 1:
+        raise InputError(name, k.shape, "must be an array of knot tables, shape (B, n, 4) with "
+                                        "rows (t [s], x [m], v [m/s], a [m/s^2])")
+    if k.shape[1] < 2:
+        raise InputError(name, k.shape, "needs at least 2 knots per design")
+    bad = ~np.isfinite(k)
+    if bad.any():
+        b, i, c = np.argwhere(bad)[0]
+        raise InputError(f"{name}[{b}][{i}][{c}]", float(k[b, i, c]), "must be finite")
+    back = k[:, 1:, 0] <= k[:, :-1, 0]
+    if back.any():
+        b, i = np.argwhere(back)[0]
+        raise InputError(f"{name}[{b}][{i + 1}][0]", float(k[b, i + 1, 0]),
+                         f"knot times must increase (previous {k[b, i, 0]:g} s)")
+    return k

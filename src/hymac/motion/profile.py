@@ -1,0 +1,313 @@
+"""A periodic slider motion made of contiguous segments (thesis section 2.2.2, fig. 2.1),
+its evaluation, continuity checks and the knot-table constructors of section 2.3.
+
+Knots are the segment boundaries ``t_0 < t_1 < ... < t_n``; one period of the motion runs
+from ``t_0`` to ``t_n`` and repeats, so knot 0 and knot n are the same instant of the
+cycle. A time exactly at a knot belongs to the segment that starts there; the final time
+``t_n`` belongs to the last segment.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from hymac._validate import finite, positive
+from hymac.errors import InputError
+from hymac.motion.laws import polynomial_coefficients, quintic_coefficients
+from hymac.motion.segments import PolynomialSegment, Segment, _Segment
+
+__all__ = ["MotionProfile", "MotionSample", "Discontinuity", "validate_knots"]
+
+#: Names of the derivative orders 0..4, for messages.
+ORDER_NAMES = ("position", "velocity", "acceleration", "jerk", "snap")
+
+
+@dataclass(frozen=True, eq=False)
+class MotionSample:
+    """A motion evaluated at times ``t``.
+
+    Attributes
+    ----------
+    t : numpy.ndarray
+        Times, as asked (not wrapped). [s]
+    x, v, a, j : numpy.ndarray
+        Position [m], velocity [m/s], acceleration [m/s^2] and jerk [m/s^3].
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    j: np.ndarray
+
+
+@dataclass(frozen=True)
+class Discontinuity:
+    """A jump of one derivative at a knot.
+
+    Attributes
+    ----------
+    knot_index : int
+        The knot (0 is also the periodic wrap: end of the last segment -> start of the first).
+    time : float
+        The knot time. [s]
+    order : int
+        0 position, 1 velocity, 2 acceleration, 3 jerk.
+    left, right : float
+        The limits from before and after the knot. [m/s^order]
+    """
+
+    knot_index: int
+    time: float
+    order: int
+    left: float
+    right: float
+
+    @property
+    def jump(self) -> float:
+        """right - left. [m/s^order]"""
+        return self.right - self.left
+
+
+@dataclass(frozen=True)
+class MotionProfile:
+    """One period of a motion as contiguous segments.
+
+    Parameters
+    ----------
+    segments : sequence of Segment
+        Contiguous: ``segments[i].t0 == segments[i-1].t1`` (exactly).
+    period : float or None
+        The cycle time; defaults to, and must equal, the span ``t_n - t_0`` (the last knot
+        time when the motion starts at 0). [s]
+    """
+
+    segments: tuple[Segment, ...]
+    period: float | None = None
+
+    def __post_init__(self) -> None:
+        try:
+            segs = tuple(self.segments)
+        except TypeError:
+            raise InputError("segments", self.segments, "must be a sequence of segments") from None
+        if not segs:
+            raise InputError("segments", segs, "needs at least one segment")
+        for i, s in enumerate(segs):
+            if not isinstance(s, _Segment):
+                raise InputError(f"segments[{i}]", s,
+                                 "must be a PolynomialSegment, CamSegment, Dwell or ConstantVelocity")
+            if i and s.t0 != segs[i - 1].t1:
+                raise InputError(f"segments[{i}].t0", s.t0,
+                                 f"must equal segments[{i - 1}].t1 = {segs[i - 1].t1:g} s "
+                                 "(segments must be contiguous with increasing knot times)")
+        span = segs[-1].t1 - segs[0].t0
+        if self.period is None:
+            period = span
+        else:
+            period = positive("period", self.period, "s")
+            if abs(period - span) > 1e-9 * max(abs(period), abs(span)):
+                raise InputError("period", period,
+                                 f"must equal the span of the segments, {segs[-1].t1:g} - "
+                                 f"{segs[0].t0:g} = {span:g} s")
+        object.__setattr__(self, "segments", segs)
+        object.__setattr__(self, "period", period)
+
+    # -- construction from knot tables (section 2.3) ---------------------------------
+
+    @classmethod
+    def from_knots(cls, knots, period: float | None = None, name: str = "knots") -> MotionProfile:
+        """Quintic segments between knots (t, x, v, a), eq. (2.13).
+
+        Parameters
+        ----------
+        knots : array_like, shape (n, 4)
+            Rows (t [s], x [m], v [m/s], a [m/s^2]), n >= 2, times strictly increasing.
+        period : float or None
+            Cycle time; must equal ``t[-1] - t[0]``. [s]
+        name : str
+            Field name of ``knots`` in error messages, e.g. ``"motions.rr.knots"``.
+        """
+        k = validate_knots(knots, 4, name)
+        c = quintic_coefficients(k[:-1, 1], k[:-1, 2], k[:-1, 3], k[1:, 1], k[1:, 2], k[1:, 3],
+                                 k[1:, 0] - k[:-1, 0], name=name)
+        segs = [PolynomialSegment(k[i, 0], k[i + 1, 0], c[i], name=f"{name} segment {i}")
+                for i in range(len(k) - 1)]
+        return cls(segs, period)
+
+    @classmethod
+    def from_knots_with_jerk(cls, knots, period: float | None = None,
+                             name: str = "knots") -> MotionProfile:
+        """Septic segments between knots (t, x, v, a, j), via eq. (2.9)-(2.11).
+
+        Parameters
+        ----------
+        knots : array_like, shape (n, 5)
+            Rows (t [s], x [m], v [m/s], a [m/s^2], j [m/s^3]), n >= 2, times
+            strictly increasing.
+        period, name
+            As :meth:`from_knots`.
+        """
+        k = validate_knots(knots, 5, name)
+        segs = []
+        for i in range(len(k) - 1):
+            h = k[i + 1, 0] - k[i, 0]
+            cons = [(0.0, o, k[i, 1 + o]) for o in range(4)] + [(h, o, k[i + 1, 1 + o]) for o in range(4)]
+            segs.append(PolynomialSegment(k[i, 0], k[i + 1, 0],
+                                          polynomial_coefficients(cons, h, name=f"{name} segment {i}"),
+                                          name=f"{name} segment {i}"))
+        return cls(segs, period)
+
+    # -- evaluation ----------------------------------------------------------------
+
+    @property
+    def knot_times(self) -> np.ndarray:
+        """t_0 .. t_n, shape (len(segments) + 1,). [s]"""
+        return np.array([s.t0 for s in self.segments] + [self.segments[-1].t1])
+
+    def _segment_index(self, t: np.ndarray) -> np.ndarray:
+        return np.clip(np.searchsorted(self.knot_times, t, side="right") - 1,
+                       0, len(self.segments) - 1)
+
+    def evaluate(self, t, wrap: bool = True) -> MotionSample:
+        """Position and derivatives at times ``t``.
+
+        Parameters
+        ----------
+        t : array_like
+            Times. [s]
+        wrap : bool
+            Map ``t`` periodically into [t_0, t_0 + period]; without it, times outside
+            [t_0, t_n] are an error.
+
+        Returns
+        -------
+        MotionSample
+            Arrays of the shape of ``t``.
+        """
+        t_in = np.asarray(t, dtype=float)
+        tw = self._wrapped(t_in, wrap)
+        x, v, a, j, _ = self._derivatives(tw)
+        return MotionSample(t_in, x, v, a, j)
+
+    def _wrapped(self, t: np.ndarray, wrap: bool) -> np.ndarray:
+        bad = ~np.isfinite(t)
+        if bad.any():
+            where = tuple(np.argwhere(bad)[0]) if t.ndim else ()
+            raise InputError("t" + "".join(f"[{i}]" for i in where), float(t[where]), "must be finite")
+        t_start, t_end = self.segments[0].t0, self.segments[-1].t1
+        if wrap:
+            return t_start + np.mod(t - t_start, self.period)
+        out = (t < t_start) | (t > t_end)
+        if out.any():
+            where = tuple(np.argwhere(out)[0]) if t.ndim else ()
+            raise InputError("t" + "".join(f"[{i}]" for i in where), float(t[where]),
+                             f"must lie in [{t_start:g}, {t_end:g}] s (or evaluate with wrap=True)")
+        return t
+
+    def _derivatives(self, tw: np.ndarray) -> list[np.ndarray]:
+        idx = self._segment_index(tw)
+        out = [np.empty(tw.shape) for _ in range(5)]
+        for i, seg in enumerate(self.segments):
+            mask = idx == i
+            if mask.any():
+                for o, d in zip(out, seg.evaluate_local(tw[mask] - seg.t0)):
+                    o[mask] = d
+        return out
+
+    def sample(self, n: int) -> MotionSample:
+        """The motion at ``n`` equally spaced times of one period, t_0 included and
+        t_0 + period excluded (spacing period / n [s])."""
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+            raise InputError("n", n, "must be a positive integer number of samples")
+        t0 = self.segments[0].t0
+        return self.evaluate(t0 + self.period * (np.arange(n) / n))
+
+    # -- continuity ----------------------------------------------------------------
+
+    def one_sided(self, i: int) -> tuple[np.ndarray, np.ndarray]:
+        """Limits from the left and from the right at knot ``i`` (0..len(segments)).
+
+        Returns
+        -------
+        (left, right) : tuple of numpy.ndarray, each shape (5,)
+            (x, v, a, j, snap) at the end of the segment before the knot and at the start
+            of the segment after it; periodically, the segment before knot 0 is the last
+            one and the segment after knot n is the first. [m/s^order]
+        """
+        n = len(self.segments)
+        if isinstance(i, bool) or not isinstance(i, (int, np.integer)) or not 0 <= i <= n:
+            raise InputError("knot_index", i, f"must be an integer 0..{n}")
+        before = self.segments[i - 1 if i > 0 else n - 1]
+        after = self.segments[i if i < n else 0]
+        left = np.array([float(d) for d in before.evaluate_local(before.duration)])
+        right = np.array([float(d) for d in after.evaluate_local(0.0)])
+        return left, right
+
+    def discontinuities(self, tol: float = 1e-9) -> list[Discontinuity]:
+        """Jumps in position, velocity or acceleration at the knots, the periodic wrap
+        (reported at knot 0) included.
+
+        A jump of order k is reported when ``|right - left| > tol * max(1, M_k)``, with
+        M_k the largest |one-sided value| of that order over all knots.
+
+        Parameters
+        ----------
+        tol : float
+            Relative tolerance, > 0. [-]
+        """
+        return self._jumps((0, 1, 2), tol)
+
+    def jerk_discontinuities(self, tol: float = 1e-9) -> list[Discontinuity]:
+        """Jumps in jerk at the knots (information: quintic joins of eq. (2.13) are
+        continuous only up to acceleration). Tolerance as :meth:`discontinuities`."""
+        return self._jumps((3,), tol)
+
+    def _jumps(self, orders: Sequence[int], tol: float) -> list[Discontinuity]:
+        tol = positive("tol", tol)
+        times = self.knot_times
+        sides = [self.one_sided(i) for i in range(len(self.segments))]
+        found = []
+        for order in orders:
+            scale = max(1.0, max(max(abs(l[order]), abs(r[order])) for l, r in sides))
+            for i, (l, r) in enumerate(sides):
+                if abs(r[order] - l[order]) > tol * scale:
+                    found.append(Discontinuity(i, float(times[i]), order, float(l[order]),
+                                               float(r[order])))
+        return sorted(found, key=lambda d: (d.knot_index, d.order))
+
+    def position_range(self) -> tuple[float, float]:
+        """Exact (min, max) position over the cycle (roots of v per polynomial segment,
+        not sampling). [m]"""
+        ranges = [s.position_range() for s in self.segments]
+        return min(r[0] for r in ranges), max(r[1] for r in ranges)
+
+
+def validate_knots(knots, width: int, name: str = "knots") -> np.ndarray:
+    """Check a knot table and return it as a float array of shape (n, width).
+
+    Raises
+    ------
+    InputError
+        Wrong shape, fewer than 2 rows, a non-finite entry or a knot time not greater
+        than the one before, e.g. ``knots[2][0] = 0.1: knot times must increase
+        (previous 0.112 s)``.
+    """
+    columns = "(t [s], x [m], v [m/s], a [m/s^2]" + (", j [m/s^3])" if width == 5 else ")")
+    try:
+        k = np.asarray(knots, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(name, knots, f"must be a table of rows {columns}") from None
+    if k.ndim != 2 or k.shape[1] != width:
+        raise InputError(name, knots, f"must be a table of rows {columns}; got shape {k.shape}")
+    if k.shape[0] < 2:
+        raise InputError(name, knots, f"needs at least 2 knots (rows {columns}); got {k.shape[0]}")
+    for i, row in enumerate(k):
+        for c, value in enumerate(row):
+            finite(f"{name}[{i}][{c}]", value)
+        if i and not row[0] > k[i - 1, 0]:
+            raise InputError(f"{name}[{i}][0]", float(row[0]),
+                             f"knot times must increase (previous {k[i - 1, 0]:g} s)")
+    return k

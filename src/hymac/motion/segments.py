@@ -1,0 +1,218 @@
+"""The pieces a motion profile is made of: polynomial, cam-law, dwell and
+constant-velocity segments (thesis section 2.2.2, fig. 2.1).
+
+Every segment covers global times [t0, t1] and is evaluated in its local time
+``tau = t - t0``; :meth:`evaluate_local` returns position [m] and its first four time
+derivatives (velocity [m/s], acceleration [m/s^2], jerk [m/s^3], snap [m/s^4]).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from hymac._validate import finite
+from hymac.errors import InputError
+from hymac.motion.laws import cam_law, horner_derivatives
+
+__all__ = ["PolynomialSegment", "CamSegment", "Dwell", "ConstantVelocity", "Segment"]
+
+
+class _Segment:
+    """Behaviour shared by the segment dataclasses (each has t0, t1 and name)."""
+
+    t0: float
+    t1: float
+    name: str
+
+    def _check_times(self) -> None:
+        t0 = finite(f"{self.name}.t0", self.t0)
+        t1 = finite(f"{self.name}.t1", self.t1)
+        if not t1 > t0:
+            raise InputError(f"{self.name}.t1", t1, f"must exceed t0 = {t0:g} s")
+        object.__setattr__(self, "t0", t0)
+        object.__setattr__(self, "t1", t1)
+
+    def _set_finite(self, attr: str) -> None:
+        object.__setattr__(self, attr, finite(f"{self.name}.{attr}", getattr(self, attr)))
+
+    @property
+    def duration(self) -> float:
+        """t1 - t0. [s]"""
+        return self.t1 - self.t0
+
+    def evaluate_local(self, tau):
+        """x, v, a, j, snap at local times ``tau`` (0 <= tau <= duration) [s].
+
+        Returns
+        -------
+        tuple of five numpy.ndarray
+            [m], [m/s], [m/s^2], [m/s^3], [m/s^4], each of the shape of ``tau``.
+        """
+        raise NotImplementedError
+
+    def position_range(self) -> tuple[float, float]:
+        """Exact (min, max) of the position over the segment. [m]"""
+        x = self.evaluate_local(np.array([0.0, self.duration]))[0]
+        return float(x.min()), float(x.max())
+
+
+@dataclass(frozen=True)
+class PolynomialSegment(_Segment):
+    """x(tau) = sum c_i tau^i on [t0, t1], tau = t - t0 (eq. 2.1, 2.12).
+
+    Parameters
+    ----------
+    t0, t1 : float
+        Start and end time, t1 > t0. [s]
+    coeffs : sequence of float
+        c0..cn in local time, lowest power first. [m/s^i]
+    name : str
+        Prefix of field names in error messages.
+    """
+
+    t0: float
+    t1: float
+    coeffs: tuple[float, ...]
+    name: str = field(default="segment", compare=False)
+
+    def __post_init__(self) -> None:
+        self._check_times()
+        try:
+            c = tuple(float(v) for v in self.coeffs)
+        except (TypeError, ValueError):
+            raise InputError(f"{self.name}.coeffs", self.coeffs,
+                             "must be a sequence of real numbers") from None
+        if not c:
+            raise InputError(f"{self.name}.coeffs", self.coeffs, "needs at least one coefficient")
+        for i, v in enumerate(c):
+            finite(f"{self.name}.coeffs[{i}]", v)
+        object.__setattr__(self, "coeffs", c)
+
+    def evaluate_local(self, tau):
+        return horner_derivatives(self.coeffs, np.asarray(tau, dtype=float), 5)
+
+    def position_range(self) -> tuple[float, float]:
+        """Exact (min, max) of x: the ends and every root of v inside the segment."""
+        h = self.duration
+        dv = np.polynomial.polynomial.polyder(np.asarray(self.coeffs))
+        dv = np.trim_zeros(dv, "b")
+        candidates = [0.0, h]
+        if dv.size > 1:
+            # Every root's real part, clipped into [0, h], is a point of the segment;
+            # the true interior extrema are among them, so the range is exact.
+            roots = np.polynomial.polynomial.polyroots(dv)
+            candidates.extend(np.clip(roots.real, 0.0, h))
+        x = self.evaluate_local(np.asarray(candidates))[0]
+        return float(x.min()), float(x.max())
+
+
+@dataclass(frozen=True)
+class CamSegment(_Segment):
+    """A normalised cam law (see :mod:`hymac.motion.laws`) from x0 at t0 to x1 at t1:
+    x = x0 + (x1 - x0) s(u), u = tau / (t1 - t0).
+
+    Parameters
+    ----------
+    t0, t1 : float
+        Start and end time, t1 > t0. [s]
+    x0, x1 : float
+        Start and end position (x1 < x0 is a fall). [m]
+    law : str
+        A key of :data:`hymac.motion.laws.CAM_LAWS`, e.g. ``"cycloidal"``.
+    name : str
+        Prefix of field names in error messages.
+    """
+
+    t0: float
+    t1: float
+    x0: float
+    x1: float
+    law: str
+    name: str = field(default="segment", compare=False)
+
+    def __post_init__(self) -> None:
+        self._check_times()
+        self._set_finite("x0")
+        self._set_finite("x1")
+        cam_law(self.law, f"{self.name}.law")
+
+    def evaluate_local(self, tau):
+        h = self.duration
+        # Round-off may put the last sample a hair outside [0, h]; the law needs [0, 1].
+        u = np.clip(np.asarray(tau, dtype=float) / h, 0.0, 1.0)
+        s = cam_law(self.law)(u, snap=True)
+        rise = self.x1 - self.x0
+        return (self.x0 + rise * s[0], rise * s[1] / h, rise * s[2] / h ** 2,
+                rise * s[3] / h ** 3, rise * s[4] / h ** 4)
+
+    def position_range(self) -> tuple[float, float]:
+        """Every law is a monotonic rise, so the extremes are x0 and x1."""
+        return min(self.x0, self.x1), max(self.x0, self.x1)
+
+
+@dataclass(frozen=True)
+class Dwell(_Segment):
+    """The position held at x from t0 to t1.
+
+    Parameters
+    ----------
+    t0, t1 : float
+        Start and end time, t1 > t0. [s]
+    x : float
+        Position. [m]
+    name : str
+        Prefix of field names in error messages.
+    """
+
+    t0: float
+    t1: float
+    x: float
+    name: str = field(default="segment", compare=False)
+
+    def __post_init__(self) -> None:
+        self._check_times()
+        self._set_finite("x")
+
+    def evaluate_local(self, tau):
+        tau = np.asarray(tau, dtype=float)
+        zero = np.zeros(tau.shape)
+        return np.full(tau.shape, self.x), zero, zero.copy(), zero.copy(), zero.copy()
+
+
+@dataclass(frozen=True)
+class ConstantVelocity(_Segment):
+    """x = x0 + v tau from t0 to t1.
+
+    Parameters
+    ----------
+    t0, t1 : float
+        Start and end time, t1 > t0. [s]
+    x0 : float
+        Position at t0. [m]
+    v : float
+        Velocity. [m/s]
+    name : str
+        Prefix of field names in error messages.
+    """
+
+    t0: float
+    t1: float
+    x0: float
+    v: float
+    name: str = field(default="segment", compare=False)
+
+    def __post_init__(self) -> None:
+        self._check_times()
+        self._set_finite("x0")
+        self._set_finite("v")
+
+    def evaluate_local(self, tau):
+        tau = np.asarray(tau, dtype=float)
+        zero = np.zeros(tau.shape)
+        return (self.x0 + self.v * tau, np.full(tau.shape, self.v), zero, zero.copy(), zero.copy())
+
+
+#: Any of the segment types.
+Segment = PolynomialSegment | CamSegment | Dwell | ConstantVelocity
