@@ -1,0 +1,1 @@
+"""Inverse analysis: crank motion, torques, the split into inputs, servo requirements."""

@@ -1,0 +1,331 @@
+"""The analysis orchestrator: from designed slider motions to the servo requirements of every
+arrangement (thesis chapters 2, 3, 6.3, 7.4).
+
+Pipeline for one motion::
+
+    profile x(t) --sample--> x, v, a, j
+      --linkage.inverse_kinematics--> theta_3, w_3, alpha_3            (3.2.1)
+      --linkage.crank_torque--> T_3 = J alpha_3 + 1/2 J' w_3^2          (3.3.3, 4.2)
+      --analyse_arrangement, each arrangement--> theta_1, theta_2, T_1, T_2, P_1, P_2  (3.4, 6.3, 7.4)
+
+:func:`analyse` returns an :class:`AnalysisResult`; the CLI and the report read only that.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable, Sequence
+
+import numpy as np
+
+from hymac.analysis.feasibility import (DwellSingularity, cure_text, dwell_singularities,
+                                        step_dependence)
+from hymac.analysis.split import ArrangementResult, analyse_arrangement
+from hymac.config import MotionSpec, Rig
+from hymac.drivetrain.arrangement import ARRANGEMENTS, coupling
+from hymac.errors import InputError
+
+__all__ = ["MotionAnalysis", "AnalysisResult", "analyse", "analyse_motion", "METHODS"]
+
+METHODS = ("analytic", "forward", "backward", "central", "five-point")
+
+
+@dataclass(frozen=True)
+class MotionAnalysis:
+    """Everything hymac computed for one designed motion.
+
+    Arrays are on ``points`` equally spaced samples of one period (end point excluded).
+
+    Attributes
+    ----------
+    name : str
+        Motion key.
+    spec : MotionSpec
+        The motion as configured.
+    t, x, v, a, j : ndarray
+        Designed slider motion. [s, m, m/s, m/s^2, m/s^3]
+    theta, omega, alpha : ndarray
+        Crank motion that makes it. [rad, rad/s, rad/s^2]
+    singular : ndarray of bool
+        Samples where the crank acceleration is unbounded.
+    inertia, inertia_slope : ndarray
+        Effective crank inertia J(theta) and dJ/dtheta. [kg m^2, kg m^2/rad]
+    crank_torque : ndarray
+        Inverse-dynamics torque on the crank. [N m]
+    revolutions : float
+        Crank revolutions per cycle.
+    arrangements : dict
+        :class:`ArrangementResult` per arrangement name.
+    uniform : dict
+        The fundamental motion (crank at its mean speed): ``theta, omega, x, crank_torque``.
+    warnings : list of str
+        Everything a designer must know before trusting the figures.
+    singularities : list of DwellSingularity
+    step_study : dict or None
+        Peak figures against the sampling step when the motion is singular.
+    """
+
+    name: str
+    spec: MotionSpec
+    t: np.ndarray
+    x: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    j: np.ndarray
+    theta: np.ndarray
+    omega: np.ndarray
+    alpha: np.ndarray
+    singular: np.ndarray
+    inertia: np.ndarray
+    inertia_slope: np.ndarray
+    crank_torque: np.ndarray
+    revolutions: float
+    arrangements: dict
+    uniform: dict
+    warnings: list
+    singularities: list = field(default_factory=list)
+    step_study: dict | None = None
+    method: str = "analytic"
+
+    @property
+    def period(self) -> float:
+        return self.spec.profile.period
+
+
+@dataclass(frozen=True)
+class AnalysisResult:
+    """Result of :func:`analyse`: the rig and one :class:`MotionAnalysis` per motion."""
+
+    rig: Rig
+    motions: dict
+
+    def summary(self) -> dict:
+        """The content of ``summary.json`` (see the README for its shape)."""
+        out = {"rig": {"name": self.rig.name, "source": self.rig.source,
+                       "basic_ratio": self.rig.differential.basic_ratio,
+                       "belt_ratio": self.rig.differential.belt_ratio,
+                       "servo_reduction": self.rig.differential.servo_reduction,
+                       "casing_reduction": self.rig.differential.casing_reduction,
+                       "stroke_m": self.rig.linkage.stroke},
+               "motions": {}}
+        for name, m in self.motions.items():
+            arr = {}
+            for key, res in m.arrangements.items():
+                entry = {"constant_speed_rad_s": res.constant_speed,
+                         "follows_design": res.follows_design}
+                for role in ("servo", "constant_speed_motor"):
+                    req = getattr(res, role)
+                    if req is not None:
+                        entry[role] = req.metrics()
+                arr[key] = entry
+            out["motions"][name] = {
+                "period_s": m.period, "points": int(len(m.t)), "method": m.method,
+                "crank_revolutions": m.revolutions,
+                "crank": {"speed_rad_s": _range(m.omega), "acceleration_rad_s2": _range(m.alpha),
+                          "torque_Nm": {**_range(m.crank_torque),
+                                        "rms": float(np.sqrt(np.mean(m.crank_torque ** 2)))}},
+                "warnings": list(m.warnings),
+                "singularities": [s.__dict__ for s in m.singularities],
+                "step_study": m.step_study,
+                "arrangements": arr,
+                "comparison": comparison(m),
+            }
+        return out
+
+
+def _range(a) -> dict:
+    return {"min": float(np.min(a)), "max": float(np.max(a))}
+
+
+def comparison(m: MotionAnalysis) -> dict:
+    """Servo figures of each arrangement relative to ``programmable`` (thesis 7.4 table)."""
+    base = m.arrangements.get("programmable")
+    if base is None or base.servo is None:
+        return {}
+    figures = {
+        "peak_torque_Nm": lambda r: float(np.max(np.abs(r.torque))),
+        "rms_torque_Nm": lambda r: r.torque_rms,
+        "peak_speed_rad_s": lambda r: float(np.max(np.abs(r.speed))),
+        "peak_power_W": lambda r: float(np.max(np.abs(r.power))),
+        "energy_motoring_J": lambda r: r.energy_motoring,
+    }
+    out = {}
+    for key, res in m.arrangements.items():
+        if res.servo is None:
+            continue
+        row = {}
+        for fig, f in figures.items():
+            value, ref = f(res.servo), f(base.servo)
+            row[fig] = value
+            row[fig.rsplit("_", 1)[0] + "_ratio"] = value / ref if ref > 0 else None
+        out[key] = row
+    return out
+
+
+def analyse_motion(rig: Rig, spec: MotionSpec, arrangements: Sequence[str] = ARRANGEMENTS,
+                   points: int = 360, method: str = "analytic",
+                   slider_force: Callable | None = None, step_study: bool = True) -> MotionAnalysis:
+    """Analyse one motion on ``rig`` for the given arrangements.
+
+    Parameters
+    ----------
+    rig : Rig
+        Machine parameters.
+    spec : MotionSpec
+        The designed motion.
+    arrangements : sequence of str
+        Any of :data:`~hymac.drivetrain.arrangement.ARRANGEMENTS`.
+    points : int
+        Samples per cycle (>= 16).  With a finite-difference ``method`` the thesis' step
+        ``spec.numerical_step`` is used instead when it is given.
+    method : str
+        ``"analytic"`` (default) or one of the thesis' finite-difference routes (3.2.1).
+    slider_force : callable or None
+        External force on the slider, ``F(t, x, v) -> N`` (positive along +x). [N]
+    step_study : bool
+        Also evaluate the peaks at finer steps when the motion has a dwell singularity.
+    """
+    if method not in METHODS:
+        raise InputError("method", method, f"must be one of {', '.join(METHODS)}")
+    if method != "analytic" and spec.numerical_step:
+        points = int(round(spec.profile.period / spec.numerical_step))
+    if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or points < 16:
+        raise InputError("points", points, "must be a whole number >= 16 (samples per cycle)")
+    for a in arrangements:
+        if a not in ARRANGEMENTS:
+            raise InputError("arrangement", a, f"must be one of {', '.join(ARRANGEMENTS)}")
+    core = _crank_side(rig, spec, points, method, slider_force)
+    linkage, period = rig.linkage, spec.profile.period
+    warnings = list(core["warnings"])
+    singular_knots = dwell_singularities(spec.profile, linkage.stroke)
+    for s in singular_knots:
+        warnings.append(s.describe())
+    study = None
+    if singular_knots:
+        warnings.append("cure: " + cure_text())
+        if step_study:
+            study = _step_study(rig, spec, points, slider_force)
+            warnings.append(_study_text(study))
+    results = {}
+    for name in arrangements:
+        c = coupling(rig.differential, rig.constant_speed_motor.inertia,
+                     rig.servo_motor.inertia, name)
+        if name == "constant":
+            u = core["uniform"]
+            results[name] = analyse_arrangement(
+                c, core["t"], u["theta"], u["omega"], np.zeros_like(core["t"]),
+                u["crank_torque"], period, core["revolutions"], spec.constant_speed)
+        else:
+            results[name] = analyse_arrangement(
+                c, core["t"], core["theta"], core["omega"], core["alpha"], core["torque"],
+                period, core["revolutions"], spec.constant_speed)
+    return MotionAnalysis(
+        name=spec.name, spec=spec, t=core["t"], x=core["x"], v=core["v"], a=core["a"],
+        j=core["j"], theta=core["theta"], omega=core["omega"], alpha=core["alpha"],
+        singular=core["singular"], inertia=core["J"], inertia_slope=core["dJ"],
+        crank_torque=core["torque"], revolutions=core["revolutions"], arrangements=results,
+        uniform=core["uniform"], warnings=warnings, singularities=singular_knots,
+        step_study=study, method=method)
+
+
+def _crank_side(rig: Rig, spec: MotionSpec, points: int, method: str, slider_force) -> dict:
+    """Sample the motion, invert the linkage and compute the crank torque, on ``points``
+    samples of one period (the end point is used for the revolution count, then dropped)."""
+    profile, linkage = spec.profile, rig.linkage
+    period = profile.period
+    t = profile.knot_times[0] + np.arange(points + 1) * (period / points)
+    s = profile.evaluate(t, wrap=True)
+    crank = linkage.inverse_kinematics(s.t, s.x, s.v, s.a, s.j, method=method)
+    revolutions = float((crank.theta[-1] - crank.theta[0]) / (2.0 * math.pi))
+    J, dJ = linkage.effective_inertia(crank.theta)
+    force = None if slider_force is None else np.asarray(slider_force(s.t, s.x, s.v), float)
+    torque = linkage.crank_torque(crank, slider_force=force)
+    warnings = []
+    if abs(revolutions - round(revolutions)) > 1e-6:
+        warnings.append(f"the crank turns {revolutions:.6g} revolutions per cycle (not a whole "
+                        "number): the motion does not repeat on the linkage")
+    for d in _discontinuities(profile):
+        warnings.append(d)
+    for event in getattr(crank, "dead_centres", []):
+        text = getattr(event, "warning", None)
+        if text:
+            warnings.append(text)
+    # the fundamental motion: the same crank at its mean speed (thesis fig. 2.2, dotted)
+    w_mean = 2.0 * math.pi * revolutions / period
+    theta_u = crank.theta[0] + w_mean * (t - t[0])
+    Ju, dJu = linkage.effective_inertia(theta_u)
+    uniform = {"theta": theta_u[:-1], "omega": np.full(points, w_mean),
+               "x": linkage.position(theta_u[:-1]),
+               "crank_torque": (0.5 * dJu * w_mean ** 2)[:-1]}
+    cut = slice(0, points)
+    return {"t": s.t[cut], "x": s.x[cut], "v": s.v[cut], "a": s.a[cut], "j": s.j[cut],
+            "theta": crank.theta[cut], "omega": crank.omega[cut], "alpha": crank.alpha[cut],
+            "singular": np.asarray(crank.singular)[cut], "J": J[cut], "dJ": dJ[cut],
+            "torque": np.asarray(torque)[cut], "revolutions": round(revolutions, 9),
+            "uniform": uniform, "warnings": warnings}
+
+
+def _discontinuities(profile) -> list[str]:
+    out = []
+    for d in profile.discontinuities():
+        if d.order > 2:
+            continue
+        what = ("position", "velocity", "acceleration")[d.order]
+        out.append(f"the designed slider {what} jumps at t = {d.time * 1e3:.4g} ms "
+                   f"(knot {d.knot_index}): {d.left:.6g} -> {d.right:.6g}"
+                   + (" — the crank torque steps there" if d.order == 2 else
+                      " — the motion is not realisable (infinite acceleration)"))
+    return out
+
+
+def _step_study(rig, spec, points, slider_force) -> dict:
+    """Peaks of the crank acceleration, crank torque and hybrid servo power against the
+    sampling step (the dwell singularity makes them grow as step^-0.5)."""
+    base = spec.numerical_step or spec.profile.period / points
+
+    def peaks(step: float) -> dict:
+        n = max(16, int(round(spec.profile.period / step)))
+        core = _crank_side(rig, spec, n, "analytic", slider_force)
+        c = coupling(rig.differential, rig.constant_speed_motor.inertia,
+                     rig.servo_motor.inertia, "hybrid")
+        res = analyse_arrangement(c, core["t"], core["theta"], core["omega"], core["alpha"],
+                                  core["torque"], spec.profile.period, core["revolutions"],
+                                  spec.constant_speed)
+        return {"peak_crank_acceleration_rad_s2": float(np.max(np.abs(core["alpha"]))),
+                "peak_crank_torque_Nm": float(np.max(np.abs(core["torque"]))),
+                "peak_servo_power_W": float(np.max(np.abs(res.servo.power)))}
+
+    return step_dependence(peaks, base)
+
+
+def _study_text(study: dict) -> str:
+    p = study.get("peak_crank_acceleration_rad_s2_exponent")
+    first, last = study["peak_crank_acceleration_rad_s2"][0], study["peak_crank_acceleration_rad_s2"][-1]
+    return (f"the peak crank acceleration grows from {first:.4g} to {last:.4g} rad/s^2 as the "
+            f"step shrinks from {study['step_s'][0] * 1e3:.4g} to {study['step_s'][-1] * 1e3:.4g} ms"
+            + (f" (~ step^{p:.2f})" if p is not None else "")
+            + ": quoted peaks are those of the sampling, not of the motion")
+
+
+def analyse(rig: Rig, motions: Sequence[str] | None = None,
+            arrangements: Sequence[str] = ARRANGEMENTS, points: int = 360,
+            method: str = "analytic", progress: Callable[[str], None] | None = None,
+            slider_force: Callable | None = None) -> AnalysisResult:
+    """Analyse ``motions`` (default: all of the rig's) on ``rig``.
+
+    Returns
+    -------
+    AnalysisResult
+    """
+    names = list(rig.motions) if motions is None else list(motions)
+    for n in names:
+        if n not in rig.motions:
+            raise InputError("motion", n, f"must be one of {', '.join(rig.motions)}")
+    out = {}
+    for n in names:
+        if progress:
+            progress(f"analysing motion {n}")
+        out[n] = analyse_motion(rig, rig.motions[n], arrangements, points, method,
+                                slider_force)
+    return AnalysisResult(rig=rig, motions=out)

@@ -1,0 +1,127 @@
+"""What a motor must deliver: torque, speed and power figures over one cycle.
+
+These are the figures a drive is sized by (FIELD.md: peak torque, RMS torque against the
+continuous rating, maximum speed, motoring and regenerating power, braking energy per cycle,
+four-quadrant operation) and those the thesis compares in 7.4 (peak torques, speeds, powers).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["DriveRequirement", "drive_requirement", "QUADRANTS"]
+
+#: Torque-speed quadrants: I forward motoring, II reverse braking, III reverse motoring,
+#: IV forward braking (speed, torque signs (+,+), (-,+), (-,-), (+,-)).
+QUADRANTS = ("I", "II", "III", "IV")
+
+
+@dataclass(frozen=True)
+class DriveRequirement:
+    """Time histories and cycle figures of one motor in one arrangement.
+
+    All arrays are sampled on the same equally spaced grid over one period (end point
+    excluded), so means and integrals are exact rectangle sums of a periodic signal.
+
+    Attributes
+    ----------
+    name : str
+        ``"servo"`` or ``"constant_speed_motor"``.
+    t : ndarray
+        Sample times. [s]
+    angle, speed, acceleration : ndarray
+        Motor shaft motion. [rad], [rad/s], [rad/s^2]
+    torque : ndarray
+        Torque the motor must generate (inertia of its own shaft included). [N m]
+    power : ndarray
+        Mechanical power delivered by the motor, torque * speed; > 0 motoring, < 0
+        regenerating. [W]
+    inertia : float
+        Inertia on the motor shaft. [kg m^2]
+    """
+
+    name: str
+    t: np.ndarray
+    angle: np.ndarray
+    speed: np.ndarray
+    acceleration: np.ndarray
+    torque: np.ndarray
+    power: np.ndarray
+    inertia: float
+
+    @property
+    def step(self) -> float:
+        return float(self.t[1] - self.t[0])
+
+    @property
+    def torque_rms(self) -> float:
+        """RMS (thermal) torque over the cycle. [N m]"""
+        return float(np.sqrt(np.mean(self.torque ** 2)))
+
+    @property
+    def energy_motoring(self) -> float:
+        """Energy the motor delivers per cycle, integral of max(P, 0). [J]"""
+        return float(np.sum(np.clip(self.power, 0.0, None)) * self.step)
+
+    @property
+    def energy_regenerating(self) -> float:
+        """Energy the motor takes back per cycle (braking), integral of max(-P, 0);
+        a positive number. [J]"""
+        return float(np.sum(np.clip(-self.power, 0.0, None)) * self.step)
+
+    def quadrant_shares(self) -> dict[str, float]:
+        """Share of the cycle spent in each torque-speed quadrant (:data:`QUADRANTS`).
+        Samples with zero speed or torque count half to each neighbouring quadrant."""
+        w, T = np.sign(self.speed), np.sign(self.torque)
+        n = len(self.t)
+        shares = {}
+        for q, (sw, sT) in zip(QUADRANTS, ((1, 1), (-1, 1), (-1, -1), (1, -1))):
+            weight = np.where(w == sw, 1.0, np.where(w == 0, 0.5, 0.0)) * \
+                     np.where(T == sT, 1.0, np.where(T == 0, 0.5, 0.0))
+            shares[q] = float(np.sum(weight) / n)
+        return shares
+
+    def metrics(self) -> dict:
+        """The figures of ``summary.json`` (units in the key names)."""
+        return {
+            "torque_Nm": {"min": float(self.torque.min()), "max": float(self.torque.max()),
+                          "rms": self.torque_rms},
+            "speed_rad_s": {"min": float(self.speed.min()), "max": float(self.speed.max())},
+            "acceleration_rad_s2": {"min": float(self.acceleration.min()),
+                                    "max": float(self.acceleration.max())},
+            "power_W": {"min": float(self.power.min()), "max": float(self.power.max())},
+            "energy_J": {"motoring": self.energy_motoring,
+                         "regenerating": self.energy_regenerating},
+            "quadrants": self.quadrant_shares(),
+            "inertia_kg_m2": self.inertia,
+        }
+
+
+def drive_requirement(name, t, angle, speed, acceleration, member_torque, inertia,
+                      member_ratio) -> DriveRequirement:
+    """Motor torque and power from its motion and the torque it must put on its member.
+
+    ``T = J * acceleration + member_ratio * member_torque`` — the motor's own shaft inertia
+    plus the torque on the differential member reflected through the belt (``member_ratio``
+    = g for the casing, 1 for the sleeve); this is Q_i of M q'' = Q - ... (rig README) for a
+    prescribed motion.
+
+    Parameters
+    ----------
+    t, angle, speed, acceleration : array_like
+        Motor motion on the sample grid. [s], [rad], [rad/s], [rad/s^2]
+    member_torque : array_like
+        External torque the drive applies to its differential member. [N m]
+    inertia : float
+        Inertia on the motor shaft. [kg m^2]
+    member_ratio : float
+        Torque on the motor per unit torque on the member. [-]
+    """
+    acceleration = np.asarray(acceleration, float)
+    speed = np.asarray(speed, float)
+    torque = inertia * acceleration + member_ratio * np.asarray(member_torque, float)
+    return DriveRequirement(name=name, t=np.asarray(t, float), angle=np.asarray(angle, float),
+                            speed=speed, acceleration=acceleration, torque=torque,
+                            power=torque * speed, inertia=float(inertia))

@@ -1,0 +1,189 @@
+"""Command line: ``hymac <command> [options]`` — argument parsing only; the work is done by
+the public API (:func:`hymac.analysis.analyse.analyse`, :mod:`hymac.report`).
+
+Exit status: 0 success; 2 bad input or usage (the message names the field, the value and
+the constraint); 1 an unexpected internal error (rerun with ``--debug`` for the traceback);
+130 interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+import time
+from pathlib import Path
+
+from hymac import __version__
+from hymac.errors import HymacError
+
+__all__ = ["main", "build_parser"]
+
+
+def _progress(quiet: bool):
+    start = time.perf_counter()
+
+    def say(msg: str) -> None:
+        if not quiet:
+            print(f"hymac: [{time.perf_counter() - start:5.1f} s] {msg}", file=sys.stderr,
+                  flush=True)
+    return say
+
+
+def _motions_arg(value: str | None, rig) -> list[str] | None:
+    if value in (None, "all"):
+        return None
+    return [v.strip() for v in value.split(",") if v.strip()]
+
+
+def _load_rig(path):
+    from hymac.config import load_rig
+    return load_rig(path)
+
+
+# ----------------------------------------------------------------------------- analyse
+def _cmd_analyse(args) -> int:
+    from hymac.analysis.analyse import analyse
+    from hymac.report.analysis_report import write_analysis
+
+    say = _progress(args.quiet)
+    say("loading " + (str(args.config) if args.config else "the bundled thesis rig"))
+    rig = _load_rig(args.config)
+    arrangements = [a.strip() for a in args.arrangements.split(",")] if args.arrangements \
+        else ["programmable", "hybrid", "reversed", "constant"]
+    result = analyse(rig, _motions_arg(args.motion, rig), arrangements=arrangements,
+                     points=args.points, method=args.method, progress=say)
+    command = "hymac " + " ".join(shlex.quote(a) for a in args.argv)
+    written = write_analysis(result, args.out, command=command, progress=say,
+                             figures=not args.no_figures)
+    _print_analysis(result, written)
+    return 0
+
+
+def _print_analysis(result, written) -> None:
+    from hymac.analysis.analyse import comparison
+
+    print(f"{'motion':8} {'servo in':14} {'peak T [N m]':>13} {'rms T [N m]':>12} "
+          f"{'peak w [rad/s]':>15} {'peak |P| [W]':>13} {'P / prog.':>10}")
+    for name, m in result.motions.items():
+        for arr, row in comparison(m).items():
+            ratio = row["peak_power_ratio"]
+            print(f"{name:8} {arr:14} {row['peak_torque_Nm']:13.4g} {row['rms_torque_Nm']:12.4g} "
+                  f"{row['peak_speed_rad_s']:15.4g} {row['peak_power_W']:13.4g} "
+                  f"{(f'{ratio:.3g}' if ratio is not None else '-'):>10}")
+        for w in m.warnings:
+            print(f"  warning [{name}]: {w}")
+    out = written["report"] or written["summary"]
+    print(f"results: {Path(out).parent}")
+
+
+# ----------------------------------------------------------------------------- motion
+def _cmd_motion(args) -> int:
+    import numpy as np
+
+    from hymac.analysis.feasibility import dwell_singularities
+    from hymac.report.data import write_csv
+
+    say = _progress(args.quiet)
+    rig = _load_rig(args.config)
+    names = _motions_arg(args.motion, rig) or list(rig.motions)
+    out = Path(args.out)
+    for name in names:
+        if name not in rig.motions:
+            raise HymacError(f"motion = {name!r}: must be one of {', '.join(rig.motions)}")
+        prof = rig.motions[name].profile
+        s = prof.evaluate(prof.knot_times[0] + np.arange(args.points) * prof.period / args.points)
+        lo, hi = prof.position_range()
+        print(f"motion {name}: period {prof.period * 1e3:g} ms, {len(prof.knot_times)} knots, "
+              f"x in [{lo * 1e3:.6g}, {hi * 1e3:.6g}] mm (stroke {rig.linkage.stroke * 1e3:.6g} mm)")
+        print(f"  peak |v| {np.max(np.abs(s.v)):.4g} m/s, |a| {np.max(np.abs(s.a)):.4g} m/s^2, "
+              f"|jerk| {np.max(np.abs(s.j)):.4g} m/s^3")
+        for d in prof.discontinuities():
+            what = ("position", "velocity", "acceleration", "jerk")[min(d.order, 3)]
+            print(f"  {what} jumps at t = {d.time * 1e3:.4g} ms: {d.left:.6g} -> {d.right:.6g}")
+        for sing in dwell_singularities(prof, rig.linkage.stroke):
+            print("  warning: " + sing.describe())
+        path = write_csv(out / f"{name}-motion.csv",
+                         {"t_s": s.t, "x_m": s.x, "v_m_s": s.v, "a_m_s2": s.a, "jerk_m_s3": s.j})
+        say(f"wrote {path}")
+    return 0
+
+
+# ----------------------------------------------------------------------------- parser
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="hymac",
+        description="Design, simulate, control and size hybrid machines: a constant-speed "
+                    "motor and a servo added in a differential drive a linkage.",
+        epilog="Run 'hymac <command> --help' for the options of a command. "
+               "With no CONFIG, the thesis rig bundled with hymac is used.")
+    p.add_argument("--version", action="version", version=f"hymac {__version__}")
+    p.add_argument("--debug", action="store_true", help="show tracebacks of internal errors")
+    sub = p.add_subparsers(dest="command", metavar="<command>")
+
+    a = sub.add_parser("analyse", aliases=["analyze"],
+                       help="servo requirements of the designed motions in every arrangement",
+                       description="Inverse analysis of each designed slider motion: crank "
+                                   "motion, torques, the split into constant-speed and servo "
+                                   "inputs and what each motor must deliver, for the hybrid, "
+                                   "programmable-only, reversed and constant arrangements. "
+                                   "Writes report.html, figures/, one CSV per motion and "
+                                   "summary.json.")
+    a.add_argument("config", nargs="?", type=Path, metavar="CONFIG.toml",
+                   help="machine and motions (default: the bundled thesis rig)")
+    a.add_argument("--motion", default="all", metavar="NAME[,NAME]",
+                   help="motion(s) to analyse, e.g. rr, rdr, rrd, or 'all' (default)")
+    a.add_argument("--arrangements", metavar="LIST",
+                   help="comma-separated subset of programmable,hybrid,reversed,constant")
+    a.add_argument("--points", type=int, default=360, metavar="N",
+                   help="samples per cycle (default 360)")
+    a.add_argument("--method", default="analytic",
+                   choices=["analytic", "forward", "backward", "central", "five-point"],
+                   help="crank derivatives: analytic (default) or the thesis' finite "
+                        "differences at its step")
+    a.add_argument("--out", type=Path, default=Path("hymac-out"), metavar="DIR",
+                   help="results folder (default ./hymac-out)")
+    a.add_argument("--no-figures", action="store_true", help="write data only")
+    a.add_argument("-q", "--quiet", action="store_true", help="no progress messages")
+    a.set_defaults(func=_cmd_analyse)
+
+    m = sub.add_parser("motion", help="inspect designed motions: range, peaks, continuity",
+                       description="Evaluate the designed slider motions of a config: stroke "
+                                   "range, peak velocity/acceleration/jerk, discontinuities at "
+                                   "knots and dwell singularities; writes NAME-motion.csv.")
+    m.add_argument("config", nargs="?", type=Path, metavar="CONFIG.toml")
+    m.add_argument("--motion", default="all", metavar="NAME[,NAME]")
+    m.add_argument("--points", type=int, default=360, metavar="N")
+    m.add_argument("--out", type=Path, default=Path("hymac-out"), metavar="DIR")
+    m.add_argument("-q", "--quiet", action="store_true")
+    m.set_defaults(func=_cmd_motion)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the CLI with ``argv`` (default ``sys.argv[1:]``) and return the exit status."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return 2
+    args.argv = argv
+    try:
+        return int(args.func(args) or 0)
+    except HymacError as exc:
+        print(f"hymac: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("hymac: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # noqa: BLE001 - the CLI's last line of defence
+        if args.debug:
+            raise
+        print(f"hymac: internal error: {type(exc).__name__}: {exc} "
+              "(rerun with --debug for the traceback)", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,343 @@
+"""TOML configuration: the one place where text becomes parameter objects.
+
+The schema is the one of the bundled thesis rig (``hymac/data/thesis-rig.toml``, also in
+``examples/thesis-rig.toml``).  Numbers are SI; any scalar may instead be a string with a
+unit (``crank_radius = "60 mm"``, ``period = "300 ms"``); knot tables may name their column
+units with ``knot_units = ["ms", "mm", "mm/s", "m/s^2"]``.  Every value is validated and
+every unknown key is refused, with an :class:`~hymac.errors.InputError` naming the field.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+
+from hymac.drives.dc_motor import DCMotor
+from hymac.drivetrain.differential import Differential
+from hymac.errors import InputError
+from hymac.linkage import LinkInertia, LumpedInertia, SliderCrank
+from hymac.motion import MotionProfile
+from hymac.units import RPM, to_si
+
+__all__ = ["Gains", "Controller", "MotionSpec", "Rig", "load_rig", "parse_rig",
+           "parse_motions", "THESIS_RIG"]
+
+THESIS_RIG = "thesis-rig.toml"
+
+
+@dataclass(frozen=True)
+class Gains:
+    """Drive gains of chapter 4: Kg1 the constant-speed motor's armature voltage [V];
+    Kg2 [V/rad] and Kv2 [V s/rad] the servo's PD position law, eq. (4.9)."""
+
+    Kg1: float
+    Kg2: float
+    Kv2: float
+
+
+@dataclass(frozen=True)
+class Controller:
+    """The digital controller of chapter 5 (counts, bits and rates as on the rig)."""
+
+    servo_encoder_counts_per_rev: int = 10000
+    crank_encoder_counts_per_rev: int = 10000
+    master_encoder_pulses_per_rev: int = 40
+    dac_bits: int = 12
+    adc_bits: int = 12
+    latch_poll_rate_hz: float = 2000.0
+    tuning_gains: tuple[float, ...] = (1.0, 0.5, 0.25)
+    torque_transducer_volts_per_Nm: float | None = None
+
+
+@dataclass(frozen=True)
+class MotionSpec:
+    """One designed slider motion with what the analysis needs beside the profile.
+
+    Attributes
+    ----------
+    name : str
+        Key of the motion (``"rr"``...).
+    profile : MotionProfile
+        Slider displacement law x(t) over one period.
+    numerical_step : float or None
+        The thesis' step for its finite-difference inverse solution. [s]
+    constant_speed : float or None
+        Constant-speed motor speed; None = the ideal speed that makes the servo command
+        periodic (zero mean servo speed). [rad/s]
+    """
+
+    name: str
+    profile: MotionProfile
+    numerical_step: float | None = None
+    constant_speed: float | None = None
+
+
+@dataclass(frozen=True)
+class Rig:
+    """Everything hymac knows about one machine."""
+
+    name: str
+    linkage: SliderCrank
+    differential: Differential
+    constant_speed_motor: DCMotor
+    servo_motor: DCMotor
+    controller: Controller
+    gains: Mapping[str, Gains]
+    motions: Mapping[str, MotionSpec]
+    test_signal_gains: Mapping[str, Any] = field(default_factory=dict)
+    source: str = ""
+
+
+# ---------------------------------------------------------------- loading helpers
+class _Section:
+    """A TOML table with field-name bookkeeping: every key read is checked and every key
+    left unread at the end is reported as unknown."""
+
+    def __init__(self, data: Mapping[str, Any], path: str):
+        if not isinstance(data, Mapping):
+            raise InputError(path, data, "must be a table")
+        self.data, self.path, self.used = data, path, set()
+
+    def name(self, key: str) -> str:
+        return f"{self.path}.{key}" if self.path else key
+
+    def has(self, key: str) -> bool:
+        return key in self.data
+
+    def raw(self, key: str, default: Any = ...) -> Any:
+        self.used.add(key)
+        if key not in self.data:
+            if default is ...:
+                raise InputError(self.name(key), None, "is required but missing")
+            return default
+        return self.data[key]
+
+    def quantity(self, key: str, dimension: str, default: Any = ...) -> float | None:
+        value = self.raw(key, default)
+        if value is None:
+            return None
+        return to_si(self.name(key), value, dimension)
+
+    def integer(self, key: str, default: Any = ..., minimum: int = 1) -> int:
+        value = self.raw(key, default)
+        if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+            raise InputError(self.name(key), value, f"must be a whole number >= {minimum}")
+        return value
+
+    def sub(self, key: str, default: Any = ...) -> "_Section":
+        return _Section(self.raw(key, default), self.name(key))
+
+    def finish(self) -> None:
+        unknown = sorted(set(self.data) - self.used)
+        if unknown:
+            raise InputError(self.name(unknown[0]), self.data[unknown[0]],
+                             "unknown key; expected one of " + ", ".join(sorted(self.used)))
+
+
+def _motor(sec: _Section) -> DCMotor:
+    rated_speed = sec.quantity("rated_speed", "angular_speed", None)
+    if sec.has("rated_speed_rpm"):
+        rpm = sec.quantity("rated_speed_rpm", "ratio")
+        rated_speed = rpm * RPM
+    motor = DCMotor(
+        resistance=sec.quantity("resistance", "resistance"),
+        inductance=sec.quantity("inductance", "inductance"),
+        emf_constant=sec.quantity("emf_constant", "emf_constant"),
+        torque_constant=sec.quantity("torque_constant", "torque_constant"),
+        inertia=sec.quantity("inertia", "inertia"),
+        rated_torque=sec.quantity("rated_torque", "torque", None),
+        rated_speed=rated_speed,
+        name=sec.path,
+    )
+    sec.finish()
+    return motor
+
+
+def _linkage(sec: _Section) -> SliderCrank:
+    r = sec.quantity("crank_radius", "length")
+    l = sec.quantity("rod_length", "length")
+    y = sec.quantity("offset", "length", 0.0)
+    if sec.has("links"):
+        links = sec.sub("links")
+        inertia = LinkInertia(
+            crank_mass=links.quantity("m2", "mass"), rod_mass=links.quantity("m3", "mass"),
+            slider_mass=links.quantity("m4", "mass"), crank_inertia=links.quantity("J2", "inertia"),
+            rod_inertia=links.quantity("J3", "inertia"), crank_centroid=links.quantity("r1", "length"),
+            rod_centroid=links.quantity("l1", "length"))
+        links.finish()
+        for key in ("lumped_mass_crank_pin", "lumped_mass_slider", "crankshaft_inertia"):
+            sec.raw(key, None)
+    else:
+        inertia = LumpedInertia(
+            crank_pin_mass=sec.quantity("lumped_mass_crank_pin", "mass"),
+            slider_mass=sec.quantity("lumped_mass_slider", "mass"),
+            crankshaft_inertia=sec.quantity("crankshaft_inertia", "inertia"))
+    linkage = SliderCrank(crank_radius=r, rod_length=l, offset=y, inertia=inertia)
+    stroke = sec.quantity("stroke", "length", None)
+    if stroke is not None and abs(stroke - linkage.stroke) > 1e-9 + 1e-6 * linkage.stroke:
+        raise InputError(sec.name("stroke"), stroke,
+                         f"must equal the stroke of the linkage, {linkage.stroke:.6g} m "
+                         "(or be left out)")
+    sec.finish()
+    return linkage
+
+
+def _differential(sec: _Section) -> Differential:
+    kwargs = dict(belt_ratio=sec.quantity("belt_ratio", "ratio", 1.0),
+                  annulus_inertia=sec.quantity("annulus_inertia", "inertia", 0.0),
+                  efficiency=sec.quantity("efficiency", "ratio", 1.0))
+    if sec.has("teeth"):
+        teeth = sec.sub("teeth")
+        d = Differential.from_teeth(teeth.raw("A"), teeth.raw("b"), teeth.raw("a"),
+                                    teeth.raw("B"), **kwargs)
+        teeth.finish()
+        if sec.has("basic_ratio"):
+            given = sec.quantity("basic_ratio", "ratio")
+            if abs(given - d.basic_ratio) > 1e-9:
+                raise InputError(sec.name("basic_ratio"), given,
+                                 f"contradicts the tooth counts (A b / a B = {d.basic_ratio:.9g})")
+    else:
+        d = Differential(basic_ratio=sec.quantity("basic_ratio", "ratio"), **kwargs)
+    sec.finish()
+    return d
+
+
+def _controller(sec: _Section) -> Controller:
+    gains = sec.raw("tuning_gains", [1.0, 0.5, 0.25])
+    if not isinstance(gains, list) or not gains:
+        raise InputError(sec.name("tuning_gains"), gains, "must be a non-empty list of numbers")
+    c = Controller(
+        servo_encoder_counts_per_rev=sec.integer("servo_encoder_counts_per_rev", 10000),
+        crank_encoder_counts_per_rev=sec.integer("crank_encoder_counts_per_rev", 10000),
+        master_encoder_pulses_per_rev=sec.integer("master_encoder_pulses_per_rev", 40),
+        dac_bits=sec.integer("dac_bits", 12), adc_bits=sec.integer("adc_bits", 12),
+        latch_poll_rate_hz=sec.quantity("latch_poll_rate_hz", "frequency", 2000.0),
+        tuning_gains=tuple(to_si(f"{sec.name('tuning_gains')}[{i}]", g, "ratio")
+                           for i, g in enumerate(gains)),
+        torque_transducer_volts_per_Nm=sec.quantity("torque_transducer_volts_per_Nm",
+                                                    "ratio", None))
+    sec.finish()
+    return c
+
+
+_KNOT_DIMS = ("time", "length", "speed", "acceleration", "jerk")
+
+
+def _knots(sec: _Section) -> np.ndarray:
+    rows = sec.raw("knots")
+    name = sec.name("knots")
+    if not isinstance(rows, list) or len(rows) < 2:
+        raise InputError(name, rows, "must be a list of at least 2 rows [t, x, v, a] or [t, x, v, a, j]")
+    width = len(rows[0]) if isinstance(rows[0], list) else 0
+    if width not in (4, 5):
+        raise InputError(f"{name}[0]", rows[0], "must be a row [t, x, v, a] or [t, x, v, a, j]")
+    units = sec.raw("knot_units", None)
+    if units is not None and (not isinstance(units, list) or len(units) != width):
+        raise InputError(sec.name("knot_units"), units, f"must list {width} unit names, one per column")
+    out = np.empty((len(rows), width))
+    for i, row in enumerate(rows):
+        if not isinstance(row, list) or len(row) != width:
+            raise InputError(f"{name}[{i}]", row, f"must have {width} numbers like row 0")
+        for j, value in enumerate(row):
+            field = f"{name}[{i}][{j}]"
+            if units is not None and isinstance(value, (int, float)) and not isinstance(value, bool):
+                value = f"{value} {units[j]}"
+            out[i, j] = to_si(field, value, _KNOT_DIMS[j])
+    return out
+
+
+def _motion(sec: _Section, key: str) -> MotionSpec:
+    period = sec.quantity("period", "time", None)
+    knots = _knots(sec)
+    builder = (MotionProfile.from_knots if knots.shape[1] == 4
+               else MotionProfile.from_knots_with_jerk)
+    profile = builder(knots, period=period, name=sec.name("knots"))
+    spec = MotionSpec(name=key, profile=profile,
+                      numerical_step=sec.quantity("numerical_step", "time", None),
+                      constant_speed=sec.quantity("constant_speed", "angular_speed", None))
+    if spec.numerical_step is not None and not 0 < spec.numerical_step < profile.period:
+        raise InputError(sec.name("numerical_step"), spec.numerical_step,
+                         f"must lie in (0, period = {profile.period:g} s)")
+    if spec.constant_speed is not None and spec.constant_speed <= 0:
+        raise InputError(sec.name("constant_speed"), spec.constant_speed, "must be > 0 rad/s")
+    sec.finish()
+    return spec
+
+
+def parse_motions(data: Mapping[str, Any], path: str = "motions") -> dict[str, MotionSpec]:
+    """Parse a ``[motions]`` table (one sub-table per motion) into :class:`MotionSpec`."""
+    sec = _Section(data, path)
+    motions = {key: _motion(sec.sub(key), key) for key in list(sec.data)}
+    if not motions:
+        raise InputError(path, {}, "must define at least one motion")
+    return motions
+
+
+def _gains(sec: _Section) -> tuple[dict[str, Gains], dict[str, Any]]:
+    gains, test = {}, {}
+    for key in list(sec.data):
+        g = sec.sub(key)
+        if key == "test_signals":
+            kv2 = g.raw("Kv2")
+            test = {"Kg2": g.quantity("Kg2", "ratio"),
+                    "Kv2": [to_si(f"{g.name('Kv2')}[{i}]", v, "ratio")
+                            for i, v in enumerate(kv2 if isinstance(kv2, list) else [kv2])]}
+        else:
+            gains[key] = Gains(Kg1=g.quantity("Kg1", "voltage"), Kg2=g.quantity("Kg2", "ratio"),
+                               Kv2=g.quantity("Kv2", "ratio"))
+        g.finish()
+    return gains, test
+
+
+def parse_rig(data: Mapping[str, Any], name: str = "rig", source: str = "") -> Rig:
+    """Build a :class:`Rig` from the parsed TOML mapping ``data``."""
+    top = _Section(data, "")
+    linkage = _linkage(top.sub("slider_crank"))
+    differential = _differential(top.sub("differential"))
+    cs_motor = _motor(top.sub("constant_speed_motor"))
+    servo = _motor(top.sub("servo_motor"))
+    controller = _controller(top.sub("controller", {}))
+    gains, test = _gains(top.sub("gains", {}))
+    motions = parse_motions(top.raw("motions"), "motions")
+    for key, spec in motions.items():
+        lo, hi = spec.profile.position_range()
+        tol = 1e-9 + 1e-7 * linkage.stroke
+        if lo < -tol or hi > linkage.stroke + tol:
+            bad = lo if lo < -tol else hi
+            raise InputError(f"motions.{key}.knots", round(bad, 9),
+                             f"the motion leaves the stroke [0, {linkage.stroke:.6g}] m of the "
+                             f"slider-crank (x ranges over [{lo:.6g}, {hi:.6g}] m)")
+    top.raw("name", None)
+    top.finish()
+    return Rig(name=str(data.get("name", name)), linkage=linkage, differential=differential,
+               constant_speed_motor=cs_motor, servo_motor=servo, controller=controller,
+               gains=gains, motions=motions, test_signal_gains=test, source=source)
+
+
+def load_rig(path: str | Path | None = None) -> Rig:
+    """Load a rig from a TOML file; ``None`` loads the bundled thesis rig.
+
+    Raises
+    ------
+    InputError
+        On a missing file, a TOML syntax error, or any invalid value (the message names
+        the field).
+    """
+    if path is None:
+        text = resources.files("hymac.data").joinpath(THESIS_RIG).read_text()
+        source, name = f"(bundled) {THESIS_RIG}", "thesis rig"
+    else:
+        p = Path(path)
+        if not p.is_file():
+            raise InputError("config", str(p), "no such file")
+        text, source, name = p.read_text(), str(p), p.stem
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError("config", source, f"is not valid TOML: {exc}") from None
+    return parse_rig(data, name=name, source=source)

@@ -1,0 +1,91 @@
+"""Data files other tools read: one CSV of time histories per motion and ``summary.json``.
+
+Column names carry their unit (``servo_torque_hybrid_Nm``) so a spreadsheet or pandas
+user needs no separate legend.  Files are written to a temporary name and renamed, so a run
+that fails half way never leaves a truncated file behind, and what was written before the
+failure stays.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["write_json", "write_csv", "motion_table", "atomic_write_text"]
+
+
+def atomic_write_text(path: Path, text: str) -> Path:
+    """Write ``text`` to ``path`` through a temporary file and an atomic rename."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+    return path
+
+
+def _clean(obj):
+    """JSON-safe copy: numpy scalars to Python, non-finite floats to None."""
+    if isinstance(obj, dict):
+        return {str(k): _clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_clean(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _clean(obj.tolist())
+    if isinstance(obj, (np.floating, float)):
+        f = float(obj)
+        return f if math.isfinite(f) else None
+    if isinstance(obj, np.integer):
+        return int(obj)
+    if isinstance(obj, np.bool_):
+        return bool(obj)
+    return obj
+
+
+def write_json(path: Path, data: dict) -> Path:
+    """Write ``data`` as indented JSON (NaN/inf never appear: they become null)."""
+    return atomic_write_text(path, json.dumps(_clean(data), indent=2, allow_nan=False) + "\n")
+
+
+def motion_table(m) -> dict[str, np.ndarray]:
+    """Columns of the per-motion CSV for a :class:`~hymac.analysis.analyse.MotionAnalysis`."""
+    cols = {
+        "t_s": m.t, "x_m": m.x, "v_m_s": m.v, "a_m_s2": m.a, "jerk_m_s3": m.j,
+        "crank_angle_rad": m.theta, "crank_speed_rad_s": m.omega,
+        "crank_acceleration_rad_s2": m.alpha, "crank_singular": m.singular.astype(int),
+        "effective_inertia_kg_m2": m.inertia, "effective_inertia_slope_kg_m2_rad": m.inertia_slope,
+        "crank_torque_Nm": m.crank_torque,
+        "uniform_x_m": m.uniform["x"], "uniform_crank_torque_Nm": m.uniform["crank_torque"],
+    }
+    for name, res in m.arrangements.items():
+        for role, req in (("servo", res.servo), ("constant_motor", res.constant_speed_motor)):
+            if req is None:
+                continue
+            cols[f"{role}_angle_{name}_rad"] = req.angle
+            cols[f"{role}_speed_{name}_rad_s"] = req.speed
+            cols[f"{role}_acceleration_{name}_rad_s2"] = req.acceleration
+            cols[f"{role}_torque_{name}_Nm"] = req.torque
+            cols[f"{role}_power_{name}_W"] = req.power
+        cols[f"differential_loss_{name}_W"] = res.differential_loss
+    return cols
+
+
+def write_csv(path: Path, columns: dict[str, np.ndarray]) -> Path:
+    """Write equal-length columns as CSV with a header row (full float precision)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    names = list(columns)
+    data = np.column_stack([np.asarray(columns[n], float) for n in names])
+    with open(tmp, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(names)
+        for row in data:
+            w.writerow([repr(float(v)) if math.isfinite(v) else "" for v in row])
+    os.replace(tmp, path)
+    return path

@@ -1,0 +1,276 @@
+"""Figures of the inverse analysis, in the manner of the thesis' figures, drawn to be read
+by a machine designer: shared time axes in ms, units on every axis, the three arrangements
+in the same colours everywhere, the servo's continuous rating on torque-speed plots.
+
+Each function takes a :class:`~hymac.analysis.analyse.MotionAnalysis` (or the whole
+result) and returns a matplotlib Figure; :func:`save` writes it as PNG and SVG.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+__all__ = ["designed_motion", "crank_motion", "crank_torque", "separate_inputs",
+           "servo_requirements", "torque_speed", "torques_and_powers", "comparison",
+           "step_study", "save", "ARRANGEMENT_STYLE", "MOTION_TITLES"]
+
+ARRANGEMENT_STYLE = {
+    "programmable": dict(color="#1f77b4", ls="-", label="programmable drive only"),
+    "hybrid": dict(color="#d62728", ls="--", label="hybrid"),
+    "reversed": dict(color="#2ca02c", ls=":", label="reversed"),
+    "constant": dict(color="#7f7f7f", ls="-.", label="constant-speed motor only"),
+}
+MOTION_TITLES = {"rr": "R-R", "rdr": "R-D-R", "rrd": "R-R-D"}
+
+plt.rcParams.update({"figure.dpi": 100, "savefig.dpi": 130, "axes.grid": True,
+                     "grid.alpha": 0.3, "axes.spines.top": False, "axes.spines.right": False,
+                     "font.size": 9, "legend.fontsize": 8, "legend.frameon": False})
+
+
+def _title(m) -> str:
+    return MOTION_TITLES.get(m.name, m.name)
+
+
+def _ms(m):
+    return m.t * 1e3
+
+
+def _knots(ax, m):
+    for tk in m.spec.profile.knot_times:
+        ax.axvline(tk * 1e3, color="0.6", lw=0.6, ls=(0, (2, 3)))
+
+
+def _mark_singular(ax, m, y):
+    if np.any(m.singular):
+        ax.plot(_ms(m)[m.singular], y[m.singular], "x", color="k", ms=6,
+                label="unbounded (dwell singularity)")
+
+
+def designed_motion(m):
+    """Slider displacement, velocity, acceleration and jerk against time, with the motion
+    a constant-speed crank would give (thesis figs. 2.2-2.7)."""
+    fig, axes = plt.subplots(4, 1, figsize=(7, 8), sharex=True)
+    t = _ms(m)
+    axes[0].plot(t, m.x * 1e3, "k", label="designed")
+    axes[0].plot(t, m.uniform["x"] * 1e3, color="0.5", ls=":", label="constant-speed crank")
+    axes[0].legend(loc="upper right")
+    for ax, y, lab in zip(axes, (m.x * 1e3, m.v, m.a, m.j),
+                          ("displacement x [mm]", "velocity [m/s]", "acceleration [m/s²]",
+                           "jerk [m/s³]")):
+        if ax is not axes[0]:
+            ax.plot(t, y, "k")
+        ax.set_ylabel(lab)
+        _knots(ax, m)
+    axes[-1].set_xlabel("time [ms]")
+    fig.suptitle(f"Designed slider motion ({_title(m)}), period {m.period * 1e3:g} ms")
+    fig.tight_layout()
+    return fig
+
+
+def crank_motion(m):
+    """Crank angle, speed and acceleration that make the designed motion (figs. 3.2-3.4)."""
+    fig, axes = plt.subplots(3, 1, figsize=(7, 6.5), sharex=True)
+    t = _ms(m)
+    axes[0].plot(t, np.degrees(m.theta - m.theta[0]), "k")
+    axes[0].set_ylabel("crank angle [deg]")
+    axes[1].plot(t, m.omega, "k", label="required")
+    axes[1].axhline(2 * math.pi * m.revolutions / m.period, color="0.5", ls=":",
+                    label="mean (constant-speed crank)")
+    axes[1].set_ylabel("crank speed [rad/s]")
+    axes[1].legend(loc="best")
+    axes[2].plot(t, m.alpha, "k")
+    _mark_singular(axes[2], m, m.alpha)
+    if np.any(m.singular):
+        axes[2].legend(loc="best")
+    axes[2].set_ylabel("crank accel. [rad/s²]")
+    axes[2].set_xlabel("time [ms]")
+    for ax in axes:
+        _knots(ax, m)
+    fig.suptitle(f"Inverse crank motion ({_title(m)}, method: {m.method})")
+    fig.tight_layout()
+    return fig
+
+
+def crank_torque(m):
+    """Crank torque against crank angle and against crank speed (figs. 3.6-3.8)."""
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(9, 3.8))
+    ang = np.degrees(np.mod(m.theta - m.theta[0], 2 * math.pi * max(1, round(m.revolutions))))
+    order = np.argsort(ang)
+    a1.plot(ang[order], m.crank_torque[order], "k", label="designed motion")
+    a1.plot(np.degrees(np.mod(m.uniform["theta"] - m.uniform["theta"][0], 2 * math.pi)),
+            m.uniform["crank_torque"], color="0.5", ls=":", label="constant-speed crank")
+    a1.set_xlabel("crank angle [deg]")
+    a1.set_ylabel("crank torque T3 [N m]")
+    a1.legend(loc="best")
+    a2.plot(m.omega, m.crank_torque, "k")
+    a2.set_xlabel("crank speed [rad/s]")
+    a2.set_ylabel("crank torque T3 [N m]")
+    for ax in (a1, a2):
+        ax.axhline(0, color="0.3", lw=0.6)
+    fig.suptitle(f"Crank torque ({_title(m)}): T3 = J θ̈ + ½ J′ θ̇²")
+    fig.tight_layout()
+    return fig
+
+
+def separate_inputs(m, arrangement: str = "hybrid"):
+    """The crank angle and its two parts from the two inputs (figs. 3.9-3.11)."""
+    res = m.arrangements[arrangement]
+    fig, ax = plt.subplots(figsize=(7, 3.8))
+    t = _ms(m)
+    ax.plot(t, m.theta - m.theta[0], "k", label="total crank θ3")
+    ax.plot(t, res.crank_share_constant, color="#d62728", ls="--",
+            label=f"constant-speed motor share k1·θ1 (w1 = {res.constant_speed:.4g} rad/s)")
+    ax.plot(t, res.crank_share_servo, color="#1f77b4", ls="-.", label="servo share k2·θ2")
+    ax.set_xlabel("time [ms]")
+    ax.set_ylabel("crank angle [rad]")
+    ax.legend(loc="upper left")
+    _knots(ax, m)
+    fig.suptitle(f"Separate crank inputs ({_title(m)}, {arrangement})")
+    fig.tight_layout()
+    return fig
+
+
+def servo_requirements(m):
+    """Servo speed, torque and power of each arrangement (figs. 7.9, 7.11, 7.12)."""
+    fig, axes = plt.subplots(3, 1, figsize=(7, 7), sharex=True)
+    t = _ms(m)
+    for name, res in m.arrangements.items():
+        if res.servo is None:
+            continue
+        st = ARRANGEMENT_STYLE[name]
+        axes[0].plot(t, res.servo.speed, **st)
+        axes[1].plot(t, res.servo.torque, **st)
+        axes[2].plot(t, res.servo.power, **st)
+    for ax, lab in zip(axes, ("servo speed θ̇2 [rad/s]", "servo torque T2 [N m]",
+                              "servo power P2 [W]")):
+        ax.set_ylabel(lab)
+        ax.axhline(0, color="0.3", lw=0.6)
+        _knots(ax, m)
+    axes[0].legend(loc="best")
+    axes[-1].set_xlabel("time [ms]")
+    fig.suptitle(f"Servo-motor requirements ({_title(m)})")
+    fig.tight_layout()
+    return fig
+
+
+def torque_speed(m, rated_torque: float | None = None, rated_speed: float | None = None):
+    """Four-quadrant servo torque-speed diagram of each arrangement against the servo's
+    continuous rating (figs. 7.8, 7.10)."""
+    fig, ax = plt.subplots(figsize=(6.5, 5))
+    for name, res in m.arrangements.items():
+        if res.servo is None:
+            continue
+        s = res.servo
+        ax.plot(np.append(s.speed, s.speed[0]), np.append(s.torque, s.torque[0]),
+                **ARRANGEMENT_STYLE[name])
+    if rated_torque and rated_speed:
+        box_w = [-rated_speed, rated_speed, rated_speed, -rated_speed, -rated_speed]
+        box_t = [rated_torque, rated_torque, -rated_torque, -rated_torque, rated_torque]
+        ax.plot(box_w, box_t, color="0.4", lw=1.0,
+                label=f"continuous rating ±{rated_torque:g} N m, ±{rated_speed:.0f} rad/s")
+    ax.axhline(0, color="0.2", lw=0.8)
+    ax.axvline(0, color="0.2", lw=0.8)
+    ax.set_xlabel("servo speed θ̇2 [rad/s]")
+    ax.set_ylabel("servo torque T2 [N m]")
+    for txt, (px, py) in zip(("I", "II", "III", "IV"),
+                             ((0.97, 0.97), (0.03, 0.97), (0.03, 0.03), (0.97, 0.03))):
+        ax.text(px, py, txt, transform=ax.transAxes, ha="right" if px > 0.5 else "left",
+                va="top" if py > 0.5 else "bottom", color="0.5", fontsize=11)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2)
+    ax.set_title(f"Servo torque-speed, four quadrants ({_title(m)})")
+    fig.tight_layout()
+    return fig
+
+
+def torques_and_powers(m, arrangement: str = "hybrid"):
+    """Motor torques T1, T2 with crank torque T3, and the power flows P1, P2, P3 into the
+    differential (figs. 6.2-6.7)."""
+    res = m.arrangements[arrangement]
+    fig, axes = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    t = _ms(m)
+    if res.constant_speed_motor is not None:
+        axes[0].plot(t, res.constant_speed_motor.torque, color="#d62728", ls="--",
+                     label="T1 constant-speed motor")
+        axes[1].plot(t, res.constant_speed_motor.power, color="#d62728", ls="--",
+                     label="P1 constant-speed motor")
+    if res.servo is not None:
+        axes[0].plot(t, res.servo.torque, color="#1f77b4", ls="-.", label="T2 servo")
+        axes[1].plot(t, res.servo.power, color="#1f77b4", ls="-.", label="P2 servo")
+    axes[0].plot(t, m.crank_torque, "k", label="T3 crank (required)")
+    axes[1].plot(t, m.crank_torque * m.omega, "k", label="P3 to the crank")
+    axes[0].set_ylabel("torque [N m]")
+    axes[1].set_ylabel("power [W]")
+    axes[1].set_xlabel("time [ms]")
+    for ax in axes:
+        ax.axhline(0, color="0.3", lw=0.6)
+        ax.legend(loc="best")
+        _knots(ax, m)
+    fig.suptitle(f"Torques and power flow ({_title(m)}, {arrangement})")
+    fig.tight_layout()
+    return fig
+
+
+def comparison(result):
+    """Servo figures of every motion and arrangement side by side (thesis 7.4 table)."""
+    figures = (("peak power [W]", lambda s: np.max(np.abs(s.power))),
+               ("RMS torque [N m]", lambda s: s.torque_rms),
+               ("peak torque [N m]", lambda s: np.max(np.abs(s.torque))),
+               ("peak speed [rad/s]", lambda s: np.max(np.abs(s.speed))))
+    names = list(result.motions)
+    arrs = [a for a in ("programmable", "hybrid", "reversed")
+            if any(a in m.arrangements for m in result.motions.values())]
+    fig, axes = plt.subplots(1, len(figures), figsize=(12, 3.6))
+    width = 0.8 / max(1, len(arrs))
+    x = np.arange(len(names))
+    for ax, (label, f) in zip(axes, figures):
+        for i, a in enumerate(arrs):
+            vals = [f(result.motions[n].arrangements[a].servo) if a in result.motions[n].arrangements
+                    else np.nan for n in names]
+            st = ARRANGEMENT_STYLE[a]
+            ax.bar(x + (i - (len(arrs) - 1) / 2) * width, vals, width, color=st["color"],
+                   label=st["label"])
+        ax.set_xticks(x, [MOTION_TITLES.get(n, n) for n in names])
+        ax.set_title(label)
+        ax.set_yscale("log")
+    axes[0].legend(loc="upper left")
+    fig.suptitle("Servo-motor requirements: programmable vs hybrid vs reversed (log scale)")
+    fig.tight_layout()
+    return fig
+
+
+def step_study(m):
+    """Peak figures against the sampling step for a singular (dwell) motion."""
+    st = m.step_study
+    fig, ax = plt.subplots(figsize=(6, 4))
+    steps = np.array(st["step_s"]) * 1e3
+    for key, label in (("peak_crank_acceleration_rad_s2", "peak crank accel. [rad/s²]"),
+                       ("peak_crank_torque_Nm", "peak crank torque [N m]"),
+                       ("peak_servo_power_W", "peak hybrid servo power [W]")):
+        p = st.get(f"{key}_exponent")
+        ax.loglog(steps, st[key], "o-", label=label + (f"  (∝ Δt^{p:.2f})" if p is not None else ""))
+    ax.set_xlabel("sampling step Δt [ms]")
+    ax.invert_xaxis()
+    ax.legend(loc="best")
+    ax.set_title(f"{_title(m)}: peaks depend on the step — the dwell singularity")
+    fig.tight_layout()
+    return fig
+
+
+def save(fig, out_dir: Path, stem: str) -> list[Path]:
+    """Write ``fig`` as ``stem.png`` and ``stem.svg`` in ``out_dir`` and close it."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for ext in ("png", "svg"):
+        p = out_dir / f"{stem}.{ext}"
+        fig.savefig(p)
+        paths.append(p)
+    plt.close(fig)
+    return paths

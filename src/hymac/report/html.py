@@ -1,0 +1,146 @@
+"""The self-contained HTML report of ``hymac analyse``: figures embedded as PNG (data URIs),
+tables of the servo and constant-speed motor requirements, the arrangement comparison with
+ratios, and every warning — readable offline, mailable as one file."""
+
+from __future__ import annotations
+
+import base64
+import html
+from pathlib import Path
+
+from hymac.report.figures import ARRANGEMENT_STYLE, MOTION_TITLES
+
+__all__ = ["render_report"]
+
+_CSS = """
+body{font-family:system-ui,-apple-system,Segoe UI,Helvetica,Arial,sans-serif;max-width:1100px;
+margin:2em auto;padding:0 1em;color:#222;line-height:1.45}
+h1{font-size:1.6em;border-bottom:2px solid #333}h2{margin-top:2em;border-bottom:1px solid #aaa}
+table{border-collapse:collapse;margin:0.6em 0;font-size:0.9em}
+td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}th{background:#f2f2f2}
+td:first-child,th:first-child{text-align:left}
+.warn{background:#fff4e5;border-left:4px solid #f0a030;padding:0.4em 0.8em;margin:0.3em 0}
+.ok{background:#eef8ee;border-left:4px solid #3a3;padding:0.4em 0.8em}
+figure{margin:1em 0}figure img{max-width:100%;border:1px solid #eee}
+figcaption{font-size:0.85em;color:#555}code{background:#f4f4f4;padding:0 3px}
+.small{font-size:0.85em;color:#555}
+"""
+
+
+def _img(path: Path, caption: str) -> str:
+    data = base64.b64encode(Path(path).read_bytes()).decode()
+    return (f'<figure><img alt="{html.escape(caption)}" src="data:image/png;base64,{data}">'
+            f"<figcaption>{html.escape(caption)} (also <code>{html.escape(Path(path).with_suffix('.svg').name)}</code>)"
+            "</figcaption></figure>")
+
+
+def _f(v, digits=4) -> str:
+    if v is None:
+        return "–"
+    if isinstance(v, float):
+        return f"{v:.{digits}g}"
+    return html.escape(str(v))
+
+
+def _table(header, rows) -> str:
+    h = "".join(f"<th>{html.escape(c)}</th>" for c in header)
+    body = "".join("<tr>" + "".join(f"<td>{_f(c)}</td>" for c in r) + "</tr>" for r in rows)
+    return f"<table><tr>{h}</tr>{body}</table>"
+
+
+def _rig_table(rig) -> str:
+    d, lk = rig.differential, rig.linkage
+    rows = [
+        ("crank radius r [m]", lk.crank_radius), ("rod length l [m]", lk.rod_length),
+        ("offset y [m]", lk.offset), ("stroke [m]", lk.stroke),
+        ("basic ratio ρ [-]", d.basic_ratio), ("belt ratio g [-]", d.belt_ratio),
+        ("servo reduction 1/ρ [-]", d.servo_reduction),
+        ("casing reduction 1/((1-ρ)g) [-]", d.casing_reduction),
+        ("annulus inertia J_a [kg m²]", d.annulus_inertia),
+        ("differential efficiency η [-]", d.efficiency),
+        ("constant-speed motor inertia J_m [kg m²]", rig.constant_speed_motor.inertia),
+        ("servo inertia J_s [kg m²]", rig.servo_motor.inertia),
+        ("servo rated torque [N m]", rig.servo_motor.rated_torque),
+        ("servo rated speed [rad/s]", rig.servo_motor.rated_speed),
+    ]
+    return _table(("parameter", "value"), rows)
+
+
+def _requirements_table(m) -> str:
+    rows = []
+    for name, res in m.arrangements.items():
+        for role, req in (("servo", res.servo), ("constant-speed motor", res.constant_speed_motor)):
+            if req is None:
+                continue
+            q = req.metrics()
+            rows.append((f"{ARRANGEMENT_STYLE[name]['label']} — {role}",
+                         q["torque_Nm"]["min"], q["torque_Nm"]["max"], q["torque_Nm"]["rms"],
+                         q["speed_rad_s"]["min"], q["speed_rad_s"]["max"],
+                         q["power_W"]["min"], q["power_W"]["max"],
+                         q["energy_J"]["motoring"], q["energy_J"]["regenerating"]))
+    return _table(("drive", "T min [N m]", "T max [N m]", "T rms [N m]", "w min [rad/s]",
+                   "w max [rad/s]", "P min [W]", "P max [W]", "E motoring [J]",
+                   "E regenerating [J]"), rows)
+
+
+def _comparison_table(comp) -> str:
+    rows = [(ARRANGEMENT_STYLE[k]["label"], r["peak_torque_Nm"], r["peak_torque_ratio"],
+             r["rms_torque_Nm"], r["rms_torque_ratio"], r["peak_speed_rad_s"],
+             r["peak_speed_ratio"], r["peak_power_W"], r["peak_power_ratio"])
+            for k, r in comp.items()]
+    return _table(("servo in", "peak T [N m]", "× prog.", "rms T [N m]", "× prog.",
+                   "peak w [rad/s]", "× prog.", "peak |P| [W]", "× prog."), rows)
+
+
+def render_report(result, figure_paths: dict, out: Path, command: str) -> Path:
+    """Write ``report.html`` into ``out``.
+
+    Parameters
+    ----------
+    result : AnalysisResult
+    figure_paths : dict
+        ``{motion: [(png_path, caption), ...], "_all": [...]}``.
+    out : Path
+        Results folder.
+    command : str
+        The command line that reproduces the report.
+    """
+    from hymac.report.data import atomic_write_text
+    from hymac.analysis.analyse import comparison
+
+    rig = result.rig
+    parts = [f"<!doctype html><html><head><meta charset='utf-8'><title>hymac — {html.escape(rig.name)}"
+             f"</title><style>{_CSS}</style></head><body>",
+             f"<h1>hymac analysis — {html.escape(rig.name)}</h1>",
+             f"<p class='small'>Source: <code>{html.escape(rig.source)}</code>. Reproduce with "
+             f"<code>{html.escape(command)}</code>. Data: <code>summary.json</code> and one CSV per "
+             "motion in this folder. Sign conventions: torques and powers are those the motors "
+             "deliver (P &gt; 0 motoring, &lt; 0 regenerating); regenerated energy is given as a "
+             "positive number.</p>",
+             "<h2>Machine</h2>", _rig_table(rig)]
+    for fig, cap in figure_paths.get("_all", []):
+        parts.append(_img(fig, cap))
+    for name, m in result.motions.items():
+        title = MOTION_TITLES.get(name, name)
+        parts.append(f"<h2>Motion {html.escape(title)} — period {m.period * 1e3:g} ms, "
+                     f"{len(m.t)} samples, crank {m.revolutions:g} rev/cycle</h2>")
+        if m.warnings:
+            parts.extend(f"<div class='warn'>⚠ {html.escape(w)}</div>" for w in m.warnings)
+        else:
+            parts.append("<div class='ok'>No feasibility warnings: the motion is continuous in "
+                         "acceleration and the crank acceleration is bounded.</div>")
+        parts.append("<h3>Servo requirements compared</h3>")
+        parts.append(_comparison_table(comparison(m)))
+        parts.append("<h3>Every drive</h3>")
+        parts.append(_requirements_table(m))
+        for fig, cap in figure_paths.get(name, []):
+            parts.append(_img(fig, cap))
+    parts.append("<h2>Method</h2><p class='small'>Slider motion x(t) from segmented polynomials "
+                 "(thesis eq. 2.6-2.13); crank motion by the closed-form inverse kinematics "
+                 "(eq. 3.5, half-angle form) with θ̇ = ẋ/x′(θ), θ̈ = (ẍ − x″θ̇²)/x′(θ) and their limits "
+                 "at the dead centres; crank torque T3 = J(θ)θ̈ + ½J′(θ)θ̇² with J = J_c + m_a r² + "
+                 "m_b x′² (eq. 4.2); input split θ̇3 = k1θ̇1 + k2θ̇2 (eq. 4.5, 6.1); member torques from "
+                 "T1 + T2 + T3 = 0 and the power balance (eq. 6.2-6.4), never divided by θ̇3, so dwells "
+                 "are handled as in thesis 6.3.3; motor torque = own inertia × acceleration + "
+                 "reflected member torque.</p></body></html>")
+    return atomic_write_text(Path(out) / "report.html", "\n".join(parts))
