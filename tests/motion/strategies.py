@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
+from hypothesis import assume
 from hypothesis import strategies as st
 
-finite_floats = dict(allow_nan=False, allow_infinity=False)
+finite_floats = dict(allow_nan=False, allow_infinity=False, allow_subnormal=False)
 
 
 @st.composite
@@ -27,6 +28,5 @@ def knot_tables(draw, n_knots=None, periodic=False, width=4):
     k = np.column_stack([t, np.array(vals)])
     # cumsum of positive steps stays increasing, but adding t0 can merge two times
     # in round-off; such a table is invalid input, not a property counterexample.
-    from hypothesis import assume
     assume(np.all(np.diff(k[:, 0]) > 0))
     return k
