@@ -1,0 +1,124 @@
+"""Parsing and checking of the constitutive-relation expressions of a bond graph.
+
+Every modulus, source value and nonlinear constitutive relation is a sympy expression.
+Users may give it as a number, a string (``"Kg2*(theta_c - theta2)"``) or a sympy
+expression.  Strings are parsed with a restricted namespace so that names such as ``I``,
+``E``, ``S`` or ``Q`` are plain symbols (sympy would otherwise read ``I`` as the imaginary
+unit), while the usual functions (``sin``, ``sqrt``, ``exp``, ...) and ``pi`` keep their
+meaning.
+
+The free symbols an expression may use are
+
+* parameters of the graph (``[parameters]`` of the TOML form),
+* signals (the named outputs of sensors, integrators and signal expressions),
+* ``t``, the time [s] (sources and signal expressions only),
+* the element's own port variable when it gives a nonlinear relation
+  (``f`` or ``e`` for an R, ``p`` for an I, ``q`` for a C; appendix 4, table A.4.1).
+"""
+
+from __future__ import annotations
+
+import keyword
+import re
+
+import sympy as sp
+from sympy.parsing.sympy_parser import parse_expr, standard_transformations
+
+from hymac.errors import InputError
+
+__all__ = ["Expression", "as_expression", "check_name", "free_names", "TIME"]
+
+Expression = sp.Expr
+"""Type of every constitutive expression (a sympy expression)."""
+
+TIME = sp.Symbol("t", real=True)
+"""The time symbol ``t`` [s]."""
+
+_FUNCTIONS = (
+    "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sinh", "cosh", "tanh",
+    "exp", "log", "sqrt", "Abs", "sign", "Min", "Max", "Piecewise", "Heaviside",
+)
+_GLOBALS: dict[str, object] = {name: getattr(sp, name) for name in _FUNCTIONS}
+_GLOBALS.update(
+    {"pi": sp.pi, "Integer": sp.Integer, "Float": sp.Float, "Rational": sp.Rational,
+     "Symbol": sp.Symbol, "abs": sp.Abs}
+)
+_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+_RESERVED = set(_GLOBALS) | {"t"}
+
+
+def check_name(field: str, name: object) -> str:
+    """Return ``name`` if it can name an element, bond, signal or parameter.
+
+    Names become sympy symbols and Python identifiers in generated code, so they must be
+    identifiers, not Python keywords and not one of the function names of the expression
+    language (``sin``, ``pi``...) nor ``t``.
+
+    Raises
+    ------
+    hymac.errors.InputError
+        If the name is not usable.
+    """
+    if not isinstance(name, str) or not _NAME.match(name):
+        raise InputError(field, name, "must be an identifier (letters, digits, _; not starting with a digit)")
+    if keyword.iskeyword(name) or name in _RESERVED:
+        raise InputError(field, name, "is reserved (a Python keyword, a function of the expression language or t)")
+    return name
+
+
+def symbol(name: str) -> sp.Symbol:
+    """The real sympy symbol used for ``name`` everywhere in hymac.bondgraph."""
+    if name == "t":
+        return TIME
+    return sp.Symbol(name, real=True)
+
+
+def as_expression(field: str, value: object) -> sp.Expr:
+    """Convert a number, a string or a sympy expression into a sympy expression.
+
+    Parameters
+    ----------
+    field : str
+        Dotted name of the field being converted, used in error messages.
+    value : float, int, str or sympy.Expr
+        The expression.
+
+    Returns
+    -------
+    sympy.Expr
+        With every free name a real symbol.
+
+    Raises
+    ------
+    hymac.errors.InputError
+        If the value is a bool, not parseable, or not a scalar expression.
+    """
+    if isinstance(value, bool) or value is None:
+        raise InputError(field, value, "must be a number, an expression string or a sympy expression")
+    if isinstance(value, (int, float)):
+        expr = sp.Float(value) if isinstance(value, float) else sp.Integer(value)
+    elif isinstance(value, str):
+        text = value.strip()
+        if not text:
+            raise InputError(field, value, "must not be empty")
+        local: dict[str, object] = {}
+        for tok in set(re.findall(r"[A-Za-z_][A-Za-z0-9_]*", text)):
+            if tok not in _GLOBALS:
+                local[tok] = symbol(tok)
+        try:
+            expr = parse_expr(text, local_dict=local, global_dict=dict(_GLOBALS),
+                              transformations=standard_transformations, evaluate=True)
+        except Exception as exc:  # sympy raises many types (SyntaxError, TypeError, TokenError)
+            raise InputError(field, value, f"is not a valid expression ({type(exc).__name__})") from None
+    elif isinstance(value, sp.Basic):
+        expr = value.xreplace({s: symbol(s.name) for s in value.free_symbols if isinstance(s, sp.Symbol)})
+    else:
+        raise InputError(field, value, "must be a number, an expression string or a sympy expression")
+    if not isinstance(expr, sp.Expr) or expr.has(sp.I) or expr.has(sp.zoo, sp.oo, sp.nan):
+        raise InputError(field, value, "must be a finite real scalar expression")
+    return expr
+
+
+def free_names(expr: sp.Expr) -> set[str]:
+    """Names of the free symbols of ``expr``."""
+    return {s.name for s in expr.free_symbols}
