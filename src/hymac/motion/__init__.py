@@ -24,7 +24,7 @@ from hymac.motion.laws import (
     quintic_coefficients,
     simple_harmonic,
 )
-from hymac.motion.presets import THESIS_MOTIONS, thesis_motion, thesis_numerical_step
+from hymac.motion.presets import THESIS_MOTIONS, thesis_knots, thesis_motion, thesis_numerical_step
 from hymac.motion.profile import Discontinuity, MotionProfile, MotionSample
 from hymac.motion.segments import CamSegment, ConstantVelocity, Dwell, PolynomialSegment
 
@@ -50,5 +50,6 @@ __all__ = [
     "evaluate_knots_batch",
     "THESIS_MOTIONS",
     "thesis_motion",
+    "thesis_knots",
     "thesis_numerical_step",
 ]

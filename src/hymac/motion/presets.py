@@ -15,10 +15,12 @@ import tomllib
 from functools import lru_cache
 from importlib import resources
 
+import numpy as np
+
 from hymac.errors import InputError
 from hymac.motion.profile import MotionProfile
 
-__all__ = ["THESIS_MOTIONS", "thesis_motion", "thesis_numerical_step"]
+__all__ = ["THESIS_MOTIONS", "thesis_motion", "thesis_knots", "thesis_numerical_step"]
 
 #: Names of the thesis motions.
 THESIS_MOTIONS = ("rr", "rdr", "rrd")
@@ -54,6 +56,13 @@ def thesis_motion(name: str) -> MotionProfile:
     """
     period, knots, _ = _motion_table(name)
     return MotionProfile.from_knots(knots, period, name=f"motions.{name}.knots")
+
+
+def thesis_knots(name: str) -> np.ndarray:
+    """The knot table of motion ``name``: shape (n, 4), rows (t [s], x [m], v [m/s],
+    a [m/s^2]) — e.g. as the base of a batch of perturbed designs for
+    :func:`hymac.motion.batch.evaluate_knots_batch`. A new array on every call."""
+    return np.array(_motion_table(name)[1])
 
 
 def thesis_numerical_step(name: str) -> float:
