@@ -1,0 +1,151 @@
+"""Servo requirements of many drive-train designs at once (sweeps, optimisers).
+
+For a fixed crank motion (theta_3, w_3, alpha_3 and the crank torque T_3 on an equally
+spaced grid over one period) and B hybrid drive trains (rho, g, J_a, J_m, J_s, w_1 per
+design), every servo and constant-speed motor figure of :mod:`hymac.analysis.requirements`
+is computed in one fused pass per design — the same equations as
+:func:`hymac.analysis.split.analyse_arrangement` with a lossless differential::
+
+    w_2 = (w_3 - (1 - rho) g w_1) / rho,  alpha_2 = alpha_3 / rho
+    T_2 = J_s alpha_2 + rho T_3,          T_1 = (1 - rho) g T_3,   P = T w
+
+The compiled kernel (numba, parallel over designs) and the numpy fallback give the same
+numbers; :func:`servo_requirements_batch` picks the kernel unless ``engine="numpy"``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from hymac.errors import InputError
+
+__all__ = ["FIGURES", "servo_requirements_batch"]
+
+#: Names of the per-design figures returned (units in the names).
+FIGURES = ("servo_torque_min_Nm", "servo_torque_max_Nm", "servo_torque_rms_Nm",
+           "servo_speed_min_rad_s", "servo_speed_max_rad_s", "servo_power_min_W",
+           "servo_power_max_W", "servo_energy_motoring_J", "servo_energy_regenerating_J",
+           "constant_torque_min_Nm", "constant_torque_max_Nm", "constant_torque_rms_Nm",
+           "constant_power_max_W", "constant_speed_rad_s")
+
+_kernel = None
+
+
+def _compiled():
+    global _kernel
+    if _kernel is None:
+        import numba
+
+        @numba.njit(parallel=True, cache=True, fastmath=False)
+        def kernel(omega3, alpha3, torque3, dt, rho, g, js, w1, out):
+            n = omega3.shape[0]
+            for b in numba.prange(rho.shape[0]):
+                k1 = (1.0 - rho[b]) * g[b]
+                inv = 1.0 / rho[b]
+                tmin = 1e300; tmax = -1e300; t2sum = 0.0
+                wmin = 1e300; wmax = -1e300
+                pmin = 1e300; pmax = -1e300; emot = 0.0; eregen = 0.0
+                cmin = 1e300; cmax = -1e300; c2sum = 0.0
+                for i in range(n):
+                    w2 = (omega3[i] - k1 * w1[b]) * inv
+                    t2 = js[b] * alpha3[i] * inv + rho[b] * torque3[i]
+                    p2 = t2 * w2
+                    t1 = k1 * torque3[i]
+                    tmin = min(tmin, t2); tmax = max(tmax, t2); t2sum += t2 * t2
+                    wmin = min(wmin, w2); wmax = max(wmax, w2)
+                    pmin = min(pmin, p2); pmax = max(pmax, p2)
+                    if p2 > 0.0:
+                        emot += p2
+                    else:
+                        eregen -= p2
+                    cmin = min(cmin, t1); cmax = max(cmax, t1); c2sum += t1 * t1
+                out[b, 0] = tmin; out[b, 1] = tmax; out[b, 2] = math.sqrt(t2sum / n)
+                out[b, 3] = wmin; out[b, 4] = wmax; out[b, 5] = pmin; out[b, 6] = pmax
+                out[b, 7] = emot * dt; out[b, 8] = eregen * dt
+                out[b, 9] = cmin; out[b, 10] = cmax; out[b, 11] = math.sqrt(c2sum / n)
+                out[b, 12] = max(cmax * w1[b], cmin * w1[b]); out[b, 13] = w1[b]
+        _kernel = kernel
+    return _kernel
+
+
+def _numpy(omega3, alpha3, torque3, dt, rho, g, js, w1, chunk=4096):
+    out = np.empty((rho.shape[0], len(FIGURES)))
+    for s in range(0, rho.shape[0], chunk):
+        sl = slice(s, s + chunk)
+        r, k1, j, w = rho[sl, None], ((1.0 - rho[sl]) * g[sl])[:, None], js[sl, None], w1[sl, None]
+        w2 = (omega3 - k1 * w) / r
+        t2 = j * alpha3 / r + r * torque3
+        p2 = t2 * w2
+        t1 = k1 * torque3
+        o = out[sl]
+        o[:, 0], o[:, 1] = t2.min(1), t2.max(1)
+        o[:, 2] = np.sqrt(np.mean(t2 * t2, axis=1))
+        o[:, 3], o[:, 4] = w2.min(1), w2.max(1)
+        o[:, 5], o[:, 6] = p2.min(1), p2.max(1)
+        o[:, 7] = np.clip(p2, 0, None).sum(1) * dt
+        o[:, 8] = np.clip(-p2, 0, None).sum(1) * dt
+        o[:, 9], o[:, 10] = t1.min(1), t1.max(1)
+        o[:, 11] = np.sqrt(np.mean(t1 * t1, axis=1))
+        o[:, 12] = np.maximum(o[:, 10] * w[:, 0], o[:, 9] * w[:, 0])
+        o[:, 13] = w[:, 0]
+    return out
+
+
+def servo_requirements_batch(omega3, alpha3, crank_torque, period, revolutions, *,
+                             basic_ratio, belt_ratio, servo_inertia, constant_speed=None,
+                             engine: str = "numba") -> dict[str, np.ndarray]:
+    """Hybrid-arrangement figures for B drive trains and one crank motion.
+
+    Parameters
+    ----------
+    omega3, alpha3, crank_torque : ndarray, shape (n,)
+        Crank speed, acceleration and torque on n equally spaced samples of one period
+        (end point excluded). [rad/s, rad/s^2, N m]
+    period : float
+        Cycle time. [s]
+    revolutions : float
+        Crank turns per cycle. [-]
+    basic_ratio, belt_ratio, servo_inertia : array_like, shape (B,) or scalar
+        rho [-], g [-], J_s [kg m^2] per design.  (J_a and J_m load only the
+        constant-speed motor, whose speed is constant in the inverse analysis.)
+    constant_speed : array_like or None
+        w_1 per design; None = the ideal w_1 = 2 pi n / (period (1 - rho) g). [rad/s]
+    engine : {"numba", "numpy"}
+        Compiled kernel or the numpy fallback (same numbers).
+
+    Returns
+    -------
+    dict
+        One array of shape (B,) per name in :data:`FIGURES`.
+    """
+    omega3, alpha3, torque3 = (np.ascontiguousarray(a, dtype=float) for a in
+                               (omega3, alpha3, crank_torque))
+    if not (omega3.shape == alpha3.shape == torque3.shape) or omega3.ndim != 1:
+        raise InputError("omega3", omega3.shape, "crank arrays must be 1-D and of equal length")
+    rho, g, js = np.broadcast_arrays(*(np.atleast_1d(np.asarray(v, float)) for v in
+                                       (basic_ratio, belt_ratio, servo_inertia)))
+    rho, g, js = (np.ascontiguousarray(v) for v in (rho, g, js))
+    for name, v in (("basic_ratio", rho), ("belt_ratio", g), ("servo_inertia", js)):
+        if not np.all(np.isfinite(v)):
+            raise InputError(name, float(v[~np.isfinite(v)][0]), "must be finite")
+    if np.any((rho == 0) | (rho == 1)):
+        raise InputError("basic_ratio", 0.0 if np.any(rho == 0) else 1.0, "must not be 0 or 1")
+    if np.any(g <= 0):
+        raise InputError("belt_ratio", float(g[g <= 0][0]), "must be > 0")
+    if np.any(js < 0):
+        raise InputError("servo_inertia", float(js[js < 0][0]), "must be >= 0 kg m^2")
+    if constant_speed is None:
+        w1 = 2.0 * math.pi * revolutions / (period * (1.0 - rho) * g)
+    else:
+        w1 = np.ascontiguousarray(np.broadcast_to(np.asarray(constant_speed, float), rho.shape))
+    dt = period / omega3.shape[0]
+    if engine == "numba":
+        out = np.empty((rho.shape[0], len(FIGURES)))
+        _compiled()(omega3, alpha3, torque3, dt, rho, g, js, w1, out)
+    elif engine == "numpy":
+        out = _numpy(omega3, alpha3, torque3, dt, rho, g, js, w1)
+    else:
+        raise InputError("engine", engine, "must be 'numba' or 'numpy'")
+    return {name: out[:, i] for i, name in enumerate(FIGURES)}

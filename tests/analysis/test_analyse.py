@@ -1,0 +1,128 @@
+"""The inverse analysis of the thesis rig against the thesis' published numbers and the
+physical invariants (chapters 2, 3, 6.3, 7.4, 9.2)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from hymac.analysis.analyse import analyse, analyse_motion
+from hymac.config import load_rig
+from hymac.errors import InputError
+
+RPM = 2 * math.pi / 60
+
+
+@pytest.fixture(scope="module")
+def rig():
+    return load_rig()
+
+
+@pytest.fixture(scope="module")
+def result(rig):
+    return analyse(rig)
+
+
+def test_initial_crank_speeds_match_the_constant_speed_design(result):
+    # thesis 2.3.1-2.3.2: the initial slider acceleration equals that of a crank turning at
+    # 200 rpm (R-R, 34.2 m/s^2) or 100 rpm (R-D-R, R-R-D, 8.56 m/s^2), so the required crank
+    # speed at t = 0 (bottom dead centre) is that speed: w = sqrt(a0 / (r (1 + r/l))).
+    assert result.motions["rr"].omega[0] == pytest.approx(200 * RPM, rel=2e-3)
+    assert result.motions["rdr"].omega[0] == pytest.approx(100 * RPM, rel=2e-3)
+    assert result.motions["rrd"].omega[0] == pytest.approx(100 * RPM, rel=2e-3)
+
+
+def test_one_crank_turn_per_cycle_and_ideal_motor_speed(result):
+    for name, w1 in (("rr", 150.6), ("rdr", 75.3), ("rrd", 75.3)):
+        m = result.motions[name]
+        assert m.revolutions == pytest.approx(1.0)
+        assert m.arrangements["hybrid"].constant_speed == pytest.approx(w1, abs=0.05)
+        # the servo command is periodic: zero mean servo speed
+        assert np.mean(m.arrangements["hybrid"].servo.speed) == pytest.approx(0.0, abs=1e-6)
+
+
+def test_servo_angle_closes_the_cycle(result):
+    for m in result.motions.values():
+        servo = m.arrangements["hybrid"].servo
+        w_end = servo.speed[-1]
+        # theta2 at the period (extrapolated one step) returns to theta2(0)
+        assert servo.angle[-1] + w_end * servo.step == pytest.approx(servo.angle[0], abs=2e-3)
+
+
+@pytest.mark.parametrize("name", ["rr", "rdr", "rrd"])
+def test_power_balance_lossless(result, name):
+    # P1 + P2 (motors) = d/dt of the kinetic energy: J2 w2 alpha2 + w3 T3 (T3 = J a + J'w^2/2)
+    m = result.motions[name]
+    h = m.arrangements["hybrid"]
+    p_motors = h.servo.power + h.constant_speed_motor.power
+    dke = h.servo.inertia * h.servo.speed * h.servo.acceleration + m.omega * m.crank_torque
+    assert np.allclose(p_motors, dke, atol=1e-9 * np.max(np.abs(dke)))
+    # the differential itself is lossless: P_casing + P_sleeve + P_shaft = 0
+    assert np.allclose(h.differential_loss, 0.0, atol=1e-9 * np.max(np.abs(dke)))
+
+
+def test_energy_per_cycle_sums_to_zero_for_the_smooth_motion(result):
+    # over a periodic cycle with no losses and no load the motors return what they give
+    m = result.motions["rr"]
+    h = m.arrangements["hybrid"]
+    net = sum(r.energy_motoring - r.energy_regenerating for r in (h.servo, h.constant_speed_motor))
+    gross = sum(r.energy_motoring for r in (h.servo, h.constant_speed_motor))
+    assert abs(net) < 1e-6 * gross
+
+
+def test_dwell_motions_are_flagged_singular_rr_is_not(result):
+    assert not result.motions["rr"].singularities
+    rdr = result.motions["rdr"]
+    times = sorted(s.time for s in rdr.singularities)
+    assert times == pytest.approx([0.275, 0.325])         # thesis table 2.2, 50 ms dwell at TDC
+    assert all(s.dead_centre == "inner" for s in rdr.singularities)
+    rrd = result.motions["rrd"]
+    assert [s.time for s in rrd.singularities] == pytest.approx([0.54])  # 60 ms dwell at BDC
+    for m in (rdr, rrd):
+        assert any("unbounded" in w for w in m.warnings)
+        assert any(w.startswith("cure:") for w in m.warnings)
+        # the peak crank acceleration grows as the step shrinks, about as step^-0.5
+        p = m.step_study["peak_crank_acceleration_rad_s2_exponent"]
+        assert -0.7 < p < -0.3
+
+
+def test_rrd_speed_step_when_leaving_the_dwell_is_reported(result):
+    # table 2.3: the final dwell ends with a = 0, the next cycle starts with a = 8.56 m/s^2
+    assert any("acceleration jumps" in w for w in result.motions["rrd"].warnings)
+
+
+def test_thesis_conclusions_of_section_7_4_and_9_2(rig):
+    # 9.2 table: hybrid servo requirement "Reduced" for R-R, "Doubled" for R-D-R,
+    # "Increased" for R-R-D; reversed "Not good" (requirements increased several times).
+    # Compared at the thesis' own sampling step (the dwell peaks depend on it).
+    ratio = {}
+    for name, spec in rig.motions.items():
+        n = int(round(spec.profile.period / spec.numerical_step))
+        m = analyse_motion(rig, spec, points=n, step_study=False)
+        peak = {a: np.max(np.abs(m.arrangements[a].servo.power))
+                for a in ("programmable", "hybrid", "reversed")}
+        ratio[name] = peak["hybrid"] / peak["programmable"]
+        assert peak["reversed"] > 2 * peak["hybrid"], name
+    assert ratio["rr"] < 1.0
+    assert ratio["rdr"] > 1.0
+    assert ratio["rrd"] > 1.0
+
+
+def test_finite_difference_route_agrees_away_from_singular_points(rig):
+    spec = rig.motions["rr"]
+    exact = analyse_motion(rig, spec, points=3600, arrangements=["hybrid"])
+    fd = analyse_motion(rig, spec, points=3600, method="five-point", arrangements=["hybrid"])
+    # five-point differences at a 0.083 ms step: round-off dominated, still ~1e-5 relative
+    assert np.allclose(fd.omega, exact.omega, rtol=1e-5, atol=1e-4)
+    assert np.allclose(fd.alpha, exact.alpha, rtol=1e-3, atol=1e-1)
+
+
+def test_bad_arguments(rig):
+    with pytest.raises(InputError, match="motion"):
+        analyse(rig, ["xyz"])
+    with pytest.raises(InputError, match="points"):
+        analyse_motion(rig, rig.motions["rr"], points=3)
+    with pytest.raises(InputError, match="method"):
+        analyse_motion(rig, rig.motions["rr"], method="spline")
+    with pytest.raises(InputError, match="arrangement"):
+        analyse_motion(rig, rig.motions["rr"], arrangements=["both"])

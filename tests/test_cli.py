@@ -1,0 +1,69 @@
+"""The command line, driven through main(argv) as a user would."""
+
+import json
+from pathlib import Path
+
+import pytest
+
+from hymac.cli import main
+
+EXAMPLE = Path(__file__).parents[1] / "examples" / "thesis-rig.toml"
+
+
+def test_help_and_version(capsys):
+    with pytest.raises(SystemExit) as e:
+        main(["--help"])
+    assert e.value.code == 0
+    assert "analyse" in capsys.readouterr().out
+    with pytest.raises(SystemExit) as e:
+        main(["analyse", "--help"])
+    assert e.value.code == 0
+    assert "--motion" in capsys.readouterr().out
+    assert main([]) == 2
+
+
+def test_analyse_writes_summary_with_the_documented_shape(tmp_path, capsys):
+    out = tmp_path / "res"
+    assert main(["analyse", "--motion", "rr", "--out", str(out), "--no-figures", "-q"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    rr = summary["motions"]["rr"]
+    assert rr["period_s"] == pytest.approx(0.3)
+    assert isinstance(rr["warnings"], list)
+    for arr in ("hybrid", "programmable", "reversed"):
+        servo = rr["arrangements"][arr]["servo"]
+        assert set(servo["torque_Nm"]) >= {"min", "max", "rms"}
+        assert set(servo["speed_rad_s"]) >= {"min", "max"}
+        assert set(servo["power_W"]) >= {"min", "max"}
+        assert set(servo["energy_J"]) >= {"motoring", "regenerating"}
+    assert "constant_speed_motor" in rr["arrangements"]["hybrid"]
+    assert (out / "rr.csv").read_text().startswith("t_s,x_m,")
+    printed = capsys.readouterr().out
+    assert "hybrid" in printed and "results:" in printed
+
+
+def test_analyse_full_report(tmp_path):
+    out = tmp_path / "full"
+    assert main(["analyse", str(EXAMPLE), "--out", str(out), "-q"]) == 0
+    html = (out / "report.html").read_text()
+    assert html.count("<img") >= 15 and "R-D-R" in html and "unbounded" in html
+    for stem in ("rr-motion", "rdr-servo", "rrd-torque-speed", "comparison", "rdr-step-study"):
+        assert (out / "figures" / f"{stem}.png").stat().st_size > 5000
+        assert (out / "figures" / f"{stem}.svg").exists()
+
+
+def test_bad_config_is_a_clear_error(tmp_path, capsys):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(EXAMPLE.read_text().replace("rod_length = 0.20", "rod_length = 0.05"))
+    assert main(["analyse", str(bad), "--out", str(tmp_path / "o"), "-q"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("hymac: error: slider_crank.rod_length") and "Traceback" not in err
+    assert main(["analyse", str(tmp_path / "missing.toml"), "-q"]) == 2
+    assert main(["analyse", "--motion", "zz", "--out", str(tmp_path / "o2"), "-q"]) == 2
+    assert "motion" in capsys.readouterr().err
+
+
+def test_motion_command(tmp_path, capsys):
+    assert main(["motion", "--motion", "rdr", "--out", str(tmp_path), "-q"]) == 0
+    out = capsys.readouterr().out
+    assert "motion rdr" in out and "dwell" in out
+    assert (tmp_path / "rdr-motion.csv").exists()
