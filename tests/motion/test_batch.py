@@ -42,6 +42,15 @@ def test_batch_equals_scalar_on_perturbed_thesis_motions():
     _assert_batch_equals_scalar(knots, inside, wrap=False)
 
 
+def test_batch_spanning_several_blocks_equals_scalar():
+    # 1000 times make blocks of 16 designs: 50 designs cross three block boundaries
+    rng = np.random.default_rng(11)
+    knots = np.repeat(thesis_knots("rrd")[None], 50, axis=0)
+    knots[:, 1:5, 0] += rng.uniform(-0.005, 0.005, size=(50, 4))
+    knots[:, :, 1:] *= rng.uniform(0.8, 1.2, size=(50, 6, 3))
+    _assert_batch_equals_scalar(knots, np.linspace(-0.1, 0.7, 1000))
+
+
 @pytest.mark.parametrize("name", THESIS_MOTIONS)
 def test_batch_of_one_thesis_motion_equals_the_preset(name):
     p = thesis_motion(name)

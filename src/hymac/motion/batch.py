@@ -41,7 +41,8 @@ def evaluate_knots_batch(knots, t, wrap: bool = True, name: str = "knots"):
     -----
     No Python loop over designs: the segment of each (design, time) pair is found by
     counting the interior knots at or before it (a loop over the n - 2 interior knots),
-    and the coefficients are gathered with fancy indexing.
+    and the coefficients are gathered with ``numpy.take``. The designs are processed in
+    blocks of about 16k (design, time) pairs so that the work arrays stay in cache.
     """
     k = _validated(knots, name)
     t = np.asarray(t, dtype=float)
@@ -55,25 +56,43 @@ def evaluate_knots_batch(knots, t, wrap: bool = True, name: str = "knots"):
     h = times[:, 1:] - times[:, :-1]
     coeffs = quintic_coefficients(k[:, :-1, 1], k[:, :-1, 2], k[:, :-1, 3],
                                   k[:, 1:, 1], k[:, 1:, 2], k[:, 1:, 3], h, name=name)
-    t_start = times[:, :1]
-    t_end = times[:, -1:]
-    if wrap:
-        tw = t_start + np.mod(t[None, :] - t_start, t_end - t_start)
-    else:
-        outside = (t[None, :] < t_start) | (t[None, :] > t_end)
+    if not wrap:
+        outside = (t[None, :] < times[:, :1]) | (t[None, :] > times[:, -1:])
         if outside.any():
             b, i = np.argwhere(outside)[0]
             raise InputError(f"t[{i}]", float(t[i]),
-                             f"must lie in [{t_start[b, 0]:g}, {t_end[b, 0]:g}] s, the cycle of "
+                             f"must lie in [{times[b, 0]:g}, {times[b, -1]:g}] s, the cycle of "
                              f"{name}[{b}] (or evaluate with wrap=True)")
-        tw = np.broadcast_to(t[None, :], (k.shape[0], t.size))
+    out = tuple(np.empty((k.shape[0], t.size)) for _ in range(4))
+    # Blocks of designs small enough for the work arrays to stay in cache: several times
+    # faster than one pass over everything, and the same arithmetic.
+    rows = max(1, _BLOCK_ELEMENTS // max(t.size, 1))
+    for start in range(0, k.shape[0], rows):
+        block = slice(start, start + rows)
+        for o, d in zip(out, _evaluate_block(times[block], coeffs[block], t, wrap)):
+            o[block] = d
+    return out
+
+
+_BLOCK_ELEMENTS = 1 << 14
+
+
+def _evaluate_block(times: np.ndarray, coeffs: np.ndarray, t: np.ndarray, wrap: bool):
+    """x, v, a, j of designs with knot times ``times`` (b, n) and segment coefficients
+    ``coeffs`` (b, n - 1, 6) at times ``t`` (m,)."""
+    t_start = times[:, :1]
+    if wrap:
+        tw = t_start + np.mod(t[None, :] - t_start, times[:, -1:] - t_start)
+    else:
+        tw = np.broadcast_to(t[None, :], (times.shape[0], t.size))
     # A time at a knot belongs to the segment starting there; t_n to the last segment.
     idx = np.zeros(tw.shape, dtype=np.intp)
-    for i in range(1, k.shape[1] - 1):
+    for i in range(1, times.shape[1] - 1):
         idx += tw >= times[:, i:i + 1]
-    rows = np.arange(k.shape[0])[:, None]
-    tau = tw - times[rows, idx]
-    gathered = [coeffs[rows, idx, c] for c in range(coeffs.shape[-1])]
+    # gather per (design, time) from flat copies: one 1-D take per coefficient
+    flat = np.arange(times.shape[0])[:, None] * (times.shape[1] - 1) + idx
+    tau = tw - np.take(times[:, :-1].ravel(), flat)
+    gathered = [np.take(coeffs[..., c].ravel(), flat) for c in range(coeffs.shape[-1])]
     return horner_derivatives(gathered, tau, 4)
 
 

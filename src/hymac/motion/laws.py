@@ -212,21 +212,35 @@ def horner_derivatives(coeffs: Sequence, tau: np.ndarray, count: int) -> tuple:
     """The first ``count`` derivatives (order 0 first) of ``sum coeffs[i] tau^i``.
 
     ``coeffs`` is a list of arrays (or scalars) broadcastable against ``tau``; the same
-    arithmetic is done whatever their shapes, so batch and single evaluations agree
-    bit for bit.
+    arithmetic is done, in the same order, whatever their shapes, so batch and single
+    evaluations agree bit for bit. Derivative k uses the coefficients
+    ``coeffs[i] * i!/(i-k)!`` of eq. (2.2). Works in place on the outputs (and one
+    scratch array) so that large batches allocate little.
     """
     n = len(coeffs)
     shape = np.broadcast_shapes(np.shape(tau), *(np.shape(c) for c in coeffs))
+    scratch = np.empty(shape) if any(np.ndim(c) for c in coeffs) else None
     out = []
     for k in range(count):
-        if k >= n:
-            out.append(np.zeros(shape))
-            continue
-        r = coeffs[n - 1] * float(_falling(n - 1, k))
-        for i in range(n - 2, k - 1, -1):
-            r = r * tau + coeffs[i] * float(_falling(i, k))
-        out.append(np.broadcast_to(r, shape).astype(float, copy=True))
+        r = np.zeros(shape)
+        if k < n:
+            _add_scaled(r, coeffs[n - 1], _falling(n - 1, k), scratch)
+            for i in range(n - 2, k - 1, -1):
+                r *= tau
+                _add_scaled(r, coeffs[i], _falling(i, k), scratch)
+        out.append(r)
     return tuple(out)
+
+
+def _add_scaled(r: np.ndarray, c, f: int, scratch) -> None:
+    """r += c * f in place (r starts at 0 for the leading term, which adds exactly)."""
+    if f == 1:
+        r += c
+    elif np.ndim(c) == 0:
+        r += c * float(f)
+    else:
+        np.multiply(c, float(f), out=scratch)
+        r += scratch
 
 
 def _falling(i: int, k: int) -> int:
