@@ -1,0 +1,33 @@
+"""Linkages between the crank (output of the differential) and the tool: the slider-crank of
+thesis chapter 3, behind the linkage-agnostic :class:`Linkage` interface.
+
+Public names
+------------
+Linkage, CrankMotion, CrankTorque, DeadCentreEvent
+    The interface (:mod:`hymac.linkage.base`).
+SliderCrank
+    The offset slider-crank (:mod:`hymac.linkage.slider_crank`).
+LumpedInertia, LinkInertia
+    Its mass models (:mod:`hymac.linkage.inertia`).
+inertia_kernel, KERNEL_PARAMETERS
+    The numba kernel behind ``Linkage.kernel()``.
+
+The pure, broadcasting formula functions live in :mod:`hymac.linkage.kinematics` and
+:mod:`hymac.linkage.inertia` (e.g. for batches of designs with array-valued lengths).
+"""
+
+from hymac.linkage.base import CrankMotion, CrankTorque, DeadCentreEvent, Linkage
+from hymac.linkage.inertia import KERNEL_PARAMETERS, LinkInertia, LumpedInertia, inertia_kernel
+from hymac.linkage.slider_crank import SliderCrank
+
+__all__ = [
+    "Linkage",
+    "CrankMotion",
+    "CrankTorque",
+    "DeadCentreEvent",
+    "SliderCrank",
+    "LumpedInertia",
+    "LinkInertia",
+    "inertia_kernel",
+    "KERNEL_PARAMETERS",
+]

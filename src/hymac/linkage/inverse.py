@@ -1,0 +1,317 @@
+"""Inverse kinematics of the slider-crank: the crank motion that makes the slider follow a
+sampled motion ``(t, x, v, a[, j])`` (thesis section 3.2.1, eq. (3.5), (3.9)).
+
+Analytic route (default)
+------------------------
+``theta`` from eq. (3.5) in half-angle form (:func:`hymac.linkage.kinematics.crank_angle`),
+then ``th_dot = v / x'(th)`` and ``th_ddot = (a - x''(th) th_dot^2) / x'(th)``.  At a dead
+centre both are 0/0; there the series of ``x`` about the dead centre gives (with ``v = 0``)::
+
+    th_dot  = +-sqrt(a / x''_dc)                        (a = x''_dc th_dot^2)
+    th_ddot = (j - x'''_dc th_dot^3) / (3 x''_dc th_dot)  (j = x''' th_dot^3 + 3 x'' th_dot th_ddot)
+
+and if ``a = 0`` too (a dwell at the dead centre) ``th_dot = 0``; if then the jerk is not 0 the
+crank angle from the dead centre grows like ``tau^1.5`` (``tau`` the time from the dwell) and
+``th_ddot`` is unbounded: the sample is flagged ``singular`` and given the dwell-side value 0.
+The limit formulas are used at samples within ``eps^(2/3) stroke`` of a dead centre (where
+``x`` no longer resolves the angle to better than the ``O(angle)`` error of the limit), at
+the sample of each dead-centre visit closest to it, and at dwell samples.  Without ``j`` the
+jerk is estimated by finite differences of ``a`` (second order), so ``th_ddot`` at samples
+exactly at a dead centre is then only approximate.
+
+Branches and dead centres
+-------------------------
+The crank turns forward and goes through each dead centre the slider reaches: the rise
+branch while ``x`` increases, the return branch while it decreases, so one rise + return is
+one revolution and ``theta`` is unwrapped over any number of cycles.  During a dwell at a
+dead centre the crank stands still and then continues in the direction it arrived in.  If
+the slider turns back *short of* a dead centre the crank reverses instead (it stays on its
+branch and ``th_dot`` changes sign).  Which case applies is decided from the samples:
+
+* tolerance ``tol`` per sample: ``dead_centre_tol`` if given, else
+  ``max(1e-9 stroke, 10 |res|)`` with ``res`` the Hermite consistency residual of the adjacent
+  sample intervals, ``x1 - x0 - h (v0 + v1) / 2 - h^2 (a0 - a1) / 12`` (zero for exact data of a
+  quartic motion: it measures how well the samples resolve the motion between them);
+* a sample within ``tol`` of a dead centre is *at* it; consecutive such samples form one
+  visit (a passage, or a dwell where also ``|a|`` is negligible);
+* where ``v`` changes sign between two samples, the turning point is located on the quintic
+  Hermite interpolant of ``(x, v, a)``; within ``tol`` of a dead centre it is a passage,
+  otherwise a crank reversal (reported as a ``"reversed"`` event with its ``gap``).
+
+Feasibility: a sample or a turning point beyond a dead centre by more than ``tol`` raises
+:class:`~hymac.errors.FeasibilityError` (``motion.x``), and so does a sample at a dead centre
+whose velocity could not be reversed within the tolerance band (``v^2 > 2 |a| (gap + tol)``,
+i.e. an infinite crank speed; ``motion.v``) or whose acceleration points out of the stroke
+(``motion.a``).
+
+Numerical route
+---------------
+``method = "forward" | "backward" | "central" | "five-point"`` reproduces the thesis'
+procedure (figures 3.2-3.4): ``theta`` as above, then ``th_dot`` and ``th_ddot`` by the named
+difference formula at the (uniform) sample step.  With ``periodic=True`` the samples are one
+period (end point excluded) and the stencils wrap around, using the unwrapped angle minus the
+net revolution; otherwise the ends fall back to one-sided formulas.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hymac._validate import non_negative
+from hymac.errors import FeasibilityError, InputError, SingularityError
+from hymac.linkage._checks import finite_array
+from hymac.linkage.base import CrankMotion, DeadCentreEvent
+from hymac.linkage.kinematics import crank_angle, dead_centre_angles, slider_derivatives, stroke
+
+__all__ = ["inverse_kinematics", "METHODS"]
+
+METHODS = ("analytic", "forward", "backward", "central", "five-point")
+_EPS = np.finfo(float).eps
+_REL = 1e-9  # relative size of the default tolerances
+
+
+def _hermite(tau, h, x0, v0, a0, x1, v1, a1, derivative):
+    """Quintic Hermite interpolant of (x, v, a) on [0, h] at ``tau = s / h``."""
+    t2, t3, t4, t5 = tau ** 2, tau ** 3, tau ** 4, tau ** 5
+    if derivative:
+        b = (-30 * t2 + 60 * t3 - 30 * t4, 1 - 18 * t2 + 32 * t3 - 15 * t4,
+             0.5 * (2 * tau - 9 * t2 + 12 * t3 - 5 * t4), 30 * t2 - 60 * t3 + 30 * t4,
+             -12 * t2 + 28 * t3 - 15 * t4, 0.5 * (3 * t2 - 8 * t3 + 5 * t4))
+    else:
+        b = (1 - 10 * t3 + 15 * t4 - 6 * t5, tau - 6 * t3 + 8 * t4 - 3 * t5,
+             0.5 * (t2 - 3 * t3 + 3 * t4 - t5), 10 * t3 - 15 * t4 + 6 * t5,
+             -4 * t3 + 7 * t4 - 3 * t5, 0.5 * (t3 - 2 * t4 + t5))
+    return (x0 * b[0] + h * v0 * b[1] + h * h * a0 * b[2] + x1 * b[3] + h * v1 * b[4]
+            + h * h * a1 * b[5])
+
+
+def _turning_points(t, x, v, a, i):
+    """Time and position of the zero of ``v`` inside the intervals ``[t[i], t[i+1]]`` (bisection)."""
+    h = t[i + 1] - t[i]
+    args = (h, x[i], v[i], a[i], x[i + 1], v[i + 1], a[i + 1])
+    lo, hi = np.zeros(i.size), np.ones(i.size)
+    s0 = np.sign(v[i])
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        same = np.sign(_hermite(mid, *args, derivative=True)) == s0
+        lo, hi = np.where(same, mid, lo), np.where(same, hi, mid)
+    tau = 0.5 * (lo + hi)
+    return t[i] + tau * h, _hermite(tau, *args, derivative=False)
+
+
+def _series(name, value, n):
+    arr = finite_array(f"motion.{name}", value)
+    if arr.shape != (n,):
+        raise InputError(f"motion.{name}", arr.shape, f"must have the shape of t, ({n},)")
+    return arr
+
+
+def inverse_kinematics(crank_radius, rod_length, offset, t, x, v, a, j=None, method="analytic",
+                       dead_centre_tol=None, periodic=False) -> CrankMotion:
+    """Crank motion ``theta(t)`` that makes the slider follow ``x(t)``.
+
+    Parameters
+    ----------
+    crank_radius, rod_length, offset : float
+        ``r``, ``l``, ``y`` of an assembled linkage (validated by ``SliderCrank``). [m]
+    t : array_like, shape (n,)
+        Strictly increasing sample times, ``n >= 2`` (``>= 5`` for the numerical methods). [s]
+    x, v, a : array_like, shape (n,)
+        Slider displacement from the outer dead centre [m], velocity [m/s], acceleration [m/s^2].
+    j : array_like, shape (n,), optional
+        Jerk [m/s^3]; needed for an exact ``th_ddot`` at samples exactly at a dead centre.
+    method : {"analytic", "forward", "backward", "central", "five-point"}
+        How ``th_dot`` and ``th_ddot`` are found (module docstring).
+    dead_centre_tol : float, optional
+        Distance from a dead centre below which it counts as reached. [m]
+    periodic : bool
+        Numerical methods only: the samples are one period (end point excluded).
+
+    Returns
+    -------
+    CrankMotion
+    """
+    if method not in METHODS:
+        raise InputError("method", method, f"must be one of {', '.join(METHODS)}")
+    t = finite_array("motion.t", t)
+    if t.ndim != 1 or t.size < (2 if method == "analytic" else 5):
+        raise InputError("motion.t", t.shape, "must be 1-D with at least "
+                         f"{2 if method == 'analytic' else 5} samples for method={method!r}")
+    dt = np.diff(t)
+    if not (dt > 0).all():
+        k = int(np.argmin(dt > 0))
+        raise InputError("motion.t", float(t[k + 1]), f"must be strictly increasing (index {k + 1})")
+    n = t.size
+    x, v, a = (_series(nm, val, n) for nm, val in (("x", x), ("v", v), ("a", a)))
+    j = np.gradient(a, t, edge_order=2 if n >= 3 else 1) if j is None else _series("j", j, n)
+    r, l, y = float(crank_radius), float(rod_length), float(offset)
+    hs = float(stroke(r, l, y))
+    th_dc = np.array(dead_centre_angles(r, l, y), dtype=float)      # [outer, inner]
+    _, c2, c3 = (np.asarray(c, float) for c in slider_derivatives(th_dc, r, l, y))
+    s_in = np.array([1.0, -1.0])                                     # interior direction
+
+    span = t[-1] - t[0]
+    a_tol = _REL * max(np.abs(a).max(), hs / span ** 2)
+    j_tol = _REL * max(np.abs(j).max(), hs / span ** 3, a_tol / _REL / span)
+    v_floor = 1e3 * _EPS * max(np.abs(v).max(), hs / span)
+    if dead_centre_tol is None:
+        res = np.abs(x[1:] - x[:-1] - 0.5 * dt * (v[:-1] + v[1:]) - dt * dt / 12 * (a[:-1] - a[1:]))
+        res_s = np.maximum(np.append(res, 0.0), np.insert(res, 0, 0.0))
+        tol = np.maximum(_REL * hs, 10.0 * res_s)
+    else:
+        tol = np.full(n, non_negative("dead_centre_tol", dead_centre_tol, "m"))
+    vt = np.sqrt(2.0 * a_tol * tol) + v_floor
+
+    # -- feasibility of every sample ------------------------------------------------------
+    out = (x < -tol) | (x > hs + tol)
+    if out.any():
+        i = int(np.argmax(out))
+        raise FeasibilityError("motion.x", float(x[i]), f"at t = {t[i]:.6g} s lies outside the "
+                               f"stroke [0, {hs:.6g}] m by more than the tolerance {tol[i]:.3g} m")
+    u = np.clip(x, 0.0, hs)
+    dist = np.stack([u, hs - u])                                    # from outer / inner
+    which = np.where(dist[0] <= tol, 0, np.where(dist[1] <= tol, 1, -1))
+    near = which >= 0
+    wi = np.maximum(which, 0)
+    gap, sin_ = dist[wi, np.arange(n)], s_in[wi]
+    bad_v = near & (v * v > 2.0 * np.maximum(sin_ * a, 0.0) * (gap + tol) + vt * vt)
+    if bad_v.any():
+        i = int(np.argmax(bad_v))
+        raise FeasibilityError("motion.v", float(v[i]), f"at t = {t[i]:.6g} s the slider is at the "
+                               f"{('outer', 'inner')[wi[i]]} dead centre and must come to rest there "
+                               "(this speed needs an infinite crank speed)")
+    bad_a = near & (sin_ * a < -a_tol) & (np.abs(v) <= vt)
+    if bad_a.any():
+        i = int(np.argmax(bad_a))
+        raise FeasibilityError("motion.a", float(a[i]), f"at t = {t[i]:.6g} s the slider rests at "
+                               f"the {('outer', 'inner')[wi[i]]} dead centre with an acceleration "
+                               "pointing out of the stroke")
+    dwell = near & (sin_ * a <= a_tol)
+
+    # -- visits (runs of samples at a dead centre) and turning points between samples ----------
+    change = np.flatnonzero(np.diff(which) != 0) + 1
+    bounds = np.concatenate([[0], change, [n]])
+    visits = [(int(s), int(e) - 1, int(which[s])) for s, e in zip(bounds[:-1], bounds[1:]) if which[s] >= 0]
+    moving = ~near & (np.abs(v) > vt)
+    idx = np.flatnonzero(moving)
+    p, q = idx[:-1], idx[1:]
+    flip = (np.sign(v[p]) != np.sign(v[q])) & (np.cumsum(near)[q] == np.cumsum(near)[p])
+    p, q = p[flip], q[flip]
+    adj = q == p + 1
+    t_turn, x_turn = np.empty(p.size), np.empty(p.size)
+    if adj.any():
+        t_turn[adj], x_turn[adj] = _turning_points(t, x, v, a, p[adj])
+    for k in np.flatnonzero(~adj):                                  # stopped on samples between
+        seg = np.arange(p[k] + 1, q[k])
+        m = seg[np.argmax(x[seg])] if v[p[k]] > 0 else seg[np.argmin(x[seg])]
+        t_turn[k], x_turn[k] = t[m], x[m]
+
+    events = []          # public events: (time, kind, dead centre, gap, tolerance)
+    switches = []        # branch changes: (first sample on the new branch, dead centre, visit)
+    for k in range(p.size):
+        tk, xk, tl = float(t_turn[k]), float(x_turn[k]), float(max(tol[p[k]], tol[q[k]]))
+        if xk < -tl or xk > hs + tl:
+            raise FeasibilityError("motion.x", xk, f"the slider turns at t = {tk:.6g} s (between "
+                                   "samples) beyond a dead centre: it would pass it at non-zero speed")
+        top = v[p[k]] > 0
+        g = max(hs - xk, 0.0) if top else max(xk, 0.0)
+        if g <= tl:
+            events.append((tk, "passed", int(top), g, tl))
+            switches.append((int(q[k]), int(top), None))
+        else:
+            dn = 0 if xk < hs - xk else 1
+            events.append((tk, "reversed", dn, min(max(xk, 0.0), max(hs - xk, 0.0)), tl))
+    for s, e, d in visits:
+        seg = np.arange(s, e + 1)
+        turn = int(seg[np.argmin(gap[seg])])
+        away = seg[s_in[d] * v[seg] > vt[seg]]
+        dw = seg[dwell[seg]]
+        if dw.size:
+            if dw[0] > 0:
+                events.append((float(t[dw[0]]), "dwell_entered", d, 0.0, float(tol[dw[0]])))
+            if dw[-1] < n - 1:
+                events.append((float(t[dw[-1]]), "dwell_left", d, 0.0, float(tol[dw[-1]])))
+        else:
+            tp = float(t[turn])
+            if a[turn] != 0.0:
+                tp = float(np.clip(tp - v[turn] / a[turn], t[max(turn - 1, 0)], t[min(turn + 1, n - 1)]))
+            events.append((tp, "passed", d, float(gap[turn]), float(tol[turn])))
+        switches.append((int(away[0]) if away.size else e + 1, d, (s, e)))
+    events.sort(key=lambda ev: ev[0])
+    switches.sort(key=lambda sw: sw[0])
+
+    # -- branch index per sample: 2k = rise of revolution k, 2k+1 = its return ---------------
+    if near[0]:
+        n_cur = -1 if which[0] == 0 else 0          # forward convention: arrive, then pass
+    else:
+        nz = np.flatnonzero(np.abs(v) > vt)
+        n_cur = 0 if not nz.size or v[nz[0]] > 0 else 1
+    branch = np.empty(n, dtype=np.int64)
+    sigma = np.ones(n)                              # crank direction through a visited dead centre
+    start = 0
+    for first, d, visit in switches:
+        back = (d == 0) == (n_cur % 2 == 0)         # arriving at outer on rise / inner on return
+        branch[start:first] = n_cur
+        if visit is not None:
+            sigma[visit[0]:visit[1] + 1] = -1.0 if back else 1.0
+        start, n_cur = first, (n_cur - 1 if back else n_cur + 1)
+    branch[start:] = n_cur
+
+    rising = branch % 2 == 0
+    theta, ratio = crank_angle(u, r, l, y, rising)
+    theta = theta + 2.0 * np.pi * np.floor_divide(branch, 2)
+    _, x2 = slider_derivatives(theta, r, l, y, order=2)
+    safe = ratio != 0.0
+    omega = np.divide(v, ratio, out=np.zeros(n), where=safe)
+    alpha = np.divide(a - x2 * omega * omega, ratio, out=np.zeros(n), where=safe)
+    limit = near & ((gap <= _EPS ** (2.0 / 3.0) * hs) | ~safe | dwell)
+    for s, e, d in visits:
+        seg = np.arange(s, e + 1)
+        limit[seg[np.argmin(gap[seg])]] = True
+    c2s, c3s = c2[wi], c3[wi]
+    w_lim = sigma * np.sqrt(np.maximum(a / c2s, 0.0))
+    pos = limit & ~dwell & (w_lim != 0.0)
+    omega = np.where(limit, np.where(dwell, 0.0, w_lim), omega)
+    a_lim = np.divide(j - c3s * w_lim ** 3, 3.0 * c2s * w_lim, out=np.zeros(n), where=pos)
+    alpha = np.where(limit, a_lim, alpha)
+    singular = limit & (dwell | (w_lim == 0.0)) & (np.abs(j) > j_tol)
+
+    if method != "analytic":
+        omega, alpha = _finite_difference(t, theta, method, periodic)
+    for nm, arr in (("theta", theta), ("omega", omega), ("alpha", alpha)):
+        if not np.isfinite(arr).all():                       # a bug guard, never expected
+            i = int(np.argmax(~np.isfinite(arr)))
+            raise SingularityError(f"crank {nm} is not finite at t = {t[i]:.6g} s")
+    public = [DeadCentreEvent(tk, ("outer", "inner")[d], kind, float(g), float(tl))
+              for tk, kind, d, g, tl in events]
+    return CrankMotion(t=t, theta=theta, omega=omega, alpha=alpha, singular=singular,
+                       dead_centres=public, revolutions=float((theta[-1] - theta[0]) / (2 * np.pi)),
+                       method=method)
+
+
+def _finite_difference(t, theta, method, periodic):
+    """``th_dot``, ``th_ddot`` by the named difference formula at the uniform step."""
+    n, h = t.size, (t[-1] - t[0]) / (t.size - 1)
+    if np.abs(np.diff(t) - h).max() > 1e-9 * h:
+        raise InputError("motion.t", float(np.abs(np.diff(t) - h).max()),
+                         f"must be uniformly spaced for method={method!r} (largest step deviation)")
+    if periodic:
+        rev = 2.0 * np.pi * np.rint((2 * theta[-1] - theta[-2] - theta[0]) / (2 * np.pi))
+        g = np.concatenate([theta[-2:] - rev, theta, theta[:2] + rev])
+    else:
+        g = np.concatenate([[np.nan, np.nan], theta, [np.nan, np.nan]])
+    m2, m1, z, p1, p2 = (g[k:k + n] for k in range(5))
+    forms = {
+        "forward": ((p1 - z) / h, (p2 - 2 * p1 + z) / h ** 2),
+        "backward": ((z - m1) / h, (z - 2 * m1 + m2) / h ** 2),
+        "central": ((p1 - m1) / (2 * h), (p1 - 2 * z + m1) / h ** 2),
+        "five-point": ((-p2 + 8 * p1 - 8 * m1 + m2) / (12 * h),
+                       (-p2 + 16 * p1 - 30 * z + 16 * m1 - m2) / (12 * h * h)),
+    }
+    out = []
+    for k in range(2):
+        val = forms[method][k].copy()
+        for fb in ("central", "forward", "backward"):            # ends of a non-periodic series
+            val = np.where(np.isnan(val), forms[fb][k], val)
+        out.append(val)
+    return out[0], out[1]
