@@ -200,10 +200,11 @@ PEAKS = {
     "modified_trapezoid": (2.0, 8 * math.pi / (2 + math.pi)),         # 4.8881
     "modified_sine": (4 * math.pi / (4 + math.pi), 4 * math.pi ** 2 / (4 + math.pi)),  # 1.7596, 5.5280
     "polynomial_4567": (2.1875, 420 * _U4567 ** 2 - 1680 * _U4567 ** 3 + 2100 * _U4567 ** 4
-                        - 840 * _U4567 ** 5),                         # 7.5132
+                        - 840 * _U4567 ** 5),                         # 84 sqrt(5)/25 = 7.5132
     "simple_harmonic": (math.pi / 2, math.pi ** 2 / 2),
 }
-# The same peaks as printed in the cam literature (tolerance from the printed digits).
+# The same peaks to the four decimals they are usually printed with. (The brief quoted
+# Ca = 7.5107 for 4-5-6-7; the exact peak is 84 sqrt(5)/25 = 7.51319.)
 PRINTED = {
     "cycloidal": (2.0, 6.2832), "polynomial_345": (1.875, 5.7735), "modified_trapezoid": (2.0, 4.8881),
     "modified_sine": (1.7596, 5.5280), "polynomial_4567": (2.1875, 7.5132),

@@ -34,6 +34,9 @@ def test_period_and_knot_times():
     assert STEP.period == 2.0
     np.testing.assert_array_equal(STEP.knot_times, [0.0, 1.0, 2.0])
     assert MotionProfile([Dwell(1.0, 3.0, 0.0)], period=2.0).period == 2.0
+    # a period equal to the span up to round-off is stored as the span itself
+    p = MotionProfile([Dwell(0.0, 0.1 + 0.2, 0.0)], period=0.3)
+    assert p.period == 0.1 + 0.2 and p.knot_times[-1] - p.knot_times[0] == p.period
 
 
 def test_a_time_at_a_knot_belongs_to_the_segment_starting_there():

@@ -317,7 +317,7 @@ def polynomial_345(u, snap: bool = False):
 
 def polynomial_4567(u, snap: bool = False):
     """4-5-6-7 polynomial rise: s = 35 u^4 - 84 u^5 + 70 u^6 - 20 u^7; Cv = 2.1875,
-    Ca = 7.5107; zero jerk at both ends.
+    Ca = 84 sqrt(5) / 25 = 7.5132 (at u = 1/2 -+ sqrt(5)/10); zero jerk at both ends.
 
     Parameters and returns as :func:`cycloidal`.
     """
@@ -396,7 +396,7 @@ def modified_sine(u, snap: bool = False):
     return _mirrored(_modified_sine_half, _check_u(u), snap)
 
 
-#: The cam laws by name, for :class:`hymac.motion.profile.CamSegment`.
+#: The cam laws by name, for :class:`hymac.motion.segments.CamSegment`.
 CAM_LAWS: Mapping[str, Callable] = MappingProxyType({
     "cycloidal": cycloidal,
     "modified_sine": modified_sine,

@@ -81,8 +81,8 @@ class MotionProfile:
     segments : sequence of Segment
         Contiguous: ``segments[i].t0 == segments[i-1].t1`` (exactly).
     period : float or None
-        The cycle time; defaults to, and must equal, the span ``t_n - t_0`` (the last knot
-        time when the motion starts at 0). [s]
+        The cycle time: it must equal the span ``t_n - t_0`` (the last knot time when the
+        motion starts at 0) to 1e-9 relative, and is stored as that span. [s]
     """
 
     segments: tuple[Segment, ...]
@@ -104,16 +104,15 @@ class MotionProfile:
                                  f"must equal segments[{i - 1}].t1 = {segs[i - 1].t1:g} s "
                                  "(segments must be contiguous with increasing knot times)")
         span = segs[-1].t1 - segs[0].t0
-        if self.period is None:
-            period = span
-        else:
+        if self.period is not None:
             period = positive("period", self.period, "s")
-            if abs(period - span) > 1e-9 * max(abs(period), abs(span)):
+            if abs(period - span) > 1e-9 * span:
                 raise InputError("period", period,
                                  f"must equal the span of the segments, {segs[-1].t1:g} - "
                                  f"{segs[0].t0:g} = {span:g} s")
+        # the span itself, so that t_0 + period is exactly the last knot
         object.__setattr__(self, "segments", segs)
-        object.__setattr__(self, "period", period)
+        object.__setattr__(self, "period", span)
 
     # -- construction from knot tables (section 2.3) ---------------------------------
 
