@@ -1,0 +1,441 @@
+"""The fixed-step engine: classical RK4 with outer and inner steps, compiled with numba.
+
+The thesis (4.4.2, 4.5.1) integrates with the 4th-order Runge-Kutta formula at an outer
+step (the command/data interval, 1.6667 ms for the 300 ms R-R cycle, 3.3333 ms for the
+600 ms motions) and an inner loop ten times finer (0.16667 / 0.33333 ms) for the currents
+and motor angles.  Here every inner step is a full RK4 step of the whole state (the servo's
+electrical time constant L_2/R_2 = 0.22 ms makes the outer step alone unstable) and the
+state is recorded at every outer step.
+
+Two implementations of the same arithmetic:
+
+* ``backend="numba"`` -- compiled; one run per call of :func:`_run` and a batch with
+  ``numba.prange`` across cores.  The linkage kernel ``fn(theta, params) -> (J, dJ)`` is a
+  ``numba.njit`` dispatcher passed as a first-class argument (numba specialises the engine
+  for it and caches the result; measured as fast as compiling a closure per kernel, see
+  ``benchmarks/bench_simulation.py``).
+* ``backend="numpy"`` -- pure numpy over the batch axis, built on :func:`model.rhs` and
+  :func:`commands.periodic_lookup`, calling the kernel's Python function.  Slow; it is the
+  independent twin that the tests hold the compiled engine to.
+
+A run whose state becomes non-finite or whose speed exceeds ``speed_limit`` is stopped:
+its ``status`` is the outer step at which that was found (0 = finished) and the rest of
+its trajectory is NaN.  Callers must check ``status`` (the orchestrator raises).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from hymac.errors import InputError
+from hymac.simulation import model as m
+from hymac.simulation.commands import N_META, periodic_lookup
+
+__all__ = ["EngineOutput", "integrate", "BACKENDS"]
+
+BACKENDS = ("numba", "numpy")
+_JIT = dict(cache=True, error_model="numpy", nogil=True)
+N = m.N_STATE
+
+
+@dataclass(frozen=True, eq=False)
+class EngineOutput:
+    """Trajectories at the outer steps.
+
+    Attributes
+    ----------
+    time : ndarray, shape (n_outer + 1,)
+        Recording instants. [s]
+    states : ndarray, shape (n_runs, n_outer + 1, N_STATE)
+        States (see :mod:`hymac.simulation.model`).
+    status : ndarray of int, shape (n_runs,)
+        0 = finished; k > 0 = diverged, found at outer step k (states NaN from there on).
+    outer_step, inner_step : float
+        Recording interval and RK4 step. [s]
+    """
+
+    time: np.ndarray
+    states: np.ndarray
+    status: np.ndarray
+    outer_step: float
+    inner_step: float
+
+    @property
+    def diverged(self) -> np.ndarray:
+        return self.status != 0
+
+
+# --------------------------------------------------------------------------- compiled
+# Optional features (electronic cam, external load, Coulomb friction, voltage limit) are
+# passed as ``None`` when no run of the batch uses them: numba then compiles a
+# specialisation with that code pruned away (measured: the untaken branches alone cost
+# ~40 % of the step time).  A time-indexed command does not depend on the state, so its
+# values at all RK4 stage times are tabulated before the integration, off the critical path.
+
+@numba.njit(**_JIT)
+def _locate(x, meta):
+    """(index, fraction, whole periods) of abscissa ``x`` in a periodic uniform table."""
+    n = int(meta[5])
+    u = x - meta[1]
+    c = math.floor(u * meta[7])
+    s = u - c * (meta[2] * (n - 1))
+    pos = s * meta[6]
+    fi = math.floor(pos)
+    if fi < 0.0:
+        fi = 0.0
+    if fi > n - 2:
+        fi = float(n - 2)
+    frac = 0.0 if meta[3] != 0.0 else pos - fi
+    return int(fi), frac, c
+
+
+@numba.njit(**_JIT)
+def _stage_commands(cm, ca, cr, t0, h, n_steps, thc, wc):
+    """Time command at t0 + k h/2, k = 0 .. 2 n_steps (all RK4 stage times)."""
+    if cm[0] != 1.0:
+        thc[:] = 0.0
+        wc[:] = 0.0
+        return
+    half = 0.5 * h
+    for k in range(2 * n_steps + 1):
+        i, frac, cyc = _locate(t0 + k * half, cm)
+        a0 = ca[i]
+        thc[k] = a0 + frac * (ca[i + 1] - a0) + cyc * cm[4]
+        r0 = cr[i]
+        wc[k] = r0 + frac * (cr[i + 1] - r0)
+
+
+@numba.njit(**_JIT)
+def _deriv(y, p, fn, kp, thc, wc, cam, load, coulomb, limit):
+    th1, w1, i1, th2, w2, i2 = y[0], y[1], y[2], y[3], y[4], y[5]
+    k1, k2 = p[m.K1], p[m.K2]
+    th3 = k1 * th1 + k2 * th2 + p[m.TH30]
+    w3 = k1 * w1 + k2 * w2
+    J, dJ = fn(th3, kp)
+    if cam is not None:
+        cm, ca, cr = cam
+        i, frac, cyc = _locate(th1, cm)
+        a0 = ca[i]
+        thc = a0 + frac * (ca[i + 1] - a0) + cyc * cm[4]
+        r0 = cr[i]
+        wc = (r0 + frac * (cr[i + 1] - r0)) * w1
+    tau = 0.0
+    if load is not None:
+        lm, lt = load
+        i, frac, cyc = _locate(th3, lm)
+        l0 = lt[i]
+        tau = l0 + frac * (lt[i + 1] - l0)
+    v1 = p[m.V1]
+    v2 = p[m.KG2] * (thc - th2) + p[m.KV2] * (wc - w2)
+    if limit is not None:
+        vmax = p[m.VMAX2]
+        if v2 > vmax:
+            v2 = vmax
+        elif v2 < -vmax:
+            v2 = -vmax
+    f1 = p[m.B1] * w1
+    f2 = p[m.B2] * w2
+    f3 = p[m.B3] * w3
+    if coulomb is not None:
+        ws = p[m.WS]
+        f1 += p[m.C1] * math.tanh(w1 / ws)
+        f2 += p[m.C2] * math.tanh(w2 / ws)
+        f3 += p[m.C3] * math.tanh(w3 / ws)
+    c = (tau - f3) - 0.5 * dJ * w3 * w3
+    r1 = (p[m.KT1] * i1 - f1) + k1 * c
+    r2 = (p[m.KT2] * i2 - f2) + k2 * c
+    m11 = p[m.J1] + J * k1 * k1
+    m22 = p[m.J2] + J * k2 * k2
+    m12 = J * k1 * k2
+    det = m11 * m22 - m12 * m12
+    return (w1, (m22 * r1 - m12 * r2) / det, (v1 - p[m.R1] * i1 - p[m.KE1] * w1) / p[m.L1],
+            w2, (m11 * r2 - m12 * r1) / det, (v2 - p[m.R2] * i2 - p[m.KE2] * w2) / p[m.L2],
+            v1 * i1, v2 * i2, p[m.R1] * i1 * i1 + p[m.R2] * i2 * i2,
+            f1 * w1 + f2 * w2 + f3 * w3, -tau * w3)
+
+
+@numba.njit(**_JIT)
+def _axpy(y, a, k):
+    return (y[0] + a * k[0], y[1] + a * k[1], y[2] + a * k[2], y[3] + a * k[3],
+            y[4] + a * k[4], y[5] + a * k[5], y[6] + a * k[6], y[7] + a * k[7],
+            y[8] + a * k[8], y[9] + a * k[9], y[10] + a * k[10])
+
+
+@numba.njit(**_JIT)
+def _rk4(y, a, k1, k2, k3, k4):
+    return (y[0] + a * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+            y[1] + a * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
+            y[2] + a * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]),
+            y[3] + a * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]),
+            y[4] + a * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4]),
+            y[5] + a * (k1[5] + 2.0 * k2[5] + 2.0 * k3[5] + k4[5]),
+            y[6] + a * (k1[6] + 2.0 * k2[6] + 2.0 * k3[6] + k4[6]),
+            y[7] + a * (k1[7] + 2.0 * k2[7] + 2.0 * k3[7] + k4[7]),
+            y[8] + a * (k1[8] + 2.0 * k2[8] + 2.0 * k3[8] + k4[8]),
+            y[9] + a * (k1[9] + 2.0 * k2[9] + 2.0 * k3[9] + k4[9]),
+            y[10] + a * (k1[10] + 2.0 * k2[10] + 2.0 * k3[10] + k4[10]))
+
+
+@numba.njit(**_JIT)
+def _run(fn, kp, p, thc, wc, cam, load, coulomb, limit, y0, h, n_inner, n_outer,
+         speed_limit, out):
+    """Integrate one run; write the outer-step states into ``out``; return the status.
+    ``thc``, ``wc``: time command at the stage times (:func:`_stage_commands`)."""
+    y = (y0[0], y0[1], y0[2], y0[3], y0[4], y0[5], y0[6], y0[7], y0[8], y0[9], y0[10])
+    half = 0.5 * h
+    sixth = h / 6.0
+    for j in range(N):
+        out[0, j] = y[j]
+    k = 0
+    for o in range(n_outer):
+        for _ in range(n_inner):
+            k1 = _deriv(y, p, fn, kp, thc[k], wc[k], cam, load, coulomb, limit)
+            k2 = _deriv(_axpy(y, half, k1), p, fn, kp, thc[k + 1], wc[k + 1], cam, load, coulomb, limit)
+            k3 = _deriv(_axpy(y, half, k2), p, fn, kp, thc[k + 1], wc[k + 1], cam, load, coulomb, limit)
+            k4 = _deriv(_axpy(y, h, k3), p, fn, kp, thc[k + 2], wc[k + 2], cam, load, coulomb, limit)
+            y = _rk4(y, sixth, k1, k2, k3, k4)
+            k += 2
+        bad = not (abs(y[1]) <= speed_limit and abs(y[4]) <= speed_limit)
+        for j in range(N):
+            if not math.isfinite(y[j]):
+                bad = True
+            out[o + 1, j] = y[j]
+        if bad:
+            for oo in range(o + 1, n_outer + 1):
+                for j in range(N):
+                    out[oo, j] = np.nan
+            return o + 1
+    return 0
+
+
+@numba.njit(**_JIT)
+def _one(i, ic, fn, KP, P, cam, load, coulomb, limit, Y0, h, n_inner, n_outer, speed_limit,
+         out, status, thc, wc):
+    """Run ``i`` of a batch, its cam (if any) from row ``ic``."""
+    ik = i if KP.shape[0] > 1 else 0
+    if cam is None:
+        c = None
+    else:
+        c = (cam[0][ic], cam[1][ic], cam[2][ic])
+    if load is None:
+        ld = None
+    else:
+        il = i if load[0].shape[0] > 1 else 0
+        ld = (load[0][il], load[1][il])
+    status[i] = _run(fn, KP[ik], P[i], thc, wc, c, ld, coulomb, limit, Y0[i], h, n_inner,
+                     n_outer, speed_limit, out[i])
+
+
+@numba.njit(parallel=True, **_JIT)
+def _batch(fn, KP, P, CM, CA, CR, cam, load, coulomb, limit, Y0, t0, h, n_inner, n_outer,
+           speed_limit, out, status):
+    n = P.shape[0]
+    n_steps = n_inner * n_outer
+    ns = 2 * n_steps + 1
+    shared = CM.shape[0] == 1
+    thc0 = np.empty(ns)
+    wc0 = np.empty(ns)
+    _stage_commands(CM[0], CA[0], CR[0], t0, h, n_steps, thc0, wc0)
+    for ii in numba.prange(n):
+        i = np.int64(ii)
+        if shared:
+            _one(i, np.int64(0), fn, KP, P, cam, load, coulomb, limit, Y0, h, n_inner, n_outer,
+                 speed_limit, out, status, thc0, wc0)
+        else:
+            thc = np.empty(ns)
+            wc = np.empty(ns)
+            _stage_commands(CM[i], CA[i], CR[i], t0, h, n_steps, thc, wc)
+            _one(i, i, fn, KP, P, cam, load, coulomb, limit, Y0, h, n_inner, n_outer,
+                 speed_limit, out, status, thc, wc)
+
+
+@numba.njit(**_JIT)
+def _serial(fn, KP, P, CM, CA, CR, cam, load, coulomb, limit, Y0, t0, h, n_inner, n_outer,
+            speed_limit, out, status):
+    n_steps = n_inner * n_outer
+    thc = np.empty(2 * n_steps + 1)
+    wc = np.empty(2 * n_steps + 1)
+    for i in range(P.shape[0]):
+        ic = i if CM.shape[0] > 1 else 0
+        if i == 0 or CM.shape[0] > 1:
+            _stage_commands(CM[ic], CA[ic], CR[ic], t0, h, n_steps, thc, wc)
+        _one(i, ic, fn, KP, P, cam, load, coulomb, limit, Y0, h, n_inner, n_outer,
+             speed_limit, out, status, thc, wc)
+
+
+@numba.njit(**_JIT)
+def kernel_values(fn, theta, kp):
+    """Evaluate a linkage kernel over an array of crank angles: (J, dJ) arrays."""
+    J = np.empty(theta.size)
+    dJ = np.empty(theta.size)
+    for i in range(theta.size):
+        J[i], dJ[i] = fn(theta[i], kp)
+    return J, dJ
+
+
+# --------------------------------------------------------------------------- numpy twin
+def _py(fn):
+    return getattr(fn, "py_func", fn)
+
+
+def _numpy_stage(k, Y, P, fpy, KP, CM, CA, CR, LM, LT, stage_thc, stage_wc):
+    n = Y.shape[0]
+    th3 = P[:, m.K1] * Y[:, 0] + P[:, m.K2] * Y[:, 3] + P[:, m.TH30]
+    J = np.empty(n)
+    dJ = np.empty(n)
+    ic = np.arange(n) if CM.shape[0] > 1 else np.zeros(n, dtype=int)
+    thc = stage_thc[ic, k].copy()
+    wc = stage_wc[ic, k].copy()
+    tau = np.zeros(n)
+    for i in range(n):
+        ik = i if KP.shape[0] > 1 else 0
+        il = i if LM.shape[0] > 1 else 0
+        J[i], dJ[i] = fpy(float(th3[i]), KP[ik])
+        cm = CM[ic[i]]
+        if cm[0] == 2.0:
+            nn = int(cm[5])
+            thc[i] = periodic_lookup(Y[i, 0], cm, CA[ic[i], :nn], cm[4])
+            wc[i] = periodic_lookup(Y[i, 0], cm, CR[ic[i], :nn], 0.0) * Y[i, 1]
+        if LM[il, 0] != 0.0:
+            tau[i] = periodic_lookup(th3[i], LM[il], LT[il, :int(LM[il, 5])], 0.0)
+    return m.rhs(Y, P, J, dJ, thc, wc, tau)
+
+
+def stage_commands(meta, angle, rate, t0, h, n_steps):
+    """Time command (numpy) at the RK4 stage times t0 + k h/2, k = 0 .. 2 n_steps."""
+    t = t0 + np.arange(2 * n_steps + 1) * (0.5 * h)
+    if meta[0] != 1.0:
+        return np.zeros(t.size), np.zeros(t.size)
+    nn = int(meta[5])
+    return periodic_lookup(t, meta, angle[:nn], meta[4]), periodic_lookup(t, meta, rate[:nn], 0.0)
+
+
+def _integrate_numpy(fn, KP, P, CM, CA, CR, LM, LT, Y0, t0, h, n_inner, n_outer, speed_limit):
+    fpy = _py(fn)
+    n = P.shape[0]
+    out = np.full((n, n_outer + 1, m.N_STATE), np.nan)
+    status = np.zeros(n, dtype=np.int64)
+    st = [stage_commands(CM[i], CA[i], CR[i], t0, h, n_inner * n_outer) for i in range(CM.shape[0])]
+    sth = np.array([a for a, _ in st])
+    swc = np.array([b for _, b in st])
+    Y = Y0.copy()
+    out[:, 0] = Y
+    alive = np.ones(n, dtype=bool)
+    half, sixth = 0.5 * h, h / 6.0
+    k = 0
+    args = (P, fpy, KP, CM, CA, CR, LM, LT, sth, swc)
+    with np.errstate(all="ignore"):
+        for o in range(n_outer):
+            for _ in range(n_inner):
+                K1 = _numpy_stage(k, Y, *args)
+                K2 = _numpy_stage(k + 1, Y + half * K1, *args)
+                K3 = _numpy_stage(k + 1, Y + half * K2, *args)
+                K4 = _numpy_stage(k + 2, Y + h * K3, *args)
+                Y = Y + sixth * (K1 + 2.0 * K2 + 2.0 * K3 + K4)
+                k += 2
+            bad = alive & ~(np.all(np.isfinite(Y), axis=1) & (np.abs(Y[:, 1]) <= speed_limit)
+                            & (np.abs(Y[:, 4]) <= speed_limit))
+            out[alive, o + 1] = Y[alive]
+            out[bad, o + 1] = np.nan
+            status[bad] = o + 1
+            alive &= ~bad
+            Y[~alive] = 0.0  # keep dead runs from producing warnings; their output stays NaN
+    return out, status
+
+
+# --------------------------------------------------------------------------- public
+def _rows(name, a, n, width=None):
+    a = np.ascontiguousarray(np.atleast_2d(np.asarray(a, dtype=float)))
+    if a.shape[0] not in (1, n):
+        raise InputError(name, a.shape, f"needs 1 or {n} rows (one per run)")
+    if width is not None and a.shape[1] != width:
+        raise InputError(name, a.shape, f"needs {width} columns")
+    return a
+
+
+def integrate(kernel, kernel_params, plant, command_meta, command_angle, command_rate,
+              load_meta, load_torque, y0, *, t0: float = 0.0, outer_step: float,
+              inner_steps: int = 10, outer_count: int, backend: str = "numba",
+              parallel: bool = True, speed_limit: float = 1e5) -> EngineOutput:
+    """Integrate a batch of runs with RK4 at ``outer_step / inner_steps``.
+
+    Parameters
+    ----------
+    kernel : numba dispatcher
+        Linkage kernel ``fn(theta, params) -> (J_eff, dJ_eff/dtheta)``. [kg m^2], [kg m^2/rad]
+    kernel_params : array_like, shape (n or 1, nk)
+        Kernel parameter rows.
+    plant : array_like, shape (n, N_PLANT)
+        Plant rows (:meth:`PlantParameters.to_vector`); n is the number of runs.
+    command_meta, command_angle, command_rate : array_like, shape (n or 1, ...)
+        Servo command rows (:meth:`ServoCommand.meta`, ``angle``, ``rate``; shorter tables
+        padded, their length in the meta row).
+    load_meta, load_torque : array_like, shape (n or 1, ...)
+        External crank torque rows (:meth:`LoadProfile.meta`, ``torque``).
+    y0 : array_like, shape (n, N_STATE)
+        Initial states.
+    t0 : float
+        Initial time. [s]
+    outer_step : float
+        Recording interval. [s]
+    inner_steps : int
+        RK4 steps per outer step.
+    outer_count : int
+        Number of outer steps.
+    backend : {"numba", "numpy"}
+    parallel : bool
+        Spread the runs over the cores (numba backend).
+    speed_limit : float
+        A motor speed beyond this is reported as divergence. [rad/s]
+    """
+    if backend not in BACKENDS:
+        raise InputError("backend", backend, f"must be one of {', '.join(BACKENDS)}")
+    if not (isinstance(inner_steps, int | np.integer) and inner_steps >= 1):
+        raise InputError("inner_steps", inner_steps, "must be an integer >= 1")
+    if not (isinstance(outer_count, int | np.integer) and outer_count >= 1):
+        raise InputError("outer_count", outer_count, "must be an integer >= 1")
+    if not (np.isfinite(outer_step) and outer_step > 0):
+        raise InputError("outer_step", outer_step, "must be > 0 s")
+    P = _rows("plant", plant, np.atleast_2d(plant).shape[0], m.N_PLANT)
+    n = P.shape[0]
+    KP = _rows("kernel_params", kernel_params, n)
+    CM = _rows("command_meta", command_meta, n, N_META)
+    CA = _rows("command_angle", command_angle, n)
+    CR = _rows("command_rate", command_rate, n)
+    LM = _rows("load_meta", load_meta, n, N_META)
+    LT = _rows("load_torque", load_torque, n)
+    Y0 = _rows("y0", y0, n, m.N_STATE)
+    if Y0.shape[0] != n:
+        Y0 = np.ascontiguousarray(np.repeat(Y0, n, axis=0))
+    for name, a in (("plant", np.delete(P, m.VMAX2, 1)), ("kernel_params", KP),
+                    ("command_meta", CM), ("command_angle", CA), ("command_rate", CR),
+                    ("load_meta", LM), ("load_torque", LT), ("y0", Y0)):
+        if not np.all(np.isfinite(a)):
+            raise InputError(name, "non-finite entry", "all entries must be finite")
+    if np.any(np.isnan(P[:, m.VMAX2])) or np.any(P[:, m.VMAX2] <= 0):
+        raise InputError("plant.servo_voltage_limit", P[:, m.VMAX2].min(), "must be > 0 V")
+    h = float(outer_step) / int(inner_steps)
+    time = float(t0) + float(outer_step) * np.arange(int(outer_count) + 1)
+    args = (kernel, KP, P, CM, CA, CR, LM, LT, Y0, float(t0), h, int(inner_steps),
+            int(outer_count), float(speed_limit))
+    kinds = set(np.unique(CM[:, 0]).tolist())
+    if 2.0 in kinds and kinds != {2.0}:
+        raise InputError("command_meta", sorted(kinds),
+                         "the runs of one batch must all be cam (master) or all time commands")
+    if backend == "numpy":
+        states, status = _integrate_numpy(*args)
+    else:
+        cam = (CM, CA, CR) if 2.0 in kinds else None
+        load = (LM, LT) if np.any(LM[:, 0] != 0.0) else None
+        coulomb = True if np.any(P[:, [m.C1, m.C2, m.C3]] != 0.0) else None
+        limit = True if np.any(np.isfinite(P[:, m.VMAX2])) else None
+        states = np.empty((n, int(outer_count) + 1, m.N_STATE))
+        status = np.zeros(n, dtype=np.int64)
+        (_batch if parallel and n > 1 else _serial)(
+            kernel, KP, P, CM, CA, CR, cam, load, coulomb, limit, Y0, float(t0), h,
+            int(inner_steps), int(outer_count), float(speed_limit), states, status)
+    return EngineOutput(time, states, status, float(outer_step), h)

@@ -1,0 +1,299 @@
+"""Equations of motion of the two-input machine: parameters and a pure-numpy right-hand side.
+
+Generalised coordinates q = (theta_1, theta_2), the constant-speed motor and servo rotor
+angles [rad]; the crank turns at ``w_3 = k_1 w_1 + k_2 w_2`` (thesis eq. 4.5 for the hybrid
+arrangement, k = [(1-rho) g, rho]).  With the kinetic energy (eq. 4.2 / A.3.7)::
+
+    T = 1/2 J_1 w_1^2 + 1/2 J_2 w_2^2 + 1/2 J_eff(theta_3) w_3^2
+
+Lagrange's equations give (the general form of the garbled eq. 4.13 / 4.15)::
+
+    M(q) q'' = Q - k * 1/2 J_eff'(theta_3) w_3^2,     M = diag(J_1, J_2) + J_eff k k^T
+    Q_i = Kt_i I_i - f_i(w_i) + k_i (tau_load(theta_3) - f_3(w_3))
+
+and the armatures (eq. 4.9-4.12, 4.14)::
+
+    L_1 I_1' + R_1 I_1 + Ke_1 w_1 = Kg_1                                   (constant voltage)
+    L_2 I_2' + R_2 I_2 + Ke_2 w_2 = Kg_2 (theta_2c - theta_2) + Kv_2 (w_2c - w_2)
+
+Friction on shaft i is ``f_i = b_i w + c_i tanh(w / w_s)`` (viscous plus smoothed Coulomb).
+The linkage enters only through ``J_eff`` and ``J_eff'`` (a kernel ``fn(theta, params) ->
+(J, dJ)``) and the external crank torque ``tau_load(theta_3)`` (a slider force F gives
+``tau_load = F dx/dtheta_3``).
+
+State vector (length :data:`N_STATE`)::
+
+    0 theta_1 [rad]   1 w_1 [rad/s]   2 I_1 [A]   3 theta_2 [rad]   4 w_2 [rad/s]   5 I_2 [A]
+    6 E_el1 [J]  electrical energy delivered to armature 1, integral of V_1 I_1
+    7 E_el2 [J]  electrical energy delivered to armature 2, integral of V_2 I_2
+    8 E_cu  [J]  copper loss, integral of R_1 I_1^2 + R_2 I_2^2
+    9 E_fr  [J]  friction loss, integral of f_1 w_1 + f_2 w_2 + f_3 w_3
+    10 W_ld [J]  work done by the machine on the external load, integral of -tau_load w_3
+
+The last five are quadratures carried by the integrator so that the power balance can be
+checked to the integrator's own accuracy (:func:`energy_residual`).
+
+An absent motor (``programmable``: no constant-speed motor; ``constant``: no servo) has
+k_i = 0, zero voltage, and a placeholder inertia of 1 kg m^2 on its (decoupled, resting)
+coordinate so that M stays regular; its states stay exactly zero.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+
+import numpy as np
+
+from hymac._validate import finite, non_negative, positive
+from hymac.drives.dc_motor import DCMotor
+from hymac.errors import InputError
+
+__all__ = [
+    "N_STATE", "N_PLANT", "STATE_NAMES", "PlantParameters", "rhs", "friction",
+    "kinetic_energy", "magnetic_energy", "energy_residual", "accelerations",
+]
+
+N_STATE = 11
+STATE_NAMES = ("theta1", "omega1", "current1", "theta2", "omega2", "current2",
+               "electrical_energy1", "electrical_energy2", "copper_loss", "friction_loss",
+               "load_work")
+
+# Layout of the plant vector handed to the engine (one row per run in a batch).
+K1, K2, J1, J2 = 0, 1, 2, 3
+R1, L1, KE1, KT1 = 4, 5, 6, 7
+R2, L2, KE2, KT2 = 8, 9, 10, 11
+V1, KG2, KV2, VMAX2 = 12, 13, 14, 15
+B1, C1, B2, C2, B3, C3, WS = 16, 17, 18, 19, 20, 21, 22
+TH30 = 23
+N_PLANT = 24
+
+_PLACEHOLDER_INERTIA = 1.0
+
+
+@dataclass(frozen=True)
+class PlantParameters:
+    """Everything the forward model needs except the linkage and the servo command.
+
+    Parameters
+    ----------
+    k_constant, k_servo : float
+        Velocity ratios crank/motor, w_3 = k_constant w_1 + k_servo w_2 (eq. 4.5). [-]
+    inertia_constant, inertia_servo : float
+        All inertia turning with each motor shaft (rotor, belt, reflected annulus J_a g^2).
+        The ``inertia`` of the :class:`DCMotor` objects is *not* added again. [kg m^2]
+    constant_motor, servo_motor : DCMotor
+        Armature data R, L, Ke, Kt (eq. 4.12, 4.14). Both inductances must be > 0.
+    supply_voltage : float
+        Kg_1, the constant armature voltage of the constant-speed motor (eq. 4.12). [V]
+    proportional_gain : float
+        Kg_2 of the servo PD law (eq. 4.14). [V/rad]
+    derivative_gain : float
+        Kv_2 of the servo PD law (eq. 4.14). [V s/rad]
+    servo_voltage_limit : float
+        Saturation of the servo amplifier, |V_2| <= limit; ``inf`` = none (thesis). [V]
+    viscous_constant, viscous_servo, viscous_crank : float
+        Viscous friction b on the motor shafts and on the crank. [N m s/rad]
+    coulomb_constant, coulomb_servo, coulomb_crank : float
+        Coulomb friction c on the motor shafts and on the crank. [N m]
+    coulomb_smoothing_speed : float
+        w_s of the ``tanh(w / w_s)`` Coulomb model; small values make the model stiff at
+        zero speed. [rad/s]
+    crank_angle_offset : float
+        theta_3 when theta_1 = theta_2 = 0. [rad]
+    constant_present, servo_present : bool
+        False for a motor that is disconnected (k must then be 0).
+    """
+
+    k_constant: float
+    k_servo: float
+    inertia_constant: float
+    inertia_servo: float
+    constant_motor: DCMotor
+    servo_motor: DCMotor
+    supply_voltage: float = 0.0
+    proportional_gain: float = 0.0
+    derivative_gain: float = 0.0
+    servo_voltage_limit: float = math.inf
+    viscous_constant: float = 0.0
+    coulomb_constant: float = 0.0
+    viscous_servo: float = 0.0
+    coulomb_servo: float = 0.0
+    viscous_crank: float = 0.0
+    coulomb_crank: float = 0.0
+    coulomb_smoothing_speed: float = 0.05
+    crank_angle_offset: float = 0.0
+    constant_present: bool = True
+    servo_present: bool = True
+    name: str = field(default="plant", compare=False)
+
+    def __post_init__(self) -> None:
+        n = self.name
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if isinstance(v, float | int) and not isinstance(v, bool) and f.name != "servo_voltage_limit":
+                finite(f"{n}.{f.name}", v)
+        for f in ("viscous_constant", "coulomb_constant", "viscous_servo", "coulomb_servo",
+                  "viscous_crank", "coulomb_crank"):
+            non_negative(f"{n}.{f}", getattr(self, f))
+        positive(f"{n}.coulomb_smoothing_speed", self.coulomb_smoothing_speed, "rad/s")
+        non_negative(f"{n}.proportional_gain", self.proportional_gain, "V/rad")
+        non_negative(f"{n}.derivative_gain", self.derivative_gain, "V s/rad")
+        if not (isinstance(self.servo_voltage_limit, float | int) and self.servo_voltage_limit > 0
+                and not math.isnan(self.servo_voltage_limit)):
+            raise InputError(f"{n}.servo_voltage_limit", self.servo_voltage_limit, "must be > 0 V (inf = none)")
+        for motor, fld in ((self.constant_motor, "constant_motor"), (self.servo_motor, "servo_motor")):
+            if not isinstance(motor, DCMotor):
+                raise InputError(f"{n}.{fld}", motor, "must be a DCMotor")
+            if motor.inductance <= 0.0:
+                raise InputError(f"{n}.{fld}.inductance", motor.inductance,
+                                 "must be > 0 H for simulation (the current is a state)")
+        if not (self.constant_present or self.servo_present):
+            raise InputError(f"{n}.constant_present", False, "at least one motor must be present")
+        for present, k, j, who in ((self.constant_present, self.k_constant, self.inertia_constant, "constant"),
+                                   (self.servo_present, self.k_servo, self.inertia_servo, "servo")):
+            if present:
+                positive(f"{n}.inertia_{who}", j, "kg m^2 (a present motor needs inertia)")
+            elif k != 0.0:
+                raise InputError(f"{n}.k_{who}", k, "must be 0 for an absent motor")
+        if self.k_constant == 0.0 and self.k_servo == 0.0:
+            raise InputError(f"{n}.k_servo", 0.0, "at least one motor must drive the crank")
+
+    @classmethod
+    def from_coupling(cls, coupling, constant_motor: DCMotor, servo_motor: DCMotor,
+                      **kwargs) -> "PlantParameters":
+        """Build from a :class:`hymac.drivetrain.arrangement.Coupling` (or any object with
+        ``k_constant, k_servo, inertia_constant, inertia_servo, constant_present,
+        servo_present``); remaining keywords are passed to the constructor."""
+        return cls(k_constant=float(coupling.k_constant), k_servo=float(coupling.k_servo),
+                   inertia_constant=float(coupling.inertia_constant),
+                   inertia_servo=float(coupling.inertia_servo),
+                   constant_motor=constant_motor, servo_motor=servo_motor,
+                   constant_present=bool(coupling.constant_present),
+                   servo_present=bool(coupling.servo_present), **kwargs)
+
+    def to_vector(self) -> np.ndarray:
+        """The plant row of length :data:`N_PLANT` read by the engine and :func:`rhs`."""
+        p = np.zeros(N_PLANT)
+        m1, m2 = self.constant_motor, self.servo_motor
+        p[K1], p[K2] = self.k_constant, self.k_servo
+        p[J1] = self.inertia_constant if self.constant_present else _PLACEHOLDER_INERTIA
+        p[J2] = self.inertia_servo if self.servo_present else _PLACEHOLDER_INERTIA
+        p[R1], p[L1], p[KE1], p[KT1] = m1.resistance, m1.inductance, m1.emf_constant, m1.torque_constant
+        p[R2], p[L2], p[KE2], p[KT2] = m2.resistance, m2.inductance, m2.emf_constant, m2.torque_constant
+        p[V1] = self.supply_voltage if self.constant_present else 0.0
+        p[KG2] = self.proportional_gain if self.servo_present else 0.0
+        p[KV2] = self.derivative_gain if self.servo_present else 0.0
+        p[VMAX2] = self.servo_voltage_limit
+        p[B1], p[C1] = self.viscous_constant, self.coulomb_constant
+        p[B2], p[C2] = self.viscous_servo, self.coulomb_servo
+        p[B3], p[C3] = self.viscous_crank, self.coulomb_crank
+        p[WS] = self.coulomb_smoothing_speed
+        p[TH30] = self.crank_angle_offset
+        return p
+
+
+def friction(speed, viscous, coulomb, smoothing):
+    """Friction torque opposing ``speed``: b w + c tanh(w / w_s). [N m]"""
+    return viscous * speed + coulomb * np.tanh(speed / smoothing)
+
+
+def accelerations(p, J, dJ, omega1, omega2, torque1, torque2, crank_torque):
+    """Solve M q'' = Q - k 1/2 J' w_3^2 for (theta_1'', theta_2'') in closed form.
+
+    Parameters
+    ----------
+    p : ndarray, shape (..., N_PLANT)
+        Plant rows.
+    J, dJ : ndarray
+        J_eff(theta_3) [kg m^2] and dJ_eff/dtheta_3 [kg m^2/rad].
+    omega1, omega2 : ndarray
+        Motor speeds. [rad/s]
+    torque1, torque2 : ndarray
+        Net torques on the motor shafts (electromagnetic minus friction). [N m]
+    crank_torque : ndarray
+        External generalised torque on the crank (load minus crank friction). [N m]
+    """
+    k1, k2 = p[..., K1], p[..., K2]
+    w3 = k1 * omega1 + k2 * omega2
+    c = crank_torque - 0.5 * dJ * w3 * w3
+    r1 = torque1 + k1 * c
+    r2 = torque2 + k2 * c
+    m11 = p[..., J1] + J * k1 * k1
+    m22 = p[..., J2] + J * k2 * k2
+    m12 = J * k1 * k2
+    det = m11 * m22 - m12 * m12
+    return (m22 * r1 - m12 * r2) / det, (m11 * r2 - m12 * r1) / det
+
+
+def rhs(y, p, J, dJ, theta2c, omega2c, load_torque):
+    """Time derivative of the state (pure numpy, vectorised over leading axes).
+
+    Parameters
+    ----------
+    y : ndarray, shape (..., N_STATE)
+        State (see the module docstring).
+    p : ndarray, shape (..., N_PLANT)
+        Plant rows (:meth:`PlantParameters.to_vector`).
+    J, dJ : ndarray, shape (...)
+        J_eff and J_eff' at theta_3 = k1 theta_1 + k2 theta_2 + theta_3,0. [kg m^2], [kg m^2/rad]
+    theta2c, omega2c : ndarray, shape (...)
+        Servo command angle [rad] and speed [rad/s] at this instant.
+    load_torque : ndarray, shape (...)
+        External generalised torque on the crank, F dx/dtheta_3. [N m]
+
+    Returns
+    -------
+    ndarray, shape (..., N_STATE)
+    """
+    th1, w1, i1, th2, w2, i2 = (y[..., j] for j in range(6))
+    w3 = p[..., K1] * w1 + p[..., K2] * w2
+    v1 = p[..., V1]
+    v2 = p[..., KG2] * (theta2c - th2) + p[..., KV2] * (omega2c - w2)
+    v2 = np.clip(v2, -p[..., VMAX2], p[..., VMAX2])
+    ws = p[..., WS]
+    f1 = friction(w1, p[..., B1], p[..., C1], ws)
+    f2 = friction(w2, p[..., B2], p[..., C2], ws)
+    f3 = friction(w3, p[..., B3], p[..., C3], ws)
+    a1, a2 = accelerations(p, J, dJ, w1, w2, p[..., KT1] * i1 - f1, p[..., KT2] * i2 - f2,
+                           load_torque - f3)
+    out = np.empty(np.shape(y))
+    out[..., 0] = w1
+    out[..., 1] = a1
+    out[..., 2] = (v1 - p[..., R1] * i1 - p[..., KE1] * w1) / p[..., L1]
+    out[..., 3] = w2
+    out[..., 4] = a2
+    out[..., 5] = (v2 - p[..., R2] * i2 - p[..., KE2] * w2) / p[..., L2]
+    out[..., 6] = v1 * i1
+    out[..., 7] = v2 * i2
+    out[..., 8] = p[..., R1] * i1 * i1 + p[..., R2] * i2 * i2
+    out[..., 9] = f1 * w1 + f2 * w2 + f3 * w3
+    out[..., 10] = -load_torque * w3
+    return out
+
+
+def kinetic_energy(y, p, J):
+    """T = 1/2 J_1 w_1^2 + 1/2 J_2 w_2^2 + 1/2 J_eff w_3^2 (eq. 4.2, A.3.7); placeholder
+    inertias of absent motors carry no energy because their speed is zero. [J]"""
+    w1, w2 = y[..., 1], y[..., 4]
+    w3 = p[..., K1] * w1 + p[..., K2] * w2
+    return 0.5 * (p[..., J1] * w1 * w1 + p[..., J2] * w2 * w2 + J * w3 * w3)
+
+
+def magnetic_energy(y, p):
+    """1/2 L_1 I_1^2 + 1/2 L_2 I_2^2, energy stored in the armature inductances. [J]"""
+    return 0.5 * (p[..., L1] * y[..., 2] ** 2 + p[..., L2] * y[..., 5] ** 2)
+
+
+def energy_residual(y, p, J, y_start, J_start):
+    """Power-balance residual between two states of one trajectory. [J]
+
+    ``E_el - E_cu - E_fr - W_load - (Delta T + Delta W_mag)`` accumulated since
+    ``y_start``; zero (to integration error) when Ke = Kt on both motors.  With Ke != Kt the
+    residual grows by ``integral (Kt - Ke) w I dt`` (the rig's servo has Kt/Ke = 1.002).
+    """
+    d = y - y_start
+    supplied = d[..., 6] + d[..., 7] - d[..., 8] - d[..., 9] - d[..., 10]
+    stored = (kinetic_energy(y, p, J) - kinetic_energy(y_start, p, J_start)
+              + magnetic_energy(y, p) - magnetic_energy(y_start, p))
+    return supplied - stored
