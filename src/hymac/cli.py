@@ -135,8 +135,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="motion(s) to analyse, e.g. rr, rdr, rrd, or 'all' (default)")
     a.add_argument("--arrangements", metavar="LIST",
                    help="comma-separated subset of programmable,hybrid,reversed,constant")
-    a.add_argument("--points", type=int, default=360, metavar="N",
-                   help="samples per cycle (default 360)")
+    a.add_argument("--points", type=int, default=None, metavar="N",
+                   help="samples per cycle (default 360; with a finite-difference --method, "
+                        "the thesis' step)")
     a.add_argument("--method", default="analytic",
                    choices=["analytic", "forward", "backward", "central", "five-point"],
                    help="crank derivatives: analytic (default) or the thesis' finite "

@@ -167,7 +167,8 @@ def _linkage(sec: _Section) -> SliderCrank:
         inertia = LinkInertia(
             crank_mass=links.quantity("m2", "mass"), rod_mass=links.quantity("m3", "mass"),
             slider_mass=links.quantity("m4", "mass"), crank_inertia=links.quantity("J2", "inertia"),
-            rod_inertia=links.quantity("J3", "inertia"), crank_centroid=links.quantity("r1", "length"),
+            rod_inertia=links.quantity("J3", "inertia"),
+            crank_centroid=links.quantity("r1", "length"),
             rod_centroid=links.quantity("l1", "length"))
         links.finish()
         for key in ("lumped_mass_crank_pin", "lumped_mass_slider", "crankshaft_inertia"):

@@ -37,8 +37,14 @@ def test_one_crank_turn_per_cycle_and_ideal_motor_speed(result):
         m = result.motions[name]
         assert m.revolutions == pytest.approx(1.0)
         assert m.arrangements["hybrid"].constant_speed == pytest.approx(w1, abs=0.05)
-        # the servo command is periodic: zero mean servo speed
-        assert np.mean(m.arrangements["hybrid"].servo.speed) == pytest.approx(0.0, abs=1e-6)
+        # the servo command is periodic: zero mean servo speed (the rectangle rule is
+        # second-order accurate: the quintic joins have jerk steps; across the dwell
+        # singularities the crank speed goes as tau^0.5 and the sum converges as h^1.5)
+        speed = m.arrangements["hybrid"].servo.speed
+        # R-R-D leaves its dwell with a crank-speed step (see the test below): the sample
+        # at the step carries it whole, an error of half the step over the cycle
+        tol = {"rr": 1e-6, "rdr": 1e-3, "rrd": 1.0 / len(speed)}[name]
+        assert abs(np.mean(speed)) < tol * np.max(np.abs(speed))
 
 
 def test_servo_angle_closes_the_cycle(result):
@@ -61,13 +67,17 @@ def test_power_balance_lossless(result, name):
     assert np.allclose(h.differential_loss, 0.0, atol=1e-9 * np.max(np.abs(dke)))
 
 
-def test_energy_per_cycle_sums_to_zero_for_the_smooth_motion(result):
-    # over a periodic cycle with no losses and no load the motors return what they give
-    m = result.motions["rr"]
-    h = m.arrangements["hybrid"]
-    net = sum(r.energy_motoring - r.energy_regenerating for r in (h.servo, h.constant_speed_motor))
-    gross = sum(r.energy_motoring for r in (h.servo, h.constant_speed_motor))
-    assert abs(net) < 1e-6 * gross
+def test_energy_per_cycle_sums_to_zero_for_the_smooth_motion(rig):
+    # over a periodic cycle with no losses and no load the motors return what they give;
+    # the power has steps where the quintic joins step in jerk, so the sampled sum
+    # converges as the step: check the residual and that it falls with the step
+    def residual(points):
+        h = analyse_motion(rig, rig.motions["rr"], points=points).arrangements["hybrid"]
+        net = sum(r.energy_motoring - r.energy_regenerating
+                  for r in (h.servo, h.constant_speed_motor))
+        return abs(net) / sum(r.energy_motoring for r in (h.servo, h.constant_speed_motor))
+    # (the crank acceleration steps at the top dead centre, where the jerk steps)
+    assert residual(360) < 1e-3 and residual(36000) < 2e-5
 
 
 def test_dwell_motions_are_flagged_singular_rr_is_not(result):
@@ -88,7 +98,13 @@ def test_dwell_motions_are_flagged_singular_rr_is_not(result):
 
 def test_rrd_speed_step_when_leaving_the_dwell_is_reported(result):
     # table 2.3: the final dwell ends with a = 0, the next cycle starts with a = 8.56 m/s^2
-    assert any("acceleration jumps" in w for w in result.motions["rrd"].warnings)
+    # at the bottom dead centre: the crank must jump from rest to 100 rpm
+    warnings = result.motions["rrd"].warnings
+    assert any("acceleration jumps" in w for w in warnings)
+    step = [w for w in warnings if "crank speed must jump" in w]
+    assert len(step) == 1 and "from 0 to 10.4" in step[0]
+    assert not any("crank speed must jump" in w for w in result.motions["rr"].warnings)
+    assert not any("crank speed must jump" in w for w in result.motions["rdr"].warnings)
 
 
 def test_thesis_conclusions_of_section_7_4_and_9_2(rig):
@@ -112,9 +128,14 @@ def test_finite_difference_route_agrees_away_from_singular_points(rig):
     spec = rig.motions["rr"]
     exact = analyse_motion(rig, spec, points=3600, arrangements=["hybrid"])
     fd = analyse_motion(rig, spec, points=3600, method="five-point", arrangements=["hybrid"])
-    # five-point differences at a 0.083 ms step: round-off dominated, still ~1e-5 relative
-    assert np.allclose(fd.omega, exact.omega, rtol=1e-5, atol=1e-4)
-    assert np.allclose(fd.alpha, exact.alpha, rtol=1e-3, atol=1e-1)
+    # away from the knots (where the jerk steps and the stencil straddles a kink)
+    knots = spec.profile.knot_times
+    far = np.min(np.abs(exact.t[:, None] - knots[None, :]), axis=1) > 4 * spec.profile.period / 3600
+    assert np.allclose(fd.omega[far], exact.omega[far], rtol=1e-7)
+    assert np.allclose(fd.alpha[far], exact.alpha[far], rtol=1e-4, atol=1e-3 * np.abs(exact.alpha).max())
+    # the thesis' own step (1.667 ms, 180 points) and its central differences
+    thesis = analyse_motion(rig, spec, method="central", arrangements=["hybrid"])
+    assert len(thesis.t) == 180
 
 
 def test_bad_arguments(rig):

@@ -14,13 +14,13 @@ Pipeline for one motion::
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Callable, Sequence
 
 import numpy as np
 
-from hymac.analysis.feasibility import (DwellSingularity, cure_text, dwell_singularities,
-                                        step_dependence)
+from hymac.analysis.feasibility import (cure_text, dead_centre_speed_steps,
+                                        dwell_singularities, step_dependence)
 from hymac.analysis.split import ArrangementResult, analyse_arrangement
 from hymac.config import MotionSpec, Rig
 from hymac.drivetrain.arrangement import ARRANGEMENTS, coupling
@@ -143,28 +143,28 @@ def comparison(m: MotionAnalysis) -> dict:
     base = m.arrangements.get("programmable")
     if base is None or base.servo is None:
         return {}
-    figures = {
-        "peak_torque_Nm": lambda r: float(np.max(np.abs(r.torque))),
-        "rms_torque_Nm": lambda r: r.torque_rms,
-        "peak_speed_rad_s": lambda r: float(np.max(np.abs(r.speed))),
-        "peak_power_W": lambda r: float(np.max(np.abs(r.power))),
-        "energy_motoring_J": lambda r: r.energy_motoring,
+    figures = {   # figure name -> (ratio name, function of a DriveRequirement)
+        "peak_torque_Nm": ("peak_torque_ratio", lambda r: float(np.max(np.abs(r.torque)))),
+        "rms_torque_Nm": ("rms_torque_ratio", lambda r: r.torque_rms),
+        "peak_speed_rad_s": ("peak_speed_ratio", lambda r: float(np.max(np.abs(r.speed)))),
+        "peak_power_W": ("peak_power_ratio", lambda r: float(np.max(np.abs(r.power)))),
+        "energy_motoring_J": ("energy_motoring_ratio", lambda r: r.energy_motoring),
     }
     out = {}
     for key, res in m.arrangements.items():
         if res.servo is None:
             continue
         row = {}
-        for fig, f in figures.items():
+        for fig, (ratio, f) in figures.items():
             value, ref = f(res.servo), f(base.servo)
             row[fig] = value
-            row[fig.rsplit("_", 1)[0] + "_ratio"] = value / ref if ref > 0 else None
+            row[ratio] = value / ref if ref > 0 else None
         out[key] = row
     return out
 
 
 def analyse_motion(rig: Rig, spec: MotionSpec, arrangements: Sequence[str] = ARRANGEMENTS,
-                   points: int = 360, method: str = "analytic",
+                   points: int | None = None, method: str = "analytic",
                    slider_force: Callable | None = None, step_study: bool = True) -> MotionAnalysis:
     """Analyse one motion on ``rig`` for the given arrangements.
 
@@ -176,9 +176,9 @@ def analyse_motion(rig: Rig, spec: MotionSpec, arrangements: Sequence[str] = ARR
         The designed motion.
     arrangements : sequence of str
         Any of :data:`~hymac.drivetrain.arrangement.ARRANGEMENTS`.
-    points : int
-        Samples per cycle (>= 16).  With a finite-difference ``method`` the thesis' step
-        ``spec.numerical_step`` is used instead when it is given.
+    points : int or None
+        Samples per cycle (>= 16).  None: 360, or with a finite-difference ``method`` the
+        thesis' step ``spec.numerical_step`` when the motion gives one.
     method : str
         ``"analytic"`` (default) or one of the thesis' finite-difference routes (3.2.1).
     slider_force : callable or None
@@ -188,8 +188,9 @@ def analyse_motion(rig: Rig, spec: MotionSpec, arrangements: Sequence[str] = ARR
     """
     if method not in METHODS:
         raise InputError("method", method, f"must be one of {', '.join(METHODS)}")
-    if method != "analytic" and spec.numerical_step:
-        points = int(round(spec.profile.period / spec.numerical_step))
+    if points is None:
+        points = (int(round(spec.profile.period / spec.numerical_step))
+                  if method != "analytic" and spec.numerical_step else 360)
     if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or points < 16:
         raise InputError("points", points, "must be a whole number >= 16 (samples per cycle)")
     for a in arrangements:
@@ -200,6 +201,8 @@ def analyse_motion(rig: Rig, spec: MotionSpec, arrangements: Sequence[str] = ARR
     warnings = list(core["warnings"])
     singular_knots = dwell_singularities(spec.profile, linkage.stroke)
     for s in singular_knots:
+        warnings.append(s.describe())
+    for s in dead_centre_speed_steps(spec.profile, linkage):
         warnings.append(s.describe())
     study = None
     if singular_knots:
@@ -236,21 +239,29 @@ def _crank_side(rig: Rig, spec: MotionSpec, points: int, method: str, slider_for
     period = profile.period
     t = profile.knot_times[0] + np.arange(points + 1) * (period / points)
     s = profile.evaluate(t, wrap=True)
-    crank = linkage.inverse_kinematics(s.t, s.x, s.v, s.a, s.j, method=method)
+    crank = linkage.inverse_kinematics(s.t, s.x, s.v, s.a, s.j)
     revolutions = float((crank.theta[-1] - crank.theta[0]) / (2.0 * math.pi))
+    omega, alpha = crank.omega, crank.alpha
+    if method != "analytic":          # the thesis' route: differences of theta at the step
+        fd = linkage.inverse_kinematics(s.t[:-1], s.x[:-1], s.v[:-1], s.a[:-1], s.j[:-1],
+                                        method=method, periodic=True)
+        omega, alpha = np.append(fd.omega, fd.omega[0]), np.append(fd.alpha, fd.alpha[0])
     J, dJ = linkage.effective_inertia(crank.theta)
     force = None if slider_force is None else np.asarray(slider_force(s.t, s.x, s.v), float)
-    torque = linkage.crank_torque(crank, slider_force=force)
+    if method != "analytic":
+        crank = replace(crank, omega=omega, alpha=alpha, method=method)
+    torque = linkage.crank_torque(crank, slider_force=force).torque
     warnings = []
     if abs(revolutions - round(revolutions)) > 1e-6:
         warnings.append(f"the crank turns {revolutions:.6g} revolutions per cycle (not a whole "
                         "number): the motion does not repeat on the linkage")
     for d in _discontinuities(profile):
         warnings.append(d)
-    for event in getattr(crank, "dead_centres", []):
-        text = getattr(event, "warning", None)
-        if text:
-            warnings.append(text)
+    for event in crank.dead_centres:
+        if event.kind == "reversed":
+            warnings.append(f"at t = {event.time * 1e3:.4g} ms the slider turns back "
+                            f"{event.gap * 1e3:.3g} mm short of the {event.dead_centre} dead "
+                            "centre: the crank reverses there (its speed passes through zero)")
     # the fundamental motion: the same crank at its mean speed (thesis fig. 2.2, dotted)
     w_mean = 2.0 * math.pi * revolutions / period
     theta_u = crank.theta[0] + w_mean * (t - t[0])
@@ -309,7 +320,7 @@ def _study_text(study: dict) -> str:
 
 
 def analyse(rig: Rig, motions: Sequence[str] | None = None,
-            arrangements: Sequence[str] = ARRANGEMENTS, points: int = 360,
+            arrangements: Sequence[str] = ARRANGEMENTS, points: int | None = None,
             method: str = "analytic", progress: Callable[[str], None] | None = None,
             slider_force: Callable | None = None) -> AnalysisResult:
     """Analyse ``motions`` (default: all of the rig's) on ``rig``.

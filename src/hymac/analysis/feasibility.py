@@ -19,7 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["DwellSingularity", "dwell_singularities", "step_dependence", "cure_text"]
+__all__ = ["DwellSingularity", "dwell_singularities", "SpeedStep", "dead_centre_speed_steps",
+           "step_dependence", "cure_text"]
 
 
 @dataclass(frozen=True)
@@ -88,6 +89,70 @@ def dwell_singularities(profile, stroke: float, *, rel_tol: float = 1e-9) -> lis
                 continue
             if abs(j) > j_tol:
                 found.append(DwellSingularity(i, float(t), dc, side, float(j)))
+    return found
+
+
+@dataclass(frozen=True)
+class SpeedStep:
+    """A knot where the slider rests at a dead centre and its acceleration steps, so the
+    crank speed must step: near the dead centre x_dc - x ~ c delta^2 and a ~ 2 c w^2,
+    hence w = sqrt(a / c) on each side.  A speed step needs an infinite crank acceleration
+    (a torque impulse); the thesis' R-R-D does this when it leaves its final dwell.
+
+    Attributes
+    ----------
+    knot : int
+    time : float  [s]
+    dead_centre : str  ``"outer"`` or ``"inner"``
+    speed_before, speed_after : float  crank speed magnitudes either side. [rad/s]
+    """
+
+    knot: int
+    time: float
+    dead_centre: str
+    speed_before: float
+    speed_after: float
+
+    def describe(self) -> str:
+        where = "bottom (x = 0)" if self.dead_centre == "outer" else "top (x = stroke)"
+        return (f"at t = {self.time * 1e3:.4g} ms (knot {self.knot}) the slider rests at the "
+                f"{where} dead centre while its acceleration steps, so the crank speed must jump "
+                f"from {self.speed_before:.4g} to {self.speed_after:.4g} rad/s: an infinite crank "
+                "acceleration (a torque impulse) that no sampled figure shows; make the "
+                "acceleration continuous there")
+
+
+def dead_centre_speed_steps(profile, linkage, *, rel_tol: float = 1e-6) -> list[SpeedStep]:
+    """Find the knots where the crank speed must step (see :class:`SpeedStep`).
+
+    Parameters
+    ----------
+    profile : MotionProfile
+    linkage : Linkage
+        Needs ``stroke``, ``dead_centres`` (crank angles of x = 0 and x = stroke) and
+        ``ratio_derivative``.
+    rel_tol : float
+        Tolerance on the speed difference, relative to the larger speed or to the mean
+        speed of one turn per cycle, whichever is larger. [-]
+    """
+    stroke = linkage.stroke
+    curvature = [abs(float(linkage.ratio_derivative(th))) for th in linkage.dead_centres]
+    x_tol, v_tol = 1e-9 * stroke + 1e-12, 1e-9 * stroke / profile.period + 1e-12
+    found = []
+    n = len(profile.knot_times) - (1 if _closes(profile) else 0)
+    for i in range(n):
+        left, right = profile.one_sided(i)
+        if abs(left[1]) > v_tol or abs(right[1]) > v_tol or abs(left[0] - right[0]) > x_tol:
+            continue
+        if abs(left[0]) <= x_tol:
+            dc, c = "outer", curvature[0]
+        elif abs(left[0] - stroke) <= x_tol:
+            dc, c = "inner", curvature[1]
+        else:
+            continue
+        w = [float(np.sqrt(max(abs(side[2]), 0.0) / c)) for side in (left, right)]
+        if abs(w[1] - w[0]) > rel_tol * max(w[0], w[1], 2.0 * np.pi / profile.period):
+            found.append(SpeedStep(i, float(profile.knot_times[i]), dc, w[0], w[1]))
     return found
 
 

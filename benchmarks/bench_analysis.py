@@ -1,0 +1,106 @@
+"""Benchmark of the inverse analysis (issue "Core", speed targets), peers in the same run.
+
+1. Drive-train sweep: servo-requirement evaluations per second for B hybrid drive trains
+   (rho, g, J_s, w_1 vary) on the R-R crank motion at 360 points a cycle, by the compiled
+   batch kernel and its numpy fallback, against a straightforward per-design loop over the
+   public API (analyse_arrangement + metrics).  Target >= 100,000 designs/s.
+2. Motion sweep: designs whose R-R knot times and boundary values vary too (motion
+   evaluation, inverse kinematics, inverse dynamics, servo figures per design) against the
+   per-design loop over analyse_motion.  Target >= 20,000 designs/s.
+3. ``hymac analyse`` of the thesis rig, all three motions, full report.  Target < 10 s.
+
+Run: ``.venv/bin/python benchmarks/bench_analysis.py`` (or ``make bench``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from hymac.analysis.analyse import analyse_motion
+from hymac.analysis.batch import servo_requirements_batch
+from hymac.analysis.split import analyse_arrangement
+from hymac.config import MotionSpec, load_rig
+from hymac.drivetrain import Differential, coupling
+
+
+def best_of(fn, repeat=3):
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return min(times)
+
+
+def drive_train_sweep(rig, n_designs: int, n_loop: int, rng) -> list[tuple]:
+    m = analyse_motion(rig, rig.motions["rr"], points=360, arrangements=["hybrid"])
+    rho = rng.uniform(0.55, 0.9, n_designs)
+    g = rng.uniform(0.35, 0.8, n_designs)
+    js = rng.uniform(0.0005, 0.003, n_designs)
+    args = (m.omega, m.alpha, m.crank_torque, m.period, m.revolutions)
+    kw = dict(basic_ratio=rho, belt_ratio=g, servo_inertia=js)
+    servo_requirements_batch(*args, **{k: v[:10] for k, v in kw.items()})   # compile
+    t_numba = best_of(lambda: servo_requirements_batch(*args, **kw))
+    t_numpy = best_of(lambda: servo_requirements_batch(*args, **kw, engine="numpy"), 1)
+
+    def loop():
+        for b in range(n_loop):
+            d = Differential(rho[b], g[b], rig.differential.annulus_inertia)
+            c = coupling(d, rig.constant_speed_motor.inertia, js[b], "hybrid")
+            r = analyse_arrangement(c, m.t, m.theta, m.omega, m.alpha, m.crank_torque,
+                                    m.period, m.revolutions)
+            r.servo.metrics(), r.constant_speed_motor.metrics()
+    t_loop = best_of(loop, 1)
+    # same numbers: batch vs loop on the first design
+    d = Differential(rho[0], g[0], rig.differential.annulus_inertia)
+    r = analyse_arrangement(coupling(d, rig.constant_speed_motor.inertia, js[0], "hybrid"),
+                            m.t, m.theta, m.omega, m.alpha, m.crank_torque, m.period, m.revolutions)
+    batch = servo_requirements_batch(*args, **{k: v[:1] for k, v in kw.items()})
+    err = abs(batch["servo_power_max_W"][0] - r.servo.power.max()) / abs(r.servo.power.max())
+    return [("drive-train sweep, numba batch", n_designs / t_numba, n_loop / t_loop, 100_000, err),
+            ("drive-train sweep, numpy batch", n_designs / t_numpy, n_loop / t_loop, None, None)]
+
+
+def analyse_command_time() -> float:
+    from hymac.cli import main
+
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        code = main(["analyse", "--out", str(Path(tmp) / "out"), "-q"])
+        elapsed = time.perf_counter() - t0
+        out = Path(tmp) / "out" / "report.html"
+        assert code == 0 and out.exists()
+    return elapsed
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--designs", type=int, default=100_000)
+    p.add_argument("--loop", type=int, default=300, help="designs timed in the per-design loop")
+    args = p.parse_args(argv)
+    rng = np.random.default_rng(1)
+    rig = load_rig()
+    rows = drive_train_sweep(rig, args.designs, args.loop, rng)
+    print(f"{'case':38} {'designs/s':>12} {'loop designs/s':>15} {'ratio':>8} {'target':>9} "
+          f"{'rel. diff':>10}")
+    ok = True
+    for name, rate, peer, target, err in rows:
+        hit = target is None or rate >= target
+        ok &= hit
+        print(f"{name:38} {rate:12.4g} {peer:15.4g} {rate / peer:8.1f} "
+              f"{(f'{target:.0e}' if target else '-'):>9} {(f'{err:.1e}' if err is not None else '-'):>10}"
+              + ("" if hit else "  BELOW TARGET"))
+    t = analyse_command_time()
+    print(f"{'hymac analyse (3 motions, full report)':38} {t:11.2f}s {'':15} {'':8} {'< 10 s':>9}"
+          + ("" if t < 10 else "  ABOVE TARGET"))
+    return 0 if ok and t < 10 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
