@@ -13,6 +13,10 @@ centre both are 0/0; there the series of ``x`` about the dead centre gives (with
 and if ``a = 0`` too (a dwell at the dead centre) ``th_dot = 0``; if then the jerk is not 0 the
 crank angle from the dead centre grows like ``tau^1.5`` (``tau`` the time from the dwell) and
 ``th_ddot`` is unbounded: the sample is flagged ``singular`` and given the dwell-side value 0.
+As the jerk is discontinuous at a dwell's ends, a dwell's first (last) sample is also flagged
+when a second-order one-sided estimate of the jerk from the accelerations on the moving side
+exceeds 1 % of the motion's jerk scale (so it does not matter which side's jerk the caller
+sampled at the knot).
 The limit formulas are used at samples within ``eps^(2/3) stroke`` of a dead centre (where
 ``x`` no longer resolves the angle to better than the ``O(angle)`` error of the limit), at
 the sample of each dead-centre visit closest to it, and at dwell samples.  Without ``j`` the
@@ -99,6 +103,12 @@ def _turning_points(t, x, v, a, i):
     return t[i] + tau * h, _hermite(tau, *args, derivative=False)
 
 
+def _one_sided_slope(tk, fk):
+    """Derivative at ``tk[0]`` of the parabola through three points (any spacing)."""
+    h1, h2 = tk[1] - tk[0], tk[2] - tk[0]
+    return (fk[1] - fk[0]) * h2 / (h1 * (h2 - h1)) - (fk[2] - fk[0]) * h1 / (h2 * (h2 - h1))
+
+
 def _series(name, value, n):
     arr = finite_array(f"motion.{name}", value)
     if arr.shape != (n,):
@@ -152,7 +162,8 @@ def inverse_kinematics(crank_radius, rod_length, offset, t, x, v, a, j=None, met
 
     span = t[-1] - t[0]
     a_tol = _REL * max(np.abs(a).max(), hs / span ** 2)
-    j_tol = _REL * max(np.abs(j).max(), hs / span ** 3, a_tol / _REL / span)
+    j_scale = max(np.abs(j).max(), hs / span ** 3, a_tol / _REL / span)
+    j_tol = _REL * j_scale
     v_floor = 1e3 * _EPS * max(np.abs(v).max(), hs / span)
     if dead_centre_tol is None:
         res = np.abs(x[1:] - x[:-1] - 0.5 * dt * (v[:-1] + v[1:]) - dt * dt / 12 * (a[:-1] - a[1:]))
@@ -275,6 +286,13 @@ def inverse_kinematics(crank_radius, rod_length, offset, t, x, v, a, j=None, met
     a_lim = np.divide(j - c3s * w_lim ** 3, 3.0 * c2s * w_lim, out=np.zeros(n), where=pos)
     alpha = np.where(limit, a_lim, alpha)
     singular = limit & (dwell | (w_lim == 0.0)) & (np.abs(j) > j_tol)
+    for s, e, d in visits:                  # jerk on the moving side of a dwell's ends
+        dw = np.arange(s, e + 1)[dwell[s:e + 1]]
+        for i, step in ((dw[:1], -1), (dw[-1:], 1)):
+            if i.size and 0 <= i[0] + 2 * step < n and not dwell[i[0] + step]:
+                k = i[0] + np.array([0, step, 2 * step])
+                if abs(_one_sided_slope(t[k], a[k])) > 1e-2 * j_scale:
+                    singular[i[0]] = True
 
     if method != "analytic":
         omega, alpha = _finite_difference(t, theta, method, periodic)
