@@ -73,7 +73,7 @@ def test_random_batches_equal_scalar_evaluation(tables, t):
 
 @pytest.mark.parametrize("knots, t, match", [
     (np.zeros((2, 3)), [0.0], r"^knots = \(2, 3\): must be an array of knot tables, shape \(B, n, 4\)"),
-    (np.zeros((2, 1, 4)), [0.0], r"^knots = \(2, 1, 4\): needs at least 2 knots per design$"),
+    (np.zeros((2, 1, 4)), [0.0], r"^knots = \(2, 1, 4\): needs at least 2 knots \(rows \(t \[s\], .*\); got 1$"),
     ([[[0, 0, 0, 0], [1, 0, 0, 0]], [[0, 0, 0, 0], [1, np.nan, 0, 0]]], [0.0],
      r"^knots\[1\]\[1\]\[1\] = nan: must be finite$"),
     ([[[0, 0, 0, 0], [1, 0, 0, 0]], [[0, 0, 0, 0], [0.0, 0, 0, 0]]], [0.0],
@@ -81,6 +81,9 @@ def test_random_batches_equal_scalar_evaluation(tables, t):
     ([[[0, 0, 0, 0], [1, 0, 0, 0]]], [[0.0]], r"^t = \(1, 1\): must be a 1-D array"),
     ([[[0, 0, 0, 0], [1, 0, 0, 0]]], [0.0, np.inf], r"^t\[1\] = inf: must be finite$"),
     ([["a"]], [0.0], r"must be an array of knot tables"),
+    ([[[0, 0, 0, 0], [1, 0, 0, 0]]], ["a"], r"^t = \['a'\]: must be real numbers \[s\]$"),
+    ([[[0, 0, 0, 0], [1, 0, 0, 0]], [[0, 0, 0, 0], [2, 0, 0, 0], [3, 0, 0, 0]]], [0.0],
+     r"must be an array of knot tables"),                                   # ragged
 ])
 def test_batch_rejects_bad_input(knots, t, match):
     with pytest.raises(InputError, match=match):

@@ -83,6 +83,14 @@ def test_quintic_rejects_bad_duration(h):
         quintic_coefficients(0, 0, 0, 1, 0, 0, h)
 
 
+def test_quintic_refuses_overflowing_coefficients_instead_of_returning_inf():
+    with pytest.raises(InputError, match=r"^quintic\.h = 1e-70: segment too short for its end "
+                                         r"conditions: the coefficients overflow$"):
+        quintic_coefficients(0, 0, 0, 1, 0, 0, 1e-70)
+    with pytest.raises(InputError, match=r"^quintic\.x1 = 'a': must be real numbers$"):
+        quintic_coefficients("a", 0, 0, 1, 0, 0, 1)
+
+
 def test_quintic_names_the_bad_entry_of_a_batch():
     with pytest.raises(InputError, match=r"^designs\.x2\[1\] = nan: must be finite$"):
         quintic_coefficients(0, 0, 0, [1, np.nan], 0, 0, 1, name="designs")
@@ -146,6 +154,9 @@ def test_polynomial_rejects_bad_constraints(cons, match):
 def test_polynomial_rejects_bad_duration():
     with pytest.raises(InputError, match=r"^seg\.h = 0: must be > 0 s$"):
         polynomial_coefficients([(0, 0, 0)], 0.0, name="seg")
+    h = 1e-120        # c3 = -2 / h^3 overflows
+    with pytest.raises(InputError, match=r"^seg\.h = 1e-120: segment too short or too long .*overflow$"):
+        polynomial_coefficients([(0, 0, 0), (0, 1, 0), (h, 0, 1), (h, 1, 0)], h, name="seg")
 
 
 # -- Horner evaluation, eq. (2.2) ------------------------------------------------
@@ -182,9 +193,13 @@ def test_polynomial_derivatives_vs_finite_differences():
                                    err_msg=name)
 
 
-def test_polynomial_derivatives_rejects_empty_coefficients():
-    with pytest.raises(InputError, match="coeffs"):
+def test_polynomial_derivatives_rejects_bad_arguments():
+    with pytest.raises(InputError, match=r"^coeffs = \[\]: must have at least one coefficient"):
         polynomial_derivatives([], 0.0)
+    with pytest.raises(InputError, match=r"^coeffs = \['a'\]: must be real numbers$"):
+        polynomial_derivatives(["a"], 0.0)
+    with pytest.raises(InputError, match=r"^tau = 'x': must be real numbers \[s\]$"):
+        polynomial_derivatives([1.0], "x")
 
 
 # -- cam laws ----------------------------------------------------------------------

@@ -167,6 +167,8 @@ def test_evaluate_and_helpers_reject_bad_arguments():
         STEP.evaluate([[0.0, 2.5]], wrap=False)
     with pytest.raises(InputError, match=r"^t = -0\.1: must lie in"):
         STEP.evaluate(-0.1, wrap=False)
+    with pytest.raises(InputError, match=r"^t = \['now'\]: must be real numbers \[s\]$"):
+        STEP.evaluate(["now"])
     for n in (0, -3, 2.5, True):
         with pytest.raises(InputError, match=r"^n = .*: must be a positive integer"):
             STEP.sample(n)

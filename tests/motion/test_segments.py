@@ -114,3 +114,12 @@ def test_segments_are_frozen_and_comparable():
         seg.t0 = 3.0
     assert seg == PolynomialSegment(0, 1, [1, 2])
     assert hash(seg) == hash(PolynomialSegment(0, 1, [1, 2]))
+
+
+@pytest.mark.parametrize("seg", [PolynomialSegment(0.0, 1.0, [1.0]), CamSegment(0.0, 1.0, 0.0, 1.0, "cycloidal"),
+                                 Dwell(0.0, 1.0, 0.0), ConstantVelocity(0.0, 1.0, 0.0, 1.0)])
+def test_evaluate_local_rejects_bad_times(seg):
+    with pytest.raises(InputError, match=r"^segment tau\[1\] = nan: must be finite$"):
+        seg.evaluate_local([0.0, np.nan])
+    with pytest.raises(InputError, match=r"^segment tau = 'a': must be real numbers \[s\]$"):
+        seg.evaluate_local("a")

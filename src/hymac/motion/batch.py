@@ -11,7 +11,9 @@ from __future__ import annotations
 import numpy as np
 
 from hymac.errors import InputError
+from hymac.motion._arrays import as_float_array, require
 from hymac.motion.laws import horner_derivatives, quintic_coefficients
+from hymac.motion.profile import validate_knots
 
 __all__ = ["evaluate_knots_batch"]
 
@@ -44,14 +46,11 @@ def evaluate_knots_batch(knots, t, wrap: bool = True, name: str = "knots"):
     and the coefficients are gathered with ``numpy.take``. The designs are processed in
     blocks of about 16k (design, time) pairs so that the work arrays stay in cache.
     """
-    k = _validated(knots, name)
-    t = np.asarray(t, dtype=float)
+    k = validate_knots(knots, 4, name, designs=True)
+    t = as_float_array("t", t, "real numbers [s]")
     if t.ndim != 1:
         raise InputError("t", t.shape, "must be a 1-D array of times [s]")
-    bad_t = ~np.isfinite(t)
-    if bad_t.any():
-        i = int(np.argmax(bad_t))
-        raise InputError(f"t[{i}]", float(t[i]), "must be finite")
+    require("t", t, np.isfinite(t), "must be finite")
     times = k[..., 0]
     h = times[:, 1:] - times[:, :-1]
     coeffs = quintic_coefficients(k[:, :-1, 1], k[:, :-1, 2], k[:, :-1, 3],
@@ -94,25 +93,3 @@ def _evaluate_block(times: np.ndarray, coeffs: np.ndarray, t: np.ndarray, wrap: 
     tau = tw - np.take(times[:, :-1].ravel(), flat)
     gathered = [np.take(coeffs[..., c].ravel(), flat) for c in range(coeffs.shape[-1])]
     return horner_derivatives(gathered, tau, 4)
-
-
-def _validated(knots, name: str) -> np.ndarray:
-    try:
-        k = np.asarray(knots, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(name, knots, "must be an array of knot tables, shape (B, n, 4)") from None
-    if k.ndim != 3 or k.shape[2] != 4 or k.shape[0] < 1:
-        raise InputError(name, k.shape, "must be an array of knot tables, shape (B, n, 4) with "
-                                        "rows (t [s], x [m], v [m/s], a [m/s^2])")
-    if k.shape[1] < 2:
-        raise InputError(name, k.shape, "needs at least 2 knots per design")
-    bad = ~np.isfinite(k)
-    if bad.any():
-        b, i, c = np.argwhere(bad)[0]
-        raise InputError(f"{name}[{b}][{i}][{c}]", float(k[b, i, c]), "must be finite")
-    back = k[:, 1:, 0] <= k[:, :-1, 0]
-    if back.any():
-        b, i = np.argwhere(back)[0]
-        raise InputError(f"{name}[{b}][{i + 1}][0]", float(k[b, i + 1, 0]),
-                         f"knot times must increase (previous {k[b, i, 0]:g} s)")
-    return k

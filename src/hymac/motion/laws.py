@@ -21,6 +21,7 @@ import numpy as np
 
 from hymac._validate import finite, positive
 from hymac.errors import InputError
+from hymac.motion._arrays import as_float_array, require
 
 __all__ = [
     "quintic_coefficients",
@@ -82,28 +83,26 @@ def quintic_coefficients(x1, v1, a1, x2, v2, a2, h, name: str = "quintic"):
     ----------
     Thesis, section 2.2.2, eq. (2.9)-(2.13).
     """
-    arrays = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (x1, v1, a1, x2, v2, a2, h)))
     labels = ("x1", "v1", "a1", "x2", "v2", "a2", "h")
+    arrays = np.broadcast_arrays(*(as_float_array(f"{name}.{label}", a)
+                                   for label, a in zip(labels, (x1, v1, a1, x2, v2, a2, h))))
     for label, arr in zip(labels, arrays):
-        bad = ~np.isfinite(arr)
-        if bad.any():
-            where = np.argwhere(bad)[0] if arr.ndim else ()
-            raise InputError(f"{name}.{label}{_index(where)}", float(arr[tuple(where)]), "must be finite")
+        require(f"{name}.{label}", arr, np.isfinite(arr), "must be finite")
     x1, v1, a1, x2, v2, a2, h = arrays
-    if (h <= 0.0).any():
-        where = np.argwhere(h <= 0.0)[0] if h.ndim else ()
-        raise InputError(f"{name}.h{_index(where)}", float(h[tuple(where)]),
-                         "segment duration must be > 0 s")
+    require(f"{name}.h", h, h > 0.0, "segment duration must be > 0 s")
     dx = x2 - x1
-    h2 = h * h
-    h3 = h2 * h
-    c = np.empty(h.shape + (6,))
-    c[..., 0] = x1
-    c[..., 1] = v1
-    c[..., 2] = 0.5 * a1
-    c[..., 3] = (20.0 * dx - (12.0 * v1 + 8.0 * v2) * h + (a2 - 3.0 * a1) * h2) / (2.0 * h3)
-    c[..., 4] = (-30.0 * dx + (16.0 * v1 + 14.0 * v2) * h + (3.0 * a1 - 2.0 * a2) * h2) / (2.0 * h3 * h)
-    c[..., 5] = (12.0 * dx - 6.0 * (v1 + v2) * h + (a2 - a1) * h2) / (2.0 * h3 * h2)
+    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+        h2 = h * h
+        h3 = h2 * h
+        c = np.empty(h.shape + (6,))
+        c[..., 0] = x1
+        c[..., 1] = v1
+        c[..., 2] = 0.5 * a1
+        c[..., 3] = (20.0 * dx - (12.0 * v1 + 8.0 * v2) * h + (a2 - 3.0 * a1) * h2) / (2.0 * h3)
+        c[..., 4] = (-30.0 * dx + (16.0 * v1 + 14.0 * v2) * h + (3.0 * a1 - 2.0 * a2) * h2) / (2.0 * h3 * h)
+        c[..., 5] = (12.0 * dx - 6.0 * (v1 + v2) * h + (a2 - a1) * h2) / (2.0 * h3 * h2)
+    require(f"{name}.h", h, np.isfinite(c).all(axis=-1),
+            "segment too short for its end conditions: the coefficients overflow")
     return c
 
 
@@ -169,7 +168,7 @@ def polynomial_coefficients(constraints: Sequence[tuple[float, int, float]], h: 
         seen[key] = k
         taus.append(tau / h)
         orders.append(int(order))
-        values.append(value * h ** int(order))
+        values.append(value * h ** int(order))   # in normalised time
     n = len(rows)
     a = np.zeros((n, n))
     for k, (s, order) in enumerate(zip(taus, orders)):
@@ -180,8 +179,12 @@ def polynomial_coefficients(constraints: Sequence[tuple[float, int, float]], h: 
     if np.linalg.cond(a) > 1e12:
         raise InputError(name, rows, f"do not determine a unique polynomial of degree {n - 1} "
                                      "(the matrix of eq. (2.9) is singular)")
-    b = np.linalg.solve(a, np.asarray(values))
-    return b / h ** np.arange(n)
+    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+        c = np.linalg.solve(a, np.asarray(values)) / h ** np.arange(n)
+    if not np.isfinite(c).all():
+        raise InputError(f"{name}.h", h, "segment too short or too long for its constraints: "
+                                         "the coefficients overflow")
+    return c
 
 
 def polynomial_derivatives(coeffs, tau, snap: bool = False):
@@ -201,11 +204,11 @@ def polynomial_derivatives(coeffs, tau, snap: bool = False):
     tuple of numpy.ndarray
         ``(x, v, a, j)`` or ``(x, v, a, j, snap)``: [m], [m/s], [m/s^2], [m/s^3], [m/s^4].
     """
-    c = np.asarray(coeffs, dtype=float)
+    c = as_float_array("coeffs", coeffs)
     if c.ndim == 0 or c.shape[-1] == 0:
         raise InputError("coeffs", coeffs, "must have at least one coefficient on its last axis")
     return horner_derivatives([c[..., i] for i in range(c.shape[-1])],
-                              np.asarray(tau, dtype=float), 5 if snap else 4)
+                              as_float_array("tau", tau, "real numbers [s]"), 5 if snap else 4)
 
 
 def horner_derivatives(coeffs: Sequence, tau: np.ndarray, count: int) -> tuple:
@@ -248,10 +251,6 @@ def _falling(i: int, k: int) -> int:
     return math.perm(i, k)
 
 
-def _index(where) -> str:
-    return "".join(f"[{int(i)}]" for i in where)
-
-
 # ---------------------------------------------------------------------------------------
 # Normalised cam laws (rise 0 -> 1 on u in [0, 1]); derivatives are with respect to u.
 
@@ -259,12 +258,8 @@ _TWO_PI = 2.0 * math.pi
 
 
 def _check_u(u) -> np.ndarray:
-    u = np.asarray(u, dtype=float)
-    bad = ~((u >= 0.0) & (u <= 1.0))
-    if bad.any():
-        where = np.argwhere(bad)[0] if u.ndim else ()
-        raise InputError(f"u{_index(where)}", float(u[tuple(where)]),
-                         "normalised cam time must lie in [0, 1]")
+    u = as_float_array("u", u)
+    require("u", u, (u >= 0.0) & (u <= 1.0), "normalised cam time must lie in [0, 1]")
     return u
 
 

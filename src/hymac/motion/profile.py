@@ -14,10 +14,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hymac._validate import finite, positive
+from hymac._validate import positive
 from hymac.errors import InputError
+from hymac.motion._arrays import as_float_array, index_suffix, require
 from hymac.motion.laws import polynomial_coefficients, quintic_coefficients
-from hymac.motion.segments import PolynomialSegment, Segment, _Segment
+from hymac.motion.segments import PolynomialSegment, Segment, SegmentBase
 
 __all__ = ["MotionProfile", "MotionSample", "Discontinuity", "validate_knots"]
 
@@ -96,7 +97,7 @@ class MotionProfile:
         if not segs:
             raise InputError("segments", segs, "needs at least one segment")
         for i, s in enumerate(segs):
-            if not isinstance(s, _Segment):
+            if not isinstance(s, SegmentBase):
                 raise InputError(f"segments[{i}]", s,
                                  "must be a PolynomialSegment, CamSegment, Dwell or ConstantVelocity")
             if i and s.t0 != segs[i - 1].t1:
@@ -186,24 +187,18 @@ class MotionProfile:
         MotionSample
             Arrays of the shape of ``t``.
         """
-        t_in = np.asarray(t, dtype=float)
+        t_in = as_float_array("t", t, "real numbers [s]")
         tw = self._wrapped(t_in, wrap)
         x, v, a, j, _ = self._derivatives(tw)
         return MotionSample(t_in, x, v, a, j)
 
     def _wrapped(self, t: np.ndarray, wrap: bool) -> np.ndarray:
-        bad = ~np.isfinite(t)
-        if bad.any():
-            where = tuple(np.argwhere(bad)[0]) if t.ndim else ()
-            raise InputError("t" + "".join(f"[{i}]" for i in where), float(t[where]), "must be finite")
+        require("t", t, np.isfinite(t), "must be finite")
         t_start, t_end = self.segments[0].t0, self.segments[-1].t1
         if wrap:
             return t_start + np.mod(t - t_start, self.period)
-        out = (t < t_start) | (t > t_end)
-        if out.any():
-            where = tuple(np.argwhere(out)[0]) if t.ndim else ()
-            raise InputError("t" + "".join(f"[{i}]" for i in where), float(t[where]),
-                             f"must lie in [{t_start:g}, {t_end:g}] s (or evaluate with wrap=True)")
+        require("t", t, (t >= t_start) & (t <= t_end),
+                f"must lie in [{t_start:g}, {t_end:g}] s (or evaluate with wrap=True)")
         return t
 
     def _derivatives(self, tw: np.ndarray) -> list[np.ndarray]:
@@ -284,29 +279,43 @@ class MotionProfile:
         return min(r[0] for r in ranges), max(r[1] for r in ranges)
 
 
-def validate_knots(knots, width: int, name: str = "knots") -> np.ndarray:
-    """Check a knot table and return it as a float array of shape (n, width).
+def validate_knots(knots, width: int = 4, name: str = "knots", designs: bool = False) -> np.ndarray:
+    """Check a knot table and return it as a float array.
+
+    Parameters
+    ----------
+    knots : array_like
+        Shape (n, width), or (B, n, width) with ``designs``: rows (t [s], x [m],
+        v [m/s], a [m/s^2][, j [m/s^3]]).
+    width : int
+        4 (t, x, v, a) or 5 (t, x, v, a, j).
+    name : str
+        Field name in messages.
+    designs : bool
+        A stack of B tables with the same number of knots.
 
     Raises
     ------
     InputError
-        Wrong shape, fewer than 2 rows, a non-finite entry or a knot time not greater
+        Wrong shape, fewer than 2 knots, a non-finite entry or a knot time not greater
         than the one before, e.g. ``knots[2][0] = 0.1: knot times must increase
         (previous 0.112 s)``.
     """
     columns = "(t [s], x [m], v [m/s], a [m/s^2]" + (", j [m/s^3])" if width == 5 else ")")
-    try:
-        k = np.asarray(knots, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(name, knots, f"must be a table of rows {columns}") from None
-    if k.ndim != 2 or k.shape[1] != width:
-        raise InputError(name, knots, f"must be a table of rows {columns}; got shape {k.shape}")
-    if k.shape[0] < 2:
-        raise InputError(name, knots, f"needs at least 2 knots (rows {columns}); got {k.shape[0]}")
-    for i, row in enumerate(k):
-        for c, value in enumerate(row):
-            finite(f"{name}[{i}][{c}]", value)
-        if i and not row[0] > k[i - 1, 0]:
-            raise InputError(f"{name}[{i}][0]", float(row[0]),
-                             f"knot times must increase (previous {k[i - 1, 0]:g} s)")
+    what = (f"an array of knot tables, shape (B, n, {width}), with rows {columns}" if designs
+            else f"a table of rows {columns}")
+    k = as_float_array(name, knots, what)
+    shown = k.shape if designs else knots    # a batch is too big to print
+    if k.ndim != (3 if designs else 2) or k.shape[-1] != width or (designs and k.shape[0] < 1):
+        raise InputError(name, shown, f"must be {what}; got shape {k.shape}")
+    if k.shape[-2] < 2:
+        raise InputError(name, shown, f"needs at least 2 knots (rows {columns}); got {k.shape[-2]}")
+    require(name, k, np.isfinite(k), "must be finite")
+    t = k[..., 0]
+    back = t[..., 1:] <= t[..., :-1]
+    if back.any():
+        *design, row = np.argwhere(back)[0]
+        where, previous = (*design, row + 1), (*design, row)
+        raise InputError(f"{name}{index_suffix(where)}[0]", float(t[where]),
+                         f"knot times must increase (previous {t[previous]:g} s)")
     return k

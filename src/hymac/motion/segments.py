@@ -14,13 +14,15 @@ import numpy as np
 
 from hymac._validate import finite
 from hymac.errors import InputError
+from hymac.motion._arrays import as_float_array, require
 from hymac.motion.laws import cam_law, horner_derivatives
 
-__all__ = ["PolynomialSegment", "CamSegment", "Dwell", "ConstantVelocity", "Segment"]
+__all__ = ["PolynomialSegment", "CamSegment", "Dwell", "ConstantVelocity", "Segment", "SegmentBase"]
 
 
-class _Segment:
-    """Behaviour shared by the segment dataclasses (each has t0, t1 and name)."""
+class SegmentBase:
+    """Behaviour shared by the segment dataclasses (each has t0, t1 and name); a
+    :class:`~hymac.motion.profile.MotionProfile` accepts any subclass."""
 
     t0: float
     t1: float
@@ -43,13 +45,18 @@ class _Segment:
         return self.t1 - self.t0
 
     def evaluate_local(self, tau):
-        """x, v, a, j, snap at local times ``tau`` (0 <= tau <= duration) [s].
+        """x, v, a, j, snap at local times ``tau = t - t0`` (0 <= tau <= duration). [s]
 
         Returns
         -------
         tuple of five numpy.ndarray
             [m], [m/s], [m/s^2], [m/s^3], [m/s^4], each of the shape of ``tau``.
         """
+        tau = as_float_array(f"{self.name} tau", tau, "real numbers [s]")
+        require(f"{self.name} tau", tau, np.isfinite(tau), "must be finite")
+        return self._local(tau)
+
+    def _local(self, tau: np.ndarray) -> tuple:
         raise NotImplementedError
 
     def position_range(self) -> tuple[float, float]:
@@ -59,7 +66,7 @@ class _Segment:
 
 
 @dataclass(frozen=True)
-class PolynomialSegment(_Segment):
+class PolynomialSegment(SegmentBase):
     """x(tau) = sum c_i tau^i on [t0, t1], tau = t - t0 (eq. 2.1, 2.12).
 
     Parameters
@@ -90,8 +97,8 @@ class PolynomialSegment(_Segment):
             finite(f"{self.name}.coeffs[{i}]", v)
         object.__setattr__(self, "coeffs", c)
 
-    def evaluate_local(self, tau):
-        return horner_derivatives(self.coeffs, np.asarray(tau, dtype=float), 5)
+    def _local(self, tau):
+        return horner_derivatives(self.coeffs, tau, 5)
 
     def position_range(self) -> tuple[float, float]:
         """Exact (min, max) of x: the ends and every root of v inside the segment."""
@@ -109,7 +116,7 @@ class PolynomialSegment(_Segment):
 
 
 @dataclass(frozen=True)
-class CamSegment(_Segment):
+class CamSegment(SegmentBase):
     """A normalised cam law (see :mod:`hymac.motion.laws`) from x0 at t0 to x1 at t1:
     x = x0 + (x1 - x0) s(u), u = tau / (t1 - t0).
 
@@ -138,10 +145,10 @@ class CamSegment(_Segment):
         self._set_finite("x1")
         cam_law(self.law, f"{self.name}.law")
 
-    def evaluate_local(self, tau):
+    def _local(self, tau):
         h = self.duration
         # Round-off may put the last sample a hair outside [0, h]; the law needs [0, 1].
-        u = np.clip(np.asarray(tau, dtype=float) / h, 0.0, 1.0)
+        u = np.clip(tau / h, 0.0, 1.0)
         s = cam_law(self.law)(u, snap=True)
         rise = self.x1 - self.x0
         return (self.x0 + rise * s[0], rise * s[1] / h, rise * s[2] / h ** 2,
@@ -153,7 +160,7 @@ class CamSegment(_Segment):
 
 
 @dataclass(frozen=True)
-class Dwell(_Segment):
+class Dwell(SegmentBase):
     """The position held at x from t0 to t1.
 
     Parameters
@@ -175,14 +182,13 @@ class Dwell(_Segment):
         self._check_times()
         self._set_finite("x")
 
-    def evaluate_local(self, tau):
-        tau = np.asarray(tau, dtype=float)
+    def _local(self, tau):
         zero = np.zeros(tau.shape)
         return np.full(tau.shape, self.x), zero, zero.copy(), zero.copy(), zero.copy()
 
 
 @dataclass(frozen=True)
-class ConstantVelocity(_Segment):
+class ConstantVelocity(SegmentBase):
     """x = x0 + v tau from t0 to t1.
 
     Parameters
@@ -208,8 +214,7 @@ class ConstantVelocity(_Segment):
         self._set_finite("x0")
         self._set_finite("v")
 
-    def evaluate_local(self, tau):
-        tau = np.asarray(tau, dtype=float)
+    def _local(self, tau):
         zero = np.zeros(tau.shape)
         return (self.x0 + self.v * tau, np.full(tau.shape, self.v), zero, zero.copy(), zero.copy())
 
