@@ -100,7 +100,7 @@ def test_one_sided_limits_and_the_periodic_wrap():
 def test_discontinuities_of_a_step_include_the_wrap():
     found = STEP.discontinuities()
     assert found == [Discontinuity(0, 0.0, 0, 5.0, 0.0), Discontinuity(1, 1.0, 0, 0.0, 5.0)]
-    assert found[0].jump == -5.0
+    assert found[0].jump == -5.0 and found[0].quantity == "position"
 
 
 def test_discontinuities_by_order():
@@ -109,6 +109,7 @@ def test_discontinuities_by_order():
     assert MIXED.discontinuities() == []
     jerks = MIXED.jerk_discontinuities()
     assert [d.knot_index for d in jerks] == [0, 1, 2, 3] and {d.order for d in jerks} == {3}
+    assert jerks[0].quantity == "jerk"
     assert jerks[0].right == pytest.approx(0.1 * (2 * math.pi) ** 2 / 0.2 ** 3)
     # constant velocity into a dwell: velocity jumps at knot 1; x and v at the wrap
     ramp = MotionProfile([ConstantVelocity(0.0, 1.0, 0.0, 2.0), Dwell(1.0, 1.5, 2.0)])

@@ -72,6 +72,11 @@ class Discontinuity:
         """right - left. [m/s^order]"""
         return self.right - self.left
 
+    @property
+    def quantity(self) -> str:
+        """``"position"``, ``"velocity"``, ``"acceleration"`` or ``"jerk"``."""
+        return ORDER_NAMES[self.order]
+
 
 @dataclass(frozen=True)
 class MotionProfile:
