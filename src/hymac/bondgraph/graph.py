@@ -58,7 +58,11 @@ class Bond:
 
 @dataclass(frozen=True)
 class Signal:
-    """A named signal carried by activated bonds.  See the module docstring for kinds."""
+    """A named signal carried by activated bonds.  See the module docstring for kinds.
+
+    ``group`` puts an expression signal into a component of the word bond graph (e.g. the
+    command generator, the controller); ``pos`` and ``label`` are for drawings.
+    """
 
     name: str
     kind: str
@@ -67,6 +71,7 @@ class Signal:
     initial: float = 0.0
     label: str | None = None
     pos: tuple[float, float] | None = None
+    group: str | None = None
 
     def __post_init__(self) -> None:
         check_name("signal.name", self.name)
@@ -215,11 +220,12 @@ class BondGraph:
                 pb.append((a, h))
         sb: list[tuple[str, str]] = []
         for s in self.signals:
-            if s.kind == "expression":
+            if s.kind == "expression" and not s.group:
                 continue
-            src = self._node_component(s.of, comp)
-            for u in self._final_users(s.name):
-                dst = comp(self.element(u))
+            src = s.group if s.kind == "expression" else self._node_component(s.of, comp)
+            if s.kind == "expression" and src not in order:
+                order.append(src)
+            for dst in self._final_users(s.name, comp):
                 if src != dst and (src, dst) not in sb:
                     sb.append((src, dst))
         return WordBondGraph(tuple(order), tuple(pb), tuple(sb))
@@ -230,15 +236,19 @@ class BondGraph:
             return comp(self.element(node))
         return comp(self.element(self.bond(node).tail))
 
-    def _final_users(self, signal: str, seen: frozenset = frozenset()) -> list[str]:
+    def _final_users(self, signal: str, comp, seen: frozenset = frozenset()) -> list[str]:
+        """Word-graph components reached by ``signal`` (through ungrouped expression signals)."""
         out: list[str] = []
         for u in self.signal_users(signal):
             if u.startswith("signal:"):
                 nm = u.split(":", 1)[1]
-                if nm not in seen:
-                    out += self._final_users(nm, seen | {nm})
+                grp = self.signal(nm).group
+                if grp:
+                    out.append(grp)
+                elif nm not in seen:
+                    out += self._final_users(nm, comp, seen | {nm})
             else:
-                out.append(u)
+                out.append(comp(self.element(u)))
         return out
 
     def _validate(self) -> None:
