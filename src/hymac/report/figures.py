@@ -31,7 +31,8 @@ MOTION_TITLES = {"rr": "R-R", "rdr": "R-D-R", "rrd": "R-R-D"}
 
 plt.rcParams.update({"figure.dpi": 100, "savefig.dpi": 130, "axes.grid": True,
                      "grid.alpha": 0.3, "axes.spines.top": False, "axes.spines.right": False,
-                     "font.size": 9, "legend.fontsize": 8, "legend.frameon": False})
+                     "font.size": 9, "legend.fontsize": 8, "legend.frameon": False,
+                     "svg.fonttype": "none", "path.simplify": True})
 
 
 def _title(m) -> str:
@@ -137,12 +138,13 @@ def separate_inputs(m, arrangement: str = "hybrid"):
     return fig
 
 
-def servo_requirements(m):
+def servo_requirements(m, arrangements=("programmable", "hybrid")):
     """Servo speed, torque and power of each arrangement (figs. 7.9, 7.11, 7.12)."""
     fig, axes = plt.subplots(3, 1, figsize=(7, 7), sharex=True)
     t = _ms(m)
-    for name, res in m.arrangements.items():
-        if res.servo is None:
+    for name in arrangements:
+        res = m.arrangements.get(name)
+        if res is None or res.servo is None:
             continue
         st = ARRANGEMENT_STYLE[name]
         axes[0].plot(t, res.servo.speed, **st)
@@ -160,21 +162,39 @@ def servo_requirements(m):
     return fig
 
 
-def torque_speed(m, rated_torque: float | None = None, rated_speed: float | None = None):
+def torque_speed(m, arrangements=("programmable", "hybrid"), rated_torque: float | None = None,
+                 rated_speed: float | None = None):
     """Four-quadrant servo torque-speed diagram of each arrangement against the servo's
-    continuous rating (figs. 7.8, 7.10)."""
+    continuous rating (figs. 7.8, 7.10).  The axes fit the loops; a rating beyond them is
+    named in the legend instead of squeezing the loops."""
     fig, ax = plt.subplots(figsize=(6.5, 5))
-    for name, res in m.arrangements.items():
-        if res.servo is None:
+    w_max = t_max = 0.0
+    for name in arrangements:
+        res = m.arrangements.get(name)
+        if res is None or res.servo is None:
             continue
         s = res.servo
         ax.plot(np.append(s.speed, s.speed[0]), np.append(s.torque, s.torque[0]),
                 **ARRANGEMENT_STYLE[name])
-    if rated_torque and rated_speed:
-        box_w = [-rated_speed, rated_speed, rated_speed, -rated_speed, -rated_speed]
-        box_t = [rated_torque, rated_torque, -rated_torque, -rated_torque, rated_torque]
-        ax.plot(box_w, box_t, color="0.4", lw=1.0,
-                label=f"continuous rating ±{rated_torque:g} N m, ±{rated_speed:.0f} rad/s")
+        w_max, t_max = max(w_max, np.max(np.abs(s.speed))), max(t_max, np.max(np.abs(s.torque)))
+    w_lim, t_lim = 1.15 * w_max or 1.0, 1.15 * t_max or 1.0
+    if rated_torque:
+        shown = rated_torque < 3 * t_lim
+        t_lim = max(t_lim, 1.1 * rated_torque) if shown else t_lim
+        for sign in (1, -1):
+            ax.axhline(sign * rated_torque, color="0.4", lw=1.0, ls=(0, (5, 2)),
+                       label=f"continuous torque ±{rated_torque:g} N m" if sign > 0 else None)
+    if rated_speed:
+        label = f"rated speed ±{rated_speed:.0f} rad/s"
+        if rated_speed < 1.5 * w_lim:
+            w_lim = max(w_lim, 1.05 * rated_speed)
+            for sign in (1, -1):
+                ax.axvline(sign * rated_speed, color="0.4", lw=1.0, ls=(0, (1, 2)),
+                           label=label if sign > 0 else None)
+        else:
+            ax.plot([], [], " ", label=label + " (off scale)")
+    ax.set_xlim(-w_lim, w_lim)
+    ax.set_ylim(-t_lim, t_lim)
     ax.axhline(0, color="0.2", lw=0.8)
     ax.axvline(0, color="0.2", lw=0.8)
     ax.set_xlabel("servo speed θ̇2 [rad/s]")
