@@ -403,7 +403,19 @@ CAM_LAWS: Mapping[str, Callable] = MappingProxyType({
 
 
 def cam_law(name: str, field: str = "law") -> Callable:
-    """The cam law called ``name`` (a key of :data:`CAM_LAWS`).
+    """The cam law called ``name``.
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`CAM_LAWS`, e.g. ``"modified_sine"``.
+    field : str
+        Field name in the error message, e.g. ``"segments[2].law"``.
+
+    Returns
+    -------
+    callable
+        ``law(u, snap=False)``, returning s and its derivatives on u in [0, 1].
 
     Raises
     ------

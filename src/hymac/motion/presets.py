@@ -59,13 +59,33 @@ def thesis_motion(name: str) -> MotionProfile:
 
 
 def thesis_knots(name: str) -> np.ndarray:
-    """The knot table of motion ``name``: shape (n, 4), rows (t [s], x [m], v [m/s],
-    a [m/s^2]) — e.g. as the base of a batch of perturbed designs for
-    :func:`hymac.motion.batch.evaluate_knots_batch`. A new array on every call."""
+    """The knot table of a thesis motion, e.g. as the base of a batch of perturbed
+    designs for :func:`hymac.motion.batch.evaluate_knots_batch`.
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`THESIS_MOTIONS`.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (n, 4), rows (t [s], x [m], v [m/s], a [m/s^2]); a new array on every call.
+    """
     return np.array(_motion_table(name)[1])
 
 
 def thesis_numerical_step(name: str) -> float:
-    """The time step of the thesis' inverse solution for motion ``name``
-    (180 points a cycle). [s]"""
+    """The time step of the thesis' inverse solution (180 points a cycle).
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`THESIS_MOTIONS`.
+
+    Returns
+    -------
+    float
+        The step. [s]
+    """
     return _motion_table(name)[2]

@@ -217,8 +217,14 @@ class MotionProfile:
         return out
 
     def sample(self, n: int) -> MotionSample:
-        """The motion at ``n`` equally spaced times of one period, t_0 included and
-        t_0 + period excluded (spacing period / n [s])."""
+        """The motion at equally spaced times of one period.
+
+        Parameters
+        ----------
+        n : int
+            Number of samples, >= 1: t_0 included, t_0 + period excluded, spacing
+            period / n. [-]
+        """
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
             raise InputError("n", n, "must be a positive integer number of samples")
         t0 = self.segments[0].t0
@@ -227,7 +233,12 @@ class MotionProfile:
     # -- continuity ----------------------------------------------------------------
 
     def one_sided(self, i: int) -> tuple[np.ndarray, np.ndarray]:
-        """Limits from the left and from the right at knot ``i`` (0..len(segments)).
+        """Limits from the left and from the right at a knot.
+
+        Parameters
+        ----------
+        i : int
+            Knot index, 0..len(segments).
 
         Returns
         -------
@@ -260,8 +271,15 @@ class MotionProfile:
         return self._jumps((0, 1, 2), tol)
 
     def jerk_discontinuities(self, tol: float = 1e-9) -> list[Discontinuity]:
-        """Jumps in jerk at the knots (information: quintic joins of eq. (2.13) are
-        continuous only up to acceleration). Tolerance as :meth:`discontinuities`."""
+        """Jumps in jerk at the knots, reported apart from :meth:`discontinuities` as
+        information: the quintic joins of eq. (2.13) are continuous only up to
+        acceleration.
+
+        Parameters
+        ----------
+        tol : float
+            Relative tolerance, > 0, used as in :meth:`discontinuities`. [-]
+        """
         return self._jumps((3,), tol)
 
     def _jumps(self, orders: Sequence[int], tol: float) -> list[Discontinuity]:
