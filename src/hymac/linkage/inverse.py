@@ -17,9 +17,14 @@ As the jerk is discontinuous at a dwell's ends, a dwell's first (last) sample is
 when a second-order one-sided estimate of the jerk from the accelerations on the moving side
 exceeds 1 % of the motion's jerk scale (so it does not matter which side's jerk the caller
 sampled at the knot).
-The limit formulas are used at samples within ``eps^(2/3) stroke`` of a dead centre (where
-``x`` no longer resolves the angle to better than the ``O(angle)`` error of the limit), at
-the sample of each dead-centre visit closest to it, and at dwell samples.  Without ``j`` the
+In a passage the limit formulas are used at the sample closest to the dead centre and at
+samples within ``eps^(2/3) stroke`` of it (where ``x`` no longer resolves the angle to better
+than the ``O(angle)`` error of the limit); on the approach to and departure from a dwell the
+ordinary formulas hold (there ``th_dot -> 0``, and the series above does not apply).
+Accuracy elsewhere is set by the conditioning of ``x -> theta``: an absolute error ``e`` of
+``x`` at crank angle ``delta`` from a dead centre gives a relative error ``~e / (x'' delta^2)``
+in ``th_dot`` and an absolute one ``~e omega^2 / (x'' delta^3)`` in ``th_ddot`` (at the inner
+dead centre ``e`` is at least one ulp of the stroke).  Without ``j`` the
 jerk is estimated by finite differences of ``a`` (second order), so ``th_ddot`` at samples
 exactly at a dead centre is then only approximate.
 
@@ -32,15 +37,17 @@ dead centre the crank stands still and then continues in the direction it arrive
 the slider turns back *short of* a dead centre the crank reverses instead (it stays on its
 branch and ``th_dot`` changes sign).  Which case applies is decided from the samples:
 
-* tolerance ``tol`` per sample: ``dead_centre_tol`` if given, else
-  ``max(1e-9 stroke, 10 |res|)`` with ``res`` the Hermite consistency residual of the adjacent
-  sample intervals, ``x1 - x0 - h (v0 + v1) / 2 - h^2 (a0 - a1) / 12`` (zero for exact data of a
-  quartic motion: it measures how well the samples resolve the motion between them);
-* a sample within ``tol`` of a dead centre is *at* it; consecutive such samples form one
-  visit (a passage, or a dwell where also ``|a|`` is negligible);
+* a sample within ``tol`` of a dead centre is *at* it (``tol = dead_centre_tol``, default
+  ``1e-9 stroke``); consecutive such samples form one visit (a passage, or a dwell where
+  also ``a`` is negligible, ``|a| <= 1e-9 max|a|``);
 * where ``v`` changes sign between two samples, the turning point is located on the quintic
-  Hermite interpolant of ``(x, v, a)``; within ``tol`` of a dead centre it is a passage,
-  otherwise a crank reversal (reported as a ``"reversed"`` event with its ``gap``).
+  Hermite interpolant of ``(x, v, a)``.  It counts as the dead centre if it lies within
+  ``max(tol, 10 |res|)`` of it, ``res = x1 - x0 - h (v0 + v1) / 2 - h^2 (a0 - a1) / 12`` being the
+  Hermite consistency residual of that interval (zero for exact samples of a quartic; it
+  measures how well the samples resolve the motion between them, i.e. how far off the
+  located turning point may be); otherwise the crank reverses (a ``"reversed"`` event, with
+  its ``gap``).  Reversals closer to a dead centre than that cannot be told from a passage
+  by the samples and are taken as passages.
 
 Feasibility: a sample or a turning point beyond a dead centre by more than ``tol`` raises
 :class:`~hymac.errors.FeasibilityError` (``motion.x``), and so does a sample at a dead centre
@@ -161,16 +168,18 @@ def inverse_kinematics(crank_radius, rod_length, offset, t, x, v, a, j=None, met
     s_in = np.array([1.0, -1.0])                                     # interior direction
 
     span = t[-1] - t[0]
-    a_tol = _REL * max(np.abs(a).max(), hs / span ** 2)
-    j_scale = max(np.abs(j).max(), hs / span ** 3, a_tol / _REL / span)
+    a_scale = np.abs(a).max() or hs / span ** 2
+    a_tol = _REL * a_scale
+    j_scale = np.abs(j).max() or a_scale / span
     j_tol = _REL * j_scale
-    v_floor = 1e3 * _EPS * max(np.abs(v).max(), hs / span)
+    v_floor = 1e3 * _EPS * (np.abs(v).max() or hs / span)
     if dead_centre_tol is None:
+        tol = np.full(n, _REL * hs)
         res = np.abs(x[1:] - x[:-1] - 0.5 * dt * (v[:-1] + v[1:]) - dt * dt / 12 * (a[:-1] - a[1:]))
-        res_s = np.maximum(np.append(res, 0.0), np.insert(res, 0, 0.0))
-        tol = np.maximum(_REL * hs, 10.0 * res_s)
+        tol_gap = np.maximum(_REL * hs, 10.0 * res)                 # per interval
     else:
         tol = np.full(n, non_negative("dead_centre_tol", dead_centre_tol, "m"))
+        tol_gap = tol[1:]
     vt = np.sqrt(2.0 * a_tol * tol) + v_floor
 
     # -- feasibility of every sample ------------------------------------------------------
@@ -220,10 +229,12 @@ def inverse_kinematics(crank_radius, rod_length, offset, t, x, v, a, j=None, met
     events = []          # public events: (time, kind, dead centre, gap, tolerance)
     switches = []        # branch changes: (first sample on the new branch, dead centre, visit)
     for k in range(p.size):
-        tk, xk, tl = float(t_turn[k]), float(x_turn[k]), float(max(tol[p[k]], tol[q[k]]))
+        tk, xk, tl = float(t_turn[k]), float(x_turn[k]), float(tol_gap[p[k]:q[k]].max())
         if xk < -tl or xk > hs + tl:
+            side, by = ("inner", xk - hs) if xk > hs else ("outer", -xk)
             raise FeasibilityError("motion.x", xk, f"the slider turns at t = {tk:.6g} s (between "
-                                   "samples) beyond a dead centre: it would pass it at non-zero speed")
+                                   f"samples) beyond the {side} dead centre by {by:.3g} m (more than "
+                                   f"the tolerance {tl:.3g} m): it would reach it at non-zero speed")
         top = v[p[k]] > 0
         g = max(hs - xk, 0.0) if top else max(xk, 0.0)
         if g <= tl:
@@ -275,10 +286,12 @@ def inverse_kinematics(crank_radius, rod_length, offset, t, x, v, a, j=None, met
     safe = ratio != 0.0
     omega = np.divide(v, ratio, out=np.zeros(n), where=safe)
     alpha = np.divide(a - x2 * omega * omega, ratio, out=np.zeros(n), where=safe)
-    limit = near & ((gap <= _EPS ** (2.0 / 3.0) * hs) | ~safe | dwell)
-    for s, e, d in visits:
-        seg = np.arange(s, e + 1)
-        limit[seg[np.argmin(gap[seg])]] = True
+    limit = near & (~safe | dwell)
+    for s, e, d in visits:                  # passages: the sample closest to the dead centre
+        seg = np.arange(s, e + 1)           # and those x no longer resolves
+        if not dwell[seg].any():
+            limit[seg[np.argmin(gap[seg])]] = True
+            limit[seg[gap[seg] <= _EPS ** (2.0 / 3.0) * hs]] = True
     c2s, c3s = c2[wi], c3[wi]
     w_lim = sigma * np.sqrt(np.maximum(a / c2s, 0.0))
     pos = limit & ~dwell & (w_lim != 0.0)

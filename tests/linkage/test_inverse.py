@@ -1,0 +1,276 @@
+"""Inverse kinematics of sampled slider motions (thesis section 3.2.1): crank angle, speed and
+acceleration, branches over several revolutions, dead-centre limits, dwells, reversals."""
+
+import numpy as np
+import pytest
+
+from hymac.errors import FeasibilityError, InputError
+from hymac.linkage import CrankMotion, SliderCrank
+
+from .helpers import quintic_motion, slider_from_crank, wobbly_crank
+
+RIG = SliderCrank.thesis_rig()
+# thesis-rig.toml [motions.*] knots (t, x, v, a); see that file for the inferred knot times
+RR = [[0, 0, 0, 34.2], [0.112, 0.12, 0, -35], [0.18, 0.08, -0.8, 0], [0.23, 0.04, -0.8, 0], [0.3, 0, 0, 34.2]]
+RDR = [[0, 0, 0, 8.56], [0.275, 0.12, 0, 0], [0.325, 0.12, 0, 0], [0.6, 0, 0, 8.56]]
+
+
+def _crank_case(sc, per_rev=720, revs=3, b=0.3, w=20.0):
+    """A non-uniform forward crank motion whose outer dead centres fall on samples."""
+    to, _ = sc.dead_centres
+    T = 2 * np.pi / w
+    t = np.linspace(0.0, revs * T, revs * per_rev + 1)
+    th, thd, thdd, thddd = wobbly_crank(t, to, w, b, T)
+    return t, th, thd, thdd, slider_from_crank(sc, th, thd, thdd, thddd)
+
+
+@pytest.mark.parametrize("offset", [0.0, 0.02, -0.035])
+def test_recovers_a_synthetic_crank_motion_over_several_revolutions(offset):
+    sc = SliderCrank(0.06, 0.2, offset)
+    t, th, thd, thdd, (x, v, a, j) = _crank_case(sc, per_rev=360)
+    m = sc.inverse_kinematics(t, x, v, a, j)
+    assert isinstance(m, CrankMotion) and m.method == "analytic"
+    np.testing.assert_allclose(m.theta, th, atol=1e-12)
+    # 1e-9 of the scale, plus what one ulp of x costs next to a dead centre (the inner one
+    # falls between samples here): relative e / (x'' d^2) in th_dot, e w^2 / (x'' d^3) in th_ddot
+    to, ti = sc.dead_centres
+    d = np.minimum(np.abs((th - ti + np.pi) % (2 * np.pi) - np.pi), np.abs((th - to + np.pi) % (2 * np.pi) - np.pi))
+    d = np.maximum(d, 1e-3)         # no sample is closer than that except exactly on one
+    e = np.finfo(float).eps * sc.stroke / abs(sc.ratio_derivative(ti))
+    assert (np.abs(m.omega - thd) <= 1e-9 * np.abs(thd).max() + np.abs(thd) * e / d ** 2).all()
+    assert (np.abs(m.alpha - thdd) <= 1e-9 * np.abs(thdd).max() + thd ** 2 * e / d ** 3).all()
+    assert np.median(np.abs(m.alpha - thdd)) < 1e-11 * np.abs(thdd).max()
+    assert m.revolutions == pytest.approx(3.0, abs=1e-12)
+    assert not m.singular.any()
+    passes = [(e.dead_centre, e.kind) for e in m.dead_centres]
+    assert passes == [("outer", "passed"), ("inner", "passed")] * 3 + [("outer", "passed")]
+    assert np.all(np.diff(m.theta) > 0)
+
+
+def test_samples_exactly_at_the_dead_centres_use_the_limits():
+    """In line, both dead centres fall on samples (theta = k pi at t = k T / 2): there
+    v = 0 = x', and th_dot = sqrt(a / x''), th_ddot = (j - x''' th_dot^3) / (3 x'' th_dot)."""
+    sc = SliderCrank(0.06, 0.2)
+    t, th, thd, thdd, (x, v, a, j) = _crank_case(sc, per_rev=720)
+    at_dc = np.flatnonzero(np.isin(np.round(th / np.pi, 9), np.arange(7)))
+    assert at_dc.size == 7
+    m = sc.inverse_kinematics(t, x, v, a, j)
+    np.testing.assert_allclose(m.omega[at_dc], thd[at_dc], rtol=1e-12)
+    np.testing.assert_allclose(m.alpha[at_dc], thdd[at_dc], atol=1e-9 * np.abs(thdd).max())
+    np.testing.assert_allclose(m.alpha, thdd, atol=1e-8 * np.abs(thdd).max())
+    # without the jerk it is estimated from a: exact elsewhere, approximate at the dead centres
+    m2 = sc.inverse_kinematics(t, x, v, a)
+    np.testing.assert_array_equal(np.delete(m2.alpha, at_dc), np.delete(m.alpha, at_dc))
+    np.testing.assert_allclose(m2.alpha[at_dc], thdd[at_dc], atol=1e-3 * np.abs(thdd).max())
+
+
+def test_dead_centres_between_samples_offset():
+    sc = SliderCrank(0.06, 0.2, 0.03)
+    t, th, thd, thdd, (x, v, a, j) = _crank_case(sc, per_rev=97, revs=4)
+    m = sc.inverse_kinematics(t, x, v, a, j)
+    np.testing.assert_allclose(m.theta, th, atol=1e-11)
+    np.testing.assert_allclose(m.omega, thd, atol=1e-9 * np.abs(thd).max())
+    inner = [e for e in m.dead_centres if e.dead_centre == "inner"]
+    assert len(inner) == 4
+    to, ti = sc.dead_centres
+    for k, e in enumerate(inner):   # estimated passage instants match the crank motion
+        i = np.searchsorted(t, e.time)
+        assert th[i - 1] < ti + 2 * np.pi * k < th[i]
+
+
+@pytest.mark.parametrize("rpm", [200.0, 100.0])
+def test_constant_crank_speed(rpm):
+    """Constant crank speed w: the slider starts at x = 0 with a = r w^2 (1 + r/l) (thesis
+    table 2.1/2.2, section 2.3.2: 34.2 m/s^2 at 200 rpm, 8.56 at 100 rpm), and the inverse
+    returns exactly w, alpha = 0."""
+    w = rpm * np.pi / 30
+    t = np.linspace(0, 2 * 2 * np.pi / w, 721)
+    th = w * t
+    x, v, a, j = slider_from_crank(RIG, th, w + 0 * t, 0 * t, 0 * t)
+    assert a[0] == pytest.approx({200.0: 34.2, 100.0: 8.56}[rpm], rel=1e-3)
+    m = RIG.inverse_kinematics(t, x, v, a, j)
+    np.testing.assert_allclose(m.omega, w, rtol=1e-10)
+    np.testing.assert_allclose(m.alpha, 0.0, atol=1e-8 * w * w)
+    assert m.revolutions == pytest.approx(2.0)
+
+
+def test_thesis_rr_motion_starts_at_200_rpm_and_turns_once_per_cycle():
+    t = np.arange(0, 3 * 0.3 - 1e-12, 0.3 / 180)
+    x, v, a, j = quintic_motion(np.array(RR), t % 0.3)
+    m = RIG.inverse_kinematics(t, x, v, a, j)
+    assert m.omega[0] * 30 / np.pi == pytest.approx(200.0, rel=1e-3)   # "crank ~200 rpm"
+    k = np.flatnonzero(np.isclose(t, 0.3))[0]
+    assert m.theta[k] == pytest.approx(2 * np.pi, abs=1e-12)
+    assert m.theta[2 * k] == pytest.approx(4 * np.pi, abs=1e-12)
+    assert (m.omega > 0).all()
+    np.testing.assert_allclose(RIG.position(m.theta), x, atol=1e-15)
+    np.testing.assert_allclose(RIG.ratio(m.theta) * m.omega, v, atol=1e-12)
+
+
+def _rdr(dt, t_end=0.6):
+    t = np.arange(0.0, t_end + 1e-12, dt)
+    return t, quintic_motion(np.array(RDR), t)
+
+
+def test_dwell_at_the_inner_dead_centre_is_singular_and_crank_stands_still():
+    t, (x, v, a, j) = _rdr(0.6 / 180)
+    m = RIG.inverse_kinematics(t, x, v, a, j)
+    kinds = [(e.dead_centre, e.kind) for e in m.dead_centres]
+    assert kinds == [("outer", "passed"), ("inner", "dwell_entered"), ("inner", "dwell_left"),
+                     ("outer", "passed")]
+    dwell = (t >= 0.275) & (t <= 0.325)
+    np.testing.assert_array_equal(m.omega[dwell], 0.0)
+    np.testing.assert_allclose(m.theta[dwell], np.pi, atol=1e-12)
+    sing = np.flatnonzero(m.singular)
+    assert t[sing] == pytest.approx([t[dwell][0], t[dwell][-1]])
+    np.testing.assert_array_equal(m.alpha[sing], 0.0)
+    assert np.isfinite(m.alpha).all()
+    assert m.theta[-1] == pytest.approx(2 * np.pi, abs=1e-12) and m.revolutions == pytest.approx(1.0)
+    # the knot sample t = 0.275 carries the dwell side's jerk (0): it is found singular anyway
+    t2 = np.sort(np.append(t, 0.275))
+    m2 = RIG.inverse_kinematics(t2, *quintic_motion(np.array(RDR), t2))
+    assert m2.singular[np.flatnonzero(t2 == 0.275)[0]]
+
+
+def test_peak_crank_acceleration_at_a_dwell_grows_like_dt_to_minus_half():
+    """Entering a dwell with jerk j0: x_dc - x ~ j0 tau^3 / 6, so the crank angle from the
+    dead centre ~ tau^1.5 and th_ddot ~ tau^-0.5: the sampled peak grows like dt^-0.5."""
+    peaks, steps = [], [1e-3, 1e-4, 1e-5]
+    for dt in steps:
+        t = 0.275 - dt * np.arange(200, -1, -1)         # samples up to the dwell, ending on it
+        x, v, a, j = quintic_motion(np.array(RDR), t)
+        m = RIG.inverse_kinematics(t, x, v, a, j)
+        assert m.singular[-1] and not m.singular[:-1].any()
+        peaks.append(np.abs(m.alpha).max())
+    slope = np.polyfit(np.log(steps), np.log(peaks), 1)[0]
+    assert slope == pytest.approx(-0.5, abs=0.02)
+
+
+def test_crank_reverses_when_the_slider_turns_short_of_a_dead_centre():
+    """Crank oscillating inside the rise branch (never reaching a dead centre): the slider
+    reverses, the crank reverses and stays on its branch, including a turn only 0.05 rad
+    (75 um of slider travel) from the outer dead centre."""
+    sc = SliderCrank(0.06, 0.2, 0.01)
+    to, ti = sc.dead_centres
+    t = np.linspace(0, 2.0, 2001)
+    w = 2 * np.pi                   # turning points at to + 0.05 and ti - 0.45
+    mid, amp = 0.5 * ((to + 0.05) + (ti - 0.45)), 0.5 * ((ti - 0.45) - (to + 0.05))
+    th = mid - amp * np.cos(w * t)
+    thd, thdd, thddd = amp * w * np.sin(w * t), amp * w ** 2 * np.cos(w * t), -amp * w ** 3 * np.sin(w * t)
+    x, v, a, j = slider_from_crank(sc, th, thd, thdd, thddd)
+    m = sc.inverse_kinematics(t, x, v, a, j)
+    np.testing.assert_allclose(m.theta, th, atol=1e-11)
+    np.testing.assert_allclose(m.omega, thd, atol=1e-8 * np.abs(thd).max())
+    np.testing.assert_allclose(m.alpha, thdd, atol=1e-7 * np.abs(thdd).max())
+    rev = [e for e in m.dead_centres if e.kind == "reversed"]
+    assert [e.dead_centre for e in rev] == ["inner", "outer", "inner"]
+    assert [e.time for e in rev] == pytest.approx([0.5, 1.0, 1.5], abs=1e-9)
+    assert rev[1].gap == pytest.approx(sc.position(to + 0.05), rel=1e-9)
+    assert rev[0].gap == pytest.approx(sc.stroke - sc.position(ti - 0.45), rel=1e-9)
+    assert rev[1].gap > 100 * rev[1].tolerance
+    assert not any(e.kind == "passed" for e in m.dead_centres)
+
+
+def test_crank_swinging_through_a_dead_centre_passes_it_backwards_too():
+    """theta = A sin(w t): the crank passes the outer dead centre forward and backward; the
+    slider has a minimum there each time and turns back at x(A) in between."""
+    t = np.linspace(0, 2.0, 1601)
+    A, w = 1.2, 2 * np.pi
+    th, thd = A * np.sin(w * t), A * w * np.cos(w * t)
+    thdd, thddd = -A * w ** 2 * np.sin(w * t), -A * w ** 3 * np.cos(w * t)
+    x, v, a, j = slider_from_crank(RIG, th, thd, thdd, thddd)
+    m = RIG.inverse_kinematics(t, x, v, a, j)
+    np.testing.assert_allclose(m.theta, th, atol=1e-12)
+    np.testing.assert_allclose(m.omega, thd, atol=1e-9 * A * w)
+    np.testing.assert_allclose(m.alpha, thdd, atol=1e-8 * A * w * w)
+    assert m.revolutions == pytest.approx(0.0, abs=1e-12)
+
+
+def test_finite_difference_routes_converge_at_their_order():
+    """The thesis' numerical differentiation (forward, backward, central, five-point) on a
+    periodic sampled motion: errors fall like dt, dt, dt^2, dt^4."""
+    sc = SliderCrank(0.06, 0.2, 0.01)
+    to, _ = sc.dead_centres
+    w, b = 20.0, 0.3
+    T = 2 * np.pi / w
+    errs = {}
+    for n in (180, 360):
+        t = np.arange(n) * T / n
+        th, thd, thdd, thddd = wobbly_crank(t, to, w, b, T)
+        xs = slider_from_crank(sc, th, thd, thdd, thddd)
+        for meth in ("forward", "backward", "central", "five-point"):
+            m = sc.inverse_kinematics(t, *xs, method=meth, periodic=True)
+            assert m.method == meth
+            np.testing.assert_allclose(m.theta, th, atol=1e-12)
+            errs[meth, n] = (np.abs(m.omega - thd).max(), np.abs(m.alpha - thdd).max())
+    for meth, order in (("forward", 1), ("backward", 1), ("central", 2), ("five-point", 4)):
+        for k in range(2):
+            ratio = errs[meth, 180][k] / errs[meth, 360][k]
+            assert ratio == pytest.approx(2 ** order, rel=0.15), (meth, k, ratio)
+
+
+def test_finite_differences_non_periodic_and_uniform_step_required():
+    t, (x, v, a, j) = _rdr(0.6 / 180)
+    m = RIG.inverse_kinematics(t, x, v, a, j, method="central")
+    assert np.isfinite(m.omega).all() and np.isfinite(m.alpha).all()
+    ref = RIG.inverse_kinematics(t, x, v, a, j)
+    np.testing.assert_array_equal(m.theta, ref.theta)
+    tt = t.copy()
+    tt[5] += 1e-4
+    with pytest.raises(InputError, match=r"motion\.t.*uniformly spaced"):
+        RIG.inverse_kinematics(tt, x, v, a, j, method="five-point")
+
+
+def test_motion_outside_the_stroke_is_infeasible():
+    t, (x, v, a, j) = _rdr(0.6 / 180)
+    x = x.copy()
+    x[100] = 0.1200005
+    with pytest.raises(FeasibilityError, match=r"motion\.x = 0\.12.*at t = 0\.333333 s lies outside the stroke"):
+        RIG.inverse_kinematics(t, x, v, a, j)
+    x[100] = -1e-6
+    with pytest.raises(FeasibilityError, match=r"motion\.x = -1e-06"):
+        RIG.inverse_kinematics(t, x, v, a, j)
+
+
+def test_reaching_a_dead_centre_at_speed_is_infeasible():
+    # slider driven linearly into the inner dead centre and back
+    t = np.linspace(0, 1, 101)
+    x = 0.12 - 0.1 * np.abs(t - 0.5)
+    v = np.where(t < 0.5, 0.1, -0.1)
+    with pytest.raises(FeasibilityError, match=r"motion\.v = -0\.1: at t = 0\.5 s the slider is at the inner dead centre"):
+        RIG.inverse_kinematics(t, x, v, 0 * t)
+    # between samples: every sample is inside, but the slider turns 0.1 um beyond the dead centre
+    t = np.linspace(0.4, 0.6, 100)
+    x = 0.1200001 - 0.5 * (t - 0.5) ** 2
+    assert x.max() < 0.12
+    with pytest.raises(FeasibilityError, match=r"motion\.x = 0\.12: the slider turns at t = 0\.5 s .*beyond the inner dead centre by 1e-07 m"):
+        RIG.inverse_kinematics(t, x, -(t - 0.5), -1 + 0 * t)
+
+
+def test_resting_at_a_dead_centre_with_outward_acceleration_is_infeasible():
+    t = np.linspace(0, 0.1, 11)
+    with pytest.raises(FeasibilityError, match=r"motion\.a = -3: at t = 0 s the slider rests at the outer"):
+        RIG.inverse_kinematics(t, 0 * t, 0 * t, -3 + 0 * t)
+
+
+def test_bad_sample_arrays_raise_input_errors():
+    t = np.linspace(0, 1, 11)
+    z = np.zeros(11)
+    with pytest.raises(InputError, match=r"motion\.x = nan: must be finite"):
+        RIG.inverse_kinematics(t, np.where(t > 0.5, np.nan, 0.01), z, z)
+    with pytest.raises(InputError, match=r"motion\.t.*strictly increasing"):
+        RIG.inverse_kinematics(t[::-1], z + 0.01, z, z)
+    with pytest.raises(InputError, match=r"motion\.v = \(10,\): must have the shape of t"):
+        RIG.inverse_kinematics(t, z + 0.01, z[:-1], z)
+    with pytest.raises(InputError, match=r"method = 'spline'"):
+        RIG.inverse_kinematics(t, z + 0.01, z, z, method="spline")
+    with pytest.raises(InputError, match=r"dead_centre_tol = -1"):
+        RIG.inverse_kinematics(t, z + 0.01, z, z, dead_centre_tol=-1.0)
+
+
+def test_slider_at_rest_in_mid_stroke_keeps_the_crank_still():
+    t = np.linspace(0, 1, 11)
+    m = RIG.inverse_kinematics(t, 0.05 + 0 * t, 0 * t, 0 * t)
+    np.testing.assert_array_equal(m.omega, 0.0)
+    np.testing.assert_array_equal(m.alpha, 0.0)
+    assert m.theta[0] == pytest.approx(RIG.crank_angle(0.05)) and m.dead_centres == []
