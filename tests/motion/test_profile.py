@@ -283,3 +283,36 @@ def test_random_periodic_knots_wrap_periodically(knots, fractions, k):
     for name in ("x", "v", "a"):
         scale = np.abs(getattr(dense, name)).max() + 1e-300
         np.testing.assert_allclose(getattr(shifted, name), getattr(base, name), atol=1e-8 * scale)
+
+
+@settings(max_examples=40, deadline=None)
+@given(knot_tables(width=5, periodic=True))
+def test_random_jerk_knots_give_jerk_continuous_septics(knots):
+    p = MotionProfile.from_knots_with_jerk(knots)
+    n = len(p.segments)
+    for i in range(n + 1):
+        left, right = p.one_sided(i)
+        before, after = p.segments[i - 1 if i else n - 1], p.segments[i % n]
+        for o in range(4):
+            # both sides meet the table row up to the round-off of the solve (eq. 2.11)
+            # and of the evaluation, measured by the size of the Horner terms
+            scale = (_roundoff_bound(before, before.duration, o) + _roundoff_bound(after, 0.0, o)
+                     + 64 * np.finfo(float).eps * abs(knots[i % n, 1 + o]))
+            assert abs(left[o] - knots[i % n, 1 + o]) <= scale
+            assert abs(right[o] - knots[i % n, 1 + o]) <= scale
+    assert p.discontinuities() == [] and p.jerk_discontinuities(tol=1e-8) == []
+
+
+@settings(max_examples=60, deadline=None)
+@given(knot_tables())
+def test_random_position_range_encloses_a_dense_sample(knots):
+    p = MotionProfile.from_knots(knots)
+    lo, hi = p.position_range()
+    x = p.evaluate(np.linspace(knots[0, 0], knots[-1, 0], 20_001), wrap=False).x
+    span = np.abs(x).max() + 1e-300
+    assert lo <= x.min() + 1e-12 * span and hi >= x.max() - 1e-12 * span
+    # the sample misses the true extremes by at most ~ |a| (dt/2)^2 / 2
+    dt = (knots[-1, 0] - knots[0, 0]) / 20_000
+    a_max = np.abs(p.evaluate(np.linspace(knots[0, 0], knots[-1, 0], 20_001), wrap=False).a).max()
+    assert x.min() - lo <= a_max * dt ** 2 + 1e-12 * span
+    assert hi - x.max() <= a_max * dt ** 2 + 1e-12 * span
