@@ -23,7 +23,7 @@ from pathlib import Path
 from .causality import CausalityResult
 from .graph import BondGraph
 
-__all__ = ["draw", "draw_word_graph", "save_figure", "auto_layout"]
+__all__ = ["draw", "draw_word_graph", "save_figure", "auto_layout", "plot_responses"]
 
 _UNIT = 0.62  # inches per layout unit
 
@@ -293,12 +293,54 @@ def save_figure(fig, stem: Path) -> tuple[Path, Path]:
     """Write ``stem``.svg and ``stem``.png (150 dpi) and close the figure."""
     import matplotlib.pyplot as plt
 
+    import os
+
     stem = Path(stem)
     stem.parent.mkdir(parents=True, exist_ok=True)
-    svg, png = stem.with_suffix(".svg"), stem.with_suffix(".png")
+    out = []
     try:
-        fig.savefig(svg, bbox_inches="tight")
-        fig.savefig(png, dpi=150, bbox_inches="tight")
+        for ext, kw in ((".svg", {}), (".png", {"dpi": 150})):
+            final = stem.parent / (stem.name + ext)
+            tmp = stem.parent / (stem.name + ".part" + ext)
+            fig.savefig(tmp, bbox_inches="tight", **kw)
+            os.replace(tmp, final)  # a finished file or the old one, never half a file
+            out.append(final)
     finally:
         plt.close(fig)
-    return svg, png
+    return out[0], out[1]
+
+
+def plot_responses(t, series: dict, reference: dict | None = None, *, units: dict | None = None,
+                   title: str | None = None, reference_name: str = "reference"):
+    """Time responses, one panel per quantity; ``reference`` (same keys) dashed on top.
+
+    Parameters
+    ----------
+    t : array [s]
+    series, reference : dict of str -> array
+    units : dict of str -> str, optional
+        Unit text per quantity, e.g. ``{"omega1": "rad/s"}``.
+    """
+    import matplotlib.pyplot as plt
+
+    keys = list(series)
+    ncol = 2 if len(keys) > 1 else 1
+    nrow = (len(keys) + ncol - 1) // ncol
+    fig, axes = plt.subplots(nrow, ncol, figsize=(5.2 * ncol, 2.3 * nrow), sharex=True, squeeze=False)
+    for ax, k in zip(axes.flat, keys):
+        ax.plot(t, series[k], lw=1.4, label="bond graph")
+        if reference is not None and k in reference:
+            ax.plot(t, reference[k], "--", lw=1.2, color="k", label=reference_name)
+        u = (units or {}).get(k)
+        ax.set_ylabel(f"{k} [{u}]" if u else k)
+        ax.grid(alpha=0.3)
+    for ax in axes.flat[len(keys):]:
+        ax.set_visible(False)
+    for ax in axes[-1]:
+        ax.set_xlabel("t [s]")
+    if reference is not None:
+        axes.flat[0].legend(fontsize=8, loc="best")
+    if title:
+        fig.suptitle(title, fontsize=11)
+    fig.tight_layout()
+    return fig

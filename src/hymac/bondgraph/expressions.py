@@ -114,6 +114,9 @@ def as_expression(field: str, value: object) -> sp.Expr:
         expr = value.xreplace({s: symbol(s.name) for s in value.free_symbols if isinstance(s, sp.Symbol)})
     else:
         raise InputError(field, value, "must be a number, an expression string or a sympy expression")
+    if isinstance(expr, sp.Expr):
+        # floats in double precision whatever the number of digits written (lossless round trip)
+        expr = expr.xreplace({f: sp.Float(float(f)) for f in expr.atoms(sp.Float)})
     if not isinstance(expr, sp.Expr) or expr.has(sp.I) or expr.has(sp.zoo, sp.oo, sp.nan):
         raise InputError(field, value, "must be a finite real scalar expression")
     return expr

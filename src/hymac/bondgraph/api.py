@@ -1,0 +1,316 @@
+"""The ``bondgraph`` job: describe -> assign causality -> draw -> equations -> simulate.
+
+:func:`run` is the orchestrator behind ``hymac bondgraph``; :func:`add_arguments` and
+:func:`main_from_args` let the CLI delegate to it.  Every output is written as soon as it
+exists, each file atomically (a temporary file renamed into place), and ``summary.json``
+is rewritten after every step, so a failing step loses nothing already written; the
+summary then carries the error.
+
+Outputs in ``out`` (for model ``hybrid``; other models use their graph name):
+
+``<name>.toml``                  the graph in the TOML form (see :mod:`.toml_io`)
+``<name>_word.svg/.png``         word bond graph (section 8.3.1)
+``<name>_power.svg/.png``        power graph with variables (section 8.4)
+``<name>_causal.svg/.png``       causal bond graph (section 8.5)
+``<name>_equations.txt/.tex``    state equations
+``<name>_simulation.csv/.svg/.png``  simulated response (with the Lagrange model for hybrid)
+``summary.json``                 causality conflicts, states, deviation from Lagrange
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import json
+import os
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from hymac.errors import HymacError, InputError
+
+from . import draw as _draw
+from .causality import assign_causality
+from .crosscheck import QUANTITIES, compare_with_lagrange
+from .equations import StateEquations, derive
+from .graph import BondGraph
+from .models import HybridRig, constant_speed_motor_graph, hybrid_graph, servo_motor_graph, two_input_graph
+from .simulate import simulate
+from .toml_io import dump, load
+
+__all__ = ["BondGraphResult", "run", "add_arguments", "main_from_args", "MODELS"]
+
+MODELS = ("hybrid", "hybrid-simplified")
+_UNITS = {"theta2": "rad", "theta3": "rad", "omega1": "rad/s", "omega2": "rad/s", "I1": "A", "I2": "A"}
+
+
+@dataclass
+class BondGraphResult:
+    """What :func:`run` produced.
+
+    Attributes
+    ----------
+    model : str
+    out : Path
+    graphs : dict of str -> BondGraph
+    equations : dict of str -> StateEquations (graphs whose equations could be derived)
+    files : list of Path (every file written)
+    summary : dict (the content of summary.json)
+    """
+
+    model: str
+    out: Path
+    graphs: dict[str, BondGraph] = field(default_factory=dict)
+    equations: dict[str, StateEquations] = field(default_factory=dict)
+    files: list[Path] = field(default_factory=list)
+    summary: dict = field(default_factory=dict)
+
+
+def _atomic_text(path: Path, text: str) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.parent / (path.name + ".part")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
+    return path
+
+
+def _csv_text(t: np.ndarray, columns: dict[str, np.ndarray]) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(["t"] + list(columns))
+    data = np.column_stack([t] + [np.asarray(v) for v in columns.values()])
+    for row in data:
+        w.writerow([f"{v:.12g}" for v in row])
+    return buf.getvalue()
+
+
+class _Job:
+    def __init__(self, model: str, out: Path, progress: Callable[[str], None] | None) -> None:
+        self.res = BondGraphResult(model, out)
+        self.progress = progress or (lambda msg: None)
+        self.res.summary = {"model": model, "status": "running", "graphs": {},
+                            "causality": {"conflicts": []}, "states": [],
+                            "max_deviation_from_lagrange": None, "files": []}
+        out.mkdir(parents=True, exist_ok=True)
+        self.flush()
+
+    def note(self, path: Path) -> None:
+        self.res.files.append(path)
+        self.res.summary["files"].append(path.name)
+
+    def text(self, name: str, text: str) -> None:
+        self.note(_atomic_text(self.res.out / name, text))
+
+    def figure(self, fig, stem: str) -> None:
+        for p in _draw.save_figure(fig, self.res.out / stem):
+            self.note(p)
+
+    def flush(self) -> None:
+        _atomic_text(self.res.out / "summary.json", json.dumps(self.res.summary, indent=2) + "\n")
+
+    def graph(self, g: BondGraph, title: str) -> StateEquations | None:
+        """TOML, drawings and equations of one graph; returns its equations if derivable."""
+        name = g.name
+        self.res.graphs[name] = g
+        self.progress(f"{name}: writing the graph and its word bond graph")
+        self.note(dump(g, self.res.out / f"{name}.toml"))
+        self.figure(_draw.draw_word_graph(g, title=f"{title}: word bond graph"), f"{name}_word")
+        self.figure(_draw.draw(g, None, show_variables=True, title=f"{title}: power graph"), f"{name}_power")
+        self.progress(f"{name}: assigning causality")
+        c = assign_causality(g)
+        self.figure(_draw.draw(g, c, title=f"{title}: causal bond graph"), f"{name}_causal")
+        info = {"integral": list(c.integral), "derivative": list(c.derivative),
+                "arbitrary": list(c.arbitrary), "states": [], "derived": False}
+        self.res.summary["graphs"][name] = info
+        conflicts = self.res.summary["causality"]["conflicts"]
+        conflicts += [dict(k.as_dict(), graph=name) for k in c.conflicts]
+        self.flush()
+        self.progress(f"{name}: deriving the state equations")
+        try:
+            eq = derive(g, c)
+        except HymacError as exc:
+            info["error"] = str(exc)
+            conflicts.append({"kind": "not_derivable", "elements": [], "message": str(exc), "graph": name})
+            self.flush()
+            return None
+        conflicts += [dict(k.as_dict(), graph=name) for k in eq.algebraic_loops]
+        info.update(states=list(eq.state_names), derived=True)
+        self.res.equations[name] = eq
+        self.text(f"{name}_equations.txt", eq.text())
+        self.text(f"{name}_equations.tex", eq.latex())
+        self.flush()
+        return eq
+
+
+def run(model: str = "hybrid", out: Path = Path("hymac-out/bondgraph"), progress=None, *,
+        t_end: float = 1.0, samples: int = 2001) -> BondGraphResult:
+    """Run the bond graph job.
+
+    Parameters
+    ----------
+    model : str
+        ``"hybrid"`` (full nonlinear graph, cross-checked against the Lagrange model),
+        ``"hybrid-simplified"`` (the thesis' graphs of Figs. 8.2-8.5) or the path of a
+        TOML bond graph.
+    out : Path
+        Output folder (created).
+    progress : callable, optional
+        Called with a short message before each step.
+    t_end : float
+        Simulated time from rest [s].
+    samples : int
+        Output points of the simulation.
+
+    Returns
+    -------
+    BondGraphResult
+
+    Raises
+    ------
+    hymac.errors.InputError
+        For an unknown model or a bad TOML file.
+    """
+    if not (isinstance(t_end, (int, float)) and np.isfinite(t_end) and t_end > 0):
+        raise InputError("t_end", t_end, "must be a finite time > 0 s")
+    if not isinstance(samples, int) or samples < 2:
+        raise InputError("samples", samples, "must be an integer >= 2")
+    if model not in MODELS:
+        p = Path(model)
+        if p.suffix.lower() != ".toml" or not p.is_file():
+            raise InputError("model", model, f"must be one of {MODELS} or the path of a .toml bond graph")
+    job = _Job(model, Path(out), progress)
+    try:
+        if model == "hybrid":
+            _hybrid(job, t_end, samples)
+        elif model == "hybrid-simplified":
+            _simplified(job, t_end, samples)
+        else:
+            _generic(job, load(model), t_end, samples)
+    except Exception as exc:
+        job.res.summary.update(status="failed", error=f"{type(exc).__name__}: {exc}")
+        job.flush()
+        raise
+    job.res.summary["status"] = "ok"
+    job.flush()
+    job.note(job.res.out / "summary.json")
+    return job.res
+
+
+def _hybrid(job: _Job, t_end: float, samples: int) -> None:
+    rig = HybridRig()
+    g = hybrid_graph(rig)
+    eq = job.graph(g, "Hybrid arrangement (full nonlinear)")
+    if eq is None:  # pragma: no cover - the shipped graph derives
+        raise HymacError("the hybrid graph has no state equations")
+    job.res.summary["states"] = list(eq.state_names)
+    job.progress("hybrid: simulating from rest and cross-checking with the Lagrange model")
+    cc = compare_with_lagrange(rig, t_end, samples, equations=eq)
+    cols = {name: cc.simulation.x[i] for i, name in enumerate(cc.simulation.state_names)}
+    cols |= {f"{q}_bondgraph": cc.bondgraph[q] for q in QUANTITIES}
+    cols |= {f"{q}_lagrange": cc.lagrange[q] for q in QUANTITIES}
+    job.text("hybrid_simulation.csv", _csv_text(cc.t, cols))
+    job.res.summary["max_deviation_from_lagrange"] = cc.max_relative
+    job.res.summary["lagrange_check"] = {
+        "definition": "max over quantities of max|bond graph - Lagrange| / max|Lagrange|",
+        "max_abs": cc.max_abs, "t_end": t_end, "samples": samples,
+        "solver": "scipy solve_ivp Radau, rtol=1e-10, atol=1e-12 (both models)",
+        "command": rig.command,
+    }
+    job.res.summary["production_simulation_check"] = _production_check_note()
+    job.flush()
+    job.figure(_draw.plot_responses(cc.t, cc.bondgraph, cc.lagrange, units=_UNITS, reference_name="Lagrange",
+                                    title="Hybrid rig from rest: bond graph vs Lagrange model"),
+               "hybrid_simulation")
+
+
+def _production_check_note() -> str:
+    import importlib.util
+
+    if importlib.util.find_spec("hymac.simulation") is None:
+        return "hymac.simulation is not available in this installation: not compared"
+    return "hymac.simulation exists; its cross-check is in tests/bondgraph/test_crosscheck.py"
+
+
+def _simplified(job: _Job, t_end: float, samples: int) -> None:
+    rig = HybridRig()
+    t = np.linspace(0.0, t_end, samples)
+    cols: dict[str, np.ndarray] = {}
+    series: dict[str, np.ndarray] = {}
+    for g, title in ((constant_speed_motor_graph(rig), "Constant-speed motor (Fig. 8.2)"),
+                     (servo_motor_graph(rig), "Servo motor (Fig. 8.3)"),
+                     (two_input_graph(rig), "Two-input form (Figs. 8.4-8.5)")):
+        eq = job.graph(g, title)
+        if eq is None:
+            continue
+        job.res.summary["states"] += [f"{g.name}.{s}" for s in eq.state_names]
+        job.progress(f"{g.name}: simulating from rest")
+        sim = simulate(eq, t_end, t_eval=t)
+        for i, s in enumerate(sim.state_names):
+            cols[f"{g.name}.{s}"] = sim.x[i]
+        if g.name == "constant-speed-motor":
+            series["omega1"] = sim.state("p_J1") / g.parameter_values["J1"]
+            series["I1"] = sim.state("p_L1") / g.parameter_values["L1"]
+        elif g.name == "servo-motor":
+            series["theta2"] = sim.state("theta2")
+            series["omega2"] = sim.state("p_J2") / g.parameter_values["J2"]
+            series["I2"] = sim.state("p_L2") / g.parameter_values["L2"]
+    job.res.summary["max_deviation_from_lagrange"] = None
+    job.res.summary["lagrange_check"] = ("not applicable: the simplified graphs are the thesis' decoupled "
+                                         "linear approximations (mean crank inertia lumped on each motor)")
+    job.text("hybrid-simplified_simulation.csv", _csv_text(t, cols))
+    job.flush()
+    job.figure(_draw.plot_responses(t, series, units=_UNITS, title="Decoupled linear graphs from rest"),
+               "hybrid-simplified_simulation")
+
+
+def _generic(job: _Job, g: BondGraph, t_end: float, samples: int) -> None:
+    eq = job.graph(g, g.name)
+    if eq is None:
+        raise HymacError(job.res.summary["graphs"][g.name]["error"])
+    job.res.summary["states"] = list(eq.state_names)
+    job.res.summary["lagrange_check"] = "not applicable to a user graph"
+    if not eq.states:
+        return
+    job.progress(f"{g.name}: simulating")
+    t = np.linspace(0.0, t_end, samples)
+    sim = simulate(eq, t_end, t_eval=t)
+    cols = {s: sim.x[i] for i, s in enumerate(sim.state_names)}
+    job.text(f"{g.name}_simulation.csv", _csv_text(t, cols))
+    job.flush()
+    job.figure(_draw.plot_responses(t, cols, title=f"{g.name}: states from the initial values"),
+               f"{g.name}_simulation")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the options of ``hymac bondgraph`` to ``parser``."""
+    parser.add_argument("--model", default="hybrid",
+                        help="hybrid | hybrid-simplified | path/to/graph.toml (default: hybrid)")
+    parser.add_argument("--out", type=Path, default=Path("hymac-out/bondgraph"), help="output folder")
+    parser.add_argument("--t-end", type=float, default=1.0, help="simulated time from rest [s] (default 1.0)")
+    parser.add_argument("--samples", type=int, default=2001, help="output points (default 2001)")
+    parser.add_argument("--quiet", action="store_true", help="no progress messages")
+
+
+def main_from_args(args: argparse.Namespace) -> int:
+    """Run the job from parsed arguments; print a short report.  Returns the exit status
+    (0 ok, 2 bad input)."""
+    import sys
+
+    progress = None if getattr(args, "quiet", False) else (lambda m: print(f"[bondgraph] {m}", file=sys.stderr))
+    try:
+        res = run(args.model, Path(args.out), progress, t_end=args.t_end, samples=args.samples)
+    except InputError as exc:
+        print(f"hymac bondgraph: {exc}", file=sys.stderr)
+        return 2
+    s = res.summary
+    print(f"bond graph '{args.model}': {len(res.files)} files in {res.out}")
+    print(f"states: {', '.join(s['states']) or '-'}")
+    for c in s["causality"]["conflicts"]:
+        print(f"  [{c['kind']}] {c['message']}")
+    dev = s.get("max_deviation_from_lagrange")
+    if dev is not None:
+        print(f"max relative deviation from the Lagrange model: {dev:.3g}")
+    return 0
