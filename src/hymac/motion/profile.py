@@ -261,7 +261,8 @@ class MotionProfile:
         (reported at knot 0) included.
 
         A jump of order k is reported when ``|right - left| > tol * max(1, M_k)``, with
-        M_k the largest |one-sided value| of that order over all knots.
+        M_k the largest |value| of that derivative over the cycle (the one-sided limits
+        at the knots and 512 equally spaced samples), so that round-off is not a jump.
 
         Parameters
         ----------
@@ -286,9 +287,11 @@ class MotionProfile:
         tol = positive("tol", tol)
         times = self.knot_times
         sides = [self.one_sided(i) for i in range(len(self.segments))]
+        sampled = self._derivatives(self.segments[0].t0 + self.period * (np.arange(512) / 512))
         found = []
         for order in orders:
-            scale = max(1.0, max(max(abs(l[order]), abs(r[order])) for l, r in sides))
+            scale = max(1.0, float(np.abs(sampled[order]).max()),
+                        max(max(abs(l[order]), abs(r[order])) for l, r in sides))
             for i, (l, r) in enumerate(sides):
                 if abs(r[order] - l[order]) > tol * scale:
                     found.append(Discontinuity(i, float(times[i]), order, float(l[order]),
