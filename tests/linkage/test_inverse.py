@@ -3,6 +3,8 @@ acceleration, branches over several revolutions, dead-centre limits, dwells, rev
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from hymac.errors import FeasibilityError, InputError
 from hymac.linkage import CrankMotion, SliderCrank
@@ -274,3 +276,89 @@ def test_slider_at_rest_in_mid_stroke_keeps_the_crank_still():
     np.testing.assert_array_equal(m.omega, 0.0)
     np.testing.assert_array_equal(m.alpha, 0.0)
     assert m.theta[0] == pytest.approx(RIG.crank_angle(0.05)) and m.dead_centres == []
+
+
+RRD = [[0, 0, 0, 8.56], [0.1, 0.034, 0.64, 0], [0.12, 0.047, 0.64, 0], [0.33, 0.12, 0, -14],
+       [0.54, 0, 0, 0], [0.6, 0, 0, 0]]
+
+
+def test_thesis_rrd_dwell_at_the_outer_dead_centre():
+    t = np.arange(0, 2 * 0.6 - 1e-12, 0.6 / 180)
+    x, v, a, j = quintic_motion(np.array(RRD), t % 0.6)
+    m = RIG.inverse_kinematics(t, x, v, a, j)
+    dwell = ((t % 0.6) >= 0.54 - 1e-12)
+    np.testing.assert_array_equal(m.omega[dwell], 0.0)
+    np.testing.assert_allclose(m.theta[dwell & (t < 0.6)], 2 * np.pi, atol=1e-12)
+    np.testing.assert_allclose(m.theta[dwell & (t > 0.6)], 4 * np.pi, atol=1e-12)
+    kinds = [(round(e.time, 9), e.dead_centre, e.kind) for e in m.dead_centres]
+    assert kinds[:4] == [(0.0, "outer", "passed"), (0.33, "inner", "passed"),
+                         (0.54, "outer", "dwell_entered"), (round(t[dwell][dwell.sum() // 2 - 1], 9), "outer", "dwell_left")]
+    assert m.singular[np.isclose(t, 0.54)].all()
+    # the cycle restarts from rest with a = 8.56 m/s^2: the crank speed jumps from 0 to
+    # sqrt(a / x''_dc), an unbounded acceleration, flagged on the last dwell sample
+    k = np.flatnonzero(np.isclose(t, 0.6))[0]
+    assert m.omega[k] == pytest.approx(np.sqrt(8.56 / RIG.ratio_derivative(0.0)))
+    assert m.singular[k - 1]
+    assert m.revolutions == pytest.approx(2.0)
+
+
+def test_starting_on_the_return_branch_and_at_the_inner_dead_centre():
+    sc = SliderCrank(0.06, 0.2, 0.02)
+    to, ti = sc.dead_centres
+    w = 15.0
+    for th0 in (ti + 0.7, ti):
+        t = np.linspace(0, 0.5, 501)
+        th = th0 + w * t
+        x, v, a, j = slider_from_crank(sc, th, w + 0 * t, 0 * t, 0 * t)
+        m = sc.inverse_kinematics(t, x, v, a, j)
+        np.testing.assert_allclose(m.theta, th, atol=1e-11)
+        np.testing.assert_allclose(m.omega, w, rtol=1e-8)
+
+
+def test_thesis_numerical_route_at_the_thesis_step():
+    """R-R with the thesis' dt = 1.66666 ms (180 points a cycle, section 3.2.1, fig. 3.2):
+    the difference formulas agree with the analytic crank motion, five-point best."""
+    t = np.arange(180) * 0.3 / 180
+    xs = quintic_motion(np.array(RR), t)
+    an = RIG.inverse_kinematics(t, *xs)
+    err = {}
+    for meth in ("forward", "backward", "central", "five-point"):
+        m = RIG.inverse_kinematics(t, *xs, method=meth, periodic=True)
+        np.testing.assert_array_equal(m.theta, an.theta)
+        err[meth] = (np.abs(m.omega - an.omega).max() / np.abs(an.omega).max(),
+                     np.abs(m.alpha - an.alpha).max() / np.abs(an.alpha).max())
+    assert err["five-point"][0] < 1e-3 and err["five-point"][1] < 0.1
+    assert err["five-point"][0] < err["central"][0] < err["forward"][0]
+    assert err["forward"][0] < 0.02
+
+
+@st.composite
+def crank_cases(draw):
+    r = draw(st.floats(0.01, 0.3))
+    y = draw(st.floats(-1.5, 1.5)) * r
+    l = (r + abs(y)) * draw(st.floats(1.1, 6.0))
+    b = draw(st.floats(0.0, 0.8))          # b k < w: the crank keeps turning forward
+    phase = draw(st.floats(0.0, 2 * np.pi))
+    n = draw(st.integers(50, 400))
+    return SliderCrank(r, l, y), b, phase, n
+
+
+@settings(max_examples=60, deadline=None)
+@given(crank_cases())
+def test_inverse_round_trip_random_linkages(case):
+    sc, b, phase, n = case
+    w, T = 10.0, 2 * np.pi / 10.0
+    t = np.linspace(0, 2.5 * T, n)
+    th, thd, thdd, thddd = wobbly_crank(t, phase, w, b, T)
+    x, v, a, j = slider_from_crank(sc, th, thd, thdd, thddd)
+    m = sc.inverse_kinematics(t, x, v, a, j)
+    # x -> theta -> x to round-off; theta itself up to the conditioning at the dead centres
+    np.testing.assert_allclose(sc.position(m.theta), x, atol=32 * np.finfo(float).eps * sc.stroke)
+    to, ti = sc.dead_centres
+    c2 = min(abs(sc.ratio_derivative(to)), abs(sc.ratio_derivative(ti)))
+    shift = 2 * np.pi * np.rint((m.theta[0] - th[0]) / (2 * np.pi))    # base revolution of sample 0
+    assert to - np.pi <= m.theta[0] <= to + 2 * np.pi
+    np.testing.assert_allclose(m.theta - shift, th, atol=1e-11 + 8 * np.sqrt(np.finfo(float).eps * sc.stroke / c2))
+    assert m.revolutions == pytest.approx((th[-1] - th[0]) / (2 * np.pi), abs=1e-6)
+    far = np.abs(sc.ratio(th)) > 0.05 * sc.crank_radius
+    np.testing.assert_allclose(m.omega[far], thd[far], rtol=1e-9)
