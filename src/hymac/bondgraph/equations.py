@@ -254,7 +254,7 @@ def derive(graph: BondGraph, causality: CausalityResult | None = None,
                 if at:
                     p = symbol(f"p_{n}")
                     states.append(p)
-                    origin.append(f"p of I:{el.label or n}")
+                    origin.append(f"p of I {n}")
                     initial.append(el.initial)
                     deriv_of_state.append(E(b))
                     put(F(b), el.flow_of(p), n)
@@ -265,7 +265,7 @@ def derive(graph: BondGraph, causality: CausalityResult | None = None,
                 if not at:
                     q = symbol(f"q_{n}")
                     states.append(q)
-                    origin.append(f"q of C:{el.label or n}")
+                    origin.append(f"q of C {n}")
                     initial.append(el.initial)
                     deriv_of_state.append(F(b))
                     put(E(b), el.effort_of(q), n)
@@ -390,8 +390,14 @@ def _resolve(assign: dict, owner: dict, states: list, xdot: tuple) -> tuple[dict
         sol = sp.solve(eqs, comp, dict=True)
         elements = tuple(sorted({owner[v] for v in comp if not owner[v].startswith("signal:")}
                                 | {owner[v] for v in comp if owner[v].startswith("signal:")}))
+        if not sol:
+            raise HymacError(f"algebraic loop through {', '.join(elements)} has no solution "
+                             "(its equations contradict each other)")
         if len(sol) != 1 or set(sol[0]) != set(comp):
-            raise HymacError(f"algebraic loop through {', '.join(elements)} has no unique solution")
+            free = sorted(str(v) for v in comp if len(sol) == 1 and v not in sol[0])
+            raise HymacError(f"algebraic loop through {', '.join(elements)} has no unique solution"
+                             + (f": its equations are dependent and leave {', '.join(free)} undetermined"
+                                if free else f" ({len(sol)} solutions)"))
         for v in comp:
             resolved[v] = sol[0][v]
         loops.append(Conflict("algebraic_loop", elements,

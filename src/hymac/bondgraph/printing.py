@@ -30,9 +30,36 @@ def causality_text(eq: StateEquations) -> str:
     return "\n".join(lines)
 
 
+def _moduli(eq: StateEquations) -> tuple[dict, list[tuple[sp.Symbol, sp.Expr]]]:
+    """Short names for the non-trivial moduli of MTF/MGY elements and for their
+    derivatives with respect to the states: ``mu_crank``, ``dmu_crank_dtheta3``."""
+    rep: dict = {}
+    defs: list[tuple[sp.Symbol, sp.Expr]] = []
+    for el in eq.graph.elements:
+        if el.kind not in ("MTF", "MGY") or el.modulus.is_Atom:
+            continue
+        mu = sp.Symbol(f"mu_{el.name}")
+        for x in eq.states:
+            if x in el.modulus.free_symbols:
+                d = sp.diff(el.modulus, x)
+                dsym = sp.Symbol(f"dmu_{el.name}_d{x.name}")
+                rep[d] = dsym
+                defs.append((dsym, d))
+        rep[el.modulus] = mu
+        defs.insert(0, (mu, el.modulus))
+    return rep, defs
+
+
+def _short(expr: sp.Expr, rep: dict) -> sp.Expr:
+    for k, v in rep.items():  # derivatives first (inserted first), then the moduli
+        expr = expr.xreplace({k: v})
+    return expr
+
+
 def equations_text(eq: StateEquations) -> str:
     """The state equations as plain text, with the meaning of each state and the
-    parameter values."""
+    parameter values.  Non-trivial MTF/MGY moduli are named ``mu_<element>``."""
+    rep, defs = _moduli(eq)
     out = [causality_text(eq), "", "# states"]
     for x, o, x0 in zip(eq.states, eq.state_origin, eq.initial):
         out.append(f"  {x.name:<14} {o}   (initial {x0:g})")
@@ -43,14 +70,18 @@ def equations_text(eq: StateEquations) -> str:
         out.append("# signals (activated bonds)")
         for s in sigs:
             out.append(f"  {s.name} = {sp.sstr(eq.signal_expressions[sp.Symbol(s.name, real=True)])}")
+    if defs:
+        out.append("# moduli of modulated elements")
+        out += [f"  {k} = {sp.sstr(v)}" for k, v in defs]
     out.append("# state equations")
     dsub = {xd: sp.Symbol(_d(x)) for x, xd in zip(eq.states, eq.xdot)}
     for i, x in enumerate(eq.states):
+        rhs = sp.sstr(_short(eq.forcing[i], rep))
         if eq.explicit_rows[i]:
-            out.append(f"  {_d(x)} = {sp.sstr(eq.forcing[i])}")
+            out.append(f"  {_d(x)} = {rhs}")
         else:
             lhs = sum((eq.mass_matrix[i, j] * eq.xdot[j] for j in range(len(eq.states))), sp.Integer(0))
-            out.append(f"  {sp.sstr(lhs.xreplace(dsub))} = {sp.sstr(eq.forcing[i])}")
+            out.append(f"  {sp.sstr(_short(lhs, rep).xreplace(dsub))} = {rhs}")
     if eq.parameters:
         out.append("# parameters [SI]")
         out += [f"  {k.name} = {v:.12g}" for k, v in eq.parameters.items()]
@@ -59,14 +90,25 @@ def equations_text(eq: StateEquations) -> str:
 
 def equations_latex(eq: StateEquations) -> str:
     """The state equations as a LaTeX ``align*`` environment (a standalone snippet)."""
-    rows = []
+    rep, defs = _moduli(eq)
+    names = {}
+    for k, _ in defs:
+        el = k.name.split("_", 1)[1].rsplit("_d", 1)[0] if k.name.startswith("dmu_") else k.name[3:]
+        names[k] = (rf"\frac{{\partial \mu_{{\mathrm{{{el}}}}}}}{{\partial {sp.latex(sp.Symbol(k.name.rsplit('_d', 1)[1]))}}}"
+                    if k.name.startswith("dmu_") else rf"\mu_{{\mathrm{{{el}}}}}")
+
+    def L(e: sp.Expr) -> str:
+        return sp.latex(e, symbol_names=names)
+
+    rows = [L(k) + " &= " + L(v) for k, v in defs]
     dsub = {xd: sp.Symbol(r"\dot{" + sp.latex(x) + "}") for x, xd in zip(eq.states, eq.xdot)}
     for i, x in enumerate(eq.states):
+        rhs = L(_short(eq.forcing[i], rep))
         if eq.explicit_rows[i]:
-            rows.append(r"\dot{" + sp.latex(x) + "} &= " + sp.latex(eq.forcing[i]))
+            rows.append(r"\dot{" + sp.latex(x) + "} &= " + rhs)
         else:
             lhs = sum((eq.mass_matrix[i, j] * eq.xdot[j] for j in range(len(eq.states))), sp.Integer(0))
-            rows.append(sp.latex(lhs.xreplace(dsub)) + " &= " + sp.latex(eq.forcing[i]))
+            rows.append(L(_short(lhs, rep).xreplace(dsub)) + " &= " + rhs)
     sig = []
     for s in eq.graph.signals:
         if not s.is_state:
