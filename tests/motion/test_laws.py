@@ -154,6 +154,9 @@ def test_polynomial_rejects_bad_constraints(cons, match):
 def test_polynomial_rejects_bad_duration():
     with pytest.raises(InputError, match=r"^seg\.h = 0: must be > 0 s$"):
         polynomial_coefficients([(0, 0, 0)], 0.0, name="seg")
+    with pytest.raises(InputError, match=r"^seg\.h = 1e\+100: segment too short or too long .*overflow$"):
+        polynomial_coefficients([(0, o, 0) for o in range(4)] + [(0, 4, 1.0), (1e100, 0, 1)], 1e100,
+                                name="seg")                  # snap * h^4 overflows
     h = 1e-120        # c3 = -2 / h^3 overflows
     with pytest.raises(InputError, match=r"^seg\.h = 1e-120: segment too short or too long .*overflow$"):
         polynomial_coefficients([(0, 0, 0), (0, 1, 0), (h, 0, 1), (h, 1, 0)], h, name="seg")

@@ -168,7 +168,7 @@ def polynomial_coefficients(constraints: Sequence[tuple[float, int, float]], h: 
         seen[key] = k
         taus.append(tau / h)
         orders.append(int(order))
-        values.append(value * h ** int(order))   # in normalised time
+        values.append(value)
     n = len(rows)
     a = np.zeros((n, n))
     for k, (s, order) in enumerate(zip(taus, orders)):
@@ -180,7 +180,9 @@ def polynomial_coefficients(constraints: Sequence[tuple[float, int, float]], h: 
         raise InputError(name, rows, f"do not determine a unique polynomial of degree {n - 1} "
                                      "(the matrix of eq. (2.9) is singular)")
     with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
-        c = np.linalg.solve(a, np.asarray(values)) / h ** np.arange(n)
+        # values in normalised time: d^k x / d(tau/h)^k = h^k d^k x / d tau^k
+        b = np.asarray(values) * np.power(h, np.asarray(orders, dtype=float))
+        c = np.linalg.solve(a, b) / np.power(h, np.arange(n, dtype=float))
     if not np.isfinite(c).all():
         raise InputError(f"{name}.h", h, "segment too short or too long for its constraints: "
                                          "the coefficients overflow")
