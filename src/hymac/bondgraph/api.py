@@ -34,7 +34,7 @@ from hymac.errors import HymacError, InputError
 
 from . import draw as _draw
 from .causality import assign_causality
-from .crosscheck import QUANTITIES, compare_with_lagrange
+from .crosscheck import QUANTITIES, compare_with_lagrange, compare_with_production
 from .equations import StateEquations, derive
 from .graph import BondGraph
 from .models import HybridRig, constant_speed_motor_graph, hybrid_graph, servo_motor_graph, two_input_graph
@@ -219,19 +219,15 @@ def _hybrid(job: _Job, t_end: float, samples: int) -> None:
         "solver": "scipy solve_ivp Radau, rtol=1e-10, atol=1e-12 (both models)",
         "command": rig.command,
     }
-    job.res.summary["production_simulation_check"] = _production_check_note()
+    job.flush()
+    job.progress("hybrid: cross-checking with the production model hymac.simulation")
+    prod = compare_with_production(cc, rig)
+    job.res.summary["production_simulation_check"] = prod
+    job.res.summary["max_deviation_from_production_simulation"] = prod.get("max_relative")
     job.flush()
     job.figure(_draw.plot_responses(cc.t, cc.bondgraph, cc.lagrange, units=_UNITS, reference_name="Lagrange",
                                     title="Hybrid rig from rest: bond graph vs Lagrange model"),
                "hybrid_simulation")
-
-
-def _production_check_note() -> str:
-    import importlib.util
-
-    if importlib.util.find_spec("hymac.simulation") is None:
-        return "hymac.simulation is not available in this installation: not compared"
-    return "hymac.simulation exists; its cross-check is in tests/bondgraph/test_crosscheck.py"
 
 
 def _simplified(job: _Job, t_end: float, samples: int) -> None:
@@ -313,4 +309,7 @@ def main_from_args(args: argparse.Namespace) -> int:
     dev = s.get("max_deviation_from_lagrange")
     if dev is not None:
         print(f"max relative deviation from the Lagrange model: {dev:.3g}")
+    dev = s.get("max_deviation_from_production_simulation")
+    if dev is not None:
+        print(f"max relative deviation from hymac.simulation: {dev:.3g}")
     return 0

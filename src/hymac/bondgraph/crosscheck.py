@@ -30,7 +30,7 @@ from .lagrange import simulate_lagrange
 from .models import HybridRig, hybrid_graph
 from .simulate import SimulationResult, simulate
 
-__all__ = ["CrossCheck", "hybrid_physical", "compare_with_lagrange", "QUANTITIES"]
+__all__ = ["CrossCheck", "hybrid_physical", "compare_with_lagrange", "compare_with_production", "QUANTITIES"]
 
 QUANTITIES = ("theta2", "theta3", "omega1", "omega2", "I1", "I2")
 
@@ -95,3 +95,60 @@ def compare_with_lagrange(rig: HybridRig | None = None, t_end: float = 0.5, n: i
     max_abs = {q: float(np.max(np.abs(bg[q] - lg[q]))) for q in QUANTITIES}
     rel = max(max_abs[q] / max(float(np.max(np.abs(lg[q]))), 1e-300) for q in QUANTITIES)
     return CrossCheck(t, bg, lg, max_abs, float(rel), eq, sim)
+
+
+def compare_with_production(check: CrossCheck, rig: HybridRig | None = None, *,
+                            rtol: float = 1e-10, atol: float = 1e-12,
+                            method: str = "Radau") -> dict[str, object]:
+    """Compare the bond graph response of ``check`` with ``hymac.simulation``'s plant model.
+
+    The production right-hand side :func:`hymac.simulation.model.rhs` (with the slider-crank
+    inertia kernel of :mod:`hymac.linkage`) is integrated here with ``solve_ivp`` on the
+    same grid and with the same command θc(t) as the bond graph.
+
+    Returns
+    -------
+    dict
+        ``{"available": False, "reason": ...}`` if the production modules cannot be used,
+        else ``{"available": True, "max_abs": {...}, "max_relative": float}``.
+    """
+    rig = rig or HybridRig()
+    try:
+        from scipy.integrate import solve_ivp
+
+        from hymac.drives.dc_motor import DCMotor
+        from hymac.linkage.inertia import LumpedInertia
+        from hymac.linkage.slider_crank import SliderCrank
+        from hymac.simulation import model as m
+
+        from .lagrange import command_functions
+
+        kernel, kp = SliderCrank(rig.r, rig.l, 0.0, LumpedInertia(rig.m_a, rig.m_b, rig.J_c)).kernel()
+        plant = m.PlantParameters(
+            k_constant=rig.k[0], k_servo=rig.k[1], inertia_constant=rig.J1, inertia_servo=rig.J_s,
+            constant_motor=DCMotor(rig.R1, rig.L1, rig.Ke1, rig.Kt1, rig.J_m, name="constant_speed_motor"),
+            servo_motor=DCMotor(rig.R2, rig.L2, rig.Ke2, rig.Kt2, rig.J_s, name="servo_motor"),
+            supply_voltage=rig.Kg1, proportional_gain=rig.Kg2, derivative_gain=rig.Kv2,
+            viscous_constant=rig.Cd1, viscous_servo=rig.Cd2).to_vector()
+    except (ImportError, AttributeError, TypeError) as exc:
+        return {"available": False, "reason": f"hymac.simulation not usable here: {type(exc).__name__}: {exc}"}
+    th_c, om_c = command_functions(rig)
+
+    def f(t: float, y: np.ndarray) -> np.ndarray:
+        th3 = plant[m.K1] * y[0] + plant[m.K2] * y[3] + plant[m.TH30]
+        J, dJ = kernel(float(th3), kp)
+        return m.rhs(y, plant, J, dJ, th_c(t), om_c(t), 0.0)
+
+    sol = solve_ivp(f, (0.0, float(check.t[-1])), np.zeros(m.N_STATE), method=method,
+                    t_eval=check.t, rtol=rtol, atol=atol)
+    if not sol.success:
+        return {"available": False, "reason": f"integration failed: {sol.message}"}
+    y = sol.y
+    k1, k2 = rig.k
+    prod = {"theta2": y[3], "theta3": k1 * y[0] + k2 * y[3], "omega1": y[1], "omega2": y[4],
+            "I1": y[2], "I2": y[5]}
+    max_abs = {q: float(np.max(np.abs(check.bondgraph[q] - prod[q]))) for q in QUANTITIES}
+    rel = max(max_abs[q] / max(float(np.max(np.abs(prod[q]))), 1e-300) for q in QUANTITIES)
+    return {"available": True, "max_abs": max_abs, "max_relative": float(rel),
+            "model": "hymac.simulation.model.rhs + hymac.linkage SliderCrank kernel, solve_ivp "
+                     f"{method} rtol={rtol:g} atol={atol:g}"}
