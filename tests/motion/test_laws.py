@@ -91,6 +91,12 @@ def test_quintic_refuses_overflowing_coefficients_instead_of_returning_inf():
         quintic_coefficients("a", 0, 0, 1, 0, 0, 1)
 
 
+def test_quintic_rejects_shapes_that_do_not_broadcast():
+    with pytest.raises(InputError, match=r"^quintic = \(\(2,\), \(3,\), .*: the shapes of x1, v1, a1, "
+                                         r"x2, v2, a2 and h must broadcast together$"):
+        quintic_coefficients([0, 1], [0, 1, 2], 0, 1, 0, 0, 1)
+
+
 def test_quintic_names_the_bad_entry_of_a_batch():
     with pytest.raises(InputError, match=r"^designs\.x2\[1\] = nan: must be finite$"):
         quintic_coefficients(0, 0, 0, [1, np.nan], 0, 0, 1, name="designs")
@@ -203,6 +209,13 @@ def test_polynomial_derivatives_rejects_bad_arguments():
         polynomial_derivatives(["a"], 0.0)
     with pytest.raises(InputError, match=r"^tau = 'x': must be real numbers \[s\]$"):
         polynomial_derivatives([1.0], "x")
+    with pytest.raises(InputError, match=r"^tau\[0\] = nan: must be finite$"):
+        polynomial_derivatives([1.0], [np.nan])
+    with pytest.raises(InputError, match=r"^tau = \(2,\): must broadcast against coeffs\[\.\.\., 0\] "
+                                         r"of shape \(3,\)$"):
+        polynomial_derivatives(np.ones((3, 6)), [0.0, 1.0])
+    with pytest.raises(InputError, match=r"^tau\[1\] = 1e\+100: the polynomial overflows at this time$"):
+        polynomial_derivatives([0.0, 1.0, 1.0, 1.0, 1.0, 1.0], [1.0, 1e100])
 
 
 # -- cam laws ----------------------------------------------------------------------

@@ -123,3 +123,10 @@ def test_evaluate_local_rejects_bad_times(seg):
         seg.evaluate_local([0.0, np.nan])
     with pytest.raises(InputError, match=r"^segment tau = 'a': must be real numbers \[s\]$"):
         seg.evaluate_local("a")
+
+
+def test_evaluate_local_far_outside_reports_overflow():
+    with pytest.raises(InputError, match=r"^s2 tau\[1\] = 1e\+200: the polynomial overflows"):
+        PolynomialSegment(0.0, 1.0, [0.0, 0.0, 1.0], name="s2").evaluate_local([0.5, 1e200])
+    with pytest.raises(InputError, match=r"^segment tau = 1e\+308: the polynomial overflows"):
+        ConstantVelocity(0.0, 1.0, 0.0, 10.0).evaluate_local(1e308)

@@ -28,6 +28,7 @@ __all__ = [
     "polynomial_coefficients",
     "polynomial_derivatives",
     "horner_derivatives",
+    "checked_finite",
     "cycloidal",
     "modified_sine",
     "modified_trapezoid",
@@ -84,8 +85,13 @@ def quintic_coefficients(x1, v1, a1, x2, v2, a2, h, name: str = "quintic"):
     Thesis, section 2.2.2, eq. (2.9)-(2.13).
     """
     labels = ("x1", "v1", "a1", "x2", "v2", "a2", "h")
-    arrays = np.broadcast_arrays(*(as_float_array(f"{name}.{label}", a)
-                                   for label, a in zip(labels, (x1, v1, a1, x2, v2, a2, h))))
+    arrays = [as_float_array(f"{name}.{label}", a)
+              for label, a in zip(labels, (x1, v1, a1, x2, v2, a2, h))]
+    try:
+        arrays = np.broadcast_arrays(*arrays)
+    except ValueError:
+        raise InputError(name, tuple(a.shape for a in arrays),
+                         "the shapes of x1, v1, a1, x2, v2, a2 and h must broadcast together") from None
     for label, arr in zip(labels, arrays):
         require(f"{name}.{label}", arr, np.isfinite(arr), "must be finite")
     x1, v1, a1, x2, v2, a2, h = arrays
@@ -209,8 +215,26 @@ def polynomial_derivatives(coeffs, tau, snap: bool = False):
     c = as_float_array("coeffs", coeffs)
     if c.ndim == 0 or c.shape[-1] == 0:
         raise InputError("coeffs", coeffs, "must have at least one coefficient on its last axis")
-    return horner_derivatives([c[..., i] for i in range(c.shape[-1])],
-                              as_float_array("tau", tau, "real numbers [s]"), 5 if snap else 4)
+    tau = as_float_array("tau", tau, "real numbers [s]")
+    require("tau", tau, np.isfinite(tau), "must be finite")
+    try:
+        np.broadcast_shapes(tau.shape, c.shape[:-1])
+    except ValueError:
+        raise InputError("tau", tau.shape, f"must broadcast against coeffs[..., 0] of shape "
+                                           f"{c.shape[:-1]}") from None
+    return checked_finite("tau", tau, horner_derivatives([c[..., i] for i in range(c.shape[-1])],
+                                                         tau, 5 if snap else 4))
+
+
+def checked_finite(field: str, tau: np.ndarray, values: tuple) -> tuple:
+    """``values``, or an InputError naming the first time at which one overflowed."""
+    bad = np.zeros(np.shape(values[0]), dtype=bool)
+    for d in values:
+        bad |= ~np.isfinite(d)
+    if bad.any():
+        tau_b = np.broadcast_to(tau, bad.shape)
+        require(field, tau_b, ~bad, "the polynomial overflows at this time")
+    return values
 
 
 def horner_derivatives(coeffs: Sequence, tau: np.ndarray, count: int) -> tuple:
@@ -226,14 +250,16 @@ def horner_derivatives(coeffs: Sequence, tau: np.ndarray, count: int) -> tuple:
     shape = np.broadcast_shapes(np.shape(tau), *(np.shape(c) for c in coeffs))
     scratch = np.empty(shape) if any(np.ndim(c) for c in coeffs) else None
     out = []
-    for k in range(count):
-        r = np.zeros(shape)
-        if k < n:
-            _add_scaled(r, coeffs[n - 1], _falling(n - 1, k), scratch)
-            for i in range(n - 2, k - 1, -1):
-                r *= tau
-                _add_scaled(r, coeffs[i], _falling(i, k), scratch)
-        out.append(r)
+    # overflow (far outside a segment) gives inf, which the public callers report
+    with np.errstate(over="ignore", invalid="ignore"):
+        for k in range(count):
+            r = np.zeros(shape)
+            if k < n:
+                _add_scaled(r, coeffs[n - 1], _falling(n - 1, k), scratch)
+                for i in range(n - 2, k - 1, -1):
+                    r *= tau
+                    _add_scaled(r, coeffs[i], _falling(i, k), scratch)
+            out.append(r)
     return tuple(out)
 
 

@@ -212,7 +212,8 @@ class MotionProfile:
         for i, seg in enumerate(self.segments):
             mask = idx == i
             if mask.any():
-                for o, d in zip(out, seg.evaluate_local(tw[mask] - seg.t0)):
+                # times are checked and inside the segment: the unchecked evaluation
+                for o, d in zip(out, seg._local(tw[mask] - seg.t0)):
                     o[mask] = d
         return out
 

@@ -15,7 +15,7 @@ import numpy as np
 from hymac._validate import finite
 from hymac.errors import InputError
 from hymac.motion._arrays import as_float_array, require
-from hymac.motion.laws import cam_law, horner_derivatives
+from hymac.motion.laws import cam_law, checked_finite, horner_derivatives
 
 __all__ = ["PolynomialSegment", "CamSegment", "Dwell", "ConstantVelocity", "Segment", "SegmentBase"]
 
@@ -52,11 +52,15 @@ class SegmentBase:
         tuple of five numpy.ndarray
             [m], [m/s], [m/s^2], [m/s^3], [m/s^4], each of the shape of ``tau``.
         """
-        tau = as_float_array(f"{self.name} tau", tau, "real numbers [s]")
-        require(f"{self.name} tau", tau, np.isfinite(tau), "must be finite")
-        return self._local(tau)
+        field = f"{self.name} tau"
+        tau = as_float_array(field, tau, "real numbers [s]")
+        require(field, tau, np.isfinite(tau), "must be finite")
+        with np.errstate(over="ignore", invalid="ignore"):   # reported just below
+            values = self._local(tau)
+        return checked_finite(field, tau, values)
 
     def _local(self, tau: np.ndarray) -> tuple:
+        """:meth:`evaluate_local` on a checked float array: what a segment type defines."""
         raise NotImplementedError
 
     def position_range(self) -> tuple[float, float]:
