@@ -41,6 +41,7 @@ class LumpedSliderCrank:
     """Minimal linkage object: kernel(), position(theta), velocity_ratio(theta)."""
 
     params = SLIDER_CRANK
+    stroke = 2 * R
 
     def kernel(self):
         return slider_crank_kernel, SLIDER_CRANK
@@ -49,7 +50,7 @@ class LumpedSliderCrank:
         s = np.sin(theta)
         return R + L - R * np.cos(theta) - np.sqrt(L * L - R * R * s * s)
 
-    def velocity_ratio(self, theta):
+    def ratio(self, theta):
         s, c = np.sin(theta), np.cos(theta)
         return R * s + R * R * s * c / np.sqrt(L * L - R * R * s * s)
 

@@ -1,0 +1,263 @@
+"""Orchestrator of the forward simulation: :func:`simulate` (one run, cycle by cycle, with
+derived quantities and error statement) and :func:`simulate_batch` (many runs at once,
+parameters as arrays, compiled and spread over the cores).
+
+A *linkage* is any object with ``kernel() -> (fn, params)`` (``fn`` a ``numba.njit``
+function ``fn(theta, params) -> (J, dJ)``), ``position(theta)`` [m] and ``stroke`` [m]
+(:class:`hymac.linkage.SliderCrank` is one).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from hymac.errors import HymacError, InputError
+from hymac.simulation import engine, model as m
+from hymac.simulation.commands import LoadProfile, ServoCommand
+from hymac.simulation.model import PlantParameters
+from hymac.simulation.reference import fixed_step_error, reference_solution
+from hymac.simulation.results import (SimulationResults, derived_series, steady_cycle,
+                                      steady_master_cycle)
+
+__all__ = ["simulate", "simulate_batch", "DivergenceError", "thesis_steps"]
+
+
+class DivergenceError(HymacError, ArithmeticError):
+    """The integration blew up (non-finite state or absurd speed); the message says where."""
+
+
+def thesis_steps(period: float) -> tuple[float, int]:
+    """The thesis' steps: 180 outer steps a cycle, 10 inner steps each (4.4.2, 4.5.1):
+    1.6667 / 0.16667 ms at 300 ms, 3.3333 / 0.33333 ms at 600 ms. Returns
+    (outer_step [s], inner_steps)."""
+    return period / 180.0, 10
+
+
+def _pad(rows):
+    n = max(r.size for r in rows)
+    out = np.zeros((len(rows), n))
+    for i, r in enumerate(rows):
+        out[i, :r.size] = r
+    return out
+
+
+def _check_cycles(name, v):
+    if not (isinstance(v, int | np.integer) and v >= 1):
+        raise InputError(name, v, "must be an integer >= 1")
+    return int(v)
+
+
+def simulate(plant: PlantParameters, linkage, command: ServoCommand, *, period: float,
+             cycles: int = 2, until_steady: bool = False, max_cycles: int = 30,
+             steady_tolerance: float = 1e-3, outer_step: float | None = None,
+             inner_steps: int = 10, load: LoadProfile | None = None,
+             design_constant_speed: float | None = None, y0=None,
+             error_estimate: bool = True, reference: bool = False,
+             backend: str = "numba", name: str = "run") -> SimulationResults:
+    """Simulate one run of the machine from rest, cycle by cycle.
+
+    Parameters
+    ----------
+    plant : PlantParameters
+        Motors, gains, coupling, friction.
+    linkage : object
+        ``kernel()``, ``position(theta)``, ``stroke`` (see the module docstring).
+    command : ServoCommand
+        Servo command (time table or electronic cam).
+    period : float
+        Machine cycle time. [s]
+    cycles : int
+        Cycles to simulate (at least this many when ``until_steady``).
+    until_steady : bool
+        Keep simulating, one cycle at a time, until a cycle repeats its predecessor
+        (``steady_tolerance``) or ``max_cycles`` is reached.
+    steady_tolerance : float
+        Relative tolerance of the periodic-steady-state test. [-]
+    outer_step : float or None
+        Recording step; None = ``period / 180`` (the thesis' data interval). [s]
+    inner_steps : int
+        RK4 steps per outer step (thesis: 10).
+    load : LoadProfile or None
+        External crank torque.
+    design_constant_speed : float or None
+        w_1 of the design (from the inverse analysis); with it the designed crank and
+        slider motions are reconstructed from the command (theta_1 = w_1 t) and compared
+        with the simulated ones (section 7.2.2). [rad/s]
+    y0 : array_like or None
+        Initial state (N_STATE); None = rest, zero currents.
+    error_estimate : bool
+        Repeat the run at half the inner step and state the Richardson error estimate.
+    reference : bool
+        Also integrate with DOP853 (rtol 1e-10) and state the fixed-step error (slow).
+    backend : {"numba", "numpy"}
+    name : str
+        Name of the run in outputs.
+
+    Raises
+    ------
+    DivergenceError
+        If the integration diverges (the cycle and time are named).
+    """
+    if not isinstance(plant, PlantParameters):
+        raise InputError("plant", plant, "must be a PlantParameters")
+    if not isinstance(command, ServoCommand):
+        raise InputError("command", command, "must be a ServoCommand")
+    if not (isinstance(period, float | int) and math.isfinite(period) and period > 0):
+        raise InputError("period", period, "must be > 0 s")
+    cycles = _check_cycles("cycles", cycles)
+    max_cycles = _check_cycles("max_cycles", max_cycles)
+    if command.kind == "master" and not plant.constant_present:
+        raise InputError("command.kind", "master",
+                         "an electronic cam needs the constant-speed motor (master) present")
+    load = LoadProfile.none() if load is None else load
+    if outer_step is None:
+        outer_step = period / 180.0
+    per_cycle = period / outer_step
+    n_per = int(round(per_cycle))
+    if abs(per_cycle - n_per) > 1e-6 * per_cycle:
+        raise InputError("outer_step", outer_step, f"must divide the period {period:g} s")
+    fn, kp = linkage.kernel()
+    p = plant.to_vector()
+    y = np.zeros(m.N_STATE) if y0 is None else np.asarray(y0, dtype=float).copy()
+    if y.shape != (m.N_STATE,):
+        raise InputError("y0", y.shape, f"must have {m.N_STATE} entries")
+
+    def run(y_start, k, inner):
+        return engine.integrate(fn, kp, p, command.meta(), command.angle, command.rate,
+                                load.meta(), load.torque, y_start, t0=k * period,
+                                outer_step=outer_step, inner_steps=inner, outer_count=n_per,
+                                backend=backend, parallel=False)
+
+    times, blocks = [np.zeros(1)], [y[None, :]]
+    steady = None
+    k = 0
+    target = max_cycles if until_steady else cycles
+    while k < target:
+        out = run(blocks[-1][-1], k, inner_steps)
+        if out.status[0]:
+            t_bad = out.time[out.status[0]]
+            raise DivergenceError(f"{name}: the simulation diverged in cycle {k + 1} "
+                                  f"at t = {t_bad:.6g} s (step {outer_step / inner_steps:.3g} s); "
+                                  "reduce the step or check the gains")
+        times.append(out.time[1:])
+        blocks.append(out.states[0, 1:])
+        k += 1
+        if until_steady and k >= max(cycles, 2):
+            steady = _steady(np.concatenate(times), np.concatenate(blocks), period, command,
+                             steady_tolerance)
+            if steady is not None:
+                break
+    time = np.concatenate(times)
+    states = np.concatenate(blocks)
+    if not until_steady:
+        steady = _steady(time, states, period, command, steady_tolerance)
+
+    integration = {"method": "RK4, fixed step", "outer_step": outer_step,
+                   "inner_step": outer_step / inner_steps, "inner_steps": inner_steps,
+                   "backend": backend}
+    if error_estimate:
+        fine = engine.integrate(fn, kp, p, command.meta(), command.angle, command.rate,
+                                load.meta(), load.torque, states[0], t0=time[0],
+                                outer_step=outer_step, inner_steps=2 * inner_steps,
+                                outer_count=time.size - 1, backend=backend, parallel=False)
+        if not fine.status[0]:
+            d = fixed_step_error(states, fine.states[0])
+            integration["estimated_error"] = {k_: v * 16.0 / 15.0 for k_, v in d.items()}
+            integration["estimated_error_method"] = "Richardson, run at half the inner step (RK4: x16/15)"
+    if reference:
+        ref = reference_solution(fn, kp, p, command, load, states[0], time)
+        integration["reference_error"] = fixed_step_error(states, ref.states)
+        integration["reference"] = f"{ref.method} rtol {ref.rtol:g} atol {ref.atol:g}"
+
+    series = _series(time, states, p, fn, kp, command, load, linkage, plant,
+                     design_constant_speed, period)
+    return SimulationResults(name, time, float(period), states, series, steady,
+                             float(steady_tolerance), integration)
+
+
+def _steady(time, states, period, command, tol):
+    # speeds only: they are smooth at the outer-step sampling (the servo current is not,
+    # and resampling it against theta_1 for a cam leaves a ~1e-3 interpolation floor)
+    hist = [states[:, 1], states[:, 4]]
+    if command.kind == "master":
+        return steady_master_cycle(states[:, 0], command.period, hist, tol)
+    return steady_cycle(time, period, hist, tol)
+
+
+def _series(time, states, p, fn, kp, command, load, linkage, plant, w1d, period):
+    th3 = p[m.K1] * states[:, 0] + p[m.K2] * states[:, 3] + p[m.TH30]
+    J, dJ = engine.kernel_values(fn, np.ascontiguousarray(th3), np.asarray(kp, dtype=float))
+    thc, wc = command.evaluate(time, states[:, 0], states[:, 1])
+    tau = load.evaluate(th3) if load.present else np.zeros(time.size)
+    d = m.rhs(states, p, J, dJ, thc, wc, tau)
+    s = derived_series(time, states, p, J, dJ, thc, wc, tau, d)
+    s["slider"] = np.asarray(linkage.position(th3), dtype=float)
+    if w1d is not None:
+        th1d = float(w1d) * time if plant.constant_present else np.zeros(time.size)
+        w1 = np.full(time.size, float(w1d) if plant.constant_present else 0.0)
+        thcd, wcd = command.evaluate(time, th1d, w1)
+        s["theta3_design"] = p[m.K1] * th1d + p[m.K2] * thcd + p[m.TH30]
+        s["omega3_design"] = p[m.K1] * w1 + p[m.K2] * wcd
+        s["slider_design"] = np.asarray(linkage.position(s["theta3_design"]), dtype=float)
+        s["slider_error"] = s["slider"] - s["slider_design"]
+        s["slider_relative_error"] = s["slider_error"] / float(linkage.stroke)
+    return s
+
+
+def simulate_batch(plants, linkage, command: ServoCommand, *, period: float, cycles: int = 2,
+                   outer_step: float | None = None, inner_steps: int = 10,
+                   load: LoadProfile | None = None, kernel_params=None, commands=None,
+                   parallel: bool = True) -> engine.EngineOutput:
+    """Simulate many runs from rest in one compiled call (sweeps of gains, inertias, ratios).
+
+    Parameters
+    ----------
+    plants : sequence of PlantParameters or ndarray, shape (n, N_PLANT)
+        One plant per run (:meth:`PlantParameters.to_vector` rows for a raw array).
+    linkage : object
+        Provides the kernel (and its default parameters).
+    command : ServoCommand
+        Shared servo command (ignored when ``commands`` is given).
+    period, cycles, outer_step, inner_steps, load
+        As for :func:`simulate`.
+    kernel_params : ndarray, shape (n, nk) or None
+        Per-run linkage parameters (None = the linkage's own).
+    commands : sequence of ServoCommand or None
+        One command per run (all time tables or all cams).
+    parallel : bool
+        Spread the runs over the cores.
+
+    Returns
+    -------
+    EngineOutput
+        Raw states at the outer steps and a per-run ``status`` (non-zero = diverged; those
+        runs are NaN from the step named and must not be used).
+    """
+    if isinstance(plants, np.ndarray):
+        P = np.atleast_2d(np.asarray(plants, dtype=float))
+    else:
+        plants = list(plants)
+        if not plants or not all(isinstance(x, PlantParameters) for x in plants):
+            raise InputError("plants", type(plants).__name__, "must be PlantParameters objects or an array")
+        P = np.array([x.to_vector() for x in plants])
+    cycles = _check_cycles("cycles", cycles)
+    load = LoadProfile.none() if load is None else load
+    if outer_step is None:
+        outer_step = period / 180.0
+    n_per = int(round(period / outer_step))
+    fn, kp = linkage.kernel()
+    if kernel_params is not None:
+        kp = kernel_params
+    if commands is None:
+        cm, ca, cr = command.meta(), command.angle, command.rate
+    else:
+        commands = list(commands)
+        if len(commands) != P.shape[0]:
+            raise InputError("commands", len(commands), f"needs one command per run ({P.shape[0]})")
+        cm = np.array([c.meta() for c in commands])
+        ca, cr = _pad([c.angle for c in commands]), _pad([c.rate for c in commands])
+    return engine.integrate(fn, kp, P, cm, ca, cr, load.meta(), load.torque,
+                            np.zeros(m.N_STATE), outer_step=outer_step, inner_steps=inner_steps,
+                            outer_count=n_per * cycles, parallel=parallel)

@@ -1,0 +1,258 @@
+"""The results object of a forward simulation and its derived quantities (thesis 4.5, 6.3.3,
+7.2.2), cycle-by-cycle figures, periodic steady state, and the CSV / ``summary.json`` writer.
+
+Torque and power conventions (thesis 6.3.3 uses eq. 6.5 and 6.7):
+
+* ``T1 = Kt_1 I_1`` and ``T2 = Kt_2 I_2`` are the generated (electromagnetic) motor
+  torques, ``P1 = T1 w_1``, ``P2 = T2 w_2`` the powers they deliver [W] -- positive when
+  motoring, negative when regenerating.
+* ``T3`` is the torque delivered to the crankshaft, computed from the crank side,
+  ``T3 = J_eff th3'' + 1/2 J_eff' th3'^2 - tau_load + f_3`` -- finite at a dwell, where
+  eq. (6.7) divides by th3' = 0 (the thesis switched to exactly this form there).
+  ``P3 = T3 th3'``.  The thesis counts P3 into the differential, so its P3 is ours negated.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from hymac.simulation import model as m
+
+__all__ = ["SimulationResults", "cycle_figures", "steady_cycle", "steady_master_cycle", "write_outputs"]
+
+
+@dataclass(frozen=True, eq=False)
+class SimulationResults:
+    """Time histories of one simulated run (all SI).
+
+    Attributes
+    ----------
+    name : str
+        Motion / run name used in file names.
+    time : ndarray
+        Outer-step instants. [s]
+    period : float
+        Cycle time. [s]
+    states : ndarray, shape (n, N_STATE)
+        Raw states (:mod:`hymac.simulation.model`).
+    series : dict of str -> ndarray
+        Named histories (see :data:`SERIES_UNITS`).
+    cycles_to_steady_state : int or None
+        First cycle (1-based) whose motor-speed histories repeat the previous cycle's
+        within ``steady_tolerance`` (master cycles of theta_1 for an electronic cam); None
+        if none did -- e.g. a time-indexed command with the constant-speed motor off its
+        design speed makes the crank drift against the command, so nothing repeats.
+    steady_tolerance : float
+        Relative tolerance of that test. [-]
+    integration : dict
+        ``outer_step``, ``inner_step`` [s], ``method``, and ``estimated_error`` (per
+        state, the Richardson estimate from a run at half the inner step) and, when asked
+        for, ``reference_error`` (against DOP853 rtol 1e-10).
+    """
+
+    name: str
+    time: np.ndarray
+    period: float
+    states: np.ndarray
+    series: dict
+    cycles_to_steady_state: int | None
+    steady_tolerance: float
+    integration: dict = field(default_factory=dict)
+
+    @property
+    def cycles(self) -> int:
+        return int(round((self.time[-1] - self.time[0]) / self.period))
+
+    def cycle(self, k: int) -> slice:
+        """Sample slice of cycle ``k`` (0-based), both ends included."""
+        n = (self.time.size - 1) // self.cycles
+        return slice(k * n, (k + 1) * n + 1)
+
+    def settled(self) -> slice:
+        """The last simulated cycle (the settled one when steady state was reached)."""
+        return self.cycle(self.cycles - 1)
+
+    def summary(self) -> dict:
+        """Settled-cycle figures (the ``summary.json`` entry of this run)."""
+        sl = self.settled()
+        s = self.series
+        t = self.time[sl]
+        out = {}
+        for key, motor in (("servo", "2"), ("constant_speed_motor", "1")):
+            out[key] = cycle_figures(t, s["torque" + motor][sl], s["omega" + motor][sl])
+        out["crank"] = cycle_figures(t, s["torque3"][sl], s["omega3"][sl])
+        fe = s["following_error"][sl]
+        out["following_error_rad"] = {"max": float(np.max(np.abs(fe))),
+                                      "rms": float(np.sqrt(_mean(t, fe * fe)))}
+        if "slider_error" in s:
+            out["slider_error_m"] = {"max": float(np.max(np.abs(s["slider_error"][sl])))}
+            out["slider_relative_error"] = {
+                "max": float(np.max(np.abs(s["slider_relative_error"][sl])))}
+        out["cycles_to_steady_state"] = self.cycles_to_steady_state
+        out["cycles_simulated"] = self.cycles
+        out["integration"] = _jsonable(self.integration)
+        return out
+
+
+#: Units of :attr:`SimulationResults.series`.
+SERIES_UNITS = {
+    "time": "s", "theta1": "rad", "omega1": "rad/s", "current1": "A", "theta2": "rad",
+    "omega2": "rad/s", "current2": "A", "voltage1": "V", "voltage2": "V",
+    "theta2_command": "rad", "omega2_command": "rad/s", "following_error": "rad",
+    "theta3": "rad", "omega3": "rad/s", "alpha3": "rad/s^2", "slider": "m",
+    "theta3_design": "rad", "omega3_design": "rad/s", "slider_design": "m",
+    "slider_error": "m", "slider_relative_error": "-", "torque1": "N m", "torque2": "N m",
+    "torque3": "N m", "power1": "W", "power2": "W", "power3": "W",
+    "load_torque": "N m",
+}
+
+
+def _mean(t, y) -> float:
+    span = t[-1] - t[0]
+    return float(np.trapezoid(y, t) / span) if span > 0 else float(np.mean(y))
+
+
+def cycle_figures(t, torque, speed) -> dict:
+    """Torque, speed, power and energy figures of a motor over one cycle.
+
+    ``energy_J.motoring`` is the integral of max(P, 0), ``regenerating`` of min(P, 0)
+    (<= 0), by the trapezoidal rule on the outer-step samples.
+    """
+    p = torque * speed
+    return {
+        "torque_Nm": {"min": float(np.min(torque)), "max": float(np.max(torque)),
+                      "rms": float(math.sqrt(_mean(t, torque * torque)))},
+        "speed_rad_s": {"min": float(np.min(speed)), "max": float(np.max(speed))},
+        "power_W": {"min": float(np.min(p)), "max": float(np.max(p))},
+        "energy_J": {"motoring": float(np.trapezoid(np.maximum(p, 0.0), t)),
+                     "regenerating": float(np.trapezoid(np.minimum(p, 0.0), t))},
+    }
+
+
+def steady_cycle(time, period, histories, tolerance) -> int | None:
+    """First cycle (1-based) that repeats its predecessor: for every history h,
+    ``max |h_k - h_(k-1)| <= tolerance * max(max |h_k|, floor)``; None if none does.
+
+    Parameters
+    ----------
+    time : ndarray
+        Outer-step instants spanning whole cycles. [s]
+    period : float
+        [s]
+    histories : sequence of ndarray
+        Periodic quantities (speeds, currents, following error).
+    tolerance : float
+        Relative tolerance. [-]
+    """
+    cycles = int(round((time[-1] - time[0]) / period))
+    if cycles < 2:
+        return None
+    n = (time.size - 1) // cycles
+    for k in range(1, cycles):
+        ok = True
+        for h in histories:
+            a, b = h[k * n:(k + 1) * n + 1], h[(k - 1) * n:k * n + 1]
+            scale = max(float(np.max(np.abs(a))), 1e-9)
+            if float(np.max(np.abs(a - b))) > tolerance * scale:
+                ok = False
+                break
+        if ok:
+            return k + 1
+    return None
+
+
+def steady_master_cycle(theta1, master_period, histories, tolerance, points=360) -> int | None:
+    """:func:`steady_cycle` for an electronic cam: cycles are master cycles of theta_1
+    (``master_period`` [rad]) and the histories are compared on a theta_1 grid
+    (linear interpolation); None if theta_1 does not increase monotonically."""
+    theta1 = np.asarray(theta1, dtype=float)
+    if np.any(np.diff(theta1) <= 0):
+        return None
+    cycles = int(math.floor((theta1[-1] - theta1[0]) / master_period + 1e-9))
+    if cycles < 2:
+        return None
+    u = np.linspace(0.0, master_period, points + 1)
+    prev = None
+    for k in range(cycles):
+        grid = theta1[0] + k * master_period + u
+        cur = [np.interp(grid, theta1, h) for h in histories]
+        if prev is not None:
+            ok = all(float(np.max(np.abs(a - b))) <= tolerance * max(float(np.max(np.abs(a))), 1e-9)
+                     for a, b in zip(cur, prev))
+            if ok:
+                return k + 1
+        prev = cur
+    return None
+
+
+def _jsonable(obj):
+    if isinstance(obj, dict):
+        return {k: _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+def write_outputs(results, directory) -> dict[str, Path]:
+    """Write one ``<name>.csv`` per run (every series, SI units in the header) and a
+    ``summary.json`` keyed by run name. Returns the written paths by name."""
+    out = Path(directory)
+    out.mkdir(parents=True, exist_ok=True)
+    written = {}
+    summary = {}
+    for r in results:
+        keys = ["time"] + [k for k in SERIES_UNITS if k in r.series and k != "time"]
+        path = out / f"{r.name}.csv"
+        with path.open("w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow([f"{k} [{SERIES_UNITS[k]}]" for k in keys])
+            cols = [r.time] + [r.series[k] for k in keys[1:]]
+            for row in zip(*cols):
+                w.writerow([f"{v:.9g}" for v in row])
+        written[r.name] = path
+        summary[r.name] = r.summary()
+    path = out / "summary.json"
+    path.write_text(json.dumps(_jsonable(summary), indent=2) + "\n")
+    written["summary"] = path
+    return written
+
+
+def derived_series(time, states, plant_vector, J, dJ, theta2c, omega2c, load_torque,
+                   accel) -> dict:
+    """Named histories from the raw states (used by the orchestrator).
+
+    ``accel`` is the state derivative at the samples (from :func:`model.rhs`).
+    """
+    p = plant_vector
+    y = states
+    k1, k2 = p[m.K1], p[m.K2]
+    th3 = k1 * y[:, 0] + k2 * y[:, 3] + p[m.TH30]
+    w3 = k1 * y[:, 1] + k2 * y[:, 4]
+    a3 = k1 * accel[:, 1] + k2 * accel[:, 4]
+    v2 = np.clip(p[m.KG2] * (theta2c - y[:, 3]) + p[m.KV2] * (omega2c - y[:, 4]),
+                 -p[m.VMAX2], p[m.VMAX2])
+    f3 = m.friction(w3, p[m.B3], p[m.C3], p[m.WS])
+    t1 = p[m.KT1] * y[:, 2]
+    t2 = p[m.KT2] * y[:, 5]
+    t3 = J * a3 + 0.5 * dJ * w3 * w3 - load_torque + f3
+    return {
+        "theta1": y[:, 0], "omega1": y[:, 1], "current1": y[:, 2],
+        "theta2": y[:, 3], "omega2": y[:, 4], "current2": y[:, 5],
+        "voltage1": np.full(time.size, p[m.V1]), "voltage2": v2,
+        "theta2_command": theta2c, "omega2_command": omega2c,
+        "following_error": theta2c - y[:, 3],
+        "theta3": th3, "omega3": w3, "alpha3": a3,
+        "torque1": t1, "torque2": t2, "torque3": t3,
+        "power1": t1 * y[:, 1], "power2": t2 * y[:, 4], "power3": t3 * w3,
+        "load_torque": load_torque,
+    }
