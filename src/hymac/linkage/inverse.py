@@ -42,11 +42,12 @@ branch and ``th_dot`` changes sign).  Which case applies is decided from the sam
   also ``a`` is negligible, ``|a| <= 1e-9 max|a|``);
 * where ``v`` changes sign between two samples, the turning point is located on the quintic
   Hermite interpolant of ``(x, v, a)``.  It counts as the dead centre if it lies within
-  ``max(tol, 10 |res|)`` of it, ``res = x1 - x0 - h (v0 + v1) / 2 - h^2 (a0 - a1) / 12`` being the
-  Hermite consistency residual of that interval (zero for exact samples of a quartic; it
-  measures how well the samples resolve the motion between them, i.e. how far off the
-  located turning point may be); otherwise the crank reverses (a ``"reversed"`` event, with
-  its ``gap``).  Reversals closer to a dead centre than that cannot be told from a passage
+  ``max(tol, 10 |res|, |x*_5 - x*_3|)`` of it: ``res = x1 - x0 - h (v0 + v1) / 2 - h^2 (a0 - a1) / 12``
+  is the Hermite consistency residual of the interval (zero for exact samples of a quartic)
+  and ``x*_5 - x*_3`` the difference between the turning points on the quintic and on the
+  cubic (``x, v`` only) interpolant -- both measure how well the samples resolve the motion
+  between them, i.e. how far off the located turning point may be.  Otherwise the crank
+  reverses (a ``"reversed"`` event, with its ``gap``).  Reversals closer to a dead centre than that cannot be told from a passage
   by the samples and are taken as passages.
 
 Feasibility: a sample or a turning point beyond a dead centre by more than ``tol`` raises
@@ -96,18 +97,32 @@ def _hermite(tau, h, x0, v0, a0, x1, v1, a1, derivative):
             + h * h * a1 * b[5])
 
 
+def _cubic_hermite(tau, h, x0, v0, a0, x1, v1, a1, derivative):
+    """Cubic Hermite interpolant of (x, v) on [0, h] (``a`` unused): the error estimate."""
+    t2, t3 = tau ** 2, tau ** 3
+    if derivative:
+        b = (6 * t2 - 6 * tau, 3 * t2 - 4 * tau + 1, 6 * tau - 6 * t2, 3 * t2 - 2 * tau)
+    else:
+        b = (2 * t3 - 3 * t2 + 1, t3 - 2 * t2 + tau, 3 * t2 - 2 * t3, t3 - t2)
+    return x0 * b[0] + h * v0 * b[1] + x1 * b[2] + h * v1 * b[3]
+
+
 def _turning_points(t, x, v, a, i):
-    """Time and position of the zero of ``v`` inside the intervals ``[t[i], t[i+1]]`` (bisection)."""
+    """Zero of ``v`` inside the intervals ``[t[i], t[i+1]]`` (bisection on the quintic Hermite
+    interpolant): its time, position, and the position found on the cubic one."""
     h = t[i + 1] - t[i]
     args = (h, x[i], v[i], a[i], x[i + 1], v[i + 1], a[i + 1])
-    lo, hi = np.zeros(i.size), np.ones(i.size)
     s0 = np.sign(v[i])
-    for _ in range(60):
-        mid = 0.5 * (lo + hi)
-        same = np.sign(_hermite(mid, *args, derivative=True)) == s0
-        lo, hi = np.where(same, mid, lo), np.where(same, hi, mid)
-    tau = 0.5 * (lo + hi)
-    return t[i] + tau * h, _hermite(tau, *args, derivative=False)
+    found = []
+    for interp in (_hermite, _cubic_hermite):
+        lo, hi = np.zeros(i.size), np.ones(i.size)
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            same = np.sign(interp(mid, *args, derivative=True)) == s0
+            lo, hi = np.where(same, mid, lo), np.where(same, hi, mid)
+        tau = 0.5 * (lo + hi)
+        found.append((t[i] + tau * h, interp(tau, *args, derivative=False)))
+    return found[0][0], found[0][1], found[1][1]
 
 
 def _one_sided_slope(tk, fk):
@@ -218,9 +233,10 @@ def inverse_kinematics(crank_radius, rod_length, offset, t, x, v, a, j=None, met
     flip = (np.sign(v[p]) != np.sign(v[q])) & (np.cumsum(near)[q] == np.cumsum(near)[p])
     p, q = p[flip], q[flip]
     adj = q == p + 1
-    t_turn, x_turn = np.empty(p.size), np.empty(p.size)
+    t_turn, x_turn, x_err = np.empty(p.size), np.empty(p.size), np.zeros(p.size)
     if adj.any():
-        t_turn[adj], x_turn[adj] = _turning_points(t, x, v, a, p[adj])
+        t_turn[adj], x_turn[adj], x3 = _turning_points(t, x, v, a, p[adj])
+        x_err[adj] = np.abs(x3 - x_turn[adj])
     for k in np.flatnonzero(~adj):                                  # stopped on samples between
         seg = np.arange(p[k] + 1, q[k])
         m = seg[np.argmax(x[seg])] if v[p[k]] > 0 else seg[np.argmin(x[seg])]
@@ -229,7 +245,8 @@ def inverse_kinematics(crank_radius, rod_length, offset, t, x, v, a, j=None, met
     events = []          # public events: (time, kind, dead centre, gap, tolerance)
     switches = []        # branch changes: (first sample on the new branch, dead centre, visit)
     for k in range(p.size):
-        tk, xk, tl = float(t_turn[k]), float(x_turn[k]), float(tol_gap[p[k]:q[k]].max())
+        tk, xk = float(t_turn[k]), float(x_turn[k])
+        tl = float(max(tol_gap[p[k]:q[k]].max(), x_err[k]))
         if xk < -tl or xk > hs + tl:
             side, by = ("inner", xk - hs) if xk > hs else ("outer", -xk)
             raise FeasibilityError("motion.x", xk, f"the slider turns at t = {tk:.6g} s (between "
