@@ -161,6 +161,13 @@ def test_profile_rejects_bad_segments(make, match):
         make()
 
 
+def test_profile_messages_take_a_name_prefix():
+    with pytest.raises(InputError, match=r"^cam\.segments\[1\]\.t0 = 1\.5: must equal cam\.segments\[0\]\.t1"):
+        MotionProfile([Dwell(0, 1, 0), Dwell(1.5, 2, 0)], name="cam")
+    with pytest.raises(InputError, match=r"^cam\.period = 3: must equal"):
+        MotionProfile([Dwell(0, 1, 0)], period=3.0, name="cam")
+
+
 def test_evaluate_and_helpers_reject_bad_arguments():
     with pytest.raises(InputError, match=r"^t\[1\] = nan: must be finite$"):
         STEP.evaluate([0.0, np.nan])
@@ -222,6 +229,10 @@ def test_from_knots_names_the_table_and_checks_the_period():
         MotionProfile.from_knots(bad, name="motions.rr.knots")
     with pytest.raises(InputError, match=r"^period = 0\.31: must equal the span"):
         MotionProfile.from_knots(RR, period=0.31)
+    with pytest.raises(InputError, match=r"^motions\.rr\.period = 0\.31: must equal the span"):
+        MotionProfile.from_knots(RR, period=0.31, name="motions.rr.knots")
+    with pytest.raises(InputError, match=r"^table\.period = 0\.31: must equal the span"):
+        MotionProfile.from_knots(RR, period=0.31, name="table")
 
 
 def test_from_knots_with_jerk_builds_jerk_continuous_septics():

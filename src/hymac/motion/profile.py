@@ -4,13 +4,14 @@ its evaluation, continuity checks and the knot-table constructors of section 2.3
 Knots are the segment boundaries ``t_0 < t_1 < ... < t_n``; one period of the motion runs
 from ``t_0`` to ``t_n`` and repeats, so knot 0 and knot n are the same instant of the
 cycle. A time exactly at a knot belongs to the segment that starts there; the final time
-``t_n`` belongs to the last segment.
+``t_n`` belongs to the last segment (unless it is wrapped periodically, which makes it
+``t_0`` of the next cycle).
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -89,36 +90,44 @@ class MotionProfile:
     period : float or None
         The cycle time: it must equal the span ``t_n - t_0`` (the last knot time when the
         motion starts at 0) to 1e-9 relative, and is stored as that span. [s]
+    name : str
+        Prefix of field names in error messages, e.g. ``"motions.rr"`` gives
+        ``motions.rr.period``; none by default.
     """
 
     segments: tuple[Segment, ...]
     period: float | None = None
+    name: str = field(default="", compare=False)
 
     def __post_init__(self) -> None:
+        seg_field, period_field = self._field("segments"), self._field("period")
         try:
             segs = tuple(self.segments)
         except TypeError:
-            raise InputError("segments", self.segments, "must be a sequence of segments") from None
+            raise InputError(seg_field, self.segments, "must be a sequence of segments") from None
         if not segs:
-            raise InputError("segments", segs, "needs at least one segment")
+            raise InputError(seg_field, segs, "needs at least one segment")
         for i, s in enumerate(segs):
             if not isinstance(s, SegmentBase):
-                raise InputError(f"segments[{i}]", s,
+                raise InputError(f"{seg_field}[{i}]", s,
                                  "must be a PolynomialSegment, CamSegment, Dwell or ConstantVelocity")
             if i and s.t0 != segs[i - 1].t1:
-                raise InputError(f"segments[{i}].t0", s.t0,
-                                 f"must equal segments[{i - 1}].t1 = {segs[i - 1].t1:g} s "
+                raise InputError(f"{seg_field}[{i}].t0", s.t0,
+                                 f"must equal {seg_field}[{i - 1}].t1 = {segs[i - 1].t1:g} s "
                                  "(segments must be contiguous with increasing knot times)")
         span = segs[-1].t1 - segs[0].t0
         if self.period is not None:
-            period = positive("period", self.period, "s")
+            period = positive(period_field, self.period, "s")
             if abs(period - span) > 1e-9 * span:
-                raise InputError("period", period,
+                raise InputError(period_field, period,
                                  f"must equal the span of the segments, {segs[-1].t1:g} - "
                                  f"{segs[0].t0:g} = {span:g} s")
         # the span itself, so that t_0 + period is exactly the last knot
         object.__setattr__(self, "segments", segs)
         object.__setattr__(self, "period", span)
+
+    def _field(self, what: str) -> str:
+        return f"{self.name}.{what}" if self.name else what
 
     # -- construction from knot tables (section 2.3) ---------------------------------
 
@@ -133,14 +142,16 @@ class MotionProfile:
         period : float or None
             Cycle time; must equal ``t[-1] - t[0]``. [s]
         name : str
-            Field name of ``knots`` in error messages, e.g. ``"motions.rr.knots"``.
+            Field name of ``knots`` in error messages, e.g. ``"motions.rr.knots"``; the
+            profile's own fields are named after it without a final ``.knots``
+            (``motions.rr.period``).
         """
         k = validate_knots(knots, 4, name)
         c = quintic_coefficients(k[:-1, 1], k[:-1, 2], k[:-1, 3], k[1:, 1], k[1:, 2], k[1:, 3],
                                  k[1:, 0] - k[:-1, 0], name=name)
         segs = [PolynomialSegment(k[i, 0], k[i + 1, 0], c[i], name=f"{name} segment {i}")
                 for i in range(len(k) - 1)]
-        return cls(segs, period)
+        return cls(segs, period, name=_profile_name(name))
 
     @classmethod
     def from_knots_with_jerk(cls, knots, period: float | None = None,
@@ -163,7 +174,7 @@ class MotionProfile:
             segs.append(PolynomialSegment(k[i, 0], k[i + 1, 0],
                                           polynomial_coefficients(cons, h, name=f"{name} segment {i}"),
                                           name=f"{name} segment {i}"))
-        return cls(segs, period)
+        return cls(segs, period, name=_profile_name(name))
 
     # -- evaluation ----------------------------------------------------------------
 
@@ -184,7 +195,8 @@ class MotionProfile:
         t : array_like
             Times. [s]
         wrap : bool
-            Map ``t`` periodically into [t_0, t_0 + period]; without it, times outside
+            Map ``t`` periodically into [t_0, t_0 + period), so t_n is t_0 of the next
+            cycle; without it, t_n is the end of the last segment and times outside
             [t_0, t_n] are an error.
 
         Returns
@@ -304,6 +316,12 @@ class MotionProfile:
         not sampling). [m]"""
         ranges = [s.position_range() for s in self.segments]
         return min(r[0] for r in ranges), max(r[1] for r in ranges)
+
+
+def _profile_name(knots_name: str) -> str:
+    """``"motions.rr.knots"`` -> ``"motions.rr"``; ``"knots"`` -> ``""``."""
+    head, _, tail = knots_name.rpartition(".")
+    return head if tail == "knots" else knots_name
 
 
 def validate_knots(knots, width: int = 4, name: str = "knots", designs: bool = False) -> np.ndarray:
