@@ -27,11 +27,7 @@ def _assert_batch_equals_scalar(knots, t, wrap=True):
 
 
 def test_batch_equals_scalar_on_perturbed_thesis_motions():
-    base = np.array([[0.000, 0.000, 0.00, 34.20],
-                     [0.112, 0.120, 0.00, -35.00],
-                     [0.180, 0.080, -0.80, 0.00],
-                     [0.230, 0.040, -0.80, 0.00],
-                     [0.300, 0.000, 0.00, 34.20]])
+    base = thesis_knots("rr")
     rng = np.random.default_rng(7)
     knots = np.repeat(base[None], 200, axis=0)
     knots[:, 1:4, 0] += rng.uniform(-0.01, 0.01, size=(200, 3))   # times differ per design
