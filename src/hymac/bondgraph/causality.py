@@ -185,7 +185,8 @@ def assign_causality(graph: BondGraph) -> CausalityResult:
     for el in graph.elements:
         if el.kind in ("Se", "Sf", "R", "C", "I"):
             sign[el.name] = graph.bonds_of(el.name)[0].name
-    # 1. fixed causality
+    # 1. fixed causality of all sources, then propagation (so that a junction fought over by
+    #    two sources reports both)
     for el in graph.elements:
         b = sign.get(el.name)
         if el.kind == "Se":
@@ -196,7 +197,7 @@ def assign_causality(graph: BondGraph) -> CausalityResult:
             if not a.set(b, el.name, f"fixed causality of Sf {el.name}"):
                 if a.stroke[b] != el.name:
                     a.conflict(el.name, (a.other(b, el.name),), f"Sf {el.name} is forced to receive a flow")
-        a.propagate()
+    a.propagate()
     # 2. preferred integral causality of storage
     derivative: list[str] = []
     integral: list[str] = []
