@@ -132,9 +132,9 @@ def test_round_trip_theta_to_x_to_theta(sc, theta):
     r, l, y = sc.crank_radius, sc.rod_length, sc.offset
     to, ti = sc.dead_centres
     x = sc.position(theta)
-    base = (theta - to) % (2 * np.pi) + to
-    rising = base <= ti
-    back = sc.crank_angle(x, rising) + 2 * np.pi * np.floor((theta - to) / (2 * np.pi))
+    k = np.floor((theta - to) / (2 * np.pi))
+    rising = theta - 2 * np.pi * k <= ti
+    back = sc.crank_angle(x, rising) + 2 * np.pi * k
     # x -> theta -> x to round-off ...
     assert sc.position(back) == pytest.approx(x, abs=16 * EPS * sc.stroke)
     # ... and theta itself to the conditioning of x(theta) (sqrt(eps) only at a dead centre)

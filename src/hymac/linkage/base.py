@@ -133,6 +133,17 @@ class Linkage(Protocol):
         """Output travel between the two dead centres. [m]"""
         ...
 
+    @property
+    def dead_centres(self) -> tuple[float, float]:
+        """``(theta_outer, theta_inner)``: crank angles at ``x = 0`` and ``x = stroke``. [rad]"""
+        ...
+
+    def crank_angle(self, x, rising=True) -> np.ndarray:
+        """Crank angle of output position ``x`` in the base revolution, on the rise
+        (``[theta_outer, theta_inner]``) or return (``[theta_inner, theta_outer + 2 pi]``)
+        branch. [rad]"""
+        ...
+
     def position(self, theta) -> np.ndarray:
         """Output displacement ``x(theta)`` from the outer dead centre. [m]"""
         ...
@@ -143,6 +154,10 @@ class Linkage(Protocol):
 
     def ratio_derivative(self, theta) -> np.ndarray:
         """``d^2x/dtheta^2``. [m/rad^2]"""
+        ...
+
+    def ratio_second_derivative(self, theta) -> np.ndarray:
+        """``d^3x/dtheta^3`` (dead-centre limits). [m/rad^3]"""
         ...
 
     def effective_inertia(self, theta) -> tuple[np.ndarray, np.ndarray]:
