@@ -15,6 +15,8 @@ Run: ``.venv/bin/python benchmarks/bench_analysis.py`` (or ``make bench``).
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
 import sys
 import tempfile
 import time
@@ -67,10 +69,46 @@ def drive_train_sweep(rig, n_designs: int, n_loop: int, rng) -> list[tuple]:
             ("drive-train sweep, numpy batch", n_designs / t_numpy, n_loop / t_loop, None, None)]
 
 
+def motion_sweep(rig, n_designs: int, n_loop: int, rng) -> list[tuple]:
+    """R-R designs with moved knot times and boundary values and their own drive trains."""
+    from hymac.analysis.batch import motion_requirements_batch
+    from hymac.motion import MotionProfile
+    from hymac.motion.presets import thesis_knots
+
+    k0 = np.asarray(thesis_knots("rr"), float)
+    knots = np.repeat(k0[None], n_designs, axis=0)
+    knots[:, 1, 0] += rng.uniform(-0.01, 0.01, n_designs)
+    knots[:, 2, 0] += rng.uniform(-0.01, 0.01, n_designs)
+    knots[:, 3, 0] = knots[:, 2, 0] + 0.05
+    knots[:, 1, 3] *= rng.uniform(0.8, 1.2, n_designs)
+    knots[:, 2, 2] *= rng.uniform(0.9, 1.1, n_designs)
+    knots[:, 3, 2] = knots[:, 2, 2]
+    rho = rng.uniform(0.6, 0.85, n_designs)
+    kw = dict(belt_ratio=rig.differential.belt_ratio, servo_inertia=rig.servo_motor.inertia)
+    motion_requirements_batch(rig.linkage, knots[:4], basic_ratio=rho[:4], **kw)   # compile
+    t_fast = best_of(lambda: motion_requirements_batch(rig.linkage, knots, basic_ratio=rho, **kw))
+    n_np = min(n_designs, 4000)
+    t_np = best_of(lambda: motion_requirements_batch(rig.linkage, knots[:n_np], basic_ratio=rho[:n_np],
+                                                     engine="numpy", **kw), 1)
+
+    def loop():
+        for b in range(n_loop):
+            spec = MotionSpec("x", MotionProfile.from_knots(knots[b]))
+            d = Differential(rho[b], kw["belt_ratio"], rig.differential.annulus_inertia)
+            m = analyse_motion(rig, spec, arrangements=[], step_study=False)
+            c = coupling(d, rig.constant_speed_motor.inertia, kw["servo_inertia"], "hybrid")
+            r = analyse_arrangement(c, m.t, m.theta, m.omega, m.alpha, m.crank_torque,
+                                    m.period, m.revolutions)
+            r.servo.metrics()
+    t_loop = best_of(loop, 1)
+    return [("motion sweep, numba fused", n_designs / t_fast, n_loop / t_loop, 20_000, None),
+            ("motion sweep, numpy batch", n_np / t_np, n_loop / t_loop, None, None)]
+
+
 def analyse_command_time() -> float:
     from hymac.cli import main
 
-    with tempfile.TemporaryDirectory() as tmp:
+    with tempfile.TemporaryDirectory() as tmp, contextlib.redirect_stdout(io.StringIO()):
         t0 = time.perf_counter()
         code = main(["analyse", "--out", str(Path(tmp) / "out"), "-q"])
         elapsed = time.perf_counter() - t0
@@ -82,11 +120,13 @@ def analyse_command_time() -> float:
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--designs", type=int, default=100_000)
+    p.add_argument("--motion-designs", type=int, default=20_000)
     p.add_argument("--loop", type=int, default=300, help="designs timed in the per-design loop")
     args = p.parse_args(argv)
     rng = np.random.default_rng(1)
     rig = load_rig()
     rows = drive_train_sweep(rig, args.designs, args.loop, rng)
+    rows += motion_sweep(rig, args.motion_designs, max(20, args.loop // 5), rng)
     print(f"{'case':38} {'designs/s':>12} {'loop designs/s':>15} {'ratio':>8} {'target':>9} "
           f"{'rel. diff':>10}")
     ok = True

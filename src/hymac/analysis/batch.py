@@ -21,7 +21,7 @@ import numpy as np
 
 from hymac.errors import InputError
 
-__all__ = ["FIGURES", "servo_requirements_batch"]
+__all__ = ["FIGURES", "servo_requirements_batch", "motion_requirements_batch"]
 
 #: Names of the per-design figures returned (units in the names).
 FIGURES = ("servo_torque_min_Nm", "servo_torque_max_Nm", "servo_torque_rms_Nm",
@@ -127,15 +127,7 @@ def servo_requirements_batch(omega3, alpha3, crank_torque, period, revolutions, 
     rho, g, js = np.broadcast_arrays(*(np.atleast_1d(np.asarray(v, float)) for v in
                                        (basic_ratio, belt_ratio, servo_inertia)))
     rho, g, js = (np.ascontiguousarray(v) for v in (rho, g, js))
-    for name, v in (("basic_ratio", rho), ("belt_ratio", g), ("servo_inertia", js)):
-        if not np.all(np.isfinite(v)):
-            raise InputError(name, float(v[~np.isfinite(v)][0]), "must be finite")
-    if np.any((rho == 0) | (rho == 1)):
-        raise InputError("basic_ratio", 0.0 if np.any(rho == 0) else 1.0, "must not be 0 or 1")
-    if np.any(g <= 0):
-        raise InputError("belt_ratio", float(g[g <= 0][0]), "must be > 0")
-    if np.any(js < 0):
-        raise InputError("servo_inertia", float(js[js < 0][0]), "must be >= 0 kg m^2")
+    _check_drive_trains(rho, g, js)
     if constant_speed is None:
         w1 = 2.0 * math.pi * revolutions / (period * (1.0 - rho) * g)
     else:
@@ -149,3 +141,145 @@ def servo_requirements_batch(omega3, alpha3, crank_torque, period, revolutions, 
     else:
         raise InputError("engine", engine, "must be 'numba' or 'numpy'")
     return {name: out[:, i] for i, name in enumerate(FIGURES)}
+
+
+def motion_requirements_batch(linkage, knots, *, points: int = 360, basic_ratio, belt_ratio,
+                              servo_inertia, constant_speed=None, engine: str = "numba",
+                              chunk: int = 2048) -> dict:
+    """Hybrid servo figures for B designs whose *motion* varies too (knot times and
+    boundary values), each with its own drive train.
+
+    Per design: quintic motion (eq. 2.13) -> inverse kinematics (forward-turning crank) ->
+    crank torque T3 = J alpha + 1/2 J' w^2 -> the figures of :func:`servo_requirements_batch`.
+
+    Parameters
+    ----------
+    linkage : Linkage
+        Shared by all designs.
+    knots : array_like, shape (B, n, 4)
+        Rows (t, x, v, a) per design; all designs share the first knot time and the period.
+    points : int
+        Samples per cycle.
+    basic_ratio, belt_ratio, servo_inertia, constant_speed
+        As in :func:`servo_requirements_batch` (scalars or shape (B,)).
+    engine : {"numba", "numpy"}
+        ``"numba"``: the fused compiled pipeline of
+        :mod:`hymac.linkage.slider_crank_compiled` (slider-cranks); ``"numpy"``: the
+        reference path through :func:`hymac.motion.evaluate_knots_batch` and
+        :func:`hymac.linkage.inverse_batch.inverse_kinematics_batch` (any linkage).
+    chunk : int
+        Designs per block of the numpy path (memory).
+
+    Returns
+    -------
+    dict
+        :data:`FIGURES` arrays of shape (B,) plus boolean ``"feasible"`` (inside the
+        stroke), ``"needs_scalar"`` (slider turns short of a dead centre: run the scalar
+        analysis; figures NaN) and ``"singular"`` (a dwell singularity: peaks depend on the
+        step).
+    """
+    from hymac.linkage import SliderCrank
+    from hymac.motion.laws import quintic_coefficients
+    from hymac.motion.profile import validate_knots
+
+    knots = validate_knots(knots, 4, "knots", designs=True)
+    t0, period = knots[0, 0, 0], knots[0, -1, 0] - knots[0, 0, 0]
+    if np.any(np.abs(knots[:, -1, 0] - knots[:, 0, 0] - period) > 1e-12 * period) or \
+            np.any(knots[:, 0, 0] != t0):
+        raise InputError("knots", "varying cycle", "all designs must share t0 and the period")
+    if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or points < 16:
+        raise InputError("points", points, "must be a whole number >= 16")
+    nb = knots.shape[0]
+    rho, g, js = (np.ascontiguousarray(np.broadcast_to(np.asarray(q, float), (nb,)))
+                  for q in (basic_ratio, belt_ratio, servo_inertia))
+    _check_drive_trains(rho, g, js)
+    t = t0 + np.arange(points + 1) * (period / points)
+    if engine == "numba" and isinstance(linkage, SliderCrank):
+        from hymac.linkage import kinematics as kin
+        from hymac.linkage.slider_crank_compiled import fused_requirements
+
+        times = np.ascontiguousarray(knots[..., 0])
+        coeffs = np.ascontiguousarray(quintic_coefficients(
+            knots[:, :-1, 1], knots[:, :-1, 2], knots[:, :-1, 3], knots[:, 1:, 1],
+            knots[:, 1:, 2], knots[:, 1:, 3], times[:, 1:] - times[:, :-1]))
+        r, l, y = linkage.crank_radius, linkage.rod_length, linkage.offset
+        s_max, s_min = kin.extreme_slide_positions(r, l, y)
+        geo = np.array([r, l, y, linkage.stroke, float(s_max), float(s_min)])
+        th_dc = np.asarray(linkage.dead_centres, float)
+        dc = np.concatenate([linkage.ratio_derivative(th_dc), linkage.ratio_second_derivative(th_dc)])
+        _, params = linkage.kernel()
+        w1 = np.zeros(nb) if constant_speed is None else \
+            np.ascontiguousarray(np.broadcast_to(np.asarray(constant_speed, float), (nb,)))
+        res = np.empty((nb, len(FIGURES) + 3))
+        fused_requirements(times, coeffs, t, geo, dc, params, rho, g, js, w1, res)
+        out = {name: res[:, i].copy() for i, name in enumerate(FIGURES)}
+        flags = {"feasible": res[:, -3] == 0, "needs_scalar": res[:, -2] == 1,
+                 "singular": res[:, -1] == 1}
+        for name in FIGURES:
+            out[name][~flags["feasible"] | flags["needs_scalar"]] = np.nan
+        out.update(flags)
+        return out
+    if engine not in ("numba", "numpy"):
+        raise InputError("engine", engine, "must be 'numba' or 'numpy'")
+    from hymac.linkage.inverse_batch import inverse_kinematics_batch
+    from hymac.motion import evaluate_knots_batch
+
+    w1 = None if constant_speed is None else np.broadcast_to(np.asarray(constant_speed, float), (nb,))
+    out = {name: np.full(nb, np.nan) for name in FIGURES}
+    flags = {k: np.zeros(nb, bool) for k in ("feasible", "needs_scalar", "singular")}
+    for s in range(0, nb, chunk):
+        sl = slice(s, min(s + chunk, nb))
+        x, v, a, j = evaluate_knots_batch(knots[sl], t)
+        cm = inverse_kinematics_batch(linkage, t, x, v, a, j)
+        J, dJ = linkage.effective_inertia(cm.theta)
+        torque = J * cm.alpha + 0.5 * dJ * cm.omega ** 2
+        ok = ~cm.outside_stroke & ~cm.needs_scalar
+        flags["feasible"][sl] = ~cm.outside_stroke
+        flags["needs_scalar"][sl] = cm.needs_scalar
+        flags["singular"][sl] = cm.singular.any(axis=1)
+        idx = np.flatnonzero(ok)
+        if idx.size == 0:
+            continue
+        res = _rows(cm.omega[idx, :-1], cm.alpha[idx, :-1], torque[idx, :-1], period,
+                    cm.revolutions[idx], rho[sl][idx], g[sl][idx], js[sl][idx],
+                    None if w1 is None else w1[sl][idx])
+        for name in FIGURES:
+            out[name][s + idx] = res[name]
+    out.update(flags)
+    return out
+
+
+def _check_drive_trains(rho, g, js) -> None:
+    for name, v in (("basic_ratio", rho), ("belt_ratio", g), ("servo_inertia", js)):
+        if not np.all(np.isfinite(v)):
+            raise InputError(name, float(v[~np.isfinite(v)][0]), "must be finite")
+    if np.any((rho == 0) | (rho == 1)):
+        raise InputError("basic_ratio", 0.0 if np.any(rho == 0) else 1.0, "must not be 0 or 1")
+    if np.any(g <= 0):
+        raise InputError("belt_ratio", float(g[g <= 0][0]), "must be > 0")
+    if np.any(js < 0):
+        raise InputError("servo_inertia", float(js[js < 0][0]), "must be >= 0 kg m^2")
+
+
+def _rows(omega3, alpha3, torque3, period, revolutions, rho, g, js, w1) -> dict:
+    """The figures of :func:`_numpy` for per-design crank arrays (shape (B, n))."""
+    n = omega3.shape[1]
+    dt = period / n
+    k1 = (1.0 - rho) * g
+    w1 = 2.0 * math.pi * revolutions / (period * k1) if w1 is None else w1
+    w2 = (omega3 - (k1 * w1)[:, None]) / rho[:, None]
+    t2 = js[:, None] * alpha3 / rho[:, None] + rho[:, None] * torque3
+    p2 = t2 * w2
+    t1 = k1[:, None] * torque3
+    return {
+        "servo_torque_min_Nm": t2.min(1), "servo_torque_max_Nm": t2.max(1),
+        "servo_torque_rms_Nm": np.sqrt(np.mean(t2 * t2, axis=1)),
+        "servo_speed_min_rad_s": w2.min(1), "servo_speed_max_rad_s": w2.max(1),
+        "servo_power_min_W": p2.min(1), "servo_power_max_W": p2.max(1),
+        "servo_energy_motoring_J": np.clip(p2, 0, None).sum(1) * dt,
+        "servo_energy_regenerating_J": np.clip(-p2, 0, None).sum(1) * dt,
+        "constant_torque_min_Nm": t1.min(1), "constant_torque_max_Nm": t1.max(1),
+        "constant_torque_rms_Nm": np.sqrt(np.mean(t1 * t1, axis=1)),
+        "constant_power_max_W": np.maximum(t1.max(1) * w1, t1.min(1) * w1),
+        "constant_speed_rad_s": w1,
+    }
