@@ -82,46 +82,41 @@ _EPS = np.finfo(float).eps
 _REL = 1e-9  # relative size of the default tolerances
 
 
-def _hermite(tau, h, x0, v0, a0, x1, v1, a1, derivative):
-    """Quintic Hermite interpolant of (x, v, a) on [0, h] at ``tau = s / h``."""
-    t2, t3, t4, t5 = tau ** 2, tau ** 3, tau ** 4, tau ** 5
-    if derivative:
-        b = (-30 * t2 + 60 * t3 - 30 * t4, 1 - 18 * t2 + 32 * t3 - 15 * t4,
-             0.5 * (2 * tau - 9 * t2 + 12 * t3 - 5 * t4), 30 * t2 - 60 * t3 + 30 * t4,
-             -12 * t2 + 28 * t3 - 15 * t4, 0.5 * (3 * t2 - 8 * t3 + 5 * t4))
-    else:
-        b = (1 - 10 * t3 + 15 * t4 - 6 * t5, tau - 6 * t3 + 8 * t4 - 3 * t5,
-             0.5 * (t2 - 3 * t3 + 3 * t4 - t5), 10 * t3 - 15 * t4 + 6 * t5,
-             -4 * t3 + 7 * t4 - 3 * t5, 0.5 * (t3 - 2 * t4 + t5))
-    return (x0 * b[0] + h * v0 * b[1] + h * h * a0 * b[2] + x1 * b[3] + h * v1 * b[4]
-            + h * h * a1 * b[5])
+def _hermite_coefficients(h, x0, v0, a0, x1, v1, a1):
+    """Power-basis coefficients (in ``tau = s / h``) of the quintic Hermite interpolant of
+    ``(x, v, a)`` on ``[0, h]``, and of the cubic one of ``(x, v)`` (the error estimate)."""
+    hv0, hv1, ha0, ha1, dx = h * v0, h * v1, h * h * a0, h * h * a1, x1 - x0
+    quintic = (x0, hv0, 0.5 * ha0,
+               10 * dx - 6 * hv0 - 4 * hv1 - 1.5 * ha0 + 0.5 * ha1,
+               -15 * dx + 8 * hv0 + 7 * hv1 + 1.5 * ha0 - ha1,
+               6 * dx - 3 * hv0 - 3 * hv1 - 0.5 * ha0 + 0.5 * ha1)
+    cubic = (x0, hv0, 3 * dx - 2 * hv0 - hv1, -2 * dx + hv0 + hv1)
+    return quintic, cubic
 
 
-def _cubic_hermite(tau, h, x0, v0, a0, x1, v1, a1, derivative):
-    """Cubic Hermite interpolant of (x, v) on [0, h] (``a`` unused): the error estimate."""
-    t2, t3 = tau ** 2, tau ** 3
-    if derivative:
-        b = (6 * t2 - 6 * tau, 3 * t2 - 4 * tau + 1, 6 * tau - 6 * t2, 3 * t2 - 2 * tau)
-    else:
-        b = (2 * t3 - 3 * t2 + 1, t3 - 2 * t2 + tau, 3 * t2 - 2 * t3, t3 - t2)
-    return x0 * b[0] + h * v0 * b[1] + x1 * b[2] + h * v1 * b[3]
+def _horner(coef, tau):
+    out = coef[-1] * np.ones_like(tau)
+    for c in coef[-2::-1]:
+        out = out * tau + c
+    return out
 
 
 def _turning_points(t, x, v, a, i):
     """Zero of ``v`` inside the intervals ``[t[i], t[i+1]]`` (bisection on the quintic Hermite
-    interpolant): its time, position, and the position found on the cubic one."""
+    interpolant): its time, position, and the position found on the cubic one.  ``x`` is
+    stationary there, so the 2^-40 bracket leaves an error ``~ a (h 2^-40)^2`` in position."""
     h = t[i + 1] - t[i]
-    args = (h, x[i], v[i], a[i], x[i + 1], v[i + 1], a[i + 1])
     s0 = np.sign(v[i])
     found = []
-    for interp in (_hermite, _cubic_hermite):
+    for coef in _hermite_coefficients(h, x[i], v[i], a[i], x[i + 1], v[i + 1], a[i + 1]):
+        dcoef = [k * c for k, c in enumerate(coef)][1:]
         lo, hi = np.zeros(i.size), np.ones(i.size)
-        for _ in range(60):
+        for _ in range(40):
             mid = 0.5 * (lo + hi)
-            same = np.sign(interp(mid, *args, derivative=True)) == s0
+            same = np.sign(_horner(dcoef, mid)) == s0
             lo, hi = np.where(same, mid, lo), np.where(same, hi, mid)
         tau = 0.5 * (lo + hi)
-        found.append((t[i] + tau * h, interp(tau, *args, derivative=False)))
+        found.append((t[i] + tau * h, _horner(coef, tau)))
     return found[0][0], found[0][1], found[1][1]
 
 
