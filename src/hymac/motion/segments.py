@@ -15,7 +15,8 @@ import numpy as np
 from hymac._validate import finite
 from hymac.errors import InputError
 from hymac.motion._arrays import as_float_array, require
-from hymac.motion.laws import cam_law, checked_finite, horner_derivatives
+from hymac.motion.cam_laws import cam_law
+from hymac.motion.laws import checked_finite, horner_derivatives
 
 __all__ = ["PolynomialSegment", "CamSegment", "Dwell", "ConstantVelocity", "Segment", "SegmentBase"]
 
@@ -121,7 +122,7 @@ class PolynomialSegment(SegmentBase):
 
 @dataclass(frozen=True)
 class CamSegment(SegmentBase):
-    """A normalised cam law (see :mod:`hymac.motion.laws`) from x0 at t0 to x1 at t1:
+    """A normalised cam law (see :mod:`hymac.motion.cam_laws`) from x0 at t0 to x1 at t1:
     x = x0 + (x1 - x0) s(u), u = tau / (t1 - t0).
 
     Parameters
@@ -131,7 +132,7 @@ class CamSegment(SegmentBase):
     x0, x1 : float
         Start and end position (x1 < x0 is a fall). [m]
     law : str
-        A key of :data:`hymac.motion.laws.CAM_LAWS`, e.g. ``"cycloidal"``.
+        A key of :data:`hymac.motion.cam_laws.CAM_LAWS`, e.g. ``"cycloidal"``.
     name : str
         Prefix of field names in error messages.
     """
