@@ -1,0 +1,105 @@
+"""The thesis' hybrid arrangement: simplified graphs (Figs. 8.2-8.5) and the full nonlinear
+graph cross-checked against an independent Lagrange model and hymac.simulation."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hymac.bondgraph import (HybridRig, assign_causality, constant_speed_motor_graph, derive,
+                             hybrid_graph, servo_motor_graph, simulate, two_input_graph)
+from hymac.bondgraph.crosscheck import compare_with_lagrange, compare_with_production
+from hymac.bondgraph.lagrange import slider_derivatives
+from hymac.errors import HymacError, InputError
+
+
+def test_rig_defaults_are_the_thesis_rig_toml():
+    assert HybridRig.from_toml() == HybridRig()
+    assert HybridRig.from_toml(gains="rdr").Kg1 == 85.0
+
+
+def test_full_graph_causality_reduces_crank_and_slider():
+    c = assign_causality(hybrid_graph())
+    assert c.integral == ("L1", "J1", "L2", "J2")
+    assert c.derivative == ("Jc", "mb")
+    assert {k.elements for k in c.conflicts} == {("Jc",), ("mb",)}
+    eq = derive(hybrid_graph())
+    assert eq.state_names == ("p_L1", "p_J1", "p_L2", "p_J2", "theta2", "theta3")
+
+
+def test_slider_crank_modulus_and_its_derivative():
+    rig = HybridRig()
+    th = np.linspace(-3, 3, 41)
+    xp, xpp = slider_derivatives(th, rig.r, rig.l)
+    x = lambda a: rig.r + rig.l - rig.r * np.cos(a) - np.sqrt(rig.l**2 - (rig.r * np.sin(a)) ** 2)  # noqa: E731
+    h = 1e-5
+    np.testing.assert_allclose(xp, (x(th + h) - x(th - h)) / (2 * h), atol=1e-9)
+    np.testing.assert_allclose(xpp, (x(th + h) - 2 * x(th) + x(th - h)) / h**2, atol=1e-4)
+
+
+@pytest.mark.parametrize("rig", [
+    HybridRig(),
+    HybridRig(Cd1=0.01, Cd2=0.003, Ke1=1.10, command="0.5*sin(2*pi*t/0.2)"),
+    HybridRig(command="0"),
+], ids=["thesis-rig", "friction-and-Ke1-not-Kt1", "zero-command"])
+def test_bond_graph_agrees_with_the_lagrange_model(rig):
+    cc = compare_with_lagrange(rig, t_end=0.3, n=301)
+    assert cc.max_relative < 1e-7, cc.max_abs
+    # the run is not trivial: the constant-speed motor runs up, the servo moves
+    assert np.max(cc.lagrange["omega1"]) > 100.0
+    assert np.max(np.abs(cc.lagrange["I2"])) > 1.0
+
+
+def test_agreement_is_integration_error_not_model_error():
+    loose = compare_with_lagrange(t_end=0.2, n=201, rtol=1e-6, atol=1e-8)
+    tight = compare_with_lagrange(t_end=0.2, n=201, rtol=1e-10, atol=1e-12)
+    assert tight.max_relative < loose.max_relative / 100
+
+
+def test_wrong_inertia_would_be_detected():
+    """The comparison is sensitive: a 1 % error in the crank inertia of the bond graph shows."""
+    rig = HybridRig()
+    eq = derive(hybrid_graph(rig).with_parameters(Jc3=1.01 * (rig.J_c + rig.m_a * rig.r**2)))
+    cc = compare_with_lagrange(rig, t_end=0.3, n=301, equations=eq)
+    assert cc.max_relative > 1e-4
+
+
+def test_bond_graph_agrees_with_hymac_simulation():
+    pytest.importorskip("hymac.simulation.model")
+    cc = compare_with_lagrange(HybridRig(Cd1=0.01, Cd2=0.003), t_end=0.3, n=301)
+    prod = compare_with_production(cc, HybridRig(Cd1=0.01, Cd2=0.003))
+    assert prod["available"], prod
+    assert prod["max_relative"] < 1e-7, prod
+
+
+def test_simplified_constant_speed_motor_reaches_kg1_over_k1():
+    g = constant_speed_motor_graph()
+    eq = derive(g)
+    assert not eq.conflicts
+    sim = simulate(eq, 1.5)
+    w = sim.state("p_J1")[-1] / g.parameter_values["J1"]
+    assert w == pytest.approx(171.0 / 1.146, rel=1e-6)
+
+
+def test_simplified_servo_follows_its_command():
+    rig = HybridRig(command="0.2")
+    eq = derive(servo_motor_graph(rig))
+    sim = simulate(eq, 1.0)
+    assert sim.state("theta2")[-1] == pytest.approx(0.2, rel=1e-6)
+
+
+def test_two_input_form_of_eq_8_19_is_not_determined():
+    g = two_input_graph()
+    c = assign_causality(g)
+    assert c.derivative == ("J2",)
+    with pytest.raises(HymacError, match="undetermined"):
+        derive(g)
+
+
+def test_bad_rig_values_are_rejected():
+    with pytest.raises(InputError, match="rho"):
+        HybridRig(rho=1.2)
+    with pytest.raises(InputError, match="crank radius"):
+        HybridRig(l=0.05)
+    with pytest.raises(InputError, match="command"):
+        HybridRig(command="theta2")
