@@ -21,7 +21,10 @@ def knot_tables(draw, n_knots=None, periodic=False, width=4):
     t0 = draw(st.floats(-1.0, 1.0, **finite_floats))
     dt = draw(st.lists(st.floats(0.005, 0.2, **finite_floats), min_size=n - 1, max_size=n - 1))
     scales = (0.2, 2.0, 50.0, 2000.0)[: width - 1]
-    vals = [[draw(st.floats(-s, s, **finite_floats)) for s in scales] for _ in range(n)]
+    # magnitudes below 1e-100 are flushed to 0: halving a number near the smallest normal
+    # double is inexact, which is not what the tests are about
+    value = lambda s: st.floats(-s, s, **finite_floats).map(lambda v: 0.0 if abs(v) < 1e-100 else v)
+    vals = [[draw(value(s)) for s in scales] for _ in range(n)]
     if periodic:
         vals[-1] = list(vals[0])
     t = t0 + np.concatenate([[0.0], np.cumsum(dt)])
