@@ -103,3 +103,34 @@ def test_missing_file_and_bad_toml(tmp_path):
     bad.write_text("[slider_crank\ncrank_radius = 1")
     with pytest.raises(InputError, match="not valid TOML"):
         load_rig(bad)
+
+
+def test_cam_law_segments_and_septic_knots_from_the_example():
+    rig = load_rig(Path(__file__).parents[1] / "examples" / "dwell-cure.toml")
+    cam = rig.motions["cam_rdr"].profile
+    assert cam.period == pytest.approx(0.6)
+    assert cam.position_range() == pytest.approx((0.0, 0.12))
+    assert not cam.discontinuities()
+    septic = rig.motions["rdr_septic"].profile
+    left, right = septic.one_sided(1)
+    assert left[3] == pytest.approx(0.0, abs=1e-9)      # zero jerk into the dwell
+
+
+@pytest.mark.parametrize("segment, message", [
+    ({"law": "cycloid", "t0": 0.0, "t1": 0.3, "x0": 0.0, "x1": 0.12}, "segments\\[0\\].law"),
+    ({"type": "spline", "t0": 0.0, "t1": 0.3}, "segments\\[0\\].type"),
+    ({"type": "dwell", "t0": 0.0, "t1": 0.3}, "segments\\[0\\].x.*required"),
+    ({"type": "dwell", "t0": 0.0, "t1": 0.3, "x": 0.0, "speed": 1}, "segments\\[0\\].speed.*unknown"),
+])
+def test_bad_segments(segment, message):
+    data = thesis_data()
+    data["motions"] = {"m": {"segments": [segment]}}
+    with pytest.raises(InputError, match=message):
+        parse_rig(data)
+
+
+def test_knots_and_segments_together_are_refused():
+    data = thesis_data()
+    data["motions"]["rr"]["segments"] = [{"type": "dwell", "t0": 0.0, "t1": 0.3, "x": 0.0}]
+    with pytest.raises(InputError, match="either knots or segments"):
+        parse_rig(data)

@@ -21,7 +21,7 @@ from hymac.drives.dc_motor import DCMotor
 from hymac.drivetrain.differential import Differential
 from hymac.errors import InputError
 from hymac.linkage import LinkInertia, LumpedInertia, SliderCrank
-from hymac.motion import MotionProfile
+from hymac.motion import CAM_LAWS, CamSegment, ConstantVelocity, Dwell, MotionProfile
 from hymac.units import RPM, to_si
 
 __all__ = ["Gains", "Controller", "MotionSpec", "Rig", "load_rig", "parse_rig",
@@ -252,12 +252,55 @@ def _knots(sec: _Section) -> np.ndarray:
     return out
 
 
+def _segments(sec: _Section, period: float | None) -> MotionProfile:
+    """A motion given as a list of segment tables (cam laws, dwells, constant velocity)::
+
+        segments = [
+          {law = "cycloidal", t0 = 0.0, t1 = 0.25, x0 = 0.0, x1 = 0.12},
+          {type = "dwell", t0 = 0.25, t1 = 0.30, x = 0.12},
+          {law = "modified_sine", t0 = 0.30, t1 = 0.6, x0 = 0.12, x1 = 0.0},
+        ]
+    """
+    rows = sec.raw("segments")
+    name = sec.name("segments")
+    if not isinstance(rows, list) or not rows:
+        raise InputError(name, rows, "must be a non-empty list of segment tables")
+    segs = []
+    for i, row in enumerate(rows):
+        r = _Section(row, f"{name}[{i}]")
+        kind = r.raw("type", "cam" if r.has("law") else None)
+        t0, t1 = r.quantity("t0", "time"), r.quantity("t1", "time")
+        label = f"{name}[{i}]"
+        if kind == "cam":
+            law = r.raw("law")
+            if law not in CAM_LAWS:
+                raise InputError(r.name("law"), law, f"must be one of {', '.join(CAM_LAWS)}")
+            segs.append(CamSegment(t0, t1, r.quantity("x0", "length"), r.quantity("x1", "length"),
+                                   law, name=label))
+        elif kind == "dwell":
+            segs.append(Dwell(t0, t1, r.quantity("x", "length"), name=label))
+        elif kind == "constant_velocity":
+            segs.append(ConstantVelocity(t0, t1, r.quantity("x0", "length"),
+                                         r.quantity("v", "speed"), name=label))
+        else:
+            raise InputError(r.name("type"), kind,
+                             "must be 'cam' (with a law), 'dwell' or 'constant_velocity'")
+        r.finish()
+    return MotionProfile(tuple(segs), period)
+
+
 def _motion(sec: _Section, key: str) -> MotionSpec:
     period = sec.quantity("period", "time", None)
-    knots = _knots(sec)
-    builder = (MotionProfile.from_knots if knots.shape[1] == 4
-               else MotionProfile.from_knots_with_jerk)
-    profile = builder(knots, period=period, name=sec.name("knots"))
+    if sec.has("segments"):
+        if sec.has("knots"):
+            raise InputError(sec.name("segments"), "segments and knots",
+                             "give either knots or segments, not both")
+        profile = _segments(sec, period)
+    else:
+        knots = _knots(sec)
+        builder = (MotionProfile.from_knots if knots.shape[1] == 4
+                   else MotionProfile.from_knots_with_jerk)
+        profile = builder(knots, period=period, name=sec.name("knots"))
     spec = MotionSpec(name=key, profile=profile,
                       numerical_step=sec.quantity("numerical_step", "time", None),
                       constant_speed=sec.quantity("constant_speed", "angular_speed", None))

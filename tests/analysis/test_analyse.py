@@ -147,3 +147,17 @@ def test_bad_arguments(rig):
         analyse_motion(rig, rig.motions["rr"], method="spline")
     with pytest.raises(InputError, match="arrangement"):
         analyse_motion(rig, rig.motions["rr"], arrangements=["both"])
+
+
+def test_the_cure_removes_the_singularity_and_cuts_the_servo_torque(result):
+    # examples/dwell-cure.toml: the R-D-R dwell reached with zero jerk (septic segments)
+    from pathlib import Path
+    cure = load_rig(Path(__file__).parents[2] / "examples" / "dwell-cure.toml")
+    m = analyse_motion(cure, cure.motions["rdr_septic"])
+    assert not m.singularities and not m.warnings and not m.singular.any()
+    # bounded: refining the step changes the peak torque by well under a percent
+    fine = analyse_motion(cure, cure.motions["rdr_septic"], points=2880)
+    peak = lambda mm: np.max(np.abs(mm.arrangements["hybrid"].servo.torque))
+    assert peak(fine) == pytest.approx(peak(m), rel=0.02)
+    thesis_peak = np.max(np.abs(result.motions["rdr"].arrangements["hybrid"].servo.torque))
+    assert peak(m) < 0.5 * thesis_peak

@@ -49,9 +49,9 @@ class DwellSingularity:
 
     def describe(self) -> str:
         where = "bottom (x = 0)" if self.dead_centre == "outer" else "top (x = stroke)"
-        verb = "arrives at" if self.side == "arriving" else "leaves"
-        return (f"at t = {self.time * 1e3:.4g} ms (knot {self.knot}) the slider {verb} a dwell "
-                f"at the {where} dead centre with jerk {self.jerk:.4g} m/s^3 != 0: the crank "
+        verb = "comes to rest at" if self.side == "arriving" else "leaves, from rest,"
+        return (f"at t = {self.time * 1e3:.4g} ms (knot {self.knot}) the slider {verb} the "
+                f"{where} dead centre with v = a = 0 and jerk {self.jerk:.4g} m/s^3 != 0: the crank "
                 "acceleration is unbounded there (crank angle ~ tau^1.5), so the peak crank "
                 "acceleration, torques and servo power depend on the sampling step")
 
@@ -193,6 +193,7 @@ def step_dependence(evaluate_peak, base_step: float, factors=(1, 2, 4, 8, 16)) -
 
 def cure_text() -> str:
     """The remedy hymac suggests for a dwell singularity."""
-    return ("use a law with zero jerk where the dwell begins and ends, e.g. septic segments "
-            "through (t, x, v, a, j) with j = 0 at the dwell (knot rows of 5 values in the "
-            "config), or a cycloidal / 4-5-6-7 segment into the dwell")
+    return ("use a law with zero jerk where the slider comes to rest at the dead centre, e.g. "
+            "septic segments through (t, x, v, a, j) with j = 0 there (knot rows of 5 values "
+            "in the config) or a 4-5-6-7 polynomial cam law (cycloidal and modified-sine laws "
+            "have non-zero end jerk); see examples/dwell-cure.toml")
