@@ -362,3 +362,41 @@ def test_inverse_round_trip_random_linkages(case):
     assert m.revolutions == pytest.approx((th[-1] - th[0]) / (2 * np.pi), abs=1e-6)
     far = np.abs(sc.ratio(th)) > 0.05 * sc.crank_radius
     np.testing.assert_allclose(m.omega[far], thd[far], rtol=1e-9)
+
+
+def test_the_dead_centre_tolerance_decides_passage_or_reversal():
+    """A crank turning back 1e-4 rad before the outer dead centre moves the slider to within
+    x(1e-4) = 0.4 nm of it.  With the default tolerance (1e-9 stroke = 0.12 nm) that is a
+    crank reversal; with dead_centre_tol = 1 nm the samples say the dead centre was reached."""
+    t = np.linspace(0, 1, 1001)
+    w = 2 * np.pi
+    A = 0.5 * (np.pi / 2 - 1e-4)
+    th = 1e-4 + A + A * np.cos(w * t)                       # pi/2 -> 1e-4 (t = 0.5) -> pi/2
+    x, v, a, j = slider_from_crank(RIG, th, -A * w * np.sin(w * t), -A * w * w * np.cos(w * t),
+                                   A * w ** 3 * np.sin(w * t))
+    assert x.min() == pytest.approx(RIG.position(1e-4))
+    m = RIG.inverse_kinematics(t, x, v, a, j)
+    assert [(e.time, e.kind) for e in m.dead_centres] == [(0.5, "reversed")]
+    # the slider starts by falling, so (forward convention) the crank starts on the return
+    # branch: the mirror image 2 pi - theta of the generating motion
+    np.testing.assert_allclose(m.theta, 2 * np.pi - th, atol=1e-9)
+    m2 = RIG.inverse_kinematics(t, x, v, a, j, dead_centre_tol=1e-9)
+    assert [(e.dead_centre, e.kind) for e in m2.dead_centres] == [("outer", "passed")]
+    assert m2.theta[-1] == pytest.approx(2 * np.pi + np.pi / 2, abs=1e-3)   # went on forward
+    assert m2.revolutions == pytest.approx(0.5, abs=1e-3)
+
+
+def test_rounded_positions_need_a_matching_tolerance():
+    """x tabulated to 0.1 um: next to the dead centres x reads 0 while v does not."""
+    t = np.arange(0, 0.3, 1e-5)
+    x, v, a, j = quintic_motion(np.array(RR), t)
+    xr = np.round(x, 7)
+    assert (xr[1:5] == 0).all() and (v[1:5] > 0).all()
+    with pytest.raises(FeasibilityError, match=r"motion\.v.*give a dead_centre_tol"):
+        RIG.inverse_kinematics(t, xr, v, a, j)
+    m = RIG.inverse_kinematics(t, xr, v, a, j, dead_centre_tol=1e-7)
+    ref = RIG.inverse_kinematics(t, x, v, a, j)
+    kinds = [(e.dead_centre, e.kind) for e in m.dead_centres]
+    assert kinds[:2] == [(e.dead_centre, e.kind) for e in ref.dead_centres] == [("outer", "passed"), ("inner", "passed")]
+    assert kinds[2:] == [("outer", "passed")]       # the last samples read x = 0 as well
+    np.testing.assert_allclose(m.theta, ref.theta, atol=0.01)

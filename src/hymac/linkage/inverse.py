@@ -209,7 +209,8 @@ def inverse_kinematics(crank_radius, rod_length, offset, t, x, v, a, j=None, met
         i = int(np.argmax(bad_v))
         raise FeasibilityError("motion.v", float(v[i]), f"at t = {t[i]:.6g} s the slider is at the "
                                f"{('outer', 'inner')[wi[i]]} dead centre and must come to rest there "
-                               "(this speed needs an infinite crank speed)")
+                               "(this speed needs an infinite crank speed; if x is rounded, give a "
+                               "dead_centre_tol of its precision)")
     bad_a = near & (sin_ * a < -a_tol) & (np.abs(v) <= vt)
     if bad_a.any():
         i = int(np.argmax(bad_a))
