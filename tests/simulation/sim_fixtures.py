@@ -70,5 +70,5 @@ def plant(arrangement="hybrid", ja=J_A, **kw):
                  servo_present=False)
     else:
         raise ValueError(arrangement)
-    a.update(kw)
-    return PlantParameters(constant_motor=CONSTANT_MOTOR, servo_motor=SERVO_MOTOR, **a)
+    a = {"constant_motor": CONSTANT_MOTOR, "servo_motor": SERVO_MOTOR, **a, **kw}
+    return PlantParameters(**a)

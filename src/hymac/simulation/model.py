@@ -290,7 +290,8 @@ def energy_residual(y, p, J, y_start, J_start):
 
     ``E_el - E_cu - E_fr - W_load - (Delta T + Delta W_mag)`` accumulated since
     ``y_start``; zero (to integration error) when Ke = Kt on both motors.  With Ke != Kt the
-    residual grows by ``integral (Kt - Ke) w I dt`` (the rig's servo has Kt/Ke = 1.002).
+    residual is ``integral (Ke - Kt) w I dt`` (the armature converts Ke w I, the shaft
+    receives Kt w I; the rig's servo has Kt/Ke = 1.002).
     """
     d = y - y_start
     supplied = d[..., 6] + d[..., 7] - d[..., 8] - d[..., 9] - d[..., 10]
