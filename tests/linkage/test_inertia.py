@@ -160,3 +160,49 @@ def test_inertia_validation_names_fields():
         SliderCrank(0.06, 0.2, 0.0, LinkInertia(0.4, 0.7, 1.1, 0.003, 0.002, 0.01, 0.3))
     with pytest.raises(InputError, match=r"slider_crank\.inertia = None: must be given"):
         SliderCrank(0.06, 0.2).effective_inertia(0.0)
+
+
+@numba.njit
+def _free_rk4(f, p, th, w, h, n):
+    """Free crank: J th_dd + 1/2 J' th_d^2 = 0, RK4, the kernel passed as an argument."""
+    for _ in range(n):
+        j1, d1 = f(th, p)
+        k1t, k1w = w, -0.5 * d1 * w * w / j1
+        j2, d2 = f(th + 0.5 * h * k1t, p)
+        w2 = w + 0.5 * h * k1w
+        k2t, k2w = w2, -0.5 * d2 * w2 * w2 / j2
+        j3, d3 = f(th + 0.5 * h * k2t, p)
+        w3 = w + 0.5 * h * k2w
+        k3t, k3w = w3, -0.5 * d3 * w3 * w3 / j3
+        j4, d4 = f(th + h * k3t, p)
+        w4 = w + h * k3w
+        k4t, k4w = w4, -0.5 * d4 * w4 * w4 / j4
+        th += h / 6 * (k1t + 2 * k2t + 2 * k3t + k4t)
+        w += h / 6 * (k1w + 2 * k2w + 2 * k3w + k4w)
+    return th, w
+
+
+@pytest.mark.parametrize("inertia", [LumpedInertia(0.333, 1.3532, 0.005),
+                                     LinkInertia(0.4, 0.7, 1.1, 0.003, 0.002, 0.01, 0.08)])
+def test_kernel_in_a_compiled_rk4_loop_conserves_energy(inertia):
+    """Lossless free crank: 1/2 J(th) th_dot^2 is constant only if dJ is J's true slope."""
+    sc = SliderCrank(0.06, 0.2, 0.02, inertia)
+    fn, p = sc.kernel()
+    th0, w0 = 0.3, 20.0
+    th, w = _free_rk4(fn, p, th0, w0, 1e-4, 20000)          # 2 s, several revolutions
+    assert th > th0 + 4 * 2 * np.pi
+    j0, _ = fn(th0, p)
+    j1, _ = fn(th, p)
+    assert 0.5 * j1 * w * w == pytest.approx(0.5 * j0 * w0 * w0, rel=1e-9)
+    # the check has teeth: with a slope 1 % too steep, th_dot ~ J^-0.505 and the "energy"
+    # goes like J^-0.01, which the integration reproduces
+    th2, w2 = _free_rk4(_wrong_slope, p, th0, w0, 1e-4, 20000)
+    j2, _ = fn(th2, p)
+    assert abs(j2 / j0 - 1) > 0.05
+    assert (j2 * w2 * w2) / (j0 * w0 * w0) == pytest.approx((j2 / j0) ** -0.01, rel=1e-8)
+
+
+@numba.njit
+def _wrong_slope(theta, params):
+    j, dj = inertia_kernel(theta, params)
+    return j, 1.01 * dj

@@ -66,8 +66,9 @@ class CrankMotion:
     t : ndarray
         Sample times. [s]
     theta : ndarray
-        Crank angle, unwrapped and continuous; the first sample lies in
-        ``[theta_outer - pi, theta_outer + 2 pi]``. [rad]
+        Crank angle, unwrapped and continuous.  The first sample is on the branch on which
+        the crank starts turning forward, in ``[theta_outer, theta_outer + 2 pi]`` (just
+        below ``theta_outer`` if it is at the outer dead centre, arriving). [rad]
     omega : ndarray
         Crank speed ``d theta/dt``. [rad/s]
     alpha : ndarray

@@ -32,7 +32,9 @@ Branches and dead centres
 -------------------------
 The crank turns forward and goes through each dead centre the slider reaches: the rise
 branch while ``x`` increases, the return branch while it decreases, so one rise + return is
-one revolution and ``theta`` is unwrapped over any number of cycles.  During a dwell at a
+one revolution and ``theta`` is unwrapped over any number of cycles; the first sample's
+branch is the one on which the crank starts turning forward (from the sign of the first
+non-zero ``v``).  During a dwell at a
 dead centre the crank stands still and then continues in the direction it arrived in.  If
 the slider turns back *short of* a dead centre the crank reverses instead (it stays on its
 branch and ``th_dot`` changes sign).  Which case applies is decided from the samples:
