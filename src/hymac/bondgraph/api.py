@@ -194,8 +194,8 @@ def run(model: str = "hybrid", out: Path = Path("hymac-out/bondgraph"), progress
         job.flush()
         raise
     job.res.summary["status"] = "ok"
-    job.flush()
     job.note(job.res.out / "summary.json")
+    job.flush()
     return job.res
 
 

@@ -1,0 +1,100 @@
+"""The ``hymac bondgraph`` job: files, summary.json, the CLI delegation, failure safety."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+from pathlib import Path
+
+import pytest
+
+from hymac.bondgraph import dump
+from hymac.bondgraph.api import add_arguments, main_from_args, run
+from hymac.errors import HymacError, InputError
+
+from . import graphs
+
+EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "bondgraph" / "dc_motor_position.toml"
+
+
+def test_run_hybrid_writes_everything(tmp_path):
+    msgs = []
+    res = run("hybrid", tmp_path, msgs.append, t_end=0.1, samples=101)
+    names = {p.name for p in tmp_path.iterdir()}
+    for stem in ("hybrid_word", "hybrid_power", "hybrid_causal", "hybrid_simulation"):
+        assert {f"{stem}.svg", f"{stem}.png"} <= names
+    assert {"hybrid.toml", "hybrid_equations.txt", "hybrid_equations.tex", "hybrid_simulation.csv",
+            "summary.json"} <= names
+    s = json.loads((tmp_path / "summary.json").read_text())
+    assert s == res.summary and s["status"] == "ok"
+    assert s["states"] == ["p_L1", "p_J1", "p_L2", "p_J2", "theta2", "theta3"]
+    kinds = {(c["kind"], tuple(c["elements"])) for c in s["causality"]["conflicts"]}
+    assert kinds == {("derivative_causality", ("Jc",)), ("derivative_causality", ("mb",))}
+    assert 0.0 < s["max_deviation_from_lagrange"] < 1e-7
+    prod = s["production_simulation_check"]
+    if prod["available"]:
+        assert s["max_deviation_from_production_simulation"] < 1e-7
+    rows = list(csv.reader((tmp_path / "hybrid_simulation.csv").read_text().splitlines()))
+    assert rows[0][:3] == ["t", "p_L1", "p_J1"] and "omega1_lagrange" in rows[0] and len(rows) == 102
+    assert "derivative causality : Jc, mb" in (tmp_path / "hybrid_equations.txt").read_text()
+    assert any("Lagrange" in m for m in msgs)
+    assert set(res.files) >= {tmp_path / n for n in names}
+
+
+def test_run_simplified_reports_the_two_input_defect(tmp_path):
+    res = run("hybrid-simplified", tmp_path, t_end=0.05, samples=51)
+    s = res.summary
+    assert s["max_deviation_from_lagrange"] is None
+    assert s["graphs"]["constant-speed-motor"]["derived"] and s["graphs"]["servo-motor"]["derived"]
+    assert not s["graphs"]["two-input"]["derived"]
+    assert any(c["graph"] == "two-input" and c["kind"] == "not_derivable" for c in s["causality"]["conflicts"])
+    assert (tmp_path / "two-input_causal.png").exists()  # drawn although not derivable
+    assert "servo-motor.theta2" in s["states"]
+
+
+def test_run_a_toml_file_and_the_cli_delegation(tmp_path, capsys):
+    parser = argparse.ArgumentParser()
+    add_arguments(parser)
+    args = parser.parse_args(["--model", str(EXAMPLE), "--out", str(tmp_path), "--t-end", "0.2", "--quiet"])
+    assert main_from_args(args) == 0
+    out = capsys.readouterr().out
+    assert "states: p_La, p_Jl, theta" in out
+    s = json.loads((tmp_path / "summary.json").read_text())
+    assert s["causality"]["conflicts"] == [] and s["status"] == "ok"
+    assert (tmp_path / "dc-motor-position_simulation.png").exists()
+
+
+def test_bad_model_is_an_input_error(tmp_path, capsys):
+    with pytest.raises(InputError, match="model"):
+        run("flywheel", tmp_path)
+    parser = argparse.ArgumentParser()
+    add_arguments(parser)
+    assert main_from_args(parser.parse_args(["--model", "nope.toml", "--out", str(tmp_path)])) == 2
+    assert "model = 'nope.toml'" in capsys.readouterr().err
+    with pytest.raises(InputError, match="t_end"):
+        run("hybrid", tmp_path, t_end=0.0)
+
+
+def test_a_failing_step_keeps_what_was_written(tmp_path):
+    # two flow sources on one 1-junction: drawings are written, equations cannot be derived
+    from hymac.bondgraph import Bond, BondGraph, I, One, Sf
+
+    g = BondGraph([Sf("A", "1"), Sf("B", "2"), One("j"), I("m", inertance="1")],
+                  [Bond("A", "j"), Bond("B", "j"), Bond("j", "m")], name="bad")
+    path = dump(g, tmp_path / "bad.toml")
+    out = tmp_path / "out"
+    with pytest.raises(HymacError, match="j"):
+        run(str(path), out)
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "failed" and "j" in s["error"]
+    assert any(c["kind"] == "junction_conflict" for c in s["causality"]["conflicts"])
+    for name in ("bad.toml", "bad_word.png", "bad_power.svg", "bad_causal.png"):
+        assert (out / name).stat().st_size > 0
+
+
+def test_user_graph_without_states(tmp_path):
+    path = dump(graphs.resistor_ladder(), tmp_path / "ladder.toml")
+    res = run(str(path), tmp_path / "o")
+    assert res.summary["states"] == []
+    assert res.summary["causality"]["conflicts"][0]["kind"] == "algebraic_loop"
