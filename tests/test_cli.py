@@ -65,5 +65,5 @@ def test_bad_config_is_a_clear_error(tmp_path, capsys):
 def test_motion_command(tmp_path, capsys):
     assert main(["motion", "--motion", "rdr", "--out", str(tmp_path), "-q"]) == 0
     out = capsys.readouterr().out
-    assert "motion rdr" in out and "dwell" in out
+    assert "motion rdr" in out and "comes to rest at the top" in out and "x in [0, 120] mm" in out
     assert (tmp_path / "rdr-motion.csv").exists()

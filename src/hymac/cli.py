@@ -94,7 +94,7 @@ def _cmd_motion(args) -> int:
             raise HymacError(f"motion = {name!r}: must be one of {', '.join(rig.motions)}")
         prof = rig.motions[name].profile
         s = prof.evaluate(prof.knot_times[0] + np.arange(args.points) * prof.period / args.points)
-        lo, hi = prof.position_range()
+        lo, hi = (0.0 if abs(q) < 1e-12 else q for q in prof.position_range())
         print(f"motion {name}: period {prof.period * 1e3:g} ms, {len(prof.knot_times)} knots, "
               f"x in [{lo * 1e3:.6g}, {hi * 1e3:.6g}] mm (stroke {rig.linkage.stroke * 1e3:.6g} mm)")
         print(f"  peak |v| {np.max(np.abs(s.v)):.4g} m/s, |a| {np.max(np.abs(s.a)):.4g} m/s^2, "
