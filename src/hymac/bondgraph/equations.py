@@ -30,6 +30,7 @@ from hymac.errors import HymacError, InputError
 from .causality import CausalityResult, Conflict, assign_causality
 from .expressions import TIME, symbol
 from .graph import BondGraph
+from .ordering import strongly_connected
 
 __all__ = ["StateEquations", "CausalityError", "derive", "effort_symbol", "flow_symbol"]
 
@@ -126,53 +127,6 @@ class StateEquations:
         """LaTeX state equations (see :mod:`hymac.bondgraph.printing`)."""
         from .printing import equations_latex
         return equations_latex(self)
-
-
-def _tarjan(nodes: list, deps: dict) -> list[list]:
-    """Strongly connected components, dependencies first (iterative Tarjan)."""
-    index: dict = {}
-    low: dict = {}
-    on: set = set()
-    stack: list = []
-    out: list[list] = []
-    counter = [0]
-    for root in nodes:
-        if root in index:
-            continue
-        work = [(root, iter(deps[root]))]
-        index[root] = low[root] = counter[0]
-        counter[0] += 1
-        stack.append(root)
-        on.add(root)
-        while work:
-            v, it = work[-1]
-            advanced = False
-            for w in it:
-                if w not in index:
-                    index[w] = low[w] = counter[0]
-                    counter[0] += 1
-                    stack.append(w)
-                    on.add(w)
-                    work.append((w, iter(deps[w])))
-                    advanced = True
-                    break
-                if w in on:
-                    low[v] = min(low[v], index[w])
-            if advanced:
-                continue
-            work.pop()
-            if work:
-                low[work[-1][0]] = min(low[work[-1][0]], low[v])
-            if low[v] == index[v]:
-                comp = []
-                while True:
-                    w = stack.pop()
-                    on.discard(w)
-                    comp.append(w)
-                    if w == v:
-                        break
-                out.append(comp)
-    return out
 
 
 class _Deriv:
@@ -367,7 +321,7 @@ def _resolve(assign: dict, owner: dict, states: list, xdot: tuple) -> tuple[dict
     resolved: dict[sp.Symbol, sp.Expr] = {}
     loops: list[Conflict] = []
     sx = dict(zip(states, xdot))
-    for comp in _tarjan(unknown, deps):
+    for comp in strongly_connected(unknown, deps):
         if len(comp) == 1 and comp[0] not in deps[comp[0]]:
             v = comp[0]
             val = assign[v]
