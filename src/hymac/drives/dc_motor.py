@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 from hymac._validate import non_negative, positive
 
-__all__ = ["DCMotor"]
+__all__ = ["DCMotor", "speed_torque_characteristic"]
 
 
 @dataclass(frozen=True)
@@ -74,3 +74,26 @@ class DCMotor:
         """Steady-state torque-speed characteristic (thesis fig. 4.4):
         Q = Kt (V - Ke w) / R. [N m]"""
         return self.torque_constant * (voltage - self.emf_constant * speed) / self.resistance
+
+
+def speed_torque_characteristic(motor: DCMotor, voltages, speeds):
+    """Steady speed-torque lines of thesis fig. 4.4: Q = Kt (V - Ke w) / R for every voltage.
+
+    Parameters
+    ----------
+    motor : DCMotor
+    voltages : array_like, shape (m,)
+        Armature voltages. [V]
+    speeds : array_like, shape (n,)
+        Shaft speeds. [rad/s]
+
+    Returns
+    -------
+    ndarray, shape (m, n)
+        Torque. [N m]
+    """
+    import numpy as np
+
+    v = np.asarray(voltages, dtype=float)[:, None]
+    w = np.asarray(speeds, dtype=float)[None, :]
+    return motor.torque_constant * (v - motor.emf_constant * w) / motor.resistance

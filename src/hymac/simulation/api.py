@@ -83,8 +83,9 @@ def simulate(plant: PlantParameters, linkage, command: ServoCommand, *, period: 
         External crank torque.
     design_constant_speed : float or None
         w_1 of the design (from the inverse analysis); with it the designed crank and
-        slider motions are reconstructed from the command (theta_1 = w_1 t) and compared
-        with the simulated ones (section 7.2.2). [rad/s]
+        slider motions are reconstructed from the command and compared with the simulated
+        ones (section 7.2.2): at theta_1 = w_1 t for a time command, at the measured
+        theta_1 for an electronic cam. [rad/s]
     y0 : array_like or None
         Initial state (N_STATE); None = rest, zero currents.
     error_estimate : bool
@@ -195,8 +196,14 @@ def _series(time, states, p, fn, kp, command, load, linkage, plant, w1d, period)
     s = derived_series(time, states, p, J, dJ, thc, wc, tau, d)
     s["slider"] = np.asarray(linkage.position(th3), dtype=float)
     if w1d is not None:
-        th1d = float(w1d) * time if plant.constant_present else np.zeros(time.size)
-        w1 = np.full(time.size, float(w1d) if plant.constant_present else 0.0)
+        if command.kind == "master":
+            # an electronic cam promises the designed motion against the master angle: the
+            # design is evaluated at the measured theta_1 (the time lag of the master is
+            # visible in omega1 and theta1, not in the slider error)
+            th1d, w1 = states[:, 0], states[:, 1]
+        else:
+            th1d = float(w1d) * time if plant.constant_present else np.zeros(time.size)
+            w1 = np.full(time.size, float(w1d) if plant.constant_present else 0.0)
         thcd, wcd = command.evaluate(time, th1d, w1)
         s["theta3_design"] = p[m.K1] * th1d + p[m.K2] * thcd + p[m.TH30]
         s["omega3_design"] = p[m.K1] * w1 + p[m.K2] * wcd

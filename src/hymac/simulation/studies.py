@@ -1,0 +1,273 @@
+"""The simulation studies of the thesis (4.4, 4.5, 7.2.1, 9.2, 9.3) on a :class:`~hymac.config.Rig`.
+
+* :func:`motion_setup` -- plant, servo command and design speed of one designed motion and
+  arrangement, the command taken from the inverse analysis (:mod:`hymac.analysis`) at the
+  thesis' 180 points a cycle, as the thesis' program loaded its command file (4.5.1).
+* :func:`servo_test` -- the servo alone (J_s only, rest of the machine uncoupled) answering a
+  finite pulse or a square wave (4.4.2, 7.2.1), with the closed-form loop beside it.
+* :func:`motor_characteristic` -- simulated steady speed-torque points of a dc motor under
+  viscous loads of several sizes at one voltage (fig. 4.4), beside the straight line.
+* :func:`hybrid_variants` -- one motion under annulus inertia J_a, 2 J_a, 3 J_a, with a
+  flywheel on the constant-speed line, and in the reversed arrangement (9.2 (iii), 9.3).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numba
+import numpy as np
+
+from hymac.drives.controller import servo_loop
+from hymac.drives.dc_motor import DCMotor
+from hymac.errors import InputError
+from hymac.simulation.api import simulate
+from hymac.simulation.commands import ServoCommand, finite_pulse, square_wave
+from hymac.simulation.model import PlantParameters
+
+__all__ = ["MotionSetup", "motion_setup", "servo_test", "ServoTest", "motor_characteristic",
+           "hybrid_variants", "uncoupled_kernel", "Uncoupled", "TABLE_POINTS"]
+
+#: Command points per cycle: the thesis' data interval (1.6667 ms at 300 ms).
+TABLE_POINTS = 180
+
+
+@numba.njit(cache=True)
+def uncoupled_kernel(theta, params):
+    """No linkage at all: J_eff = J_eff' = 0 (the motors alone, 4.4)."""
+    return 0.0, 0.0
+
+
+class Uncoupled:
+    """A 'linkage' with no inertia (for the motor and servo tests); position is the crank angle."""
+
+    stroke = 1.0
+
+    def kernel(self):
+        return uncoupled_kernel, np.zeros(1)
+
+    def position(self, theta):
+        return np.asarray(theta, dtype=float)
+
+
+@dataclass(frozen=True, eq=False)
+class MotionSetup:
+    """Everything :func:`hymac.simulation.api.simulate` needs for one motion.
+
+    Attributes
+    ----------
+    name : str
+    plant : PlantParameters
+    command : ServoCommand
+    period : float
+        [s]
+    design_constant_speed : float
+        w_1 of the design. [rad/s]
+    linkage : object
+    notes : tuple of str
+        Assumptions made (e.g. an inferred supply voltage).
+    """
+
+    name: str
+    plant: PlantParameters
+    command: ServoCommand
+    period: float
+    design_constant_speed: float
+    linkage: object
+    notes: tuple = ()
+
+    def run(self, **kw):
+        """:func:`simulate` this setup (keywords passed through)."""
+        kw.setdefault("name", self.name)
+        return simulate(self.plant, self.linkage, self.command, period=self.period,
+                        design_constant_speed=self.design_constant_speed, **kw)
+
+
+def motion_setup(rig, motion: str, arrangement: str = "hybrid", *, cam: bool = False,
+                 annulus_factor: float = 1.0, flywheel_inertia: float = 0.0,
+                 supply_voltage: float | None = None, proportional_gain: float | None = None,
+                 derivative_gain: float | None = None, name: str | None = None,
+                 **plant_kw) -> MotionSetup:
+    """Plant and servo command of a designed motion of ``rig`` in one arrangement.
+
+    Parameters
+    ----------
+    rig : hymac.config.Rig
+    motion : str
+        Key of ``rig.motions`` (``"rr"``, ``"rdr"``, ``"rrd"``).
+    arrangement : str
+        ``hybrid``, ``programmable`` or ``reversed``.
+    cam : bool
+        Index the command by the constant-speed motor angle (electronic cam, as on the rig)
+        instead of time (as in the thesis' model).
+    annulus_factor : float
+        J_a multiplier (9.2: J_a, 2 J_a, 3 J_a). [-]
+    flywheel_inertia : float
+        Extra inertia on the constant-speed motor shaft (9.3). [kg m^2]
+    supply_voltage, proportional_gain, derivative_gain : float or None
+        Kg1 [V], Kg2 [V/rad], Kv2 [V s/rad]; None = ``rig.gains[motion]`` (chapter 4).  In
+        the reversed arrangement the constant-speed motor runs ~5.3x slower, and the thesis
+        gives no voltage: None then scales Kg1 by the ratio of the design speeds (noted).
+    name : str or None
+        Run name (default ``"<motion>-<arrangement>"``).
+    **plant_kw
+        Further :class:`PlantParameters` fields (friction, voltage limit...).
+    """
+    from hymac.analysis.analyse import analyse_motion
+    from hymac.drivetrain.arrangement import coupling
+
+    if motion not in rig.motions:
+        raise InputError("motion", motion, f"must be one of {', '.join(rig.motions)}")
+    if arrangement not in ("hybrid", "programmable", "reversed"):
+        raise InputError("arrangement", arrangement, "must be hybrid, programmable or reversed")
+    if not (annulus_factor >= 0):
+        raise InputError("annulus_factor", annulus_factor, "must be >= 0")
+    if not (flywheel_inertia >= 0):
+        raise InputError("flywheel_inertia", flywheel_inertia, "must be >= 0 kg m^2")
+    diff = replace(rig.differential, annulus_inertia=rig.differential.annulus_inertia * annulus_factor)
+    r = replace(rig, differential=diff)
+    spec = rig.motions[motion]
+    an = analyse_motion(r, spec, [arrangement, "hybrid"], points=TABLE_POINTS, step_study=False)
+    res = an.arrangements[arrangement]
+    period = an.period
+    c = coupling(diff, rig.constant_speed_motor.inertia, rig.servo_motor.inertia, arrangement)
+    w1 = float(res.constant_speed)
+    k1, k2 = c.k_constant, c.k_servo
+    increment = (2 * math.pi * an.revolutions - k1 * w1 * period) / k2
+    t = np.append(an.t, period)
+    angle = np.append(res.servo.angle, res.servo.angle[0] + increment)
+    speed = np.append(res.servo.speed, res.servo.speed[0])
+    gains = rig.gains.get(motion)
+    notes = []
+    v1 = supply_voltage
+    if v1 is None and c.constant_present:
+        if gains is None:
+            raise InputError("gains", motion, "no [gains] for this motion: give supply_voltage")
+        v1 = gains.Kg1
+        if arrangement == "reversed":
+            w_h = float(an.arrangements["hybrid"].constant_speed)
+            v1 = gains.Kg1 * w1 / w_h
+            notes.append(f"reversed: Kg1 = {gains.Kg1:g} V x {w1:.4g}/{w_h:.4g} = {v1:.4g} V "
+                         "(inferred: the thesis gives no voltage for the reversed arrangement)")
+    kg = proportional_gain if proportional_gain is not None else (gains.Kg2 if gains else None)
+    kv = derivative_gain if derivative_gain is not None else (gains.Kv2 if gains else None)
+    if kg is None or kv is None:
+        raise InputError("gains", motion, "no [gains] for this motion: give the servo gains")
+    plant = PlantParameters.from_coupling(
+        c, rig.constant_speed_motor, rig.servo_motor, supply_voltage=float(v1 or 0.0),
+        proportional_gain=float(kg), derivative_gain=float(kv),
+        crank_angle_offset=float(an.theta[0]), **plant_kw)
+    if flywheel_inertia:
+        plant = replace(plant, inertia_constant=plant.inertia_constant + flywheel_inertia)
+    if cam:
+        if not c.constant_present:
+            raise InputError("cam", True, "the programmable arrangement has no master motor")
+        command = ServoCommand.cam_from_time_table(t, angle, speed, w1)
+    else:
+        command = ServoCommand.time_table(t, angle, speed)
+    label = name or f"{motion}-{arrangement}" + ("-cam" if cam else "")
+    return MotionSetup(label, plant, command, period, w1, rig.linkage, tuple(notes))
+
+
+@dataclass(frozen=True, eq=False)
+class ServoTest:
+    """A servo test-signal response and its closed form.
+
+    Attributes
+    ----------
+    results : SimulationResults
+    derivative_gain : float
+        Kv2. [V s/rad]
+    natural_frequency, damping_ratio : float
+        Closed form with L2 neglected (:func:`hymac.drives.controller.servo_loop`). [rad/s], [-]
+    overshoot : float
+        Measured overshoot of the first step as a fraction of the step. [-]
+    """
+
+    results: object
+    derivative_gain: float
+    natural_frequency: float
+    damping_ratio: float
+    overshoot: float
+
+
+def servo_test(servo: DCMotor, signal: str = "pulse", *, derivative_gain: float = 0.1,
+               proportional_gain: float = 100.0, amplitude: float = 1.0,
+               inertia: float | None = None, period: float = 0.300,
+               outer_step: float = 0.3 / 180, inner_steps: int = 10) -> ServoTest:
+    """The servo alone answering a finite pulse (0 / B from 100 to 200 ms / 0) or a square
+    wave (+B, then -B from 150 ms), thesis 4.4.2 and 7.2.1 (Kg2 = 100 V/rad).
+
+    Parameters
+    ----------
+    servo : DCMotor
+    signal : {"pulse", "square"}
+    derivative_gain, proportional_gain : float
+        Kv2 [V s/rad], Kg2 [V/rad].
+    amplitude : float
+        B. [rad]
+    inertia : float or None
+        Servo shaft inertia; None = ``servo.inertia`` (J_s). [kg m^2]
+    period : float
+        [s]
+    outer_step : float
+        Table and recording step (thesis 1.6667 ms). [s]
+    inner_steps : int
+    """
+    j = servo.inertia if inertia is None else inertia
+    if signal == "pulse":
+        cmd, t_step, size = finite_pulse(amplitude, 0.1, 0.1, period, outer_step), 0.1, amplitude
+    elif signal == "square":
+        cmd, t_step, size = square_wave(amplitude, period, outer_step), 0.0, amplitude
+    else:
+        raise InputError("signal", signal, "must be 'pulse' or 'square'")
+    plant = PlantParameters(0.0, 1.0, 0.0, j, servo, servo, proportional_gain=proportional_gain,
+                            derivative_gain=derivative_gain, constant_present=False,
+                            name="servo_test")
+    res = simulate(plant, Uncoupled(), cmd, period=period, cycles=1, outer_step=outer_step,
+                   inner_steps=inner_steps, name=f"servo-{signal}-Kv{derivative_gain:g}")
+    loop = servo_loop(servo, j, proportional_gain, derivative_gain)
+    th = res.series["theta2"]
+    tt = res.time
+    window = (tt >= t_step) & (tt < t_step + 0.1)
+    overshoot = float(np.max(th[window]) - size) / size
+    return ServoTest(res, derivative_gain, loop.natural_frequency, loop.damping_ratio, max(overshoot, 0.0))
+
+
+def motor_characteristic(motor: DCMotor, voltage: float, load_coefficients, inertia=None,
+                         duration: float = 1.0):
+    """Simulated steady (speed, torque) of a motor at ``voltage`` [V] driving viscous loads
+    b [N m s/rad] (one run each, to ``duration`` [s]), thesis fig. 4.4.
+
+    Returns
+    -------
+    speeds, torques : ndarray
+        The last samples of each run. [rad/s], [N m]
+    """
+    j = motor.inertia if inertia is None else inertia
+    b = np.asarray(load_coefficients, dtype=float)
+    speeds, torques = [], []
+    for bi in b:
+        plant = PlantParameters(1.0, 0.0, j, 0.0, motor, motor, supply_voltage=voltage,
+                                viscous_constant=float(bi), servo_present=False,
+                                name="motor_characteristic")
+        res = simulate(plant, Uncoupled(), ServoCommand.none(), period=duration, cycles=1,
+                       outer_step=duration / 500, inner_steps=10, error_estimate=False)
+        speeds.append(res.series["omega1"][-1])
+        torques.append(res.series["torque1"][-1])
+    return np.array(speeds), np.array(torques)
+
+
+def hybrid_variants(rig, motion: str = "rr", *, cam: bool = False,
+                    flywheel_inertia: float = 0.05) -> list[MotionSetup]:
+    """The 9.2 / 9.3 variants of one motion: hybrid with J_a, 2 J_a, 3 J_a, hybrid with a
+    flywheel of ``flywheel_inertia`` [kg m^2] on the constant-speed motor, programmable,
+    and reversed."""
+    out = [motion_setup(rig, motion, "hybrid", cam=cam, annulus_factor=f,
+                        name=f"{motion}-hybrid-Ja{f:g}") for f in (1.0, 2.0, 3.0)]
+    out.append(motion_setup(rig, motion, "hybrid", cam=cam, flywheel_inertia=flywheel_inertia,
+                            name=f"{motion}-hybrid-flywheel"))
+    out.append(motion_setup(rig, motion, "programmable", name=f"{motion}-programmable"))
+    out.append(motion_setup(rig, motion, "reversed", cam=cam, name=f"{motion}-reversed"))
+    return out
