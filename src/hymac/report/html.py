@@ -66,6 +66,39 @@ def _rig_table(rig) -> str:
     return _table(("parameter", "value"), rows)
 
 
+#: The thesis' own verdicts on its three motions (section 9.2, summary table).
+THESIS_VERDICTS = {"rr": "Reduced", "rdr": "Doubled", "rrd": "Increased"}
+
+
+def _verdict_table(result) -> str:
+    """One line per motion: does the hybrid arrangement shrink the servo?"""
+    from hymac.analysis.analyse import comparison
+
+    servo = result.rig.servo_motor
+    rows = []
+    for name, m in result.motions.items():
+        comp = comparison(m)
+        if "hybrid" not in comp:
+            continue
+        h = comp["hybrid"]
+        ratio = h["peak_power_ratio"]
+        verdict = "—" if ratio is None else ("reduced" if ratio < 0.95 else
+                                             "about equal" if ratio <= 1.05 else "increased")
+        fits = []
+        if servo.rated_torque:
+            fits.append(f"rms {h['rms_torque_Nm'] / servo.rated_torque:.0%}, "
+                        f"peak {h['peak_torque_Nm'] / servo.rated_torque:.0%} of rated torque")
+        if servo.rated_speed:
+            fits.append(f"speed {h['peak_speed_rad_s'] / servo.rated_speed:.0%} of rated")
+        rows.append((MOTION_TITLES.get(name, name), ratio, h["rms_torque_ratio"],
+                     h["peak_speed_ratio"], verdict, "; ".join(fits),
+                     THESIS_VERDICTS.get(name, "") if name in THESIS_VERDICTS else "",
+                     "yes" if m.singularities else "no"))
+    return _table(("motion", "hybrid/programmable peak power", "rms torque", "peak speed",
+                   "servo power", "hybrid servo vs its rating", "thesis 9.2", "dwell singularity"),
+                  rows)
+
+
 def _requirements_table(m) -> str:
     rows = []
     for name, res in m.arrangements.items():
@@ -73,7 +106,9 @@ def _requirements_table(m) -> str:
             if req is None:
                 continue
             q = req.metrics()
-            rows.append((f"{ARRANGEMENT_STYLE[name]['label']} — {role}",
+            label = ARRANGEMENT_STYLE[name]["label"] + ("" if res.follows_design else
+                                                        " (uniform crank, not the designed motion)")
+            rows.append((f"{label} — {role}",
                          q["torque_Nm"]["min"], q["torque_Nm"]["max"], q["torque_Nm"]["rms"],
                          q["speed_rad_s"]["min"], q["speed_rad_s"]["max"],
                          q["power_W"]["min"], q["power_W"]["max"],
@@ -117,6 +152,11 @@ def render_report(result, figure_paths: dict, out: Path, command: str) -> Path:
              "motion in this folder. Sign conventions: torques and powers are those the motors "
              "deliver (P &gt; 0 motoring, &lt; 0 regenerating); regenerated energy is given as a "
              "positive number.</p>",
+             "<h2>Verdict</h2>",
+             "<p>Does the hybrid arrangement shrink the servo? Ratios are hybrid over "
+             "programmable-only (the same rig with the differential casing held still), for the "
+             "same slider motion. Peak figures of motions with a dwell singularity depend on the "
+             "sampling step (see their warnings).</p>", _verdict_table(result),
              "<h2>Machine</h2>", _rig_table(rig)]
     for fig, cap in figure_paths.get("_all", []):
         parts.append(_img(fig, cap))
