@@ -206,7 +206,7 @@ def draw(graph: BondGraph, causality: CausalityResult | None = None, *, ax=None,
             ax.plot([end[0] - s * nx, end[0] + s * nx], [end[1] - s * ny, end[1] + s * ny],
                     color="black", lw=1.9, solid_capstyle="butt", zorder=2)
         if show_variables:
-            mx, my = a[0] + 0.42 * (h[0] - a[0]), a[1] + 0.42 * (h[1] - a[1])
+            mx, my = a[0] + 0.32 * (h[0] - a[0]), a[1] + 0.32 * (h[1] - a[1])
             for lab, sgn in ((b.effort_label, 1.0), (b.flow_label, -1.0)):
                 if lab:
                     _side_text(ax, mx, my, sgn * nx, sgn * ny, lab)

@@ -163,8 +163,8 @@ def _servo_signals(rig: HybridRig, junction: str, y0: float = 0.0) -> list[Signa
                group="command"),
         Signal("omega_c", "expression", expr=sp.diff(cmd, symbol("t")), label=r"$\dot\theta_c(t)$",
                pos=(-2.3, y0 - 3.8), group="command"),
-        Signal("theta2", "displacement", of=junction, label=r"$\theta_2$", pos=(7.6, y0 - 3.1)),
-        Signal("omega2", "flow", of=junction, label=r"$\dot\theta_2$", pos=(6.9, y0 - 2.3)),
+        Signal("theta2", "displacement", of=junction, label=r"$\theta_2$", pos=(8.4, y0 - 3.1)),
+        Signal("omega2", "flow", of=junction, label=r"$\dot\theta_2$", pos=(6.9, y0 - 1.9)),
         Signal("v_servo", "expression", expr="Kg2*(theta_c - theta2) + Kv2*(omega_c - omega2)",
                label=r"PD: $K_{g2}(\theta_c-\theta_2)+K_{v2}(\dot\theta_c-\dot\theta_2)$", pos=(1.0, y0 - 3.1), group="PD controller"),
     ]
