@@ -36,7 +36,12 @@ def test_analyse_writes_summary_with_the_documented_shape(tmp_path, capsys):
         assert set(servo["power_W"]) >= {"min", "max"}
         assert set(servo["energy_J"]) >= {"motoring", "regenerating"}
     assert "constant_speed_motor" in rr["arrangements"]["hybrid"]
-    assert (out / "rr.csv").read_text().startswith("t_s,x_m,")
+    import csv
+    rows = list(csv.DictReader(open(out / "rr.csv")))
+    assert len(rows) == 360 and list(rows[0])[:2] == ["t_s", "x_m"]
+    r = rows[100]     # the servo command in counts is the motor angle over 2 pi times 10,000
+    assert float(r["servo_command_hybrid_counts"]) == pytest.approx(
+        float(r["servo_angle_hybrid_rad"]) / (2 * 3.141592653589793) * 10000)
     printed = capsys.readouterr().out
     assert "hybrid" in printed and "results:" in printed
 

@@ -94,7 +94,8 @@ def write_analysis(result, out: Path, command: str = "hymac analyse",
     written = {"summary": write_json(out / "summary.json", result.summary()), "csv": [],
                "figures": [], "report": None}
     for name, m in result.motions.items():
-        written["csv"].append(write_csv(out / f"{name}.csv", motion_table(m)))
+        counts = result.rig.controller.servo_encoder_counts_per_rev
+        written["csv"].append(write_csv(out / f"{name}.csv", motion_table(m, counts)))
     if not figures:
         return written
     jobs = figure_jobs(result)

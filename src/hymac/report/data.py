@@ -52,8 +52,13 @@ def write_json(path: Path, data: dict) -> Path:
     return atomic_write_text(path, json.dumps(_clean(data), indent=2, allow_nan=False) + "\n")
 
 
-def motion_table(m) -> dict[str, np.ndarray]:
-    """Columns of the per-motion CSV for a :class:`~hymac.analysis.analyse.MotionAnalysis`."""
+def motion_table(m, servo_counts_per_rev: int | None = None) -> dict[str, np.ndarray]:
+    """Columns of the per-motion CSV for a :class:`~hymac.analysis.analyse.MotionAnalysis`.
+
+    With ``servo_counts_per_rev`` the servo command is also given in encoder counts,
+    ``theta_2 / (2 pi) * counts`` — the motor angle, i.e. the thesis' crank-side servo
+    share divided by rho (section 3.4).
+    """
     cols = {
         "t_s": m.t, "x_m": m.x, "v_m_s": m.v, "a_m_s2": m.a, "jerk_m_s3": m.j,
         "crank_angle_rad": m.theta, "crank_speed_rad_s": m.omega,
@@ -71,6 +76,8 @@ def motion_table(m) -> dict[str, np.ndarray]:
             cols[f"{role}_acceleration_{name}_rad_s2"] = req.acceleration
             cols[f"{role}_torque_{name}_Nm"] = req.torque
             cols[f"{role}_power_{name}_W"] = req.power
+            if role == "servo" and servo_counts_per_rev:
+                cols[f"servo_command_{name}_counts"] = req.angle / (2 * math.pi) * servo_counts_per_rev
         cols[f"differential_loss_{name}_W"] = res.differential_loss
     return cols
 
