@@ -50,6 +50,11 @@ def extreme_slide_positions(crank_radius, rod_length, offset=0.0):
 
     ``s_max = sqrt((l + r)^2 - y^2)``, ``s_min = sqrt((l - r)^2 - y^2)``, computed as
     products so that no cancellation occurs.
+
+    Parameters
+    ----------
+    crank_radius, rod_length, offset : array_like
+        ``r``, ``l`` and ``y`` (broadcast together). [m]
     """
     r, l, y = np.asarray(crank_radius, float), np.asarray(rod_length, float), np.abs(offset)
     s_max = np.sqrt((l + r - y) * (l + r + y))
@@ -61,6 +66,11 @@ def stroke(crank_radius, rod_length, offset=0.0):
     """Slider stroke ``s_max - s_min`` [m]; exactly ``2 r`` for an in-line linkage.
 
     Computed as ``4 r l / (s_max + s_min)`` (no cancellation).
+
+    Parameters
+    ----------
+    crank_radius, rod_length, offset : array_like
+        ``r``, ``l`` and ``y`` (broadcast together). [m]
     """
     r, l = np.asarray(crank_radius, float), np.asarray(rod_length, float)
     s_max, s_min = extreme_slide_positions(r, l, offset)
@@ -69,6 +79,11 @@ def stroke(crank_radius, rod_length, offset=0.0):
 
 def dead_centre_angles(crank_radius, rod_length, offset=0.0):
     """Crank angles of the outer (``x = 0``) and inner (``x = stroke``) dead centre. [rad]
+
+    Parameters
+    ----------
+    crank_radius, rod_length, offset : array_like
+        ``r``, ``l`` and ``y`` (broadcast together). [m]
 
     Returns
     -------
@@ -96,6 +111,13 @@ def coupler_angle(theta, crank_radius, rod_length, offset=0.0):
 
     ``phi`` is the direction of the rod from the crank pin to the slider, in
     ``(-pi/2, pi/2)`` (the slider is on the +s side of the crank pin).
+
+    Parameters
+    ----------
+    theta : array_like
+        Crank angle. [rad]
+    crank_radius, rod_length, offset : array_like
+        ``r``, ``l`` and ``y``, broadcast against ``theta``. [m]
     """
     r, l, y = (np.asarray(v, float) for v in (crank_radius, rod_length, offset))
     _, _, e, q = _pieces(theta, r, l, y)
@@ -106,6 +128,13 @@ def coupler_derivatives(theta, crank_radius, rod_length, offset=0.0):
     """``d phi/d th`` [-] and ``d^2 phi/d th^2`` [1/rad] (derivatives of eq. (3.2)).
 
     ``phi' = -r cos th / (l cos phi)``, ``phi'' = (r sin th + l sin phi phi'^2) / (l cos phi)``.
+
+    Parameters
+    ----------
+    theta : array_like
+        Crank angle. [rad]
+    crank_radius, rod_length, offset : array_like
+        ``r``, ``l`` and ``y``, broadcast against ``theta``. [m]
     """
     r, l, y = (np.asarray(v, float) for v in (crank_radius, rod_length, offset))
     st, ct, e, q = _pieces(theta, r, l, y)

@@ -120,7 +120,17 @@ class SliderCrank:
 
     def crank_angle(self, x, rising=True):
         """Crank angle in the base revolution for slider position ``x`` (eq. (3.5), half-angle
-        form). [rad]  Positions outside ``[0, stroke]`` raise ``FeasibilityError``."""
+        form, see :func:`hymac.linkage.kinematics.crank_angle`). [rad]
+
+        Parameters
+        ----------
+        x : array_like
+            Slider displacement from the outer dead centre, in ``[0, stroke]`` (else
+            ``FeasibilityError``). [m]
+        rising : array_like of bool
+            Rise branch ``[theta_outer, theta_inner]`` (True) or return branch
+            ``[theta_inner, theta_outer + 2 pi]`` (False).
+        """
         x = finite_array("x", x)
         h = self.stroke
         bad = (x < -1e-12 * h) | (x > h * (1 + 1e-12))
@@ -153,8 +163,9 @@ class SliderCrank:
         """``(fn, params)`` for compiled engines: ``fn(theta, params) -> (J, dJ)``.
 
         ``fn`` is :func:`hymac.linkage.inertia.inertia_kernel` (``numba.njit(cache=True)``,
-        nopython, scalar float in and out); ``params`` is a float64 1-D array laid out as
-        :data:`hymac.linkage.inertia.KERNEL_PARAMETERS`.
+        nopython, scalar float in and out: ``theta`` [rad] -> ``J`` [kg m^2], ``dJ/dtheta``
+        [kg m^2/rad]); ``params`` is a float64 1-D array laid out as
+        :data:`hymac.linkage.inertia.KERNEL_PARAMETERS` (a fresh copy: it may be modified).
         """
         return inertia_kernel, self._mass_model().kernel_parameters(*self._rly)
 
