@@ -37,7 +37,8 @@ def test_analyse_writes_summary_with_the_documented_shape(tmp_path, capsys):
         assert set(servo["energy_J"]) >= {"motoring", "regenerating"}
     assert "constant_speed_motor" in rr["arrangements"]["hybrid"]
     import csv
-    rows = list(csv.DictReader(open(out / "rr.csv")))
+    with open(out / "rr.csv") as fh:
+        rows = list(csv.DictReader(fh))
     assert len(rows) == 360 and list(rows[0])[:2] == ["t_s", "x_m"]
     r = rows[100]     # the servo command in counts is the motor angle over 2 pi times 10,000
     assert float(r["servo_command_hybrid_counts"]) == pytest.approx(
