@@ -125,7 +125,7 @@ def test_initial_accelerations_are_the_constant_speed_crank_values():
 def test_motions_stay_inside_the_stroke(name):
     # the slider-crank's stroke is 2 r = 0.12 m from bottom dead centre x = 0
     lo, hi = thesis_motion(name).position_range()
-    assert -1e-12 <= lo <= 1e-12 and 0.12 - 1e-12 <= hi <= 0.12 + 1e-12
+    assert (lo, hi) == (0.0, 0.12)      # exactly the knot values: no overshoot anywhere
     s = thesis_motion(name).sample(20_000)
     assert lo <= s.x.min() and s.x.max() <= hi
 

@@ -141,6 +141,17 @@ def test_position_range_is_exact():
     assert MIXED.position_range() == (0.0, 0.1)
 
 
+def test_position_range_ignores_round_off_but_not_small_values():
+    # R-D-R: the quintics evaluate to 0.12000000000000012 and -2e-16 at their ends; the
+    # range is the designed one, exactly
+    rdr = MotionProfile.from_knots([[0.0, 0.0, 0.0, 8.56], [0.275, 0.12, 0.0, 0.0],
+                                    [0.325, 0.12, 0.0, 0.0], [0.6, 0.0, 0.0, 8.56]])
+    assert rdr.position_range() == (0.0, 0.12)
+    # an open (non-periodic) motion of 1 nm: its end value is a genuine maximum
+    lo, hi = MotionProfile.from_knots([[0.0, 0.0, 0.0, 0.0], [0.125, 1e-9, 0.0, 0.0]]).position_range()
+    assert lo == 0.0 and hi == pytest.approx(1e-9, rel=1e-12)
+
+
 # -- validation ----------------------------------------------------------------
 
 

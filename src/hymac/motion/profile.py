@@ -312,10 +312,19 @@ class MotionProfile:
         return sorted(found, key=lambda d: (d.knot_index, d.order))
 
     def position_range(self) -> tuple[float, float]:
-        """Exact (min, max) position over the cycle (roots of v per polynomial segment,
-        not sampling). [m]"""
-        ranges = [s.position_range() for s in self.segments]
-        return min(r[0] for r in ranges), max(r[1] for r in ranges)
+        """Exact (min, max) position over the cycle. [m]
+
+        The candidates are each segment's ends and interior stationary points (roots of
+        v for a polynomial, not sampling). Values that are exact (a segment's start, c0)
+        fix the range first; a computed value extends it only by more than its own
+        round-off bound. So a motion designed from 0 to 0.12 m reports exactly
+        (0.0, 0.12), not the round-off of evaluating its quintics at their ends.
+        """
+        x, err = (np.concatenate(a) for a in zip(*(s.position_candidates() for s in self.segments)))
+        exact = err == 0.0
+        lo, hi = x[exact].min(), x[exact].max()
+        lower, higher = x[~exact & (x < lo - err)], x[~exact & (x > hi + err)]
+        return float(min(lo, lower.min(initial=lo))), float(max(hi, higher.max(initial=hi)))
 
 
 def _profile_name(knots_name: str) -> str:

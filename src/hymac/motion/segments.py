@@ -64,10 +64,26 @@ class SegmentBase:
         """:meth:`evaluate_local` on a checked float array: what a segment type defines."""
         raise NotImplementedError
 
-    def position_range(self) -> tuple[float, float]:
-        """Exact (min, max) of the position over the segment. [m]"""
+    def position_candidates(self) -> tuple[np.ndarray, np.ndarray]:
+        """Where the segment can take its extreme positions, with a round-off bound.
+
+        Returns
+        -------
+        x, err : numpy.ndarray
+            Positions at the ends and at the interior stationary points [m], and a bound
+            on the rounding error of each (0 where the value is exact). [m]
+        """
         x = self.evaluate_local(np.array([0.0, self.duration]))[0]
+        return x, np.array([0.0, 8.0 * _EPS * (abs(x[0]) + abs(x[1]))])
+
+    def position_range(self) -> tuple[float, float]:
+        """(min, max) of the position over the segment: its ends and its interior
+        stationary points. [m]"""
+        x, _ = self.position_candidates()
         return float(x.min()), float(x.max())
+
+
+_EPS = float(np.finfo(float).eps)
 
 
 @dataclass(frozen=True)
@@ -105,19 +121,26 @@ class PolynomialSegment(SegmentBase):
     def _local(self, tau):
         return horner_derivatives(self.coeffs, tau, 5)
 
-    def position_range(self) -> tuple[float, float]:
-        """Exact (min, max) of x: the ends and every root of v inside the segment."""
+    def position_candidates(self) -> tuple[np.ndarray, np.ndarray]:
+        """The ends and the roots of v inside the segment (polynomial roots, not
+        sampling), with the Horner round-off bound 2 (n + 1) eps sum |c_i| tau^i
+        (0 at tau = 0, where x = c0 exactly).
+
+        Every root's real part that falls inside is a point of the segment, so near-real
+        complex pairs only add harmless candidates.
+        """
         h = self.duration
-        dv = np.polynomial.polynomial.polyder(np.asarray(self.coeffs))
-        dv = np.trim_zeros(dv, "b")
-        candidates = [0.0, h]
+        c = np.asarray(self.coeffs)
+        tau = [0.0, h]
+        dv = np.trim_zeros(np.polynomial.polynomial.polyder(c), "b")
         if dv.size > 1:
-            # Every root's real part, clipped into [0, h], is a point of the segment;
-            # the true interior extrema are among them, so the range is exact.
-            roots = np.polynomial.polynomial.polyroots(dv)
-            candidates.extend(np.clip(roots.real, 0.0, h))
-        x = self.evaluate_local(np.asarray(candidates))[0]
-        return float(x.min()), float(x.max())
+            roots = np.polynomial.polynomial.polyroots(dv).real
+            tau.extend(roots[(roots > 0.0) & (roots < h)])
+        tau = np.asarray(tau)
+        x = self.evaluate_local(tau)[0]
+        terms = np.abs(c)[None, :] * tau[:, None] ** np.arange(c.size)
+        err = np.where(tau > 0.0, 2.0 * c.size * _EPS * terms.sum(axis=1), 0.0)
+        return x, err
 
 
 @dataclass(frozen=True)
@@ -159,9 +182,9 @@ class CamSegment(SegmentBase):
         return (self.x0 + rise * s[0], rise * s[1] / h, rise * s[2] / h ** 2,
                 rise * s[3] / h ** 3, rise * s[4] / h ** 4)
 
-    def position_range(self) -> tuple[float, float]:
-        """Every law is a monotonic rise, so the extremes are x0 and x1."""
-        return min(self.x0, self.x1), max(self.x0, self.x1)
+    def position_candidates(self) -> tuple[np.ndarray, np.ndarray]:
+        """Every law is a monotonic rise, so the extremes are x0 and x1, exactly."""
+        return np.array([self.x0, self.x1]), np.zeros(2)
 
 
 @dataclass(frozen=True)
