@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from hymac.bondgraph import (C, R, BondGraph, HybridRig, derive, hybrid_graph, numeric)
+from hymac.bondgraph import C, I, R, BondGraph, HybridRig, derive, hybrid_graph, numeric
 from hymac.bondgraph.elements import NotInvertibleError
 from hymac.bondgraph.lagrange import lagrange_rhs
 
@@ -177,3 +177,67 @@ def test_text_and_latex_forms():
     hy = derive(hybrid_graph())
     assert "mu_crank = " in hy.text() and "derivative causality : Jc, mb" in hy.text()
     assert r"\mu_{\mathrm{crank}}" in hy.latex()
+
+
+def test_dependent_capacitor_is_reduced_into_the_independent_one():
+    from hymac.bondgraph import Bond, Sf, Zero
+
+    g = BondGraph([Sf("Is", "Is"), Zero("u"), C("C1", capacitance="C1"), C("C2", capacitance="C2"),
+                   R("R", resistance="R")],
+                  [Bond("Is", "u"), Bond("u", "C1"), Bond("u", "C2"), Bond("u", "R")],
+                  parameters=dict(Is=1.0, C1=1e-3, C2=3e-3, R=10.0))
+    eq = derive(g)
+    assert eq.dependent == ("C2",) and eq.state_names == ("q_C1",)
+    Is, C1, C2, R_, q = (S(n) for n in ("Is", "C1", "C2", "R", "q_C1"))
+    # total charge rate Is - u/R shared by both capacitors at the common voltage u = q1/C1
+    assert _same(eq.rhs[0], (Is - q / (C1 * R_)) * C1 / (C1 + C2))
+
+
+def test_dependent_inertia_driven_by_a_time_varying_flow_source():
+    from hymac.bondgraph import Bond, One, Sf
+
+    g = BondGraph([Sf("v", "A*sin(w*t)"), One("j"), I("m", inertance="m")],
+                  [Bond("v", "j", "b1"), Bond("j", "m", "b2")], parameters=dict(A=0.2, w=3.0, m=2.0))
+    eq = derive(g)
+    assert eq.states == () and eq.dependent == ("m",)
+    A, w, m, t = (S(n) for n in ("A", "w", "m", "t"))
+    assert _same(eq.bond_expressions[S("e_b2")], m * A * w * sp.cos(w * t))
+
+
+def test_nonlinear_inertia_is_inverted_for_derivative_causality():
+    g = graphs.rigid_pair()
+    els = [I("m2", flow="p/m2") if e.name == "m2" else e for e in g.elements]
+    eq = derive(BondGraph(els, g.bonds, (), g.parameters))
+    F, m1, n, m2, c, p1 = (S(x) for x in ("F", "m1", "n", "m2", "c", "p_m1"))
+    assert _same(eq.rhs[0], (F * m1 - n**2 * c * p1) / (m1 + n**2 * m2))
+
+
+def test_modulated_gyrator():
+    from hymac.bondgraph import MGY, Bond, One, Se, Signal
+
+    # a motor whose torque constant weakens with speed: K(w) = K0 / (1 + a w^2)
+    g = BondGraph([Se("V", "V"), One("i"), R("Ra", resistance="Ra"), I("La", inertance="La"),
+                   MGY("k", modulus="K0/(1 + a*w**2)"), One("w_j"), I("J", inertance="J")],
+                  [Bond("V", "i"), Bond("i", "Ra"), Bond("i", "La"), Bond("i", "k"), Bond("k", "w_j"),
+                   Bond("w_j", "J")],
+                  [Signal("w", "flow", of="w_j")],
+                  parameters=dict(V=1.0, Ra=1.0, La=0.1, K0=0.5, a=0.01, J=0.02))
+    eq = derive(g)
+    V, Ra, La, K0, a, J, pL, pJ = (S(n) for n in ("V", "Ra", "La", "K0", "a", "J", "p_La", "p_J"))
+    K = K0 / (1 + a * (pJ / J) ** 2)
+    assert _same(eq.rhs[0], V - Ra * pL / La - K * pJ / J)
+    assert _same(eq.rhs[1], K * pL / La)
+
+
+def test_numeric_rhs_is_fast():
+    import time
+
+    model = numeric(derive(hybrid_graph()))
+    x = np.array([0.01, 1.0, 0.0, 0.002, 0.1, 0.5])
+    model.rhs(0.0, x)
+    n = 2000
+    t0 = time.perf_counter()
+    for _ in range(n):
+        model.rhs(0.0, x)
+    per_call = (time.perf_counter() - t0) / n
+    assert per_call < 2e-4, per_call  # lambdified and CSE'd: tens of microseconds

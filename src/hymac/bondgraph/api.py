@@ -281,7 +281,8 @@ def _generic(job: _Job, g: BondGraph, t_end: float, samples: int) -> None:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add the options of ``hymac bondgraph`` to ``parser``."""
+    """Add the options of ``hymac bondgraph`` to ``parser`` (an ``argparse.ArgumentParser``):
+    ``--model``, ``--out``, ``--t-end``, ``--samples``, ``--quiet``."""
     parser.add_argument("--model", default="hybrid",
                         help="hybrid | hybrid-simplified | path/to/graph.toml (default: hybrid)")
     parser.add_argument("--out", type=Path, default=Path("hymac-out/bondgraph"), help="output folder")
@@ -291,8 +292,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def main_from_args(args: argparse.Namespace) -> int:
-    """Run the job from parsed arguments; print a short report.  Returns the exit status
-    (0 ok, 2 bad input)."""
+    """Run the job from parsed arguments and print a short report.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        As parsed with the options of :func:`add_arguments`.
+
+    Returns
+    -------
+    int
+        Exit status: 0 ok, 2 bad input (the message is printed to stderr).
+    """
     import sys
 
     progress = None if getattr(args, "quiet", False) else (lambda m: print(f"[bondgraph] {m}", file=sys.stderr))

@@ -53,7 +53,15 @@ class CrossCheck:
 
 
 def hybrid_physical(sim: SimulationResult, rig: HybridRig) -> dict[str, np.ndarray]:
-    """Physical quantities (``QUANTITIES``) from the states of the hybrid bond graph."""
+    """Physical quantities (``QUANTITIES``) from the states of the hybrid bond graph.
+
+    Parameters
+    ----------
+    sim : SimulationResult
+        A simulation of :func:`hymac.bondgraph.models.hybrid_graph` of ``rig``.
+    rig : HybridRig
+        Its parameters (J1, J_s, L1, L2 convert momenta to speeds and currents).
+    """
     return {
         "theta2": sim.state("theta2"),
         "theta3": sim.state("theta3"),
@@ -105,6 +113,15 @@ def compare_with_production(check: CrossCheck, rig: HybridRig | None = None, *,
     The production right-hand side :func:`hymac.simulation.model.rhs` (with the slider-crank
     inertia kernel of :mod:`hymac.linkage`) is integrated here with ``solve_ivp`` on the
     same grid and with the same command θc(t) as the bond graph.
+
+    Parameters
+    ----------
+    check : CrossCheck
+        The bond graph run (its grid and response are reused).
+    rig : HybridRig, optional
+        The rig of ``check``.
+    rtol, atol, method
+        Integrator settings of ``solve_ivp`` for the production model.
 
     Returns
     -------

@@ -29,8 +29,14 @@ _UNIT = 0.62  # inches per layout unit
 
 
 def auto_layout(graph: BondGraph) -> dict[str, tuple[float, float]]:
-    """Positions for every element and signal: the given ``pos`` where set, else a
-    layered layout (breadth-first from the sources along the bonds)."""
+    """Positions for every element and signal of ``graph``: the given ``pos`` where set,
+    else a layered layout (breadth-first from the sources along the bonds).
+
+    Returns
+    -------
+    dict
+        Element name or ``"signal:<name>"`` -> (x, y) [layout units].
+    """
     pos: dict[str, tuple[float, float]] = {e.name: e.pos for e in graph.elements if e.pos is not None}
     nbr: dict[str, list[str]] = defaultdict(list)
     for b in graph.bonds:
@@ -253,7 +259,19 @@ def _route(p0, p1, boxes, skip):
 
 def draw_word_graph(graph: BondGraph, *, ax=None, title: str | None = None):
     """Draw the word bond graph (section 8.3.1, Fig. 8.1): one boxed word per component,
-    power bonds with half-arrows, signal bonds as full arrows."""
+    power bonds with half-arrows, signal bonds as full arrows.
+
+    Parameters
+    ----------
+    graph : BondGraph
+        Components are the elements' ``group`` (and grouped expression signals).
+    ax : matplotlib Axes, optional
+    title : str, optional
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     from matplotlib.patches import FancyArrowPatch
 
     wg = graph.word_graph()
@@ -290,7 +308,10 @@ def draw_word_graph(graph: BondGraph, *, ax=None, title: str | None = None):
 
 
 def save_figure(fig, stem: Path) -> tuple[Path, Path]:
-    """Write ``stem``.svg and ``stem``.png (150 dpi) and close the figure."""
+    """Write the figure ``fig`` as ``stem``.svg and ``stem``.png (150 dpi) and close it.
+
+    Each file is written under a temporary name and renamed into place.
+    """
     import matplotlib.pyplot as plt
 
     import os
@@ -320,6 +341,13 @@ def plot_responses(t, series: dict, reference: dict | None = None, *, units: dic
     series, reference : dict of str -> array
     units : dict of str -> str, optional
         Unit text per quantity, e.g. ``{"omega1": "rad/s"}``.
+    title : str, optional
+    reference_name : str
+        Legend entry of the reference curves.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     import matplotlib.pyplot as plt
 

@@ -48,7 +48,8 @@ _RESERVED = set(_GLOBALS) | {"t"}
 
 
 def check_name(field: str, name: object) -> str:
-    """Return ``name`` if it can name an element, bond, signal or parameter.
+    """Return ``name`` if it can name an element, bond, signal or parameter; ``field`` is
+    the name of the field checked, used in the error message.
 
     Names become sympy symbols and Python identifiers in generated code, so they must be
     identifiers, not Python keywords and not one of the function names of the expression

@@ -32,7 +32,8 @@ __all__ = ["slider_derivatives", "lagrange_rhs", "simulate_lagrange", "command_f
 
 def slider_derivatives(theta: np.ndarray | float, r: float, l: float) -> tuple[np.ndarray, np.ndarray]:
     """x'(θ) and x''(θ) of the in-line slider-crank x = r + l - r cos θ - S,
-    S = sqrt(l² - r² sin² θ) [m/rad, m/rad²].
+    S = sqrt(l² - r² sin² θ) [m/rad, m/rad²], at crank angles ``theta`` [rad] for crank
+    radius ``r`` [m] and rod length ``l`` [m].
 
     x'  = r sin θ + r² sin θ cos θ / S
     x'' = r cos θ + r² cos 2θ / S + r⁴ sin² θ cos² θ / S³
@@ -46,14 +47,14 @@ def slider_derivatives(theta: np.ndarray | float, r: float, l: float) -> tuple[n
 
 
 def command_functions(rig: HybridRig) -> tuple[Callable[[float], float], Callable[[float], float]]:
-    """θc(t) [rad] and θ̇c(t) [rad/s] from the rig's command expression."""
+    """θc(t) [rad] and θ̇c(t) [rad/s] from the command expression of ``rig``."""
     t = sp.Symbol("t", real=True)
     expr = sp.sympify(rig.command, locals={"t": t})
     return sp.lambdify(t, expr, "math"), sp.lambdify(t, sp.diff(expr, t), "math")
 
 
 def lagrange_rhs(rig: HybridRig) -> Callable[[float, np.ndarray], np.ndarray]:
-    """The right-hand side ``f(t, y)`` of the Lagrange model (module docstring)."""
+    """The right-hand side ``f(t, y)`` of the Lagrange model of ``rig`` (module docstring)."""
     k = np.array(rig.k)
     kk = np.outer(k, k)
     D = np.diag([rig.J_m + rig.J_a * rig.g**2, rig.J_s])
@@ -81,7 +82,10 @@ def lagrange_rhs(rig: HybridRig) -> Callable[[float, np.ndarray], np.ndarray]:
 
 def simulate_lagrange(rig: HybridRig, t_eval: np.ndarray, *, rtol: float = 1e-10,
                       atol: float = 1e-12, method: str = "Radau") -> np.ndarray:
-    """Integrate the Lagrange model from rest; returns ``y`` at ``t_eval`` (6 x n)."""
+    """Integrate the Lagrange model of ``rig`` from rest; returns ``y`` at ``t_eval`` (6 x n).
+
+    ``rtol``, ``atol`` and ``method`` are passed to ``scipy.integrate.solve_ivp``.
+    """
     t_eval = np.asarray(t_eval, dtype=float)
     sol = solve_ivp(lagrange_rhs(rig), (0.0, float(t_eval[-1])), np.zeros(6), method=method,
                     t_eval=t_eval, rtol=rtol, atol=atol)

@@ -111,9 +111,11 @@ def linearize(graph: BondGraph, inputs: Sequence[str] | None = None,
 
 def to_statespace(graph: BondGraph, inputs: Sequence[str] | None = None,
                   outputs: Sequence[str] | None = None):
-    """The linear bond graph as a python-control ``StateSpace`` (see :func:`linearize`).
+    """The linear bond graph as a python-control ``StateSpace``.
 
-    Requires the optional package ``control``.
+    ``graph``, ``inputs`` and ``outputs`` are as for :func:`linearize`; the input, output
+    and state labels of the ``StateSpace`` are the source names, the output names and the
+    state names.  Requires the optional package ``control`` (imported here only).
     """
     try:
         import control

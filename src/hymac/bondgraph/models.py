@@ -152,7 +152,8 @@ class HybridRig:
 
 def slider_crank_ratio(theta: sp.Expr, r: sp.Expr, l: sp.Expr) -> sp.Expr:
     """dx/dθ of the lumped in-line slider-crank, x = r + l - r cos θ - sqrt(l² - r² sin² θ)
-    (eq. (A.3.8)-(A.3.9) with y = 0) [m/rad]."""
+    (eq. (A.3.8)-(A.3.9) with y = 0) [m/rad], as a sympy expression of the crank angle
+    ``theta`` [rad], the crank radius ``r`` [m] and the rod length ``l`` [m]."""
     return r * sp.sin(theta) + r**2 * sp.sin(theta) * sp.cos(theta) / sp.sqrt(l**2 - r**2 * sp.sin(theta) ** 2)
 
 
@@ -219,7 +220,8 @@ def _emf_mismatch(prefix: str, Ke: float, Kt: float, y: float, group: str, signa
 
 
 def hybrid_graph(rig: HybridRig | None = None) -> BondGraph:
-    """The full nonlinear bond graph of the hybrid arrangement (module docstring, (b)).
+    """The full nonlinear bond graph of the hybrid arrangement (module docstring, (b)) for
+    the parameters ``rig`` (default: the thesis rig).
 
     States: p_L1, p_J1 (constant-speed motor), p_L2, p_J2 (servo), θ2 and θ3 (integrating
     signals); the crank inertia ``Jc`` and the slider mass ``mb`` are in derivative
@@ -288,7 +290,8 @@ def _load(prefix: str, n_name: str, label: str, y: float) -> tuple[list, list]:
 
 
 def constant_speed_motor_graph(rig: HybridRig | None = None) -> BondGraph:
-    """Fig. 8.2: constant-speed motor with belt and differential as one TF, eq. (8.2)-(8.14).
+    """Fig. 8.2: constant-speed motor with belt and differential as one TF, eq. (8.2)-(8.14),
+    for the parameters ``rig``.
 
     ``J1`` lumps J_m + J_a g² and the mean crank inertia (over a revolution) reflected
     through (1-ρ)g, the thesis' "equivalent inertia ... of the mechanism"; ``T3`` is the
@@ -305,7 +308,8 @@ def constant_speed_motor_graph(rig: HybridRig | None = None) -> BondGraph:
 
 
 def servo_motor_graph(rig: HybridRig | None = None) -> BondGraph:
-    """Fig. 8.3: servo motor with PD control on an activated bond, eqs. (8.15)-(8.18).
+    """Fig. 8.3: servo motor with PD control on an activated bond, eqs. (8.15)-(8.18), for
+    the parameters ``rig``.
 
     ``J2`` lumps J_s and the mean crank inertia reflected through ρ.  K2 = Kt2 (the
     simplified graph takes Ke2 = Kt2).
@@ -322,7 +326,7 @@ def servo_motor_graph(rig: HybridRig | None = None) -> BondGraph:
 
 def two_input_graph(rig: HybridRig | None = None) -> BondGraph:
     """Figs. 8.4-8.5: both motors into one 1-junction θ̇3 through MTFs whose moduli are
-    the velocity ratios θ̇3/θ̇1 and θ̇3/θ̇2 of eq. (8.19).
+    the velocity ratios θ̇3/θ̇1 and θ̇3/θ̇2 of eq. (8.19), for the parameters ``rig``.
 
     This is the thesis' two-input form, kept as drawn.  Causality analysis shows its
     defect: the second motor inertia is forced into derivative causality and its flow is

@@ -19,7 +19,8 @@ def _d(x: sp.Symbol) -> str:
 
 
 def causality_text(eq: StateEquations) -> str:
-    """Summary of the causal analysis: states, dependent storage, conflicts, loops."""
+    """Summary of the causal analysis behind the equations ``eq``: integral and derivative
+    storage, arbitrary choices, conflicts and algebraic loops."""
     c = eq.causality
     lines = [f"# causal analysis of bond graph '{eq.graph.name}' (thesis section 8.5)",
              f"integral causality   : {', '.join(c.integral) or '-'}",
@@ -57,7 +58,7 @@ def _short(expr: sp.Expr, rep: dict) -> sp.Expr:
 
 
 def equations_text(eq: StateEquations) -> str:
-    """The state equations as plain text, with the meaning of each state and the
+    """The state equations ``eq`` as plain text, with the meaning of each state and the
     parameter values.  Non-trivial MTF/MGY moduli are named ``mu_<element>``."""
     rep, defs = _moduli(eq)
     out = [causality_text(eq), "", "# states"]
@@ -89,7 +90,7 @@ def equations_text(eq: StateEquations) -> str:
 
 
 def equations_latex(eq: StateEquations) -> str:
-    """The state equations as a LaTeX ``align*`` environment (a standalone snippet)."""
+    """The state equations ``eq`` as a LaTeX ``align*`` environment (a standalone snippet)."""
     rep, defs = _moduli(eq)
     names = {}
     for k, _ in defs:

@@ -70,7 +70,7 @@ _SIGNAL_KEYS = {"name", "kind", "of", "expr", "initial", "label", "pos", "group"
 
 
 def loads(text: str) -> BondGraph:
-    """Parse the TOML text of a bond graph.
+    """Parse ``text``, the TOML form of a bond graph.
 
     Raises
     ------
@@ -130,7 +130,7 @@ def loads(text: str) -> BondGraph:
 
 
 def load(path: str | Path) -> BondGraph:
-    """Read a bond graph from a TOML file (see the module docstring for the schema)."""
+    """Read a bond graph from the TOML file at ``path`` (schema: the module docstring)."""
     p = Path(path)
     try:
         text = p.read_text(encoding="utf-8")
@@ -172,7 +172,7 @@ def _expr(e: sp.Expr) -> str:
 
 
 def dumps(graph: BondGraph) -> str:
-    """The TOML text of ``graph``; ``loads(dumps(g)) == g``."""
+    """The TOML text of ``graph``; ``loads(dumps(g)) == g`` (floats are written exactly)."""
     out = ["[graph]", f"name = {_q(graph.name)}", f"description = {_q(graph.description)}", ""]
     if graph.parameters:
         out.append("[parameters]")
