@@ -96,7 +96,8 @@ def quintic_coefficients(x1, v1, a1, x2, v2, a2, h, name: str = "quintic"):
         arrays = np.broadcast_arrays(*arrays)
     except ValueError:
         raise InputError(name, tuple(a.shape for a in arrays),
-                         "the shapes of x1, v1, a1, x2, v2, a2 and h must broadcast together") from None
+                         "the shapes of x1, v1, a1, x2, v2, a2 and h must broadcast "
+                         "together") from None
     for label, arr in zip(labels, arrays):
         require(f"{name}.{label}", arr, np.isfinite(arr), "must be finite")
     x1, v1, a1, x2, v2, a2, h = arrays
@@ -110,7 +111,8 @@ def quintic_coefficients(x1, v1, a1, x2, v2, a2, h, name: str = "quintic"):
         c[..., 1] = v1
         c[..., 2] = 0.5 * a1
         c[..., 3] = (20.0 * dx - (12.0 * v1 + 8.0 * v2) * h + (a2 - 3.0 * a1) * h2) / (2.0 * h3)
-        c[..., 4] = (-30.0 * dx + (16.0 * v1 + 14.0 * v2) * h + (3.0 * a1 - 2.0 * a2) * h2) / (2.0 * h3 * h)
+        c[..., 4] = ((-30.0 * dx + (16.0 * v1 + 14.0 * v2) * h + (3.0 * a1 - 2.0 * a2) * h2)
+                     / (2.0 * h3 * h))
         c[..., 5] = (12.0 * dx - 6.0 * (v1 + v2) * h + (a2 - a1) * h2) / (2.0 * h3 * h2)
     require(f"{name}.h", h, np.isfinite(c).all(axis=-1),
             "segment too short for its end conditions: the coefficients overflow")

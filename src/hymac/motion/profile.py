@@ -110,7 +110,8 @@ class MotionProfile:
         for i, s in enumerate(segs):
             if not isinstance(s, SegmentBase):
                 raise InputError(f"{seg_field}[{i}]", s,
-                                 "must be a PolynomialSegment, CamSegment, Dwell or ConstantVelocity")
+                                 "must be a PolynomialSegment, CamSegment, Dwell or "
+                                 "ConstantVelocity")
             if i and s.t0 != segs[i - 1].t1:
                 raise InputError(f"{seg_field}[{i}].t0", s.t0,
                                  f"must equal {seg_field}[{i - 1}].t1 = {segs[i - 1].t1:g} s "
@@ -170,10 +171,12 @@ class MotionProfile:
         segs = []
         for i in range(len(k) - 1):
             h = k[i + 1, 0] - k[i, 0]
-            cons = [(0.0, o, k[i, 1 + o]) for o in range(4)] + [(h, o, k[i + 1, 1 + o]) for o in range(4)]
+            cons = ([(0.0, o, k[i, 1 + o]) for o in range(4)]
+                    + [(h, o, k[i + 1, 1 + o]) for o in range(4)])
+            seg_name = f"{name} segment {i}"
             segs.append(PolynomialSegment(k[i, 0], k[i + 1, 0],
-                                          polynomial_coefficients(cons, h, name=f"{name} segment {i}"),
-                                          name=f"{name} segment {i}"))
+                                          polynomial_coefficients(cons, h, name=seg_name),
+                                          name=seg_name))
         return cls(segs, period, name=_profile_name(name))
 
     # -- evaluation ----------------------------------------------------------------
