@@ -73,3 +73,4 @@ def test_motion_command(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "motion rdr" in out and "comes to rest at the top" in out and "x in [0, 120] mm" in out
     assert (tmp_path / "rdr-motion.csv").exists()
+    assert (tmp_path / "figures" / "rdr-motion.png").stat().st_size > 5000

@@ -107,6 +107,11 @@ def _cmd_motion(args) -> int:
         path = write_csv(out / f"{name}-motion.csv",
                          {"t_s": s.t, "x_m": s.x, "v_m_s": s.v, "a_m_s2": s.a, "jerk_m_s3": s.j})
         say(f"wrote {path}")
+        if not args.no_figures:
+            from hymac.report import figures as F
+            fig = F.profile_figure(prof, F.MOTION_TITLES.get(name, name), rig.linkage.stroke)
+            for p in F.save(fig, out / "figures", f"{name}-motion"):
+                say(f"wrote {p}")
     return 0
 
 
@@ -157,6 +162,7 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--motion", default="all", metavar="NAME[,NAME]")
     m.add_argument("--points", type=int, default=360, metavar="N")
     m.add_argument("--out", type=Path, default=Path("hymac-out"), metavar="DIR")
+    m.add_argument("--no-figures", action="store_true", help="write the CSV only")
     m.add_argument("-q", "--quiet", action="store_true")
     m.set_defaults(func=_cmd_motion)
     return p

@@ -161,3 +161,17 @@ def test_the_cure_removes_the_singularity_and_cuts_the_servo_torque(result):
     assert peak(fine) == pytest.approx(peak(m), rel=0.02)
     thesis_peak = np.max(np.abs(result.motions["rdr"].arrangements["hybrid"].servo.torque))
     assert peak(m) < 0.5 * thesis_peak
+
+
+def test_differential_losses_cost_the_motors_energy(rig):
+    # eta < 1 (basic efficiency, casing held): the loss P_c + P_s + P_3 is never negative,
+    # and over a cycle the motors deliver exactly the energy lost (periodic, no load)
+    from dataclasses import replace
+    lossy = replace(rig, differential=replace(rig.differential, efficiency=0.9))
+    m = analyse_motion(lossy, lossy.motions["rr"], arrangements=["hybrid"], points=3600)
+    h = m.arrangements["hybrid"]
+    loss = h.differential_loss
+    assert np.all(loss >= -1e-12) and loss.max() > 0
+    dt = m.period / len(m.t)
+    delivered = sum(r.energy_motoring - r.energy_regenerating for r in (h.servo, h.constant_speed_motor))
+    assert delivered == pytest.approx(np.sum(loss) * dt, rel=2e-3)

@@ -17,7 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-__all__ = ["designed_motion", "crank_motion", "crank_torque", "separate_inputs",
+__all__ = ["designed_motion", "profile_figure", "crank_motion", "crank_torque", "separate_inputs",
            "servo_requirements", "torque_speed", "torques_and_powers", "comparison",
            "step_study", "save", "ARRANGEMENT_STYLE", "MOTION_TITLES"]
 
@@ -71,6 +71,29 @@ def designed_motion(m):
         _knots(ax, m)
     axes[-1].set_xlabel("time [ms]")
     fig.suptitle(f"Designed slider motion ({_title(m)}), period {m.period * 1e3:g} ms")
+    fig.tight_layout()
+    return fig
+
+
+def profile_figure(profile, title: str, stroke: float | None = None, points: int = 720):
+    """Displacement, velocity, acceleration and jerk of a motion profile over one period,
+    knots marked — for ``hymac motion`` (a design not yet analysed on a linkage)."""
+    t = profile.knot_times[0] + np.arange(points + 1) * profile.period / points
+    s = profile.evaluate(t)
+    fig, axes = plt.subplots(4, 1, figsize=(7, 8), sharex=True)
+    for ax, y, lab in zip(axes, (s.x * 1e3, s.v, s.a, s.j),
+                          ("displacement x [mm]", "velocity [m/s]", "acceleration [m/s²]",
+                           "jerk [m/s³]")):
+        ax.plot(t * 1e3, y, "k")
+        ax.set_ylabel(lab)
+        for tk in profile.knot_times:
+            ax.axvline(tk * 1e3, color="0.6", lw=0.6, ls=(0, (2, 3)))
+    if stroke:
+        axes[0].axhline(stroke * 1e3, color="#d62728", lw=0.8, ls="--", label="stroke limits")
+        axes[0].axhline(0.0, color="#d62728", lw=0.8, ls="--")
+        axes[0].legend(loc="upper right")
+    axes[-1].set_xlabel("time [ms]")
+    fig.suptitle(f"Designed slider motion {title}, period {profile.period * 1e3:g} ms")
     fig.tight_layout()
     return fig
 
