@@ -1,0 +1,74 @@
+"""CLI glue of the studies: ``hymac size``, ``hymac sweep STUDY.toml`` and
+``hymac optimise STUDY.toml``.  Each ``add_*_arguments(parser)`` fills an argparse
+(sub)parser and each ``main_*(args)`` runs the public API and returns the exit code
+(0 success, 2 bad input: the message names the field, value and constraint)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from hymac.errors import InputError
+
+__all__ = ["add_size_arguments", "add_sweep_arguments", "add_optimise_arguments",
+           "main_size", "main_sweep", "main_optimise"]
+
+
+def _fail(exc: InputError) -> int:
+    print(f"hymac: error: {exc}", file=sys.stderr)
+    return 2
+
+
+# ------------------------------------------------------------------------------ size
+def add_size_arguments(parser) -> None:
+    """``[CONFIG.toml] [--motion rr|rdr|rrd|all] [--catalogue FILE] [--out DIR]`` and the
+    sizing rules."""
+    parser.add_argument("config", nargs="?", default=None,
+                        help="rig TOML (default: the bundled thesis rig)")
+    parser.add_argument("--motion", default="all", help="motion key, comma list or 'all'")
+    parser.add_argument("--catalogue", default=None,
+                        help="motor catalogue .toml or .csv (default: the bundled example)")
+    parser.add_argument("--out", default="hymac-size", help="output directory")
+    parser.add_argument("--torque-margin", type=float, default=0.25,
+                        help="required peak-torque headroom (default 0.25)")
+    parser.add_argument("--max-inertia-ratio", type=float, default=10.0,
+                        help="largest load-to-rotor inertia ratio of a servo (default 10)")
+    parser.add_argument("--order", default="rated_power",
+                        help="what 'smallest' means: rated_power, rated_torque, price, inertia")
+    parser.add_argument("--capacitor-energy", type=float, default=0.0,
+                        help="energy per cycle the dc bus absorbs without a resistor [J]")
+    parser.add_argument("--no-figures", action="store_true")
+
+
+def main_size(args) -> int:
+    """Run ``hymac size``; prints the chosen motors per motion and arrangement."""
+    from hymac.config import load_rig
+    from hymac.drives.catalogue import load_catalogue
+    from hymac.studies.outputs import write_sizing
+    from hymac.studies.size_rig import size_rig
+    from hymac.studies.sizing import SizingRules
+
+    try:
+        rig = load_rig(args.config)
+        cat = load_catalogue(args.catalogue)
+        rules = SizingRules(torque_margin=args.torque_margin,
+                            max_inertia_ratio=args.max_inertia_ratio, order=args.order,
+                            capacitor_energy=args.capacitor_energy)
+        motions = None if args.motion in (None, "all") else \
+            [m.strip() for m in args.motion.split(",") if m.strip()]
+        result = size_rig(rig, cat, motions, rules)
+        written = write_sizing(result, Path(args.out), figures=not args.no_figures)
+    except InputError as exc:
+        return _fail(exc)
+    for name, ms in result.motions.items():
+        for role, table in (("servo", ms.servo), ("constant-speed motor", ms.constant_speed_motor)):
+            for arr, sel in table.items():
+                pick = sel.chosen.motor.name if sel.chosen else "NONE passes"
+                print(f"{name:5} {arr:13} {role:21} {pick}")
+        v = ms.verdict.get("hybrid_vs_programmable")
+        if v:
+            print(f"{name:5} verdict: servo peak power hybrid/programmable = "
+                  f"{v['peak_power_ratio']:.3g} ({v['requirement']}; thesis 9.2: "
+                  f"{v['thesis_9_2']}); {v['rating']}")
+    print(f"results: {written['report'].parent}")
+    return 0

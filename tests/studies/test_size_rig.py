@@ -1,0 +1,67 @@
+"""Sizing of the thesis rig: the chosen motors pass, nothing smaller does, the verdict
+follows thesis 9.2, and ``hymac size`` writes its outputs."""
+
+import argparse
+import json
+
+import pytest
+
+from hymac.config import load_rig
+from hymac.drives.catalogue import load_catalogue
+from hymac.studies.command import add_size_arguments, main_size
+from hymac.studies.size_rig import size_rig
+
+
+@pytest.fixture(scope="module")
+def result():
+    return size_rig(load_rig(), load_catalogue())   # 360 points: the dwell peaks depend on it
+
+
+def test_chosen_motor_is_the_smallest_that_passes(result):
+    for ms in result.motions.values():
+        for table in (ms.servo, ms.constant_speed_motor):
+            for sel in table.values():
+                if sel.chosen is None:
+                    assert not any(c.passed for c in sel.candidates)
+                    continue
+                k = sel.candidates.index(sel.chosen)
+                assert sel.chosen.passed and not any(c.passed for c in sel.candidates[:k])
+                assert all(c.passed for c in sel.chosen.checks.values())
+
+
+def test_verdict_follows_thesis_9_2(result):
+    # 9.2 table: hybrid servo requirement reduced for R-R, doubled for R-D-R, increased for R-R-D
+    v = {k: m.verdict["hybrid_vs_programmable"] for k, m in result.motions.items()}
+    assert v["rr"]["peak_power_ratio"] < 1.0 and v["rr"]["requirement"] == "reduced"
+    assert v["rdr"]["peak_power_ratio"] > 1.5
+    assert v["rrd"]["peak_power_ratio"] > 1.1
+    # 9.2(iii): the reversed configuration multiplies the servo requirement
+    for m in result.motions.values():
+        assert m.verdict["reversed_vs_hybrid"]["servo_peak_power_ratio"] > 5.0
+    c = result.motions["rr"].verdict["constant_speed_motor_supplies"]
+    assert c["speed_rad_s"] == pytest.approx(150.6, abs=0.1)     # rig README: 150.6 rad/s
+
+
+def test_servo_torque_uses_the_candidates_rotor(result):
+    sel = result.motions["rr"].servo["programmable"]
+    rig_js = load_rig().servo_motor.inertia
+    for cand in sel.candidates:
+        acc = cand.duty.acceleration
+        base = result.motions["rr"].analysis.arrangements["programmable"].servo.torque
+        assert cand.duty.torque == pytest.approx(base + (cand.motor.inertia - rig_js) * acc)
+
+
+def test_size_command_writes_summary_and_report(tmp_path, capsys):
+    p = argparse.ArgumentParser()
+    add_size_arguments(p)
+    code = main_size(p.parse_args(["--motion", "rr", "--out", str(tmp_path), "--no-figures"]))
+    assert code == 0
+    s = json.loads((tmp_path / "summary.json").read_text())
+    hyb = s["motions"]["rr"]["arrangements"]["hybrid"]["servo"]
+    assert hyb["passed"] and set(hyb["checks"]) == {"peak_torque", "rms_torque", "max_speed",
+                                                    "inertia_ratio", "envelope"}
+    assert all("margin" in c for c in hyb["checks"].values())
+    assert (tmp_path / "report.html").read_text().count("<section>") >= 2
+    assert "rr" in capsys.readouterr().out
+    bad = main_size(p.parse_args(["--motion", "zz", "--out", str(tmp_path)]))
+    assert bad == 2
