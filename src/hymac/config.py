@@ -24,7 +24,7 @@ from hymac.linkage import LinkInertia, LumpedInertia, SliderCrank
 from hymac.motion import CAM_LAWS, CamSegment, ConstantVelocity, Dwell, MotionProfile
 from hymac.units import RPM, to_si
 
-__all__ = ["Gains", "Controller", "MotionSpec", "Rig", "load_rig", "parse_rig",
+__all__ = ["Gains", "Controller", "MotionSpec", "ProcessLoad", "Rig", "load_rig", "parse_rig",
            "parse_motions", "THESIS_RIG"]
 
 THESIS_RIG = "thesis-rig.toml"
@@ -75,6 +75,36 @@ class MotionSpec:
     profile: MotionProfile
     numerical_step: float | None = None
     constant_speed: float | None = None
+    load: "ProcessLoad | None" = None
+
+
+@dataclass(frozen=True)
+class ProcessLoad:
+    """A process force on the slider (a press, cutting or pushing load), resisting the
+    slider's motion over a part of the stroke.
+
+    The force magnitude is interpolated linearly in ``position`` -> ``force`` (zero outside
+    the table) and acts against the slider velocity on the strokes named by ``stroke``.
+
+    Attributes
+    ----------
+    position : tuple of float
+        Slider positions, strictly increasing. [m]
+    force : tuple of float
+        Force magnitudes there, >= 0. [N]
+    stroke : str
+        ``"rise"`` (v > 0), ``"return"`` (v < 0) or ``"both"``.
+    """
+
+    position: tuple
+    force: tuple
+    stroke: str = "rise"
+
+    def __call__(self, t, x, v):
+        """Force on the slider along +x at the samples. [N]"""
+        f = np.interp(x, self.position, self.force, left=0.0, right=0.0)
+        active = {"rise": v > 0, "return": v < 0, "both": v != 0}[self.stroke]
+        return np.where(active, -np.sign(v) * f, 0.0)
 
 
 @dataclass(frozen=True)
@@ -289,6 +319,31 @@ def _segments(sec: _Section, period: float | None) -> MotionProfile:
     return MotionProfile(tuple(segs), period)
 
 
+def _load(sec: _Section) -> ProcessLoad:
+    """``load = {position = [...], force = [...], stroke = "rise"}`` (see :class:`ProcessLoad`)."""
+    pos, force = sec.raw("position"), sec.raw("force")
+    for key, arr in (("position", pos), ("force", force)):
+        if not isinstance(arr, list) or len(arr) < 2:
+            raise InputError(sec.name(key), arr, "must be a list of at least 2 values")
+    if len(pos) != len(force):
+        raise InputError(sec.name("force"), force, f"must have as many values as position ({len(pos)})")
+    p = [to_si(f"{sec.name('position')}[{i}]", v, "length") for i, v in enumerate(pos)]
+    f = [to_si(f"{sec.name('force')}[{i}]", v, "force") for i, v in enumerate(force)]
+    for i in range(1, len(p)):
+        if p[i] <= p[i - 1]:
+            raise InputError(f"{sec.name('position')}[{i}]", p[i],
+                             f"positions must increase (previous {p[i - 1]:g} m)")
+    for i, v in enumerate(f):
+        if v < 0:
+            raise InputError(f"{sec.name('force')}[{i}]", v,
+                             "must be >= 0 N (a magnitude; the load always resists the motion)")
+    stroke = sec.raw("stroke", "rise")
+    if stroke not in ("rise", "return", "both"):
+        raise InputError(sec.name("stroke"), stroke, "must be 'rise', 'return' or 'both'")
+    sec.finish()
+    return ProcessLoad(tuple(p), tuple(f), stroke)
+
+
 def _motion(sec: _Section, key: str) -> MotionSpec:
     period = sec.quantity("period", "time", None)
     if sec.has("segments"):
@@ -303,7 +358,8 @@ def _motion(sec: _Section, key: str) -> MotionSpec:
         profile = builder(knots, period=period, name=sec.name("knots"))
     spec = MotionSpec(name=key, profile=profile,
                       numerical_step=sec.quantity("numerical_step", "time", None),
-                      constant_speed=sec.quantity("constant_speed", "angular_speed", None))
+                      constant_speed=sec.quantity("constant_speed", "angular_speed", None),
+                      load=_load(sec.sub("load")) if sec.has("load") else None)
     if spec.numerical_step is not None and not 0 < spec.numerical_step < profile.period:
         raise InputError(sec.name("numerical_step"), spec.numerical_step,
                          f"must lie in (0, period = {profile.period:g} s)")

@@ -175,3 +175,35 @@ def test_differential_losses_cost_the_motors_energy(rig):
     dt = m.period / len(m.t)
     delivered = sum(r.energy_motoring - r.energy_regenerating for r in (h.servo, h.constant_speed_motor))
     assert delivered == pytest.approx(np.sum(loss) * dt, rel=2e-3)
+
+
+def test_process_load_work_is_supplied_by_the_motors():
+    # examples/dwell-cure.toml [motions.press]: the net motor energy per cycle equals the
+    # work done against the press force (no losses, periodic motion)
+    from pathlib import Path
+    rig = load_rig(Path(__file__).parents[2] / "examples" / "dwell-cure.toml")
+    spec = rig.motions["press"]
+    m = analyse_motion(rig, spec, arrangements=["hybrid", "programmable"], points=3600)
+    work = -np.sum(spec.load(m.t, m.x, m.v) * m.v) * m.period / len(m.t)
+    assert work > 1.0                                   # J per cycle
+    h = m.arrangements["hybrid"]
+    net = sum(r.energy_motoring - r.energy_regenerating for r in (h.servo, h.constant_speed_motor))
+    assert net == pytest.approx(work, rel=2e-3)
+    p = m.arrangements["programmable"].servo
+    assert p.energy_motoring - p.energy_regenerating == pytest.approx(work, rel=2e-3)
+    free = analyse_motion(rig, rig.motions["rdr_septic"], arrangements=["hybrid"], points=3600)
+    assert np.max(m.crank_torque) > np.max(free.crank_torque) + 5.0   # 800 N on the crank
+
+
+def test_bad_process_load_fields():
+    import tomllib
+    from importlib import resources
+    from hymac.config import parse_rig
+    data = tomllib.loads(resources.files("hymac.data").joinpath("thesis-rig.toml").read_text())
+    for load, field in (({"position": [0.1, 0.05], "force": [1, 2]}, "load.position\\[1\\]"),
+                        ({"position": [0.0, 0.1], "force": [1, -2]}, "load.force\\[1\\]"),
+                        ({"position": [0.0, 0.1], "force": [1]}, "load.force"),
+                        ({"position": [0.0, 0.1], "force": [1, 2], "stroke": "up"}, "load.stroke")):
+        data["motions"]["rr"]["load"] = load
+        with pytest.raises(InputError, match=f"motions.rr.{field}"):
+            parse_rig(data)

@@ -182,7 +182,8 @@ def analyse_motion(rig: Rig, spec: MotionSpec, arrangements: Sequence[str] = ARR
     method : str
         ``"analytic"`` (default) or one of the thesis' finite-difference routes (3.2.1).
     slider_force : callable or None
-        External force on the slider, ``F(t, x, v) -> N`` (positive along +x). [N]
+        External force on the slider, ``F(t, x, v) -> N`` (positive along +x); None uses
+        the motion's configured process load, if any. [N]
     step_study : bool
         Also evaluate the peaks at finer steps when the motion has a dwell singularity.
     """
@@ -196,6 +197,8 @@ def analyse_motion(rig: Rig, spec: MotionSpec, arrangements: Sequence[str] = ARR
     for a in arrangements:
         if a not in ARRANGEMENTS:
             raise InputError("arrangement", a, f"must be one of {', '.join(ARRANGEMENTS)}")
+    if slider_force is None:
+        slider_force = spec.load
     core = _crank_side(rig, spec, points, method, slider_force)
     linkage, period = rig.linkage, spec.profile.period
     warnings = list(core["warnings"])
@@ -266,9 +269,12 @@ def _crank_side(rig: Rig, spec: MotionSpec, points: int, method: str, slider_for
     w_mean = 2.0 * math.pi * revolutions / period
     theta_u = crank.theta[0] + w_mean * (t - t[0])
     Ju, dJu = linkage.effective_inertia(theta_u)
-    uniform = {"theta": theta_u[:-1], "omega": np.full(points, w_mean),
-               "x": linkage.position(theta_u[:-1]),
-               "crank_torque": (0.5 * dJu * w_mean ** 2)[:-1]}
+    x_u, ratio_u = linkage.position(theta_u), linkage.ratio(theta_u)
+    torque_u = 0.5 * dJu * w_mean ** 2
+    if slider_force is not None:       # the process load acts on the uniform motion too
+        torque_u = torque_u - np.asarray(slider_force(t, x_u, ratio_u * w_mean), float) * ratio_u
+    uniform = {"theta": theta_u[:-1], "omega": np.full(points, w_mean), "x": x_u[:-1],
+               "crank_torque": torque_u[:-1]}
     cut = slice(0, points)
     return {"t": s.t[cut], "x": s.x[cut], "v": s.v[cut], "a": s.a[cut], "j": s.j[cut],
             "theta": crank.theta[cut], "omega": crank.omega[cut], "alpha": crank.alpha[cut],
