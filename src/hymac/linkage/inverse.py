@@ -69,6 +69,8 @@ net revolution; otherwise the ends fall back to one-sided formulas.
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import numpy as np
 
 from hymac._validate import non_negative
@@ -162,10 +164,36 @@ def inverse_kinematics(crank_radius, rod_length, offset, t, x, v, a, j=None, met
     """
     if method not in METHODS:
         raise InputError("method", method, f"must be one of {', '.join(METHODS)}")
+    S = _samples(t, x, v, a, j, method)
+    geo = _geometry(crank_radius, rod_length, offset)
+    tol = _tolerances(S, geo, dead_centre_tol)
+    near = _check_feasibility(S, geo, tol)
+    events, switches, visits = _episodes(S, geo, tol, near)
+    branch, sigma = _branches(S, tol, near, switches)
+    theta, omega, alpha, singular = _rates(S, geo, tol, near, visits, branch, sigma)
+    if method != "analytic":
+        omega, alpha = _finite_difference(S.t, theta, method, periodic)
+    for nm, arr in (("theta", theta), ("omega", omega), ("alpha", alpha)):
+        if not np.isfinite(arr).all():                       # a bug guard, never expected
+            i = int(np.argmax(~np.isfinite(arr)))
+            raise SingularityError(f"crank {nm} is not finite at t = {S.t[i]:.6g} s")
+    public = [DeadCentreEvent(tk, ("outer", "inner")[d], kind, float(g), float(tl))
+              for tk, kind, d, g, tl in events]
+    return CrankMotion(t=S.t, theta=theta, omega=omega, alpha=alpha, singular=singular,
+                       dead_centres=public, revolutions=float((theta[-1] - theta[0]) / (2 * np.pi)),
+                       method=method)
+
+
+class _Bag(SimpleNamespace):
+    """Internal bundle of arrays and scalars passed between the steps below."""
+
+
+def _samples(t, x, v, a, j, method):
+    """Validated sample arrays (and the jerk, estimated from ``a`` if not given)."""
     t = finite_array("motion.t", t)
-    if t.ndim != 1 or t.size < (2 if method == "analytic" else 5):
-        raise InputError("motion.t", t.shape, "must be 1-D with at least "
-                         f"{2 if method == 'analytic' else 5} samples for method={method!r}")
+    need = 2 if method == "analytic" else 5
+    if t.ndim != 1 or t.size < need:
+        raise InputError("motion.t", t.shape, f"must be 1-D with at least {need} samples for method={method!r}")
     dt = np.diff(t)
     if not (dt > 0).all():
         k = int(np.argmin(dt > 0))
@@ -173,62 +201,73 @@ def inverse_kinematics(crank_radius, rod_length, offset, t, x, v, a, j=None, met
     n = t.size
     x, v, a = (_series(nm, val, n) for nm, val in (("x", x), ("v", v), ("a", a)))
     j = np.gradient(a, t, edge_order=2 if n >= 3 else 1) if j is None else _series("j", j, n)
+    return _Bag(t=t, x=x, v=v, a=a, j=j, dt=dt, n=n)
+
+
+def _geometry(crank_radius, rod_length, offset):
+    """Stroke and the series coefficients d2x/dth2, d3x/dth3 at [outer, inner]."""
     r, l, y = float(crank_radius), float(rod_length), float(offset)
-    hs = float(stroke(r, l, y))
-    th_dc = np.array(dead_centre_angles(r, l, y), dtype=float)      # [outer, inner]
+    th_dc = np.array(dead_centre_angles(r, l, y), dtype=float)
     _, c2, c3 = (np.asarray(c, float) for c in slider_derivatives(th_dc, r, l, y))
-    s_in = np.array([1.0, -1.0])                                     # interior direction
+    return _Bag(r=r, l=l, y=y, hs=float(stroke(r, l, y)), c2=c2, c3=c3,
+                s_in=np.array([1.0, -1.0]))                  # direction into the stroke
 
-    span = t[-1] - t[0]
-    a_scale = np.abs(a).max() or hs / span ** 2
+
+def _tolerances(S, geo, dead_centre_tol):
+    """Scales and tolerances (module docstring)."""
+    span, hs = S.t[-1] - S.t[0], geo.hs
+    a_scale = np.abs(S.a).max() or hs / span ** 2
+    j_scale = np.abs(S.j).max() or a_scale / span
+    floor = _REL * hs if dead_centre_tol is None else non_negative("dead_centre_tol", dead_centre_tol, "m")
+    x_tol = np.full(S.n, floor)
+    res = np.abs(S.x[1:] - S.x[:-1] - 0.5 * S.dt * (S.v[:-1] + S.v[1:]) - S.dt ** 2 / 12 * (S.a[:-1] - S.a[1:]))
     a_tol = _REL * a_scale
-    j_scale = np.abs(j).max() or a_scale / span
-    j_tol = _REL * j_scale
-    v_floor = 1e3 * _EPS * (np.abs(v).max() or hs / span)
-    if dead_centre_tol is None:
-        tol = np.full(n, _REL * hs)
-        res = np.abs(x[1:] - x[:-1] - 0.5 * dt * (v[:-1] + v[1:]) - dt * dt / 12 * (a[:-1] - a[1:]))
-        tol_gap = np.maximum(_REL * hs, 10.0 * res)                 # per interval
-    else:
-        tol = np.full(n, non_negative("dead_centre_tol", dead_centre_tol, "m"))
-        tol_gap = tol[1:]
-    vt = np.sqrt(2.0 * a_tol * tol) + v_floor
+    v_tol = np.sqrt(2.0 * a_tol * x_tol) + 1e3 * _EPS * (np.abs(S.v).max() or hs / span)
+    return _Bag(x=x_tol, gap=np.maximum(floor, 10.0 * res), a=a_tol, v=v_tol,
+                j=_REL * j_scale, j_scale=j_scale)
 
-    # -- feasibility of every sample ------------------------------------------------------
-    out = (x < -tol) | (x > hs + tol)
+
+def _check_feasibility(S, geo, tol):
+    """Raise on samples outside the stroke or not at rest at a dead centre; classify samples."""
+    x, v, a, t, hs = S.x, S.v, S.a, S.t, geo.hs
+    out = (x < -tol.x) | (x > hs + tol.x)
     if out.any():
         i = int(np.argmax(out))
         raise FeasibilityError("motion.x", float(x[i]), f"at t = {t[i]:.6g} s lies outside the "
-                               f"stroke [0, {hs:.6g}] m by more than the tolerance {tol[i]:.3g} m")
-    u = np.clip(x, 0.0, hs)
-    dist = np.stack([u, hs - u])                                    # from outer / inner
-    which = np.where(dist[0] <= tol, 0, np.where(dist[1] <= tol, 1, -1))
-    near = which >= 0
-    wi = np.maximum(which, 0)
-    gap, sin_ = dist[wi, np.arange(n)], s_in[wi]
-    bad_v = near & (v * v > 2.0 * np.maximum(sin_ * a, 0.0) * (gap + tol) + vt * vt)
-    if bad_v.any():
-        i = int(np.argmax(bad_v))
+                               f"stroke [0, {hs:.6g}] m by more than the tolerance {tol.x[i]:.3g} m")
+    S.u = np.clip(x, 0.0, hs)
+    dist = np.stack([S.u, hs - S.u])                                # from outer / inner
+    S.which = np.where(dist[0] <= tol.x, 0, np.where(dist[1] <= tol.x, 1, -1))
+    near = S.which >= 0
+    S.wi = np.maximum(S.which, 0)
+    S.gap, s_in = dist[S.wi, np.arange(S.n)], geo.s_in[S.wi]
+    name = np.array(["outer", "inner"])[S.wi]
+    bad = near & (v * v > 2.0 * np.maximum(s_in * a, 0.0) * (S.gap + tol.x) + tol.v ** 2)
+    if bad.any():
+        i = int(np.argmax(bad))
         raise FeasibilityError("motion.v", float(v[i]), f"at t = {t[i]:.6g} s the slider is at the "
-                               f"{('outer', 'inner')[wi[i]]} dead centre and must come to rest there "
-                               "(this speed needs an infinite crank speed; if x is rounded, give a "
-                               "dead_centre_tol of its precision)")
-    bad_a = near & (sin_ * a < -a_tol) & (np.abs(v) <= vt)
-    if bad_a.any():
-        i = int(np.argmax(bad_a))
+                               f"{name[i]} dead centre and must come to rest there (this speed needs "
+                               "an infinite crank speed; if x is rounded, give a dead_centre_tol of "
+                               "its precision)")
+    bad = near & (s_in * a < -tol.a) & (np.abs(v) <= tol.v)
+    if bad.any():
+        i = int(np.argmax(bad))
         raise FeasibilityError("motion.a", float(a[i]), f"at t = {t[i]:.6g} s the slider rests at "
-                               f"the {('outer', 'inner')[wi[i]]} dead centre with an acceleration "
-                               "pointing out of the stroke")
-    dwell = near & (sin_ * a <= a_tol)
+                               f"the {name[i]} dead centre with an acceleration pointing out of the stroke")
+    S.dwell = near & (s_in * a <= tol.a)
+    return near
 
-    # -- visits (runs of samples at a dead centre) and turning points between samples ----------
-    change = np.flatnonzero(np.diff(which) != 0) + 1
-    bounds = np.concatenate([[0], change, [n]])
-    visits = [(int(s), int(e) - 1, int(which[s])) for s, e in zip(bounds[:-1], bounds[1:]) if which[s] >= 0]
-    moving = ~near & (np.abs(v) > vt)
-    idx = np.flatnonzero(moving)
+
+def _episodes(S, geo, tol, near):
+    """Dead-centre visits (runs of samples at one), turning points between samples, events,
+    and the branch switches: (first sample on the new branch, dead centre, visit or None)."""
+    t, x, v, a, n, hs = S.t, S.x, S.v, S.a, S.n, geo.hs
+    bounds = np.concatenate([[0], np.flatnonzero(np.diff(S.which) != 0) + 1, [n]])
+    visits = [(int(s), int(e) - 1, int(S.which[s])) for s, e in zip(bounds[:-1], bounds[1:]) if S.which[s] >= 0]
+    idx = np.flatnonzero(~near & (np.abs(v) > tol.v))                 # moving samples
     p, q = idx[:-1], idx[1:]
-    flip = (np.sign(v[p]) != np.sign(v[q])) & (np.cumsum(near)[q] == np.cumsum(near)[p])
+    cn = np.cumsum(near)
+    flip = (np.sign(v[p]) != np.sign(v[q])) & (cn[q] == cn[p])
     p, q = p[flip], q[flip]
     adj = q == p + 1
     t_turn, x_turn, x_err = np.empty(p.size), np.empty(p.size), np.zeros(p.size)
@@ -240,11 +279,10 @@ def inverse_kinematics(crank_radius, rod_length, offset, t, x, v, a, j=None, met
         m = seg[np.argmax(x[seg])] if v[p[k]] > 0 else seg[np.argmin(x[seg])]
         t_turn[k], x_turn[k] = t[m], x[m]
 
-    events = []          # public events: (time, kind, dead centre, gap, tolerance)
-    switches = []        # branch changes: (first sample on the new branch, dead centre, visit)
+    events, switches = [], []
     for k in range(p.size):
         tk, xk = float(t_turn[k]), float(x_turn[k])
-        tl = float(max(tol_gap[p[k]:q[k]].max(), x_err[k]))
+        tl = float(max(tol.gap[p[k]:q[k]].max(), x_err[k]))
         if xk < -tl or xk > hs + tl:
             side, by = ("inner", xk - hs) if xk > hs else ("outer", -xk)
             raise FeasibilityError("motion.x", xk, f"the slider turns at t = {tk:.6g} s (between "
@@ -256,35 +294,38 @@ def inverse_kinematics(crank_radius, rod_length, offset, t, x, v, a, j=None, met
             events.append((tk, "passed", int(top), g, tl))
             switches.append((int(q[k]), int(top), None))
         else:
-            dn = 0 if xk < hs - xk else 1
-            events.append((tk, "reversed", dn, min(max(xk, 0.0), max(hs - xk, 0.0)), tl))
+            events.append((tk, "reversed", 0 if xk < hs - xk else 1, min(max(xk, 0.0), max(hs - xk, 0.0)), tl))
     for s, e, d in visits:
         seg = np.arange(s, e + 1)
-        turn = int(seg[np.argmin(gap[seg])])
-        away = seg[s_in[d] * v[seg] > vt[seg]]
-        dw = seg[dwell[seg]]
+        turn = int(seg[np.argmin(S.gap[seg])])
+        away = seg[geo.s_in[d] * v[seg] > tol.v[seg]]
+        dw = seg[S.dwell[seg]]
         if dw.size:
             if dw[0] > 0:
-                events.append((float(t[dw[0]]), "dwell_entered", d, 0.0, float(tol[dw[0]])))
+                events.append((float(t[dw[0]]), "dwell_entered", d, 0.0, float(tol.x[dw[0]])))
             if dw[-1] < n - 1:
-                events.append((float(t[dw[-1]]), "dwell_left", d, 0.0, float(tol[dw[-1]])))
+                events.append((float(t[dw[-1]]), "dwell_left", d, 0.0, float(tol.x[dw[-1]])))
         else:
             tp = float(t[turn])
             if a[turn] != 0.0:
                 tp = float(np.clip(tp - v[turn] / a[turn], t[max(turn - 1, 0)], t[min(turn + 1, n - 1)]))
-            events.append((tp, "passed", d, float(gap[turn]), float(tol[turn])))
+            events.append((tp, "passed", d, float(S.gap[turn]), float(tol.x[turn])))
         switches.append((int(away[0]) if away.size else e + 1, d, (s, e)))
     events.sort(key=lambda ev: ev[0])
     switches.sort(key=lambda sw: sw[0])
+    return events, switches, visits
 
-    # -- branch index per sample: 2k = rise of revolution k, 2k+1 = its return ---------------
+
+def _branches(S, tol, near, switches):
+    """Branch index per sample (2k: rise of revolution k, 2k+1: its return) and the crank
+    direction (+-1) through each visited dead centre."""
     if near[0]:
-        n_cur = -1 if which[0] == 0 else 0          # forward convention: arrive, then pass
+        n_cur = -1 if S.which[0] == 0 else 0        # forward convention: arrive, then pass
     else:
-        nz = np.flatnonzero(np.abs(v) > vt)
-        n_cur = 0 if not nz.size or v[nz[0]] > 0 else 1
-    branch = np.empty(n, dtype=np.int64)
-    sigma = np.ones(n)                              # crank direction through a visited dead centre
+        nz = np.flatnonzero(np.abs(S.v) > tol.v)
+        n_cur = 0 if not nz.size or S.v[nz[0]] > 0 else 1
+    branch = np.empty(S.n, dtype=np.int64)
+    sigma = np.ones(S.n)
     start = 0
     for first, d, visit in switches:
         back = (d == 0) == (n_cur % 2 == 0)         # arriving at outer on rise / inner on return
@@ -293,46 +334,41 @@ def inverse_kinematics(crank_radius, rod_length, offset, t, x, v, a, j=None, met
             sigma[visit[0]:visit[1] + 1] = -1.0 if back else 1.0
         start, n_cur = first, (n_cur - 1 if back else n_cur + 1)
     branch[start:] = n_cur
+    return branch, sigma
 
+
+def _rates(S, geo, tol, near, visits, branch, sigma):
+    """theta (half-angle form), th_dot and th_ddot (ordinary formulas, dead-centre limits,
+    dwells) and the singular mask."""
+    n, a, j, dwell = S.n, S.a, S.j, S.dwell
     rising = branch % 2 == 0
-    theta, ratio = crank_angle(u, r, l, y, rising)
+    theta, ratio = crank_angle(S.u, geo.r, geo.l, geo.y, rising)
     theta = theta + 2.0 * np.pi * np.floor_divide(branch, 2)
-    _, x2 = slider_derivatives(theta, r, l, y, order=2)
+    _, x2 = slider_derivatives(theta, geo.r, geo.l, geo.y, order=2)
     safe = ratio != 0.0
-    omega = np.divide(v, ratio, out=np.zeros(n), where=safe)
+    omega = np.divide(S.v, ratio, out=np.zeros(n), where=safe)
     alpha = np.divide(a - x2 * omega * omega, ratio, out=np.zeros(n), where=safe)
     limit = near & (~safe | dwell)
     for s, e, d in visits:                  # passages: the sample closest to the dead centre
         seg = np.arange(s, e + 1)           # and those x no longer resolves
         if not dwell[seg].any():
-            limit[seg[np.argmin(gap[seg])]] = True
-            limit[seg[gap[seg] <= _EPS ** (2.0 / 3.0) * hs]] = True
-    c2s, c3s = c2[wi], c3[wi]
-    w_lim = sigma * np.sqrt(np.maximum(a / c2s, 0.0))
+            limit[seg[np.argmin(S.gap[seg])]] = True
+            limit[seg[S.gap[seg] <= _EPS ** (2.0 / 3.0) * geo.hs]] = True
+    c2, c3 = geo.c2[S.wi], geo.c3[S.wi]
+    w_lim = sigma * np.sqrt(np.maximum(a / c2, 0.0))
     pos = limit & ~dwell & (w_lim != 0.0)
     omega = np.where(limit, np.where(dwell, 0.0, w_lim), omega)
-    a_lim = np.divide(j - c3s * w_lim ** 3, 3.0 * c2s * w_lim, out=np.zeros(n), where=pos)
+    a_lim = np.divide(j - c3 * w_lim ** 3, 3.0 * c2 * w_lim, out=np.zeros(n), where=pos)
     alpha = np.where(limit, a_lim, alpha)
-    singular = limit & (dwell | (w_lim == 0.0)) & (np.abs(j) > j_tol)
+    singular = limit & (dwell | (w_lim == 0.0)) & (np.abs(j) > tol.j)
     for s, e, d in visits:                  # jerk on the moving side of a dwell's ends
         dw = np.arange(s, e + 1)[dwell[s:e + 1]]
         for i, step in ((dw[:1], -1), (dw[-1:], 1)):
             if i.size and 0 <= i[0] + 2 * step < n and not dwell[i[0] + step]:
                 k = i[0] + np.array([0, step, 2 * step])
-                if abs(_one_sided_slope(t[k], a[k])) > 1e-2 * j_scale:
+                if abs(_one_sided_slope(S.t[k], a[k])) > 1e-2 * tol.j_scale:
                     singular[i[0]] = True
-
-    if method != "analytic":
-        omega, alpha = _finite_difference(t, theta, method, periodic)
-    for nm, arr in (("theta", theta), ("omega", omega), ("alpha", alpha)):
-        if not np.isfinite(arr).all():                       # a bug guard, never expected
-            i = int(np.argmax(~np.isfinite(arr)))
-            raise SingularityError(f"crank {nm} is not finite at t = {t[i]:.6g} s")
-    public = [DeadCentreEvent(tk, ("outer", "inner")[d], kind, float(g), float(tl))
-              for tk, kind, d, g, tl in events]
-    return CrankMotion(t=t, theta=theta, omega=omega, alpha=alpha, singular=singular,
-                       dead_centres=public, revolutions=float((theta[-1] - theta[0]) / (2 * np.pi)),
-                       method=method)
+    return theta, omega, alpha, singular
 
 
 def _finite_difference(t, theta, method, periodic):
