@@ -151,9 +151,9 @@ def _deriv(y, p, fn, kp, thc, wc, cam, load, coulomb, limit):
     m11 = p[m.J1] + J * k1 * k1
     m22 = p[m.J2] + J * k2 * k2
     m12 = J * k1 * k2
-    det = m11 * m22 - m12 * m12
-    return (w1, (m22 * r1 - m12 * r2) / det, (v1 - p[m.R1] * i1 - p[m.KE1] * w1) / p[m.L1],
-            w2, (m11 * r2 - m12 * r1) / det, (v2 - p[m.R2] * i2 - p[m.KE2] * w2) / p[m.L2],
+    inv = 1.0 / (m11 * m22 - m12 * m12)
+    return (w1, (m22 * r1 - m12 * r2) * inv, (v1 - p[m.R1] * i1 - p[m.KE1] * w1) * p[m.IL1],
+            w2, (m11 * r2 - m12 * r1) * inv, (v2 - p[m.R2] * i2 - p[m.KE2] * w2) * p[m.IL2],
             v1 * i1, v2 * i2, p[m.R1] * i1 * i1 + p[m.R2] * i2 * i2,
             f1 * w1 + f2 * w2 + f3 * w3, -tau * w3)
 
@@ -418,6 +418,11 @@ def integrate(kernel, kernel_params, plant, command_meta, command_angle, command
             raise InputError(name, "non-finite entry", "all entries must be finite")
     if np.any(np.isnan(P[:, m.VMAX2])) or np.any(P[:, m.VMAX2] <= 0):
         raise InputError("plant.servo_voltage_limit", P[:, m.VMAX2].min(), "must be > 0 V")
+    if np.any(P[:, [m.L1, m.L2]] <= 0.0):
+        raise InputError("plant.inductance", P[:, [m.L1, m.L2]].min(), "must be > 0 H")
+    if np.any(P[:, m.IL1] * P[:, m.L1] != 1.0) or np.any(P[:, m.IL2] * P[:, m.L2] != 1.0):
+        P = P.copy()                      # raw rows edited by hand: refresh 1/L
+        P[:, m.IL1], P[:, m.IL2] = 1.0 / P[:, m.L1], 1.0 / P[:, m.L2]
     h = float(outer_step) / int(inner_steps)
     time = float(t0) + float(outer_step) * np.arange(int(outer_count) + 1)
     args = (kernel, KP, P, CM, CA, CR, LM, LT, Y0, float(t0), h, int(inner_steps),

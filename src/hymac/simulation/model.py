@@ -66,7 +66,8 @@ R2, L2, KE2, KT2 = 8, 9, 10, 11
 V1, KG2, KV2, VMAX2 = 12, 13, 14, 15
 B1, C1, B2, C2, B3, C3, WS = 16, 17, 18, 19, 20, 21, 22
 TH30 = 23
-N_PLANT = 24
+IL1, IL2 = 24, 25   # 1 / L1, 1 / L2 (the engine multiplies instead of dividing)
+N_PLANT = 26
 
 _PLACEHOLDER_INERTIA = 1.0
 
@@ -190,6 +191,7 @@ class PlantParameters:
         p[B3], p[C3] = self.viscous_crank, self.coulomb_crank
         p[WS] = self.coulomb_smoothing_speed
         p[TH30] = self.crank_angle_offset
+        p[IL1], p[IL2] = 1.0 / m1.inductance, 1.0 / m2.inductance
         return p
 
 

@@ -44,6 +44,11 @@ class SymbolicModel:
     mass_matrix_function, forcing_function, energy_function : callable
         ``f(q1, q2, u1, u2, T1, T2, T3, *params)`` -> numpy (``PARAMETERS`` order;
         the torque arguments are ignored by the mass matrix and energy).
+    coordinates, speeds : tuple
+        The dynamic symbols q(t), q'(t) of ``mass_matrix`` / ``forcing`` (for code
+        generators such as pydy's ``generate_ode_function``).
+    constants, specifieds : tuple
+        The parameter symbols (``PARAMETERS`` order) and the torques (T1, T2, T3).
     """
 
     mass_matrix: sp.Matrix
@@ -52,6 +57,10 @@ class SymbolicModel:
     mass_matrix_function: Callable
     forcing_function: Callable
     energy_function: Callable
+    coordinates: tuple = ()
+    speeds: tuple = ()
+    constants: tuple = ()
+    specifieds: tuple = ()
 
     def accelerations(self, q1, q2, u1, u2, torque1, torque2, crank_torque, params):
         """Solve M q'' = F numerically at one state: (th1'', th2''). [rad/s^2]"""
@@ -98,4 +107,5 @@ def derive() -> SymbolicModel:
         return sp.lambdify((s1, s2, v1, v2, T1, T2, T3, k1, k2, J1, J2, r, l, y, ma, mb, Jc, th30),
                            e, modules="numpy")
 
-    return SymbolicModel(M, F, T, numeric(M), numeric(F), numeric(T))
+    return SymbolicModel(M, F, T, numeric(M), numeric(F), numeric(T), (q1, q2), (u1, u2),
+                         (k1, k2, J1, J2, r, l, y, ma, mb, Jc, th30), (T1, T2, T3))
