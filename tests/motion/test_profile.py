@@ -11,6 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from hymac.errors import InputError
+from hymac.motion.cam_laws import CAM_LAWS
 from hymac.motion.laws import quintic_coefficients
 from hymac.motion.profile import Discontinuity, MotionProfile, MotionSample
 from hymac.motion.segments import CamSegment, ConstantVelocity, Dwell, PolynomialSegment
@@ -338,3 +339,40 @@ def test_random_position_range_encloses_a_dense_sample(knots):
     a_max = np.abs(p.evaluate(np.linspace(knots[0, 0], knots[-1, 0], 20_001), wrap=False).a).max()
     assert x.min() - lo <= a_max * dt ** 2 + 1e-12 * span
     assert hi - x.max() <= a_max * dt ** 2 + 1e-12 * span
+
+
+@st.composite
+def cam_profiles(draw):
+    """Rises and falls by random cam laws between random levels, with dwells between,
+    returning to the start level: continuous in x and v everywhere."""
+    laws = sorted(CAM_LAWS)
+    n = draw(st.integers(1, 4))
+    levels = [draw(st.floats(-0.1, 0.1)) for _ in range(n)]
+    levels.append(levels[0])
+    t, segs, used = 0.0, [], []
+    for i in range(n):
+        h = draw(st.floats(0.01, 0.3))
+        law = draw(st.sampled_from(laws))
+        used.append(law)
+        segs.append(CamSegment(t, t + h, levels[i], levels[i + 1], law))
+        t += h
+        if draw(st.booleans()):
+            segs.append(Dwell(t, t + 0.05, levels[i + 1]))
+            t += 0.05
+    return MotionProfile(segs), used
+
+
+@settings(max_examples=60, deadline=None)
+@given(cam_profiles())
+def test_random_cam_profiles_jump_in_acceleration_only_at_simple_harmonic_ends(case):
+    p, used = case
+    found = p.discontinuities()
+    assert {d.order for d in found} <= {2}
+    sh_segments = {i for i, s in enumerate(p.segments)
+                   if isinstance(s, CamSegment) and s.law == "simple_harmonic" and s.x0 != s.x1}
+    n = len(p.segments)
+    for d in found:       # every acceleration jump touches a simple harmonic rise or fall
+        assert d.knot_index in sh_segments or (d.knot_index - 1) % n in sh_segments
+    lo, hi = p.position_range()
+    x = p.sample(4000).x
+    assert lo <= x.min() + 1e-15 and hi >= x.max() - 1e-15
