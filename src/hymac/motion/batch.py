@@ -17,6 +17,9 @@ from hymac.motion.profile import validate_knots
 
 __all__ = ["evaluate_knots_batch"]
 
+#: (design, time) pairs evaluated per block: the work arrays stay in the CPU cache.
+_BLOCK_ELEMENTS = 1 << 14
+
 
 def evaluate_knots_batch(knots, t, wrap: bool = True, name: str = "knots"):
     """Position, velocity, acceleration and jerk of B knot-table motions at m times.
@@ -71,9 +74,6 @@ def evaluate_knots_batch(knots, t, wrap: bool = True, name: str = "knots"):
         for o, d in zip(out, _evaluate_block(times[block], coeffs[block], t, wrap)):
             o[block] = d
     return out
-
-
-_BLOCK_ELEMENTS = 1 << 14
 
 
 def _evaluate_block(times: np.ndarray, coeffs: np.ndarray, t: np.ndarray, wrap: bool):
