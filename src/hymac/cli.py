@@ -116,7 +116,40 @@ def _cmd_motion(args) -> int:
 
 
 # ----------------------------------------------------------------------------- parser
-def build_parser() -> argparse.ArgumentParser:
+#: Sub-commands implemented by other packages: name -> (module, add-arguments function,
+#: main function, one-line help).  Their modules (sympy, dask ...) are imported only when
+#: the sub-command is used, so ``hymac --help`` stays fast.
+EXTERNAL = {
+    "simulate": ("hymac.simulation.command", "add_arguments", "main_from_args",
+                 "closed-loop simulation of the 2-DOF electromechanical model"),
+    "control": ("hymac.control.command", "add_control_arguments", "main_control",
+                "sampling, coordination and the sampled-data servo loop"),
+    "tune": ("hymac.control.command", "add_tune_arguments", "main_tune",
+             "iterative tuning of the servo command (thesis eq. 5.1 and robust learning)"),
+    "export-cam": ("hymac.control.command", "add_export_cam_arguments", "main_export_cam",
+                   "export the servo command as a cam table a drive can load"),
+    "bondgraph": ("hymac.bondgraph.api", "add_arguments", "main_from_args",
+                  "bond graph of the arrangement: causality, state equations, drawing, simulation"),
+    "size": ("hymac.studies.command", "add_size_arguments", "main_size",
+             "choose servo and constant-speed motors from a catalogue"),
+    "sweep": ("hymac.studies.command", "add_sweep_arguments", "main_sweep",
+              "parameter sweep of a study (Dask, resumable, Parquet)"),
+    "optimise": ("hymac.studies.command", "add_optimise_arguments", "main_optimise",
+                 "optimise motion and drive-train parameters for the smallest servo"),
+}
+
+
+def _available(module: str) -> bool:
+    import importlib.util
+    try:
+        return importlib.util.find_spec(module) is not None
+    except ModuleNotFoundError:
+        return False
+
+
+def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
+    """The argument parser; external sub-commands get their options only when ``argv``
+    selects them."""
     p = argparse.ArgumentParser(
         prog="hymac",
         description="Design, simulate, control and size hybrid machines: a constant-speed "
@@ -157,7 +190,8 @@ def build_parser() -> argparse.ArgumentParser:
     m = sub.add_parser("motion", help="inspect designed motions: range, peaks, continuity",
                        description="Evaluate the designed slider motions of a config: stroke "
                                    "range, peak velocity/acceleration/jerk, discontinuities at "
-                                   "knots and dwell singularities; writes NAME-motion.csv.")
+                                   "knots and dwell singularities; writes NAME-motion.csv and "
+                                   "a figure.")
     m.add_argument("config", nargs="?", type=Path, metavar="CONFIG.toml")
     m.add_argument("--motion", default="all", metavar="NAME[,NAME]")
     m.add_argument("--points", type=int, default=360, metavar="N")
@@ -165,18 +199,32 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--no-figures", action="store_true", help="write the CSV only")
     m.add_argument("-q", "--quiet", action="store_true")
     m.set_defaults(func=_cmd_motion)
+
+    chosen = next((x for x in (argv or []) if not x.startswith("-")), None)
+    for name, (module, add, main_fn, helptext) in EXTERNAL.items():
+        if not _available(module):
+            continue
+        e = sub.add_parser(name, help=helptext, description=helptext)
+        if name == chosen:
+            import importlib
+            mod = importlib.import_module(module)
+            if hasattr(mod, add) and hasattr(mod, main_fn):
+                getattr(mod, add)(e)
+                e.set_defaults(func=getattr(mod, main_fn))
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
     """Run the CLI with ``argv`` (default ``sys.argv[1:]``) and return the exit status."""
     argv = list(sys.argv[1:] if argv is None else argv)
-    parser = build_parser()
+    parser = build_parser(argv)
     args = parser.parse_args(argv)
     if args.command is None:
         parser.print_help()
         return 2
     args.argv = argv
+    if not hasattr(args, "func"):
+        parser.error(f"the command {args.command!r} is not available")
     try:
         return int(args.func(args) or 0)
     except HymacError as exc:
