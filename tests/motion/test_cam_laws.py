@@ -129,3 +129,30 @@ def test_cam_law_lookup():
 def test_cam_law_table_is_read_only():
     with pytest.raises(TypeError):
         CAM_LAWS["mine"] = laws.cycloidal
+
+
+# Piecewise position functions of the modified sine and modified trapezoid as printed,
+# to 7-8 digits, in R. L. Norton, "Cam Design and Manufacturing Handbook" (and his
+# "Design of Machinery", chapter 8), rise h = 1 over beta = 1.
+_PI = math.pi
+NORTON = {
+    "modified_sine": [
+        (0.0, 1 / 8, lambda x: 0.43990085 * x - 0.0350062 * np.sin(4 * _PI * x)),
+        (1 / 8, 7 / 8, lambda x: 0.28004957 + 0.43990085 * x - 0.31505577 * np.cos(4 * _PI / 3 * x - _PI / 6)),
+        (7 / 8, 1.0, lambda x: 0.56009915 + 0.43990085 * x - 0.0350062 * np.sin(2 * _PI * (2 * x - 1))),
+    ],
+    "modified_trapezoid": [
+        (0.0, 1 / 8, lambda x: 0.38898448 * x - 0.0309544 * np.sin(4 * _PI * x)),
+        (1 / 8, 3 / 8, lambda x: 2.44406184 * x ** 2 - 0.22203097 * x + 0.00723407),
+        (3 / 8, 5 / 8, lambda x: 1.6110154 * x - 0.0309544 * np.sin(4 * _PI * x - _PI) - 0.3055077),
+        (5 / 8, 7 / 8, lambda x: -2.44406184 * x ** 2 + 4.6660917 * x - 1.2292648),
+        (7 / 8, 1.0, lambda x: 0.6110154 + 0.3889845 * x + 0.0309544 * np.sin(4 * _PI * x - 3 * _PI)),
+    ],
+}
+
+
+@pytest.mark.parametrize("name", sorted(NORTON))
+def test_piecewise_laws_match_the_published_forms(name):
+    for lo, hi, s in NORTON[name]:
+        x = np.linspace(lo, hi, 21)
+        np.testing.assert_allclose(CAM_LAWS[name](x)[0], s(x), atol=1e-6, err_msg=f"{name} [{lo}, {hi}]")

@@ -219,3 +219,21 @@ def test_laws_re_exports_the_cam_laws():
 
     for name in cam_laws.__all__:
         assert getattr(laws, name) is getattr(cam_laws, name)
+
+
+def test_closed_form_matches_a_symbolic_inversion_of_eq_2_12():
+    # sympy inverts the (corrected) matrix of eq. (2.12); the closed form of eq. (2.13)
+    # implemented here must agree with it at arbitrary numbers
+    import sympy as sp
+
+    x1, v1, a1, x2, v2, a2, t = sp.symbols("x1 v1 a1 x2 v2 a2 t", real=True)
+    A = sp.Matrix([[1, 0, 0, 0, 0, 0], [0, 1, 0, 0, 0, 0], [0, 0, 2, 0, 0, 0],
+                   [1, t, t ** 2, t ** 3, t ** 4, t ** 5],
+                   [0, 1, 2 * t, 3 * t ** 2, 4 * t ** 3, 5 * t ** 4],
+                   [0, 0, 2, 6 * t, 12 * t ** 2, 20 * t ** 3]])
+    C = A.LUsolve(sp.Matrix([x1, v1, a1, x2, v2, a2]))
+    f = sp.lambdify((x1, v1, a1, x2, v2, a2, t), list(C), "numpy")
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        args = (*rng.normal(size=6), rng.uniform(0.01, 1.0))
+        np.testing.assert_allclose(quintic_coefficients(*args), f(*args), rtol=1e-9, atol=1e-9)
