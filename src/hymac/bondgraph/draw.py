@@ -26,6 +26,7 @@ from .graph import BondGraph
 __all__ = ["draw", "draw_word_graph", "save_figure", "auto_layout", "plot_responses"]
 
 _UNIT = 0.62  # inches per layout unit
+_FLAG = "#b22222"  # colour of elements in derivative causality or in a causal conflict
 
 
 def auto_layout(graph: BondGraph) -> dict[str, tuple[float, float]]:
@@ -175,13 +176,24 @@ def draw(graph: BondGraph, causality: CausalityResult | None = None, *, ax=None,
 
     pos = auto_layout(graph)
     fig, ax = _prepare(ax, pos, title)
+    flagged: set[str] = set()
+    if causality is not None:
+        flagged = set(causality.derivative) | {n for k in causality.conflicts
+                                               if k.kind == "junction_conflict" for n in k.elements}
     texts = {}
     for el in graph.elements:
         x, y = pos[el.name]
         junction = el.kind in ("0", "1")
         texts[el.name] = ax.text(x, y, el.display if not junction else el.kind, ha="center", va="center",
                                  fontsize=13 if junction else 10.5, fontweight="bold" if junction else "normal",
-                                 zorder=3)
+                                 color=_FLAG if el.name in flagged else "black", zorder=3)
+    if causality is not None and causality.conflicts:
+        lines = []
+        if causality.derivative:
+            lines.append("derivative causality (dependent storage): " + ", ".join(causality.derivative))
+        lines += [k.message for k in causality.conflicts if k.kind == "junction_conflict"]
+        ax.text(0.0, 0.0, "\n".join(lines), transform=ax.transAxes, fontsize=8, color=_FLAG,
+                ha="left", va="bottom")
     for s in graph.signals:
         x, y = pos[f"signal:{s.name}"]
         lab = s.label or s.name

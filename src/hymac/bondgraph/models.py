@@ -345,8 +345,8 @@ def two_input_graph(rig: HybridRig | None = None) -> BondGraph:
     els = shifted(g1, y1) + shifted(g2, y2) + [
         MTF("MTF1", modulus="omega3/omega1", label=r"$\dot\theta_3/\dot\theta_1$", group="differential", pos=(7.9, y1)),
         MTF("MTF2", modulus="omega3/omega2", label=r"$\dot\theta_3/\dot\theta_2$", group="differential", pos=(7.9, y2)),
-        One("j_w3", group="mechanism", pos=(10.0, ym)),
-        Se("load", effort="T3", label="$T_3$", group="mechanism", pos=(11.8, ym)),
+        One("j_w3", group="mechanism", pos=(11.0, ym)),
+        Se("load", effort="T3", label="$T_3$", group="mechanism", pos=(12.8, ym)),
     ]
     keep = [b for b in g1.bonds + g2.bonds if not ({b.tail, b.head} & drop)]
     bonds = [Bond(b.tail, b.head, None, b.effort_label, b.flow_label) for b in keep] + [
@@ -358,7 +358,7 @@ def two_input_graph(rig: HybridRig | None = None) -> BondGraph:
     ]
     sig = [replace(s, pos=(s.pos[0], s.pos[1] + y2)) if s.pos else s for s in g2.signals] + [
         Signal("omega1", "flow", of="j_w1", label=r"$\dot\theta_1$", pos=(6.9, 2.1)),
-        Signal("omega3", "expression", expr="n1*omega1 + n2*omega2", label=r"$\dot\theta_3$ (8.6)", pos=(9.0, ym)),
+        Signal("omega3", "expression", expr="n1*omega1 + n2*omega2", label=r"$\dot\theta_3$ (8.6)", pos=(8.8, ym)),
     ]
     p = g1.parameter_values | g2.parameter_values
     return BondGraph(els, bonds, sig, p, name="two-input",
