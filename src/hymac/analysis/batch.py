@@ -9,8 +9,8 @@ is computed in one fused pass per design — the same equations as
     w_2 = (w_3 - (1 - rho) g w_1) / rho,  alpha_2 = alpha_3 / rho
     T_2 = J_s alpha_2 + rho T_3,          T_1 = (1 - rho) g T_3,   P = T w
 
-The compiled kernel (numba, parallel over designs) and the numpy fallback give the same
-numbers; :func:`servo_requirements_batch` picks the kernel unless ``engine="numpy"``.
+The compiled kernels (numba, parallel over designs, :mod:`hymac.analysis.batch_kernels`)
+and the numpy fallback give the same numbers; ``engine="numpy"`` selects the fallback.
 """
 
 from __future__ import annotations
@@ -29,46 +29,6 @@ FIGURES = ("servo_torque_min_Nm", "servo_torque_max_Nm", "servo_torque_rms_Nm",
            "servo_power_max_W", "servo_energy_motoring_J", "servo_energy_regenerating_J",
            "constant_torque_min_Nm", "constant_torque_max_Nm", "constant_torque_rms_Nm",
            "constant_power_max_W", "constant_speed_rad_s")
-
-_kernel = None
-
-
-def _compiled():
-    global _kernel
-    if _kernel is None:
-        import numba
-
-        @numba.njit(parallel=True, cache=True, fastmath=False)
-        def kernel(omega3, alpha3, torque3, dt, rho, g, js, w1, out):
-            n = omega3.shape[0]
-            for b in numba.prange(rho.shape[0]):
-                k1 = (1.0 - rho[b]) * g[b]
-                inv = 1.0 / rho[b]
-                tmin = 1e300; tmax = -1e300; t2sum = 0.0
-                wmin = 1e300; wmax = -1e300
-                pmin = 1e300; pmax = -1e300; emot = 0.0; eregen = 0.0
-                cmin = 1e300; cmax = -1e300; c2sum = 0.0
-                for i in range(n):
-                    w2 = (omega3[i] - k1 * w1[b]) * inv
-                    t2 = js[b] * alpha3[i] * inv + rho[b] * torque3[i]
-                    p2 = t2 * w2
-                    t1 = k1 * torque3[i]
-                    tmin = min(tmin, t2); tmax = max(tmax, t2); t2sum += t2 * t2
-                    wmin = min(wmin, w2); wmax = max(wmax, w2)
-                    pmin = min(pmin, p2); pmax = max(pmax, p2)
-                    if p2 > 0.0:
-                        emot += p2
-                    else:
-                        eregen -= p2
-                    cmin = min(cmin, t1); cmax = max(cmax, t1); c2sum += t1 * t1
-                out[b, 0] = tmin; out[b, 1] = tmax; out[b, 2] = math.sqrt(t2sum / n)
-                out[b, 3] = wmin; out[b, 4] = wmax; out[b, 5] = pmin; out[b, 6] = pmax
-                out[b, 7] = emot * dt; out[b, 8] = eregen * dt
-                out[b, 9] = cmin; out[b, 10] = cmax; out[b, 11] = math.sqrt(c2sum / n)
-                out[b, 12] = max(cmax * w1[b], cmin * w1[b]); out[b, 13] = w1[b]
-        _kernel = kernel
-    return _kernel
-
 
 def _numpy(omega3, alpha3, torque3, dt, rho, g, js, w1, chunk=4096):
     out = np.empty((rho.shape[0], len(FIGURES)))
@@ -134,8 +94,10 @@ def servo_requirements_batch(omega3, alpha3, crank_torque, period, revolutions, 
         w1 = np.ascontiguousarray(np.broadcast_to(np.asarray(constant_speed, float), rho.shape))
     dt = period / omega3.shape[0]
     if engine == "numba":
+        from hymac.analysis.batch_kernels import drive_train_kernel
+
         out = np.empty((rho.shape[0], len(FIGURES)))
-        _compiled()(omega3, alpha3, torque3, dt, rho, g, js, w1, out)
+        drive_train_kernel(omega3, alpha3, torque3, dt, rho, g, js, np.ascontiguousarray(w1), out)
     elif engine == "numpy":
         out = _numpy(omega3, alpha3, torque3, dt, rho, g, js, w1)
     else:
@@ -164,7 +126,7 @@ def motion_requirements_batch(linkage, knots, *, points: int = 360, basic_ratio,
         As in :func:`servo_requirements_batch` (scalars or shape (B,)).
     engine : {"numba", "numpy"}
         ``"numba"``: the fused compiled pipeline of
-        :mod:`hymac.linkage.slider_crank_compiled` (slider-cranks); ``"numpy"``: the
+        :mod:`hymac.analysis.batch_kernels` (slider-cranks); ``"numpy"``: the
         reference path through :func:`hymac.motion.evaluate_knots_batch` and
         :func:`hymac.linkage.inverse_batch.inverse_kinematics_batch` (any linkage).
     chunk : int
@@ -195,23 +157,21 @@ def motion_requirements_batch(linkage, knots, *, points: int = 360, basic_ratio,
     _check_drive_trains(rho, g, js)
     t = t0 + np.arange(points + 1) * (period / points)
     if engine == "numba" and isinstance(linkage, SliderCrank):
-        from hymac.linkage import kinematics as kin
-        from hymac.linkage.slider_crank_compiled import fused_requirements
+        from hymac.analysis.batch_kernels import fused_motion_kernel
+        from hymac.linkage.slider_crank_compiled import geometry_vector
 
         times = np.ascontiguousarray(knots[..., 0])
         coeffs = np.ascontiguousarray(quintic_coefficients(
             knots[:, :-1, 1], knots[:, :-1, 2], knots[:, :-1, 3], knots[:, 1:, 1],
             knots[:, 1:, 2], knots[:, 1:, 3], times[:, 1:] - times[:, :-1]))
-        r, l, y = linkage.crank_radius, linkage.rod_length, linkage.offset
-        s_max, s_min = kin.extreme_slide_positions(r, l, y)
-        geo = np.array([r, l, y, linkage.stroke, float(s_max), float(s_min)])
+        geo = geometry_vector(linkage)
         th_dc = np.asarray(linkage.dead_centres, float)
         dc = np.concatenate([linkage.ratio_derivative(th_dc), linkage.ratio_second_derivative(th_dc)])
         _, params = linkage.kernel()
         w1 = np.zeros(nb) if constant_speed is None else \
             np.ascontiguousarray(np.broadcast_to(np.asarray(constant_speed, float), (nb,)))
         res = np.empty((nb, len(FIGURES) + 3))
-        fused_requirements(times, coeffs, t, geo, dc, params, rho, g, js, w1, res)
+        fused_motion_kernel(times, coeffs, t, geo, dc, params, rho, g, js, w1, res)
         out = {name: res[:, i].copy() for i, name in enumerate(FIGURES)}
         flags = {"feasible": res[:, -3] == 0, "needs_scalar": res[:, -2] == 1,
                  "singular": res[:, -1] == 1}

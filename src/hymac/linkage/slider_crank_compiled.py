@@ -1,17 +1,14 @@
-"""A compiled, fused pipeline for slider-crank design sweeps: quintic slider motion ->
-inverse kinematics -> crank torque -> hybrid servo figures, one design per parallel
-iteration (numba ``prange``), no (designs x samples) temporaries.
+"""Scalar, compiled (numba) slider-crank kinematics for the compiled design-sweep kernels
+of :mod:`hymac.analysis.batch_kernels`.
 
-It is the same mathematics as the reference path — :func:`hymac.motion.evaluate_knots_batch`,
-:func:`hymac.linkage.inverse_batch.inverse_kinematics_batch` (forward-turning crank, branch
-from the sign of the slider velocity, dead-centre limits), the inertia kernel of
-:mod:`hymac.linkage.inertia` and :func:`hymac.analysis.batch.servo_requirements_batch` —
-written scalar by scalar for speed; tests check the two agree.  The crank angle uses the
-half-angle form of :func:`hymac.linkage.kinematics.crank_angle` (no cancellation near the
-dead centres).
+The same formulas as :mod:`hymac.linkage.kinematics`, one value at a time:
 
-Output columns: the 14 figures of :data:`hymac.analysis.batch.FIGURES`, then flags
-(outside the stroke, needs the scalar path, singular) as 0/1.
+* :func:`crank_angle_scalar` — the half-angle form of eq. (3.5) (no cancellation near the
+  dead centres), as :func:`~hymac.linkage.kinematics.crank_angle`;
+* :func:`slider_ratios_scalar` — dx/dtheta = r sin(theta - phi) / cos(phi) and d^2x/dtheta^2,
+  as :func:`~hymac.linkage.kinematics.slider_derivatives`.
+
+``geo`` is ``[r, l, y, stroke, s_max, s_min]`` [m] (see :func:`geometry_vector`).
 """
 
 from __future__ import annotations
@@ -21,15 +18,23 @@ import math
 import numba
 import numpy as np
 
-from hymac.linkage.inertia import inertia_kernel
+from hymac.linkage import kinematics as kin
 
-__all__ = ["fused_requirements"]
-
-N_FIGURES = 14
+__all__ = ["geometry_vector", "crank_angle_scalar", "slider_ratios_scalar"]
 
 
-@numba.njit(cache=True, inline="always")
-def _crank_angle(u, rising, r, l, y, hs, s_max, s_min):
+def geometry_vector(linkage) -> np.ndarray:
+    """``[r, l, y, stroke, s_max, s_min]`` of a :class:`~hymac.linkage.SliderCrank`. [m]"""
+    r, l, y = linkage.crank_radius, linkage.rod_length, linkage.offset
+    s_max, s_min = kin.extreme_slide_positions(r, l, y)
+    return np.array([r, l, y, linkage.stroke, float(s_max), float(s_min)])
+
+
+@numba.njit(cache=True)
+def crank_angle_scalar(u, rising, geo):
+    """Crank angle of slider position ``u`` in [0, stroke] on the rise (``rising``) or the
+    return branch of the base revolution, eq. (3.5) in half-angle form. [rad]"""
+    r, l, y, hs, s_max, s_min = geo[0], geo[1], geo[2], geo[3], geo[4], geo[5]
     w = hs - u
     s = s_max - u if u <= w else s_min + w
     d = math.hypot(s, y)
@@ -40,8 +45,10 @@ def _crank_angle(u, rising, r, l, y, hs, s_max, s_min):
     return psi + beta if rising else psi - beta + 2.0 * math.pi
 
 
-@numba.njit(cache=True, inline="always")
-def _ratios(theta, r, l, y):
+@numba.njit(cache=True)
+def slider_ratios_scalar(theta, geo):
+    """``(dx/dtheta [m/rad], d^2x/dtheta^2 [m/rad^2])`` at crank angle ``theta`` [rad]."""
+    r, l, y = geo[0], geo[1], geo[2]
     st, ct = math.sin(theta), math.cos(theta)
     e = y - r * st
     q = math.sqrt((l - e) * (l + e))
@@ -49,128 +56,3 @@ def _ratios(theta, r, l, y):
     p2 = (r * st + e * p1 * p1) / q
     # dx/dth = r sin(th - phi) / cos(phi): no cancellation next to the dead centres
     return r * math.sin(theta - math.atan2(e, q)) * l / q, r * ct + q * p1 * p1 + e * p2
-
-
-@numba.njit(parallel=True, cache=True)
-def fused_requirements(times, coeffs, t, geo, dc, inertia_params, rho, g, js, w1_given, out):
-    """Fill ``out[b, :]`` for every design b.
-
-    Parameters
-    ----------
-    times : (B, n) knot times; coeffs : (B, n-1, 6) quintic coefficients (local time)
-    t : (m+1,) sample times over one period, end point included
-    geo : [r, l, y, stroke, s_max, s_min]
-    dc : [x''_outer, x''_inner, x'''_outer, x'''_inner]
-    inertia_params : the linkage kernel parameters (see ``inertia_kernel``)
-    rho, g, js, w1_given : (B,) drive trains; w1_given <= 0 means the ideal speed
-    out : (B, 17) result
-    """
-    r, l, y, hs, s_max, s_min = geo[0], geo[1], geo[2], geo[3], geo[4], geo[5]
-    m1 = t.shape[0]
-    n = m1 - 1
-    period = t[-1] - t[0]
-    dt = period / n
-    eps23 = 4.8e-11  # eps^(2/3)
-    for b in numba.prange(times.shape[0]):
-        nseg = times.shape[1] - 1
-        xs = np.empty(m1); vs = np.empty(m1); as_ = np.empty(m1); js_ = np.empty(m1)
-        seg = 0
-        vmax = 0.0; amax = 0.0
-        for i in range(m1):
-            tt = t[i]
-            if tt >= times[b, nseg]:
-                tt = times[b, 0] + (tt - times[b, 0]) % period
-            while seg < nseg - 1 and tt >= times[b, seg + 1]:
-                seg += 1
-            while seg > 0 and tt < times[b, seg]:
-                seg -= 1
-            tau = tt - times[b, seg]
-            c = coeffs[b, seg]
-            xs[i] = c[0] + tau * (c[1] + tau * (c[2] + tau * (c[3] + tau * (c[4] + tau * c[5]))))
-            vs[i] = c[1] + tau * (2 * c[2] + tau * (3 * c[3] + tau * (4 * c[4] + tau * 5 * c[5])))
-            as_[i] = 2 * c[2] + tau * (6 * c[3] + tau * (12 * c[4] + tau * 20 * c[5]))
-            js_[i] = 6 * c[3] + tau * (24 * c[4] + tau * 60 * c[5])
-            vmax = max(vmax, abs(vs[i])); amax = max(amax, abs(as_[i]))
-        x_tol = 1e-7 * hs
-        v_tol = 1e-9 * (vmax + hs / period)
-        a_tol = 1e-9 * (amax + hs / period ** 2)
-        j_tol = 1e-6 * hs / period ** 3
-        outside = False; needs_scalar = False; singular = False
-        # initial direction: first non-zero velocity sign
-        sgn = 1.0
-        for i in range(m1):
-            if abs(vs[i]) > v_tol:
-                sgn = 1.0 if vs[i] > 0 else -1.0
-                break
-        branch = 0 if sgn > 0 else 1
-        theta0 = 0.0; theta_last = 0.0
-        tmin = 1e300; tmax = -1e300; t2sum = 0.0; wmin = 1e300; wmax = -1e300
-        pmin = 1e300; pmax = -1e300; emot = 0.0; eregen = 0.0
-        cmin = 1e300; cmax = -1e300; c2sum = 0.0
-        k1 = (1.0 - rho[b]) * g[b]
-        # first pass needs revolutions for the ideal w1: theta(T) - theta(0); compute the
-        # crank motion into arrays, then the figures
-        om = np.empty(m1); al = np.empty(m1); tq = np.empty(m1)
-        for i in range(m1):
-            x = xs[i]
-            if x < -x_tol or x > hs + x_tol:
-                outside = True
-            u = min(max(x, 0.0), hs)
-            if abs(vs[i]) > v_tol:
-                s_new = 1.0 if vs[i] > 0 else -1.0
-                if s_new != sgn:
-                    up = max(u, min(max(xs[i - 1], 0.0), hs)) if i > 0 else u
-                    lo = min(u, min(max(xs[i - 1], 0.0), hs)) if i > 0 else u
-                    gap = hs - up if s_new < 0 else lo
-                    a_prev = abs(as_[i - 1]) if i > 0 else abs(as_[i])
-                    if gap > max(abs(as_[i]), a_prev) * dt * dt + 1e-9 * hs:
-                        needs_scalar = True
-                    branch += 1
-                    sgn = s_new
-            rising = branch % 2 == 0
-            th = _crank_angle(u, rising, r, l, y, hs, s_max, s_min) + 2.0 * math.pi * (branch // 2)
-            x1, x2 = _ratios(th, r, l, y)
-            near_in = hs - u <= eps23 * hs
-            near_out = u <= eps23 * hs
-            if near_in or near_out or x1 == 0.0:
-                k2c = dc[1] if near_in else dc[0]
-                k3c = dc[3] if near_in else dc[2]
-                if abs(as_[i]) <= a_tol:
-                    w = 0.0; acc = 0.0
-                    if abs(js_[i]) > j_tol:
-                        singular = True
-                else:
-                    w = math.sqrt(max(as_[i] / k2c, 0.0))
-                    acc = (js_[i] - k3c * w ** 3) / (3.0 * k2c * w) if w > 0 else 0.0
-            else:
-                w = vs[i] / x1
-                acc = (as_[i] - x2 * w * w) / x1
-            J, dJ = inertia_kernel(th, inertia_params)
-            om[i] = w; al[i] = acc; tq[i] = J * acc + 0.5 * dJ * w * w
-            if i == 0:
-                theta0 = th
-            theta_last = th
-        revs = (theta_last - theta0) / (2.0 * math.pi)
-        w1 = w1_given[b] if w1_given[b] > 0 else 2.0 * math.pi * revs / (period * k1)
-        inv = 1.0 / rho[b]
-        for i in range(n):
-            w2 = (om[i] - k1 * w1) * inv
-            t2 = js[b] * al[i] * inv + rho[b] * tq[i]
-            p2 = t2 * w2
-            t1 = k1 * tq[i]
-            tmin = min(tmin, t2); tmax = max(tmax, t2); t2sum += t2 * t2
-            wmin = min(wmin, w2); wmax = max(wmax, w2)
-            pmin = min(pmin, p2); pmax = max(pmax, p2)
-            if p2 > 0.0:
-                emot += p2
-            else:
-                eregen -= p2
-            cmin = min(cmin, t1); cmax = max(cmax, t1); c2sum += t1 * t1
-        o = out[b]
-        o[0] = tmin; o[1] = tmax; o[2] = math.sqrt(t2sum / n); o[3] = wmin; o[4] = wmax
-        o[5] = pmin; o[6] = pmax; o[7] = emot * dt; o[8] = eregen * dt
-        o[9] = cmin; o[10] = cmax; o[11] = math.sqrt(c2sum / n)
-        o[12] = max(cmax * w1, cmin * w1); o[13] = w1
-        o[14] = 1.0 if outside else 0.0
-        o[15] = 1.0 if needs_scalar else 0.0
-        o[16] = 1.0 if singular else 0.0
