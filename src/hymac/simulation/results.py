@@ -103,7 +103,8 @@ class SimulationResults:
 #: Units of :attr:`SimulationResults.series`.
 SERIES_UNITS = {
     "time": "s", "theta1": "rad", "omega1": "rad/s", "current1": "A", "theta2": "rad",
-    "omega2": "rad/s", "current2": "A", "voltage1": "V", "voltage2": "V",
+    "omega2": "rad/s", "current2": "A", "alpha1": "rad/s^2", "alpha2": "rad/s^2",
+    "voltage1": "V", "voltage2": "V",
     "theta2_command": "rad", "omega2_command": "rad/s", "following_error": "rad",
     "theta3": "rad", "omega3": "rad/s", "alpha3": "rad/s^2", "slider": "m",
     "theta3_design": "rad", "omega3_design": "rad/s", "slider_design": "m",
@@ -251,6 +252,7 @@ def derived_series(time, states, plant_vector, J, dJ, theta2c, omega2c, load_tor
         "voltage1": np.full(time.size, p[m.V1]), "voltage2": v2,
         "theta2_command": theta2c, "omega2_command": omega2c,
         "following_error": theta2c - y[:, 3],
+        "alpha1": accel[:, 1], "alpha2": accel[:, 4],
         "theta3": th3, "omega3": w3, "alpha3": a3,
         "torque1": t1, "torque2": t2, "torque3": t3,
         "power1": t1 * y[:, 1], "power2": t2 * y[:, 4], "power3": t3 * w3,

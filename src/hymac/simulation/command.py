@@ -1,0 +1,176 @@
+"""``hymac simulate``: argument definitions and the entry point the CLI wires in.
+
+Argument parsing only; the work is done by :mod:`hymac.simulation.studies`,
+:mod:`hymac.simulation.api`, :mod:`hymac.simulation.results` and (figures)
+:mod:`hymac.simulation.plotting`.
+
+Writes into ``--out``: ``<run>.csv`` time histories (SI units in the header),
+``summary.json`` (settled-cycle figures per run), and with figures ``figures/*.png``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from hymac.errors import HymacError, InputError
+
+__all__ = ["add_arguments", "main_from_args", "STUDIES"]
+
+STUDIES = ("servo-tests", "motor-characteristics", "variants")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    """Add the options of ``hymac simulate`` to ``parser`` (and return it)."""
+    parser.add_argument("config", nargs="?", type=Path, metavar="CONFIG.toml",
+                        help="machine and motions (default: the bundled thesis rig)")
+    parser.add_argument("--motion", default="all", metavar="NAME[,NAME]",
+                        help="motion(s) to simulate: rr, rdr, rrd, or 'all' (default)")
+    parser.add_argument("--cycles", type=int, default=2, metavar="N",
+                        help="machine cycles to simulate from rest (default 2, as the thesis)")
+    parser.add_argument("--until-steady", action="store_true",
+                        help="continue cycle by cycle until periodic steady state "
+                             "(at most --max-cycles)")
+    parser.add_argument("--max-cycles", type=int, default=30, metavar="N")
+    parser.add_argument("--arrangement", default="hybrid",
+                        choices=["hybrid", "programmable", "reversed"],
+                        help="which member each motor drives (default hybrid)")
+    parser.add_argument("--command", default="time", choices=["time", "cam"],
+                        help="servo command indexed by time (thesis model, default) or by the "
+                             "constant-speed motor angle (electronic cam, as on the rig)")
+    parser.add_argument("--inner-steps", type=int, default=10, metavar="N",
+                        help="RK4 steps per outer step (default 10: the thesis' inner loop)")
+    parser.add_argument("--reference", action="store_true",
+                        help="also state the error against DOP853 rtol 1e-10 (slow)")
+    parser.add_argument("--study", action="append", default=[], choices=STUDIES,
+                        help="also run a study (repeatable): servo test signals (4.4.2), "
+                             "motor characteristics (fig. 4.4), variants (J_a x1/2/3, "
+                             "flywheel, programmable, reversed; 9.2-9.3)")
+    parser.add_argument("--flywheel", type=float, default=0.05, metavar="KG_M2",
+                        help="flywheel inertia on the constant-speed motor for the variants "
+                             "study (default 0.05 kg m^2)")
+    parser.add_argument("--out", type=Path, default=Path("hymac-out") / "simulation",
+                        metavar="DIR", help="results folder (default ./hymac-out/simulation)")
+    parser.add_argument("--no-figures", action="store_true", help="write data only")
+    parser.add_argument("-q", "--quiet", action="store_true", help="no progress messages")
+    return parser
+
+
+def _say(args, msg):
+    if not args.quiet:
+        print(f"hymac simulate: {msg}", file=sys.stderr, flush=True)
+
+
+def _motions(value, rig):
+    if value in (None, "all"):
+        return list(rig.motions)
+    names = [v.strip() for v in value.split(",") if v.strip()]
+    for n in names:
+        if n not in rig.motions:
+            raise InputError("--motion", n, f"must be one of {', '.join(rig.motions)} or 'all'")
+    return names
+
+
+def main_from_args(args: argparse.Namespace) -> int:
+    """Run ``hymac simulate`` with parsed ``args``; returns the exit status (0 ok, 2 bad
+    input, 3 a simulation diverged)."""
+    try:
+        return _main(args)
+    except HymacError as exc:
+        print(f"hymac simulate: error: {exc}", file=sys.stderr)
+        return 3 if type(exc).__name__ == "DivergenceError" else 2
+
+
+def _main(args) -> int:
+    from hymac.config import load_rig
+    from hymac.simulation.results import write_outputs
+    from hymac.simulation.studies import (hybrid_variants, motion_setup, motor_characteristic,
+                                          servo_test)
+
+    for name in ("cycles", "max_cycles", "inner_steps"):
+        v = getattr(args, name)
+        if v < 1:
+            raise InputError(f"--{name.replace('_', '-')}", v, "must be >= 1")
+    rig = load_rig(args.config)
+    out = Path(args.out)
+    results, notes = [], []
+    for motion in _motions(args.motion, rig):
+        setup = motion_setup(rig, motion, args.arrangement, cam=args.command == "cam")
+        notes.extend(setup.notes)
+        _say(args, f"{setup.name}: {args.cycles} cycle(s) of {setup.period * 1e3:g} ms")
+        results.append(setup.run(cycles=args.cycles, until_steady=args.until_steady,
+                                 max_cycles=args.max_cycles, inner_steps=args.inner_steps,
+                                 reference=args.reference))
+    if "variants" in args.study:
+        for motion in _motions(args.motion, rig):
+            for s in hybrid_variants(rig, motion, cam=args.command == "cam",
+                                     flywheel_inertia=args.flywheel):
+                if s.name in {r.name for r in results}:
+                    continue
+                notes.extend(s.notes)
+                _say(args, f"variant {s.name}")
+                results.append(s.run(cycles=args.cycles, until_steady=args.until_steady,
+                                     max_cycles=args.max_cycles, inner_steps=args.inner_steps))
+    written = write_outputs(results, out)
+    extra = {}
+    figures = []
+    if "servo-tests" in args.study:
+        gains = rig.test_signal_gains or {}
+        kg = float(gains.get("Kg2", 100.0))
+        kvs = [float(v) for v in gains.get("Kv2", [0.1, 0.4, 0.8])]
+        tests = {sig: [servo_test(rig.servo_motor, sig, derivative_gain=kv, proportional_gain=kg)
+                       for kv in kvs] for sig in ("pulse", "square")}
+        extra["servo_tests"] = {sig: [{"Kg2": kg, "Kv2": t.derivative_gain,
+                                       "natural_frequency_rad_s": t.natural_frequency,
+                                       "damping_ratio_closed_form": t.damping_ratio,
+                                       "overshoot_simulated": t.overshoot,
+                                       "overshoot_closed_form": _overshoot(t.damping_ratio)}
+                                      for t in ts] for sig, ts in tests.items()}
+        if not args.no_figures:
+            from hymac.simulation import plotting
+            for sig, ts in tests.items():
+                figures.append(plotting.servo_tests(ts, out / "figures" / f"servo-{sig}.png",
+                                                    f"servo-motor responses: {sig} (Kg2 = {kg:g})"))
+    if "motor-characteristics" in args.study:
+        import numpy as np
+        from hymac.drives.dc_motor import speed_torque_characteristic
+        curves, chars = [], {}
+        for motor, volts, loads in ((rig.constant_speed_motor, (43.0, 85.0, 128.0, 171.0), (0.0, 0.02, 0.05, 0.1)),
+                                    (rig.servo_motor, (6.0, 12.0, 18.0, 24.0), (0.0, 0.005, 0.01, 0.02))):
+            for v in volts:
+                w = np.linspace(0.0, v / motor.emf_constant, 50)
+                q = speed_torque_characteristic(motor, [v], w)[0]
+                ws, qs = motor_characteristic(motor, v, loads)
+                curves.append((f"{motor.name} {v:g} V", w, q, ws, qs))
+                chars[f"{motor.name}@{v:g}V"] = {"speed_rad_s": ws.tolist(), "torque_Nm": qs.tolist(),
+                                                 "line_torque_Nm": motor.steady_torque(v, ws).tolist()}
+        extra["motor_characteristics"] = chars
+        if not args.no_figures:
+            from hymac.simulation import plotting
+            figures.append(plotting.motor_characteristics(curves[:4], out / "figures" / "motor-characteristics-constant.png"))
+            figures.append(plotting.motor_characteristics(curves[4:], out / "figures" / "motor-characteristics-servo.png"))
+    if extra or notes:
+        summary = json.loads(written["summary"].read_text())
+        summary.update({"studies": extra} if extra else {})
+        if notes:
+            summary["notes"] = sorted(set(notes))
+        written["summary"].write_text(json.dumps(summary, indent=2) + "\n")
+    if not args.no_figures:
+        from hymac.simulation import plotting
+        _say(args, "figures")
+        figures.extend(plotting.write_figures(results, out / "figures"))
+    for r in results:
+        s = r.summary()
+        print(f"{r.name:24s} servo torque {s['servo']['torque_Nm']['min']:7.3f}..{s['servo']['torque_Nm']['max']:7.3f} N m "
+              f"(rms {s['servo']['torque_Nm']['rms']:.3f}), following error max {s['following_error_rad']['max'] * 1e3:7.2f} mrad, "
+              f"slider error max {s.get('slider_error_m', {}).get('max', float('nan')) * 1e3:6.2f} mm, "
+              f"steady at cycle {s['cycles_to_steady_state']}")
+    print(f"wrote {len(results)} CSV file(s), summary.json and {len(figures)} figure(s) to {out}")
+    return 0
+
+
+def _overshoot(z):
+    import math
+    return math.exp(-math.pi * z / math.sqrt(1 - z * z)) if z < 1 else 0.0
