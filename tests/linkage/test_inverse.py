@@ -400,3 +400,47 @@ def test_rounded_positions_need_a_matching_tolerance():
     assert kinds[:2] == [(e.dead_centre, e.kind) for e in ref.dead_centres] == [("outer", "passed"), ("inner", "passed")]
     assert kinds[2:] == [("outer", "passed")]       # the last samples read x = 0 as well
     np.testing.assert_allclose(m.theta, ref.theta, atol=0.01)
+
+
+@st.composite
+def rest_to_rest_cases(draw):
+    r = draw(st.floats(0.01, 0.3))
+    y = draw(st.floats(-1.5, 1.5)) * r
+    l = (r + abs(y)) * draw(st.floats(1.1, 6.0))
+    t_rise = draw(st.floats(0.1, 0.5))
+    dwell = draw(st.floats(0.02, 0.2))
+    t_ret = draw(st.floats(0.1, 0.5))
+    dwell2 = draw(st.floats(0.02, 0.2))
+    n = draw(st.integers(100, 1500))
+    return SliderCrank(r, l, y), (t_rise, dwell, t_ret, dwell2), n
+
+
+@settings(max_examples=40, deadline=None)
+@given(rest_to_rest_cases())
+def test_rest_to_rest_cycles_dwell_at_both_dead_centres(case):
+    """3-4-5 rise, dwell, 3-4-5 return, dwell, twice: every dead-centre visit is a dwell
+    entered and left with non-zero jerk (singular), the crank turns forward only, once a
+    cycle, and reproduces x and v."""
+    sc, (t1, d1, t2, d2), n = case
+    h = sc.stroke
+    T = t1 + d1 + t2 + d2
+    knots = np.array([[0, 0, 0, 0], [t1, h, 0, 0], [t1 + d1, h, 0, 0], [t1 + d1 + t2, 0, 0, 0], [T, 0, 0, 0]])
+    t = np.linspace(0, 2 * T, n)
+    x, v, a, j = quintic_motion(knots, t % T)
+    m = sc.inverse_kinematics(t, x, v, a, j)
+    assert np.all(np.diff(m.theta) >= -1e-12)
+    assert m.revolutions == pytest.approx(2.0, abs=1e-9)
+    ev = m.dead_centres
+    assert {e.kind for e in ev} == {"dwell_entered", "dwell_left"}
+    for e0, e1 in zip(ev[:-1], ev[1:]):         # entered -> left at the same dead centre,
+        if e0.kind == "dwell_entered":          # left -> entered at the other one
+            assert (e1.kind, e1.dead_centre) == ("dwell_left", e0.dead_centre)
+        else:
+            assert e1.kind == "dwell_entered" and e1.dead_centre != e0.dead_centre
+    assert len(ev) >= 6
+    np.testing.assert_allclose(sc.position(m.theta), x, atol=64 * np.finfo(float).eps * h)
+    moving = np.abs(sc.ratio(m.theta)) > 1e-3 * sc.crank_radius
+    np.testing.assert_allclose(sc.ratio(m.theta[moving]) * m.omega[moving], v[moving], rtol=1e-9, atol=1e-12 * h / T)
+    sing = set(t[m.singular])
+    assert {e.time for e in ev} <= sing <= {e.time for e in ev} | {t[0], t[-1]}
+    assert (m.omega[m.singular] == 0).all() and (m.alpha[m.singular] == 0).all()

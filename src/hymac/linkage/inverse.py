@@ -13,10 +13,13 @@ centre both are 0/0; there the series of ``x`` about the dead centre gives (with
 and if ``a = 0`` too (a dwell at the dead centre) ``th_dot = 0``; if then the jerk is not 0 the
 crank angle from the dead centre grows like ``tau^1.5`` (``tau`` the time from the dwell) and
 ``th_ddot`` is unbounded: the sample is flagged ``singular`` and given the dwell-side value 0.
-As the jerk is discontinuous at a dwell's ends, a dwell's first (last) sample is also flagged
-when a second-order one-sided estimate of the jerk from the accelerations on the moving side
-exceeds 1 % of the motion's jerk scale (so it does not matter which side's jerk the caller
-sampled at the knot).
+As the jerk is discontinuous at a dwell's ends and the dwell rarely starts on a sample, a
+dwell's first (last) sample is also flagged when the jerk extrapolated linearly from the two
+moving samples before (after) it exceeds 1 % of the largest jerk of that approach (departure),
+up to 100 samples or the previous (next) dead-centre visit: ``singular`` marks
+where the sampled peaks of ``th_ddot`` depend on the sampling step, whichever side's jerk the
+caller sampled at a knot (an approach with vanishing jerk, ``x_dc - x ~ tau^4``, has a finite
+``th_ddot`` and is flagged only if the samples are too coarse to show the jerk vanish).
 In a passage the limit formulas are used at the sample closest to the dead centre and at
 samples within ``eps^(2/3) stroke`` of it (where ``x`` no longer resolves the angle to better
 than the ``O(angle)`` error of the limit); on the approach to and departure from a dwell the
@@ -124,10 +127,22 @@ def _turning_points(t, x, v, a, i):
     return found[0][0], found[0][1], found[1][1]
 
 
-def _one_sided_slope(tk, fk):
-    """Derivative at ``tk[0]`` of the parabola through three points (any spacing)."""
-    h1, h2 = tk[1] - tk[0], tk[2] - tk[0]
-    return (fk[1] - fk[0]) * h2 / (h1 * (h2 - h1)) - (fk[2] - fk[0]) * h1 / (h2 * (h2 - h1))
+def _moving_side(near, i, step, most=100):
+    """Indices of the samples after (``step=+1``) or before (``-1``) sample ``i`` up to the next
+    sample at a dead centre, at most ``most`` (the approach to / departure from a dwell)."""
+    k = np.arange(i + step, i + step * (most + 1), step)
+    k = k[(k >= 0) & (k < near.size)]
+    stop = np.flatnonzero(near[k])
+    return k[:max(stop[0], 1)] if stop.size else k
+
+
+def _moving_side_jerk(t, j, dwell, i, step):
+    """Jerk at the dwell sample ``i`` extrapolated (linearly) from the moving samples on the
+    side ``step`` (-1: before, +1: after)."""
+    k1, k2 = i + step, i + 2 * step
+    if not 0 <= k2 < t.size or dwell[k2]:
+        return j[k1]
+    return j[k1] + (j[k1] - j[k2]) * (t[i] - t[k1]) / (t[k1] - t[k2])
 
 
 def _series(name, value, n):
@@ -310,7 +325,8 @@ def _episodes(S, geo, tol, near):
             if a[turn] != 0.0:
                 tp = float(np.clip(tp - v[turn] / a[turn], t[max(turn - 1, 0)], t[min(turn + 1, n - 1)]))
             events.append((tp, "passed", d, float(S.gap[turn]), float(tol.x[turn])))
-        switches.append((int(away[0]) if away.size else e + 1, d, (s, e)))
+        after = int(dw[-1]) + 1 if dw.size else turn + 1          # departure side
+        switches.append((min(int(away[0]), after) if away.size else after, d, (s, e)))
     events.sort(key=lambda ev: ev[0])
     switches.sort(key=lambda sw: sw[0])
     return events, switches, visits
@@ -364,9 +380,9 @@ def _rates(S, geo, tol, near, visits, branch, sigma):
     for s, e, d in visits:                  # jerk on the moving side of a dwell's ends
         dw = np.arange(s, e + 1)[dwell[s:e + 1]]
         for i, step in ((dw[:1], -1), (dw[-1:], 1)):
-            if i.size and 0 <= i[0] + 2 * step < n and not dwell[i[0] + step]:
-                k = i[0] + np.array([0, step, 2 * step])
-                if abs(_one_sided_slope(S.t[k], a[k])) > 1e-2 * tol.j_scale:
+            if i.size and 0 <= i[0] + step < n and not dwell[i[0] + step]:
+                side = _moving_side(near, int(i[0]), step)
+                if abs(_moving_side_jerk(S.t, j, dwell, int(i[0]), step)) > 1e-2 * np.abs(j[side]).max():
                     singular[i[0]] = True
     return theta, omega, alpha, singular
 
