@@ -6,9 +6,9 @@ import inspect
 import pytest
 
 import hymac.linkage as pkg
-from hymac.linkage import inertia, inverse, kinematics
+from hymac.linkage import finite_difference, inertia, inverse, kinematics
 
-FUNCTIONS = [getattr(m, n) for m in (kinematics, inertia, inverse) for n in m.__all__
+FUNCTIONS = [getattr(m, n) for m in (kinematics, inertia, inverse, finite_difference) for n in m.__all__
              if inspect.isfunction(getattr(m, n))]
 METHODS = [getattr(pkg.SliderCrank, n) for n in dir(pkg.SliderCrank)
            if not n.startswith("_") and inspect.isfunction(getattr(pkg.SliderCrank, n))]

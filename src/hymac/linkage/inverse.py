@@ -80,6 +80,7 @@ from hymac._validate import non_negative
 from hymac.errors import FeasibilityError, InputError, SingularityError
 from hymac.linkage._checks import finite_array
 from hymac.linkage.base import CrankMotion, DeadCentreEvent
+from hymac.linkage.finite_difference import finite_difference_rates
 from hymac.linkage.kinematics import crank_angle, dead_centre_angles, slider_derivatives, stroke
 
 __all__ = ["inverse_kinematics", "METHODS"]
@@ -187,7 +188,7 @@ def inverse_kinematics(crank_radius, rod_length, offset, t, x, v, a, j=None, met
     branch, sigma = _branches(S, tol, near, switches)
     theta, omega, alpha, singular = _rates(S, geo, tol, near, visits, branch, sigma)
     if method != "analytic":
-        omega, alpha = _finite_difference(S.t, theta, method, periodic)
+        omega, alpha = finite_difference_rates(S.t, theta, method, periodic)
     for nm, arr in (("theta", theta), ("omega", omega), ("alpha", alpha)):
         if not np.isfinite(arr).all():                       # a bug guard, never expected
             i = int(np.argmax(~np.isfinite(arr)))
@@ -385,31 +386,3 @@ def _rates(S, geo, tol, near, visits, branch, sigma):
                 if abs(_moving_side_jerk(S.t, j, dwell, int(i[0]), step)) > 1e-2 * np.abs(j[side]).max():
                     singular[i[0]] = True
     return theta, omega, alpha, singular
-
-
-def _finite_difference(t, theta, method, periodic):
-    """``th_dot``, ``th_ddot`` by the named difference formula at the uniform step."""
-    n, h = t.size, (t[-1] - t[0]) / (t.size - 1)
-    if np.abs(np.diff(t) - h).max() > 1e-9 * h:
-        raise InputError("motion.t", float(np.abs(np.diff(t) - h).max()),
-                         f"must be uniformly spaced for method={method!r} (largest step deviation)")
-    if periodic:
-        rev = 2.0 * np.pi * np.rint((2 * theta[-1] - theta[-2] - theta[0]) / (2 * np.pi))
-        g = np.concatenate([theta[-2:] - rev, theta, theta[:2] + rev])
-    else:
-        g = np.concatenate([[np.nan, np.nan], theta, [np.nan, np.nan]])
-    m2, m1, z, p1, p2 = (g[k:k + n] for k in range(5))
-    forms = {
-        "forward": ((p1 - z) / h, (p2 - 2 * p1 + z) / h ** 2),
-        "backward": ((z - m1) / h, (z - 2 * m1 + m2) / h ** 2),
-        "central": ((p1 - m1) / (2 * h), (p1 - 2 * z + m1) / h ** 2),
-        "five-point": ((-p2 + 8 * p1 - 8 * m1 + m2) / (12 * h),
-                       (-p2 + 16 * p1 - 30 * z + 16 * m1 - m2) / (12 * h * h)),
-    }
-    out = []
-    for k in range(2):
-        val = forms[method][k].copy()
-        for fb in ("central", "forward", "backward"):            # ends of a non-periodic series
-            val = np.where(np.isnan(val), forms[fb][k], val)
-        out.append(val)
-    return out[0], out[1]
