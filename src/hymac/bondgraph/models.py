@@ -19,7 +19,14 @@ dx/dθ3, eq. (A.3.9) with y = 0) modulated by the crank angle θ3 = ∫θ̇3 dt;
 mass m_b sits on the slider 1-junction.  The PD law Kg2 (θc - θ2) + Kv2 (θ̇c - θ̇2)
 (eq. (8.15)) reaches the servo's voltage source on a signal bond.  Crank and slider
 inertias are tied rigidly to the motor inertias: they take derivative causality and are
-reduced into the 2-DOF mass matrix.  When Ke ≠ Kt (the servo: 0.2435 vs 0.244), the
+reduced into the 2-DOF mass matrix.
+
+Note on Fig. 8.5: the thesis' junction equations (8.20)-(8.25) take E_l1 and T1 as junction
+*inputs* and let R1 and C_d1 set the flows (I1 = E_r1 / R1, θ̇1 = T_d1 / C_d1), i.e. the
+inductance and the inertia in derivative causality.  The procedure of section 8.5 that
+hymac follows gives them their preferred integral causality instead (states p_L1 = L1 I1,
+p_J1 = J1 θ̇1, the resistors in resistance causality), which is what yields the state
+equations (8.2)-(8.3).  When Ke ≠ Kt (the servo: 0.2435 vs 0.244), the
 gyrator carries Kt and the non-power-conserving rest, -(Ke - Kt) θ̇, is a modulated
 effort source on the armature junction.
 """
