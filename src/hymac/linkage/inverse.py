@@ -15,11 +15,11 @@ crank angle from the dead centre grows like ``tau^1.5`` (``tau`` the time from t
 ``th_ddot`` is unbounded: the sample is flagged ``singular`` and given the dwell-side value 0.
 As the jerk is discontinuous at a dwell's ends and the dwell rarely starts on a sample, a
 dwell's first (last) sample is also flagged when the jerk extrapolated linearly from the two
-moving samples before (after) it exceeds 1 % of the largest jerk of that approach (departure),
-up to 100 samples or the previous (next) dead-centre visit: ``singular`` marks
-where the sampled peaks of ``th_ddot`` depend on the sampling step, whichever side's jerk the
-caller sampled at a knot (an approach with vanishing jerk, ``x_dc - x ~ tau^4``, has a finite
-``th_ddot`` and is flagged only if the samples are too coarse to show the jerk vanish).
+moving samples before (after) it exceeds 1 % of the largest jerk of that approach (departure;
+up to 100 samples or the previous / next dead-centre visit).  So ``singular`` marks where the
+sampled peaks of ``th_ddot`` depend on the sampling step, whichever side's jerk the caller
+sampled at a knot.  (An approach with vanishing jerk, ``x_dc - x ~ tau^4``, has a finite
+``th_ddot``; it is flagged only if the samples are too coarse to show the jerk vanish.)
 In a passage the limit formulas are used at the sample closest to the dead centre and at
 samples within ``eps^(2/3) stroke`` of it (where ``x`` no longer resolves the angle to better
 than the ``O(angle)`` error of the limit); on the approach to and departure from a dwell the
@@ -27,9 +27,9 @@ ordinary formulas hold (there ``th_dot -> 0``, and the series above does not app
 Accuracy elsewhere is set by the conditioning of ``x -> theta``: an absolute error ``e`` of
 ``x`` at crank angle ``delta`` from a dead centre gives a relative error ``~e / (x'' delta^2)``
 in ``th_dot`` and an absolute one ``~e omega^2 / (x'' delta^3)`` in ``th_ddot`` (at the inner
-dead centre ``e`` is at least one ulp of the stroke).  Without ``j`` the
-jerk is estimated by finite differences of ``a`` (second order), so ``th_ddot`` at samples
-exactly at a dead centre is then only approximate.
+dead centre ``e`` is at least one ulp of the stroke).  Without ``j`` the jerk is estimated by
+finite differences of ``a`` (second order), so ``th_ddot`` at samples exactly at a dead centre
+is then only approximate.
 
 Branches and dead centres
 -------------------------
@@ -37,10 +37,10 @@ The crank turns forward and goes through each dead centre the slider reaches: th
 branch while ``x`` increases, the return branch while it decreases, so one rise + return is
 one revolution and ``theta`` is unwrapped over any number of cycles; the first sample's
 branch is the one on which the crank starts turning forward (from the sign of the first
-non-zero ``v``).  During a dwell at a
-dead centre the crank stands still and then continues in the direction it arrived in.  If
-the slider turns back *short of* a dead centre the crank reverses instead (it stays on its
-branch and ``th_dot`` changes sign).  Which case applies is decided from the samples:
+``v`` above the velocity floor).  During a dwell at a dead centre the crank stands still and
+then continues in the direction it arrived in.  If the slider turns back *short of* a dead
+centre the crank reverses instead (it stays on its branch and ``th_dot`` changes sign).
+Which case applies is decided from the samples:
 
 * a sample within ``tol`` of a dead centre is *at* it (``tol = dead_centre_tol``, default
   ``1e-9 stroke``); consecutive such samples form one visit (a passage, or a dwell where
@@ -52,10 +52,12 @@ branch and ``th_dot`` changes sign).  Which case applies is decided from the sam
   and ``x*_5 - x*_3`` the difference between the turning points on the quintic and on the
   cubic (``x, v`` only) interpolant -- both measure how well the samples resolve the motion
   between them, i.e. how far off the located turning point may be.  Otherwise the crank
-  reverses (a ``"reversed"`` event, with its ``gap``).  Reversals closer to a dead centre than that cannot be told from a passage
-  by the samples and are taken as passages.
+  reverses (a ``"reversed"`` event, with its ``gap``).  Reversals closer to a dead centre
+  than that cannot be told from a passage by the samples and are taken as passages; pass
+  ``dead_centre_tol`` to widen the band (e.g. to the precision of tabulated ``x``).
 
-Feasibility: a sample or a turning point beyond a dead centre by more than ``tol`` raises
+Feasibility: a sample (a turning point) beyond a dead centre by more than ``tol`` (its
+turning-point tolerance) raises
 :class:`~hymac.errors.FeasibilityError` (``motion.x``), and so does a sample at a dead centre
 whose velocity could not be reversed within the tolerance band (``v^2 > 2 |a| (gap + tol)``,
 i.e. an infinite crank speed; ``motion.v``) or whose acceleration points out of the stroke
