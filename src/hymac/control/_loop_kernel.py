@@ -28,8 +28,8 @@ TWO_PI = 2.0 * math.pi
 
 # parameter vector layout
 (P_TPOLL, P_DELAY, P_NSUB, P_R2, P_R3, P_PPR, P_DLO, P_DHI, P_DCODES, P_AMP, P_VLIM, P_KG2,
- P_KV2, P_TACH, P_FF, P_CLOCK, P_CYCLIC) = range(17)
-N_PRM = 17
+ P_KV2, P_TACH, P_FF, P_CLOCK, P_CYCLIC, P_MARKER) = range(18)
+N_PRM = 18
 # controller state layout
 (S_T, S_N1, S_MARK, S_INDEX, S_CYCLE, S_VDAC, S_N2, S_LOST, S_OVERRUN, S_STARTED) = range(10)
 N_CTL = 10
@@ -115,7 +115,7 @@ def run_polls(fn, kp, p0, y0, ctl, cmd, cmd_speed, prm, coulomb, n_max, stop_cyc
         n1 = _count(y[0], ppr)
         n2 = _count(y[3], R2)
         n3 = _count(th3, R3)
-        mark = math.floor(n3 / R3)
+        mark = math.floor((n3 - prm[P_MARKER]) / R3)
         load = 0.0
         if clock:
             if ctl[S_STARTED] == 0.0:

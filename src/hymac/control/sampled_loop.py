@@ -78,6 +78,9 @@ class ControllerHardware:
         Add ``Kv2 w_c`` (the command-speed part of eq. 4.14) to the asked voltage.
     substeps : int
         RK4 steps per poll interval (the servo's L/R = 0.22 ms needs h <~ 0.1 ms).
+    marker_angle : float
+        Crank angle of the crank encoder's marker (index) pulse, which starts a cycle
+        (thesis: 0, the slider's datum). [rad]
     """
 
     servo_encoder: Encoder = Encoder(10000, "servo_encoder")
@@ -93,6 +96,7 @@ class ControllerHardware:
     velocity: str = "tachometer"
     feedforward: bool = True
     substeps: int = 5
+    marker_angle: float = 0.0
 
     def __post_init__(self) -> None:
         if isinstance(self.master_ppr, bool) or not isinstance(self.master_ppr, int) or self.master_ppr < 1:
@@ -108,6 +112,12 @@ class ControllerHardware:
             raise InputError("hardware.velocity", self.velocity, f"must be one of {', '.join(VELOCITY_SOURCES)}")
         if isinstance(self.substeps, bool) or not isinstance(self.substeps, int) or self.substeps < 1:
             raise InputError("hardware.substeps", self.substeps, "must be a whole number >= 1")
+        finite("hardware.marker_angle", self.marker_angle)
+
+    @property
+    def marker_count(self) -> int:
+        """Crank counter value of the marker pulse (in its first revolution). [counts]"""
+        return self.crank_encoder.count(self.marker_angle % (2.0 * math.pi))
 
     @property
     def poll_interval(self) -> float:
@@ -138,6 +148,7 @@ class ControllerHardware:
         p[K.P_FF] = float(self.feedforward)
         p[K.P_CLOCK] = float(advance == "clock")
         p[K.P_CYCLIC] = float(cyclic)
+        p[K.P_MARKER] = self.marker_count
         return p
 
 
@@ -275,7 +286,8 @@ class SampledLoop:
         self.y = np.zeros(m.N_STATE)
         self.ctl = np.zeros(K.N_CTL)
         th3 = self.p0[m.TH30]
-        self.ctl[K.S_MARK] = math.floor(hardware.crank_encoder.count(th3) / hardware.crank_encoder.counts_per_rev)
+        self.ctl[K.S_MARK] = math.floor((hardware.crank_encoder.count(th3) - hardware.marker_count)
+                                        / hardware.crank_encoder.counts_per_rev)
 
     def set_command(self, command, command_speed=None) -> None:
         """Load a new look-up table (same length as before once running). [counts], [rad/s]"""

@@ -10,11 +10,11 @@ b) the sampling interval: Shannon's criterion (sample at least twice the highest
    of interest) raised by the usual factor 5 to 10; at 10 times 33.33 Hz the interval is
    3 ms (and 6 ms for the 600 ms dwell motions).
 
-"Noticeable" is made a number here: the harmonic order ``n`` whose partial sum of squared
-amplitudes first reaches a chosen ``share`` of the content up to the analysed order (the
-mean, the 0th harmonic, is not content: it needs no bandwidth).  :func:`harmonic_order`
-also accepts an amplitude threshold instead (the last harmonic whose normalised amplitude
-still exceeds it).
+"Noticeable" is made a number here in one of three ways (:func:`harmonic_order`): the last
+harmonic whose normalised amplitude exceeds a threshold (default 1 %), the harmonic whose
+partial sum of squared amplitudes first reaches a share of the content, or the fewest
+harmonics whose rebuilt motion stays within a tolerance of the command (the thesis compares
+the built-up profile with the original).  The mean (0th harmonic) needs no bandwidth.
 """
 
 from __future__ import annotations
@@ -98,8 +98,8 @@ class SamplingRequirement:
     harmonics : HarmonicContent
     order_needed : int
         Highest harmonic the loop must follow.
-    share : float or None
-        Content share that defined ``order_needed`` (None when a threshold did). [-]
+    criterion : dict
+        The criterion that defined ``order_needed`` (``{"threshold": 0.01}`` ...).
     bandwidth : float
         Closed-loop bandwidth the loop must envelop, ``order_needed / period``. [Hz]
     factor : float
@@ -111,7 +111,7 @@ class SamplingRequirement:
 
     harmonics: HarmonicContent
     order_needed: int
-    share: float | None
+    criterion: dict
     bandwidth: float
     factor: float
     sample_time: float
@@ -119,7 +119,7 @@ class SamplingRequirement:
     def summary(self) -> dict:
         """The ``"sampling"`` block of ``summary.json``."""
         return {"bandwidth_Hz": self.bandwidth, "sample_time_s": self.sample_time,
-                "order_needed": self.order_needed, "share": self.share, "factor": self.factor,
+                "order_needed": self.order_needed, "criterion": dict(self.criterion), "factor": self.factor,
                 "period_s": self.harmonics.period,
                 "harmonics": self.harmonics.normalised.tolist()}
 
@@ -172,9 +172,11 @@ def periodic_part(signal_with_end) -> tuple[np.ndarray, float]:
     return y[:-1] - inc * np.arange(n) / n, inc
 
 
-def harmonic_order(content: HarmonicContent, share: float | None = 0.99,
-                   threshold: float | None = None) -> int:
-    """The highest harmonic the loop must follow.
+def harmonic_order(content: HarmonicContent, share: float | None = None,
+                   threshold: float | None = None, tolerance: float | None = None,
+                   signal=None) -> int:
+    """The highest harmonic the loop must follow, by one of three readings of the thesis'
+    "noticeable" (give exactly one).
 
     Parameters
     ----------
@@ -182,17 +184,34 @@ def harmonic_order(content: HarmonicContent, share: float | None = 0.99,
     share : float or None
         Smallest n whose harmonics 1..n hold this share of the squared content. [-]
     threshold : float or None
-        Instead: the last harmonic whose normalised amplitude a_n / a_1 exceeds it (the
-        thesis' "noticeable"). [-]
+        The last harmonic whose normalised amplitude a_n / a_1 exceeds it. [-]
+    tolerance : float or None
+        Smallest n whose rebuilt motion (:func:`rebuild`) stays within ``tolerance`` of
+        ``signal`` everywhere (the thesis compares the built-up profile with the original);
+        the analysed order when none does. [unit of the signal]
+    signal : array_like or None
+        The samples analysed (for ``tolerance``).
     """
+    given = [k for k, v in (("share", share), ("threshold", threshold), ("tolerance", tolerance))
+             if v is not None]
+    if len(given) != 1:
+        raise InputError("criterion", given or None, "give exactly one of share, threshold, tolerance")
     if threshold is not None:
         threshold = finite("threshold", threshold)
         if not 0.0 < threshold < 1.0:
             raise InputError("threshold", threshold, "must lie strictly between 0 and 1")
         above = np.nonzero(content.normalised > threshold)[0]
         return int(above[-1] + 1) if above.size else 1
-    if share is None:
-        raise InputError("share", None, "give a share or a threshold")
+    if tolerance is not None:
+        tol = positive("tolerance", tolerance)
+        if signal is None:
+            raise InputError("signal", None, "is needed with a rebuild tolerance")
+        y = np.asarray(signal, dtype=float)
+        t = np.arange(y.size) * content.period / y.size
+        for n in range(1, content.order + 1):
+            if np.max(np.abs(rebuild(content, t, n) - y)) <= tol:
+                return n
+        return content.order
     share = finite("share", share)
     if not 0.0 < share <= 1.0:
         raise InputError("share", share, "must lie in (0, 1]")
@@ -241,9 +260,9 @@ def rebuild(content: HarmonicContent, t, order: int | None = None):
     return y + content.trend * t / content.period
 
 
-def sampling_requirement(signal, period: float, order: int = 20, share: float | None = 0.99,
-                         threshold: float | None = None, factor: float = 10.0,
-                         closed: bool = False) -> SamplingRequirement:
+def sampling_requirement(signal, period: float, order: int = 20, *, threshold: float | None = 0.01,
+                         share: float | None = None, tolerance: float | None = None,
+                         factor: float = 10.0, closed: bool = False) -> SamplingRequirement:
     """Bandwidth and sampling interval of a command (the whole of thesis 5.2.1).
 
     Parameters
@@ -254,21 +273,25 @@ def sampling_requirement(signal, period: float, order: int = 20, share: float | 
         Cycle time. [s]
     order : int
         Highest harmonic analysed (thesis: 20).
-    share, threshold : float or None
-        How ``order_needed`` is chosen (:func:`harmonic_order`). [-]
+    threshold, share, tolerance : float or None
+        How ``order_needed`` is chosen (:func:`harmonic_order`); ``threshold`` (default 1 %
+        of the first harmonic) is ignored when one of the others is given.
     factor : float
         Sampling frequency over the bandwidth (thesis: 10). [-]
     closed : bool
         ``signal`` includes the closing sample at ``t = period`` (its ramp is removed).
     """
     trend = 0.0
-    y = signal
+    y = np.asarray(signal, dtype=float)
     if closed:
         y, trend = periodic_part(signal)
     c = fourier_harmonics(y, period, order)
     if trend:
         c = HarmonicContent(c.period, c.mean, c.amplitude, c.phase, trend)
-    n = harmonic_order(c, share=share, threshold=threshold)
+    if share is not None or tolerance is not None:
+        threshold = None
+    n = harmonic_order(c, share=share, threshold=threshold, tolerance=tolerance, signal=y)
+    criterion = ({"threshold": threshold} if threshold is not None else
+                 {"share": share} if share is not None else {"tolerance": tolerance})
     bw = required_bandwidth(n, c.period)
-    return SamplingRequirement(c, n, None if threshold is not None else share, bw,
-                               float(factor), shannon_sample_time(bw, factor))
+    return SamplingRequirement(c, n, criterion, bw, float(factor), shannon_sample_time(bw, factor))

@@ -1,0 +1,392 @@
+"""Orchestrator of the control studies (thesis chapter 5): the designed servo command of a
+motion, its sampling and coordination figures, the sampled-data loop on the rig compared
+with the continuous model, command tuning, and cam tables.
+
+:func:`control_study`, :func:`tuning_study` and :func:`standard_inputs` return result
+objects; :mod:`hymac.control.command` and :mod:`hymac.control.figures` read only those.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from hymac.analysis.analyse import analyse_motion
+from hymac.config import Rig
+from hymac.control.coordination import Coordination, coordinate, master_revolutions_per_cycle
+from hymac.control.linearised import effective_servo_inertia, harmonic_response
+from hymac.control.sampled_loop import ControllerHardware, CycleRecord, SampledLoop, command_counts
+from hymac.control.sampling import SamplingRequirement, sampling_requirement
+from hymac.control.tuning import LearningLaw, TuningResult, design_robust_law, learning_factor, tune
+from hymac.drivetrain.arrangement import coupling
+from hymac.errors import InputError
+from hymac.simulation.api import simulate
+from hymac.simulation.commands import ServoCommand
+from hymac.simulation.model import PlantParameters
+
+__all__ = ["DesignedCommand", "ControlStudy", "TuningStudy", "StandardInputs", "designed_command",
+           "rig_plant", "pulse_table", "choose_marker_angle", "control_study", "tuning_study", "standard_inputs",
+           "continuous_errors"]
+
+
+@dataclass(frozen=True, eq=False)
+class DesignedCommand:
+    """The servo command of a motion over one cycle from the inverse analysis (3.4).
+
+    Attributes
+    ----------
+    motion : str
+    period : float
+        [s]
+    constant_speed : float
+        w_1 of the design. [rad/s]
+    t : ndarray
+        0 .. period inclusive. [s]
+    angle, speed : ndarray
+        Servo angle and speed at ``t`` (last = first). [rad], [rad/s]
+    crank, crank_speed : ndarray
+        Designed crank angle (unwrapped, 0 .. 2 pi per turn) and speed at ``t``. [rad], [rad/s]
+    """
+
+    motion: str
+    period: float
+    constant_speed: float
+    t: np.ndarray
+    angle: np.ndarray
+    speed: np.ndarray
+    crank: np.ndarray
+    crank_speed: np.ndarray
+
+    def marker_time(self, marker_angle: float) -> float:
+        """First design instant at which the crank passes ``marker_angle`` (mod 2 pi). [s]"""
+        a = float(marker_angle) % (2.0 * math.pi)
+        th = self.crank - self.crank[0]
+        if a <= 0.0:
+            return 0.0
+        i = int(np.searchsorted(th, a))
+        if i >= th.size:
+            return 0.0
+        f = (a - th[i - 1]) / (th[i] - th[i - 1])
+        return float(self.t[i - 1] + f * (self.t[i] - self.t[i - 1]))
+
+    def at(self, t):
+        """(angle [rad], speed [rad/s]) at times ``t`` [s] (periodic cubic spline)."""
+        tt = np.mod(np.asarray(t, dtype=float), self.period)
+        a = CubicSpline(self.t, self.angle, bc_type="periodic")
+        s = CubicSpline(self.t, self.speed, bc_type="periodic")
+        return a(tt), s(tt)
+
+    @property
+    def master_angle(self) -> np.ndarray:
+        """Constant-speed motor angle w_1 t at ``t``. [rad]"""
+        return self.constant_speed * self.t
+
+
+def _motion(rig: Rig, motion: str):
+    if not isinstance(rig, Rig):
+        raise InputError("rig", rig, "must be a Rig (hymac.config.load_rig)")
+    if motion not in rig.motions:
+        raise InputError("motion", motion, f"must be one of {', '.join(rig.motions)}")
+    return rig.motions[motion]
+
+
+def designed_command(rig: Rig, motion: str, points: int = 1440) -> DesignedCommand:
+    """The hybrid servo command theta_2(t) of ``motion`` on ``points`` samples a cycle."""
+    spec = _motion(rig, motion)
+    ma = analyse_motion(rig, spec, arrangements=["hybrid"], points=points, step_study=False)
+    res = ma.arrangements["hybrid"]
+    period = spec.profile.period
+    t = np.append(ma.t - ma.t[0], period)
+    angle = np.append(res.servo.angle, res.servo.angle[0])
+    speed = np.append(res.servo.speed, res.servo.speed[0])
+    crank = np.append(ma.theta, ma.theta[0] + 2.0 * math.pi * ma.revolutions)
+    crank_speed = np.append(ma.omega, ma.omega[0])
+    return DesignedCommand(motion, period, float(res.constant_speed), t, angle, speed, crank,
+                           crank_speed)
+
+
+def choose_marker_angle(command: DesignedCommand, angle: float = 0.0, window: float = 1.0,
+                        slow: float = 4.0) -> tuple:
+    """Keep the marker at crank angle ``angle`` unless the designed crank lingers there:
+    if it spends more than ``slow`` times as long within +-``window`` deg of the marker as it
+    would at its mean speed (a dwell at the marker makes the cycle start ill-defined: R-R-D
+    dwells at crank angle 0), move the marker to the angle of the fastest crank speed,
+    rounded to a degree.  Returns (angle [rad], warning or None)."""
+    mean = float(np.mean(np.abs(command.crank_speed)))
+    th = command.crank - command.crank[0]
+    dist = np.abs((th - angle + math.pi) % (2.0 * math.pi) - math.pi)
+    dt = command.period / (command.t.size - 1)
+    near = float(np.sum(dist[:-1] <= math.radians(window)) * dt)
+    expected = 2.0 * math.radians(window) / mean
+    if near <= slow * expected:
+        return float(angle), None
+    i = int(np.argmax(command.crank_speed))
+    new = math.radians(round(math.degrees(float(th[i]) % (2.0 * math.pi))))
+    return new, (f"the crank stays {near * 1e3:.0f} ms within {window:g} deg of the marker angle "
+                 f"{math.degrees(angle):.0f} deg (a dwell there makes the cycle start ill-defined); "
+                 f"the marker is moved to {math.degrees(new):.0f} deg, where the crank is fastest")
+
+
+def rig_plant(rig: Rig, motion: str | None = None, arrangement: str = "hybrid",
+              gains=None) -> PlantParameters:
+    """The simulation's plant for ``rig`` with the motion's chapter-4 gains (Kg1 supply,
+    Kg2, Kv2 of ``rig.gains[motion]``, or ``gains`` = (Kg1, Kg2, Kv2))."""
+    if gains is None:
+        if motion not in rig.gains:
+            raise InputError("motion", motion, f"has no gains in the rig; one of {', '.join(rig.gains)}")
+        g = rig.gains[motion]
+        gains = (g.Kg1, g.Kg2, g.Kv2)
+    c = coupling(rig.differential, rig.constant_speed_motor.inertia, rig.servo_motor.inertia,
+                 arrangement)
+    return PlantParameters.from_coupling(c, rig.constant_speed_motor, rig.servo_motor,
+                                         supply_voltage=float(gains[0]) if c.constant_present else 0.0,
+                                         proportional_gain=float(gains[1]),
+                                         derivative_gain=float(gains[2]))
+
+
+def pulse_table(command: DesignedCommand, coordination: Coordination, hardware: ControllerHardware):
+    """The look-up table: one point per master pulse from the marker, at the design's pulse
+    instants ``t_marker + j T_pulse`` (j = 0 .. samples - 1), in whole counts, with the
+    command speed at the same instants. ([counts], [rad/s])"""
+    tj = (command.marker_time(hardware.marker_angle)
+          + np.arange(coordination.samples_per_cycle) * coordination.pulse_interval)
+    a, s = command.at(tj)
+    return command_counts(a, hardware.servo_encoder), s
+
+
+@dataclass(frozen=True, eq=False)
+class ControlStudy:
+    """Result of :func:`control_study` for one motion."""
+
+    motion: str
+    command: DesignedCommand
+    sampling: SamplingRequirement
+    coordination: Coordination
+    hardware: ControllerHardware
+    table: np.ndarray
+    cycles: list
+    continuous: dict
+    warnings: list = field(default_factory=list)
+
+    def summary(self) -> dict:
+        last: CycleRecord = self.cycles[-1]
+        return {"sampling": self.sampling.summary(), "coordination": self.coordination.summary(),
+                "loop": {"poll_rate_Hz": self.hardware.poll_rate,
+                         "velocity": self.hardware.velocity,
+                         "feedforward": self.hardware.feedforward,
+                         "computation_delay_s": self.hardware.computation_delay,
+                         "marker_angle_deg": math.degrees(self.hardware.marker_angle),
+                         "peak_error_counts": [c.peak_error() for c in self.cycles],
+                         "lost_pulses": last.lost_pulses, "overrun_pulses": last.overrun_pulses,
+                         "saturated_polls": [c.saturated_polls for c in self.cycles],
+                         "peak_armature_V": [c.peak_armature for c in self.cycles]},
+                "continuous": {k: v for k, v in self.continuous.items() if not isinstance(v, np.ndarray)},
+                "warnings": list(self.warnings)}
+
+
+def _hardware(rig, cmd, hardware):
+    if hardware is not None:
+        return hardware, None
+    angle, note = choose_marker_angle(cmd)
+    return ControllerHardware.from_rig(rig, marker_angle=angle), note
+
+
+def _sampled(rig, motion, hardware, Kg2, Kv2, command, coordination, settle):
+    table, speed = pulse_table(command, coordination, hardware)
+    loop = SampledLoop(rig_plant(rig, motion), rig.linkage, hardware, Kg2, Kv2, table,
+                       speed if hardware.feedforward else None)
+    loop.start(settle)
+    return loop, table, speed
+
+
+def continuous_errors(rig: Rig, motion: str, command: DesignedCommand, coordination: Coordination,
+                      hardware: ControllerHardware, cycles: int = 4) -> dict:
+    """The continuous model (:func:`hymac.simulation.api.simulate`, PD law eq. 4.14, cam on
+    the master angle) sampled like the rig: command, response and error in counts at the
+    master pulses of its last cycle."""
+    plant = rig_plant(rig, motion)
+    if not hardware.feedforward:
+        raise InputError("hardware.feedforward", False,
+                         "the continuous model's PD law has the command-speed term (eq. 4.14)")
+    cam = ServoCommand.cam_from_time_table(command.t, command.angle, command.speed,
+                                           command.constant_speed)
+    res = simulate(plant, rig.linkage, cam, period=command.period, cycles=cycles,
+                   error_estimate=False)
+    th1, th2 = res.states[:, 0], res.states[:, 3]
+    cycle = 2.0 * math.pi * coordination.master_revolutions
+    k = math.floor(th1[-1] / cycle) - 1
+    if k < 1:
+        raise InputError("cycles", cycles, "too few for a settled cycle of the continuous model")
+    x = (k * cycle + command.constant_speed * command.marker_time(hardware.marker_angle)
+         + np.arange(coordination.samples_per_cycle) * (2.0 * math.pi / hardware.master_ppr))
+    resp = np.interp(x, th1, th2)
+    cmd, _ = cam.evaluate(np.zeros(x.size), x, np.zeros(x.size))
+    enc = hardware.servo_encoder
+    return {"command_counts": enc.to_counts(cmd), "response_counts": enc.to_counts(resp),
+            "error_counts": enc.to_counts(cmd - resp),
+            "peak_error_counts": float(np.max(np.abs(enc.to_counts(cmd - resp)))),
+            "cycle": k + 1, "mean_constant_speed_rad_s": float(np.mean(res.states[:, 1][th1 > k * cycle]))}
+
+
+def control_study(rig: Rig, motion: str, *, hardware: ControllerHardware | None = None,
+                  cycles: int = 3, order: int = 20, threshold: float | None = 0.01,
+                  share: float | None = None, tolerance: float | None = None, factor: float = 10.0,
+                  settle: float = 1.0, compare: bool = True) -> ControlStudy:
+    """Sampling (5.2.1), coordination (5.2.2) and the sampled loop (5.3-5.4) for a motion.
+
+    Parameters
+    ----------
+    rig : Rig
+    motion : str
+        Key of ``rig.motions`` (gains from ``rig.gains[motion]``).
+    hardware : ControllerHardware or None
+        None: :meth:`ControllerHardware.from_rig`.
+    cycles : int
+        Cycles of the sampled loop after the start marker.
+    order, threshold, share, tolerance, factor
+        Harmonic analysis (:func:`~hymac.control.sampling.sampling_requirement`).
+    settle : float
+        Run-up time before the loop is armed. [s]
+    compare : bool
+        Also run the continuous model and sample it at the pulses.
+    """
+    if isinstance(cycles, bool) or not isinstance(cycles, int) or cycles < 1:
+        raise InputError("cycles", cycles, "must be a whole number >= 1")
+    cmd = designed_command(rig, motion)
+    hw, marker_note = _hardware(rig, cmd, hardware)
+    enc = hw.servo_encoder
+    samp = sampling_requirement(enc.to_counts(cmd.angle[:-1]), cmd.period, order=order,
+                                threshold=threshold, share=share, tolerance=tolerance,
+                                factor=factor)
+    d = rig.differential
+    coord = coordinate(hw.master_ppr, cmd.period,
+                       master_revolutions_per_cycle(d.basic_ratio, d.belt_ratio))
+    g = rig.gains[motion]
+    loop, table, _ = _sampled(rig, motion, hw, g.Kg2, g.Kv2, cmd, coord, settle)
+    records = [loop.run_cycle() for _ in range(cycles)]
+    warnings = list(coord.warnings) + ([marker_note] if marker_note else [])
+    if coord.sample_time > samp.sample_time:
+        warnings.append(f"the master pulses give a command point every {coord.sample_time * 1e3:.3f} ms, "
+                        f"longer than the {samp.sample_time * 1e3:.3f} ms the bandwidth criterion asks for")
+    if any(r.saturated_polls for r in records):
+        warnings.append("the DAC saturated during the run")
+    if records[-1].lost_pulses:
+        warnings.append(f"{records[-1].lost_pulses} master pulses came two in one poll and were lost")
+    cont = continuous_errors(rig, motion, cmd, coord, hw) if compare and hw.feedforward else {}
+    return ControlStudy(motion, cmd, samp, coord, hw, table, records, cont, warnings)
+
+
+@dataclass(frozen=True, eq=False)
+class TuningStudy:
+    """Result of :func:`tuning_study`: one :class:`TuningResult` per law, the predicted
+    cycle-to-cycle growth factor of each law per harmonic, and the loop response used."""
+
+    motion: str
+    results: dict
+    factors: dict
+    response: np.ndarray
+    samples: int
+
+    def summary(self) -> dict:
+        out = {name: {**r.summary(), "predicted_max_growth": float(np.max(self.factors[name])),
+                      "predicted_converges": bool(np.max(self.factors[name]) < 1.0)}
+               for name, r in self.results.items()}
+        first = next(iter(self.results.values()))
+        return {"motion": self.motion, "laws": out,
+                "peak_error_counts": first.peak_error.tolist(),
+                "paused_at_cycle": first.paused_at_cycle}
+
+
+def tuning_study(rig: Rig, motion: str, *, gains=(1.0, 0.5, 0.25), cycles: int = 30,
+                 robust: bool = True, pause: bool = True, patience: int = 3,
+                 hardware: ControllerHardware | None = None, settle: float = 1.0) -> TuningStudy:
+    """Command motion tuning on the sampled loop (5.5): the thesis' law eq. (5.1) with each
+    gain (binary shift, automatic pause), and the robust law designed from the linearised
+    loop (run without pause, to show it does not need one).
+
+    Parameters
+    ----------
+    rig : Rig
+    motion : str
+    gains : sequence of float
+        G of eq. (5.1) (1, 1/2, 1/4 ...).
+    cycles : int
+    robust : bool
+        Also run :func:`~hymac.control.tuning.design_robust_law`'s law (G = 1/2).
+    pause, patience
+        Automatic pause of the plain law (:func:`~hymac.control.tuning.tune`).
+    hardware : ControllerHardware or None
+    settle : float
+        [s]
+    """
+    cmd = designed_command(rig, motion)
+    hw, _ = _hardware(rig, cmd, hardware)
+    d = rig.differential
+    coord = coordinate(hw.master_ppr, cmd.period,
+                       master_revolutions_per_cycle(d.basic_ratio, d.belt_ratio))
+    g = rig.gains[motion]
+    spec = rig.motions[motion]
+    ma = analyse_motion(rig, spec, arrangements=["hybrid"], points=360, step_study=False)
+    p = rig_plant(rig, motion).to_vector()
+    N = coord.samples_per_cycle
+    P = harmonic_response(N, coord.pulse_interval, plant_vector=p,
+                          inertia=effective_servo_inertia(p, float(np.mean(ma.inertia))),
+                          Kg2=g.Kg2, Kv2=g.Kv2, poll_interval=hw.poll_interval,
+                          computation_delay=hw.computation_delay, velocity=hw.velocity)
+    laws = {}
+    for G in gains:
+        s = -math.log2(G) if G > 0 else 0.5
+        shift = abs(s - round(s)) < 1e-12
+        laws[f"G={G:g}"] = (LearningLaw(gain=float(G), integer_shift=shift, name=f"G={G:g}"), pause)
+    if robust:
+        r = design_robust_law(P, N, gain=0.5)
+        laws[f"robust G=0.5 lead={r.lead} Q={r.q_cutoff:.0f}"] = (r, False)
+    results, factors = {}, {}
+    for name, (law, ps) in laws.items():
+        loop, table, speed = _sampled(rig, motion, hw, g.Kg2, g.Kv2, cmd, coord, settle)
+        sp = speed if hw.feedforward else None
+
+        def run(c, loop=loop, sp=sp):
+            loop.set_command(c, sp)
+            return loop.run_cycle().response
+
+        results[name] = tune(run, table, law, cycles, pause=ps, patience=patience)
+        factors[name] = learning_factor(P, law, N)
+    return TuningStudy(motion, results, factors, P, N)
+
+
+@dataclass(frozen=True, eq=False)
+class StandardInputs:
+    """Servo responses to the finite pulse and the square wave (5.4, fig. 5.3; 7.2.1)."""
+
+    records: dict
+    amplitude: int
+    gains: tuple
+
+
+def standard_inputs(rig: Rig, amplitude: int = 500, samples: int = 288, period: float = 0.300,
+                    Kg2: float | None = None, Kv2: float | None = None,
+                    hardware: ControllerHardware | None = None) -> StandardInputs:
+    """The servo alone (casing held still) on the finite pulse (samples 96-192) and the square
+    wave (+A, then -A from sample 144), the table stepped every poll at ``samples / period``
+    (no coordination, 5.4).  Gains default to the rig's test-signal gains (Kg2 = 100 V/rad,
+    Kv2 = 0.8 V s/rad, 7.2.1). [counts]"""
+    ts = rig.test_signal_gains
+    Kg2 = float(ts.get("Kg2", 100.0)) if Kg2 is None else Kg2
+    Kv2 = float(0.8 if 0.8 in ts.get("Kv2", []) else (ts.get("Kv2") or [0.8])[-1]) if Kv2 is None else Kv2
+    base = ControllerHardware.from_rig(rig) if hardware is None else hardware
+    from dataclasses import replace
+    hw = replace(base, poll_rate=samples / period, feedforward=False)
+    i = np.arange(samples)
+    pulse = np.where((i >= samples // 3) & (i < 2 * samples // 3), amplitude, 0)
+    square = np.where(i < samples // 2, amplitude, -amplitude)
+    plant = rig_plant(rig, arrangement="programmable", gains=(0.0, Kg2, Kv2))
+    out = {}
+    for name, table in (("finite pulse", pulse), ("square wave", square)):
+        loop = SampledLoop(plant, rig.linkage, hw, Kg2, Kv2, table, advance="clock")
+        loop.run_cycle()
+        out[name] = loop.run_cycle()
+    return StandardInputs(out, int(amplitude), (Kg2, Kv2))
