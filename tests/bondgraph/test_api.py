@@ -98,3 +98,19 @@ def test_user_graph_without_states(tmp_path):
     res = run(str(path), tmp_path / "o")
     assert res.summary["states"] == []
     assert res.summary["causality"]["conflicts"][0]["kind"] == "algebraic_loop"
+
+
+def test_walkthrough_example_runs(tmp_path, capsys):
+    import runpy
+    import sys
+
+    script = EXAMPLE.parent / "walkthrough.py"
+    old = sys.argv
+    sys.argv = [str(script), str(tmp_path)]
+    try:
+        runpy.run_path(str(script), run_name="__main__")
+    finally:
+        sys.argv = old
+    out = capsys.readouterr().out
+    assert "dp_La/dt" in out and "derivative causality: ('Jc', 'mb')" in out
+    assert (tmp_path / "hybrid.png").exists() and (tmp_path / "dc_motor.svg").exists()
