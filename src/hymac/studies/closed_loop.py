@@ -1,0 +1,101 @@
+"""Closed-loop figures of many designs: each design's rig is built from the study, its servo
+command taken from the inverse analysis (:func:`hymac.simulation.studies.motion_setup`,
+thesis 4.5.1), and all designs of a block are simulated from rest in one compiled call
+(:func:`hymac.simulation.api.simulate_batch`, RK4, thesis steps).  The last of
+``study.cycles`` cycles is evaluated:
+
+* ``slider_error_max_m`` / ``slider_error_rms_m``: simulated minus designed slider position,
+  the designed one rebuilt from the command with theta_1 = w_1 t (section 7.2.2);
+* servo torque Kt2 I2 (peak, RMS), speed, peak |Kt2 I2 w2|;
+* constant-speed motor RMS torque Kt1 I1, peak Kt1 I1 w1, and its speed fluctuation
+  (max - min) / mean over the cycle (the flywheel question of 9.3).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hymac.errors import HymacError
+from hymac.studies.study import Study, apply_design
+
+__all__ = ["simulate_designs", "setups"]
+
+
+def setups(study: Study, X: np.ndarray, out: dict) -> list:
+    """(row, MotionSetup) of the designs the config accepts; refused ones get their error."""
+    from hymac.config import parse_rig
+    from hymac.simulation.studies import motion_setup
+
+    ok = []
+    for i, x in enumerate(X):
+        try:
+            rig = parse_rig(apply_design(study, x), source=study.config_source)
+            s = motion_setup(rig, study.motion, study.arrangement)
+            singular = any(True for _ in _singular(rig, study))
+        except HymacError as exc:
+            out["error"][i] = str(exc)
+            out["route"][i] = "simulation"
+            continue
+        out["singular"][i] = singular
+        ok.append((i, s))
+    return ok
+
+
+def _singular(rig, study):
+    from hymac.analysis.feasibility import dwell_singularities
+    return dwell_singularities(rig.motions[study.motion].profile, rig.linkage.stroke)
+
+
+def simulate_designs(study: Study, X: np.ndarray, out: dict, parallel: bool = False) -> None:
+    """Fill ``out`` (the columns of :func:`hymac.studies.evaluate.evaluate_designs`) for the
+    designs ``X`` by closed-loop simulation.  ``parallel``: let numba spread the block over
+    the cores (off by default: Dask already gives each worker its share)."""
+    from hymac.simulation import model as m
+    from hymac.simulation.api import simulate_batch
+
+    rows = setups(study, X, out)
+    groups: dict = {}
+    for i, s in rows:
+        groups.setdefault((round(s.period, 12), type(s.linkage)), []).append((i, s))
+    for (period, _), members in groups.items():
+        idx = [i for i, _ in members]
+        ss = [s for _, s in members]
+        P = np.array([s.plant.to_vector() for s in ss])
+        kp = np.array([s.linkage.kernel()[1] for s in ss])
+        res = simulate_batch(P, ss[0].linkage, ss[0].command, period=period, cycles=study.cycles,
+                             kernel_params=kp, commands=[s.command for s in ss],
+                             parallel=parallel)
+        n_per = int(round(period / res.outer_step))
+        last = slice(res.time.size - 1 - n_per, res.time.size)
+        t = res.time[last]
+        for k, (i, s) in enumerate(members):
+            if res.status[k]:
+                out["error"][i] = (f"the simulation diverged at t = {res.time[res.status[k]]:.4g} s "
+                                   "(check the gains)")
+                out["route"][i] = "simulation"
+                continue
+            y = res.states[k, last]
+            p = P[k]
+            th3 = p[m.K1] * y[:, 0] + p[m.K2] * y[:, 3] + p[m.TH30]
+            w1d = s.design_constant_speed if s.plant.constant_present else 0.0
+            thc, _ = s.command.evaluate(t, w1d * t, np.full(t.size, w1d))
+            th3d = p[m.K1] * w1d * t + p[m.K2] * thc + p[m.TH30]
+            err = np.asarray(s.linkage.position(th3)) - np.asarray(s.linkage.position(th3d))
+            t2 = p[m.KT2] * y[:-1, 5]
+            w2 = y[:-1, 4]
+            t1 = p[m.KT1] * y[:-1, 2]
+            w1 = y[:-1, 1]
+            vals = {"slider_error_max_m": float(np.max(np.abs(err))),
+                    "slider_error_rms_m": float(np.sqrt(np.mean(err[:-1] ** 2))),
+                    "servo_peak_torque_Nm": float(np.max(np.abs(t2))),
+                    "servo_torque_rms_Nm": float(np.sqrt(np.mean(t2 ** 2))),
+                    "servo_peak_speed_rad_s": float(np.max(np.abs(w2))),
+                    "servo_peak_power_W": float(np.max(np.abs(t2 * w2))),
+                    "constant_torque_rms_Nm": float(np.sqrt(np.mean(t1 ** 2))),
+                    "constant_power_max_W": float(np.max(t1 * w1)) if s.plant.constant_present else 0.0,
+                    "constant_speed_fluctuation": (float((w1.max() - w1.min()) / abs(w1.mean()))
+                                                   if s.plant.constant_present else 0.0)}
+            for key, v in vals.items():
+                out[key][i] = v
+            out["feasible"][i] = True
+            out["route"][i] = "simulation"

@@ -1,0 +1,298 @@
+"""Evaluate a block of designs of a study: one row of figures per design.
+
+Three routes give the same figures (tests check they agree); the fastest that applies is
+taken for each design:
+
+* ``drive`` -- only drive-train fields vary (rho, g, J_a, J_s, J_m, w_1): the crank motion is
+  computed once and :func:`hymac.analysis.batch.servo_requirements_batch` does the rest;
+* ``motion`` -- knot values and times of a quintic knot motion vary too (first and last
+  knot time fixed): :func:`hymac.analysis.batch.motion_requirements_batch`;
+* ``scalar`` -- anything else (link lengths, masses, ...), and every design the batch
+  routes cannot take (a slider that turns back short of a dead centre, an invalid value):
+  the rig mapping is edited, re-parsed (:func:`hymac.config.parse_rig`) and analysed
+  (:func:`hymac.analysis.analyse.analyse_motion`).  A design the config refuses gets its
+  message in ``error`` (it names the field) and ``feasible = False``; figures are NaN
+  only in such rows.
+
+The programmable and reversed arrangements go through the hybrid batch kernels with the
+equivalent drive train: programmable = hybrid with w_1 = 0; reversed = hybrid with
+rho' = (1 - rho) g, g' = rho / (1 - rho'), J_s' = J_s + J_a g^2 (so that the servo sees
+k_s = (1 - rho) g and the constant-speed motor k_c = rho, :mod:`hymac.drivetrain.arrangement`).
+
+``kind = "simulation"`` rows come from the closed-loop model
+(:func:`hymac.simulation.api.simulate_batch`, the command from
+:func:`hymac.simulation.studies.motion_setup`); the last simulated cycle is evaluated.
+"""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+
+from hymac.analysis.batch import FIGURES, motion_requirements_batch, servo_requirements_batch
+from hymac.errors import HymacError
+from hymac.studies.study import Study, apply_design
+
+__all__ = ["evaluate_designs", "route", "DERIVED", "SIMULATION_FIGURES", "figure_names"]
+
+DERIVED = ("servo_peak_torque_Nm", "servo_peak_speed_rad_s", "servo_peak_power_W")
+SIMULATION_FIGURES = ("slider_error_max_m", "slider_error_rms_m", "servo_peak_torque_Nm",
+                      "servo_torque_rms_Nm", "servo_peak_speed_rad_s", "servo_peak_power_W",
+                      "constant_torque_rms_Nm", "constant_power_max_W",
+                      "constant_speed_fluctuation")
+_KNOT = re.compile(r"^motions\.([A-Za-z0-9_]+)\.knots\[(\d+)\]\[([0-3])\]$")
+_CACHE: dict = {}
+
+
+def figure_names(study: Study) -> tuple:
+    """The figure columns of a study's rows."""
+    return SIMULATION_FIGURES if study.kind == "simulation" else FIGURES + DERIVED
+
+
+def _drive_fields(motion: str) -> dict:
+    return {"differential.basic_ratio": "rho", "differential.belt_ratio": "g",
+            "differential.annulus_inertia": "ja", "servo_motor.inertia": "js",
+            "constant_speed_motor.inertia": "jm", f"motions.{motion}.constant_speed": "w1"}
+
+
+def route(study: Study) -> str:
+    """``"drive"``, ``"motion"`` or ``"scalar"`` (module docstring)."""
+    if study.kind == "simulation":
+        return "simulation"
+    fields = study.fields + [t.field for t in study.ties]
+    drive = _drive_fields(study.motion)
+    if all(f in drive for f in fields):
+        return "drive"
+    mot = study.base["motions"][study.motion]
+    knots = mot.get("knots")
+    plain = (isinstance(knots, list) and "knot_units" not in mot and
+             all(isinstance(r, list) and len(r) == 4 and
+                 all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in r)
+                 for r in knots))
+    if not plain:
+        return "scalar"
+    last = len(knots) - 1
+    for f in fields:
+        m = _KNOT.match(f)
+        if f in drive:
+            continue
+        if not m or m.group(1) != study.motion or int(m.group(2)) > last:
+            return "scalar"
+        if m.group(3) == "0" and int(m.group(2)) in (0, last):
+            return "scalar"                 # the cycle would vary
+    return "motion"
+
+
+def _base(study: Study) -> dict:
+    """Parsed base rig and its crank motion, cached per process and study."""
+    key = study.fingerprint()
+    if key not in _CACHE:
+        from hymac.analysis.analyse import analyse_motion
+        from hymac.config import parse_rig
+        import copy
+        rig = parse_rig(copy.deepcopy(study.base), source=study.config_source)
+        spec = rig.motions[study.motion]
+        m = analyse_motion(rig, spec, [study.arrangement], points=study.points, step_study=False)
+        _CACHE.clear()
+        _CACHE[key] = {"rig": rig, "analysis": m}
+    return _CACHE[key]
+
+
+def _column(study: Study, X: np.ndarray, field: str, default: float | None = None) -> np.ndarray:
+    """Per-design values of ``field``: a parameter column, a tie, or the base value."""
+    names = study.fields
+    if field in names:
+        return X[:, names.index(field)].astype(float)
+    for t in study.ties:
+        if t.field == field:
+            return t.scale * _column(study, X, t.follows) + t.offset
+    return np.full(X.shape[0], _base_number(study, field) if default is None else float(default))
+
+
+def _base_number(study: Study, field: str) -> float:
+    from hymac.studies.study import get_field
+    v = get_field(study.base, field, "tie.follows")
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        from hymac.errors import InputError
+        raise InputError("tie.follows", field, "must address a plain number (SI) of the base config")
+    return float(v)
+
+
+def _drive_arrays(study: Study, X: np.ndarray) -> dict:
+    b = _base(study)
+    rig = b["rig"]
+    spec_w1 = rig.motions[study.motion].constant_speed
+    d = {"rho": rig.differential.basic_ratio, "g": rig.differential.belt_ratio,
+         "ja": rig.differential.annulus_inertia, "js": rig.servo_motor.inertia,
+         "jm": rig.constant_speed_motor.inertia, "w1": np.nan if spec_w1 is None else spec_w1}
+    out = {k: _column(study, X, f, d[k]) for f, k in _drive_fields(study.motion).items()}
+    rho, g, ja, js = out["rho"], out["g"], out["ja"], out["js"]
+    valid = (np.isfinite(rho) & (rho != 0) & (rho != 1) & (g > 0) & (ja >= 0) & (js >= 0)
+             & (out["jm"] >= 0) & (np.isnan(out["w1"]) | (out["w1"] > 0)))
+    if study.arrangement == "reversed":
+        ks = (1.0 - rho) * g
+        with np.errstate(divide="ignore", invalid="ignore"):
+            g_eq = rho / (1.0 - ks)
+        valid &= (ks != 0) & (ks != 1) & (g_eq > 0) & np.isfinite(g_eq)
+        out.update(rho_eq=ks, g_eq=g_eq, js_eq=js + ja * g * g)
+    else:
+        out.update(rho_eq=rho, g_eq=g, js_eq=js)
+    if study.arrangement == "programmable":
+        out["w1"] = np.zeros_like(rho)
+        w1_given = True
+    else:
+        w1_given = bool(np.all(np.isfinite(out["w1"])))     # a column is all given or all ideal
+    out["valid"] = valid
+    out["w1_given"] = w1_given
+    return out
+
+
+def _finish(res: dict, study: Study, n: int) -> dict:
+    if study.arrangement == "programmable":        # no constant-speed motor
+        for k in ("constant_torque_min_Nm", "constant_torque_max_Nm", "constant_torque_rms_Nm",
+                  "constant_power_max_W", "constant_speed_rad_s"):
+            res[k] = np.zeros(n)
+    res["servo_peak_torque_Nm"] = np.maximum(np.abs(res["servo_torque_min_Nm"]), np.abs(res["servo_torque_max_Nm"]))
+    res["servo_peak_speed_rad_s"] = np.maximum(np.abs(res["servo_speed_min_rad_s"]), np.abs(res["servo_speed_max_rad_s"]))
+    res["servo_peak_power_W"] = np.maximum(np.abs(res["servo_power_min_W"]), np.abs(res["servo_power_max_W"]))
+    return res
+
+
+def _empty(study: Study, n: int) -> dict:
+    out = {k: np.full(n, np.nan) for k in figure_names(study)}
+    out.update(feasible=np.zeros(n, bool), singular=np.zeros(n, bool),
+               route=np.array([""] * n, dtype=object), error=np.array([""] * n, dtype=object))
+    return out
+
+
+def _fast(study: Study, X: np.ndarray, kind: str, out: dict) -> np.ndarray:
+    """Fill the rows the batch routes can take; returns the mask of rows left over."""
+    n = X.shape[0]
+    d = _drive_arrays(study, X)
+    ok = d["valid"].copy()
+    w1 = d["w1"] if d["w1_given"] else None
+    if kind == "drive":
+        m = _base(study)["analysis"]
+        idx = np.flatnonzero(ok)
+        if idx.size:
+            res = servo_requirements_batch(
+                m.omega, m.alpha, m.crank_torque, m.period, m.revolutions,
+                basic_ratio=d["rho_eq"][idx], belt_ratio=d["g_eq"][idx], servo_inertia=d["js_eq"][idx],
+                constant_speed=None if w1 is None else w1[idx])
+            res = _finish(res, study, idx.size)
+            for k in figure_names(study):
+                out[k][idx] = res[k]
+            out["feasible"][idx] = True
+            out["singular"][idx] = bool(m.singularities) or bool(np.any(m.singular))
+            out["route"][idx] = "drive"
+        return ~ok
+    knots0 = np.asarray(study.base["motions"][study.motion]["knots"], float)
+    knots = np.repeat(knots0[None], n, axis=0)
+    for f in study.fields + [t.field for t in study.ties]:
+        mk = _KNOT.match(f)
+        if mk:
+            i, j = int(mk.group(2)), int(mk.group(3))
+            knots[:, i, j] = _column(study, X, f, knots0[i, j])
+    ok &= np.all(np.diff(knots[:, :, 0], axis=1) > 0, axis=1)
+    idx = np.flatnonzero(ok)
+    if idx.size:
+        rig = _base(study)["rig"]
+        res = motion_requirements_batch(
+            rig.linkage, knots[idx], points=study.points, basic_ratio=d["rho_eq"][idx],
+            belt_ratio=d["g_eq"][idx], servo_inertia=d["js_eq"][idx],
+            constant_speed=None if w1 is None else w1[idx],
+            engine="numpy" if study.arrangement == "programmable" else "numba")
+        good = res["feasible"] & ~res["needs_scalar"]
+        res = _finish(res, study, idx.size)
+        for k in figure_names(study):
+            out[k][idx[good]] = res[k][good]
+        out["feasible"][idx[good]] = True
+        out["singular"][idx] = res["singular"]
+        out["route"][idx[good]] = "motion"
+        bad = idx[~res["feasible"]]
+        out["error"][bad] = (f"motions.{study.motion}.knots: the motion leaves the stroke "
+                             "[0, stroke] of the linkage")
+        out["route"][bad] = "motion"
+        ok[idx[~good & res["feasible"]]] = False       # slider turns short of a dead centre
+        ok[bad] = True                                 # recorded as infeasible, done
+    return ~ok
+
+
+def _scalar_row(study: Study, x: np.ndarray) -> dict:
+    from hymac.analysis.analyse import analyse_motion
+    from hymac.config import parse_rig
+
+    rig = parse_rig(apply_design(study, x), source=study.config_source)
+    m = analyse_motion(rig, rig.motions[study.motion], [study.arrangement], points=study.points,
+                       step_study=False)
+    r = m.arrangements[study.arrangement]
+    s, c = r.servo, r.constant_speed_motor
+    row = {"servo_torque_min_Nm": s.torque.min(), "servo_torque_max_Nm": s.torque.max(),
+           "servo_torque_rms_Nm": s.torque_rms, "servo_speed_min_rad_s": s.speed.min(),
+           "servo_speed_max_rad_s": s.speed.max(), "servo_power_min_W": s.power.min(),
+           "servo_power_max_W": s.power.max(), "servo_energy_motoring_J": s.energy_motoring,
+           "servo_energy_regenerating_J": s.energy_regenerating}
+    if c is None:
+        row.update(constant_torque_min_Nm=0.0, constant_torque_max_Nm=0.0,
+                   constant_torque_rms_Nm=0.0, constant_power_max_W=0.0, constant_speed_rad_s=0.0)
+    else:
+        row.update(constant_torque_min_Nm=c.torque.min(), constant_torque_max_Nm=c.torque.max(),
+                   constant_torque_rms_Nm=c.torque_rms,
+                   constant_power_max_W=max(c.torque.max() * r.constant_speed,
+                                            c.torque.min() * r.constant_speed),
+                   constant_speed_rad_s=r.constant_speed)
+    row = {k: np.array([v], float) for k, v in row.items()}
+    row = _finish(row, study, 1)
+    row["singular"] = bool(m.singularities) or bool(np.any(m.singular))
+    return row
+
+
+def _scalar(study: Study, X: np.ndarray, rows: np.ndarray, out: dict) -> None:
+    for i in rows:
+        try:
+            row = _scalar_row(study, X[i])
+        except HymacError as exc:
+            out["error"][i] = str(exc)
+            out["route"][i] = "scalar"
+            continue
+        for k in figure_names(study):
+            out[k][i] = float(row[k][0])
+        out["feasible"][i] = True
+        out["singular"][i] = row["singular"]
+        out["route"][i] = "scalar"
+
+
+def evaluate_designs(study: Study, ids, X) -> dict:
+    """Figures of the designs ``X`` (rows of :func:`~hymac.studies.study.design_matrix`,
+    with their ids).
+
+    Returns
+    -------
+    dict
+        Columns ``design`` (id), one per parameter (its field path), the figures
+        (:func:`figure_names`), ``feasible``, ``singular`` (dwell singularity: the peaks
+        depend on the sampling), ``route`` and ``error`` (empty when feasible).
+    """
+    X = np.atleast_2d(np.asarray(X, float))
+    n = X.shape[0]
+    out = _empty(study, n)
+    kind = route(study)
+    if kind == "simulation":
+        from hymac.studies.closed_loop import simulate_designs
+        simulate_designs(study, X, out)
+    else:
+        left = _fast(study, X, kind, out) if kind in ("drive", "motion") else np.ones(n, bool)
+        _scalar(study, X, np.flatnonzero(left), out)
+    cols = {"design": np.asarray(ids, np.int64)}
+    for j, f in enumerate(study.fields):
+        cols[f] = X[:, j]
+    cols.update(out)
+    cols["route"] = [str(v) for v in out["route"]]
+    cols["error"] = [str(v) for v in out["error"]]
+    for k in figure_names(study):                      # never a NaN without its reason
+        miss = ~np.isfinite(cols[k]) & np.asarray(out["feasible"])
+        if miss.any():
+            i = int(np.flatnonzero(miss)[0])
+            raise HymacError(f"design {int(cols['design'][i])}: figure {k} is not finite")
+    return cols

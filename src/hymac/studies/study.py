@@ -1,0 +1,355 @@
+"""Study files: which config fields a sweep or an optimisation varies, over which ranges,
+and how designs are drawn (thesis 2.3: boundary values "changed manually with guesses";
+9.2: J_a, 2 J_a, 3 J_a; 9.3: other gear ratios).
+
+Schema (TOML; examples in ``examples/studies/``)::
+
+    [study]
+    name = "rr-gear-ratios"      # label of outputs
+    config = "rig.toml"          # rig TOML, relative to the study file; omit = bundled thesis rig
+    motion = "rr"                # key of [motions]
+    arrangement = "hybrid"       # hybrid | programmable | reversed
+    kind = "inverse"             # inverse (analysis) | simulation (closed loop, sweeps only)
+    points = 360                 # samples per cycle of the inverse analysis
+    chunk_size = 2000            # designs per chunk (one task, one Parquet file)
+    cycles = 3                   # simulation: cycles from rest; the last one is evaluated
+
+    [sampling]                   # sweeps
+    method = "grid"              # grid | random | lhs (scipy.stats.qmc Latin hypercube)
+    samples = 1000               # random / lhs
+    seed = 1
+
+    [[parameter]]                # one per varied field
+    field = "differential.basic_ratio"   # dotted path into the rig TOML; lists by [i]
+    low = 0.6
+    high = 0.85
+    num = 11                     # grid points (grid only)
+    scale = "linear"             # or "log"
+    # values = [0.029, 0.058, 0.087]   # instead of low/high: explicit values (grid only)
+
+    [[tie]]                      # a field that follows another: value = scale * follows + offset
+    field = "motions.rr.knots[3][0]"
+    follows = "motions.rr.knots[2][0]"
+    offset = 0.05                # keeps the 50 ms constant-velocity segment
+
+    [outputs]                    # summary figures of a sweep
+    maps = [["differential.basic_ratio", "differential.belt_ratio"]]
+    pareto = [["servo_peak_power_W", "constant_power_max_W"]]
+
+Values are in the units the config uses for the field (SI numbers; a string with a unit in
+the base config is replaced by the SI number).  Field paths address numbers of the rig
+mapping: ``differential.basic_ratio``, ``motions.rr.knots[1][3]``, ``gains.rr.Kg2``,
+``slider_crank.crank_radius``, ``constant_speed_motor.inertia`` (the flywheel on the
+constant-speed line) ...  The optimiser reads ``[[parameter]]`` as its free variables (bounds
+``low``/``high``) and its own ``[optimise]`` table (:mod:`hymac.studies.optimise`).
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import json
+import re
+import tomllib
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+
+from hymac.errors import InputError
+
+__all__ = ["Parameter", "Tie", "Study", "load_study", "parse_study", "design_matrix",
+           "get_field", "set_field", "apply_design", "KINDS", "SAMPLING", "ARRANGEMENTS"]
+
+KINDS = ("inverse", "simulation")
+SAMPLING = ("grid", "random", "lhs")
+ARRANGEMENTS = ("hybrid", "programmable", "reversed")
+_PART = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)$")
+
+
+def _split(path: str, where: str) -> list:
+    keys: list = []
+    for part in path.split("."):
+        m = _PART.match(part)
+        if not m:
+            raise InputError(where, path, "must be a dotted field path such as "
+                             "'differential.basic_ratio' or 'motions.rr.knots[1][3]'")
+        keys.append(m.group(1))
+        keys += [int(i) for i in re.findall(r"\[(\d+)\]", m.group(2))]
+    return keys
+
+
+def get_field(mapping: Mapping, path: str, where: str = "field"):
+    """The value at ``path`` of a rig mapping (InputError naming ``where`` if absent)."""
+    node: Any = mapping
+    for k in _split(path, where):
+        try:
+            node = node[k]
+        except (KeyError, IndexError, TypeError):
+            raise InputError(where, path, f"does not exist in the rig config (no {k!r})") from None
+    return node
+
+
+def set_field(mapping: dict, path: str, value: float) -> None:
+    """Set the number at ``path`` in place (the path must exist)."""
+    keys = _split(path, "field")
+    node: Any = mapping
+    for k in keys[:-1]:
+        node = node[k]
+    node[keys[-1]] = float(value)
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One varied field: range ``[low, high]`` (``num`` grid points, linear or log) or
+    explicit ``values``."""
+
+    field: str
+    low: float | None = None
+    high: float | None = None
+    num: int | None = None
+    scale: str = "linear"
+    values: tuple | None = None
+
+    def grid(self) -> np.ndarray:
+        if self.values is not None:
+            return np.asarray(self.values, float)
+        if self.scale == "log":
+            return np.geomspace(self.low, self.high, self.num)
+        return np.linspace(self.low, self.high, self.num)
+
+    def from_unit(self, u: np.ndarray) -> np.ndarray:
+        """Map samples in [0, 1] onto the range."""
+        if self.scale == "log":
+            return np.exp(np.log(self.low) + u * (np.log(self.high) - np.log(self.low)))
+        return self.low + u * (self.high - self.low)
+
+
+@dataclass(frozen=True)
+class Tie:
+    """``field = scale * follows + offset`` for every design."""
+
+    field: str
+    follows: str
+    scale: float = 1.0
+    offset: float = 0.0
+
+
+@dataclass(frozen=True)
+class Study:
+    """A parsed study file (schema in the module docstring)."""
+
+    name: str
+    base: Mapping = field(repr=False)
+    config_source: str
+    motion: str
+    arrangement: str
+    kind: str
+    points: int
+    chunk_size: int
+    cycles: int
+    method: str
+    samples: int | None
+    seed: int
+    parameters: tuple
+    ties: tuple = ()
+    maps: tuple = ()
+    pareto: tuple = ()
+    optimise: Mapping = field(default_factory=dict, repr=False)
+    text: str = field(default="", repr=False)
+
+    @property
+    def fields(self) -> list[str]:
+        return [p.field for p in self.parameters]
+
+    def fingerprint(self) -> str:
+        """Hash of everything that decides the designs and their figures (not the name)."""
+        key = {"base": self.base, "motion": self.motion, "arrangement": self.arrangement,
+               "kind": self.kind, "points": self.points, "chunk_size": self.chunk_size,
+               "cycles": self.cycles, "method": self.method, "samples": self.samples,
+               "seed": self.seed, "parameters": [p.__dict__ for p in self.parameters],
+               "ties": [t.__dict__ for t in self.ties]}
+        return hashlib.sha256(json.dumps(key, sort_keys=True, default=str).encode()).hexdigest()[:16]
+
+
+def _number(sec: Mapping, key: str, where: str, default=..., minimum=None, integer=False):
+    if key not in sec:
+        if default is ...:
+            raise InputError(f"{where}.{key}", None, "is required but missing")
+        return default
+    v = sec[key]
+    ok = isinstance(v, int) if integer else isinstance(v, (int, float))
+    if isinstance(v, bool) or not ok or not np.isfinite(v):
+        raise InputError(f"{where}.{key}", v, "must be a " + ("whole number" if integer else "finite number"))
+    if minimum is not None and v < minimum:
+        raise InputError(f"{where}.{key}", v, f"must be >= {minimum}")
+    return v
+
+
+def _check_keys(sec: Mapping, allowed, where: str) -> None:
+    if not isinstance(sec, Mapping):
+        raise InputError(where, sec, "must be a table")
+    extra = sorted(set(sec) - set(allowed))
+    if extra:
+        raise InputError(f"{where}.{extra[0]}", sec[extra[0]],
+                         "unknown key; expected one of " + ", ".join(sorted(allowed)))
+
+
+def _parameter(p: Mapping, i: int, base: Mapping, method: str) -> Parameter:
+    where = f"parameter[{i}]"
+    _check_keys(p, ("field", "low", "high", "num", "scale", "values"), where)
+    if "field" not in p or not isinstance(p["field"], str):
+        raise InputError(f"{where}.field", p.get("field"), "must name a config field")
+    fld = p["field"]
+    current = get_field(base, fld, f"{where}.field")
+    if isinstance(current, (bool, Mapping, list)) or not isinstance(current, (int, float, str)):
+        raise InputError(f"{where}.field", fld, "must address a number of the rig config")
+    scale = p.get("scale", "linear")
+    if scale not in ("linear", "log"):
+        raise InputError(f"{where}.scale", scale, "must be 'linear' or 'log'")
+    if "values" in p:
+        vals = p["values"]
+        if method != "grid":
+            raise InputError(f"{where}.values", vals, "explicit values need sampling.method = 'grid'")
+        if not isinstance(vals, list) or not vals or not all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) for v in vals):
+            raise InputError(f"{where}.values", vals, "must be a non-empty list of numbers")
+        return Parameter(fld, values=tuple(float(v) for v in vals), scale=scale)
+    low, high = _number(p, "low", where), _number(p, "high", where)
+    if not high > low:
+        raise InputError(f"{where}.high", high, f"must exceed low = {low:g}")
+    if scale == "log" and low <= 0:
+        raise InputError(f"{where}.low", low, "must be > 0 for scale = 'log'")
+    num = _number(p, "num", where, None if method != "grid" else ..., 2, integer=True)
+    return Parameter(fld, float(low), float(high), num, scale)
+
+
+def parse_study(data: Mapping, base_dir: Path | None = None, text: str = "",
+                optimiser: bool = False) -> Study:
+    """Build a :class:`Study` from a parsed study mapping (``base_dir``: where relative
+    config paths start).  ``optimiser``: the file drives :mod:`hymac.studies.optimise`
+    (``[sampling]`` and ``[outputs]`` are then not used)."""
+    _check_keys(data, ("study", "sampling", "parameter", "tie", "outputs", "optimise"), "")
+    st = data.get("study", {})
+    _check_keys(st, ("name", "config", "motion", "arrangement", "kind", "points", "chunk_size",
+                     "cycles"), "study")
+    if "config" in st:
+        p = Path(st["config"])
+        if base_dir is not None and not p.is_absolute():
+            p = Path(base_dir) / p
+        if not p.is_file():
+            raise InputError("study.config", str(st["config"]), "no such file")
+        source, cfg_text = str(p), p.read_text()
+    else:
+        source = "(bundled) thesis-rig.toml"
+        cfg_text = resources.files("hymac.data").joinpath("thesis-rig.toml").read_text()
+    try:
+        base = tomllib.loads(cfg_text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError("study.config", source, f"is not valid TOML: {exc}") from None
+    from hymac.config import parse_rig
+    rig = parse_rig(copy.deepcopy(base), source=source)         # the base must be valid
+    motion = st.get("motion", next(iter(rig.motions)))
+    if motion not in rig.motions:
+        raise InputError("study.motion", motion, f"must be one of {', '.join(rig.motions)}")
+    arrangement = st.get("arrangement", "hybrid")
+    if arrangement not in ARRANGEMENTS:
+        raise InputError("study.arrangement", arrangement, f"must be one of {', '.join(ARRANGEMENTS)}")
+    kind = st.get("kind", "inverse")
+    if kind not in KINDS:
+        raise InputError("study.kind", kind, f"must be one of {', '.join(KINDS)}")
+    samp = data.get("sampling", {})
+    _check_keys(samp, ("method", "samples", "seed"), "sampling")
+    method = samp.get("method", "grid")
+    if method not in SAMPLING:
+        raise InputError("sampling.method", method, f"must be one of {', '.join(SAMPLING)}")
+    samples = None
+    if method != "grid" and not optimiser:
+        samples = _number(samp, "samples", "sampling", ..., 1, integer=True)
+    rows = data.get("parameter", [])
+    if not isinstance(rows, list) or not rows:
+        raise InputError("parameter", rows, "must list at least one [[parameter]] table")
+    params = tuple(_parameter(p, i, base, "random" if optimiser else method)
+                   for i, p in enumerate(rows))
+    names = [p.field for p in params]
+    if len(set(names)) != len(names):
+        dup = next(n for n in names if names.count(n) > 1)
+        raise InputError("parameter.field", dup, "is varied twice")
+    ties = []
+    for i, t in enumerate(data.get("tie", [])):
+        where = f"tie[{i}]"
+        _check_keys(t, ("field", "follows", "scale", "offset"), where)
+        for k in ("field", "follows"):
+            if not isinstance(t.get(k), str):
+                raise InputError(f"{where}.{k}", t.get(k), "must name a config field")
+            get_field(base, t[k], f"{where}.{k}")
+        if t["field"] in names:
+            raise InputError(f"{where}.field", t["field"], "is also a [[parameter]]")
+        ties.append(Tie(t["field"], t["follows"], float(_number(t, "scale", where, 1.0)),
+                        float(_number(t, "offset", where, 0.0))))
+    outs = data.get("outputs", {})
+    _check_keys(outs, ("maps", "pareto"), "outputs")
+    maps = tuple(tuple(m) for m in outs.get("maps", []))
+    for i, m in enumerate(maps):
+        if len(m) != 2 or any(f not in names for f in m):
+            raise InputError(f"outputs.maps[{i}]", list(m), "must be two varied parameter fields")
+    pareto = tuple(tuple(m) for m in outs.get("pareto", []))
+    for i, m in enumerate(pareto):
+        if len(m) != 2 or not all(isinstance(f, str) for f in m):
+            raise InputError(f"outputs.pareto[{i}]", list(m), "must be two figure names")
+    return Study(name=str(st.get("name", "study")), base=base, config_source=source,
+                 motion=motion, arrangement=arrangement, kind=kind,
+                 points=int(_number(st, "points", "study", 360, 16, integer=True)),
+                 chunk_size=int(_number(st, "chunk_size", "study", 2000, 1, integer=True)),
+                 cycles=int(_number(st, "cycles", "study", 3, 2, integer=True)),
+                 method=method, samples=samples,
+                 seed=int(_number(samp, "seed", "sampling", 0, 0, integer=True)),
+                 parameters=params, ties=tuple(ties), maps=maps, pareto=pareto,
+                 optimise=data.get("optimise", {}), text=text)
+
+
+def load_study(path: str | Path, optimiser: bool = False) -> Study:
+    """Read and parse a study TOML file."""
+    p = Path(path)
+    if not p.is_file():
+        raise InputError("study", str(p), "no such file")
+    text = p.read_text()
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError("study", str(p), f"is not valid TOML: {exc}") from None
+    return parse_study(data, p.parent, text, optimiser)
+
+
+def design_matrix(study: Study) -> np.ndarray:
+    """All designs of a sweep, shape (N, len(parameters)), in a fixed order (row = design id):
+    the full grid (last parameter fastest), uniform random samples, or a scrambled
+    Latin hypercube (``scipy.stats.qmc.LatinHypercube``), each seeded by ``sampling.seed``."""
+    ps = study.parameters
+    if study.method == "grid":
+        axes = [p.grid() for p in ps]
+        mesh = np.meshgrid(*axes, indexing="ij")
+        return np.stack([m.ravel() for m in mesh], axis=1)
+    n = study.samples
+    if study.method == "random":
+        u = np.random.default_rng(study.seed).random((n, len(ps)))
+    else:
+        from scipy.stats import qmc
+        u = qmc.LatinHypercube(d=len(ps), seed=study.seed).random(n)
+    return np.stack([p.from_unit(u[:, i]) for i, p in enumerate(ps)], axis=1)
+
+
+def apply_design(study: Study, values) -> dict:
+    """A deep copy of the base rig mapping with one design's values (and the ties) set."""
+    m = copy.deepcopy(study.base)
+    for p, v in zip(study.parameters, values):
+        set_field(m, p.field, v)
+    for t in study.ties:
+        src = get_field(m, t.follows, "tie.follows")
+        if isinstance(src, bool) or not isinstance(src, (int, float)):
+            raise InputError("tie.follows", t.follows,
+                             "must address a plain number (SI) of the base config")
+        set_field(m, t.field, t.scale * float(src) + t.offset)
+    return m

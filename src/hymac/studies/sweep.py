@@ -1,0 +1,255 @@
+"""Design sweeps on Dask: chunked, written to Parquet chunk by chunk, resumable.
+
+:func:`run_sweep` draws the designs of a study (:func:`hymac.studies.study.design_matrix`:
+grid, random or Latin hypercube), splits them into chunks of ``study.chunk_size``
+consecutive design ids and evaluates each chunk as one task
+(:func:`hymac.studies.evaluate.evaluate_designs`) on
+
+* a local Dask cluster (``scheduler="local"``, default ``workers=2`` processes of one
+  thread each: both cores of a small machine),
+* an existing cluster (``scheduler="tcp://host:8786"``), or
+* no cluster at all (``scheduler="synchronous"``: the same chunks in this process, for
+  debugging and tests).
+
+Output directory::
+
+    manifest.json              the study's fingerprint, design count and chunking
+    chunks/chunk-000012.parquet  rows of designs 12 * chunk_size ... (one file per chunk)
+    results.parquet            all rows, sorted by design id (written at the end)
+    summary.json, report.html, figures/*.png
+
+Each chunk file is written by the client, through a temporary name and an atomic rename,
+as soon as its task returns, so a killed sweep keeps every finished chunk.  Running the
+same study into the same directory again skips the chunks whose file exists: no finished
+row is lost and none is computed or stored twice.  A directory holding another study
+(different fingerprint) is refused, unless ``fresh=True`` clears its chunks first.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from hymac.errors import InputError
+from hymac.studies.study import Study, design_matrix
+
+__all__ = ["run_sweep", "SweepResult", "chunk_bounds", "read_results", "run_chunk",
+           "summarise"]
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """What :func:`run_sweep` did.
+
+    Attributes
+    ----------
+    out_dir : Path
+    designs : int
+        Designs in the study.
+    chunks : int
+        Chunks in the study.
+    computed, skipped : int
+        Chunks computed in this run and chunks found finished from an earlier run.
+    seconds : float
+        Wall time of this run (chunks only). [s]
+    summary : dict
+        Content of ``summary.json``.
+    files : dict
+        Paths written.
+    """
+
+    out_dir: Path
+    designs: int
+    chunks: int
+    computed: int
+    skipped: int
+    seconds: float
+    summary: dict
+    files: dict
+
+
+def chunk_bounds(n: int, size: int) -> list[tuple[int, int]]:
+    """``[(start, stop), ...]`` of consecutive design ids."""
+    return [(s, min(s + size, n)) for s in range(0, n, size)]
+
+
+def _chunk_path(out_dir: Path, k: int) -> Path:
+    return out_dir / "chunks" / f"chunk-{k:06d}.parquet"
+
+
+def _table(cols: dict):
+    import pyarrow as pa
+    arrays = {}
+    for k, v in cols.items():
+        if k in ("route", "error"):
+            arrays[k] = pa.array(list(v), pa.string())
+        else:
+            arrays[k] = pa.array(np.asarray(v))
+    return pa.table(arrays)
+
+
+def _write_parquet_atomic(table, path: Path) -> Path:
+    import pyarrow.parquet as pq
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    pq.write_table(table, tmp)
+    os.replace(tmp, path)
+    return path
+
+
+def run_chunk(study: Study, start: int, X: np.ndarray, threads: int | None = None) -> dict:
+    """Evaluate one chunk (designs ``start ... start + len(X) - 1``); the Dask task."""
+    from hymac.studies.evaluate import evaluate_designs
+    if threads is not None:
+        import numba
+        numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
+    return evaluate_designs(study, np.arange(start, start + X.shape[0]), X)
+
+
+def _manifest(out_dir: Path, study: Study, n: int, fresh: bool) -> None:
+    from hymac.report.data import write_json
+    path = out_dir / "manifest.json"
+    want = {"fingerprint": study.fingerprint(), "designs": n, "chunk_size": study.chunk_size,
+            "fields": study.fields, "study": study.name, "kind": study.kind}
+    if path.is_file():
+        have = json.loads(path.read_text())
+        if have.get("fingerprint") != want["fingerprint"]:
+            if not fresh:
+                raise InputError("out", str(out_dir),
+                                 f"holds results of another study ({have.get('study')!r}, "
+                                 f"fingerprint {have.get('fingerprint')}); choose another "
+                                 "output directory or start afresh (--fresh)")
+            for p in (out_dir / "chunks").glob("chunk-*.parquet"):
+                p.unlink()
+    write_json(path, want)
+
+
+def _client(scheduler: str, workers: int):
+    from distributed import Client, LocalCluster
+    if scheduler == "local":
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                               dashboard_address=None, silence_logs=40)
+        return Client(cluster), cluster
+    return Client(scheduler), None
+
+
+def run_sweep(study: Study, out_dir: str | Path, *, scheduler: str = "local", workers: int = 2,
+              progress: bool = True, fresh: bool = False, figures: bool = True) -> SweepResult:
+    """Run (or resume) the sweep of ``study`` into ``out_dir`` (module docstring).
+
+    Parameters
+    ----------
+    study : Study
+    out_dir : path
+    scheduler : str
+        ``"local"``, ``"synchronous"`` or the address of a Dask scheduler.
+    workers : int
+        Worker processes of the local cluster.
+    progress : bool
+        Show a progress bar of the chunks (tqdm, on stderr).
+    fresh : bool
+        Discard chunks of a different study found in ``out_dir``.
+    figures : bool
+        Draw the summary figures.
+    """
+    from tqdm import tqdm
+
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise InputError("workers", workers, "must be a whole number >= 1")
+    out_dir = Path(out_dir)
+    X = design_matrix(study)
+    n = X.shape[0]
+    _manifest(out_dir, study, n, fresh)
+    bounds = chunk_bounds(n, study.chunk_size)
+    todo = [k for k in range(len(bounds)) if not _chunk_path(out_dir, k).is_file()]
+    skipped = len(bounds) - len(todo)
+    bar = tqdm(total=len(bounds), initial=skipped, unit="chunk", desc=study.name,
+               disable=not progress, file=sys.stderr)
+    t0 = time.perf_counter()
+    try:
+        if scheduler == "synchronous":
+            for k in todo:
+                s, e = bounds[k]
+                _write_parquet_atomic(_table(run_chunk(study, s, X[s:e])), _chunk_path(out_dir, k))
+                bar.update(1)
+        else:
+            from distributed import as_completed
+            client, cluster = _client(scheduler, workers)
+            try:
+                threads = 1 if scheduler == "local" else None
+                futs = {client.submit(run_chunk, study, bounds[k][0], X[bounds[k][0]:bounds[k][1]],
+                                      threads, key=f"hymac-{study.fingerprint()}-{k}", pure=False): k
+                        for k in todo}
+                for fut in as_completed(futs):
+                    k = futs[fut]
+                    _write_parquet_atomic(_table(fut.result()), _chunk_path(out_dir, k))
+                    bar.update(1)
+            finally:
+                client.close()
+                if cluster is not None:
+                    cluster.close()
+    finally:
+        bar.close()
+    seconds = time.perf_counter() - t0
+    files = {}
+    table = read_results(out_dir, n)
+    files["results"] = _write_parquet_atomic(table, out_dir / "results.parquet")
+    summary = summarise(study, table, seconds, len(todo), skipped)
+    if figures:
+        from hymac.studies.sweep_report import write_sweep_report
+        files.update(write_sweep_report(study, table, summary, out_dir))
+    else:
+        from hymac.report.data import write_json
+        files["summary"] = write_json(out_dir / "summary.json", summary)
+    return SweepResult(out_dir, n, len(bounds), len(todo), skipped, seconds, summary, files)
+
+
+def read_results(out_dir: str | Path, expected: int | None = None):
+    """All chunk rows of ``out_dir`` as one pyarrow Table sorted by design id; with
+    ``expected`` the ids must be exactly 0 ... expected - 1 (none lost, none twice)."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+    files = sorted((Path(out_dir) / "chunks").glob("chunk-*.parquet"))
+    if not files:
+        raise InputError("out", str(out_dir), "holds no finished chunk")
+    table = pa.concat_tables([pq.read_table(f) for f in files])
+    ids = table.column("design").to_numpy()
+    order = np.argsort(ids, kind="stable")
+    table = table.take(pa.array(order))
+    if expected is not None:
+        got = table.column("design").to_numpy()
+        if got.size != expected or not np.array_equal(got, np.arange(expected)):
+            raise InputError("out", str(out_dir), f"holds {got.size} rows for {expected} designs "
+                             f"({np.unique(got).size} distinct ids): a chunk is missing or repeated")
+    return table
+
+
+def summarise(study: Study, table, seconds: float, computed: int, skipped: int) -> dict:
+    """The content of a sweep's ``summary.json``: counts, routes, the best designs."""
+    from hymac.studies.evaluate import figure_names
+    cols = {k: table.column(k).to_numpy(zero_copy_only=False) for k in table.column_names}
+    feas = cols["feasible"].astype(bool)
+    out = {"study": study.name, "kind": study.kind, "motion": study.motion,
+           "arrangement": study.arrangement, "config": study.config_source,
+           "designs": int(table.num_rows), "feasible": int(feas.sum()),
+           "singular": int(cols["singular"].astype(bool).sum()),
+           "routes": {r: int(np.sum(cols["route"] == r)) for r in np.unique(cols["route"])},
+           "chunks_computed": computed, "chunks_skipped": skipped, "seconds": seconds,
+           "fingerprint": study.fingerprint(), "best": {}}
+    errors = [e for e in cols["error"] if e]
+    if errors:
+        out["first_errors"] = sorted(set(errors))[:5]
+    for fig in ("servo_peak_power_W", "servo_torque_rms_Nm", "slider_error_max_m"):
+        if fig not in figure_names(study) or not feas.any():
+            continue
+        v = np.where(feas, cols[fig], np.inf)
+        i = int(np.argmin(v))
+        out["best"][fig] = {"design": int(cols["design"][i]), "value": float(v[i]),
+                            "parameters": {f: float(cols[f][i]) for f in study.fields}}
+    return out

@@ -1,0 +1,87 @@
+"""Summary figures and report of a sweep: parameter maps of the servo peak power and RMS
+torque over each ``[outputs] maps`` pair, and Pareto fronts of each ``[outputs] pareto``
+pair (defaults: the first two parameters; servo peak power against the constant-speed
+motor's peak power and against the servo RMS torque)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from hymac.report.data import write_json
+from hymac.studies.outputs import html_section, write_html
+
+__all__ = ["write_sweep_report", "map_values"]
+
+
+def map_values(x, y, z):
+    """Collapse designs onto the (x, y) pairs: the least ``z`` of the designs sharing a pair
+    (the best over the other parameters); non-finite ``z`` ignored unless a pair has only
+    those. Returns x, y, z of the distinct pairs."""
+    x, y, z = (np.asarray(v, float) for v in (x, y, z))
+    keys = np.stack([x, y], axis=1)
+    uniq, inv = np.unique(keys, axis=0, return_inverse=True)
+    inv = inv.ravel()
+    best = np.full(uniq.shape[0], np.inf)
+    zz = np.where(np.isfinite(z), z, np.inf)
+    np.minimum.at(best, inv, zz)
+    best[~np.isfinite(best)] = np.nan
+    return uniq[:, 0], uniq[:, 1], best
+
+
+def write_sweep_report(study, table, summary: dict, out_dir: Path) -> dict:
+    """Write ``summary.json``, the figures and ``report.html`` of a sweep; returns the paths."""
+    from hymac.studies import figures as fg
+    from hymac.studies.evaluate import figure_names
+
+    out_dir = Path(out_dir)
+    cols = {k: table.column(k).to_numpy(zero_copy_only=False) for k in table.column_names}
+    feas = cols["feasible"].astype(bool)
+    names = figure_names(study)
+    pngs = []
+    maps = list(study.maps) or ([tuple(study.fields[:2])] if len(study.fields) >= 2 else [])
+    zs = [z for z in ("servo_peak_power_W", "servo_torque_rms_Nm", "constant_speed_rad_s",
+                      "slider_error_max_m") if z in names]
+    for a, b in maps:
+        for z in zs:
+            zv = np.where(feas, cols[z], np.nan)
+            x, y, v = map_values(cols[a], cols[b], zv)
+            extra = len(study.fields) > 2
+            title = f"{study.name}: {z}" + (" (best over the other parameters)" if extra else "")
+            fig = fg.parameter_map(x, y, v, xlabel=a, ylabel=b, zlabel=z, title=title)
+            stem = f"map_{_slug(a)}_{_slug(b)}_{z}"
+            pngs.append((fg.save(fig, out_dir / "figures", stem), title))
+    pareto = list(study.pareto) or [p for p in (("servo_peak_power_W", "constant_power_max_W"),
+                                                ("servo_peak_power_W", "servo_torque_rms_Nm"))
+                                    if all(q in names for q in p)]
+    fronts = {}
+    for f1, f2 in pareto:
+        if f1 not in cols or f2 not in cols:
+            continue
+        a, b = np.where(feas, cols[f1], np.nan), np.where(feas, cols[f2], np.nan)
+        mask = fg.pareto_mask(a, b)
+        fronts[f"{f1} vs {f2}"] = [int(i) for i in cols["design"][mask]]
+        fig = fg.pareto_front(a, b, xlabel=f1, ylabel=f2, title=f"{study.name}: Pareto front")
+        pngs.append((fg.save(fig, out_dir / "figures", f"pareto_{f1}_{f2}"),
+                     f"Pareto front, {f1} against {f2} (both minimised)"))
+    summary = dict(summary, pareto_fronts=fronts)
+    files = {"summary": write_json(out_dir / "summary.json", summary),
+             "figures": [p for p, _ in pngs]}
+    best = summary.get("best", {})
+    rows = [[k, v["design"], v["value"], ", ".join(f"{f} = {x:.5g}" for f, x in v["parameters"].items())]
+            for k, v in best.items()]
+    text = [f"{summary['designs']} designs ({summary['feasible']} feasible, "
+            f"{summary['singular']} with a dwell singularity), motion {study.motion}, "
+            f"{study.arrangement} arrangement, {study.kind} figures; routes: "
+            + ", ".join(f"{k} {v}" for k, v in summary["routes"].items()) + "."]
+    warn = [f"{summary['singular']} designs have a dwell singularity: their peak figures depend "
+            "on the sampling step (thesis 6.3.3)"] if summary["singular"] else []
+    section = html_section(f"Sweep — {study.name}", text,
+                           [(["figure", "best design", "value", "parameters"], rows)], pngs, warn)
+    files["report"] = write_html(out_dir / "report.html", f"hymac sweep {study.name}", [section])
+    return files
+
+
+def _slug(s: str) -> str:
+    return "".join(c if c.isalnum() else "_" for c in s).strip("_")

@@ -1,0 +1,182 @@
+"""Sweeps: study parsing, design sampling, agreement of the evaluation routes, Parquet
+output, resume after a killed run (no row lost, none twice) and the Dask cluster path."""
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from hymac.errors import InputError
+from hymac.studies.evaluate import evaluate_designs, figure_names, route
+from hymac.studies.study import design_matrix, load_study, parse_study
+from hymac.studies.sweep import read_results, run_sweep
+
+
+def _study(params, ties=(), **st):
+    data = {"study": {"name": "t", "motion": "rr", "chunk_size": 4, **st},
+            "sampling": {"method": "grid"}, "parameter": list(params), "tie": list(ties)}
+    return parse_study(data)
+
+
+def test_routes():
+    drive = _study([{"field": "differential.basic_ratio", "low": 0.6, "high": 0.8, "num": 2}])
+    knots = _study([{"field": "motions.rr.knots[1][3]", "low": -40, "high": -30, "num": 2}])
+    cycle = _study([{"field": "motions.rr.knots[4][0]", "low": 0.29, "high": 0.31, "num": 2}])
+    link = _study([{"field": "slider_crank.rod_length", "low": 0.2, "high": 0.3, "num": 2}])
+    assert [route(s) for s in (drive, knots, cycle, link)] == ["drive", "motion", "scalar", "scalar"]
+
+
+@pytest.mark.parametrize("arrangement", ["hybrid", "programmable", "reversed"])
+def test_drive_route_equals_the_scalar_analysis(arrangement):
+    params = [{"field": "differential.basic_ratio", "values": [0.65, 0.74, 0.82]},
+              {"field": "differential.belt_ratio", "values": [0.45, 0.6]},
+              {"field": "differential.annulus_inertia", "values": [0.029, 0.087]}]
+    fast = _study(params, arrangement=arrangement, points=180)
+    # a no-op parameter the batch routes cannot take forces the scalar route
+    slow = _study(params + [{"field": "slider_crank.rod_length", "values": [0.20]}],
+                  arrangement=arrangement, points=180)
+    X = design_matrix(fast)
+    a = evaluate_designs(fast, np.arange(len(X)), X)
+    b = evaluate_designs(slow, np.arange(len(X)), np.column_stack([X, np.full(len(X), 0.2)]))
+    assert set(a["route"]) == {"drive"} and set(b["route"]) == {"scalar"}
+    for k in figure_names(fast):
+        assert np.allclose(a[k], b[k], rtol=1e-9, atol=1e-9), k
+
+
+def test_motion_route_equals_the_scalar_analysis():
+    params = [{"field": "motions.rr.knots[1][3]", "values": [-45.0, -25.0]},
+              {"field": "motions.rr.knots[2][0]", "values": [0.17, 0.19]},
+              {"field": "servo_motor.inertia", "values": [0.0008, 0.002]}]
+    ties = [{"field": "motions.rr.knots[3][0]", "follows": "motions.rr.knots[2][0]", "offset": 0.05}]
+    fast = _study(params, ties, points=180)
+    slow = _study(params + [{"field": "slider_crank.rod_length", "values": [0.20]}], ties, points=180)
+    X = design_matrix(fast)
+    a = evaluate_designs(fast, np.arange(len(X)), X)
+    b = evaluate_designs(slow, np.arange(len(X)), np.column_stack([X, np.full(len(X), 0.2)]))
+    assert set(a["route"]) == {"motion"}
+    for k in figure_names(fast):
+        assert np.allclose(a[k], b[k], rtol=1e-7, atol=1e-9), k
+
+
+def test_refused_designs_carry_the_config_message():
+    s = _study([{"field": "slider_crank.rod_length", "values": [0.03, 0.2]}])
+    out = evaluate_designs(s, [0, 1], design_matrix(s))
+    assert list(out["feasible"]) == [False, True]
+    assert "slider_crank.rod_length" in out["error"][0] and out["error"][1] == ""
+    assert np.isnan(out["servo_peak_power_W"][0]) and np.isfinite(out["servo_peak_power_W"][1])
+
+
+def test_design_matrix_grid_order_and_latin_hypercube():
+    s = _study([{"field": "differential.basic_ratio", "values": [0.6, 0.7]},
+                {"field": "differential.belt_ratio", "low": 0.4, "high": 0.6, "num": 3}])
+    X = design_matrix(s)
+    assert X.shape == (6, 2) and list(X[:3, 0]) == [0.6] * 3 and np.allclose(X[:3, 1], [0.4, 0.5, 0.6])
+    lhs = parse_study({"study": {"motion": "rr"}, "sampling": {"method": "lhs", "samples": 50, "seed": 3},
+                       "parameter": [{"field": "differential.basic_ratio", "low": 0.6, "high": 0.8},
+                                     {"field": "servo_motor.inertia", "low": 1e-4, "high": 1e-2,
+                                      "scale": "log"}]})
+    L = design_matrix(lhs)
+    bins = np.floor((L[:, 0] - 0.6) / 0.2 * 50).astype(int)
+    assert sorted(bins) == list(range(50))                   # one sample per stratum
+    logbins = np.floor(np.log(L[:, 1] / 1e-4) / np.log(100) * 50).astype(int)
+    assert sorted(logbins) == list(range(50))
+    assert np.array_equal(L, design_matrix(lhs))             # seeded: the same designs again
+
+
+@pytest.mark.parametrize("data, field", [
+    ({"parameter": [{"field": "differential.nope", "low": 0, "high": 1, "num": 2}]}, "parameter[0].field"),
+    ({"parameter": [{"field": "differential.basic_ratio", "low": 1, "high": 0.5, "num": 2}]}, "parameter[0].high"),
+    ({"parameter": [{"field": "differential.basic_ratio", "low": 0.5, "high": 0.7}]}, "parameter[0].num"),
+    ({"parameter": [{"field": "differential.basic_ratio", "low": 0.5, "high": 0.7, "num": 2}],
+      "sampling": {"method": "sobol"}}, "sampling.method"),
+    ({"parameter": [{"field": "differential.basic_ratio", "low": 0.5, "high": 0.7, "num": 2}],
+      "study": {"motion": "zz"}}, "study.motion"),
+    ({"parameter": []}, "parameter"),
+])
+def test_study_errors_name_the_field(data, field):
+    with pytest.raises(InputError) as exc:
+        parse_study(data)
+    assert exc.value.field == field
+
+
+def _write_slow_study(path, n=60, chunk=2):
+    values = ", ".join(f"{v:.6f}" for v in np.linspace(0.18, 0.26, n))
+    path.write_text(textwrap.dedent(f"""
+        [study]
+        name = "resume"
+        motion = "rr"
+        points = 120
+        chunk_size = {chunk}
+        [sampling]
+        method = "grid"
+        [[parameter]]
+        field = "slider_crank.rod_length"
+        values = [{values}]
+        """))
+    return path
+
+
+def test_resume_after_a_killed_sweep_loses_and_repeats_no_row(tmp_path):
+    study_file = _write_slow_study(tmp_path / "study.toml")
+    out = tmp_path / "out"
+    script = ("import sys\nfrom hymac.studies.study import load_study\n"
+              "from hymac.studies.sweep import run_sweep\n"
+              "run_sweep(load_study(sys.argv[1]), sys.argv[2], scheduler='synchronous', "
+              "progress=False, figures=False)\n")
+    proc = subprocess.Popen([sys.executable, "-c", script, str(study_file), str(out)],
+                            start_new_session=True, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    chunks = out / "chunks"
+    deadline = time.monotonic() + 60
+    try:
+        while len(list(chunks.glob("chunk-*.parquet"))) < 3:
+            assert proc.poll() is None, "the sweep ended before it could be killed"
+            assert time.monotonic() < deadline
+            time.sleep(0.005)
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    done = sorted(chunks.glob("chunk-*.parquet"))
+    assert 3 <= len(done) < 30, "the kill must land mid-run"
+    assert not (out / "results.parquet").exists()
+    before = {p.name: p.stat().st_mtime_ns for p in done}
+    r = run_sweep(load_study(study_file), out, scheduler="synchronous", progress=False,
+                  figures=False)
+    assert r.skipped == len(done) and r.computed == 30 - len(done)
+    assert {p.name: p.stat().st_mtime_ns for p in done} == before   # finished chunks kept
+    table = pq.read_table(out / "results.parquet")
+    ids = table.column("design").to_numpy()
+    assert table.num_rows == 60 and np.array_equal(np.sort(ids), np.arange(60))
+    assert np.allclose(table.column("slider_crank.rod_length").to_numpy(), np.linspace(0.18, 0.26, 60))
+    again = run_sweep(load_study(study_file), out, scheduler="synchronous", progress=False,
+                      figures=False)
+    assert again.computed == 0 and read_results(out, 60).num_rows == 60
+
+
+def test_another_study_in_the_directory_is_refused(tmp_path):
+    a = _write_slow_study(tmp_path / "a.toml", n=4, chunk=4)
+    b = _write_slow_study(tmp_path / "b.toml", n=5, chunk=4)
+    run_sweep(load_study(a), tmp_path / "out", scheduler="synchronous", progress=False, figures=False)
+    with pytest.raises(InputError, match="another study"):
+        run_sweep(load_study(b), tmp_path / "out", scheduler="synchronous", progress=False)
+    r = run_sweep(load_study(b), tmp_path / "out", scheduler="synchronous", progress=False,
+                  figures=False, fresh=True)
+    assert r.computed == 2 and r.summary["designs"] == 5
+
+
+def test_local_dask_cluster_writes_figures_and_summary(tmp_path):
+    s = _study([{"field": "differential.basic_ratio", "low": 0.6, "high": 0.85, "num": 6},
+                {"field": "differential.belt_ratio", "low": 0.4, "high": 0.7, "num": 4}],
+               points=120)
+    r = run_sweep(s, tmp_path, scheduler="local", workers=1, progress=False)
+    assert r.computed == 6 and r.summary["feasible"] == 24
+    assert (tmp_path / "report.html").is_file() and len(r.files["figures"]) >= 3
+    best = r.summary["best"]["servo_peak_power_W"]
+    table = pq.read_table(tmp_path / "results.parquet")
+    assert best["value"] == pytest.approx(np.min(table.column("servo_peak_power_W").to_numpy()))
