@@ -1,3 +1,28 @@
-"""Forward simulation of the two-input machine (thesis chapter 4): equations of motion,
-a compiled fixed-step RK4 engine with a numpy twin, an adaptive scipy reference, a sympy
-cross-check, studies, results and outputs."""
+"""Forward simulation of the two-input machine (thesis chapter 4).
+
+Layers (one concept per module):
+
+* :mod:`~hymac.simulation.model` -- equations of motion M(q) q'' = Q - k 1/2 J' w3^2 and
+  the armatures; :class:`PlantParameters`; pure-numpy right-hand side.
+* :mod:`~hymac.simulation.commands` -- servo commands (time tables, electronic cams), crank
+  loads, the thesis' test signals.
+* :mod:`~hymac.simulation.engine` -- compiled fixed-step RK4 (outer/inner steps, batch over
+  cores) and its numpy twin.
+* :mod:`~hymac.simulation.reference` -- scipy DOP853 reference and error statements.
+* :mod:`~hymac.simulation.symbolic` -- sympy LagrangesMethod derivation (cross-check).
+* :mod:`~hymac.simulation.results` -- results object, cycle figures, CSV / summary.json.
+* :mod:`~hymac.simulation.api` -- :func:`simulate`, :func:`simulate_batch`.
+* :mod:`~hymac.simulation.studies` -- the thesis' studies on a rig.
+* :mod:`~hymac.simulation.plotting` -- figures (the only matplotlib user).
+* :mod:`~hymac.simulation.command` -- ``hymac simulate``.
+"""
+
+from hymac.simulation.api import DivergenceError, simulate, simulate_batch, thesis_steps
+from hymac.simulation.commands import (LoadProfile, ServoCommand, finite_pulse, sinusoid,
+                                       square_wave)
+from hymac.simulation.model import PlantParameters
+from hymac.simulation.results import SimulationResults, write_outputs
+
+__all__ = ["simulate", "simulate_batch", "thesis_steps", "DivergenceError", "PlantParameters",
+           "ServoCommand", "LoadProfile", "finite_pulse", "square_wave", "sinusoid",
+           "SimulationResults", "write_outputs"]

@@ -157,7 +157,7 @@ def simulate(plant: PlantParameters, linkage, command: ServoCommand, *, period: 
 
     integration = {"method": "RK4, fixed step", "outer_step": outer_step,
                    "inner_step": outer_step / inner_steps, "inner_steps": inner_steps,
-                   "backend": backend}
+                   "backend": backend, "command": command.kind, "command_hold": command.hold}
     if error_estimate:
         fine = engine.integrate(fn, kp, p, command.meta(), command.angle, command.rate,
                                 load.meta(), load.torque, states[0], t0=time[0],

@@ -48,6 +48,10 @@ def _stack(rows, title):
     return fig, np.atleast_1d(axes)
 
 
+def _style(r):
+    return "steps-post" if r.integration.get("command_hold") else "default"
+
+
 def motor_response(r, path) -> Path:
     """theta_1 and w_1 against time (thesis figs. 4.9, 4.12, 4.15)."""
     s, t = r.series, r.time * 1e3
@@ -64,7 +68,7 @@ def servo_response(r, path) -> Path:
     """theta_2, w_2 with their commands (thesis figs. 4.10, 4.13, 4.16)."""
     s, t = r.series, r.time * 1e3
     fig, ax = _stack(3, f"{r.name}: servo-motor response")
-    ax[0].plot(t, s["theta2_command"], "-", label="Command")
+    ax[0].plot(t, s["theta2_command"], "-", label="Command", drawstyle=_style(r))
     ax[0].plot(t, s["theta2"], "--", label="Modelled response")
     ax[0].set_ylabel("THETA2 [rad]")
     ax[0].legend(loc="best", fontsize=8)
@@ -135,7 +139,7 @@ def servo_tests(tests, path, title="servo-motor responses") -> Path:
     for a, st in zip(ax, tests):
         r = st.results
         t = r.time * 1e3
-        a.plot(t, r.series["theta2_command"], "-", label="Command")
+        a.plot(t, r.series["theta2_command"], "-", label="Command", drawstyle="steps-post")
         a.plot(t, r.series["theta2"], "--", label="Modelled response")
         a.set_ylabel("THETA2 [rad]")
         a.set_title(f"Kv2 = {st.derivative_gain:g} V s/rad: zeta = {st.damping_ratio:.2f} "
