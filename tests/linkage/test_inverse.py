@@ -444,3 +444,28 @@ def test_rest_to_rest_cycles_dwell_at_both_dead_centres(case):
     sing = set(t[m.singular])
     assert {e.time for e in ev} <= sing <= {e.time for e in ev} | {t[0], t[-1]}
     assert (m.omega[m.singular] == 0).all() and (m.alpha[m.singular] == 0).all()
+
+
+def test_offset_dead_centre_samples_use_the_limits():
+    """Offset linkage with samples placed exactly at the inner dead-centre instants (found by
+    root finding): th_dot and th_ddot there from the limits, to 1e-9."""
+    from scipy.optimize import brentq
+
+    sc = SliderCrank(0.06, 0.2, 0.02)
+    to, ti = sc.dead_centres
+    w, b = 20.0, 0.3
+    T = 2 * np.pi / w
+    grid = np.linspace(0, 3 * T, 3 * 360 + 1)
+    f = lambda tt, k: wobbly_crank(tt, to, w, b, T)[0] - (ti + 2 * np.pi * k)  # noqa: E731
+    t_dc = np.array([brentq(f, k * T, (k + 1) * T, args=(k,), xtol=1e-15) for k in range(3)])
+    keep = np.min(np.abs(grid[:, None] - t_dc[None, :]), axis=1) > 0.25 * (grid[1] - grid[0])
+    t = np.sort(np.concatenate([grid[keep], t_dc]))
+    th, thd, thdd, thddd = wobbly_crank(t, to, w, b, T)
+    x, v, a, j = slider_from_crank(sc, th, thd, thdd, thddd)
+    m = sc.inverse_kinematics(t, x, v, a, j)
+    at = np.isin(t, t_dc)
+    assert at.sum() == 3
+    assert np.all(sc.stroke - x[at] <= 2 * np.finfo(float).eps * sc.stroke)
+    np.testing.assert_allclose(m.omega[at], thd[at], rtol=1e-9)
+    np.testing.assert_allclose(m.alpha[at], thdd[at], atol=1e-9 * np.abs(thdd).max())
+    np.testing.assert_allclose(m.theta[at], ti + 2 * np.pi * np.arange(3), atol=1e-7)
