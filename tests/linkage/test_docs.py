@@ -30,3 +30,12 @@ def test_public_names():
                                 "LumpedInertia", "LinkInertia", "inertia_kernel", "KERNEL_PARAMETERS"}
     for name in pkg.__all__:
         assert getattr(pkg, name).__doc__ if name != "KERNEL_PARAMETERS" else True
+
+
+def test_docstring_examples_run():
+    import doctest
+
+    from hymac.linkage import slider_crank
+
+    res = doctest.testmod(slider_crank)
+    assert res.attempted > 0 and res.failed == 0
