@@ -216,7 +216,7 @@ def _hybrid(job: _Job, t_end: float, samples: int) -> None:
     job.res.summary["lagrange_check"] = {
         "definition": "max over quantities of max|bond graph - Lagrange| / max|Lagrange|",
         "max_abs": cc.max_abs, "t_end": t_end, "samples": samples,
-        "solver": "scipy solve_ivp Radau, rtol=1e-10, atol=1e-12 (both models)",
+        "solver": cc.solver,
         "command": rig.command,
     }
     job.flush()

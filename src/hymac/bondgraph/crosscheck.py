@@ -50,6 +50,7 @@ class CrossCheck:
     max_relative: float
     equations: StateEquations
     simulation: SimulationResult
+    solver: str = ""
 
 
 def hybrid_physical(sim: SimulationResult, rig: HybridRig) -> dict[str, np.ndarray]:
@@ -102,7 +103,8 @@ def compare_with_lagrange(rig: HybridRig | None = None, t_end: float = 0.5, n: i
           "I1": y[4], "I2": y[5]}
     max_abs = {q: float(np.max(np.abs(bg[q] - lg[q]))) for q in QUANTITIES}
     rel = max(max_abs[q] / max(float(np.max(np.abs(lg[q]))), 1e-300) for q in QUANTITIES)
-    return CrossCheck(t, bg, lg, max_abs, float(rel), eq, sim)
+    return CrossCheck(t, bg, lg, max_abs, float(rel), eq, sim,
+                      f"scipy solve_ivp {method}, rtol={rtol:g}, atol={atol:g} (both models)")
 
 
 def compare_with_production(check: CrossCheck, rig: HybridRig | None = None, *,
