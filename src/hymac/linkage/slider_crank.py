@@ -207,6 +207,9 @@ class SliderCrank:
         """Inverse-dynamics crank torque ``T3 = J th_dd + 1/2 J' th_d^2 - F dx/dth`` (Lagrange,
         eq. (3.11)-(3.13)). [N m]
 
+        Lossless and without gravity (a horizontal slide, as on the rig); friction or
+        weight on the slider can be passed in ``slider_force``.
+
         Parameters
         ----------
         motion : CrankMotion
