@@ -1,0 +1,329 @@
+"""CLI glue of ``hymac control``, ``hymac tune`` and ``hymac export-cam`` (wired into
+:mod:`hymac.cli`): argument parsing and writing; the work is :mod:`hymac.control.api`.
+
+Every command writes into ``--out``: figures (PNG + SVG), CSV data, ``summary.json`` and a
+self-contained ``report.html``.  Exit status 0 ok, 2 bad input (the message names the
+field), 3 the sampled loop diverged.
+"""
+
+from __future__ import annotations
+
+import argparse
+import base64
+import html
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from hymac.errors import HymacError, InputError
+
+__all__ = ["add_control_arguments", "add_tune_arguments", "add_export_cam_arguments",
+           "main_control", "main_tune", "main_export_cam"]
+
+
+def _common(p: argparse.ArgumentParser, out: str) -> None:
+    p.add_argument("config", nargs="?", type=Path, metavar="CONFIG.toml",
+                   help="machine and motions (default: the bundled thesis rig)")
+    p.add_argument("--motion", default="all", metavar="NAME[,NAME]",
+                   help="motion(s): rr, rdr, rrd, or 'all' (default)")
+    p.add_argument("--out", type=Path, default=Path(out), metavar="DIR",
+                   help=f"results folder (default ./{out})")
+    p.add_argument("--no-figures", action="store_true", help="write data only")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress messages")
+
+
+def _hardware_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--poll-rate", type=float, default=None, metavar="HZ",
+                   help="controller polling rate (default: the rig's, 2000 Hz)")
+    p.add_argument("--delay", type=float, default=0.0, metavar="S",
+                   help="computation delay before the DAC write [s] (default 0)")
+    p.add_argument("--velocity", choices=["tachometer", "counting"], default="tachometer",
+                   help="derivative action from the tachometer (default) or position counting (eq. 6.15)")
+    p.add_argument("--no-feedforward", action="store_true",
+                   help="leave out the command-speed term Kv2 w_c of eq. 4.14")
+    p.add_argument("--master-ppr", type=int, default=None, metavar="N",
+                   help="master encoder pulses per revolution (default: the rig's, 40)")
+
+
+def add_control_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    """Options of ``hymac control``."""
+    _common(parser, "hymac-control")
+    _hardware_args(parser)
+    parser.add_argument("--cycles", type=int, default=4, metavar="N",
+                        help="cycles of the sampled loop after the start marker (default 4)")
+    parser.add_argument("--order", type=int, default=20, help="highest harmonic (default 20)")
+    g = parser.add_mutually_exclusive_group()
+    g.add_argument("--threshold", type=float, default=None,
+                   help="harmonics above this share of the first are 'noticeable' (default 0.01)")
+    g.add_argument("--share", type=float, default=None,
+                   help="instead: the harmonics holding this share of the squared content")
+    g.add_argument("--tolerance", type=float, default=None, metavar="COUNTS",
+                   help="instead: the fewest harmonics rebuilding the command within COUNTS")
+    parser.add_argument("--factor", type=float, default=10.0,
+                        help="sampling frequency over the bandwidth (Shannon >= 2; thesis 10)")
+    parser.add_argument("--no-compare", action="store_true",
+                        help="skip the continuous-model comparison")
+    return parser
+
+
+def add_tune_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    """Options of ``hymac tune``."""
+    _common(parser, "hymac-tune")
+    _hardware_args(parser)
+    parser.add_argument("--cycles", type=int, default=30, metavar="N")
+    parser.add_argument("--gains", type=float, nargs="+", default=[1.0, 0.5, 0.25], metavar="G",
+                        help="tuning gains of eq. 5.1 (default 1 0.5 0.25)")
+    parser.add_argument("--no-robust", action="store_true", help="skip the robust learning law")
+    parser.add_argument("--no-pause", action="store_true", help="never pause the plain law")
+    parser.add_argument("--patience", type=int, default=5, metavar="N",
+                        help="cycles without improvement before the pause (default 5)")
+    return parser
+
+
+def add_export_cam_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    """Options of ``hymac export-cam``."""
+    _common(parser, "hymac-cam")
+    parser.add_argument("--formats", nargs="+", default=["csv", "codesys", "kollmorgen", "sew"],
+                        choices=["csv", "codesys", "kollmorgen", "sew"])
+    parser.add_argument("--points", type=int, default=None, metavar="N",
+                        help="points per table (default: the fewest meeting --tolerance)")
+    parser.add_argument("--tolerance", type=float, default=0.5, metavar="COUNTS",
+                        help="largest error between points after re-reading (default 0.5 count)")
+    parser.add_argument("--max-points", type=int, default=None, metavar="N",
+                        help="the target drive's point limit")
+    parser.add_argument("--no-slider", action="store_true", help="skip the slider table")
+    return parser
+
+
+def _say(args):
+    def say(msg):
+        if not args.quiet:
+            print(f"hymac {args.command}: {msg}", file=sys.stderr, flush=True)
+    return say
+
+
+def _motions(value, rig):
+    if value in (None, "all"):
+        return list(rig.motions)
+    names = [v.strip() for v in value.split(",") if v.strip()]
+    for n in names:
+        if n not in rig.motions:
+            raise InputError("--motion", n, f"must be one of {', '.join(rig.motions)} or 'all'")
+    return names
+
+
+def _hw(args, rig, cmd):
+    from hymac.control.api import choose_marker_angle
+    from hymac.control.sampled_loop import ControllerHardware
+    angle, note = choose_marker_angle(cmd)
+    kw = dict(computation_delay=args.delay, velocity=args.velocity,
+              feedforward=not args.no_feedforward, marker_angle=angle)
+    if args.poll_rate is not None:
+        kw["poll_rate"] = args.poll_rate
+    if args.master_ppr is not None:
+        kw["master_ppr"] = args.master_ppr
+    return ControllerHardware.from_rig(rig, **kw), note
+
+
+def _run(main, args) -> int:
+    from hymac.control.sampled_loop import LoopDivergence
+    try:
+        return main(args)
+    except LoopDivergence as exc:
+        print(f"hymac {args.command}: error: {exc}", file=sys.stderr)
+        return 3
+    except HymacError as exc:
+        print(f"hymac {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+
+
+def _img(path: Path, caption: str) -> str:
+    data = base64.b64encode(path.read_bytes()).decode()
+    return (f'<figure><img src="data:image/png;base64,{data}" style="max-width:100%">'
+            f"<figcaption>{html.escape(caption)}</figcaption></figure>")
+
+
+def _html(out: Path, title: str, summary: dict, figures: list, notes: list) -> Path:
+    from hymac.report.data import atomic_write_text
+    body = [f"<h1>{html.escape(title)}</h1>"]
+    if notes:
+        body.append("<h2>Warnings</h2><ul>" + "".join(f"<li>{html.escape(n)}</li>" for n in notes) + "</ul>")
+    body += [_img(p, c) for p, c in figures]
+    body.append("<h2>summary.json</h2><pre>" + html.escape(json.dumps(_jsonable(summary), indent=1)[:20000]) + "</pre>")
+    text = ("<!DOCTYPE html><html><head><meta charset='utf-8'><title>" + html.escape(title)
+            + "</title><style>body{font-family:sans-serif;max-width:1100px;margin:auto}"
+              "pre{font-size:11px;background:#f4f4f4;padding:6px}</style></head><body>"
+            + "\n".join(body) + "</body></html>\n")
+    return atomic_write_text(out / "report.html", text)
+
+
+def _jsonable(obj):
+    from hymac.report.data import _clean
+    return _clean(obj)
+
+
+def _write_summary(out: Path, summary: dict) -> None:
+    from hymac.report.data import write_json
+    write_json(out / "summary.json", summary)
+
+
+# ----------------------------------------------------------------------------- control
+def main_control(args: argparse.Namespace) -> int:
+    """Run ``hymac control``; returns the exit status."""
+    return _run(_control, args)
+
+
+def _control(args) -> int:
+    from hymac.config import load_rig
+    from hymac.control import api
+    from hymac.report.data import write_csv
+    if args.cycles < 1:
+        raise InputError("--cycles", args.cycles, "must be >= 1")
+    say = _say(args)
+    rig = load_rig(args.config)
+    out = Path(args.out)
+    summary, figs, notes = {"motions": {}}, [], []
+    for name in _motions(args.motion, rig):
+        say(f"{name}: sampling, coordination, sampled loop")
+        hw, _ = _hw(args, rig, api.designed_command(rig, name))
+        st = api.control_study(rig, name, hardware=hw, cycles=args.cycles, order=args.order,
+                               threshold=(args.threshold if args.threshold is not None else 0.01)
+                               if args.share is None and args.tolerance is None else None,
+                               share=args.share, tolerance=args.tolerance, factor=args.factor,
+                               compare=not args.no_compare)
+        s = st.summary()
+        summary["motions"][name] = s
+        notes += [f"{name}: {w}" for w in st.warnings]
+        r = st.cycles[-1]
+        cols = {"sample": np.arange(r.command.size), "command_counts": r.command,
+                "response_counts": r.response, "error_counts": r.error(),
+                "crank_counts": r.crank, "time_s": r.time}
+        if r.slider_adc is not None:
+            cols["slider_adc_codes"] = r.slider_adc
+        if st.continuous:
+            cols["continuous_error_counts"] = st.continuous["error_counts"]
+        write_csv(out / f"{name}-sampled-loop.csv", cols)
+        h = st.sampling.harmonics
+        write_csv(out / f"{name}-harmonics.csv", {"order": h.orders, "frequency_Hz": h.frequencies,
+                                                  "amplitude_counts": h.amplitude,
+                                                  "normalised": h.normalised, "phase_rad": h.phase})
+        if not args.no_figures:
+            from hymac.control import figures as F
+            p = F.save(F.harmonic_spectrum(st), out / "figures", f"{name}-harmonics")
+            figs.append((p[0], f"{name}: harmonics of the servo command and the rebuilt motion (5.2.1)"))
+            p = F.save(F.loop_response(st), out / "figures", f"{name}-sampled-loop")
+            figs.append((p[0], f"{name}: command, response, error (counts vs samples, figs 5.4-5.6)"))
+    first = next(iter(summary["motions"].values()))
+    summary["sampling"] = first["sampling"]
+    summary["coordination"] = first["coordination"]
+    say("standard inputs (fig. 5.3)")
+    si = api.standard_inputs(rig)
+    summary["standard_inputs"] = {k: {"peak_error_counts": r.peak_error(),
+                                      "final_response_counts": int(r.response[-1])}
+                                  for k, r in si.records.items()}
+    if not args.no_figures:
+        from hymac.control import figures as F
+        p = F.save(F.standard_inputs(si), out / "figures", "standard-inputs")
+        figs.append((p[0], "servo alone: finite pulse and square wave (fig. 5.3)"))
+    summary["warnings"] = notes
+    _write_summary(out, summary)
+    if not args.no_figures:
+        _html(out, "hymac control", summary, figs, notes)
+    for name, s in summary["motions"].items():
+        print(f"{name}: harmonic {s['sampling']['order_needed']} -> "
+              f"{s['sampling']['bandwidth_Hz']:.3g} Hz -> {s['sampling']['sample_time_s'] * 1e3:.3g} ms; "
+              f"{s['coordination']['master_ppr']} ppr -> {s['coordination']['samples_per_cycle']} samples, "
+              f"{s['coordination']['sample_time_s'] * 1e3:.4g} ms; peak error "
+              f"{s['loop']['peak_error_counts'][-1]:.0f} counts"
+              + (f" (continuous {s['continuous']['peak_error_counts']:.0f})" if s["continuous"] else ""))
+    print(f"written to {out}")
+    return 0
+
+
+# ----------------------------------------------------------------------------- tune
+def main_tune(args: argparse.Namespace) -> int:
+    """Run ``hymac tune``; returns the exit status."""
+    return _run(_tune, args)
+
+
+def _tune(args) -> int:
+    from hymac.config import load_rig
+    from hymac.control import api
+    from hymac.report.data import write_csv
+    if args.cycles < 1:
+        raise InputError("--cycles", args.cycles, "must be >= 1")
+    say = _say(args)
+    rig = load_rig(args.config)
+    out = Path(args.out)
+    summary, studies, figs = {"motions": {}}, [], []
+    for name in _motions(args.motion, rig):
+        say(f"{name}: tuning {args.cycles} cycles")
+        hw, _ = _hw(args, rig, api.designed_command(rig, name))
+        st = api.tuning_study(rig, name, gains=tuple(args.gains), cycles=args.cycles,
+                              robust=not args.no_robust, pause=not args.no_pause,
+                              patience=args.patience, hardware=hw)
+        studies.append(st)
+        summary["motions"][name] = st.summary()
+        cols = {"cycle": np.arange(1, args.cycles + 1)}
+        for law, r in st.results.items():
+            cols[f"peak_error_counts[{law}]"] = r.peak_error
+            cols[f"rms_error_counts[{law}]"] = r.rms_error
+        write_csv(out / f"{name}-tuning.csv", cols)
+        if not args.no_figures:
+            from hymac.control import figures as F
+            p = F.save(F.tuning_errors(st), out / "figures", f"{name}-tuning-errors")
+            figs.append((p[0], f"{name}: error curves during tuning (fig. 5.7)"))
+            p = F.save(F.learning_factors(st), out / "figures", f"{name}-learning-factors")
+            figs.append((p[0], f"{name}: predicted growth per cycle and the linearised loop"))
+    first = next(iter(summary["motions"].values()))
+    summary["tuning"] = {"peak_error_counts": first["peak_error_counts"],
+                         "paused_at_cycle": first["paused_at_cycle"], "motion": first["motion"]}
+    if not args.no_figures:
+        from hymac.control import figures as F
+        p = F.save(F.tuning_progress(studies), out / "figures", "tuning-progress")
+        figs.insert(0, (p[0], "peak error per cycle for every law and motion"))
+    _write_summary(out, summary)
+    if not args.no_figures:
+        _html(out, "hymac tune", summary, figs, [])
+    for name, s in summary["motions"].items():
+        for law, r in s["laws"].items():
+            pk = r["peak_error_counts"]
+            print(f"{name} {law}: peak {pk[0]:.0f} -> best {min(pk):.0f} counts"
+                  + (f", paused at cycle {r['paused_at_cycle']}" if r["paused_at_cycle"] else "")
+                  + f"; predicted growth {r['predicted_max_growth']:.3f}/cycle")
+    print(f"written to {out}")
+    return 0
+
+
+# ----------------------------------------------------------------------------- export-cam
+def main_export_cam(args: argparse.Namespace) -> int:
+    """Run ``hymac export-cam``; returns the exit status."""
+    return _run(_export, args)
+
+
+def _export(args) -> int:
+    from hymac.config import load_rig
+    from hymac.control import api
+    rig = load_rig(args.config)
+    out = Path(args.out)
+    summary, figs = {"motions": {}}, []
+    for name in _motions(args.motion, rig):
+        res = api.export_cams(rig, name, out, args.formats, points=args.points,
+                              tolerance=args.tolerance, slider=not args.no_slider,
+                              max_points=args.max_points)
+        if not args.no_figures:
+            from hymac.control import figures as F
+            p = F.save(F.cam_table(res["table"], res["max_error_counts"], res["command_master_deg"],
+                                   res["command_slave_counts"]), out / "figures", f"{name}-cam")
+            figs.append((p[0], f"{name}: cam table and its round-trip error"))
+        summary["motions"][name] = {k: v for k, v in res.items()
+                                    if k not in ("table", "command_master_deg", "command_slave_counts")}
+        print(f"{name}: {res['points']} points; max error "
+              + ", ".join(f"{f} {e:.3g}" for f, e in res["max_error_counts"].items()) + " counts")
+    _write_summary(out, summary)
+    if not args.no_figures:
+        _html(out, "hymac export-cam", summary, figs, [])
+    print(f"written to {out}")
+    return 0

@@ -1,0 +1,211 @@
+"""Figures of the control studies in the manner of thesis chapter 5 (the only module of
+:mod:`hymac.control` that imports matplotlib; Agg backend).
+
+Each function takes a result object of :mod:`hymac.control.api` and returns a Figure;
+:func:`save` writes PNG and SVG atomically.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from hymac.control.sampling import rebuild  # noqa: E402
+
+__all__ = ["harmonic_spectrum", "loop_response", "standard_inputs", "tuning_progress",
+           "tuning_errors", "learning_factors", "cam_table", "save", "TITLES"]
+
+TITLES = {"rr": "R-R", "rdr": "R-D-R", "rrd": "R-R-D"}
+_RC = {"figure.dpi": 100, "savefig.dpi": 130, "axes.grid": True, "grid.alpha": 0.3,
+       "axes.spines.top": False, "axes.spines.right": False, "font.size": 9,
+       "legend.fontsize": 8, "legend.frameon": False, "svg.fonttype": "none"}
+
+
+def _t(name):
+    return TITLES.get(name, name)
+
+
+def harmonic_spectrum(study):
+    """Normalised harmonics (5.2.1) and the motion rebuilt from them."""
+    s = study.sampling
+    h = s.harmonics
+    with plt.rc_context(_RC):
+        fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.8), layout="constrained")
+        a.bar(h.orders, h.normalised, color="#1f77b4")
+        a.set_yscale("log")
+        a.axvline(s.order_needed + 0.5, color="#d62728", ls="--",
+                  label=f"needed: {s.order_needed} -> {s.bandwidth:.3g} Hz, "
+                        f"sample {s.sample_time * 1e3:.3g} ms")
+        if "threshold" in s.criterion:
+            a.axhline(s.criterion["threshold"], color="0.4", ls=":", label="threshold")
+        a.set_xlabel("harmonic order n")
+        a.set_ylabel("amplitude a_n / a_1 [-]")
+        a.set_title(f"{_t(study.motion)}: harmonics of the servo command (to the {h.order}th)")
+        a.set_xticks(h.orders[::2])
+        a.legend(loc="upper right")
+        c = study.command
+        enc = study.hardware.servo_encoder
+        t = c.t
+        b.plot(t * 1e3, enc.to_counts(c.angle), "k-", lw=2, label="command")
+        for n, st in ((1, ":"), (s.order_needed, "--"), (h.order, "-")):
+            b.plot(t * 1e3, rebuild(h, t, n), ls=st, lw=1, label=f"harmonics 1-{n}")
+        b.set_xlabel("time [ms]")
+        b.set_ylabel("servo angle [counts]")
+        b.set_title("motion rebuilt from its harmonics")
+        b.legend()
+    return fig
+
+
+def loop_response(study):
+    """Command, response and error in counts against samples (figures 5.4-5.6), with the
+    continuous model's error sampled at the same pulses."""
+    r = study.cycles[-1]
+    n = np.arange(r.command.size)
+    with plt.rc_context(_RC):
+        fig, axes = plt.subplots(3, 1, figsize=(8, 7.5), sharex=True, layout="constrained")
+        a, b, c = axes
+        a.plot(n, r.command, "k-", label="command C_i")
+        a.plot(n, r.response, "r--", label="response R_i (servo encoder)")
+        a.set_ylabel("THETA2 [counts]")
+        a.set_title(f"{_t(study.motion)}: sampled loop at {study.hardware.poll_rate:g} Hz, cycle "
+                    f"{r.cycle}, {study.coordination.master_ppr} ppr -> {r.command.size} samples")
+        a.legend()
+        b.plot(n, r.error(), "r-", label=f"sampled loop (peak {r.peak_error():.0f})")
+        if study.continuous:
+            e = study.continuous["error_counts"]
+            b.plot(n, e, "b--", label=f"continuous model (peak {np.max(np.abs(e)):.0f})")
+        b.axhline(0, color="0.5", lw=0.8)
+        b.set_ylabel("error C_i - R_i [counts]")
+        b.legend()
+        c.plot(n, r.crank - r.crank[0], "k-", label="crank encoder")
+        c.set_ylabel("THETA3 [counts]")
+        c.set_xlabel("sample (master pulse) i")
+        if r.slider_adc is not None:
+            d = c.twinx()
+            d.plot(n, r.slider_adc, "g:", label="slider (ADC)")
+            d.set_ylabel("slider [ADC codes]", color="g")
+            d.grid(False)
+        c.legend(loc="upper left")
+    return fig
+
+
+def standard_inputs(result):
+    """Servo responses to the finite pulse and the square wave (figure 5.3)."""
+    with plt.rc_context(_RC):
+        fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), layout="constrained")
+        for ax, (name, r) in zip(axes, result.records.items()):
+            n = np.arange(r.command.size)
+            ax.step(n, r.command, "k-", where="post", label="command")
+            ax.plot(n, r.response, "r--", label="response")
+            ax.plot(n, r.error(), "b:", label="error")
+            ax.set_title(f"{name} (Kg2 = {result.gains[0]:g} V/rad, Kv2 = {result.gains[1]:g} V s/rad)")
+            ax.set_xlabel("sample")
+            ax.set_ylabel("encoder counts")
+            ax.set_xticks([0, 96, 144, 192, 288])
+            ax.legend()
+    return fig
+
+
+def tuning_progress(studies):
+    """Peak error per cycle of every law on every motion (thesis 5.5.1 numbers)."""
+    studies = list(studies)
+    with plt.rc_context(_RC):
+        fig, axes = plt.subplots(1, len(studies), figsize=(4.2 * len(studies), 3.8),
+                                 layout="constrained", squeeze=False)
+        for ax, st in zip(axes[0], studies):
+            for name, r in st.results.items():
+                k = np.arange(1, r.peak_error.size + 1)
+                line, = ax.semilogy(k, r.peak_error, marker=".", label=name)
+                if r.paused_at_cycle:
+                    ax.plot(r.paused_at_cycle, r.peak_error[r.paused_at_cycle - 1], "o", ms=9,
+                            mfc="none", color=line.get_color())
+            ax.set_title(f"{_t(st.motion)}: peak error per cycle (o = paused)")
+            ax.set_xlabel("cycle k")
+            ax.set_ylabel("max |C^N - R_k| [counts]")
+            ax.legend(fontsize=7)
+    return fig
+
+
+def tuning_errors(study, law: str | None = None, cycles=(1, 2, 5, 8, 12)):
+    """Error curves of selected cycles (figure 5.7)."""
+    name = law or next(iter(study.results))
+    r = study.results[name]
+    with plt.rc_context(_RC):
+        fig, ax = plt.subplots(figsize=(8, 3.8), layout="constrained")
+        n = np.arange(r.nominal.size)
+        for k in cycles:
+            if k <= r.peak_error.size:
+                ax.plot(n, r.errors[k - 1], label=f"cycle {k} (peak {r.peak_error[k - 1]:.0f})")
+        ax.set_xticks([0, 96, 192, 288])
+        ax.set_xlabel("sample i")
+        ax.set_ylabel("C^N - R_k [counts]")
+        ax.set_title(f"{_t(study.motion)}: progression of tuning, {name}")
+        ax.legend()
+    return fig
+
+
+def learning_factors(study):
+    """Predicted cycle-to-cycle growth |Q (1 - G z^m P)| per harmonic of each law."""
+    with plt.rc_context(_RC):
+        fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.8), layout="constrained")
+        n = np.arange(study.response.size)
+        for name, f in study.factors.items():
+            a.plot(n, f, label=f"{name} (max {np.max(f):.3f})")
+        a.axhline(1.0, color="k", lw=0.8)
+        a.set_xscale("symlog", linthresh=10)
+        a.set_ylim(0, 1.5)
+        a.set_xlabel("harmonic of the cycle")
+        a.set_ylabel("growth per cycle [-]")
+        a.set_title(f"{_t(study.motion)}: learning converges where < 1")
+        a.legend(fontsize=7)
+        P = study.response
+        b.plot(n[1:], np.abs(P[1:]), "k-", label="|P|")
+        b.set_xscale("log")
+        b.set_yscale("log")
+        b.set_xlabel("harmonic of the cycle")
+        b.set_ylabel("|P| [-]")
+        c = b.twinx()
+        c.plot(n[1:], np.degrees(np.unwrap(np.angle(P[1:]))), "r--", label="phase")
+        c.set_ylabel("phase of P [deg]", color="r")
+        c.grid(False)
+        b.set_title("linearised loop, command point -> response")
+    return fig
+
+
+def cam_table(table, errors: dict, command_master=None, command_slave=None):
+    """The exported cam table (points) over the command, and the round-trip errors."""
+    with plt.rc_context(_RC):
+        fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.8), layout="constrained")
+        if command_master is not None:
+            a.plot(command_master, command_slave, "k-", lw=2, label="command")
+        a.plot(table.master, table.slave, "r.", ms=2, label=f"table, {table.points} points")
+        a.set_xlabel(f"master [{table.master_unit}]")
+        a.set_ylabel(f"slave [{table.slave_unit}]")
+        a.legend()
+        names = list(errors)
+        b.bar(names, [errors[k] for k in names], color="#1f77b4")
+        b.set_ylabel(f"max error between points [{table.slave_unit}]")
+        b.set_title("re-read and interpolated vs command")
+    return fig
+
+
+def save(fig, out_dir, stem: str) -> list[Path]:
+    """Write ``stem.png`` and ``stem.svg`` in ``out_dir`` (through temporary files) and
+    close the figure."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for ext in ("png", "svg"):
+        p = out / f"{stem}.{ext}"
+        tmp = out / f".{stem}.tmp.{ext}"
+        fig.savefig(tmp, format=ext)
+        os.replace(tmp, p)
+        paths.append(p)
+    plt.close(fig)
+    return paths
