@@ -69,11 +69,10 @@ def test_graph_level_errors():
 
 
 def test_junction_signal_must_be_its_common_variable():
-    g = BondGraph([Se("s", "1"), One("a"), I("m", inertance=1), R("r", resistance="z")],
+    with pytest.raises(InputError, match="no common effort"):
+        BondGraph([Se("s", "1"), One("a"), I("m", inertance=1), R("r", resistance="z")],
                   [Bond("s", "a"), Bond("a", "m"), Bond("a", "r")],
                   [Signal("z", "effort", of="a")])
-    with pytest.raises(InputError, match="no common effort"):
-        derive(g)
 
 
 def test_simulation_inputs():
@@ -90,3 +89,17 @@ def test_simulation_inputs():
         derive(graphs.dc_motor(), inputs=["Ra"])
     with pytest.raises(InputError, match="must be one of"):
         simulate(eq, 0.1).state("p_X")
+
+
+def test_zero_resistance_in_conductance_causality_is_reported():
+    from hymac.errors import HymacError
+
+    eq = derive(graphs.parallel_rlc(R=0.0))
+    with pytest.raises(HymacError, match="not finite"):
+        numeric(eq)
+
+
+def test_signal_of_a_junction_must_be_its_common_variable_at_construction():
+    with pytest.raises(InputError, match="no common flow"):
+        BondGraph([Se("s", "1"), Zero("a"), I("m", inertance=1)], [Bond("s", "a"), Bond("a", "m")],
+                  [Signal("th", "displacement", of="a")])

@@ -325,6 +325,11 @@ class BondGraph:
                 k = els[s.of].kind
                 if k in TWO_PORTS:
                     raise InputError(f"signal[{s.name}].of", s.of, "a two-port has two bonds: name the bond instead")
+                wants_effort = s.kind in ("effort", "momentum")
+                if k in JUNCTIONS and (k == "0") != wants_effort:
+                    raise InputError(f"signal[{s.name}].of", s.of,
+                                     f"a {k}-junction has no common {'effort' if wants_effort else 'flow'}: "
+                                     "name one of its bonds instead")
         self._check_signal_cycles(sigs)
 
     @staticmethod

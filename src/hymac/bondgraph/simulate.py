@@ -76,6 +76,9 @@ def numeric(eq: StateEquations, parameters: Mapping[str, float] | None = None) -
         free = expr.free_symbols - allowed
         if free:
             raise InputError("parameters", sorted(s.name for s in free), f"have no value ({what})")
+        if expr.has(sp.zoo, sp.oo, -sp.oo, sp.nan):
+            raise HymacError(f"the {what} is not finite with these parameter values "
+                             "(a zero parameter in a denominator, e.g. an R of 0 in conductance causality?)")
 
     n = len(x)
     M = eq.mass_matrix.xreplace(sub)
@@ -88,8 +91,11 @@ def numeric(eq: StateEquations, parameters: Mapping[str, float] | None = None) -
         f_M = sp.lambdify((TIME, x), M, modules="numpy", cse=True)
 
         def rhs(t: float, state: np.ndarray) -> np.ndarray:
-            return np.linalg.solve(np.asarray(f_M(t, state), dtype=float),
-                                   np.asarray(f_F(t, state), dtype=float))
+            try:
+                return np.linalg.solve(np.asarray(f_M(t, state), dtype=float),
+                                       np.asarray(f_F(t, state), dtype=float))
+            except np.linalg.LinAlgError:
+                raise HymacError(f"the mass matrix M(x) is singular at t = {t:g} s, x = {list(state)}") from None
     else:
         def rhs(t: float, state: np.ndarray) -> np.ndarray:
             return np.asarray(f_F(t, state), dtype=float).reshape(n)
@@ -116,7 +122,14 @@ def numeric(eq: StateEquations, parameters: Mapping[str, float] | None = None) -
         v = f_s(t, state, rhs(t, state))
         return {s.name: float(val) for s, val in zip(snames, v)}
 
-    return NumericModel(rhs, bonds, signals, np.array(eq.initial, dtype=float), eq.state_names)
+    x0 = np.array(eq.initial, dtype=float)
+    with np.errstate(all="ignore"):
+        first = rhs(0.0, x0) if n else np.zeros(0)
+    if not np.all(np.isfinite(first)):
+        bad = [eq.state_names[i] for i in range(n) if not np.isfinite(first[i])]
+        raise HymacError(f"the state equations are not finite at the initial state (d/dt of {', '.join(bad)}); "
+                         "a zero parameter in a denominator, e.g. an R of 0 in conductance causality?")
+    return NumericModel(rhs, bonds, signals, x0, eq.state_names)
 
 
 @dataclass(frozen=True)
