@@ -95,7 +95,7 @@ def test_a_failing_step_keeps_what_was_written(tmp_path):
 
 def test_user_graph_without_states(tmp_path):
     path = dump(graphs.resistor_ladder(), tmp_path / "ladder.toml")
-    res = run(str(path), tmp_path / "o")
+    res = run(path, tmp_path / "o")  # a Path is accepted as well as a str
     assert res.summary["states"] == []
     assert res.summary["causality"]["conflicts"][0]["kind"] == "algebraic_loop"
 

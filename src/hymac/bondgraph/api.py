@@ -145,7 +145,8 @@ class _Job:
         return eq
 
 
-def run(model: str = "hybrid", out: Path = Path("hymac-out/bondgraph"), progress=None, *,
+def run(model: str = "hybrid", out: Path = Path("hymac-out/bondgraph"),
+        progress: Callable[[str], None] | None = None, *,
         t_end: float = 1.0, samples: int = 2001) -> BondGraphResult:
     """Run the bond graph job.
 
@@ -173,6 +174,7 @@ def run(model: str = "hybrid", out: Path = Path("hymac-out/bondgraph"), progress
     hymac.errors.InputError
         For an unknown model or a bad TOML file.
     """
+    model = str(model)  # a pathlib.Path to a TOML file is accepted too
     if not (isinstance(t_end, (int, float)) and np.isfinite(t_end) and t_end > 0):
         raise InputError("t_end", t_end, "must be a finite time > 0 s")
     if not isinstance(samples, int) or samples < 2:
