@@ -40,6 +40,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     parser.add_argument("--command", default="time", choices=["time", "cam"],
                         help="servo command indexed by time (thesis model, default) or by the "
                              "constant-speed motor angle (electronic cam, as on the rig)")
+    parser.add_argument("--start", default="rest", choices=["rest", "running"],
+                        help="initial state: at rest (thesis, default) or running at the "
+                             "design speed with the servo on its command")
     parser.add_argument("--inner-steps", type=int, default=10, metavar="N",
                         help="RK4 steps per outer step (default 10: the thesis' inner loop)")
     parser.add_argument("--reference", action="store_true",
@@ -100,9 +103,9 @@ def _main(args) -> int:
         setup = motion_setup(rig, motion, args.arrangement, cam=args.command == "cam")
         notes.extend(setup.notes)
         _say(args, f"{setup.name}: {args.cycles} cycle(s) of {setup.period * 1e3:g} ms")
-        results.append(setup.run(cycles=args.cycles, until_steady=args.until_steady,
-                                 max_cycles=args.max_cycles, inner_steps=args.inner_steps,
-                                 reference=args.reference))
+        results.append(setup.run(start=args.start, cycles=args.cycles,
+                                 until_steady=args.until_steady, max_cycles=args.max_cycles,
+                                 inner_steps=args.inner_steps, reference=args.reference))
     if "variants" in args.study:
         for motion in _motions(args.motion, rig):
             for s in hybrid_variants(rig, motion, cam=args.command == "cam",
@@ -111,8 +114,9 @@ def _main(args) -> int:
                     continue
                 notes.extend(s.notes)
                 _say(args, f"variant {s.name}")
-                results.append(s.run(cycles=args.cycles, until_steady=args.until_steady,
-                                     max_cycles=args.max_cycles, inner_steps=args.inner_steps))
+                results.append(s.run(start=args.start, cycles=args.cycles,
+                                     until_steady=args.until_steady, max_cycles=args.max_cycles,
+                                     inner_steps=args.inner_steps))
     written = write_outputs(results, out)
     extra = {}
     figures = []

@@ -38,6 +38,7 @@ from hymac.simulation.commands import N_META, periodic_lookup
 __all__ = ["EngineOutput", "integrate", "BACKENDS"]
 
 BACKENDS = ("numba", "numpy")
+_FINITE_PLANT = np.array([j for j in range(m.N_PLANT) if j != m.VMAX2])
 _JIT = dict(cache=True, error_model="numpy", nogil=True)
 N = m.N_STATE
 
@@ -411,7 +412,7 @@ def integrate(kernel, kernel_params, plant, command_meta, command_angle, command
     Y0 = _rows("y0", y0, n, m.N_STATE)
     if Y0.shape[0] != n:
         Y0 = np.ascontiguousarray(np.repeat(Y0, n, axis=0))
-    for name, a in (("plant", np.delete(P, m.VMAX2, 1)), ("kernel_params", KP),
+    for name, a in (("plant", P[:, _FINITE_PLANT]), ("kernel_params", KP),
                     ("command_meta", CM), ("command_angle", CA), ("command_rate", CR),
                     ("load_meta", LM), ("load_torque", LT), ("y0", Y0)):
         if not np.all(np.isfinite(a)):
@@ -427,7 +428,7 @@ def integrate(kernel, kernel_params, plant, command_meta, command_angle, command
     time = float(t0) + float(outer_step) * np.arange(int(outer_count) + 1)
     args = (kernel, KP, P, CM, CA, CR, LM, LT, Y0, float(t0), h, int(inner_steps),
             int(outer_count), float(speed_limit))
-    kinds = set(np.unique(CM[:, 0]).tolist())
+    kinds = set(CM[:, 0].tolist())
     if 2.0 in kinds and kinds != {2.0}:
         raise InputError("command_meta", sorted(kinds),
                          "the runs of one batch must all be cam (master) or all time commands")

@@ -77,11 +77,31 @@ class MotionSetup:
     linkage: object
     notes: tuple = ()
 
-    def run(self, **kw):
-        """:func:`simulate` this setup (keywords passed through)."""
+    def initial_state(self, start: str = "rest") -> np.ndarray:
+        """``"rest"`` (the thesis: everything zero) or ``"running"``: the constant-speed motor
+        at the design speed w_1 with its no-load current, the servo at its command."""
+        from hymac.simulation.model import N_STATE
+        y = np.zeros(N_STATE)
+        if start == "rest":
+            return y
+        if start != "running":
+            raise InputError("start", start, "must be 'rest' or 'running'")
+        p, w1 = self.plant, self.design_constant_speed
+        if p.constant_present:
+            m1 = p.constant_motor
+            y[1] = w1
+            y[2] = (p.supply_voltage - m1.emf_constant * w1) / m1.resistance
+        th, w = self.command.evaluate(0.0, 0.0, w1)
+        y[3], y[4] = float(th), float(w)
+        return y
+
+    def run(self, start: str = "rest", **kw):
+        """:func:`simulate` this setup from ``start`` (:meth:`initial_state`); keywords are
+        passed through."""
         kw.setdefault("name", self.name)
         return simulate(self.plant, self.linkage, self.command, period=self.period,
-                        design_constant_speed=self.design_constant_speed, **kw)
+                        design_constant_speed=self.design_constant_speed,
+                        y0=self.initial_state(start), **kw)
 
 
 def motion_setup(rig, motion: str, arrangement: str = "hybrid", *, cam: bool = False,
