@@ -303,7 +303,7 @@ class TuningStudy:
 def tuning_study(rig: Rig, motion: str, *, gains=(1.0, 0.5, 0.25), cycles: int = 30,
                  robust: bool = True, pause: bool = True, patience: int = 3,
                  hardware: ControllerHardware | None = None, settle: float = 1.0,
-                 warmup: int = 2) -> TuningStudy:
+                 warmup: int = 2, unpaused: bool = True) -> TuningStudy:
     """Command motion tuning on the sampled loop (5.5): the thesis' law eq. (5.1) with each
     gain (binary shift, automatic pause), and the robust law designed from the linearised
     loop (run without pause, to show it does not need one).
@@ -325,6 +325,8 @@ def tuning_study(rig: Rig, motion: str, *, gains=(1.0, 0.5, 0.25), cycles: int =
     warmup : int
         Untuned cycles run before tuning starts (cycle 1 of the result is the first
         steady untuned cycle).
+    unpaused : bool
+        Also run the first gain without the pause (shows the late divergence).
     """
     cmd = designed_command(rig, motion)
     hw, _ = _hardware(rig, cmd, hardware)
@@ -341,10 +343,13 @@ def tuning_study(rig: Rig, motion: str, *, gains=(1.0, 0.5, 0.25), cycles: int =
                           Kg2=g.Kg2, Kv2=g.Kv2, poll_interval=hw.poll_interval,
                           computation_delay=hw.computation_delay, velocity=hw.velocity)
     laws = {}
-    for G in gains:
+    for j, G in enumerate(gains):
         s = -math.log2(G) if G > 0 else 0.5
         shift = abs(s - round(s)) < 1e-12
         laws[f"G={G:g}"] = (LearningLaw(gain=float(G), integer_shift=shift, name=f"G={G:g}"), pause)
+        if j == 0 and pause and unpaused:
+            laws[f"G={G:g} never paused"] = (LearningLaw(gain=float(G), integer_shift=shift,
+                                                          name=f"G={G:g} never paused"), False)
     if robust:
         r = design_robust_law(P, N, gain=0.5)
         laws[f"robust G=0.5 lead={r.lead} Q={r.q_cutoff:.0f}"] = (r, False)
