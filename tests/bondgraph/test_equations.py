@@ -13,6 +13,7 @@ from hymac.bondgraph.lagrange import lagrange_rhs
 from . import graphs
 
 S = lambda name: sp.Symbol(name, real=True)  # noqa: E731
+S_ = S
 
 
 def _rhs(eq):
@@ -241,3 +242,18 @@ def test_numeric_rhs_is_fast():
         model.rhs(0.0, x)
     per_call = (time.perf_counter() - t0) / n
     assert per_call < 2e-4, per_call  # lambdified and CSE'd: tens of microseconds
+
+
+def test_general_source_with_a_motor_characteristic():
+    from hymac.bondgraph import Bond, One, S
+
+    # appendix 4: S, psi(e, f) = 0 -- a shunt motor curve T = T0 - k w driving J with friction b
+    g = BondGraph([S("motor", effort="T0 - k*f"), One("w"), I("J", inertance="J"), R("b", resistance="b")],
+                  [Bond("motor", "w"), Bond("w", "J"), Bond("w", "b")],
+                  parameters=dict(T0=5.0, k=0.1, J=0.02, b=0.01))
+    eq = derive(g)
+    T0, k, J, b, p = (S_(n) for n in ("T0", "k", "J", "b", "p_J"))
+    assert _same(eq.rhs[0], T0 - k * p / J - b * p / J)
+    from hymac.bondgraph import dumps, loads
+
+    assert loads(dumps(g)) == g

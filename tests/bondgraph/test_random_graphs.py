@@ -37,6 +37,10 @@ def tree_graphs(draw):
                 cls = {"R": R, "C": C, "I": I, "Se": Se, "Sf": Sf}[choice]
                 kw = {"R": "resistance", "C": "capacitance", "I": "inertance", "Se": "effort", "Sf": "flow"}[choice]
                 els.append(cls(name, **{kw: f"p_{name}"}))
+                # passive elements take power in (an R fed backwards would be a negative
+                # resistance); a source may deliver or absorb
+                if choice in ("R", "C", "I"):
+                    out = True
                 bonds.append(Bond(junction, name) if out else Bond(name, junction))
             else:
                 jn = new("j")

@@ -23,7 +23,7 @@ Layers: :mod:`.elements`, :mod:`.graph` (model), :mod:`.causality` (SCAP),
 """
 
 from .causality import CausalityResult, Conflict, assign_causality
-from .elements import GY, MGY, MTF, TF, C, Element, I, One, R, Se, Sf, Zero
+from .elements import GY, MGY, MTF, TF, C, Element, I, One, R, S, Se, Sf, Zero
 from .equations import CausalityError, StateEquations, derive
 from .graph import Bond, BondGraph, Signal, WordBondGraph
 from .linear import LinearModel, linearize, to_statespace
@@ -33,7 +33,7 @@ from .simulate import NumericModel, SimulationResult, numeric, simulate
 from .toml_io import dump, dumps, load, loads
 
 __all__ = [
-    "Element", "Se", "Sf", "R", "C", "I", "TF", "GY", "MTF", "MGY", "Zero", "One",
+    "Element", "Se", "Sf", "S", "R", "C", "I", "TF", "GY", "MTF", "MGY", "Zero", "One",
     "Bond", "Signal", "BondGraph", "WordBondGraph",
     "assign_causality", "CausalityResult", "Conflict", "CausalityError",
     "derive", "StateEquations", "numeric", "NumericModel", "simulate", "SimulationResult",

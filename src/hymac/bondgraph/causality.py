@@ -183,7 +183,7 @@ def assign_causality(graph: BondGraph) -> CausalityResult:
     a = _Assigner(graph)
     sign = {}  # bond -> the element of a one-port
     for el in graph.elements:
-        if el.kind in ("Se", "Sf", "R", "C", "I"):
+        if el.kind in ("Se", "Sf", "S", "R", "C", "I"):
             sign[el.name] = graph.bonds_of(el.name)[0].name
     # 1. fixed causality of all sources, then propagation (so that a junction fought over by
     #    two sources reports both)
@@ -213,13 +213,13 @@ def assign_causality(graph: BondGraph) -> CausalityResult:
         integral.append(el.name)
         a.propagate()
     # re-check storage forced after their turn (cannot change, but keep lists consistent)
-    # 3. indifferent R
+    # 3. indifferent R (and general sources S)
     arbitrary: list[str] = []
     for el in graph.elements:
-        if el.kind == "R":
+        if el.kind in ("R", "S"):
             b = sign[el.name]
             if b not in a.stroke:
-                a.set(b, a.other(b, el.name), f"arbitrary resistance causality of R {el.name}")
+                a.set(b, a.other(b, el.name), f"arbitrary resistance causality of {el.kind} {el.name}")
                 arbitrary.append(el.name)
                 a.propagate()
     # 4. leftovers

@@ -11,6 +11,7 @@ element    linear relation             nonlinear form
 ``Se``     e(t) given                  ``effort`` may use t and signals (MSe)
 ``Sf``     f(t) given                  ``flow`` may use t and signals (MSf)
 ``R``      e = R f                     ``effort`` = phi(f) or ``flow`` = phi^-1(e)
+``S``      psi(e, f) = 0               as R, but may supply power (motor curve)
 ``C``      e = q / C                   ``effort`` = phi(q)
 ``I``      f = p / I                   ``flow`` = phi(p)
 ``TF``     e1 = n e2,  f2 = n f1       constant modulus n
@@ -42,7 +43,7 @@ from hymac.errors import HymacError, InputError
 from .expressions import as_expression, check_name, free_names, symbol
 
 __all__ = [
-    "Element", "Se", "Sf", "R", "C", "I", "TF", "GY", "MTF", "MGY", "Zero", "One",
+    "Element", "Se", "Sf", "S", "R", "C", "I", "TF", "GY", "MTF", "MGY", "Zero", "One",
     "KINDS", "ONE_PORTS", "TWO_PORTS", "JUNCTIONS", "STORAGE", "PORT_E", "PORT_F",
     "PORT_P", "PORT_Q", "NotInvertibleError",
 ]
@@ -178,7 +179,8 @@ class R(Element):
         self._set_expr(given[0], getattr(self, given[0]))
         allowed = {"resistance": set(), "effort": {"f"}, "flow": {"e"}}[given[0]]
         self._forbid_port_vars(given[0], allowed)
-        _nonneg_number(self, "resistance", strict=False)
+        if self.kind == "R":  # a general source S may have a negative slope
+            _nonneg_number(self, "resistance", strict=False)
 
     def expressions(self) -> dict[str, sp.Expr]:
         return {k: v for k in ("resistance", "effort", "flow") if (v := getattr(self, k)) is not None}
@@ -198,6 +200,18 @@ class R(Element):
         if self.flow is not None:
             return self.flow.xreplace({PORT_E: e})
         return _invert(self.name, self.effort, PORT_F, PORT_E).xreplace({PORT_E: e})
+
+
+@dataclass(frozen=True)
+class S(R):
+    """General source of table A.4.1, ψ(e, f) = 0 (a motor characteristic, a battery with
+    internal resistance): given like an R as ``effort`` = φ(f) or ``flow`` = φ⁻¹(e) (or a
+    linear ``resistance``), but it may supply power.  Its causality is indifferent.
+    Example: a shunt motor characteristic T = T0 - k ω is ``S("m", effort="T0 - k*f")`` on a
+    bond pointing out of the source.
+    """
+
+    kind: ClassVar[str] = "S"
 
 
 @dataclass(frozen=True)
@@ -360,9 +374,9 @@ def _float(field_name: str, value: object) -> float:
 
 
 KINDS: dict[str, type[Element]] = {
-    c.kind: c for c in (Se, Sf, R, C, I, TF, GY, MTF, MGY, Zero, One)
+    c.kind: c for c in (Se, Sf, S, R, C, I, TF, GY, MTF, MGY, Zero, One)
 }
-ONE_PORTS = ("Se", "Sf", "R", "C", "I")
+ONE_PORTS = ("Se", "Sf", "S", "R", "C", "I")
 TWO_PORTS = ("TF", "GY", "MTF", "MGY")
 JUNCTIONS = ("0", "1")
 STORAGE = ("C", "I")

@@ -192,14 +192,14 @@ def derive(graph: BondGraph, causality: CausalityResult | None = None,
     for el in graph.elements:
         bonds = graph.bonds_of(el.name)
         n = el.name
-        if el.kind in ("Se", "Sf", "R", "C", "I"):
+        if el.kind in ("Se", "Sf", "S", "R", "C", "I"):
             b = bonds[0].name
             at = c.stroke[b] == n
             if el.kind == "Se":
                 put(E(b), u_syms.get(n, el.effort), n)
             elif el.kind == "Sf":
                 put(F(b), u_syms.get(n, el.flow), n)
-            elif el.kind == "R":
+            elif el.kind in ("R", "S"):
                 if at:
                     put(F(b), el.flow_of(E(b)), n)
                 else:

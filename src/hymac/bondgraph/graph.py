@@ -305,7 +305,7 @@ class BondGraph:
         for el in self.elements:
             for attr, expr in el.expressions().items():
                 names = free_names(expr) - _PORT_NAMES
-                allowed = base | ({"t"} | set(sigs) if el.kind in ("Se", "Sf", "R", "MTF", "MGY") else set())
+                allowed = base | ({"t"} | set(sigs) if el.kind in ("Se", "Sf", "S", "R", "MTF", "MGY") else set())
                 bad = names - allowed
                 if bad:
                     why = ("a constant TF/GY may use parameters only (use MTF/MGY for a modulated one)"

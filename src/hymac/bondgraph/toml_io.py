@@ -12,13 +12,14 @@ Schema (all tables optional except ``element`` and ``bond``; SI units)::
 
     [[element]]
     name = "j1"                       # identifier, unique
-    kind = "1"                        # Se Sf R C I TF GY MTF MGY 0 1
+    kind = "1"                        # Se Sf S R C I TF GY MTF MGY 0 1
     label = "R_a"                     # optional text in drawings (matplotlib mathtext allowed)
     group = "dc motor"                # optional component of the word bond graph
     pos = [2.0, 0.0]                  # optional drawing position [layout units]
     # kind-specific keys (expressions are strings, numbers also accepted):
     #   Se: effort            Sf: flow
     #   R : resistance | effort (function of f) | flow (function of e)
+    #   S : as R (general source psi(e, f) = 0, e.g. a motor characteristic)
     #   C : capacitance | effort (function of q);  initial = q(0)
     #   I : inertance   | flow (function of p);    initial = p(0)
     #   TF, GY: modulus (parameters only);  MTF, MGY: modulus (may use signals and t)
@@ -61,6 +62,7 @@ __all__ = ["load", "loads", "dump", "dumps"]
 _COMMON = {"name", "kind", "label", "group", "pos"}
 _KIND_KEYS = {
     "Se": {"effort"}, "Sf": {"flow"}, "R": {"resistance", "effort", "flow"},
+    "S": {"resistance", "effort", "flow"},
     "C": {"capacitance", "effort", "initial"}, "I": {"inertance", "flow", "initial"},
     "TF": {"modulus"}, "GY": {"modulus"}, "MTF": {"modulus"}, "MGY": {"modulus"},
     "0": set(), "1": set(),
