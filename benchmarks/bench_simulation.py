@@ -9,7 +9,10 @@ solver's accuracy is the largest error of the servo angle theta_2 [rad] and spee
 Rows:
 1. hymac engine, one run, compiled RK4 at the thesis' steps (1.6667 ms outer / 0.16667 ms
    inner = 3,600 RK4 steps of the model): the public ``engine.integrate`` call and the
-   compiled core alone.  Target <= 1 ms.
+   compiled core alone, with the linkage kernel of ``hymac.linkage`` (the general full-link
+   formula, lumped parameters) and with a benchmark-local kernel of the lumped in-line
+   slider-crank (the same physics in fewer operations: the kernel is most of the cost).
+   Target <= 1 ms.
 2. The same with the kernel compiled into a per-kernel closure instead of passed as a
    first-class dispatcher argument (the design question of the issue), interleaved with
    row 1's core so that load drift cancels.
@@ -26,8 +29,9 @@ Rows:
    (lambdify generator; skipped, saying so, when pydy is not installed) and by plain
    ``sympy.lambdify``, integrated by ``solve_ivp`` RK45 rtol 1e-8.
 
-Timings are the best of several repeats (wall clock); the machine is shared, so the load
-average is printed with them.  Exit status 1 if a target is missed.
+Timings are the best of several repeats: CPU time of the calling thread for the
+single-threaded rows, wall clock for the parallel batch (the machine is shared, so the load
+average is printed with them).  Exit status 1 if a target is missed.
 
 Run: ``.venv/bin/python benchmarks/bench_simulation.py [--batch N] [--quick]``.
 """
@@ -50,12 +54,15 @@ from hymac.simulation.reference import reference_solution
 from hymac.simulation.symbolic import derive
 
 
-def best_of(fn, repeat):
+def best_of(fn, repeat, clock=time.thread_time):
+    """Best of ``repeat`` calls.  Single-threaded rows use the CPU time of the calling
+    thread (the machine is shared: wall time would count other users' processes); the
+    parallel batch passes ``time.perf_counter`` (wall clock)."""
     best = math.inf
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = clock()
         fn()
-        best = min(best, time.perf_counter() - t0)
+        best = min(best, clock() - t0)
     return best
 
 
@@ -74,6 +81,19 @@ def setup():
                                                 supply_voltage=171.0, proportional_gain=80.0,
                                                 derivative_gain=3.0)
         return plant, rig.linkage, sinusoid(0.4, 0.3), f"0.4 rad sinusoid ({exc})"
+
+
+@numba.njit(cache=True, error_model="numpy")
+def lumped_kernel(theta, p):
+    """Benchmark-local kernel of the lumped in-line slider-crank (the rig's model, eq. 4.2):
+    p = [r, l, J_c + m_a r^2, m_b]; J = p2 + m_b x'^2, J' = 2 m_b x' x''."""
+    r, l, j0, mb = p[0], p[1], p[2], p[3]
+    s = math.sin(theta)
+    c = math.cos(theta)
+    iw = 1.0 / math.sqrt(l * l - r * r * s * s)
+    xp = r * s * (1.0 + r * c * iw)
+    xpp = r * c + r * r * (c * c - s * s) * iw + r ** 4 * s * s * c * c * iw * iw * iw
+    return j0 + mb * xp * xp, 2.0 * mb * xp * xpp
 
 
 def plain_python_rhs(p, kp, command):
@@ -188,9 +208,9 @@ def main(argv=None) -> int:
           f"{numba.config.NUMBA_NUM_THREADS}, load average {os.getloadavg()[0]:.2f} at start")
 
     out = engine.integrate(*base, **call)                     # compile (cached after the first time)
-    t0 = time.perf_counter()
+    t0 = time.thread_time()
     ref = reference_solution(fn, kp, p, command, load, y0, out.time)
-    t_ref = time.perf_counter() - t0
+    t_ref = time.thread_time() - t0
     rows = []
     e_h = errors(out.states[0], ref.states)
 
@@ -204,8 +224,20 @@ def main(argv=None) -> int:
             n_outer, 1e5, st, status)
     engine._serial(*core)
     t_core = best_of(lambda: engine._serial(*core), rep * 5)
-    rows.append(("hymac engine, public call", t_one, e_h))
+    rows.append(("hymac engine, public call (hymac.linkage kernel)", t_one, e_h))
     rows.append(("hymac engine, compiled core only", t_core, errors(st[0], ref.states)))
+
+    # the same engine with the benchmark-local lumped kernel (same physics, fewer flops)
+    r_, l_, y_, j0_, j3_, m3_, lam_, m4_ = (float(v) for v in kp)
+    lumped = y_ == 0.0 and j3_ == 0.0 and m3_ == 0.0 and lam_ == 0.0
+    t_lumped = None
+    if lumped:
+        kl = np.array([r_, l_, j0_, m4_])
+        lbase = (lumped_kernel, kl) + base[2:]
+        lo = engine.integrate(*lbase, **call)
+        t_lumped = best_of(lambda: engine.integrate(*lbase, **call), rep * 5)
+        rows.append(("hymac engine, public call (lumped kernel)", t_lumped,
+                     errors(lo.states[0], ref.states)))
 
     # the design question: kernel as a first-class dispatcher argument or compiled into a
     # closure?  numba types a dispatcher argument by the function itself, so both resolve
@@ -234,17 +266,25 @@ def main(argv=None) -> int:
     PB[1:, m.J1] = p[m.J1] + rng.uniform(0.0, 2.0, n - 1) * 0.029 * 0.533333333333333 ** 2
     bargs = (fn, kp, PB) + base[3:]
     engine.integrate(fn, kp, PB[:4], *base[3:], **call)
-    t_batch = best_of(lambda: engine.integrate(*bargs, **call), 3)
-    t_batch_serial = best_of(lambda: engine.integrate(*bargs, parallel=False, **call), 1)
+    t_batch = best_of(lambda: engine.integrate(*bargs, **call), 3, time.perf_counter)
+    t_batch_serial = best_of(lambda: engine.integrate(*bargs, parallel=False, **call), 1,
+                             time.perf_counter)
+    t_batch_l = None
+    if lumped:
+        lb = (lumped_kernel, kl, PB) + base[3:]
+        engine.integrate(lumped_kernel, kl, PB[:4], *base[3:], **call)
+        t_batch_l = best_of(lambda: engine.integrate(*lb, **call), 3, time.perf_counter)
     bout = engine.integrate(*bargs, **call)
     assert not bout.status.any(), "a run of the sweep diverged"
     rows.append((f"hymac batch, {n} runs, parallel (per run; error of run 0)", t_batch / n,
                  errors(bout.states[0], ref.states)))
     rows.append((f"hymac batch, {n} runs, one core (per run)", t_batch_serial / n, None))
+    if t_batch_l is not None:
+        rows.append((f"hymac batch, {n} runs, parallel, lumped kernel (per run)", t_batch_l / n, None))
 
-    t0 = time.perf_counter()
+    t0 = time.thread_time()
     twin = engine.integrate(*base, backend="numpy", **call)
-    t_twin = time.perf_counter() - t0
+    t_twin = time.thread_time() - t0
     rows.append(("hymac numpy twin", t_twin, errors(twin.states[0], ref.states)))
 
     fa = plain_python_rhs(p, kp, command)
@@ -278,10 +318,10 @@ def main(argv=None) -> int:
         except ImportError as exc:
             print(f"peer (b) with {backend}: skipped, not installed ({exc})")
             continue
-        t0 = time.perf_counter()
+        t0 = time.thread_time()
         sb = solve_ivp(fb, (0.0, out.time[-1]), y0[:6], method="RK45", rtol=1e-8, atol=1e-8,
                        t_eval=out.time)
-        tb = time.perf_counter() - t0
+        tb = time.thread_time() - t0
         label = ("peer (b) LagrangesMethod + pydy codegen (lambdify), RK45 1e-8" if backend == "pydy"
                  else "peer (b) LagrangesMethod + sympy.lambdify, RK45 1e-8")
         rows.append((label, tb, errors(sb.y.T, ref.states)))
@@ -305,6 +345,12 @@ def main(argv=None) -> int:
     print(f"  batch speed-up (parallel vs one core): {t_batch_serial / t_batch:.2f}")
 
     t_equal = eq[1] if eq is not None else t_one
+    if t_lumped is not None:
+        print(f"  peer (a), lumped kernel    : {t_a / t_lumped:10.0f} x  (thesis steps)")
+        if eq is not None:
+            t_eq_l = best_of(lambda: engine.integrate(*lbase, outer_step=outer, inner_steps=eq[0],
+                                                      outer_count=n_outer), rep * 5)
+            print(f"  peer (a), lumped, equal acc: {t_a / t_eq_l:10.0f} x  (hymac at {eq[0]} inner steps)")
     checks = [
         ("one run <= 1 ms (public call, thesis steps)", t_one <= 1e-3, f"{t_one * 1e3:.3f} ms"),
         (">= 2,000 runs/s in the batch (thesis steps)", n / t_batch >= 2000,
@@ -316,6 +362,15 @@ def main(argv=None) -> int:
          e_h[0] <= e_a[0] and e_h[1] <= e_a[1],
          f"theta2 {e_h[0]:.1e} vs {e_a[0]:.1e}, w2 {e_h[1]:.1e} vs {e_a[1]:.1e}"),
     ]
+    if t_lumped is not None:
+        checks += [
+            ("lumped kernel: one run <= 1 ms", t_lumped <= 1e-3, f"{t_lumped * 1e3:.3f} ms"),
+            ("lumped kernel: >= 2,000 runs/s in the batch", n / t_batch_l >= 2000,
+             f"{n / t_batch_l:.0f} runs/s"),
+            ("lumped kernel: >= 500x faster than peer (a) at equal accuracy",
+             t_a / t_eq_l >= 500 if eq is not None else t_a / t_lumped >= 500,
+             f"{t_a / (t_eq_l if eq is not None else t_lumped):.0f}x"),
+        ]
     print("\ntargets:")
     ok = True
     for name, passed, fig in checks:

@@ -111,3 +111,17 @@ def test_variants_annulus_flywheel_reversed(rig):
     peak = {k: v["servo"]["power_W"]["max"] for k, v in runs.items()}
     assert peak["rr-programmable"] > 3 * peak["rr-hybrid-Ja1"]
     assert peak["rr-reversed"] > 5 * peak["rr-programmable"]
+
+
+def test_start_running_removes_the_start_up_lag(rig):
+    """From rest the time-indexed command leaves the crank behind the design for good (the
+    PD law acts on theta_2 only); started at the design speed, the slider error is set by
+    the speed deficit alone and is several times smaller."""
+    s = motion_setup(rig, "rr")
+    rest = s.run(cycles=2, error_estimate=False).summary()["slider_error_m"]["max"]
+    running = s.run(start="running", cycles=2, error_estimate=False).summary()["slider_error_m"]["max"]
+    assert running < rest / 3
+    y = s.initial_state("running")
+    assert y[1] == pytest.approx(s.design_constant_speed)
+    with pytest.raises(Exception, match="rest"):
+        s.initial_state("flying")
