@@ -4,8 +4,12 @@ thesis 4.5.1), and all designs of a block are simulated from rest in one compile
 (:func:`hymac.simulation.api.simulate_batch`, RK4, thesis steps).  The last of
 ``study.cycles`` cycles is evaluated:
 
-* ``slider_error_max_m`` / ``slider_error_rms_m``: simulated minus designed slider position,
-  the designed one rebuilt from the command with theta_1 = w_1 t (section 7.2.2);
+* ``slider_error_max_m`` / ``slider_error_rms_m``: simulated minus designed slider position.
+  With a time-indexed command (``study.command = "time"``, the thesis' model) the designed
+  position is rebuilt from the command with theta_1 = w_1 t (section 7.2.2), so it includes
+  the constant-speed motor's phase lag from its run-up; with the electronic cam (``"cam"``,
+  the default, as on the rig) it is the position the cam asks for at the *simulated*
+  theta_1 (K1 theta_1 + K2 f(theta_1)): the error of following the master;
 * servo torque Kt2 I2 (peak, RMS), speed, peak |Kt2 I2 w2|;
 * constant-speed motor RMS torque Kt1 I1, peak Kt1 I1 w1, and its speed fluctuation
   (max - min) / mean over the cycle (the flywheel question of 9.3).
@@ -30,7 +34,8 @@ def setups(study: Study, X: np.ndarray, out: dict) -> list:
     for i, x in enumerate(X):
         try:
             rig = parse_rig(apply_design(study, x), source=study.config_source)
-            s = motion_setup(rig, study.motion, study.arrangement)
+            cam = study.command == "cam" and study.arrangement != "programmable"
+            s = motion_setup(rig, study.motion, study.arrangement, cam=cam)
             singular = any(True for _ in _singular(rig, study))
         except HymacError as exc:
             out["error"][i] = str(exc)
@@ -77,9 +82,13 @@ def simulate_designs(study: Study, X: np.ndarray, out: dict, parallel: bool = Fa
             y = res.states[k, last]
             p = P[k]
             th3 = p[m.K1] * y[:, 0] + p[m.K2] * y[:, 3] + p[m.TH30]
-            w1d = s.design_constant_speed if s.plant.constant_present else 0.0
-            thc, _ = s.command.evaluate(t, w1d * t, np.full(t.size, w1d))
-            th3d = p[m.K1] * w1d * t + p[m.K2] * thc + p[m.TH30]
+            if s.command.kind == "master":
+                th1d, w1d = y[:, 0], y[:, 1]
+            else:
+                w = s.design_constant_speed if s.plant.constant_present else 0.0
+                th1d, w1d = w * t, np.full(t.size, w)
+            thc, _ = s.command.evaluate(t, th1d, w1d)
+            th3d = p[m.K1] * th1d + p[m.K2] * thc + p[m.TH30]
             err = np.asarray(s.linkage.position(th3)) - np.asarray(s.linkage.position(th3d))
             t2 = p[m.KT2] * y[:-1, 5]
             w2 = y[:-1, 4]

@@ -72,3 +72,76 @@ def main_size(args) -> int:
                   f"{v['thesis_9_2']}); {v['rating']}")
     print(f"results: {written['report'].parent}")
     return 0
+
+
+# ----------------------------------------------------------------------------- sweep
+def add_sweep_arguments(parser) -> None:
+    """``STUDY.toml [--out DIR] [--scheduler ADDRESS|local|synchronous] [--workers N]
+    [--fresh] [--no-progress] [--no-figures]``."""
+    parser.add_argument("study", help="study TOML (schema: hymac.studies.study)")
+    parser.add_argument("--out", default=None,
+                        help="output directory (default: hymac-sweep-<study name>); rerun "
+                             "into the same directory to resume")
+    parser.add_argument("--scheduler", default="local",
+                        help="'local' (a local Dask cluster), 'synchronous' (no cluster) or "
+                             "the address of a running Dask scheduler, e.g. tcp://host:8786")
+    parser.add_argument("--workers", type=int, default=2,
+                        help="worker processes of the local cluster (default 2)")
+    parser.add_argument("--fresh", action="store_true",
+                        help="discard chunks of another study found in the output directory")
+    parser.add_argument("--no-progress", action="store_true")
+    parser.add_argument("--no-figures", action="store_true")
+
+
+def main_sweep(args) -> int:
+    """Run ``hymac sweep``; prints the counts and the best designs."""
+    from hymac.studies.study import load_study
+    from hymac.studies.sweep import run_sweep
+
+    try:
+        study = load_study(args.study)
+        out = Path(args.out) if args.out else Path(f"hymac-sweep-{study.name}")
+        r = run_sweep(study, out, scheduler=args.scheduler, workers=args.workers,
+                      progress=not args.no_progress, fresh=args.fresh,
+                      figures=not args.no_figures)
+    except InputError as exc:
+        return _fail(exc)
+    s = r.summary
+    print(f"{study.name}: {s['designs']} designs ({s['feasible']} feasible) in {r.chunks} chunks: "
+          f"{r.computed} computed in {r.seconds:.3g} s, {r.skipped} found finished")
+    for fig, b in s["best"].items():
+        print(f"  least {fig}: {b['value']:.5g} (design {b['design']}: "
+              + ", ".join(f"{k} = {v:.5g}" for k, v in b["parameters"].items()) + ")")
+    print(f"results: {out}")
+    return 0
+
+
+# -------------------------------------------------------------------------- optimise
+def add_optimise_arguments(parser) -> None:
+    """``STUDY.toml [--out DIR] [--no-figures]``."""
+    parser.add_argument("study", help="study TOML with [[parameter]] bounds and [optimise]")
+    parser.add_argument("--out", default=None,
+                        help="output directory (default: hymac-optimise-<study name>)")
+    parser.add_argument("--no-figures", action="store_true")
+
+
+def main_optimise(args) -> int:
+    """Run ``hymac optimise``; prints base and optimum."""
+    from hymac.studies.optimise import optimise
+    from hymac.studies.optimise_report import write_optimisation
+    from hymac.studies.study import load_study
+
+    try:
+        study = load_study(args.study, optimiser=True)
+        out = Path(args.out) if args.out else Path(f"hymac-optimise-{study.name}")
+        result = optimise(study)
+        write_optimisation(study, result, out, figures=not args.no_figures)
+    except InputError as exc:
+        return _fail(exc)
+    for f in result.objectives:
+        print(f"{f}: base {result.base[f]:.5g} -> optimum {result.best[f]:.5g}")
+    for name, xb, xo in zip(result.fields, result.base["x"], result.best["x"]):
+        print(f"  {name}: {xb:.6g} -> {xo:.6g}")
+    print(("success" if result.success else "NOT successful") + f": {result.message}")
+    print(f"results: {out}")
+    return 0 if result.success else 1

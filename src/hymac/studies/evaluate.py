@@ -184,7 +184,7 @@ def _fast(study: Study, X: np.ndarray, kind: str, out: dict) -> np.ndarray:
             for k in figure_names(study):
                 out[k][idx] = res[k]
             out["feasible"][idx] = True
-            out["singular"][idx] = bool(m.singularities) or bool(np.any(m.singular))
+            out["singular"][idx] = bool(m.singularities)
             out["route"][idx] = "drive"
         return ~ok
     knots0 = np.asarray(study.base["motions"][study.motion]["knots"], float)
@@ -208,7 +208,7 @@ def _fast(study: Study, X: np.ndarray, kind: str, out: dict) -> np.ndarray:
         for k in figure_names(study):
             out[k][idx[good]] = res[k][good]
         out["feasible"][idx[good]] = True
-        out["singular"][idx] = res["singular"]
+        out["singular"][idx] = knot_dwell_singular(knots[idx], rig.linkage.stroke)
         out["route"][idx[good]] = "motion"
         bad = idx[~res["feasible"]]
         out["error"][bad] = (f"motions.{study.motion}.knots: the motion leaves the stroke "
@@ -217,6 +217,28 @@ def _fast(study: Study, X: np.ndarray, kind: str, out: dict) -> np.ndarray:
         ok[idx[~good & res["feasible"]]] = False       # slider turns short of a dead centre
         ok[bad] = True                                 # recorded as infeasible, done
     return ~ok
+
+
+def knot_dwell_singular(knots: np.ndarray, stroke: float) -> np.ndarray:
+    """Per design of quintic knot tables (B, n, 4): does the slider meet a dwell at a dead
+    centre (x = 0 or stroke, v = a = 0) with non-zero one-sided jerk?  The vectorised
+    counterpart of :func:`hymac.analysis.feasibility.dwell_singularities` (same tolerances),
+    independent of the sampling."""
+    from hymac.motion.laws import quintic_coefficients
+    k = np.asarray(knots, float)
+    h = k[:, 1:, 0] - k[:, :-1, 0]
+    c = quintic_coefficients(k[:, :-1, 1], k[:, :-1, 2], k[:, :-1, 3], k[:, 1:, 1], k[:, 1:, 2],
+                             k[:, 1:, 3], h)
+    j_start = 6.0 * c[..., 3]
+    j_end = 6.0 * c[..., 3] + 24.0 * c[..., 4] * h + 60.0 * c[..., 5] * h * h
+    right = np.concatenate([j_start, j_start[:, :1]], axis=1)      # segment after knot i
+    left = np.concatenate([j_end[:, -1:], j_end], axis=1)          # segment before knot i
+    period = k[:, -1:, 0] - k[:, :1, 0]
+    x, v, a = k[..., 1], k[..., 2], k[..., 3]
+    rest = ((np.abs(x) <= 1e-9 * stroke + 1e-12) | (np.abs(x - stroke) <= 1e-9 * stroke + 1e-12)) \
+        & (np.abs(v) <= 1e-9 * stroke / period + 1e-12) & (np.abs(a) <= 1e-9 * stroke / period ** 2 + 1e-12)
+    j_tol = 1e-6 * stroke / period ** 3
+    return np.any(rest & ((np.abs(left) > j_tol) | (np.abs(right) > j_tol)), axis=1)
 
 
 def _scalar_row(study: Study, x: np.ndarray) -> dict:
@@ -244,7 +266,7 @@ def _scalar_row(study: Study, x: np.ndarray) -> dict:
                    constant_speed_rad_s=r.constant_speed)
     row = {k: np.array([v], float) for k, v in row.items()}
     row = _finish(row, study, 1)
-    row["singular"] = bool(m.singularities) or bool(np.any(m.singular))
+    row["singular"] = bool(m.singularities)
     return row
 
 

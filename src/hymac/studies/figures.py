@@ -16,6 +16,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 __all__ = ["torque_speed_envelope", "parameter_map", "pareto_front", "pareto_mask", "save",
+           "convergence", "motion_comparison",
            "LABELS"]
 
 #: Axis labels of the sweep columns (units in brackets).
@@ -154,3 +155,43 @@ def save(fig, out_dir: Path, stem: str) -> Path:
     plt.close(fig)
     os.replace(tmp, path)
     return path
+
+
+def convergence(values, feasible, *, ylabel: str, title: str = ""):
+    """Objective of every evaluated design in evaluation order, and the best feasible so far."""
+    v = np.asarray(values, float)
+    ok = np.asarray(feasible, bool) & np.isfinite(v)
+    fig, ax = plt.subplots(figsize=(6.0, 3.8))
+    n = np.arange(1, v.size + 1)
+    ax.plot(n[ok], v[ok], ".", color="0.6", ms=3, label="feasible designs")
+    best = np.minimum.accumulate(np.where(ok, v, np.inf))
+    shown = np.isfinite(best)
+    ax.plot(n[shown], best[shown], color="#d62728", lw=1.5, label="best so far")
+    ax.set_xlabel("evaluation")
+    ax.set_ylabel(_label(ylabel))
+    if title:
+        ax.set_title(title)
+    ax.legend(loc="best")
+    fig.tight_layout()
+    return fig
+
+
+def motion_comparison(base, best, arrangement: str, title: str = ""):
+    """Slider displacement, velocity and acceleration, and the servo power, of the base and
+    the optimised design (two :class:`~hymac.analysis.analyse.MotionAnalysis`)."""
+    fig, axes = plt.subplots(4, 1, figsize=(6.5, 7.5), sharex=True)
+    for m, style, label in ((base, dict(color="0.45", ls="--"), "base"),
+                            (best, dict(color="#d62728", ls="-"), "optimised")):
+        t = m.t * 1e3
+        axes[0].plot(t, m.x * 1e3, label=label, **style)
+        axes[1].plot(t, m.v, **style)
+        axes[2].plot(t, m.a, **style)
+        axes[3].plot(t, m.arrangements[arrangement].servo.power, **style)
+    for ax, lab in zip(axes, ("x [mm]", "v [m/s]", "a [m/s²]", f"servo power, {arrangement} [W]")):
+        ax.set_ylabel(lab)
+    axes[-1].set_xlabel("t [ms]")
+    axes[0].legend(loc="best")
+    if title:
+        axes[0].set_title(title)
+    fig.tight_layout()
+    return fig

@@ -13,6 +13,8 @@ Schema (TOML; examples in ``examples/studies/``)::
     points = 360                 # samples per cycle of the inverse analysis
     chunk_size = 2000            # designs per chunk (one task, one Parquet file)
     cycles = 3                   # simulation: cycles from rest; the last one is evaluated
+    command = "cam"              # simulation: "cam" (indexed by the constant-speed motor
+                                 # angle, as on the rig) or "time" (the thesis' model)
 
     [sampling]                   # sweeps
     method = "grid"              # grid | random | lhs (scipy.stats.qmc Latin hypercube)
@@ -150,6 +152,7 @@ class Study:
     points: int
     chunk_size: int
     cycles: int
+    command: str
     method: str
     samples: int | None
     seed: int
@@ -168,7 +171,7 @@ class Study:
         """Hash of everything that decides the designs and their figures (not the name)."""
         key = {"base": self.base, "motion": self.motion, "arrangement": self.arrangement,
                "kind": self.kind, "points": self.points, "chunk_size": self.chunk_size,
-               "cycles": self.cycles, "method": self.method, "samples": self.samples,
+               "cycles": self.cycles, "command": self.command, "method": self.method, "samples": self.samples,
                "seed": self.seed, "parameters": [p.__dict__ for p in self.parameters],
                "ties": [t.__dict__ for t in self.ties]}
         return hashlib.sha256(json.dumps(key, sort_keys=True, default=str).encode()).hexdigest()[:16]
@@ -234,7 +237,10 @@ def parse_study(data: Mapping, base_dir: Path | None = None, text: str = "",
     _check_keys(data, ("study", "sampling", "parameter", "tie", "outputs", "optimise"), "")
     st = data.get("study", {})
     _check_keys(st, ("name", "config", "motion", "arrangement", "kind", "points", "chunk_size",
-                     "cycles"), "study")
+                     "cycles", "command"), "study")
+    command = st.get("command", "cam")
+    if command not in ("cam", "time"):
+        raise InputError("study.command", command, "must be 'cam' or 'time'")
     if "config" in st:
         p = Path(st["config"])
         if base_dir is not None and not p.is_absolute():
@@ -304,6 +310,7 @@ def parse_study(data: Mapping, base_dir: Path | None = None, text: str = "",
                  points=int(_number(st, "points", "study", 360, 16, integer=True)),
                  chunk_size=int(_number(st, "chunk_size", "study", 2000, 1, integer=True)),
                  cycles=int(_number(st, "cycles", "study", 3, 2, integer=True)),
+                 command=command,
                  method=method, samples=samples,
                  seed=int(_number(samp, "seed", "sampling", 0, 0, integer=True)),
                  parameters=params, ties=tuple(ties), maps=maps, pareto=pareto,

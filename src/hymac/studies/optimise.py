@@ -1,0 +1,357 @@
+"""Optimisation of a motion's free boundary values and knot times and/or the drive train,
+for the least servo peak power or RMS torque (thesis 2.3: the boundary values were
+"changed manually with guesses"; 9.3: the optimum gear ratios).
+
+The free variables are the study's ``[[parameter]]`` fields with their bounds; ``[[tie]]``
+rows keep the motion's required features (periodic closure, a constant-velocity segment's
+duration and speed) and the fields not listed (the stroke knots, the dwell knots) stay as
+designed, so stroke, dwells, constant-velocity segments and C2 continuity of the quintic
+knots are kept by construction.  Two constraints are evaluated for every design:
+
+* ``stroke``: the motion stays inside [0, stroke] (exact range of the profile); a violation
+  is measured as the distance outside, relative to the stroke;
+* ``dwell``: a dwell at a dead centre met with non-zero jerk makes the crank acceleration
+  unbounded (:func:`hymac.analysis.feasibility.dwell_singularities`, thesis 6.3.3): the
+  measure is the largest such one-sided jerk relative to stroke / period^3.  With
+  ``dwell = "constraint"`` it must vanish (to ``dwell_tolerance``); with ``"penalty"`` it
+  is added to the objective as ``penalty * f_base * measure``.
+
+Methods (``[optimise] method``): ``differential_evolution`` (global, for multi-modal cases;
+polished by SLSQP from its best point unless ``polish = false``), ``slsqp``, ``cobyla``
+(local, from the base design) and ``nelder-mead`` (constraints as penalties).
+
+Multi-objective (``objectives = [f1, f2]``): weighted sums of the normalised objectives
+``w f1/f1_base + (1 - w) f2/f2_base`` for ``front_points`` weights, each solved as above;
+every design evaluated on the way is kept, and the Pareto front is that of the archive.
+Objectives may be any figure of the study's rows (inverse: e.g. ``servo_peak_power_W``,
+``constant_power_max_W``; ``kind = "simulation"``: also ``slider_error_max_m``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from hymac.errors import HymacError, InputError
+from hymac.studies.study import Study, apply_design
+
+__all__ = ["OptimisationResult", "optimise", "Problem", "METHODS", "options"]
+
+METHODS = ("differential_evolution", "slsqp", "cobyla", "nelder-mead")
+_INFEASIBLE = 1e6
+
+
+def options(study: Study) -> dict:
+    """The ``[optimise]`` table with defaults, validated."""
+    o = dict(study.optimise)
+    allowed = {"objective", "objectives", "method", "dwell", "dwell_tolerance", "penalty",
+               "maxiter", "popsize", "seed", "polish", "front_points", "tol"}
+    extra = sorted(set(o) - allowed)
+    if extra:
+        raise InputError(f"optimise.{extra[0]}", o[extra[0]],
+                         "unknown key; expected one of " + ", ".join(sorted(allowed)))
+    from hymac.studies.evaluate import figure_names
+    names = figure_names(study)
+    objs = o.get("objectives", [o.get("objective", "servo_peak_power_W")])
+    if not isinstance(objs, list) or not 1 <= len(objs) <= 2:
+        raise InputError("optimise.objectives", objs, "must list one or two figure names")
+    for f in objs:
+        if f not in names:
+            raise InputError("optimise.objective", f, "must be one of " + ", ".join(names))
+    method = o.get("method", "differential_evolution")
+    if method not in METHODS:
+        raise InputError("optimise.method", method, f"must be one of {', '.join(METHODS)}")
+    dwell = o.get("dwell", "constraint")
+    if dwell not in ("constraint", "penalty"):
+        raise InputError("optimise.dwell", dwell, "must be 'constraint' or 'penalty'")
+    out = {"objectives": objs, "method": method, "dwell": dwell,
+           "dwell_tolerance": float(o.get("dwell_tolerance", 1e-6)),
+           "penalty": float(o.get("penalty", 1.0)), "maxiter": int(o.get("maxiter", 60)),
+           "popsize": int(o.get("popsize", 12)), "seed": int(o.get("seed", 1)),
+           "polish": bool(o.get("polish", True)), "front_points": int(o.get("front_points", 5)),
+           "tol": float(o.get("tol", 1e-6))}
+    for k in ("maxiter", "popsize", "front_points"):
+        if out[k] < 1:
+            raise InputError(f"optimise.{k}", out[k], "must be >= 1")
+    if out["dwell_tolerance"] <= 0 or out["penalty"] < 0:
+        raise InputError("optimise.dwell_tolerance", out["dwell_tolerance"], "must be > 0")
+    return out
+
+
+@dataclass
+class Problem:
+    """Objective and constraint evaluation of a study's designs, with an archive of every
+    design evaluated (``archive``: list of dicts)."""
+
+    study: Study
+    objectives: list
+    archive: list = field(default_factory=list)
+    _cache: dict = field(default_factory=dict)
+
+    def evaluate(self, x) -> dict:
+        """Figures, ``feasible``, ``stroke`` and ``dwell`` measures of design ``x``."""
+        return self.evaluate_many(np.asarray(x, float)[None, :])[0]
+
+    def evaluate_many(self, X) -> list:
+        """:meth:`evaluate` of the rows of ``X`` (one batch call for the figures)."""
+        from hymac.config import parse_motions
+        from hymac.studies.evaluate import evaluate_designs
+        s = self.study
+        X = np.atleast_2d(np.asarray(X, float))
+        keys = [tuple(np.round(x, 15)) for x in X]
+        new = [i for i, k in enumerate(keys) if k not in self._cache]
+        recs = {}
+        for i in new:
+            x = X[i]
+            rec = {"x": x.copy(), "feasible": False, "stroke": 1.0, "dwell": 0.0, "error": ""}
+            try:
+                mapping = apply_design(s, x)
+                profile = parse_motions(mapping["motions"])[s.motion].profile
+                stroke = _stroke(mapping, s)
+                lo, hi = profile.position_range()
+                rec["stroke"] = max(-lo, hi - stroke, 0.0) / stroke
+                rec["dwell"] = dwell_measure(profile, stroke)
+            except HymacError as exc:
+                rec["error"] = str(exc)
+                rec["bad"] = True
+            recs[i] = rec
+        todo = [i for i in new if not recs[i].get("bad")]
+        if todo:
+            rows = evaluate_designs(s, np.arange(len(todo)), X[todo])
+            for k, i in enumerate(todo):
+                rec = recs[i]
+                rec["error"] = rows["error"][k]
+                rec["feasible"] = bool(rows["feasible"][k])
+                rec["singular"] = bool(rows["singular"][k])
+                for f in self.objectives:
+                    rec[f] = float(rows[f][k])
+        for i in new:
+            rec = recs[i]
+            rec.pop("bad", None)
+            for f in self.objectives:
+                rec.setdefault(f, np.nan)
+            if keys[i] not in self._cache:
+                self._cache[keys[i]] = rec
+                self.archive.append(rec)
+        return [self._cache[k] for k in keys]
+
+
+def _stroke(mapping, study) -> float:
+    """Stroke of the design's linkage, parsed by the config's own linkage parser (the whole
+    rig cannot be parsed when the motion leaves the stroke, which is what is measured)."""
+    from hymac.config import _linkage, _Section
+    return _linkage(_Section(mapping["slider_crank"], "slider_crank")).stroke
+
+
+def dwell_measure(profile, stroke: float) -> float:
+    """Largest one-sided slider jerk where the slider rests at a dead centre (v = a = 0),
+    relative to stroke / period^3 (0 when no dwell is met there). [-]"""
+    period = profile.period
+    x_tol, v_tol, a_tol = 1e-9 * stroke + 1e-12, 1e-9 * stroke / period + 1e-12, \
+        1e-9 * stroke / period ** 2 + 1e-12
+    worst = 0.0
+    for i in range(len(profile.knot_times)):
+        for side in profile.one_sided(i):
+            x, v, a, j = side[:4]
+            at_dc = abs(x) <= x_tol or abs(x - stroke) <= x_tol
+            if at_dc and abs(v) <= v_tol and abs(a) <= a_tol:
+                worst = max(worst, abs(j) * period ** 3 / stroke)
+    return worst
+
+
+@dataclass(frozen=True)
+class OptimisationResult:
+    """Result of :func:`optimise`.
+
+    Attributes
+    ----------
+    fields : list of str
+    base, best : dict
+        Evaluation records (figures, constraint measures) of the base design and the optimum.
+    success : bool
+        The optimum is feasible and meets the constraints.
+    message : str
+    front : list of dict
+        Multi-objective: the non-dominated feasible records of the archive.
+    weighted : list of dict
+        Multi-objective: the optimum of each weighted sum.
+    evaluations : int
+    archive : list of dict
+    """
+
+    fields: list
+    objectives: list
+    base: dict
+    best: dict
+    success: bool
+    message: str
+    front: list
+    weighted: list
+    evaluations: int
+    archive: list
+
+    def summary(self) -> dict:
+        def clean(r):
+            return {"parameters": dict(zip(self.fields, map(float, r["x"]))),
+                    **{k: v for k, v in r.items() if k != "x"}}
+        out = {"objectives": self.objectives, "success": self.success, "message": self.message,
+               "evaluations": self.evaluations, "base": clean(self.base), "best": clean(self.best)}
+        f = self.objectives[0]
+        if np.isfinite(self.base.get(f, np.nan)) and self.base[f] > 0:
+            out["improvement"] = 1.0 - self.best[f] / self.base[f]
+        if self.front:
+            out["pareto_front"] = [clean(r) for r in self.front]
+            out["weighted_optima"] = [clean(r) for r in self.weighted]
+        return out
+
+
+def _violation(rec, opts) -> float:
+    """Stroke excess plus, as a constraint, the dwell jerk measure beyond its tolerance."""
+    dwell = max(rec["dwell"] - opts["dwell_tolerance"], 0.0) if opts["dwell"] == "constraint" else 0.0
+    return rec["stroke"] + dwell
+
+
+def _scalar_objective(problem: Problem, opts: dict, weights=None, scales=None):
+    f_names = problem.objectives
+
+    def f(x):
+        rec = problem.evaluate(x)
+        if not rec["feasible"] or rec["stroke"] > 0:
+            return _INFEASIBLE * (1.0 + rec["stroke"])
+        if weights is None:
+            val = rec[f_names[0]]
+            scale = scales[0]
+        else:
+            val = sum(w * rec[n] / s for w, n, s in zip(weights, f_names, scales))
+            scale = 1.0
+        if opts["dwell"] == "penalty":
+            val += opts["penalty"] * scale * rec["dwell"]
+        elif opts["method"] == "nelder-mead":
+            val += 1e3 * scale * rec["dwell"] / opts["dwell_tolerance"] * (rec["dwell"] > opts["dwell_tolerance"])
+        return float(val)
+    return f
+
+
+def _solve(problem: Problem, opts: dict, x0, bounds, f):
+    from scipy.optimize import NonlinearConstraint, differential_evolution, minimize
+
+    lo, hi = np.array([b[0] for b in bounds]), np.array([b[1] for b in bounds])
+    def cons_fun(x):
+        r = problem.evaluate(x)
+        return np.array([r["stroke"], r["dwell"]])
+
+    def cons_many(X):                      # DE, vectorised: X has shape (N, S)
+        recs = problem.evaluate_many(np.asarray(X, float).T)
+        return np.array([[r["stroke"] for r in recs], [r["dwell"] for r in recs]])
+
+    def f_many(X):
+        X = np.asarray(X, float).T
+        problem.evaluate_many(X)           # one batch call, then the cached records
+        return np.array([f(x) for x in X])
+
+    dwell_ub = opts["dwell_tolerance"] if opts["dwell"] == "constraint" else np.inf
+    method = opts["method"]
+    if method == "differential_evolution":
+        nlc = NonlinearConstraint(cons_many, [-np.inf, -np.inf], [0.0, dwell_ub])
+        res = differential_evolution(f_many, bounds, constraints=[nlc], seed=opts["seed"],
+                                     maxiter=opts["maxiter"], popsize=opts["popsize"],
+                                     tol=opts["tol"], polish=False, init="latinhypercube", x0=x0,
+                                     vectorized=True, updating="deferred")
+        x, msg = res.x, f"differential_evolution: {res.message}"
+        if opts["polish"]:
+            # SLSQP from the best few designs seen (least violation, then objective): the
+            # stroke limit makes the objective a cliff, so one start may land outside it
+            ranked = sorted(problem.archive, key=lambda r: (_violation(r, opts) > 0,
+                                                            _violation(r, opts), f(r["x"])))
+            starts = [res.x] + [r["x"] for r in ranked[:2]
+                                if not np.array_equal(r["x"], res.x)][:1]
+            cons = [{"type": "ineq", "fun": lambda z: -cons_fun(z)[0]}]
+            if np.isfinite(dwell_ub):
+                # aim at a tenth of the tolerance: SLSQP meets constraints only to its own
+                cons.append({"type": "ineq", "fun": lambda z: 0.1 * dwell_ub - cons_fun(z)[1]})
+            for x_start in starts:
+                loc = minimize(f, np.clip(x_start, lo, hi), method="SLSQP", bounds=bounds,
+                               constraints=cons, options={"maxiter": 40, "ftol": 1e-10})
+                if _better(problem.evaluate(np.clip(loc.x, lo, hi)), problem.evaluate(x), f, opts):
+                    x = np.clip(loc.x, lo, hi)
+                    msg = f"differential_evolution: {res.message}; polished by SLSQP: {loc.message}"
+        return np.clip(x, lo, hi), msg
+    if method in ("slsqp", "cobyla"):
+        cons = [{"type": "ineq", "fun": lambda z: -cons_fun(z)[0]}]
+        if np.isfinite(dwell_ub):
+            cons.append({"type": "ineq", "fun": lambda z: 0.1 * dwell_ub - cons_fun(z)[1]})
+        res = minimize(f, x0, method=method.upper(), bounds=bounds, constraints=cons,
+                       options={"maxiter": opts["maxiter"] * 10})
+        return np.clip(res.x, lo, hi), f"{method}: {res.message}"
+    res = minimize(f, x0, method="Nelder-Mead", bounds=bounds,
+                   options={"maxiter": opts["maxiter"] * 20, "xatol": 1e-9, "fatol": 1e-12})
+    return np.clip(res.x, lo, hi), f"nelder-mead: {res.message}"
+
+
+def _ok(rec, opts) -> bool:
+    return bool(rec["feasible"] and rec["stroke"] <= 0 and
+                (opts["dwell"] == "penalty" or rec["dwell"] <= opts["dwell_tolerance"]))
+
+
+def _better(a, b, f, opts) -> bool:
+    """Feasible beats infeasible; among infeasible the smaller violation; else the objective."""
+    if _ok(a, opts) != _ok(b, opts):
+        return _ok(a, opts)
+    if not _ok(a, opts):
+        va, vb = _violation(a, opts) + (not a["feasible"]), _violation(b, opts) + (not b["feasible"])
+        if va != vb:
+            return va < vb
+    return f(a["x"]) < f(b["x"])
+
+
+def optimise(study: Study) -> OptimisationResult:
+    """Run the optimisation described by ``study`` (``[[parameter]]`` bounds, ``[[tie]]``
+    and ``[optimise]``; module docstring)."""
+    from hymac.studies.figures import pareto_mask
+    from hymac.studies.study import get_field
+
+    opts = options(study)
+    bounds = []
+    for i, p in enumerate(study.parameters):
+        if p.values is not None or p.low is None:
+            raise InputError(f"parameter[{i}].low", None, "the optimiser needs low and high bounds")
+        bounds.append((p.low, p.high))
+    x0 = []
+    for i, p in enumerate(study.parameters):
+        v = get_field(study.base, p.field, f"parameter[{i}].field")
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise InputError(f"parameter[{i}].field", p.field,
+                             "must address a plain number (SI) of the base config to start from")
+        x0.append(min(max(float(v), p.low), p.high))
+    x0 = np.array(x0)
+    problem = Problem(study, opts["objectives"])
+    base = problem.evaluate(x0)
+    scales = [abs(base[f]) if np.isfinite(base[f]) and base[f] != 0 else 1.0 for f in opts["objectives"]]
+    weighted = []
+    if len(opts["objectives"]) == 1:
+        f = _scalar_objective(problem, opts, None, scales)
+        x, msg = _solve(problem, opts, x0, bounds, f)
+        best = problem.evaluate(x)
+        if _ok(base, opts) and not _better(best, base, f, opts):
+            best, msg = base, msg + "; no better design than the base one was found"
+    else:
+        msgs = []
+        for w in np.linspace(0.0, 1.0, opts["front_points"]):
+            f = _scalar_objective(problem, opts, (w, 1.0 - w), scales)
+            x, m = _solve(problem, opts, x0, bounds, f)
+            weighted.append(problem.evaluate(x))
+            msgs.append(f"w = {w:.2f}: {m}")
+        f = _scalar_objective(problem, opts, None, scales)
+        best = min(weighted, key=lambda r: (not _ok(r, opts), f(r["x"])))
+        msg = " | ".join(msgs)
+    front = []
+    if len(opts["objectives"]) == 2:
+        ok = [r for r in problem.archive if _ok(r, opts)]
+        if ok:
+            a = np.array([r[opts["objectives"][0]] for r in ok])
+            b = np.array([r[opts["objectives"][1]] for r in ok])
+            m = pareto_mask(a, b)
+            front = sorted([r for r, k in zip(ok, m) if k], key=lambda r: r[opts["objectives"][0]])
+    return OptimisationResult(study.fields, opts["objectives"], base, best, _ok(best, opts), msg,
+                              front, weighted, len(problem.archive), problem.archive)
