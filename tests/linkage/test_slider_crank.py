@@ -143,3 +143,25 @@ def test_torque_input_errors():
         sc.crank_torque({})
     with pytest.raises(InputError, match=r"slider_crank\.inertia = None"):
         SliderCrank(0.06, 0.2).crank_torque(m)
+
+
+def test_slider_motion_is_the_time_derivative_of_position():
+    """eq. (3.3)/(3.4): v, a, j of the slider against finite differences of x(theta(t))."""
+    sc = SliderCrank(0.06, 0.2, -0.015)
+    T = 0.3
+    th_t = lambda tt: wobbly_crank(tt, 0.4, 20.0, 0.3, T)  # noqa: E731
+    t = np.linspace(0.0, T, 301)
+    x, v, a, j = sc.slider_motion(*th_t(t))
+    h = 1e-4
+    xs = [sc.slider_motion(th_t(t + k * h)[0])[0] for k in (-2, -1, 0, 1, 2)]
+    np.testing.assert_allclose(x, xs[2])
+    # O(h^2) stencils: relative truncation errors ~1e-6 here
+    for got, fd in ((v, (xs[3] - xs[1]) / (2 * h)), (a, (xs[3] - 2 * xs[2] + xs[1]) / h ** 2),
+                    (j, (xs[4] - 2 * xs[3] + 2 * xs[1] - xs[0]) / (2 * h ** 3))):
+        assert np.abs(got - fd).max() < 3e-5 * np.abs(got).max()
+    assert len(sc.slider_motion(t, 1.0, 0.0)) == 3
+    # and the inverse kinematics undo it
+    m = sc.inverse_kinematics(t, x, v, a, j)
+    np.testing.assert_allclose(m.theta, th_t(t)[0], atol=1e-11)
+    with pytest.raises(InputError, match=r"omega = nan"):
+        sc.slider_motion(0.0, np.nan)

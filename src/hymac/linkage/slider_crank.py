@@ -118,6 +118,31 @@ class SliderCrank:
         """``(d phi/d theta [-], d^2 phi/d theta^2 [1/rad])``."""
         return kin.coupler_derivatives(finite_array("theta", theta), *self._rly)
 
+    def slider_motion(self, theta, omega=0.0, alpha=0.0, crank_jerk=None):
+        """Slider motion of a crank motion: eq. (3.1), (3.3), (3.4) and their next derivative.
+
+        Parameters
+        ----------
+        theta, omega, alpha : array_like
+            Crank angle [rad], speed [rad/s], acceleration [rad/s^2] (broadcast together).
+        crank_jerk : array_like, optional
+            ``d^3 theta/dt^3`` [rad/s^3]; if given, the slider jerk is returned too.
+
+        Returns
+        -------
+        tuple of ndarray
+            ``x`` [m], ``v = x' w`` [m/s], ``a = x'' w^2 + x' alpha`` [m/s^2] and, with
+            ``crank_jerk``, ``j = x''' w^3 + 3 x'' w alpha + x' crank_jerk`` [m/s^3].
+        """
+        theta = finite_array("theta", theta)
+        w, al = finite_array("omega", omega), finite_array("alpha", alpha)
+        x1, x2, x3 = kin.slider_derivatives(theta, *self._rly)
+        out = (kin.slider_position(theta, *self._rly), x1 * w, x2 * w * w + x1 * al)
+        if crank_jerk is None:
+            return out
+        jk = finite_array("crank_jerk", crank_jerk)
+        return out + (x3 * w ** 3 + 3.0 * x2 * w * al + x1 * jk,)
+
     def crank_angle(self, x, rising=True):
         """Crank angle in the base revolution for slider position ``x`` (eq. (3.5), half-angle
         form, see :func:`hymac.linkage.kinematics.crank_angle`). [rad]
