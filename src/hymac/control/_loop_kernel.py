@@ -28,11 +28,12 @@ TWO_PI = 2.0 * math.pi
 
 # parameter vector layout
 (P_TPOLL, P_DELAY, P_NSUB, P_R2, P_R3, P_PPR, P_DLO, P_DHI, P_DCODES, P_AMP, P_VLIM, P_KG2,
- P_KV2, P_TACH, P_FF, P_CLOCK, P_CYCLIC, P_MARKER) = range(18)
-N_PRM = 18
+ P_KV2, P_TACH, P_FF, P_CLOCK, P_CYCLIC, P_MARKER, P_PERIOD) = range(19)
+N_PRM = 19
 # controller state layout
-(S_T, S_N1, S_MARK, S_INDEX, S_CYCLE, S_VDAC, S_N2, S_LOST, S_OVERRUN, S_STARTED) = range(10)
-N_CTL = 10
+(S_T, S_N1, S_MARK, S_INDEX, S_CYCLE, S_VDAC, S_N2, S_LOST, S_OVERRUN, S_STARTED, S_TMARK,
+ S_SCALE) = range(12)
+N_CTL = 12
 # log columns
 LOG_COLUMNS = ("t", "theta1", "theta2", "theta3", "omega1", "omega2", "current2", "n1", "n2",
                "n3", "index", "cycle", "load", "error", "asked", "dac", "saturated", "armature")
@@ -81,6 +82,15 @@ def advance(y0, p0, fn, kp, v_out, kv_tach, vlim, coulomb, duration, n):
 @numba.njit(**_JIT)
 def _count(angle, per_rev):
     return math.floor(angle * per_rev / TWO_PI + 1e-9)
+
+
+@numba.njit(**_JIT)
+def _time_cycle(ctl, prm):
+    """At a marker: the last cycle's duration scales the feed-forward (the table's speeds
+    are for the design period ``prm[P_PERIOD]``; 0 = no scaling)."""
+    if prm[P_PERIOD] > 0.0 and ctl[S_TMARK] >= 0.0:
+        ctl[S_SCALE] = prm[P_PERIOD] / (ctl[S_T] - ctl[S_TMARK])
+    ctl[S_TMARK] = ctl[S_T]
 
 
 @numba.njit(**_JIT)
@@ -134,11 +144,13 @@ def run_polls(fn, kp, p0, y0, ctl, cmd, cmd_speed, prm, coulomb, n_max, stop_cyc
                 load = 1.0
         else:
             if mark > ctl[S_MARK] and ctl[S_STARTED] == 0.0:
-                ctl[S_MARK] = mark       # not armed yet: the marker is only noted
+                ctl[S_MARK] = mark       # not armed yet: the marker is only noted (and timed)
+                _time_cycle(ctl, prm)
             elif mark > ctl[S_MARK]:
                 if ctl[S_CYCLE] + 1.0 > stop_cycle:
                     break
                 ctl[S_MARK] = mark
+                _time_cycle(ctl, prm)
                 ctl[S_INDEX] = 0.0
                 ctl[S_CYCLE] += 1.0
                 ctl[S_N1] = n1           # latch cleared at the start of a cycle
@@ -156,7 +168,7 @@ def run_polls(fn, kp, p0, y0, ctl, cmd, cmd_speed, prm, coulomb, n_max, stop_cyc
         e = cmd[i] - n2
         asked = Kg2 * e * TWO_PI / R2
         if ff:
-            asked += Kv2 * cmd_speed[i]
+            asked += Kv2 * cmd_speed[i] * ctl[S_SCALE]
         if not tach:
             asked -= Kv2 * (n2 - ctl[S_N2]) * TWO_PI / (R2 * T)
         ctl[S_N2] = n2

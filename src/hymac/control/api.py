@@ -197,7 +197,7 @@ def _hardware(rig, cmd, hardware):
 def _sampled(rig, motion, hardware, Kg2, Kv2, command, coordination, settle):
     table, speed = pulse_table(command, coordination, hardware)
     loop = SampledLoop(rig_plant(rig, motion), rig.linkage, hardware, Kg2, Kv2, table,
-                       speed if hardware.feedforward else None)
+                       speed if hardware.feedforward else None, design_period=command.period)
     loop.start(settle)
     return loop, table, speed
 

@@ -256,6 +256,10 @@ class SampledLoop:
         Look-up table, one point per master pulse (or per poll, clock mode). [counts]
     command_speed : array_like or None
         Command speed at each point for the feed-forward term (None: zeros). [rad/s]
+    design_period : float or None
+        Cycle time the command speeds are for; the controller times each cycle marker to
+        marker and scales the feed-forward by ``design_period / measured`` (None: no
+        scaling). [s]
     advance : {"master", "clock"}
     cyclic : bool
         Clock mode: restart the table after its last point.
@@ -263,7 +267,8 @@ class SampledLoop:
 
     def __init__(self, plant: PlantParameters, linkage, hardware: ControllerHardware,
                  Kg2: float, Kv2: float, command, command_speed=None, *,
-                 advance: str = "master", cyclic: bool = True) -> None:
+                 advance: str = "master", cyclic: bool = True,
+                 design_period: float | None = None) -> None:
         if not isinstance(plant, PlantParameters):
             raise InputError("plant", plant, "must be a PlantParameters")
         if not isinstance(hardware, ControllerHardware):
@@ -282,9 +287,13 @@ class SampledLoop:
         self.p0[m.KG2] = self.p0[m.KV2] = 0.0
         self.coulomb = True if np.any(self.p0[[m.C1, m.C2, m.C3]] != 0.0) else None
         self.prm = hardware.vector(self.Kg2, self.Kv2, advance, cyclic)
+        if design_period is not None:
+            self.prm[K.P_PERIOD] = positive("design_period", design_period, "s")
         self.set_command(command, command_speed)
         self.y = np.zeros(m.N_STATE)
         self.ctl = np.zeros(K.N_CTL)
+        self.ctl[K.S_SCALE] = 1.0
+        self.ctl[K.S_TMARK] = -1.0
         th3 = self.p0[m.TH30]
         self.ctl[K.S_MARK] = math.floor((hardware.crank_encoder.count(th3) - hardware.marker_count)
                                         / hardware.crank_encoder.counts_per_rev)

@@ -1,0 +1,237 @@
+"""The sampled-data servo loop (thesis 5.2.3-5.4, 7.2): plant stepping, latch, marker,
+quantisation, saturation, and the comparison with the continuous model."""
+
+import math
+from dataclasses import replace
+
+import numba
+import numpy as np
+import pytest
+from scipy.linalg import expm
+
+from hymac.config import load_rig
+from hymac.control import _loop_kernel as K
+from hymac.control.api import control_study, designed_command, pulse_table, rig_plant, standard_inputs
+from hymac.control.coordination import coordinate, master_revolutions_per_cycle
+from hymac.control.quantisation import DAC
+from hymac.control.sampled_loop import ControllerHardware, SampledLoop, held_voltage_rhs
+from hymac.drives.dc_motor import DCMotor
+from hymac.errors import InputError
+from hymac.simulation import model as m
+from hymac.simulation.model import PlantParameters
+
+RIG = load_rig()
+
+
+@numba.njit(cache=True)
+def constant_kernel(theta, p):
+    return p[0], 0.0
+
+
+class ConstantLinkage:
+    stroke = 0.12
+
+    def __init__(self, J):
+        self.J = J
+
+    def kernel(self):
+        return constant_kernel, np.array([self.J])
+
+    def position(self, theta):
+        return 0.06 * (1 - np.cos(theta))
+
+
+def _rk4_numpy(y, p, fn, kp, v_out, kv, vlim, duration, n):
+    h = duration / n
+
+    def f(y):
+        th3 = p[m.K1] * y[0] + p[m.K2] * y[3] + p[m.TH30]
+        J, dJ = fn.py_func(th3, kp)
+        v = np.clip(v_out - kv * y[4], -vlim, vlim)
+        return held_voltage_rhs(y, p, J, dJ, v)
+
+    for _ in range(n):
+        k1 = f(y)
+        k2 = f(y + 0.5 * h * k1)
+        k3 = f(y + 0.5 * h * k2)
+        k4 = f(y + h * k3)
+        y = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return y
+
+
+@pytest.mark.parametrize("v_out, kv", [(20.0, 0.0), (-35.0, 3.0), (150.0, 1.0)])
+def test_compiled_step_matches_the_public_numpy_rhs(v_out, kv):
+    plant = rig_plant(RIG, "rr")
+    p = plant.to_vector()
+    p[m.KG2] = p[m.KV2] = 0.0
+    fn, kp = RIG.linkage.kernel()
+    y0 = np.zeros(m.N_STATE)
+    y0[1], y0[2], y0[4], y0[5] = 140.0, 3.0, 5.0, -2.0
+    a = K.advance(y0, p, fn, np.asarray(kp, float), v_out, kv, 100.0, None, 2e-3, 20)
+    b = _rk4_numpy(y0.copy(), p, fn, np.asarray(kp, float), v_out, kv, 100.0, 2e-3, 20)
+    assert np.allclose(a, b, rtol=1e-10, atol=1e-12)
+
+
+def test_servo_alone_held_voltage_against_the_exact_solution():
+    s = RIG.servo_motor      # Ke = Kt so that the energy balance closes (the rig's differ 0.2 %)
+    servo = DCMotor(s.resistance, s.inductance, s.emf_constant, s.emf_constant, s.inertia)
+    J0, k2 = 0.002, 0.7
+    plant = PlantParameters(k_constant=0.0, k_servo=k2, inertia_constant=0.0,
+                            inertia_servo=servo.inertia, constant_motor=RIG.constant_speed_motor,
+                            servo_motor=servo, constant_present=False)
+    p = plant.to_vector()
+    J = servo.inertia + k2 * k2 * J0
+    R, L, Ke, Kt, V = servo.resistance, servo.inductance, servo.emf_constant, servo.torque_constant, 12.0
+    A = np.array([[0, 1, 0, 0], [0, 0, Kt / J, 0], [0, -Ke / L, -R / L, V / L], [0, 0, 0, 0]])
+    for t in (1e-3, 5e-3, 2e-2):
+        exact = expm(A * t) @ np.array([0, 0, 0, 1.0])
+        y = K.advance(np.zeros(m.N_STATE), p, constant_kernel, np.array([J0]), V, 0.0, 1e9,
+                      None, t, int(round(t / 2e-5)))
+        assert y[[3, 4, 5]] == pytest.approx(exact[:3], rel=1e-6, abs=1e-9)
+        # energy: what the armature took = copper loss + kinetic + magnetic energy
+        ek = 0.5 * J * y[4] ** 2 + 0.5 * L * y[5] ** 2
+        assert y[7] == pytest.approx(y[8] + ek, rel=1e-6)
+
+
+def _rr_loop(**hw):
+    cmd = designed_command(RIG, "rr")
+    h = ControllerHardware.from_rig(RIG, **hw)
+    d = RIG.differential
+    co = coordinate(h.master_ppr, cmd.period, master_revolutions_per_cycle(d.basic_ratio, d.belt_ratio))
+    table, speed = pulse_table(cmd, co, h)
+    g = RIG.gains["rr"]
+    loop = SampledLoop(rig_plant(RIG, "rr"), RIG.linkage, h, g.Kg2, g.Kv2, table, speed)
+    return loop, table
+
+
+def test_latch_no_advance_without_a_master_pulse():
+    loop, table = _rr_loop()
+    loop.start(0.5)
+    log = loop.run(until_cycle=2)
+    n1, idx, load, cyc = log["n1"], log["index"], log["load"], log["cycle"]
+    pulse = np.r_[False, np.diff(n1) > 0]
+    start = (load == 1) & (idx == 0)         # the marker loads point 0
+    # the table moves only at loads, a load is a pulse (or the marker starting a cycle)
+    assert np.all((np.diff(idx) != 0) <= (load[1:] == 1))
+    assert np.all(pulse[load == 1] | start[load == 1])
+    # and every pulse inside a cycle moves it by exactly one point
+    inside = pulse & ~start & (cyc >= 1) & (np.r_[0, idx[:-1]] < table.size - 1)
+    assert np.all(load[inside] == 1)
+    assert np.all(np.diff(idx)[~start[1:]] >= 0) and np.all(np.diff(idx)[~start[1:]] <= 1)
+    # ~2 polls a pulse at 2 kHz and 959 pulses/s: one cycle loads all 288 points
+    r = loop.record(log, 1)
+    assert r.complete and r.lost_pulses == 0
+    assert np.count_nonzero((load == 1) & (cyc == 1)) == 288
+
+
+def test_marker_starts_the_cycle_at_the_crank_datum():
+    loop, _ = _rr_loop()
+    loop.start(0.5)
+    log = loop.run(until_cycle=3)
+    starts = (log["load"] == 1) & (log["index"] == 0)
+    assert np.count_nonzero(starts) == 3
+    past = np.mod(log["n3"][starts] - loop.hardware.marker_count, 10000)
+    # the crank moves ~17 counts a poll at 200 rpm: the cycle starts within a poll of the marker
+    assert np.all(past < 40)
+
+
+def test_polling_slower_than_the_pulses_loses_pulses():
+    loop, _ = _rr_loop(poll_rate=600.0)
+    loop.start(0.5)
+    r = loop.run_cycle()
+    assert r.lost_pulses > 0
+    assert not r.complete         # fewer polls than points: the table cannot finish
+
+
+def test_signals_are_quantised():
+    loop, _ = _rr_loop()
+    loop.start(0.3)
+    log = loop.run(until_cycle=1)
+    d = loop.hardware.dac
+    k = (log["dac"] - d.low) / d.lsb
+    assert np.allclose(k, np.rint(k), atol=1e-6)
+    asked = log["asked"] / loop.hardware.amplifier_gain
+    ok = log["saturated"] == 0
+    assert np.max(np.abs(log["dac"][ok] - asked[ok])) <= 0.5 * d.lsb + 1e-9
+    assert np.allclose(log["n2"], np.floor(log["theta2"] * 10000 / (2 * math.pi) + 1e-9))
+    assert np.all(np.isin(log["slider_adc"], np.arange(4096)))
+
+
+def test_dac_saturation_limits_the_armature():
+    narrow = ControllerHardware.from_rig(RIG, dac=DAC(12, -0.5, 0.5), velocity="counting")
+    wide = ControllerHardware.from_rig(RIG, velocity="counting")
+    sat = standard_inputs(RIG, hardware=narrow).records["square wave"]
+    free = standard_inputs(RIG, hardware=wide).records["square wave"]
+    assert sat.saturated_polls > 0 and free.saturated_polls == 0
+    assert sat.peak_armature <= 0.5 * narrow.amplifier_gain + 1e-9
+    assert free.peak_armature > sat.peak_armature
+    # saturation slows the step: more error summed over the cycle
+    assert np.sum(np.abs(sat.error())) > 1.2 * np.sum(np.abs(free.error()))
+
+
+def test_standard_inputs_settle_on_the_command():
+    si = standard_inputs(RIG)
+    pulse, square = si.records["finite pulse"], si.records["square wave"]
+    assert pulse.command[96] == 500 and pulse.command[95] == 0 and pulse.command[192] == 0
+    assert square.command[143] == 500 and square.command[144] == -500
+    # reaches the plateau within a few counts before the next step; the sampled loop with
+    # the model's Kv2 = 0.8 overshoots ~15 % (the thesis tuned the rig to critical damping)
+    assert abs(pulse.response[190] - 500) <= 5
+    assert abs(square.response[287] + 500) <= 5
+    assert 500 < np.max(pulse.response) < 500 * 1.25
+
+
+def test_sampled_loop_follows_the_continuous_model():
+    st = control_study(RIG, "rr", cycles=3)
+    e = st.cycles[-1].error()
+    c = st.continuous["error_counts"]
+    assert np.corrcoef(e, c)[0, 1] > 0.97
+    assert abs(np.max(np.abs(e)) - np.max(np.abs(c))) < 0.25 * np.max(np.abs(c))
+    s = st.summary()
+    assert s["coordination"]["samples_per_cycle"] == 288
+    assert s["loop"]["lost_pulses"] == 0
+
+
+def test_finer_hardware_converges_to_the_continuous_model():
+    def gap(hw):
+        st = control_study(RIG, "rr", cycles=2, hardware=hw)
+        return float(np.sqrt(np.mean((st.cycles[-1].error(None) - st.continuous["error_counts"]) ** 2)))
+
+    rig_hw = ControllerHardware.from_rig(RIG)
+    # 292 ppr (4 x 73: 2100 pulses a cycle, whole), 20 kHz polls, a 20-bit DAC
+    fine = replace(rig_hw, master_ppr=292, poll_rate=20000.0, substeps=1, dac=DAC(20, -10.0, 10.0))
+    g_rig, g_fine = gap(rig_hw), gap(fine)
+    assert g_fine < 0.3 * g_rig
+    assert g_fine < 1.5           # counts: the encoder's own step remains
+
+
+def test_computation_delay_adds_error():
+    a = control_study(RIG, "rr", cycles=2, compare=False)
+    b = control_study(RIG, "rr", cycles=2, compare=False,
+                      hardware=ControllerHardware.from_rig(RIG, computation_delay=0.45e-3))
+    assert b.cycles[-1].peak_error() > a.cycles[-1].peak_error()
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda: ControllerHardware(computation_delay=0.6e-3), "shorter than the poll"),
+    (lambda: ControllerHardware(velocity="laser"), "velocity"),
+    (lambda: ControllerHardware(poll_rate=0.0), "poll_rate"),
+    (lambda: ControllerHardware(master_ppr=0), "master_ppr"),
+    (lambda: ControllerHardware(substeps=0), "substeps"),
+])
+def test_bad_hardware(call, match):
+    with pytest.raises(InputError, match=match):
+        call()
+
+
+def test_bad_loop_use():
+    loop, table = _rr_loop()
+    with pytest.raises(InputError, match="start the machine"):
+        loop.run_cycle()
+    with pytest.raises(InputError, match="keep its 288 points"):
+        loop.set_command(table[:100])
+    prog = rig_plant(RIG, arrangement="programmable", gains=(0.0, 100.0, 0.8))
+    with pytest.raises(InputError, match="master pulses need"):
+        SampledLoop(prog, RIG.linkage, ControllerHardware(), 100.0, 0.8, table)
+    with pytest.raises(InputError, match="Kg2"):
+        SampledLoop(rig_plant(RIG, "rr"), RIG.linkage, ControllerHardware(), -1.0, 0.8, table)
