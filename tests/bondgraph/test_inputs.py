@@ -103,3 +103,11 @@ def test_signal_of_a_junction_must_be_its_common_variable_at_construction():
     with pytest.raises(InputError, match="no common flow"):
         BondGraph([Se("s", "1"), Zero("a"), I("m", inertance=1)], [Bond("s", "a"), Bond("a", "m")],
                   [Signal("th", "displacement", of="a")])
+
+
+def test_names_clashing_with_generated_variables_are_refused():
+    with pytest.raises(InputError, match="generated variable"):
+        BondGraph([Se("s", "p_m"), I("m", inertance=1)], [Bond("s", "m")], parameters={"p_m": 1.0})
+    with pytest.raises(InputError, match="generated variable"):
+        BondGraph([Se("s", "e_b1"), I("m", inertance=1)], [Bond("s", "m")],
+                  [Signal("e_b1", "expression", expr="1")])

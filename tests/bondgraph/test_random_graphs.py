@@ -33,10 +33,10 @@ def tree_graphs(draw):
             if choice in LEAVES:
                 name = new(choice)
                 val = draw(st.floats(0.2, 5.0))
-                params[f"p_{name}"] = val
+                params[f"k_{name}"] = val
                 cls = {"R": R, "C": C, "I": I, "Se": Se, "Sf": Sf}[choice]
                 kw = {"R": "resistance", "C": "capacitance", "I": "inertance", "Se": "effort", "Sf": "flow"}[choice]
-                els.append(cls(name, **{kw: f"p_{name}"}))
+                els.append(cls(name, **{kw: f"k_{name}"}))
                 # passive elements take power in (an R fed backwards would be a negative
                 # resistance); a source may deliver or absorb
                 if choice in ("R", "C", "I"):
@@ -49,8 +49,8 @@ def tree_graphs(draw):
                     bonds.append(Bond(junction, jn) if out else Bond(jn, junction))
                 else:
                     tn = new(choice)
-                    params[f"p_{tn}"] = draw(st.floats(0.3, 3.0))
-                    els.append((TF if choice == "TF" else GY)(tn, modulus=f"p_{tn}"))
+                    params[f"k_{tn}"] = draw(st.floats(0.3, 3.0))
+                    els.append((TF if choice == "TF" else GY)(tn, modulus=f"k_{tn}"))
                     bonds.extend([Bond(junction, tn), Bond(tn, jn)] if out else [Bond(jn, tn), Bond(tn, junction)])
                 grow(jn, depth + 1)
 

@@ -287,6 +287,15 @@ class BondGraph:
         for s in sigs:
             if s in _PORT_NAMES:
                 raise InputError("signal.name", s, "must not be e, f, p or q (port variables)")
+        generated = {f"p_{n}" for n, e in els.items() if e.kind == "I"} \
+            | {f"q_{n}" for n, e in els.items() if e.kind == "C"} \
+            | {f"u_{n}" for n, e in els.items() if e.kind in ("Se", "Sf")} \
+            | {f"{v}_{b}" for b in bonds for v in ("e", "f")}
+        for what, names in (("parameters", params), ("signal.name", sigs)):
+            clash = sorted(set(names) & generated)
+            if clash:
+                raise InputError(what, clash[0], "clashes with a generated variable name "
+                                 "(p_<I>, q_<C>, u_<source>, e_<bond>, f_<bond>)")
         self._index.update(el=els, bond=bonds, sig=sigs,
                            adj={k: tuple(v) for k, v in adj.items()})
         # port counts and two-port orientation
