@@ -289,15 +289,22 @@ class TuningStudy:
     factors: dict
     response: np.ndarray
     samples: int
+    sampling: SamplingRequirement | None = None
+    coordination: Coordination | None = None
 
     def summary(self) -> dict:
         out = {name: {**r.summary(), "predicted_max_growth": float(np.max(self.factors[name])),
                       "predicted_converges": bool(np.max(self.factors[name]) < 1.0)}
                for name, r in self.results.items()}
         first = next(iter(self.results.values()))
+        extra = {}
+        if self.sampling is not None:
+            extra["sampling"] = self.sampling.summary()
+        if self.coordination is not None:
+            extra["coordination"] = self.coordination.summary()
         return {"motion": self.motion, "laws": out,
                 "peak_error_counts": first.peak_error.tolist(),
-                "paused_at_cycle": first.paused_at_cycle}
+                "paused_at_cycle": first.paused_at_cycle, **extra}
 
 
 def tuning_study(rig: Rig, motion: str, *, gains=(1.0, 0.5, 0.25), cycles: int = 30,
@@ -366,7 +373,8 @@ def tuning_study(rig: Rig, motion: str, *, gains=(1.0, 0.5, 0.25), cycles: int =
 
         results[name] = tune(run, table, law, cycles, pause=ps, patience=patience)
         factors[name] = learning_factor(P, law, N)
-    return TuningStudy(motion, results, factors, P, N)
+    samp = sampling_requirement(hw.servo_encoder.to_counts(cmd.angle[:-1]), cmd.period)
+    return TuningStudy(motion, results, factors, P, N, samp, coord)
 
 
 @dataclass(frozen=True, eq=False)

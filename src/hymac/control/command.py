@@ -280,6 +280,8 @@ def _tune(args) -> int:
     first = next(iter(summary["motions"].values()))
     summary["tuning"] = {"peak_error_counts": first["peak_error_counts"],
                          "paused_at_cycle": first["paused_at_cycle"], "motion": first["motion"]}
+    summary["sampling"] = first["sampling"]
+    summary["coordination"] = first["coordination"]
     if not args.no_figures:
         from hymac.control import figures as F
         p = F.save(F.tuning_progress(studies), out / "figures", "tuning-progress")
