@@ -291,11 +291,13 @@ class BondGraph:
             | {f"q_{n}" for n, e in els.items() if e.kind == "C"} \
             | {f"u_{n}" for n, e in els.items() if e.kind in ("Se", "Sf")} \
             | {f"{v}_{b}" for b in bonds for v in ("e", "f")}
+        generated |= {f"xdot_{g}" for g in generated if g[:2] in ("p_", "q_")} \
+            | {f"xdot_{n}" for n, sg in sigs.items() if sg.is_state}
         for what, names in (("parameters", params), ("signal.name", sigs)):
             clash = sorted(set(names) & generated)
             if clash:
                 raise InputError(what, clash[0], "clashes with a generated variable name "
-                                 "(p_<I>, q_<C>, u_<source>, e_<bond>, f_<bond>)")
+                                 "(p_<I>, q_<C>, u_<source>, e_<bond>, f_<bond>, xdot_<state>)")
         self._index.update(el=els, bond=bonds, sig=sigs,
                            adj={k: tuple(v) for k, v in adj.items()})
         # port counts and two-port orientation
