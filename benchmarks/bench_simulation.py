@@ -254,7 +254,8 @@ def main(argv=None) -> int:
     for _ in range(rep * 5):
         t_clos = min(t_clos, best_of(lambda: closure_run(*cargs), 1))
         t_core = min(t_core, best_of(lambda: engine._serial(*core), 1))
-    rows[-1] = ("hymac engine, compiled core only", t_core, errors(st[0], ref.states))
+    i_core = [r[0] for r in rows].index("hymac engine, compiled core only")
+    rows[i_core] = ("hymac engine, compiled core only", t_core, errors(st[0], ref.states))
     rows.append(("hymac engine, kernel in a closure", t_clos, errors(st2[0], ref.states)))
 
     # batch: sweep Kg2, Kv2 and the annulus inertia (J1)
@@ -267,6 +268,9 @@ def main(argv=None) -> int:
     bargs = (fn, kp, PB) + base[3:]
     engine.integrate(fn, kp, PB[:4], *base[3:], **call)
     t_batch = best_of(lambda: engine.integrate(*bargs, **call), 3, time.perf_counter)
+    c0 = time.process_time()
+    engine.integrate(*bargs, **call)
+    cpu_batch = time.process_time() - c0          # CPU seconds of all threads of this process
     t_batch_serial = best_of(lambda: engine.integrate(*bargs, parallel=False, **call), 1,
                              time.perf_counter)
     t_batch_l = None
@@ -343,6 +347,9 @@ def main(argv=None) -> int:
     print(f"  numpy twin                 : {t_twin / t_one:10.0f} x")
     print(f"  closure / argument         : {t_clos / t_core:10.2f}")
     print(f"  batch speed-up (parallel vs one core): {t_batch_serial / t_batch:.2f}")
+    print(f"  batch: {n / t_batch:.0f} runs/s wall clock; {n / cpu_batch:.0f} runs per CPU second "
+          f"of this process, i.e. {os.cpu_count() * n / cpu_batch:.0f} runs/s projected on "
+          f"{os.cpu_count()} idle cores (a projection, not a measurement)")
 
     t_equal = eq[1] if eq is not None else t_one
     if t_lumped is not None:
