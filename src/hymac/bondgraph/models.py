@@ -54,11 +54,36 @@ __all__ = ["HybridRig", "hybrid_graph", "constant_speed_motor_graph", "servo_mot
 
 @dataclass(frozen=True)
 class HybridRig:
-    """Parameters of the thesis rig (thesis-rig.toml; SI units).
+    """Parameters of the thesis rig (``thesis-rig.toml``, chapters 1, 4 and 8; SI units).
 
-    Friction coefficients ``Cd1``, ``Cd2`` [N m s/rad] are not given by the thesis: they
-    default to 0 (the Lagrange model has none).  ``command`` is the servo command θc(t)
-    [rad], an expression of ``t`` [s].
+    Parameters
+    ----------
+    rho : float
+        Basic ratio ρ of the differential, eq. (1.1). [-]
+    g : float
+        Belt ratio, constant-speed motor -> annulus. [-]
+    J_a, J_m, J_s : float
+        Annulus inertia (reflected as J_a g²), constant-speed motor and servo inertias,
+        eq. (A.3.7). [kg m^2]
+    R1, L1, Ke1, Kt1 : float
+        Constant-speed motor armature: [ohm], [H], [V s/rad], [N m/A]; eq. (8.2).
+    R2, L2, Ke2, Kt2 : float
+        Servo motor armature, eq. (8.15). Same units.
+    r, l : float
+        Crank radius and rod length of the in-line slider-crank. [m]
+    m_a, m_b : float
+        Lumped masses at the crank pin and at the slider. [kg]
+    J_c : float
+        Crankshaft inertia. [kg m^2]
+    Kg1 : float
+        Constant armature voltage of the constant-speed motor. [V]
+    Kg2, Kv2 : float
+        PD gains of the servo amplifier, eq. (8.15). [V/rad], [V s/rad]
+    Cd1, Cd2 : float
+        Viscous friction on the motor shafts (eq. (8.3), (8.16)); not given by the thesis,
+        0 by default (the Lagrange model of the README has none). [N m s/rad]
+    command : str
+        Servo command θc(t) [rad] as an expression of ``t`` [s].
     """
 
     rho: float = 0.739285714285714
