@@ -103,3 +103,28 @@ def test_bad_rig_values_are_rejected():
         HybridRig(l=0.05)
     with pytest.raises(InputError, match="command"):
         HybridRig(command="theta2")
+
+
+@pytest.mark.parametrize("kv2, underdamped", [(0.10, True), (0.80, False)])
+def test_servo_test_loop_damping_from_the_linear_graph(kv2, underdamped):
+    """Rig README: with Kg2 = 100 V/rad the servo loop is underdamped at Kv2 = 0.1 and close
+    to critical near Kv2 = 0.8 (servo inertia alone; closed form with L2 neglected)."""
+    from hymac.bondgraph import linearize
+
+    rig = HybridRig(Kg2=100.0, Kv2=kv2, command="0")
+    g = servo_motor_graph(rig).with_parameters(J2=rig.J_s)
+    lm = linearize(g)
+    assert lm.inputs == ("load",) and lm.states == ("p_L2", "p_J2", "theta2")
+    lam = np.sort_complex(np.linalg.eigvals(lm.A))
+    # exact characteristic polynomial by hand: L J s^3 + R J s^2 + K (K + Kv) s + K Kg = 0
+    K, L, R_, J = rig.Kt2, rig.L2, rig.R2, rig.J_s
+    roots = np.sort_complex(np.roots([L * J, R_ * J, K * (K + kv2), K * rig.Kg2]))
+    np.testing.assert_allclose(lam, roots, rtol=1e-9)
+    slow = sorted(lam, key=abs)[:2]
+    zeta = -(slow[0] + slow[1]).real / (2 * np.sqrt(abs(slow[0] * slow[1])))
+    zeta_l2_neglected = K * (K + kv2) / R_ / (2 * np.sqrt(J * K * rig.Kg2 / R_))
+    assert zeta == pytest.approx(zeta_l2_neglected, rel=0.08)  # L2 shifts it by a few %
+    if underdamped:
+        assert abs(slow[0].imag) > 0 and zeta < 0.5
+    else:
+        assert 0.9 < zeta_l2_neglected < 1.2 and 0.85 < zeta < 1.2
