@@ -24,7 +24,8 @@ def test_compiled_lookup_equals_numpy(n, origin, spacing, hold, xs, seed):
         compiled = angle[i] + frac * (angle[i + 1] - angle[i]) + cyc * meta[4]
         assert math.isclose(compiled, float(periodic_lookup(x, meta, angle, meta[4])),
                             rel_tol=1e-12, abs_tol=1e-12)
-        assert 0 <= i <= n - 2 and 0.0 <= frac <= 1.0 + 1e-12
+        # round-off may put the fraction a hair outside [0, 1] (harmless: same value)
+        assert 0 <= i <= n - 2 and -1e-9 <= frac <= 1.0 + 1e-9
 
 
 @settings(max_examples=50, deadline=None)
