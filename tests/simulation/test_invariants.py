@@ -159,3 +159,66 @@ def test_inverse_dynamics_of_linkage_fed_back_reproduces_design():
     th2_design = (crank(te)[0] - k1 * w1 * te) / k2
     assert np.max(np.abs(sol.y[0] - w1 * te)) < 1e-6
     assert np.max(np.abs(sol.y[2] - th2_design)) < 1e-6
+
+
+@pytest.mark.parametrize("motion", ["rr", "rdr", "rrd"])
+@pytest.mark.parametrize("arrangement", ["hybrid", "programmable", "reversed"])
+def test_analysis_motor_torques_give_the_designed_accelerations(motion, arrangement):
+    """hymac.analysis' motor torques for a designed motion, put into the forward model's
+    M q'' = Q - k 1/2 J' w3^2 at every sample, give back the designed accelerations (the
+    constant-speed motor's is zero) to round-off: inverse and forward models agree."""
+    config = pytest.importorskip("hymac.config")
+    analyse = pytest.importorskip("hymac.analysis.analyse")
+    from hymac.drivetrain.arrangement import coupling
+    rig = config.load_rig()
+    an = analyse.analyse_motion(rig, rig.motions[motion], [arrangement], points=360,
+                                step_study=False)
+    res = an.arrangements[arrangement]
+    c = coupling(rig.differential, rig.constant_speed_motor.inertia, rig.servo_motor.inertia,
+                 arrangement)
+    p = m.PlantParameters.from_coupling(c, rig.constant_speed_motor, rig.servo_motor).to_vector()
+    w1 = res.constant_speed
+    th3 = p[m.K1] * w1 * an.t + p[m.K2] * res.servo.angle + an.theta[0]
+    J, dJ = rig.linkage.effective_inertia(th3)
+    t1 = res.constant_speed_motor.torque if res.constant_speed_motor is not None else 0.0
+    a1, a2 = m.accelerations(p, J, dJ, w1, res.servo.speed, t1, res.servo.torque, 0.0)
+    scale = np.max(np.abs(res.servo.acceleration))
+    assert np.max(np.abs(a2 - res.servo.acceleration)) < 1e-12 * scale
+    assert np.max(np.abs(a1)) < 1e-12 * scale
+
+
+def test_analysis_torques_integrated_forward_reproduce_rr():
+    """The same torques (R-R, hybrid, 1440 points a cycle, periodic cubic spline) fed as
+    time inputs and integrated open loop by DOP853 over one cycle: theta_1 stays on w1 t to
+    1e-5 rad and theta_2 on the design to 1e-3 rad (0.08 % of its 1.22 rad swing; open-loop
+    double integration of a sampled torque drifts, and refining the samples 2x more leaves
+    5e-4 rad: the R-R servo acceleration has sharp peaks)."""
+    config = pytest.importorskip("hymac.config")
+    analyse = pytest.importorskip("hymac.analysis.analyse")
+    from scipy.interpolate import CubicSpline
+    from hymac.drivetrain.arrangement import coupling
+    rig = config.load_rig()
+    an = analyse.analyse_motion(rig, rig.motions["rr"], ["hybrid"], points=1440, step_study=False)
+    res = an.arrangements["hybrid"]
+    c = coupling(rig.differential, rig.constant_speed_motor.inertia, rig.servo_motor.inertia)
+    p = m.PlantParameters.from_coupling(c, rig.constant_speed_motor, rig.servo_motor,
+                                        crank_angle_offset=float(an.theta[0])).to_vector()
+    fn, kp = rig.linkage.kernel()
+    P = an.period
+    t = np.append(an.t, P)
+    T1 = CubicSpline(t, np.append(res.constant_speed_motor.torque, res.constant_speed_motor.torque[0]),
+                     bc_type="periodic")
+    T2 = CubicSpline(t, np.append(res.servo.torque, res.servo.torque[0]), bc_type="periodic")
+    w1 = res.constant_speed
+
+    def f(tt, y):
+        th3 = p[m.K1] * y[0] + p[m.K2] * y[2] + p[m.TH30]
+        J, dJ = fn(th3, kp)
+        a1, a2 = m.accelerations(p, J, dJ, y[1], y[3], float(T1(tt)), float(T2(tt)), 0.0)
+        return [y[1], a1, y[3], a2]
+
+    sol = solve_ivp(f, (0.0, P), [0.0, w1, res.servo.angle[0], res.servo.speed[0]],
+                    method="DOP853", rtol=1e-10, atol=1e-10, t_eval=an.t)
+    assert sol.success
+    assert np.max(np.abs(sol.y[0] - w1 * an.t)) < 1e-5
+    assert np.max(np.abs(sol.y[2] - res.servo.angle)) < 1e-3
