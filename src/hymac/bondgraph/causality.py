@@ -181,14 +181,14 @@ def assign_causality(graph: BondGraph) -> CausalityResult:
         refuses such a graph.
     """
     a = _Assigner(graph)
-    sign = {}  # bond -> the element of a one-port
+    port: dict[str, str] = {}  # one-port element -> its bond
     for el in graph.elements:
         if el.kind in ("Se", "Sf", "S", "R", "C", "I"):
-            sign[el.name] = graph.bonds_of(el.name)[0].name
+            port[el.name] = graph.bonds_of(el.name)[0].name
     # 1. fixed causality of all sources, then propagation (so that a junction fought over by
     #    two sources reports both)
     for el in graph.elements:
-        b = sign.get(el.name)
+        b = port.get(el.name)
         if el.kind == "Se":
             if not a.set(b, a.other(b, el.name), f"fixed causality of Se {el.name}"):
                 if a.stroke[b] == el.name:
@@ -204,7 +204,7 @@ def assign_causality(graph: BondGraph) -> CausalityResult:
     for el in graph.elements:
         if el.kind not in ("C", "I"):
             continue
-        b = sign[el.name]
+        b = port[el.name]
         want = el.name if el.kind == "I" else a.other(b, el.name)
         if b in a.stroke:
             (integral if a.stroke[b] == want else derivative).append(el.name)
@@ -212,12 +212,11 @@ def assign_causality(graph: BondGraph) -> CausalityResult:
         a.set(b, want, f"preferred integral causality of {el.kind} {el.name}")
         integral.append(el.name)
         a.propagate()
-    # re-check storage forced after their turn (cannot change, but keep lists consistent)
     # 3. indifferent R (and general sources S)
     arbitrary: list[str] = []
     for el in graph.elements:
         if el.kind in ("R", "S"):
-            b = sign[el.name]
+            b = port[el.name]
             if b not in a.stroke:
                 a.set(b, a.other(b, el.name), f"arbitrary resistance causality of {el.kind} {el.name}")
                 arbitrary.append(el.name)
