@@ -61,7 +61,13 @@ class DesignedCommand:
     crank_speed: np.ndarray
 
     def marker_time(self, marker_angle: float) -> float:
-        """First design instant at which the crank passes ``marker_angle`` (mod 2 pi). [s]"""
+        """First design instant at which the crank passes ``marker_angle`` (mod 2 pi). [s]
+
+        Parameters
+        ----------
+        marker_angle : float
+            Crank angle of the marker pulse. [rad]
+        """
         a = float(marker_angle) % (2.0 * math.pi)
         th = self.crank - self.crank[0]
         if a <= 0.0:
@@ -73,7 +79,13 @@ class DesignedCommand:
         return float(self.t[i - 1] + f * (self.t[i] - self.t[i - 1]))
 
     def at(self, t):
-        """(angle [rad], speed [rad/s]) at times ``t`` [s] (periodic cubic spline)."""
+        """(angle [rad], speed [rad/s]) at times ``t`` [s] (periodic cubic spline).
+
+        Parameters
+        ----------
+        t : array_like
+            Times (any, wrapped into the period). [s]
+        """
         tt = np.mod(np.asarray(t, dtype=float), self.period)
         a = CubicSpline(self.t, self.angle, bc_type="periodic")
         s = CubicSpline(self.t, self.speed, bc_type="periodic")
@@ -94,7 +106,17 @@ def _motion(rig: Rig, motion: str):
 
 
 def designed_command(rig: Rig, motion: str, points: int = 1440) -> DesignedCommand:
-    """The hybrid servo command theta_2(t) of ``motion`` on ``points`` samples a cycle."""
+    """The hybrid servo command theta_2(t) of ``motion`` on ``points`` samples a cycle.
+
+    Parameters
+    ----------
+    rig : Rig
+        Machine.
+    motion : str
+        Key of ``rig.motions``.
+    points : int
+        Samples a cycle of the inverse analysis.
+    """
     spec = _motion(rig, motion)
     ma = analyse_motion(rig, spec, arrangements=["hybrid"], points=points, step_study=False)
     res = ma.arrangements["hybrid"]
@@ -114,7 +136,19 @@ def choose_marker_angle(command: DesignedCommand, angle: float = 0.0, window: fl
     if it spends more than ``slow`` times as long within +-``window`` deg of the marker as it
     would at its mean speed (a dwell at the marker makes the cycle start ill-defined: R-R-D
     dwells at crank angle 0), move the marker to the angle of the fastest crank speed,
-    rounded to a degree.  Returns (angle [rad], warning or None)."""
+    rounded to a degree.  Returns (angle [rad], warning or None).
+
+    Parameters
+    ----------
+    command : DesignedCommand
+        The motion's design.
+    angle : float
+        Marker angle wanted. [rad]
+    window : float
+        Half width of the neighbourhood examined. [deg]
+    slow : float
+        Lingering factor that moves the marker. [-]
+    """
     mean = float(np.mean(np.abs(command.crank_speed)))
     th = command.crank - command.crank[0]
     dist = np.abs((th - angle + math.pi) % (2.0 * math.pi) - math.pi)
@@ -133,7 +167,19 @@ def choose_marker_angle(command: DesignedCommand, angle: float = 0.0, window: fl
 def rig_plant(rig: Rig, motion: str | None = None, arrangement: str = "hybrid",
               gains=None) -> PlantParameters:
     """The simulation's plant for ``rig`` with the motion's chapter-4 gains (Kg1 supply,
-    Kg2, Kv2 of ``rig.gains[motion]``, or ``gains`` = (Kg1, Kg2, Kv2))."""
+    Kg2, Kv2 of ``rig.gains[motion]``, or ``gains`` = (Kg1, Kg2, Kv2)).
+
+    Parameters
+    ----------
+    rig : Rig
+        Machine.
+    motion : str or None
+        Key of ``rig.gains``.
+    arrangement : str
+        One of :data:`hymac.drivetrain.arrangement.ARRANGEMENTS`.
+    gains : tuple or None
+        (Kg1 [V], Kg2 [V/rad], Kv2 [V s/rad]) instead of the motion's.
+    """
     if gains is None:
         if motion not in rig.gains:
             raise InputError("motion", motion, f"has no gains in the rig; one of {', '.join(rig.gains)}")
@@ -150,7 +196,17 @@ def rig_plant(rig: Rig, motion: str | None = None, arrangement: str = "hybrid",
 def pulse_table(command: DesignedCommand, coordination: Coordination, hardware: ControllerHardware):
     """The look-up table: one point per master pulse from the marker, at the design's pulse
     instants ``t_marker + j T_pulse`` (j = 0 .. samples - 1), in whole counts, with the
-    command speed at the same instants. ([counts], [rad/s])"""
+    command speed at the same instants. ([counts], [rad/s])
+
+    Parameters
+    ----------
+    command : DesignedCommand
+        The motion's design.
+    coordination : Coordination
+        Samples and pulse interval.
+    hardware : ControllerHardware
+        Servo encoder and marker angle.
+    """
     tj = (command.marker_time(hardware.marker_angle)
           + np.arange(coordination.samples_per_cycle) * coordination.pulse_interval)
     a, s = command.at(tj)
@@ -159,7 +215,25 @@ def pulse_table(command: DesignedCommand, coordination: Coordination, hardware: 
 
 @dataclass(frozen=True, eq=False)
 class ControlStudy:
-    """Result of :func:`control_study` for one motion."""
+    """Result of :func:`control_study` for one motion.
+
+    Attributes
+    ----------
+    motion : str
+    command : DesignedCommand
+    sampling : SamplingRequirement
+        Harmonics, bandwidth and the Shannon interval (5.2.1).
+    coordination : Coordination
+        Master pulses per cycle and the sample time (5.2.2).
+    hardware : ControllerHardware
+    table : ndarray of int
+        The look-up table loaded. [counts]
+    cycles : list of CycleRecord
+        The sampled loop, cycle by cycle after the start marker.
+    continuous : dict
+        The continuous model sampled at the same pulses (:func:`continuous_errors`).
+    warnings : list of str
+    """
 
     motion: str
     command: DesignedCommand
@@ -172,6 +246,7 @@ class ControlStudy:
     warnings: list = field(default_factory=list)
 
     def summary(self) -> dict:
+        """The content of ``summary.json`` for this motion."""
         last: CycleRecord = self.cycles[-1]
         return {"sampling": self.sampling.summary(), "coordination": self.coordination.summary(),
                 "loop": {"poll_rate_Hz": self.hardware.poll_rate,
@@ -206,7 +281,23 @@ def continuous_errors(rig: Rig, motion: str, command: DesignedCommand, coordinat
                       hardware: ControllerHardware, cycles: int = 4) -> dict:
     """The continuous model (:func:`hymac.simulation.api.simulate`, PD law eq. 4.14, cam on
     the master angle) sampled like the rig: command, response and error in counts at the
-    master pulses of its last cycle."""
+    master pulses of its last cycle.
+
+    Parameters
+    ----------
+    rig : Rig
+        Machine.
+    motion : str
+        Key of ``rig.motions``.
+    command : DesignedCommand
+        The motion's design.
+    coordination : Coordination
+        Pulses of the cycle.
+    hardware : ControllerHardware
+        Encoder, ppr and marker angle.
+    cycles : int
+        Cycles simulated from rest (the last whole one is used).
+    """
     plant = rig_plant(rig, motion)
     if not hardware.feedforward:
         raise InputError("hardware.feedforward", False,
@@ -281,8 +372,22 @@ def control_study(rig: Rig, motion: str, *, hardware: ControllerHardware | None 
 
 @dataclass(frozen=True, eq=False)
 class TuningStudy:
-    """Result of :func:`tuning_study`: one :class:`TuningResult` per law, the predicted
-    cycle-to-cycle growth factor of each law per harmonic, and the loop response used."""
+    """Result of :func:`tuning_study`.
+
+    Attributes
+    ----------
+    motion : str
+    results : dict of str -> TuningResult
+        One per law.
+    factors : dict of str -> ndarray
+        Predicted cycle-to-cycle growth per harmonic of each law (:func:`learning_factor`).
+    response : ndarray of complex
+        Linearised loop response P at the cycle's harmonics.
+    samples : int
+        Samples per cycle.
+    sampling : SamplingRequirement or None
+    coordination : Coordination or None
+    """
 
     motion: str
     results: dict
@@ -293,6 +398,8 @@ class TuningStudy:
     coordination: Coordination | None = None
 
     def summary(self) -> dict:
+        """The content of ``summary.json`` for this motion (``peak_error_counts`` and
+        ``paused_at_cycle`` of the first law)."""
         out = {name: {**r.summary(), "predicted_max_growth": float(np.max(self.factors[name])),
                       "predicted_converges": bool(np.max(self.factors[name]) < 1.0)}
                for name, r in self.results.items()}
@@ -379,7 +486,16 @@ def tuning_study(rig: Rig, motion: str, *, gains=(1.0, 0.5, 0.25), cycles: int =
 
 @dataclass(frozen=True, eq=False)
 class StandardInputs:
-    """Servo responses to the finite pulse and the square wave (5.4, fig. 5.3; 7.2.1)."""
+    """Servo responses to the finite pulse and the square wave (5.4, fig. 5.3; 7.2.1).
+
+    Attributes
+    ----------
+    records : dict of str -> CycleRecord
+    amplitude : int
+        [counts]
+    gains : tuple
+        (Kg2 [V/rad], Kv2 [V s/rad]).
+    """
 
     records: dict
     amplitude: int
@@ -392,7 +508,23 @@ def standard_inputs(rig: Rig, amplitude: int = 500, samples: int = 288, period: 
     """The servo alone (casing held still) on the finite pulse (samples 96-192) and the square
     wave (+A, then -A from sample 144), the table stepped every poll at ``samples / period``
     (no coordination, 5.4).  Gains default to the rig's test-signal gains (Kg2 = 100 V/rad,
-    Kv2 = 0.8 V s/rad, 7.2.1). [counts]"""
+    Kv2 = 0.8 V s/rad, 7.2.1). [counts]
+
+    Parameters
+    ----------
+    rig : Rig
+        Machine.
+    amplitude : int
+        Step size. [counts]
+    samples : int
+        Points of the cycle (thesis: 288).
+    period : float
+        Cycle time. [s]
+    Kg2, Kv2 : float or None
+        PD gains. [V/rad], [V s/rad]
+    hardware : ControllerHardware or None
+        None: the rig's.
+    """
     ts = rig.test_signal_gains
     Kg2 = float(ts.get("Kg2", 100.0)) if Kg2 is None else Kg2
     Kv2 = float(0.8 if 0.8 in ts.get("Kv2", []) else (ts.get("Kv2") or [0.8])[-1]) if Kv2 is None else Kv2

@@ -74,7 +74,15 @@ class CamTable:
 
     def evaluate(self, x, interpolation: str = "spline"):
         """Slave position between the points by ``"spline"`` (periodic cubic through the
-        points) or ``"linear"`` interpolation. [slave_unit]"""
+        points) or ``"linear"`` interpolation. [slave_unit]
+
+        Parameters
+        ----------
+        x : array_like
+            Master positions. [master_unit]
+        interpolation : {"spline", "linear"}
+            How the drive interpolates between points.
+        """
         x = np.asarray(x, dtype=float)
         span = self.master[-1] - self.master[0]
         if self.periodic:
@@ -191,7 +199,15 @@ def _floats(path, lineno, parts):
 
 def read_cam_table(path, fmt: str = "csv") -> CamTable:
     """Read a table written in format ``fmt`` (velocity and acceleration are recomputed
-    from a spline when the format does not carry them)."""
+    from a spline when the format does not carry them).
+
+    Parameters
+    ----------
+    path : str or Path
+        File written by :func:`write_cam_table` or a drive tool.
+    fmt : {"csv", "codesys", "kollmorgen", "sew"}
+        Its format.
+    """
     _check_format(fmt)
     p = Path(path)
     if not p.is_file():
@@ -260,6 +276,21 @@ def verify(path, fmt: str, master, slave, *, master_scale: float, slave_scale: f
     reproduces between its points against the command (``master``, ``slave`` [rad] dense
     over one cycle), with the format's interpolation. [slave unit]
 
+    Parameters
+    ----------
+    path : str or Path
+        The written table.
+    fmt : str
+        Its format (sets the interpolation: spline, or linear for SEW).
+    master, slave : array_like
+        The command, dense over one cycle, end points included. [rad]
+    master_scale, slave_scale : float
+        The table's units per radian.
+    tolerance : float or None
+        Largest error accepted. [slave unit]
+    dense : int
+        Evaluation points over the cycle.
+
     Raises
     ------
     InputError
@@ -284,7 +315,21 @@ def points_for_tolerance(master, slave, tolerance: float, fmt: str = "csv", *,
                          max_points: int | None = None) -> int:
     """Fewest points (a power of two plus one, within the format's limits) whose table
     reproduces the command within ``tolerance`` [slave unit] with the format's
-    interpolation."""
+    interpolation.
+
+    Parameters
+    ----------
+    master, slave : array_like
+        The command over one cycle, end points included. [rad]
+    tolerance : float
+        Largest error accepted between the points. [slave unit]
+    fmt : str
+        Target format (its limits and interpolation).
+    master_scale, slave_scale : float
+        The table's units per radian.
+    max_points : int or None
+        The drive's own point limit.
+    """
     _check_format(fmt)
     tol = positive("tolerance", tolerance)
     lo, hi = POINT_LIMITS[fmt]

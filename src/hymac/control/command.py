@@ -48,7 +48,13 @@ def _hardware_args(p: argparse.ArgumentParser) -> None:
 
 
 def add_control_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
-    """Options of ``hymac control``."""
+    """Options of ``hymac control``.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The sub-command's parser (returned).
+    """
     _common(parser, "hymac-control")
     _hardware_args(parser)
     parser.add_argument("--cycles", type=int, default=4, metavar="N",
@@ -69,7 +75,13 @@ def add_control_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentP
 
 
 def add_tune_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
-    """Options of ``hymac tune``."""
+    """Options of ``hymac tune``.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The sub-command's parser (returned).
+    """
     _common(parser, "hymac-tune")
     _hardware_args(parser)
     parser.add_argument("--cycles", type=int, default=30, metavar="N")
@@ -83,7 +95,13 @@ def add_tune_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentPars
 
 
 def add_export_cam_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
-    """Options of ``hymac export-cam``."""
+    """Options of ``hymac export-cam``.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The sub-command's parser (returned).
+    """
     _common(parser, "hymac-cam")
     parser.add_argument("--formats", nargs="+", default=["csv", "codesys", "kollmorgen", "sew"],
                         choices=["csv", "codesys", "kollmorgen", "sew"])
@@ -171,7 +189,13 @@ def _write_summary(out: Path, summary: dict) -> None:
 
 # ----------------------------------------------------------------------------- control
 def main_control(args: argparse.Namespace) -> int:
-    """Run ``hymac control``; returns the exit status."""
+    """Run ``hymac control``; returns the exit status.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed options.
+    """
     return _run(_control, args)
 
 
@@ -244,7 +268,13 @@ def _control(args) -> int:
 
 # ----------------------------------------------------------------------------- tune
 def main_tune(args: argparse.Namespace) -> int:
-    """Run ``hymac tune``; returns the exit status."""
+    """Run ``hymac tune``; returns the exit status.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed options.
+    """
     return _run(_tune, args)
 
 
@@ -301,7 +331,13 @@ def _tune(args) -> int:
 
 # ----------------------------------------------------------------------------- export-cam
 def main_export_cam(args: argparse.Namespace) -> int:
-    """Run ``hymac export-cam``; returns the exit status."""
+    """Run ``hymac export-cam``; returns the exit status.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed options.
+    """
     return _run(_export, args)
 
 

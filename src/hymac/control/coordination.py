@@ -153,7 +153,15 @@ def _ppr_text(revs):
 
 def samples_for_sample_time(period: float, sample_time: float) -> int:
     """Command points a cycle needs so that they are at most ``sample_time`` apart
-    (thesis 5.2.2: 3 ms over 300 ms -> 100). [-]"""
+    (thesis 5.2.2: 3 ms over 300 ms -> 100). [-]
+
+    Parameters
+    ----------
+    period : float
+        Cycle time. [s]
+    sample_time : float
+        Longest interval between command points. [s]
+    """
     period = positive("period", period, "s")
     sample_time = positive("sample_time", sample_time, "s")
     return int(math.ceil(period / sample_time - 1e-9))
@@ -161,7 +169,15 @@ def samples_for_sample_time(period: float, sample_time: float) -> int:
 
 def ppr_for_samples(samples: int, master_revolutions: float) -> int:
     """Smallest master encoder ppr that gives at least ``samples`` pulses a cycle
-    (thesis 5.2.2: 100 samples over 7.19 master revolutions -> 14 ppr). [1/rev]"""
+    (thesis 5.2.2: 100 samples over 7.19 master revolutions -> 14 ppr). [1/rev]
+
+    Parameters
+    ----------
+    samples : int
+        Command points wanted in a cycle.
+    master_revolutions : float
+        Master revolutions per cycle. [rev]
+    """
     samples = _whole("samples", samples)
     revs = positive("master_revolutions", master_revolutions, "rev")
     return int(math.ceil(samples / revs - 1e-9))
@@ -170,6 +186,13 @@ def ppr_for_samples(samples: int, master_revolutions: float) -> int:
 def whole_cycle_ppr(master_revolutions: float, max_ppr: int = 100000) -> int:
     """Smallest ppr for which the master pulses divide one cycle whole (the denominator
     of the master revolutions per cycle as a fraction; 525/73 -> 73). [1/rev]
+
+    Parameters
+    ----------
+    master_revolutions : float
+        Master revolutions per cycle. [rev]
+    max_ppr : int
+        Largest encoder considered. [1/rev]
 
     Raises
     ------

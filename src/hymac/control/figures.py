@@ -32,7 +32,13 @@ def _t(name):
 
 
 def harmonic_spectrum(study):
-    """Normalised harmonics (5.2.1) and the motion rebuilt from them."""
+    """Normalised harmonics (5.2.1) and the motion rebuilt from them.
+
+    Parameters
+    ----------
+    study : ControlStudy
+        From :func:`hymac.control.api.control_study`.
+    """
     s = study.sampling
     h = s.harmonics
     with plt.rc_context(_RC):
@@ -64,7 +70,13 @@ def harmonic_spectrum(study):
 
 def loop_response(study):
     """Command, response and error in counts against samples (figures 5.4-5.6), with the
-    continuous model's error sampled at the same pulses."""
+    continuous model's error sampled at the same pulses.
+
+    Parameters
+    ----------
+    study : ControlStudy
+        From :func:`hymac.control.api.control_study`.
+    """
     r = study.cycles[-1]
     n = np.arange(r.command.size)
     with plt.rc_context(_RC):
@@ -96,7 +108,13 @@ def loop_response(study):
 
 
 def standard_inputs(result):
-    """Servo responses to the finite pulse and the square wave (figure 5.3)."""
+    """Servo responses to the finite pulse and the square wave (figure 5.3).
+
+    Parameters
+    ----------
+    result : StandardInputs
+        From :func:`hymac.control.api.standard_inputs`.
+    """
     with plt.rc_context(_RC):
         fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), layout="constrained")
         for ax, (name, r) in zip(axes, result.records.items()):
@@ -113,7 +131,13 @@ def standard_inputs(result):
 
 
 def tuning_progress(studies):
-    """Peak error per cycle of every law on every motion (thesis 5.5.1 numbers)."""
+    """Peak error per cycle of every law on every motion (thesis 5.5.1 numbers).
+
+    Parameters
+    ----------
+    studies : iterable of TuningStudy
+        One per motion.
+    """
     studies = list(studies)
     with plt.rc_context(_RC):
         fig, axes = plt.subplots(1, len(studies), figsize=(4.2 * len(studies), 3.8),
@@ -133,7 +157,17 @@ def tuning_progress(studies):
 
 
 def tuning_errors(study, law: str | None = None, cycles=(1, 2, 5, 8, 12)):
-    """Error curves of selected cycles (figure 5.7)."""
+    """Error curves of selected cycles (figure 5.7).
+
+    Parameters
+    ----------
+    study : TuningStudy
+        One motion.
+    law : str or None
+        Key of ``study.results`` (None: the first).
+    cycles : sequence of int
+        Cycles drawn (1-based).
+    """
     name = law or next(iter(study.results))
     r = study.results[name]
     with plt.rc_context(_RC):
@@ -151,7 +185,13 @@ def tuning_errors(study, law: str | None = None, cycles=(1, 2, 5, 8, 12)):
 
 
 def learning_factors(study):
-    """Predicted cycle-to-cycle growth |Q (1 - G z^m P)| per harmonic of each law."""
+    """Predicted cycle-to-cycle growth |Q (1 - G z^m P)| per harmonic of each law.
+
+    Parameters
+    ----------
+    study : TuningStudy
+        One motion.
+    """
     with plt.rc_context(_RC):
         fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.8), layout="constrained")
         n = np.arange(study.response.size)
@@ -179,7 +219,17 @@ def learning_factors(study):
 
 
 def cam_table(table, errors: dict, command_master=None, command_slave=None):
-    """The exported cam table (points) over the command, and the round-trip errors."""
+    """The exported cam table (points) over the command, and the round-trip errors.
+
+    Parameters
+    ----------
+    table : CamTable
+        The exported table.
+    errors : dict of str -> float
+        Round-trip error per format. [slave unit]
+    command_master, command_slave : array_like or None
+        The command drawn under the points.
+    """
     with plt.rc_context(_RC):
         fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.8), layout="constrained")
         if command_master is not None:
@@ -197,7 +247,17 @@ def cam_table(table, errors: dict, command_master=None, command_slave=None):
 
 def save(fig, out_dir, stem: str) -> list[Path]:
     """Write ``stem.png`` and ``stem.svg`` in ``out_dir`` (through temporary files) and
-    close the figure."""
+    close the figure.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        Closed after writing.
+    out_dir : str or Path
+        Folder.
+    stem : str
+        File name without extension.
+    """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     paths = []

@@ -33,7 +33,15 @@ __all__ = ["effective_servo_inertia", "servo_loop_response", "harmonic_response"
 
 def effective_servo_inertia(plant_vector, mean_linkage_inertia: float) -> float:
     """Inertia the servo moves with the constant-speed motor free, ``1 / (M^-1)_22``.
-    [kg m^2]"""
+    [kg m^2]
+
+    Parameters
+    ----------
+    plant_vector : ndarray
+        :meth:`PlantParameters.to_vector` (k, J_1, J_2).
+    mean_linkage_inertia : float
+        Mean J_eff of the linkage over the cycle. [kg m^2]
+    """
     p = np.asarray(plant_vector, dtype=float)
     J = positive("mean_linkage_inertia", mean_linkage_inertia, "kg m^2")
     k1, k2 = p[m.K1], p[m.K2]
@@ -89,7 +97,17 @@ def servo_loop_response(frequency, plant_vector, inertia: float, Kg2: float, Kv2
 def harmonic_response(samples: int, sample_time: float, **loop) -> np.ndarray:
     """P at the DFT bins n = 0 .. samples // 2 of a cycle of ``samples`` command points
     ``sample_time`` apart (the staircase and the causal read included; see the module
-    docstring).  ``loop`` are the keywords of :func:`servo_loop_response`. [-]"""
+    docstring).  ``loop`` are the keywords of :func:`servo_loop_response`. [-]
+
+    Parameters
+    ----------
+    samples : int
+        Command points per cycle.
+    sample_time : float
+        Interval between command points (master pulses). [s]
+    **loop
+        Keywords of :func:`servo_loop_response` except ``frequency``.
+    """
     if isinstance(samples, bool) or not isinstance(samples, int) or samples < 4:
         raise InputError("samples", samples, "must be a whole number >= 4")
     Ts = positive("sample_time", sample_time, "s")

@@ -69,7 +69,13 @@ class Encoder:
 
     def count(self, angle):
         """Counter reading at shaft angle ``angle`` [rad] from the reference: the whole
-        steps turned, ``floor(angle / resolution)`` (int or int array). [counts]"""
+        steps turned, ``floor(angle / resolution)`` (int or int array). [counts]
+
+        Parameters
+        ----------
+        angle : array_like
+            Shaft angle from the reference. [rad]
+        """
         a = np.asarray(angle, dtype=float)
         if not np.all(np.isfinite(a)):
             raise InputError(f"{self.name}.angle", "non-finite", "must be finite")
@@ -77,11 +83,23 @@ class Encoder:
         return int(c) if c.ndim == 0 else c
 
     def to_counts(self, angle):
-        """Angle expressed in counts without quantisation, ``angle R / 2 pi``. [counts]"""
+        """Angle expressed in counts without quantisation, ``angle R / 2 pi``. [counts]
+
+        Parameters
+        ----------
+        angle : array_like
+            Shaft angle. [rad]
+        """
         return np.asarray(angle, dtype=float) * (self.counts_per_rev / TWO_PI)
 
     def to_angle(self, counts):
-        """Counts to angle, ``counts 2 pi / R``. [rad]"""
+        """Counts to angle, ``counts 2 pi / R``. [rad]
+
+        Parameters
+        ----------
+        counts : array_like
+            Counter value. [counts]
+        """
         return np.asarray(counts, dtype=float) * self.resolution
 
 
@@ -118,7 +136,13 @@ class DAC:
         return (self.high - self.low) / (self.codes - 1)
 
     def code(self, voltage):
-        """Code for the asked ``voltage`` [V]: nearest code, clipped to [0, 2**bits - 1]."""
+        """Code for the asked ``voltage`` [V]: nearest code, clipped to [0, 2**bits - 1].
+
+        Parameters
+        ----------
+        voltage : array_like
+            Voltage asked of the converter. [V]
+        """
         v = np.asarray(voltage, dtype=float)
         if not np.all(np.isfinite(v)):
             raise InputError(f"{self.name}.voltage", "non-finite", "must be finite")
@@ -126,15 +150,33 @@ class DAC:
         return int(c) if c.ndim == 0 else c
 
     def voltage(self, code):
-        """Output voltage of ``code``. [V]"""
+        """Output voltage of ``code``. [V]
+
+        Parameters
+        ----------
+        code : array_like of int
+            DAC code, 0 .. 2**bits - 1.
+        """
         return self.low + np.asarray(code, dtype=float) * self.lsb
 
     def convert(self, voltage):
-        """Asked voltage to output voltage (quantised and saturated). [V]"""
+        """Asked voltage to output voltage (quantised and saturated). [V]
+
+        Parameters
+        ----------
+        voltage : array_like
+            Voltage asked. [V]
+        """
         return self.voltage(self.code(voltage))
 
     def saturated(self, voltage):
-        """Whether the asked voltage lies beyond the range (more than half a code out)."""
+        """Whether the asked voltage lies beyond the range (more than half a code out).
+
+        Parameters
+        ----------
+        voltage : array_like
+            Voltage asked. [V]
+        """
         v = np.asarray(voltage, dtype=float)
         return (v < self.low - 0.5 * self.lsb) | (v > self.high + 0.5 * self.lsb)
 
@@ -170,7 +212,13 @@ class ADC:
         return (self.high - self.low) / self.codes
 
     def code(self, voltage):
-        """Code of an input voltage [V]: ``floor((v - low) / lsb)`` clipped to the codes."""
+        """Code of an input voltage [V]: ``floor((v - low) / lsb)`` clipped to the codes.
+
+        Parameters
+        ----------
+        voltage : array_like
+            Input voltage. [V]
+        """
         v = np.asarray(voltage, dtype=float)
         if not np.all(np.isfinite(v)):
             raise InputError(f"{self.name}.voltage", "non-finite", "must be finite")
@@ -178,7 +226,13 @@ class ADC:
         return int(c) if c.ndim == 0 else c
 
     def voltage(self, code):
-        """Mid-step voltage of ``code`` (the best estimate of the input). [V]"""
+        """Mid-step voltage of ``code`` (the best estimate of the input). [V]
+
+        Parameters
+        ----------
+        code : array_like of int
+            ADC code.
+        """
         return self.low + (np.asarray(code, dtype=float) + 0.5) * self.lsb
 
 
@@ -203,11 +257,23 @@ class Potentiometer:
         _range("potentiometer", self.low, self.high)
 
     def voltage(self, x):
-        """Output at slider displacement ``x`` [m]. [V]"""
+        """Output at slider displacement ``x`` [m]. [V]
+
+        Parameters
+        ----------
+        x : array_like
+            Slider displacement from the outer dead centre. [m]
+        """
         return self.low + (self.high - self.low) * np.asarray(x, dtype=float) / self.stroke
 
     def displacement(self, v):
-        """Slider displacement at output ``v`` [V]. [m]"""
+        """Slider displacement at output ``v`` [V]. [m]
+
+        Parameters
+        ----------
+        v : array_like
+            Potentiometer output. [V]
+        """
         return (np.asarray(v, dtype=float) - self.low) * self.stroke / (self.high - self.low)
 
 
@@ -236,6 +302,14 @@ def counting_velocity(counts, counts_per_rev: int, cycle_time: float):
 
 def counting_velocity_resolution(counts_per_rev: int, cycle_time: float) -> float:
     """Resolution of velocity by position counting, eq. (6.16): ``2 pi / (R t_ct)``
-    (10,000 counts at 0.5 ms: 1.257 rad/s; at 1.041 ms: 0.603 rad/s). [rad/s]"""
+    (10,000 counts at 0.5 ms: 1.257 rad/s; at 1.041 ms: 0.603 rad/s). [rad/s]
+
+    Parameters
+    ----------
+    counts_per_rev : int
+        Encoder resolution R. [1/rev]
+    cycle_time : float
+        Control cycle time t_ct. [s]
+    """
     Encoder(counts_per_rev, "encoder")
     return TWO_PI / (counts_per_rev * positive("cycle_time", cycle_time, "s"))

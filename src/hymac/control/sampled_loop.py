@@ -127,7 +127,15 @@ class ControllerHardware:
     @classmethod
     def from_rig(cls, rig, **overrides) -> "ControllerHardware":
         """The hardware of ``rig.controller`` (counts, ppr, bits, polling rate) with the
-        slider potentiometer over the stroke; keywords override any field."""
+        slider potentiometer over the stroke; keywords override any field.
+
+        Parameters
+        ----------
+        rig : Rig
+            From :func:`hymac.config.load_rig`.
+        **overrides
+            Any field of :class:`ControllerHardware`.
+        """
         c = rig.controller
         hw = cls(servo_encoder=Encoder(c.servo_encoder_counts_per_rev, "servo_encoder"),
                  crank_encoder=Encoder(c.crank_encoder_counts_per_rev, "crank_encoder"),
@@ -137,6 +145,17 @@ class ControllerHardware:
         return replace(hw, **overrides)
 
     def vector(self, Kg2: float, Kv2: float, advance: str, cyclic: bool) -> np.ndarray:
+        """Parameter row of the compiled loop (layout ``_loop_kernel.P_*``).
+
+        Parameters
+        ----------
+        Kg2, Kv2 : float
+            PD gains. [V/rad], [V s/rad]
+        advance : {"master", "clock"}
+            How the table is stepped.
+        cyclic : bool
+            Clock mode: restart the table after its last point.
+        """
         p = np.zeros(K.N_PRM)
         p[K.P_TPOLL], p[K.P_DELAY], p[K.P_NSUB] = self.poll_interval, self.computation_delay, self.substeps
         p[K.P_R2], p[K.P_R3] = self.servo_encoder.counts_per_rev, self.crank_encoder.counts_per_rev
@@ -154,7 +173,15 @@ class ControllerHardware:
 
 def command_counts(angle, encoder: Encoder) -> np.ndarray:
     """Command points as the rig stores them: servo angles [rad] rounded to whole encoder
-    counts (5.4: "the command data is stored in terms of encoder counts"). [counts]"""
+    counts (5.4: "the command data is stored in terms of encoder counts"). [counts]
+
+    Parameters
+    ----------
+    angle : array_like
+        Servo command angles. [rad]
+    encoder : Encoder
+        The servo encoder.
+    """
     a = np.asarray(angle, dtype=float)
     if a.ndim != 1 or a.size < 2 or not np.all(np.isfinite(a)):
         raise InputError("command.angle", a.shape, "must be a finite 1-D array of >= 2 points")
@@ -163,10 +190,16 @@ def command_counts(angle, encoder: Encoder) -> np.ndarray:
 
 @dataclass(frozen=True, eq=False)
 class LoopLog:
-    """Poll-by-poll record: one array per name of ``_loop_kernel.LOG_COLUMNS`` (t [s],
-    angles [rad], speeds [rad/s], current2 [A], counts, index, cycle, load flag, error
-    [counts], asked [V], dac [V], saturated flag, armature [V]) plus ``slider_adc``
-    [ADC codes] and ``slider`` [m] when a potentiometer is fitted."""
+    """Poll-by-poll record of a run.
+
+    Parameters
+    ----------
+    columns : dict of str -> ndarray
+        One array per name of ``_loop_kernel.LOG_COLUMNS`` (t [s], angles [rad], speeds
+        [rad/s], current2 [A], counts, index, cycle, load flag, error [counts], asked [V],
+        dac [V], saturated flag, armature [V]) plus ``slider_adc`` [ADC codes] and
+        ``slider`` [m] when a potentiometer is fitted.
+    """
 
     columns: dict
 
@@ -199,7 +232,8 @@ class CycleRecord:
     complete : bool
         Every point was loaded (a missing point repeats the last recorded one).
     lost_pulses, overrun_pulses : int
-        Master pulses that came two in one poll (one lost) / after the last point.
+        Master pulses that came two in one poll (one lost) / after the last point,
+        counted since the start of the run.
     saturated_polls : int
         Polls in which the DAC saturated.
     peak_armature : float
@@ -219,19 +253,43 @@ class CycleRecord:
     peak_armature: float
 
     def error(self, nominal=None) -> np.ndarray:
-        """``C^N_i - R_{k,i}`` (nominal = the command used when not given). [counts]"""
+        """``C^N_i - R_{k,i}`` (nominal = the command used when not given). [counts]
+
+        Parameters
+        ----------
+        nominal : array_like or None
+            C^N (None: the command used). [counts]
+        """
         ref = self.command if nominal is None else np.asarray(nominal)
         return ref - self.response
 
     def peak_error(self, nominal=None) -> float:
-        """max |C^N - R| over the cycle. [counts]"""
+        """max |C^N - R| over the cycle. [counts]
+
+        Parameters
+        ----------
+        nominal : array_like or None
+            C^N (None: the command used). [counts]
+        """
         return float(np.max(np.abs(self.error(nominal))))
 
 
 def held_voltage_rhs(y, plant_vector, J, dJ, armature_voltage):
     """The plant derivative with a given armature voltage on the servo [V], built on the
     public :func:`hymac.simulation.model.rhs` (servo gains zeroed, voltage added: it enters
-    eq. 4.14 linearly).  Reference for the compiled kernel. [state units / s]"""
+    eq. 4.14 linearly).  Reference for the compiled kernel. [state units / s]
+
+    Parameters
+    ----------
+    y : ndarray, shape (..., N_STATE)
+        State (:mod:`hymac.simulation.model`).
+    plant_vector : ndarray
+        :meth:`PlantParameters.to_vector` (its servo gains are ignored).
+    J, dJ : float or ndarray
+        J_eff and dJ_eff/dtheta_3 at the state's crank angle. [kg m^2], [kg m^2/rad]
+    armature_voltage : float or ndarray
+        Servo armature voltage. [V]
+    """
     p = np.array(plant_vector, dtype=float)
     p[m.KG2] = p[m.KV2] = 0.0
     d = m.rhs(y, p, J, dJ, 0.0, 0.0, 0.0)
@@ -299,7 +357,15 @@ class SampledLoop:
                                         / hardware.crank_encoder.counts_per_rev)
 
     def set_command(self, command, command_speed=None) -> None:
-        """Load a new look-up table (same length as before once running). [counts], [rad/s]"""
+        """Load a new look-up table (same length as before once running). [counts], [rad/s]
+
+        Parameters
+        ----------
+        command : array_like
+            Command points. [counts]
+        command_speed : array_like or None
+            Command speed at the points for the feed-forward (None: zeros). [rad/s]
+        """
         c = np.asarray(command)
         if c.ndim != 1 or c.size < 2 or not np.all(np.isfinite(c)):
             raise InputError("command", c.shape, "must be a finite 1-D array of >= 2 points")
@@ -323,7 +389,17 @@ class SampledLoop:
     def run(self, duration: float | None = None, *, until_cycle: int | None = None,
             max_duration: float = 60.0) -> LoopLog:
         """Run for ``duration`` [s], or until cycle ``until_cycle`` has ended (the poll of the
-        marker that starts the next one is left for the next call)."""
+        marker that starts the next one is left for the next call).
+
+        Parameters
+        ----------
+        duration : float or None
+            Time to run. [s]
+        until_cycle : int or None
+            Instead: run until this cycle has ended.
+        max_duration : float
+            Give up (InputError) when the cycle has not ended by then. [s]
+        """
         T = self.hardware.poll_interval
         if duration is not None:
             n = int(round(positive("duration", duration, "s") / T))
@@ -353,7 +429,13 @@ class SampledLoop:
 
     def run_cycle(self, max_duration: float = 60.0) -> CycleRecord:
         """Run the next whole cycle (marker to marker, or through the table in clock
-        mode) and return its record."""
+        mode) and return its record.
+
+        Parameters
+        ----------
+        max_duration : float
+            Give up when the cycle has not ended by then. [s]
+        """
         if self.advance == "master" and self.ctl[K.S_STARTED] == 0.0:
             raise InputError("cycle", 0, "start the machine first (start())")
         target = self.cycle + 1
@@ -362,7 +444,15 @@ class SampledLoop:
 
     def start(self, settle: float = 1.0, max_duration: float = 60.0) -> LoopLog:
         """Run the machine up from rest with the servo holding point 0 for ``settle`` [s],
-        then arm the loop and run up to the crank marker that starts cycle 1 (5.2.3)."""
+        then arm the loop and run up to the crank marker that starts cycle 1 (5.2.3).
+
+        Parameters
+        ----------
+        settle : float
+            Run-up time with the loop not yet armed. [s]
+        max_duration : float
+            Give up when no marker has come by then. [s]
+        """
         log = self.run(settle)
         if self.advance == "master":
             self.ctl[K.S_STARTED] = 1.0
@@ -371,7 +461,15 @@ class SampledLoop:
         return log
 
     def record(self, log: LoopLog, cycle: int) -> CycleRecord:
-        """The sample-by-sample record of ``cycle`` from a poll log."""
+        """The sample-by-sample record of ``cycle`` from a poll log.
+
+        Parameters
+        ----------
+        log : LoopLog
+            Polls that include the cycle.
+        cycle : int
+            Cycle number (1-based).
+        """
         sel = (log["cycle"] == cycle)
         loads = sel & (log["load"] == 1.0)
         n = self.cmd.size

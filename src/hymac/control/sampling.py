@@ -163,7 +163,13 @@ def fourier_harmonics(signal, period: float, order: int = 20) -> HarmonicContent
 
 def periodic_part(signal_with_end) -> tuple[np.ndarray, float]:
     """Split samples 0..n (end point included) into the periodic part (0..n-1) and the
-    increment per period ``y_n - y_0`` (removed as a linear ramp). [unit of the signal]"""
+    increment per period ``y_n - y_0`` (removed as a linear ramp). [unit of the signal]
+
+    Parameters
+    ----------
+    signal_with_end : array_like
+        Samples at i period / n, i = 0 .. n (closing point included).
+    """
     y = np.asarray(signal_with_end, dtype=float)
     if y.ndim != 1 or y.size < 5:
         raise InputError("signal", y.shape, "must be a 1-D array of at least 5 samples")
@@ -221,7 +227,15 @@ def harmonic_order(content: HarmonicContent, share: float | None = None,
 
 def required_bandwidth(order: int, period: float) -> float:
     """Closed-loop bandwidth that envelops the ``order``-th harmonic of a ``period`` cycle:
-    ``order / period`` (thesis 5.2.1a: 10th harmonic of 300 ms -> 33.333 Hz). [Hz]"""
+    ``order / period`` (thesis 5.2.1a: 10th harmonic of 300 ms -> 33.333 Hz). [Hz]
+
+    Parameters
+    ----------
+    order : int
+        Highest harmonic to follow.
+    period : float
+        Cycle time. [s]
+    """
     if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or order < 1:
         raise InputError("order", order, "must be a whole number >= 1")
     return order / positive("period", period, "s")
@@ -248,7 +262,17 @@ def shannon_sample_time(bandwidth: float, factor: float = 10.0) -> float:
 def rebuild(content: HarmonicContent, t, order: int | None = None):
     """The command rebuilt from its harmonics 1..order (and its mean and ramp) at times
     ``t`` [s] measured from the start of the period (thesis 5.2.1: "the original motion is
-    then displayed by using the built-up profile")."""
+    then displayed by using the built-up profile").
+
+    Parameters
+    ----------
+    content : HarmonicContent
+        The analysed series.
+    t : array_like
+        Times from the start of the period. [s]
+    order : int or None
+        Highest harmonic used (None: all analysed).
+    """
     t = np.asarray(t, dtype=float)
     order = content.order if order is None else order
     if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or not 0 <= order <= content.order:

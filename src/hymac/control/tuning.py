@@ -94,14 +94,28 @@ class LearningLaw:
         return self.lead == 0 and self.q_cutoff is None
 
     def q_response(self, samples: int) -> np.ndarray:
-        """Zero-phase magnitude of Q at the DFT bins 0 .. samples // 2. [-]"""
+        """Zero-phase magnitude of Q at the DFT bins 0 .. samples // 2. [-]
+
+        Parameters
+        ----------
+        samples : int
+            Samples per cycle.
+        """
         n = np.arange(samples // 2 + 1, dtype=float)
         if self.q_cutoff is None:
             return np.ones(n.size)
         return 1.0 / (1.0 + (n / self.q_cutoff) ** (2 * self.q_order))
 
     def update(self, delta, error):
-        """Next correction ``Q(delta + G shift(error, lead))`` (counts in, counts out)."""
+        """Next correction ``Q(delta + G shift(error, lead))`` (counts in, counts out).
+
+        Parameters
+        ----------
+        delta : ndarray
+            Correction C^T_k - C^N of this cycle. [counts]
+        error : ndarray
+            C^N - R_k of this cycle. [counts]
+        """
         delta = np.asarray(delta)
         error = np.asarray(error)
         if delta.shape != error.shape or delta.ndim != 1:
@@ -132,6 +146,8 @@ class TuningResult:
         [counts]
     paused_at_cycle : int or None
         Best cycle (1-based) whose command was kept when the error stopped falling.
+    notes : list of str
+        What happened (the pause).
     """
 
     law: LearningLaw
