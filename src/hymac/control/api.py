@@ -17,6 +17,7 @@ from scipy.interpolate import CubicSpline
 from hymac.analysis.analyse import analyse_motion
 from hymac.config import Rig
 from hymac.control.coordination import Coordination, coordinate, master_revolutions_per_cycle
+from hymac.control.quantisation import counting_velocity_resolution
 from hymac.control.linearised import effective_servo_inertia, harmonic_response
 from hymac.control.sampled_loop import ControllerHardware, CycleRecord, SampledLoop, command_counts
 from hymac.control.sampling import SamplingRequirement, sampling_requirement
@@ -254,6 +255,13 @@ class ControlStudy:
                          "feedforward": self.hardware.feedforward,
                          "computation_delay_s": self.hardware.computation_delay,
                          "marker_angle_deg": math.degrees(self.hardware.marker_angle),
+                         # eq. (6.16) at the poll interval and at the command sample time
+                         "counting_velocity_resolution_rad_s": {
+                             "servo_per_poll": counting_velocity_resolution(
+                                 self.hardware.servo_encoder.counts_per_rev, self.hardware.poll_interval),
+                             "crank_per_sample": counting_velocity_resolution(
+                                 self.hardware.crank_encoder.counts_per_rev,
+                                 self.coordination.sample_time)},
                          "peak_error_counts": [c.peak_error() for c in self.cycles],
                          "lost_pulses": last.lost_pulses, "overrun_pulses": last.overrun_pulses,
                          "saturated_polls": [c.saturated_polls for c in self.cycles],

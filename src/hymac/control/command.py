@@ -2,7 +2,10 @@
 :mod:`hymac.cli`): argument parsing and writing; the work is :mod:`hymac.control.api`.
 
 Every command writes into ``--out``: figures (PNG + SVG), CSV data, ``summary.json`` and a
-self-contained ``report.html``.  Exit status 0 ok, 2 bad input (the message names the
+self-contained ``report.html``.  ``NAME-sampled-loop.csv`` holds the last cycle sample by
+sample (command, response, error, crank counts, poll time, the crank speed by position
+counting over each sample, eq. 6.15 -- empty for sample 0, which has no previous reading --,
+the slider's ADC code and the continuous model's error).  Exit status 0 ok, 2 bad input (the message names the
 field), 3 the sampled loop diverged.
 """
 
@@ -224,6 +227,10 @@ def _control(args) -> int:
         cols = {"sample": np.arange(r.command.size), "command_counts": r.command,
                 "response_counts": r.response, "error_counts": r.error(),
                 "crank_counts": r.crank, "time_s": r.time}
+        # crank speed by position counting over each sample (eq. 6.15, as in 6.4.2)
+        dt = np.diff(r.time)
+        cols["crank_speed_counting_rad_s"] = np.r_[np.nan, np.diff(r.crank) * 2 * np.pi / (
+            st.hardware.crank_encoder.counts_per_rev * np.where(dt > 0, dt, np.nan))]
         if r.slider_adc is not None:
             cols["slider_adc_codes"] = r.slider_adc
         if st.continuous:
