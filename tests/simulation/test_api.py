@@ -162,3 +162,22 @@ def test_command_line_entry_point(tmp_path, capsys):
     assert "rr-hybrid" in capsys.readouterr().out
     assert main_from_args(p.parse_args(["--motion", "xx", "--out", str(tmp_path), "-q"])) == 2
     assert main_from_args(p.parse_args(["--cycles", "0", "--out", str(tmp_path), "-q"])) == 2
+
+
+def test_batch_figures_match_single_run_summaries():
+    from hymac.simulation.api import simulate_batch
+    from hymac.simulation.results import batch_figures
+    plants = [plant(**{**RR, "derivative_gain": kv}) for kv in (1.5, 3.0)]
+    plants.append(plant(**{**RR, "derivative_gain": 3000.0}))      # diverges
+    cmd = sinusoid(0.4, 0.3)
+    out = simulate_batch(plants, LumpedSliderCrank(), cmd, period=0.3, cycles=2)
+    fig = batch_figures(out, np.array([p.to_vector() for p in plants]), cmd, 0.3)
+    assert list(fig["diverged"]) == [False, False, True]
+    assert np.isnan(fig["servo_torque_rms"][2])
+    for i in range(2):
+        s = simulate(plants[i], LumpedSliderCrank(), cmd, period=0.3, cycles=2,
+                     error_estimate=False).summary()
+        assert fig["servo_torque_rms"][i] == pytest.approx(s["servo"]["torque_Nm"]["rms"], rel=1e-9)
+        assert fig["following_error_max"][i] == pytest.approx(s["following_error_rad"]["max"], rel=1e-9)
+        assert fig["constant_speed_max"][i] == pytest.approx(s["constant_speed_motor"]["speed_rad_s"]["max"])
+    assert fig["following_error_max"][0] != fig["following_error_max"][1]

@@ -59,13 +59,19 @@ class PDController:
             raise InputError("controller.voltage_limit", self.voltage_limit, "must be > 0 V")
 
     def voltage(self, angle_command, speed_command, angle, speed):
-        """Armature voltage Kg (th_c - th) + Kv (w_c - w), saturated. [V]"""
+        """Armature voltage Kg (th_c - th) + Kv (w_c - w), saturated, for
+        ``angle_command`` [rad], ``speed_command`` [rad/s], ``angle`` [rad], ``speed``
+        [rad/s]. [V]"""
         return pd_voltage(angle_command, speed_command, angle, speed, self.proportional_gain,
                           self.derivative_gain, self.voltage_limit)
 
 
 def pd_voltage(angle_command, speed_command, angle, speed, kg, kv, limit=math.inf):
-    """V = Kg (th_c - th) + Kv (w_c - w) clipped to +-``limit`` (eq. 4.14). [V]"""
+    """V = Kg (th_c - th) + Kv (w_c - w) clipped to +-``limit`` (eq. 4.14). [V]
+
+    ``angle_command``, ``angle`` [rad]; ``speed_command``, ``speed`` [rad/s]; ``kg`` Kg
+    [V/rad]; ``kv`` Kv [V s/rad]; ``limit`` [V].
+    """
     v = kg * (np.asarray(angle_command) - angle) + kv * (np.asarray(speed_command) - speed)
     return np.clip(v, -limit, limit)
 

@@ -29,9 +29,9 @@ class DivergenceError(HymacError, ArithmeticError):
 
 
 def thesis_steps(period: float) -> tuple[float, int]:
-    """The thesis' steps: 180 outer steps a cycle, 10 inner steps each (4.4.2, 4.5.1):
-    1.6667 / 0.16667 ms at 300 ms, 3.3333 / 0.33333 ms at 600 ms. Returns
-    (outer_step [s], inner_steps)."""
+    """The thesis' steps for a cycle of ``period`` [s]: 180 outer steps a cycle, 10 inner
+    steps each (4.4.2, 4.5.1): 1.6667 / 0.16667 ms at 300 ms, 3.3333 / 0.33333 ms at
+    600 ms. Returns (outer_step [s], inner_steps)."""
     return period / 180.0, 10
 
 

@@ -100,6 +100,8 @@ class ServoCommand:
             Uniformly spaced instants, first to last point of one period inclusive. [s]
         angle, speed : array_like
             theta_2c [rad] and w_2c [rad/s] at ``times``.
+        hold : bool
+            Zero-order hold between points (for step signals) instead of linear.
         """
         x, dx, (a, s) = _table("command.times", times, ("command.angle", angle),
                                ("command.speed", speed))
@@ -124,8 +126,9 @@ class ServoCommand:
 
     @classmethod
     def cam_from_time_table(cls, times, angle, speed, constant_speed: float) -> "ServoCommand":
-        """Cam table from a time table designed for a constant-speed motor at
-        ``constant_speed`` w_1 [rad/s]: theta_1 = w_1 t, f' = w_2c / w_1."""
+        """Cam table from a time table (``times`` [s], ``angle`` [rad], ``speed`` [rad/s])
+        designed for a constant-speed motor at ``constant_speed`` w_1 [rad/s]:
+        theta_1 = w_1 t, f' = w_2c / w_1."""
         w1 = positive("command.constant_speed", constant_speed, "rad/s")
         x, dx, (a, s) = _table("command.times", times, ("command.angle", angle),
                                ("command.speed", speed))
@@ -172,6 +175,7 @@ class LoadProfile:
 
     @classmethod
     def none(cls) -> "LoadProfile":
+        """No external load."""
         return cls(math.pi, np.zeros(3))
 
     @classmethod
@@ -186,8 +190,9 @@ class LoadProfile:
 
     @classmethod
     def slider_force(cls, crank_angle, force, dx_dtheta) -> "LoadProfile":
-        """From a force F on the slider, positive along +x [N], and the linkage's
-        velocity ratio dx/dtheta_3 [m/rad] at the same crank angles: tau = F dx/dtheta_3."""
+        """From a ``force`` F on the slider, positive along +x [N], and the linkage's
+        velocity ratio ``dx_dtheta`` [m/rad] at the same ``crank_angle`` [rad] (0 ... 2 pi):
+        tau = F dx/dtheta_3."""
         f = np.asarray(force, dtype=float)
         return cls.crank_torque(crank_angle, f * np.asarray(dx_dtheta, dtype=float))
 
@@ -196,6 +201,7 @@ class LoadProfile:
         return bool(np.any(self.torque != 0.0))
 
     def meta(self) -> np.ndarray:
+        """Engine meta row (present, 0, spacing, 0, 0, n, 1/spacing, 1/period)."""
         return _meta(float(self.present), 0.0, self.spacing, 0.0, 0.0, self.torque.size)
 
     def evaluate(self, theta3):
@@ -209,7 +215,8 @@ def _meta(kind, origin, spacing, hold, increment, n):
 
 
 def periodic_lookup(x, meta, values, increment):
-    """Periodic uniform-table look-up (numpy twin of the engine's compiled look-up).
+    """Periodic uniform-table look-up (numpy twin of the engine's compiled look-up) of
+    ``values`` at abscissae ``x`` with a table ``meta`` row (:meth:`ServoCommand.meta`).
 
     ``value(x + P) = value(x) + increment`` with P = spacing (n - 1); linear interpolation,
     or the previous point when the meta row's hold flag is set.
@@ -244,8 +251,9 @@ def finite_pulse(amplitude: float, start: float = 0.100, width: float = 0.100,
 
 
 def square_wave(amplitude: float, period: float = 0.300, spacing: float = 1e-3) -> ServoCommand:
-    """Square wave of section 4.4.2 / 7.2.1: +B for the first half period, -B for the second
-    (a step at t = 0 and one of twice the size, opposite sense, at half period). [rad], [s]"""
+    """Square wave of section 4.4.2 / 7.2.1: +B (``amplitude`` [rad]) for the first half
+    ``period`` [s], -B for the second (a step at t = 0 and one of twice the size, opposite
+    sense, at half period); a held table of step ``spacing`` [s]."""
     finite("square.amplitude", amplitude)
     return _steps([(0.0, amplitude), (period / 2, -amplitude)], period, spacing)
 
@@ -268,7 +276,8 @@ def _steps(changes, period, spacing) -> ServoCommand:
 
 
 def sinusoid(amplitude: float, period: float, points: int = 181) -> ServoCommand:
-    """theta_2c = B sin(2 pi t / period) as a time table of ``points`` points. [rad], [s]"""
+    """theta_2c = B sin(2 pi t / period) (B = ``amplitude`` [rad], ``period`` [s]) as a
+    time table of ``points`` points."""
     finite("sinusoid.amplitude", amplitude)
     positive("sinusoid.period", period, "s")
     t = np.linspace(0.0, period, points)

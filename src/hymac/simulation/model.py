@@ -163,9 +163,18 @@ class PlantParameters:
     @classmethod
     def from_coupling(cls, coupling, constant_motor: DCMotor, servo_motor: DCMotor,
                       **kwargs) -> "PlantParameters":
-        """Build from a :class:`hymac.drivetrain.arrangement.Coupling` (or any object with
-        ``k_constant, k_servo, inertia_constant, inertia_servo, constant_present,
-        servo_present``); remaining keywords are passed to the constructor."""
+        """Build from a coupling of :mod:`hymac.drivetrain.arrangement`.
+
+        Parameters
+        ----------
+        coupling : Coupling
+            Or any object with ``k_constant, k_servo, inertia_constant, inertia_servo,
+            constant_present, servo_present``.
+        constant_motor, servo_motor : DCMotor
+            Armature data.
+        **kwargs
+            Remaining :class:`PlantParameters` fields.
+        """
         return cls(k_constant=float(coupling.k_constant), k_servo=float(coupling.k_servo),
                    inertia_constant=float(coupling.inertia_constant),
                    inertia_servo=float(coupling.inertia_servo),
@@ -196,7 +205,10 @@ class PlantParameters:
 
 
 def friction(speed, viscous, coulomb, smoothing):
-    """Friction torque opposing ``speed``: b w + c tanh(w / w_s). [N m]"""
+    """Friction torque opposing ``speed`` [rad/s]: b w + c tanh(w / w_s). [N m]
+
+    ``viscous`` b [N m s/rad], ``coulomb`` c [N m], ``smoothing`` w_s [rad/s].
+    """
     return viscous * speed + coulomb * np.tanh(speed / smoothing)
 
 
@@ -275,20 +287,25 @@ def rhs(y, p, J, dJ, theta2c, omega2c, load_torque):
 
 
 def kinetic_energy(y, p, J):
-    """T = 1/2 J_1 w_1^2 + 1/2 J_2 w_2^2 + 1/2 J_eff w_3^2 (eq. 4.2, A.3.7); placeholder
-    inertias of absent motors carry no energy because their speed is zero. [J]"""
+    """T = 1/2 J_1 w_1^2 + 1/2 J_2 w_2^2 + 1/2 J_eff w_3^2 (eq. 4.2, A.3.7) of states ``y``
+    with plant rows ``p`` and effective crank inertia ``J`` [kg m^2]; placeholder inertias
+    of absent motors carry no energy because their speed is zero. [J]"""
     w1, w2 = y[..., 1], y[..., 4]
     w3 = p[..., K1] * w1 + p[..., K2] * w2
     return 0.5 * (p[..., J1] * w1 * w1 + p[..., J2] * w2 * w2 + J * w3 * w3)
 
 
 def magnetic_energy(y, p):
-    """1/2 L_1 I_1^2 + 1/2 L_2 I_2^2, energy stored in the armature inductances. [J]"""
+    """1/2 L_1 I_1^2 + 1/2 L_2 I_2^2 of states ``y`` with plant rows ``p``: the energy
+    stored in the armature inductances. [J]"""
     return 0.5 * (p[..., L1] * y[..., 2] ** 2 + p[..., L2] * y[..., 5] ** 2)
 
 
 def energy_residual(y, p, J, y_start, J_start):
     """Power-balance residual between two states of one trajectory. [J]
+
+    ``y``, ``J``: states and J_eff at the end; ``y_start``, ``J_start``: at the start;
+    ``p``: plant rows.
 
     ``E_el - E_cu - E_fr - W_load - (Delta T + Delta W_mag)`` accumulated since
     ``y_start``; zero (to integration error) when Ke = Kt on both motors.  With Ke != Kt the

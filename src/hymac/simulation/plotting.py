@@ -53,7 +53,8 @@ def _style(r):
 
 
 def motor_response(r, path) -> Path:
-    """theta_1 and w_1 against time (thesis figs. 4.9, 4.12, 4.15)."""
+    """theta_1 and w_1 of results ``r`` against time (thesis figs. 4.9, 4.12, 4.15), saved
+    to ``path``."""
     s, t = r.series, r.time * 1e3
     fig, ax = _stack(2, f"{r.name}: constant-speed motor response")
     ax[0].plot(t, s["theta1"])
@@ -65,7 +66,8 @@ def motor_response(r, path) -> Path:
 
 
 def servo_response(r, path) -> Path:
-    """theta_2, w_2 with their commands (thesis figs. 4.10, 4.13, 4.16)."""
+    """theta_2, w_2 of results ``r`` with their commands (thesis figs. 4.10, 4.13, 4.16),
+    saved to ``path``."""
     s, t = r.series, r.time * 1e3
     fig, ax = _stack(3, f"{r.name}: servo-motor response")
     ax[0].plot(t, s["theta2_command"], "-", label="Command", drawstyle=_style(r))
@@ -82,7 +84,8 @@ def servo_response(r, path) -> Path:
 
 
 def crank_response(r, path) -> Path:
-    """theta_3, w_3 and the slider against the design (figs. 4.11, 4.14, 4.17, 7.2-7.4)."""
+    """theta_3, w_3 and the slider of results ``r`` against the design (figs. 4.11, 4.14,
+    4.17, 7.2-7.4), saved to ``path``."""
     s, t = r.series, r.time * 1e3
     has = "theta3_design" in s
     fig, ax = _stack(4 if has else 3, f"{r.name}: crankshaft and slider")
@@ -107,7 +110,8 @@ def crank_response(r, path) -> Path:
 
 
 def torques(r, path) -> Path:
-    """T1, T2 generated and T3 delivered to the crank (figs. 6.2, 6.4, 6.6)."""
+    """T1, T2 generated and T3 delivered to the crank, of results ``r`` (figs. 6.2, 6.4,
+    6.6), saved to ``path``."""
     s, t = r.series, r.time * 1e3
     fig, ax = _stack(3, f"{r.name}: torques")
     for a, k, lab in zip(ax, ("torque1", "torque2", "torque3"),
@@ -121,7 +125,8 @@ def torques(r, path) -> Path:
 
 
 def powers(r, path) -> Path:
-    """P1, P2 supplied and P3 transmitted to the crank (figs. 6.3, 6.5, 6.7)."""
+    """P1, P2 supplied and P3 transmitted to the crank, of results ``r`` (figs. 6.3, 6.5,
+    6.7), saved to ``path``."""
     s, t = r.series, r.time * 1e3
     fig, ax = _stack(3, f"{r.name}: powers")
     for a, k, lab in zip(ax, ("power1", "power2", "power3"),
@@ -134,7 +139,8 @@ def powers(r, path) -> Path:
 
 
 def servo_tests(tests, path, title="servo-motor responses") -> Path:
-    """One panel per test: command and response (figs. 4.6, 4.7, 7.1)."""
+    """One panel per servo test of ``tests`` (:class:`~hymac.simulation.studies.ServoTest`):
+    command and response (figs. 4.6, 4.7, 7.1), saved to ``path`` under ``title``."""
     fig, ax = _stack(len(tests), title)
     for a, st in zip(ax, tests):
         r = st.results
@@ -150,7 +156,8 @@ def servo_tests(tests, path, title="servo-motor responses") -> Path:
 
 
 def motor_characteristics(curves, path, title="dc motor characteristics") -> Path:
-    """Speed-torque lines with simulated points (fig. 4.4).
+    """Speed-torque lines with simulated points (fig. 4.4), saved to ``path`` under
+    ``title``.
 
     ``curves``: list of (label, speeds [rad/s], line torques [N m], sim speeds, sim torques).
     """

@@ -109,7 +109,8 @@ def reference_solution(kernel, kernel_params, plant, command: ServoCommand, load
 
 
 def fixed_step_error(states, reference_states, states_index=ERROR_STATES) -> dict[str, float]:
-    """Largest absolute difference per state between two trajectories on the same instants.
+    """Largest absolute difference per state between two trajectories on the same instants
+    (``states`` and ``reference_states``, shape (n, N_STATE); ``states_index`` the columns).
 
     Returns ``{state name: max |difference|}`` in the state's unit ([rad], [rad/s], [A]).
     """

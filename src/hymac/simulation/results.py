@@ -24,7 +24,8 @@ import numpy as np
 
 from hymac.simulation import model as m
 
-__all__ = ["SimulationResults", "cycle_figures", "steady_cycle", "steady_master_cycle", "write_outputs"]
+__all__ = ["SimulationResults", "cycle_figures", "steady_cycle", "steady_master_cycle", "write_outputs",
+           "batch_figures"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -120,7 +121,8 @@ def _mean(t, y) -> float:
 
 
 def cycle_figures(t, torque, speed) -> dict:
-    """Torque, speed, power and energy figures of a motor over one cycle.
+    """Torque, speed, power and energy figures of a motor over one cycle, from samples
+    ``t`` [s], ``torque`` [N m] and ``speed`` [rad/s].
 
     ``energy_J.motoring`` is the integral of max(P, 0), ``regenerating`` of min(P, 0)
     (<= 0), by the trapezoidal rule on the outer-step samples.
@@ -169,9 +171,10 @@ def steady_cycle(time, period, histories, tolerance) -> int | None:
 
 
 def steady_master_cycle(theta1, master_period, histories, tolerance, points=360) -> int | None:
-    """:func:`steady_cycle` for an electronic cam: cycles are master cycles of theta_1
-    (``master_period`` [rad]) and the histories are compared on a theta_1 grid
-    (linear interpolation); None if theta_1 does not increase monotonically."""
+    """:func:`steady_cycle` for an electronic cam: cycles are master cycles of ``theta1``
+    [rad] (``master_period`` [rad]) and the ``histories`` are compared on a grid of
+    ``points`` per cycle (linear interpolation) to ``tolerance``; None if theta_1 does not
+    increase monotonically."""
     theta1 = np.asarray(theta1, dtype=float)
     if np.any(np.diff(theta1) <= 0):
         return None
@@ -205,8 +208,9 @@ def _jsonable(obj):
 
 
 def write_outputs(results, directory) -> dict[str, Path]:
-    """Write one ``<name>.csv`` per run (every series, SI units in the header) and a
-    ``summary.json`` keyed by run name. Returns the written paths by name."""
+    """Write one ``<name>.csv`` per run of ``results`` (every series, SI units in the
+    header) and a ``summary.json`` keyed by run name into ``directory``. Returns the written
+    paths by name."""
     out = Path(directory)
     out.mkdir(parents=True, exist_ok=True)
     written = {}
@@ -258,3 +262,56 @@ def derived_series(time, states, plant_vector, J, dJ, theta2c, omega2c, load_tor
         "power1": t1 * y[:, 1], "power2": t2 * y[:, 4], "power3": t3 * w3,
         "load_torque": load_torque,
     }
+
+
+def batch_figures(output, plants, command, period: float) -> dict:
+    """Last-cycle figures of every run of a batch (:func:`hymac.simulation.api.simulate_batch`).
+
+    Parameters
+    ----------
+    output : EngineOutput
+        States of n runs spanning whole cycles.
+    plants : ndarray, shape (n, N_PLANT)
+        The plant rows of the runs.
+    command : ServoCommand or sequence of ServoCommand
+        The shared command or one per run.
+    period : float
+        [s]
+
+    Returns
+    -------
+    dict of ndarray, shape (n,)
+        ``servo_torque_rms``, ``servo_torque_max`` (largest |T2|) [N m], ``servo_speed_max``
+        (largest |w2|) [rad/s], ``servo_power_max`` [W], ``following_error_max`` [rad],
+        ``constant_speed_min``, ``constant_speed_max`` [rad/s], ``diverged`` (bool); NaN for
+        diverged runs.
+    """
+    P = np.atleast_2d(np.asarray(plants, dtype=float))
+    y = output.states
+    t = output.time
+    cycles = int(round((t[-1] - t[0]) / period))
+    n_per = (t.size - 1) // cycles
+    sl = slice((cycles - 1) * n_per, cycles * n_per + 1)
+    ts, ys = t[sl], y[:, sl]
+    cmds = list(command) if isinstance(command, (list, tuple)) else [command] * P.shape[0]
+    fe = np.empty((P.shape[0], ts.size))
+    for i, c in enumerate(cmds):
+        thc, _ = c.evaluate(ts, ys[i, :, 0], ys[i, :, 1])
+        fe[i] = thc - ys[i, :, 3]
+    torque = P[:, m.KT2, None] * ys[:, :, 5]
+    power = torque * ys[:, :, 4]
+    span = ts[-1] - ts[0]
+    out = {
+        "servo_torque_rms": np.sqrt(np.trapezoid(torque * torque, ts, axis=1) / span),
+        "servo_torque_max": np.max(np.abs(torque), axis=1),
+        "servo_speed_max": np.max(np.abs(ys[:, :, 4]), axis=1),
+        "servo_power_max": np.max(power, axis=1),
+        "following_error_max": np.max(np.abs(fe), axis=1),
+        "constant_speed_min": np.min(ys[:, :, 1], axis=1),
+        "constant_speed_max": np.max(ys[:, :, 1], axis=1),
+    }
+    bad = output.status != 0
+    for v in out.values():
+        v[bad] = np.nan
+    out["diverged"] = bad
+    return out

@@ -35,7 +35,8 @@ TABLE_POINTS = 180
 
 @numba.njit(cache=True)
 def uncoupled_kernel(theta, params):
-    """No linkage at all: J_eff = J_eff' = 0 (the motors alone, 4.4)."""
+    """No linkage at all: J_eff = J_eff' = 0 at any ``theta`` (``params`` unused; the
+    motors alone, 4.4)."""
     return 0.0, 0.0
 
 
@@ -45,9 +46,11 @@ class Uncoupled:
     stroke = 1.0
 
     def kernel(self):
+        """(:func:`uncoupled_kernel`, unused parameters)."""
         return uncoupled_kernel, np.zeros(1)
 
     def position(self, theta):
+        """The crank angle ``theta`` itself. [rad]"""
         return np.asarray(theta, dtype=float)
 
 
@@ -78,7 +81,8 @@ class MotionSetup:
     notes: tuple = ()
 
     def initial_state(self, start: str = "rest") -> np.ndarray:
-        """``"rest"`` (the thesis: everything zero) or ``"running"``: the constant-speed motor
+        """Initial state for ``start`` = ``"rest"`` (the thesis: everything zero) or
+        ``"running"``: the constant-speed motor
         at the design speed w_1 with its no-load current, the servo at its command."""
         from hymac.simulation.model import N_STATE
         y = np.zeros(N_STATE)
@@ -261,8 +265,9 @@ def servo_test(servo: DCMotor, signal: str = "pulse", *, derivative_gain: float 
 
 def motor_characteristic(motor: DCMotor, voltage: float, load_coefficients, inertia=None,
                          duration: float = 1.0):
-    """Simulated steady (speed, torque) of a motor at ``voltage`` [V] driving viscous loads
-    b [N m s/rad] (one run each, to ``duration`` [s]), thesis fig. 4.4.
+    """Simulated steady (speed, torque) of a ``motor`` at ``voltage`` [V] driving viscous
+    loads b = ``load_coefficients`` [N m s/rad] (one run each, to ``duration`` [s], shaft
+    ``inertia`` [kg m^2], None = the motor's), thesis fig. 4.4.
 
     Returns
     -------
@@ -285,9 +290,9 @@ def motor_characteristic(motor: DCMotor, voltage: float, load_coefficients, iner
 
 def hybrid_variants(rig, motion: str = "rr", *, cam: bool = False,
                     flywheel_inertia: float = 0.05) -> list[MotionSetup]:
-    """The 9.2 / 9.3 variants of one motion: hybrid with J_a, 2 J_a, 3 J_a, hybrid with a
-    flywheel of ``flywheel_inertia`` [kg m^2] on the constant-speed motor, programmable,
-    and reversed."""
+    """The 9.2 / 9.3 variants of one ``motion`` of ``rig``: hybrid with J_a, 2 J_a, 3 J_a,
+    hybrid with a flywheel of ``flywheel_inertia`` [kg m^2] on the constant-speed motor,
+    programmable, and reversed (``cam``: electronic-cam commands)."""
     out = [motion_setup(rig, motion, "hybrid", cam=cam, annulus_factor=f,
                         name=f"{motion}-hybrid-Ja{f:g}") for f in (1.0, 2.0, 3.0)]
     out.append(motion_setup(rig, motion, "hybrid", cam=cam, flywheel_inertia=flywheel_inertia,

@@ -63,7 +63,12 @@ class SymbolicModel:
     specifieds: tuple = ()
 
     def accelerations(self, q1, q2, u1, u2, torque1, torque2, crank_torque, params):
-        """Solve M q'' = F numerically at one state: (th1'', th2''). [rad/s^2]"""
+        """Solve M q'' = F numerically at one state: (th1'', th2''). [rad/s^2]
+
+        ``q1, q2`` [rad], ``u1, u2`` [rad/s]: state; ``torque1, torque2`` [N m]: on the motor
+        shafts; ``crank_torque`` [N m]: on the crank; ``params``: values of
+        :data:`PARAMETERS`.
+        """
         args = (q1, q2, u1, u2, torque1, torque2, crank_torque, *params)
         M = np.asarray(self.mass_matrix_function(*args), dtype=float)
         F = np.asarray(self.forcing_function(*args), dtype=float).reshape(2)
