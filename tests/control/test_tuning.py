@@ -150,3 +150,31 @@ def test_rig_prediction_and_behaviour():
     assert robust.peak_error[-1] < 0.2 * robust.peak_error[0]
     s = st.summary()
     assert len(s["peak_error_counts"]) == 40 and s["paused_at_cycle"] == paused.paused_at_cycle
+
+
+def test_linearised_loop_matches_the_sampled_loop():
+    """The frequency-domain check rests on P; measured on the sampled rig loop (multisine on
+    the command) it agrees with the linearised model where the response is above the
+    encoder's count."""
+    from hymac.config import load_rig
+    from hymac.control.api import tuning_study
+    st = tuning_study(load_rig(), "rr", gains=(1.0,), cycles=2, robust=False, unpaused=False)
+    idf = st.identified
+    keep = idf["harmonics"] <= 14
+    m, p = idf["measured"][keep], idf["predicted"][keep]
+    assert np.abs(m) == pytest.approx(np.abs(p), rel=0.15)
+    dphi = np.degrees(np.angle(m / p))
+    assert np.all(np.abs(dphi) < 10.0)
+    assert "loop_response_check" in st.summary()
+
+
+def test_identification_on_a_known_loop():
+    from hymac.control.linearised import identify_response
+    w = bins()
+    P = 0.8 * np.exp(-1j * w * 2) / (1 + 1j * w / 0.2)
+    run = circulant_plant(P)
+    h = np.array([1, 4, 9, 30])
+    got = identify_response(run, nominal(), h, amplitude=200.0, repeats=1)
+    assert got == pytest.approx(P[h], rel=0.02, abs=2e-3)
+    with pytest.raises(InputError, match="harmonics"):
+        identify_response(run, nominal(), [0, 3])

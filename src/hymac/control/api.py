@@ -18,7 +18,7 @@ from hymac.analysis.analyse import analyse_motion
 from hymac.config import Rig
 from hymac.control.coordination import Coordination, coordinate, master_revolutions_per_cycle
 from hymac.control.quantisation import counting_velocity_resolution
-from hymac.control.linearised import effective_servo_inertia, harmonic_response
+from hymac.control.linearised import effective_servo_inertia, harmonic_response, identify_response
 from hymac.control.sampled_loop import ControllerHardware, CycleRecord, SampledLoop, command_counts
 from hymac.control.sampling import SamplingRequirement, sampling_requirement
 from hymac.control.tuning import LearningLaw, TuningResult, design_robust_law, learning_factor, tune
@@ -395,6 +395,9 @@ class TuningStudy:
         Samples per cycle.
     sampling : SamplingRequirement or None
     coordination : Coordination or None
+    identified : dict or None
+        P measured on the sampled loop at some harmonics (``harmonics``, ``measured``,
+        ``predicted``; :func:`~hymac.control.linearised.identify_response`).
     """
 
     motion: str
@@ -404,6 +407,7 @@ class TuningStudy:
     samples: int
     sampling: SamplingRequirement | None = None
     coordination: Coordination | None = None
+    identified: dict | None = None
 
     def summary(self) -> dict:
         """The content of ``summary.json`` for this motion (``peak_error_counts`` and
@@ -417,6 +421,13 @@ class TuningStudy:
             extra["sampling"] = self.sampling.summary()
         if self.coordination is not None:
             extra["coordination"] = self.coordination.summary()
+        if self.identified is not None:
+            m_, p_ = self.identified["measured"], self.identified["predicted"]
+            extra["loop_response_check"] = {
+                "harmonics": self.identified["harmonics"].tolist(),
+                "measured_magnitude": np.abs(m_).tolist(), "predicted_magnitude": np.abs(p_).tolist(),
+                "measured_phase_deg": np.degrees(np.angle(m_)).tolist(),
+                "predicted_phase_deg": np.degrees(np.angle(p_)).tolist()}
         return {"motion": self.motion, "laws": out,
                 "peak_error_counts": first.peak_error.tolist(),
                 "paused_at_cycle": first.paused_at_cycle, **extra}
@@ -425,7 +436,7 @@ class TuningStudy:
 def tuning_study(rig: Rig, motion: str, *, gains=(1.0, 0.5, 0.25), cycles: int = 30,
                  robust: bool = True, pause: bool = True, patience: int = 3,
                  hardware: ControllerHardware | None = None, settle: float = 1.0,
-                 warmup: int = 2, unpaused: bool = True) -> TuningStudy:
+                 warmup: int = 2, unpaused: bool = True, identify: bool = True) -> TuningStudy:
     """Command motion tuning on the sampled loop (5.5): the thesis' law eq. (5.1) with each
     gain (binary shift, automatic pause), and the robust law designed from the linearised
     loop (run without pause, to show it does not need one).
@@ -449,6 +460,9 @@ def tuning_study(rig: Rig, motion: str, *, gains=(1.0, 0.5, 0.25), cycles: int =
         steady untuned cycle).
     unpaused : bool
         Also run the first gain without the pause (shows the late divergence).
+    identify : bool
+        Measure the loop response on the sampled loop at some harmonics to check the
+        linearised prediction (:func:`~hymac.control.linearised.identify_response`).
     """
     cmd = designed_command(rig, motion)
     hw, _ = _hardware(rig, cmd, hardware)
@@ -476,6 +490,19 @@ def tuning_study(rig: Rig, motion: str, *, gains=(1.0, 0.5, 0.25), cycles: int =
         r = design_robust_law(P, N, gain=0.5)
         laws[f"robust G=0.5 lead={r.lead} Q={r.q_cutoff:.0f}"] = (r, False)
     results, factors = {}, {}
+    identified = None
+    if identify:
+        loop, table, speed = _sampled(rig, motion, hw, g.Kg2, g.Kv2, cmd, coord, settle)
+        sp = speed if hw.feedforward else None
+        loop.run_cycle()
+
+        def run0(c, loop=loop, sp=sp):
+            loop.set_command(c, sp)
+            return loop.run_cycle().response
+
+        harm = np.array([1, 2, 3, 5, 7, 10, 14, 20])
+        identified = {"harmonics": harm, "measured": identify_response(run0, table, harm),
+                      "predicted": P[harm]}
     for name, (law, ps) in laws.items():
         loop, table, speed = _sampled(rig, motion, hw, g.Kg2, g.Kv2, cmd, coord, settle)
         sp = speed if hw.feedforward else None
@@ -489,7 +516,7 @@ def tuning_study(rig: Rig, motion: str, *, gains=(1.0, 0.5, 0.25), cycles: int =
         results[name] = tune(run, table, law, cycles, pause=ps, patience=patience)
         factors[name] = learning_factor(P, law, N)
     samp = sampling_requirement(hw.servo_encoder.to_counts(cmd.angle[:-1]), cmd.period)
-    return TuningStudy(motion, results, factors, P, N, samp, coord)
+    return TuningStudy(motion, results, factors, P, N, samp, coord, identified)
 
 
 @dataclass(frozen=True, eq=False)

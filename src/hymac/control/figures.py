@@ -205,13 +205,22 @@ def learning_factors(study):
         a.set_title(f"{_t(study.motion)}: learning converges where < 1")
         a.legend(fontsize=7)
         P = study.response
-        b.plot(n[1:], np.abs(P[1:]), "k-", label="|P|")
+        b.plot(n[1:], np.abs(P[1:]), "k-", label="|P| linearised")
+        idf = getattr(study, "identified", None)
+        if idf is not None:
+            b.plot(idf["harmonics"], np.abs(idf["measured"]), "ko", mfc="none",
+                   label="|P| measured on the sampled loop")
+        b.legend(loc="lower left")
         b.set_xscale("log")
         b.set_yscale("log")
         b.set_xlabel("harmonic of the cycle")
         b.set_ylabel("|P| [-]")
         c = b.twinx()
         c.plot(n[1:], np.degrees(np.unwrap(np.angle(P[1:]))), "r--", label="phase")
+        if idf is not None:
+            ph = np.degrees(np.angle(idf["measured"]))
+            ref = np.interp(idf["harmonics"], n[1:], np.degrees(np.unwrap(np.angle(P[1:]))))
+            c.plot(idf["harmonics"], ph + 360 * np.round((ref - ph) / 360), "rs", mfc="none")
         c.set_ylabel("phase of P [deg]", color="r")
         c.grid(False)
         b.set_title("linearised loop, command point -> response")

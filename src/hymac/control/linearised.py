@@ -28,7 +28,8 @@ from hymac._validate import non_negative, positive
 from hymac.errors import InputError
 from hymac.simulation import model as m
 
-__all__ = ["effective_servo_inertia", "servo_loop_response", "harmonic_response"]
+__all__ = ["effective_servo_inertia", "servo_loop_response", "harmonic_response",
+           "identify_response"]
 
 
 def effective_servo_inertia(plant_vector, mean_linkage_inertia: float) -> float:
@@ -118,3 +119,51 @@ def harmonic_response(samples: int, sample_time: float, **loop) -> np.ndarray:
     with np.errstate(divide="ignore", invalid="ignore"):
         zoh = np.where(n == 0, 1.0, (1.0 - np.exp(-x)) / np.where(n == 0, 1.0, x))
     return H * zoh
+
+
+def identify_response(run_cycle, command, harmonics, amplitude: float = 40.0,
+                      repeats: int = 3, seed: int = 0) -> np.ndarray:
+    """Measure P at some harmonics on a running loop (the check of the linearised model).
+
+    A multisine of the given harmonics (random phases) is added to the command; each repeat
+    runs ``[nominal, nominal, perturbed, perturbed]`` cycles and keeps the second of each pair
+    (the first lets the change settle); P is the DFT of the mean response change over the DFT
+    of the (whole-count) perturbation.
+
+    Parameters
+    ----------
+    run_cycle : callable
+        ``run_cycle(command) -> response`` as for :func:`hymac.control.tuning.tune`. [counts]
+    command : array_like
+        Nominal command. [counts]
+    harmonics : array_like of int
+        Harmonics of the cycle excited (between 1 and samples // 2 - 1).
+    amplitude : float
+        Amplitude of each sine; keep the response well above one count. [counts]
+    repeats : int
+        Pairs averaged.
+    seed : int
+        Seed of the random phases.
+
+    Returns
+    -------
+    ndarray of complex, shape (len(harmonics),)
+    """
+    c = np.asarray(command, dtype=float)
+    n = c.size
+    h = np.asarray(harmonics, dtype=int)
+    if h.ndim != 1 or h.size == 0 or np.any(h < 1) or np.any(h >= n // 2):
+        raise InputError("harmonics", h.tolist(), f"must be whole numbers in [1, {n // 2 - 1}]")
+    a = positive("amplitude", amplitude, "counts")
+    if isinstance(repeats, bool) or not isinstance(repeats, int) or repeats < 1:
+        raise InputError("repeats", repeats, "must be a whole number >= 1")
+    rng = np.random.default_rng(seed)
+    i = np.arange(n)
+    delta = np.rint(sum(a * np.cos(2 * np.pi * k * i / n + rng.uniform(0, 2 * np.pi)) for k in h))
+    base, pert = [], []
+    for _ in range(repeats):
+        for target, cmd in ((base, c), (pert, c + delta)):
+            run_cycle(cmd)
+            target.append(np.asarray(run_cycle(cmd), dtype=float))
+    change = np.mean(pert, axis=0) - np.mean(base, axis=0)
+    return np.fft.rfft(change)[h] / np.fft.rfft(delta)[h]
