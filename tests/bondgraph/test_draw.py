@@ -61,7 +61,7 @@ def test_power_graph_has_no_strokes_and_signal_bonds_are_full_arrows():
     # theta2/omega2/theta_c/omega_c -> PD, PD -> Kgv, omega2 -> emf-mismatch source
     assert len(heads) == 10
     texts = {t.get_text() for t in fig.axes[0].texts}
-    assert {"0", "1", "MTF:$dx/d\\theta_3$", "$T_3$"} <= texts
+    assert {"0", "1", "MTF:$dx/d\\theta_3$", "$T_3$", "MSe:$K_{gv}$", "Se:$K_{g1}$"} <= texts
     plt.close(fig)
 
 

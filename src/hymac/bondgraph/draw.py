@@ -204,10 +204,15 @@ def draw(graph: BondGraph, causality: CausalityResult | None = None, *, ax=None,
         flagged = set(causality.derivative) | {n for k in causality.conflicts
                                                if k.kind == "junction_conflict" for n in k.elements}
     texts = {}
+    signal_names = {s.name for s in graph.signals}
     for el in graph.elements:
         x, y = pos[el.name]
         junction = el.kind in ("0", "1")
-        texts[el.name] = ax.text(x, y, el.display if not junction else el.kind, ha="center", va="center",
+        text = el.display
+        if el.kind in ("Se", "Sf") and any(signal_names & {v.name for v in ex.free_symbols}
+                                           for ex in el.expressions().values()):
+            text = "M" + text  # a modulated source (MSe, MSf): driven by an activated bond
+        texts[el.name] = ax.text(x, y, text, ha="center", va="center",
                                  fontsize=13 if junction else 10.5, fontweight="bold" if junction else "normal",
                                  color=_FLAG if el.name in flagged else "black", zorder=3)
     if causality is not None and causality.conflicts:
@@ -324,7 +329,8 @@ def draw_word_graph(graph: BondGraph, *, ax=None, title: str | None = None):
                         bbox=dict(boxstyle="round,pad=0.35", fc="white", ec="black", lw=1.0))
              for c in wg.components}
     boxes = _boxes(fig, ax, texts, pad=0.22)
-    for a_, h_ in wg.power_bonds:
+    labels = wg.power_labels or ((None, None),) * len(wg.power_bonds)
+    for (a_, h_), (e_lab, f_lab) in zip(wg.power_bonds, labels):
         a = _clip(pos[a_], boxes[a_], pos[h_])
         h = _clip(pos[h_], boxes[h_], pos[a_])
         ax.plot([a[0], h[0]], [a[1], h[1]], color="black", lw=1.3)
@@ -333,6 +339,10 @@ def draw_word_graph(graph: BondGraph, *, ax=None, title: str | None = None):
         nx, ny = -uy, ux
         if ny < 0 or (abs(ny) < 1e-9 and nx < 0):
             nx, ny = -nx, -ny
+        mx, my = (a[0] + h[0]) / 2, (a[1] + h[1]) / 2
+        for lab, sgn in ((e_lab, 1.0), (f_lab, -1.0)):
+            if lab:
+                _side_text(ax, mx, my, sgn * nx, sgn * ny, lab)
         ax.plot([h[0], h[0] - 0.25 * ux + 0.14 * nx], [h[1], h[1] - 0.25 * uy + 0.14 * ny], color="black", lw=1.3, zorder=4)
     for a_, h_ in wg.signal_bonds:
         a = _clip(pos[a_], boxes[a_], pos[h_])

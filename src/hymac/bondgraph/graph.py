@@ -98,6 +98,8 @@ class WordBondGraph:
     components: tuple[str, ...]
     power_bonds: tuple[tuple[str, str], ...]
     signal_bonds: tuple[tuple[str, str], ...]
+    power_labels: tuple[tuple[str | None, str | None], ...] = ()
+    """(effort label, flow label) of the first bond behind each power bond."""
 
 
 @dataclass(frozen=True)
@@ -214,10 +216,12 @@ class BondGraph:
             if comp(el) not in order:
                 order.append(comp(el))
         pb: list[tuple[str, str]] = []
+        labels: list[tuple[str | None, str | None]] = []
         for b in self.bonds:
             a, h = comp(self.element(b.tail)), comp(self.element(b.head))
             if a != h and (a, h) not in pb and (h, a) not in pb:
                 pb.append((a, h))
+                labels.append((b.effort_label, b.flow_label))
         sb: list[tuple[str, str]] = []
         for s in self.signals:
             if s.kind == "expression" and not s.group:
@@ -228,7 +232,7 @@ class BondGraph:
             for dst in self._final_users(s.name, comp):
                 if src != dst and (src, dst) not in sb:
                     sb.append((src, dst))
-        return WordBondGraph(tuple(order), tuple(pb), tuple(sb))
+        return WordBondGraph(tuple(order), tuple(pb), tuple(sb), tuple(labels))
 
     # ------------------------------------------------------------------ helpers
     def _node_component(self, node: str, comp) -> str:
