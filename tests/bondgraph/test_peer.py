@@ -111,3 +111,15 @@ def test_bondgraphtools_gives_the_same_system_and_response():
     ours = simulate(derive(graphs.dc_motor(**P)), 2.0, t_eval=t, rtol=1e-11, atol=1e-13)
     np.testing.assert_allclose(peer.y[0], ours.state("p_La"), rtol=1e-8, atol=1e-10)
     np.testing.assert_allclose(-peer.y[1], ours.state("p_J"), rtol=1e-8, atol=1e-10)
+
+
+def test_linearize_reduces_a_dependent_inertia_and_its_effort_output():
+    p = dict(F=3.0, m1=2.0, n=0.5, m2=8.0, c=0.7)
+    lm = linearize(graphs.rigid_pair(**p), outputs=["p_m1", "e_b5"])
+    m = p["m1"] + p["n"] ** 2 * p["m2"]
+    np.testing.assert_allclose(lm.A, [[-p["n"] ** 2 * p["c"] / m]], rtol=1e-12)
+    np.testing.assert_allclose(lm.B, [[p["m1"] / m]], rtol=1e-12)
+    # effort on the dependent inertia: m2 d/dt(n p1 / m1) = m2 n / m1 (A p1 + B F)
+    k = p["m2"] * p["n"] / p["m1"]
+    np.testing.assert_allclose(lm.C, [[1.0], [k * lm.A[0, 0]]], rtol=1e-12)
+    np.testing.assert_allclose(lm.D, [[0.0], [k * lm.B[0, 0]]], rtol=1e-12)
