@@ -182,7 +182,7 @@ def run_sweep(study: Study, out_dir: str | Path, *, scheduler: str = "local", wo
             from distributed import as_completed
             client, cluster = _client(scheduler, workers)
             try:
-                threads = 1 if scheduler == "local" else None
+                threads = 1        # Dask parallelises over chunks: one numba thread per task
                 futs = {client.submit(run_chunk, study, bounds[k][0], X[bounds[k][0]:bounds[k][1]],
                                       threads, key=f"hymac-{study.fingerprint()}-{k}", pure=False): k
                         for k in todo}
