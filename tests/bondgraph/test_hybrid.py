@@ -128,3 +128,25 @@ def test_servo_test_loop_damping_from_the_linear_graph(kv2, underdamped):
         assert abs(slow[0].imag) > 0 and zeta < 0.5
     else:
         assert 0.9 < zeta_l2_neglected < 1.2 and 0.85 < zeta < 1.2
+
+
+def test_differential_satisfies_eq_8_6_and_8_19_at_random_states():
+    """θ̇3 = (1-ρ) g θ̇1 + ρ θ̇2 (8.6) and T3 = (θ̇1/θ̇3) T1 + (θ̇2/θ̇3) T2 (8.19) on the bonds."""
+    from hymac.bondgraph import numeric
+
+    rig = HybridRig(Cd1=0.01)
+    g = hybrid_graph(rig)
+    model = numeric(derive(g))
+    name = {(b.tail, b.head): b.name for b in g.bonds}
+    rng = np.random.default_rng(3)
+    for _ in range(10):
+        x = rng.normal(size=6) * [0.1, 2.0, 0.001, 0.01, 1.0, 3.0]
+        v = model.bonds(0.1, x)
+        T1, w1 = v[name[("j_w1", "TF1")]]
+        T2, w2 = v[name[("j_w2", "TF2")]]
+        T3, w3 = v[name[("z_diff", "j_w3")]]
+        assert w3 == pytest.approx((1 - rig.rho) * rig.g * w1 + rig.rho * w2, rel=1e-12)
+        assert T3 == pytest.approx(w1 / w3 * T1 + w2 / w3 * T2, rel=1e-9)
+        # and the fixed torque ratios of the differential: T1 = (1-ρ) g T3, T2 = ρ T3
+        assert T1 == pytest.approx((1 - rig.rho) * rig.g * T3, rel=1e-12)
+        assert T2 == pytest.approx(rig.rho * T3, rel=1e-12)
