@@ -9,209 +9,29 @@ objects; :mod:`hymac.control.command` and :mod:`hymac.control.figures` read only
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from hymac.analysis.analyse import analyse_motion
 from hymac.config import Rig
 from hymac.control.coordination import Coordination, coordinate, master_revolutions_per_cycle
-from hymac.control.quantisation import counting_velocity_resolution
+from hymac.control.design import (DesignedCommand, choose_marker_angle, default_hardware,
+                                  designed_command, pulse_table, rig_loop, rig_plant)
 from hymac.control.linearised import effective_servo_inertia, harmonic_response, identify_response
-from hymac.control.sampled_loop import ControllerHardware, CycleRecord, SampledLoop, command_counts
+from hymac.control.quantisation import counting_velocity_resolution
+from hymac.control.sampled_loop import ControllerHardware, CycleRecord, SampledLoop
 from hymac.control.sampling import SamplingRequirement, sampling_requirement
-from hymac.control.tuning import LearningLaw, TuningResult, design_robust_law, learning_factor, tune
-from hymac.drivetrain.arrangement import coupling
+from hymac.control.tuning import LearningLaw, design_robust_law, learning_factor, tune
 from hymac.errors import InputError
 from hymac.simulation.api import simulate
 from hymac.simulation.commands import ServoCommand
-from hymac.simulation.model import PlantParameters
 
-__all__ = ["DesignedCommand", "ControlStudy", "TuningStudy", "StandardInputs", "designed_command",
-           "rig_plant", "pulse_table", "choose_marker_angle", "control_study", "tuning_study", "standard_inputs",
-           "continuous_errors"]
-
-
-@dataclass(frozen=True, eq=False)
-class DesignedCommand:
-    """The servo command of a motion over one cycle from the inverse analysis (3.4).
-
-    Attributes
-    ----------
-    motion : str
-    period : float
-        [s]
-    constant_speed : float
-        w_1 of the design. [rad/s]
-    t : ndarray
-        0 .. period inclusive. [s]
-    angle, speed : ndarray
-        Servo angle and speed at ``t`` (last = first). [rad], [rad/s]
-    crank, crank_speed : ndarray
-        Designed crank angle (unwrapped, 0 .. 2 pi per turn) and speed at ``t``. [rad], [rad/s]
-    """
-
-    motion: str
-    period: float
-    constant_speed: float
-    t: np.ndarray
-    angle: np.ndarray
-    speed: np.ndarray
-    crank: np.ndarray
-    crank_speed: np.ndarray
-
-    def marker_time(self, marker_angle: float) -> float:
-        """First design instant at which the crank passes ``marker_angle`` (mod 2 pi). [s]
-
-        Parameters
-        ----------
-        marker_angle : float
-            Crank angle of the marker pulse. [rad]
-        """
-        a = float(marker_angle) % (2.0 * math.pi)
-        th = self.crank - self.crank[0]
-        if a <= 0.0:
-            return 0.0
-        i = int(np.searchsorted(th, a))
-        if i >= th.size:
-            return 0.0
-        f = (a - th[i - 1]) / (th[i] - th[i - 1])
-        return float(self.t[i - 1] + f * (self.t[i] - self.t[i - 1]))
-
-    def at(self, t):
-        """(angle [rad], speed [rad/s]) at times ``t`` [s] (periodic cubic spline).
-
-        Parameters
-        ----------
-        t : array_like
-            Times (any, wrapped into the period). [s]
-        """
-        tt = np.mod(np.asarray(t, dtype=float), self.period)
-        a = CubicSpline(self.t, self.angle, bc_type="periodic")
-        s = CubicSpline(self.t, self.speed, bc_type="periodic")
-        return a(tt), s(tt)
-
-    @property
-    def master_angle(self) -> np.ndarray:
-        """Constant-speed motor angle w_1 t at ``t``. [rad]"""
-        return self.constant_speed * self.t
-
-
-def _motion(rig: Rig, motion: str):
-    if not isinstance(rig, Rig):
-        raise InputError("rig", rig, "must be a Rig (hymac.config.load_rig)")
-    if motion not in rig.motions:
-        raise InputError("motion", motion, f"must be one of {', '.join(rig.motions)}")
-    return rig.motions[motion]
-
-
-def designed_command(rig: Rig, motion: str, points: int = 1440) -> DesignedCommand:
-    """The hybrid servo command theta_2(t) of ``motion`` on ``points`` samples a cycle.
-
-    Parameters
-    ----------
-    rig : Rig
-        Machine.
-    motion : str
-        Key of ``rig.motions``.
-    points : int
-        Samples a cycle of the inverse analysis.
-    """
-    spec = _motion(rig, motion)
-    ma = analyse_motion(rig, spec, arrangements=["hybrid"], points=points, step_study=False)
-    res = ma.arrangements["hybrid"]
-    period = spec.profile.period
-    t = np.append(ma.t - ma.t[0], period)
-    angle = np.append(res.servo.angle, res.servo.angle[0])
-    speed = np.append(res.servo.speed, res.servo.speed[0])
-    crank = np.append(ma.theta, ma.theta[0] + 2.0 * math.pi * ma.revolutions)
-    crank_speed = np.append(ma.omega, ma.omega[0])
-    return DesignedCommand(motion, period, float(res.constant_speed), t, angle, speed, crank,
-                           crank_speed)
-
-
-def choose_marker_angle(command: DesignedCommand, angle: float = 0.0, window: float = 1.0,
-                        slow: float = 4.0) -> tuple:
-    """Keep the marker at crank angle ``angle`` unless the designed crank lingers there:
-    if it spends more than ``slow`` times as long within +-``window`` deg of the marker as it
-    would at its mean speed (a dwell at the marker makes the cycle start ill-defined: R-R-D
-    dwells at crank angle 0), move the marker to the angle of the fastest crank speed,
-    rounded to a degree.  Returns (angle [rad], warning or None).
-
-    Parameters
-    ----------
-    command : DesignedCommand
-        The motion's design.
-    angle : float
-        Marker angle wanted. [rad]
-    window : float
-        Half width of the neighbourhood examined. [deg]
-    slow : float
-        Lingering factor that moves the marker. [-]
-    """
-    mean = float(np.mean(np.abs(command.crank_speed)))
-    th = command.crank - command.crank[0]
-    dist = np.abs((th - angle + math.pi) % (2.0 * math.pi) - math.pi)
-    dt = command.period / (command.t.size - 1)
-    near = float(np.sum(dist[:-1] <= math.radians(window)) * dt)
-    expected = 2.0 * math.radians(window) / mean
-    if near <= slow * expected:
-        return float(angle), None
-    i = int(np.argmax(command.crank_speed))
-    new = math.radians(round(math.degrees(float(th[i]) % (2.0 * math.pi))))
-    return new, (f"the crank stays {near * 1e3:.0f} ms within {window:g} deg of the marker angle "
-                 f"{math.degrees(angle):.0f} deg (a dwell there makes the cycle start ill-defined); "
-                 f"the marker is moved to {math.degrees(new):.0f} deg, where the crank is fastest")
-
-
-def rig_plant(rig: Rig, motion: str | None = None, arrangement: str = "hybrid",
-              gains=None) -> PlantParameters:
-    """The simulation's plant for ``rig`` with the motion's chapter-4 gains (Kg1 supply,
-    Kg2, Kv2 of ``rig.gains[motion]``, or ``gains`` = (Kg1, Kg2, Kv2)).
-
-    Parameters
-    ----------
-    rig : Rig
-        Machine.
-    motion : str or None
-        Key of ``rig.gains``.
-    arrangement : str
-        One of :data:`hymac.drivetrain.arrangement.ARRANGEMENTS`.
-    gains : tuple or None
-        (Kg1 [V], Kg2 [V/rad], Kv2 [V s/rad]) instead of the motion's.
-    """
-    if gains is None:
-        if motion not in rig.gains:
-            raise InputError("motion", motion, f"has no gains in the rig; one of {', '.join(rig.gains)}")
-        g = rig.gains[motion]
-        gains = (g.Kg1, g.Kg2, g.Kv2)
-    c = coupling(rig.differential, rig.constant_speed_motor.inertia, rig.servo_motor.inertia,
-                 arrangement)
-    return PlantParameters.from_coupling(c, rig.constant_speed_motor, rig.servo_motor,
-                                         supply_voltage=float(gains[0]) if c.constant_present else 0.0,
-                                         proportional_gain=float(gains[1]),
-                                         derivative_gain=float(gains[2]))
-
-
-def pulse_table(command: DesignedCommand, coordination: Coordination, hardware: ControllerHardware):
-    """The look-up table: one point per master pulse from the marker, at the design's pulse
-    instants ``t_marker + j T_pulse`` (j = 0 .. samples - 1), in whole counts, with the
-    command speed at the same instants. ([counts], [rad/s])
-
-    Parameters
-    ----------
-    command : DesignedCommand
-        The motion's design.
-    coordination : Coordination
-        Samples and pulse interval.
-    hardware : ControllerHardware
-        Servo encoder and marker angle.
-    """
-    tj = (command.marker_time(hardware.marker_angle)
-          + np.arange(coordination.samples_per_cycle) * coordination.pulse_interval)
-    a, s = command.at(tj)
-    return command_counts(a, hardware.servo_encoder), s
+__all__ = ["ControlStudy", "TuningStudy", "StandardInputs", "control_study", "tuning_study",
+           "standard_inputs", "continuous_errors", "export_cams",
+           # re-exported from hymac.control.design
+           "DesignedCommand", "designed_command", "rig_plant", "pulse_table",
+           "choose_marker_angle", "default_hardware", "rig_loop"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -268,22 +88,6 @@ class ControlStudy:
                          "peak_armature_V": [c.peak_armature for c in self.cycles]},
                 "continuous": {k: v for k, v in self.continuous.items() if not isinstance(v, np.ndarray)},
                 "warnings": list(self.warnings)}
-
-
-def _hardware(rig, cmd, hardware):
-    if hardware is not None:
-        return hardware, None
-    angle, note = choose_marker_angle(cmd)
-    return ControllerHardware.from_rig(rig, marker_angle=angle), note
-
-
-def _sampled(rig, motion, hardware, Kg2, Kv2, command, coordination, settle):
-    table, speed = pulse_table(command, coordination, hardware)
-    loop = SampledLoop(rig_plant(rig, motion), rig.linkage, hardware, Kg2, Kv2, table,
-                       speed if hardware.feedforward else None, design_period=command.period)
-    loop.start(settle)
-    return loop, table, speed
-
 
 def continuous_errors(rig: Rig, motion: str, command: DesignedCommand, coordination: Coordination,
                       hardware: ControllerHardware, cycles: int = 4) -> dict:
@@ -355,7 +159,7 @@ def control_study(rig: Rig, motion: str, *, hardware: ControllerHardware | None 
     if isinstance(cycles, bool) or not isinstance(cycles, int) or cycles < 1:
         raise InputError("cycles", cycles, "must be a whole number >= 1")
     cmd = designed_command(rig, motion)
-    hw, marker_note = _hardware(rig, cmd, hardware)
+    hw, marker_note = default_hardware(rig, cmd, hardware)
     enc = hw.servo_encoder
     samp = sampling_requirement(enc.to_counts(cmd.angle[:-1]), cmd.period, order=order,
                                 threshold=threshold, share=share, tolerance=tolerance,
@@ -364,7 +168,7 @@ def control_study(rig: Rig, motion: str, *, hardware: ControllerHardware | None 
     coord = coordinate(hw.master_ppr, cmd.period,
                        master_revolutions_per_cycle(d.basic_ratio, d.belt_ratio))
     g = rig.gains[motion]
-    loop, table, _ = _sampled(rig, motion, hw, g.Kg2, g.Kv2, cmd, coord, settle)
+    loop, table, _ = rig_loop(rig, motion, hw, g.Kg2, g.Kv2, cmd, coord, settle)
     records = [loop.run_cycle() for _ in range(cycles)]
     warnings = list(coord.warnings) + ([marker_note] if marker_note else [])
     if coord.sample_time > samp.sample_time:
@@ -465,7 +269,7 @@ def tuning_study(rig: Rig, motion: str, *, gains=(1.0, 0.5, 0.25), cycles: int =
         linearised prediction (:func:`~hymac.control.linearised.identify_response`).
     """
     cmd = designed_command(rig, motion)
-    hw, _ = _hardware(rig, cmd, hardware)
+    hw, _ = default_hardware(rig, cmd, hardware)
     d = rig.differential
     coord = coordinate(hw.master_ppr, cmd.period,
                        master_revolutions_per_cycle(d.basic_ratio, d.belt_ratio))
@@ -492,7 +296,7 @@ def tuning_study(rig: Rig, motion: str, *, gains=(1.0, 0.5, 0.25), cycles: int =
     results, factors = {}, {}
     identified = None
     if identify:
-        loop, table, speed = _sampled(rig, motion, hw, g.Kg2, g.Kv2, cmd, coord, settle)
+        loop, table, speed = rig_loop(rig, motion, hw, g.Kg2, g.Kv2, cmd, coord, settle)
         sp = speed if hw.feedforward else None
         loop.run_cycle()
 
@@ -504,7 +308,7 @@ def tuning_study(rig: Rig, motion: str, *, gains=(1.0, 0.5, 0.25), cycles: int =
         identified = {"harmonics": harm, "measured": identify_response(run0, table, harm),
                       "predicted": P[harm]}
     for name, (law, ps) in laws.items():
-        loop, table, speed = _sampled(rig, motion, hw, g.Kg2, g.Kv2, cmd, coord, settle)
+        loop, table, speed = rig_loop(rig, motion, hw, g.Kg2, g.Kv2, cmd, coord, settle)
         sp = speed if hw.feedforward else None
         for _ in range(warmup):       # untuned cycles: the start-up transient dies out
             loop.run_cycle()
@@ -564,7 +368,6 @@ def standard_inputs(rig: Rig, amplitude: int = 500, samples: int = 288, period: 
     Kg2 = float(ts.get("Kg2", 100.0)) if Kg2 is None else Kg2
     Kv2 = float(0.8 if 0.8 in ts.get("Kv2", []) else (ts.get("Kv2") or [0.8])[-1]) if Kv2 is None else Kv2
     base = ControllerHardware.from_rig(rig) if hardware is None else hardware
-    from dataclasses import replace
     hw = replace(base, poll_rate=samples / period, feedforward=False)
     i = np.arange(samples)
     pulse = np.where((i >= samples // 3) & (i < 2 * samples // 3), amplitude, 0)
@@ -635,7 +438,7 @@ def export_cams(rig: Rig, motion: str, out_dir, formats=("csv", "codesys", "koll
                               tolerance=tolerance)
         files[f] = str(path)
     if slider:
-        spec = _motion(rig, motion)
+        spec = rig.motions[motion]
         xs = np.asarray(spec.profile.evaluate(spec.profile.knot_times[0] + cmd.t).x, dtype=float)
         st = ct.cam_table(x, xs, points, master_scale=deg, slave_scale=1e3, slave_unit="mm")
         files["slider_csv"] = str(ct.write_cam_table(st, out / f"{motion}-cam-slider.csv", "csv"))
