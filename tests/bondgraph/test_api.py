@@ -38,6 +38,9 @@ def test_run_hybrid_writes_everything(tmp_path):
     rows = list(csv.reader((tmp_path / "hybrid_simulation.csv").read_text().splitlines()))
     assert rows[0][:3] == ["t", "p_L1", "p_J1"] and "omega1_lagrange" in rows[0] and len(rows) == 102
     assert "derivative causality : Jc, mb" in (tmp_path / "hybrid_equations.txt").read_text()
+    graph_txt = (tmp_path / "hybrid_graph.txt").read_text()
+    assert "servo motor ..signal..> PD controller" in graph_txt
+    assert "b21: 1 j_w3 --> I Jc" in graph_txt and "| at j_w3" in graph_txt
     assert any("Lagrange" in m for m in msgs)
     assert set(res.files) >= {tmp_path / n for n in names}
 

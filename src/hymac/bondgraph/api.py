@@ -9,6 +9,7 @@ summary then carries the error.
 Outputs in ``out`` (for model ``hybrid``; other models use their graph name):
 
 ``<name>.toml``                  the graph in the TOML form (see :mod:`.toml_io`)
+``<name>_graph.txt``             word bond graph and power graph as text, causal strokes
 ``<name>_word.svg/.png``         word bond graph (section 8.3.1)
 ``<name>_power.svg/.png``        power graph with variables (section 8.4)
 ``<name>_causal.svg/.png``       causal bond graph (section 8.5)
@@ -37,6 +38,7 @@ from .causality import assign_causality
 from .crosscheck import QUANTITIES, compare_with_lagrange, compare_with_production
 from .equations import StateEquations, derive
 from .graph import BondGraph
+from .printing import graph_text
 from .models import HybridRig, constant_speed_motor_graph, hybrid_graph, servo_motor_graph, two_input_graph
 from .simulate import simulate
 from .toml_io import dump, load
@@ -121,6 +123,7 @@ class _Job:
         self.figure(_draw.draw(g, None, show_variables=True, title=f"{title}: power graph"), f"{name}_power")
         self.progress(f"{name}: assigning causality")
         c = assign_causality(g)
+        self.text(f"{name}_graph.txt", graph_text(g, c))
         self.figure(_draw.draw(g, c, title=f"{title}: causal bond graph"), f"{name}_causal")
         info = {"integral": list(c.integral), "derivative": list(c.derivative),
                 "arbitrary": list(c.arbitrary), "states": [], "derived": False}

@@ -11,11 +11,36 @@ import sympy as sp
 
 from .equations import StateEquations
 
-__all__ = ["equations_text", "equations_latex", "causality_text"]
+__all__ = ["equations_text", "equations_latex", "causality_text", "graph_text"]
 
 
 def _d(x: sp.Symbol) -> str:
     return f"d{x.name}/dt"
+
+
+def graph_text(graph, causality=None) -> str:
+    """Text views of ``graph``: the word bond graph (section 8.3.1) and the power graph
+    (section 8.4), one line per bond with its power direction, effort and flow labels and,
+    when ``causality`` (a :class:`~hymac.bondgraph.causality.CausalityResult`) is given,
+    the element that receives the effort (the causal stroke)."""
+    w = graph.word_graph()
+    out = [f"# word bond graph of '{graph.name}' (section 8.3.1)"]
+    out += [f"  {a} --power--> {h}" for a, h in w.power_bonds]
+    out += [f"  {a} ..signal..> {h}" for a, h in w.signal_bonds]
+    out.append(f"# power graph (section 8.4): bond: tail --> head [effort / flow]"
+               + ("; | = causal stroke (receives the effort)" if causality is not None else ""))
+    for b in graph.bonds:
+        t, h = graph.element(b.tail), graph.element(b.head)
+        lab = f" [{b.effort_label or 'e_' + b.name} / {b.flow_label or 'f_' + b.name}]"
+        mark = ""
+        if causality is not None:
+            mark = f"   | at {causality.stroke[b.name]}"
+        out.append(f"  {b.name}: {t.kind} {t.name} --> {h.kind} {h.name}{lab}{mark}")
+    for s in graph.signals:
+        what = f"= {sp.sstr(s.expr)}" if s.kind == "expression" else f"{s.kind} of {s.of}"
+        users = ", ".join(u.replace("signal:", "") for u in graph.signal_users(s.name)) or "-"
+        out.append(f"  signal {s.name} ({what}) --> {users}")
+    return "\n".join(out) + "\n"
 
 
 def causality_text(eq: StateEquations) -> str:
