@@ -131,10 +131,9 @@ def fourier_harmonics(signal, period: float, order: int = 20) -> HarmonicContent
     ----------
     signal : array_like, shape (n,)
         Samples ``y(i period / n)``, i = 0 .. n-1 (end point excluded), e.g. the servo
-        command theta_2 [rad] or [counts].  A command whose end does not meet its start
-        (a servo that turns on average) has the ramp ``(y_n - y_0) t / period`` removed
-        first; pass the closing point as an extra sample ``n`` to have it measured, else
-        the series is taken as periodic.
+        command theta_2 [rad] or [counts], taken as periodic.  A command whose end does
+        not meet its start (a servo that turns on average) should have its ramp removed
+        first (:func:`periodic_part`, or ``closed=True`` in :func:`sampling_requirement`).
     period : float
         Cycle time. [s]
     order : int
