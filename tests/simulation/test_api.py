@@ -181,3 +181,22 @@ def test_batch_figures_match_single_run_summaries():
         assert fig["following_error_max"][i] == pytest.approx(s["following_error_rad"]["max"], rel=1e-9)
         assert fig["constant_speed_max"][i] == pytest.approx(s["constant_speed_motor"]["speed_rad_s"]["max"])
     assert fig["following_error_max"][0] != fig["following_error_max"][1]
+
+
+def test_steady_boundary_section():
+    from hymac.simulation.results import steady_boundary
+    decay = np.exp(-np.arange(8.0))[:, None] * np.array([[1.0, 2.0]])
+    b = np.hstack([decay, (np.arange(8.0) * 2 * math.pi)[:, None]])   # angle gains 2 pi a cycle
+    k = steady_boundary(b, np.array([1.0, 2.0, 2 * math.pi]), 1e-2, wrapped=(2,))
+    # |b_j - b_(j-1)| = e^-(j-1) (1 - 1/e) <= 1e-2 first at j = 6
+    assert k == 6
+    assert steady_boundary(b, np.array([1.0, 2.0, 2 * math.pi]), 1e-2) is None  # unwrapped angle never repeats
+    assert steady_boundary(b[:1], np.ones(3), 1e-2) is None
+
+
+def test_time_command_off_design_speed_never_repeats():
+    """Time-indexed command with the motor below w1: the crank drifts against the command,
+    the section sees it (crank angle mod 2 pi) and no cycle is called steady."""
+    r = simulate(plant(**RR), LumpedSliderCrank(), sinusoid(0.4, 0.3), period=0.3, cycles=6,
+                 error_estimate=False)
+    assert r.cycles_to_steady_state is None

@@ -18,8 +18,7 @@ from hymac.simulation import engine, model as m
 from hymac.simulation.commands import LoadProfile, ServoCommand
 from hymac.simulation.model import PlantParameters
 from hymac.simulation.reference import fixed_step_error, reference_solution
-from hymac.simulation.results import (SimulationResults, derived_series, steady_cycle,
-                                      steady_master_cycle)
+from hymac.simulation.results import SimulationResults, derived_series, steady_boundary
 
 __all__ = ["simulate", "simulate_batch", "DivergenceError", "thesis_steps"]
 
@@ -71,8 +70,9 @@ def simulate(plant: PlantParameters, linkage, command: ServoCommand, *, period: 
     cycles : int
         Cycles to simulate (at least this many when ``until_steady``).
     until_steady : bool
-        Keep simulating, one cycle at a time, until a cycle repeats its predecessor
-        (``steady_tolerance``) or ``max_cycles`` is reached.
+        Keep simulating, one cycle at a time, until a cycle ends in the state it started
+        from (``steady_tolerance``; :func:`~hymac.simulation.results.steady_boundary`) or
+        ``max_cycles`` is reached.
     steady_tolerance : float
         Relative tolerance of the periodic-steady-state test. [-]
     outer_step : float or None
@@ -145,15 +145,15 @@ def simulate(plant: PlantParameters, linkage, command: ServoCommand, *, period: 
         times.append(out.time[1:])
         blocks.append(out.states[0, 1:])
         k += 1
-        if until_steady and k >= max(cycles, 2):
+        if until_steady and k >= cycles:
             steady = _steady(np.concatenate(times), np.concatenate(blocks), period, command,
-                             steady_tolerance)
+                             steady_tolerance, p)
             if steady is not None:
                 break
     time = np.concatenate(times)
     states = np.concatenate(blocks)
     if not until_steady:
-        steady = _steady(time, states, period, command, steady_tolerance)
+        steady = _steady(time, states, period, command, steady_tolerance, p)
 
     integration = {"method": "RK4, fixed step", "outer_step": outer_step,
                    "inner_step": outer_step / inner_steps, "inner_steps": inner_steps,
@@ -178,13 +178,40 @@ def simulate(plant: PlantParameters, linkage, command: ServoCommand, *, period: 
                              float(steady_tolerance), integration)
 
 
-def _steady(time, states, period, command, tol):
-    # speeds only: they are smooth at the outer-step sampling (the servo current is not,
-    # and resampling it against theta_1 for a cam leaves a ~1e-3 interpolation floor)
-    hist = [states[:, 1], states[:, 4]]
+def _steady(time, states, period, command, tol, p):
+    """Cycle boundaries (exact samples at t = k period for a time command; for a cam,
+    linear interpolation at theta_1 = phase + k * master cycle, the phase where the cam is
+    smoothest) -> :func:`steady_boundary` on (w1, I1, w2, I2, following error, crank angle
+    mod 2 pi)."""
+    th3 = p[m.K1] * states[:, 0] + p[m.K2] * states[:, 3]
+    thc, _ = command.evaluate(time, states[:, 0], states[:, 1])
+    comp = np.column_stack([states[:, 1], states[:, 2], states[:, 4], states[:, 5],
+                            thc - states[:, 3], th3])
     if command.kind == "master":
-        return steady_master_cycle(states[:, 0], command.period, hist, tol)
-    return steady_cycle(time, period, hist, tol)
+        th1 = states[:, 0]
+        if np.any(np.diff(th1) <= 0):
+            return None
+        # the section is placed where the cam is smoothest (least curvature of f'), so that
+        # interpolating the outer-step samples there does not blur a command corner
+        curv = np.abs(np.diff(command.rate, 2))
+        phase = command.spacing * (1 + int(np.argmin(curv))) if curv.size else 0.0
+        start = command.origin + phase
+        while start > th1[0] + command.period:
+            start -= command.period
+        start = start if start >= th1[0] else start + command.period
+        count = int(np.floor((th1[-1] - start) / command.period)) + 1
+        marks = start + command.period * np.arange(max(count, 0))
+        b = np.column_stack([np.interp(marks, th1, comp[:, j]) for j in range(comp.shape[1])])
+        last = (th1 >= marks[-2]) if marks.size > 1 else slice(None)
+    else:
+        n = int(round(period / (time[1] - time[0])))
+        b = comp[::n]
+        last = slice(time.size - 1 - n, None)
+    if b.shape[0] < 2:
+        return None
+    scales = np.max(np.abs(comp[last]), axis=0)
+    scales[5] = 2 * math.pi
+    return steady_boundary(b, scales, tol, wrapped=(5,))
 
 
 def _series(time, states, p, fn, kp, command, load, linkage, plant, w1d, period):

@@ -25,7 +25,7 @@ import numpy as np
 from hymac.simulation import model as m
 
 __all__ = ["SimulationResults", "cycle_figures", "steady_cycle", "steady_master_cycle", "write_outputs",
-           "batch_figures"]
+           "batch_figures", "steady_boundary"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -45,10 +45,11 @@ class SimulationResults:
     series : dict of str -> ndarray
         Named histories (see :data:`SERIES_UNITS`).
     cycles_to_steady_state : int or None
-        First cycle (1-based) whose motor-speed histories repeat the previous cycle's
-        within ``steady_tolerance`` (master cycles of theta_1 for an electronic cam); None
-        if none did -- e.g. a time-indexed command with the constant-speed motor off its
-        design speed makes the crank drift against the command, so nothing repeats.
+        First cycle (1-based) that ends in the state it started from, within
+        ``steady_tolerance`` of each component's size (speeds, currents, following error,
+        crank angle mod 2 pi; master cycles of theta_1 for an electronic cam); None if none
+        did -- e.g. a time-indexed command with the constant-speed motor off its design
+        speed makes the crank drift against the command, so no cycle repeats.
     steady_tolerance : float
         Relative tolerance of that test. [-]
     integration : dict
@@ -167,6 +168,41 @@ def steady_cycle(time, period, histories, tolerance) -> int | None:
                 break
         if ok:
             return k + 1
+    return None
+
+
+def steady_boundary(boundaries, scales, tolerance, wrapped=()) -> int | None:
+    """Periodic steady state from the states at the cycle boundaries (a Poincare section).
+
+    The model is periodic in time (time command) or autonomous in the master angle
+    (electronic cam), so a cycle that ends in the state it started from repeats for ever:
+    cycle j (1-based) is steady when ``|b_j - b_(j-1)| <= tolerance * scale`` for every
+    component, ``b_j`` the state at its end.
+
+    Parameters
+    ----------
+    boundaries : ndarray, shape (cycles + 1, m)
+        States at the cycle boundaries (row 0: the start).
+    scales : ndarray, shape (m,)
+        Size of each component (e.g. its largest magnitude over the last cycle).
+    tolerance : float
+        Relative tolerance. [-]
+    wrapped : sequence of int
+        Components that are angles compared modulo 2 pi (their scale is 2 pi).
+
+    Returns
+    -------
+    int or None
+        The first steady cycle; None if none is.
+    """
+    b = np.asarray(boundaries, dtype=float)
+    sc = np.maximum(np.asarray(scales, dtype=float), 1e-9)
+    for j in range(1, b.shape[0]):
+        d = b[j] - b[j - 1]
+        for w in wrapped:
+            d[w] = (d[w] + math.pi) % (2 * math.pi) - math.pi
+        if np.all(np.abs(d) <= tolerance * sc):
+            return j
     return None
 
 
