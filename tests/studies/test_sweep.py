@@ -49,13 +49,15 @@ def test_drive_route_equals_the_scalar_analysis(arrangement):
         assert np.allclose(a[k], b[k], rtol=1e-9, atol=1e-9), k
 
 
-def test_motion_route_equals_the_scalar_analysis():
+@pytest.mark.parametrize("arrangement", ["hybrid", "programmable", "reversed"])
+def test_motion_route_equals_the_scalar_analysis(arrangement):
     params = [{"field": "motions.rr.knots[1][3]", "values": [-45.0, -25.0]},
               {"field": "motions.rr.knots[2][0]", "values": [0.17, 0.19]},
               {"field": "servo_motor.inertia", "values": [0.0008, 0.002]}]
     ties = [{"field": "motions.rr.knots[3][0]", "follows": "motions.rr.knots[2][0]", "offset": 0.05}]
-    fast = _study(params, ties, points=180)
-    slow = _study(params + [{"field": "slider_crank.rod_length", "values": [0.20]}], ties, points=180)
+    fast = _study(params, ties, points=180, arrangement=arrangement)
+    slow = _study(params + [{"field": "slider_crank.rod_length", "values": [0.20]}], ties,
+                  points=180, arrangement=arrangement)
     X = design_matrix(fast)
     a = evaluate_designs(fast, np.arange(len(X)), X)
     b = evaluate_designs(slow, np.arange(len(X)), np.column_stack([X, np.full(len(X), 0.2)]))

@@ -109,6 +109,8 @@ def main_sweep(args) -> int:
     s = r.summary
     print(f"{study.name}: {s['designs']} designs ({s['feasible']} feasible) in {r.chunks} chunks: "
           f"{r.computed} computed in {r.seconds:.3g} s, {r.skipped} found finished")
+    for err in s.get("first_errors", []):
+        print(f"  refused design(s): {err}")
     for fig, b in s["best"].items():
         print(f"  least {fig}: {b['value']:.5g} (design {b['design']}: "
               + ", ".join(f"{k} = {v:.5g}" for k, v in b["parameters"].items()) + ")")

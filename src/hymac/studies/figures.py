@@ -104,21 +104,30 @@ def parameter_map(x, y, z, *, xlabel: str, ylabel: str, zlabel: str, title: str 
     ok = np.isfinite(z)
     ux, uy = np.unique(x), np.unique(y)
     grid = ux.size * uy.size == x.size and ux.size > 1 and uy.size > 1 and ok.all()
+    # a few extreme designs must not flatten the colour scale: clip at the 95th percentile
+    zmax = float(np.max(z[ok])) if ok.any() else 1.0
+    p95 = float(np.percentile(z[ok], 95)) if ok.any() else 1.0
+    clipped = bool(ok.sum() >= 50 and zmax > 2.0 * p95 > 0)
+    top = p95 if clipped else zmax
     if grid:
         Z = np.full((uy.size, ux.size), np.nan)
-        Z[np.searchsorted(uy, y), np.searchsorted(ux, x)] = z
-        cs = ax.contourf(ux, uy, Z, levels=14, cmap="viridis")
+        Z[np.searchsorted(uy, y), np.searchsorted(ux, x)] = np.minimum(z, top)
+        levels = np.linspace(float(np.min(z)), top, 15) if top > np.min(z) else 14
+        cs = ax.contourf(ux, uy, Z, levels=levels, cmap="viridis", extend="max" if clipped else "neither")
         ax.contour(ux, uy, Z, levels=cs.levels, colors="k", linewidths=0.3)
     else:
-        cs = ax.scatter(x[ok], y[ok], c=z[ok], s=9, cmap="viridis")
+        order = np.argsort(z[ok])                     # the best designs drawn on top
+        cs = ax.scatter(x[ok][order[::-1]], y[ok][order[::-1]], c=z[ok][order[::-1]], s=7,
+                        cmap="viridis", vmax=top)
     if (~ok).any():
         ax.plot(x[~ok], y[~ok], "x", color="0.4", ms=4, label="infeasible")
         ax.legend(loc="best")
-    fig.colorbar(cs, ax=ax, label=_label(zlabel))
+    fig.colorbar(cs, ax=ax, label=_label(zlabel) + (" (clipped at the 95th percentile)" if clipped else ""),
+                 extend="max" if clipped else "neither", format="%.4g")
     ax.set_xlabel(_label(xlabel))
     ax.set_ylabel(_label(ylabel))
     if title:
-        ax.set_title(title)
+        ax.set_title(title, fontsize=8)
     fig.tight_layout()
     return fig
 

@@ -206,8 +206,9 @@ def _parameter(p: Mapping, i: int, base: Mapping, method: str) -> Parameter:
     if "field" not in p or not isinstance(p["field"], str):
         raise InputError(f"{where}.field", p.get("field"), "must name a config field")
     fld = p["field"]
-    current = get_field(base, fld, f"{where}.field")
-    if isinstance(current, (bool, Mapping, list)) or not isinstance(current, (int, float, str)):
+    current = _existing_or_optional(base, fld, f"{where}.field")
+    if current is not None and (isinstance(current, (bool, Mapping, list))
+                                or not isinstance(current, (int, float, str))):
         raise InputError(f"{where}.field", fld, "must address a number of the rig config")
     scale = p.get("scale", "linear")
     if scale not in ("linear", "log"):
@@ -227,6 +228,20 @@ def _parameter(p: Mapping, i: int, base: Mapping, method: str) -> Parameter:
         raise InputError(f"{where}.low", low, "must be > 0 for scale = 'log'")
     num = _number(p, "num", where, None if method != "grid" else ..., 2, integer=True)
     return Parameter(fld, float(low), float(high), num, scale)
+
+
+def _existing_or_optional(base: Mapping, path: str, where: str):
+    """The value at ``path``, or None when only the last key is absent from an existing table
+    (an optional config key such as ``motions.rr.constant_speed``; the config validates it
+    when each design is parsed, and refuses keys it does not know)."""
+    try:
+        return get_field(base, path, where)
+    except InputError:
+        keys = _split(path, where)
+        parent = get_field(base, ".".join(path.split(".")[:-1]), where) if "." in path else base
+        if isinstance(keys[-1], str) and isinstance(parent, Mapping) and "[" not in path.split(".")[-1]:
+            return None
+        raise
 
 
 def parse_study(data: Mapping, base_dir: Path | None = None, text: str = "",
@@ -290,7 +305,9 @@ def parse_study(data: Mapping, base_dir: Path | None = None, text: str = "",
         for k in ("field", "follows"):
             if not isinstance(t.get(k), str):
                 raise InputError(f"{where}.{k}", t.get(k), "must name a config field")
-            get_field(base, t[k], f"{where}.{k}")
+        _existing_or_optional(base, t["field"], f"{where}.field")
+        if t["follows"] not in names:
+            get_field(base, t["follows"], f"{where}.follows")
         if t["field"] in names:
             raise InputError(f"{where}.field", t["field"], "is also a [[parameter]]")
         ties.append(Tie(t["field"], t["follows"], float(_number(t, "scale", where, 1.0)),

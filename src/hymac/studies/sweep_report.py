@@ -47,8 +47,8 @@ def write_sweep_report(study, table, summary: dict, out_dir: Path) -> dict:
         for z in zs:
             zv = np.where(feas, cols[z], np.nan)
             x, y, v = map_values(cols[a], cols[b], zv)
-            extra = len(study.fields) > 2
-            title = f"{study.name}: {z}" + (" (best over the other parameters)" if extra else "")
+            extra = x.size < zv.size                  # several designs share an (x, y) pair
+            title = f"{study.name}: {z}" + (" (least over the other parameters)" if extra else "")
             fig = fg.parameter_map(x, y, v, xlabel=a, ylabel=b, zlabel=z, title=title)
             stem = f"map_{_slug(a)}_{_slug(b)}_{z}"
             pngs.append((fg.save(fig, out_dir / "figures", stem), title))
