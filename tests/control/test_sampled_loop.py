@@ -235,3 +235,31 @@ def test_bad_loop_use():
         SampledLoop(prog, RIG.linkage, ControllerHardware(), 100.0, 0.8, table)
     with pytest.raises(InputError, match="Kg2"):
         SampledLoop(rig_plant(RIG, "rr"), RIG.linkage, ControllerHardware(), -1.0, 0.8, table)
+
+
+@pytest.mark.parametrize("ppr, drifts", [(40, True), (73, False)])
+def test_phase_drift_without_the_marker_restart(ppr, drifts):
+    """5.2.2: 40 ppr gives 287.67 pulses a cycle; a 288-point table stepped pulse by pulse
+    (no restart on the marker) slips 1/3 pulse -- ~11.4 crank counts -- every cycle;
+    73 ppr divides the cycle whole and does not drift (polled at 5 kHz: its 1740 pulses/s
+    would come two in one 2 kHz poll now and then, and a lost pulse is a slip too)."""
+    loop, table = _rr_loop(master_ppr=ppr, restart_on_marker=False, poll_rate=5000.0)
+    loop.start(0.5)
+    log = loop.run(until_cycle=10)
+    starts = (log["load"] == 1) & (log["index"] == 0)
+    crank_at_start = log["n3"][starts] - 10000 * np.arange(starts.sum())
+    slip = np.polyfit(np.arange(crank_at_start.size), crank_at_start, 1)[0]
+    d = RIG.differential
+    co = coordinate(ppr, 0.3, master_revolutions_per_cycle(d.basic_ratio, d.belt_ratio))
+    if drifts:
+        # table start moves on by the table's overrun each cycle
+        assert slip == pytest.approx(co.drift_per_cycle * 10000 / co.pulses_per_cycle, rel=0.15)
+    else:
+        assert abs(slip) < 1.0
+    assert loop.record(log, 10).lost_pulses == 0
+    restarted, _ = _rr_loop(master_ppr=ppr, poll_rate=5000.0)
+    restarted.start(0.5)
+    log2 = restarted.run(until_cycle=10)
+    s2 = (log2["load"] == 1) & (log2["index"] == 0)
+    c2 = log2["n3"][s2] - 10000 * np.arange(s2.sum())
+    assert abs(np.polyfit(np.arange(c2.size), c2, 1)[0]) < 1.0     # the marker holds the phase

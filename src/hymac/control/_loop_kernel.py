@@ -28,8 +28,8 @@ TWO_PI = 2.0 * math.pi
 
 # parameter vector layout
 (P_TPOLL, P_DELAY, P_NSUB, P_R2, P_R3, P_PPR, P_DLO, P_DHI, P_DCODES, P_AMP, P_VLIM, P_KG2,
- P_KV2, P_TACH, P_FF, P_CLOCK, P_CYCLIC, P_MARKER, P_PERIOD) = range(19)
-N_PRM = 19
+ P_KV2, P_TACH, P_FF, P_CLOCK, P_CYCLIC, P_MARKER, P_PERIOD, P_RESTART) = range(20)
+N_PRM = 20
 # controller state layout
 (S_T, S_N1, S_MARK, S_INDEX, S_CYCLE, S_VDAC, S_N2, S_LOST, S_OVERRUN, S_STARTED, S_TMARK,
  S_SCALE) = range(12)
@@ -143,9 +143,18 @@ def run_polls(fn, kp, p0, y0, ctl, cmd, cmd_speed, prm, coulomb, n_max, stop_cyc
                 ctl[S_CYCLE] += 1.0
                 load = 1.0
         else:
-            if mark > ctl[S_MARK] and ctl[S_STARTED] == 0.0:
-                ctl[S_MARK] = mark       # not armed yet: the marker is only noted (and timed)
+            free = prm[P_RESTART] == 0.0 and ctl[S_CYCLE] > 0.0
+            if mark > ctl[S_MARK] and (ctl[S_STARTED] == 0.0 or free):
+                ctl[S_MARK] = mark       # not armed (or free-running): only noted and timed
                 _time_cycle(ctl, prm)
+            elif free and n1 > ctl[S_N1] and ctl[S_INDEX] >= N - 1:
+                if ctl[S_CYCLE] + 1.0 > stop_cycle:
+                    break                # free-running table: the pulse after the last point
+                ctl[S_LOST] += n1 - ctl[S_N1] - 1.0
+                ctl[S_INDEX] = 0.0       # wraps to point 0 and starts the next cycle
+                ctl[S_CYCLE] += 1.0
+                ctl[S_N1] = n1
+                load = 1.0
             elif mark > ctl[S_MARK]:
                 if ctl[S_CYCLE] + 1.0 > stop_cycle:
                     break

@@ -174,6 +174,9 @@ def control_study(rig: Rig, motion: str, *, hardware: ControllerHardware | None 
     if coord.sample_time > samp.sample_time:
         warnings.append(f"the master pulses give a command point every {coord.sample_time * 1e3:.3f} ms, "
                         f"longer than the {samp.sample_time * 1e3:.3f} ms the bandwidth criterion asks for")
+    if 1.0 / coord.pulse_interval > hw.poll_rate:
+        warnings.append(f"the master pulses come at {1.0 / coord.pulse_interval:.0f} /s, faster than "
+                        f"the latch is polled ({hw.poll_rate:g} Hz): pulses will be lost")
     if any(r.saturated_polls for r in records):
         warnings.append("the DAC saturated during the run")
     if records[-1].lost_pulses:

@@ -81,6 +81,10 @@ class ControllerHardware:
     marker_angle : float
         Crank angle of the crank encoder's marker (index) pulse, which starts a cycle
         (thesis: 0, the slider's datum). [rad]
+    restart_on_marker : bool
+        Restart the table at every marker (the rig, 5.2.3).  False: only the first marker
+        starts it and the table then runs pulse by pulse, wrapping after its last point, so a
+        cycle that is not a whole number of pulses drifts in phase (5.2.2).
     """
 
     servo_encoder: Encoder = Encoder(10000, "servo_encoder")
@@ -97,6 +101,7 @@ class ControllerHardware:
     feedforward: bool = True
     substeps: int = 5
     marker_angle: float = 0.0
+    restart_on_marker: bool = True
 
     def __post_init__(self) -> None:
         if isinstance(self.master_ppr, bool) or not isinstance(self.master_ppr, int) or self.master_ppr < 1:
@@ -168,6 +173,7 @@ class ControllerHardware:
         p[K.P_CLOCK] = float(advance == "clock")
         p[K.P_CYCLIC] = float(cyclic)
         p[K.P_MARKER] = self.marker_count
+        p[K.P_RESTART] = float(self.restart_on_marker)
         return p
 
 
