@@ -125,6 +125,13 @@ def simulate(plant: PlantParameters, linkage, command: ServoCommand, *, period: 
     if y.shape != (m.N_STATE,):
         raise InputError("y0", y.shape, f"must have {m.N_STATE} entries")
 
+    def deriv(t, y):
+        th3 = np.ascontiguousarray(p[m.K1] * y[:, 0] + p[m.K2] * y[:, 3] + p[m.TH30])
+        J, dJ = engine.kernel_values(fn, th3, np.asarray(kp, dtype=float))
+        thc, wc = command.evaluate(t, y[:, 0], y[:, 1])
+        tau = load.evaluate(th3) if load.present else np.zeros(th3.size)
+        return m.rhs(y, p, J, dJ, thc, wc, tau), wc
+
     def run(y_start, k, inner):
         return engine.integrate(fn, kp, p, command.meta(), command.angle, command.rate,
                                 load.meta(), load.torque, y_start, t0=k * period,
@@ -147,13 +154,13 @@ def simulate(plant: PlantParameters, linkage, command: ServoCommand, *, period: 
         k += 1
         if until_steady and k >= cycles:
             steady = _steady(np.concatenate(times), np.concatenate(blocks), period, command,
-                             steady_tolerance, p)
+                             steady_tolerance, p, deriv)
             if steady is not None:
                 break
     time = np.concatenate(times)
     states = np.concatenate(blocks)
     if not until_steady:
-        steady = _steady(time, states, period, command, steady_tolerance, p)
+        steady = _steady(time, states, period, command, steady_tolerance, p, deriv)
 
     integration = {"method": "RK4, fixed step", "outer_step": outer_step,
                    "inner_step": outer_step / inner_steps, "inner_steps": inner_steps,
@@ -178,11 +185,11 @@ def simulate(plant: PlantParameters, linkage, command: ServoCommand, *, period: 
                              float(steady_tolerance), integration)
 
 
-def _steady(time, states, period, command, tol, p):
+def _steady(time, states, period, command, tol, p, deriv):
     """Cycle boundaries (exact samples at t = k period for a time command; for a cam,
-    linear interpolation at theta_1 = phase + k * master cycle, the phase where the cam is
-    smoothest) -> :func:`steady_boundary` on (w1, I1, w2, I2, following error, crank angle
-    mod 2 pi)."""
+    cubic Hermite interpolation at theta_1 = phase + k * master cycle, the phase where the
+    cam is smoothest) -> :func:`steady_boundary` on (w1, I1, w2, I2, following error,
+    crank angle mod 2 pi).  ``deriv(time, states)`` gives the state derivative."""
     th3 = p[m.K1] * states[:, 0] + p[m.K2] * states[:, 3]
     thc, _ = command.evaluate(time, states[:, 0], states[:, 1])
     comp = np.column_stack([states[:, 1], states[:, 2], states[:, 4], states[:, 5],
@@ -201,7 +208,7 @@ def _steady(time, states, period, command, tol, p):
         start = start if start >= th1[0] else start + command.period
         count = int(np.floor((th1[-1] - start) / command.period)) + 1
         marks = start + command.period * np.arange(max(count, 0))
-        b = np.column_stack([np.interp(marks, th1, comp[:, j]) for j in range(comp.shape[1])])
+        b = _hermite_section(time, states, comp, marks, p, deriv)
         last = (th1 >= marks[-2]) if marks.size > 1 else slice(None)
     else:
         n = int(round(period / (time[1] - time[0])))
@@ -211,7 +218,45 @@ def _steady(time, states, period, command, tol, p):
         return None
     scales = np.max(np.abs(comp[last]), axis=0)
     scales[5] = 2 * math.pi
-    return steady_boundary(b, scales, tol, wrapped=(5,))
+    j = steady_boundary(b, scales, tol, wrapped=(5,))
+    if j is not None and command.kind == "master" and marks[0] > states[0, 0]:
+        j += 1          # section j lies in master cycle j + 1 (the section phase is > 0)
+    return j
+
+
+def _hermite_section(time, states, comp, marks, p, deriv):
+    """Components ``comp`` at the instants where theta_1 crosses ``marks``: the crossing
+    time by a Newton step on the cubic Hermite of theta_1 (derivative w_1), then cubic
+    Hermite interpolation of every component with its derivative from the model
+    (linear interpolation of 3.3 ms samples blurs the fast servo current by ~1 %)."""
+    th1 = states[:, 0]
+    i = np.clip(np.searchsorted(th1, marks) - 1, 0, th1.size - 2)
+    t0, t1 = time[i], time[i + 1]
+    h = t1 - t0
+    def comp_deriv(t, y):
+        d, wc = deriv(t, y)
+        return np.column_stack([d[:, 1], d[:, 2], d[:, 4], d[:, 5], wc - y[:, 4],
+                                p[m.K1] * y[:, 1] + p[m.K2] * y[:, 4]])
+
+    c0, c1 = comp[i], comp[i + 1]
+    g0, g1 = comp_deriv(t0, states[i]), comp_deriv(t1, states[i + 1])
+
+    def herm(u, f0, f1, m0, m1, hh):
+        u2, u3 = u * u, u * u * u
+        return ((2 * u3 - 3 * u2 + 1) * f0 + (u3 - 2 * u2 + u) * hh * m0
+                + (-2 * u3 + 3 * u2) * f1 + (u3 - u2) * hh * m1)
+
+    def herm_d(u, f0, f1, m0, m1, hh):
+        u2 = u * u
+        return ((6 * u2 - 6 * u) * f0 + (3 * u2 - 4 * u + 1) * hh * m0
+                + (-6 * u2 + 6 * u) * f1 + (3 * u2 - 2 * u) * hh * m1) / hh
+
+    u = (marks - th1[i]) / (th1[i + 1] - th1[i])
+    for _ in range(3):   # Newton on theta_1(u) = mark
+        f = herm(u, th1[i], th1[i + 1], states[i, 1], states[i + 1, 1], h) - marks
+        u = np.clip(u - f / (herm_d(u, th1[i], th1[i + 1], states[i, 1], states[i + 1, 1], h) * h), 0.0, 1.0)
+    uu = u[:, None]
+    return herm(uu, c0, c1, g0, g1, h[:, None])
 
 
 def _series(time, states, p, fn, kp, command, load, linkage, plant, w1d, period):
