@@ -133,3 +133,16 @@ def test_rig_servo_command():
     assert r.bandwidth == pytest.approx(r.order_needed / 0.3)
     # the 20-harmonic rebuild reproduces the command within a count (rebuilt profile, 5.2.1)
     assert np.max(np.abs(rebuild(r.harmonics, c.t[:-1]) - counts)) < 1.0
+
+
+def test_rig_rr_needs_about_ten_harmonics_for_one_count():
+    """Rebuilt within one encoder count, the R-R servo command (inferred knot times, see the
+    rig data) needs about the thesis' ten harmonics: 30-37 Hz, a 2.7-3.75 ms interval."""
+    from hymac.config import load_rig
+    from hymac.control.api import designed_command
+    c = designed_command(load_rig(), "rr")
+    counts = c.angle[:-1] * 10000 / (2 * math.pi)
+    r = sampling_requirement(counts, c.period, tolerance=1.0)
+    assert 8 <= r.order_needed <= 11
+    assert 2.7e-3 <= r.sample_time <= 3.75e-3
+    assert r.criterion == {"tolerance": 1.0}
