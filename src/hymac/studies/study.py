@@ -240,8 +240,21 @@ def _existing_or_optional(base: Mapping, path: str, where: str):
         keys = _split(path, where)
         parent = get_field(base, ".".join(path.split(".")[:-1]), where) if "." in path else base
         if isinstance(keys[-1], str) and isinstance(parent, Mapping) and "[" not in path.split(".")[-1]:
+            _known_key(base, path, where)
             return None
         raise
+
+
+def _known_key(base: Mapping, path: str, where: str) -> None:
+    """Refuse an absent key the config would refuse as unknown (a trial parse with it set)."""
+    from hymac.config import parse_rig
+    trial = copy.deepcopy(dict(base))
+    set_field(trial, path, 1.0)
+    try:
+        parse_rig(trial)
+    except InputError as exc:
+        if exc.field == path and exc.constraint.startswith("unknown key"):
+            raise InputError(where, path, "is not a field of the rig config: " + exc.constraint) from None
 
 
 def parse_study(data: Mapping, base_dir: Path | None = None, text: str = "",
