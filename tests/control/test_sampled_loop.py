@@ -263,3 +263,11 @@ def test_phase_drift_without_the_marker_restart(ppr, drifts):
     s2 = (log2["load"] == 1) & (log2["index"] == 0)
     c2 = log2["n3"][s2] - 10000 * np.arange(s2.sum())
     assert abs(np.polyfit(np.arange(c2.size), c2, 1)[0]) < 1.0     # the marker holds the phase
+
+
+def test_divergence_is_reported_not_returned():
+    from hymac.control.sampled_loop import LoopDivergence
+    # one RK4 step of 2 ms across the servo's 0.22 ms electrical time constant is unstable
+    loop, _ = _rr_loop(poll_rate=500.0, substeps=1)
+    with pytest.raises(LoopDivergence, match="diverged"):
+        loop.start(1.0)

@@ -154,7 +154,8 @@ def control_study(rig: Rig, motion: str, *, hardware: ControllerHardware | None 
     settle : float
         Run-up time before the loop is armed. [s]
     compare : bool
-        Also run the continuous model and sample it at the pulses.
+        Also run the continuous model and sample it at the pulses (with the feed-forward
+        only: the model's PD law, eq. 4.14, has the command-speed term).
     """
     if isinstance(cycles, bool) or not isinstance(cycles, int) or cycles < 1:
         raise InputError("cycles", cycles, "must be a whole number >= 1")

@@ -69,7 +69,8 @@ class Encoder:
 
     def count(self, angle):
         """Counter reading at shaft angle ``angle`` [rad] from the reference: the whole
-        steps turned, ``floor(angle / resolution)`` (int or int array). [counts]
+        steps turned, ``floor(angle / resolution)`` (int or int array; a 1e-9-count guard
+        keeps an exact multiple of the step from flooring one below). [counts]
 
         Parameters
         ----------
