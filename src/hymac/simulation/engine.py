@@ -14,9 +14,10 @@ Two implementations of the same arithmetic:
   ``numba.njit`` dispatcher passed as a first-class argument (numba specialises the engine
   for it and caches the result; measured as fast as compiling a closure per kernel, see
   ``benchmarks/bench_simulation.py``).
-* ``backend="numpy"`` -- pure numpy over the batch axis, built on :func:`model.rhs` and
-  :func:`commands.periodic_lookup`, calling the kernel's Python function.  Slow; it is the
-  independent twin that the tests hold the compiled engine to.
+* ``backend="numpy"`` -- pure numpy over the batch axis (:mod:`hymac.simulation.twin`),
+  built on :func:`model.rhs` and :func:`commands.periodic_lookup`, calling the kernel's
+  Python function.  Slow; it is the independent twin that the tests hold the compiled
+  engine to.
 
 A run whose state becomes non-finite or whose speed exceeds ``speed_limit`` is stopped:
 its ``status`` is the outer step at which that was found (0 = finished) and the rest of
@@ -33,7 +34,8 @@ import numpy as np
 
 from hymac.errors import InputError
 from hymac.simulation import model as m
-from hymac.simulation.commands import N_META, periodic_lookup
+from hymac.simulation.commands import N_META
+from hymac.simulation.twin import integrate_numpy
 
 __all__ = ["EngineOutput", "integrate", "BACKENDS"]
 
@@ -278,76 +280,6 @@ def kernel_values(fn, theta, kp):
     return J, dJ
 
 
-# --------------------------------------------------------------------------- numpy twin
-def _py(fn):
-    return getattr(fn, "py_func", fn)
-
-
-def _numpy_stage(k, Y, P, fpy, KP, CM, CA, CR, LM, LT, stage_thc, stage_wc):
-    n = Y.shape[0]
-    th3 = P[:, m.K1] * Y[:, 0] + P[:, m.K2] * Y[:, 3] + P[:, m.TH30]
-    J = np.empty(n)
-    dJ = np.empty(n)
-    ic = np.arange(n) if CM.shape[0] > 1 else np.zeros(n, dtype=int)
-    thc = stage_thc[ic, k].copy()
-    wc = stage_wc[ic, k].copy()
-    tau = np.zeros(n)
-    for i in range(n):
-        ik = i if KP.shape[0] > 1 else 0
-        il = i if LM.shape[0] > 1 else 0
-        J[i], dJ[i] = fpy(float(th3[i]), KP[ik])
-        cm = CM[ic[i]]
-        if cm[0] == 2.0:
-            nn = int(cm[5])
-            thc[i] = periodic_lookup(Y[i, 0], cm, CA[ic[i], :nn], cm[4])
-            wc[i] = periodic_lookup(Y[i, 0], cm, CR[ic[i], :nn], 0.0) * Y[i, 1]
-        if LM[il, 0] != 0.0:
-            tau[i] = periodic_lookup(th3[i], LM[il], LT[il, :int(LM[il, 5])], 0.0)
-    return m.rhs(Y, P, J, dJ, thc, wc, tau)
-
-
-def stage_commands(meta, angle, rate, t0, h, n_steps):
-    """Time command (numpy) at the RK4 stage times t0 + k h/2, k = 0 .. 2 n_steps."""
-    t = t0 + np.arange(2 * n_steps + 1) * (0.5 * h)
-    if meta[0] != 1.0:
-        return np.zeros(t.size), np.zeros(t.size)
-    nn = int(meta[5])
-    return periodic_lookup(t, meta, angle[:nn], meta[4]), periodic_lookup(t, meta, rate[:nn], 0.0)
-
-
-def _integrate_numpy(fn, KP, P, CM, CA, CR, LM, LT, Y0, t0, h, n_inner, n_outer, speed_limit):
-    fpy = _py(fn)
-    n = P.shape[0]
-    out = np.full((n, n_outer + 1, m.N_STATE), np.nan)
-    status = np.zeros(n, dtype=np.int64)
-    st = [stage_commands(CM[i], CA[i], CR[i], t0, h, n_inner * n_outer) for i in range(CM.shape[0])]
-    sth = np.array([a for a, _ in st])
-    swc = np.array([b for _, b in st])
-    Y = Y0.copy()
-    out[:, 0] = Y
-    alive = np.ones(n, dtype=bool)
-    half, sixth = 0.5 * h, h / 6.0
-    k = 0
-    args = (P, fpy, KP, CM, CA, CR, LM, LT, sth, swc)
-    with np.errstate(all="ignore"):
-        for o in range(n_outer):
-            for _ in range(n_inner):
-                K1 = _numpy_stage(k, Y, *args)
-                K2 = _numpy_stage(k + 1, Y + half * K1, *args)
-                K3 = _numpy_stage(k + 1, Y + half * K2, *args)
-                K4 = _numpy_stage(k + 2, Y + h * K3, *args)
-                Y = Y + sixth * (K1 + 2.0 * K2 + 2.0 * K3 + K4)
-                k += 2
-            bad = alive & ~(np.all(np.isfinite(Y), axis=1) & (np.abs(Y[:, 1]) <= speed_limit)
-                            & (np.abs(Y[:, 4]) <= speed_limit))
-            out[alive, o + 1] = Y[alive]
-            out[bad, o + 1] = np.nan
-            status[bad] = o + 1
-            alive &= ~bad
-            Y[~alive] = 0.0  # keep dead runs from producing warnings; their output stays NaN
-    return out, status
-
-
 # --------------------------------------------------------------------------- public
 def _rows(name, a, n, width=None):
     a = np.ascontiguousarray(np.atleast_2d(np.asarray(a, dtype=float)))
@@ -433,7 +365,7 @@ def integrate(kernel, kernel_params, plant, command_meta, command_angle, command
         raise InputError("command_meta", sorted(kinds),
                          "the runs of one batch must all be cam (master) or all time commands")
     if backend == "numpy":
-        states, status = _integrate_numpy(*args)
+        states, status = integrate_numpy(*args)
     else:
         cam = (CM, CA, CR) if 2.0 in kinds else None
         load = (LM, LT) if np.any(LM[:, 0] != 0.0) else None
