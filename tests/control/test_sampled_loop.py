@@ -271,3 +271,14 @@ def test_divergence_is_reported_not_returned():
     loop, _ = _rr_loop(poll_rate=500.0, substeps=1)
     with pytest.raises(LoopDivergence, match="diverged"):
         loop.start(1.0)
+
+
+def test_interpolating_between_pulses_follows_closer():
+    cmd = designed_command(RIG, "rdr")
+    from hymac.control.api import choose_marker_angle
+    angle, _ = choose_marker_angle(cmd)
+    held = control_study(RIG, "rdr", cycles=3, compare=False,
+                         hardware=ControllerHardware.from_rig(RIG, marker_angle=angle))
+    ramp = control_study(RIG, "rdr", cycles=3, compare=False,
+                         hardware=ControllerHardware.from_rig(RIG, marker_angle=angle, interpolate=True))
+    assert ramp.cycles[-1].peak_error() < held.cycles[-1].peak_error() - 3

@@ -28,12 +28,12 @@ TWO_PI = 2.0 * math.pi
 
 # parameter vector layout
 (P_TPOLL, P_DELAY, P_NSUB, P_R2, P_R3, P_PPR, P_DLO, P_DHI, P_DCODES, P_AMP, P_VLIM, P_KG2,
- P_KV2, P_TACH, P_FF, P_CLOCK, P_CYCLIC, P_MARKER, P_PERIOD, P_RESTART) = range(20)
-N_PRM = 20
+ P_KV2, P_TACH, P_FF, P_CLOCK, P_CYCLIC, P_MARKER, P_PERIOD, P_RESTART, P_INTERP) = range(21)
+N_PRM = 21
 # controller state layout
 (S_T, S_N1, S_MARK, S_INDEX, S_CYCLE, S_VDAC, S_N2, S_LOST, S_OVERRUN, S_STARTED, S_TMARK,
- S_SCALE) = range(12)
-N_CTL = 12
+ S_SCALE, S_TLOAD, S_DT) = range(14)
+N_CTL = 14
 # log columns
 LOG_COLUMNS = ("t", "theta1", "theta2", "theta3", "omega1", "omega2", "current2", "n1", "n2",
                "n3", "index", "cycle", "load", "error", "asked", "dac", "saturated", "armature")
@@ -174,7 +174,18 @@ def run_polls(fn, kp, p0, y0, ctl, cmd, cmd_speed, prm, coulomb, n_max, stop_cyc
                         ctl[S_OVERRUN] += 1.0
                 ctl[S_N1] = n1
         i = int(ctl[S_INDEX])
-        e = cmd[i] - n2
+        target = cmd[i]
+        if load == 1.0:
+            if ctl[S_TLOAD] >= 0.0 and i > 0:
+                ctl[S_DT] = ctl[S_T] - ctl[S_TLOAD]
+            ctl[S_TLOAD] = ctl[S_T]
+        elif prm[P_INTERP] != 0.0 and ctl[S_DT] > 0.0 and ctl[S_CYCLE] > 0.0:
+            f = (ctl[S_T] - ctl[S_TLOAD]) / ctl[S_DT]
+            if f > 1.0:
+                f = 1.0
+            nxt = cmd[i + 1] if i + 1 < N else cmd[0]
+            target = cmd[i] + f * (nxt - cmd[i])
+        e = target - n2
         asked = Kg2 * e * TWO_PI / R2
         if ff:
             asked += Kv2 * cmd_speed[i] * ctl[S_SCALE]

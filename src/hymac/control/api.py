@@ -73,6 +73,7 @@ class ControlStudy:
                 "loop": {"poll_rate_Hz": self.hardware.poll_rate,
                          "velocity": self.hardware.velocity,
                          "feedforward": self.hardware.feedforward,
+                         "interpolate": self.hardware.interpolate,
                          "computation_delay_s": self.hardware.computation_delay,
                          "marker_angle_deg": math.degrees(self.hardware.marker_angle),
                          # eq. (6.16) at the poll interval and at the command sample time

@@ -48,6 +48,8 @@ def _hardware_args(p: argparse.ArgumentParser) -> None:
                    help="leave out the command-speed term Kv2 w_c of eq. 4.14")
     p.add_argument("--master-ppr", type=int, default=None, metavar="N",
                    help="master encoder pulses per revolution (default: the rig's, 40)")
+    p.add_argument("--interpolate", action="store_true",
+                   help="move the command linearly between master pulses (the rig held each point)")
 
 
 def add_control_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
@@ -140,7 +142,8 @@ def _hw(args, rig, cmd):
     from hymac.control.sampled_loop import ControllerHardware
     angle, note = choose_marker_angle(cmd)
     kw = dict(computation_delay=args.delay, velocity=args.velocity,
-              feedforward=not args.no_feedforward, marker_angle=angle)
+              feedforward=not args.no_feedforward, marker_angle=angle,
+              interpolate=args.interpolate)
     if args.poll_rate is not None:
         kw["poll_rate"] = args.poll_rate
     if args.master_ppr is not None:

@@ -81,6 +81,10 @@ class ControllerHardware:
     marker_angle : float
         Crank angle of the crank encoder's marker (index) pulse, which starts a cycle
         (thesis: 0, the slider's datum). [rad]
+    interpolate : bool
+        Between master pulses move the command linearly towards the next point over the
+        last measured pulse interval, as drives' electronic cams do (the rig held each point:
+        False). [-]
     restart_on_marker : bool
         Restart the table at every marker (the rig, 5.2.3).  False: only the first marker
         starts it and the table then runs pulse by pulse, wrapping after its last point, so a
@@ -102,6 +106,7 @@ class ControllerHardware:
     substeps: int = 5
     marker_angle: float = 0.0
     restart_on_marker: bool = True
+    interpolate: bool = False
 
     def __post_init__(self) -> None:
         if isinstance(self.master_ppr, bool) or not isinstance(self.master_ppr, int) or self.master_ppr < 1:
@@ -174,6 +179,7 @@ class ControllerHardware:
         p[K.P_CYCLIC] = float(cyclic)
         p[K.P_MARKER] = self.marker_count
         p[K.P_RESTART] = float(self.restart_on_marker)
+        p[K.P_INTERP] = float(self.interpolate)
         return p
 
 
@@ -358,6 +364,7 @@ class SampledLoop:
         self.ctl = np.zeros(K.N_CTL)
         self.ctl[K.S_SCALE] = 1.0
         self.ctl[K.S_TMARK] = -1.0
+        self.ctl[K.S_TLOAD] = -1.0
         th3 = self.p0[m.TH30]
         self.ctl[K.S_MARK] = math.floor((hardware.crank_encoder.count(th3) - hardware.marker_count)
                                         / hardware.crank_encoder.counts_per_rev)
