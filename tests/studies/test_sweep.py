@@ -182,3 +182,35 @@ def test_local_dask_cluster_writes_figures_and_summary(tmp_path):
     best = r.summary["best"]["servo_peak_power_W"]
     table = pq.read_table(tmp_path / "results.parquet")
     assert best["value"] == pytest.approx(np.min(table.column("servo_peak_power_W").to_numpy()))
+
+
+def test_closed_loop_setups_reuse_the_analysis_exactly():
+    # plant-only fields reuse one inverse analysis; a no-op geometric parameter forces the
+    # full route (re-parse + motion_setup per design): the plants and commands must agree
+    from hymac.studies.closed_loop import setups
+    params = [{"field": "differential.annulus_inertia", "values": [0.029, 0.087]},
+              {"field": "constant_speed_motor.inertia", "values": [0.0062, 0.03]},
+              {"field": "gains.rr.Kg1", "values": [160.0, 171.0]},
+              {"field": "gains.rr.Kv2", "values": [2.0, 3.0]}]
+    for arrangement in ("hybrid", "reversed", "programmable"):
+        fast = _study(params, kind="simulation", arrangement=arrangement)
+        slow = _study(params + [{"field": "slider_crank.rod_length", "values": [0.20]}],
+                      kind="simulation", arrangement=arrangement)
+        X = design_matrix(fast)
+        out_f, out_s = (evaluate_designs.__globals__["_empty"](s, len(X)) for s in (fast, slow))
+        a = setups(fast, X, out_f)
+        b = setups(slow, np.column_stack([X, np.full(len(X), 0.2)]), out_s)
+        assert len(a) == len(b) == len(X)
+        for (_, sa), (_, sb) in zip(a, b):
+            assert np.allclose(sa.plant.to_vector(), sb.plant.to_vector(), rtol=1e-12, atol=0)
+            assert np.array_equal(sa.command.angle, sb.command.angle)
+            assert sa.design_constant_speed == sb.design_constant_speed
+
+
+def test_closed_loop_sweep_figures():
+    s = _study([{"field": "gains.rr.Kg2", "values": [40.0, 160.0]}], kind="simulation", cycles=3)
+    out = evaluate_designs(s, [0, 1], design_matrix(s))
+    assert list(out["feasible"]) == [True, True] and set(out["route"]) == {"simulation"}
+    # a stiffer servo loop follows the cam more closely
+    assert out["slider_error_max_m"][1] < out["slider_error_max_m"][0] < 0.01
+    assert np.all(out["constant_speed_fluctuation"] > 0)

@@ -22,7 +22,64 @@ import numpy as np
 from hymac.errors import HymacError
 from hymac.studies.study import Study, apply_design
 
-__all__ = ["simulate_designs", "setups"]
+__all__ = ["simulate_designs", "setups", "plant_fields"]
+
+_CACHE: dict = {}
+
+
+def plant_fields(motion: str) -> tuple:
+    """Fields that change the plant but neither the servo command nor the design speed: a
+    study varying only these reuses one inverse analysis (the command depends on the
+    kinematics, rho and g only, :mod:`hymac.analysis.split`)."""
+    return ("differential.annulus_inertia", "constant_speed_motor.inertia", "servo_motor.inertia",
+            f"gains.{motion}.Kg1", f"gains.{motion}.Kg2", f"gains.{motion}.Kv2")
+
+
+def _fast_setups(study: Study, X: np.ndarray, out: dict) -> list:
+    """Setups of designs that differ from the base rig in :func:`plant_fields` only: the base
+    rig's setup with each design's plant (the parameter classes validate the values)."""
+    import copy
+    from dataclasses import replace
+
+    from hymac.config import Gains, parse_rig
+    from hymac.drivetrain.arrangement import coupling
+    from hymac.simulation.studies import motion_setup
+    from hymac.studies.evaluate import _column
+
+    key = study.fingerprint()
+    if key not in _CACHE:
+        rig = parse_rig(copy.deepcopy(study.base), source=study.config_source)
+        cam = study.command == "cam" and study.arrangement != "programmable"
+        _CACHE.clear()
+        _CACHE[key] = (rig, motion_setup(rig, study.motion, study.arrangement, cam=cam),
+                       bool(list(_singular(rig, study))))
+    rig, s0, singular = _CACHE[key]
+    g0 = rig.gains[study.motion]
+    f = plant_fields(study.motion)
+    cols = [_column(study, X, name, d) for name, d in zip(f, (
+        rig.differential.annulus_inertia, rig.constant_speed_motor.inertia,
+        rig.servo_motor.inertia, g0.Kg1, g0.Kg2, g0.Kv2))]
+    ok = []
+    for i in range(X.shape[0]):
+        ja, jm, js, kg1, kg2, kv2 = (float(c[i]) for c in cols)
+        try:
+            diff = replace(rig.differential, annulus_inertia=ja)
+            cm = replace(rig.constant_speed_motor, inertia=jm)
+            sm = replace(rig.servo_motor, inertia=js)
+            c = coupling(diff, cm.inertia, sm.inertia, study.arrangement)
+            volts = s0.plant.supply_voltage * (kg1 / g0.Kg1) if g0.Kg1 else 0.0
+            plant = replace(s0.plant, inertia_constant=float(c.inertia_constant),
+                            inertia_servo=float(c.inertia_servo), constant_motor=cm,
+                            servo_motor=sm, supply_voltage=float(volts),
+                            proportional_gain=kg2, derivative_gain=kv2)
+            _ = Gains(kg1, kg2, kv2)
+        except HymacError as exc:
+            out["error"][i] = str(exc)
+            out["route"][i] = "simulation"
+            continue
+        out["singular"][i] = singular
+        ok.append((i, replace(s0, plant=plant)))
+    return ok
 
 
 def setups(study: Study, X: np.ndarray, out: dict) -> list:
@@ -30,6 +87,8 @@ def setups(study: Study, X: np.ndarray, out: dict) -> list:
     from hymac.config import parse_rig
     from hymac.simulation.studies import motion_setup
 
+    if all(f in plant_fields(study.motion) for f in study.fields + [t.field for t in study.ties]):
+        return _fast_setups(study, X, out)
     ok = []
     for i, x in enumerate(X):
         try:
