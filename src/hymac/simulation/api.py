@@ -288,7 +288,7 @@ def _series(time, states, p, fn, kp, command, load, linkage, plant, w1d, period)
 def simulate_batch(plants, linkage, command: ServoCommand, *, period: float, cycles: int = 2,
                    outer_step: float | None = None, inner_steps: int = 10,
                    load: LoadProfile | None = None, kernel_params=None, commands=None,
-                   parallel: bool = True) -> engine.EngineOutput:
+                   y0=None, parallel: bool = True) -> engine.EngineOutput:
     """Simulate many runs from rest in one compiled call (sweeps of gains, inertias, ratios).
 
     Parameters
@@ -305,6 +305,8 @@ def simulate_batch(plants, linkage, command: ServoCommand, *, period: float, cyc
         Per-run linkage parameters (None = the linkage's own).
     commands : sequence of ServoCommand or None
         One command per run (all time tables or all cams).
+    y0 : array_like, shape (N_STATE,) or (n, N_STATE), or None
+        Initial state(s); None = rest.
     parallel : bool
         Spread the runs over the cores.
 
@@ -337,6 +339,7 @@ def simulate_batch(plants, linkage, command: ServoCommand, *, period: float, cyc
             raise InputError("commands", len(commands), f"needs one command per run ({P.shape[0]})")
         cm = np.array([c.meta() for c in commands])
         ca, cr = _pad([c.angle for c in commands]), _pad([c.rate for c in commands])
-    return engine.integrate(fn, kp, P, cm, ca, cr, load.meta(), load.torque,
-                            np.zeros(m.N_STATE), outer_step=outer_step, inner_steps=inner_steps,
+    y0 = np.zeros(m.N_STATE) if y0 is None else np.asarray(y0, dtype=float)
+    return engine.integrate(fn, kp, P, cm, ca, cr, load.meta(), load.torque, y0,
+                            outer_step=outer_step, inner_steps=inner_steps,
                             outer_count=n_per * cycles, parallel=parallel)
