@@ -150,7 +150,7 @@ class _Job:
 
 def run(model: str = "hybrid", out: Path = Path("hymac-out/bondgraph"),
         progress: Callable[[str], None] | None = None, *,
-        t_end: float = 1.0, samples: int = 2001) -> BondGraphResult:
+        t_end: float = 1.0, samples: int = 2001, rig: HybridRig | None = None) -> BondGraphResult:
     """Run the bond graph job.
 
     Parameters
@@ -167,6 +167,8 @@ def run(model: str = "hybrid", out: Path = Path("hymac-out/bondgraph"),
         Simulated time from rest [s].
     samples : int
         Output points of the simulation.
+    rig : HybridRig, optional
+        Rig parameters of the ``hybrid`` models (default: the thesis rig, gains "rr").
 
     Returns
     -------
@@ -189,9 +191,9 @@ def run(model: str = "hybrid", out: Path = Path("hymac-out/bondgraph"),
     job = _Job(model, Path(out), progress)
     try:
         if model == "hybrid":
-            _hybrid(job, t_end, samples)
+            _hybrid(job, t_end, samples, rig or HybridRig())
         elif model == "hybrid-simplified":
-            _simplified(job, t_end, samples)
+            _simplified(job, t_end, samples, rig or HybridRig())
         else:
             _generic(job, load(model), t_end, samples)
     except Exception as exc:
@@ -204,8 +206,7 @@ def run(model: str = "hybrid", out: Path = Path("hymac-out/bondgraph"),
     return job.res
 
 
-def _hybrid(job: _Job, t_end: float, samples: int) -> None:
-    rig = HybridRig()
+def _hybrid(job: _Job, t_end: float, samples: int, rig: HybridRig) -> None:
     g = hybrid_graph(rig)
     eq = job.graph(g, "Hybrid arrangement (full nonlinear)")
     if eq is None:  # pragma: no cover - the shipped graph derives
@@ -235,8 +236,7 @@ def _hybrid(job: _Job, t_end: float, samples: int) -> None:
                "hybrid_simulation")
 
 
-def _simplified(job: _Job, t_end: float, samples: int) -> None:
-    rig = HybridRig()
+def _simplified(job: _Job, t_end: float, samples: int, rig: HybridRig) -> None:
     t = np.linspace(0.0, t_end, samples)
     cols: dict[str, np.ndarray] = {}
     series: dict[str, np.ndarray] = {}
@@ -287,12 +287,18 @@ def _generic(job: _Job, g: BondGraph, t_end: float, samples: int) -> None:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the options of ``hymac bondgraph`` to ``parser`` (an ``argparse.ArgumentParser``):
-    ``--model``, ``--out``, ``--t-end``, ``--samples``, ``--quiet``."""
+    ``--model``, ``--out``, ``--t-end``, ``--samples``, ``--rig``, ``--gains``, ``--command``,
+    ``--quiet``."""
     parser.add_argument("--model", default="hybrid",
                         help="hybrid | hybrid-simplified | path/to/graph.toml (default: hybrid)")
     parser.add_argument("--out", type=Path, default=Path("hymac-out/bondgraph"), help="output folder")
     parser.add_argument("--t-end", type=float, default=1.0, help="simulated time from rest [s] (default 1.0)")
     parser.add_argument("--samples", type=int, default=2001, help="output points (default 2001)")
+    parser.add_argument("--rig", type=Path, default=None,
+                        help="rig parameters in the layout of thesis-rig.toml (default: the bundled thesis rig)")
+    parser.add_argument("--gains", default="rr", help="[gains.<name>] table of the rig file: rr | rdr | rrd")
+    parser.add_argument("--command", default=None,
+                        help="servo command theta_c(t) [rad] as an expression of t, e.g. '0.2*sin(2*pi*t/0.3)'")
     parser.add_argument("--quiet", action="store_true", help="no progress messages")
 
 
@@ -313,7 +319,11 @@ def main_from_args(args: argparse.Namespace) -> int:
 
     progress = None if getattr(args, "quiet", False) else (lambda m: print(f"[bondgraph] {m}", file=sys.stderr))
     try:
-        res = run(args.model, Path(args.out), progress, t_end=args.t_end, samples=args.samples)
+        overrides = {} if getattr(args, "command", None) is None else {"command": args.command}
+        rig = None
+        if getattr(args, "rig", None) is not None or overrides or getattr(args, "gains", "rr") != "rr":
+            rig = HybridRig.from_toml(getattr(args, "rig", None), gains=getattr(args, "gains", "rr"), **overrides)
+        res = run(args.model, Path(args.out), progress, t_end=args.t_end, samples=args.samples, rig=rig)
     except InputError as exc:
         print(f"hymac bondgraph: {exc}", file=sys.stderr)
         return 2

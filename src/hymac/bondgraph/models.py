@@ -160,13 +160,20 @@ class HybridRig:
         if path is None:
             text = resources.files("hymac.data").joinpath("thesis-rig.toml").read_text()
         else:
-            text = Path(path).read_text()
-        d = tomllib.loads(text)
+            try:
+                text = Path(path).read_text()
+            except OSError as exc:
+                raise InputError("rig", str(path), f"must be a readable file ({exc.strerror})") from None
+        try:
+            d = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise InputError("rig", str(path), f"must be valid TOML ({exc})") from None
         try:
             sc, df, m1, m2 = d["slider_crank"], d["differential"], d["constant_speed_motor"], d["servo_motor"]
             gn = d["gains"][gains]
         except KeyError as exc:
-            raise InputError("rig", str(exc), "the TOML lacks a required table") from None
+            raise InputError("rig", str(exc), "the TOML lacks a required table or key "
+                             "(see hymac/data/thesis-rig.toml)") from None
         vals = dict(rho=df["basic_ratio"], g=df["belt_ratio"], J_a=df["annulus_inertia"],
                     J_m=m1["inertia"], J_s=m2["inertia"], R1=m1["resistance"], L1=m1["inductance"],
                     Ke1=m1["emf_constant"], Kt1=m1["torque_constant"], R2=m2["resistance"],
