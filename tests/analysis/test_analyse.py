@@ -207,3 +207,20 @@ def test_bad_process_load_fields():
         data["motions"]["rr"]["load"] = load
         with pytest.raises(InputError, match=f"motions.rr.{field}"):
             parse_rig(data)
+
+
+def test_a_swinging_crank_is_analysed_and_explained(rig):
+    # a slider motion that never reaches the dead centres: the crank reverses, makes no
+    # net turn, and the constant-speed motor has nothing periodic to do
+    from dataclasses import replace
+    from hymac.config import MotionSpec
+    from hymac.motion import MotionProfile
+    spec = MotionSpec("swing", MotionProfile.from_knots(
+        [[0, 0.02, 0, 0], [0.2, 0.10, 0, 0], [0.4, 0.02, 0, 0]]))
+    m = analyse_motion(rig, spec)
+    assert m.revolutions == 0.0 and "constant" not in m.arrangements
+    assert any("reverses" in w for w in m.warnings)
+    assert any("swings back and forth" in w for w in m.warnings)
+    h, p = m.arrangements["hybrid"].servo, m.arrangements["programmable"].servo
+    assert np.allclose(h.torque, p.torque) and np.allclose(h.speed, p.speed)
+    assert m.omega.min() < 0 < m.omega.max()

@@ -214,9 +214,20 @@ def analyse_motion(rig: Rig, spec: MotionSpec, arrangements: Sequence[str] = ARR
             study = _step_study(rig, spec, points, slider_force)
             warnings.append(_study_text(study))
     results = {}
+    turning = abs(core["revolutions"]) > 0.5
+    if not turning:
+        warnings.append("the crank swings back and forth (no net turn per cycle): a periodic "
+                        "servo command needs the constant-speed motor at rest, so the hybrid "
+                        "and reversed arrangements reduce to servo-only drives; set "
+                        f"motions.{spec.name}.constant_speed to study a turning motor (the "
+                        "servo command then drifts every cycle)"
+                        + ("; the constant arrangement cannot make such a motion and is left "
+                           "out" if "constant" in arrangements else ""))
     for name in arrangements:
         c = coupling(rig.differential, rig.constant_speed_motor.inertia,
                      rig.servo_motor.inertia, name)
+        if name == "constant" and not turning:
+            continue
         if name == "constant":
             u = core["uniform"]
             results[name] = analyse_arrangement(
