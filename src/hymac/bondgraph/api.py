@@ -41,7 +41,7 @@ from .graph import BondGraph
 from .printing import graph_text
 from .models import HybridRig, constant_speed_motor_graph, hybrid_graph, servo_motor_graph, two_input_graph
 from .simulate import simulate
-from .toml_io import dump, load
+from .toml_io import dumps, load
 
 __all__ = ["BondGraphResult", "run", "add_arguments", "main_from_args", "MODELS"]
 
@@ -118,7 +118,7 @@ class _Job:
         name = g.name
         self.res.graphs[name] = g
         self.progress(f"{name}: writing the graph and its word bond graph")
-        self.note(dump(g, self.res.out / f"{name}.toml"))
+        self.text(f"{name}.toml", dumps(g))
         self.figure(_draw.draw_word_graph(g, title=f"{title}: word bond graph"), f"{name}_word")
         self.figure(_draw.draw(g, None, show_variables=True, title=f"{title}: power graph"), f"{name}_power")
         self.progress(f"{name}: assigning causality")
