@@ -150,3 +150,11 @@ def test_differential_satisfies_eq_8_6_and_8_19_at_random_states():
         # and the fixed torque ratios of the differential: T1 = (1-ρ) g T3, T2 = ρ T3
         assert T1 == pytest.approx((1 - rig.rho) * rig.g * T3, rel=1e-12)
         assert T2 == pytest.approx(rig.rho * T3, rel=1e-12)
+
+
+def test_rig_file_errors():
+    with pytest.raises(InputError, match="unknown rig field"):
+        HybridRig.from_toml(rho2=0.5)
+    with pytest.raises(InputError, match="gains"):
+        HybridRig.from_toml(gains="fast")
+    assert HybridRig.from_toml(command="0", Cd1=0.01).Cd1 == 0.01

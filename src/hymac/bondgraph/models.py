@@ -168,9 +168,12 @@ class HybridRig:
             d = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
             raise InputError("rig", str(path), f"must be valid TOML ({exc})") from None
+        table = d.get("gains", {})
+        if gains not in table:
+            raise InputError("gains", gains, f"must be one of the rig file's [gains.*] tables: {sorted(table)}")
         try:
             sc, df, m1, m2 = d["slider_crank"], d["differential"], d["constant_speed_motor"], d["servo_motor"]
-            gn = d["gains"][gains]
+            gn = table[gains]
         except KeyError as exc:
             raise InputError("rig", str(exc), "the TOML lacks a required table or key "
                              "(see hymac/data/thesis-rig.toml)") from None
@@ -181,6 +184,10 @@ class HybridRig:
                     r=sc["crank_radius"], l=sc["rod_length"], m_a=sc["lumped_mass_crank_pin"],
                     m_b=sc["lumped_mass_slider"], J_c=sc["crankshaft_inertia"],
                     Kg1=gn["Kg1"], Kg2=gn["Kg2"], Kv2=gn["Kv2"])
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(overrides) - known)
+        if unknown:
+            raise InputError("overrides", unknown, f"unknown rig field(s); allowed: {sorted(known)}")
         vals.update(overrides)
         return cls(**vals)
 
