@@ -178,3 +178,22 @@ def test_identification_on_a_known_loop():
     assert got == pytest.approx(P[h], rel=0.02, abs=2e-3)
     with pytest.raises(InputError, match="harmonics"):
         identify_response(run, nominal(), [0, 3])
+
+
+def test_higher_loop_gain_diverges_sooner():
+    """5.5.1: "When the same algorithm is tried with higher system gains, this happened
+    quicker" -- the predicted growth per cycle of eq. (5.1) rises with Kg2."""
+    from hymac.analysis.analyse import analyse_motion
+    from hymac.config import load_rig
+    from hymac.control.api import rig_plant
+    from hymac.control.linearised import effective_servo_inertia, harmonic_response
+    rig = load_rig()
+    ma = analyse_motion(rig, rig.motions["rr"], arrangements=["hybrid"], points=360, step_study=False)
+    pv = rig_plant(rig, "rr").to_vector()
+    J = effective_servo_inertia(pv, float(np.mean(ma.inertia)))
+    growth = []
+    for kg in (80.0, 160.0, 320.0):
+        P = harmonic_response(N, 0.3 / 287.67, plant_vector=pv, inertia=J, Kg2=kg, Kv2=3.0,
+                              poll_interval=0.5e-3)
+        growth.append(float(np.max(learning_factor(P, LearningLaw(gain=1.0), N))))
+    assert 1.0 < growth[0] < growth[1] < growth[2]
