@@ -282,7 +282,9 @@ def kernel_values(fn, theta, kp):
 
 # --------------------------------------------------------------------------- public
 def _rows(name, a, n, width=None):
-    a = np.ascontiguousarray(np.atleast_2d(np.asarray(a, dtype=float)))
+    if not (isinstance(a, np.ndarray) and a.dtype == np.float64 and a.ndim == 2
+            and a.flags.c_contiguous):
+        a = np.ascontiguousarray(np.atleast_2d(np.asarray(a, dtype=float)))
     if a.shape[0] not in (1, n):
         raise InputError(name, a.shape, f"needs 1 or {n} rows (one per run)")
     if width is not None and a.shape[1] != width:
@@ -347,13 +349,14 @@ def integrate(kernel, kernel_params, plant, command_meta, command_angle, command
     for name, a in (("plant", P[:, _FINITE_PLANT]), ("kernel_params", KP),
                     ("command_meta", CM), ("command_angle", CA), ("command_rate", CR),
                     ("load_meta", LM), ("load_torque", LT), ("y0", Y0)):
-        if not np.all(np.isfinite(a)):
+        if not np.isfinite(a).all():
             raise InputError(name, "non-finite entry", "all entries must be finite")
-    if np.any(np.isnan(P[:, m.VMAX2])) or np.any(P[:, m.VMAX2] <= 0):
-        raise InputError("plant.servo_voltage_limit", P[:, m.VMAX2].min(), "must be > 0 V")
-    if np.any(P[:, [m.L1, m.L2]] <= 0.0):
-        raise InputError("plant.inductance", P[:, [m.L1, m.L2]].min(), "must be > 0 H")
-    if np.any(P[:, m.IL1] * P[:, m.L1] != 1.0) or np.any(P[:, m.IL2] * P[:, m.L2] != 1.0):
+    vmax = P[:, m.VMAX2]
+    if np.isnan(vmax).any() or (vmax <= 0).any():
+        raise InputError("plant.servo_voltage_limit", vmax.min(), "must be > 0 V")
+    if (P[:, m.L1] <= 0.0).any() or (P[:, m.L2] <= 0.0).any():
+        raise InputError("plant.inductance", min(P[:, m.L1].min(), P[:, m.L2].min()), "must be > 0 H")
+    if (P[:, m.IL1] * P[:, m.L1] != 1.0).any() or (P[:, m.IL2] * P[:, m.L2] != 1.0).any():
         P = P.copy()                      # raw rows edited by hand: refresh 1/L
         P[:, m.IL1], P[:, m.IL2] = 1.0 / P[:, m.L1], 1.0 / P[:, m.L2]
     h = float(outer_step) / int(inner_steps)
@@ -368,9 +371,10 @@ def integrate(kernel, kernel_params, plant, command_meta, command_angle, command
         states, status = integrate_numpy(*args)
     else:
         cam = (CM, CA, CR) if 2.0 in kinds else None
-        load = (LM, LT) if np.any(LM[:, 0] != 0.0) else None
-        coulomb = True if np.any(P[:, [m.C1, m.C2, m.C3]] != 0.0) else None
-        limit = True if np.any(np.isfinite(P[:, m.VMAX2])) else None
+        load = (LM, LT) if (LM[:, 0] != 0.0).any() else None
+        coulomb = True if ((P[:, m.C1] != 0.0).any() or (P[:, m.C2] != 0.0).any()
+                           or (P[:, m.C3] != 0.0).any()) else None
+        limit = True if np.isfinite(vmax).any() else None
         states = np.empty((n, int(outer_count) + 1, m.N_STATE))
         status = np.zeros(n, dtype=np.int64)
         (_batch if parallel and n > 1 else _serial)(
