@@ -113,3 +113,24 @@ def test_export_of_the_rig_command(tmp_path):
     assert sl.slave_unit == "mm" and sl.slave.max() == pytest.approx(120.0, abs=0.05)
     with pytest.raises(InputError, match="tolerance"):
         export_cams(load_rig(), "rr", tmp_path, formats=("sew",), points=65, tolerance=0.01)
+
+
+from hypothesis import given, settings, strategies as st  # noqa: E402
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.lists(st.floats(-2.0, 2.0), min_size=3, max_size=3),
+       st.sampled_from(ct.FORMATS), st.integers(65, 400))
+def test_any_periodic_command_round_trips(tmp_path_factory, amps, fmt, points):
+    x = np.linspace(0.0, 10.0, 801)
+    y = sum(a * np.sin(2 * np.pi * (k + 1) * x / 10.0) for k, a in enumerate(amps))
+    t = ct.cam_table(x, y, points, master_scale=DEG, slave_scale=COUNTS)
+    p = ct.write_cam_table(t, tmp_path_factory.mktemp("cam") / f"t{ct.EXTENSIONS[fmt]}", fmt)
+    back = ct.read_cam_table(p, fmt)
+    assert np.all(np.diff(back.master) > 0)
+    assert back.slave == pytest.approx(t.slave, rel=1e-9, abs=1e-6)
+    err = ct.verify(p, fmt, x, y, master_scale=DEG, slave_scale=COUNTS)
+    # linear interpolation: h^2 y''/8; spline: far below
+    h = t.master[1] - t.master[0]
+    ypp = COUNTS * sum(abs(a) * (2 * np.pi * (k + 1) / 10.0) ** 2 for k, a in enumerate(amps)) / DEG ** 2
+    assert err <= h * h * ypp / 8 * 1.05 + 1e-6
