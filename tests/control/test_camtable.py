@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings, strategies as st
 
 from hymac.config import load_rig
 from hymac.control import camtable as ct
@@ -114,8 +115,6 @@ def test_export_of_the_rig_command(tmp_path):
     with pytest.raises(InputError, match="tolerance"):
         export_cams(load_rig(), "rr", tmp_path, formats=("sew",), points=65, tolerance=0.01)
 
-
-from hypothesis import given, settings, strategies as st  # noqa: E402
 
 
 @settings(max_examples=25, deadline=None)
