@@ -65,3 +65,13 @@ def test_size_command_writes_summary_and_report(tmp_path, capsys):
     assert "rr" in capsys.readouterr().out
     bad = main_size(p.parse_args(["--motion", "zz", "--out", str(tmp_path)]))
     assert bad == 2
+
+
+def test_quadrants_of_the_rr_servo_follow_thesis_7_4(result):
+    # 7.4.1: the programmable drive needs two quadrants, always turning one way; the hybrid
+    # servo works in all four
+    s = result.summary()["motions"]["rr"]["arrangements"]
+    prog = s["programmable"]["servo"]["duty"]["quadrants"]
+    hyb = s["hybrid"]["servo"]["duty"]["quadrants"]
+    assert prog["II"] == prog["III"] == 0.0 and prog["I"] > 0 and prog["IV"] > 0
+    assert all(hyb[q] > 0.05 for q in ("I", "II", "III", "IV"))

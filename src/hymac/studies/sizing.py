@@ -132,9 +132,15 @@ class MotorCheck:
         return [k for k, c in self.checks.items() if not c.passed]
 
     def as_dict(self) -> dict:
+        d = self.duty
         return {"motor": self.motor.name, "passed": self.passed,
                 "checks": {k: c.as_dict() for k, c in self.checks.items()},
-                "regeneration": self.regeneration}
+                "regeneration": self.regeneration,
+                "duty": {"peak_torque_Nm": float(max(abs(d.torque.min()), abs(d.torque.max()))),
+                         "rms_torque_Nm": d.torque_rms,
+                         "peak_speed_rad_s": float(max(abs(d.speed.min()), abs(d.speed.max()))),
+                         "peak_power_W": float(max(abs(d.power.min()), abs(d.power.max()))),
+                         "quadrants": d.quadrant_shares()}}
 
 
 @dataclass(frozen=True)
