@@ -9,7 +9,7 @@ import re
 
 import pytest
 
-MODULES = ["sampling", "coordination", "quantisation", "sampled_loop", "linearised", "tuning", "design",
+MODULES = ["sampling", "coordination", "quantisation", "hardware", "sampled_loop", "linearised", "tuning", "design",
            "camtable", "api", "command", "figures"]
 
 
