@@ -8,7 +8,7 @@ import re
 import pytest
 
 MODULES = ["hymac.simulation.model", "hymac.simulation.commands", "hymac.simulation.engine",
-           "hymac.simulation.twin",
+           "hymac.simulation.twin", "hymac.simulation.tabulated",
            "hymac.simulation.reference", "hymac.simulation.symbolic", "hymac.simulation.results",
            "hymac.simulation.api", "hymac.simulation.studies", "hymac.simulation.plotting",
            "hymac.simulation.command", "hymac.drives.controller"]

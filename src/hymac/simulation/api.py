@@ -54,7 +54,8 @@ def simulate(plant: PlantParameters, linkage, command: ServoCommand, *, period: 
              inner_steps: int = 10, load: LoadProfile | None = None,
              design_constant_speed: float | None = None, y0=None,
              error_estimate: bool = True, reference: bool = False,
-             backend: str = "numba", name: str = "run") -> SimulationResults:
+             kernel_table: int | None = None, backend: str = "numba",
+             name: str = "run") -> SimulationResults:
     """Simulate one run of the machine from rest, cycle by cycle.
 
     Parameters
@@ -92,6 +93,10 @@ def simulate(plant: PlantParameters, linkage, command: ServoCommand, *, period: 
         Repeat the run at half the inner step and state the Richardson error estimate.
     reference : bool
         Also integrate with DOP853 (rtol 1e-10) and state the fixed-step error (slow).
+    kernel_table : int or None
+        Tabulate the linkage kernel on this many intervals per revolution
+        (:mod:`hymac.simulation.tabulated`; ~1.7x faster, table error stated in
+        ``integration``); None = call the linkage's kernel.
     backend : {"numba", "numpy"}
     name : str
         Name of the run in outputs.
@@ -119,6 +124,11 @@ def simulate(plant: PlantParameters, linkage, command: ServoCommand, *, period: 
     n_per = int(round(per_cycle))
     if abs(per_cycle - n_per) > 1e-6 * per_cycle:
         raise InputError("outer_step", outer_step, f"must divide the period {period:g} s")
+    table_error = None
+    if kernel_table is not None:
+        from hymac.simulation.tabulated import TabulatedLinkage
+        linkage = TabulatedLinkage(linkage, kernel_table)
+        table_error = linkage.error()
     fn, kp = linkage.kernel()
     p = plant.to_vector()
     y = np.zeros(m.N_STATE) if y0 is None else np.asarray(y0, dtype=float).copy()
@@ -165,6 +175,8 @@ def simulate(plant: PlantParameters, linkage, command: ServoCommand, *, period: 
     integration = {"method": "RK4, fixed step", "outer_step": outer_step,
                    "inner_step": outer_step / inner_steps, "inner_steps": inner_steps,
                    "backend": backend, "command": command.kind, "command_hold": command.hold}
+    if table_error is not None:
+        integration["kernel_table"] = {"points": kernel_table, "relative_error": table_error}
     if error_estimate:
         fine = engine.integrate(fn, kp, p, command.meta(), command.angle, command.rate,
                                 load.meta(), load.torque, states[0], t0=time[0],
@@ -288,7 +300,8 @@ def _series(time, states, p, fn, kp, command, load, linkage, plant, w1d, period)
 def simulate_batch(plants, linkage, command: ServoCommand, *, period: float, cycles: int = 2,
                    outer_step: float | None = None, inner_steps: int = 10,
                    load: LoadProfile | None = None, kernel_params=None, commands=None,
-                   y0=None, parallel: bool = True) -> engine.EngineOutput:
+                   y0=None, kernel_table: int | None = None,
+                   parallel: bool = True) -> engine.EngineOutput:
     """Simulate many runs from rest in one compiled call (sweeps of gains, inertias, ratios).
 
     Parameters
@@ -307,6 +320,8 @@ def simulate_batch(plants, linkage, command: ServoCommand, *, period: float, cyc
         One command per run (all time tables or all cams).
     y0 : array_like, shape (N_STATE,) or (n, N_STATE), or None
         Initial state(s); None = rest.
+    kernel_table : int or None
+        Tabulate the kernel (as for :func:`simulate`); not with ``kernel_params``.
     parallel : bool
         Spread the runs over the cores.
 
@@ -328,6 +343,11 @@ def simulate_batch(plants, linkage, command: ServoCommand, *, period: float, cyc
     if outer_step is None:
         outer_step = period / 180.0
     n_per = int(round(period / outer_step))
+    if kernel_table is not None:
+        if kernel_params is not None:
+            raise InputError("kernel_table", kernel_table, "cannot tabulate per-run kernel_params")
+        from hymac.simulation.tabulated import TabulatedLinkage
+        linkage = TabulatedLinkage(linkage, kernel_table)
     fn, kp = linkage.kernel()
     if kernel_params is not None:
         kp = kernel_params

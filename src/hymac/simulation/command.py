@@ -45,6 +45,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
                              "design speed with the servo on its command")
     parser.add_argument("--inner-steps", type=int, default=10, metavar="N",
                         help="RK4 steps per outer step (default 10: the thesis' inner loop)")
+    parser.add_argument("--kernel-table", type=int, default=None, metavar="N",
+                        help="tabulate the linkage inertia on N intervals a revolution "
+                             "(faster; the table error is stated in summary.json)")
     parser.add_argument("--reference", action="store_true",
                         help="also state the error against DOP853 rtol 1e-10 (slow)")
     parser.add_argument("--study", action="append", default=[], choices=STUDIES,
@@ -105,7 +108,8 @@ def _main(args) -> int:
         _say(args, f"{setup.name}: {args.cycles} cycle(s) of {setup.period * 1e3:g} ms")
         results.append(setup.run(start=args.start, cycles=args.cycles,
                                  until_steady=args.until_steady, max_cycles=args.max_cycles,
-                                 inner_steps=args.inner_steps, reference=args.reference))
+                                 inner_steps=args.inner_steps, reference=args.reference,
+                                 kernel_table=args.kernel_table))
     if "variants" in args.study:
         for motion in _motions(args.motion, rig):
             for s in hybrid_variants(rig, motion, cam=args.command == "cam",
@@ -116,7 +120,7 @@ def _main(args) -> int:
                 _say(args, f"variant {s.name}")
                 results.append(s.run(start=args.start, cycles=args.cycles,
                                      until_steady=args.until_steady, max_cycles=args.max_cycles,
-                                     inner_steps=args.inner_steps))
+                                     inner_steps=args.inner_steps, kernel_table=args.kernel_table))
     written = write_outputs(results, out)
     extra = {}
     figures = []
