@@ -214,3 +214,24 @@ def test_closed_loop_sweep_figures():
     # a stiffer servo loop follows the cam more closely
     assert out["slider_error_max_m"][1] < out["slider_error_max_m"][0] < 0.01
     assert np.all(out["constant_speed_fluctuation"] > 0)
+
+
+def test_existing_cluster_by_address(tmp_path):
+    from distributed import LocalCluster
+    s = _study([{"field": "differential.basic_ratio", "values": [0.6, 0.7, 0.8]},
+                {"field": "servo_motor.inertia", "values": [0.001, 0.002]}], points=90)
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                      dashboard_address=None) as cluster:
+        r = run_sweep(s, tmp_path, scheduler=cluster.scheduler_address, progress=False,
+                      figures=False)
+    assert r.computed == 2 and read_results(tmp_path, 6).num_rows == 6
+
+
+def test_random_sampling_is_seeded_and_inside_the_bounds():
+    data = {"study": {"motion": "rr"}, "sampling": {"method": "random", "samples": 40, "seed": 9},
+            "parameter": [{"field": "differential.basic_ratio", "low": 0.6, "high": 0.8}]}
+    X = design_matrix(parse_study(data))
+    assert X.shape == (40, 1) and X.min() >= 0.6 and X.max() <= 0.8
+    assert np.array_equal(X, design_matrix(parse_study(data)))
+    data["sampling"]["seed"] = 10
+    assert not np.array_equal(X, design_matrix(parse_study(data)))
