@@ -120,7 +120,7 @@ class TabulatedLinkage:
         return table_error(fn, kp, self._table)
 
     def position(self, theta):
-        """The linkage's output position. [m]"""
+        """The linkage's output position at crank angle ``theta`` [rad]. [m]"""
         return self.linkage.position(theta)
 
     @property
