@@ -314,7 +314,11 @@ def _tune(args) -> int:
         if not args.no_figures:
             from hymac.control import figures as F
             p = F.save(F.tuning_errors(st), out / "figures", f"{name}-tuning-errors")
-            figs.append((p[0], f"{name}: error curves during tuning (fig. 5.7)"))
+            figs.append((p[0], f"{name}: error curves during tuning, eq. 5.1 (fig. 5.7)"))
+            robust = [k for k in st.results if k.startswith("robust")]
+            if robust:
+                p = F.save(F.tuning_errors(st, robust[0]), out / "figures", f"{name}-tuning-errors-robust")
+                figs.append((p[0], f"{name}: error curves during tuning, robust law"))
             p = F.save(F.learning_factors(st), out / "figures", f"{name}-learning-factors")
             figs.append((p[0], f"{name}: predicted growth per cycle and the linearised loop"))
     first = next(iter(summary["motions"].values()))
