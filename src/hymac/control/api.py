@@ -243,7 +243,7 @@ class TuningStudy:
 
 
 def tuning_study(rig: Rig, motion: str, *, gains=(1.0, 0.5, 0.25), cycles: int = 30,
-                 robust: bool = True, pause: bool = True, patience: int = 3,
+                 robust: bool = True, pause: bool = True, patience: int = 5,
                  hardware: ControllerHardware | None = None, settle: float = 1.0,
                  warmup: int = 2, unpaused: bool = True, identify: bool = True) -> TuningStudy:
     """Command motion tuning on the sampled loop (5.5): the thesis' law eq. (5.1) with each

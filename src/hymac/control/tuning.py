@@ -175,7 +175,7 @@ class TuningResult:
 
 
 def tune(run_cycle: Callable, nominal, law: LearningLaw, cycles: int = 25, *,
-         pause: bool = True, patience: int = 3, tolerance: float = 0.0) -> TuningResult:
+         pause: bool = True, patience: int = 5, tolerance: float = 0.0) -> TuningResult:
     """Run ``cycles`` machine cycles with command tuning (eq. 5.1 or a robust law).
 
     Parameters
