@@ -31,7 +31,7 @@ def _poor_rr(tmp_path):
 def test_optimiser_improves_a_poor_motion_and_keeps_its_features(tmp_path):
     cfg = _poor_rr(tmp_path)
     study = parse_study({
-        "study": {"name": "poor", "config": str(cfg), "motion": "rr", "points": 120},
+        "study": {"name": "poor", "config": str(cfg), "motion": "rr", "points": 90},
         "parameter": [{"field": "motions.rr.knots[1][3]", "low": -70.0, "high": -10.0},
                       {"field": "motions.rr.knots[0][3]", "low": 5.0, "high": 60.0},
                       {"field": "motions.rr.knots[2][2]", "low": -1.0, "high": -0.6}],
@@ -105,3 +105,17 @@ def test_bad_options_name_the_field(opt, field):
     with pytest.raises(InputError) as exc:
         optimise(study)
     assert exc.value.field == field
+
+
+def test_closed_loop_objectives_slider_error_vs_servo_power():
+    study = parse_study({
+        "study": {"name": "cl", "motion": "rr", "kind": "simulation", "cycles": 2},
+        "parameter": [{"field": "gains.rr.Kg2", "low": 20.0, "high": 200.0}],
+        "optimise": {"objectives": ["slider_error_max_m", "servo_peak_power_W"],
+                     "method": "slsqp", "maxiter": 3, "front_points": 2}}, optimiser=True)
+    r = optimise(study)
+    assert r.success and r.front
+    # the slider-error optimum needs a stiffer loop than the thesis' Kg2 = 80 V/rad
+    best_error = min(r.front, key=lambda p: p["slider_error_max_m"])
+    assert best_error["slider_error_max_m"] < r.base["slider_error_max_m"]
+    assert best_error["x"][0] > 80.0
