@@ -7,6 +7,7 @@ from dataclasses import replace
 import numba
 import numpy as np
 import pytest
+from hypothesis import given, settings, strategies as st
 from scipy.linalg import expm
 
 from hymac.config import load_rig
@@ -282,3 +283,23 @@ def test_interpolating_between_pulses_follows_closer():
     ramp = control_study(RIG, "rdr", cycles=3, compare=False,
                          hardware=ControllerHardware.from_rig(RIG, marker_angle=angle, interpolate=True))
     assert ramp.cycles[-1].peak_error() < held.cycles[-1].peak_error() - 3
+
+
+
+
+
+@settings(max_examples=8, deadline=None)
+@given(st.floats(700.0, 6000.0), st.sampled_from([20, 40, 73]))
+def test_latch_invariants_at_any_polling_rate(poll_rate, ppr):
+    loop, table = _rr_loop(poll_rate=poll_rate, master_ppr=ppr)
+    loop.start(0.3)
+    log = loop.run(until_cycle=1)
+    idx, load, n1 = log["index"], log["load"], log["n1"]
+    step = np.diff(idx)
+    start = (load[1:] == 1) & (idx[1:] == 0)
+    assert np.all((step[~start] == 0) | (step[~start] == 1))       # never more than one point
+    assert np.all(np.diff(n1)[step[~start].astype(bool)] >= 1)      # and only on a pulse
+    r = loop.record(log, 1)
+    pulses_per_poll = 150.0 / (2 * np.pi) * ppr / poll_rate
+    if pulses_per_poll < 0.9:
+        assert r.lost_pulses == 0 and r.complete
