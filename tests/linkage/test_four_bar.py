@@ -2,7 +2,6 @@
 round trips through the dead centres, effective inertia from the kinetic energy, inverse
 dynamics against energy, and the analysis of a rig whose linkage is a four-bar."""
 
-import math
 from dataclasses import replace
 
 import numpy as np

@@ -1,6 +1,5 @@
 """The motor catalogue: formats, validation, and the bundled example's consistency."""
 
-import numpy as np
 import pytest
 
 from hymac.drives.catalogue import (Catalogue, load_catalogue, parse_catalogue,

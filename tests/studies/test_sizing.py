@@ -1,6 +1,5 @@
 """Sizing rules on hand-checked cases, motor selection and the thesis rig's verdict."""
 
-import math
 
 import numpy as np
 import pytest

@@ -172,8 +172,8 @@ class FourBar:
     Examples
     --------
     >>> fb = FourBar(0.04, 0.12, 0.10, 0.13)
-    >>> round(math.degrees(fb.stroke), 3) > 0
-    True
+    >>> round(math.degrees(fb.stroke), 2)        # the rocker swing [deg]
+    49.18
     """
 
     crank: float
