@@ -111,3 +111,11 @@ def test_random_tree_graphs(g, seed):
         vals = model.bonds(float(rng.uniform(0, 1)), x)
         assert all(np.isfinite(v).all() for v in vals.values())
         _check_power(g, vals)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(g=tree_graphs())
+def test_random_graphs_round_trip_through_toml(g):
+    from hymac.bondgraph import dumps, loads
+
+    assert loads(dumps(g)) == g
