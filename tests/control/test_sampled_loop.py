@@ -285,9 +285,6 @@ def test_interpolating_between_pulses_follows_closer():
     assert ramp.cycles[-1].peak_error() < held.cycles[-1].peak_error() - 3
 
 
-
-
-
 @settings(max_examples=8, deadline=None)
 @given(st.floats(700.0, 6000.0), st.sampled_from([20, 40, 73]))
 def test_latch_invariants_at_any_polling_rate(poll_rate, ppr):
