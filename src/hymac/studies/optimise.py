@@ -138,10 +138,12 @@ class Problem:
 
 
 def _stroke(mapping, study) -> float:
-    """Stroke of the design's linkage, parsed by the config's own linkage parser (the whole
+    """Stroke of the design's linkage, parsed by the config's own linkage parsers (the whole
     rig cannot be parsed when the motion leaves the stroke, which is what is measured)."""
-    from hymac.config import _linkage, _Section
-    return _linkage(_Section(mapping["slider_crank"], "slider_crank")).stroke
+    from hymac import config
+    if "four_bar" in mapping:
+        return config._four_bar(config._Section(mapping["four_bar"], "four_bar")).stroke
+    return config._linkage(config._Section(mapping["slider_crank"], "slider_crank")).stroke
 
 
 def dwell_measure(profile, stroke: float) -> float:
