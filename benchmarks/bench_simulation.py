@@ -9,15 +9,17 @@ solver's accuracy is the largest error of the servo angle theta_2 [rad] and spee
 Rows:
 1. hymac engine, one run, compiled RK4 at the thesis' steps (1.6667 ms outer / 0.16667 ms
    inner = 3,600 RK4 steps of the model): the public ``engine.integrate`` call and the
-   compiled core alone, with the linkage kernel of ``hymac.linkage`` (the general full-link
-   formula, lumped parameters) and with a benchmark-local kernel of the lumped in-line
-   slider-crank (the same physics in fewer operations: the kernel is most of the cost).
-   Target <= 1 ms.
-2. The same with the kernel compiled into a per-kernel closure instead of passed as a
-   first-class dispatcher argument (the design question of the issue), interleaved with
-   row 1's core so that load drift cancels.
+   compiled core alone.  Three kernels: ``hymac.linkage``'s (the general full-link formula
+   with lumped parameters; the default), the tabulated kernel
+   (:mod:`hymac.simulation.tabulated`, 2048 intervals: the product's fast path
+   ``kernel_table=2048``) and a benchmark-local kernel of the lumped in-line slider-crank
+   (the same physics in fewer operations; information only: the kernel is most of the
+   cost).  Each also at the coarsest inner step as accurate as peer (a).  Target <= 1 ms.
+2. The compiled core with the kernel compiled into a per-kernel closure instead of passed
+   as a first-class dispatcher argument (the design question of the issue), interleaved
+   with the dispatcher-argument core so that load drift cancels.
 3. hymac batch: N two-cycle runs sweeping Kg2, Kv2 and J_a, ``numba.prange`` over the
-   cores.  Target >= 2,000 runs/s.
+   cores, per kernel.  Target >= 2,000 runs/s.
 4. hymac numpy twin (same arithmetic, pure numpy), one run.
 5. Peer (a): ``scipy.integrate.solve_ivp`` RK45 rtol 1e-8 (atol 1e-8) on a plain-Python
    right-hand side of the same model.  Target: hymac >= 500x faster at equal accuracy --
@@ -52,6 +54,7 @@ from hymac.simulation import engine, model as m
 from hymac.simulation.commands import LoadProfile, sinusoid
 from hymac.simulation.reference import reference_solution
 from hymac.simulation.symbolic import derive
+from hymac.simulation.tabulated import table_error, tabulate, tabulated_kernel
 
 
 def best_of(fn, repeat, clock=time.thread_time):
@@ -186,10 +189,25 @@ def errors(states, ref):
             float(np.max(np.abs(states[:, 4] - ref[:, 4]))))
 
 
+def equal_accuracy(base, outer, n_outer, ref, e_peer, rep):
+    """Coarsest inner step whose theta_2 and w_2 errors are both <= the peer's:
+    (inner steps, time per run, errors) or None."""
+    for ni in (2, 3, 4, 5, 6, 8, 10):
+        o = engine.integrate(*base, outer_step=outer, inner_steps=ni, outer_count=n_outer)
+        if o.status[0]:
+            continue
+        e = errors(o.states[0], ref.states)
+        if e[0] <= e_peer[0] and e[1] <= e_peer[1]:
+            t = best_of(lambda: engine.integrate(*base, outer_step=outer, inner_steps=ni,
+                                                 outer_count=n_outer), rep * 5)
+            return ni, t, e
+    return None
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--batch", type=int, default=4000, help="runs in the batch row")
-    ap.add_argument("--quick", action="store_true", help="fewer repeats, skip the slow peers' extras")
+    ap.add_argument("--batch", type=int, default=4000, help="runs in the batch rows")
+    ap.add_argument("--quick", action="store_true", help="fewer repeats")
     args = ap.parse_args(argv)
     rep = 5 if args.quick else 20
 
@@ -200,96 +218,28 @@ def main(argv=None) -> int:
     outer, inner, n_outer = 0.3 / 180, 10, 360
     y0 = np.zeros(m.N_STATE)
     call = dict(outer_step=outer, inner_steps=inner, outer_count=n_outer)
-    base = (fn, kp, p, command.meta(), command.angle, command.rate, load.meta(), load.torque, y0)
 
     print(f"case: two R-R cycles, {n_outer * inner} RK4 steps at {outer * 1e3:.5g} / "
           f"{outer / inner * 1e3:.5g} ms; {what}")
     print(f"machine: {os.cpu_count()} cpus, numba {numba.__version__} threads "
           f"{numba.config.NUMBA_NUM_THREADS}, load average {os.getloadavg()[0]:.2f} at start")
 
-    out = engine.integrate(*base, **call)                     # compile (cached after the first time)
+    tab = tabulate(fn, kp, 2048)
+    terr = table_error(fn, kp, tab)
+    variants = [("hymac.linkage kernel", fn, kp, True),
+                ("tabulated kernel (2048 pts)", tabulated_kernel, tab, True)]
+    r_, l_, y_, j0_, j3_, m3_, lam_, m4_ = (float(v) for v in kp)
+    if y_ == 0.0 and j3_ == 0.0 and m3_ == 0.0 and lam_ == 0.0:
+        variants.append(("lumped kernel (benchmark-local)", lumped_kernel,
+                         np.array([r_, l_, j0_, m4_]), False))
+    print(f"tabulated kernel: relative table error J {terr['J']:.1e}, dJ {terr['dJ']:.1e}")
+
+    tail = (command.meta(), command.angle, command.rate, load.meta(), load.torque, y0)
+    base0 = (fn, kp, p) + tail
+    out = engine.integrate(*base0, **call)                    # compile (cached afterwards)
     t0 = time.thread_time()
     ref = reference_solution(fn, kp, p, command, load, y0, out.time)
     t_ref = time.thread_time() - t0
-    rows = []
-    e_h = errors(out.states[0], ref.states)
-
-    t_one = best_of(lambda: engine.integrate(*base, **call), rep * 5)
-    P2, KP2 = p[None, :], np.atleast_2d(kp)
-    CM, CA, CR = command.meta()[None, :], command.angle[None, :], command.rate[None, :]
-    Y0 = y0[None, :]
-    st = np.empty((1, n_outer + 1, m.N_STATE))
-    status = np.zeros(1, dtype=np.int64)
-    core = (fn, KP2, P2, CM, CA, CR, None, None, None, None, Y0, 0.0, outer / inner, inner,
-            n_outer, 1e5, st, status)
-    engine._serial(*core)
-    t_core = best_of(lambda: engine._serial(*core), rep * 5)
-    rows.append(("hymac engine, public call (hymac.linkage kernel)", t_one, e_h))
-    rows.append(("hymac engine, compiled core only", t_core, errors(st[0], ref.states)))
-
-    # the same engine with the benchmark-local lumped kernel (same physics, fewer flops)
-    r_, l_, y_, j0_, j3_, m3_, lam_, m4_ = (float(v) for v in kp)
-    lumped = y_ == 0.0 and j3_ == 0.0 and m3_ == 0.0 and lam_ == 0.0
-    t_lumped = None
-    if lumped:
-        kl = np.array([r_, l_, j0_, m4_])
-        lbase = (lumped_kernel, kl) + base[2:]
-        lo = engine.integrate(*lbase, **call)
-        t_lumped = best_of(lambda: engine.integrate(*lbase, **call), rep * 5)
-        rows.append(("hymac engine, public call (lumped kernel)", t_lumped,
-                     errors(lo.states[0], ref.states)))
-
-    # the design question: kernel as a first-class dispatcher argument or compiled into a
-    # closure?  numba types a dispatcher argument by the function itself, so both resolve
-    # the kernel call at compile time; measured here, interleaved to cancel load drift.
-    @numba.njit
-    def closure_run(KP, P, CM, CA, CR, Y0, t0, h, ni, no, sl, out, status):
-        engine._serial(fn, KP, P, CM, CA, CR, None, None, None, None, Y0, t0, h, ni, no, sl,
-                       out, status)
-
-    st2 = np.empty_like(st)
-    cargs = (KP2, P2, CM, CA, CR, Y0, 0.0, outer / inner, inner, n_outer, 1e5, st2, status)
-    closure_run(*cargs)
-    t_clos, t_core = math.inf, math.inf
-    for _ in range(rep * 5):
-        t_clos = min(t_clos, best_of(lambda: closure_run(*cargs), 1))
-        t_core = min(t_core, best_of(lambda: engine._serial(*core), 1))
-    i_core = [r[0] for r in rows].index("hymac engine, compiled core only")
-    rows[i_core] = ("hymac engine, compiled core only", t_core, errors(st[0], ref.states))
-    rows.append(("hymac engine, kernel in a closure", t_clos, errors(st2[0], ref.states)))
-
-    # batch: sweep Kg2, Kv2 and the annulus inertia (J1)
-    n = args.batch
-    rng = np.random.default_rng(0)
-    PB = np.tile(p, (n, 1))
-    PB[1:, m.KG2] = rng.uniform(60.0, 100.0, n - 1)
-    PB[1:, m.KV2] = rng.uniform(2.0, 4.0, n - 1)
-    PB[1:, m.J1] = p[m.J1] + rng.uniform(0.0, 2.0, n - 1) * 0.029 * 0.533333333333333 ** 2
-    bargs = (fn, kp, PB) + base[3:]
-    engine.integrate(fn, kp, PB[:4], *base[3:], **call)
-    t_batch = best_of(lambda: engine.integrate(*bargs, **call), 3, time.perf_counter)
-    c0 = time.process_time()
-    engine.integrate(*bargs, **call)
-    cpu_batch = time.process_time() - c0          # CPU seconds of all threads of this process
-    t_batch_serial = best_of(lambda: engine.integrate(*bargs, parallel=False, **call), 1,
-                             time.perf_counter)
-    t_batch_l = None
-    if lumped:
-        lb = (lumped_kernel, kl, PB) + base[3:]
-        engine.integrate(lumped_kernel, kl, PB[:4], *base[3:], **call)
-        t_batch_l = best_of(lambda: engine.integrate(*lb, **call), 3, time.perf_counter)
-    bout = engine.integrate(*bargs, **call)
-    assert not bout.status.any(), "a run of the sweep diverged"
-    rows.append((f"hymac batch, {n} runs, parallel (per run; error of run 0)", t_batch / n,
-                 errors(bout.states[0], ref.states)))
-    rows.append((f"hymac batch, {n} runs, one core (per run)", t_batch_serial / n, None))
-    if t_batch_l is not None:
-        rows.append((f"hymac batch, {n} runs, parallel, lumped kernel (per run)", t_batch_l / n, None))
-
-    t0 = time.thread_time()
-    twin = engine.integrate(*base, backend="numpy", **call)
-    t_twin = time.thread_time() - t0
-    rows.append(("hymac numpy twin", t_twin, errors(twin.states[0], ref.states)))
 
     fa = plain_python_rhs(p, kp, command)
     sol = None
@@ -299,22 +249,73 @@ def main(argv=None) -> int:
         sol = solve_ivp(fa, (0.0, out.time[-1]), y0[:6], method="RK45", rtol=1e-8, atol=1e-8,
                         t_eval=out.time)
     t_a = best_of(peer_a, 1 if args.quick else 3)
-    rows.append(("peer (a) solve_ivp RK45 1e-8, plain Python", t_a, errors(sol.y.T, ref.states)))
-    # equal accuracy: the coarsest inner step whose errors are no larger than peer (a)'s
     e_a = errors(sol.y.T, ref.states)
-    eq = None
-    for ni in (2, 3, 4, 5, 6, 8, 10):
-        o = engine.integrate(*base, outer_step=outer, inner_steps=ni, outer_count=n_outer)
-        if o.status[0]:
-            continue
-        e = errors(o.states[0], ref.states)
-        if e[0] <= e_a[0] and e[1] <= e_a[1]:
-            t_eq = best_of(lambda: engine.integrate(*base, outer_step=outer, inner_steps=ni,
-                                                    outer_count=n_outer), rep * 5)
-            eq = (ni, t_eq, e)
-            break
-    if eq is not None:
-        rows.insert(2, (f"hymac engine, {eq[0]} inner steps: accuracy of peer (a)", eq[1], eq[2]))
+
+    n = args.batch
+    rng = np.random.default_rng(0)
+    PB = np.tile(p, (n, 1))                  # sweep Kg2, Kv2 and the annulus inertia (J1)
+    PB[1:, m.KG2] = rng.uniform(60.0, 100.0, n - 1)
+    PB[1:, m.KV2] = rng.uniform(2.0, 4.0, n - 1)
+    PB[1:, m.J1] = p[m.J1] + rng.uniform(0.0, 2.0, n - 1) * 0.029 * 0.533333333333333 ** 2
+
+    rows, figs = [], {}
+    for label, kf, kpar, checked in variants:
+        base = (kf, kpar, p) + tail
+        o = engine.integrate(*base, **call)
+        t1 = best_of(lambda: engine.integrate(*base, **call), rep * 5)
+        e1 = errors(o.states[0], ref.states)
+        rows.append((f"hymac, one run, {label}", t1, e1))
+        eq = equal_accuracy(base, outer, n_outer, ref, e_a, rep)
+        if eq is not None:
+            rows.append((f"hymac, one run, {label}, {eq[0]} inner steps", eq[1], eq[2]))
+        bargs = (kf, kpar, PB) + tail
+        engine.integrate(kf, kpar, PB[:4], *tail, **call)
+        tb = best_of(lambda: engine.integrate(*bargs, **call), 3 if args.quick else 6,
+                     time.perf_counter)
+        c0 = time.process_time()
+        bo = engine.integrate(*bargs, **call)
+        cpu = time.process_time() - c0
+        assert not bo.status.any(), "a run of the sweep diverged"
+        rows.append((f"hymac batch of {n}, parallel, {label} (per run)", tb / n,
+                     errors(bo.states[0], ref.states)))
+        figs[label] = dict(t1=t1, e1=e1, eq=eq, tb=tb, cpu=cpu, checked=checked)
+
+    # the design question: kernel as a first-class dispatcher argument or compiled into a
+    # closure?  numba types a dispatcher argument by the function itself, so both resolve
+    # the kernel call at compile time; measured here, interleaved to cancel load drift.
+    P2, KP2 = p[None, :], np.atleast_2d(kp)
+    CM, CA, CR = command.meta()[None, :], command.angle[None, :], command.rate[None, :]
+    Y0 = y0[None, :]
+    st = np.empty((1, n_outer + 1, m.N_STATE))
+    status = np.zeros(1, dtype=np.int64)
+    core = (fn, KP2, P2, CM, CA, CR, None, None, None, None, Y0, 0.0, outer / inner, inner,
+            n_outer, 1e5, st, status)
+
+    @numba.njit
+    def closure_run(KP, P, CM, CA, CR, Y0, t0, h, ni, no, sl, out, status):
+        engine._serial(fn, KP, P, CM, CA, CR, None, None, None, None, Y0, t0, h, ni, no, sl,
+                       out, status)
+
+    st2 = np.empty_like(st)
+    cargs = (KP2, P2, CM, CA, CR, Y0, 0.0, outer / inner, inner, n_outer, 1e5, st2, status)
+    engine._serial(*core)
+    closure_run(*cargs)
+    t_clos, t_core = math.inf, math.inf
+    for _ in range(rep * 5):
+        t_clos = min(t_clos, best_of(lambda: closure_run(*cargs), 1))
+        t_core = min(t_core, best_of(lambda: engine._serial(*core), 1))
+    rows.append(("hymac compiled core only (no Python wrapper), linkage kernel", t_core,
+                 errors(st[0], ref.states)))
+    rows.append(("same, kernel compiled into a closure", t_clos, errors(st2[0], ref.states)))
+    t_serial = best_of(lambda: engine.integrate(fn, kp, PB, *tail, parallel=False, **call), 1,
+                       time.perf_counter)
+    rows.append((f"hymac batch of {n}, one core, linkage kernel (per run)", t_serial / n, None))
+
+    t0 = time.thread_time()
+    twin = engine.integrate(*base0, backend="numpy", **call)
+    t_twin = time.thread_time() - t0
+    rows.append(("hymac numpy twin", t_twin, errors(twin.states[0], ref.states)))
+    rows.append(("peer (a) solve_ivp RK45 1e-8, plain Python", t_a, e_a))
     peer_b = []
     for backend in ("pydy", "lambdify"):
         try:
@@ -329,54 +330,46 @@ def main(argv=None) -> int:
         label = ("peer (b) LagrangesMethod + pydy codegen (lambdify), RK45 1e-8" if backend == "pydy"
                  else "peer (b) LagrangesMethod + sympy.lambdify, RK45 1e-8")
         rows.append((label, tb, errors(sb.y.T, ref.states)))
-        peer_b.append(tb)
+        peer_b.append((label, tb))
     rows.append(("reference DOP853 rtol 1e-10 (numpy model)", t_ref, (0.0, 0.0)))
 
-    print(f"\n{'solver':64s} {'time per run':>14s} {'err theta2 [rad]':>17s} {'err w2 [rad/s]':>15s}")
+    print(f"\n{'solver':72s} {'time per run':>14s} {'err theta2 [rad]':>17s} {'err w2 [rad/s]':>15s}")
     for name, t, e in rows:
         es = ("{:17.2e} {:15.2e}".format(*e)) if e is not None else f"{'':17s} {'':15s}"
         tt = f"{t * 1e3:11.3f} ms" if t < 10 else f"{t:12.2f} s"
-        print(f"{name:64s} {tt:>14s} {es}")
+        print(f"{name:72s} {tt:>14s} {es}")
     print(f"\nload average {os.getloadavg()[0]:.2f} at end")
-    print("\nratios (time of the peer / time of one hymac run, public call):")
-    print(f"  peer (a) RK45 plain Python : {t_a / t_one:10.0f} x  (at thesis steps, hymac more accurate)")
-    if eq is not None:
-        print(f"  peer (a), equal accuracy   : {t_a / eq[1]:10.0f} x  (hymac at {eq[0]} inner steps)")
-    for tb, lab in zip(peer_b, ("peer (b) first backend", "peer (b) second backend")):
-        print(f"  {lab:27s}: {tb / t_one:10.0f} x")
-    print(f"  numpy twin                 : {t_twin / t_one:10.0f} x")
-    print(f"  closure / argument         : {t_clos / t_core:10.2f}")
-    print(f"  batch speed-up (parallel vs one core): {t_batch_serial / t_batch:.2f}")
-    print(f"  batch: {n / t_batch:.0f} runs/s wall clock; {n / cpu_batch:.0f} runs per CPU second "
-          f"of this process, i.e. {os.cpu_count() * n / cpu_batch:.0f} runs/s projected on "
-          f"{os.cpu_count()} idle cores (a projection, not a measurement)")
 
-    t_equal = eq[1] if eq is not None else t_one
-    if t_lumped is not None:
-        print(f"  peer (a), lumped kernel    : {t_a / t_lumped:10.0f} x  (thesis steps)")
-        if eq is not None:
-            t_eq_l = best_of(lambda: engine.integrate(*lbase, outer_step=outer, inner_steps=eq[0],
-                                                      outer_count=n_outer), rep * 5)
-            print(f"  peer (a), lumped, equal acc: {t_a / t_eq_l:10.0f} x  (hymac at {eq[0]} inner steps)")
-    checks = [
-        ("one run <= 1 ms (public call, thesis steps)", t_one <= 1e-3, f"{t_one * 1e3:.3f} ms"),
-        (">= 2,000 runs/s in the batch (thesis steps)", n / t_batch >= 2000,
-         f"{n / t_batch:.0f} runs/s"),
-        (">= 500x faster than peer (a) at equal accuracy", t_a / t_equal >= 500,
-         f"{t_a / t_equal:.0f}x" + (f" ({eq[0]} inner steps, errors {eq[2][0]:.1e} rad, "
-                                    f"{eq[2][1]:.1e} rad/s)" if eq else "")),
-        ("hymac at the thesis steps at least as accurate as peer (a)",
-         e_h[0] <= e_a[0] and e_h[1] <= e_a[1],
-         f"theta2 {e_h[0]:.1e} vs {e_a[0]:.1e}, w2 {e_h[1]:.1e} vs {e_a[1]:.1e}"),
-    ]
-    if t_lumped is not None:
+    lk = figs["hymac.linkage kernel"]
+    print("\nratios (peer time / hymac time per run):")
+    for label, f in figs.items():
+        print(f"  peer (a) / hymac {label}: {t_a / f['t1']:6.0f}x at the thesis steps"
+              + (f", {t_a / f['eq'][1]:6.0f}x at equal accuracy ({f['eq'][0]} inner steps)"
+                 if f["eq"] else ""))
+    for label, tb in peer_b:
+        print(f"  {label} / hymac linkage kernel: {tb / lk['t1']:6.0f}x")
+    print(f"  numpy twin / compiled: {t_twin / lk['t1']:6.0f}x")
+    print(f"  closure / dispatcher argument: {t_clos / t_core:.2f}")
+    print(f"  batch speed-up, two cores vs one: {t_serial / lk['tb']:.2f}")
+    for label, f in figs.items():
+        print(f"  batch, {label}: {n / f['tb']:.0f} runs/s wall clock; {n / f['cpu']:.0f} runs per "
+              f"CPU second, i.e. {os.cpu_count() * n / f['cpu']:.0f} runs/s projected on "
+              f"{os.cpu_count()} idle cores (a projection, not a measurement)")
+
+    checks = []
+    for label, f in figs.items():
+        if not f["checked"]:
+            continue
+        t_eq = f["eq"][1] if f["eq"] else f["t1"]
         checks += [
-            ("lumped kernel: one run <= 1 ms", t_lumped <= 1e-3, f"{t_lumped * 1e3:.3f} ms"),
-            ("lumped kernel: >= 2,000 runs/s in the batch", n / t_batch_l >= 2000,
-             f"{n / t_batch_l:.0f} runs/s"),
-            ("lumped kernel: >= 500x faster than peer (a) at equal accuracy",
-             t_a / t_eq_l >= 500 if eq is not None else t_a / t_lumped >= 500,
-             f"{t_a / (t_eq_l if eq is not None else t_lumped):.0f}x"),
+            (f"{label}: one run <= 1 ms", f["t1"] <= 1e-3, f"{f['t1'] * 1e3:.3f} ms"),
+            (f"{label}: >= 2,000 runs/s in the batch", n / f["tb"] >= 2000,
+             f"{n / f['tb']:.0f} runs/s (wall clock, load average above)"),
+            (f"{label}: >= 500x faster than peer (a) at equal accuracy", t_a / t_eq >= 500,
+             f"{t_a / t_eq:.0f}x"),
+            (f"{label}: at the thesis steps at least as accurate as peer (a)",
+             f["e1"][0] <= e_a[0] and f["e1"][1] <= e_a[1],
+             f"theta2 {f['e1'][0]:.1e} vs {e_a[0]:.1e} rad, w2 {f['e1'][1]:.1e} vs {e_a[1]:.1e} rad/s"),
         ]
     print("\ntargets:")
     ok = True
