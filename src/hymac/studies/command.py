@@ -31,6 +31,10 @@ def add_size_arguments(parser) -> None:
     parser.add_argument("--out", default="hymac-size", help="output directory")
     parser.add_argument("--torque-margin", type=float, default=0.25,
                         help="required peak-torque headroom (default 0.25)")
+    parser.add_argument("--rms-margin", type=float, default=0.0,
+                        help="required headroom of the continuous rating over the RMS torque")
+    parser.add_argument("--speed-margin", type=float, default=0.0,
+                        help="required headroom of the maximum speed")
     parser.add_argument("--max-inertia-ratio", type=float, default=10.0,
                         help="largest load-to-rotor inertia ratio of a servo (default 10)")
     parser.add_argument("--order", default="rated_power",
@@ -51,7 +55,8 @@ def main_size(args) -> int:
     try:
         rig = load_rig(args.config)
         cat = load_catalogue(args.catalogue)
-        rules = SizingRules(torque_margin=args.torque_margin,
+        rules = SizingRules(torque_margin=args.torque_margin, rms_margin=args.rms_margin,
+                            speed_margin=args.speed_margin,
                             max_inertia_ratio=args.max_inertia_ratio, order=args.order,
                             capacitor_energy=args.capacitor_energy)
         motions = None if args.motion in (None, "all") else \

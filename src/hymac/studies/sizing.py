@@ -74,6 +74,9 @@ class SizingRules:
         for k in ("torque_margin", "rms_margin", "speed_margin", "capacitor_energy"):
             non_negative(f"sizing.{k}", getattr(self, k))
         positive("sizing.max_inertia_ratio", self.max_inertia_ratio)
+        from hymac.drives.catalogue import ORDERS
+        if self.order not in ORDERS:
+            raise InputError("sizing.order", self.order, f"must be one of {', '.join(ORDERS)}")
 
 
 @dataclass(frozen=True)
