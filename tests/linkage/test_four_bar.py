@@ -191,3 +191,21 @@ def test_analyse_motion_runs_on_a_four_bar_rig():
     assert np.allclose(m.crank_torque, fb.crank_torque(cm).torque)
     hyb, prog = m.arrangements["hybrid"].servo, m.arrangements["programmable"].servo
     assert np.abs(hyb.speed).max() < np.abs(prog.speed).max()   # the hybrid servo runs slower
+
+
+def test_dwell_at_the_far_extreme_is_singular_like_the_slider_crank():
+    # R-D-R on a four-bar: the quintic dwell ends have jerk, so the crank acceleration is
+    # unbounded there (thesis 6.3.3) and the analysis says so
+    from hymac.analysis.analyse import analyse_motion
+    from hymac.config import MotionSpec, load_rig
+    from hymac.motion import MotionProfile
+
+    fb = FourBar(0.04, 0.12, 0.10, 0.13, inertia=MASS)
+    s = fb.stroke
+    knots = np.array([[0, 0, 0, 110.0], [0.14, s, 0, 0], [0.18, s, 0, 0], [0.3, 0, 0, 110.0]])
+    m = analyse_motion(replace(load_rig(), linkage=fb), MotionSpec("rdr", MotionProfile.from_knots(knots)),
+                       ["hybrid"], points=360)
+    assert m.singular.sum() == 2 and len(m.singularities) == 2
+    dwell = (m.t > 0.1405) & (m.t < 0.1795)
+    assert np.all(m.omega[dwell] == 0.0)                     # the crank stands still
+    assert m.step_study["peak_crank_acceleration_rad_s2_exponent"] < -0.3   # grows as the step shrinks
