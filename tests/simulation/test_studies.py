@@ -104,13 +104,13 @@ def test_variants_annulus_flywheel_reversed(rig):
     assert all(v["cycles_to_steady_state"] is not None for v in runs.values())
     fl = {k: v["constant_speed_motor"]["speed_rad_s"] for k, v in runs.items()}
     spread = {k: f["max"] - f["min"] for k, f in fl.items()}
-    assert spread["rr-hybrid-Ja3"] < spread["rr-hybrid-Ja1"]
-    assert spread["rr-hybrid-flywheel"] < spread["rr-hybrid-Ja1"]
+    assert spread["rr-hybrid-Ja3-cam"] < spread["rr-hybrid-Ja1-cam"]
+    assert spread["rr-hybrid-flywheel-cam"] < spread["rr-hybrid-Ja1-cam"]
     servo_rms = {k: v["servo"]["torque_Nm"]["rms"] for k, v in runs.items()}
-    assert servo_rms["rr-hybrid-Ja3"] == pytest.approx(servo_rms["rr-hybrid-Ja1"], rel=0.02)
+    assert servo_rms["rr-hybrid-Ja3-cam"] == pytest.approx(servo_rms["rr-hybrid-Ja1-cam"], rel=0.02)
     peak = {k: v["servo"]["power_W"]["max"] for k, v in runs.items()}
-    assert peak["rr-programmable"] > 3 * peak["rr-hybrid-Ja1"]
-    assert peak["rr-reversed"] > 5 * peak["rr-programmable"]
+    assert peak["rr-programmable"] > 3 * peak["rr-hybrid-Ja1-cam"]
+    assert peak["rr-reversed-cam"] > 5 * peak["rr-programmable"]
 
 
 def test_start_running_removes_the_start_up_lag(rig):

@@ -293,10 +293,11 @@ def hybrid_variants(rig, motion: str = "rr", *, cam: bool = False,
     """The 9.2 / 9.3 variants of one ``motion`` of ``rig``: hybrid with J_a, 2 J_a, 3 J_a,
     hybrid with a flywheel of ``flywheel_inertia`` [kg m^2] on the constant-speed motor,
     programmable, and reversed (``cam``: electronic-cam commands)."""
+    c = "-cam" if cam else ""
     out = [motion_setup(rig, motion, "hybrid", cam=cam, annulus_factor=f,
-                        name=f"{motion}-hybrid-Ja{f:g}") for f in (1.0, 2.0, 3.0)]
+                        name=f"{motion}-hybrid-Ja{f:g}{c}") for f in (1.0, 2.0, 3.0)]
     out.append(motion_setup(rig, motion, "hybrid", cam=cam, flywheel_inertia=flywheel_inertia,
-                            name=f"{motion}-hybrid-flywheel"))
+                            name=f"{motion}-hybrid-flywheel{c}"))
     out.append(motion_setup(rig, motion, "programmable", name=f"{motion}-programmable"))
-    out.append(motion_setup(rig, motion, "reversed", cam=cam, name=f"{motion}-reversed"))
+    out.append(motion_setup(rig, motion, "reversed", cam=cam, name=f"{motion}-reversed{c}"))
     return out
