@@ -121,6 +121,11 @@ def test_simulate_input_errors(kw, match):
         simulate(plant(**RR), LumpedSliderCrank(), sinusoid(0.4, 0.3), **kw)
 
 
+def test_linkage_interface_is_checked():
+    with pytest.raises(InputError, match="kernel"):
+        simulate(plant(**RR), object(), sinusoid(0.4, 0.3), period=0.3)
+
+
 def test_cam_needs_the_master_motor():
     cam = ServoCommand.cam_table(np.linspace(0, 10, 11), np.zeros(11), np.zeros(11))
     with pytest.raises(InputError, match="master"):

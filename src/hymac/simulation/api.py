@@ -42,6 +42,14 @@ def _pad(rows):
     return out
 
 
+def _check_linkage(linkage, need_position=True):
+    names = ("kernel", "position", "stroke") if need_position else ("kernel",)
+    missing = [n for n in names if not hasattr(linkage, n)]
+    if missing:
+        raise InputError("linkage", type(linkage).__name__,
+                         f"must provide kernel(), position(theta) and stroke (missing {', '.join(missing)})")
+
+
 def _check_cycles(name, v):
     if not (isinstance(v, int | np.integer) and v >= 1):
         raise InputError(name, v, "must be an integer >= 1")
@@ -110,6 +118,7 @@ def simulate(plant: PlantParameters, linkage, command: ServoCommand, *, period: 
         raise InputError("plant", plant, "must be a PlantParameters")
     if not isinstance(command, ServoCommand):
         raise InputError("command", command, "must be a ServoCommand")
+    _check_linkage(linkage)
     if not (isinstance(period, float | int) and math.isfinite(period) and period > 0):
         raise InputError("period", period, "must be > 0 s")
     cycles = _check_cycles("cycles", cycles)
@@ -339,6 +348,9 @@ def simulate_batch(plants, linkage, command: ServoCommand, *, period: float, cyc
             raise InputError("plants", type(plants).__name__, "must be PlantParameters objects or an array")
         P = np.array([x.to_vector() for x in plants])
     cycles = _check_cycles("cycles", cycles)
+    _check_linkage(linkage, need_position=False)
+    if not (isinstance(period, float | int) and math.isfinite(period) and period > 0):
+        raise InputError("period", period, "must be > 0 s")
     load = LoadProfile.none() if load is None else load
     if outer_step is None:
         outer_step = period / 180.0
