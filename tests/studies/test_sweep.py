@@ -235,3 +235,9 @@ def test_random_sampling_is_seeded_and_inside_the_bounds():
     assert np.array_equal(X, design_matrix(parse_study(data)))
     data["sampling"]["seed"] = 10
     assert not np.array_equal(X, design_matrix(parse_study(data)))
+
+
+def test_gains_need_the_closed_loop():
+    with pytest.raises(InputError) as exc:
+        _study([{"field": "gains.rr.Kg2", "values": [40.0, 80.0]}])
+    assert exc.value.field == "parameter[0].field" and "closed loop" in str(exc.value)

@@ -308,6 +308,11 @@ def parse_study(data: Mapping, base_dir: Path | None = None, text: str = "",
     params = tuple(_parameter(p, i, base, "random" if optimiser else method)
                    for i, p in enumerate(rows))
     names = [p.field for p in params]
+    if kind == "inverse":
+        for i, f in enumerate(names):
+            if f.split(".")[0] in ("gains", "controller"):
+                raise InputError(f"parameter[{i}].field", f, "acts only in the closed loop: the "
+                                 "inverse analysis does not use it (set study.kind = 'simulation')")
     if len(set(names)) != len(names):
         dup = next(n for n in names if names.count(n) > 1)
         raise InputError("parameter.field", dup, "is varied twice")
