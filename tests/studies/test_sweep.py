@@ -241,3 +241,17 @@ def test_gains_need_the_closed_loop():
     with pytest.raises(InputError) as exc:
         _study([{"field": "gains.rr.Kg2", "values": [40.0, 80.0]}])
     assert exc.value.field == "parameter[0].field" and "closed loop" in str(exc.value)
+
+
+def test_losses_and_process_loads_take_the_scalar_route(tmp_path):
+    from importlib import resources
+    text = resources.files("hymac.data").joinpath("thesis-rig.toml").read_text()
+    cfg = tmp_path / "lossy.toml"
+    cfg.write_text(text.replace("annulus_inertia = 0.029", "annulus_inertia = 0.029\nefficiency = 0.9"))
+    params = [{"field": "differential.basic_ratio", "values": [0.7, 0.8]}]
+    lossy = _study(params, config=str(cfg), points=120)
+    ideal = _study(params, points=120)
+    assert route(lossy) == "scalar" and route(ideal) == "drive"
+    a = evaluate_designs(lossy, [0, 1], design_matrix(lossy))
+    b = evaluate_designs(ideal, [0, 1], design_matrix(ideal))
+    assert np.all(a["servo_peak_power_W"] != b["servo_peak_power_W"])

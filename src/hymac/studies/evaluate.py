@@ -7,7 +7,8 @@ taken for each design:
   computed once and :func:`hymac.analysis.batch.servo_requirements_batch` does the rest;
 * ``motion`` -- knot values and times of a quintic knot motion vary too (first and last
   knot time fixed): :func:`hymac.analysis.batch.motion_requirements_batch`;
-* ``scalar`` -- anything else (link lengths, masses, ...), and every design the batch
+* ``scalar`` -- anything else (link lengths, masses, a differential with losses, a process
+  load on the slider: the batch kernels are lossless and unloaded), and every design the batch
   routes cannot take (a slider that turns back short of a dead centre, an invalid value):
   the rig mapping is edited, re-parsed (:func:`hymac.config.parse_rig`) and analysed
   (:func:`hymac.analysis.analyse.analyse_motion`).  A design the config refuses gets its
@@ -62,9 +63,12 @@ def route(study: Study) -> str:
         return "simulation"
     fields = study.fields + [t.field for t in study.ties]
     drive = _drive_fields(study.motion)
+    mot = study.base["motions"][study.motion]
+    efficiency = study.base.get("differential", {}).get("efficiency", 1.0)
+    if "load" in mot or isinstance(efficiency, (str, bool)) or efficiency != 1.0:
+        return "scalar"     # the batch kernels are lossless and carry no process load
     if all(f in drive for f in fields):
         return "drive"
-    mot = study.base["motions"][study.motion]
     knots = mot.get("knots")
     plain = (isinstance(knots, list) and "knot_units" not in mot and
              all(isinstance(r, list) and len(r) == 4 and
