@@ -96,9 +96,11 @@ def write_sizing(result, out_dir: Path, figures: bool = True) -> dict:
                         cols[f"{c}_margin"].append(cand.checks[c].margin)
                     cols["resistor_average_W"].append(cand.regeneration["resistor_average_W"])
                 best = sel.chosen
+                margins = [best.checks[c].margin if best else None for c in _CHECKS]
+                if best and role == "constant_speed_motor":    # a flywheel is welcome there
+                    margins[_CHECKS.index("inertia_ratio")] = f"{margins[3]:.3g} (not enforced)"
                 rows.append([f"{arr} — {role.replace('_', ' ')}",
-                             best.motor.name if best else "none passes"]
-                            + [best.checks[c].margin if best else None for c in _CHECKS]
+                             best.motor.name if best else "none passes"] + margins
                             + [best.regeneration["resistor_average_W"] if best else None])
                 if figures and best is not None:
                     stem = f"torque_speed_{name}_{arr}_{role}"
@@ -111,7 +113,9 @@ def write_sizing(result, out_dir: Path, figures: bool = True) -> dict:
             ratio = v["peak_power_ratio"]
             text.append(f"Servo peak power, hybrid / programmable: "
                         f"{ratio:.3g} ({v['requirement']}; thesis 9.2: {v['thesis_9_2']}). "
-                        f"Catalogue choice: {v['rating']} (sized by {v['binding_check']}).")
+                        f"Catalogue choice: {v['rating']} (the check with the least margin: "
+                        + ", ".join(f"{c} for the {a}" for a, c in v["binding_check"].items() if c)
+                        + ").")
             c = ms.verdict["constant_speed_motor_supplies"]
             text.append(f"The constant-speed motor runs at {c['speed_rad_s']:.4g} rad/s and "
                         f"supplies {c['mean_power_W']:.4g} W on average, {c['peak_power_W']:.4g} W "
