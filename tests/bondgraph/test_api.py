@@ -123,11 +123,12 @@ def test_cli_rig_gains_and_command(tmp_path, capsys):
     parser = argparse.ArgumentParser()
     add_arguments(parser)
     args = parser.parse_args(["--model", "hybrid", "--out", str(tmp_path), "--t-end", "0.05", "--samples", "51",
-                              "--gains", "rdr", "--command", "0", "--quiet"])
+                              "--gains", "rdr", "--command", "0", "--slider-force", "1000*x", "--quiet"])
     assert main_from_args(args) == 0
     s = json.loads((tmp_path / "summary.json").read_text())
     assert s["lagrange_check"]["command"] == "0" and s["max_deviation_from_lagrange"] < 1e-7
     assert "Kg1 = 85" in (tmp_path / "hybrid_equations.txt").read_text()
+    assert s["states"][-1] == "x"  # the slider position is a state of the loaded rig
     bad = parser.parse_args(["--rig", str(tmp_path / "none.toml"), "--out", str(tmp_path / "x")])
     assert main_from_args(bad) == 2
     assert "rig = " in capsys.readouterr().err

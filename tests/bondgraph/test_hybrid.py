@@ -158,3 +158,17 @@ def test_rig_file_errors():
     with pytest.raises(InputError, match="gains"):
         HybridRig.from_toml(gains="fast")
     assert HybridRig.from_toml(command="0", Cd1=0.01).Cd1 == 0.01
+
+
+@pytest.mark.parametrize("force", ["3000*x", "40 + 20*v + 50*sin(10*t)"])
+def test_loaded_slider_agrees_with_lagrange_and_hymac_simulation(force):
+    rig = HybridRig(slider_force=force, Cd2=0.002)
+    g = hybrid_graph(rig)
+    assert "process" in {e.name for e in g.elements}
+    cc = compare_with_lagrange(rig, t_end=0.3, n=301)
+    assert cc.max_relative < 1e-7, cc.max_abs
+    unloaded = compare_with_lagrange(HybridRig(Cd2=0.002), t_end=0.3, n=301)
+    assert np.max(np.abs(unloaded.lagrange["omega1"] - cc.lagrange["omega1"])) > 0.1  # the load matters
+    pytest.importorskip("hymac.simulation.model")
+    prod = compare_with_production(cc, rig)
+    assert prod["available"] and prod["max_relative"] < 1e-7, prod

@@ -288,7 +288,7 @@ def _generic(job: _Job, g: BondGraph, t_end: float, samples: int) -> None:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the options of ``hymac bondgraph`` to ``parser`` (an ``argparse.ArgumentParser``):
     ``--model``, ``--out``, ``--t-end``, ``--samples``, ``--rig``, ``--gains``, ``--command``,
-    ``--quiet``."""
+    ``--slider-force``, ``--quiet``."""
     parser.add_argument("--model", default="hybrid",
                         help="hybrid | hybrid-simplified | path/to/graph.toml (default: hybrid)")
     parser.add_argument("--out", type=Path, default=Path("hymac-out/bondgraph"), help="output folder")
@@ -299,6 +299,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--gains", default="rr", help="[gains.<name>] table of the rig file: rr | rdr | rrd")
     parser.add_argument("--command", default=None,
                         help="servo command theta_c(t) [rad] as an expression of t, e.g. '0.2*sin(2*pi*t/0.3)'")
+    parser.add_argument("--slider-force", default=None,
+                        help="process force on the slider [N] resisting its motion, an expression of "
+                             "x [m], v [m/s] and t [s], e.g. '3000*x'")
     parser.add_argument("--quiet", action="store_true", help="no progress messages")
 
 
@@ -319,7 +322,7 @@ def main_from_args(args: argparse.Namespace) -> int:
 
     progress = None if getattr(args, "quiet", False) else (lambda m: print(f"[bondgraph] {m}", file=sys.stderr))
     try:
-        overrides = {} if getattr(args, "command", None) is None else {"command": args.command}
+        overrides = {k: getattr(args, k) for k in ("command", "slider_force") if getattr(args, k, None) is not None}
         rig = None
         if getattr(args, "rig", None) is not None or overrides or getattr(args, "gains", "rr") != "rr":
             rig = HybridRig.from_toml(getattr(args, "rig", None), gains=getattr(args, "gains", "rr"), **overrides)

@@ -140,7 +140,7 @@ def compare_with_production(check: CrossCheck, rig: HybridRig | None = None, *,
         from hymac.linkage.slider_crank import SliderCrank
         from hymac.simulation import model as m
 
-        from .lagrange import command_functions
+        from .lagrange import command_functions, slider_force_function
 
         kernel, kp = SliderCrank(rig.r, rig.l, 0.0, LumpedInertia(rig.m_a, rig.m_b, rig.J_c)).kernel()
         plant = m.PlantParameters(
@@ -152,11 +152,19 @@ def compare_with_production(check: CrossCheck, rig: HybridRig | None = None, *,
     except (ImportError, AttributeError, TypeError) as exc:
         return {"available": False, "reason": f"hymac.simulation not usable here: {type(exc).__name__}: {exc}"}
     th_c, om_c = command_functions(rig)
+    force = slider_force_function(rig)
+    r, l = rig.r, rig.l
 
     def f(t: float, y: np.ndarray) -> np.ndarray:
         th3 = plant[m.K1] * y[0] + plant[m.K2] * y[3] + plant[m.TH30]
         J, dJ = kernel(float(th3), kp)
-        return m.rhs(y, plant, J, dJ, th_c(t), om_c(t), 0.0)
+        s, c = np.sin(th3), np.cos(th3)
+        root = np.sqrt(l * l - (r * s) ** 2)
+        xp = r * s + r * r * s * c / root
+        x = r + l - r * c - root
+        w3 = plant[m.K1] * y[1] + plant[m.K2] * y[4]
+        load = -force(x, xp * w3, t) * xp  # tau_load = F dx/dθ3 with F = -F_load
+        return m.rhs(y, plant, J, dJ, th_c(t), om_c(t), load)
 
     sol = solve_ivp(f, (0.0, float(check.t[-1])), np.zeros(m.N_STATE), method=method,
                     t_eval=check.t, rtol=rtol, atol=atol)

@@ -8,7 +8,8 @@ parameters.  Kinetic energy (thesis A.3.7, rig README)::
     J_eff(θ3) = J_c + m_a r^2 + m_b x'(θ3)^2
 
 so that ``M(q) q̈ = Q - k · 1/2 J_eff'(θ3) θ̇3^2`` with ``M = diag(J_m + J_a g^2, J_s) +
-J_eff k kᵀ`` and ``Q = [Kt1 I1 - Cd1 θ̇1, Kt2 I2 - Cd2 θ̇2]``; armatures (eq. (8.2),
+J_eff k kᵀ`` and ``Q = [Kt1 I1 - Cd1 θ̇1, Kt2 I2 - Cd2 θ̇2]`` (with a process force
+F_load(x, v, t) resisting the slider, ``Q -= k F_load x'(θ3)``); armatures (eq. (8.2),
 (8.15)) ``L dI/dt + R I + Ke θ̇ = V`` with V1 = Kg1 and the PD law V2 = Kg2 (θc - θ2) +
 Kv2 (θ̇c - θ̇2).
 
@@ -27,7 +28,8 @@ from hymac.errors import HymacError
 
 from .models import HybridRig
 
-__all__ = ["slider_derivatives", "lagrange_rhs", "simulate_lagrange", "command_functions"]
+__all__ = ["slider_derivatives", "lagrange_rhs", "simulate_lagrange", "command_functions",
+           "slider_force_function"]
 
 
 def slider_derivatives(theta: np.ndarray | float, r: float, l: float) -> tuple[np.ndarray, np.ndarray]:
@@ -53,6 +55,13 @@ def command_functions(rig: HybridRig) -> tuple[Callable[[float], float], Callabl
     return sp.lambdify(t, expr, "math"), sp.lambdify(t, sp.diff(expr, t), "math")
 
 
+def slider_force_function(rig: HybridRig) -> Callable[[float, float, float], float]:
+    """F_load(x, v, t) [N] from the slider force expression of ``rig`` (x [m], v [m/s], t [s])."""
+    x, v, t = sp.symbols("x v t", real=True)
+    expr = sp.sympify(rig.slider_force, locals={"x": x, "v": v, "t": t})
+    return sp.lambdify((x, v, t), expr, "math")
+
+
 def lagrange_rhs(rig: HybridRig) -> Callable[[float, np.ndarray], np.ndarray]:
     """The right-hand side ``f(t, y)`` of the Lagrange model of ``rig`` (module docstring)."""
     k = np.array(rig.k)
@@ -60,6 +69,8 @@ def lagrange_rhs(rig: HybridRig) -> Callable[[float, np.ndarray], np.ndarray]:
     D = np.diag([rig.J_m + rig.J_a * rig.g**2, rig.J_s])
     Jc = rig.J_c + rig.m_a * rig.r**2
     th_c, om_c = command_functions(rig)
+    force = slider_force_function(rig)
+    loaded = sp.sympify(rig.slider_force) != 0
 
     def f(t: float, y: np.ndarray) -> np.ndarray:
         th1, th2, w1, w2, i1, i2 = y
@@ -70,6 +81,10 @@ def lagrange_rhs(rig: HybridRig) -> Callable[[float, np.ndarray], np.ndarray]:
         dJeff = 2.0 * rig.m_b * xp * xpp
         M = D + Jeff * kk
         Q = np.array([rig.Kt1 * i1 - rig.Cd1 * w1, rig.Kt2 * i2 - rig.Cd2 * w2]) - k * 0.5 * dJeff * w3 * w3
+        if loaded:
+            x = rig.r + rig.l - rig.r * np.cos(th3) - np.sqrt(rig.l**2 - (rig.r * np.sin(th3)) ** 2)
+            # generalised force of the resisting slider force through x'(θ3) and θ̇3 = k·q̇
+            Q = Q - k * force(x, xp * w3, t) * xp
         acc = np.linalg.solve(M, Q)
         v1 = rig.Kg1
         v2 = rig.Kg2 * (th_c(t) - th2) + rig.Kv2 * (om_c(t) - w2)

@@ -84,6 +84,10 @@ class HybridRig:
         0 by default (the Lagrange model of the README has none). [N m s/rad]
     command : str
         Servo command θc(t) [rad] as an expression of ``t`` [s].
+    slider_force : str
+        Process force on the slider [N], resisting positive slider motion, as an
+        expression of the slider position ``x`` [m] (0 at the inner dead centre, θ3 = 0),
+        its velocity ``v`` [m/s] and ``t`` [s]; ``"0"`` (default) is the unloaded rig.
     """
 
     rho: float = 0.739285714285714
@@ -110,6 +114,7 @@ class HybridRig:
     Cd1: float = 0.0
     Cd2: float = 0.0
     command: str = "0.2*sin(2*pi*t/0.3)"
+    slider_force: str = "0"
 
     def __post_init__(self) -> None:
         in_open_interval("rho", self.rho, 0.0, 1.0)
@@ -126,6 +131,10 @@ class HybridRig:
         bad = {s.name for s in expr.free_symbols} - {"t"}
         if bad:
             raise InputError("command", self.command, "may only use t (time [s])")
+        force = as_expression("slider_force", self.slider_force)
+        bad = {s.name for s in force.free_symbols} - {"t", "x", "v"}
+        if bad:
+            raise InputError("slider_force", self.slider_force, "may only use x [m], v [m/s] and t [s]")
 
     @property
     def k(self) -> tuple[float, float]:
@@ -193,7 +202,8 @@ class HybridRig:
 
     def parameters(self) -> dict[str, float]:
         """The numerical fields as graph parameters."""
-        return {f.name: float(getattr(self, f.name)) for f in fields(self) if f.name != "command"}
+        return {f.name: float(getattr(self, f.name)) for f in fields(self)
+                if f.name not in ("command", "slider_force")}
 
 
 def slider_crank_ratio(theta: sp.Expr, r: sp.Expr, l: sp.Expr) -> sp.Expr:
@@ -270,7 +280,9 @@ def hybrid_graph(rig: HybridRig | None = None) -> BondGraph:
     the parameters ``rig`` (default: the thesis rig).
 
     States: p_L1, p_J1 (constant-speed motor), p_L2, p_J2 (servo), θ2 and θ3 (integrating
-    signals); the crank inertia ``Jc`` and the slider mass ``mb`` are in derivative
+    signals), and the slider position x when the slider force uses it (an Se ``process``
+    on the slider junction carries the force); the crank inertia ``Jc`` and the slider
+    mass ``mb`` are in derivative
     causality.  Parameters are the fields of :class:`HybridRig` plus ``J1`` = J_m + J_a g²,
     ``n1`` = (1-ρ) g and ``Jc3`` = J_c + m_a r².
     """
@@ -315,6 +327,15 @@ def hybrid_graph(rig: HybridRig | None = None) -> BondGraph:
         Signal("theta3", "displacement", of="j_w3", label=r"$\theta_3$", pos=(11.9, ym - 1.3))]
     if rig.Ke1 != rig.Kt1:
         signals.append(Signal("omega1", "flow", of="j_w1", label=r"$\dot\theta_1$", pos=(6.9, y1 + 1.4)))
+    force = as_expression("slider_force", rig.slider_force)
+    if force != 0:
+        names = {s.name for s in force.free_symbols}
+        els.append(Se("process", effort=force, label="$F_{load}$", group="process", pos=(16.6, ym)))
+        bonds.append(Bond("j_v", "process", effort_label="$F_{load}$", flow_label=r"$\dot x$"))
+        if "x" in names:
+            signals.append(Signal("x", "displacement", of="j_v", label="$x$", pos=(15.65, ym - 0.75)))
+        if "v" in names:
+            signals.append(Signal("v", "flow", of="j_v", label=r"$\dot x$", pos=(15.65, ym - 1.6)))
     return BondGraph(els, bonds, signals, p, name="hybrid",
                      description="full nonlinear hybrid arrangement (thesis ch. 8, extended)")
 
