@@ -255,3 +255,34 @@ def test_losses_and_process_loads_take_the_scalar_route(tmp_path):
     a = evaluate_designs(lossy, [0, 1], design_matrix(lossy))
     b = evaluate_designs(ideal, [0, 1], design_matrix(ideal))
     assert np.all(a["servo_peak_power_W"] != b["servo_peak_power_W"])
+
+
+def test_resume_after_killing_a_dask_run(tmp_path):
+    # the same guarantee on the Dask path: the client (and its local cluster) killed after
+    # its first chunks; the rerun keeps those and computes only the rest
+    study_file = _write_slow_study(tmp_path / "study.toml", n=40, chunk=2)
+    out = tmp_path / "out"
+    script = ("import sys\nfrom hymac.studies.study import load_study\n"
+              "from hymac.studies.sweep import run_sweep\n"
+              "run_sweep(load_study(sys.argv[1]), sys.argv[2], scheduler='local', workers=1, "
+              "progress=False, figures=False)\n")
+    proc = subprocess.Popen([sys.executable, "-c", script, str(study_file), str(out)],
+                            start_new_session=True, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    chunks = out / "chunks"
+    deadline = time.monotonic() + 90
+    try:
+        while len(list(chunks.glob("chunk-*.parquet"))) < 2:
+            assert proc.poll() is None, "the sweep ended before it could be killed"
+            assert time.monotonic() < deadline
+            time.sleep(0.005)
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)          # client, scheduler and worker together
+        proc.wait()
+    done = len(list(chunks.glob("chunk-*.parquet")))
+    assert 2 <= done < 20
+    r = run_sweep(load_study(study_file), out, scheduler="synchronous", progress=False,
+                  figures=False)
+    assert r.skipped == done and r.computed == 20 - done
+    ids = pq.read_table(out / "results.parquet").column("design").to_numpy()
+    assert ids.size == 40 and np.array_equal(np.sort(ids), np.arange(40))
