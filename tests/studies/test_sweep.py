@@ -286,3 +286,34 @@ def test_resume_after_killing_a_dask_run(tmp_path):
     assert r.skipped == done and r.computed == 20 - done
     ids = pq.read_table(out / "results.parquet").column("design").to_numpy()
     assert ids.size == 40 and np.array_equal(np.sort(ids), np.arange(40))
+
+
+@pytest.mark.parametrize("motion", ["rr", "rdr", "rrd"])
+def test_vectorised_position_range_is_exact(motion):
+    from hymac.motion import MotionProfile
+    from hymac.motion.presets import thesis_knots
+    from hymac.studies.evaluate import knot_position_range
+    rng = np.random.default_rng(4)
+    k0 = np.asarray(thesis_knots(motion), float)
+    K = np.repeat(k0[None], 120, axis=0)
+    K[:, :, 3] += rng.uniform(-30, 30, K.shape[:2])
+    K[:, -1, 3] = K[:, 0, 3]
+    K[:, 1:-1, 0] += rng.uniform(-0.01, 0.01, (120, k0.shape[0] - 2))
+    lo, hi = knot_position_range(K)
+    ref = np.array([MotionProfile.from_knots(k).position_range() for k in K])
+    assert np.allclose(lo, ref[:, 0], rtol=0, atol=1e-14)
+    assert np.allclose(hi, ref[:, 1], rtol=0, atol=1e-14)
+
+
+def test_motion_route_refuses_what_the_config_refuses():
+    # R-D-R with a0 = 32.5 overshoots the top dead centre by 0.28 um between samples
+    params = [{"field": "motions.rdr.knots[0][3]", "values": [31.0, 32.5, 40.0]}]
+    ties = [{"field": "motions.rdr.knots[3][3]", "follows": "motions.rdr.knots[0][3]"}]
+    fast = _study(params, ties, motion="rdr", points=120)
+    slow = _study(params + [{"field": "slider_crank.rod_length", "values": [0.20]}], ties,
+                  motion="rdr", points=120)
+    X = design_matrix(fast)
+    a = evaluate_designs(fast, [0, 1, 2], X)
+    b = evaluate_designs(slow, [0, 1, 2], np.column_stack([X, np.full(3, 0.2)]))
+    assert list(a["feasible"]) == list(b["feasible"]) == [True, False, False]
+    assert all(e.startswith("motions.rdr.knots = ") for e in a["error"][1:] + b["error"][1:])

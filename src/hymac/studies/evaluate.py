@@ -32,7 +32,7 @@ import re
 import numpy as np
 
 from hymac.analysis.batch import FIGURES, motion_requirements_batch, servo_requirements_batch
-from hymac.errors import HymacError
+from hymac.errors import HymacError, InputError
 from hymac.studies.study import Study, apply_design
 
 __all__ = ["evaluate_designs", "route", "DERIVED", "SIMULATION_FIGURES", "figure_names"]
@@ -199,9 +199,21 @@ def _fast(study: Study, X: np.ndarray, kind: str, out: dict) -> np.ndarray:
             i, j = int(mk.group(2)), int(mk.group(3))
             knots[:, i, j] = _column(study, X, f, knots0[i, j])
     ok &= np.all(np.diff(knots[:, :, 0], axis=1) > 0, axis=1)
+    rig = _base(study)["rig"]
+    stroke = rig.linkage.stroke
+    lo, hi = knot_position_range(knots)
+    tol = 1e-9 + 1e-7 * stroke                 # the config's own test (hymac.config.parse_rig)
+    outside = ok & ((lo < -tol) | (hi > stroke + tol))
+    for i in np.flatnonzero(outside):          # refused exactly as the config refuses them
+        bad = lo[i] if lo[i] < -tol else hi[i]
+        out["error"][i] = str(InputError(
+            f"motions.{study.motion}.knots", round(float(bad), 9),
+            f"the motion leaves the stroke [0, {stroke:.6g}] of the linkage (x ranges over "
+            f"[{lo[i]:.6g}, {hi[i]:.6g}])"))
+        out["route"][i] = "motion"
+    ok &= ~outside
     idx = np.flatnonzero(ok)
     if idx.size:
-        rig = _base(study)["rig"]
         res = motion_requirements_batch(
             rig.linkage, knots[idx], points=study.points, basic_ratio=d["rho_eq"][idx],
             belt_ratio=d["g_eq"][idx], servo_inertia=d["js_eq"][idx],
@@ -214,13 +226,56 @@ def _fast(study: Study, X: np.ndarray, kind: str, out: dict) -> np.ndarray:
         out["feasible"][idx[good]] = True
         out["singular"][idx] = knot_dwell_singular(knots[idx], rig.linkage.stroke)
         out["route"][idx[good]] = "motion"
-        bad = idx[~res["feasible"]]
-        out["error"][bad] = (f"motions.{study.motion}.knots: the motion leaves the stroke "
-                             "[0, stroke] of the linkage")
-        out["route"][bad] = "motion"
-        ok[idx[~good & res["feasible"]]] = False       # slider turns short of a dead centre
-        ok[bad] = True                                 # recorded as infeasible, done
+        ok[idx[~good]] = False          # turns short of a dead centre, or a sampling doubt
+    ok |= outside                       # recorded as refused: done
     return ~ok
+
+
+def knot_position_range(knots: np.ndarray, grid: int = 64) -> tuple[np.ndarray, np.ndarray]:
+    """Exact (min, max) position of B quintic knot motions (B, n, 4), vectorised: the knot
+    values, a grid of ``grid`` points per segment and the roots of the velocity bracketed by
+    the grid, refined by bisection to the last bit (as :meth:`MotionProfile.position_range`
+    finds the stationary points; two stationary points inside one grid cell, a near
+    tangency, would be missed).  Returns two arrays of shape (B,). [m]"""
+    from hymac.motion.laws import quintic_coefficients
+    k = np.asarray(knots, float)
+    h = k[:, 1:, 0] - k[:, :-1, 0]
+    c = quintic_coefficients(k[:, :-1, 1], k[:, :-1, 2], k[:, :-1, 3], k[:, 1:, 1], k[:, 1:, 2],
+                             k[:, 1:, 3], h)
+
+    def x_at(cc, tau):
+        return ((((cc[..., 5] * tau + cc[..., 4]) * tau + cc[..., 3]) * tau + cc[..., 2]) * tau
+                + cc[..., 1]) * tau + cc[..., 0]
+
+    def v_at(cc, tau):
+        return (((5 * cc[..., 5] * tau + 4 * cc[..., 4]) * tau + 3 * cc[..., 3]) * tau
+                + 2 * cc[..., 2]) * tau + cc[..., 1]
+
+    u = np.linspace(0.0, 1.0, grid + 1)
+    tau = h[..., None] * u                                   # (B, S, grid + 1)
+    cg = c[:, :, None, :]
+    xs = x_at(cg, tau)
+    lo, hi = xs.min(axis=(1, 2)), xs.max(axis=(1, 2))
+    vs = v_at(cg, tau)
+    scale = np.abs(vs).max(axis=(1, 2), keepdims=True)
+    vs = np.where(np.abs(vs) <= 1e-12 * scale, 0.0, vs)      # rounding of a zero at a knot
+    # brackets of v = 0; a zero at a grid point (v = 0 at a knot is common) still brackets a
+    # root just inside the cell, so cells with one zero end are searched too
+    prod = vs[..., :-1] * vs[..., 1:]
+    b, sgm, i = np.nonzero((prod < 0) | ((prod == 0) & ((vs[..., :-1] != 0) | (vs[..., 1:] != 0))))
+    if b.size:
+        cc = c[b, sgm]
+        a, z = tau[b, sgm, i], tau[b, sgm, i + 1]
+        va = v_at(cc, a)
+        va = np.where(np.abs(va) <= 1e-12 * scale[b, 0, 0], v_at(cc, a + 1e-6 * (z - a)), va)
+        for _ in range(60):
+            mid = 0.5 * (a + z)
+            same = np.sign(v_at(cc, mid)) == np.sign(va)
+            a, z = np.where(same, mid, a), np.where(same, z, mid)
+        xr = x_at(cc, 0.5 * (a + z))
+        np.minimum.at(lo, b, xr)
+        np.maximum.at(hi, b, xr)
+    return lo, hi
 
 
 def knot_dwell_singular(knots: np.ndarray, stroke: float) -> np.ndarray:
