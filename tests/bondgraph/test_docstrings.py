@@ -7,7 +7,7 @@ import inspect
 
 import pytest
 
-MODULES = ["api", "causality", "crosscheck", "draw", "elements", "equations", "expressions", "graph",
+MODULES = ["api", "causality", "crosscheck", "draw", "elements", "equations", "expressions", "graph", "layout", "rig",
            "lagrange", "linear", "models", "ordering", "printing", "simulate", "toml_io"]
 
 

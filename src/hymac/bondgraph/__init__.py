@@ -15,11 +15,15 @@ causal strokes and power half-arrows, read its state equations and simulate them
     print(eq.text())
     result = simulate(eq, 1.0)
 
-Layers: :mod:`.elements`, :mod:`.graph` (model), :mod:`.causality` (SCAP),
-:mod:`.equations` (sympy), :mod:`.simulate` (lambdify + scipy), :mod:`.linear`
-(python-control export), :mod:`.draw` (matplotlib, lazily), :mod:`.toml_io`,
-:mod:`.models` (the hybrid arrangement), :mod:`.lagrange` and :mod:`.crosscheck`
-(independent reference), :mod:`.api` (the ``hymac bondgraph`` job).
+Modules, one concept each: :mod:`.expressions` (parsing of constitutive expressions),
+:mod:`.elements` (table A.4.1), :mod:`.graph` (bonds, signals, the graph, word bond
+graph), :mod:`.causality` (SCAP, section 8.5), :mod:`.ordering` (dependency order and
+algebraic loops), :mod:`.equations` (sympy state equations), :mod:`.printing` (text and
+LaTeX), :mod:`.simulate` (lambdify + scipy), :mod:`.linear` (A, B, C, D and the
+python-control export), :mod:`.layout` and :mod:`.draw` (matplotlib, imported lazily),
+:mod:`.toml_io` (TOML form), :mod:`.rig` and :mod:`.models` (the hybrid arrangement),
+:mod:`.lagrange` and :mod:`.crosscheck` (independent references), :mod:`.api` (the
+``hymac bondgraph`` job).
 """
 
 from .causality import CausalityResult, Conflict, assign_causality

@@ -24,14 +24,13 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 
 import sympy as sp
-from sympy.solvers.solveset import NonlinearError
 
 from hymac.errors import HymacError, InputError
 
 from .causality import CausalityResult, Conflict, assign_causality
 from .expressions import TIME, symbol
 from .graph import BondGraph
-from .ordering import strongly_connected
+from .ordering import solve_loop, strongly_connected
 
 __all__ = ["StateEquations", "CausalityError", "derive", "effort_symbol", "flow_symbol"]
 
@@ -342,7 +341,7 @@ def _resolve(assign: dict, owner: dict, states: list, xdot: tuple) -> tuple[dict
             raise HymacError("an algebraic loop passes through a dependent storage element: "
                              + ", ".join(sorted({owner[v] for v in comp})))
         eqs = [v - assign[v].xreplace(resolved) for v in comp]
-        sol = _solve_loop(eqs, comp)
+        sol = solve_loop(eqs, comp)
         elements = tuple(sorted({owner[v] for v in comp if not owner[v].startswith("signal:")}
                                 | {owner[v] for v in comp if owner[v].startswith("signal:")}))
         if not sol:
@@ -359,21 +358,6 @@ def _resolve(assign: dict, owner: dict, states: list, xdot: tuple) -> tuple[dict
                               f"algebraic loop through {', '.join(elements)} "
                               f"({len(comp)} variables solved together)"))
     return resolved, loops
-
-
-def _solve_loop(eqs: list, unknowns: list) -> list[dict]:
-    """Solve the equations of an algebraic loop: a linear system by LU decomposition (the
-    usual case), anything else with ``sympy.solve``."""
-    try:
-        A, b = sp.linear_eq_to_matrix(eqs, unknowns)
-    except (sp.polys.polyerrors.PolynomialError, NonlinearError):  # nonlinear in the unknowns
-        return sp.solve(eqs, unknowns, dict=True)
-    if any(s in A.free_symbols for s in unknowns):  # pragma: no cover - guarded above
-        return sp.solve(eqs, unknowns, dict=True)
-    if A.rank(simplify=True) < len(unknowns):
-        return sp.solve(eqs, unknowns, dict=True)  # dependent or contradictory: let sympy say which
-    x = A.LUsolve(b)
-    return [{u: sp.cancel(x[i]) for i, u in enumerate(unknowns)}]
 
 
 def _explicit(M: sp.Matrix, F: sp.Matrix, xdot: tuple) -> tuple[sp.Matrix | None, tuple[bool, ...]]:

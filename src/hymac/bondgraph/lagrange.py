@@ -26,7 +26,7 @@ from scipy.integrate import solve_ivp
 
 from hymac.errors import HymacError
 
-from .models import HybridRig
+from .rig import HybridRig
 
 __all__ = ["slider_derivatives", "lagrange_rhs", "simulate_lagrange", "command_functions",
            "slider_force_function"]

@@ -1,8 +1,12 @@
-"""Ordering of the causal assignments: strongly connected components (algebraic loops)."""
+"""Ordering of the causal assignments: strongly connected components of the dependency
+graph (algebraic loops) and the solution of a loop's equations."""
 
 from __future__ import annotations
 
-__all__ = ["strongly_connected"]
+import sympy as sp
+from sympy.solvers.solveset import NonlinearError
+
+__all__ = ["strongly_connected", "solve_loop"]
 
 
 def strongly_connected(nodes: list, deps: dict) -> list[list]:
@@ -67,3 +71,19 @@ def strongly_connected(nodes: list, deps: dict) -> list[list]:
                         break
                 out.append(comp)
     return out
+
+
+def solve_loop(eqs: list, unknowns: list) -> list[dict]:
+    """Solve the equations ``eqs`` (expressions equal to zero) of an algebraic loop for
+    ``unknowns``: a linear system by LU decomposition (the usual case), anything else
+    with ``sympy.solve``.  Returns a list of solution dicts, as ``sympy.solve(dict=True)``."""
+    try:
+        A, b = sp.linear_eq_to_matrix(eqs, unknowns)
+    except (sp.polys.polyerrors.PolynomialError, NonlinearError):  # nonlinear in the unknowns
+        return sp.solve(eqs, unknowns, dict=True)
+    if any(s in A.free_symbols for s in unknowns):  # pragma: no cover - guarded above
+        return sp.solve(eqs, unknowns, dict=True)
+    if A.rank(simplify=True) < len(unknowns):
+        return sp.solve(eqs, unknowns, dict=True)  # dependent or contradictory: let sympy say which
+    x = A.LUsolve(b)
+    return [{u: sp.cancel(x[i]) for i, u in enumerate(unknowns)}]
