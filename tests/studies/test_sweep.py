@@ -317,3 +317,20 @@ def test_motion_route_refuses_what_the_config_refuses():
     b = evaluate_designs(slow, [0, 1, 2], np.column_stack([X, np.full(3, 0.2)]))
     assert list(a["feasible"]) == list(b["feasible"]) == [True, False, False]
     assert all(e.startswith("motions.rdr.knots = ") for e in a["error"][1:] + b["error"][1:])
+
+
+def test_speed_steps_and_jumps_are_flagged_alike_by_every_route():
+    # R-D-R with a0 changed at knot 0 only: at the wrap the slider rests at x = 0 while its
+    # acceleration steps (8.56 -> a0): a crank speed step; moving x at the wrap: a jump
+    for field, values, flag in (("motions.rdr.knots[0][3]", [4.0, 12.0], "speed_step"),
+                                ("motions.rdr.knots[3][1]", [0.001, 0.002], "discontinuous")):
+        fast = _study([{"field": field, "values": values}], motion="rdr", points=120)
+        slow = _study([{"field": field, "values": values},
+                       {"field": "slider_crank.rod_length", "values": [0.20]}], motion="rdr", points=120)
+        X = design_matrix(fast)
+        a = evaluate_designs(fast, [0, 1], X)
+        b = evaluate_designs(slow, [0, 1], np.column_stack([X, np.full(2, 0.2)]))
+        assert list(a[flag]) == list(b[flag]) == [True, True], flag
+    ok = _study([{"field": "motions.rr.knots[1][3]", "values": [-30.0]}], points=120)
+    r = evaluate_designs(ok, [0], design_matrix(ok))
+    assert not r["speed_step"][0] and not r["discontinuous"][0]

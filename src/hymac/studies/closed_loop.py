@@ -78,6 +78,7 @@ def _fast_setups(study: Study, X: np.ndarray, out: dict) -> list:
             out["route"][i] = "simulation"
             continue
         out["singular"][i] = singular
+        out["speed_step"][i], out["discontinuous"][i] = _flags(rig, study)
         ok.append((i, replace(s0, plant=plant)))
     return ok
 
@@ -102,7 +103,13 @@ def setups(study: Study, X: np.ndarray, out: dict) -> list:
             continue
         out["singular"][i] = singular
         ok.append((i, s))
+        out["speed_step"][i], out["discontinuous"][i] = _flags(rig, study)
     return ok
+
+
+def _flags(rig, study):
+    from hymac.studies.evaluate import _profile_flags
+    return _profile_flags(rig, study)
 
 
 def _singular(rig, study):

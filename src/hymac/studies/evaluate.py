@@ -166,6 +166,7 @@ def _finish(res: dict, study: Study, n: int) -> dict:
 def _empty(study: Study, n: int) -> dict:
     out = {k: np.full(n, np.nan) for k in figure_names(study)}
     out.update(feasible=np.zeros(n, bool), singular=np.zeros(n, bool),
+               speed_step=np.zeros(n, bool), discontinuous=np.zeros(n, bool),
                route=np.array([""] * n, dtype=object), error=np.array([""] * n, dtype=object))
     return out
 
@@ -189,6 +190,8 @@ def _fast(study: Study, X: np.ndarray, kind: str, out: dict) -> np.ndarray:
                 out[k][idx] = res[k]
             out["feasible"][idx] = True
             out["singular"][idx] = bool(m.singularities)
+            flags = _profile_flags(_base(study)["rig"], study)
+            out["speed_step"][idx], out["discontinuous"][idx] = flags
             out["route"][idx] = "drive"
         return ~ok
     knots0 = np.asarray(study.base["motions"][study.motion]["knots"], float)
@@ -225,6 +228,7 @@ def _fast(study: Study, X: np.ndarray, kind: str, out: dict) -> np.ndarray:
             out[k][idx[good]] = res[k][good]
         out["feasible"][idx[good]] = True
         out["singular"][idx] = knot_dwell_singular(knots[idx], rig.linkage.stroke)
+        out["speed_step"][idx], out["discontinuous"][idx] = knot_wrap_flags(knots[idx], rig.linkage)
         out["route"][idx[good]] = "motion"
         ok[idx[~good]] = False          # turns short of a dead centre, or a sampling doubt
     ok |= outside                       # recorded as refused: done
@@ -278,6 +282,37 @@ def knot_position_range(knots: np.ndarray, grid: int = 64) -> tuple[np.ndarray, 
     return lo, hi
 
 
+def _profile_flags(rig, study: Study) -> tuple[bool, bool]:
+    """(speed step at a dead-centre rest, position or velocity jump) of a rig's motion
+    (:func:`hymac.analysis.feasibility.dead_centre_speed_steps`, profile discontinuities)."""
+    from hymac.analysis.feasibility import dead_centre_speed_steps
+    prof = rig.motions[study.motion].profile
+    return (bool(dead_centre_speed_steps(prof, rig.linkage)),
+            any(d.order <= 1 for d in prof.discontinuities()))
+
+
+def knot_wrap_flags(knots: np.ndarray, linkage) -> tuple[np.ndarray, np.ndarray]:
+    """Per quintic knot design (B, n, 4): ``(speed_step, discontinuous)`` at the periodic
+    wrap, the only place a knot table can jump: the slider rests at a dead centre while its
+    acceleration steps, so the crank speed must step, sqrt(|a| / |x''_dc|) on each side
+    (:class:`hymac.analysis.feasibility.SpeedStep`, same tolerances); or the position or
+    velocity jumps (the motion is not realisable)."""
+    k = np.asarray(knots, float)
+    stroke = linkage.stroke
+    period = k[:, -1, 0] - k[:, 0, 0]
+    left, right = k[:, -1, 1:4], k[:, 0, 1:4]
+    x_tol, v_tol = 1e-9 * stroke + 1e-12, 1e-9 * stroke / period + 1e-12
+    jump = (np.abs(left[:, 0] - right[:, 0]) > x_tol) | (np.abs(left[:, 1] - right[:, 1]) > v_tol)
+    curv = np.abs(np.asarray(linkage.ratio_derivative(np.asarray(linkage.dead_centres)), float))
+    at_outer = np.abs(left[:, 0]) <= x_tol
+    at_inner = np.abs(left[:, 0] - stroke) <= x_tol
+    rest = (at_outer | at_inner) & (np.abs(left[:, 1]) <= v_tol) & (np.abs(right[:, 1]) <= v_tol) & ~jump
+    c = np.where(at_inner, curv[1], curv[0])
+    w0, w1 = np.sqrt(np.abs(left[:, 2]) / c), np.sqrt(np.abs(right[:, 2]) / c)
+    step = rest & (np.abs(w1 - w0) > 1e-6 * np.maximum(np.maximum(w0, w1), 2 * np.pi / period))
+    return step, jump
+
+
 def knot_dwell_singular(knots: np.ndarray, stroke: float) -> np.ndarray:
     """Per design of quintic knot tables (B, n, 4): does the slider meet a dwell at a dead
     centre (x = 0 or stroke, v = a = 0) with non-zero one-sided jerk?  The vectorised
@@ -326,6 +361,7 @@ def _scalar_row(study: Study, x: np.ndarray) -> dict:
     row = {k: np.array([v], float) for k, v in row.items()}
     row = _finish(row, study, 1)
     row["singular"] = bool(m.singularities)
+    row["speed_step"], row["discontinuous"] = _profile_flags(rig, study)
     return row
 
 
@@ -341,6 +377,7 @@ def _scalar(study: Study, X: np.ndarray, rows: np.ndarray, out: dict) -> None:
             out[k][i] = float(row[k][0])
         out["feasible"][i] = True
         out["singular"][i] = row["singular"]
+        out["speed_step"][i], out["discontinuous"][i] = row["speed_step"], row["discontinuous"]
         out["route"][i] = "scalar"
 
 
@@ -353,7 +390,9 @@ def evaluate_designs(study: Study, ids, X) -> dict:
     dict
         Columns ``design`` (id), one per parameter (its field path), the figures
         (:func:`figure_names`), ``feasible``, ``singular`` (dwell singularity: the peaks
-        depend on the sampling), ``route`` and ``error`` (empty when feasible).
+        depend on the sampling), ``speed_step`` (a crank speed step at a dead-centre rest:
+        a torque impulse no figure shows), ``discontinuous`` (position or velocity jumps:
+        not realisable), ``route`` and ``error`` (empty when feasible).
     """
     X = np.atleast_2d(np.asarray(X, float))
     n = X.shape[0]

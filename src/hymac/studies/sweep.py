@@ -239,6 +239,8 @@ def summarise(study: Study, table, seconds: float, computed: int, skipped: int) 
            "arrangement": study.arrangement, "config": study.config_source,
            "designs": int(table.num_rows), "feasible": int(feas.sum()),
            "singular": int(cols["singular"].astype(bool).sum()),
+           "speed_step": int(cols["speed_step"].astype(bool).sum()),
+           "discontinuous": int(cols["discontinuous"].astype(bool).sum()),
            "routes": {r: int(np.sum(cols["route"] == r)) for r in np.unique(cols["route"])},
            "chunks_computed": computed, "chunks_skipped": skipped, "seconds": seconds,
            "fingerprint": study.fingerprint(), "best": {}}

@@ -77,6 +77,12 @@ def write_sweep_report(study, table, summary: dict, out_dir: Path) -> dict:
             + ", ".join(f"{k} {v}" for k, v in summary["routes"].items()) + "."]
     warn = [f"{summary['singular']} designs have a dwell singularity: their peak figures depend "
             "on the sampling step (thesis 6.3.3)"] if summary["singular"] else []
+    if summary.get("speed_step"):
+        warn.append(f"{summary['speed_step']} designs rest at a dead centre while the acceleration "
+                    "steps: the crank speed must step (a torque impulse no figure shows)")
+    if summary.get("discontinuous"):
+        warn.append(f"{summary['discontinuous']} designs have a position or velocity jump (not "
+                    "realisable): tie the last knot to the first")
     section = html_section(f"Sweep — {study.name}", text,
                            [(["figure", "best design", "value", "parameters"], rows)], pngs, warn)
     files["report"] = write_html(out_dir / "report.html", f"hymac sweep {study.name}", [section])
