@@ -16,6 +16,10 @@ knots are kept by construction.  Two constraints are evaluated for every design:
   ``dwell = "constraint"`` it must vanish (to ``dwell_tolerance``); with ``"penalty"`` it
   is added to the objective as ``penalty * f_base * measure``.
 
+A design whose position or velocity jumps (an untied periodic knot) is infeasible; a crank
+speed step at a dead-centre rest (a torque impulse the figures do not show) is reported in
+the records (``speed_step``).
+
 Methods (``[optimise] method``): ``differential_evolution`` (global, for multi-modal cases;
 polished by SLSQP from its best point unless ``polish = false``), ``slsqp``, ``cobyla``
 (local, from the base design) and ``nelder-mead`` (constraints as penalties).
@@ -124,6 +128,8 @@ class Problem:
                 rec["error"] = rows["error"][k]
                 rec["feasible"] = bool(rows["feasible"][k])
                 rec["singular"] = bool(rows["singular"][k])
+                rec["speed_step"] = bool(rows["speed_step"][k])
+                rec["discontinuous"] = bool(rows["discontinuous"][k])
                 for f in self.objectives:
                     rec[f] = float(rows[f][k])
         for i in new:
@@ -219,7 +225,7 @@ def _scalar_objective(problem: Problem, opts: dict, weights=None, scales=None):
 
     def f(x):
         rec = problem.evaluate(x)
-        if not rec["feasible"] or rec["stroke"] > 0:
+        if not rec["feasible"] or rec["stroke"] > 0 or rec.get("discontinuous"):
             return _INFEASIBLE * (1.0 + rec["stroke"])
         if weights is None:
             val = rec[f_names[0]]
@@ -292,7 +298,8 @@ def _solve(problem: Problem, opts: dict, x0, bounds, f):
 
 
 def _ok(rec, opts) -> bool:
-    return bool(rec["feasible"] and rec["stroke"] <= 0 and
+    """Feasible, inside the stroke, continuous, and meeting the dwell constraint."""
+    return bool(rec["feasible"] and rec["stroke"] <= 0 and not rec.get("discontinuous") and
                 (opts["dwell"] == "penalty" or rec["dwell"] <= opts["dwell_tolerance"]))
 
 
