@@ -158,7 +158,7 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
                "With no CONFIG, the thesis rig bundled with hymac is used.")
     p.add_argument("--version", action="version", version=f"hymac {__version__}")
     p.add_argument("--debug", action="store_true", help="show tracebacks of internal errors")
-    sub = p.add_subparsers(dest="command", metavar="<command>")
+    sub = p.add_subparsers(dest="hymac_command", metavar="<command>")
 
     a = sub.add_parser("analyse", aliases=["analyze"],
                        help="servo requirements of the designed motions in every arrangement",
@@ -219,12 +219,12 @@ def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     parser = build_parser(argv)
     args = parser.parse_args(argv)
-    if args.command is None:
+    if args.hymac_command is None:
         parser.print_help()
         return 2
     args.argv = argv
     if not hasattr(args, "func"):
-        parser.error(f"the command {args.command!r} is not available")
+        parser.error(f"the command {args.hymac_command!r} is not available")
     try:
         return int(args.func(args) or 0)
     except HymacError as exc:
