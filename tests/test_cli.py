@@ -74,3 +74,14 @@ def test_motion_command(tmp_path, capsys):
     assert "motion rdr" in out and "comes to rest at the top" in out and "x in [0, 120] mm" in out
     assert (tmp_path / "rdr-motion.csv").exists()
     assert (tmp_path / "figures" / "rdr-motion.png").stat().st_size > 5000
+
+
+@pytest.mark.parametrize("command", ["simulate", "control", "tune", "export-cam", "bondgraph",
+                                     "size", "sweep", "optimise"])
+def test_every_sub_command_is_wired(command, capsys):
+    with pytest.raises(SystemExit) as e:
+        main([command, "--help"])
+    assert e.value.code == 0
+    out = capsys.readouterr().out
+    assert f"usage: hymac {command}" in out
+    assert "--out" in out or "STUDY" in out.upper()
