@@ -66,6 +66,9 @@ __all__ = ["Parameter", "Tie", "Study", "load_study", "parse_study", "design_mat
            "get_field", "set_field", "apply_design", "KINDS", "SAMPLING", "ARRANGEMENTS"]
 
 KINDS = ("inverse", "simulation")
+#: Version of the rows a study produces (their columns and meaning); part of the fingerprint,
+#: so chunks written by an older hymac are never mixed with new ones on a resume.
+ROW_VERSION = 2
 SAMPLING = ("grid", "random", "lhs")
 ARRANGEMENTS = ("hybrid", "programmable", "reversed")
 _PART = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)$")
@@ -169,7 +172,7 @@ class Study:
 
     def fingerprint(self) -> str:
         """Hash of everything that decides the designs and their figures (not the name)."""
-        key = {"base": self.base, "motion": self.motion, "arrangement": self.arrangement,
+        key = {"rows": ROW_VERSION, "base": self.base, "motion": self.motion, "arrangement": self.arrangement,
                "kind": self.kind, "points": self.points, "chunk_size": self.chunk_size,
                "cycles": self.cycles, "command": self.command, "method": self.method, "samples": self.samples,
                "seed": self.seed, "parameters": [p.__dict__ for p in self.parameters],

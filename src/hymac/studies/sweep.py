@@ -218,7 +218,11 @@ def read_results(out_dir: str | Path, expected: int | None = None):
     files = sorted((Path(out_dir) / "chunks").glob("chunk-*.parquet"))
     if not files:
         raise InputError("out", str(out_dir), "holds no finished chunk")
-    table = pa.concat_tables([pq.read_table(f) for f in files])
+    try:
+        table = pa.concat_tables([pq.read_table(f) for f in files])
+    except (pa.ArrowInvalid, pa.ArrowTypeError) as exc:
+        raise InputError("out", str(out_dir), "holds chunks of different layouts (written by "
+                         f"another hymac version?): start afresh (--fresh) ({exc})") from None
     ids = table.column("design").to_numpy()
     order = np.argsort(ids, kind="stable")
     table = table.take(pa.array(order))
