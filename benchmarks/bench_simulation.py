@@ -268,17 +268,22 @@ def main(argv=None) -> int:
         eq = equal_accuracy(base, outer, n_outer, ref, e_a, rep)
         if eq is not None:
             rows.append((f"hymac, one run, {label}, {eq[0]} inner steps", eq[1], eq[2]))
-        bargs = (kf, kpar, PB) + tail
-        engine.integrate(kf, kpar, PB[:4], *tail, **call)
-        tb = best_of(lambda: engine.integrate(*bargs, **call), 3 if args.quick else 6,
-                     time.perf_counter)
-        c0 = time.process_time()
-        bo = engine.integrate(*bargs, **call)
-        cpu = time.process_time() - c0
-        assert not bo.status.any(), "a run of the sweep diverged"
-        rows.append((f"hymac batch of {n}, parallel, {label} (per run)", tb / n,
-                     errors(bo.states[0], ref.states)))
-        figs[label] = dict(t1=t1, e1=e1, eq=eq, tb=tb, cpu=cpu, checked=checked)
+        engine.integrate(kf, kpar, PB[:4], *tail, **call)          # compile the batch
+        figs[label] = dict(t1=t1, e1=e1, eq=eq, tb=math.inf, cpu=math.inf, checked=checked,
+                           bargs=(kf, kpar, PB) + tail)
+    # batches round-robin over the kernels, best of several rounds: on a shared machine
+    # every kernel then sees the same spread of background load
+    for _ in range(3 if args.quick else 6):
+        for label, f in figs.items():
+            c0, w0 = time.process_time(), time.perf_counter()
+            bo = engine.integrate(*f["bargs"], **call)
+            f["tb"] = min(f["tb"], time.perf_counter() - w0)
+            f["cpu"] = min(f["cpu"], time.process_time() - c0)
+            assert not bo.status.any(), "a run of the sweep diverged"
+            f["batch_err"] = errors(bo.states[0], ref.states)
+    for label, f in figs.items():
+        rows.append((f"hymac batch of {n}, parallel, {label} (per run)", f["tb"] / n,
+                     f["batch_err"]))
 
     # the design question: kernel as a first-class dispatcher argument or compiled into a
     # closure?  numba types a dispatcher argument by the function itself, so both resolve
