@@ -119,3 +119,17 @@ def test_closed_loop_objectives_slider_error_vs_servo_power():
     best_error = min(r.front, key=lambda p: p["slider_error_max_m"])
     assert best_error["slider_error_max_m"] < r.base["slider_error_max_m"]
     assert best_error["x"][0] > 80.0
+
+
+def test_a_freed_field_cannot_trade_away_a_feature():
+    # freeing only the speed at the end of the constant-velocity segment (no tie): every
+    # other value breaks the segment, so the optimiser must keep the base value
+    study = parse_study({
+        "study": {"name": "cv", "motion": "rr", "points": 90},
+        "parameter": [{"field": "motions.rr.knots[3][2]", "low": -1.0, "high": -0.6}],
+        "optimise": {"method": "differential_evolution", "maxiter": 3, "popsize": 5}},
+        optimiser=True)
+    r = optimise(study)
+    assert r.best["x"][0] == -0.8 and r.best["features"] == 0.0
+    lost = [rec for rec in r.archive if rec["x"][0] != -0.8]
+    assert lost and all(rec["features"] >= 1.0 for rec in lost)

@@ -16,6 +16,9 @@ knots are kept by construction.  Two constraints are evaluated for every design:
   ``dwell = "constraint"`` it must vanish (to ``dwell_tolerance``); with ``"penalty"`` it
   is added to the objective as ``penalty * f_base * measure``.
 
+The features of the base knot motion (constant-velocity segments, dwells, reaching the
+stroke; :func:`knot_features`) are checked for every design too: a design that loses one
+(a freed field the ties do not hold) is infeasible, so no study can trade them away.
 A design whose position or velocity jumps (an untied periodic knot) is infeasible; a crank
 speed step at a dead-centre rest (a torque impulse the figures do not show) is reported in
 the records (``speed_step``).
@@ -40,7 +43,8 @@ import numpy as np
 from hymac.errors import HymacError, InputError
 from hymac.studies.study import Study, apply_design
 
-__all__ = ["OptimisationResult", "optimise", "Problem", "METHODS", "options"]
+__all__ = ["OptimisationResult", "optimise", "Problem", "METHODS", "options", "knot_features",
+           "feature_violation", "dwell_measure"]
 
 METHODS = ("differential_evolution", "slsqp", "cobyla", "nelder-mead")
 _INFEASIBLE = 1e6
@@ -92,6 +96,16 @@ class Problem:
     objectives: list
     archive: list = field(default_factory=list)
     _cache: dict = field(default_factory=dict)
+    base_features: dict | None = None
+
+    def __post_init__(self) -> None:
+        mot = self.study.base["motions"][self.study.motion]
+        knots = mot.get("knots")
+        plain = isinstance(knots, list) and "knot_units" not in mot and all(
+            isinstance(r, list) and len(r) == 4 and all(isinstance(v, (int, float)) for v in r)
+            for r in knots)
+        if plain:
+            self.base_features = knot_features(knots, _stroke(self.study.base, self.study))
 
     def evaluate(self, x) -> dict:
         """Figures, ``feasible``, ``stroke`` and ``dwell`` measures of design ``x``."""
@@ -108,11 +122,15 @@ class Problem:
         recs = {}
         for i in new:
             x = X[i]
-            rec = {"x": x.copy(), "feasible": False, "stroke": 1.0, "dwell": 0.0, "error": ""}
+            rec = {"x": x.copy(), "feasible": False, "stroke": 1.0, "dwell": 0.0, "error": "",
+                   "features": 0.0}
             try:
                 mapping = apply_design(s, x)
                 profile = parse_motions(mapping["motions"])[s.motion].profile
                 stroke = _stroke(mapping, s)
+                knots = mapping["motions"][s.motion].get("knots")
+                if self.base_features is not None and knots is not None:
+                    rec["features"] = feature_violation(self.base_features, knots, stroke)
                 lo, hi = profile.position_range()
                 rec["stroke"] = max(-lo, hi - stroke, 0.0) / stroke
                 rec["dwell"] = dwell_measure(profile, stroke)
@@ -150,6 +168,34 @@ def _stroke(mapping, study) -> float:
     if "four_bar" in mapping:
         return config._four_bar(config._Section(mapping["four_bar"], "four_bar")).stroke
     return config._linkage(config._Section(mapping["slider_crank"], "slider_crank")).stroke
+
+
+def knot_features(knots, stroke: float) -> dict:
+    """The required features of a quintic knot motion (B = 1, rows t, x, v, a): its
+    constant-velocity segments (a = 0 at both ends, equal v, x1 - x0 = v h), its dwells
+    (equal x, v = a = 0 at both ends) and whether it reaches the stroke (a knot at rest at
+    x = stroke)."""
+    k = np.asarray(knots, float)
+    period = k[-1, 0] - k[0, 0]
+    x_tol, v_tol, a_tol = 1e-9 * stroke, 1e-9 * stroke / period, 1e-9 * stroke / period ** 2
+    cv, dwell = [], []
+    for i in range(len(k) - 1):
+        (t0, x0, v0, a0), (t1, x1, v1, a1) = k[i], k[i + 1]
+        if abs(a0) <= a_tol and abs(a1) <= a_tol and abs(v0 - v1) <= v_tol and \
+                abs(x1 - x0 - v0 * (t1 - t0)) <= x_tol:
+            (dwell if abs(v0) <= v_tol else cv).append(i)
+    top = any(abs(x - stroke) <= x_tol and abs(v) <= v_tol for x, v in k[:, 1:3])
+    return {"constant_velocity": cv, "dwell": dwell, "reaches_stroke": top}
+
+
+def feature_violation(base: dict, knots, stroke: float) -> float:
+    """0 when the design keeps every feature of the base motion (:func:`knot_features`),
+    else the number of features lost. [-]"""
+    have = knot_features(knots, stroke)
+    lost = sum(i not in have["constant_velocity"] for i in base["constant_velocity"])
+    lost += sum(i not in have["dwell"] for i in base["dwell"])
+    lost += int(base["reaches_stroke"] and not have["reaches_stroke"])
+    return float(lost)
 
 
 def dwell_measure(profile, stroke: float) -> float:
@@ -215,9 +261,10 @@ class OptimisationResult:
 
 
 def _violation(rec, opts) -> float:
-    """Stroke excess plus, as a constraint, the dwell jerk measure beyond its tolerance."""
+    """Stroke excess, features lost and, as a constraint, the dwell jerk measure beyond its
+    tolerance."""
     dwell = max(rec["dwell"] - opts["dwell_tolerance"], 0.0) if opts["dwell"] == "constraint" else 0.0
-    return rec["stroke"] + dwell
+    return rec["stroke"] + rec.get("features", 0.0) + dwell
 
 
 def _scalar_objective(problem: Problem, opts: dict, weights=None, scales=None):
@@ -225,8 +272,8 @@ def _scalar_objective(problem: Problem, opts: dict, weights=None, scales=None):
 
     def f(x):
         rec = problem.evaluate(x)
-        if not rec["feasible"] or rec["stroke"] > 0 or rec.get("discontinuous"):
-            return _INFEASIBLE * (1.0 + rec["stroke"])
+        if not rec["feasible"] or rec["stroke"] > 0 or rec.get("discontinuous") or rec.get("features"):
+            return _INFEASIBLE * (1.0 + rec["stroke"] + rec.get("features", 0.0))
         if weights is None:
             val = rec[f_names[0]]
             scale = scales[0]
@@ -299,7 +346,8 @@ def _solve(problem: Problem, opts: dict, x0, bounds, f):
 
 def _ok(rec, opts) -> bool:
     """Feasible, inside the stroke, continuous, and meeting the dwell constraint."""
-    return bool(rec["feasible"] and rec["stroke"] <= 0 and not rec.get("discontinuous") and
+    return bool(rec["feasible"] and rec["stroke"] <= 0 and not rec.get("discontinuous")
+                and rec.get("features", 0.0) == 0 and
                 (opts["dwell"] == "penalty" or rec["dwell"] <= opts["dwell_tolerance"]))
 
 
