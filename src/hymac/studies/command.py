@@ -41,6 +41,9 @@ def add_size_arguments(parser) -> None:
                         help="what 'smallest' means: rated_power, rated_torque, price, inertia")
     parser.add_argument("--capacitor-energy", type=float, default=0.0,
                         help="energy per cycle the dc bus absorbs without a resistor [J]")
+    parser.add_argument("--points", type=int, default=None,
+                        help="samples per cycle of the analysis (default 360; the peaks of a "
+                             "motion with a dwell singularity depend on it)")
     parser.add_argument("--no-figures", action="store_true")
 
 
@@ -61,7 +64,7 @@ def main_size(args) -> int:
                             capacitor_energy=args.capacitor_energy)
         motions = None if args.motion in (None, "all") else \
             [m.strip() for m in args.motion.split(",") if m.strip()]
-        result = size_rig(rig, cat, motions, rules)
+        result = size_rig(rig, cat, motions, rules, points=args.points)
         written = write_sizing(result, Path(args.out), figures=not args.no_figures)
     except InputError as exc:
         return _fail(exc)
