@@ -144,3 +144,28 @@ def test_engine_input_errors():
     with pytest.raises(InputError, match="all be cam"):
         simulate_batch([plant(**RR)] * 2, LumpedSliderCrank(), cmd, period=0.3,
                        commands=[cmd, _cam()])
+
+
+from hypothesis import HealthCheck, given, settings, strategies as st  # noqa: E402
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.sampled_from(["hybrid", "reversed", "programmable"]),
+       st.floats(0.5, 3.0), st.floats(0.2, 5.0), st.floats(20.0, 200.0), st.floats(0.0, 200.0),
+       st.floats(0.0, 0.05), st.floats(0.0, 0.1), st.sampled_from([math.inf, 15.0]),
+       st.floats(-1.0, 1.0), st.booleans())
+def test_numba_equals_twin_on_random_plants(arr, ja, kv, kg, v1, b, c, vmax, th30, with_load):
+    """Property: for any plant of the family, the compiled engine and the numpy twin agree."""
+    from .sim_fixtures import J_A
+    kw = dict(derivative_gain=kv, proportional_gain=kg, servo_voltage_limit=vmax,
+              viscous_servo=b, coulomb_crank=c, crank_angle_offset=th30)
+    if arr != "programmable":
+        kw["supply_voltage"] = v1
+    p = plant(arr, ja=ja * J_A, **kw).to_vector()
+    load = _load() if with_load else None
+    a = _run(p, sinusoid(0.4, 0.3), load, outer_count=12)
+    t = _run(p, sinusoid(0.4, 0.3), load, outer_count=12, backend="numpy")
+    assert a.status[0] == t.status[0]
+    ok = slice(0, a.status[0] or None)
+    scale = 1.0 + np.max(np.abs(a.states[0, ok]), axis=0)
+    assert np.max(np.abs(a.states[0, ok] - t.states[0, ok]) / scale) < 1e-10
