@@ -209,3 +209,23 @@ def test_dwell_at_the_far_extreme_is_singular_like_the_slider_crank():
     dwell = (m.t > 0.1405) & (m.t < 0.1795)
     assert np.all(m.omega[dwell] == 0.0)                     # the crank stands still
     assert m.step_study["peak_crank_acceleration_rad_s2_exponent"] < -0.3   # grows as the step shrinks
+
+
+def test_closed_loop_simulation_runs_on_a_four_bar():
+    # the compiled kernel plugs into the simulation engine like the slider-crank's
+    from hymac.config import Gains, MotionSpec, load_rig
+    from hymac.motion import MotionProfile
+    from hymac.simulation.studies import motion_setup
+
+    fb = FourBar(0.04, 0.12, 0.10, 0.13, inertia=MASS)
+    s = fb.stroke
+    knots = np.array([[0.0, 0.0, 0.0, 110.0], [0.15, s, 0.0, -260.0], [0.30, 0.0, 0.0, 110.0]])
+    rig = load_rig()
+    rig = replace(rig, linkage=fb,
+                  motions={"swing": MotionSpec("swing", MotionProfile.from_knots(knots))},
+                  gains={"swing": Gains(171.0, 80.0, 3.0)})
+    setup = motion_setup(rig, "swing", "hybrid", cam=True)
+    res = setup.run(cycles=3, error_estimate=False)
+    last = res.time >= 2 * 0.3
+    err = np.abs(res.series["slider_error"][last]).max()
+    assert err < 0.02 * s                                  # follows the designed rocker motion
