@@ -139,10 +139,10 @@ def _range(a) -> dict:
 
 
 def comparison(m: MotionAnalysis) -> dict:
-    """Servo figures of each arrangement relative to ``programmable`` (thesis 7.4 table)."""
+    """Servo figures of each arrangement and their ratios to ``programmable`` (thesis 7.4
+    table); the ratios are None when the programmable drive was not analysed."""
     base = m.arrangements.get("programmable")
-    if base is None or base.servo is None:
-        return {}
+    base = None if base is None else base.servo
     figures = {   # figure name -> (ratio name, function of a DriveRequirement)
         "peak_torque_Nm": ("peak_torque_ratio", lambda r: float(np.max(np.abs(r.torque)))),
         "rms_torque_Nm": ("rms_torque_ratio", lambda r: r.torque_rms),
@@ -156,9 +156,10 @@ def comparison(m: MotionAnalysis) -> dict:
             continue
         row = {}
         for fig, (ratio, f) in figures.items():
-            value, ref = f(res.servo), f(base.servo)
+            value = f(res.servo)
+            ref = None if base is None else f(base)
             row[fig] = value
-            row[ratio] = value / ref if ref > 0 else None
+            row[ratio] = value / ref if ref else None
         out[key] = row
     return out
 
