@@ -293,12 +293,12 @@ def main(argv=None) -> int:
     Y0 = y0[None, :]
     st = np.empty((1, n_outer + 1, m.N_STATE))
     status = np.zeros(1, dtype=np.int64)
-    core = (fn, KP2, P2, CM, CA, CR, None, None, None, None, Y0, 0.0, outer / inner, inner,
+    core = (fn, KP2, P2, CM, CA, CR, None, None, None, None, None, Y0, 0.0, outer / inner, inner,
             n_outer, 1e5, st, status)
 
     @numba.njit
     def closure_run(KP, P, CM, CA, CR, Y0, t0, h, ni, no, sl, out, status):
-        engine._serial(fn, KP, P, CM, CA, CR, None, None, None, None, Y0, t0, h, ni, no, sl,
+        engine._serial(fn, KP, P, CM, CA, CR, None, None, None, None, None, Y0, t0, h, ni, no, sl,
                        out, status)
 
     st2 = np.empty_like(st)

@@ -135,6 +135,10 @@ def test_from_coupling_matches_local_table():
     d = Differential(RHO, G, 0.029)
     for name in ("hybrid", "programmable", "reversed", "constant"):
         c = arrangement.coupling(d, 0.0062, 0.0012, name)
-        a = m.PlantParameters.from_coupling(c, CONSTANT_MOTOR, SERVO_MOTOR).to_vector()
-        b = plant(name).to_vector()
-        np.testing.assert_allclose(a, b, rtol=1e-12)
+        pa = m.PlantParameters.from_coupling(c, CONSTANT_MOTOR, SERVO_MOTOR)
+        a, b = pa.to_vector(), plant(name).to_vector()
+        np.testing.assert_allclose(a[:m.ETA], b[:m.ETA], rtol=1e-12)
+        assert pa.differential_efficiency == 1.0 and pa.basic_ratio == RHO and pa.belt_ratio == G
+        members = {"hybrid": ("servo", "constant"), "programmable": ("servo", None),
+                   "reversed": ("constant", "servo"), "constant": (None, "constant")}[name]
+        assert (pa.sleeve_motor, pa.casing_motor) == members

@@ -117,7 +117,53 @@ def _stage_commands(cm, ca, cr, t0, h, n_steps, thc, wc):
 
 
 @numba.njit(**_JIT)
-def _deriv(y, p, fn, kp, thc, wc, cam, load, coulomb, limit):
+def _lossy(p, J, dJ, w1, w2, q1, q2, qc):
+    """Compiled twin of :func:`hymac.simulation.model.lossy_accelerations` (one run)."""
+    eta, rho, g = p[m.ETA], p[m.RHO], p[m.GB]
+    w3 = p[m.K1] * w1 + p[m.K2] * w2
+    c = qc - 0.5 * dJ * w3 * w3
+    sl, ca = int(p[m.SLV]), int(p[m.CAS])
+    js, qs, ws = 0.0, 0.0, 0.0
+    if sl == 1:
+        js, qs, ws = p[m.J1], q1, w1
+    elif sl == 2:
+        js, qs, ws = p[m.J2], q2, w2
+    jm, qm, wm = 0.0, 0.0, 0.0
+    if ca == 1:
+        jm, qm, wm = p[m.J1], q1, w1
+    elif ca == 2:
+        jm, qm, wm = p[m.J2], q2, w2
+    am, as_, prel, e = 0.0, 0.0, 0.0, 1.0
+    for trial in range(3):
+        e = eta if trial == 0 else (1.0 / eta if trial == 1 else 1.0)
+        r = e / rho
+        if sl != 0 and ca != 0:
+            a11, a12, b1 = jm, -g * (r - 1.0) * js, qm - g * (r - 1.0) * qs
+            a21, a22, b2 = J * (1.0 - rho) * g, J * rho + r * js, r * qs + c
+            det = a11 * a22 - a12 * a21
+            am = (b1 * a22 - a12 * b2) / det
+            as_ = (a11 * b2 - a21 * b1) / det
+            ts = qs - js * as_
+        elif sl != 0:
+            am = 0.0
+            as_ = (r * qs + c) / (J * rho + r * js)
+            ts = qs - js * as_
+        else:
+            kk = g * (e - rho) / e
+            am = (qm + kk * c) / (jm + kk * J * (1.0 - rho) * g)
+            as_ = 0.0
+            tc = (J * (1.0 - rho) * g * am - c) * (e - rho) / e
+            ts = tc / (r - 1.0)
+        prel = ts * (ws - g * wm)
+        if (trial == 0 and prel >= 0.0) or (trial == 1 and prel <= 0.0) or trial == 2:
+            break
+    a1 = as_ if sl == 1 else (am if ca == 1 else 0.0)
+    a2 = as_ if sl == 2 else (am if ca == 2 else 0.0)
+    return a1, a2, (1.0 - e) * prel
+
+
+@numba.njit(**_JIT)
+def _deriv(y, p, fn, kp, thc, wc, cam, load, coulomb, limit, lossy=None):
     th1, w1, i1, th2, w2, i2 = y[0], y[1], y[2], y[3], y[4], y[5]
     k1, k2 = p[m.K1], p[m.K2]
     th3 = k1 * th1 + k2 * th2 + p[m.TH30]
@@ -152,17 +198,23 @@ def _deriv(y, p, fn, kp, thc, wc, cam, load, coulomb, limit):
         f1 += p[m.C1] * math.tanh(w1 / ws)
         f2 += p[m.C2] * math.tanh(w2 / ws)
         f3 += p[m.C3] * math.tanh(w3 / ws)
-    c = (tau - f3) - 0.5 * dJ * w3 * w3
-    r1 = (p[m.KT1] * i1 - f1) + k1 * c
-    r2 = (p[m.KT2] * i2 - f2) + k2 * c
-    m11 = p[m.J1] + J * k1 * k1
-    m22 = p[m.J2] + J * k2 * k2
-    m12 = J * k1 * k2
-    inv = 1.0 / (m11 * m22 - m12 * m12)
-    return (w1, (m22 * r1 - m12 * r2) * inv, (v1 - p[m.R1] * i1 - p[m.KE1] * w1) * p[m.IL1],
-            w2, (m11 * r2 - m12 * r1) * inv, (v2 - p[m.R2] * i2 - p[m.KE2] * w2) * p[m.IL2],
+    loss = 0.0
+    if lossy is None:
+        c = (tau - f3) - 0.5 * dJ * w3 * w3
+        r1 = (p[m.KT1] * i1 - f1) + k1 * c
+        r2 = (p[m.KT2] * i2 - f2) + k2 * c
+        m11 = p[m.J1] + J * k1 * k1
+        m22 = p[m.J2] + J * k2 * k2
+        m12 = J * k1 * k2
+        inv = 1.0 / (m11 * m22 - m12 * m12)
+        a1 = (m22 * r1 - m12 * r2) * inv
+        a2 = (m11 * r2 - m12 * r1) * inv
+    else:
+        a1, a2, loss = _lossy(p, J, dJ, w1, w2, p[m.KT1] * i1 - f1, p[m.KT2] * i2 - f2, tau - f3)
+    return (w1, a1, (v1 - p[m.R1] * i1 - p[m.KE1] * w1) * p[m.IL1],
+            w2, a2, (v2 - p[m.R2] * i2 - p[m.KE2] * w2) * p[m.IL2],
             v1 * i1, v2 * i2, p[m.R1] * i1 * i1 + p[m.R2] * i2 * i2,
-            f1 * w1 + f2 * w2 + f3 * w3, -tau * w3)
+            f1 * w1 + f2 * w2 + f3 * w3 + loss, -tau * w3)
 
 
 @numba.njit(**_JIT)
@@ -188,7 +240,7 @@ def _rk4(y, a, k1, k2, k3, k4):
 
 
 @numba.njit(**_JIT)
-def _run(fn, kp, p, thc, wc, cam, load, coulomb, limit, y0, h, n_inner, n_outer,
+def _run(fn, kp, p, thc, wc, cam, load, coulomb, limit, lossy, y0, h, n_inner, n_outer,
          speed_limit, out):
     """Integrate one run; write the outer-step states into ``out``; return the status.
     ``thc``, ``wc``: time command at the stage times (:func:`_stage_commands`)."""
@@ -200,10 +252,10 @@ def _run(fn, kp, p, thc, wc, cam, load, coulomb, limit, y0, h, n_inner, n_outer,
     k = 0
     for o in range(n_outer):
         for _ in range(n_inner):
-            k1 = _deriv(y, p, fn, kp, thc[k], wc[k], cam, load, coulomb, limit)
-            k2 = _deriv(_axpy(y, half, k1), p, fn, kp, thc[k + 1], wc[k + 1], cam, load, coulomb, limit)
-            k3 = _deriv(_axpy(y, half, k2), p, fn, kp, thc[k + 1], wc[k + 1], cam, load, coulomb, limit)
-            k4 = _deriv(_axpy(y, h, k3), p, fn, kp, thc[k + 2], wc[k + 2], cam, load, coulomb, limit)
+            k1 = _deriv(y, p, fn, kp, thc[k], wc[k], cam, load, coulomb, limit, lossy)
+            k2 = _deriv(_axpy(y, half, k1), p, fn, kp, thc[k + 1], wc[k + 1], cam, load, coulomb, limit, lossy)
+            k3 = _deriv(_axpy(y, half, k2), p, fn, kp, thc[k + 1], wc[k + 1], cam, load, coulomb, limit, lossy)
+            k4 = _deriv(_axpy(y, h, k3), p, fn, kp, thc[k + 2], wc[k + 2], cam, load, coulomb, limit, lossy)
             y = _rk4(y, sixth, k1, k2, k3, k4)
             k += 2
         bad = not (abs(y[1]) <= speed_limit and abs(y[4]) <= speed_limit)
@@ -220,8 +272,8 @@ def _run(fn, kp, p, thc, wc, cam, load, coulomb, limit, y0, h, n_inner, n_outer,
 
 
 @numba.njit(**_JIT)
-def _one(i, ic, fn, KP, P, cam, load, coulomb, limit, Y0, h, n_inner, n_outer, speed_limit,
-         out, status, thc, wc):
+def _one(i, ic, fn, KP, P, cam, load, coulomb, limit, lossy, Y0, h, n_inner, n_outer,
+         speed_limit, out, status, thc, wc):
     """Run ``i`` of a batch, its cam (if any) from row ``ic``."""
     ik = i if KP.shape[0] > 1 else 0
     if cam is None:
@@ -233,13 +285,13 @@ def _one(i, ic, fn, KP, P, cam, load, coulomb, limit, Y0, h, n_inner, n_outer, s
     else:
         il = i if load[0].shape[0] > 1 else 0
         ld = (load[0][il], load[1][il])
-    status[i] = _run(fn, KP[ik], P[i], thc, wc, c, ld, coulomb, limit, Y0[i], h, n_inner,
-                     n_outer, speed_limit, out[i])
+    status[i] = _run(fn, KP[ik], P[i], thc, wc, c, ld, coulomb, limit, lossy, Y0[i], h,
+                     n_inner, n_outer, speed_limit, out[i])
 
 
 @numba.njit(parallel=True, **_JIT)
-def _batch(fn, KP, P, CM, CA, CR, cam, load, coulomb, limit, Y0, t0, h, n_inner, n_outer,
-           speed_limit, out, status):
+def _batch(fn, KP, P, CM, CA, CR, cam, load, coulomb, limit, lossy, Y0, t0, h, n_inner,
+           n_outer, speed_limit, out, status):
     n = P.shape[0]
     n_steps = n_inner * n_outer
     ns = 2 * n_steps + 1
@@ -250,19 +302,19 @@ def _batch(fn, KP, P, CM, CA, CR, cam, load, coulomb, limit, Y0, t0, h, n_inner,
     for ii in numba.prange(n):
         i = np.int64(ii)
         if shared:
-            _one(i, np.int64(0), fn, KP, P, cam, load, coulomb, limit, Y0, h, n_inner, n_outer,
+            _one(i, np.int64(0), fn, KP, P, cam, load, coulomb, limit, lossy, Y0, h, n_inner, n_outer,
                  speed_limit, out, status, thc0, wc0)
         else:
             thc = np.empty(ns)
             wc = np.empty(ns)
             _stage_commands(CM[i], CA[i], CR[i], t0, h, n_steps, thc, wc)
-            _one(i, i, fn, KP, P, cam, load, coulomb, limit, Y0, h, n_inner, n_outer,
+            _one(i, i, fn, KP, P, cam, load, coulomb, limit, lossy, Y0, h, n_inner, n_outer,
                  speed_limit, out, status, thc, wc)
 
 
 @numba.njit(**_JIT)
-def _serial(fn, KP, P, CM, CA, CR, cam, load, coulomb, limit, Y0, t0, h, n_inner, n_outer,
-            speed_limit, out, status):
+def _serial(fn, KP, P, CM, CA, CR, cam, load, coulomb, limit, lossy, Y0, t0, h, n_inner,
+            n_outer, speed_limit, out, status):
     n_steps = n_inner * n_outer
     thc = np.empty(2 * n_steps + 1)
     wc = np.empty(2 * n_steps + 1)
@@ -270,7 +322,7 @@ def _serial(fn, KP, P, CM, CA, CR, cam, load, coulomb, limit, Y0, t0, h, n_inner
         ic = i if CM.shape[0] > 1 else 0
         if i == 0 or CM.shape[0] > 1:
             _stage_commands(CM[ic], CA[ic], CR[ic], t0, h, n_steps, thc, wc)
-        _one(i, ic, fn, KP, P, cam, load, coulomb, limit, Y0, h, n_inner, n_outer,
+        _one(i, ic, fn, KP, P, cam, load, coulomb, limit, lossy, Y0, h, n_inner, n_outer,
              speed_limit, out, status, thc, wc)
 
 
@@ -379,9 +431,10 @@ def integrate(kernel, kernel_params, plant, command_meta, command_angle, command
         coulomb = True if ((P[:, m.C1] != 0.0).any() or (P[:, m.C2] != 0.0).any()
                            or (P[:, m.C3] != 0.0).any()) else None
         limit = True if np.isfinite(vmax).any() else None
+        lossy = True if (P[:, m.ETA] != 1.0).any() else None
         states = np.empty((n, int(outer_count) + 1, m.N_STATE))
         status = np.zeros(n, dtype=np.int64)
         (_batch if parallel and n > 1 else _serial)(
-            kernel, KP, P, CM, CA, CR, cam, load, coulomb, limit, Y0, float(t0), h,
+            kernel, KP, P, CM, CA, CR, cam, load, coulomb, limit, lossy, Y0, float(t0), h,
             int(inner_steps), int(outer_count), float(speed_limit), states, status)
     return EngineOutput(time, states, status, float(outer_step), h)

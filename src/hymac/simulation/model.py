@@ -52,6 +52,7 @@ from hymac.errors import InputError
 __all__ = [
     "N_STATE", "N_PLANT", "STATE_NAMES", "PlantParameters", "rhs", "friction",
     "kinetic_energy", "magnetic_energy", "energy_residual", "accelerations",
+    "lossy_accelerations",
 ]
 
 N_STATE = 11
@@ -67,7 +68,8 @@ V1, KG2, KV2, VMAX2 = 12, 13, 14, 15
 B1, C1, B2, C2, B3, C3, WS = 16, 17, 18, 19, 20, 21, 22
 TH30 = 23
 IL1, IL2 = 24, 25   # 1 / L1, 1 / L2 (the engine multiplies instead of dividing)
-N_PLANT = 26
+ETA, RHO, GB, SLV, CAS = 26, 27, 28, 29, 30   # lossy differential: eta, rho, g, member motors
+N_PLANT = 31
 
 _PLACEHOLDER_INERTIA = 1.0
 
@@ -104,6 +106,16 @@ class PlantParameters:
         theta_3 when theta_1 = theta_2 = 0. [rad]
     constant_present, servo_present : bool
         False for a motor that is disconnected (k must then be 0).
+    differential_efficiency : float
+        eta, basic efficiency of the differential with the casing (the planet carrier)
+        held still; 1 = lossless (the thesis' model).  Below 1 the sleeve-shaft torque
+        ratio is eta/rho when mesh power flows from the sleeve to the shaft in the casing's
+        frame and 1/(eta rho) the other way (:func:`lossy_accelerations`). [-]
+    basic_ratio, belt_ratio : float
+        rho and g; needed only when eta < 1. [-]
+    sleeve_motor, casing_motor : {"constant", "servo", None}
+        Which motor drives the sleeve and which (through the belt) the casing; None = that
+        member held.  Needed only when eta < 1 (:meth:`from_coupling` fills them).
     """
 
     k_constant: float
@@ -126,6 +138,11 @@ class PlantParameters:
     crank_angle_offset: float = 0.0
     constant_present: bool = True
     servo_present: bool = True
+    differential_efficiency: float = 1.0
+    basic_ratio: float = 0.0
+    belt_ratio: float = 0.0
+    sleeve_motor: str | None = None
+    casing_motor: str | None = None
     name: str = field(default="plant", compare=False)
 
     def __post_init__(self) -> None:
@@ -159,6 +176,34 @@ class PlantParameters:
                 raise InputError(f"{n}.k_{who}", k, "must be 0 for an absent motor")
         if self.k_constant == 0.0 and self.k_servo == 0.0:
             raise InputError(f"{n}.k_servo", 0.0, "at least one motor must drive the crank")
+        eta = finite(f"{n}.differential_efficiency", self.differential_efficiency)
+        if not 0.0 < eta <= 1.0:
+            raise InputError(f"{n}.differential_efficiency", eta, "must lie in (0, 1]")
+        if eta < 1.0:
+            self._check_lossy(n, eta)
+
+    def _check_lossy(self, n, eta):
+        rho, g = self.basic_ratio, self.belt_ratio
+        if not 0.0 < rho < 1.0:
+            raise InputError(f"{n}.basic_ratio", rho, "must lie in (0, 1) when eta < 1")
+        positive(f"{n}.belt_ratio", g, "(needed when eta < 1)")
+        k = {"constant": self.k_constant, "servo": self.k_servo}
+        for member, motor, expected in (("sleeve", self.sleeve_motor, rho),
+                                        ("casing", self.casing_motor, (1 - rho) * g)):
+            if motor is None:
+                continue
+            if motor not in k:
+                raise InputError(f"{n}.{member}_motor", motor, "must be 'constant', 'servo' or None")
+            if abs(k[motor] - expected) > 1e-9 * expected:
+                raise InputError(f"k_{motor}", k[motor], f"must be {expected:.6g} for the {member} "
+                                 "(rho for the sleeve, (1 - rho) g for the casing)")
+        if self.sleeve_motor is None and self.casing_motor is None:
+            raise InputError(f"{n}.sleeve_motor", None, "a motor must drive the sleeve or the casing")
+        if self.sleeve_motor == self.casing_motor:
+            raise InputError(f"{n}.casing_motor", self.casing_motor, "must differ from sleeve_motor")
+        if self.sleeve_motor is None and eta <= rho:
+            raise InputError(f"{n}.differential_efficiency", eta,
+                             f"must exceed rho = {rho:.6g} with the sleeve held (else self-locking)")
 
     @classmethod
     def from_coupling(cls, coupling, constant_motor: DCMotor, servo_motor: DCMotor,
@@ -169,18 +214,29 @@ class PlantParameters:
         ----------
         coupling : Coupling
             Or any object with ``k_constant, k_servo, inertia_constant, inertia_servo,
-            constant_present, servo_present``.
+            constant_present, servo_present``; with ``differential`` and
+            ``constant_member`` / ``servo_member`` (as :class:`Coupling` has) the
+            differential's efficiency, rho, g and member layout are taken too.
         constant_motor, servo_motor : DCMotor
             Armature data.
         **kwargs
             Remaining :class:`PlantParameters` fields.
         """
+        extra = {}
+        d = getattr(coupling, "differential", None)
+        if d is not None:
+            role = {getattr(coupling, "constant_member", None): "constant",
+                    getattr(coupling, "servo_member", None): "servo"}
+            extra = dict(differential_efficiency=float(getattr(d, "efficiency", 1.0)),
+                         basic_ratio=float(d.basic_ratio), belt_ratio=float(d.belt_ratio),
+                         sleeve_motor=role.get("sleeve"), casing_motor=role.get("casing"))
+            extra = {k: v for k, v in extra.items() if k not in kwargs}
         return cls(k_constant=float(coupling.k_constant), k_servo=float(coupling.k_servo),
                    inertia_constant=float(coupling.inertia_constant),
                    inertia_servo=float(coupling.inertia_servo),
                    constant_motor=constant_motor, servo_motor=servo_motor,
                    constant_present=bool(coupling.constant_present),
-                   servo_present=bool(coupling.servo_present), **kwargs)
+                   servo_present=bool(coupling.servo_present), **extra, **kwargs)
 
     def to_vector(self) -> np.ndarray:
         """The plant row of length :data:`N_PLANT` read by the engine and :func:`rhs`."""
@@ -201,6 +257,10 @@ class PlantParameters:
         p[WS] = self.coulomb_smoothing_speed
         p[TH30] = self.crank_angle_offset
         p[IL1], p[IL2] = 1.0 / m1.inductance, 1.0 / m2.inductance
+        p[ETA] = self.differential_efficiency
+        p[RHO], p[GB] = self.basic_ratio, self.belt_ratio
+        index = {"constant": 1.0, "servo": 2.0, None: 0.0}
+        p[SLV], p[CAS] = index[self.sleeve_motor], index[self.casing_motor]
         return p
 
 
@@ -240,6 +300,80 @@ def accelerations(p, J, dJ, omega1, omega2, torque1, torque2, crank_torque):
     return (m22 * r1 - m12 * r2) / det, (m11 * r2 - m12 * r1) / det
 
 
+def _lossy_scalar(p, J, dJ, w1, w2, q1, q2, qc):
+    eta, rho, g = p[ETA], p[RHO], p[GB]
+    w3 = p[K1] * w1 + p[K2] * w2
+    c = qc - 0.5 * dJ * w3 * w3
+    sl, ca = int(p[SLV]), int(p[CAS])
+    js, qs, ws = (p[J1], q1, w1) if sl == 1 else ((p[J2], q2, w2) if sl == 2 else (0.0, 0.0, 0.0))
+    jm, qm, wm = (p[J1], q1, w1) if ca == 1 else ((p[J2], q2, w2) if ca == 2 else (0.0, 0.0, 0.0))
+    for e in (eta, 1.0 / eta, 1.0):
+        r = e / rho
+        if sl and ca:
+            a11, a12, b1 = jm, -g * (r - 1.0) * js, qm - g * (r - 1.0) * qs
+            a21, a22, b2 = J * (1.0 - rho) * g, J * rho + r * js, r * qs + c
+            det = a11 * a22 - a12 * a21
+            am, as_ = (b1 * a22 - a12 * b2) / det, (a11 * b2 - a21 * b1) / det
+            ts = qs - js * as_
+        elif sl:
+            am, as_ = 0.0, (r * qs + c) / (J * rho + r * js)
+            ts = qs - js * as_
+        else:
+            kk = g * (e - rho) / e
+            am, as_ = (qm + kk * c) / (jm + kk * J * (1.0 - rho) * g), 0.0
+            tc = (J * (1.0 - rho) * g * am - c) * (e - rho) / e
+            ts = tc / (r - 1.0)
+        prel = ts * (ws - g * wm)
+        if (e == eta and prel >= 0.0) or (e != eta and e != 1.0 and prel <= 0.0) or e == 1.0:
+            break
+    a = {0: 0.0, sl: as_, ca: am}
+    return a.get(1, 0.0), a.get(2, 0.0), (1.0 - e) * prel
+
+
+def lossy_accelerations(p, J, dJ, omega1, omega2, torque1, torque2, crank_torque):
+    """Accelerations with a lossy differential (efficiency eta < 1), and the power lost.
+
+    With T_s the torque the sleeve's motor puts on the sleeve, the differential delivers
+    ``D = e T_s / rho`` to the crank and takes ``T_c = D - T_s`` from the casing (eq. 6.2),
+    ``e = eta`` when the mesh power in the casing's frame, ``T_s (w_s - w_c)``, flows from
+    the sleeve to the shaft and ``e = 1/eta`` when it flows back (the usual convention:
+    basic efficiency with the carrier -- here the casing -- held; MacMillan's eq. 6.8 is the
+    sleeve-held case).  The branch is found by trying ``eta``, then ``1/eta``; where
+    neither is consistent (mesh power crossing zero) the lossless solution is used.
+
+    Parameters
+    ----------
+    p : ndarray, shape (..., N_PLANT)
+        Plant rows with ETA < 1 and the member layout (:meth:`PlantParameters.to_vector`).
+    J, dJ : ndarray
+        J_eff and J_eff' at the crank angle. [kg m^2], [kg m^2/rad]
+    omega1, omega2 : ndarray
+        Motor speeds. [rad/s]
+    torque1, torque2 : ndarray
+        Net torques on the motor shafts. [N m]
+    crank_torque : ndarray
+        External torque on the crank (load minus crank friction). [N m]
+
+    Returns
+    -------
+    (th1'', th2'', loss)
+        Accelerations [rad/s^2] and the power lost in the mesh [W] (>= 0).
+    """
+    P = np.asarray(p, dtype=float)
+    vals = [np.asarray(a, dtype=float) for a in (J, dJ, omega1, omega2, torque1, torque2, crank_torque)]
+    shape = np.broadcast_shapes(P.shape[:-1], *(v.shape for v in vals))
+    if shape == ():
+        return _lossy_scalar(P, *(float(v) for v in vals))
+    P = np.broadcast_to(P, shape + P.shape[-1:])
+    vals = [np.broadcast_to(v, shape) for v in vals]
+    out = [np.empty(shape) for _ in range(3)]
+    for idx in np.ndindex(shape):
+        r = _lossy_scalar(P[idx], *(float(v[idx]) for v in vals))
+        for o, v in zip(out, r):
+            o[idx] = v
+    return tuple(out)
+
+
 def rhs(y, p, J, dJ, theta2c, omega2c, load_torque):
     """Time derivative of the state (pure numpy, vectorised over leading axes).
 
@@ -269,8 +403,12 @@ def rhs(y, p, J, dJ, theta2c, omega2c, load_torque):
     f1 = friction(w1, p[..., B1], p[..., C1], ws)
     f2 = friction(w2, p[..., B2], p[..., C2], ws)
     f3 = friction(w3, p[..., B3], p[..., C3], ws)
-    a1, a2 = accelerations(p, J, dJ, w1, w2, p[..., KT1] * i1 - f1, p[..., KT2] * i2 - f2,
-                           load_torque - f3)
+    q1, q2 = p[..., KT1] * i1 - f1, p[..., KT2] * i2 - f2
+    if np.any(p[..., ETA] != 1.0):
+        a1, a2, loss = lossy_accelerations(p, J, dJ, w1, w2, q1, q2, load_torque - f3)
+    else:
+        a1, a2 = accelerations(p, J, dJ, w1, w2, q1, q2, load_torque - f3)
+        loss = 0.0
     out = np.empty(np.shape(y))
     out[..., 0] = w1
     out[..., 1] = a1
@@ -281,7 +419,7 @@ def rhs(y, p, J, dJ, theta2c, omega2c, load_torque):
     out[..., 6] = v1 * i1
     out[..., 7] = v2 * i2
     out[..., 8] = p[..., R1] * i1 * i1 + p[..., R2] * i2 * i2
-    out[..., 9] = f1 * w1 + f2 * w2 + f3 * w3
+    out[..., 9] = f1 * w1 + f2 * w2 + f3 * w3 + loss
     out[..., 10] = -load_torque * w3
     return out
 

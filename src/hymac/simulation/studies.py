@@ -164,10 +164,10 @@ def motion_setup(rig, motion: str, arrangement: str = "hybrid", *, cam: bool = F
     speed = np.append(res.servo.speed, res.servo.speed[0])
     gains = rig.gains.get(motion)
     notes = []
-    eta = getattr(rig.differential, "efficiency", 1.0)
+    eta = plant_kw.get("differential_efficiency", getattr(rig.differential, "efficiency", 1.0))
     if eta != 1.0:
-        notes.append(f"differential efficiency {eta:g} ignored: the simulation's differential "
-                     "is lossless (eq. 4.5, 6.3); add losses as friction on the shafts")
+        notes.append(f"{motion}-{arrangement}: differential efficiency {eta:g} (basic efficiency, "
+                     "casing held), applied by the direction of the mesh power")
     v1 = supply_voltage
     if v1 is None and c.constant_present:
         if gains is None:
