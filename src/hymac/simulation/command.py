@@ -45,6 +45,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
                              "design speed with the servo on its command")
     parser.add_argument("--inner-steps", type=int, default=10, metavar="N",
                         help="RK4 steps per outer step (default 10: the thesis' inner loop)")
+    parser.add_argument("--efficiency", type=float, default=None, metavar="ETA",
+                        help="differential basic efficiency with the casing held (default: "
+                             "the config's, 1 = lossless as in the thesis)")
     parser.add_argument("--kernel-table", type=int, default=None, metavar="N",
                         help="tabulate the linkage inertia on N intervals a revolution "
                              "(faster; the table error is stated in summary.json)")
@@ -103,7 +106,8 @@ def _main(args) -> int:
     out = Path(args.out)
     results, notes = [], []
     for motion in _motions(args.motion, rig):
-        setup = motion_setup(rig, motion, args.arrangement, cam=args.command == "cam")
+        eff = {} if args.efficiency is None else {"differential_efficiency": args.efficiency}
+        setup = motion_setup(rig, motion, args.arrangement, cam=args.command == "cam", **eff)
         notes.extend(setup.notes)
         _say(args, f"{setup.name}: {args.cycles} cycle(s) of {setup.period * 1e3:g} ms")
         results.append(setup.run(start=args.start, cycles=args.cycles,

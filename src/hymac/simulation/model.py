@@ -17,6 +17,9 @@ and the armatures (eq. 4.9-4.12, 4.14)::
     L_2 I_2' + R_2 I_2 + Ke_2 w_2 = Kg_2 (theta_2c - theta_2) + Kv_2 (w_2c - w_2)
 
 Friction on shaft i is ``f_i = b_i w + c_i tanh(w / w_s)`` (viscous plus smoothed Coulomb).
+The differential is lossless (the thesis' model) unless ``differential_efficiency`` < 1:
+then :func:`lossy_accelerations` replaces the mass-matrix solve (basic efficiency with the
+casing, the planet carrier, held; applied by the direction of the mesh power).
 The linkage enters only through ``J_eff`` and ``J_eff'`` (a kernel ``fn(theta, params) ->
 (J, dJ)``) and the external crank torque ``tau_load(theta_3)`` (a slider force F gives
 ``tau_load = F dx/dtheta_3``).
@@ -27,7 +30,7 @@ State vector (length :data:`N_STATE`)::
     6 E_el1 [J]  electrical energy delivered to armature 1, integral of V_1 I_1
     7 E_el2 [J]  electrical energy delivered to armature 2, integral of V_2 I_2
     8 E_cu  [J]  copper loss, integral of R_1 I_1^2 + R_2 I_2^2
-    9 E_fr  [J]  friction loss, integral of f_1 w_1 + f_2 w_2 + f_3 w_3
+    9 E_fr  [J]  friction and mesh loss, integral of f_1 w_1 + f_2 w_2 + f_3 w_3 (+ P_mesh)
     10 W_ld [J]  work done by the machine on the external load, integral of -tau_load w_3
 
 The last five are quadratures carried by the integrator so that the power balance can be
