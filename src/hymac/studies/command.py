@@ -77,7 +77,8 @@ def main_size(args) -> int:
         if v:
             print(f"{name:5} verdict: servo peak power hybrid/programmable = "
                   f"{v['peak_power_ratio']:.3g} ({v['requirement']}; thesis 9.2: "
-                  f"{v['thesis_9_2']}); {v['rating']}")
+                  f"{v['thesis_9_2']}); {v['rating']}"
+                  + ("; peaks depend on the sampling (dwell singularity)" if v["sampling_dependent"] else ""))
     print(f"results: {written['report'].parent}")
     return 0
 

@@ -127,7 +127,9 @@ def _verdict(name: str, m: MotionAnalysis, servo: dict, constant: dict) -> dict:
             "servo_rms_torque_Nm": {"programmable": prog.servo.torque_rms,
                                     "hybrid": hyb.servo.torque_rms},
             "chosen": {"programmable": rp, "hybrid": rh}, "rating": rating,
-            "thesis_9_2": THESIS_9_2.get(name)}
+            "thesis_9_2": THESIS_9_2.get(name),
+            # a dwell singularity makes every peak a figure of the sampling (thesis 6.3.3)
+            "sampling_dependent": bool(m.singularities)}
         c = hyb.constant_speed_motor
         out["constant_speed_motor_supplies"] = {
             "speed_rad_s": hyb.constant_speed,
