@@ -7,7 +7,8 @@ Layers (one concept per module):
 * :mod:`~hymac.simulation.commands` -- servo commands (time tables, electronic cams), crank
   loads, the thesis' test signals.
 * :mod:`~hymac.simulation.engine` -- compiled fixed-step RK4 (outer/inner steps, batch over
-  cores) and its numpy twin.
+  cores); :mod:`~hymac.simulation.twin` -- its numpy twin (same numbers, tested);
+  :mod:`~hymac.simulation.tabulated` -- a tabulated linkage kernel (the fast path).
 * :mod:`~hymac.simulation.reference` -- scipy DOP853 reference and error statements.
 * :mod:`~hymac.simulation.symbolic` -- sympy LagrangesMethod derivation (cross-check).
 * :mod:`~hymac.simulation.results` -- results object, cycle figures, CSV / summary.json.
