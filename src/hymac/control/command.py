@@ -123,7 +123,7 @@ def add_export_cam_arguments(parser: argparse.ArgumentParser) -> argparse.Argume
 def _say(args):
     def say(msg):
         if not args.quiet:
-            print(f"hymac {args.command}: {msg}", file=sys.stderr, flush=True)
+            print(f"hymac {getattr(args, 'hymac_command', None) or 'control'}: {msg}", file=sys.stderr, flush=True)
     return say
 
 
@@ -156,10 +156,10 @@ def _run(main, args) -> int:
     try:
         return main(args)
     except LoopDivergence as exc:
-        print(f"hymac {args.command}: error: {exc}", file=sys.stderr)
+        print(f"hymac {getattr(args, 'hymac_command', None) or 'control'}: error: {exc}", file=sys.stderr)
         return 3
     except HymacError as exc:
-        print(f"hymac {args.command}: error: {exc}", file=sys.stderr)
+        print(f"hymac {getattr(args, 'hymac_command', None) or 'control'}: error: {exc}", file=sys.stderr)
         return 2
 
 
