@@ -161,19 +161,20 @@ def test_command_line_entry_point(tmp_path, capsys):
                                       "--study", "servo-tests", "-q"]))
     assert rc == 0
     summary = json.loads((tmp_path / "summary.json").read_text())
-    assert "rr-hybrid" in summary and "servo_tests" in summary["studies"]
-    assert (tmp_path / "figures" / "rr-hybrid-torques.png").stat().st_size > 1000
+    # the default servo command is the electronic cam of the rig
+    assert "rr-hybrid-cam" in summary and "servo_tests" in summary["studies"]
+    assert (tmp_path / "figures" / "rr-hybrid-cam-torques.png").stat().st_size > 1000
     assert (tmp_path / "figures" / "servo-pulse.png").exists()
-    assert "rr-hybrid" in capsys.readouterr().out
+    assert "rr-hybrid-cam" in capsys.readouterr().out
     rc = main_from_args(p.parse_args(["--motion", "rdr", "--cycles", "1", "--out", str(tmp_path / "b"),
-                                      "--study", "motor-characteristics", "--command", "cam",
+                                      "--study", "motor-characteristics", "--command", "time",
                                       "--kernel-table", "1024", "-q"]))
     assert rc == 0
     summary = json.loads((tmp_path / "b" / "summary.json").read_text())
     chars = summary["studies"]["motor_characteristics"]
     for v in chars.values():
         np.testing.assert_allclose(v["torque_Nm"], v["line_torque_Nm"], rtol=1e-6, atol=1e-6)
-    assert summary["rdr-hybrid-cam"]["integration"]["kernel_table"]["points"] == 1024
+    assert summary["rdr-hybrid"]["integration"]["kernel_table"]["points"] == 1024
     assert (tmp_path / "b" / "figures" / "motor-characteristics-servo.png").exists()
     assert main_from_args(p.parse_args(["--motion", "xx", "--out", str(tmp_path), "-q"])) == 2
     assert main_from_args(p.parse_args(["--cycles", "0", "--out", str(tmp_path), "-q"])) == 2

@@ -37,9 +37,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     parser.add_argument("--arrangement", default="hybrid",
                         choices=["hybrid", "programmable", "reversed"],
                         help="which member each motor drives (default hybrid)")
-    parser.add_argument("--command", default="time", choices=["time", "cam"],
-                        help="servo command indexed by time (thesis model, default) or by the "
-                             "constant-speed motor angle (electronic cam, as on the rig)")
+    parser.add_argument("--command", default="cam", choices=["time", "cam"],
+                        help="servo command indexed by the constant-speed motor angle "
+                             "(electronic cam, as on the rig; default) or by time (the thesis' "
+                             "model: from rest the crank lags the design for good, since the "
+                             "motor's speed is not the design speed)")
     parser.add_argument("--start", default="rest", choices=["rest", "running"],
                         help="initial state: at rest (thesis, default) or running at the "
                              "design speed with the servo on its command")
