@@ -21,6 +21,7 @@ from hymac.drives.dc_motor import DCMotor
 from hymac.drivetrain.differential import Differential
 from hymac.errors import InputError
 from hymac.linkage import LinkInertia, LumpedInertia, SliderCrank
+from hymac.linkage.four_bar import FourBar, FourBarInertia
 from hymac.motion import CAM_LAWS, CamSegment, ConstantVelocity, Dwell, MotionProfile
 from hymac.units import RPM, to_si
 
@@ -112,7 +113,7 @@ class Rig:
     """Everything hymac knows about one machine."""
 
     name: str
-    linkage: SliderCrank
+    linkage: SliderCrank | FourBar
     differential: Differential
     constant_speed_motor: DCMotor
     servo_motor: DCMotor
@@ -216,6 +217,41 @@ def _linkage(sec: _Section) -> SliderCrank:
                          "(or be left out)")
     sec.finish()
     return linkage
+
+
+def _four_bar(sec: _Section) -> FourBar:
+    """``[four_bar]``: a crank-rocker in place of the slider-crank (:mod:`hymac.linkage.four_bar`)::
+
+        [four_bar]
+        crank = 0.040      # a [m], the shortest link
+        coupler = 0.120    # b [m]
+        rocker = 0.100     # c [m]
+        ground = 0.130     # d [m]
+        branch = 1         # assembly branch, 1 or -1 (optional)
+        [four_bar.links]   # mass model, needed by the dynamics
+        J2 = 2.0e-4        # crank about O2 [kg m^2]
+        m3 = 0.30          # coupler mass [kg]
+        l3 = 0.060         # coupler centroid from the crank pin [m]
+        J3 = 4.0e-4        # coupler about its centroid [kg m^2]
+        J4 = 3.0e-3        # rocker and tool about O4 [kg m^2]
+
+    The output is the rocker angle from its extreme position [rad]: motion knots are then
+    (t [s], psi [rad], psi' [rad/s], psi'' [rad/s^2]) and must stay in [0, swing].
+    """
+    inertia = None
+    if sec.has("links"):
+        links = sec.sub("links")
+        inertia = FourBarInertia(
+            crank_inertia=links.quantity("J2", "inertia"), coupler_mass=links.quantity("m3", "mass"),
+            coupler_centroid=links.quantity("l3", "length"),
+            coupler_inertia=links.quantity("J3", "inertia"),
+            rocker_inertia=links.quantity("J4", "inertia"))
+        links.finish()
+    fb = FourBar(crank=sec.quantity("crank", "length"), coupler=sec.quantity("coupler", "length"),
+                 rocker=sec.quantity("rocker", "length"), ground=sec.quantity("ground", "length"),
+                 branch=sec.raw("branch", 1), inertia=inertia)
+    sec.finish()
+    return fb
 
 
 def _differential(sec: _Section) -> Differential:
@@ -397,7 +433,14 @@ def _gains(sec: _Section) -> tuple[dict[str, Gains], dict[str, Any]]:
 def parse_rig(data: Mapping[str, Any], name: str = "rig", source: str = "") -> Rig:
     """Build a :class:`Rig` from the parsed TOML mapping ``data``."""
     top = _Section(data, "")
-    linkage = _linkage(top.sub("slider_crank"))
+    if top.has("four_bar"):
+        if top.has("slider_crank"):
+            raise InputError("four_bar", "[slider_crank] and [four_bar]",
+                             "give one linkage: a [slider_crank] or a [four_bar] section")
+        linkage = _four_bar(top.sub("four_bar"))
+    else:
+        linkage = _linkage(top.sub("slider_crank"))
+    unit, kind = ("rad", "four-bar") if isinstance(linkage, FourBar) else ("m", "slider-crank")
     differential = _differential(top.sub("differential"))
     cs_motor = _motor(top.sub("constant_speed_motor"))
     servo = _motor(top.sub("servo_motor"))
@@ -410,8 +453,8 @@ def parse_rig(data: Mapping[str, Any], name: str = "rig", source: str = "") -> R
         if lo < -tol or hi > linkage.stroke + tol:
             bad = lo if lo < -tol else hi
             raise InputError(f"motions.{key}.knots", round(bad, 9),
-                             f"the motion leaves the stroke [0, {linkage.stroke:.6g}] m of the "
-                             f"slider-crank (x ranges over [{lo:.6g}, {hi:.6g}] m)")
+                             f"the motion leaves the stroke [0, {linkage.stroke:.6g}] {unit} of "
+                             f"the {kind} (x ranges over [{lo:.6g}, {hi:.6g}] {unit})")
     top.raw("name", None)
     top.finish()
     return Rig(name=str(data.get("name", name)), linkage=linkage, differential=differential,

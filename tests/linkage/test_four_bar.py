@@ -229,3 +229,50 @@ def test_closed_loop_simulation_runs_on_a_four_bar():
     last = res.time >= 2 * 0.3
     err = np.abs(res.series["slider_error"][last]).max()
     assert err < 0.02 * s                                  # follows the designed rocker motion
+
+
+# ------------------------------------------------------------------ the [four_bar] config
+def _four_bar_rig_text():
+    from pathlib import Path
+    return (Path(__file__).parents[2] / "examples" / "studies" / "four-bar-rig.toml").read_text()
+
+
+def test_config_four_bar_section_builds_the_linkage():
+    import tomllib
+    from hymac.config import parse_rig
+    rig = parse_rig(tomllib.loads(_four_bar_rig_text()))
+    assert isinstance(rig.linkage, FourBar) and rig.linkage.inertia.coupler_mass == 0.30
+    assert rig.linkage.stroke == pytest.approx(0.8582828936901263, rel=1e-15)
+
+
+@pytest.mark.parametrize("edit, field", [
+    (lambda d: d["four_bar"].update(coupler=0.5), "four_bar.coupler"),
+    (lambda d: d["four_bar"].update(colour="red"), "four_bar.colour"),
+    (lambda d: d["four_bar"]["links"].pop("J4"), "four_bar.links.J4"),
+    (lambda d: d.update(slider_crank={"crank_radius": 0.06, "rod_length": 0.2}), "four_bar"),
+    (lambda d: d["motions"]["swing"]["knots"][1].__setitem__(1, 0.9), "motions.swing.knots"),
+])
+def test_config_four_bar_errors_name_the_field(edit, field):
+    import tomllib
+    from hymac.config import parse_rig
+    data = tomllib.loads(_four_bar_rig_text())
+    edit(data)
+    with pytest.raises(InputError) as exc:
+        parse_rig(data)
+    assert exc.value.field == field
+
+
+def test_four_bar_rig_file_is_analysed_and_sized(tmp_path):
+    from hymac.analysis.analyse import analyse_motion
+    from hymac.config import load_rig
+    from hymac.drives.catalogue import load_catalogue
+    from hymac.studies.size_rig import size_rig
+    from pathlib import Path
+    path = Path(__file__).parents[2] / "examples" / "studies" / "four-bar-rig.toml"
+    rig = load_rig(path)
+    m = analyse_motion(rig, rig.motions["swing"], ["programmable", "hybrid"], step_study=False)
+    assert m.revolutions == pytest.approx(1.0) and not m.warnings
+    r = size_rig(rig, load_catalogue(), ["swing"])
+    v = r.motions["swing"].verdict["hybrid_vs_programmable"]
+    assert v["peak_power_ratio"] < 1.0                     # a small modulation: R-R-like
+    assert r.motions["swing"].servo["hybrid"].chosen is not None

@@ -334,3 +334,18 @@ def test_speed_steps_and_jumps_are_flagged_alike_by_every_route():
     ok = _study([{"field": "motions.rr.knots[1][3]", "values": [-30.0]}], points=120)
     r = evaluate_designs(ok, [0], design_matrix(ok))
     assert not r["speed_step"][0] and not r["discontinuous"][0]
+
+
+def test_four_bar_study_routes_agree():
+    from pathlib import Path
+    from hymac.studies.study import load_study
+    s = load_study(Path(__file__).parents[2] / "examples" / "studies" / "four-bar-swing-lhs.toml")
+    X = design_matrix(s)[:6]
+    a = evaluate_designs(s, np.arange(6), X)
+    from dataclasses import replace
+    from hymac.studies.study import Parameter
+    slow = replace(s, parameters=s.parameters + (Parameter("four_bar.coupler", values=(0.12,)),))
+    b = evaluate_designs(slow, np.arange(6), np.column_stack([X, np.full(6, 0.12)]))
+    assert set(a["route"]) == {"motion"} and set(b["route"]) == {"scalar"}
+    for k in figure_names(s):
+        assert np.allclose(a[k], b[k], rtol=1e-7, atol=1e-9), k
