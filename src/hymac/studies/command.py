@@ -75,9 +75,9 @@ def main_size(args) -> int:
                 print(f"{name:5} {arr:13} {role:21} {pick}")
         v = ms.verdict.get("hybrid_vs_programmable")
         if v:
+            thesis = f"; thesis 9.2: {v['thesis_9_2']}" if v["thesis_9_2"] else ""
             print(f"{name:5} verdict: servo peak power hybrid/programmable = "
-                  f"{v['peak_power_ratio']:.3g} ({v['requirement']}; thesis 9.2: "
-                  f"{v['thesis_9_2']}); {v['rating']}"
+                  f"{v['peak_power_ratio']:.3g} ({v['requirement']}{thesis}); {v['rating']}"
                   + ("; peaks depend on the sampling (dwell singularity)" if v["sampling_dependent"] else ""))
     print(f"results: {written['report'].parent}")
     return 0

@@ -111,8 +111,9 @@ def write_sizing(result, out_dir: Path, figures: bool = True) -> dict:
         text = []
         if v:
             ratio = v["peak_power_ratio"]
+            thesis = f"; thesis 9.2: {v['thesis_9_2']}" if v["thesis_9_2"] else ""
             text.append(f"Servo peak power, hybrid / programmable: "
-                        f"{ratio:.3g} ({v['requirement']}; thesis 9.2: {v['thesis_9_2']}). "
+                        f"{ratio:.3g} ({v['requirement']}{thesis}). "
                         f"Catalogue choice: {v['rating']} (the check with the least margin: "
                         + ", ".join(f"{c} for the {a}" for a, c in v["binding_check"].items() if c)
                         + ").")
