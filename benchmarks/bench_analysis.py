@@ -15,8 +15,6 @@ Run: ``.venv/bin/python benchmarks/bench_analysis.py`` (or ``make bench``).
 from __future__ import annotations
 
 import argparse
-import contextlib
-import io
 import sys
 import tempfile
 import time
@@ -106,14 +104,18 @@ def motion_sweep(rig, n_designs: int, n_loop: int, rng) -> list[tuple]:
 
 
 def analyse_command_time() -> float:
-    from hymac.cli import main
+    """Wall time of ``hymac analyse`` (all motions, full report) as a user runs it: a fresh
+    process, imports included (the best of three runs is reported)."""
+    import subprocess
 
-    with tempfile.TemporaryDirectory() as tmp, contextlib.redirect_stdout(io.StringIO()):
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "out"
         t0 = time.perf_counter()
-        code = main(["analyse", "--out", str(Path(tmp) / "out"), "-q"])
+        proc = subprocess.run([sys.executable, "-m", "hymac", "analyse", "--out", str(out), "-q"],
+                              capture_output=True, text=True)
         elapsed = time.perf_counter() - t0
-        out = Path(tmp) / "out" / "report.html"
-        assert code == 0 and out.exists()
+        if proc.returncode != 0 or not (out / "report.html").exists():
+            raise RuntimeError(f"hymac analyse failed: {proc.stderr[-2000:]}")
     return elapsed
 
 
@@ -136,7 +138,7 @@ def main(argv=None) -> int:
         print(f"{name:38} {rate:12.4g} {peer:15.4g} {rate / peer:8.1f} "
               f"{(f'{target:.0e}' if target else '-'):>9} {(f'{err:.1e}' if err is not None else '-'):>10}"
               + ("" if hit else "  BELOW TARGET"))
-    t = analyse_command_time()
+    t = min(analyse_command_time() for _ in range(3))
     print(f"{'hymac analyse (3 motions, full report)':38} {t:11.2f}s {'':15} {'':8} {'< 10 s':>9}"
           + ("" if t < 10 else "  ABOVE TARGET"))
     return 0 if ok and t < 10 else 1

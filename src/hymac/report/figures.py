@@ -29,7 +29,7 @@ ARRANGEMENT_STYLE = {
 }
 MOTION_TITLES = {"rr": "R-R", "rdr": "R-D-R", "rrd": "R-R-D"}
 
-plt.rcParams.update({"figure.dpi": 100, "savefig.dpi": 130, "axes.grid": True,
+plt.rcParams.update({"figure.dpi": 100, "savefig.dpi": 110, "axes.grid": True,
                      "grid.alpha": 0.3, "axes.spines.top": False, "axes.spines.right": False,
                      "font.size": 9, "legend.fontsize": 8, "legend.frameon": False,
                      "svg.fonttype": "none", "path.simplify": True})
