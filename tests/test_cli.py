@@ -85,3 +85,12 @@ def test_every_sub_command_is_wired(command, capsys):
     out = capsys.readouterr().out
     assert f"usage: hymac {command}" in out
     assert "--out" in out or "STUDY" in out.upper()
+
+
+def test_analyse_runs_on_a_four_bar_rig(tmp_path):
+    # the second mechanism through the same linkage interface (examples/studies)
+    cfg = Path(__file__).parents[1] / "examples" / "studies" / "four-bar-rig.toml"
+    out = tmp_path / "fb"
+    assert main(["analyse", str(cfg), "--out", str(out), "-q"]) == 0
+    html = (out / "report.html").read_text()
+    assert "FourBar crank [m]" in html and "output stroke [rad]" in html

@@ -109,7 +109,8 @@ def _cmd_motion(args) -> int:
         say(f"wrote {path}")
         if not args.no_figures:
             from hymac.report import figures as F
-            fig = F.profile_figure(prof, F.MOTION_TITLES.get(name, name), rig.linkage.stroke)
+            fig = F.profile_figure(prof, F.MOTION_TITLES.get(name, name), rig.linkage.stroke,
+                                   unit=getattr(rig.linkage, "output_unit", "m"))
             for p in F.save(fig, out / "figures", f"{name}-motion"):
                 say(f"wrote {p}")
     return 0

@@ -87,6 +87,7 @@ class MotionAnalysis:
     singularities: list = field(default_factory=list)
     step_study: dict | None = None
     method: str = "analytic"
+    output_unit: str = "m"
 
     @property
     def period(self) -> float:
@@ -244,7 +245,8 @@ def analyse_motion(rig: Rig, spec: MotionSpec, arrangements: Sequence[str] = ARR
         singular=core["singular"], inertia=core["J"], inertia_slope=core["dJ"],
         crank_torque=core["torque"], revolutions=core["revolutions"], arrangements=results,
         uniform=core["uniform"], warnings=warnings, singularities=singular_knots,
-        step_study=study, method=method)
+        step_study=study, method=method,
+        output_unit=getattr(rig.linkage, "output_unit", "m"))
 
 
 def _crank_side(rig: Rig, spec: MotionSpec, points: int, method: str, slider_force) -> dict:

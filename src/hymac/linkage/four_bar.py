@@ -176,6 +176,9 @@ class FourBar:
     49.18
     """
 
+    #: Unit of the output coordinate (the rocker angle from its extreme position).
+    output_unit = "rad"
+
     crank: float
     coupler: float
     rocker: float

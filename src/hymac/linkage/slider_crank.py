@@ -55,6 +55,8 @@ class SliderCrank:
     crank_radius: float
     rod_length: float
     offset: float = 0.0
+    #: Unit of the output coordinate x (a slider displacement).
+    output_unit = "m"
     inertia: LumpedInertia | LinkInertia | None = None
 
     def __post_init__(self) -> None:

@@ -35,6 +35,15 @@ plt.rcParams.update({"figure.dpi": 100, "savefig.dpi": 110, "axes.grid": True,
                      "svg.fonttype": "none", "path.simplify": True})
 
 
+def output_axes(unit: str):
+    """Scale and labels of the output's displacement, velocity, acceleration and jerk
+    panels: a slider in mm and m/s..., a rocker in degrees and rad/s..."""
+    if unit == "rad":
+        return 180.0 / math.pi, ("output angle [deg]", "output speed [rad/s]",
+                                 "output accel. [rad/s²]", "output jerk [rad/s³]")
+    return 1e3, ("displacement x [mm]", "velocity [m/s]", "acceleration [m/s²]", "jerk [m/s³]")
+
+
 def _title(m) -> str:
     return MOTION_TITLES.get(m.name, m.name)
 
@@ -59,41 +68,42 @@ def designed_motion(m):
     a constant-speed crank would give (thesis figs. 2.2-2.7)."""
     fig, axes = plt.subplots(4, 1, figsize=(7, 8), sharex=True)
     t = _ms(m)
-    axes[0].plot(t, m.x * 1e3, "k", label="designed")
-    axes[0].plot(t, m.uniform["x"] * 1e3, color="0.5", ls=":", label="constant-speed crank")
+    scale, labels = output_axes(m.output_unit)
+    axes[0].plot(t, m.x * scale, "k", label="designed")
+    axes[0].plot(t, m.uniform["x"] * scale, color="0.5", ls=":", label="constant-speed crank")
     axes[0].legend(loc="upper right")
-    for ax, y, lab in zip(axes, (m.x * 1e3, m.v, m.a, m.j),
-                          ("displacement x [mm]", "velocity [m/s]", "acceleration [m/s²]",
-                           "jerk [m/s³]")):
+    for ax, y, lab in zip(axes, (m.x * scale, m.v, m.a, m.j), labels):
         if ax is not axes[0]:
             ax.plot(t, y, "k")
         ax.set_ylabel(lab)
         _knots(ax, m)
     axes[-1].set_xlabel("time [ms]")
-    fig.suptitle(f"Designed slider motion ({_title(m)}), period {m.period * 1e3:g} ms")
+    what = "slider" if m.output_unit == "m" else "output"
+    fig.suptitle(f"Designed {what} motion ({_title(m)}), period {m.period * 1e3:g} ms")
     fig.tight_layout()
     return fig
 
 
-def profile_figure(profile, title: str, stroke: float | None = None, points: int = 720):
+def profile_figure(profile, title: str, stroke: float | None = None, points: int = 720,
+                   unit: str = "m"):
     """Displacement, velocity, acceleration and jerk of a motion profile over one period,
     knots marked — for ``hymac motion`` (a design not yet analysed on a linkage)."""
     t = profile.knot_times[0] + np.arange(points + 1) * profile.period / points
     s = profile.evaluate(t)
     fig, axes = plt.subplots(4, 1, figsize=(7, 8), sharex=True)
-    for ax, y, lab in zip(axes, (s.x * 1e3, s.v, s.a, s.j),
-                          ("displacement x [mm]", "velocity [m/s]", "acceleration [m/s²]",
-                           "jerk [m/s³]")):
+    scale, labels = output_axes(unit)
+    for ax, y, lab in zip(axes, (s.x * scale, s.v, s.a, s.j), labels):
         ax.plot(t * 1e3, y, "k")
         ax.set_ylabel(lab)
         for tk in profile.knot_times:
             ax.axvline(tk * 1e3, color="0.6", lw=0.6, ls=(0, (2, 3)))
     if stroke:
-        axes[0].axhline(stroke * 1e3, color="#d62728", lw=0.8, ls="--", label="stroke limits")
+        axes[0].axhline(stroke * scale, color="#d62728", lw=0.8, ls="--", label="stroke limits")
         axes[0].axhline(0.0, color="#d62728", lw=0.8, ls="--")
         axes[0].legend(loc="upper right")
     axes[-1].set_xlabel("time [ms]")
-    fig.suptitle(f"Designed slider motion {title}, period {profile.period * 1e3:g} ms")
+    what = "slider" if unit == "m" else "output"
+    fig.suptitle(f"Designed {what} motion {title}, period {profile.period * 1e3:g} ms")
     fig.tight_layout()
     return fig
 

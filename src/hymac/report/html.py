@@ -49,10 +49,14 @@ def _table(header, rows) -> str:
 
 
 def _rig_table(rig) -> str:
+    import dataclasses
+
     d, lk = rig.differential, rig.linkage
-    rows = [
-        ("crank radius r [m]", lk.crank_radius), ("rod length l [m]", lk.rod_length),
-        ("offset y [m]", lk.offset), ("stroke [m]", lk.stroke),
+    geometry = [(f"{type(lk).__name__} {f.name.replace('_', ' ')} [m]", getattr(lk, f.name))
+                for f in dataclasses.fields(lk) if isinstance(getattr(lk, f.name), float)
+                ] if dataclasses.is_dataclass(lk) else []
+    rows = geometry + [
+        (f"output stroke [{getattr(lk, 'output_unit', 'm')}]", lk.stroke),
         ("basic ratio ρ [-]", d.basic_ratio), ("belt ratio g [-]", d.belt_ratio),
         ("servo reduction 1/ρ [-]", d.servo_reduction),
         ("casing reduction 1/((1-ρ)g) [-]", d.casing_reduction),
