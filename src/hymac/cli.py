@@ -30,12 +30,6 @@ def _progress(quiet: bool):
     return say
 
 
-def _motions_arg(value: str | None, rig) -> list[str] | None:
-    if value in (None, "all"):
-        return None
-    return [v.strip() for v in value.split(",") if v.strip()]
-
-
 def _load_rig(path):
     from hymac.config import load_rig
     return load_rig(path)
@@ -51,7 +45,7 @@ def _cmd_analyse(args) -> int:
     rig = _load_rig(args.config)
     arrangements = [a.strip() for a in args.arrangements.split(",")] if args.arrangements \
         else ["programmable", "hybrid", "reversed", "constant"]
-    result = analyse(rig, _motions_arg(args.motion, rig), arrangements=arrangements,
+    result = analyse(rig, rig.motion_names(args.motion), arrangements=arrangements,
                      points=args.points, method=args.method, progress=say)
     command = "hymac " + " ".join(shlex.quote(a) for a in args.argv)
     written = write_analysis(result, args.out, command=command, progress=say,
@@ -87,11 +81,8 @@ def _cmd_motion(args) -> int:
 
     say = _progress(args.quiet)
     rig = _load_rig(args.config)
-    names = _motions_arg(args.motion, rig) or list(rig.motions)
     out = Path(args.out)
-    for name in names:
-        if name not in rig.motions:
-            raise HymacError(f"motion = {name!r}: must be one of {', '.join(rig.motions)}")
+    for name in rig.motion_names(args.motion):
         prof = rig.motions[name].profile
         s = prof.evaluate(prof.knot_times[0] + np.arange(args.points) * prof.period / args.points)
         lo, hi = (0.0 if abs(q) < 1e-12 else q for q in prof.position_range())

@@ -123,6 +123,17 @@ class Rig:
     test_signal_gains: Mapping[str, Any] = field(default_factory=dict)
     source: str = ""
 
+    def motion_names(self, selection: str | None = "all") -> list[str]:
+        """The motions named by a command-line selection: ``"all"`` (or None) or a comma
+        list such as ``"rr,rdr"``; an unknown name raises :class:`InputError`."""
+        if selection in (None, "all"):
+            return list(self.motions)
+        names = [v.strip() for v in selection.split(",") if v.strip()]
+        for n in names:
+            if n not in self.motions:
+                raise InputError("--motion", n, f"must be one of {', '.join(self.motions)} or 'all'")
+        return names
+
 
 # ---------------------------------------------------------------- loading helpers
 class _Section:

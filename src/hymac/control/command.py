@@ -127,16 +127,6 @@ def _say(args):
     return say
 
 
-def _motions(value, rig):
-    if value in (None, "all"):
-        return list(rig.motions)
-    names = [v.strip() for v in value.split(",") if v.strip()]
-    for n in names:
-        if n not in rig.motions:
-            raise InputError("--motion", n, f"must be one of {', '.join(rig.motions)} or 'all'")
-    return names
-
-
 def _hw(args, rig, cmd):
     from hymac.control.api import choose_marker_angle
     from hymac.control.sampled_loop import ControllerHardware
@@ -215,7 +205,7 @@ def _control(args) -> int:
     rig = load_rig(args.config)
     out = Path(args.out)
     summary, figs, notes = {"motions": {}}, [], []
-    for name in _motions(args.motion, rig):
+    for name in rig.motion_names(args.motion):
         say(f"{name}: sampling, coordination, sampled loop")
         hw, _ = _hw(args, rig, api.designed_command(rig, name))
         st = api.control_study(rig, name, hardware=hw, cycles=args.cycles, order=args.order,
@@ -298,7 +288,7 @@ def _tune(args) -> int:
     rig = load_rig(args.config)
     out = Path(args.out)
     summary, studies, figs = {"motions": {}}, [], []
-    for name in _motions(args.motion, rig):
+    for name in rig.motion_names(args.motion):
         say(f"{name}: tuning {args.cycles} cycles")
         hw, _ = _hw(args, rig, api.designed_command(rig, name))
         st = api.tuning_study(rig, name, gains=tuple(args.gains), cycles=args.cycles,
@@ -361,7 +351,7 @@ def _export(args) -> int:
     rig = load_rig(args.config)
     out = Path(args.out)
     summary, figs = {"motions": {}}, []
-    for name in _motions(args.motion, rig):
+    for name in rig.motion_names(args.motion):
         res = api.export_cams(rig, name, out, args.formats, points=args.points,
                               tolerance=args.tolerance, slider=not args.no_slider,
                               max_points=args.max_points)

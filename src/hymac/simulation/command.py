@@ -74,16 +74,6 @@ def _say(args, msg):
         print(f"hymac simulate: {msg}", file=sys.stderr, flush=True)
 
 
-def _motions(value, rig):
-    if value in (None, "all"):
-        return list(rig.motions)
-    names = [v.strip() for v in value.split(",") if v.strip()]
-    for n in names:
-        if n not in rig.motions:
-            raise InputError("--motion", n, f"must be one of {', '.join(rig.motions)} or 'all'")
-    return names
-
-
 def main_from_args(args: argparse.Namespace) -> int:
     """Run ``hymac simulate`` with parsed ``args``; returns the exit status (0 ok, 2 bad
     input, 3 a simulation diverged)."""
@@ -107,7 +97,7 @@ def _main(args) -> int:
     rig = load_rig(args.config)
     out = Path(args.out)
     results, notes = [], []
-    for motion in _motions(args.motion, rig):
+    for motion in rig.motion_names(args.motion):
         eff = {} if args.efficiency is None else {"differential_efficiency": args.efficiency}
         setup = motion_setup(rig, motion, args.arrangement, cam=args.command == "cam", **eff)
         notes.extend(setup.notes)
@@ -117,7 +107,7 @@ def _main(args) -> int:
                                  inner_steps=args.inner_steps, reference=args.reference,
                                  kernel_table=args.kernel_table))
     if "variants" in args.study:
-        for motion in _motions(args.motion, rig):
+        for motion in rig.motion_names(args.motion):
             for s in hybrid_variants(rig, motion, cam=args.command == "cam",
                                      flywheel_inertia=args.flywheel):
                 if s.name in {r.name for r in results}:
