@@ -25,3 +25,4 @@ bench: $(STAMP)
 
 clean:
 	rm -rf $(VENV) hymac-out .pytest_cache
+	find src -name "*.nbi" -delete -o -name "*.nbc" -delete   # numba caches
