@@ -86,6 +86,10 @@ def analyse_arrangement(coupling: Coupling, t, theta3, omega3, alpha3, crank_tor
                         constant_speed: float | None = None) -> ArrangementResult:
     """Split the crank motion between the motors of ``coupling`` and size both motors.
 
+    With no servo (``constant``) the crank cannot make a designed motion: pass the uniform
+    crank motion at the mean speed (thesis fig. 2.2, dotted) and its torque; the result is
+    marked ``follows_design = False``.
+
     Parameters
     ----------
     coupling : Coupling
@@ -103,63 +107,39 @@ def analyse_arrangement(coupling: Coupling, t, theta3, omega3, alpha3, crank_tor
     """
     t = np.asarray(t, float)
     d = coupling.differential
-    if coupling.arrangement == "constant":
-        return _constant_only(coupling, t, theta3, omega3, alpha3, crank_torque, period,
-                              revolutions, constant_speed)
     w1 = ideal_constant_speed(coupling, revolutions, period) if constant_speed is None \
         else float(constant_speed)
     if not coupling.constant_present:
         w1 = 0.0
+    elif not coupling.servo_present and w1 == 0.0:
+        raise InputError("constant_speed", w1, "must be > 0 for the constant arrangement")
     k1, k2 = coupling.k_constant, coupling.k_servo
     theta1 = w1 * t
     share_constant = k1 * theta1
-    share_servo = theta3 - theta3[0] - share_constant
-    theta2 = share_servo / k2
-    omega2 = (omega3 - k1 * w1) / k2
-    alpha2 = alpha3 / k2
-    w_member = {coupling.constant_member: coupling.member_speed(coupling.constant_member, w1)
-                if coupling.constant_present else None,
-                coupling.servo_member: coupling.member_speed(coupling.servo_member, omega2)}
-    w_casing = w_member.get("casing")
-    w_casing = np.zeros_like(t) if w_casing is None else w_casing * np.ones_like(t)
-    w_sleeve = w_member["sleeve"] * np.ones_like(t)
-    t_casing, t_sleeve = member_torques(crank_torque, w_casing, w_sleeve, d.basic_ratio,
-                                        d.efficiency)
+    speeds = {"casing": np.zeros_like(t), "sleeve": np.zeros_like(t)}   # held members: 0
+    if coupling.constant_present:
+        speeds[coupling.constant_member] = np.full_like(
+            t, coupling.member_speed(coupling.constant_member, w1))
+    if coupling.servo_present:
+        share_servo = theta3 - theta3[0] - share_constant
+        omega2 = (omega3 - k1 * w1) / k2
+        speeds[coupling.servo_member] = coupling.member_speed(coupling.servo_member, omega2)
+    else:          # the constant-speed motor alone: the caller passes the uniform motion
+        share_servo = np.zeros_like(t)
+    t_casing, t_sleeve = member_torques(crank_torque, speeds["casing"], speeds["sleeve"],
+                                        d.basic_ratio, d.efficiency)
     member_t = {"casing": t_casing, "sleeve": t_sleeve}
-    servo = drive_requirement("servo", t, theta2, omega2, alpha2,
-                              member_t[coupling.servo_member], coupling.inertia_servo,
-                              coupling.member_to_motor_ratio(coupling.servo_member))
-    constant = None
+    servo = constant = None
+    if coupling.servo_present:
+        servo = drive_requirement("servo", t, share_servo / k2, omega2, alpha3 / k2,
+                                  member_t[coupling.servo_member], coupling.inertia_servo,
+                                  coupling.member_to_motor_ratio(coupling.servo_member))
     if coupling.constant_present:
         constant = drive_requirement(
             "constant_speed_motor", t, theta1, np.full_like(t, w1), np.zeros_like(t),
             member_t[coupling.constant_member], coupling.inertia_constant,
             coupling.member_to_motor_ratio(coupling.constant_member))
-    powers = {"casing": t_casing * w_casing, "sleeve": t_sleeve * w_sleeve,
+    powers = {"casing": t_casing * speeds["casing"], "sleeve": t_sleeve * speeds["sleeve"],
               "shaft": -np.asarray(crank_torque) * omega3}
     return ArrangementResult(coupling, w1, servo, constant, share_constant, share_servo,
-                             t_casing, t_sleeve, powers)
-
-
-def _constant_only(coupling, t, theta3, omega3, alpha3, crank_torque, period, revolutions,
-                   constant_speed) -> ArrangementResult:
-    """The constant-speed motor alone turns the crank uniformly; it cannot make the
-    designed motion, so this reports the *fundamental* motion (thesis fig. 2.2, dotted):
-    the motor torque for the crank at its mean speed.  The crank torque of the uniform
-    motion is computed by the caller and passed as ``crank_torque``."""
-    w1 = ideal_constant_speed(coupling, revolutions, period) if constant_speed is None \
-        else float(constant_speed)
-    if w1 == 0.0:
-        raise InputError("constant_speed", w1, "must be > 0 for the constant arrangement")
-    k1, d = coupling.k_constant, coupling.differential
-    theta1 = w1 * t
-    w_casing = np.full_like(t, coupling.member_speed("casing", w1))
-    t_casing, t_sleeve = member_torques(crank_torque, w_casing, np.zeros_like(t),
-                                        d.basic_ratio, d.efficiency)
-    constant = drive_requirement("constant_speed_motor", t, theta1, np.full_like(t, w1),
-                                 np.zeros_like(t), t_casing, coupling.inertia_constant,
-                                 coupling.member_to_motor_ratio("casing"))
-    powers = {"casing": t_casing * w_casing, "sleeve": np.zeros_like(t),
-              "shaft": -np.asarray(crank_torque) * omega3}
-    return ArrangementResult(coupling, w1, None, constant, k1 * theta1, np.zeros_like(t),
-                             t_casing, t_sleeve, powers, follows_design=False)
+                             t_casing, t_sleeve, powers, follows_design=coupling.servo_present)
