@@ -27,7 +27,8 @@ def test_documented(fn):
 
 def test_public_names():
     assert set(pkg.__all__) == {"Linkage", "CrankMotion", "CrankTorque", "DeadCentreEvent", "SliderCrank",
-                                "LumpedInertia", "LinkInertia", "inertia_kernel", "KERNEL_PARAMETERS"}
+                                "LumpedInertia", "LinkInertia", "inertia_kernel", "lumped_inertia_kernel",
+                                "KERNEL_PARAMETERS"}
     for name in pkg.__all__:
         assert getattr(pkg, name).__doc__ if name != "KERNEL_PARAMETERS" else True
 

@@ -8,7 +8,14 @@ import pytest
 import sympy as sp
 
 from hymac.errors import InputError
-from hymac.linkage import KERNEL_PARAMETERS, LinkInertia, LumpedInertia, SliderCrank, inertia_kernel
+from hymac.linkage import (
+    KERNEL_PARAMETERS,
+    LinkInertia,
+    LumpedInertia,
+    SliderCrank,
+    inertia_kernel,
+    lumped_inertia_kernel,
+)
 from hymac.linkage.inertia import link_effective_inertia
 
 
@@ -123,13 +130,22 @@ def test_rig_inertia_values():
 def test_numba_kernel_agrees_with_effective_inertia(inertia, offset):
     sc = SliderCrank(0.06, 0.2, offset, inertia)
     fn, params = sc.kernel()
-    assert fn is inertia_kernel
+    assert fn is (lumped_inertia_kernel if isinstance(inertia, LumpedInertia) else inertia_kernel)
     assert params.dtype == np.float64 and params.shape == (len(KERNEL_PARAMETERS),)
     th = np.linspace(-9, 9, 2001)
     j, dj = sc.effective_inertia(th)
     got = np.array([fn(float(q), params) for q in th])
     np.testing.assert_allclose(got[:, 0], j, rtol=1e-13)
     np.testing.assert_allclose(got[:, 1], dj, rtol=1e-11, atol=1e-14 * j.max())
+
+
+@pytest.mark.parametrize("offset", [0.0, 0.03, -0.05])
+def test_lumped_kernel_is_the_general_kernel_to_the_last_bit(offset):
+    """The lumped kernel is a faster route to the same numbers, not an approximation."""
+    fn, params = SliderCrank(0.06, 0.2, offset, LumpedInertia(0.333, 1.3532, 0.005)).kernel()
+    assert fn is lumped_inertia_kernel
+    for th in np.linspace(-20.0, 20.0, 4001):
+        assert lumped_inertia_kernel(th, params) == inertia_kernel(th, params)
 
 
 def test_kernel_is_cached_nopython_and_callable_from_compiled_code():

@@ -146,6 +146,19 @@ def test_engine_input_errors():
                        commands=[cmd, _cam()])
 
 
+def test_lumped_slider_crank_refuses_full_link_rows():
+    from hymac.linkage import LinkInertia, LumpedInertia, SliderCrank
+    lumped = SliderCrank(0.06, 0.2, 0.0, LumpedInertia(0.333, 1.3532, 0.005))
+    link = SliderCrank(0.06, 0.2, 0.0, LinkInertia(0.4, 0.7, 1.1, 0.003, 0.002, 0.01, 0.08))
+    rows = np.array([lumped.kernel()[1], link.kernel()[1]])
+    with pytest.raises(InputError, match=r"kernel_params.*LinkInertia"):
+        simulate_batch([plant(**RR)] * 2, lumped, sinusoid(0.4, 0.3), period=0.3, cycles=1,
+                       kernel_params=rows)
+    out = simulate_batch([plant(**RR)] * 2, link, sinusoid(0.4, 0.3), period=0.3, cycles=1,
+                         kernel_params=rows)          # the full-link kernel takes both
+    assert not out.status.any()
+
+
 from hypothesis import HealthCheck, given, settings, strategies as st  # noqa: E402
 
 

@@ -9,15 +9,22 @@ SliderCrank
     The offset slider-crank (:mod:`hymac.linkage.slider_crank`).
 LumpedInertia, LinkInertia
     Its mass models (:mod:`hymac.linkage.inertia`).
-inertia_kernel, KERNEL_PARAMETERS
-    The numba kernel behind ``Linkage.kernel()``.
+inertia_kernel, lumped_inertia_kernel, KERNEL_PARAMETERS
+    The numba kernels behind ``SliderCrank.kernel()`` (full-link and lumped mass models) and
+    their parameter layout.
 
 The pure, broadcasting formula functions live in :mod:`hymac.linkage.kinematics` and
 :mod:`hymac.linkage.inertia` (e.g. for batches of designs with array-valued lengths).
 """
 
 from hymac.linkage.base import CrankMotion, CrankTorque, DeadCentreEvent, Linkage
-from hymac.linkage.inertia import KERNEL_PARAMETERS, LinkInertia, LumpedInertia, inertia_kernel
+from hymac.linkage.inertia import (
+    KERNEL_PARAMETERS,
+    LinkInertia,
+    LumpedInertia,
+    inertia_kernel,
+    lumped_inertia_kernel,
+)
 from hymac.linkage.slider_crank import SliderCrank
 
 __all__ = [
@@ -29,5 +36,6 @@ __all__ = [
     "LumpedInertia",
     "LinkInertia",
     "inertia_kernel",
+    "lumped_inertia_kernel",
     "KERNEL_PARAMETERS",
 ]

@@ -20,6 +20,7 @@ from hymac.linkage.inertia import (
     LinkInertia,
     LumpedInertia,
     inertia_kernel,
+    lumped_inertia_kernel,
     link_effective_inertia,
     lumped_effective_inertia,
 )
@@ -189,12 +190,16 @@ class SliderCrank:
     def kernel(self):
         """``(fn, params)`` for compiled engines: ``fn(theta, params) -> (J, dJ)``.
 
-        ``fn`` is :func:`hymac.linkage.inertia.inertia_kernel` (``numba.njit(cache=True)``,
-        nopython, scalar float in and out: ``theta`` [rad] -> ``J`` [kg m^2], ``dJ/dtheta``
-        [kg m^2/rad]); ``params`` is a float64 1-D array laid out as
-        :data:`hymac.linkage.inertia.KERNEL_PARAMETERS` (a fresh copy: it may be modified).
+        ``fn`` is :func:`hymac.linkage.inertia.lumped_inertia_kernel` for a
+        :class:`LumpedInertia` (the thesis rig) and :func:`hymac.linkage.inertia.inertia_kernel`
+        for a :class:`LinkInertia` (``numba.njit(cache=True)``, nopython, scalar float in and
+        out: ``theta`` [rad] -> ``J`` [kg m^2], ``dJ/dtheta`` [kg m^2/rad]); ``params`` is a
+        float64 1-D array laid out as :data:`hymac.linkage.inertia.KERNEL_PARAMETERS` (a fresh
+        copy: it may be modified), the same layout for both.
         """
-        return inertia_kernel, self._mass_model().kernel_parameters(*self._rly)
+        m = self._mass_model()
+        fn = lumped_inertia_kernel if isinstance(m, LumpedInertia) else inertia_kernel
+        return fn, m.kernel_parameters(*self._rly)
 
     def inverse_kinematics(self, t, x, v, a, j=None, method="analytic", *, dead_centre_tol=None,
                            periodic=False) -> CrankMotion:

@@ -50,6 +50,20 @@ def _check_linkage(linkage, need_position=True):
                          f"must provide kernel(), position(theta) and stroke (missing {', '.join(missing)})")
 
 
+def _check_lumped_rows(fn, kernel_params):
+    """Per-run rows for the lumped slider-crank kernel must describe lumped models."""
+    from hymac.linkage.inertia import KERNEL_PARAMETERS, lumped_inertia_kernel
+
+    if fn is not lumped_inertia_kernel:
+        return
+    kp = np.atleast_2d(np.asarray(kernel_params, dtype=float))
+    cols = [KERNEL_PARAMETERS.index(c) for c in ("J3", "m3", "lam")]
+    if kp.shape[1] == len(KERNEL_PARAMETERS) and (kp[:, cols] != 0.0).any():
+        raise InputError("kernel_params", "rows with J3, m3 or lam != 0",
+                         "the linkage has a lumped mass model; give one with LinkInertia "
+                         "for full-link rows")
+
+
 def _check_cycles(name, v):
     if not (isinstance(v, int | np.integer) and v >= 1):
         raise InputError(name, v, "must be an integer >= 1")
@@ -324,7 +338,8 @@ def simulate_batch(plants, linkage, command: ServoCommand, *, period: float, cyc
     period, cycles, outer_step, inner_steps, load
         As for :func:`simulate`.
     kernel_params : ndarray, shape (n, nk) or None
-        Per-run linkage parameters (None = the linkage's own).
+        Per-run linkage parameters for the linkage's kernel function (None = the
+        linkage's own).  A lumped slider-crank refuses full-link rows.
     commands : sequence of ServoCommand or None
         One command per run (all time tables or all cams).
     y0 : array_like, shape (N_STATE,) or (n, N_STATE), or None
@@ -363,6 +378,7 @@ def simulate_batch(plants, linkage, command: ServoCommand, *, period: float, cyc
     fn, kp = linkage.kernel()
     if kernel_params is not None:
         kp = kernel_params
+        _check_lumped_rows(fn, kp)
     if commands is None:
         cm, ca, cr = command.meta(), command.angle, command.rate
     else:

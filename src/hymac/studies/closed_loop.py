@@ -127,7 +127,8 @@ def simulate_designs(study: Study, X: np.ndarray, out: dict, parallel: bool = Fa
     rows = setups(study, X, out)
     groups: dict = {}
     for i, s in rows:
-        groups.setdefault((round(s.period, 12), type(s.linkage)), []).append((i, s))
+        # one batch per period and kernel (a lumped and a full-link slider-crank do not mix)
+        groups.setdefault((round(s.period, 12), s.linkage.kernel()[0]), []).append((i, s))
     for (period, _), members in groups.items():
         idx = [i for i, _ in members]
         ss = [s for _, s in members]
