@@ -9,12 +9,13 @@ solver's accuracy is the largest error of the servo angle theta_2 [rad] and spee
 Rows:
 1. hymac engine, one run, compiled RK4 at the thesis' steps (1.6667 ms outer / 0.16667 ms
    inner = 3,600 RK4 steps of the model): the public ``engine.integrate`` call and the
-   compiled core alone.  Three kernels: ``hymac.linkage``'s (the general full-link formula
-   with lumped parameters; the default), the tabulated kernel
-   (:mod:`hymac.simulation.tabulated`, 2048 intervals: the product's fast path
-   ``kernel_table=2048``) and a benchmark-local kernel of the lumped in-line slider-crank
-   (the same physics in fewer operations; information only: the kernel is most of the
-   cost).  Each also at the coarsest inner step as accurate as peer (a).  Target <= 1 ms.
+   compiled core alone.  Three kernels: ``hymac.linkage``'s (for the rig's lumped mass
+   model :func:`~hymac.linkage.inertia.lumped_inertia_kernel`; the default), the tabulated
+   kernel (:mod:`hymac.simulation.tabulated`, 2048 intervals: the product's fast path
+   ``kernel_table=2048``) and, for information, the general full-link kernel
+   :func:`~hymac.linkage.inertia.inertia_kernel` on the same (lumped) parameters -- the
+   same numbers in more operations: the kernel is most of the cost.  Each also at the
+   coarsest inner step as accurate as peer (a).  Target <= 1 ms.
 2. The compiled core with the kernel compiled into a per-kernel closure instead of passed
    as a first-class dispatcher argument (the design question of the issue), interleaved
    with the dispatcher-argument core so that load drift cancels.
@@ -51,6 +52,7 @@ import numba
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from hymac.linkage.inertia import inertia_kernel
 from hymac.simulation import engine, model as m
 from hymac.simulation.commands import LoadProfile, sinusoid
 from hymac.simulation.reference import reference_solution
@@ -85,19 +87,6 @@ def setup():
                                                 supply_voltage=171.0, proportional_gain=80.0,
                                                 derivative_gain=3.0)
         return plant, rig.linkage, sinusoid(0.4, 0.3), f"0.4 rad sinusoid ({exc})"
-
-
-@numba.njit(cache=True, error_model="numpy")
-def lumped_kernel(theta, p):
-    """Benchmark-local kernel of the lumped in-line slider-crank (the rig's model, eq. 4.2):
-    p = [r, l, J_c + m_a r^2, m_b]; J = p2 + m_b x'^2, J' = 2 m_b x' x''."""
-    r, l, j0, mb = p[0], p[1], p[2], p[3]
-    s = math.sin(theta)
-    c = math.cos(theta)
-    iw = 1.0 / math.sqrt(l * l - r * r * s * s)
-    xp = r * s * (1.0 + r * c * iw)
-    xpp = r * c + r * r * (c * c - s * s) * iw + r ** 4 * s * s * c * c * iw * iw * iw
-    return j0 + mb * xp * xp, 2.0 * mb * xp * xpp
 
 
 def plain_python_rhs(p, kp, command):
@@ -227,10 +216,8 @@ def main(argv=None) -> int:
     terr = table_error(fn, kp, tab)
     variants = [("hymac.linkage kernel", fn, kp, True),
                 ("tabulated kernel (2048 pts)", tabulated_kernel, tab, True)]
-    r_, l_, y_, j0_, j3_, m3_, lam_, m4_ = (float(v) for v in kp)
-    if y_ == 0.0 and j3_ == 0.0 and m3_ == 0.0 and lam_ == 0.0:
-        variants.append(("lumped kernel (benchmark-local)", lumped_kernel,
-                         np.array([r_, l_, j0_, m4_]), False))
+    if fn is not inertia_kernel:       # the rig's lumped kernel; the general one for comparison
+        variants.append(("full-link kernel (inertia_kernel)", inertia_kernel, kp, False))
     print(f"tabulated kernel: relative table error J {terr['J']:.1e}, dJ {terr['dJ']:.1e}")
 
     tail = (command.meta(), command.angle, command.rate, load.meta(), load.torque, y0)

@@ -140,12 +140,15 @@ def test_numba_kernel_agrees_with_effective_inertia(inertia, offset):
 
 
 @pytest.mark.parametrize("offset", [0.0, 0.03, -0.05])
-def test_lumped_kernel_is_the_general_kernel_to_the_last_bit(offset):
+def test_lumped_kernel_is_the_general_kernel_to_round_off(offset):
     """The lumped kernel is a faster route to the same numbers, not an approximation."""
     fn, params = SliderCrank(0.06, 0.2, offset, LumpedInertia(0.333, 1.3532, 0.005)).kernel()
     assert fn is lumped_inertia_kernel
-    for th in np.linspace(-20.0, 20.0, 4001):
-        assert lumped_inertia_kernel(th, params) == inertia_kernel(th, params)
+    th = np.linspace(-20.0, 20.0, 4001)
+    got = np.array([lumped_inertia_kernel(q, params) for q in th])
+    ref = np.array([inertia_kernel(q, params) for q in th])
+    np.testing.assert_allclose(got[:, 0], ref[:, 0], rtol=1e-15)
+    np.testing.assert_allclose(got[:, 1], ref[:, 1], rtol=0, atol=4e-15 * np.abs(ref[:, 1]).max())
 
 
 def test_kernel_is_cached_nopython_and_callable_from_compiled_code():

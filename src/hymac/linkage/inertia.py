@@ -29,8 +29,10 @@ The kinetic energy of a one-degree-of-freedom linkage is ``T = 1/2 J(th) th_dot^
 The numba kernel :func:`inertia_kernel` evaluates the full-link formula (the lumped model is
 its special case ``J3 = m3 = 0``) for compiled simulation engines;
 :func:`lumped_inertia_kernel` evaluates the lumped model alone (same parameter layout, the
-same numbers to the last bit, ~9 % less time per simulated run: the engine spends most of
-its time in the kernel).
+same numbers to round-off, ~30 % less time per simulated run: fewer operations and a
+table-based sine/cosine pair, :mod:`hymac.linkage._sincos`; the engine spends most of its
+time in the kernel).  The full-link kernel keeps libm's ``sin``/``cos``: with the table
+pair it is slower inside the compiled engine (measured, ``benchmarks/bench_simulation.py``).
 """
 
 from __future__ import annotations
@@ -41,6 +43,7 @@ import numba
 import numpy as np
 
 from hymac._validate import non_negative
+from hymac.linkage._sincos import sincos
 from hymac.linkage.kinematics import coupler_derivatives, slider_derivatives
 
 __all__ = [
@@ -226,14 +229,14 @@ def inertia_kernel(theta, params):
     (float, float)
         ``J`` [kg m^2] and ``dJ/dth`` [kg m^2/rad].
     """
-    r = params[0]
-    l = params[1]
-    y = params[2]
     j0 = params[3]
     j3 = params[4]
     m3 = params[5]
     lam = params[6]
     m4 = params[7]
+    r = params[0]
+    l = params[1]
+    y = params[2]
     st = np.sin(theta)
     ct = np.cos(theta)
     e = y - r * st
@@ -267,16 +270,18 @@ def lumped_inertia_kernel(theta, params):
     Returns
     -------
     (float, float)
-        ``J`` [kg m^2] and ``dJ/dth`` [kg m^2/rad]; bit-for-bit those of
-        :func:`inertia_kernel` with ``J3 = m3 = lam = 0``.
+        ``J`` [kg m^2] and ``dJ/dth`` [kg m^2/rad]: those of :func:`inertia_kernel` with
+        ``J3 = m3 = lam = 0`` to round-off (its sine and cosine come from
+        :func:`hymac.linkage._sincos.sincos`, within 2 ulp of libm's).
     """
+    # the slider terms of inertia_kernel written out again, on purpose: sharing them through
+    # an inlined helper made the compiled engine up to 40 % slower (measured)
     r = params[0]
     l = params[1]
     y = params[2]
     j0 = params[3]
     m4 = params[7]
-    st = np.sin(theta)
-    ct = np.cos(theta)
+    st, ct = sincos(theta)
     e = y - r * st
     q = np.sqrt((l - e) * (l + e))
     p1 = -r * ct / q

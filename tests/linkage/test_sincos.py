@@ -1,0 +1,58 @@
+"""The kernels' shared sin/cos (hymac.linkage._sincos) against 50-digit mpmath values."""
+
+import math
+
+import mpmath
+import numpy as np
+import pytest
+
+from hymac.linkage._sincos import TABLE_SIZE, sincos
+
+
+def _ulp_errors(xs):
+    worst = 0.0
+    for x in xs:
+        s, c = sincos(float(x))
+        with mpmath.workdps(50):
+            es, ec = mpmath.sin(mpmath.mpf(float(x))), mpmath.cos(mpmath.mpf(float(x)))
+        for got, exact in ((s, es), (c, ec)):
+            # error in units of the last place of a result of magnitude max(|exact|, 2^-10)
+            # (near a zero of sin or cos the absolute error is what matters)
+            scale = math.ulp(max(abs(float(exact)), 2.0 ** -10))
+            worst = max(worst, float(abs(mpmath.mpf(got) - exact)) / scale)
+    return worst
+
+
+@pytest.mark.parametrize("span", [1.0, 2 * math.pi, 100.0, 1e4, 1.3e7])
+def test_within_two_ulp_of_the_exact_values(span):
+    xs = np.random.default_rng(7).uniform(-span, span, 3000)
+    assert _ulp_errors(xs) <= 2.0
+
+
+def test_table_points_quadrants_and_interval_edges():
+    step = 2 * math.pi / TABLE_SIZE
+    xs = [k * step for k in range(-300, 600)] + [(k + 0.5) * step for k in range(-300, 600)]
+    xs += [0.0, -0.0, math.pi / 2, math.pi, 1.5 * math.pi, 2 * math.pi, 1e-300, -1e-300]
+    assert _ulp_errors(xs) <= 2.0
+    assert sincos(0.0) == (0.0, 1.0)
+
+
+def test_beyond_the_exact_reduction_the_error_is_the_angle_resolution():
+    for x in np.random.default_rng(5).uniform(1.3e7, 1e13, 2000) * np.sign(np.random.default_rng(6).uniform(-1, 1, 2000)):
+        s, c = sincos(float(x))
+        with mpmath.workdps(50):
+            es, ec = mpmath.sin(mpmath.mpf(float(x))), mpmath.cos(mpmath.mpf(float(x)))
+            bound = 2 * math.ulp(float(x)) + 4 * math.ulp(1.0)
+            assert abs(mpmath.mpf(s) - es) <= bound and abs(mpmath.mpf(c) - ec) <= bound
+
+
+def test_non_finite_and_unresolvable_angles_give_nan():
+    for x in (math.inf, -math.inf, math.nan, 2e14, -1e300):
+        s, c = sincos(x)
+        assert math.isnan(s) and math.isnan(c)
+
+
+def test_python_and_compiled_give_the_same_bits():
+    """The numpy twin of the engine calls the kernels' Python functions."""
+    for x in np.random.default_rng(3).uniform(-50.0, 50.0, 500):
+        assert sincos.py_func(float(x)) == sincos(float(x))
