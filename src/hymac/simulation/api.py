@@ -117,7 +117,7 @@ def simulate(plant: PlantParameters, linkage, command: ServoCommand, *, period: 
         Also integrate with DOP853 (rtol 1e-10) and state the fixed-step error (slow).
     kernel_table : int or None
         Tabulate the linkage kernel on this many intervals per revolution
-        (:mod:`hymac.simulation.tabulated`; ~1.7x faster, table error stated in
+        (:mod:`hymac.simulation.tabulated`; faster for costly linkages, table error stated in
         ``integration``); None = call the linkage's kernel.
     backend : {"numba", "numpy"}
     name : str

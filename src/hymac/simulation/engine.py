@@ -19,9 +19,10 @@ Two implementations of the same arithmetic:
   Python function.  Slow; it is the independent twin that the tests hold the compiled
   engine to.
 
-The linkage kernel is most of the cost of a step (``hymac.linkage``'s general slider-crank
-kernel ~40 ns a call); :mod:`hymac.simulation.tabulated` turns any 2 pi-periodic kernel
-into a cubic-Hermite table that the engine calls the same way, ~1.7x faster per run.
+The linkage kernel is most of the cost of a step (four calls; ``hymac.linkage``'s lumped
+slider-crank kernel is built for it, :mod:`hymac.linkage._sincos`);
+:mod:`hymac.simulation.tabulated` turns any 2 pi-periodic kernel into a cubic-Hermite table
+that the engine calls the same way (``benchmarks/bench_simulation.py`` times both).
 
 A run whose state becomes non-finite or whose speed exceeds ``speed_limit`` is stopped:
 its ``status`` is the outer step at which that was found (0 = finished) and the rest of

@@ -2,9 +2,10 @@
 interpolated by cubic Hermite (values J, slopes J'), for any linkage whose inertia is
 2 pi-periodic in the crank angle.
 
-The kernel is what the engine spends most of its time in (the general slider-crank kernel
-of :mod:`hymac.linkage` costs about 40 ns a call, four calls a step).  The tabulated kernel
-costs a look-up and a cubic, and it is itself a kernel ``fn(theta, params) -> (J, dJ)``:
+The kernel is what the engine spends most of its time in (four calls a step).  The tabulated
+kernel costs a look-up and a cubic whatever the linkage (the full-link slider-crank kernel
+of :mod:`hymac.linkage` runs ~1.3x slower, the lumped one ~1.1x; an expensive linkage
+gains more), and it is itself a kernel ``fn(theta, params) -> (J, dJ)``:
 the engine does not know the difference.  It returns ``dJ`` as the derivative of the
 interpolated ``J``, so the tabulated machine is an exact Lagrangian system with inertia
 J_tab(theta): energy conservation and the power balance hold to the integrator's accuracy,
