@@ -58,6 +58,22 @@ def test_numba_engine_equals_numpy_twin(case):
     assert np.max(np.abs(a.states[0] - b.states[0]) / scale) < 1e-11
 
 
+@pytest.mark.parametrize("mass_model", ["lumped", "link"])
+def test_product_kernels_compiled_equal_their_numpy_twin(mass_model):
+    """hymac.linkage's own kernels (the lumped one with its table sin/cos) in both backends."""
+    from hymac.linkage import LinkInertia, LumpedInertia, SliderCrank
+    inertia = (LumpedInertia(0.333, 1.3532, 0.005) if mass_model == "lumped"
+               else LinkInertia(0.4, 0.7, 1.1, 0.003, 0.002, 0.01, 0.08))
+    fn, kp = SliderCrank(0.06, 0.2, 0.01, inertia).kernel()
+    p, cmd, load = plant(**RR).to_vector(), sinusoid(0.4, 0.3), LoadProfile.none()
+    args = (fn, kp, p, cmd.meta(), cmd.angle, cmd.rate, load.meta(), load.torque,
+            np.zeros(m.N_STATE))
+    a = engine.integrate(*args, outer_step=0.3 / 180, outer_count=40)
+    b = engine.integrate(*args, outer_step=0.3 / 180, outer_count=40, backend="numpy")
+    scale = 1.0 + np.max(np.abs(a.states[0]), axis=0)
+    assert np.max(np.abs(a.states[0] - b.states[0]) / scale) < 1e-11
+
+
 def test_batch_with_per_run_parameters_equals_single_runs():
     plants = [plant(**{**RR, "derivative_gain": kv}).to_vector() for kv in (1.0, 2.0, 3.0)]
     plants.append(plant("reversed", **RR).to_vector())
