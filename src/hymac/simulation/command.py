@@ -167,10 +167,13 @@ def _main(args) -> int:
         figures.extend(plotting.write_figures(results, out / "figures"))
     for r in results:
         s = r.summary()
+        steady = s["cycles_to_steady_state"]
+        steady_text = (f"steady from cycle {steady}" if steady is not None
+                       else f"not yet steady after {r.cycles} cycles (--until-steady)")
         print(f"{r.name:24s} servo torque {s['servo']['torque_Nm']['min']:7.3f}..{s['servo']['torque_Nm']['max']:7.3f} N m "
               f"(rms {s['servo']['torque_Nm']['rms']:.3f}), following error max {s['following_error_rad']['max'] * 1e3:7.2f} mrad, "
               f"slider error max {s.get('slider_error_m', {}).get('max', float('nan')) * 1e3:6.2f} mm, "
-              f"steady at cycle {s['cycles_to_steady_state']}")
+              f"{steady_text}")
     print(f"wrote {len(results)} CSV file(s), summary.json and {len(figures)} figure(s) to {out}")
     return 0
 
