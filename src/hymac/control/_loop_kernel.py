@@ -1,10 +1,11 @@
 """Compiled inner loop of :mod:`hymac.control.sampled_loop` (numba).
 
 The controller (counters, latch, marker, PD law, DAC, delay) is written here; the plant is
-the simulation's: the derivative is :func:`hymac.simulation.engine._deriv` evaluated with
+the simulation's: the derivative is :func:`hymac.simulation.engine.plant_derivative` evaluated with
 the servo's PD gains set to zero (so its armature voltage is 0) plus the armature voltage of
 the amplifier, which enters the model linearly (L_2 I_2' gains +V, the electrical energy
-quadrature gains V I_2; eq. 4.14).  The RK4 combination is the engine's ``_axpy``/``_rk4``.
+quadrature gains V I_2; eq. 4.14).  The RK4 combination is the engine's
+:func:`~hymac.simulation.engine.state_axpy` / :func:`~hymac.simulation.engine.rk4_combine`.
 :func:`hymac.control.sampled_loop.held_voltage_rhs` is the same derivative built on the
 public numpy right-hand side :func:`hymac.simulation.model.rhs`; the tests hold the two
 together.
@@ -17,13 +18,10 @@ import math
 import numba
 import numpy as np
 
-from hymac.simulation import engine as _engine
 from hymac.simulation import model as m
+from hymac.simulation.engine import plant_derivative, rk4_combine, state_axpy
 
 _JIT = dict(cache=True, error_model="numpy", nogil=True)
-_deriv = _engine._deriv
-_axpy = _engine._axpy
-_rk4 = _engine._rk4
 TWO_PI = 2.0 * math.pi
 
 # parameter vector layout
@@ -43,7 +41,7 @@ N_LOG = len(LOG_COLUMNS)
 @numba.njit(**_JIT)
 def held_deriv(y, p0, fn, kp, v_out, kv_tach, vlim, coulomb):
     """Plant derivative with the amplifier output ``clip(v_out - kv_tach w_2, +-vlim)``."""
-    d = _deriv(y, p0, fn, kp, 0.0, 0.0, None, None, coulomb, None)
+    d = plant_derivative(y, p0, fn, kp, 0.0, 0.0, None, None, coulomb, None)
     v = v_out - kv_tach * y[4]
     if v > vlim:
         v = vlim
@@ -60,10 +58,10 @@ def _advance(y, p0, fn, kp, v_out, kv_tach, vlim, coulomb, duration, n):
     sixth = h / 6.0
     for _ in range(n):
         k1 = held_deriv(y, p0, fn, kp, v_out, kv_tach, vlim, coulomb)
-        k2 = held_deriv(_axpy(y, half, k1), p0, fn, kp, v_out, kv_tach, vlim, coulomb)
-        k3 = held_deriv(_axpy(y, half, k2), p0, fn, kp, v_out, kv_tach, vlim, coulomb)
-        k4 = held_deriv(_axpy(y, h, k3), p0, fn, kp, v_out, kv_tach, vlim, coulomb)
-        y = _rk4(y, sixth, k1, k2, k3, k4)
+        k2 = held_deriv(state_axpy(y, half, k1), p0, fn, kp, v_out, kv_tach, vlim, coulomb)
+        k3 = held_deriv(state_axpy(y, half, k2), p0, fn, kp, v_out, kv_tach, vlim, coulomb)
+        k4 = held_deriv(state_axpy(y, h, k3), p0, fn, kp, v_out, kv_tach, vlim, coulomb)
+        y = rk4_combine(y, sixth, k1, k2, k3, k4)
     return y
 
 

@@ -42,7 +42,7 @@ from hymac.simulation import model as m
 from hymac.simulation.commands import N_META
 from hymac.simulation.twin import integrate_numpy
 
-__all__ = ["EngineOutput", "integrate", "BACKENDS"]
+__all__ = ["EngineOutput", "integrate", "BACKENDS", "plant_derivative", "state_axpy", "rk4_combine"]
 
 BACKENDS = ("numba", "numpy")
 _FINITE_PLANT = np.array([j for j in range(m.N_PLANT) if j != m.VMAX2])
@@ -164,7 +164,34 @@ def _lossy(p, J, dJ, w1, w2, q1, q2, qc):
 
 
 @numba.njit(**_JIT)
-def _deriv(y, p, fn, kp, thc, wc, cam, load, coulomb, limit, lossy=None):
+def plant_derivative(y, p, fn, kp, thc, wc, cam, load, coulomb, limit, lossy=None):
+    """Compiled right-hand side of the model (:func:`hymac.simulation.model.rhs`, eq.
+    4.12-4.19) at one state: the building block of the engine and of other compiled loops
+    (the sampled-data controller of :mod:`hymac.control`).
+
+    Parameters
+    ----------
+    y : tuple of 11 floats
+        State (:mod:`hymac.simulation.model` layout: angles [rad], speeds [rad/s], currents
+        [A], energy totals [J]).
+    p : float64[:]
+        Plant row (:meth:`PlantParameters.to_vector`).
+    fn, kp
+        Linkage kernel ``fn(theta, kp) -> (J, dJ)`` [kg m^2], [kg m^2/rad].
+    thc, wc : float
+        Servo command angle [rad] and rate [rad/s] (ignored when ``cam`` is given).
+    cam : (meta, angle, rate) or None
+        Electronic-cam table indexed by theta_1.
+    load : (meta, torque) or None
+        External crank torque table indexed by theta_3. [N m]
+    coulomb, limit, lossy : True or None
+        Coulomb friction, servo voltage limit, lossy differential (None compiles them out).
+
+    Returns
+    -------
+    tuple of 11 floats
+        dy/dt.
+    """
     th1, w1, i1, th2, w2, i2 = y[0], y[1], y[2], y[3], y[4], y[5]
     k1, k2 = p[m.K1], p[m.K2]
     th3 = k1 * th1 + k2 * th2 + p[m.TH30]
@@ -219,14 +246,16 @@ def _deriv(y, p, fn, kp, thc, wc, cam, load, coulomb, limit, lossy=None):
 
 
 @numba.njit(**_JIT)
-def _axpy(y, a, k):
+def state_axpy(y, a, k):
+    """``y + a k`` for 11-tuples (an RK4 stage state)."""
     return (y[0] + a * k[0], y[1] + a * k[1], y[2] + a * k[2], y[3] + a * k[3],
             y[4] + a * k[4], y[5] + a * k[5], y[6] + a * k[6], y[7] + a * k[7],
             y[8] + a * k[8], y[9] + a * k[9], y[10] + a * k[10])
 
 
 @numba.njit(**_JIT)
-def _rk4(y, a, k1, k2, k3, k4):
+def rk4_combine(y, a, k1, k2, k3, k4):
+    """``y + a (k1 + 2 k2 + 2 k3 + k4)`` for 11-tuples (the RK4 update, ``a = h / 6``)."""
     return (y[0] + a * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
             y[1] + a * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
             y[2] + a * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]),
@@ -253,11 +282,11 @@ def _run(fn, kp, p, thc, wc, cam, load, coulomb, limit, lossy, y0, h, n_inner, n
     k = 0
     for o in range(n_outer):
         for _ in range(n_inner):
-            k1 = _deriv(y, p, fn, kp, thc[k], wc[k], cam, load, coulomb, limit, lossy)
-            k2 = _deriv(_axpy(y, half, k1), p, fn, kp, thc[k + 1], wc[k + 1], cam, load, coulomb, limit, lossy)
-            k3 = _deriv(_axpy(y, half, k2), p, fn, kp, thc[k + 1], wc[k + 1], cam, load, coulomb, limit, lossy)
-            k4 = _deriv(_axpy(y, h, k3), p, fn, kp, thc[k + 2], wc[k + 2], cam, load, coulomb, limit, lossy)
-            y = _rk4(y, sixth, k1, k2, k3, k4)
+            k1 = plant_derivative(y, p, fn, kp, thc[k], wc[k], cam, load, coulomb, limit, lossy)
+            k2 = plant_derivative(state_axpy(y, half, k1), p, fn, kp, thc[k + 1], wc[k + 1], cam, load, coulomb, limit, lossy)
+            k3 = plant_derivative(state_axpy(y, half, k2), p, fn, kp, thc[k + 1], wc[k + 1], cam, load, coulomb, limit, lossy)
+            k4 = plant_derivative(state_axpy(y, h, k3), p, fn, kp, thc[k + 2], wc[k + 2], cam, load, coulomb, limit, lossy)
+            y = rk4_combine(y, sixth, k1, k2, k3, k4)
             k += 2
         bad = not (abs(y[1]) <= speed_limit and abs(y[4]) <= speed_limit)
         for j in range(N):
