@@ -27,15 +27,7 @@ from hymac.analysis.batch import servo_requirements_batch
 from hymac.analysis.split import analyse_arrangement
 from hymac.config import MotionSpec, load_rig
 from hymac.drivetrain import Differential, coupling
-
-
-def best_of(fn, repeat=3):
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
+from _timing import best_of
 
 
 def drive_train_sweep(rig, n_designs: int, n_loop: int, rng) -> list[tuple]:

@@ -29,15 +29,7 @@ from hymac.control.api import designed_command, pulse_table, rig_plant, tuning_s
 from hymac.control.coordination import coordinate, master_revolutions_per_cycle
 from hymac.control.sampled_loop import ControllerHardware, SampledLoop, held_voltage_rhs
 from hymac.simulation import model as m
-
-
-def best_of(fn, repeat=3):
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
+from _timing import best_of
 
 
 def numpy_polls(p, fn, kp, y, polls, substeps=5, T=0.5e-3):

@@ -52,6 +52,7 @@ import numba
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from _timing import best_of
 from hymac.linkage.inertia import inertia_kernel
 from hymac.simulation import engine, model as m
 from hymac.simulation.commands import LoadProfile, sinusoid
@@ -60,16 +61,9 @@ from hymac.simulation.symbolic import derive
 from hymac.simulation.tabulated import table_error, tabulate, tabulated_kernel
 
 
-def best_of(fn, repeat, clock=time.thread_time):
-    """Best of ``repeat`` calls.  Single-threaded rows use the CPU time of the calling
-    thread (the machine is shared: wall time would count other users' processes); the
-    parallel batch passes ``time.perf_counter`` (wall clock)."""
-    best = math.inf
-    for _ in range(repeat):
-        t0 = clock()
-        fn()
-        best = min(best, clock() - t0)
-    return best
+def best_of_thread(fn, repeat):
+    """Single-threaded rows: best CPU time of the calling thread (see :func:`_timing.best_of`)."""
+    return best_of(fn, repeat, time.thread_time)
 
 
 def setup():
@@ -257,12 +251,12 @@ def main(argv=None) -> int:
     # machine both then see the same spread of background load (the ratio is what counts)
     t_a = math.inf
     for _ in range(2 if args.quick else 5):
-        t_a = min(t_a, best_of(peer_a, 1))
+        t_a = min(t_a, best_of_thread(peer_a, 1))
         for f in figs.values():
-            f["t1"] = min(f["t1"], best_of(lambda: engine.integrate(*f["base"], **call), rep))
+            f["t1"] = min(f["t1"], best_of_thread(lambda: engine.integrate(*f["base"], **call), rep))
             if f["eq"] is not None:
                 ni = f["eq"][0]
-                f["t_eq"] = min(f["t_eq"], best_of(
+                f["t_eq"] = min(f["t_eq"], best_of_thread(
                     lambda: engine.integrate(*f["base"], outer_step=outer, inner_steps=ni,
                                              outer_count=n_outer), rep))
     for label, f in figs.items():
@@ -306,8 +300,8 @@ def main(argv=None) -> int:
     closure_run(*cargs)
     t_clos, t_core = math.inf, math.inf
     for _ in range(rep * 5):
-        t_clos = min(t_clos, best_of(lambda: closure_run(*cargs), 1))
-        t_core = min(t_core, best_of(lambda: engine._serial(*core), 1))
+        t_clos = min(t_clos, best_of_thread(lambda: closure_run(*cargs), 1))
+        t_core = min(t_core, best_of_thread(lambda: engine._serial(*core), 1))
     rows.append(("hymac compiled core only (no Python wrapper), linkage kernel", t_core,
                  errors(st[0], ref.states)))
     rows.append(("same, kernel compiled into a closure", t_clos, errors(st2[0], ref.states)))

@@ -62,9 +62,7 @@ def main_size(args) -> int:
                             speed_margin=args.speed_margin,
                             max_inertia_ratio=args.max_inertia_ratio, order=args.order,
                             capacitor_energy=args.capacitor_energy)
-        motions = None if args.motion in (None, "all") else \
-            [m.strip() for m in args.motion.split(",") if m.strip()]
-        result = size_rig(rig, cat, motions, rules, points=args.points)
+        result = size_rig(rig, cat, rig.motion_names(args.motion), rules, points=args.points)
         written = write_sizing(result, Path(args.out), figures=not args.no_figures)
     except InputError as exc:
         return _fail(exc)
