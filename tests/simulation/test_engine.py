@@ -113,7 +113,7 @@ def test_fourth_order_convergence():
 
 
 def test_thesis_steps_against_dop853_reference():
-    """Two R-R periods at 1.6667 / 0.16667 ms: stated error bounds against DOP853 rtol 1e-10."""
+    """Two R-R periods at 1.6667 / 0.16667 ms: stated error bounds against DOP853 rtol 1e-12."""
     p = plant(**RR).to_vector()
     cmd = sinusoid(0.4, 0.3)
     out = _run(p, cmd, outer_count=360)

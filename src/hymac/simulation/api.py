@@ -114,7 +114,7 @@ def simulate(plant: PlantParameters, linkage, command: ServoCommand, *, period: 
     error_estimate : bool
         Repeat the run at half the inner step and state the Richardson error estimate.
     reference : bool
-        Also integrate with DOP853 (rtol 1e-10) and state the fixed-step error (slow).
+        Also integrate with DOP853 (rtol 1e-12) and state the fixed-step error (slow).
     kernel_table : int or None
         Tabulate the linkage kernel on this many intervals per revolution
         (:mod:`hymac.simulation.tabulated`; faster for costly linkages, table error stated in

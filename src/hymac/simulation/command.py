@@ -54,7 +54,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
                         help="tabulate the linkage inertia on N intervals a revolution "
                              "(faster; the table error is stated in summary.json)")
     parser.add_argument("--reference", action="store_true",
-                        help="also state the error against DOP853 rtol 1e-10 (slow)")
+                        help="also state the error against DOP853 rtol 1e-12 (slow)")
     parser.add_argument("--study", action="append", default=[], choices=STUDIES,
                         help="also run a study (repeatable): servo test signals (4.4.2), "
                              "motor characteristics (fig. 4.4), variants (J_a x1/2/3, "

@@ -1,5 +1,10 @@
-"""Adaptive high-accuracy reference: scipy ``solve_ivp`` (DOP853, rtol 1e-10) on the
-pure-numpy right-hand side :func:`hymac.simulation.model.rhs`.
+"""Adaptive high-accuracy reference: scipy ``solve_ivp`` (DOP853, rtol = atol = 1e-12) on
+the pure-numpy right-hand side :func:`hymac.simulation.model.rhs`.
+
+Why 1e-12: at 1e-10 the reference itself is off by up to ~4e-10 rad in theta_2 over two
+R-R cycles (measured against 1e-13; its step sequence, and so its error, changes with the
+last bit of the kernel), which is more than the engine's error at the thesis' steps
+(~1e-10 rad); at 1e-12 it is within ~1.4e-11 rad, for ~35 % more time.
 
 Used to state the error of the fixed-step engine (:func:`fixed_step_error`) and by the
 benchmark as the yardstick of every peer's accuracy.  It is slow (a Python call per
@@ -74,7 +79,7 @@ def rhs_function(kernel, kernel_params, plant, command: ServoCommand, load: Load
 
 
 def reference_solution(kernel, kernel_params, plant, command: ServoCommand, load: LoadProfile,
-                       y0, t_eval, *, rtol: float = 1e-10, atol: float = 1e-10,
+                       y0, t_eval, *, rtol: float = 1e-12, atol: float = 1e-12,
                        method: str = "DOP853") -> ReferenceSolution:
     """Integrate one run adaptively and return the states at ``t_eval``.
 

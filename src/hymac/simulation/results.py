@@ -55,7 +55,7 @@ class SimulationResults:
     integration : dict
         ``outer_step``, ``inner_step`` [s], ``method``, and ``estimated_error`` (per
         state, the Richardson estimate from a run at half the inner step) and, when asked
-        for, ``reference_error`` (against DOP853 rtol 1e-10).
+        for, ``reference_error`` (against DOP853 rtol 1e-12).
     """
 
     name: str
