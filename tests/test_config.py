@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from hymac.config import load_rig, parse_rig
+from hymac.config import load_rig, parse_linkage, parse_rig
 from hymac.errors import InputError
 
 EXAMPLE = Path(__file__).parents[1] / "examples" / "thesis-rig.toml"
@@ -94,6 +94,15 @@ def test_motion_outside_the_stroke_is_refused():
     data["motions"]["rr"]["knots"][1][1] = 0.13          # beyond the 0.12 m stroke
     with pytest.raises(InputError, match="leaves the stroke"):
         parse_rig(data)
+
+
+def test_the_linkage_alone_parses_where_the_rig_does_not():
+    data = thesis_data()
+    data["motions"]["rr"]["knots"][1][1] = 0.13          # the rig is refused, its linkage is not
+    assert parse_linkage(data).stroke == pytest.approx(0.12)
+    data["slider_crank"]["rod_length"] = "50 mm"
+    with pytest.raises(InputError, match="slider_crank.rod_length"):
+        parse_linkage(data)
 
 
 def test_missing_file_and_bad_toml(tmp_path):

@@ -26,7 +26,7 @@ from hymac.motion import CAM_LAWS, CamSegment, ConstantVelocity, Dwell, MotionPr
 from hymac.units import RPM, to_si
 
 __all__ = ["Gains", "Controller", "MotionSpec", "ProcessLoad", "Rig", "load_rig", "parse_rig",
-           "parse_motions", "THESIS_RIG"]
+           "parse_linkage", "parse_motions", "THESIS_RIG"]
 
 THESIS_RIG = "thesis-rig.toml"
 
@@ -441,16 +441,26 @@ def _gains(sec: _Section) -> tuple[dict[str, Gains], dict[str, Any]]:
     return gains, test
 
 
-def parse_rig(data: Mapping[str, Any], name: str = "rig", source: str = "") -> Rig:
-    """Build a :class:`Rig` from the parsed TOML mapping ``data``."""
-    top = _Section(data, "")
+def _linkage_of(top: _Section) -> SliderCrank | FourBar:
     if top.has("four_bar"):
         if top.has("slider_crank"):
             raise InputError("four_bar", "[slider_crank] and [four_bar]",
                              "give one linkage: a [slider_crank] or a [four_bar] section")
-        linkage = _four_bar(top.sub("four_bar"))
-    else:
-        linkage = _linkage(top.sub("slider_crank"))
+        return _four_bar(top.sub("four_bar"))
+    return _linkage(top.sub("slider_crank"))
+
+
+def parse_linkage(data: Mapping[str, Any]) -> SliderCrank | FourBar:
+    """The linkage of a parsed rig mapping alone (its ``[slider_crank]`` or ``[four_bar]``
+    table), validated as :func:`parse_rig` validates it; the rest of ``data`` is not read
+    (e.g. to measure the stroke that a candidate motion must stay within)."""
+    return _linkage_of(_Section(data, ""))
+
+
+def parse_rig(data: Mapping[str, Any], name: str = "rig", source: str = "") -> Rig:
+    """Build a :class:`Rig` from the parsed TOML mapping ``data``."""
+    top = _Section(data, "")
+    linkage = _linkage_of(top)
     unit, kind = ("rad", "four-bar") if isinstance(linkage, FourBar) else ("m", "slider-crank")
     differential = _differential(top.sub("differential"))
     cs_motor = _motor(top.sub("constant_speed_motor"))

@@ -162,12 +162,11 @@ class Problem:
 
 
 def _stroke(mapping, study) -> float:
-    """Stroke of the design's linkage, parsed by the config's own linkage parsers (the whole
-    rig cannot be parsed when the motion leaves the stroke, which is what is measured)."""
-    from hymac import config
-    if "four_bar" in mapping:
-        return config._four_bar(config._Section(mapping["four_bar"], "four_bar")).stroke
-    return config._linkage(config._Section(mapping["slider_crank"], "slider_crank")).stroke
+    """Stroke of the design's linkage [m or rad], parsed by the config's own linkage parser
+    (the whole rig cannot be parsed when the motion leaves the stroke, which is what is
+    measured)."""
+    from hymac.config import parse_linkage
+    return parse_linkage(mapping).stroke
 
 
 def knot_features(knots, stroke: float) -> dict:
