@@ -68,6 +68,14 @@ def test_bad_config_is_a_clear_error(tmp_path, capsys):
     assert "motion" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize("argv", [["motion", "--points", "0"], ["analyse", "--points", "5"],
+                                  ["simulate", "--kernel-table", "3"], ["simulate", "--cycles", "0"]])
+def test_bad_option_values_name_the_option(argv, tmp_path, capsys):
+    assert main(argv + ["--out", str(tmp_path), "-q"]) == 2
+    err = capsys.readouterr().err
+    assert f"error: {argv[1]} = {argv[2]}: must be >=" in err and "Traceback" not in err
+
+
 def test_motion_command(tmp_path, capsys):
     assert main(["motion", "--motion", "rdr", "--out", str(tmp_path), "-q"]) == 0
     out = capsys.readouterr().out

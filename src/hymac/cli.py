@@ -15,7 +15,7 @@ import time
 from pathlib import Path
 
 from hymac import __version__
-from hymac.errors import HymacError
+from hymac.errors import HymacError, InputError
 
 __all__ = ["main", "build_parser"]
 
@@ -35,11 +35,18 @@ def _load_rig(path):
     return load_rig(path)
 
 
+def _check_points(points) -> None:
+    """``--points``: samples a cycle, a whole number >= 16 (or None = the default)."""
+    if points is not None and points < 16:
+        raise InputError("--points", points, "must be >= 16 samples a cycle")
+
+
 # ----------------------------------------------------------------------------- analyse
 def _cmd_analyse(args) -> int:
     from hymac.analysis.analyse import analyse
     from hymac.report.analysis_report import write_analysis
 
+    _check_points(args.points)
     say = _progress(args.quiet)
     say("loading " + (str(args.config) if args.config else "the bundled thesis rig"))
     rig = _load_rig(args.config)
@@ -79,6 +86,7 @@ def _cmd_motion(args) -> int:
     from hymac.analysis.feasibility import dwell_singularities
     from hymac.report.data import write_csv
 
+    _check_points(args.points)
     say = _progress(args.quiet)
     rig = _load_rig(args.config)
     out = Path(args.out)

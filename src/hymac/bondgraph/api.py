@@ -328,7 +328,7 @@ def main_from_args(args: argparse.Namespace) -> int:
             rig = HybridRig.from_toml(getattr(args, "rig", None), gains=getattr(args, "gains", "rr"), **overrides)
         res = run(args.model, Path(args.out), progress, t_end=args.t_end, samples=args.samples, rig=rig)
     except InputError as exc:
-        print(f"hymac bondgraph: {exc}", file=sys.stderr)
+        print(f"hymac bondgraph: error: {exc}", file=sys.stderr)
         return 2
     s = res.summary
     print(f"bond graph '{args.model}': {len(res.files)} files in {res.out}")

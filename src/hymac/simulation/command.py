@@ -94,6 +94,8 @@ def _main(args) -> int:
         v = getattr(args, name)
         if v < 1:
             raise InputError(f"--{name.replace('_', '-')}", v, "must be >= 1")
+    if args.kernel_table is not None and args.kernel_table < 16:
+        raise InputError("--kernel-table", args.kernel_table, "must be >= 16 intervals a revolution")
     rig = load_rig(args.config)
     out = Path(args.out)
     results, notes = [], []
