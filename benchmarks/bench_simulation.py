@@ -4,8 +4,9 @@ The case: two R-R cycles (600 ms) of the thesis rig from rest, chapter-4 gains (
 Kg2 = 80 V/rad, Kv2 = 3.0 V s/rad), servo command from the inverse analysis (180 points a
 cycle, time-indexed; a 0.4 rad sinusoid if hymac.analysis is not importable).  Every
 solver's accuracy is the largest error of the servo angle theta_2 [rad] and speed w_2
-[rad/s] at the 360 outer samples against scipy DOP853 rtol 1e-12 (atol 1e-12; at 1e-10 the reference is itself off
-by up to 4e-10 rad in theta_2, more than hymac's error at the thesis' steps).
+[rad/s] at the 360 outer samples against scipy DOP853 rtol 1e-12 (atol 1e-12; at 1e-10
+the reference is itself off by up to 4e-10 rad in theta_2, more than hymac's error at the
+thesis' steps).
 
 Rows:
 1. hymac engine, one run, compiled RK4 at the thesis' steps (1.6667 ms outer / 0.16667 ms

@@ -1,10 +1,10 @@
 """Compiled inner loop of :mod:`hymac.control.sampled_loop` (numba).
 
 The controller (counters, latch, marker, PD law, DAC, delay) is written here; the plant is
-the simulation's: the derivative is :func:`hymac.simulation.engine.plant_derivative` evaluated with
-the servo's PD gains set to zero (so its armature voltage is 0) plus the armature voltage of
-the amplifier, which enters the model linearly (L_2 I_2' gains +V, the electrical energy
-quadrature gains V I_2; eq. 4.14).  The RK4 combination is the engine's
+the simulation's: the derivative is :func:`hymac.simulation.engine.plant_derivative`
+evaluated with the servo's PD gains set to zero (so its armature voltage is 0) plus the
+armature voltage of the amplifier, which enters the model linearly (L_2 I_2' gains +V, the
+electrical energy quadrature gains V I_2; eq. 4.14).  The RK4 combination is the engine's
 :func:`~hymac.simulation.engine.state_axpy` / :func:`~hymac.simulation.engine.rk4_combine`.
 :func:`hymac.control.sampled_loop.held_voltage_rhs` is the same derivative built on the
 public numpy right-hand side :func:`hymac.simulation.model.rhs`; the tests hold the two

@@ -19,9 +19,10 @@ floats at ``x`` (the resolution of the angle itself); NaN for ``|x| >= 1e14`` ra
 that spacing exceeds 0.01 rad) and for a non-finite ``x``.
 
 There is deliberately no call to libm, not even in an untaken branch: its presence alone
-makes the compiled engine ~50 % slower (measured; the call clobbers the registers the
-inlined RK4 stages live in).  Speed: a simulated run ~30 % faster than with the two libm
-calls (``benchmarks/bench_simulation.py``).
+made the compiled engine ~50 % slower (measured; presumably the call constrains how the
+inlined RK4 stages are compiled).  Speed: a simulated two-cycle run with the lumped kernel
+~10 % faster than with the two libm calls (0.55-0.58 ms against 0.59-0.67 ms, timed in
+alternating rounds).
 """
 
 from __future__ import annotations

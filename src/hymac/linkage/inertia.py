@@ -29,7 +29,7 @@ The kinetic energy of a one-degree-of-freedom linkage is ``T = 1/2 J(th) th_dot^
 The numba kernel :func:`inertia_kernel` evaluates the full-link formula (the lumped model is
 its special case ``J3 = m3 = 0``) for compiled simulation engines;
 :func:`lumped_inertia_kernel` evaluates the lumped model alone (same parameter layout, the
-same numbers to round-off, ~30 % less time per simulated run: fewer operations and a
+same numbers to round-off, ~20 % less time per simulated run: fewer operations and a
 table-based sine/cosine pair, :mod:`hymac.linkage._sincos`; the engine spends most of its
 time in the kernel).  The full-link kernel keeps libm's ``sin``/``cos``: with the table
 pair it is slower inside the compiled engine (measured, ``benchmarks/bench_simulation.py``).
@@ -229,14 +229,14 @@ def inertia_kernel(theta, params):
     (float, float)
         ``J`` [kg m^2] and ``dJ/dth`` [kg m^2/rad].
     """
+    r = params[0]
+    l = params[1]
+    y = params[2]
     j0 = params[3]
     j3 = params[4]
     m3 = params[5]
     lam = params[6]
     m4 = params[7]
-    r = params[0]
-    l = params[1]
-    y = params[2]
     st = np.sin(theta)
     ct = np.cos(theta)
     e = y - r * st

@@ -42,7 +42,8 @@ from hymac.simulation import model as m
 from hymac.simulation.commands import N_META
 from hymac.simulation.twin import integrate_numpy
 
-__all__ = ["EngineOutput", "integrate", "BACKENDS", "plant_derivative", "state_axpy", "rk4_combine"]
+__all__ = ["EngineOutput", "integrate", "BACKENDS", "plant_derivative", "state_axpy",
+           "rk4_combine"]
 
 BACKENDS = ("numba", "numpy")
 _FINITE_PLANT = np.array([j for j in range(m.N_PLANT) if j != m.VMAX2])
@@ -282,10 +283,14 @@ def _run(fn, kp, p, thc, wc, cam, load, coulomb, limit, lossy, y0, h, n_inner, n
     k = 0
     for o in range(n_outer):
         for _ in range(n_inner):
-            k1 = plant_derivative(y, p, fn, kp, thc[k], wc[k], cam, load, coulomb, limit, lossy)
-            k2 = plant_derivative(state_axpy(y, half, k1), p, fn, kp, thc[k + 1], wc[k + 1], cam, load, coulomb, limit, lossy)
-            k3 = plant_derivative(state_axpy(y, half, k2), p, fn, kp, thc[k + 1], wc[k + 1], cam, load, coulomb, limit, lossy)
-            k4 = plant_derivative(state_axpy(y, h, k3), p, fn, kp, thc[k + 2], wc[k + 2], cam, load, coulomb, limit, lossy)
+            k1 = plant_derivative(y, p, fn, kp, thc[k], wc[k],
+                                  cam, load, coulomb, limit, lossy)
+            k2 = plant_derivative(state_axpy(y, half, k1), p, fn, kp, thc[k + 1], wc[k + 1],
+                                  cam, load, coulomb, limit, lossy)
+            k3 = plant_derivative(state_axpy(y, half, k2), p, fn, kp, thc[k + 1], wc[k + 1],
+                                  cam, load, coulomb, limit, lossy)
+            k4 = plant_derivative(state_axpy(y, h, k3), p, fn, kp, thc[k + 2], wc[k + 2],
+                                  cam, load, coulomb, limit, lossy)
             y = rk4_combine(y, sixth, k1, k2, k3, k4)
             k += 2
         bad = not (abs(y[1]) <= speed_limit and abs(y[4]) <= speed_limit)
