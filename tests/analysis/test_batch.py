@@ -5,7 +5,7 @@ import pytest
 
 from hymac.analysis.analyse import analyse_motion
 from hymac.analysis.batch import FIGURES, motion_requirements_batch, servo_requirements_batch
-from hymac.config import MotionSpec, load_rig
+from hymac.config import MotionSpec, ProcessLoad, load_rig
 from hymac.errors import InputError
 from hymac.motion import MotionProfile
 from hymac.motion.presets import thesis_knots
@@ -16,14 +16,26 @@ def rig():
     return load_rig()
 
 
-def _scalar(rig, knots, rho, g, js):
+#: a press load on the rise, over the upper half of the stroke (thesis 9.3)
+PRESS = ProcessLoad(position=(0.06, 0.09, 0.118), force=(0.0, 400.0, 150.0), stroke="rise")
+
+
+def _scalar(rig, knots, rho, g, js, eta=1.0, load=None, arrangement="hybrid"):
     from dataclasses import replace
     from hymac.drivetrain import Differential
-    spec = MotionSpec("x", MotionProfile.from_knots(knots))
-    r = replace(rig, differential=Differential(rho, g, rig.differential.annulus_inertia),
+    spec = MotionSpec("x", MotionProfile.from_knots(knots), load=load)
+    r = replace(rig, differential=Differential(rho, g, rig.differential.annulus_inertia,
+                                               efficiency=eta),
                 servo_motor=replace(rig.servo_motor, inertia=js))
-    m = analyse_motion(r, spec, arrangements=["hybrid"], step_study=False)
-    h = m.arrangements["hybrid"]
+    m = analyse_motion(r, spec, arrangements=[arrangement], step_study=False)
+    h = m.arrangements[arrangement]
+    if h.constant_speed_motor is None:
+        s = h.servo.metrics()
+        return m, {"servo_torque_min_Nm": s["torque_Nm"]["min"], "servo_torque_max_Nm": s["torque_Nm"]["max"],
+                   "servo_torque_rms_Nm": s["torque_Nm"]["rms"],
+                   "servo_power_min_W": s["power_W"]["min"], "servo_power_max_W": s["power_W"]["max"],
+                   "servo_energy_motoring_J": s["energy_J"]["motoring"],
+                   "servo_energy_regenerating_J": s["energy_J"]["regenerating"]}
     s, c = h.servo.metrics(), h.constant_speed_motor.metrics()
     return m, {"servo_torque_min_Nm": s["torque_Nm"]["min"], "servo_torque_max_Nm": s["torque_Nm"]["max"],
                "servo_torque_rms_Nm": s["torque_Nm"]["rms"], "servo_speed_min_rad_s": s["speed_rad_s"]["min"],
@@ -46,6 +58,51 @@ def test_drive_train_batch_equals_the_scalar_analysis(rig, engine):
         _, ref = _scalar(rig, thesis_knots("rr"), rho[b], g[b], js[b])
         for name, value in ref.items():
             assert batch[name][b] == pytest.approx(value, rel=1e-10, abs=1e-12), name
+
+
+@pytest.mark.parametrize("engine", ["numba", "numpy"])
+@pytest.mark.parametrize("arrangement", ["hybrid", "programmable"])
+def test_drive_train_batch_with_losses_and_a_press_load(rig, engine, arrangement):
+    """A lossy differential (eta = 0.9, 0.95) and a process load, as the scalar analysis has
+    them; programmable = the hybrid kernel with w_1 = 0 (casing still)."""
+    rng = np.random.default_rng(5)
+    rho, g, js = rng.uniform(0.6, 0.85, 4), rng.uniform(0.4, 0.7, 4), rng.uniform(5e-4, 3e-3, 4)
+    eta = np.array([0.9, 0.95, 0.9, 1.0])
+    spec = MotionSpec("rr", MotionProfile.from_knots(thesis_knots("rr")), load=PRESS)
+    m = analyse_motion(rig, spec, arrangements=["hybrid"], step_study=False)
+    w1 = np.zeros(4) if arrangement == "programmable" else None
+    batch = servo_requirements_batch(m.omega, m.alpha, m.crank_torque, m.period, m.revolutions,
+                                     basic_ratio=rho, belt_ratio=g, servo_inertia=js,
+                                     constant_speed=w1, efficiency=eta, engine=engine)
+    lossless = servo_requirements_batch(m.omega, m.alpha, m.crank_torque, m.period,
+                                        m.revolutions, basic_ratio=rho, belt_ratio=g,
+                                        servo_inertia=js, constant_speed=w1, engine=engine)
+    changed = np.abs(batch["servo_torque_rms_Nm"] / lossless["servo_torque_rms_Nm"] - 1) > 1e-3
+    assert changed.tolist() == [True, True, True, False]          # eta = 1 in the last design
+    for b in range(4):
+        _, ref = _scalar(rig, thesis_knots("rr"), rho[b], g[b], js[b], eta[b], PRESS, arrangement)
+        for name, value in ref.items():
+            assert batch[name][b] == pytest.approx(value, rel=1e-10, abs=1e-12), name
+
+
+@pytest.mark.parametrize("motion", ["rr", "rdr"])
+def test_motion_batch_with_losses_and_a_press_load(rig, motion):
+    rng = np.random.default_rng(11)
+    knots = np.repeat(np.asarray(thesis_knots(motion), float)[None], 4, axis=0)
+    knots[:, 1, 3] *= rng.uniform(0.9, 1.1, 4)
+    rho, eta = rng.uniform(0.6, 0.85, 4), np.array([0.9, 0.93, 0.97, 1.0])
+    load = PRESS if motion == "rr" else ProcessLoad((0.0, 0.05, 0.12), (80.0, 300.0, 0.0), "both")
+    kw = dict(basic_ratio=rho, belt_ratio=0.5333, servo_inertia=0.0012, efficiency=eta,
+              slider_load=load)
+    fast = motion_requirements_batch(rig.linkage, knots, engine="numba", **kw)
+    ref = motion_requirements_batch(rig.linkage, knots, engine="numpy", **kw)
+    assert fast["feasible"].all() and not fast["needs_scalar"].any()
+    for name in FIGURES:
+        assert fast[name] == pytest.approx(ref[name], rel=1e-9, abs=1e-12), name
+    for b in range(4):
+        _, scalar = _scalar(rig, knots[b], rho[b], 0.5333, 0.0012, eta[b], load)
+        for name, value in scalar.items():
+            assert fast[name][b] == pytest.approx(value, rel=1e-6, abs=1e-9), name
 
 
 @pytest.mark.parametrize("motion", ["rr", "rdr", "rrd"])
@@ -94,6 +151,9 @@ def test_batch_bad_input(rig):
         servo_requirements_batch(*args, basic_ratio=[0.5, 1.0], belt_ratio=0.5, servo_inertia=1e-3)
     with pytest.raises(InputError, match="servo_inertia"):
         servo_requirements_batch(*args, basic_ratio=0.7, belt_ratio=0.5, servo_inertia=-1.0)
+    with pytest.raises(InputError, match=r"efficiency = 1\.2: must lie in \(0, 1\]"):
+        servo_requirements_batch(*args, basic_ratio=0.7, belt_ratio=0.5, servo_inertia=1e-3,
+                                 efficiency=[0.9, 1.2])
     with pytest.raises(InputError, match="engine"):
         servo_requirements_batch(*args, basic_ratio=0.7, belt_ratio=0.5, servo_inertia=1e-3,
                                  engine="gpu")

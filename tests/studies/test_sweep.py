@@ -243,18 +243,41 @@ def test_gains_need_the_closed_loop():
     assert exc.value.field == "parameter[0].field" and "closed loop" in str(exc.value)
 
 
-def test_losses_and_process_loads_take_the_scalar_route(tmp_path):
+def _lossy_loaded_config(tmp_path):
     from importlib import resources
     text = resources.files("hymac.data").joinpath("thesis-rig.toml").read_text()
+    text = text.replace("annulus_inertia = 0.029", "annulus_inertia = 0.029\nefficiency = 0.9")
+    text = text.replace("[motions.rr]", "[motions.rr]\nload = {position = [0.06, 0.09, 0.118], "
+                        "force = [0.0, 400.0, 150.0], stroke = \"rise\"}")
     cfg = tmp_path / "lossy.toml"
-    cfg.write_text(text.replace("annulus_inertia = 0.029", "annulus_inertia = 0.029\nefficiency = 0.9"))
-    params = [{"field": "differential.basic_ratio", "values": [0.7, 0.8]}]
-    lossy = _study(params, config=str(cfg), points=120)
-    ideal = _study(params, points=120)
-    assert route(lossy) == "scalar" and route(ideal) == "drive"
-    a = evaluate_designs(lossy, [0, 1], design_matrix(lossy))
-    b = evaluate_designs(ideal, [0, 1], design_matrix(ideal))
-    assert np.all(a["servo_peak_power_W"] != b["servo_peak_power_W"])
+    cfg.write_text(text)
+    return str(cfg)
+
+
+@pytest.mark.parametrize("arrangement", ["hybrid", "programmable", "reversed"])
+@pytest.mark.parametrize("kind", ["drive", "motion"])
+def test_losses_and_process_loads_on_the_batch_routes(tmp_path, arrangement, kind):
+    """A differential with losses (swept too) and a press load on the slider: the batch
+    routes give the scalar analysis' figures; the reversed arrangement with losses takes the
+    scalar route (its batch form is a lossless equivalent drive train)."""
+    cfg = _lossy_loaded_config(tmp_path)
+    params = [{"field": "differential.basic_ratio", "values": [0.7, 0.8]},
+              {"field": "differential.efficiency", "values": [0.85, 0.95]}]
+    if kind == "motion":
+        params.append({"field": "motions.rr.knots[1][3]", "values": [-40.0, -30.0]})
+    fast = _study(params, config=cfg, points=120, arrangement=arrangement)
+    slow = _study(params + [{"field": "slider_crank.rod_length", "values": [0.20]}],
+                  config=cfg, points=120, arrangement=arrangement)
+    assert route(fast) == ("scalar" if arrangement == "reversed" else kind)
+    X = design_matrix(fast)
+    a = evaluate_designs(fast, np.arange(len(X)), X)
+    b = evaluate_designs(slow, np.arange(len(X)), np.column_stack([X, np.full(len(X), 0.2)]))
+    assert set(b["route"]) == {"scalar"} and a["feasible"].all()
+    for k in figure_names(fast):
+        assert np.allclose(a[k], b[k], rtol=1e-6, atol=1e-9), k
+    eta = X[:, 1]
+    assert len(set(np.round(a["servo_torque_rms_Nm"][eta == 0.85], 12)) &
+               set(np.round(a["servo_torque_rms_Nm"][eta == 0.95], 12))) == 0   # eta matters
 
 
 def test_resume_after_killing_a_dask_run(tmp_path):

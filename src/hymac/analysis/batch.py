@@ -4,10 +4,15 @@ For a fixed crank motion (theta_3, w_3, alpha_3 and the crank torque T_3 on an e
 spaced grid over one period) and B hybrid drive trains (rho, g, J_a, J_m, J_s, w_1 per
 design), every servo and constant-speed motor figure of :mod:`hymac.analysis.requirements`
 is computed in one fused pass per design — the same equations as
-:func:`hymac.analysis.split.analyse_arrangement` with a lossless differential::
+:func:`hymac.analysis.split.analyse_arrangement`::
 
     w_2 = (w_3 - (1 - rho) g w_1) / rho,  alpha_2 = alpha_3 / rho
-    T_2 = J_s alpha_2 + rho T_3,          T_1 = (1 - rho) g T_3,   P = T w
+    T_2 = J_s alpha_2 + T_s,              T_1 = g (T_3 - T_s),   P = T w
+
+with the sleeve torque ``T_s = rho T_3`` of a lossless differential, or with a basic
+efficiency ``eta < 1`` ``rho T_3 / eta`` when the sleeve drives the casing-frame train and
+``eta rho T_3`` when the shaft does (:func:`hymac.drivetrain.differential.member_torques`).
+A process load on the slider enters the crank torque (``T_3 = J alpha + 1/2 J' w^2 - F x'``).
 
 The compiled kernels (numba, parallel over designs, :mod:`hymac.analysis.batch_kernels`)
 and the numpy fallback give the same numbers; ``engine="numpy"`` selects the fallback.
@@ -30,15 +35,24 @@ FIGURES = ("servo_torque_min_Nm", "servo_torque_max_Nm", "servo_torque_rms_Nm",
            "constant_torque_min_Nm", "constant_torque_max_Nm", "constant_torque_rms_Nm",
            "constant_power_max_W", "constant_speed_rad_s")
 
-def _numpy(omega3, alpha3, torque3, dt, rho, g, js, w1, chunk=4096):
+def _sleeve_torque(torque3, w2, w_casing, rho, eta):
+    """numpy twin of :func:`hymac.analysis.batch_kernels.sleeve_torque` (broadcasting)."""
+    ts = rho * torque3
+    drives = ts * (w2 - w_casing) >= 0.0
+    return np.where(eta == 1.0, ts, np.where(drives, ts / eta, ts * eta))
+
+
+def _numpy(omega3, alpha3, torque3, dt, rho, g, js, w1, eta, chunk=4096):
     out = np.empty((rho.shape[0], len(FIGURES)))
     for s in range(0, rho.shape[0], chunk):
         sl = slice(s, s + chunk)
         r, k1, j, w = rho[sl, None], ((1.0 - rho[sl]) * g[sl])[:, None], js[sl, None], w1[sl, None]
+        gg = g[sl, None]
         w2 = (omega3 - k1 * w) / r
-        t2 = j * alpha3 / r + r * torque3
+        ts = _sleeve_torque(torque3, w2, gg * w, r, eta[sl, None])
+        t2 = j * alpha3 / r + ts
         p2 = t2 * w2
-        t1 = k1 * torque3
+        t1 = gg * (torque3 - ts)
         o = out[sl]
         o[:, 0], o[:, 1] = t2.min(1), t2.max(1)
         o[:, 2] = np.sqrt(np.mean(t2 * t2, axis=1))
@@ -55,7 +69,7 @@ def _numpy(omega3, alpha3, torque3, dt, rho, g, js, w1, chunk=4096):
 
 def servo_requirements_batch(omega3, alpha3, crank_torque, period, revolutions, *,
                              basic_ratio, belt_ratio, servo_inertia, constant_speed=None,
-                             engine: str = "numba") -> dict[str, np.ndarray]:
+                             efficiency=1.0, engine: str = "numba") -> dict[str, np.ndarray]:
     """Hybrid-arrangement figures for B drive trains and one crank motion.
 
     Parameters
@@ -72,6 +86,8 @@ def servo_requirements_batch(omega3, alpha3, crank_torque, period, revolutions, 
         constant-speed motor, whose speed is constant in the inverse analysis.)
     constant_speed : array_like or None
         w_1 per design; None = the ideal w_1 = 2 pi n / (period (1 - rho) g). [rad/s]
+    efficiency : array_like, shape (B,) or scalar
+        Basic efficiency of the differential with the casing held, in (0, 1]. [-]
     engine : {"numba", "numpy"}
         Compiled kernel or the numpy fallback (same numbers).
 
@@ -84,10 +100,10 @@ def servo_requirements_batch(omega3, alpha3, crank_torque, period, revolutions, 
                                (omega3, alpha3, crank_torque))
     if not (omega3.shape == alpha3.shape == torque3.shape) or omega3.ndim != 1:
         raise InputError("omega3", omega3.shape, "crank arrays must be 1-D and of equal length")
-    rho, g, js = np.broadcast_arrays(*(np.atleast_1d(np.asarray(v, float)) for v in
-                                       (basic_ratio, belt_ratio, servo_inertia)))
-    rho, g, js = (np.ascontiguousarray(v) for v in (rho, g, js))
-    _check_drive_trains(rho, g, js)
+    rho, g, js, eta = np.broadcast_arrays(*(np.atleast_1d(np.asarray(v, float)) for v in
+                                            (basic_ratio, belt_ratio, servo_inertia, efficiency)))
+    rho, g, js, eta = (np.ascontiguousarray(v) for v in (rho, g, js, eta))
+    _check_drive_trains(rho, g, js, eta)
     if constant_speed is None:
         w1 = 2.0 * math.pi * revolutions / (period * (1.0 - rho) * g)
     else:
@@ -97,22 +113,25 @@ def servo_requirements_batch(omega3, alpha3, crank_torque, period, revolutions, 
         from hymac.analysis.batch_kernels import drive_train_kernel
 
         out = np.empty((rho.shape[0], len(FIGURES)))
-        drive_train_kernel(omega3, alpha3, torque3, dt, rho, g, js, np.ascontiguousarray(w1), out)
+        drive_train_kernel(omega3, alpha3, torque3, dt, rho, g, js, np.ascontiguousarray(w1),
+                           eta, out)
     elif engine == "numpy":
-        out = _numpy(omega3, alpha3, torque3, dt, rho, g, js, w1)
+        out = _numpy(omega3, alpha3, torque3, dt, rho, g, js, w1, eta)
     else:
         raise InputError("engine", engine, "must be 'numba' or 'numpy'")
     return {name: out[:, i] for i, name in enumerate(FIGURES)}
 
 
 def motion_requirements_batch(linkage, knots, *, points: int = 360, basic_ratio, belt_ratio,
-                              servo_inertia, constant_speed=None, engine: str = "numba",
+                              servo_inertia, constant_speed=None, efficiency=1.0,
+                              slider_load=None, engine: str = "numba",
                               chunk: int = 2048) -> dict:
     """Hybrid servo figures for B designs whose *motion* varies too (knot times and
     boundary values), each with its own drive train.
 
     Per design: quintic motion (eq. 2.13) -> inverse kinematics (forward-turning crank) ->
-    crank torque T3 = J alpha + 1/2 J' w^2 -> the figures of :func:`servo_requirements_batch`.
+    crank torque T3 = J alpha + 1/2 J' w^2 - F x' -> the figures of
+    :func:`servo_requirements_batch`.
 
     Parameters
     ----------
@@ -122,8 +141,10 @@ def motion_requirements_batch(linkage, knots, *, points: int = 360, basic_ratio,
         Rows (t, x, v, a) per design; all designs share the first knot time and the period.
     points : int
         Samples per cycle.
-    basic_ratio, belt_ratio, servo_inertia, constant_speed
+    basic_ratio, belt_ratio, servo_inertia, constant_speed, efficiency
         As in :func:`servo_requirements_batch` (scalars or shape (B,)).
+    slider_load : hymac.config.ProcessLoad or None
+        Process force on the slider (shared by all designs).
     engine : {"numba", "numpy"}
         ``"numba"``: the fused compiled pipeline of
         :mod:`hymac.analysis.batch_kernels` (slider-cranks); ``"numpy"``: the
@@ -152,9 +173,9 @@ def motion_requirements_batch(linkage, knots, *, points: int = 360, basic_ratio,
     if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or points < 16:
         raise InputError("points", points, "must be a whole number >= 16")
     nb = knots.shape[0]
-    rho, g, js = (np.ascontiguousarray(np.broadcast_to(np.asarray(q, float), (nb,)))
-                  for q in (basic_ratio, belt_ratio, servo_inertia))
-    _check_drive_trains(rho, g, js)
+    rho, g, js, eta = (np.ascontiguousarray(np.broadcast_to(np.asarray(q, float), (nb,)))
+                       for q in (basic_ratio, belt_ratio, servo_inertia, efficiency))
+    _check_drive_trains(rho, g, js, eta)
     t = t0 + np.arange(points + 1) * (period / points)
     if engine == "numba" and isinstance(linkage, SliderCrank):
         from hymac.analysis.batch_kernels import fused_motion_kernel
@@ -171,7 +192,14 @@ def motion_requirements_batch(linkage, knots, *, points: int = 360, basic_ratio,
         w1 = np.zeros(nb) if constant_speed is None else \
             np.ascontiguousarray(np.broadcast_to(np.asarray(constant_speed, float), (nb,)))
         res = np.empty((nb, len(FIGURES) + 3))
-        fused_motion_kernel(times, coeffs, t, geo, dc, params, rho, g, js, w1, res)
+        if slider_load is None:
+            lp, lf, mode = np.zeros(0), np.zeros(0), -1
+        else:
+            lp, lf = (np.ascontiguousarray(slider_load.position, dtype=float),
+                      np.ascontiguousarray(slider_load.force, dtype=float))
+            mode = ("rise", "return", "both").index(slider_load.stroke)
+        fused_motion_kernel(times, coeffs, t, geo, dc, params, rho, g, js, w1, eta, lp, lf,
+                            mode, res)
         out = {name: res[:, i].copy() for i, name in enumerate(FIGURES)}
         flags = {"feasible": res[:, -3] == 0, "needs_scalar": res[:, -2] == 1,
                  "singular": res[:, -1] == 1}
@@ -193,6 +221,8 @@ def motion_requirements_batch(linkage, knots, *, points: int = 360, basic_ratio,
         cm = inverse_kinematics_batch(linkage, t, x, v, a, j)
         J, dJ = linkage.effective_inertia(cm.theta)
         torque = J * cm.alpha + 0.5 * dJ * cm.omega ** 2
+        if slider_load is not None:
+            torque = torque - slider_load(t, x, v) * linkage.ratio(cm.theta)
         ok = ~cm.outside_stroke & ~cm.needs_scalar
         flags["feasible"][sl] = ~cm.outside_stroke
         flags["needs_scalar"][sl] = cm.needs_scalar
@@ -202,17 +232,20 @@ def motion_requirements_batch(linkage, knots, *, points: int = 360, basic_ratio,
             continue
         res = _rows(cm.omega[idx, :-1], cm.alpha[idx, :-1], torque[idx, :-1], period,
                     cm.revolutions[idx], rho[sl][idx], g[sl][idx], js[sl][idx],
-                    None if w1 is None else w1[sl][idx])
+                    None if w1 is None else w1[sl][idx], eta[sl][idx])
         for name in FIGURES:
             out[name][s + idx] = res[name]
     out.update(flags)
     return out
 
 
-def _check_drive_trains(rho, g, js) -> None:
-    for name, v in (("basic_ratio", rho), ("belt_ratio", g), ("servo_inertia", js)):
+def _check_drive_trains(rho, g, js, eta) -> None:
+    for name, v in (("basic_ratio", rho), ("belt_ratio", g), ("servo_inertia", js),
+                    ("efficiency", eta)):
         if not np.all(np.isfinite(v)):
             raise InputError(name, float(v[~np.isfinite(v)][0]), "must be finite")
+    if np.any((eta <= 0) | (eta > 1)):
+        raise InputError("efficiency", float(eta[(eta <= 0) | (eta > 1)][0]), "must lie in (0, 1]")
     if np.any((rho == 0) | (rho == 1)):
         raise InputError("basic_ratio", 0.0 if np.any(rho == 0) else 1.0, "must not be 0 or 1")
     if np.any(g <= 0):
@@ -221,16 +254,17 @@ def _check_drive_trains(rho, g, js) -> None:
         raise InputError("servo_inertia", float(js[js < 0][0]), "must be >= 0 kg m^2")
 
 
-def _rows(omega3, alpha3, torque3, period, revolutions, rho, g, js, w1) -> dict:
+def _rows(omega3, alpha3, torque3, period, revolutions, rho, g, js, w1, eta) -> dict:
     """The figures of :func:`_numpy` for per-design crank arrays (shape (B, n))."""
     n = omega3.shape[1]
     dt = period / n
     k1 = (1.0 - rho) * g
     w1 = 2.0 * math.pi * revolutions / (period * k1) if w1 is None else w1
     w2 = (omega3 - (k1 * w1)[:, None]) / rho[:, None]
-    t2 = js[:, None] * alpha3 / rho[:, None] + rho[:, None] * torque3
+    ts = _sleeve_torque(torque3, w2, (g * w1)[:, None], rho[:, None], eta[:, None])
+    t2 = js[:, None] * alpha3 / rho[:, None] + ts
     p2 = t2 * w2
-    t1 = k1[:, None] * torque3
+    t1 = g[:, None] * (torque3 - ts)
     return {
         "servo_torque_min_Nm": t2.min(1), "servo_torque_max_Nm": t2.max(1),
         "servo_torque_rms_Nm": np.sqrt(np.mean(t2 * t2, axis=1)),

@@ -1,8 +1,8 @@
 """Compiled kernels of the batch analysis (numba, parallel over designs).
 
 * :func:`hybrid_figures` — the servo and constant-speed motor figures of one design from
-  its crank motion (the equations of :func:`hymac.analysis.split.analyse_arrangement` with
-  a lossless differential), shared by both kernels below;
+  its crank motion (the equations of :func:`hymac.analysis.split.analyse_arrangement`,
+  with the differential's basic efficiency), shared by both kernels below;
 * :func:`drive_train_kernel` — one crank motion, B drive trains;
 * :func:`fused_motion_kernel` — B quintic motions, each with its own drive train, on a
   slider-crank: motion -> inverse kinematics -> crank torque -> figures, without
@@ -23,13 +23,30 @@ import numpy as np
 from hymac.linkage.inertia import inertia_kernel
 from hymac.linkage.slider_crank_compiled import crank_angle_scalar, slider_ratios_scalar
 
-__all__ = ["hybrid_figures", "drive_train_kernel", "fused_motion_kernel"]
+__all__ = ["hybrid_figures", "sleeve_torque", "slider_load", "drive_train_kernel",
+           "fused_motion_kernel"]
 
 
 @numba.njit(cache=True)
-def hybrid_figures(om, al, tq, n, dt, rho, g, js, w1, o):
+def sleeve_torque(tq, w_sleeve, w_casing, rho, eta):
+    """Sleeve torque of :func:`hymac.drivetrain.differential.member_torques` at one sample:
+    ``rho T3 / eta`` when the sleeve drives the casing-frame train, ``eta rho T3`` when the
+    shaft does (``T3`` [N m], speeds [rad/s]; the casing takes ``T3 - T_s``). [N m]"""
+    ts = rho * tq
+    if eta != 1.0:
+        if ts * (w_sleeve - w_casing) >= 0.0:
+            ts = ts / eta
+        else:
+            ts = ts * eta
+    return ts
+
+
+@numba.njit(cache=True)
+def hybrid_figures(om, al, tq, n, dt, rho, g, js, w1, eta, o):
     """Fill ``o[0:14]`` from crank speed ``om``, acceleration ``al`` and torque ``tq``
-    (first ``n`` samples of one period, step ``dt``) for one hybrid drive train."""
+    (first ``n`` samples of one period, step ``dt``) for one hybrid drive train with basic
+    efficiency ``eta`` (servo on the sleeve, constant-speed motor on the casing through the
+    belt: ``T_2 = J_s alpha_2 + T_s``, ``T_1 = g (T_3 - T_s)``)."""
     k1 = (1.0 - rho) * g
     inv = 1.0 / rho
     tmin = 1e300; tmax = -1e300; t2sum = 0.0; wmin = 1e300; wmax = -1e300
@@ -37,9 +54,10 @@ def hybrid_figures(om, al, tq, n, dt, rho, g, js, w1, o):
     cmin = 1e300; cmax = -1e300; c2sum = 0.0
     for i in range(n):
         w2 = (om[i] - k1 * w1) * inv
-        t2 = js * al[i] * inv + rho * tq[i]
+        ts = sleeve_torque(tq[i], w2, g * w1, rho, eta)
+        t2 = js * al[i] * inv + ts
         p2 = t2 * w2
-        t1 = k1 * tq[i]
+        t1 = g * (tq[i] - ts)
         tmin = min(tmin, t2); tmax = max(tmax, t2); t2sum += t2 * t2
         wmin = min(wmin, w2); wmax = max(wmax, w2)
         pmin = min(pmin, p2); pmax = max(pmax, p2)
@@ -55,15 +73,37 @@ def hybrid_figures(om, al, tq, n, dt, rho, g, js, w1, o):
 
 
 @numba.njit(parallel=True, cache=True)
-def drive_train_kernel(omega3, alpha3, torque3, dt, rho, g, js, w1, out):
+def drive_train_kernel(omega3, alpha3, torque3, dt, rho, g, js, w1, eta, out):
     """Figures of B drive trains (arrays of shape (B,)) for one crank motion."""
     n = omega3.shape[0]
     for b in numba.prange(rho.shape[0]):
-        hybrid_figures(omega3, alpha3, torque3, n, dt, rho[b], g[b], js[b], w1[b], out[b])
+        hybrid_figures(omega3, alpha3, torque3, n, dt, rho[b], g[b], js[b], w1[b], eta[b],
+                       out[b])
+
+
+@numba.njit(cache=True)
+def slider_load(x, v, pos, force, mode):
+    """Process force on the slider along +x (:class:`hymac.config.ProcessLoad`): the
+    magnitude interpolated in ``pos`` -> ``force`` (0 outside), against the velocity on the
+    active strokes (``mode`` 0 rise, 1 return, 2 both, -1 no load). [N]"""
+    if mode < 0 or pos.shape[0] == 0:
+        return 0.0
+    if not ((mode == 0 and v > 0.0) or (mode == 1 and v < 0.0) or (mode == 2 and v != 0.0)):
+        return 0.0
+    m = pos.shape[0]
+    if x < pos[0] or x > pos[m - 1]:
+        return 0.0
+    f = force[m - 1]
+    for k in range(m - 1):
+        if x <= pos[k + 1]:
+            f = force[k] + (force[k + 1] - force[k]) * (x - pos[k]) / (pos[k + 1] - pos[k])
+            break
+    return -f if v > 0.0 else f
 
 
 @numba.njit(parallel=True, cache=True)
-def fused_motion_kernel(times, coeffs, t, geo, dc, inertia_params, rho, g, js, w1_given, out):
+def fused_motion_kernel(times, coeffs, t, geo, dc, inertia_params, rho, g, js, w1_given, eta,
+                        load_pos, load_force, load_mode, out):
     """Fill ``out[b, :]`` for every design b.
 
     Parameters
@@ -73,7 +113,8 @@ def fused_motion_kernel(times, coeffs, t, geo, dc, inertia_params, rho, g, js, w
     geo : [r, l, y, stroke, s_max, s_min] of the slider-crank [m]
     dc : [x''_outer, x''_inner, x'''_outer, x'''_inner] at the dead centres
     inertia_params : the linkage kernel parameters (:func:`hymac.linkage.inertia.inertia_kernel`)
-    rho, g, js, w1_given : (B,) drive trains; ``w1_given <= 0`` means the ideal speed
+    rho, g, js, w1_given, eta : (B,) drive trains; ``w1_given <= 0`` means the ideal speed
+    load_pos, load_force, load_mode : the process load on the slider (:func:`slider_load`)
     out : (B, 17)
     """
     hs = geo[3]
@@ -149,14 +190,16 @@ def fused_motion_kernel(times, coeffs, t, geo, dc, inertia_params, rho, g, js, w
                 w = vs[i] / x1
                 acc = (as_[i] - x2 * w * w) / x1
             J, dJ = inertia_kernel(th, inertia_params)
-            om[i] = w; al[i] = acc; tq[i] = J * acc + 0.5 * dJ * w * w
+            om[i] = w; al[i] = acc
+            tq[i] = J * acc + 0.5 * dJ * w * w - slider_load(xs[i], vs[i], load_pos, load_force,
+                                                             load_mode) * x1
             if i == 0:
                 theta0 = th
             theta_last = th
         revs = (theta_last - theta0) / (2.0 * math.pi)
         k1 = (1.0 - rho[b]) * g[b]
         w1 = w1_given[b] if w1_given[b] > 0 else 2.0 * math.pi * revs / (period * k1)
-        hybrid_figures(om, al, tq, n, dt, rho[b], g[b], js[b], w1, out[b])
+        hybrid_figures(om, al, tq, n, dt, rho[b], g[b], js[b], w1, eta[b], out[b])
         out[b, 14] = 1.0 if outside else 0.0
         out[b, 15] = 1.0 if needs_scalar else 0.0
         out[b, 16] = 1.0 if singular else 0.0

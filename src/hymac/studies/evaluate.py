@@ -7,15 +7,18 @@ taken for each design:
   computed once and :func:`hymac.analysis.batch.servo_requirements_batch` does the rest;
 * ``motion`` -- knot values and times of a quintic knot motion vary too (first and last
   knot time fixed): :func:`hymac.analysis.batch.motion_requirements_batch`;
-* ``scalar`` -- anything else (link lengths, masses, a differential with losses, a process
-  load on the slider: the batch kernels are lossless and unloaded), and every design the batch
-  routes cannot take (a slider that turns back short of a dead centre, an invalid value):
+* ``scalar`` -- anything else (link lengths, masses; a differential with losses in the
+  reversed arrangement, whose batch form is the hybrid kernel with an equivalent lossless
+  drive train), and every design the batch routes cannot take (a slider that turns back
+  short of a dead centre, an invalid value):
   the rig mapping is edited, re-parsed (:func:`hymac.config.parse_rig`) and analysed
   (:func:`hymac.analysis.analyse.analyse_motion`).  A design the config refuses gets its
   message in ``error`` (it names the field) and ``feasible = False``; figures are NaN
   only in such rows.
 
-The programmable and reversed arrangements go through the hybrid batch kernels with the
+Both batch routes carry the differential's basic efficiency (swept or fixed) and the
+motion's process load on the slider.  The programmable and reversed arrangements go
+through the hybrid batch kernels with the
 equivalent drive train: programmable = hybrid with w_1 = 0; reversed = hybrid with
 rho' = (1 - rho) g, g' = rho / (1 - rho'), J_s' = J_s + J_a g^2 (so that the servo sees
 k_s = (1 - rho) g and the constant-speed motor k_c = rho, :mod:`hymac.drivetrain.arrangement`).
@@ -54,7 +57,8 @@ def figure_names(study: Study) -> tuple:
 def _drive_fields(motion: str) -> dict:
     return {"differential.basic_ratio": "rho", "differential.belt_ratio": "g",
             "differential.annulus_inertia": "ja", "servo_motor.inertia": "js",
-            "constant_speed_motor.inertia": "jm", f"motions.{motion}.constant_speed": "w1"}
+            "constant_speed_motor.inertia": "jm", f"motions.{motion}.constant_speed": "w1",
+            "differential.efficiency": "eta"}
 
 
 def route(study: Study) -> str:
@@ -65,8 +69,10 @@ def route(study: Study) -> str:
     drive = _drive_fields(study.motion)
     mot = study.base["motions"][study.motion]
     efficiency = study.base.get("differential", {}).get("efficiency", 1.0)
-    if "load" in mot or isinstance(efficiency, (str, bool)) or efficiency != 1.0:
-        return "scalar"     # the batch kernels are lossless and carry no process load
+    if isinstance(efficiency, (str, bool)):
+        return "scalar"     # a value with a unit string: the config parser reads it
+    if study.arrangement == "reversed" and (efficiency != 1.0 or "differential.efficiency" in fields):
+        return "scalar"     # the reversed batch form is a lossless equivalent drive train
     if all(f in drive for f in fields):
         return "drive"
     knots = mot.get("knots")
@@ -129,11 +135,13 @@ def _drive_arrays(study: Study, X: np.ndarray) -> dict:
     spec_w1 = rig.motions[study.motion].constant_speed
     d = {"rho": rig.differential.basic_ratio, "g": rig.differential.belt_ratio,
          "ja": rig.differential.annulus_inertia, "js": rig.servo_motor.inertia,
-         "jm": rig.constant_speed_motor.inertia, "w1": np.nan if spec_w1 is None else spec_w1}
+         "jm": rig.constant_speed_motor.inertia, "w1": np.nan if spec_w1 is None else spec_w1,
+         "eta": rig.differential.efficiency}
     out = {k: _column(study, X, f, d[k]) for f, k in _drive_fields(study.motion).items()}
-    rho, g, ja, js = out["rho"], out["g"], out["ja"], out["js"]
+    rho, g, ja, js, eta = out["rho"], out["g"], out["ja"], out["js"], out["eta"]
     valid = (np.isfinite(rho) & (rho != 0) & (rho != 1) & (g > 0) & (ja >= 0) & (js >= 0)
-             & (out["jm"] >= 0) & (np.isnan(out["w1"]) | (out["w1"] > 0)))
+             & (out["jm"] >= 0) & (np.isnan(out["w1"]) | (out["w1"] > 0))
+             & (eta > 0) & (eta <= 1))
     if study.arrangement == "reversed":
         ks = (1.0 - rho) * g
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -184,7 +192,7 @@ def _fast(study: Study, X: np.ndarray, kind: str, out: dict) -> np.ndarray:
             res = servo_requirements_batch(
                 m.omega, m.alpha, m.crank_torque, m.period, m.revolutions,
                 basic_ratio=d["rho_eq"][idx], belt_ratio=d["g_eq"][idx], servo_inertia=d["js_eq"][idx],
-                constant_speed=None if w1 is None else w1[idx])
+                constant_speed=None if w1 is None else w1[idx], efficiency=d["eta"][idx])
             res = _finish(res, study, idx.size)
             for k in figure_names(study):
                 out[k][idx] = res[k]
@@ -220,7 +228,8 @@ def _fast(study: Study, X: np.ndarray, kind: str, out: dict) -> np.ndarray:
         res = motion_requirements_batch(
             rig.linkage, knots[idx], points=study.points, basic_ratio=d["rho_eq"][idx],
             belt_ratio=d["g_eq"][idx], servo_inertia=d["js_eq"][idx],
-            constant_speed=None if w1 is None else w1[idx],
+            constant_speed=None if w1 is None else w1[idx], efficiency=d["eta"][idx],
+            slider_load=rig.motions[study.motion].load,
             engine="numpy" if study.arrangement == "programmable" else "numba")
         good = res["feasible"] & ~res["needs_scalar"]
         res = _finish(res, study, idx.size)
