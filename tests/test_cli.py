@@ -76,6 +76,20 @@ def test_bad_option_values_name_the_option(argv, tmp_path, capsys):
     assert f"error: {argv[1]} = {argv[2]}: must be >=" in err and "Traceback" not in err
 
 
+def test_a_diverging_run_does_not_lose_the_others(tmp_path, capsys):
+    cfg = tmp_path / "div.toml"
+    cfg.write_text(EXAMPLE.read_text().replace("[gains.rdr]\nKg1 = 85.0\nKg2 = 50.0\nKv2 = 1.70",
+                                               "[gains.rdr]\nKg1 = 85.0\nKg2 = 50.0\nKv2 = 3000.0"))
+    out = tmp_path / "sim"
+    assert main(["simulate", str(cfg), "--motion", "rdr,rr", "--cycles", "1", "--no-figures",
+                 "--out", str(out), "-q"]) == 3
+    err = capsys.readouterr().err
+    assert "rdr-hybrid-cam: the simulation diverged in cycle 1" in err and "Traceback" not in err
+    summary = json.loads((out / "summary.json").read_text())
+    assert "rr-hybrid-cam" in summary and "diverged" in summary["failures"]["rdr-hybrid-cam"]
+    assert (out / "rr-hybrid-cam.csv").stat().st_size > 1000
+
+
 def test_motion_command(tmp_path, capsys):
     assert main(["motion", "--motion", "rdr", "--out", str(tmp_path), "-q"]) == 0
     out = capsys.readouterr().out

@@ -86,6 +86,7 @@ def main_from_args(args: argparse.Namespace) -> int:
 
 def _main(args) -> int:
     from hymac.config import load_rig
+    from hymac.simulation.api import DivergenceError
     from hymac.simulation.results import write_outputs
     from hymac.simulation.studies import (hybrid_variants, motion_setup, motor_characteristic,
                                           servo_test)
@@ -98,27 +99,34 @@ def _main(args) -> int:
         raise InputError("--kernel-table", args.kernel_table, "must be >= 16 intervals a revolution")
     rig = load_rig(args.config)
     out = Path(args.out)
-    results, notes = [], []
+    results, notes, failures = [], [], {}
+
+    def run(setup, **kw):
+        # a run that diverges is reported and the others carry on: what finished is written
+        try:
+            results.append(setup.run(start=args.start, cycles=args.cycles,
+                                     until_steady=args.until_steady, max_cycles=args.max_cycles,
+                                     inner_steps=args.inner_steps,
+                                     kernel_table=args.kernel_table, **kw))
+        except DivergenceError as exc:
+            failures[setup.name] = str(exc)
+            print(f"hymac simulate: error: {exc}", file=sys.stderr, flush=True)
+
     for motion in rig.motion_names(args.motion):
         eff = {} if args.efficiency is None else {"differential_efficiency": args.efficiency}
         setup = motion_setup(rig, motion, args.arrangement, cam=args.command == "cam", **eff)
         notes.extend(setup.notes)
         _say(args, f"{setup.name}: {args.cycles} cycle(s) of {setup.period * 1e3:g} ms")
-        results.append(setup.run(start=args.start, cycles=args.cycles,
-                                 until_steady=args.until_steady, max_cycles=args.max_cycles,
-                                 inner_steps=args.inner_steps, reference=args.reference,
-                                 kernel_table=args.kernel_table))
+        run(setup, reference=args.reference)
     if "variants" in args.study:
         for motion in rig.motion_names(args.motion):
             for s in hybrid_variants(rig, motion, cam=args.command == "cam",
                                      flywheel_inertia=args.flywheel):
-                if s.name in {r.name for r in results}:
+                if s.name in {r.name for r in results} | set(failures):
                     continue
                 notes.extend(s.notes)
                 _say(args, f"variant {s.name}")
-                results.append(s.run(start=args.start, cycles=args.cycles,
-                                     until_steady=args.until_steady, max_cycles=args.max_cycles,
-                                     inner_steps=args.inner_steps, kernel_table=args.kernel_table))
+                run(s)
     written = write_outputs(results, out)
     extra = {}
     figures = []
@@ -157,11 +165,13 @@ def _main(args) -> int:
             from hymac.simulation import plotting
             figures.append(plotting.motor_characteristics(curves[:4], out / "figures" / "motor-characteristics-constant.png"))
             figures.append(plotting.motor_characteristics(curves[4:], out / "figures" / "motor-characteristics-servo.png"))
-    if extra or notes:
+    if extra or notes or failures:
         summary = json.loads(written["summary"].read_text())
         summary.update({"studies": extra} if extra else {})
         if notes:
             summary["notes"] = sorted(set(notes))
+        if failures:
+            summary["failures"] = failures
         written["summary"].write_text(json.dumps(summary, indent=2) + "\n")
     if not args.no_figures:
         from hymac.simulation import plotting
@@ -177,6 +187,10 @@ def _main(args) -> int:
               f"slider error max {s.get('slider_error_m', {}).get('max', float('nan')) * 1e3:6.2f} mm, "
               f"{steady_text}")
     print(f"wrote {len(results)} CSV file(s), summary.json and {len(figures)} figure(s) to {out}")
+    if failures:
+        print(f"hymac simulate: {len(failures)} run(s) diverged: {', '.join(failures)} "
+              "(summary.json 'failures')", file=sys.stderr)
+        return 3
     return 0
 
 
