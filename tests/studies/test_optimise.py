@@ -133,3 +133,43 @@ def test_a_freed_field_cannot_trade_away_a_feature():
     assert r.best["x"][0] == -0.8 and r.best["features"] == 0.0
     lost = [rec for rec in r.archive if rec["x"][0] != -0.8]
     assert lost and all(rec["features"] >= 1.0 for rec in lost)
+
+
+def test_an_interrupted_optimisation_keeps_what_it_evaluated(tmp_path, monkeypatch):
+    """Ctrl-C during the search: the best design evaluated so far is the result, written by
+    ``hymac optimise`` like a finished one (exit status 130)."""
+    import json
+    from argparse import Namespace
+
+    from hymac.studies import optimise as opt
+    from hymac.studies.command import main_optimise
+
+    real = opt.Problem.evaluate_many
+    stopped = []
+
+    def evaluate_then_stop(self, X):
+        if len(self.archive) >= 3 and not stopped:      # the user's Ctrl-C, once
+            stopped.append(True)
+            raise KeyboardInterrupt
+        return real(self, X)
+
+    monkeypatch.setattr(opt.Problem, "evaluate_many", evaluate_then_stop)
+    study_file = tmp_path / "study.toml"
+    study_file.write_text(f'''[study]
+name = "poor"
+config = "{_poor_rr(tmp_path)}"
+motion = "rr"
+points = 90
+[[parameter]]
+field = "motions.rr.knots[1][3]"
+low = -70.0
+high = -10.0
+[optimise]
+objective = "servo_peak_power_W"
+method = "slsqp"
+''')
+    out = tmp_path / "out"
+    assert main_optimise(Namespace(study=str(study_file), out=str(out), no_figures=True)) == 130
+    summary = json.loads(next(out.glob("*.json")).read_text())
+    assert summary["interrupted"] is True and summary["success"] is False
+    assert summary["evaluations"] == 3 and "interrupted after 3" in summary["message"]

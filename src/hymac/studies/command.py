@@ -153,4 +153,6 @@ def main_optimise(args) -> int:
         print(f"  {name}: {xb:.6g} -> {xo:.6g}")
     print(("success" if result.success else "NOT successful") + f": {result.message}")
     print(f"results: {out}")
+    if result.interrupted:
+        return 130
     return 0 if result.success else 1

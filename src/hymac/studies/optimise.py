@@ -243,13 +243,15 @@ class OptimisationResult:
     weighted: list
     evaluations: int
     archive: list
+    interrupted: bool = False
 
     def summary(self) -> dict:
         def clean(r):
             return {"parameters": dict(zip(self.fields, map(float, r["x"]))),
                     **{k: v for k, v in r.items() if k != "x"}}
         out = {"objectives": self.objectives, "success": self.success, "message": self.message,
-               "evaluations": self.evaluations, "base": clean(self.base), "best": clean(self.best)}
+               "evaluations": self.evaluations, "interrupted": self.interrupted,
+               "base": clean(self.base), "best": clean(self.best)}
         f = self.objectives[0]
         if np.isfinite(self.base.get(f, np.nan)) and self.base[f] > 0:
             out["improvement"] = 1.0 - self.best[f] / self.base[f]
@@ -385,22 +387,31 @@ def optimise(study: Study) -> OptimisationResult:
     base = problem.evaluate(x0)
     scales = [abs(base[f]) if np.isfinite(base[f]) and base[f] != 0 else 1.0 for f in opts["objectives"]]
     weighted = []
-    if len(opts["objectives"]) == 1:
+    interrupted = False
+    try:
+        if len(opts["objectives"]) == 1:
+            f = _scalar_objective(problem, opts, None, scales)
+            x, msg = _solve(problem, opts, x0, bounds, f)
+            best = problem.evaluate(x)
+            if _ok(base, opts) and not _better(best, base, f, opts):
+                best, msg = base, msg + "; no better design than the base one was found"
+        else:
+            msgs = []
+            for w in np.linspace(0.0, 1.0, opts["front_points"]):
+                f = _scalar_objective(problem, opts, (w, 1.0 - w), scales)
+                x, m = _solve(problem, opts, x0, bounds, f)
+                weighted.append(problem.evaluate(x))
+                msgs.append(f"w = {w:.2f}: {m}")
+            f = _scalar_objective(problem, opts, None, scales)
+            best = min(weighted, key=lambda r: (not _ok(r, opts), f(r["x"])))
+            msg = " | ".join(msgs)
+    except KeyboardInterrupt:
+        # stopped by the user: the designs evaluated so far are the result, not lost
+        interrupted = True
         f = _scalar_objective(problem, opts, None, scales)
-        x, msg = _solve(problem, opts, x0, bounds, f)
-        best = problem.evaluate(x)
-        if _ok(base, opts) and not _better(best, base, f, opts):
-            best, msg = base, msg + "; no better design than the base one was found"
-    else:
-        msgs = []
-        for w in np.linspace(0.0, 1.0, opts["front_points"]):
-            f = _scalar_objective(problem, opts, (w, 1.0 - w), scales)
-            x, m = _solve(problem, opts, x0, bounds, f)
-            weighted.append(problem.evaluate(x))
-            msgs.append(f"w = {w:.2f}: {m}")
-        f = _scalar_objective(problem, opts, None, scales)
-        best = min(weighted, key=lambda r: (not _ok(r, opts), f(r["x"])))
-        msg = " | ".join(msgs)
+        best = min(problem.archive, key=lambda r: (not _ok(r, opts), f(r["x"])))
+        msg = (f"interrupted after {len(problem.archive)} evaluations: the best design "
+               "evaluated so far")
     front = []
     if len(opts["objectives"]) == 2:
         ok = [r for r in problem.archive if _ok(r, opts)]
@@ -409,5 +420,6 @@ def optimise(study: Study) -> OptimisationResult:
             b = np.array([r[opts["objectives"][1]] for r in ok])
             m = pareto_mask(a, b)
             front = sorted([r for r, k in zip(ok, m) if k], key=lambda r: r[opts["objectives"][0]])
-    return OptimisationResult(study.fields, opts["objectives"], base, best, _ok(best, opts), msg,
-                              front, weighted, len(problem.archive), problem.archive)
+    return OptimisationResult(study.fields, opts["objectives"], base, best,
+                              _ok(best, opts) and not interrupted, msg, front, weighted,
+                              len(problem.archive), problem.archive, interrupted)
