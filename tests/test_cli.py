@@ -90,6 +90,18 @@ def test_a_diverging_run_does_not_lose_the_others(tmp_path, capsys):
     assert (out / "rr-hybrid-cam.csv").stat().st_size > 1000
 
 
+def test_simulating_a_four_bar_states_the_rocker_error_in_radians(tmp_path, capsys):
+    cfg = Path(__file__).parents[1] / "examples" / "studies" / "four-bar-rig.toml"
+    out = tmp_path / "fb"
+    assert main(["simulate", str(cfg), "--motion", "natural", "--cycles", "1", "--no-figures",
+                 "--out", str(out), "-q"]) == 0
+    assert "output error max" in capsys.readouterr().out
+    run = json.loads((out / "summary.json").read_text())["natural-hybrid-cam"]
+    assert "output_error_rad" in run and "slider_error_m" not in run
+    header = (out / "natural-hybrid-cam.csv").read_text().splitlines()[0].split(",")
+    assert "slider [rad]" in header and "slider_error [rad]" in header
+
+
 def test_motion_command(tmp_path, capsys):
     assert main(["motion", "--motion", "rdr", "--out", str(tmp_path), "-q"]) == 0
     out = capsys.readouterr().out

@@ -217,7 +217,8 @@ def simulate(plant: PlantParameters, linkage, command: ServoCommand, *, period: 
     series = _series(time, states, p, fn, kp, command, load, linkage, plant,
                      design_constant_speed, period)
     return SimulationResults(name, time, float(period), states, series, steady,
-                             float(steady_tolerance), integration)
+                             float(steady_tolerance), integration,
+                             output_unit=getattr(linkage, "output_unit", "m"))
 
 
 def _steady(time, states, period, command, tol, p, deriv):

@@ -184,7 +184,7 @@ def _main(args) -> int:
                        else f"not yet steady after {r.cycles} cycles (--until-steady)")
         print(f"{r.name:24s} servo torque {s['servo']['torque_Nm']['min']:7.3f}..{s['servo']['torque_Nm']['max']:7.3f} N m "
               f"(rms {s['servo']['torque_Nm']['rms']:.3f}), following error max {s['following_error_rad']['max'] * 1e3:7.2f} mrad, "
-              f"slider error max {s.get('slider_error_m', {}).get('max', float('nan')) * 1e3:6.2f} mm, "
+              f"{_output_error_text(s)}, "
               f"{steady_text}")
     print(f"wrote {len(results)} CSV file(s), summary.json and {len(figures)} figure(s) to {out}")
     if failures:
@@ -192,6 +192,13 @@ def _main(args) -> int:
               "(summary.json 'failures')", file=sys.stderr)
         return 3
     return 0
+
+
+def _output_error_text(summary) -> str:
+    """'slider error max .. mm' (slider-crank) or 'output error max .. mrad' (rocker)."""
+    if "output_error_rad" in summary:
+        return f"output error max {summary['output_error_rad']['max'] * 1e3:6.2f} mrad"
+    return f"slider error max {summary.get('slider_error_m', {}).get('max', float('nan')) * 1e3:6.2f} mm"
 
 
 def _overshoot(z):

@@ -17,6 +17,7 @@ Only this module imports matplotlib.  Times are plotted in ms, as in the thesis.
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -88,7 +89,8 @@ def crank_response(r, path) -> Path:
     4.17, 7.2-7.4), saved to ``path``."""
     s, t = r.series, r.time * 1e3
     has = "theta3_design" in s
-    fig, ax = _stack(4 if has else 3, f"{r.name}: crankshaft and slider")
+    what = "slider" if r.output_unit == "m" else "output"
+    fig, ax = _stack(4 if has else 3, f"{r.name}: crankshaft and {what}")
     if has:
         ax[0].plot(t, s["theta3_design"], "-", label="Command (design)")
     ax[0].plot(t, s["theta3"], "--", label="Modelled response")
@@ -98,10 +100,12 @@ def crank_response(r, path) -> Path:
         ax[1].plot(t, s["omega3_design"], "-")
     ax[1].plot(t, s["omega3"], "--")
     ax[1].set_ylabel("THETA3DOT [rad/s]")
+    scale, label = ((1e3, "slider x [mm]") if r.output_unit == "m"
+                    else (180.0 / math.pi, "output angle [deg]"))
     if has:
-        ax[2].plot(t, s["slider_design"] * 1e3, "-")
-    ax[2].plot(t, s["slider"] * 1e3, "--")
-    ax[2].set_ylabel("slider x [mm]")
+        ax[2].plot(t, s["slider_design"] * scale, "-")
+    ax[2].plot(t, s["slider"] * scale, "--")
+    ax[2].set_ylabel(label)
     if has:
         ax[3].plot(t, s["slider_relative_error"] * 100)
         ax[3].set_ylabel("error [% of stroke]")

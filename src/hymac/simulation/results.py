@@ -56,6 +56,9 @@ class SimulationResults:
         ``outer_step``, ``inner_step`` [s], ``method``, and ``estimated_error`` (per
         state, the Richardson estimate from a run at half the inner step) and, when asked
         for, ``reference_error`` (against DOP853 rtol 1e-12).
+    output_unit : {"m", "rad"}
+        Unit of the linkage's output (``slider*`` series): a slider's position [m] or a
+        rocker's angle [rad] (a four-bar).
     """
 
     name: str
@@ -66,6 +69,7 @@ class SimulationResults:
     cycles_to_steady_state: int | None
     steady_tolerance: float
     integration: dict = field(default_factory=dict)
+    output_unit: str = "m"
 
     @property
     def cycles(self) -> int:
@@ -93,7 +97,8 @@ class SimulationResults:
         out["following_error_rad"] = {"max": float(np.max(np.abs(fe))),
                                       "rms": float(np.sqrt(_mean(t, fe * fe)))}
         if "slider_error" in s:
-            out["slider_error_m"] = {"max": float(np.max(np.abs(s["slider_error"][sl])))}
+            key = "slider_error_m" if self.output_unit == "m" else "output_error_rad"
+            out[key] = {"max": float(np.max(np.abs(s["slider_error"][sl])))}
             out["slider_relative_error"] = {
                 "max": float(np.max(np.abs(s["slider_relative_error"][sl])))}
         out["cycles_to_steady_state"] = self.cycles_to_steady_state
@@ -114,6 +119,12 @@ SERIES_UNITS = {
     "torque3": "N m", "power1": "W", "power2": "W", "power3": "W",
     "load_torque": "N m",
 }
+_OUTPUT_SERIES = ("slider", "slider_design", "slider_error")
+
+
+def series_unit(name: str, output_unit: str = "m") -> str:
+    """Unit of series ``name``; the output series take the linkage's output unit."""
+    return output_unit if name in _OUTPUT_SERIES else SERIES_UNITS[name]
 
 
 def _mean(t, y) -> float:
@@ -256,7 +267,7 @@ def write_outputs(results, directory) -> dict[str, Path]:
         path = out / f"{r.name}.csv"
         with path.open("w", newline="") as fh:
             w = csv.writer(fh)
-            w.writerow([f"{k} [{SERIES_UNITS[k]}]" for k in keys])
+            w.writerow([f"{k} [{series_unit(k, r.output_unit)}]" for k in keys])
             cols = [r.time] + [r.series[k] for k in keys[1:]]
             for row in zip(*cols):
                 w.writerow([f"{v:.9g}" for v in row])

@@ -121,10 +121,15 @@ class TabulatedLinkage:
         return table_error(fn, kp, self._table)
 
     def position(self, theta):
-        """The linkage's output position at crank angle ``theta`` [rad]. [m]"""
+        """The linkage's output position at crank angle ``theta`` [rad]. [m] or [rad]"""
         return self.linkage.position(theta)
 
     @property
     def stroke(self) -> float:
-        """The linkage's stroke. [m]"""
+        """The linkage's stroke. [m] or [rad]"""
         return self.linkage.stroke
+
+    @property
+    def output_unit(self) -> str:
+        """The linkage's output unit ("m" or "rad")."""
+        return getattr(self.linkage, "output_unit", "m")

@@ -4,7 +4,9 @@ thesis 4.5.1), and all designs of a block are simulated from rest in one compile
 (:func:`hymac.simulation.api.simulate_batch`, RK4, thesis steps).  The last of
 ``study.cycles`` cycles is evaluated:
 
-* ``slider_error_max_m`` / ``slider_error_rms_m``: simulated minus designed slider position.
+* ``slider_error_max_m`` / ``slider_error_rms_m``: simulated minus designed slider position
+  [m] (for a four-bar rig the columns keep their names and hold the rocker angle's error
+  [rad]: one schema for every study).
   With a time-indexed command (``study.command = "time"``, the thesis' model) the designed
   position is rebuilt from the command with theta_1 = w_1 t (section 7.2.2), so it includes
   the constant-speed motor's phase lag from its run-up; with the electronic cam (``"cam"``,
