@@ -125,3 +125,30 @@ def test_start_running_removes_the_start_up_lag(rig):
     assert y[1] == pytest.approx(s.design_constant_speed)
     with pytest.raises(Exception, match="rest"):
         s.initial_state("flying")
+
+
+def test_a_process_load_on_the_slider_enters_the_simulation(rig):
+    """The motion's press load (9.3) is applied: along the simulated trajectory the load
+    torque is F(x, v) dx/dtheta_3 of the configured force, and the work it takes equals
+    the slider's force times its displacement; without it the servo works less."""
+    from dataclasses import replace
+
+    from hymac.config import ProcessLoad
+    press = ProcessLoad(position=(0.06, 0.09, 0.118), force=(0.0, 400.0, 150.0), stroke="rise")
+    loaded = replace(rig, motions={**rig.motions, "rr": replace(rig.motions["rr"], load=press)})
+    s = motion_setup(loaded, "rr", cam=True)
+    assert s.load is not None and any("process load" in n for n in s.notes)
+    r = s.run(cycles=2)
+    free = motion_setup(rig, "rr", cam=True).run(cycles=2)
+    th3 = r.series["theta3"]
+    x, dx = rig.linkage.position(th3), rig.linkage.ratio(th3)
+    want = press(r.time, x, dx) * dx                   # the crank turns forward: v ~ x'
+    assert np.max(np.abs(r.series["load_torque"] - want)) < 1e-3 * np.max(np.abs(want))
+    assert np.max(np.abs(want)) > 10.0                 # 400 N at ~0.05 m/rad: a real load
+    # work on the slider: -int tau w3 dt = -int F v dt (trapezoid on the outer samples)
+    w3 = r.series["omega3"]
+    work = -np.trapezoid(r.series["load_torque"] * w3, r.time)
+    v = dx * w3
+    assert work == pytest.approx(-np.trapezoid(press(r.time, x, v) * v, r.time), rel=1e-3)
+    assert work > 0
+    assert r.summary()["servo"]["torque_Nm"]["rms"] > 1.5 * free.summary()["servo"]["torque_Nm"]["rms"]

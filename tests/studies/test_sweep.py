@@ -216,6 +216,16 @@ def test_closed_loop_sweep_figures():
     assert np.all(out["constant_speed_fluctuation"] > 0)
 
 
+def test_closed_loop_sweep_applies_the_process_load(tmp_path):
+    params = [{"field": "gains.rr.Kg2", "values": [80.0, 120.0]}]
+    loaded = _study(params, kind="simulation", cycles=2, config=_lossy_loaded_config(tmp_path))
+    free = _study(params, kind="simulation", cycles=2)
+    a = evaluate_designs(loaded, [0, 1], design_matrix(loaded))
+    b = evaluate_designs(free, [0, 1], design_matrix(free))
+    assert a["feasible"].all() and b["feasible"].all()
+    assert np.all(a["servo_torque_rms_Nm"] > 1.5 * b["servo_torque_rms_Nm"])
+
+
 def test_existing_cluster_by_address(tmp_path):
     from distributed import LocalCluster
     s = _study([{"field": "differential.basic_ratio", "values": [0.6, 0.7, 0.8]},

@@ -336,8 +336,10 @@ def simulate_batch(plants, linkage, command: ServoCommand, *, period: float, cyc
         Provides the kernel (and its default parameters).
     command : ServoCommand
         Shared servo command (ignored when ``commands`` is given).
-    period, cycles, outer_step, inner_steps, load
+    period, cycles, outer_step, inner_steps
         As for :func:`simulate`.
+    load : LoadProfile, sequence of LoadProfile, or None
+        External crank torque, shared or one per run.
     kernel_params : ndarray, shape (n, nk) or None
         Per-run linkage parameters for the linkage's kernel function (None = the
         linkage's own).  A lumped slider-crank refuses full-link rows.
@@ -367,7 +369,15 @@ def simulate_batch(plants, linkage, command: ServoCommand, *, period: float, cyc
     _check_linkage(linkage, need_position=False)
     if not (isinstance(period, float | int) and math.isfinite(period) and period > 0):
         raise InputError("period", period, "must be > 0 s")
-    load = LoadProfile.none() if load is None else load
+    if load is None:
+        lm, lt = LoadProfile.none().meta(), LoadProfile.none().torque
+    elif isinstance(load, LoadProfile):
+        lm, lt = load.meta(), load.torque
+    else:
+        load = list(load)
+        if len(load) != P.shape[0] or not all(isinstance(x, LoadProfile) for x in load):
+            raise InputError("load", len(load), f"needs one LoadProfile per run ({P.shape[0]})")
+        lm, lt = np.array([x.meta() for x in load]), _pad([x.torque for x in load])
     if outer_step is None:
         outer_step = period / 180.0
     n_per = int(round(period / outer_step))
@@ -389,6 +399,6 @@ def simulate_batch(plants, linkage, command: ServoCommand, *, period: float, cyc
         cm = np.array([c.meta() for c in commands])
         ca, cr = _pad([c.angle for c in commands]), _pad([c.rate for c in commands])
     y0 = np.zeros(m.N_STATE) if y0 is None else np.asarray(y0, dtype=float)
-    return engine.integrate(fn, kp, P, cm, ca, cr, load.meta(), load.torque, y0,
+    return engine.integrate(fn, kp, P, cm, ca, cr, lm, lt, y0,
                             outer_step=outer_step, inner_steps=inner_steps,
                             outer_count=n_per * cycles, parallel=parallel)

@@ -23,7 +23,7 @@ from hymac.drives.controller import servo_loop
 from hymac.drives.dc_motor import DCMotor
 from hymac.errors import InputError
 from hymac.simulation.api import simulate
-from hymac.simulation.commands import ServoCommand, finite_pulse, square_wave
+from hymac.simulation.commands import LoadProfile, ServoCommand, finite_pulse, square_wave
 from hymac.simulation.model import PlantParameters
 
 __all__ = ["MotionSetup", "motion_setup", "servo_test", "ServoTest", "motor_characteristic",
@@ -70,6 +70,9 @@ class MotionSetup:
     linkage : object
     notes : tuple of str
         Assumptions made (e.g. an inferred supply voltage).
+    load : LoadProfile or None
+        The motion's process load on the slider as a crank torque table
+        (:func:`process_load_profile`).
     """
 
     name: str
@@ -79,6 +82,7 @@ class MotionSetup:
     design_constant_speed: float
     linkage: object
     notes: tuple = ()
+    load: LoadProfile | None = None
 
     def initial_state(self, start: str = "rest") -> np.ndarray:
         """Initial state for ``start`` = ``"rest"`` (the thesis: everything zero) or
@@ -103,9 +107,39 @@ class MotionSetup:
         """:func:`simulate` this setup from ``start`` (:meth:`initial_state`); keywords are
         passed through."""
         kw.setdefault("name", self.name)
+        kw.setdefault("load", self.load)
         return simulate(self.plant, self.linkage, self.command, period=self.period,
                         design_constant_speed=self.design_constant_speed,
                         y0=self.initial_state(start), **kw)
+
+
+#: Crank-angle intervals of the load table of :func:`process_load_profile`.
+LOAD_TABLE_POINTS = 1440
+
+
+def process_load_profile(linkage, load, points: int = LOAD_TABLE_POINTS) -> LoadProfile:
+    """A process force on the output (:class:`hymac.config.ProcessLoad`: a magnitude by
+    position, against the output's velocity on the strokes it names) as the crank torque
+    table the engine takes, ``tau(theta_3) = F(x(theta_3), x'(theta_3)) x'(theta_3)`` on
+    ``points`` intervals of one revolution (thesis 9.3).  The output's velocity has the sign
+    of ``x'`` because the crank turns forward, as in every arrangement's design; a crank
+    that reverses would need the velocity itself (refused by :func:`motion_setup`).
+
+    Parameters
+    ----------
+    linkage : object
+        ``position(theta)`` [m or rad] and ``ratio(theta)`` [m/rad or -].
+    load : hymac.config.ProcessLoad
+    points : int
+        Table intervals per revolution.
+    """
+    th = np.linspace(0.0, 2.0 * math.pi, int(points) + 1)
+    x = np.asarray(linkage.position(th), dtype=float)
+    dx = np.asarray(linkage.ratio(th), dtype=float)
+    force = load(th, x, dx)
+    tau = force * dx
+    tau[-1] = tau[0]                 # x'(0) = x'(2 pi): the same value, to the last bit
+    return LoadProfile.crank_torque(th, tau)
 
 
 def motion_setup(rig, motion: str, arrangement: str = "hybrid", *, cam: bool = False,
@@ -171,7 +205,9 @@ def motion_setup(rig, motion: str, arrangement: str = "hybrid", *, cam: bool = F
     v1 = supply_voltage
     if v1 is None and c.constant_present:
         if gains is None:
-            raise InputError("gains", motion, "no [gains] for this motion: give supply_voltage")
+            raise InputError(f"gains.{motion}", "missing",
+                             f"the simulation needs the drive gains: add a [gains.{motion}] table "
+                             "(Kg1 [V], Kg2 [V/rad], Kv2 [V s/rad]) to the config")
         v1 = gains.Kg1
         if arrangement == "reversed":
             w_h = float(an.arrangements["hybrid"].constant_speed)
@@ -181,7 +217,9 @@ def motion_setup(rig, motion: str, arrangement: str = "hybrid", *, cam: bool = F
     kg = proportional_gain if proportional_gain is not None else (gains.Kg2 if gains else None)
     kv = derivative_gain if derivative_gain is not None else (gains.Kv2 if gains else None)
     if kg is None or kv is None:
-        raise InputError("gains", motion, "no [gains] for this motion: give the servo gains")
+        raise InputError(f"gains.{motion}", "missing",
+                         f"the simulation needs the servo gains: add a [gains.{motion}] table "
+                         "(Kg1 [V], Kg2 [V/rad], Kv2 [V s/rad]) to the config")
     plant = PlantParameters.from_coupling(
         c, rig.constant_speed_motor, rig.servo_motor, supply_voltage=float(v1 or 0.0),
         proportional_gain=float(kg), derivative_gain=float(kv),
@@ -194,8 +232,17 @@ def motion_setup(rig, motion: str, arrangement: str = "hybrid", *, cam: bool = F
         command = ServoCommand.cam_from_time_table(t, angle, speed, w1)
     else:
         command = ServoCommand.time_table(t, angle, speed)
+    load = None
+    if spec.load is not None:
+        if np.any(an.omega < 0.0):
+            raise InputError(f"motions.{motion}.load", "a crank that turns back",
+                             "the simulation applies a process load by crank angle, which "
+                             "needs a forward-turning crank")
+        load = process_load_profile(rig.linkage, spec.load)
+        notes.append(f"{motion}: process load on the output ({spec.load.stroke} stroke) applied "
+                     f"as a crank torque table of {LOAD_TABLE_POINTS} intervals a revolution")
     label = name or f"{motion}-{arrangement}" + ("-cam" if cam else "")
-    return MotionSetup(label, plant, command, period, w1, rig.linkage, tuple(notes))
+    return MotionSetup(label, plant, command, period, w1, rig.linkage, tuple(notes), load)
 
 
 @dataclass(frozen=True, eq=False)

@@ -136,8 +136,12 @@ def simulate_designs(study: Study, X: np.ndarray, out: dict, parallel: bool = Fa
         ss = [s for _, s in members]
         P = np.array([s.plant.to_vector() for s in ss])
         kp = np.array([s.linkage.kernel()[1] for s in ss])
+        loads = None
+        if any(s.load is not None for s in ss):
+            from hymac.simulation.commands import LoadProfile
+            loads = [s.load if s.load is not None else LoadProfile.none() for s in ss]
         res = simulate_batch(P, ss[0].linkage, ss[0].command, period=period, cycles=study.cycles,
-                             kernel_params=kp, commands=[s.command for s in ss],
+                             kernel_params=kp, commands=[s.command for s in ss], load=loads,
                              parallel=parallel)
         n_per = int(round(period / res.outer_step))
         last = slice(res.time.size - 1 - n_per, res.time.size)
