@@ -42,14 +42,15 @@ class ConstantLinkage:
         return 0.06 * (1 - np.cos(theta))
 
 
-def _rk4_numpy(y, p, fn, kp, v_out, kv, vlim, duration, n):
+def _rk4_numpy(y, p, fn, kp, v_out, kv, vlim, duration, n, load=None):
     h = duration / n
 
     def f(y):
         th3 = p[m.K1] * y[0] + p[m.K2] * y[3] + p[m.TH30]
         J, dJ = fn.py_func(th3, kp)
         v = np.clip(v_out - kv * y[4], -vlim, vlim)
-        return held_voltage_rhs(y, p, J, dJ, v)
+        tau = 0.0 if load is None else float(load.evaluate(np.array([th3]))[0])
+        return held_voltage_rhs(y, p, J, dJ, v, tau)
 
     for _ in range(n):
         k1 = f(y)
@@ -71,6 +72,24 @@ def test_compiled_step_matches_the_public_numpy_rhs(v_out, kv):
     a = K.advance(y0, p, fn, np.asarray(kp, float), v_out, kv, 100.0, None, 2e-3, 20)
     b = _rk4_numpy(y0.copy(), p, fn, np.asarray(kp, float), v_out, kv, 100.0, 2e-3, 20)
     assert np.allclose(a, b, rtol=1e-10, atol=1e-12)
+
+
+def test_compiled_step_with_a_process_load_matches_the_numpy_rhs():
+    from hymac.config import ProcessLoad
+    from hymac.simulation.studies import process_load_profile
+    load = process_load_profile(RIG.linkage, ProcessLoad((0.0, 0.06, 0.12), (100.0, 500.0, 0.0),
+                                                         "both"))
+    p = rig_plant(RIG, "rr").to_vector()
+    p[m.KG2] = p[m.KV2] = 0.0
+    fn, kp = RIG.linkage.kernel()
+    y0 = np.zeros(m.N_STATE)
+    y0[1], y0[2], y0[4], y0[5] = 140.0, 3.0, 5.0, -2.0
+    tables = (np.ascontiguousarray(load.meta()), np.ascontiguousarray(load.torque))
+    a = K.advance(y0, p, fn, np.asarray(kp, float), 20.0, 1.0, 100.0, None, 2e-2, 200, tables)
+    b = _rk4_numpy(y0.copy(), p, fn, np.asarray(kp, float), 20.0, 1.0, 100.0, 2e-2, 200, load)
+    free = K.advance(y0, p, fn, np.asarray(kp, float), 20.0, 1.0, 100.0, None, 2e-2, 200)
+    assert np.allclose(a, b, rtol=1e-10, atol=1e-12)
+    assert a[10] > 0.1 and abs(a[1] - free[1]) > 0.1   # the load takes work, slows the crank
 
 
 def test_servo_alone_held_voltage_against_the_exact_solution():
@@ -300,3 +319,27 @@ def test_latch_invariants_at_any_polling_rate(poll_rate, ppr):
     pulses_per_poll = 150.0 / (2 * np.pi) * ppr / poll_rate
     if pulses_per_poll < 0.9:
         assert r.lost_pulses == 0 and r.complete
+
+
+def test_the_motions_process_load_acts_in_the_sampled_loop():
+    """rig_loop gives the loop the motion's process load: a press on the rise makes the
+    servo work harder and follow worse than the same loop unloaded."""
+    from hymac.config import ProcessLoad
+    from hymac.control.design import rig_loop
+    press = ProcessLoad((0.06, 0.09, 0.118), (0.0, 400.0, 150.0), "rise")
+    loaded = replace(RIG, motions={**RIG.motions, "rr": replace(RIG.motions["rr"], load=press)})
+    cmd = designed_command(RIG, "rr")
+    h = ControllerHardware.from_rig(RIG)
+    d = RIG.differential
+    co = coordinate(h.master_ppr, cmd.period, master_revolutions_per_cycle(d.basic_ratio, d.belt_ratio))
+    g = RIG.gains["rr"]
+    records = []
+    for rig in (RIG, loaded):
+        loop, _, _ = rig_loop(rig, "rr", h, g.Kg2, g.Kv2, cmd, co, settle=0.5)
+        assert (loop.load is not None) == (rig is loaded)
+        log = loop.run(until_cycle=2)
+        records.append((loop.record(log, 2), log))
+    (free, log_free), (press_r, log_press) = records
+    assert press_r.peak_error() > 1.5 * free.peak_error()
+    i_free, i_press = (np.sqrt(np.mean(lg["current2"] ** 2)) for lg in (log_free, log_press))
+    assert i_press > 1.2 * i_free

@@ -230,7 +230,8 @@ def default_hardware(rig: Rig, command: DesignedCommand, hardware: ControllerHar
 
 def rig_loop(rig: Rig, motion: str, hardware: ControllerHardware, Kg2: float, Kv2: float,
              command: DesignedCommand, coordination: Coordination, settle: float = 1.0):
-    """A started :class:`SampledLoop` of ``motion`` (run up and waiting at the first marker).
+    """A started :class:`SampledLoop` of ``motion`` (run up and waiting at the first marker);
+    the motion's process load, if the config gives one, acts on the slider.
 
     Parameters
     ----------
@@ -252,7 +253,12 @@ def rig_loop(rig: Rig, motion: str, hardware: ControllerHardware, Kg2: float, Kv
         (loop, table [counts], command speed at the points [rad/s])
     """
     table, speed = pulse_table(command, coordination, hardware)
+    load = None
+    if rig.motions[motion].load is not None:
+        from hymac.simulation.studies import process_load_profile
+        load = process_load_profile(rig.linkage, rig.motions[motion].load)
     loop = SampledLoop(rig_plant(rig, motion), rig.linkage, hardware, Kg2, Kv2, table,
-                       speed if hardware.feedforward else None, design_period=command.period)
+                       speed if hardware.feedforward else None, design_period=command.period,
+                       load=load)
     loop.start(settle)
     return loop, table, speed

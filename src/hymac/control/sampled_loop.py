@@ -150,7 +150,7 @@ class CycleRecord:
         return float(np.max(np.abs(self.error(nominal))))
 
 
-def held_voltage_rhs(y, plant_vector, J, dJ, armature_voltage):
+def held_voltage_rhs(y, plant_vector, J, dJ, armature_voltage, load_torque=0.0):
     """The plant derivative with a given armature voltage on the servo [V], built on the
     public :func:`hymac.simulation.model.rhs` (servo gains zeroed, voltage added: it enters
     eq. 4.14 linearly).  Reference for the compiled kernel. [state units / s]
@@ -165,10 +165,12 @@ def held_voltage_rhs(y, plant_vector, J, dJ, armature_voltage):
         J_eff and dJ_eff/dtheta_3 at the state's crank angle. [kg m^2], [kg m^2/rad]
     armature_voltage : float or ndarray
         Servo armature voltage. [V]
+    load_torque : float or ndarray
+        External crank torque at the state's crank angle. [N m]
     """
     p = np.array(plant_vector, dtype=float)
     p[m.KG2] = p[m.KV2] = 0.0
-    d = m.rhs(y, p, J, dJ, 0.0, 0.0, 0.0)
+    d = m.rhs(y, p, J, dJ, 0.0, 0.0, load_torque)
     d[..., 5] += armature_voltage / p[m.L2]
     d[..., 7] += armature_voltage * y[..., 5]
     return d
@@ -197,12 +199,15 @@ class SampledLoop:
     advance : {"master", "clock"}
     cyclic : bool
         Clock mode: restart the table after its last point.
+    load : LoadProfile or None
+        External crank torque, e.g. the motion's process load on the slider
+        (:func:`hymac.simulation.studies.process_load_profile`). [N m]
     """
 
     def __init__(self, plant: PlantParameters, linkage, hardware: ControllerHardware,
                  Kg2: float, Kv2: float, command, command_speed=None, *,
                  advance: str = "master", cyclic: bool = True,
-                 design_period: float | None = None) -> None:
+                 design_period: float | None = None, load=None) -> None:
         if not isinstance(plant, PlantParameters):
             raise InputError("plant", plant, "must be a PlantParameters")
         if not isinstance(hardware, ControllerHardware):
@@ -220,6 +225,9 @@ class SampledLoop:
         self.p0 = plant.to_vector()
         self.p0[m.KG2] = self.p0[m.KV2] = 0.0
         self.coulomb = True if np.any(self.p0[[m.C1, m.C2, m.C3]] != 0.0) else None
+        self.load = None
+        if load is not None and load.present:
+            self.load = (np.ascontiguousarray(load.meta()), np.ascontiguousarray(load.torque))
         self.prm = hardware.vector(self.Kg2, self.Kv2, advance, cyclic)
         if design_period is not None:
             self.prm[K.P_PERIOD] = positive("design_period", design_period, "s")
@@ -288,7 +296,8 @@ class SampledLoop:
             n = int(round(positive("max_duration", max_duration, "s") / T))
         log = np.zeros((max(n, 1), K.N_LOG))
         done, y, bad = K.run_polls(self.fn, self.kp, self.p0, self.y, self.ctl, self.cmd,
-                                   self.cmd_speed, self.prm, self.coulomb, n, stop, log)
+                                   self.cmd_speed, self.prm, self.coulomb, n, stop, log,
+                                   self.load)
         if bad:
             raise LoopDivergence(f"the sampled loop diverged at t = {self.time:.6g} s "
                                  f"(cycle {self.cycle}); check the gains and the voltage limits")
