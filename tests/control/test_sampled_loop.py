@@ -61,15 +61,17 @@ def _rk4_numpy(y, p, fn, kp, v_out, kv, vlim, duration, n, load=None):
     return y
 
 
-@pytest.mark.parametrize("v_out, kv", [(20.0, 0.0), (-35.0, 3.0), (150.0, 1.0)])
-def test_compiled_step_matches_the_public_numpy_rhs(v_out, kv):
-    plant = rig_plant(RIG, "rr")
+@pytest.mark.parametrize("v_out, kv, eta", [(20.0, 0.0, 1.0), (-35.0, 3.0, 1.0),
+                                            (150.0, 1.0, 1.0), (20.0, 1.0, 0.9)])
+def test_compiled_step_matches_the_public_numpy_rhs(v_out, kv, eta):
+    plant = replace(rig_plant(RIG, "rr"), differential_efficiency=eta)
     p = plant.to_vector()
     p[m.KG2] = p[m.KV2] = 0.0
     fn, kp = RIG.linkage.kernel()
     y0 = np.zeros(m.N_STATE)
     y0[1], y0[2], y0[4], y0[5] = 140.0, 3.0, 5.0, -2.0
-    a = K.advance(y0, p, fn, np.asarray(kp, float), v_out, kv, 100.0, None, 2e-3, 20)
+    a = K.advance(y0, p, fn, np.asarray(kp, float), v_out, kv, 100.0, None, 2e-3, 20, None,
+                  True if eta != 1.0 else None)
     b = _rk4_numpy(y0.copy(), p, fn, np.asarray(kp, float), v_out, kv, 100.0, 2e-3, 20)
     assert np.allclose(a, b, rtol=1e-10, atol=1e-12)
 

@@ -39,10 +39,11 @@ N_LOG = len(LOG_COLUMNS)
 
 
 @numba.njit(**_JIT)
-def held_deriv(y, p0, fn, kp, v_out, kv_tach, vlim, coulomb, load=None):
+def held_deriv(y, p0, fn, kp, v_out, kv_tach, vlim, coulomb, load=None, lossy=None):
     """Plant derivative with the amplifier output ``clip(v_out - kv_tach w_2, +-vlim)``
-    (``load``: the process load's crank torque table, (meta, torque), or None)."""
-    d = plant_derivative(y, p0, fn, kp, 0.0, 0.0, None, load, coulomb, None)
+    (``load``: the process load's crank torque table, (meta, torque), or None; ``lossy``:
+    True for a differential with losses, as :func:`plant_derivative`)."""
+    d = plant_derivative(y, p0, fn, kp, 0.0, 0.0, None, load, coulomb, None, lossy)
     v = v_out - kv_tach * y[4]
     if v > vlim:
         v = vlim
@@ -53,25 +54,30 @@ def held_deriv(y, p0, fn, kp, v_out, kv_tach, vlim, coulomb, load=None):
 
 
 @numba.njit(**_JIT)
-def _advance(y, p0, fn, kp, v_out, kv_tach, vlim, coulomb, duration, n, load=None):
+def _advance(y, p0, fn, kp, v_out, kv_tach, vlim, coulomb, duration, n, load=None,
+             lossy=None):
     h = duration / n
     half = 0.5 * h
     sixth = h / 6.0
     for _ in range(n):
-        k1 = held_deriv(y, p0, fn, kp, v_out, kv_tach, vlim, coulomb, load)
-        k2 = held_deriv(state_axpy(y, half, k1), p0, fn, kp, v_out, kv_tach, vlim, coulomb, load)
-        k3 = held_deriv(state_axpy(y, half, k2), p0, fn, kp, v_out, kv_tach, vlim, coulomb, load)
-        k4 = held_deriv(state_axpy(y, h, k3), p0, fn, kp, v_out, kv_tach, vlim, coulomb, load)
+        k1 = held_deriv(y, p0, fn, kp, v_out, kv_tach, vlim, coulomb, load, lossy)
+        k2 = held_deriv(state_axpy(y, half, k1), p0, fn, kp, v_out, kv_tach, vlim, coulomb,
+                        load, lossy)
+        k3 = held_deriv(state_axpy(y, half, k2), p0, fn, kp, v_out, kv_tach, vlim, coulomb,
+                        load, lossy)
+        k4 = held_deriv(state_axpy(y, h, k3), p0, fn, kp, v_out, kv_tach, vlim, coulomb,
+                        load, lossy)
         y = rk4_combine(y, sixth, k1, k2, k3, k4)
     return y
 
 
 @numba.njit(**_JIT)
-def advance(y0, p0, fn, kp, v_out, kv_tach, vlim, coulomb, duration, n, load=None):
+def advance(y0, p0, fn, kp, v_out, kv_tach, vlim, coulomb, duration, n, load=None,
+            lossy=None):
     """Advance the plant state ``y0`` (array) by ``duration`` [s] in ``n`` RK4 steps with the
     amplifier output held at ``v_out`` [V] (less the analogue tachometer term)."""
     y = (y0[0], y0[1], y0[2], y0[3], y0[4], y0[5], y0[6], y0[7], y0[8], y0[9], y0[10])
-    y = _advance(y, p0, fn, kp, v_out, kv_tach, vlim, coulomb, duration, n, load)
+    y = _advance(y, p0, fn, kp, v_out, kv_tach, vlim, coulomb, duration, n, load, lossy)
     out = np.empty(11)
     for j in range(11):
         out[j] = y[j]
@@ -94,11 +100,12 @@ def _time_cycle(ctl, prm):
 
 @numba.njit(**_JIT)
 def run_polls(fn, kp, p0, y0, ctl, cmd, cmd_speed, prm, coulomb, n_max, stop_cycle, log,
-              load_table=None):
+              load_table=None, lossy=None):
     """Run the controller poll by poll from plant state ``y0`` and controller state ``ctl``
     (updated in place) for at most ``n_max`` polls, or until the marker that would start
     cycle ``stop_cycle + 1`` (that poll is not processed).  Returns (polls done, state,
-    diverged flag).  ``load_table``: the external crank torque table (meta, torque) or None."""
+    diverged flag).  ``load_table``: the external crank torque table (meta, torque) or None;
+    ``lossy``: True for a differential with losses."""
     y = (y0[0], y0[1], y0[2], y0[3], y0[4], y0[5], y0[6], y0[7], y0[8], y0[9], y0[10])
     T = prm[P_TPOLL]
     delay = prm[P_DELAY]
@@ -210,8 +217,9 @@ def run_polls(fn, kp, p0, y0, ctl, cmd, cmd_speed, prm, coulomb, n_max, stop_cyc
         row[16], row[17] = sat, arm
         if n_d > 0:
             y = _advance(y, p0, fn, kp, A * ctl[S_VDAC], kvt, vlim, coulomb, delay, n_d,
-                         load_table)
-        y = _advance(y, p0, fn, kp, A * vdac, kvt, vlim, coulomb, T - delay, n_r, load_table)
+                         load_table, lossy)
+        y = _advance(y, p0, fn, kp, A * vdac, kvt, vlim, coulomb, T - delay, n_r, load_table,
+                     lossy)
         ctl[S_VDAC] = vdac
         ctl[S_T] += T
         done = k + 1

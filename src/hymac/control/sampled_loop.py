@@ -225,6 +225,7 @@ class SampledLoop:
         self.p0 = plant.to_vector()
         self.p0[m.KG2] = self.p0[m.KV2] = 0.0
         self.coulomb = True if np.any(self.p0[[m.C1, m.C2, m.C3]] != 0.0) else None
+        self.lossy = True if self.p0[m.ETA] != 1.0 else None
         self.load = None
         if load is not None and load.present:
             self.load = (np.ascontiguousarray(load.meta()), np.ascontiguousarray(load.torque))
@@ -297,7 +298,7 @@ class SampledLoop:
         log = np.zeros((max(n, 1), K.N_LOG))
         done, y, bad = K.run_polls(self.fn, self.kp, self.p0, self.y, self.ctl, self.cmd,
                                    self.cmd_speed, self.prm, self.coulomb, n, stop, log,
-                                   self.load)
+                                   self.load, self.lossy)
         if bad:
             raise LoopDivergence(f"the sampled loop diverged at t = {self.time:.6g} s "
                                  f"(cycle {self.cycle}); check the gains and the voltage limits")
