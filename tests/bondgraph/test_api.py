@@ -131,4 +131,4 @@ def test_cli_rig_gains_and_command(tmp_path, capsys):
     assert s["states"][-1] == "x"  # the slider position is a state of the loaded rig
     bad = parser.parse_args(["--rig", str(tmp_path / "none.toml"), "--out", str(tmp_path / "x")])
     assert main_from_args(bad) == 2
-    assert "rig = " in capsys.readouterr().err
+    assert "none.toml': no such file" in capsys.readouterr().err

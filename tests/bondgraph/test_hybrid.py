@@ -152,6 +152,22 @@ def test_differential_satisfies_eq_8_6_and_8_19_at_random_states():
         assert T2 == pytest.approx(rig.rho * T3, rel=1e-12)
 
 
+def test_rig_file_goes_through_the_config_parser(tmp_path):
+    """Units in strings are read, and what the rig's bond graphs do not model is refused by
+    name instead of being dropped."""
+    from importlib import resources
+    text = resources.files("hymac.data").joinpath("thesis-rig.toml").read_text()
+    p = tmp_path / "units.toml"
+    p.write_text(text.replace("crank_radius = 0.060", 'crank_radius = "60 mm"'))
+    assert HybridRig.from_toml(p) == HybridRig()
+    offset = text.replace("offset = 0.0 ", "offset = 0.01 ").replace("stroke = 0.12 ", "# ")
+    lossy = text.replace("annulus_inertia = 0.029", "annulus_inertia = 0.029\nefficiency = 0.9")
+    for changed, field in ((offset, "slider_crank.offset"), (lossy, "differential.efficiency")):
+        p.write_text(changed)
+        with pytest.raises(InputError, match=field):
+            HybridRig.from_toml(p)
+
+
 def test_rig_file_errors():
     with pytest.raises(InputError, match="unknown rig field"):
         HybridRig.from_toml(rho2=0.5)

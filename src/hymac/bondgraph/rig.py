@@ -1,17 +1,16 @@
 """The parameters of the thesis rig for the bond graphs: :class:`HybridRig`.
 
-Read from ``hymac/data/thesis-rig.toml`` (or a file of the same layout) by
-:meth:`HybridRig.from_toml`; the defaults are the thesis values.
+Read from a machine config (``hymac/data/thesis-rig.toml`` by default) through
+:func:`hymac.config.load_rig` by :meth:`HybridRig.from_toml`; the defaults are the thesis
+values.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
-from importlib import resources
 from pathlib import Path
 
 import numpy as np
-import tomllib
 
 from hymac._validate import finite, in_open_interval, non_negative, positive
 from hymac.errors import InputError
@@ -124,44 +123,57 @@ class HybridRig:
 
     @classmethod
     def from_toml(cls, path: str | Path | None = None, gains: str = "rr", **overrides) -> HybridRig:
-        """Read the rig from a thesis-rig TOML file (the bundled one by default).
+        """Read the rig from a machine config (the bundled thesis rig by default), parsed and
+        validated by :func:`hymac.config.load_rig` (units in strings, every field checked).
 
         Parameters
         ----------
         path : path, optional
-            A file with the layout of ``hymac/data/thesis-rig.toml``.
+            A machine TOML (the layout of ``hymac/data/thesis-rig.toml``).
         gains : str
             Which ``[gains.<name>]`` table gives Kg1, Kg2, Kv2 (``rr``, ``rdr``, ``rrd``).
         **overrides
             Field values replacing those read.
+
+        Raises
+        ------
+        InputError
+            For what the bond graphs of the rig do not represent: a four-bar, an offset
+            slide, a full-link mass model, a differential with losses (the field is named).
         """
-        if path is None:
-            text = resources.files("hymac.data").joinpath("thesis-rig.toml").read_text()
-        else:
-            try:
-                text = Path(path).read_text()
-            except OSError as exc:
-                raise InputError("rig", str(path), f"must be a readable file ({exc.strerror})") from None
-        try:
-            d = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as exc:
-            raise InputError("rig", str(path), f"must be valid TOML ({exc})") from None
-        table = d.get("gains", {})
-        if gains not in table:
-            raise InputError("gains", gains, f"must be one of the rig file's [gains.*] tables: {sorted(table)}")
-        try:
-            sc, df, m1, m2 = d["slider_crank"], d["differential"], d["constant_speed_motor"], d["servo_motor"]
-            gn = table[gains]
-        except KeyError as exc:
-            raise InputError("rig", str(exc), "the TOML lacks a required table or key "
-                             "(see hymac/data/thesis-rig.toml)") from None
-        vals = dict(rho=df["basic_ratio"], g=df["belt_ratio"], J_a=df["annulus_inertia"],
-                    J_m=m1["inertia"], J_s=m2["inertia"], R1=m1["resistance"], L1=m1["inductance"],
-                    Ke1=m1["emf_constant"], Kt1=m1["torque_constant"], R2=m2["resistance"],
-                    L2=m2["inductance"], Ke2=m2["emf_constant"], Kt2=m2["torque_constant"],
-                    r=sc["crank_radius"], l=sc["rod_length"], m_a=sc["lumped_mass_crank_pin"],
-                    m_b=sc["lumped_mass_slider"], J_c=sc["crankshaft_inertia"],
-                    Kg1=gn["Kg1"], Kg2=gn["Kg2"], Kv2=gn["Kv2"])
+        from hymac.config import load_rig
+        return cls.from_rig(load_rig(path), gains, **overrides)
+
+    @classmethod
+    def from_rig(cls, rig, gains: str = "rr", **overrides) -> HybridRig:
+        """The bond-graph parameters of a :class:`hymac.config.Rig` (see :meth:`from_toml`)."""
+        from hymac.linkage import LumpedInertia, SliderCrank
+
+        lk = rig.linkage
+        if not isinstance(lk, SliderCrank):
+            raise InputError("four_bar", type(lk).__name__,
+                             "the rig's bond graphs model the in-line slider-crank only")
+        if lk.offset != 0.0:
+            raise InputError("slider_crank.offset", lk.offset,
+                             "the rig's bond graphs model the in-line slider-crank (offset 0)")
+        if not isinstance(lk.inertia, LumpedInertia):
+            raise InputError("slider_crank.inertia", type(lk.inertia).__name__,
+                             "the rig's bond graphs use the lumped mass model (eq. 4.2)")
+        d = rig.differential
+        if d.efficiency != 1.0:
+            raise InputError("differential.efficiency", d.efficiency,
+                             "the rig's bond graphs model a lossless differential (eta = 1)")
+        if gains not in rig.gains:
+            raise InputError("gains", gains,
+                             f"must be one of the rig file's [gains.*] tables: {sorted(rig.gains)}")
+        m1, m2, gn = rig.constant_speed_motor, rig.servo_motor, rig.gains[gains]
+        vals = dict(rho=d.basic_ratio, g=d.belt_ratio, J_a=d.annulus_inertia,
+                    J_m=m1.inertia, J_s=m2.inertia, R1=m1.resistance, L1=m1.inductance,
+                    Ke1=m1.emf_constant, Kt1=m1.torque_constant, R2=m2.resistance,
+                    L2=m2.inductance, Ke2=m2.emf_constant, Kt2=m2.torque_constant,
+                    r=lk.crank_radius, l=lk.rod_length, m_a=lk.inertia.crank_pin_mass,
+                    m_b=lk.inertia.slider_mass, J_c=lk.inertia.crankshaft_inertia,
+                    Kg1=gn.Kg1, Kg2=gn.Kg2, Kv2=gn.Kv2)
         known = {f.name for f in fields(cls)}
         unknown = sorted(set(overrides) - known)
         if unknown:
