@@ -61,23 +61,29 @@ def test_drive_train_batch_equals_the_scalar_analysis(rig, engine):
 
 
 @pytest.mark.parametrize("engine", ["numba", "numpy"])
-@pytest.mark.parametrize("arrangement", ["hybrid", "programmable"])
+@pytest.mark.parametrize("arrangement", ["hybrid", "programmable", "reversed"])
 def test_drive_train_batch_with_losses_and_a_press_load(rig, engine, arrangement):
     """A lossy differential (eta = 0.9, 0.95) and a process load, as the scalar analysis has
-    them; programmable = the hybrid kernel with w_1 = 0 (casing still)."""
+    them; programmable = the hybrid kernel with w_1 = 0 (casing still); reversed = servo on
+    the casing, with the annulus on its shaft."""
     rng = np.random.default_rng(5)
     rho, g, js = rng.uniform(0.6, 0.85, 4), rng.uniform(0.4, 0.7, 4), rng.uniform(5e-4, 3e-3, 4)
     eta = np.array([0.9, 0.95, 0.9, 1.0])
     spec = MotionSpec("rr", MotionProfile.from_knots(thesis_knots("rr")), load=PRESS)
     m = analyse_motion(rig, spec, arrangements=["hybrid"], step_study=False)
     w1 = np.zeros(4) if arrangement == "programmable" else None
+    orient = "reversed" if arrangement == "reversed" else "hybrid"
+    js_shaft = js + rig.differential.annulus_inertia * g * g if orient == "reversed" else js
+    kw = dict(basic_ratio=rho, belt_ratio=g, servo_inertia=js_shaft, constant_speed=w1,
+              arrangement=orient, engine=engine)
     batch = servo_requirements_batch(m.omega, m.alpha, m.crank_torque, m.period, m.revolutions,
-                                     basic_ratio=rho, belt_ratio=g, servo_inertia=js,
-                                     constant_speed=w1, efficiency=eta, engine=engine)
+                                     efficiency=eta, **kw)
     lossless = servo_requirements_batch(m.omega, m.alpha, m.crank_torque, m.period,
-                                        m.revolutions, basic_ratio=rho, belt_ratio=g,
-                                        servo_inertia=js, constant_speed=w1, engine=engine)
-    changed = np.abs(batch["servo_torque_rms_Nm"] / lossless["servo_torque_rms_Nm"] - 1) > 1e-3
+                                        m.revolutions, **kw)
+    # the losses change the sleeve torque: the servo's in hybrid, the constant-speed motor's
+    # in reversed (where the servo's torque is mostly the inertia of the annulus it turns)
+    key = "constant_torque_rms_Nm" if orient == "reversed" else "servo_torque_rms_Nm"
+    changed = np.abs(batch[key] / lossless[key] - 1) > 1e-3
     assert changed.tolist() == [True, True, True, False]          # eta = 1 in the last design
     for b in range(4):
         _, ref = _scalar(rig, thesis_knots("rr"), rho[b], g[b], js[b], eta[b], PRESS, arrangement)

@@ -268,8 +268,7 @@ def _lossy_loaded_config(tmp_path):
 @pytest.mark.parametrize("kind", ["drive", "motion"])
 def test_losses_and_process_loads_on_the_batch_routes(tmp_path, arrangement, kind):
     """A differential with losses (swept too) and a press load on the slider: the batch
-    routes give the scalar analysis' figures; the reversed arrangement with losses takes the
-    scalar route (its batch form is a lossless equivalent drive train)."""
+    routes give the scalar analysis' figures, in every arrangement."""
     cfg = _lossy_loaded_config(tmp_path)
     params = [{"field": "differential.basic_ratio", "values": [0.7, 0.8]},
               {"field": "differential.efficiency", "values": [0.85, 0.95]}]
@@ -278,7 +277,7 @@ def test_losses_and_process_loads_on_the_batch_routes(tmp_path, arrangement, kin
     fast = _study(params, config=cfg, points=120, arrangement=arrangement)
     slow = _study(params + [{"field": "slider_crank.rod_length", "values": [0.20]}],
                   config=cfg, points=120, arrangement=arrangement)
-    assert route(fast) == ("scalar" if arrangement == "reversed" else kind)
+    assert route(fast) == kind
     X = design_matrix(fast)
     a = evaluate_designs(fast, np.arange(len(X)), X)
     b = evaluate_designs(slow, np.arange(len(X)), np.column_stack([X, np.full(len(X), 0.2)]))

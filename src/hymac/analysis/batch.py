@@ -35,24 +35,34 @@ FIGURES = ("servo_torque_min_Nm", "servo_torque_max_Nm", "servo_torque_rms_Nm",
            "constant_torque_min_Nm", "constant_torque_max_Nm", "constant_torque_rms_Nm",
            "constant_power_max_W", "constant_speed_rad_s")
 
-def _sleeve_torque(torque3, w2, w_casing, rho, eta):
+def _sleeve_torque(torque3, w_sleeve, w_casing, rho, eta):
     """numpy twin of :func:`hymac.analysis.batch_kernels.sleeve_torque` (broadcasting)."""
     ts = rho * torque3
-    drives = ts * (w2 - w_casing) >= 0.0
+    drives = ts * (w_sleeve - w_casing) >= 0.0
     return np.where(eta == 1.0, ts, np.where(drives, ts / eta, ts * eta))
 
 
-def _numpy(omega3, alpha3, torque3, dt, rho, g, js, w1, eta, chunk=4096):
+def _motor_torques(omega3, alpha3, torque3, rho, g, js, w1, eta, rev):
+    """numpy twin of the loop of :func:`hymac.analysis.batch_kernels.hybrid_figures`
+    (broadcasting; ``rev`` True = reversed): servo speed w_2, torques T_2 and T_1."""
+    ks = np.where(rev, (1.0 - rho) * g, rho)
+    kc = np.where(rev, rho, (1.0 - rho) * g)
+    w2 = (omega3 - kc * w1) / ks
+    ts = _sleeve_torque(torque3, np.where(rev, w1, w2), np.where(rev, g * w2, g * w1), rho, eta)
+    tc = torque3 - ts
+    t2 = js * alpha3 / ks + np.where(rev, g * tc, ts)
+    t1 = np.where(rev, ts, g * tc)
+    return w2, t2, t1
+
+
+def _numpy(omega3, alpha3, torque3, dt, rho, g, js, w1, eta, rev, chunk=4096):
     out = np.empty((rho.shape[0], len(FIGURES)))
     for s in range(0, rho.shape[0], chunk):
         sl = slice(s, s + chunk)
-        r, k1, j, w = rho[sl, None], ((1.0 - rho[sl]) * g[sl])[:, None], js[sl, None], w1[sl, None]
-        gg = g[sl, None]
-        w2 = (omega3 - k1 * w) / r
-        ts = _sleeve_torque(torque3, w2, gg * w, r, eta[sl, None])
-        t2 = j * alpha3 / r + ts
+        w = w1[sl, None]
+        w2, t2, t1 = _motor_torques(omega3, alpha3, torque3, rho[sl, None], g[sl, None],
+                                    js[sl, None], w, eta[sl, None], rev[sl, None])
         p2 = t2 * w2
-        t1 = gg * (torque3 - ts)
         o = out[sl]
         o[:, 0], o[:, 1] = t2.min(1), t2.max(1)
         o[:, 2] = np.sqrt(np.mean(t2 * t2, axis=1))
@@ -69,8 +79,10 @@ def _numpy(omega3, alpha3, torque3, dt, rho, g, js, w1, eta, chunk=4096):
 
 def servo_requirements_batch(omega3, alpha3, crank_torque, period, revolutions, *,
                              basic_ratio, belt_ratio, servo_inertia, constant_speed=None,
-                             efficiency=1.0, engine: str = "numba") -> dict[str, np.ndarray]:
-    """Hybrid-arrangement figures for B drive trains and one crank motion.
+                             efficiency=1.0, arrangement: str = "hybrid",
+                             engine: str = "numba") -> dict[str, np.ndarray]:
+    """Figures of the hybrid (or reversed) arrangement for B drive trains and one crank
+    motion.
 
     Parameters
     ----------
@@ -88,6 +100,10 @@ def servo_requirements_batch(omega3, alpha3, crank_torque, period, revolutions, 
         w_1 per design; None = the ideal w_1 = 2 pi n / (period (1 - rho) g). [rad/s]
     efficiency : array_like, shape (B,) or scalar
         Basic efficiency of the differential with the casing held, in (0, 1]. [-]
+    arrangement : {"hybrid", "reversed"}
+        Which member the servo drives (:mod:`hymac.drivetrain.arrangement`); reversed:
+        ``servo_inertia`` includes the annulus, J_s + J_a g^2, and the ideal w_1 is
+        2 pi n / (period rho).  (Programmable = hybrid with ``constant_speed`` 0.)
     engine : {"numba", "numpy"}
         Compiled kernel or the numpy fallback (same numbers).
 
@@ -104,8 +120,9 @@ def servo_requirements_batch(omega3, alpha3, crank_torque, period, revolutions, 
                                             (basic_ratio, belt_ratio, servo_inertia, efficiency)))
     rho, g, js, eta = (np.ascontiguousarray(v) for v in (rho, g, js, eta))
     _check_drive_trains(rho, g, js, eta)
+    rev = _orientation(arrangement, rho.shape[0])
     if constant_speed is None:
-        w1 = 2.0 * math.pi * revolutions / (period * (1.0 - rho) * g)
+        w1 = 2.0 * math.pi * revolutions / (period * np.where(rev == 1.0, rho, (1.0 - rho) * g))
     else:
         w1 = np.ascontiguousarray(np.broadcast_to(np.asarray(constant_speed, float), rho.shape))
     dt = period / omega3.shape[0]
@@ -114,9 +131,9 @@ def servo_requirements_batch(omega3, alpha3, crank_torque, period, revolutions, 
 
         out = np.empty((rho.shape[0], len(FIGURES)))
         drive_train_kernel(omega3, alpha3, torque3, dt, rho, g, js, np.ascontiguousarray(w1),
-                           eta, out)
+                           eta, rev, out)
     elif engine == "numpy":
-        out = _numpy(omega3, alpha3, torque3, dt, rho, g, js, w1, eta)
+        out = _numpy(omega3, alpha3, torque3, dt, rho, g, js, w1, eta, rev == 1.0)
     else:
         raise InputError("engine", engine, "must be 'numba' or 'numpy'")
     return {name: out[:, i] for i, name in enumerate(FIGURES)}
@@ -124,10 +141,10 @@ def servo_requirements_batch(omega3, alpha3, crank_torque, period, revolutions, 
 
 def motion_requirements_batch(linkage, knots, *, points: int = 360, basic_ratio, belt_ratio,
                               servo_inertia, constant_speed=None, efficiency=1.0,
-                              slider_load=None, engine: str = "numba",
-                              chunk: int = 2048) -> dict:
-    """Hybrid servo figures for B designs whose *motion* varies too (knot times and
-    boundary values), each with its own drive train.
+                              slider_load=None, arrangement: str = "hybrid",
+                              engine: str = "numba", chunk: int = 2048) -> dict:
+    """Servo figures (hybrid or reversed arrangement) for B designs whose *motion* varies
+    too (knot times and boundary values), each with its own drive train.
 
     Per design: quintic motion (eq. 2.13) -> inverse kinematics (forward-turning crank) ->
     crank torque T3 = J alpha + 1/2 J' w^2 - F x' -> the figures of
@@ -141,7 +158,7 @@ def motion_requirements_batch(linkage, knots, *, points: int = 360, basic_ratio,
         Rows (t, x, v, a) per design; all designs share the first knot time and the period.
     points : int
         Samples per cycle.
-    basic_ratio, belt_ratio, servo_inertia, constant_speed, efficiency
+    basic_ratio, belt_ratio, servo_inertia, constant_speed, efficiency, arrangement
         As in :func:`servo_requirements_batch` (scalars or shape (B,)).
     slider_load : hymac.config.ProcessLoad or None
         Process force on the slider (shared by all designs).
@@ -176,6 +193,7 @@ def motion_requirements_batch(linkage, knots, *, points: int = 360, basic_ratio,
     rho, g, js, eta = (np.ascontiguousarray(np.broadcast_to(np.asarray(q, float), (nb,)))
                        for q in (basic_ratio, belt_ratio, servo_inertia, efficiency))
     _check_drive_trains(rho, g, js, eta)
+    rev = _orientation(arrangement, nb)
     t = t0 + np.arange(points + 1) * (period / points)
     if engine == "numba" and isinstance(linkage, SliderCrank):
         from hymac.analysis.batch_kernels import fused_motion_kernel
@@ -198,8 +216,8 @@ def motion_requirements_batch(linkage, knots, *, points: int = 360, basic_ratio,
             lp, lf = (np.ascontiguousarray(slider_load.position, dtype=float),
                       np.ascontiguousarray(slider_load.force, dtype=float))
             mode = ("rise", "return", "both").index(slider_load.stroke)
-        fused_motion_kernel(times, coeffs, t, geo, dc, params, rho, g, js, w1, eta, lp, lf,
-                            mode, res)
+        fused_motion_kernel(times, coeffs, t, geo, dc, params, rho, g, js, w1, eta, rev, lp,
+                            lf, mode, res)
         out = {name: res[:, i].copy() for i, name in enumerate(FIGURES)}
         flags = {"feasible": res[:, -3] == 0, "needs_scalar": res[:, -2] == 1,
                  "singular": res[:, -1] == 1}
@@ -232,11 +250,18 @@ def motion_requirements_batch(linkage, knots, *, points: int = 360, basic_ratio,
             continue
         res = _rows(cm.omega[idx, :-1], cm.alpha[idx, :-1], torque[idx, :-1], period,
                     cm.revolutions[idx], rho[sl][idx], g[sl][idx], js[sl][idx],
-                    None if w1 is None else w1[sl][idx], eta[sl][idx])
+                    None if w1 is None else w1[sl][idx], eta[sl][idx], rev[sl][idx] == 1.0)
         for name in FIGURES:
             out[name][s + idx] = res[name]
     out.update(flags)
     return out
+
+
+def _orientation(arrangement: str, n: int) -> np.ndarray:
+    """``rev`` per design: 0.0 hybrid, 1.0 reversed (the kernels' flag)."""
+    if arrangement not in ("hybrid", "reversed"):
+        raise InputError("arrangement", arrangement, "must be 'hybrid' or 'reversed'")
+    return np.full(n, 1.0 if arrangement == "reversed" else 0.0)
 
 
 def _check_drive_trains(rho, g, js, eta) -> None:
@@ -254,17 +279,15 @@ def _check_drive_trains(rho, g, js, eta) -> None:
         raise InputError("servo_inertia", float(js[js < 0][0]), "must be >= 0 kg m^2")
 
 
-def _rows(omega3, alpha3, torque3, period, revolutions, rho, g, js, w1, eta) -> dict:
+def _rows(omega3, alpha3, torque3, period, revolutions, rho, g, js, w1, eta, rev) -> dict:
     """The figures of :func:`_numpy` for per-design crank arrays (shape (B, n))."""
     n = omega3.shape[1]
     dt = period / n
-    k1 = (1.0 - rho) * g
-    w1 = 2.0 * math.pi * revolutions / (period * k1) if w1 is None else w1
-    w2 = (omega3 - (k1 * w1)[:, None]) / rho[:, None]
-    ts = _sleeve_torque(torque3, w2, (g * w1)[:, None], rho[:, None], eta[:, None])
-    t2 = js[:, None] * alpha3 / rho[:, None] + ts
+    kc = np.where(rev, rho, (1.0 - rho) * g)
+    w1 = 2.0 * math.pi * revolutions / (period * kc) if w1 is None else w1
+    w2, t2, t1 = _motor_torques(omega3, alpha3, torque3, rho[:, None], g[:, None], js[:, None],
+                                w1[:, None], eta[:, None], rev[:, None])
     p2 = t2 * w2
-    t1 = g[:, None] * (torque3 - ts)
     return {
         "servo_torque_min_Nm": t2.min(1), "servo_torque_max_Nm": t2.max(1),
         "servo_torque_rms_Nm": np.sqrt(np.mean(t2 * t2, axis=1)),

@@ -42,22 +42,35 @@ def sleeve_torque(tq, w_sleeve, w_casing, rho, eta):
 
 
 @numba.njit(cache=True)
-def hybrid_figures(om, al, tq, n, dt, rho, g, js, w1, eta, o):
+def hybrid_figures(om, al, tq, n, dt, rho, g, js, w1, eta, rev, o):
     """Fill ``o[0:14]`` from crank speed ``om``, acceleration ``al`` and torque ``tq``
-    (first ``n`` samples of one period, step ``dt``) for one hybrid drive train with basic
-    efficiency ``eta`` (servo on the sleeve, constant-speed motor on the casing through the
-    belt: ``T_2 = J_s alpha_2 + T_s``, ``T_1 = g (T_3 - T_s)``)."""
-    k1 = (1.0 - rho) * g
-    inv = 1.0 / rho
+    (first ``n`` samples of one period, step ``dt``) for one drive train with basic
+    efficiency ``eta``.  ``rev = 0``: the hybrid arrangement (servo on the sleeve, the
+    constant-speed motor on the casing through the belt: ``T_2 = J_s alpha_2 + T_s``,
+    ``T_1 = g (T_3 - T_s)``); ``rev = 1``: the reversed one (servo on the casing through the
+    belt, the constant-speed motor on the sleeve: ``T_2 = J_s alpha_2 + g (T_3 - T_s)``,
+    ``T_1 = T_s``; ``J_s`` then includes the annulus, ``J_a g^2``)."""
+    if rev == 0.0:
+        ks = rho
+        kc = (1.0 - rho) * g
+    else:
+        ks = (1.0 - rho) * g
+        kc = rho
+    inv = 1.0 / ks
     tmin = 1e300; tmax = -1e300; t2sum = 0.0; wmin = 1e300; wmax = -1e300
     pmin = 1e300; pmax = -1e300; emot = 0.0; eregen = 0.0
     cmin = 1e300; cmax = -1e300; c2sum = 0.0
     for i in range(n):
-        w2 = (om[i] - k1 * w1) * inv
-        ts = sleeve_torque(tq[i], w2, g * w1, rho, eta)
-        t2 = js * al[i] * inv + ts
+        w2 = (om[i] - kc * w1) * inv
+        if rev == 0.0:
+            ts = sleeve_torque(tq[i], w2, g * w1, rho, eta)
+            t2 = js * al[i] * inv + ts
+            t1 = g * (tq[i] - ts)
+        else:
+            ts = sleeve_torque(tq[i], w1, g * w2, rho, eta)
+            t2 = js * al[i] * inv + g * (tq[i] - ts)
+            t1 = ts
         p2 = t2 * w2
-        t1 = g * (tq[i] - ts)
         tmin = min(tmin, t2); tmax = max(tmax, t2); t2sum += t2 * t2
         wmin = min(wmin, w2); wmax = max(wmax, w2)
         pmin = min(pmin, p2); pmax = max(pmax, p2)
@@ -73,12 +86,12 @@ def hybrid_figures(om, al, tq, n, dt, rho, g, js, w1, eta, o):
 
 
 @numba.njit(parallel=True, cache=True)
-def drive_train_kernel(omega3, alpha3, torque3, dt, rho, g, js, w1, eta, out):
+def drive_train_kernel(omega3, alpha3, torque3, dt, rho, g, js, w1, eta, rev, out):
     """Figures of B drive trains (arrays of shape (B,)) for one crank motion."""
     n = omega3.shape[0]
     for b in numba.prange(rho.shape[0]):
         hybrid_figures(omega3, alpha3, torque3, n, dt, rho[b], g[b], js[b], w1[b], eta[b],
-                       out[b])
+                       rev[b], out[b])
 
 
 @numba.njit(cache=True)
@@ -103,7 +116,7 @@ def slider_load(x, v, pos, force, mode):
 
 @numba.njit(parallel=True, cache=True)
 def fused_motion_kernel(times, coeffs, t, geo, dc, inertia_params, rho, g, js, w1_given, eta,
-                        load_pos, load_force, load_mode, out):
+                        rev, load_pos, load_force, load_mode, out):
     """Fill ``out[b, :]`` for every design b.
 
     Parameters
@@ -113,7 +126,8 @@ def fused_motion_kernel(times, coeffs, t, geo, dc, inertia_params, rho, g, js, w
     geo : [r, l, y, stroke, s_max, s_min] of the slider-crank [m]
     dc : [x''_outer, x''_inner, x'''_outer, x'''_inner] at the dead centres
     inertia_params : the linkage kernel parameters (:func:`hymac.linkage.inertia.inertia_kernel`)
-    rho, g, js, w1_given, eta : (B,) drive trains; ``w1_given <= 0`` means the ideal speed
+    rho, g, js, w1_given, eta, rev : (B,) drive trains (``rev`` 1 = reversed arrangement,
+        :func:`hybrid_figures`); ``w1_given <= 0`` means the ideal speed
     load_pos, load_force, load_mode : the process load on the slider (:func:`slider_load`)
     out : (B, 17)
     """
@@ -197,9 +211,9 @@ def fused_motion_kernel(times, coeffs, t, geo, dc, inertia_params, rho, g, js, w
                 theta0 = th
             theta_last = th
         revs = (theta_last - theta0) / (2.0 * math.pi)
-        k1 = (1.0 - rho[b]) * g[b]
-        w1 = w1_given[b] if w1_given[b] > 0 else 2.0 * math.pi * revs / (period * k1)
-        hybrid_figures(om, al, tq, n, dt, rho[b], g[b], js[b], w1, eta[b], out[b])
+        kc = rho[b] if rev[b] != 0.0 else (1.0 - rho[b]) * g[b]
+        w1 = w1_given[b] if w1_given[b] > 0 else 2.0 * math.pi * revs / (period * kc)
+        hybrid_figures(om, al, tq, n, dt, rho[b], g[b], js[b], w1, eta[b], rev[b], out[b])
         out[b, 14] = 1.0 if outside else 0.0
         out[b, 15] = 1.0 if needs_scalar else 0.0
         out[b, 16] = 1.0 if singular else 0.0

@@ -7,21 +7,17 @@ taken for each design:
   computed once and :func:`hymac.analysis.batch.servo_requirements_batch` does the rest;
 * ``motion`` -- knot values and times of a quintic knot motion vary too (first and last
   knot time fixed): :func:`hymac.analysis.batch.motion_requirements_batch`;
-* ``scalar`` -- anything else (link lengths, masses; a differential with losses in the
-  reversed arrangement, whose batch form is the hybrid kernel with an equivalent lossless
-  drive train), and every design the batch routes cannot take (a slider that turns back
-  short of a dead centre, an invalid value):
+* ``scalar`` -- anything else (link lengths, masses...), and every design the batch routes
+  cannot take (a slider that turns back short of a dead centre, an invalid value):
   the rig mapping is edited, re-parsed (:func:`hymac.config.parse_rig`) and analysed
   (:func:`hymac.analysis.analyse.analyse_motion`).  A design the config refuses gets its
   message in ``error`` (it names the field) and ``feasible = False``; figures are NaN
   only in such rows.
 
 Both batch routes carry the differential's basic efficiency (swept or fixed) and the
-motion's process load on the slider.  The programmable and reversed arrangements go
-through the hybrid batch kernels with the
-equivalent drive train: programmable = hybrid with w_1 = 0; reversed = hybrid with
-rho' = (1 - rho) g, g' = rho / (1 - rho'), J_s' = J_s + J_a g^2 (so that the servo sees
-k_s = (1 - rho) g and the constant-speed motor k_c = rho, :mod:`hymac.drivetrain.arrangement`).
+motion's process load on the slider.  The programmable arrangement goes through the hybrid
+batch kernels with w_1 = 0; the reversed one through their reversed form (servo on the
+casing, J_s + J_a g^2 on the servo shaft, :mod:`hymac.drivetrain.arrangement`).
 
 ``kind = "simulation"`` rows come from the closed-loop model
 (:func:`hymac.simulation.api.simulate_batch`, the command from
@@ -71,8 +67,6 @@ def route(study: Study) -> str:
     efficiency = study.base.get("differential", {}).get("efficiency", 1.0)
     if isinstance(efficiency, (str, bool)):
         return "scalar"     # a value with a unit string: the config parser reads it
-    if study.arrangement == "reversed" and (efficiency != 1.0 or "differential.efficiency" in fields):
-        return "scalar"     # the reversed batch form is a lossless equivalent drive train
     if all(f in drive for f in fields):
         return "drive"
     knots = mot.get("knots")
@@ -143,13 +137,11 @@ def _drive_arrays(study: Study, X: np.ndarray) -> dict:
              & (out["jm"] >= 0) & (np.isnan(out["w1"]) | (out["w1"] > 0))
              & (eta > 0) & (eta <= 1))
     if study.arrangement == "reversed":
-        ks = (1.0 - rho) * g
-        with np.errstate(divide="ignore", invalid="ignore"):
-            g_eq = rho / (1.0 - ks)
-        valid &= (ks != 0) & (ks != 1) & (g_eq > 0) & np.isfinite(g_eq)
-        out.update(rho_eq=ks, g_eq=g_eq, js_eq=js + ja * g * g)
+        valid &= (1.0 - rho) * g != 0
+        out["js_eq"] = js + ja * g * g           # the annulus turns with the servo
     else:
-        out.update(rho_eq=rho, g_eq=g, js_eq=js)
+        out["js_eq"] = js
+    out["batch_arrangement"] = "reversed" if study.arrangement == "reversed" else "hybrid"
     if study.arrangement == "programmable":
         out["w1"] = np.zeros_like(rho)
         w1_given = True
@@ -183,6 +175,7 @@ def _fast(study: Study, X: np.ndarray, kind: str, out: dict) -> np.ndarray:
     """Fill the rows the batch routes can take; returns the mask of rows left over."""
     n = X.shape[0]
     d = _drive_arrays(study, X)
+    rho_, g_ = d["rho"], d["g"]
     ok = d["valid"].copy()
     w1 = d["w1"] if d["w1_given"] else None
     if kind == "drive":
@@ -191,8 +184,9 @@ def _fast(study: Study, X: np.ndarray, kind: str, out: dict) -> np.ndarray:
         if idx.size:
             res = servo_requirements_batch(
                 m.omega, m.alpha, m.crank_torque, m.period, m.revolutions,
-                basic_ratio=d["rho_eq"][idx], belt_ratio=d["g_eq"][idx], servo_inertia=d["js_eq"][idx],
-                constant_speed=None if w1 is None else w1[idx], efficiency=d["eta"][idx])
+                basic_ratio=rho_[idx], belt_ratio=g_[idx], servo_inertia=d["js_eq"][idx],
+                constant_speed=None if w1 is None else w1[idx], efficiency=d["eta"][idx],
+                arrangement=d["batch_arrangement"])
             res = _finish(res, study, idx.size)
             for k in figure_names(study):
                 out[k][idx] = res[k]
@@ -226,9 +220,10 @@ def _fast(study: Study, X: np.ndarray, kind: str, out: dict) -> np.ndarray:
     idx = np.flatnonzero(ok)
     if idx.size:
         res = motion_requirements_batch(
-            rig.linkage, knots[idx], points=study.points, basic_ratio=d["rho_eq"][idx],
-            belt_ratio=d["g_eq"][idx], servo_inertia=d["js_eq"][idx],
+            rig.linkage, knots[idx], points=study.points, basic_ratio=rho_[idx],
+            belt_ratio=g_[idx], servo_inertia=d["js_eq"][idx],
             constant_speed=None if w1 is None else w1[idx], efficiency=d["eta"][idx],
+            arrangement=d["batch_arrangement"],
             slider_load=rig.motions[study.motion].load,
             engine="numpy" if study.arrangement == "programmable" else "numba")
         good = res["feasible"] & ~res["needs_scalar"]
