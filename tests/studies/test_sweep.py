@@ -107,6 +107,17 @@ def test_study_errors_name_the_field(data, field):
     assert exc.value.field == field
 
 
+def test_a_study_run_with_the_wrong_command_says_which_to_use():
+    bounds = [{"field": "differential.basic_ratio", "low": 0.5, "high": 0.7}]
+    with pytest.raises(InputError, match="hymac optimise") as exc:
+        parse_study({"parameter": bounds, "optimise": {"objective": "servo_peak_power_W"}})
+    assert exc.value.field == "optimise"
+    with pytest.raises(InputError, match="hymac sweep") as exc:
+        parse_study({"parameter": [dict(bounds[0], num=2)], "sampling": {"method": "grid"}},
+                    optimiser=True)
+    assert exc.value.field == "sampling"
+
+
 def _write_slow_study(path, n=60, chunk=2):
     values = ", ".join(f"{v:.6f}" for v in np.linspace(0.18, 0.26, n))
     path.write_text(textwrap.dedent(f"""

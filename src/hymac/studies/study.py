@@ -266,6 +266,12 @@ def parse_study(data: Mapping, base_dir: Path | None = None, text: str = "",
     config paths start).  ``optimiser``: the file drives :mod:`hymac.studies.optimise`
     (``[sampling]`` and ``[outputs]`` are then not used)."""
     _check_keys(data, ("study", "sampling", "parameter", "tie", "outputs", "optimise"), "")
+    if not optimiser and "optimise" in data and "sampling" not in data:
+        raise InputError("optimise", "table present", "this is an optimisation study: run it "
+                         "with `hymac optimise` (a sweep needs a [sampling] table)")
+    if optimiser and "sampling" in data and "optimise" not in data:
+        raise InputError("sampling", "table present", "this is a sweep study: run it with "
+                         "`hymac sweep` (an optimisation reads [optimise] and the bounds)")
     st = data.get("study", {})
     _check_keys(st, ("name", "config", "motion", "arrangement", "kind", "points", "chunk_size",
                      "cycles", "command"), "study")
