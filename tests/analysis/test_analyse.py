@@ -184,8 +184,9 @@ def test_process_load_work_is_supplied_by_the_motors():
     rig = load_rig(Path(__file__).parents[2] / "examples" / "dwell-cure.toml")
     spec = rig.motions["press"]
     m = analyse_motion(rig, spec, arrangements=["hybrid", "programmable"], points=3600)
-    work = -np.sum(spec.load(m.t, m.x, m.v) * m.v) * m.period / len(m.t)
-    assert work > 1.0                                   # J per cycle
+    work = m.process_load_work
+    # int F dx of the press table (0 -> 300 N over 100-101 mm, 300 -> 800 N up to 120 mm)
+    assert work == pytest.approx(0.5 * 300 * 0.001 + 0.5 * (300 + 800) * 0.019, rel=1e-3)
     h = m.arrangements["hybrid"]
     net = sum(r.energy_motoring - r.energy_regenerating for r in (h.servo, h.constant_speed_motor))
     assert net == pytest.approx(work, rel=2e-3)

@@ -93,6 +93,15 @@ class MotionAnalysis:
     def period(self) -> float:
         return self.spec.profile.period
 
+    @property
+    def process_load_work(self) -> float | None:
+        """Work the motion's process load takes per cycle, -sum F v dt over the periodic
+        samples (None without a load). [J] (a rocker: [N m rad] = [J])"""
+        if self.spec.load is None:
+            return None
+        force = np.asarray(self.spec.load(self.t, self.x, self.v), float)
+        return -float(np.sum(force * self.v)) * self.period / len(self.t)
+
 
 @dataclass(frozen=True)
 class AnalysisResult:
@@ -127,6 +136,9 @@ class AnalysisResult:
                           "torque_Nm": {**_range(m.crank_torque),
                                         "rms": float(np.sqrt(np.mean(m.crank_torque ** 2)))}},
                 "warnings": list(m.warnings),
+                "process_load": None if m.spec.load is None else {
+                    "position": list(m.spec.load.position), "force": list(m.spec.load.force),
+                    "stroke": m.spec.load.stroke, "work_per_cycle_J": m.process_load_work},
                 "singularities": [s.__dict__ for s in m.singularities],
                 "step_study": m.step_study,
                 "arrangements": arr,

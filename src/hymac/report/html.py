@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import base64
 import html
+import math
 from pathlib import Path
 
 from hymac.report.figures import ARRANGEMENT_STYLE, MOTION_TITLES
@@ -46,6 +47,21 @@ def _table(header, rows) -> str:
     h = "".join(f"<th>{html.escape(c)}</th>" for c in header)
     body = "".join("<tr>" + "".join(f"<td>{_f(c)}</td>" for c in r) + "</tr>" for r in rows)
     return f"<table><tr>{h}</tr>{body}</table>"
+
+
+def _load_paragraph(m) -> str:
+    """The motion's process load and the work it takes per cycle."""
+    ld = m.spec.load
+    scale, unit, funit = ((1e3, "mm", "N") if m.output_unit == "m"
+                          else (180.0 / math.pi, "deg", "N m"))
+    table = ", ".join(f"{f:g} {funit} at {p * scale:.4g} {unit}"
+                      for p, f in zip(ld.position, ld.force))
+    work = m.process_load_work
+    strokes = {"rise": "the rise", "return": "the return", "both": "both strokes"}[ld.stroke]
+    return (f"<p>Process load on the output, against its motion on {strokes}: {html.escape(table)} "
+            f"(linear between, zero outside); it takes {work:.4g} J a cycle "
+            f"({work / m.period:.4g} W on average). Included in the crank torque "
+            "and every figure below.</p>")
 
 
 def _rig_table(rig) -> str:
@@ -168,6 +184,8 @@ def render_report(result, figure_paths: dict, out: Path, command: str) -> Path:
         title = MOTION_TITLES.get(name, name)
         parts.append(f"<h2>Motion {html.escape(title)} — period {m.period * 1e3:g} ms, "
                      f"{len(m.t)} samples, crank {m.revolutions:g} rev/cycle</h2>")
+        if m.spec.load is not None:
+            parts.append(_load_paragraph(m))
         if m.warnings:
             parts.extend(f"<div class='warn'>⚠ {html.escape(w)}</div>" for w in m.warnings)
         else:
