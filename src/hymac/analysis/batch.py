@@ -13,6 +13,9 @@ with the sleeve torque ``T_s = rho T_3`` of a lossless differential, or with a b
 efficiency ``eta < 1`` ``rho T_3 / eta`` when the sleeve drives the casing-frame train and
 ``eta rho T_3`` when the shaft does (:func:`hymac.drivetrain.differential.member_torques`).
 A process load on the slider enters the crank torque (``T_3 = J alpha + 1/2 J' w^2 - F x'``).
+The reversed arrangement (servo on the casing through the belt, constant-speed motor on the
+sleeve) swaps the roles: ``w_2 = (w_3 - rho w_1) / ((1 - rho) g)``,
+``T_2 = J_s' alpha_2 + g (T_3 - T_s)``, ``T_1 = T_s`` with ``J_s' = J_s + J_a g^2``.
 
 The compiled kernels (numba, parallel over designs, :mod:`hymac.analysis.batch_kernels`)
 and the numpy fallback give the same numbers; ``engine="numpy"`` selects the fallback.
