@@ -152,3 +152,19 @@ def test_a_process_load_on_the_slider_enters_the_simulation(rig):
     assert work == pytest.approx(-np.trapezoid(press(r.time, x, v) * v, r.time), rel=1e-3)
     assert work > 0
     assert r.summary()["servo"]["torque_Nm"]["rms"] > 1.5 * free.summary()["servo"]["torque_Nm"]["rms"]
+
+
+def test_a_stalled_constant_speed_motor_is_reported(rig):
+    """The reversed rig at its inferred voltage cannot drive a press: the master stalls and
+    the electronic cam waits for it, so the slider error alone would look fine."""
+    from dataclasses import replace
+
+    from hymac.config import ProcessLoad
+    press = ProcessLoad(position=(0.06, 0.09, 0.118), force=(0.0, 800.0, 300.0), stroke="rise")
+    loaded = replace(rig, motions={**rig.motions, "rr": replace(rig.motions["rr"], load=press)})
+    r = motion_setup(loaded, "rr", "reversed", cam=True).run(cycles=2)
+    (w,) = r.warnings
+    assert "constant-speed motor ran at" in w and "cam waits for the master" in w
+    assert r.summary()["warnings"] == [w]
+    ok = motion_setup(rig, "rr", cam=True).run(cycles=2)
+    assert ok.warnings == () and ok.summary()["warnings"] == []

@@ -218,7 +218,39 @@ def simulate(plant: PlantParameters, linkage, command: ServoCommand, *, period: 
                      design_constant_speed, period)
     return SimulationResults(name, time, float(period), states, series, steady,
                              float(steady_tolerance), integration,
-                             output_unit=getattr(linkage, "output_unit", "m"))
+                             output_unit=getattr(linkage, "output_unit", "m"),
+                             warnings=_speed_warnings(time, states, period, plant, command,
+                                                      design_constant_speed))
+
+
+#: Below this share of its design speed over the last cycle the constant-speed motor is
+#: reported as not keeping up (stalled or overloaded).
+SPEED_SHARE_WARNING = 0.9
+
+
+def _speed_warnings(time, states, period, plant, command, w_design) -> tuple:
+    """A constant-speed motor far below its design speed makes every figure that of a
+    machine that did not make the designed motion -- and with an electronic cam the small
+    slider error hides it (the cam waits for the master).  Say so."""
+    if not plant.constant_present or not w_design:
+        return ()
+    n = int(round(period / (time[1] - time[0])))
+    last = slice(max(0, time.size - 1 - n), time.size)
+    w_mean = (states[last, 0][-1] - states[last, 0][0]) / (time[last][-1] - time[last][0])
+    share = w_mean / w_design
+    if share >= SPEED_SHARE_WARNING:
+        return ()
+    i1 = np.max(np.abs(states[last, 2]))
+    m1 = plant.constant_motor
+    stall = m1.torque_constant * plant.supply_voltage / m1.resistance
+    text = (f"the constant-speed motor ran at {max(share, 0.0):.1%} of its design speed "
+            f"({w_mean:.4g} of {w_design:.4g} rad/s) over the last cycle, with up to "
+            f"{m1.torque_constant * i1:.3g} N m (stall torque at {plant.supply_voltage:.4g} V: "
+            f"{stall:.3g} N m): it cannot carry the machine, and the figures are those of a "
+            "machine that does not make the designed motion")
+    if command.kind == "master":
+        text += " (the electronic cam waits for the master, so the slider error looks small)"
+    return (text + "; raise its voltage (Kg1) or gear it down",)
 
 
 def _steady(time, states, period, command, tol, p, deriv):

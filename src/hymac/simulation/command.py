@@ -186,6 +186,8 @@ def _main(args) -> int:
               f"(rms {s['servo']['torque_Nm']['rms']:.3f}), following error max {s['following_error_rad']['max'] * 1e3:7.2f} mrad, "
               f"{_output_error_text(s)}, "
               f"{steady_text}")
+        for w in r.warnings:
+            print(f"  warning [{r.name}]: {w}")
     print(f"wrote {len(results)} CSV file(s), summary.json and {len(figures)} figure(s) to {out}")
     if failures:
         print(f"hymac simulate: {len(failures)} run(s) diverged: {', '.join(failures)} "

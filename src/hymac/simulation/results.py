@@ -59,6 +59,8 @@ class SimulationResults:
     output_unit : {"m", "rad"}
         Unit of the linkage's output (``slider*`` series): a slider's position [m] or a
         rocker's angle [rad] (a four-bar).
+    warnings : tuple of str
+        What a designer must know before trusting the figures (e.g. a stalled motor).
     """
 
     name: str
@@ -70,6 +72,7 @@ class SimulationResults:
     steady_tolerance: float
     integration: dict = field(default_factory=dict)
     output_unit: str = "m"
+    warnings: tuple = ()
 
     @property
     def cycles(self) -> int:
@@ -103,6 +106,7 @@ class SimulationResults:
                 "max": float(np.max(np.abs(s["slider_relative_error"][sl])))}
         out["cycles_to_steady_state"] = self.cycles_to_steady_state
         out["cycles_simulated"] = self.cycles
+        out["warnings"] = list(self.warnings)
         out["integration"] = _jsonable(self.integration)
         return out
 
