@@ -227,6 +227,14 @@ def test_closed_loop_sweep_figures():
     assert np.all(out["constant_speed_fluctuation"] > 0)
 
 
+def test_a_design_whose_constant_speed_motor_cannot_keep_up_is_infeasible():
+    s = _study([{"field": "gains.rr.Kg1", "values": [171.0, 10.0]}], kind="simulation", cycles=2)
+    out = evaluate_designs(s, [0, 1], design_matrix(s))
+    assert list(out["feasible"]) == [True, False]
+    assert "constant-speed motor ran at" in out["error"][1] and out["error"][0] == ""
+    assert np.isnan(out["slider_error_max_m"][1]) and np.isfinite(out["slider_error_max_m"][0])
+
+
 def test_closed_loop_sweep_applies_the_process_load(tmp_path):
     params = [{"field": "gains.rr.Kg2", "values": [80.0, 120.0]}]
     loaded = _study(params, kind="simulation", cycles=2, config=_lossy_loaded_config(tmp_path))

@@ -15,6 +15,11 @@ thesis 4.5.1), and all designs of a block are simulated from rest in one compile
 * servo torque Kt2 I2 (peak, RMS), speed, peak |Kt2 I2 w2|;
 * constant-speed motor RMS torque Kt1 I1, peak Kt1 I1 w1, and its speed fluctuation
   (max - min) / mean over the cycle (the flywheel question of 9.3).
+
+A design whose constant-speed motor cannot keep up (below 90 % of its design speed over the
+evaluated cycle: stalled or overloaded) is infeasible, with the reason in ``error``: its
+figures would be those of a machine that does not make the motion (and with the electronic
+cam, which waits for the master, its slider error would look small).
 """
 
 from __future__ import annotations
@@ -124,7 +129,7 @@ def simulate_designs(study: Study, X: np.ndarray, out: dict, parallel: bool = Fa
     designs ``X`` by closed-loop simulation.  ``parallel``: let numba spread the block over
     the cores (off by default: Dask already gives each worker its share)."""
     from hymac.simulation import model as m
-    from hymac.simulation.api import simulate_batch
+    from hymac.simulation.api import SPEED_SHARE_WARNING, simulate_batch
 
     rows = setups(study, X, out)
     groups: dict = {}
@@ -154,6 +159,14 @@ def simulate_designs(study: Study, X: np.ndarray, out: dict, parallel: bool = Fa
                 continue
             y = res.states[k, last]
             p = P[k]
+            if s.plant.constant_present and s.design_constant_speed:
+                share = (y[-1, 0] - y[0, 0]) / (t[-1] - t[0]) / s.design_constant_speed
+                if share < SPEED_SHARE_WARNING:      # stalled: the figures would mislead
+                    out["error"][i] = (f"the constant-speed motor ran at {max(share, 0.0):.1%} "
+                                       "of its design speed (stalled or overloaded: raise Kg1 "
+                                       "or gear it down)")
+                    out["route"][i] = "simulation"
+                    continue
             th3 = p[m.K1] * y[:, 0] + p[m.K2] * y[:, 3] + p[m.TH30]
             if s.command.kind == "master":
                 th1d, w1d = y[:, 0], y[:, 1]
