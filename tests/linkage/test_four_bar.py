@@ -170,6 +170,8 @@ def test_inverse_dynamics_against_energy(fb):
     ke = 0.5 * J * cm.omega[[0, -1]] ** 2
     w_load = load * np.sum(np.diff(np.unwrap(fb._phi(cm.theta)[0])))   # = load * delta psi
     assert work == pytest.approx(ke[1] - ke[0] - w_load, rel=1e-6)
+    with pytest.raises(InputError, match=r"slider_force = \(3,\): must broadcast"):
+        fb.crank_torque(cm, slider_force=np.ones(3))
 
 
 def test_analyse_motion_runs_on_a_four_bar_rig():

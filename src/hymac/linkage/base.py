@@ -20,7 +20,11 @@ from typing import Callable, Literal, Protocol, runtime_checkable
 
 import numpy as np
 
-__all__ = ["Linkage", "CrankMotion", "DeadCentreEvent", "CrankTorque", "DeadCentre", "EventKind"]
+from hymac.errors import InputError
+from hymac.linkage._checks import finite_array
+
+__all__ = ["Linkage", "CrankMotion", "DeadCentreEvent", "CrankTorque", "DeadCentre", "EventKind",
+           "inverse_dynamics"]
 
 DeadCentre = Literal["outer", "inner"]
 EventKind = Literal["passed", "dwell_entered", "dwell_left", "reversed"]
@@ -120,6 +124,37 @@ class CrankTorque:
     inertial: np.ndarray
     load: np.ndarray
     singular: np.ndarray
+
+
+def inverse_dynamics(linkage, motion: CrankMotion, output_force=None) -> CrankTorque:
+    """Inverse-dynamics crank torque of any linkage, ``T3 = J th_dd + 1/2 J' th_d^2 - F x'``
+    (Lagrange, eq. (3.11)-(3.13)), from its ``effective_inertia`` and ``ratio``. [N m]
+
+    Parameters
+    ----------
+    linkage : Linkage
+    motion : CrankMotion
+        From the linkage's ``inverse_kinematics``.
+    output_force : array_like, optional
+        External generalised force on the output along +x, broadcast to ``motion.t``: a
+        force on a slider [N], a torque on a rocker [N m].  Default 0.
+    """
+    if not isinstance(motion, CrankMotion):
+        raise InputError("motion", type(motion).__name__, "must be a CrankMotion")
+    jm, dj = linkage.effective_inertia(motion.theta)
+    inertial = jm * motion.alpha + 0.5 * dj * motion.omega ** 2
+    if output_force is None:
+        load = np.zeros_like(inertial)
+    else:
+        f = finite_array("slider_force", output_force)
+        try:
+            f = np.broadcast_to(f, motion.t.shape)
+        except ValueError:
+            raise InputError("slider_force", f.shape,
+                             f"must broadcast to the motion's shape {motion.t.shape}") from None
+        load = -f * linkage.ratio(motion.theta)
+    return CrankTorque(t=motion.t, theta=motion.theta, torque=inertial + load, inertial=inertial,
+                       load=load, singular=motion.singular.copy())
 
 
 @runtime_checkable

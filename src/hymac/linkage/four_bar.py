@@ -42,7 +42,7 @@ import numpy as np
 from hymac._validate import non_negative, positive
 from hymac.errors import FeasibilityError, InputError
 from hymac.linkage._checks import finite_array
-from hymac.linkage.base import CrankMotion, CrankTorque, DeadCentreEvent
+from hymac.linkage.base import CrankMotion, CrankTorque, DeadCentreEvent, inverse_dynamics
 
 __all__ = ["FourBar", "FourBarInertia", "four_bar_kernel", "FOUR_BAR_KERNEL_PARAMETERS"]
 
@@ -476,17 +476,7 @@ class FourBar:
         """``T3 = J th_dd + 1/2 J' th_d^2 - M dpsi/dth`` with ``slider_force`` the external
         torque ``M`` on the rocker in the +psi direction (the generalised force of the
         output coordinate; named as in the slider-crank). [N m]"""
-        if not isinstance(motion, CrankMotion):
-            raise InputError("motion", type(motion).__name__, "must be a CrankMotion")
-        jm, dj = self.effective_inertia(motion.theta)
-        inertial = jm * motion.alpha + 0.5 * dj * motion.omega ** 2
-        if slider_force is None:
-            load = np.zeros_like(inertial)
-        else:
-            f = np.broadcast_to(finite_array("slider_force", slider_force), motion.t.shape)
-            load = -f * self.ratio(motion.theta)
-        return CrankTorque(t=motion.t, theta=motion.theta, torque=inertial + load,
-                           inertial=inertial, load=load, singular=motion.singular.copy())
+        return inverse_dynamics(self, motion, slider_force)
 
 
 def _wrap(angle: float) -> float:

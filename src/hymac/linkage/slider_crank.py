@@ -15,7 +15,7 @@ from hymac._validate import finite, positive
 from hymac.errors import FeasibilityError, InputError
 from hymac.linkage import kinematics as kin
 from hymac.linkage._checks import finite_array
-from hymac.linkage.base import CrankMotion, CrankTorque
+from hymac.linkage.base import CrankMotion, CrankTorque, inverse_dynamics
 from hymac.linkage.inertia import (
     LinkInertia,
     LumpedInertia,
@@ -256,18 +256,4 @@ class SliderCrank:
             Torque the drive applies to the crank, positive in the +theta direction; samples
             flagged ``singular`` in the motion are flagged here too.
         """
-        if not isinstance(motion, CrankMotion):
-            raise InputError("motion", type(motion).__name__, "must be a CrankMotion")
-        jm, dj = self.effective_inertia(motion.theta)
-        inertial = jm * motion.alpha + 0.5 * dj * motion.omega ** 2
-        if slider_force is None:
-            load = np.zeros_like(inertial)
-        else:
-            f = finite_array("slider_force", slider_force)
-            try:
-                f = np.broadcast_to(f, motion.t.shape)
-            except ValueError:
-                raise InputError("slider_force", f.shape, f"must broadcast to the motion's shape {motion.t.shape}") from None
-            load = -f * self.ratio(motion.theta)
-        return CrankTorque(t=motion.t, theta=motion.theta, torque=inertial + load, inertial=inertial,
-                           load=load, singular=motion.singular.copy())
+        return inverse_dynamics(self, motion, slider_force)
