@@ -135,27 +135,33 @@ def _write_slow_study(path, n=60, chunk=2):
     return path
 
 
-def test_resume_after_a_killed_sweep_loses_and_repeats_no_row(tmp_path):
-    study_file = _write_slow_study(tmp_path / "study.toml")
-    out = tmp_path / "out"
+def _kill_sweep_after(study_file, out, scheduler, chunks, seconds):
+    """Run the sweep in a child process (its own session: client, scheduler and workers)
+    and SIGKILL it once ``chunks`` chunk files exist; returns the finished chunk files."""
     script = ("import sys\nfrom hymac.studies.study import load_study\n"
               "from hymac.studies.sweep import run_sweep\n"
-              "run_sweep(load_study(sys.argv[1]), sys.argv[2], scheduler='synchronous', "
+              f"run_sweep(load_study(sys.argv[1]), sys.argv[2], {scheduler}, "
               "progress=False, figures=False)\n")
     proc = subprocess.Popen([sys.executable, "-c", script, str(study_file), str(out)],
                             start_new_session=True, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)
-    chunks = out / "chunks"
-    deadline = time.monotonic() + 60
+    folder = out / "chunks"
+    deadline = time.monotonic() + seconds
     try:
-        while len(list(chunks.glob("chunk-*.parquet"))) < 3:
+        while len(list(folder.glob("chunk-*.parquet"))) < chunks:
             assert proc.poll() is None, "the sweep ended before it could be killed"
             assert time.monotonic() < deadline
             time.sleep(0.005)
     finally:
         os.killpg(proc.pid, signal.SIGKILL)
         proc.wait()
-    done = sorted(chunks.glob("chunk-*.parquet"))
+    return sorted(folder.glob("chunk-*.parquet"))
+
+
+def test_resume_after_a_killed_sweep_loses_and_repeats_no_row(tmp_path):
+    study_file = _write_slow_study(tmp_path / "study.toml")
+    out = tmp_path / "out"
+    done = _kill_sweep_after(study_file, out, "scheduler='synchronous'", chunks=3, seconds=60)
     assert 3 <= len(done) < 30, "the kill must land mid-run"
     assert not (out / "results.parquet").exists()
     before = {p.name: p.stat().st_mtime_ns for p in done}
@@ -313,24 +319,8 @@ def test_resume_after_killing_a_dask_run(tmp_path):
     # its first chunks; the rerun keeps those and computes only the rest
     study_file = _write_slow_study(tmp_path / "study.toml", n=40, chunk=2)
     out = tmp_path / "out"
-    script = ("import sys\nfrom hymac.studies.study import load_study\n"
-              "from hymac.studies.sweep import run_sweep\n"
-              "run_sweep(load_study(sys.argv[1]), sys.argv[2], scheduler='local', workers=1, "
-              "progress=False, figures=False)\n")
-    proc = subprocess.Popen([sys.executable, "-c", script, str(study_file), str(out)],
-                            start_new_session=True, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)
-    chunks = out / "chunks"
-    deadline = time.monotonic() + 90
-    try:
-        while len(list(chunks.glob("chunk-*.parquet"))) < 2:
-            assert proc.poll() is None, "the sweep ended before it could be killed"
-            assert time.monotonic() < deadline
-            time.sleep(0.005)
-    finally:
-        os.killpg(proc.pid, signal.SIGKILL)          # client, scheduler and worker together
-        proc.wait()
-    done = len(list(chunks.glob("chunk-*.parquet")))
+    done = len(_kill_sweep_after(study_file, out, "scheduler='local', workers=1", chunks=2,
+                                 seconds=90))
     assert 2 <= done < 20
     r = run_sweep(load_study(study_file), out, scheduler="synchronous", progress=False,
                   figures=False)
