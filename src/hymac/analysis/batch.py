@@ -27,6 +27,7 @@ import math
 
 import numpy as np
 
+from hymac.drivetrain.differential import member_torques
 from hymac.errors import InputError
 
 __all__ = ["FIGURES", "servo_requirements_batch", "motion_requirements_batch"]
@@ -38,21 +39,14 @@ FIGURES = ("servo_torque_min_Nm", "servo_torque_max_Nm", "servo_torque_rms_Nm",
            "constant_torque_min_Nm", "constant_torque_max_Nm", "constant_torque_rms_Nm",
            "constant_power_max_W", "constant_speed_rad_s")
 
-def _sleeve_torque(torque3, w_sleeve, w_casing, rho, eta):
-    """numpy twin of :func:`hymac.analysis.batch_kernels.sleeve_torque` (broadcasting)."""
-    ts = rho * torque3
-    drives = ts * (w_sleeve - w_casing) >= 0.0
-    return np.where(eta == 1.0, ts, np.where(drives, ts / eta, ts * eta))
-
-
 def _motor_torques(omega3, alpha3, torque3, rho, g, js, w1, eta, rev):
     """numpy twin of the loop of :func:`hymac.analysis.batch_kernels.hybrid_figures`
     (broadcasting; ``rev`` True = reversed): servo speed w_2, torques T_2 and T_1."""
     ks = np.where(rev, (1.0 - rho) * g, rho)
     kc = np.where(rev, rho, (1.0 - rho) * g)
     w2 = (omega3 - kc * w1) / ks
-    ts = _sleeve_torque(torque3, np.where(rev, w1, w2), np.where(rev, g * w2, g * w1), rho, eta)
-    tc = torque3 - ts
+    tc, ts = member_torques(torque3, np.where(rev, g * w2, g * w1), np.where(rev, w1, w2), rho,
+                            eta)
     t2 = js * alpha3 / ks + np.where(rev, g * tc, ts)
     t1 = np.where(rev, ts, g * tc)
     return w2, t2, t1

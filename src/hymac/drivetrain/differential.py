@@ -136,10 +136,10 @@ def member_torques(crank_torque, w_casing, w_sleeve, rho, efficiency=1.0):
         Torque the shaft must deliver to the linkage (inverse dynamics). [N m]
     w_casing, w_sleeve : array_like
         Member speeds. [rad/s]
-    rho : float
-        Basic ratio. [-]
-    efficiency : float
-        Basic efficiency with the casing held still. [-]
+    rho : float or array_like
+        Basic ratio (broadcast with the torques, e.g. one per design). [-]
+    efficiency : float or array_like
+        Basic efficiency with the casing held still (broadcast likewise). [-]
 
     Returns
     -------
@@ -147,7 +147,7 @@ def member_torques(crank_torque, w_casing, w_sleeve, rho, efficiency=1.0):
         External torques on the casing and on the sleeve. [N m]
     """
     t3 = np.asarray(crank_torque, dtype=float)
-    if efficiency == 1.0:
+    if np.all(np.asarray(efficiency) == 1.0):
         t_s = rho * t3
     else:
         rel = np.asarray(w_sleeve, dtype=float) - np.asarray(w_casing, dtype=float)
