@@ -10,6 +10,7 @@ function ``fn(theta, params) -> (J, dJ)``), ``position(theta)`` [m] and ``stroke
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -216,11 +217,10 @@ def simulate(plant: PlantParameters, linkage, command: ServoCommand, *, period: 
 
     series = _series(time, states, p, fn, kp, command, load, linkage, plant,
                      design_constant_speed, period)
-    return SimulationResults(name, time, float(period), states, series, steady,
-                             float(steady_tolerance), integration,
-                             output_unit=getattr(linkage, "output_unit", "m"),
-                             warnings=_speed_warnings(time, states, period, plant, command,
-                                                      design_constant_speed))
+    res = SimulationResults(name, time, float(period), states, series, steady,
+                            float(steady_tolerance), integration,
+                            output_unit=getattr(linkage, "output_unit", "m"))
+    return replace(res, warnings=_speed_warnings(res, plant, command, design_constant_speed))
 
 
 #: Below this share of its design speed over the last cycle the constant-speed motor is
@@ -228,19 +228,25 @@ def simulate(plant: PlantParameters, linkage, command: ServoCommand, *, period: 
 SPEED_SHARE_WARNING = 0.9
 
 
-def _speed_warnings(time, states, period, plant, command, w_design) -> tuple:
+def master_speed_share(time, theta1, w_design) -> float | None:
+    """Mean speed of the constant-speed motor over ``time`` [s] (its angle ``theta1``
+    [rad]) as a share of its design speed ``w_design`` [rad/s] [-]; None without a design
+    speed.  Below :data:`SPEED_SHARE_WARNING` the motor is not keeping up."""
+    if not w_design:
+        return None
+    return float((theta1[-1] - theta1[0]) / (time[-1] - time[0]) / w_design)
+
+
+def _speed_warnings(res, plant, command, w_design) -> tuple:
     """A constant-speed motor far below its design speed makes every figure that of a
     machine that did not make the designed motion -- and with an electronic cam the small
     slider error hides it (the cam waits for the master).  Say so."""
-    if not plant.constant_present or not w_design:
+    last = res.settled()
+    share = master_speed_share(res.time[last], res.states[last, 0], w_design)
+    if not plant.constant_present or share is None or share >= SPEED_SHARE_WARNING:
         return ()
-    n = int(round(period / (time[1] - time[0])))
-    last = slice(max(0, time.size - 1 - n), time.size)
-    w_mean = (states[last, 0][-1] - states[last, 0][0]) / (time[last][-1] - time[last][0])
-    share = w_mean / w_design
-    if share >= SPEED_SHARE_WARNING:
-        return ()
-    i1 = np.max(np.abs(states[last, 2]))
+    w_mean = share * w_design
+    i1 = np.max(np.abs(res.states[last, 2]))
     m1 = plant.constant_motor
     stall = m1.torque_constant * plant.supply_voltage / m1.resistance
     text = (f"the constant-speed motor ran at {max(share, 0.0):.1%} of its design speed "

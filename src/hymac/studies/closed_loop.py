@@ -129,7 +129,7 @@ def simulate_designs(study: Study, X: np.ndarray, out: dict, parallel: bool = Fa
     designs ``X`` by closed-loop simulation.  ``parallel``: let numba spread the block over
     the cores (off by default: Dask already gives each worker its share)."""
     from hymac.simulation import model as m
-    from hymac.simulation.api import SPEED_SHARE_WARNING, simulate_batch
+    from hymac.simulation.api import SPEED_SHARE_WARNING, master_speed_share, simulate_batch
 
     rows = setups(study, X, out)
     groups: dict = {}
@@ -159,8 +159,8 @@ def simulate_designs(study: Study, X: np.ndarray, out: dict, parallel: bool = Fa
                 continue
             y = res.states[k, last]
             p = P[k]
-            if s.plant.constant_present and s.design_constant_speed:
-                share = (y[-1, 0] - y[0, 0]) / (t[-1] - t[0]) / s.design_constant_speed
+            share = master_speed_share(t, y[:, 0], s.design_constant_speed)
+            if s.plant.constant_present and share is not None:
                 if share < SPEED_SHARE_WARNING:      # stalled: the figures would mislead
                     out["error"][i] = (f"the constant-speed motor ran at {max(share, 0.0):.1%} "
                                        "of its design speed (stalled or overloaded: raise Kg1 "
