@@ -407,9 +407,8 @@ def simulate_batch(plants, linkage, command: ServoCommand, *, period: float, cyc
     _check_linkage(linkage, need_position=False)
     if not (isinstance(period, float | int) and math.isfinite(period) and period > 0):
         raise InputError("period", period, "must be > 0 s")
-    if load is None:
-        lm, lt = LoadProfile.none().meta(), LoadProfile.none().torque
-    elif isinstance(load, LoadProfile):
+    load = LoadProfile.none() if load is None else load
+    if isinstance(load, LoadProfile):
         lm, lt = load.meta(), load.torque
     else:
         load = list(load)

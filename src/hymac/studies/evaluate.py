@@ -175,7 +175,6 @@ def _fast(study: Study, X: np.ndarray, kind: str, out: dict) -> np.ndarray:
     """Fill the rows the batch routes can take; returns the mask of rows left over."""
     n = X.shape[0]
     d = _drive_arrays(study, X)
-    rho_, g_ = d["rho"], d["g"]
     ok = d["valid"].copy()
     w1 = d["w1"] if d["w1_given"] else None
     if kind == "drive":
@@ -184,7 +183,7 @@ def _fast(study: Study, X: np.ndarray, kind: str, out: dict) -> np.ndarray:
         if idx.size:
             res = servo_requirements_batch(
                 m.omega, m.alpha, m.crank_torque, m.period, m.revolutions,
-                basic_ratio=rho_[idx], belt_ratio=g_[idx], servo_inertia=d["js_eq"][idx],
+                basic_ratio=d["rho"][idx], belt_ratio=d["g"][idx], servo_inertia=d["js_eq"][idx],
                 constant_speed=None if w1 is None else w1[idx], efficiency=d["eta"][idx],
                 arrangement=d["batch_arrangement"])
             res = _finish(res, study, idx.size)
@@ -220,8 +219,8 @@ def _fast(study: Study, X: np.ndarray, kind: str, out: dict) -> np.ndarray:
     idx = np.flatnonzero(ok)
     if idx.size:
         res = motion_requirements_batch(
-            rig.linkage, knots[idx], points=study.points, basic_ratio=rho_[idx],
-            belt_ratio=g_[idx], servo_inertia=d["js_eq"][idx],
+            rig.linkage, knots[idx], points=study.points, basic_ratio=d["rho"][idx],
+            belt_ratio=d["g"][idx], servo_inertia=d["js_eq"][idx],
             constant_speed=None if w1 is None else w1[idx], efficiency=d["eta"][idx],
             arrangement=d["batch_arrangement"],
             slider_load=rig.motions[study.motion].load,
