@@ -131,6 +131,19 @@ def test_plain_log_ticks():
     plt.close(fig)
 
 
+def test_a_log_axis_spanning_less_than_a_factor_two_gets_at_least_three_labels():
+    # 85 .. 150 holds only 90 and 100 of the 1..9 x 10^k ticks: linear steps instead
+    fig, ax = plt.subplots()
+    ax.semilogy([1, 2, 3], [150.0, 120.0, 85.0])
+    ax.set_ylim(85.0, 150.0)
+    readable_log_ticks(ax)
+    fig.canvas.draw()
+    labels = [t.get_text() for t in ax.get_yticklabels() if t.get_text()]
+    assert len(labels) >= 3, labels
+    assert all(85.0 <= float(s) <= 150.0 for s in labels), labels
+    plt.close(fig)
+
+
 def test_the_legend_is_outside_the_axes():
     fig, axes = plt.subplots(1, 2)
     for ax in axes:

@@ -14,6 +14,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
 import numpy as np  # noqa: E402
 
 from hymac.control.sampling import rebuild  # noqa: E402
@@ -135,6 +136,27 @@ def standard_inputs(result):
     return fig
 
 
+#: Suffix of the law that runs like another but is never paused (:func:`hymac.control.api`).
+_UNPAUSED = " never paused"
+
+
+def _law_styles(names) -> dict[str, dict]:
+    """One colour per learning law for every motion's axes (so the shared legend holds for
+    all of them); a law's "never paused" twin takes its colour, dashed with x marks."""
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    base: dict[str, str] = {}
+    style: dict[str, dict] = {}
+    for name in names:
+        if name in style:
+            continue
+        root = name[: -len(_UNPAUSED)] if name.endswith(_UNPAUSED) else name
+        colour = base.setdefault(root, colours[len(base) % len(colours)])
+        twin = root != name          # equal to its paused law until the pause: x marks
+        style[name] = {"color": colour, "ls": "--" if twin else "-",
+                       "marker": "x" if twin else "."}
+    return style
+
+
 def tuning_progress(studies):
     """Peak error per cycle of every law on every motion (thesis 5.5.1 numbers).
 
@@ -144,17 +166,19 @@ def tuning_progress(studies):
         One per motion.
     """
     studies = list(studies)
+    style = _law_styles(name for st in studies for name in st.results)
     with plt.rc_context(_RC):
         fig, axes = plt.subplots(1, len(studies), figsize=(4.2 * len(studies), 3.8), squeeze=False)
         for ax, st in zip(axes[0], studies):
             for name, r in st.results.items():
                 k = np.arange(1, r.peak_error.size + 1)
-                line, = ax.semilogy(k, r.peak_error, marker=".", label=name)
+                line, = ax.semilogy(k, r.peak_error, label=name, **style[name])
                 if r.paused_at_cycle:
                     ax.plot(r.paused_at_cycle, r.peak_error[r.paused_at_cycle - 1], "o", ms=9,
                             mfc="none", color=line.get_color())
             ax.set_title(f"{_t(st.motion)}: peak error per cycle (o = paused)")
             ax.set_xlabel("cycle k")
+            ax.xaxis.set_major_locator(MaxNLocator(integer=True))
             ax.set_ylabel("max |C^N - R_k| [counts]")
             readable_log_ticks(ax)
         legend_below(fig, axes, fontsize=7)

@@ -38,8 +38,9 @@ def plain_number(v: float) -> str:
 
 def readable_log_ticks(ax, which: str = "y") -> None:
     """Label the log-scaled ``which`` axis ("x", "y" or "both") of ``ax`` at 1, 2 and 5 ×
-    10^k with plain numbers (1, 2, 5 … 9 × 10^k when the axis spans less than two of those),
-    the other minor ticks unlabelled.  Call after the data are drawn (the limits are read)."""
+    10^k with plain numbers (1, 2, 5 … 9 × 10^k when the axis spans less than two of those;
+    linear steps of 1, 2 or 5 × 10^k when it spans less than three of these), the other
+    minor ticks unlabelled.  Call after the data are drawn (the limits are read)."""
     from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
     for name in (("x", "y") if which == "both" else (which,)):
@@ -55,6 +56,14 @@ def readable_log_ticks(ax, which: str = "y") -> None:
         subs = (1.0, 2.0, 5.0)
         if lo > 0 and _count(lo, hi, subs) < 2:
             subs = tuple(float(k) for k in range(1, 10))
+        if lo > 0 and _count(lo, hi, subs) < 3:     # less than a factor ~2: linear steps
+            from matplotlib.ticker import FixedLocator, MaxNLocator, NullLocator
+
+            ticks = [v for v in MaxNLocator(nbins=5).tick_values(lo, hi) if lo <= v <= hi]
+            axis.set_major_locator(FixedLocator(ticks))
+            axis.set_major_formatter(FuncFormatter(lambda v, _pos: plain_number(v)))
+            axis.set_minor_locator(NullLocator())
+            continue
         axis.set_major_locator(LogLocator(base=10.0, subs=subs))
         axis.set_major_formatter(FuncFormatter(lambda v, _pos: plain_number(v)))
         minor = tuple(float(k) for k in range(1, 10) if float(k) not in subs)
