@@ -44,3 +44,41 @@ def browser():
         b = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
         yield b
         b.close()
+
+
+#: The smallest sweep and optimisation studies (two designs; three SLSQP iterations), for
+#: the tests that run ``hymac sweep`` / ``hymac optimise`` only to look at their outputs.
+SMALL_SWEEP = """
+[study]
+name = "small-sweep"
+motion = "rr"
+points = 90
+chunk_size = 4
+[[parameter]]
+field = "differential.basic_ratio"
+values = [0.7, 0.75]
+"""
+
+SMALL_OPTIMISE = """
+[study]
+name = "small-opt"
+motion = "rr"
+points = 90
+[[parameter]]
+field = "differential.basic_ratio"
+low = 0.6
+high = 0.9
+[optimise]
+objective = "servo_peak_power_W"
+method = "slsqp"
+maxiter = 3
+"""
+
+
+@pytest.fixture
+def small_studies(tmp_path):
+    """``(sweep, optimise)``: :data:`SMALL_SWEEP` and :data:`SMALL_OPTIMISE` written as
+    ``s.toml`` and ``o.toml`` into ``tmp_path``."""
+    (tmp_path / "s.toml").write_text(SMALL_SWEEP)
+    (tmp_path / "o.toml").write_text(SMALL_OPTIMISE)
+    return tmp_path / "s.toml", tmp_path / "o.toml"

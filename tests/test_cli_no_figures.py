@@ -24,32 +24,6 @@ DRAWS_NONE = {"export-cam": "writes cam tables and their report, no figure",
               "design": "draws in the browser",
               "examples": "copies files"}
 
-SWEEP = """
-[study]
-name = "nf-sweep"
-motion = "rr"
-points = 90
-chunk_size = 4
-[[parameter]]
-field = "differential.basic_ratio"
-values = [0.7, 0.75]
-"""
-
-OPTIMISE = """
-[study]
-name = "nf-opt"
-motion = "rr"
-points = 90
-[[parameter]]
-field = "differential.basic_ratio"
-low = 0.6
-high = 0.9
-[optimise]
-objective = "servo_peak_power_W"
-method = "slsqp"
-maxiter = 3
-"""
-
 #: Short runs of each command (the options that keep them short).
 RUNS = {
     "control": ["control", "--motion", "rr", "--cycles", "1", "--no-compare"],
@@ -77,8 +51,7 @@ def _subparser(name) -> argparse.ArgumentParser:
 
 
 def _run(argv, tmp_path, out, no_figures=True):
-    (tmp_path / "s.toml").write_text(SWEEP)
-    (tmp_path / "o.toml").write_text(OPTIMISE)
+    """Run ``hymac argv`` in ``tmp_path`` (which holds the ``small_studies`` files)."""
     argv = [a.format(study=tmp_path) for a in argv] + ["--out", str(out), "-q"]
     return subprocess.run([sys.executable, "-c", PROBE, *argv,
                            *(["--no-figures"] if no_figures else [])],
@@ -102,6 +75,7 @@ def test_every_command_that_draws_figures_takes_the_one_no_figures():
         assert action.help == help_text and action.default is False and action.nargs == 0, name
 
 
+@pytest.mark.usefixtures("small_studies")
 @pytest.mark.parametrize("name", sorted(RUNS))
 def test_no_figures_writes_the_report_without_matplotlib(name, tmp_path):
     if name in ("sweep", "optimise", "bondgraph") and cli._missing_extra(name):
@@ -119,6 +93,7 @@ def test_no_figures_writes_the_report_without_matplotlib(name, tmp_path):
     assert f'href="{name}/report.html"' in (root / "index.html").read_text()
 
 
+@pytest.mark.usefixtures("small_studies")
 @pytest.mark.parametrize("name", ["tune", "size"])
 def test_the_data_files_are_those_of_a_run_with_figures(name, tmp_path):
     with_figures, without = tmp_path / "with", tmp_path / "without"

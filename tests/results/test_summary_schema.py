@@ -72,43 +72,16 @@ def test_size_summary_validates(tmp_path, validator):
     assert duty["figures"]["energy_J"]["regenerating"] > 0
 
 
-SWEEP = """
-[study]
-name = "schema"
-motion = "rr"
-points = 90
-chunk_size = 4
-[[parameter]]
-field = "differential.basic_ratio"
-values = [0.7, 0.75]
-"""
 
-OPTIMISE = """
-[study]
-name = "schema-opt"
-motion = "rr"
-points = 90
-[[parameter]]
-field = "differential.basic_ratio"
-low = 0.6
-high = 0.9
-[optimise]
-objective = "servo_peak_power_W"
-method = "slsqp"
-maxiter = 3
-"""
-
-
-def test_sweep_and_optimise_summaries_validate(tmp_path, validator):
-    (tmp_path / "s.toml").write_text(SWEEP)
-    (tmp_path / "o.toml").write_text(OPTIMISE)
-    assert main(["sweep", str(tmp_path / "s.toml"), "--out", str(tmp_path / "sw"),
+def test_sweep_and_optimise_summaries_validate(tmp_path, validator, small_studies):
+    sweep, optimise = small_studies
+    assert main(["sweep", str(sweep), "--out", str(tmp_path / "sw"),
                  "--scheduler", "synchronous", "-q"]) == 0
     s = json.loads((tmp_path / "sw" / "summary.json").read_text())
     validator.validate(s)
     assert s["motions"]["rr"]["arrangements"]["hybrid"]["designs"] == 2
     assert all("sampled at 90 points a cycle" in v or "exact" in v for v in s["obtained"].values())
-    assert main(["optimise", str(tmp_path / "o.toml"), "--out", str(tmp_path / "op"),
+    assert main(["optimise", str(optimise), "--out", str(tmp_path / "op"),
                  "--no-figures"]) == 0
     s = json.loads((tmp_path / "op" / "summary.json").read_text())
     validator.validate(s)
