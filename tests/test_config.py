@@ -74,6 +74,8 @@ def _broken(path, value):
     (("gains", "rr", "Kg1"), "lots", "gains.rr.Kg1"),
     (("motions", "rr", "period"), -0.3, "period|motions.rr"),
     (("motions", "rr", "numerical_step"), 1.0, "motions.rr.numerical_step"),
+    # 3e11 samples a cycle: refused at once, not a 2 TiB allocation in the analysis
+    (("motions", "rr", "numerical_step"), 1e-12, r"motions.rr.numerical_step.*period / 100,000"),
     (("motions", "rr", "knots"), [[0.0, 0.0, 0.0, 34.2]], "motions.rr.knots"),
     (("motions", "rr", "knot_units"), ["ms"], "motions.rr.knot_units"),
 ])

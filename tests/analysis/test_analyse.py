@@ -155,6 +155,8 @@ def test_bad_arguments(rig):
         analyse(rig, ["xyz"])
     with pytest.raises(InputError, match="points"):
         analyse_motion(rig, rig.motions["rr"], points=3)
+    with pytest.raises(InputError, match=r"points.*<= 100,000"):     # the CLI's limit
+        analyse_motion(rig, rig.motions["rr"], points=10**9)
     with pytest.raises(InputError, match="method"):
         analyse_motion(rig, rig.motions["rr"], method="spline")
     with pytest.raises(InputError, match="arrangement"):

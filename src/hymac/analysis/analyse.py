@@ -27,6 +27,7 @@ from hymac.analysis.split import analyse_arrangement
 from hymac.rig import MotionSpec, Rig
 from hymac.drivetrain.arrangement import ARRANGEMENTS, coupling
 from hymac.errors import InputError
+from hymac._validate import COUNT_LIMITS
 from hymac.results.figures import drive_figures
 
 __all__ = ["MotionAnalysis", "AnalysisResult", "analyse", "analyse_motion", "METHODS",
@@ -333,6 +334,9 @@ def analyse_motion(rig: Rig, spec: MotionSpec, arrangements: Sequence[str] = ARR
                   if method != "analytic" and spec.numerical_step else 360)
     if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or points < 16:
         raise InputError("points", points, "must be a whole number >= 16 (samples per cycle)")
+    most, why = COUNT_LIMITS["--points"][1:]
+    if points > most:
+        raise InputError("points", points, f"must be <= {most:,} samples per cycle ({why})")
     for a in arrangements:
         if a not in ARRANGEMENTS:
             raise InputError("arrangement", a, f"must be one of {', '.join(ARRANGEMENTS)}")

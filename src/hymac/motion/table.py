@@ -14,6 +14,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from hymac.errors import InputError
+from hymac._validate import COUNT_LIMITS
 from hymac.motion.cam_laws import CAM_LAWS
 from hymac.motion.profile import MotionProfile
 from hymac.motion.segments import CamSegment, ConstantVelocity, Dwell
@@ -130,6 +131,13 @@ def _motion(sec: Table, key: str) -> MotionSpec:
     if spec.numerical_step is not None and not 0 < spec.numerical_step < profile.period:
         raise InputError(sec.name("numerical_step"), spec.numerical_step,
                          f"must lie in (0, period = {profile.period:g} s)")
+    if spec.numerical_step is not None:
+        # the step sets the samples of a cycle (hymac analyse --method ...): the --points limit
+        most, why = COUNT_LIMITS["--points"][1:]
+        if profile.period / spec.numerical_step > most:
+            raise InputError(sec.name("numerical_step"), spec.numerical_step,
+                             f"must be >= period / {most:,} = {profile.period / most:.6g} s "
+                             f"(at most {most:,} samples a cycle: {why})")
     if spec.constant_speed is not None and spec.constant_speed <= 0:
         raise InputError(sec.name("constant_speed"), spec.constant_speed, "must be > 0 rad/s")
     sec.finish()
