@@ -97,7 +97,14 @@ def test_dwell_measure_of_the_thesis_motions():
 
 @pytest.mark.parametrize("opt, field", [({"objective": "nope"}, "optimise.objective"),
                                         ({"method": "genetic"}, "optimise.method"),
-                                        ({"colour": 1}, "optimise.colour")])
+                                        ({"colour": 1}, "optimise.colour"),
+                                        # were int("abc") / a 67 GiB population / int(2.7)
+                                        ({"maxiter": "abc"}, "optimise.maxiter"),
+                                        ({"popsize": 10**9}, "optimise.popsize"),
+                                        ({"seed": 2.7}, "optimise.seed"),
+                                        ({"tol": float("nan")}, "optimise.tol"),
+                                        ({"penalty": -1.0}, "optimise.penalty"),
+                                        ({"polish": "yes"}, "optimise.polish")])
 def test_bad_options_name_the_field(opt, field):
     study = parse_study({"study": {"motion": "rr"},
                          "parameter": [{"field": "differential.basic_ratio", "low": 0.6, "high": 0.9}],

@@ -11,9 +11,9 @@ from hymac.studies.optimise_report import optimisation_verdict
 MAXCV = "differential_evolution: The solution does not satisfy the constraints, MAXCV = 0.88"
 
 
-def _result(success, converged, interrupted=False, message=MAXCV):
+def _result(success, converged, interrupted=False, message=MAXCV, archive=()):
     return SimpleNamespace(success=success, converged=converged, interrupted=interrupted,
-                           message=message)
+                           message=message, archive=list(archive))
 
 
 @pytest.mark.parametrize("success, converged, interrupted, status, words", [
@@ -30,3 +30,14 @@ def test_the_verdict_follows_both_statuses(success, converged, interrupted, stat
     assert any("MAXCV = 0.88" in d for d in v.details)      # the optimiser's words are shown
     if not (success and converged):
         assert "Feasible optimum" not in v.headline and "success" not in v.headline.lower()
+
+
+def test_designs_that_could_not_be_evaluated_are_named_in_the_verdict():
+    bad = {"error": "crank2 = 0.5: the five-bar does not assemble"}
+    v = optimisation_verdict(_result(False, False, archive=[bad, bad]))
+    assert v.status == "fail" and "No design could be evaluated (2 tried)" in v.headline
+    assert "does not assemble" in v.headline
+    v = optimisation_verdict(_result(False, False, archive=[bad, {"error": ""}]))
+    assert "No feasible optimum" in v.headline
+    assert any("1 of 2 designs could not be evaluated" in d and "assemble" in d
+               for d in v.details)

@@ -100,6 +100,11 @@ def test_design_matrix_grid_order_and_latin_hypercube():
     ({"parameter": [{"field": "differential.basic_ratio", "low": 0.5, "high": 0.7, "num": 2}],
       "study": {"motion": "zz"}}, "study.motion"),
     ({"parameter": []}, "parameter"),
+    # study-wide counts are refused at once, not by every design failing one by one
+    ({"parameter": [{"field": "differential.basic_ratio", "low": 0.5, "high": 0.7, "num": 2}],
+      "study": {"motion": "rr", "points": 10**8}}, "study.points"),
+    ({"parameter": [{"field": "differential.basic_ratio", "low": 0.5, "high": 0.7, "num": 2}],
+      "study": {"motion": "rr", "cycles": 10**6}}, "study.cycles"),
 ])
 def test_study_errors_name_the_field(data, field):
     with pytest.raises(InputError) as exc:

@@ -42,11 +42,13 @@ penalised by its ``margin`` shortfall so that the search is led back into the fe
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from hymac.errors import HymacError, InputError
+from hymac.tables import Table
 from hymac.studies.study import Study, apply_design
 
 __all__ = ["OptimisationResult", "optimise", "Problem", "METHODS", "options", "knot_features",
@@ -54,6 +56,23 @@ __all__ = ["OptimisationResult", "optimise", "Problem", "METHODS", "options", "k
 
 METHODS = ("differential_evolution", "slsqp", "cobyla", "nelder-mead")
 _INFEASIBLE = 1e6
+
+
+#: Largest counts of the ``[optimise]`` table, and why (an objective evaluation is one
+#: design's analysis, ~2-20 ms: differential evolution evaluates ``popsize`` x parameters
+#: designs an iteration, SLSQP/COBYLA a few per iteration, Nelder-Mead 20 x maxiter).
+#: ``front_points``: the optimisations along a Pareto front.
+OPTION_LIMITS = {"maxiter": 10_000, "popsize": 1_000, "front_points": 1_000}
+
+
+def _real(t: Table, key: str, default: float, positive: bool) -> float:
+    """The real number ``key`` of the ``[optimise]`` table, > 0 (``positive``) or >= 0."""
+    value = t.raw(key, default)
+    if isinstance(value, bool) or not isinstance(value, (int, float)) \
+            or not math.isfinite(value) or value < 0 or (positive and value == 0):
+        raise InputError(t.name(key), value,
+                         f"must be a finite real number {'> 0' if positive else '>= 0'}")
+    return float(value)
 
 
 def options(study: Study) -> dict:
@@ -79,17 +98,18 @@ def options(study: Study) -> dict:
     dwell = o.get("dwell", "constraint")
     if dwell not in ("constraint", "penalty"):
         raise InputError("optimise.dwell", dwell, "must be 'constraint' or 'penalty'")
+    t = Table(o, "optimise")
     out = {"objectives": objs, "method": method, "dwell": dwell,
-           "dwell_tolerance": float(o.get("dwell_tolerance", 1e-6)),
-           "penalty": float(o.get("penalty", 1.0)), "maxiter": int(o.get("maxiter", 60)),
-           "popsize": int(o.get("popsize", 12)), "seed": int(o.get("seed", 1)),
-           "polish": bool(o.get("polish", True)), "front_points": int(o.get("front_points", 5)),
-           "tol": float(o.get("tol", 1e-6))}
-    for k in ("maxiter", "popsize", "front_points"):
-        if out[k] < 1:
-            raise InputError(f"optimise.{k}", out[k], "must be >= 1")
-    if out["dwell_tolerance"] <= 0 or out["penalty"] < 0:
-        raise InputError("optimise.dwell_tolerance", out["dwell_tolerance"], "must be > 0")
+           "dwell_tolerance": _real(t, "dwell_tolerance", 1e-6, positive=True),
+           "penalty": _real(t, "penalty", 1.0, positive=False),
+           "tol": _real(t, "tol", 1e-6, positive=True)}
+    for key, default in (("maxiter", 60), ("popsize", 12), ("front_points", 5)):
+        out[key] = t.integer(key, default, minimum=1, maximum=OPTION_LIMITS[key])
+    out["seed"] = t.integer("seed", 1, minimum=0, maximum=2**32 - 1)
+    polish = t.raw("polish", True)
+    if not isinstance(polish, bool):
+        raise InputError("optimise.polish", polish, "must be true or false")
+    out["polish"] = polish
     return out
 
 

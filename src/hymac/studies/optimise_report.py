@@ -97,8 +97,14 @@ def optimisation_verdict(result) -> Verdict:
                        + ("" if result.success else ", and it does not meet the constraints")
                        + ".", "warn" if result.success else "fail", (result.message,))
     if not result.success:
+        errors = [r["error"] for r in result.archive if r.get("error")]
+        if errors and len(errors) == len(result.archive):
+            return Verdict(f"No design could be evaluated ({len(errors)} tried): "
+                           f"{errors[0]}", "fail", (f"optimiser: {result.message}",))
         return Verdict("No feasible optimum: the best design found violates a constraint.",
-                       "fail", (f"optimiser: {result.message}",))
+                       "fail", (f"optimiser: {result.message}",)
+                       + ((f"{len(errors)} of {len(result.archive)} designs could not be "
+                           f"evaluated, e.g.: {errors[0]}",) if errors else ()))
     if result.converged is False:
         return Verdict("The best design found meets every constraint (hymac's check), but the "
                        "optimiser did not report convergence: it is the best design evaluated, "

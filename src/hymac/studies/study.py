@@ -68,7 +68,8 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from hymac._validate import MAX_DESIGNS
+from hymac._validate import COUNT_LIMITS, MAX_DESIGNS
+from hymac.analysis.two_input import MAX_POINTS as TWO_INPUT_MAX_POINTS
 from hymac.errors import InputError
 from hymac.io import parse_toml, read_bundled_text, read_text, read_toml
 from hymac.tables import refuse_unknown
@@ -195,7 +196,14 @@ class Study:
         return hashlib.sha256(json.dumps(key, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 
-def _number(sec: Mapping, key: str, where: str, default=..., minimum=None, integer=False):
+#: Most samples a cycle of a design's analysis: (slider-crank, two-input), the limits of
+#: ``hymac analyse --points`` and ``hymac two-input --points``; a study refuses more at once
+#: rather than letting every design fail.
+_MAX_POINTS = (COUNT_LIMITS["--points"][1], TWO_INPUT_MAX_POINTS)
+
+
+def _number(sec: Mapping, key: str, where: str, default=..., minimum=None, integer=False,
+            maximum=None):
     if key not in sec:
         if default is ...:
             raise InputError(f"{where}.{key}", None, "is required but missing")
@@ -206,6 +214,8 @@ def _number(sec: Mapping, key: str, where: str, default=..., minimum=None, integ
         raise InputError(f"{where}.{key}", v, "must be a " + ("whole number" if integer else "finite number"))
     if minimum is not None and v < minimum:
         raise InputError(f"{where}.{key}", v, f"must be >= {minimum}")
+    if maximum is not None and v > maximum:
+        raise InputError(f"{where}.{key}", v, f"must be <= {maximum:,}")
     return v
 
 
@@ -391,9 +401,12 @@ def parse_study(data: Mapping, base_dir: Path | None = None, text: str = "",
         base = _si_fields(base, names + [t.field for t in ties] + [t.follows for t in ties])
     return Study(name=str(st.get("name", "study")), base=base, config_source=source,
                  motion=motion, arrangement=arrangement, kind=kind,
-                 points=int(_number(st, "points", "study", 360, 16, integer=True)),
-                 chunk_size=int(_number(st, "chunk_size", "study", 2000, 1, integer=True)),
-                 cycles=int(_number(st, "cycles", "study", 3, 2, integer=True)),
+                 points=int(_number(st, "points", "study", 360, 16, integer=True,
+                                    maximum=_MAX_POINTS[kind == "two_input"])),
+                 chunk_size=int(_number(st, "chunk_size", "study", 2000, 1, integer=True,
+                                        maximum=MAX_DESIGNS)),
+                 cycles=int(_number(st, "cycles", "study", 3, 2, integer=True,
+                                    maximum=COUNT_LIMITS["--cycles"][1])),
                  command=command,
                  method=method, samples=samples,
                  seed=int(_number(samp, "seed", "sampling", 0, 0, integer=True)),
