@@ -77,6 +77,8 @@ def test_bad_model_is_an_input_error(tmp_path, capsys):
         main_from_args(parser.parse_args(["--model", "nope.toml", "--out", str(tmp_path)]))
     with pytest.raises(InputError, match="t_end"):
         run("hybrid", tmp_path, t_end=0.0)
+    with pytest.raises(InputError, match=r"t_end = 1e\+09: must be a time in \(0, 10\] s"):
+        run("hybrid", tmp_path, t_end=1e9)        # ran for hours before
 
 
 def test_a_failing_step_keeps_what_was_written(tmp_path):

@@ -158,6 +158,15 @@ class _Job:
         return eq
 
 
+#: Longest simulated time of one run [s], and why: the hybrid graph, the Lagrange model and
+#: hymac.simulation are each integrated at rtol 1e-10, ~17 s of CPU a simulated second
+#: (measured on this project's 2-core machine, loaded; the rig is in its steady cycle
+#: after ~1 s).
+MAX_T_END = 10.0
+_WHY_T_END = ("each simulated second costs ~17 s of CPU: three integrations at rtol 1e-10; "
+              "the rig reaches its steady cycle in ~1 s")
+
+
 def run(model: str = "hybrid", out: Path = Path("hymac-out/bondgraph"),
         progress: Callable[[str], None] | None = None, *,
         t_end: float = 1.0, samples: int = 2001, rig: HybridRig | None = None,
@@ -193,8 +202,9 @@ def run(model: str = "hybrid", out: Path = Path("hymac-out/bondgraph"),
         For an unknown model or a bad TOML file.
     """
     model = str(model)  # a pathlib.Path to a TOML file is accepted too
-    if not (isinstance(t_end, (int, float)) and np.isfinite(t_end) and t_end > 0):
-        raise InputError("t_end", t_end, "must be a finite time > 0 s")
+    if isinstance(t_end, bool) or not (isinstance(t_end, (int, float)) and np.isfinite(t_end)
+                                       and 0 < t_end <= MAX_T_END):
+        raise InputError("t_end", t_end, f"must be a time in (0, {MAX_T_END:g}] s ({_WHY_T_END})")
     if isinstance(samples, bool) or not isinstance(samples, int) or samples < 2:
         raise InputError("samples", samples, "must be an integer >= 2")
     if samples > COUNT_LIMITS["--samples"][1]:
@@ -314,7 +324,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--model", default="hybrid",
                         help="hybrid | hybrid-simplified | path/to/graph.toml (default: hybrid)")
     console.add_out(parser, "bondgraph", "output folder")
-    parser.add_argument("--t-end", type=float, default=1.0, help="simulated time from rest [s] (default 1.0)")
+    parser.add_argument("--t-end", type=float, default=1.0,
+                        help=f"simulated time from rest [s] (default 1.0, at most {MAX_T_END:g})")
     parser.add_argument("--samples", type=int, default=2001, help="output points (default 2001)")
     parser.add_argument("--gains", default="rr", help="[gains.<name>] table of the rig file: rr | rdr | rrd")
     parser.add_argument("--command", default=None,
