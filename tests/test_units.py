@@ -21,6 +21,7 @@ def test_to_si(value, dim, expected):
 @pytest.mark.parametrize("value, match", [
     ("60 furlongs", "unknown unit 'furlongs'"), ("sixty mm", "must be a number"),
     (True, "not true/false"), ([1], "must be a number"), (float("nan"), "finite"),
+    ("5", "a number in a string needs its unit"),        # was "unknown unit ''"
 ])
 def test_to_si_errors_name_the_field(value, match):
     with pytest.raises(InputError, match=match) as e:

@@ -53,7 +53,8 @@ def test_wrong_dimensions_and_unknown_names_name_the_field(value, dim):
         to_si("servo_motor.rated_torque", value, dim)
     msg = str(e.value)
     assert msg.startswith("servo_motor.rated_torque = ") and "unknown unit" in msg
-    assert f"for a {dim.replace('_', ' ')}" in msg
+    kind = dim.replace("_", " ")
+    assert f"for {'an' if kind[0] in 'aeiou' else 'a'} {kind};" in msg      # "an angle"
 
 
 def test_a_datasheet_rig_loads(tmp_path):

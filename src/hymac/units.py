@@ -176,8 +176,15 @@ def to_si(field: str, value: object, dimension: str) -> float:
         if factor is None and unit:
             factor = _pint_factor(unit, dimension)
         if factor is None:
-            raise InputError(field, value, f"unknown unit {unit!r} for a {dimension.replace('_', ' ')}; "
-                                           f"use one of {', '.join(repr(u) for u in units if u)}")
+            kind = dimension.replace("_", " ")
+            article = "an" if kind[0] in "aeiou" else "a"
+            known = ", ".join(repr(u) for u in units if u)
+            if not unit:
+                raise InputError(field, value, f"a number in a string needs its unit, "
+                                               f"'<number> <unit>' ({kind}: {known}), or write "
+                                               "the plain number, in SI")
+            raise InputError(field, value, f"unknown unit {unit!r} for {article} {kind}; "
+                                           f"use one of {known}")
         v = float(number) * factor
     else:
         raise InputError(field, value, "must be a number or a string with a unit")
