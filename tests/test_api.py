@@ -101,6 +101,13 @@ def test_analyse_equals_the_orchestrator():
                               b.motions[n].arrangements["hybrid"].servo.torque)
 
 
+def test_a_bad_motion_selection_names_the_argument_not_a_cli_option():
+    rig = hymac.load_rig()
+    for motions in ("nonexistent", ["nonexistent"]):
+        with pytest.raises(InputError, match=r"^motions = 'nonexistent'"):
+            hymac.analyse(rig, motions)
+
+
 def test_analyse_writes_the_report_on_request(tmp_path):
     hymac.analyse(None, "rr", points=64, out=tmp_path, figures=False)
     assert (tmp_path / "summary.json").is_file()

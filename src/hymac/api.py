@@ -103,7 +103,7 @@ def _motion_list(rig: "Rig", motions) -> list[str]:
     if motions is None:
         return list(rig.motions)
     if isinstance(motions, str):
-        return rig.motion_names(motions)
+        return rig.motion_names(motions, field="motions")
     names = list(motions)
     for n in names:
         if n not in rig.motions:

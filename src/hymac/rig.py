@@ -68,22 +68,23 @@ class Rig:
     servo_drive: ServoDrive = field(default_factory=ServoDrive)
     constant_drive: ConstantDrive = field(default_factory=ConstantDrive)
 
-    def motion_names(self, selection: str | None = "all") -> list[str]:
+    def motion_names(self, selection: str | None = "all", field: str = "--motion") -> list[str]:
         """The motions named by a command-line selection: ``"all"`` (or None) or a comma
-        list such as ``"rr,rdr"``; an unknown name raises :class:`InputError`."""
+        list such as ``"rr,rdr"``; an unknown name raises :class:`InputError` naming ``field``
+        (the option or argument the selection came from)."""
         if selection in (None, "all"):
             return list(self.motions)
         if not isinstance(selection, str):
-            raise InputError("--motion", selection, "must be a motion name, a comma list or 'all'")
+            raise InputError(field, selection, "must be a motion name, a comma list or 'all'")
         names = [v.strip() for v in selection.split(",") if v.strip()]
         if not names:
-            raise InputError("--motion", selection, f"must name at least one of {', '.join(self.motions)} or 'all'")
+            raise InputError(field, selection, f"must name at least one of {', '.join(self.motions)} or 'all'")
         if len(set(names)) != len(names):
             dup = next(n for n in names if names.count(n) > 1)
-            raise InputError("--motion", selection, f"names {dup!r} twice")
+            raise InputError(field, selection, f"names {dup!r} twice")
         for n in names:
             if n not in self.motions:
-                raise InputError("--motion", n, f"must be one of {', '.join(self.motions)} or 'all'")
+                raise InputError(field, n, f"must be one of {', '.join(self.motions)} or 'all'")
         return names
 
     def with_motion(self, name: str, knots=None, **options) -> "Rig":
