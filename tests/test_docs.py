@@ -21,7 +21,12 @@ def test_the_reference_builds_without_warnings(tmp_path):
     assert out.returncode == 0, out.stderr
     html = (tmp_path / "html" / "api.html").read_text()
     for name in ("hymac.api.with_motion", "hymac.api.simulate", "hymac.report.frames.to_dataframe",
-                 "hymac.rig.Rig"):
+                 "hymac.rig.Rig", "hymac.drives.pmsm.PMSM",
+                 "hymac.drives.drive_catalogue.load_drive_catalogue",
+                 "hymac.studies.drive_sizing.size_drives",
+                 "hymac.linkage.two_input.base.TwoInputLinkage",
+                 "hymac.analysis.two_input.analyse_two_input",
+                 "hymac.simulation.results.SimulationResults"):
         assert f'id="{name}"' in html, name
     assert (tmp_path / "html" / "tutorial.html").is_file()
 

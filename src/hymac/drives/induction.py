@@ -182,7 +182,7 @@ class InductionMotor:
         return kloss_torque(s, self.breakdown_torque, self.breakdown_slip)
 
     def speed_at(self, torque):
-        """Steady speed on the mains at ``torque`` (stable branch, |T| < T_k): the small-slip
+        """Steady speed on the mains at ``torque`` (stable branch, ``|T| < T_k``): the small-slip
         root ``s = s_k (lambda' - sqrt(lambda'^2 - 1))`` with ``lambda' = T_k / |T|``. [rad/s]"""
         t = np.asarray(torque, float)
         with np.errstate(divide="ignore"):
