@@ -396,7 +396,8 @@ def test_drive_sizing_is_hymac_size_with_a_bundled_drive_catalogue():
     s = DesignSession.from_file(None)
     s.evaluate("rr", {"constant_speed": "1400 rpm"})
     got = s.drive_sizing("rr", "drives-example.toml")
-    want = size(s.rig, "drives-example.toml", motions=["rr"]).summary()["motions"]["rr"]
+    want = size(s.rig, "drives-example.toml", motions=["rr"]).summary()["motions"]["rr"][
+        "arrangements"]
     assert got["revision"] == 1
     assert json.loads(json.dumps(got["sizing"], allow_nan=False)) == json.loads(
         json.dumps(want, default=lambda o: None).replace("Infinity", "null"))

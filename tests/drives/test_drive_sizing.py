@@ -90,7 +90,7 @@ def test_chosen_servo_runs_under_its_cascade(result):
     s = result.motions["rr"]["hybrid"]
     assert s.closed_loop is not None
     r, gains = s.closed_loop
-    d = result.summary()["motions"]["rr"]["hybrid"]["servo"]["closed_loop"]
+    d = result.summary()["motions"]["rr"]["arrangements"]["hybrid"]["servo"]["closed_loop"]
     assert d["following_error_motor_rad"] == pytest.approx(r.error_peak(0.3))
     # the cascade follows the designed motion: the peak error in the second cycle stays
     # far below the motion itself (|theta| of the motor)
@@ -109,7 +109,7 @@ def test_s3_duty_runs_cooler_than_s1():
     s3 = s.duty["servo_peak_winding_degC"]
     amb = cat.servos[0].thermal.ambient
     assert amb < s3 < s1
-    assert r.summary()["motions"]["rr"]["reversed"]["duty"]["duty_factor"] == 0.4
+    assert r.summary()["motions"]["rr"]["arrangements"]["reversed"]["duty_type"]["duty_factor"] == 0.4
     with pytest.raises(InputError):
         DriveSizingRules(duty_factor=0.0)
 
@@ -147,7 +147,7 @@ def test_chosen_sets_run_in_the_whole_machine(result):
     from hymac.studies.machine_check import confirm_in_machine
 
     r = confirm_in_machine(result, cycles=2)
-    summ = r.summary()["motions"]["rr"]
+    summ = r.summary()["motions"]["rr"]["arrangements"]
     for arr, d in summ.items():
         mc = d["machine_closed_loop"]
         assert "not_run" not in mc, arr
@@ -227,7 +227,7 @@ def test_ranked_first_without_r_and_l_gives_way_to_the_next_confirmable_set(resu
     with_rl = [k for k in order if cat.servos[k[0]].motor.resistance > 0]
     assert s.chosen == with_rl[0]
     assert s.combinations.passed[s.chosen]
-    d = r.summary()["motions"]["rr"]["hybrid"]["servo"]
+    d = r.summary()["motions"]["rr"]["arrangements"]["hybrid"]["servo"]
     conf = d["confirmation"]
     assert conf["status"] == "confirmed" and conf["ranked_first"]["motor"] == first
     assert conf["attempts"][0]["motor"] == first
@@ -253,7 +253,7 @@ def test_no_set_confirmable_is_reported_and_exits_3(tmp_path, capsys):
     assert "NOT confirmed: no passing set confirmable in the closed loop" in text
     assert "NOT CONFIRMED: no arrangement of rr" in text
     s = json.loads((out / "summary.json").read_text())
-    for arr, d in s["motions"]["rr"].items():
+    for arr, d in s["motions"]["rr"]["arrangements"].items():
         conf = d["servo"]["confirmation"]
         assert conf["status"] == "not confirmed", arr
         assert all(a["result"].startswith("no R/L") for a in conf["attempts"])
@@ -285,9 +285,9 @@ def test_confirmation_section_validates_against_the_schema(result):
     schema = summary_schema()
     sub = {"$defs": schema["$defs"], "$ref": "#/$defs/drive_size_servo"}
     v = jsonschema.Draft202012Validator(sub)
-    for arr, d in result.summary()["motions"]["rr"].items():
+    for arr, d in result.summary()["motions"]["rr"]["arrangements"].items():
         v.validate(d["servo"])
-    bad = dict(result.summary()["motions"]["rr"]["hybrid"]["servo"])
+    bad = dict(result.summary()["motions"]["rr"]["arrangements"]["hybrid"]["servo"])
     bad["confirmation"] = {**bad["confirmation"], "status": "maybe"}
     assert not v.is_valid(bad)
 
@@ -309,9 +309,10 @@ def test_confirmation_rules_judge_the_shaft_and_the_whole_machine_alike():
     ok = {"servo": {"confirmation": {"status": "confirmed"}}}
     machine_bad = {**ok, "machine_closed_loop": {"verdict": "not confirmed: at its ..."}}
     machine_ok = {**ok, "machine_closed_loop": {"verdict": "confirmed"}}
-    summary = {"motions": {"a": {"hybrid": machine_bad, "reversed": machine_ok},
-                           "b": {"hybrid": machine_bad},
-                           "c": {"hybrid": ok}}}
+    summary = {"motions": {"a": {"arrangements": {"hybrid": machine_bad,
+                                                  "reversed": machine_ok}},
+                           "b": {"arrangements": {"hybrid": machine_bad}},
+                           "c": {"arrangements": {"hybrid": ok}}}}
     assert unconfirmed_motions(summary) == ["b"]
 
 

@@ -266,7 +266,7 @@ def test_sourced_servo_with_r_and_l_runs_its_closed_loop(raw, cat):
     result = size_drives(load_rig(None), sub, ["rr"])
     s = result.motions["rr"]["hybrid"]
     assert s.closed_loop is not None
-    d = result.summary()["motions"]["rr"]["hybrid"]["servo"]
+    d = result.summary()["motions"]["rr"]["arrangements"]["hybrid"]["servo"]
     name = sub.servos[s.servo.chosen[0]].name
     row = next(r for r in raw["servo"] if r["name"] == name)
     r_key = "resistance_line_line" if "resistance_line_line" in row else "resistance_phase"

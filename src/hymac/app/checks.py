@@ -82,14 +82,15 @@ def drive_sizing(rig: Rig, motion: str, catalogue: str) -> dict:
     Returns
     -------
     dict
-        ``{"catalogue", "sizing": the motion's part of DriveSizingResult.summary()}``
+        ``{"catalogue", "sizing": the motion's arrangements in DriveSizingResult.summary()}``
     """
     from hymac.api import size
 
     if catalogue not in DRIVE_CATALOGUES:
         raise InputError("catalogue", catalogue, f"must be one of {', '.join(DRIVE_CATALOGUES)}")
     summary = size(rig, catalogue, motions=[motion]).summary()
-    return {"catalogue": catalogue, "sizing": finite(summary["motions"][motion])}
+    return {"catalogue": catalogue,
+            "sizing": finite(summary["motions"][motion]["arrangements"])}
 
 
 def closed_loop(rig: Rig, motion: str, arrangement: str = "hybrid") -> dict:

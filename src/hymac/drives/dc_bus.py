@@ -106,6 +106,23 @@ class BusCycle:
         """V_max - V_min over the cycle. [V]"""
         return self.voltage_max - self.voltage_min
 
+    def to_dict(self, rectifier_voltage: float, chopper_voltage: float,
+                capacitance: float) -> dict:
+        """JSON-ready, for a scalar cycle (``summary.schema.json`` definition
+        ``dc_bus_cycle``), with the bus's V_0, V_ch [V] and C [F] it was run with."""
+        return {"rectifier_voltage_V": float(rectifier_voltage),
+                "chopper_voltage_V": float(chopper_voltage),
+                "capacitance_F": float(capacitance), "mains_J": float(self.mains_J),
+                "braking_resistor_J": float(self.resistor_J),
+                "braking_resistor_peak_W": float(self.resistor_peak_W),
+                "braking_resistor_average_W": float(self.resistor_average_W),
+                "resistor_needed": bool(self.needs_resistor),
+                "capacitor_swing_J": float(self.capacitor_swing_J),
+                "capacitor_limit_J": float(self.capacitor_limit_J),
+                "voltage_min_V": float(self.voltage_min),
+                "voltage_max_V": float(self.voltage_max),
+                "voltage_ripple_V": float(self.voltage_ripple)}
+
 
 def bus_cycle(power, period: float, capacitance: float, rectifier_voltage: float,
               chopper_voltage: float, max_cycles: int = 50) -> BusCycle:

@@ -252,10 +252,11 @@ class DriveSizingResult:
                "differential": check_basic_ratio(self.rig.differential.basic_ratio,
                                                  self.rules.tooth_limits).as_dict()}
         for name, arrs in self.motions.items():
-            out["motions"][name] = {a: _arrangement_summary(self.catalogue, s, self.rules)
-                                    for a, s in arrs.items()}
+            keyed = {a: _arrangement_summary(self.catalogue, s, self.rules)
+                     for a, s in arrs.items()}
             for a, check in self.machine_checks.get(name, {}).items():
-                out["motions"][name][a]["machine_closed_loop"] = check
+                keyed[a]["machine_closed_loop"] = check
+            out["motions"][name] = {"arrangements": keyed}
         return out
 
 
@@ -295,20 +296,18 @@ def _arrangement_summary(cat: DriveCatalogue, s: ArrangementSizing,
                 "assumed": list(cat.inductions[i].assumed)}
     if s.bus is not None:
         b = s.bus
-        d["energy_per_cycle_J"] = {
-            "servo": {"motoring": float(b.motoring_J[0]), "regenerated": float(b.regenerated_J[0])},
-            "constant_speed_motor": {"motoring": float(b.motoring_J[1]),
-                                     "regenerated": float(b.regenerated_J[1])},
-            "recirculated_on_shared_bus": float(b.recirculated_J),
-            "separate_drives": {"mains": float(sum(x.mains_J for x in b.separate)),
-                                "braking_resistor": float(sum(x.resistor_J for x in b.separate)),
-                                "resistor_needed": [bool(x.needs_resistor) for x in b.separate],
-                                "resistor_peak_W": [float(x.resistor_peak_W) for x in b.separate]},
-            "shared_bus": {"mains": float(b.shared.mains_J),
-                           "braking_resistor": float(b.shared.resistor_J),
-                           "resistor_needed": bool(b.shared.needs_resistor),
-                           "capacitor_swing_J": float(b.shared.capacitor_swing_J),
-                           "voltage_ripple_V": float(b.shared.voltage_ripple)}}
+        v0, vch, cap = rules.rectifier_voltage, rules.chopper_voltage, rules.bus_capacitance
+        d["energy_per_cycle"] = {
+            "basis": "the inverse analysis' electrical power of each chosen motor over one "
+                     "cycle (hymac.drives.dc_bus; not simulated)",
+            "motors": {role: {"motoring_J": float(b.motoring_J[i]),
+                              "regenerated_J": float(b.regenerated_J[i])}
+                       for i, role in enumerate(("servo", "constant"))},
+            "separate_drives": {role: b.separate[i].to_dict(v0, vch, cap)
+                                for i, role in enumerate(("servo", "constant"))},
+            "shared_bus": {**b.shared.to_dict(v0, vch, 2 * cap),
+                           "recirculated_J": float(b.recirculated_J),
+                           "resistor_saving_J": float(b.resistor_saving_J)}}
     if s.closed_loop is not None:
         r, gains = s.closed_loop
         ratio = ((DIRECT,) + tuple(cat.gearboxes))[g].ratio
@@ -347,7 +346,7 @@ def _arrangement_summary(cat: DriveCatalogue, s: ArrangementSizing,
                         "max_following_error when set",
             "max_limited_share": rules.max_limited_share,
             "max_following_error_rad": rules.max_following_error}
-    d["duty"] = dict(s.duty)
+    d["duty_type"] = dict(s.duty)
     if s.constant_thermal is not None and "constant_speed_motor" in d:
         h = s.constant_thermal
         d["constant_speed_motor"]["thermal"] = {

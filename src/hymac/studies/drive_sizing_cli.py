@@ -82,8 +82,8 @@ def unconfirmed_motions(summary: dict) -> list:
         return (d["servo"].get("confirmation", {}).get("status") == "confirmed"
                 and d.get("machine_closed_loop", {}).get("verdict", "confirmed")
                 == "confirmed")
-    return [name for name, arrs in summary["motions"].items()
-            if not any(confirmed(d) for d in arrs.values())]
+    return [name for name, m in summary["motions"].items()
+            if not any(confirmed(d) for d in m["arrangements"].values())]
 
 
 def main_drive_size(args) -> int:
@@ -137,8 +137,8 @@ def main_drive_size(args) -> int:
               file=sys.stderr)
     d = summ["differential"]
     print(("differential: " if d["buildable"] else "WARNING differential: ") + d["reason"])
-    for name, arrs in summ["motions"].items():
-        for arr, d in arrs.items():
+    for name, m in summ["motions"].items():
+        for arr, d in m["arrangements"].items():
             s = d["servo"]
             key = "chosen" if "chosen" in s else "closest (none passes)"
             c = s[key]
@@ -193,11 +193,12 @@ def main_drive_size(args) -> int:
                           f"{'' if key == 'chosen' else 'NONE passes; closest '}{c['motor']}, "
                           f"flywheel {c['flywheel_kg_m2']:g} kg m^2, belt {c['belt_ratio']:.3g}, "
                           f"fluctuation {c['figures']['fluctuation'] * 100:.2g} %")
-            e = d.get("energy_per_cycle_J")
+            e = d.get("energy_per_cycle")
             if e:
-                print(f"{name:5} {arr:13} bus       recirculated {e['recirculated_on_shared_bus']:.3g} J"
-                      f"/cycle; resistor separate {e['separate_drives']['braking_resistor']:.3g} J, "
-                      f"shared {e['shared_bus']['braking_resistor']:.3g} J")
+                sep = sum(b["braking_resistor_J"] for b in e["separate_drives"].values())
+                print(f"{name:5} {arr:13} bus       recirculated {e['shared_bus']['recirculated_J']:.3g} J"
+                      f"/cycle; resistor separate {sep:.3g} J, "
+                      f"shared {e['shared_bus']['braking_resistor_J']:.3g} J")
     print(f"results: {written['summary'].parent}")
     missing = unconfirmed_motions(summ)
     if missing:

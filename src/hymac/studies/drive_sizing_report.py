@@ -278,8 +278,8 @@ def drive_sizing_report(result, pngs=(), reproduce: str = "", figures_skipped: b
     summ = result.summary()
     rows, crows, missing, found, conf_rows, unconfirmed = [], [], [], [], [], []
     mrows, machine_failed = [], []
-    for name, arrs in summ["motions"].items():
-        for arr, d in arrs.items():
+    for name, m in summ["motions"].items():
+        for arr, d in m["arrangements"].items():
             sv = d["servo"]
             key = "chosen" if "chosen" in sv else "closest (none passes)"
             c = sv[key]
