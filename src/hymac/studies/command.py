@@ -62,9 +62,12 @@ def add_size_arguments(parser) -> None:
                              "shaft the closed-loop confirmation accepts [rad] (default: "
                              "reported, not judged)")
     parser.add_argument("--max-confirmation-runs", type=int, default=None, metavar="N",
-                        help="drive catalogue: closed-loop runs tried down the ranking, on "
-                             "the servo's shaft and in the whole machine each, before an "
-                             "arrangement is said not confirmed (1-50, default 20)")
+                        help="drive catalogue: servo sets simulated down the ranking before "
+                             "an arrangement is said not confirmed, one budget for the whole "
+                             "walk of a motion x arrangement (the re-sizings after the whole "
+                             "machine refuses a set share it; each set runs at most once on "
+                             "its shaft and, confirmed there, once in the machine; 1-50, "
+                             "default 20)")
 
 
 def main_size(args) -> int:

@@ -95,8 +95,11 @@ class DriveSizingRules:
         samples) or at the voltage limit (current-loop samples) the confirmation accepts
         (the share above which the drive simulation warns, 1 %). [-]
     max_confirmation_runs : int
-        Closed-loop runs tried down the ranking before the sizing says no set is
-        confirmed (1 ... 50; a set without R and L costs no run). [-]
+        Servo sets simulated down the ranking, over the whole walk of one motion x
+        arrangement, before the sizing says no set is confirmed: each set is simulated at
+        most once on its shaft and, when confirmed there, once in the whole machine
+        (:func:`hymac.studies.machine_check.confirm_in_machine`); the re-sizings after a
+        machine refusal share the budget (1 ... 50; a set without R and L costs no run). [-]
     """
 
     selection: SelectionRules = SelectionRules()
@@ -167,6 +170,9 @@ class ServoChoice:
         with its rank and the result.
     confirmed : bool or None
         True: ``chosen`` passed the closed loop; False: no set did; None: not run.
+    shaft_runs : dict
+        (motor index, gear index) -> record of every set simulated on the shaft in the
+        walk so far (:func:`confirm_servo`).
     """
 
     load: ShaftLoad
@@ -176,6 +182,7 @@ class ServoChoice:
     ranked: tuple | None = None
     attempts: tuple = ()
     confirmed: bool | None = None
+    shaft_runs: dict = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -421,7 +428,7 @@ def confirmation_failures(current_share: float, voltage_share: float,
 
 
 def confirm_servo(load: ShaftLoad, combos, servos, gears, rules: DriveSizingRules,
-                  excluded: dict | None = None):
+                  excluded: dict | None = None, earlier: dict | None = None):
     """Walk the passing sets cheapest first (``combos.order``) and run each under its
     drive's cascade (:func:`servo_closed_loop`) until one is confirmed.
 
@@ -430,9 +437,15 @@ def confirm_servo(load: ShaftLoad, combos, servos, gears, rules: DriveSizingRule
     its samples sat at the current or the voltage limit (else the torque the static checks
     granted was not delivered), and, when ``max_following_error`` is set, its peak
     following error at the servo shaft after the first cycle is within it.  Sets without
-    R and L cost no run and are listed once per motor; at most ``max_confirmation_runs``
-    sets are simulated.  A set in ``excluded`` ((motor index, gear index) -> reason) is
-    listed with its reason and costs no run.
+    R and L cost no run and are listed once per motor.
+
+    ``excluded`` ((motor index, gear index) -> reason) and ``earlier`` ((motor index, gear
+    index) -> record of its shaft run) carry a walk over re-sizings
+    (:func:`hymac.studies.machine_check.confirm_in_machine`): a set in ``excluded`` (the
+    whole machine refused it) is listed with its reason, a set in ``earlier`` with the
+    result of its earlier run, neither is simulated again.  The walk's budget is one:
+    at most ``max_confirmation_runs`` sets are simulated on the shaft over the whole walk,
+    the sets of ``earlier`` and ``excluded`` counted.
 
     Returns
     -------
@@ -444,15 +457,23 @@ def confirm_servo(load: ShaftLoad, combos, servos, gears, rules: DriveSizingRule
         (motor index, gear index) of the confirmed set.
     loop : (CascadeResult, CascadeGains) or None
         Its closed-loop run.
+    runs : dict
+        (motor index, gear index) -> record of every set simulated on the shaft in the walk
+        (``earlier`` and this call's runs): the ``earlier`` of the next re-sizing.
     """
-    attempts, skipped, runs = [], {}, 0
+    excluded, runs = dict(excluded or {}), dict(earlier or {})
+    spent = len(set(runs) | set(excluded))
+    attempts, skipped = [], {}
     for rank, (m, g) in enumerate(combos.order, 1):
         m, g = int(m), int(g)
         entry, gear = servos[m], gears[g]
         rec = {"rank": rank, "motor": entry.name, "gearbox": gear.name,
                "cost": float(combos.cost[m, g])}
-        if excluded and (m, g) in excluded:
-            attempts.append({**rec, "result": excluded[(m, g)]})
+        if (m, g) in excluded:
+            attempts.append({**runs.get((m, g), {}), **rec, "result": excluded[(m, g)]})
+            continue
+        if (m, g) in runs:
+            attempts.append({**runs[(m, g)], **rec})
             continue
         if entry.motor.resistance <= 0 or entry.motor.inductance <= 0:
             if m in skipped:
@@ -466,11 +487,11 @@ def confirm_servo(load: ShaftLoad, combos, servos, gears, rules: DriveSizingRule
             rec["result"] = "not confirmed: the load has no angle to follow"
             attempts.append(rec)
             break
-        if runs >= rules.max_confirmation_runs:
-            attempts.append({**rec, "result": f"not tried: {runs} closed-loop runs "
+        if spent >= rules.max_confirmation_runs:
+            attempts.append({**rec, "result": f"not tried: {spent} sets simulated "
                              "(max_confirmation_runs) confirmed none"})
             break
-        runs += 1
+        spent += 1
         r, gains = servo_closed_loop(load, entry, gear)
         e = r.error_peak(load.period) / gear.ratio
         rec.update(following_error_shaft_rad=e, current_limited_share=r.current_limited,
@@ -478,9 +499,10 @@ def confirm_servo(load: ShaftLoad, combos, servos, gears, rules: DriveSizingRule
         fails = confirmation_failures(r.current_limited, r.voltage_limited, e, rules)
         rec["result"] = "not confirmed: " + "; ".join(fails) if fails else "confirmed"
         attempts.append(rec)
+        runs[(m, g)] = {k: v for k, v in rec.items() if k != "rank"}
         if not fails:
-            return tuple(attempts), (m, g), (r, gains)
-    return tuple(attempts), None, None
+            return tuple(attempts), (m, g), (r, gains), runs
+    return tuple(attempts), None, None, runs
 
 
 def servo_operation(load: ShaftLoad, entry, gear):
@@ -578,12 +600,16 @@ def _constant_side(cat: DriveCatalogue, req, speed: float, period: float,
 
 def size_arrangement(rig: Rig, analysis: MotionAnalysis, arrangement: str,
                      cat: DriveCatalogue, rules: DriveSizingRules,
-                     thermal: bool = True, excluded: dict | None = None) -> ArrangementSizing:
+                     thermal: bool = True, excluded: dict | None = None,
+                     earlier: dict | None = None) -> ArrangementSizing:
     """Size one arrangement of one analysed motion (module docstring).  ``thermal`` False
     skips the thermal histories and the closed-loop run (the checks stay complete).
     ``excluded`` maps (motor index, gear index) to the reason a set may not be chosen (the
-    whole machine refused it, :func:`hymac.studies.machine_check.confirm_in_machine`): the
-    confirmation lists it with that reason, without a run, and goes on down the ranking."""
+    whole machine refused it, :func:`hymac.studies.machine_check.confirm_in_machine`) and
+    ``earlier`` to the record of its shaft run earlier in the walk (``servo.shaft_runs`` of
+    the previous sizing): the confirmation lists them without a run, counts them against
+    the walk's one ``max_confirmation_runs`` budget and goes on down the ranking
+    (:func:`confirm_servo`)."""
     res = analysis.arrangements[arrangement]
     c = res.coupling
     js = rig.servo_motor.inertia
@@ -594,10 +620,10 @@ def size_arrangement(rig: Rig, analysis: MotionAnalysis, arrangement: str,
     combos = check_combinations(load, cat.servos, (DIRECT,) + tuple(cat.gearboxes), sel)
     gears = (DIRECT,) + tuple(cat.gearboxes)
     ranked = chosen = combos.best()
-    attempts, confirmed, loop = (), None, None
+    attempts, confirmed, loop, shaft_runs = (), None, None, {}
     if thermal and ranked is not None:
-        attempts, found, loop = confirm_servo(load, combos, cat.servos, gears, rules,
-                                              excluded)
+        attempts, found, loop, shaft_runs = confirm_servo(load, combos, cat.servos, gears,
+                                                          rules, excluded, earlier)
         confirmed = found is not None
         chosen = found if confirmed else ranked
     s_th = None
@@ -650,7 +676,7 @@ def size_arrangement(rig: Rig, analysis: MotionAnalysis, arrangement: str,
             duty["constant_peak_winding_degC"] = e.thermal.ambient + s3_peak_rise(
                 e.thermal, (c_loss, 0.0), rules.duty_factor, rules.duty_period)
     return ArrangementSizing(ServoChoice(load, combos, chosen, opt, ranked, attempts,
-                                         confirmed), const, s_th, c_th, bus,
+                                         confirmed, shaft_runs), const, s_th, c_th, bus,
                              s_pow, c_pow, loop, duty)
 
 

@@ -93,10 +93,14 @@ def confirm_in_machine(result, cycles: int = 2):
     A set confirmed on its own shaft that the whole machine does not confirm (its verdict
     "not confirmed: ...") may not be chosen: the arrangement is sized again with that set
     excluded (:func:`~hymac.studies.drive_sizing.size_arrangement`), so the confirmation
-    goes on down the ranking, and the next confirmed set runs in the machine, up to
-    ``rules.max_confirmation_runs`` machine runs an arrangement.  The refused sets stay in
-    the confirmation's attempts with the machine's reason; where no set is confirmed in
-    the machine the last one run stays the choice with its "not confirmed" verdict."""
+    goes on down the ranking, and the next confirmed set runs in the machine.  The walk
+    of one motion x arrangement carries its records through the re-sizings: a set is
+    simulated at most once on its shaft (the sets that failed there keep their earlier
+    result, ``servo.shaft_runs``) and at most once in the machine, and
+    ``rules.max_confirmation_runs`` is one budget for the whole walk (sets simulated, the
+    first sizing's included).  The refused sets stay in the confirmation's attempts with
+    the machine's reason; where no set is confirmed in the machine the last one run stays
+    the choice with its "not confirmed" verdict, the attempts showing the whole walk."""
     if not isinstance(cycles, int) or not 1 <= cycles <= 20:
         raise InputError("cycles", cycles, "must be an integer in [1, 20]")
     rules = result.rules
@@ -106,21 +110,30 @@ def confirm_in_machine(result, cycles: int = 2):
         for arr, sizing in arrs.items():
             check = machine_check(result.rig, motion, arr, sizing, result.catalogue,
                                   rules.supply, cycles, rules)
-            excluded, runs = {}, 1
-            while (check.get("verdict", "confirmed") != "confirmed" and sizing.servo.confirmed
-                   and runs < rules.max_confirmation_runs):
+            excluded, machine_runs = {}, 1
+            while check.get("verdict", "confirmed") != "confirmed" and sizing.servo.confirmed:
                 excluded[tuple(int(v) for v in sizing.servo.chosen)] = (
                     "confirmed on its shaft; in the whole machine " + check["verdict"])
                 again = size_arrangement(result.rig, result.analyses[motion], arr,
-                                         result.catalogue, rules, excluded=excluded)
+                                         result.catalogue, rules, excluded=excluded,
+                                         earlier=sizing.servo.shaft_runs)
                 if not again.servo.confirmed:
-                    break                       # nothing further down: keep the last run
+                    # nothing further down (or the budget spent): keep the last run, with
+                    # the whole walk in its attempts
+                    sizing = replace(sizing, servo=replace(
+                        sizing.servo, attempts=again.servo.attempts,
+                        shaft_runs=again.servo.shaft_runs))
+                    break
                 sizing = again
                 check = machine_check(result.rig, motion, arr, sizing, result.catalogue,
                                       rules.supply, cycles, rules)
-                runs += 1
+                machine_runs += 1
             if excluded:
                 check["refused_in_machine"] = len(excluded)
+            if "not_run" not in check:
+                check["walk"] = {"sets_simulated_on_shaft": len(sizing.servo.shaft_runs),
+                                 "machine_runs": machine_runs,
+                                 "max_confirmation_runs": rules.max_confirmation_runs}
             motions[motion][arr] = sizing
             checks[motion][arr] = check
     return replace(result, motions=motions, machine_checks=checks)
