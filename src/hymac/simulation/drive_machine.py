@@ -503,7 +503,7 @@ def _series(m: DriveMachine, t, log, y) -> dict:
         s["servo_current_A"] = y[:, 6]
         s["servo_motor_speed_rad_s"] = y[:, 5]
     else:
-        s["servo_motor_torque_Nm"] = 1.5 * p[K.PP] * p[K.PSI] * y[:, 6]
+        s["servo_motor_torque_Nm"] = 1.5 * p[K.PP] * p[K.PSIT] * y[:, 6]
         s["servo_iq_A"], s["servo_id_A"] = y[:, 6], y[:, 7]
         s["servo_iq_command_A"] = log[:, 3]
         s["servo_vq_V"], s["servo_vd_V"] = log[:, 4], log[:, 5]
