@@ -49,8 +49,18 @@ def _walk(monkeypatch, budget, fail_every=2):
                 "verdict": "not confirmed: at its current limit 2 % of the samples "
                            "(rule <= 1 %)"}
 
+    def counted(name):
+        real_f = getattr(ds, name)
+
+        def f(*a, **k):
+            calls[name] += 1
+            return real_f(*a, **k)
+        return f
+
     monkeypatch.setattr(ds, "servo_closed_loop", spy)
     monkeypatch.setattr(mc, "machine_check", refusing_machine)
+    for name in ("check_combinations", "_constant_side"):
+        monkeypatch.setattr(ds, name, counted(name))
     rig = load_rig(None)
     cat = load_drive_catalogue("drives-example.toml")
     rules = DriveSizingRules(max_confirmation_runs=budget)
@@ -59,6 +69,8 @@ def _walk(monkeypatch, budget, fail_every=2):
     calls.clear()
     before = dict(first.motions["rr"]["hybrid"].servo.shaft_runs)
     out = mc.confirm_in_machine(first)
+    # the re-sizings reuse the static checks and the constant-speed side: never redone
+    assert calls.pop("check_combinations", 0) == 0 and calls.pop("_constant_side", 0) == 0
     return first, before, out, calls
 
 
@@ -95,3 +107,22 @@ def test_the_budget_is_one_for_the_whole_walk(monkeypatch, budget):
     assert check["walk"] == {"sets_simulated_on_shaft": budget,
                              "machine_runs": check["refused_in_machine"],
                              "max_confirmation_runs": budget}
+
+
+def test_a_resizing_reusing_the_fixed_parts_equals_one_computed_afresh():
+    """``reuse`` lends only what does not depend on the servo set: the re-sizing with it
+    and without it give the same choice, attempts and summary."""
+    rig = load_rig(None)
+    cat = load_drive_catalogue("drives-example.toml")
+    r = size_drives(rig, cat, ["rr"])
+    s = r.motions["rr"]["hybrid"]
+    excluded = {tuple(int(v) for v in s.servo.chosen): "refused (test)"}
+    args = (rig, r.analyses["rr"], "hybrid", cat, r.rules)
+    fresh = ds.size_arrangement(*args, excluded=excluded, earlier=s.servo.shaft_runs)
+    again = ds.size_arrangement(*args, excluded=excluded, earlier=s.servo.shaft_runs,
+                                reuse=s)
+    assert again.fixed is s.fixed and fresh.fixed is not s.fixed
+    assert again.servo.chosen == fresh.servo.chosen != s.servo.chosen
+    assert again.servo.attempts == fresh.servo.attempts
+    summ = ds._arrangement_summary
+    assert summ(cat, again, r.rules) == summ(cat, fresh, r.rules)

@@ -222,7 +222,8 @@ class ConstantSpeedChoice:
 class ArrangementSizing:
     """Servo and constant-speed choices of one arrangement, their thermal histories, the
     energy flows (``bus``: a :class:`~hymac.drives.dc_bus.BusComparison` or None) and the
-    chosen servo's closed-loop run (``closed_loop``: (CascadeResult, CascadeGains) or None)."""
+    chosen servo's closed-loop run (``closed_loop``: (CascadeResult, CascadeGains) or None);
+    ``fixed`` the parts a re-sizing may reuse (:func:`size_arrangement`)."""
 
     servo: ServoChoice
     constant: ConstantSpeedChoice | None
@@ -233,6 +234,7 @@ class ArrangementSizing:
     constant_power: np.ndarray | None
     closed_loop: object | None = None
     duty: dict = field(default_factory=dict)
+    fixed: object | None = field(default=None, repr=False, compare=False)
 
 
 @dataclass(frozen=True)
@@ -598,18 +600,23 @@ def _constant_side(cat: DriveCatalogue, req, speed: float, period: float,
                                chosen, resp, tl, speed)
 
 
-def size_arrangement(rig: Rig, analysis: MotionAnalysis, arrangement: str,
-                     cat: DriveCatalogue, rules: DriveSizingRules,
-                     thermal: bool = True, excluded: dict | None = None,
-                     earlier: dict | None = None) -> ArrangementSizing:
-    """Size one arrangement of one analysed motion (module docstring).  ``thermal`` False
-    skips the thermal histories and the closed-loop run (the checks stay complete).
-    ``excluded`` maps (motor index, gear index) to the reason a set may not be chosen (the
-    whole machine refused it, :func:`hymac.studies.machine_check.confirm_in_machine`) and
-    ``earlier`` to the record of its shaft run earlier in the walk (``servo.shaft_runs`` of
-    the previous sizing): the confirmation lists them without a run, counts them against
-    the walk's one ``max_confirmation_runs`` budget and goes on down the ranking
-    (:func:`confirm_servo`)."""
+@dataclass(frozen=True)
+class _FixedParts:
+    """The parts of an arrangement's sizing that do not depend on the servo set chosen
+    (:func:`size_arrangement`'s ``reuse``)."""
+
+    thermal: bool
+    load: ShaftLoad
+    combos: object
+    constant: ConstantSpeedChoice | None
+    constant_thermal: object | None
+    constant_power: np.ndarray | None
+    constant_loss: float | None
+    constant_index: int | None
+
+
+def _fixed_parts(rig: Rig, analysis: MotionAnalysis, arrangement: str, cat: DriveCatalogue,
+                 rules: DriveSizingRules, thermal: bool) -> _FixedParts:
     res = analysis.arrangements[arrangement]
     c = res.coupling
     js = rig.servo_motor.inertia
@@ -618,24 +625,7 @@ def size_arrangement(rig: Rig, analysis: MotionAnalysis, arrangement: str,
     sel = SelectionRules(**{**rules.selection.__dict__,
                             "capacitor_energy": rules.capacitor_energy})
     combos = check_combinations(load, cat.servos, (DIRECT,) + tuple(cat.gearboxes), sel)
-    gears = (DIRECT,) + tuple(cat.gearboxes)
-    ranked = chosen = combos.best()
-    attempts, confirmed, loop, shaft_runs = (), None, None, {}
-    if thermal and ranked is not None:
-        attempts, found, loop, shaft_runs = confirm_servo(load, combos, cat.servos, gears,
-                                                          rules, excluded, earlier)
-        confirmed = found is not None
-        chosen = found if confirmed else ranked
-    s_th = None
-    pick = chosen or combos.closest()
-    entry, gear = cat.servos[int(pick[0])], gears[int(pick[1])]
-    a_rms = float(np.sqrt(np.mean(load.acceleration ** 2)))
-    tl_rms = float(np.sqrt(np.mean(load.torque ** 2)))
-    opt = optimal_ratio(tl_rms, a_rms, entry.motor.inertia + gear.inertia)
-    wm, tm, s_pow = servo_operation(load, entry, gear)
-    if thermal:
-        s_th = _servo_thermal(entry, tm, wm, analysis.period)
-    const = c_th = c_pow = bus = c_loss = c_index = None
+    const = c_th = c_pow = c_loss = c_index = None
     if res.constant_speed_motor is not None:
         const = _constant_side(cat, res.constant_speed_motor, res.constant_speed,
                                analysis.period, rules)
@@ -655,13 +645,57 @@ def size_arrangement(rig: Rig, analysis: MotionAnalysis, arrangement: str,
                 cur = r.current[f] if r.current.ndim > 1 else r.current
                 loss_n = m.rated_power * (1.0 / m.efficiency - 1.0)
                 c_pow = t_i * w_i + loss_n * (cur / m.rated_current) ** 2
-                bus = compare_buses([s_pow, c_pow], analysis.period,
-                                    [rules.bus_capacitance, rules.bus_capacitance],
-                                    rules.rectifier_voltage, rules.chopper_voltage)
                 c_loss = loss_n * (float(np.sqrt(np.mean(cur ** 2))) / m.rated_current) ** 2
                 if thermal:
                     n = min(cycles_to_steady_state(e.thermal, analysis.period, 0.99), 200_000)
                     c_th = simulate_cycles(e.thermal, c_loss, 0.0, analysis.period, max(n, 1))
+    return _FixedParts(thermal, load, combos, const, c_th, c_pow, c_loss, c_index)
+
+
+def size_arrangement(rig: Rig, analysis: MotionAnalysis, arrangement: str,
+                     cat: DriveCatalogue, rules: DriveSizingRules,
+                     thermal: bool = True, excluded: dict | None = None,
+                     earlier: dict | None = None,
+                     reuse: ArrangementSizing | None = None) -> ArrangementSizing:
+    """Size one arrangement of one analysed motion (module docstring).  ``thermal`` False
+    skips the thermal histories and the closed-loop run (the checks stay complete).
+    ``excluded`` maps (motor index, gear index) to the reason a set may not be chosen (the
+    whole machine refused it, :func:`hymac.studies.machine_check.confirm_in_machine`) and
+    ``earlier`` to the record of its shaft run earlier in the walk (``servo.shaft_runs`` of
+    the previous sizing): the confirmation lists them without a run, counts them against
+    the walk's one ``max_confirmation_runs`` budget and goes on down the ranking
+    (:func:`confirm_servo`).  ``reuse``, an earlier sizing of the same motion, arrangement,
+    catalogue and rules, lends the parts that do not depend on which servo set is chosen
+    (the static checks of every combination, the constant-speed side and its heating), so
+    a re-sizing computes only the confirmation and the chosen set's figures."""
+    fixed = reuse.fixed if reuse is not None else None
+    if fixed is None or fixed.thermal != thermal:
+        fixed = _fixed_parts(rig, analysis, arrangement, cat, rules, thermal)
+    load, combos = fixed.load, fixed.combos
+    gears = (DIRECT,) + tuple(cat.gearboxes)
+    ranked = chosen = combos.best()
+    attempts, confirmed, loop, shaft_runs = (), None, None, {}
+    if thermal and ranked is not None:
+        attempts, found, loop, shaft_runs = confirm_servo(load, combos, cat.servos, gears,
+                                                          rules, excluded, earlier)
+        confirmed = found is not None
+        chosen = found if confirmed else ranked
+    s_th = None
+    pick = chosen or combos.closest()
+    entry, gear = cat.servos[int(pick[0])], gears[int(pick[1])]
+    a_rms = float(np.sqrt(np.mean(load.acceleration ** 2)))
+    tl_rms = float(np.sqrt(np.mean(load.torque ** 2)))
+    opt = optimal_ratio(tl_rms, a_rms, entry.motor.inertia + gear.inertia)
+    wm, tm, s_pow = servo_operation(load, entry, gear)
+    if thermal:
+        s_th = _servo_thermal(entry, tm, wm, analysis.period)
+    const, c_th, c_pow = fixed.constant, fixed.constant_thermal, fixed.constant_power
+    c_loss, c_index = fixed.constant_loss, fixed.constant_index
+    bus = None
+    if c_pow is not None:
+        bus = compare_buses([s_pow, c_pow], analysis.period,
+                            [rules.bus_capacitance, rules.bus_capacitance],
+                            rules.rectifier_voltage, rules.chopper_voltage)
     duty = {"type": "S1" if rules.duty_factor >= 1.0 else "S3",
             "duty_factor": rules.duty_factor, "duty_period_s": rules.duty_period}
     if thermal and rules.duty_factor < 1.0:
@@ -677,7 +711,7 @@ def size_arrangement(rig: Rig, analysis: MotionAnalysis, arrangement: str,
                 e.thermal, (c_loss, 0.0), rules.duty_factor, rules.duty_period)
     return ArrangementSizing(ServoChoice(load, combos, chosen, opt, ranked, attempts,
                                          confirmed, shaft_runs), const, s_th, c_th, bus,
-                             s_pow, c_pow, loop, duty)
+                             s_pow, c_pow, loop, duty, fixed)
 
 
 def size_drives(rig: Rig, catalogue: DriveCatalogue, motions: Sequence[str] | None = None,

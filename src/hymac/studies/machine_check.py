@@ -98,7 +98,8 @@ def confirm_in_machine(result, cycles: int = 2):
     simulated at most once on its shaft (the sets that failed there keep their earlier
     result, ``servo.shaft_runs``) and at most once in the machine, and
     ``rules.max_confirmation_runs`` is one budget for the whole walk (sets simulated, the
-    first sizing's included).  The refused sets stay in the confirmation's attempts with
+    first sizing's included); a re-sizing reuses the static checks of every combination and
+    the constant-speed side, which do not depend on the set chosen.  The refused sets stay in the confirmation's attempts with
     the machine's reason; where no set is confirmed in the machine the last one run stays
     the choice with its "not confirmed" verdict, the attempts showing the whole walk."""
     if not isinstance(cycles, int) or not 1 <= cycles <= 20:
@@ -116,7 +117,7 @@ def confirm_in_machine(result, cycles: int = 2):
                     "confirmed on its shaft; in the whole machine " + check["verdict"])
                 again = size_arrangement(result.rig, result.analyses[motion], arr,
                                          result.catalogue, rules, excluded=excluded,
-                                         earlier=sizing.servo.shaft_runs)
+                                         earlier=sizing.servo.shaft_runs, reuse=sizing)
                 if not again.servo.confirmed:
                     # nothing further down (or the budget spent): keep the last run, with
                     # the whole walk in its attempts
