@@ -99,9 +99,10 @@ def confirm_in_machine(result, cycles: int = 2):
     result, ``servo.shaft_runs``) and at most once in the machine, and
     ``rules.max_confirmation_runs`` is one budget for the whole walk (sets simulated, the
     first sizing's included); a re-sizing reuses the static checks of every combination and
-    the constant-speed side, which do not depend on the set chosen.  The refused sets stay in the confirmation's attempts with
-    the machine's reason; where no set is confirmed in the machine the last one run stays
-    the choice with its "not confirmed" verdict, the attempts showing the whole walk."""
+    the constant-speed side, which do not depend on the set chosen.  The refused sets stay
+    in the confirmation's attempts with the machine's reason; where no set is confirmed in
+    the machine the last one run stays the choice with its "not confirmed" verdict, the
+    attempts showing the whole walk."""
     if not isinstance(cycles, int) or not 1 <= cycles <= 20:
         raise InputError("cycles", cycles, "must be an integer in [1, 20]")
     rules = result.rules
