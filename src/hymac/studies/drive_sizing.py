@@ -95,8 +95,11 @@ class DriveSizingRules:
         samples) or at the voltage limit (current-loop samples) the confirmation accepts
         (the share above which the drive simulation warns, 1 %). [-]
     max_confirmation_runs : int
-        Closed-loop runs tried down the ranking before the sizing says no set is
-        confirmed (1 ... 50; a set without R and L costs no run). [-]
+        Servo sets simulated down the ranking, over the whole walk of one motion x
+        arrangement, before the sizing says no set is confirmed: each set is simulated at
+        most once on its shaft and, when confirmed there, once in the whole machine
+        (:func:`hymac.studies.machine_check.confirm_in_machine`); the re-sizings after a
+        machine refusal share the budget (1 ... 50; a set without R and L costs no run). [-]
     """
 
     selection: SelectionRules = SelectionRules()
@@ -167,6 +170,9 @@ class ServoChoice:
         with its rank and the result.
     confirmed : bool or None
         True: ``chosen`` passed the closed loop; False: no set did; None: not run.
+    shaft_runs : dict
+        (motor index, gear index) -> record of every set simulated on the shaft in the
+        walk so far (:func:`confirm_servo`).
     """
 
     load: ShaftLoad
@@ -176,6 +182,7 @@ class ServoChoice:
     ranked: tuple | None = None
     attempts: tuple = ()
     confirmed: bool | None = None
+    shaft_runs: dict = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -215,7 +222,8 @@ class ConstantSpeedChoice:
 class ArrangementSizing:
     """Servo and constant-speed choices of one arrangement, their thermal histories, the
     energy flows (``bus``: a :class:`~hymac.drives.dc_bus.BusComparison` or None) and the
-    chosen servo's closed-loop run (``closed_loop``: (CascadeResult, CascadeGains) or None)."""
+    chosen servo's closed-loop run (``closed_loop``: (CascadeResult, CascadeGains) or None);
+    ``fixed`` the parts a re-sizing may reuse (:func:`size_arrangement`)."""
 
     servo: ServoChoice
     constant: ConstantSpeedChoice | None
@@ -226,6 +234,7 @@ class ArrangementSizing:
     constant_power: np.ndarray | None
     closed_loop: object | None = None
     duty: dict = field(default_factory=dict)
+    fixed: object | None = field(default=None, repr=False, compare=False)
 
 
 @dataclass(frozen=True)
@@ -252,10 +261,11 @@ class DriveSizingResult:
                "differential": check_basic_ratio(self.rig.differential.basic_ratio,
                                                  self.rules.tooth_limits).as_dict()}
         for name, arrs in self.motions.items():
-            out["motions"][name] = {a: _arrangement_summary(self.catalogue, s, self.rules)
-                                    for a, s in arrs.items()}
+            keyed = {a: _arrangement_summary(self.catalogue, s, self.rules)
+                     for a, s in arrs.items()}
             for a, check in self.machine_checks.get(name, {}).items():
-                out["motions"][name][a]["machine_closed_loop"] = check
+                keyed[a]["machine_closed_loop"] = check
+            out["motions"][name] = {"arrangements": keyed}
         return out
 
 
@@ -295,20 +305,18 @@ def _arrangement_summary(cat: DriveCatalogue, s: ArrangementSizing,
                 "assumed": list(cat.inductions[i].assumed)}
     if s.bus is not None:
         b = s.bus
-        d["energy_per_cycle_J"] = {
-            "servo": {"motoring": float(b.motoring_J[0]), "regenerated": float(b.regenerated_J[0])},
-            "constant_speed_motor": {"motoring": float(b.motoring_J[1]),
-                                     "regenerated": float(b.regenerated_J[1])},
-            "recirculated_on_shared_bus": float(b.recirculated_J),
-            "separate_drives": {"mains": float(sum(x.mains_J for x in b.separate)),
-                                "braking_resistor": float(sum(x.resistor_J for x in b.separate)),
-                                "resistor_needed": [bool(x.needs_resistor) for x in b.separate],
-                                "resistor_peak_W": [float(x.resistor_peak_W) for x in b.separate]},
-            "shared_bus": {"mains": float(b.shared.mains_J),
-                           "braking_resistor": float(b.shared.resistor_J),
-                           "resistor_needed": bool(b.shared.needs_resistor),
-                           "capacitor_swing_J": float(b.shared.capacitor_swing_J),
-                           "voltage_ripple_V": float(b.shared.voltage_ripple)}}
+        v0, vch, cap = rules.rectifier_voltage, rules.chopper_voltage, rules.bus_capacitance
+        d["energy_per_cycle"] = {
+            "basis": "the inverse analysis' electrical power of each chosen motor over one "
+                     "cycle (hymac.drives.dc_bus; not simulated)",
+            "motors": {role: {"motoring_J": float(b.motoring_J[i]),
+                              "regenerated_J": float(b.regenerated_J[i])}
+                       for i, role in enumerate(("servo", "constant"))},
+            "separate_drives": {role: b.separate[i].to_dict(v0, vch, cap)
+                                for i, role in enumerate(("servo", "constant"))},
+            "shared_bus": {**b.shared.to_dict(v0, vch, 2 * cap),
+                           "recirculated_J": float(b.recirculated_J),
+                           "resistor_saving_J": float(b.resistor_saving_J)}}
     if s.closed_loop is not None:
         r, gains = s.closed_loop
         ratio = ((DIRECT,) + tuple(cat.gearboxes))[g].ratio
@@ -347,7 +355,7 @@ def _arrangement_summary(cat: DriveCatalogue, s: ArrangementSizing,
                         "max_following_error when set",
             "max_limited_share": rules.max_limited_share,
             "max_following_error_rad": rules.max_following_error}
-    d["duty"] = dict(s.duty)
+    d["duty_type"] = dict(s.duty)
     if s.constant_thermal is not None and "constant_speed_motor" in d:
         h = s.constant_thermal
         d["constant_speed_motor"]["thermal"] = {
@@ -422,7 +430,7 @@ def confirmation_failures(current_share: float, voltage_share: float,
 
 
 def confirm_servo(load: ShaftLoad, combos, servos, gears, rules: DriveSizingRules,
-                  excluded: dict | None = None):
+                  excluded: dict | None = None, earlier: dict | None = None):
     """Walk the passing sets cheapest first (``combos.order``) and run each under its
     drive's cascade (:func:`servo_closed_loop`) until one is confirmed.
 
@@ -431,9 +439,15 @@ def confirm_servo(load: ShaftLoad, combos, servos, gears, rules: DriveSizingRule
     its samples sat at the current or the voltage limit (else the torque the static checks
     granted was not delivered), and, when ``max_following_error`` is set, its peak
     following error at the servo shaft after the first cycle is within it.  Sets without
-    R and L cost no run and are listed once per motor; at most ``max_confirmation_runs``
-    sets are simulated.  A set in ``excluded`` ((motor index, gear index) -> reason) is
-    listed with its reason and costs no run.
+    R and L cost no run and are listed once per motor.
+
+    ``excluded`` ((motor index, gear index) -> reason) and ``earlier`` ((motor index, gear
+    index) -> record of its shaft run) carry a walk over re-sizings
+    (:func:`hymac.studies.machine_check.confirm_in_machine`): a set in ``excluded`` (the
+    whole machine refused it) is listed with its reason, a set in ``earlier`` with the
+    result of its earlier run, neither is simulated again.  The walk's budget is one:
+    at most ``max_confirmation_runs`` sets are simulated on the shaft over the whole walk,
+    the sets of ``earlier`` and ``excluded`` counted.
 
     Returns
     -------
@@ -445,15 +459,23 @@ def confirm_servo(load: ShaftLoad, combos, servos, gears, rules: DriveSizingRule
         (motor index, gear index) of the confirmed set.
     loop : (CascadeResult, CascadeGains) or None
         Its closed-loop run.
+    runs : dict
+        (motor index, gear index) -> record of every set simulated on the shaft in the walk
+        (``earlier`` and this call's runs): the ``earlier`` of the next re-sizing.
     """
-    attempts, skipped, runs = [], {}, 0
+    excluded, runs = dict(excluded or {}), dict(earlier or {})
+    spent = len(set(runs) | set(excluded))
+    attempts, skipped = [], {}
     for rank, (m, g) in enumerate(combos.order, 1):
         m, g = int(m), int(g)
         entry, gear = servos[m], gears[g]
         rec = {"rank": rank, "motor": entry.name, "gearbox": gear.name,
                "cost": float(combos.cost[m, g])}
-        if excluded and (m, g) in excluded:
-            attempts.append({**rec, "result": excluded[(m, g)]})
+        if (m, g) in excluded:
+            attempts.append({**runs.get((m, g), {}), **rec, "result": excluded[(m, g)]})
+            continue
+        if (m, g) in runs:
+            attempts.append({**runs[(m, g)], **rec})
             continue
         if entry.motor.resistance <= 0 or entry.motor.inductance <= 0:
             if m in skipped:
@@ -467,11 +489,11 @@ def confirm_servo(load: ShaftLoad, combos, servos, gears, rules: DriveSizingRule
             rec["result"] = "not confirmed: the load has no angle to follow"
             attempts.append(rec)
             break
-        if runs >= rules.max_confirmation_runs:
-            attempts.append({**rec, "result": f"not tried: {runs} closed-loop runs "
+        if spent >= rules.max_confirmation_runs:
+            attempts.append({**rec, "result": f"not tried: {spent} sets simulated "
                              "(max_confirmation_runs) confirmed none"})
             break
-        runs += 1
+        spent += 1
         r, gains = servo_closed_loop(load, entry, gear)
         e = r.error_peak(load.period) / gear.ratio
         rec.update(following_error_shaft_rad=e, current_limited_share=r.current_limited,
@@ -479,9 +501,10 @@ def confirm_servo(load: ShaftLoad, combos, servos, gears, rules: DriveSizingRule
         fails = confirmation_failures(r.current_limited, r.voltage_limited, e, rules)
         rec["result"] = "not confirmed: " + "; ".join(fails) if fails else "confirmed"
         attempts.append(rec)
+        runs[(m, g)] = {k: v for k, v in rec.items() if k != "rank"}
         if not fails:
-            return tuple(attempts), (m, g), (r, gains)
-    return tuple(attempts), None, None
+            return tuple(attempts), (m, g), (r, gains), runs
+    return tuple(attempts), None, None, runs
 
 
 def servo_operation(load: ShaftLoad, entry, gear):
@@ -577,14 +600,23 @@ def _constant_side(cat: DriveCatalogue, req, speed: float, period: float,
                                chosen, resp, tl, speed)
 
 
-def size_arrangement(rig: Rig, analysis: MotionAnalysis, arrangement: str,
-                     cat: DriveCatalogue, rules: DriveSizingRules,
-                     thermal: bool = True, excluded: dict | None = None) -> ArrangementSizing:
-    """Size one arrangement of one analysed motion (module docstring).  ``thermal`` False
-    skips the thermal histories and the closed-loop run (the checks stay complete).
-    ``excluded`` maps (motor index, gear index) to the reason a set may not be chosen (the
-    whole machine refused it, :func:`hymac.studies.machine_check.confirm_in_machine`): the
-    confirmation lists it with that reason, without a run, and goes on down the ranking."""
+@dataclass(frozen=True)
+class _FixedParts:
+    """The parts of an arrangement's sizing that do not depend on the servo set chosen
+    (:func:`size_arrangement`'s ``reuse``)."""
+
+    thermal: bool
+    load: ShaftLoad
+    combos: object
+    constant: ConstantSpeedChoice | None
+    constant_thermal: object | None
+    constant_power: np.ndarray | None
+    constant_loss: float | None
+    constant_index: int | None
+
+
+def _fixed_parts(rig: Rig, analysis: MotionAnalysis, arrangement: str, cat: DriveCatalogue,
+                 rules: DriveSizingRules, thermal: bool) -> _FixedParts:
     res = analysis.arrangements[arrangement]
     c = res.coupling
     js = rig.servo_motor.inertia
@@ -593,24 +625,7 @@ def size_arrangement(rig: Rig, analysis: MotionAnalysis, arrangement: str,
     sel = SelectionRules(**{**rules.selection.__dict__,
                             "capacitor_energy": rules.capacitor_energy})
     combos = check_combinations(load, cat.servos, (DIRECT,) + tuple(cat.gearboxes), sel)
-    gears = (DIRECT,) + tuple(cat.gearboxes)
-    ranked = chosen = combos.best()
-    attempts, confirmed, loop = (), None, None
-    if thermal and ranked is not None:
-        attempts, found, loop = confirm_servo(load, combos, cat.servos, gears, rules,
-                                              excluded)
-        confirmed = found is not None
-        chosen = found if confirmed else ranked
-    s_th = None
-    pick = chosen or combos.closest()
-    entry, gear = cat.servos[int(pick[0])], gears[int(pick[1])]
-    a_rms = float(np.sqrt(np.mean(load.acceleration ** 2)))
-    tl_rms = float(np.sqrt(np.mean(load.torque ** 2)))
-    opt = optimal_ratio(tl_rms, a_rms, entry.motor.inertia + gear.inertia)
-    wm, tm, s_pow = servo_operation(load, entry, gear)
-    if thermal:
-        s_th = _servo_thermal(entry, tm, wm, analysis.period)
-    const = c_th = c_pow = bus = c_loss = c_index = None
+    const = c_th = c_pow = c_loss = c_index = None
     if res.constant_speed_motor is not None:
         const = _constant_side(cat, res.constant_speed_motor, res.constant_speed,
                                analysis.period, rules)
@@ -630,13 +645,57 @@ def size_arrangement(rig: Rig, analysis: MotionAnalysis, arrangement: str,
                 cur = r.current[f] if r.current.ndim > 1 else r.current
                 loss_n = m.rated_power * (1.0 / m.efficiency - 1.0)
                 c_pow = t_i * w_i + loss_n * (cur / m.rated_current) ** 2
-                bus = compare_buses([s_pow, c_pow], analysis.period,
-                                    [rules.bus_capacitance, rules.bus_capacitance],
-                                    rules.rectifier_voltage, rules.chopper_voltage)
                 c_loss = loss_n * (float(np.sqrt(np.mean(cur ** 2))) / m.rated_current) ** 2
                 if thermal:
                     n = min(cycles_to_steady_state(e.thermal, analysis.period, 0.99), 200_000)
                     c_th = simulate_cycles(e.thermal, c_loss, 0.0, analysis.period, max(n, 1))
+    return _FixedParts(thermal, load, combos, const, c_th, c_pow, c_loss, c_index)
+
+
+def size_arrangement(rig: Rig, analysis: MotionAnalysis, arrangement: str,
+                     cat: DriveCatalogue, rules: DriveSizingRules,
+                     thermal: bool = True, excluded: dict | None = None,
+                     earlier: dict | None = None,
+                     reuse: ArrangementSizing | None = None) -> ArrangementSizing:
+    """Size one arrangement of one analysed motion (module docstring).  ``thermal`` False
+    skips the thermal histories and the closed-loop run (the checks stay complete).
+    ``excluded`` maps (motor index, gear index) to the reason a set may not be chosen (the
+    whole machine refused it, :func:`hymac.studies.machine_check.confirm_in_machine`) and
+    ``earlier`` to the record of its shaft run earlier in the walk (``servo.shaft_runs`` of
+    the previous sizing): the confirmation lists them without a run, counts them against
+    the walk's one ``max_confirmation_runs`` budget and goes on down the ranking
+    (:func:`confirm_servo`).  ``reuse``, an earlier sizing of the same motion, arrangement,
+    catalogue and rules, lends the parts that do not depend on which servo set is chosen
+    (the static checks of every combination, the constant-speed side and its heating), so
+    a re-sizing computes only the confirmation and the chosen set's figures."""
+    fixed = reuse.fixed if reuse is not None else None
+    if fixed is None or fixed.thermal != thermal:
+        fixed = _fixed_parts(rig, analysis, arrangement, cat, rules, thermal)
+    load, combos = fixed.load, fixed.combos
+    gears = (DIRECT,) + tuple(cat.gearboxes)
+    ranked = chosen = combos.best()
+    attempts, confirmed, loop, shaft_runs = (), None, None, {}
+    if thermal and ranked is not None:
+        attempts, found, loop, shaft_runs = confirm_servo(load, combos, cat.servos, gears,
+                                                          rules, excluded, earlier)
+        confirmed = found is not None
+        chosen = found if confirmed else ranked
+    s_th = None
+    pick = chosen or combos.closest()
+    entry, gear = cat.servos[int(pick[0])], gears[int(pick[1])]
+    a_rms = float(np.sqrt(np.mean(load.acceleration ** 2)))
+    tl_rms = float(np.sqrt(np.mean(load.torque ** 2)))
+    opt = optimal_ratio(tl_rms, a_rms, entry.motor.inertia + gear.inertia)
+    wm, tm, s_pow = servo_operation(load, entry, gear)
+    if thermal:
+        s_th = _servo_thermal(entry, tm, wm, analysis.period)
+    const, c_th, c_pow = fixed.constant, fixed.constant_thermal, fixed.constant_power
+    c_loss, c_index = fixed.constant_loss, fixed.constant_index
+    bus = None
+    if c_pow is not None:
+        bus = compare_buses([s_pow, c_pow], analysis.period,
+                            [rules.bus_capacitance, rules.bus_capacitance],
+                            rules.rectifier_voltage, rules.chopper_voltage)
     duty = {"type": "S1" if rules.duty_factor >= 1.0 else "S3",
             "duty_factor": rules.duty_factor, "duty_period_s": rules.duty_period}
     if thermal and rules.duty_factor < 1.0:
@@ -651,8 +710,8 @@ def size_arrangement(rig: Rig, analysis: MotionAnalysis, arrangement: str,
             duty["constant_peak_winding_degC"] = e.thermal.ambient + s3_peak_rise(
                 e.thermal, (c_loss, 0.0), rules.duty_factor, rules.duty_period)
     return ArrangementSizing(ServoChoice(load, combos, chosen, opt, ranked, attempts,
-                                         confirmed), const, s_th, c_th, bus,
-                             s_pow, c_pow, loop, duty)
+                                         confirmed, shaft_runs), const, s_th, c_th, bus,
+                             s_pow, c_pow, loop, duty, fixed)
 
 
 def size_drives(rig: Rig, catalogue: DriveCatalogue, motions: Sequence[str] | None = None,
