@@ -34,7 +34,7 @@ import math
 import numpy as np
 
 from hymac._jit import cached_njit
-from hymac.linkage.two_input.compiled import dynamics_terms_into
+from hymac.linkage.two_input.compiled import direct_terms
 from hymac.simulation.two_input_table import table_terms
 
 __all__ = ["run_loop", "loop_torques", "ppoly_periodic", "process_force", "CONTROL_FIELDS",
@@ -54,15 +54,45 @@ _JIT = dict(error_model="numpy", nogil=True)
 def _locate(x, breaks):
     """``(i, x - x_i)``: the interval of a periodic piecewise polynomial over ``breaks``
     holding ``x`` after reduction to one period (scipy ``PPoly``, ``extrapolate="periodic"``:
-    ``x_0 + (x - x_0) mod period``, then ``x_i <= x < x_i+1``)."""
+    ``x_0 + (x - x_0) mod period``, then ``x_i <= x < x_i+1``, ``0 <= i <= n - 1``).
+
+    No library call and no search: ``y = x - x_0`` in ``[0, P)`` is kept and in ``[P, 2 P)``
+    becomes ``y - P`` (exact, Sterbenz; ``fmod`` gives the same bits, as does Python's
+    ``%`` for ``y`` in ``(-P, 0)``, ``y + P``); beyond, ``y - floor(y / P) P`` (one rounding
+    of ``y`` at most, where ``fmod`` is exact).  The interval is guessed from the mean
+    knot spacing and moved to the one that ``searchsorted(breaks, x, "right") - 1`` gives
+    (the knots of the closed loop's splines are equally spaced: no move)."""
     n = breaks.shape[0] - 1
     x0 = breaks[0]
-    xr = x0 + (x - x0) % (breaks[n] - x0)
-    i = np.searchsorted(breaks, xr, side="right") - 1
-    if i > n - 1:
+    period = breaks[n] - x0
+    y = x - x0
+    if y >= period:
+        if y < 2.0 * period:
+            y = y - period
+        else:
+            y = y - math.floor(y / period) * period
+            if y >= period:
+                y -= period
+            elif y < 0.0:
+                y += period
+    elif y < 0.0:
+        if y > -period:
+            y = y + period
+        else:
+            y = y - math.floor(y / period) * period
+            if y < 0.0:
+                y += period
+    xr = x0 + y
+    g = y * (n / period)
+    i = 0
+    if g > n - 1:
         i = n - 1
-    if i < 0:
-        i = 0
+    elif g > 0.0:
+        i = int(g)
+    while i < n - 1 and breaks[i + 1] <= xr:
+        i += 1
+    while i > 0 and breaks[i] > xr:
+        i -= 1
     return i, xr - breaks[i]
 
 
@@ -147,20 +177,10 @@ def _torques(q1, w1, q2, w2, ctrl, breaks, cmd, ff):
 
 
 @cached_njit(**_JIT)
-def _rhs(q1, q2, w1, w2, prm, bodies, ctrl, breaks, cmd, ff, lpos, lforce, stroke,
-         tab, tprm, X, V, A, ANG):
-    """(q1', q2', q1'', q2'') of the closed loop at one state (module docstring); with a
-    table (``tab`` not empty) its terms where the state is inside its band
-    (:func:`hymac.simulation.two_input_table.table_terms`), the exact terms elsewhere."""
-    c, cp, tff = _command(q1, ctrl, breaks, cmd, ff)
-    T1, T2 = _laws(c, cp, tff, w1, q2, w2, ctrl)
-    inside = False
-    if tab.shape[0] > 0:
-        inside, m11, m12, m22, c1, c2, g1, g2, u, u1, u2 = table_terms(
-            q1 - ctrl[Q10], q2 - ctrl[Q20] - c, cp, w1, w2, tab, tprm, stroke != 0)
-    if not inside:
-        m11, m12, m22, c1, c2, g1, g2, u, u1, u2 = dynamics_terms_into(q1, q2, w1, w2, prm,
-                                                                       bodies, X, V, A, ANG)
+def _accelerations(w1, w2, T1, T2, m11, m12, m22, c1, c2, g1, g2, u, u1, u2, ctrl, lpos,
+                   lforce, stroke):
+    """(q1', q2', q1'', q2''): the equations of motion (module docstring) solved for the
+    accelerations, from the torques and the linkage terms at one state."""
     f1 = ctrl[N1] * T1 - c1 - g1
     f2 = ctrl[N2] * T2 - c2 - g2
     if stroke != 0:
@@ -172,25 +192,35 @@ def _rhs(q1, q2, w1, w2, prm, bodies, ctrl, breaks, cmd, ff, lpos, lforce, strok
     return w1, w2, (a22 * f1 - a12 * f2) / det, (a11 * f2 - a12 * f1) / det
 
 
-@cached_njit(**_JIT)
-def run_loop(y0, h, steps, cycles, keep, prm, bodies, ctrl, breaks, cmd, ff, lpos, lforce,
-             stroke, tab, tprm, out):
-    """Integrate ``cycles`` cycles of ``steps`` classical RK4 steps of size ``h`` [s] from
-    ``y0 = (q1, q2, q1', q2')``; write the state before step ``keep[j]`` of the last cycle
-    into ``out[j]``.  ``tab, tprm``: a table of the linkage's terms
-    (:func:`hymac.simulation.two_input_table.build_table`), or empty arrays for the exact
-    terms everywhere.
+@cached_njit(inline="always", **_JIT)
+def _rhs(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke):
+    """(q1', q2', q1'', q2'') of the closed loop at one state on the exact linkage terms
+    (:func:`hymac.linkage.two_input.compiled.direct_terms`)."""
+    c, cp, tff = _command(q1, ctrl, breaks, cmd, ff)
+    T1, T2 = _laws(c, cp, tff, w1, q2, w2, ctrl)
+    m11, m12, m22, c1, c2, g1, g2, u, u1, u2 = direct_terms(q1, q2, w1, w2, prm)
+    return _accelerations(w1, w2, T1, T2, m11, m12, m22, c1, c2, g1, g2, u, u1, u2, ctrl,
+                          lpos, lforce, stroke)
 
-    Returns
-    -------
-    int
-        0, or ``k + 1`` when the state became non-finite after the ``k``-th step overall
-        (the linkage left its assembly; the caller raises).
-    """
-    X = np.empty((3, 7, 2))
-    V = np.empty((3, 7, 2))
-    A = np.empty((3, 7, 2))
-    ANG = np.empty((3, 5, 3))
+
+@cached_njit(inline="always", **_JIT)
+def _rhs_table(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke, tab, tprm):
+    """:func:`_rhs` on the table's terms where the state is inside its band
+    (:func:`hymac.simulation.two_input_table.table_terms`), the exact terms elsewhere."""
+    c, cp, tff = _command(q1, ctrl, breaks, cmd, ff)
+    T1, T2 = _laws(c, cp, tff, w1, q2, w2, ctrl)
+    inside, m11, m12, m22, c1, c2, g1, g2, u, u1, u2 = table_terms(
+        q1 - ctrl[Q10], q2 - ctrl[Q20] - c, cp, w1, w2, tab, tprm, stroke != 0)
+    if not inside:
+        m11, m12, m22, c1, c2, g1, g2, u, u1, u2 = direct_terms(q1, q2, w1, w2, prm)
+    return _accelerations(w1, w2, T1, T2, m11, m12, m22, c1, c2, g1, g2, u, u1, u2, ctrl,
+                          lpos, lforce, stroke)
+
+
+@cached_njit(**_JIT)
+def _loop_exact(y0, h, steps, cycles, keep, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke,
+                out):
+    """:func:`run_loop` on the exact terms."""
     q1, q2, w1, w2 = y0[0], y0[1], y0[2], y0[3]
     half = 0.5 * h
     sixth = h / 6.0
@@ -202,17 +232,16 @@ def run_loop(y0, h, steps, cycles, keep, prm, bodies, ctrl, breaks, cmd, ff, lpo
             if last and j < n_keep and keep[j] == i:
                 out[j, 0], out[j, 1], out[j, 2], out[j, 3] = q1, q2, w1, w2
                 j += 1
-            k1a, k1b, k1c, k1d = _rhs(q1, q2, w1, w2, prm, bodies, ctrl, breaks, cmd, ff,
-                                      lpos, lforce, stroke, tab, tprm, X, V, A, ANG)
+            k1a, k1b, k1c, k1d = _rhs(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff, lpos,
+                                      lforce, stroke)
             k2a, k2b, k2c, k2d = _rhs(q1 + half * k1a, q2 + half * k1b, w1 + half * k1c,
-                                      w2 + half * k1d, prm, bodies, ctrl, breaks, cmd, ff,
-                                      lpos, lforce, stroke, tab, tprm, X, V, A, ANG)
+                                      w2 + half * k1d, prm, ctrl, breaks, cmd, ff, lpos,
+                                      lforce, stroke)
             k3a, k3b, k3c, k3d = _rhs(q1 + half * k2a, q2 + half * k2b, w1 + half * k2c,
-                                      w2 + half * k2d, prm, bodies, ctrl, breaks, cmd, ff,
-                                      lpos, lforce, stroke, tab, tprm, X, V, A, ANG)
+                                      w2 + half * k2d, prm, ctrl, breaks, cmd, ff, lpos,
+                                      lforce, stroke)
             k4a, k4b, k4c, k4d = _rhs(q1 + h * k3a, q2 + h * k3b, w1 + h * k3c, w2 + h * k3d,
-                                      prm, bodies, ctrl, breaks, cmd, ff, lpos, lforce,
-                                      stroke, tab, tprm, X, V, A, ANG)
+                                      prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke)
             q1 = q1 + sixth * (k1a + 2 * k2a + 2 * k3a + k4a)
             q2 = q2 + sixth * (k1b + 2 * k2b + 2 * k3b + k4b)
             w1 = w1 + sixth * (k1c + 2 * k2c + 2 * k3c + k4c)
@@ -221,6 +250,67 @@ def run_loop(y0, h, steps, cycles, keep, prm, bodies, ctrl, breaks, cmd, ff, lpo
                     and math.isfinite(w2)):
                 return c * steps + i + 1
     return 0
+
+
+@cached_njit(**_JIT)
+def _loop_table(y0, h, steps, cycles, keep, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke,
+                tab, tprm, out):
+    """:func:`run_loop` on a table's terms (the loop of :func:`_loop_exact`, step for step,
+    on :func:`_rhs_table`)."""
+    q1, q2, w1, w2 = y0[0], y0[1], y0[2], y0[3]
+    half = 0.5 * h
+    sixth = h / 6.0
+    j = 0
+    n_keep = keep.shape[0]
+    for c in range(cycles):
+        last = c == cycles - 1
+        for i in range(steps):
+            if last and j < n_keep and keep[j] == i:
+                out[j, 0], out[j, 1], out[j, 2], out[j, 3] = q1, q2, w1, w2
+                j += 1
+            k1a, k1b, k1c, k1d = _rhs_table(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff, lpos,
+                                            lforce, stroke, tab, tprm)
+            k2a, k2b, k2c, k2d = _rhs_table(q1 + half * k1a, q2 + half * k1b, w1 + half * k1c,
+                                            w2 + half * k1d, prm, ctrl, breaks, cmd, ff, lpos,
+                                            lforce, stroke, tab, tprm)
+            k3a, k3b, k3c, k3d = _rhs_table(q1 + half * k2a, q2 + half * k2b, w1 + half * k2c,
+                                            w2 + half * k2d, prm, ctrl, breaks, cmd, ff, lpos,
+                                            lforce, stroke, tab, tprm)
+            k4a, k4b, k4c, k4d = _rhs_table(q1 + h * k3a, q2 + h * k3b, w1 + h * k3c,
+                                            w2 + h * k3d, prm, ctrl, breaks, cmd, ff, lpos,
+                                            lforce, stroke, tab, tprm)
+            q1 = q1 + sixth * (k1a + 2 * k2a + 2 * k3a + k4a)
+            q2 = q2 + sixth * (k1b + 2 * k2b + 2 * k3b + k4b)
+            w1 = w1 + sixth * (k1c + 2 * k2c + 2 * k3c + k4c)
+            w2 = w2 + sixth * (k1d + 2 * k2d + 2 * k3d + k4d)
+            if not (math.isfinite(q1) and math.isfinite(q2) and math.isfinite(w1)
+                    and math.isfinite(w2)):
+                return c * steps + i + 1
+    return 0
+
+
+@cached_njit(**_JIT)
+def run_loop(y0, h, steps, cycles, keep, prm, bodies, ctrl, breaks, cmd, ff, lpos, lforce,
+             stroke, tab, tprm, out):
+    """Integrate ``cycles`` cycles of ``steps`` classical RK4 steps of size ``h`` [s] from
+    ``y0 = (q1, q2, q1', q2')``; write the state before step ``keep[j]`` of the last cycle
+    into ``out[j]``.  ``tab, tprm``: a table of the linkage's terms
+    (:func:`hymac.simulation.two_input_table.build_table`), or empty arrays for the exact
+    terms everywhere (``bodies``, the body rows of
+    :func:`hymac.linkage.two_input.compiled.pack`, is not read: ``prm`` holds what the
+    exact terms need).
+
+    Returns
+    -------
+    int
+        0, or ``k + 1`` when the state became non-finite after the ``k``-th step overall
+        (the linkage left its assembly; the caller raises).
+    """
+    if tab.shape[0] > 0:
+        return _loop_table(y0, h, steps, cycles, keep, prm, ctrl, breaks, cmd, ff, lpos,
+                           lforce, stroke, tab, tprm, out)
+    return _loop_exact(y0, h, steps, cycles, keep, prm, ctrl, breaks, cmd, ff, lpos, lforce,
+                       stroke, out)
 
 
 @cached_njit(**_JIT)

@@ -34,6 +34,7 @@ import numpy as np
 
 from hymac._jit import cached_njit
 from hymac.errors import InputError
+from hymac.linkage._sincos import sincos
 
 __all__ = ["pack", "packable", "dynamics_terms", "dynamics_terms_into", "outputs", "CompiledTerms", "POINTS", "ANGLES"]
 
@@ -41,6 +42,13 @@ __all__ = ["pack", "packable", "dynamics_terms", "dynamics_terms_into", "outputs
 POINTS = ("A", "B", "C", "D", "E", "P", "G")
 ANGLES = ("crank1", "crank2", "coupler1", "coupler2", "rod")
 _N_PRM = 17
+#: The slots of :func:`direct_terms` that :func:`pack` appends to the ``_N_PRM`` above:
+#: constant parts of ``M_11`` and ``M_22`` [kg m^2], the point-pair masses ``K_EE``,
+#: ``2 K_CE``, ``2 K_DE``, ``K_PP``, ``2 K_PG``, ``K_GG`` [kg], the couplers' and the rod's
+#: centroidal inertias [kg m^2] and the gravity-weighted point masses ``g mu`` [N] of C, D,
+#: E, P, G, and ``1 / (2 b1)`` [1/m] (:func:`_direct_coefficients`).
+DIRECT = ("m11_0", "m22_0", "k_ee", "k_ce2", "k_de2", "k_pp", "k_pg2", "k_gg", "i_coupler1",
+          "i_coupler2", "i_rod", "gmu_c", "gmu_d", "gmu_e", "gmu_p", "gmu_g", "half_inv_b1")
 #: The fast-math flags of the terms: contraction to FMA, reassociation, reciprocals,
 #: signed zeros -- not ``nnan``/``ninf``: a mechanism that does not assemble gives NaN,
 #: which the closed loop detects (a change of the terms at round-off, tests: 1e-12 of
@@ -89,7 +97,54 @@ def pack(linkage) -> tuple[np.ndarray, np.ndarray]:
     rows = [[b.mass, b.inertia or 0.0, POINTS.index(b.points[0]), POINTS.index(b.points[1]),
              b.fraction, -1 if b.angle is None else ANGLES.index(b.angle)]
             for b in linkage.bodies()]
-    return prm, np.array(rows, float).reshape(-1, 6)
+    bodies = np.array(rows, float).reshape(-1, 6)
+    return np.concatenate([prm, _direct_coefficients(prm, bodies)]), bodies
+
+
+def _direct_coefficients(prm, bodies) -> np.ndarray:
+    """The slots :data:`DIRECT` of :func:`direct_terms` from the body rows of :func:`pack`.
+
+    Every body's centroid is ``G = (1 - f) P0 + f P1``, so its kinetic and potential
+    energies are quadratic and linear forms in the points' velocities and heights::
+
+        sum m |v_G|^2 = sum_ab K_ab v_a . v_b,   K = sum m w w^T,   sum m y_G = mu . y
+
+    with ``w`` the body's weights on the point slots (``1 - f`` and ``f``).  The fixed
+    pivots A, B drop out; the crank pins' own terms are constants (``|C'|^2 = r1^2 q1'^2``,
+    ``|D'|^2 = r2^2 q2'^2``), as are the cranks' rotational ones.  The five-bar's and the
+    press' bodies couple only the pairs of :data:`DIRECT`; another pair is refused.
+    """
+    n = len(POINTS)
+    K = np.zeros((n, n))
+    mu = np.zeros(n)
+    inertia = np.zeros(len(ANGLES))
+    for mass, inr, i0, i1, f, ia in bodies:
+        w = np.zeros(n)
+        w[int(i0)] += 1.0 - f
+        w[int(i1)] += f
+        K += mass * np.outer(w, w)
+        mu += mass * w
+        if ia >= 0:
+            inertia[int(ia)] += inr
+    A, B, C, D, E, P, G = range(n)
+    known = {(C, C), (D, D), (E, E), (P, P), (G, G), (C, E), (D, E), (P, G)}
+    for a in range(C, n):
+        for b in range(a, n):
+            if K[a, b] != 0.0 and (a, b) not in known:
+                raise InputError("linkage", f"a body between {POINTS[a]} and {POINTS[b]}",
+                                 "the compiled terms take the five-bar's and the press' bodies")
+    if prm[0] == 1.0:
+        if int(prm[15]) != G:
+            raise InputError("output_point", POINTS[int(prm[15])], "the press' output is G")
+    elif int(prm[15]) != P or K[G, G] != 0.0 or K[P, G] != 0.0 or K[P, P] != 0.0:
+        raise InputError("output_point", POINTS[int(prm[15])],
+                         "the five-bar's output is its massless point P")
+    r1, r2, grav = prm[2], prm[3], prm[12]
+    return np.array([K[C, C] * r1 * r1 + inertia[0], K[D, D] * r2 * r2 + inertia[1],
+                     K[E, E], 2.0 * K[C, E], 2.0 * K[D, E], K[P, P], 2.0 * K[P, G], K[G, G],
+                     inertia[2], inertia[3], inertia[4],
+                     grav * mu[C], grav * mu[D], grav * mu[E], grav * mu[P], grav * mu[G],
+                     0.5 / prm[4]])
 
 
 @cached_njit(cache=True, error_model="numpy", fastmath=_FAST)
@@ -179,6 +234,122 @@ def _kinematics(q1, q2, prm, X, V, A, ANG):
         else:
             V[k, 6, 0] = V[k, 6, 1] = A[k, 6, 0] = A[k, 6, 1] = 0.0
             ANG[k, 4, 1] = ANG[k, 4, 2] = 0.0
+
+
+@cached_njit(cache=True, error_model="numpy", fastmath=_FAST)
+def direct_terms(q1, q2, w1, w2, prm):
+    """``(m11, m12, m22, c1, c2, dV/dq1, dV/dq2, u, u1, u2)`` at one state, directly
+    (module docstring: the direct route), in scalars; ``prm`` from :func:`pack`. NaN where
+    the mechanism does not assemble. [kg m^2, N m, N m, m, m/rad]
+
+    The positions once, with one shared sine/cosine per crank
+    (:func:`hymac.linkage._sincos.sincos`); the Jacobian columns from the loop's velocity
+    equation (V) of :mod:`.five_bar` (one inverse of its matrix for both columns and the
+    accelerations) and the rod's ``psi_k = (dP_x/dq_k) / (c sin psi)``; the velocity-product
+    accelerations ``a = J' q'`` at the state's rates from the acceleration equations of
+    :mod:`.five_bar` and :mod:`.seven_link` with ``q'' = 0``; then::
+
+        M_ij = sum_ab K_ab J_a,i . J_b,j + sum I W_i W_j
+        c_i  = sum_ab K_ab J_a,i . a_b   + sum I W_i (W' q')
+    """
+    ground, r1, r2, b1, b2, asm = prm[1], prm[2], prm[3], prm[4], prm[5], prm[6]
+    p, h = prm[7], prm[8]
+    s1q, c1q = sincos(q1)
+    s2q, c2q = sincos(q2)
+    # positions: the circle intersection of the loop with ``k = b1^2 - b2^2 + s^2``,
+    # ``cos g / s = k / (2 b1 s^2)`` and ``sin g / s = sqrt(4 b1^2 s^2 - k^2) / (2 b1 s^2)``
+    # (one division and one square root side by side, not in a row)
+    cx, cy = r1 * c1q, r1 * s1q
+    dx, dy = ground + r2 * c2q, r2 * s2q
+    rx, ry = dx - cx, dy - cy
+    ss = rx * rx + ry * ry
+    k = b1 * b1 - b2 * b2 + ss
+    disc = 4.0 * b1 * b1 * ss - k * k
+    root = math.sqrt(disc) if disc >= 0.0 else np.nan
+    w = prm[_N_PRM + 16] / ss                       # 1 / (2 b1 s^2)
+    ca, sa = k * w, asm * root * w                  # cos g / s, sigma sin g / s
+    e1x = rx * ca - ry * sa
+    e1y = ry * ca + rx * sa
+    ex, ey = cx + b1 * e1x, cy + b1 * e1y
+    gx, gy = ex - dx, ey - dy                       # E - D = b2 e2
+    # the loop's matrix [b1 n1, -b2 n2] (n = e rotated by +90 deg) and its inverse
+    k1x, k1y, k2x, k2y = -b1 * e1y, b1 * e1x, gy, -gx
+    inv = 1.0 / (k1x * k2y - k2x * k1y)
+    # Jacobian columns (q' = e1, e2): C' = r1 n(q1), D' = r2 n(q2), rhs D' - C'
+    jc1x, jc1y = -cy, cx
+    jd2x, jd2y = -r2 * s2q, r2 * c2q
+    p11 = (-jc1x * k2y + k2x * jc1y) * inv          # phi1 by q1
+    p21 = (-k1x * jc1y + jc1x * k1y) * inv          # phi2 by q1
+    p12 = (jd2x * k2y - k2x * jd2y) * inv           # phi1 by q2
+    p22 = (k1x * jd2y - jd2x * k1y) * inv           # phi2 by q2
+    je1x, je1y = jc1x + k1x * p11, jc1y + k1y * p11
+    je2x, je2y = k1x * p12, k1y * p12
+    tx, ty = -p * e1y - h * e1x, p * e1x - h * e1y  # dP/dphi1 = p n1 - h e1
+    jp1x, jp1y = jc1x + tx * p11, jc1y + ty * p11
+    jp2x, jp2y = tx * p12, ty * p12
+    # velocity-product accelerations at the rates (w1, w2), q'' = 0
+    f1 = w1 * p11 + w2 * p12                        # phi1'
+    f2 = w1 * p21 + w2 * p22                        # phi2'
+    acx, acy = -cx * (w1 * w1), -cy * (w1 * w1)
+    adx, ady = -r2 * c2q * (w2 * w2), -r2 * s2q * (w2 * w2)
+    b1f, f22 = b1 * f1 * f1, f2 * f2
+    rhx = adx - acx + e1x * b1f - gx * f22
+    rhy = ady - acy + e1y * b1f - gy * f22
+    f1d = (rhx * k2y - k2x * rhy) * inv             # phi1''
+    f2d = (k1x * rhy - rhx * k1y) * inv             # phi2''
+    aex = acx + k1x * f1d - e1x * b1f
+    aey = acy + k1y * f1d - e1y * b1f
+    ff = f1 * f1
+    apx = acx + tx * f1d - (p * e1x - h * e1y) * ff
+    apy = acy + ty * f1d - (p * e1y + h * e1x) * ff
+    px, py = cx + p * e1x - h * e1y, cy + p * e1y + h * e1x
+    # the loop's bodies (prm[_N_PRM:], :data:`DIRECT`)
+    o = _N_PRM
+    kee, kce, kde, kpp = prm[o + 2], prm[o + 3], prm[o + 4], prm[o + 5]
+    i1, i2 = prm[o + 8], prm[o + 9]
+    m11 = (prm[o] + kee * (je1x * je1x + je1y * je1y) + kce * (jc1x * je1x + jc1y * je1y)
+           + kpp * (jp1x * jp1x + jp1y * jp1y) + i1 * p11 * p11 + i2 * p21 * p21)
+    m12 = (kee * (je1x * je2x + je1y * je2y) + 0.5 * kce * (jc1x * je2x + jc1y * je2y)
+           + 0.5 * kde * (jd2x * je1x + jd2y * je1y) + kpp * (jp1x * jp2x + jp1y * jp2y)
+           + i1 * p11 * p12 + i2 * p21 * p22)
+    m22 = (prm[o + 1] + kee * (je2x * je2x + je2y * je2y) + kde * (jd2x * je2x + jd2y * je2y)
+           + kpp * (jp2x * jp2x + jp2y * jp2y) + i1 * p12 * p12 + i2 * p22 * p22)
+    c1 = (kee * (je1x * aex + je1y * aey)
+          + 0.5 * kce * ((jc1x * aex + jc1y * aey) + (je1x * acx + je1y * acy))
+          + 0.5 * kde * (je1x * adx + je1y * ady) + kpp * (jp1x * apx + jp1y * apy)
+          + i1 * p11 * f1d + i2 * p21 * f2d)
+    c2 = (kee * (je2x * aex + je2y * aey) + 0.5 * kce * (je2x * acx + je2y * acy)
+          + 0.5 * kde * ((jd2x * aex + jd2y * aey) + (je2x * adx + je2y * ady))
+          + kpp * (jp2x * apx + jp2y * apy) + i1 * p12 * f1d + i2 * p22 * f2d)
+    g1 = prm[o + 11] * cx + prm[o + 13] * je1y + prm[o + 14] * jp1y
+    g2 = prm[o + 12] * r2 * c2q + prm[o + 13] * je2y + prm[o + 14] * jp2y
+    nx, ny = prm[9], prm[10]
+    if prm[0] == 1.0:                   # the slider dyad P -> G on the guide x = guide
+        rod, guide = prm[13], prm[14]
+        # rod c cos psi = x_g - P_x, rod c sin psi = -sqrt(c^2 - (x_g - P_x)^2) = rho, and
+        # 1 / rho = -sqrt(.) / (.) (the root and the division side by side)
+        rc = guide - px
+        dd = rod * rod - rc * rc
+        root = math.sqrt(dd) if dd > 0.0 else np.nan
+        rho = -root
+        inv_rs = -root * (1.0 / dd)
+        s1, s2 = jp1x * inv_rs, jp2x * inv_rs             # psi by q1, q2
+        jg1, jg2 = jp1y + rc * s1, jp2y + rc * s2         # the ram's dy_G/dq
+        f3 = w1 * s1 + w2 * s2                            # psi'
+        f3d = (apx - rc * f3 * f3) * inv_rs               # psi''
+        agy = apy + rc * f3d - rho * f3 * f3
+        kpg, kgg, i3 = prm[o + 6], prm[o + 7], prm[o + 10]
+        m11 += kpg * (jp1y * jg1) + kgg * (jg1 * jg1) + i3 * s1 * s1
+        m12 += 0.5 * kpg * (jp1y * jg2 + jg1 * jp2y) + kgg * (jg1 * jg2) + i3 * s1 * s2
+        m22 += kpg * (jp2y * jg2) + kgg * (jg2 * jg2) + i3 * s2 * s2
+        c1 += 0.5 * kpg * (jp1y * agy + jg1 * apy) + kgg * (jg1 * agy) + i3 * s1 * f3d
+        c2 += 0.5 * kpg * (jp2y * agy + jg2 * apy) + kgg * (jg2 * agy) + i3 * s2 * f3d
+        g1 += prm[o + 15] * jg1
+        g2 += prm[o + 15] * jg2
+        u = nx * guide + ny * (py + rho) - prm[11]
+        return m11, m12, m22, c1, c2, g1, g2, u, ny * jg1, ny * jg2
+    u = nx * px + ny * py - prm[11]
+    return m11, m12, m22, c1, c2, g1, g2, u, nx * jp1x + ny * jp1y, nx * jp2x + ny * jp2y
 
 
 @cached_njit(cache=True, error_model="numpy", fastmath=_FAST)
