@@ -35,7 +35,7 @@ import numpy as np
 
 from hymac._jit import cached_njit
 from hymac.linkage.two_input.compiled import direct_terms
-from hymac.simulation.two_input_table import table_terms
+from hymac.simulation.two_input_table import reduce_period, table_terms
 
 __all__ = ["run_loop", "loop_torques", "ppoly_periodic", "process_force", "CONTROL_FIELDS",
            "STROKE_CODES"]
@@ -50,38 +50,22 @@ STROKE_CODES = {"rise": 1, "return": 2, "both": 3}
 _JIT = dict(error_model="numpy", nogil=True)
 
 
-@cached_njit(**_JIT)
+@cached_njit(forceinline=True, **_JIT)
 def _locate(x, breaks):
     """``(i, x - x_i)``: the interval of a periodic piecewise polynomial over ``breaks``
     holding ``x`` after reduction to one period (scipy ``PPoly``, ``extrapolate="periodic"``:
     ``x_0 + (x - x_0) mod period``, then ``x_i <= x < x_i+1``, ``0 <= i <= n - 1``).
 
-    No library call and no search: ``y = x - x_0`` in ``[0, P)`` is kept and in ``[P, 2 P)``
-    becomes ``y - P`` (exact, Sterbenz; ``fmod`` gives the same bits, as does Python's
-    ``%`` for ``y`` in ``(-P, 0)``, ``y + P``); beyond, ``y - floor(y / P) P`` (one rounding
-    of ``y`` at most, where ``fmod`` is exact).  The interval is guessed from the mean
-    knot spacing and moved to the one that ``searchsorted(breaks, x, "right") - 1`` gives
-    (the knots of the closed loop's splines are equally spaced: no move)."""
+    No library call and no search: the reduction of
+    :func:`~hymac.simulation.two_input_table.reduce_period` (Python's ``%`` to the bit
+    for ``x - x_0`` in ``(-P, 2 P)``, one rounding at most beyond), and the interval
+    guessed from the mean knot spacing and moved to the one that
+    ``searchsorted(breaks, x, "right") - 1`` gives (the knots of the closed loop's
+    splines are equally spaced: no move)."""
     n = breaks.shape[0] - 1
     x0 = breaks[0]
     period = breaks[n] - x0
-    y = x - x0
-    if y >= period:
-        if y < 2.0 * period:
-            y = y - period
-        else:
-            y = y - math.floor(y / period) * period
-            if y >= period:
-                y -= period
-            elif y < 0.0:
-                y += period
-    elif y < 0.0:
-        if y > -period:
-            y = y + period
-        else:
-            y = y - math.floor(y / period) * period
-            if y < 0.0:
-                y += period
+    y = reduce_period(x - x0, period)
     xr = x0 + y
     g = y * (n / period)
     i = 0
@@ -96,7 +80,7 @@ def _locate(x, breaks):
     return i, xr - breaks[i]
 
 
-@cached_njit(**_JIT)
+@cached_njit(forceinline=True, **_JIT)
 def _cubic(coef, i, s, nu):
     """``sum_m coef[m, i] s^(3 - m)`` (``nu = 0``) or its slope (``nu = 1``), the powers
     built up by repeated multiplication as scipy's ``PPoly`` does."""
@@ -113,7 +97,7 @@ def _cubic(coef, i, s, nu):
     return res
 
 
-@cached_njit(**_JIT)
+@cached_njit(forceinline=True, **_JIT)
 def ppoly_periodic(x, breaks, coef, nu):
     """Value (``nu = 0``) or slope (``nu = 1``) at ``x`` of a periodic piecewise cubic
     ``sum_m coef[m, i] (x - x_i)^(3 - m)`` over ``breaks`` (scipy ``PPoly`` semantics with
@@ -122,7 +106,7 @@ def ppoly_periodic(x, breaks, coef, nu):
     return _cubic(coef, i, s, nu)
 
 
-@cached_njit(**_JIT)
+@cached_njit(forceinline=True, **_JIT)
 def process_force(u, v, position, force, stroke):
     """Force on the output along +u [N] of a :class:`~hymac.motion.spec.ProcessLoad` at
     output position ``u`` [m] and speed ``v`` [m/s] (``np.interp`` with zero outside the
@@ -149,7 +133,7 @@ def process_force(u, v, position, force, stroke):
     return -f if v > 0.0 else f
 
 
-@cached_njit(**_JIT)
+@cached_njit(forceinline=True, **_JIT)
 def _command(q1, ctrl, breaks, cmd, ff):
     """``(c, c', T_ff)``: the servo command ``q2* - q2(0)`` [rad], its slope by the phase
     [-] and the feed-forward torque [N m] at the constant-speed crank's angle ``q1``."""
@@ -157,7 +141,7 @@ def _command(q1, ctrl, breaks, cmd, ff):
     return _cubic(cmd, i, s, 0), _cubic(cmd, i, s, 1), _cubic(ff, i, s, 0)
 
 
-@cached_njit(**_JIT)
+@cached_njit(forceinline=True, **_JIT)
 def _laws(c, cp, tff, w1, q2, w2, ctrl):
     """(T1, T2) from the command values of :func:`_command` (module docstring). [N m]"""
     q2c = ctrl[Q20] + c
@@ -168,7 +152,7 @@ def _laws(c, cp, tff, w1, q2, w2, ctrl):
     return T1, T2
 
 
-@cached_njit(**_JIT)
+@cached_njit(forceinline=True, **_JIT)
 def _torques(q1, w1, q2, w2, ctrl, breaks, cmd, ff):
     """(T1, T2): the constant-speed motor's droop line and the servo's cam-indexed PD law
     with feed-forward (module docstring). [N m]"""
@@ -176,7 +160,7 @@ def _torques(q1, w1, q2, w2, ctrl, breaks, cmd, ff):
     return _laws(c, cp, tff, w1, q2, w2, ctrl)
 
 
-@cached_njit(**_JIT)
+@cached_njit(inline="always", **_JIT)
 def _accelerations(w1, w2, T1, T2, m11, m12, m22, c1, c2, g1, g2, u, u1, u2, ctrl, lpos,
                    lforce, stroke):
     """(q1', q2', q1'', q2''): the equations of motion (module docstring) solved for the
@@ -217,7 +201,7 @@ def _rhs_table(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke,
                           lpos, lforce, stroke)
 
 
-@cached_njit(**_JIT)
+@cached_njit(_nrt=False, **_JIT)
 def _loop_exact(y0, h, steps, cycles, keep, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke,
                 out):
     """:func:`run_loop` on the exact terms."""
@@ -252,7 +236,7 @@ def _loop_exact(y0, h, steps, cycles, keep, prm, ctrl, breaks, cmd, ff, lpos, lf
     return 0
 
 
-@cached_njit(**_JIT)
+@cached_njit(_nrt=False, **_JIT)
 def _loop_table(y0, h, steps, cycles, keep, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke,
                 tab, tprm, out):
     """:func:`run_loop` on a table's terms (the loop of :func:`_loop_exact`, step for step,

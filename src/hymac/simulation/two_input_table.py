@@ -43,7 +43,7 @@ from hymac._jit import cached_njit
 from hymac.errors import InputError
 from hymac.linkage.two_input.compiled import dynamics_terms_into
 
-__all__ = ["build_table", "table_terms", "table_error", "TABLE_TOLERANCE", "DEFAULT_BAND",
+__all__ = ["build_table", "table_terms", "reduce_period", "table_error", "TABLE_TOLERANCE", "DEFAULT_BAND",
            "BAND_CELLS", "CROSS_STEP", "FUNCTIONS", "TABLE_PRM"]
 
 #: The tabulated functions, in the table's order.
@@ -199,42 +199,80 @@ def build_table(q10, q20, command, prm, bodies, cells=1024, band=DEFAULT_BAND,
             G[:, :, :, 2 * a + 1, 2 * b + 1] = h1 * h2 * fpd[sl]
     coef = np.einsum("ma,ijkab,nb->jikmn", _B, G, _B)      # rows of constant d: a loop
     # that tracks its command reads the table sequentially
+    # a cell's 80 coefficients: m11, m12, m22, V interleaved ([m, n, function]: one row of
+    # four adjacent values per power s^m t^n), then u ([m, n])
+    cell = np.concatenate([coef[:, :, :4].transpose(0, 1, 3, 4, 2).reshape(
+        band_cells, cells, 64), coef[:, :, 4].reshape(band_cells, cells, 16)], axis=2)
     tprm = np.array([cells, band_cells, 1.0 / h1, band, 1.0 / h2,
                      1.0 if np.any(f[..., 3] != 0.0) else 0.0], float)
-    return np.ascontiguousarray(coef.ravel()), tprm
+    return np.ascontiguousarray(cell.ravel()), tprm
 
 
-@cached_njit(cache=True, error_model="numpy")
+@cached_njit(cache=True, error_model="numpy", forceinline=True)
+def reduce_period(y, period):
+    """``y mod period`` in ``[0, period]`` without a library call: Python's ``%`` (and
+    ``fmod``), bit for bit, for ``y`` in ``(-period, 2 period)`` (``y``, ``y - period``
+    exact by Sterbenz' lemma, ``y + period``); beyond, ``y - floor(y / period) period``
+    (one rounding of ``y`` at most, where ``fmod`` is exact).  NaN stays NaN."""
+    if y >= period:
+        if y < 2.0 * period:
+            return y - period
+        y = y - math.floor(y / period) * period
+        if y >= period:
+            return y - period
+        return y + period if y < 0.0 else y
+    if y < 0.0:
+        if y > -period:
+            return y + period
+        y = y - math.floor(y / period) * period
+        return y + period if y < 0.0 else y
+    return y
+
+
+@cached_njit(cache=True, error_model="numpy", forceinline=True)
 def _bicubic(tab, o, s, t):
-    """``(f, df/ds, df/dt)`` of the cell polynomial ``sum tab[o + 4 m + n] s^m t^n``."""
-    f = fs = ft = 0.0
-    sm = 1.0                                  # s^m
-    sm1 = 0.0                                 # m s^(m-1)
-    for m in range(4):
-        r = o + 4 * m
-        p = tab[r] + t * (tab[r + 1] + t * (tab[r + 2] + t * tab[r + 3]))
-        pt = tab[r + 1] + t * (2.0 * tab[r + 2] + t * (3.0 * tab[r + 3]))
-        f += p * sm
-        fs += p * sm1
-        ft += pt * sm
-        sm1 = (m + 1) * sm
-        sm *= s
-    return f, fs, ft
+    """``(f, df/ds, df/dt)`` of the cell polynomial ``sum tab[o + 4 m + n] s^m t^n``
+    (Horner in ``t``, then in ``s``)."""
+    p0 = tab[o] + t * (tab[o + 1] + t * (tab[o + 2] + t * tab[o + 3]))
+    p1 = tab[o + 4] + t * (tab[o + 5] + t * (tab[o + 6] + t * tab[o + 7]))
+    p2 = tab[o + 8] + t * (tab[o + 9] + t * (tab[o + 10] + t * tab[o + 11]))
+    p3 = tab[o + 12] + t * (tab[o + 13] + t * (tab[o + 14] + t * tab[o + 15]))
+    d0 = tab[o + 1] + t * (2.0 * tab[o + 2] + t * (3.0 * tab[o + 3]))
+    d1 = tab[o + 5] + t * (2.0 * tab[o + 6] + t * (3.0 * tab[o + 7]))
+    d2 = tab[o + 9] + t * (2.0 * tab[o + 10] + t * (3.0 * tab[o + 11]))
+    d3 = tab[o + 13] + t * (2.0 * tab[o + 14] + t * (3.0 * tab[o + 15]))
+    return (p0 + s * (p1 + s * (p2 + s * p3)), p1 + s * (2.0 * p2 + s * (3.0 * p3)),
+            d0 + s * (d1 + s * (d2 + s * d3)))
 
 
-@cached_njit(cache=True, error_model="numpy")
+@cached_njit(cache=True, error_model="numpy", forceinline=True)
+def _row4(tab, r, t):
+    """The polynomials in ``t`` of one power ``s^m`` of the four interleaved functions at
+    ``tab[r + 4 n + k]`` (``k`` the function): values ``p_k(t)`` and slopes."""
+    a0, a1, a2, a3 = tab[r], tab[r + 1], tab[r + 2], tab[r + 3]
+    b0, b1, b2, b3 = tab[r + 4], tab[r + 5], tab[r + 6], tab[r + 7]
+    c0, c1, c2, c3 = tab[r + 8], tab[r + 9], tab[r + 10], tab[r + 11]
+    e0, e1, e2, e3 = tab[r + 12], tab[r + 13], tab[r + 14], tab[r + 15]
+    return (a0 + t * (b0 + t * (c0 + t * e0)), a1 + t * (b1 + t * (c1 + t * e1)),
+            a2 + t * (b2 + t * (c2 + t * e2)), a3 + t * (b3 + t * (c3 + t * e3)),
+            b0 + t * (2.0 * c0 + t * (3.0 * e0)), b1 + t * (2.0 * c1 + t * (3.0 * e1)),
+            b2 + t * (2.0 * c2 + t * (3.0 * e2)), b3 + t * (2.0 * c3 + t * (3.0 * e3)))
+
+
+@cached_njit(cache=True, error_model="numpy", forceinline=True)
 def table_terms(phi, d, cp, w1, w2, tab, tprm, need_u=True):
     """``(inside, m11, m12, m22, c1, c2, g1, g2, u, u1, u2)`` of the tabulated machine at
     phase ``phi`` [rad] (any value: reduced to one turn), deviation ``d`` [rad] from the
     command whose slope there is ``cp`` [-], and rates ``w1, w2`` [rad/s] (module
     docstring); ``inside`` False (and zeros) outside the band.  ``need_u`` False: the output
-    terms are not evaluated (zeros: the closed loop without a process load); a table
-    without gravity (``tprm[5] == 0``) skips the potential.  No allocation."""
+    terms are not evaluated (zeros: the closed loop without a process load).  No
+    allocation, no library call; the four functions ``m11, m12, m22, V`` of a cell side by
+    side (:func:`build_table`), evaluated together."""
     band = tprm[3]
     if not (-band <= d <= band):
         return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     cells, bcells = int(tprm[0]), int(tprm[1])
-    x = (phi % (2.0 * math.pi)) * tprm[2]
+    x = reduce_period(phi, 2.0 * math.pi) * tprm[2]
     i = int(x)
     if i >= cells:
         i = cells - 1
@@ -246,12 +284,21 @@ def table_terms(phi, d, cp, w1, w2, tab, tprm, need_u=True):
     t = y - j
     o = (j * cells + i) * 80
     kp, kd = tprm[2], tprm[4]
-    m11, s11, t11 = _bicubic(tab, o, s, t)
-    m12, s12, t12 = _bicubic(tab, o + 16, s, t)
-    m22, s22, t22 = _bicubic(tab, o + 32, s, t)
-    sv = tv = u = su = tu = 0.0
-    if tprm[5] != 0.0:
-        _, sv, tv = _bicubic(tab, o + 48, s, t)
+    # p_m(t) of the four functions for m = 0 ... 3, then Horner in s
+    a11, a12, a22, av, d11, d12, d22, dv = _row4(tab, o + 48, t)
+    f11, f12, f22 = a11, a12, a22
+    s11, s12, s22, sv = 0.0, 0.0, 0.0, 0.0
+    t11, t12, t22, tv = d11, d12, d22, dv
+    sv = 3.0 * av
+    s11, s12, s22 = 3.0 * a11, 3.0 * a12, 3.0 * a22
+    for m in (2, 1, 0):
+        a11, a12, a22, av, d11, d12, d22, dv = _row4(tab, o + 16 * m, t)
+        f11, f12, f22 = a11 + s * f11, a12 + s * f12, a22 + s * f22
+        t11, t12, t22, tv = d11 + s * t11, d12 + s * t12, d22 + s * t22, dv + s * tv
+        if m > 0:
+            s11, s12, s22, sv = (m * a11 + s * s11, m * a12 + s * s12, m * a22 + s * s22,
+                                 m * av + s * sv)
+    u = su = tu = 0.0
     if need_u:
         u, su, tu = _bicubic(tab, o + 64, s, t)
     # d/dq2 = d/dd, d/dq1 = d/dphi - c' d/dd
@@ -265,7 +312,7 @@ def table_terms(phi, d, cp, w1, w2, tab, tprm, need_u=True):
     q2w = b11 * w1 * w1 + 2.0 * b12 * w1 * w2 + b22 * w2 * w2
     c1 = (md11 * w1 + md12 * w2) - 0.5 * q1w
     c2 = (md12 * w1 + md22 * w2) - 0.5 * q2w
-    return True, m11, m12, m22, c1, c2, g1, g2, u, u1, u2
+    return True, f11, f12, f22, c1, c2, g1, g2, u, u1, u2
 
 
 @cached_njit(cache=True, error_model="numpy")

@@ -236,7 +236,7 @@ def _kinematics(q1, q2, prm, X, V, A, ANG):
             ANG[k, 4, 1] = ANG[k, 4, 2] = 0.0
 
 
-@cached_njit(cache=True, error_model="numpy", fastmath=_FAST)
+@cached_njit(cache=True, error_model="numpy", fastmath=_FAST, forceinline=True)
 def direct_terms(q1, q2, w1, w2, prm):
     """``(m11, m12, m22, c1, c2, dV/dq1, dV/dq2, u, u1, u2)`` at one state, directly
     (module docstring: the direct route), in scalars; ``prm`` from :func:`pack`. NaN where
