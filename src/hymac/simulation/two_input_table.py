@@ -60,6 +60,9 @@ BAND_CELLS = 16
 #: Step of the central difference of the cross slope. [rad]
 CROSS_STEP = 1e-5
 _NF = len(FUNCTIONS)
+#: The evaluation's one fast-math flag: multiply-adds fused (one rounding instead of two,
+#: half the latency of the Horner chains).
+_CONTRACT = {"contract"}
 
 # Hermite basis: the coefficients of s^0..s^3 of (h00, h10, h01, h11) on [0, 1]
 _B = np.array([[1.0, 0.0, 0.0, 0.0],       # value at 0
@@ -229,7 +232,7 @@ def reduce_period(y, period):
     return y
 
 
-@cached_njit(cache=True, error_model="numpy", forceinline=True)
+@cached_njit(cache=True, error_model="numpy", forceinline=True, fastmath=_CONTRACT)
 def _bicubic(tab, o, s, t):
     """``(f, df/ds, df/dt)`` of the cell polynomial ``sum tab[o + 4 m + n] s^m t^n``
     (Horner in ``t``, then in ``s``)."""
@@ -245,7 +248,7 @@ def _bicubic(tab, o, s, t):
             d0 + s * (d1 + s * (d2 + s * d3)))
 
 
-@cached_njit(cache=True, error_model="numpy", forceinline=True)
+@cached_njit(cache=True, error_model="numpy", forceinline=True, fastmath=_CONTRACT)
 def _row4(tab, r, t):
     """The polynomials in ``t`` of one power ``s^m`` of the four interleaved functions at
     ``tab[r + 4 n + k]`` (``k`` the function): values ``p_k(t)`` and slopes."""
@@ -259,7 +262,7 @@ def _row4(tab, r, t):
             b2 + t * (2.0 * c2 + t * (3.0 * e2)), b3 + t * (2.0 * c3 + t * (3.0 * e3)))
 
 
-@cached_njit(cache=True, error_model="numpy", forceinline=True)
+@cached_njit(cache=True, error_model="numpy", forceinline=True, fastmath=_CONTRACT)
 def table_terms(phi, d, cp, w1, w2, tab, tprm, need_u=True):
     """``(inside, m11, m12, m22, c1, c2, g1, g2, u, u1, u2)`` of the tabulated machine at
     phase ``phi`` [rad] (any value: reduced to one turn), deviation ``d`` [rad] from the
@@ -284,20 +287,23 @@ def table_terms(phi, d, cp, w1, w2, tab, tprm, need_u=True):
     t = y - j
     o = (j * cells + i) * 80
     kp, kd = tprm[2], tprm[4]
-    # p_m(t) of the four functions for m = 0 ... 3, then Horner in s
+    # p_m(t) of the four functions for m = 3 ... 0, then Horner in s
     a11, a12, a22, av, d11, d12, d22, dv = _row4(tab, o + 48, t)
     f11, f12, f22 = a11, a12, a22
-    s11, s12, s22, sv = 0.0, 0.0, 0.0, 0.0
+    s11, s12, s22, sv = 3.0 * a11, 3.0 * a12, 3.0 * a22, 3.0 * av
     t11, t12, t22, tv = d11, d12, d22, dv
-    sv = 3.0 * av
-    s11, s12, s22 = 3.0 * a11, 3.0 * a12, 3.0 * a22
-    for m in (2, 1, 0):
-        a11, a12, a22, av, d11, d12, d22, dv = _row4(tab, o + 16 * m, t)
-        f11, f12, f22 = a11 + s * f11, a12 + s * f12, a22 + s * f22
-        t11, t12, t22, tv = d11 + s * t11, d12 + s * t12, d22 + s * t22, dv + s * tv
-        if m > 0:
-            s11, s12, s22, sv = (m * a11 + s * s11, m * a12 + s * s12, m * a22 + s * s22,
-                                 m * av + s * sv)
+    a11, a12, a22, av, d11, d12, d22, dv = _row4(tab, o + 32, t)
+    f11, f12, f22 = a11 + s * f11, a12 + s * f12, a22 + s * f22
+    s11, s12, s22, sv = (2.0 * a11 + s * s11, 2.0 * a12 + s * s12, 2.0 * a22 + s * s22,
+                         2.0 * av + s * sv)
+    t11, t12, t22, tv = d11 + s * t11, d12 + s * t12, d22 + s * t22, dv + s * tv
+    a11, a12, a22, av, d11, d12, d22, dv = _row4(tab, o + 16, t)
+    f11, f12, f22 = a11 + s * f11, a12 + s * f12, a22 + s * f22
+    s11, s12, s22, sv = a11 + s * s11, a12 + s * s12, a22 + s * s22, av + s * sv
+    t11, t12, t22, tv = d11 + s * t11, d12 + s * t12, d22 + s * t22, dv + s * tv
+    a11, a12, a22, av, d11, d12, d22, dv = _row4(tab, o, t)
+    f11, f12, f22 = a11 + s * f11, a12 + s * f12, a22 + s * f22
+    t11, t12, t22, tv = d11 + s * t11, d12 + s * t12, d22 + s * t22, dv + s * tv
     u = su = tu = 0.0
     if need_u:
         u, su, tu = _bicubic(tab, o + 64, s, t)

@@ -1,9 +1,11 @@
 """The direct compiled terms of the closed loop (issue 14, item 5, speed): the same mass
 matrix, velocity, gravity and output terms as the polarisation route they replace
 (:func:`hymac.linkage.two_input.compiled.dynamics_terms_into`) and as the numpy reference,
-to round-off; the velocity terms equal to Lagrange's from the kinetic energy, derived by
-sympy from the closed-form positions; and the spline interval of the kernel equal to
-scipy's ``PPoly`` reduction and ``searchsorted``."""
+to round-off; the velocity terms' form ``c_i = sum m J_i . (J' q')`` equal to Lagrange's
+textbook form (sympy, for arbitrary functions) and the kernel's algebraic closed forms
+checked by sympy; the terms equal to Lagrange's equations of the whole mechanism from
+40-digit mpmath derivatives of the closed-form positions; and the spline interval of the
+kernel equal to scipy's ``PPoly`` reduction and ``searchsorted``."""
 
 import dataclasses
 import math
@@ -165,3 +167,168 @@ def test_locate_is_ppolys_reduction_and_searchsorted(kind):
         assert breaks[gi] <= breaks[gi] + gs <= breaks[gi + 1] or gi == n - 1
     gi, gs = _locate(math.nan, breaks)
     assert 0 <= gi < n and math.isnan(gs)
+
+
+# ------------------------------------------ sympy: the identity and the closed forms
+def test_the_velocity_terms_are_lagranges_by_sympy():
+    # for any point X(q1, q2) of mass m and any angle th(q1, q2) of inertia I, the
+    # textbook c_i = sum_jk (dM_ij/dq_k - 1/2 dM_jk/dq_i) w_j w_k of T = 1/2 q'^T M q'
+    # equals m J_i . (J' q') + I W_i (W' q') (the kernel's form), J' q' the acceleration
+    # at q'' = 0 -- symbolically, for arbitrary functions
+    import sympy as sp
+    q1, q2, w1, w2, m, inertia = sp.symbols("q1 q2 w1 w2 m I", real=True)
+    q, w = (q1, q2), (w1, w2)
+    x, y, th = (sp.Function(n)(q1, q2) for n in ("x", "y", "th"))
+
+    def jac(f):
+        return [sp.diff(f, v) for v in q]
+
+    def vp_acc(f):                       # d/dt (J w) at q'' = 0
+        return sum(sp.diff(f, a, b) * wa * wb for a, wa in zip(q, w) for b, wb in zip(q, w))
+
+    J = [jac(x), jac(y)]
+    W = jac(th)
+    M = [[m * (J[0][i] * J[0][j] + J[1][i] * J[1][j]) + inertia * W[i] * W[j]
+          for j in range(2)] for i in range(2)]
+    for i in range(2):
+        textbook = sum((sp.diff(M[i][j], q[k]) - sp.diff(M[j][k], q[i]) / 2) * w[j] * w[k]
+                       for j in range(2) for k in range(2))
+        kernel = (m * (J[0][i] * vp_acc(x) + J[1][i] * vp_acc(y))
+                  + inertia * W[i] * vp_acc(th))
+        assert sp.expand(textbook - kernel) == 0
+
+
+def test_the_closed_forms_by_sympy():
+    # the kernel's circle intersection e1 = (k r + sigma sqrt(4 b1^2 s^2 - k^2) r_perp)
+    # / (2 b1 s^2), k = b1^2 - b2^2 + s^2, is the unit vector C -> E with |E - D| = b2
+    # on the side sigma of C -> D; the rod's rho = -sqrt(c^2 - (x_g - P_x)^2) closes the
+    # dyad, |G - P| = c, below P
+    import sympy as sp
+    rx, ry, b1, b2, sig = sp.symbols("r_x r_y b1 b2 sigma", real=True)
+    ss = rx ** 2 + ry ** 2
+    k = b1 ** 2 - b2 ** 2 + ss
+    root = sp.sqrt(4 * b1 ** 2 * ss - k ** 2)
+    e1 = sp.Matrix([rx * k - sig * root * ry, ry * k + sig * root * rx]) / (2 * b1 * ss)
+    def zero(expr):                                   # sigma = +1 or -1: sigma^2 = 1
+        return sp.simplify(sp.expand(sp.together(expr) * (4 * b1 ** 2 * ss ** 2)).subs(
+            sig ** 2, 1)) == 0
+
+    assert zero(e1.dot(e1) - 1)
+    g = b1 * e1 - sp.Matrix([rx, ry])                 # E - D with C at the origin
+    assert zero(g.dot(g) - b2 ** 2)
+    cross = sp.simplify(rx * e1[1] - ry * e1[0])      # r x e1 = sigma root / (2 b1)
+    assert sp.simplify(cross - sig * root / (2 * b1)) == 0
+    c, dxg = sp.symbols("c dx_g", positive=True)
+    rho = -sp.sqrt(c ** 2 - dxg ** 2)
+    assert sp.simplify(dxg ** 2 + rho ** 2 - c ** 2) == 0
+
+
+# ------------------------------------------ mpmath: Lagrange's equations, full mechanism
+def _mp_positions(link, q1, q2):
+    """Points and angles of ``link`` in mpmath at ``(q1, q2)``: the circle intersection
+    through the angles (five_bar.py's route, not the kernel's algebraic one), the rod's
+    angle ``atan2(-sqrt(1 - cos^2), cos)``."""
+    import mpmath as mp
+    press = hasattr(link, "loop")
+    loop = link.loop if press else link
+    r1, r2, b1, b2, d = (mp.mpf(v) for v in (loop.crank1, loop.crank2, loop.coupler1,
+                                               loop.coupler2, loop.ground))
+    p, h = (mp.mpf(v) for v in loop.point_offsets)
+    C = (r1 * mp.cos(q1), r1 * mp.sin(q1))
+    D = (d + r2 * mp.cos(q2), r2 * mp.sin(q2))
+    rx, ry = D[0] - C[0], D[1] - C[1]
+    s = mp.sqrt(rx * rx + ry * ry)
+    phi1 = mp.atan2(ry, rx) + loop.assembly * mp.acos((b1 ** 2 + s ** 2 - b2 ** 2) / (2 * b1 * s))
+    E = (C[0] + b1 * mp.cos(phi1), C[1] + b1 * mp.sin(phi1))
+    phi2 = mp.atan2(E[1] - D[1], E[0] - D[0])
+    P = (C[0] + p * mp.cos(phi1) - h * mp.sin(phi1), C[1] + p * mp.sin(phi1) + h * mp.cos(phi1))
+    pts = {"A": (mp.mpf(0), mp.mpf(0)), "B": (d, mp.mpf(0)), "C": C, "D": D, "E": E, "P": P}
+    ang = {"crank1": q1, "crank2": q2, "coupler1": phi1, "coupler2": phi2}
+    if press:
+        rod, guide = mp.mpf(link.rod), mp.mpf(link.guide)
+        cp = (guide - P[0]) / rod
+        spsi = -mp.sqrt(1 - cp ** 2)
+        pts["G"] = (guide, P[1] + rod * spsi)
+        ang["rod"] = mp.atan2(spsi, cp)
+    return pts, ang
+
+
+def test_the_direct_terms_are_lagranges_equations_in_mpmath(case):
+    # M, c (the textbook sum_jk (dM_ij/dq_k - 1/2 dM_jk/dq_i) w_j w_k), dV/dq and u of
+    # the bodies from the closed-form positions at 40 digits, their first and second
+    # derivatives by mpmath.diff (step and order chosen by mpmath for 40 digits: errors
+    # ~1e-25, far below the float kernel's ~1e-15 of each term's scale); required 1e-12 of
+    # each term's largest value over the states
+    import mpmath as mp
+    link = case.linkage
+    bodies = link.bodies()
+    prm, _ = pack(link)
+    n_out = link.output_direction_vector
+    m = case.motion
+    rng = np.random.default_rng(5)
+    want, got = [], []
+    with mp.workdps(40):
+        def coord(kind, name, comp):
+            def f(a, b):
+                pts, ang = _mp_positions(link, a, b)
+                return pts[name][comp] if kind == "p" else ang[name]
+            return f
+
+        def derivs(f, a, b):
+            J = [mp.diff(f, (a, b), (1, 0)), mp.diff(f, (a, b), (0, 1))]
+            H = [[mp.diff(f, (a, b), (2, 0)), mp.diff(f, (a, b), (1, 1))],
+                 [mp.diff(f, (a, b), (1, 1)), mp.diff(f, (a, b), (0, 2))]]
+            return J, H
+
+        for k in rng.choice(len(m.q1), 4, replace=False):
+            q1, q2 = float(m.q1[k]), float(m.q2[k]) + float(rng.uniform(-0.05, 0.05))
+            w = (mp.mpf(float(m.w1[k])), mp.mpf(float(m.w2[k]) + float(rng.uniform(-3, 3))))
+            a, b = mp.mpf(q1), mp.mpf(q2)
+            cache = {}
+
+            def d_of(kind, name, comp):
+                key = (kind, name, comp)
+                if key not in cache:
+                    cache[key] = derivs(coord(kind, name, comp), a, b)
+                return cache[key]
+
+            M = [[mp.mpf(0)] * 2 for _ in range(2)]
+            dM = [[[mp.mpf(0)] * 2 for _ in range(2)] for _ in range(2)]   # [k][i][j]
+            g = [mp.mpf(0)] * 2
+            for body in bodies:
+                f = mp.mpf(body.fraction)
+                parts = []
+                if body.mass:
+                    for comp in (0, 1):
+                        (J0, H0), (J1, H1) = (d_of("p", body.points[0], comp),
+                                              d_of("p", body.points[1], comp))
+                        J = [(1 - f) * J0[i] + f * J1[i] for i in range(2)]
+                        H = [[(1 - f) * H0[i][j] + f * H1[i][j] for j in range(2)]
+                             for i in range(2)]
+                        parts.append((mp.mpf(body.mass), J, H, comp == 1))
+                if body.inertia and body.angle is not None:
+                    J, H = d_of("a", body.angle, None)
+                    parts.append((mp.mpf(body.inertia), J, H, False))
+                for weight, J, H, vertical in parts:
+                    for i in range(2):
+                        for j in range(2):
+                            M[i][j] += weight * J[i] * J[j]
+                            for kk in range(2):
+                                dM[kk][i][j] += weight * (H[i][kk] * J[j] + J[i] * H[j][kk])
+                    if vertical:
+                        for i in range(2):
+                            g[i] += mp.mpf(link.gravity_acceleration) * weight * J[i]
+            c = [sum((dM[kk][i][j] - dM[i][j][kk] / 2) * w[j] * w[kk]
+                     for j in range(2) for kk in range(2)) for i in range(2)]
+            pts, _ = _mp_positions(link, a, b)
+            X = pts[link.output_point]
+            u = n_out[0] * X[0] + n_out[1] * X[1] - mp.mpf(link.output_origin)
+            Jx, _ = d_of("p", link.output_point, 0)
+            Jy, _ = d_of("p", link.output_point, 1)
+            ju = [n_out[0] * Jx[i] + n_out[1] * Jy[i] for i in range(2)]
+            want.append([float(v) for v in (M[0][0], M[0][1], M[1][1], c[0], c[1], g[0], g[1],
+                                            u, ju[0], ju[1])])
+            got.append(direct_terms(q1, q2, float(w[0]), float(w[1]), prm))
+    want, got = np.array(want), np.array(got)
+    scale = np.max(np.abs(want), axis=0)
+    assert np.all(np.abs(got - want) <= 1e-12 * scale + 1e-300)

@@ -1,29 +1,50 @@
 """Compiled dynamics terms of the five-bar and the seven-link press, for the closed loop.
 
 :func:`dynamics_terms` is :meth:`PlanarTwoInput.dynamics_terms` in one numba function of
-scalars: the loop's second-order kinematics (:meth:`FiveBar.loop_state`, the slider dyad
-of :meth:`SevenLinkPress.state`), the Jacobians and Hessians by polarisation
-(``H12 = (a(1, 1) - a(1, 0) - a(0, 1)) / 2`` from three evaluations at ``q'' = 0``), and
-from them, for the bodies ``G = (1 - f) P0 + f P1``::
+scalars, ``(M, c, dV/dq, u, u_q)`` at one state, by two routes that agree to round-off:
 
-    M_ij = sum m J_i . J_j + I W_i W_j                        (kinetic energy)
+**The direct route** (:func:`direct_terms`, the closed loop's and :func:`dynamics_terms`).
+The bodies ``G = (1 - f) P0 + f P1`` enter as a quadratic form over the points,
+``sum m |v_G|^2 = sum_ab K_ab v_a . v_b`` (:func:`pack` folds them into ``K``, the
+points' gravity-weighted masses and the angles' inertias, :data:`DIRECT`), and the
+velocity terms come from Lagrange's equations in their virtual-power form: with
+``v = J q'`` for every point (and ``w = W q'`` for every angle),
+``d/dt dT/dq'_i = sum m (J_i . a + J'_i . v)`` and ``dT/dq_i = sum m v . dv/dq_i`` where
+``dv/dq_i = d/dq_i (J q') = J'_i`` (the Hessian of a position is symmetric), so::
+
+    M_ij = sum_ab K_ab J_a,i . J_b,j + sum I W_i W_j                 (kinetic energy)
+    c_i  = sum_ab K_ab J_a,i . (J_b' q') + sum I W_i (W' q')         (Lagrange)
+    dV/dq_i = sum_a g mu_a dy_a/dq_i,   u = n . X_out - u0,  u_i = n . J_out,i
+
+``J' q'`` is the point's acceleration at ``q'' = 0``: one acceleration evaluation at the
+state's rates, beside the two Jacobian columns, no Hessian.  Positions once per state with
+one shared sine/cosine per crank (:func:`hymac.linkage._sincos.sincos`), the loop's circle
+intersection with its division and square root side by side, one inverse of the loop's
+matrix (the velocity equation (V) of :mod:`.five_bar`) for the columns and the
+accelerations, the rod's ``1 / (c sin psi)`` likewise.  Tests: equal to the polarisation
+route and to the numpy reference within 1e-13 and 1e-12 of each term's scale, and to
+Lagrange's textbook equations from 40-digit derivatives of the closed-form positions; the
+identity for ``c`` and the closed forms below checked by sympy.
+
+**The polarisation route** (:func:`dynamics_terms_into`, for the tabulated terms'
+nodes, which need ``dM/dq``): the loop's second-order kinematics (:meth:`FiveBar.loop_state`,
+the slider dyad of :meth:`SevenLinkPress.state`) at three rate sets, the Jacobians and
+Hessians by polarisation (``H12 = (a(1, 1) - a(1, 0) - a(0, 1)) / 2`` at ``q'' = 0``), and::
+
     dM_ij/dq_k = sum m (H_ik . J_j + J_i . H_jk) + I (Hw_ik W_j + W_i Hw_jk)
-    c = (dM/dt) q' - 1/2 [q'^T dM/dq1 q', q'^T dM/dq2 q']     (Lagrange)
-    dV/dq_i = g sum m dy_G/dq_i,   u = n . X_out - u0,  u_i = n . J_i
+    c = (dM/dt) q' - 1/2 [q'^T dM/dq1 q', q'^T dM/dq2 q']
 
-The positions are computed once per state, the couplers' and the rod's directions as unit
-vectors straight from the circle intersection (:func:`_kinematics`; the numpy reference
-goes through the angles), then the three rate sets; both agree to round-off (tests: 1e-12
-of each term's scale over a cycle).  The linkage enters as two float arrays (:func:`pack`): the kernel has fixed
-argument types and is cached on disk (:func:`hymac._jit.cached_njit`).  The kinematics and
-the terms are compiled with the fast-math flags :data:`_FAST` (FMA contraction and
-reassociation, ~1.2x; not ``nnan``/``ninf``, so a mechanism that does not assemble still
-gives NaN).
+The linkage enters as two float arrays (:func:`pack`): the kernels have fixed argument
+types and are cached on disk (:func:`hymac._jit.cached_njit`).  The terms are compiled
+with the fast-math flags :data:`_FAST` (FMA contraction and reassociation; not
+``nnan``/``ninf``, so a mechanism that does not assemble still gives NaN) and
+:func:`direct_terms` is inlined by LLVM into its callers (``forceinline``).
 
 numba's disk cache keys a function by its own file: a kernel elsewhere that inlines these
 (the closed loop, the inverse continuation) keeps its cached copy after an edit here --
-delete the ``*.nbi``/``*.nbc`` files of ``hymac/simulation/__pycache__`` and
-``hymac/linkage/two_input/__pycache__`` after changing this module.
+:class:`hymac._jit.SafeCache` stamps the index with a digest of every compiled source; if a
+stale cache shows, delete the ``*.nbi``/``*.nbc`` files of ``hymac/simulation/__pycache__``
+and ``hymac/linkage/two_input/__pycache__``.
 """
 
 from __future__ import annotations
@@ -36,7 +57,8 @@ from hymac._jit import cached_njit
 from hymac.errors import InputError
 from hymac.linkage._sincos import sincos
 
-__all__ = ["pack", "packable", "dynamics_terms", "dynamics_terms_into", "outputs", "CompiledTerms", "POINTS", "ANGLES"]
+__all__ = ["pack", "packable", "dynamics_terms", "dynamics_terms_into", "direct_terms", "outputs",
+           "CompiledTerms", "POINTS", "ANGLES", "DIRECT"]
 
 #: Point and angle slots of the kernel's state arrays.
 POINTS = ("A", "B", "C", "D", "E", "P", "G")
@@ -354,8 +376,9 @@ def direct_terms(q1, q2, w1, w2, prm):
 
 @cached_njit(cache=True, error_model="numpy", fastmath=_FAST)
 def dynamics_terms_into(q1, q2, w1, w2, prm, bodies, X, V, A, ANG):
-    """:func:`dynamics_terms` with the caller's work arrays ``X, V, A: (3, 7, 2)``,
-    ``ANG: (3, 5, 3)`` (no allocation: the closed loop's kernel calls it every stage)."""
+    """The terms of :func:`dynamics_terms` by the polarisation route (module docstring),
+    with the caller's work arrays ``X, V, A: (3, 7, 2)``, ``ANG: (3, 5, 3)`` left holding
+    the kinematics of :func:`_kinematics` (the table's nodes read them for ``dM/dq``)."""
     _kinematics(q1, q2, prm, X, V, A, ANG)
     m11 = m12 = m22 = 0.0
     d10 = d11 = d12 = d20 = d21 = d22 = 0.0
@@ -420,26 +443,20 @@ def dynamics_terms_into(q1, q2, w1, w2, prm, bodies, X, V, A, ANG):
 
 @cached_njit(cache=True, error_model="numpy")
 def dynamics_terms(q1, q2, w1, w2, prm, bodies):
-    """``(m11, m12, m22, c1, c2, dV/dq1, dV/dq2, u, u1, u2)`` at one state (module
-    docstring). [kg m^2, N m, N m, m, m/rad]"""
-    return dynamics_terms_into(q1, q2, w1, w2, prm, bodies, np.empty((3, 7, 2)),
-                               np.empty((3, 7, 2)), np.empty((3, 7, 2)), np.empty((3, 5, 3)))
+    """``(m11, m12, m22, c1, c2, dV/dq1, dV/dq2, u, u1, u2)`` at one state, by the direct
+    route (:func:`direct_terms`; ``bodies`` is not read, ``prm`` holds their coefficients).
+    [kg m^2, N m, N m, m, m/rad]"""
+    return direct_terms(q1, q2, w1, w2, prm)
 
 
 @cached_njit(cache=True, error_model="numpy")
 def outputs(q1, q2, prm):
     """The output ``u`` [m] at the states ``(q1[i], q2[i])`` [rad] (the positions of
-    :func:`_kinematics`; NaN where the mechanism does not assemble)."""
+    :func:`direct_terms`; NaN where the mechanism does not assemble)."""
     n = q1.shape[0]
     u = np.empty(n)
-    X = np.empty((3, 7, 2))
-    V = np.empty((3, 7, 2))
-    A = np.empty((3, 7, 2))
-    ANG = np.empty((3, 5, 3))
-    io = int(prm[15])
     for i in range(n):
-        _kinematics(q1[i], q2[i], prm, X, V, A, ANG)
-        u[i] = prm[9] * X[0, io, 0] + prm[10] * X[0, io, 1] - prm[11]
+        u[i] = direct_terms(q1[i], q2[i], 0.0, 0.0, prm)[7]
     return u
 
 
