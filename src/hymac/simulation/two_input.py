@@ -23,6 +23,7 @@ as its reference.
 
 from __future__ import annotations
 
+import functools
 import math
 import weakref
 from dataclasses import dataclass, field
@@ -280,7 +281,7 @@ def loop_setup(machine, analysis, flywheel_inertia=None, cycles=3, bandwidth=60.
     load = None if spec is None else spec.load
     control = np.array([part.q10, part.q20, part.w_nom, n1, n2, J1, J2, part.t1_mean, k, kp,
                         kd], float)
-    keep = np.unique(np.linspace(0, steps, samples, endpoint=False).astype(np.int64))
+    keep = _keep(steps, samples)
     y0 = np.array([part.q10, part.q20, part.w_nom, part.w20])
     compiled = _compiled_form(part, load)
     table = None
@@ -290,6 +291,14 @@ def loop_setup(machine, analysis, flywheel_inertia=None, cycles=3, bandwidth=60.
                              "five-bar or press, a ProcessLoad or none)"))
     return LoopSetup(analysis.linkage, control, part.command, part.feed_forward, part.designed,
                      load, y0, period, period / steps, steps, cycles, keep, compiled, table)
+
+
+@functools.lru_cache(maxsize=64)
+def _keep(steps: int, samples: int) -> np.ndarray:
+    """The recorded steps of the last cycle (read-only: shared by the set-ups)."""
+    keep = np.unique(np.linspace(0, steps, samples, endpoint=False).astype(np.int64))
+    keep.flags.writeable = False
+    return keep
 
 
 @dataclass(frozen=True)
@@ -311,6 +320,12 @@ class _AnalysisPart:
     m22_mean: float
     packed: tuple | None
     tables: dict = field(default_factory=dict)    # (cells, band) -> :func:`_table`'s
+
+    @functools.cached_property
+    def spline_arrays(self) -> tuple:
+        """``(breaks, command coefficients, feed-forward coefficients)`` of the kernel."""
+        return (np.ascontiguousarray(self.command.x), np.ascontiguousarray(self.command.c),
+                np.ascontiguousarray(self.feed_forward.c))
 
 
 #: The set-up parts of the analyses simulated last: ``id -> (weak reference, part)``.
@@ -364,9 +379,7 @@ def _compiled_form(part, load):
     else:
         return None
     prm, bodies = part.packed
-    cmd, ff = part.command, part.feed_forward
-    return (prm, bodies, np.ascontiguousarray(cmd.x), np.ascontiguousarray(cmd.c),
-            np.ascontiguousarray(ff.c), lpos, lforce, np.int64(stroke))
+    return (prm, bodies, *part.spline_arrays, lpos, lforce, np.int64(stroke))
 
 
 #: The empty table arguments of :func:`run_loop`: the exact terms.
