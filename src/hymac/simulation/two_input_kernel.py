@@ -2,7 +2,7 @@
 :mod:`hymac.simulation.two_input` in one numba function.
 
 The same equations as the Python loop there (its module docstring), on the compiled
-linkage terms of :func:`hymac.linkage.two_input.compiled.dynamics_terms_into`::
+linkage terms of :func:`hymac.linkage.two_input.compiled.direct_terms`::
 
     (M(q) + diag(J1, J2)) q'' = (n1 T1, n2 T2) - c(q, q') - dV/dq + F (u_1, u_2)
     T1 = T1_mean + k (w_nom - q1') n1
@@ -21,6 +21,16 @@ Every argument is a float, an integer or a float64 array, so the kernel has one 
 signature and numba's disk cache (:func:`hymac._jit.cached_njit`) serves it to every later
 process; no compiled function is passed as an argument, so nothing needs a kernel code of
 :mod:`hymac.simulation.kernels`.
+
+Speed: a right-hand side is one dependent chain (the linkage's positions, the loop's
+inverse, the accelerations, the 2x2 solve), so the loop is written to keep it free of
+anything else: every function it calls is inlined (``forceinline``: LLVM keeps each
+callee's own fast-math flags; ``inline="always"`` for the right-hand sides), the two RK4
+loops (exact, tabulated) are separate functions compiled without numba's reference counting
+(``_nrt=False``: they allocate nothing; with it, every inlined stage incremented and
+decremented its arrays' counts, atomic calls that cost more than the terms), and there is
+no library call (the spline's period reduction without ``fmod``, its interval without
+``searchsorted``; the cranks' sine and cosine by :func:`hymac.linkage._sincos.sincos`).
 
 The Python loop stays the reference (``engine="python"``: the same RK4 steps with the
 compiled terms called from Python; ``engine="numpy"``: with the linkage's numpy methods);
