@@ -125,7 +125,13 @@ def main_from_args(args) -> int:
                 raise InputError("--kernel-table", e.value, e.constraint) from None
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    write_json(out / "summary.json", result.summary())
+    summary = result.summary()
+    # --simulate: the last cycle's time series and the summary's simulation entry per motion
+    from hymac.simulation.two_input_output import simulation_columns, simulation_summary
+    for name, sim in sims.items():
+        write_csv(out / f"{name}-simulation.csv", simulation_columns(sim))
+        summary["motions"][name]["simulation"] = simulation_summary(sim, f"{name}-simulation.csv")
+    write_json(out / "summary.json", summary)
     for name, m in result.motions.items():
         write_csv(out / f"{name}.csv", _columns(m))
     pngs = []

@@ -11,7 +11,7 @@ from hymac.pages import (Column, DataFile, Figure, Finding, Report, Section, Tab
                          skipped_figures_note)
 from hymac.pages.render import write_report
 
-__all__ = ["two_input_report", "write_two_input_report", "FIGURE_CAPTIONS"]
+__all__ = ["two_input_report", "write_two_input_report", "FIGURE_CAPTIONS", "simulation_content"]
 
 _KEYS = (("installed_peak_power_W", "installed servo peak power", "W"),
          ("peak_torque_Nm", "peak servo torque", "N m"),
@@ -32,6 +32,62 @@ def _caption(path: Path) -> str:
     stem = Path(path).stem
     motion, _, key = stem.rpartition("-")
     return f"{motion}: {FIGURE_CAPTIONS.get(key, key)}"
+
+
+_MODELS = {"ideal": "torque sources: the constant-speed motor a drooping torque-speed line, the "
+                   "servo an ideal torque source (feed-forward + PD)",
+           "dc": "the thesis' dc motors with their armatures: a dc shunt motor at constant "
+                 "armature voltage on crank 1, the dc servo with its amplifier's voltage law "
+                 "on crank 2 (currents as states)"}
+
+
+def simulation_content(s) -> list:
+    """The report's blocks of one closed-loop run ``s`` (a
+    :class:`~hymac.simulation.two_input.SimulationResult`): which model ran, the last
+    cycle's figures and, for the dc model, its energy balance."""
+    n1, n2 = s.reductions
+    w2, w1 = n2 * s.w2, n1 * s.w1
+    p2 = s.servo_torque * w2
+    rows = [("model", "-", _MODELS.get(s.model, s.model)),
+            ("cycles simulated (last shown)", "-", s.cycles),
+            ("RK4 steps per cycle", "-", s.steps),
+            ("constant-speed crank speed fluctuation", "%", 100 * s.speed_fluctuation),
+            ("output error, max", "mm", s.tracking_error * 1e3)]
+    if s.q2_command is not None:
+        rows.append(("servo following error, max", "mrad (crank)",
+                     float(abs(s.q2_command - s.q2).max()) * 1e3))
+    rows += [("servo peak torque", "N m", float(abs(s.servo_torque).max())),
+             ("servo RMS torque", "N m", float((s.servo_torque ** 2).mean() ** 0.5)),
+             ("servo peak speed", "rad/s", float(abs(w2).max())),
+             ("servo peak power", "W", float(p2.max())),
+             ("constant-speed motor peak torque", "N m", float(abs(s.motor_torque).max())),
+             ("constant-speed motor mean power", "W", float((s.motor_torque * w1).mean()))]
+    if s.electrical is not None:
+        e = s.electrical
+        rows += [("servo peak current", "A", float(abs(e["current2"]).max())),
+                 ("servo peak voltage", "V", float(abs(e["voltage2"]).max())),
+                 ("constant-speed motor armature voltage", "V", float(e["voltage1"].mean())),
+                 ("constant-speed motor peak current", "A", float(abs(e["current1"]).max()))]
+    out = [Table(("simulated (last cycle)", "unit", "value"), rows, title="Closed-loop simulation")]
+    if s.energy is not None:
+        g = s.energy
+        labels = (("electrical_J", "electrical energy in (both armatures)"),
+                  ("load_work_J", "work on the process load"),
+                  ("copper_J", "copper loss"), ("friction_J", "friction loss"),
+                  ("kinetic_change_J", "change of kinetic energy"),
+                  ("potential_change_J", "change of potential energy"),
+                  ("magnetic_change_J", "change of magnetic energy"),
+                  ("constant_mismatch_J", "Ke/Kt mismatch, integral (Ke - Kt) w I"),
+                  ("closure_J", "residual: electrical in - all the rest"),
+                  ("closure_bound_J", "its bound from the RK4 step halving"))
+        out.append(Table(("energy over the last cycle", "unit", "value"),
+                         [(label, "J", g[k]) for k, label in labels],
+                         title="Energy balance of the dc model"))
+        if abs(g["closure_J"]) > g["closure_bound_J"]:
+            out.append(Finding("the energy residual exceeds its step-halving bound: the "
+                               "integration is not converged (more --steps)"))
+    out += [Finding(w) for w in getattr(s, "warnings", ()) or ()]
+    return out
 
 
 def two_input_report(result, figures=(), sims=None, reproduce: str = "",
@@ -60,12 +116,7 @@ def two_input_report(result, figures=(), sims=None, reproduce: str = "",
                               Column("hybrid / two servos", "-")), rows,
                              title="Servo: hybrid against two servos"))
         if name in sims:
-            s = sims[name]
-            content.append(Table(("simulated (last cycle)", "unit", "value"), [
-                ("constant-speed crank speed fluctuation", "%", 100 * s.speed_fluctuation),
-                ("output error", "mm", s.tracking_error * 1e3),
-                ("servo peak torque", "N m", float(abs(s.servo_torque).max()))],
-                title="Closed-loop simulation"))
+            content += simulation_content(sims[name])
         content += [Figure(Path(p), _caption(p), alt="Chart: " + _caption(p))
                     for p in figures if Path(p).stem.startswith(f"{name}-")]
         sections.append(Section(f"Motion {name} — period {m.period * 1e3:.4g} ms, "
@@ -84,6 +135,8 @@ def two_input_report(result, figures=(), sims=None, reproduce: str = "",
     data += [DataFile(f"{n}.csv", f"{n}: time histories, the unit in the column name")
              for n in result.motions]
     data += [DataFile(f"{n}-animation.gif", f"{n}: the mechanism animated") for n in result.motions]
+    data += [DataFile(f"{n}-simulation.csv", f"{n}: the closed loop's last simulated cycle, "
+                                             "the unit in the column name") for n in sims]
     return Report("two-input", machine.name, reproduce=reproduce, config=machine.source,
                   verdict=verdict, findings=[skipped_figures_note()] if figures_skipped else [],
                   sections=sections, data=data)

@@ -70,6 +70,23 @@ class SimulationResult:
         With ``terms == "table"``: the table's measured errors per group of terms
         (:func:`hymac.simulation.two_input_table.table_error`, all <=
         :data:`~hymac.simulation.two_input_table.TABLE_TOLERANCE`). [-]
+    q2_command : ndarray or None
+        The servo crank's command ``q2*`` at the samples (the cam on ``q1``). [rad]
+    reductions : tuple of float
+        ``(n1, n2)``, motor speed / crank speed of the two drives. [-]
+    cycles, steps : int
+        Cycles simulated and RK4 steps per cycle.
+    period : float
+        The cycle. [s]
+    model : str
+        ``"ideal"`` (torque sources, this module) or ``"dc"``
+        (:mod:`hymac.simulation.two_input_dc`).
+    electrical : dict or None
+        The dc model's armature series at the samples: ``current1``, ``current2`` [A],
+        ``voltage1``, ``voltage2`` [V]; None for the ideal model.
+    energy : dict or None
+        The dc model's energy balance over the last cycle
+        (:func:`hymac.simulation.two_input_dc.energy_balance`) [J]; None for the ideal model.
     """
 
     t: np.ndarray
@@ -85,6 +102,24 @@ class SimulationResult:
     tracking_error: float
     terms: str = "exact"
     table_error: dict | None = None
+    q2_command: np.ndarray | None = None
+    reductions: tuple = (1.0, 1.0)
+    cycles: int = 0
+    steps: int = 0
+    period: float = 0.0
+    model: str = "ideal"
+    electrical: dict | None = None
+    energy: dict | None = None
+
+    @property
+    def servo_speed(self) -> np.ndarray:
+        """The servo motor's shaft speed ``n2 q2'``. [rad/s]"""
+        return self.reductions[1] * self.w2
+
+    @property
+    def motor_speed(self) -> np.ndarray:
+        """The constant-speed motor's shaft speed ``n1 q1'``. [rad/s]"""
+        return self.reductions[0] * self.w1
 
 
 def _periodic(phase, values):
@@ -471,7 +506,11 @@ def _result(setup: LoopSetup, out, T1, T2) -> SimulationResult:
             terms, err = "table", dict(setup.table[2])
         else:
             terms = setup.table[1]
+    c = dict(zip(CONTROL_FIELDS, setup.control.tolist()))
+    q2c = c["q20"] + setup.command(q1 - c["q10"])
     return SimulationResult(tt, q1, w1, q2, w2, u, ud, np.asarray(T2, float),
                             np.asarray(T1, float),
                             float((w1.max() - w1.min()) / w1.mean()),
-                            float(np.max(np.abs(u - ud))), terms, err)
+                            float(np.max(np.abs(u - ud))), terms, err,
+                            q2_command=np.asarray(q2c, float), reductions=(c["n1"], c["n2"]),
+                            cycles=setup.cycles, steps=setup.steps, period=setup.period)

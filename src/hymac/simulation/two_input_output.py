@@ -1,0 +1,93 @@
+"""What ``hymac two-input --simulate`` writes of a closed-loop run: the last cycle's time
+series as named columns (units in the names, for :func:`hymac.io.write_csv`) and its
+``simulation`` entry of ``summary.json`` (schema ``two_input_simulation`` of
+``hymac/results/summary.schema.json``).
+
+The names are those of ``hymac simulate`` for the same quantities: ``servo`` and
+``constant_speed_motor`` are :meth:`~hymac.results.figures.DriveFigures.to_dict` of the
+motor shafts (torque, speed, power, energies), ``following_error_rad`` the servo's error
+against its command, ``constant_speed_fluctuation`` ``(max - min) / mean`` of the
+constant-speed crank's speed (the name of the closed-loop studies), and for the dc model the
+energy balance with the names of the drives' (``electrical_J``, ``copper_J``,
+``friction_J``, ``load_work_J``, ``kinetic_change_J``, ``magnetic_change_J``,
+``closure_J``).  The output error is ``output_error_m`` (``hymac simulate`` says
+``slider_error_m`` for its slider and ``output_error_rad`` for a rocker: the output's error
+in the output's unit).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hymac.results.figures import drive_figures
+
+__all__ = ["simulation_columns", "simulation_summary"]
+
+
+def _sampling(sim) -> str:
+    h = sim.period / sim.steps if sim.steps else float("nan")
+    return (f"{len(sim.t)} samples of the last cycle (the RK4 solution every "
+            f"{h * 1e3:.4g} ms, sampled)")
+
+
+def simulation_columns(sim) -> dict:
+    """The last cycle of ``sim`` (a :class:`~hymac.simulation.two_input.SimulationResult`)
+    as CSV columns, SI units in the names: time, both cranks, the servo command and error,
+    the output and its design, both motors' torque, shaft speed and power, and for the dc
+    model the armature currents and voltages."""
+    n1, n2 = sim.reductions
+    cols = {"t_s": sim.t, "q1_rad": sim.q1, "w1_rad_s": sim.w1, "q2_rad": sim.q2,
+            "w2_rad_s": sim.w2}
+    if sim.q2_command is not None:
+        cols["q2_command_rad"] = sim.q2_command
+        cols["following_error_rad"] = sim.q2_command - sim.q2
+    cols.update({"u_m": sim.u, "u_design_m": sim.u_design, "output_error_m": sim.u - sim.u_design,
+                 "cs_motor_torque_Nm": sim.motor_torque, "cs_motor_speed_rad_s": n1 * sim.w1,
+                 "cs_motor_power_W": sim.motor_torque * n1 * sim.w1,
+                 "servo_torque_Nm": sim.servo_torque, "servo_speed_rad_s": n2 * sim.w2,
+                 "servo_power_W": sim.servo_torque * n2 * sim.w2})
+    if sim.electrical is not None:
+        e = sim.electrical
+        cols.update({"cs_motor_current_A": e["current1"], "cs_motor_voltage_V": e["voltage1"],
+                     "servo_current_A": e["current2"], "servo_voltage_V": e["voltage2"]})
+    return cols
+
+
+def simulation_summary(sim, csv_name: str) -> dict:
+    """The ``simulation`` entry of one motion in the two-input ``summary.json``.
+
+    Parameters
+    ----------
+    sim : SimulationResult
+    csv_name : str
+        The file the columns of :func:`simulation_columns` went to.
+    """
+    n1, n2 = sim.reductions
+    sampling = _sampling(sim)
+    figs = {key: drive_figures(sim.t, torque, n * w, periodic=True, period=sim.period,
+                               sampling=sampling).to_dict()
+            for key, torque, n, w in (("servo", sim.servo_torque, n2, sim.w2),
+                                      ("constant_speed_motor", sim.motor_torque, n1, sim.w1))}
+    out = {"model": sim.model, "csv": csv_name, "cycles_simulated": int(sim.cycles),
+           "steps_per_cycle": int(sim.steps), "terms": sim.terms, **figs}
+    obtained = f"sampled: {sampling}"
+    if sim.q2_command is not None:
+        fe = sim.q2_command - sim.q2
+        out["following_error_rad"] = {"max": float(np.max(np.abs(fe))),
+                                      "rms": float(np.sqrt(np.mean(fe * fe))),
+                                      "obtained": obtained}
+    out["output_error_m"] = {"max": float(sim.tracking_error), "obtained": obtained}
+    out["constant_speed_fluctuation"] = float(sim.speed_fluctuation)
+    if sim.electrical is not None:
+        e = sim.electrical
+        out["currents_A"] = {k: {"min": float(np.min(e[c])), "max": float(np.max(e[c])),
+                                 "rms": float(np.sqrt(np.mean(e[c] ** 2)))}
+                             for k, c in (("constant_speed_motor", "current1"),
+                                          ("servo", "current2"))}
+        out["voltages_V"] = {k: {"min": float(np.min(e[c])), "max": float(np.max(e[c]))}
+                             for k, c in (("constant_speed_motor", "voltage1"),
+                                          ("servo", "voltage2"))}
+    if sim.energy is not None:
+        out["energy"] = {k: (float(v) if isinstance(v, (int, float, np.floating)) else v)
+                         for k, v in sim.energy.items()}
+    return out

@@ -1,0 +1,80 @@
+"""``hymac two-input --simulate``: the last cycle as a CSV that reads back, and a
+``simulation`` entry per motion in summary.json that validates against the package schema
+and agrees with the CSV it names."""
+
+import copy
+import csv
+import json
+
+import numpy as np
+import pytest
+
+jsonschema = pytest.importorskip("jsonschema")
+
+from hymac.cli import main  # noqa: E402
+from hymac.results.figures import summary_schema  # noqa: E402
+
+
+def _validator():
+    schema = summary_schema()
+    return jsonschema.Draft202012Validator({"$defs": schema["$defs"],
+                                            "$ref": "#/$defs/two_input_simulation"})
+
+
+@pytest.fixture(scope="module", params=["ideal"])
+def run(tmp_path_factory, request):
+    out = tmp_path_factory.mktemp(f"sim-{request.param}")
+    assert main(["two-input", "--motion", "drawing", "--simulate", "2", "--points", "180",
+                 "--no-figures", "--out", str(out), "-q"]) == 0
+    return request.param, out, json.loads((out / "summary.json").read_text())
+
+
+def _read(path):
+    with path.open() as fh:
+        rows = list(csv.reader(fh))
+    return {k: np.array([float(r[i]) for r in rows[1:]]) for i, k in enumerate(rows[0])}
+
+
+def test_the_csv_reads_back_and_the_summary_agrees(run):
+    model, out, s = run
+    sim = s["motions"]["drawing"]["simulation"]
+    assert sim["model"] == model
+    cols = _read(out / sim["csv"])
+    for k in ("t_s", "q1_rad", "w1_rad_s", "q2_rad", "q2_command_rad", "following_error_rad",
+              "u_m", "u_design_m", "servo_torque_Nm", "servo_speed_rad_s", "servo_power_W",
+              "cs_motor_torque_Nm", "cs_motor_speed_rad_s"):
+        assert k in cols and np.all(np.isfinite(cols[k])), k
+    if model == "dc":
+        for k in ("servo_current_A", "servo_voltage_V", "cs_motor_current_A", "cs_motor_voltage_V"):
+            assert k in cols, k
+    # the last of 2 cycles of 600 ms
+    assert cols["t_s"][0] == pytest.approx(0.6) and cols["t_s"][-1] < 1.2
+    q = sim["servo"]["torque_Nm"]
+    assert q["max"] == pytest.approx(cols["servo_torque_Nm"].max(), rel=1e-12)
+    assert q["min"] == pytest.approx(cols["servo_torque_Nm"].min(), rel=1e-12)
+    assert sim["following_error_rad"]["max"] == pytest.approx(
+        np.abs(cols["following_error_rad"]).max(), rel=1e-12)
+    assert sim["output_error_m"]["max"] == pytest.approx(
+        np.abs(cols["u_m"] - cols["u_design_m"]).max(), rel=1e-9)
+    np.testing.assert_allclose(cols["servo_power_W"],
+                               cols["servo_torque_Nm"] * cols["servo_speed_rad_s"], rtol=1e-12)
+    w1 = cols["w1_rad_s"]
+    assert sim["constant_speed_fluctuation"] == pytest.approx((w1.max() - w1.min()) / w1.mean(),
+                                                              rel=1e-9)
+
+
+def test_the_entry_validates_and_the_schema_is_not_vacuous(run):
+    model, _, s = run
+    v = _validator()
+    sim = s["motions"]["drawing"]["simulation"]
+    v.validate(sim)
+    bad = copy.deepcopy(sim)
+    del bad["servo"]["torque_Nm"]["rms"]
+    assert not v.is_valid(bad)
+    bad = copy.deepcopy(sim)
+    bad["model"] = "magic"
+    assert not v.is_valid(bad)
+    if model == "dc":
+        bad = copy.deepcopy(sim)
+        del bad["energy"]["closure_J"]
+        assert not v.is_valid(bad)
