@@ -39,6 +39,13 @@ def add_arguments(parser) -> None:
     parser.add_argument("--simulate", type=int, default=0, metavar="CYCLES",
                         help="also simulate the closed loop for CYCLES cycles (1 ... 50; "
                              "compiled, milliseconds a cycle)")
+    parser.add_argument("--drive", choices=("dc", "ideal"), default="dc",
+                        help="the simulated drives: 'dc' (default) the thesis' dc motors with "
+                             "their armatures (shunt motor at constant voltage, servo with its "
+                             "amplifier's voltage law), 'ideal' torque sources")
+    parser.add_argument("--motors", type=Path, default=None, metavar="RIG",
+                        help="rig TOML whose [constant_speed_motor] and [servo_motor] drive "
+                             "the dc model (default: the bundled thesis rig's)")
     parser.add_argument("--kernel-table", type=int, default=None, metavar="CELLS",
                         help="simulate on tabulated linkage terms of CELLS cells a turn "
                              "(16 ... 65536, e.g. 4 x --points; used if they meet their "
@@ -114,11 +121,24 @@ def main_from_args(args) -> int:
     sims = {}
     if args.simulate:
         from hymac.simulation.two_input import simulate_two_input
+        if args.drive == "dc" and args.kernel_table is not None:
+            raise InputError("--kernel-table", args.kernel_table,
+                             "is for --drive ideal (the dc model runs on the exact terms)")
+        motors = {}
+        if args.drive == "dc":
+            from hymac.config import load_rig
+            rig = load_rig(args.motors)
+            motors = dict(constant_motor=rig.constant_speed_motor, servo_motor=rig.servo_motor)
         for name, m in result.motions.items():
-            progress(f"simulating motion {name} for {args.simulate} cycles")
+            progress(f"simulating motion {name} for {args.simulate} cycles ({args.drive} drives)")
             try:
-                sims[name] = simulate_two_input(machine, m, cycles=args.simulate,
-                                                kernel_table=args.kernel_table)
+                if args.drive == "dc":
+                    from hymac.simulation.two_input_dc import design_dc_drives, simulate_two_input_dc
+                    sims[name] = simulate_two_input_dc(machine, m, design_dc_drives(
+                        machine, m, **motors), cycles=args.simulate)
+                else:
+                    sims[name] = simulate_two_input(machine, m, cycles=args.simulate,
+                                                    kernel_table=args.kernel_table)
             except InputError as e:
                 if e.field != "kernel_table":
                     raise
@@ -153,10 +173,16 @@ def main_from_args(args) -> int:
                            figures_skipped=args.no_figures)
     print(_table(result))
     for name, sim in sims.items():
-        print(f"simulated {name} (last of {args.simulate} cycles): constant-speed crank speed "
+        print(f"simulated {name} ({sim.model} drives, last of {args.simulate} cycles): "
+              "constant-speed crank speed "
               f"fluctuation {100 * sim.speed_fluctuation:.3g} %, output error "
               f"{sim.tracking_error * 1e3:.3g} mm, servo peak torque "
               f"{float(abs(sim.servo_torque).max()):.4g} N m"
-              + ("" if args.kernel_table is None else f"; linkage terms: {sim.terms}"))
+              + ("" if args.kernel_table is None else f"; linkage terms: {sim.terms}")
+              + ("" if sim.energy is None else
+                 f"; energy residual {sim.energy['closure_J']:.3g} J (bound "
+                 f"{sim.energy['closure_bound_J']:.3g} J)"))
+        for w in sim.warnings:
+            print(f"  warning [{name} simulation]: {w}")
     progress(f"wrote {out}")
     return 0

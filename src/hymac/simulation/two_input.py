@@ -87,6 +87,10 @@ class SimulationResult:
     energy : dict or None
         The dc model's energy balance over the last cycle
         (:func:`hymac.simulation.two_input_dc.energy_balance`) [J]; None for the ideal model.
+    warnings : tuple of str
+        What the run's figures say a designer must know (e.g. a motor above its rating).
+    drives : dict or None
+        The dc model's motors, voltage and gains (:meth:`~hymac.simulation.two_input_dc.DCDrives.to_dict`).
     """
 
     t: np.ndarray
@@ -110,6 +114,8 @@ class SimulationResult:
     model: str = "ideal"
     electrical: dict | None = None
     energy: dict | None = None
+    warnings: tuple = ()
+    drives: dict | None = None
 
     @property
     def servo_speed(self) -> np.ndarray:

@@ -87,7 +87,11 @@ def simulation_summary(sim, csv_name: str) -> dict:
         out["voltages_V"] = {k: {"min": float(np.min(e[c])), "max": float(np.max(e[c]))}
                              for k, c in (("constant_speed_motor", "voltage1"),
                                           ("servo", "voltage2"))}
+    if sim.drives is not None:
+        out["drives"] = sim.drives
     if sim.energy is not None:
         out["energy"] = {k: (float(v) if isinstance(v, (int, float, np.floating)) else v)
                          for k, v in sim.energy.items()}
+    if sim.warnings:
+        out["warnings"] = list(sim.warnings)
     return out

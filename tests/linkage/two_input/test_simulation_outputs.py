@@ -21,11 +21,11 @@ def _validator():
                                             "$ref": "#/$defs/two_input_simulation"})
 
 
-@pytest.fixture(scope="module", params=["ideal"])
+@pytest.fixture(scope="module", params=["ideal", "dc"])
 def run(tmp_path_factory, request):
     out = tmp_path_factory.mktemp(f"sim-{request.param}")
     assert main(["two-input", "--motion", "drawing", "--simulate", "2", "--points", "180",
-                 "--no-figures", "--out", str(out), "-q"]) == 0
+                 "--drive", request.param, "--no-figures", "--out", str(out), "-q"]) == 0
     return request.param, out, json.loads((out / "summary.json").read_text())
 
 

@@ -1,0 +1,179 @@
+"""The compiled closed loop of the dc-driven two-input machine: the RK4 integration of
+:mod:`hymac.simulation.two_input_dc` (its module docstring derives the equations) in one
+numba function.
+
+The linkage terms are :func:`hymac.linkage.two_input.compiled.dynamics_terms_into`, the
+servo command and feed-forward torque the periodic splines evaluated by
+:func:`hymac.simulation.two_input_kernel.ppoly_periodic`, the process force
+:func:`hymac.simulation.two_input_kernel.process_force` -- the same as the torque-source
+loop of :mod:`hymac.simulation.two_input_kernel`, called through their public functions.
+
+State row (:data:`DC_STATE`, length 12)::
+
+    0 q1  1 q2 [rad]   2 q1'  3 q2' [rad/s]   4 I1  5 I2 [A]
+    6 E_el1  7 E_el2   electrical energy into each armature, integral of V I [J]
+    8 E_cu             copper loss, integral of R1 I1^2 + R2 I2^2 [J]
+    9 E_fr             friction loss on the motor shafts, integral of f(w) w [J]
+    10 W_ld            work done on the process load, integral of -F u' [J]
+    11 E_mis           integral of (Ke - Kt) w I over both motors [J] (0 when Ke = Kt)
+
+Every argument is a float, an integer or a float64 array (one fixed signature, numba's disk
+cache serves it to later processes).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from hymac._jit import cached_njit
+from hymac.linkage.two_input.compiled import dynamics_terms_into
+from hymac.simulation.two_input_kernel import ppoly_periodic, process_force
+
+__all__ = ["run_dc_loop", "dc_rhs", "dc_outputs", "DC_FIELDS", "DC_STATE", "N_DC_STATE"]
+
+#: Slots of the ``p`` row: crank starts [rad], reductions [-], inertias on the cranks
+#: [kg m^2], armatures (R [ohm], L [H], Ke [V s/rad], Kt [N m/A]) of the constant-speed
+#: motor (1) and the servo (2), supply voltage V1 [V], gains Kg2 [V/rad], Kv2 [V s/rad],
+#: voltage limit [V], feed-forward flag (1/0), friction b [N m s/rad], c [N m] of both
+#: shafts and the Coulomb smoothing speed [rad/s].
+DC_FIELDS = ("q10", "q20", "n1", "n2", "J1", "J2", "R1", "L1", "KE1", "KT1", "R2", "L2",
+             "KE2", "KT2", "V1", "KG2", "KV2", "VMAX2", "FF", "B1", "C1", "B2", "C2", "WS")
+(Q10, Q20, N1, N2, J1, J2, R1, L1, KE1, KT1, R2, L2, KE2, KT2, V1, KG2, KV2, VMAX2, FF,
+ B1, C1, B2, C2, WS) = range(len(DC_FIELDS))
+#: Names of the state row.
+DC_STATE = ("q1", "q2", "w1", "w2", "current1", "current2", "electrical_energy1",
+            "electrical_energy2", "copper_loss", "friction_loss", "load_work",
+            "constant_mismatch")
+N_DC_STATE = len(DC_STATE)
+
+_JIT = dict(error_model="numpy", nogil=True)
+
+
+@cached_njit(**_JIT)
+def _servo_voltage(q1, q2, w1, w2, p, breaks, cmd, ffc):
+    """``(V2, q2*, w2*)``: the servo amplifier's voltage (module docstring of
+    :mod:`hymac.simulation.two_input_dc`, clipped to +-VMAX2) [V] and the command [rad,
+    rad/s] on the crank."""
+    ph = q1 - p[Q10]
+    q2c = p[Q20] + ppoly_periodic(ph, breaks, cmd, 0)
+    w2c = ppoly_periodic(ph, breaks, cmd, 1) * w1
+    n2 = p[N2]
+    v = p[KG2] * n2 * (q2c - q2) + p[KV2] * n2 * (w2c - w2)
+    if p[FF] != 0.0:
+        om = n2 * w2c
+        tff = ppoly_periodic(ph, breaks, ffc, 0)
+        fr = p[B2] * om + p[C2] * math.tanh(om / p[WS])
+        v = v + p[KE2] * om + p[R2] * (tff + fr) / p[KT2]
+    vmax = p[VMAX2]
+    if v > vmax:
+        v = vmax
+    elif v < -vmax:
+        v = -vmax
+    return v, q2c, w2c
+
+
+@cached_njit(**_JIT)
+def dc_rhs(y, dy, p, prm, bodies, breaks, cmd, ffc, lpos, lforce, stroke, X, V, A, ANG):
+    """Write the time derivative of the state row ``y`` (module docstring) into ``dy``."""
+    q1, q2, w1, w2, i1, i2 = y[0], y[1], y[2], y[3], y[4], y[5]
+    m11, m12, m22, c1, c2, g1, g2, u, u1, u2 = dynamics_terms_into(q1, q2, w1, w2, prm,
+                                                                   bodies, X, V, A, ANG)
+    n1, n2 = p[N1], p[N2]
+    om1, om2 = n1 * w1, n2 * w2
+    fr1 = p[B1] * om1 + p[C1] * math.tanh(om1 / p[WS])
+    fr2 = p[B2] * om2 + p[C2] * math.tanh(om2 / p[WS])
+    f1 = n1 * (p[KT1] * i1 - fr1) - c1 - g1
+    f2 = n2 * (p[KT2] * i2 - fr2) - c2 - g2
+    du = u1 * w1 + u2 * w2
+    F = 0.0
+    if stroke != 0:
+        F = process_force(u, du, lpos, lforce, stroke)
+        f1 = f1 + F * u1
+        f2 = f2 + F * u2
+    a11, a12, a22 = m11 + p[J1], m12, m22 + p[J2]
+    det = a11 * a22 - a12 * a12
+    v1 = p[V1]
+    v2, _, _ = _servo_voltage(q1, q2, w1, w2, p, breaks, cmd, ffc)
+    dy[0] = w1
+    dy[1] = w2
+    dy[2] = (a22 * f1 - a12 * f2) / det
+    dy[3] = (a11 * f2 - a12 * f1) / det
+    dy[4] = (v1 - p[R1] * i1 - p[KE1] * om1) / p[L1]
+    dy[5] = (v2 - p[R2] * i2 - p[KE2] * om2) / p[L2]
+    dy[6] = v1 * i1
+    dy[7] = v2 * i2
+    dy[8] = p[R1] * i1 * i1 + p[R2] * i2 * i2
+    dy[9] = fr1 * om1 + fr2 * om2
+    dy[10] = -F * du
+    dy[11] = (p[KE1] - p[KT1]) * om1 * i1 + (p[KE2] - p[KT2]) * om2 * i2
+
+
+@cached_njit(**_JIT)
+def run_dc_loop(y0, h, steps, cycles, keep, p, prm, bodies, breaks, cmd, ffc, lpos, lforce,
+                stroke, out, final):
+    """Integrate ``cycles`` cycles of ``steps`` classical RK4 steps of ``h`` [s] from the
+    state row ``y0``; write the state before step ``keep[j]`` of the last cycle into
+    ``out[j]`` and the state at the end into ``final``.
+
+    Returns
+    -------
+    int
+        0, or ``k + 1`` when the state became non-finite after the ``k``-th step overall.
+    """
+    n = y0.shape[0]
+    X = np.empty((3, 7, 2))
+    V = np.empty((3, 7, 2))
+    A = np.empty((3, 7, 2))
+    ANG = np.empty((3, 5, 3))
+    y = y0.copy()
+    yt = np.empty(n)
+    k1 = np.empty(n)
+    k2 = np.empty(n)
+    k3 = np.empty(n)
+    k4 = np.empty(n)
+    half = 0.5 * h
+    sixth = h / 6.0
+    j = 0
+    n_keep = keep.shape[0]
+    for c in range(cycles):
+        last = c == cycles - 1
+        for i in range(steps):
+            if last and j < n_keep and keep[j] == i:
+                for m in range(n):
+                    out[j, m] = y[m]
+                j += 1
+            dc_rhs(y, k1, p, prm, bodies, breaks, cmd, ffc, lpos, lforce, stroke, X, V, A, ANG)
+            for m in range(n):
+                yt[m] = y[m] + half * k1[m]
+            dc_rhs(yt, k2, p, prm, bodies, breaks, cmd, ffc, lpos, lforce, stroke, X, V, A, ANG)
+            for m in range(n):
+                yt[m] = y[m] + half * k2[m]
+            dc_rhs(yt, k3, p, prm, bodies, breaks, cmd, ffc, lpos, lforce, stroke, X, V, A, ANG)
+            for m in range(n):
+                yt[m] = y[m] + h * k3[m]
+            dc_rhs(yt, k4, p, prm, bodies, breaks, cmd, ffc, lpos, lforce, stroke, X, V, A, ANG)
+            ok = True
+            for m in range(n):
+                y[m] = y[m] + sixth * (k1[m] + 2.0 * k2[m] + 2.0 * k3[m] + k4[m])
+                if not math.isfinite(y[m]):
+                    ok = False
+            if not ok:
+                return c * steps + i + 1
+    for m in range(n):
+        final[m] = y[m]
+    return 0
+
+
+@cached_njit(**_JIT)
+def dc_outputs(states, p, breaks, cmd, ffc):
+    """``(V2, q2*, w2*)`` at the state rows of ``states`` [V, rad, rad/s]."""
+    n = states.shape[0]
+    v2 = np.empty(n)
+    q2c = np.empty(n)
+    w2c = np.empty(n)
+    for i in range(n):
+        v2[i], q2c[i], w2c[i] = _servo_voltage(states[i, 0], states[i, 1], states[i, 2],
+                                               states[i, 3], p, breaks, cmd, ffc)
+    return v2, q2c, w2c
