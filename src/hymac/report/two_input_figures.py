@@ -190,10 +190,10 @@ def torques_and_powers(m):
 
 def simulation(m, sim):
     """Closed loop (last simulated cycle): output against the design at the same crank
-    phase, the constant-speed crank's speed, the servo torque against the inverse analysis."""
+    phase, the constant-speed crank's speed, the servo torque against the inverse analysis;
+    for the dc model also both armatures' currents and voltages."""
     dc = sim.electrical is not None
-    extra = []
-    fig, axes = plt.subplots(4 if dc else 3, 1, figsize=(7, 9.5 if dc else 7.5), sharex=True)
+    fig, axes = plt.subplots(5 if dc else 3, 1, figsize=(7, 11 if dc else 7.5), sharex=True)
     t = (sim.t - sim.t[0]) * 1e3
     axes[0].plot(t, sim.u * 1e3, label="output simulated")
     axes[0].plot(t, sim.u_design * 1e3, "k--", lw=1, label="output designed (at the crank phase)")
@@ -210,15 +210,14 @@ def simulation(m, sim):
         axes[3].plot(t, e["current2"], color="#d62728", label="servo armature current")
         axes[3].plot(t, e["current1"], color="#1f77b4", label="constant-speed motor armature current")
         axes[3].set_ylabel("current [A]")
-        ax_v = axes[3].twinx()
-        ax_v.plot(t, e["voltage2"], color="#d62728", ls=":", lw=1, label="servo voltage (right)")
-        ax_v.set_ylabel("servo voltage [V]")
-        extra.append(ax_v)
+        axes[4].plot(t, e["voltage2"], color="#d62728", label="servo amplifier voltage")
+        axes[4].plot(t, e["voltage1"], color="#1f77b4", label="constant-speed motor voltage")
+        axes[4].set_ylabel("voltage [V]")
     axes[-1].set_xlabel("t within the cycle [ms]")
     model = "dc motors" if dc else "torque sources"
     fig.suptitle(f"{m.name}: closed loop ({model}), output error "
                  f"{sim.tracking_error * 1e3:.3g} mm")
-    legend_below(fig, list(axes) + extra, rows_by_axes=True)             # a row for each axes
+    legend_below(fig, axes, rows_by_axes=True)             # a row for each axes
     fit_layout(fig)
     return fig
 

@@ -59,7 +59,8 @@ def simulation_content(s) -> list:
     rows += [("servo peak torque", "N m", float(abs(s.servo_torque).max())),
              ("servo RMS torque", "N m", float((s.servo_torque ** 2).mean() ** 0.5)),
              ("servo peak speed", "rad/s", float(abs(w2).max())),
-             ("servo peak power", "W", float(p2.max())),
+             ("servo peak power, motoring", "W", float(max(p2.max(), 0.0))),
+             ("servo peak power, regenerating", "W", float(max(-p2.min(), 0.0))),
              ("constant-speed motor peak torque", "N m", float(abs(s.motor_torque).max())),
              ("constant-speed motor mean power", "W", float((s.motor_torque * w1).mean()))]
     if s.electrical is not None:
