@@ -39,10 +39,11 @@ def add_arguments(parser) -> None:
     parser.add_argument("--simulate", type=int, default=0, metavar="CYCLES",
                         help="also simulate the closed loop for CYCLES cycles (1 ... 50; "
                              "compiled, milliseconds a cycle)")
-    parser.add_argument("--drive", choices=("dc", "ideal"), default="dc",
+    parser.add_argument("--drive", choices=("dc", "ideal"), default=None,
                         help="the simulated drives: 'dc' (default) the thesis' dc motors with "
                              "their armatures (shunt motor at constant voltage, servo with its "
-                             "amplifier's voltage law), 'ideal' torque sources")
+                             "amplifier's voltage law), 'ideal' torque sources (the default "
+                             "with --kernel-table)")
     parser.add_argument("--motors", type=Path, default=None, metavar="RIG",
                         help="rig TOML whose [constant_speed_motor] and [servo_motor] drive "
                              "the dc model (default: the bundled thesis rig's)")
@@ -121,6 +122,8 @@ def main_from_args(args) -> int:
     sims = {}
     if args.simulate:
         from hymac.simulation.two_input import simulate_two_input
+        if args.drive is None:
+            args.drive = "dc" if args.kernel_table is None else "ideal"
         if args.drive == "dc" and args.kernel_table is not None:
             raise InputError("--kernel-table", args.kernel_table,
                              "is for --drive ideal (the dc model runs on the exact terms)")
