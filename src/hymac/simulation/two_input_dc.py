@@ -51,14 +51,15 @@ Energy: multiplying (E1) by ``q'`` and (E2), (E3) by ``I`` and adding::
     sum V_k I_k = d/dt [T + V + 1/2 L I^2] + sum R_k I_k^2 + sum f_k w_k - F u'
                   + sum (Ke_k - Kt_k) w_k I_k
 
-(``T = 1/2 q'^T (M + D) q'``; ``q'^T (M' q' ... )`` terms cancel by the form of ``c``).
+(``T = 1/2 q'^T (M + D) q'``: ``q'^T (M q'' + c) = d/dt (1/2 q'^T M q')`` by the form of
+``c`` (checked with sympy in the tests), and ``q'^T dV/dq = dV/dt``).
 So over any interval: electrical in ``E_el`` = work on the load ``W_ld`` + copper ``E_cu`` +
 friction ``E_fr`` + the changes of kinetic, potential and magnetic energy + the mismatch
 ``E_mis`` (zero when ``Ke = Kt`` in SI units; the thesis' servo has 0.2435 and 0.244).  The
 kernel carries ``E_el, E_cu, E_fr, W_ld, E_mis`` as quadratures (:mod:`.two_input_dc_kernel`);
 :func:`energy_balance` closes the balance over the last cycle, ``T`` from the compiled mass
 matrix and ``V`` from the linkage's own ``potential_energy``, and bounds the residual by
-the step-halving estimate of every term.
+its change on halving the step (the integrator's error).
 
 Integration: classical RK4 at a fixed step, at least two steps per armature time constant
 ``min(L/R)`` (the servo's is 0.22 ms on the thesis rig: some 5,500 steps a 600 ms cycle).
