@@ -130,7 +130,12 @@ def main_from_args(args) -> int:
         motors = {}
         if args.drive == "dc":
             from hymac.config import load_rig
-            rig = load_rig(args.motors)
+            try:
+                rig = load_rig(args.motors)
+            except InputError as e:
+                if e.field != "config":
+                    raise
+                raise InputError("--motors", e.value, e.constraint) from None
             motors = dict(constant_motor=rig.constant_speed_motor, servo_motor=rig.servo_motor)
         for name, m in result.motions.items():
             progress(f"simulating motion {name} for {args.simulate} cycles ({args.drive} drives)")

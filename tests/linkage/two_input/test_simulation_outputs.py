@@ -78,3 +78,12 @@ def test_the_entry_validates_and_the_schema_is_not_vacuous(run):
         bad = copy.deepcopy(sim)
         del bad["energy"]["closure_J"]
         assert not v.is_valid(bad)
+
+
+@pytest.mark.parametrize("extra, field", [(["--motors", "/nonexistent/rig.toml"], "--motors"),
+                                          (["--drive", "dc", "--kernel-table", "288"],
+                                           "--kernel-table")])
+def test_bad_simulation_options_name_their_option(tmp_path, capsys, extra, field):
+    assert main(["two-input", "--motion", "drawing", "--points", "72", "--simulate", "1",
+                 *extra, "--no-figures", "--out", str(tmp_path / "x"), "-q"]) == 2
+    assert field in capsys.readouterr().err
