@@ -39,6 +39,14 @@ def add_arguments(parser) -> None:
     parser.add_argument("--simulate", type=int, default=0, metavar="CYCLES",
                         help="also simulate the closed loop for CYCLES cycles (1 ... 50; "
                              "compiled, milliseconds a cycle)")
+    parser.add_argument("--drive", choices=("dc", "ideal"), default=None,
+                        help="the simulated drives: 'dc' (default) the thesis' dc motors with "
+                             "their armatures (shunt motor at constant voltage, servo with its "
+                             "amplifier's voltage law), 'ideal' torque sources (the default "
+                             "with --kernel-table)")
+    parser.add_argument("--motors", type=Path, default=None, metavar="RIG",
+                        help="rig TOML whose [constant_speed_motor] and [servo_motor] drive "
+                             "the dc model (default: the bundled thesis rig's)")
     parser.add_argument("--kernel-table", type=int, default=None, metavar="CELLS",
                         help="simulate on tabulated linkage terms of CELLS cells a turn "
                              "(16 ... 65536, e.g. 4 x --points; used if they meet their "
@@ -114,18 +122,44 @@ def main_from_args(args) -> int:
     sims = {}
     if args.simulate:
         from hymac.simulation.two_input import simulate_two_input
-        for name, m in result.motions.items():
-            progress(f"simulating motion {name} for {args.simulate} cycles")
+        if args.drive is None:
+            args.drive = "dc" if args.kernel_table is None else "ideal"
+        if args.drive == "dc" and args.kernel_table is not None:
+            raise InputError("--kernel-table", args.kernel_table,
+                             "is for --drive ideal (the dc model runs on the exact terms)")
+        motors = {}
+        if args.drive == "dc":
+            from hymac.config import load_rig
             try:
-                sims[name] = simulate_two_input(machine, m, cycles=args.simulate,
-                                                kernel_table=args.kernel_table)
+                rig = load_rig(args.motors)
+            except InputError as e:
+                if e.field != "config":
+                    raise
+                raise InputError("--motors", e.value, e.constraint) from None
+            motors = dict(constant_motor=rig.constant_speed_motor, servo_motor=rig.servo_motor)
+        for name, m in result.motions.items():
+            progress(f"simulating motion {name} for {args.simulate} cycles ({args.drive} drives)")
+            try:
+                if args.drive == "dc":
+                    from hymac.simulation.two_input_dc import design_dc_drives, simulate_two_input_dc
+                    sims[name] = simulate_two_input_dc(machine, m, design_dc_drives(
+                        machine, m, **motors), cycles=args.simulate)
+                else:
+                    sims[name] = simulate_two_input(machine, m, cycles=args.simulate,
+                                                    kernel_table=args.kernel_table)
             except InputError as e:
                 if e.field != "kernel_table":
                     raise
                 raise InputError("--kernel-table", e.value, e.constraint) from None
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    write_json(out / "summary.json", result.summary())
+    summary = result.summary()
+    # --simulate: the last cycle's time series and the summary's simulation entry per motion
+    from hymac.simulation.two_input_output import simulation_columns, simulation_summary
+    for name, sim in sims.items():
+        write_csv(out / f"{name}-simulation.csv", simulation_columns(sim))
+        summary["motions"][name]["simulation"] = simulation_summary(sim, f"{name}-simulation.csv")
+    write_json(out / "summary.json", summary)
     for name, m in result.motions.items():
         write_csv(out / f"{name}.csv", _columns(m))
     pngs = []
@@ -147,10 +181,16 @@ def main_from_args(args) -> int:
                            figures_skipped=args.no_figures)
     print(_table(result))
     for name, sim in sims.items():
-        print(f"simulated {name} (last of {args.simulate} cycles): constant-speed crank speed "
+        print(f"simulated {name} ({sim.model} drives, last of {args.simulate} cycles): "
+              "constant-speed crank speed "
               f"fluctuation {100 * sim.speed_fluctuation:.3g} %, output error "
               f"{sim.tracking_error * 1e3:.3g} mm, servo peak torque "
               f"{float(abs(sim.servo_torque).max()):.4g} N m"
-              + ("" if args.kernel_table is None else f"; linkage terms: {sim.terms}"))
+              + ("" if args.kernel_table is None else f"; linkage terms: {sim.terms}")
+              + ("" if sim.energy is None else
+                 f"; energy residual {sim.energy['closure_J']:.3g} J (bound "
+                 f"{sim.energy['closure_bound_J']:.3g} J)"))
+        for w in sim.warnings:
+            print(f"  warning [{name} simulation]: {w}")
     progress(f"wrote {out}")
     return 0
