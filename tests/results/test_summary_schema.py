@@ -106,3 +106,27 @@ def test_export_cam_fits_the_schema(tmp_path, validator):
     assert not validator.is_valid({"motions": {"rr": {"arrangements": {"hybrid": {"cam-csv": {}}}}}})
 
 
+
+
+@pytest.mark.parametrize("config", [None, "five-bar.toml"])
+def test_two_input_summary_validates_keyed_by_arrangement(tmp_path, validator, config):
+    # the bundled seven-link press and the five-bar example: motions.<m>.arrangements.<arr>
+    # like every other command, the drives under the names of hymac analyse
+    from hymac.examples_command import examples_root
+    argv = ["two-input"] + ([] if config is None else [str(examples_root() / config)])
+    s = _run(tmp_path, [*argv, "--points", "32", "--frames", "0", "--no-figures"])
+    validator.validate(s)
+    for name, m in s["motions"].items():
+        arr = m["arrangements"]
+        assert set(arr) == {"hybrid", "two_servo"}
+        assert set(arr["hybrid"]) >= {"servo", "constant_speed_motor", "flywheel"}
+        assert set(arr["two_servo"]) >= {"servo", "servo_1"}
+        # one quantity, one name: the crank-2 servo is the same drive in both arrangements
+        assert arr["hybrid"]["servo"] == arr["two_servo"]["servo"]
+        assert m["comparison"]["hybrid"]["peak_torque_Nm"] == pytest.approx(
+            max(abs(arr["hybrid"]["servo"]["torque_Nm"][k]) for k in ("min", "max")))
+    # the shape before (drives beside the arrangements) fails
+    bad = copy.deepcopy(s)
+    for m in bad["motions"].values():
+        m["hybrid"] = m.pop("arrangements")["hybrid"]
+    assert not validator.is_valid(bad)

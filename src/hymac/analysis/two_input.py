@@ -140,18 +140,32 @@ class TwoInputResult:
     motions: dict = field(default_factory=dict)
 
     def summary(self) -> dict:
-        """The content of ``summary.json``."""
-        out = {"machine": {"name": self.machine.name, "kind": self.machine.kind,
-                           "source": self.machine.source}, "motions": {}}
+        """The content of ``summary.json`` (``summary.schema.json``): per motion
+        ``arrangements.hybrid`` (``servo`` on crank 2, ``constant_speed_motor`` on crank 1 and
+        its ``flywheel``) and ``arrangements.two_servo`` (the same ``servo`` on crank 2,
+        ``servo_1`` on crank 1), each drive by :meth:`DriveRequirement.metrics` under the
+        names of ``hymac analyse``; then the comparison, the verdict and the singularities."""
+        out = {"rig": {"name": self.machine.name, "kind": self.machine.kind,
+                       "source": self.machine.source}, "motions": {}}
         for name, m in self.motions.items():
+            fly = m.flywheel
+            hybrid = {"constant_speed_rad_s": float(fly["motor_speed_rad_s"]),
+                      "follows_design": True,
+                      "servo": m.hybrid["servo"].metrics(),
+                      "constant_speed_motor": m.hybrid["constant_speed_motor"].metrics(),
+                      "flywheel": {"mean_power_W": float(fly["mean_power_W"]),
+                                   "energy_fluctuation_J": float(fly["energy_fluctuation_J"]),
+                                   "inertia_kg_m2": float(fly["inertia_kg_m2"]),
+                                   "speed_fluctuation": SPEED_FLUCTUATION}}
+            two = {"constant_speed_rad_s": 0.0, "follows_design": True,   # no such motor
+                   "servo": m.two_servo["servo_2"].metrics(),
+                   "servo_1": m.two_servo["servo_1"].metrics()}
             out["motions"][name] = {
                 "period_s": m.period, "points": int(len(m.t)),
                 "output_origin_m": m.output_origin,
                 "servo_angle_rad": {"min": float(np.min(m.motion.q2)),
                                     "max": float(np.max(m.motion.q2))},
-                "hybrid": {k: r.metrics() for k, r in m.hybrid.items()},
-                "two_servo": {k: r.metrics() for k, r in m.two_servo.items()},
-                "flywheel": dict(m.flywheel),
+                "arrangements": {"hybrid": hybrid, "two_servo": two},
                 "comparison": m.comparison(), "verdict": m.verdict(),
                 "singularities": [e.__dict__ for e in m.events],
                 "warnings": list(m.warnings),
