@@ -197,7 +197,27 @@ def _gains(sec: Table) -> tuple[dict[str, Gains], dict[str, Any]]:
     return gains, test
 
 
+#: Tables of a two-input machine file (:mod:`hymac.config_two_input`), not a rig.
+TWO_INPUT_TABLES = ("five_bar", "seven_link")
+
+
+def _refuse_two_input(top: Table, source: str = "") -> None:
+    """A two-input machine file given where a rig is expected: say so and name what reads
+    it, instead of reporting the rig's missing ``[slider_crank]``."""
+    given = [k for k in TWO_INPUT_TABLES if top.has(k)]
+    if not given or top.has("slider_crank") or top.has("four_bar"):
+        return
+    path = source if source and not source.startswith("(bundled)") else "FILE"
+    raise InputError(given[0], f"[{given[0]}]",
+                     "this file is a two-input machine (a five-bar or seven-link linkage "
+                     "driven on two cranks), not a rig with a [slider_crank] or [four_bar]: "
+                     f"analyse it with `hymac two-input {path}`, in Python "
+                     "hymac.analysis.two_input.analyse_two_input("
+                     f"hymac.config_two_input.load_two_input({path!r}))")
+
+
 def _linkage_of(top: Table) -> SliderCrank | FourBar:
+    _refuse_two_input(top)
     if top.has("four_bar"):
         if top.has("slider_crank"):
             raise InputError("four_bar", "[slider_crank] and [four_bar]",
@@ -216,6 +236,7 @@ def parse_linkage(data: Mapping[str, Any]) -> SliderCrank | FourBar:
 def parse_rig(data: Mapping[str, Any], name: str = "rig", source: str = "") -> Rig:
     """Build a :class:`Rig` from the parsed TOML mapping ``data``."""
     top = Table(data, "")
+    _refuse_two_input(top, source)
     linkage = _linkage_of(top)
     unit, kind = ("rad", "four-bar") if isinstance(linkage, FourBar) else ("m", "slider-crank")
     differential = _differential(top.sub("differential"))
