@@ -110,3 +110,60 @@ def test_bundled_rigs_equal_their_example_copies():
     for name in ("thesis-rig.toml", "seven-link-press.toml"):
         assert (root / "src/hymac/data" / name).read_bytes() == \
             (root / "examples" / name).read_bytes(), name
+
+
+def _every_file() -> list[str]:
+    """Every file of examples/ but caches and the package marker, whatever its suffix (not
+    filtered by SUFFIXES: a data file an example reads must be copied too)."""
+    return sorted(p.relative_to(EXAMPLES).as_posix() for p in EXAMPLES.rglob("*")
+                  if p.is_file() and "__pycache__" not in p.parts
+                  and not any(part.startswith(".") for part in p.relative_to(EXAMPLES).parts)
+                  and p.name != "__init__.py")
+
+
+def _file_names(value):
+    """String values of a parsed TOML that name a file (a path with a file suffix)."""
+    if isinstance(value, dict):
+        for v in value.values():
+            yield from _file_names(v)
+    elif isinstance(value, list):
+        for v in value:
+            yield from _file_names(v)
+    elif isinstance(value, str) and Path(value).suffix in (".toml", ".csv", ".json", ".py") \
+            and " " not in value:
+        yield value
+
+
+def test_every_example_and_every_file_it_reads_is_copied_and_loads(tmp_path):
+    """The copy is complete: every file of examples/ is there, every file an example names
+    (a study's config, a path's points_file) exists beside it, and every copied rig, machine,
+    study and bond graph loads from the copy."""
+    from hymac.bondgraph.toml_io import load as load_graph
+    from hymac.config import load_rig
+    from hymac.config_two_input import load_two_input
+    from hymac.studies.study import load_study
+    copy_examples(tmp_path)
+    copied = sorted(p.relative_to(tmp_path).as_posix() for p in tmp_path.rglob("*")
+                    if p.is_file())
+    assert copied == _every_file()
+    assert "five-bar-path.csv" in copied
+    kinds = set()
+    for p in sorted(tmp_path.rglob("*.toml")):
+        data = tomllib.loads(p.read_text())
+        for name in _file_names(data):
+            assert (p.parent / name).is_file(), f"{p.name} names {name}, not copied"
+        if "five_bar" in data or "seven_link" in data:
+            load_two_input(p)
+            kinds.add("two-input")
+        elif "slider_crank" in data or "four_bar" in data:
+            load_rig(p)
+            kinds.add("rig")
+        elif "study" in data:
+            load_study(p, optimiser="optimise" in data)
+            kinds.add("study")
+        elif "graph" in data:
+            load_graph(p)
+            kinds.add("bond graph")
+        else:
+            raise AssertionError(f"{p.name}: not a rig, machine, study or bond graph")
+    assert kinds == {"two-input", "rig", "study", "bond graph"}

@@ -25,8 +25,10 @@ __all__ = ["add_arguments", "main_from_args", "examples_root", "example_files",
 
 #: Where ``hymac examples`` copies to when no DIR is given.
 DEFAULT_DIR = Path("examples")
-#: The kinds of file that are examples (the rest, e.g. caches, is left out).
-SUFFIXES = (".toml", ".md", ".py")
+#: The kinds of file that are examples (the rest, e.g. caches, is left out): rigs, studies
+#: and bond graphs, their notes and scripts, and the data files they read (``.csv``: a
+#: five-bar path's ``points_file``).
+SUFFIXES = (".toml", ".md", ".py", ".csv")
 
 
 def examples_root() -> Traversable:
