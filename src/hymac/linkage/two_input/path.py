@@ -362,7 +362,9 @@ def follow_path(linkage, path: ClosedPath, t, q1, w1, a1, q2_start: float,
                     raise _branch_change(field, te, kind)
     warnings = [f"the path passes through a singular configuration at t = {te * 1e3:.6g} ms "
                 f"({kind}): the Jacobian [dP/dq2, -dX/ds] loses rank there and the servo "
-                "passes it at the speed the path gives (rates near it are ill-conditioned)"
+                "passes it at the finite speed the path gives (its acceleration, and so the torques, "
+                "computed next to it are ill-conditioned: 0/0 in [dP/dq2, -dX/ds], they grow "
+                "as samples come closer)"
                 + ("; past it the servo crank is on its other branch (allow_branch_change)"
                    if kind == SINGULAR_KINDS["inverse_servo"] else "")
                 for te, kind in events]

@@ -18,6 +18,15 @@ kind                measure                                    meaning at zero
 
 A run of samples with ``|measure| < margin`` gives one event at its smallest value; a sign
 change of the measure inside it marks a passage (like a slider-crank dead centre).
+
+Near ``inverse_servo`` and ``servo_leverage`` the servo speed ``w2 = (v - u_1 w1) / u_2``
+(:mod:`.inverse`) is a ratio of two small numbers: it is unbounded if only ``u_2`` vanishes,
+finite where the motion (or the path) makes the numerator vanish with it -- a motion or path
+traced by a smooth servo motion passes at that motion's speed.  Which one holds is read from
+the solved motion, not assumed: the event records the largest ``|w2|`` in its run against
+the largest outside every run of its kind, and says which.  A servo-side event at the time of
+an ``inverse_servo`` event is not repeated as ``servo_leverage`` (type I implies
+``du/dq2 = 0``).
 """
 
 from __future__ import annotations
@@ -40,11 +49,17 @@ KINDS = {
     "inverse_constant": "the constant-speed crank comes within {deg:.3g} deg of line with "
                         "coupler 1 (type-I singularity: the crank cannot move the output)",
     "inverse_servo": "the servo crank comes within {deg:.3g} deg of line with coupler 2 "
-                     "(type-I singularity: the servo cannot move the output, its speed and "
-                     "torque grow without bound)",
+                     "(type-I singularity: the servo cannot move the output there{speed})",
     "servo_leverage": "the servo's leverage du/dq2 falls to {pct:.3g} % of its peak (its dead "
-                      "centre: servo speed and torque grow without bound)",
+                      "centre: the servo cannot move the output there{speed})",
 }
+
+#: Kinds at which the servo speed is a ratio of small numbers (module docstring).
+SERVO_KINDS = ("inverse_servo", "servo_leverage")
+#: Largest |w2| near the event, as a multiple of the largest elsewhere, read as "finite":
+#: an unbounded ratio N/u_2 sampled within ``margin`` of u_2 = 0 exceeds the speed
+#: elsewhere by ~1/margin (6x at the default 10 deg), a numerator vanishing with u_2 does not.
+FINITE_SPEED_FACTOR = 1.0
 
 
 @dataclass(frozen=True)
@@ -67,22 +82,43 @@ class SingularityEvent:
     kind: str
     measure: float
     passed: bool
+    servo_speed_rad_s: float | None = None
+    servo_speed_elsewhere_rad_s: float | None = None
+
+    def _speed(self) -> str:
+        w, e = self.servo_speed_rad_s, self.servo_speed_elsewhere_rad_s
+        if self.kind not in SERVO_KINDS or w is None:
+            return ""
+        near = f"; near it the servo crank turns at up to {w:.3g} rad/s"
+        if e is None or e <= 0.0:
+            return near
+        if w <= FINITE_SPEED_FACTOR * e:
+            return (near + f", within its {e:.3g} rad/s elsewhere in the cycle: the motion "
+                    + ("carries it through at a finite speed" if self.passed else
+                       "keeps its speed finite"))
+        return (near + f", {w / e:.3g} times its {e:.3g} rad/s elsewhere: its speed (and the "
+                "torque) rise without bound as the motion comes closer")
 
     def describe(self) -> str:
         m = abs(self.measure)
-        text = KINDS[self.kind].format(deg=math.degrees(math.asin(min(m, 1.0))), pct=100 * m)
+        text = KINDS[self.kind].format(deg=math.degrees(math.asin(min(m, 1.0))), pct=100 * m,
+                                       speed=self._speed())
         verb = "passes through: " if self.passed else ""
         return f"at t = {self.time * 1e3:.4g} ms {verb}{text}"
 
 
-def _runs(t, measure, margin, kind, periodic=False):
+def _runs(t, measure, margin, kind, periodic=False, w2=None):
     low = np.abs(measure) < margin
     n = len(t)
     shift = 0
+    speed = None if w2 is None or kind not in SERVO_KINDS else np.abs(np.asarray(w2, float))
+    elsewhere = (None if speed is None or low.all() else float(np.max(speed[~low])))
     if periodic and low[0] and low[-1] and not low.all():
         # a run through the end of the cycle continues at its start: roll it together
         shift = n - int(np.nonzero(~low)[0][-1]) - 1
         t, measure, low = (np.roll(z, shift) for z in (t, measure, low))
+        if speed is not None:
+            speed = np.roll(speed, shift)
     out = []
     i = 0
     while i < n:
@@ -92,12 +128,26 @@ def _runs(t, measure, margin, kind, periodic=False):
         j = i
         while j + 1 < n and low[j + 1]:
             j += 1
-        seg = measure[i:j + 1]
-        k = i + int(np.argmin(np.abs(seg)))
-        passed = bool(np.any(np.sign(seg[:-1]) * np.sign(seg[1:]) < 0))
-        out.append(SingularityEvent(float(t[k]), kind, float(measure[k]), passed))
+        for a, b in _passages(measure, i, j):
+            seg = measure[a:b + 1]
+            k = a + int(np.argmin(np.abs(seg)))
+            passed = bool(np.any(np.sign(seg[:-1]) * np.sign(seg[1:]) < 0))
+            out.append(SingularityEvent(float(t[k]), kind, float(measure[k]), passed,
+                                        None if speed is None else float(np.max(speed[a:b + 1])),
+                                        elsewhere))
         i = j + 1
     return out
+
+
+def _passages(measure, i, j):
+    """The run ``i .. j`` split into one piece per sign change of ``measure`` (two passages
+    within one run are two events), cut where ``|measure|`` is largest between them."""
+    seg = measure[i:j + 1]
+    cross = np.nonzero(np.sign(seg[:-1]) * np.sign(seg[1:]) < 0)[0]
+    cuts = [i]
+    for c0, c1 in zip(cross[:-1], cross[1:]):
+        cuts.append(i + int(c0) + 1 + int(np.argmax(np.abs(seg[c0 + 1:c1 + 1]))))
+    return [(a, b - 1 if b < j + 1 else b) for a, b in zip(cuts, cuts[1:] + [j + 1])]
 
 
 def singularity_events(linkage, motion, margin: float = DEFAULT_MARGIN,
@@ -126,9 +176,12 @@ def singularity_events(linkage, motion, margin: float = DEFAULT_MARGIN,
         j = loop(motion.q1, motion.q2)
         events += _runs(t, j.direct, margin, "direct", periodic)
         events += _runs(t, j.inverse_constant, margin, "inverse_constant", periodic)
-        events += _runs(t, j.inverse_servo, margin, "inverse_servo", periodic)
+        events += _runs(t, j.inverse_servo, margin, "inverse_servo", periodic, motion.w2)
     u2 = np.asarray(linkage.output_derivatives(motion.q1, motion.q2).u2, float)
     peak = float(np.max(np.abs(u2)))
     if peak > 0.0:
-        events += _runs(t, u2 / peak, margin, "servo_leverage", periodic)
+        step = float(np.max(np.diff(t))) if len(t) > 1 else 0.0
+        type_i = [e.time for e in events if e.kind == "inverse_servo"]
+        events += [e for e in _runs(t, u2 / peak, margin, "servo_leverage", periodic, motion.w2)
+                   if not any(abs(e.time - ti) <= 1.5 * step for ti in type_i)]
     return sorted(events, key=lambda e: e.time)
