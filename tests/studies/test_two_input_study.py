@@ -1,6 +1,6 @@
 """Two-input design studies (issue 14, item 6): the example study files of the seven-link
 press run under ``hymac optimise`` and ``hymac sweep`` (reduced in size here: the example's
-search takes minutes at ~1 s a design), their rows are the two-input analysis' own figures,
+search takes ~5 s at ~35 ms a design), their rows are the two-input analysis' own figures,
 the margins decide feasibility, and a sweep resumes."""
 
 import json
@@ -161,3 +161,76 @@ def test_a_margin_on_a_slider_crank_study_is_refused():
     with pytest.raises(InputError) as e:
         parse_study(data, STUDIES)
     assert e.value.field == "study.leverage_min"
+
+
+def test_the_report_shows_the_constraints_used_and_why_a_crank_dead_centre_is_feasible(tmp_path):
+    # the two-input study's constraints are the transmission angle and the servo leverage,
+    # not the slider-crank motion's stroke and dwell measures; the constant-speed crank's
+    # type-I passages are counted and the report says why they are allowed
+    import re
+    jsonschema = pytest.importorskip("jsonschema")
+    from hymac.results.figures import summary_schema
+    from hymac.studies.command import main_optimise
+    text = (STUDIES / "seven-link-press-design.toml").read_text()
+    text = text.replace("points = 60", "points = 32").replace("popsize = 5", "popsize = 2") \
+        .replace("maxiter = 8", "maxiter = 1").replace("../seven-link-press.toml",
+                                                       str(STUDIES.parent / "seven-link-press.toml"))
+    f = tmp_path / "design.toml"
+    f.write_text(text)
+    out = tmp_path / "out"
+    assert main_optimise(Namespace(study=str(f), out=str(out), no_figures=True)) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    jsonschema.validate(summary, summary_schema())
+    for rec in (summary["base"], summary["best"]):
+        assert not {"stroke", "dwell", "features"} & set(rec)
+        assert rec["singular"] is False and rec["constant_crank_dead_centres"] == 2.0
+    c = summary["constraints"]
+    assert c["transmission_angle_min_deg"]["min"] == pytest.approx(30.0)
+    assert c["servo_leverage_ratio"]["min"] == 0.1
+    page = re.sub(r"<[^>]+>", " ", (out / "report.html").read_text())
+    for row in ("transmission_angle_min_deg", "servo_leverage_ratio", "margin",
+                "constant_crank_dead_centres"):
+        assert row in page
+    assert not re.search(r"\bstroke\s+0\s+0\b", page) and " dwell " not in page
+    assert "Not constrained: the constant-speed crank" in page
+    header = (out / "evaluations.csv").read_text().splitlines()[0].split(",")
+    assert "stroke" not in header and "transmission_angle_min_deg" in header
+
+
+@pytest.mark.parametrize("motion", ["dwell_press", "drawing"])
+def test_the_constant_speed_crank_dead_centre_leaves_every_figure_bounded(motion):
+    # the physics behind leaving it unconstrained: the press passes crank 1's type-I
+    # singularity twice a cycle (near its top and bottom dead centres, 0 and ~320 ms).  At
+    # 15360 points the sample next to each passage lies >= 10x closer to it than at 960
+    # points (|sin| of the crank-coupler angle there, measured 11-23x); every figure there
+    # stays within 5 % (+ 0.1 % of its cycle peak) of its value at 960 points (measured
+    # <= 0.3 % growth) -- a figure dividing by du/dq1 would grow >= 10x.  The servo-side
+    # kinds, which do divide, are the singular ones.
+    from hymac.analysis.two_input import analyse_two_input
+    from hymac.config_two_input import load_two_input
+    from hymac.studies.two_input_design import UNBOUNDED_KINDS
+    machine = load_two_input(STUDIES.parent / "seven-link-press.toml")
+
+    def at_passages(n):
+        m = analyse_two_input(machine, [motion], n).motions[motion]
+        passages = [e for e in m.events if e.kind == "inverse_constant" and e.passed]
+        assert len(passages) == 2 and not any(e.kind in UNBOUNDED_KINDS for e in m.events)
+        figs = [np.abs(np.asarray(z)) for z in (
+            m.torques.tau1, m.torques.tau2, m.motion.w2, m.hybrid["servo"].power,
+            m.hybrid["constant_speed_motor"].power)]
+        out = {}
+        for e in passages:
+            k = int(np.argmin(np.abs(m.t - e.time)))
+            key = round((e.time % m.period) / m.period * 20) % 20     # the passage's phase
+            out[key] = (abs(e.measure), [float(f[k]) for f in figs], [float(f.max()) for f in figs])
+        return out
+
+    coarse, fine = at_passages(960), at_passages(15360)
+    assert set(coarse) == set(fine)
+    for key in coarse:
+        (mc, fc, peak), (mf, ff, _) = coarse[key], fine[key]
+        assert mf * 10 <= mc
+        for a, b, p in zip(fc, ff, peak):
+            assert b <= 1.05 * a + 1e-3 * p
+    row = design_row(machine, motion, {}, points=120)
+    assert row["feasible"] and not row["singular"] and row["constant_crank_dead_centres"] == 2

@@ -34,15 +34,22 @@ def write_optimisation(study, result, out_dir: Path, figures: bool = True,
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     summary = result.summary()
+    two_input = study.kind == "two_input"
+    if two_input:       # the slider-crank motion's measures do not apply: the margins do
+        for rec in [summary["base"], summary["best"], *summary.get("pareto_front", []),
+                    *summary.get("weighted_optima", [])]:
+            for k in _MOTION_MEASURES:
+                rec.pop(k, None)
+        summary["constraints"] = _two_input_constraints(study)
     # keyed as every command keys its results (hymac/results/summary.schema.json)
     summary["motions"] = {study.motion: {"arrangements": {study.arrangement: {
         "study": study.name, "base": summary["base"], "best": summary["best"],
         "objectives": summary["objectives"], "success": summary["success"]}}}}
     files = {"summary": write_json(out_dir / "summary.json", summary)}
     cols = {f: [r["x"][i] for r in result.archive] for i, f in enumerate(result.fields)}
-    extra = ["margin"] if study.kind == "two_input" else []     # the margins' shortfall
-    for k in result.objectives + ["stroke", "dwell"] + extra:
-        cols[k] = [r.get(k, np.nan) for r in result.archive]
+    measures = _TWO_INPUT_MEASURES if two_input else ["stroke", "dwell"]
+    for k in result.objectives + measures:
+        cols[k] = [float(r.get(k, np.nan)) for r in result.archive]
     cols["feasible"] = [float(r["feasible"]) for r in result.archive]
     files["table"] = write_csv(out_dir / "evaluations.csv", cols)
     pngs = []
@@ -71,7 +78,23 @@ def write_optimisation(study, result, out_dir: Path, figures: bool = True,
     files["figures"] = [p for p, _ in pngs]
     rows = [[f, float(xb), float(xo)] for f, xb, xo in
             zip(result.fields, result.base["x"], result.best["x"])]
-    rows += [[k, result.base.get(k), result.best.get(k)] for k in result.objectives + ["stroke", "dwell"]]
+    rows += [[k, _cell(result.base.get(k)), _cell(result.best.get(k))]
+             for k in result.objectives + measures]
+    if two_input:
+        c = summary["constraints"]
+        note = ("Parameters in SI units as the study file names them; figures with the unit in "
+                "their name. Constraints used: the machine assembles over the cycle and the "
+                "servo returns to its start; transmission_angle_min_deg >= "
+                f"{c['transmission_angle_min_deg']['min']:.4g} (type II: the couplers "
+                "aligned); servo_leverage_ratio = min|du/dq2| / max|du/dq2| >= "
+                f"{c['servo_leverage_ratio']['min']:.4g} (the servo's type I and dead "
+                "centre); margin is their summed shortfall (0: both met).")
+        extra = [Paragraph(c["not_constrained"])]
+    else:
+        note = ("Parameters in SI units as the study file names them; figures with the unit "
+                "in their name; stroke and dwell are the constraint measures (<= 0 and <= the "
+                "dwell tolerance meet them).")
+        extra = []
     files["report"] = write_report(Report(
         "optimise", study.name, reproduce=reproduce, config=study.config_source,
         verdict=optimisation_verdict(result),
@@ -80,13 +103,54 @@ def write_optimisation(study, result, out_dir: Path, figures: bool = True,
             Paragraph(f"{result.evaluations} designs evaluated. The optimiser's own status: "
                       f"{result.message}."),
             Table(["parameter or figure", "base", "optimum" if result.success else "best found"],
-                  rows, note="Parameters in SI units as the study file names them; figures "
-                             "with the unit in their name; stroke and dwell are the constraint "
-                             "measures (<= 0 and <= the dwell tolerance meet them)."),
+                  rows, note=note),
+            *extra,
             *figure_blocks(pngs)))],
         data=[DataFile("summary.json", "base and optimum, constraint measures, Pareto front"),
               DataFile("evaluations.csv", "every design evaluated")]), out_dir)
     return files
+
+
+#: The slider-crank motion's constraint measures (:mod:`hymac.studies.optimise`): 0 by
+#: construction in a two-input study, which varies the geometry and keeps the motion.
+_MOTION_MEASURES = ("stroke", "dwell", "features")
+#: What a two-input study constrains and reports (:mod:`hymac.studies.two_input_design`).
+_TWO_INPUT_MEASURES = ["transmission_angle_min_deg", "servo_leverage_ratio", "margin",
+                       "singular", "constant_crank_dead_centres"]
+
+
+def _cell(v):
+    return str(v) if isinstance(v, bool) else v
+
+
+def _two_input_constraints(study) -> dict:
+    """The constraints of a two-input study and the singularity it leaves free, with why
+    (:mod:`hymac.studies.two_input_design`)."""
+    import math
+    from hymac.linkage.two_input.singularity import DEFAULT_MARGIN
+    from hymac.studies.two_input_design import UNBOUNDED_KINDS
+    warn = math.degrees(math.asin(DEFAULT_MARGIN))
+    t, lev = study.margins["transmission_min"], study.margins["leverage_min"]
+    return {
+        "assembly": "the machine assembles over the whole cycle and the servo returns to its "
+                    "start",
+        "transmission_angle_min_deg": {"min": math.degrees(t),
+                                       "guards": "type II: the couplers aligned, the input "
+                                                 "torques unbounded"},
+        "servo_leverage_ratio": {"min": lev,
+                                 "guards": "the servo's type I and dead centre: its speed "
+                                           "(v - u_1 w1) / u_2 unbounded"},
+        "singular_kinds": list(UNBOUNDED_KINDS),
+        "not_constrained": (
+            "Not constrained: the constant-speed crank's type-I singularity (crank 1 in line "
+            "with coupler 1, du/dq1 = 0; constant_crank_dead_centres counts its passages and "
+            "approaches a cycle). A design passing it is feasible: nothing divides by du/dq1 -- the servo "
+            "speed (v - u_1 w1) / u_2 and the crank torques of Lagrange's equations stay "
+            "finite (with the output at the joint E, as in the press, the load's share F u_1 "
+            "vanishes there) and the crank keeps its speed on its flywheel, as a slider-crank's crank passes its two dead centres every turn. "
+            "singular marks only the kinds that make a figure unbounded (type II, the servo's "
+            f"type I or dead centre) within the analysis' {warn:.3g} deg warning margin."),
+    }
 
 
 def optimisation_verdict(result) -> Verdict:

@@ -80,7 +80,7 @@ __all__ = ["Parameter", "Tie", "Study", "load_study", "parse_study", "design_mat
 KINDS = ("inverse", "simulation", "two_input")
 #: Version of the rows a study produces (their columns and meaning); part of the fingerprint,
 #: so chunks written by an older hymac are never mixed with new ones on a resume.
-ROW_VERSION = 2
+ROW_VERSION = 3
 SAMPLING = ("grid", "random", "lhs")
 ARRANGEMENTS = ("hybrid", "programmable", "reversed")
 _PART = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)$")

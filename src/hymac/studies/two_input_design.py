@@ -10,6 +10,20 @@ to its start, and the margins hold::
     min |sin(phi2 - phi1)| >= sin(transmission_min)        (type II, transmission angle)
     min |du/dq2| / max |du/dq2| >= leverage_min             (the servo's dead centre)
 
+These two cover every singular configuration at which a figure of the drive is unbounded:
+type II (couplers aligned: the input torques are unbounded) and the servo's type I / dead
+centre (``w2 = (v - u_1 w1) / u_2``: the servo speed divides by its leverage).  The
+constant-speed crank's type-I singularity (crank 1 in line with coupler 1, ``du/dq1 = 0``)
+is *not* constrained, and a design passing it is feasible: nothing divides by ``u_1`` -- the
+servo speed above is finite, the crank torques of Lagrange's equations
+``tau = M q'' + c - F u_q`` are finite (with the output at the joint E the load's share
+``F u_1`` vanishes there), and the
+crank keeps its constant speed on its flywheel, as a slider-crank's crank passes its two
+dead centres every turn (the press example does, at its top and bottom dead centres).  The
+row counts those events (``constant_crank_dead_centres``: passages or approaches within the
+analysis' warning margin) and ``singular`` marks only the
+unbounded kinds met within the analysis' warning margin.
+
 The objective is minimised by Nelder-Mead on the bounded variables mapped to the unit cube,
 with infeasible candidates given a penalty above every feasible value (``evaluations``
 caps the runs of the analysis).
@@ -27,7 +41,7 @@ from hymac.errors import HymacError, InputError
 from hymac.analysis.two_input import analyse_motion_two_input
 
 __all__ = ["DesignResult", "evaluate_design", "design_row", "optimise_design", "VARIABLES",
-           "OBJECTIVES", "FIGURES", "MAX_EVALUATIONS", "evaluate_study_designs"]
+           "OBJECTIVES", "FIGURES", "UNBOUNDED_KINDS", "MAX_EVALUATIONS", "evaluate_study_designs"]
 
 VARIABLES = ("ground", "crank1", "crank2", "coupler1", "coupler2", "rod", "guide",
              "crank1_start", "crank2_start")
@@ -90,7 +104,10 @@ def _with(machine, values: dict):
 FIGURES = ("servo_peak_power_W", "servo_torque_rms_Nm", "servo_peak_torque_Nm",
            "servo_peak_speed_rad_s", "servo_energy_motoring_J", "constant_torque_rms_Nm",
            "constant_mean_power_W", "flywheel_inertia_kg_m2", "two_servo_peak_power_W",
-           "transmission_angle_min_deg", "servo_leverage_ratio")
+           "transmission_angle_min_deg", "servo_leverage_ratio", "constant_crank_dead_centres")
+#: Singularity kinds (:mod:`hymac.linkage.two_input.singularity`) at which a figure of the
+#: drive is unbounded: a design meeting one is ``singular`` (module docstring).
+UNBOUNDED_KINDS = ("direct", "inverse_servo", "servo_leverage")
 #: ``margin`` of a design that does not assemble or repeat: above any margin shortfall (each
 #: of the two shortfalls is at most 1).
 _NOT_RUNNABLE = 3.0
@@ -105,7 +122,9 @@ def design_row(machine, motion: str, values: dict, transmission_min: float = mat
     dict
         The figures (NaN when the design cannot run the motion), ``feasible`` (it assembles
         over the cycle, the servo returns to its start and both margins of the module
-        docstring hold), ``singular`` (a singularity event within the analysis' margin),
+        docstring hold), ``singular`` (an event of :data:`UNBOUNDED_KINDS` within the
+        analysis' warning margin; the constant-speed crank's passages of its type-I
+        singularity are counted in ``constant_crank_dead_centres`` instead),
         ``margin`` (0 when both margins hold, else the relative shortfalls summed,
         ``(sin t_min - min|sin(phi2 - phi1)|) / sin t_min + (l_min - ratio) / l_min``; 3 when
         the design cannot run the motion) and ``error`` (why it is infeasible, '' if not).
@@ -138,7 +157,10 @@ def design_row(machine, motion: str, values: dict, transmission_min: float = mat
                flywheel_inertia_kg_m2=float(a.flywheel["inertia_kg_m2"]),
                two_servo_peak_power_W=float(two["installed_peak_power_W"]),
                transmission_angle_min_deg=math.degrees(math.asin(min(sin_min, 1.0))),
-               servo_leverage_ratio=ratio, singular=bool(a.events))
+               servo_leverage_ratio=ratio,
+               constant_crank_dead_centres=float(sum(e.kind == "inverse_constant"
+                                                     for e in a.events)),
+               singular=any(e.kind in UNBOUNDED_KINDS for e in a.events))
     s_req = math.sin(transmission_min)
     short_t = max(s_req - sin_min, 0.0) / s_req
     short_l = max(leverage_min - ratio, 0.0) / leverage_min if leverage_min > 0 else 0.0
