@@ -95,16 +95,64 @@ def mechanism_positions(m, positions: int = 8):
     _frame(ax, m)
     n = len(m.t)
     idx = np.linspace(0, n, positions, endpoint=False).astype(int)
+    anchors = []
     for k, i in enumerate(idx):
         pts = _points(m, i)
         _draw(ax, pts, alpha=0.25 + 0.75 * (k + 1) / positions, label=(k == positions - 1))
-        out = pts["G"] if "G" in pts else pts["P"]
-        ax.annotate(f"{m.t[i] * 1e3:.0f} ms", out * 1e3, xytext=(6, 0),
-                    textcoords="offset points", fontsize=7)
+        slider = "G" in pts
+        anchors.append((pts["G"] if slider else pts["P"]) * 1e3)
+    _time_labels(ax, np.array(anchors), [f"{m.t[i] * 1e3:.0f} ms" for i in idx], slider)
     fig.suptitle(f"{m.name}: the mechanism at {positions} instants of the cycle")
     legend_below(fig, ax, fontsize=7)
     fit_layout(fig)
     return fig
+
+
+#: Vertical distance between two time labels, as a share of the drawing's height (7 pt
+#: text is ~2 % of it in the 7 x 6 in figure).
+_LABEL_GAP = 0.035
+
+
+def _spread(y, gap):
+    """``y`` moved apart to at least ``gap`` between neighbours, the order kept and the
+    group centred where it was (one column of labels)."""
+    order = np.argsort(-y)
+    out = np.array(y, float)[order]
+    for k in range(1, len(out)):
+        out[k] = min(out[k], out[k - 1] - gap)
+    out += np.mean(np.asarray(y)[order]) - np.mean(out)
+    res = np.empty_like(out)
+    res[order] = out
+    return res
+
+
+def _time_labels(ax, anchors, texts, slider: bool):
+    """Label the output point of each drawn instant with its time: labels that would run
+    into one another (a ram moving on one vertical line, instants at one position in a
+    dwell) are set apart in a column, a thin line leading to their point; a slider's labels
+    go right of its guide."""
+    x0, x1 = ax.get_xlim()
+    y0, y1 = ax.get_ylim()
+    gap, width = _LABEL_GAP * (y1 - y0), 0.12 * (x1 - x0)
+    ys = anchors[:, 1].copy()
+    if slider:
+        xs = np.full(len(anchors), anchors[:, 0].max() + 35.0)     # block +-25, guide +-27
+        ys = _spread(ys, gap)
+    else:
+        xs = anchors[:, 0] + 0.015 * (x1 - x0)
+        # clusters of labels closer than a label's width along x are spread as one column
+        done = np.zeros(len(anchors), bool)
+        for i in np.argsort(anchors[:, 0]):
+            if done[i]:
+                continue
+            group = np.flatnonzero(~done & (np.abs(anchors[:, 0] - anchors[i, 0]) < width))
+            done[group] = True
+            ys[group] = _spread(anchors[group, 1], gap)
+    for (ax_, ay), x, y, text in zip(anchors, xs, ys, texts):
+        moved = abs(y - ay) > 1e-9 or slider
+        ax.annotate(text, (ax_, ay), xytext=(x, y), textcoords="data", fontsize=7,
+                    va="center", arrowprops=dict(arrowstyle="-", lw=0.5, color="0.45",
+                                                 shrinkA=1, shrinkB=2) if moved else None)
 
 
 def output_path(m):
