@@ -33,7 +33,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from hymac.analysis.requirements import DriveRequirement, drive_requirement
-from hymac.errors import InputError
+from hymac.errors import FeasibilityError, InputError
 from hymac.linkage.two_input.base import InputTorques, TwoInputMotion, input_torques
 from hymac.linkage.two_input.machine import TwoInputMachine
 from hymac.linkage.two_input.path import follow_path
@@ -196,15 +196,34 @@ def analyse_motion_two_input(machine: TwoInputMachine, spec, points: int = 360,
     link = replace(link, output_origin=0.0)
     origin = float(link.output(machine.crank1_start, machine.crank2_start)) - float(s.x[0])
     if not math.isfinite(origin):
-        raise InputError("crank2_start", machine.crank2_start,
+        raise InputError(f"{machine.kind}.crank2_start", machine.crank2_start,
                          "the linkage does not assemble at the start angles")
     link = replace(link, output_origin=origin)
-    motion = link.inverse(s.t, s.x, s.v, s.a, q1, np.full_like(q1, w1), np.zeros_like(q1),
-                          machine.crank2_start)
+    try:
+        motion = link.inverse(s.t, s.x, s.v, s.a, q1, np.full_like(q1, w1), np.zeros_like(q1),
+                              machine.crank2_start)
+    except FeasibilityError as e:
+        if e.field != "motion":
+            raise
+        raise _named(e, machine, spec.name) from None
     force = (np.zeros_like(s.t) if spec.load is None
              else np.asarray(spec.load(s.t, s.x, s.v), float))
     return _requirements(machine, link, spec.name, period, points, margin, motion, s.t, s.x,
                          s.v, s.a, force, origin, w1)
+
+
+def _named(e: FeasibilityError, machine: TwoInputMachine, name: str) -> FeasibilityError:
+    """The inverse kinematics' refusal of ``motion`` under the fields the user wrote: the
+    motion's table ``motions.NAME`` (the time where it fails as the value) and the machine's
+    fields that decide what the output can reach."""
+    loop = getattr(machine.linkage, "loop", machine.linkage)
+    kind = machine.kind
+    return FeasibilityError(
+        f"motions.{name}", e.value,
+        f"{e.constraint} [with {kind}.assembly = {getattr(loop, 'assembly', '?')}, "
+        f"{kind}.crank1_start = {math.degrees(machine.crank1_start):.6g} deg and "
+        f"{kind}.crank2_start = {math.degrees(machine.crank2_start):.6g} deg as given: the "
+        f"other assembly mode, the link lengths or the motion may change this]")
 
 
 def analyse_path_two_input(machine: TwoInputMachine, spec, points: int = 360,

@@ -35,3 +35,21 @@ def test_load_rig_names_the_python_functions_and_they_work():
     from hymac.analysis.two_input import analyse_two_input
     machine = load_two_input(f)
     assert analyse_two_input(machine, points=32).motions
+
+
+@pytest.mark.parametrize("file, table, motion", [("five-bar.toml", "five_bar", "lift"),
+                                                 ("seven-link-press.toml", "seven_link",
+                                                  "dwell_press")])
+def test_an_unreachable_motion_names_the_fields_the_user_wrote(tmp_path, capsys, file, table,
+                                                               motion):
+    # the other assembly mode cannot reach the designed output: the error names the motion's
+    # table and the assembly field as written, not the internal 'motion'
+    text = (EXAMPLES / file).read_text()
+    assert "\nassembly = 1" in text
+    f = tmp_path / file
+    f.write_text(text.replace("\nassembly = 1", "\nassembly = -1"))
+    assert main(["two-input", str(f), "--points", "120", "--frames", "0", "--no-figures",
+                 "--out", str(tmp_path / "o"), "-q"]) == 2
+    err = capsys.readouterr().err
+    assert f"motions.{motion} = 't = " in err and "motion = 't" not in err
+    assert f"{table}.assembly = -1" in err and "Traceback" not in err
