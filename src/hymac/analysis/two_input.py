@@ -33,7 +33,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from hymac.analysis.requirements import DriveRequirement, drive_requirement
-from hymac.errors import InputError
+from hymac.errors import FeasibilityError, InputError
 from hymac.linkage.two_input.base import InputTorques, TwoInputMotion, input_torques
 from hymac.linkage.two_input.machine import TwoInputMachine
 from hymac.linkage.two_input.path import follow_path
@@ -140,18 +140,32 @@ class TwoInputResult:
     motions: dict = field(default_factory=dict)
 
     def summary(self) -> dict:
-        """The content of ``summary.json``."""
-        out = {"machine": {"name": self.machine.name, "kind": self.machine.kind,
-                           "source": self.machine.source}, "motions": {}}
+        """The content of ``summary.json`` (``summary.schema.json``): per motion
+        ``arrangements.hybrid`` (``servo`` on crank 2, ``constant_speed_motor`` on crank 1 and
+        its ``flywheel``) and ``arrangements.two_servo`` (the same ``servo`` on crank 2,
+        ``servo_1`` on crank 1), each drive by :meth:`DriveRequirement.metrics` under the
+        names of ``hymac analyse``; then the comparison, the verdict and the singularities."""
+        out = {"rig": {"name": self.machine.name, "kind": self.machine.kind,
+                       "source": self.machine.source}, "motions": {}}
         for name, m in self.motions.items():
+            fly = m.flywheel
+            hybrid = {"constant_speed_rad_s": float(fly["motor_speed_rad_s"]),
+                      "follows_design": True,
+                      "servo": m.hybrid["servo"].metrics(),
+                      "constant_speed_motor": m.hybrid["constant_speed_motor"].metrics(),
+                      "flywheel": {"mean_power_W": float(fly["mean_power_W"]),
+                                   "energy_fluctuation_J": float(fly["energy_fluctuation_J"]),
+                                   "inertia_kg_m2": float(fly["inertia_kg_m2"]),
+                                   "speed_fluctuation": SPEED_FLUCTUATION}}
+            two = {"constant_speed_rad_s": 0.0, "follows_design": True,   # no such motor
+                   "servo": m.two_servo["servo_2"].metrics(),
+                   "servo_1": m.two_servo["servo_1"].metrics()}
             out["motions"][name] = {
                 "period_s": m.period, "points": int(len(m.t)),
                 "output_origin_m": m.output_origin,
                 "servo_angle_rad": {"min": float(np.min(m.motion.q2)),
                                     "max": float(np.max(m.motion.q2))},
-                "hybrid": {k: r.metrics() for k, r in m.hybrid.items()},
-                "two_servo": {k: r.metrics() for k, r in m.two_servo.items()},
-                "flywheel": dict(m.flywheel),
+                "arrangements": {"hybrid": hybrid, "two_servo": two},
                 "comparison": m.comparison(), "verdict": m.verdict(),
                 "singularities": [e.__dict__ for e in m.events],
                 "warnings": list(m.warnings),
@@ -182,15 +196,34 @@ def analyse_motion_two_input(machine: TwoInputMachine, spec, points: int = 360,
     link = replace(link, output_origin=0.0)
     origin = float(link.output(machine.crank1_start, machine.crank2_start)) - float(s.x[0])
     if not math.isfinite(origin):
-        raise InputError("crank2_start", machine.crank2_start,
+        raise InputError(f"{machine.kind}.crank2_start", machine.crank2_start,
                          "the linkage does not assemble at the start angles")
     link = replace(link, output_origin=origin)
-    motion = link.inverse(s.t, s.x, s.v, s.a, q1, np.full_like(q1, w1), np.zeros_like(q1),
-                          machine.crank2_start)
+    try:
+        motion = link.inverse(s.t, s.x, s.v, s.a, q1, np.full_like(q1, w1), np.zeros_like(q1),
+                              machine.crank2_start)
+    except FeasibilityError as e:
+        if e.field != "motion":
+            raise
+        raise _named(e, machine, spec.name) from None
     force = (np.zeros_like(s.t) if spec.load is None
              else np.asarray(spec.load(s.t, s.x, s.v), float))
     return _requirements(machine, link, spec.name, period, points, margin, motion, s.t, s.x,
                          s.v, s.a, force, origin, w1)
+
+
+def _named(e: FeasibilityError, machine: TwoInputMachine, name: str) -> FeasibilityError:
+    """The inverse kinematics' refusal of ``motion`` under the fields the user wrote: the
+    motion's table ``motions.NAME`` (the time where it fails as the value) and the machine's
+    fields that decide what the output can reach."""
+    loop = getattr(machine.linkage, "loop", machine.linkage)
+    kind = machine.kind
+    return FeasibilityError(
+        f"motions.{name}", e.value,
+        f"{e.constraint} [with {kind}.assembly = {getattr(loop, 'assembly', '?')}, "
+        f"{kind}.crank1_start = {math.degrees(machine.crank1_start):.6g} deg and "
+        f"{kind}.crank2_start = {math.degrees(machine.crank2_start):.6g} deg as given: the "
+        f"other assembly mode, the link lengths or the motion may change this]")
 
 
 def analyse_path_two_input(machine: TwoInputMachine, spec, points: int = 360,
