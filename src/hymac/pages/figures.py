@@ -23,7 +23,7 @@ import functools
 import math
 
 __all__ = ["readable_log_ticks", "legend_below", "plain_number", "fit_layout",
-           "clip_ticks_to_view", "place_labels"]
+           "clip_ticks_to_view", "place_labels", "reset_figure"]
 
 
 def plain_number(v: float) -> str:
@@ -400,6 +400,7 @@ def place_labels(fig, renderer=None) -> None:
             pos = _label_position(ax, name, axis, r, dpi)
             if pos is not None:
                 axis.set_label_coords(*pos)
+                axis._hymac_placed = True           # for reset_figure
         _fix_title(ax)
 
 
@@ -500,6 +501,7 @@ def _fix_title(ax) -> None:
     for t in (ax.title, ax._left_title, ax._right_title):
         t.set_y(1.0)
     ax._autotitlepos = False
+    ax._hymac_title_fixed = True                    # for reset_figure
 
 
 def _minor_locs(axis):
@@ -510,3 +512,52 @@ def _minor_locs(axis):
     if isinstance(axis.get_minor_locator(), NullLocator):
         return []
     return axis.get_minorticklocs()
+
+
+def reset_figure(fig) -> None:
+    """Empty ``fig`` for a new drawing by the code that built it, keeping what is costly
+    to build and the same for every drawing: the figure, its canvas and renderer (with
+    matplotlib's cache of the texts measured), its axes and their ticks (matplotlib
+    builds a tick — two marks, a grid line, two labels — the first time an axis shows
+    that many, and reuses it after).  Removed, or put back as a new figure has them: the
+    legends, every artist of the axes (lines, collections, patches, texts), their data
+    limits and autoscaling, the colour cycle, the axes' titles and labels (their text, and
+    the automatic placement that :func:`place_labels` fixed), inverted axes, and the
+    subplot parameters (:func:`fit_layout` starts from matplotlib's defaults, as for a new
+    figure).  What the building code sets again (scales, locators, limits, the figure's
+    title) it sets as it did; a figure drawn this way has a new figure's pixels (a test
+    compares the report's figures drawn either way)."""
+    import matplotlib as mpl
+    from matplotlib import transforms as mtransforms
+
+    for leg in list(fig.legends):
+        leg.remove()
+    rc = mpl.rcParams
+    fig.subplots_adjust(**{k: rc[f"figure.subplot.{k}"] for k in
+                           ("left", "right", "bottom", "top", "wspace", "hspace")})
+    for ax in fig.axes:
+        for artist in list(ax._children):
+            artist.remove()
+        ax.legend_ = None
+        ax.set_prop_cycle(None)
+        ax.relim()
+        ax.set_autoscale_on(True)
+        ax._request_autoscale_view()
+        for name, axis in (("x", ax.xaxis), ("y", ax.yaxis)):
+            if axis.get_inverted():
+                axis.set_inverted(False)
+            axis.label.set_text("")
+            if getattr(axis, "_hymac_placed", False):     # automatic again (Axis._init)
+                if name == "x":
+                    axis.label.set(x=0.5, y=0, transform=mtransforms.blended_transform_factory(
+                        ax.transAxes, mtransforms.IdentityTransform()))
+                else:
+                    axis.label.set(x=0, y=0.5, transform=mtransforms.blended_transform_factory(
+                        mtransforms.IdentityTransform(), ax.transAxes))
+                axis._autolabelpos = True
+                axis._hymac_placed = False
+        for title in (ax.title, ax._left_title, ax._right_title):
+            title.set_text("")
+        if getattr(ax, "_hymac_title_fixed", False):
+            ax._autotitlepos = True
+            ax._hymac_title_fixed = False

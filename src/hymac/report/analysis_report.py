@@ -136,11 +136,48 @@ def _subject(source: str | None, motion: str):
     return result if motion == "_all" else result.motions[motion]
 
 
-def _render(job, out_dir: str, formats=("png",), source: str | None = None, reuse=()
-            ) -> tuple[str, str, str, list[str], bool]:
+def _kind(job) -> tuple:
+    """What figures share one drawn figure (:func:`_render_group`): the figure function
+    and its keyword arguments."""
+    return job[3], repr(sorted(job[4].items()))
+
+
+def _groups(jobs) -> list[list[int]]:
+    """Indices of ``jobs`` by kind (:func:`_kind`), each kind in the order of ``jobs``; the
+    kinds in decreasing cost (:data:`_COST`, the first figure of a kind counted whole, the
+    others as drawing into it costs, about 0.6 of it), so that no worker is left with a
+    long one at the end."""
+    by_kind: dict = {}
+    for i, job in enumerate(jobs):
+        by_kind.setdefault(_kind(job), []).append(i)
+    groups = list(by_kind.values())
+    cost = [_COST.get(jobs[g[0]][3], 1) * (1 + 0.6 * (len(g) - 1)) for g in groups]
+    return [groups[k] for k in sorted(range(len(groups)), key=lambda k: -cost[k])]
+
+
+def _render_group(jobs, out_dir: str, formats=("png",), source: str | None = None, reuse=()
+                  ) -> list[tuple[str, str, str, list[str], bool]]:
+    """Draw figure jobs of one kind (:func:`_kind`; one for each motion) into ``out_dir``,
+    into one figure: built for the first, emptied and drawn again for the next
+    (:func:`hymac.pages.figures.reset_figure`: the axes, ticks and measured texts are
+    kept; the pixels are a new figure's).  The answers of :func:`_render`, in order."""
+    shells: dict = {}
+    try:
+        return [_render(job, out_dir, formats, source, reuse, shells) for job in jobs]
+    finally:
+        if shells:
+            from hymac.report import figures as F
+            for fig in shells.values():
+                F.close(fig)
+
+
+def _render(job, out_dir: str, formats=("png",), source: str | None = None, reuse=(),
+            shells: dict | None = None) -> tuple[str, str, str, list[str], bool]:
     """Draw one figure job into ``out_dir``.  ``reuse``: folders of earlier runs' figures;
     a PNG there drawn from this job's key (:mod:`hymac.report.figure_cache`) is kept
     (linked, or copied, into ``out_dir``) instead of drawn again, when PNG alone is wanted.
+    ``shells``: figures drawn before, by kind (:func:`_kind`); the job draws into its
+    kind's, if any, and leaves its figure there (open) instead of closing it.
     Returns ``(motion, stem, caption, paths, reused)``."""
     from hymac.report import figures as F
     from hymac.report.figure_cache import reusable
@@ -155,9 +192,13 @@ def _render(job, out_dir: str, formats=("png",), source: str | None = None, reus
             if earlier.resolve() != png.resolve():
                 _place(earlier, png)
             return motion, stem, caption, [str(png)], True
-    fig = getattr(F, fn)(subject, **kwargs)
-    return motion, stem, caption, [str(p) for p in F.save(fig, Path(out_dir), stem, formats,
-                                                          key=key)], False
+    if shells is None:
+        fig = getattr(F, fn)(subject, **kwargs)
+    else:
+        fig = getattr(F, fn)(subject, fig=shells.pop(_kind(job), None), **kwargs)
+        shells[_kind(job)] = fig
+    paths = F.save(fig, Path(out_dir), stem, formats, key=key, close=shells is None)
+    return motion, stem, caption, [str(p) for p in paths], False
 
 
 def _place(earlier: Path, png: Path) -> None:
@@ -313,7 +354,7 @@ def write_analysis(result, out: Path, command: str = "hymac analyse",
         raise ValueError(f"figure formats {list(formats)!r}: each must be one of {FIGURE_FORMATS}")
     jobs = figure_jobs(result)
     earlier = _earlier_figures(out, reuse_figures)
-    order = sorted(range(len(jobs)), key=lambda i: -_COST.get(jobs[i][3], 1))
+    groups = _groups(jobs)
     fig_dir = str(out / "figures")
     if pool is not None:
         workers = pool._max_workers
@@ -327,13 +368,15 @@ def write_analysis(result, out: Path, command: str = "hymac analyse",
         source = out / f".figures-input-{os.getpid()}.pickle"
         source.write_bytes(pickle.dumps(result, protocol=pickle.HIGHEST_PROTOCOL))
         try:
-            answers = pool.run([(_render, (jobs[i], fig_dir, formats, str(source), earlier))
-                                for i in order], meanwhile=write_data)   # data while they draw
+            answers = pool.run([(_render_group, ([jobs[i] for i in g], fig_dir, formats,
+                                                 str(source), earlier)) for g in groups],
+                               meanwhile=write_data)   # data while they draw
         finally:
             source.unlink(missing_ok=True)
         done = [None] * len(jobs)
-        for i, answer in zip(order, answers):
-            done[i] = answer
+        for g, answer in zip(groups, answers):
+            for i, a in zip(g, answer):
+                done[i] = a
     elif workers > 1:
         from hymac.report import figures  # noqa: F401 - imported once, before the fork
         _RESULT = result
@@ -341,17 +384,24 @@ def write_analysis(result, out: Path, command: str = "hymac analyse",
             with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork"),
                                      initializer=die_with_parent,
                                      initargs=(os.getpid(),)) as own:
-                futures = {i: own.submit(_render, jobs[i], fig_dir, formats, None, earlier)
-                           for i in order}
+                futures = {k: own.submit(_render_group, [jobs[i] for i in g], fig_dir,
+                                         formats, None, earlier) for k, g in enumerate(groups)}
                 write_data()                   # while the workers draw
-                done = _gather(futures, len(jobs))
+                done = [None] * len(jobs)
+                for g, answer in zip(groups, _gather(futures, len(groups))):
+                    for i, a in zip(g, answer):
+                        done[i] = a
         finally:
             _RESULT = None
     else:
         write_data()
         _RESULT = result
         try:
-            done = [_render(j, fig_dir, formats, None, earlier) for j in jobs]
+            done = [None] * len(jobs)
+            for g in groups:
+                for i, a in zip(g, _render_group([jobs[i] for i in g], fig_dir, formats,
+                                                 None, earlier)):
+                    done[i] = a
         finally:
             _RESULT = None
     if "svg" not in formats:            # an SVG of an earlier run would look current

@@ -17,7 +17,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from hymac.pages.figures import fit_layout, legend_below, readable_log_ticks  # noqa: E402
+from hymac.pages.figures import (  # noqa: E402
+    fit_layout, legend_below, readable_log_ticks, reset_figure)
 
 __all__ = ["designed_motion", "profile_figure", "crank_motion", "crank_torque", "separate_inputs",
            "servo_requirements", "torque_speed", "torques_and_powers", "comparison",
@@ -39,6 +40,23 @@ def output_axes(unit: str):
         return 180.0 / math.pi, ("output angle [deg]", "output speed [rad/s]",
                                  "output accel. [rad/s²]", "output jerk [rad/s³]")
     return 1e3, ("displacement x [mm]", "velocity [m/s]", "acceleration [m/s²]", "jerk [m/s³]")
+
+
+def _subplots(fig, nrows: int, ncols: int, figsize, sharex: bool = False):
+    """``plt.subplots(nrows, ncols, figsize=figsize, sharex=sharex)``, or, with ``fig`` (a
+    figure of these axes drawn before by the same function), that figure emptied for a
+    new drawing (:func:`~hymac.pages.figures.reset_figure`): its axes, ticks and text
+    caches are kept, so that the same figure drawn for another motion costs neither
+    building them nor measuring the texts they share."""
+    if fig is None:
+        return plt.subplots(nrows, ncols, figsize=figsize, sharex=sharex, squeeze=True)
+    axes = fig.axes
+    if len(axes) != nrows * ncols or tuple(fig.get_size_inches()) != tuple(figsize):
+        raise ValueError(f"a figure of {len(axes)} axes cannot be reused for {nrows} x {ncols}")
+    reset_figure(fig)
+    if len(axes) == 1:
+        return fig, axes[0]
+    return fig, np.array(axes, dtype=object).reshape(nrows, ncols).squeeze()
 
 
 def _title(m) -> str:
@@ -82,10 +100,10 @@ def _mark_singular(ax, m, y):
                 label="unbounded (dwell singularity)")
 
 
-def designed_motion(m):
+def designed_motion(m, fig=None):
     """Slider displacement, velocity, acceleration and jerk against time, with the motion
     a constant-speed crank would give (thesis figs. 2.2-2.7)."""
-    fig, axes = plt.subplots(4, 1, figsize=(7, 8), sharex=True)
+    fig, axes = _subplots(fig, 4, 1, (7, 8), sharex=True)
     t = _ms(m)
     scale, labels = output_axes(m.output_unit)
     axes[0].plot(t, m.x * scale, "k", label="designed")
@@ -127,9 +145,9 @@ def profile_figure(profile, title: str, stroke: float | None = None, points: int
     return fig
 
 
-def crank_motion(m):
+def crank_motion(m, fig=None):
     """Crank angle, speed and acceleration that make the designed motion (figs. 3.2-3.4)."""
-    fig, axes = plt.subplots(3, 1, figsize=(7, 6.5), sharex=True)
+    fig, axes = _subplots(fig, 3, 1, (7, 6.5), sharex=True)
     t = _ms(m)
     axes[0].plot(t, np.degrees(m.theta - m.theta[0]), "k")
     axes[0].set_ylabel("crank angle [deg]")
@@ -153,9 +171,9 @@ def crank_motion(m):
     return fig
 
 
-def crank_torque(m):
+def crank_torque(m, fig=None):
     """Crank torque against crank angle and against crank speed (figs. 3.6-3.8)."""
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(9, 3.8))
+    fig, (a1, a2) = _subplots(fig, 1, 2, (9, 3.8))
     ang = np.degrees(np.mod(m.theta - m.theta[0], 2 * math.pi * max(1, round(m.revolutions))))
     order = np.argsort(ang)
     a1.plot(ang[order], m.crank_torque[order], "k", label="designed motion")
@@ -175,10 +193,10 @@ def crank_torque(m):
     return fig
 
 
-def separate_inputs(m, arrangement: str = "hybrid"):
+def separate_inputs(m, arrangement: str = "hybrid", fig=None):
     """The crank angle and its two parts from the two inputs (figs. 3.9-3.11)."""
     res = m.arrangements[arrangement]
-    fig, ax = plt.subplots(figsize=(7, 3.8))
+    fig, ax = _subplots(fig, 1, 1, (7, 3.8))
     t = _ms(m)
     ax.plot(t, m.theta - m.theta[0], "k", label="total crank θ3")
     ax.plot(t, res.crank_share_constant, color="#d62728", ls="--",
@@ -193,9 +211,9 @@ def separate_inputs(m, arrangement: str = "hybrid"):
     return fig
 
 
-def servo_requirements(m, arrangements=("programmable", "hybrid")):
+def servo_requirements(m, arrangements=("programmable", "hybrid"), fig=None):
     """Servo speed, torque and power of each arrangement (figs. 7.9, 7.11, 7.12)."""
-    fig, axes = plt.subplots(3, 1, figsize=(7, 7), sharex=True)
+    fig, axes = _subplots(fig, 3, 1, (7, 7), sharex=True)
     t = _ms(m)
     for name in arrangements:
         res = m.arrangements.get(name)
@@ -221,11 +239,11 @@ def servo_requirements(m, arrangements=("programmable", "hybrid")):
 
 
 def torque_speed(m, arrangements=("programmable", "hybrid"), rated_torque: float | None = None,
-                 rated_speed: float | None = None):
+                 rated_speed: float | None = None, fig=None):
     """Four-quadrant servo torque-speed diagram of each arrangement against the servo's
     continuous rating (figs. 7.8, 7.10).  The axes fit the loops; a rating beyond them is
     named in the legend instead of squeezing the loops."""
-    fig, ax = plt.subplots(figsize=(6.5, 5))
+    fig, ax = _subplots(fig, 1, 1, (6.5, 5))
     w_max = t_max = 0.0
     for name in arrangements:
         res = m.arrangements.get(name)
@@ -267,11 +285,11 @@ def torque_speed(m, arrangements=("programmable", "hybrid"), rated_torque: float
     return fig
 
 
-def torques_and_powers(m, arrangement: str = "hybrid"):
+def torques_and_powers(m, arrangement: str = "hybrid", fig=None):
     """Motor torques T1, T2 with crank torque T3, and the power flows P1, P2, P3 into the
     differential (figs. 6.2-6.7)."""
     res = m.arrangements[arrangement]
-    fig, axes = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    fig, axes = _subplots(fig, 2, 1, (7, 6), sharex=True)
     t = _ms(m)
     if res.constant_speed_motor is not None:
         axes[0].plot(t, res.constant_speed_motor.torque, color="#d62728", ls="--",
@@ -295,7 +313,7 @@ def torques_and_powers(m, arrangement: str = "hybrid"):
     return fig
 
 
-def comparison(result):
+def comparison(result, fig=None):
     """Servo figures of every motion and arrangement side by side (thesis 7.4 table): the
     peaks are the motions' extremes (exact where they exist, else sampled), the RMS torque
     a sample mean."""
@@ -310,7 +328,7 @@ def comparison(result):
     names = list(result.motions)
     arrs = [a for a in ("programmable", "hybrid", "reversed")
             if any(a in m.arrangements for m in result.motions.values())]
-    fig, axes = plt.subplots(1, len(figures), figsize=(12, 3.6))
+    fig, axes = _subplots(fig, 1, len(figures), (12, 3.6))
     width = 0.8 / max(1, len(arrs))
     x = np.arange(len(names))
     for ax, (label, f) in zip(axes, figures):
@@ -334,10 +352,10 @@ def comparison(result):
     return fig
 
 
-def step_study(m):
+def step_study(m, fig=None):
     """Peak figures against the sampling step for a singular (dwell) motion."""
     st = m.step_study
-    fig, ax = plt.subplots(figsize=(6, 5))
+    fig, ax = _subplots(fig, 1, 1, (6, 5))
     steps = np.array(st["step_s"]) * 1e3
     for key, label in (("peak_crank_acceleration_rad_s2", "peak crank accel. [rad/s²]"),
                        ("peak_crank_torque_Nm", "peak crank torque [N m]"),
@@ -381,9 +399,11 @@ def _plain_png(fig) -> bool:
             and not rc["savefig.transparent"] and rc["savefig.bbox"] is None)
 
 
-def save(fig, out_dir: Path, stem: str, formats=("png",), key: str | None = None) -> list[Path]:
+def save(fig, out_dir: Path, stem: str, formats=("png",), key: str | None = None,
+         close: bool = True) -> list[Path]:
     """Write ``fig`` as ``stem.<format>`` in ``out_dir`` for each of ``formats`` (default
-    PNG alone; ``("png", "svg")`` adds the vector copy) and close it.  ``key``: the PNG is
+    PNG alone; ``("png", "svg")`` adds the vector copy) and close it (``close`` False: keep
+    it open, to be drawn into again: see the figure functions' ``fig``).  ``key``: the PNG is
     stamped with it (:func:`hymac.report.figure_cache.stamp`), so that a rerun that would
     draw the same image keeps the file.
 
@@ -420,5 +440,11 @@ def save(fig, out_dir: Path, stem: str, formats=("png",), key: str | None = None
             if tmp.exists():
                 tmp.unlink()
         paths.append(p)
-    plt.close(fig)
+    if close:
+        plt.close(fig)
     return paths
+
+
+def close(fig) -> None:
+    """Close ``fig`` (``plt.close``)."""
+    plt.close(fig)
