@@ -168,7 +168,7 @@ def _render_group(jobs, out_dir: str, formats=("png",), source: str | None = Non
         if shells:
             from hymac.report import figures as F
             for fig in shells.values():
-                F.close(fig)
+                F.release(fig)
 
 
 def _render(job, out_dir: str, formats=("png",), source: str | None = None, reuse=(),

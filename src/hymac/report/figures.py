@@ -12,11 +12,14 @@ import math
 import os
 from pathlib import Path
 
+import sys
+
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
 from hymac.pages.figures import (  # noqa: E402
     fit_layout, legend_below, readable_log_ticks, reset_figure)
 
@@ -27,7 +30,7 @@ __all__ = ["designed_motion", "profile_figure", "crank_motion", "crank_torque", 
 from hymac.report.conventions import (  # noqa: E402
     ARRANGEMENT_STYLE, FIGURE_FORMATS as FORMATS, MOTION_TITLES, obtained_text)
 
-plt.rcParams.update({"figure.dpi": 110, "savefig.dpi": 110, "axes.grid": True,
+matplotlib.rcParams.update({"figure.dpi": 110, "savefig.dpi": 110, "axes.grid": True,
                      "grid.alpha": 0.3, "axes.spines.top": False, "axes.spines.right": False,
                      "font.size": 9, "legend.fontsize": 8, "legend.frameon": False,
                      "svg.fonttype": "none", "path.simplify": True})
@@ -43,13 +46,17 @@ def output_axes(unit: str):
 
 
 def _subplots(fig, nrows: int, ncols: int, figsize, sharex: bool = False):
-    """``plt.subplots(nrows, ncols, figsize=figsize, sharex=sharex)``, or, with ``fig`` (a
+    """``plt.subplots(nrows, ncols, figsize=figsize, sharex=sharex)`` (without pyplot, whose
+    import, ~0.2 s, every figure worker would wait for: a Figure on an Agg canvas), or,
+    with ``fig`` (a
     figure of these axes drawn before by the same function), that figure emptied for a
     new drawing (:func:`~hymac.pages.figures.reset_figure`): its axes, ticks and text
     caches are kept, so that the same figure drawn for another motion costs neither
     building them nor measuring the texts they share."""
     if fig is None:
-        return plt.subplots(nrows, ncols, figsize=figsize, sharex=sharex, squeeze=True)
+        fig = Figure(figsize=figsize)
+        FigureCanvasAgg(fig)
+        return fig, fig.subplots(nrows, ncols, sharex=sharex, squeeze=True)
     axes = fig.axes
     if len(axes) != nrows * ncols or tuple(fig.get_size_inches()) != tuple(figsize):
         raise ValueError(f"a figure of {len(axes)} axes cannot be reused for {nrows} x {ncols}")
@@ -127,7 +134,7 @@ def profile_figure(profile, title: str, stroke: float | None = None, points: int
     knots marked — for ``hymac motion`` (a design not yet analysed on a linkage)."""
     t = profile.knot_times[0] + np.arange(points + 1) * profile.period / points
     s = profile.evaluate(t)
-    fig, axes = plt.subplots(4, 1, figsize=(7, 8), sharex=True)
+    fig, axes = _subplots(None, 4, 1, (7, 8), sharex=True)
     scale, labels = output_axes(unit)
     for ax, y, lab in zip(axes, (s.x * scale, s.v, s.a, s.j), labels):
         ax.plot(t * 1e3, y, "k")
@@ -376,7 +383,7 @@ def figure_key(function: str, subject, kwargs: dict) -> str | None:
     """The key of the PNG ``function(subject, **kwargs)`` draws with this process' matplotlib
     settings (:func:`hymac.report.figure_cache.figure_key`)."""
     from hymac.report.figure_cache import figure_key as key
-    return key(function, subject, kwargs, plt.rcParams)
+    return key(function, subject, kwargs, matplotlib.rcParams)
 
 
 #: zlib level of the PNGs: with unfiltered rows (:func:`~hymac.report.figure_cache.encode_png`)
@@ -393,7 +400,7 @@ def _plain_png(fig) -> bool:
     Pillow's encoder through ``savefig``), else it calls ``savefig``."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
-    rc = plt.rcParams
+    rc = matplotlib.rcParams
     return (type(fig.canvas) is FigureCanvasAgg and rc["savefig.dpi"] in ("figure", fig.dpi)
             and rc["savefig.facecolor"] == "auto" and rc["savefig.edgecolor"] == "auto"
             and not rc["savefig.transparent"] and rc["savefig.bbox"] is None)
@@ -441,10 +448,13 @@ def save(fig, out_dir: Path, stem: str, formats=("png",), key: str | None = None
                 tmp.unlink()
         paths.append(p)
     if close:
-        plt.close(fig)
+        release(fig)
     return paths
 
 
-def close(fig) -> None:
-    """Close ``fig`` (``plt.close``)."""
-    plt.close(fig)
+def release(fig) -> None:
+    """Close ``fig``: a figure of pyplot's (a caller's) is let go by pyplot; the figures
+    built here are not pyplot's, and go with their last reference."""
+    plt = sys.modules.get("matplotlib.pyplot")
+    if plt is not None:
+        plt.close(fig)
