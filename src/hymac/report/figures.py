@@ -4,6 +4,11 @@ in the same colours everywhere, the servo's continuous rating on torque-speed pl
 
 Each function takes a :class:`~hymac.analysis.analyse.MotionAnalysis` (or the whole
 result) and returns a matplotlib Figure; :func:`save` writes it as PNG (and SVG on request).
+Given ``fig``, a figure the same function built before (for another motion), it draws into
+that one instead of building a new one (:func:`~hymac.pages.figures.reset_figure`: the
+axes, ticks and measured texts are kept, the pixels are a new figure's).  The figures are
+not pyplot's: each is a Figure on an Agg canvas that caches its text
+(:mod:`hymac.report.text_cache`).
 """
 
 from __future__ import annotations
@@ -20,6 +25,7 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
+from hymac.report.text_cache import CachingCanvas  # noqa: E402
 from hymac.pages.figures import (  # noqa: E402
     fit_layout, legend_below, readable_log_ticks, reset_figure)
 
@@ -55,7 +61,7 @@ def _subplots(fig, nrows: int, ncols: int, figsize, sharex: bool = False):
     building them nor measuring the texts they share."""
     if fig is None:
         fig = Figure(figsize=figsize)
-        FigureCanvasAgg(fig)
+        CachingCanvas(fig)
         return fig, fig.subplots(nrows, ncols, sharex=sharex, squeeze=True)
     axes = fig.axes
     if len(axes) != nrows * ncols or tuple(fig.get_size_inches()) != tuple(figsize):
@@ -401,7 +407,8 @@ def _plain_png(fig) -> bool:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
     rc = matplotlib.rcParams
-    return (type(fig.canvas) is FigureCanvasAgg and rc["savefig.dpi"] in ("figure", fig.dpi)
+    return (type(fig.canvas) in (FigureCanvasAgg, CachingCanvas)
+            and rc["savefig.dpi"] in ("figure", fig.dpi)
             and rc["savefig.facecolor"] == "auto" and rc["savefig.edgecolor"] == "auto"
             and not rc["savefig.transparent"] and rc["savefig.bbox"] is None)
 
