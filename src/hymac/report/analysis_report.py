@@ -37,11 +37,15 @@ __all__ = ["write_analysis", "figure_jobs", "start_figure_pool"]
 _RESULT = None     # the AnalysisResult seen by forked workers
 #: Figures that mark the exact extremes on their sampled curves.
 _MARKED = ("crank_motion", "servo_requirements")
-#: Relative drawing cost of each figure function (CPU time measured on the thesis rig,
-#: 2026-12-17; only the order matters): the pool starts the costliest first.
-_COST = {"comparison": 10, "step_study": 6, "servo_requirements": 4, "designed_motion": 3,
-         "torques_and_powers": 3, "crank_motion": 3, "torque_speed": 2.5, "crank_torque": 2,
-         "separate_inputs": 1.5}
+#: Drawing cost of the first figure of each kind (CPU [ms] of one worker, PNG written,
+#: measured on the thesis rig, 2026-12-17 16:02 UTC at load 4; only the ratios matter):
+#: the pool starts the costliest kinds first.
+_COST = {"comparison": 550, "servo_requirements": 330, "crank_motion": 315,
+         "designed_motion": 305, "step_study": 270, "crank_torque": 260,
+         "torques_and_powers": 250, "torque_speed": 160, "separate_inputs": 150}
+#: The cost of each further figure of a kind, drawn into the first's (the same runs:
+#: 0.5-0.6 of the first's).
+_AGAIN = 0.57
 
 
 def figure_jobs(result) -> list[tuple]:
@@ -145,13 +149,13 @@ def _kind(job) -> tuple:
 def _groups(jobs) -> list[list[int]]:
     """Indices of ``jobs`` by kind (:func:`_kind`), each kind in the order of ``jobs``; the
     kinds in decreasing cost (:data:`_COST`, the first figure of a kind counted whole, the
-    others as drawing into it costs, about 0.6 of it), so that no worker is left with a
-    long one at the end."""
+    others as drawing into it costs, :data:`_AGAIN` of it), so that no worker is left with
+    a long one at the end."""
     by_kind: dict = {}
     for i, job in enumerate(jobs):
         by_kind.setdefault(_kind(job), []).append(i)
     groups = list(by_kind.values())
-    cost = [_COST.get(jobs[g[0]][3], 1) * (1 + 0.6 * (len(g) - 1)) for g in groups]
+    cost = [_COST.get(jobs[g[0]][3], 200) * (1 + _AGAIN * (len(g) - 1)) for g in groups]
     return [groups[k] for k in sorted(range(len(groups)), key=lambda k: -cost[k])]
 
 
@@ -288,6 +292,18 @@ def _data_then_page(write_data: Callable[[], None], write_page: Callable[[], Pat
     return page if go and ok and page.is_file() else write_page()
 
 
+def _prepare_page() -> None:
+    """Import what the page is written with and compile its templates (~0.2 s) now, while
+    the figure workers are still importing matplotlib (a core is idle then), so that the
+    page written after the last figure costs only its rendering."""
+    import hymac.pages.index  # noqa: F401
+    import hymac.report.analysis_page  # noqa: F401
+    from hymac.pages.templating import environment
+    env = environment()
+    for name in _PAGE_TEMPLATES:
+        env.get_template(name)
+
+
 def _gather(futures: dict, n: int) -> list:
     """The workers' answers in job order; a worker that died is a named error (the data
     files were written before the figures are waited for)."""
@@ -370,7 +386,7 @@ def write_analysis(result, out: Path, command: str = "hymac analyse",
         try:
             answers = pool.run([(_render_group, ([jobs[i] for i in g], fig_dir, formats,
                                                  str(source), earlier)) for g in groups],
-                               meanwhile=write_data)   # data while they draw
+                               meanwhile=lambda: (write_data(), _prepare_page()))
         finally:
             source.unlink(missing_ok=True)
         done = [None] * len(jobs)

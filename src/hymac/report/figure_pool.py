@@ -3,9 +3,10 @@
 :class:`FigurePool` forks one worker at once (before the analysis, while the parent
 computes); that worker imports matplotlib and the figure module (~0.9 s of CPU), then
 forks the other workers from itself, so that they start with matplotlib imported instead
-of importing it each.  The parent hands out the jobs one at a time, the next to whichever
-worker answered (each kept two jobs deep, so that none waits while the parent writes the
-data): with the jobs in decreasing cost, no worker is left with a long one at the end.
+of importing it each.  The parent hands out the jobs one at a time: two to each worker
+first (so that none waits while the parent writes the data), then the next to whichever
+worker has finished its jobs: with the jobs in decreasing cost, no worker is left with a
+long one at the end.
 Every worker ends when the process that started it does (``kill -9`` included).  The
 parent never imports matplotlib.
 """
@@ -121,7 +122,9 @@ class FigurePool:
     def run(self, calls: list[tuple], meanwhile: Callable[[], None] | None = None) -> list:
         """Answers of ``fn(*args)`` for each ``(fn, args)`` of ``calls``, in their order;
         ``calls`` are handed out in that order too (put the costliest first).
-        ``meanwhile`` runs here once the first jobs are out.  A worker that died is a
+        ``meanwhile`` runs here once the first jobs are out (two to each worker, so that
+        none waits for this process meanwhile; after that a worker gets its next job when
+        it has finished the one before).  A worker that died is a
         named :class:`~hymac.errors.HymacError`; an error in a job is raised here."""
         answers: dict = {}
         todo = list(enumerate(calls))
@@ -146,7 +149,8 @@ class FigurePool:
                     if not ok:
                         raise answer
                     answers[i] = answer
-                    hand_out(conn)
+                    if not busy[id(conn)]:     # one deep from now on: the last jobs go
+                        hand_out(conn)         # to whichever worker is free first
         except (EOFError, OSError, BrokenPipeError):
             raise HymacError(
                 "a figure worker process died while rendering the figures (killed, e.g. "
