@@ -37,7 +37,7 @@ def test_png_by_default_each_figure_drawn_once(result, tmp_path, monkeypatch):
     pngs = sorted((tmp_path / "figures").glob("*.png"))
     assert len(pngs) == n == len(written["figures"]) and not list(tmp_path.rglob("*.svg"))
     # the layout is measured without drawing; the file is the one drawing
-    assert len(draws) == n and set(draws) == {"RendererAgg"}
+    assert len(draws) == n and set(draws) == {"CachingRenderer"}     # Agg, text cached
     html = (tmp_path / "report.html").read_text()
     assert html.count("<img") == n and ".svg" not in html
 
