@@ -9,6 +9,13 @@ and rasterises each glyph at its sub-pixel position (``FT2Font._render_glyph``) 
 drawing; together with the Python loop around them that is ~30 % of drawing a report
 figure.  Here:
 
+* the fonts of a font description (``FontProperties``: the font files matplotlib's font
+  manager finds for it) are kept by the description's values and matplotlib's font
+  family settings; the size of a string (its width, height and descent, which
+  matplotlib keeps for each renderer, so for each new figure measures again) by the
+  description, resolution, string and hinting; the font's line metrics (ascent, descent,
+  line gap, which matplotlib reads from the font's tables for every text it lays out)
+  by the description and resolution;
 * the layout of a string is kept by font object, size, resolution, string, hinting,
   features and language (what ``_layout`` reads);
 * a glyph's bitmap is kept by font, size, resolution, glyph, slant, extension, angle,
@@ -26,6 +33,7 @@ from __future__ import annotations
 
 import math
 
+import matplotlib as mpl
 import numpy as np
 from matplotlib.backends import backend_agg
 from matplotlib.backends.backend_agg import FigureCanvasAgg, RendererAgg
@@ -38,10 +46,23 @@ MAX_ENTRIES = 20_000
 #: Whether this matplotlib has the renderer internals the caches stand in for.
 SUPPORTED = all(hasattr(FT2Font, a) for a in ("_layout", "_render_glyph", "_set_transform")) \
     and hasattr(RendererAgg, "_draw_text_glyphs_and_boxes") \
-    and hasattr(backend_agg, "get_hinting_flag") and hasattr(backend_agg, "RenderMode")
+    and all(hasattr(backend_agg, a) for a in ("get_hinting_flag", "RenderMode", "get_font",
+                                             "_fontManager"))
 
 _LAYOUTS: dict = {}
 _GLYPHS: dict = {}
+_FONTS: dict = {}
+_SIZES: dict = {}
+_HEIGHTS: dict = {}
+_FAMILIES = ("font.serif", "font.sans-serif", "font.cursive", "font.fantasy",
+             "font.monospace", "font.family")
+
+
+def _font_key(prop) -> tuple:
+    """What the fonts found for ``prop`` depend on: its values (what its hash is made of)
+    and matplotlib's font family settings."""
+    rc = mpl.rcParams
+    return tuple(prop.__dict__.values()) + tuple(tuple(rc[k]) for k in _FAMILIES)
 
 
 def _remember(cache: dict, key, value):
@@ -54,6 +75,52 @@ def _remember(cache: dict, key, value):
 class CachingRenderer(RendererAgg):
     """matplotlib's Agg renderer, with its text layout and glyph rasterisation cached (see
     the module's docstring)."""
+
+    def _prepare_font(self, font_prop):
+        # RendererAgg's, the font manager's search looked up first
+        font = backend_agg.get_font(self._font_paths(font_prop))
+        font.clear()
+        font.set_size(font_prop.get_size_in_points(), self.dpi)
+        return font
+
+    def _font_paths(self, prop):
+        key = _font_key(prop)
+        paths = _FONTS.get(key)
+        if paths is None:
+            paths = _remember(_FONTS, key, backend_agg._fontManager._find_fonts_by_props(prop))
+        return paths
+
+    def _get_font_height_metrics(self, prop):
+        # matplotlib's Text._get_layout asks a renderer for these first, else reads them
+        # from the font's tables itself at each layout: the same reading, kept
+        key = (_font_key(prop), self.dpi)
+        hit = _HEIGHTS.get(key)
+        if hit is None:
+            font = backend_agg.get_font(self._font_paths(prop))
+            hit = (None, None, None)
+            for table_name, linegap_key, ascent_key, descent_key in (
+                    ("OS/2", "sTypoLineGap", "sTypoAscender", "sTypoDescender"),
+                    ("hhea", "lineGap", "ascent", "descent")):
+                table = font.get_sfnt_table(table_name)
+                if table is None:
+                    continue
+                fontsize = prop.get_size_in_points()
+                units_per_em = font.get_sfnt_table("head")["unitsPerEm"]
+                scale = 1 / units_per_em * fontsize * self.dpi / 72
+                hit = (table[ascent_key] * scale, -table[descent_key] * scale,
+                       table[linegap_key] * scale)
+                break
+            _remember(_HEIGHTS, key, hit)
+        return hit
+
+    def get_text_width_height_descent(self, s, prop, ismath):
+        if ismath:
+            return super().get_text_width_height_descent(s, prop, ismath)
+        key = (_font_key(prop), self.dpi, s, backend_agg.get_hinting_flag())
+        hit = _SIZES.get(key)
+        if hit is None:
+            hit = _remember(_SIZES, key, super().get_text_width_height_descent(s, prop, ismath))
+        return hit
 
     def draw_text(self, gc, x, y, s, prop, angle, ismath=False, mtext=None):
         # the body of RendererAgg.draw_text, the layout looked up first
