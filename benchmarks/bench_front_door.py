@@ -87,7 +87,14 @@ def main(argv=None) -> int:
                    "(cold and warm each)")
     p.add_argument("--peer", default=PEER_COMMIT, help="commit of today's route")
     p.add_argument("--svg", action="store_true", help="also time the report with SVG copies")
+    p.add_argument("--cases", default="help,version,no-figures,cold,warm",
+                   help="which commands to time, comma-separated, of help, version, "
+                   "no-figures, cold, warm (default all; --svg adds svg)")
     args = p.parse_args(argv)
+    keys = ("help", "version", "no-figures", "cold", "warm")
+    wanted = {c.strip() for c in args.cases.split(",") if c.strip()}
+    if not wanted or wanted - set(keys):
+        p.error(f"--cases: each of {', '.join(keys)}, not {', '.join(sorted(wanted - set(keys)))}")
     if not (1 <= args.runs <= 50 and 1 <= args.report_runs <= 20):
         p.error("--runs must lie in [1, 50], --report-runs in [1, 20]")
     with tempfile.TemporaryDirectory() as tmp:
@@ -102,9 +109,11 @@ def main(argv=None) -> int:
                  ("hymac analyse --no-figures", ("analyse", "--no-figures", "-q", "--out", "{out}"),
                   args.runs, 1, 1.0),
                  ("hymac analyse, cold (new folder)", ("analyse", "-q", "--out", "{fresh}"),
-                  args.report_runs, 0, 3.0),
+                  # a pair unrecorded first when nothing ran before (numba's cache of each)
+                  args.report_runs, 0 if "no-figures" in wanted else 1, 3.0),
                  ("hymac analyse, warm (same folder)", ("analyse", "-q", "--out", "{out}"),
                   args.report_runs, 1, 3.0)]
+        cases = [c for k, c in zip(keys, cases) if k in wanted]
         if args.svg:
             cases.append(("hymac analyse --svg (PNG + SVG)",
                           ("analyse", "--svg", "-q", "--out", "{fresh}"), args.report_runs, 0, None))
@@ -127,6 +136,9 @@ def main(argv=None) -> int:
             ok &= hit
             line += f" {('<= %g s' % target) if target else '-':>7}" + ("" if hit else "  ABOVE TARGET")
             print(line, flush=True)
+            if old is not None and runs > 1:
+                print(f"{'':34} pairs (wall, s): " + ", ".join(
+                    f"{x:.2f}/{y:.2f}" for x, y in zip(r["a_wall"], r["b_wall"])), flush=True)
     return 0 if ok else 1
 
 
