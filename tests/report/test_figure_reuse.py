@@ -42,7 +42,7 @@ def test_a_figure_drawn_again_and_the_cached_text_give_a_new_figures_pixels(resu
     assert text_cache.SUPPORTED          # else the second half tests matplotlib against itself
     jobs = analysis_report.figure_jobs(result)
     groups = analysis_report._groups(jobs)
-    assert sum(len(g) > 1 for g in groups) >= 10      # each kind but the comparison, twice
+    assert all(len(g) > 1 for g in groups if jobs[g[0]][3] != "comparison")
     for group in groups:
         shell = None
         for n, i in enumerate(group):

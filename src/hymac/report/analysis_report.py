@@ -140,10 +140,11 @@ def _subject(source: str | None, motion: str):
     return result if motion == "_all" else result.motions[motion]
 
 
-def _kind(job) -> tuple:
-    """What figures share one drawn figure (:func:`_render_group`): the figure function
-    and its keyword arguments."""
-    return job[3], repr(sorted(job[4].items()))
+def _kind(job) -> str:
+    """What figures share one drawn figure (:func:`_render_group`): those of one figure
+    function (whatever its keyword arguments: the servo figures of two arrangements and
+    of three share their axes too)."""
+    return job[3]
 
 
 def _groups(jobs) -> list[list[int]]:
