@@ -332,6 +332,8 @@ def write_analysis(result, out: Path, command: str = "hymac analyse",
     pool : hymac.report.figure_pool.FigurePool or None
         Workers started earlier by :func:`start_figure_pool` (``workers`` is then not
         used); the result reaches them pickled in a hidden file of ``out``, removed after.
+        Once the figures are drawn the pool is closed (its workers end meanwhile; the
+        caller's ``shutdown`` waits for them).
     reuse_figures : bool
         Keep a PNG of an earlier run into ``out`` (``out/figures``, or the output folder's
         when ``out`` is a command's staging folder) that was drawn from exactly what would
@@ -390,6 +392,7 @@ def write_analysis(result, out: Path, command: str = "hymac analyse",
                                meanwhile=lambda: (write_data(), _prepare_page()))
         finally:
             source.unlink(missing_ok=True)
+        pool.close()        # the workers end while the page is written
         done = [None] * len(jobs)
         for g, answer in zip(groups, answers):
             for i, a in zip(g, answer):

@@ -158,7 +158,9 @@ class FigurePool:
                 "rerun, or use --no-figures") from None
         return [answers[i] for i in range(len(calls))]
 
-    def shutdown(self) -> None:
+    def close(self) -> None:
+        """Tell the workers to end (they do while this process goes on, e.g. writing the
+        page); :meth:`shutdown` then only waits for them.  No job can be run after."""
         if self._closed:
             return
         self._closed = True
@@ -168,6 +170,10 @@ class FigurePool:
             except OSError:
                 pass
             conn.close()
+
+    def shutdown(self) -> None:
+        """:meth:`close`, then wait for the workers to end (killed after 10 s)."""
+        self.close()
         self._proc.join(timeout=10)
         if self._proc.is_alive():
             self._proc.kill()
