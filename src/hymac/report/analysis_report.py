@@ -382,6 +382,18 @@ def write_analysis(result, out: Path, command: str = "hymac analyse",
         if workers > 1 and "fork" not in multiprocessing.get_all_start_methods():
             workers = 1
     say(f"rendering {len(jobs)} figures ({workers} process{'es' if workers > 1 else ''})")
+    # the page's document, built while the workers draw, from the paths they will write
+    expected: dict = {}
+    for motion, stem, caption, _, _ in jobs:
+        expected.setdefault(motion, []).append((Path(fig_dir, f"{stem}.png"), caption))
+    prepared: dict = {}
+
+    def meanwhile():
+        write_data()
+        _prepare_page()
+        from hymac.report.analysis_page import analysis_report as document
+        prepared[True] = document(result, expected, command)
+
     if pool is not None:
         import pickle
         source = out / f".figures-input-{os.getpid()}.pickle"
@@ -389,7 +401,7 @@ def write_analysis(result, out: Path, command: str = "hymac analyse",
         try:
             answers = pool.run([(_render_group, ([jobs[i] for i in g], fig_dir, formats,
                                                  str(source), earlier)) for g in groups],
-                               meanwhile=lambda: (write_data(), _prepare_page()))
+                               meanwhile=meanwhile)
         finally:
             source.unlink(missing_ok=True)
         pool.close()        # the workers end while the page is written
@@ -435,7 +447,10 @@ def write_analysis(result, out: Path, command: str = "hymac analyse",
         written["figures"] += [Path(p) for p in paths]
         fig_paths.setdefault(motion, []).append((Path(paths[0]), caption))
     say("report.html")
-    from hymac.report.analysis_page import render_report
-
-    written["report"] = render_report(result, fig_paths, out, command)
+    if prepared and fig_paths == expected:
+        from hymac.pages.render import write_report
+        written["report"] = write_report(prepared[True], out)
+    else:
+        from hymac.report.analysis_page import render_report
+        written["report"] = render_report(result, fig_paths, out, command)
     return written
