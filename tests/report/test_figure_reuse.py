@@ -4,7 +4,7 @@
   ``hymac.report.analysis_report._render_group``): the second motion's figure, drawn into
   the first's, equals a new figure of the second motion, pixel for pixel;
 * the Agg renderer with text layout and glyph bitmaps cached
-  (``hymac.report.text_cache``): a figure drawn by it equals the same figure drawn by
+  (``hymac.report.figure_canvas``): a figure drawn by it equals the same figure drawn by
   matplotlib's own Agg canvas.
 
 Two motions with a dwell singularity (rdr, rrd), so that every kind of figure, the step
@@ -37,9 +37,9 @@ def _pixels(fig, plain=False):
 
 def test_a_figure_drawn_again_and_the_cached_text_give_a_new_figures_pixels(result):
     from hymac.report import figures as F
-    from hymac.report import text_cache
+    from hymac.report import figure_canvas
 
-    assert text_cache.SUPPORTED          # else the second half tests matplotlib against itself
+    assert figure_canvas.SUPPORTED          # else the second half tests matplotlib against itself
     jobs = analysis_report.figure_jobs(result)
     groups = analysis_report._groups(jobs)
     assert all(len(g) > 1 for g in groups if jobs[g[0]][3] != "comparison")

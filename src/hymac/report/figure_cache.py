@@ -27,7 +27,7 @@ __all__ = ["figure_key", "reusable", "stamp", "encode_png", "DRAWING_MODULES"]
 #: The modules whose source a figure's key includes (the report's figure functions, the
 #: conventions and layout they use, and this module, which encodes the PNG).
 DRAWING_MODULES = ("hymac.report.figures", "hymac.pages.figures", "hymac.report.conventions",
-                   "hymac.report.figure_cache", "hymac.report.text_cache")
+                   "hymac.report.figure_cache", "hymac.report.figure_canvas")
 _CHUNK = b"hymac-figure"
 _PNG = b"\x89PNG\r\n\x1a\n"
 _style: dict = {}

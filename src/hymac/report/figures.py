@@ -8,7 +8,7 @@ Given ``fig``, a figure the same function built before (for another motion), it 
 that one instead of building a new one (:func:`~hymac.pages.figures.reset_figure`: the
 axes, ticks and measured texts are kept, the pixels are a new figure's).  The figures are
 not pyplot's: each is a Figure on an Agg canvas that caches its text
-(:mod:`hymac.report.text_cache`).
+(:mod:`hymac.report.figure_canvas`).
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
-from hymac.report.text_cache import CachingCanvas  # noqa: E402
+from hymac.report.figure_canvas import CachingCanvas  # noqa: E402
 from hymac.pages.figures import (  # noqa: E402
     fit_layout, legend_below, readable_log_ticks, reset_figure)
 
