@@ -37,11 +37,15 @@ __all__ = ["write_analysis", "figure_jobs", "start_figure_pool"]
 _RESULT = None     # the AnalysisResult seen by forked workers
 #: Figures that mark the exact extremes on their sampled curves.
 _MARKED = ("crank_motion", "servo_requirements")
-#: Relative drawing cost of each figure function (CPU time measured on the thesis rig,
-#: 2026-12-17; only the order matters): the pool starts the costliest first.
-_COST = {"comparison": 10, "step_study": 6, "servo_requirements": 4, "designed_motion": 3,
-         "torques_and_powers": 3, "crank_motion": 3, "torque_speed": 2.5, "crank_torque": 2,
-         "separate_inputs": 1.5}
+#: Drawing cost of the first figure of each kind (CPU [ms] of one worker, PNG written,
+#: measured on the thesis rig, 2026-12-17 16:02 UTC at load 4; only the ratios matter):
+#: the pool starts the costliest kinds first.
+_COST = {"comparison": 550, "servo_requirements": 330, "crank_motion": 315,
+         "designed_motion": 305, "step_study": 270, "crank_torque": 260,
+         "torques_and_powers": 250, "torque_speed": 160, "separate_inputs": 150}
+#: The cost of each further figure of a kind, drawn into the first's (the same runs:
+#: 0.5-0.6 of the first's).
+_AGAIN = 0.57
 
 
 def figure_jobs(result) -> list[tuple]:
@@ -136,11 +140,49 @@ def _subject(source: str | None, motion: str):
     return result if motion == "_all" else result.motions[motion]
 
 
-def _render(job, out_dir: str, formats=("png",), source: str | None = None, reuse=()
-            ) -> tuple[str, str, str, list[str], bool]:
+def _kind(job) -> str:
+    """What figures share one drawn figure (:func:`_render_group`): those of one figure
+    function (whatever its keyword arguments: the servo figures of two arrangements and
+    of three share their axes too)."""
+    return job[3]
+
+
+def _groups(jobs) -> list[list[int]]:
+    """Indices of ``jobs`` by kind (:func:`_kind`), each kind in the order of ``jobs``; the
+    kinds in decreasing cost (:data:`_COST`, the first figure of a kind counted whole, the
+    others as drawing into it costs, :data:`_AGAIN` of it), so that no worker is left with
+    a long one at the end."""
+    by_kind: dict = {}
+    for i, job in enumerate(jobs):
+        by_kind.setdefault(_kind(job), []).append(i)
+    groups = list(by_kind.values())
+    cost = [_COST.get(jobs[g[0]][3], 200) * (1 + _AGAIN * (len(g) - 1)) for g in groups]
+    return [groups[k] for k in sorted(range(len(groups)), key=lambda k: -cost[k])]
+
+
+def _render_group(jobs, out_dir: str, formats=("png",), source: str | None = None, reuse=()
+                  ) -> list[tuple[str, str, str, list[str], bool]]:
+    """Draw figure jobs of one kind (:func:`_kind`; one for each motion) into ``out_dir``,
+    into one figure: built for the first, emptied and drawn again for the next
+    (:func:`hymac.pages.figures.reset_figure`: the axes, ticks and measured texts are
+    kept; the pixels are a new figure's).  The answers of :func:`_render`, in order."""
+    shells: dict = {}
+    try:
+        return [_render(job, out_dir, formats, source, reuse, shells) for job in jobs]
+    finally:
+        if shells:
+            from hymac.report import figures as F
+            for fig in shells.values():
+                F.release(fig)
+
+
+def _render(job, out_dir: str, formats=("png",), source: str | None = None, reuse=(),
+            shells: dict | None = None) -> tuple[str, str, str, list[str], bool]:
     """Draw one figure job into ``out_dir``.  ``reuse``: folders of earlier runs' figures;
     a PNG there drawn from this job's key (:mod:`hymac.report.figure_cache`) is kept
     (linked, or copied, into ``out_dir``) instead of drawn again, when PNG alone is wanted.
+    ``shells``: figures drawn before, by kind (:func:`_kind`); the job draws into its
+    kind's, if any, and leaves its figure there (open) instead of closing it.
     Returns ``(motion, stem, caption, paths, reused)``."""
     from hymac.report import figures as F
     from hymac.report.figure_cache import reusable
@@ -155,9 +197,13 @@ def _render(job, out_dir: str, formats=("png",), source: str | None = None, reus
             if earlier.resolve() != png.resolve():
                 _place(earlier, png)
             return motion, stem, caption, [str(png)], True
-    fig = getattr(F, fn)(subject, **kwargs)
-    return motion, stem, caption, [str(p) for p in F.save(fig, Path(out_dir), stem, formats,
-                                                          key=key)], False
+    if shells is None:
+        fig = getattr(F, fn)(subject, **kwargs)
+    else:
+        fig = getattr(F, fn)(subject, fig=shells.pop(_kind(job), None), **kwargs)
+        shells[_kind(job)] = fig
+    paths = F.save(fig, Path(out_dir), stem, formats, key=key, close=shells is None)
+    return motion, stem, caption, [str(p) for p in paths], False
 
 
 def _place(earlier: Path, png: Path) -> None:
@@ -247,6 +293,18 @@ def _data_then_page(write_data: Callable[[], None], write_page: Callable[[], Pat
     return page if go and ok and page.is_file() else write_page()
 
 
+def _prepare_page() -> None:
+    """Import what the page is written with and compile its templates (~0.2 s) now, while
+    the figure workers are still importing matplotlib (a core is idle then), so that the
+    page written after the last figure costs only its rendering."""
+    import hymac.pages.index  # noqa: F401
+    import hymac.report.analysis_page  # noqa: F401
+    from hymac.pages.templating import environment
+    env = environment()
+    for name in _PAGE_TEMPLATES:
+        env.get_template(name)
+
+
 def _gather(futures: dict, n: int) -> list:
     """The workers' answers in job order; a worker that died is a named error (the data
     files were written before the figures are waited for)."""
@@ -274,6 +332,8 @@ def write_analysis(result, out: Path, command: str = "hymac analyse",
     pool : hymac.report.figure_pool.FigurePool or None
         Workers started earlier by :func:`start_figure_pool` (``workers`` is then not
         used); the result reaches them pickled in a hidden file of ``out``, removed after.
+        Once the figures are drawn the pool is closed (its workers end meanwhile; the
+        caller's ``shutdown`` waits for them).
     reuse_figures : bool
         Keep a PNG of an earlier run into ``out`` (``out/figures``, or the output folder's
         when ``out`` is a command's staging folder) that was drawn from exactly what would
@@ -313,7 +373,7 @@ def write_analysis(result, out: Path, command: str = "hymac analyse",
         raise ValueError(f"figure formats {list(formats)!r}: each must be one of {FIGURE_FORMATS}")
     jobs = figure_jobs(result)
     earlier = _earlier_figures(out, reuse_figures)
-    order = sorted(range(len(jobs)), key=lambda i: -_COST.get(jobs[i][3], 1))
+    groups = _groups(jobs)
     fig_dir = str(out / "figures")
     if pool is not None:
         workers = pool._max_workers
@@ -322,18 +382,33 @@ def write_analysis(result, out: Path, command: str = "hymac analyse",
         if workers > 1 and "fork" not in multiprocessing.get_all_start_methods():
             workers = 1
     say(f"rendering {len(jobs)} figures ({workers} process{'es' if workers > 1 else ''})")
+    # the page's document, built while the workers draw, from the paths they will write
+    expected: dict = {}
+    for motion, stem, caption, _, _ in jobs:
+        expected.setdefault(motion, []).append((Path(fig_dir, f"{stem}.png"), caption))
+    prepared: dict = {}
+
+    def meanwhile():
+        write_data()
+        _prepare_page()
+        from hymac.report.analysis_page import analysis_report as document
+        prepared[True] = document(result, expected, command)
+
     if pool is not None:
         import pickle
         source = out / f".figures-input-{os.getpid()}.pickle"
         source.write_bytes(pickle.dumps(result, protocol=pickle.HIGHEST_PROTOCOL))
         try:
-            answers = pool.run([(_render, (jobs[i], fig_dir, formats, str(source), earlier))
-                                for i in order], meanwhile=write_data)   # data while they draw
+            answers = pool.run([(_render_group, ([jobs[i] for i in g], fig_dir, formats,
+                                                 str(source), earlier)) for g in groups],
+                               meanwhile=meanwhile)
         finally:
             source.unlink(missing_ok=True)
+        pool.close()        # the workers end while the page is written
         done = [None] * len(jobs)
-        for i, answer in zip(order, answers):
-            done[i] = answer
+        for g, answer in zip(groups, answers):
+            for i, a in zip(g, answer):
+                done[i] = a
     elif workers > 1:
         from hymac.report import figures  # noqa: F401 - imported once, before the fork
         _RESULT = result
@@ -341,17 +416,24 @@ def write_analysis(result, out: Path, command: str = "hymac analyse",
             with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork"),
                                      initializer=die_with_parent,
                                      initargs=(os.getpid(),)) as own:
-                futures = {i: own.submit(_render, jobs[i], fig_dir, formats, None, earlier)
-                           for i in order}
+                futures = {k: own.submit(_render_group, [jobs[i] for i in g], fig_dir,
+                                         formats, None, earlier) for k, g in enumerate(groups)}
                 write_data()                   # while the workers draw
-                done = _gather(futures, len(jobs))
+                done = [None] * len(jobs)
+                for g, answer in zip(groups, _gather(futures, len(groups))):
+                    for i, a in zip(g, answer):
+                        done[i] = a
         finally:
             _RESULT = None
     else:
         write_data()
         _RESULT = result
         try:
-            done = [_render(j, fig_dir, formats, None, earlier) for j in jobs]
+            done = [None] * len(jobs)
+            for g in groups:
+                for i, a in zip(g, _render_group([jobs[i] for i in g], fig_dir, formats,
+                                                 None, earlier)):
+                    done[i] = a
         finally:
             _RESULT = None
     if "svg" not in formats:            # an SVG of an earlier run would look current
@@ -365,7 +447,10 @@ def write_analysis(result, out: Path, command: str = "hymac analyse",
         written["figures"] += [Path(p) for p in paths]
         fig_paths.setdefault(motion, []).append((Path(paths[0]), caption))
     say("report.html")
-    from hymac.report.analysis_page import render_report
-
-    written["report"] = render_report(result, fig_paths, out, command)
+    if prepared and fig_paths == expected:
+        from hymac.pages.render import write_report
+        written["report"] = write_report(prepared[True], out)
+    else:
+        from hymac.report.analysis_page import render_report
+        written["report"] = render_report(result, fig_paths, out, command)
     return written
