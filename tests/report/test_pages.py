@@ -142,6 +142,17 @@ def test_a_log_axis_spanning_less_than_a_factor_two_gets_at_least_three_labels()
     assert len(labels) >= 3, labels
     assert all(85.0 <= float(s) <= 150.0 for s in labels), labels
     plt.close(fig)
+    # 13 .. 85 holds 20 and 50: the 1-2-5 labels stay (linear steps only below three of
+    # the 1..9 x 10^k ticks)
+    fig, ax = plt.subplots()
+    ax.semilogy([1, 2], [13.0, 85.0])
+    ax.set_ylim(13.0, 85.0)
+    readable_log_ticks(ax)
+    fig.canvas.draw()
+    shown = [t.get_text() for t in ax.get_yticklabels()
+             if t.get_text() and 13.0 <= t.get_position()[1] <= 85.0]
+    assert shown == ["20", "50"]
+    plt.close(fig)
 
 
 def test_the_legend_is_outside_the_axes():

@@ -53,10 +53,10 @@ def readable_log_ticks(ax, which: str = "y") -> None:
             axis.set_major_formatter(FuncFormatter(lambda v, _pos: plain_number(v)))
             axis.set_minor_formatter(NullFormatter())
             continue
-        subs = (1.0, 2.0, 5.0)
+        subs, nines = (1.0, 2.0, 5.0), tuple(float(k) for k in range(1, 10))
         if lo > 0 and _count(lo, hi, subs) < 2:
-            subs = tuple(float(k) for k in range(1, 10))
-        if lo > 0 and _count(lo, hi, subs) < 3:     # less than a factor ~2: linear steps
+            subs = nines
+        if lo > 0 and _count(lo, hi, nines) < 3:    # less than a factor ~2: linear steps
             from matplotlib.ticker import FixedLocator, MaxNLocator, NullLocator
 
             ticks = [v for v in MaxNLocator(nbins=5).tick_values(lo, hi) if lo <= v <= hi]
@@ -66,7 +66,7 @@ def readable_log_ticks(ax, which: str = "y") -> None:
             continue
         axis.set_major_locator(LogLocator(base=10.0, subs=subs))
         axis.set_major_formatter(FuncFormatter(lambda v, _pos: plain_number(v)))
-        minor = tuple(float(k) for k in range(1, 10) if float(k) not in subs)
+        minor = tuple(k for k in nines if k not in subs)
         axis.set_minor_locator(LogLocator(base=10.0, subs=minor or None))
         axis.set_minor_formatter(NullFormatter())
 
