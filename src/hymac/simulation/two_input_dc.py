@@ -231,9 +231,10 @@ class DCSetup:
     keep: np.ndarray
 
     def args(self):
-        """The kernel's arguments after ``p``: linkage, splines, load."""
-        prm, bodies, breaks, cc, fc, lpos, lforce, stroke = self.base.compiled
-        return prm, bodies, breaks, cc, fc, lpos, lforce, stroke
+        """The kernel's arguments after ``p``: linkage (the packed parameters, which carry
+        the bodies for the direct terms), splines, load."""
+        prm, _bodies, breaks, cc, fc, lpos, lforce, stroke = self.base.compiled
+        return prm, breaks, cc, fc, lpos, lforce, stroke
 
 
 def dc_setup(machine, analysis, drives: DCDrives | None = None, flywheel_inertia=None,

@@ -2,7 +2,7 @@
 :mod:`hymac.simulation.two_input_dc` (its module docstring derives the equations) in one
 numba function.
 
-The linkage terms are :func:`hymac.linkage.two_input.compiled.dynamics_terms_into`, the
+The linkage terms are :func:`hymac.linkage.two_input.compiled.direct_terms`, the
 servo command and feed-forward torque the periodic splines evaluated by
 :func:`hymac.simulation.two_input_kernel.ppoly_periodic`, the process force
 :func:`hymac.simulation.two_input_kernel.process_force` -- the same as the torque-source
@@ -28,7 +28,7 @@ import math
 import numpy as np
 
 from hymac._jit import cached_njit
-from hymac.linkage.two_input.compiled import dynamics_terms_into
+from hymac.linkage.two_input.compiled import direct_terms
 from hymac.simulation.two_input_kernel import ppoly_periodic, process_force
 
 __all__ = ["run_dc_loop", "dc_rhs", "dc_outputs", "DC_FIELDS", "DC_STATE", "N_DC_STATE"]
@@ -75,11 +75,10 @@ def _servo_voltage(q1, q2, w1, w2, p, breaks, cmd, ffc):
 
 
 @cached_njit(**_JIT)
-def dc_rhs(y, dy, p, prm, bodies, breaks, cmd, ffc, lpos, lforce, stroke, X, V, A, ANG):
+def dc_rhs(y, dy, p, prm, breaks, cmd, ffc, lpos, lforce, stroke):
     """Write the time derivative of the state row ``y`` (module docstring) into ``dy``."""
     q1, q2, w1, w2, i1, i2 = y[0], y[1], y[2], y[3], y[4], y[5]
-    m11, m12, m22, c1, c2, g1, g2, u, u1, u2 = dynamics_terms_into(q1, q2, w1, w2, prm,
-                                                                   bodies, X, V, A, ANG)
+    m11, m12, m22, c1, c2, g1, g2, u, u1, u2 = direct_terms(q1, q2, w1, w2, prm)
     n1, n2 = p[N1], p[N2]
     om1, om2 = n1 * w1, n2 * w2
     fr1 = p[B1] * om1 + p[C1] * math.tanh(om1 / p[WS])
@@ -111,8 +110,8 @@ def dc_rhs(y, dy, p, prm, bodies, breaks, cmd, ffc, lpos, lforce, stroke, X, V, 
 
 
 @cached_njit(**_JIT)
-def run_dc_loop(y0, h, steps, cycles, keep, p, prm, bodies, breaks, cmd, ffc, lpos, lforce,
-                stroke, out, final):
+def run_dc_loop(y0, h, steps, cycles, keep, p, prm, breaks, cmd, ffc, lpos, lforce, stroke,
+                out, final):
     """Integrate ``cycles`` cycles of ``steps`` classical RK4 steps of ``h`` [s] from the
     state row ``y0``; write the state before step ``keep[j]`` of the last cycle into
     ``out[j]`` and the state at the end into ``final``.
@@ -123,10 +122,6 @@ def run_dc_loop(y0, h, steps, cycles, keep, p, prm, bodies, breaks, cmd, ffc, lp
         0, or ``k + 1`` when the state became non-finite after the ``k``-th step overall.
     """
     n = y0.shape[0]
-    X = np.empty((3, 7, 2))
-    V = np.empty((3, 7, 2))
-    A = np.empty((3, 7, 2))
-    ANG = np.empty((3, 5, 3))
     y = y0.copy()
     yt = np.empty(n)
     k1 = np.empty(n)
@@ -144,16 +139,16 @@ def run_dc_loop(y0, h, steps, cycles, keep, p, prm, bodies, breaks, cmd, ffc, lp
                 for m in range(n):
                     out[j, m] = y[m]
                 j += 1
-            dc_rhs(y, k1, p, prm, bodies, breaks, cmd, ffc, lpos, lforce, stroke, X, V, A, ANG)
+            dc_rhs(y, k1, p, prm, breaks, cmd, ffc, lpos, lforce, stroke)
             for m in range(n):
                 yt[m] = y[m] + half * k1[m]
-            dc_rhs(yt, k2, p, prm, bodies, breaks, cmd, ffc, lpos, lforce, stroke, X, V, A, ANG)
+            dc_rhs(yt, k2, p, prm, breaks, cmd, ffc, lpos, lforce, stroke)
             for m in range(n):
                 yt[m] = y[m] + half * k2[m]
-            dc_rhs(yt, k3, p, prm, bodies, breaks, cmd, ffc, lpos, lforce, stroke, X, V, A, ANG)
+            dc_rhs(yt, k3, p, prm, breaks, cmd, ffc, lpos, lforce, stroke)
             for m in range(n):
                 yt[m] = y[m] + h * k3[m]
-            dc_rhs(yt, k4, p, prm, bodies, breaks, cmd, ffc, lpos, lforce, stroke, X, V, A, ANG)
+            dc_rhs(yt, k4, p, prm, breaks, cmd, ffc, lpos, lforce, stroke)
             ok = True
             for m in range(n):
                 y[m] = y[m] + sixth * (k1[m] + 2.0 * k2[m] + 2.0 * k3[m] + k4[m])
