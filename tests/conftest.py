@@ -82,3 +82,15 @@ def small_studies(tmp_path):
     (tmp_path / "s.toml").write_text(SMALL_SWEEP)
     (tmp_path / "o.toml").write_text(SMALL_OPTIMISE)
     return tmp_path / "s.toml", tmp_path / "o.toml"
+
+
+@pytest.fixture(scope="session")
+def validator():
+    """A validator of the one summary schema every command's ``summary.json`` follows
+    (``hymac/results/summary.schema.json``; the test is skipped without jsonschema)."""
+    jsonschema = pytest.importorskip("jsonschema")
+    from hymac.results.figures import summary_schema
+
+    schema = summary_schema()
+    jsonschema.Draft202012Validator.check_schema(schema)
+    return jsonschema.Draft202012Validator(schema)

@@ -15,12 +15,6 @@ from hymac.cli import main  # noqa: E402
 from hymac.results.figures import summary_schema  # noqa: E402
 
 
-@pytest.fixture(scope="module")
-def validator():
-    schema = summary_schema()
-    jsonschema.Draft202012Validator.check_schema(schema)
-    return jsonschema.Draft202012Validator(schema)
-
 
 @pytest.fixture(scope="module", params=["drives-example.toml", "drives-sourced.toml"])
 def sized(request, tmp_path_factory):

@@ -8,14 +8,7 @@ import pytest
 jsonschema = pytest.importorskip("jsonschema")
 
 from hymac.cli import main  # noqa: E402
-from hymac.results.figures import summary_schema  # noqa: E402
 
-
-@pytest.fixture(scope="module")
-def validator():
-    schema = summary_schema()
-    jsonschema.Draft202012Validator.check_schema(schema)
-    return jsonschema.Draft202012Validator(schema)
 
 
 def _run(tmp_path, argv):
