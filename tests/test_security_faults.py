@@ -49,7 +49,8 @@ def _result(feasible: bool, success: bool, interrupted: bool = False, value: flo
     rec = {"x": [1.0], "feasible": feasible, "servo_peak_power_W": value}
     return SimpleNamespace(objectives=["servo_peak_power_W"], fields=["a"], base=rec, best=rec,
                            success=success, interrupted=interrupted, converged=converged,
-                           message="The solution does not satisfy the constraints")
+                           message="The solution does not satisfy the constraints",
+                           archive=[dict(rec, error="")])
 
 
 @pytest.mark.parametrize("feasible,success,interrupted,converged,status,verdict", [

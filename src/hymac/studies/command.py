@@ -217,7 +217,7 @@ def _report_optimum(result, out: Path) -> int:
     # one verdict for the report and this line: hymac's check and the optimiser's own status
     verdict = optimisation_verdict(SimpleNamespace(
         success=ok, converged=getattr(result, "converged", None),
-        interrupted=result.interrupted, message=result.message))
+        interrupted=result.interrupted, message=result.message, archive=result.archive))
     print(verdict.headline)
     for detail in verdict.details:
         print(f"  {detail}")
