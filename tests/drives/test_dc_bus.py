@@ -67,6 +67,18 @@ def test_shared_bus_recirculates_the_mirror_image():
     assert c.resistor_saving_J > 0
 
 
+def test_a_motor_on_the_mains_shares_no_bus():
+    # the second motor on the mains: no bus of its own, no shared bus, nothing recirculated
+    # through a bus; the servo's bus is the one it has alone
+    c = compare_buses([SINE, -SINE + 50.0], T, [1e-4, 1e-4], 540.0, 560.0,
+                      on_drive=(True, False))
+    alone = bus_cycle(SINE, T, 1e-4, 540.0, 560.0)
+    assert c.shared is None and c.recirculated_J is None and c.resistor_saving_J is None
+    assert c.separate[1] is None
+    assert c.separate[0].resistor_J == alone.resistor_J and c.separate[0].needs_resistor
+    assert c.regenerated_J[0] == pytest.approx(REGEN, rel=1e-12)    # energies still per motor
+
+
 def test_bus_input_errors():
     with pytest.raises(InputError) as e:
         bus_cycle(SINE, T, 1e-3, 540.0, 500.0)

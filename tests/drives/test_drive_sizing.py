@@ -36,8 +36,27 @@ def test_servo_load_removes_only_the_rig_rotor(result):
     assert load.torque == pytest.approx(an.torque - rig.servo_motor.inertia * an.acceleration)
 
 
-def test_bus_energy_closes_for_the_chosen_pair(result):
-    s = result.motions["rr"]["hybrid"]
+@pytest.fixture(scope="module")
+def inverter():
+    return size_drives(load_rig(None), load_drive_catalogue("drives-example.toml"), ["rr"],
+                       DriveSizingRules(supply="inverter"), thermal=False)
+
+
+def test_on_the_mains_no_bus_is_shared(result):
+    # the default supply: the induction motor on the mains has no dc bus and shares none
+    # with the servo drive (hymac.simulation.drive_energy's rule)
+    for arr, s in result.motions["rr"].items():
+        if s.bus is None:
+            continue
+        assert s.bus.shared is None and s.bus.recirculated_J is None, arr
+        assert s.bus.separate[0] is not None and s.bus.separate[1] is None, arr
+        e = result.summary()["motions"]["rr"]["arrangements"][arr]["energy_per_cycle"]
+        assert "shared_bus" not in e and set(e["separate_drives"]) == {"servo"}, arr
+        assert set(e["motors"]) == {"servo", "constant"}
+
+
+def test_bus_energy_closes_for_the_chosen_pair(inverter):
+    s = inverter.motions["rr"]["hybrid"]
     b = s.bus
     dt = s.servo.load.period / len(s.servo.load.t)
     demand = (np.sum(s.servo_power) + np.sum(s.constant_power)) * dt
@@ -69,6 +88,7 @@ def test_cli_runs_and_writes_figures(tmp_path, capsys):
     assert rc == 0
     out = capsys.readouterr().out
     assert "rr    hybrid        servo" in out and "bus" in out
+    assert "shared" not in out.replace("no shared bus", "")      # on the mains (default)
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["catalogue_kind"].startswith("example")
     assert (tmp_path / "envelope_rr_hybrid.png").stat().st_size > 10_000

@@ -25,8 +25,9 @@ def validator():
 @pytest.fixture(scope="module", params=["drives-example.toml", "drives-sourced.toml"])
 def sized(request, tmp_path_factory):
     out = tmp_path_factory.mktemp("size") / request.param
+    # the induction motor on an inverter: both drives on dc buses, which may be shared
     rc = main(["size", "--catalogue", request.param, "--motion", "rr", "--no-figures",
-               "--out", str(out), "-q"])
+               "--supply", "inverter", "--out", str(out), "-q"])
     assert rc == 0
     return out, json.loads((out / "summary.json").read_text())
 

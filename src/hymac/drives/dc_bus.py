@@ -186,42 +186,57 @@ class BusComparison:
 
     Attributes
     ----------
-    separate : list of BusCycle
-        One per motor, each with its own capacitance.
-    shared : BusCycle
-        Summed power on the summed capacitance.
-    recirculated_J : ndarray
-        Energy passed between the motors on the shared bus per cycle. [J]
+    separate : list of BusCycle or None
+        One per motor, each with its own capacitance; None for a motor not on a drive (an
+        induction motor on the mains exchanges its energy with the supply directly).
+    shared : BusCycle or None
+        Summed power on the summed capacitance; None unless every motor (two or more) is on
+        a drive (the rule of :func:`hymac.simulation.drive_energy.drive_energy`: a motor on
+        the mains cannot share a dc bus).
+    recirculated_J : ndarray or None
+        Energy passed between the motors on the shared bus per cycle (None without it). [J]
     motoring_J, regenerated_J : ndarray, shape (m, ...)
         Per motor. [J]
     """
 
     separate: list
-    shared: BusCycle
-    recirculated_J: np.ndarray
+    shared: BusCycle | None
+    recirculated_J: np.ndarray | None
     motoring_J: np.ndarray
     regenerated_J: np.ndarray
 
     @property
-    def resistor_saving_J(self) -> np.ndarray:
-        """Braking energy the shared bus saves per cycle. [J]"""
+    def resistor_saving_J(self) -> np.ndarray | None:
+        """Braking energy the shared bus saves per cycle (None without one). [J]"""
+        if self.shared is None:
+            return None
         return sum(b.resistor_J for b in self.separate) - self.shared.resistor_J
 
 
 def compare_buses(powers, period: float, capacitances, rectifier_voltage: float,
-                  chopper_voltage: float) -> BusComparison:
+                  chopper_voltage: float, on_drive=None) -> BusComparison:
     """Separate buses and a shared bus for motors with electrical powers ``powers``
-    (shape (m, ..., n), eq. P) and bus capacitances ``capacitances`` (m values) [F]."""
+    (shape (m, ..., n), eq. P) and bus capacitances ``capacitances`` (m values) [F].
+
+    ``on_drive`` (m booleans, default all True) marks the motors on a drive's dc bus; a
+    motor off it (on the mains) has no bus of its own, and the shared bus (with its
+    recirculated energy) exists only when every one of two or more motors is on a drive."""
     p = np.asarray(powers, float)
     caps = np.asarray(capacitances, float).ravel()
     if p.ndim < 2 or len(caps) != p.shape[0]:
         raise InputError("capacitances", list(caps), f"must give one value per motor ({p.shape[0]})")
+    on = [True] * p.shape[0] if on_drive is None else [bool(x) for x in on_drive]
+    if len(on) != p.shape[0]:
+        raise InputError("on_drive", list(on), f"must give one flag per motor ({p.shape[0]})")
     sep = [bus_cycle(p[i], period, float(caps[i]), rectifier_voltage, chopper_voltage)
-           for i in range(p.shape[0])]
-    shared = bus_cycle(p.sum(axis=0), period, float(caps.sum()), rectifier_voltage,
-                       chopper_voltage)
+           if on[i] else None for i in range(p.shape[0])]
     dt = period / p.shape[-1]
-    return BusComparison(sep, shared, recirculated_energy(p, dt),
+    shared = recirc = None
+    if all(on) and p.shape[0] >= 2:
+        shared = bus_cycle(p.sum(axis=0), period, float(caps.sum()), rectifier_voltage,
+                           chopper_voltage)
+        recirc = recirculated_energy(p, dt)
+    return BusComparison(sep, shared, recirc,
                          np.clip(p, 0.0, None).sum(axis=-1) * dt,
                          np.clip(-p, 0.0, None).sum(axis=-1) * dt)
 

@@ -313,10 +313,18 @@ def _arrangement_summary(cat: DriveCatalogue, s: ArrangementSizing,
                               "regenerated_J": float(b.regenerated_J[i])}
                        for i, role in enumerate(("servo", "constant"))},
             "separate_drives": {role: b.separate[i].to_dict(v0, vch, cap)
-                                for i, role in enumerate(("servo", "constant"))},
-            "shared_bus": {**b.shared.to_dict(v0, vch, 2 * cap),
-                           "recirculated_J": float(b.recirculated_J),
-                           "resistor_saving_J": float(b.resistor_saving_J)}}
+                                for i, role in enumerate(("servo", "constant"))
+                                if b.separate[i] is not None}}
+        if b.shared is not None:
+            d["energy_per_cycle"]["shared_bus"] = {
+                **b.shared.to_dict(v0, vch, 2 * cap),
+                "recirculated_J": float(b.recirculated_J),
+                "resistor_saving_J": float(b.resistor_saving_J)}
+        else:
+            d["energy_per_cycle"]["notes"] = [
+                f"the induction motor on the {rules.supply} exchanges its energy with the "
+                "supply directly: no dc bus of its own and none shared with the servo drive "
+                "(--supply inverter for a shared bus)"]
     if s.closed_loop is not None:
         r, gains = s.closed_loop
         ratio = ((DIRECT,) + tuple(cat.gearboxes))[g].ratio
@@ -693,9 +701,12 @@ def size_arrangement(rig: Rig, analysis: MotionAnalysis, arrangement: str,
     c_loss, c_index = fixed.constant_loss, fixed.constant_index
     bus = None
     if c_pow is not None:
+        # the induction motor on the mains has no dc bus and shares none with the servo
+        # drive (the rule of hymac.simulation.drive_energy)
         bus = compare_buses([s_pow, c_pow], analysis.period,
                             [rules.bus_capacitance, rules.bus_capacitance],
-                            rules.rectifier_voltage, rules.chopper_voltage)
+                            rules.rectifier_voltage, rules.chopper_voltage,
+                            on_drive=(True, rules.supply == "inverter"))
     duty = {"type": "S1" if rules.duty_factor >= 1.0 else "S3",
             "duty_factor": rules.duty_factor, "duty_period_s": rules.duty_period}
     if thermal and rules.duty_factor < 1.0:

@@ -196,9 +196,14 @@ def main_drive_size(args) -> int:
             e = d.get("energy_per_cycle")
             if e:
                 sep = sum(b["braking_resistor_J"] for b in e["separate_drives"].values())
-                print(f"{name:5} {arr:13} bus       recirculated {e['shared_bus']['recirculated_J']:.3g} J"
-                      f"/cycle; resistor separate {sep:.3g} J, "
-                      f"shared {e['shared_bus']['braking_resistor_J']:.3g} J")
+                sh = e.get("shared_bus")
+                if sh:
+                    print(f"{name:5} {arr:13} bus       recirculated {sh['recirculated_J']:.3g} J"
+                          f"/cycle; resistor separate {sep:.3g} J, "
+                          f"shared {sh['braking_resistor_J']:.3g} J")
+                else:
+                    print(f"{name:5} {arr:13} bus       servo drive's resistor {sep:.3g} J/cycle; "
+                          f"constant-speed motor on the {rules.supply}: no shared bus")
     print(f"results: {written['summary'].parent}")
     missing = unconfirmed_motions(summ)
     if missing:

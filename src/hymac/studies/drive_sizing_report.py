@@ -149,22 +149,41 @@ def energy_figure(result, motion: str, arrangement: str):
     fig, (ax, ax2) = _plt().subplots(1, 2, figsize=(12, 4.2))
     ax.plot(t * 1e3, s.servo_power, "C0", label="servo drive")
     ax.plot(t * 1e3, s.constant_power, "C1", label="constant-speed motor")
-    ax.plot(t * 1e3, s.servo_power + s.constant_power, "k", lw=0.8, label="sum (shared bus)")
+    if b.shared is not None:
+        ax.plot(t * 1e3, s.servo_power + s.constant_power, "k", lw=0.8,
+                label="sum (shared bus)")
     ax.axhline(0, color="0.6", lw=0.6)
     ax.set_xlabel("time [ms]")
     ax.set_ylabel("electrical power drawn [W] (< 0: regenerating)")
     ax.set_title(f"{motion} {arrangement}: power of the two motors", fontsize=9)
     ax.grid(alpha=0.3)
-    sep_res = float(sum(x.resistor_J for x in b.separate))
-    sep_mains = float(sum(x.mains_J for x in b.separate))
+    buses = [x for x in b.separate if x is not None]
+    sep_res = float(sum(x.resistor_J for x in buses))
+    sep_mains = float(sum(x.mains_J for x in buses))
     # horizontal bars: each label on one line beside its bar, its value at the bar's end
-    labels = ["servo motoring", "servo regenerated", "constant-speed motoring",
-              "constant-speed regenerated", "recirculated (shared bus)", "mains, separate",
-              "mains, shared bus", "resistor, separate", "resistor, shared bus"]
-    vals = [float(v) for v in (b.motoring_J[0], b.regenerated_J[0], b.motoring_J[1],
-                               b.regenerated_J[1], b.recirculated_J, sep_mains,
-                               b.shared.mains_J, sep_res, b.shared.resistor_J)]
-    cols = ["C0", "C0", "C1", "C1", "C2", "0.5", "0.3", "C3", "C3"]
+    bars = [("servo motoring", b.motoring_J[0], "C0"),
+            ("servo regenerated", b.regenerated_J[0], "C0"),
+            ("constant-speed motoring", b.motoring_J[1], "C1"),
+            ("constant-speed regenerated", b.regenerated_J[1], "C1")]
+    if b.shared is not None:
+        bars += [("recirculated (shared bus)", b.recirculated_J, "C2"),
+                 ("mains, separate", sep_mains, "0.5"),
+                 ("mains, shared bus", b.shared.mains_J, "0.3"),
+                 ("resistor, separate", sep_res, "C3"),
+                 ("resistor, shared bus", b.shared.resistor_J, "C3")]
+        title = (f"energy per cycle; shared-bus capacitor swing "
+                 f"{float(b.shared.capacitor_swing_J):.3g} J, ripple "
+                 f"{float(b.shared.voltage_ripple):.3g} V")
+    else:
+        # the constant-speed motor on the mains: only the servo drive has a bus
+        bars += [("mains, servo drive", sep_mains, "0.5"),
+                 ("resistor, servo drive", sep_res, "C3")]
+        sv = b.separate[0]
+        title = (f"energy per cycle; constant-speed motor on the {result.rules.supply} "
+                 f"(no shared bus); servo-bus swing {float(sv.capacitor_swing_J):.3g} J")
+    labels = [x[0] for x in bars]
+    vals = [float(x[1]) for x in bars]
+    cols = [x[2] for x in bars]
     rows = np.arange(len(vals))[::-1]                      # the first label on top
     ax2.barh(rows, vals, color=cols)
     for y, v in zip(rows, vals):
@@ -174,9 +193,7 @@ def energy_figure(result, motion: str, arrangement: str):
         ax2.set_xlim(0.0, 1.2 * max(vals))
     ax2.set_yticks(rows, labels, fontsize=7)
     ax2.set_xlabel("energy per cycle [J]")
-    ax2.set_title(f"energy per cycle; shared-bus capacitor swing "
-                  f"{float(b.shared.capacitor_swing_J):.3g} J, ripple "
-                  f"{float(b.shared.voltage_ripple):.3g} V", fontsize=9)
+    ax2.set_title(title, fontsize=9)
     ax2.grid(alpha=0.3, axis="x")
     legend_below(fig, ax, fontsize=7)
     fit_layout(fig)
@@ -257,7 +274,8 @@ _CAPTIONS = {"envelope": "torque-speed envelopes of the chosen servo (peak and S
                          "and braking) with the cycle's operating points; the induction motor's "
                          "Kloss characteristic with its trajectory",
              "energy": "electrical power of the two motors over the cycle and the energies "
-                       "per cycle, separate drives against a shared dc bus",
+                       "per cycle on the drives' dc buses (a bus shared by both motors "
+                       "only with the induction motor on an inverter)",
              "following": "following error of the chosen servos under their drive cascades",
              "thermal": "winding temperature over repeated cycles to the thermal steady state"}
 
