@@ -258,7 +258,9 @@ def size(rig=None, catalogue: str | Path | None = None,
     **rules
         dc catalogue: ``order``, ``capacitor_energy`` (:class:`~hymac.studies.sizing.SizingRules`);
         drive catalogue: ``cost``, ``flywheels`` (tuple [kg m^2]), ``supply``,
-        ``max_following_error`` [rad] (of the closed-loop confirmation).
+        ``max_following_error`` [rad] (of the closed-loop confirmation), ``duty``
+        (IEC 60034-1 ``"S1"``, default, or ``"S3:40%"``: the cyclic duration factor in
+        (0, 100] %, typical 15/25/40/60 %; :func:`hymac.studies.drive_sizing.parse_duty`).
 
     Returns
     -------
@@ -273,16 +275,19 @@ def size(rig=None, catalogue: str | Path | None = None,
         from hymac.drives.selection import SelectionRules
         from hymac.studies.drive_sizing import DriveSizingRules, size_drives
 
-        unknown = set(rules) - {"cost", "flywheels", "supply", "max_following_error"}
+        unknown = set(rules) - {"cost", "flywheels", "supply", "max_following_error", "duty"}
         if unknown:
             raise InputError(sorted(unknown)[0], rules[sorted(unknown)[0]],
                              "unknown rule for a drive catalogue; use cost, flywheels, supply, "
-                             "max_following_error")
+                             "max_following_error, duty")
         sel = SelectionRules(torque_margin=torque_margin, rms_margin=rms_margin,
                              speed_margin=speed_margin, max_inertia_ratio=max_inertia_ratio,
                              cost=rules.get("cost", "rated_power"))
         extra = {k: rules[k] for k in ("flywheels", "supply", "max_following_error")
                  if k in rules}
+        if "duty" in rules:
+            from hymac.studies.drive_sizing import parse_duty
+            extra["duty_factor"] = parse_duty(rules["duty"], "duty")
         cat = load_drive_catalogue(*[p.strip() for p in str(catalogue).split(",") if p.strip()])
         return size_drives(r, cat, names, DriveSizingRules(selection=sel, **extra), points=points)
     from hymac.drives.catalogue import load_catalogue

@@ -375,3 +375,64 @@ def test_a_set_the_whole_machine_refuses_gives_way_to_the_next():
     assert chosen not in {(a["motor"], a["gearbox"]) for a in refused}
     assert check["servo"] == chosen[0] and check["gearbox"] == chosen[1]
     assert check["current_limited_share"] <= result.rules.max_limited_share
+
+
+def test_duty_is_parsed_and_refused_by_the_field_written():
+    from hymac.studies.drive_sizing import parse_duty
+    assert parse_duty("S1") == 1.0
+    assert parse_duty("S3:40%") == pytest.approx(0.4, rel=1e-15)
+    assert parse_duty("s3:25") == pytest.approx(0.25, rel=1e-15)
+    assert parse_duty("S3:100%") == 1.0
+    assert parse_duty("S3:33%") == pytest.approx(0.33)           # typical, not enforced
+    for bad in ("S3:0%", "S3:120%", "S3", "S2:40%", "S3:forty", "S3:nan%"):
+        with pytest.raises(InputError) as e:
+            parse_duty(bad, "--duty")
+        assert e.value.field == "--duty" and "(0, 100]" in e.value.constraint
+
+
+def test_s3_duty_through_the_api_against_the_closed_form():
+    # hymac.size(duty=...) reaches DriveSizingRules.duty_factor; the S3 peak winding
+    # temperature it reports is the periodic fixed point of hymac.drives.thermal.s3_peak_rise
+    # on the chosen servo's cycle-mean losses (copper at the S1 steady temperature's
+    # resistance), and lies between the cold ambient and the S1 steady temperature
+    import hymac
+    from hymac.drives.thermal import s3_peak_rise
+    from hymac.drives.gearbox import DIRECT
+    from hymac.studies.drive_sizing import _servo_losses, servo_operation
+    r = hymac.size(None, "drives-example.toml", "rr", duty="S3:40%")
+    assert r.rules.duty_factor == pytest.approx(0.4)
+    s = r.motions["rr"]["hybrid"]
+    d = r.summary()["motions"]["rr"]["arrangements"]["hybrid"]["duty_type"]
+    assert d["type"] == "S3" and d["duty_factor"] == pytest.approx(0.4)
+    m, g = s.servo.chosen
+    entry = r.catalogue.servos[m]
+    gear = ((DIRECT,) + tuple(r.catalogue.gearboxes))[g]
+    wm, tm, _ = servo_operation(s.servo.load, entry, gear)
+    net = entry.thermal
+    p20, pfe = _servo_losses(entry, tm, wm)
+    hot = 1.0 + net.alpha * (s.servo_thermal.steady_winding - 20.0)
+    expect = net.ambient + s3_peak_rise(net, (p20 * hot, pfe), 0.4, 600.0)
+    assert d["servo_peak_winding_degC"] == pytest.approx(expect, rel=1e-12)
+    assert net.ambient < d["servo_peak_winding_degC"] < s.servo_thermal.steady_winding
+    # at a 100 % factor the S3 fixed point is the S1 steady state with the resistance at
+    # that state's temperature (the same linear solve, to rounding: 1e-9 of the rise)
+    s1 = net.ambient + s3_peak_rise(net, (p20 * hot, pfe), 1.0, 600.0)
+    rise = s.servo_thermal.steady_winding - net.ambient
+    assert s1 == pytest.approx(s.servo_thermal.steady_winding, abs=1e-9 * rise)
+    with pytest.raises(InputError) as e:
+        hymac.size(None, "drives-example.toml", "rr", duty="S3:0%")
+    assert e.value.field == "duty"
+
+
+def test_cli_states_the_duty(tmp_path, capsys):
+    from hymac.cli import main
+    rc = main(["size", "--catalogue", "drives-example.toml", "--motion", "rr", "--no-figures",
+               "--duty", "S3:25%", "--out", str(tmp_path), "-q"])
+    assert rc == 0
+    out = capsys.readouterr().out
+    assert "duty: S3 25 % of 600 s" in out and "rr    hybrid        duty      S3 25 %" in out
+    assert "S3 25 % of 600 s" in (tmp_path / "report.html").read_text()
+    assert json.loads((tmp_path / "summary.json").read_text())["motions"]["rr"][
+        "arrangements"]["hybrid"]["duty_type"]["type"] == "S3"
+    assert main(["size", "--motion", "rr", "--duty", "S3:40%", "-q",
+                 "--out", str(tmp_path / "dc")]) == 2

@@ -54,6 +54,12 @@ def add_size_arguments(parser) -> None:
                              "motor [kg m^2], comma list (default 0,0.01,0.03,0.1)")
     parser.add_argument("--supply", default=None, choices=("mains", "inverter"),
                         help="drive catalogue: supply of the induction motor (default mains)")
+    parser.add_argument("--duty", default=None, metavar="S1|S3:F%",
+                        help="drive catalogue: IEC 60034-1 duty of the machine, S1 "
+                             "(continuous, default) or S3 with its cyclic duration factor "
+                             "in (0, 100] %% of a 10 min period, e.g. S3:40%% (typical 15, "
+                             "25, 40, 60 %%); S3 reports each chosen motor's peak winding "
+                             "temperature beside the S1 check")
     parser.add_argument("--cost", default=None, choices=("rated_power", "price"),
                         help="drive catalogue: ranking cost of the combinations (default "
                              "rated_power)")

@@ -57,6 +57,39 @@ __all__ = ["DriveSizingRules", "ServoChoice", "ConstantSpeedChoice", "Arrangemen
 ARRANGEMENTS = ("programmable", "hybrid", "reversed")
 
 
+#: IEC 60034-1's usual S3 cyclic duration factors (named as typical, not enforced). [%]
+TYPICAL_S3_FACTORS = (15, 25, 40, 60)
+
+
+def parse_duty(text, field: str = "duty") -> float:
+    """The cyclic duration factor [-] of an IEC 60034-1 duty written ``S1`` (continuous,
+    1.0) or ``S3:<factor>%`` (intermittent periodic, e.g. ``S3:40%``; the ``%`` may be left
+    out), the factor in (0, 100] % (the standard's usual 15, 25, 40 and 60 % are typical,
+    others accepted).  ``field`` names the option in the :class:`InputError`."""
+    want = (f"must be 'S1' or 'S3:<factor>%' with the factor in (0, 100] % (typical "
+            f"{', '.join(f'{x}' for x in TYPICAL_S3_FACTORS)} %), e.g. 'S3:40%'")
+    t = str(text).strip().upper().replace(" ", "")
+    if t == "S1":
+        return 1.0
+    kind, sep, factor = t.partition(":")
+    if kind != "S3" or not sep:
+        raise InputError(field, text, want)
+    try:
+        pct = float(factor[:-1] if factor.endswith("%") else factor)
+    except ValueError:
+        raise InputError(field, text, want) from None
+    if not (math.isfinite(pct) and 0.0 < pct <= 100.0):
+        raise InputError(field, text, want)
+    return pct / 100.0
+
+
+def duty_text(duty_factor: float, duty_period: float) -> str:
+    """``S1`` or ``S3 40 % of 600 s`` (what the stdout and the report state)."""
+    if duty_factor >= 1.0:
+        return "S1 (continuous)"
+    return f"S3 {duty_factor * 100:.3g} % of {duty_period:.3g} s"
+
+
 @dataclass(frozen=True)
 class DriveSizingRules:
     """Rules of the drive sizing.

@@ -39,6 +39,8 @@ DRIVE_ONLY = (("--flywheels", "flywheels", "the dc catalogue sizes dc motors wit
                "flywheel; give a drive catalogue ([[servo]]/[[induction]]/[[gearbox]])"),
               ("--supply", "supply", "the dc catalogue has no induction motor; give a drive "
                "catalogue ([[induction]] tables)"),
+              ("--duty", "duty", "the dc catalogue's sizing has no thermal model; give "
+               "a drive catalogue"),
               ("--cost", "cost", "with the dc catalogue, --order (rated_power, rated_torque, "
                "price, inertia) ranks the motors"),
               ("--max-following-error", "max_following_error", "the dc catalogue's sizing "
@@ -98,7 +100,7 @@ def main_drive_size(args) -> int:
     from hymac.config import load_rig
     from hymac.drives.drive_catalogue import load_drive_catalogue
     from hymac.drives.selection import SelectionRules
-    from hymac.studies.drive_sizing import DriveSizingRules, size_drives
+    from hymac.studies.drive_sizing import DriveSizingRules, duty_text, parse_duty, size_drives
     from hymac.studies.drive_sizing_report import write_drive_sizing
     from hymac.studies.machine_check import confirm_in_machine
 
@@ -119,6 +121,8 @@ def main_drive_size(args) -> int:
     rules = DriveSizingRules(selection=sel, flywheels=_flywheels(
         "0,0.01,0.03,0.1" if args.flywheels is None else args.flywheels),
         supply=args.supply or "mains",
+        duty_factor=parse_duty("S1" if getattr(args, "duty", None) is None else args.duty,
+                               "--duty"),
         max_following_error=getattr(args, "max_following_error", None),
         **({} if getattr(args, "max_confirmation_runs", None) is None else
            {"max_confirmation_runs": args.max_confirmation_runs}))
@@ -137,6 +141,9 @@ def main_drive_size(args) -> int:
               file=sys.stderr)
     d = summ["differential"]
     print(("differential: " if d["buildable"] else "WARNING differential: ") + d["reason"])
+    print(f"duty: {duty_text(rules.duty_factor, rules.duty_period)} (IEC 60034-1); the "
+          "checks use the S1 steady temperature" + ("" if rules.duty_factor >= 1.0 else
+                                                   ", the S3 peak is stated beside it"))
     for name, m in summ["motions"].items():
         for arr, d in m["arrangements"].items():
             s = d["servo"]
@@ -193,6 +200,12 @@ def main_drive_size(args) -> int:
                           f"{'' if key == 'chosen' else 'NONE passes; closest '}{c['motor']}, "
                           f"flywheel {c['flywheel_kg_m2']:g} kg m^2, belt {c['belt_ratio']:.3g}, "
                           f"fluctuation {c['figures']['fluctuation'] * 100:.2g} %")
+            du = d["duty_type"]
+            if du["type"] == "S3" and "servo_peak_winding_degC" in du:
+                print(f"{name:5} {arr:13} duty      S3 {du['duty_factor'] * 100:.3g} %: peak "
+                      f"winding servo {du['servo_peak_winding_degC']:.3g} degC"
+                      + (f", constant-speed {du['constant_peak_winding_degC']:.3g} degC"
+                         if "constant_peak_winding_degC" in du else ""))
             e = d.get("energy_per_cycle")
             if e:
                 sep = sum(b["braking_resistor_J"] for b in e["separate_drives"].values())

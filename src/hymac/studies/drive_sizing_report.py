@@ -399,7 +399,29 @@ def drive_sizing_report(result, pngs=(), reproduce: str = "", figures_skipped: b
                   verdict=verdict, findings=notes,
                   sections=[Section("Catalogue", (Paragraph(
                       f"{summ['catalogue']} ({summ['catalogue_kind']}); servo combinations "
-                      f"ranked by {summ['cost']}."),))] + sections,
+                      f"ranked by {summ['cost']}."),)), _duty_section(result, summ)]
+                  + sections,
                   data=[DataFile("summary.json", "the chosen drives, margins, energies"),
                         DataFile("combinations.csv", "every servo x gearbox combination "
                                                      "with each check's margin")])
+
+
+def _duty_section(result, summ):
+    """The IEC 60034-1 duty the drives are sized for and, for S3, each chosen motor's
+    peak winding temperature in the periodic S3 state."""
+    from hymac.pages import Column, Paragraph, Section, Table
+    from hymac.studies.drive_sizing import duty_text
+
+    r = result.rules
+    text = (f"{duty_text(r.duty_factor, r.duty_period)} (IEC 60034-1, --duty). The checks "
+            "use the S1 steady winding temperature (conservative)")
+    if r.duty_factor >= 1.0:
+        return Section("Duty", (Paragraph(text + "."),))
+    rows = [[name, arr, d["duty_type"].get("servo_peak_winding_degC"),
+             d["duty_type"].get("constant_peak_winding_degC")]
+            for name, m in summ["motions"].items() for arr, d in m["arrangements"].items()]
+    return Section("Duty", (Paragraph(text + "; the S3 peak in its periodic state is stated "
+                                      "beside it (hymac.drives.thermal.s3_peak_rise)."),
+                            Table(["motion", "arrangement",
+                                   Column("servo peak winding", "°C"),
+                                   Column("constant-speed peak winding", "°C")], rows)))
