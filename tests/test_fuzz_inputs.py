@@ -27,7 +27,7 @@ from hymac.errors import InputError
 
 ROOT = Path(__file__).resolve().parents[1]
 RIG = tomllib.loads((ROOT / "src/hymac/data/thesis-rig.toml").read_text())
-CATALOGUE = tomllib.loads((ROOT / "src/hymac/data/motors.toml").read_text())
+CATALOGUE = tomllib.loads((ROOT / "src/hymac/data/motors-example.toml").read_text())
 STUDY = tomllib.loads((ROOT / "examples/studies/rr-gear-ratios.toml").read_text())
 GRAPHS = [tomllib.loads(p.read_text()) for p in sorted((ROOT / "examples/bondgraph").glob("*.toml"))]
 _COMMON = dict(derandomize=True, database=None,

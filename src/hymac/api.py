@@ -243,7 +243,7 @@ def size(rig=None, catalogue: str | Path | None = None,
     rig : Rig or str or Path or None
         The machine (None: the bundled thesis rig).
     catalogue : str or Path, optional
-        A dc motor catalogue (``[[motor]]``; default the bundled ``motors.toml``), or a
+        A dc motor catalogue (``[[motor]]``; default the bundled example ``motors-example.toml``, the thesis motors and invented ones), or a
         drive catalogue (``[[servo]]``/``[[induction]]``/``[[gearbox]]``, e.g.
         ``"drives-example.toml"``), which sizes AC servo + gearbox and induction motor +
         flywheel (:func:`hymac.studies.drive_sizing.size_drives`).

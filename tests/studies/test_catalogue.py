@@ -27,10 +27,10 @@ def test_bundled_catalogue_holds_the_thesis_motors():
 def test_bundled_real_entries_cite_the_thesis_and_say_why_undated():
     """The two non-illustrative motors come from the 1992 thesis (4.3.2), which has no public
     address: the file's header names it and says so, and each entry's source cites 4.3.2
-    and marks what it infers (hymac/data/motors.toml)."""
+    and marks what it infers (hymac/data/motors-example.toml)."""
     from importlib import resources
 
-    text = resources.files("hymac.data").joinpath("motors.toml").read_text()
+    text = resources.files("hymac.data").joinpath("motors-example.toml").read_text()
     header = text.split("title =")[0]
     for phrase in ("Hybrid machine modelling and control", "1992", "no public", "NOT FOUND"):
         assert phrase in header, phrase
@@ -96,3 +96,28 @@ def test_missing_key_duplicate_name_and_order():
     assert powers == sorted(powers)
     with pytest.raises(InputError, match="no such file"):
         load_catalogue("/nonexistent/motors.toml")
+
+
+def test_the_example_is_named_so_and_the_old_name_still_reads():
+    from hymac.drives.catalogue import BUNDLED_CATALOGUE
+    assert BUNDLED_CATALOGUE == "motors-example.toml"
+    assert load_catalogue("motors-example.toml").motors == load_catalogue().motors
+    with pytest.warns(FutureWarning, match="motors-example.toml"):
+        old = load_catalogue("motors.toml")
+    assert old.motors == load_catalogue().motors
+
+
+def test_role_keeps_the_shunt_motor_out_of_the_servo_choice():
+    # thesis 1.2.1: field and armature of a shunt motor are in parallel on one supply, so
+    # reversing the supply does not reverse the torque: it is no servo
+    cat = load_catalogue()
+    shunt = cat["thesis constant-speed motor (dc shunt)"]
+    assert shunt.role == "constant-speed"
+    assert not shunt.may_drive("servo") and shunt.may_drive("constant-speed")
+    assert all(m.role == "any" for m in cat.motors if m is not shunt)
+    with pytest.raises(InputError) as e:
+        parse_catalogue({"motor": [dict(name="x", rated_torque=1, peak_torque=2,
+                                        rated_speed=10, max_speed=10, inertia=0,
+                                        torque_constant=1, emf_constant=1, resistance=1,
+                                        inductance=0, role="flywheel")]})
+    assert e.value.field == "motor[0].role"

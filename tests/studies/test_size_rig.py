@@ -68,6 +68,35 @@ def test_size_command_writes_summary_and_report(tmp_path, capsys):
         main_size(p.parse_args(["--motion", "zz", "--out", str(tmp_path)]))
 
 
+def test_no_servo_is_the_shunt_motor_and_none_passes_says_why(result):
+    # role (hymac.drives.catalogue): the thesis' dc shunt motor cannot reverse on its supply
+    for ms in result.motions.values():
+        for arr, sel in ms.servo.items():
+            names = [c.motor.name for c in sel.candidates]
+            assert "thesis constant-speed motor (dc shunt)" not in names, arr
+            assert sel.excluded == ("thesis constant-speed motor (dc shunt)",)
+            if sel.chosen is None:
+                why = sel.shortfall()
+                best = sel.closest
+                bad = [k for k, c in best.checks.items() if not c.passed]
+                assert bad and all(f"{k} margin {best.checks[k].margin:.3g}" in why for k in bad)
+                assert sel.as_dict()["why_none_passes"] == why
+        for sel in ms.constant_speed_motor.values():
+            assert not sel.excluded
+
+
+def test_stdout_and_report_say_which_choices_are_illustrative(tmp_path, capsys):
+    from hymac.cli import main
+    assert main(["size", "--motion", "rr", "--out", str(tmp_path), "--no-figures", "-q"]) == 0
+    out = capsys.readouterr().out
+    note = [ln for ln in out.splitlines() if ln.startswith("note: illustrative")]
+    assert len(note) == 1 and "--catalogue drives-sourced.toml" in note[0]
+    assert "TM-40 (illustrative low-speed torque motor)" in note[0]
+    assert "rr    reversed      servo                 NONE passes (closest " in out
+    html = (tmp_path / "report.html").read_text()
+    assert "invented, not products" in html and "drives-sourced.toml" in html
+
+
 def test_quadrants_of_the_rr_servo_follow_thesis_7_4(result):
     # 7.4.1: the programmable drive needs two quadrants, always turning one way; the hybrid
     # servo works in all four

@@ -3,7 +3,9 @@ rated and maximum speed, rotor inertia, the armature constants).
 
 Two file formats hold the same fields, SI numbers or strings with units (``"3000 rpm"``):
 
-* TOML, one ``[[motor]]`` table per motor (the bundled ``hymac/data/motors.toml``)::
+* TOML, one ``[[motor]]`` table per motor (the bundled example ``hymac/data/motors-example.toml``:
+  the two thesis motors and invented, illustrative dc servos, no products; the shipped
+  catalogue of real products is the drive catalogue ``drives-sourced.toml``)::
 
       [[motor]]
       name = "thesis servo (disc armature)"
@@ -22,6 +24,7 @@ Two file formats hold the same fields, SI numbers or strings with units (``"3000
       frame = "disc 190"          # optional
       source = "thesis 4.3.2"     # where the numbers come from
       illustrative = false        # true: invented, typical values (not a real product)
+      role = "any"                # "servo", "constant-speed" or "any" (default)
 
 * CSV with a header row of the same keys (units in the cells or SI).
 
@@ -30,6 +33,14 @@ peak torque up to the maximum speed, cut by the armature voltage where one is gi
 motor with supply ``V`` reaches at speed ``w`` at most ``Kt (V - Ke |w|) / R`` while
 motoring (thesis eq. 4.9-4.11 in steady state, fig. 4.4) and ``Kt (V + Ke |w|) / R`` while
 braking.  The continuous envelope is the rated torque up to the rated speed.
+
+Role (``role``): the drives a motor may be chosen for.  A servo follows a programmed speed
+profile with reversals; a dc *shunt* motor (field and armature in parallel across one
+supply, thesis 1.2.1: "generally used as a relatively constant speed motor") reverses neither
+with its supply (field and armature current reverse together, so the torque keeps its sign)
+nor fast (its field's time constant), so it is ``"constant-speed"`` and never offered as a
+servo.  ``"servo"`` excludes a motor from the constant-speed drive; ``"any"`` (the default)
+offers it to both.
 """
 
 from __future__ import annotations
@@ -50,17 +61,21 @@ from hymac.tables import refuse_unknown
 from hymac.units import to_si
 
 __all__ = ["MotorEntry", "Catalogue", "load_catalogue", "parse_catalogue", "read_catalogue_csv",
-           "write_catalogue_csv", "BUNDLED_CATALOGUE", "ORDERS"]
+           "write_catalogue_csv", "BUNDLED_CATALOGUE", "OLD_BUNDLED_CATALOGUE", "ORDERS", "ROLES"]
 
-BUNDLED_CATALOGUE = "motors.toml"
+BUNDLED_CATALOGUE = "motors-example.toml"
+#: The bundled example's name before it was renamed (still read, with a deprecation note).
+OLD_BUNDLED_CATALOGUE = "motors.toml"
+#: Values of a catalogue entry's ``role``.
+ROLES = ("any", "servo", "constant-speed")
 
 #: Keys of a catalogue entry and their dimension (None: text or flag).
 _KEYS = {"name": None, "kind": None, "rated_torque": "torque", "peak_torque": "torque",
          "rated_speed": "angular_speed", "max_speed": "angular_speed", "inertia": "inertia",
          "torque_constant": "torque_constant", "emf_constant": "emf_constant",
          "resistance": "resistance", "inductance": "inductance", "voltage": "voltage",
-         "price": "ratio", "frame": None, "source": None, "illustrative": None}
-_OPTIONAL = ("voltage", "price", "frame", "source", "illustrative", "kind")
+         "price": "ratio", "frame": None, "source": None, "illustrative": None, "role": None}
+_OPTIONAL = ("voltage", "price", "frame", "source", "illustrative", "kind", "role")
 
 #: Orders in which "the smallest motor" is looked for.
 ORDERS = ("rated_torque", "rated_power", "price", "inertia")
@@ -100,6 +115,8 @@ class MotorEntry:
         Where the numbers come from.
     illustrative : bool
         True for invented entries with typical values (not a real product).
+    role : {"any", "servo", "constant-speed"}
+        The drives it may be chosen for (module docstring). [-]
     """
 
     name: str
@@ -118,6 +135,7 @@ class MotorEntry:
     frame: str | None = None
     source: str = ""
     illustrative: bool = False
+    role: str = "any"
 
     def __post_init__(self) -> None:
         n = f"motor[{self.name!r}]"
@@ -140,6 +158,13 @@ class MotorEntry:
                              f"must be >= rated_speed = {self.rated_speed:g} rad/s")
         if not isinstance(self.illustrative, bool):
             raise InputError(f"{n}.illustrative", self.illustrative, "must be true or false")
+        if self.role not in ROLES:
+            raise InputError(f"{n}.role", self.role, f"must be one of {', '.join(ROLES)}")
+
+    def may_drive(self, drive: str) -> bool:
+        """True when the entry's ``role`` lets it be chosen for ``drive`` ("servo" or
+        "constant-speed")."""
+        return self.role in ("any", drive)
 
     @property
     def rated_power(self) -> float:
@@ -311,6 +336,14 @@ def load_catalogue(path: str | Path | None = None) -> Catalogue:
     InputError
         Missing file, bad syntax, unknown key or invalid value (the field is named).
     """
+    if path is not None and str(path) in (BUNDLED_CATALOGUE, OLD_BUNDLED_CATALOGUE) \
+            and not Path(path).exists():
+        if str(path) == OLD_BUNDLED_CATALOGUE:
+            import warnings
+            warnings.warn(f"the bundled catalogue {OLD_BUNDLED_CATALOGUE!r} is now "
+                          f"{BUNDLED_CATALOGUE!r} (its motors are the thesis' and invented "
+                          "examples); the old name will go", FutureWarning, stacklevel=2)
+        path = None
     if path is None:
         text = read_bundled_text(BUNDLED_CATALOGUE)
         source = f"(bundled) {BUNDLED_CATALOGUE}"

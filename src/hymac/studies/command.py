@@ -108,10 +108,12 @@ def main_size(args) -> int:
     from hymac.drivetrain.ratio_limits import check_basic_ratio
     check = check_basic_ratio(rig.differential.basic_ratio)
     print(("differential: " if check.buildable else "WARNING differential: ") + check.reason)
+    from hymac.studies.outputs import illustrative_note
     for name, ms in result.motions.items():
         for role, table in (("servo", ms.servo), ("constant-speed motor", ms.constant_speed_motor)):
             for arr, sel in table.items():
-                pick = sel.chosen.motor.name if sel.chosen else "NONE passes"
+                pick = (sel.chosen.motor.name if sel.chosen else
+                        f"NONE passes ({sel.shortfall()})")
                 print(f"{name:5} {arr:13} {role:21} {pick}")
         v = ms.verdict.get("hybrid_vs_programmable")
         if v:
@@ -119,6 +121,9 @@ def main_size(args) -> int:
             print(f"{name:5} verdict: servo peak power hybrid/programmable = "
                   f"{v['peak_power_ratio']:.3g} ({v['requirement']}{thesis}); {v['rating']}"
                   + ("; peaks depend on the sampling (dwell singularity)" if v["sampling_dependent"] else ""))
+    note = illustrative_note(result)
+    if note:
+        print("note: " + note)
     print(f"results: {written['report'].parent}")
     return 0
 

@@ -62,7 +62,8 @@ def write_sizing(result, out_dir: Path, figures: bool = True, reproduce: str = "
                     margins[_CHECKS.index("inertia_ratio")] = f"{margins[3]:.3g} (not enforced)"
                 chosen.append((name, arr, role, best))
                 rows.append([f"{arr} — {role.replace('_', ' ')}",
-                             best.motor.name if best else "none passes"] + margins
+                             best.motor.name if best else
+                             f"none passes ({sel.shortfall()})"] + margins
                             + [best.regeneration["resistor_average_W"] if best else None])
                 if figures and best is not None:
                     from hymac.studies import figures as fg
@@ -96,6 +97,7 @@ def write_sizing(result, out_dir: Path, figures: bool = True, reproduce: str = "
                "table": _write_table(out_dir / "sizing.csv", cols),
                "figures": [p for p, _ in pngs]}
     illustrative = any(m.illustrative for m in result.catalogue.motors)
+    note = illustrative_note(result)
     missing = [f"{n} {a} {r.replace('_', ' ')}" for n, a, r, b in chosen if b is None]
     verdict = Verdict(
         ("Every drive has a catalogue motor that passes every check." if not missing else
@@ -108,7 +110,8 @@ def write_sizing(result, out_dir: Path, figures: bool = True, reproduce: str = "
         + (" Entries marked illustrative are invented typical data." if illustrative else "")),))
     written["report"] = write_report(Report(
         "size", result.rig.name, reproduce=reproduce, config=result.rig.source, verdict=verdict,
-        findings=[] if figures else [skipped_figures_note()], sections=[intro] + sections,
+        findings=([Finding(note, "note")] if note else [])
+        + ([] if figures else [skipped_figures_note()]), sections=[intro] + sections,
         data=[DataFile("summary.json", "the chosen motors and every check's margin"),
               DataFile("sizing.csv", "every candidate: motion, arrangement, role, rank, "
                                      "margins")]), out_dir)
@@ -128,3 +131,16 @@ def _write_table(path: Path, cols: dict) -> Path:
         w.writerow([repr(float(cols[n][i])) if isinstance(cols[n][i], float) else cols[n][i]
                     for n in names])
     return atomic_write_text(path, buf.getvalue())
+
+
+def illustrative_note(result) -> str:
+    """One line saying which chosen motors of a dc sizing are illustrative (invented, not
+    products) and where real ones are (``""`` when none is)."""
+    names = sorted({sel.chosen.motor.name for ms in result.motions.values()
+                    for table in (ms.servo, ms.constant_speed_motor)
+                    for sel in table.values()
+                    if sel.chosen is not None and sel.chosen.motor.illustrative})
+    if not names:
+        return ""
+    return (f"illustrative (invented, not products): {', '.join(names)}; for real products "
+            "size with --catalogue drives-sourced.toml")

@@ -174,7 +174,8 @@ def size_motion(rig: Rig, analysis: MotionAnalysis, catalogue: Catalogue,
             constant[a] = select_motor(
                 res.constant_speed_motor, jm,
                 load_inertia(analysis.inertia, c.k_constant, c.inertia_constant, jm),
-                catalogue, analysis.period, rules, inertia_check=False)
+                catalogue, analysis.period, rules, inertia_check=False,
+                drive="constant-speed")
     return MotionSizing(analysis.name, analysis, servo, constant,
                         _verdict(analysis.name, analysis, servo, constant))
 

@@ -160,16 +160,38 @@ class Selection:
 
     chosen: MotorCheck | None
     candidates: list = field(default_factory=list)
+    excluded: tuple = ()
+
+    @property
+    def closest(self) -> MotorCheck | None:
+        """The candidate whose worst check has the largest margin (None without one)."""
+        if not self.candidates:
+            return None
+        return max(self.candidates, key=lambda c: min(x.margin for x in c.checks.values()))
+
+    def shortfall(self) -> str:
+        """Why none passes: the closest candidate's failing checks with their margins
+        (``""`` when one passes)."""
+        if self.chosen is not None:
+            return ""
+        best = self.closest
+        if best is None:
+            return "no catalogue motor may drive it (role)"
+        return f"closest {best.motor.name}: " + ", ".join(
+            f"{k} margin {c.margin:.3g} ({c.available:.4g} of {c.required:.4g} {c.unit})"
+            for k, c in best.checks.items() if not c.passed)
 
     def as_dict(self) -> dict:
         out = {"chosen": None if self.chosen is None else self.chosen.motor.name}
         if self.chosen is not None:
             out.update(self.chosen.as_dict())
-        else:
-            best = max(self.candidates, key=lambda c: min(x.margin for x in c.checks.values()))
-            out["closest"] = best.as_dict()
+        elif self.candidates:
+            out["closest"] = self.closest.as_dict()
+            out["why_none_passes"] = self.shortfall()
         out["rejected"] = {c.motor.name: c.failed for c in self.candidates
                            if self.chosen is None or c is not self.chosen and not c.passed}
+        if self.excluded:
+            out["excluded_by_role"] = list(self.excluded)
         return out
 
 
@@ -290,10 +312,13 @@ def check_motor(req: DriveRequirement, rotor_inertia: float, load: np.ndarray,
 
 def select_motor(req: DriveRequirement, rotor_inertia: float, load, catalogue: Catalogue,
                  period: float, rules: SizingRules = SizingRules(),
-                 inertia_check: bool = True) -> Selection:
+                 inertia_check: bool = True, drive: str = "servo") -> Selection:
     """The smallest motor of ``catalogue`` (by ``rules.order``) that passes every check,
-    each candidate evaluated with its own rotor inertia (:func:`check_motor`)."""
+    each candidate evaluated with its own rotor inertia (:func:`check_motor`), among the
+    motors whose ``role`` lets them drive ``drive`` ("servo" or "constant-speed";
+    :meth:`~hymac.drives.catalogue.MotorEntry.may_drive`: a dc shunt motor is no servo)."""
+    motors = catalogue.ordered(rules.order)
     tried = [check_motor(req, rotor_inertia, load, m, period, rules, inertia_check)
-             for m in catalogue.ordered(rules.order)]
+             for m in motors if m.may_drive(drive)]
     chosen = next((c for c in tried if c.passed), None)
-    return Selection(chosen, tried)
+    return Selection(chosen, tried, tuple(m.name for m in motors if not m.may_drive(drive)))
