@@ -66,6 +66,18 @@ def test_csv_round_trip(tmp_path):
     (dict(SERVO, source="s", stall_torque="1 furlong"), "servo[0].stall_torque"),
     ({k: v for k, v in SERVO.items() if k != "inertia"} | {"source": "s"}, "servo[0].inertia"),
     (dict(SERVO, source="s", peak_torque=0.5), "servo[0].peak_torque"),
+    # a bad value is named as written, never as a field derived from it (torque_constant
+    # = stall_torque / stall_current, peak_torque = Kt x peak_current, bus from the mains)
+    (dict(SERVO, source="s", stall_torque=-0.5), "servo[0].stall_torque"),
+    (dict(SERVO, source="s", stall_current=0.0), "servo[0].stall_current"),
+    (dict({k: v for k, v in SERVO.items() if k != "peak_torque"}, source="s",
+          peak_current=-1.0), "servo[0].peak_current"),
+    (dict({k: v for k, v in SERVO.items() if k != "peak_torque"}, source="s",
+          peak_current=0.1), "servo[0].peak_current"),        # below the stall torque
+    (dict({k: v for k, v in SERVO.items() if k != "bus_voltage"}, source="s",
+          mains_voltage=-400), "servo[0].mains_voltage"),
+    (dict(SERVO, source="s", resistance_phase=-1.0), "servo[0].resistance_phase"),
+    (dict(SERVO, source="s", inductance_phase="-1 mH"), "servo[0].inductance_phase"),
 ])
 def test_bad_rows_name_their_field(row, field):
     with pytest.raises(InputError) as err:

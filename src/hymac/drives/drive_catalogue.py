@@ -67,6 +67,7 @@ from hymac.tables import refuse_unknown
 from hymac.drives.induction import InductionMotor
 from hymac.drives.pmsm import PMSM
 from hymac.drives.thermal import INSULATION_CLASSES, ThermalNetwork
+from hymac._validate import non_negative, positive
 from hymac.errors import InputError
 from hymac.units import to_si
 
@@ -249,9 +250,35 @@ def _row(kind: str, row: Mapping[str, Any], where: str, need_source: bool) -> di
     return out
 
 
+#: Written servo fields that must be > 0 and those that must be >= 0 (checked as written,
+#: before anything is derived from them, so that an error names the field the user wrote).
+_SERVO_POSITIVE = ("stall_torque", "stall_current", "rated_torque", "rated_current",
+                   "peak_torque", "peak_current", "peak_current_ratio", "torque_constant",
+                   "emf_constant", "bus_voltage", "mains_voltage", "rated_speed", "max_speed",
+                   "thermal_time_constant", "winding_rise", "rated_power")
+_SERVO_NON_NEGATIVE = ("inertia", "resistance_line_line", "resistance_phase",
+                       "inductance_line_line", "inductance_phase", "price")
+
+#: A derived PMSM field -> the written fields it comes from (in the order they are tried),
+#: to name in an error about a relation between values (e.g. peak below stall torque).
+_SERVO_WRITTEN = {"torque_constant": ("torque_constant", "stall_current", "stall_torque"),
+                  "peak_torque": ("peak_torque", "peak_current", "peak_current_ratio"),
+                  "rated_torque": ("rated_torque", "stall_torque"),
+                  "bus_voltage": ("bus_voltage", "mains_voltage"),
+                  "resistance": ("resistance_line_line", "resistance_phase"),
+                  "inductance": ("inductance_line_line", "inductance_phase"),
+                  "max_speed": ("max_speed", "rated_speed")}
+
+
 def _servo(r: dict, where: str, generated: bool, example: bool,
            assumed_time_constant: float = 1800.0) -> ServoEntry:
     derived, assumed = list(r.get("derived", ())), list(r.get("assumed", ()))
+    for key in _SERVO_POSITIVE:
+        if key in r:
+            positive(f"{where}.{key}", r[key])
+    for key in _SERVO_NON_NEGATIVE:
+        if key in r:
+            non_negative(f"{where}.{key}", r[key])
     r = dict(r)
     if "stall_torque" not in r:
         if "rated_torque" not in r:
@@ -320,11 +347,20 @@ def _servo(r: dict, where: str, generated: bool, example: bool,
     w_max = r.get("max_speed", w_rated)
     if "max_speed" not in r:
         assumed.append("max_speed = rated_speed (no mechanical limit given)")
-    motor = PMSM(torque_constant=kt, resistance=0.0 if rll is None else rll / 2.0,
-                 inductance=0.0 if lll is None else lll / 2.0, pole_pairs=p,
-                 inertia=r["inertia"], stall_torque=r["stall_torque"], rated_torque=t_rated,
-                 rated_speed=w_rated, peak_torque=t_peak, max_speed=max(w_max, w_rated),
-                 bus_voltage=vdc, emf_constant=r.get("emf_constant"), name=where)
+    try:
+        motor = PMSM(torque_constant=kt, resistance=0.0 if rll is None else rll / 2.0,
+                     inductance=0.0 if lll is None else lll / 2.0, pole_pairs=p,
+                     inertia=r["inertia"], stall_torque=r["stall_torque"],
+                     rated_torque=t_rated, rated_speed=w_rated, peak_torque=t_peak,
+                     max_speed=max(w_max, w_rated), bus_voltage=vdc,
+                     emf_constant=r.get("emf_constant"), name=where)
+    except InputError as exc:              # a derived value: name the field written
+        key = exc.field.rpartition(".")[2]
+        written = next((k for k in _SERVO_WRITTEN.get(key, (key,)) if k in r), key)
+        if written == key:
+            raise
+        raise InputError(f"{where}.{written}", r[written],
+                         f"gives {key} = {exc.value}, which {exc.constraint}") from None
     rise = r.get("winding_rise", 100.0)
     amb = r.get("ambient", 40.0)
     tau = r.get("thermal_time_constant")
