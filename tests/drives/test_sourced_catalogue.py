@@ -447,3 +447,19 @@ def test_sourced_catalogue_survives_the_csv_round_trip(cat, tmp_path):
         assert a.motor.breakdown_slip == pytest.approx(b.motor.breakdown_slip, rel=1e-15)
         assert a.motor.locked_rotor_torque_ratio == b.motor.locked_rotor_torque_ratio, a.name
     assert back.gearboxes == cat.gearboxes
+
+
+def test_the_readme_names_every_servo_without_r_and_l():
+    # README ("sourced" drive catalogue): the entries with no winding R and L (which cannot
+    # run the closed-loop check) are the Yaskawa Sigma-7 ones and the AM8011/12/13, whose
+    # Documented-motors rows [B1] give no R or L; the claim and the file agree
+    from pathlib import Path
+    from hymac.drives.drive_catalogue import load_drive_catalogue
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    cat = load_drive_catalogue("drives-sourced.toml")
+    no_rl = {e.name for e in cat.servos if e.motor.resistance == 0 or e.motor.inductance == 0}
+    beckhoff = {n for n in no_rl if n.startswith("Beckhoff")}
+    assert {n.split("-")[0].split()[1] for n in beckhoff} == {"AM8011", "AM8012", "AM8013"}
+    assert all(n.startswith(("Yaskawa", "Beckhoff AM801")) for n in no_rl)
+    assert "but the Yaskawa ones and the three smallest Beckhoff motors (AM8011/12/13)" in \
+        " ".join(readme.split())
