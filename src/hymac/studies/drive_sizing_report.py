@@ -270,6 +270,12 @@ def write_drive_sizing(result, out_dir, figures: bool = True, reproduce: str = "
     return written
 
 
+#: Short headings of the margin table's columns (hymac.drives.selection.CHECKS).
+_SHORT = {"peak_envelope": "peak", "rms_torque": "rms", "max_speed": "speed",
+          "winding_temp": "winding temp.", "inertia_ratio": "inertia ratio",
+          "gear_peak": "gear peak", "gear_nominal": "gear nominal", "bus": "bus"}
+
+
 _CAPTIONS = {"envelope": "torque-speed envelopes of the chosen servo (peak and S1, motoring "
                          "and braking) with the cycle's operating points; the induction motor's "
                          "Kloss characteristic with its trajectory",
@@ -295,6 +301,7 @@ def drive_sizing_report(result, pngs=(), reproduce: str = "", figures_skipped: b
 
     summ = result.summary()
     rows, crows, missing, found, conf_rows, unconfirmed = [], [], [], [], [], []
+    margin_rows = []
     mrows, machine_failed = [], []
     for name, m in summ["motions"].items():
         for arr, d in m["arrangements"].items():
@@ -305,10 +312,11 @@ def drive_sizing_report(result, pngs=(), reproduce: str = "", figures_skipped: b
             label = key
             if key == "chosen" and sv.get("confirmation", {}).get("status") == "not confirmed":
                 label = "chosen, not confirmed"
-            rows.append([name, arr, label, c["motor"], c["gearbox"], sv["passing"],
-                         sv["combinations"], c["binding_check"]]
-                        + [c["margins"][k] for k in CHECKS]
-                        + [sv.get("closed_loop", {}).get("following_error_shaft_rad")])
+            rows.append([name, arr, label, c["motor"], c["gearbox"],
+                         f"{sv['passing']} of {sv['combinations']}",
+                         c["binding_check"].replace("_", " "),
+                         sv.get("closed_loop", {}).get("following_error_shaft_rad")])
+            margin_rows.append([name, arr] + [c["margins"][k] for k in CHECKS])
             conf = sv.get("confirmation")
             if conf:
                 criteria = conf["criteria"]
@@ -340,12 +348,19 @@ def drive_sizing_report(result, pngs=(), reproduce: str = "", figures_skipped: b
                     crows.append((name, arr, ck, k[ck]["motor"], k[ck]["flywheel_kg_m2"],
                                   k[ck]["belt_ratio"], k["speed_rad_s"], k["passing"],
                                   k["combinations"]))
+    # two tables, so that each fits 800-1600 px without scrolling: the choice, then the
+    # margins of every check (the same rows; combinations.csv has every combination's)
     sections = [Section("Servo and gearbox", (
-        Table(["motion", "arrangement", "", "servo", "gearbox", "passing", "combinations",
-               "binding check"] + [Column(f"{k.replace('_', ' ')} margin", "-") for k in CHECKS]
-              + [Column("following error at the shaft", "rad")], rows,
+        Table(["motion", "arrangement", "", "servo", "gearbox", "passing",
+               "binding check", Column("following error at the shaft", "rad")], rows),
+        Table(["motion", "arrangement"] + [Column(_SHORT.get(k, k.replace("_", " ")), "-")
+                                           for k in CHECKS], margin_rows,
+              title="Margin of each check of the servo set above",
               note="A margin is the relative headroom available / required - 1 "
-                   "(hymac.drives.selection)."),))]
+                   "(hymac.drives.selection): peak = peak torque within the peak envelope "
+                   "at its speed; rms = RMS torque within the derated continuous torque; "
+                   "gear = the gearbox's peak and nominal output torque; bus = the "
+                   "regenerated energy the drive's bus absorbs."),))]
     if conf_rows:
         sections.append(Section("Closed-loop confirmation", (Table(
             ["motion", "arrangement", "status", "ranked first", "its closed loop",
