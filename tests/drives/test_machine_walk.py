@@ -126,3 +126,19 @@ def test_a_resizing_reusing_the_fixed_parts_equals_one_computed_afresh():
     assert again.servo.attempts == fresh.servo.attempts
     summ = ds._arrangement_summary
     assert summ(cat, again, r.rules) == summ(cat, fresh, r.rules)
+
+
+def test_the_default_budget_reaches_the_26_sets_of_r_d_r_reversed():
+    # measured (README, sizing): with the sourced catalogue R-D-R reversed is confirmed in
+    # the whole machine at the 26th set simulated on its shaft (15 machine refusals); the
+    # default budget must reach it, and the CLI's help and the README state that default
+    import argparse
+    from pathlib import Path
+    from hymac.studies.command import add_size_arguments
+    assert DriveSizingRules().max_confirmation_runs >= 26
+    p = argparse.ArgumentParser()
+    add_size_arguments(p)
+    n = DriveSizingRules().max_confirmation_runs
+    assert f"default {n})" in " ".join(p.format_help().split())
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    assert f"`--max-confirmation-runs N` (default {n})" in " ".join(readme.split())

@@ -73,7 +73,7 @@ def add_size_arguments(parser) -> None:
                              "walk of a motion x arrangement (the re-sizings after the whole "
                              "machine refuses a set share it; each set runs at most once on "
                              "its shaft and, confirmed there, once in the machine; 1-50, "
-                             "default 20)")
+                             "default 30)")
 
 
 def main_size(args) -> int:

@@ -148,7 +148,7 @@ class DriveSizingRules:
     tooth_limits: ToothLimits = ToothLimits()
     max_following_error: float | None = None
     max_limited_share: float = 0.01
-    max_confirmation_runs: int = 20
+    max_confirmation_runs: int = 30
 
     def __post_init__(self) -> None:
         if self.max_following_error is not None:
