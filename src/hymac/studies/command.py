@@ -54,6 +54,12 @@ def add_size_arguments(parser) -> None:
                              "motor [kg m^2], comma list (default 0,0.01,0.03,0.1)")
     parser.add_argument("--supply", default=None, choices=("mains", "inverter"),
                         help="drive catalogue: supply of the induction motor (default mains)")
+    parser.add_argument("--duty", default=None, metavar="S1|S3:F%",
+                        help="drive catalogue: IEC 60034-1 duty of the machine, S1 "
+                             "(continuous, default) or S3 with its cyclic duration factor "
+                             "in (0, 100] %% of a 10 min period, e.g. S3:40%% (typical 15, "
+                             "25, 40, 60 %%); S3 reports each chosen motor's peak winding "
+                             "temperature beside the S1 check")
     parser.add_argument("--cost", default=None, choices=("rated_power", "price"),
                         help="drive catalogue: ranking cost of the combinations (default "
                              "rated_power)")
@@ -67,7 +73,7 @@ def add_size_arguments(parser) -> None:
                              "walk of a motion x arrangement (the re-sizings after the whole "
                              "machine refuses a set share it; each set runs at most once on "
                              "its shaft and, confirmed there, once in the machine; 1-50, "
-                             "default 20)")
+                             "default 30)")
 
 
 def main_size(args) -> int:
@@ -102,10 +108,12 @@ def main_size(args) -> int:
     from hymac.drivetrain.ratio_limits import check_basic_ratio
     check = check_basic_ratio(rig.differential.basic_ratio)
     print(("differential: " if check.buildable else "WARNING differential: ") + check.reason)
+    from hymac.studies.outputs import illustrative_note
     for name, ms in result.motions.items():
         for role, table in (("servo", ms.servo), ("constant-speed motor", ms.constant_speed_motor)):
             for arr, sel in table.items():
-                pick = sel.chosen.motor.name if sel.chosen else "NONE passes"
+                pick = (sel.chosen.motor.name if sel.chosen else
+                        f"NONE passes ({sel.shortfall()})")
                 print(f"{name:5} {arr:13} {role:21} {pick}")
         v = ms.verdict.get("hybrid_vs_programmable")
         if v:
@@ -113,6 +121,9 @@ def main_size(args) -> int:
             print(f"{name:5} verdict: servo peak power hybrid/programmable = "
                   f"{v['peak_power_ratio']:.3g} ({v['requirement']}{thesis}); {v['rating']}"
                   + ("; peaks depend on the sampling (dwell singularity)" if v["sampling_dependent"] else ""))
+    note = illustrative_note(result)
+    if note:
+        print("note: " + note)
     print(f"results: {written['report'].parent}")
     return 0
 

@@ -57,6 +57,39 @@ __all__ = ["DriveSizingRules", "ServoChoice", "ConstantSpeedChoice", "Arrangemen
 ARRANGEMENTS = ("programmable", "hybrid", "reversed")
 
 
+#: IEC 60034-1's usual S3 cyclic duration factors (named as typical, not enforced). [%]
+TYPICAL_S3_FACTORS = (15, 25, 40, 60)
+
+
+def parse_duty(text, field: str = "duty") -> float:
+    """The cyclic duration factor [-] of an IEC 60034-1 duty written ``S1`` (continuous,
+    1.0) or ``S3:<factor>%`` (intermittent periodic, e.g. ``S3:40%``; the ``%`` may be left
+    out), the factor in (0, 100] % (the standard's usual 15, 25, 40 and 60 % are typical,
+    others accepted).  ``field`` names the option in the :class:`InputError`."""
+    want = (f"must be 'S1' or 'S3:<factor>%' with the factor in (0, 100] % (typical "
+            f"{', '.join(f'{x}' for x in TYPICAL_S3_FACTORS)} %), e.g. 'S3:40%'")
+    t = str(text).strip().upper().replace(" ", "")
+    if t == "S1":
+        return 1.0
+    kind, sep, factor = t.partition(":")
+    if kind != "S3" or not sep:
+        raise InputError(field, text, want)
+    try:
+        pct = float(factor[:-1] if factor.endswith("%") else factor)
+    except ValueError:
+        raise InputError(field, text, want) from None
+    if not (math.isfinite(pct) and 0.0 < pct <= 100.0):
+        raise InputError(field, text, want)
+    return pct / 100.0
+
+
+def duty_text(duty_factor: float, duty_period: float) -> str:
+    """``S1`` or ``S3 40 % of 600 s`` (what the stdout and the report state)."""
+    if duty_factor >= 1.0:
+        return "S1 (continuous)"
+    return f"S3 {duty_factor * 100:.3g} % of {duty_period:.3g} s"
+
+
 @dataclass(frozen=True)
 class DriveSizingRules:
     """Rules of the drive sizing.
@@ -115,7 +148,7 @@ class DriveSizingRules:
     tooth_limits: ToothLimits = ToothLimits()
     max_following_error: float | None = None
     max_limited_share: float = 0.01
-    max_confirmation_runs: int = 20
+    max_confirmation_runs: int = 30
 
     def __post_init__(self) -> None:
         if self.max_following_error is not None:
@@ -313,10 +346,18 @@ def _arrangement_summary(cat: DriveCatalogue, s: ArrangementSizing,
                               "regenerated_J": float(b.regenerated_J[i])}
                        for i, role in enumerate(("servo", "constant"))},
             "separate_drives": {role: b.separate[i].to_dict(v0, vch, cap)
-                                for i, role in enumerate(("servo", "constant"))},
-            "shared_bus": {**b.shared.to_dict(v0, vch, 2 * cap),
-                           "recirculated_J": float(b.recirculated_J),
-                           "resistor_saving_J": float(b.resistor_saving_J)}}
+                                for i, role in enumerate(("servo", "constant"))
+                                if b.separate[i] is not None}}
+        if b.shared is not None:
+            d["energy_per_cycle"]["shared_bus"] = {
+                **b.shared.to_dict(v0, vch, 2 * cap),
+                "recirculated_J": float(b.recirculated_J),
+                "resistor_saving_J": float(b.resistor_saving_J)}
+        else:
+            d["energy_per_cycle"]["notes"] = [
+                f"the induction motor on the {rules.supply} exchanges its energy with the "
+                "supply directly: no dc bus of its own and none shared with the servo drive "
+                "(--supply inverter for a shared bus)"]
     if s.closed_loop is not None:
         r, gains = s.closed_loop
         ratio = ((DIRECT,) + tuple(cat.gearboxes))[g].ratio
@@ -693,9 +734,12 @@ def size_arrangement(rig: Rig, analysis: MotionAnalysis, arrangement: str,
     c_loss, c_index = fixed.constant_loss, fixed.constant_index
     bus = None
     if c_pow is not None:
+        # the induction motor on the mains has no dc bus and shares none with the servo
+        # drive (the rule of hymac.simulation.drive_energy)
         bus = compare_buses([s_pow, c_pow], analysis.period,
                             [rules.bus_capacitance, rules.bus_capacitance],
-                            rules.rectifier_voltage, rules.chopper_voltage)
+                            rules.rectifier_voltage, rules.chopper_voltage,
+                            on_drive=(True, rules.supply == "inverter"))
     duty = {"type": "S1" if rules.duty_factor >= 1.0 else "S3",
             "duty_factor": rules.duty_factor, "duty_period_s": rules.duty_period}
     if thermal and rules.duty_factor < 1.0:

@@ -149,22 +149,41 @@ def energy_figure(result, motion: str, arrangement: str):
     fig, (ax, ax2) = _plt().subplots(1, 2, figsize=(12, 4.2))
     ax.plot(t * 1e3, s.servo_power, "C0", label="servo drive")
     ax.plot(t * 1e3, s.constant_power, "C1", label="constant-speed motor")
-    ax.plot(t * 1e3, s.servo_power + s.constant_power, "k", lw=0.8, label="sum (shared bus)")
+    if b.shared is not None:
+        ax.plot(t * 1e3, s.servo_power + s.constant_power, "k", lw=0.8,
+                label="sum (shared bus)")
     ax.axhline(0, color="0.6", lw=0.6)
     ax.set_xlabel("time [ms]")
     ax.set_ylabel("electrical power drawn [W] (< 0: regenerating)")
     ax.set_title(f"{motion} {arrangement}: power of the two motors", fontsize=9)
     ax.grid(alpha=0.3)
-    sep_res = float(sum(x.resistor_J for x in b.separate))
-    sep_mains = float(sum(x.mains_J for x in b.separate))
+    buses = [x for x in b.separate if x is not None]
+    sep_res = float(sum(x.resistor_J for x in buses))
+    sep_mains = float(sum(x.mains_J for x in buses))
     # horizontal bars: each label on one line beside its bar, its value at the bar's end
-    labels = ["servo motoring", "servo regenerated", "constant-speed motoring",
-              "constant-speed regenerated", "recirculated (shared bus)", "mains, separate",
-              "mains, shared bus", "resistor, separate", "resistor, shared bus"]
-    vals = [float(v) for v in (b.motoring_J[0], b.regenerated_J[0], b.motoring_J[1],
-                               b.regenerated_J[1], b.recirculated_J, sep_mains,
-                               b.shared.mains_J, sep_res, b.shared.resistor_J)]
-    cols = ["C0", "C0", "C1", "C1", "C2", "0.5", "0.3", "C3", "C3"]
+    bars = [("servo motoring", b.motoring_J[0], "C0"),
+            ("servo regenerated", b.regenerated_J[0], "C0"),
+            ("constant-speed motoring", b.motoring_J[1], "C1"),
+            ("constant-speed regenerated", b.regenerated_J[1], "C1")]
+    if b.shared is not None:
+        bars += [("recirculated (shared bus)", b.recirculated_J, "C2"),
+                 ("mains, separate", sep_mains, "0.5"),
+                 ("mains, shared bus", b.shared.mains_J, "0.3"),
+                 ("resistor, separate", sep_res, "C3"),
+                 ("resistor, shared bus", b.shared.resistor_J, "C3")]
+        title = (f"energy per cycle; shared-bus capacitor swing "
+                 f"{float(b.shared.capacitor_swing_J):.3g} J, ripple "
+                 f"{float(b.shared.voltage_ripple):.3g} V")
+    else:
+        # the constant-speed motor on the mains: only the servo drive has a bus
+        bars += [("mains, servo drive", sep_mains, "0.5"),
+                 ("resistor, servo drive", sep_res, "C3")]
+        sv = b.separate[0]
+        title = (f"energy per cycle; constant-speed motor on the {result.rules.supply} "
+                 f"(no shared bus); servo-bus swing {float(sv.capacitor_swing_J):.3g} J")
+    labels = [x[0] for x in bars]
+    vals = [float(x[1]) for x in bars]
+    cols = [x[2] for x in bars]
     rows = np.arange(len(vals))[::-1]                      # the first label on top
     ax2.barh(rows, vals, color=cols)
     for y, v in zip(rows, vals):
@@ -174,9 +193,7 @@ def energy_figure(result, motion: str, arrangement: str):
         ax2.set_xlim(0.0, 1.2 * max(vals))
     ax2.set_yticks(rows, labels, fontsize=7)
     ax2.set_xlabel("energy per cycle [J]")
-    ax2.set_title(f"energy per cycle; shared-bus capacitor swing "
-                  f"{float(b.shared.capacitor_swing_J):.3g} J, ripple "
-                  f"{float(b.shared.voltage_ripple):.3g} V", fontsize=9)
+    ax2.set_title(title, fontsize=9)
     ax2.grid(alpha=0.3, axis="x")
     legend_below(fig, ax, fontsize=7)
     fit_layout(fig)
@@ -253,11 +270,18 @@ def write_drive_sizing(result, out_dir, figures: bool = True, reproduce: str = "
     return written
 
 
+#: Short headings of the margin table's columns (hymac.drives.selection.CHECKS).
+_SHORT = {"peak_envelope": "peak", "rms_torque": "rms", "max_speed": "speed",
+          "winding_temp": "winding temp.", "inertia_ratio": "inertia ratio",
+          "gear_peak": "gear peak", "gear_nominal": "gear nominal", "bus": "bus"}
+
+
 _CAPTIONS = {"envelope": "torque-speed envelopes of the chosen servo (peak and S1, motoring "
                          "and braking) with the cycle's operating points; the induction motor's "
                          "Kloss characteristic with its trajectory",
              "energy": "electrical power of the two motors over the cycle and the energies "
-                       "per cycle, separate drives against a shared dc bus",
+                       "per cycle on the drives' dc buses (a bus shared by both motors "
+                       "only with the induction motor on an inverter)",
              "following": "following error of the chosen servos under their drive cascades",
              "thermal": "winding temperature over repeated cycles to the thermal steady state"}
 
@@ -277,6 +301,7 @@ def drive_sizing_report(result, pngs=(), reproduce: str = "", figures_skipped: b
 
     summ = result.summary()
     rows, crows, missing, found, conf_rows, unconfirmed = [], [], [], [], [], []
+    margin_rows = []
     mrows, machine_failed = [], []
     for name, m in summ["motions"].items():
         for arr, d in m["arrangements"].items():
@@ -287,10 +312,11 @@ def drive_sizing_report(result, pngs=(), reproduce: str = "", figures_skipped: b
             label = key
             if key == "chosen" and sv.get("confirmation", {}).get("status") == "not confirmed":
                 label = "chosen, not confirmed"
-            rows.append([name, arr, label, c["motor"], c["gearbox"], sv["passing"],
-                         sv["combinations"], c["binding_check"]]
-                        + [c["margins"][k] for k in CHECKS]
-                        + [sv.get("closed_loop", {}).get("following_error_shaft_rad")])
+            rows.append([name, arr, label, c["motor"], c["gearbox"],
+                         f"{sv['passing']} of {sv['combinations']}",
+                         c["binding_check"].replace("_", " "),
+                         sv.get("closed_loop", {}).get("following_error_shaft_rad")])
+            margin_rows.append([name, arr] + [c["margins"][k] for k in CHECKS])
             conf = sv.get("confirmation")
             if conf:
                 criteria = conf["criteria"]
@@ -322,12 +348,19 @@ def drive_sizing_report(result, pngs=(), reproduce: str = "", figures_skipped: b
                     crows.append((name, arr, ck, k[ck]["motor"], k[ck]["flywheel_kg_m2"],
                                   k[ck]["belt_ratio"], k["speed_rad_s"], k["passing"],
                                   k["combinations"]))
+    # two tables, so that each fits 800-1600 px without scrolling: the choice, then the
+    # margins of every check (the same rows; combinations.csv has every combination's)
     sections = [Section("Servo and gearbox", (
-        Table(["motion", "arrangement", "", "servo", "gearbox", "passing", "combinations",
-               "binding check"] + [Column(f"{k.replace('_', ' ')} margin", "-") for k in CHECKS]
-              + [Column("following error at the shaft", "rad")], rows,
+        Table(["motion", "arrangement", "", "servo", "gearbox", "passing",
+               "binding check", Column("following error at the shaft", "rad")], rows),
+        Table(["motion", "arrangement"] + [Column(_SHORT.get(k, k.replace("_", " ")), "-")
+                                           for k in CHECKS], margin_rows,
+              title="Margin of each check of the servo set above",
               note="A margin is the relative headroom available / required - 1 "
-                   "(hymac.drives.selection)."),))]
+                   "(hymac.drives.selection): peak = peak torque within the peak envelope "
+                   "at its speed; rms = RMS torque within the derated continuous torque; "
+                   "gear = the gearbox's peak and nominal output torque; bus = the "
+                   "regenerated energy the drive's bus absorbs."),))]
     if conf_rows:
         sections.append(Section("Closed-loop confirmation", (Table(
             ["motion", "arrangement", "status", "ranked first", "its closed loop",
@@ -381,7 +414,29 @@ def drive_sizing_report(result, pngs=(), reproduce: str = "", figures_skipped: b
                   verdict=verdict, findings=notes,
                   sections=[Section("Catalogue", (Paragraph(
                       f"{summ['catalogue']} ({summ['catalogue_kind']}); servo combinations "
-                      f"ranked by {summ['cost']}."),))] + sections,
+                      f"ranked by {summ['cost']}."),)), _duty_section(result, summ)]
+                  + sections,
                   data=[DataFile("summary.json", "the chosen drives, margins, energies"),
                         DataFile("combinations.csv", "every servo x gearbox combination "
                                                      "with each check's margin")])
+
+
+def _duty_section(result, summ):
+    """The IEC 60034-1 duty the drives are sized for and, for S3, each chosen motor's
+    peak winding temperature in the periodic S3 state."""
+    from hymac.pages import Column, Paragraph, Section, Table
+    from hymac.studies.drive_sizing import duty_text
+
+    r = result.rules
+    text = (f"{duty_text(r.duty_factor, r.duty_period)} (IEC 60034-1, --duty). The checks "
+            "use the S1 steady winding temperature (conservative)")
+    if r.duty_factor >= 1.0:
+        return Section("Duty", (Paragraph(text + "."),))
+    rows = [[name, arr, d["duty_type"].get("servo_peak_winding_degC"),
+             d["duty_type"].get("constant_peak_winding_degC")]
+            for name, m in summ["motions"].items() for arr, d in m["arrangements"].items()]
+    return Section("Duty", (Paragraph(text + "; the S3 peak in its periodic state is stated "
+                                      "beside it (hymac.drives.thermal.s3_peak_rise)."),
+                            Table(["motion", "arrangement",
+                                   Column("servo peak winding", "°C"),
+                                   Column("constant-speed peak winding", "°C")], rows)))
