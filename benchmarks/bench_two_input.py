@@ -145,9 +145,11 @@ def main() -> None:
               f"{t_eq * 1e3:.2f} ms, {t_peer / t_eq:.0f}x the peer (target >= 500x); "
               f"tabulated (errors {e_t[0]:.2e}, {e_t[1]:.2e}): {t_eq_t * 1e3:.2f} ms, "
               f"{t_peer / t_eq_t:.0f}x")
-    print(f"  target ~1.3 ms a run (the slider-crank's): "
-          f"{'met' if min(t_public, t_table) <= 1.3e-3 else 'not met'} "
-          f"({t_public * 1e3:.2f} ms exact, {t_table * 1e3:.2f} ms tabulated)")
+    def verdict(t):
+        return "met" if t <= 1.3e-3 else "not met"
+
+    print(f"  target ~1.3 ms a run (the slider-crank's): exact terms {t_public * 1e3:.2f} ms "
+          f"({verdict(t_public)}), tabulated {t_table * 1e3:.2f} ms ({verdict(t_table)})")
 
     # design study: one design, compiled against Python continuation
     design_row(machine, "dwell_press", {}, points=120)              # warm-up
