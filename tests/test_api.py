@@ -25,7 +25,7 @@ def test_import_hymac_is_light_and_dir_lists_the_front_door():
                          check=True).stdout.splitlines()
     assert out[0] == "[]"
     for name in ("load_rig", "with_motion", "analyse", "simulate", "size", "to_dataframe",
-                 "Rig", "InputError"):
+                 "load_machine", "analyse_machine", "simulate_machine", "Rig", "InputError"):
         assert name in out[1]
 
 
@@ -182,3 +182,20 @@ def test_public_functions_have_numpydoc_docstrings(module):
             params = [p for p in inspect.signature(obj).parameters if p not in ("options", "rules")]
             if len(params) > 2:
                 assert "Parameters\n----------" in doc or "See :func:" in doc, f"{module}.{name}"
+
+
+def test_two_input_machines_have_their_front_door(tmp_path):
+    from hymac.config_two_input import load_two_input
+
+    press = hymac.load_machine()
+    assert press.name == load_two_input().name and list(press.motions) == ["dwell_press", "drawing"]
+    result = hymac.analyse_machine(press, "drawing", points=64)
+    assert list(result.motions) == ["drawing"]
+    with pytest.raises(InputError, match="^motion = 'nope'"):
+        hymac.simulate_machine(press, "nope")
+    with pytest.raises(InputError, match="^drive = 'ac'"):
+        hymac.simulate_machine(press, "drawing", drive="ac")
+    with pytest.raises(InputError, match="^cycles"):
+        hymac.simulate_machine(press, "drawing", cycles=0)
+    with pytest.raises(InputError, match="^machine"):
+        hymac.analyse_machine(42)

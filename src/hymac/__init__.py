@@ -30,6 +30,8 @@ from hymac._lazy import lazy_exports as _lazy_exports
 _LAZY = {
     "load_rig": "hymac.api", "with_motion": "hymac.api", "analyse": "hymac.api",
     "simulate": "hymac.api", "size": "hymac.api", "to_dataframe": "hymac.api",
+    "load_machine": "hymac.api", "analyse_machine": "hymac.api",
+    "simulate_machine": "hymac.api",
     "Rig": "hymac.rig", "MotionSpec": "hymac.rig", "Gains": "hymac.rig",
     "ProcessLoad": "hymac.rig",
     "HymacError": "hymac.errors", "InputError": "hymac.errors",

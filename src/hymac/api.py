@@ -32,7 +32,8 @@ if TYPE_CHECKING:  # pragma: no cover - types only
     from hymac.simulation.results import SimulationResults
 
 __all__ = ["load_rig", "with_motion", "analyse", "simulate", "size", "to_dataframe",
-           "ARRANGEMENTS", "SIMULATED_ARRANGEMENTS"]
+           "load_machine", "analyse_machine", "simulate_machine",
+           "ARRANGEMENTS", "SIMULATED_ARRANGEMENTS", "MACHINE_DRIVES"]
 
 #: Arrangements :func:`analyse` knows (thesis 7.4).
 ARRANGEMENTS = ("programmable", "hybrid", "reversed", "constant")
@@ -301,6 +302,117 @@ def size(rig=None, catalogue: str | Path | None = None,
     sr = SizingRules(torque_margin=torque_margin, rms_margin=rms_margin,
                      speed_margin=speed_margin, max_inertia_ratio=max_inertia_ratio, **rules)
     return size_rig(r, load_catalogue(catalogue), names, sr, points=points)
+
+
+#: Drive models of :func:`simulate_machine` (``hymac two-input --drive``).
+MACHINE_DRIVES = ("dc", "ideal")
+
+
+def load_machine(path: str | Path | None = None):
+    """Load a two-input machine (a hybrid five-bar or seven-link press, ``hymac two-input``);
+    ``None`` loads the bundled seven-link press.
+
+    Parameters
+    ----------
+    path : str or Path or None
+        A TOML file with a ``[five_bar]`` or ``[seven_link]`` table (``hymac examples``
+        copies ``five-bar.toml``, ``five-bar-path.toml`` and ``seven-link-press.toml``).
+
+    Returns
+    -------
+    TwoInputMachine
+
+    Raises
+    ------
+    InputError
+        On a missing file or an invalid value (the field is named).
+    """
+    from hymac.config_two_input import load_two_input
+
+    if path is not None and not isinstance(path, (str, Path)):
+        raise InputError("path", path, "must be a path to a two-input machine TOML or None")
+    return load_two_input(path)
+
+
+def _machine(machine):
+    if machine is None or isinstance(machine, (str, Path)):
+        return load_machine(machine)
+    if not hasattr(machine, "linkage") or not hasattr(machine, "motions"):
+        raise InputError("machine", type(machine).__name__,
+                         "must be a two-input machine (load_machine), a path or None")
+    return machine
+
+
+def analyse_machine(machine=None, motions: str | Sequence[str] | None = None, *,
+                    points: int = 360):
+    """Inverse analysis of a two-input machine (``hymac two-input``): per motion the servo
+    crank's motion, the crank torques (Lagrange), the hybrid's servo and constant-speed
+    motor with its flywheel against the same linkage driven by two servos.
+
+    Parameters
+    ----------
+    machine : TwoInputMachine or str or Path or None
+        As :func:`load_machine` returns, a path, or None (the bundled seven-link press).
+    motions : str or sequence of str, optional
+        Motion or path names (``[motions]`` / ``[paths]``), a comma list, or None / "all".
+    points : int
+        Samples per cycle (16 ... 20000).
+
+    Returns
+    -------
+    TwoInputResult
+        ``result.motions[name]`` (a ``TwoInputAnalysis``), ``result.summary()``;
+        :func:`to_dataframe` tables ``series`` and ``comparison``.
+    """
+    from hymac.analysis.two_input import analyse_two_input
+
+    m = _machine(machine)
+    if isinstance(motions, str):
+        motions = None if motions == "all" else [v.strip() for v in motions.split(",")
+                                                 if v.strip()]
+    return analyse_two_input(m, motions, points)
+
+
+def simulate_machine(machine=None, motion: str | None = None, *, drive: str = "dc",
+                     cycles: int = 3, points: int = 360):
+    """Closed-loop simulation of one motion of a two-input machine (``hymac two-input
+    --simulate``): the linkage's 2x2 mass matrix with the thesis' dc motors and their
+    armatures (``drive="dc"``) or ideal torque sources (``"ideal"``), the servo on its cam
+    command from the inverse analysis.
+
+    Parameters
+    ----------
+    machine : TwoInputMachine or str or Path or None
+        As for :func:`analyse_machine`.
+    motion : str, optional
+        Motion or path name (default: the machine's first).
+    drive : str
+        One of :data:`MACHINE_DRIVES`.
+    cycles : int
+        Machine cycles simulated (1 ... 50); the result holds the last.
+    points : int
+        Samples per cycle of the inverse analysis the command comes from.
+
+    Returns
+    -------
+    SimulationResult
+        The last cycle's samples; :func:`to_dataframe` table ``series``.
+    """
+    m = _machine(machine)
+    known = list(m.motions) + list(getattr(m, "paths", {}) or {})
+    name = known[0] if motion is None else motion
+    if name not in known:
+        raise InputError("motion", name, f"must be one of {', '.join(known)}")
+    if drive not in MACHINE_DRIVES:
+        raise InputError("drive", drive, f"must be one of {', '.join(MACHINE_DRIVES)}")
+    if isinstance(cycles, bool) or not isinstance(cycles, int) or not 1 <= cycles <= 50:
+        raise InputError("cycles", cycles, "must be a whole number from 1 to 50")
+    analysis = analyse_machine(m, [name], points=points).motions[name]
+    if drive == "dc":
+        from hymac.simulation.two_input_dc import design_dc_drives, simulate_two_input_dc
+        return simulate_two_input_dc(m, analysis, design_dc_drives(m, analysis), cycles=cycles)
+    from hymac.simulation.two_input import simulate_two_input
+    return simulate_two_input(m, analysis, cycles=cycles)
 
 
 def to_dataframe(result, table: str = "series", motion: str | None = None):

@@ -247,8 +247,18 @@ def parse_two_input(data: Mapping[str, Any], name: str = "machine",
     return TwoInputMachine(machine_name, kind, linkage, cs, sv, q1s, q2s, motions, source, paths)
 
 
-def load_two_input(path: str | Path) -> TwoInputMachine:
-    """Load a two-input machine from a TOML file (an :class:`InputError` on any problem)."""
+#: The two-input machine bundled with hymac (``hymac two-input`` without a CONFIG).
+BUNDLED_MACHINE = "seven-link-press.toml"
+
+
+def load_two_input(path: str | Path | None = None) -> TwoInputMachine:
+    """Load a two-input machine from a TOML file, or the bundled seven-link press
+    (:data:`BUNDLED_MACHINE`) when ``path`` is None (an :class:`InputError` on any problem)."""
+    if path is None:
+        from hymac.io import read_bundled_toml
+        data, _ = read_bundled_toml("config", BUNDLED_MACHINE)
+        return parse_two_input(data, name="seven-link press",
+                               source=f"(bundled) {BUNDLED_MACHINE}")
     p = Path(path)
     data, _ = read_toml("config", p)              # UTF-8, size-checked, named errors
     return parse_two_input(data, name=p.stem, source=str(p), base_dir=p.parent)

@@ -97,3 +97,59 @@ def test_without_pandas_the_extra_is_named(monkeypatch, result):
         frames.to_dataframe(result, "comparison")
     assert "pip install 'hymac[dataframe]'" in str(err.value)
     assert "\n" not in str(err.value)
+
+
+@pytest.fixture(scope="module")
+def press():
+    return hymac.analyse_machine(None, points=96)       # the bundled seven-link press
+
+
+def test_two_input_series_are_the_csv_columns(press):
+    m = press.motions["drawing"]
+    df = hymac.to_dataframe(press, "series", motion="drawing")
+    cols = m.columns()
+    assert df.index.name == "t_s" and np.array_equal(df.index.to_numpy(), cols["t_s"])
+    assert list(df.columns) == [k for k in cols if k != "t_s"]
+    assert np.array_equal(df["servo_power_W"].to_numpy(), m.hybrid["servo"].power)
+    assert hymac.to_dataframe(m).equals(df)              # the motion alone needs no name
+    with pytest.raises(InputError, match="^motion"):
+        hymac.to_dataframe(press, "series")
+
+
+def test_two_input_comparison_is_the_hybrid_against_two_servos(press):
+    df = hymac.to_dataframe(press, "comparison")
+    assert list(df.index.names) == ["motion", "drive"]
+    for name, m in press.motions.items():
+        c = m.comparison()
+        assert df.loc[(name, "hybrid"), "servos"] == 1 and df.loc[(name, "two_servo"), "servos"] == 2
+        for k, r in c["ratio"].items():
+            assert df.loc[(name, "hybrid"), k] == c["hybrid"][k]
+            assert df.loc[(name, "two_servo"), k] == c["two_servo"][k]
+            assert df.loc[(name, "hybrid"), f"{k}_ratio"] == pytest.approx(r, rel=1e-15)
+
+
+def test_two_input_simulation_series(press):
+    from hymac.simulation.two_input_output import simulation_columns
+
+    sim = hymac.simulate_machine(None, "drawing", drive="ideal", cycles=1, points=96)
+    df = hymac.to_dataframe(sim)
+    cols = simulation_columns(sim)
+    assert np.array_equal(df.index.to_numpy(), cols["t_s"])
+    assert np.array_equal(df["following_error_rad"].to_numpy(), cols["following_error_rad"])
+
+
+def test_drive_sizing_choices_are_the_summary(tmp_path):
+    result = hymac.size(None, "drives-example.toml", "rr", points=90)
+    df = hymac.to_dataframe(result)
+    assert list(df.index.names) == ["motion", "arrangement", "role"]
+    summary = result.summary()["motions"]["rr"]["arrangements"]
+    for arr, a in summary.items():
+        chosen = a["servo"]["chosen"]
+        row = df.loc[("rr", arr, "servo")]
+        assert row["chosen"] == chosen["motor"] and row["gearbox"] == chosen["gearbox"]
+        assert row["cost"] == chosen["cost"]
+        for check, margin in chosen["margins"].items():
+            assert row[f"margin_{check}"] == margin
+        if a.get("constant_speed_motor"):
+            cs = a["constant_speed_motor"]["chosen"]
+            assert df.loc[("rr", arr, "constant_speed_motor"), "chosen"] == cs["motor"]

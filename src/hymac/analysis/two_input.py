@@ -97,6 +97,23 @@ class TwoInputAnalysis:
     def period(self) -> float:
         return float(self.t[1] - self.t[0]) * len(self.t)
 
+    def columns(self) -> dict:
+        """The time histories of the analysis as named columns, SI units in the names (the
+        CSV of ``hymac two-input`` and ``hymac.to_dataframe``): time, the output and its
+        process force, both crank angles and rates, the crank torques (Lagrange), and the
+        motor torques and powers of the hybrid (constant-speed motor ``cs_motor``, servo)
+        and of the two-servo drive's crank-1 servo (``servo1``). [s, m, N, rad, N m, W]"""
+        h, s = self.hybrid, self.two_servo
+        mo, tq = self.motion, self.torques
+        return {"t_s": self.t, "u_m": self.x, "v_m_s": self.v, "a_m_s2": self.a,
+                "force_N": self.force, "q1_rad": mo.q1, "w1_rad_s": mo.w1, "q2_rad": mo.q2,
+                "w2_rad_s": mo.w2, "a2_rad_s2": mo.a2, "crank1_torque_Nm": tq.tau1,
+                "crank2_torque_Nm": tq.tau2,
+                "cs_motor_torque_Nm": h["constant_speed_motor"].torque,
+                "cs_motor_power_W": h["constant_speed_motor"].power,
+                "servo_torque_Nm": h["servo"].torque, "servo_power_W": h["servo"].power,
+                "servo1_torque_Nm": s["servo_1"].torque, "servo1_power_W": s["servo_1"].power}
+
     def comparison(self) -> dict:
         """The comparison table: per drive option, the installed servo figures.
 

@@ -12,9 +12,8 @@ from pathlib import Path
 
 from hymac import console
 
-__all__ = ["add_arguments", "main_from_args", "BUNDLED"]
+__all__ = ["add_arguments", "main_from_args"]
 
-BUNDLED = "seven-link-press.toml"
 MAX_PLOT_POINTS = 20000
 
 
@@ -55,12 +54,8 @@ def add_arguments(parser) -> None:
 
 
 def _load(path):
-    from hymac.config_two_input import load_two_input, parse_two_input
-    if path is not None:
-        return load_two_input(path)
-    from hymac.io import read_bundled_toml
-    data, _ = read_bundled_toml("config", BUNDLED)
-    return parse_two_input(data, name="seven-link press", source=f"(bundled) {BUNDLED}")
+    from hymac.config_two_input import load_two_input
+    return load_two_input(path)
 
 
 def _table(result) -> str:
@@ -84,18 +79,6 @@ def _table(result) -> str:
         for w in m.warnings:
             lines.append("  warning: " + w)
     return "\n".join(lines)
-
-
-def _columns(m) -> dict:
-    h, s = m.hybrid, m.two_servo
-    mo, tq = m.motion, m.torques
-    return {"t_s": m.t, "u_m": m.x, "v_m_s": m.v, "a_m_s2": m.a, "force_N": m.force,
-            "q1_rad": mo.q1, "w1_rad_s": mo.w1, "q2_rad": mo.q2, "w2_rad_s": mo.w2,
-            "a2_rad_s2": mo.a2, "crank1_torque_Nm": tq.tau1, "crank2_torque_Nm": tq.tau2,
-            "cs_motor_torque_Nm": h["constant_speed_motor"].torque,
-            "cs_motor_power_W": h["constant_speed_motor"].power,
-            "servo_torque_Nm": h["servo"].torque, "servo_power_W": h["servo"].power,
-            "servo1_torque_Nm": s["servo_1"].torque, "servo1_power_W": s["servo_1"].power}
 
 
 def main_from_args(args) -> int:
@@ -161,7 +144,7 @@ def main_from_args(args) -> int:
         summary["motions"][name]["simulation"] = simulation_summary(sim, f"{name}-simulation.csv")
     write_json(out / "summary.json", summary)
     for name, m in result.motions.items():
-        write_csv(out / f"{name}.csv", _columns(m))
+        write_csv(out / f"{name}.csv", m.columns())
     pngs = []
     if not args.no_figures:
         from hymac.report import two_input_figures as fig

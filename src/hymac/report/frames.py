@@ -17,6 +17,14 @@ AnalysisResult      ``"requirements"``          (motion, arrangement, motor): cy
 MotionAnalysis      ``"series"``, ...           as above, for that motion
 SimulationResults   ``"series"``                one per outer step
 SizingResult        ``"choices"``               (motion, arrangement, role): chosen motor
+DriveSizingResult   ``"choices"``               (motion, arrangement, role): chosen servo
+                                                and gearbox / induction motor and flywheel,
+                                                cost, margins, confirmation
+TwoInputResult      ``"series"``                one per sample of one motion (``motion=``)
+TwoInputResult      ``"comparison"``            (motion, drive): hybrid vs two servos
+TwoInputAnalysis    ``"series"``, ...           as above, for that motion
+SimulationResult    ``"series"``                a two-input run's last cycle, one per
+                                                sample
 ==================  ==========================  ==========================================
 """
 
@@ -30,13 +38,18 @@ from hymac.errors import InputError
 from hymac.report.data import drive_columns
 
 __all__ = ["to_dataframe", "analysis_series", "comparison_table", "requirements_table",
-           "simulation_series", "sizing_table", "TABLES", "require_pandas"]
+           "simulation_series", "sizing_table", "drive_sizing_table", "two_input_series",
+           "two_input_comparison", "two_input_simulation_series", "TABLES", "require_pandas"]
 
 #: The tables of :func:`to_dataframe` by kind of result.
 TABLES = {"AnalysisResult": ("series", "comparison", "requirements"),
           "MotionAnalysis": ("series", "comparison", "requirements"),
           "SimulationResults": ("series",),
-          "SizingResult": ("choices",)}
+          "SizingResult": ("choices",),
+          "DriveSizingResult": ("choices",),
+          "TwoInputResult": ("series", "comparison"),
+          "TwoInputAnalysis": ("series", "comparison"),
+          "SimulationResult": ("series",)}
 
 
 def require_pandas():
@@ -198,13 +211,105 @@ def sizing_table(result):
     return pd.DataFrame(rows, index=_index(pd, index, ["motion", "arrangement", "role"]))
 
 
+def drive_sizing_table(result):
+    """The sets chosen by :func:`hymac.size` with a drive catalogue
+    (:class:`~hymac.studies.drive_sizing.DriveSizingResult`): per (motion, arrangement,
+    role) the chosen motor (None when none passes), the servo's gearbox or the induction
+    motor's flywheel [kg m^2] and belt ratio, the cost (``cost_unit``), the check that binds,
+    every check's margin (``margin_<check>``, the names of ``summary.json``), how many
+    combinations passed of how many, and the servo's closed-loop confirmation status."""
+    pd = require_pandas()
+    rows, index = [], []
+    for name, m in result.summary()["motions"].items():
+        for arr, a in m["arrangements"].items():
+            for role in ("servo", "constant_speed_motor"):
+                entry = a.get(role)
+                if not entry:
+                    continue
+                chosen = entry.get("chosen") or {}
+                row = {"chosen": chosen.get("motor"),
+                       "passing": entry.get("passing"), "combinations": entry.get("combinations")}
+                if role == "servo":
+                    row.update({"gearbox": chosen.get("gearbox"), "cost": chosen.get("cost"),
+                                "cost_unit": chosen.get("cost_unit"),
+                                "confirmation": (entry.get("confirmation") or {}).get("status")})
+                else:
+                    row.update({"flywheel_kg_m2": chosen.get("flywheel_kg_m2"),
+                                "belt_ratio": chosen.get("belt_ratio")})
+                row["binding_check"] = chosen.get("binding_check")
+                row.update({f"margin_{k}": float(v) for k, v in
+                            (chosen.get("margins") or {}).items()})
+                index.append((name, arr, role))
+                rows.append(row)
+    return pd.DataFrame(rows, index=_index(pd, index, ["motion", "arrangement", "role"]))
+
+
+def _two_input_motions(result, motion: str | None) -> list:
+    """The TwoInputAnalysis objects of a TwoInputResult (or the one given)."""
+    if hasattr(result, "two_servo"):
+        return [result]
+    if motion is None:
+        return list(result.motions.values())
+    if motion not in result.motions:
+        raise InputError("motion", motion, f"must be one of {', '.join(result.motions)}")
+    return [result.motions[motion]]
+
+
+def two_input_series(result, motion: str | None = None):
+    """Time histories of one analysed two-input motion
+    (:meth:`~hymac.analysis.two_input.TwoInputAnalysis.columns`, the columns of the
+    ``hymac two-input`` CSV), indexed by time ``t_s``."""
+    pd = require_pandas()
+    ms = _two_input_motions(result, motion)
+    if len(ms) != 1:
+        raise InputError("motion", None, "name one motion for its series: one of "
+                         + ", ".join(m.name for m in ms))
+    cols = dict(ms[0].columns())
+    t = cols.pop("t_s")
+    return pd.DataFrame({k: np.asarray(v) for k, v in cols.items()},
+                        index=pd.Index(np.asarray(t), name="t_s"))
+
+
+def two_input_comparison(result, motion: str | None = None):
+    """The hybrid against the same linkage driven by two servos
+    (:meth:`~hymac.analysis.two_input.TwoInputAnalysis.comparison`): per (motion, drive)
+    the servos' count, peak and RMS torque [N m], peak speed [rad/s], installed peak power
+    [W] and energies [J]; the ``*_ratio`` columns are hybrid / two servos (1 on the
+    two-servo row; NaN where the two servos need none)."""
+    pd = require_pandas()
+    rows, index = [], []
+    for m in _two_input_motions(result, motion):
+        c = m.comparison()
+        for drive in ("hybrid", "two_servo"):
+            row = {k: (int(v) if k == "servos" else float(v)) for k, v in c[drive].items()}
+            for k, r in c["ratio"].items():
+                row[f"{k}_ratio"] = (math.nan if r is None else float(r)) if drive == "hybrid" \
+                    else (1.0 if r is not None else math.nan)
+            index.append((m.name, drive))
+            rows.append(row)
+    return pd.DataFrame(rows, index=_index(pd, index, ["motion", "drive"]))
+
+
+def two_input_simulation_series(result):
+    """The last simulated cycle of a two-input run
+    (:class:`~hymac.simulation.two_input.SimulationResult`; the columns of its
+    ``<motion>-simulation.csv``), indexed by time ``t_s``."""
+    pd = require_pandas()
+    from hymac.simulation.two_input_output import simulation_columns
+
+    cols = dict(simulation_columns(result))
+    t = cols.pop("t_s")
+    return pd.DataFrame({k: np.asarray(v) for k, v in cols.items()},
+                        index=pd.Index(np.asarray(t), name="t_s"))
+
+
 def to_dataframe(result, table: str = "series", motion: str | None = None):
     """One table of ``result`` as a DataFrame (the tables are listed in the module
     docstring and in :data:`TABLES`).
 
     Parameters
     ----------
-    result : AnalysisResult, MotionAnalysis, SimulationResults or SizingResult
+    result : AnalysisResult, MotionAnalysis, SimulationResults, SizingResult, DriveSizingResult, TwoInputResult, TwoInputAnalysis or SimulationResult
     table : str
         Which table (default ``"series"``; a sizing result has ``"choices"``).
     motion : str, optional
@@ -219,15 +324,21 @@ def to_dataframe(result, table: str = "series", motion: str | None = None):
     kind = type(result).__name__
     tables = TABLES.get(kind)
     if tables is None:
-        raise InputError("result", kind, "must be an AnalysisResult, MotionAnalysis, "
-                         "SimulationResults or SizingResult")
-    if kind == "SizingResult" and table == "series":
+        raise InputError("result", kind, "must be one of " + ", ".join(TABLES))
+    if kind in ("SizingResult", "DriveSizingResult") and table == "series":
         table = "choices"
     if table not in tables:
         raise InputError("table", table, f"must be one of {', '.join(tables)} for a {kind}")
     if kind == "SimulationResults":
         return simulation_series(result)
+    if kind == "SimulationResult":
+        return two_input_simulation_series(result)
     if kind == "SizingResult":
         return sizing_table(result)
+    if kind == "DriveSizingResult":
+        return drive_sizing_table(result)
+    if kind in ("TwoInputResult", "TwoInputAnalysis"):
+        return {"series": two_input_series, "comparison": two_input_comparison}[table](
+            result, motion)
     return {"series": analysis_series, "comparison": comparison_table,
             "requirements": requirements_table}[table](result, motion)
