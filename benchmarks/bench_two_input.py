@@ -173,4 +173,9 @@ def main() -> None:
 
 
 if __name__ == "__main__":
+    import argparse
+
+    argparse.ArgumentParser(description=__doc__.splitlines()[0],
+                            epilog="No options: one run of every row (~10 s on a quiet "
+                                   "machine).").parse_args()
     main()
