@@ -41,7 +41,7 @@ import numpy as np
 
 from hymac._jit import cached_njit
 from hymac.errors import InputError
-from hymac.linkage.two_input.compiled import dynamics_terms_into
+from hymac.linkage.two_input.compiled import dynamics_terms_into, velocity_terms_from_slopes
 
 __all__ = ["build_table", "table_terms", "reduce_period", "table_error", "TABLE_TOLERANCE", "DEFAULT_BAND",
            "BAND_CELLS", "CROSS_STEP", "FUNCTIONS", "TABLE_PRM"]
@@ -311,13 +311,7 @@ def table_terms(phi, d, cp, w1, w2, tab, tprm, need_u=True):
     b11, b12, b22, g2, u2 = kd * t11, kd * t12, kd * t22, kd * tv, kd * tu
     a11, a12, a22 = kp * s11 - cp * b11, kp * s12 - cp * b12, kp * s22 - cp * b22
     g1, u1 = kp * sv - cp * g2, kp * su - cp * u2
-    md11 = a11 * w1 + b11 * w2
-    md12 = a12 * w1 + b12 * w2
-    md22 = a22 * w1 + b22 * w2
-    q1w = a11 * w1 * w1 + 2.0 * a12 * w1 * w2 + a22 * w2 * w2
-    q2w = b11 * w1 * w1 + 2.0 * b12 * w1 * w2 + b22 * w2 * w2
-    c1 = (md11 * w1 + md12 * w2) - 0.5 * q1w
-    c2 = (md12 * w1 + md22 * w2) - 0.5 * q2w
+    c1, c2 = velocity_terms_from_slopes(a11, a12, a22, b11, b12, b22, w1, w2)
     return True, f11, f12, f22, c1, c2, g1, g2, u, u1, u2
 
 

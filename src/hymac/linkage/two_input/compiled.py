@@ -58,6 +58,7 @@ from hymac.errors import InputError
 from hymac.linkage._sincos import sincos
 
 __all__ = ["pack", "packable", "dynamics_terms", "dynamics_terms_into", "direct_terms", "outputs",
+           "velocity_terms_from_slopes",
            "CompiledTerms", "POINTS", "ANGLES", "DIRECT"]
 
 #: Point and angle slots of the kernel's state arrays.
@@ -374,6 +375,22 @@ def direct_terms(q1, q2, w1, w2, prm):
     return m11, m12, m22, c1, c2, g1, g2, u, nx * jp1x + ny * jp1y, nx * jp2x + ny * jp2y
 
 
+@cached_njit(cache=True, error_model="numpy", inline="always")
+def velocity_terms_from_slopes(a11, a12, a22, b11, b12, b22, w1, w2):
+    """Lagrange's velocity terms ``c = M' q' - 1/2 d(q'^T M q')/dq`` [N m] of a 2x2 mass
+    matrix from its slopes ``dM/dq1 = (a11, a12, a22)`` and ``dM/dq2 = (b11, b12, b22)``
+    [kg m^2/rad] at the rates ``w1, w2`` [rad/s] (the polarisation route and the table's
+    interpolant both end here; inlined into the caller, under its own compiler flags)."""
+    md11 = a11 * w1 + b11 * w2
+    md12 = a12 * w1 + b12 * w2
+    md22 = a22 * w1 + b22 * w2
+    q1w = a11 * w1 * w1 + 2.0 * a12 * w1 * w2 + a22 * w2 * w2
+    q2w = b11 * w1 * w1 + 2.0 * b12 * w1 * w2 + b22 * w2 * w2
+    c1 = (md11 * w1 + md12 * w2) - 0.5 * q1w
+    c2 = (md12 * w1 + md22 * w2) - 0.5 * q2w
+    return c1, c2
+
+
 @cached_njit(cache=True, error_model="numpy", fastmath=_FAST)
 def dynamics_terms_into(q1, q2, w1, w2, prm, bodies, X, V, A, ANG):
     """The terms of :func:`dynamics_terms` by the polarisation route (module docstring),
@@ -426,13 +443,7 @@ def dynamics_terms_into(q1, q2, w1, w2, prm, bodies, X, V, A, ANG):
             d20 += 2 * inertia * (wh12 * wj1)
             d21 += inertia * ((wh12 * wj2) + (wj1 * wh22))
             d22 += 2 * inertia * (wh22 * wj2)
-    md11 = d10 * w1 + d20 * w2
-    md12 = d11 * w1 + d21 * w2
-    md22 = d12 * w1 + d22 * w2
-    q1w = d10 * w1 * w1 + 2.0 * d11 * w1 * w2 + d12 * w2 * w2
-    q2w = d20 * w1 * w1 + 2.0 * d21 * w1 * w2 + d22 * w2 * w2
-    c1 = (md11 * w1 + md12 * w2) - 0.5 * q1w
-    c2 = (md12 * w1 + md22 * w2) - 0.5 * q2w
+    c1, c2 = velocity_terms_from_slopes(d10, d11, d12, d20, d21, d22, w1, w2)
     io = int(prm[15])
     nx, ny = prm[9], prm[10]
     u = nx * X[0, io, 0] + ny * X[0, io, 1] - prm[11]
