@@ -389,7 +389,8 @@ def simulate_machine(machine=None, motion: str | None = None, *, drive: str = "d
     drive : str
         One of :data:`MACHINE_DRIVES`.
     cycles : int
-        Machine cycles simulated (1 ... 50); the result holds the last.
+        Machine cycles simulated (1 ... :data:`~hymac.simulation.two_input.MAX_CYCLES`,
+        checked by the simulation); the result holds the last.
     points : int
         Samples per cycle of the inverse analysis the command comes from.
 
@@ -405,8 +406,6 @@ def simulate_machine(machine=None, motion: str | None = None, *, drive: str = "d
         raise InputError("motion", name, f"must be one of {', '.join(known)}")
     if drive not in MACHINE_DRIVES:
         raise InputError("drive", drive, f"must be one of {', '.join(MACHINE_DRIVES)}")
-    if isinstance(cycles, bool) or not isinstance(cycles, int) or not 1 <= cycles <= 50:
-        raise InputError("cycles", cycles, "must be a whole number from 1 to 50")
     analysis = analyse_machine(m, [name], points=points).motions[name]
     if drive == "dc":
         from hymac.simulation.two_input_dc import design_dc_drives, simulate_two_input_dc

@@ -63,8 +63,10 @@ def require_pandas():
 
 
 def _motions(result, motion: str | None) -> list:
-    """The MotionAnalysis objects of an AnalysisResult (or the one given)."""
-    if hasattr(result, "arrangements") and hasattr(result, "crank_torque"):
+    """The motions' analyses of a result with ``motions`` (an AnalysisResult or
+    TwoInputResult), all or the one named; a motion's analysis itself (MotionAnalysis,
+    TwoInputAnalysis) alone."""
+    if not hasattr(result, "motions"):
         return [result]
     motions = result.motions
     if motion is None:
@@ -72,6 +74,24 @@ def _motions(result, motion: str | None) -> list:
     if motion not in motions:
         raise InputError("motion", motion, f"must be one of {', '.join(motions)}")
     return [motions[motion]]
+
+
+def _one_motion(result, motion: str | None):
+    """The one motion a series is of (an :class:`InputError` when ``result`` holds several
+    and none is named)."""
+    ms = _motions(result, motion)
+    if len(ms) != 1:
+        raise InputError("motion", None, "name one motion for its series: one of "
+                         + ", ".join(m.name for m in ms))
+    return ms[0]
+
+
+def _series(pd, cols: dict):
+    """A DataFrame of named columns, indexed by their ``t_s`` column."""
+    cols = dict(cols)
+    t = cols.pop("t_s")
+    return pd.DataFrame({k: np.asarray(v) for k, v in cols.items()},
+                        index=pd.Index(np.asarray(t), name="t_s"))
 
 
 def _index(pd, rows: list[tuple], names: list[str]):
@@ -94,11 +114,7 @@ def analysis_series(result, motion: str | None = None):
         Needed when the result holds more than one motion.
     """
     pd = require_pandas()
-    ms = _motions(result, motion)
-    if len(ms) != 1:
-        raise InputError("motion", None, "name one motion for its series: one of "
-                         + ", ".join(m.name for m in ms))
-    m = ms[0]
+    m = _one_motion(result, motion)
     unit = getattr(m, "output_unit", "m")
     u = {"m": ("m", "m_s", "m_s2", "m_s3"), "rad": ("rad", "rad_s", "rad_s2", "rad_s3")}[unit]
     cols = {f"x_{u[0]}": m.x, f"v_{u[1]}": m.v, f"a_{u[2]}": m.a, f"jerk_{u[3]}": m.j,
@@ -109,8 +125,7 @@ def analysis_series(result, motion: str | None = None):
             "crank_torque_Nm": m.crank_torque}
     for arr, res in m.arrangements.items():
         cols.update(drive_columns(arr, res))
-    return pd.DataFrame({k: np.asarray(v) for k, v in cols.items()},
-                        index=pd.Index(np.asarray(m.t), name="t_s"))
+    return _series(pd, {"t_s": m.t, **cols})
 
 
 def comparison_table(result, motion: str | None = None):
@@ -244,30 +259,11 @@ def drive_sizing_table(result):
     return pd.DataFrame(rows, index=_index(pd, index, ["motion", "arrangement", "role"]))
 
 
-def _two_input_motions(result, motion: str | None) -> list:
-    """The TwoInputAnalysis objects of a TwoInputResult (or the one given)."""
-    if hasattr(result, "two_servo"):
-        return [result]
-    if motion is None:
-        return list(result.motions.values())
-    if motion not in result.motions:
-        raise InputError("motion", motion, f"must be one of {', '.join(result.motions)}")
-    return [result.motions[motion]]
-
-
 def two_input_series(result, motion: str | None = None):
     """Time histories of one analysed two-input motion
     (:meth:`~hymac.analysis.two_input.TwoInputAnalysis.columns`, the columns of the
     ``hymac two-input`` CSV), indexed by time ``t_s``."""
-    pd = require_pandas()
-    ms = _two_input_motions(result, motion)
-    if len(ms) != 1:
-        raise InputError("motion", None, "name one motion for its series: one of "
-                         + ", ".join(m.name for m in ms))
-    cols = dict(ms[0].columns())
-    t = cols.pop("t_s")
-    return pd.DataFrame({k: np.asarray(v) for k, v in cols.items()},
-                        index=pd.Index(np.asarray(t), name="t_s"))
+    return _series(require_pandas(), _one_motion(result, motion).columns())
 
 
 def two_input_comparison(result, motion: str | None = None):
@@ -278,7 +274,7 @@ def two_input_comparison(result, motion: str | None = None):
     two-servo row; NaN where the two servos need none)."""
     pd = require_pandas()
     rows, index = [], []
-    for m in _two_input_motions(result, motion):
+    for m in _motions(result, motion):
         c = m.comparison()
         for drive in ("hybrid", "two_servo"):
             row = {k: (int(v) if k == "servos" else float(v)) for k, v in c[drive].items()}
@@ -297,10 +293,7 @@ def two_input_simulation_series(result):
     pd = require_pandas()
     from hymac.simulation.two_input_output import simulation_columns
 
-    cols = dict(simulation_columns(result))
-    t = cols.pop("t_s")
-    return pd.DataFrame({k: np.asarray(v) for k, v in cols.items()},
-                        index=pd.Index(np.asarray(t), name="t_s"))
+    return _series(pd, simulation_columns(result))
 
 
 def to_dataframe(result, table: str = "series", motion: str | None = None):
