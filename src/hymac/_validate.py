@@ -80,6 +80,8 @@ COMMAND_LIMITS: dict[tuple[str, str], tuple[int, int, str]] = {
                                                "most a few thousand"),
     ("control", "--order"): (1, 500, "the harmonic balance solves a (2N+1)-square system "
                                      "per frequency"),
+    ("two-input", "--points"): (16, 20_000, "samples per cycle of the two-input analysis, "
+                                            "whose servo crank is solved sample by sample"),
 }
 """Limits that differ for one command (``(command, option)``), or hold only for it."""
 

@@ -32,6 +32,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
+from hymac._validate import COMMAND_LIMITS
 from hymac.analysis.requirements import DriveRequirement, drive_requirement
 from hymac.errors import FeasibilityError, InputError
 from hymac.linkage.two_input.base import InputTorques, TwoInputMotion, input_torques
@@ -44,8 +45,9 @@ __all__ = ["TwoInputAnalysis", "TwoInputResult", "analyse_two_input", "analyse_m
 
 #: Speed fluctuation (max - min)/mean allowed on the constant-speed motor for the flywheel.
 SPEED_FLUCTUATION = 0.05
-#: Largest number of samples per cycle.
-MAX_POINTS = 20000
+#: Largest number of samples per cycle (``hymac._validate.COMMAND_LIMITS``, the one place
+#: the study reader reads it from too).
+MAX_POINTS = COMMAND_LIMITS[("two-input", "--points")][1]
 
 
 @dataclass(frozen=True)

@@ -14,8 +14,6 @@ from hymac import console
 
 __all__ = ["add_arguments", "main_from_args"]
 
-MAX_PLOT_POINTS = 20000
-
 
 def add_arguments(parser) -> None:
     """``[CONFIG] [--motion NAME|all] [--points N] [--out DIR] [--no-figures] [--frames N]

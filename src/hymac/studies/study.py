@@ -68,8 +68,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from hymac._validate import COUNT_LIMITS, MAX_DESIGNS
-from hymac.analysis.two_input import MAX_POINTS as TWO_INPUT_MAX_POINTS
+from hymac._validate import COMMAND_LIMITS, COUNT_LIMITS, MAX_DESIGNS
 from hymac.errors import InputError
 from hymac.io import parse_toml, read_bundled_text, read_text, read_toml
 from hymac.tables import refuse_unknown
@@ -199,7 +198,7 @@ class Study:
 #: Most samples a cycle of a design's analysis: (slider-crank, two-input), the limits of
 #: ``hymac analyse --points`` and ``hymac two-input --points``; a study refuses more at once
 #: rather than letting every design fail.
-_MAX_POINTS = (COUNT_LIMITS["--points"][1], TWO_INPUT_MAX_POINTS)
+_MAX_POINTS = (COUNT_LIMITS["--points"][1], COMMAND_LIMITS[("two-input", "--points")][1])
 
 
 def _number(sec: Mapping, key: str, where: str, default=..., minimum=None, integer=False,
