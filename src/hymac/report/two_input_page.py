@@ -10,6 +10,7 @@ from pathlib import Path
 from hymac.pages import (Column, DataFile, Figure, Finding, Report, Section, Table, Verdict,
                          skipped_figures_note)
 from hymac.pages.render import write_report
+from hymac.simulation.two_input_output import sampling_text
 
 __all__ = ["two_input_report", "write_two_input_report", "FIGURE_CAPTIONS", "simulation_content"]
 
@@ -51,6 +52,7 @@ def simulation_content(s) -> list:
     rows = [("model", "-", _MODELS.get(s.model, s.model)),
             ("cycles simulated (last shown)", "-", s.cycles),
             ("RK4 steps per cycle", "-", s.steps),
+            ("peaks and RMS obtained", "-", sampling_text(s)),
             ("constant-speed crank speed fluctuation", "%", 100 * s.speed_fluctuation),
             ("output error, max", "mm", s.tracking_error * 1e3)]
     if s.q2_command is not None:

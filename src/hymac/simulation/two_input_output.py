@@ -21,10 +21,11 @@ import numpy as np
 
 from hymac.results.figures import drive_figures
 
-__all__ = ["simulation_columns", "simulation_summary"]
+__all__ = ["simulation_columns", "simulation_summary", "sampling_text"]
 
 
-def _sampling(sim) -> str:
+def sampling_text(sim) -> str:
+    """How the last cycle's figures were obtained (the ``sampling`` of their extremes)."""
     h = sim.period / sim.steps if sim.steps else float("nan")
     return (f"{len(sim.t)} samples of the last cycle (the RK4 solution every "
             f"{h * 1e3:.4g} ms, sampled)")
@@ -63,7 +64,7 @@ def simulation_summary(sim, csv_name: str) -> dict:
         The file the columns of :func:`simulation_columns` went to.
     """
     n1, n2 = sim.reductions
-    sampling = _sampling(sim)
+    sampling = sampling_text(sim)
     figs = {key: drive_figures(sim.t, torque, n * w, periodic=True, period=sim.period,
                                sampling=sampling).to_dict()
             for key, torque, n, w in (("servo", sim.servo_torque, n2, sim.w2),

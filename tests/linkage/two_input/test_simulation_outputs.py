@@ -63,6 +63,13 @@ def test_the_csv_reads_back_and_the_summary_agrees(run):
                                                               rel=1e-9)
 
 
+def test_the_report_says_how_the_peaks_were_obtained(run):
+    _, out, s = run
+    sampling = s["motions"]["drawing"]["simulation"]["servo"]["torque_Nm"]["extremes"]["max"]
+    html = (out / "report.html").read_text()
+    assert "peaks and RMS obtained" in html and sampling["sampling"] in html
+
+
 def test_the_entry_validates_and_the_schema_is_not_vacuous(run):
     model, _, s = run
     v = _validator()
