@@ -20,6 +20,14 @@ of the datasheet's derating (:meth:`hymac.drives.pmsm.PMSM.speed_loss`, winding 
     T_fe = P_fe,N (|w_m| / w_N)^beta / |w_m| tanh(w_m / w_s),   P_fe = T_fe w_m >= 0
 
 (``w_s`` the plant's Coulomb smoothing speed referred to the motor; ``P_fe,N = 0``: none).
+
+The drives' step code is written once, as functions of the parameter vector that any
+machine's compiled loop calls (numba inlines them): :func:`constant_side` (dc shunt, induction
+on the mains or on an inverter), :func:`pmsm_side` (the PMSM's dq equations, torque and
+losses) and :func:`cascade_sample` (one current-loop sample of the cascade, its state row
+from :func:`cascade_start`).  :func:`deriv` and :func:`run` here use them for the
+slider-crank (differential) machine, :mod:`hymac.simulation.two_input_ac_kernel` for the
+two-input linkages.
 """
 
 from __future__ import annotations
@@ -101,6 +109,150 @@ def _slip_speed(te, tk, sk, wsyn):
 
 
 @numba.njit(cache=True)
+def constant_side(p, x1, z1, w1):
+    """The constant-speed motor at its shaft speed ``w1`` [rad/s] (the driven member's, the
+    motor turning at ``N1 w1``): ``(x1', z1', torque on the member [N m], electrical power
+    [W], loss [W])``.  ``x1`` is the dc armature current [A] (``CKIND`` 0: the shunt motor
+    at ``V1``) or the induction motor's torque [N m] (1: the Kloss torque of the slip on the
+    mains with the rotor lag ``TAU1``; 2: an inverter's PI speed loop on ``WREF1`` with the
+    torque lag ``TAU1``, ``z1`` its integral [rad]); the induction's electrical power is the
+    air-gap power ``T_e w_field`` and its loss the slip power ``T_e (w_field - w_m)``
+    (:mod:`hymac.simulation.drive_machine`).  Shared by the slider-crank's :func:`deriv` and
+    the two-input machine's :mod:`hymac.simulation.two_input_ac_kernel`."""
+    ck = p[CKIND]
+    if ck == 0.0:
+        v1 = p[V1]
+        return (v1 - p[R1] * x1 - p[KE1] * w1) / p[L1], 0.0, p[KT1] * x1, v1 * x1, \
+            p[R1] * x1 * x1
+    dz = 0.0
+    wm = p[N1] * w1
+    if ck == 1.0:
+        target = _kloss((p[WSYN] - wm) / p[WSYN], p[TK], p[SK])
+        wfield = p[WSYN]
+    else:
+        e = p[WREF1] - wm
+        target = p[KP1] * e + p[KI1] * z1
+        if target > p[TMAX1]:
+            target = p[TMAX1]
+        elif target < -p[TMAX1]:
+            target = -p[TMAX1]
+        dz = e
+        wfield = wm + _slip_speed(x1, p[TK], p[SK], p[WSYN])
+    return (target - x1) / p[TAU1], dz, p[N1] * x1, x1 * wfield, x1 * (wfield - wm)
+
+
+@numba.njit(cache=True)
+def pmsm_side(p, w2, ia, idd, vq, vd):
+    """The PMSM servo (``SKIND`` 1) at its member's speed ``w2`` [rad/s] (the rotor at
+    ``N2 w2``) with the held voltages ``vq``, ``vd`` [V peak]: ``(i_q', i_d', torque on the
+    member [N m], electrical power 3/2 (v_q i_q + v_d i_d) [W], copper loss [W], iron loss
+    [W], back-EMF less shaft power 3/2 w_e (psi - psi_T) i_q [W])`` -- the dq equations
+    ``L i_q' = v_q - R i_q - w_e (L i_d + psi)``, ``L i_d' = v_d - R i_d + w_e L i_q``,
+    torque ``3/2 p psi_T i_q`` less the iron-loss drag (module docstring).  Shared as
+    :func:`constant_side`."""
+    ws = p[WS]
+    we = p[PP] * p[N2] * w2
+    ls = p[LS]
+    dia = (vq - p[RS] * ia - we * (ls * idd + p[PSI])) / ls
+    did = (vd - p[RS] * idd + we * ls * ia) / ls
+    q2 = p[N2] * 1.5 * p[PP] * p[PSIT] * ia
+    pmm = 1.5 * we * (p[PSI] - p[PSIT]) * ia
+    pfe = 0.0
+    wm2 = p[N2] * w2
+    if p[FE2] > 0.0 and wm2 != 0.0:
+        awm = abs(wm2)
+        tfe = p[FE2] * (awm / p[WN2]) ** p[BFE] / awm * math.tanh(wm2 / (p[N2] * ws))
+        q2 -= p[N2] * tfe
+        pfe = tfe * wm2
+    return dia, did, q2, 1.5 * (vq * ia + vd * idd), 1.5 * p[RS] * (ia * ia + idd * idd), \
+        pfe, pmm
+
+
+#: Slots of the cascade's state row (:func:`cascade_start`, :func:`cascade_sample`): the
+#: last position sample [rad], the speed estimate [rad/s], the velocity PI's integral
+#: [rad], the current PIs' integrals [A s], the current and velocity commands [A peak,
+#: rad/s], the held voltages [V peak], the counts of voltage- and current-limited samples
+#: and of velocity samples.
+(CS_PREV, CS_WMEAS, CS_INTV, CS_INTQ, CS_INTD, CS_IQC, CS_WC, CS_VQ, CS_VD, CS_NVLIM,
+ CS_NILIM, CS_NVS) = range(12)
+N_CS = 12
+
+
+@numba.njit(cache=True)
+def cascade_start(p, th2, w2):
+    """The cascade's state row at rest on the member's angle ``th2`` [rad] and speed ``w2``
+    [rad/s] (the encoder's sample of the motor angle ``N2 th2``, the speed estimate
+    ``N2 w2``, integrals and commands zero; all zero without a PMSM, ``SKIND`` != 1)."""
+    st = np.zeros(N_CS)
+    if p[SKIND] != 1.0:
+        return st
+    counts = p[COUNTS]
+    two_pi = 2.0 * math.pi
+    st[CS_PREV] = math.floor(p[N2] * th2 / two_pi * counts) * two_pi / counts
+    st[CS_WMEAS] = p[N2] * w2
+    return st
+
+
+@numba.njit(cache=True)
+def cascade_sample(p, st, step, ts, nv, npos, th2, iq, idd, thc, wc, iff):
+    """One current-loop sample ``step`` (of ``ts`` [s]) of the PMSM drive's cascade
+    (:mod:`hymac.drives.cascade`): the encoder's sample of the motor angle ``N2 th2``; every
+    ``npos`` samples the position P with the velocity feed-forward ``N2 wc``; every ``nv``
+    the speed estimate and the velocity PI (anti-windup at the peak current ``IMAX``) plus
+    the current feed-forward ``iff`` [A peak]; then the current PIs with decoupling and the
+    voltage limit ``VMAX``, d-axis first.  ``thc``, ``wc`` are the member's command [rad,
+    rad/s]; the feed-forwards act with ``FF`` != 0.  Updates ``st`` and returns the
+    voltages ``(v_q, v_d)`` [V peak] held until the next sample."""
+    n2, pp, ls = p[N2], p[PP], p[LS]
+    counts = p[COUNTS]
+    two_pi = 2.0 * math.pi
+    th_m = n2 * th2
+    meas = math.floor(th_m / two_pi * counts) * two_pi / counts
+    if step % npos == 0:
+        w_cmd = p[KV] * (n2 * thc - meas)
+        if p[FF] != 0.0:
+            w_cmd += n2 * wc
+        st[CS_WC] = w_cmd
+    if step % nv == 0:
+        w_meas = (meas - st[CS_PREV]) / (nv * ts)
+        st[CS_WMEAS] = w_meas
+        st[CS_PREV] = meas
+        e = st[CS_WC] - w_meas
+        cmd = p[KPV] * (e + st[CS_INTV] / p[TIV])
+        if p[FF] != 0.0:
+            cmd += iff
+        st[CS_NVS] += 1.0
+        if cmd > p[IMAX] or cmd < -p[IMAX]:
+            st[CS_NILIM] += 1.0
+            cmd = p[IMAX] if cmd > p[IMAX] else -p[IMAX]
+        else:
+            st[CS_INTV] += e * nv * ts
+        st[CS_IQC] = cmd
+    we = pp * st[CS_WMEAS]
+    eq = st[CS_IQC] - iq
+    ed = -idd
+    vd_c = p[KPI] * (ed + st[CS_INTD] / p[TII]) - we * ls * iq
+    vq_c = p[KPI] * (eq + st[CS_INTQ] / p[TII]) + we * (ls * idd + p[PSI])
+    limited = False
+    vmax = p[VMAX]
+    if abs(vd_c) > vmax:
+        vd_c = vmax if vd_c > 0 else -vmax
+        limited = True
+    room = math.sqrt(max(vmax * vmax - vd_c * vd_c, 0.0))
+    if abs(vq_c) > room:
+        vq_c = room if vq_c > 0 else -room
+        limited = True
+    if limited:
+        st[CS_NVLIM] += 1.0
+    else:
+        st[CS_INTQ] += eq * ts
+        st[CS_INTD] += ed * ts
+    st[CS_VQ] = vq_c
+    st[CS_VD] = vd_c
+    return vq_c, vd_c
+
+
+@numba.njit(cache=True)
 def deriv(y, t, p, ca, cr, table, load, vq, vd):
     """dy/dt of the state (module docstring) with the PMSM voltages ``vq``, ``vd`` held."""
     th1, w1, x1, th2, w2, ia, idd = y[0], y[1], y[2], y[4], y[5], y[6], y[7]
@@ -117,31 +269,7 @@ def deriv(y, t, p, ca, cr, table, load, vq, vd):
     f3 = p[B3] * w3 + p[C3] * math.tanh(w3 / ws)
     dy = np.zeros(N_Y)
     # constant-speed side
-    ck = p[CKIND]
-    if ck == 0.0:
-        v1 = p[V1]
-        dy[2] = (v1 - p[R1] * x1 - p[KE1] * w1) / p[L1]
-        q1 = p[KT1] * x1
-        dy[8] = v1 * x1
-        dy[9] = p[R1] * x1 * x1
-    else:
-        wm = p[N1] * w1
-        if ck == 1.0:
-            target = _kloss((p[WSYN] - wm) / p[WSYN], p[TK], p[SK])
-            wfield = p[WSYN]
-        else:
-            e = p[WREF1] - wm
-            target = p[KP1] * e + p[KI1] * y[3]
-            if target > p[TMAX1]:
-                target = p[TMAX1]
-            elif target < -p[TMAX1]:
-                target = -p[TMAX1]
-            dy[3] = e
-            wfield = wm + _slip_speed(x1, p[TK], p[SK], p[WSYN])
-        dy[2] = (target - x1) / p[TAU1]
-        q1 = p[N1] * x1
-        dy[8] = x1 * wfield            # air-gap power
-        dy[9] = x1 * (wfield - wm)     # rotor copper loss (slip power)
+    dy[2], dy[3], q1, dy[8], dy[9] = constant_side(p, x1, y[3], w1)
     # servo side
     if p[SKIND] == 0.0:
         thc, wc, _ = command(p, ca, cr, t, th1, w1)
@@ -155,20 +283,7 @@ def deriv(y, t, p, ca, cr, table, load, vq, vd):
         dy[10] = v2 * ia
         dy[11] = p[R2] * ia * ia
     else:
-        we = p[PP] * p[N2] * w2
-        ls = p[LS]
-        dy[6] = (vq - p[RS] * ia - we * (ls * idd + p[PSI])) / ls
-        dy[7] = (vd - p[RS] * idd + we * ls * ia) / ls
-        q2 = p[N2] * 1.5 * p[PP] * p[PSIT] * ia
-        dy[15] = 1.5 * we * (p[PSI] - p[PSIT]) * ia
-        wm2 = p[N2] * w2
-        if p[FE2] > 0.0 and wm2 != 0.0:
-            awm = abs(wm2)
-            tfe = p[FE2] * (awm / p[WN2]) ** p[BFE] / awm * math.tanh(wm2 / (p[N2] * ws))
-            q2 -= p[N2] * tfe
-            dy[14] = tfe * wm2
-        dy[10] = 1.5 * (vq * ia + vd * idd)
-        dy[11] = 1.5 * p[RS] * (ia * ia + idd * idd)
+        dy[6], dy[7], q2, dy[10], dy[11], dy[14], dy[15] = pmsm_side(p, w2, ia, idd, vq, vd)
     # mechanics: M q'' = Q - k 1/2 J' w3^2 (hymac.simulation.model.accelerations)
     c = tl - f3 - 0.5 * dJ * w3 * w3
     r1 = q1 - f1 + k1 * c
@@ -211,70 +326,21 @@ def run(y0, p, ca, cr, table, load, ts, steps, sub, nv, npos, speed_limit):
     log = np.full((nout, N_LOG + N_Y), np.nan)
     y = y0.copy()
     cascade = p[SKIND] == 1.0
-    n2, pp, ls = p[N2], p[PP], p[LS]
-    counts = p[COUNTS]
-    two_pi = 2.0 * math.pi
-    kt = 1.5 * pp * p[PSIT]
-    th_m = n2 * y[4]
-    meas_prev = math.floor(th_m / two_pi * counts) * two_pi / counts if cascade else 0.0
-    w_meas = n2 * y[5]
-    int_v = 0.0
-    int_q = 0.0
-    int_d = 0.0
+    n2 = p[N2]
+    kt = 1.5 * p[PP] * p[PSIT]
+    st = cascade_start(p, y[4], y[5])
     iq_cmd = 0.0
-    w_cmd = 0.0
     vq = 0.0
     vd = 0.0
-    nvlim = 0
-    nilim = 0
-    nvs = 0
     k = 0
     status = 0
     for step in range(steps + 1):
         t = step * ts
         thc, wc, ac = command(p, ca, cr, t, y[0], y[1])
         if cascade:
-            th_m = n2 * y[4]
-            meas = math.floor(th_m / two_pi * counts) * two_pi / counts
-            if step % npos == 0:
-                w_cmd = p[KV] * (n2 * thc - meas)
-                if p[FF] != 0.0:
-                    w_cmd += n2 * wc
-            if step % nv == 0:
-                w_meas = (meas - meas_prev) / (nv * ts)
-                meas_prev = meas
-                e = w_cmd - w_meas
-                cmd = p[KPV] * (e + int_v / p[TIV])
-                if p[FF] != 0.0:
-                    cmd += p[JFF] * n2 * ac / kt
-                nvs += 1
-                if cmd > p[IMAX] or cmd < -p[IMAX]:
-                    nilim += 1
-                    cmd = p[IMAX] if cmd > p[IMAX] else -p[IMAX]
-                else:
-                    int_v += e * nv * ts
-                iq_cmd = cmd
-            we = pp * w_meas
-            eq = iq_cmd - y[6]
-            ed = -y[7]
-            vd_c = p[KPI] * (ed + int_d / p[TII]) - we * ls * y[6]
-            vq_c = p[KPI] * (eq + int_q / p[TII]) + we * (ls * y[7] + p[PSI])
-            limited = False
-            vmax = p[VMAX]
-            if abs(vd_c) > vmax:
-                vd_c = vmax if vd_c > 0 else -vmax
-                limited = True
-            room = math.sqrt(max(vmax * vmax - vd_c * vd_c, 0.0))
-            if abs(vq_c) > room:
-                vq_c = room if vq_c > 0 else -room
-                limited = True
-            if limited:
-                nvlim += 1
-            else:
-                int_q += eq * ts
-                int_d += ed * ts
-            vq = vq_c
-            vd = vd_c
+            vq, vd = cascade_sample(p, st, step, ts, nv, npos, y[4], y[6], y[7], thc, wc,
+                                    p[JFF] * n2 * ac / kt)
+            iq_cmd = st[CS_IQC]
         if step % npos == 0 and k < nout:
             log[k, 0] = t
             log[k, 1] = thc
@@ -302,4 +368,4 @@ def run(y0, p, ca, cr, table, load, ts, steps, sub, nv, npos, speed_limit):
         if not ok:
             status = step + 1
             break
-    return log, nvlim / (steps + 1), nilim / max(nvs, 1), status
+    return log, st[CS_NVLIM] / (steps + 1), st[CS_NILIM] / max(st[CS_NVS], 1.0), status
