@@ -305,7 +305,7 @@ def size(rig=None, catalogue: str | Path | None = None,
 
 
 #: Drive models of :func:`simulate_machine` (``hymac two-input --drive``).
-MACHINE_DRIVES = ("dc", "ideal")
+MACHINE_DRIVES = ("dc", "ac", "ideal")
 
 
 def load_machine(path: str | Path | None = None):
@@ -374,11 +374,14 @@ def analyse_machine(machine=None, motions: str | Sequence[str] | None = None, *,
 
 
 def simulate_machine(machine=None, motion: str | None = None, *, drive: str = "dc",
-                     cycles: int = 3, points: int = 360):
+                     cycles: int = 3, points: int = 360, servo_drive=None,
+                     constant_drive=None):
     """Closed-loop simulation of one motion of a two-input machine (``hymac two-input
     --simulate``): the linkage's 2x2 mass matrix with the thesis' dc motors and their
-    armatures (``drive="dc"``) or ideal torque sources (``"ideal"``), the servo on its cam
-    command from the inverse analysis.
+    armatures (``drive="dc"``), today's drives (``"ac"``: a catalogue PMSM with its drive's
+    cascade on the servo crank, an induction motor on the constant-speed crank,
+    :mod:`hymac.simulation.two_input_ac`) or ideal torque sources (``"ideal"``), the servo on
+    its cam command from the inverse analysis.
 
     Parameters
     ----------
@@ -393,6 +396,9 @@ def simulate_machine(machine=None, motion: str | None = None, *, drive: str = "d
         checked by the simulation); the result holds the last.
     points : int
         Samples per cycle of the inverse analysis the command comes from.
+    servo_drive, constant_drive : ServoDrive, ConstantDrive or None
+        ``drive="ac"`` only: the drives (:mod:`hymac.drives.machine_drives`); None: the
+        machine TOML's ``[servo]`` / ``[constant_drive]``.
 
     Returns
     -------
@@ -406,7 +412,22 @@ def simulate_machine(machine=None, motion: str | None = None, *, drive: str = "d
         raise InputError("motion", name, f"must be one of {', '.join(known)}")
     if drive not in MACHINE_DRIVES:
         raise InputError("drive", drive, f"must be one of {', '.join(MACHINE_DRIVES)}")
+    if drive != "ac":
+        for key, value in (("servo_drive", servo_drive), ("constant_drive", constant_drive)):
+            if value is not None:
+                raise InputError(key, type(value).__name__, f"is for drive='ac' (not {drive!r})")
+    else:
+        servo_drive = servo_drive or m.servo_drive_spec
+        constant_drive = constant_drive or m.constant_drive_spec
+        for key, value, table in (("servo_drive", servo_drive, "[servo]"),
+                                  ("constant_drive", constant_drive, "[constant_drive]")):
+            if value is None:
+                raise InputError(key, None, f"drive='ac' needs it: give a {key} or a {table} "
+                                 "table in the machine's TOML")
     analysis = analyse_machine(m, [name], points=points).motions[name]
+    if drive == "ac":
+        from hymac.simulation.two_input_ac import simulate_two_input_ac
+        return simulate_two_input_ac(m, analysis, servo_drive, constant_drive, cycles=cycles)
     if drive == "dc":
         from hymac.simulation.two_input_dc import design_dc_drives, simulate_two_input_dc
         return simulate_two_input_dc(m, analysis, design_dc_drives(m, analysis), cycles=cycles)

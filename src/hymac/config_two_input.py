@@ -27,6 +27,13 @@ and the designed motions (the ``[motions]`` schema of :mod:`hymac.config`).
     [constant_speed_drive]            # and [servo_drive]
     inertia = "0.01 kg m^2"
     reduction = 10                    # motor speed / crank speed
+    [servo]                           # optional: the ac servo (hymac two-input --drive ac)
+    motor = "Siemens 1FK7105-2AC7"    # a catalogue PMSM with its drive's cascade; the keys of
+                                      # hymac.drives.machine_drives' [servo] but gear_ratio
+                                      # (the servo runs at [servo_drive].reduction)
+    [constant_drive]                  # optional: the induction motor on crank 1
+    motor = "EX-IM 1.5 kW 4p (example)"
+    supply = "mains"                  # or "inverter"; gear_ratio default rated / design speed
     [motions.press]                   # as in hymac.config
     ...
     [paths.loop]                      # five_bar only: a closed path for the output point
@@ -51,6 +58,7 @@ import math
 from pathlib import Path
 from typing import Any, Mapping
 
+from hymac.drives.machine_drives import parse_constant_drive, parse_servo_drive
 from hymac.errors import InputError
 from hymac.io import read_toml
 from hymac.linkage.two_input.five_bar import FiveBar
@@ -238,13 +246,41 @@ def parse_two_input(data: Mapping[str, Any], name: str = "machine",
     motions = parse_motions(top.raw("motions"), "motions") if top.has("motions") or \
         not top.has("paths") else {}
     paths = _paths(top, kind, motions, base_dir)
+    servo_spec, constant_spec = _ac_drives(top)
     machine_name = str(top.raw("name", name))
     top.finish()
     if not bool(linkage.assembles(q1s, q2s)):
         raise InputError(f"{kind}.crank2_start", round(math.degrees(q2s), 6),
                          f"the linkage does not assemble with crank1 at "
                          f"{math.degrees(q1s):.6g} deg and crank2 there [deg]")
-    return TwoInputMachine(machine_name, kind, linkage, cs, sv, q1s, q2s, motions, source, paths)
+    return TwoInputMachine(machine_name, kind, linkage, cs, sv, q1s, q2s, motions, source, paths,
+                           servo_spec, constant_spec)
+
+
+def _ac_drives(top: Table):
+    """The ``[servo]`` and ``[constant_drive]`` tables of the ac closed loop (None where
+    absent), read by the slider-crank rig's parsers; ``kind`` defaults to the ac kinds
+    (``cascade``, ``induction``) and the dc kinds are refused (the dc model takes its motors
+    from ``--motors``), as is a servo ``gear_ratio`` (the servo runs at the machine's
+    ``[servo_drive].reduction``)."""
+    out = []
+    for key, kind, thesis in (("servo", "cascade", "pd"), ("constant_drive", "induction", "dc")):
+        raw = top.raw(key, None)
+        if raw is None:
+            out.append(None)
+            continue
+        if not isinstance(raw, Mapping):
+            raise InputError(key, raw, "must be a table")
+        if raw.get("kind", kind) == thesis:
+            raise InputError(f"{key}.kind", thesis, f"must be '{kind}': the table describes the "
+                             "ac closed loop (hymac two-input --drive ac); the thesis' dc motors "
+                             "are --drive dc with --motors RIG")
+        if key == "servo" and "gear_ratio" in raw:
+            raise InputError("servo.gear_ratio", raw["gear_ratio"], "is the machine's "
+                             "[servo_drive].reduction for a two-input machine; give it there")
+        table = {"kind": kind, **raw}
+        out.append(parse_servo_drive(table) if key == "servo" else parse_constant_drive(table))
+    return out
 
 
 #: The two-input machine bundled with hymac (``hymac two-input`` without a CONFIG).

@@ -36,11 +36,27 @@ def add_arguments(parser) -> None:
     parser.add_argument("--simulate", type=int, default=0, metavar="CYCLES",
                         help="also simulate the closed loop for CYCLES cycles (1 ... 50; "
                              "compiled, milliseconds a cycle)")
-    parser.add_argument("--drive", choices=("dc", "ideal"), default=None,
+    parser.add_argument("--drive", choices=("dc", "ac", "ideal"), default=None,
                         help="the simulated drives: 'dc' (default) the thesis' dc motors with "
                              "their armatures (shunt motor at constant voltage, servo with its "
-                             "amplifier's voltage law), 'ideal' torque sources (the default "
-                             "with --kernel-table)")
+                             "amplifier's voltage law), 'ac' a catalogue PMSM with its drive's "
+                             "cascade on the servo crank and an induction motor on the "
+                             "constant-speed crank (the TOML's [servo] / [constant_drive], or "
+                             "the options below; the default when the TOML has both), 'ideal' "
+                             "torque sources (the default with --kernel-table)")
+    parser.add_argument("--servo-motor", default=None, metavar="NAME",
+                        help="--drive ac: catalogue name of the servo's PMSM (overrides "
+                             "[servo].motor)")
+    parser.add_argument("--constant-motor", default=None, metavar="NAME",
+                        help="--drive ac: catalogue name of the induction motor (overrides "
+                             "[constant_drive].motor)")
+    parser.add_argument("--constant-supply", choices=("mains", "inverter"), default=None,
+                        help="--drive ac: the induction motor on the mains or on an inverter "
+                             "with a speed loop (overrides [constant_drive].supply; default "
+                             "mains)")
+    parser.add_argument("--drive-catalogue", type=Path, default=None, metavar="FILE",
+                        help="--drive ac: drive catalogue of the motors (default: the bundled "
+                             "drives-sourced.toml and drives-example.toml)")
     parser.add_argument("--motors", type=Path, default=None, metavar="RIG",
                         help="rig TOML whose [constant_speed_motor] and [servo_motor] drive "
                              "the dc model (default: the bundled thesis rig's)")
@@ -79,6 +95,63 @@ def _table(result) -> str:
     return "\n".join(lines)
 
 
+_AC_OPTIONS = (("--servo-motor", "servo_motor"), ("--constant-motor", "constant_motor"),
+               ("--constant-supply", "constant_supply"), ("--drive-catalogue", "drive_catalogue"))
+
+
+def _ac_drives(args, machine):
+    """``(ServoDrive, ConstantDrive)`` of ``--drive ac``: the machine's ``[servo]`` and
+    ``[constant_drive]`` with the options' overrides (``(None, None)`` for the other
+    drives, whose options are refused); sets ``args.drive`` when not given (``ac`` when the
+    TOML has both tables, else ``dc``, or ``ideal`` with ``--kernel-table``)."""
+    from dataclasses import replace
+
+    from hymac.drives.machine_drives import ConstantDrive, ServoDrive
+    from hymac.errors import InputError
+
+    sd, cd = machine.servo_drive_spec, machine.constant_drive_spec
+    if args.drive is None:
+        args.drive = ("ideal" if args.kernel_table is not None else
+                      "ac" if sd is not None and cd is not None else "dc")
+    if args.drive != "ac":
+        for opt, key in _AC_OPTIONS:
+            if getattr(args, key) is not None:
+                raise InputError(opt, getattr(args, key), f"is for --drive ac (not {args.drive})")
+        return None, None
+    for opt, given in (("--kernel-table", args.kernel_table), ("--motors", args.motors)):
+        if given is not None:
+            raise InputError(opt, str(given), "is not for --drive ac (it runs on the exact "
+                             "terms with catalogue motors)")
+    cat = None if args.drive_catalogue is None else str(args.drive_catalogue)
+    motor = args.servo_motor or (sd.motor if sd is not None else None)
+    if not motor:
+        raise InputError("--servo-motor", None, "--drive ac needs the servo's catalogue PMSM: "
+                         "--servo-motor NAME, or [servo] motor = NAME in the machine's TOML")
+    sd = replace(sd or ServoDrive("cascade", motor), motor=motor,
+                 **({} if cat is None else {"catalogue": cat}))
+    motor = args.constant_motor or (cd.motor if cd is not None else None)
+    if not motor:
+        raise InputError("--constant-motor", None, "--drive ac needs the induction motor's "
+                         "catalogue name: --constant-motor NAME, or [constant_drive] motor = "
+                         "NAME in the machine's TOML")
+    cd = replace(cd or ConstantDrive("induction", motor=motor), motor=motor,
+                 **({} if cat is None else {"catalogue": cat}),
+                 **({} if args.constant_supply is None else {"supply": args.constant_supply}))
+    return sd, cd
+
+
+def _option_error(e, args):
+    """``e`` with its field renamed to the command-line option that gave the value."""
+    from hymac.errors import InputError
+
+    for field, opt, key in (("kernel_table", "--kernel-table", "kernel_table"),
+                            ("servo.motor", "--servo-motor", "servo_motor"),
+                            ("constant_drive.motor", "--constant-motor", "constant_motor")):
+        if e.field == field and getattr(args, key) is not None:
+            return InputError(opt, e.value, e.constraint)
+    return e
+
+
 def main_from_args(args) -> int:
     """Run ``hymac two-input``; returns 0 (bad input raises an
     :class:`~hymac.errors.InputError`: the CLI exits 2)."""
@@ -101,10 +174,13 @@ def main_from_args(args) -> int:
     result = analyse_two_input(machine, names, args.points,
                                math.sin(math.radians(args.margin_deg)), progress)
     sims = {}
+    if not args.simulate:
+        for opt, key in _AC_OPTIONS:
+            if getattr(args, key) is not None:
+                raise InputError(opt, getattr(args, key), "needs --simulate CYCLES")
     if args.simulate:
         from hymac.simulation.two_input import simulate_two_input
-        if args.drive is None:
-            args.drive = "dc" if args.kernel_table is None else "ideal"
+        ac = _ac_drives(args, machine)
         if args.drive == "dc" and args.kernel_table is not None:
             raise InputError("--kernel-table", args.kernel_table,
                              "is for --drive ideal (the dc model runs on the exact terms)")
@@ -125,13 +201,14 @@ def main_from_args(args) -> int:
                     from hymac.simulation.two_input_dc import design_dc_drives, simulate_two_input_dc
                     sims[name] = simulate_two_input_dc(machine, m, design_dc_drives(
                         machine, m, **motors), cycles=args.simulate)
+                elif args.drive == "ac":
+                    from hymac.simulation.two_input_ac import simulate_two_input_ac
+                    sims[name] = simulate_two_input_ac(machine, m, *ac, cycles=args.simulate)
                 else:
                     sims[name] = simulate_two_input(machine, m, cycles=args.simulate,
                                                     kernel_table=args.kernel_table)
             except InputError as e:
-                if e.field != "kernel_table":
-                    raise
-                raise InputError("--kernel-table", e.value, e.constraint) from None
+                raise _option_error(e, args) from None
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     summary = result.summary()

@@ -39,7 +39,10 @@ _MODELS = {"ideal": "torque sources: the constant-speed motor a drooping torque-
                    "servo an ideal torque source (feed-forward + PD)",
            "dc": "the thesis' dc motors with their armatures: a dc shunt motor at constant "
                  "armature voltage on crank 1, the dc servo with its amplifier's voltage law "
-                 "on crank 2 (currents as states)"}
+                 "on crank 2 (currents as states)",
+           "ac": "today's drives: an induction motor (slip model) on crank 1, a PMSM with its "
+                 "drive's discrete cascade (current PI, velocity PI, position P with "
+                 "feed-forward, encoder counts) on crank 2 (dq currents as states)"}
 
 
 def simulation_content(s) -> list:
@@ -65,7 +68,22 @@ def simulation_content(s) -> list:
              ("servo peak power, regenerating", "W", float(max(-p2.min(), 0.0))),
              ("constant-speed motor peak torque", "N m", float(abs(s.motor_torque).max())),
              ("constant-speed motor mean power", "W", float((s.motor_torque * w1).mean()))]
-    if s.electrical is not None:
+    if s.model == "ac":
+        e, d = s.electrical, s.drives or {}
+        sv, cs = d.get("servo", {}), d.get("constant_speed_motor", {})
+        rows += [("servo motor", "-", f"{sv.get('motor')} (reduction {sv.get('reduction', n2):g})"),
+                 ("servo peak current i_q", "A (peak)", float(abs(e["iq"]).max())),
+                 ("servo peak voltage |v_dq|", "V (peak)",
+                  float(((e["vq"] ** 2 + e["vd"] ** 2) ** 0.5).max())),
+                 ("servo at its voltage limit", "% of samples",
+                  100 * sv.get("voltage_limited_share", 0.0)),
+                 ("servo at its current limit", "% of velocity samples",
+                  100 * sv.get("current_limited_share", 0.0)),
+                 ("constant-speed motor", "-", f"{cs.get('motor')} on the {cs.get('supply')} "
+                  f"(gear ratio {cs.get('gear_ratio', n1):.4g})"),
+                 ("constant-speed motor peak stator current", "A (RMS)",
+                  float(e["stator_current1"].max()))]
+    elif s.electrical is not None:
         e = s.electrical
         rows += [("servo peak current", "A", float(abs(e["current2"]).max())),
                  ("servo peak voltage", "V", float(abs(e["voltage2"]).max())),
@@ -74,18 +92,23 @@ def simulation_content(s) -> list:
     out = [Table(("simulated (last cycle)", "unit", "value"), rows, title="Closed-loop simulation")]
     if s.energy is not None:
         g = s.energy
-        labels = (("electrical_J", "electrical energy in (both armatures)"),
+        ac = s.model == "ac"
+        labels = (("electrical_J", "electrical energy in (air gap + PMSM terminals)" if ac
+                   else "electrical energy in (both armatures)"),
                   ("load_work_J", "work on the process load"),
-                  ("copper_J", "copper loss"), ("friction_J", "friction loss"),
+                  ("copper_J", "copper loss (PMSM + induction rotor slip)" if ac
+                   else "copper loss"),) + ((("iron_J", "PMSM iron loss"),) if ac else ()) + (
+                  ("friction_J", "friction loss"),
                   ("kinetic_change_J", "change of kinetic energy"),
                   ("potential_change_J", "change of potential energy"),
                   ("magnetic_change_J", "change of magnetic energy"),
-                  ("constant_mismatch_J", "Ke/Kt mismatch, integral (Ke - Kt) w I"),
+                  ("constant_mismatch_J", "PMSM back-EMF less shaft energy (Ke/Kt)" if ac
+                   else "Ke/Kt mismatch, integral (Ke - Kt) w I"),
                   ("closure_J", "residual: electrical in - all the rest"),
                   ("closure_bound_J", "its bound from the RK4 step halving"))
         out.append(Table(("energy over the last cycle", "unit", "value"),
                          [(label, "J", g[k]) for k, label in labels],
-                         title="Energy balance of the dc model"))
+                         title=f"Energy balance of the {s.model} model"))
         if abs(g["closure_J"]) > g["closure_bound_J"]:
             out.append(Finding("the energy residual exceeds its step-halving bound: the "
                                "integration is not converged (more --steps)"))

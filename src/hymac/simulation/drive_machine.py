@@ -64,7 +64,7 @@ from hymac.simulation.kernels import tabulated_kernel
 from hymac.simulation.tabulated import tabulate
 
 __all__ = ["DriveMachine", "DriveRun", "build_drive_machine", "simulate_drives", "output_key",
-           "energy_residual", "DriveDivergence", "DEFAULT_CATALOGUES"]
+           "energy_residual", "DriveDivergence", "DEFAULT_CATALOGUES", "drive_motor"]
 
 #: Catalogues searched for a motor when the drive names none.
 DEFAULT_CATALOGUES = ("drives-sourced.toml", "drives-example.toml")
@@ -156,7 +156,7 @@ def _catalogue_entry(paths, kind: str, name: str, field_name: str):
                      f"it lists {names}")
 
 
-def _drive_motor(drive, kind: str, field_name: str, motor, thermal):
+def drive_motor(drive, kind: str, field_name: str, motor, thermal):
     """The motor of ``drive`` (a :class:`ServoDrive` or :class:`ConstantDrive`) and its
     thermal network: ``motor`` and ``thermal`` where given, else the catalogue entry named
     ``drive.motor`` (in ``drive.catalogue`` or the default catalogues), renamed after the
@@ -230,7 +230,7 @@ def build_drive_machine(setup, rig, servo_drive: ServoDrive | None = None,
         if not plant.constant_present:
             raise InputError("constant_drive.kind", cd.kind,
                              f"{setup.name} has no constant-speed motor")
-        induction, c_net = _drive_motor(cd, "induction", "constant_drive.motor",
+        induction, c_net = drive_motor(cd, "induction", "constant_drive.motor",
                                         induction_motor, c_net)
         n1 = cd.gear_ratio if cd.gear_ratio is not None else induction.rated_speed / w1d
         j1 = plant.inertia_constant - rig.constant_speed_motor.inertia + n1 ** 2 * (
@@ -268,7 +268,7 @@ def build_drive_machine(setup, rig, servo_drive: ServoDrive | None = None,
         fastest = min(fastest, m2.inductance / m2.resistance)
         ts, nv, npos = 1.0 / 16000.0, 1, 8
     else:
-        pmsm, s_net = _drive_motor(sd, "servo", "servo.motor", servo_motor, s_net)
+        pmsm, s_net = drive_motor(sd, "servo", "servo.motor", servo_motor, s_net)
         if pmsm.resistance <= 0 or pmsm.inductance <= 0:
             raise InputError("servo.motor", sd.motor,
                              "the cascade needs the motor's winding resistance and inductance "

@@ -10,7 +10,10 @@ against its command, ``constant_speed_fluctuation`` ``(max - min) / mean`` of th
 constant-speed crank's speed (the name of the closed-loop studies), and for the dc model the
 energy balance with the names of the drives' (``electrical_J``, ``copper_J``,
 ``friction_J``, ``load_work_J``, ``kinetic_change_J``, ``magnetic_change_J``,
-``closure_J``).  The output error is ``output_error_m`` (``hymac simulate`` says
+``closure_J``; the ac model adds ``iron_J``).  The ac model's ``currents_A``: the servo's
+``i_q`` in dq peak values (min, max) with the phase current's RMS
+``sqrt(mean(i_q^2 + i_d^2) / 2)``, the induction motor's stator RMS current of the slip
+model.  The output error is ``output_error_m`` (``hymac simulate`` says
 ``slider_error_m`` for its slider and ``output_error_rad`` for a rocker: the output's error
 in the output's unit).
 """
@@ -35,7 +38,8 @@ def simulation_columns(sim) -> dict:
     """The last cycle of ``sim`` (a :class:`~hymac.simulation.two_input.SimulationResult`)
     as CSV columns, SI units in the names: time, both cranks, the servo command and error,
     the output and its design, both motors' torque, shaft speed and power, and for the dc
-    model the armature currents and voltages."""
+    model the armature currents and voltages (the ac model: the PMSM's dq currents, current command
+    and voltages [A, V peak], the induction motor's stator current [A RMS])."""
     n1, n2 = sim.reductions
     cols = {"t_s": sim.t, "q1_rad": sim.q1, "w1_rad_s": sim.w1, "q2_rad": sim.q2,
             "w2_rad_s": sim.w2}
@@ -47,7 +51,12 @@ def simulation_columns(sim) -> dict:
                  "cs_motor_power_W": sim.motor_torque * n1 * sim.w1,
                  "servo_torque_Nm": sim.servo_torque, "servo_speed_rad_s": n2 * sim.w2,
                  "servo_power_W": sim.servo_torque * n2 * sim.w2})
-    if sim.electrical is not None:
+    if sim.model == "ac":
+        e = sim.electrical
+        cols.update({"cs_motor_current_A": e["stator_current1"], "servo_iq_A": e["iq"],
+                     "servo_id_A": e["id"], "servo_iq_command_A": e["iq_command"],
+                     "servo_vq_V": e["vq"], "servo_vd_V": e["vd"]})
+    elif sim.electrical is not None:
         e = sim.electrical
         cols.update({"cs_motor_current_A": e["current1"], "cs_motor_voltage_V": e["voltage1"],
                      "servo_current_A": e["current2"], "servo_voltage_V": e["voltage2"]})
@@ -79,7 +88,15 @@ def simulation_summary(sim, csv_name: str) -> dict:
                                       "obtained": obtained}
     out["output_error_m"] = {"max": float(sim.tracking_error), "obtained": obtained}
     out["constant_speed_fluctuation"] = float(sim.speed_fluctuation)
-    if sim.electrical is not None:
+    if sim.model == "ac":
+        e = sim.electrical
+        iq, i1 = e["iq"], e["stator_current1"]
+        out["currents_A"] = {
+            "constant_speed_motor": {"min": float(i1.min()), "max": float(i1.max()),
+                                     "rms": float(np.sqrt(np.mean(i1 ** 2)))},
+            "servo": {"min": float(iq.min()), "max": float(iq.max()),
+                      "rms": float(np.sqrt(np.mean((iq ** 2 + e["id"] ** 2) / 2.0)))}}
+    elif sim.electrical is not None:
         e = sim.electrical
         out["currents_A"] = {k: {"min": float(np.min(e[c])), "max": float(np.max(e[c])),
                                  "rms": float(np.sqrt(np.mean(e[c] ** 2)))}

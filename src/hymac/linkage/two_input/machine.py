@@ -57,6 +57,10 @@ class TwoInputMachine:
     source : str
     paths : mapping of str to PathSpec
         Designed paths of the output point (five-bar only).
+    servo_drive_spec, constant_drive_spec : ServoDrive, ConstantDrive or None
+        The motors and their electronics of the ac closed loop
+        (:mod:`hymac.simulation.two_input_ac`; the TOML's ``[servo]`` and
+        ``[constant_drive]`` tables, :mod:`hymac.drives.machine_drives`); None: not given.
     """
 
     name: str
@@ -69,6 +73,8 @@ class TwoInputMachine:
     motions: Mapping = field(default_factory=dict)
     source: str = ""
     paths: Mapping = field(default_factory=dict)
+    servo_drive_spec: object = None
+    constant_drive_spec: object = None
 
     def __post_init__(self):
         finite("crank1_start", self.crank1_start)

@@ -1,0 +1,482 @@
+"""Closed loop of a hybrid two-input machine with the drives a machine builder buys today --
+the slider-crank machine's (:mod:`hymac.simulation.drive_machine`): a squirrel-cage induction
+motor on crank 1 (on the mains, or on an inverter holding the design speed) and a PMSM servo
+with its drive's discrete cascade on crank 2.
+
+Derivation (Lagrange; the drives' own equations as :mod:`hymac.simulation.drive_machine`).
+Coordinates: the crank angles ``q = (q1, q2)`` [rad]; motor ``k`` turns at ``w_mk = n_k q_k'``
+(``n_k`` motor speed / crank speed).  With the linkage's mass matrix ``M(q)`` [kg m^2] and
+potential ``V(q)`` [J] (:mod:`hymac.linkage.two_input.base`)::
+
+    L = 1/2 q'^T (M(q) + D) q' - V(q),     D = diag(J1, J2)                       [J]
+    J1 = n1m^2 (J_cs + J_fw) + n1^2 (J_IM + J_fw,IM),   J2 = n2^2 (J_sv + J_R)   [kg m^2]
+
+``J_cs``, ``J_sv`` the machine's drive inertias (``[constant_speed_drive]``,
+``[servo_drive]``: what turns on the motor shafts besides the catalogue motors' rotors, at
+the machine's reductions ``n1m``, ``n2``), ``J_fw`` the analysis' flywheel, ``J_IM``, ``J_R``
+the catalogue rotors, ``J_fw,IM`` the ``[constant_drive]`` flywheel on the induction motor's
+shaft.  The servo runs at the machine's reduction ``n2`` (the inverse analysis' feed-forward
+is for it); the induction motor at ``n1`` = ``[constant_drive].gear_ratio``, default its
+rated speed / the design crank speed (the slider-crank's rule: the motor at its rated point
+on speed).  The generalised forces are the motor torques through the reductions and the
+process force ``F`` [N] on the output ``u(q)`` [m]; Lagrange's equations give, with the
+velocity terms ``c(q, q')`` of :mod:`hymac.linkage.two_input.base`::
+
+    (M + D) q'' = (n1 T_e, n2 (k_T i_q - T_fe)) - c(q, q') - dV/dq + F du/dq        (A1)
+
+The PMSM in its rotor-flux dq frame (peak values, ``L_d = L_q = L``, ``w_e = p n2 q2'``
+[rad/s], ``k_T = 3/2 p psi_T`` [N m/A] from Kt, the back-EMF flux ``psi`` [V s] from Ke,
+:mod:`hymac.drives.pmsm`; ``T_fe`` its iron-loss drag [N m], :mod:`.drive_kernel`)::
+
+    L i_q' = v_q - R i_q - w_e (L i_d + psi),   L i_d' = v_d - R i_d + w_e L i_q   [V] (A2)
+
+with ``v_q``, ``v_d`` held between the samples of the cascade
+(:func:`~hymac.simulation.drive_kernel.cascade_sample`, gains by
+:func:`hymac.drives.cascade.auto_tune` for the inertia ``(J2 + mean m22) / n2^2`` on the
+motor): current PI with decoupling and the voltage limit ``V_dc / sqrt 3``, velocity PI
+with anti-windup at the peak current, position P on the encoder's counts of the command
+``n2 q2*(phi)`` -- the inverse analysis' servo motion as an electronic cam on ``phi = q1 -
+q1(0)`` (:mod:`hymac.simulation.two_input`) -- with the velocity feed-forward ``n2 q2*'`` and
+the current feed-forward ``(T_ff(phi) + J_R n2 q2*'') / k_T``, ``T_ff`` the analysis' servo
+motor torque (an exact inverse-dynamics feed-forward where the slider-crank's drive is told
+``J alpha`` only).  The induction motor (:mod:`hymac.drives.induction`) as a torque lag::
+
+    tau T_e' = T*(w_m1) - T_e                                                   [N m/s] (A3)
+
+``T*`` the Kloss torque of the slip ``(w_syn - w_m1) / w_syn`` on the mains (``tau`` the rotor
+time constant), or on an inverter ``T* = Kp (n1 w_nom - w_m1) + Ki z``, ``z' = n1 w_nom -
+w_m1``, limited to 0.9 T_k (``tau`` the current loop's lag, ``Kp = J_m w_c``, ``Ki = Kp
+w_c / 4``, ``J_m = J1 / n1^2``).
+
+Energy: ``q'^T`` (A1), ``3/2 i^T`` (A2), ``q'^T (M q'' + c) = d/dt 1/2 q'^T M q'``::
+
+    T_e w_field + 3/2 (v_q i_q + v_d i_d) = d/dt [T + V + 3/4 L (i_q^2 + i_d^2)]
+        + T_e (w_field - w_m1) + 3/2 R (i_q^2 + i_d^2) + T_fe w_m2
+        + 3/2 w_e (psi - psi_T) i_q - F u'                                          [W]
+
+``T_e w_field`` the air-gap power (``w_field`` the synchronous speed, or on the inverter the
+rotor speed plus the Kloss slip of the torque) and ``T_e (w_field - w_m1)`` the rotor's slip
+(copper) loss; stator copper and iron losses of the induction motor are not modelled.  The
+kernel (:mod:`.two_input_ac_kernel`) carries every power as a quadrature;
+:func:`energy_balance` closes the balance over the last cycle and bounds its residual by the
+change on halving the RK4 step (the control samples kept: the sampled-data system's exact
+solution has no residual).
+
+Integration: classical RK4, ``substeps`` steps a current-loop sample (at least 5 a fastest
+time constant: the PMSM's ``L/R``, the induction lag, the mains slip's ``J_m / (dT/dw)``, the
+inverter's ``1/w_c``); the current-loop sample is ``period / n``, ``n`` = the drive's rate x
+the period rounded up (the velocity and position loops every ``nv``, ``npos`` samples).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from hymac.drives.cascade import CascadeGains, auto_tune
+from hymac.drives.induction import InductionMotor, stator_current
+from hymac.drives.machine_drives import ConstantDrive, ServoDrive
+from hymac.drives.pmsm import PMSM
+from hymac.errors import InputError
+from hymac.simulation import drive_kernel as D
+from hymac.simulation import two_input_ac_kernel as K
+from hymac.simulation.drive_machine import DEFAULT_CATALOGUES, drive_motor
+from hymac.simulation.two_input import SimulationResult, loop_setup
+from hymac.simulation.two_input_kernel import CONTROL_FIELDS
+
+__all__ = ["ACSetup", "ac_setup", "simulate_two_input_ac", "energy_balance", "MAX_AC_SUBSTEPS",
+           "MAX_AC_SAMPLES", "DEFAULT_CATALOGUES"]
+
+#: Most RK4 steps per current-loop sample.
+MAX_AC_SUBSTEPS = 256
+#: Most current-loop samples per cycle.
+MAX_AC_SAMPLES = 400_000
+
+
+@dataclass(frozen=True, eq=False)
+class ACSetup:
+    """One run of the ac-driven machine, from :func:`ac_setup`.
+
+    Attributes
+    ----------
+    base : LoopSetup
+        The torque-source loop's set-up (splines, packed linkage, crank starts, period).
+    servo_drive, constant_drive : ServoDrive, ConstantDrive
+    pmsm : PMSM
+    gains : CascadeGains
+    induction : InductionMotor
+    p : ndarray
+        The kernel's parameter row (:mod:`.two_input_ac_kernel`).
+    y0 : ndarray
+        The start row (:data:`~hymac.simulation.two_input_ac_kernel.AC_STATE`).
+    cmd2 : ndarray
+        The command's slope spline as cubic coefficients (its slope: ``q2*''``).
+    ts : float
+        Current-loop sample, ``period / n``. [s]
+    n, cycles, substeps, nv, npos : int
+        Samples a cycle, cycles, RK4 steps a sample, velocity and position loop periods.
+    keep : ndarray
+        The recorded samples of the last cycle.
+    notes : tuple of str
+        What was chosen (motors, ratios, gains).
+    """
+
+    base: object
+    servo_drive: ServoDrive
+    constant_drive: ConstantDrive
+    pmsm: PMSM
+    gains: CascadeGains
+    induction: InductionMotor
+    p: np.ndarray
+    y0: np.ndarray
+    cmd2: np.ndarray
+    ts: float
+    n: int
+    cycles: int
+    substeps: int
+    nv: int
+    npos: int
+    keep: np.ndarray
+    notes: tuple = ()
+
+    def args(self):
+        """The kernel's arguments after ``p``: the packed linkage, the splines, the load."""
+        prm, _bodies, breaks, cc, fc, lpos, lforce, stroke = self.base.compiled
+        return prm, breaks, cc, self.cmd2, fc, lpos, lforce, stroke
+
+
+def _kinds(servo_drive, constant_drive):
+    sd = ServoDrive() if servo_drive is None else servo_drive
+    cd = ConstantDrive() if constant_drive is None else constant_drive
+    if not isinstance(sd, ServoDrive):
+        raise InputError("servo", type(sd).__name__, "must be a ServoDrive")
+    if not isinstance(cd, ConstantDrive):
+        raise InputError("constant_drive", type(cd).__name__, "must be a ConstantDrive")
+    if sd.kind != "cascade":
+        raise InputError("servo.kind", sd.kind, "must be 'cascade' (a catalogue PMSM with its "
+                         "drive's cascade) for the ac drives; the dc servo is --drive dc")
+    if cd.kind != "induction":
+        raise InputError("constant_drive.kind", cd.kind, "must be 'induction' for the ac "
+                         "drives; the dc shunt motor is --drive dc")
+    return sd, cd
+
+
+def ac_setup(machine, analysis, servo_drive: ServoDrive | None = None,
+             constant_drive: ConstantDrive | None = None, *, servo_motor: PMSM | None = None,
+             induction_motor: InductionMotor | None = None,
+             flywheel_inertia: float | None = None, cycles: int = 3, samples: int = 360,
+             spec=None, substeps: int = 4) -> ACSetup:
+    """Check the arguments of :func:`simulate_two_input_ac` and build its :class:`ACSetup`."""
+    sd, cd = _kinds(servo_drive, constant_drive)
+    if isinstance(substeps, bool) or not isinstance(substeps, int) or not 1 <= substeps <= 64:
+        raise InputError("substeps", substeps, "must be a whole number in [1, 64]")
+    base = loop_setup(machine, analysis, flywheel_inertia, cycles, 60.0, 0.9, samples, spec,
+                      max(samples, 16))
+    if base.compiled is None:
+        raise InputError("linkage", type(analysis.linkage).__name__,
+                         "the ac model runs compiled: a five-bar or a seven-link press with a "
+                         "ProcessLoad or none")
+    c = dict(zip(CONTROL_FIELDS, base.control.tolist()))
+    n2 = c["n2"]
+    if sd.gear_ratio not in (1.0, n2):
+        raise InputError("servo.gear_ratio", sd.gear_ratio, f"the two-input machine's servo "
+                         f"runs at its [servo_drive].reduction = {n2:g} (the inverse "
+                         "analysis' feed-forward is for it)")
+    w_nom = c["w_nom"]
+    pmsm, s_net = drive_motor(sd, "servo", "servo.motor", servo_motor, None)
+    if pmsm.resistance <= 0 or pmsm.inductance <= 0:
+        raise InputError("servo.motor", sd.motor or pmsm.name,
+                         "the cascade needs the motor's winding resistance and inductance "
+                         "(resistance_line_line, inductance_line_line in the catalogue)")
+    induction, _c_net = drive_motor(cd, "induction", "constant_drive.motor", induction_motor,
+                                    None)
+    notes = []
+    p = np.zeros(K.N_P)
+    p[D.WS] = 0.05                                   # iron-loss drag's smoothing [rad/s]
+    p[K.Q10], p[K.Q20] = c["q10"], c["q20"]
+    fastest = math.inf
+    # ---------------------------------------------------------------- constant side
+    n1 = cd.gear_ratio if cd.gear_ratio is not None else induction.rated_speed / w_nom
+    j1 = c["J1"] + n1 ** 2 * (induction.inertia + cd.flywheel)
+    wm = n1 * w_nom
+    p[D.CKIND] = 1.0 if cd.supply == "mains" else 2.0
+    p[D.N1], p[D.TK], p[D.SK] = n1, induction.breakdown_torque, induction.breakdown_slip
+    p[D.WSYN] = induction.synchronous_speed
+    p[D.TMAX1] = 0.9 * induction.breakdown_torque
+    j_m = j1 / n1 ** 2
+    if cd.supply == "mains":
+        if not wm < induction.synchronous_speed:
+            raise InputError("constant_drive.gear_ratio", n1,
+                             f"puts {induction.name} at {wm:.4g} rad/s, not below its "
+                             f"synchronous speed {induction.synchronous_speed:.4g} rad/s: on "
+                             "the mains it would not motor")
+        p[D.TAU1] = induction.rotor_time_constant
+        slope = 2.0 * induction.breakdown_torque / (induction.breakdown_slip
+                                                     * induction.synchronous_speed)
+        fastest = min(fastest, p[D.TAU1], j_m / slope)
+    else:
+        p[D.TAU1] = cd.torque_lag
+        p[D.WREF1] = wm
+        p[D.KP1] = j_m * cd.bandwidth
+        p[D.KI1] = p[D.KP1] * cd.bandwidth / 4.0
+        fastest = min(fastest, cd.torque_lag, 1.0 / cd.bandwidth)
+    p[D.J1] = j1
+    notes.append(f"constant-speed side = {induction.name} on the {cd.supply}, gear ratio "
+                 f"{n1:.4g} (motor/crank)" + ("" if cd.gear_ratio is not None
+                                              else " = rated speed / design crank speed"))
+    # ---------------------------------------------------------------- servo side
+    j2 = c["J2"] + n2 ** 2 * pmsm.inertia
+    link, mo = analysis.linkage, analysis.motion
+    m22 = float(np.mean(link.mass_matrix(mo.q1, mo.q2).m22))
+    j_ff = (j2 + m22) / n2 ** 2
+    gains = auto_tune(pmsm, j_ff, sd.current_rate, sd.velocity_rate, sd.position_rate,
+                      sd.encoder_counts)
+    p[D.SKIND] = 1.0
+    p[D.N2], p[D.RS], p[D.LS], p[D.PP], p[D.PSI] = (n2, pmsm.resistance, pmsm.inductance,
+                                                     pmsm.pole_pairs, pmsm.psi)
+    p[D.PSIT] = pmsm.psi_torque
+    p[D.VMAX], p[D.IMAX] = pmsm.v_max, math.sqrt(2.0) * pmsm.peak_current
+    p[D.KPI], p[D.TII], p[D.KPV], p[D.TIV], p[D.KV] = (gains.kp_i, gains.ti_i, gains.kp_v,
+                                                      gains.ti_v, gains.kv)
+    p[D.COUNTS], p[D.FF], p[D.JFF] = float(gains.counts), float(sd.feedforward), j_ff
+    hot = 1.0 if s_net is None else 1.0 + s_net.alpha * (s_net.limit - 20.0)
+    p[D.FE2] = hot * float(pmsm.speed_loss(pmsm.rated_speed))
+    p[D.WN2], p[D.BFE] = pmsm.rated_speed, pmsm.iron_loss_exponent
+    p[D.J2] = j2
+    p[K.JR2] = pmsm.inertia
+    fastest = min(fastest, pmsm.inductance / pmsm.resistance)
+    notes.append(f"servo = {pmsm.name} with the cascade (auto-tuned for J = {j_ff:.4g} kg m^2 "
+                 f"on the motor), reduction {n2:g}")
+    # ---------------------------------------------------------------- sampling
+    period = base.period
+    n = int(math.ceil(period * gains.current_rate - 1e-9))
+    if n > MAX_AC_SAMPLES:
+        raise InputError("servo.current_rate", sd.current_rate, f"gives {n} samples a "
+                         f"{period:.4g} s cycle, more than {MAX_AC_SAMPLES}")
+    ts = period / n
+    nv = int(round(gains.current_rate / gains.velocity_rate))
+    npos = int(round(gains.current_rate / gains.position_rate))
+    sub = max(substeps, int(math.ceil(ts / (0.2 * fastest))))
+    if sub > MAX_AC_SUBSTEPS:
+        raise InputError("substeps", sub, f"the plant's fastest time constant {fastest:.3g} s "
+                         f"needs more than {MAX_AC_SUBSTEPS} RK4 steps per control sample")
+    # the command's second derivative: the slope spline as a cubic with zero leading row
+    dc = base.command.derivative().c
+    cmd2 = np.ascontiguousarray(np.vstack([np.zeros((1, dc.shape[1])), dc]))
+    # ---------------------------------------------------------------- start
+    y0 = np.zeros(K.N_AC_STATE)
+    y0[:4] = base.y0
+    if cd.supply == "mains":
+        s = (induction.synchronous_speed - n1 * y0[2]) / induction.synchronous_speed
+        y0[4] = 2.0 * p[D.TK] / (s / p[D.SK] + p[D.SK] / s)
+    else:                                   # the mean torque of the analysis, held by z
+        y0[4] = c["t1_mean"] * c["n1"] / n1
+        y0[5] = y0[4] / p[D.KI1]
+    prm, _bodies, breaks, cc, fc, *_ = base.compiled
+    _, _, iff = K.servo_command(y0[0], y0[2], p, breaks, cc, cmd2, fc)
+    y0[6] = iff
+    keep = np.unique(np.linspace(0, n, samples, endpoint=False).astype(np.int64))
+    return ACSetup(base, sd, cd, pmsm, gains, induction, p, y0, cmd2, ts, n, cycles, sub, nv,
+                   npos, keep, tuple(notes))
+
+
+def _run(setup: ACSetup, sub: int | None = None):
+    """``(samples, log, start, end, limits)`` of the last cycle at ``sub`` RK4 steps a
+    sample (default the set-up's)."""
+    sub = setup.substeps if sub is None else sub
+    keep = setup.keep if sub == setup.substeps else np.zeros(1, np.int64)
+    out = np.empty((len(keep), K.N_AC_STATE))
+    log = np.empty((len(keep), K.N_LOG))
+    first = np.empty(K.N_AC_STATE)
+    final = np.empty(K.N_AC_STATE)
+    limits = np.zeros(2)
+    w = abs(setup.y0[2]) + abs(setup.y0[3])
+    speed_limit = 50.0 * w + 100.0
+    status = K.run_ac_loop(setup.y0, setup.ts, np.int64(setup.n), np.int64(setup.cycles),
+                           np.int64(sub), np.int64(setup.nv), np.int64(setup.npos), keep,
+                           setup.p, *setup.args(), speed_limit, out, log, first, final, limits)
+    if status:
+        raise InputError("simulation", f"cycle {(status - 1) // setup.n + 1}",
+                         f"the state became non-finite or a crank exceeded {speed_limit:.3g} "
+                         f"rad/s at t = {status * setup.ts * 1e3:.6g} ms (the linkage left its "
+                         "assembly, or the drives cannot hold the motion)")
+    return out, log, first, final, limits
+
+
+def _stored(setup: ACSetup, y) -> dict:
+    """Kinetic, potential and magnetic energy of state row ``y``. [J]"""
+    from hymac.linkage.two_input.compiled import dynamics_terms
+    prm, bodies = setup.base.compiled[:2]
+    q1, q2, w1, w2 = (float(v) for v in y[:4])
+    m11, m12, m22, *_ = dynamics_terms(q1, q2, w1, w2, prm, bodies)
+    p = setup.p
+    kin = 0.5 * ((m11 + p[D.J1]) * w1 * w1 + 2.0 * m12 * w1 * w2 + (m22 + p[D.J2]) * w2 * w2)
+    pot = getattr(setup.base.linkage, "potential_energy", None)
+    return {"kinetic": kin, "potential": float(pot(q1, q2)) if pot is not None else 0.0,
+            "magnetic": 0.75 * p[D.LS] * (float(y[6]) ** 2 + float(y[7]) ** 2)}
+
+
+_REST = ("copper_J", "iron_J", "friction_J", "load_work_J", "constant_mismatch_J",
+         "kinetic_change_J", "potential_change_J", "magnetic_change_J")
+
+
+def _terms(setup, start, end) -> dict:
+    a, b = _stored(setup, start), _stored(setup, end)
+    d = end - start
+    return {"electrical_J": d[8] + d[10], "copper_J": d[9] + d[11], "iron_J": d[12],
+            "friction_J": 0.0, "load_work_J": d[14], "constant_mismatch_J": d[13],
+            "kinetic_change_J": b["kinetic"] - a["kinetic"],
+            "potential_change_J": b["potential"] - a["potential"],
+            "magnetic_change_J": b["magnetic"] - a["magnetic"], "_el": (d[8], d[10])}
+
+
+def energy_balance(setup: ACSetup, start, end, halved=None) -> dict:
+    """The energy balance of the module docstring between state rows ``start`` and ``end``
+    [J]; ``halved``: ``(start, end)`` of the same interval at half the RK4 step.
+
+    Returns
+    -------
+    dict
+        As :func:`hymac.simulation.two_input_dc.energy_balance`: ``electrical_J`` (the
+        induction motor's air-gap energy plus the PMSM's electrical energy; by motor in
+        ``electrical_by_motor_J``), ``copper_J`` (the induction rotor's slip loss plus the
+        PMSM's copper loss), ``iron_J`` (the PMSM's), ``friction_J`` (0: no bearing
+        friction in this model), ``load_work_J``, the changes of kinetic, potential and
+        magnetic energy, ``constant_mismatch_J`` (the PMSM's back-EMF energy less its shaft
+        energy, zero when Kt = sqrt 3 Ke), ``closure_J`` and ``closure_bound_J`` (twice the
+        residual's change on halving the step plus a round-off floor: for a method of order
+        ``k >= 1``, ``|e(h)| <= |e(h) - e(h/2)| / (1 - 2^-k)``; NaN without ``halved``).
+    """
+    t = _terms(setup, start, end)
+    e1, e2 = t.pop("_el")
+    out = {"duration_s": float(setup.base.period), **{k: float(v) for k, v in t.items()}}
+    out["electrical_by_motor_J"] = {"constant_speed_motor": float(e1), "servo": float(e2)}
+    out["closure_J"] = float(t["electrical_J"] - sum(t[k] for k in _REST))
+    if halved is None:
+        out["closure_bound_J"] = float("nan")
+    else:
+        th = _terms(setup, *halved)
+        th.pop("_el")
+        res_half = th["electrical_J"] - sum(th[k] for k in _REST)
+        turnover = sum(abs(t[k]) for k in ("electrical_J",) + _REST)
+        floor = 1e-15 * turnover * math.sqrt(2.0 * setup.n * setup.substeps * setup.cycles)
+        out["closure_bound_J"] = float(2.0 * abs(out["closure_J"] - res_half) + floor)
+    return out
+
+
+def simulate_two_input_ac(machine, analysis, servo_drive: ServoDrive | None = None,
+                          constant_drive: ConstantDrive | None = None, *,
+                          servo_motor: PMSM | None = None,
+                          induction_motor: InductionMotor | None = None,
+                          flywheel_inertia: float | None = None, cycles: int = 3,
+                          samples: int = 360, spec=None, substeps: int = 4,
+                          energy_bound: bool = True) -> SimulationResult:
+    """Simulate ``cycles`` cycles of the machine with a PMSM cascade servo and an induction
+    constant-speed motor (module docstring).
+
+    Parameters
+    ----------
+    machine : TwoInputMachine
+    analysis : TwoInputAnalysis
+    servo_drive : ServoDrive
+        ``kind = "cascade"``, its ``motor`` a catalogue name (or ``servo_motor`` given), the
+        rates, encoder counts and feed-forward flag; its gear ratio is the machine's
+        ``[servo_drive].reduction``.
+    constant_drive : ConstantDrive
+        ``kind = "induction"``, ``supply`` mains or inverter, ``motor`` a catalogue name (or
+        ``induction_motor`` given), gear ratio, inverter bandwidth and lag, flywheel.
+    servo_motor, induction_motor : PMSM, InductionMotor or None
+        The motors themselves instead of the catalogue look-up (``catalogue`` of the drive,
+        default :data:`DEFAULT_CATALOGUES`).
+    flywheel_inertia : float or None
+        On the machine's constant-speed drive shaft; None: the analysis'. [kg m^2]
+    cycles : int
+        1 ... :data:`~hymac.simulation.two_input.MAX_CYCLES`.
+    samples : int
+        Samples of the last cycle (16 ... 20000).
+    spec : MotionSpec or None
+        For the process load (default ``machine.motions[analysis.name]``).
+    substeps : int
+        Least RK4 steps a current-loop sample (1 ... 64); more where a time constant asks.
+    energy_bound : bool
+        Also run at half the step for the energy residual's bound (twice the time).
+
+    Returns
+    -------
+    SimulationResult
+        ``model == "ac"``; the torques are the air-gap torque ``T_e`` and the PMSM's
+        ``k_T i_q`` [N m]; ``electrical`` holds the dq currents and voltages, the current
+        command and the induction motor's stator current; ``energy`` the balance over the
+        last cycle; ``drives`` the motors, ratios, gains and limit shares.
+    """
+    setup = ac_setup(machine, analysis, servo_drive, constant_drive, servo_motor=servo_motor,
+                     induction_motor=induction_motor, flywheel_inertia=flywheel_inertia,
+                     cycles=cycles, samples=samples, spec=spec, substeps=substeps)
+    out, log, start, end, limits = _run(setup)
+    halved = None
+    if energy_bound:
+        _, _, s2, e2, _ = _run(setup, 2 * setup.substeps)
+        halved = (s2, e2)
+    return _result(setup, out, log, limits, energy_balance(setup, start, end, halved))
+
+
+def _result(setup: ACSetup, out, log, limits, energy) -> SimulationResult:
+    from hymac.linkage.two_input.compiled import outputs
+    b, p = setup.base, setup.p
+    q1, q2, w1, w2, te, _z, iq, idd = (np.ascontiguousarray(out[:, k]) for k in range(8))
+    tt = (setup.cycles - 1) * b.period + setup.keep * setup.ts
+    u = outputs(q1, q2, b.compiled[0])
+    ud = b.designed(q1 - p[K.Q10])
+    t2 = 1.5 * p[D.PP] * p[D.PSIT] * iq
+    electrical = {"iq": iq, "id": idd, "iq_command": log[:, 2], "vq": log[:, 3],
+                  "vd": log[:, 4], "stator_current1": stator_current(setup.induction, te)}
+    return SimulationResult(tt, q1, w1, q2, w2, u, ud, t2, te,
+                            float((w1.max() - w1.min()) / w1.mean()),
+                            float(np.max(np.abs(u - ud))), "exact",
+                            q2_command=log[:, 0], reductions=(p[D.N1], p[D.N2]),
+                            cycles=setup.cycles, steps=setup.n * setup.substeps,
+                            period=b.period, model="ac", electrical=electrical, energy=energy,
+                            warnings=_warnings(setup, te, t2, p[D.N2] * w2, limits),
+                            drives=_drives(setup, limits))
+
+
+def _drives(setup: ACSetup, limits) -> dict:
+    """The ``drives`` entry of the summary: motors, ratios, gains, limit shares (SI)."""
+    g, sd, cd = setup.gains, setup.servo_drive, setup.constant_drive
+    return {"servo": {"kind": sd.kind, "motor": setup.pmsm.name,
+                      "reduction": float(setup.p[D.N2]), "feedforward": sd.feedforward,
+                      "gains": {"kp_i_V_per_A": g.kp_i, "ti_i_s": g.ti_i,
+                                "kp_v_A_s_per_rad": g.kp_v, "ti_v_s": g.ti_v, "kv_per_s": g.kv,
+                                "rates_Hz": [g.current_rate, g.velocity_rate, g.position_rate],
+                                "encoder_counts": g.counts},
+                      "control_sample_s": setup.ts, "rk4_substeps": setup.substeps,
+                      "voltage_limited_share": float(limits[0]),
+                      "current_limited_share": float(limits[1])},
+            "constant_speed_motor": {"kind": cd.kind, "motor": setup.induction.name,
+                                     "supply": cd.supply, "gear_ratio": float(setup.p[D.N1])},
+            "notes": list(setup.notes)}
+
+
+def _warnings(setup: ACSetup, te, t2, speed, limits) -> tuple:
+    out = []
+    m, im = setup.pmsm, setup.induction
+    for share, what in ((limits[1], "current limit (velocity-loop samples)"),
+                        (limits[0], "voltage limit (current-loop samples)")):
+        if share > 0.01:
+            out.append(f"{m.name} at its {what} {share * 100:.3g} % of the last cycle: the "
+                       "motor (or the reduction) is too small for this motion")
+    rms = float(np.sqrt(np.mean(t2 ** 2)))
+    if rms > m.rated_torque:
+        out.append(f"the servo ({m.name}) runs at an RMS torque of {rms:.3g} N m, above its "
+                   f"rated {m.rated_torque:.3g} N m: it would overheat")
+    top = float(np.max(np.abs(speed)))
+    if top > m.max_speed:
+        out.append(f"the servo ({m.name}) reaches {top:.4g} rad/s, above its maximum "
+                   f"{m.max_speed:.4g} rad/s")
+    peak = float(np.max(np.abs(te)))
+    if peak > 0.9 * im.breakdown_torque:
+        out.append(f"{im.name} reaches {peak:.3g} N m, within 10 % of its breakdown torque "
+                   f"{im.breakdown_torque:.3g} N m")
+    return tuple(out)
