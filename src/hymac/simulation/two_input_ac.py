@@ -353,6 +353,10 @@ def energy_balance(setup: ACSetup, start, end, halved=None) -> dict:
     e1, e2 = t.pop("_el")
     out = {"duration_s": float(setup.base.period), **{k: float(v) for k, v in t.items()}}
     out["electrical_by_motor_J"] = {"constant_speed_motor": float(e1), "servo": float(e2)}
+    d = end - start
+    out["shaft_work_by_motor_J"] = {
+        "constant_speed_motor": float(d[8] - d[9]),
+        "servo": float(d[10] - d[11] - d[13] - t["magnetic_change_J"])}
     out["closure_J"] = float(t["electrical_J"] - sum(t[k] for k in _REST))
     if halved is None:
         out["closure_bound_J"] = float("nan")
