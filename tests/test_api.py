@@ -193,7 +193,10 @@ def test_two_input_machines_have_their_front_door(tmp_path):
     assert list(result.motions) == ["drawing"]
     with pytest.raises(InputError, match="^motion = 'nope'"):
         hymac.simulate_machine(press, "nope")
-    with pytest.raises(InputError, match="^drive = 'ac'"):
+    with pytest.raises(InputError, match="^drive = 'hydraulic'"):
+        hymac.simulate_machine(press, "drawing", drive="hydraulic")
+    # the ac drives need their motors: the bundled press has no [servo] table
+    with pytest.raises(InputError, match="^servo_drive = None"):
         hymac.simulate_machine(press, "drawing", drive="ac")
     with pytest.raises(InputError, match="^cycles"):
         hymac.simulate_machine(press, "drawing", cycles=0)

@@ -87,12 +87,18 @@ from hymac.simulation.two_input import SimulationResult, loop_setup
 from hymac.simulation.two_input_kernel import CONTROL_FIELDS
 
 __all__ = ["ACSetup", "ac_setup", "simulate_two_input_ac", "energy_balance", "MAX_AC_SUBSTEPS",
-           "MAX_AC_SAMPLES", "DEFAULT_CATALOGUES"]
+           "MAX_AC_SAMPLES", "BOUND_FACTOR", "DEFAULT_CATALOGUES"]
 
 #: Most RK4 steps per current-loop sample.
 MAX_AC_SUBSTEPS = 256
 #: Most current-loop samples per cycle.
 MAX_AC_SAMPLES = 400_000
+#: ``1 / (1 - 2^-k)`` for ``k = 1/2``: the step-halving bound's factor for any order
+#: ``k >= 1/2`` of the residual's convergence.  RK4 is fourth order on smooth stretches; a
+#: process force that switches on the output's position and the sign of its speed (which
+#: the sampled loop dithers across at a dwell) makes it first order and pre-asymptotic
+#: (on the press' drawing motion the residual falls 1.91x, then 1.97x per halving).
+BOUND_FACTOR = 1.0 / (1.0 - 2.0 ** -0.5)
 
 
 @dataclass(frozen=True, eq=False)
@@ -345,9 +351,14 @@ def energy_balance(setup: ACSetup, start, end, halved=None) -> dict:
         PMSM's copper loss), ``iron_J`` (the PMSM's), ``friction_J`` (0: no bearing
         friction in this model), ``load_work_J``, the changes of kinetic, potential and
         magnetic energy, ``constant_mismatch_J`` (the PMSM's back-EMF energy less its shaft
-        energy, zero when Kt = sqrt 3 Ke), ``closure_J`` and ``closure_bound_J`` (twice the
-        residual's change on halving the step plus a round-off floor: for a method of order
-        ``k >= 1``, ``|e(h)| <= |e(h) - e(h/2)| / (1 - 2^-k)``; NaN without ``halved``).
+        energy, zero when Kt = sqrt 3 Ke), ``shaft_work_by_motor_J`` (the motors'
+        air-gap torques' work on their rotors, ``int T_e w_m1 dt`` and ``int k_T i_q w_m2
+        dt``, the PMSM's from its terminals less copper loss, mismatch and magnetic change:
+        exact quadratures, free of the samples' aliasing of the cascade's torque ripple),
+        ``closure_J`` and ``closure_bound_J`` (:data:`BOUND_FACTOR` times the residual's
+        change on halving the step plus a round-off floor: for a residual ``e(h) = C h^k``
+        of order ``k >= 1/2``, ``|e(h)| <= |e(h) - e(h/2)| / (1 - 2^-k)``; NaN without
+        ``halved``).
     """
     t = _terms(setup, start, end)
     e1, e2 = t.pop("_el")
@@ -366,7 +377,7 @@ def energy_balance(setup: ACSetup, start, end, halved=None) -> dict:
         res_half = th["electrical_J"] - sum(th[k] for k in _REST)
         turnover = sum(abs(t[k]) for k in ("electrical_J",) + _REST)
         floor = 1e-15 * turnover * math.sqrt(2.0 * setup.n * setup.substeps * setup.cycles)
-        out["closure_bound_J"] = float(2.0 * abs(out["closure_J"] - res_half) + floor)
+        out["closure_bound_J"] = float(BOUND_FACTOR * abs(out["closure_J"] - res_half) + floor)
     return out
 
 

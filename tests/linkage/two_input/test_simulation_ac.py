@@ -48,9 +48,10 @@ def test_the_energy_balance_closes_within_its_step_halving_bound(press, supply):
     # the press: gravity, the 20 kN forming load (a step in force), the PMSM's iron loss and
     # Kt != sqrt 3 Ke, the induction rotor's slip loss.  The residual of the exact solution
     # of the sampled-data system is zero, so the residual at step h is the RK4 error e(h),
-    # and |e(h)| <= |e(h) - e(h/2)| / (1 - 2^-k) <= 2 |e(h) - e(h/2)| for any order k >= 1
-    # (the load's step lowers RK4's order): the bound.  A term missing from the balance
-    # would leave a residual that does not shrink with the step and break it.
+    # and |e(h)| <= |e(h) - e(h/2)| / (1 - 2^-k) <= 3.41 |e(h) - e(h/2)| for any order
+    # k >= 1/2 (the load's steps lower RK4's order to one; BOUND_FACTOR): the bound.  A term
+    # missing from the balance would leave a residual that does not shrink with the step
+    # and break it.
     mach, a = press
     s = simulate_two_input_ac(mach, a, ServoDrive("cascade", PRESS_SERVO),
                               ConstantDrive("induction", supply, INDUCTION), cycles=2,
@@ -60,6 +61,13 @@ def test_the_energy_balance_closes_within_its_step_halving_bound(press, supply):
     assert e["closure_bound_J"] < 1e-6 * e["electrical_J"]
     for k in ("load_work_J", "copper_J", "iron_J", "constant_mismatch_J", "kinetic_change_J"):
         assert abs(e[k]) > 10 * e["closure_bound_J"], k
+    # the drawing motion: its 8 kN over 40 mm switches on and off mid-step, the residual
+    # converges at first order from below (1.91x a halving), inside the bound
+    d = simulate_two_input_ac(mach, analyse_two_input(mach, ["drawing"], 64).motions["drawing"],
+                              ServoDrive("cascade", PRESS_SERVO),
+                              ConstantDrive("induction", supply, INDUCTION), cycles=1)
+    assert abs(d.energy["closure_J"]) <= d.energy["closure_bound_J"] < 1e-5 * d.energy[
+        "electrical_J"]
     assert e["load_work_J"] > 0 and e["copper_J"] > 0 and e["iron_J"] > 0
     # the motors' shaft work and their losses are the electrical energy in
     w = e["shaft_work_by_motor_J"]
@@ -135,9 +143,10 @@ def test_a_stiff_cascade_and_a_line_motor_approach_the_torque_source_run(lift):
     # (0.8 ms: a torque error ~ tau dT/dt, some 1e-4 of the crank speed over the cycle;
     # measured 1.0e-4 at both rates) and the (s / s_k)^2 ~ 1e-5 bend of the Kloss curve
     assert stiff["w1"] < 3e-4
-    # the servo's shaft work per cycle (exact quadrature against the reference's 2000-sample
-    # trapezoid, whose own error is ~ (T / 2000)^2 of the power's curvature, < 1e-5):
-    # measured 8e-4 of the work turned over at the soft rates, 1.6e-5 at the stiff ones
+    # the servo's shaft work per cycle (the exact quadrature against the reference's mean
+    # over 2000 samples of a periodic power): measured 8e-4 of the work turned over at the
+    # soft rates, 1.6e-5 at the stiff ones -- the limit 1e-4 asks for the convergence, with
+    # room for the reference's sampling
     assert stiff["work"] < soft["work"] / 10 and stiff["work"] < 1e-4, out
 
 
@@ -167,6 +176,17 @@ def test_the_drive_step_code_is_the_slider_crank_machines(press):
     for i_ac, i_sc in ((4, 2), (5, 3), (6, 6), (7, 7), (8, 8), (9, 9), (10, 10), (11, 11),
                        (12, 14), (13, 15)):
         assert dy[i_ac] == ds[i_sc], (i_ac, i_sc)
+    # and the mechanics are the torque-source loop's (A1) with the drives' torques on the
+    # motor shafts: the induction torque T_e, the PMSM's k_T i_q less its iron-loss drag
+    from hymac.linkage.two_input.compiled import direct_terms
+    from hymac.simulation import two_input_kernel as TK
+    ctrl = st.base.control.copy()
+    ctrl[TK.N1], ctrl[TK.N2], ctrl[TK.J1], ctrl[TK.J2] = (st.p[D.N1], st.p[D.N2], st.p[D.J1],
+                                                          st.p[D.J2])
+    t2 = 1.5 * st.p[D.PP] * st.p[D.PSIT] * y[6] - ds[14] / (st.p[D.N2] * y[3])
+    acc = TK._accelerations(y[2], y[3], y[4], t2, *direct_terms(y[0], y[1], y[2], y[3], prm),
+                            ctrl, lpos, lforce, stroke)
+    assert np.allclose(dy[:4], acc, rtol=1e-13, atol=0)
 
 
 def test_bad_drives_are_refused_by_name(press):
@@ -249,3 +269,36 @@ def test_bad_options_are_refused_by_name(tmp_path, capsys, argv, field):
                "--no-figures", "--frames", "0", "--out", str(tmp_path / "o"), *argv])
     assert rc == 2
     assert field in capsys.readouterr().err
+
+
+def test_the_docstrings_energy_identity_holds_symbolically():
+    # (A2) times 3/2 i: the terminals' power is copper loss + d/dt of 3/4 L |i|^2 + the
+    # back-EMF power 3/2 w_e psi i_q, of which 3/2 w_e psi_T i_q = k_T i_q w_m is the
+    # shaft's (k_T = 3/2 p psi_T, w_e = p w_m) and the rest the Kt/Ke mismatch
+    sp = pytest.importorskip("sympy")
+    vq, vd, iq, idd, R, L, we, psi, psit, p, wm = sp.symbols(
+        "v_q v_d i_q i_d R L w_e psi psi_T p w_m", real=True)
+    diq = (vq - R * iq - we * (L * idd + psi)) / L
+    did = (vd - R * idd + we * L * iq) / L
+    terminals = sp.Rational(3, 2) * (vq * iq + vd * idd)
+    magnetic_rate = sp.Rational(3, 4) * L * (2 * iq * diq + 2 * idd * did)
+    copper = sp.Rational(3, 2) * R * (iq ** 2 + idd ** 2)
+    shaft = sp.Rational(3, 2) * p * psit * iq * wm
+    mismatch = sp.Rational(3, 2) * we * (psi - psit) * iq
+    rest = (terminals - magnetic_rate - copper - shaft - mismatch).subs(we, p * wm)
+    assert sp.simplify(rest) == 0
+    # (A3) and the air gap: T_e w_field = T_e w_m + T_e (w_field - w_m), the rotor's loss
+    te, wf = sp.symbols("T_e w_field", real=True)
+    assert sp.expand(te * wf - te * wm - te * (wf - wm)) == 0
+
+
+def test_the_python_front_door_takes_the_drives():
+    import hymac
+    press = hymac.load_machine()
+    s = hymac.simulate_machine(press, "drawing", drive="ac", cycles=1, points=64,
+                               servo_drive=ServoDrive("cascade", PRESS_SERVO),
+                               constant_drive=ConstantDrive("induction", "mains", INDUCTION))
+    assert s.model == "ac" and abs(s.energy["closure_J"]) <= s.energy["closure_bound_J"]
+    with pytest.raises(InputError, match="^servo_drive"):
+        hymac.simulate_machine(press, "drawing", drive="dc",
+                               servo_drive=ServoDrive("cascade", PRESS_SERVO))
