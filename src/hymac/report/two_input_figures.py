@@ -239,7 +239,8 @@ def torques_and_powers(m):
 def simulation(m, sim):
     """Closed loop (last simulated cycle): output against the design at the same crank
     phase, the constant-speed crank's speed, the servo torque against the inverse analysis;
-    for the dc model also both armatures' currents and voltages."""
+    for the dc model also both armatures' currents and voltages, for the ac model the PMSM's
+    dq current (and its command) and voltages and the induction motor's stator current."""
     dc = sim.electrical is not None
     fig, axes = plt.subplots(5 if dc else 3, 1, figsize=(7, 11 if dc else 7.5), sharex=True)
     t = (sim.t - sim.t[0]) * 1e3
@@ -253,7 +254,16 @@ def simulation(m, sim):
     axes[2].plot(m.t * 1e3, m.hybrid["servo"].torque, "k--", lw=1,
                  label="servo torque, inverse analysis")
     axes[2].set_ylabel("servo torque [N m]")
-    if dc:
+    if dc and sim.model == "ac":
+        e = sim.electrical
+        axes[3].plot(t, e["iq"], color="#d62728", label="servo i_q (peak)")
+        axes[3].plot(t, e["iq_command"], "k:", lw=1, label="i_q command")
+        axes[3].plot(t, e["stator_current1"], color="#1f77b4", label="induction stator (RMS)")
+        axes[3].set_ylabel("current [A]")
+        axes[4].plot(t, e["vq"], color="#d62728", label="servo v_q (peak)")
+        axes[4].plot(t, e["vd"], color="#ff7f0e", label="servo v_d (peak)")
+        axes[4].set_ylabel("voltage [V]")
+    elif dc:
         e = sim.electrical
         axes[3].plot(t, e["current2"], color="#d62728", label="servo armature current")
         axes[3].plot(t, e["current1"], color="#1f77b4", label="constant-speed motor armature current")
@@ -262,7 +272,8 @@ def simulation(m, sim):
         axes[4].plot(t, e["voltage1"], color="#1f77b4", label="constant-speed motor voltage")
         axes[4].set_ylabel("voltage [V]")
     axes[-1].set_xlabel("t within the cycle [ms]")
-    model = "dc motors" if dc else "torque sources"
+    model = {"ac": "PMSM cascade + induction motor", "dc": "dc motors"}.get(sim.model,
+                                                                           "torque sources")
     fig.suptitle(f"{m.name}: closed loop ({model}), output error "
                  f"{sim.tracking_error * 1e3:.3g} mm")
     legend_below(fig, axes, rows_by_axes=True)             # a row for each axes

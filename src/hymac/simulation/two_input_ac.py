@@ -254,7 +254,9 @@ def ac_setup(machine, analysis, servo_drive: ServoDrive | None = None,
     p[K.JR2] = pmsm.inertia
     fastest = min(fastest, pmsm.inductance / pmsm.resistance)
     notes.append(f"servo = {pmsm.name} with the cascade (auto-tuned for J = {j_ff:.4g} kg m^2 "
-                 f"on the motor), reduction {n2:g}")
+                 f"on the motor), reduction {n2:g}; its rotor's {pmsm.inertia:.4g} kg m^2 is "
+                 "added to the machine's servo drive inertia (the inverse analysis' torque "
+                 "does not hold it; the current feed-forward does)")
     # ---------------------------------------------------------------- sampling
     period = base.period
     n = int(math.ceil(period * gains.current_rate - 1e-9))
