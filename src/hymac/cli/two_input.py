@@ -146,7 +146,8 @@ def _option_error(e, args):
 
     for field, opt, key in (("kernel_table", "--kernel-table", "kernel_table"),
                             ("servo.motor", "--servo-motor", "servo_motor"),
-                            ("constant_drive.motor", "--constant-motor", "constant_motor")):
+                            ("constant_drive.motor", "--constant-motor", "constant_motor"),
+                            ("catalogue", "--drive-catalogue", "drive_catalogue")):
         if e.field == field and getattr(args, key) is not None:
             return InputError(opt, e.value, e.constraint)
     return e

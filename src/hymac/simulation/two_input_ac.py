@@ -87,12 +87,14 @@ from hymac.simulation.two_input import SimulationResult, loop_setup
 from hymac.simulation.two_input_kernel import CONTROL_FIELDS
 
 __all__ = ["ACSetup", "ac_setup", "simulate_two_input_ac", "energy_balance", "MAX_AC_SUBSTEPS",
-           "MAX_AC_SAMPLES", "BOUND_FACTOR", "DEFAULT_CATALOGUES"]
+           "MAX_AC_SAMPLES", "MAX_AC_STEPS", "BOUND_FACTOR", "DEFAULT_CATALOGUES"]
 
 #: Most RK4 steps per current-loop sample.
 MAX_AC_SUBSTEPS = 256
 #: Most current-loop samples per cycle.
 MAX_AC_SAMPLES = 400_000
+#: Most RK4 steps per cycle (samples x substeps).
+MAX_AC_STEPS = 2_000_000
 #: ``1 / (1 - 2^-k)`` for ``k = 1/2``: the step-halving bound's factor for any order
 #: ``k >= 1/2`` of the residual's convergence.  RK4 is fourth order on smooth stretches; a
 #: process force that switches on the output's position and the sign of its speed (which
@@ -270,6 +272,10 @@ def ac_setup(machine, analysis, servo_drive: ServoDrive | None = None,
     if sub > MAX_AC_SUBSTEPS:
         raise InputError("substeps", sub, f"the plant's fastest time constant {fastest:.3g} s "
                          f"needs more than {MAX_AC_SUBSTEPS} RK4 steps per control sample")
+    if n * sub > MAX_AC_STEPS:
+        raise InputError("servo.current_rate", sd.current_rate,
+                         f"with {sub} RK4 steps a sample gives {n * sub} steps a {period:.4g} s "
+                         f"cycle, more than {MAX_AC_STEPS}")
     # the command's second derivative: the slope spline as a cubic with zero leading row
     dc = base.command.derivative().c
     cmd2 = np.ascontiguousarray(np.vstack([np.zeros((1, dc.shape[1])), dc]))

@@ -209,6 +209,13 @@ def test_bad_drives_are_refused_by_name(press):
         simulate_two_input_ac(mach, a, ServoDrive("cascade", PRESS_SERVO,
                                                   catalogue="/nonexistent/cat.toml"), cd)
     assert "cat.toml" in str(e.value)
+    with pytest.raises(InputError) as e:     # 1 MHz x 0.6 s x 4 substeps: 2.4e6 steps
+        simulate_two_input_ac(mach, a, ServoDrive("cascade", PRESS_SERVO, current_rate=1e6,
+                                                  velocity_rate=5e5, position_rate=1e5), cd)
+    assert e.value.field == "servo.current_rate"
+    with pytest.raises(InputError) as e:
+        simulate_two_input_ac(mach, a, ServoDrive("cascade", PRESS_SERVO), cd, substeps=0)
+    assert e.value.field == "substeps"
 
 
 def _toml(tmp_path, extra: str) -> Path:
@@ -260,6 +267,10 @@ def test_bad_tables_are_refused_by_name(tmp_path, extra, field):
     (["--drive", "ac", "--servo-motor", PRESS_SERVO, "--constant-motor", "nope"],
      "--constant-motor"),
     (["--drive", "dc", "--servo-motor", PRESS_SERVO], "--servo-motor"),
+    (["--drive", "ac", "--servo-motor", PRESS_SERVO, "--constant-motor", INDUCTION,
+      "--drive-catalogue", "/nonexistent/drives.toml"], "--drive-catalogue"),
+    (["--drive", "ac", "--servo-motor", PRESS_SERVO, "--constant-motor", INDUCTION,
+      "--motors", "rig.toml"], "--motors"),
     (["--drive", "ac", "--servo-motor", PRESS_SERVO, "--constant-motor", INDUCTION,
       "--kernel-table", "720"], "--kernel-table"),
 ])
