@@ -11,20 +11,26 @@ unknowns at each sample are the servo angle ``q2`` and the path position ``s``::
 
 with ``P_k = dP/dq_k`` and ``b(q')`` the velocity-product part of the point's acceleration
 (:class:`~hymac.linkage.two_input.base.PlanarTwoInput`).  The 2x2 matrix is singular when
-the servo can move the point only along the path (``P_2`` parallel to ``X'``): there it
-cannot hold the point on the path, and the sample is refused.
+the servo can move the point only along the path (``P_2`` parallel to ``X'``, or
+``P_2 = 0``).  Where the solution folds back there, the path is refused; where the path
+takes the servo *through* it at a finite speed (the solution is smooth, the systems are
+0/0 there), the rates and accelerations next to it are taken from a smooth fit of the
+solution on both sides (:mod:`.passage`), so that they and the peaks converge with the
+sample count, and a warning names the passage.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.interpolate import CubicSpline
 
 from hymac.errors import FeasibilityError, InputError
 from hymac.linkage.two_input.motion import TwoInputMotion
+from hymac.linkage.two_input.passage import (NODE_OFFSETS, RHO_CORE, conditioning,
+                                            core_half_width, fit_passage)
 
 __all__ = ["ClosedPath", "PathMotion", "PathSpec", "follow_path", "MAX_PATH_POINTS",
            "MAX_HALVINGS", "JUMP"]
@@ -36,6 +42,9 @@ MAX_NEWTON = 50
 MAX_HALVINGS = 30
 #: Largest distance of a solution from its prediction before the step is halved. [rad]
 JUMP = 0.3
+#: The servo's leverage across the path (:func:`_lever`) below which a continuation that
+#: fails is reported as a fold at a singular configuration.
+FOLD_LEVER = 0.05
 SINGULAR_KINDS = {
     "inverse_servo": "type I: the servo crank in line with coupler 2, it cannot move the point",
     "direct": "type II: the couplers aligned, the point is not held",
@@ -204,13 +213,28 @@ def _kind(linkage, q1, q2) -> str:
     return SINGULAR_KINDS["tangent"]
 
 
-def _singular(field, t, linkage, q1, q2, sine):
+def _lever(linkage, path, q1, q2, s) -> float:
+    """The servo's leverage on the point across the path, ``|P_2 x X'| / |X'|``, over the
+    inputs' leverage ``sqrt(|P_1|^2 + |P_2|^2)`` [-]: 0 at a rank loss of the Jacobian
+    ``[P_2, -X']`` of either kind."""
+    name = linkage.output_point
+    p1 = linkage.state(q1, q2, 1.0, 0.0, 0.0, 0.0).points[name][1]
+    p2 = linkage.state(q1, q2, 0.0, 1.0, 0.0, 0.0).points[name][1]
+    tangent = path.at(s, 1)
+    scale = math.hypot(*tangent) * math.hypot(math.hypot(*p1), math.hypot(*p2))
+    cross = abs(float(p2[0] * tangent[1] - p2[1] * tangent[0]))
+    return cross / scale if scale > 0 else 0.0
+
+
+def _singular(field, t, linkage, q1, q2, sine, lever):
     return FeasibilityError(
         field, f"t = {t * 1e3:.6g} ms",
         f"the path passes through a singular configuration there ({_kind(linkage, q1, q2)}; "
         f"|sin| of the angle between the servo's direction of the point and the path "
-        f"falls to {abs(sine):.2g}): the servo cannot keep the point on the path through "
-        "it; move the path away from it, or change the servo crank or its start")
+        f"{abs(sine):.2g}, the servo's leverage across the path {lever:.2g} of the "
+        "inputs'): the solution folds back there, the servo cannot keep "
+        "the point on the path through it (not at a finite speed, nor at a finite "
+        "acceleration); move the path away from it, or change the servo crank or its start")
 
 
 def _crossing(linkage, path, t, q1, k, left, right, tolerance):
@@ -258,8 +282,9 @@ def _advance(linkage, path, field, t, q1, w1, k, start, wq, ws, tolerance, event
         got = _point(linkage, path, q1n, pred[0], pred[1], tolerance)
         if got is None or abs(got[0] - pred[0]) > JUMP:
             if dt <= finest:
-                if abs(sinp) < 1e-3:
-                    raise _singular(field, tp, linkage, q1n, xp, sinp)
+                lever = _lever(linkage, path, q1n, xp, sp)
+                if abs(sinp) < 1e-3 or lever < FOLD_LEVER:
+                    raise _singular(field, tp, linkage, q1n, xp, sinp, lever)
                 raise FeasibilityError(field, f"t = {tn * 1e3:.6g} ms",
                                        "the output point cannot be kept on the path "
                                        "(Newton's method did not converge)")
@@ -284,6 +309,141 @@ def _branch_change(field, te, kind):
         "(allow_branch_change = true)")
 
 
+def _derivatives(linkage, path, q1, q2, s, w1, a1):
+    """``(q2', s', q2'', s'', P_2, X')`` at solved points (arrays; the velocity and
+    acceleration equations of the module docstring)."""
+    out = linkage.output_point
+    one, zero = np.ones_like(q1), np.zeros_like(q1)
+    p1 = linkage.state(q1, q2, one, zero, zero, zero).points[out][1]
+    p2 = linkage.state(q1, q2, zero, one, zero, zero).points[out][1]
+    xd = path.at(s, 1)
+    w2, sd, _ = _solve(p2, -xd, -p1 * w1)
+    b = linkage.state(q1, q2, w1, w2, zero, zero).points[out][2]   # q'' = 0
+    a2, sdd, _ = _solve(p2, -xd, path.at(s, 2) * sd ** 2 - p1 * a1 - b)
+    return w2, sd, a2, sdd, p2, xd
+
+
+def _polish(linkage, path, q1, q2, s, steps: int = 3):
+    """Newton's steps on all samples at once past the continuation's tolerance, each kept
+    only where it lowers the distance from the path (near a rank loss the tolerance
+    ``1e-12`` m over a small singular value leaves the angle off by more than round-off)."""
+    out = linkage.output_point
+    q2, s = q2.copy(), s.copy()
+    st = linkage.state(q1, q2, 1.0 + 0 * q1, 0 * q1).points[out]
+    for _ in range(steps):
+        p2 = linkage.state(q1, q2, 0 * q1, 1.0 + 0 * q1).points[out][1]
+        r = st[0] - path.at(s)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            dx, ds, _ = _solve(p2, -path.at(s, 1), -r)
+        ok = np.isfinite(dx) & np.isfinite(ds) & (np.abs(dx) < 1e-6) \
+            & (np.abs(ds) < 1e-6 * path.length)
+        x_new, s_new = np.where(ok, q2 + np.where(ok, dx, 0.0), q2), \
+            np.where(ok, s + np.where(ok, ds, 0.0), s)
+        st_new = linkage.state(q1, x_new, 1.0 + 0 * q1, 0 * q1).points[out]
+        better = ok & (np.hypot(*(st_new[0] - path.at(s_new))) < np.hypot(*r))
+        q2, s = np.where(better, x_new, q2), np.where(better, s_new, s)
+        st = tuple(np.where(better, a, b) for a, b in zip(st_new, st))
+    return q2, s
+
+
+def _crank_at(t, q1, w1, a1, tq):
+    """``(q1, q1', q1'')`` at ``tq`` between the samples: the cubic Hermite interpolant of
+    ``(q1, q1')`` (exact for a constant speed) and ``q1''`` linear."""
+    j = min(max(int(np.searchsorted(t, tq)) - 1, 0), len(t) - 2)
+    h = t[j + 1] - t[j]
+    x = (tq - t[j]) / h
+    h00, h10, h01, h11 = 2 * x ** 3 - 3 * x ** 2 + 1, x ** 3 - 2 * x ** 2 + x, \
+        -2 * x ** 3 + 3 * x ** 2, x ** 3 - x ** 2
+    d00, d10, d01, d11 = (6 * x ** 2 - 6 * x) / h, 3 * x ** 2 - 4 * x + 1, \
+        (-6 * x ** 2 + 6 * x) / h, 3 * x ** 2 - 2 * x
+    q = h00 * q1[j] + h10 * h * w1[j] + h01 * q1[j + 1] + h11 * h * w1[j + 1]
+    w = d00 * q1[j] + d10 * w1[j] + d01 * q1[j + 1] + d11 * w1[j + 1]
+    return float(q), float(w), float(a1[j] + x * (a1[j + 1] - a1[j]))
+
+
+def _node(linkage, path, field, t, q1, w1, a1, q2, s, rates, k, tq, tolerance):
+    """``(q2, s)`` at ``tq``, continued (:func:`_advance`) from sample ``k`` -- forward in
+    time or, past ``tq``, backward (time reversed: the rates change sign)."""
+    c1, c1d, _ = _crank_at(t, q1, w1, a1, tq)
+    sign = 1.0 if t[k] <= tq else -1.0
+    tt = np.array([sign * t[k], sign * tq])
+    wq, ws = sign * rates[0][k], sign * rates[1][k]
+    got = _advance(linkage, path, field, tt, np.array([q1[k], c1]),
+                   np.array([sign * w1[k], sign * c1d]), 0, (q2[k], s[k], 1.0), wq, ws,
+                   tolerance, [])
+    return got[0], got[1]
+
+
+def _repair(linkage, path, field, t, q1, w1, a1, q2, s, w2, sd, a2, sdd, rho, te, leverage,
+            tolerance):
+    """Replace the rates and accelerations in the core of the passage at ``te`` by the
+    fit of :mod:`.passage` (in place); the :class:`PassageFit`, or None where the nodes
+    do not fit inside the samples (a passage too close to the cycle's ends, or a
+    Jacobian that stays ill-conditioned) or cannot be solved."""
+    delta = core_half_width(t, rho, te)
+    if delta is None:
+        return None
+    offsets = np.array(NODE_OFFSETS)
+    nodes = np.concatenate([te - delta * offsets[::-1], te + delta * offsets])
+    if nodes[0] < t[0] or nodes[-1] > t[-1]:
+        return None
+    rates = (w2, sd)
+    nq, ns = np.empty(len(nodes)), np.empty(len(nodes))
+    try:
+        for j, tq in enumerate(nodes):
+            far = np.nonzero((t <= tq) if tq < te else (t >= tq))[0]
+            k = int(far[-1] if tq < te else far[0])
+            nq[j], ns[j] = _node(linkage, path, field, t, q1, w1, a1, q2, s, rates, k, tq,
+                                 tolerance)
+    except FeasibilityError:
+        return None
+    crank = np.array([_crank_at(t, q1, w1, a1, tq) for tq in nodes]).T
+    nq, ns = _polish(linkage, path, crank[0], nq, ns)
+    nw, nsd, na, nsdd, np2, nxd = _derivatives(linkage, path, crank[0], nq, ns, crank[1],
+                                               crank[2])
+    if np.min(conditioning(np2, nxd, leverage)) < 0.5 * RHO_CORE:
+        return None                       # not the isolated rank loss the fit is for
+    core = np.nonzero(np.abs(t - te) < delta)[0]
+    fit = fit_passage(te, delta, nodes, dict(q2=nq, w2=nw, a2=na, s=ns, s_dot=nsd,
+                                             s_ddot=nsdd), t[core])
+    # the fitted solution must keep the point on the path through the core (at te too)
+    tc = np.append(t[core], te)
+    c1 = np.array([_crank_at(t, q1, w1, a1, tq)[0] for tq in tc])
+    xf, sf = fit.evaluate(tc, "q2")[0], fit.evaluate(tc, "s")[0]
+    miss = linkage.state(c1, xf).points[linkage.output_point][0] - path.at(sf)
+    fit = replace(fit, gap=float(np.max(np.hypot(*miss))) / leverage)
+    if fit.smooth and len(core):
+        _, w2[core], a2[core] = fit.evaluate(t[core], "q2")
+        _, sd[core], sdd[core] = fit.evaluate(t[core], "s")
+    return fit
+
+
+def _passage_text(te, kind, fit) -> str:
+    """The warning for one passage through a rank loss (:func:`follow_path`)."""
+    head = (f"the path passes through a singular configuration at t = {te * 1e3:.6g} ms "
+            f"({kind}): the Jacobian [dP/dq2, -dX/ds] loses rank there")
+    branch = ("; past it the servo crank is on its other branch (allow_branch_change)"
+              if kind == SINGULAR_KINDS["inverse_servo"] else "")
+    if fit is None:
+        return (head + " and the servo passes it at the finite speed the path gives; its "
+                "rates next to it could not be checked by a fit of the solution on both sides "
+                "(too close to the cycle's ends, or the Jacobian stays ill-conditioned), so "
+                "the acceleration and the torques computed there are ill-conditioned (0/0 in "
+                "[dP/dq2, -dX/ds]) and grow as samples come closer" + branch)
+    if not fit.smooth:
+        return (head + f": the solutions on its two sides do not join with a finite "
+                f"acceleration (a fit through both sides misses their accelerations by "
+                f"{fit.residual:.2g} of their size), so the path is not crossable there at "
+                "finite acceleration: the servo's acceleration and the torques next to it "
+                "grow without bound as samples come closer; move the path away from it, or "
+                "change the servo crank" + branch)
+    return (head + f" and the servo passes it at the finite speed the path gives; the rates "
+            f"and accelerations of the {fit.samples} samples within "
+            f"{fit.delta * 1e3:.3g} ms of it, where the Jacobian is ill-conditioned (0/0), "
+            f"are those of one smooth fit of the solution on both sides (estimated error "
+            f"{fit.error['w2']:.2g} rad/s, {fit.error['a2']:.2g} rad/s^2)" + branch)
+
+
 def follow_path(linkage, path: ClosedPath, t, q1, w1, a1, q2_start: float,
                 tolerance: float = 1e-12, name: str | None = None,
                 allow_branch_change: bool = False) -> PathMotion:
@@ -302,7 +462,14 @@ def follow_path(linkage, path: ClosedPath, t, q1, w1, a1, q2_start: float,
     branch: there the path is refused, naming the time and why, unless
     ``allow_branch_change`` (then it is followed onto the other branch and the warning
     says so); where the continuation fails at the finest step next to a small sine the
-    path is refused with the time and the kind.
+    path is refused with the time and the kind.  After the continuation every sample's
+    ``(q2, s)`` is polished by Newton's steps to round-off (:func:`_polish`), and the rates
+    and accelerations of the samples next to each passage, where the Jacobian is
+    ill-conditioned (:func:`~hymac.linkage.two_input.passage.conditioning` below
+    :data:`~hymac.linkage.two_input.passage.RHO_CORE`), are replaced by the fit of
+    :func:`~hymac.linkage.two_input.passage.fit_passage`; the passage's warning says how
+    many samples, over what time and with what estimated error -- or that the two sides
+    do not join at a finite acceleration (then nothing is replaced).
 
     Parameters
     ----------
@@ -360,21 +527,14 @@ def follow_path(linkage, path: ClosedPath, t, q1, w1, a1, q2_start: float,
             for te, kind in events:
                 if kind == SINGULAR_KINDS["inverse_servo"]:
                     raise _branch_change(field, te, kind)
-    warnings = [f"the path passes through a singular configuration at t = {te * 1e3:.6g} ms "
-                f"({kind}): the Jacobian [dP/dq2, -dX/ds] loses rank there and the servo "
-                "passes it at the finite speed the path gives (its acceleration, and so the torques, "
-                "computed next to it are ill-conditioned: 0/0 in [dP/dq2, -dX/ds], they grow "
-                "as samples come closer)"
-                + ("; past it the servo crank is on its other branch (allow_branch_change)"
-                   if kind == SINGULAR_KINDS["inverse_servo"] else "")
-                for te, kind in events]
-    # rates on all samples
-    s1 = linkage.state(q1, q2, np.ones(n), np.zeros(n), 0 * q1, 0 * q1).points[out][1]
-    s2 = linkage.state(q1, q2, np.zeros(n), np.ones(n), 0 * q1, 0 * q1).points[out][1]
-    xd = path.at(s, 1)
-    w2, sd, det = _solve(s2, -xd, -s1 * w1)
-    b = linkage.state(q1, q2, w1, w2, 0 * q1, 0 * q1).points[out][2]   # q'' = 0
-    rhs = path.at(s, 2) * sd ** 2 - s1 * a1 - b
-    a2, sdd, _ = _solve(s2, -xd, rhs)
+    q2, s = _polish(linkage, path, q1, q2, s)
+    w2, sd, a2, sdd, p2, xd = _derivatives(linkage, path, q1, q2, s, w1, a1)
+    leverage = float(np.max(np.hypot(*p2)))
+    rho = conditioning(p2, xd, leverage)
+    warnings = []
+    for te, kind in events:
+        fit = _repair(linkage, path, field, t, q1, w1, a1, q2, s, w2, sd, a2, sdd, rho, te,
+                      leverage, tolerance)
+        warnings.append(_passage_text(te, kind, fit))
     motion = TwoInputMotion(t, q1, w1, a1, q2, w2, a2, np.zeros(n, bool), warnings=warnings)
     return PathMotion(motion, s, sd, sdd)

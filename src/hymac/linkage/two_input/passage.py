@@ -1,0 +1,197 @@
+"""Rates through a rank loss of the path follower's Jacobian: a local fit of the smooth
+solution, from well-conditioned samples on both sides of the passage.
+
+Along a path (:mod:`.path`) the servo angle ``q2`` and the path position ``s`` solve
+``F(z, t) = P(q1(t), q2) - X(s) = 0``, ``z = (q2, s)``, and their rates the linear
+systems ``J z' = -P_1 q1'`` and ``J z'' = X'' s'^2 - P_1 q1'' - b(q')`` with
+``J = [P_2, -X']``.  Where the path takes ``J`` through a rank loss at ``t*`` and the
+servo crosses at a finite speed, the solution ``z(t)`` is smooth through ``t*`` but the
+systems are 0/0 there: with ``l`` the left null vector of ``J(t*)`` both ``l . rhs`` and
+``det J`` vanish like ``t - t*``, so the rates are fixed only by the second-order
+expansion of the constraint.  Expanding ``F`` about ``(z*, t*)`` to second order in
+``dz = z' tau``, ``tau = t - t*``, and projecting on ``l`` gives the quadratic
+``l . (F_zz[z', z'] + 2 F_zt z' + F_tt) = 0`` for the null component of ``z'`` (L'Hopital's
+limit): two roots, the two solution branches that cross there (the servo's two branches
+at a type-I configuration), of which the continuation follows one.  In floating point the
+computed rates at a sample ``tau`` from ``t*`` carry the errors of the positions
+(Newton's tolerance over the smallest singular value ``~ |tau|``) and of the products,
+divided by ``det J ~ tau``: the speed error grows like ``1/tau^2``, the acceleration's
+like ``1/tau^3`` -- the peaks then depend on how close a sample happens to fall.
+
+The repair (:func:`fit_passage`): the samples where the Jacobian's conditioning
+(:func:`conditioning`, ``rho``) is below :data:`RHO_CORE` are the *core* of the passage,
+``|t - t*| < delta`` (``delta`` where ``rho`` reaches :data:`RHO_CORE`, from the
+samples).  The solution is solved afresh (Newton, well-conditioned there) at
+:data:`NODE_OFFSETS` ``t* +- c delta`` on both sides, with its rates and accelerations
+from the systems above, and ``q2(t)`` and ``s(t)`` are each fitted there by one
+polynomial of degree :data:`DEGREE` in ``(t - t*) / (3 delta)`` through the values and
+both derivatives (least squares, 3 equations a node).  The fit replaces the rates and
+accelerations in the core; it is a fixed smooth function of time, so the repaired samples
+(and the peaks) converge with the sample count instead of growing.  Its error is
+estimated by the same fit at degree ``DEGREE - 2`` (:attr:`PassageFit.error`); a passage
+the two sides do not join smoothly (no finite acceleration through it: the rows' residual
+above :data:`JOIN_TOLERANCE` of the data's size) is reported, not repaired.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["conditioning", "core_half_width", "fit_passage", "PassageFit", "RHO_CORE",
+           "NODE_OFFSETS", "DEGREE", "JOIN_TOLERANCE", "GAP_TOLERANCE"]
+
+#: The conditioning below which the direct rates are replaced by the fit (tests: outside it
+#: the direct accelerations agree with a 40-digit reference to 1e-7 of their peak).
+RHO_CORE = 0.02
+#: The fit's nodes, in units of the core's half-width ``delta`` from ``t*``, each side.
+NODE_OFFSETS = (1.0, 1.25, 1.5, 1.75, 2.0, 2.25, 2.5, 2.75, 3.0)
+#: Degree of the fitted polynomials.
+DEGREE = 13
+#: Largest residual of the fit's rate rows, relative to the largest rate at the nodes,
+#: for a passage to count as smooth (crossed at a finite acceleration).
+JOIN_TOLERANCE = 1e-3
+#: Largest distance of the fitted solution from the path in the core, as a servo angle
+#: (over the servo's largest leverage), for a passage to count as smooth: the two sides
+#: are joined by one smooth motion that keeps the point on the path. [rad]
+GAP_TOLERANCE = 1e-6
+
+
+def conditioning(p2, tangent, leverage):
+    """The conditioning ``rho`` of the path Jacobian ``[P_2, -X']``: the servo's leverage
+    on the point across the path, ``|P_2 x X'| / |X'|`` [m/rad], over ``leverage`` (the
+    servo's largest ``|P_2|`` over the cycle) [-]; 0 at a rank loss of either kind
+    (``P_2 = 0``, type I; ``P_2`` along the path)."""
+    cross = np.abs(p2[0] * tangent[1] - p2[1] * tangent[0])
+    return cross / (np.hypot(tangent[0], tangent[1]) * leverage)
+
+
+def core_half_width(t, rho, te, rho_core: float = RHO_CORE):
+    """``delta``: the larger of the distances from ``te`` at which ``rho`` rises through
+    ``rho_core`` on each side (``rho`` linear between the samples that bracket it, and
+    from ``rho(te) = 0`` to the first sample), or None where it does not rise to
+    ``rho_core`` within the samples. [s]"""
+    t, rho = np.asarray(t, float), np.asarray(rho, float)
+    k = int(np.searchsorted(t, te))          # t[k-1] < te <= t[k]
+    widths = []
+    for step, first in ((-1, k - 1), (1, k)):
+        tp, rp, i = te, 0.0, first
+        while 0 <= i < len(t) and rho[i] < rho_core:
+            tp, rp, i = t[i], rho[i], i + step
+        if not 0 <= i < len(t):
+            return None
+        edge = tp + (rho_core - rp) / (rho[i] - rp) * (t[i] - tp)
+        widths.append(abs(edge - te))
+    return max(widths)
+
+
+def _basis(x, degree):
+    """Monomials ``x^k`` and their first and second derivatives by ``x``."""
+    k = np.arange(degree + 1)
+    x = np.asarray(x, float)[:, None]
+    v = x ** k
+    d1 = np.where(k >= 1, k * x ** np.maximum(k - 1, 0), 0.0)
+    d2 = np.where(k >= 2, k * (k - 1) * x ** np.maximum(k - 2, 0), 0.0)
+    return v, d1, d2
+
+
+@dataclass(frozen=True)
+class PassageFit:
+    """The fitted solution through one passage.
+
+    Attributes
+    ----------
+    te : float
+        The passage (the sign change of the Jacobian's determinant). [s]
+    delta : float
+        Half-width of the core. [s]
+    coefficients : dict
+        ``{"q2": c, "s": c}``, monomial coefficients in ``x = (t - te) / (3 delta)``.
+    residual : float
+        Largest residual of the fit's rate rows over the largest rate at the nodes [-]
+        (a smooth passage: round-off and the path's interpolation error).
+    error : dict
+        ``{"w2", "a2", "s_dot", "s_ddot"}``: the largest difference in the core between the
+        fit and the fit of degree ``DEGREE - 2`` (the fit's error estimate).
+        [rad/s, rad/s^2, m/s, m/s^2]
+    samples : int
+        How many samples lie in the core (replaced where the passage is smooth).
+    gap : float
+        Largest distance of the fitted solution's point from the path in the core and at
+        ``te``, over the servo's largest leverage ``max |P_2|`` (a servo angle). [rad]
+    """
+
+    te: float
+    delta: float
+    coefficients: dict
+    residual: float
+    error: dict
+    samples: int = 0
+    gap: float = 0.0
+
+    @property
+    def smooth(self) -> bool:
+        """Whether the two sides join with a finite acceleration: the fit meets the rates
+        on both sides (:data:`JOIN_TOLERANCE`) and keeps the point on the path between
+        them (:data:`GAP_TOLERANCE`)."""
+        return self.residual <= JOIN_TOLERANCE and self.gap <= GAP_TOLERANCE
+
+    def evaluate(self, t, name: str):
+        """Value, first and second derivative by ``t`` of ``name`` (``"q2"`` or ``"s"``) at
+        ``t``. [rad, rad/s, rad/s^2 or m, m/s, m/s^2]"""
+        return _evaluate(self.coefficients[name], self.te, 3.0 * self.delta, t)
+
+
+def _evaluate(c, te, width, t):
+    v, d1, d2 = _basis((np.asarray(t, float) - te) / width, len(c) - 1)
+    return v @ c, d1 @ c / width, d2 @ c / width ** 2
+
+
+def _fit(x, width, value, rate, acceleration, degree):
+    v, d1, d2 = _basis(x, degree)
+    # rows scaled to the position's units: value, rate * width, acceleration * width^2
+    a = np.vstack([v, d1, d2])
+    b = np.concatenate([value, rate * width, acceleration * width ** 2])
+    scale = np.linalg.norm(a, axis=0)
+    c = np.linalg.lstsq(a / scale, b, rcond=None)[0] / scale
+    rows = len(x)
+    resid = (a @ c - b)[rows:2 * rows] / width
+    return c, resid
+
+
+def fit_passage(te, delta, nodes, data, core_times) -> PassageFit:
+    """Fit the solution through a passage (module docstring).
+
+    Parameters
+    ----------
+    te, delta : float
+        The passage and the core's half-width. [s]
+    nodes : array_like
+        The node times (outside the core). [s]
+    data : dict
+        At the nodes: ``q2, w2, a2`` [rad, rad/s, rad/s^2] and ``s, s_dot, s_ddot``
+        [m, m/s, m/s^2].
+    core_times : array_like
+        The samples to be replaced, for the error estimate. [s]
+    """
+    width = 3.0 * delta
+    x = (np.asarray(nodes, float) - te) / width
+    coefficients, error, residual = {}, {}, 0.0
+    for name, (v, w, a), (ew, ea) in (("q2", ("q2", "w2", "a2"), ("w2", "a2")),
+                                       ("s", ("s", "s_dot", "s_ddot"), ("s_dot", "s_ddot"))):
+        vals = [np.asarray(data[k], float) for k in (v, w, a)]
+        c, resid = _fit(x, width, *vals, DEGREE)
+        c_low, _ = _fit(x, width, *vals, DEGREE - 2)
+        coefficients[name] = c
+        scale = float(np.max(np.abs(vals[1])))
+        residual = max(residual, float(np.max(np.abs(resid))) / max(scale, 1e-300))
+        if len(core_times):
+            _, w_hi, a_hi = _evaluate(c, te, width, core_times)
+            _, w_lo, a_lo = _evaluate(c_low, te, width, core_times)
+            error[ew] = float(np.max(np.abs(w_hi - w_lo)))
+            error[ea] = float(np.max(np.abs(a_hi - a_lo)))
+        else:
+            error[ew] = error[ea] = 0.0
+    return PassageFit(float(te), float(delta), coefficients, residual, error,
+                      len(core_times))

@@ -1,0 +1,168 @@
+"""Path mode through a rank loss of [dP/dq2, -dX/ds] (issue 14, item 2): the servo's
+rates and accelerations, and so the torques, next to a passage are correct and converge
+with the sample count (before: 0/0 there, the servo torque's peak 0.5 N m at 360 samples
+and 265 N m at 20,000 on the bundled example)."""
+
+import math
+from dataclasses import replace
+from pathlib import Path
+
+import mpmath as mp
+import numpy as np
+import pytest
+
+from hymac.analysis.two_input import analyse_two_input
+from hymac.config_two_input import load_two_input
+from hymac.errors import FeasibilityError
+from hymac.linkage.two_input import FiveBar, TwoInputMotion, input_torques
+from hymac.linkage.two_input.passage import fit_passage
+from hymac.linkage.two_input.path import follow_path
+from tests.linkage.two_input.path_reference import Reference, TracedPath
+
+EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
+T = 0.4
+W1 = 2 * math.pi / T
+FB = FiveBar(ground=0.25, crank1=0.06, crank2=0.08, coupler1=0.25, coupler2=0.22,
+             point=(0.2, 0.03))
+
+
+def _traced(n, fb=FB):
+    # the coupler curve traced by q2 = 2 + 0.1 sin(q1 - 0.3), in closed form: no spline,
+    # the follower's own error shows; the exact solution is the tracing motion
+    t = np.arange(n + 1) * (T / n)
+    r = follow_path(fb, TracedPath(fb, 0.3, 2.0, 0.1), t, 0.3 + W1 * t, np.full_like(t, W1),
+                    0 * t, 2.0, allow_branch_change=True)
+    exact = TwoInputMotion(t, 0.3 + W1 * t, np.full_like(t, W1), 0 * t,
+                           2.0 + 0.1 * np.sin(W1 * t), 0.1 * W1 * np.cos(W1 * t),
+                           -0.1 * W1 ** 2 * np.sin(W1 * t), np.zeros(n + 1, bool))
+    return r, exact
+
+
+def _passage_samples(t, te, width):
+    return np.nonzero(np.abs(t - te) < width)[0]
+
+
+@pytest.mark.parametrize("n", [360, 1440])
+def test_the_rates_through_a_type_i_passage_match_a_40_digit_reference(n):
+    # the servo crank's first passage of its line with coupler 2 (13.39 ms): the samples
+    # within 3 ms of it, the repaired core (1.8 ms) and the direct ones beside it, against
+    # mpmath at 40 digits solving P(q1, q2) = X(sigma) by a fine continuation from 10 ms
+    # (its rates from the same 2x2 systems; at 40 digits they hold to ~1e-30 s of the
+    # rank loss).  Bounds: the fit's own error estimate is < 3e-8 rad/s^2 and the direct
+    # accelerations at the core's edge (rho = 0.02) carry ~1e-7 rad/s^2 of the positions'
+    # round-off; 1e-6 rad/s^2 is 4e-8 of the peak 24.7 rad/s^2 (before: errors of 83)
+    r, _ = _traced(n)
+    m = r.motion
+    te = 0.0133878
+    idx = _passage_samples(m.t, te, 3e-3)
+    assert any("t = 13.38" in w and "smooth fit" in w for w in m.warnings)
+    ref = Reference(FB, TracedPath(FB, 0.3, 2.0, 0.1), 0.3, W1)
+    t0 = 0.010 if m.t[idx[0]] > 0.010 else m.t[idx[0]] - 1e-3
+    got = ref.along(t0, list(m.t[idx]), 2 + 0.1 * math.sin(W1 * t0), 0.3 + W1 * t0, steps=3)
+    q2, w2, a2, s, sd, sdd = (np.array(c) for c in zip(*got))
+    # the reference is the tracing motion (to its 40 digits, printed as floats)
+    np.testing.assert_allclose(q2, 2 + 0.1 * np.sin(W1 * m.t[idx]), rtol=0, atol=1e-15)
+    np.testing.assert_allclose(m.q2[idx], q2, rtol=0, atol=1e-11)
+    np.testing.assert_allclose(m.w2[idx], w2, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(m.a2[idx], a2, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(r.s_dot[idx], sd, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(r.s_ddot[idx], sdd, rtol=0, atol=1e-6)
+
+
+def test_the_whole_cycle_and_its_peaks_converge_to_the_motion():
+    # four passages a cycle (two type I, two where the servo moves the point along the
+    # path); at every sample of every sampling the rates equal the tracing motion's, and
+    # so the torques (the example rig's masses) equal those of the exact motion: bounds
+    # 1e-9 rad/s, 1e-6 rad/s^2 (4e-8 of the peak) and 1e-7 of the torques' peaks.  The
+    # samples t = k T / n with 4 | n hit the speed's and the acceleration's extremes, so
+    # their sampled peaks are the motion's to the same bounds; a torque's sampled peak
+    # lies below the motion's (from 2^16 samples of the exact motion) by at most
+    # max|tau''| (h/2)^2 / 2, the parabola through its extreme
+    link = replace(load_two_input(EXAMPLES / "five-bar-path.toml").linkage, output_origin=0.0)
+    td = np.arange(2 ** 16 + 1) * (T / 2 ** 16)
+    dense = TwoInputMotion(td, 0.3 + W1 * td, np.full_like(td, W1), 0 * td,
+                           2.0 + 0.1 * np.sin(W1 * td), 0.1 * W1 * np.cos(W1 * td),
+                           -0.1 * W1 ** 2 * np.sin(W1 * td), np.zeros(len(td), bool))
+    tau_d = input_torques(link, dense, 0.0)
+    for n in (360, 720, 1440):
+        r, exact = _traced(n, link)
+        m = r.motion
+        assert sum("smooth fit" in w for w in m.warnings) == 4
+        assert np.max(np.abs(m.w2 - exact.w2)) < 1e-9
+        assert np.max(np.abs(m.a2 - exact.a2)) < 1e-6
+        assert np.max(np.abs(m.w2)) == pytest.approx(0.1 * W1, rel=1e-9)
+        assert np.max(np.abs(m.a2)) == pytest.approx(0.1 * W1 ** 2, rel=1e-7)
+        tau, want = input_torques(link, m, 0.0), input_torques(link, exact, 0.0)
+        h = T / n
+        for k in ("tau1", "tau2"):
+            a, b, d = getattr(tau, k), getattr(want, k), getattr(tau_d, k)
+            peak = np.max(np.abs(d))
+            assert np.max(np.abs(a - b)) < 1e-7 * peak
+            curvature = np.max(np.abs(np.diff(d, 2))) / (T / 2 ** 16) ** 2
+            assert -1e-7 * peak < peak - np.max(np.abs(a)) < curvature * (h / 2) ** 2 / 2
+
+
+def test_the_bundled_path_peaks_agree_across_samplings():
+    # the bundled example's path is a spline through 1000 points of the tracing curve: its
+    # own servo motion differs from the tracing motion by the spline's interpolation error
+    # (largest at the curve's 1.8 mm turn near 60 ms, ~20 % of the acceleration there at
+    # 1000 points, 16x less at 4000), but at 360 ... 1440 samples the peaks of the servo's
+    # speed and of both crank torques agree to 3e-4 (the torque peaks' sampling error
+    # (pi/n)^2/2 at 360 is 4e-5, and the spline's curvature, piecewise linear between its
+    # points 0.4 ms apart, is sampled differently); before, the servo torque's peak grew
+    # without bound with the samples (265 N m at 20,000 against 0.5 N m)
+    mach = load_two_input(EXAMPLES / "five-bar-path.toml")
+    peaks = []
+    for n in (360, 720, 1440):
+        a = analyse_two_input(mach, ["loop"], points=n).motions["loop"]
+        passed = [w for w in a.warnings if "singular configuration at t" in w]
+        assert len(passed) == 4 and all("smooth fit" in w for w in passed)
+        assert all("other branch" in w for w in passed if "type I" in w)
+        peaks.append([np.max(np.abs(v)) for v in (a.motion.w2, a.torques.tau1,
+                                                  a.torques.tau2)])
+    peaks = np.array(peaks)
+    np.testing.assert_allclose(peaks, np.broadcast_to(peaks[-1], peaks.shape), rtol=3e-4)
+    assert peaks[-1, 0] == pytest.approx(0.1 * W1, rel=1e-6)
+
+
+def test_a_path_that_folds_back_at_the_rank_loss_is_refused_saying_so():
+    # the tracing curve pushed 0.1 um outward near the first type-I passage: the two
+    # solution branches that crossed there no longer meet, the solution folds back (no
+    # finite servo speed carries it on) and the follower stops there, naming the kind
+    class Pushed(TracedPath):
+        def at(self, s, order=0):
+            s = np.asarray(s, float)
+            x = super().at(s, order)
+            s0, w = 0.3 + W1 * 0.0133878, 0.05
+            b = 1e-7 * np.exp(-((s - s0) / w) ** 2)
+            db = [b, b * (-2 * (s - s0) / w ** 2),
+                  b * ((2 * (s - s0) / w ** 2) ** 2 - 2 / w ** 2)][order]
+            return x + db * np.array([-0.6, 0.8]).reshape(2, *([1] * s.ndim))
+    t = np.arange(721) * (T / 720)
+    with pytest.raises(FeasibilityError) as e:
+        follow_path(FB, Pushed(FB, 0.3, 2.0, 0.1), t, 0.3 + W1 * t, np.full_like(t, W1),
+                    0 * t, 2.0, allow_branch_change=True)
+    assert "type I" in str(e.value) and "folds back" in str(e.value)
+    assert 0.010 < float(e.value.value.split("= ")[1].split(" ms")[0]) * 1e-3 < 0.0134
+
+
+def test_the_fit_reproduces_a_smooth_motion_across_its_core():
+    # q2 = sin(t), s = cos(t) known at nodes 1 ... 3 delta from te on both sides: the
+    # degree-13 fit on [-3 delta, 3 delta] (delta = 0.05) gives the rates in the core to
+    # the truncation of the series, (0.15)^12 / 12! ~ 3e-19 of it: round-off
+    te, delta = 0.3, 0.05
+    off = np.array([1.0, 1.5, 2.0, 2.5, 3.0])
+    nodes = np.concatenate([te - delta * off[::-1], te + delta * off])
+    data = dict(q2=np.sin(nodes), w2=np.cos(nodes), a2=-np.sin(nodes), s=np.cos(nodes),
+                s_dot=-np.sin(nodes), s_ddot=-np.cos(nodes))
+    core = np.linspace(te - delta, te + delta, 11)
+    fit = fit_passage(te, delta, nodes, data, core)
+    q, w, a = fit.evaluate(core, "q2")
+    np.testing.assert_allclose([q, w, a], [np.sin(core), np.cos(core), -np.sin(core)],
+                               rtol=0, atol=1e-9)
+    assert fit.smooth and fit.samples == 11 and fit.error["a2"] < 1e-8
+    # the two sides of a kink (w2 = |t - te|: a jump of the acceleration) do not join
+    data["w2"] = np.abs(nodes - te)
+    data["q2"] = np.sign(nodes - te) * (nodes - te) ** 2 / 2
+    data["a2"] = np.sign(nodes - te)
+    assert not fit_passage(te, delta, nodes, data, core).smooth
