@@ -96,3 +96,65 @@ def test_bad_method():
     with pytest.raises(InputError) as e:
         solve_servo(link, t, d.u, v, a, m.q1, m.w1, m.a1, 2.05, method="fortran")
     assert e.value.field == "method"
+
+
+def _sympy_slopes(link):
+    """``(u, du/dq1, du/dq2)`` of ``link`` as lambdified sympy derivatives of its closed-form
+    output (the loop's circle intersection, and the press' slider dyad)."""
+    import sympy as sp
+    q1, q2 = sp.symbols("q1 q2", real=True)
+    loop = getattr(link, "loop", link)
+    g, r1, r2, b1, b2 = (sp.nsimplify(v) for v in (loop.ground, loop.crank1, loop.crank2,
+                                                   loop.coupler1, loop.coupler2))
+    p, h = (sp.nsimplify(v) for v in loop.point_offsets)
+    cx, cy = r1 * sp.cos(q1), r1 * sp.sin(q1)
+    rx, ry = g + r2 * sp.cos(q2) - cx, r2 * sp.sin(q2) - cy
+    s = sp.sqrt(rx ** 2 + ry ** 2)
+    cg = (b1 ** 2 + s ** 2 - b2 ** 2) / (2 * b1 * s)
+    sg = loop.assembly * sp.sqrt(1 - cg ** 2)
+    e1x, e1y = (rx * cg - sg * ry) / s, (ry * cg + sg * rx) / s
+    px, py = cx + p * e1x - h * e1y, cy + p * e1y + h * e1x
+    n = link.output_direction_vector
+    if hasattr(link, "loop"):
+        rod, guide = sp.nsimplify(link.rod), sp.nsimplify(link.guide)
+        u = n[0] * guide + n[1] * (py - sp.sqrt(rod ** 2 - (guide - px) ** 2))
+    else:
+        u = n[0] * px + n[1] * py
+    u = u - link.output_origin
+    return sp.lambdify((q1, q2), [u, sp.diff(u, q1), sp.diff(u, q2)], "mpmath")
+
+
+@pytest.mark.parametrize("k", range(3), ids=["five-bar mode+", "five-bar mode-", "press"])
+def test_the_kernel_slopes_are_the_closed_form_derivatives(k):
+    # the kernel's (u, du/dq1, du/dq2) against (a) the linkage's own numpy output_slopes
+    # (the Python continuation's) and sympy's derivatives of the closed form evaluated at
+    # 30 digits: round-off, 1e-14 of the scale |u| + |du/dq| over 200 configurations; (b)
+    # central differences of the linkage's output at h = 1e-5 rad: truncation h^2/6 |u'''|
+    # (< 1e-10 m/rad for links < 0.4 m) plus round-off eps |u| / h (~1e-12)
+    import mpmath as mp
+    from hymac.linkage.two_input.compiled import pack
+    from hymac.linkage.two_input.inverse_kernel import output_slopes
+    link = _linkages()[k]
+    prm, _ = pack(link)
+    exact = _sympy_slopes(link)
+    rng = np.random.default_rng(k)
+    done = 0
+    mp.mp.dps = 30
+    for q1, q2 in rng.uniform(-np.pi, np.pi, (400, 2)):
+        got = np.array(output_slopes(q1, q2, prm))
+        ref = np.array([float(z) for z in link.output_slopes(q1, q2)])
+        if not np.all(np.isfinite(ref)):
+            assert not np.all(np.isfinite(got))       # does not assemble: NaN, not garbage
+            continue
+        scale = np.sum(np.abs(ref))
+        assert np.max(np.abs(got - ref)) < 1e-14 * scale
+        sym = np.array([float(mp.re(z)) for z in exact(mp.mpf(q1), mp.mpf(q2))])
+        assert np.max(np.abs(got - sym)) < 1e-14 * scale
+        h = 1e-5
+        fd = [(link.output(q1 + h, q2) - link.output(q1 - h, q2)) / (2 * h),
+              (link.output(q1, q2 + h) - link.output(q1, q2 - h)) / (2 * h)]
+        assert np.max(np.abs(got[1:] - np.array(fd, float))) < 1e-9
+        done += 1
+        if done == 200:
+            break
+    assert done == 200
