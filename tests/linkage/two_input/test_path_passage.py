@@ -88,6 +88,8 @@ def test_the_whole_cycle_and_its_peaks_converge_to_the_motion():
         r, exact = _traced(n, link)
         m = r.motion
         assert sum("smooth fit" in w for w in m.warnings) == 4
+        assert len(r.passages) == 4 and all(f.smooth for f in r.passages)
+        assert max(f.error["a2"] for f in r.passages) < 1e-6     # the fits' own estimate
         assert np.max(np.abs(m.w2 - exact.w2)) < 1e-9
         assert np.max(np.abs(m.a2 - exact.a2)) < 1e-6
         assert np.max(np.abs(m.w2)) == pytest.approx(0.1 * W1, rel=1e-9)

@@ -112,8 +112,8 @@ class PassageFit:
         Largest residual of the fit's rate rows over the largest rate at the nodes [-]
         (a smooth passage: round-off and the path's interpolation error).
     error : dict
-        ``{"w2", "a2", "s_dot", "s_ddot"}``: the largest difference in the core between the
-        fit and the fit of degree ``DEGREE - 2`` (the fit's error estimate).
+        ``{"w2", "a2", "s_dot", "s_ddot"}``: the largest difference over the core between
+        the fit and the fit of degree ``DEGREE - 2`` (the fit's error estimate).
         [rad/s, rad/s^2, m/s, m/s^2]
     samples : int
         How many samples lie in the core (replaced where the passage is smooth).
@@ -173,7 +173,7 @@ def fit_passage(te, delta, nodes, data, core_times) -> PassageFit:
         At the nodes: ``q2, w2, a2`` [rad, rad/s, rad/s^2] and ``s, s_dot, s_ddot``
         [m, m/s, m/s^2].
     core_times : array_like
-        The samples to be replaced, for the error estimate. [s]
+        The samples to be replaced (counted in :attr:`PassageFit.samples`). [s]
     """
     width = 3.0 * delta
     x = (np.asarray(nodes, float) - te) / width
@@ -186,12 +186,10 @@ def fit_passage(te, delta, nodes, data, core_times) -> PassageFit:
         coefficients[name] = c
         scale = float(np.max(np.abs(vals[1])))
         residual = max(residual, float(np.max(np.abs(resid))) / max(scale, 1e-300))
-        if len(core_times):
-            _, w_hi, a_hi = _evaluate(c, te, width, core_times)
-            _, w_lo, a_lo = _evaluate(c_low, te, width, core_times)
-            error[ew] = float(np.max(np.abs(w_hi - w_lo)))
-            error[ea] = float(np.max(np.abs(a_hi - a_lo)))
-        else:
-            error[ew] = error[ea] = 0.0
+        grid = np.linspace(te - delta, te + delta, 41)       # the whole core
+        _, w_hi, a_hi = _evaluate(c, te, width, grid)
+        _, w_lo, a_lo = _evaluate(c_low, te, width, grid)
+        error[ew] = float(np.max(np.abs(w_hi - w_lo)))
+        error[ea] = float(np.max(np.abs(a_hi - a_lo)))
     return PassageFit(float(te), float(delta), coefficients, residual, error,
                       len(core_times))

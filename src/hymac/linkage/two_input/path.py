@@ -138,12 +138,16 @@ class PathMotion:
     s, s_dot, s_ddot : ndarray
         Path position (chord length, unwrapped), speed and acceleration along it.
         [m, m/s, m/s^2]
+    passages : tuple of PassageFit
+        The fits through the passages of rank losses (:mod:`.passage`) that replaced the
+        rates next to them.
     """
 
     motion: TwoInputMotion
     s: np.ndarray
     s_dot: np.ndarray
     s_ddot: np.ndarray
+    passages: tuple = ()
 
 
 def _solve(a, b, rhs):
@@ -437,6 +441,13 @@ def _passage_text(te, kind, fit) -> str:
                 "finite acceleration: the servo's acceleration and the torques next to it "
                 "grow without bound as samples come closer; move the path away from it, or "
                 "change the servo crank" + branch)
+    if fit.samples == 0:
+        return (head + f" and the servo passes it at the finite speed the path gives; no "
+                f"sample falls within {fit.delta * 1e3:.3g} ms of it, where the Jacobian is "
+                "ill-conditioned (0/0): the samples beside it are well-conditioned, and one "
+                "smooth fit of the solution on both sides (estimated error "
+                f"{fit.error['w2']:.2g} rad/s, {fit.error['a2']:.2g} rad/s^2) joins them: "
+                "it is crossed at a finite acceleration" + branch)
     return (head + f" and the servo passes it at the finite speed the path gives; the rates "
             f"and accelerations of the {fit.samples} samples within "
             f"{fit.delta * 1e3:.3g} ms of it, where the Jacobian is ill-conditioned (0/0), "
@@ -531,10 +542,12 @@ def follow_path(linkage, path: ClosedPath, t, q1, w1, a1, q2_start: float,
     w2, sd, a2, sdd, p2, xd = _derivatives(linkage, path, q1, q2, s, w1, a1)
     leverage = float(np.max(np.hypot(*p2)))
     rho = conditioning(p2, xd, leverage)
-    warnings = []
+    warnings, fits = [], []
     for te, kind in events:
         fit = _repair(linkage, path, field, t, q1, w1, a1, q2, s, w2, sd, a2, sdd, rho, te,
                       leverage, tolerance)
         warnings.append(_passage_text(te, kind, fit))
+        if fit is not None and fit.smooth:
+            fits.append(fit)
     motion = TwoInputMotion(t, q1, w1, a1, q2, w2, a2, np.zeros(n, bool), warnings=warnings)
-    return PathMotion(motion, s, sd, sdd)
+    return PathMotion(motion, s, sd, sdd, tuple(fits))
