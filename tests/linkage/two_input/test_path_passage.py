@@ -168,3 +168,50 @@ def test_the_fit_reproduces_a_smooth_motion_across_its_core():
     data["q2"] = np.sign(nodes - te) * (nodes - te) ** 2 / 2
     data["a2"] = np.sign(nodes - te)
     assert not fit_passage(te, delta, nodes, data, core).smooth
+
+
+def test_lhopital_limit_of_the_rates_at_a_type_i_passage():
+    # the derivation of passage.py: at t* (the servo crank in line with coupler 2, P_2 = 0)
+    # J = [P_2, -X'] has the left null vector l = X' rotated by 90 deg and the right one
+    # (1, 0), so the velocity equation fixes s' (X' s' = P_1 q1') but not q2'; the second
+    # order of the constraint projected on l gives the quadratic
+    #   l . (P_22 q2'^2 + 2 P_12 q1' q2' + P_11 q1'^2 - X'' s'^2) = 0
+    # whose roots are the speeds of the two branches that cross there.  At 40 digits: one
+    # root is the tracing motion's 0.1 w1 cos(w1 t*) (to 1e-25), the other the branch the
+    # servo would take in the other assembly of its crank and coupler 2
+    path = TracedPath(FB, 0.3, 2.0, 0.1)
+    ref = Reference(FB, path, 0.3, W1)
+    w1 = ref.w1
+
+    def q1_of(t):
+        return ref.q10 + w1 * t
+
+    def p2_along(t):          # |P_2| x X' along the tracing motion: its zero is t*
+        q1 = q1_of(t)
+        x = ref.a[1] + ref.a[2] * mp.sin(q1 - ref.a[0])
+        p2 = ref._d(ref.P, (q1, x), (0, 1))
+        xd = ref._d(ref.X, (q1,), (1,))
+        return p2[0] * xd[1] - p2[1] * xd[0]
+
+    ts = mp.findroot(p2_along, mp.mpf("0.0133878"))
+    q1 = q1_of(ts)
+    x = ref.a[1] + ref.a[2] * mp.sin(q1 - ref.a[0])
+    p2 = ref._d(ref.P, (q1, x), (0, 1))
+    assert mp.norm(p2) < mp.mpf(10) ** -25            # type I: the servo cannot move P
+    xd, xdd = ref._d(ref.X, (q1,), (1,)), ref._d(ref.X, (q1,), (2,))
+    p1 = ref._d(ref.P, (q1, x), (1, 0))
+    l = mp.matrix([-xd[1], xd[0]])
+    assert abs((l.T * p1)[0]) < mp.mpf(10) ** -25 * mp.norm(p1)     # consistent: crossable
+    sd = (xd.T * p1)[0] * w1 / (xd.T * xd)[0]
+    p11, p12, p22 = (ref._d(ref.P, (q1, x), o) for o in ((2, 0), (1, 1), (0, 2)))
+    a, b, c = ((l.T * p22)[0], 2 * (l.T * p12)[0] * w1,
+               (l.T * p11)[0] * w1 ** 2 - (l.T * xdd)[0] * sd ** 2)
+    roots = [(-b + k * mp.sqrt(b * b - 4 * a * c)) / (2 * a) for k in (1, -1)]
+    want = ref.a[2] * w1 * mp.cos(w1 * ts)
+    assert min(abs(r - want) for r in roots) < mp.mpf(10) ** -25
+    assert abs(roots[0] - roots[1]) > 0.1                # two distinct branches
+    # and the follower's repaired speed next to t* is that limit
+    r, _ = _traced(1440)
+    i = int(np.argmin(np.abs(r.motion.t - float(ts))))
+    assert r.motion.w2[i] == pytest.approx(float(want), abs=0.1 * W1 ** 2 * abs(
+        r.motion.t[i] - float(ts)) + 1e-9)

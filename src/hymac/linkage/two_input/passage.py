@@ -42,8 +42,9 @@ import numpy as np
 __all__ = ["conditioning", "core_half_width", "fit_passage", "PassageFit", "RHO_CORE",
            "NODE_OFFSETS", "DEGREE", "JOIN_TOLERANCE", "GAP_TOLERANCE"]
 
-#: The conditioning below which the direct rates are replaced by the fit (tests: outside it
-#: the direct accelerations agree with a 40-digit reference to 1e-7 of their peak).
+#: The conditioning below which the direct rates are replaced by the fit (tests, a traced
+#: path in closed form: outside it the direct accelerations agree with a 40-digit
+#: reference within 2e-7 rad/s^2, 1e-8 of their peak; the fit's within 3e-8).
 RHO_CORE = 0.02
 #: The fit's nodes, in units of the core's half-width ``delta`` from ``t*``, each side.
 NODE_OFFSETS = (1.0, 1.25, 1.5, 1.75, 2.0, 2.25, 2.5, 2.75, 3.0)
