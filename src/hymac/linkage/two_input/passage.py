@@ -29,8 +29,9 @@ both derivatives (least squares, 3 equations a node).  The fit replaces the rate
 accelerations in the core; it is a fixed smooth function of time, so the repaired samples
 (and the peaks) converge with the sample count instead of growing.  Its error is
 estimated by the same fit at degree ``DEGREE - 2`` (:attr:`PassageFit.error`); a passage
-the two sides do not join smoothly (no finite acceleration through it: the rows' residual
-above :data:`JOIN_TOLERANCE` of the data's size) is reported, not repaired.
+the two sides do not join smoothly (no finite acceleration through it: the fit misses the
+rates at the nodes by more than :data:`JOIN_TOLERANCE`, or leaves the path in the core by
+more than :data:`GAP_TOLERANCE`) is reported, not repaired.
 """
 
 from __future__ import annotations
@@ -43,8 +44,8 @@ __all__ = ["conditioning", "core_half_width", "fit_passage", "PassageFit", "RHO_
            "NODE_OFFSETS", "DEGREE", "JOIN_TOLERANCE", "GAP_TOLERANCE"]
 
 #: The conditioning below which the direct rates are replaced by the fit (tests, a traced
-#: path in closed form: outside it the direct accelerations agree with a 40-digit
-#: reference within 2e-7 rad/s^2, 1e-8 of their peak; the fit's within 3e-8).
+#: path in closed form: the direct accelerations outside it and the fit's inside agree
+#: with a 40-digit reference within 1e-6 rad/s^2, 4e-8 of their peak; 2e-7 measured).
 RHO_CORE = 0.02
 #: The fit's nodes, in units of the core's half-width ``delta`` from ``t*``, each side.
 NODE_OFFSETS = (1.0, 1.25, 1.5, 1.75, 2.0, 2.25, 2.5, 2.75, 3.0)
