@@ -63,3 +63,15 @@ def test_a_servo_speed_that_peaks_at_the_dead_centre_is_called_unbounded():
                         np.zeros(len(t), bool))
     e0 = next(e for e in singularity_events(fb, m0) if e.kind == "inverse_servo")
     assert "carries it through at a finite speed" in e0.describe()
+
+
+def test_a_servo_speed_equal_to_its_peak_elsewhere_is_finite():
+    # the bundled path example at 20,000 samples: near the type-I passage at 13.4 ms the
+    # servo turns at its cycle peak 0.1 w1 = 1.5708 rad/s, read 3e-7 above the peak
+    # elsewhere (the path's spline); that is a finite speed, not one rising without bound
+    # (which exceeds the speed elsewhere ~1/margin = 6x at the default margin)
+    from hymac.linkage.two_input.singularity import SingularityEvent
+    e = SingularityEvent(0.0134, "inverse_servo", 1e-5, True, 1.5707968, 1.5707963)
+    assert "finite speed" in e.describe() and "without bound" not in e.describe()
+    e = SingularityEvent(0.0134, "inverse_servo", 1e-5, True, 6 * 1.5707963, 1.5707963)
+    assert "without bound" in e.describe()

@@ -58,8 +58,11 @@ KINDS = {
 SERVO_KINDS = ("inverse_servo", "servo_leverage")
 #: Largest |w2| near the event, as a multiple of the largest elsewhere, read as "finite":
 #: an unbounded ratio N/u_2 sampled within ``margin`` of u_2 = 0 exceeds the speed
-#: elsewhere by ~1/margin (6x at the default 10 deg), a numerator vanishing with u_2 does not.
-FINITE_SPEED_FACTOR = 1.0
+#: elsewhere by ~1/margin (6x at the default 10 deg), a numerator vanishing with u_2 does not
+#: -- though its speed there may equal the cycle's peak to round-off or to the path's
+#: interpolation (the bundled path example at 20,000 samples: 1.0000003x), so the line is
+#: drawn at 2x, between the two.
+FINITE_SPEED_FACTOR = 2.0
 
 
 @dataclass(frozen=True)
