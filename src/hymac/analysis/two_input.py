@@ -38,7 +38,8 @@ from hymac.errors import FeasibilityError, InputError
 from hymac.linkage.two_input.base import InputTorques, TwoInputMotion, input_torques
 from hymac.linkage.two_input.machine import TwoInputMachine
 from hymac.linkage.two_input.path import follow_path
-from hymac.linkage.two_input.singularity import DEFAULT_MARGIN, singularity_events
+from hymac.linkage.two_input.singularity import (DEFAULT_MARGIN, event_warnings,
+                                                 singularity_events)
 
 __all__ = ["TwoInputAnalysis", "TwoInputResult", "analyse_two_input", "analyse_motion_two_input",
            "analyse_path_two_input", "SPEED_FLUCTUATION", "MAX_POINTS"]
@@ -275,24 +276,26 @@ def analyse_path_two_input(machine: TwoInputMachine, spec, points: int = 360,
                         "number of laps, or back and forth): the path is not run as designed")
     x = pm.s - pm.s[0]
     a = _requirements(machine, link, spec.name, period, points, margin, motion, t, x,
-                      pm.s_dot, pm.s_ddot, np.zeros_like(t), 0.0, w1, warnings)
+                      pm.s_dot, pm.s_ddot, np.zeros_like(t), 0.0, w1, warnings, "point")
     return replace(a, path=spec.path)
 
 
 def _requirements(machine, link, name, period, points, margin, motion, t, x, v, a, force,
-                  origin, w1, warnings=()) -> TwoInputAnalysis:
+                  origin, w1, warnings=(), output="coordinate") -> TwoInputAnalysis:
     """Torques, drive requirements, singularities and the flywheel of a solved input motion
-    (``points + 1`` samples, the last closing the cycle)."""
+    (``points + 1`` samples, the last closing the cycle); ``output`` is what the motion
+    prescribes, the coordinate ``u`` or (path mode) the point (:func:`singularity_events`)."""
     tau = input_torques(link, motion, force)
-    warnings = list(motion.warnings) + list(warnings)
+    warnings = list(warnings)      # the motion's own: joined to its events' below
     drift = motion.q2[-1] - motion.q2[0]
     turns = drift / (2.0 * math.pi)
     if abs(turns - round(turns)) > 1e-6:
         warnings.append(f"the servo crank does not return to its start after one cycle (it "
                         f"drifts by {drift:.4g} rad): the motion does not repeat; change "
                         "crank2_start, the phase crank1_start or the motion")
-    events = singularity_events(link, _cut(motion, points), margin, periodic=True)
-    warnings += [e.describe() for e in events]
+    events = singularity_events(link, _cut(motion, points), margin, periodic=True,
+                                output=output)
+    warnings = event_warnings(events, motion.warnings, True, t[:points]) + warnings
     cut = slice(0, points)
     tt = t[cut]
     m = _cut(motion, points)

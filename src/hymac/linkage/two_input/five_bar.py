@@ -24,9 +24,27 @@ its determinant ``b1 b2 sin(phi2 - phi1)`` vanishes when the couplers are aligne
 
 In joint-space form ``A E' = B q'`` with ``A = [(E - C)^T; (E - D)^T]`` and
 ``B = diag(a1 b1 sin(phi1 - q1), a2 b2 sin(phi2 - q2))``: ``det A = 0`` is the type-II
-singularity, a zero diagonal entry of ``B`` the *inverse*, type-I singularity (crank i in
-line with coupler i: the output point cannot move by that input).  For the hybrid drive the
-servo's own dead centre ``du/dq2 = 0`` matters in addition (:mod:`.inverse`).
+singularity, a zero diagonal entry of ``B`` the *inverse*, type-I singularity of the joint
+E (crank i in line with coupler i: E cannot move by that input).
+
+The output point P is not E in general.  Cramer's rule on (V) with ``D' - C' = a2 n(q2) q2'
+- a1 n(q1) q1'`` gives the coupler's rates per input, and ``P' = C' + r phi1'`` with
+``r = p n(phi1) - h e(phi1)`` (``|r| = |P - C|``, ``r`` perpendicular to C -> P)::
+
+    dphi1/dq1 = -a1 sin(phi2 - q1) / (b1 sin(phi2 - phi1))
+    dphi1/dq2 =  a2 sin(phi2 - q2) / (b1 sin(phi2 - phi1))
+    dP/dq1 = a1 n(q1) + r dphi1/dq1,       dP/dq2 = r dphi1/dq2
+    det dP/dq = a1 a2 |P - C| sin(theta - q1) sin(phi2 - q2) / (b1 sin(phi2 - phi1))   (R)
+
+with ``theta`` the direction of C -> P.  So ``dP/dq`` loses rank (a) where ``sin(phi2 -
+q2) = 0``: its servo column vanishes (the servo crank in line with coupler 2: the servo
+cannot move P); (b) where ``sin(theta - q1) = 0``, crank 1 in line with C -> P: both
+columns are parallel to ``r`` (both inputs move P along one line, one combination of their
+speeds leaves P at rest); the crank's column vanishes there only if P = E (then ``theta =
+phi1`` and (b) is E's type-I singularity above); for P off E, crank 1 in line with coupler
+1 stops E but not P.  (R) is checked against finite differences in the tests.  For a
+coordinate ``u = n_u . P`` the rank of ``(du/dq1, du/dq2)`` is lost where either input's
+leverage ``n_u . dP/dq_k`` vanishes (:mod:`.singularity`).
 
 The output coordinate is ``u = n_u . P - u_0`` with ``n_u = e(output_angle)``.
 """
@@ -55,12 +73,21 @@ class LoopJacobians:
         ``sin(phi2 - phi1)``: 0 at a type-II (direct) singularity, couplers aligned. [-]
     inverse_constant, inverse_servo : ndarray
         ``sin(phi1 - q1)``, ``sin(phi2 - q2)``: 0 at a type-I (inverse) singularity, crank
-        in line with its coupler. [-]
+        in line with its coupler (of the joint E). [-]
+    point_line : ndarray
+        ``sin(theta - q1)``, ``theta`` the direction of C -> P: 0 where crank 1 is in line
+        with C -> P and ``dP/dq`` loses rank, eq. (R) of :mod:`.five_bar` (equal to
+        ``inverse_constant`` when P is the joint E). [-]
+    point_at_joint : bool
+        The output point P is the joint E (then ``dP/dq1 = 0`` at ``inverse_constant = 0``;
+        otherwise ``dP/dq1`` does not vanish there).
     """
 
     direct: np.ndarray
     inverse_constant: np.ndarray
     inverse_servo: np.ndarray
+    point_line: np.ndarray
+    point_at_joint: bool
 
 
 def _e(a):
@@ -220,7 +247,16 @@ class FiveBar(PlanarTwoInput):
         _, ang = self.loop_state(q1, q2)
         phi1, phi2 = ang["coupler1"][0], ang["coupler2"][0]
         q1, q2 = np.broadcast_arrays(np.asarray(q1, float), np.asarray(q2, float))
-        return LoopJacobians(np.sin(phi2 - phi1), np.sin(phi1 - q1), np.sin(phi2 - q2))
+        p, h = self.point_offsets
+        theta = phi1 + np.arctan2(h, p)   # C -> P, at a fixed angle off C -> E
+        return LoopJacobians(np.sin(phi2 - phi1), np.sin(phi1 - q1), np.sin(phi2 - q2),
+                             np.sin(theta - q1), self.point_at_joint)
+
+    @property
+    def point_at_joint(self) -> bool:
+        """The output point P is the couplers' joint E (``point`` unset or ``(b1, 0)``)."""
+        p, h = self.point_offsets
+        return h == 0.0 and p == self.coupler1
 
     def point_jacobian(self, q1, q2) -> np.ndarray:
         """``dP/dq``, shape ``(2, 2, ...)``: rows x, y; columns q1, q2. [m/rad]"""

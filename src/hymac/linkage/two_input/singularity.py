@@ -1,61 +1,113 @@
 """Singular configurations met or approached by a two-input motion, as warnings.
 
-Four measures, each zero at a rank loss (:mod:`.five_bar` derives the first three):
+A two-input linkage's output is a coordinate ``u(q1, q2)`` (a motion prescribes it) or, in
+path mode, a point ``P(q1, q2)`` (a path prescribes it).  Its singular configurations are
+the rank losses of the output's Jacobian by the inputs -- which input cannot move the
+output -- and, for a closed loop, the loop's own type II, where the inputs do not determine
+the linkage.  Each kind has a measure that is zero there (:mod:`.five_bar` derives the
+loop's from its constraint equations, eq. (R) the point's, :mod:`.seven_link` the rod's):
 
-==================  =========================================  ================================
-kind                measure                                    meaning at zero
-==================  =========================================  ================================
-``direct``          ``sin(phi2 - phi1)`` (det of ``A``)        type II: couplers aligned, the
-                                                               output is not held; torques
-                                                               unbounded, assembly mode may flip
-``inverse_constant``  ``sin(phi1 - q1)`` (entry of ``B``)      type I: constant-speed crank in
-                                                               line with coupler 1
-``inverse_servo``   ``sin(phi2 - q2)``                         type I: servo crank in line with
-                                                               coupler 2 (``du/dq2 = 0`` too)
-``servo_leverage``  ``du/dq2 / max |du/dq2|``                  the servo's dead centre: it
-                                                               cannot move the output
-==================  =========================================  ================================
+======================  ================================  ============================  ======
+kind                    measure                           meaning at zero               output
+======================  ================================  ============================  ======
+``direct``              ``sin(phi2 - phi1)``              type II: couplers aligned,    both
+                                                          the loop is not determined
+                                                          by the inputs, torques
+                                                          unbounded
+``inverse_servo``       ``sin(phi2 - q2)``                type I: servo crank in line   both
+                                                          with coupler 2, ``dP/dq2 =
+                                                          0`` (so ``du/dq2 = 0``)
+``inverse_constant``    ``sin(phi1 - q1)``, P = E only    type I: crank 1 in line with  both
+                                                          coupler 1, ``dP/dq1 = 0``
+``point_rank``          ``sin(theta - q1)``, P off E      crank 1 in line with C -> P:  point
+                                                          ``dP/dq`` of rank one, both
+                                                          columns non-zero
+``constant_leverage``   ``du/dq1 / max |du/dq1|``         the constant-speed crank      coord.
+                                                          cannot move ``u`` (its dead
+                                                          centre)
+``servo_leverage``      ``du/dq2 / max |du/dq2|``         the servo cannot move ``u``   coord.
+                                                          (its dead centre)
+``dead_centre``         both leverages at once            neither input moves ``u``:    coord.
+                                                          rank 0 (the differential's
+                                                          slider-crank dead centres)
+``rod_guide``           ``-sin psi`` (press)              the rod perpendicular to the  both
+                                                          ram's guide: the rod dyad's
+                                                          singularity, torques
+                                                          unbounded
+======================  ================================  ============================  ======
+
+With P off the joint E, crank 1 in line with coupler 1 stops E, not P: no event (``dP/dq1``
+stays finite there).  A leverage event at the time of a type-I event of the same input is
+not repeated (type I implies it), and the two leverages vanishing together are one
+``dead_centre`` event.
 
 A run of samples with ``|measure| < margin`` gives one event at its smallest value; a sign
 change of the measure inside it marks a passage (like a slider-crank dead centre).
 
-Near ``inverse_servo`` and ``servo_leverage`` the servo speed ``w2 = (v - u_1 w1) / u_2``
-(:mod:`.inverse`) is a ratio of two small numbers: it is unbounded if only ``u_2`` vanishes,
-finite where the motion (or the path) makes the numerator vanish with it -- a motion or path
-traced by a smooth servo motion passes at that motion's speed.  Which one holds is read from
-the solved motion, not assumed: the event records the largest ``|w2|`` in its run against
-the largest outside every run of its kind, and says which.  A servo-side event at the time of
-an ``inverse_servo`` event is not repeated as ``servo_leverage`` (type I implies
-``du/dq2 = 0``).
+Near the servo-side kinds (:data:`SERVO_KINDS`) the servo speed ``w2 = (v - u_1 w1) / u_2``
+(:mod:`.inverse`; in path mode from ``[dP/dq2, -dX/ds]``) is a ratio of two small numbers:
+it is unbounded if only the denominator vanishes, finite where the motion (or the path)
+makes the numerator vanish with it -- a motion or path traced by a smooth servo motion
+passes at that motion's speed.  Which one holds is read from the solved motion, not
+assumed: the event records the largest ``|w2|`` in its run against the largest outside
+every run of its kind, and says which.
+
+:func:`event_warnings` gives one warning per event, the inverse kinematics' or the path
+follower's own text about the same passage joined to it.
 """
 
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 
 import numpy as np
 
 from hymac.errors import InputError
 
-__all__ = ["SingularityEvent", "singularity_events", "DEFAULT_MARGIN", "KINDS"]
+__all__ = ["SingularityEvent", "singularity_events", "event_warnings", "DEFAULT_MARGIN",
+           "KINDS", "SERVO_KINDS", "OUTPUTS"]
 
 #: Default margin: |sin| of 10 degrees, or 17 % of the servo's peak leverage.
 DEFAULT_MARGIN = math.sin(math.radians(10.0))
 
 KINDS = {
     "direct": "the couplers come within {deg:.3g} deg of alignment (type-II, direct "
-              "singularity: the output is not held, the input torques grow without bound)",
+              "singularity: the inputs do not determine the linkage there, the output is not "
+              "held and the input torques grow without bound)",
     "inverse_constant": "the constant-speed crank comes within {deg:.3g} deg of line with "
-                        "coupler 1 (type-I singularity: the crank cannot move the output)",
+                        "coupler 1 (type-I singularity: dP/dq1 = 0 at the output point, the "
+                        "joint E: the crank cannot move the output there; nothing divides by "
+                        "its leverage, the crank passes it on its flywheel as a slider-crank "
+                        "its dead centres)",
     "inverse_servo": "the servo crank comes within {deg:.3g} deg of line with coupler 2 "
-                     "(type-I singularity: the servo cannot move the output there{speed})",
+                     "(type-I singularity: dP/dq2 = 0, the servo cannot move the output "
+                     "there{speed}{branch})",
+    "point_rank": "the constant-speed crank comes within {deg:.3g} deg of line with C -> P, "
+                  "the line from its pin to the output point on coupler 1 (dP/dq loses rank with both "
+                  "columns non-zero: both inputs move the point along one line, across "
+                  "C -> P, and one combination of their speeds leaves it at rest{speed})",
+    "constant_leverage": "the constant-speed crank's leverage du/dq1 falls to {pct:.3g} % of "
+                         "its peak (its dead centre: the crank cannot move the output there, "
+                         "as a slider-crank's crank at a dead centre; nothing divides by it, "
+                         "the servo speed and the torques stay bounded)",
     "servo_leverage": "the servo's leverage du/dq2 falls to {pct:.3g} % of its peak (its dead "
                       "centre: the servo cannot move the output there{speed})",
+    "dead_centre": "both inputs' leverages du/dq1, du/dq2 fall to {pct:.3g} % of their peaks "
+                   "together (the output's dead centre: neither input can move it there, "
+                   "du/dq of rank 0{speed})",
+    "rod_guide": "the connecting rod comes within {deg:.3g} deg of perpendicular to the "
+                 "ram's guide (its transmission angle falls to {deg:.3g} deg: the rod dyad's "
+                 "singularity, where the rod pushes the ram across its guide; the ram is not "
+                 "held there, the rod force and the input torques grow without bound)",
 }
+#: Outputs :func:`singularity_events` classifies for: a coordinate ``u`` (motions) or the
+#: point ``P`` (paths).
+OUTPUTS = ("coordinate", "point")
 
 #: Kinds at which the servo speed is a ratio of small numbers (module docstring).
-SERVO_KINDS = ("inverse_servo", "servo_leverage")
+SERVO_KINDS = ("inverse_servo", "servo_leverage", "dead_centre", "point_rank")
 #: Largest |w2| near the event, as a multiple of the largest elsewhere, read as "finite":
 #: an unbounded ratio N/u_2 sampled within ``margin`` of u_2 = 0 exceeds the speed
 #: elsewhere by ~1/margin (6x at the default 10 deg), a numerator vanishing with u_2 does not.
@@ -69,7 +121,8 @@ class SingularityEvent:
     Attributes
     ----------
     time : float
-        Sample time of the smallest ``|measure|``. [s]
+        Sample time of the smallest ``|measure|``; of a passage, the measure's zero,
+        interpolated linearly between the two samples of its sign change. [s]
     kind : str
         A key of :data:`KINDS`.
     measure : float
@@ -101,8 +154,10 @@ class SingularityEvent:
 
     def describe(self) -> str:
         m = abs(self.measure)
+        branch = ("; past it the servo crank is on its other branch (its side of coupler 2 "
+                  "flips)" if self.passed else "")
         text = KINDS[self.kind].format(deg=math.degrees(math.asin(min(m, 1.0))), pct=100 * m,
-                                       speed=self._speed())
+                                       speed=self._speed(), branch=branch)
         verb = "passes through: " if self.passed else ""
         return f"at t = {self.time * 1e3:.4g} ms {verb}{text}"
 
@@ -113,6 +168,8 @@ def _runs(t, measure, margin, kind, periodic=False, w2=None):
     shift = 0
     speed = None if w2 is None or kind not in SERVO_KINDS else np.abs(np.asarray(w2, float))
     elsewhere = (None if speed is None or low.all() else float(np.max(speed[~low])))
+    t0 = float(t[0]) if n else 0.0
+    span = float(t[-1] - t[0] + (t[1] - t[0])) if n > 1 else 0.0
     if periodic and low[0] and low[-1] and not low.all():
         # a run through the end of the cycle continues at its start: roll it together
         shift = n - int(np.nonzero(~low)[0][-1]) - 1
@@ -131,8 +188,18 @@ def _runs(t, measure, margin, kind, periodic=False, w2=None):
         for a, b in _passages(measure, i, j):
             seg = measure[a:b + 1]
             k = a + int(np.argmin(np.abs(seg)))
-            passed = bool(np.any(np.sign(seg[:-1]) * np.sign(seg[1:]) < 0))
-            out.append(SingularityEvent(float(t[k]), kind, float(measure[k]), passed,
+            change = np.nonzero(np.sign(seg[:-1]) * np.sign(seg[1:]) < 0)[0]
+            passed = bool(len(change))
+            tk = float(t[k])
+            if passed:   # the zero, linear between the samples of the sign change
+                c = a + int(change[np.argmin(np.abs(a + change - k))])
+                f = abs(measure[c]) / (abs(measure[c]) + abs(measure[c + 1]))
+                # (rolled: past the cycle's last sample comes its first, one period on)
+                dt = t[c + 1] - t[c] if t[c + 1] > t[c] else t0 + span - t[c]
+                tk = float(t[c] + f * dt)
+                if periodic and n > 1 and tk >= t0 + span:
+                    tk -= span
+            out.append(SingularityEvent(tk, kind, float(measure[k]), passed,
                                         None if speed is None else float(np.max(speed[a:b + 1])),
                                         elsewhere))
         i = j + 1
@@ -150,38 +217,114 @@ def _passages(measure, i, j):
     return [(a, b - 1 if b < j + 1 else b) for a, b in zip(cuts, cuts[1:] + [j + 1])]
 
 
+def _near(a, b, tol, period):
+    d = abs(a - b)
+    return min(d, period - d) <= tol if period else d <= tol
+
+
+def _without(events, others, tol, period):
+    return [e for e in events if not any(_near(e.time, o.time, tol, period) for o in others)]
+
+
 def singularity_events(linkage, motion, margin: float = DEFAULT_MARGIN,
-                       periodic: bool = False) -> list:
+                       periodic: bool = False, output: str = "coordinate") -> list:
     """Events of a :class:`~hymac.linkage.two_input.base.TwoInputMotion` on ``linkage``
     (module docstring), in time order.
 
     Parameters
     ----------
     linkage : TwoInputLinkage
-        A linkage with ``loop_jacobians`` (five-bar, seven-link) also gets the type-I/II
-        measures; every linkage gets ``servo_leverage``.
+        A linkage with ``loop_jacobians`` (five-bar, seven-link) also gets the loop's
+        kinds, one with ``rod_sine`` (seven-link) ``rod_guide``.
     motion : TwoInputMotion
     margin : float
         Threshold on ``|measure|``, in (0, 1). [-]
     periodic : bool
         The samples are one period (end point excluded): a run through the end continues
         at the start and gives one event.
+    output : str
+        ``"coordinate"``: the output is ``u`` (the leverages ``du/dq_k`` are its rank);
+        ``"point"``: the output point (``dP/dq``'s rank, path mode).
     """
     if not 0.0 < margin < 1.0:
         raise InputError("singularity_margin", margin, "must lie in (0, 1)")
+    if output not in OUTPUTS:
+        raise InputError("output", output, f"must be one of {', '.join(OUTPUTS)}")
     t = np.asarray(motion.t, float)
+    step = float(np.max(np.diff(t))) if len(t) > 1 else 0.0
+    tol = 1.5 * step
+    period = (t[-1] - t[0] + step) if periodic and len(t) > 1 else 0.0
     events = []
+    type_i = {1: [], 2: []}
     loop = getattr(linkage, "loop_jacobians", None)
     if loop is not None:
         j = loop(motion.q1, motion.q2)
         events += _runs(t, j.direct, margin, "direct", periodic)
-        events += _runs(t, j.inverse_constant, margin, "inverse_constant", periodic)
-        events += _runs(t, j.inverse_servo, margin, "inverse_servo", periodic, motion.w2)
-    u2 = np.asarray(linkage.output_derivatives(motion.q1, motion.q2).u2, float)
-    peak = float(np.max(np.abs(u2)))
-    if peak > 0.0:
-        step = float(np.max(np.diff(t))) if len(t) > 1 else 0.0
-        type_i = [e.time for e in events if e.kind == "inverse_servo"]
-        events += [e for e in _runs(t, u2 / peak, margin, "servo_leverage", periodic, motion.w2)
-                   if not any(abs(e.time - ti) <= 1.5 * step for ti in type_i)]
+        type_i[2] = _runs(t, j.inverse_servo, margin, "inverse_servo", periodic, motion.w2)
+        if j.point_at_joint:
+            type_i[1] = _runs(t, j.inverse_constant, margin, "inverse_constant", periodic)
+        elif output == "point":
+            events += _runs(t, j.point_line, margin, "point_rank", periodic, motion.w2)
+        events += type_i[1] + type_i[2]
+    rod = getattr(linkage, "rod_sine", None)
+    if rod is not None:
+        events += _runs(t, rod(motion.q1, motion.q2), margin, "rod_guide", periodic)
+    if output == "coordinate":
+        d = linkage.output_derivatives(motion.q1, motion.q2)
+        lev = {}
+        for k, name, slope, w in ((1, "constant_leverage", d.u1, None),
+                                  (2, "servo_leverage", d.u2, motion.w2)):
+            slope = np.broadcast_to(np.asarray(slope, float), t.shape)
+            peak = float(np.max(np.abs(slope))) if len(t) else 0.0
+            lev[k] = (_without(_runs(t, slope / peak, margin, name, periodic, w), type_i[k],
+                               tol, period) if peak > 0.0 else [])
+        both = [e for e in lev[2] if any(_near(e.time, c.time, tol, period) for c in lev[1])]
+        events += [SingularityEvent(e.time, "dead_centre", e.measure, e.passed,
+                                    e.servo_speed_rad_s, e.servo_speed_elsewhere_rad_s)
+                   for e in both]
+        events += _without(lev[1], both, tol, period) + _without(lev[2], both, tol, period)
     return sorted(events, key=lambda e: e.time)
+
+
+#: The path follower's passage warning (:func:`hymac.linkage.two_input.path.follow_path`)
+#: and the servo continuation's (:func:`hymac.linkage.two_input.inverse.solve_servo`).
+_FOLLOWER = re.compile(r"the path passes through a singular configuration at t = "
+                       r"(?P<t>[-+0-9.eE]+) ms \((?P<kind>[^()]*)\)(?P<rest>.*)", re.S)
+#: The follower's note on a type-I passage, which :meth:`SingularityEvent.describe` makes.
+_FOLLOWER_BRANCH = "; past it the servo crank is on its other branch (allow_branch_change)"
+_CONTINUATION = re.compile(r"the servo passes its dead centre at t = (?P<a>[-+0-9.eE]+) "
+                           r"\.\.\. (?P<b>[-+0-9.eE]+) ms (?P<rest>.*)", re.S)
+
+
+def event_warnings(events, others, periodic: bool = False, t=None) -> list:
+    """One warning per event (``describe``), in time order, then the warnings of
+    ``others`` that are about no event.  A passage the path follower or the servo
+    continuation reported in ``others`` (their own texts, matched by their time within
+    1.5 sample steps of the event's -- ``t``, the samples -- or inside the reported
+    interval) is not a second warning: its text after the kind is joined to the event's.
+    """
+    others = list(others)
+    t = None if t is None else np.asarray(t, float)
+    step = float(np.max(np.diff(t))) if t is not None and len(t) > 1 else 0.0
+    period = (t[-1] - t[0] + step) if periodic and step else 0.0
+    used = set()
+    out = []
+    for e in sorted(events, key=lambda e: e.time):
+        text = e.describe()
+        for i, w in enumerate(others):
+            if i in used:
+                continue
+            f, c = _FOLLOWER.fullmatch(w), _CONTINUATION.fullmatch(w)
+            if f and _near(e.time, float(f["t"]) * 1e-3, 1.5 * step, period):
+                rest = f["rest"].replace(_FOLLOWER_BRANCH, "") if e.passed else f["rest"]
+                text += f"; the path follower finds it at t = {f['t']} ms{rest}"
+            elif c and e.kind in ("servo_leverage", "dead_centre", "inverse_servo") and (
+                    float(c["a"]) * 1e-3 - step <= e.time <= float(c["b"]) * 1e-3 + step):
+                text += (f"; the servo's continuation passes it between t = {c['a']} and "
+                         f"{c['b']} ms {c['rest']}")
+            else:
+                continue
+            used.add(i)
+            break
+        out.append(text)
+    return out + [w for i, w in enumerate(others) if i not in used]
