@@ -41,7 +41,8 @@ def test_the_study_reads_the_machine_and_its_margins():
     # the varied fields' unit strings of the machine TOML are SI numbers in the study's base
     assert s.base["seven_link"]["crank2"] == pytest.approx(0.050, rel=1e-15)
     assert s.base["seven_link"]["crank1_start"] == pytest.approx(math.radians(43.2), rel=1e-15)
-    assert s.margins == {"transmission_min": pytest.approx(math.radians(30)), "leverage_min": 0.1}
+    assert s.margins == {"transmission_min": pytest.approx(math.radians(30)), "leverage_min": 0.1,
+                         "rod_transmission_min": pytest.approx(math.radians(30))}
 
 
 def test_rows_are_the_analysis_figures_and_infeasible_rows_say_why():

@@ -39,7 +39,7 @@ from hymac.linkage.two_input.base import InputTorques, TwoInputMotion, input_tor
 from hymac.linkage.two_input.machine import TwoInputMachine
 from hymac.linkage.two_input.path import follow_path
 from hymac.linkage.two_input.singularity import (DEFAULT_MARGIN, event_warnings,
-                                                 singularity_events)
+                                                 singularity_events, transmission_angles)
 
 __all__ = ["TwoInputAnalysis", "TwoInputResult", "analyse_two_input", "analyse_motion_two_input",
            "analyse_path_two_input", "SPEED_FLUCTUATION", "MAX_POINTS"]
@@ -188,6 +188,9 @@ class TwoInputResult:
                 "arrangements": {"hybrid": hybrid, "two_servo": two},
                 "comparison": m.comparison(), "verdict": m.verdict(),
                 "singularities": [e.__dict__ for e in m.events],
+                "transmission_angle_min_deg": {
+                    k: math.degrees(float(np.min(v))) for k, v in
+                    transmission_angles(m.linkage, m.motion.q1, m.motion.q2).items()},
                 "warnings": list(m.warnings),
             }
         return out

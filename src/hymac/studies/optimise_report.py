@@ -88,7 +88,9 @@ def write_optimisation(study, result, out_dir: Path, figures: bool = True,
                 f"{c['transmission_angle_min_deg']['min']:.4g} (type II: the couplers "
                 "aligned); servo_leverage_ratio = min|du/dq2| / max|du/dq2| >= "
                 f"{c['servo_leverage_ratio']['min']:.4g} (the servo's type I and dead "
-                "centre); margin is their summed shortfall (0: both met).")
+                "centre); for the press rod_transmission_angle_min_deg >= "
+                f"{c['rod_transmission_angle_min_deg']['min']:.4g} (the rod perpendicular to "
+                "the ram's guide); margin is their summed shortfall (0: all met).")
         extra = [Paragraph(c["not_constrained"])]
     else:
         note = ("Parameters in SI units as the study file names them; figures with the unit "
@@ -115,8 +117,9 @@ def write_optimisation(study, result, out_dir: Path, figures: bool = True,
 #: construction in a two-input study, which varies the geometry and keeps the motion.
 _MOTION_MEASURES = ("stroke", "dwell", "features")
 #: What a two-input study constrains and reports (:mod:`hymac.studies.two_input_design`).
-_TWO_INPUT_MEASURES = ["transmission_angle_min_deg", "servo_leverage_ratio", "margin",
-                       "singular", "constant_crank_dead_centres"]
+_TWO_INPUT_MEASURES = ["transmission_angle_min_deg", "servo_leverage_ratio",
+                       "rod_transmission_angle_min_deg", "margin", "singular",
+                       "constant_crank_dead_centres"]
 
 
 def _cell(v):
@@ -140,6 +143,10 @@ def _two_input_constraints(study) -> dict:
         "servo_leverage_ratio": {"min": lev,
                                  "guards": "the servo's type I and dead centre: its speed "
                                            "(v - u_1 w1) / u_2 unbounded"},
+        "rod_transmission_angle_min_deg": {
+            "min": math.degrees(study.margins.get("rod_transmission_min", math.radians(30))),
+            "guards": "the press: the rod perpendicular to the ram's guide, the rod force and "
+                      "the input torques unbounded (no rod: not applied)"},
         "singular_kinds": list(UNBOUNDED_KINDS),
         "not_constrained": (
             "Not constrained: the constant-speed crank's type-I singularity (crank 1 in line "

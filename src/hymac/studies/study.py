@@ -48,10 +48,12 @@ constant-speed line) ...
 ``kind = "two_input"``: ``config`` names a two-input machine (:mod:`hymac.config_two_input`)
 and its fields are varied: ``seven_link.crank2``, ``five_bar.coupler1``,
 ``seven_link.crank1_start`` (the phase between the cranks) ...; a unit string of the base
-at a varied field becomes its SI number.  Two more ``[study]`` keys set the constraints:
-``transmission_min = "30 deg"`` (least angle between the couplers, type II) and
+at a varied field becomes its SI number.  More ``[study]`` keys set the constraints:
+``transmission_min = "30 deg"`` (least angle between the couplers, type II),
 ``leverage_min = 0.1`` (least ``|du/dq2|`` as a share of its peak, the servo's dead
-centre); rows: :func:`hymac.studies.two_input_design.design_row`.  The optimiser reads ``[[parameter]]`` as its free variables (bounds
+centre), and for the press ``rod_transmission_min = "30 deg"`` (least angle between the rod
+and the guide's normal: 0 with the rod perpendicular to the guide, the torques unbounded);
+rows: :func:`hymac.studies.two_input_design.design_row`.  The optimiser reads ``[[parameter]]`` as its free variables (bounds
 ``low``/``high``) and its own ``[optimise]`` table (:mod:`hymac.studies.optimise`).
 """
 
@@ -311,12 +313,13 @@ def parse_study(data: Mapping, base_dir: Path | None = None, text: str = "",
                          "`hymac sweep` (an optimisation reads [optimise] and the bounds)")
     st = data.get("study", {})
     _check_keys(st, ("name", "config", "motion", "arrangement", "kind", "points", "chunk_size",
-                     "cycles", "command", "transmission_min", "leverage_min"), "study")
+                     "cycles", "command", "transmission_min", "leverage_min",
+                     "rod_transmission_min"), "study")
     kind = st.get("kind", "inverse")
     if kind not in KINDS:
         raise InputError("study.kind", kind, f"must be one of {', '.join(KINDS)}")
     if kind != "two_input":
-        for k in ("transmission_min", "leverage_min"):
+        for k in ("transmission_min", "leverage_min", "rod_transmission_min"):
             if k in st:
                 raise InputError(f"study.{k}", st[k], "is a margin of kind = 'two_input' studies")
     command = st.get("command", "cam")
@@ -423,8 +426,9 @@ _TWO_INPUT_DIMENSIONS = {
 
 
 def _margins(st: Mapping) -> dict:
-    """``[study] transmission_min`` (angle, default 30 deg) and ``leverage_min`` (share of
-    the peak ``|du/dq2|``, default 0.1) of a two-input study
+    """``[study] transmission_min`` (angle, default 30 deg), ``leverage_min`` (share of
+    the peak ``|du/dq2|``, default 0.1) and ``rod_transmission_min`` (the press: least angle
+    between the rod and the guide's normal, default 30 deg) of a two-input study
     (:func:`hymac.studies.two_input_design.design_row`)."""
     from hymac.units import to_si
     t_min = to_si("study.transmission_min", st.get("transmission_min", "30 deg"), "angle")
@@ -434,7 +438,13 @@ def _margins(st: Mapping) -> dict:
     l_min = _number(st, "leverage_min", "study", 0.1, 0.0)
     if not l_min < 1.0:
         raise InputError("study.leverage_min", l_min, "must be below 1 (a share of the peak)")
-    return {"transmission_min": float(t_min), "leverage_min": float(l_min)}
+    r_min = to_si("study.rod_transmission_min", st.get("rod_transmission_min", "30 deg"),
+                  "angle")
+    if not 0.0 < r_min < math.pi / 2:
+        raise InputError("study.rod_transmission_min", st.get("rod_transmission_min"),
+                         "must lie between 0 and 90 deg")
+    return {"transmission_min": float(t_min), "leverage_min": float(l_min),
+            "rod_transmission_min": float(r_min)}
 
 
 def _si_fields(base: Mapping, fields) -> dict:

@@ -9,12 +9,16 @@ to its start, and the margins hold::
 
     min |sin(phi2 - phi1)| >= sin(transmission_min)        (type II, transmission angle)
     min |du/dq2| / max |du/dq2| >= leverage_min             (the servo's dead centre)
+    min (-sin psi) >= sin(rod_transmission_min)             (the press: rod and guide)
 
-These two cover every singular configuration at which a figure of the drive is unbounded:
-type II (couplers aligned: the input torques are unbounded) and the servo's type I / dead
-centre (``w2 = (v - u_1 w1) / u_2``: the servo speed divides by its leverage).  The
-constant-speed crank's type-I singularity (crank 1 in line with coupler 1, ``du/dq1 = 0``)
-is *not* constrained, and a design passing it is feasible: nothing divides by ``u_1`` -- the
+These cover every singular configuration at which a figure of the drive is unbounded:
+type II (couplers aligned: the input torques are unbounded), the servo's type I / dead
+centre (``w2 = (v - u_1 w1) / u_2``: the servo speed divides by its leverage) and, for the
+press, the rod perpendicular to the ram's guide (the rod's transmission angle ``asin(-sin
+psi)``, eq. (G) of :mod:`hymac.linkage.two_input.seven_link`: the leverages ``du/dq_k``
+divide by ``sin psi``, so the rod force and the torques are unbounded there).  The
+constant-speed crank's dead centre (``du/dq1 = 0``: for the press, crank 1 in line with
+coupler 1, the output pin at the joint E) is *not* constrained, and a design passing it is feasible: nothing divides by ``u_1`` -- the
 servo speed above is finite, the crank torques of Lagrange's equations
 ``tau = M q'' + c - F u_q`` are finite (with the output at the joint E the load's share
 ``F u_1`` vanishes there), and the
@@ -39,9 +43,11 @@ from scipy.optimize import minimize
 
 from hymac.errors import HymacError, InputError
 from hymac.analysis.two_input import analyse_motion_two_input
+from hymac.linkage.two_input.singularity import transmission_angles
 
 __all__ = ["DesignResult", "evaluate_design", "design_row", "optimise_design", "VARIABLES",
-           "OBJECTIVES", "FIGURES", "UNBOUNDED_KINDS", "MAX_EVALUATIONS", "evaluate_study_designs"]
+           "OBJECTIVES", "FIGURES", "UNBOUNDED_KINDS", "CONSTANT_KINDS", "ROD_TRANSMISSION_MIN",
+           "MAX_EVALUATIONS", "evaluate_study_designs"]
 
 VARIABLES = ("ground", "crank1", "crank2", "coupler1", "coupler2", "rod", "guide",
              "crank1_start", "crank2_start")
@@ -104,30 +110,39 @@ def _with(machine, values: dict):
 FIGURES = ("servo_peak_power_W", "servo_torque_rms_Nm", "servo_peak_torque_Nm",
            "servo_peak_speed_rad_s", "servo_energy_motoring_J", "constant_torque_rms_Nm",
            "constant_mean_power_W", "flywheel_inertia_kg_m2", "two_servo_peak_power_W",
-           "transmission_angle_min_deg", "servo_leverage_ratio", "constant_crank_dead_centres")
+           "transmission_angle_min_deg", "servo_leverage_ratio", "rod_transmission_angle_min_deg",
+           "constant_crank_dead_centres")
 #: Singularity kinds (:mod:`hymac.linkage.two_input.singularity`) at which a figure of the
 #: drive is unbounded: a design meeting one is ``singular`` (module docstring).
-UNBOUNDED_KINDS = ("direct", "inverse_servo", "servo_leverage")
+UNBOUNDED_KINDS = ("direct", "inverse_servo", "servo_leverage", "dead_centre", "rod_guide")
+#: Kinds of the constant-speed crank's dead centre, counted in ``constant_crank_dead_centres``.
+CONSTANT_KINDS = ("inverse_constant", "constant_leverage")
+#: Default least rod transmission angle of the press (``[study] rod_transmission_min``). [rad]
+ROD_TRANSMISSION_MIN = math.radians(30.0)
 #: ``margin`` of a design that does not assemble or repeat: above any margin shortfall (each
-#: of the two shortfalls is at most 1).
+#: of the three shortfalls is below 1 for a design that runs: it has no couplers aligned, no
+#: du/dq2 = 0 -- refused by the inverse kinematics -- and no rod perpendicular to its guide).
 _NOT_RUNNABLE = 3.0
 
 
 def design_row(machine, motion: str, values: dict, transmission_min: float = math.radians(30.0),
-               leverage_min: float = 0.1, points: int = 120) -> dict:
+               leverage_min: float = 0.1, points: int = 120,
+               rod_transmission_min: float = ROD_TRANSMISSION_MIN) -> dict:
     """Figures (:data:`FIGURES`) and feasibility of one candidate.
 
     Returns
     -------
     dict
         The figures (NaN when the design cannot run the motion), ``feasible`` (it assembles
-        over the cycle, the servo returns to its start and both margins of the module
-        docstring hold), ``singular`` (an event of :data:`UNBOUNDED_KINDS` within the
-        analysis' warning margin; the constant-speed crank's passages of its type-I
-        singularity are counted in ``constant_crank_dead_centres`` instead),
-        ``margin`` (0 when both margins hold, else the relative shortfalls summed,
-        ``(sin t_min - min|sin(phi2 - phi1)|) / sin t_min + (l_min - ratio) / l_min``; 3 when
-        the design cannot run the motion) and ``error`` (why it is infeasible, '' if not).
+        over the cycle, the servo returns to its start and the margins of the module
+        docstring hold; the rod's only for the press), ``singular`` (an event of
+        :data:`UNBOUNDED_KINDS` within the analysis' warning margin; the constant-speed
+        crank's dead centres are counted in ``constant_crank_dead_centres`` instead),
+        ``margin`` (0 when the margins hold, else the relative shortfalls summed,
+        ``(sin t_min - min|sin(phi2 - phi1)|) / sin t_min + (l_min - ratio) / l_min +
+        (sin r_min - min(-sin psi)) / sin r_min``; 3 when the design cannot run the motion)
+        and ``error`` (why it is infeasible, '' if not).
+        ``rod_transmission_angle_min_deg`` is NaN for a five-bar (no rod).
     """
     row = {k: math.nan for k in FIGURES}
     row.update(feasible=False, singular=False, margin=_NOT_RUNNABLE, error="")
@@ -145,6 +160,8 @@ def design_row(machine, motion: str, values: dict, transmission_min: float = mat
     sin_min = float(np.min(np.abs(cand.linkage.loop_jacobians(m.q1, m.q2).direct)))
     u2 = np.abs(cand.linkage.output_derivatives(m.q1, m.q2).u2)
     ratio = float(np.min(u2) / np.max(u2)) if np.max(u2) > 0 else 0.0
+    rod = transmission_angles(cand.linkage, m.q1, m.q2).get("rod")
+    rod_min = math.nan if rod is None else float(np.min(rod))
     servo, cs = a.hybrid["servo"], a.hybrid["constant_speed_motor"]
     two = a.comparison()["two_servo"]
     row.update(servo_peak_power_W=float(np.max(np.abs(servo.power))),
@@ -158,29 +175,38 @@ def design_row(machine, motion: str, values: dict, transmission_min: float = mat
                two_servo_peak_power_W=float(two["installed_peak_power_W"]),
                transmission_angle_min_deg=math.degrees(math.asin(min(sin_min, 1.0))),
                servo_leverage_ratio=ratio,
-               constant_crank_dead_centres=float(sum(e.kind == "inverse_constant"
+               rod_transmission_angle_min_deg=math.degrees(rod_min),
+               constant_crank_dead_centres=float(sum(e.kind in CONSTANT_KINDS
                                                      for e in a.events)),
                singular=any(e.kind in UNBOUNDED_KINDS for e in a.events))
     s_req = math.sin(transmission_min)
     short_t = max(s_req - sin_min, 0.0) / s_req
     short_l = max(leverage_min - ratio, 0.0) / leverage_min if leverage_min > 0 else 0.0
-    row["margin"] = short_t + short_l
+    r_req = math.sin(rod_transmission_min)
+    short_r = 0.0 if rod is None else max(r_req - math.sin(rod_min), 0.0) / r_req
+    row["margin"] = short_t + short_l + short_r
     if short_t > 0:
         row["error"] = (f"transmission angle {row['transmission_angle_min_deg']:.4g} deg is below "
                         f"the required {math.degrees(transmission_min):.4g} deg")
     elif short_l > 0:
         row["error"] = (f"servo leverage min|du/dq2| / max|du/dq2| = {ratio:.4g} is below the "
                         f"required {leverage_min:.4g} (near the servo's dead centre)")
+    elif short_r > 0:
+        row["error"] = (f"rod transmission angle {math.degrees(rod_min):.4g} deg is below the "
+                        f"required {math.degrees(rod_transmission_min):.4g} deg (the rod near "
+                        "perpendicular to the ram's guide)")
     row["feasible"] = row["margin"] == 0.0
     return row
 
 
 def evaluate_design(machine, motion: str, values: dict, objective: str = "peak_servo_power",
                     transmission_min: float = math.radians(30.0), leverage_min: float = 0.1,
-                    points: int = 120) -> float:
+                    points: int = 120,
+                    rod_transmission_min: float = ROD_TRANSMISSION_MIN) -> float:
     """Objective of one candidate, ``inf`` when infeasible (module docstring,
     :func:`design_row`). [W or N m]"""
-    row = design_row(machine, motion, values, transmission_min, leverage_min, points)
+    row = design_row(machine, motion, values, transmission_min, leverage_min, points,
+                     rod_transmission_min)
     if not row["feasible"]:
         return math.inf
     return row["servo_peak_power_W" if objective == "peak_servo_power" else "servo_torque_rms_Nm"]
@@ -188,7 +214,8 @@ def evaluate_design(machine, motion: str, values: dict, objective: str = "peak_s
 
 def optimise_design(machine, motion: str, bounds: dict, objective: str = "peak_servo_power",
                     transmission_min: float = math.radians(30.0), leverage_min: float = 0.1,
-                    points: int = 120, evaluations: int = 200) -> DesignResult:
+                    points: int = 120, evaluations: int = 200,
+                    rod_transmission_min: float = ROD_TRANSMISSION_MIN) -> DesignResult:
     """Minimise ``objective`` over the variables in ``bounds`` (module docstring).
 
     Parameters
@@ -205,6 +232,8 @@ def optimise_design(machine, motion: str, bounds: dict, objective: str = "peak_s
         Smallest allowed angle between the couplers (and its supplement). [rad]
     leverage_min : float
         Smallest allowed ``|du/dq2|`` as a share of its peak. [-]
+    rod_transmission_min : float
+        Smallest allowed angle between the press' rod and the guide's normal. [rad]
     points : int
         Samples per cycle of each analysis.
     evaluations : int
@@ -221,6 +250,9 @@ def optimise_design(machine, motion: str, bounds: dict, objective: str = "peak_s
         raise InputError("evaluations", evaluations, f"must be in [1, {MAX_EVALUATIONS}]")
     if not 0.0 < transmission_min < math.pi / 2:
         raise InputError("transmission_min", transmission_min, "must lie in (0, pi/2) rad")
+    if not 0.0 < rod_transmission_min < math.pi / 2:
+        raise InputError("rod_transmission_min", rod_transmission_min,
+                         "must lie in (0, pi/2) rad")
     names = list(bounds)
     lo, hi = [], []
     for k in names:
@@ -250,7 +282,7 @@ def optimise_design(machine, motion: str, bounds: dict, objective: str = "peak_s
         z = np.clip(z, 0.0, 1.0)
         values = dict(zip(names, (lo + z * (hi - lo)).tolist()))
         v = evaluate_design(machine, motion, values, objective, transmission_min,
-                            leverage_min, points)
+                            leverage_min, points, rod_transmission_min)
         history.append((values, v))
         finite = [h[1] for h in history if math.isfinite(h[1])]
         big = 10.0 * max(finite) if finite else 1e30
@@ -285,11 +317,12 @@ def evaluate_study_designs(study, X, out: dict) -> None:
     rows of a ``kind = "two_input"`` study: each design's machine is the base TOML with the
     design's values set, parsed by :func:`hymac.config_two_input.parse_two_input` (a value
     it refuses is the row's ``error``) and evaluated by :func:`design_row` with the study's
-    margins (``[study] transmission_min`` and ``leverage_min``)."""
+    margins (``[study] transmission_min``, ``leverage_min`` and ``rod_transmission_min``)."""
     from hymac.config_two_input import parse_two_input
     from hymac.studies.study import apply_design
 
     t_min, l_min = study.margins["transmission_min"], study.margins["leverage_min"]
+    r_min = study.margins.get("rod_transmission_min", ROD_TRANSMISSION_MIN)
     for i, x in enumerate(np.atleast_2d(X)):
         out["route"][i] = "two_input"
         try:
@@ -298,7 +331,7 @@ def evaluate_study_designs(study, X, out: dict) -> None:
             out["error"][i] = str(exc)
             out["margin"][i] = _NOT_RUNNABLE
             continue
-        row = design_row(machine, study.motion, {}, t_min, l_min, study.points)
+        row = design_row(machine, study.motion, {}, t_min, l_min, study.points, r_min)
         for k in FIGURES:
             out[k][i] = row[k]
         for k in ("feasible", "singular", "margin", "error"):

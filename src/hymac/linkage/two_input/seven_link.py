@@ -13,7 +13,19 @@ Rod dyad, with the rod angle ``psi`` (``G = P + c e(psi)``, ``-pi < psi < 0``)::
     psi'' = (P_x'' - c cos psi psi'^2) / (c sin psi)
     y_G'' = P_y'' + c (cos psi psi'' - sin psi psi'^2)
 
-It assembles while ``|x_g - P_x| < c`` and is singular at ``sin psi = 0`` (rod horizontal).
+It assembles while ``|x_g - P_x| < c`` and is singular at ``sin psi = 0`` (rod horizontal,
+perpendicular to the guide).  From ``y_G' = e(psi) . P' / sin psi`` the ram's leverages are::
+
+    du/dq_k = -e(psi) . dP/dq_k / sin psi                                          (G)
+
+so (a) as ``sin psi -> 0`` they grow without bound: the rod pushes the ram across its guide,
+the ram is not held by the loop (the dyad's singularity: the rod force ``F / sin psi`` and
+the input torques unbounded); the rod's *transmission angle*, between the rod and the
+guide's normal, ``mu = asin |sin psi|`` (90 deg: the rod along the guide, all of its force
+drives the ram), is its measure (:meth:`SevenLinkPress.rod_transmission`); (b) an input's
+leverage vanishes where the rod is perpendicular to the pin's velocity by that input (or
+that column of ``dP/dq`` vanishes, the loop's type I): the ram stalls for it, the press's
+dead centre of that crank, as a slider-crank's crank in line with its rod.
 The output is the ram's downward travel, ``u = -y_G - u_0``, so that a motion law with
 ``x`` from the top dead centre down (``0 <= x <= stroke``) prescribes it directly.
 """
@@ -108,8 +120,15 @@ class SevenLinkPress(PlanarTwoInput):
         return self.loop.loop_jacobians(q1, q2)
 
     def rod_sine(self, q1, q2) -> np.ndarray:
-        """``-sin psi`` in (0, 1]: 0 with the rod horizontal (the dyad's singularity). [-]"""
+        """``-sin psi`` in (0, 1]: 0 with the rod horizontal, perpendicular to the guide
+        (the dyad's singularity, eq. (G) of :mod:`.seven_link`). [-]"""
         return -np.sin(self.state(q1, q2).angles["rod"][0])
+
+    def rod_transmission(self, q1, q2) -> np.ndarray:
+        """The rod's transmission angle ``mu = asin(-sin psi)`` between the rod and the
+        guide's normal: 90 deg with the rod along the guide, 0 perpendicular to it
+        (module docstring). [rad]"""
+        return np.arcsin(np.clip(self.rod_sine(q1, q2), 0.0, 1.0))
 
     def assembles(self, q1, q2) -> np.ndarray:
         return np.isfinite(self.state(q1, q2).points["G"][0][1])

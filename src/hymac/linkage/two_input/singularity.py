@@ -66,8 +66,8 @@ import numpy as np
 
 from hymac.errors import InputError
 
-__all__ = ["SingularityEvent", "singularity_events", "event_warnings", "DEFAULT_MARGIN",
-           "KINDS", "SERVO_KINDS", "OUTPUTS"]
+__all__ = ["SingularityEvent", "singularity_events", "event_warnings", "transmission_angles",
+           "DEFAULT_MARGIN", "KINDS", "SERVO_KINDS", "OUTPUTS"]
 
 #: Default margin: |sin| of 10 degrees, or 17 % of the servo's peak leverage.
 DEFAULT_MARGIN = math.sin(math.radians(10.0))
@@ -224,6 +224,21 @@ def _near(a, b, tol, period):
 
 def _without(events, others, tol, period):
     return [e for e in events if not any(_near(e.time, o.time, tol, period) for o in others)]
+
+
+def transmission_angles(linkage, q1, q2) -> dict:
+    """The transmission angles a linkage has, by name, over the samples: ``"couplers"``
+    (a loop: the angle between the couplers, ``asin |sin(phi2 - phi1)|``, 0 at type II)
+    and ``"rod"`` (the press: between the rod and the guide's normal, ``asin(-sin psi)``, 0
+    with the rod perpendicular to the guide); none for a linkage without either. [rad]"""
+    out = {}
+    loop = getattr(linkage, "loop_jacobians", None)
+    if loop is not None:
+        out["couplers"] = np.arcsin(np.clip(np.abs(loop(q1, q2).direct), 0.0, 1.0))
+    rod = getattr(linkage, "rod_transmission", None)
+    if rod is not None:
+        out["rod"] = np.asarray(rod(q1, q2), float)
+    return out
 
 
 def singularity_events(linkage, motion, margin: float = DEFAULT_MARGIN,
