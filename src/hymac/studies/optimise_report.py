@@ -149,14 +149,14 @@ def _two_input_constraints(study) -> dict:
                       "the input torques unbounded (no rod: not applied)"},
         "singular_kinds": list(UNBOUNDED_KINDS),
         "not_constrained": (
-            "Not constrained: the constant-speed crank's type-I singularity (crank 1 in line "
-            "with coupler 1, du/dq1 = 0; constant_crank_dead_centres counts its passages and "
-            "approaches a cycle). A design passing it is feasible: nothing divides by du/dq1 -- the servo "
+            "Not constrained: the constant-speed crank's dead centre (du/dq1 = 0: its type-I "
+            "singularity, crank 1 in line with coupler 1, when the output pin is the joint E; "
+            "constant_crank_dead_centres counts its passages and approaches a cycle). A design passing it is feasible: nothing divides by du/dq1 -- the servo "
             "speed (v - u_1 w1) / u_2 and the crank torques of Lagrange's equations stay "
             "finite (with the output at the joint E, as in the press, the load's share F u_1 "
             "vanishes there) and the crank keeps its speed on its flywheel, as a slider-crank's crank passes its two dead centres every turn. "
             "singular marks only the kinds that make a figure unbounded (type II, the servo's "
-            f"type I or dead centre) within the analysis' {warn:.3g} deg warning margin."),
+            f"type I or dead centre, the rod perpendicular to the ram's guide) within the analysis' {warn:.3g} deg warning margin."),
     }
 
 
