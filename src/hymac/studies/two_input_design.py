@@ -18,11 +18,10 @@ press, the rod perpendicular to the ram's guide (the rod's transmission angle ``
 psi)``, eq. (G) of :mod:`hymac.linkage.two_input.seven_link`: the leverages ``du/dq_k``
 divide by ``sin psi``, so the rod force and the torques are unbounded there).  The
 constant-speed crank's dead centre (``du/dq1 = 0``: for the press, crank 1 in line with
-coupler 1, the output pin at the joint E) is *not* constrained, and a design passing it is feasible: nothing divides by ``u_1`` -- the
-servo speed above is finite, the crank torques of Lagrange's equations
-``tau = M q'' + c - F u_q`` are finite (with the output at the joint E the load's share
-``F u_1`` vanishes there), and the
-crank keeps its constant speed on its flywheel, as a slider-crank's crank passes its two
+coupler 1, the output pin at the joint E) is *not* constrained, and a design passing it
+is feasible: nothing divides by ``u_1`` -- the servo speed above is finite, the crank
+torques of Lagrange's equations ``tau = M q'' + c - F u_q`` are finite (the load's share
+``F u_1`` vanishes there), and the crank keeps its constant speed on its flywheel, as a slider-crank's crank passes its two
 dead centres every turn (the press example does, at its top and bottom dead centres).  The
 row counts those events (``constant_crank_dead_centres``: passages or approaches within the
 analysis' warning margin) and ``singular`` marks only the

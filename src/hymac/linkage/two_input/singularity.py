@@ -85,8 +85,8 @@ KINDS = {
                      "(type-I singularity: dP/dq2 = 0, the servo cannot move the output "
                      "there{speed}{branch})",
     "point_rank": "the constant-speed crank comes within {deg:.3g} deg of line with C -> P, "
-                  "the line from its pin to the output point on coupler 1 (dP/dq loses rank with both "
-                  "columns non-zero: both inputs move the point along one line, across "
+                  "the line from its pin to the output point on coupler 1 (dP/dq loses "
+                  "rank with both columns non-zero: both inputs move the point along one line, across "
                   "C -> P, and one combination of their speeds leaves it at rest{speed})",
     "constant_leverage": "the constant-speed crank's leverage du/dq1 falls to {pct:.3g} % of "
                          "its peak (its dead centre: the crank cannot move the output there, "
