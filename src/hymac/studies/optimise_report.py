@@ -88,7 +88,9 @@ def write_optimisation(study, result, out_dir: Path, figures: bool = True,
                 f"{c['transmission_angle_min_deg']['min']:.4g} (type II: the couplers "
                 "aligned); servo_leverage_ratio = min|du/dq2| / max|du/dq2| >= "
                 f"{c['servo_leverage_ratio']['min']:.4g} (the servo's type I and dead "
-                "centre); margin is their summed shortfall (0: both met).")
+                "centre); for the press rod_transmission_angle_min_deg >= "
+                f"{c['rod_transmission_angle_min_deg']['min']:.4g} (the rod perpendicular to "
+                "the ram's guide); margin is their summed shortfall (0: all met).")
         extra = [Paragraph(c["not_constrained"])]
     else:
         note = ("Parameters in SI units as the study file names them; figures with the unit "
@@ -115,8 +117,9 @@ def write_optimisation(study, result, out_dir: Path, figures: bool = True,
 #: construction in a two-input study, which varies the geometry and keeps the motion.
 _MOTION_MEASURES = ("stroke", "dwell", "features")
 #: What a two-input study constrains and reports (:mod:`hymac.studies.two_input_design`).
-_TWO_INPUT_MEASURES = ["transmission_angle_min_deg", "servo_leverage_ratio", "margin",
-                       "singular", "constant_crank_dead_centres"]
+_TWO_INPUT_MEASURES = ["transmission_angle_min_deg", "servo_leverage_ratio",
+                       "rod_transmission_angle_min_deg", "margin", "singular",
+                       "constant_crank_dead_centres"]
 
 
 def _cell(v):
@@ -140,16 +143,20 @@ def _two_input_constraints(study) -> dict:
         "servo_leverage_ratio": {"min": lev,
                                  "guards": "the servo's type I and dead centre: its speed "
                                            "(v - u_1 w1) / u_2 unbounded"},
+        "rod_transmission_angle_min_deg": {
+            "min": math.degrees(study.margins.get("rod_transmission_min", math.radians(30))),
+            "guards": "the press: the rod perpendicular to the ram's guide, the rod force and "
+                      "the input torques unbounded (no rod: not applied)"},
         "singular_kinds": list(UNBOUNDED_KINDS),
         "not_constrained": (
-            "Not constrained: the constant-speed crank's type-I singularity (crank 1 in line "
-            "with coupler 1, du/dq1 = 0; constant_crank_dead_centres counts its passages and "
-            "approaches a cycle). A design passing it is feasible: nothing divides by du/dq1 -- the servo "
+            "Not constrained: the constant-speed crank's dead centre (du/dq1 = 0: its type-I "
+            "singularity, crank 1 in line with coupler 1, when the output pin is the joint E; "
+            "constant_crank_dead_centres counts its passages and approaches a cycle). A design passing it is feasible: nothing divides by du/dq1 -- the servo "
             "speed (v - u_1 w1) / u_2 and the crank torques of Lagrange's equations stay "
             "finite (with the output at the joint E, as in the press, the load's share F u_1 "
             "vanishes there) and the crank keeps its speed on its flywheel, as a slider-crank's crank passes its two dead centres every turn. "
             "singular marks only the kinds that make a figure unbounded (type II, the servo's "
-            f"type I or dead centre) within the analysis' {warn:.3g} deg warning margin."),
+            f"type I or dead centre, the rod perpendicular to the ram's guide) within the analysis' {warn:.3g} deg warning margin."),
     }
 
 
