@@ -221,8 +221,11 @@ def _paths(top: Table, kind: str, motions, base_dir: Path | None) -> dict:
 
 def parse_two_input(data: Mapping[str, Any], name: str = "machine",
                     source: str = "", base_dir: Path | None = None) -> TwoInputMachine:
-    """Build a :class:`TwoInputMachine` from a parsed TOML mapping (module docstring)."""
+    """Build a :class:`TwoInputMachine` from a parsed TOML mapping (module docstring; a rig
+    mapping is the differential machine, :func:`_differential_machine`)."""
     top = Table(data, "")
+    if (top.has("slider_crank") or top.has("four_bar")) and not any(top.has(k) for k in KINDS):
+        return _differential_machine(data, name, source)
     present = [k for k in KINDS if top.has(k)]
     if len(present) != 1:
         raise InputError("linkage", present or None,
@@ -245,6 +248,26 @@ def parse_two_input(data: Mapping[str, Any], name: str = "machine",
                          f"the linkage does not assemble with crank1 at "
                          f"{math.degrees(q1s):.6g} deg and crank2 there [deg]")
     return TwoInputMachine(machine_name, kind, linkage, cs, sv, q1s, q2s, motions, source, paths)
+
+
+def _differential_machine(data: Mapping[str, Any], name: str, source: str) -> TwoInputMachine:
+    """A rig TOML (``[slider_crank]`` or ``[four_bar]``, ``[differential]``, the motors and
+    motions of :mod:`hymac.config`) as the two-input machine of kind ``"differential"``
+    (:func:`hymac.linkage.two_input.differential.differential_machine`); an optional
+    ``[two_input]`` table sets ``arrangement = "hybrid"`` (default) or ``"reversed"``."""
+    from hymac.config import parse_rig
+    from hymac.linkage.two_input.differential import differential_machine
+    rest = dict(data)
+    extra = Table(rest.pop("two_input", {}), "two_input")
+    arrangement = extra.raw("arrangement", "hybrid")
+    extra.finish()
+    rig = parse_rig(rest, name=name, source=source)
+    try:
+        return differential_machine(rig, arrangement)
+    except InputError as e:
+        if e.field != "arrangement":
+            raise
+        raise InputError("two_input.arrangement", e.value, e.constraint) from None
 
 
 #: The two-input machine bundled with hymac (``hymac two-input`` without a CONFIG).

@@ -207,20 +207,26 @@ def analyse_motion_two_input(machine: TwoInputMachine, spec, points: int = 360,
     profile = spec.profile
     period = profile.period
     t = profile.knot_times[0] + np.arange(points + 1) * (period / points)
-    s = profile.evaluate(t, wrap=True)
+    # a linkage that takes them (the differential's slider-crank) gets the dead-centre-exact
+    # samples of ``hymac analyse``; the output's origin by the protocol's measured_from
+    exact = bool(getattr(machine.linkage, "exact_samples", False))
+    s = profile.evaluate_split(t, wrap=True) if exact else profile.evaluate(t, wrap=True)
+    gaps = {"j": s.j, "x_ref": s.ref, "dx": s.dx, "snap": s.snap} if exact else {}
     n1 = machine.constant_speed_drive.reduction
     w1 = 2.0 * math.pi / period if spec.constant_speed is None else spec.constant_speed / n1
     q1 = machine.crank1_start + w1 * (s.t - s.t[0])
-    link = machine.linkage
-    link = replace(link, output_origin=0.0)
-    origin = float(link.output(machine.crank1_start, machine.crank2_start)) - float(s.x[0])
-    if not math.isfinite(origin):
+    try:
+        link = machine.linkage.measured_from(machine.crank1_start, machine.crank2_start,
+                                             float(s.x[0]))
+    except InputError as e:
+        if e.field != "crank2_start":
+            raise
         raise InputError(f"{machine.kind}.crank2_start", machine.crank2_start,
-                         "the linkage does not assemble at the start angles")
-    link = replace(link, output_origin=origin)
+                         "the linkage does not assemble at the start angles") from None
+    origin = float(link.output_origin)
     try:
         motion = link.inverse(s.t, s.x, s.v, s.a, q1, np.full_like(q1, w1), np.zeros_like(q1),
-                              machine.crank2_start)
+                              machine.crank2_start, **gaps)
     except FeasibilityError as e:
         if e.field != "motion":
             raise

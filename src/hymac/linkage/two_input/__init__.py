@@ -10,7 +10,7 @@ from hymac.linkage.two_input.base import (Body, InputTorques, MassMatrix, Output
                                           PlanarState, PlanarTwoInput, TwoInputLinkage,
                                           TwoInputMotion, input_torques, kinetic_energy,
                                           velocity_terms)
-from hymac.linkage.two_input.differential import DifferentialLinkage
+from hymac.linkage.two_input.differential import DifferentialLinkage, differential_machine
 from hymac.linkage.two_input.five_bar import FiveBar, LoopJacobians
 from hymac.linkage.two_input.masses import LinkMass
 from hymac.linkage.two_input.path import ClosedPath, follow_path
@@ -18,5 +18,5 @@ from hymac.linkage.two_input.seven_link import SevenLinkPress
 
 __all__ = ["Body", "InputTorques", "MassMatrix", "OutputDerivatives", "PlanarState",
            "PlanarTwoInput", "TwoInputLinkage", "TwoInputMotion", "input_torques",
-           "kinetic_energy", "velocity_terms", "DifferentialLinkage", "FiveBar",
+           "kinetic_energy", "velocity_terms", "DifferentialLinkage", "differential_machine", "FiveBar",
            "LoopJacobians", "LinkMass", "ClosedPath", "follow_path", "SevenLinkPress"]

@@ -121,9 +121,28 @@ class TwoInputLinkage(Protocol):
     """A two-degree-of-freedom linkage with one output coordinate (see :mod:`.base`).
 
     Every method broadcasts over input angles of any (common) shape.
+
+    The output's origin: a planar mechanism's output ``u = n . X - u_0`` has a free origin
+    ``u_0``, which the analysis fixes per motion so that the output starts at the motion's
+    first position (:meth:`measured_from`); the differential's output is the slider's
+    position in the frame the slider-crank's motions are designed in, and keeps it
+    (``output_origin`` 0: :meth:`measured_from` returns the linkage itself and its
+    :meth:`inverse` puts the crank where the motion puts it).  An optional attribute
+    ``exact_samples`` (default False) says that :meth:`inverse` also takes the motion's
+    jerk and split samples as keywords ``j``, ``x_ref``, ``dx``, ``snap``
+    (:meth:`hymac.motion.profile.MotionProfile.evaluate_split`) and is dead-centre exact
+    with them, as ``hymac analyse`` is.
     """
 
     output_unit: str
+    output_origin: float
+
+    def measured_from(self, q1: float, q2: float, u0: float) -> "TwoInputLinkage":
+        """This linkage with the output measured so that ``u(q1, q2) = u0`` where its origin
+        is free; itself where the output has a frame of its own (the differential).
+        :class:`~hymac.errors.InputError` (field ``crank2_start``) when it does not
+        assemble at ``(q1, q2)``. [rad, rad, m]"""
+        ...
 
     def output(self, q1, q2) -> np.ndarray:
         """Output coordinate ``u(q1, q2)``. [m]"""
@@ -259,6 +278,19 @@ class PlanarTwoInput:
     output_unit = "m"
 
     # subclasses provide: state(), bodies(), output_point, output_direction, output_origin
+    def measured_from(self, q1, q2, u0):
+        """A copy with ``output_origin`` such that ``u(q1, q2) = u0`` (the protocol's
+        :meth:`TwoInputLinkage.measured_from`). [rad, rad, m]"""
+        from dataclasses import replace
+
+        from hymac.errors import InputError
+        zero = replace(self, output_origin=0.0)
+        origin = float(zero.output(q1, q2)) - float(u0)
+        if not np.isfinite(origin):
+            raise InputError("crank2_start", q2, "the linkage does not assemble at the start "
+                             "angles [rad]")
+        return replace(zero, output_origin=origin)
+
     def state(self, q1, q2, w1=0.0, w2=0.0, a1=0.0, a2=0.0) -> PlanarState:  # pragma: no cover
         raise NotImplementedError
 

@@ -30,7 +30,11 @@ from hymac.errors import InputError
 from hymac.linkage.base import Linkage
 from hymac.linkage.two_input.base import MassMatrix, OutputDerivatives, TwoInputMotion
 
-__all__ = ["DifferentialLinkage"]
+__all__ = ["DifferentialLinkage", "differential_machine", "MACHINE_ARRANGEMENTS"]
+
+#: Arrangements of :mod:`hymac.drivetrain.arrangement` with both motors on the crank (the
+#: two-input machine needs a constant-speed motor and a servo).
+MACHINE_ARRANGEMENTS = ("hybrid", "reversed")
 
 
 @dataclass(frozen=True)
@@ -75,6 +79,24 @@ class DifferentialLinkage:
     def output_unit(self) -> str:
         return getattr(self.linkage, "output_unit", "m")
 
+    #: The output is the slider's position in the frame its motions are designed in (the
+    #: protocol's free origin does not apply: :meth:`measured_from`). [m]
+    output_origin = 0.0
+
+    def measured_from(self, q1, q2, u0) -> "DifferentialLinkage":
+        """Itself: the output keeps the slider-crank's frame, and :meth:`inverse` places the
+        crank where the motion's first position puts it (the start angles choose only the
+        servo's whole turns); see :class:`~hymac.linkage.two_input.base.TwoInputLinkage`."""
+        return self
+
+    @property
+    def exact_samples(self) -> bool:
+        """Whether :meth:`inverse` takes the split samples (``x_ref``, ``dx``, ``snap``) of
+        ``hymac analyse``'s dead-centre-exact route: when the linkage's inverse kinematics
+        does (the slider-crank); the jerk ``j`` is taken either way."""
+        import inspect
+        return "x_ref" in inspect.signature(self.linkage.inverse_kinematics).parameters
+
     def crank(self, q1, q2):
         """Crank angle ``theta_3 = theta_0 + k1 q1 + k2 q2``. [rad]"""
         return self.theta0 + self.k1 * np.asarray(q1, float) + self.k2 * np.asarray(q2, float)
@@ -110,6 +132,8 @@ class DifferentialLinkage:
         ``q2_start``.  ``j``, the output jerk [m/s^3], is passed on (dwell detection), and
         so are ``exact_gaps`` (``x_ref``, ``dx``, ``snap`` of a split sample,
         :func:`hymac.analysis.analyse.exact_gaps`: the dead-centre-exact route)."""
+        if not self.exact_samples:           # a linkage without the split samples (four-bar)
+            exact_gaps = {}
         crank = self.linkage.inverse_kinematics(t, u, v, a, j, **exact_gaps)
         q1, w1, a1 = (np.asarray(z, float) for z in (q1, w1, a1))
         q2 = (crank.theta - self.theta0 - self.k1 * q1) / self.k2
@@ -121,3 +145,51 @@ class DifferentialLinkage:
                     f"{e.time * 1e3:.4g} ms" for e in crank.dead_centres if e.kind != "passed"]
         return TwoInputMotion(t=crank.t, q1=q1, w1=w1, a1=a1, q2=q2, w2=w2, a2=a2,
                               singular=np.asarray(crank.singular, bool), warnings=warnings)
+
+
+def differential_machine(rig, arrangement: str = "hybrid", motions=None):
+    """A rig (:class:`~hymac.rig.Rig`: the thesis' slider-crank behind its differential) as a
+    :class:`~hymac.linkage.two_input.machine.TwoInputMachine` of kind ``"differential"``,
+    for :func:`hymac.analysis.two_input.analyse_two_input`, the two-input simulation and
+    studies.
+
+    The inputs are the motors' *shares of the crank angle* (thesis figs. 3.9-3.11),
+    ``q1 = k1 theta_1`` and ``q2 = k2 theta_2``, so that the linkage is
+    ``DifferentialLinkage(k1 = k2 = 1)`` (``theta_3 = q1 + q2``) and each drive's reduction
+    is ``n = 1/k`` (motor speed = ``n q'``, motor torque = ``J_motor n q'' + tau / n``, with
+    ``J_motor`` the coupling's shaft inertia, the annulus reflected through the belt
+    included): the constant-speed share turns once a cycle, the two-input analysis' rule,
+    which is ``hymac analyse``'s ``w_1 = 2 pi / (period k_1)`` for a crank that turns once a
+    cycle (the thesis' motions).  A lossless differential only (the split of
+    :mod:`hymac.analysis.split` with ``efficiency = 1``).
+
+    Parameters
+    ----------
+    rig : Rig
+    arrangement : str
+        One of :data:`MACHINE_ARRANGEMENTS`.
+    motions : sequence of str or None
+        The rig's motions to keep (default all).
+    """
+    from hymac.drivetrain.arrangement import coupling
+    from hymac.linkage.two_input.machine import Drive, TwoInputMachine
+
+    if arrangement not in MACHINE_ARRANGEMENTS:
+        raise InputError("arrangement", arrangement,
+                         f"must be one of {', '.join(MACHINE_ARRANGEMENTS)} (both motors on "
+                         "the crank)")
+    if rig.differential.efficiency != 1.0:
+        raise InputError("differential.efficiency", rig.differential.efficiency,
+                         "must be 1 for the two-input route (it models a lossless "
+                         "differential; 'hymac analyse' splits the losses)")
+    c = coupling(rig.differential, rig.constant_speed_motor.inertia, rig.servo_motor.inertia,
+                 arrangement)
+    names = list(rig.motions) if motions is None else list(motions)
+    for n in names:
+        if n not in rig.motions:
+            raise InputError("motion", n, f"must be one of {', '.join(rig.motions)}")
+    link = DifferentialLinkage(rig.linkage, 1.0, 1.0)
+    return TwoInputMachine(
+        rig.name, "differential", link,
+        Drive(c.inertia_constant, 1.0 / c.k_constant), Drive(c.inertia_servo, 1.0 / c.k_servo),
+        0.0, 0.0, {n: rig.motions[n] for n in names}, rig.source)

@@ -42,9 +42,11 @@ class TwoInputMachine:
     ----------
     name : str
     kind : str
-        ``"five_bar"`` or ``"seven_link"``.
-    linkage : FiveBar or SevenLinkPress
-        Its ``output_origin`` is set per motion by the analysis.
+        ``"five_bar"``, ``"seven_link"`` or ``"differential"``
+        (:func:`~hymac.linkage.two_input.differential.differential_machine`).
+    linkage : FiveBar, SevenLinkPress or DifferentialLinkage
+        Its output is measured per motion by the analysis
+        (:meth:`~hymac.linkage.two_input.base.TwoInputLinkage.measured_from`).
     constant_speed_drive, servo_drive : Drive
         On crank 1 (``q1``) and crank 2 (``q2``).
     crank1_start : float
