@@ -142,7 +142,13 @@ def design_row(machine, motion: str, values: dict, transmission_min: float = mat
         row["error"] = bad[0]
         return row
     m = a.motion
-    sin_min = float(np.min(np.abs(cand.linkage.loop_jacobians(m.q1, m.q2).direct)))
+    jac = getattr(cand.linkage, "loop_jacobians", None)
+    try:       # the differential machine: its slider-crank's transmission angle instead
+        sin_min = float(np.min(np.abs(jac(m.q1, m.q2).direct if jac is not None
+                                      else cand.linkage.transmission_sine(m.q1, m.q2))))
+    except HymacError as exc:
+        row["error"] = str(exc)
+        return row
     u2 = np.abs(cand.linkage.output_derivatives(m.q1, m.q2).u2)
     ratio = float(np.min(u2) / np.max(u2)) if np.max(u2) > 0 else 0.0
     servo, cs = a.hybrid["servo"], a.hybrid["constant_speed_motor"]

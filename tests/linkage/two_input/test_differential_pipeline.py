@@ -138,3 +138,34 @@ def test_the_two_input_simulation_runs_the_differential(rig, result):
     assert abs(runs[0].tracking_error - runs[1].tracking_error) < 1e-3 * sim.tracking_error
     # the constant-speed motor runs at the analysis' speed within its droop (5 %)
     assert np.mean(sim.motor_speed) == pytest.approx(a.flywheel["motor_speed_rad_s"], rel=0.05)
+
+
+def test_a_two_input_study_on_the_differential_machine(tmp_path, rig):
+    # a sweep of the differential's basic ratio: each row is the two-input analysis of that
+    # design, and at the thesis' ratio the hybrid servo's peak power is hymac analyse's
+    pytest.importorskip("pyarrow")
+    from hymac.studies.evaluate import evaluate_designs
+    from hymac.studies.study import design_matrix, parse_study
+    rho = rig.differential.basic_ratio
+    study = parse_study({
+        "study": {"name": "diff", "config": str(RIG_TOML), "kind": "two_input",
+                  "motion": "rr", "points": POINTS, "leverage_min": 0.0},
+        "sampling": {"method": "grid"},
+        "parameter": [{"field": "differential.basic_ratio", "values": [0.7, rho]}]})
+    X = design_matrix(study)
+    rows = evaluate_designs(study, [0, 1], X)
+    assert list(rows["route"]) == ["two_input"] * 2
+    assert all(rows["feasible"]) and list(rows["error"]) == ["", ""]
+    # the slider-crank's transmission angle (rod against the slide's normal): least where
+    # the crank is square to the slide, 90 deg - asin(r / l) of the in-line thesis rig
+    sc = rig.linkage
+    mu = 90.0 - math.degrees(math.asin(sc.crank_radius / sc.rod_length))
+    assert rows["transmission_angle_min_deg"][1] == pytest.approx(mu, abs=0.05)
+    assert rows["transmission_angle_min_deg"][1] >= mu - 1e-9
+    today = analyse_motion(rig, rig.motions["rr"], ["hybrid"], points=POINTS,
+                           step_study=False).arrangements["hybrid"].servo
+    peak = float(np.max(np.abs(today.power)))
+    assert rows["servo_peak_power_W"][1] == pytest.approx(peak, rel=64 * EPS)
+    assert rows["servo_torque_rms_Nm"][1] == pytest.approx(today.torque_rms, rel=64 * EPS)
+    # another ratio is another design (the servo's share of the crank changes)
+    assert abs(rows["servo_peak_power_W"][0] - peak) > 1e-3 * peak

@@ -89,6 +89,18 @@ class DifferentialLinkage:
         servo's whole turns); see :class:`~hymac.linkage.two_input.base.TwoInputLinkage`."""
         return self
 
+    def transmission_sine(self, q1, q2) -> np.ndarray:
+        """``sin mu = cos phi`` of the slider-crank's transmission angle ``mu`` (between the
+        rod and the normal to the slide; ``phi`` the rod's angle to the slide, thesis eq.
+        (3.2)): the normalised determinant ``l cos phi / l`` of its loop's Jacobian by the
+        passive coordinates ``(phi, x)``, zero at its type-II singularity -- the measure the
+        five-bar's ``sin(phi2 - phi1)`` is for its couplers. [-]"""
+        from hymac.linkage.slider_crank import SliderCrank
+        if not isinstance(self.linkage, SliderCrank):
+            raise InputError("linkage", type(self.linkage).__name__,
+                             "has no transmission angle here (a slider-crank's only)")
+        return np.cos(self.linkage.coupler_angle(self.crank(q1, q2)))
+
     @property
     def exact_samples(self) -> bool:
         """Whether :meth:`inverse` takes the split samples (``x_ref``, ``dx``, ``snap``) of
