@@ -7,7 +7,7 @@ Schema (TOML; examples in ``studies/`` of what ``hymac examples`` copies)::
     [study]
     name = "rr-gear-ratios"      # label of outputs
     config = "rig.toml"          # rig TOML, relative to the study file; omit = bundled thesis rig
-    motion = "rr"                # key of [motions]
+    motion = "rr"                # key of [motions] (two-input: or of a five-bar's [paths])
     arrangement = "hybrid"       # hybrid | programmable | reversed
     kind = "inverse"             # inverse (analysis) | simulation (closed loop, sweeps only)
                                  # | two_input (a [five_bar]/[seven_link] machine TOML)
@@ -183,6 +183,12 @@ class Study:
     def fields(self) -> list[str]:
         return [p.field for p in self.parameters]
 
+    @property
+    def config_dir(self) -> Path | None:
+        """The folder of the config file, where the files it names are read (None: the
+        bundled rig)."""
+        return _config_dir(self.config_source)
+
     def fingerprint(self) -> str:
         """Hash of everything that decides the designs and their figures (not the name)."""
         key = {"rows": ROW_VERSION, "base": self.base, "motion": self.motion, "arrangement": self.arrangement,
@@ -277,6 +283,11 @@ def _existing_or_optional(base: Mapping, path: str, where: str, kind: str = "inv
         raise
 
 
+def _config_dir(source: str) -> Path | None:
+    """The folder of a config ``source`` (None for the bundled rig)."""
+    return None if source.startswith("(bundled)") else Path(source).parent
+
+
 def _parser(kind: str):
     """The config parser of a study kind: the rig's, or the two-input machine's."""
     if kind == "two_input":
@@ -334,10 +345,18 @@ def parse_study(data: Mapping, base_dir: Path | None = None, text: str = "",
         source = "(bundled) thesis-rig.toml"
         cfg_text = read_bundled_text("thesis-rig.toml")
     base = parse_toml("study.config", source, cfg_text)
-    rig = _parser(kind)(copy.deepcopy(base), source=source)    # the base must be valid
-    motion = st.get("motion", next(iter(rig.motions)))
-    if motion not in rig.motions:
-        raise InputError("study.motion", motion, f"must be one of {', '.join(rig.motions)}")
+    # the base must be valid; a two-input machine's files (a path's points_file) are read
+    # beside the machine TOML, as `hymac two-input` reads them
+    rig = (_parser(kind)(copy.deepcopy(base), source=source, base_dir=_config_dir(source))
+           if kind == "two_input" else _parser(kind)(copy.deepcopy(base), source=source))
+    # the motion: a key of [motions], or (two-input, a five-bar) of [paths]
+    known = list(rig.motions) + list(getattr(rig, "paths", {}) or {})
+    if not known:
+        raise InputError("study.config", source, "has no [motions] (nor [paths]) to study")
+    motion = st.get("motion", known[0])
+    if motion not in known:
+        raise InputError("study.motion", motion, f"must be one of {', '.join(known)}"
+                         + (" (motions and paths)" if getattr(rig, "paths", None) else ""))
     arrangement = st.get("arrangement", "hybrid")
     if arrangement not in ARRANGEMENTS:
         raise InputError("study.arrangement", arrangement, f"must be one of {', '.join(ARRANGEMENTS)}")

@@ -38,7 +38,7 @@ import numpy as np
 from scipy.optimize import minimize
 
 from hymac.errors import HymacError, InputError
-from hymac.analysis.two_input import analyse_motion_two_input
+from hymac.analysis.two_input import analyse_motion_two_input, analyse_path_two_input
 
 __all__ = ["DesignResult", "evaluate_design", "design_row", "optimise_design", "VARIABLES",
            "OBJECTIVES", "FIGURES", "UNBOUNDED_KINDS", "MAX_EVALUATIONS", "evaluate_study_designs"]
@@ -133,7 +133,9 @@ def design_row(machine, motion: str, values: dict, transmission_min: float = mat
     row.update(feasible=False, singular=False, margin=_NOT_RUNNABLE, error="")
     try:
         cand = _with(machine, values)
-        a = analyse_motion_two_input(cand, cand.motions[motion], points)
+        paths = getattr(cand, "paths", {}) or {}
+        a = (analyse_path_two_input(cand, paths[motion], points) if motion in paths
+             else analyse_motion_two_input(cand, cand.motions[motion], points))
     except HymacError as exc:
         row["error"] = str(exc)
         return row
@@ -218,8 +220,10 @@ def optimise_design(machine, motion: str, bounds: dict, objective: str = "peak_s
     """
     if objective not in OBJECTIVES:
         raise InputError("objective", objective, f"must be one of {', '.join(OBJECTIVES)}")
-    if motion not in machine.motions:
-        raise InputError("motion", motion, f"must be one of {', '.join(machine.motions)}")
+    known = list(machine.motions) + list(getattr(machine, "paths", {}) or {})
+    if motion not in known:
+        raise InputError("motion", motion, f"must be one of {', '.join(known)} (motions and "
+                         "paths)")
     if not bounds:
         raise InputError("bounds", bounds, "must name at least one variable")
     if isinstance(evaluations, bool) or not isinstance(evaluations, int) \
@@ -299,7 +303,8 @@ def evaluate_study_designs(study, X, out: dict) -> None:
     for i, x in enumerate(np.atleast_2d(X)):
         out["route"][i] = "two_input"
         try:
-            machine = parse_two_input(apply_design(study, x), source=study.config_source)
+            machine = parse_two_input(apply_design(study, x), source=study.config_source,
+                                      base_dir=study.config_dir)
         except HymacError as exc:
             out["error"][i] = str(exc)
             out["margin"][i] = _NOT_RUNNABLE
