@@ -100,7 +100,7 @@ def main_from_args(args) -> int:
              else [v.strip() for v in args.motion.split(",") if v.strip()])
     result = analyse_two_input(machine, names, args.points,
                                math.sin(math.radians(args.margin_deg)), progress)
-    sims = {}
+    sims, accuracy = {}, {}
     if args.simulate:
         from hymac.simulation.two_input import simulate_two_input
         if args.drive is None:
@@ -132,6 +132,14 @@ def main_from_args(args) -> int:
                 if e.field != "kernel_table":
                     raise
                 raise InputError("--kernel-table", e.value, e.constraint) from None
+            # the output leaving the designed stroke or dwell: a warning; the ideal run's
+            # output error: its step-halving bound (simulation/two_input_stroke.py)
+            from hymac.simulation.two_input_stroke import checked_run, output_accuracy
+            sims[name] = checked_run(machine, m, sims[name])
+            if args.drive == "ideal":
+                accuracy[name] = output_accuracy(machine, m, sims[name], simulate_two_input,
+                                                 cycles=args.simulate,
+                                                 kernel_table=args.kernel_table)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     summary = result.summary()
@@ -140,6 +148,9 @@ def main_from_args(args) -> int:
     for name, sim in sims.items():
         write_csv(out / f"{name}-simulation.csv", simulation_columns(sim))
         summary["motions"][name]["simulation"] = simulation_summary(sim, f"{name}-simulation.csv")
+        if accuracy.get(name) is not None:
+            summary["motions"][name]["simulation"]["output_error_accuracy_m"] = \
+                accuracy[name].to_dict()
     write_json(out / "summary.json", summary)
     for name, m in result.motions.items():
         write_csv(out / f"{name}.csv", m.columns())
@@ -173,6 +184,8 @@ def main_from_args(args) -> int:
               + ("" if sim.energy is None else
                  f"; energy residual {sim.energy['closure_J']:.3g} J (bound "
                  f"{sim.energy['closure_bound_J']:.3g} J)"))
+        if accuracy.get(name) is not None:
+            print(f"  output error [{name} simulation]: {accuracy[name].text()}")
         for w in sim.warnings:
             print(f"  warning [{name} simulation]: {w}")
     progress(f"wrote {out}")
