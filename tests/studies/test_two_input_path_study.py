@@ -103,3 +103,14 @@ def test_a_path_study_optimises(layout, capsys):
     out = layout.parent / "opt"
     assert main(["optimise", str(f), "--out", str(out), "-q"]) == 0
     assert (out / "summary.json").exists()
+
+
+def test_an_unknown_key_of_a_path_is_refused_from_another_folder(layout):
+    # the trial parse that finds unknown keys reads the path's CSV beside the machine too
+    f = _write(layout).read_text().replace('field = "five_bar.coupler1"',
+                                           'field = "paths.loop.bogus"')
+    g = layout / "studies" / "bogus.toml"
+    g.write_text(f)
+    with pytest.raises(InputError) as e:
+        load_study(g)
+    assert e.value.field == "parameter[0].field" and "unknown key" in e.value.constraint

@@ -238,13 +238,14 @@ def _pairs(outs: Mapping, key: str) -> tuple[tuple[str, str], ...]:
 _check_keys = refuse_unknown      # the one unknown-key rule of every file kind
 
 
-def _parameter(p: Mapping, i: int, base: Mapping, method: str, kind: str = "inverse") -> Parameter:
+def _parameter(p: Mapping, i: int, base: Mapping, method: str, kind: str = "inverse",
+               base_dir: Path | None = None) -> Parameter:
     where = f"parameter[{i}]"
     _check_keys(p, ("field", "low", "high", "num", "scale", "values"), where)
     if "field" not in p or not isinstance(p["field"], str):
         raise InputError(f"{where}.field", p.get("field"), "must name a config field")
     fld = p["field"]
-    current = _existing_or_optional(base, fld, f"{where}.field", kind)
+    current = _existing_or_optional(base, fld, f"{where}.field", kind, base_dir)
     if current is not None and (isinstance(current, (bool, Mapping, list))
                                 or not isinstance(current, (int, float, str))):
         raise InputError(f"{where}.field", fld, "must address a number of the rig config")
@@ -268,7 +269,8 @@ def _parameter(p: Mapping, i: int, base: Mapping, method: str, kind: str = "inve
     return Parameter(fld, float(low), float(high), num, scale)
 
 
-def _existing_or_optional(base: Mapping, path: str, where: str, kind: str = "inverse"):
+def _existing_or_optional(base: Mapping, path: str, where: str, kind: str = "inverse",
+                          base_dir: Path | None = None):
     """The value at ``path``, or None when only the last key is absent from an existing table
     (an optional config key such as ``motions.rr.constant_speed``; the config validates it
     when each design is parsed, and refuses keys it does not know)."""
@@ -278,7 +280,7 @@ def _existing_or_optional(base: Mapping, path: str, where: str, kind: str = "inv
         keys = _split(path, where)
         parent = get_field(base, ".".join(path.split(".")[:-1]), where) if "." in path else base
         if isinstance(keys[-1], str) and isinstance(parent, Mapping) and "[" not in path.split(".")[-1]:
-            _known_key(base, path, where, kind)
+            _known_key(base, path, where, kind, base_dir)
             return None
         raise
 
@@ -297,12 +299,17 @@ def _parser(kind: str):
     return parse_rig
 
 
-def _known_key(base: Mapping, path: str, where: str, kind: str = "inverse") -> None:
-    """Refuse an absent key the config would refuse as unknown (a trial parse with it set)."""
+def _known_key(base: Mapping, path: str, where: str, kind: str = "inverse",
+               base_dir: Path | None = None) -> None:
+    """Refuse an absent key the config would refuse as unknown (a trial parse with it set;
+    ``base_dir``: where a two-input machine's files are read)."""
     trial = copy.deepcopy(dict(base))
     set_field(trial, path, 1.0)
     try:
-        _parser(kind)(trial)
+        if kind == "two_input":
+            _parser(kind)(trial, base_dir=base_dir)
+        else:
+            _parser(kind)(trial)
     except InputError as exc:
         if exc.field == path and exc.constraint.startswith("unknown key"):
             raise InputError(where, path, "is not a field of the rig config: " + exc.constraint) from None
@@ -377,7 +384,8 @@ def parse_study(data: Mapping, base_dir: Path | None = None, text: str = "",
     rows = data.get("parameter", [])
     if not isinstance(rows, list) or not rows:
         raise InputError("parameter", rows, "must list at least one [[parameter]] table")
-    params = tuple(_parameter(p, i, base, "random" if optimiser else method, kind)
+    params = tuple(_parameter(p, i, base, "random" if optimiser else method, kind,
+                              _config_dir(source))
                    for i, p in enumerate(rows))
     n_designs = samples if samples is not None else math.prod(
         len(p.values) if p.values is not None else int(p.num or 1) for p in params)
@@ -401,7 +409,7 @@ def parse_study(data: Mapping, base_dir: Path | None = None, text: str = "",
         for k in ("field", "follows"):
             if not isinstance(t.get(k), str):
                 raise InputError(f"{where}.{k}", t.get(k), "must name a config field")
-        _existing_or_optional(base, t["field"], f"{where}.field", kind)
+        _existing_or_optional(base, t["field"], f"{where}.field", kind, _config_dir(source))
         if t["follows"] not in names:
             get_field(base, t["follows"], f"{where}.follows")
         if t["field"] in names:
