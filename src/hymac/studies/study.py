@@ -51,7 +51,12 @@ and its fields are varied: ``seven_link.crank2``, ``five_bar.coupler1``,
 at a varied field becomes its SI number.  Two more ``[study]`` keys set the constraints:
 ``transmission_min = "30 deg"`` (least angle between the couplers, type II) and
 ``leverage_min = 0.1`` (least ``|du/dq2|`` as a share of its peak, the servo's dead
-centre); rows: :func:`hymac.studies.two_input_design.design_row`.  The optimiser reads ``[[parameter]]`` as its free variables (bounds
+centre); rows: :func:`hymac.studies.two_input_design.design_row`.  ``motion`` may name a
+five-bar's ``[paths]`` entry (path mode), and the files the machine names (a path's
+``points_file``) are read beside the machine TOML.  A rig TOML as ``config`` is the
+differential machine (:func:`hymac.linkage.two_input.differential.differential_machine`):
+its fields (``differential.basic_ratio`` ...) are varied, the transmission angle is the
+slider-crank's, and ``leverage_min = 0`` lets the crank pass its dead centres.  The optimiser reads ``[[parameter]]`` as its free variables (bounds
 ``low``/``high``) and its own ``[optimise]`` table (:mod:`hymac.studies.optimise`).
 """
 
