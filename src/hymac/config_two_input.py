@@ -229,8 +229,11 @@ def _paths(top: Table, kind: str, motions, base_dir: Path | None) -> dict:
 
 def parse_two_input(data: Mapping[str, Any], name: str = "machine",
                     source: str = "", base_dir: Path | None = None) -> TwoInputMachine:
-    """Build a :class:`TwoInputMachine` from a parsed TOML mapping (module docstring)."""
+    """Build a :class:`TwoInputMachine` from a parsed TOML mapping (module docstring; a rig
+    mapping is the differential machine, :func:`_differential_machine`)."""
     top = Table(data, "")
+    if (top.has("slider_crank") or top.has("four_bar")) and not any(top.has(k) for k in KINDS):
+        return _differential_machine(data, name, source)
     present = [k for k in KINDS if top.has(k)]
     if len(present) != 1:
         raise InputError("linkage", present or None,
@@ -281,6 +284,26 @@ def _ac_drives(top: Table):
         table = {"kind": kind, **raw}
         out.append(parse_servo_drive(table) if key == "servo" else parse_constant_drive(table))
     return out
+
+
+def _differential_machine(data: Mapping[str, Any], name: str, source: str) -> TwoInputMachine:
+    """A rig TOML (``[slider_crank]`` or ``[four_bar]``, ``[differential]``, the motors and
+    motions of :mod:`hymac.config`) as the two-input machine of kind ``"differential"``
+    (:func:`hymac.linkage.two_input.differential.differential_machine`); an optional
+    ``[two_input]`` table sets ``arrangement = "hybrid"`` (default) or ``"reversed"``."""
+    from hymac.config import parse_rig
+    from hymac.linkage.two_input.differential import differential_machine
+    rest = dict(data)
+    extra = Table(rest.pop("two_input", {}), "two_input")
+    arrangement = extra.raw("arrangement", "hybrid")
+    extra.finish()
+    rig = parse_rig(rest, name=name, source=source)
+    try:
+        return differential_machine(rig, arrangement)
+    except InputError as e:
+        if e.field != "arrangement":
+            raise
+        raise InputError("two_input.arrangement", e.value, e.constraint) from None
 
 
 #: The two-input machine bundled with hymac (``hymac two-input`` without a CONFIG).

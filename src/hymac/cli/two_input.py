@@ -174,7 +174,7 @@ def main_from_args(args) -> int:
              else [v.strip() for v in args.motion.split(",") if v.strip()])
     result = analyse_two_input(machine, names, args.points,
                                math.sin(math.radians(args.margin_deg)), progress)
-    sims = {}
+    sims, accuracy = {}, {}
     if not args.simulate:
         for opt, key in _AC_OPTIONS:
             if getattr(args, key) is not None:
@@ -210,6 +210,14 @@ def main_from_args(args) -> int:
                                                     kernel_table=args.kernel_table)
             except InputError as e:
                 raise _option_error(e, args) from None
+            # the output leaving the designed stroke or dwell: a warning; the ideal run's
+            # output error: its step-halving bound (simulation/two_input_stroke.py)
+            from hymac.simulation.two_input_stroke import checked_run, output_accuracy
+            sims[name] = checked_run(machine, m, sims[name])
+            if args.drive == "ideal":
+                accuracy[name] = output_accuracy(machine, m, sims[name], simulate_two_input,
+                                                 cycles=args.simulate,
+                                                 kernel_table=args.kernel_table)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     summary = result.summary()
@@ -218,6 +226,9 @@ def main_from_args(args) -> int:
     for name, sim in sims.items():
         write_csv(out / f"{name}-simulation.csv", simulation_columns(sim))
         summary["motions"][name]["simulation"] = simulation_summary(sim, f"{name}-simulation.csv")
+        if accuracy.get(name) is not None:
+            summary["motions"][name]["simulation"]["output_error_accuracy_m"] = \
+                accuracy[name].to_dict()
     write_json(out / "summary.json", summary)
     for name, m in result.motions.items():
         write_csv(out / f"{name}.csv", m.columns())
@@ -226,11 +237,13 @@ def main_from_args(args) -> int:
         from hymac.report import two_input_figures as fig
         for name, m in result.motions.items():
             progress(f"drawing motion {name}")
-            pngs.append(fig.save(fig.mechanism_positions(m), out / f"{name}-positions"))
-            pngs.append(fig.save(fig.output_path(m), out / f"{name}-path"))
+            planar = hasattr(m.linkage, "state")    # the differential: no drawing of links
+            if planar:
+                pngs.append(fig.save(fig.mechanism_positions(m), out / f"{name}-positions"))
+                pngs.append(fig.save(fig.output_path(m), out / f"{name}-path"))
             pngs.append(fig.save(fig.input_motions(m), out / f"{name}-inputs"))
             pngs.append(fig.save(fig.torques_and_powers(m), out / f"{name}-torques"))
-            if args.frames:
+            if args.frames and planar:
                 fig.animation(m, out / f"{name}-animation.gif", frames=args.frames)
             if name in sims:
                 pngs.append(fig.save(fig.simulation(m, sims[name]), out / f"{name}-simulation"))
@@ -249,6 +262,8 @@ def main_from_args(args) -> int:
               + ("" if sim.energy is None else
                  f"; energy residual {sim.energy['closure_J']:.3g} J (bound "
                  f"{sim.energy['closure_bound_J']:.3g} J)"))
+        if accuracy.get(name) is not None:
+            print(f"  output error [{name} simulation]: {accuracy[name].text()}")
         for w in sim.warnings:
             print(f"  warning [{name} simulation]: {w}")
     progress(f"wrote {out}")

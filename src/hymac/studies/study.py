@@ -7,7 +7,7 @@ Schema (TOML; examples in ``studies/`` of what ``hymac examples`` copies)::
     [study]
     name = "rr-gear-ratios"      # label of outputs
     config = "rig.toml"          # rig TOML, relative to the study file; omit = bundled thesis rig
-    motion = "rr"                # key of [motions]
+    motion = "rr"                # key of [motions] (two-input: or of a five-bar's [paths])
     arrangement = "hybrid"       # hybrid | programmable | reversed
     kind = "inverse"             # inverse (analysis) | simulation (closed loop, sweeps only)
                                  # | two_input (a [five_bar]/[seven_link] machine TOML)
@@ -53,7 +53,12 @@ at a varied field becomes its SI number.  More ``[study]`` keys set the constrai
 ``leverage_min = 0.1`` (least ``|du/dq2|`` as a share of its peak, the servo's dead
 centre), and for the press ``rod_transmission_min = "30 deg"`` (least angle between the rod
 and the guide's normal: 0 with the rod perpendicular to the guide, the torques unbounded);
-rows: :func:`hymac.studies.two_input_design.design_row`.  The optimiser reads ``[[parameter]]`` as its free variables (bounds
+rows: :func:`hymac.studies.two_input_design.design_row`.  ``motion`` may name a
+five-bar's ``[paths]`` entry (path mode), and the files the machine names (a path's
+``points_file``) are read beside the machine TOML.  A rig TOML as ``config`` is the
+differential machine (:func:`hymac.linkage.two_input.differential.differential_machine`):
+its fields (``differential.basic_ratio`` ...) are varied, the transmission angle is the
+slider-crank's, and ``leverage_min = 0`` lets the crank pass its dead centres.  The optimiser reads ``[[parameter]]`` as its free variables (bounds
 ``low``/``high``) and its own ``[optimise]`` table (:mod:`hymac.studies.optimise`).
 """
 
@@ -185,6 +190,12 @@ class Study:
     def fields(self) -> list[str]:
         return [p.field for p in self.parameters]
 
+    @property
+    def config_dir(self) -> Path | None:
+        """The folder of the config file, where the files it names are read (None: the
+        bundled rig)."""
+        return _config_dir(self.config_source)
+
     def fingerprint(self) -> str:
         """Hash of everything that decides the designs and their figures (not the name)."""
         key = {"rows": ROW_VERSION, "base": self.base, "motion": self.motion, "arrangement": self.arrangement,
@@ -234,13 +245,14 @@ def _pairs(outs: Mapping, key: str) -> tuple[tuple[str, str], ...]:
 _check_keys = refuse_unknown      # the one unknown-key rule of every file kind
 
 
-def _parameter(p: Mapping, i: int, base: Mapping, method: str, kind: str = "inverse") -> Parameter:
+def _parameter(p: Mapping, i: int, base: Mapping, method: str, kind: str = "inverse",
+               base_dir: Path | None = None) -> Parameter:
     where = f"parameter[{i}]"
     _check_keys(p, ("field", "low", "high", "num", "scale", "values"), where)
     if "field" not in p or not isinstance(p["field"], str):
         raise InputError(f"{where}.field", p.get("field"), "must name a config field")
     fld = p["field"]
-    current = _existing_or_optional(base, fld, f"{where}.field", kind)
+    current = _existing_or_optional(base, fld, f"{where}.field", kind, base_dir)
     if current is not None and (isinstance(current, (bool, Mapping, list))
                                 or not isinstance(current, (int, float, str))):
         raise InputError(f"{where}.field", fld, "must address a number of the rig config")
@@ -264,7 +276,8 @@ def _parameter(p: Mapping, i: int, base: Mapping, method: str, kind: str = "inve
     return Parameter(fld, float(low), float(high), num, scale)
 
 
-def _existing_or_optional(base: Mapping, path: str, where: str, kind: str = "inverse"):
+def _existing_or_optional(base: Mapping, path: str, where: str, kind: str = "inverse",
+                          base_dir: Path | None = None):
     """The value at ``path``, or None when only the last key is absent from an existing table
     (an optional config key such as ``motions.rr.constant_speed``; the config validates it
     when each design is parsed, and refuses keys it does not know)."""
@@ -274,9 +287,14 @@ def _existing_or_optional(base: Mapping, path: str, where: str, kind: str = "inv
         keys = _split(path, where)
         parent = get_field(base, ".".join(path.split(".")[:-1]), where) if "." in path else base
         if isinstance(keys[-1], str) and isinstance(parent, Mapping) and "[" not in path.split(".")[-1]:
-            _known_key(base, path, where, kind)
+            _known_key(base, path, where, kind, base_dir)
             return None
         raise
+
+
+def _config_dir(source: str) -> Path | None:
+    """The folder of a config ``source`` (None for the bundled rig)."""
+    return None if source.startswith("(bundled)") else Path(source).parent
 
 
 def _parser(kind: str):
@@ -288,12 +306,17 @@ def _parser(kind: str):
     return parse_rig
 
 
-def _known_key(base: Mapping, path: str, where: str, kind: str = "inverse") -> None:
-    """Refuse an absent key the config would refuse as unknown (a trial parse with it set)."""
+def _known_key(base: Mapping, path: str, where: str, kind: str = "inverse",
+               base_dir: Path | None = None) -> None:
+    """Refuse an absent key the config would refuse as unknown (a trial parse with it set;
+    ``base_dir``: where a two-input machine's files are read)."""
     trial = copy.deepcopy(dict(base))
     set_field(trial, path, 1.0)
     try:
-        _parser(kind)(trial)
+        if kind == "two_input":
+            _parser(kind)(trial, base_dir=base_dir)
+        else:
+            _parser(kind)(trial)
     except InputError as exc:
         if exc.field == path and exc.constraint.startswith("unknown key"):
             raise InputError(where, path, "is not a field of the rig config: " + exc.constraint) from None
@@ -337,10 +360,18 @@ def parse_study(data: Mapping, base_dir: Path | None = None, text: str = "",
         source = "(bundled) thesis-rig.toml"
         cfg_text = read_bundled_text("thesis-rig.toml")
     base = parse_toml("study.config", source, cfg_text)
-    rig = _parser(kind)(copy.deepcopy(base), source=source)    # the base must be valid
-    motion = st.get("motion", next(iter(rig.motions)))
-    if motion not in rig.motions:
-        raise InputError("study.motion", motion, f"must be one of {', '.join(rig.motions)}")
+    # the base must be valid; a two-input machine's files (a path's points_file) are read
+    # beside the machine TOML, as `hymac two-input` reads them
+    rig = (_parser(kind)(copy.deepcopy(base), source=source, base_dir=_config_dir(source))
+           if kind == "two_input" else _parser(kind)(copy.deepcopy(base), source=source))
+    # the motion: a key of [motions], or (two-input, a five-bar) of [paths]
+    known = list(rig.motions) + list(getattr(rig, "paths", {}) or {})
+    if not known:
+        raise InputError("study.config", source, "has no [motions] (nor [paths]) to study")
+    motion = st.get("motion", known[0])
+    if motion not in known:
+        raise InputError("study.motion", motion, f"must be one of {', '.join(known)}"
+                         + (" (motions and paths)" if getattr(rig, "paths", None) else ""))
     arrangement = st.get("arrangement", "hybrid")
     if arrangement not in ARRANGEMENTS:
         raise InputError("study.arrangement", arrangement, f"must be one of {', '.join(ARRANGEMENTS)}")
@@ -361,7 +392,8 @@ def parse_study(data: Mapping, base_dir: Path | None = None, text: str = "",
     rows = data.get("parameter", [])
     if not isinstance(rows, list) or not rows:
         raise InputError("parameter", rows, "must list at least one [[parameter]] table")
-    params = tuple(_parameter(p, i, base, "random" if optimiser else method, kind)
+    params = tuple(_parameter(p, i, base, "random" if optimiser else method, kind,
+                              _config_dir(source))
                    for i, p in enumerate(rows))
     n_designs = samples if samples is not None else math.prod(
         len(p.values) if p.values is not None else int(p.num or 1) for p in params)
@@ -385,7 +417,7 @@ def parse_study(data: Mapping, base_dir: Path | None = None, text: str = "",
         for k in ("field", "follows"):
             if not isinstance(t.get(k), str):
                 raise InputError(f"{where}.{k}", t.get(k), "must name a config field")
-        _existing_or_optional(base, t["field"], f"{where}.field", kind)
+        _existing_or_optional(base, t["field"], f"{where}.field", kind, _config_dir(source))
         if t["follows"] not in names:
             get_field(base, t["follows"], f"{where}.follows")
         if t["field"] in names:

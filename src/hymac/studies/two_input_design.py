@@ -41,7 +41,7 @@ import numpy as np
 from scipy.optimize import minimize
 
 from hymac.errors import HymacError, InputError
-from hymac.analysis.two_input import analyse_motion_two_input
+from hymac.analysis.two_input import analyse_motion_two_input, analyse_path_two_input
 from hymac.linkage.two_input.singularity import transmission_angles
 
 __all__ = ["DesignResult", "evaluate_design", "design_row", "optimise_design", "VARIABLES",
@@ -147,7 +147,9 @@ def design_row(machine, motion: str, values: dict, transmission_min: float = mat
     row.update(feasible=False, singular=False, margin=_NOT_RUNNABLE, error="")
     try:
         cand = _with(machine, values)
-        a = analyse_motion_two_input(cand, cand.motions[motion], points)
+        paths = getattr(cand, "paths", {}) or {}
+        a = (analyse_path_two_input(cand, paths[motion], points) if motion in paths
+             else analyse_motion_two_input(cand, cand.motions[motion], points))
     except HymacError as exc:
         row["error"] = str(exc)
         return row
@@ -156,7 +158,13 @@ def design_row(machine, motion: str, values: dict, transmission_min: float = mat
         row["error"] = bad[0]
         return row
     m = a.motion
-    sin_min = float(np.min(np.abs(cand.linkage.loop_jacobians(m.q1, m.q2).direct)))
+    jac = getattr(cand.linkage, "loop_jacobians", None)
+    try:       # the differential machine: its slider-crank's transmission angle instead
+        sin_min = float(np.min(np.abs(jac(m.q1, m.q2).direct if jac is not None
+                                      else cand.linkage.transmission_sine(m.q1, m.q2))))
+    except HymacError as exc:
+        row["error"] = str(exc)
+        return row
     u2 = np.abs(cand.linkage.output_derivatives(m.q1, m.q2).u2)
     ratio = float(np.min(u2) / np.max(u2)) if np.max(u2) > 0 else 0.0
     rod = transmission_angles(cand.linkage, m.q1, m.q2).get("rod")
@@ -240,8 +248,10 @@ def optimise_design(machine, motion: str, bounds: dict, objective: str = "peak_s
     """
     if objective not in OBJECTIVES:
         raise InputError("objective", objective, f"must be one of {', '.join(OBJECTIVES)}")
-    if motion not in machine.motions:
-        raise InputError("motion", motion, f"must be one of {', '.join(machine.motions)}")
+    known = list(machine.motions) + list(getattr(machine, "paths", {}) or {})
+    if motion not in known:
+        raise InputError("motion", motion, f"must be one of {', '.join(known)} (motions and "
+                         "paths)")
     if not bounds:
         raise InputError("bounds", bounds, "must name at least one variable")
     if isinstance(evaluations, bool) or not isinstance(evaluations, int) \
@@ -325,7 +335,8 @@ def evaluate_study_designs(study, X, out: dict) -> None:
     for i, x in enumerate(np.atleast_2d(X)):
         out["route"][i] = "two_input"
         try:
-            machine = parse_two_input(apply_design(study, x), source=study.config_source)
+            machine = parse_two_input(apply_design(study, x), source=study.config_source,
+                                      base_dir=study.config_dir)
         except HymacError as exc:
             out["error"][i] = str(exc)
             out["margin"][i] = _NOT_RUNNABLE
