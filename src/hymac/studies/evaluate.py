@@ -406,7 +406,12 @@ def evaluate_designs(study: Study, ids, X) -> dict:
     cols.update(out)
     cols["route"] = [str(v) for v in out["route"]]
     cols["error"] = [str(v) for v in out["error"]]
+    missing = ()
+    if kind == "two_input":         # figures a linkage may not have (the five-bar's rod)
+        from hymac.studies.two_input_design import MISSING_FIGURES as missing
     for k in figure_names(study):                      # never a NaN without its reason
+        if k in missing:
+            continue
         miss = ~np.isfinite(cols[k]) & np.asarray(out["feasible"])
         if miss.any():
             i = int(np.flatnonzero(miss)[0])

@@ -111,6 +111,10 @@ FIGURES = ("servo_peak_power_W", "servo_torque_rms_Nm", "servo_peak_torque_Nm",
            "constant_mean_power_W", "flywheel_inertia_kg_m2", "two_servo_peak_power_W",
            "transmission_angle_min_deg", "servo_leverage_ratio", "rod_transmission_angle_min_deg",
            "constant_crank_dead_centres")
+#: Figures a linkage may not have: NaN in its rows (a missing value in the CSV and Parquet
+#: tables), never a constraint -- the rod's transmission angle of a five-bar or of the
+#: differential machine (no rod).
+MISSING_FIGURES = ("rod_transmission_angle_min_deg",)
 #: Singularity kinds (:mod:`hymac.linkage.two_input.singularity`) at which a figure of the
 #: drive is unbounded: a design meeting one is ``singular`` (module docstring).
 UNBOUNDED_KINDS = ("direct", "inverse_servo", "servo_leverage", "dead_centre", "rod_guide")
@@ -141,7 +145,8 @@ def design_row(machine, motion: str, values: dict, transmission_min: float = mat
         ``(sin t_min - min|sin(phi2 - phi1)|) / sin t_min + (l_min - ratio) / l_min +
         (sin r_min - min(-sin psi)) / sin r_min``; 3 when the design cannot run the motion)
         and ``error`` (why it is infeasible, '' if not).
-        ``rod_transmission_angle_min_deg`` is NaN for a five-bar (no rod).
+        ``rod_transmission_angle_min_deg`` is NaN for a five-bar or the differential (no
+        rod: :data:`MISSING_FIGURES`).
     """
     row = {k: math.nan for k in FIGURES}
     row.update(feasible=False, singular=False, margin=_NOT_RUNNABLE, error="")

@@ -152,3 +152,25 @@ def test_a_path_runs_in_the_closed_loop(machine):
     assert np.all(np.isfinite(s.u)) and s.tracking_error < 1e-3
     u_path = machine.linkage.output(a.motion.q1, a.motion.q2)
     assert np.ptp(s.u_design) == pytest.approx(np.ptp(u_path), rel=0.05)
+
+
+def test_an_outlier_in_the_points_file_is_not_skipped_silently(tmp_path):
+    # one stray point (0.3, 0.3) in the 1000-point file puts a spike into the spline that
+    # the linkage cannot reach; the follower used to land beyond it (s jumped by -1.21 m of
+    # the 0.893 m path at 182 ms: two thirds of the path skipped, exit 0, a 34 kW servo);
+    # now a jump along the path larger than S_JUMP of its length is refused, naming the path
+    # and the time
+    from hymac.errors import FeasibilityError
+    from hymac.linkage.two_input.path import S_JUMP
+    lines = (EXAMPLES / "five-bar-path.csv").read_text().splitlines()
+    (tmp_path / "five-bar-path.csv").write_text("\n".join(lines[:400] + ["0.3,0.3"] + lines[400:])
+                                                + "\n")
+    mach = parse_two_input(_data(), base_dir=tmp_path)
+    with pytest.raises(FeasibilityError) as e:
+        analyse_two_input(mach, ["loop"], points=360)
+    assert e.value.field == "paths.loop" and "ms" in str(e.value.value)
+    # the example itself: the path parameter (the analysis' x, the distance along the path
+    # from the start) moves by far less than S_JUMP of the length from sample to sample
+    m = load_two_input(FILE)
+    x = analyse_two_input(m, ["loop"], points=360).motions["loop"].x
+    assert np.max(np.abs(np.diff(x))) < 0.1 * S_JUMP * m.paths["loop"].path.length

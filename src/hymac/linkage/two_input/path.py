@@ -33,7 +33,7 @@ from hymac.linkage.two_input.passage import (NODE_OFFSETS, RHO_CORE, conditionin
                                             core_half_width, fit_passage)
 
 __all__ = ["ClosedPath", "PathMotion", "PathSpec", "follow_path", "MAX_PATH_POINTS",
-           "MAX_HALVINGS", "JUMP"]
+           "MAX_HALVINGS", "JUMP", "S_JUMP"]
 
 MAX_PATH_POINTS = 100000
 #: Newton iterations per point.
@@ -42,6 +42,11 @@ MAX_NEWTON = 50
 MAX_HALVINGS = 30
 #: Largest distance of a solution from its prediction before the step is halved. [rad]
 JUMP = 0.3
+#: Largest distance along the path of a solution from its prediction, as a share of the
+#: path's length, before the step is halved: Newton's method may otherwise land on another
+#: stretch of the path (a spike or a loop of the spline the point cannot reach) and the
+#: follower would skip the stretch between.
+S_JUMP = 0.05
 #: The servo's leverage across the path (:func:`_lever`) below which a continuation that
 #: fails is reported as a fold at a singular configuration.
 FOLD_LEVER = 0.05
@@ -284,11 +289,20 @@ def _advance(linkage, path, field, t, q1, w1, k, start, wq, ws, tolerance, event
         q1n, w1n = q1[k] + f * (q1[k + 1] - q1[k]), w1[k] + f * (w1[k + 1] - w1[k])
         pred = xp + wq * (tn - tp), sp + ws * (tn - tp)
         got = _point(linkage, path, q1n, pred[0], pred[1], tolerance)
-        if got is None or abs(got[0] - pred[0]) > JUMP:
+        skipped = got is not None and abs(got[1] - pred[1]) > S_JUMP * path.length
+        if got is None or abs(got[0] - pred[0]) > JUMP or skipped:
             if dt <= finest:
                 lever = _lever(linkage, path, q1n, xp, sp)
                 if abs(sinp) < 1e-3 or lever < FOLD_LEVER:
                     raise _singular(field, tp, linkage, q1n, xp, sinp, lever)
+                if skipped:
+                    raise FeasibilityError(
+                        field, f"t = {tn * 1e3:.6g} ms",
+                        f"the output point cannot follow the path on from s = {sp:.6g} m "
+                        f"(path length {path.length:.6g} m): the nearest solution lies "
+                        f"{got[1] - pred[1]:+.6g} m along the path, a stretch the point "
+                        "would skip (a spike or loop of the path through its points that "
+                        "the linkage cannot reach; check the points file near there)")
                 raise FeasibilityError(field, f"t = {tn * 1e3:.6g} ms",
                                        "the output point cannot be kept on the path "
                                        "(Newton's method did not converge)")
