@@ -123,3 +123,35 @@ def check_step_budget(period: float, outer_step: float, inner_steps: int, cycles
         raise InputError(field, period, f"with {cycles} cycle(s) needs {total:,} RK4 steps "
                          f"(with the error estimate){why}, more than the {MAX_STEPS_PER_RUN:,} "
                          "a run may take; simulate fewer cycles")
+
+
+#: ``1 / (1 - 2^-k)`` for ``k = 1/2``: the step-halving bound's factor for any order
+#: ``k >= 1/2`` of a residual's convergence (:func:`halving_bound`).  RK4 is fourth order on
+#: smooth stretches; a process force that switches on the output's position and the sign of
+#: its speed (which a sampled loop dithers across at a dwell) makes it first order and
+#: pre-asymptotic (the two-input press' drawing motion with the ac drives: the residual
+#: falls 1.91x, then 1.97x per halving).
+BOUND_FACTOR = 1.0 / (1.0 - 2.0 ** -0.5)
+
+
+def halving_bound(residual: float, residual_half: float, turnover: float, steps: int) -> float:
+    """Bound of a balance's residual from the same run at half the step. [J]
+
+    The exact solution's residual is zero, so the residual at step ``h`` is the
+    integrator's error ``e(h)``; for ``e(h) = C h^k`` of order ``k >= 1/2``,
+    ``|e(h)| <= |e(h) - e(h/2)| / (1 - 2^-k) <=`` :data:`BOUND_FACTOR` ``|e(h) - e(h/2)|``,
+    plus a round-off floor of the quadratures, ``1e-15`` times the energy turned over per
+    square root of the steps (both runs).  A term missing from the balance leaves a residual
+    that does not shrink with the step and breaks the bound.
+
+    Parameters
+    ----------
+    residual, residual_half : float
+        The balance's residual at the step and at half of it. [J]
+    turnover : float
+        Sum of the magnitudes of the balance's terms. [J]
+    steps : int
+        Integration steps of the run at the full step.
+    """
+    floor = 1e-15 * turnover * math.sqrt(2.0 * steps)
+    return float(BOUND_FACTOR * abs(residual - residual_half) + floor)

@@ -83,6 +83,7 @@ from hymac.errors import InputError
 from hymac.simulation import drive_kernel as D
 from hymac.simulation import two_input_ac_kernel as K
 from hymac.simulation.drive_machine import DEFAULT_CATALOGUES, drive_motor
+from hymac.simulation.steps import BOUND_FACTOR, halving_bound
 from hymac.simulation.two_input import SimulationResult, loop_setup
 from hymac.simulation.two_input_kernel import CONTROL_FIELDS
 
@@ -95,12 +96,6 @@ MAX_AC_SUBSTEPS = 256
 MAX_AC_SAMPLES = 400_000
 #: Most RK4 steps per cycle (samples x substeps).
 MAX_AC_STEPS = 2_000_000
-#: ``1 / (1 - 2^-k)`` for ``k = 1/2``: the step-halving bound's factor for any order
-#: ``k >= 1/2`` of the residual's convergence.  RK4 is fourth order on smooth stretches; a
-#: process force that switches on the output's position and the sign of its speed (which
-#: the sampled loop dithers across at a dwell) makes it first order and pre-asymptotic
-#: (on the press' drawing motion the residual falls 1.91x, then 1.97x per halving).
-BOUND_FACTOR = 1.0 / (1.0 - 2.0 ** -0.5)
 
 
 @dataclass(frozen=True, eq=False)
@@ -363,7 +358,7 @@ def energy_balance(setup: ACSetup, start, end, halved=None) -> dict:
         air-gap torques' work on their rotors, ``int T_e w_m1 dt`` and ``int k_T i_q w_m2
         dt``, the PMSM's from its terminals less copper loss, mismatch and magnetic change:
         exact quadratures, free of the samples' aliasing of the cascade's torque ripple),
-        ``closure_J`` and ``closure_bound_J`` (:data:`BOUND_FACTOR` times the residual's
+        ``closure_J`` and ``closure_bound_J`` (:func:`hymac.simulation.steps.halving_bound`: :data:`BOUND_FACTOR` times the residual's
         change on halving the step plus a round-off floor: for a residual ``e(h) = C h^k``
         of order ``k >= 1/2``, ``|e(h)| <= |e(h) - e(h/2)| / (1 - 2^-k)``; NaN without
         ``halved``).
@@ -383,9 +378,9 @@ def energy_balance(setup: ACSetup, start, end, halved=None) -> dict:
         th = _terms(setup, *halved)
         th.pop("_el")
         res_half = th["electrical_J"] - sum(th[k] for k in _REST)
-        turnover = sum(abs(t[k]) for k in ("electrical_J",) + _REST)
-        floor = 1e-15 * turnover * math.sqrt(2.0 * setup.n * setup.substeps * setup.cycles)
-        out["closure_bound_J"] = float(BOUND_FACTOR * abs(out["closure_J"] - res_half) + floor)
+        out["closure_bound_J"] = halving_bound(
+            out["closure_J"], res_half, sum(abs(t[k]) for k in ("electrical_J",) + _REST),
+            setup.n * setup.substeps * setup.cycles)
     return out
 
 

@@ -74,6 +74,7 @@ import numpy as np
 
 from hymac.drives.dc_motor import DCMotor
 from hymac.errors import InputError
+from hymac.simulation.steps import halving_bound
 from hymac.simulation.two_input import SimulationResult, loop_setup
 from hymac.simulation.two_input_kernel import CONTROL_FIELDS
 from hymac.simulation import two_input_dc_kernel as K
@@ -337,13 +338,10 @@ def energy_balance(setup: DCSetup, start, end, halved=None) -> dict:
         ``electrical_J`` (and ``electrical_by_motor_J``), ``copper_J``, ``friction_J``,
         ``load_work_J``, ``kinetic_change_J``, ``potential_change_J``,
         ``magnetic_change_J``, ``constant_mismatch_J``, ``closure_J`` (electrical in less
-        all the others) and ``closure_bound_J``: twice the change of the residual on
-        halving the step, plus a round-off floor.  The residual of the exact solution is
-        zero, so the residual at step ``h`` is the integrator's error ``e(h)``; for a
-        method of order ``k >= 1`` (RK4: 4, lower across the load's steps)
-        ``|e(h)| <= |e(h) - e(h/2)| / (1 - 2^-k) <= 2 |e(h) - e(h/2)|``.  A term missing
-        from the balance would leave a residual that does not shrink with the step and
-        break the bound.  NaN without ``halved``.
+        all the others) and ``closure_bound_J``: the bound from the change of the
+        residual on halving the step, for any order ``k >= 1/2`` of its convergence (RK4:
+        4, lower across the load's steps), plus a round-off floor
+        (:func:`hymac.simulation.steps.halving_bound`).  NaN without ``halved``.
     """
     t = _terms(setup, start, end)
     e1, e2 = t.pop("_el")
@@ -356,10 +354,9 @@ def energy_balance(setup: DCSetup, start, end, halved=None) -> dict:
         th = _terms(setup, *halved)
         th.pop("_el")
         res_half = th["electrical_J"] - sum(th[k] for k in _REST)
-        # round-off of the quadratures: eps times the energy turned over, per step
-        turnover = sum(abs(t[k]) for k in ("electrical_J",) + _REST)
-        floor = 1e-15 * turnover * math.sqrt(2.0 * setup.steps * setup.cycles)
-        out["closure_bound_J"] = float(2.0 * abs(out["closure_J"] - res_half) + floor)
+        out["closure_bound_J"] = halving_bound(
+            out["closure_J"], res_half, sum(abs(t[k]) for k in ("electrical_J",) + _REST),
+            setup.steps * setup.cycles)
     return out
 
 

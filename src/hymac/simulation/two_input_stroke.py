@@ -19,12 +19,13 @@ past the end.  The warning names this cause when the load at the simulated state
 the load at the designed state by more than :data:`LOAD_MISMATCH` of the load's peak at a sample
 of the cycle up to the excursion; otherwise it names the loop's tracking.
 
-*Accuracy.*  The run is repeated at half the RK4 step: ``bound = 2 |e(h) - e(h/2)|`` on the
-output error ``e = max |u - u_design|`` -- the error of ``e(h)`` for a method converging at
-order ``p >= 1`` is ``|e(h) - e(h/2)| 2^p / (2^p - 1) <= 2 |e(h) - e(h/2)|`` (the dc model's
-energy-closure bound is built the same way).  A position-triggered load switches inside a
-fixed step that does not locate the switch, which makes the convergence first order at best
-and not always monotone: the bound is then an estimate, which is said with it.
+*Accuracy.*  The run is repeated at half the RK4 step: ``bound = F |e(h) - e(h/2)|`` on the
+output error ``e = max |u - u_design|``, ``F = 1 / (1 - 2^-1/2)`` (about 3.41,
+:data:`hymac.simulation.steps.BOUND_FACTOR`) -- the error of ``e(h)`` for a method converging
+at order ``p >= 1/2`` is ``|e(h) - e(h/2)| 2^p / (2^p - 1) <= F |e(h) - e(h/2)|`` (the dc and
+ac models' energy-closure bounds are built the same way).  A position-triggered load switches
+inside a fixed step that does not locate the switch, which makes the convergence first order
+at best and not always monotone: the bound is then an estimate, which is said with it.
 """
 
 from __future__ import annotations
@@ -35,6 +36,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from hymac.errors import InputError
+from hymac.simulation.steps import BOUND_FACTOR
 
 __all__ = ["STROKE_TOLERANCE", "LOAD_MISMATCH", "Excursion", "OutputAccuracy",
            "output_excursions", "excursion_warnings", "output_accuracy", "checked_run"]
@@ -219,7 +221,7 @@ class OutputAccuracy:
 
     def text(self) -> str:
         return (f"RK4 at {self.steps} steps a cycle; at {2 * self.steps} it is "
-                f"{self.error_halved * 1e3:.4g} mm: integration error <= 2 x the change = "
+                f"{self.error_halved * 1e3:.4g} mm: integration error <= 3.41 x the change = "
                 f"{self.bound * 1e3:.3g} mm"
                 + (" (an estimate: the process load switches at positions inside the fixed "
                    "steps, first-order convergence at best)" if self.load_switches else ""))
@@ -242,7 +244,7 @@ def output_accuracy(machine, analysis, sim, simulate, **options) -> OutputAccura
     from hymac.motion.spec import ProcessLoad
     switches = spec is not None and isinstance(spec.load, ProcessLoad)
     return OutputAccuracy(float(sim.tracking_error), float(half.tracking_error),
-                          2.0 * abs(float(sim.tracking_error) - float(half.tracking_error)),
+                          BOUND_FACTOR * abs(float(sim.tracking_error) - float(half.tracking_error)),
                           steps, switches)
 
 

@@ -18,6 +18,7 @@ import pytest
 from hymac.analysis.two_input import analyse_two_input
 from hymac.cli import main
 from hymac.config_two_input import load_two_input
+from hymac.simulation.steps import BOUND_FACTOR
 from hymac.simulation.two_input import simulate_two_input
 from hymac.simulation.two_input_stroke import (STROKE_TOLERANCE, checked_run, output_accuracy,
                                                output_excursions)
@@ -86,7 +87,7 @@ def test_the_ideal_output_error_has_a_step_halving_bound(press):
     acc = output_accuracy(m, a, sim, simulate_two_input, cycles=3)
     half = simulate_two_input(m, a, cycles=3, steps=1440)
     assert acc.error == sim.tracking_error and acc.error_halved == half.tracking_error
-    assert acc.bound == 2 * abs(sim.tracking_error - half.tracking_error)
+    assert acc.bound == BOUND_FACTOR * abs(sim.tracking_error - half.tracking_error)
     assert acc.load_switches and "an estimate" in acc.text()
     # the estimate covers the run at 8 x the steps (6.74 mm at 720, 6.24 mm at 5760)
     fine = simulate_two_input(m, a, cycles=3, steps=5760)
