@@ -15,10 +15,16 @@ Equations of motion (Lagrange, :mod:`.base`), the motor inertias reflected to th
   ``T2 = T_ff(phi) + n2 (Kp (q2* - q2) + Kd (w2* - w2))``, ``Kp = J w_c^2``,
   ``Kd = 2 zeta J w_c`` with ``J`` the servo crank's mean effective inertia.
 
-Integrated by the classical Runge-Kutta method at a fixed step of ``period / steps``
-(the process load steps in time, which an adaptive method would chase): by default the
-whole loop compiled (:mod:`hymac.simulation.two_input_kernel`), with the Python loop here
-as its reference.
+Integrated by default (``integrator="rk4"``) by the classical Runge-Kutta method at a
+fixed step of ``period / steps``, the slider-crank engine's method: the whole loop compiled
+(:mod:`hymac.simulation.two_input_kernel`), with the Python loop here as its reference.
+``integrator="dop853"``: Dormand and Prince's 8th-order method with step-size control at
+``tolerance`` (:mod:`hymac.simulation.two_input_dop853`), its steps ending on the cam's
+knots (the command and feed-forward splines are cubic pieces: a step across a knot loses
+the order, one that ends on it keeps it), the samples from its dense output; on the
+bundled press it reaches the accuracy of RK4 at 3,600 steps a cycle with a third of the
+evaluations (``benchmarks/bench_two_input.py``).  A process load's switches are not
+located (the step control shrinks the steps at them).
 """
 
 from __future__ import annotations
@@ -38,7 +44,7 @@ from hymac.simulation.two_input_kernel import (CONTROL_FIELDS, STROKE_CODES, loo
 from hymac.simulation.two_input_table import DEFAULT_BAND
 
 __all__ = ["SimulationResult", "simulate_two_input", "loop_setup", "loop_rhs", "LoopSetup", "DROOP",
-           "MAX_CYCLES", "ENGINES"]
+           "MAX_CYCLES", "ENGINES", "INTEGRATORS", "TOLERANCE"]
 
 #: Speed droop of the constant-speed motor at its peak torque of the analysis.
 DROOP = 0.05
@@ -46,6 +52,11 @@ DROOP = 0.05
 MAX_CYCLES = 50
 #: ``engine`` values of :func:`simulate_two_input`.
 ENGINES = ("numba", "python", "numpy")
+#: ``integrator`` values of :func:`simulate_two_input`.
+INTEGRATORS = ("rk4", "dop853")
+#: ``tolerance`` of :func:`simulate_two_input`'s ``"dop853"`` by default, and its range.
+TOLERANCE = 1e-9
+TOLERANCE_RANGE = (1e-13, 1e-3)
 
 
 @dataclass(frozen=True)
@@ -76,7 +87,8 @@ class SimulationResult:
     reductions : tuple of float
         ``(n1, n2)``, motor speed / crank speed of the two drives. [-]
     cycles, steps : int
-        Cycles simulated and RK4 steps per cycle.
+        Cycles simulated and RK4 steps per cycle (with ``"dop853"``: the steps that set the
+        sample instants, ``t = k period / steps``).
     period : float
         The cycle. [s]
     model : str
@@ -92,6 +104,11 @@ class SimulationResult:
         What the run's figures say a designer must know (e.g. a motor above its rating).
     drives : dict or None
         The dc model's motors, voltage and gains (:meth:`~hymac.simulation.two_input_dc.DCDrives.to_dict`).
+    integrator : str
+        ``"rk4"``, or ``"dop853"`` (compiled, steps on the cam's knots) or ``"dop853
+        (scipy)"`` (``solve_ivp`` on the Python right-hand side).
+    evaluations : int or None
+        Right-hand sides the integration evaluated (None: a model that does not count them).
     """
 
     t: np.ndarray
@@ -117,6 +134,8 @@ class SimulationResult:
     energy: dict | None = None
     warnings: tuple = ()
     drives: dict | None = None
+    integrator: str = "rk4"
+    evaluations: int | None = None
 
     @property
     def servo_speed(self) -> np.ndarray:
@@ -140,7 +159,8 @@ def simulate_two_input(machine, analysis, flywheel_inertia: float | None = None,
                        cycles: int = 3, bandwidth: float = 60.0, damping: float = 0.9,
                        samples: int = 360, spec=None, steps: int = 720,
                        engine: str = "numba", kernel_table: int | None = None,
-                       table_band: float = DEFAULT_BAND) -> SimulationResult:
+                       table_band: float = DEFAULT_BAND, integrator: str = "rk4",
+                       tolerance: float = TOLERANCE) -> SimulationResult:
     """Simulate ``cycles`` cycles of a motion analysed by
     :func:`~hymac.analysis.two_input.analyse_motion_two_input` (module docstring).
 
@@ -161,7 +181,8 @@ def simulate_two_input(machine, analysis, flywheel_inertia: float | None = None,
     spec : MotionSpec or None
         For the process load (default: ``machine.motions[analysis.name]``; none for a path).
     steps : int
-        Runge-Kutta steps per cycle (>= samples, <= 20000).
+        Runge-Kutta steps per cycle (>= samples, <= 20000); with ``"dop853"`` they set only
+        the sample instants (``k period / steps``, the same as RK4's).
     engine : str
         One of :data:`ENGINES`. ``"numba"``: the whole loop compiled
         (:mod:`hymac.simulation.two_input_kernel`; a five-bar or a press with a
@@ -182,9 +203,27 @@ def simulate_two_input(machine, analysis, flywheel_inertia: float | None = None,
     table_band : float
         Half-width of the table's band in the servo angle's deviation from its command.
         [rad]
+    integrator : str
+        One of :data:`INTEGRATORS`.  ``"rk4"`` (default): classical RK4 at ``steps`` a
+        cycle, the slider-crank engine's method (fixed step: a process load's switch costs
+        nothing but the order in its step).  ``"dop853"``: the adaptive 8th-order
+        Dormand-Prince method at ``tolerance`` (module docstring), compiled with its steps
+        on the cam's knots (engine ``"numba"`` and a compiled form, the table too); else
+        scipy's ``solve_ivp(method="DOP853")`` on the Python right-hand side.
+        ``result.evaluations`` counts its right-hand sides.
+    tolerance : float
+        ``rtol = atol`` of ``"dop853"`` (1e-13 ... 1e-3; the state in rad and rad/s).
     """
     setup = loop_setup(machine, analysis, flywheel_inertia, cycles, bandwidth, damping,
                        samples, spec, steps, engine, kernel_table, table_band)
+    if integrator not in INTEGRATORS:
+        raise InputError("integrator", integrator, f"must be one of {', '.join(INTEGRATORS)}")
+    if not (isinstance(tolerance, (int, float)) and not isinstance(tolerance, bool)
+            and TOLERANCE_RANGE[0] <= tolerance <= TOLERANCE_RANGE[1]):
+        raise InputError("tolerance", tolerance,
+                         f"must be in [{TOLERANCE_RANGE[0]:g}, {TOLERANCE_RANGE[1]:g}]")
+    if integrator == "dop853":
+        return _simulate_dop853(setup, engine, float(tolerance))
     if engine == "numba" and setup.compiled is not None:
         out = _run_compiled(setup)
         T1, T2 = loop_torques(out, setup.control, *setup.compiled[2:5])
@@ -193,7 +232,47 @@ def simulate_two_input(machine, analysis, flywheel_inertia: float | None = None,
         T = np.array([setup.torques(*z) for z in zip(out[:, 0], out[:, 2], out[:, 1],
                                                     out[:, 3])])
         T1, T2 = T[:, 0], T[:, 1]
-    return _result(setup, out, T1, T2)
+    return _result(setup, out, T1, T2, "rk4", 4 * setup.steps * setup.cycles)
+
+
+def _sample_times(setup: LoopSetup) -> np.ndarray:
+    """The instants [s] of the last cycle's samples (RK4's step ends ``keep``)."""
+    return (setup.cycles - 1) * setup.period + setup.keep * setup.h
+
+
+def _simulate_dop853(setup: LoopSetup, engine: str, tolerance: float) -> SimulationResult:
+    """:func:`simulate_two_input` with ``integrator="dop853"``."""
+    ts = _sample_times(setup)
+    t_end = setup.cycles * setup.period
+    if engine == "numba" and setup.compiled is not None:
+        from hymac.simulation.two_input_dop853 import STATUS, run_adaptive
+        prm, bodies, breaks, cc, fc, lpos, lforce, stroke = setup.compiled
+        tab, tprm = _NO_TABLE
+        if setup.table is not None and setup.table[0] is not None:
+            tab, tprm = setup.table[0], setup.table[1]
+        out = np.empty((len(ts), 4))
+        stats = np.zeros(3, np.int64)
+        where = np.zeros(1)
+        status = run_adaptive(setup.y0, t_end, ts, tolerance, tolerance, np.inf, True, prm,
+                              setup.control, breaks, cc, fc, lpos, lforce, stroke, tab, tprm,
+                              out, stats, where)
+        if status:
+            raise InputError("simulation", f"t = {where[0] * 1e3:.6g} ms",
+                             f"DOP853 stopped: {STATUS[int(status)]} (the state became "
+                             "non-finite: the linkage left its assembly, or the tolerance "
+                             "is out of reach)")
+        T1, T2 = loop_torques(out, setup.control, breaks, cc, fc)
+        return _result(setup, out, T1, T2, "dop853", int(stats[0]))
+    from scipy.integrate import solve_ivp
+    rhs = loop_rhs(setup, engine if engine != "numba" else "python")
+    sol = solve_ivp(rhs, (0.0, t_end), setup.y0, method="DOP853", rtol=tolerance,
+                    atol=tolerance, t_eval=ts)
+    if sol.status != 0 or not np.all(np.isfinite(sol.y)):
+        raise InputError("simulation", f"t = {sol.t[-1] * 1e3 if len(sol.t) else 0.0:.6g} ms",
+                         f"DOP853 (scipy) stopped: {sol.message}")
+    out = np.ascontiguousarray(sol.y.T)
+    T = np.array([setup.torques(*z) for z in zip(out[:, 0], out[:, 2], out[:, 1], out[:, 3])])
+    return _result(setup, out, T[:, 0], T[:, 1], "dop853 (scipy)", int(sol.nfev))
 
 
 def _table(part, kernel_table, band):
@@ -510,9 +589,9 @@ def _has_compiled_terms(link) -> bool:
     return packable(link)
 
 
-def _result(setup: LoopSetup, out, T1, T2) -> SimulationResult:
+def _result(setup: LoopSetup, out, T1, T2, integrator="rk4", evaluations=None) -> SimulationResult:
     q1, q2, w1, w2 = out.T
-    tt = (setup.cycles - 1) * setup.period + setup.keep * setup.h
+    tt = _sample_times(setup)
     if setup.compiled is not None:                  # the compiled positions (round-off)
         from hymac.linkage.two_input.compiled import outputs
         u = outputs(np.ascontiguousarray(q1), np.ascontiguousarray(q2), setup.compiled[0])
@@ -532,4 +611,5 @@ def _result(setup: LoopSetup, out, T1, T2) -> SimulationResult:
                             float((w1.max() - w1.min()) / w1.mean()),
                             float(np.max(np.abs(u - ud))), terms, err,
                             q2_command=np.asarray(q2c, float), reductions=(c["n1"], c["n2"]),
-                            cycles=setup.cycles, steps=setup.steps, period=setup.period)
+                            cycles=setup.cycles, steps=setup.steps, period=setup.period,
+                            integrator=integrator, evaluations=evaluations)

@@ -47,8 +47,8 @@ from hymac._jit import cached_njit
 from hymac.linkage.two_input.compiled import direct_terms
 from hymac.simulation.two_input_table import reduce_period, table_terms
 
-__all__ = ["run_loop", "loop_torques", "ppoly_periodic", "process_force", "CONTROL_FIELDS",
-           "STROKE_CODES"]
+__all__ = ["run_loop", "loop_torques", "ppoly_periodic", "process_force", "rhs_exact",
+           "rhs_table", "CONTROL_FIELDS", "STROKE_CODES"]
 
 #: Slots of the ``control`` row of :func:`run_loop`.
 CONTROL_FIELDS = ("q10", "q20", "w_nom", "n1", "n2", "J1", "J2", "t1_mean", "droop_slope",
@@ -209,6 +209,10 @@ def _rhs_table(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke,
         m11, m12, m22, c1, c2, g1, g2, u, u1, u2 = direct_terms(q1, q2, w1, w2, prm)
     return _accelerations(w1, w2, T1, T2, m11, m12, m22, c1, c2, g1, g2, u, u1, u2, ctrl,
                           lpos, lforce, stroke)
+
+
+#: The right-hand sides for other integrators (:mod:`hymac.simulation.two_input_dop853`).
+rhs_exact, rhs_table = _rhs, _rhs_table
 
 
 @cached_njit(_nrt=False, **_JIT)
