@@ -7,7 +7,7 @@ Prince, 1980, with Hairer's 5th- and 3rd-order error estimators and the 7th-orde
 output, 3 extra stages); the decimals are those of Hairer's Fortran code ``dop853.f`` as
 scipy transcribes them (``scipy/integrate/_ivp/dop853_coefficients.py``, BSD licence),
 copied here so that the kernel does not import a private scipy module.  The test
-(``tests/simulation/test_two_input_dop853.py``) holds the tables to scipy's, to the order
+(``tests/linkage/two_input/test_loop_dop853.py``) holds the tables to scipy's, to the order
 conditions of rooted trees up to order 8 and to an empirical convergence order.
 
 * ``A[:12, :12], B, C[:12]``: the 12-stage 8th-order method (the 13th stage is the next

@@ -245,7 +245,7 @@ def _simulate_dop853(setup: LoopSetup, engine: str, tolerance: float) -> Simulat
     ts = _sample_times(setup)
     t_end = setup.cycles * setup.period
     if engine == "numba" and setup.compiled is not None:
-        from hymac.simulation.two_input_dop853 import STATUS, run_adaptive
+        from hymac.simulation.two_input_dop853 import max_attempts, run_adaptive
         prm, bodies, breaks, cc, fc, lpos, lforce, stroke = setup.compiled
         tab, tprm = _NO_TABLE
         if setup.table is not None and setup.table[0] is not None:
@@ -253,14 +253,18 @@ def _simulate_dop853(setup: LoopSetup, engine: str, tolerance: float) -> Simulat
         out = np.empty((len(ts), 4))
         stats = np.zeros(3, np.int64)
         where = np.zeros(1)
-        status = run_adaptive(setup.y0, t_end, ts, tolerance, tolerance, np.inf, True, prm,
-                              setup.control, breaks, cc, fc, lpos, lforce, stroke, tab, tprm,
-                              out, stats, where)
+        limit = max_attempts(setup.cycles, len(breaks) - 1)
+        status = run_adaptive(setup.y0, t_end, ts, tolerance, tolerance, np.inf, 0.0, True,
+                              limit, prm, setup.control, breaks, cc, fc, lpos, lforce, stroke,
+                              tab, tprm, out, stats, where)
         if status:
+            why = ("the state became non-finite (the linkage left its assembly) or the step "
+                   "fell below round-off" if status == 1 else
+                   f"the step control stalled ({limit} step attempts; e.g. the process load "
+                   "switching with the ram's speed holds the ram at rest, a sliding mode)")
             raise InputError("simulation", f"t = {where[0] * 1e3:.6g} ms",
-                             f"DOP853 stopped: {STATUS[int(status)]} (the state became "
-                             "non-finite: the linkage left its assembly, or the tolerance "
-                             "is out of reach)")
+                             f"DOP853 stopped: {why}; integrator 'rk4' steps through at a "
+                             "fixed step")
         T1, T2 = loop_torques(out, setup.control, breaks, cc, fc)
         return _result(setup, out, T1, T2, "dop853", int(stats[0]))
     from scipy.integrate import solve_ivp

@@ -25,8 +25,11 @@ Discontinuities: a :class:`~hymac.motion.spec.ProcessLoad` switches on and off w
 ram's position and the sign of its speed, a jump of the right-hand side.  The switch is
 not located: the step control meets it by rejecting and shrinking steps until the jump's
 share of the local error is below the tolerance (a few dozen evaluations per switch; the
-order is lost in the step that holds the switch, the tolerance is kept).  A run is bounded
-by :data:`MAX_ATTEMPTS` step attempts.
+order is lost in the step that holds the switch, the tolerance is kept).  Where the load
+holds the ram at rest (its force switching on and off with the speed's sign at ``u' = 0``,
+a sliding mode) the steps shrink without end: a run is bounded by :func:`max_attempts` and
+reports the stall, which the caller turns into an error (fixed-step RK4 steps through the
+chatter, to ``O(h)``).
 """
 
 from __future__ import annotations
@@ -39,10 +42,17 @@ from hymac._jit import cached_njit
 from hymac.simulation.dop853_coefficients import A, B, C, D, E3, E5
 from hymac.simulation.two_input_kernel import rhs_exact, rhs_table
 
-__all__ = ["run_adaptive", "MAX_ATTEMPTS", "STATUS", "N_EVAL_STATS"]
+__all__ = ["run_adaptive", "max_attempts", "STATUS", "N_EVAL_STATS"]
 
-#: Most step attempts (accepted and rejected) of one run.
-MAX_ATTEMPTS = 1_000_000
+
+def max_attempts(cycles: int, knots: int) -> int:
+    """Most step attempts (accepted and rejected) of a run of ``cycles`` cycles on a cam of
+    ``knots`` pieces: ten a piece and 10,000 more a cycle (a run at tolerance 1e-9 takes
+    about one a piece; the bound stops a stall, e.g. in a sliding mode, within ~0.1 s a
+    cycle)."""
+    return int(cycles) * (10 * int(knots) + 10_000)
+
+
 #: Return codes of :func:`run_adaptive`.
 STATUS = {0: "ok", 1: "step size too small", 2: "too many steps"}
 #: Slots of the ``stats`` array: evaluations, accepted steps, rejected steps.
@@ -74,6 +84,26 @@ def _rms_scaled(v, y, rtol, atol):
 
 
 @cached_njit(forceinline=True, **_JIT)
+def _combine(a, s, K, y, h, z):
+    """``z = y + h sum_i<s a_i K_i`` (a stage's state; the four components side by side,
+    independent sums that the processor runs in parallel)."""
+    z0 = 0.0
+    z1 = 0.0
+    z2 = 0.0
+    z3 = 0.0
+    for i in range(s):
+        c = a[i]
+        z0 += c * K[i, 0]
+        z1 += c * K[i, 1]
+        z2 += c * K[i, 2]
+        z3 += c * K[i, 3]
+    z[0] = y[0] + z0 * h
+    z[1] = y[1] + z1 * h
+    z[2] = y[2] + z2 * h
+    z[3] = y[3] + z3 * h
+
+
+@cached_njit(forceinline=True, **_JIT)
 def _knot(k, breaks):
     """The ``k``-th knot of the cam's splines on the unwrapped phase ``q1 - q1(0)``. [rad]"""
     n = breaks.shape[0] - 1
@@ -94,8 +124,9 @@ def _to_knot(dphi, w1, a1):
 
 
 @cached_njit(_nrt=False, **_JIT)
-def _adaptive(y0, t_end, ts, rtol, atol, max_step, align, use_tab, prm, ctrl, breaks, cmd,
-              ff, lpos, lforce, stroke, tab, tprm, K, W, out, stats, where):
+def _adaptive(y0, t_end, ts, rtol, atol, max_step, first_step, align, limit, use_tab, prm,
+              ctrl, breaks, cmd, ff, lpos, lforce, stroke, tab, tprm, K, W, out, stats,
+              where):
     """:func:`run_adaptive` (``W``: rows y, y_new, a stage's state, f(y))."""
     y = W[0]
     yn = W[1]
@@ -109,22 +140,25 @@ def _adaptive(y0, t_end, ts, rtol, atol, max_step, align, use_tab, prm, ctrl, br
     nfev += 1
     for m in range(4):
         W[3, m] = K[0, m]
-    d0 = _rms_scaled(y, y, rtol, atol)
-    d1 = _rms_scaled(W[3], y, rtol, atol)
-    h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
-    h0 = min(h0, t_end)
-    for m in range(4):
-        z[m] = y[m] + h0 * W[3, m]
-    k1a, k1b, k1c, k1d = _f(z, use_tab, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke,
-                            tab, tprm)
-    nfev += 1
-    z[0], z[1], z[2], z[3] = k1a - W[3, 0], k1b - W[3, 1], k1c - W[3, 2], k1d - W[3, 3]
-    d2 = _rms_scaled(z, y, rtol, atol) / h0
-    if d1 <= 1e-15 and d2 <= 1e-15:
-        h1 = max(1e-6, h0 * 1e-3)
+    if first_step > 0.0:
+        h_abs = min(first_step, t_end, max_step)
     else:
-        h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
-    h_abs = min(100.0 * h0, h1, t_end, max_step)
+        d0 = _rms_scaled(y, y, rtol, atol)
+        d1 = _rms_scaled(W[3], y, rtol, atol)
+        h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+        h0 = min(h0, t_end)
+        for m in range(4):
+            z[m] = y[m] + h0 * W[3, m]
+        k1a, k1b, k1c, k1d = _f(z, use_tab, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke,
+                                tab, tprm)
+        nfev += 1
+        z[0], z[1], z[2], z[3] = k1a - W[3, 0], k1b - W[3, 1], k1c - W[3, 2], k1d - W[3, 3]
+        d2 = _rms_scaled(z, y, rtol, atol) / h0
+        if d1 <= 1e-15 and d2 <= 1e-15:
+            h1 = max(1e-6, h0 * 1e-3)
+        else:
+            h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
+        h_abs = min(100.0 * h0, h1, t_end, max_step)
 
     t = 0.0
     j = 0
@@ -148,7 +182,7 @@ def _adaptive(y0, t_end, ts, rtol, atol, max_step, align, use_tab, prm, ctrl, br
             if h_abs < min_step:
                 status = 1
                 break
-            if attempts >= MAX_ATTEMPTS:
+            if attempts >= limit:
                 status = 2
                 break
             attempts += 1
@@ -167,18 +201,10 @@ def _adaptive(y0, t_end, ts, rtol, atol, max_step, align, use_tab, prm, ctrl, br
             h = t_new - t
             h_abs = abs(h)
             for s in range(1, _NS):
-                for m in range(4):
-                    acc = 0.0
-                    for i in range(s):
-                        acc += A[s, i] * K[i, m]
-                    z[m] = y[m] + acc * h
+                _combine(A[s], s, K, y, h, z)
                 K[s, 0], K[s, 1], K[s, 2], K[s, 3] = _f(z, use_tab, prm, ctrl, breaks, cmd,
                                                         ff, lpos, lforce, stroke, tab, tprm)
-            for m in range(4):
-                acc = 0.0
-                for i in range(_NS):
-                    acc += K[i, m] * B[i]
-                yn[m] = y[m] + h * acc
+            _combine(B, _NS, K, y, h, yn)
             K[_NS, 0], K[_NS, 1], K[_NS, 2], K[_NS, 3] = _f(yn, use_tab, prm, ctrl, breaks,
                                                             cmd, ff, lpos, lforce, stroke,
                                                             tab, tprm)
@@ -218,11 +244,7 @@ def _adaptive(y0, t_end, ts, rtol, atol, max_step, align, use_tab, prm, ctrl, br
         # the samples inside (t, t_new]: the dense output (scipy's Dop853DenseOutput)
         if j < n_out and ts[j] <= t_new:
             for s in range(_NS + 1, 16):
-                for m in range(4):
-                    acc = 0.0
-                    for i in range(s):
-                        acc += K[i, m] * A[s, i]
-                    z[m] = y[m] + acc * h
+                _combine(A[s], s, K, y, h, z)
                 K[s, 0], K[s, 1], K[s, 2], K[s, 3] = _f(z, use_tab, prm, ctrl, breaks, cmd,
                                                         ff, lpos, lforce, stroke, tab, tprm)
             nfev += 3
@@ -275,11 +297,15 @@ def _adaptive(y0, t_end, ts, rtol, atol, max_step, align, use_tab, prm, ctrl, br
 
 
 @cached_njit(**_JIT)
-def run_adaptive(y0, t_end, ts, rtol, atol, max_step, align, prm, ctrl, breaks, cmd, ff,
-                 lpos, lforce, stroke, tab, tprm, out, stats, where):
+def run_adaptive(y0, t_end, ts, rtol, atol, max_step, first_step, align, limit, prm, ctrl,
+                 breaks, cmd, ff, lpos, lforce, stroke, tab, tprm, out, stats, where):
     """Integrate the closed loop from ``y0 = (q1, q2, q1', q2')`` at ``t = 0`` to
     ``t_end`` [s] by the adaptive ``DOP853`` (module docstring) at the tolerances ``rtol``,
-    ``atol`` and steps of at most ``max_step`` [s]; write the state at the increasing
+    ``atol`` and steps of at most ``max_step`` [s], the first ``first_step`` [s] (0:
+    Hairer's starting rule), ending on the cam's knots if ``align`` (the knots of
+    ``breaks`` on the phase ``q1 - q1(0)``, crossing times predicted from the speed and
+    acceleration at the step's start: to ``O(h^3)``, a straddle of that size costs the
+    step ``O(h^9)``), in at most ``limit`` step attempts; write the state at the increasing
     instants ``ts`` (in ``[0, t_end]``) into the rows of ``out``.  ``tab, tprm``: a table
     of the linkage's terms (:func:`hymac.simulation.two_input_table.build_table`) or empty
     arrays for the exact terms; the other arguments as for
@@ -293,5 +319,6 @@ def run_adaptive(y0, t_end, ts, rtol, atol, max_step, align, prm, ctrl, breaks, 
     """
     K = np.empty((16, 4))
     W = np.empty((4, 4))
-    return _adaptive(y0, t_end, ts, rtol, atol, max_step, align, tab.shape[0] > 0, prm, ctrl,
-                     breaks, cmd, ff, lpos, lforce, stroke, tab, tprm, K, W, out, stats, where)
+    return _adaptive(y0, t_end, ts, rtol, atol, max_step, first_step, align, limit,
+                     tab.shape[0] > 0, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke,
+                     tab, tprm, K, W, out, stats, where)
