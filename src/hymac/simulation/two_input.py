@@ -24,11 +24,15 @@ knots (the command and feed-forward splines are cubic pieces: a step across a kn
 the order, one that ends on it keeps it), the samples from its dense output; on the
 bundled press it reaches the accuracy of RK4 at 3,600 steps a cycle with a third of the
 evaluations (``benchmarks/bench_two_input.py``).  A process load's switches are not
-located (the step control shrinks the steps at them).
+located: the step control shrinks the steps at a jump it crosses, and where the load holds
+the ram at rest (a sliding mode, the force switching with the speed's sign) it steps at a
+floor of 1e-4 of the cycle without meeting the tolerance, which the result's ``warnings``
+report.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 import weakref
@@ -245,28 +249,34 @@ def _simulate_dop853(setup: LoopSetup, engine: str, tolerance: float) -> Simulat
     ts = _sample_times(setup)
     t_end = setup.cycles * setup.period
     if engine == "numba" and setup.compiled is not None:
-        from hymac.simulation.two_input_dop853 import max_attempts, run_adaptive
+        from hymac.simulation.two_input_dop853 import FLOOR, max_attempts, run_adaptive
         prm, bodies, breaks, cc, fc, lpos, lforce, stroke = setup.compiled
         tab, tprm = _NO_TABLE
         if setup.table is not None and setup.table[0] is not None:
             tab, tprm = setup.table[0], setup.table[1]
         out = np.empty((len(ts), 4))
-        stats = np.zeros(3, np.int64)
-        where = np.zeros(1)
+        stats = np.zeros(4, np.int64)
+        where = np.zeros(2)
         limit = max_attempts(setup.cycles, len(breaks) - 1)
-        status = run_adaptive(setup.y0, t_end, ts, tolerance, tolerance, np.inf, 0.0, True,
-                              limit, prm, setup.control, breaks, cc, fc, lpos, lforce, stroke,
-                              tab, tprm, out, stats, where)
+        floor = FLOOR * setup.period
+        status = run_adaptive(setup.y0, t_end, ts, tolerance, tolerance, np.inf, 0.0, floor,
+                              True, limit, prm, setup.control, breaks, cc, fc, lpos, lforce,
+                              stroke, tab, tprm, out, stats, where)
         if status:
-            why = ("the state became non-finite (the linkage left its assembly) or the step "
-                   "fell below round-off" if status == 1 else
-                   f"the step control stalled ({limit} step attempts; e.g. the process load "
-                   "switching with the ram's speed holds the ram at rest, a sliding mode)")
+            why = ("the state became non-finite (the linkage left its assembly)" if status == 1
+                   else f"more than {limit} step attempts")
             raise InputError("simulation", f"t = {where[0] * 1e3:.6g} ms",
-                             f"DOP853 stopped: {why}; integrator 'rk4' steps through at a "
-                             "fixed step")
+                             f"DOP853 stopped: {why}")
+        warn = ()
+        if stats[3]:
+            warn = (f"DOP853: {int(stats[3])} steps at its floor {floor * 1e6:.3g} us did not "
+                    f"meet the tolerance {tolerance:g}, from t = {where[1] * 1e3:.6g} ms (a "
+                    "switch of the process load chattering: the ram held at rest against it, "
+                    "a sliding mode); the motion there is accurate to the floor step's "
+                    "first order",)
         T1, T2 = loop_torques(out, setup.control, breaks, cc, fc)
-        return _result(setup, out, T1, T2, "dop853", int(stats[0]))
+        return dataclasses.replace(_result(setup, out, T1, T2, "dop853", int(stats[0])),
+                                   warnings=warn)
     from scipy.integrate import solve_ivp
     rhs = loop_rhs(setup, engine if engine != "numba" else "python")
     sol = solve_ivp(rhs, (0.0, t_end), setup.y0, method="DOP853", rtol=tolerance,

@@ -27,9 +27,11 @@ not located: the step control meets it by rejecting and shrinking steps until th
 share of the local error is below the tolerance (a few dozen evaluations per switch; the
 order is lost in the step that holds the switch, the tolerance is kept).  Where the load
 holds the ram at rest (its force switching on and off with the speed's sign at ``u' = 0``,
-a sliding mode) the steps shrink without end: a run is bounded by :func:`max_attempts` and
-reports the stall, which the caller turns into an error (fixed-step RK4 steps through the
-chatter, to ``O(h)``).
+a sliding mode) the steps would shrink without end: once more than 50 steps in a row
+are below a floor (:data:`FLOOR` of the cycle by default) -- a jump crossed takes a
+dozen -- a step at the floor is accepted without meeting the tolerance and counted, so the
+method steps through the chatter at that fixed step, to ``O(h_floor)`` as RK4 does at its
+step, until the steps have grown back to 100 floors; the caller reports those steps.
 """
 
 from __future__ import annotations
@@ -42,26 +44,32 @@ from hymac._jit import cached_njit
 from hymac.simulation.dop853_coefficients import A, B, C, D, E3, E5
 from hymac.simulation.two_input_kernel import rhs_exact, rhs_table
 
-__all__ = ["run_adaptive", "max_attempts", "STATUS", "N_EVAL_STATS"]
+__all__ = ["run_adaptive", "max_attempts", "STATUS", "N_EVAL_STATS", "FLOOR"]
+
+
+#: The smallest step by default, as a fraction of the cycle.
+FLOOR = 1e-4
 
 
 def max_attempts(cycles: int, knots: int) -> int:
     """Most step attempts (accepted and rejected) of a run of ``cycles`` cycles on a cam of
-    ``knots`` pieces: ten a piece and 10,000 more a cycle (a run at tolerance 1e-9 takes
-    about one a piece; the bound stops a stall, e.g. in a sliding mode, within ~0.1 s a
-    cycle)."""
-    return int(cycles) * (10 * int(knots) + 10_000)
+    ``knots`` pieces: ten a piece and four per floor step a cycle (a run at tolerance 1e-9
+    takes about one a piece; with the floor :data:`FLOOR` a run cannot stall, the bound is
+    a guard)."""
+    return int(cycles) * (10 * int(knots) + int(4 / FLOOR))
 
 
 #: Return codes of :func:`run_adaptive`.
 STATUS = {0: "ok", 1: "step size too small", 2: "too many steps"}
-#: Slots of the ``stats`` array: evaluations, accepted steps, rejected steps.
-N_EVAL_STATS = 3
+#: Slots of the ``stats`` array: evaluations, accepted steps, rejected steps, steps
+#: accepted at the floor ``h_floor`` without meeting the tolerance.
+N_EVAL_STATS = 4
 
 _JIT = dict(error_model="numpy", nogil=True)
 _SAFETY, _MIN_FACTOR, _MAX_FACTOR = 0.9, 0.2, 10.0
 _EXPONENT = -1.0 / 8.0            # -1 / (error estimator order 7 + 1)
 _NS = 12                          # stages of the 8th-order step
+_CRAWL, _CRAWL_END = 50, 100      # steps in a row that turn the floor on; floors off
 
 
 @cached_njit(inline="always", **_JIT)
@@ -124,9 +132,9 @@ def _to_knot(dphi, w1, a1):
 
 
 @cached_njit(_nrt=False, **_JIT)
-def _adaptive(y0, t_end, ts, rtol, atol, max_step, first_step, align, limit, use_tab, prm,
-              ctrl, breaks, cmd, ff, lpos, lforce, stroke, tab, tprm, K, W, out, stats,
-              where):
+def _adaptive(y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, align, limit, use_tab,
+              prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke, tab, tprm, K, W, out,
+              stats, where):
     """:func:`run_adaptive` (``W``: rows y, y_new, a stage's state, f(y))."""
     y = W[0]
     yn = W[1]
@@ -169,6 +177,9 @@ def _adaptive(y0, t_end, ts, rtol, atol, max_step, first_step, align, limit, use
         knot += 1
     accepted = 0
     rejected = 0
+    forced = 0
+    crawl = False
+    small = 0
     attempts = 0
     status = 0
     while t < t_end:
@@ -178,6 +189,7 @@ def _adaptive(y0, t_end, ts, rtol, atol, max_step, first_step, align, limit, use
         elif h_abs < min_step:
             h_abs = min_step
         step_rejected = False
+        at_floor = False
         while True:
             if h_abs < min_step:
                 status = 1
@@ -233,14 +245,36 @@ def _adaptive(y0, t_end, ts, rtol, atol, max_step, first_step, align, limit, use
                 if capped and h_abs < proposal:     # a short step to a knot: resume
                     h_abs = proposal                # the controller's step
                 break
+            if crawl and proposal <= h_floor:   # at the floor: accepted, counted
+                if not math.isfinite(err):
+                    status = 1
+                    break
+                if forced == 0:
+                    where[1] = t
+                forced += 1
+                h_abs = h_floor
+                at_floor = True
+                break
             # rejected (a non-finite state too: err is then nan or inf)
             f = _SAFETY * err ** _EXPONENT
             h_abs *= f if f > _MIN_FACTOR else _MIN_FACTOR
+            if crawl and h_abs < h_floor:
+                h_abs = h_floor
             step_rejected = True
             rejected += 1
         if status != 0:
             break
         accepted += 1
+        # a crawl: more than _CRAWL accepted steps in a row below the floor (a sliding
+        # mode; a jump crossed takes a dozen) turns the floor on, a step of _CRAWL_END
+        # floors that meets the tolerance (the steps grown back) turns it off
+        if not crawl:
+            small = small + 1 if (abs(h) < h_floor and not capped) else 0
+            if small > _CRAWL:
+                crawl = True
+        elif not at_floor and abs(h) >= _CRAWL_END * h_floor:
+            crawl = False
+            small = 0
         # the samples inside (t, t_new]: the dense output (scipy's Dop853DenseOutput)
         if j < n_out and ts[j] <= t_new:
             for s in range(_NS + 1, 16):
@@ -292,17 +326,22 @@ def _adaptive(y0, t_end, ts, rtol, atol, max_step, first_step, align, limit, use
     stats[0] = nfev
     stats[1] = accepted
     stats[2] = rejected
+    stats[3] = forced
     where[0] = t
     return status
 
 
 @cached_njit(**_JIT)
-def run_adaptive(y0, t_end, ts, rtol, atol, max_step, first_step, align, limit, prm, ctrl,
-                 breaks, cmd, ff, lpos, lforce, stroke, tab, tprm, out, stats, where):
+def run_adaptive(y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, align, limit, prm,
+                 ctrl, breaks, cmd, ff, lpos, lforce, stroke, tab, tprm, out, stats, where):
     """Integrate the closed loop from ``y0 = (q1, q2, q1', q2')`` at ``t = 0`` to
     ``t_end`` [s] by the adaptive ``DOP853`` (module docstring) at the tolerances ``rtol``,
     ``atol`` and steps of at most ``max_step`` [s], the first ``first_step`` [s] (0:
-    Hairer's starting rule), ending on the cam's knots if ``align`` (the knots of
+    Hairer's starting rule), none below ``h_floor`` [s] once the steps crawl (more than 50
+    accepted in a row below it; a step that misses the tolerance there is accepted and
+    counted; off again once a step of 100 floors meets it; ``h_floor = 0``: scipy's behaviour,
+    steps down to round-off), ending on the
+    cam's knots if ``align`` (the knots of
     ``breaks`` on the phase ``q1 - q1(0)``, crossing times predicted from the speed and
     acceleration at the step's start: to ``O(h^3)``, a straddle of that size costs the
     step ``O(h^9)``), in at most ``limit`` step attempts; write the state at the increasing
@@ -314,11 +353,11 @@ def run_adaptive(y0, t_end, ts, rtol, atol, max_step, first_step, align, limit, 
     Returns
     -------
     int
-        A code of :data:`STATUS`; ``stats`` receives the evaluations of the right-hand
-        side, the accepted and the rejected steps, ``where[0]`` the time reached [s].
+        A code of :data:`STATUS`; ``stats`` receives the slots of :data:`N_EVAL_STATS`,
+        ``where`` the time reached and that of the first step at the floor [s].
     """
     K = np.empty((16, 4))
     W = np.empty((4, 4))
-    return _adaptive(y0, t_end, ts, rtol, atol, max_step, first_step, align, limit,
+    return _adaptive(y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, align, limit,
                      tab.shape[0] > 0, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke,
                      tab, tprm, K, W, out, stats, where)

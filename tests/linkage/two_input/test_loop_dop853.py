@@ -159,10 +159,10 @@ def _smooth(press):
 def _kernel(st, ts, t_end, tol, max_step=np.inf, align=False, first_step=0.0):
     prm, bodies, breaks, cc, fc, lpos, lforce, stroke = st.compiled
     out = np.empty((len(ts), 4))
-    stats = np.zeros(3, np.int64)
-    where = np.zeros(1)
-    status = run_adaptive(st.y0, t_end, ts, tol, tol, max_step, first_step, align, 10**6,
-                          prm, st.control, breaks, cc, fc, lpos, lforce, stroke, NO_TABLE,
+    stats = np.zeros(4, np.int64)
+    where = np.zeros(2)
+    status = run_adaptive(st.y0, t_end, ts, tol, tol, max_step, first_step, 0.0, align,
+                          10**6, prm, st.control, breaks, cc, fc, lpos, lforce, stroke, NO_TABLE,
                           NO_TABLE, out, stats, where)
     return status, out, stats
 
@@ -265,15 +265,20 @@ def test_dop853_with_the_process_load_converges():
     assert np.max(np.abs(py.w2 - d11.w2)) <= 1e-4
 
 
-def test_a_stall_in_a_sliding_mode_is_an_input_error(press):
+def test_a_sliding_mode_is_stepped_through_at_the_floor(press):
     # on the 72-point analysis the load holds the ram at rest on its rise (its force on for
-    # u' > 0, off for u' <= 0: a sliding mode at u' = 0); the steps shrink without end and
-    # the run stops at the attempts' bound, naming the time and the way out
+    # u' > 0, off for u' <= 0: a sliding mode at u' = 0, ~50 ms a cycle); the steps shrink
+    # to the floor (FLOOR = 1e-4 of the cycle, 60 us), are accepted there and reported; the
+    # motion agrees with RK4 at 20,000 steps a cycle (30 us) to the first order of those
+    # steps (RK4's own spread over 14,400 ... 20,000 steps: ~1e-3 rad, measured): 5e-3
+    # allowed; the cost stays below that RK4 run's (measured 8e4 evaluations)
     mach, a = press
-    with pytest.raises(InputError) as e:
-        simulate_two_input(mach, a, cycles=2, samples=72, steps=720, integrator="dop853")
-    assert e.value.field == "simulation" and "ms" in str(e.value.value)
-    assert "rk4" in str(e.value)
+    kw = dict(cycles=2, samples=72)
+    d = simulate_two_input(mach, a, steps=720, integrator="dop853", **kw)
+    assert len(d.warnings) == 1 and "floor" in d.warnings[0] and "sliding" in d.warnings[0]
+    r = simulate_two_input(mach, a, steps=20000, **kw)
+    assert np.max(np.abs(d.q2 - r.q2)) <= 5e-3
+    assert d.evaluations < 4 * 20000 * 2
 
 
 def test_dop853_on_the_table(press):
