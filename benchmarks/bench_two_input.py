@@ -23,7 +23,15 @@ Rows:
    splines).  Target: hymac >= 500x faster at equal accuracy -- the coarsest step count a
    cycle (multiples of 360, so that the samples fall on the same instants) whose q2 and
    q2' errors are both no larger than the peer's.
-4. Design study (``studies.two_input_design.design_row``, 120 points, the press): one
+4. hymac, ``integrator="dop853"`` (:mod:`hymac.simulation.two_input_dop853`: Dormand and
+   Prince's 8th order with step control, compiled, its steps ending on the cam's knots,
+   the samples from its dense output; the same sample instants): the public call at the
+   default tolerance 1e-9 (time, evaluations, errors), and the equal-accuracy ratio
+   against the peer -- the loosest tolerance of ``TOL_LIST`` whose q2 and q2' errors are
+   both no larger than the peer's -- on the exact and on the tabulated terms; with the
+   process load, for information (time, evaluations, floor steps).  The reference's own
+   error is indicated by its difference from this integrator at 1e-12.
+5. Design study (``studies.two_input_design.design_row``, 120 points, the press): one
    design with the compiled servo continuation (:mod:`hymac.linkage.two_input.inverse_kernel`)
    against the Python continuation (``method="python"``), the same design twice.
 
@@ -47,12 +55,14 @@ from hymac.config_two_input import parse_two_input
 from hymac.io import read_bundled_toml
 from hymac.linkage.two_input.base import PlanarTwoInput
 from hymac.linkage.two_input.inverse import solve_servo
-from hymac.simulation.two_input import _run_compiled, loop_rhs, loop_setup, simulate_two_input
+from hymac.simulation.two_input import (TOLERANCE, _run_compiled, loop_rhs, loop_setup,
+                                        simulate_two_input)
 from hymac.studies.two_input_design import design_row
 
 CYCLES, STEPS = 2, 1800
 TABLE = 1440                      # cells per turn of the tabulated terms (4 per analysis point)
 STEP_LIST = (360, 720, 1080, 1440, 1800, 2160, 2880, 3600, 5400, 7200)   # same sample times
+TOL_LIST = (1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11)     # dop853, loosest first
 
 
 def thread_best(fn, repeat):
@@ -145,11 +155,48 @@ def main() -> None:
               f"{t_eq * 1e3:.2f} ms, {t_peer / t_eq:.0f}x the peer (target >= 500x); "
               f"tabulated (errors {e_t[0]:.2e}, {e_t[1]:.2e}): {t_eq_t * 1e3:.2f} ms, "
               f"{t_peer / t_eq_t:.0f}x")
+    # dop853: default tolerance, equal accuracy, the load
+    dkw = dict(kw, steps=STEPS, integrator="dop853")
+    res_d = simulate_two_input(machine, a, **dkw)                     # warm-up
+    t_dop = thread_best(lambda: simulate_two_input(machine, a, **dkw), 7)
+    e_dop = errors(res_d, ref)
+    d12 = simulate_two_input(machine, a, tolerance=1e-12, **dkw)
+    e_ref = errors(d12, ref)
+    equal_d = None
+    for tol in TOL_LIST:
+        r = simulate_two_input(machine, a, tolerance=tol, **dkw)
+        e = errors(r, ref)
+        if e[0] <= e_peer[0] and e[1] <= e_peer[1]:
+            t_eq = thread_best(lambda: simulate_two_input(machine, a, tolerance=tol, **dkw), 7)
+            r_t = simulate_two_input(machine, a, tolerance=tol, kernel_table=TABLE, **dkw)
+            t_eq_t = thread_best(lambda: simulate_two_input(machine, a, tolerance=tol,
+                                                            kernel_table=TABLE, **dkw), 7)
+            equal_d = (tol, e, t_eq, r.evaluations, errors(r_t, ref), t_eq_t, r_t.terms)
+            break
+    lkw = dict(steps=STEPS, cycles=CYCLES, samples=360, integrator="dop853")
+    res_l = simulate_two_input(machine, a, **lkw)
+    t_dop_load = thread_best(lambda: simulate_two_input(machine, a, **lkw), 5)
+    print(f"  hymac dop853 (tol {TOLERANCE:g}), public: {t_dop * 1e3:6.2f} ms  errors q2 "
+          f"{e_dop[0]:.2e} rad, q2' {e_dop[1]:.2e} rad/s, {res_d.evaluations} evaluations "
+          f"({t_peer / t_dop:.0f}x the peer); at 1e-12 from the reference: q2 {e_ref[0]:.1e}, "
+          f"q2' {e_ref[1]:.1e} (the reference's own error)")
+    if equal_d is None:
+        print("  dop853 equal accuracy: no tolerance of the list reaches the peer's errors")
+    else:
+        tol, e, t_eq, nev, e_t, t_eq_t, terms = equal_d
+        print(f"  dop853 equal accuracy: tolerance {tol:g} (errors q2 {e[0]:.2e}, q2' "
+              f"{e[1]:.2e}, {nev} evaluations): {t_eq * 1e3:.2f} ms, {t_peer / t_eq:.0f}x the "
+              f"peer (target >= 500x); tabulated ({terms}; errors {e_t[0]:.2e}, {e_t[1]:.2e}): "
+              f"{t_eq_t * 1e3:.2f} ms, {t_peer / t_eq_t:.0f}x")
+    print(f"  dop853 with the load             : {t_dop_load * 1e3:8.2f} ms, "
+          f"{res_l.evaluations} evaluations, warnings {len(res_l.warnings)}")
+
     def verdict(t):
         return "met" if t <= 1.3e-3 else "not met"
 
     print(f"  target ~1.3 ms a run (the slider-crank's): exact terms {t_public * 1e3:.2f} ms "
-          f"({verdict(t_public)}), tabulated {t_table * 1e3:.2f} ms ({verdict(t_table)})")
+          f"({verdict(t_public)}), tabulated {t_table * 1e3:.2f} ms ({verdict(t_table)}); "
+          f"dop853 {t_dop * 1e3:.2f} ms ({verdict(t_dop)})")
 
     # design study: one design, compiled against Python continuation
     design_row(machine, "dwell_press", {}, points=120)              # warm-up

@@ -40,7 +40,11 @@ def add_arguments(parser) -> None:
                         help="the simulated drives: 'dc' (default) the thesis' dc motors with "
                              "their armatures (shunt motor at constant voltage, servo with its "
                              "amplifier's voltage law), 'ideal' torque sources (the default "
-                             "with --kernel-table)")
+                             "with --kernel-table or --integrator)")
+    parser.add_argument("--integrator", choices=("rk4", "dop853"), default=None,
+                        help="integrator of the ideal drives' simulation: 'rk4' (default) "
+                             "fixed-step classical Runge-Kutta, 'dop853' Dormand-Prince 8th "
+                             "order with step control, its steps on the cam's knots")
     parser.add_argument("--motors", type=Path, default=None, metavar="RIG",
                         help="rig TOML whose [constant_speed_motor] and [servo_motor] drive "
                              "the dc model (default: the bundled thesis rig's)")
@@ -104,10 +108,14 @@ def main_from_args(args) -> int:
     if args.simulate:
         from hymac.simulation.two_input import simulate_two_input
         if args.drive is None:
-            args.drive = "dc" if args.kernel_table is None else "ideal"
+            args.drive = ("dc" if args.kernel_table is None and args.integrator is None
+                          else "ideal")
         if args.drive == "dc" and args.kernel_table is not None:
             raise InputError("--kernel-table", args.kernel_table,
                              "is for --drive ideal (the dc model runs on the exact terms)")
+        if args.drive == "dc" and args.integrator is not None:
+            raise InputError("--integrator", args.integrator,
+                             "is for --drive ideal (the dc model has its own RK4 loop)")
         motors = {}
         if args.drive == "dc":
             from hymac.config import load_rig
@@ -127,7 +135,8 @@ def main_from_args(args) -> int:
                         machine, m, **motors), cycles=args.simulate)
                 else:
                     sims[name] = simulate_two_input(machine, m, cycles=args.simulate,
-                                                    kernel_table=args.kernel_table)
+                                                    kernel_table=args.kernel_table,
+                                                    integrator=args.integrator or "rk4")
             except InputError as e:
                 if e.field != "kernel_table":
                     raise
@@ -168,6 +177,8 @@ def main_from_args(args) -> int:
               f"{sim.tracking_error * 1e3:.3g} mm, servo peak torque "
               f"{float(abs(sim.servo_torque).max()):.4g} N m"
               + ("" if args.kernel_table is None else f"; linkage terms: {sim.terms}")
+              + ("" if args.integrator is None else
+                 f"; integrator {sim.integrator}, {sim.evaluations} evaluations")
               + ("" if sim.energy is None else
                  f"; energy residual {sim.energy['closure_J']:.3g} J (bound "
                  f"{sim.energy['closure_bound_J']:.3g} J)"))

@@ -92,6 +92,12 @@ def _rms_scaled(v, y, rtol, atol):
 
 
 @cached_njit(forceinline=True, **_JIT)
+def _inv_root8(x):
+    """``x ** (-1/8)`` by three square roots (a few ulps from ``pow``, ~4x faster)."""
+    return 1.0 / math.sqrt(math.sqrt(math.sqrt(x)))
+
+
+@cached_njit(forceinline=True, **_JIT)
 def _combine(a, s, K, y, h, z):
     """``z = y + h sum_i<s a_i K_i`` (a stage's state; the four components side by side,
     independent sums that the processor runs in parallel)."""
@@ -238,7 +244,7 @@ def _adaptive(y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, align, l
                 err = h_abs * e5 / math.sqrt((e5 + 0.01 * e3) * 4.0)
             if err < 1.0:
                 factor = _MAX_FACTOR if err == 0.0 else min(_MAX_FACTOR,
-                                                             _SAFETY * err ** _EXPONENT)
+                                                             _SAFETY * _inv_root8(err))
                 if step_rejected:
                     factor = min(1.0, factor)
                 h_abs *= factor
@@ -256,7 +262,7 @@ def _adaptive(y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, align, l
                 at_floor = True
                 break
             # rejected (a non-finite state too: err is then nan or inf)
-            f = _SAFETY * err ** _EXPONENT
+            f = _SAFETY * _inv_root8(err)
             h_abs *= f if f > _MIN_FACTOR else _MIN_FACTOR
             if crawl and h_abs < h_floor:
                 h_abs = h_floor

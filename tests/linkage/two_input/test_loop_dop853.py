@@ -332,3 +332,17 @@ def test_a_fresh_process_reuses_the_compiled_kernel(tmp_path):
         assert p.returncode == 0, p.stderr[-2000:]
     assert runs[0].stdout.splitlines()[-1] == runs[1].stdout.splitlines()[-1]
     assert "data saved" not in runs[1].stdout + runs[1].stderr
+
+
+def test_the_command_simulates_with_dop853(tmp_path, capsys):
+    from hymac.cli import main
+    press = str(EXAMPLES / "seven-link-press.toml")
+    common = ["--motion", "dwell_press", "--points", "72", "--simulate", "1", "--no-figures",
+              "-q"]
+    assert main(["two-input", press, *common, "--integrator", "dop853", "--out",
+                 str(tmp_path / "d")]) == 0
+    out = capsys.readouterr().out
+    assert "ideal drives" in out and "integrator dop853" in out
+    assert main(["two-input", press, *common, "--drive", "dc", "--integrator", "dop853",
+                 "--out", str(tmp_path / "b")]) == 2
+    assert "--integrator" in capsys.readouterr().err
