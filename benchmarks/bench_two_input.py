@@ -62,7 +62,7 @@ from hymac.studies.two_input_design import design_row
 CYCLES, STEPS = 2, 1800
 TABLE = 1440                      # cells per turn of the tabulated terms (4 per analysis point)
 STEP_LIST = (360, 720, 1080, 1440, 1800, 2160, 2880, 3600, 5400, 7200)   # same sample times
-TOL_LIST = (1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11)     # dop853, loosest first
+TOL_LIST = (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11)     # dop853, loosest first
 
 
 def thread_best(fn, repeat):
