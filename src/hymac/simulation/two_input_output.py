@@ -27,6 +27,9 @@ __all__ = ["simulation_columns", "simulation_summary", "sampling_text"]
 def sampling_text(sim) -> str:
     """How the last cycle's figures were obtained (the ``sampling`` of their extremes)."""
     h = sim.period / sim.steps if sim.steps else float("nan")
+    if getattr(sim, "integrator", "rk4").startswith("dop853"):
+        return (f"{len(sim.t)} samples of the last cycle (the DOP853 solution's dense output "
+                f"every {h * 1e3:.4g} ms, sampled)")
     return (f"{len(sim.t)} samples of the last cycle (the RK4 solution every "
             f"{h * 1e3:.4g} ms, sampled)")
 
@@ -71,6 +74,9 @@ def simulation_summary(sim, csv_name: str) -> dict:
                                       ("constant_speed_motor", sim.motor_torque, n1, sim.w1))}
     out = {"model": sim.model, "csv": csv_name, "cycles_simulated": int(sim.cycles),
            "steps_per_cycle": int(sim.steps), "terms": sim.terms, **figs}
+    if getattr(sim, "integrator", "rk4") != "rk4":
+        out["integrator"] = sim.integrator
+        out["evaluations"] = int(sim.evaluations)
     obtained = f"sampled: {sampling}"
     if sim.q2_command is not None:
         fe = sim.q2_command - sim.q2

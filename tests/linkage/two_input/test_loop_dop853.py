@@ -343,6 +343,14 @@ def test_the_command_simulates_with_dop853(tmp_path, capsys):
                  str(tmp_path / "d")]) == 0
     out = capsys.readouterr().out
     assert "ideal drives" in out and "integrator dop853" in out
+    import json
+    import jsonschema
+    summary = json.loads((tmp_path / "d" / "summary.json").read_text())
+    schema = json.loads((ROOT / "src/hymac/results/summary.schema.json").read_text())
+    jsonschema.validate(summary, schema)
+    sims = [m["simulation"] for m in summary["motions"].values() if "simulation" in m]
+    assert sims and sims[0]["integrator"] == "dop853" and sims[0]["evaluations"] > 0
+    assert "DOP853 solution's dense output" in sims[0]["servo"]["obtained"]["sampling"]
     assert main(["two-input", press, *common, "--drive", "dc", "--integrator", "dop853",
                  "--out", str(tmp_path / "b")]) == 2
     assert "--integrator" in capsys.readouterr().err
