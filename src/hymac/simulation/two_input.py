@@ -218,14 +218,14 @@ def simulate_two_input(machine, analysis, flywheel_inertia: float | None = None,
     tolerance : float
         ``rtol = atol`` of ``"dop853"`` (1e-13 ... 1e-3; the state in rad and rad/s).
     """
-    setup = loop_setup(machine, analysis, flywheel_inertia, cycles, bandwidth, damping,
-                       samples, spec, steps, engine, kernel_table, table_band)
     if integrator not in INTEGRATORS:
         raise InputError("integrator", integrator, f"must be one of {', '.join(INTEGRATORS)}")
     if not (isinstance(tolerance, (int, float)) and not isinstance(tolerance, bool)
             and TOLERANCE_RANGE[0] <= tolerance <= TOLERANCE_RANGE[1]):
         raise InputError("tolerance", tolerance,
                          f"must be in [{TOLERANCE_RANGE[0]:g}, {TOLERANCE_RANGE[1]:g}]")
+    setup = loop_setup(machine, analysis, flywheel_inertia, cycles, bandwidth, damping,
+                       samples, spec, steps, engine, kernel_table, table_band)
     if integrator == "dop853":
         return _simulate_dop853(setup, engine, float(tolerance))
     if engine == "numba" and setup.compiled is not None:
