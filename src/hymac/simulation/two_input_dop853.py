@@ -6,26 +6,38 @@ sides, exact or tabulated linkage terms, inlined); only the integrator differs f
 fixed-step classical RK4:
 
 * one step: 12 stages of the 8th-order method, the 13th stage ``f(t + h, y_new)`` being
-  the next step's first (``A, B, C`` of :mod:`hymac.simulation.dop853_coefficients`);
+  the next step's first (``A, B`` of :mod:`hymac.simulation.dop853_coefficients`; the
+  right-hand side is autonomous, ``C`` is not needed);
 * error: Hairer's combination of the 5th- and 3rd-order estimators,
   ``err = |h| |e5|^2 / sqrt(N (|e5|^2 + 0.01 |e3|^2))`` with the components scaled by
   ``atol + rtol max(|y|, |y_new|)`` (Hairer, Norsett, Wanner, *Solving ODEs I*, sec. II.10);
 * control: the step is accepted if ``err < 1`` and the next is
-  ``h min(10, 0.9 err^(-1/8))`` (at most ``h`` right after a rejection), a rejected one
+  ``h min(10, 0.9 err^(-1/8))`` (at most ``h`` right after a rejection; ``err^(-1/8)``
+  by three square roots, within a few ulps of ``pow``), a rejected one
   is retried with ``h max(0.2, 0.9 err^(-1/8))``; the first step from Hairer's starting
   rule (sec. II.4, 2 evaluations); a step never beyond ``max_step`` nor the end;
 * output: the samples are not step ends; they are read off the 7th-order dense output of
-  the step that holds them (3 extra stages in those steps only).
+  the step that holds them (3 extra stages in those steps only);
+* knots (``align``): the servo command and feed-forward are cubic splines in the phase
+  ``q1 - q1(0)``, so the right-hand side is smooth only between their knots (the third
+  derivative of the command jumps at each); a step across a knot loses the order and the
+  error estimate with it (scipy's DOP853 rejects about every second step on the bundled
+  press), so a step that would reach the next knot, or come within 10 % of it, ends on it:
+  its crossing time predicted from the crank's speed and acceleration at the step's start
+  (the phase then misses the knot by ``O(h^3)``, which costs the step ``O(h^9)``), and the
+  controller's step resumes after it.
 
-This is, decision for decision, scipy's ``solve_ivp(method="DOP853", t_eval=...)``
-(scipy 1.17, ``scipy/integrate/_ivp/rk.py``), so the tests hold the kernel to it: the same
-evaluations, steps and rejections, the same motion to round-off.
+Without ``align`` (and without a floor) this is, decision for decision, scipy's
+``solve_ivp(method="DOP853", t_eval=...)`` (scipy 1.17, ``scipy/integrate/_ivp/rk.py``), so
+the tests hold the kernel to it: the same evaluations, steps and rejections, the same
+motion to round-off.
 
 Discontinuities: a :class:`~hymac.motion.spec.ProcessLoad` switches on and off with the
 ram's position and the sign of its speed, a jump of the right-hand side.  The switch is
 not located: the step control meets it by rejecting and shrinking steps until the jump's
-share of the local error is below the tolerance (a few dozen evaluations per switch; the
-order is lost in the step that holds the switch, the tolerance is kept).  Where the load
+share of the local error is below the tolerance (on the bundled press ~1,200 evaluations a
+cycle more than without the load; the order is lost in the step that holds the switch,
+the tolerance is kept).  Where the load
 holds the ram at rest (its force switching on and off with the speed's sign at ``u' = 0``,
 a sliding mode) the steps would shrink without end: once more than 50 steps in a row
 are below a floor (:data:`FLOOR` of the cycle by default) -- a jump crossed takes a
@@ -41,7 +53,7 @@ import math
 import numpy as np
 
 from hymac._jit import cached_njit
-from hymac.simulation.dop853_coefficients import A, B, C, D, E3, E5
+from hymac.simulation.dop853_coefficients import A, B, D, E3, E5
 from hymac.simulation.two_input_kernel import rhs_exact, rhs_table
 
 __all__ = ["run_adaptive", "max_attempts", "STATUS", "N_EVAL_STATS", "FLOOR"]
@@ -67,7 +79,6 @@ N_EVAL_STATS = 4
 
 _JIT = dict(error_model="numpy", nogil=True)
 _SAFETY, _MIN_FACTOR, _MAX_FACTOR = 0.9, 0.2, 10.0
-_EXPONENT = -1.0 / 8.0            # -1 / (error estimator order 7 + 1)
 _NS = 12                          # stages of the 8th-order step
 _CRAWL, _CRAWL_END = 50, 100      # steps in a row that turn the floor on; floors off
 
