@@ -43,7 +43,7 @@ def add_arguments(parser) -> None:
                              "cascade on the servo crank and an induction motor on the "
                              "constant-speed crank (the TOML's [servo] / [constant_drive], or "
                              "the options below; the default when the TOML has both), 'ideal' "
-                             "torque sources (the default with --kernel-table)")
+                             "torque sources (the default with --kernel-table or --integrator)")
     parser.add_argument("--servo-motor", default=None, metavar="NAME",
                         help="--drive ac: catalogue name of the servo's PMSM (overrides "
                              "[servo].motor)")
@@ -57,6 +57,10 @@ def add_arguments(parser) -> None:
     parser.add_argument("--drive-catalogue", type=Path, default=None, metavar="FILE",
                         help="--drive ac: drive catalogue of the motors (default: the bundled "
                              "drives-sourced.toml and drives-example.toml)")
+    parser.add_argument("--integrator", choices=("rk4", "dop853"), default=None,
+                        help="integrator of the ideal drives' simulation: 'rk4' (default) "
+                             "fixed-step classical Runge-Kutta, 'dop853' Dormand-Prince 8th "
+                             "order with step control, its steps on the cam's knots")
     parser.add_argument("--motors", type=Path, default=None, metavar="RIG",
                         help="rig TOML whose [constant_speed_motor] and [servo_motor] drive "
                              "the dc model (default: the bundled thesis rig's)")
@@ -103,7 +107,8 @@ def _ac_drives(args, machine):
     """``(ServoDrive, ConstantDrive)`` of ``--drive ac``: the machine's ``[servo]`` and
     ``[constant_drive]`` with the options' overrides (``(None, None)`` for the other
     drives, whose options are refused); sets ``args.drive`` when not given (``ac`` when the
-    TOML has both tables, else ``dc``, or ``ideal`` with ``--kernel-table``)."""
+    TOML has both tables, else ``dc``, or ``ideal`` with ``--kernel-table`` or
+    ``--integrator``)."""
     from dataclasses import replace
 
     from hymac.drives.machine_drives import ConstantDrive, ServoDrive
@@ -111,14 +116,16 @@ def _ac_drives(args, machine):
 
     sd, cd = machine.servo_drive_spec, machine.constant_drive_spec
     if args.drive is None:
-        args.drive = ("ideal" if args.kernel_table is not None else
+        ideal = args.kernel_table is not None or args.integrator is not None
+        args.drive = ("ideal" if ideal else
                       "ac" if sd is not None and cd is not None else "dc")
     if args.drive != "ac":
         for opt, key in _AC_OPTIONS:
             if getattr(args, key) is not None:
                 raise InputError(opt, getattr(args, key), f"is for --drive ac (not {args.drive})")
         return None, None
-    for opt, given in (("--kernel-table", args.kernel_table), ("--motors", args.motors)):
+    for opt, given in (("--kernel-table", args.kernel_table), ("--motors", args.motors),
+                       ("--integrator", args.integrator)):
         if given is not None:
             raise InputError(opt, str(given), "is not for --drive ac (it runs on the exact "
                              "terms with catalogue motors)")
@@ -185,6 +192,9 @@ def main_from_args(args) -> int:
         if args.drive == "dc" and args.kernel_table is not None:
             raise InputError("--kernel-table", args.kernel_table,
                              "is for --drive ideal (the dc model runs on the exact terms)")
+        if args.drive == "dc" and args.integrator is not None:
+            raise InputError("--integrator", args.integrator,
+                             "is for --drive ideal (the dc model has its own RK4 loop)")
         motors = {}
         if args.drive == "dc":
             from hymac.config import load_rig
@@ -207,7 +217,8 @@ def main_from_args(args) -> int:
                     sims[name] = simulate_two_input_ac(machine, m, *ac, cycles=args.simulate)
                 else:
                     sims[name] = simulate_two_input(machine, m, cycles=args.simulate,
-                                                    kernel_table=args.kernel_table)
+                                                    kernel_table=args.kernel_table,
+                                                    integrator=args.integrator or "rk4")
             except InputError as e:
                 raise _option_error(e, args) from None
             # the output leaving the designed stroke or dwell: a warning; the ideal run's
@@ -259,6 +270,8 @@ def main_from_args(args) -> int:
               f"{sim.tracking_error * 1e3:.3g} mm, servo peak torque "
               f"{float(abs(sim.servo_torque).max()):.4g} N m"
               + ("" if args.kernel_table is None else f"; linkage terms: {sim.terms}")
+              + ("" if args.integrator is None else
+                 f"; integrator {sim.integrator}, {sim.evaluations} evaluations")
               + ("" if sim.energy is None else
                  f"; energy residual {sim.energy['closure_J']:.3g} J (bound "
                  f"{sim.energy['closure_bound_J']:.3g} J)"))
