@@ -235,9 +235,11 @@ class OutputAccuracy:
 def output_accuracy(machine, analysis, sim, simulate, **options) -> OutputAccuracy | None:
     """The :class:`OutputAccuracy` of ``sim``: ``simulate(machine, analysis, steps=2 steps,
     **options)`` repeats the run at half the step (None when ``2 steps`` exceeds the
-    simulation's limit of 20000 steps a cycle)."""
+    simulation's limit of 20000 steps a cycle, and for a run of the adaptive integrator,
+    ``integrator="dop853"``, whose step is not the run's ``steps``: its error is held to its
+    tolerance by its own step control)."""
     steps = int(sim.steps)
-    if 2 * steps > 20000:
+    if 2 * steps > 20000 or getattr(sim, "integrator", "rk4") != "rk4":
         return None
     half = simulate(machine, analysis, steps=2 * steps, **options)
     spec = machine.motions.get(analysis.name)

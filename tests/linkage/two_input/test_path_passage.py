@@ -117,9 +117,11 @@ def test_the_bundled_path_peaks_agree_across_samplings():
     peaks = []
     for n in (360, 720, 1440):
         a = analyse_two_input(mach, ["loop"], points=n).motions["loop"]
-        passed = [w for w in a.warnings if "singular configuration at t" in w]
+        # each passage one warning: the singularity event's with the follower's text
+        passed = [w for w in a.warnings if "the path follower finds it" in w]
         assert len(passed) == 4 and all("smooth fit" in w for w in passed)
-        assert all("other branch" in w for w in passed if "type I" in w)
+        assert sum("type-I" in w for w in passed) == 2
+        assert all("other branch" in w for w in passed if "type-I" in w)
         peaks.append([np.max(np.abs(v)) for v in (a.motion.w2, a.torques.tau1,
                                                   a.torques.tau2)])
     peaks = np.array(peaks)

@@ -108,3 +108,12 @@ def test_hymac_two_input_prints_and_writes_both(tmp_path, capsys, validator):
     assert sim["output_error_accuracy_m"]["halved_steps_per_cycle"] == 1440
     assert any("past the designed stroke" in w for w in sim["warnings"])
     assert "past the designed stroke" in (out / "report.html").read_text()
+
+
+def test_no_step_halving_bound_for_the_adaptive_integrator(press):
+    # the bound repeats the run at half the RK4 step; a DOP853 run has no fixed step (its
+    # own step control holds the error), so it gets none rather than one comparing it with
+    # an RK4 run
+    machine, analysis, _ = press
+    sim = simulate_two_input(machine, analysis, cycles=1, integrator="dop853")
+    assert output_accuracy(machine, analysis, sim, simulate_two_input) is None
