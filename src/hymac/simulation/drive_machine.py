@@ -168,6 +168,36 @@ def drive_motor(drive, kind: str, field_name: str, motor, thermal):
     return replace(entry.motor, name=entry.name), entry.thermal if thermal is None else thermal
 
 
+
+def cascade_slots(p, pmsm: PMSM, sd: ServoDrive, n2: float, j_ff: float, s_net) -> CascadeGains:
+    """Fill the PMSM servo's slots of a drive kernel's parameter vector ``p`` (the slot
+    names of :mod:`hymac.simulation.drive_kernel`: the motor, its cascade's gains auto-tuned
+    by :func:`hymac.drives.cascade.auto_tune` for the inertia ``j_ff`` the drive is told
+    [kg m^2, on the motor], the feed-forward switch and the iron loss at the rated speed,
+    with the winding at its thermal limit when ``s_net`` (its thermal network) is given);
+    ``n2`` the gear ratio motor speed / shaft speed.  Shared by the slider-crank machine and
+    the two-input machine (:mod:`hymac.simulation.two_input_ac`).
+
+    Returns
+    -------
+    CascadeGains
+        The tuned gains (their rates give the kernels' sampling).
+    """
+    gains = auto_tune(pmsm, j_ff, sd.current_rate, sd.velocity_rate, sd.position_rate,
+                      sd.encoder_counts)
+    p[K.SKIND] = 1.0
+    p[K.N2], p[K.RS], p[K.LS], p[K.PP], p[K.PSI] = (n2, pmsm.resistance, pmsm.inductance,
+                                                     pmsm.pole_pairs, pmsm.psi)
+    p[K.PSIT] = pmsm.psi_torque
+    p[K.VMAX], p[K.IMAX] = pmsm.v_max, math.sqrt(2.0) * pmsm.peak_current
+    p[K.KPI], p[K.TII], p[K.KPV], p[K.TIV], p[K.KV] = (gains.kp_i, gains.ti_i, gains.kp_v,
+                                                      gains.ti_v, gains.kv)
+    p[K.COUNTS], p[K.FF], p[K.JFF] = float(gains.counts), float(sd.feedforward), j_ff
+    hot = 1.0 if s_net is None else 1.0 + s_net.alpha * (s_net.limit - 20.0)
+    p[K.FE2] = hot * float(pmsm.speed_loss(pmsm.rated_speed))
+    p[K.WN2], p[K.BFE] = pmsm.rated_speed, pmsm.iron_loss_exponent
+    return gains
+
 def build_drive_machine(setup, rig, servo_drive: ServoDrive | None = None,
                         constant_drive: ConstantDrive | None = None, *,
                         substeps: int = 4, servo_motor: PMSM | None = None,
@@ -278,19 +308,7 @@ def build_drive_machine(setup, rig, servo_drive: ServoDrive | None = None,
             pmsm.inertia + non_negative("servo_extra_inertia", servo_extra_inertia, "kg m^2"))
         j_eff = table[2:2 + TABLE_INTERVALS]          # J_eff on the grid, end point excluded
         j_ff = (j2 + plant.k_servo ** 2 * float(np.mean(j_eff))) / n2 ** 2
-        gains = auto_tune(pmsm, j_ff, sd.current_rate, sd.velocity_rate, sd.position_rate,
-                          sd.encoder_counts)
-        p[K.SKIND] = 1.0
-        p[K.N2], p[K.RS], p[K.LS], p[K.PP], p[K.PSI] = (n2, pmsm.resistance, pmsm.inductance,
-                                                         pmsm.pole_pairs, pmsm.psi)
-        p[K.PSIT] = pmsm.psi_torque
-        p[K.VMAX], p[K.IMAX] = pmsm.v_max, math.sqrt(2.0) * pmsm.peak_current
-        p[K.KPI], p[K.TII], p[K.KPV], p[K.TIV], p[K.KV] = (gains.kp_i, gains.ti_i, gains.kp_v,
-                                                          gains.ti_v, gains.kv)
-        p[K.COUNTS], p[K.FF], p[K.JFF] = float(gains.counts), float(sd.feedforward), j_ff
-        hot = 1.0 if s_net is None else 1.0 + s_net.alpha * (s_net.limit - 20.0)
-        p[K.FE2] = hot * float(pmsm.speed_loss(pmsm.rated_speed))
-        p[K.WN2], p[K.BFE] = pmsm.rated_speed, pmsm.iron_loss_exponent
+        gains = cascade_slots(p, pmsm, sd, n2, j_ff, s_net)
         if s_net is None:
             notes.append(f"{setup.name}: {pmsm.name} without a thermal network: iron loss "
                          "with the winding resistance cold, no temperatures")

@@ -75,14 +75,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hymac.drives.cascade import CascadeGains, auto_tune
+from hymac.drives.cascade import CascadeGains
 from hymac.drives.induction import InductionMotor, stator_current
 from hymac.drives.machine_drives import ConstantDrive, ServoDrive
 from hymac.drives.pmsm import PMSM
 from hymac.errors import InputError
 from hymac.simulation import drive_kernel as D
 from hymac.simulation import two_input_ac_kernel as K
-from hymac.simulation.drive_machine import DEFAULT_CATALOGUES, drive_motor
+from hymac.simulation.drive_machine import DEFAULT_CATALOGUES, cascade_slots, drive_motor
 from hymac.simulation.steps import BOUND_FACTOR, halving_bound
 from hymac.simulation.two_input import SimulationResult, loop_setup
 from hymac.simulation.two_input_kernel import CONTROL_FIELDS
@@ -234,19 +234,7 @@ def ac_setup(machine, analysis, servo_drive: ServoDrive | None = None,
     link, mo = analysis.linkage, analysis.motion
     m22 = float(np.mean(link.mass_matrix(mo.q1, mo.q2).m22))
     j_ff = (j2 + m22) / n2 ** 2
-    gains = auto_tune(pmsm, j_ff, sd.current_rate, sd.velocity_rate, sd.position_rate,
-                      sd.encoder_counts)
-    p[D.SKIND] = 1.0
-    p[D.N2], p[D.RS], p[D.LS], p[D.PP], p[D.PSI] = (n2, pmsm.resistance, pmsm.inductance,
-                                                     pmsm.pole_pairs, pmsm.psi)
-    p[D.PSIT] = pmsm.psi_torque
-    p[D.VMAX], p[D.IMAX] = pmsm.v_max, math.sqrt(2.0) * pmsm.peak_current
-    p[D.KPI], p[D.TII], p[D.KPV], p[D.TIV], p[D.KV] = (gains.kp_i, gains.ti_i, gains.kp_v,
-                                                      gains.ti_v, gains.kv)
-    p[D.COUNTS], p[D.FF], p[D.JFF] = float(gains.counts), float(sd.feedforward), j_ff
-    hot = 1.0 if s_net is None else 1.0 + s_net.alpha * (s_net.limit - 20.0)
-    p[D.FE2] = hot * float(pmsm.speed_loss(pmsm.rated_speed))
-    p[D.WN2], p[D.BFE] = pmsm.rated_speed, pmsm.iron_loss_exponent
+    gains = cascade_slots(p, pmsm, sd, n2, j_ff, s_net)
     p[D.J2] = j2
     p[K.JR2] = pmsm.inertia
     fastest = min(fastest, pmsm.inductance / pmsm.resistance)
