@@ -82,6 +82,10 @@ COMMAND_LIMITS: dict[tuple[str, str], tuple[int, int, str]] = {
                                      "per frequency"),
     ("two-input", "--points"): (16, 20_000, "samples per cycle of the two-input analysis, "
                                             "whose servo crank is solved sample by sample"),
+    ("two-input", "--kernel-table"): (16, 65_536, "cells a turn of the tabulated linkage "
+                                                  "terms: 16 band cells x 5 functions x 16 "
+                                                  "bicubic coefficients, 10 kB a cell, 0.67 GB "
+                                                  "at 65536"),
 }
 """Limits that differ for one command (``(command, option)``), or hold only for it."""
 

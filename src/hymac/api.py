@@ -364,13 +364,10 @@ def analyse_machine(machine=None, motions: str | Sequence[str] | None = None, *,
         ``result.motions[name]`` (a ``TwoInputAnalysis``), ``result.summary()``;
         :func:`to_dataframe` tables ``series`` and ``comparison``.
     """
-    from hymac.analysis.two_input import analyse_two_input
+    from hymac.analysis.two_input import analyse_two_input, motion_selection
 
     m = _machine(machine)
-    if isinstance(motions, str):
-        motions = None if motions == "all" else [v.strip() for v in motions.split(",")
-                                                 if v.strip()]
-    return analyse_two_input(m, motions, points)
+    return analyse_two_input(m, motion_selection(m, motions, "motions"), points)
 
 
 def simulate_machine(machine=None, motion: str | None = None, *, drive: str = "dc",

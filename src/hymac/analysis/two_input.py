@@ -40,7 +40,7 @@ from hymac.linkage.two_input.machine import TwoInputMachine
 from hymac.linkage.two_input.path import follow_path
 from hymac.linkage.two_input.singularity import DEFAULT_MARGIN, singularity_events
 
-__all__ = ["TwoInputAnalysis", "TwoInputResult", "analyse_two_input", "analyse_motion_two_input",
+__all__ = ["TwoInputAnalysis", "TwoInputResult", "analyse_two_input", "motion_selection", "analyse_motion_two_input",
            "analyse_path_two_input", "SPEED_FLUCTUATION", "MAX_POINTS"]
 
 #: Speed fluctuation (max - min)/mean allowed on the constant-speed motor for the flywheel.
@@ -325,6 +325,33 @@ def _cut(m: TwoInputMotion, n: int) -> TwoInputMotion:
                           np.asarray(m.singular)[c], list(m.warnings))
 
 
+def motion_selection(machine: TwoInputMachine, selection, field: str = "motions") -> list:
+    """The motions and paths named by ``selection``: None or ``"all"`` (every motion and
+    path), a comma list such as ``"press,drawing"`` or a sequence of names.  The rule of
+    ``hymac analyse --motion``: an empty selection (``""``, ``","``, ``[]``), a name given
+    twice or an unknown name raises :class:`InputError` naming ``field``."""
+    known = list(machine.motions) + list(getattr(machine, "paths", {}) or {})
+    if selection is None or (isinstance(selection, str) and selection.strip() == "all"):
+        return known
+    if isinstance(selection, str):
+        names = [v.strip() for v in selection.split(",") if v.strip()]
+    elif isinstance(selection, (list, tuple)) and all(isinstance(v, str) for v in selection):
+        names = [v.strip() for v in selection]
+    else:
+        raise InputError(field, selection, "must be a motion or path name, a comma list, a "
+                         "list of names or 'all'")
+    if not names or not all(names):
+        raise InputError(field, selection, f"must name at least one of {', '.join(known)} "
+                         "(motions and paths) or 'all'")
+    for n in names:
+        if names.count(n) > 1:
+            raise InputError(field, selection, f"names {n!r} twice")
+        if n not in known:
+            raise InputError(field, n, f"must be one of {', '.join(known)} (motions and "
+                             "paths) or 'all'")
+    return names
+
+
 def analyse_two_input(machine: TwoInputMachine, motions: Sequence[str] | None = None,
                       points: int = 360, margin: float = DEFAULT_MARGIN,
                       progress: Callable[[str], None] | None = None) -> TwoInputResult:
@@ -336,12 +363,9 @@ def analyse_two_input(machine: TwoInputMachine, motions: Sequence[str] | None = 
     TwoInputResult
     """
     paths = getattr(machine, "paths", {}) or {}
-    known = list(machine.motions) + list(paths)
-    names = known if motions is None else list(motions)
+    names = motion_selection(machine, motions, "motions")
     out = {}
     for n in names:
-        if n not in known:
-            raise InputError("motion", n, f"must be one of {', '.join(known)} (motions and paths)")
         if progress:
             progress(f"analysing {'path' if n in paths else 'motion'} {n}")
         out[n] = (analyse_path_two_input(machine, paths[n], points, margin) if n in paths

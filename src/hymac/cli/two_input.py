@@ -85,7 +85,7 @@ def main_from_args(args) -> int:
     import math
 
     from hymac.errors import InputError
-    from hymac.analysis.two_input import analyse_two_input
+    from hymac.analysis.two_input import analyse_two_input, motion_selection
     from hymac.io import write_csv, write_json
 
     progress = console.progress("two-input", args.quiet)
@@ -96,8 +96,7 @@ def main_from_args(args) -> int:
         raise InputError("--frames", args.frames, "must be 0 or in [2, 400]")
     if not 0 <= args.simulate <= 50:
         raise InputError("--simulate", args.simulate, "must be 0 (none) or in [1, 50] cycles")
-    names = (None if args.motion in (None, "all")          # every motion and path
-             else [v.strip() for v in args.motion.split(",") if v.strip()])
+    names = motion_selection(machine, args.motion, "--motion")
     result = analyse_two_input(machine, names, args.points,
                                math.sin(math.radians(args.margin_deg)), progress)
     sims = {}

@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from hymac._validate import COMMAND_LIMITS
 from hymac.errors import InputError
 from hymac.linkage.two_input.base import velocity_terms
 from hymac.simulation.two_input_kernel import (CONTROL_FIELDS, STROKE_CODES, loop_torques,
@@ -300,11 +301,13 @@ def loop_setup(machine, analysis, flywheel_inertia=None, cycles=3, bandwidth=60.
         raise InputError("bandwidth", bandwidth, "must be > 0 rad/s")
     if not damping > 0:
         raise InputError("damping", damping, "must be > 0")
+    lo, hi, _ = COMMAND_LIMITS[("two-input", "--kernel-table")]
     if kernel_table is not None and (isinstance(kernel_table, bool)
                                      or not isinstance(kernel_table, (int, np.integer))
-                                     or not 16 <= kernel_table <= 65536):
+                                     or not lo <= kernel_table <= hi):
         raise InputError("kernel_table", kernel_table,
-                         "must be None or a whole number of 16 ... 65536 cells")
+                         f"must be a whole number of {lo} ... {hi} cells (or left out: the "
+                         "exact terms)")
     if not (isinstance(table_band, (int, float)) and 0.0 < table_band < math.pi):
         raise InputError("table_band", table_band, "must be in (0, pi) rad")
     spec = machine.motions.get(analysis.name) if spec is None else spec    # None: a path

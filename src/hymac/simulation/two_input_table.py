@@ -40,6 +40,7 @@ import math
 import numpy as np
 
 from hymac._jit import cached_njit
+from hymac._validate import COMMAND_LIMITS
 from hymac.errors import InputError
 from hymac.linkage.two_input.compiled import dynamics_terms_into, velocity_terms_from_slopes
 
@@ -174,8 +175,9 @@ def build_table(q10, q20, command, prm, bodies, cells=1024, band=DEFAULT_BAND,
         Bad sizes, or the mechanism does not assemble somewhere in the band (a smaller
         ``band``, or the exact terms).
     """
-    if isinstance(cells, bool) or not isinstance(cells, (int, np.integer)) or not 16 <= cells <= 65536:
-        raise InputError("kernel_table", cells, "must be a whole number of 16 ... 65536 cells")
+    lo, hi, _ = COMMAND_LIMITS[("two-input", "--kernel-table")]
+    if isinstance(cells, bool) or not isinstance(cells, (int, np.integer)) or not lo <= cells <= hi:
+        raise InputError("kernel_table", cells, f"must be a whole number of {lo} ... {hi} cells")
     if isinstance(band_cells, bool) or not isinstance(band_cells, (int, np.integer)) \
             or not 2 <= band_cells <= 256:
         raise InputError("table_band_cells", band_cells, "must be a whole number of 2 ... 256")
