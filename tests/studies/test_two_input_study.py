@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from hymac.analysis.two_input import analyse_motion_two_input
+from hymac.analysis.two_input import analyse_motion_two_input, peak
 from hymac.config_two_input import parse_two_input
 from hymac.errors import InputError
 from hymac.studies.evaluate import evaluate_designs, figure_names, route
@@ -53,7 +53,8 @@ def test_rows_are_the_analysis_figures_and_infeasible_rows_say_why():
     assert "cannot be reached" in rows["error"][0] and np.isnan(rows["servo_peak_power_W"][0])
     assert rows["feasible"][1] and rows["error"][1] == "" and rows["margin"][1] == 0.0
     machine, a = _analysis(s, X[1])
-    assert rows["servo_peak_power_W"][1] == float(np.max(np.abs(a.hybrid["servo"].power)))
+    # the motion's peak (refined), as hymac two-input prints it, not the 32 samples'
+    assert rows["servo_peak_power_W"][1] == float(peak(a.hybrid["servo"], "power"))
     assert rows["servo_torque_rms_Nm"][1] == a.hybrid["servo"].torque_rms
     assert rows["two_servo_peak_power_W"][1] == a.comparison()["two_servo"]["installed_peak_power_W"]
     sin_min = np.min(np.abs(machine.linkage.loop_jacobians(a.motion.q1, a.motion.q2).direct))
@@ -96,7 +97,7 @@ def test_the_example_optimisation_runs_and_improves(tmp_path):
         assert p.low <= v <= p.high
     # the optimum re-analysed independently: its objective and its margins
     machine, a = _analysis(s, x)
-    assert best["servo_peak_power_W"] == float(np.max(np.abs(a.hybrid["servo"].power)))
+    assert best["servo_peak_power_W"] == float(peak(a.hybrid["servo"], "power"))
     j = machine.linkage.loop_jacobians(a.motion.q1, a.motion.q2)
     assert np.min(np.abs(j.direct)) >= math.sin(math.radians(30))
     u2 = np.abs(machine.linkage.output_derivatives(a.motion.q1, a.motion.q2).u2)

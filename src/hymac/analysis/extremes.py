@@ -47,7 +47,8 @@ from hymac.linkage.inverse import crank_state
 from hymac.results.extremes import Extreme, Jump, Range
 from hymac.results.figures import sampled_range
 
-__all__ = ["QUANTITIES", "MotionExtremes", "motion_extremes", "sampled_extremes"]
+__all__ = ["QUANTITIES", "MotionExtremes", "motion_extremes", "sampled_extremes",
+           "function_extremes", "load_kinks"]
 
 #: Reported quantities and their units.
 QUANTITIES = {"speed": "rad/s", "acceleration": "rad/s^2", "torque": "N m", "power": "W"}
@@ -86,7 +87,8 @@ class _Chain:
         self.profile = spec.profile
         self.t_s = core["t"]
         self.branch_s = core["branch"]
-        self.kinks = _load_kinks(self)
+        self.knot_times = self.profile.knot_times
+        self.kinks = load_kinks(spec.load, self.t_s, core["x"], self.profile)
 
     def branch_at(self, t, near):
         """Branch of the points ``t`` from the sample index ``near`` on their side: from its
@@ -162,15 +164,15 @@ def _samples(core, results) -> dict:
     return out
 
 
-def _load_kinks(chain) -> np.ndarray:
-    """Times at which the slider crosses a breakpoint of the process-load table (the
-    torque has a kink there): bisection on ``x(t) - x_b`` between the samples that bracket
-    it (``x`` is monotonic between samples of a realisable motion), 60 halvings."""
-    load = chain.spec.load
+def load_kinks(load, t_s, x_s, profile) -> np.ndarray:
+    """Times at which the output crosses a breakpoint of the process-load table ``load``
+    (a :class:`~hymac.motion.spec.ProcessLoad`, or None: none; the torque has a kink or a
+    step there): bisection on ``x(t) - x_b`` between the samples ``t_s, x_s`` of the
+    ``profile`` that bracket it (``x`` is monotonic between samples of a realisable
+    motion), 60 halvings."""
     if load is None:
         return np.zeros(0)
-    t_s, x_s = chain.t_s, chain.core["x"]
-    t_next = np.append(t_s[1:], chain.profile.knot_times[-1])
+    t_next = np.append(t_s[1:], profile.knot_times[-1])
     x_next = np.append(x_s[1:], x_s[0])
     out = []
     for xb in np.asarray(load.position, float):
@@ -179,7 +181,7 @@ def _load_kinks(chain) -> np.ndarray:
         up = x_next[i] > x_s[i]
         for _ in range(60):
             mid = 0.5 * (lo + hi)
-            below = chain.profile.evaluate(mid).x < xb
+            below = profile.evaluate(mid).x < xb
             lo, hi = np.where(below == up, mid, lo), np.where(below == up, hi, mid)
         out.append(0.5 * (lo + hi))
         out.append(t_s[x_s == xb])
@@ -192,12 +194,12 @@ def _knot_sides(chain, period):
     t_k + 2s`` (right)."""
     t_s = chain.t_s
     n = t_s.size
-    knots = np.union1d(chain.profile.knot_times[:-1], chain.kinks)
+    knots = np.union1d(chain.knot_times[:-1], chain.kinks)
     # a load breakpoint met at a knot (the slider rests on it in a dwell) is found by
     # bisection within an ulp or so of the knot: one point, not two
     keep = np.append(True, np.diff(knots) > 1e-12 * period)
     knots = knots[keep]
-    t_end = chain.profile.knot_times[-1]
+    t_end = chain.knot_times[-1]
     s = 1e-9 * period
     times, near = [], []
     for tk in knots:
@@ -226,7 +228,7 @@ def _refine(chain, keys, signs, idx, period, extra_t, extra_near):
     stencil's centre, which its last step moved by ``q'' dt^2 < 1e-16 q``."""
     t_s, n = chain.t_s, chain.t_s.size
     step = period / n
-    knots = np.union1d(chain.profile.knot_times, chain.kinks)
+    knots = np.union1d(chain.knot_times, chain.kinks)
     lo = np.empty(idx.size)
     hi = np.empty(idx.size)
     for k, i in enumerate(idx):       # the smooth piece around sample i, inside its neighbours
@@ -266,8 +268,8 @@ def _refine(chain, keys, signs, idx, period, extra_t, extra_near):
 
 
 def _wrap(t, chain):
-    t0 = chain.profile.knot_times[0]
-    return t0 + np.mod(t - t0, chain.profile.period)
+    t0, t_end = chain.knot_times[0], chain.knot_times[-1]
+    return t0 + np.mod(t - t0, t_end - t0)
 
 
 def motion_extremes(rig, spec, core, results, singular_knots, couplings) -> MotionExtremes:
@@ -287,14 +289,8 @@ def motion_extremes(rig, spec, core, results, singular_knots, couplings) -> Moti
     couplings : dict
         ``{arrangement: Coupling}`` of ``results``.
     """
-    period = spec.profile.period
     chain = _Chain(rig, spec, core, couplings, spec.constant_speed)
     sampled = _samples(core, results)
-    n = core["t"].size
-    sampling = f"{n} points a cycle"
-    # one-sided limits at the knots (Richardson to s -> 0)
-    kt, knear, knots = _knot_sides(chain, period)
-    # interior extrema: refine every candidate of every quantity in one vectorised pass
     singular = bool(singular_knots)
 
     def unbounded(key):
@@ -302,6 +298,60 @@ def motion_extremes(rig, spec, core, results, singular_knots, couplings) -> Moti
         return singular and quantity in _WITH_ALPHA and not (
             owner != "crank" and owner[0] == "constant")
 
+    def label(key):
+        owner, quantity = key
+        return (f"crank {quantity}" if owner == "crank" else
+                f"{_ROLES[owner[1]]} {quantity} ({owner[0]})"), QUANTITIES[quantity]
+
+    ranges, jumps = function_extremes(chain, sampled, f"{core['t'].size} points a cycle",
+                                      label, unbounded)
+    crank = {q: ranges[("crank", q)] for q in QUANTITIES}
+    crank_jumps = [j for q in QUANTITIES for j in jumps[("crank", q)]]
+    drives = {}
+    for key in ranges:
+        owner, quantity = key
+        if owner == "crank":
+            continue
+        r, j = drives.setdefault(owner, ({}, []))
+        r[quantity] = ranges[key]
+        j.extend(jumps[key])
+    return MotionExtremes(crank=crank, crank_jumps=crank_jumps, drives=drives)
+
+
+def function_extremes(chain, sampled: dict, sampling: str, label, unbounded=None):
+    """Exact extremes and jumps of piecewise-smooth functions of time over one cycle
+    (module docstring): the one-sided limits at the knots, the refined interior extrema,
+    the samples' extremes where neither is available.
+
+    Parameters
+    ----------
+    chain : object
+        The functions at arbitrary times: attributes ``t_s`` (the samples, equally spaced
+        over one period from ``knot_times[0]``, end excluded), ``knot_times`` (``t_0 ...
+        t_n = t_0 + T``, the smooth pieces' ends), ``kinks`` (further breakpoints, e.g.
+        :func:`load_kinks`) and ``evaluate(t, near) -> {key: array}`` (every key of
+        ``sampled`` at times ``t`` strictly inside smooth pieces, each point continued from
+        the sample ``near``).
+    sampled : dict
+        ``{key: array}`` of the samples at ``t_s``.
+    sampling : str
+        How the samples were taken (for ``"sampled"`` extremes).
+    label : callable
+        ``label(key) -> (name, unit)`` of a :class:`~hymac.results.extremes.Jump`.
+    unbounded : callable or None
+        ``unbounded(key) -> bool``: a quantity with no exact extreme (reported sampled).
+
+    Returns
+    -------
+    (dict, dict)
+        ``{key: Range}`` and ``{key: [Jump]}``.
+    """
+    unbounded = unbounded or (lambda key: False)
+    period = float(chain.knot_times[-1] - chain.knot_times[0])
+    t_s = chain.t_s
+    # one-sided limits at the knots (Richardson to s -> 0)
+    kt, knear, knots = _knot_sides(chain, period)
+    # interior extrema: refine every candidate of every quantity in one vectorised pass
     keys, signs, idx = [], [], []
     for key, q in sampled.items():
         if q.max() == q.min() or unbounded(key):  # constant: exact; unbounded: sampled
@@ -321,21 +371,10 @@ def motion_extremes(rig, spec, core, results, singular_knots, couplings) -> Moti
         refined.setdefault((key, sign), []).append((float(vr), float(tr), bool(cv)))
     ranges, jumps = {}, {}
     for key, q in sampled.items():
-        owner, quantity = key
-        ranges[key] = _assemble(q, core["t"], refined, key, one_sided[key], knots,
+        ranges[key] = _assemble(q, t_s, refined, key, one_sided[key], knots,
                                 unbounded(key), sampling)
-        jumps[key] = [] if unbounded(key) else _jumps(owner, quantity, one_sided[key], knots, q)
-    crank = {q: ranges[("crank", q)] for q in QUANTITIES}
-    crank_jumps = [j for q in QUANTITIES for j in jumps[("crank", q)]]
-    drives = {}
-    for key in ranges:
-        owner, quantity = key
-        if owner == "crank":
-            continue
-        r, j = drives.setdefault(owner, ({}, []))
-        r[quantity] = ranges[key]
-        j.extend(jumps[key])
-    return MotionExtremes(crank=crank, crank_jumps=crank_jumps, drives=drives)
+        jumps[key] = [] if unbounded(key) else _jumps(*label(key), one_sided[key], knots, q)
+    return ranges, jumps
 
 
 def sampled_extremes(core, results, sampling: str) -> MotionExtremes:
@@ -385,10 +424,8 @@ def _assemble(q, t, refined, key, sides, knots, unbounded, sampling) -> Range:
     return Range(min=out[1], max=out[0])
 
 
-def _jumps(owner, quantity, sides, knots, q) -> list:
+def _jumps(name, unit, sides, knots, q) -> list:
     scale = float(np.abs(q).max()) or 1.0
-    name = f"crank {quantity}" if owner == "crank" else \
-        f"{_ROLES[owner[1]]} {quantity} ({owner[0]})"
     left, right = sides
-    return [Jump(name, float(tk), float(l), float(r), QUANTITIES[quantity])
+    return [Jump(name, float(tk), float(l), float(r), unit)
             for l, r, tk in zip(left, right, knots) if abs(r - l) > _JUMP_REL * scale * 1e3]

@@ -45,6 +45,11 @@ class DriveRequirement:
         not computed, and the figures then come from the samples.
     jumps : list of Jump
         Where torque, acceleration or power jump (at knots), both one-sided values.
+    integrals : dict
+        The cycle integrals of the motion itself where the analysis has them
+        (:mod:`hymac.analysis.quadrature`): ``torque_rms``, ``energy_motoring``,
+        ``energy_regenerating`` and ``integration`` (the rule and its bound); empty: the
+        samples' (trapezoid).
     """
 
     name: str
@@ -57,6 +62,7 @@ class DriveRequirement:
     inertia: float
     extremes: dict = field(default_factory=dict)
     jumps: list = field(default_factory=list)
+    integrals: dict = field(default_factory=dict)
 
     @property
     def step(self) -> float:
@@ -69,7 +75,7 @@ class DriveRequirement:
         from hymac.results.figures import drive_figures
         return drive_figures(self.t, self.torque, self.speed, self.acceleration, periodic=True,
                              period=len(self.t) * self.step, inertia=self.inertia,
-                             extremes=self.extremes or None)
+                             extremes=self.extremes or None, integrals=self.integrals or None)
 
     @property
     def torque_rms(self) -> float:

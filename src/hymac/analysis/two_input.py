@@ -34,13 +34,14 @@ import numpy as np
 
 from hymac._validate import COMMAND_LIMITS
 from hymac.analysis.requirements import DriveRequirement, drive_requirement
+from hymac.analysis.two_input_exact import TwoInputChain, exact_figures
 from hymac.errors import FeasibilityError, InputError
 from hymac.linkage.two_input.base import InputTorques, TwoInputMotion, input_torques
 from hymac.linkage.two_input.machine import TwoInputMachine
 from hymac.linkage.two_input.path import follow_path
 from hymac.linkage.two_input.singularity import DEFAULT_MARGIN, singularity_events
 
-__all__ = ["TwoInputAnalysis", "TwoInputResult", "analyse_two_input", "motion_selection", "analyse_motion_two_input",
+__all__ = ["TwoInputAnalysis", "TwoInputResult", "analyse_two_input", "motion_selection", "peak", "analyse_motion_two_input",
            "analyse_path_two_input", "SPEED_FLUCTUATION", "MAX_POINTS"]
 
 #: Speed fluctuation (max - min)/mean allowed on the constant-speed motor for the flywheel.
@@ -121,13 +122,14 @@ class TwoInputAnalysis:
 
         Rows ``hybrid`` (one servo, on crank 2; the constant-speed motor needs the mean
         power only) and ``two_servo`` (both cranks).  Installed peak power is the sum of
-        each servo's peak ``|P|``; the ratios are hybrid / two-servo.
+        each servo's peak ``|P|``; the ratios are hybrid / two-servo.  Peaks are the
+        motion's (:func:`peak`), the RMS of two servos the root-sum-square of theirs.
         """
         def fig(reqs):
             return {"servos": len(reqs),
-                    "peak_torque_Nm": max(float(np.max(np.abs(r.torque))) for r in reqs),
-                    "peak_speed_rad_s": max(float(np.max(np.abs(r.speed))) for r in reqs),
-                    "installed_peak_power_W": sum(float(np.max(np.abs(r.power))) for r in reqs),
+                    "peak_torque_Nm": max(peak(r, "torque") for r in reqs),
+                    "peak_speed_rad_s": max(peak(r, "speed") for r in reqs),
+                    "installed_peak_power_W": sum(peak(r, "power") for r in reqs),
                     "rms_torque_Nm": float(np.sqrt(sum(r.torque_rms ** 2 for r in reqs))),
                     "energy_motoring_J": sum(r.energy_motoring for r in reqs),
                     "energy_regenerating_J": sum(r.energy_regenerating for r in reqs)}
@@ -192,6 +194,16 @@ class TwoInputResult:
         return out
 
 
+def peak(req: DriveRequirement, quantity: str) -> float:
+    """The largest magnitude of a drive's ``"torque"``, ``"speed"``, ``"acceleration"`` or
+    ``"power"`` over the cycle: the motion's extreme where the analysis has it
+    (:attr:`DriveRequirement.extremes`), else the samples'. [SI unit of the quantity]"""
+    r = req.range(quantity)
+    if r is None:
+        return float(np.max(np.abs(getattr(req, quantity))))
+    return max(abs(float(r.min.value)), abs(float(r.max.value)))
+
+
 def _requirement(name, t, motion_q, motion_w, motion_a, tau, drive) -> DriveRequirement:
     n = drive.reduction
     return drive_requirement(name, t, n * motion_q, n * motion_w, n * motion_a, tau,
@@ -228,7 +240,7 @@ def analyse_motion_two_input(machine: TwoInputMachine, spec, points: int = 360,
     force = (np.zeros_like(s.t) if spec.load is None
              else np.asarray(spec.load(s.t, s.x, s.v), float))
     return _requirements(machine, link, spec.name, period, points, margin, motion, s.t, s.x,
-                         s.v, s.a, force, origin, w1)
+                         s.v, s.a, force, origin, w1, spec=spec)
 
 
 def _named(e: FeasibilityError, machine: TwoInputMachine, name: str) -> FeasibilityError:
@@ -280,9 +292,11 @@ def analyse_path_two_input(machine: TwoInputMachine, spec, points: int = 360,
 
 
 def _requirements(machine, link, name, period, points, margin, motion, t, x, v, a, force,
-                  origin, w1, warnings=()) -> TwoInputAnalysis:
+                  origin, w1, warnings=(), spec=None) -> TwoInputAnalysis:
     """Torques, drive requirements, singularities and the flywheel of a solved input motion
-    (``points + 1`` samples, the last closing the cycle)."""
+    (``points + 1`` samples, the last closing the cycle).  With the motion's ``spec``, the
+    extremes, jumps and integrals are the motion's (:mod:`.two_input_exact`); without (a
+    path), the samples'."""
     tau = input_torques(link, motion, force)
     warnings = list(motion.warnings) + list(warnings)
     drift = motion.q2[-1] - motion.q2[0]
@@ -307,14 +321,30 @@ def _requirements(machine, link, name, period, points, margin, motion, t, x, v, 
     servo1 = replace(sv, reduction=cs.reduction)
     two = {"servo_1": _requirement("servo_1", tt, m.q1, m.w1, m.a1, torques.tau1, servo1),
            "servo_2": hybrid["servo"]}
-    p1 = hybrid["constant_speed_motor"].power
-    mean = float(np.mean(p1))
-    e = np.cumsum(p1 - mean) * (period / points)
-    de = float(np.max(e) - np.min(e))
     wm = cs.reduction * w1
-    flywheel = {"mean_power_W": mean, "energy_fluctuation_J": de,
-                "inertia_kg_m2": de / (SPEED_FLUCTUATION * wm * wm),
-                "motor_speed_rad_s": wm}
+    if spec is not None:
+        drives = {("hybrid", "constant_speed_motor"): (cs.reduction, cs.inertia),
+                  ("hybrid", "servo"): (sv.reduction, sv.inertia),
+                  ("two_servo", "servo_1"): (servo1.reduction, servo1.inertia)}
+        chain = TwoInputChain(link, spec, m, drives, machine.crank1_start, w1)
+        reqs, flywheel = exact_figures(chain, {("hybrid", "constant_speed_motor"):
+                                               hybrid["constant_speed_motor"],
+                                               ("hybrid", "servo"): hybrid["servo"],
+                                               ("two_servo", "servo_1"): two["servo_1"]})
+        hybrid = {"constant_speed_motor": reqs[("hybrid", "constant_speed_motor")],
+                  "servo": reqs[("hybrid", "servo")]}
+        two = {"servo_1": reqs[("two_servo", "servo_1")], "servo_2": hybrid["servo"]}
+        if chain.unresolved:
+            warnings.append(f"the servo crank could not be solved at {chain.unresolved} of "
+                            "the points between the samples where the extremes and integrals "
+                            "are taken: take more --points")
+    else:
+        p1 = hybrid["constant_speed_motor"].power
+        mean = float(np.mean(p1))
+        e = np.cumsum(p1 - mean) * (period / points)
+        flywheel = {"mean_power_W": mean, "energy_fluctuation_J": float(np.max(e) - np.min(e))}
+    flywheel.update(inertia_kg_m2=flywheel["energy_fluctuation_J"] / (SPEED_FLUCTUATION * wm * wm),
+                    motor_speed_rad_s=wm)
     return TwoInputAnalysis(name, tt, x[cut], v[cut], a[cut], force[cut], m, torques,
                             hybrid, two, flywheel, events, warnings, origin, link)
 

@@ -198,7 +198,7 @@ def _quadrant_shares(h, w0, w1, q0, q1) -> dict:
 def drive_figures(t, torque, speed, acceleration=None, *, periodic: bool,
                   period: float | None = None, extremes: dict | None = None,
                   inertia: float | None = None, inertia_obtained: str | None = None,
-                  sampling: str | None = None) -> DriveFigures:
+                  sampling: str | None = None, integrals: dict | None = None) -> DriveFigures:
     """The :class:`DriveFigures` of one drive over one cycle.
 
     Parameters
@@ -224,6 +224,11 @@ def drive_figures(t, torque, speed, acceleration=None, *, periodic: bool,
         How the inertia was obtained.
     sampling : str or None
         How the samples were taken, e.g. ``"every 1.667 ms"``; None = stated from ``t``.
+    integrals : dict or None
+        The RMS torque and the energies where the caller integrated the motion itself
+        (``torque_rms``, ``energy_motoring``, ``energy_regenerating``, ``integration``: the
+        rule and its bound); None = the trapezoid over the samples (the quadrant shares
+        are the samples' either way).
 
     Returns
     -------
@@ -257,6 +262,11 @@ def drive_figures(t, torque, speed, acceleration=None, *, periodic: bool,
     e_mot = float(np.sum(positive_part_integral(h, pc[:-1], pc[1:])))
     e_reg = float(np.sum(positive_part_integral(h, -pc[:-1], -pc[1:])))
     shares = _quadrant_shares(h, wc[:-1], wc[1:], qc[:-1], qc[1:])
+    integration = INTEGRATION_RULE
+    if integrals is not None:
+        rms, e_mot, e_reg = (float(integrals[k]) for k in
+                             ("torque_rms", "energy_motoring", "energy_regenerating"))
+        integration = str(integrals["integration"])
     ex = dict(extremes or {})
     unknown = set(ex) - {"torque", "speed", "acceleration", "power"}
     if unknown:
@@ -273,7 +283,7 @@ def drive_figures(t, torque, speed, acceleration=None, *, periodic: bool,
         acceleration=None if a is None else rng("acceleration", a),
         power=rng("power", p), energy_motoring=e_mot, energy_regenerating=e_reg,
         quadrants=shares, inertia=None if inertia is None else float(inertia),
-        inertia_obtained=inertia_obtained, sampling=sampling, integration=INTEGRATION_RULE,
+        inertia_obtained=inertia_obtained, sampling=sampling, integration=integration,
         duration=duration)
 
 

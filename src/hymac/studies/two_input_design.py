@@ -38,7 +38,7 @@ import numpy as np
 from scipy.optimize import minimize
 
 from hymac.errors import HymacError, InputError
-from hymac.analysis.two_input import analyse_motion_two_input
+from hymac.analysis.two_input import analyse_motion_two_input, peak
 
 __all__ = ["DesignResult", "evaluate_design", "design_row", "optimise_design", "VARIABLES",
            "OBJECTIVES", "FIGURES", "UNBOUNDED_KINDS", "MAX_EVALUATIONS", "evaluate_study_designs"]
@@ -147,10 +147,10 @@ def design_row(machine, motion: str, values: dict, transmission_min: float = mat
     ratio = float(np.min(u2) / np.max(u2)) if np.max(u2) > 0 else 0.0
     servo, cs = a.hybrid["servo"], a.hybrid["constant_speed_motor"]
     two = a.comparison()["two_servo"]
-    row.update(servo_peak_power_W=float(np.max(np.abs(servo.power))),
+    row.update(servo_peak_power_W=peak(servo, "power"),        # the motion's, refined
                servo_torque_rms_Nm=float(servo.torque_rms),
-               servo_peak_torque_Nm=float(np.max(np.abs(servo.torque))),
-               servo_peak_speed_rad_s=float(np.max(np.abs(servo.speed))),
+               servo_peak_torque_Nm=peak(servo, "torque"),
+               servo_peak_speed_rad_s=peak(servo, "speed"),
                servo_energy_motoring_J=float(servo.energy_motoring),
                constant_torque_rms_Nm=float(cs.torque_rms),
                constant_mean_power_W=float(a.flywheel["mean_power_W"]),

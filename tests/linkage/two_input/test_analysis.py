@@ -10,7 +10,7 @@ import pytest
 
 from hymac.cli import main
 from hymac.errors import InputError
-from hymac.analysis.two_input import analyse_two_input
+from hymac.analysis.two_input import analyse_two_input, peak
 from hymac.config_two_input import load_two_input, parse_two_input
 
 EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
@@ -59,7 +59,9 @@ def test_comparison_and_verdict(press, lifter):
         for m in res.motions.values():
             c = m.comparison()
             h, s = c["hybrid"], c["two_servo"]
-            p1 = np.max(np.abs(m.two_servo["servo_1"].power))
+            # the motion's peaks (refined), never below the samples'
+            p1 = peak(m.two_servo["servo_1"], "power")
+            assert p1 >= np.max(np.abs(m.two_servo["servo_1"].power))
             assert s["installed_peak_power_W"] == pytest.approx(h["installed_peak_power_W"] + p1)
             assert c["ratio"]["installed_peak_power_W"] < 1.0    # these examples: hybrid wins
             assert m.verdict().startswith("hybrid")

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from hymac.errors import InputError
-from hymac.analysis.two_input import analyse_motion_two_input
+from hymac.analysis.two_input import analyse_motion_two_input, peak
 from hymac.config_two_input import load_two_input
 from hymac.studies.two_input_design import evaluate_design, optimise_design
 
@@ -29,7 +29,7 @@ def test_optimiser_improves_and_respects_margins(machine):
         assert lo <= r.values[k] <= hi
     # re-analyse the best design independently: its peak servo power is the objective
     a = analyse_motion_two_input(r.machine, r.machine.motions["lift"], 60)
-    assert np.max(np.abs(a.hybrid["servo"].power)) == pytest.approx(r.objective, rel=1e-12)
+    assert peak(a.hybrid["servo"], "power") == pytest.approx(r.objective, rel=1e-12)
     j = r.machine.linkage.loop_jacobians(a.motion.q1, a.motion.q2)
     assert np.min(np.abs(j.direct)) >= math.sin(math.radians(30))
     u2 = np.abs(r.machine.linkage.output_derivatives(a.motion.q1, a.motion.q2).u2)

@@ -1,0 +1,146 @@
+"""Cycle integrals of piecewise-smooth functions of time, with an error bound.
+
+The energies, means and RMS values of an analysis are integrals over one cycle of
+quantities that are smooth between the knots of the motion law and the breakpoints of the
+process load, and jump or kink there.  The trapezoid rule over equally spaced samples
+then errs by ``O(h)`` at every step (``h`` the sample spacing: 2 % at 360 points on the
+press example), however smooth the pieces.  Here the cycle is cut at the breakpoints
+(``breaks``), every piece into sub-intervals no longer than ``max_step``, and each
+sub-interval is integrated by the 15-point Gauss-Kronrod rule (exact for polynomials of
+degree 22; its 7 Gauss nodes, degree 13, give the error estimate)::
+
+    I = sum K15,        bound = sum |K15 - G7|
+
+``|K15 - G7|`` is the error estimate of the lower rule (QUADPACK's ``qk15``); on a smooth
+sub-interval K15 is many orders more accurate, so the bound is conservative.  A positive
+part ``max(f, 0)`` (motoring energy) has a kink where ``f`` changes sign: those times are
+found first (:func:`bracketed_roots`, on the function itself) and added to the breaks, so
+that every integrand is smooth on every sub-interval.
+
+Nodes and weights: Piessens et al., QUADPACK (1983), routine ``qk15``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["CycleQuadrature", "cycle_quadrature", "bracketed_roots", "sign_brackets",
+           "GK15_NODES", "GK15_WEIGHTS", "G7_WEIGHTS"]
+
+_X = (0.991455371120812639206854697526329, 0.949107912342758524526189684047851,
+      0.864864423359769072789712788640926, 0.741531185599394439863864773280788,
+      0.586087235467691130294144845693013, 0.405845151377397166906606412076961,
+      0.207784955007898467600689403773245, 0.0)
+_WK = (0.022935322010529224963732008058970, 0.063092092629978553290700663189204,
+       0.104790010322250183839876322541518, 0.140653259715525918745189590510238,
+       0.169004726639267902826583426598550, 0.190350578064785409913256402421014,
+       0.204432940075298892414161999234649, 0.209482141084727828012999174891714)
+_WG = (0.129484966168869693270611432679082, 0.279705391489276667901467771423780,
+       0.381830050505118944950369775488975, 0.417959183673469387755102040816327)
+#: The 15 Kronrod nodes on [-1, 1], increasing.
+GK15_NODES = np.array([-x for x in _X[:-1]] + [0.0] + list(_X[-2::-1]))
+#: Their Kronrod weights (sum 2).
+GK15_WEIGHTS = np.array(list(_WK[:-1]) + [_WK[-1]] + list(_WK[-2::-1]))
+#: The 7-point Gauss weights at the same nodes (0 at the Kronrod-only nodes; sum 2).
+G7_WEIGHTS = np.zeros(15)
+G7_WEIGHTS[[1, 3, 5]] = _WG[:3]
+G7_WEIGHTS[7] = _WG[3]
+G7_WEIGHTS[[13, 11, 9]] = _WG[:3]
+
+
+@dataclass(frozen=True)
+class CycleQuadrature:
+    """The nodes of one cycle's quadrature (module docstring).
+
+    Attributes
+    ----------
+    t : ndarray
+        Nodes, increasing. [s]
+    weight, weight_gauss : ndarray
+        Kronrod and Gauss weights of the nodes (times half their sub-interval). [s]
+    cell : ndarray of int
+        Sub-interval of each node.
+    piece : ndarray of int
+        Smooth piece (between two breaks) of each node.
+    edges : ndarray
+        The sub-intervals' ends, ``cells + 1`` values from the first break to the last. [s]
+    """
+
+    t: np.ndarray
+    weight: np.ndarray
+    weight_gauss: np.ndarray
+    cell: np.ndarray
+    piece: np.ndarray
+    edges: np.ndarray
+
+    def integral(self, f) -> tuple[float, float]:
+        """``(integral, bound)`` of ``f`` given at :attr:`t`. [unit of f x s]"""
+        f = np.asarray(f, float)
+        k = np.bincount(self.cell, self.weight * f, minlength=self.edges.size - 1)
+        g = np.bincount(self.cell, self.weight_gauss * f, minlength=self.edges.size - 1)
+        return float(np.sum(k)), float(np.sum(np.abs(k - g)))
+
+    def cumulative(self, f) -> tuple[np.ndarray, float]:
+        """The integral of ``f`` from the first edge to every edge (``0`` first), and the
+        bound of the whole. [unit of f x s]"""
+        f = np.asarray(f, float)
+        k = np.bincount(self.cell, self.weight * f, minlength=self.edges.size - 1)
+        g = np.bincount(self.cell, self.weight_gauss * f, minlength=self.edges.size - 1)
+        return np.concatenate(([0.0], np.cumsum(k))), float(np.sum(np.abs(k - g)))
+
+
+def cycle_quadrature(breaks, max_step: float) -> CycleQuadrature:
+    """The nodes for the breakpoints ``breaks`` (increasing, the first and the last the
+    cycle's ends): each piece cut into equal sub-intervals no longer than ``max_step``. [s]"""
+    b = np.asarray(breaks, float)
+    if b.ndim != 1 or b.size < 2 or np.any(np.diff(b) <= 0) or not max_step > 0:
+        raise ValueError("breaks must increase and max_step be > 0")
+    counts = np.maximum(1, np.ceil(np.diff(b) / max_step - 1e-9).astype(int))
+    edges = np.concatenate([np.linspace(b[i], b[i + 1], c + 1)[:-1]
+                            for i, c in enumerate(counts)] + [b[-1:]])
+    piece_of_cell = np.repeat(np.arange(counts.size), counts)
+    mid, half = 0.5 * (edges[1:] + edges[:-1]), 0.5 * np.diff(edges)
+    t = (mid[:, None] + half[:, None] * GK15_NODES[None, :]).ravel()
+    weight = (half[:, None] * GK15_WEIGHTS[None, :]).ravel()
+    weight_gauss = (half[:, None] * G7_WEIGHTS[None, :]).ravel()
+    cell = np.repeat(np.arange(mid.size), 15)
+    return CycleQuadrature(t, weight, weight_gauss, cell, piece_of_cell[cell], edges)
+
+
+def sign_brackets(quad: CycleQuadrature, f) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``(lo, hi, f_lo, f_hi)``: consecutive nodes of one smooth piece between which ``f``
+    changes sign (strictly)."""
+    f = np.asarray(f, float)
+    i = np.flatnonzero((f[:-1] * f[1:] < 0) & (quad.piece[:-1] == quad.piece[1:]))
+    return quad.t[i], quad.t[i + 1], f[i], f[i + 1]
+
+
+def bracketed_roots(fun, lo, hi, f_lo, f_hi, tol: float, iterations: int = 60) -> np.ndarray:
+    """Roots of ``fun`` (vectorised: ``fun(t) -> array``) in the brackets ``[lo, hi]`` with
+    ``f_lo f_hi < 0``, all at once, by the Illinois variant of regula falsi (superlinear,
+    never leaves its bracket); stops when every bracket is shorter than ``tol``
+    or its value vanishes. [s]"""
+    lo, hi = np.array(lo, float), np.array(hi, float)
+    fl, fh = np.array(f_lo, float), np.array(f_hi, float)
+    if lo.size == 0:
+        return lo
+    side = np.zeros(lo.size, int)
+    t = 0.5 * (lo + hi)
+    for _ in range(iterations):
+        t = np.where(fh != fl, (lo * fh - hi * fl) / np.where(fh != fl, fh - fl, 1.0),
+                     0.5 * (lo + hi))
+        t = np.clip(t, np.minimum(lo, hi), np.maximum(lo, hi))
+        ft = np.asarray(fun(t), float)
+        done = (ft == 0.0) | (np.abs(hi - lo) <= tol)
+        if np.all(done):
+            break
+        left = np.sign(ft) == np.sign(fl)
+        # the Illinois rule: halve the value of the end kept twice running
+        fh = np.where(left & (side == 1), 0.5 * fh, fh)
+        fl = np.where(~left & (side == -1), 0.5 * fl, fl)
+        lo, fl = np.where(left, t, lo), np.where(left, ft, fl)
+        hi, fh = np.where(left, hi, t), np.where(left, fh, ft)
+        side = np.where(left, 1, -1)
+    return t

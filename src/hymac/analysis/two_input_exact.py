@@ -1,0 +1,216 @@
+"""The two-input analysis' figures of the motion itself, not of its samples.
+
+A designer reads peaks, so every extreme :mod:`hymac.analysis.two_input` reports is the
+motion's: the same machinery as the slider-crank's (:func:`hymac.analysis.extremes.function_extremes`)
+on the chain of the two-input analysis evaluated at arbitrary times (:class:`TwoInputChain`)::
+
+    x, v, a = profile(t)                                      the designed output
+    q1 = crank1_start + w1 (t - t0)                           the constant-speed crank
+    q2: u(q1, q2) = x by Newton from the neighbouring sample  the servo crank
+    w2, a2 = servo_rates(...)                                 :func:`.inverse.servo_rates`
+    tau1, tau2 = M q'' + c - F u_q                            :func:`.base.input_torques`
+    each drive: speed n w, acceleration n a, torque J n a + tau / n, power
+
+* **Knots** of the motion law and the times the output crosses a breakpoint of the
+  process-load table (:func:`hymac.analysis.extremes.load_kinks`; the force has a kink or
+  a step there) are one-sided limits, and a quantity that differs across one is a
+  :class:`~hymac.results.extremes.Jump`;
+* **interior extrema** are refined by Newton's method on ``q' = 0``;
+* **integrals** -- the mean power of the constant-speed motor, each drive's motoring and
+  regenerating energy and RMS torque, the flywheel's energy fluctuation -- by the
+  Gauss-Kronrod quadrature of :mod:`hymac.analysis.quadrature` over the smooth pieces
+  (cut at the knots, the load's breakpoints and the zero crossings of each power, and of
+  the constant-speed motor's power less its mean, where the flywheel's energy has its
+  extremes), each with its bound.
+
+The two-input inverse refuses the servo's dead centre (``du/dq2 = 0``), so every quantity
+is bounded and every extreme exact.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+
+from hymac.analysis.extremes import function_extremes, load_kinks
+from hymac.analysis.quadrature import bracketed_roots, cycle_quadrature, sign_brackets
+from hymac.linkage.two_input.base import input_torques
+from hymac.linkage.two_input.inverse import servo_rates
+from hymac.linkage.two_input.motion import TwoInputMotion
+
+__all__ = ["TwoInputChain", "DRIVES", "exact_figures"]
+
+#: The drives of the two-input analysis, ``(arrangement, role)``, each driving crank 1 or 2.
+DRIVES = {("hybrid", "constant_speed_motor"): 1, ("hybrid", "servo"): 2,
+          ("two_servo", "servo_1"): 1}
+_QUANTITIES = {"speed": "rad/s", "acceleration": "rad/s^2", "torque": "N m", "power": "W"}
+_NAMES = {"constant_speed_motor": "constant-speed motor", "servo": "servo",
+          "servo_1": "crank-1 servo"}
+_NEWTON = 30
+#: Sub-intervals a cycle of the quadrature (at most; the pieces' ends add more): the bound
+#: of 15-point Gauss-Kronrod on T/240 is ~1e-9 of the energies on the examples.
+QUADRATURE_CELLS = 240
+
+
+class TwoInputChain:
+    """The two-input analysis at arbitrary times (module docstring).
+
+    Parameters
+    ----------
+    link : TwoInputLinkage
+        The linkage with its output origin set (the analysis').
+    spec : MotionSpec
+    motion : TwoInputMotion
+        The solved samples (one period, end point excluded): the branch to continue from.
+    drives : dict
+        ``{(arrangement, role): (reduction, inertia)}`` of :data:`DRIVES`. [-, kg m^2]
+    crank1_start, w1 : float
+        The constant-speed crank at ``t0`` and its speed. [rad, rad/s]
+    """
+
+    def __init__(self, link, spec, motion, drives, crank1_start, w1):
+        self.link, self.spec, self.motion = link, spec, motion
+        self.drives, self.q10, self.w1 = drives, float(crank1_start), float(w1)
+        self.profile = spec.profile
+        self.knot_times = self.profile.knot_times
+        self.t_s = np.asarray(motion.t, float)
+        self.period = float(self.knot_times[-1] - self.knot_times[0])
+        x_s = self.profile.evaluate(self.t_s).x
+        self.kinks = load_kinks(spec.load, self.t_s, x_s, self.profile)
+        self.unresolved = 0           # points where Newton did not meet the output
+
+    def near(self, t) -> np.ndarray:
+        """The sample at or before each time (periodic)."""
+        n = self.t_s.size
+        k = np.floor((np.asarray(t, float) - self.t_s[0]) / (self.period / n) + 1e-9)
+        return np.mod(k.astype(int), n)
+
+    def evaluate(self, t, near=None) -> dict:
+        """Every drive quantity at times ``t``: ``{((arrangement, role), quantity): array}``,
+        the servo crank continued from the samples ``near`` (default :meth:`near`)."""
+        t0 = self.knot_times[0]
+        tw = t0 + np.mod(np.asarray(t, float) - t0, self.period)
+        near = self.near(tw) if near is None else np.asarray(near)
+        s = self.profile.evaluate(tw)
+        m = self.motion
+        dt = np.mod(tw - m.t[near] + 0.5 * self.period, self.period) - 0.5 * self.period
+        q1 = self.q10 + self.w1 * (tw - t0)
+        q2 = m.q2[near] + m.w2[near] * dt + 0.5 * m.a2[near] * dt * dt
+        tol = 1e-13 * max(1e-3, float(np.max(np.abs(s.x))))
+        slopes = getattr(self.link, "output_slopes", None)
+        for _ in range(_NEWTON):
+            if slopes is None:
+                d = self.link.output_derivatives(q1, q2)
+                u, u2 = d.u, d.u2
+            else:
+                u, _, u2 = slopes(q1, q2)
+            f = u - s.x
+            if np.all(np.abs(f) <= tol):
+                break
+            q2 = q2 - np.clip(f / u2, -0.3, 0.3)
+        d = self.link.output_derivatives(q1, q2)
+        self.unresolved += int(np.count_nonzero(~(np.abs(d.u - s.x) <= 1e3 * tol)))
+        w1 = np.full_like(tw, self.w1)
+        zero = np.zeros_like(tw)
+        w2, a2 = servo_rates(d, s.v, s.a, w1, zero)
+        mo = TwoInputMotion(tw, q1, w1, zero, q2, w2, a2, np.zeros(tw.shape, bool), [])
+        force = zero if self.spec.load is None else np.asarray(self.spec.load(tw, s.x, s.v), float)
+        tau = input_torques(self.link, mo, force)
+        crank = {1: (w1, zero, tau.tau1), 2: (w2, a2, tau.tau2)}
+        out = {}
+        for key, (n, inertia) in self.drives.items():
+            w, a, tq = crank[DRIVES[key]]
+            torque = inertia * n * a + tq / n
+            out[(key, "speed")] = n * w
+            out[(key, "acceleration")] = n * a
+            out[(key, "torque")] = torque
+            out[(key, "power")] = torque * n * w
+        return out
+
+
+def _label(key):
+    (arrangement, role), quantity = key
+    return f"{_NAMES[role]} {quantity} ({arrangement})", _QUANTITIES[quantity]
+
+
+def _breaks(chain, extra=()) -> np.ndarray:
+    b = np.unique(np.concatenate([chain.knot_times, chain.kinks, np.asarray(extra, float)]))
+    t0, t1 = chain.knot_times[0], chain.knot_times[-1]
+    b = b[(b >= t0) & (b <= t1)]
+    keep = np.append(True, np.diff(b) > 1e-9 * chain.period)
+    b = b[keep]
+    b[-1] = t1
+    return b
+
+
+def exact_figures(chain: TwoInputChain, requirements: dict) -> tuple[dict, dict]:
+    """The drives' extremes, jumps and cycle integrals of the motion, and the flywheel's.
+
+    Parameters
+    ----------
+    chain : TwoInputChain
+    requirements : dict
+        ``{(arrangement, role): DriveRequirement}`` on the samples.
+
+    Returns
+    -------
+    (dict, dict)
+        ``{(arrangement, role): DriveRequirement}`` with ``extremes``, ``jumps`` and
+        ``integrals`` of the motion, and the flywheel's ``mean_power_W``,
+        ``energy_fluctuation_J`` with their bounds (``mean_power_bound_W``,
+        ``energy_fluctuation_bound_J``).
+    """
+    sampled = {}
+    for key, r in requirements.items():
+        for q in _QUANTITIES:
+            sampled[(key, q)] = np.asarray(getattr(r, q), float)
+    n = chain.t_s.size
+    ranges, jumps = function_extremes(chain, sampled, f"{n} points a cycle", _label)
+    T = chain.period
+    step = T / QUADRATURE_CELLS
+    # pass 1: the mean power of the constant-speed motor (smooth on the pieces)
+    quad = cycle_quadrature(_breaks(chain), step)
+    vals = chain.evaluate(quad.t)
+    cs = ("hybrid", "constant_speed_motor")
+    mean = quad.integral(vals[(cs, "power")])[0] / T
+    # pass 2: cut at every power's zero crossings and at P1 = mean (the flywheel's extremes)
+    funcs = [(key, 0.0) for key in requirements] + [(cs, mean)]
+    brackets = [sign_brackets(quad, vals[(key, "power")] - level) for key, level in funcs]
+    which = np.concatenate([np.full(b[0].size, i) for i, b in enumerate(brackets)])
+    levels = np.array([level for _, level in funcs])
+
+    def shifted(t):                     # every bracket's power less its level, one pass
+        v = chain.evaluate(t)
+        rows = np.stack([v[(key, "power")] for key, _ in funcs])
+        return rows[which, np.arange(which.size)] - levels[which]
+
+    lo, hi, flo, fhi = (np.concatenate([b[k] for b in brackets]) for k in range(4))
+    # a kink of max(P, 0) misplaced by dt errs by ~ |P'| dt^2 / 2: nothing at 1e-9 T
+    roots = bracketed_roots(shifted, lo, hi, flo, fhi, 1e-9 * T)
+    quad = cycle_quadrature(_breaks(chain, roots), step)
+    vals = chain.evaluate(quad.t)
+    rule = (f"Gauss-Kronrod (15 points) on {quad.edges.size - 1} sub-intervals of the smooth "
+            "pieces between the knots, the load's breakpoints and the powers' zero crossings")
+    out = {}
+    for key, r in requirements.items():
+        p, tq = vals[(key, "power")], vals[(key, "torque")]
+        e_mot, b_mot = quad.integral(np.maximum(p, 0.0))
+        e_reg, b_reg = quad.integral(np.maximum(-p, 0.0))
+        sq, b_sq = quad.integral(tq * tq)
+        rms = math.sqrt(max(sq, 0.0) / T)
+        b_rms = b_sq / (2.0 * T * rms) if rms > 0 else math.sqrt(b_sq / T)
+        integrals = {"torque_rms": rms, "energy_motoring": e_mot, "energy_regenerating": e_reg,
+                     "integration": f"{rule}; bounds |K15 - G7|: RMS torque {b_rms:.2g} N m, "
+                                    f"energies {b_mot:.2g} J, {b_reg:.2g} J"}
+        ext = {q: ranges[(key, q)] for q in _QUANTITIES}
+        jj = [j for q in ("acceleration", "torque", "power") for j in jumps[(key, q)]]
+        out[key] = replace(r, extremes=ext, jumps=jj, integrals=integrals)
+    p1 = vals[(cs, "power")]
+    work, b_work = quad.integral(p1)
+    e, b_e = quad.cumulative(p1 - work / T)
+    flywheel = {"mean_power_W": work / T, "mean_power_bound_W": b_work / T,
+                "energy_fluctuation_J": float(np.max(e) - np.min(e)),
+                "energy_fluctuation_bound_J": 2.0 * b_e}
+    return out, flywheel
