@@ -178,9 +178,10 @@ def _path_points(sec: Table, base_dir: Path | None):
                 continue
             raise InputError(sec.name("points_file"), f"{p}, line {k + 1}",
                              "must hold two numbers x, y [m] a line") from None
-        if len(row) != 2:
+        if len(row) != 2 or not all(math.isfinite(v) for v in row):
             raise InputError(sec.name("points_file"), f"{p}, line {k + 1}",
-                             "must hold two numbers x, y [m] a line")
+                             "must hold two finite numbers x, y [m] a line"
+                             + ("" if len(row) != 2 else f" (read {line.strip()!r})"))
         rows.append(row)
         if len(rows) > MAX_PATH_POINTS:
             raise InputError(sec.name("points_file"), str(p), f"holds more than "
@@ -219,6 +220,47 @@ def _paths(top: Table, kind: str, motions, base_dir: Path | None) -> dict:
     return out
 
 
+def _mm(v: float) -> str:
+    return f"{v * 1e3:.6g} mm"
+
+
+def _not_assembled(linkage, kind: str, q1: float, q2: float) -> InputError:
+    """Why the linkage does not assemble at the start angles, by the reach of each dyad:
+    the loop's couplers must span the crank pins' distance ``|CD|``,
+    ``|b1 - b2| <= |CD| <= b1 + b2``; the press' rod must reach its guide line from its
+    upper pin P, ``|P_x - x_g| <= c``.  The error names the lengths that fail."""
+    loop = getattr(linkage, "loop", linkage)
+    at = (f"at {kind}.crank1_start = {math.degrees(q1):.6g} deg and {kind}.crank2_start = "
+          f"{math.degrees(q2):.6g} deg")
+    cx, cy = loop.crank1 * math.cos(q1), loop.crank1 * math.sin(q1)
+    dx, dy = loop.ground + loop.crank2 * math.cos(q2), loop.crank2 * math.sin(q2)
+    span = math.hypot(dx - cx, dy - cy)
+    b1, b2 = loop.coupler1, loop.coupler2
+    if span > b1 + b2:
+        return InputError(f"{kind}.coupler1 + {kind}.coupler2", _mm(b1 + b2),
+                          f"must reach across the crank pins C, D, {_mm(span)} apart {at} "
+                          f"(the loop cannot close; or shorten {kind}.ground, "
+                          f"{kind}.crank1, {kind}.crank2, or change the start angles)")
+    if span < abs(b1 - b2):
+        return InputError(f"{kind}.coupler1 - {kind}.coupler2", _mm(abs(b1 - b2)),
+                          f"must not exceed the crank pins' distance {_mm(span)} {at} in "
+                          "magnitude (the shorter coupler cannot reach round to the other's "
+                          "end: the loop cannot close)")
+    rod = getattr(linkage, "rod", None)
+    if rod is not None:
+        px = float(loop.state(q1, q2).points[loop.output_point][0][0])
+        gap = abs(px - linkage.guide)
+        if gap > rod:
+            return InputError(f"{kind}.rod", _mm(rod),
+                              f"must reach the guide line x = {kind}.guide = "
+                              f"{_mm(linkage.guide)} from the rod's upper pin at x = "
+                              f"{_mm(px)} {at}, {_mm(gap)} away (a longer rod, or the guide "
+                              "nearer)")
+    return InputError(f"{kind}.crank2_start", round(math.degrees(q2), 6),
+                      f"the linkage does not assemble with crank1 at {math.degrees(q1):.6g} "
+                      "deg and crank2 there [deg]")
+
+
 def parse_two_input(data: Mapping[str, Any], name: str = "machine",
                     source: str = "", base_dir: Path | None = None) -> TwoInputMachine:
     """Build a :class:`TwoInputMachine` from a parsed TOML mapping (module docstring)."""
@@ -241,9 +283,7 @@ def parse_two_input(data: Mapping[str, Any], name: str = "machine",
     machine_name = str(top.raw("name", name))
     top.finish()
     if not bool(linkage.assembles(q1s, q2s)):
-        raise InputError(f"{kind}.crank2_start", round(math.degrees(q2s), 6),
-                         f"the linkage does not assemble with crank1 at "
-                         f"{math.degrees(q1s):.6g} deg and crank2 there [deg]")
+        raise _not_assembled(linkage, kind, q1s, q2s)
     return TwoInputMachine(machine_name, kind, linkage, cs, sv, q1s, q2s, motions, source, paths)
 
 

@@ -84,7 +84,7 @@ def _segments(sec: Table, period: float | None) -> MotionProfile:
             raise InputError(r.name("type"), kind,
                              "must be 'cam' (with a law), 'dwell' or 'constant_velocity'")
         r.finish()
-    return MotionProfile(tuple(segs), period)
+    return MotionProfile(tuple(segs), period, name=sec.path)   # fields: motions.NAME.period
 
 
 def _load(sec: Table) -> ProcessLoad:

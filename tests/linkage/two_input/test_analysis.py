@@ -103,7 +103,7 @@ def _base():
      "five_bar.masses.crank1.centre"),
     (lambda d: d.update(seven_link={}), "linkage"),
     (lambda d: d["servo_drive"].update(reduction=0), "servo_drive.reduction"),
-    (lambda d: d["five_bar"].update(ground="2 m"), "five_bar.crank2_start"),
+    (lambda d: d["five_bar"].update(ground="2 m"), "five_bar.coupler1 + five_bar.coupler2"),
 ])
 def test_config_errors_name_the_field(edit, field):
     d = _base()

@@ -138,14 +138,20 @@ def branch_crossings(t, q2, u2, w2, rate_tolerance: float = 0.25) -> list:
     return out
 
 
-def _unreachable(s, i, reach):
+def _unreachable(s, i, reach, unit="m"):
     lo, hi = reach
+    if unit == "m":
+        def out(v):
+            return f"{v * 1e3:.6g} mm"
+    else:
+        def out(v):
+            return f"{v:.6g} {unit}"
     span = ("the linkage does not assemble" if lo is None else
-            f"over a servo turn the output ranges over [{lo:.6g}, {hi:.6g}]")
+            f"over a servo turn the output ranges over [{out(lo)}, {out(hi)}]")
     return FeasibilityError(
         "motion", f"t = {s['t'][i] * 1e3:.6g} ms",
-        f"the output {s['u'][i]:.6g} cannot be reached with the constant-speed "
-        f"input at {s['q1'][i]:.6g} rad ({span})")
+        f"the output {out(s['u'][i])} cannot be reached with the constant-speed "
+        f"input at {s['q1'][i]:.6g} rad ({math.degrees(s['q1'][i]):.6g} deg; {span})")
 
 
 def _continue_python(linkage, s, q2, q2_start, tol):
@@ -160,7 +166,7 @@ def _continue_python(linkage, s, q2, q2_start, tol):
         if x is None or (i > 0 and abs(x - guess) > JUMP):
             x, reach = _scan(linkage, s["q1"][i], s["u"][i], guess, tol)
             if x is None:
-                raise _unreachable(s, i, reach)
+                raise _unreachable(s, i, reach, getattr(linkage, "output_unit", "m"))
         q2[i] = x
         if i + 1 < n:   # servo speed for the next (first-order) prediction
             _, u1, u2 = _slopes(linkage, s["q1"][i], x)
@@ -186,7 +192,7 @@ def _continue_compiled(linkage, s, q2, q2_start, tol):
             guess = float(q2_start)
         x, reach = _scan(linkage, s["q1"][i], s["u"][i], guess, tol)
         if x is None:
-            raise _unreachable(s, i, reach)
+            raise _unreachable(s, i, reach, getattr(linkage, "output_unit", "m"))
         q2[i] = x
         start = i + 1
         if start >= n:
