@@ -653,7 +653,8 @@ def write_csv(path: str | Path, columns: dict) -> Path:
     """Write equal-length columns as CSV with a header row (full float precision)."""
     path = Path(path)
     names = list(columns)
-    data = np.column_stack([np.asarray(columns[n], float) for n in names])
+    # + 0.0 turns a negative zero (e.g. -sign(v) * 0 N of an idle load) into 0.0
+    data = np.column_stack([np.asarray(columns[n], float) for n in names]) + 0.0
     with atomic_writer(path) as fh:
         w = csv.writer(fh)
         w.writerow(names)

@@ -145,10 +145,14 @@ class TwoInputAnalysis:
         if r is None:
             return "no servo power is needed by either drive"
         better = "hybrid" if r < 1.0 else "two servos"
+        mean = fly["mean_power_W"]
+        # a negative mean: the process drives the machine and the motor takes the power back
+        does = (f"supplies a mean {mean:.4g} W" if mean >= 0 else
+                f"absorbs a mean {-mean:.4g} W (it regenerates: the process drives it)")
         return (f"{better}: the hybrid's servo needs {100 * r:.3g} % of the installed peak "
                 f"servo power of two servos ({c['hybrid']['installed_peak_power_W']:.4g} W "
                 f"against {c['two_servo']['installed_peak_power_W']:.4g} W); its "
-                f"constant-speed motor supplies a mean {fly['mean_power_W']:.4g} W with a "
+                f"constant-speed motor {does} with a "
                 f"flywheel of {fly['inertia_kg_m2']:.3g} kg m^2 on its shaft "
                 f"({100 * SPEED_FLUCTUATION:.3g} % speed fluctuation)")
 

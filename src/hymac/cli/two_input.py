@@ -60,7 +60,7 @@ def _table(result) -> str:
     rows = [("figure", "hybrid", "two servos", "ratio")]
     keys = [("installed_peak_power_W", "installed servo peak power [W]"),
             ("peak_torque_Nm", "peak servo torque [N m]"),
-            ("rms_torque_Nm", "RMS servo torque [N m]"),
+            ("rms_torque_Nm", "RMS servo torque [N m] (1)"),
             ("peak_speed_rad_s", "peak servo speed [rad/s]"),
             ("energy_motoring_J", "servo energy motoring [J]"),
             ("energy_regenerating_J", "servo energy regenerated [J]")]
@@ -73,6 +73,7 @@ def _table(result) -> str:
             r = c["ratio"][k]
             lines.append(f"  {label:34s} {c['hybrid'][k]:12.4g} {c['two_servo'][k]:12.4g} "
                          f"{'-' if r is None else format(r, '7.3f'):>7s}")
+        lines.append("  (1) two servos: the root-sum-square of both servos' RMS torques")
         lines.append("  verdict: " + m.verdict())
         for w in m.warnings:
             lines.append("  warning: " + w)

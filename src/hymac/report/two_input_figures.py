@@ -167,7 +167,10 @@ def output_path(m):
     axes[0].set_aspect("equal", adjustable="datalim")
     axes[0].set_xlabel("x [mm]")
     axes[0].set_ylabel("y [mm]")
-    axes[0].set_title("path of the coupler point P")
+    at_e = bool(np.allclose(pts["P"], pts["E"]))
+    rod = " (the rod's upper pin)" if "G" in pts else ""
+    axes[0].set_title(f"path of the joint E{rod}" if at_e else
+                      f"path of the coupler point P{rod}")
     fig.colorbar(sc, cax=cax, orientation="horizontal", label="t [ms]")
     axes[1].plot(m.t * 1e3, m.x * 1e3, "k")
     axes[1].set_xlabel("t [ms]")
@@ -208,6 +211,15 @@ def input_motions(m):
     return fig
 
 
+def power_unit(peak_W: float) -> tuple[float, str]:
+    """``(scale, unit)`` that shows powers of magnitude up to ``peak_W`` with one to three
+    digits before the point: kW from 1 kW, W from 1 W, mW below. [W per unit]"""
+    peak_W = abs(float(peak_W))
+    if peak_W >= 1e3:
+        return 1e3, "kW"
+    return (1.0, "W") if peak_W >= 1.0 or peak_W == 0.0 else (1e-3, "mW")
+
+
 def torques_and_powers(m):
     """Motor torques and powers: hybrid (constant-speed motor, servo) and two servos."""
     fig, axes = plt.subplots(2, 1, figsize=(7, 6.5), sharex=True)
@@ -218,19 +230,22 @@ def torques_and_powers(m):
                  label="constant-speed motor (crank 1)")
     axes[0].plot(t, s["servo_1"].torque, color="#1f77b4", ls=":", label="two servos: servo 1 (same as the motor: no acceleration)")
     axes[0].set_ylabel("motor torque [N m]")
-    axes[1].plot(t, h["servo"].power / 1e3, color="#d62728", label="servo (crank 2)")
-    axes[1].plot(t, h["constant_speed_motor"].power / 1e3, color="#1f77b4",
-                 label="constant-speed motor (crank 1)")
-    axes[1].axhline(m.flywheel["mean_power_W"] / 1e3, color="#1f77b4", ls="--", lw=1,
-                    label="its mean (what it supplies with the flywheel)")
-    axes[1].plot(t, s["servo_1"].power / 1e3, color="#1f77b4", ls=":",
-                 label="two servos: servo 1 (same as the motor: no acceleration)")
-    axes[1].set_ylabel("power [kW]")
-    axes[1].set_xlabel("t [ms]")
     c = m.comparison()
+    k, unit = power_unit(max(float(np.max(np.abs(r.power))) for r in
+                             (h["servo"], h["constant_speed_motor"], s["servo_1"])))
+    axes[1].plot(t, h["servo"].power / k, color="#d62728", label="servo (crank 2)")
+    axes[1].plot(t, h["constant_speed_motor"].power / k, color="#1f77b4",
+                 label="constant-speed motor (crank 1)")
+    axes[1].axhline(m.flywheel["mean_power_W"] / k, color="#1f77b4", ls="--", lw=1,
+                    label="its mean (what it supplies with the flywheel)")
+    axes[1].plot(t, s["servo_1"].power / k, color="#1f77b4", ls=":",
+                 label="two servos: servo 1 (same as the motor: no acceleration)")
+    axes[1].set_ylabel(f"power [{unit}]")
+    axes[1].set_xlabel("t [ms]")
+    kt, ut = power_unit(c["two_servo"]["installed_peak_power_W"])
     fig.suptitle(f"{m.name}: installed servo peak power: hybrid "
-                 f"{c['hybrid']['installed_peak_power_W'] / 1e3:.3g} kW, two servos "
-                 f"{c['two_servo']['installed_peak_power_W'] / 1e3:.3g} kW", fontsize=10)
+                 f"{c['hybrid']['installed_peak_power_W'] / kt:.3g} {ut}, two servos "
+                 f"{c['two_servo']['installed_peak_power_W'] / kt:.3g} {ut}", fontsize=10)
     legend_below(fig, axes, fontsize=8)        # the entries of both axes, each once
     fit_layout(fig)
     return fig

@@ -16,7 +16,7 @@ __all__ = ["two_input_report", "write_two_input_report", "FIGURE_CAPTIONS", "sim
 
 _KEYS = (("installed_peak_power_W", "installed servo peak power", "W"),
          ("peak_torque_Nm", "peak servo torque", "N m"),
-         ("rms_torque_Nm", "RMS servo torque", "N m"),
+         ("rms_torque_Nm", "RMS servo torque (two servos: root-sum-square of both)", "N m"),
          ("peak_speed_rad_s", "peak servo speed", "rad/s"),
          ("energy_motoring_J", "servo energy motoring", "J"),
          ("energy_regenerating_J", "servo energy regenerated", "J"))
@@ -132,7 +132,8 @@ def two_input_report(result, figures=(), sims=None, reproduce: str = "",
                       f"The hybrid needs the smaller servo for {len(smaller)} of "
                       f"{len(ratios)} motions.",
                       "pass" if len(smaller) == len(ratios) else
-                      "fail" if not smaller else "warn", tuple(verdicts))
+                      "fail" if not smaller else "warn",
+                      () if len(verdicts) == 1 else tuple(verdicts))   # the headline, once
     data = [DataFile("summary.json", "per motion the drives' figures, the comparison and the "
                                      "singularities")]
     data += [DataFile(f"{n}.csv", f"{n}: time histories, the unit in the column name")
