@@ -129,3 +129,18 @@ def test_the_study_reports_the_number_the_command_prints(press, runs):
         row = design_row(press, "dwell_press", {}, points=points)
         assert row["servo_peak_power_W"] == pytest.approx(
             peak(runs[360].motions["dwell_press"].hybrid["servo"], "power"), rel=1e-9)
+
+
+def test_the_summary_says_how_the_figures_were_obtained(runs):
+    jsonschema = pytest.importorskip("jsonschema")
+    from hymac.results.figures import summary_schema
+    s = runs[360].summary()
+    jsonschema.validate(s, summary_schema())
+    hybrid = s["motions"]["dwell_press"]["arrangements"]["hybrid"]
+    servo = hybrid["servo"]
+    assert servo["power_W"]["obtained"] == "exact" and servo["torque_Nm"]["obtained"] == "exact"
+    assert any(j["quantity"] == "servo torque (hybrid)" for j in servo["jumps"])
+    assert "Gauss-Kronrod" in servo["obtained"]["integration"]
+    fly = hybrid["flywheel"]
+    assert 0 <= fly["mean_power_bound_W"] < 1e-6 * fly["mean_power_W"]
+    assert 0 <= fly["energy_fluctuation_bound_J"] < 1e-6 * fly["energy_fluctuation_J"]

@@ -22,6 +22,11 @@ kept on a closed path, the timing along it set by the constant-speed crank
 (:func:`hymac.linkage.two_input.path.follow_path` gives q2 and the path position s); the
 output columns ``x, v, a`` are then ``s - s(0)``, ``s'`` and ``s''`` along the path and no
 process force acts.
+
+Figures: for a motion every extreme, jump, energy, mean and RMS is the motion's
+(:mod:`.two_input_exact`: the slider-crank's extremes machinery and a Gauss-Kronrod
+quadrature with its bound); for a path they are the samples' (marked ``"sampled"`` with
+their sampling, the trapezoid rule stated).
 """
 
 from __future__ import annotations
@@ -181,7 +186,10 @@ class TwoInputResult:
                       "flywheel": {"mean_power_W": float(fly["mean_power_W"]),
                                    "energy_fluctuation_J": float(fly["energy_fluctuation_J"]),
                                    "inertia_kg_m2": float(fly["inertia_kg_m2"]),
-                                   "speed_fluctuation": SPEED_FLUCTUATION}}
+                                   "speed_fluctuation": SPEED_FLUCTUATION,
+                                   **{k: float(fly[k]) for k in ("mean_power_bound_W",
+                                                                 "energy_fluctuation_bound_J")
+                                      if k in fly}}}
             two = {"constant_speed_rad_s": 0.0, "follows_design": True,   # no such motor
                    "servo": m.two_servo["servo_2"].metrics(),
                    "servo_1": m.two_servo["servo_1"].metrics()}
