@@ -96,6 +96,9 @@ def test_jumps_at_the_load_breakpoint_and_the_knot(runs):
     spec_x = np.interp(x95[0].time, a.t, a.x)
     assert spec_x == pytest.approx(0.095, abs=1e-4)
     assert x95[0].left > 0 > x95[0].right
+    # and the analysis says so (the audit: "no warning")
+    assert any("crosses a breakpoint of the load table" in w and "servo torque (hybrid) steps"
+               in w for w in a.warnings)
     metrics = a.hybrid["servo"].metrics()
     assert metrics["jumps"] and metrics["power_W"]["obtained"] == "exact"
     # drawing: the force stops at the 340 ms knot (the dwell): the peak is its left limit

@@ -346,6 +346,20 @@ def _requirements(machine, link, name, period, points, margin, motion, t, x, v, 
         hybrid = {"constant_speed_motor": reqs[("hybrid", "constant_speed_motor")],
                   "servo": reqs[("hybrid", "servo")]}
         two = {"servo_1": reqs[("two_servo", "servo_1")], "servo_2": hybrid["servo"]}
+        # findings: the hybrid servo's torque and power jumps, one line per time (every
+        # drive's jumps are in its DriveRequirement.jumps), as the slider-crank's analysis
+        every = [j for j in hybrid["servo"].jumps if j.quantity.startswith(("servo torque",
+                                                                            "servo power"))]
+        # (worded "steps": "jumps" in a warning is the servo angle's branch change, which
+        # the design study refuses)
+        knots = np.asarray(chain.knot_times)
+        for tk in sorted({j.time for j in every}):
+            here = [j for j in every if j.time == tk]
+            where = ("a knot of the motion" if np.any(np.abs(knots - tk) <= 1e-9 * period)
+                     else "the output crosses a breakpoint of the load table")
+            warnings.append(f"at t = {tk * 1e3:.6g} ms ({where}) " + "; ".join(
+                f"the {j.quantity} steps {j.left:.6g} -> {j.right:.6g} {j.unit}" for j in here)
+                + ": the extremes there are one-sided limits (exact)")
         if chain.unresolved:
             warnings.append(f"the servo crank could not be solved at {chain.unresolved} of "
                             "the points between the samples where the extremes and integrals "
