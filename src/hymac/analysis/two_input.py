@@ -22,6 +22,11 @@ kept on a closed path, the timing along it set by the constant-speed crank
 (:func:`hymac.linkage.two_input.path.follow_path` gives q2 and the path position s); the
 output columns ``x, v, a`` are then ``s - s(0)``, ``s'`` and ``s''`` along the path and no
 process force acts.
+
+Figures: for a motion every extreme, jump, energy, mean and RMS is the motion's
+(:mod:`.two_input_exact`: the slider-crank's extremes machinery and a Gauss-Kronrod
+quadrature with its bound); for a path they are the samples' (marked ``"sampled"`` with
+their sampling, the trapezoid rule stated).
 """
 
 from __future__ import annotations
@@ -34,6 +39,7 @@ import numpy as np
 
 from hymac._validate import COMMAND_LIMITS
 from hymac.analysis.requirements import DriveRequirement, drive_requirement
+from hymac.analysis.two_input_exact import TwoInputChain, exact_figures
 from hymac.errors import FeasibilityError, InputError
 from hymac.linkage.two_input.base import InputTorques, TwoInputMotion, input_torques
 from hymac.linkage.two_input.machine import TwoInputMachine
@@ -41,7 +47,7 @@ from hymac.linkage.two_input.path import follow_path
 from hymac.linkage.two_input.singularity import (DEFAULT_MARGIN, event_warnings,
                                                  singularity_events, transmission_angles)
 
-__all__ = ["TwoInputAnalysis", "TwoInputResult", "analyse_two_input", "analyse_motion_two_input",
+__all__ = ["TwoInputAnalysis", "TwoInputResult", "analyse_two_input", "motion_selection", "peak", "analyse_motion_two_input",
            "analyse_path_two_input", "SPEED_FLUCTUATION", "MAX_POINTS"]
 
 #: Speed fluctuation (max - min)/mean allowed on the constant-speed motor for the flywheel.
@@ -122,13 +128,14 @@ class TwoInputAnalysis:
 
         Rows ``hybrid`` (one servo, on crank 2; the constant-speed motor needs the mean
         power only) and ``two_servo`` (both cranks).  Installed peak power is the sum of
-        each servo's peak ``|P|``; the ratios are hybrid / two-servo.
+        each servo's peak ``|P|``; the ratios are hybrid / two-servo.  Peaks are the
+        motion's (:func:`peak`), the RMS of two servos the root-sum-square of theirs.
         """
         def fig(reqs):
             return {"servos": len(reqs),
-                    "peak_torque_Nm": max(float(np.max(np.abs(r.torque))) for r in reqs),
-                    "peak_speed_rad_s": max(float(np.max(np.abs(r.speed))) for r in reqs),
-                    "installed_peak_power_W": sum(float(np.max(np.abs(r.power))) for r in reqs),
+                    "peak_torque_Nm": max(peak(r, "torque") for r in reqs),
+                    "peak_speed_rad_s": max(peak(r, "speed") for r in reqs),
+                    "installed_peak_power_W": sum(peak(r, "power") for r in reqs),
                     "rms_torque_Nm": float(np.sqrt(sum(r.torque_rms ** 2 for r in reqs))),
                     "energy_motoring_J": sum(r.energy_motoring for r in reqs),
                     "energy_regenerating_J": sum(r.energy_regenerating for r in reqs)}
@@ -144,10 +151,14 @@ class TwoInputAnalysis:
         if r is None:
             return "no servo power is needed by either drive"
         better = "hybrid" if r < 1.0 else "two servos"
+        mean = fly["mean_power_W"]
+        # a negative mean: the process drives the machine and the motor takes the power back
+        does = (f"supplies a mean {mean:.4g} W" if mean >= 0 else
+                f"absorbs a mean {-mean:.4g} W (it regenerates: the process drives it)")
         return (f"{better}: the hybrid's servo needs {100 * r:.3g} % of the installed peak "
                 f"servo power of two servos ({c['hybrid']['installed_peak_power_W']:.4g} W "
                 f"against {c['two_servo']['installed_peak_power_W']:.4g} W); its "
-                f"constant-speed motor supplies a mean {fly['mean_power_W']:.4g} W with a "
+                f"constant-speed motor {does} with a "
                 f"flywheel of {fly['inertia_kg_m2']:.3g} kg m^2 on its shaft "
                 f"({100 * SPEED_FLUCTUATION:.3g} % speed fluctuation)")
 
@@ -176,7 +187,10 @@ class TwoInputResult:
                       "flywheel": {"mean_power_W": float(fly["mean_power_W"]),
                                    "energy_fluctuation_J": float(fly["energy_fluctuation_J"]),
                                    "inertia_kg_m2": float(fly["inertia_kg_m2"]),
-                                   "speed_fluctuation": SPEED_FLUCTUATION}}
+                                   "speed_fluctuation": SPEED_FLUCTUATION,
+                                   **{k: float(fly[k]) for k in ("mean_power_bound_W",
+                                                                 "energy_fluctuation_bound_J")
+                                      if k in fly}}}
             two = {"constant_speed_rad_s": 0.0, "follows_design": True,   # no such motor
                    "servo": m.two_servo["servo_2"].metrics(),
                    "servo_1": m.two_servo["servo_1"].metrics()}
@@ -194,6 +208,16 @@ class TwoInputResult:
                 "warnings": list(m.warnings),
             }
         return out
+
+
+def peak(req: DriveRequirement, quantity: str) -> float:
+    """The largest magnitude of a drive's ``"torque"``, ``"speed"``, ``"acceleration"`` or
+    ``"power"`` over the cycle: the motion's extreme where the analysis has it
+    (:attr:`DriveRequirement.extremes`), else the samples'. [SI unit of the quantity]"""
+    r = req.range(quantity)
+    if r is None:
+        return float(np.max(np.abs(getattr(req, quantity))))
+    return max(abs(float(r.min.value)), abs(float(r.max.value)))
 
 
 def _requirement(name, t, motion_q, motion_w, motion_a, tau, drive) -> DriveRequirement:
@@ -238,7 +262,7 @@ def analyse_motion_two_input(machine: TwoInputMachine, spec, points: int = 360,
     force = (np.zeros_like(s.t) if spec.load is None
              else np.asarray(spec.load(s.t, s.x, s.v), float))
     return _requirements(machine, link, spec.name, period, points, margin, motion, s.t, s.x,
-                         s.v, s.a, force, origin, w1)
+                         s.v, s.a, force, origin, w1, spec=spec)
 
 
 def _named(e: FeasibilityError, machine: TwoInputMachine, name: str) -> FeasibilityError:
@@ -290,10 +314,12 @@ def analyse_path_two_input(machine: TwoInputMachine, spec, points: int = 360,
 
 
 def _requirements(machine, link, name, period, points, margin, motion, t, x, v, a, force,
-                  origin, w1, warnings=(), output="coordinate") -> TwoInputAnalysis:
+                  origin, w1, warnings=(), output="coordinate", spec=None) -> TwoInputAnalysis:
     """Torques, drive requirements, singularities and the flywheel of a solved input motion
     (``points + 1`` samples, the last closing the cycle); ``output`` is what the motion
-    prescribes, the coordinate ``u`` or (path mode) the point (:func:`singularity_events`)."""
+    prescribes, the coordinate ``u`` or (path mode) the point (:func:`singularity_events`).
+    With the motion's ``spec``, the extremes, jumps and integrals are the motion's
+    (:mod:`.two_input_exact`); without (a path), the samples'."""
     tau = input_torques(link, motion, force)
     warnings = list(warnings)      # the motion's own: joined to its events' below
     drift = motion.q2[-1] - motion.q2[0]
@@ -319,14 +345,44 @@ def _requirements(machine, link, name, period, points, margin, motion, t, x, v, 
     servo1 = replace(sv, reduction=cs.reduction)
     two = {"servo_1": _requirement("servo_1", tt, m.q1, m.w1, m.a1, torques.tau1, servo1),
            "servo_2": hybrid["servo"]}
-    p1 = hybrid["constant_speed_motor"].power
-    mean = float(np.mean(p1))
-    e = np.cumsum(p1 - mean) * (period / points)
-    de = float(np.max(e) - np.min(e))
     wm = cs.reduction * w1
-    flywheel = {"mean_power_W": mean, "energy_fluctuation_J": de,
-                "inertia_kg_m2": de / (SPEED_FLUCTUATION * wm * wm),
-                "motor_speed_rad_s": wm}
+    if spec is not None:
+        drives = {("hybrid", "constant_speed_motor"): (cs.reduction, cs.inertia),
+                  ("hybrid", "servo"): (sv.reduction, sv.inertia),
+                  ("two_servo", "servo_1"): (servo1.reduction, servo1.inertia)}
+        chain = TwoInputChain(link, spec, m, drives, machine.crank1_start, w1)
+        reqs, flywheel = exact_figures(chain, {("hybrid", "constant_speed_motor"):
+                                               hybrid["constant_speed_motor"],
+                                               ("hybrid", "servo"): hybrid["servo"],
+                                               ("two_servo", "servo_1"): two["servo_1"]})
+        hybrid = {"constant_speed_motor": reqs[("hybrid", "constant_speed_motor")],
+                  "servo": reqs[("hybrid", "servo")]}
+        two = {"servo_1": reqs[("two_servo", "servo_1")], "servo_2": hybrid["servo"]}
+        # findings: the hybrid servo's torque and power jumps, one line per time (every
+        # drive's jumps are in its DriveRequirement.jumps), as the slider-crank's analysis
+        every = [j for j in hybrid["servo"].jumps if j.quantity.startswith(("servo torque",
+                                                                            "servo power"))]
+        # (worded "steps": "jumps" in a warning is the servo angle's branch change, which
+        # the design study refuses)
+        knots = np.asarray(chain.knot_times)
+        for tk in sorted({j.time for j in every}):
+            here = [j for j in every if j.time == tk]
+            where = ("a knot of the motion" if np.any(np.abs(knots - tk) <= 1e-9 * period)
+                     else "the output crosses a breakpoint of the load table")
+            warnings.append(f"at t = {tk * 1e3:.6g} ms ({where}) " + "; ".join(
+                f"the {j.quantity} steps {j.left:.6g} -> {j.right:.6g} {j.unit}" for j in here)
+                + ": the extremes there are one-sided limits (exact)")
+        if chain.unresolved:
+            warnings.append(f"the servo crank could not be solved at {chain.unresolved} of "
+                            "the points between the samples where the extremes and integrals "
+                            "are taken: take more --points")
+    else:
+        p1 = hybrid["constant_speed_motor"].power
+        mean = float(np.mean(p1))
+        e = np.cumsum(p1 - mean) * (period / points)
+        flywheel = {"mean_power_W": mean, "energy_fluctuation_J": float(np.max(e) - np.min(e))}
+    flywheel.update(inertia_kg_m2=flywheel["energy_fluctuation_J"] / (SPEED_FLUCTUATION * wm * wm),
+                    motor_speed_rad_s=wm)
     return TwoInputAnalysis(name, tt, x[cut], v[cut], a[cut], force[cut], m, torques,
                             hybrid, two, flywheel, events, warnings, origin, link)
 
@@ -335,6 +391,33 @@ def _cut(m: TwoInputMotion, n: int) -> TwoInputMotion:
     c = slice(0, n)
     return TwoInputMotion(m.t[c], m.q1[c], m.w1[c], m.a1[c], m.q2[c], m.w2[c], m.a2[c],
                           np.asarray(m.singular)[c], list(m.warnings))
+
+
+def motion_selection(machine: TwoInputMachine, selection, field: str = "motions") -> list:
+    """The motions and paths named by ``selection``: None or ``"all"`` (every motion and
+    path), a comma list such as ``"press,drawing"`` or a sequence of names.  The rule of
+    ``hymac analyse --motion``: an empty selection (``""``, ``","``, ``[]``), a name given
+    twice or an unknown name raises :class:`InputError` naming ``field``."""
+    known = list(machine.motions) + list(getattr(machine, "paths", {}) or {})
+    if selection is None or (isinstance(selection, str) and selection.strip() == "all"):
+        return known
+    if isinstance(selection, str):
+        names = [v.strip() for v in selection.split(",") if v.strip()]
+    elif isinstance(selection, (list, tuple)) and all(isinstance(v, str) for v in selection):
+        names = [v.strip() for v in selection]
+    else:
+        raise InputError(field, selection, "must be a motion or path name, a comma list, a "
+                         "list of names or 'all'")
+    if not names or not all(names):
+        raise InputError(field, selection, f"must name at least one of {', '.join(known)} "
+                         "(motions and paths) or 'all'")
+    for n in names:
+        if names.count(n) > 1:
+            raise InputError(field, selection, f"names {n!r} twice")
+        if n not in known:
+            raise InputError(field, n, f"must be one of {', '.join(known)} (motions and "
+                             "paths) or 'all'")
+    return names
 
 
 def analyse_two_input(machine: TwoInputMachine, motions: Sequence[str] | None = None,
@@ -348,12 +431,9 @@ def analyse_two_input(machine: TwoInputMachine, motions: Sequence[str] | None = 
     TwoInputResult
     """
     paths = getattr(machine, "paths", {}) or {}
-    known = list(machine.motions) + list(paths)
-    names = known if motions is None else list(motions)
+    names = motion_selection(machine, motions, "motions")
     out = {}
     for n in names:
-        if n not in known:
-            raise InputError("motion", n, f"must be one of {', '.join(known)} (motions and paths)")
         if progress:
             progress(f"analysing {'path' if n in paths else 'motion'} {n}")
         out[n] = (analyse_path_two_input(machine, paths[n], points, margin) if n in paths

@@ -80,7 +80,7 @@ def _table(result) -> str:
     rows = [("figure", "hybrid", "two servos", "ratio")]
     keys = [("installed_peak_power_W", "installed servo peak power [W]"),
             ("peak_torque_Nm", "peak servo torque [N m]"),
-            ("rms_torque_Nm", "RMS servo torque [N m]"),
+            ("rms_torque_Nm", "RMS servo torque [N m] (1)"),
             ("peak_speed_rad_s", "peak servo speed [rad/s]"),
             ("energy_motoring_J", "servo energy motoring [J]"),
             ("energy_regenerating_J", "servo energy regenerated [J]")]
@@ -93,6 +93,7 @@ def _table(result) -> str:
             r = c["ratio"][k]
             lines.append(f"  {label:34s} {c['hybrid'][k]:12.4g} {c['two_servo'][k]:12.4g} "
                          f"{'-' if r is None else format(r, '7.3f'):>7s}")
+        lines.append("  (1) two servos: the root-sum-square of both servos' RMS torques")
         lines.append("  verdict: " + m.verdict())
         for w in m.warnings:
             lines.append("  warning: " + w)
@@ -166,7 +167,7 @@ def main_from_args(args) -> int:
     import math
 
     from hymac.errors import InputError
-    from hymac.analysis.two_input import analyse_two_input
+    from hymac.analysis.two_input import analyse_two_input, motion_selection
     from hymac.io import write_csv, write_json
 
     progress = console.progress("two-input", args.quiet)
@@ -177,8 +178,7 @@ def main_from_args(args) -> int:
         raise InputError("--frames", args.frames, "must be 0 or in [2, 400]")
     if not 0 <= args.simulate <= 50:
         raise InputError("--simulate", args.simulate, "must be 0 (none) or in [1, 50] cycles")
-    names = (None if args.motion in (None, "all")          # every motion and path
-             else [v.strip() for v in args.motion.split(",") if v.strip()])
+    names = motion_selection(machine, args.motion, "--motion")
     result = analyse_two_input(machine, names, args.points,
                                math.sin(math.radians(args.margin_deg)), progress)
     sims, accuracy = {}, {}

@@ -41,7 +41,7 @@ import numpy as np
 from scipy.optimize import minimize
 
 from hymac.errors import HymacError, InputError
-from hymac.analysis.two_input import analyse_motion_two_input, analyse_path_two_input
+from hymac.analysis.two_input import analyse_motion_two_input, analyse_path_two_input, peak
 from hymac.linkage.two_input.singularity import transmission_angles
 
 __all__ = ["DesignResult", "evaluate_design", "design_row", "optimise_design", "VARIABLES",
@@ -176,10 +176,10 @@ def design_row(machine, motion: str, values: dict, transmission_min: float = mat
     rod_min = math.nan if rod is None else float(np.min(rod))
     servo, cs = a.hybrid["servo"], a.hybrid["constant_speed_motor"]
     two = a.comparison()["two_servo"]
-    row.update(servo_peak_power_W=float(np.max(np.abs(servo.power))),
+    row.update(servo_peak_power_W=peak(servo, "power"),        # the motion's, refined
                servo_torque_rms_Nm=float(servo.torque_rms),
-               servo_peak_torque_Nm=float(np.max(np.abs(servo.torque))),
-               servo_peak_speed_rad_s=float(np.max(np.abs(servo.speed))),
+               servo_peak_torque_Nm=peak(servo, "torque"),
+               servo_peak_speed_rad_s=peak(servo, "speed"),
                servo_energy_motoring_J=float(servo.energy_motoring),
                constant_torque_rms_Nm=float(cs.torque_rms),
                constant_mean_power_W=float(a.flywheel["mean_power_W"]),
