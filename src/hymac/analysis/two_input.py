@@ -261,8 +261,13 @@ def analyse_motion_two_input(machine: TwoInputMachine, spec, points: int = 360,
         raise _named(e, machine, spec.name) from None
     force = (np.zeros_like(s.t) if spec.load is None
              else np.asarray(spec.load(s.t, s.x, s.v), float))
+    # the motion's extremes and integrals by the two-input chain (a Newton solve of the
+    # servo angle at any time) for the planar linkages; the differential's servo angle is
+    # singular at the slider-crank's dead centres (du/dq2 = 0), where that solve divides by
+    # zero: its figures are its dead-centre-exact samples here, the motion's extremes are
+    # hymac analyse's (analysis.extremes on the slider-crank itself)
     return _requirements(machine, link, spec.name, period, points, margin, motion, s.t, s.x,
-                         s.v, s.a, force, origin, w1, spec=spec)
+                         s.v, s.a, force, origin, w1, spec=None if exact else spec)
 
 
 def _named(e: FeasibilityError, machine: TwoInputMachine, name: str) -> FeasibilityError:
