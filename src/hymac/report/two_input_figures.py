@@ -266,8 +266,14 @@ def simulation(m, sim):
     axes[1].set_ylabel("constant-speed crank [rad/s]")
     axes[1].set_title(f"speed fluctuation {100 * sim.speed_fluctuation:.3g} %", fontsize=9)
     axes[2].plot(t, sim.servo_torque, color="#d62728", label="servo torque simulated")
-    axes[2].plot(m.t * 1e3, m.hybrid["servo"].torque, "k--", lw=1,
-                 label="servo torque, inverse analysis")
+    # the inverse analysis' torque at the simulated crank phase, as the designed output
+    # (the run's crank speed is not the design's: an induction motor's slip, the droop)
+    two_pi = 2.0 * np.pi
+    axes[2].plot(t, np.interp(np.mod(sim.q1 - m.motion.q1[0], two_pi),
+                              m.motion.q1 - m.motion.q1[0], m.hybrid["servo"].torque,
+                              period=two_pi),
+                 "k--", lw=1, label="servo torque, inverse analysis (at the crank phase"
+                 + ("; without the catalogue motor's rotor)" if sim.model == "ac" else ")"))
     axes[2].set_ylabel("servo torque [N m]")
     if dc and sim.model == "ac":
         e = sim.electrical
@@ -291,7 +297,8 @@ def simulation(m, sim):
                                                                            "torque sources")
     fig.suptitle(f"{m.name}: closed loop ({model}), output error "
                  f"{sim.tracking_error * 1e3:.3g} mm")
-    legend_below(fig, axes, rows_by_axes=True)             # a row for each axes
+    # a row for each axes, unless the ac model's three entries a row outgrow the width
+    legend_below(fig, axes, rows_by_axes=sim.model != "ac")
     fit_layout(fig)
     return fig
 
