@@ -57,10 +57,12 @@ def add_arguments(parser) -> None:
     parser.add_argument("--drive-catalogue", type=Path, default=None, metavar="FILE",
                         help="--drive ac: drive catalogue of the motors (default: the bundled "
                              "drives-sourced.toml and drives-example.toml)")
-    parser.add_argument("--integrator", choices=("rk4", "dop853"), default=None,
+    parser.add_argument("--integrator", choices=("rk4", "dop853", "dopri5"), default=None,
                         help="integrator of the ideal drives' simulation: 'rk4' (default) "
                              "fixed-step classical Runge-Kutta, 'dop853' Dormand-Prince 8th "
-                             "order with step control, its steps on the cam's knots")
+                             "order with step control, its steps on the cam's knots, "
+                             "'dopri5' the same with the Dormand-Prince 5(4) pair (fewer "
+                             "evaluations at a loose tolerance)")
     parser.add_argument("--motors", type=Path, default=None, metavar="RIG",
                         help="rig TOML whose [constant_speed_motor] and [servo_motor] drive "
                              "the dc model (default: the bundled thesis rig's)")

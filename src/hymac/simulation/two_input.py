@@ -57,8 +57,9 @@ MAX_CYCLES = 50
 #: ``engine`` values of :func:`simulate_two_input`.
 ENGINES = ("numba", "python", "numpy")
 #: ``integrator`` values of :func:`simulate_two_input`.
-INTEGRATORS = ("rk4", "dop853")
-#: ``tolerance`` of :func:`simulate_two_input`'s ``"dop853"`` by default, and its range.
+INTEGRATORS = ("rk4", "dop853", "dopri5")
+#: ``tolerance`` of :func:`simulate_two_input`'s ``"dop853"`` and ``"dopri5"`` by default,
+#: and its range.
 TOLERANCE = 1e-9
 TOLERANCE_RANGE = (1e-13, 1e-3)
 
@@ -109,8 +110,9 @@ class SimulationResult:
     drives : dict or None
         The dc model's motors, voltage and gains (:meth:`~hymac.simulation.two_input_dc.DCDrives.to_dict`).
     integrator : str
-        ``"rk4"``, or ``"dop853"`` (compiled, steps on the cam's knots) or ``"dop853
-        (scipy)"`` (``solve_ivp`` on the Python right-hand side).
+        ``"rk4"``, or ``"dop853"`` / ``"dopri5"`` (compiled, steps on the cam's knots) or
+        ``"dop853 (scipy)"`` / ``"dopri5 (scipy)"`` (``solve_ivp`` DOP853 / RK45 on the
+        Python right-hand side).
     evaluations : int or None
         Right-hand sides the integration evaluated (None: a model that does not count them).
     """
@@ -214,9 +216,15 @@ def simulate_two_input(machine, analysis, flywheel_inertia: float | None = None,
         Dormand-Prince method at ``tolerance`` (module docstring), compiled with its steps
         on the cam's knots (engine ``"numba"`` and a compiled form, the table too); else
         scipy's ``solve_ivp(method="DOP853")`` on the Python right-hand side.
-        ``result.evaluations`` counts its right-hand sides.
+        ``"dopri5"``: the same with Dormand and Prince's 5(4) pair
+        (:mod:`hymac.simulation.two_input_dopri5`, 6 evaluations a step against 12, the
+        dense output free; scipy's ``"RK45"`` without the compiled form): at the accuracy
+        of scipy's RK45 at 1e-8 it needs half DOP853's evaluations (tolerance 1e-7 on the
+        bundled press, ``benchmarks/bench_two_input.py``).
+        ``result.evaluations`` counts their right-hand sides.
     tolerance : float
-        ``rtol = atol`` of ``"dop853"`` (1e-13 ... 1e-3; the state in rad and rad/s).
+        ``rtol = atol`` of ``"dop853"`` and ``"dopri5"`` (1e-13 ... 1e-3; the state in rad
+        and rad/s).
     """
     if integrator not in INTEGRATORS:
         raise InputError("integrator", integrator, f"must be one of {', '.join(INTEGRATORS)}")
@@ -226,8 +234,8 @@ def simulate_two_input(machine, analysis, flywheel_inertia: float | None = None,
                          f"must be in [{TOLERANCE_RANGE[0]:g}, {TOLERANCE_RANGE[1]:g}]")
     setup = loop_setup(machine, analysis, flywheel_inertia, cycles, bandwidth, damping,
                        samples, spec, steps, engine, kernel_table, table_band)
-    if integrator == "dop853":
-        return _simulate_dop853(setup, engine, float(tolerance))
+    if integrator != "rk4":
+        return _simulate_dop853(setup, engine, float(tolerance), integrator)
     if engine == "numba" and setup.compiled is not None:
         out = _run_compiled(setup)
         T1, T2 = loop_torques(out, setup.control, *setup.compiled[2:5])
@@ -244,12 +252,17 @@ def _sample_times(setup: LoopSetup) -> np.ndarray:
     return (setup.cycles - 1) * setup.period + setup.keep * setup.h
 
 
-def _simulate_dop853(setup: LoopSetup, engine: str, tolerance: float) -> SimulationResult:
-    """:func:`simulate_two_input` with ``integrator="dop853"``."""
+def _simulate_dop853(setup: LoopSetup, engine: str, tolerance: float,
+                     integrator: str = "dop853") -> SimulationResult:
+    """:func:`simulate_two_input` with ``integrator="dop853"`` or ``"dopri5"``."""
+    name = integrator.upper()
     ts = _sample_times(setup)
     t_end = setup.cycles * setup.period
     if engine == "numba" and setup.compiled is not None:
-        from hymac.simulation.two_input_dop853 import FLOOR, max_attempts, run_adaptive
+        if integrator == "dopri5":
+            from hymac.simulation.two_input_dopri5 import FLOOR, max_attempts, run_adaptive
+        else:
+            from hymac.simulation.two_input_dop853 import FLOOR, max_attempts, run_adaptive
         prm, bodies, breaks, cc, fc, lpos, lforce, stroke = setup.compiled
         tab, tprm = _NO_TABLE
         if setup.table is not None and setup.table[0] is not None:
@@ -266,27 +279,28 @@ def _simulate_dop853(setup: LoopSetup, engine: str, tolerance: float) -> Simulat
             why = ("the state became non-finite (the linkage left its assembly)" if status == 1
                    else f"more than {limit} step attempts")
             raise InputError("simulation", f"t = {where[0] * 1e3:.6g} ms",
-                             f"DOP853 stopped: {why}")
+                             f"{name} stopped: {why}")
         warn = ()
         if stats[3]:
-            warn = (f"DOP853: {int(stats[3])} steps at its floor {floor * 1e6:.3g} us did not "
+            warn = (f"{name}: {int(stats[3])} steps at its floor {floor * 1e6:.3g} us did not "
                     f"meet the tolerance {tolerance:g}, from t = {where[1] * 1e3:.6g} ms (a "
                     "switch of the process load chattering: the ram held at rest against it, "
                     "a sliding mode); the motion there is accurate to the floor step's "
                     "first order",)
         T1, T2 = loop_torques(out, setup.control, breaks, cc, fc)
-        return dataclasses.replace(_result(setup, out, T1, T2, "dop853", int(stats[0])),
+        return dataclasses.replace(_result(setup, out, T1, T2, integrator, int(stats[0])),
                                    warnings=warn)
     from scipy.integrate import solve_ivp
     rhs = loop_rhs(setup, engine if engine != "numba" else "python")
-    sol = solve_ivp(rhs, (0.0, t_end), setup.y0, method="DOP853", rtol=tolerance,
+    method = "RK45" if integrator == "dopri5" else "DOP853"
+    sol = solve_ivp(rhs, (0.0, t_end), setup.y0, method=method, rtol=tolerance,
                     atol=tolerance, t_eval=ts)
     if sol.status != 0 or not np.all(np.isfinite(sol.y)):
         raise InputError("simulation", f"t = {sol.t[-1] * 1e3 if len(sol.t) else 0.0:.6g} ms",
-                         f"DOP853 (scipy) stopped: {sol.message}")
+                         f"{name} (scipy) stopped: {sol.message}")
     out = np.ascontiguousarray(sol.y.T)
     T = np.array([setup.torques(*z) for z in zip(out[:, 0], out[:, 2], out[:, 1], out[:, 3])])
-    return _result(setup, out, T[:, 0], T[:, 1], "dop853 (scipy)", int(sol.nfev))
+    return _result(setup, out, T[:, 0], T[:, 1], f"{integrator} (scipy)", int(sol.nfev))
 
 
 def _table(part, kernel_table, band):

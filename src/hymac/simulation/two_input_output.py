@@ -30,8 +30,10 @@ __all__ = ["simulation_columns", "simulation_summary", "sampling_text"]
 def sampling_text(sim) -> str:
     """How the last cycle's figures were obtained (the ``sampling`` of their extremes)."""
     h = sim.period / sim.steps if sim.steps else float("nan")
-    if getattr(sim, "integrator", "rk4").startswith("dop853"):
-        return (f"{len(sim.t)} samples of the last cycle (the DOP853 solution's dense output "
+    name = getattr(sim, "integrator", "rk4")
+    if name.startswith(("dop853", "dopri5")):
+        return (f"{len(sim.t)} samples of the last cycle (the {name.split()[0].upper()} "
+                f"solution's dense output "
                 f"every {h * 1e3:.4g} ms, sampled)")
     return (f"{len(sim.t)} samples of the last cycle (the RK4 solution every "
             f"{h * 1e3:.4g} ms, sampled)")
