@@ -31,7 +31,10 @@ Rows:
    both no larger than the peer's -- on the exact and on the tabulated terms; with the
    process load, for information (time, evaluations, floor steps).  The reference's own
    error is indicated by its difference from this integrator at 1e-12.
-5. Design study (``studies.two_input_design.design_row``, 120 points, the press): one
+5. hymac, ``integrator="dopri5"`` (:mod:`hymac.simulation.two_input_dopri5`: Dormand and
+   Prince's 5(4) pair, the same control, knots and samples, 6 evaluations a step, the dense
+   output free): the equal-accuracy ratio as in row 4, exact and tabulated terms.
+6. Design study (``studies.two_input_design.design_row``, 120 points, the press): one
    design with the compiled servo continuation (:mod:`hymac.linkage.two_input.inverse_kernel`)
    against the Python continuation (``method="python"``), the same design twice.
 
@@ -185,6 +188,27 @@ def main() -> None:
     else:
         tol, e, t_eq, nev, e_t, t_eq_t, terms = equal_d
         print(f"  dop853 equal accuracy: tolerance {tol:g} (errors q2 {e[0]:.2e}, q2' "
+              f"{e[1]:.2e}, {nev} evaluations): {t_eq * 1e3:.2f} ms, {t_peer / t_eq:.0f}x the "
+              f"peer (target >= 500x); tabulated ({terms}; errors {e_t[0]:.2e}, {e_t[1]:.2e}): "
+              f"{t_eq_t * 1e3:.2f} ms, {t_peer / t_eq_t:.0f}x")
+    equal_5 = None
+    fkw = dict(kw, steps=STEPS, integrator="dopri5")
+    simulate_two_input(machine, a, **fkw)                             # warm-up
+    for tol in TOL_LIST:
+        r = simulate_two_input(machine, a, tolerance=tol, **fkw)
+        e = errors(r, ref)
+        if e[0] <= e_peer[0] and e[1] <= e_peer[1]:
+            t_eq = thread_best(lambda: simulate_two_input(machine, a, tolerance=tol, **fkw), 7)
+            r_t = simulate_two_input(machine, a, tolerance=tol, kernel_table=TABLE, **fkw)
+            t_eq_t = thread_best(lambda: simulate_two_input(machine, a, tolerance=tol,
+                                                            kernel_table=TABLE, **fkw), 7)
+            equal_5 = (tol, e, t_eq, r.evaluations, errors(r_t, ref), t_eq_t, r_t.terms)
+            break
+    if equal_5 is None:
+        print("  dopri5 equal accuracy: no tolerance of the list reaches the peer's errors")
+    else:
+        tol, e, t_eq, nev, e_t, t_eq_t, terms = equal_5
+        print(f"  dopri5 equal accuracy: tolerance {tol:g} (errors q2 {e[0]:.2e}, q2' "
               f"{e[1]:.2e}, {nev} evaluations): {t_eq * 1e3:.2f} ms, {t_peer / t_eq:.0f}x the "
               f"peer (target >= 500x); tabulated ({terms}; errors {e_t[0]:.2e}, {e_t[1]:.2e}): "
               f"{t_eq_t * 1e3:.2f} ms, {t_peer / t_eq_t:.0f}x")
