@@ -63,6 +63,9 @@ def add_arguments(parser) -> None:
                              "order with step control, its steps on the cam's knots, "
                              "'dopri5' the same with the Dormand-Prince 5(4) pair (fewer "
                              "evaluations at a loose tolerance)")
+    parser.add_argument("--tolerance", type=float, default=None, metavar="TOL",
+                        help="--integrator dop853 / dopri5: the step control's rtol = atol "
+                             "(default 1e-9; dopri5 matches scipy's RK45 at 1e-8 with 1e-7)")
     parser.add_argument("--motors", type=Path, default=None, metavar="RIG",
                         help="rig TOML whose [constant_speed_motor] and [servo_motor] drive "
                              "the dc model (default: the bundled thesis rig's)")
@@ -155,6 +158,7 @@ def _option_error(e, args):
     from hymac.errors import InputError
 
     for field, opt, key in (("kernel_table", "--kernel-table", "kernel_table"),
+                            ("tolerance", "--tolerance", "tolerance"),
                             ("servo.motor", "--servo-motor", "servo_motor"),
                             ("constant_drive.motor", "--constant-motor", "constant_motor"),
                             ("catalogue", "--drive-catalogue", "drive_catalogue")):
@@ -188,6 +192,10 @@ def main_from_args(args) -> int:
         for opt, key in _AC_OPTIONS:
             if getattr(args, key) is not None:
                 raise InputError(opt, getattr(args, key), "needs --simulate CYCLES")
+    if args.tolerance is not None and args.integrator not in ("dop853", "dopri5"):
+        raise InputError("--tolerance", args.tolerance, "is for --integrator dop853 or dopri5 "
+                         "(RK4 runs at its fixed step)" if args.simulate else
+                         "needs --simulate CYCLES and --integrator dop853 or dopri5")
     if args.simulate:
         from hymac.simulation.two_input import simulate_two_input
         ac = _ac_drives(args, machine)
@@ -218,9 +226,10 @@ def main_from_args(args) -> int:
                     from hymac.simulation.two_input_ac import simulate_two_input_ac
                     sims[name] = simulate_two_input_ac(machine, m, *ac, cycles=args.simulate)
                 else:
+                    tol = {} if args.tolerance is None else {"tolerance": args.tolerance}
                     sims[name] = simulate_two_input(machine, m, cycles=args.simulate,
                                                     kernel_table=args.kernel_table,
-                                                    integrator=args.integrator or "rk4")
+                                                    integrator=args.integrator or "rk4", **tol)
             except InputError as e:
                 raise _option_error(e, args) from None
             # the output leaving the designed stroke or dwell: a warning; the ideal run's

@@ -179,3 +179,26 @@ def test_the_command_simulates_with_dopri5(tmp_path, capsys):
     sims = [m["simulation"] for m in summary["motions"].values() if "simulation" in m]
     assert sims and sims[0]["integrator"] == "dopri5" and sims[0]["evaluations"] > 0
     assert "DOPRI5 solution's dense output" in sims[0]["servo"]["obtained"]["sampling"]
+
+
+def test_the_commands_tolerance_reaches_the_step_control(tmp_path, capsys):
+    # --tolerance sets the adaptive integrators' rtol = atol: a looser one takes fewer
+    # evaluations; it is refused, naming the option, with RK4, without --simulate and
+    # outside the simulation's range
+    import json
+    from hymac.cli import main
+    press = str(EXAMPLES / "seven-link-press.toml")
+    base = ["two-input", press, "--motion", "dwell_press", "--points", "72", "--no-figures",
+            "-q"]
+    evals = []
+    for tol in ("1e-6", "1e-9"):
+        assert main(base + ["--simulate", "1", "--integrator", "dopri5", "--tolerance", tol,
+                            "--out", str(tmp_path / tol)]) == 0
+        summary = json.loads((tmp_path / tol / "summary.json").read_text())
+        evals.append(summary["motions"]["dwell_press"]["simulation"]["evaluations"])
+    assert evals[0] < evals[1]
+    capsys.readouterr()
+    for extra in (["--simulate", "1", "--tolerance", "1e-7"], ["--tolerance", "1e-7"],
+                  ["--simulate", "1", "--integrator", "dopri5", "--tolerance", "5"]):
+        assert main(base + extra + ["--out", str(tmp_path / "x")]) == 2
+        assert "--tolerance" in capsys.readouterr().err
