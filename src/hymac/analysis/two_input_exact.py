@@ -23,8 +23,12 @@ on the chain of the two-input analysis evaluated at arbitrary times (:class:`Two
   the constant-speed motor's power less its mean, where the flywheel's energy has its
   extremes), each with its bound.
 
-The two-input inverse refuses the servo's dead centre (``du/dq2 = 0``), so every quantity
-is bounded and every extreme exact.
+The two-input inverse of the planar linkages refuses the servo's dead centre
+(``du/dq2 = 0``), so every quantity is bounded and every extreme exact.  The differential
+machine's servo angle passes the slider-crank's dead centres, where the Newton solve above
+divides by zero: it keeps its dead-centre-exact samples
+(:func:`hymac.analysis.two_input.analyse_motion_two_input`), its motion's extremes are
+``hymac analyse``'s.
 """
 
 from __future__ import annotations
