@@ -140,8 +140,8 @@ def halving_bound(residual: float, residual_half: float, turnover: float, steps:
     The exact solution's residual is zero, so the residual at step ``h`` is the
     integrator's error ``e(h)``; for ``e(h) = C h^k`` of order ``k >= 1/2``,
     ``|e(h)| <= |e(h) - e(h/2)| / (1 - 2^-k) <=`` :data:`BOUND_FACTOR` ``|e(h) - e(h/2)|``,
-    plus a round-off floor of the quadratures, ``1e-15`` times the energy turned over per
-    square root of the steps (both runs).  A term missing from the balance leaves a residual
+    plus a round-off floor of the quadratures, ``1e-15`` times the energy turned over times
+    the square root of the steps of both runs.  A term missing from the balance leaves a residual
     that does not shrink with the step and breaks the bound.
 
     Parameters
