@@ -184,10 +184,6 @@ def main_from_args(args) -> int:
         raise InputError("--frames", args.frames, "must be 0 or in [2, 400]")
     if not 0 <= args.simulate <= 50:
         raise InputError("--simulate", args.simulate, "must be 0 (none) or in [1, 50] cycles")
-    names = motion_selection(machine, args.motion, "--motion")
-    result = analyse_two_input(machine, names, args.points,
-                               math.sin(math.radians(args.margin_deg)), progress)
-    sims, accuracy = {}, {}
     if not args.simulate:
         for opt, key in _AC_OPTIONS:
             if getattr(args, key) is not None:
@@ -196,6 +192,10 @@ def main_from_args(args) -> int:
         raise InputError("--tolerance", args.tolerance, "is for --integrator dop853 or dopri5 "
                          "(RK4 runs at its fixed step)" if args.simulate else
                          "needs --simulate CYCLES and --integrator dop853 or dopri5")
+    names = motion_selection(machine, args.motion, "--motion")
+    result = analyse_two_input(machine, names, args.points,
+                               math.sin(math.radians(args.margin_deg)), progress)
+    sims, accuracy = {}, {}
     if args.simulate:
         from hymac.simulation.two_input import simulate_two_input
         ac = _ac_drives(args, machine)
