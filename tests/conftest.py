@@ -94,3 +94,14 @@ def validator():
     schema = summary_schema()
     jsonschema.Draft202012Validator.check_schema(schema)
     return jsonschema.Draft202012Validator(schema)
+
+
+@pytest.fixture(autouse=True)
+def _mpmath_digits():
+    """Every test leaves mpmath's working precision as it found it: a test that set
+    ``mp.dps`` lower for itself would lower the 80-digit references of the tests after it
+    (a 40-digit setting did: the dead-centre references failed by 1e-6 relative)."""
+    import mpmath
+    dps = mpmath.mp.dps
+    yield
+    mpmath.mp.dps = dps

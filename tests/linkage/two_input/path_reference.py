@@ -21,7 +21,10 @@ import math
 import mpmath as mp
 import numpy as np
 
-mp.mp.dps = 40
+#: Digits of the reference: the tests that use it set them for their own duration
+#: (``with mp.workdps(DPS)``, the fixture of test_path_passage); set globally at import they
+#: would lower the 80 digits of ``tests/linkage/mp_reference.py`` for the whole session.
+DPS = 40
 
 
 class TracedPath:

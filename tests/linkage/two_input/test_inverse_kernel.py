@@ -133,13 +133,17 @@ def test_the_kernel_slopes_are_the_closed_form_derivatives(k):
     # (< 1e-10 m/rad for links < 0.4 m) plus round-off eps |u| / h (~1e-12)
     import mpmath as mp
     from hymac.linkage.two_input.compiled import pack
-    from hymac.linkage.two_input.inverse_kernel import output_slopes
     link = _linkages()[k]
     prm, _ = pack(link)
     exact = _sympy_slopes(link)
     rng = np.random.default_rng(k)
+    with mp.workdps(30):          # for this test only: other references keep their digits
+        _compare_slopes(link, prm, exact, rng, mp)
+
+
+def _compare_slopes(link, prm, exact, rng, mp):
+    from hymac.linkage.two_input.inverse_kernel import output_slopes
     done = 0
-    mp.mp.dps = 30
     for q1, q2 in rng.uniform(-np.pi, np.pi, (400, 2)):
         got = np.array(output_slopes(q1, q2, prm))
         ref = np.array([float(z) for z in link.output_slopes(q1, q2)])

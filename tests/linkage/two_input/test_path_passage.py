@@ -17,13 +17,21 @@ from hymac.errors import FeasibilityError
 from hymac.linkage.two_input import FiveBar, TwoInputMotion, input_torques
 from hymac.linkage.two_input.passage import fit_passage
 from hymac.linkage.two_input.path import follow_path
-from tests.linkage.two_input.path_reference import Reference, TracedPath
+from tests.linkage.two_input.path_reference import DPS, Reference, TracedPath
 
 EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
 T = 0.4
 W1 = 2 * math.pi / T
 FB = FiveBar(ground=0.25, crank1=0.06, crank2=0.08, coupler1=0.25, coupler2=0.22,
              point=(0.2, 0.03))
+
+
+@pytest.fixture(autouse=True)
+def _digits():
+    """The reference's 40 digits for each test of this module, restored after it."""
+    with mp.workdps(DPS):
+        yield
+
 
 
 def _traced(n, fb=FB):
