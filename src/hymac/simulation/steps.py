@@ -155,3 +155,15 @@ def halving_bound(residual: float, residual_half: float, turnover: float, steps:
     """
     floor = 1e-15 * turnover * math.sqrt(2.0 * steps)
     return float(BOUND_FACTOR * abs(residual - residual_half) + floor)
+
+
+def balance_closure(terms: dict, terms_half: dict | None, rest: tuple, steps: int) -> tuple:
+    """``(closure, bound)`` of an energy balance ``electrical_J = sum(terms[k] for k in
+    rest)``: the residual of ``terms`` and its :func:`halving_bound` from the same balance
+    at half the step (``terms_half``; None: the bound is NaN). [J]"""
+    closure = float(terms["electrical_J"] - sum(terms[k] for k in rest))
+    if terms_half is None:
+        return closure, float("nan")
+    half = terms_half["electrical_J"] - sum(terms_half[k] for k in rest)
+    return closure, halving_bound(closure, half,
+                                  sum(abs(terms[k]) for k in ("electrical_J",) + rest), steps)

@@ -83,7 +83,7 @@ from hymac.errors import InputError
 from hymac.simulation import drive_kernel as D
 from hymac.simulation import two_input_ac_kernel as K
 from hymac.simulation.drive_machine import DEFAULT_CATALOGUES, cascade_slots, drive_motor
-from hymac.simulation.steps import BOUND_FACTOR, halving_bound
+from hymac.simulation.steps import BOUND_FACTOR, balance_closure
 from hymac.simulation.two_input import SimulationResult, loop_setup
 from hymac.simulation.two_input_kernel import CONTROL_FIELDS
 
@@ -346,8 +346,8 @@ def energy_balance(setup: ACSetup, start, end, halved=None) -> dict:
         air-gap torques' work on their rotors, ``int T_e w_m1 dt`` and ``int k_T i_q w_m2
         dt``, the PMSM's from its terminals less copper loss, mismatch and magnetic change:
         exact quadratures, free of the samples' aliasing of the cascade's torque ripple),
-        ``closure_J`` and ``closure_bound_J`` (:func:`hymac.simulation.steps.halving_bound`: :data:`BOUND_FACTOR` times the residual's
-        change on halving the step plus a round-off floor: for a residual ``e(h) = C h^k``
+        ``closure_J`` and ``closure_bound_J`` (:func:`hymac.simulation.steps.halving_bound`:
+        :data:`BOUND_FACTOR` times the residual's change on halving the step plus a round-off floor: for a residual ``e(h) = C h^k``
         of order ``k >= 1/2``, ``|e(h)| <= |e(h) - e(h/2)| / (1 - 2^-k)``; NaN without
         ``halved``).
     """
@@ -359,16 +359,8 @@ def energy_balance(setup: ACSetup, start, end, halved=None) -> dict:
     out["shaft_work_by_motor_J"] = {
         "constant_speed_motor": float(d[8] - d[9]),
         "servo": float(d[10] - d[11] - d[13] - t["magnetic_change_J"])}
-    out["closure_J"] = float(t["electrical_J"] - sum(t[k] for k in _REST))
-    if halved is None:
-        out["closure_bound_J"] = float("nan")
-    else:
-        th = _terms(setup, *halved)
-        th.pop("_el")
-        res_half = th["electrical_J"] - sum(th[k] for k in _REST)
-        out["closure_bound_J"] = halving_bound(
-            out["closure_J"], res_half, sum(abs(t[k]) for k in ("electrical_J",) + _REST),
-            setup.n * setup.substeps * setup.cycles)
+    th = None if halved is None else _terms(setup, *halved)
+    out["closure_J"], out["closure_bound_J"] = balance_closure(t, th, _REST, setup.n * setup.substeps * setup.cycles)
     return out
 
 

@@ -74,7 +74,7 @@ import numpy as np
 
 from hymac.drives.dc_motor import DCMotor
 from hymac.errors import InputError
-from hymac.simulation.steps import halving_bound
+from hymac.simulation.steps import balance_closure
 from hymac.simulation.two_input import SimulationResult, loop_setup
 from hymac.simulation.two_input_kernel import CONTROL_FIELDS
 from hymac.simulation import two_input_dc_kernel as K
@@ -347,16 +347,8 @@ def energy_balance(setup: DCSetup, start, end, halved=None) -> dict:
     e1, e2 = t.pop("_el")
     out = {"duration_s": float(setup.base.period), **{k: float(v) for k, v in t.items()}}
     out["electrical_by_motor_J"] = {"constant_speed_motor": float(e1), "servo": float(e2)}
-    out["closure_J"] = float(t["electrical_J"] - sum(t[k] for k in _REST))
-    if halved is None:
-        out["closure_bound_J"] = float("nan")
-    else:
-        th = _terms(setup, *halved)
-        th.pop("_el")
-        res_half = th["electrical_J"] - sum(th[k] for k in _REST)
-        out["closure_bound_J"] = halving_bound(
-            out["closure_J"], res_half, sum(abs(t[k]) for k in ("electrical_J",) + _REST),
-            setup.steps * setup.cycles)
+    th = None if halved is None else _terms(setup, *halved)
+    out["closure_J"], out["closure_bound_J"] = balance_closure(t, th, _REST, setup.steps * setup.cycles)
     return out
 
 
