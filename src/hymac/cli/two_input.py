@@ -198,6 +198,11 @@ def main_from_args(args) -> int:
     sims, accuracy = {}, {}
     if args.simulate:
         from hymac.simulation.two_input import simulate_two_input
+        differential = machine.kind == "differential"
+        if differential and args.drive == "ac":
+            raise InputError("--drive", "ac", "is for the five-bar and the press: the "
+                             "differential machine runs its rig's dc motors (--drive dc) or "
+                             "torque sources (--drive ideal)")
         ac = _ac_drives(args, machine)
         if args.drive == "dc" and args.kernel_table is not None:
             raise InputError("--kernel-table", args.kernel_table,
@@ -205,8 +210,11 @@ def main_from_args(args) -> int:
         if args.drive == "dc" and args.integrator is not None:
             raise InputError("--integrator", args.integrator,
                              "is for --drive ideal (the dc model has its own RK4 loop)")
+        if differential and args.drive == "dc" and args.motors is not None:
+            raise InputError("--motors", str(args.motors), "is for the five-bar and the press: "
+                             "the differential machine runs its rig's own motors")
         motors = {}
-        if args.drive == "dc":
+        if args.drive == "dc" and not differential:
             from hymac.config import load_rig
             try:
                 rig = load_rig(args.motors)
@@ -218,7 +226,10 @@ def main_from_args(args) -> int:
         for name, m in result.motions.items():
             progress(f"simulating motion {name} for {args.simulate} cycles ({args.drive} drives)")
             try:
-                if args.drive == "dc":
+                if args.drive == "dc" and differential:
+                    from hymac.simulation.two_input_dc_differential import simulate_differential_dc
+                    sims[name] = simulate_differential_dc(machine, m, cycles=args.simulate)
+                elif args.drive == "dc":
                     from hymac.simulation.two_input_dc import design_dc_drives, simulate_two_input_dc
                     sims[name] = simulate_two_input_dc(machine, m, design_dc_drives(
                         machine, m, **motors), cycles=args.simulate)

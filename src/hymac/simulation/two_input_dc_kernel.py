@@ -31,7 +31,7 @@ from hymac._jit import cached_njit
 from hymac.linkage.two_input.compiled import direct_terms
 from hymac.simulation.two_input_kernel import ppoly_periodic, process_force
 
-__all__ = ["run_dc_loop", "dc_rhs", "dc_outputs", "DC_FIELDS", "DC_STATE", "N_DC_STATE"]
+__all__ = ["run_dc_loop", "dc_rhs", "dc_outputs", "servo_voltage", "DC_FIELDS", "DC_STATE", "N_DC_STATE"]
 
 #: Slots of the ``p`` row: crank starts [rad], reductions [-], inertias on the cranks
 #: [kg m^2], armatures (R [ohm], L [H], Ke [V s/rad], Kt [N m/A]) of the constant-speed
@@ -52,7 +52,7 @@ _JIT = dict(error_model="numpy", nogil=True)
 
 
 @cached_njit(**_JIT)
-def _servo_voltage(q1, q2, w1, w2, p, breaks, cmd, ffc):
+def servo_voltage(q1, q2, w1, w2, p, breaks, cmd, ffc):
     """``(V2, q2*, w2*)``: the servo amplifier's voltage (module docstring of
     :mod:`hymac.simulation.two_input_dc`, clipped to +-VMAX2) [V] and the command [rad,
     rad/s] on the crank."""
@@ -94,7 +94,7 @@ def dc_rhs(y, dy, p, prm, breaks, cmd, ffc, lpos, lforce, stroke):
     a11, a12, a22 = m11 + p[J1], m12, m22 + p[J2]
     det = a11 * a22 - a12 * a12
     v1 = p[V1]
-    v2, _, _ = _servo_voltage(q1, q2, w1, w2, p, breaks, cmd, ffc)
+    v2, _, _ = servo_voltage(q1, q2, w1, w2, p, breaks, cmd, ffc)
     dy[0] = w1
     dy[1] = w2
     dy[2] = (a22 * f1 - a12 * f2) / det
@@ -169,6 +169,6 @@ def dc_outputs(states, p, breaks, cmd, ffc):
     q2c = np.empty(n)
     w2c = np.empty(n)
     for i in range(n):
-        v2[i], q2c[i], w2c[i] = _servo_voltage(states[i, 0], states[i, 1], states[i, 2],
+        v2[i], q2c[i], w2c[i] = servo_voltage(states[i, 0], states[i, 1], states[i, 2],
                                                states[i, 3], p, breaks, cmd, ffc)
     return v2, q2c, w2c

@@ -204,4 +204,5 @@ def differential_machine(rig, arrangement: str = "hybrid", motions=None):
     return TwoInputMachine(
         rig.name, "differential", link,
         Drive(c.inertia_constant, 1.0 / c.k_constant), Drive(c.inertia_servo, 1.0 / c.k_servo),
-        0.0, 0.0, {n: rig.motions[n] for n in names}, rig.source)
+        0.0, 0.0, {n: rig.motions[n] for n in names}, rig.source, rig=rig,
+        arrangement=arrangement)

@@ -63,6 +63,12 @@ class TwoInputMachine:
         The motors and their electronics of the ac closed loop
         (:mod:`hymac.simulation.two_input_ac`; the TOML's ``[servo]`` and
         ``[constant_drive]`` tables, :mod:`hymac.drives.machine_drives`); None: not given.
+    rig : Rig or None
+        The rig a ``"differential"`` machine was built from (its dc motors and drive gains
+        run ``--drive dc`` as ``hymac simulate`` runs them,
+        :mod:`hymac.simulation.two_input_dc_differential`); None for the planar linkages.
+    arrangement : str
+        The differential's arrangement (``"hybrid"``, ``"reversed"``); empty otherwise.
     """
 
     name: str
@@ -77,6 +83,8 @@ class TwoInputMachine:
     paths: Mapping = field(default_factory=dict)
     servo_drive_spec: object = None
     constant_drive_spec: object = None
+    rig: object = None
+    arrangement: str = ""
 
     def __post_init__(self):
         finite("crank1_start", self.crank1_start)
