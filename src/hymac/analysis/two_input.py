@@ -32,6 +32,7 @@ their sampling, the trapezoid rule stated).
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field, replace
 from typing import Callable, Sequence
 
@@ -226,6 +227,40 @@ def _requirement(name, t, motion_q, motion_w, motion_a, tau, drive) -> DriveRequ
                              drive.inertia, 1.0 / n)
 
 
+#: The differential's own dwell warnings (:meth:`DifferentialLinkage.inverse`), which a
+#: finding of :func:`_dwell_findings` at the same dead centre and time replaces.
+_DWELL = re.compile(r"at t = (?P<t>[-+0-9.eE]+) ms the slider (?P<verb>comes to rest at|"
+                    r"leaves, from rest,) the (?P<where>.*?) dead centre")
+
+
+def _dwell_findings(link, spec, motion, step):
+    """``(findings, motion)``: ``hymac analyse``'s findings at the slider's dead centres
+    (:mod:`.feasibility`: a dwell met with non-zero jerk, a speed step at a dead centre, and
+    the cure) for the slider-crank behind a differential (none for another linkage), and
+    ``motion`` without its own dwell warnings that a finding at the same dead centre,
+    within 1.5 sample ``step`` [s], says more fully."""
+    from hymac.linkage.slider_crank import SliderCrank
+    from hymac.linkage.two_input.differential import DifferentialLinkage
+    if not isinstance(link, DifferentialLinkage) or not isinstance(link.linkage, SliderCrank):
+        return [], motion
+    from hymac.analysis.feasibility import cure_text, dead_centre_speed_steps, dwell_singularities
+    knots = dwell_singularities(spec.profile, link.linkage.stroke)
+    out = [k.describe() for k in knots]
+    out += [k.describe() for k in dead_centre_speed_steps(spec.profile, link.linkage)]
+
+    def said(w):
+        m = _DWELL.match(w)
+        return m is not None and any(
+            abs(float(m["t"]) * 1e-3 - k.time) <= 1.5 * step and m["where"] == (
+                "bottom (x = 0)" if k.dead_centre == "outer" else "top (x = stroke)")
+            and (m["verb"] == "comes to rest at") == (k.side == "arriving") for k in knots)
+
+    kept = [w for w in motion.warnings if not said(w)]
+    if len(kept) != len(motion.warnings):
+        motion = replace(motion, warnings=kept)
+    return out + (["cure: " + cure_text()] if knots else []), motion
+
+
 def analyse_motion_two_input(machine: TwoInputMachine, spec, points: int = 360,
                              margin: float = DEFAULT_MARGIN) -> TwoInputAnalysis:
     """Analyse one :class:`~hymac.motion.spec.MotionSpec` on ``machine`` (module docstring)."""
@@ -266,8 +301,10 @@ def analyse_motion_two_input(machine: TwoInputMachine, spec, points: int = 360,
     # singular at the slider-crank's dead centres (du/dq2 = 0), where that solve divides by
     # zero: its figures are its dead-centre-exact samples here, the motion's extremes are
     # hymac analyse's (analysis.extremes on the slider-crank itself)
+    findings, motion = _dwell_findings(link, spec, motion, period / points)
     return _requirements(machine, link, spec.name, period, points, margin, motion, s.t, s.x,
-                         s.v, s.a, force, origin, w1, spec=None if exact else spec)
+                         s.v, s.a, force, origin, w1, warnings=findings,
+                         spec=None if exact else spec)
 
 
 def _named(e: FeasibilityError, machine: TwoInputMachine, name: str) -> FeasibilityError:

@@ -101,6 +101,18 @@ class DifferentialLinkage:
                              "has no transmission angle here (a slider-crank's only)")
         return np.cos(self.linkage.coupler_angle(self.crank(q1, q2)))
 
+    def dead_centre_name(self, q1, q2) -> str:
+        """The slider-crank's dead centre nearest the slider at ``(q1, q2)`` [rad], named as
+        ``hymac analyse`` names it (:mod:`hymac.analysis.feasibility`): ``"bottom (x =
+        0)"`` (the outer dead centre) or ``"top (x = stroke)"`` (the inner); empty for a
+        linkage without a stroke (a rocker).  Read by
+        :func:`~hymac.linkage.two_input.singularity.singularity_events`."""
+        stroke = getattr(self.linkage, "stroke", None)
+        if not isinstance(stroke, float) or not hasattr(self.linkage, "dead_centres"):
+            return ""
+        return _dead_centre_name("outer" if float(self.output(q1, q2)) < 0.5 * stroke
+                                 else "inner")
+
     @property
     def exact_samples(self) -> bool:
         """Whether :meth:`inverse` takes the split samples (``x_ref``, ``dx``, ``snap``) of
@@ -153,10 +165,35 @@ class DifferentialLinkage:
         q2 = q2 - turn * np.round((q2[0] - q2_start) / turn)
         w2 = (crank.omega - self.k1 * w1) / self.k2
         a2 = (crank.alpha - self.k1 * a1) / self.k2
-        warnings = [f"the crank meets the {e.dead_centre} dead centre ({e.kind}) at t = "
-                    f"{e.time * 1e3:.4g} ms" for e in crank.dead_centres if e.kind != "passed"]
+        slider = self.dead_centre_name(q1[0], q2[0]) != ""
+        warnings = [_dead_centre_warning(e, slider) for e in crank.dead_centres
+                    if e.kind != "passed"]
         return TwoInputMotion(t=crank.t, q1=q1, w1=w1, a1=a1, q2=q2, w2=w2, a2=a2,
                               singular=np.asarray(crank.singular, bool), warnings=warnings)
+
+
+def _dead_centre_name(which: str) -> str:
+    """``hymac analyse``'s name of a slider-crank's ``"outer"`` / ``"inner"`` dead centre."""
+    return "bottom (x = 0)" if which == "outer" else "top (x = stroke)"
+
+
+def _dead_centre_warning(e, slider: bool) -> str:
+    """The warning of a :class:`~hymac.linkage.base.DeadCentreEvent` that is not a passage
+    (those are the singularity events'), in ``hymac analyse``'s words for a slider-crank
+    (:mod:`hymac.analysis.feasibility`); ``slider`` False: a rocker's outer/inner."""
+    at = f"at t = {e.time * 1e3:.4g} ms"
+    if not slider:
+        what = {"dwell_entered": "comes to rest at", "dwell_left": "leaves, from rest,",
+                "reversed": "turns back short of"}.get(e.kind, e.kind + " at")
+        return f"{at} the output {what} the {e.dead_centre} dead centre"
+    where = _dead_centre_name(e.dead_centre)
+    if e.kind == "dwell_entered":
+        return (f"{at} the slider comes to rest at the {where} dead centre (the crank stands "
+                "still there: a dwell)")
+    if e.kind == "dwell_left":
+        return f"{at} the slider leaves, from rest, the {where} dead centre"
+    return (f"{at} the slider turns back {e.gap * 1e3:.3g} mm short of the {where} dead "
+            "centre (the crank reverses and stays on its branch)")
 
 
 def differential_machine(rig, arrangement: str = "hybrid", motions=None):

@@ -29,7 +29,8 @@ kind                    measure                           meaning at zero       
                                                           (its dead centre)
 ``dead_centre``         both leverages at once            neither input moves ``u``:    coord.
                                                           rank 0 (the differential's
-                                                          slider-crank dead centres)
+                                                          slider-crank dead centres,
+                                                          worded as the slider's)
 ``rod_guide``           ``-sin psi`` (press)              the rod perpendicular to the  both
                                                           ram's guide: the rod dyad's
                                                           singularity, torques
@@ -102,6 +103,11 @@ KINDS = {
                  "singularity, where the rod pushes the ram across its guide; the ram is not "
                  "held there, the rod force and the input torques grow without bound)",
 }
+#: A ``dead_centre`` of the slider-crank behind a differential (:attr:`SingularityEvent.where`
+#: set), in ``hymac analyse``'s words for the slider's dead centres.
+SLIDER_DEAD_CENTRE = ("{verb} the {where} dead centre (crank and rod in line, dx/dtheta_3 = "
+                      "0: neither input can move the slider there, both leverages du/dq1, "
+                      "du/dq2 at {pct:.3g} % of their peaks{speed})")
 #: Outputs :func:`singularity_events` classifies for: a coordinate ``u`` (motions) or the
 #: point ``P`` (paths).
 OUTPUTS = ("coordinate", "point")
@@ -132,6 +138,12 @@ class SingularityEvent:
         Its value there (signed). [-]
     passed : bool
         The measure changed sign within the run.
+    servo_speed_rad_s, servo_speed_elsewhere_rad_s : float or None
+        The largest ``|w2|`` in the event's run and outside every run of its kind. [rad/s]
+    where : str
+        A ``"dead_centre"`` of a slider-crank behind a differential: which one, as ``hymac
+        analyse`` names them (``"bottom (x = 0)"``, ``"top (x = stroke)"``), and the
+        event is worded as the slider's dead centre; empty otherwise.
     """
 
     time: float
@@ -140,6 +152,7 @@ class SingularityEvent:
     passed: bool
     servo_speed_rad_s: float | None = None
     servo_speed_elsewhere_rad_s: float | None = None
+    where: str = ""
 
     def _speed(self) -> str:
         w, e = self.servo_speed_rad_s, self.servo_speed_elsewhere_rad_s
@@ -161,6 +174,17 @@ class SingularityEvent:
                   "flips)" if self.passed else "")
         text = KINDS[self.kind].format(deg=math.degrees(math.asin(min(m, 1.0))), pct=100 * m,
                                        speed=self._speed(), branch=branch)
+        if self.kind == "dead_centre" and self.where:
+            # the crank's speed there is the slider-crank's inverse kinematics' (finite, or
+            # refused); whether its acceleration is bounded is the dwell findings' to say
+            w, e = self.servo_speed_rad_s, self.servo_speed_elsewhere_rad_s
+            speed = ("" if w is None else f"; near it the servo crank turns at up to {w:.3g} "
+                     "rad/s" + ("" if not e else f" ({e:.3g} rad/s elsewhere in the cycle)"))
+            verb = ("the crank passes the slider through" if self.passed else
+                    "the slider reaches")
+            text = SLIDER_DEAD_CENTRE.format(verb=verb, where=self.where, pct=100 * m,
+                                             speed=speed)
+            return f"at t = {self.time * 1e3:.4g} ms {text}"
         verb = "passes through: " if self.passed else ""
         return f"at t = {self.time * 1e3:.4g} ms {verb}{text}"
 
@@ -244,6 +268,16 @@ def transmission_angles(linkage, q1, q2) -> dict:
     return out
 
 
+def _where(name, motion, t, time) -> str:
+    """``name(q1, q2)`` at the sample nearest ``time`` (a slider-crank's dead centre by
+    :meth:`~hymac.linkage.two_input.differential.DifferentialLinkage.dead_centre_name`);
+    empty without ``name``."""
+    if name is None or not len(t):
+        return ""
+    k = int(np.argmin(np.abs(t - time)))
+    return name(float(motion.q1[k]), float(motion.q2[k])) or ""
+
+
 def singularity_events(linkage, motion, margin: float = DEFAULT_MARGIN,
                        periodic: bool = False, output: str = "coordinate") -> list:
     """Events of a :class:`~hymac.linkage.two_input.base.TwoInputMotion` on ``linkage``
@@ -297,8 +331,10 @@ def singularity_events(linkage, motion, margin: float = DEFAULT_MARGIN,
             lev[k] = (_without(_runs(t, slope / peak, margin, name, periodic, w), type_i[k],
                                tol, period) if peak > 0.0 else [])
         both = [e for e in lev[2] if any(_near(e.time, c.time, tol, period) for c in lev[1])]
+        name = getattr(linkage, "dead_centre_name", None)
         events += [SingularityEvent(e.time, "dead_centre", e.measure, e.passed,
-                                    e.servo_speed_rad_s, e.servo_speed_elsewhere_rad_s)
+                                    e.servo_speed_rad_s, e.servo_speed_elsewhere_rad_s,
+                                    _where(name, motion, t, e.time))
                    for e in both]
         events += _without(lev[1], both, tol, period) + _without(lev[2], both, tol, period)
     return sorted(events, key=lambda e: e.time)
