@@ -141,7 +141,7 @@ MATPLOTLIB_MODULES = {
     "hymac.report.figures", "hymac.report.two_input_figures", "hymac.simulation.plotting",
     "hymac.control.figures", "hymac.studies.figures", "hymac.studies.drive_sizing_report",
     "hymac.bondgraph.draw", "hymac.pages.figures", "hymac.simulation.drive_plotting",
-    "hymac.report.figure_canvas",
+    "hymac.report.figure_canvas", "hymac.report.differential_figures",
 }
 
 

@@ -270,14 +270,21 @@ def main_from_args(args) -> int:
         from hymac.report import two_input_figures as fig
         for name, m in result.motions.items():
             progress(f"drawing motion {name}")
-            planar = hasattr(m.linkage, "state")    # the differential: no drawing of links
+            planar = hasattr(m.linkage, "state")    # else the differential's slider-crank
             if planar:
                 pngs.append(fig.save(fig.mechanism_positions(m), out / f"{name}-positions"))
                 pngs.append(fig.save(fig.output_path(m), out / f"{name}-path"))
+            else:
+                from hymac.report import differential_figures as dfig
+                pngs.append(fig.save(dfig.differential_positions(m, machine),
+                                     out / f"{name}-positions"))
             pngs.append(fig.save(fig.input_motions(m), out / f"{name}-inputs"))
             pngs.append(fig.save(fig.torques_and_powers(m), out / f"{name}-torques"))
             if args.frames and planar:
                 fig.animation(m, out / f"{name}-animation.gif", frames=args.frames)
+            elif args.frames:
+                dfig.differential_animation(m, out / f"{name}-animation.gif", machine,
+                                            frames=args.frames)
             if name in sims:
                 pngs.append(fig.save(fig.simulation(m, sims[name]), out / f"{name}-simulation"))
     from hymac.pages.render import command_line
