@@ -39,7 +39,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--drive", choices=("dc", "ac", "ideal"), default=None,
                         help="the simulated drives: 'dc' (default) the thesis' dc motors with "
                              "their armatures (shunt motor at constant voltage, servo with its "
-                             "amplifier's voltage law), 'ac' a catalogue PMSM with its drive's "
+                             "amplifier's voltage law; a rig TOML: the rig's own motors "
+                             "and [gains.<motion>], as 'hymac simulate' runs them), 'ac' "
+                             "(five-bar and press) a catalogue PMSM with its drive's "
                              "cascade on the servo crank and an induction motor on the "
                              "constant-speed crank (the TOML's [servo] / [constant_drive], or "
                              "the options below; the default when the TOML has both), 'ideal' "
@@ -68,7 +70,8 @@ def add_arguments(parser) -> None:
                              "(default 1e-9; dopri5 matches scipy's RK45 at 1e-8 with 1e-7)")
     parser.add_argument("--motors", type=Path, default=None, metavar="RIG",
                         help="rig TOML whose [constant_speed_motor] and [servo_motor] drive "
-                             "the dc model (default: the bundled thesis rig's)")
+                             "the dc model of a five-bar or press (default: the bundled "
+                             "thesis rig's; a rig TOML's machine runs its own)")
     parser.add_argument("--kernel-table", type=int, default=None, metavar="CELLS",
                         help="simulate on tabulated linkage terms of CELLS cells a turn "
                              "(16 ... 65536, e.g. 4 x --points; used if they meet their "
@@ -306,6 +309,8 @@ def main_from_args(args) -> int:
                  f"{sim.energy['closure_bound_J']:.3g} J)"))
         if accuracy.get(name) is not None:
             print(f"  output error [{name} simulation]: {accuracy[name].text()}")
+        if (sim.drives or {}).get("law"):
+            print(f"  drives [{name} simulation]: {sim.drives['law']}")
         for w in sim.warnings:
             print(f"  warning [{name} simulation]: {w}")
     progress(f"wrote {out}")

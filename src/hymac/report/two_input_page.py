@@ -85,6 +85,8 @@ def simulation_content(s) -> list:
                   float(e["stator_current1"].max()))]
     elif s.electrical is not None:
         e = s.electrical
+        if (s.drives or {}).get("law"):
+            rows.append(("drives", "-", s.drives["law"]))
         rows += [("servo peak current", "A", float(abs(e["current2"]).max())),
                  ("servo peak voltage", "V", float(abs(e["voltage2"]).max())),
                  ("constant-speed motor armature voltage", "V", float(e["voltage1"].mean())),
