@@ -233,7 +233,8 @@ def main_from_args(args) -> int:
                     from hymac.simulation.two_input_dc_differential import simulate_differential_dc
                     sims[name] = simulate_differential_dc(machine, m, cycles=args.simulate)
                 elif args.drive == "dc":
-                    from hymac.simulation.two_input_dc import design_dc_drives, simulate_two_input_dc
+                    from hymac.simulation.two_input_dc import (design_dc_drives,
+                                                               simulate_two_input_dc)
                     sims[name] = simulate_two_input_dc(machine, m, design_dc_drives(
                         machine, m, **motors), cycles=args.simulate)
                 elif args.drive == "ac":

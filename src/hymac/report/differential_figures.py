@@ -39,7 +39,8 @@ __all__ = ["slider_crank_points", "differential_positions", "differential_animat
 
 #: Most frames an animation may have.
 MAX_FRAMES = 400
-#: The differential's member each motor drives, by arrangement (:mod:`hymac.drivetrain.arrangement`).
+#: The differential's member each motor drives, by arrangement
+#: (:mod:`hymac.drivetrain.arrangement`).
 MEMBERS = {"hybrid": ("casing, through the belt", "sleeve"),
            "reversed": ("sleeve", "casing, through the belt")}
 
@@ -208,12 +209,14 @@ def differential_positions(m, machine=None, positions: int = 8):
 
 
 def differential_animation(m, path: Path, machine=None, frames: int = 60, fps: int = 15) -> Path:
-    """A GIF of one cycle (``frames`` in [2, :data:`MAX_FRAMES`]): the slider-crank and the
-    differential's dial (module docstring; with ``machine`` the motor shafts' hands)."""
+    """A GIF of one cycle (``frames`` in [2, :data:`MAX_FRAMES`], 900 x 440 pixels): the
+    slider-crank and the differential's dial (module docstring; with ``machine`` the motor
+    shafts' hands)."""
     if isinstance(frames, bool) or not isinstance(frames, int) or not 2 <= frames <= MAX_FRAMES:
         raise InputError("frames", frames, f"must be a whole number in [2, {MAX_FRAMES}]")
     link, sc = _slider_crank(m)
-    fig, (ax, ad) = plt.subplots(1, 2, figsize=(9, 4.4), gridspec_kw={"width_ratios": (1.6, 1)})
+    fig, (ax, ad) = plt.subplots(1, 2, figsize=(9, 4.4), dpi=100,
+                                 gridspec_kw={"width_ratios": (1.6, 1)})
     _frame(ax, m, sc)
     _dial_frame(ad, m, machine is not None)
     c1, c2 = _members(machine)

@@ -162,11 +162,10 @@ def differential_dc_setup(machine, analysis, drives: DCDrives | None = None,
                   drives.coulomb_servo, drives.coulomb_smoothing_speed], float)
     fn, kp = link.linkage.kernel()
     start = np.zeros(K.N_DC_STATE)
+    keep = np.unique(np.linspace(0, n, samples, endpoint=False).astype(np.int64))
     setup = DifferentialDCSetup(base, drives, p, np.array([link.k1, link.k2, link.theta0], float),
                                 kernel_code(fn), np.ascontiguousarray(kp, float), start,
-                                base.period / n, n, cycles,
-                                np.unique(np.linspace(0, n, samples, endpoint=False).astype(np.int64)),
-                                law)
+                                base.period / n, n, cycles, keep, law)
     if y0 is not None:
         start[:6] = np.asarray(y0, float)[:6]
         return setup
@@ -242,7 +241,8 @@ def simulate_differential_dc(machine, analysis, drives: DCDrives | None = None,
     Parameters
     ----------
     machine : TwoInputMachine
-        Of kind ``"differential"`` (:func:`~hymac.linkage.two_input.differential.differential_machine`).
+        Of kind ``"differential"``
+        (:func:`~hymac.linkage.two_input.differential.differential_machine`).
     analysis : TwoInputAnalysis
     drives : DCDrives or None
         None: :func:`rig_dc_drives`.
