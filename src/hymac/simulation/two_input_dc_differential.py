@@ -67,7 +67,8 @@ def rig_dc_drives(machine, analysis) -> tuple[DCDrives, str]:
                                   flywheel_inertia=0.0)
         return drives, (f"designed (the rig has no [gains.{name}]): V1 from the mean torque "
                         "at the design speed, PD gains of the 60 rad/s loop, feed-forward")
-    plant = motion_setup(rig, name, machine.arrangement or "hybrid", cam=True).plant
+    setup = motion_setup(rig, name, machine.arrangement or "hybrid", cam=True)
+    plant = setup.plant
     if plant.viscous_crank or plant.coulomb_crank:
         raise InputError("crank friction", (plant.viscous_crank, plant.coulomb_crank),
                          "must be 0 for the two-input dc model (friction on the motor shafts)")
@@ -80,7 +81,8 @@ def rig_dc_drives(machine, analysis) -> tuple[DCDrives, str]:
                       coulomb_smoothing_speed=plant.coulomb_smoothing_speed)
     return drives, (f"the rig's [gains.{name}] as hymac simulate runs them: V1 = Kg1 = "
                     f"{plant.supply_voltage:.4g} V, Kg2 = {plant.proportional_gain:.4g} V/rad, "
-                    f"Kv2 = {plant.derivative_gain:.4g} V s/rad, no feed-forward")
+                    f"Kv2 = {plant.derivative_gain:.4g} V s/rad, no feed-forward"
+                    + "".join(f"; {n}" for n in setup.notes))
 
 
 @dataclass(frozen=True, eq=False)

@@ -141,3 +141,15 @@ def test_cli_runs_the_rigs_dc_drives_and_refuses_the_others(tmp_path, capsys):
         assert main(["two-input", str(RIG_TOML), "--motion", "rr", "--no-figures",
                      "--simulate", "1", "--out", str(out), "-q", *extra]) == 2
         assert "differential machine" in capsys.readouterr().err
+
+
+def test_the_reversed_arrangement_takes_hymac_simulate_s_inferred_voltage(rig_machine):
+    rig, _, _ = rig_machine
+    mach = differential_machine(rig, "reversed", motions=["rr"])
+    a = analyse_two_input(mach, ["rr"], 90).motions["rr"]
+    drives, law = rig_dc_drives(mach, a)
+    plant = motion_setup(rig, "rr", "reversed", cam=True).plant
+    assert drives.supply_voltage == plant.supply_voltage < rig.gains["rr"].Kg1
+    assert "reversed: Kg1 = 171 V" in law and "inferred" in law
+    s = simulate_differential_dc(mach, a, drives, cycles=1, samples=90)
+    assert abs(s.energy["closure_J"]) <= s.energy["closure_bound_J"]
