@@ -39,7 +39,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--drive", choices=("dc", "ac", "ideal"), default=None,
                         help="the simulated drives: 'dc' (default) the thesis' dc motors with "
                              "their armatures (shunt motor at constant voltage, servo with its "
-                             "amplifier's voltage law), 'ac' a catalogue PMSM with its drive's "
+                             "amplifier's voltage law; a rig TOML: the rig's own motors "
+                             "and [gains.<motion>], as 'hymac simulate' runs them), 'ac' "
+                             "(five-bar and press) a catalogue PMSM with its drive's "
                              "cascade on the servo crank and an induction motor on the "
                              "constant-speed crank (the TOML's [servo] / [constant_drive], or "
                              "the options below; the default when the TOML has both), 'ideal' "
@@ -68,7 +70,8 @@ def add_arguments(parser) -> None:
                              "(default 1e-9; dopri5 matches scipy's RK45 at 1e-8 with 1e-7)")
     parser.add_argument("--motors", type=Path, default=None, metavar="RIG",
                         help="rig TOML whose [constant_speed_motor] and [servo_motor] drive "
-                             "the dc model (default: the bundled thesis rig's)")
+                             "the dc model of a five-bar or press (default: the bundled "
+                             "thesis rig's; a rig TOML's machine runs its own)")
     parser.add_argument("--kernel-table", type=int, default=None, metavar="CELLS",
                         help="simulate on tabulated linkage terms of CELLS cells a turn "
                              "(16 ... 65536, e.g. 4 x --points; used if they meet their "
@@ -198,6 +201,11 @@ def main_from_args(args) -> int:
     sims, accuracy = {}, {}
     if args.simulate:
         from hymac.simulation.two_input import simulate_two_input
+        differential = machine.kind == "differential"
+        if differential and args.drive == "ac":
+            raise InputError("--drive", "ac", "is for the five-bar and the press: the "
+                             "differential machine runs its rig's dc motors (--drive dc) or "
+                             "torque sources (--drive ideal)")
         ac = _ac_drives(args, machine)
         if args.drive == "dc" and args.kernel_table is not None:
             raise InputError("--kernel-table", args.kernel_table,
@@ -205,8 +213,11 @@ def main_from_args(args) -> int:
         if args.drive == "dc" and args.integrator is not None:
             raise InputError("--integrator", args.integrator,
                              "is for --drive ideal (the dc model has its own RK4 loop)")
+        if differential and args.drive == "dc" and args.motors is not None:
+            raise InputError("--motors", str(args.motors), "is for the five-bar and the press: "
+                             "the differential machine runs its rig's own motors")
         motors = {}
-        if args.drive == "dc":
+        if args.drive == "dc" and not differential:
             from hymac.config import load_rig
             try:
                 rig = load_rig(args.motors)
@@ -218,8 +229,12 @@ def main_from_args(args) -> int:
         for name, m in result.motions.items():
             progress(f"simulating motion {name} for {args.simulate} cycles ({args.drive} drives)")
             try:
-                if args.drive == "dc":
-                    from hymac.simulation.two_input_dc import design_dc_drives, simulate_two_input_dc
+                if args.drive == "dc" and differential:
+                    from hymac.simulation.two_input_dc_differential import simulate_differential_dc
+                    sims[name] = simulate_differential_dc(machine, m, cycles=args.simulate)
+                elif args.drive == "dc":
+                    from hymac.simulation.two_input_dc import (design_dc_drives,
+                                                               simulate_two_input_dc)
                     sims[name] = simulate_two_input_dc(machine, m, design_dc_drives(
                         machine, m, **motors), cycles=args.simulate)
                 elif args.drive == "ac":
@@ -259,14 +274,21 @@ def main_from_args(args) -> int:
         from hymac.report import two_input_figures as fig
         for name, m in result.motions.items():
             progress(f"drawing motion {name}")
-            planar = hasattr(m.linkage, "state")    # the differential: no drawing of links
+            planar = hasattr(m.linkage, "state")    # else the differential's slider-crank
             if planar:
                 pngs.append(fig.save(fig.mechanism_positions(m), out / f"{name}-positions"))
                 pngs.append(fig.save(fig.output_path(m), out / f"{name}-path"))
+            else:
+                from hymac.report import differential_figures as dfig
+                pngs.append(fig.save(dfig.differential_positions(m, machine),
+                                     out / f"{name}-positions"))
             pngs.append(fig.save(fig.input_motions(m), out / f"{name}-inputs"))
             pngs.append(fig.save(fig.torques_and_powers(m), out / f"{name}-torques"))
             if args.frames and planar:
                 fig.animation(m, out / f"{name}-animation.gif", frames=args.frames)
+            elif args.frames:
+                dfig.differential_animation(m, out / f"{name}-animation.gif", machine,
+                                            frames=args.frames)
             if name in sims:
                 pngs.append(fig.save(fig.simulation(m, sims[name]), out / f"{name}-simulation"))
     from hymac.pages.render import command_line
@@ -288,6 +310,8 @@ def main_from_args(args) -> int:
                  f"{sim.energy['closure_bound_J']:.3g} J)"))
         if accuracy.get(name) is not None:
             print(f"  output error [{name} simulation]: {accuracy[name].text()}")
+        if (sim.drives or {}).get("law"):
+            print(f"  drives [{name} simulation]: {sim.drives['law']}")
         for w in sim.warnings:
             print(f"  warning [{name} simulation]: {w}")
     progress(f"wrote {out}")
