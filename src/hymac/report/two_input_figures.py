@@ -11,24 +11,51 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import sys
+
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from matplotlib.animation import FuncAnimation, PillowWriter  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
 
 from hymac.pages.figures import fit_layout, legend_below  # noqa: E402
+from hymac.report.figure_cache import encode_png  # noqa: E402
+from hymac.report.figure_canvas import CachingCanvas  # noqa: E402
 
 __all__ = ["mechanism_positions", "output_path", "input_motions", "torques_and_powers",
-           "simulation", "animation", "save", "MAX_FRAMES"]
+           "simulation", "animation", "animation_frames", "write_gif", "save",
+           "MAX_FRAMES"]
 
 #: Most frames an animation may have.
 MAX_FRAMES = 400
+#: zlib level of the PNGs (that of the slider-crank's report figures).
+PNG_COMPRESS_LEVEL = 3
+#: Frames (spread over the cycle) whose colours make an animation's GIF palette.
+GIF_PALETTE_FRAMES = 5
 
 _LINK = dict(lw=2.2, solid_capstyle="round")
 _COL = {"crank1": "#1f77b4", "crank2": "#d62728", "coupler1": "#2ca02c",
         "coupler2": "#9467bd", "rod": "#8c564b"}
+
+
+def _subplots(nrows: int = 1, ncols: int = 1, **kwargs):
+    """``_subplots(nrows, ncols, **kwargs)`` without pyplot: a Figure on an Agg canvas
+    that keeps the layout and glyphs of the text it drew
+    (:class:`~hymac.report.figure_canvas.CachingCanvas`, matplotlib's pixels), so that
+    the tick labels, titles and legends of the next figure, or the next frame, are not
+    laid out and rasterised again."""
+    fig_kw = {k: kwargs.pop(k) for k in ("figsize",) if k in kwargs}
+    fig = Figure(**fig_kw)
+    CachingCanvas(fig)
+    return fig, fig.subplots(nrows, ncols, **kwargs)
+
+
+def _close(fig) -> None:
+    """Let ``fig`` go (pyplot's, if a caller made it there)."""
+    plt = sys.modules.get("matplotlib.pyplot")
+    if plt is not None:
+        plt.close(fig)
 
 
 def _points(m, idx):
@@ -91,7 +118,7 @@ def _frame(ax, m):
 def mechanism_positions(m, positions: int = 8):
     """The linkage drawn at ``positions`` instants spread over the cycle (lighter = earlier),
     with the output point's path."""
-    fig, ax = plt.subplots(figsize=(7, 6))
+    fig, ax = _subplots(figsize=(7, 6))
     _frame(ax, m)
     n = len(m.t)
     idx = np.linspace(0, n, positions, endpoint=False).astype(int)
@@ -158,7 +185,7 @@ def _time_labels(ax, anchors, texts, slider: bool):
 def output_path(m):
     """The coupler point's path (and the ram's travel) over the cycle, coloured by time."""
     # the time's colour bar under the path, in the same grid (its ticks and label below it)
-    fig, grid = plt.subplots(2, 2, figsize=(10, 4.6), gridspec_kw={"height_ratios": (16, 1)})
+    fig, grid = _subplots(2, 2, figsize=(10, 4.6), gridspec_kw={"height_ratios": (16, 1)})
     axes, cax = grid[0], grid[1, 0]
     grid[1, 1].set_visible(False)
     pts = _points(m, np.arange(len(m.t)))
@@ -192,7 +219,7 @@ def output_path(m):
 
 def input_motions(m):
     """Crank angles and speeds: the constant-speed crank and the servo crank."""
-    fig, axes = plt.subplots(3, 1, figsize=(7, 7), sharex=True)
+    fig, axes = _subplots(3, 1, figsize=(7, 7), sharex=True)
     t = m.t * 1e3
     mo = m.motion
     # one colour a crank in every panel: the legend names the cranks once
@@ -222,7 +249,7 @@ def power_unit(peak_W: float) -> tuple[float, str]:
 
 def torques_and_powers(m):
     """Motor torques and powers: hybrid (constant-speed motor, servo) and two servos."""
-    fig, axes = plt.subplots(2, 1, figsize=(7, 6.5), sharex=True)
+    fig, axes = _subplots(2, 1, figsize=(7, 6.5), sharex=True)
     t = m.t * 1e3
     h, s = m.hybrid, m.two_servo
     axes[0].plot(t, h["servo"].torque, color="#d62728", label="servo (crank 2)")
@@ -257,7 +284,7 @@ def simulation(m, sim):
     for the dc model also both armatures' currents and voltages, for the ac model the PMSM's
     dq current (and its command) and voltages and the induction motor's stator current."""
     dc = sim.electrical is not None
-    fig, axes = plt.subplots(5 if dc else 3, 1, figsize=(7, 11 if dc else 7.5), sharex=True)
+    fig, axes = _subplots(5 if dc else 3, 1, figsize=(7, 11 if dc else 7.5), sharex=True)
     t = (sim.t - sim.t[0]) * 1e3
     axes[0].plot(t, sim.u * 1e3, label="output simulated")
     axes[0].plot(t, sim.u_design * 1e3, "k--", lw=1, label="output designed (at the crank phase)")
@@ -303,36 +330,163 @@ def simulation(m, sim):
     return fig
 
 
-def animation(m, path: Path, frames: int = 60, fps: int = 15) -> Path:
-    """A GIF of the mechanism over one cycle (``frames`` <= :data:`MAX_FRAMES`)."""
-    frames = int(max(2, min(frames, MAX_FRAMES)))
-    fig, ax = plt.subplots(figsize=(5.5, 5))
+def _animation_scene(m, frames: int):
+    """The animation's figure: the static drawing (:func:`_frame`), the moving links of
+    the first instant and the title; ``(fig, ax, moving, title, update)`` where
+    ``update(k)`` moves the links to the ``k``-th of ``frames`` instants spread over the
+    cycle and sets the title (the links' segments are the same at every instant: only
+    their data change)."""
+    fig, ax = _subplots(figsize=(5.5, 5))
     _frame(ax, m)
     idx = np.linspace(0, len(m.t), frames, endpoint=False).astype(int)
-    arts = []
     title = ax.set_title("")
+    moving = _draw(ax, _points(m, idx[0]))
 
     def update(k):
-        for a in arts:
-            a.remove()
-        arts.clear()
-        arts.extend(_draw(ax, _points(m, idx[k])))
+        for art, xy in zip(moving, _artist_data(_points(m, idx[k])), strict=True):
+            art.set_data(*xy)
         title.set_text(f"{m.name}   t = {m.t[idx[k]] * 1e3:5.0f} ms   "
                        f"u = {m.x[idx[k]] * 1e3:6.1f} mm")
-        return arts
+    return fig, ax, moving, title, update
 
-    anim = FuncAnimation(fig, update, frames=frames, blit=False)
+
+def _artist_data(pts):
+    """The ``(x, y)`` data [mm] of each artist :func:`_draw` makes for ``pts``, in its
+    order (the segments, the joints, the slider's block)."""
+    out = [([pts[a][0] * 1e3, pts[b][0] * 1e3], [pts[a][1] * 1e3, pts[b][1] * 1e3])
+           for _name, a, b in _segments(pts)]
+    joints = np.array([pts[k] for k in ("C", "D", "E") + (("P",) if "P" in pts else ())]) * 1e3
+    out.append((joints[:, 0], joints[:, 1]))
+    if "G" in pts:
+        g = pts["G"] * 1e3
+        out.append(([g[0] - 25, g[0] + 25, g[0] + 25, g[0] - 25, g[0] - 25],
+                    [g[1] + 12, g[1] + 12, g[1] - 12, g[1] - 12, g[1] + 12]))
+    return out
+
+
+def _rgba(fig) -> np.ndarray:
+    """A copy of the figure's Agg canvas pixels, ``(height, width, 4)`` uint8."""
+    return np.array(fig.canvas.buffer_rgba(), copy=True)
+
+
+def animation_frames(m, frames: int = 60, blit: bool = True) -> list[np.ndarray]:
+    """The animation's frames as RGBA pixel arrays (the figure at its own dpi).
+
+    ``blit=True`` (the default) draws the static part of the figure once (axes, ticks,
+    labels, the ground pivots, the slider's guide, the output path) and for each frame
+    restores those pixels and draws over them only what matplotlib draws after the first
+    moving artist (the links, joints and slider block, then the spines and the title,
+    later by z-order): the same drawing operations in the same order as a full draw, so
+    the same pixels (a test compares every frame with ``blit=False``, which draws the
+    whole figure for each frame as ``FuncAnimation`` did)."""
+    frames = int(max(2, min(frames, MAX_FRAMES)))
+    fig, ax, moving, title, update = _animation_scene(m, frames)
+    canvas = fig.canvas
+    out = []
+    try:
+        if not blit:
+            for k in range(frames):
+                update(k)
+                canvas.draw()
+                out.append(_rgba(fig))
+            return out
+        # what Axes.draw draws after the first moving artist (a stable sort by z-order,
+        # as matplotlib's) is drawn on every frame; everything before it, once
+        children = sorted(ax.get_children(), key=lambda a: a.get_zorder())
+        first = min(children.index(a) for a in moving)
+        front = [a for a in children[first:] if a.get_visible() and not a.get_animated()]
+        above = fig.get_children()[fig.get_children().index(ax) + 1:]
+        if any(a.get_visible() for a in above):
+            raise RuntimeError("the animation's figure has artists drawn after its axes")
+        for a in front:
+            a.set_animated(True)
+        canvas.draw()
+        background = canvas.copy_from_bbox(fig.bbox)
+        renderer = canvas.get_renderer()
+        for k in range(frames):
+            update(k)
+            canvas.restore_region(background)
+            for a in front:
+                a.draw(renderer)
+            out.append(_rgba(fig))
+        return out
+    finally:
+        _close(fig)
+
+
+def write_gif(frames, path: Path, fps: int) -> Path:
+    """Write the RGBA ``frames`` (opaque, of one size) as a looping GIF at ``fps`` frames
+    a second, all frames in one palette of 256 colours.
+
+    The palette is Pillow's median cut of a few frames spread over the cycle
+    (:data:`GIF_PALETTE_FRAMES`); every colour of every frame is then shown as its
+    nearest palette colour (Euclidean in RGB), at once for each distinct colour.  The
+    frames of a drawing of a few line colours antialiased on white have ~1,000 colours
+    each, ~5,000 together.  matplotlib's ``PillowWriter``, which wrote this module's
+    GIFs before, had Pillow cut a palette of each frame on its own (~50 ms a frame of
+    550 x 500 pixels); the error of the two against the drawn frames is alike (a test,
+    bundled seven-link press and five-bar: the mean error of a channel within 20 % of
+    ``PillowWriter``'s, ~0.02-0.03 of 255 levels, the largest not above it)."""
+    from PIL import Image
+
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    anim.save(path, writer=PillowWriter(fps=fps))
-    plt.close(fig)
+    stack = np.ascontiguousarray(frames, dtype=np.uint8)
+    if stack.ndim != 4 or stack.shape[-1] != 4 or not (stack[..., 3] == 255).all():
+        raise ValueError("write_gif needs opaque RGBA frames of one size")
+    n, height, width = stack.shape[:3]
+    # each pixel's colour as one 24-bit number r | g << 8 | b << 16 (the four bytes read
+    # as one little-endian uint32, the alpha byte, 255 everywhere, cleared)
+    code = stack.view("<u4")[..., 0] & np.uint32(0xFFFFFF)
+    present = np.zeros(1 << 24, bool)
+    present[code.ravel()] = True
+    colours = np.flatnonzero(present)
+    rgb = np.stack([colours & 255, (colours >> 8) & 255, colours >> 16], 1).astype(np.int32)
+    if len(colours) <= 256:                               # every colour exactly
+        palette, nearest = rgb, np.arange(len(colours))
+    else:
+        sample = stack[::max(1, -(-n // GIF_PALETTE_FRAMES)), ..., :3]
+        cut = Image.fromarray(np.ascontiguousarray(sample.reshape(-1, width, 3)), "RGB")
+        cut = cut.quantize(256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+        palette = np.array(cut.getpalette()[:768], np.int32).reshape(-1, 3)
+        nearest = np.empty(len(colours), np.intp)
+        for i in range(0, len(colours), 4096):             # 4096 x 256 distances a block
+            d = ((rgb[i:i + 4096, None, :] - palette[None, :, :]) ** 2).sum(-1)
+            nearest[i:i + 4096] = d.argmin(1)
+    lut = np.zeros(1 << 24, np.uint8)
+    lut[colours] = nearest
+    flat = palette.astype(np.uint8).ravel().tobytes()
+    images = []
+    for c in code:
+        im = Image.fromarray(lut[c], "P")
+        im.putpalette(flat)
+        images.append(im)
+    images[0].save(path, save_all=True, append_images=images[1:],
+                   duration=int(1000 / fps), loop=0)
     return path
 
 
+def animation(m, path: Path, frames: int = 60, fps: int = 15) -> Path:
+    """A GIF of the mechanism over one cycle (``frames`` <= :data:`MAX_FRAMES`): the
+    frames of :func:`animation_frames`, written by :func:`write_gif`."""
+    return write_gif(animation_frames(m, frames), path, fps)
+
+
 def save(fig, path: Path) -> Path:
-    """Write ``fig`` as PNG and close it."""
-    path = Path(path)
+    """Write ``fig`` as PNG and close it.  A figure on its own Agg canvas, saved at its own
+    resolution and colours (matplotlib's default ``savefig`` settings), is drawn once and
+    its pixels encoded by :func:`hymac.report.figure_cache.encode_png` (lossless: the
+    pixels ``savefig`` would write, a test compares them; ~2x as fast as Pillow's
+    encoder); otherwise ``savefig`` writes it."""
+    path = Path(path).with_suffix(".png")
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path.with_suffix(".png"))
-    plt.close(fig)
-    return path.with_suffix(".png")
+    rc = matplotlib.rcParams
+    if (isinstance(fig.canvas, CachingCanvas) and rc["savefig.dpi"] in ("figure", fig.dpi)
+            and rc["savefig.facecolor"] == "auto" and rc["savefig.edgecolor"] == "auto"
+            and not rc["savefig.transparent"] and rc["savefig.bbox"] is None):
+        fig.canvas.draw()
+        path.write_bytes(encode_png(fig.canvas.buffer_rgba(), fig.dpi, level=PNG_COMPRESS_LEVEL))
+    else:
+        fig.savefig(path)
+    _close(fig)
+    return path
