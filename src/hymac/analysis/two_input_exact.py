@@ -103,25 +103,22 @@ class TwoInputChain:
         q1 = self.q10 + self.w1 * (tw - t0)
         q2 = m.q2[near] + m.w2[near] * dt + 0.5 * m.a2[near] * dt * dt
         tol = 1e-13 * max(1e-3, float(np.max(np.abs(s.x))))
-        slopes = getattr(self.link, "output_slopes", None)
+        slope = _servo_slope(self.link)
         for _ in range(_NEWTON):
-            if slopes is None:
-                d = self.link.output_derivatives(q1, q2)
-                u, u2 = d.u, d.u2
-            else:
-                u, _, u2 = slopes(q1, q2)
+            u, u2 = slope(q1, q2)
             f = u - s.x
             if np.all(np.abs(f) <= tol):
                 break
             q2 = q2 - np.clip(f / u2, -0.3, 0.3)
-        d = self.link.output_derivatives(q1, q2)
+        terms = _terms_at(self.link, q1, q2)
+        d = terms.output_derivatives(q1, q2)
         self.unresolved += int(np.count_nonzero(~(np.abs(d.u - s.x) <= 1e3 * tol)))
         w1 = np.full_like(tw, self.w1)
         zero = np.zeros_like(tw)
         w2, a2 = servo_rates(d, s.v, s.a, w1, zero)
         mo = TwoInputMotion(tw, q1, w1, zero, q2, w2, a2, np.zeros(tw.shape, bool), [])
         force = zero if self.spec.load is None else np.asarray(self.spec.load(tw, s.x, s.v), float)
-        tau = input_torques(self.link, mo, force)
+        tau = input_torques(terms, mo, force)
         crank = {1: (w1, zero, tau.tau1), 2: (w2, a2, tau.tau2)}
         out = {}
         for key, (n, inertia) in self.drives.items():
@@ -132,6 +129,28 @@ class TwoInputChain:
             out[(key, "torque")] = torque
             out[(key, "power")] = torque * n * w
         return out
+
+
+def _servo_slope(link):
+    """``(q1, q2) -> (u, du/dq2)`` of the linkage, for Newton's method on the servo angle:
+    a planar linkage's from one velocity evaluation (``output_servo_slope``), else from
+    its ``output_derivatives``."""
+    slope = getattr(link, "output_servo_slope", None)
+    if slope is not None:
+        return slope
+
+    def from_derivatives(q1, q2):
+        d = link.output_derivatives(q1, q2)
+        return d.u, d.u2
+    return from_derivatives
+
+
+def _terms_at(link, q1, q2):
+    """The linkage's terms at ``(q1, q2)`` for :func:`input_torques` and the servo's
+    rates: a planar linkage's from one set of kinematic evaluations (``terms_at``: the
+    same numbers), else the linkage itself."""
+    at = getattr(link, "terms_at", None)
+    return link if at is None else at(q1, q2)
 
 
 def _label(key):

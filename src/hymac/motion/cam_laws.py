@@ -76,8 +76,17 @@ _C345 = np.array([0.0, 0.0, 0.0, 10.0, -15.0, 6.0])
 _C4567 = np.array([0.0, 0.0, 0.0, 0.0, 35.0, -84.0, 70.0, -20.0])
 
 
+#: Each polynomial law's coefficients and those of its first four derivatives, by
+#: ``id`` of the coefficients (computed once: ``polyder`` costs more than ``polyval`` on
+#: the few times a root search evaluates; the same arrays, so the same values).
+_DERIVATIVES = {id(c): tuple(_P.polyder(c, k) for k in range(5)) for c in (_C345, _C4567)}
+
+
 def _polynomial_law(c: np.ndarray, u: np.ndarray, snap: bool):
-    return tuple(_P.polyval(u, _P.polyder(c, k)) for k in range(5 if snap else 4))
+    d = _DERIVATIVES.get(id(c))
+    if d is None:
+        d = tuple(_P.polyder(c, k) for k in range(5))
+    return tuple(_P.polyval(u, d[k]) for k in range(5 if snap else 4))
 
 
 def polynomial_345(u, snap: bool = False):

@@ -40,7 +40,8 @@ import numpy as np
 from hymac.linkage.two_input.motion import TwoInputMotion  # re-exported
 
 __all__ = ["MassMatrix", "OutputDerivatives", "TwoInputMotion", "InputTorques",
-           "TwoInputLinkage", "Body", "PlanarState", "PlanarTwoInput", "velocity_terms",
+           "TwoInputLinkage", "Body", "PlanarState", "PlanarTwoInput", "PlanarTermsAt",
+           "velocity_terms",
            "input_torques", "kinetic_energy"]
 
 
@@ -318,8 +319,10 @@ class PlanarTwoInput:
         f = body.fraction
         return tuple((1.0 - f) * a + f * b for a, b in zip(p0, p1))
 
-    def output_derivatives(self, q1, q2) -> OutputDerivatives:
-        s1, s2, s12 = self._orders(q1, q2)
+    def output_derivatives(self, q1, q2, orders=None) -> OutputDerivatives:
+        """``u`` with its Jacobian and Hessian by ``(q1, q2)`` (``orders``: the three
+        kinematic evaluations of :meth:`_orders` at these angles, when already made)."""
+        s1, s2, s12 = self._orders(q1, q2) if orders is None else orders
         x, j1, j2, h11, h12, h22 = self._split(s1, s2, s12, "p", self.output_point)
         n = np.array(self.output_direction_vector).reshape((2,) + (1,) * (np.ndim(x) - 1))
 
@@ -346,6 +349,18 @@ class PlanarTwoInput:
                 out.append(np.sum(n * x, axis=0) - self.output_origin)
             out.append(np.sum(n * v, axis=0))
         return tuple(out)
+
+    def output_servo_slope(self, q1, q2):
+        """``(u, du/dq2)`` from one velocity evaluation (Newton's method on the servo
+        angle; the same numbers as :meth:`output_slopes`' first and last). [m, m/rad]"""
+        x, v, _ = self.state(q1, q2, 0.0, 1.0, 0.0, 0.0).points[self.output_point]
+        n = np.array(self.output_direction_vector).reshape((2,) + (1,) * (np.ndim(x) - 1))
+        return np.sum(n * x, axis=0) - self.output_origin, np.sum(n * v, axis=0)
+
+    def terms_at(self, q1, q2) -> "PlanarTermsAt":
+        """The linkage's terms at the angles ``q1, q2``, from one set of kinematic
+        evaluations (:class:`PlanarTermsAt`)."""
+        return PlanarTermsAt(self, q1, q2)
 
     def _mass_terms(self, q1, q2, gradient: bool, orders=None):
         s1, s2, s12 = self._orders(q1, q2) if orders is None else orders
@@ -423,10 +438,10 @@ class PlanarTwoInput:
                 v = v + b.mass * g * ((1 - b.fraction) * y0 + b.fraction * y1)
         return v
 
-    def potential_gradient(self, q1, q2) -> tuple[np.ndarray, np.ndarray]:
+    def potential_gradient(self, q1, q2, orders=None) -> tuple[np.ndarray, np.ndarray]:
         """``(dV/dq1, dV/dq2) = g sum m (dy_G/dq1, dy_G/dq2)``: the torques that hold the
-        links against gravity. [N m]"""
-        s1, s2, s12 = self._orders(q1, q2)
+        links against gravity (``orders`` as :meth:`output_derivatives`'). [N m]"""
+        s1, s2, s12 = self._orders(q1, q2) if orders is None else orders
         g = self.gravity_acceleration
         shape = np.shape(s1.angles[next(iter(s1.angles))][0])
         g1, g2 = np.zeros(shape), np.zeros(shape)
@@ -460,3 +475,41 @@ class PlanarTwoInput:
     def inverse(self, t, u, v, a, q1, w1, a1, q2_start: float) -> TwoInputMotion:
         from hymac.linkage.two_input.inverse import solve_servo
         return solve_servo(self, t, u, v, a, q1, w1, a1, q2_start)
+
+
+class PlanarTermsAt:
+    """A planar linkage's terms at one set of input angles ``(q1, q2)``: the output's
+    derivatives, the mass matrix and its gradient, the potential's gradient, all from one
+    set of kinematic evaluations (:meth:`PlanarTwoInput._orders`, three calls of
+    ``state``) instead of one set each.  It stands in for the linkage, at these angles
+    only, where :func:`input_torques` and :func:`~.inverse.servo_rates` ask for them: the
+    same functions on the same evaluations, so the same numbers (a test compares them);
+    other angles are a ValueError."""
+
+    def __init__(self, linkage: PlanarTwoInput, q1, q2):
+        self.q1, self.q2 = q1, q2
+        orders = linkage._orders(q1, q2)
+        self._m, self._d1, self._d2 = linkage._mass_terms(q1, q2, True, orders)
+        self._out = linkage.output_derivatives(q1, q2, orders=orders)
+        self._gradient = linkage.potential_gradient(q1, q2, orders=orders)
+
+    def _check(self, q1, q2) -> None:
+        for given, own in ((q1, self.q1), (q2, self.q2)):
+            if given is not own and not np.array_equal(given, own):
+                raise ValueError("PlanarTermsAt holds the terms at other angles")
+
+    def output_derivatives(self, q1, q2) -> OutputDerivatives:
+        self._check(q1, q2)
+        return self._out
+
+    def mass_matrix(self, q1, q2) -> MassMatrix:
+        self._check(q1, q2)
+        return self._m
+
+    def mass_matrix_gradient(self, q1, q2) -> tuple[MassMatrix, MassMatrix]:
+        self._check(q1, q2)
+        return self._d1, self._d2
+
+    def potential_gradient(self, q1, q2) -> tuple[np.ndarray, np.ndarray]:
+        self._check(q1, q2)
+        return self._gradient
