@@ -169,23 +169,35 @@ def load_kinks(load, t_s, x_s, profile) -> np.ndarray:
     (a :class:`~hymac.motion.spec.ProcessLoad`, or None: none; the torque has a kink or a
     step there): bisection on ``x(t) - x_b`` between the samples ``t_s, x_s`` of the
     ``profile`` that bracket it (``x`` is monotonic between samples of a realisable
-    motion), 60 halvings."""
+    motion), 60 halvings.
+
+    Every crossing of every breakpoint is bisected at once (one evaluation of the profile
+    a halving), and the halvings stop once one leaves every bracket as it was: a halving
+    is a function of the bracket alone, so from there on each would leave it again (the
+    brackets are then adjacent floating-point numbers, after ~53 halvings of a sample
+    step): the times are those of all 60 halvings, to the bit."""
     if load is None:
         return np.zeros(0)
     t_next = np.append(t_s[1:], profile.knot_times[-1])
     x_next = np.append(x_s[1:], x_s[0])
-    out = []
-    for xb in np.asarray(load.position, float):
-        i = np.flatnonzero((x_s - xb) * (x_next - xb) < 0)
-        lo, hi = t_s[i], t_next[i]
-        up = x_next[i] > x_s[i]
+    positions = np.asarray(load.position, float)
+    if positions.size == 0:
+        return np.zeros(0)
+    crossings = [np.flatnonzero((x_s - xb) * (x_next - xb) < 0) for xb in positions]
+    i = np.concatenate(crossings)
+    xb = np.repeat(positions, [c.size for c in crossings])
+    lo, hi = t_s[i], t_next[i]
+    up = x_next[i] > x_s[i]
+    if i.size:
         for _ in range(60):
             mid = 0.5 * (lo + hi)
             below = profile.evaluate(mid).x < xb
-            lo, hi = np.where(below == up, mid, lo), np.where(below == up, hi, mid)
-        out.append(0.5 * (lo + hi))
-        out.append(t_s[x_s == xb])
-    return np.unique(np.concatenate(out)) if out else np.zeros(0)
+            new_lo, new_hi = np.where(below == up, mid, lo), np.where(below == up, hi, mid)
+            if np.array_equal(new_lo, lo) and np.array_equal(new_hi, hi):
+                break
+            lo, hi = new_lo, new_hi
+    out = [0.5 * (lo + hi)] + [t_s[x_s == b] for b in positions]
+    return np.unique(np.concatenate(out))
 
 
 def _knot_sides(chain, period):
