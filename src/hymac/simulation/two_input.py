@@ -32,7 +32,6 @@ report.
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 import math
 import weakref
@@ -44,8 +43,8 @@ from scipy.interpolate import CubicSpline
 from hymac._validate import COMMAND_LIMITS
 from hymac.errors import InputError
 from hymac.linkage.two_input.base import velocity_terms
-from hymac.simulation.two_input_kernel import (CONTROL_FIELDS, STROKE_CODES, loop_torques,
-                                               run_loop)
+from hymac.simulation.two_input_kernel import (CONTROL_FIELDS, STROKE_CODES, run_loop,
+                                               sample_figures)
 from hymac.simulation.two_input_table import DEFAULT_BAND
 
 __all__ = ["SimulationResult", "simulate_two_input", "loop_setup", "loop_rhs", "LoopSetup", "DROOP",
@@ -238,8 +237,8 @@ def simulate_two_input(machine, analysis, flywheel_inertia: float | None = None,
     if integrator != "rk4":
         return _simulate_dop853(setup, engine, float(tolerance), integrator)
     if engine == "numba" and setup.compiled is not None:
-        out = _run_compiled(setup)
-        T1, T2 = loop_torques(out, setup.control, *setup.compiled[2:5])
+        return _result(setup, _run_compiled(setup), None, None, "rk4",
+                       4 * setup.steps * setup.cycles)
     else:
         out = _run_python(setup, engine)
         T = np.array([setup.torques(*z) for z in zip(out[:, 0], out[:, 2], out[:, 1],
@@ -288,9 +287,7 @@ def _simulate_dop853(setup: LoopSetup, engine: str, tolerance: float,
                     "switch of the process load chattering: the ram held at rest against it, "
                     "a sliding mode); the motion there is accurate to the floor step's "
                     "first order",)
-        T1, T2 = loop_torques(out, setup.control, breaks, cc, fc)
-        return dataclasses.replace(_result(setup, out, T1, T2, integrator, int(stats[0])),
-                                   warnings=warn)
+        return _result(setup, out, None, None, integrator, int(stats[0]), warn)
     from scipy.integrate import solve_ivp
     rhs = loop_rhs(setup, engine if engine != "numba" else "python")
     method = "RK45" if integrator == "dopri5" else "DOP853"
@@ -364,6 +361,10 @@ class LoopSetup:
         ``(tab, tprm, errors)`` of :mod:`hymac.simulation.two_input_table` when the
         compiled loop runs on a table, or ``(None, reason)`` when one was requested and is
         not used, None when none was requested.
+    designed_coef : ndarray or None
+        The coefficients of ``designed`` on the knots of ``command`` (the compiled
+        result's figures, :func:`~hymac.simulation.two_input_kernel.sample_figures`);
+        None when the two splines' knots differ.
     """
 
     linkage: object
@@ -380,6 +381,7 @@ class LoopSetup:
     keep: np.ndarray
     compiled: tuple | None
     table: tuple | None = None
+    designed_coef: np.ndarray | None = None
 
     def torques(self, q1, w1, q2, w2):
         """``(T1, T2)`` of the module docstring's laws. [N m]"""
@@ -441,7 +443,8 @@ def loop_setup(machine, analysis, flywheel_inertia=None, cycles=3, bandwidth=60.
                  else (None, "exact: a table needs the compiled loop (engine 'numba', a "
                              "five-bar or press, a ProcessLoad or none)"))
     return LoopSetup(analysis.linkage, control, part.command, part.feed_forward, part.designed,
-                     load, y0, period, period / steps, steps, cycles, keep, compiled, table)
+                     load, y0, period, period / steps, steps, cycles, keep, compiled, table,
+                     part.designed_coef)
 
 
 @functools.lru_cache(maxsize=64)
@@ -471,6 +474,14 @@ class _AnalysisPart:
     m22_mean: float
     packed: tuple | None
     tables: dict = field(default_factory=dict)    # (cells, band) -> :func:`_table`'s
+
+    @functools.cached_property
+    def designed_coef(self) -> np.ndarray | None:
+        """The designed output's coefficients when its knots are the command's (they are
+        both over the analysis' phase), else None."""
+        if not np.array_equal(self.designed.x, self.command.x):
+            return None
+        return np.ascontiguousarray(self.designed.c)
 
     @functools.cached_property
     def spline_arrays(self) -> tuple:
@@ -620,27 +631,42 @@ def _has_compiled_terms(link) -> bool:
     return packable(link)
 
 
-def _result(setup: LoopSetup, out, T1, T2, integrator="rk4", evaluations=None) -> SimulationResult:
+def _result(setup: LoopSetup, out, T1, T2, integrator="rk4", evaluations=None,
+            warnings=()) -> SimulationResult:
+    """The :class:`SimulationResult` of the states ``out`` at the sample instants; ``T1,
+    T2`` the torques there, or None with the compiled form (then the torques, the output,
+    the designed output and the command come from one compiled call,
+    :func:`~hymac.simulation.two_input_kernel.sample_figures`)."""
     q1, q2, w1, w2 = out.T
     tt = _sample_times(setup)
-    if setup.compiled is not None:                  # the compiled positions (round-off)
-        from hymac.linkage.two_input.compiled import outputs
-        u = outputs(np.ascontiguousarray(q1), np.ascontiguousarray(q2), setup.compiled[0])
+    ctrl = setup.control
+    if setup.compiled is not None and T1 is None and setup.designed_coef is not None:
+        prm, _, breaks, cc, fc = setup.compiled[:5]
+        T1, T2, u, ud, q2c = sample_figures(out, ctrl, breaks, cc, fc, setup.designed_coef,
+                                            prm)
     else:
-        u = np.asarray(setup.linkage.output(q1, q2), float)
-    ud = setup.designed(q1 - setup.control[0])
+        if T1 is None:
+            from hymac.simulation.two_input_kernel import loop_torques
+            T1, T2 = loop_torques(out, ctrl, *setup.compiled[2:5])
+        if setup.compiled is not None:              # the compiled positions (round-off)
+            from hymac.linkage.two_input.compiled import outputs
+            u = outputs(np.ascontiguousarray(q1), np.ascontiguousarray(q2),
+                        setup.compiled[0])
+        else:
+            u = np.asarray(setup.linkage.output(q1, q2), float)
+        ud = setup.designed(q1 - ctrl[0])
+        q2c = np.asarray(ctrl[1] + setup.command(q1 - ctrl[0]), float)
     terms, err = "exact", None
     if setup.table is not None:
         if setup.table[0] is not None:
             terms, err = "table", dict(setup.table[2])
         else:
             terms = setup.table[1]
-    c = dict(zip(CONTROL_FIELDS, setup.control.tolist()))
-    q2c = c["q20"] + setup.command(q1 - c["q10"])
     return SimulationResult(tt, q1, w1, q2, w2, u, ud, np.asarray(T2, float),
                             np.asarray(T1, float),
                             float((w1.max() - w1.min()) / w1.mean()),
                             float(np.max(np.abs(u - ud))), terms, err,
-                            q2_command=np.asarray(q2c, float), reductions=(c["n1"], c["n2"]),
+                            q2_command=q2c, reductions=(float(ctrl[3]), float(ctrl[4])),
                             cycles=setup.cycles, steps=setup.steps, period=setup.period,
-                            integrator=integrator, evaluations=evaluations)
+                            integrator=integrator, evaluations=evaluations,
+                            warnings=warnings)

@@ -47,7 +47,7 @@ from hymac._jit import cached_njit
 from hymac.linkage.two_input.compiled import direct_terms
 from hymac.simulation.two_input_table import reduce_period, table_terms
 
-__all__ = ["run_loop", "loop_torques", "ppoly_periodic", "process_force", "rhs_exact",
+__all__ = ["run_loop", "loop_torques", "sample_figures", "ppoly_periodic", "process_force", "rhs_exact",
            "rhs_table", "CONTROL_FIELDS", "STROKE_CODES"]
 
 #: Slots of the ``control`` row of :func:`run_loop`.
@@ -322,3 +322,27 @@ def loop_torques(states, ctrl, breaks, cmd, ff):
         t1[i], t2[i] = _torques(states[i, 0], states[i, 2], states[i, 1], states[i, 3], ctrl,
                                 breaks, cmd, ff)
     return t1, t2
+
+
+@cached_njit(**_JIT)
+def sample_figures(states, ctrl, breaks, cmd, ff, designed, prm):
+    """The figures of a result at the rows ``(q1, q2, q1', q2')`` of ``states``, in one
+    call: the motor torques ``T1, T2`` [N m] (:func:`loop_torques`), the output ``u`` [m]
+    (:func:`hymac.linkage.two_input.compiled.outputs`), the designed output [m] and the
+    servo command ``q2*`` [rad] at the same phase (the periodic splines over ``breaks``
+    with the coefficients ``designed`` and ``cmd``, evaluated as scipy's ``PPoly`` does:
+    the same operations as ``CubicSpline.__call__``, tests)."""
+    n = states.shape[0]
+    t1 = np.empty(n)
+    t2 = np.empty(n)
+    u = np.empty(n)
+    ud = np.empty(n)
+    q2c = np.empty(n)
+    for i in range(n):
+        q1, q2, w1, w2 = states[i, 0], states[i, 1], states[i, 2], states[i, 3]
+        t1[i], t2[i] = _torques(q1, w1, q2, w2, ctrl, breaks, cmd, ff)
+        u[i] = direct_terms(q1, q2, 0.0, 0.0, prm)[7]
+        j, s = _locate(q1 - ctrl[Q10], breaks)
+        ud[i] = _cubic(designed, j, s, 0)
+        q2c[i] = ctrl[Q20] + _cubic(cmd, j, s, 0)
+    return t1, t2, u, ud, q2c

@@ -1,0 +1,75 @@
+"""The compiled result figures (:func:`hymac.simulation.two_input_kernel.sample_figures`):
+one call gives the torques, the output, the designed output and the servo command of a
+run's samples, the same numbers as the separate route it replaces (``loop_torques``, the
+compiled ``outputs`` and scipy's ``CubicSpline`` calls) bit for bit: the same operations in
+the same order (scipy's ``PPoly`` evaluation, Python's ``%`` for the period)."""
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hymac.analysis.two_input import analyse_two_input
+from hymac.config_two_input import load_two_input
+from hymac.linkage.two_input.compiled import outputs
+from hymac.simulation.two_input import _result, _run_compiled, loop_setup, simulate_two_input
+from hymac.simulation.two_input_kernel import loop_torques, sample_figures
+
+EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
+
+
+@pytest.fixture(scope="module")
+def press():
+    mach = load_two_input(EXAMPLES / "seven-link-press.toml")
+    a = analyse_two_input(mach, ["dwell_press"], points=72).motions["dwell_press"]
+    return mach, a
+
+
+def test_one_call_equals_the_separate_route(press):
+    mach, a = press
+    st = loop_setup(mach, a, cycles=2, samples=72, steps=720)
+    out = _run_compiled(st)
+    # phases over several turns and both sides of the knots: the states of the run shifted
+    # by whole turns and by small offsets
+    rows = [out]
+    for shift in (-2 * np.pi, 2 * np.pi, 4 * np.pi, 1e-9, -1e-9):
+        z = out.copy()
+        z[:, 0] += shift
+        rows.append(z)
+    states = np.ascontiguousarray(np.vstack(rows))
+    prm, _, breaks, cc, fc = st.compiled[:5]
+    t1, t2, u, ud, q2c = sample_figures(states, st.control, breaks, cc, fc, st.designed_coef,
+                                        prm)
+    r1, r2 = loop_torques(states, st.control, breaks, cc, fc)
+    q1, q2 = np.ascontiguousarray(states[:, 0]), np.ascontiguousarray(states[:, 1])
+    np.testing.assert_array_equal(t1, r1)
+    np.testing.assert_array_equal(t2, r2)
+    np.testing.assert_array_equal(u, outputs(q1, q2, prm))
+    np.testing.assert_array_equal(ud, st.designed(q1 - st.control[0]))
+    np.testing.assert_array_equal(q2c, st.control[1] + st.command(q1 - st.control[0]))
+
+
+def test_the_result_is_the_same_either_way(press):
+    # _result with the torques given (the Python route) and with the compiled figures
+    mach, a = press
+    spec = dataclasses.replace(mach.motions["dwell_press"], load=None)
+    st = loop_setup(mach, a, cycles=2, samples=72, steps=720, spec=spec)
+    out = _run_compiled(st)
+    r1, r2 = loop_torques(out, st.control, *st.compiled[2:5])
+    fast = _result(st, out, None, None)
+    slow = _result(dataclasses.replace(st, designed_coef=None), out, None, None)
+    given = _result(st, out, r1, r2)
+    for f in ("u", "u_design", "servo_torque", "motor_torque", "q2_command"):
+        np.testing.assert_array_equal(getattr(fast, f), getattr(slow, f))
+        np.testing.assert_array_equal(getattr(fast, f), getattr(given, f))
+    assert fast.tracking_error == slow.tracking_error == given.tracking_error
+    full = simulate_two_input(mach, a, cycles=2, samples=72, steps=720, spec=spec)
+    np.testing.assert_array_equal(full.u, fast.u)
+
+
+def test_designed_coefficients_need_the_commands_knots(press):
+    mach, a = press
+    st = loop_setup(mach, a, cycles=1, samples=72, steps=720)
+    assert st.designed_coef is not None
+    np.testing.assert_array_equal(st.designed.x, st.command.x)
