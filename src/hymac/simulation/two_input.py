@@ -642,8 +642,8 @@ def _result(setup: LoopSetup, out, T1, T2, integrator="rk4", evaluations=None,
     ctrl = setup.control
     if setup.compiled is not None and T1 is None and setup.designed_coef is not None:
         prm, _, breaks, cc, fc = setup.compiled[:5]
-        T1, T2, u, ud, q2c = sample_figures(out, ctrl, breaks, cc, fc, setup.designed_coef,
-                                            prm)
+        T1, T2, u, ud, q2c, (w_lo, w_hi, track) = sample_figures(
+            out, ctrl, breaks, cc, fc, setup.designed_coef, prm)
     else:
         if T1 is None:
             from hymac.simulation.two_input_kernel import loop_torques
@@ -656,6 +656,7 @@ def _result(setup: LoopSetup, out, T1, T2, integrator="rk4", evaluations=None,
             u = np.asarray(setup.linkage.output(q1, q2), float)
         ud = setup.designed(q1 - ctrl[0])
         q2c = np.asarray(ctrl[1] + setup.command(q1 - ctrl[0]), float)
+        w_lo, w_hi, track = w1.min(), w1.max(), np.max(np.abs(u - ud))
     terms, err = "exact", None
     if setup.table is not None:
         if setup.table[0] is not None:
@@ -664,8 +665,7 @@ def _result(setup: LoopSetup, out, T1, T2, integrator="rk4", evaluations=None,
             terms = setup.table[1]
     return SimulationResult(tt, q1, w1, q2, w2, u, ud, np.asarray(T2, float),
                             np.asarray(T1, float),
-                            float((w1.max() - w1.min()) / w1.mean()),
-                            float(np.max(np.abs(u - ud))), terms, err,
+                            float((w_hi - w_lo) / w1.mean()), float(track), terms, err,
                             q2_command=q2c, reductions=(float(ctrl[3]), float(ctrl[4])),
                             cycles=setup.cycles, steps=setup.steps, period=setup.period,
                             integrator=integrator, evaluations=evaluations,

@@ -331,13 +331,19 @@ def sample_figures(states, ctrl, breaks, cmd, ff, designed, prm):
     (:func:`hymac.linkage.two_input.compiled.outputs`), the designed output [m] and the
     servo command ``q2*`` [rad] at the same phase (the periodic splines over ``breaks``
     with the coefficients ``designed`` and ``cmd``, evaluated as scipy's ``PPoly`` does:
-    the same operations as ``CubicSpline.__call__``, tests)."""
+    the same operations as ``CubicSpline.__call__``, tests), and ``(min q1', max q1',
+    max |u - u_design|)`` [rad/s, rad/s, m] (NaN if any ``u`` is NaN, as ``np.max``)."""
     n = states.shape[0]
     t1 = np.empty(n)
     t2 = np.empty(n)
     u = np.empty(n)
     ud = np.empty(n)
     q2c = np.empty(n)
+    w_lo = np.inf
+    w_hi = -np.inf
+    track = -np.inf
+    nan_w = False
+    nan_u = False
     for i in range(n):
         q1, q2, w1, w2 = states[i, 0], states[i, 1], states[i, 2], states[i, 3]
         t1[i], t2[i] = _torques(q1, w1, q2, w2, ctrl, breaks, cmd, ff)
@@ -345,4 +351,18 @@ def sample_figures(states, ctrl, breaks, cmd, ff, designed, prm):
         j, s = _locate(q1 - ctrl[Q10], breaks)
         ud[i] = _cubic(designed, j, s, 0)
         q2c[i] = ctrl[Q20] + _cubic(cmd, j, s, 0)
-    return t1, t2, u, ud, q2c
+        if w1 != w1:
+            nan_w = True
+        else:
+            w_lo = min(w_lo, w1)
+            w_hi = max(w_hi, w1)
+        e = abs(u[i] - ud[i])
+        if e != e:
+            nan_u = True
+        elif e > track:
+            track = e
+    if nan_w:                         # NaN propagates, as in np.min, np.max
+        w_lo = w_hi = np.nan
+    if nan_u:
+        track = np.nan
+    return t1, t2, u, ud, q2c, (w_lo, w_hi, track)

@@ -39,8 +39,8 @@ def test_one_call_equals_the_separate_route(press):
         rows.append(z)
     states = np.ascontiguousarray(np.vstack(rows))
     prm, _, breaks, cc, fc = st.compiled[:5]
-    t1, t2, u, ud, q2c = sample_figures(states, st.control, breaks, cc, fc, st.designed_coef,
-                                        prm)
+    t1, t2, u, ud, q2c, (w_lo, w_hi, track) = sample_figures(
+        states, st.control, breaks, cc, fc, st.designed_coef, prm)
     r1, r2 = loop_torques(states, st.control, breaks, cc, fc)
     q1, q2 = np.ascontiguousarray(states[:, 0]), np.ascontiguousarray(states[:, 1])
     np.testing.assert_array_equal(t1, r1)
@@ -48,6 +48,23 @@ def test_one_call_equals_the_separate_route(press):
     np.testing.assert_array_equal(u, outputs(q1, q2, prm))
     np.testing.assert_array_equal(ud, st.designed(q1 - st.control[0]))
     np.testing.assert_array_equal(q2c, st.control[1] + st.command(q1 - st.control[0]))
+    assert (w_lo, w_hi) == (states[:, 2].min(), states[:, 2].max())
+    assert track == np.max(np.abs(u - ud))
+
+
+def test_a_nan_output_gives_a_nan_tracking_error_as_numpy_does(press):
+    # the output of a state without a position is NaN; the largest tracking error is then
+    # NaN, as np.max's, not the largest of the others
+    mach, a = press
+    st = loop_setup(mach, a, cycles=1, samples=72, steps=720)
+    out = _run_compiled(st)
+    prm, _, breaks, cc, fc = st.compiled[:5]
+    bad = out.copy()
+    bad[5, 1] = np.nan                  # a servo angle without a position
+    *_, u, ud, _q, (w_lo, w_hi, track) = sample_figures(bad, st.control, breaks, cc, fc,
+                                                         st.designed_coef, prm)
+    assert np.isnan(u[5]) and np.isnan(track) and np.isnan(np.max(np.abs(u - ud)))
+    assert np.isfinite(w_lo) and np.isfinite(w_hi)
 
 
 def test_the_result_is_the_same_either_way(press):
