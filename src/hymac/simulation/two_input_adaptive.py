@@ -154,10 +154,21 @@ def _combine(a, s, K, y, h, z):
 
 
 @cached_njit(forceinline=True, **_JIT)
-def _knot(k, breaks):
-    """The ``k``-th knot of the cam's splines on the unwrapped phase ``q1 - q1(0)``. [rad]"""
+def _knot(turns, k, breaks):
+    """The knot ``k`` (``0 <= k < n``) of turn ``turns`` of the cam's splines on the
+    unwrapped phase ``q1 - q1(0)``, i.e. knot ``turns n + k`` counted from the start. [rad]
+    (The caller keeps the knot as this pair rather than one count: ``k % n`` and ``k // n``
+    would take two integer divisions a call, a few times a step.)"""
     n = breaks.shape[0] - 1
-    return breaks[k % n] - breaks[0] + (k // n) * (breaks[n] - breaks[0])
+    return breaks[k] - breaks[0] + turns * (breaks[n] - breaks[0])
+
+
+@cached_njit(forceinline=True, **_JIT)
+def _next_knot(turns, k, breaks):
+    """The knot after ``(turns, k)`` of :func:`_knot`."""
+    if k + 1 == breaks.shape[0] - 1:
+        return turns + 1, 0
+    return turns, k + 1
 
 
 @cached_njit(forceinline=True, **_JIT)
@@ -323,9 +334,10 @@ def adaptive(eight, y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, al
     j = 0
     n_out = ts.shape[0]
     q10 = ctrl[0]
-    knot = 0                      # the next knot of the cam ahead of the phase
-    while _knot(knot, breaks) <= y[0] - q10:
-        knot += 1
+    turns = 0                     # the next knot of the cam ahead of the phase: knot
+    knot = 0                      # number ``knot`` of turn ``turns``
+    while _knot(turns, knot, breaks) <= y[0] - q10:
+        turns, knot = _next_knot(turns, knot, breaks)
     accepted = 0
     rejected = 0
     forced = 0
@@ -357,7 +369,8 @@ def adaptive(eight, y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, al
             if align:
                 # end on the knot if it lies in the step or up to 10 % beyond it (no
                 # sliver of a step left before it)
-                tau = _to_knot(_knot(knot, breaks) - (y[0] - q10), y[2], K[0, 2])
+                tau = _to_knot(_knot(turns, knot, breaks) - (y[0] - q10), y[2],
+                               K[0, 2])
                 if tau < 1.1 * (t_new - t) and tau <= max_step and t + tau < t_end:
                     t_new = t + tau
                     capped = True
@@ -435,9 +448,9 @@ def adaptive(eight, y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, al
             K[0, m] = K[ns, m]
         if align:
             if capped:            # landed on the knot (to the predictor's O(h^3))
-                knot += 1
-            while _knot(knot, breaks) <= y[0] - q10:
-                knot += 1
+                turns, knot = _next_knot(turns, knot, breaks)
+            while _knot(turns, knot, breaks) <= y[0] - q10:
+                turns, knot = _next_knot(turns, knot, breaks)
     stats[0] = nfev
     stats[1] = accepted
     stats[2] = rejected
