@@ -304,9 +304,7 @@ def size(rig=None, catalogue: str | Path | None = None,
     return size_rig(r, load_catalogue(catalogue), names, sr, points=points)
 
 
-#: Drive models of :func:`simulate_machine` (``hymac two-input --drive``).
-MACHINE_DRIVES = ("dc", "ac", "ideal")
-
+from hymac.simulation.two_input_machine import MACHINE_DRIVES  # noqa: E402  (light: numpy only)
 
 def load_machine(path: str | Path | None = None):
     """Load a two-input machine (a hybrid five-bar or seven-link press, ``hymac two-input``);
@@ -370,15 +368,17 @@ def analyse_machine(machine=None, motions: str | Sequence[str] | None = None, *,
     return analyse_two_input(m, motion_selection(m, motions, "motions"), points)
 
 
-def simulate_machine(machine=None, motion: str | None = None, *, drive: str = "dc",
-                     cycles: int = 3, points: int = 360, servo_drive=None,
-                     constant_drive=None):
+def simulate_machine(machine=None, motion: str | None = None, *, drive: str | None = None,
+                     cycles: int = 3, points: int = 360, integrator: str | None = None,
+                     tolerance: float | None = None, kernel_table: int | None = None,
+                     motors=None, servo_drive=None, constant_drive=None):
     """Closed-loop simulation of one motion of a two-input machine (``hymac two-input
-    --simulate``): the linkage's 2x2 mass matrix with the thesis' dc motors and their
-    armatures (``drive="dc"``), today's drives (``"ac"``: a catalogue PMSM with its drive's
-    cascade on the servo crank, an induction motor on the constant-speed crank,
-    :mod:`hymac.simulation.two_input_ac`) or ideal torque sources (``"ideal"``), the servo on
-    its cam command from the inverse analysis.
+    --simulate``, the same run: :mod:`hymac.simulation.two_input_machine` decides the drives
+    and checks the result for both): the linkage's 2x2 mass matrix with the thesis' dc
+    motors and their armatures (``drive="dc"``), today's drives (``"ac"``: a catalogue PMSM
+    with its drive's cascade on the servo crank, an induction motor on the constant-speed
+    crank, :mod:`hymac.simulation.two_input_ac`) or ideal torque sources (``"ideal"``), the
+    servo on its cam command from the inverse analysis.
 
     Parameters
     ----------
@@ -386,13 +386,27 @@ def simulate_machine(machine=None, motion: str | None = None, *, drive: str = "d
         As for :func:`analyse_machine`.
     motion : str, optional
         Motion or path name (default: the machine's first).
-    drive : str
-        One of :data:`MACHINE_DRIVES`.
+    drive : str or None
+        One of :data:`MACHINE_DRIVES`; None (default, as the command): ``"ideal"`` when
+        ``integrator``, ``tolerance`` or ``kernel_table`` is given, ``"ac"`` when the
+        machine's TOML has both ``[servo]`` and ``[constant_drive]`` (or both drives are
+        given), else ``"dc"``.
     cycles : int
-        Machine cycles simulated (1 ... :data:`~hymac.simulation.two_input.MAX_CYCLES`,
-        checked by the simulation); the result holds the last.
+        Machine cycles simulated (1 ... :data:`~hymac.simulation.two_input.MAX_CYCLES`);
+        the result holds the last.
     points : int
         Samples per cycle of the inverse analysis the command comes from.
+    integrator : str or None
+        ``drive="ideal"``: ``"rk4"`` (default), ``"dop853"`` or ``"dopri5"``
+        (``hymac two-input --integrator``).
+    tolerance : float or None
+        ``drive="ideal"`` with ``"dop853"`` / ``"dopri5"``: their ``rtol = atol``.
+    kernel_table : int or None
+        ``drive="ideal"``: tabulated linkage terms of this many cells a turn
+        (``--kernel-table``).
+    motors : Rig or str or Path or None
+        ``drive="dc"``: the rig (TOML) whose dc motors drive the cranks (``--motors``;
+        None: the bundled thesis rig's).
     servo_drive, constant_drive : ServoDrive, ConstantDrive or None
         ``drive="ac"`` only: the drives (:mod:`hymac.drives.machine_drives`); None: the
         machine TOML's ``[servo]`` / ``[constant_drive]``.
@@ -400,36 +414,23 @@ def simulate_machine(machine=None, motion: str | None = None, *, drive: str = "d
     Returns
     -------
     SimulationResult
-        The last cycle's samples; :func:`to_dataframe` table ``series``.
+        The last cycle's samples, with ``warnings`` (the output leaving the designed
+        stroke, a cycle not settled), ``accuracy`` (the ideal RK4 run's output-error bound)
+        and ``settling`` (the last cycle against the one before); :func:`to_dataframe`
+        table ``series``.
     """
+    from hymac.simulation.two_input_machine import plan_run, run_machine
+
     m = _machine(machine)
     known = list(m.motions) + list(getattr(m, "paths", {}) or {})
     name = known[0] if motion is None else motion
     if name not in known:
         raise InputError("motion", name, f"must be one of {', '.join(known)}")
-    if drive not in MACHINE_DRIVES:
-        raise InputError("drive", drive, f"must be one of {', '.join(MACHINE_DRIVES)}")
-    if drive != "ac":
-        for key, value in (("servo_drive", servo_drive), ("constant_drive", constant_drive)):
-            if value is not None:
-                raise InputError(key, type(value).__name__, f"is for drive='ac' (not {drive!r})")
-    else:
-        servo_drive = servo_drive or m.servo_drive_spec
-        constant_drive = constant_drive or m.constant_drive_spec
-        for key, value, table in (("servo_drive", servo_drive, "[servo]"),
-                                  ("constant_drive", constant_drive, "[constant_drive]")):
-            if value is None:
-                raise InputError(key, None, f"drive='ac' needs it: give a {key} or a {table} "
-                                 "table in the machine's TOML")
+    plan = plan_run(m, cycles, drive, integrator=integrator, tolerance=tolerance,
+                    kernel_table=kernel_table, motors=motors, servo_drive=servo_drive,
+                    constant_drive=constant_drive)
     analysis = analyse_machine(m, [name], points=points).motions[name]
-    if drive == "ac":
-        from hymac.simulation.two_input_ac import simulate_two_input_ac
-        return simulate_two_input_ac(m, analysis, servo_drive, constant_drive, cycles=cycles)
-    if drive == "dc":
-        from hymac.simulation.two_input_dc import design_dc_drives, simulate_two_input_dc
-        return simulate_two_input_dc(m, analysis, design_dc_drives(m, analysis), cycles=cycles)
-    from hymac.simulation.two_input import simulate_two_input
-    return simulate_two_input(m, analysis, cycles=cycles)
+    return run_machine(m, analysis, plan)
 
 
 def to_dataframe(result, table: str = "series", motion: str | None = None):

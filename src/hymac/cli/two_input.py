@@ -11,6 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from hymac import console
+from hymac.errors import InputError
 
 __all__ = ["add_arguments", "main_from_args"]
 
@@ -107,56 +108,34 @@ def _table(result) -> str:
 
 _AC_OPTIONS = (("--servo-motor", "servo_motor"), ("--constant-motor", "constant_motor"),
                ("--constant-supply", "constant_supply"), ("--drive-catalogue", "drive_catalogue"))
+#: Keyword of :func:`hymac.simulation.two_input_machine.plan_run` -> the option giving it.
+_PLAN_OPTIONS = {"cycles": "--simulate", "drive": "--drive", "integrator": "--integrator",
+                 "tolerance": "--tolerance", "kernel_table": "--kernel-table",
+                 "motors": "--motors", "servo_motor": "--servo-motor",
+                 "constant_motor": "--constant-motor", "constant_supply": "--constant-supply",
+                 "drive_catalogue": "--drive-catalogue"}
 
 
-def _ac_drives(args, machine):
-    """``(ServoDrive, ConstantDrive)`` of ``--drive ac``: the machine's ``[servo]`` and
-    ``[constant_drive]`` with the options' overrides (``(None, None)`` for the other
-    drives, whose options are refused); sets ``args.drive`` when not given (``ac`` when the
-    TOML has both tables, else ``dc``, or ``ideal`` with ``--kernel-table`` or
-    ``--integrator``)."""
-    from dataclasses import replace
+def _plan(args, machine):
+    """The run of ``--simulate`` (:func:`hymac.simulation.two_input_machine.plan_run`, the
+    same decision as :func:`hymac.simulate_machine`'s), its errors naming the options."""
+    from hymac.simulation.two_input_machine import plan_run
 
-    from hymac.drives.machine_drives import ConstantDrive, ServoDrive
-    from hymac.errors import InputError
-
-    sd, cd = machine.servo_drive_spec, machine.constant_drive_spec
-    if args.drive is None:
-        ideal = args.kernel_table is not None or args.integrator is not None
-        args.drive = ("ideal" if ideal else
-                      "ac" if sd is not None and cd is not None else "dc")
-    if args.drive != "ac":
-        for opt, key in _AC_OPTIONS:
-            if getattr(args, key) is not None:
-                raise InputError(opt, getattr(args, key), f"is for --drive ac (not {args.drive})")
-        return None, None
-    for opt, given in (("--kernel-table", args.kernel_table), ("--motors", args.motors),
-                       ("--integrator", args.integrator)):
-        if given is not None:
-            raise InputError(opt, str(given), "is not for --drive ac (it runs on the exact "
-                             "terms with catalogue motors)")
-    cat = None if args.drive_catalogue is None else str(args.drive_catalogue)
-    motor = args.servo_motor or (sd.motor if sd is not None else None)
-    if not motor:
-        raise InputError("--servo-motor", None, "--drive ac needs the servo's catalogue PMSM: "
-                         "--servo-motor NAME, or [servo] motor = NAME in the machine's TOML")
-    sd = replace(sd or ServoDrive("cascade", motor), motor=motor,
-                 **({} if cat is None else {"catalogue": cat}))
-    motor = args.constant_motor or (cd.motor if cd is not None else None)
-    if not motor:
-        raise InputError("--constant-motor", None, "--drive ac needs the induction motor's "
-                         "catalogue name: --constant-motor NAME, or [constant_drive] motor = "
-                         "NAME in the machine's TOML")
-    cd = replace(cd or ConstantDrive("induction", motor=motor), motor=motor,
-                 **({} if cat is None else {"catalogue": cat}),
-                 **({} if args.constant_supply is None else {"supply": args.constant_supply}))
-    return sd, cd
+    try:
+        return plan_run(machine, args.simulate, args.drive, integrator=args.integrator,
+                        tolerance=args.tolerance, kernel_table=args.kernel_table,
+                        motors=args.motors, servo_motor=args.servo_motor,
+                        constant_motor=args.constant_motor,
+                        constant_supply=args.constant_supply,
+                        drive_catalogue=args.drive_catalogue)
+    except InputError as e:
+        raise _option_error(e, args) from None
 
 
 def _option_error(e, args):
     """``e`` with its field renamed to the command-line option that gave the value."""
-    from hymac.errors import InputError
-
+    if e.field in _PLAN_OPTIONS:
+        return InputError(_PLAN_OPTIONS[e.field], e.value, e.constraint)
     for field, opt, key in (("kernel_table", "--kernel-table", "kernel_table"),
                             ("tolerance", "--tolerance", "tolerance"),
                             ("servo.motor", "--servo-motor", "servo_motor"),
@@ -167,12 +146,19 @@ def _option_error(e, args):
     return e
 
 
+def _cycles(n: int) -> str:
+    return f"{n} cycle" + ("" if n == 1 else "s")
+
+
+def _last_of(n: int) -> str:
+    return "one cycle" if n == 1 else f"last of {n} cycles"
+
+
 def main_from_args(args) -> int:
     """Run ``hymac two-input``; returns 0 (bad input raises an
     :class:`~hymac.errors.InputError`: the CLI exits 2)."""
     import math
 
-    from hymac.errors import InputError
     from hymac.analysis.two_input import analyse_two_input, motion_selection
     from hymac.io import write_csv, write_json
 
@@ -192,54 +178,22 @@ def main_from_args(args) -> int:
         raise InputError("--tolerance", args.tolerance, "is for --integrator dop853 or dopri5 "
                          "(RK4 runs at its fixed step)" if args.simulate else
                          "needs --simulate CYCLES and --integrator dop853 or dopri5")
+    plan = _plan(args, machine) if args.simulate else None
     names = motion_selection(machine, args.motion, "--motion")
     result = analyse_two_input(machine, names, args.points,
                                math.sin(math.radians(args.margin_deg)), progress)
-    sims, accuracy = {}, {}
-    if args.simulate:
-        from hymac.simulation.two_input import simulate_two_input
-        ac = _ac_drives(args, machine)
-        if args.drive == "dc" and args.kernel_table is not None:
-            raise InputError("--kernel-table", args.kernel_table,
-                             "is for --drive ideal (the dc model runs on the exact terms)")
-        if args.drive == "dc" and args.integrator is not None:
-            raise InputError("--integrator", args.integrator,
-                             "is for --drive ideal (the dc model has its own RK4 loop)")
-        motors = {}
-        if args.drive == "dc":
-            from hymac.config import load_rig
-            try:
-                rig = load_rig(args.motors)
-            except InputError as e:
-                if e.field != "config":
-                    raise
-                raise InputError("--motors", e.value, e.constraint) from None
-            motors = dict(constant_motor=rig.constant_speed_motor, servo_motor=rig.servo_motor)
+    sims = {}
+    if plan is not None:
+        # the drives, the stroke check, the accuracy and the periodicity: the same run as
+        # hymac.simulate_machine's (simulation/two_input_machine.py)
+        from hymac.simulation.two_input_machine import run_machine
         for name, m in result.motions.items():
-            progress(f"simulating motion {name} for {args.simulate} cycles ({args.drive} drives)")
+            progress(f"simulating motion {name} for {_cycles(plan.cycles)} ({plan.drive} "
+                     "drives)")
             try:
-                if args.drive == "dc":
-                    from hymac.simulation.two_input_dc import design_dc_drives, simulate_two_input_dc
-                    sims[name] = simulate_two_input_dc(machine, m, design_dc_drives(
-                        machine, m, **motors), cycles=args.simulate)
-                elif args.drive == "ac":
-                    from hymac.simulation.two_input_ac import simulate_two_input_ac
-                    sims[name] = simulate_two_input_ac(machine, m, *ac, cycles=args.simulate)
-                else:
-                    tol = {} if args.tolerance is None else {"tolerance": args.tolerance}
-                    sims[name] = simulate_two_input(machine, m, cycles=args.simulate,
-                                                    kernel_table=args.kernel_table,
-                                                    integrator=args.integrator or "rk4", **tol)
+                sims[name] = run_machine(machine, m, plan)
             except InputError as e:
                 raise _option_error(e, args) from None
-            # the output leaving the designed stroke or dwell: a warning; the ideal run's
-            # output error: its step-halving bound (simulation/two_input_stroke.py)
-            from hymac.simulation.two_input_stroke import checked_run, output_accuracy
-            sims[name] = checked_run(machine, m, sims[name])
-            if args.drive == "ideal":
-                accuracy[name] = output_accuracy(machine, m, sims[name], simulate_two_input,
-                                                 cycles=args.simulate,
-                                                 kernel_table=args.kernel_table)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     summary = result.summary()
@@ -248,9 +202,6 @@ def main_from_args(args) -> int:
     for name, sim in sims.items():
         write_csv(out / f"{name}-simulation.csv", simulation_columns(sim))
         summary["motions"][name]["simulation"] = simulation_summary(sim, f"{name}-simulation.csv")
-        if accuracy.get(name) is not None:
-            summary["motions"][name]["simulation"]["output_error_accuracy_m"] = \
-                accuracy[name].to_dict()
     write_json(out / "summary.json", summary)
     for name, m in result.motions.items():
         write_csv(out / f"{name}.csv", m.columns())
@@ -275,19 +226,22 @@ def main_from_args(args) -> int:
                            figures_skipped=args.no_figures)
     print(_table(result))
     for name, sim in sims.items():
-        print(f"simulated {name} ({sim.model} drives, last of {args.simulate} cycles): "
+        print(f"simulated {name} ({sim.model} drives, {_last_of(sim.cycles)}): "
               "constant-speed crank speed "
               f"fluctuation {100 * sim.speed_fluctuation:.3g} %, output error "
               f"{sim.tracking_error * 1e3:.3g} mm, servo peak torque "
               f"{float(abs(sim.servo_torque).max()):.4g} N m"
               + ("" if args.kernel_table is None else f"; linkage terms: {sim.terms}")
-              + ("" if args.integrator is None else
-                 f"; integrator {sim.integrator}, {sim.evaluations} evaluations")
+              + ("" if sim.integrator == "rk4" else
+                 f"; integrator {sim.integrator} at tolerance {sim.tolerance:g}, "
+                 f"{sim.evaluations} evaluations")
               + ("" if sim.energy is None else
                  f"; energy residual {sim.energy['closure_J']:.3g} J (bound "
                  f"{sim.energy['closure_bound_J']:.3g} J)"))
-        if accuracy.get(name) is not None:
-            print(f"  output error [{name} simulation]: {accuracy[name].text()}")
+        if sim.accuracy is not None:
+            print(f"  output error [{name} simulation]: {sim.accuracy.text()}")
+        if sim.settling is not None and sim.settling.settled:     # else: its warning says
+            print(f"  periodicity [{name} simulation]: {sim.settling.text()}")
         for w in sim.warnings:
             print(f"  warning [{name} simulation]: {w}")
     progress(f"wrote {out}")

@@ -10,7 +10,7 @@ from pathlib import Path
 from hymac.pages import (Column, DataFile, Figure, Finding, Report, Section, Table, Verdict,
                          skipped_figures_note)
 from hymac.pages.render import write_report
-from hymac.simulation.two_input_output import sampling_text
+from hymac.simulation.two_input_output import integration_summary, sampling_text
 
 __all__ = ["two_input_report", "write_two_input_report", "FIGURE_CAPTIONS", "simulation_content"]
 
@@ -45,6 +45,21 @@ _MODELS = {"ideal": "torque sources: the constant-speed motor a drooping torque-
                  "feed-forward, encoder counts) on crank 2 (dq currents as states)"}
 
 
+def _integration_rows(s) -> list:
+    """The rows saying how ``s`` was integrated (:func:`integration_summary`'s figures)."""
+    g = integration_summary(s)
+    if g["integrator"] == "rk4":
+        rows = [("integrator", "-", "RK4 (classical Runge-Kutta, fixed step)"),
+                ("RK4 steps per cycle", "-", g["steps_per_cycle"])]
+    else:
+        rows = [("integrator", "-", f"{g['integrator']} (adaptive step)")]
+        if "tolerance" in g:
+            rows.append(("tolerance (rtol = atol)", "-", f"{g['tolerance']:g}"))
+    if "evaluations" in g:
+        rows.append(("right-hand side evaluations", "-", g["evaluations"]))
+    return rows
+
+
 def simulation_content(s) -> list:
     """The report's blocks of one closed-loop run ``s`` (a
     :class:`~hymac.simulation.two_input.SimulationResult`): which model ran, the last
@@ -54,7 +69,7 @@ def simulation_content(s) -> list:
     p2 = s.servo_torque * w2
     rows = [("model", "-", _MODELS.get(s.model, s.model)),
             ("cycles simulated (last shown)", "-", s.cycles),
-            ("RK4 steps per cycle", "-", s.steps),
+            *_integration_rows(s),
             ("peaks and RMS obtained", "-", sampling_text(s)),
             ("constant-speed crank speed fluctuation", "%", 100 * s.speed_fluctuation),
             ("output error, max", "mm", s.tracking_error * 1e3)]
@@ -89,6 +104,15 @@ def simulation_content(s) -> list:
                  ("servo peak voltage", "V", float(abs(e["voltage2"]).max())),
                  ("constant-speed motor armature voltage", "V", float(e["voltage1"].mean())),
                  ("constant-speed motor peak current", "A", float(abs(e["current1"]).max()))]
+    st = getattr(s, "settling", None)
+    if st is not None:
+        rows.append(("last cycle settled (against the cycle before)", "-",
+                     "not measured (one cycle)" if st.settled is None else
+                     ("yes" if st.settled else "NO") + f": {st.text()}"))
+    acc = getattr(s, "accuracy", None)
+    if acc is not None:
+        rows.append(("output error's integration error (step halving)", "mm",
+                     acc.bound * 1e3))
     out = [Table(("simulated (last cycle)", "unit", "value"), rows, title="Closed-loop simulation")]
     if s.energy is not None:
         g = s.energy

@@ -116,6 +116,15 @@ class SimulationResult:
         Python right-hand side).
     evaluations : int or None
         Right-hand sides the integration evaluated (None: a model that does not count them).
+    tolerance : float or None
+        ``rtol = atol`` of an adaptive integrator (None: RK4 at its fixed step).
+    accuracy : OutputAccuracy or None
+        The output error's step-halving bound
+        (:func:`~hymac.simulation.two_input_stroke.output_accuracy`), when
+        :func:`~hymac.simulation.two_input_machine.run_machine` measured it.
+    settling : Settling or None
+        The last cycle against the cycle before
+        (:func:`~hymac.simulation.two_input_machine.settling`), when ``run_machine`` ran.
     """
 
     t: np.ndarray
@@ -143,6 +152,9 @@ class SimulationResult:
     drives: dict | None = None
     integrator: str = "rk4"
     evaluations: int | None = None
+    tolerance: float | None = None
+    accuracy: object = None
+    settling: object = None
 
     @property
     def servo_speed(self) -> np.ndarray:
@@ -236,7 +248,8 @@ def simulate_two_input(machine, analysis, flywheel_inertia: float | None = None,
     setup = loop_setup(machine, analysis, flywheel_inertia, cycles, bandwidth, damping,
                        samples, spec, steps, engine, kernel_table, table_band)
     if integrator != "rk4":
-        return _simulate_dop853(setup, engine, float(tolerance), integrator)
+        return dataclasses.replace(_simulate_dop853(setup, engine, float(tolerance), integrator),
+                                   tolerance=float(tolerance))
     if engine == "numba" and setup.compiled is not None:
         out = _run_compiled(setup)
         T1, T2 = loop_torques(out, setup.control, *setup.compiled[2:5])

@@ -24,7 +24,7 @@ import numpy as np
 
 from hymac.results.figures import drive_figures
 
-__all__ = ["simulation_columns", "simulation_summary", "sampling_text"]
+__all__ = ["simulation_columns", "simulation_summary", "sampling_text", "integration_summary"]
 
 
 def sampling_text(sim) -> str:
@@ -84,10 +84,7 @@ def simulation_summary(sim, csv_name: str) -> dict:
             for key, torque, n, w in (("servo", sim.servo_torque, n2, sim.w2),
                                       ("constant_speed_motor", sim.motor_torque, n1, sim.w1))}
     out = {"model": sim.model, "csv": csv_name, "cycles_simulated": int(sim.cycles),
-           "steps_per_cycle": int(sim.steps), "terms": sim.terms, **figs}
-    if getattr(sim, "integrator", "rk4") != "rk4":
-        out["integrator"] = sim.integrator
-        out["evaluations"] = int(sim.evaluations)
+           **integration_summary(sim), "terms": sim.terms, **figs}
     obtained = f"sampled: {sampling}"
     if sim.q2_command is not None:
         fe = sim.q2_command - sim.q2
@@ -118,6 +115,25 @@ def simulation_summary(sim, csv_name: str) -> dict:
     if sim.energy is not None:
         out["energy"] = {k: (float(v) if isinstance(v, (int, float, np.floating)) else v)
                          for k, v in sim.energy.items()}
+    if getattr(sim, "accuracy", None) is not None:
+        out["output_error_accuracy_m"] = sim.accuracy.to_dict()
+    if getattr(sim, "settling", None) is not None:
+        out["settling"] = sim.settling.to_dict()
     if sim.warnings:
         out["warnings"] = list(sim.warnings)
+    return out
+
+
+def integration_summary(sim) -> dict:
+    """How ``sim`` was integrated: ``integrator``, RK4's ``steps_per_cycle`` or an adaptive
+    integrator's ``tolerance``, and the right-hand sides evaluated (``evaluations``, when
+    the model counts them)."""
+    name = getattr(sim, "integrator", "rk4")
+    out = {"integrator": name}
+    if name == "rk4":
+        out["steps_per_cycle"] = int(sim.steps)
+    elif getattr(sim, "tolerance", None) is not None:
+        out["tolerance"] = float(sim.tolerance)
+    if getattr(sim, "evaluations", None) is not None:
+        out["evaluations"] = int(sim.evaluations)
     return out

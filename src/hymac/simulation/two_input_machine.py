@@ -1,0 +1,327 @@
+"""One closed-loop run of a two-input machine, the same for ``hymac two-input --simulate``
+and :func:`hymac.simulate_machine`: which drives, which integrator, and what the run's
+result carries (the stroke check, the output error's accuracy, the last cycle's
+periodicity).
+
+*The drives* (:func:`plan_run`).  Asked for none, a run gets the ideal torque sources when
+an option only they take is given (``kernel_table``, ``integrator``, ``tolerance``),
+else today's ac drives when the machine's TOML has both ``[servo]`` and
+``[constant_drive]`` (or both drives are given), else the thesis' dc motors.  Options of
+another model are refused, naming the option.
+
+*The run* (:func:`run_machine`).  The model's result, then
+:func:`~hymac.simulation.two_input_stroke.checked_run` (the output leaving the designed
+stroke or a dwell: a warning), for the ideal model at RK4
+:func:`~hymac.simulation.two_input_stroke.output_accuracy` (the output error's
+step-halving bound), and :func:`settling`.
+
+*Periodicity* (:func:`settling`).  A run starts at the design state and is recorded over
+its last cycle only; its figures are those of a periodic steady state only if the last
+cycle has settled.  The run is repeated with one cycle fewer (the same start, the same
+steps: its last cycle is the cycle before) and the figures compared: the output error
+``e = max |u - u_design|``, the servo's peak torque and the constant-speed crank's speed
+fluctuation.  The last cycle counts as settled when each changed by at most
+:data:`SETTLE_SHARE` of its value, the output error by at least
+:data:`SETTLE_STROKE_SHARE` of the stroke (or of the path's extent) in any case (a change
+far below any machine's tolerance).  The state's change over the cycle before (the speeds at
+the starts of the two cycles) is stated with them.  A run of one cycle is not compared: the
+result says so and warns.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+from hymac.errors import InputError       # numpy on first use: hymac.api imports this module
+
+__all__ = ["MACHINE_DRIVES", "RunPlan", "plan_run", "run_machine", "settling", "Settling",
+           "SETTLE_SHARE", "SETTLE_STROKE_SHARE"]
+
+#: Drive models of a two-input run.
+MACHINE_DRIVES = ("dc", "ac", "ideal")
+#: Largest change of a figure from the cycle before, as a share of its value, for a settled
+#: last cycle. [-]
+SETTLE_SHARE = 0.01
+#: The output error's change from the cycle before that counts as settled in any case, as
+#: a share of the designed stroke (0.01 mm on a 100 mm stroke). [-]
+SETTLE_STROKE_SHARE = 1e-4
+
+
+@dataclass(frozen=True)
+class RunPlan:
+    """What :func:`run_machine` runs, decided by :func:`plan_run`.
+
+    Attributes
+    ----------
+    drive : str
+        One of :data:`MACHINE_DRIVES`.
+    cycles : int
+        Cycles simulated (the result holds the last).
+    integrator : str
+        ``"rk4"``, ``"dop853"`` or ``"dopri5"`` (the ideal model; the dc and ac models
+        integrate by RK4).
+    tolerance : float or None
+        ``rtol = atol`` of the adaptive integrators (None: their default).
+    kernel_table : int or None
+        Cells a turn of the ideal model's tabulated linkage terms (None: exact terms).
+    servo_drive, constant_drive : ServoDrive, ConstantDrive or None
+        The ac model's drives.
+    motors : dict
+        The dc model's ``constant_motor`` / ``servo_motor`` (empty: the thesis rig's).
+    """
+
+    drive: str
+    cycles: int
+    integrator: str = "rk4"
+    tolerance: float | None = None
+    kernel_table: int | None = None
+    servo_drive: object = None
+    constant_drive: object = None
+    motors: dict | None = None
+
+
+def plan_run(machine, cycles: int, drive: str | None = None, *, integrator: str | None = None,
+             tolerance: float | None = None, kernel_table: int | None = None, motors=None,
+             servo_drive=None, constant_drive=None, servo_motor: str | None = None,
+             constant_motor: str | None = None, constant_supply: str | None = None,
+             drive_catalogue: str | None = None) -> RunPlan:
+    """The :class:`RunPlan` of a run (module docstring); every error names the keyword.
+
+    Parameters
+    ----------
+    machine : TwoInputMachine
+    cycles : int
+        1 ... :data:`~hymac.simulation.two_input.MAX_CYCLES`.
+    drive : str or None
+        One of :data:`MACHINE_DRIVES`; None: chosen as the module docstring says.
+    integrator, tolerance, kernel_table
+        The ideal model's (:func:`~hymac.simulation.two_input.simulate_two_input`).
+    motors : str or Path or Rig or None
+        The dc model: a rig (or rig TOML) whose ``[constant_speed_motor]`` and
+        ``[servo_motor]`` are driven (None: the bundled thesis rig's).
+    servo_drive, constant_drive : ServoDrive, ConstantDrive or None
+        The ac model's drives (None: the machine TOML's ``[servo]`` / ``[constant_drive]``).
+    servo_motor, constant_motor, constant_supply, drive_catalogue : str or None
+        The ac model: overrides of the drives' catalogue motors, the induction motor's
+        supply (``"mains"`` or ``"inverter"``) and the drive catalogue.
+    """
+    import numpy as np
+
+    from hymac.simulation.two_input import INTEGRATORS, MAX_CYCLES
+
+    if isinstance(cycles, bool) or not isinstance(cycles, (int, np.integer)) \
+            or not 1 <= cycles <= MAX_CYCLES:
+        raise InputError("cycles", cycles, f"must be a whole number in [1, {MAX_CYCLES}]")
+    if drive is not None and drive not in MACHINE_DRIVES:
+        raise InputError("drive", drive, f"must be one of {', '.join(MACHINE_DRIVES)}")
+    if integrator is not None and integrator not in INTEGRATORS:
+        raise InputError("integrator", integrator, f"must be one of {', '.join(INTEGRATORS)}")
+    sd = servo_drive if servo_drive is not None else machine.servo_drive_spec
+    cd = constant_drive if constant_drive is not None else machine.constant_drive_spec
+    ideal_only = (("kernel_table", kernel_table), ("integrator", integrator),
+                  ("tolerance", tolerance))
+    ac_only = (("servo_drive", servo_drive), ("constant_drive", constant_drive),
+               ("servo_motor", servo_motor), ("constant_motor", constant_motor),
+               ("constant_supply", constant_supply), ("drive_catalogue", drive_catalogue))
+    if drive is None:
+        drive = ("ideal" if any(v is not None for _, v in ideal_only) else
+                 "ac" if (sd is not None and cd is not None) else "dc")
+    for group, model in ((ideal_only, "ideal"), (ac_only, "ac"), ((("motors", motors),), "dc")):
+        if drive == model:
+            continue
+        for key, value in group:
+            if value is not None:
+                shown = value if isinstance(value, (str, int, float)) else type(value).__name__
+                raise InputError(key, shown, f"is for drive {model!r} (not {drive!r})")
+    integrator = integrator or "rk4"
+    if tolerance is not None and integrator == "rk4":
+        raise InputError("tolerance", tolerance, "is for integrator 'dop853' or 'dopri5' (RK4 "
+                         "runs at its fixed step)")
+    plan = RunPlan(drive, int(cycles), integrator, tolerance, kernel_table)
+    if drive == "dc":
+        return replace(plan, motors=_dc_motors(motors))
+    if drive == "ac":
+        return replace(plan, servo_drive=_servo(sd, servo_motor, drive_catalogue),
+                       constant_drive=_constant(cd, constant_motor, constant_supply,
+                                                drive_catalogue))
+    return plan
+
+
+def _dc_motors(motors) -> dict:
+    if motors is None:
+        return {}
+    from hymac.config import load_rig
+    from hymac.rig import Rig
+    if isinstance(motors, Rig):
+        rig = motors
+    else:
+        try:
+            rig = load_rig(motors)
+        except InputError as e:
+            if e.field != "config":
+                raise
+            raise InputError("motors", e.value, e.constraint) from None
+    return dict(constant_motor=rig.constant_speed_motor, servo_motor=rig.servo_motor)
+
+
+def _servo(sd, motor, catalogue):
+    from hymac.drives.machine_drives import ServoDrive
+    motor = motor or (sd.motor if sd is not None else None)
+    if not motor:
+        raise InputError("servo_motor", None, "drive 'ac' needs the servo's catalogue PMSM: a "
+                         "servo motor NAME, or [servo] motor = NAME in the machine's TOML")
+    return replace(sd or ServoDrive("cascade", motor), motor=motor,
+                   **({} if catalogue is None else {"catalogue": str(catalogue)}))
+
+
+def _constant(cd, motor, supply, catalogue):
+    from hymac.drives.machine_drives import SUPPLIES, ConstantDrive
+    motor = motor or (cd.motor if cd is not None else None)
+    if not motor:
+        raise InputError("constant_motor", None, "drive 'ac' needs the induction motor's "
+                         "catalogue name: a constant motor NAME, or [constant_drive] motor = "
+                         "NAME in the machine's TOML")
+    if supply is not None and supply not in SUPPLIES:
+        raise InputError("constant_supply", supply, f"must be one of {', '.join(SUPPLIES)}")
+    return replace(cd or ConstantDrive("induction", motor=motor), motor=motor,
+                   **({} if catalogue is None else {"catalogue": str(catalogue)}),
+                   **({} if supply is None else {"supply": supply}))
+
+
+def _simulate(machine, analysis, plan: RunPlan, cycles: int):
+    """The model's run of ``plan`` for ``cycles`` cycles (no checks added)."""
+    if plan.drive == "dc":
+        from hymac.simulation.two_input_dc import design_dc_drives, simulate_two_input_dc
+        return simulate_two_input_dc(machine, analysis,
+                                     design_dc_drives(machine, analysis, **(plan.motors or {})),
+                                     cycles=cycles)
+    if plan.drive == "ac":
+        from hymac.simulation.two_input_ac import simulate_two_input_ac
+        return simulate_two_input_ac(machine, analysis, plan.servo_drive, plan.constant_drive,
+                                     cycles=cycles)
+    from hymac.simulation.two_input import simulate_two_input
+    tol = {} if plan.tolerance is None else {"tolerance": plan.tolerance}
+    return simulate_two_input(machine, analysis, cycles=cycles, kernel_table=plan.kernel_table,
+                              integrator=plan.integrator, **tol)
+
+
+def run_machine(machine, analysis, plan: RunPlan):
+    """Run ``plan`` on one analysed motion (module docstring).
+
+    Returns
+    -------
+    SimulationResult
+        The model's result with the stroke warnings, ``accuracy`` (the ideal model at RK4:
+        an :class:`~hymac.simulation.two_input_stroke.OutputAccuracy`, else None) and
+        ``settling`` (:class:`Settling`), its warnings added to ``warnings``.
+    """
+    from hymac.simulation.two_input import simulate_two_input
+    from hymac.simulation.two_input_stroke import checked_run, output_accuracy
+
+    sim = checked_run(machine, analysis, _simulate(machine, analysis, plan, plan.cycles))
+    accuracy = None
+    if plan.drive == "ideal":
+        accuracy = output_accuracy(machine, analysis, sim, simulate_two_input,
+                                   cycles=plan.cycles, kernel_table=plan.kernel_table)
+    before = (None if plan.cycles == 1 else
+              _simulate(machine, analysis, plan, plan.cycles - 1))
+    s = settling(sim, before, analysis)
+    warn = () if s.settled else (s.warning(),)
+    return replace(sim, accuracy=accuracy, settling=s, warnings=tuple(sim.warnings) + warn)
+
+
+@dataclass(frozen=True)
+class Settling:
+    """The last cycle against the cycle before (module docstring).
+
+    Attributes
+    ----------
+    cycles : int
+        Cycles of the run (the last is compared with cycle ``cycles - 1``).
+    settled : bool or None
+        Every figure within its limit; None for a run of one cycle (not compared).
+    output_error, output_error_before : float
+        ``max |u - u_design|`` of the last cycle and of the one before. [m]
+    output_error_limit : float
+        The change allowed. [m]
+    servo_peak_torque, servo_peak_torque_before : float
+        ``max |T2|`` of the two cycles. [N m]
+    speed_fluctuation, speed_fluctuation_before : float
+        ``(max - min) / mean`` of the constant-speed crank's speed. [-]
+    start_speed_change : tuple of float
+        The constant-speed and servo cranks' speeds at the last cycle's start less those at
+        the start of the cycle before: the state's change over that cycle. [rad/s]
+    """
+
+    cycles: int
+    settled: bool | None
+    output_error: float
+    output_error_before: float = float("nan")
+    output_error_limit: float = float("nan")
+    servo_peak_torque: float = float("nan")
+    servo_peak_torque_before: float = float("nan")
+    speed_fluctuation: float = float("nan")
+    speed_fluctuation_before: float = float("nan")
+    start_speed_change: tuple = (float("nan"), float("nan"))
+
+    def text(self) -> str:
+        if self.settled is None:
+            return ("one cycle simulated: its figures are not compared with a cycle before "
+                    "(simulate 2 or more cycles to know whether it has settled)")
+        return (f"last cycle ({self.cycles}) against cycle {self.cycles - 1}: output error "
+                f"{self.output_error * 1e3:.4g} mm (before {self.output_error_before * 1e3:.4g},"
+                f" change {(self.output_error - self.output_error_before) * 1e3:+.3g} mm, "
+                f"limit {self.output_error_limit * 1e3:.3g}), servo peak torque "
+                f"{self.servo_peak_torque:.4g} N m (before {self.servo_peak_torque_before:.4g}),"
+                f" speed fluctuation {100 * self.speed_fluctuation:.4g} % (before "
+                f"{100 * self.speed_fluctuation_before:.4g} %); crank speeds at the cycle's "
+                f"start changed {self.start_speed_change[0]:+.3g}, "
+                f"{self.start_speed_change[1]:+.3g} rad/s over the cycle before: "
+                + ("settled" if self.settled else "NOT settled"))
+
+    def warning(self) -> str:
+        if self.settled is None:
+            return self.text()
+        return ("the last simulated cycle has not settled (its figures are not yet periodic; "
+                f"simulate more cycles): {self.text()}")
+
+    def to_dict(self) -> dict:
+        if self.settled is None:
+            return {"settled": None, "cycles_compared": None, "obtained": self.text()}
+        return {"settled": bool(self.settled), "cycles_compared": [self.cycles - 1, self.cycles],
+                "output_error_m": {"last": self.output_error, "before": self.output_error_before,
+                                   "limit": self.output_error_limit},
+                "servo_peak_torque_Nm": {"last": self.servo_peak_torque,
+                                         "before": self.servo_peak_torque_before},
+                "constant_speed_fluctuation": {"last": self.speed_fluctuation,
+                                               "before": self.speed_fluctuation_before},
+                "start_speed_change_rad_s": {"constant_speed_crank": self.start_speed_change[0],
+                                             "servo_crank": self.start_speed_change[1]},
+                "obtained": self.text()}
+
+
+def _extent(analysis) -> float:
+    """The designed stroke [m] (a path: the larger side of its bounding box)."""
+    import numpy as np
+    path = getattr(analysis, "path", None)
+    if path is not None:
+        pts = np.asarray(path.points, float)
+        return float(max(np.ptp(pts[:, 0]), np.ptp(pts[:, 1])))
+    return float(np.ptp(np.asarray(analysis.x, float)))
+
+
+def settling(sim, before, analysis) -> Settling:
+    """The :class:`Settling` of ``sim`` against ``before``, the same run one cycle shorter
+    (None: a run of one cycle)."""
+    import numpy as np
+    e = float(sim.tracking_error)
+    if before is None:
+        return Settling(int(sim.cycles), None, e)
+    t2, t2b = float(np.max(np.abs(sim.servo_torque))), float(np.max(np.abs(before.servo_torque)))
+    f, fb = float(sim.speed_fluctuation), float(before.speed_fluctuation)
+    eb = float(before.tracking_error)
+    lim = max(SETTLE_SHARE * e, SETTLE_STROKE_SHARE * _extent(analysis))
+    ok = (abs(e - eb) <= lim and abs(t2 - t2b) <= SETTLE_SHARE * t2
+          and abs(f - fb) <= SETTLE_SHARE * f)
+    dw = (float(sim.w1[0] - before.w1[0]), float(sim.w2[0] - before.w2[0]))
+    return Settling(int(sim.cycles), bool(ok), e, eb, lim, t2, t2b, f, fb, dw)
