@@ -112,6 +112,7 @@ _AC_OPTIONS = (("--servo-motor", "servo_motor"), ("--constant-motor", "constant_
 _PLAN_OPTIONS = {"cycles": "--simulate", "drive": "--drive", "integrator": "--integrator",
                  "tolerance": "--tolerance", "kernel_table": "--kernel-table",
                  "motors": "--motors", "servo_motor": "--servo-motor",
+                 "servo_drive": "--servo-motor", "constant_drive": "--constant-motor",
                  "constant_motor": "--constant-motor", "constant_supply": "--constant-supply",
                  "drive_catalogue": "--drive-catalogue"}
 

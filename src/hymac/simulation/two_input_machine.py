@@ -168,8 +168,9 @@ def _servo(sd, motor, catalogue):
     from hymac.drives.machine_drives import ServoDrive
     motor = motor or (sd.motor if sd is not None else None)
     if not motor:
-        raise InputError("servo_motor", None, "drive 'ac' needs the servo's catalogue PMSM: a "
-                         "servo motor NAME, or [servo] motor = NAME in the machine's TOML")
+        raise InputError("servo_drive", None, "drive 'ac' needs the servo's catalogue PMSM: "
+                         "a servo_drive (ServoDrive) or servo_motor NAME, or a [servo] table "
+                         "with motor = NAME in the machine's TOML")
     return replace(sd or ServoDrive("cascade", motor), motor=motor,
                    **({} if catalogue is None else {"catalogue": str(catalogue)}))
 
@@ -178,9 +179,10 @@ def _constant(cd, motor, supply, catalogue):
     from hymac.drives.machine_drives import SUPPLIES, ConstantDrive
     motor = motor or (cd.motor if cd is not None else None)
     if not motor:
-        raise InputError("constant_motor", None, "drive 'ac' needs the induction motor's "
-                         "catalogue name: a constant motor NAME, or [constant_drive] motor = "
-                         "NAME in the machine's TOML")
+        raise InputError("constant_drive", None, "drive 'ac' needs the induction motor's "
+                         "catalogue name: a constant_drive (ConstantDrive) or constant_motor "
+                         "NAME, or a [constant_drive] table with motor = NAME in the machine's "
+                         "TOML")
     if supply is not None and supply not in SUPPLIES:
         raise InputError("constant_supply", supply, f"must be one of {', '.join(SUPPLIES)}")
     return replace(cd or ConstantDrive("induction", motor=motor), motor=motor,

@@ -1,0 +1,167 @@
+"""One run for ``hymac two-input --simulate`` and ``hymac.simulate_machine``
+(:mod:`hymac.simulation.two_input_machine`): the same drives for the same TOML, the same
+checks on the result (the stroke warning, the output error's bound), the integrator the
+summary and report name, and the last cycle's periodicity."""
+
+import json
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+import hymac
+from hymac.cli import main
+from hymac.errors import InputError
+from hymac.simulation.two_input_machine import (SETTLE_SHARE, SETTLE_STROKE_SHARE, plan_run,
+                                                settling)
+
+EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
+PRESS = EXAMPLES / "seven-link-press.toml"
+PATH = EXAMPLES / "five-bar-path.toml"
+
+
+def _press_ac(tmp_path) -> Path:
+    """The bundled press with its commented ``[servo]`` / ``[constant_drive]`` tables on (the
+    audit's ``press-ac.toml``)."""
+    text = PRESS.read_text()
+    for key in ("[servo]", "motor = \"Siemens", "[constant_drive]", "motor = \"EX-IM",
+                "supply = \"mains\""):
+        assert f"# {key}" in text
+        text = text.replace(f"# {key}", key)
+    p = tmp_path / "press-ac.toml"
+    p.write_text(text)
+    return p
+
+
+def _cli(tmp_path, *argv):
+    out = tmp_path / "out"
+    assert main(["two-input", *map(str, argv), "--no-figures", "--frames", "0", "--out",
+                 str(out), "-q"]) == 0
+    return out, json.loads((out / "summary.json").read_text())
+
+
+def test_the_api_runs_the_commands_drives_and_gives_its_numbers(tmp_path, validator):
+    # before: the command ran ac (both tables), simulate_machine hard-coded "dc"
+    toml = _press_ac(tmp_path)
+    out, s = _cli(tmp_path, toml, "--motion", "dwell_press", "--points", "90",
+                  "--simulate", "2")
+    validator.validate(s)
+    cli = s["motions"]["dwell_press"]["simulation"]
+    api = hymac.simulate_machine(toml, "dwell_press", cycles=2, points=90)
+    assert cli["model"] == api.model == "ac"
+    # the same run: the same numbers, to the JSON's round trip of a float (exact)
+    assert cli["output_error_m"]["max"] == api.tracking_error
+    torque = cli["servo"]["torque_Nm"]
+    assert (torque["min"], torque["max"]) == (float(api.servo_torque.min()),
+                                              float(api.servo_torque.max()))
+    assert cli["constant_speed_fluctuation"] == api.speed_fluctuation
+    assert cli.get("warnings", []) == list(api.warnings)
+    assert cli["settling"] == json.loads(json.dumps(api.settling.to_dict()))
+    assert plan_run(hymac.load_machine(toml), 2).drive == "ac"
+
+
+def test_the_api_carries_the_stroke_warning_and_the_bound():
+    # before: simulate_machine(...).warnings == () while the command warned
+    r = hymac.simulate_machine(PRESS, "dwell_press", drive="ideal", cycles=2)
+    assert any("past the designed stroke's end at 100 mm" in w for w in r.warnings)
+    assert r.accuracy is not None and r.accuracy.steps == r.steps == 720
+    assert r.accuracy.bound > 0
+
+
+def test_the_api_takes_the_commands_integration_options():
+    r = hymac.simulate_machine(PATH, "loop", cycles=1, points=120, integrator="dopri5",
+                               tolerance=1e-7)
+    assert r.model == "ideal" and r.integrator == "dopri5" and r.tolerance == 1e-7
+    assert r.evaluations > 0 and r.accuracy is None      # the step control holds its error
+    t = hymac.simulate_machine(PATH, "loop", cycles=1, points=120, kernel_table=480)
+    assert t.model == "ideal" and t.terms != "exact"      # the table, or why not
+    with pytest.raises(InputError, match="^tolerance = 1e-07: is for integrator"):
+        hymac.simulate_machine(PATH, "loop", cycles=1, tolerance=1e-7, integrator="rk4")
+    with pytest.raises(InputError, match="^integrator = 'dopri5': is for drive 'ideal'"):
+        hymac.simulate_machine(PATH, "loop", cycles=1, drive="dc", integrator="dopri5")
+    with pytest.raises(InputError, match="^cycles = 51"):
+        hymac.simulate_machine(PATH, "loop", cycles=51)
+
+
+def test_an_adaptive_run_is_labelled_by_its_integrator(tmp_path, validator):
+    # before: the report said "RK4 steps per cycle 720" and the summary steps_per_cycle: 720
+    out, s = _cli(tmp_path, PATH, "--points", "120", "--simulate", "1", "--integrator",
+                  "dopri5", "--tolerance", "1e-7")
+    validator.validate(s)
+    sim = s["motions"]["loop"]["simulation"]
+    assert sim["integrator"] == "dopri5" and sim["tolerance"] == 1e-7
+    assert sim["evaluations"] > 0 and "steps_per_cycle" not in sim
+    html = (out / "report.html").read_text()
+    assert "RK4 steps per cycle" not in html
+    assert "dopri5 (adaptive step)" in html and "tolerance (rtol = atol)" in html
+
+
+def test_an_rk4_run_states_its_steps(tmp_path, validator):
+    out, s = _cli(tmp_path, PATH, "--points", "120", "--simulate", "1", "--drive", "ideal")
+    validator.validate(s)
+    sim = s["motions"]["loop"]["simulation"]
+    assert sim["integrator"] == "rk4" and sim["steps_per_cycle"] == 720
+    assert "tolerance" not in sim
+    assert "RK4 steps per cycle" in (out / "report.html").read_text()
+
+
+def _sim(e, torque, fluct, w1=10.0, w2=1.0, cycles=2):
+    return SimpleNamespace(tracking_error=e, servo_torque=np.array([0.0, -torque]),
+                           speed_fluctuation=fluct, w1=np.array([w1]), w2=np.array([w2]),
+                           cycles=cycles)
+
+
+def test_settling_compares_the_last_cycle_with_the_one_before():
+    analysis = SimpleNamespace(x=np.array([0.0, 0.1]), path=None)      # a 100 mm stroke
+    last = _sim(5e-3, 100.0, 0.04)
+    ok = settling(last, _sim(5e-3 * (1 - 0.9 * SETTLE_SHARE), 100.0 * (1 + 0.9 * SETTLE_SHARE),
+                             0.04 * (1 - 0.9 * SETTLE_SHARE), w1=9.9), analysis)
+    assert ok.settled and ok.start_speed_change == pytest.approx((0.1, 0.0))
+    # each figure beyond its limit on its own
+    for before in (_sim(5e-3 * (1 - 1.1 * SETTLE_SHARE), 100.0, 0.04),
+                   _sim(5e-3, 100.0 * (1 + 1.1 * SETTLE_SHARE), 0.04),
+                   _sim(5e-3, 100.0, 0.04 * (1 + 1.1 * SETTLE_SHARE))):
+        assert settling(last, before, analysis).settled is False
+    # a tiny output error: the stroke's share is the floor (0.01 mm on 100 mm)
+    small = _sim(2e-6, 100.0, 0.04)
+    floor = SETTLE_STROKE_SHARE * 0.1
+    assert settling(small, _sim(2e-6 + 0.9 * floor, 100.0, 0.04), analysis).settled
+    assert not settling(small, _sim(2e-6 + 1.1 * floor, 100.0, 0.04), analysis).settled
+    one = settling(_sim(5e-3, 100.0, 0.04, cycles=1), None, analysis)
+    assert one.settled is None and one.to_dict()["cycles_compared"] is None
+
+
+def test_the_press_has_not_settled_after_two_cycles_and_says_so(tmp_path, capsys):
+    # the audit: output error 6.24 mm at --simulate 2, 6.76 mm at 3 (8 %)
+    r = hymac.simulate_machine(PRESS, "dwell_press", drive="ideal", cycles=2)
+    assert r.settling.settled is False
+    assert r.settling.output_error_before == pytest.approx(
+        hymac.simulate_machine(PRESS, "dwell_press", drive="ideal", cycles=1).tracking_error,
+        rel=0, abs=0)
+    assert any(w.startswith("the last simulated cycle has not settled") for w in r.warnings)
+    out, s = _cli(tmp_path, PRESS, "--motion", "dwell_press", "--simulate", "2", "--drive",
+                  "ideal")
+    sim = s["motions"]["dwell_press"]["simulation"]
+    assert sim["settling"]["settled"] is False and sim["settling"]["cycles_compared"] == [1, 2]
+    assert "has not settled" in capsys.readouterr().out
+
+
+def test_the_drive_is_decided_once():
+    press = hymac.load_machine(PRESS)
+    assert plan_run(press, 1).drive == "dc"                     # no [servo] table
+    assert plan_run(press, 1, kernel_table=720).drive == "ideal"
+    assert plan_run(press, 1, integrator="dop853").drive == "ideal"
+    with pytest.raises(InputError) as e:
+        plan_run(press, 1, "ac")
+    assert e.value.field == "servo_drive"
+    with pytest.raises(InputError) as e:
+        plan_run(press, 1, "ideal", motors="rig.toml")
+    assert e.value.field == "motors"
+
+
+def test_the_command_names_its_options(tmp_path, capsys):
+    rc = main(["two-input", str(PRESS), "--motion", "drawing", "--points", "32", "--simulate",
+               "1", "--drive", "ideal", "--motors", "rig.toml", "--no-figures", "--out",
+               str(tmp_path / "o")])
+    assert rc == 2 and "--motors" in capsys.readouterr().err
