@@ -219,8 +219,8 @@ def _paths(top: Table, kind: str, motions, base_dir: Path | None) -> dict:
         spec = _checked(sec.path, lambda: PathSpec(
             key, path, sec.quantity("period", "time"),
             sec.quantity("constant_speed", "angular_speed", None),
-            sec.quantity("crank1_start", "angle", None),
-            sec.quantity("crank2_start", "angle", None),
+            _start_angle(sec, "crank1_start", None),
+            _start_angle(sec, "crank2_start", None),
             sec.raw("allow_branch_change", False)))
         sec.finish()
         out[key] = spec
@@ -269,6 +269,21 @@ def _not_assembled(linkage, kind: str, q1: float, q2: float) -> InputError:
                       "deg and crank2 there [deg]")
 
 
+#: Largest start angle of a crank, in turns either way (any angle has an equivalent there).
+MAX_START_TURNS = 1.0
+
+
+def _start_angle(sec, key, default=...):
+    """The crank angle ``key`` of ``sec`` [rad] within :data:`MAX_START_TURNS` turns either
+    way (``"1e30 deg"`` is refused: its sine and cosine are round-off), the value shown as
+    written."""
+    value = sec.quantity(key, "angle", default)
+    if value is not None and not abs(value) <= MAX_START_TURNS * 2.0 * math.pi:
+        raise InputError(sec.name(key), sec.raw(key),
+                         f"must lie within +-{360 * MAX_START_TURNS:g} deg (one turn either "
+                         "way; any start angle has an equivalent there)")
+    return value
+
 def parse_two_input(data: Mapping[str, Any], name: str = "machine",
                     source: str = "", base_dir: Path | None = None) -> TwoInputMachine:
     """Build a :class:`TwoInputMachine` from a parsed TOML mapping (module docstring; a rig
@@ -283,8 +298,8 @@ def parse_two_input(data: Mapping[str, Any], name: str = "machine",
     kind = present[0]
     sec = Table(top.raw(kind), kind)
     linkage = _linkage(sec, kind)
-    q1s = sec.quantity("crank1_start", "angle", 0.0)
-    q2s = sec.quantity("crank2_start", "angle")
+    q1s = _start_angle(sec, "crank1_start", 0.0)
+    q2s = _start_angle(sec, "crank2_start")
     sec.finish()
     cs = _drive(Table(top.raw("constant_speed_drive", {}), "constant_speed_drive"))
     sv = _drive(Table(top.raw("servo_drive", {}), "servo_drive"))

@@ -99,11 +99,12 @@ def _load(sec: Table) -> ProcessLoad:
     f = [to_si(f"{sec.name('force')}[{i}]", v, "force") for i, v in enumerate(force)]
     for i in range(1, len(p)):
         if p[i] <= p[i - 1]:
-            raise InputError(f"{sec.name('position')}[{i}]", p[i],
-                             f"positions must increase (previous {p[i - 1]:g} m)")
+            raise InputError(f"{sec.name('position')}[{i}]", pos[i],
+                             f"positions must increase (previous {pos[i - 1]!r}, "
+                             f"{p[i - 1]:g} m against {p[i]:g} m)")
     for i, v in enumerate(f):
         if v < 0:
-            raise InputError(f"{sec.name('force')}[{i}]", v,
+            raise InputError(f"{sec.name('force')}[{i}]", force[i],
                              "must be >= 0 N (a magnitude; the load always resists the motion)")
     stroke = sec.raw("stroke", "rise")
     if stroke not in ("rise", "return", "both"):

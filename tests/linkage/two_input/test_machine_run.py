@@ -165,3 +165,41 @@ def test_the_command_names_its_options(tmp_path, capsys):
                "1", "--drive", "ideal", "--motors", "rig.toml", "--no-figures", "--out",
                str(tmp_path / "o")])
     assert rc == 2 and "--motors" in capsys.readouterr().err
+
+
+def test_a_passage_at_the_cycles_end_shows_as_its_start():
+    # the press' type-I passage 0.036 ms before the 600 ms cycle's end showed "t = 600 ms"
+    from hymac.linkage.two_input.singularity import SingularityEvent
+    e = SingularityEvent(0.5999639, "inverse_constant", -4.7e-4, True)
+    assert e.describe().startswith("at t = 600 ms")                  # no cycle given
+    assert e.describe(0.6).startswith("at t = 0 ms (the cycle's end) passes through")
+    assert SingularityEvent(0.3195, "inverse_constant", 3.5e-3, True).describe(
+        0.6).startswith("at t = 319.5 ms")
+    a = hymac.analyse_machine(PRESS, "dwell_press").motions["dwell_press"]
+    assert not any(w.startswith("at t = 600 ms") for w in a.warnings)
+    assert any(w.startswith("at t = 0 ms (the cycle's end)") for w in a.warnings)
+
+
+@pytest.mark.parametrize("value", ['"1e30 deg"', '"361 deg"', '"-7 rad"'])
+def test_a_start_angle_beyond_a_turn_is_refused_as_written(tmp_path, value):
+    from hymac.config_two_input import load_two_input
+    text = PRESS.read_text()
+    line = next(ln for ln in text.splitlines() if ln.startswith("crank1_start"))
+    p = tmp_path / "p.toml"
+    p.write_text(text.replace(line, f"crank1_start = {value}"))
+    with pytest.raises(InputError) as e:
+        load_two_input(p)
+    assert e.value.field.endswith("crank1_start") and e.value.value == value.strip('"')
+    assert "360 deg" in e.value.constraint
+
+
+def test_a_load_position_error_shows_the_value_as_written(tmp_path):
+    from hymac.config_two_input import load_two_input
+    text = PRESS.read_text()
+    line = next(ln for ln in text.splitlines() if ln.startswith("load = {position"))
+    p = tmp_path / "p.toml"
+    p.write_text(text.replace(line, 'load = {position = ["99 mm", "95 mm", "100 mm"], '
+                                    'force = ["20 kN", "20 kN", "0 kN"], stroke = "rise"}'))
+    with pytest.raises(InputError) as e:
+        load_two_input(p)
+    assert e.value.field.endswith("load.position[1]") and e.value.value == "95 mm"

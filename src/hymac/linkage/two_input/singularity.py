@@ -155,14 +155,20 @@ class SingularityEvent:
         return (near + f", {w / e:.3g} times its {e:.3g} rad/s elsewhere: its speed (and the "
                 "torque) rise without bound as the motion comes closer")
 
-    def describe(self) -> str:
+    def describe(self, period: float | None = None, start: float = 0.0) -> str:
+        """The warning; with the cycle's ``period`` [s] (its samples from ``start``), a time
+        that shows as the cycle's end shows as its start, the same instant of the next
+        cycle (``t = 0 ms``, not ``t = 600 ms``)."""
         m = abs(self.measure)
         branch = ("; past it the servo crank is on its other branch (its side of coupler 2 "
                   "flips)" if self.passed else "")
         text = KINDS[self.kind].format(deg=math.degrees(math.asin(min(m, 1.0))), pct=100 * m,
                                        speed=self._speed(), branch=branch)
         verb = "passes through: " if self.passed else ""
-        return f"at t = {self.time * 1e3:.4g} ms {verb}{text}"
+        when = f"{self.time * 1e3:.4g} ms"
+        if period and when == f"{(start + period) * 1e3:.4g} ms":
+            when = f"{start * 1e3:.4g} ms (the cycle's end)"
+        return f"at t = {when} {verb}{text}"
 
 
 def _runs(t, measure, margin, kind, periodic=False, w2=None):
@@ -328,7 +334,7 @@ def event_warnings(events, others, periodic: bool = False, t=None) -> list:
     used = set()
     out = []
     for e in sorted(events, key=lambda e: e.time):
-        text = e.describe()
+        text = e.describe(period, float(t[0]) if period else 0.0)
         for i, w in enumerate(others):
             if i in used:
                 continue
