@@ -108,7 +108,7 @@ def simulation_content(s) -> list:
     if st is not None:
         rows.append(("last cycle settled (against the cycle before)", "-",
                      "not measured (one cycle)" if st.settled is None else
-                     ("yes" if st.settled else "NO") + f": {st.text()}"))
+                     f"yes: {st.text()}" if st.settled else "no (the warning below)"))
     acc = getattr(s, "accuracy", None)
     if acc is not None:
         rows.append(("output error's integration error (step halving)", "mm",
