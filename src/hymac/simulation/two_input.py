@@ -32,6 +32,7 @@ report.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 import weakref
