@@ -36,7 +36,7 @@ more than :data:`GAP_TOLERANCE`) is reported, not repaired.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -122,6 +122,9 @@ class PassageFit:
     gap : float
         Largest distance of the fitted solution's point from the path in the core and at
         ``te``, over the servo's largest leverage ``max |P_2|`` (a servo angle). [rad]
+    coefficients_low : dict
+        The same for the fit of degree ``DEGREE - 2`` (the error estimate's): a quantity
+        computed from both differs by its own error estimate (:mod:`.path_follower`).
     """
 
     te: float
@@ -131,6 +134,7 @@ class PassageFit:
     error: dict
     samples: int = 0
     gap: float = 0.0
+    coefficients_low: dict = field(default_factory=dict)
 
     @property
     def smooth(self) -> bool:
@@ -139,10 +143,12 @@ class PassageFit:
         them (:data:`GAP_TOLERANCE`)."""
         return self.residual <= JOIN_TOLERANCE and self.gap <= GAP_TOLERANCE
 
-    def evaluate(self, t, name: str):
+    def evaluate(self, t, name: str, low: bool = False):
         """Value, first and second derivative by ``t`` of ``name`` (``"q2"`` or ``"s"``) at
-        ``t``. [rad, rad/s, rad/s^2 or m, m/s, m/s^2]"""
-        return _evaluate(self.coefficients[name], self.te, 3.0 * self.delta, t)
+        ``t``; ``low``: of the fit of degree ``DEGREE - 2``.
+        [rad, rad/s, rad/s^2 or m, m/s, m/s^2]"""
+        c = (self.coefficients_low if low else self.coefficients)[name]
+        return _evaluate(c, self.te, 3.0 * self.delta, t)
 
 
 def _evaluate(c, te, width, t):
@@ -179,13 +185,13 @@ def fit_passage(te, delta, nodes, data, core_times) -> PassageFit:
     """
     width = 3.0 * delta
     x = (np.asarray(nodes, float) - te) / width
-    coefficients, error, residual = {}, {}, 0.0
+    coefficients, low, error, residual = {}, {}, {}, 0.0
     for name, (v, w, a), (ew, ea) in (("q2", ("q2", "w2", "a2"), ("w2", "a2")),
                                        ("s", ("s", "s_dot", "s_ddot"), ("s_dot", "s_ddot"))):
         vals = [np.asarray(data[k], float) for k in (v, w, a)]
         c, resid = _fit(x, width, *vals, DEGREE)
         c_low, _ = _fit(x, width, *vals, DEGREE - 2)
-        coefficients[name] = c
+        coefficients[name], low[name] = c, c_low
         scale = float(np.max(np.abs(vals[1])))
         residual = max(residual, float(np.max(np.abs(resid))) / max(scale, 1e-300))
         grid = np.linspace(te - delta, te + delta, 41)       # the whole core
@@ -194,4 +200,4 @@ def fit_passage(te, delta, nodes, data, core_times) -> PassageFit:
         error[ew] = float(np.max(np.abs(w_hi - w_lo)))
         error[ea] = float(np.max(np.abs(a_hi - a_lo)))
     return PassageFit(float(te), float(delta), coefficients, residual, error,
-                      len(core_times))
+                      len(core_times), coefficients_low=low)

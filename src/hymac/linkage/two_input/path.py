@@ -80,6 +80,12 @@ class ClosedPath:
         object.__setattr__(self, "_spline", CubicSpline(s, closed, bc_type="periodic"))
         object.__setattr__(self, "length", float(s[-1]))
 
+    @property
+    def knots(self) -> np.ndarray:
+        """The spline's knots, the chord length at each point ``[0, L)``: ``X'''`` steps
+        there (:mod:`.path_follower`). [m]"""
+        return np.asarray(self._spline.x[:-1], float)
+
     def at(self, s, order: int = 0) -> np.ndarray:
         """``X(s)`` or its ``order``-th derivative by ``s``, shape ``(2, ...)``."""
         return np.moveaxis(self._spline(np.asarray(s, float), order), -1, 0)
@@ -146,6 +152,10 @@ class PathMotion:
     passages : tuple of PassageFit
         The fits through the passages of rank losses (:mod:`.passage`) that replaced the
         rates next to them.
+    unrepaired : tuple of float
+        The passages whose rates no smooth fit replaced (none could be made, or the two
+        sides do not join at a finite acceleration): the rates next to them are
+        ill-conditioned (0/0). [s]
     """
 
     motion: TwoInputMotion
@@ -153,6 +163,7 @@ class PathMotion:
     s_dot: np.ndarray
     s_ddot: np.ndarray
     passages: tuple = ()
+    unrepaired: tuple = ()
 
 
 def _solve(a, b, rhs):
@@ -556,12 +567,14 @@ def follow_path(linkage, path: ClosedPath, t, q1, w1, a1, q2_start: float,
     w2, sd, a2, sdd, p2, xd = _derivatives(linkage, path, q1, q2, s, w1, a1)
     leverage = float(np.max(np.hypot(*p2)))
     rho = conditioning(p2, xd, leverage)
-    warnings, fits = [], []
+    warnings, fits, unrepaired = [], [], []
     for te, kind in events:
         fit = _repair(linkage, path, field, t, q1, w1, a1, q2, s, w2, sd, a2, sdd, rho, te,
                       leverage, tolerance)
         warnings.append(_passage_text(te, kind, fit))
         if fit is not None and fit.smooth:
             fits.append(fit)
+        else:
+            unrepaired.append(float(te))
     motion = TwoInputMotion(t, q1, w1, a1, q2, w2, a2, np.zeros(n, bool), warnings=warnings)
-    return PathMotion(motion, s, sd, sdd, tuple(fits))
+    return PathMotion(motion, s, sd, sdd, tuple(fits), tuple(unrepaired))
