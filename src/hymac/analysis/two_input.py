@@ -23,10 +23,14 @@ kept on a closed path, the timing along it set by the constant-speed crank
 output columns ``x, v, a`` are then ``s - s(0)``, ``s'`` and ``s''`` along the path and no
 process force acts.
 
-Figures: for a motion every extreme, jump, energy, mean and RMS is the motion's
+Figures: every extreme, jump, energy, mean and RMS is the motion's
 (:mod:`.two_input_exact`: the slider-crank's extremes machinery and a Gauss-Kronrod
-quadrature with its bound); for a path they are the samples' (marked ``"sampled"`` with
-their sampling, the trapezoid rule stated).
+quadrature with its bound), for a path too: the path followed at any time
+(:class:`~hymac.linkage.two_input.path_follower.PathFollower`, :mod:`.two_input_path_exact`;
+its breaks the knots of the path's spline and the edges of the passage fits' cores, an
+extreme inside a core exact only to the fit's estimated error, else the samples' saying
+why).  A path whose rank-loss passage no smooth fit joins keeps the samples' figures
+(marked ``"sampled"``, the trapezoid rule stated) and a warning says why.
 """
 
 from __future__ import annotations
@@ -40,10 +44,12 @@ import numpy as np
 from hymac._validate import COMMAND_LIMITS
 from hymac.analysis.requirements import DriveRequirement, drive_requirement
 from hymac.analysis.two_input_exact import TwoInputChain, exact_figures
+from hymac.analysis.two_input_path_exact import PathChain, path_figures
 from hymac.errors import FeasibilityError, InputError
 from hymac.linkage.two_input.base import InputTorques, TwoInputMotion, input_torques
 from hymac.linkage.two_input.machine import TwoInputMachine
 from hymac.linkage.two_input.path import follow_path
+from hymac.linkage.two_input.path_follower import PathFollower
 from hymac.linkage.two_input.singularity import (DEFAULT_MARGIN, event_warnings,
                                                  singularity_events, transmission_angles)
 
@@ -313,18 +319,31 @@ def analyse_path_two_input(machine: TwoInputMachine, spec, points: int = 360,
         warnings.append(f"the point goes {laps:.4g} times round the path in a cycle (not a whole "
                         "number of laps, or back and forth): the path is not run as designed")
     x = pm.s - pm.s[0]
+    if pm.unrepaired:
+        warnings.append(
+            "the figures (extremes, energies, RMS torques, the flywheel) are the samples' "
+            "(sampled, trapezoid): the rates next to the passage at t = "
+            + ", ".join(f"{te * 1e3:.6g}" for te in pm.unrepaired)
+            + " ms are ill-conditioned (no smooth fit joins its sides), so the motion "
+            "between the samples cannot be evaluated there")
+        follower = None
+    else:
+        follower = PathFollower(link, spec.path, pm)
     a = _requirements(machine, link, spec.name, period, points, margin, motion, t, x,
-                      pm.s_dot, pm.s_ddot, np.zeros_like(t), 0.0, w1, warnings, "point")
+                      pm.s_dot, pm.s_ddot, np.zeros_like(t), 0.0, w1, warnings, "point",
+                      follower=follower)
     return replace(a, path=spec.path)
 
 
 def _requirements(machine, link, name, period, points, margin, motion, t, x, v, a, force,
-                  origin, w1, warnings=(), output="coordinate", spec=None) -> TwoInputAnalysis:
+                  origin, w1, warnings=(), output="coordinate", spec=None,
+                  follower=None) -> TwoInputAnalysis:
     """Torques, drive requirements, singularities and the flywheel of a solved input motion
     (``points + 1`` samples, the last closing the cycle); ``output`` is what the motion
     prescribes, the coordinate ``u`` or (path mode) the point (:func:`singularity_events`).
-    With the motion's ``spec``, the extremes, jumps and integrals are the motion's
-    (:mod:`.two_input_exact`); without (a path), the samples'."""
+    With the motion's ``spec`` or (a path) the path's ``follower``, the extremes, jumps and
+    integrals are the motion's (:mod:`.two_input_exact`, :mod:`.two_input_path_exact`);
+    without, the samples'."""
     tau = input_torques(link, motion, force)
     warnings = list(warnings)      # the motion's own: joined to its events' below
     drift = motion.q2[-1] - motion.q2[0]
@@ -351,15 +370,19 @@ def _requirements(machine, link, name, period, points, margin, motion, t, x, v, 
     two = {"servo_1": _requirement("servo_1", tt, m.q1, m.w1, m.a1, torques.tau1, servo1),
            "servo_2": hybrid["servo"]}
     wm = cs.reduction * w1
-    if spec is not None:
+    if spec is not None or follower is not None:
         drives = {("hybrid", "constant_speed_motor"): (cs.reduction, cs.inertia),
                   ("hybrid", "servo"): (sv.reduction, sv.inertia),
                   ("two_servo", "servo_1"): (servo1.reduction, servo1.inertia)}
-        chain = TwoInputChain(link, spec, m, drives, machine.crank1_start, w1)
-        reqs, flywheel = exact_figures(chain, {("hybrid", "constant_speed_motor"):
-                                               hybrid["constant_speed_motor"],
-                                               ("hybrid", "servo"): hybrid["servo"],
-                                               ("two_servo", "servo_1"): two["servo_1"]})
+        sampled = {("hybrid", "constant_speed_motor"): hybrid["constant_speed_motor"],
+                   ("hybrid", "servo"): hybrid["servo"], ("two_servo", "servo_1"): two["servo_1"]}
+        if follower is None:
+            chain = TwoInputChain(link, spec, m, drives, machine.crank1_start, w1)
+            reqs, flywheel = exact_figures(chain, sampled)
+        else:
+            chain = PathChain(link, follower, drives)
+            reqs, flywheel, notes = path_figures(chain, sampled, f"{points} samples")
+            warnings.extend(notes)
         hybrid = {"constant_speed_motor": reqs[("hybrid", "constant_speed_motor")],
                   "servo": reqs[("hybrid", "servo")]}
         two = {"servo_1": reqs[("two_servo", "servo_1")], "servo_2": hybrid["servo"]}
@@ -372,15 +395,18 @@ def _requirements(machine, link, name, period, points, margin, motion, t, x, v, 
         knots = np.asarray(chain.knot_times)
         for tk in sorted({j.time for j in every}):
             here = [j for j in every if j.time == tk]
-            where = ("a knot of the motion" if np.any(np.abs(knots - tk) <= 1e-9 * period)
-                     else "the output crosses a breakpoint of the load table")
+            where = (getattr(chain, "knot_text", None) or
+                     ("a knot of the motion" if np.any(np.abs(knots - tk) <= 1e-9 * period)
+                      else "the output crosses a breakpoint of the load table"))
             warnings.append(f"at t = {tk * 1e3:.6g} ms ({where}) " + "; ".join(
                 f"the {j.quantity} steps {j.left:.6g} -> {j.right:.6g} {j.unit}" for j in here)
                 + ": the extremes there are one-sided limits (exact)")
         if chain.unresolved:
             warnings.append(f"the servo crank could not be solved at {chain.unresolved} of "
                             "the points between the samples where the extremes and integrals "
-                            "are taken: take more --points")
+                            "are taken" + (" (the output point not on the path, or off the "
+                                           "sampled branch)" if follower is not None else "")
+                            + ": take more --points")
     else:
         p1 = hybrid["constant_speed_motor"].power
         mean = float(np.mean(p1))

@@ -44,7 +44,7 @@ from hymac.linkage.two_input.base import input_torques
 from hymac.linkage.two_input.inverse import servo_rates
 from hymac.linkage.two_input.motion import TwoInputMotion
 
-__all__ = ["TwoInputChain", "DRIVES", "exact_figures"]
+__all__ = ["TwoInputChain", "DRIVES", "exact_figures", "drive_quantities"]
 
 #: The drives of the two-input analysis, ``(arrangement, role)``, each driving crank 1 or 2.
 DRIVES = {("hybrid", "constant_speed_motor"): 1, ("hybrid", "servo"): 2,
@@ -121,17 +121,27 @@ class TwoInputChain:
         w2, a2 = servo_rates(d, s.v, s.a, w1, zero)
         mo = TwoInputMotion(tw, q1, w1, zero, q2, w2, a2, np.zeros(tw.shape, bool), [])
         force = zero if self.spec.load is None else np.asarray(self.spec.load(tw, s.x, s.v), float)
-        tau = input_torques(self.link, mo, force)
-        crank = {1: (w1, zero, tau.tau1), 2: (w2, a2, tau.tau2)}
-        out = {}
-        for key, (n, inertia) in self.drives.items():
-            w, a, tq = crank[DRIVES[key]]
-            torque = inertia * n * a + tq / n
-            out[(key, "speed")] = n * w
-            out[(key, "acceleration")] = n * a
-            out[(key, "torque")] = torque
-            out[(key, "power")] = torque * n * w
-        return out
+        return drive_quantities(self.link, self.drives, mo, force)
+
+
+def drive_quantities(link, drives, mo: TwoInputMotion, force) -> dict:
+    """Every drive quantity of the crank motions ``mo`` under the output force ``force``:
+    ``{((arrangement, role), quantity): array}`` (:class:`TwoInputChain`; ``drives`` as
+    there): crank torques by Lagrange (:func:`~hymac.linkage.two_input.base.input_torques`),
+    then each drive's speed ``n w`` [rad/s], acceleration ``n a`` [rad/s^2], torque
+    ``J n a + tau / n`` [N m] and power [W]."""
+    zero = np.zeros_like(np.asarray(mo.t, float))
+    tau = input_torques(link, mo, force)
+    crank = {1: (mo.w1, mo.a1 + zero, tau.tau1), 2: (mo.w2, mo.a2, tau.tau2)}
+    out = {}
+    for key, (n, inertia) in drives.items():
+        w, a, tq = crank[DRIVES[key]]
+        torque = inertia * n * a + tq / n
+        out[(key, "speed")] = n * w
+        out[(key, "acceleration")] = n * a
+        out[(key, "torque")] = torque
+        out[(key, "power")] = torque * n * w
+    return out
 
 
 def _label(key):
@@ -195,8 +205,10 @@ def exact_figures(chain: TwoInputChain, requirements: dict) -> tuple[dict, dict]
     roots = bracketed_roots(shifted, lo, hi, flo, fhi, 1e-9 * T)
     quad = cycle_quadrature(_breaks(chain, roots), step)
     vals = chain.evaluate(quad.t)
+    between = getattr(chain, "breaks_text",
+                      "the knots, the load's breakpoints and the powers' zero crossings")
     rule = (f"Gauss-Kronrod (15 points) on {quad.edges.size - 1} sub-intervals of the smooth "
-            "pieces between the knots, the load's breakpoints and the powers' zero crossings")
+            f"pieces between {between}")
     out = {}
     for key, r in requirements.items():
         p, tq = vals[(key, "power")], vals[(key, "torque")]
