@@ -382,7 +382,14 @@ def _requirements(machine, link, name, period, points, margin, motion, t, x, v, 
         else:
             chain = PathChain(link, follower, drives)
             reqs, flywheel, notes = path_figures(chain, sampled, f"{points} samples")
-            warnings.extend(notes)
+            for te, note in notes:          # each joined to its passage's warning
+                tag = f"t = {te * 1e3:.6g} ms"
+                k = next((i for i, w in enumerate(warnings)
+                          if "path follower" in w and tag in w), None)
+                if k is None:
+                    warnings.append(note)
+                else:
+                    warnings[k] = f"{warnings[k]}; {note}"
         hybrid = {"constant_speed_motor": reqs[("hybrid", "constant_speed_motor")],
                   "servo": reqs[("hybrid", "servo")]}
         two = {"servo_1": reqs[("two_servo", "servo_1")], "servo_2": hybrid["servo"]}

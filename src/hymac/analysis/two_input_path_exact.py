@@ -11,6 +11,15 @@ integrals with their bounds -- gives path mode's extremes and integrals too.  Th
 are the cycle's ends, the times the point crosses a knot of the path's spline (the
 torques' slopes kink there) and the edges of the passage cores
 (:meth:`~hymac.linkage.two_input.path_follower.PathFollower.knot_times`).
+
+A points file has more smooth pieces than a motion law (1000 knots on the example), so
+:func:`path_figures` starts the extremes from a grid of at least :data:`GRID_PER_PIECE`
+points a piece (the samples among them), checks them by golden-section search
+(:func:`settle`: next to a rank loss the rates' round-off defeats Newton's finite
+differences, and an extremum may lie in the piece next to its grid point's), takes the
+steps at the cores' edges out of the jumps (they are the fits' error) and gives the
+passage fits their share (:func:`fit_errors`: an extreme inside a core is the motion's only
+to the fit's estimated error; the integrals' bounds include the fits').
 """
 
 from __future__ import annotations
@@ -20,10 +29,13 @@ from dataclasses import replace
 
 import numpy as np
 
+from hymac.analysis.quadrature import cycle_quadrature
 from hymac.analysis.two_input_exact import drive_quantities, exact_figures
 from hymac.linkage.two_input.motion import TwoInputMotion
+from hymac.results.extremes import Extreme, Range
 
-__all__ = ["PathChain", "path_figures", "fit_errors", "settle", "GOLDEN_STEPS", "GRID_PER_PIECE", "FIT_TOLERANCE"]
+__all__ = ["PathChain", "path_figures", "fit_errors", "settle", "GOLDEN_STEPS",
+           "GRID_PER_PIECE", "FIT_TOLERANCE"]
 
 #: Points of the extremes' starting grid per smooth piece of the path at least
 #: (:class:`PathChain`): a piece's interior extremum then lies within a grid step of a
@@ -63,7 +75,6 @@ class PathChain:
         pieces = self.kinks.size + 1
         m = n * max(1, math.ceil(GRID_PER_PIECE * pieces / n))
         self.t_s = t[0] + np.arange(m) * (self.period / m)
-        self.samples = n
         self.unresolved = 0           # points where Newton did not meet the path
         self.low = False              # the passage fits of the lower degree (their error)
 
@@ -94,10 +105,11 @@ class PathChain:
         return drive_quantities(self.link, self.drives, mo, zero)
 
 
-#: Golden-section steps of :func:`settle`: a bracket of a grid step shrinks to
-#: ``0.618^40 ~ 4e-9`` of itself, which errs a smooth extremum's value by
-#: ``~ q'' (4e-9 h)^2 / 2``, below ``1e-15`` of it on the examples.
-GOLDEN_STEPS = 40
+#: Golden-section steps of :func:`settle`: a bracket of a grid step ``h`` shrinks to
+#: ``0.618^30 ~ 5e-7`` of itself, which errs a smooth extremum's value by
+#: ``~ q'' (5e-7 h)^2 / 2``: below ``1e-14`` of it on the examples (``|q''/q| < 1e5 s^-2``,
+#: ``h < 1.2e-4 s``).
+GOLDEN_STEPS = 30
 #: Largest estimated error of a passage fit in an extreme, relative to the quantity's
 #: largest sampled magnitude, for the extreme to be reported as the motion's (``"exact"``);
 #: above it the samples' extreme is reported, saying why.
@@ -128,7 +140,6 @@ def _both(chain, t):
 
 def _core_quadrature(chain):
     """Gauss-Kronrod nodes on the passage cores, cut at the breaks inside them."""
-    from hymac.analysis.quadrature import cycle_quadrature
     edges = []
     for fit in chain.follower.fits:
         a, b = fit.te - fit.delta, fit.te + fit.delta
@@ -162,12 +173,10 @@ def fit_errors(chain, reqs: dict, flywheel: dict, sampled: dict, sampling: str):
 
     Returns
     -------
-    (dict, dict, list of str)
-        The requirements, the flywheel's figures and the notes for the warnings.
+    (dict, dict, list)
+        The requirements, the flywheel's figures and the notes for the warnings, each
+        ``(te, text)``: the passage it is about.
     """
-    from dataclasses import replace
-
-    from hymac.results.extremes import Extreme, Range
     fits = chain.follower.fits
     if not fits:
         return reqs, flywheel, []
@@ -195,7 +204,7 @@ def fit_errors(chain, reqs: dict, flywheel: dict, sampled: dict, sampling: str):
                        f"{err:.2g} ({err / scale:.2g} of the largest)")
                 ends[end] = Extreme(float(values[i]), float(sampled[key].t[i]), "sampled",
                                     None, why)
-                notes.append(f"{why} [{key[1]} {q}, {key[0]}]")
+                notes.append((fit.te, f"{why} [{key[1]} {q}, {key[0]}]"))
             ext[q] = Range(min=ends["min"], max=ends["max"])
         out[key] = replace(r, extremes=ext)
     # the integrals over the cores from both fits
@@ -247,8 +256,9 @@ def path_figures(chain: PathChain, requirements: dict, sampling: str):
 
     Returns
     -------
-    (dict, dict, list of str)
-        The requirements with the motion's figures, the flywheel's and the notes.
+    (dict, dict, list)
+        The requirements with the motion's figures, the flywheel's and the notes
+        ``(te, text)``, each about the passage at ``te``. [-, -, s]
     """
     grid = chain.grid(requirements)
     reqs, flywheel = exact_figures(chain, grid)
@@ -285,7 +295,6 @@ def settle(chain: PathChain, reqs: dict, grid: dict) -> dict:
     ``1e-12`` of the largest magnitude) or that was left ``"sampled"``, it is reported,
     ``"exact"``, at its time.
     """
-    from hymac.results.extremes import Extreme, Range
     t_g = chain.t_s
     h = chain.period / t_g.size
     breaks = np.unique(np.concatenate([chain.knot_times, chain.kinks]))
@@ -398,10 +407,10 @@ def _edge_steps(chain: PathChain, reqs: dict):
         got = steps[k]
         parts = [f"{q} by up to {max(v):.2g} {'N m' if q == 'torque' else 'W'}"
                  for q, v in sorted(got.items(), reverse=True)]
-        notes.append(f"the smooth fit through the passage at t = {f.te * 1e3:.6g} ms meets "
+        notes.append((f.te, f"the smooth fit through the passage at t = {f.te * 1e3:.6g} ms meets "
                      f"the motion on either side of its core (t = {(f.te - f.delta) * 1e3:.6g}"
                      f" and {(f.te + f.delta) * 1e3:.6g} ms) within its error: the servo's "
                      + ", ".join(parts) + " (hybrid) step there, an error of the fit, not "
                      "of the motion (its estimated error "
-                     f"{f.error['a2']:.2g} rad/s^2 in the servo crank's acceleration)")
+                     f"{f.error['a2']:.2g} rad/s^2 in the servo crank's acceleration)"))
     return out, notes

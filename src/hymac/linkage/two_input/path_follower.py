@@ -67,7 +67,7 @@ class PathState:
     q1, w1 : ndarray
         Constant-speed crank angle (unwrapped, as the samples') and speed. [rad, rad/s]
     q2, w2, a2 : ndarray
-        Servo angle, speed and acceleration. [rad, rad/s, rad^2]
+        Servo angle, speed and acceleration. [rad, rad/s, rad/s^2]
     s, s_dot, s_ddot : ndarray
         Path position (unwrapped, as the samples'), speed and acceleration along it.
         [m, m/s, m/s^2]
