@@ -49,8 +49,10 @@ from hymac._validate import positive
 from hymac.drives.dc_bus import BusCycle, bus_cycle, bus_flows, recirculated_energy
 from hymac.errors import InputError
 from hymac.simulation import drive_kernel as K
+from hymac.simulation.drive_thermal import stator_side_loss
 
-__all__ = ["BusSpec", "MotorEnergy", "DriveEnergy", "drive_energy", "energy_columns"]
+__all__ = ["BusSpec", "MotorEnergy", "DriveEnergy", "drive_energy", "energy_columns",
+           "induction_energy", "rectifier_voltages", "bus_balance"]
 
 
 @dataclass(frozen=True)
@@ -168,6 +170,9 @@ class DriveEnergy:
     load_work_J, friction_J, kinetic_change_J : float
         Process work, friction loss and the change of kinetic energy. [J]
     notes : tuple of str
+    potential_change_J : float
+        Change of the linkage's potential energy (gravity; the two-input machine's
+        :func:`hymac.simulation.two_input_ac.energy_balance`; 0 for the slider-crank). [J]
     """
 
     time: np.ndarray
@@ -182,6 +187,7 @@ class DriveEnergy:
     friction_J: float
     kinetic_change_J: float
     notes: tuple = field(default_factory=tuple)
+    potential_change_J: float = 0.0
 
     @property
     def duration(self) -> float:
@@ -200,7 +206,7 @@ class DriveEnergy:
 
     def _out(self) -> float:
         return (self.load_work_J + self.friction_J + self.kinetic_change_J
-                + sum(m.losses_J + m.mismatch_J + m.magnetic_change_J
+                + self.potential_change_J + sum(m.losses_J + m.mismatch_J + m.magnetic_change_J
                       for m in self.motors.values()))
 
     def _direct(self) -> float:
@@ -239,6 +245,8 @@ class DriveEnergy:
              "motors": {s: m.to_dict() for s, m in self.motors.items()},
              "load_work_J": self.load_work_J, "friction_J": self.friction_J,
              "kinetic_change_J": self.kinetic_change_J,
+             **({"potential_change_J": self.potential_change_J}
+                if self.potential_change_J != 0.0 else {}),
              "separate_drives": {s: bus(b, self.rectifier_voltage[s], c)
                                  for s, b in self.separate.items()},
              "closure_J": self.closure_J, "periodic": self.periodic,
@@ -261,10 +269,64 @@ def _supplies(m) -> dict:
     return out
 
 
+def induction_energy(im, supply: str, air_gap_power, rotor_J: float, current, dt: float
+                     ) -> MotorEnergy:
+    """An induction motor's :class:`MotorEnergy` on the logging intervals: the simulated
+    air-gap power ``air_gap_power`` (interval means) [W] plus the stator-side losses the slip
+    model does not carry, ``P_s,N (I / I_N)^2`` with the stator current ``current`` [A RMS]
+    at the interval ends (trapezoid; :func:`hymac.simulation.drive_thermal.stator_side_loss`),
+    its rotor slip loss ``rotor_J`` [J] over the intervals of ``dt`` [s]."""
+    i2 = np.asarray(current, float) ** 2
+    ps = stator_side_loss(im) / im.rated_current ** 2 * 0.5 * (i2[1:] + i2[:-1])
+    return MotorEnergy(im.name, supply, np.asarray(air_gap_power, float) + ps,
+                       rotor_J=float(rotor_J), stator_J=float(np.sum(ps) * dt), dt=dt)
+
+
+def rectifier_voltages(supplies: dict, pmsm, induction) -> dict:
+    """Side -> ``V_0`` of each motor on a drive's dc bus (module docstring): the PMSM's bus
+    voltage, ``sqrt 2`` times the induction motor's rated line voltage. [V]"""
+    v0 = {}
+    if supplies.get("servo") == "drive":
+        v0["servo"] = pmsm.bus_voltage
+    if supplies.get("constant") == "drive":
+        v0["constant"] = math.sqrt(2.0) * induction.voltage
+    return v0
+
+
+def bus_balance(time, dt: float, motors: dict, v0: dict, spec: BusSpec, load_work_J: float,
+                friction_J: float, kinetic_change_J: float, potential_change_J: float = 0.0,
+                notes=()) -> DriveEnergy:
+    """The dc buses of motors whose energy is known (module docstring): separate buses
+    for the sides of ``v0`` (:func:`rectifier_voltages`), a shared one when both motors are
+    on drives, and the balance (C) with the machine's ``load_work_J``, ``friction_J`` and
+    changes of kinetic and potential energy [J] over the intervals starting at ``time``
+    (from the period's start) of ``dt`` [s] (the step shared by the slider-crank's and the
+    two-input machine's runs, :mod:`hymac.simulation.two_input_ac_energy`)."""
+    notes = list(notes)
+    dur = dt * len(time)
+    cap, ratio = spec.capacitance, spec.chopper_ratio
+    v0 = dict(v0)
+    separate = {s: bus_cycle(motors[s].power, dur, cap, v0[s], ratio * v0[s]) for s in v0}
+    shared = recirc = None
+    if len(separate) == 2:
+        v0["shared"] = v0["servo"]
+        if abs(v0["constant"] - v0["servo"]) > 0.1 * v0["servo"]:
+            notes.append(f"shared bus at the servo drive's {v0['servo']:.0f} V; the induction "
+                         f"motor's inverter rectifies to {v0['constant']:.0f} V: a common dc "
+                         "link needs drives of one voltage class")
+        both = np.stack([motors["servo"].power, motors["constant"].power])
+        shared = bus_cycle(both.sum(axis=0), dur, 2 * cap, v0["shared"], ratio * v0["shared"])
+        recirc = float(recirculated_energy(both, dt))
+    notes.append(f"powers are interval means over {dt * 1e3:.3g} ms (the logging interval); "
+                 "peaks and the capacitor swing within an interval are not resolved")
+    return DriveEnergy(np.asarray(time, float), dt, motors, separate, shared, recirc, v0,
+                       spec, float(load_work_J), float(friction_J), float(kinetic_change_J),
+                       tuple(notes), float(potential_change_J))
+
+
 def drive_energy(run, spec: BusSpec = BusSpec()) -> DriveEnergy:
     """The energy and bus balance of the last period of ``run`` (module docstring)."""
     m, k = run.machine, run.last_cycle()
-    p = m.params
     y, t = run.states[k], run.time[k]
     dts = np.diff(t)
     dt = float(np.mean(dts))
@@ -273,7 +335,7 @@ def drive_energy(run, spec: BusSpec = BusSpec()) -> DriveEnergy:
     dy = np.diff(y, axis=0)
     sup = _supplies(m)
     mag0, mag1 = _magnetic(m, y[0]), _magnetic(m, y[-1])
-    motors, notes = {}, []
+    motors = {}
     if m.pmsm is not None:
         name = m.pmsm.name
     else:
@@ -289,39 +351,13 @@ def drive_energy(run, spec: BusSpec = BusSpec()) -> DriveEnergy:
                                              copper_J=float(np.sum(dy[:, 9])),
                                              magnetic_change_J=mag1[0] - mag0[0], dt=dt)
         else:
-            im = m.induction
-            loss_n = im.rated_power * (1.0 / im.efficiency - 1.0)
-            stator_n = max(loss_n - im.rated_slip * im.synchronous_speed * im.rated_torque, 0.0)
-            i2 = run.series["constant_current_A"][k] ** 2
-            ps = stator_n / im.rated_current ** 2 * 0.5 * (i2[1:] + i2[:-1])
-            motors["constant"] = MotorEnergy(im.name, sup["constant"], dy[:, 8] / dt + ps,
-                                             rotor_J=float(np.sum(dy[:, 9])),
-                                             stator_J=float(np.sum(ps) * dt), dt=dt)
-    dur = dt * dts.size
-    v0 = {}
-    if m.pmsm is not None:
-        v0["servo"] = m.pmsm.bus_voltage
-    if sup.get("constant") == "drive":
-        v0["constant"] = math.sqrt(2.0) * m.induction.voltage
-    cap, ratio = spec.capacitance, spec.chopper_ratio
-    separate = {s: bus_cycle(motors[s].power, dur, cap, v0[s], ratio * v0[s])
-                for s in v0}
-    shared = recirc = None
-    if len(separate) == 2:
-        v0["shared"] = v0["servo"]
-        if abs(v0["constant"] - v0["servo"]) > 0.1 * v0["servo"]:
-            notes.append(f"shared bus at the servo drive's {v0['servo']:.0f} V; the induction "
-                         f"motor's inverter rectifies to {v0['constant']:.0f} V: a common dc "
-                         "link needs drives of one voltage class")
-        both = np.stack([motors["servo"].power, motors["constant"].power])
-        shared = bus_cycle(both.sum(axis=0), dur, 2 * cap, v0["shared"], ratio * v0["shared"])
-        recirc = float(recirculated_energy(both, dt))
-    notes.append(f"powers are interval means over {dt * 1e3:.3g} ms (the logging interval); "
-                 "peaks and the capacitor swing within an interval are not resolved")
+            motors["constant"] = induction_energy(m.induction, sup["constant"], dy[:, 8] / dt,
+                                                  float(np.sum(dy[:, 9])),
+                                                  run.series["constant_current_A"][k], dt)
     ke = m.kinetic_energy(np.stack([y[0], y[-1]]))
-    return DriveEnergy(t[:-1] - t[0], dt, motors, separate, shared, recirc, v0, spec,
-                       float(np.sum(dy[:, 13])), float(np.sum(dy[:, 12])),
-                       float(ke[1] - ke[0]), tuple(notes))
+    return bus_balance(t[:-1] - t[0], dt, motors, rectifier_voltages(sup, m.pmsm, m.induction),
+                       spec, float(np.sum(dy[:, 13])), float(np.sum(dy[:, 12])),
+                       float(ke[1] - ke[0]))
 
 
 def _magnetic(m, y) -> tuple:

@@ -36,7 +36,16 @@ from hymac._validate import in_open_interval
 from hymac.drives.thermal import ThermalHistory, ThermalNetwork, cycles_to_steady_state, \
     simulate_cycles
 
-__all__ = ["MotorHeating", "drive_heating", "last_cycle_losses", "heating_columns", "MAX_CYCLES"]
+__all__ = ["MotorHeating", "drive_heating", "last_cycle_losses", "heating_columns", "MAX_CYCLES",
+           "motor_heating", "stator_side_loss", "PMSM_BASIS", "INDUCTION_BASIS"]
+
+#: How a PMSM's losses are obtained (the ``basis`` of its :class:`MotorHeating`).
+PMSM_BASIS = ("PMSM: copper 3/2 R <i_q^2 + i_d^2> at 20 degC (scaled with the winding "
+              "temperature), iron the rotor drag of the derating's speed loss, from the "
+              "simulated last period")
+#: How an induction motor's losses are obtained.
+INDUCTION_BASIS = ("induction: simulated rotor slip loss + stator-side losses P_s,N (I/I_N)^2 "
+                   "of the simulated stator current, all into the winding node")
 
 #: Most thermal cycles run. [-]
 MAX_CYCLES = 1_000_000
@@ -108,13 +117,19 @@ def last_cycle_losses(run) -> dict:
         out["servo"] = (float(d[11]), float(d[14]))
     if m.induction is not None:
         im = m.induction
-        loss_n = im.rated_power * (1.0 / im.efficiency - 1.0)
-        rotor_n = im.rated_slip * im.synchronous_speed * im.rated_torque
-        stator_n = max(loss_n - rotor_n, 0.0)
         i = run.series["constant_current_A"][k]
         i2 = float(np.trapezoid(i * i, t) / dur)
-        out["constant"] = (float(d[9]) + stator_n * i2 / im.rated_current ** 2, 0.0)
+        out["constant"] = (float(d[9]) + stator_side_loss(im) * i2 / im.rated_current ** 2, 0.0)
     return out
+
+
+def stator_side_loss(im) -> float:
+    """The induction motor's stator-side losses at its rated point, which the dynamic slip
+    model does not carry: ``P_s,N = P_N (1/eta - 1) - s_N w_s T_N`` (all losses at the rated
+    point less the rotor's slip loss), at least zero (module docstring). [W]"""
+    loss_n = im.rated_power * (1.0 / im.efficiency - 1.0)
+    rotor_n = im.rated_slip * im.synchronous_speed * im.rated_torque
+    return max(loss_n - rotor_n, 0.0)
 
 
 def drive_heating(run, fraction: float = 0.99) -> dict:
@@ -132,19 +147,12 @@ def drive_heating(run, fraction: float = 0.99) -> dict:
         ``{"servo": MotorHeating | str, "constant": MotorHeating | str}``; a string says why
         a motor has no temperatures.
     """
-    in_open_interval("fraction", fraction, 0.0, 1.0)
     m = run.machine
-    period = float(m.setup.period)
     losses = last_cycle_losses(run)
-    out, todo = {}, []
-    for side, net, motor, basis in (
-            ("servo", m.servo_thermal, m.pmsm,
-             "PMSM: copper 3/2 R <i_q^2 + i_d^2> at 20 degC (scaled with the winding "
-             "temperature), iron the rotor drag of the derating's speed loss, from the "
-             "simulated last period"),
-            ("constant", m.constant_thermal, m.induction,
-             "induction: simulated rotor slip loss + stator-side losses P_s,N (I/I_N)^2 of "
-             "the simulated stator current, all into the winding node")):
+    out, todo = {}, {}          # out: side -> why it has no temperatures (or None)
+    for side, net, motor, basis in (("servo", m.servo_thermal, m.pmsm, PMSM_BASIS),
+                                    ("constant", m.constant_thermal, m.induction,
+                                     INDUCTION_BASIS)):
         if side == "constant" and not m.setup.plant.constant_present:
             continue
         if motor is None:
@@ -152,30 +160,56 @@ def drive_heating(run, fraction: float = 0.99) -> dict:
         elif net is None:
             out[side] = f"{motor.name}: no thermal network given"
         else:
-            todo.append((side, net, motor, basis))
+            out[side] = None
+            todo[side] = (motor.name, net, *losses[side], basis)
+    heated = motor_heating(todo, float(m.setup.period), fraction)
+    return {side: heated.get(side, why) for side, why in out.items()}
+
+
+def motor_heating(motors: dict, period: float, fraction: float = 0.99) -> dict:
+    """Heating of motors with thermal networks over repeated cycles of their cycle-mean
+    losses (module docstring): the step shared by the slider-crank's and the two-input
+    machine's drive runs (:mod:`hymac.simulation.two_input_ac_energy`).
+
+    Parameters
+    ----------
+    motors : dict
+        Side -> ``(name, network, P_w20, P_h, basis)``: the motor's name, its
+        :class:`~hymac.drives.thermal.ThermalNetwork`, the cycle-mean winding loss at 20 degC
+        (scaled by the network with the winding temperature) and housing loss [W], and how
+        the losses were obtained.
+    period : float
+        Cycle time. [s]
+    fraction : float
+        Share of the slowest thermal mode's decay at which the cycles stop, in (0, 1).
+
+    Returns
+    -------
+    dict
+        Side -> :class:`MotorHeating`, the histories on shared record points.
+    """
+    in_open_interval("fraction", fraction, 0.0, 1.0)
     # one cycle count for every motor (the slowest network's), so that the histories share
     # their record points
     n = max([min(max(cycles_to_steady_state(net, period, fraction), 1), MAX_CYCLES)
-             for _, net, _, _ in todo], default=1)
-    hists = {}
-    for side, net, motor, basis in todo:
-        pw, ph = losses[side]
-        hists[side] = simulate_cycles(net, pw, ph, period, n)
+             for _, net, *_ in motors.values()], default=1)
+    hists = {side: simulate_cycles(net, pw, ph, period, n)
+             for side, (_, net, pw, ph, _) in motors.items()}
     # a winding that heats beyond twice its permitted rise (or runs away: the copper loss
     # growing with R(T) faster than the network sheds it) is followed no further; every
     # motor's history stops there, so that they keep sharing their record points
     stop = min([int(np.nonzero(hists[s].winding - net.ambient
                                > 2.0 * (net.limit - net.ambient))[0][0]) + 1
-                for s, net, _, _ in todo
+                for s, (_, net, *_) in motors.items()
                 if np.any(hists[s].winding - net.ambient > 2.0 * (net.limit - net.ambient))],
                default=None)
-    for side, net, motor, basis in todo:
-        pw, ph = losses[side]
+    out = {}
+    for side, (name, net, pw, ph, basis) in motors.items():
         hist = hists[side]
         if stop is not None:
             hist = replace(hist, time=hist.time[:stop], winding=hist.winding[:stop],
                            housing=hist.housing[:stop])
-        out[side] = MotorHeating(motor.name, net, pw, ph, hist, period, basis)
+        out[side] = MotorHeating(name, net, pw, ph, hist, period, basis)
     return out
 
 
