@@ -57,6 +57,12 @@ def add_arguments(parser) -> None:
     parser.add_argument("--drive-catalogue", type=Path, default=None, metavar="FILE",
                         help="--drive ac: drive catalogue of the motors (default: the bundled "
                              "drives-sourced.toml and drives-example.toml)")
+    parser.add_argument("--bus-capacitance", type=float, default=None, metavar="F",
+                        help="--drive ac: each drive's dc-bus capacitance in farad (default "
+                             "470e-6; a shared bus has the sum)")
+    parser.add_argument("--chopper-ratio", type=float, default=None, metavar="R",
+                        help="--drive ac: braking-chopper threshold over the rectifier voltage "
+                             "(default 780/540)")
     parser.add_argument("--integrator", choices=("rk4", "dop853", "dopri5"), default=None,
                         help="integrator of the ideal drives' simulation: 'rk4' (default) "
                              "fixed-step classical Runge-Kutta, 'dop853' Dormand-Prince 8th "
@@ -106,7 +112,8 @@ def _table(result) -> str:
 
 
 _AC_OPTIONS = (("--servo-motor", "servo_motor"), ("--constant-motor", "constant_motor"),
-               ("--constant-supply", "constant_supply"), ("--drive-catalogue", "drive_catalogue"))
+               ("--constant-supply", "constant_supply"), ("--drive-catalogue", "drive_catalogue"),
+               ("--bus-capacitance", "bus_capacitance"), ("--chopper-ratio", "chopper_ratio"))
 
 
 def _ac_drives(args, machine):
@@ -224,7 +231,9 @@ def main_from_args(args) -> int:
                         machine, m, **motors), cycles=args.simulate)
                 elif args.drive == "ac":
                     from hymac.simulation.two_input_ac import simulate_two_input_ac
-                    sims[name] = simulate_two_input_ac(machine, m, *ac, cycles=args.simulate)
+                    from hymac.simulation.drive_command import bus_spec
+                    sims[name] = simulate_two_input_ac(machine, m, *ac, cycles=args.simulate,
+                                                       bus=bus_spec(args))
                 else:
                     tol = {} if args.tolerance is None else {"tolerance": args.tolerance}
                     sims[name] = simulate_two_input(machine, m, cycles=args.simulate,
@@ -244,10 +253,14 @@ def main_from_args(args) -> int:
     out.mkdir(parents=True, exist_ok=True)
     summary = result.summary()
     # --simulate: the last cycle's time series and the summary's simulation entry per motion
-    from hymac.simulation.two_input_output import simulation_columns, simulation_summary
+    from hymac.simulation.two_input_output import drive_columns, simulation_columns, \
+        simulation_summary
     for name, sim in sims.items():
         write_csv(out / f"{name}-simulation.csv", simulation_columns(sim))
-        summary["motions"][name]["simulation"] = simulation_summary(sim, f"{name}-simulation.csv")
+        files = {k: write_csv(out / f"{name}-{k}.csv", c).name
+                 for k, c in drive_columns(sim).items()}
+        summary["motions"][name]["simulation"] = simulation_summary(
+            sim, f"{name}-simulation.csv", files)
         if accuracy.get(name) is not None:
             summary["motions"][name]["simulation"]["output_error_accuracy_m"] = \
                 accuracy[name].to_dict()
@@ -288,6 +301,10 @@ def main_from_args(args) -> int:
                  f"{sim.energy['closure_bound_J']:.3g} J)"))
         if accuracy.get(name) is not None:
             print(f"  output error [{name} simulation]: {accuracy[name].text()}")
+        if sim.energy_per_cycle is not None:
+            from hymac.simulation.drive_command import heating_and_bus_line
+            print(f"  drives [{name} simulation]: "
+                  + heating_and_bus_line(summary["motions"][name]["simulation"]))
         for w in sim.warnings:
             print(f"  warning [{name} simulation]: {w}")
     progress(f"wrote {out}")

@@ -48,7 +48,8 @@ _MODELS = {"ideal": "torque sources: the constant-speed motor a drooping torque-
 def simulation_content(s) -> list:
     """The report's blocks of one closed-loop run ``s`` (a
     :class:`~hymac.simulation.two_input.SimulationResult`): which model ran, the last
-    cycle's figures and, for the dc model, its energy balance."""
+    cycle's figures and, for the dc and ac models, its energy balance (the ac model: with
+    its motors' heating and dc buses)."""
     n1, n2 = s.reductions
     w2, w1 = n2 * s.w2, n1 * s.w1
     p2 = s.servo_torque * w2
@@ -112,6 +113,17 @@ def simulation_content(s) -> list:
         if abs(g["closure_J"]) > g["closure_bound_J"]:
             out.append(Finding("the energy residual exceeds its step-halving bound: the "
                                "integration is not converged (more --steps)"))
+    if getattr(s, "energy_per_cycle", None) is not None:
+        # the ac drives' heating and dc buses: the tables of hymac simulate's drive runs
+        from hymac.simulation.report import drive_tables
+        e = s.energy_per_cycle.to_dict()
+        entry = {"thermal": {k: (h if isinstance(h, str) else h.to_dict())
+                             for k, h in (s.heating or {}).items()}, "energy_per_cycle": e}
+        out += drive_tables({"last cycle": entry})
+        worst = max(abs(v) for v in e["closure_J"].values())
+        if worst > s.energy["closure_bound_J"] + 1e-9 * e["turnover_J"]:   # + round-off
+            out.append(Finding(f"the dc-bus balance leaves {worst:.3g} J, more than the run's "
+                               f"step-halving bound {s.energy['closure_bound_J']:.3g} J"))
     out += [Finding(w) for w in getattr(s, "warnings", ()) or ()]
     return out
 

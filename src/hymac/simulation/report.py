@@ -11,7 +11,7 @@ from hymac.pages import Column, DataFile, Figure, Finding, Paragraph, Report, Se
 from hymac.pages import Verdict, skipped_figures_note
 from hymac.pages.render import write_report
 
-__all__ = ["simulation_report", "write_simulation_report", "FIGURE_CAPTIONS"]
+__all__ = ["simulation_report", "write_simulation_report", "FIGURE_CAPTIONS", "drive_tables"]
 
 #: Figure file suffix -> what it shows.
 FIGURE_CAPTIONS = {
@@ -117,12 +117,25 @@ def _drive_sections(drives: dict) -> list:
     """Sections of the drive-machine runs (:mod:`hymac.simulation.drive_command`)."""
     if not drives:
         return []
-    runs, heat, energy, buses = [], [], [], []
+    runs = []
     for name, d in drives.items():
         sv = d["servo"]
         runs.append((name, sv.get("motor", "thesis dc servo"), d["following_error_rad"]["max"] * 1e3,
                      sv["torque_Nm"]["rms"], sv.get("voltage_limited_share"),
                      sv.get("current_limited_share"), sv.get("peak_envelope_margin_Nm")))
+    content = [Table(("run", "servo motor", Column("following error max", "mrad"),
+                      Column("servo T rms", "N m"), Column("at voltage limit", "-"),
+                      Column("at current limit", "-"), Column("peak-envelope margin", "N m")),
+                     runs, title="Runs with the drives (last simulated cycle)")]
+    return [Section("Drives", tuple(content + drive_tables(drives)))]
+
+
+def drive_tables(drives: dict) -> list:
+    """The heating, energy and dc-bus tables of drive runs: ``{run: entry}`` with the
+    entries' ``thermal`` and ``energy_per_cycle`` (``hymac simulate``'s drive runs, the
+    two-input machine's ac runs)."""
+    heat, energy, buses = [], [], []
+    for name, d in drives.items():
         for side, h in d.get("thermal", {}).items():
             if isinstance(h, str):
                 heat.append((name, side, h, None, None, None, None, None, None, None))
@@ -149,10 +162,7 @@ def _drive_sections(drives: dict) -> list:
                           b["mains_J"], b["braking_resistor_J"], b["braking_resistor_peak_W"],
                           "yes" if b["resistor_needed"] else "no", b["capacitor_swing_J"],
                           b["voltage_ripple_V"], b.get("recirculated_J")))
-    content = [Table(("run", "servo motor", Column("following error max", "mrad"),
-                      Column("servo T rms", "N m"), Column("at voltage limit", "-"),
-                      Column("at current limit", "-"), Column("peak-envelope margin", "N m")),
-                     runs, title="Runs with the drives (last simulated cycle)")]
+    content = []
     if heat:
         content.append(Table(("run", "motor", "model", Column("winding loss", "W"),
                               Column("housing loss", "W"), Column("winding steady", "degC"),
@@ -184,7 +194,7 @@ def _drive_sections(drives: dict) -> list:
                              title="DC buses per cycle: separate drives and a shared bus",
                              note="Periodic state of the bus (rectifier, capacitor, braking "
                                   "chopper; hymac.drives.dc_bus)."))
-    return [Section("Drives", tuple(content))]
+    return content
 
 
 def _drive_verdict(drives: dict, failures: dict) -> Verdict:

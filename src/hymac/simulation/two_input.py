@@ -116,6 +116,9 @@ class SimulationResult:
         Python right-hand side).
     evaluations : int or None
         Right-hand sides the integration evaluated (None: a model that does not count them).
+    heating, energy_per_cycle : dict, DriveEnergy or None
+        The ac model's motor heating over repeated cycles and its dc-bus balance of the
+        last cycle (:mod:`hymac.simulation.two_input_ac_energy`); None for the others.
     """
 
     t: np.ndarray
@@ -143,6 +146,8 @@ class SimulationResult:
     drives: dict | None = None
     integrator: str = "rk4"
     evaluations: int | None = None
+    heating: dict | None = None
+    energy_per_cycle: object = None
 
     @property
     def servo_speed(self) -> np.ndarray:

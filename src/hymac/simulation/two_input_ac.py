@@ -71,7 +71,7 @@ the period rounded up (the velocity and position loops every ``nv``, ``npos`` sa
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -85,9 +85,12 @@ from hymac.simulation import two_input_ac_kernel as K
 from hymac.simulation.drive_machine import DEFAULT_CATALOGUES, cascade_slots, drive_motor
 from hymac.simulation.steps import BOUND_FACTOR, balance_closure
 from hymac.simulation.two_input import SimulationResult, loop_setup
+from hymac.simulation.two_input_ac_energy import ac_drive_results, energy_grid, \
+    stored_energy
 from hymac.simulation.two_input_kernel import CONTROL_FIELDS
 
-__all__ = ["ACSetup", "ac_setup", "simulate_two_input_ac", "energy_balance", "MAX_AC_SUBSTEPS",
+__all__ = ["ACSetup", "ac_setup", "simulate_two_input_ac", "energy_balance", "stored_energy",
+           "MAX_AC_SUBSTEPS",
            "MAX_AC_SAMPLES", "MAX_AC_STEPS", "BOUND_FACTOR", "DEFAULT_CATALOGUES"]
 
 #: Most RK4 steps per current-loop sample.
@@ -121,9 +124,18 @@ class ACSetup:
     n, cycles, substeps, nv, npos : int
         Samples a cycle, cycles, RK4 steps a sample, velocity and position loop periods.
     keep : ndarray
-        The recorded samples of the last cycle.
+        The recorded samples of the last cycle: the union of the output samples
+        (``keep[rows]``) and the energy bookkeeping's (``grid``,
+        :func:`hymac.simulation.two_input_ac_energy.energy_grid`).
     notes : tuple of str
         What was chosen (motors, ratios, gains).
+    rows, grid_rows : ndarray
+        Positions in ``keep`` of the output samples and of the samples ``grid``.
+    grid : ndarray
+        The energy bookkeeping's samples of the cycle.
+    servo_thermal, constant_thermal : ThermalNetwork or None
+        The catalogue motors' thermal networks (None: a motor given directly, or none in
+        its entry).
     """
 
     base: object
@@ -143,6 +155,11 @@ class ACSetup:
     npos: int
     keep: np.ndarray
     notes: tuple = ()
+    rows: np.ndarray | None = None
+    grid: np.ndarray | None = None
+    grid_rows: np.ndarray | None = None
+    servo_thermal: object = None
+    constant_thermal: object = None
 
     def args(self):
         """The kernel's arguments after ``p``: the packed linkage, the splines, the load."""
@@ -193,7 +210,7 @@ def ac_setup(machine, analysis, servo_drive: ServoDrive | None = None,
         raise InputError("servo.motor", sd.motor or pmsm.name,
                          "the cascade needs the motor's winding resistance and inductance "
                          "(resistance_line_line, inductance_line_line in the catalogue)")
-    induction, _c_net = drive_motor(cd, "induction", "constant_drive.motor", induction_motor,
+    induction, c_net = drive_motor(cd, "induction", "constant_drive.motor", induction_motor,
                                     None)
     notes = []
     p = np.zeros(K.N_P)
@@ -274,9 +291,12 @@ def ac_setup(machine, analysis, servo_drive: ServoDrive | None = None,
     prm, _bodies, breaks, cc, fc, *_ = base.compiled
     _, _, iff = K.servo_command(y0[0], y0[2], p, breaks, cc, cmd2, fc)
     y0[6] = iff
-    keep = np.unique(np.linspace(0, n, samples, endpoint=False).astype(np.int64))
+    shown = np.unique(np.linspace(0, n, samples, endpoint=False).astype(np.int64))
+    grid = energy_grid(n, npos)
+    keep = np.union1d(shown, grid)
     return ACSetup(base, sd, cd, pmsm, gains, induction, p, y0, cmd2, ts, n, cycles, sub, nv,
-                   npos, keep, tuple(notes))
+                   npos, keep, tuple(notes), np.searchsorted(keep, shown), grid,
+                   np.searchsorted(keep, grid), s_net, c_net)
 
 
 def _run(setup: ACSetup, sub: int | None = None):
@@ -302,25 +322,12 @@ def _run(setup: ACSetup, sub: int | None = None):
     return out, log, first, final, limits
 
 
-def _stored(setup: ACSetup, y) -> dict:
-    """Kinetic, potential and magnetic energy of state row ``y``. [J]"""
-    from hymac.linkage.two_input.compiled import dynamics_terms
-    prm, bodies = setup.base.compiled[:2]
-    q1, q2, w1, w2 = (float(v) for v in y[:4])
-    m11, m12, m22, *_ = dynamics_terms(q1, q2, w1, w2, prm, bodies)
-    p = setup.p
-    kin = 0.5 * ((m11 + p[D.J1]) * w1 * w1 + 2.0 * m12 * w1 * w2 + (m22 + p[D.J2]) * w2 * w2)
-    pot = getattr(setup.base.linkage, "potential_energy", None)
-    return {"kinetic": kin, "potential": float(pot(q1, q2)) if pot is not None else 0.0,
-            "magnetic": 0.75 * p[D.LS] * (float(y[6]) ** 2 + float(y[7]) ** 2)}
-
-
 _REST = ("copper_J", "iron_J", "friction_J", "load_work_J", "constant_mismatch_J",
          "kinetic_change_J", "potential_change_J", "magnetic_change_J")
 
 
 def _terms(setup, start, end) -> dict:
-    a, b = _stored(setup, start), _stored(setup, end)
+    a, b = stored_energy(setup, start), stored_energy(setup, end)
     d = end - start
     return {"electrical_J": d[8] + d[10], "copper_J": d[9] + d[11], "iron_J": d[12],
             "friction_J": 0.0, "load_work_J": d[14], "constant_mismatch_J": d[13],
@@ -370,7 +377,7 @@ def simulate_two_input_ac(machine, analysis, servo_drive: ServoDrive | None = No
                           induction_motor: InductionMotor | None = None,
                           flywheel_inertia: float | None = None, cycles: int = 3,
                           samples: int = 360, spec=None, substeps: int = 4,
-                          energy_bound: bool = True) -> SimulationResult:
+                          energy_bound: bool = True, bus=None) -> SimulationResult:
     """Simulate ``cycles`` cycles of the machine with a PMSM cascade servo and an induction
     constant-speed motor (module docstring).
 
@@ -400,6 +407,9 @@ def simulate_two_input_ac(machine, analysis, servo_drive: ServoDrive | None = No
         Least RK4 steps a current-loop sample (1 ... 64); more where a time constant asks.
     energy_bound : bool
         Also run at half the step for the energy residual's bound (twice the time).
+    bus : BusSpec or None
+        The drives' dc buses (:class:`hymac.simulation.drive_energy.BusSpec`; None: its
+        defaults).
 
     Returns
     -------
@@ -407,7 +417,9 @@ def simulate_two_input_ac(machine, analysis, servo_drive: ServoDrive | None = No
         ``model == "ac"``; the torques are the air-gap torque ``T_e`` and the PMSM's
         ``k_T i_q`` [N m]; ``electrical`` holds the dq currents and voltages, the current
         command and the induction motor's stator current; ``energy`` the balance over the
-        last cycle; ``drives`` the motors, ratios, gains and limit shares.
+        last cycle; ``drives`` the motors, ratios, gains and limit shares; ``heating``
+        and ``energy_per_cycle`` the motors' temperatures over repeated cycles and the dc
+        buses of the last cycle (:mod:`hymac.simulation.two_input_ac_energy`).
     """
     setup = ac_setup(machine, analysis, servo_drive, constant_drive, servo_motor=servo_motor,
                      induction_motor=induction_motor, flywheel_inertia=flywheel_inertia,
@@ -417,14 +429,22 @@ def simulate_two_input_ac(machine, analysis, servo_drive: ServoDrive | None = No
     if energy_bound:
         _, _, s2, e2, _ = _run(setup, 2 * setup.substeps)
         halved = (s2, e2)
-    return _result(setup, out, log, limits, energy_balance(setup, start, end, halved))
+    heating, bus_energy = ac_drive_results(setup, out[setup.grid_rows], end, bus)
+    res = _result(setup, out[setup.rows], log[setup.rows], limits,
+                  energy_balance(setup, start, end, halved))
+    more = () if bus_energy.periodic else (
+        f"the last cycle is not yet periodic (kinetic energy changed by "
+        f"{bus_energy.kinetic_change_J:.3g} J against {bus_energy.turnover_J:.3g} J turned "
+        "over): its heating and bus figures are those of a transient; simulate more cycles",)
+    return replace(res, heating=heating, energy_per_cycle=bus_energy,
+                   warnings=res.warnings + more)
 
 
 def _result(setup: ACSetup, out, log, limits, energy) -> SimulationResult:
     from hymac.linkage.two_input.compiled import outputs
     b, p = setup.base, setup.p
     q1, q2, w1, w2, te, _z, iq, idd = (np.ascontiguousarray(out[:, k]) for k in range(8))
-    tt = (setup.cycles - 1) * b.period + setup.keep * setup.ts
+    tt = (setup.cycles - 1) * b.period + setup.keep[setup.rows] * setup.ts
     u = outputs(q1, q2, b.compiled[0])
     ud = b.designed(q1 - p[K.Q10])
     t2 = 1.5 * p[D.PP] * p[D.PSIT] * iq

@@ -16,6 +16,11 @@ energy balance with the names of the drives' (``electrical_J``, ``copper_J``,
 model.  The output error is ``output_error_m`` (``hymac simulate`` says
 ``slider_error_m`` for its slider and ``output_error_rad`` for a rocker: the output's error
 in the output's unit).
+
+The ac model's heating and dc buses (:mod:`hymac.simulation.two_input_ac_energy`) carry the
+names of ``hymac simulate``'s drive runs: ``thermal`` (per motor, ``motor_heating`` of the
+schema, or why a motor has none), ``energy_per_cycle`` (``drive_energy``) and ``files``
+(``<motion>-thermal.csv``, ``<motion>-energy.csv``: :func:`drive_columns`).
 """
 
 from __future__ import annotations
@@ -24,7 +29,7 @@ import numpy as np
 
 from hymac.results.figures import drive_figures
 
-__all__ = ["simulation_columns", "simulation_summary", "sampling_text"]
+__all__ = ["simulation_columns", "simulation_summary", "sampling_text", "drive_columns"]
 
 
 def sampling_text(sim) -> str:
@@ -68,7 +73,26 @@ def simulation_columns(sim) -> dict:
     return cols
 
 
-def simulation_summary(sim, csv_name: str) -> dict:
+def drive_columns(sim) -> dict:
+    """The ac model's extra CSV files as columns: ``{"thermal": temperatures at the end of
+    each recorded cycle, "energy": the last cycle's interval powers, bus flows and
+    voltages}`` (:func:`hymac.simulation.drive_thermal.heating_columns`,
+    :func:`hymac.simulation.drive_energy.energy_columns`); empty for the other models or a
+    run without thermal networks."""
+    from hymac.simulation.drive_energy import energy_columns
+    from hymac.simulation.drive_thermal import heating_columns
+
+    out = {}
+    if getattr(sim, "heating", None):
+        cols = heating_columns(sim.heating)
+        if cols:
+            out["thermal"] = cols
+    if getattr(sim, "energy_per_cycle", None) is not None:
+        out["energy"] = energy_columns(sim.energy_per_cycle)
+    return out
+
+
+def simulation_summary(sim, csv_name: str, files: dict | None = None) -> dict:
     """The ``simulation`` entry of one motion in the two-input ``summary.json``.
 
     Parameters
@@ -76,6 +100,8 @@ def simulation_summary(sim, csv_name: str) -> dict:
     sim : SimulationResult
     csv_name : str
         The file the columns of :func:`simulation_columns` went to.
+    files : dict or None
+        ``{"thermal": name, "energy": name}`` of the files of :func:`drive_columns`.
     """
     n1, n2 = sim.reductions
     sampling = sampling_text(sim)
@@ -118,6 +144,13 @@ def simulation_summary(sim, csv_name: str) -> dict:
     if sim.energy is not None:
         out["energy"] = {k: (float(v) if isinstance(v, (int, float, np.floating)) else v)
                          for k, v in sim.energy.items()}
+    if getattr(sim, "heating", None):
+        out["thermal"] = {side: (h if isinstance(h, str) else h.to_dict())
+                          for side, h in sim.heating.items()}
+    if getattr(sim, "energy_per_cycle", None) is not None:
+        out["energy_per_cycle"] = sim.energy_per_cycle.to_dict()
+    if files:
+        out["files"] = dict(files)
     if sim.warnings:
         out["warnings"] = list(sim.warnings)
     return out

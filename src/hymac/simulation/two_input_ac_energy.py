@@ -1,0 +1,151 @@
+"""Motor heating and dc buses of the two-input machine's ac run
+(:mod:`hymac.simulation.two_input_ac`): the slider-crank machine's steps
+(:func:`hymac.simulation.drive_energy.bus_balance`,
+:func:`hymac.simulation.drive_thermal.motor_heating`) on the two-input kernel's energy
+quadratures (:mod:`hymac.simulation.two_input_ac_kernel`).
+
+Intervals: the kernel records its state at every ``g``-th current-loop sample of the last
+cycle (``g`` the position-loop period, more when the cycle would have more than
+:data:`MAX_ENERGY_INTERVALS` intervals) and at its end.  When ``g`` divides the cycle's
+``n`` samples these are ``n / g`` equal intervals; else the cumulative energies are
+interpolated linearly onto ``ceil(n / g)`` equal intervals of the period (the sums over the
+intervals stay the quadratures' exact totals; only the split inside one interval moves).
+Each motor's interval-mean electrical power, as :mod:`hymac.simulation.drive_energy`::
+
+    p_k = (E_el(t_k+1) - E_el(t_k)) / (t_k+1 - t_k)                                [W]
+
+with the PMSM's ``E_el2 = int 3/2 (v_q i_q + v_d i_d) dt`` and the induction motor's air-gap
+energy ``E_el1 = int T_e w_field dt`` plus the stator-side losses the slip model does not
+carry (:func:`hymac.simulation.drive_energy.induction_energy`).  Supplies: the PMSM on its
+drive's dc bus; the induction motor on the mains (no bus) or on an inverter (its own bus, and
+with the servo's a shared bus).  The balance (C) of :mod:`hymac.simulation.drive_energy`
+then closes to the run's own energy residual (:func:`hymac.simulation.two_input_ac.
+energy_balance`: the same quadratures, the linkage's potential energy included) plus the
+bus's periodic state (``Delta E_capacitor`` within 1e-12 of its clamp energy).
+
+Heating: the cycle-mean losses are those of the balance, ``P_w20 = E_cu2 / D``,
+``P_h = E_fe2 / D`` (PMSM, copper at 20 degC as the kernel's resistance) and
+``P_w = (E_rotor + E_stator) / D`` (induction), ``D`` the period, through each motor's
+catalogue thermal network (:mod:`hymac.drives.thermal`) over repeated cycles.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hymac.simulation import drive_kernel as D
+from hymac.simulation.drive_energy import BusSpec, MotorEnergy, bus_balance, induction_energy, \
+    rectifier_voltages
+from hymac.simulation.drive_thermal import INDUCTION_BASIS, PMSM_BASIS, motor_heating
+
+__all__ = ["MAX_ENERGY_INTERVALS", "energy_grid", "stored_energy", "ac_bus_energy",
+           "ac_heating", "ac_drive_results"]
+
+#: Most intervals of the last cycle's energy bookkeeping.
+MAX_ENERGY_INTERVALS = 20_000
+
+
+def energy_grid(n: int, npos: int) -> np.ndarray:
+    """The current-loop samples of a cycle of ``n`` at which the energies are recorded:
+    every ``g = max(npos, ceil(n / MAX_ENERGY_INTERVALS))``-th from 0 (module docstring)."""
+    g = max(int(npos), -(-int(n) // MAX_ENERGY_INTERVALS), 1)
+    return np.arange(0, int(n), g, dtype=np.int64)
+
+
+def stored_energy(setup, y) -> dict:
+    """Kinetic, potential and magnetic energy of state row ``y``. [J]"""
+    from hymac.linkage.two_input.compiled import dynamics_terms
+    prm, bodies = setup.base.compiled[:2]
+    q1, q2, w1, w2 = (float(v) for v in y[:4])
+    m11, m12, m22, *_ = dynamics_terms(q1, q2, w1, w2, prm, bodies)
+    p = setup.p
+    kin = 0.5 * ((m11 + p[D.J1]) * w1 * w1 + 2.0 * m12 * w1 * w2 + (m22 + p[D.J2]) * w2 * w2)
+    pot = getattr(setup.base.linkage, "potential_energy", None)
+    return {"kinetic": kin, "potential": float(pot(q1, q2)) if pot is not None else 0.0,
+            "magnetic": 0.75 * p[D.LS] * (float(y[6]) ** 2 + float(y[7]) ** 2)}
+
+
+def _divides(setup) -> bool:
+    """The recording stride divides the cycle's samples (equal intervals, no interpolation)."""
+    g = int(setup.grid[1] - setup.grid[0]) if len(setup.grid) > 1 else int(setup.n)
+    return int(setup.n) % g == 0
+
+
+def _uniform(setup, rows, end):
+    """``(dt, y)``: the state rows on equal intervals of the period (module docstring):
+    ``rows`` at the samples :attr:`ACSetup.grid`, ``end`` the state at the period's end."""
+    period = float(setup.base.period)
+    t = np.append(setup.grid * setup.ts, period)
+    y = np.vstack([rows, end])
+    m = len(setup.grid)
+    if _divides(setup):
+        return period / m, y
+    tu = np.linspace(0.0, period, m + 1)
+    return period / m, np.column_stack([np.interp(tu, t, y[:, j]) for j in range(y.shape[1])])
+
+
+def ac_bus_energy(setup, rows, end, spec: BusSpec = BusSpec()):
+    """The :class:`~hymac.simulation.drive_energy.DriveEnergy` of the last cycle of an ac
+    run (module docstring).
+
+    Parameters
+    ----------
+    setup : ACSetup
+    rows : ndarray
+        The kernel's state rows at the samples ``setup.grid`` of the last cycle.
+    end : ndarray
+        The state row at the cycle's end.
+    spec : BusSpec
+    """
+    from hymac.drives.induction import stator_current
+    dt, y = _uniform(setup, rows, end)
+    dy = np.diff(y, axis=0)
+    a, b = stored_energy(setup, y[0]), stored_energy(setup, y[-1])
+    sup = {"servo": "drive",
+           "constant": "drive" if setup.constant_drive.supply == "inverter" else "mains"}
+    motors = {"servo": MotorEnergy(setup.pmsm.name, "drive", dy[:, 10] / dt,
+                                   copper_J=float(np.sum(dy[:, 11])),
+                                   iron_J=float(np.sum(dy[:, 12])),
+                                   magnetic_change_J=b["magnetic"] - a["magnetic"], dt=dt,
+                                   mismatch_J=float(np.sum(dy[:, 13]))),
+              "constant": induction_energy(setup.induction, sup["constant"], dy[:, 8] / dt,
+                                           float(np.sum(dy[:, 9])),
+                                           stator_current(setup.induction, y[:, 4]), dt)}
+    notes = [f"{setup.induction.name} on the mains: its energy is exchanged with the supply "
+             "directly (no dc bus, no shared bus)"] if sup["constant"] == "mains" else []
+    if not _divides(setup):
+        notes.append(f"the cycle's {setup.n} control samples do not divide into the "
+                     f"{len(setup.grid)} intervals: the cumulative energies are interpolated "
+                     "linearly onto them (their totals exact)")
+    return bus_balance(np.arange(len(dy)) * dt, dt, motors,
+                       rectifier_voltages(sup, setup.pmsm, setup.induction), spec,
+                       float(np.sum(dy[:, 14])), 0.0, b["kinetic"] - a["kinetic"],
+                       b["potential"] - a["potential"], notes)
+
+
+def ac_heating(setup, energy, fraction: float = 0.99) -> dict:
+    """Heating of the ac run's motors over repeated cycles of the last cycle's losses
+    (module docstring), from its :func:`ac_bus_energy` ``energy``.
+
+    Returns
+    -------
+    dict
+        ``{"servo": MotorHeating | str, "constant": MotorHeating | str}``; a string says why
+        a motor has no temperatures (no thermal network: a motor given directly, or a
+        catalogue entry without one).
+    """
+    dur = energy.duration
+    sv, cs = energy.motors["servo"], energy.motors["constant"]
+    losses = {"servo": (setup.pmsm.name, setup.servo_thermal, sv.copper_J / dur,
+                        sv.iron_J / dur, PMSM_BASIS),
+              "constant": (setup.induction.name, setup.constant_thermal,
+                           (cs.rotor_J + cs.stator_J) / dur, 0.0, INDUCTION_BASIS)}
+    todo = {s: v for s, v in losses.items() if v[1] is not None}
+    heated = motor_heating(todo, float(setup.base.period), fraction)
+    return {s: heated.get(s, f"{v[0]}: no thermal network given") for s, v in losses.items()}
+
+
+def ac_drive_results(setup, rows, end, spec: BusSpec | None = None):
+    """``(heating, energy)`` of an ac run: :func:`ac_heating` and :func:`ac_bus_energy`."""
+    energy = ac_bus_energy(setup, rows, end, BusSpec() if spec is None else spec)
+    return ac_heating(setup, energy), energy
