@@ -49,7 +49,8 @@ from hymac.errors import InputError
 from hymac.studies.sizing import load_inertia
 
 __all__ = ["DriveSizingRules", "ServoChoice", "ConstantSpeedChoice", "ArrangementSizing",
-           "DriveSizingResult", "size_drives", "size_arrangement", "servo_load",
+           "DriveSizingResult", "size_drives", "size_arrangement", "servo_load", "fixed_parts",
+           "size_with_parts", "arrangement_summary",
            "servo_operation", "servo_closed_loop", "confirm_servo", "confirmation_failures",
            "NOT_CONFIRMABLE",
            "ARRANGEMENTS"]
@@ -294,7 +295,7 @@ class DriveSizingResult:
                "differential": check_basic_ratio(self.rig.differential.basic_ratio,
                                                  self.rules.tooth_limits).as_dict()}
         for name, arrs in self.motions.items():
-            keyed = {a: _arrangement_summary(self.catalogue, s, self.rules)
+            keyed = {a: arrangement_summary(self.catalogue, s, self.rules)
                      for a, s in arrs.items()}
             for a, check in self.machine_checks.get(name, {}).items():
                 keyed[a]["machine_closed_loop"] = check
@@ -302,8 +303,9 @@ class DriveSizingResult:
         return out
 
 
-def _arrangement_summary(cat: DriveCatalogue, s: ArrangementSizing,
-                         rules: DriveSizingRules) -> dict:
+def arrangement_summary(cat: DriveCatalogue, s: ArrangementSizing,
+                        rules: DriveSizingRules) -> dict:
+    """The ``summary.json`` entry of one sized arrangement (schema ``drive_size_arrangement``)."""
     c = s.servo.combinations
     d: dict = {"servo": {"combinations": int(c.passed.size), "passing": int(c.passed.sum())}}
     pick = s.servo.chosen or c.closest()
@@ -408,6 +410,10 @@ def _arrangement_summary(cat: DriveCatalogue, s: ArrangementSizing,
                                  "cycles": int(round(s.servo_thermal.time[-1] /
                                                      s.servo.load.period))}
     return d
+
+
+#: The former private name (tests and callers of the slider-crank's sizing).
+_arrangement_summary = arrangement_summary
 
 
 def servo_load(req, rotor_inertia: float, load_inertia_max: float, period: float) -> ShaftLoad:
@@ -578,11 +584,14 @@ def _servo_thermal(entry, tm, wm, period):
     return simulate_cycles(net, p20, pfe, period, max(n, 1))
 
 
-def _constant_side(cat: DriveCatalogue, req, speed: float, period: float,
-                   rules: DriveSizingRules) -> ConstantSpeedChoice | None:
+def _constant_side(cat: DriveCatalogue, tl, speed: float, period: float,
+                   rules: DriveSizingRules, shaft_inertia: float = 0.0
+                   ) -> ConstantSpeedChoice | None:
+    """The induction motor x flywheel table for the shaft torque ``tl`` [N m] at the
+    constant ``speed`` [rad/s]; ``shaft_inertia`` [kg m^2] turns with the shaft besides the
+    motor and its flywheel (on the motor: / belt ratio^2; the slider-crank's: none)."""
     if not cat.inductions:
         return None
-    tl = req.torque
     flyw = tuple(float(f) for f in rules.flywheels)
     names, ratios, resp = [], [], []
     nm, nf = len(cat.inductions), len(flyw)
@@ -607,7 +616,8 @@ def _constant_side(cat: DriveCatalogue, req, speed: float, period: float,
             resp.append(None)
             continue
         load = motor_torque(ratio, rules.belt_efficiency, 0.0, tl, speed, 0.0)
-        r = cyclic_response(m, load, period, flywheel=np.array(flyw), supply=rules.supply)
+        r = cyclic_response(m, load, period, flywheel=np.array(flyw) + shaft_inertia / ratio ** 2,
+                            supply=rules.supply)
         resp.append(r)
         pk = r.torque_peak
         figs["torque_peak"][i] = pk
@@ -663,13 +673,29 @@ def _fixed_parts(rig: Rig, analysis: MotionAnalysis, arrangement: str, cat: Driv
     js = rig.servo_motor.inertia
     jl = float(np.max(load_inertia(analysis.inertia, c.k_servo, c.inertia_servo, js)))
     load = servo_load(res.servo, js, jl, analysis.period)
+    creq = res.constant_speed_motor
+    return fixed_parts(load, cat, rules, thermal, None if creq is None else creq.torque,
+                       res.constant_speed)
+
+
+def fixed_parts(load: ShaftLoad, cat: DriveCatalogue, rules: DriveSizingRules, thermal: bool,
+                constant_torque=None, constant_speed: float | None = None,
+                shaft_inertia: float = 0.0) -> _FixedParts:
+    """The parts of a sizing that do not depend on the servo set chosen, from the servo's
+    shaft load and the constant-speed shaft's torque ``constant_torque`` [N m] at
+    ``constant_speed`` [rad/s] (None: no constant-speed motor), ``shaft_inertia`` [kg m^2]
+    on that shaft besides the motor (:func:`_constant_side`): every servo combination's
+    static checks, the induction motor x flywheel choice, its electrical power and
+    heating.  Shared by the slider-crank's sizing and the two-input machine's
+    (:mod:`hymac.studies.two_input_drive_sizing`)."""
+    analysis_period = load.period
     sel = SelectionRules(**{**rules.selection.__dict__,
                             "capacitor_energy": rules.capacitor_energy})
     combos = check_combinations(load, cat.servos, (DIRECT,) + tuple(cat.gearboxes), sel)
     const = c_th = c_pow = c_loss = c_index = None
-    if res.constant_speed_motor is not None:
-        const = _constant_side(cat, res.constant_speed_motor, res.constant_speed,
-                               analysis.period, rules)
+    if constant_torque is not None:
+        const = _constant_side(cat, np.asarray(constant_torque, float), constant_speed,
+                               analysis_period, rules, shaft_inertia)
         if const is not None and const.passed.size:
             pk = const.chosen
             if pk is None:
@@ -688,8 +714,8 @@ def _fixed_parts(rig: Rig, analysis: MotionAnalysis, arrangement: str, cat: Driv
                 c_pow = t_i * w_i + loss_n * (cur / m.rated_current) ** 2
                 c_loss = loss_n * (float(np.sqrt(np.mean(cur ** 2))) / m.rated_current) ** 2
                 if thermal:
-                    n = min(cycles_to_steady_state(e.thermal, analysis.period, 0.99), 200_000)
-                    c_th = simulate_cycles(e.thermal, c_loss, 0.0, analysis.period, max(n, 1))
+                    n = min(cycles_to_steady_state(e.thermal, analysis_period, 0.99), 200_000)
+                    c_th = simulate_cycles(e.thermal, c_loss, 0.0, analysis_period, max(n, 1))
     return _FixedParts(thermal, load, combos, const, c_th, c_pow, c_loss, c_index)
 
 
@@ -712,13 +738,25 @@ def size_arrangement(rig: Rig, analysis: MotionAnalysis, arrangement: str,
     fixed = reuse.fixed if reuse is not None else None
     if fixed is None or fixed.thermal != thermal:
         fixed = _fixed_parts(rig, analysis, arrangement, cat, rules, thermal)
+    return size_with_parts(fixed, cat, rules, thermal, excluded, earlier)
+
+
+def size_with_parts(fixed: _FixedParts, cat: DriveCatalogue, rules: DriveSizingRules,
+                    thermal: bool = True, excluded: dict | None = None,
+                    earlier: dict | None = None, confirm=None) -> ArrangementSizing:
+    """The sizing of :func:`size_arrangement` from its :func:`fixed_parts`: the
+    confirmation walk, the chosen set's figures, heating, buses and duty.  ``confirm``
+    replaces :func:`confirm_servo` (same arguments and returns; the two-input machine's
+    confirms in its ac simulation, :mod:`hymac.studies.two_input_drive_sizing`)."""
+    confirm = confirm_servo if confirm is None else confirm
     load, combos = fixed.load, fixed.combos
+    period = load.period
     gears = (DIRECT,) + tuple(cat.gearboxes)
     ranked = chosen = combos.best()
     attempts, confirmed, loop, shaft_runs = (), None, None, {}
     if thermal and ranked is not None:
-        attempts, found, loop, shaft_runs = confirm_servo(load, combos, cat.servos, gears,
-                                                          rules, excluded, earlier)
+        attempts, found, loop, shaft_runs = confirm(load, combos, cat.servos, gears,
+                                                    rules, excluded, earlier)
         confirmed = found is not None
         chosen = found if confirmed else ranked
     s_th = None
@@ -729,14 +767,14 @@ def size_arrangement(rig: Rig, analysis: MotionAnalysis, arrangement: str,
     opt = optimal_ratio(tl_rms, a_rms, entry.motor.inertia + gear.inertia)
     wm, tm, s_pow = servo_operation(load, entry, gear)
     if thermal:
-        s_th = _servo_thermal(entry, tm, wm, analysis.period)
+        s_th = _servo_thermal(entry, tm, wm, period)
     const, c_th, c_pow = fixed.constant, fixed.constant_thermal, fixed.constant_power
     c_loss, c_index = fixed.constant_loss, fixed.constant_index
     bus = None
     if c_pow is not None:
         # the induction motor on the mains has no dc bus and shares none with the servo
         # drive (the rule of hymac.simulation.drive_energy)
-        bus = compare_buses([s_pow, c_pow], analysis.period,
+        bus = compare_buses([s_pow, c_pow], period,
                             [rules.bus_capacitance, rules.bus_capacitance],
                             rules.rectifier_voltage, rules.chopper_voltage,
                             on_drive=(True, rules.supply == "inverter"))
