@@ -86,6 +86,12 @@ COMMAND_LIMITS: dict[tuple[str, str], tuple[int, int, str]] = {
                                                   "terms: 16 band cells x 5 functions x 16 "
                                                   "bicubic coefficients, 10 kB a cell, 0.67 GB "
                                                   "at 65536"),
+    ("two-input-size", "--points"): (16, 20_000, "as two-input --points (the same analysis)"),
+    ("two-input-size", "--cycles"): (1, 10, "each confirmation run of the ac simulation "
+                                            "steps some 10^4 control samples a cycle, and "
+                                            "the walk makes up to 50 runs"),
+    ("two-input-size", "--max-confirmation-runs"): (1, 50, "ac simulations of the walk, a "
+                                                           "second or so each"),
 }
 """Limits that differ for one command (``(command, option)``), or hold only for it."""
 

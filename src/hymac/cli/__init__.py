@@ -154,6 +154,9 @@ EXTERNAL = {
                "the machine designer in the browser: edit a motion, watch the servo follow"),
     "two-input": ("hymac.cli.two_input", "add_arguments", "main_from_args",
                   "hybrid five-bar / seven-link press: servo against two servos"),
+    "two-input-size": ("hymac.studies.two_input_drive_sizing_cli", "add_arguments",
+                       "main_from_args", "two-input machine: servo and induction motor from a "
+                       "drive catalogue, confirmed in its ac simulation"),
     "examples": ("hymac.examples_command", "add_arguments", "main_from_args",
                  "copy the example rigs, study files and scripts into a folder"),
 }

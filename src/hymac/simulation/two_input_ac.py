@@ -187,7 +187,8 @@ def ac_setup(machine, analysis, servo_drive: ServoDrive | None = None,
              constant_drive: ConstantDrive | None = None, *, servo_motor: PMSM | None = None,
              induction_motor: InductionMotor | None = None,
              flywheel_inertia: float | None = None, cycles: int = 3, samples: int = 360,
-             spec=None, substeps: int = 4) -> ACSetup:
+             spec=None, substeps: int = 4, servo_thermal=None,
+             constant_thermal=None) -> ACSetup:
     """Check the arguments of :func:`simulate_two_input_ac` and build its :class:`ACSetup`."""
     sd, cd = _kinds(servo_drive, constant_drive)
     if isinstance(substeps, bool) or not isinstance(substeps, int) or not 1 <= substeps <= 64:
@@ -205,13 +206,13 @@ def ac_setup(machine, analysis, servo_drive: ServoDrive | None = None,
                          f"runs at its [servo_drive].reduction = {n2:g} (the inverse "
                          "analysis' feed-forward is for it)")
     w_nom = c["w_nom"]
-    pmsm, s_net = drive_motor(sd, "servo", "servo.motor", servo_motor, None)
+    pmsm, s_net = drive_motor(sd, "servo", "servo.motor", servo_motor, servo_thermal)
     if pmsm.resistance <= 0 or pmsm.inductance <= 0:
         raise InputError("servo.motor", sd.motor or pmsm.name,
                          "the cascade needs the motor's winding resistance and inductance "
                          "(resistance_line_line, inductance_line_line in the catalogue)")
     induction, c_net = drive_motor(cd, "induction", "constant_drive.motor", induction_motor,
-                                    None)
+                                   constant_thermal)
     notes = []
     p = np.zeros(K.N_P)
     p[D.WS] = 0.05                                   # iron-loss drag's smoothing [rad/s]
@@ -377,7 +378,8 @@ def simulate_two_input_ac(machine, analysis, servo_drive: ServoDrive | None = No
                           induction_motor: InductionMotor | None = None,
                           flywheel_inertia: float | None = None, cycles: int = 3,
                           samples: int = 360, spec=None, substeps: int = 4,
-                          energy_bound: bool = True, bus=None) -> SimulationResult:
+                          energy_bound: bool = True, bus=None, servo_thermal=None,
+                          constant_thermal=None) -> SimulationResult:
     """Simulate ``cycles`` cycles of the machine with a PMSM cascade servo and an induction
     constant-speed motor (module docstring).
 
@@ -410,6 +412,9 @@ def simulate_two_input_ac(machine, analysis, servo_drive: ServoDrive | None = No
     bus : BusSpec or None
         The drives' dc buses (:class:`hymac.simulation.drive_energy.BusSpec`; None: its
         defaults).
+    servo_thermal, constant_thermal : ThermalNetwork or None
+        The motors' thermal networks (:mod:`hymac.drives.thermal`); None: the catalogue
+        entry's (none for a motor given directly).
 
     Returns
     -------
@@ -423,7 +428,8 @@ def simulate_two_input_ac(machine, analysis, servo_drive: ServoDrive | None = No
     """
     setup = ac_setup(machine, analysis, servo_drive, constant_drive, servo_motor=servo_motor,
                      induction_motor=induction_motor, flywheel_inertia=flywheel_inertia,
-                     cycles=cycles, samples=samples, spec=spec, substeps=substeps)
+                     cycles=cycles, samples=samples, spec=spec, substeps=substeps,
+                     servo_thermal=servo_thermal, constant_thermal=constant_thermal)
     out, log, start, end, limits = _run(setup)
     halved = None
     if energy_bound:

@@ -1,0 +1,309 @@
+"""Drive sizing of a hybrid two-input machine (five-bar, seven-link press) from an AC drive
+catalogue: the servo PMSM for crank 2 and the induction motor x flywheel for crank 1, by the
+slider-crank's selection rules (:mod:`hymac.studies.drive_sizing`,
+:mod:`hymac.drives.selection`), confirmed in the machine's ac simulation
+(:mod:`hymac.simulation.two_input_ac`).
+
+Requirements (the two-input analysis, :func:`hymac.analysis.two_input.analyse_two_input`):
+
+* Servo: the motor shaft of the machine's ``[servo_drive]`` reduction ``n2`` (the ac
+  simulation drives the crank through it; no catalogue gearbox is added: the reduction is
+  the machine's).  Its load is the analysis' servo torque ``T_2`` on that shaft (the drive
+  inertia ``[servo_drive].inertia`` held, the catalogue rotor not: each catalogue motor adds
+  its own, :func:`hymac.drives.gearbox.motor_torque`), its speed and acceleration
+  ``n2 q2'``, ``n2 q2''``; the inertia ratio's load inertia the largest over the cycle of
+  ``J_sv + m22(q) / n2^2`` [kg m^2] (the linkage's mass matrix, :mod:`hymac.linkage.two_input.base`).
+* Constant-speed side: crank 1 at the design speed ``w_nom`` with the crank torque
+  ``tau_1`` of the analysis; besides the induction motor and its flywheel the crank shaft
+  carries the machine's constant-speed drive and the analysis' flywheel,
+  ``J1 = n1m^2 (J_cs + J_fw)``, plus the linkage's mean ``m11`` (the cyclic response takes one
+  constant inertia), on the motor ``/ i^2``, ``i`` the belt ratio that puts the motor's
+  steady speed at the mean load on ``w_nom`` (:func:`hymac.studies.drive_sizing.fixed_parts`).
+  The belt is lossless by default here (``belt_efficiency = 1``: the ac simulation's
+  reduction is).
+
+Confirmation: the passing servo sets are walked cheapest first (the slider-crank's walk,
+its budget ``max_confirmation_runs``); each is simulated in the whole machine's ac model
+with the chosen induction motor (on its ``supply``, at the belt ratio, with the flywheel on
+its shaft) for ``cycles`` cycles.  A set is confirmed when the run's shares of samples at the
+current and voltage limits are within ``max_limited_share``, its peak following error on the
+servo crank within ``max_following_error`` (when set;
+:func:`hymac.studies.drive_sizing.confirmation_failures`), both motors' simulated windings
+stay within their limits in the thermal steady state (:mod:`hymac.simulation.two_input_ac_energy`),
+and the constant-speed crank's simulated speed fluctuation is within
+``max_speed_fluctuation``.  A failure of the constant-speed side ends the walk (no servo set
+mends it); a set whose entry has no winding R and L cannot be simulated and is listed so.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+
+from hymac.drives.drive_catalogue import DriveCatalogue
+from hymac.drives.machine_drives import ConstantDrive, ServoDrive
+from hymac.errors import InputError
+from hymac.studies.drive_sizing import (NOT_CONFIRMABLE, DriveSizingRules, arrangement_summary,
+                                        confirmation_failures,
+                                        fixed_parts, servo_load, size_with_parts)
+
+__all__ = ["TwoInputDriveSizing", "two_input_parts", "size_two_input_arrangement",
+           "size_two_input_drives", "MODEL", "CRITERIA", "MAX_SIZING_CYCLES"]
+
+#: What the confirmation runs.
+MODEL = "two-input ac (hymac.simulation.two_input_ac): PMSM cascade on crank 2, induction motor on crank 1"
+#: The confirmation's rules, in words.
+CRITERIA = ("simulated in the whole machine's ac model (the entry gives R and L): current- "
+            "and voltage-limited shares <= max_limited_share; peak following error on the "
+            "servo crank <= max_following_error when set; both windings within their limits "
+            "in the thermal steady state; the constant-speed crank's speed fluctuation <= "
+            "max_speed_fluctuation")
+#: Most cycles a confirmation run simulates.
+MAX_SIZING_CYCLES = 10
+
+
+def two_input_parts(machine, analysis, cat: DriveCatalogue, rules: DriveSizingRules,
+                    thermal: bool = True):
+    """The servo's shaft load and the constant-speed crank's torque of one analysed motion
+    (module docstring) and the sizing's fixed parts from them
+    (:func:`hymac.studies.drive_sizing.fixed_parts`).
+
+    Returns
+    -------
+    (fixed, control) : (_FixedParts, dict)
+        ``control`` the torque-source loop's set-up figures (``w_nom``, ``J1``, ``n2``, ...;
+        :data:`hymac.simulation.two_input_kernel.CONTROL_FIELDS`).
+    """
+    from hymac.simulation.two_input import loop_setup
+    from hymac.simulation.two_input_kernel import CONTROL_FIELDS
+
+    base = loop_setup(machine, analysis, samples=max(16, min(len(analysis.t), 2000)))
+    c = dict(zip(CONTROL_FIELDS, base.control.tolist()))
+    req = analysis.hybrid["servo"]
+    mo = analysis.motion
+    mm = analysis.linkage.mass_matrix(mo.q1, mo.q2)
+    n2 = machine.servo_drive.reduction
+    jl = float(np.max(machine.servo_drive.inertia + np.asarray(mm.m22) / n2 ** 2))
+    load = servo_load(req, 0.0, jl, analysis.period)
+    shaft = c["J1"] + float(np.mean(mm.m11))
+    fixed = fixed_parts(load, cat, rules, thermal, np.asarray(analysis.torques.tau1, float),
+                        c["w_nom"], shaft)
+    return fixed, c
+
+
+def _constant_drive(fixed, cat: DriveCatalogue, rules: DriveSizingRules):
+    """The :class:`ConstantDrive` of the chosen induction motor x flywheel (or None)."""
+    k = fixed.constant
+    if k is None or k.chosen is None:
+        return None, None
+    i, f = k.chosen
+    e = cat.inductions[int(i)]
+    return ConstantDrive("induction", rules.supply, e.name, gear_ratio=float(k.belt_ratio[i]),
+                         flywheel=float(k.flywheels[f])), e
+
+
+def _ac_walk(machine, analysis, fixed, cat, rules, cycles, bus, runs_out: dict):
+    """A confirmation with :func:`hymac.studies.drive_sizing.confirm_servo`'s arguments and
+    returns that runs each set in the machine's ac simulation (module docstring);
+    ``runs_out`` receives ``{"sim": the confirming SimulationResult, "runs": count}``."""
+    from hymac.simulation.two_input_ac import simulate_two_input_ac
+
+    cd, ind = _constant_drive(fixed, cat, rules)
+
+    def confirm(load, combos, servos, gears, rules, excluded=None, earlier=None):
+        attempts, skipped, spent = [], {}, 0
+        runs_out.setdefault("runs", 0)
+        if cd is None:
+            return ((), None, None, {})
+        for rank, (m, g) in enumerate(combos.order, 1):
+            m, g = int(m), int(g)
+            entry, gear = servos[m], gears[g]
+            rec = {"rank": rank, "motor": entry.name, "gearbox": gear.name,
+                   "cost": float(combos.cost[m, g])}
+            if entry.motor.resistance <= 0 or entry.motor.inductance <= 0:
+                if m in skipped:
+                    skipped[m]["sets_skipped"] += 1
+                else:
+                    rec.update(result=NOT_CONFIRMABLE, sets_skipped=1)
+                    skipped[m] = rec
+                    attempts.append(rec)
+                continue
+            if spent >= rules.max_confirmation_runs:
+                attempts.append({**rec, "result": f"not tried: {spent} sets simulated "
+                                 "(max_confirmation_runs) confirmed none"})
+                break
+            spent += 1
+            runs_out["runs"] += 1
+            motor = dataclasses.replace(entry.motor, name=entry.name)
+            try:
+                sim = simulate_two_input_ac(
+                    machine, analysis, ServoDrive("cascade", entry.name), cd,
+                    servo_motor=motor, induction_motor=dataclasses.replace(ind.motor,
+                                                                           name=ind.name),
+                    servo_thermal=entry.thermal, constant_thermal=ind.thermal,
+                    cycles=cycles, samples=max(16, min(len(analysis.t), 2000)), bus=bus)
+            except InputError as exc:
+                attempts.append({**rec, "result": f"not confirmed: the ac simulation failed "
+                                 f"({exc})"})
+                continue
+            sv = sim.drives["servo"]
+            fe = float(np.max(np.abs(sim.q2_command - sim.q2)))
+            rec.update(following_error_shaft_rad=fe,
+                       current_limited_share=float(sv["current_limited_share"]),
+                       voltage_limited_share=float(sv["voltage_limited_share"]))
+            fails = confirmation_failures(rec["current_limited_share"],
+                                          rec["voltage_limited_share"], fe, rules)
+            const_fails = []
+            for side, h in sim.heating.items():
+                if isinstance(h, str):
+                    continue
+                d = h.to_dict()
+                rec[f"{side}_winding_degC"] = d["winding_steady_degC"]
+                if not d["within_limit"]:
+                    (fails if side == "servo" else const_fails).append(
+                        f"{side} winding " + ("runs away" if d["thermal_runaway"] else
+                                              f"{d['winding_steady_degC']:.4g} degC") +
+                        f" (limit {d['limit_degC']:.4g} degC)")
+            if sim.speed_fluctuation > rules.max_speed_fluctuation:
+                const_fails.append(f"constant-speed crank's speed fluctuation "
+                                   f"{sim.speed_fluctuation * 100:.3g} % (rule <= "
+                                   f"{rules.max_speed_fluctuation * 100:.3g} %)")
+            rec["constant_speed_fluctuation"] = float(sim.speed_fluctuation)
+            all_fails = fails + const_fails
+            rec["result"] = ("not confirmed: " + "; ".join(all_fails) if all_fails
+                             else "confirmed")
+            attempts.append(rec)
+            if not all_fails:
+                runs_out["sim"] = sim
+                return tuple(attempts), (m, g), None, {}
+            if const_fails:
+                runs_out["constant_failed"] = "; ".join(const_fails)
+                break
+        return tuple(attempts), None, None, {}
+
+    return confirm
+
+
+def size_two_input_arrangement(machine, analysis, cat: DriveCatalogue,
+                               rules: DriveSizingRules, cycles: int = 2, bus=None):
+    """Size and confirm the drives of one analysed motion (module docstring).
+
+    Returns
+    -------
+    (sizing, walk) : (ArrangementSizing, dict)
+        ``walk``: ``sim`` the confirming run (absent: none), ``runs`` the ac runs made,
+        ``constant_failed`` why the constant-speed side failed in the simulation (absent:
+        it did not).
+    """
+    if isinstance(cycles, bool) or not isinstance(cycles, int) or \
+            not 1 <= cycles <= MAX_SIZING_CYCLES:
+        raise InputError("cycles", cycles, f"must be a whole number in [1, {MAX_SIZING_CYCLES}]")
+    cat = dataclasses.replace(cat, gearboxes=())     # the machine's reduction, no gearbox
+    fixed, _ = two_input_parts(machine, analysis, cat, rules)
+    walk: dict = {}
+    sizing = size_with_parts(fixed, cat, rules, True, confirm=_ac_walk(
+        machine, analysis, fixed, cat, rules, cycles, bus, walk))
+    return sizing, walk
+
+
+@dataclass(frozen=True)
+class TwoInputDriveSizing:
+    """Result of :func:`size_two_input_drives`: per motion its analysis, sizing and walk."""
+
+    machine: object
+    catalogue: DriveCatalogue
+    rules: DriveSizingRules
+    analyses: dict = field(default_factory=dict)
+    sizings: dict = field(default_factory=dict)
+    walks: dict = field(default_factory=dict)
+
+    def confirmed(self, name: str) -> bool:
+        """The motion's servo set and constant-speed motor were confirmed in the ac run."""
+        return self.sizings[name].servo.confirmed is True
+
+    def summary(self, csv_names: dict | None = None) -> dict:
+        """The content of ``summary.json``: ``motions.<m>.arrangements.hybrid`` the
+        slider-crank sizing's entry (schema ``drive_size_arrangement``) with its
+        ``machine_closed_loop`` the ac confirmation, ``motions.<m>.simulation`` the
+        confirming run (``two_input_simulation``; ``csv_names[m]`` = (csv name, files))."""
+        from hymac.simulation.two_input_output import simulation_summary
+
+        cat = dataclasses.replace(self.catalogue, gearboxes=())
+        out = {"rig": self.machine.name, "catalogue": self.catalogue.source,
+               "catalogue_kind": ("generated" if cat.generated else
+                                  "example (invented values)" if cat.example else "sourced"),
+               "cost": self.rules.selection.cost, "model": MODEL, "motions": {}}
+        for name, s in self.sizings.items():
+            d = arrangement_summary(cat, s, self.rules)
+            walk = self.walks[name]
+            sim = walk.get("sim")
+            conf = d["servo"].get("confirmation")
+            if conf is not None:
+                conf["criteria"] = CRITERIA
+            if sim is not None:
+                sv = sim.drives["servo"]
+                d["servo"]["closed_loop"] = {
+                    "model": MODEL, "following_error_crank_rad":
+                        float(np.max(np.abs(sim.q2_command - sim.q2))),
+                    "voltage_limited_share": sv["voltage_limited_share"],
+                    "current_limited_share": sv["current_limited_share"],
+                    "gains": sv["gains"]}
+                cs = sim.drives["constant_speed_motor"]
+                d["machine_closed_loop"] = {
+                    "servo": sv["motor"], "gearbox": "direct (the machine's reduction "
+                    f"{sv['reduction']:g})", "constant": cs["motor"], "supply": cs["supply"],
+                    "voltage_limited_share": sv["voltage_limited_share"],
+                    "current_limited_share": sv["current_limited_share"],
+                    "following_error_rad": {"max": d["servo"]["closed_loop"][
+                        "following_error_crank_rad"]},
+                    "verdict": "confirmed", "model": MODEL,
+                    "walk": {"sets_simulated_on_shaft": 0, "machine_runs": int(walk["runs"]),
+                             "max_confirmation_runs": self.rules.max_confirmation_runs}}
+            else:
+                why = walk.get("constant_failed")
+                d["machine_closed_loop"] = {"not_run": (
+                    f"the constant-speed side fails in the ac simulation: {why}" if why else
+                    "no induction motor x flywheel passes the checks" if
+                    s.constant is None or s.constant.chosen is None else
+                    "no servo set is confirmed in the ac simulation (servo.confirmation)"
+                    if walk.get("runs") else "no passing servo set could be simulated "
+                    "(servo.confirmation)")}
+                if "closed_loop" in d["servo"]:
+                    d["servo"]["closed_loop"] = {"not_run": d["machine_closed_loop"]["not_run"]}
+            entry = {"arrangements": {"hybrid": d}}
+            if sim is not None:
+                csv, files = (csv_names or {}).get(name, (f"{name}-simulation.csv", None))
+                entry["simulation"] = simulation_summary(sim, csv, files)
+            out["motions"][name] = entry
+        return out
+
+
+def size_two_input_drives(machine, catalogue: DriveCatalogue,
+                          motions: Sequence[str] | None = None,
+                          rules: DriveSizingRules | None = None, points: int = 360,
+                          cycles: int = 2, bus=None, say=None) -> TwoInputDriveSizing:
+    """Analyse every motion (default: all of the machine's) and size and confirm its
+    drives against ``catalogue`` (module docstring).  ``rules`` default: the slider-crank
+    sizing's with a lossless belt."""
+    from hymac.analysis.two_input import analyse_two_input
+
+    if not catalogue.servos:
+        raise InputError("catalogue", catalogue.source, "has no [[servo]] entries to size")
+    if not catalogue.inductions:
+        raise InputError("catalogue", catalogue.source,
+                         "has no [[induction]] entries for the constant-speed crank")
+    rules = DriveSizingRules(belt_efficiency=1.0) if rules is None else rules
+    result = analyse_two_input(machine, motions, points)
+    out = TwoInputDriveSizing(machine, catalogue, rules)
+    for name, a in result.motions.items():
+        if say:
+            say(f"sizing motion {name}: {len(catalogue.servos)} servos, "
+                f"{len(catalogue.inductions)} induction motors x {len(rules.flywheels)} "
+                "flywheels; confirming in the ac simulation")
+        out.analyses[name] = a
+        out.sizings[name], out.walks[name] = size_two_input_arrangement(
+            machine, a, catalogue, rules, cycles, bus)
+    return out
