@@ -611,6 +611,9 @@ def _constant_side(cat: DriveCatalogue, tl, speed: float, period: float,
                 ok = False
                 break
             ratio = float(m.speed_at(t_mean)) / speed
+        if ok:       # the mean load at the last ratio, too, below the breakdown torque
+            t_mean = float(np.mean(motor_torque(ratio, rules.belt_efficiency, 0.0, tl, speed, 0.0)))
+            ok = abs(t_mean) < m.breakdown_torque
         ratios.append(ratio)
         if not ok:
             resp.append(None)

@@ -1,0 +1,153 @@
+"""The two-input machine's drive sizing (hymac.studies.two_input_drive_sizing): the
+requirements are the two-input analysis', the selection is the slider-crank sizing's rules
+(cheapest passing set ranked first), every choice is confirmed in the machine's ac
+simulation (whose verdict can overrule the static checks), and the command writes a
+summary that validates, refusing bad options by name."""
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+from hymac.analysis.two_input import analyse_two_input
+from hymac.config_two_input import parse_two_input
+from hymac.drives.drive_catalogue import load_drive_catalogue
+from hymac.drives.gearbox import DIRECT
+from hymac.drives.selection import SelectionRules, check_combinations
+from hymac.io import read_bundled_toml
+from hymac.studies.drive_sizing import DriveSizingRules
+from hymac.studies.two_input_drive_sizing import (size_two_input_drives, two_input_parts)
+
+RULES = DriveSizingRules(belt_efficiency=1.0)
+
+
+@pytest.fixture(scope="module")
+def press():
+    data, _ = read_bundled_toml("config", "seven-link-press.toml")
+    return parse_two_input(data)
+
+
+@pytest.fixture(scope="module")
+def catalogue():
+    return load_drive_catalogue("drives-sourced.toml", "drives-example.toml")
+
+
+@pytest.fixture(scope="module")
+def sized(press, catalogue):
+    return size_two_input_drives(press, catalogue, ["dwell_press", "drawing"], RULES, 90)
+
+
+def test_the_requirements_are_the_two_input_analysis(press, catalogue):
+    a = analyse_two_input(press, ["dwell_press"], 90).motions["dwell_press"]
+    cat = dataclasses.replace(catalogue, gearboxes=())
+    fixed, c = two_input_parts(press, a, cat, RULES, thermal=False)
+    req, n2 = a.hybrid["servo"], press.servo_drive.reduction
+    # the servo's shaft is the motor side of the machine's reduction: n2 q2'
+    assert np.allclose(fixed.load.speed, n2 * a.motion.w2, rtol=1e-12, atol=0)
+    assert np.array_equal(fixed.load.torque, req.torque)
+    mm = a.linkage.mass_matrix(a.motion.q1, a.motion.q2)
+    assert fixed.load.load_inertia == pytest.approx(
+        float(np.max(press.servo_drive.inertia + mm.m22 / n2 ** 2)), rel=1e-12)
+    # the constant-speed crank: tau1 at the design speed, the belt ratio at that speed
+    k = fixed.constant
+    assert np.array_equal(k.load_torque, a.torques.tau1) and k.speed == c["w_nom"]
+    # the machine's inertia on the crank (its drive, the analysis' flywheel, mean m11)
+    # lowers every running motor's speed fluctuation against the motor alone (alone, the
+    # smallest motors without a flywheel stall: a mean speed below zero, fluctuation < 0)
+    from hymac.studies.drive_sizing import fixed_parts
+    alone = fixed_parts(fixed.load, cat, RULES, False, a.torques.tau1, c["w_nom"]).constant
+    f0, f1 = alone.figures["fluctuation"], k.figures["fluctuation"]
+    ok = np.isfinite(f0) & np.isfinite(f1) & (f0 > 0)
+    assert ok.sum() > 50
+    assert np.all(f1[ok] < f0[ok])
+    assert np.all(f1[np.isfinite(f1)] > 0)
+
+
+def test_the_selection_is_the_slider_cranks_rules(sized, catalogue):
+    s = sized.sizings["dwell_press"]
+    combos = s.servo.combinations
+    sel = SelectionRules(**{**RULES.selection.__dict__,
+                            "capacitor_energy": RULES.capacitor_energy})
+    again = check_combinations(s.servo.load, catalogue.servos, (DIRECT,), sel)
+    assert np.array_equal(again.passed, combos.passed)
+    m, g = s.servo.ranked
+    assert combos.passed[m, g]
+    # ranked first = the cheapest passing set
+    assert combos.cost[m, g] == np.min(combos.cost[combos.passed])
+    for k, need in combos.required.items():
+        assert combos.margin[k][m, g] >= need - 1e-12, k
+
+
+def test_every_choice_is_confirmed_in_the_ac_simulation(sized):
+    for name in ("dwell_press", "drawing"):
+        s, walk = sized.sizings[name], sized.walks[name]
+        assert s.servo.confirmed is True and sized.confirmed(name)
+        sim = walk["sim"]
+        assert sim.model == "ac"
+        assert sim.drives["servo"]["motor"] == s.servo.combinations.servos[s.servo.chosen[0]]
+        assert sim.drives["servo"]["current_limited_share"] <= RULES.max_limited_share
+        assert sim.drives["servo"]["voltage_limited_share"] <= RULES.max_limited_share
+        assert all(h.to_dict()["within_limit"] for h in sim.heating.values())
+        assert sim.speed_fluctuation <= RULES.max_speed_fluctuation
+        assert abs(sim.energy["closure_J"]) <= sim.energy["closure_bound_J"]
+    # drawing: the static checks pass the two cheapest sets, whose simulated windings run
+    # above their limit (the static winding check takes the mean losses of the inverse
+    # analysis; the run's cascade adds the ripple of its current): the walk goes on
+    s = sized.sizings["drawing"]
+    att = s.servo.attempts
+    assert s.servo.chosen != s.servo.ranked
+    assert [a["result"] for a in att[:-1]] and all(
+        "servo winding" in a["result"] for a in att[:-1])
+    assert att[-1]["result"] == "confirmed"
+
+
+def test_a_rule_no_set_meets_leaves_the_motion_unconfirmed(press, catalogue):
+    rules = dataclasses.replace(RULES, max_following_error=1e-9, max_confirmation_runs=2)
+    r = size_two_input_drives(press, catalogue, ["dwell_press"], rules, 64)
+    s = r.sizings["dwell_press"]
+    assert s.servo.confirmed is False and not r.confirmed("dwell_press")
+    ran = [a for a in s.servo.attempts if "following_error_shaft_rad" in a]
+    assert len(ran) == 2 and all("following error" in a["result"] for a in ran)
+    summ = r.summary()["motions"]["dwell_press"]
+    assert "not_run" in summ["arrangements"]["hybrid"]["machine_closed_loop"]
+    assert "simulation" not in summ
+
+
+def test_the_command_writes_a_valid_summary(tmp_path, validator, capsys):
+    from hymac.cli import main
+    out = tmp_path / "out"
+    assert main(["two-input-size", "--motion", "dwell_press", "--points", "64", "--out",
+                 str(out), "-q"]) == 0
+    text = capsys.readouterr().out
+    assert "confirmed in the ac simulation" in text
+    s = json.loads((out / "summary.json").read_text())
+    validator.validate(s)
+    m = s["motions"]["dwell_press"]
+    assert m["arrangements"]["hybrid"]["machine_closed_loop"]["verdict"] == "confirmed"
+    assert m["simulation"]["model"] == "ac" and "thermal" in m["simulation"]
+    for f in ("dwell_press-simulation.csv", "dwell_press-thermal.csv", "dwell_press-energy.csv"):
+        assert (out / f).is_file()
+    # unmeetable rule: exit status 3, summary still written
+    out3 = tmp_path / "out3"
+    assert main(["two-input-size", "--motion", "dwell_press", "--points", "32",
+                 "--max-following-error", "1e-9", "--max-confirmation-runs", "1", "--out",
+                 str(out3), "-q"]) == 3
+    validator.validate(json.loads((out3 / "summary.json").read_text()))
+
+
+@pytest.mark.parametrize("argv,field", [
+    (["--cycles", "0"], "--cycles"),
+    (["--cycles", "11"], "--cycles"),
+    (["--max-confirmation-runs", "51"], "--max-confirmation-runs"),
+    (["--points", "8"], "--points"),
+    (["--catalogue", "/nonexistent/drives.toml"], "catalogue"),
+    (["--motion", "nope"], "--motion"),
+    (["--flywheels", "a"], "--flywheels"),
+    (["--bus-capacitance", "-1"], "--bus-capacitance"),
+])
+def test_bad_options_are_refused_by_name(tmp_path, capsys, argv, field):
+    from hymac.cli import main
+    rc = main(["two-input-size", "--out", str(tmp_path / "o"), "-q", *argv])
+    assert rc == 2
+    assert field in capsys.readouterr().err
