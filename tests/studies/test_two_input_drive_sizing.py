@@ -151,3 +151,22 @@ def test_bad_options_are_refused_by_name(tmp_path, capsys, argv, field):
     rc = main(["two-input-size", "--out", str(tmp_path / "o"), "-q", *argv])
     assert rc == 2
     assert field in capsys.readouterr().err
+
+
+def test_a_constant_side_the_simulation_refuses_ends_the_walk(catalogue):
+    # the five-bar's path: crank 1's mean torque is nearly zero (slightly generating), so
+    # the belt ratio puts the induction motor on the mains at its synchronous speed, where
+    # it would not motor: no servo set mends that, the walk stops after one run; on an
+    # inverter the speed loop holds it and the first set is confirmed
+    from pathlib import Path
+    from hymac.config_two_input import load_two_input
+    mach = load_two_input(Path(__file__).resolve().parents[2] / "examples" / "five-bar-path.toml")
+    mains = size_two_input_drives(mach, catalogue, None, RULES, 64)
+    (name,) = mains.sizings
+    assert not mains.confirmed(name) and mains.walks[name]["runs"] == 1
+    assert "synchronous speed" in mains.walks[name]["constant_failed"]
+    summ = mains.summary()["motions"][name]["arrangements"]["hybrid"]
+    assert summ["machine_closed_loop"]["not_run"].startswith("the constant-speed side fails")
+    inv = size_two_input_drives(mach, catalogue, None, dataclasses.replace(
+        RULES, supply="inverter"), 64)
+    assert inv.confirmed(name)

@@ -148,6 +148,10 @@ def _ac_walk(machine, analysis, fixed, cat, rules, cycles, bus, runs_out: dict):
             except InputError as exc:
                 attempts.append({**rec, "result": f"not confirmed: the ac simulation failed "
                                  f"({exc})"})
+                if str(exc.field).startswith("constant_drive"):
+                    # the induction motor's set-up: no servo set mends it
+                    runs_out["constant_failed"] = str(exc)
+                    break
                 continue
             sv = sim.drives["servo"]
             fe = float(np.max(np.abs(sim.q2_command - sim.q2)))
