@@ -303,9 +303,10 @@ def parse_two_input(data: Mapping[str, Any], name: str = "machine",
 def _ac_drives(top: Table):
     """The ``[servo]`` and ``[constant_drive]`` tables of the ac closed loop (None where
     absent), read by the slider-crank rig's parsers; ``kind`` defaults to the ac kinds
-    (``cascade``, ``induction``) and the dc kinds are refused (the dc model takes its motors
+    (``cascade``, ``induction``) and the dc servo is refused (the dc model takes its motors
     from ``--motors``), as is a servo ``gear_ratio`` (the servo runs at the machine's
-    ``[servo_drive].reduction``)."""
+    ``[servo_drive].reduction``); ``[constant_drive] kind = "dc"`` is the mixed machine: the
+    PMSM cascade with the thesis' dc shunt motor (:mod:`hymac.simulation.two_input_ac`)."""
     out = []
     for key, kind, thesis in (("servo", "cascade", "pd"), ("constant_drive", "induction", "dc")):
         raw = top.raw(key, None)
@@ -314,7 +315,7 @@ def _ac_drives(top: Table):
             continue
         if not isinstance(raw, Mapping):
             raise InputError(key, raw, "must be a table")
-        if raw.get("kind", kind) == thesis:
+        if raw.get("kind", kind) == thesis and key == "servo":
             raise InputError(f"{key}.kind", thesis, f"must be '{kind}': the table describes the "
                              "ac closed loop (hymac two-input --drive ac); the thesis' dc motors "
                              "are --drive dc with --motors RIG")

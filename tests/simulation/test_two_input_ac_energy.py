@@ -7,6 +7,7 @@ response, and the command writes, validates and reports it all."""
 import dataclasses
 import json
 import math
+from pathlib import Path
 
 import mpmath
 import numpy as np
@@ -237,3 +238,77 @@ def test_bus_options_are_for_the_ac_drives(tmp_path, capsys):
                "--drive", "dc", "--bus-capacitance", "1e-3", "--no-figures", "--frames", "0",
                "--out", str(tmp_path / "o")])
     assert rc == 2 and "--bus-capacitance" in capsys.readouterr().err
+
+
+# ---------------------------------------------------------------- mixed kinds
+# the PMSM cascade on crank 2 with the thesis' dc shunt motor on crank 1
+
+
+def test_the_mixed_machines_shunt_motor_is_the_dc_models(press):
+    # the ac kernel's dc branch (drive_kernel.constant_side, CKIND 0) with the crank-side
+    # constants n1 Ke, n1 Kt is the dc model's (E1), (E2) (two_input_dc): the same armature
+    # voltage, current derivative and crank torque at any state, to round-off
+    from hymac.simulation import drive_kernel as D
+    from hymac.simulation import two_input_dc_kernel as DK
+    from hymac.simulation.two_input_dc import dc_setup, design_dc_drives
+    mach, a = press
+    ac = ac_setup(mach, a, ServoDrive("cascade", PRESS_SERVO), ConstantDrive("dc"))
+    dc = dc_setup(mach, a, design_dc_drives(mach, a))
+    q = dc.p
+    assert ac.p[D.V1] == q[DK.V1] and ac.p[D.J1] == q[DK.J1] and ac.p[D.N1] == q[DK.N1]
+    for current, w1 in ((0.0, 10.0), (7.3, 10.47), (-2.0, 11.2)):
+        di, _, torque, power, copper = D.constant_side(ac.p, current, 0.0, w1)
+        di_dc = (q[DK.V1] - q[DK.R1] * current - q[DK.KE1] * q[DK.N1] * w1) / q[DK.L1]
+        assert di == pytest.approx(di_dc, rel=1e-14, abs=1e-12)
+        assert torque == pytest.approx(q[DK.N1] * q[DK.KT1] * current, rel=1e-14, abs=1e-14)
+        assert power == pytest.approx(q[DK.V1] * current, rel=1e-14, abs=1e-14)
+        assert copper == pytest.approx(q[DK.R1] * current ** 2, rel=1e-14, abs=1e-14)
+    # the armature starts in its steady state, as the dc model's
+    assert ac.y0[4] == pytest.approx(dc.y0[4], rel=1e-12)
+
+
+def test_the_mixed_machines_balance_closes_and_has_no_shared_bus(press):
+    mach, a = press
+    s = simulate_two_input_ac(mach, a, ServoDrive("cascade", PRESS_SERVO), ConstantDrive("dc"),
+                              cycles=2, samples=90)
+    e, run = s.energy_per_cycle, s.energy
+    assert abs(run["closure_J"]) <= run["closure_bound_J"] < 1e-6 * run["electrical_J"]
+    # the armature's magnetic energy is in the balance: the shaft work of the shunt motor is
+    # its terminals' energy less copper loss and the change of 1/2 L I^2
+    cs = e.motors["constant"]
+    assert cs.supply == "supply" and cs.copper_J > 0 and cs.rotor_J == 0 == cs.stator_J
+    assert run["shaft_work_by_motor_J"]["constant_speed_motor"] == pytest.approx(
+        cs.mechanical_J, rel=1e-9)
+    assert set(e.separate) == {"servo"} and e.shared is None
+    tol = _round_off(e) + 1e-12 * e.separate["servo"].capacitor_limit_J
+    assert abs(e.closure_J["separate"] - run["closure_J"]) <= tol
+    assert isinstance(s.heating["constant"], str) and s.heating["servo"].to_dict()["within_limit"]
+    assert s.drives["constant_speed_motor"]["kind"] == "dc"
+    # the torque is Kt I on the motor shaft, the armature current and voltage are logged
+    from hymac.config import load_rig
+    kt = load_rig().constant_speed_motor.torque_constant
+    assert np.allclose(s.motor_torque, kt * s.electrical["current1"], rtol=1e-12, atol=0)
+    assert "stator_current1" not in s.electrical
+
+
+def test_the_mixed_machine_from_the_toml(tmp_path, validator):
+    from hymac.cli import main
+    src = (Path(__file__).resolve().parents[2] / "examples" / "seven-link-press.toml").read_text()
+    p = tmp_path / "press.toml"
+    p.write_text(src + f'\n[servo]\nmotor = "{PRESS_SERVO}"\n[constant_drive]\nkind = "dc"\n')
+    out = tmp_path / "out"
+    assert main(["two-input", str(p), "--motion", "dwell_press", "--points", "64",
+                 "--simulate", "2", "--no-figures", "--frames", "0", "--out", str(out),
+                 "-q"]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    validator.validate(s)
+    sim = s["motions"]["dwell_press"]["simulation"]
+    assert sim["model"] == "ac" and sim["drives"]["constant_speed_motor"]["kind"] == "dc"
+    assert sim["thermal"]["constant"] == "the thesis' dc motor: no thermal data"
+    assert "shared_bus" not in sim["energy_per_cycle"]
+    head = (out / "dwell_press-simulation.csv").read_text().splitlines()[0].split(",")
+    assert "cs_motor_voltage_V" in head and "servo_iq_A" in head
+    # an induction option with the dc shunt motor: refused by name
+    assert main(["two-input", str(p), "--motion", "dwell_press", "--points", "32",
+                 "--simulate", "1", "--constant-motor", INDUCTION, "--no-figures",
+                 "--frames", "0", "--out", str(tmp_path / "o2"), "-q"]) == 2

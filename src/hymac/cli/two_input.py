@@ -137,7 +137,9 @@ def _ac_drives(args, machine):
             if getattr(args, key) is not None:
                 raise InputError(opt, getattr(args, key), f"is for --drive ac (not {args.drive})")
         return None, None
-    for opt, given in (("--kernel-table", args.kernel_table), ("--motors", args.motors),
+    mixed = cd is not None and cd.kind == "dc"
+    for opt, given in (("--kernel-table", args.kernel_table),
+                       ("--motors", None if mixed else args.motors),
                        ("--integrator", args.integrator)):
         if given is not None:
             raise InputError(opt, str(given), "is not for --drive ac (it runs on the exact "
@@ -149,6 +151,13 @@ def _ac_drives(args, machine):
                          "--servo-motor NAME, or [servo] motor = NAME in the machine's TOML")
     sd = replace(sd or ServoDrive("cascade", motor), motor=motor,
                  **({} if cat is None else {"catalogue": cat}))
+    if cd is not None and cd.kind == "dc":       # mixed: the PMSM with the dc shunt motor
+        for opt, key in (("--constant-motor", "constant_motor"),
+                         ("--constant-supply", "constant_supply")):
+            if getattr(args, key) is not None:
+                raise InputError(opt, getattr(args, key), "is for an induction motor; the "
+                                 "TOML's [constant_drive] is the dc shunt motor (--motors RIG)")
+        return sd, cd
     motor = args.constant_motor or (cd.motor if cd is not None else None)
     if not motor:
         raise InputError("--constant-motor", None, "--drive ac needs the induction motor's "
@@ -213,7 +222,7 @@ def main_from_args(args) -> int:
             raise InputError("--integrator", args.integrator,
                              "is for --drive ideal (the dc model has its own RK4 loop)")
         motors = {}
-        if args.drive == "dc":
+        if args.drive == "dc" or (args.drive == "ac" and ac[1].kind == "dc"):
             from hymac.config import load_rig
             try:
                 rig = load_rig(args.motors)
@@ -232,8 +241,9 @@ def main_from_args(args) -> int:
                 elif args.drive == "ac":
                     from hymac.simulation.two_input_ac import simulate_two_input_ac
                     from hymac.simulation.drive_command import bus_spec
-                    sims[name] = simulate_two_input_ac(machine, m, *ac, cycles=args.simulate,
-                                                       bus=bus_spec(args))
+                    sims[name] = simulate_two_input_ac(
+                        machine, m, *ac, cycles=args.simulate, bus=bus_spec(args),
+                        dc_motor=motors.get("constant_motor"))
                 else:
                     tol = {} if args.tolerance is None else {"tolerance": args.tolerance}
                     sims[name] = simulate_two_input(machine, m, cycles=args.simulate,

@@ -83,7 +83,9 @@ def simulation_content(s) -> list:
                  ("constant-speed motor", "-", f"{cs.get('motor')} on the {cs.get('supply')} "
                   f"(gear ratio {cs.get('gear_ratio', n1):.4g})"),
                  ("constant-speed motor peak stator current", "A (RMS)",
-                  float(e["stator_current1"].max()))]
+                  float(e["stator_current1"].max())) if "stator_current1" in e else
+                 ("constant-speed motor peak armature current", "A",
+                  float(abs(e["current1"]).max()))]
     elif s.electrical is not None:
         e = s.electrical
         rows += [("servo peak current", "A", float(abs(e["current2"]).max())),

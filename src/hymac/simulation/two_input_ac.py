@@ -62,8 +62,20 @@ kernel (:mod:`.two_input_ac_kernel`) carries every power as a quadrature;
 change on halving the RK4 step (the control samples kept: the sampled-data system's exact
 solution has no residual).
 
+Mixed kinds (``constant_drive.kind = "dc"``): the thesis' dc shunt motor on crank 1 instead
+of the induction motor, with the PMSM cascade on crank 2.  Its armature is the dc model's
+(E2 of :mod:`hymac.simulation.two_input_dc`), ``L1 I1' = V1 - R1 I1 - Ke1 n1 q1'``, its torque
+``n1 Kt1 I1`` on the crank, at the machine's ``[constant_speed_drive].reduction`` ``n1`` and the
+armature voltage ``V1`` of :func:`~hymac.simulation.two_input_dc.design_dc_drives` (the mean
+torque at the design speed); ``J1 = n1m^2 (J_cs + J_fw) + n1^2 J_fw,dc`` (the dc model's: the
+rig's rotor is in the machine's drive inertia).  The kernel's dc branch
+(:func:`~hymac.simulation.drive_kernel.constant_side`, ``CKIND`` 0) takes the crank-side
+constants ``n1 Ke1``, ``n1 Kt1``.  In the energy balance its terminals' energy ``int V1 I1 dt``
+replaces the air-gap energy, its copper loss ``R1 I1^2`` the slip loss and ``1/2 L1 I1^2``
+joins the magnetic energy.
+
 Integration: classical RK4, ``substeps`` steps a current-loop sample (at least 5 a fastest
-time constant: the PMSM's ``L/R``, the induction lag, the mains slip's ``J_m / (dT/dw)``, the
+time constant: the PMSM's ``L/R``, the dc armature's ``L1/R1``, the induction lag, the mains slip's ``J_m / (dT/dw)``, the
 inverter's ``1/w_c``); the current-loop sample is ``period / n``, ``n`` = the drive's rate x
 the period rounded up (the velocity and position loops every ``nv``, ``npos`` samples).
 """
@@ -136,6 +148,8 @@ class ACSetup:
     servo_thermal, constant_thermal : ThermalNetwork or None
         The catalogue motors' thermal networks (None: a motor given directly, or none in
         its entry).
+    dc_motor : DCMotor or None
+        The dc shunt motor of a ``constant_drive.kind = "dc"`` run (``induction`` None).
     """
 
     base: object
@@ -160,6 +174,7 @@ class ACSetup:
     grid_rows: np.ndarray | None = None
     servo_thermal: object = None
     constant_thermal: object = None
+    dc_motor: object = None
 
     def args(self):
         """The kernel's arguments after ``p``: the packed linkage, the splines, the load."""
@@ -177,9 +192,11 @@ def _kinds(servo_drive, constant_drive):
     if sd.kind != "cascade":
         raise InputError("servo.kind", sd.kind, "must be 'cascade' (a catalogue PMSM with its "
                          "drive's cascade) for the ac drives; the dc servo is --drive dc")
-    if cd.kind != "induction":
-        raise InputError("constant_drive.kind", cd.kind, "must be 'induction' for the ac "
-                         "drives; the dc shunt motor is --drive dc")
+    if cd.kind == "dc" and (cd.motor is not None or cd.supply != "mains"):
+        raise InputError("constant_drive.motor" if cd.motor is not None else
+                         "constant_drive.supply", cd.motor or cd.supply,
+                         "is for an induction motor: the dc shunt motor is the rig's "
+                         "[constant_speed_motor] at its constant armature voltage")
     return sd, cd
 
 
@@ -188,7 +205,7 @@ def ac_setup(machine, analysis, servo_drive: ServoDrive | None = None,
              induction_motor: InductionMotor | None = None,
              flywheel_inertia: float | None = None, cycles: int = 3, samples: int = 360,
              spec=None, substeps: int = 4, servo_thermal=None,
-             constant_thermal=None) -> ACSetup:
+             constant_thermal=None, dc_motor=None) -> ACSetup:
     """Check the arguments of :func:`simulate_two_input_ac` and build its :class:`ACSetup`."""
     sd, cd = _kinds(servo_drive, constant_drive)
     if isinstance(substeps, bool) or not isinstance(substeps, int) or not 1 <= substeps <= 64:
@@ -211,42 +228,24 @@ def ac_setup(machine, analysis, servo_drive: ServoDrive | None = None,
         raise InputError("servo.motor", sd.motor or pmsm.name,
                          "the cascade needs the motor's winding resistance and inductance "
                          "(resistance_line_line, inductance_line_line in the catalogue)")
-    induction, c_net = drive_motor(cd, "induction", "constant_drive.motor", induction_motor,
-                                   constant_thermal)
     notes = []
     p = np.zeros(K.N_P)
     p[D.WS] = 0.05                                   # iron-loss drag's smoothing [rad/s]
     p[K.Q10], p[K.Q20] = c["q10"], c["q20"]
-    fastest = math.inf
     # ---------------------------------------------------------------- constant side
-    n1 = cd.gear_ratio if cd.gear_ratio is not None else induction.rated_speed / w_nom
-    j1 = c["J1"] + n1 ** 2 * (induction.inertia + cd.flywheel)
-    wm = n1 * w_nom
-    p[D.CKIND] = 1.0 if cd.supply == "mains" else 2.0
-    p[D.N1], p[D.TK], p[D.SK] = n1, induction.breakdown_torque, induction.breakdown_slip
-    p[D.WSYN] = induction.synchronous_speed
-    p[D.TMAX1] = 0.9 * induction.breakdown_torque
-    j_m = j1 / n1 ** 2
-    if cd.supply == "mains":
-        if not wm < induction.synchronous_speed:
-            raise InputError("constant_drive.gear_ratio", n1,
-                             f"puts {induction.name} at {wm:.4g} rad/s, not below its "
-                             f"synchronous speed {induction.synchronous_speed:.4g} rad/s: on "
-                             "the mains it would not motor")
-        p[D.TAU1] = induction.rotor_time_constant
-        slope = 2.0 * induction.breakdown_torque / (induction.breakdown_slip
-                                                     * induction.synchronous_speed)
-        fastest = min(fastest, p[D.TAU1], j_m / slope)
+    induction = c_net = None
+    if cd.kind == "dc":
+        dc_motor, fastest = _dc_slots(p, cd, dc_motor, machine, analysis, c, flywheel_inertia)
+        notes.append(f"constant-speed side = the dc shunt motor {dc_motor.name or ''} at its "
+                     f"constant armature voltage {p[D.V1]:.4g} V (the mean torque at the "
+                     f"design speed), reduction {c['n1']:g}")
     else:
-        p[D.TAU1] = cd.torque_lag
-        p[D.WREF1] = wm
-        p[D.KP1] = j_m * cd.bandwidth
-        p[D.KI1] = p[D.KP1] * cd.bandwidth / 4.0
-        fastest = min(fastest, cd.torque_lag, 1.0 / cd.bandwidth)
-    p[D.J1] = j1
-    notes.append(f"constant-speed side = {induction.name} on the {cd.supply}, gear ratio "
-                 f"{n1:.4g} (motor/crank)" + ("" if cd.gear_ratio is not None
-                                              else " = rated speed / design crank speed"))
+        induction, c_net = drive_motor(cd, "induction", "constant_drive.motor",
+                                       induction_motor, constant_thermal)
+        fastest = _induction_slots(p, cd, induction, c)
+        notes.append(f"constant-speed side = {induction.name} on the {cd.supply}, gear ratio "
+                     f"{p[D.N1]:.4g} (motor/crank)" + ("" if cd.gear_ratio is not None
+                                                       else " = rated speed / design crank speed"))
     # ---------------------------------------------------------------- servo side
     j2 = c["J2"] + n2 ** 2 * pmsm.inertia
     link, mo = analysis.linkage, analysis.motion
@@ -283,7 +282,10 @@ def ac_setup(machine, analysis, servo_drive: ServoDrive | None = None,
     # ---------------------------------------------------------------- start
     y0 = np.zeros(K.N_AC_STATE)
     y0[:4] = base.y0
-    if cd.supply == "mains":
+    n1 = p[D.N1]
+    if cd.kind == "dc":                     # the armature in its steady state, L I' = 0
+        y0[4] = (p[D.V1] - p[D.KE1] * y0[2]) / p[D.R1]
+    elif cd.supply == "mains":
         s = (induction.synchronous_speed - n1 * y0[2]) / induction.synchronous_speed
         y0[4] = 2.0 * p[D.TK] / (s / p[D.SK] + p[D.SK] / s)
     else:                                   # the mean torque of the analysis, held by z
@@ -297,7 +299,73 @@ def ac_setup(machine, analysis, servo_drive: ServoDrive | None = None,
     keep = np.union1d(shown, grid)
     return ACSetup(base, sd, cd, pmsm, gains, induction, p, y0, cmd2, ts, n, cycles, sub, nv,
                    npos, keep, tuple(notes), np.searchsorted(keep, shown), grid,
-                   np.searchsorted(keep, grid), s_net, c_net)
+                   np.searchsorted(keep, grid), s_net, c_net, dc_motor)
+
+
+def _induction_slots(p, cd: ConstantDrive, induction: InductionMotor, c: dict) -> float:
+    """Fill the constant side's slots of ``p`` for the induction motor (module docstring);
+    returns its fastest time constant. [s]"""
+    w_nom = c["w_nom"]
+    n1 = cd.gear_ratio if cd.gear_ratio is not None else induction.rated_speed / w_nom
+    j1 = c["J1"] + n1 ** 2 * (induction.inertia + cd.flywheel)
+    wm = n1 * w_nom
+    p[D.CKIND] = 1.0 if cd.supply == "mains" else 2.0
+    p[D.N1], p[D.TK], p[D.SK] = n1, induction.breakdown_torque, induction.breakdown_slip
+    p[D.WSYN] = induction.synchronous_speed
+    p[D.TMAX1] = 0.9 * induction.breakdown_torque
+    j_m = j1 / n1 ** 2
+    if cd.supply == "mains":
+        if not wm < induction.synchronous_speed:
+            raise InputError("constant_drive.gear_ratio", n1,
+                             f"puts {induction.name} at {wm:.4g} rad/s, not below its "
+                             f"synchronous speed {induction.synchronous_speed:.4g} rad/s: on "
+                             "the mains it would not motor")
+        p[D.TAU1] = induction.rotor_time_constant
+        slope = 2.0 * induction.breakdown_torque / (induction.breakdown_slip
+                                                     * induction.synchronous_speed)
+        fastest = min(p[D.TAU1], j_m / slope)
+    else:
+        p[D.TAU1] = cd.torque_lag
+        p[D.WREF1] = wm
+        p[D.KP1] = j_m * cd.bandwidth
+        p[D.KI1] = p[D.KP1] * cd.bandwidth / 4.0
+        fastest = min(cd.torque_lag, 1.0 / cd.bandwidth)
+    p[D.J1] = j1
+    return fastest
+
+
+def _dc_slots(p, cd: ConstantDrive, motor, machine, analysis, c: dict, flywheel_inertia):
+    """Fill the constant side's slots of ``p`` for the thesis' dc shunt motor (``CKIND``
+    0 of :func:`hymac.simulation.drive_kernel.constant_side`) at the machine's
+    ``[constant_speed_drive].reduction`` ``n1`` and the armature voltage of
+    :func:`hymac.simulation.two_input_dc.design_dc_drives` (the mean torque at the design
+    speed).  The kernel's dc motor turns with its member, so the crank-side constants are
+    ``n1 Ke`` and ``n1 Kt``: the motor at ``n1 q1'`` has the back-EMF ``Ke n1 q1'`` and puts
+    ``n1 Kt I`` on the crank, exactly (E1, E2 of :mod:`hymac.simulation.two_input_dc`).
+    Returns ``(motor, its armature time constant L/R [s])``; ``motor`` None: the bundled
+    thesis rig's."""
+    from hymac.config import load_rig
+    from hymac.drives.dc_motor import DCMotor
+    from hymac.simulation.two_input_dc import design_dc_drives
+
+    rig = load_rig()
+    motor = rig.constant_speed_motor if motor is None else motor
+    if not isinstance(motor, DCMotor):
+        raise InputError("constant_drive.motor", type(motor).__name__, "must be a DCMotor")
+    if not (motor.inductance > 0 and motor.resistance > 0):
+        raise InputError(f"{motor.name or 'constant_speed_motor'}.inductance", motor.inductance,
+                         "must be > 0 H, with R > 0 (the armature current is a state)")
+    n1 = c["n1"]
+    if cd.gear_ratio not in (None, n1):
+        raise InputError("constant_drive.gear_ratio", cd.gear_ratio, "the dc shunt motor runs "
+                         f"at the machine's [constant_speed_drive].reduction = {n1:g}")
+    drives = design_dc_drives(machine, analysis, motor, rig.servo_motor,
+                              flywheel_inertia=flywheel_inertia)
+    p[D.CKIND] = 0.0
+    p[D.V1], p[D.R1], p[D.L1] = drives.supply_voltage, motor.resistance, motor.inductance
+    p[D.KE1], p[D.KT1], p[D.N1] = n1 * motor.emf_constant, n1 * motor.torque_constant, n1
+    p[D.J1] = c["J1"] + n1 ** 2 * cd.flywheel
+    return motor, motor.inductance / motor.resistance
 
 
 def _run(setup: ACSetup, sub: int | None = None):
@@ -334,7 +402,8 @@ def _terms(setup, start, end) -> dict:
             "friction_J": 0.0, "load_work_J": d[14], "constant_mismatch_J": d[13],
             "kinetic_change_J": b["kinetic"] - a["kinetic"],
             "potential_change_J": b["potential"] - a["potential"],
-            "magnetic_change_J": b["magnetic"] - a["magnetic"], "_el": (d[8], d[10])}
+            "magnetic_change_J": b["magnetic"] - a["magnetic"], "_el": (d[8], d[10]),
+            "_mag1": b["magnetic1"] - a["magnetic1"]}
 
 
 def energy_balance(setup: ACSetup, start, end, halved=None) -> dict:
@@ -361,13 +430,16 @@ def energy_balance(setup: ACSetup, start, end, halved=None) -> dict:
     """
     t = _terms(setup, start, end)
     e1, e2 = t.pop("_el")
+    mag1 = t.pop("_mag1")
     out = {"duration_s": float(setup.base.period), **{k: float(v) for k, v in t.items()}}
     out["electrical_by_motor_J"] = {"constant_speed_motor": float(e1), "servo": float(e2)}
     d = end - start
     out["shaft_work_by_motor_J"] = {
-        "constant_speed_motor": float(d[8] - d[9]),
-        "servo": float(d[10] - d[11] - d[13] - t["magnetic_change_J"])}
+        "constant_speed_motor": float(d[8] - d[9] - mag1),
+        "servo": float(d[10] - d[11] - d[13] - (t["magnetic_change_J"] - mag1))}
     th = None if halved is None else _terms(setup, *halved)
+    if th is not None:
+        del th["_el"], th["_mag1"]
     out["closure_J"], out["closure_bound_J"] = balance_closure(t, th, _REST, setup.n * setup.substeps * setup.cycles)
     return out
 
@@ -379,7 +451,7 @@ def simulate_two_input_ac(machine, analysis, servo_drive: ServoDrive | None = No
                           flywheel_inertia: float | None = None, cycles: int = 3,
                           samples: int = 360, spec=None, substeps: int = 4,
                           energy_bound: bool = True, bus=None, servo_thermal=None,
-                          constant_thermal=None) -> SimulationResult:
+                          constant_thermal=None, dc_motor=None) -> SimulationResult:
     """Simulate ``cycles`` cycles of the machine with a PMSM cascade servo and an induction
     constant-speed motor (module docstring).
 
@@ -393,7 +465,9 @@ def simulate_two_input_ac(machine, analysis, servo_drive: ServoDrive | None = No
         ``[servo_drive].reduction``.
     constant_drive : ConstantDrive
         ``kind = "induction"``, ``supply`` mains or inverter, ``motor`` a catalogue name (or
-        ``induction_motor`` given), gear ratio, inverter bandwidth and lag, flywheel.
+        ``induction_motor`` given), gear ratio, inverter bandwidth and lag, flywheel; or
+        ``kind = "dc"`` (None: the same), the dc shunt motor ``dc_motor`` at the machine's
+        reduction, its flywheel.
     servo_motor, induction_motor : PMSM, InductionMotor or None
         The motors themselves instead of the catalogue look-up (``catalogue`` of the drive,
         default :data:`DEFAULT_CATALOGUES`).
@@ -415,6 +489,10 @@ def simulate_two_input_ac(machine, analysis, servo_drive: ServoDrive | None = No
     servo_thermal, constant_thermal : ThermalNetwork or None
         The motors' thermal networks (:mod:`hymac.drives.thermal`); None: the catalogue
         entry's (none for a motor given directly).
+    dc_motor : DCMotor or None
+        With ``constant_drive.kind = "dc"`` (the mixed machine: the PMSM cascade with the
+        thesis' dc shunt motor at its constant armature voltage on crank 1): the shunt
+        motor; None: the bundled thesis rig's.
 
     Returns
     -------
@@ -429,7 +507,8 @@ def simulate_two_input_ac(machine, analysis, servo_drive: ServoDrive | None = No
     setup = ac_setup(machine, analysis, servo_drive, constant_drive, servo_motor=servo_motor,
                      induction_motor=induction_motor, flywheel_inertia=flywheel_inertia,
                      cycles=cycles, samples=samples, spec=spec, substeps=substeps,
-                     servo_thermal=servo_thermal, constant_thermal=constant_thermal)
+                     servo_thermal=servo_thermal, constant_thermal=constant_thermal,
+                     dc_motor=dc_motor)
     out, log, start, end, limits = _run(setup)
     halved = None
     if energy_bound:
@@ -455,7 +534,13 @@ def _result(setup: ACSetup, out, log, limits, energy) -> SimulationResult:
     ud = b.designed(q1 - p[K.Q10])
     t2 = 1.5 * p[D.PP] * p[D.PSIT] * iq
     electrical = {"iq": iq, "id": idd, "iq_command": log[:, 2], "vq": log[:, 3],
-                  "vd": log[:, 4], "stator_current1": stator_current(setup.induction, te)}
+                  "vd": log[:, 4]}
+    if setup.induction is None:         # the dc shunt motor: te is its armature current
+        electrical["current1"] = te
+        electrical["voltage1"] = np.full_like(te, p[D.V1])
+        te = p[D.KT1] / p[D.N1] * te            # Kt I on the motor shaft [N m]
+    else:
+        electrical["stator_current1"] = stator_current(setup.induction, te)
     return SimulationResult(tt, q1, w1, q2, w2, u, ud, t2, te,
                             float((w1.max() - w1.min()) / w1.mean()),
                             float(np.max(np.abs(u - ud))), "exact",
@@ -478,8 +563,12 @@ def _drives(setup: ACSetup, limits) -> dict:
                       "control_sample_s": setup.ts, "rk4_substeps": setup.substeps,
                       "voltage_limited_share": float(limits[0]),
                       "current_limited_share": float(limits[1])},
-            "constant_speed_motor": {"kind": cd.kind, "motor": setup.induction.name,
-                                     "supply": cd.supply, "gear_ratio": float(setup.p[D.N1])},
+            "constant_speed_motor": (
+                {"kind": cd.kind, "motor": setup.induction.name, "supply": cd.supply,
+                 "gear_ratio": float(setup.p[D.N1])} if setup.induction is not None else
+                {"kind": "dc", "motor": setup.dc_motor.name or "dc shunt motor",
+                 "supply": "armature voltage", "armature_voltage_V": float(setup.p[D.V1]),
+                 "gear_ratio": float(setup.p[D.N1])}),
             "notes": list(setup.notes)}
 
 
@@ -500,7 +589,7 @@ def _warnings(setup: ACSetup, te, t2, speed, limits) -> tuple:
         out.append(f"the servo ({m.name}) reaches {top:.4g} rad/s, above its maximum "
                    f"{m.max_speed:.4g} rad/s")
     peak = float(np.max(np.abs(te)))
-    if peak > 0.9 * im.breakdown_torque:
+    if im is not None and peak > 0.9 * im.breakdown_torque:
         out.append(f"{im.name} reaches {peak:.3g} N m, within 10 % of its breakdown torque "
                    f"{im.breakdown_torque:.3g} N m")
     return tuple(out)

@@ -53,7 +53,8 @@ def energy_grid(n: int, npos: int) -> np.ndarray:
 
 
 def stored_energy(setup, y) -> dict:
-    """Kinetic, potential and magnetic energy of state row ``y``. [J]"""
+    """Kinetic, potential and magnetic energy (both windings, and each: ``magnetic1`` the
+    dc shunt motor's armature, ``magnetic2`` the PMSM's) of state row ``y``. [J]"""
     from hymac.linkage.two_input.compiled import dynamics_terms
     prm, bodies = setup.base.compiled[:2]
     q1, q2, w1, w2 = (float(v) for v in y[:4])
@@ -61,8 +62,11 @@ def stored_energy(setup, y) -> dict:
     p = setup.p
     kin = 0.5 * ((m11 + p[D.J1]) * w1 * w1 + 2.0 * m12 * w1 * w2 + (m22 + p[D.J2]) * w2 * w2)
     pot = getattr(setup.base.linkage, "potential_energy", None)
+    # the dc shunt motor's armature (CKIND 0: y[4] its current), the PMSM's dq windings
+    mag1 = 0.5 * p[D.L1] * float(y[4]) ** 2 if p[D.CKIND] == 0.0 else 0.0
+    mag2 = 0.75 * p[D.LS] * (float(y[6]) ** 2 + float(y[7]) ** 2)
     return {"kinetic": kin, "potential": float(pot(q1, q2)) if pot is not None else 0.0,
-            "magnetic": 0.75 * p[D.LS] * (float(y[6]) ** 2 + float(y[7]) ** 2)}
+            "magnetic": mag1 + mag2, "magnetic1": mag1, "magnetic2": mag2}
 
 
 def _divides(setup) -> bool:
@@ -101,18 +105,29 @@ def ac_bus_energy(setup, rows, end, spec: BusSpec = BusSpec()):
     dt, y = _uniform(setup, rows, end)
     dy = np.diff(y, axis=0)
     a, b = stored_energy(setup, y[0]), stored_energy(setup, y[-1])
+    dc = setup.induction is None
     sup = {"servo": "drive",
-           "constant": "drive" if setup.constant_drive.supply == "inverter" else "mains"}
+           "constant": "supply" if dc else
+           "drive" if setup.constant_drive.supply == "inverter" else "mains"}
     motors = {"servo": MotorEnergy(setup.pmsm.name, "drive", dy[:, 10] / dt,
                                    copper_J=float(np.sum(dy[:, 11])),
                                    iron_J=float(np.sum(dy[:, 12])),
-                                   magnetic_change_J=b["magnetic"] - a["magnetic"], dt=dt,
-                                   mismatch_J=float(np.sum(dy[:, 13]))),
-              "constant": induction_energy(setup.induction, sup["constant"], dy[:, 8] / dt,
-                                           float(np.sum(dy[:, 9])),
-                                           stator_current(setup.induction, y[:, 4]), dt)}
-    notes = [f"{setup.induction.name} on the mains: its energy is exchanged with the supply "
-             "directly (no dc bus, no shared bus)"] if sup["constant"] == "mains" else []
+                                   magnetic_change_J=b["magnetic2"] - a["magnetic2"], dt=dt,
+                                   mismatch_J=float(np.sum(dy[:, 13])))}
+    if dc:     # the shunt motor's armature on its fixed supply: V1 I, copper R1 I^2
+        motors["constant"] = MotorEnergy(setup.dc_motor.name or "dc shunt motor", "supply",
+                                         dy[:, 8] / dt, copper_J=float(np.sum(dy[:, 9])),
+                                         magnetic_change_J=b["magnetic1"] - a["magnetic1"],
+                                         dt=dt)
+        notes = ["the dc shunt motor exchanges its energy with its armature supply directly "
+                 "(no dc bus, no shared bus)"]
+    else:
+        motors["constant"] = induction_energy(setup.induction, sup["constant"], dy[:, 8] / dt,
+                                              float(np.sum(dy[:, 9])),
+                                              stator_current(setup.induction, y[:, 4]), dt)
+        notes = [f"{setup.induction.name} on the mains: its energy is exchanged with the "
+                 "supply directly (no dc bus, no shared bus)"] if sup["constant"] == "mains" \
+            else []
     if not _divides(setup):
         notes.append(f"the cycle's {setup.n} control samples do not divide into the "
                      f"{len(setup.grid)} intervals: the cumulative energies are interpolated "
@@ -137,12 +152,16 @@ def ac_heating(setup, energy, fraction: float = 0.99) -> dict:
     dur = energy.duration
     sv, cs = energy.motors["servo"], energy.motors["constant"]
     losses = {"servo": (setup.pmsm.name, setup.servo_thermal, sv.copper_J / dur,
-                        sv.iron_J / dur, PMSM_BASIS),
-              "constant": (setup.induction.name, setup.constant_thermal,
-                           (cs.rotor_J + cs.stator_J) / dur, 0.0, INDUCTION_BASIS)}
+                        sv.iron_J / dur, PMSM_BASIS)}
+    if setup.induction is not None:
+        losses["constant"] = (setup.induction.name, setup.constant_thermal,
+                              (cs.rotor_J + cs.stator_J) / dur, 0.0, INDUCTION_BASIS)
     todo = {s: v for s, v in losses.items() if v[1] is not None}
     heated = motor_heating(todo, float(setup.base.period), fraction)
-    return {s: heated.get(s, f"{v[0]}: no thermal network given") for s, v in losses.items()}
+    out = {s: heated.get(s, f"{v[0]}: no thermal network given") for s, v in losses.items()}
+    if setup.induction is None:
+        out["constant"] = "the thesis' dc motor: no thermal data"
+    return out
 
 
 def ac_drive_results(setup, rows, end, spec: BusSpec | None = None):

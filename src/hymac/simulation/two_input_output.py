@@ -63,9 +63,12 @@ def simulation_columns(sim) -> dict:
                  "servo_power_W": sim.servo_torque * n2 * sim.w2})
     if sim.model == "ac":
         e = sim.electrical
-        cols.update({"cs_motor_current_A": e["stator_current1"], "servo_iq_A": e["iq"],
+        cols.update({"cs_motor_current_A": e.get("stator_current1", e.get("current1")),
+                     "servo_iq_A": e["iq"],
                      "servo_id_A": e["id"], "servo_iq_command_A": e["iq_command"],
                      "servo_vq_V": e["vq"], "servo_vd_V": e["vd"]})
+        if "voltage1" in e:          # the dc shunt motor on the constant-speed crank
+            cols["cs_motor_voltage_V"] = e["voltage1"]
     elif sim.electrical is not None:
         e = sim.electrical
         cols.update({"cs_motor_current_A": e["current1"], "cs_motor_voltage_V": e["voltage1"],
@@ -124,7 +127,7 @@ def simulation_summary(sim, csv_name: str, files: dict | None = None) -> dict:
     out["constant_speed_fluctuation"] = float(sim.speed_fluctuation)
     if sim.model == "ac":
         e = sim.electrical
-        iq, i1 = e["iq"], e["stator_current1"]
+        iq, i1 = e["iq"], e.get("stator_current1", e.get("current1"))
         out["currents_A"] = {
             "constant_speed_motor": {"min": float(i1.min()), "max": float(i1.max()),
                                      "rms": float(np.sqrt(np.mean(i1 ** 2)))},
