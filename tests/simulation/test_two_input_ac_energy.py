@@ -198,7 +198,7 @@ def test_the_command_writes_validates_and_reports_it(tmp_path, validator, capsys
     out = tmp_path / "out"
     assert main(["two-input", "--motion", "dwell_press", "--points", "64", "--simulate", "2",
                  "--drive", "ac", "--servo-motor", PRESS_SERVO, "--constant-motor", INDUCTION,
-                 "--constant-supply", "inverter", "--bus-capacitance", "1e-3", "--no-figures",
+                 "--constant-supply", "inverter", "--bus-capacitance", "1e-3",
                  "--frames", "0", "--out", str(out), "-q"]) == 0
     stdout = capsys.readouterr().out
     assert "servo winding" in stdout and "shared bus" in stdout
@@ -217,6 +217,10 @@ def test_the_command_writes_validates_and_reports_it(tmp_path, validator, capsys
                     "constant_winding_degC", "constant_housing_degC"]
     html = (out / "report.html").read_text()
     assert "Heating: the two-node network" in html and "DC buses per cycle" in html
+    # hymac simulate's drive figures, captioned
+    for png in ("dwell_press-temperatures.png", "dwell_press-power-flows.png"):
+        assert (out / png).stat().st_size > 10_000 and png in html
+    assert "dwell_press: ac drives: electrical powers and dc-bus flows" in html
 
 
 @pytest.mark.parametrize("argv,field", [

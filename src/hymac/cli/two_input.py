@@ -292,6 +292,15 @@ def main_from_args(args) -> int:
                 fig.animation(m, out / f"{name}-animation.gif", frames=args.frames)
             if name in sims:
                 pngs.append(fig.save(fig.simulation(m, sims[name]), out / f"{name}-simulation"))
+            if name in sims and sims[name].energy_per_cycle is not None:
+                # the ac run's temperatures over cycles and power flows (hymac simulate's)
+                from hymac.simulation.drive_plotting import drive_energy_figure, \
+                    drive_thermal_figure
+                pngs += [f for f in (
+                    drive_thermal_figure(sims[name].heating, out / f"{name}-temperatures.png",
+                                         name),
+                    drive_energy_figure(sims[name].energy_per_cycle,
+                                        out / f"{name}-power-flows.png", name)) if f is not None]
     from hymac.pages.render import command_line
     from hymac.report.two_input_page import write_two_input_report
     write_two_input_report(out, result, pngs, sims, command_line(args),

@@ -26,13 +26,19 @@ FIGURE_CAPTIONS = {"positions": "the mechanism at positions through the cycle",
                    "path": "the output point's path",
                    "inputs": "the two input cranks' motions",
                    "torques": "torques and powers: hybrid against two servos",
-                   "simulation": "closed-loop simulation, last cycle"}
+                   "simulation": "closed-loop simulation, last cycle",
+                   "temperatures": "ac drives: the motors' winding and housing temperatures "
+                                   "over repeated cycles",
+                   "power-flows": "ac drives: electrical powers and dc-bus flows, last cycle"}
 
 
 def _caption(path: Path) -> str:
     stem = Path(path).stem
+    for key in sorted(FIGURE_CAPTIONS, key=len, reverse=True):   # "power-flows" has a "-"
+        if stem.endswith("-" + key):
+            return f"{stem[:-len(key) - 1]}: {FIGURE_CAPTIONS[key]}"
     motion, _, key = stem.rpartition("-")
-    return f"{motion}: {FIGURE_CAPTIONS.get(key, key)}"
+    return f"{motion}: {key}"
 
 
 _MODELS = {"ideal": "torque sources: the constant-speed motor a drooping torque-speed line, the "
