@@ -371,7 +371,8 @@ def analyse_machine(machine=None, motions: str | Sequence[str] | None = None, *,
 def simulate_machine(machine=None, motion: str | None = None, *, drive: str | None = None,
                      cycles: int = 3, points: int = 360, integrator: str | None = None,
                      tolerance: float | None = None, kernel_table: int | None = None,
-                     motors=None, servo_drive=None, constant_drive=None):
+                     motors=None, servo_drive=None, constant_drive=None,
+                     bus_capacitance: float | None = None, chopper_ratio: float | None = None):
     """Closed-loop simulation of one motion of a two-input machine (``hymac two-input
     --simulate``, the same run: :mod:`hymac.simulation.two_input_machine` decides the drives
     and checks the result for both): the linkage's 2x2 mass matrix with the thesis' dc
@@ -410,6 +411,9 @@ def simulate_machine(machine=None, motion: str | None = None, *, drive: str | No
     servo_drive, constant_drive : ServoDrive, ConstantDrive or None
         ``drive="ac"`` only: the drives (:mod:`hymac.drives.machine_drives`); None: the
         machine TOML's ``[servo]`` / ``[constant_drive]``.
+    bus_capacitance, chopper_ratio : float or None
+        ``drive="ac"`` only: the dc bus's capacitance [F] and brake chopper's ratio [-]
+        (``--bus-capacitance``, ``--chopper-ratio``; None: their defaults).
 
     Returns
     -------
@@ -428,7 +432,8 @@ def simulate_machine(machine=None, motion: str | None = None, *, drive: str | No
         raise InputError("motion", name, f"must be one of {', '.join(known)}")
     plan = plan_run(m, cycles, drive, integrator=integrator, tolerance=tolerance,
                     kernel_table=kernel_table, motors=motors, servo_drive=servo_drive,
-                    constant_drive=constant_drive)
+                    constant_drive=constant_drive, bus_capacitance=bus_capacitance,
+                    chopper_ratio=chopper_ratio)
     analysis = analyse_machine(m, [name], points=points).motions[name]
     return run_machine(m, analysis, plan)
 

@@ -60,6 +60,12 @@ def add_arguments(parser) -> None:
     parser.add_argument("--drive-catalogue", type=Path, default=None, metavar="FILE",
                         help="--drive ac: drive catalogue of the motors (default: the bundled "
                              "drives-sourced.toml and drives-example.toml)")
+    parser.add_argument("--bus-capacitance", type=float, default=None, metavar="F",
+                        help="--drive ac: each drive's dc-bus capacitance in farad (default "
+                             "470e-6; a shared bus has the sum)")
+    parser.add_argument("--chopper-ratio", type=float, default=None, metavar="R",
+                        help="--drive ac: braking-chopper threshold over the rectifier voltage "
+                             "(default 780/540)")
     parser.add_argument("--integrator", choices=("rk4", "dop853", "dopri5"), default=None,
                         help="integrator of the ideal drives' simulation: 'rk4' (default) "
                              "fixed-step classical Runge-Kutta, 'dop853' Dormand-Prince 8th "
@@ -110,14 +116,16 @@ def _table(result) -> str:
 
 
 _AC_OPTIONS = (("--servo-motor", "servo_motor"), ("--constant-motor", "constant_motor"),
-               ("--constant-supply", "constant_supply"), ("--drive-catalogue", "drive_catalogue"))
+               ("--constant-supply", "constant_supply"), ("--drive-catalogue", "drive_catalogue"),
+               ("--bus-capacitance", "bus_capacitance"), ("--chopper-ratio", "chopper_ratio"))
 #: Keyword of :func:`hymac.simulation.two_input_machine.plan_run` -> the option giving it.
 _PLAN_OPTIONS = {"cycles": "--simulate", "drive": "--drive", "integrator": "--integrator",
                  "tolerance": "--tolerance", "kernel_table": "--kernel-table",
                  "motors": "--motors", "servo_motor": "--servo-motor",
                  "servo_drive": "--servo-motor", "constant_drive": "--constant-motor",
                  "constant_motor": "--constant-motor", "constant_supply": "--constant-supply",
-                 "drive_catalogue": "--drive-catalogue"}
+                 "drive_catalogue": "--drive-catalogue", "bus_capacitance": "--bus-capacitance",
+                 "chopper_ratio": "--chopper-ratio"}
 
 
 def _plan(args, machine):
@@ -131,7 +139,9 @@ def _plan(args, machine):
                         motors=args.motors, servo_motor=args.servo_motor,
                         constant_motor=args.constant_motor,
                         constant_supply=args.constant_supply,
-                        drive_catalogue=args.drive_catalogue)
+                        drive_catalogue=args.drive_catalogue,
+                        bus_capacitance=args.bus_capacitance,
+                        chopper_ratio=args.chopper_ratio)
     except InputError as e:
         raise _option_error(e, args) from None
 
@@ -202,10 +212,14 @@ def main_from_args(args) -> int:
     out.mkdir(parents=True, exist_ok=True)
     summary = result.summary()
     # --simulate: the last cycle's time series and the summary's simulation entry per motion
-    from hymac.simulation.two_input_output import simulation_columns, simulation_summary
+    from hymac.simulation.two_input_output import drive_columns, simulation_columns, \
+        simulation_summary
     for name, sim in sims.items():
         write_csv(out / f"{name}-simulation.csv", simulation_columns(sim))
-        summary["motions"][name]["simulation"] = simulation_summary(sim, f"{name}-simulation.csv")
+        files = {k: write_csv(out / f"{name}-{k}.csv", c).name
+                 for k, c in drive_columns(sim).items()}
+        summary["motions"][name]["simulation"] = simulation_summary(
+            sim, f"{name}-simulation.csv", files)
     write_json(out / "summary.json", summary)
     for name, m in result.motions.items():
         write_csv(out / f"{name}.csv", m.columns())
@@ -231,6 +245,15 @@ def main_from_args(args) -> int:
                                             frames=args.frames)
             if name in sims:
                 pngs.append(fig.save(fig.simulation(m, sims[name]), out / f"{name}-simulation"))
+            if name in sims and sims[name].energy_per_cycle is not None:
+                # the ac run's temperatures over cycles and power flows (hymac simulate's)
+                from hymac.simulation.drive_plotting import drive_energy_figure, \
+                    drive_thermal_figure
+                pngs += [f for f in (
+                    drive_thermal_figure(sims[name].heating, out / f"{name}-temperatures.png",
+                                         name),
+                    drive_energy_figure(sims[name].energy_per_cycle,
+                                        out / f"{name}-power-flows.png", name)) if f is not None]
     from hymac.pages.render import command_line
     from hymac.report.two_input_page import write_two_input_report
     write_two_input_report(out, result, pngs, sims, command_line(args),
@@ -255,6 +278,10 @@ def main_from_args(args) -> int:
             print(f"  periodicity [{name} simulation]: {sim.settling.text()}")
         if (sim.drives or {}).get("law"):
             print(f"  drives [{name} simulation]: {sim.drives['law']}")
+        if sim.energy_per_cycle is not None:
+            from hymac.simulation.drive_command import heating_and_bus_line
+            print(f"  drives [{name} simulation]: "
+                  + heating_and_bus_line(summary["motions"][name]["simulation"]))
         for w in sim.warnings:
             print(f"  warning [{name} simulation]: {w}")
     progress(f"wrote {out}")

@@ -26,13 +26,19 @@ FIGURE_CAPTIONS = {"positions": "the mechanism at positions through the cycle",
                    "path": "the output point's path",
                    "inputs": "the two input cranks' motions",
                    "torques": "torques and powers: hybrid against two servos",
-                   "simulation": "closed-loop simulation, last cycle"}
+                   "simulation": "closed-loop simulation, last cycle",
+                   "temperatures": "ac drives: the motors' winding and housing temperatures "
+                                   "over repeated cycles",
+                   "power-flows": "ac drives: electrical powers and dc-bus flows, last cycle"}
 
 
 def _caption(path: Path) -> str:
     stem = Path(path).stem
+    for key in sorted(FIGURE_CAPTIONS, key=len, reverse=True):   # "power-flows" has a "-"
+        if stem.endswith("-" + key):
+            return f"{stem[:-len(key) - 1]}: {FIGURE_CAPTIONS[key]}"
     motion, _, key = stem.rpartition("-")
-    return f"{motion}: {FIGURE_CAPTIONS.get(key, key)}"
+    return f"{motion}: {key}"
 
 
 _MODELS = {"ideal": "torque sources: the constant-speed motor a drooping torque-speed line, the "
@@ -63,7 +69,8 @@ def _integration_rows(s) -> list:
 def simulation_content(s) -> list:
     """The report's blocks of one closed-loop run ``s`` (a
     :class:`~hymac.simulation.two_input.SimulationResult`): which model ran, the last
-    cycle's figures and, for the dc model, its energy balance."""
+    cycle's figures and, for the dc and ac models, its energy balance (the ac model: with
+    its motors' heating and dc buses)."""
     n1, n2 = s.reductions
     w2, w1 = n2 * s.w2, n1 * s.w1
     p2 = s.servo_torque * w2
@@ -97,7 +104,9 @@ def simulation_content(s) -> list:
                  ("constant-speed motor", "-", f"{cs.get('motor')} on the {cs.get('supply')} "
                   f"(gear ratio {cs.get('gear_ratio', n1):.4g})"),
                  ("constant-speed motor peak stator current", "A (RMS)",
-                  float(e["stator_current1"].max()))]
+                  float(e["stator_current1"].max())) if "stator_current1" in e else
+                 ("constant-speed motor peak armature current", "A",
+                  float(abs(e["current1"]).max()))]
     elif s.electrical is not None:
         e = s.electrical
         if (s.drives or {}).get("law"):
@@ -138,6 +147,17 @@ def simulation_content(s) -> list:
         if abs(g["closure_J"]) > g["closure_bound_J"]:
             out.append(Finding("the energy residual exceeds its step-halving bound: the "
                                "integration is not converged (more --steps)"))
+    if getattr(s, "energy_per_cycle", None) is not None:
+        # the ac drives' heating and dc buses: the tables of hymac simulate's drive runs
+        from hymac.simulation.report import drive_tables
+        e = s.energy_per_cycle.to_dict()
+        entry = {"thermal": {k: (h if isinstance(h, str) else h.to_dict())
+                             for k, h in (s.heating or {}).items()}, "energy_per_cycle": e}
+        out += drive_tables({"last cycle": entry})
+        worst = max(abs(v) for v in e["closure_J"].values())
+        if worst > s.energy["closure_bound_J"] + 1e-9 * e["turnover_J"]:   # + round-off
+            out.append(Finding(f"the dc-bus balance leaves {worst:.3g} J, more than the run's "
+                               f"step-halving bound {s.energy['closure_bound_J']:.3g} J"))
     out += [Finding(w) for w in getattr(s, "warnings", ()) or ()]
     return out
 

@@ -125,6 +125,9 @@ class SimulationResult:
     settling : Settling or None
         The last cycle against the cycle before
         (:func:`~hymac.simulation.two_input_machine.settling`), when ``run_machine`` ran.
+    heating, energy_per_cycle : dict, DriveEnergy or None
+        The ac model's motor heating over repeated cycles and its dc-bus balance of the
+        last cycle (:mod:`hymac.simulation.two_input_ac_energy`); None for the others.
     """
 
     t: np.ndarray
@@ -155,6 +158,8 @@ class SimulationResult:
     tolerance: float | None = None
     accuracy: object = None
     settling: object = None
+    heating: dict | None = None
+    energy_per_cycle: object = None
 
     @property
     def servo_speed(self) -> np.ndarray:

@@ -65,9 +65,14 @@ class RunPlan:
     kernel_table : int or None
         Cells a turn of the ideal model's tabulated linkage terms (None: exact terms).
     servo_drive, constant_drive : ServoDrive, ConstantDrive or None
-        The ac model's drives.
+        The ac model's drives (``constant_drive.kind == "dc"``: the PMSM cascade with the dc
+        shunt motor ``dc_motor`` on the constant-speed crank).
     motors : dict
         The dc model's ``constant_motor`` / ``servo_motor`` (empty: the thesis rig's).
+    bus : BusSpec or None
+        The ac model's dc buses (:class:`~hymac.simulation.drive_energy.BusSpec`).
+    dc_motor : DCMotor or None
+        The mixed ac model's dc shunt motor.
     """
 
     drive: str
@@ -78,13 +83,16 @@ class RunPlan:
     servo_drive: object = None
     constant_drive: object = None
     motors: dict | None = None
+    bus: object = None
+    dc_motor: object = None
 
 
 def plan_run(machine, cycles: int, drive: str | None = None, *, integrator: str | None = None,
              tolerance: float | None = None, kernel_table: int | None = None, motors=None,
              servo_drive=None, constant_drive=None, servo_motor: str | None = None,
              constant_motor: str | None = None, constant_supply: str | None = None,
-             drive_catalogue: str | None = None) -> RunPlan:
+             drive_catalogue: str | None = None, bus_capacitance: float | None = None,
+             chopper_ratio: float | None = None) -> RunPlan:
     """The :class:`RunPlan` of a run (module docstring); every error names the keyword.
 
     Parameters
@@ -98,12 +106,16 @@ def plan_run(machine, cycles: int, drive: str | None = None, *, integrator: str 
         The ideal model's (:func:`~hymac.simulation.two_input.simulate_two_input`).
     motors : str or Path or Rig or None
         The dc model: a rig (or rig TOML) whose ``[constant_speed_motor]`` and
-        ``[servo_motor]`` are driven (None: the bundled thesis rig's).
+        ``[servo_motor]`` are driven (None: the bundled thesis rig's); the mixed ac model
+        (``[constant_drive] kind = "dc"``): the rig whose dc shunt motor drives crank 1.
     servo_drive, constant_drive : ServoDrive, ConstantDrive or None
         The ac model's drives (None: the machine TOML's ``[servo]`` / ``[constant_drive]``).
     servo_motor, constant_motor, constant_supply, drive_catalogue : str or None
         The ac model: overrides of the drives' catalogue motors, the induction motor's
         supply (``"mains"`` or ``"inverter"``) and the drive catalogue.
+    bus_capacitance, chopper_ratio : float or None
+        The ac model's dc bus (:class:`~hymac.simulation.drive_energy.BusSpec`; None: its
+        defaults). [F, -]
     """
     import numpy as np
 
@@ -122,12 +134,15 @@ def plan_run(machine, cycles: int, drive: str | None = None, *, integrator: str 
                   ("tolerance", tolerance))
     ac_only = (("servo_drive", servo_drive), ("constant_drive", constant_drive),
                ("servo_motor", servo_motor), ("constant_motor", constant_motor),
-               ("constant_supply", constant_supply), ("drive_catalogue", drive_catalogue))
+               ("constant_supply", constant_supply), ("drive_catalogue", drive_catalogue),
+               ("bus_capacitance", bus_capacitance), ("chopper_ratio", chopper_ratio))
     if drive is None:
         drive = ("ideal" if any(v is not None for _, v in ideal_only) else
                  "ac" if (sd is not None and cd is not None) else "dc")
+    # mixed kinds: the PMSM cascade with the dc shunt motor ([constant_drive] kind = "dc")
+    mixed = drive == "ac" and cd is not None and getattr(cd, "kind", None) == "dc"
     for group, model in ((ideal_only, "ideal"), (ac_only, "ac"), ((("motors", motors),), "dc")):
-        if drive == model:
+        if drive == model or (mixed and model == "dc"):
             continue
         for key, value in group:
             if value is not None:
@@ -150,10 +165,34 @@ def plan_run(machine, cycles: int, drive: str | None = None, *, integrator: str 
     if drive == "dc":
         return replace(plan, motors=_dc_motors(motors))
     if drive == "ac":
+        plan = replace(plan, bus=_bus(bus_capacitance, chopper_ratio))
+    if mixed:
+        for key, value in (("constant_motor", constant_motor), ("constant_supply", constant_supply)):
+            if value is not None:
+                raise InputError(key, value, "is for an induction motor; the machine's "
+                                 "[constant_drive] is the dc shunt motor (motors: a rig)")
+        from hymac.config import load_rig
+        rig = load_rig(None) if motors is None else None
+        dc = (rig.constant_speed_motor if rig is not None
+              else _dc_motors(motors)["constant_motor"])
+        return replace(plan, servo_drive=_servo(sd, servo_motor, drive_catalogue),
+                       constant_drive=cd, dc_motor=dc)
+    if drive == "ac":
         return replace(plan, servo_drive=_servo(sd, servo_motor, drive_catalogue),
                        constant_drive=_constant(cd, constant_motor, constant_supply,
                                                 drive_catalogue))
     return plan
+
+
+def _bus(capacitance, chopper_ratio):
+    from hymac.simulation.drive_energy import BusSpec
+    kw = {k: v for k, v in (("capacitance", capacitance), ("chopper_ratio", chopper_ratio))
+          if v is not None}
+    try:
+        return BusSpec(**kw)
+    except InputError as e:
+        names = {"bus.capacitance": "bus_capacitance", "bus.chopper_ratio": "chopper_ratio"}
+        raise InputError(names.get(e.field, e.field), e.value, e.constraint) from None
 
 
 def _dc_motors(motors) -> dict:
@@ -213,7 +252,7 @@ def _simulate(machine, analysis, plan: RunPlan, cycles: int):
     if plan.drive == "ac":
         from hymac.simulation.two_input_ac import simulate_two_input_ac
         return simulate_two_input_ac(machine, analysis, plan.servo_drive, plan.constant_drive,
-                                     cycles=cycles)
+                                     cycles=cycles, bus=plan.bus, dc_motor=plan.dc_motor)
     from hymac.simulation.two_input import simulate_two_input
     tol = {} if plan.tolerance is None else {"tolerance": plan.tolerance}
     return simulate_two_input(machine, analysis, cycles=cycles, kernel_table=plan.kernel_table,
