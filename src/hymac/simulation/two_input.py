@@ -44,8 +44,8 @@ from scipy.interpolate import CubicSpline
 from hymac._validate import COMMAND_LIMITS
 from hymac.errors import InputError
 from hymac.linkage.two_input.base import velocity_terms
-from hymac.simulation.two_input_kernel import (CONTROL_FIELDS, STROKE_CODES, loop_torques,
-                                               run_loop)
+from hymac.simulation.two_input_kernel import (CONTROL_FIELDS, N_EVENT_FIELDS, STROKE_CODES,
+                                               loop_torques, run_loop)
 from hymac.simulation.two_input_table import DEFAULT_BAND
 
 __all__ = ["SimulationResult", "simulate_two_input", "loop_setup", "loop_rhs", "LoopSetup", "DROOP",
@@ -63,6 +63,8 @@ INTEGRATORS = ("rk4", "dop853", "dopri5")
 #: and its range.
 TOLERANCE = 1e-9
 TOLERANCE_RANGE = (1e-13, 1e-3)
+#: Most switches of the process load a run records (all are located and counted).
+MAX_EVENTS = 4096
 
 
 @dataclass(frozen=True)
@@ -273,9 +275,11 @@ def _simulate_dop853(setup: LoopSetup, engine: str, tolerance: float,
         where = np.zeros(2)
         limit = max_attempts(setup.cycles, len(breaks) - 1)
         floor = FLOOR * setup.period
+        events = np.empty((MAX_EVENTS, N_EVENT_FIELDS))
+        count = np.zeros(2, np.int64)
         status = run_adaptive(setup.y0, t_end, ts, tolerance, tolerance, np.inf, 0.0, floor,
                               True, limit, prm, setup.control, breaks, cc, fc, lpos, lforce,
-                              stroke, tab, tprm, out, stats, where)
+                              stroke, tab, tprm, out, stats, where, events, count)
         if status:
             why = ("the state became non-finite (the linkage left its assembly)" if status == 1
                    else f"more than {limit} step attempts")
@@ -538,20 +542,31 @@ _NO_TABLE = (np.empty(0), np.empty(0))
 
 
 def _run_compiled(setup: LoopSetup) -> np.ndarray:
+    """The compiled RK4 loop's samples of the last cycle (rows ``q1, q2, q1', q2'``)."""
+    return _run_compiled_events(setup)[0]
+
+
+def _run_compiled_events(setup: LoopSetup) -> tuple:
+    """``(samples, events, count)`` of the compiled RK4 loop: the samples, the records of
+    the load's located switches (:data:`~hymac.simulation.two_input_kernel.N_EVENT_FIELDS`
+    columns, ``count[0]`` switches, the first :data:`MAX_EVENTS` recorded) and the steps
+    whose rest ran unlocated (``count[1]``)."""
     prm, bodies, breaks, cc, fc, lpos, lforce, stroke = setup.compiled
     tab, tprm = _NO_TABLE
     if setup.table is not None and setup.table[0] is not None:
         tab, tprm = setup.table[0], setup.table[1]
     out = np.empty((len(setup.keep), 4))
+    events = np.empty((MAX_EVENTS, N_EVENT_FIELDS))
+    count = np.zeros(2, np.int64)
     status = run_loop(setup.y0, setup.h, np.int64(setup.steps), np.int64(setup.cycles),
                       setup.keep, prm, bodies, setup.control, breaks, cc, fc, lpos, lforce,
-                      stroke, tab, tprm, out)
+                      stroke, tab, tprm, out, events, count)
     if status:
         c = (status - 1) // setup.steps
         raise InputError("simulation", f"cycle {c + 1}",
                          f"the state became non-finite at t = {status * setup.h * 1e3:.6g} ms "
                          "(the linkage left its assembly)")
-    return out
+    return out, events[:min(int(count[0]), MAX_EVENTS)], count
 
 
 def loop_rhs(setup: LoopSetup, engine: str = "python"):

@@ -39,6 +39,9 @@ import math
 import numpy as np
 
 from hymac._jit import cached_njit
+from hymac.simulation.two_input_events import (EV_FIELDS, event_cap, event_crossed,
+                                               event_start, event_switch)
+from hymac.simulation.two_input_kernel import switch_control
 from hymac.simulation.two_input_dop853 import (FLOOR, N_EVAL_STATS, STATUS, _f, _knot,
                                                _rms_scaled, _to_knot, max_attempts)
 
@@ -88,7 +91,7 @@ def _stage(a, s, K, y, h, z):
 @cached_njit(_nrt=False, **_JIT)
 def _adaptive(y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, align, limit, use_tab,
               prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke, tab, tprm, K, W, out,
-              stats, where):
+              stats, where, ev, events, count):
     """:func:`run_adaptive` (``W``: rows y, y_new, a stage's state, f(y))."""
     y = W[0]
     yn = W[1]
@@ -101,6 +104,8 @@ def _adaptive(y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, align, l
     nfev += 1
     for m in range(4):
         W[3, m] = K[0, m]
+    if stroke != 0:                                 # the load's switches (two_input_events)
+        event_start(y, ev, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke)
     if first_step > 0.0:
         h_abs = min(first_step, t_end, max_step)
     else:
@@ -161,6 +166,11 @@ def _adaptive(y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, align, l
                 if tau < 1.1 * (t_new - t) and tau <= max_step and t + tau < t_end:
                     t_new = t + tau
                     capped = True
+            ecap = False
+            if stroke != 0:
+                te = event_cap(t, t_new, ev)
+                if te < t_new:
+                    t_new, capped, ecap = te, False, True
             h = t_new - t
             h_abs = abs(h)
             for s in range(1, _NS):
@@ -186,8 +196,12 @@ def _adaptive(y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, align, l
                 if step_rejected:
                     factor = min(1.0, factor)
                 h_abs *= factor
-                if capped and h_abs < proposal:     # a short step to a knot: resume
-                    h_abs = proposal                # the controller's step
+                if (capped or ecap) and h_abs < proposal:   # a short step to a knot
+                    h_abs = proposal                # or a switch: resume the controller's
+                if stroke != 0 and event_crossed(t, t_new, yn, ev, prm, ctrl, breaks, cmd,
+                                                 ff, lpos, lforce, stroke):
+                    h_abs = proposal                # a switch inside: retry up to it
+                    continue
                 break
             if crawl and proposal <= h_floor:   # at the floor: accepted, counted
                 if not math.isfinite(err):
@@ -235,6 +249,11 @@ def _adaptive(y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, align, l
         for m in range(4):
             y[m] = yn[m]
             K[0, m] = K[_NS, m]
+        if stroke != 0 and event_switch(t, y, ev, prm, ctrl, breaks, cmd, ff, lpos, lforce,
+                                        stroke, events, count):
+            K[0, 0], K[0, 1], K[0, 2], K[0, 3] = _f(y, use_tab, prm, ctrl, breaks, cmd, ff,
+                                                    lpos, lforce, stroke, tab, tprm)
+            nfev += 1
         if align:
             if capped:
                 knot += 1
@@ -250,12 +269,16 @@ def _adaptive(y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, align, l
 
 @cached_njit(**_JIT)
 def run_adaptive(y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, align, limit, prm,
-                 ctrl, breaks, cmd, ff, lpos, lforce, stroke, tab, tprm, out, stats, where):
+                 ctrl, breaks, cmd, ff, lpos, lforce, stroke, tab, tprm, out, stats, where, events,
+                 count):
     """Integrate the closed loop by the adaptive ``DOPRI5`` (module docstring): the
     arguments, the outputs and the return code of
     :func:`hymac.simulation.two_input_dop853.run_adaptive`."""
     K = np.empty((_NS + 1, 4))
     W = np.empty((4, 4))
+    c = switch_control(y0, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke)
+    ev = np.empty(len(EV_FIELDS))
+    count[0] = 0
     return _adaptive(y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, align, limit,
-                     tab.shape[0] > 0, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke,
-                     tab, tprm, K, W, out, stats, where)
+                     tab.shape[0] > 0, prm, c, breaks, cmd, ff, lpos, lforce, stroke,
+                     tab, tprm, K, W, out, stats, where, ev, events, count)

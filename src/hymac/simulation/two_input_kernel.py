@@ -44,16 +44,34 @@ import math
 import numpy as np
 
 from hymac._jit import cached_njit
-from hymac.linkage.two_input.compiled import direct_terms
+from hymac.linkage.two_input.compiled import direct_terms_acc
+from hymac.simulation.two_input_load import (STICK, after_speed_zero, after_stick,
+                                             piece_force, segment_of, side_force, side_forces,
+                                             stick_force)
 from hymac.simulation.two_input_table import reduce_period, table_terms
 
 __all__ = ["run_loop", "loop_torques", "ppoly_periodic", "process_force", "rhs_exact",
-           "rhs_table", "CONTROL_FIELDS", "STROKE_CODES"]
+           "rhs_table", "CONTROL_FIELDS", "STROKE_CODES", "switch_control", "guard",
+           "apply_switch", "N_EVENT_FIELDS", "EVENT_KINDS", "MAX_EVENTS_PER_STEP"]
 
 #: Slots of the ``control`` row of :func:`run_loop`.
 CONTROL_FIELDS = ("q10", "q20", "w_nom", "n1", "n2", "J1", "J2", "t1_mean", "droop_slope",
                   "kp", "kd")
 Q10, Q20, WNOM, N1, N2, J1, J2, T1MEAN, KDROOP, KP, KD = range(len(CONTROL_FIELDS))
+#: The two slots the kernels append to the control row (:func:`switch_control`): the
+#: process load's region, its side (+1, -1, 0 = stick) and its table piece
+#: (:mod:`hymac.simulation.two_input_load`), written only at a located switch.
+SIDE, SEG = len(CONTROL_FIELDS), len(CONTROL_FIELDS) + 1
+#: Codes of the guard that fired (:func:`guard`): the piece's lower end, its upper end, the
+#: output's speed reaching zero, a stick ending at ``F+`` or at ``F-``.
+EVENT_KINDS = {1: "piece down", 2: "piece up", 3: "speed zero", 4: "stick ends (F+)",
+               5: "stick ends (F-)"}
+#: Columns of an event record: time [s], kind (:data:`EVENT_KINDS`), the side after it,
+#: the output [m] and the stick force or the load there [N].
+N_EVENT_FIELDS = 5
+#: Most switches located in one RK4 step; beyond, the rest of the step runs unlocated
+#: (a Zeno-like chatter; counted).
+MAX_EVENTS_PER_STEP = 8
 #: ``ProcessLoad.stroke`` -> code of :func:`process_force`.
 STROKE_CODES = {"rise": 1, "return": 2, "both": 3}
 
@@ -171,17 +189,23 @@ def _torques(q1, w1, q2, w2, ctrl, breaks, cmd, ff):
 
 
 @cached_njit(inline="always", **_JIT)
-def _accelerations(w1, w2, T1, T2, m11, m12, m22, c1, c2, g1, g2, u, u1, u2, ctrl, lpos,
+def _accelerations(w1, w2, T1, T2, m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv, ctrl, lpos,
                    lforce, stroke):
     """(q1', q2', q1'', q2''): the equations of motion (module docstring) solved for the
-    accelerations, from the torques and the linkage terms at one state."""
+    accelerations, from the torques and the linkage terms at one state; the load by the
+    region ``ctrl[SIDE], ctrl[SEG]`` (:mod:`hymac.simulation.two_input_load`: the piece's
+    force on a side, eq. (2)'s stick force at rest)."""
     f1 = ctrl[N1] * T1 - c1 - g1
     f2 = ctrl[N2] * T2 - c2 - g2
+    a11, a12, a22 = m11 + ctrl[J1], m12, m22 + ctrl[J2]
     if stroke != 0:
-        F = process_force(u, u1 * w1 + u2 * w2, lpos, lforce, stroke)
+        side = ctrl[SIDE]
+        if side == STICK:
+            F, _ = stick_force(a11, a12, a22, f1, f2, u1, u2, uvv)
+        else:
+            F = side_force(u, side, int(ctrl[SEG]), lpos, lforce, stroke)
         f1 = f1 + F * u1
         f2 = f2 + F * u2
-    a11, a12, a22 = m11 + ctrl[J1], m12, m22 + ctrl[J2]
     det = a11 * a22 - a12 * a12
     return w1, w2, (a22 * f1 - a12 * f2) / det, (a11 * f2 - a12 * f1) / det
 
@@ -189,35 +213,251 @@ def _accelerations(w1, w2, T1, T2, m11, m12, m22, c1, c2, g1, g2, u, u1, u2, ctr
 @cached_njit(inline="always", **_JIT)
 def _rhs(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke):
     """(q1', q2', q1'', q2'') of the closed loop at one state on the exact linkage terms
-    (:func:`hymac.linkage.two_input.compiled.direct_terms`)."""
+    (:func:`hymac.linkage.two_input.compiled.direct_terms_acc`)."""
     c, cp, tff = _command(q1, ctrl, breaks, cmd, ff)
     T1, T2 = _laws(c, cp, tff, w1, q2, w2, ctrl)
-    m11, m12, m22, c1, c2, g1, g2, u, u1, u2 = direct_terms(q1, q2, w1, w2, prm)
-    return _accelerations(w1, w2, T1, T2, m11, m12, m22, c1, c2, g1, g2, u, u1, u2, ctrl,
+    m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv = direct_terms_acc(q1, q2, w1, w2, prm)
+    return _accelerations(w1, w2, T1, T2, m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv, ctrl,
                           lpos, lforce, stroke)
 
 
 @cached_njit(inline="always", **_JIT)
 def _rhs_table(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke, tab, tprm):
     """:func:`_rhs` on the table's terms where the state is inside its band
-    (:func:`hymac.simulation.two_input_table.table_terms`), the exact terms elsewhere."""
+    (:func:`hymac.simulation.two_input_table.table_terms`), the exact terms elsewhere and
+    in a stick (which needs the output's ``u_vv``, not tabulated)."""
     c, cp, tff = _command(q1, ctrl, breaks, cmd, ff)
     T1, T2 = _laws(c, cp, tff, w1, q2, w2, ctrl)
     inside, m11, m12, m22, c1, c2, g1, g2, u, u1, u2 = table_terms(
         q1 - ctrl[Q10], q2 - ctrl[Q20] - c, cp, w1, w2, tab, tprm, stroke != 0)
-    if not inside:
-        m11, m12, m22, c1, c2, g1, g2, u, u1, u2 = direct_terms(q1, q2, w1, w2, prm)
-    return _accelerations(w1, w2, T1, T2, m11, m12, m22, c1, c2, g1, g2, u, u1, u2, ctrl,
+    uvv = 0.0
+    if not inside or (stroke != 0 and ctrl[SIDE] == STICK):
+        m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv = direct_terms_acc(q1, q2, w1, w2, prm)
+    return _accelerations(w1, w2, T1, T2, m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv, ctrl,
                           lpos, lforce, stroke)
+
+
+@cached_njit(forceinline=True, **_JIT)
+def _load_state(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff):
+    """``(u, v, F_eq, m, u1, u2, a11, a12, a22)`` at one state on the exact terms: the
+    output [m], its speed [m/s], the stick force [N] and the mass at the output [kg]
+    (:func:`hymac.simulation.two_input_load.stick_force`), the Jacobian [m/rad] and the
+    loop's mass matrix [kg m^2]."""
+    c, cp, tff = _command(q1, ctrl, breaks, cmd, ff)
+    T1, T2 = _laws(c, cp, tff, w1, q2, w2, ctrl)
+    m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv = direct_terms_acc(q1, q2, w1, w2, prm)
+    f1 = ctrl[N1] * T1 - c1 - g1
+    f2 = ctrl[N2] * T2 - c2 - g2
+    a11, a22 = m11 + ctrl[J1], m22 + ctrl[J2]
+    feq, m = stick_force(a11, m12, a22, f1, f2, u1, u2, uvv)
+    return u, u1 * w1 + u2 * w2, feq, m, u1, u2, a11, m12, a22
+
+
+@cached_njit(forceinline=True, **_JIT)
+def _guard(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke):
+    """``(g, kind)``: the smallest of the region's guards at a state (each >= 0 inside the
+    region ``ctrl[SIDE], ctrl[SEG]``; ``inf`` when none applies) and its
+    :data:`EVENT_KINDS` code: the distances [m] to the piece's ends, the speed [m/s] on a
+    side, ``F_eq - F+`` and ``F- - F_eq`` [N] in a stick.  Their units differ; only the
+    sign of the smallest and the root of the one that crosses first are used."""
+    u, v, feq, _, _, _, _, _, _ = _load_state(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff)
+    n = lpos.shape[0]
+    seg = int(ctrl[SEG])
+    side = ctrl[SIDE]
+    g = np.inf
+    kind = 0
+    if seg >= 0 and u - lpos[seg] < g:
+        g, kind = u - lpos[seg], 1
+    if seg <= n - 2 and lpos[seg + 1] - u < g:
+        g, kind = lpos[seg + 1] - u, 2
+    if 0 <= seg <= n - 2 and (lforce[seg] != 0.0 or lforce[seg + 1] != 0.0):
+        if side != STICK:
+            if side * v < g:
+                g, kind = side * v, 3
+        else:
+            fp, fm = side_forces(piece_force(u, seg, lpos, lforce), stroke)
+            if feq - fp < g:
+                g, kind = feq - fp, 4
+            if fm - feq < g:
+                g, kind = fm - feq, 5
+    return g, kind
+
+
+#: The guard for the adaptive kernels (:mod:`hymac.simulation.two_input_dop853`).
+guard = _guard
+
+
+@cached_njit(forceinline=True, **_JIT)
+def _new_side(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke, kind):
+    """``(side, seg, w1, w2, u, F)`` after the switch ``kind`` at a state (the rules of
+    :mod:`hymac.simulation.two_input_load`; the rates projected onto ``u' = 0`` when a
+    stick begins; ``F``: the stick force or the side's load there [N])."""
+    u, v, feq, m, u1, u2, a11, a12, a22 = _load_state(q1, q2, w1, w2, prm, ctrl, breaks,
+                                                      cmd, ff)
+    n = lpos.shape[0]
+    seg = int(ctrl[SEG])
+    side = ctrl[SIDE]
+    if kind == 1:
+        seg -= 1
+    elif kind == 2:
+        seg += 1
+    if kind == 4 or kind == 5:
+        fp, fm = side_forces(piece_force(u, seg, lpos, lforce), stroke)
+        side = after_stick(feq, fp, fm)
+    elif kind == 3 or side == STICK or (0 <= seg <= n - 2 and (kind == 1 or kind == 2)):
+        fp, fm = side_forces(piece_force(u, seg, lpos, lforce), stroke)
+        if kind == 3 or v == 0.0:
+            side = after_speed_zero(side, feq, fp, fm)
+        else:
+            side = 1.0 if v > 0.0 else -1.0
+        if side == STICK:                   # the impulse at the ram that removes v
+            det = a11 * a22 - a12 * a12
+            w1 = w1 - (a22 * u1 - a12 * u2) / det * m * v
+            w2 = w2 - (a11 * u2 - a12 * u1) / det * m * v
+    elif v != 0.0:
+        side = 1.0 if v > 0.0 else -1.0
+    F = feq if side == STICK else side_force(u, side, seg, lpos, lforce, stroke)
+    return side, seg, w1, w2, u, F
+
+
+@cached_njit(forceinline=True, **_JIT)
+def apply_switch(y, t, kind, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke, events, count):
+    """Switch the load's region in ``ctrl`` after the guard ``kind`` fired at the state
+    ``y`` (rates projected in place when a stick begins) at time ``t`` [s]; record it in
+    ``events[count[0]]`` while there is room and count it."""
+    side, seg, w1, w2, u, F = _new_side(y[0], y[1], y[2], y[3], prm, ctrl, breaks, cmd, ff,
+                                        lpos, lforce, stroke, kind)
+    y[2], y[3] = w1, w2
+    ctrl[SIDE], ctrl[SEG] = side, seg
+    k = count[0]
+    if k < events.shape[0]:
+        events[k, 0], events[k, 1], events[k, 2], events[k, 3], events[k, 4] = (
+            t, kind, side, u, F)
+    count[0] = k + 1
+
+
+@cached_njit(**_JIT)
+def switch_control(y0, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke):
+    """The control row with the two slots ``SIDE, SEG`` appended: the load's region at the
+    state ``y0`` (a copy; the kernels write the region there at each located switch)."""
+    n = ctrl.shape[0]
+    out = np.zeros(n + 2)
+    out[:n] = ctrl
+    if stroke == 0:
+        return out
+    u, v, feq, _, _, _, _, _, _ = _load_state(y0[0], y0[1], y0[2], y0[3], prm, out, breaks,
+                                              cmd, ff)
+    seg = segment_of(u, lpos)
+    out[SEG] = seg
+    if v != 0.0:
+        out[SIDE] = 1.0 if v > 0.0 else -1.0
+    else:
+        fp, fm = side_forces(piece_force(u, seg, lpos, lforce), stroke)
+        out[SIDE] = after_speed_zero(1.0, feq, fp, fm)
+    return out
 
 
 #: The right-hand sides for other integrators (:mod:`hymac.simulation.two_input_dop853`).
 rhs_exact, rhs_table = _rhs, _rhs_table
 
 
+@cached_njit(forceinline=True, **_JIT)
+def _rk4(q1, q2, w1, w2, h, use_tab, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke, tab,
+         tprm):
+    """One classical RK4 step of size ``h`` [s] in the load's current region."""
+    half = 0.5 * h
+    if use_tab:
+        k1a, k1b, k1c, k1d = _rhs_table(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff, lpos,
+                                        lforce, stroke, tab, tprm)
+        k2a, k2b, k2c, k2d = _rhs_table(q1 + half * k1a, q2 + half * k1b, w1 + half * k1c,
+                                        w2 + half * k1d, prm, ctrl, breaks, cmd, ff, lpos,
+                                        lforce, stroke, tab, tprm)
+        k3a, k3b, k3c, k3d = _rhs_table(q1 + half * k2a, q2 + half * k2b, w1 + half * k2c,
+                                        w2 + half * k2d, prm, ctrl, breaks, cmd, ff, lpos,
+                                        lforce, stroke, tab, tprm)
+        k4a, k4b, k4c, k4d = _rhs_table(q1 + h * k3a, q2 + h * k3b, w1 + h * k3c,
+                                        w2 + h * k3d, prm, ctrl, breaks, cmd, ff, lpos,
+                                        lforce, stroke, tab, tprm)
+    else:
+        k1a, k1b, k1c, k1d = _rhs(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff, lpos, lforce,
+                                  stroke)
+        k2a, k2b, k2c, k2d = _rhs(q1 + half * k1a, q2 + half * k1b, w1 + half * k1c,
+                                  w2 + half * k1d, prm, ctrl, breaks, cmd, ff, lpos, lforce,
+                                  stroke)
+        k3a, k3b, k3c, k3d = _rhs(q1 + half * k2a, q2 + half * k2b, w1 + half * k2c,
+                                  w2 + half * k2d, prm, ctrl, breaks, cmd, ff, lpos, lforce,
+                                  stroke)
+        k4a, k4b, k4c, k4d = _rhs(q1 + h * k3a, q2 + h * k3b, w1 + h * k3c, w2 + h * k3d,
+                                  prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke)
+    sixth = h / 6.0
+    return (q1 + sixth * (k1a + 2 * k2a + 2 * k3a + k4a),
+            q2 + sixth * (k1b + 2 * k2b + 2 * k3b + k4b),
+            w1 + sixth * (k1c + 2 * k2c + 2 * k3c + k4c),
+            w2 + sixth * (k1d + 2 * k2d + 2 * k3d + k4d))
+
+
+#: Relative width [-] of the step fraction to which a switch is located.
+LOCATE_WIDTH = 1e-12
+
+
+@cached_njit(_nrt=False, **_JIT)
+def _step_located(q1, q2, w1, w2, t, h, use_tab, prm, ctrl, breaks, cmd, ff, lpos, lforce,
+                  stroke, tab, tprm, events, count, yw):
+    """One RK4 step of size ``h`` [s] from time ``t`` with the load's switches located.
+
+    The step is taken in the current region (the load's formula of its piece and side,
+    smooth); if a guard of the region (:func:`_guard`) is negative at its end, the switch
+    is bracketed in the step's fraction and located by the Illinois variant of regula
+    falsi on RK4 sub-steps from the step's start (each a smooth step of the region, so the
+    located time is as accurate as the sub-step, ``O(h^5)``), to :data:`LOCATE_WIDTH` of
+    the step; the state just before it is switched (:func:`apply_switch`) and the rest of
+    the step taken from there, the same way.  The output grid stays the fixed one; what
+    the step size no longer decides is where a switch falls in it."""
+    rest = h
+    for _ in range(MAX_EVENTS_PER_STEP):
+        a1, a2, a3, a4 = _rk4(q1, q2, w1, w2, rest, use_tab, prm, ctrl, breaks, cmd, ff, lpos,
+                              lforce, stroke, tab, tprm)
+        gb, kind = _guard(a1, a2, a3, a4, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke)
+        if not gb < 0.0:
+            return a1, a2, a3, a4
+        ga, _ = _guard(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke)
+        ga = max(ga, 0.0)
+        ta, tb = 0.0, rest
+        b1, b2, b3, b4 = q1, q2, w1, w2
+        last = 0
+        for _it in range(200):
+            if tb - ta <= LOCATE_WIDTH * h:
+                break
+            tc = ta + (tb - ta) * ga / (ga - gb)
+            if not ta < tc < tb:
+                tc = 0.5 * (ta + tb)
+            c1, c2, c3, c4 = _rk4(q1, q2, w1, w2, tc, use_tab, prm, ctrl, breaks, cmd, ff,
+                                  lpos, lforce, stroke, tab, tprm)
+            gc, kc = _guard(c1, c2, c3, c4, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke)
+            if gc < 0.0:
+                tb, gb, kind = tc, gc, kc
+                if last == -1:
+                    ga *= 0.5
+                last = -1
+            else:
+                ta, ga = tc, gc
+                b1, b2, b3, b4 = c1, c2, c3, c4
+                if last == 1:
+                    gb *= 0.5
+                last = 1
+        yw[0], yw[1], yw[2], yw[3] = b1, b2, b3, b4
+        apply_switch(yw, t + (h - rest) + ta, kind, prm, ctrl, breaks, cmd, ff, lpos, lforce,
+                     stroke, events, count)
+        q1, q2, w1, w2 = yw[0], yw[1], yw[2], yw[3]
+        rest -= ta
+    count[1] += 1                           # the rest of the step unlocated
+    return _rk4(q1, q2, w1, w2, rest, use_tab, prm, ctrl, breaks, cmd, ff, lpos, lforce,
+                stroke, tab, tprm)
+
+
 @cached_njit(_nrt=False, **_JIT)
 def _loop_exact(y0, h, steps, cycles, keep, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke,
-                out):
+                out, events, count, yw):
     """:func:`run_loop` on the exact terms."""
     q1, q2, w1, w2 = y0[0], y0[1], y0[2], y0[3]
     half = 0.5 * h
@@ -230,6 +470,14 @@ def _loop_exact(y0, h, steps, cycles, keep, prm, ctrl, breaks, cmd, ff, lpos, lf
             if last and j < n_keep and keep[j] == i:
                 out[j, 0], out[j, 1], out[j, 2], out[j, 3] = q1, q2, w1, w2
                 j += 1
+            if stroke != 0:
+                q1, q2, w1, w2 = _step_located(q1, q2, w1, w2, (c * steps + i) * h, h, False,
+                                               prm, ctrl, breaks, cmd, ff, lpos, lforce,
+                                               stroke, prm, prm, events, count, yw)
+                if not (math.isfinite(q1) and math.isfinite(q2) and math.isfinite(w1)
+                        and math.isfinite(w2)):
+                    return c * steps + i + 1
+                continue
             k1a, k1b, k1c, k1d = _rhs(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff, lpos,
                                       lforce, stroke)
             k2a, k2b, k2c, k2d = _rhs(q1 + half * k1a, q2 + half * k1b, w1 + half * k1c,
@@ -252,7 +500,7 @@ def _loop_exact(y0, h, steps, cycles, keep, prm, ctrl, breaks, cmd, ff, lpos, lf
 
 @cached_njit(_nrt=False, **_JIT)
 def _loop_table(y0, h, steps, cycles, keep, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke,
-                tab, tprm, out):
+                tab, tprm, out, events, count, yw):
     """:func:`run_loop` on a table's terms (the loop of :func:`_loop_exact`, step for step,
     on :func:`_rhs_table`)."""
     q1, q2, w1, w2 = y0[0], y0[1], y0[2], y0[3]
@@ -266,6 +514,14 @@ def _loop_table(y0, h, steps, cycles, keep, prm, ctrl, breaks, cmd, ff, lpos, lf
             if last and j < n_keep and keep[j] == i:
                 out[j, 0], out[j, 1], out[j, 2], out[j, 3] = q1, q2, w1, w2
                 j += 1
+            if stroke != 0:
+                q1, q2, w1, w2 = _step_located(q1, q2, w1, w2, (c * steps + i) * h, h, True,
+                                               prm, ctrl, breaks, cmd, ff, lpos, lforce,
+                                               stroke, tab, tprm, events, count, yw)
+                if not (math.isfinite(q1) and math.isfinite(q2) and math.isfinite(w1)
+                        and math.isfinite(w2)):
+                    return c * steps + i + 1
+                continue
             k1a, k1b, k1c, k1d = _rhs_table(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff, lpos,
                                             lforce, stroke, tab, tprm)
             k2a, k2b, k2c, k2d = _rhs_table(q1 + half * k1a, q2 + half * k1b, w1 + half * k1c,
@@ -289,14 +545,17 @@ def _loop_table(y0, h, steps, cycles, keep, prm, ctrl, breaks, cmd, ff, lpos, lf
 
 @cached_njit(**_JIT)
 def run_loop(y0, h, steps, cycles, keep, prm, bodies, ctrl, breaks, cmd, ff, lpos, lforce,
-             stroke, tab, tprm, out):
+             stroke, tab, tprm, out, events, count):
     """Integrate ``cycles`` cycles of ``steps`` classical RK4 steps of size ``h`` [s] from
     ``y0 = (q1, q2, q1', q2')``; write the state before step ``keep[j]`` of the last cycle
     into ``out[j]``.  ``tab, tprm``: a table of the linkage's terms
     (:func:`hymac.simulation.two_input_table.build_table`), or empty arrays for the exact
     terms everywhere (``bodies``, the body rows of
     :func:`hymac.linkage.two_input.compiled.pack`, is not read: ``prm`` holds what the
-    exact terms need).
+    exact terms need).  With a process load (``stroke`` > 0) each step locates the load's
+    switches (:func:`_step_located`) and records them in ``events`` (rows of
+    :data:`N_EVENT_FIELDS`, while there is room); ``count``: [switches located, steps
+    whose rest ran unlocated after :data:`MAX_EVENTS_PER_STEP` switches].
 
     Returns
     -------
@@ -304,11 +563,15 @@ def run_loop(y0, h, steps, cycles, keep, prm, bodies, ctrl, breaks, cmd, ff, lpo
         0, or ``k + 1`` when the state became non-finite after the ``k``-th step overall
         (the linkage left its assembly; the caller raises).
     """
+    c = switch_control(y0, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke)
+    yw = np.empty(4)
+    count[0] = 0
+    count[1] = 0
     if tab.shape[0] > 0:
-        return _loop_table(y0, h, steps, cycles, keep, prm, ctrl, breaks, cmd, ff, lpos,
-                           lforce, stroke, tab, tprm, out)
-    return _loop_exact(y0, h, steps, cycles, keep, prm, ctrl, breaks, cmd, ff, lpos, lforce,
-                       stroke, out)
+        return _loop_table(y0, h, steps, cycles, keep, prm, c, breaks, cmd, ff, lpos,
+                           lforce, stroke, tab, tprm, out, events, count, yw)
+    return _loop_exact(y0, h, steps, cycles, keep, prm, c, breaks, cmd, ff, lpos, lforce,
+                       stroke, out, events, count, yw)
 
 
 @cached_njit(**_JIT)

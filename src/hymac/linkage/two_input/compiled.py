@@ -57,7 +57,8 @@ from hymac._jit import cached_njit
 from hymac.errors import InputError
 from hymac.linkage._sincos import sincos
 
-__all__ = ["pack", "packable", "dynamics_terms", "dynamics_terms_into", "direct_terms", "outputs",
+__all__ = ["pack", "packable", "dynamics_terms", "dynamics_terms_into", "direct_terms",
+           "direct_terms_acc", "outputs",
            "velocity_terms_from_slopes",
            "CompiledTerms", "POINTS", "ANGLES", "DIRECT"]
 
@@ -261,7 +262,15 @@ def _kinematics(q1, q2, prm, X, V, A, ANG):
 
 @cached_njit(cache=True, error_model="numpy", fastmath=_FAST, forceinline=True)
 def direct_terms(q1, q2, w1, w2, prm):
-    """``(m11, m12, m22, c1, c2, dV/dq1, dV/dq2, u, u1, u2)`` at one state, directly
+    """``(m11, m12, m22, c1, c2, dV/dq1, dV/dq2, u, u1, u2)`` at one state: the first ten
+    of :func:`direct_terms_acc` (LLVM drops the eleventh where it is not used)."""
+    m11, m12, m22, c1, c2, g1, g2, u, u1, u2, _ = direct_terms_acc(q1, q2, w1, w2, prm)
+    return m11, m12, m22, c1, c2, g1, g2, u, u1, u2
+
+
+@cached_njit(cache=True, error_model="numpy", fastmath=_FAST, forceinline=True)
+def direct_terms_acc(q1, q2, w1, w2, prm):
+    """``(m11, m12, m22, c1, c2, dV/dq1, dV/dq2, u, u1, u2, u_vv)`` at one state, directly
     (module docstring: the direct route), in scalars; ``prm`` from :func:`pack`. NaN where
     the mechanism does not assemble. [kg m^2, N m, N m, m, m/rad]
 
@@ -274,6 +283,9 @@ def direct_terms(q1, q2, w1, w2, prm):
 
         M_ij = sum_ab K_ab J_a,i . J_b,j + sum I W_i W_j
         c_i  = sum_ab K_ab J_a,i . a_b   + sum I W_i (W' q')
+
+    and ``u_vv = n . a_out``, the output's velocity-product acceleration
+    ``q'^T (d^2 u / dq^2) q'`` (so that ``u'' = u1 q1'' + u2 q2'' + u_vv``) [m/s^2].
     """
     ground, r1, r2, b1, b2, asm = prm[1], prm[2], prm[3], prm[4], prm[5], prm[6]
     p, h = prm[7], prm[8]
@@ -370,9 +382,10 @@ def direct_terms(q1, q2, w1, w2, prm):
         g1 += prm[o + 15] * jg1
         g2 += prm[o + 15] * jg2
         u = nx * guide + ny * (py + rho) - prm[11]
-        return m11, m12, m22, c1, c2, g1, g2, u, ny * jg1, ny * jg2
+        return m11, m12, m22, c1, c2, g1, g2, u, ny * jg1, ny * jg2, ny * agy
     u = nx * px + ny * py - prm[11]
-    return m11, m12, m22, c1, c2, g1, g2, u, nx * jp1x + ny * jp1y, nx * jp2x + ny * jp2y
+    return (m11, m12, m22, c1, c2, g1, g2, u, nx * jp1x + ny * jp1y, nx * jp2x + ny * jp2y,
+            nx * apx + ny * apy)
 
 
 @cached_njit(cache=True, error_model="numpy", inline="always")
