@@ -249,8 +249,8 @@ def _adaptive(y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, align, l
         for m in range(4):
             y[m] = yn[m]
             K[0, m] = K[_NS, m]
-        if stroke != 0 and event_switch(t, y, ev, prm, ctrl, breaks, cmd, ff, lpos, lforce,
-                                        stroke, events, count):
+        if stroke != 0 and event_switch(t, h, y, ev, prm, ctrl, breaks, cmd, ff, lpos,
+                                        lforce, stroke, events, count):
             K[0, 0], K[0, 1], K[0, 2], K[0, 3] = _f(y, use_tab, prm, ctrl, breaks, cmd, ff,
                                                     lpos, lforce, stroke, tab, tprm)
             nfev += 1

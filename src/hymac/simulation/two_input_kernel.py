@@ -51,7 +51,7 @@ from hymac.simulation.two_input_load import (STICK, after_speed_zero, after_stic
 from hymac.simulation.two_input_table import reduce_period, table_terms
 
 __all__ = ["run_loop", "loop_torques", "ppoly_periodic", "process_force", "rhs_exact",
-           "rhs_table", "CONTROL_FIELDS", "STROKE_CODES", "switch_control", "guard",
+           "rhs_table", "CONTROL_FIELDS", "STROKE_CODES", "switch_control", "guard", "guards",
            "apply_switch", "N_EVENT_FIELDS", "EVENT_KINDS", "MAX_EVENTS_PER_STEP"]
 
 #: Slots of the ``control`` row of :func:`run_loop`.
@@ -254,37 +254,49 @@ def _load_state(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff):
 
 
 @cached_njit(forceinline=True, **_JIT)
-def _guard(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke):
-    """``(g, kind)``: the smallest of the region's guards at a state (each >= 0 inside the
-    region ``ctrl[SIDE], ctrl[SEG]``; ``inf`` when none applies) and its
-    :data:`EVENT_KINDS` code: the distances [m] to the piece's ends, the speed [m/s] on a
-    side, ``F_eq - F+`` and ``F- - F_eq`` [N] in a stick.  Their units differ; only the
-    sign of the smallest and the root of the one that crosses first are used."""
+def _guards(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke):
+    """``(g_low, g_high, g_a, g_b, kind_a)``: the region's guards at a state, each >= 0
+    inside the region ``ctrl[SIDE], ctrl[SEG]`` (``inf`` where none applies): the
+    distances [m] to the piece's lower and upper ends; on a side of the table's piece the
+    speed ``side u'`` [m/s] (``kind_a`` 3), in a stick ``F_eq - F+`` (``kind_a`` 4) and
+    ``F- - F_eq`` (``g_b``, kind 5) [N]."""
     u, v, feq, _, _, _, _, _, _ = _load_state(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff)
     n = lpos.shape[0]
     seg = int(ctrl[SEG])
     side = ctrl[SIDE]
-    g = np.inf
-    kind = 0
-    if seg >= 0 and u - lpos[seg] < g:
-        g, kind = u - lpos[seg], 1
-    if seg <= n - 2 and lpos[seg + 1] - u < g:
-        g, kind = lpos[seg + 1] - u, 2
+    glo = u - lpos[seg] if seg >= 0 else np.inf
+    ghi = lpos[seg + 1] - u if seg <= n - 2 else np.inf
+    ga = np.inf
+    gb = np.inf
+    ka = 3
     if 0 <= seg <= n - 2 and (lforce[seg] != 0.0 or lforce[seg + 1] != 0.0):
         if side != STICK:
-            if side * v < g:
-                g, kind = side * v, 3
+            ga = side * v
         else:
             fp, fm = side_forces(piece_force(u, seg, lpos, lforce), stroke)
-            if feq - fp < g:
-                g, kind = feq - fp, 4
-            if fm - feq < g:
-                g, kind = fm - feq, 5
+            ga, gb, ka = feq - fp, fm - feq, 4
+    return glo, ghi, ga, gb, ka
+
+
+@cached_njit(forceinline=True, **_JIT)
+def _guard(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke):
+    """``(g, kind)``: the smallest of the region's guards (:func:`_guards`) and its
+    :data:`EVENT_KINDS` code.  Their units differ; only the sign of the smallest and the
+    root of the one that crosses first are used."""
+    glo, ghi, ga, gb, ka = _guards(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff, lpos, lforce,
+                                   stroke)
+    g, kind = glo, 1
+    if ghi < g:
+        g, kind = ghi, 2
+    if ga < g:
+        g, kind = ga, ka
+    if gb < g:
+        g, kind = gb, 5
     return g, kind
 
 
-#: The guard for the adaptive kernels (:mod:`hymac.simulation.two_input_dop853`).
-guard = _guard
+#: The guards for the adaptive kernels (:mod:`hymac.simulation.two_input_events`).
+guard, guards = _guard, _guards
 
 
 @cached_njit(forceinline=True, **_JIT)
