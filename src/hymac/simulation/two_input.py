@@ -48,7 +48,7 @@ from hymac.simulation.two_input_kernel import (CONTROL_FIELDS, N_EVENT_FIELDS, S
                                                loop_torques, run_loop)
 from hymac.simulation.two_input_table import DEFAULT_BAND
 
-__all__ = ["SimulationResult", "simulate_two_input", "loop_setup", "loop_rhs", "LoopSetup", "DROOP",
+__all__ = ["SimulationResult", "LoadSwitches", "load_switches", "simulate_two_input", "loop_setup", "loop_rhs", "LoopSetup", "DROOP",
            "MAX_CYCLES", "ENGINES", "INTEGRATORS", "TOLERANCE"]
 
 #: Speed droop of the constant-speed motor at its peak torque of the analysis.
@@ -65,6 +65,62 @@ TOLERANCE = 1e-9
 TOLERANCE_RANGE = (1e-13, 1e-3)
 #: Most switches of the process load a run records (all are located and counted).
 MAX_EVENTS = 4096
+
+
+@dataclass(frozen=True)
+class LoadSwitches:
+    """The process load's switches located in the last cycle of a run
+    (:mod:`hymac.simulation.two_input_load`: the table's pieces, the side of the output's
+    speed, the stick in which the part holds the output at rest).
+
+    Attributes
+    ----------
+    events : tuple of dict
+        ``time_s`` (from the last cycle's start), ``kind`` (an
+        :data:`~hymac.simulation.two_input_kernel.EVENT_KINDS` name), ``side`` after it
+        (``"down"`` u' > 0, ``"up"`` u' < 0, ``"stick"``), ``position_m`` and ``force_N``
+        (the load after it; in a stick the force that holds the output, eq. (2)).
+    sticks : tuple of dict
+        The intervals the output is held at rest: ``start_s``, ``end_s``, ``position_m``,
+        ``entry_force_N`` (the holding force as it begins; it ends at ``F+`` or ``F-``) --
+        where the part, not the drive, sets the output.
+    total : int
+        Switches located in the whole run.
+    unlocated_steps : int
+        RK4 steps whose rest ran unlocated after
+        :data:`~hymac.simulation.two_input_kernel.MAX_EVENTS_PER_STEP` switches (0 normally).
+    """
+
+    events: tuple
+    sticks: tuple
+    total: int
+    unlocated_steps: int = 0
+
+    def to_dict(self) -> dict:
+        return {"located": True, "total": int(self.total),
+                "unlocated_steps": int(self.unlocated_steps),
+                "events": [dict(e) for e in self.events],
+                "sticks": [dict(k) for k in self.sticks]}
+
+
+_SIDES = {1.0: "down", -1.0: "up", 0.0: "stick"}
+
+
+def load_switches(events, count, t0: float, t_end: float) -> LoadSwitches:
+    """:class:`LoadSwitches` of the rows ``(t, kind, side, u, F)`` of a run's event record
+    in ``[t0, t_end)`` (the last cycle; times relative to ``t0``)."""
+    from hymac.simulation.two_input_kernel import EVENT_KINDS
+    rows = [e for e in np.asarray(events, float) if t0 <= e[0] < t_end]
+    ev = tuple({"time_s": float(e[0] - t0), "kind": EVENT_KINDS[int(e[1])],
+                "side": _SIDES[float(e[2])], "position_m": float(e[3]),
+                "force_N": float(e[4])} for e in rows)
+    sticks = []
+    for i, e in enumerate(ev):
+        if e["side"] == "stick":
+            end = ev[i + 1]["time_s"] if i + 1 < len(ev) else float(t_end - t0)
+            sticks.append({"start_s": e["time_s"], "end_s": end, "position_m": e["position_m"],
+                           "entry_force_N": e["force_N"]})
+    return LoadSwitches(ev, tuple(sticks), int(count[0]), int(count[1]))
 
 
 @dataclass(frozen=True)
@@ -118,6 +174,10 @@ class SimulationResult:
         Python right-hand side).
     evaluations : int or None
         Right-hand sides the integration evaluated (None: a model that does not count them).
+    load_switches : LoadSwitches or None
+        The process load's located switches in the last cycle (the compiled loops of the
+        ideal model, :mod:`hymac.simulation.two_input_load`); None without a load or where
+        the switches are not located (the Python loop, the dc and ac models).
     """
 
     t: np.ndarray
@@ -145,6 +205,7 @@ class SimulationResult:
     drives: dict | None = None
     integrator: str = "rk4"
     evaluations: int | None = None
+    load_switches: LoadSwitches | None = None
 
     @property
     def servo_speed(self) -> np.ndarray:
@@ -239,15 +300,21 @@ def simulate_two_input(machine, analysis, flywheel_inertia: float | None = None,
                        samples, spec, steps, engine, kernel_table, table_band)
     if integrator != "rk4":
         return _simulate_dop853(setup, engine, float(tolerance), integrator)
+    switches = None
     if engine == "numba" and setup.compiled is not None:
-        out = _run_compiled(setup)
+        out, events, count = _run_compiled_events(setup)
         T1, T2 = loop_torques(out, setup.control, *setup.compiled[2:5])
+        if setup.compiled[7] != 0:
+            switches = load_switches(events, count, (setup.cycles - 1) * setup.period,
+                                     setup.cycles * setup.period)
     else:
         out = _run_python(setup, engine)
         T = np.array([setup.torques(*z) for z in zip(out[:, 0], out[:, 2], out[:, 1],
                                                     out[:, 3])])
         T1, T2 = T[:, 0], T[:, 1]
-    return _result(setup, out, T1, T2, "rk4", 4 * setup.steps * setup.cycles)
+    extra = 0 if switches is None else int(count[2])
+    res = _result(setup, out, T1, T2, "rk4", 4 * setup.steps * setup.cycles + extra)
+    return res if switches is None else dataclasses.replace(res, load_switches=switches)
 
 
 def _sample_times(setup: LoopSetup) -> np.ndarray:
@@ -276,7 +343,7 @@ def _simulate_dop853(setup: LoopSetup, engine: str, tolerance: float,
         limit = max_attempts(setup.cycles, len(breaks) - 1)
         floor = FLOOR * setup.period
         events = np.empty((MAX_EVENTS, N_EVENT_FIELDS))
-        count = np.zeros(2, np.int64)
+        count = np.zeros(3, np.int64)
         status = run_adaptive(setup.y0, t_end, ts, tolerance, tolerance, np.inf, 0.0, floor,
                               True, limit, prm, setup.control, breaks, cc, fc, lpos, lforce,
                               stroke, tab, tprm, out, stats, where, events, count)
@@ -293,8 +360,11 @@ def _simulate_dop853(setup: LoopSetup, engine: str, tolerance: float,
                     "a sliding mode); the motion there is accurate to the floor step's "
                     "first order",)
         T1, T2 = loop_torques(out, setup.control, breaks, cc, fc)
+        events = events[:min(int(count[0]), MAX_EVENTS)]
+        switches = (load_switches(events, count, (setup.cycles - 1) * setup.period, t_end)
+                    if stroke != 0 else None)
         return dataclasses.replace(_result(setup, out, T1, T2, integrator, int(stats[0])),
-                                   warnings=warn)
+                                   warnings=warn, load_switches=switches)
     from scipy.integrate import solve_ivp
     rhs = loop_rhs(setup, engine if engine != "numba" else "python")
     method = "RK45" if integrator == "dopri5" else "DOP853"
@@ -557,7 +627,7 @@ def _run_compiled_events(setup: LoopSetup) -> tuple:
         tab, tprm = setup.table[0], setup.table[1]
     out = np.empty((len(setup.keep), 4))
     events = np.empty((MAX_EVENTS, N_EVENT_FIELDS))
-    count = np.zeros(2, np.int64)
+    count = np.zeros(3, np.int64)
     status = run_loop(setup.y0, setup.h, np.int64(setup.steps), np.int64(setup.cycles),
                       setup.keep, prm, bodies, setup.control, breaks, cc, fc, lpos, lforce,
                       stroke, tab, tprm, out, events, count)

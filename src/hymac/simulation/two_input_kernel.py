@@ -426,14 +426,17 @@ def _step_located(q1, q2, w1, w2, t, h, use_tab, prm, ctrl, breaks, cmd, ff, lpo
     the step taken from there, the same way.  The output grid stays the fixed one; what
     the step size no longer decides is where a switch falls in it."""
     rest = h
+    count[2] -= 4                           # the plain step's four are counted already
     for _ in range(MAX_EVENTS_PER_STEP):
         a1, a2, a3, a4 = _rk4(q1, q2, w1, w2, rest, use_tab, prm, ctrl, breaks, cmd, ff, lpos,
                               lforce, stroke, tab, tprm)
         gb, kind = _guard(a1, a2, a3, a4, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke)
+        count[2] += 5                       # the step and its guard
         if not gb < 0.0:
             return a1, a2, a3, a4
         ga, _ = _guard(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke)
         ga = max(ga, 0.0)
+        count[2] += 1
         ta, tb = 0.0, rest
         b1, b2, b3, b4 = q1, q2, w1, w2
         last = 0
@@ -446,6 +449,7 @@ def _step_located(q1, q2, w1, w2, t, h, use_tab, prm, ctrl, breaks, cmd, ff, lpo
             c1, c2, c3, c4 = _rk4(q1, q2, w1, w2, tc, use_tab, prm, ctrl, breaks, cmd, ff,
                                   lpos, lforce, stroke, tab, tprm)
             gc, kc = _guard(c1, c2, c3, c4, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke)
+            count[2] += 5
             if gc < 0.0:
                 tb, gb, kind = tc, gc, kc
                 if last == -1:
@@ -463,6 +467,7 @@ def _step_located(q1, q2, w1, w2, t, h, use_tab, prm, ctrl, breaks, cmd, ff, lpo
         q1, q2, w1, w2 = yw[0], yw[1], yw[2], yw[3]
         rest -= ta
     count[1] += 1                           # the rest of the step unlocated
+    count[2] += 4
     return _rk4(q1, q2, w1, w2, rest, use_tab, prm, ctrl, breaks, cmd, ff, lpos, lforce,
                 stroke, tab, tprm)
 
@@ -567,7 +572,9 @@ def run_loop(y0, h, steps, cycles, keep, prm, bodies, ctrl, breaks, cmd, ff, lpo
     exact terms need).  With a process load (``stroke`` > 0) each step locates the load's
     switches (:func:`_step_located`) and records them in ``events`` (rows of
     :data:`N_EVENT_FIELDS`, while there is room); ``count``: [switches located, steps
-    whose rest ran unlocated after :data:`MAX_EVENTS_PER_STEP` switches].
+    whose rest ran unlocated after :data:`MAX_EVENTS_PER_STEP` switches, right-hand sides
+    beyond the ``4 steps cycles`` of the plain steps (the guards, counted as one each, and
+    the location's sub-steps)].  Each step of the plain RK4 loop (no load) is unchanged.
 
     Returns
     -------
@@ -579,6 +586,7 @@ def run_loop(y0, h, steps, cycles, keep, prm, bodies, ctrl, breaks, cmd, ff, lpo
     yw = np.empty(4)
     count[0] = 0
     count[1] = 0
+    count[2] = 0
     if tab.shape[0] > 0:
         return _loop_table(y0, h, steps, cycles, keep, prm, c, breaks, cmd, ff, lpos,
                            lforce, stroke, tab, tprm, out, events, count, yw)
