@@ -118,6 +118,8 @@ def simulation_summary(sim, csv_name: str) -> dict:
     if sim.energy is not None:
         out["energy"] = {k: (float(v) if isinstance(v, (int, float, np.floating)) else v)
                          for k, v in sim.energy.items()}
+    if getattr(sim, "load_switches", None) is not None:
+        out["load_switches"] = sim.load_switches.to_dict()
     if sim.warnings:
         out["warnings"] = list(sim.warnings)
     return out

@@ -26,6 +26,10 @@ at order ``p >= 1/2`` is ``|e(h) - e(h/2)| 2^p / (2^p - 1) <= F |e(h) - e(h/2)|`
 ac models' energy-closure bounds are built the same way).  A position-triggered load switches
 inside a fixed step that does not locate the switch, which makes the convergence first order
 at best and not always monotone: the bound is then an estimate, which is said with it.
+The compiled loop of the ideal model locates the load's switches
+(:mod:`hymac.simulation.two_input_load`, ``result.load_switches``): its convergence is RK4's
+again (measured on the press: the q2 error falls 16-20x per halving from 720 steps) and
+the bound is not an estimate.
 """
 
 from __future__ import annotations
@@ -210,7 +214,9 @@ class OutputAccuracy:
         ``2 |error - error_halved|``: the integration error of ``error``. [m]
     steps : int
     load_switches : bool
-        A position-triggered process load acts (the bound is an estimate).
+        A position-triggered process load acts and its switches were not located (the
+        Python loop, the dc and ac models: the bound is an estimate); the compiled ideal
+        loop locates them (:mod:`hymac.simulation.two_input_load`) and keeps RK4's order.
     """
 
     error: float
@@ -244,7 +250,8 @@ def output_accuracy(machine, analysis, sim, simulate, **options) -> OutputAccura
     half = simulate(machine, analysis, steps=2 * steps, **options)
     spec = machine.motions.get(analysis.name)
     from hymac.motion.spec import ProcessLoad
-    switches = spec is not None and isinstance(spec.load, ProcessLoad)
+    switches = (spec is not None and isinstance(spec.load, ProcessLoad)
+                and getattr(sim, "load_switches", None) is None)   # None: not located
     return OutputAccuracy(float(sim.tracking_error), float(half.tracking_error),
                           BOUND_FACTOR * abs(float(sim.tracking_error) - float(half.tracking_error)),
                           steps, switches)
