@@ -5,9 +5,10 @@ forward from the inverse analysis at 360 points a cycle), two cycles from the de
 state, the slider-crank benchmark's size (``bench_simulation.py``: two cycles, 3,600 RK4
 steps, i.e. 1,800 a cycle).  Accuracy is the largest error of the servo angle q2 [rad]
 and speed q2' [rad/s] at the 360 samples of the second cycle against scipy's DOP853 at
-rtol = atol = 1e-12.  The process load is left out of the timed comparison: it switches
-with the sign of the ram's speed and makes an adaptive method stall in the dwell (the
-compiled loop with the load is timed too, for information).
+rtol = atol = 1e-12.  The process load is left out of the timed comparison (scipy's
+peer does not locate its switches; the compiled loops locate them,
+:mod:`hymac.simulation.two_input_load`): the compiled RK4 loop, dop853 and dopri5 with the
+load are timed for information.
 
 Rows:
 1. hymac, compiled loop (:mod:`hymac.simulation.two_input_kernel`), one run of 3,600
@@ -214,6 +215,11 @@ def main() -> None:
               f"{t_eq_t * 1e3:.2f} ms, {t_peer / t_eq_t:.0f}x")
     print(f"  dop853 with the load             : {t_dop_load * 1e3:8.2f} ms, "
           f"{res_l.evaluations} evaluations, warnings {len(res_l.warnings)}")
+    lkw5 = dict(lkw, integrator="dopri5", tolerance=1e-7)
+    res_l5 = simulate_two_input(machine, a, **lkw5)
+    t_d5_load = thread_best(lambda: simulate_two_input(machine, a, **lkw5), 5)
+    print(f"  dopri5 (tol 1e-7) with the load  : {t_d5_load * 1e3:8.2f} ms, "
+          f"{res_l5.evaluations} evaluations, warnings {len(res_l5.warnings)}")
 
     def verdict(t):
         return "met" if t <= 1.3e-3 else "not met"

@@ -23,11 +23,19 @@ fixed step of ``period / steps``, the slider-crank engine's method: the whole lo
 knots (the command and feed-forward splines are cubic pieces: a step across a knot loses
 the order, one that ends on it keeps it), the samples from its dense output; on the
 bundled press it reaches the accuracy of RK4 at 3,600 steps a cycle with a third of the
-evaluations (``benchmarks/bench_two_input.py``).  A process load's switches are not
-located: the step control shrinks the steps at a jump it crosses, and where the load holds
-the ram at rest (a sliding mode, the force switching with the speed's sign) it steps at a
-floor of 1e-4 of the cycle without meeting the tolerance, which the result's ``warnings``
-report.
+evaluations (``benchmarks/bench_two_input.py``).
+
+A :class:`~hymac.motion.spec.ProcessLoad` is a switched right-hand side: it jumps where the
+output crosses the table's ends, kinks at its inner points and is set-valued where the
+output's speed is zero on a loaded piece.  The compiled loops integrate it as a Filippov
+system (:mod:`hymac.simulation.two_input_load`: the regions, the stick force that holds the
+output at rest, derived from the equations of motion, and the switching rules), every step
+in one smooth region, the switches located -- RK4 by regula falsi on its sub-steps within
+the fixed step (:func:`hymac.simulation.two_input_kernel.run_loop`), the adaptive kernels
+by stepping onto them (:mod:`hymac.simulation.two_input_events`) -- so both keep their
+order and agree (tests); ``result.load_switches`` lists the last cycle's switches and
+sticks.  The Python loop (``engine="python"``/``"numpy"``) and scipy's integrators keep
+the plain switched right-hand side, unlocated.
 """
 
 from __future__ import annotations
@@ -275,8 +283,8 @@ def simulate_two_input(machine, analysis, flywheel_inertia: float | None = None,
         [rad]
     integrator : str
         One of :data:`INTEGRATORS`.  ``"rk4"`` (default): classical RK4 at ``steps`` a
-        cycle, the slider-crank engine's method (fixed step: a process load's switch costs
-        nothing but the order in its step).  ``"dop853"``: the adaptive 8th-order
+        cycle, the slider-crank engine's method (a process load's switches located inside
+        the fixed steps, the order kept; module docstring).  ``"dop853"``: the adaptive 8th-order
         Dormand-Prince method at ``tolerance`` (module docstring), compiled with its steps
         on the cam's knots (engine ``"numba"`` and a compiled form, the table too); else
         scipy's ``solve_ivp(method="DOP853")`` on the Python right-hand side.
@@ -355,10 +363,10 @@ def _simulate_dop853(setup: LoopSetup, engine: str, tolerance: float,
         warn = ()
         if stats[3]:
             warn = (f"{name}: {int(stats[3])} steps at its floor {floor * 1e6:.3g} us did not "
-                    f"meet the tolerance {tolerance:g}, from t = {where[1] * 1e3:.6g} ms (a "
-                    "switch of the process load chattering: the ram held at rest against it, "
-                    "a sliding mode); the motion there is accurate to the floor step's "
-                    "first order",)
+                    f"meet the tolerance {tolerance:g}, from t = {where[1] * 1e3:.6g} ms (the "
+                    "steps crawled: a stiff or non-smooth stretch the step control could not "
+                    "resolve); the motion there is accurate to the floor step's first "
+                    "order",)
         T1, T2 = loop_torques(out, setup.control, breaks, cc, fc)
         events = events[:min(int(count[0]), MAX_EVENTS)]
         switches = (load_switches(events, count, (setup.cycles - 1) * setup.period, t_end)

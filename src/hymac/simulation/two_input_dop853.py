@@ -32,18 +32,13 @@ Without ``align`` (and without a floor) this is, decision for decision, scipy's
 the tests hold the kernel to it: the same evaluations, steps and rejections, the same
 motion to round-off.
 
-Discontinuities: a :class:`~hymac.motion.spec.ProcessLoad` switches on and off with the
-ram's position and the sign of its speed, a jump of the right-hand side.  The switch is
-not located: the step control meets it by rejecting and shrinking steps until the jump's
-share of the local error is below the tolerance (on the bundled press ~1,200 evaluations a
-cycle more than without the load; the order is lost in the step that holds the switch,
-the tolerance is kept).  Where the load
-holds the ram at rest (its force switching on and off with the speed's sign at ``u' = 0``,
-a sliding mode) the steps would shrink without end: once more than 50 steps in a row
-are below a floor (:data:`FLOOR` of the cycle by default) -- a jump crossed takes a
-dozen -- a step at the floor is accepted without meeting the tolerance and counted, so the
-method steps through the chatter at that fixed step, to ``O(h_floor)`` as RK4 does at its
-step, until the steps have grown back to 100 floors; the caller reports those steps.
+Discontinuities: a :class:`~hymac.motion.spec.ProcessLoad` switches with the ram's
+position and the sign of its speed (:mod:`hymac.simulation.two_input_load`).  With a load
+the loop calls the hooks of :mod:`hymac.simulation.two_input_events` (four calls, marked):
+every step stays in one smooth region and ends on a switch it would cross, the region is
+switched there (the stick force at rest), so the order and the error estimate are kept.
+The floor below (a step accepted without meeting the tolerance once 50 in a row are below
+it) stays as a guard; with the switches located the bundled press no longer reaches it.
 """
 
 from __future__ import annotations

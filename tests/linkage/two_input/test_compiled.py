@@ -3,6 +3,7 @@ and output terms as the numpy reference to round-off, an energy-consistent set (
 velocity terms do no work: q'.c = 1/2 q'.(dM/dt).q', and the gravity terms are dV/dq), and
 the closed loop run with them equal to the numpy-terms loop to round-off."""
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -67,7 +68,11 @@ def test_the_terms_are_energy_consistent(case):
 
 def test_the_compiled_loop_is_the_numpy_loop(case):
     mach, a = case
-    s = {e: simulate_two_input(mach, a, cycles=1, samples=24, steps=240, engine=e)
+    # without the process load: the compiled loop locates its switches, the Python loop
+    # does not (test_load_switches.py); their plain RK4 steps are compared here
+    spec = mach.motions.get(a.name)
+    kw = {} if spec is None else {"spec": dataclasses.replace(spec, load=None)}
+    s = {e: simulate_two_input(mach, a, cycles=1, samples=24, steps=240, engine=e, **kw)
          for e in ("numba", "python")}
     # the same RK4 steps on terms equal to round-off: 240 steps of a stable loop keep the
     # difference at round-off of the angles (~1e-16 rad a step, far below 1e-12)

@@ -163,7 +163,7 @@ def _kernel(st, ts, t_end, tol, max_step=np.inf, align=False, first_step=0.0):
     where = np.zeros(2)
     status = run_adaptive(st.y0, t_end, ts, tol, tol, max_step, first_step, 0.0, align,
                           10**6, prm, st.control, breaks, cc, fc, lpos, lforce, stroke, NO_TABLE,
-                          NO_TABLE, out, stats, where)
+                          NO_TABLE, out, stats, where, np.empty((64, 5)), np.zeros(3, np.int64))
     return status, out, stats
 
 
@@ -265,20 +265,23 @@ def test_dop853_with_the_process_load_converges():
     assert np.max(np.abs(py.w2 - d11.w2)) <= 1e-4
 
 
-def test_a_sliding_mode_is_stepped_through_at_the_floor(press):
+def test_a_sliding_mode_is_located_not_crawled_through(press):
     # on the 72-point analysis the load holds the ram at rest on its rise (its force on for
-    # u' > 0, off for u' <= 0: a sliding mode at u' = 0, ~50 ms a cycle); the steps shrink
-    # to the floor (FLOOR = 1e-4 of the cycle, 60 us), are accepted there and reported; the
-    # motion agrees with RK4 at 20,000 steps a cycle (30 us) to the first order of those
-    # steps (RK4's own spread over 14,400 ... 20,000 steps: ~1e-3 rad, measured): 5e-3
-    # allowed; the cost stays below that RK4 run's (measured 8e4 evaluations)
+    # u' > 0, off for u' < 0: a stick at u' = 0, ~50 ms a cycle).  Unlocated, the steps
+    # fell to the floor (60 us) and RK4's own spread over 14,400 ... 20,000 steps was
+    # ~1e-3 rad; located (two_input_load), no step is at the floor, the stick is reported,
+    # and dop853 at 1e-9 agrees with RK4 at 7,200 steps within RK4's step-halving bound
+    # |q(h) - q(h/2)| / (2^2.5 - 1) (order >= 2.5, test_load_switches.py) plus 1e-7
     mach, a = press
     kw = dict(cycles=2, samples=72)
     d = simulate_two_input(mach, a, steps=720, integrator="dop853", **kw)
-    assert len(d.warnings) == 1 and "floor" in d.warnings[0] and "sliding" in d.warnings[0]
-    r = simulate_two_input(mach, a, steps=20000, **kw)
-    assert np.max(np.abs(d.q2 - r.q2)) <= 5e-3
-    assert d.evaluations < 4 * 20000 * 2
+    assert not d.warnings
+    assert d.load_switches is not None and d.load_switches.sticks
+    r1 = simulate_two_input(mach, a, steps=3600, **kw)
+    r2 = simulate_two_input(mach, a, steps=7200, **kw)
+    bound = np.max(np.abs(r1.q2 - r2.q2)) / (2.0 ** 2.5 - 1.0) + 1e-7
+    assert np.max(np.abs(d.q2 - r2.q2)) <= bound
+    assert d.evaluations < 4 * 7200 * 2
 
 
 def test_dop853_on_the_table(press):

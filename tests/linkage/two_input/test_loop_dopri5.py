@@ -93,7 +93,8 @@ def test_the_kernel_is_scipys_rk45(press, tol):
     where = np.zeros(2)
     status = dp.run_adaptive(st.y0, 2 * st.period, ts, tol, tol, np.inf, 0.0, 0.0, False,
                              10**6, prm, st.control, breaks, cc, fc, lpos, lforce, stroke,
-                             NO_TABLE, NO_TABLE, out, stats, where)
+                             NO_TABLE, NO_TABLE, out, stats, where, np.empty((64, 5)),
+                             np.zeros(3, np.int64))
     sol = solve_ivp(loop_rhs(st), (0.0, 2 * st.period), st.y0, method="RK45", rtol=tol,
                     atol=tol, t_eval=ts)
     assert status == 0 and sol.status == 0
@@ -141,19 +142,19 @@ def test_half_dop853s_evaluations_at_the_peers_accuracy():
     assert d.evaluations <= 0.55 * loosest.evaluations
 
 
-def test_dopri5_with_the_process_load_steps_through_at_the_floor(press):
-    # the load's sliding mode (the ram held at rest, the force switching with the speed's
-    # sign) is stepped through at the floor, first order, and reported; there the motion
-    # is only as good as the floor step: against DOP853 at 1e-11 (which crawls through
-    # the same spot) measured 1.6e-3 rad / 0.11 rad/s, bound 5e-3 rad / 0.5 rad/s
+def test_dopri5_with_the_process_load_locates_its_stick(press):
+    # the load's stick (the ram held at rest, two_input_load) is located, not crawled
+    # through at the floor: no warning, and against DOP853 at 1e-11 (which locates the
+    # same switches) within 1e-6 rad / 1e-4 rad/s at 1e-9 (unlocated: 1.6e-3 rad / 0.11
+    # rad/s measured)
     mach, a, _ = press
     kw = dict(cycles=2, samples=72, steps=720)
     c = simulate_two_input(mach, a, integrator="dopri5", tolerance=1e-9, **kw)
     d = simulate_two_input(mach, a, integrator="dop853", tolerance=1e-11, **kw)
     assert c.integrator == "dopri5" and np.all(np.isfinite(c.q2))
-    assert any(w.startswith("DOPRI5:") and "floor" in w for w in c.warnings)
-    assert np.max(np.abs(c.q2 - d.q2)) <= 5e-3
-    assert np.max(np.abs(c.w2 - d.w2)) <= 0.5
+    assert not c.warnings and c.load_switches.sticks
+    assert np.max(np.abs(c.q2 - d.q2)) <= 1e-6
+    assert np.max(np.abs(c.w2 - d.w2)) <= 1e-4
 
 
 def test_scipys_rk45_without_the_compiled_form(press):

@@ -41,7 +41,11 @@ def test_the_compiled_loop_is_the_python_loop(case):
     # rounding (a few ulps a step); over 2 x 240 steps of the stable loop that stays below
     # 480 * 4 * 2.2e-16 ~ 4e-13 of each quantity's size
     mach, a = case
-    kw = dict(cycles=2, samples=24, steps=240)
+    # without the process load: the compiled loop locates its switches, the Python loop
+    # does not (test_load_switches.py); their plain RK4 steps are compared here
+    spec = mach.motions.get(a.name)
+    kw = dict(cycles=2, samples=24, steps=240,
+              **({} if spec is None else {"spec": dataclasses.replace(spec, load=None)}))
     s = {e: simulate_two_input(mach, a, engine=e, **kw) for e in ("numba", "python")}
     for k in STATES:
         d, scale = _diff(s["numba"], s["python"], k)

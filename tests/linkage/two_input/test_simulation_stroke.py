@@ -88,8 +88,9 @@ def test_the_ideal_output_error_has_a_step_halving_bound(press):
     half = simulate_two_input(m, a, cycles=3, steps=1440)
     assert acc.error == sim.tracking_error and acc.error_halved == half.tracking_error
     assert acc.bound == BOUND_FACTOR * abs(sim.tracking_error - half.tracking_error)
-    assert acc.load_switches and "an estimate" in acc.text()
-    # the estimate covers the run at 8 x the steps (6.74 mm at 720, 6.24 mm at 5760)
+    # the compiled loop locates the load's switches: the bound is no estimate, and it
+    # covers the run at 8 x the steps
+    assert not acc.load_switches and "an estimate" not in acc.text()
     fine = simulate_two_input(m, a, cycles=3, steps=5760)
     assert abs(sim.tracking_error - fine.tracking_error) <= acc.bound
 
