@@ -300,7 +300,12 @@ def test_rk4_stays_the_default(press):
     mach, a = press
     s = simulate_two_input(mach, a, cycles=1, samples=24, steps=240)
     r = simulate_two_input(mach, a, cycles=1, samples=24, steps=240, integrator="rk4")
-    assert s.integrator == "rk4" and s.evaluations == 4 * 240
+    # with the process load each step also evaluates the load's guards (one right-hand
+    # side's worth) and the located switches' sub-steps: at least one more a step
+    assert s.integrator == "rk4" and s.evaluations >= 5 * 240
+    spec = dataclasses.replace(mach.motions["dwell_press"], load=None)
+    assert simulate_two_input(mach, a, cycles=1, samples=24, steps=240,
+                              spec=spec).evaluations == 4 * 240
     for k in ("q1", "q2", "w1", "w2", "servo_torque"):
         np.testing.assert_array_equal(getattr(s, k), getattr(r, k))
 
