@@ -60,7 +60,9 @@ def test_the_compiled_loop_is_the_numpy_terms_loop():
     # 1e-12 < 1e-9 of each quantity's size
     mach = load_two_input(EXAMPLES / "five-bar.toml")
     a = analyse_two_input(mach, ["lift"], points=72).motions["lift"]
-    kw = dict(cycles=1, samples=24, steps=240)
+    # without its process load (located in the compiled loop only, test_load_switches.py)
+    kw = dict(cycles=1, samples=24, steps=240,
+              spec=dataclasses.replace(mach.motions["lift"], load=None))
     s = {e: simulate_two_input(mach, a, engine=e, **kw) for e in ("numba", "numpy")}
     for k in STATES:
         d, scale = _diff(s["numba"], s["numpy"], k)
@@ -95,7 +97,9 @@ def test_the_compiled_loop_converges_to_dop853():
 
 def test_a_load_without_compiled_form_runs_the_python_loop(case):
     # a process load that is not a ProcessLoad (any callable) takes the Python loop; the
-    # same force as a ProcessLoad gives the compiled loop's motion (round-off, as above)
+    # same force as a ProcessLoad in the Python loop gives the same motion (round-off).
+    # (The compiled loop locates a ProcessLoad's switches, the Python loop does not:
+    # test_load_switches.py compares those.)
     mach, a = case
     spec = mach.motions[a.name]
 
@@ -104,7 +108,7 @@ def test_a_load_without_compiled_form_runs_the_python_loop(case):
             return spec.load(t, x, v)
 
     kw = dict(cycles=1, samples=24, steps=240)
-    s0 = simulate_two_input(mach, a, **kw)
+    s0 = simulate_two_input(mach, a, engine="python", **kw)
     s1 = simulate_two_input(mach, a, spec=dataclasses.replace(spec, load=Wrapped()), **kw)
     assert loop_setup(mach, a, spec=dataclasses.replace(spec, load=Wrapped()),
                       **kw).compiled is None
