@@ -178,14 +178,18 @@ def test_the_drive_step_code_is_the_slider_crank_machines(press):
         assert dy[i_ac] == ds[i_sc], (i_ac, i_sc)
     # and the mechanics are the torque-source loop's (A1) with the drives' torques on the
     # motor shafts: the induction torque T_e, the PMSM's k_T i_q less its iron-loss drag
-    from hymac.linkage.two_input.compiled import direct_terms
+    from hymac.linkage.two_input.compiled import direct_terms_acc
     from hymac.simulation import two_input_kernel as TK
     ctrl = st.base.control.copy()
     ctrl[TK.N1], ctrl[TK.N2], ctrl[TK.J1], ctrl[TK.J2] = (st.p[D.N1], st.p[D.N2], st.p[D.J1],
                                                           st.p[D.J2])
+    # the load's region at this state (its piece, the side of the output's speed): the
+    # located loop's force there is the unlocated process_force of the ac loop
+    ctrl = TK.switch_control(y[:4].copy(), prm, ctrl, breaks, cc, fc, lpos, lforce, stroke)
     t2 = 1.5 * st.p[D.PP] * st.p[D.PSIT] * y[6] - ds[14] / (st.p[D.N2] * y[3])
-    acc = TK._accelerations(y[2], y[3], y[4], t2, *direct_terms(y[0], y[1], y[2], y[3], prm),
-                            ctrl, lpos, lforce, stroke)
+    acc = TK._accelerations(y[2], y[3], y[4], t2,
+                            *direct_terms_acc(y[0], y[1], y[2], y[3], prm), ctrl, lpos,
+                            lforce, stroke)
     assert np.allclose(dy[:4], acc, rtol=1e-13, atol=0)
 
 
