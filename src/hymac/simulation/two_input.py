@@ -23,11 +23,19 @@ fixed step of ``period / steps``, the slider-crank engine's method: the whole lo
 knots (the command and feed-forward splines are cubic pieces: a step across a knot loses
 the order, one that ends on it keeps it), the samples from its dense output; on the
 bundled press it reaches the accuracy of RK4 at 3,600 steps a cycle with a third of the
-evaluations (``benchmarks/bench_two_input.py``).  A process load's switches are not
-located: the step control shrinks the steps at a jump it crosses, and where the load holds
-the ram at rest (a sliding mode, the force switching with the speed's sign) it steps at a
-floor of 1e-4 of the cycle without meeting the tolerance, which the result's ``warnings``
-report.
+evaluations (``benchmarks/bench_two_input.py``).
+
+A :class:`~hymac.motion.spec.ProcessLoad` is a switched right-hand side: it jumps where the
+output crosses the table's ends, kinks at its inner points and is set-valued where the
+output's speed is zero on a loaded piece.  The compiled loops integrate it as a Filippov
+system (:mod:`hymac.simulation.two_input_load`: the regions, the stick force that holds the
+output at rest, derived from the equations of motion, and the switching rules), every step
+in one smooth region, the switches located -- RK4 by regula falsi on its sub-steps within
+the fixed step (:func:`hymac.simulation.two_input_kernel.run_loop`), the adaptive kernels
+by stepping onto them (:mod:`hymac.simulation.two_input_events`) -- so both keep their
+order and agree (tests); ``result.load_switches`` lists the last cycle's switches and
+sticks.  The Python loop (``engine="python"``/``"numpy"``) and scipy's integrators keep
+the plain switched right-hand side, unlocated.
 """
 
 from __future__ import annotations
@@ -44,11 +52,11 @@ from scipy.interpolate import CubicSpline
 from hymac._validate import COMMAND_LIMITS
 from hymac.errors import InputError
 from hymac.linkage.two_input.base import velocity_terms
-from hymac.simulation.two_input_kernel import (CONTROL_FIELDS, STROKE_CODES, run_loop,
-                                               sample_figures)
+from hymac.simulation.two_input_kernel import (CONTROL_FIELDS, N_EVENT_FIELDS, STROKE_CODES,
+                                               run_loop, sample_figures)
 from hymac.simulation.two_input_table import DEFAULT_BAND
 
-__all__ = ["SimulationResult", "simulate_two_input", "loop_setup", "loop_rhs", "LoopSetup", "DROOP",
+__all__ = ["SimulationResult", "LoadSwitches", "load_switches", "simulate_two_input", "loop_setup", "loop_rhs", "LoopSetup", "DROOP",
            "MAX_CYCLES", "ENGINES", "INTEGRATORS", "TOLERANCE"]
 
 #: Speed droop of the constant-speed motor at its peak torque of the analysis.
@@ -63,6 +71,64 @@ INTEGRATORS = ("rk4", "dop853", "dopri5")
 #: and its range.
 TOLERANCE = 1e-9
 TOLERANCE_RANGE = (1e-13, 1e-3)
+#: Most switches of the process load a run records (all are located and counted).
+MAX_EVENTS = 4096
+
+
+@dataclass(frozen=True)
+class LoadSwitches:
+    """The process load's switches located in the last cycle of a run
+    (:mod:`hymac.simulation.two_input_load`: the table's pieces, the side of the output's
+    speed, the stick in which the part holds the output at rest).
+
+    Attributes
+    ----------
+    events : tuple of dict
+        ``time_s`` (from the last cycle's start), ``kind`` (an
+        :data:`~hymac.simulation.two_input_kernel.EVENT_KINDS` name), ``side`` after it
+        (``"down"`` u' > 0, ``"up"`` u' < 0, ``"stick"``), ``position_m`` and ``force_N``
+        (the load after it; in a stick the force that holds the output, eq. (2)).
+    sticks : tuple of dict
+        The intervals the output is held at rest: ``start_s``, ``end_s``, ``position_m``,
+        ``entry_force_N`` (the holding force as it begins; it ends at ``F+`` or ``F-``) --
+        where the part, not the drive, sets the output.
+    total : int
+        Switches located in the whole run.
+    unlocated_steps : int
+        RK4 steps whose rest ran unlocated after
+        :data:`~hymac.simulation.two_input_kernel.MAX_EVENTS_PER_STEP` switches (0 normally).
+    """
+
+    events: tuple
+    sticks: tuple
+    total: int
+    unlocated_steps: int = 0
+
+    def to_dict(self) -> dict:
+        return {"located": True, "total": int(self.total),
+                "unlocated_steps": int(self.unlocated_steps),
+                "events": [dict(e) for e in self.events],
+                "sticks": [dict(k) for k in self.sticks]}
+
+
+_SIDES = {1.0: "down", -1.0: "up", 0.0: "stick"}
+
+
+def load_switches(events, count, t0: float, t_end: float) -> LoadSwitches:
+    """:class:`LoadSwitches` of the rows ``(t, kind, side, u, F)`` of a run's event record
+    in ``[t0, t_end)`` (the last cycle; times relative to ``t0``)."""
+    from hymac.simulation.two_input_kernel import EVENT_KINDS
+    rows = [e for e in np.asarray(events, float) if t0 <= e[0] < t_end]
+    ev = tuple({"time_s": float(e[0] - t0), "kind": EVENT_KINDS[int(e[1])],
+                "side": _SIDES[float(e[2])], "position_m": float(e[3]),
+                "force_N": float(e[4])} for e in rows)
+    sticks = []
+    for i, e in enumerate(ev):
+        if e["side"] == "stick":
+            end = ev[i + 1]["time_s"] if i + 1 < len(ev) else float(t_end - t0)
+            sticks.append({"start_s": e["time_s"], "end_s": end, "position_m": e["position_m"],
+                           "entry_force_N": e["force_N"]})
+    return LoadSwitches(ev, tuple(sticks), int(count[0]), int(count[1]))
 
 
 @dataclass(frozen=True)
@@ -128,6 +194,10 @@ class SimulationResult:
     heating, energy_per_cycle : dict, DriveEnergy or None
         The ac model's motor heating over repeated cycles and its dc-bus balance of the
         last cycle (:mod:`hymac.simulation.two_input_ac_energy`); None for the others.
+    load_switches : LoadSwitches or None
+        The process load's located switches in the last cycle (the compiled loops of the
+        ideal model, :mod:`hymac.simulation.two_input_load`); None without a load or where
+        the switches are not located (the Python loop, the dc and ac models).
     """
 
     t: np.ndarray
@@ -160,6 +230,7 @@ class SimulationResult:
     settling: object = None
     heating: dict | None = None
     energy_per_cycle: object = None
+    load_switches: LoadSwitches | None = None
 
     @property
     def servo_speed(self) -> np.ndarray:
@@ -229,8 +300,8 @@ def simulate_two_input(machine, analysis, flywheel_inertia: float | None = None,
         [rad]
     integrator : str
         One of :data:`INTEGRATORS`.  ``"rk4"`` (default): classical RK4 at ``steps`` a
-        cycle, the slider-crank engine's method (fixed step: a process load's switch costs
-        nothing but the order in its step).  ``"dop853"``: the adaptive 8th-order
+        cycle, the slider-crank engine's method (a process load's switches located inside
+        the fixed steps, the order kept; module docstring).  ``"dop853"``: the adaptive 8th-order
         Dormand-Prince method at ``tolerance`` (module docstring), compiled with its steps
         on the cam's knots (engine ``"numba"`` and a compiled form, the table too); else
         scipy's ``solve_ivp(method="DOP853")`` on the Python right-hand side.
@@ -255,15 +326,21 @@ def simulate_two_input(machine, analysis, flywheel_inertia: float | None = None,
     if integrator != "rk4":
         return dataclasses.replace(_simulate_dop853(setup, engine, float(tolerance), integrator),
                                    tolerance=float(tolerance))
+    switches = None
     if engine == "numba" and setup.compiled is not None:
-        return _result(setup, _run_compiled(setup), None, None, "rk4",
-                       4 * setup.steps * setup.cycles)
+        out, events, count = _run_compiled_events(setup)
+        T1 = T2 = None                 # from one compiled call in _result
+        if setup.compiled[7] != 0:
+            switches = load_switches(events, count, (setup.cycles - 1) * setup.period,
+                                     setup.cycles * setup.period)
     else:
         out = _run_python(setup, engine)
         T = np.array([setup.torques(*z) for z in zip(out[:, 0], out[:, 2], out[:, 1],
                                                     out[:, 3])])
         T1, T2 = T[:, 0], T[:, 1]
-    return _result(setup, out, T1, T2, "rk4", 4 * setup.steps * setup.cycles)
+    extra = 0 if switches is None else int(count[2])
+    res = _result(setup, out, T1, T2, "rk4", 4 * setup.steps * setup.cycles + extra)
+    return res if switches is None else dataclasses.replace(res, load_switches=switches)
 
 
 def _sample_times(setup: LoopSetup) -> np.ndarray:
@@ -291,9 +368,11 @@ def _simulate_dop853(setup: LoopSetup, engine: str, tolerance: float,
         where = np.zeros(2)
         limit = max_attempts(setup.cycles, len(breaks) - 1)
         floor = FLOOR * setup.period
+        events = np.empty((MAX_EVENTS, N_EVENT_FIELDS))
+        count = np.zeros(3, np.int64)
         status = run_adaptive(setup.y0, t_end, ts, tolerance, tolerance, np.inf, 0.0, floor,
                               True, limit, prm, setup.control, breaks, cc, fc, lpos, lforce,
-                              stroke, tab, tprm, out, stats, where)
+                              stroke, tab, tprm, out, stats, where, events, count)
         if status:
             why = ("the state became non-finite (the linkage left its assembly)" if status == 1
                    else f"more than {limit} step attempts")
@@ -302,11 +381,15 @@ def _simulate_dop853(setup: LoopSetup, engine: str, tolerance: float,
         warn = ()
         if stats[3]:
             warn = (f"{name}: {int(stats[3])} steps at its floor {floor * 1e6:.3g} us did not "
-                    f"meet the tolerance {tolerance:g}, from t = {where[1] * 1e3:.6g} ms (a "
-                    "switch of the process load chattering: the ram held at rest against it, "
-                    "a sliding mode); the motion there is accurate to the floor step's "
-                    "first order",)
-        return _result(setup, out, None, None, integrator, int(stats[0]), warn)
+                    f"meet the tolerance {tolerance:g}, from t = {where[1] * 1e3:.6g} ms (the "
+                    "steps crawled: a stiff or non-smooth stretch the step control could not "
+                    "resolve); the motion there is accurate to the floor step's first "
+                    "order",)
+        events = events[:min(int(count[0]), MAX_EVENTS)]
+        switches = (load_switches(events, count, (setup.cycles - 1) * setup.period, t_end)
+                    if stroke != 0 else None)
+        return dataclasses.replace(_result(setup, out, None, None, integrator, int(stats[0]),
+                                           warn), load_switches=switches)
     from scipy.integrate import solve_ivp
     rhs = loop_rhs(setup, engine if engine != "numba" else "python")
     method = "RK45" if integrator == "dopri5" else "DOP853"
@@ -568,20 +651,31 @@ _NO_TABLE = (np.empty(0), np.empty(0))
 
 
 def _run_compiled(setup: LoopSetup) -> np.ndarray:
+    """The compiled RK4 loop's samples of the last cycle (rows ``q1, q2, q1', q2'``)."""
+    return _run_compiled_events(setup)[0]
+
+
+def _run_compiled_events(setup: LoopSetup) -> tuple:
+    """``(samples, events, count)`` of the compiled RK4 loop: the samples, the records of
+    the load's located switches (:data:`~hymac.simulation.two_input_kernel.N_EVENT_FIELDS`
+    columns, ``count[0]`` switches, the first :data:`MAX_EVENTS` recorded) and the steps
+    whose rest ran unlocated (``count[1]``)."""
     prm, bodies, breaks, cc, fc, lpos, lforce, stroke = setup.compiled
     tab, tprm = _NO_TABLE
     if setup.table is not None and setup.table[0] is not None:
         tab, tprm = setup.table[0], setup.table[1]
     out = np.empty((len(setup.keep), 4))
+    events = np.empty((MAX_EVENTS, N_EVENT_FIELDS))
+    count = np.zeros(3, np.int64)
     status = run_loop(setup.y0, setup.h, np.int64(setup.steps), np.int64(setup.cycles),
                       setup.keep, prm, bodies, setup.control, breaks, cc, fc, lpos, lforce,
-                      stroke, tab, tprm, out)
+                      stroke, tab, tprm, out, events, count)
     if status:
         c = (status - 1) // setup.steps
         raise InputError("simulation", f"cycle {c + 1}",
                          f"the state became non-finite at t = {status * setup.h * 1e3:.6g} ms "
                          "(the linkage left its assembly)")
-    return out
+    return out, events[:min(int(count[0]), MAX_EVENTS)], count
 
 
 def loop_rhs(setup: LoopSetup, engine: str = "python"):

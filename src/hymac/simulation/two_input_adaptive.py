@@ -33,9 +33,15 @@ would reach the next knot, or come within 10 % of it, ends on it, its crossing t
 predicted from the crank's speed and acceleration at the step's start (the phase then
 misses the knot by ``O(h^3)``), and the controller's step resumes after it.
 
-Crawl floor: where a process load holds the ram at rest (its force switching with the
-speed's sign, a sliding mode) the steps would shrink without end; once more than 50 steps
-in a row are below ``h_floor`` a step at the floor is accepted without meeting the
+Discontinuities: a :class:`~hymac.motion.spec.ProcessLoad` switches with the ram's
+position and the sign of its speed (:mod:`hymac.simulation.two_input_load`).  With a load
+the loop calls the hooks of :mod:`hymac.simulation.two_input_events` (four calls, marked):
+every step stays in one smooth region and ends on a switch it would cross, the region is
+switched there (the stick force at rest), so the order and the error estimate are kept.
+
+Crawl floor (a guard; with the switches located the bundled press no longer reaches it):
+where the steps would shrink without end (a stiff or non-smooth stretch) once more than 50
+steps in a row are below ``h_floor`` a step at the floor is accepted without meeting the
 tolerance and counted, until a step of 100 floors meets it again.
 
 Without ``align`` and without a floor either kernel is, decision for decision, scipy's
@@ -50,6 +56,8 @@ import numpy as np
 
 from hymac._jit import cached_njit
 from hymac.simulation import dop853_coefficients as _d8
+from hymac.simulation.two_input_events import (event_cap, event_crossed, event_start,
+                                               event_switch)
 from hymac.simulation.two_input_kernel import rhs_exact, rhs_table
 
 __all__ = ["adaptive", "max_attempts", "STATUS", "N_EVAL_STATS", "FLOOR", "A5", "B5", "C5",
@@ -289,11 +297,13 @@ def _dense5(K, y, h, t, t_new, ts, j, out):
 @cached_njit(inline="always", **_JIT)
 def adaptive(eight, y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, align, limit,
              use_tab, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke, tab, tprm, K, W, out,
-             stats, where):
+             stats, where, ev, events, count):
     """Integrate the closed loop from ``y0`` to ``t_end`` by ``DOP853`` (``eight``) or
     ``DOPRI5`` (module docstring), the arguments and outputs of
     :func:`hymac.simulation.two_input_dop853.run_adaptive`; ``K`` the stages (16 x 4 or
-    7 x 4), ``W`` 4 x 4 work rows (y, y_new, a stage's state, f(y)).  Returns a code of
+    7 x 4), ``W`` 4 x 4 work rows (y, y_new, a stage's state, f(y)); ``ev`` the event
+    state, ``events, count`` the located switches of a process load
+    (:mod:`hymac.simulation.two_input_events`: four hook calls, marked).  Returns a code of
     :data:`STATUS`."""
     ns = NS8 if eight else NS5
     y = W[0]
@@ -308,6 +318,8 @@ def adaptive(eight, y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, al
     nfev += 1
     for m in range(4):
         W[3, m] = K[0, m]
+    if stroke != 0:                                 # the load's switches (two_input_events)
+        event_start(y, ev, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke)
     if first_step > 0.0:
         h_abs = min(first_step, t_end, max_step)
     else:
@@ -374,6 +386,11 @@ def adaptive(eight, y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, al
                 if tau < 1.1 * (t_new - t) and tau <= max_step and t + tau < t_end:
                     t_new = t + tau
                     capped = True
+            ecap = False
+            if stroke != 0:                         # end on a switch it would cross
+                te = event_cap(t, t_new, ev)
+                if te < t_new:
+                    t_new, capped, ecap = te, False, True
             h = t_new - t
             h_abs = abs(h)
             for s in range(1, ns):
@@ -397,8 +414,12 @@ def adaptive(eight, y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, al
                 if step_rejected:
                     factor = min(1.0, factor)
                 h_abs *= factor
-                if capped and h_abs < proposal:     # a short step to a knot: resume
-                    h_abs = proposal                # the controller's step
+                if (capped or ecap) and h_abs < proposal:   # a short step to a knot
+                    h_abs = proposal                # or a switch: resume the controller's
+                if stroke != 0 and event_crossed(t, t_new, yn, ev, prm, ctrl, breaks, cmd,
+                                                 ff, lpos, lforce, stroke):
+                    h_abs = proposal                # a switch inside: retry up to it
+                    continue
                 break
             if crawl and proposal <= h_floor:   # at the floor: accepted, counted
                 if not math.isfinite(err):
@@ -446,6 +467,11 @@ def adaptive(eight, y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, al
         for m in range(4):
             y[m] = yn[m]
             K[0, m] = K[ns, m]
+        if stroke != 0 and event_switch(t, h, y, ev, prm, ctrl, breaks, cmd, ff, lpos,
+                                        lforce, stroke, events, count):
+            K[0, 0], K[0, 1], K[0, 2], K[0, 3] = _f(y, use_tab, prm, ctrl, breaks, cmd, ff,
+                                                    lpos, lforce, stroke, tab, tprm)
+            nfev += 1
         if align:
             if capped:            # landed on the knot (to the predictor's O(h^3))
                 turns, knot = _next_knot(turns, knot, breaks)

@@ -36,18 +36,11 @@ Without ``align`` (and without a floor) this is, decision for decision, scipy's
 the tests hold the kernel to it: the same evaluations, steps and rejections, the same
 motion to round-off.
 
-Discontinuities: a :class:`~hymac.motion.spec.ProcessLoad` switches on and off with the
-ram's position and the sign of its speed, a jump of the right-hand side.  The switch is
-not located: the step control meets it by rejecting and shrinking steps until the jump's
-share of the local error is below the tolerance (on the bundled press ~1,200 evaluations a
-cycle more than without the load; the order is lost in the step that holds the switch,
-the tolerance is kept).  Where the load
-holds the ram at rest (its force switching on and off with the speed's sign at ``u' = 0``,
-a sliding mode) the steps would shrink without end: once more than 50 steps in a row
-are below a floor (:data:`FLOOR` of the cycle by default) -- a jump crossed takes a
-dozen -- a step at the floor is accepted without meeting the tolerance and counted, so the
-method steps through the chatter at that fixed step, to ``O(h_floor)`` as RK4 does at its
-step, until the steps have grown back to 100 floors; the caller reports those steps.
+Discontinuities: a :class:`~hymac.motion.spec.ProcessLoad` switches with the ram's
+position and the sign of its speed (:mod:`hymac.simulation.two_input_load`): located by the
+shared loop's hooks (:mod:`hymac.simulation.two_input_adaptive`,
+:mod:`hymac.simulation.two_input_events`), every step in one smooth region, the order and
+the error estimate kept; the crawl floor stays as a guard.
 """
 
 from __future__ import annotations
@@ -55,6 +48,8 @@ from __future__ import annotations
 import numpy as np
 
 from hymac._jit import cached_njit
+from hymac.simulation.two_input_events import EV_FIELDS
+from hymac.simulation.two_input_kernel import switch_control
 from hymac.simulation.two_input_adaptive import (FLOOR, N_EVAL_STATS, NS8_DENSE, STATUS,
                                                  adaptive, max_attempts)
 
@@ -66,16 +61,17 @@ _JIT = dict(error_model="numpy", nogil=True)
 @cached_njit(_nrt=False, **_JIT)
 def _adaptive(y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, align, limit, use_tab,
               prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke, tab, tprm, K, W, out,
-              stats, where):
+              stats, where, ev, events, count):
     """:func:`run_adaptive` (the shared control with the 8th-order method's branches)."""
     return adaptive(True, y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, align,
                     limit, use_tab, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke, tab,
-                    tprm, K, W, out, stats, where)
+                    tprm, K, W, out, stats, where, ev, events, count)
 
 
 @cached_njit(**_JIT)
 def run_adaptive(y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, align, limit, prm,
-                 ctrl, breaks, cmd, ff, lpos, lforce, stroke, tab, tprm, out, stats, where):
+                 ctrl, breaks, cmd, ff, lpos, lforce, stroke, tab, tprm, out, stats, where, events,
+                 count):
     """Integrate the closed loop from ``y0 = (q1, q2, q1', q2')`` at ``t = 0`` to
     ``t_end`` [s] by the adaptive ``DOP853`` (module docstring) at the tolerances ``rtol``,
     ``atol`` and steps of at most ``max_step`` [s], the first ``first_step`` [s] (0:
@@ -100,6 +96,9 @@ def run_adaptive(y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, align
     """
     K = np.empty((NS8_DENSE, 4))
     W = np.empty((4, 4))
+    c = switch_control(y0, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke)
+    ev = np.empty(len(EV_FIELDS))
+    count[0] = 0
     return _adaptive(y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, align, limit,
-                     tab.shape[0] > 0, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke,
-                     tab, tprm, K, W, out, stats, where)
+                     tab.shape[0] > 0, prm, c, breaks, cmd, ff, lpos, lforce, stroke,
+                     tab, tprm, K, W, out, stats, where, ev, events, count)

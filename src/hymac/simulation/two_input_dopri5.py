@@ -38,6 +38,8 @@ from __future__ import annotations
 import numpy as np
 
 from hymac._jit import cached_njit
+from hymac.simulation.two_input_events import EV_FIELDS
+from hymac.simulation.two_input_kernel import switch_control
 from hymac.simulation.two_input_adaptive import (A5 as A, B5 as B, C5 as C, E5 as E, FLOOR,
                                                  N_EVAL_STATS, NS5, P5 as P, STATUS,
                                                  adaptive, max_attempts)
@@ -51,21 +53,25 @@ _JIT = dict(error_model="numpy", nogil=True)
 @cached_njit(_nrt=False, **_JIT)
 def _adaptive(y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, align, limit, use_tab,
               prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke, tab, tprm, K, W, out,
-              stats, where):
+              stats, where, ev, events, count):
     """:func:`run_adaptive` (the shared control with the 5(4) pair's branches)."""
     return adaptive(False, y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, align,
                     limit, use_tab, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke, tab,
-                    tprm, K, W, out, stats, where)
+                    tprm, K, W, out, stats, where, ev, events, count)
 
 
 @cached_njit(**_JIT)
 def run_adaptive(y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, align, limit, prm,
-                 ctrl, breaks, cmd, ff, lpos, lforce, stroke, tab, tprm, out, stats, where):
+                 ctrl, breaks, cmd, ff, lpos, lforce, stroke, tab, tprm, out, stats, where, events,
+                 count):
     """Integrate the closed loop by the adaptive ``DOPRI5`` (module docstring): the
     arguments, the outputs and the return code of
     :func:`hymac.simulation.two_input_dop853.run_adaptive`."""
     K = np.empty((NS5 + 1, 4))
     W = np.empty((4, 4))
+    c = switch_control(y0, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke)
+    ev = np.empty(len(EV_FIELDS))
+    count[0] = 0
     return _adaptive(y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, align, limit,
-                     tab.shape[0] > 0, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke,
-                     tab, tprm, K, W, out, stats, where)
+                     tab.shape[0] > 0, prm, c, breaks, cmd, ff, lpos, lforce, stroke,
+                     tab, tprm, K, W, out, stats, where, ev, events, count)

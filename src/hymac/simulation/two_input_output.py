@@ -156,6 +156,8 @@ def simulation_summary(sim, csv_name: str, files: dict | None = None) -> dict:
         out["energy_per_cycle"] = sim.energy_per_cycle.to_dict()
     if files:
         out["files"] = dict(files)
+    if getattr(sim, "load_switches", None) is not None:
+        out["load_switches"] = sim.load_switches.to_dict()
     if sim.warnings:
         out["warnings"] = list(sim.warnings)
     return out
