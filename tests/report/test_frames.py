@@ -2,6 +2,7 @@
 result's own numbers under unit-named columns; without pandas, a one-line error names the
 extra."""
 
+import math
 import sys
 
 import numpy as np
@@ -9,6 +10,7 @@ import pytest
 
 import hymac
 from hymac.analysis.analyse import comparison
+from hymac.analysis.two_input import peak
 from hymac.errors import InputError
 from hymac.report import frames
 
@@ -117,15 +119,20 @@ def test_two_input_series_are_the_csv_columns(press):
 
 
 def test_two_input_comparison_is_the_hybrid_against_two_servos(press):
+    # one row per servo, each with its own figures (never the largest of two motors)
     df = hymac.to_dataframe(press, "comparison")
-    assert list(df.index.names) == ["motion", "drive"]
+    assert list(df.index.names) == ["motion", "arrangement", "servo"]
     for name, m in press.motions.items():
         c = m.comparison()
-        assert df.loc[(name, "hybrid"), "servos"] == 1 and df.loc[(name, "two_servo"), "servos"] == 2
+        for drive, servo in (("hybrid", "servo"), ("two_servo", "servo_1"),
+                             ("two_servo", "servo_2")):
+            for k, v in c[drive][servo].items():
+                assert df.loc[(name, drive, servo), k] == v
+        assert df.loc[(name, "two_servo", "servo_1"), "peak_torque_Nm"] == peak(
+            m.two_servo["servo_1"], "torque")
         for k, r in c["ratio"].items():
-            assert df.loc[(name, "hybrid"), k] == c["hybrid"][k]
-            assert df.loc[(name, "two_servo"), k] == c["two_servo"][k]
-            assert df.loc[(name, "hybrid"), f"{k}_ratio"] == pytest.approx(r, rel=1e-15)
+            assert df.loc[(name, "hybrid", "servo"), f"{k}_ratio"] == pytest.approx(r, rel=1e-15)
+            assert math.isnan(df.loc[(name, "two_servo", "servo_1"), f"{k}_ratio"])
 
 
 def test_two_input_simulation_series(press):

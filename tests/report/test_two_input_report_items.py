@@ -1,6 +1,6 @@
 """The two-input report's small items (issue 14's audit, item 5): the verdict once, power
 units by magnitude, no negative zero in the CSV, the path figure names the point it draws,
-a negative mean power said as absorbed, the two servos' RMS torque labelled."""
+a negative mean power said as absorbed, each servo's own figures."""
 
 import csv
 from dataclasses import replace
@@ -81,11 +81,25 @@ def test_a_negative_mean_power_is_absorbed(press):
     assert "supplies a mean" in m.verdict()
 
 
-def test_the_two_servo_rms_is_labelled_root_sum_square(tmp_path, capsys, press):
+def test_each_servo_has_its_own_column(tmp_path, capsys, press):
+    # the two-servo machine's figures per servo (the press' peak torque is servo 2's,
+    # its peak speed servo 1's: one "two servos" column mixed the two motors), the total
+    # only for the figures that add
     assert main(["two-input", str(EXAMPLES / "seven-link-press.toml"), "--motion", "drawing",
                  "--points", "32", "--no-figures", "--out", str(tmp_path / "o"), "-q"]) == 0
     out = capsys.readouterr().out
-    assert "RMS servo torque [N m] (1)" in out and "root-sum-square" in out
-    table = two_input_report(press).sections[0].content
-    labels = [r[0] for t in table if hasattr(t, "rows") for r in t.rows]
-    assert any("root-sum-square" in s for s in labels)
+    assert "root-sum-square" not in out
+    head = next(ln for ln in out.splitlines() if "servo 1" in ln and "servo 2" in ln)
+    assert head.split() == ["figure", "servo", "servo", "1", "servo", "2", "total", "ratio"]
+    m = press.motions["drawing"]
+    c = m.comparison()
+    sec = next(x for x in two_input_report(press).sections if x.title.startswith("Motion drawing"))
+    table = next(t for t in sec.content if hasattr(t, "rows"))
+    rows = {r[0]: r[2:] for r in table.rows}
+    s = c["two_servo"]
+    assert rows["RMS servo torque"] == (c["hybrid"]["servo"]["rms_torque_Nm"],
+                                        s["servo_1"]["rms_torque_Nm"],
+                                        s["servo_2"]["rms_torque_Nm"], None, None)
+    assert rows["peak servo speed"][1] == s["servo_1"]["peak_speed_rad_s"]
+    assert rows["servo peak power (total: installed)"][3] == pytest.approx(
+        s["servo_1"]["peak_power_W"] + s["servo_2"]["peak_power_W"])

@@ -116,7 +116,7 @@ def test_two_input_summary_validates_keyed_by_arrangement(tmp_path, validator, c
         assert set(arr["two_servo"]) >= {"servo", "servo_1"}
         # one quantity, one name: the crank-2 servo is the same drive in both arrangements
         assert arr["hybrid"]["servo"] == arr["two_servo"]["servo"]
-        assert m["comparison"]["hybrid"]["peak_torque_Nm"] == pytest.approx(
+        assert m["comparison"]["hybrid"]["servo"]["peak_torque_Nm"] == pytest.approx(
             max(abs(arr["hybrid"]["servo"]["torque_Nm"][k]) for k in ("min", "max")))
     # the shape before (drives beside the arrangements) fails
     bad = copy.deepcopy(s)

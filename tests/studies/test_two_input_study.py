@@ -57,7 +57,7 @@ def test_rows_are_the_analysis_figures_and_infeasible_rows_say_why():
     # the motion's peak (refined), as hymac two-input prints it, not the 32 samples'
     assert rows["servo_peak_power_W"][1] == float(peak(a.hybrid["servo"], "power"))
     assert rows["servo_torque_rms_Nm"][1] == a.hybrid["servo"].torque_rms
-    assert rows["two_servo_peak_power_W"][1] == a.comparison()["two_servo"]["installed_peak_power_W"]
+    assert rows["two_servo_peak_power_W"][1] == a.comparison()["two_servo"]["total"]["installed_peak_power_W"]
     sin_min = np.min(np.abs(machine.linkage.loop_jacobians(a.motion.q1, a.motion.q2).direct))
     assert rows["transmission_angle_min_deg"][1] == pytest.approx(math.degrees(math.asin(sin_min)),
                                                                   rel=1e-14)

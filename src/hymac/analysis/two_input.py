@@ -48,7 +48,7 @@ from hymac.linkage.two_input.singularity import (DEFAULT_MARGIN, event_warnings,
                                                  singularity_events, transmission_angles)
 
 __all__ = ["TwoInputAnalysis", "TwoInputResult", "analyse_two_input", "motion_selection", "peak", "analyse_motion_two_input",
-           "analyse_path_two_input", "SPEED_FLUCTUATION", "MAX_POINTS"]
+           "analyse_path_two_input", "SPEED_FLUCTUATION", "MAX_POINTS", "RATIO_DEFINITION"]
 
 #: Speed fluctuation (max - min)/mean allowed on the constant-speed motor for the flywheel.
 SPEED_FLUCTUATION = 0.05
@@ -83,6 +83,14 @@ class TwoInputAnalysis:
     warnings : list of str
     output_origin : float
         The origin the output was measured from. [m]
+    follows_design : bool
+        The machine repeats its designed cycle: the servo crank returns to its start after
+        one cycle and (a path) the point goes a whole number of times round the path.  When
+        False, :attr:`repeat_problem` says why, and the periodic figures -- the verdict, the
+        mean power and the flywheel -- are not given (:meth:`verdict`,
+        :meth:`TwoInputResult.summary`).
+    repeat_problem : str
+        Why the cycle does not repeat ('' when it does).
     """
 
     name: str
@@ -101,6 +109,8 @@ class TwoInputAnalysis:
     output_origin: float
     linkage: object = None
     path: object = None
+    follows_design: bool = True
+    repeat_problem: str = ""
 
     @property
     def period(self) -> float:
@@ -124,43 +134,103 @@ class TwoInputAnalysis:
                 "servo1_torque_Nm": s["servo_1"].torque, "servo1_power_W": s["servo_1"].power}
 
     def comparison(self) -> dict:
-        """The comparison table: per drive option, the installed servo figures.
+        """The comparison table: each servo of each drive option, and the ratios.
 
-        Rows ``hybrid`` (one servo, on crank 2; the constant-speed motor needs the mean
-        power only) and ``two_servo`` (both cranks).  Installed peak power is the sum of
-        each servo's peak ``|P|``; the ratios are hybrid / two-servo.  Peaks are the
-        motion's (:func:`peak`), the RMS of two servos the root-sum-square of theirs.
+        ``hybrid.servo`` is the hybrid's one servo (crank 2; the constant-speed motor on
+        crank 1 needs the mean power only).  ``two_servo.servo_1`` and ``two_servo.servo_2``
+        are the two servos of the same linkage driven by two servos, each with its own
+        figures (a peak torque, speed or RMS torque is one motor's, never the largest of
+        two); ``servo_2`` is the hybrid's servo itself (same crank, motion and torque), so
+        the two options differ by servo 1, which the hybrid replaces by its constant-speed
+        motor and flywheel.  ``two_servo.total``: what adds over the two servos, the
+        installed peak power (the sum of each servo's peak ``|P|``) and the energies.
+        ``ratio``: the hybrid's servo over the two-servo machine's total, for the figures
+        that add (:data:`RATIO_DEFINITION`).  Peaks are the motion's (:func:`peak`).
+        [N m, rad/s, W, J]
         """
-        def fig(reqs):
-            return {"servos": len(reqs),
-                    "peak_torque_Nm": max(peak(r, "torque") for r in reqs),
-                    "peak_speed_rad_s": max(peak(r, "speed") for r in reqs),
-                    "installed_peak_power_W": sum(peak(r, "power") for r in reqs),
-                    "rms_torque_Nm": float(np.sqrt(sum(r.torque_rms ** 2 for r in reqs))),
-                    "energy_motoring_J": sum(r.energy_motoring for r in reqs),
-                    "energy_regenerating_J": sum(r.energy_regenerating for r in reqs)}
-        h = fig([self.hybrid["servo"]])
-        s = fig([self.two_servo["servo_1"], self.two_servo["servo_2"]])
-        ratio = {k: (h[k] / s[k] if s[k] else None) for k in h if k != "servos"}
-        return {"hybrid": h, "two_servo": s, "ratio": ratio}
+        def fig(r):
+            return {"peak_torque_Nm": peak(r, "torque"), "peak_speed_rad_s": peak(r, "speed"),
+                    "peak_power_W": peak(r, "power"), "rms_torque_Nm": float(r.torque_rms),
+                    "energy_motoring_J": float(r.energy_motoring),
+                    "energy_regenerating_J": float(r.energy_regenerating)}
+
+        def total(figs):
+            return {"installed_peak_power_W": sum(f["peak_power_W"] for f in figs),
+                    "energy_motoring_J": sum(f["energy_motoring_J"] for f in figs),
+                    "energy_regenerating_J": sum(f["energy_regenerating_J"] for f in figs)}
+        h = fig(self.hybrid["servo"])
+        s1, s2 = fig(self.two_servo["servo_1"]), fig(self.two_servo["servo_2"])
+        hyb = {"servos": 1, "servo": h, "total": total([h])}
+        two = {"servos": 2, "servo_1": s1, "servo_2": s2, "total": total([s1, s2])}
+        ratio = {k: (v / two["total"][k] if two["total"][k] else None)
+                 for k, v in hyb["total"].items()}
+        return {"hybrid": hyb, "two_servo": two, "ratio": ratio,
+                "ratio_definition": RATIO_DEFINITION}
 
     def verdict(self) -> str:
+        """The comparison in one sentence (:meth:`comparison`); a machine that does not
+        repeat its cycle (``follows_design`` False) is not rated: its mean power, flywheel
+        and the comparison of a periodic duty do not exist."""
+        if not self.follows_design:
+            return (f"not rated: {self.repeat_problem}; the machine does not repeat its "
+                    "cycle, so there is no periodic duty to compare, no mean power and no "
+                    "flywheel (the figures are of this one cycle only)")
         c = self.comparison()
         r = c["ratio"]["installed_peak_power_W"]
         fly = self.flywheel
         if r is None:
             return "no servo power is needed by either drive"
         better = "hybrid" if r < 1.0 else "two servos"
-        mean = fly["mean_power_W"]
-        # a negative mean: the process drives the machine and the motor takes the power back
-        does = (f"supplies a mean {mean:.4g} W" if mean >= 0 else
-                f"absorbs a mean {-mean:.4g} W (it regenerates: the process drives it)")
         return (f"{better}: the hybrid's servo needs {100 * r:.3g} % of the installed peak "
-                f"servo power of two servos ({c['hybrid']['installed_peak_power_W']:.4g} W "
-                f"against {c['two_servo']['installed_peak_power_W']:.4g} W); its "
-                f"constant-speed motor {does} with a "
+                f"servo power of two servos ({c['hybrid']['total']['installed_peak_power_W']:.4g} W "
+                f"against {c['two_servo']['total']['installed_peak_power_W']:.4g} W for servo 1 "
+                f"and servo 2 together; servo 2 is the hybrid's servo); its "
+                f"constant-speed motor {self.power_flow()} with a "
                 f"flywheel of {fly['inertia_kg_m2']:.3g} kg m^2 on its shaft "
                 f"({100 * SPEED_FLUCTUATION:.3g} % speed fluctuation)")
+
+    def mean_powers(self) -> dict:
+        """The mean powers over the cycle into the machine: ``constant_speed_motor`` and
+        ``servo`` (each drive's shaft power, the flywheel's mean) and ``process`` (the
+        process force's power on the output, ``F v``), which close the energy balance of a
+        repeating cycle: kinetic and potential energy (gravity) return to their start, so
+        ``P_cs + P_servo + P_process = 0``; ``process`` is taken from that balance (exact
+        to the drives' figures), 0 when no process force acts. [W]"""
+        p_cs = float(self.flywheel["mean_power_W"])
+        sv = self.hybrid["servo"]
+        p_sv = float(sv.energy_motoring - sv.energy_regenerating) / self.period
+        loaded = bool(np.any(np.asarray(self.force) != 0.0))
+        return {"constant_speed_motor": p_cs, "servo": p_sv,
+                "process": -(p_cs + p_sv) if loaded else 0.0}
+
+    def power_flow(self) -> str:
+        """What the constant-speed motor does on the mean, and, when it absorbs power
+        (regenerates), which of the others drives it (:meth:`mean_powers`): the servo
+        through the linkage, the process on the output, or both."""
+        p = self.mean_powers()
+        mean = p["constant_speed_motor"]
+        if mean >= 0:
+            return f"supplies a mean {mean:.4g} W"
+        # the sources: the drives' figures are exact to their bounds; a source below a
+        # millionth of the absorbed power is round-off of the balance, not a flow
+        tiny = 1e-6 * abs(mean)
+        by = []
+        if p["servo"] > tiny:
+            by.append(f"the servo drives it through the linkage, supplying a mean "
+                      f"{p['servo']:.4g} W")
+        if p["process"] > tiny:
+            by.append(f"the process drives the output, delivering a mean {p['process']:.4g} W")
+        return (f"absorbs a mean {-mean:.4g} W (it regenerates: "
+                + (" and ".join(by) if by else "the power it takes back has no source in "
+                   "the figures") + ")")
+
+
+#: What ``comparison()["ratio"]`` means (the summary carries it beside the ratios).
+RATIO_DEFINITION = ("the hybrid's one servo over the two-servo machine's total (servo 1 + "
+                    "servo 2), for the figures that add: the installed peak power (the sum of "
+                    "each servo's peak |P|) and the energies; the hybrid's servo is the "
+                    "two-servo machine's servo 2 (same crank, motion and torque), so per-servo "
+                    "figures compare equal and are listed, not divided")
 
 
 @dataclass(frozen=True)
@@ -181,17 +251,19 @@ class TwoInputResult:
         for name, m in self.motions.items():
             fly = m.flywheel
             hybrid = {"constant_speed_rad_s": float(fly["motor_speed_rad_s"]),
-                      "follows_design": True,
+                      "follows_design": bool(m.follows_design),
                       "servo": m.hybrid["servo"].metrics(),
-                      "constant_speed_motor": m.hybrid["constant_speed_motor"].metrics(),
-                      "flywheel": {"mean_power_W": float(fly["mean_power_W"]),
+                      "constant_speed_motor": m.hybrid["constant_speed_motor"].metrics()}
+            if m.follows_design:      # a cycle that does not repeat has no mean or flywheel
+                hybrid["flywheel"] = {"mean_power_W": float(fly["mean_power_W"]),
                                    "energy_fluctuation_J": float(fly["energy_fluctuation_J"]),
                                    "inertia_kg_m2": float(fly["inertia_kg_m2"]),
                                    "speed_fluctuation": SPEED_FLUCTUATION,
                                    **{k: float(fly[k]) for k in ("mean_power_bound_W",
                                                                  "energy_fluctuation_bound_J")
-                                      if k in fly}}}
-            two = {"constant_speed_rad_s": 0.0, "follows_design": True,   # no such motor
+                                      if k in fly}}
+            two = {"constant_speed_rad_s": 0.0,                           # no such motor
+                   "follows_design": bool(m.follows_design),
                    "servo": m.two_servo["servo_2"].metrics(),
                    "servo_1": m.two_servo["servo_1"].metrics()}
             out["motions"][name] = {
@@ -201,6 +273,8 @@ class TwoInputResult:
                                     "max": float(np.max(m.motion.q2))},
                 "arrangements": {"hybrid": hybrid, "two_servo": two},
                 "comparison": m.comparison(), "verdict": m.verdict(),
+                "follows_design": bool(m.follows_design),
+                **({} if m.follows_design else {"repeat_problem": m.repeat_problem}),
                 "singularities": [e.__dict__ for e in m.events],
                 "transmission_angle_min_deg": {
                     k: math.degrees(float(np.min(v))) for k, v in
@@ -308,28 +382,41 @@ def analyse_path_two_input(machine: TwoInputMachine, spec, points: int = 360,
                      name=spec.name, allow_branch_change=spec.allow_branch_change)
     motion = pm.motion
     laps = (pm.s[-1] - pm.s[0]) / spec.path.length
-    warnings = []
+    warnings, problems = [], []
     if abs(laps - round(laps)) > 1e-6 or round(laps) == 0:
         warnings.append(f"the point goes {laps:.4g} times round the path in a cycle (not a whole "
                         "number of laps, or back and forth): the path is not run as designed")
+        problems.append(f"the point goes {laps:.4g} times round the path in a cycle")
+        if spec.constant_speed is not None:
+            # the crank turns 2 pi w1 / (2 pi / period) times a period
+            warnings[-1] += (f" (constant_speed turns crank 1 {w1 * period / (2 * math.pi):.4g} "
+                             "times a period: give a speed of one crank turn a period, "
+                             f"{2 * math.pi / period * n1:.6g} rad/s = "
+                             f"{60.0 / period * n1:.6g} rpm at the motor, or leave it out)")
     x = pm.s - pm.s[0]
     a = _requirements(machine, link, spec.name, period, points, margin, motion, t, x,
-                      pm.s_dot, pm.s_ddot, np.zeros_like(t), 0.0, w1, warnings, "point")
+                      pm.s_dot, pm.s_ddot, np.zeros_like(t), 0.0, w1, warnings, "point",
+                      problems=problems)
     return replace(a, path=spec.path)
 
 
 def _requirements(machine, link, name, period, points, margin, motion, t, x, v, a, force,
-                  origin, w1, warnings=(), output="coordinate", spec=None) -> TwoInputAnalysis:
+                  origin, w1, warnings=(), output="coordinate", spec=None,
+                  problems=()) -> TwoInputAnalysis:
     """Torques, drive requirements, singularities and the flywheel of a solved input motion
     (``points + 1`` samples, the last closing the cycle); ``output`` is what the motion
     prescribes, the coordinate ``u`` or (path mode) the point (:func:`singularity_events`).
     With the motion's ``spec``, the extremes, jumps and integrals are the motion's
-    (:mod:`.two_input_exact`); without (a path), the samples'."""
+    (:mod:`.two_input_exact`); without (a path), the samples'.  ``problems``: why the
+    motion does not repeat, found by the caller (a path not run a whole number of times);
+    the servo's return is checked here, and either makes ``follows_design`` False."""
     tau = input_torques(link, motion, force)
     warnings = list(warnings)      # the motion's own: joined to its events' below
+    problems = list(problems)
     drift = motion.q2[-1] - motion.q2[0]
     turns = drift / (2.0 * math.pi)
     if abs(turns - round(turns)) > 1e-6:
+        problems.append(f"the servo crank drifts by {drift:.4g} rad a cycle")
         warnings.append(f"the servo crank does not return to its start after one cycle (it "
                         f"drifts by {drift:.4g} rad): the motion does not repeat; change "
                         "crank2_start, the phase crank1_start or the motion")
@@ -389,7 +476,8 @@ def _requirements(machine, link, name, period, points, margin, motion, t, x, v, 
     flywheel.update(inertia_kg_m2=flywheel["energy_fluctuation_J"] / (SPEED_FLUCTUATION * wm * wm),
                     motor_speed_rad_s=wm)
     return TwoInputAnalysis(name, tt, x[cut], v[cut], a[cut], force[cut], m, torques,
-                            hybrid, two, flywheel, events, warnings, origin, link)
+                            hybrid, two, flywheel, events, warnings, origin, link,
+                            follows_design=not problems, repeat_problem="; ".join(problems))
 
 
 def _cut(m: TwoInputMotion, n: int) -> TwoInputMotion:

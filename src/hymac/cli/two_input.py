@@ -82,23 +82,31 @@ def _load(path):
 
 
 def _table(result) -> str:
-    rows = [("figure", "hybrid", "two servos", "ratio")]
-    keys = [("installed_peak_power_W", "installed servo peak power [W]"),
-            ("peak_torque_Nm", "peak servo torque [N m]"),
-            ("rms_torque_Nm", "RMS servo torque [N m] (1)"),
-            ("peak_speed_rad_s", "peak servo speed [rad/s]"),
-            ("energy_motoring_J", "servo energy motoring [J]"),
-            ("energy_regenerating_J", "servo energy regenerated [J]")]
+    """Per motion: each servo's own figures (the hybrid's servo; the two-servo machine's
+    servo 1 and servo 2), the two-servo totals of the figures that add and the ratio hybrid
+    / two-servo total (:data:`~hymac.analysis.two_input.RATIO_DEFINITION`)."""
+    keys = [("peak_power_W", "installed_peak_power_W", "installed servo peak power [W]"),
+            ("peak_torque_Nm", None, "peak servo torque [N m]"),
+            ("rms_torque_Nm", None, "RMS servo torque [N m]"),
+            ("peak_speed_rad_s", None, "peak servo speed [rad/s]"),
+            ("energy_motoring_J", "energy_motoring_J", "servo energy motoring [J]"),
+            ("energy_regenerating_J", "energy_regenerating_J", "servo energy regenerated [J]")]
     lines = []
     for name, m in result.motions.items():
         c = m.comparison()
+        h, s = c["hybrid"], c["two_servo"]
         lines.append(f"motion {name}  (period {m.period * 1e3:.4g} ms, {len(m.t)} points)")
-        lines.append(f"  {'figure':34s} {'hybrid':>12s} {'two servos':>12s} {'ratio':>7s}")
-        for k, label in keys:
-            r = c["ratio"][k]
-            lines.append(f"  {label:34s} {c['hybrid'][k]:12.4g} {c['two_servo'][k]:12.4g} "
+        lines.append(f"  {'':31s} {'hybrid':>10s} {'two servos':^34s}")
+        lines.append(f"  {'figure':31s} {'servo':>10s} {'servo 1':>10s} {'servo 2':>10s} "
+                     f"{'total':>10s} {'ratio':>7s}")
+        for k, tk, label in keys:
+            r = c["ratio"][tk] if tk else None
+            tot = f"{s['total'][tk]:10.4g}" if tk else f"{'-':>10s}"
+            lines.append(f"  {label:31s} {h['servo'][k]:10.4g} {s['servo_1'][k]:10.4g} "
+                         f"{s['servo_2'][k]:10.4g} {tot} "
                          f"{'-' if r is None else format(r, '7.3f'):>7s}")
-        lines.append("  (1) two servos: the root-sum-square of both servos' RMS torques")
+        lines.append("  ratio: the hybrid's servo / the two servos' total, for the figures that "
+                     "add; servo 2 is the hybrid's servo itself")
         lines.append("  verdict: " + m.verdict())
         for w in m.warnings:
             lines.append("  warning: " + w)
@@ -168,8 +176,9 @@ def _option_error(e, args):
 
 
 def main_from_args(args) -> int:
-    """Run ``hymac two-input``; returns 0 (bad input raises an
-    :class:`~hymac.errors.InputError`: the CLI exits 2)."""
+    """Run ``hymac two-input``; returns 0, or 3 when a motion's machine does not repeat its
+    cycle (``follows_design`` False: not rated, no flywheel); bad input raises an
+    :class:`~hymac.errors.InputError`: the CLI exits 2."""
     import math
 
     from hymac.errors import InputError
@@ -291,4 +300,7 @@ def main_from_args(args) -> int:
         for w in sim.warnings:
             print(f"  warning [{name} simulation]: {w}")
     progress(f"wrote {out}")
+    # a machine that does not repeat its cycle has no rating: the run gave no answer for it
+    if any(not m.follows_design for m in result.motions.values()):
+        return console.NO_ANSWER
     return 0

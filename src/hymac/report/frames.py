@@ -21,7 +21,7 @@ DriveSizingResult   ``"choices"``               (motion, arrangement, role): cho
                                                 and gearbox / induction motor and flywheel,
                                                 cost, margins, confirmation
 TwoInputResult      ``"series"``                one per sample of one motion (``motion=``)
-TwoInputResult      ``"comparison"``            (motion, drive): hybrid vs two servos
+TwoInputResult      ``"comparison"``            (motion, arrangement, servo): each servo
 TwoInputAnalysis    ``"series"``, ...           as above, for that motion
 SimulationResult    ``"series"``                a two-input run's last cycle, one per
                                                 sample
@@ -268,22 +268,24 @@ def two_input_series(result, motion: str | None = None):
 
 def two_input_comparison(result, motion: str | None = None):
     """The hybrid against the same linkage driven by two servos
-    (:meth:`~hymac.analysis.two_input.TwoInputAnalysis.comparison`): per (motion, drive)
-    the servos' count, peak and RMS torque [N m], peak speed [rad/s], installed peak power
-    [W] and energies [J]; the ``*_ratio`` columns are hybrid / two servos (1 on the
-    two-servo row; NaN where the two servos need none)."""
+    (:meth:`~hymac.analysis.two_input.TwoInputAnalysis.comparison`): one row per servo,
+    indexed (motion, arrangement, servo) -- ``(hybrid, servo)``, ``(two_servo, servo_1)``,
+    ``(two_servo, servo_2)`` -- with that servo's own peak and RMS torque [N m], peak speed
+    [rad/s], peak power [W] and energies [J]; the hybrid row's ``*_ratio`` columns are its
+    servo over the two-servo total for the figures that add (installed peak power,
+    energies; NaN where the two servos need none, and on the two-servo rows)."""
     pd = require_pandas()
     rows, index = [], []
     for m in _motions(result, motion):
         c = m.comparison()
-        for drive in ("hybrid", "two_servo"):
-            row = {k: (int(v) if k == "servos" else float(v)) for k, v in c[drive].items()}
+        for drive, servo in (("hybrid", "servo"), ("two_servo", "servo_1"),
+                             ("two_servo", "servo_2")):
+            row = {k: float(v) for k, v in c[drive][servo].items()}
             for k, r in c["ratio"].items():
-                row[f"{k}_ratio"] = (math.nan if r is None else float(r)) if drive == "hybrid" \
-                    else (1.0 if r is not None else math.nan)
-            index.append((m.name, drive))
+                row[f"{k}_ratio"] = (math.nan if r is None or drive != "hybrid" else float(r))
+            index.append((m.name, drive, servo))
             rows.append(row)
-    return pd.DataFrame(rows, index=_index(pd, index, ["motion", "drive"]))
+    return pd.DataFrame(rows, index=_index(pd, index, ["motion", "arrangement", "servo"]))
 
 
 def two_input_simulation_series(result):

@@ -236,16 +236,20 @@ def torques_and_powers(m):
     axes[1].plot(t, h["servo"].power / k, color="#d62728", label="servo (crank 2)")
     axes[1].plot(t, h["constant_speed_motor"].power / k, color="#1f77b4",
                  label="constant-speed motor (crank 1)")
-    axes[1].axhline(m.flywheel["mean_power_W"] / k, color="#1f77b4", ls="--", lw=1,
-                    label="its mean (what it supplies with the flywheel)")
+    if m.follows_design:        # a cycle that does not repeat has no mean duty
+        axes[1].axhline(m.flywheel["mean_power_W"] / k, color="#1f77b4", ls="--", lw=1,
+                        label="its mean (what it supplies with the flywheel)")
     axes[1].plot(t, s["servo_1"].power / k, color="#1f77b4", ls=":",
                  label="two servos: servo 1 (same as the motor: no acceleration)")
     axes[1].set_ylabel(f"power [{unit}]")
     axes[1].set_xlabel("t [ms]")
-    kt, ut = power_unit(c["two_servo"]["installed_peak_power_W"])
-    fig.suptitle(f"{m.name}: installed servo peak power: hybrid "
-                 f"{c['hybrid']['installed_peak_power_W'] / kt:.3g} {ut}, two servos "
-                 f"{c['two_servo']['installed_peak_power_W'] / kt:.3g} {ut}", fontsize=10)
+    h_inst = c["hybrid"]["total"]["installed_peak_power_W"]
+    s_inst = c["two_servo"]["total"]["installed_peak_power_W"]
+    kt, ut = power_unit(s_inst)
+    fig.suptitle(f"{m.name}: installed servo peak power: hybrid {h_inst / kt:.3g} {ut}, two "
+                 f"servos {s_inst / kt:.3g} {ut} (servo 1 "
+                 f"{c['two_servo']['servo_1']['peak_power_W'] / kt:.3g} + servo 2 "
+                 f"{c['two_servo']['servo_2']['peak_power_W'] / kt:.3g})", fontsize=10)
     legend_below(fig, axes, fontsize=8)        # the entries of both axes, each once
     fit_layout(fig)
     return fig

@@ -10,16 +10,18 @@ from pathlib import Path
 from hymac.pages import (Column, DataFile, Figure, Finding, Report, Section, Table, Verdict,
                          skipped_figures_note)
 from hymac.pages.render import write_report
+from hymac.analysis.two_input import RATIO_DEFINITION
 from hymac.simulation.two_input_output import sampling_text
 
 __all__ = ["two_input_report", "write_two_input_report", "FIGURE_CAPTIONS", "simulation_content"]
 
-_KEYS = (("installed_peak_power_W", "installed servo peak power", "W"),
-         ("peak_torque_Nm", "peak servo torque", "N m"),
-         ("rms_torque_Nm", "RMS servo torque (two servos: root-sum-square of both)", "N m"),
-         ("peak_speed_rad_s", "peak servo speed", "rad/s"),
-         ("energy_motoring_J", "servo energy motoring", "J"),
-         ("energy_regenerating_J", "servo energy regenerated", "J"))
+#: (per-servo key, total key or None where the figure does not add, label, unit)
+_KEYS = (("peak_power_W", "installed_peak_power_W", "servo peak power (total: installed)", "W"),
+         ("peak_torque_Nm", None, "peak servo torque", "N m"),
+         ("rms_torque_Nm", None, "RMS servo torque", "N m"),
+         ("peak_speed_rad_s", None, "peak servo speed", "rad/s"),
+         ("energy_motoring_J", "energy_motoring_J", "servo energy motoring", "J"),
+         ("energy_regenerating_J", "energy_regenerating_J", "servo energy regenerated", "J"))
 
 #: Figure file suffix -> what it shows.
 FIGURE_CAPTIONS = {"positions": "the mechanism at positions through the cycle",
@@ -135,12 +137,22 @@ def two_input_report(result, figures=(), sims=None, reproduce: str = "",
     sections, verdicts, ratios = [], [], []
     for name, m in result.motions.items():
         c = m.comparison()
-        rows = [(label, unit, c["hybrid"][k], c["two_servo"][k], c["ratio"][k])
-                for k, label, unit in _KEYS]
+        h, s = c["hybrid"], c["two_servo"]
+        rows = [(label, unit, h["servo"][k], s["servo_1"][k], s["servo_2"][k],
+                 s["total"][tk] if tk else None, c["ratio"][tk] if tk else None)
+                for k, tk, label, unit in _KEYS]
         content = [Finding(w) for w in m.warnings]
-        content.append(Table(("figure", "unit", "hybrid", "two servos",
-                              Column("hybrid / two servos", "-")), rows,
-                             title="Servo: hybrid against two servos"))
+        if not m.follows_design:
+            content.insert(0, Finding(f"not rated: {m.repeat_problem} (the machine does not "
+                                      "repeat its cycle; the figures are of this one cycle)"))
+        content.append(Table(("figure", "unit", "hybrid: servo", "two servos: servo 1",
+                              "servo 2", "two servos: total",
+                              Column("hybrid / two-servo total", "-")), rows,
+                             title="Servo: hybrid against two servos",
+                             note="Each servo's own figures: servo 1 on crank 1, servo 2 on "
+                                  "crank 2; the hybrid's servo is servo 2 (same crank, motion "
+                                  "and torque), its constant-speed motor with the flywheel "
+                                  "replaces servo 1. The ratio is " + RATIO_DEFINITION + "."))
         if name in sims:
             content += simulation_content(sims[name])
         content += [Figure(Path(p), _caption(p), alt="Chart: " + _caption(p))
@@ -148,7 +160,7 @@ def two_input_report(result, figures=(), sims=None, reproduce: str = "",
         sections.append(Section(f"Motion {name} — period {m.period * 1e3:.4g} ms, "
                                 f"{len(m.t)} points", tuple(content)))
         verdicts.append(f"{name}: {m.verdict()}")
-        ratios.append(c["ratio"]["installed_peak_power_W"])
+        ratios.append(c["ratio"]["installed_peak_power_W"] if m.follows_design else None)
     smaller = [r for r in ratios if r is not None and r < 1]
     machine = result.machine
     verdict = Verdict(verdicts[0] if len(verdicts) == 1 else

@@ -44,6 +44,7 @@ from scipy.interpolate import CubicSpline
 from hymac._validate import COMMAND_LIMITS
 from hymac.errors import InputError
 from hymac.linkage.two_input.base import velocity_terms
+from hymac.linkage.two_input.differential import DifferentialLinkage
 from hymac.simulation.two_input_kernel import (CONTROL_FIELDS, STROKE_CODES, loop_torques,
                                                run_loop)
 from hymac.simulation.two_input_table import DEFAULT_BAND
@@ -253,6 +254,17 @@ def _sample_times(setup: LoopSetup) -> np.ndarray:
     return (setup.cycles - 1) * setup.period + setup.keep * setup.h
 
 
+def _output_words(linkage) -> str:
+    """The machine's output as a warning names it: the press' ram, the differential's
+    output member (its one-degree-of-freedom linkage's), a five-bar's output (its coupler
+    point's coordinate)."""
+    if hasattr(linkage, "rod"):
+        return "the ram"
+    if isinstance(linkage, DifferentialLinkage):
+        return "the linkage's output member"
+    return "the output (the coupler point's coordinate)"
+
+
 def _simulate_dop853(setup: LoopSetup, engine: str, tolerance: float,
                      integrator: str = "dop853") -> SimulationResult:
     """:func:`simulate_two_input` with ``integrator="dop853"`` or ``"dopri5"``."""
@@ -285,9 +297,9 @@ def _simulate_dop853(setup: LoopSetup, engine: str, tolerance: float,
         if stats[3]:
             warn = (f"{name}: {int(stats[3])} steps at its floor {floor * 1e6:.3g} us did not "
                     f"meet the tolerance {tolerance:g}, from t = {where[1] * 1e3:.6g} ms (a "
-                    "switch of the process load chattering: the ram held at rest against it, "
-                    "a sliding mode); the motion there is accurate to the floor step's "
-                    "first order",)
+                    f"switch of the process load chattering: {_output_words(setup.linkage)} "
+                    "held at rest against it, a sliding mode); the motion there is accurate "
+                    "to the floor step's first order",)
         T1, T2 = loop_torques(out, setup.control, breaks, cc, fc)
         return dataclasses.replace(_result(setup, out, T1, T2, integrator, int(stats[0])),
                                    warnings=warn)

@@ -62,7 +62,9 @@ def test_comparison_and_verdict(press, lifter):
             # the motion's peaks (refined), never below the samples'
             p1 = peak(m.two_servo["servo_1"], "power")
             assert p1 >= np.max(np.abs(m.two_servo["servo_1"].power))
-            assert s["installed_peak_power_W"] == pytest.approx(h["installed_peak_power_W"] + p1)
+            assert s["servo_1"]["peak_power_W"] == p1
+            assert s["total"]["installed_peak_power_W"] == pytest.approx(
+                h["servo"]["peak_power_W"] + p1)
             assert c["ratio"]["installed_peak_power_W"] < 1.0    # these examples: hybrid wins
             assert m.verdict().startswith("hybrid")
             # flywheel: J = dE / (delta w^2) on the motor shaft

@@ -88,7 +88,8 @@ def test_the_comparison_and_summary_of_the_differential(result):
     a = result.motions["rr"]
     c = a.comparison()
     # one servo of the hybrid against two: the hybrid's installed power is the smaller one
-    assert c["hybrid"]["installed_peak_power_W"] < c["two_servo"]["installed_peak_power_W"]
+    assert c["hybrid"]["total"]["installed_peak_power_W"] < \
+        c["two_servo"]["total"]["installed_peak_power_W"]
     s = result.summary()
     assert s["rig"]["kind"] == "differential"
     assert s["motions"]["rr"]["output_origin_m"] == 0.0
