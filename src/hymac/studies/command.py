@@ -217,18 +217,28 @@ def _report_optimum(result, out: Path) -> int:
     optimum, 3 no feasible design found, 130 interrupted."""
     from hymac.studies.optimise_report import optimisation_verdict
 
-    label = "best so far" if result.interrupted else "optimum"
-    for f in result.objectives:
-        print(f"{f}: base {_value(result.base[f])} -> {label} {_value(result.best[f])}")
-    for name, xb, xo in zip(result.fields, result.base["x"], result.best["x"]):
-        print(f"  {name}: {xb:.6g} -> {xo:.6g}")
+    inf = getattr(result, "infeasibility", None)
+    if inf is not None and not result.interrupted:
+        # no feasible design: no optimum to print, the base and the closest design
+        for f in result.objectives:
+            print(f"{f}: base {_value(result.base[f])}; no feasible design (the closest, "
+                  f"infeasible: {_value(result.best[f])})")
+        for name, xb, xo in zip(result.fields, result.base["x"], result.best["x"]):
+            print(f"  {name}: base {xb:.6g}, closest {xo:.6g}")
+    else:
+        label = "best so far" if result.interrupted else "optimum"
+        for f in result.objectives:
+            print(f"{f}: base {_value(result.base[f])} -> {label} {_value(result.best[f])}")
+        for name, xb, xo in zip(result.fields, result.base["x"], result.best["x"]):
+            print(f"  {name}: {xb:.6g} -> {xo:.6g}")
     feasible = bool(result.best.get("feasible")) and all(
         isinstance(result.best[f], (int, float)) and math.isfinite(result.best[f]) for f in result.objectives)
     ok = bool(result.success) and feasible
     # one verdict for the report and this line: hymac's check and the optimiser's own status
     verdict = optimisation_verdict(SimpleNamespace(
         success=ok, converged=getattr(result, "converged", None),
-        interrupted=result.interrupted, message=result.message, archive=result.archive))
+        interrupted=result.interrupted, message=result.message, archive=result.archive,
+        infeasibility=inf))
     print(verdict.headline)
     for detail in verdict.details:
         print(f"  {detail}")

@@ -271,6 +271,10 @@ class OptimisationResult:
         Multi-objective: the optimum of each weighted sum.
     evaluations : int
     archive : list of dict
+    infeasibility : dict or None
+        When no design evaluated meets the constraints (:func:`infeasibility`): how many
+        were evaluated, which constraints bind and how often, and the closest design's
+        violations; None when a feasible design was found.
     """
 
     fields: list
@@ -285,6 +289,7 @@ class OptimisationResult:
     archive: list
     interrupted: bool = False
     converged: bool | None = None
+    infeasibility: dict | None = None
 
     def summary(self) -> dict:
         def clean(r):
@@ -295,8 +300,11 @@ class OptimisationResult:
                "evaluations": self.evaluations, "interrupted": self.interrupted,
                "base": clean(self.base), "best": clean(self.best)}
         f = self.objectives[0]
-        if np.isfinite(self.base.get(f, np.nan)) and self.base[f] > 0:
+        # an improvement is a feasible optimum's: an infeasible "best" improves on nothing
+        if self.success and np.isfinite(self.base.get(f, np.nan)) and self.base[f] > 0:
             out["improvement"] = 1.0 - self.best[f] / self.base[f]
+        if self.infeasibility is not None:
+            out["infeasibility"] = self.infeasibility
         if self.front:
             out["pareto_front"] = [clean(r) for r in self.front]
             out["weighted_optima"] = [clean(r) for r in self.weighted]
@@ -465,6 +473,103 @@ def optimise(study: Study) -> OptimisationResult:
             b = np.array([r[opts["objectives"][1]] for r in ok])
             m = pareto_mask(a, b)
             front = sorted([r for r, k in zip(ok, m) if k], key=lambda r: r[opts["objectives"][0]])
+    none = not any(_ok(r, opts) for r in problem.archive)
     return OptimisationResult(study.fields, opts["objectives"], base, best,
                               _ok(best, opts) and not interrupted, msg, front, weighted,
-                              len(problem.archive), problem.archive, interrupted, converged)
+                              len(problem.archive), problem.archive, interrupted, converged,
+                              infeasibility(study, problem.archive, opts) if none else None)
+
+
+#: What each constraint of a study's records requires, as the verdict names it.
+_CONSTRAINT_TEXT = {
+    "runs": "the design runs the motion (assembles over the cycle, the servo returns)",
+    "stroke": "the motion inside [0, stroke]",
+    "dwell": "no jerk at a dwell on a dead centre (dwell <= dwell_tolerance)",
+    "features": "the base motion's features kept",
+    "discontinuous": "no position or velocity jump",
+    "transmission_min": "transmission_angle_min_deg >= the study's transmission_min",
+    "leverage_min": "servo_leverage_ratio >= the study's leverage_min",
+    "rod_transmission_min": "rod_transmission_angle_min_deg >= the study's "
+                            "rod_transmission_min",
+}
+
+
+def _shortfalls(study: Study, rec: dict, opts: dict) -> dict:
+    """The constraints ``rec`` misses, each with its measure: ``{name: (value, required)}``
+    (``runs``: the error), the names of :data:`_CONSTRAINT_TEXT`."""
+    obj = rec.get(opts["objectives"][0], np.nan)
+    if not (isinstance(obj, (int, float)) and math.isfinite(obj)):
+        return {"runs": (rec.get("error") or "not evaluated", None)}
+    out = {}
+    if study.kind == "two_input":
+        m = study.margins
+        for name, fig, req in (
+                ("transmission_min", "transmission_angle_min_deg",
+                 math.degrees(m["transmission_min"])),
+                ("leverage_min", "servo_leverage_ratio", m["leverage_min"]),
+                ("rod_transmission_min", "rod_transmission_angle_min_deg",
+                 math.degrees(m.get("rod_transmission_min", math.radians(30.0))))):
+            v = rec.get(fig, np.nan)
+            if isinstance(v, (int, float)) and math.isfinite(v) and v < req:
+                out[name] = (float(v), float(req))
+        if not out and not rec.get("feasible"):
+            out["runs"] = (rec.get("error") or "infeasible", None)
+        return out
+    if rec.get("stroke", 0.0) > 0:
+        out["stroke"] = (float(rec["stroke"]), 0.0)
+    if opts["dwell"] == "constraint" and rec.get("dwell", 0.0) > opts["dwell_tolerance"]:
+        out["dwell"] = (float(rec["dwell"]), opts["dwell_tolerance"])
+    if rec.get("features", 0.0) > 0:
+        out["features"] = (float(rec["features"]), 0.0)
+    if rec.get("discontinuous"):
+        out["discontinuous"] = (1.0, 0.0)
+    if not out and not rec.get("feasible"):
+        out["runs"] = (rec.get("error") or "infeasible", None)
+    return out
+
+
+def infeasibility(study: Study, archive: list, opts: dict) -> dict:
+    """Why no design of ``archive`` is feasible: ``evaluated`` (the designs whose figures
+    were computed: each met or missed the constraints), ``not_evaluated`` (those that could
+    not be analysed, e.g. did not assemble), ``binding`` (per constraint, the number of
+    evaluated designs that miss it, most first, with what it requires), ``closest`` (the
+    design of least violation, :func:`_violation`: its parameters and each constraint it
+    misses with the value and the requirement), ``not_evaluated_example`` (the first
+    reason a design could not be analysed) and ``hint`` (what to change, '' if nothing is
+    known)."""
+    shorts = [_shortfalls(study, r, opts) for r in archive]
+    evaluated = [(r, s) for r, s in zip(archive, shorts) if "runs" not in s or len(s) > 1]
+    counts = {}
+    for _, s in evaluated:
+        for k in s:
+            counts[k] = counts.get(k, 0) + 1
+    binding = [{"constraint": k, "requires": _CONSTRAINT_TEXT[k], "missed_by": n}
+               for k, n in sorted(counts.items(), key=lambda kv: -kv[1])]
+    pool = evaluated or list(zip(archive, shorts))
+    rec, short = min(pool, key=lambda rs: (_violation(rs[0], opts) + (not rs[0]["feasible"])))
+    closest = {"parameters": dict(zip(study.fields, map(float, rec["x"]))),
+               "violation": float(_violation(rec, opts)),
+               "misses": {k: ({"value": v, "required": req} if req is not None
+                              else {"error": v}) for k, (v, req) in short.items()}}
+    hint = ""
+    paths = (study.base.get("paths") or {}) if isinstance(study.base, dict) else {}
+    if evaluated and counts.get("leverage_min") == len(evaluated):
+        lev = study.margins["leverage_min"]
+        least = max(r.get("servo_leverage_ratio", 0.0) for r, _ in evaluated)
+        hint = (f"every design evaluated misses leverage_min = {lev:g} (the largest "
+                f"servo_leverage_ratio was {least:.4g}): the "
+                + ("path takes the servo crank through its type-I singular configuration "
+                   "(in line with coupler 2, du/dq2 = 0), as the bundled five-bar path does "
+                   "by design (allow_branch_change)" if study.motion in paths else
+                   "motion takes the servo through its dead centre (du/dq2 = 0)")
+                + "; du/dq2 = 0 there, so the ratio is near 0 for every design that follows "
+                  "it that way.  To design for it, set "
+                  "[study] leverage_min = 0: the servo then passes that configuration at the "
+                  "finite speed the motion gives it (the analysis names each passage), its "
+                  "speed and torque figures include the passage, and a design is still "
+                  "refused where the servo would have to jump branches or the passage "
+                  "folds back")
+    failed = [s["runs"][0] for s in shorts if set(s) == {"runs"}]
+    return {"evaluated": len(evaluated), "not_evaluated": len(failed),
+            "not_evaluated_example": failed[0] if failed else "",
+            "binding": binding, "closest": closest, "hint": hint}

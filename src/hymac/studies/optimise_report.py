@@ -104,7 +104,8 @@ def write_optimisation(study, result, out_dir: Path, figures: bool = True,
         sections=[Section(f"Optimisation — {study.name}", (
             Paragraph(f"{result.evaluations} designs evaluated. The optimiser's own status: "
                       f"{result.message}."),
-            Table(["parameter or figure", "base", "optimum" if result.success else "best found"],
+            Table(["parameter or figure", "base", "optimum" if result.success else
+                   "closest (infeasible)" if result.infeasibility is not None else "best found"],
                   rows, note=note),
             *extra,
             *figure_blocks(pngs)))],
@@ -160,6 +161,34 @@ def _two_input_constraints(study) -> dict:
     }
 
 
+def infeasibility_headline(inf: dict) -> str:
+    """``No feasible design among N evaluated ...`` (:func:`hymac.studies.optimise.infeasibility`)."""
+    n, k = inf["evaluated"], inf["not_evaluated"]
+    bind = "; ".join(f"{b['constraint']} missed by {b['missed_by']} of {n}"
+                     for b in inf["binding"])
+    return (f"No feasible design among {n} evaluated"
+            + (f" ({k} more could not be analysed)" if k else "")
+            + (f": {bind}." if bind else "."))
+
+
+def infeasibility_details(inf: dict) -> list:
+    """The lines under the headline: each binding constraint with what it requires, the
+    closest design's violations and the hint."""
+    out = [f"{b['constraint']}: {b['requires']} -- missed by {b['missed_by']} of "
+           f"{inf['evaluated']} designs" for b in inf["binding"]]
+    c = inf["closest"]
+    miss = "; ".join(f"{k} {v['value']:.4g} against {v['required']:.4g}" if "value" in v
+                     else f"{k}: {v['error']}" for k, v in c["misses"].items())
+    params = ", ".join(f"{k} = {v:.6g}" for k, v in c["parameters"].items())
+    out.append(f"closest design ({params}): {miss} (summed violation {c['violation']:.4g})")
+    if inf["not_evaluated"]:
+        out.append(f"{inf['not_evaluated']} designs could not be analysed, e.g.: "
+                   f"{inf['not_evaluated_example']}")
+    if inf.get("hint"):
+        out.append(inf["hint"])
+    return out
+
+
 def optimisation_verdict(result) -> Verdict:
     """The verdict, from both statuses: hymac's check of the design reported (``success``:
     feasible, inside the stroke, the dwell met) and the optimiser's own (``converged``)."""
@@ -167,6 +196,10 @@ def optimisation_verdict(result) -> Verdict:
         return Verdict("Interrupted: the design shown is the best evaluated so far"
                        + ("" if result.success else ", and it does not meet the constraints")
                        + ".", "warn" if result.success else "fail", (result.message,))
+    inf = getattr(result, "infeasibility", None)
+    if not result.success and inf is not None and inf["evaluated"]:
+        return Verdict(infeasibility_headline(inf), "fail",
+                       tuple(infeasibility_details(inf)) + (f"optimiser: {result.message}",))
     if not result.success:
         errors = [r["error"] for r in result.archive if r.get("error")]
         if errors and len(errors) == len(result.archive):

@@ -51,7 +51,9 @@ and its fields are varied: ``seven_link.crank2``, ``five_bar.coupler1``,
 at a varied field becomes its SI number.  More ``[study]`` keys set the constraints:
 ``transmission_min = "30 deg"`` (least angle between the couplers, type II),
 ``leverage_min = 0.1`` (least ``|du/dq2|`` as a share of its peak, the servo's dead
-centre), and for the press ``rod_transmission_min = "30 deg"`` (least angle between the rod
+centre; a path that takes the servo through its type-I singularity, as the bundled
+five-bar path does by design, needs ``leverage_min = 0``:
+``examples/studies/five-bar-path-design.toml``), and for the press ``rod_transmission_min = "30 deg"`` (least angle between the rod
 and the guide's normal: 0 with the rod perpendicular to the guide, the torques unbounded);
 rows: :func:`hymac.studies.two_input_design.design_row`.  ``motion`` may name a
 five-bar's ``[paths]`` entry (path mode), and the files the machine names (a path's
