@@ -38,7 +38,8 @@ and the designed motions (the ``[motions]`` schema of :mod:`hymac.config`).
     ...
     [paths.loop]                      # five_bar only: a closed path for the output point
     period = "500 ms"                 # the constant-speed crank turns once a period
-    points = [["120 mm", "180 mm"], ...]   # >= 4 points [x, y] (numbers: m), not closed
+    points = [["120 mm", "180 mm"], ...]   # >= 4 points [x, y] (numbers: m) all the way
+                                      # round; a last point repeating the first is dropped
     # points_file = "loop.csv"        # or: a CSV of x,y columns [m] beside the TOML
     constant_speed = "600 rpm"        # optional: the motor speed instead of one turn a period
     crank1_start = "20 deg"           # optional: the cranks at the first sample (default the
@@ -64,7 +65,7 @@ from hymac.io import read_toml
 from hymac.linkage.two_input.five_bar import FiveBar
 from hymac.linkage.two_input.machine import Drive, TwoInputMachine
 from hymac.linkage.two_input.masses import MASS_MODELS, LinkMass
-from hymac.linkage.two_input.path import MAX_PATH_POINTS, ClosedPath, PathSpec
+from hymac.linkage.two_input.path import MAX_PATH_POINTS, ClosedPath, PathSpec, checked_points
 from hymac.linkage.two_input.seven_link import SevenLinkPress
 from hymac.motion.table import parse_motions
 from hymac.tables import Table
@@ -148,7 +149,9 @@ def _linkage(sec: Table, kind: str):
 
 
 def _path_points(sec: Table, base_dir: Path | None):
-    """``points`` ([x, y] lengths) or ``points_file`` (CSV, x and y in m) of a path table."""
+    """``points`` ([x, y] lengths) or ``points_file`` (CSV, x and y in m) of a path table,
+    and how the user names each point (``points[k]``, or the file and its line) for the
+    errors of :func:`~hymac.linkage.two_input.path.checked_points`."""
     import numpy as np
     if sec.has("points") == sec.has("points_file"):
         raise InputError(sec.name("points"), None, "give exactly one of points = [[x, y], ...] "
@@ -165,7 +168,7 @@ def _path_points(sec: Table, base_dir: Path | None):
                 raise InputError(f"{sec.name('points')}[{i}]", p, "must be [x, y]")
             out.append([to_si(f"{sec.name('points')}[{i}][{j}]", v, "length")
                         for j, v in enumerate(p)])
-        return np.array(out)
+        return np.array(out), [f"points[{i}]" for i in range(len(out))]
     from hymac.io import read_text
     name = sec.raw("points_file")
     if not isinstance(name, str):
@@ -173,7 +176,7 @@ def _path_points(sec: Table, base_dir: Path | None):
     p = Path(name)
     if base_dir is not None and not p.is_absolute():
         p = Path(base_dir) / p
-    rows, header = [], False
+    rows, header, lines = [], False, []
     for k, line in enumerate(read_text(sec.name("points_file"), p).splitlines()):
         cells = [c.strip() for c in line.split(",")]
         if not line.strip() or line.lstrip().startswith("#"):
@@ -191,10 +194,11 @@ def _path_points(sec: Table, base_dir: Path | None):
                              "must hold two finite numbers x, y [m] a line"
                              + ("" if len(row) != 2 else f" (read {line.strip()!r})"))
         rows.append(row)
-        if len(rows) > MAX_PATH_POINTS:
+        lines.append(f"{p.name}, line {k + 1}")
+        if len(rows) > MAX_PATH_POINTS + 1:       # + a closing point repeating the first
             raise InputError(sec.name("points_file"), str(p), f"holds more than "
                              f"{MAX_PATH_POINTS} points")
-    return np.array(rows).reshape(-1, 2)
+    return np.array(rows).reshape(-1, 2), lines
 
 
 def _paths(top: Table, kind: str, motions, base_dir: Path | None) -> dict:
@@ -210,9 +214,9 @@ def _paths(top: Table, kind: str, motions, base_dir: Path | None) -> dict:
         if key in motions:
             raise InputError(ps.name(key), key, "is also the name of a motion: rename one")
         sec = Table(ps.raw(key), ps.name(key))
-        pts = _path_points(sec, base_dir)
+        pts, where = _path_points(sec, base_dir)
         try:
-            path = ClosedPath(pts)
+            path = ClosedPath(checked_points(pts, where))
         except InputError as e:                 # its own field is "path"
             raise InputError(sec.name("points_file" if sec.has("points_file") else "points"),
                              e.value, e.constraint) from None

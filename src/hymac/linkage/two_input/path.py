@@ -33,7 +33,7 @@ from hymac.linkage.two_input.passage import (NODE_OFFSETS, RHO_CORE, conditionin
                                             core_half_width, fit_passage)
 
 __all__ = ["ClosedPath", "PathMotion", "PathSpec", "follow_path", "MAX_PATH_POINTS",
-           "MAX_HALVINGS", "JUMP", "S_JUMP"]
+           "MAX_HALVINGS", "JUMP", "S_JUMP", "checked_points", "OPEN_GAP"]
 
 MAX_PATH_POINTS = 100000
 #: Newton iterations per point.
@@ -59,22 +59,80 @@ SINGULAR_KINDS = {
 }
 
 
+#: The closing gap (last point back to the first), as a multiple of the largest spacing
+#: between the other consecutive points, above which a path is open, not closed: a periodic
+#: spline drawn over a chord five times longer than any interval the points give is a
+#: stretch the points do not describe (a half loop given as a closed path: ~170 times).
+OPEN_GAP = 5.0
+
+
+def checked_points(points, where=None):
+    """The points of a closed path, checked: ``(n, 2)`` finite values, a closing point that
+    repeats the first dropped (a common habit: the path is closed by the spline anyway),
+    then 4 ... :data:`MAX_PATH_POINTS` points, no point repeating the one before it, and
+    no closing gap above :data:`OPEN_GAP` times the largest other spacing (an open path).
+
+    Parameters
+    ----------
+    points : array_like
+        ``[x, y]`` rows. [m]
+    where : sequence of str, optional
+        How the user names each point (``"path.csv, line 12"``, ``"points[3]"``), for the
+        errors; default ``"point k"`` (from 1).
+
+    Returns
+    -------
+    ndarray
+        The points, shape ``(n, 2)``, the repeated closing point dropped. [m]
+
+    Raises
+    ------
+    InputError
+        Field ``"path"``, the value the offending point(s) as named by ``where``.
+    """
+    p = np.asarray(points, float)
+    n = len(p) if p.ndim >= 1 else 0
+    where = list(where) if where is not None else [f"point {k + 1}" for k in range(n)]
+    if p.ndim != 2 or (n and p.shape[1] != 2):
+        raise InputError("path", f"{n} rows of {p.shape[1:] or 'scalars'}",
+                         "must be rows of two numbers [x, y]")
+    if not np.all(np.isfinite(p)):
+        raise InputError("path", where[int(np.argmin(np.all(np.isfinite(p), axis=1)))],
+                         "points must be finite")
+    if n >= 2 and np.array_equal(p[-1], p[0]):
+        p, where, n = p[:-1], where[:-1], n - 1          # the closing point: the spline's
+    if not 4 <= n <= MAX_PATH_POINTS:
+        raise InputError("path", f"{n} points", f"must be 4 ... {MAX_PATH_POINTS} points "
+                         "[x, y] of a closed path (a closing point repeating the first is "
+                         "dropped, not counted)")
+    seg = np.hypot(*np.diff(p, axis=0).T)
+    if np.any(seg <= 0):
+        k = int(np.argmin(seg))
+        raise InputError("path", where[k + 1], f"repeats the point before it ({where[k]}): "
+                         "consecutive points must differ; drop the repeated point")
+    gap = float(np.hypot(*(p[-1] - p[0])))
+    if gap > OPEN_GAP * float(np.max(seg)):
+        raise InputError("path", f"{where[-1]} -> {where[0]}", f"the path is open: the gap "
+                         f"from its last point back to its first is {gap * 1e3:.4g} mm, "
+                         f"{gap / np.max(seg):.3g} times the largest spacing of its other "
+                         f"points ({np.max(seg) * 1e3:.4g} mm); a closed path's points go "
+                         "all the way round (the spline would draw the closing stretch "
+                         "itself): give the points of the rest of the path")
+    return p
+
+
 @dataclass(frozen=True)
 class ClosedPath:
-    """A closed path through ``points`` (shape ``(n, 2)``, n >= 4, the last point not
-    repeating the first), as a periodic cubic spline in the chord length. [m]"""
+    """A closed path through ``points`` (shape ``(n, 2)``, n >= 4; a last point repeating
+    the first is dropped, :func:`checked_points`), as a periodic cubic spline in the chord
+    length. [m]"""
 
     points: np.ndarray
 
     def __post_init__(self):
-        p = np.asarray(self.points, float)
-        if p.ndim != 2 or p.shape[1] != 2 or not 4 <= len(p) <= MAX_PATH_POINTS:
-            raise InputError("path", p.shape, f"must be 4 ... {MAX_PATH_POINTS} points [x, y]")
-        if not np.all(np.isfinite(p)):
-            raise InputError("path", "non-finite", "points must be finite")
+        p = checked_points(self.points)
+        object.__setattr__(self, "points", p)
         seg = np.hypot(*np.diff(np.vstack([p, p[:1]]), axis=0).T)
-        if np.any(seg <= 0):
-            raise InputError("path", int(np.argmin(seg)), "consecutive points must differ")
         s = np.concatenate([[0.0], np.cumsum(seg)])
         closed = np.vstack([p, p[:1]])
         object.__setattr__(self, "_spline", CubicSpline(s, closed, bc_type="periodic"))
