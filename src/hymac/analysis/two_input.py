@@ -183,8 +183,9 @@ class TwoInputAnalysis:
         better = "hybrid" if r < 1.0 else "two servos"
         return (f"{better}: the hybrid's servo needs {100 * r:.3g} % of the installed peak "
                 f"servo power of two servos ({c['hybrid']['total']['installed_peak_power_W']:.4g} W "
-                f"against {c['two_servo']['total']['installed_peak_power_W']:.4g} W for servo 1 "
-                f"and servo 2 together; servo 2 is the hybrid's servo); its "
+                f"against {c['two_servo']['total']['installed_peak_power_W']:.4g} W: servo 1 "
+                f"{c['two_servo']['servo_1']['peak_power_W']:.4g} W + servo 2 "
+                f"{c['two_servo']['servo_2']['peak_power_W']:.4g} W); its "
                 f"constant-speed motor {self.power_flow()} with a "
                 f"flywheel of {fly['inertia_kg_m2']:.3g} kg m^2 on its shaft "
                 f"({100 * SPEED_FLUCTUATION:.3g} % speed fluctuation)")

@@ -146,13 +146,13 @@ def two_input_report(result, figures=(), sims=None, reproduce: str = "",
             content.insert(0, Finding(f"not rated: {m.repeat_problem} (the machine does not "
                                       "repeat its cycle; the figures are of this one cycle)"))
         content.append(Table(("figure", "unit", "hybrid: servo", "two servos: servo 1",
-                              "servo 2", "two servos: total",
+                              "two servos: servo 2", "two servos: total",
                               Column("hybrid / two-servo total", "-")), rows,
                              title="Servo: hybrid against two servos",
-                             note="Each servo's own figures: servo 1 on crank 1, servo 2 on "
-                                  "crank 2; the hybrid's servo is servo 2 (same crank, motion "
-                                  "and torque), its constant-speed motor with the flywheel "
-                                  "replaces servo 1. The ratio is " + RATIO_DEFINITION + "."))
+                             note="Each servo's own figures (servo 1 on crank 1, servo 2 on "
+                                  "crank 2); the hybrid's constant-speed motor with its "
+                                  "flywheel replaces servo 1. The ratio is "
+                                  + RATIO_DEFINITION + "."))
         if name in sims:
             content += simulation_content(sims[name])
         content += [Figure(Path(p), _caption(p), alt="Chart: " + _caption(p))
