@@ -159,6 +159,8 @@ def design_row(machine, motion: str, values: dict, transmission_min: float = mat
         row["error"] = str(exc)
         return row
     bad = [w for w in a.warnings if "does not return" in w or "jumps" in w]
+    if not a.follows_design and not bad:     # a path not run a whole number of times
+        bad = [a.repeat_problem]
     if bad:
         row["error"] = bad[0]
         return row

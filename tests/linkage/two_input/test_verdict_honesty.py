@@ -4,6 +4,7 @@ servo of the comparison with its own figures, the floor-step warning naming the 
 output."""
 
 import json
+import math
 import shutil
 from dataclasses import replace
 from pathlib import Path
@@ -38,7 +39,8 @@ def test_the_path_motor_is_driven_by_the_servo_not_a_process(path_mode):
     assert p["process"] == 0.0 and p["constant_speed_motor"] < 0 < p["servo"]
     # the energy balance of a repeating cycle: the servo's mean feeds the motor's; both
     # are the samples' means (rectangle rule on 90 periodic samples, with the passages'
-    # fitted rates): they agree to 1 % here (measured 0.2 %)
+    # fitted rates): they agree to 1 % here (measured 0.09 % at 90 points, 0.02 % at 360:
+    # the samples' rule converging on the balance)
     assert p["servo"] == pytest.approx(-p["constant_speed_motor"], rel=1e-2)
     v = m.verdict()
     assert "process" not in v
@@ -128,3 +130,10 @@ def test_the_floor_step_warning_names_the_machines_output():
     assert _output_words(press.linkage) == "the ram"
     assert "ram" not in _output_words(lifter.linkage)
     assert "coupler point" in _output_words(lifter.linkage)
+
+
+def test_a_design_that_does_not_repeat_is_infeasible(not_repeating):
+    from hymac.studies.two_input_design import design_row
+    row = design_row(load_two_input(not_repeating), "loop", {}, leverage_min=0.0, points=90)
+    assert not row["feasible"] and "does not return" in row["error"]
+    assert math.isnan(row["servo_peak_power_W"])
