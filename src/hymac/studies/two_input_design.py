@@ -159,6 +159,8 @@ def design_row(machine, motion: str, values: dict, transmission_min: float = mat
         row["error"] = str(exc)
         return row
     bad = [w for w in a.warnings if "does not return" in w or "jumps" in w]
+    if not a.follows_design and not bad:     # a path not run a whole number of times
+        bad = [a.repeat_problem]
     if bad:
         row["error"] = bad[0]
         return row
@@ -184,7 +186,7 @@ def design_row(machine, motion: str, values: dict, transmission_min: float = mat
                constant_torque_rms_Nm=float(cs.torque_rms),
                constant_mean_power_W=float(a.flywheel["mean_power_W"]),
                flywheel_inertia_kg_m2=float(a.flywheel["inertia_kg_m2"]),
-               two_servo_peak_power_W=float(two["installed_peak_power_W"]),
+               two_servo_peak_power_W=float(two["total"]["installed_peak_power_W"]),
                transmission_angle_min_deg=math.degrees(math.asin(min(sin_min, 1.0))),
                servo_leverage_ratio=ratio,
                rod_transmission_angle_min_deg=math.degrees(rod_min),
