@@ -40,6 +40,7 @@ import numpy as np
 
 from hymac._validate import COMMAND_LIMITS
 from hymac.analysis.requirements import DriveRequirement, drive_requirement
+from hymac.analysis.two_input_differential import DifferentialChain, differential_figures
 from hymac.analysis.two_input_exact import TwoInputChain, exact_figures
 from hymac.errors import FeasibilityError, InputError
 from hymac.linkage.two_input.base import InputTorques, TwoInputMotion, input_torques
@@ -297,14 +298,13 @@ def analyse_motion_two_input(machine: TwoInputMachine, spec, points: int = 360,
     force = (np.zeros_like(s.t) if spec.load is None
              else np.asarray(spec.load(s.t, s.x, s.v), float))
     # the motion's extremes and integrals by the two-input chain (a Newton solve of the
-    # servo angle at any time) for the planar linkages; the differential's servo angle is
-    # singular at the slider-crank's dead centres (du/dq2 = 0), where that solve divides by
-    # zero: its figures are its dead-centre-exact samples here, the motion's extremes are
-    # hymac analyse's (analysis.extremes on the slider-crank itself)
+    # servo angle at any time) for the planar linkages; the differential's servo angle,
+    # singular for that solve at the slider-crank's dead centres (du/dq2 = 0), by its
+    # linear split of the crank angle hymac analyse evaluates (.two_input_differential)
     findings, motion = _dwell_findings(link, spec, motion, period / points)
     return _requirements(machine, link, spec.name, period, points, margin, motion, s.t, s.x,
-                         s.v, s.a, force, origin, w1, warnings=findings,
-                         spec=None if exact else spec)
+                         s.v, s.a, force, origin, w1, warnings=findings, spec=spec,
+                         differential=exact)
 
 
 def _named(e: FeasibilityError, machine: TwoInputMachine, name: str) -> FeasibilityError:
@@ -356,7 +356,8 @@ def analyse_path_two_input(machine: TwoInputMachine, spec, points: int = 360,
 
 
 def _requirements(machine, link, name, period, points, margin, motion, t, x, v, a, force,
-                  origin, w1, warnings=(), output="coordinate", spec=None) -> TwoInputAnalysis:
+                  origin, w1, warnings=(), output="coordinate", spec=None,
+                  differential=False) -> TwoInputAnalysis:
     """Torques, drive requirements, singularities and the flywheel of a solved input motion
     (``points + 1`` samples, the last closing the cycle); ``output`` is what the motion
     prescribes, the coordinate ``u`` or (path mode) the point (:func:`singularity_events`).
@@ -392,8 +393,11 @@ def _requirements(machine, link, name, period, points, margin, motion, t, x, v, 
         drives = {("hybrid", "constant_speed_motor"): (cs.reduction, cs.inertia),
                   ("hybrid", "servo"): (sv.reduction, sv.inertia),
                   ("two_servo", "servo_1"): (servo1.reduction, servo1.inertia)}
-        chain = TwoInputChain(link, spec, m, drives, machine.crank1_start, w1)
-        reqs, flywheel = exact_figures(chain, {("hybrid", "constant_speed_motor"):
+        # the differential's slider-crank: its crank angle as hymac analyse evaluates it
+        chain = (DifferentialChain if differential else TwoInputChain)(
+            link, spec, m, drives, machine.crank1_start, w1)
+        figures = differential_figures if differential else exact_figures
+        reqs, flywheel = figures(chain, {("hybrid", "constant_speed_motor"):
                                                hybrid["constant_speed_motor"],
                                                ("hybrid", "servo"): hybrid["servo"],
                                                ("two_servo", "servo_1"): two["servo_1"]})

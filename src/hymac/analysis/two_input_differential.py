@@ -1,0 +1,131 @@
+"""The differential machine's two-input figures of the motion itself: ``hymac analyse``'s.
+
+The two-input chain of :mod:`.two_input_exact` solves the servo angle by Newton on
+``u(q1, q2) = x``, which divides by ``du/dq2 = x'(theta_3) k2``: zero at the slider-crank's
+dead centres, which the differential machine's motions pass and rest on.  Its servo angle
+is linear in the crank angle instead (thesis eq. (4.5), :class:`~hymac.linkage.two_input
+.differential.DifferentialLinkage`)::
+
+    theta_3, w_3, alpha_3 = crank_state(x_ref, dx, v, a, j, snap, branch)   exact at dead centres
+    q2 = (theta_3 - theta_0 - k1 q1) / k2    w2 = (w_3 - k1 w1) / k2    a2 = alpha_3 / k2
+
+-- the crank evaluated as :class:`hymac.analysis.extremes._Chain` evaluates it for ``hymac
+analyse`` (the split samples about the nearer knot, the branch of the neighbouring sample,
+moved past a dead-centre passage), then the same Lagrange torques and drives as the
+two-input chain.  So the hybrid servo's extremes here are ``hymac analyse``'s hybrid
+arrangement's to round-off.
+
+Where the motion rests on a dead centre with non-zero jerk (a dwell singularity,
+:func:`hymac.analysis.feasibility.dwell_singularities`) the crank acceleration is unbounded:
+every quantity that contains it (accelerations, torques, powers) has no exact extreme and
+is reported ``"sampled"`` with its sampling, as ``hymac analyse`` does, and the RMS torque
+(``integral tau^2 dt`` diverges as ``log``) and the energies keep the samples' rule.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hymac.analysis.analyse import _passage_times, exact_gaps
+from hymac.analysis.extremes import _Chain, function_extremes
+from hymac.analysis.feasibility import dwell_singularities
+from hymac.analysis.two_input_exact import DRIVES, TwoInputChain, _label, exact_figures
+from hymac.linkage.inverse import crank_state
+from hymac.linkage.two_input.base import input_torques
+from hymac.linkage.two_input.motion import TwoInputMotion
+
+__all__ = ["DifferentialChain", "differential_figures"]
+
+#: Quantities that contain the crank acceleration (unbounded at a dwell singularity).
+_WITH_ALPHA = ("acceleration", "torque", "power")
+
+
+class DifferentialChain(TwoInputChain):
+    """The differential machine's two-input analysis at arbitrary times (module docstring).
+
+    Parameters as :class:`~hymac.analysis.two_input_exact.TwoInputChain`; ``link`` a
+    :class:`~hymac.linkage.two_input.differential.DifferentialLinkage` on a slider-crank.
+    The crank's samples (their branch and dead-centre passages) are those of the
+    slider-crank's own dead-centre-exact inverse kinematics on ``motion.t``.
+    """
+
+    #: The branch of the neighbouring sample, moved past a dead centre: ``hymac analyse``'s.
+    branch_at = _Chain.branch_at
+
+    def __init__(self, link, spec, motion, drives, crank1_start, w1):
+        super().__init__(link, spec, motion, drives, crank1_start, w1)
+        lk = link.linkage
+        n = self.t_s.size
+        step = self.period / n
+        s = self.profile.evaluate_split(self.t_s[0] + np.arange(n + 1) * step, wrap=True)
+        crank = lk.inverse_kinematics(s.t, s.x, s.v, s.a, s.j, **exact_gaps(lk, s))
+        branch = crank.branch if crank.branch is not None else np.zeros(n + 1, int)
+        self.branch_s = np.asarray(branch)[:n]
+        self.core = {"omega": np.asarray(crank.omega)[:n],
+                     "passages": _passage_times(crank, self.knot_times, step)}
+        # the samples' servo angle less the differential's split of their crank angle:
+        # whole crank turns 2 pi / k2 (DifferentialLinkage.inverse), kept between samples
+        q2 = (np.asarray(crank.theta)[:n] - link.theta0 - link.k1 * motion.q1) / link.k2
+        self.q2_shift = float(np.median(motion.q2 - q2))
+        self.singular = bool(dwell_singularities(self.profile, lk.stroke))
+
+    def unbounded(self, key) -> bool:
+        """Whether quantity ``key`` = ``((arrangement, role), quantity)`` has no exact extreme
+        (it contains the crank acceleration and the motion has a dwell singularity)."""
+        return self.singular and key[1] in _WITH_ALPHA
+
+    def evaluate(self, t, near=None) -> dict:
+        """Every drive quantity at times ``t`` (strictly inside smooth pieces):
+        ``{((arrangement, role), quantity): array}``, the crank on the branch of the
+        samples ``near`` (default :meth:`near`)."""
+        link, lk = self.link, self.link.linkage
+        t0 = self.knot_times[0]
+        tw = t0 + np.mod(np.asarray(t, float) - t0, self.period)
+        near = self.near(tw) if near is None else np.asarray(near)
+        s = self.profile.evaluate_split(tw)
+        th, w3, al3, _ = crank_state(lk.crank_radius, lk.rod_length, lk.offset, s.ref, s.dx,
+                                     s.v, s.a, s.j, s.snap, self.branch_at(tw, near))
+        q1 = self.q10 + self.w1 * (tw - t0)
+        w1 = np.full_like(tw, self.w1)
+        zero = np.zeros_like(tw)
+        q2 = (th - link.theta0 - link.k1 * q1) / link.k2 + self.q2_shift
+        w2 = (w3 - link.k1 * w1) / link.k2
+        a2 = al3 / link.k2
+        mo = TwoInputMotion(tw, q1, w1, zero, q2, w2, a2, np.zeros(tw.shape, bool), [])
+        force = zero if self.spec.load is None else np.asarray(self.spec.load(tw, s.x, s.v), float)
+        tau = input_torques(link, mo, force)
+        crank = {1: (w1, zero, tau.tau1), 2: (w2, a2, tau.tau2)}
+        out = {}
+        for key, (n, inertia) in self.drives.items():
+            w, a, tq = crank[DRIVES[key]]
+            torque = inertia * n * a + tq / n
+            out[(key, "speed")] = n * w
+            out[(key, "acceleration")] = n * a
+            out[(key, "torque")] = torque
+            out[(key, "power")] = torque * n * w
+        return out
+
+
+def differential_figures(chain: DifferentialChain, requirements: dict) -> tuple[dict, dict]:
+    """The drives' extremes, jumps and cycle integrals of the motion, and the flywheel's, as
+    :func:`~hymac.analysis.two_input_exact.exact_figures` returns them; with a dwell
+    singularity (module docstring) the quantities that contain the crank acceleration keep
+    their samples' extremes (``"sampled"``) and no jumps, and the integrals and the
+    flywheel are the samples' (``flywheel`` then without bounds)."""
+    if not chain.singular:
+        return exact_figures(chain, requirements)
+    from dataclasses import replace
+    sampled = {(key, q): np.asarray(getattr(r, q), float)
+               for key, r in requirements.items()
+               for q in ("speed", "acceleration", "torque", "power")}
+    ranges, jumps = function_extremes(chain, sampled, f"{chain.t_s.size} points a cycle",
+                                      _label, chain.unbounded)
+    out = {}
+    for key, r in requirements.items():
+        ext = {q: ranges[(key, q)] for q in ("speed", "acceleration", "torque", "power")}
+        jj = [j for q in _WITH_ALPHA for j in jumps[(key, q)]]
+        out[key] = replace(r, extremes=ext, jumps=jj)
+    p1 = requirements[("hybrid", "constant_speed_motor")].power
+    mean = float(np.mean(p1))
+    e = np.cumsum(p1 - mean) * (chain.period / p1.size)
+    return out, {"mean_power_W": mean, "energy_fluctuation_J": float(np.max(e) - np.min(e))}
