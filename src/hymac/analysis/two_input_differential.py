@@ -69,6 +69,20 @@ class DifferentialChain(TwoInputChain):
         self.q2_shift = float(np.median(motion.q2 - q2))
         self.singular = bool(dwell_singularities(self.profile, lk.stroke))
 
+    def near(self, t) -> np.ndarray:
+        """The sample at or before each time (periodic), or the next one where that sample
+        lies on a dead-centre passage (its branch is ambiguous there: either side's)."""
+        k = super().near(t)
+        p = np.asarray(self.core["passages"], float)
+        if not p.size:
+            return k
+        t0, n = self.knot_times[0], self.t_s.size
+        tw = t0 + np.mod(np.asarray(t, float) - t0, self.period)
+        pw = t0 + np.mod(p - t0, self.period)
+        gap = np.abs(self.t_s[k][..., None] - pw)
+        on = np.any(np.minimum(gap, self.period - gap) <= 1e-9 * self.period, axis=-1)
+        return np.where(on & (tw > self.t_s[k]), (k + 1) % n, k)
+
     def unbounded(self, key) -> bool:
         """Whether quantity ``key`` = ``((arrangement, role), quantity)`` has no exact extreme
         (it contains the crank acceleration and the motion has a dwell singularity)."""

@@ -85,6 +85,7 @@ def _load(path):
 
 
 def _table(result) -> str:
+    from hymac.analysis.two_input_obtained import obtained_note
     rows = [("figure", "hybrid", "two servos", "ratio")]
     keys = [("installed_peak_power_W", "installed servo peak power [W]"),
             ("peak_torque_Nm", "peak servo torque [N m]"),
@@ -102,6 +103,7 @@ def _table(result) -> str:
             lines.append(f"  {label:34s} {c['hybrid'][k]:12.4g} {c['two_servo'][k]:12.4g} "
                          f"{'-' if r is None else format(r, '7.3f'):>7s}")
         lines.append("  (1) two servos: the root-sum-square of both servos' RMS torques")
+        lines.append("  " + obtained_note(m))
         lines.append("  verdict: " + m.verdict())
         for w in m.warnings:
             lines.append("  warning: " + w)

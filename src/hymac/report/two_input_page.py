@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from hymac.analysis.two_input_obtained import comparison_obtained, obtained_note
 from hymac.pages import (Column, DataFile, Figure, Finding, Report, Section, Table, Verdict,
                          skipped_figures_note)
 from hymac.pages.render import write_report
@@ -27,6 +28,12 @@ FIGURE_CAPTIONS = {"positions": "the mechanism at positions through the cycle",
                    "inputs": "the two input cranks' motions",
                    "torques": "torques and powers: hybrid against two servos",
                    "simulation": "closed-loop simulation, last cycle"}
+
+
+def _obtained(by: dict) -> str:
+    """``"exact"``, ``"sampled"`` or both by arrangement (:func:`comparison_obtained`)."""
+    h, s = by["hybrid"], by["two_servo"]
+    return h if h == s else f"hybrid {h}, two servos {s}"
 
 
 def _caption(path: Path) -> str:
@@ -137,12 +144,14 @@ def two_input_report(result, figures=(), sims=None, reproduce: str = "",
     sections, verdicts, ratios = [], [], []
     for name, m in result.motions.items():
         c = m.comparison()
-        rows = [(label, unit, c["hybrid"][k], c["two_servo"][k], c["ratio"][k])
-                for k, label, unit in _KEYS]
+        ob = comparison_obtained(m)
+        rows = [(label, unit, c["hybrid"][k], c["two_servo"][k], c["ratio"][k],
+                 _obtained(ob[k])) for k, label, unit in _KEYS]
         content = [Finding(w) for w in m.warnings]
         content.append(Table(("figure", "unit", "hybrid", "two servos",
-                              Column("hybrid / two servos", "-")), rows,
-                             title="Servo: hybrid against two servos"))
+                              Column("hybrid / two servos", "-"), "obtained"), rows,
+                             title="Servo: hybrid against two servos",
+                             note=obtained_note(m)))
         if name in sims:
             content += simulation_content(sims[name])
         content += [Figure(Path(p), _caption(p), alt="Chart: " + _caption(p))
