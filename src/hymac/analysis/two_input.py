@@ -25,7 +25,8 @@ process force acts.
 
 Figures: for a motion every extreme, jump, energy, mean and RMS is the motion's
 (:mod:`.two_input_exact`: the slider-crank's extremes machinery and a Gauss-Kronrod
-quadrature with its bound); for a path they are the samples' (marked ``"sampled"`` with
+quadrature with its bound; the differential machine's by :mod:`.two_input_differential`,
+``hymac analyse``'s crank, sampled where a dwell singularity leaves them unbounded); for a path they are the samples' (marked ``"sampled"`` with
 their sampling, the trapezoid rule stated).
 """
 
@@ -362,7 +363,8 @@ def _requirements(machine, link, name, period, points, margin, motion, t, x, v, 
     (``points + 1`` samples, the last closing the cycle); ``output`` is what the motion
     prescribes, the coordinate ``u`` or (path mode) the point (:func:`singularity_events`).
     With the motion's ``spec``, the extremes, jumps and integrals are the motion's
-    (:mod:`.two_input_exact`); without (a path), the samples'."""
+    (:mod:`.two_input_exact`; ``differential``: the slider-crank behind a differential, by
+    :mod:`.two_input_differential`); without (a path), the samples'."""
     tau = input_torques(link, motion, force)
     warnings = list(warnings)      # the motion's own: joined to its events' below
     drift = motion.q2[-1] - motion.q2[0]

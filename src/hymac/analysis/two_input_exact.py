@@ -26,9 +26,9 @@ on the chain of the two-input analysis evaluated at arbitrary times (:class:`Two
 The two-input inverse of the planar linkages refuses the servo's dead centre
 (``du/dq2 = 0``), so every quantity is bounded and every extreme exact.  The differential
 machine's servo angle passes the slider-crank's dead centres, where the Newton solve above
-divides by zero: it keeps its dead-centre-exact samples
-(:func:`hymac.analysis.two_input.analyse_motion_two_input`), its motion's extremes are
-``hymac analyse``'s.
+divides by zero: its chain takes the crank angle as ``hymac analyse`` evaluates it and
+splits it linearly (:class:`hymac.analysis.two_input_differential.DifferentialChain`), so
+its extremes are ``hymac analyse``'s.
 """
 
 from __future__ import annotations
