@@ -164,8 +164,13 @@ def test_a_two_input_study_on_the_differential_machine(tmp_path, rig):
     assert rows["transmission_angle_min_deg"][1] >= mu - 1e-9
     today = analyse_motion(rig, rig.motions["rr"], ["hybrid"], points=POINTS,
                            step_study=False).arrangements["hybrid"].servo
-    peak = float(np.max(np.abs(today.power)))
-    assert rows["servo_peak_power_W"][1] == pytest.approx(peak, rel=64 * EPS)
-    assert rows["servo_torque_rms_Nm"][1] == pytest.approx(today.torque_rms, rel=64 * EPS)
+    # the motion's peak (hymac analyse's exact extreme, tests/analysis/
+    # test_two_input_differential_exact.py's bound) and the two-input analysis' RMS (the
+    # motion's, by quadrature: hymac analyse's is the samples')
+    peak = abs(today.range("power").peak.value)
+    assert rows["servo_peak_power_W"][1] == pytest.approx(peak, rel=1e-9)
+    mine = analyse_two_input(differential_machine(rig), ["rr"], POINTS).motions["rr"]
+    assert rows["servo_torque_rms_Nm"][1] == pytest.approx(
+        mine.hybrid["servo"].torque_rms, rel=64 * EPS)
     # another ratio is another design (the servo's share of the crank changes)
     assert abs(rows["servo_peak_power_W"][0] - peak) > 1e-3 * peak
