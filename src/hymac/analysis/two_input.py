@@ -25,7 +25,8 @@ process force acts.
 
 Figures: every extreme, jump, energy, mean and RMS is the motion's
 (:mod:`.two_input_exact`: the slider-crank's extremes machinery and a Gauss-Kronrod
-quadrature with its bound), for a path too: the path followed at any time
+quadrature with its bound; the differential machine's by :mod:`.two_input_differential`,
+``hymac analyse``'s crank, sampled where a dwell singularity leaves them unbounded), for a path too: the path followed at any time
 (:class:`~hymac.linkage.two_input.path_follower.PathFollower`, :mod:`.two_input_path_exact`;
 its breaks the knots of the path's spline and the edges of the passage fits' cores, an
 extreme inside a core exact only to the fit's estimated error, else the samples' saying
@@ -44,6 +45,7 @@ import numpy as np
 
 from hymac._validate import COMMAND_LIMITS
 from hymac.analysis.requirements import DriveRequirement, drive_requirement
+from hymac.analysis.two_input_differential import DifferentialChain, differential_figures
 from hymac.analysis.two_input_exact import TwoInputChain, exact_figures
 from hymac.analysis.two_input_path_exact import PathChain, path_figures
 from hymac.errors import FeasibilityError, InputError
@@ -378,14 +380,13 @@ def analyse_motion_two_input(machine: TwoInputMachine, spec, points: int = 360,
     force = (np.zeros_like(s.t) if spec.load is None
              else np.asarray(spec.load(s.t, s.x, s.v), float))
     # the motion's extremes and integrals by the two-input chain (a Newton solve of the
-    # servo angle at any time) for the planar linkages; the differential's servo angle is
-    # singular at the slider-crank's dead centres (du/dq2 = 0), where that solve divides by
-    # zero: its figures are its dead-centre-exact samples here, the motion's extremes are
-    # hymac analyse's (analysis.extremes on the slider-crank itself)
+    # servo angle at any time) for the planar linkages; the differential's servo angle,
+    # singular for that solve at the slider-crank's dead centres (du/dq2 = 0), by its
+    # linear split of the crank angle hymac analyse evaluates (.two_input_differential)
     findings, motion = _dwell_findings(link, spec, motion, period / points)
     return _requirements(machine, link, spec.name, period, points, margin, motion, s.t, s.x,
-                         s.v, s.a, force, origin, w1, warnings=findings,
-                         spec=None if exact else spec)
+                         s.v, s.a, force, origin, w1, warnings=findings, spec=spec,
+                         differential=exact)
 
 
 def _named(e: FeasibilityError, machine: TwoInputMachine, name: str) -> FeasibilityError:
@@ -456,12 +457,13 @@ def analyse_path_two_input(machine: TwoInputMachine, spec, points: int = 360,
 
 def _requirements(machine, link, name, period, points, margin, motion, t, x, v, a, force,
                   origin, w1, warnings=(), output="coordinate", spec=None,
-                  follower=None, problems=()) -> TwoInputAnalysis:
+                  follower=None, problems=(), differential=False) -> TwoInputAnalysis:
     """Torques, drive requirements, singularities and the flywheel of a solved input motion
     (``points + 1`` samples, the last closing the cycle); ``output`` is what the motion
     prescribes, the coordinate ``u`` or (path mode) the point (:func:`singularity_events`).
     With the motion's ``spec`` or (a path) the path's ``follower``, the extremes, jumps and
-    integrals are the motion's (:mod:`.two_input_exact`, :mod:`.two_input_path_exact`);
+    integrals are the motion's (:mod:`.two_input_exact`, :mod:`.two_input_path_exact`;
+    ``differential``: the slider-crank behind a differential, :mod:`.two_input_differential`);
     without, the samples'.  ``problems``: why the motion does not repeat, found by the
     caller (a path not run a whole number of times); the servo's return is checked here, and
     either makes ``follows_design`` False."""
@@ -500,8 +502,11 @@ def _requirements(machine, link, name, period, points, margin, motion, t, x, v, 
         sampled = {("hybrid", "constant_speed_motor"): hybrid["constant_speed_motor"],
                    ("hybrid", "servo"): hybrid["servo"], ("two_servo", "servo_1"): two["servo_1"]}
         if follower is None:
-            chain = TwoInputChain(link, spec, m, drives, machine.crank1_start, w1)
-            reqs, flywheel = exact_figures(chain, sampled)
+            # the differential's slider-crank: its crank angle as hymac analyse evaluates it
+            chain = (DifferentialChain if differential else TwoInputChain)(
+                link, spec, m, drives, machine.crank1_start, w1)
+            figures = differential_figures if differential else exact_figures
+            reqs, flywheel = figures(chain, sampled)
         else:
             chain = PathChain(link, follower, drives)
             reqs, flywheel, notes = path_figures(chain, sampled, f"{points} samples")

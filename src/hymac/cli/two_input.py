@@ -101,6 +101,7 @@ def _table(result) -> str:
             ("peak_speed_rad_s", None, "peak servo speed [rad/s]"),
             ("energy_motoring_J", "energy_motoring_J", "servo energy motoring [J]"),
             ("energy_regenerating_J", "energy_regenerating_J", "servo energy regenerated [J]")]
+    from hymac.analysis.two_input_obtained import obtained_note
     lines = []
     for name, m in result.motions.items():
         c = m.comparison()
@@ -117,6 +118,7 @@ def _table(result) -> str:
                          f"{'-' if r is None else format(r, '7.3f'):>7s}")
         lines.append("  ratio: the hybrid's servo / the two servos' total, for the figures that "
                      "add; servo 2 is the hybrid's servo itself")
+        lines.append("  " + obtained_note(m))
         lines.append("  verdict: " + m.verdict())
         for w in m.warnings:
             lines.append("  warning: " + w)

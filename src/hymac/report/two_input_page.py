@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from hymac.analysis.two_input_obtained import comparison_obtained, obtained_note
 from hymac.pages import (Column, DataFile, Figure, Finding, Report, Section, Table, Verdict,
                          skipped_figures_note)
 from hymac.pages.render import write_report
@@ -32,6 +33,12 @@ FIGURE_CAPTIONS = {"positions": "the mechanism at positions through the cycle",
                    "temperatures": "ac drives: the motors' winding and housing temperatures "
                                    "over repeated cycles",
                    "power-flows": "ac drives: electrical powers and dc-bus flows, last cycle"}
+
+
+def _obtained(by: dict) -> str:
+    """``"exact"``, ``"sampled"`` or both by arrangement (:func:`comparison_obtained`)."""
+    h, s = by["hybrid"], by["two_servo"]
+    return h if h == s else f"hybrid {h}, two servos {s}"
 
 
 def _caption(path: Path) -> str:
@@ -184,21 +191,22 @@ def two_input_report(result, figures=(), sims=None, reproduce: str = "",
     for name, m in result.motions.items():
         c = m.comparison()
         h, s = c["hybrid"], c["two_servo"]
+        ob = comparison_obtained(m)           # keyed by the figure, "peak_power_W" installed
         rows = [(label, unit, h["servo"][k], s["servo_1"][k], s["servo_2"][k],
-                 s["total"][tk] if tk else None, c["ratio"][tk] if tk else None)
-                for k, tk, label, unit in _KEYS]
+                 s["total"][tk] if tk else None, c["ratio"][tk] if tk else None,
+                 _obtained(ob[tk or k])) for k, tk, label, unit in _KEYS]
         content = [Finding(w) for w in m.warnings]
         if not m.follows_design:
             content.insert(0, Finding(f"not rated: {m.repeat_problem} (the machine does not "
                                       "repeat its cycle; the figures are of this one cycle)"))
         content.append(Table(("figure", "unit", "hybrid: servo", "two servos: servo 1",
                               "two servos: servo 2", "two servos: total",
-                              Column("hybrid / two-servo total", "-")), rows,
+                              Column("hybrid / two-servo total", "-"), "obtained"), rows,
                              title="Servo: hybrid against two servos",
                              note="Each servo's own figures (servo 1 on crank 1, servo 2 on "
                                   "crank 2); the hybrid's constant-speed motor with its "
                                   "flywheel replaces servo 1. The ratio is "
-                                  + RATIO_DEFINITION + "."))
+                                  + RATIO_DEFINITION + ". " + obtained_note(m)))
         if name in sims:
             content += simulation_content(sims[name])
         content += [Figure(Path(p), _caption(p), alt="Chart: " + _caption(p))
