@@ -76,9 +76,9 @@ def test_the_audit_s_figures_and_the_knot_warnings(runs):
     # R-R: the hybrid servo's peak torque and power are the right-hand limits at the 112 ms
     # knot (where the slider passes the top dead centre), as hymac analyse reports them
     a = runs["hybrid"].motions["rr"]
-    c = a.comparison()["hybrid"]
+    c = a.comparison()["hybrid"]["servo"]
     assert c["peak_torque_Nm"] == pytest.approx(3.415019, abs=1e-6)
-    assert c["installed_peak_power_W"] == pytest.approx(36.6017, abs=1e-4)
+    assert c["peak_power_W"] == pytest.approx(36.6017, abs=1e-4)
     low = a.hybrid["servo"].range("torque").min
     assert (low.obtained, low.side, low.time) == ("exact", "right", pytest.approx(0.112))
     steps = [w for w in a.warnings if w.startswith("at t = 112 ms (a knot of the motion)")]
@@ -136,7 +136,7 @@ def test_stdout_report_and_summary_agree(tmp_path, capsys):
                "--no-figures", "--frames", "0", "--out", str(out), "-q"])
     assert rc == 0
     text = capsys.readouterr().out
-    assert "peak servo torque [N m]                   3.415" in text
+    assert "peak servo torque [N m]              3.415" in text
     assert "figures: all the motion's" in text
     assert "figures sampled at 360 points a cycle (not the motion's): installed servo" in text
     s = json.loads((out / "summary.json").read_text())

@@ -99,7 +99,7 @@ def test_each_servo_has_its_own_column(tmp_path, capsys, press):
     s = c["two_servo"]
     assert rows["RMS servo torque"] == (c["hybrid"]["servo"]["rms_torque_Nm"],
                                         s["servo_1"]["rms_torque_Nm"],
-                                        s["servo_2"]["rms_torque_Nm"], None, None)
+                                        s["servo_2"]["rms_torque_Nm"], None, None, "exact")
     assert rows["peak servo speed"][1] == s["servo_1"]["peak_speed_rad_s"]
     assert rows["servo peak power (total: installed)"][3] == pytest.approx(
         s["servo_1"]["peak_power_W"] + s["servo_2"]["peak_power_W"])

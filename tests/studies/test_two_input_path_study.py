@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from hymac.analysis.two_input import analyse_path_two_input
+from hymac.analysis.two_input import analyse_path_two_input, peak
 from hymac.cli import main
 from hymac.config_two_input import load_two_input
 from hymac.errors import InputError
@@ -73,7 +73,9 @@ def test_a_path_study_sweeps_from_another_folder(layout, capsys):
     machine = load_two_input(layout / "five-bar-path.toml")
     a = analyse_path_two_input(machine, machine.paths["loop"], POINTS)
     assert rows["error"][0] == "" and rows["feasible"][0]
-    assert rows["servo_peak_power_W"][0] == float(np.max(np.abs(a.hybrid["servo"].power)))
+    # (the motion's peak: path mode's extremes are exact, above every sample)
+    assert rows["servo_peak_power_W"][0] == peak(a.hybrid["servo"], "power")
+    assert rows["servo_peak_power_W"][0] >= float(np.max(np.abs(a.hybrid["servo"].power)))
     assert rows["servo_torque_rms_Nm"][0] == a.hybrid["servo"].torque_rms
     # the path is the one the base design traces: a longer coupler cannot hold the point
     # on it, and the row says where (the path follower's own refusal, a figure of NaN)

@@ -38,10 +38,12 @@ def press():
 
 
 def _cases():
+    # the runs without the process load: with it the located switches
+    # (simulation/two_input_events.py, merged after the golden runs) change the steps by
+    # design -- tests/linkage/two_input/test_load_switches.py holds those runs
     for integ, tol in (("dop853", 1e-9), ("dopri5", 1e-7), ("dopri5", 1e-10)):
         for table in (None, 288):
-            for load in (False, True):
-                yield integ, tol, table, load
+            yield integ, tol, table, False
 
 
 @pytest.mark.skipif(platform.machine() not in ("x86_64", "AMD64"),
@@ -59,8 +61,6 @@ def test_the_shared_control_is_the_former_kernels_bit_for_bit(press, integ, tol,
     old = np.load(GOLDEN)[key]
     assert got[-2] == old[-2] and got[-1] == old[-1]      # evaluations, warnings
     np.testing.assert_array_equal(got, old)
-    if load:
-        assert r.warnings                  # the floor was exercised in these runs
 
 
 def test_one_control_loop_serves_both_methods():

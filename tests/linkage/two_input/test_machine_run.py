@@ -132,19 +132,24 @@ def test_settling_compares_the_last_cycle_with_the_one_before():
     assert one.settled is None and one.to_dict()["cycles_compared"] is None
 
 
-def test_the_press_has_not_settled_after_two_cycles_and_says_so(tmp_path, capsys):
-    # the audit: output error 6.24 mm at --simulate 2, 6.76 mm at 3 (8 %)
+def test_the_press_settles_after_two_cycles_and_says_so(tmp_path, capsys):
+    # the audit saw the output error move 6.24 mm (2 cycles) -> 6.76 mm (3): the process
+    # load's switches were not located then (the step that held the 20 kN jump erred at
+    # first order); located, the last cycle repeats the one before to well within the limit
     r = hymac.simulate_machine(PRESS, "dwell_press", drive="ideal", cycles=2)
-    assert r.settling.settled is False
+    assert r.settling.settled is True
     assert r.settling.output_error_before == pytest.approx(
         hymac.simulate_machine(PRESS, "dwell_press", drive="ideal", cycles=1).tracking_error,
         rel=0, abs=0)
-    assert any(w.startswith("the last simulated cycle has not settled") for w in r.warnings)
+    assert abs(r.settling.output_error - r.settling.output_error_before) \
+        <= r.settling.output_error_limit
+    assert not any(w.startswith("the last simulated cycle has not settled") for w in r.warnings)
     out, s = _cli(tmp_path, PRESS, "--motion", "dwell_press", "--simulate", "2", "--drive",
                   "ideal")
     sim = s["motions"]["dwell_press"]["simulation"]
-    assert sim["settling"]["settled"] is False and sim["settling"]["cycles_compared"] == [1, 2]
-    assert "has not settled" in capsys.readouterr().out
+    assert sim["settling"]["settled"] is True and sim["settling"]["cycles_compared"] == [1, 2]
+    assert sim["settling"]["output_error_m"]["last"] == r.settling.output_error
+    assert "periodicity [dwell_press simulation]" in capsys.readouterr().out
 
 
 def test_the_drive_is_decided_once():
