@@ -81,7 +81,7 @@ KINDS = {
                         "coupler 1 (type-I singularity: dP/dq1 = 0 at the output point, the "
                         "joint E: the crank cannot move the output there; nothing divides by "
                         "its leverage, the crank passes it on its flywheel as a slider-crank "
-                        "its dead centres)",
+                        "passes its dead centres)",
     "inverse_servo": "the servo crank comes within {deg:.3g} deg of line with coupler 2 "
                      "(type-I singularity: dP/dq2 = 0, the servo cannot move the output "
                      "there{speed}{branch})",
