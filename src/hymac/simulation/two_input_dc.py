@@ -253,25 +253,7 @@ def dc_setup(machine, analysis, drives: DCDrives | None = None, flywheel_inertia
         raise InputError("linkage", type(analysis.linkage).__name__,
                          "the dc model runs compiled: a five-bar or a seven-link press with a "
                          "ProcessLoad or none")
-    m1, m2 = drives.constant_motor, drives.servo_motor
-    tau = min(m1.inductance / m1.resistance, m2.inductance / m2.resistance)
-    need = int(math.ceil(STEPS_PER_TIME_CONSTANT * base.period / tau))
-    if steps is not None and (isinstance(steps, bool) or not isinstance(steps, int)
-                              or not 16 <= steps <= MAX_DC_STEPS):
-        raise InputError("steps", steps, f"must be a whole number in [16, {MAX_DC_STEPS}]")
-    n = max(samples, need, steps or 0)
-    if n > MAX_DC_STEPS:
-        raise InputError("steps", n, f"the armature time constant {tau * 1e3:.3g} ms needs "
-                         f"{need} RK4 steps a cycle, more than {MAX_DC_STEPS}")
-    c = dict(zip(CONTROL_FIELDS, base.control.tolist()))
-    vmax = drives.servo_voltage_limit
-    p = np.array([c["q10"], c["q20"], c["n1"], c["n2"], c["J1"], c["J2"],
-                  m1.resistance, m1.inductance, m1.emf_constant, m1.torque_constant,
-                  m2.resistance, m2.inductance, m2.emf_constant, m2.torque_constant,
-                  drives.supply_voltage, drives.proportional_gain, drives.derivative_gain,
-                  1e300 if math.isinf(vmax) else vmax, 1.0 if drives.feed_forward else 0.0,
-                  drives.viscous_constant, drives.coulomb_constant, drives.viscous_servo,
-                  drives.coulomb_servo, drives.coulomb_smoothing_speed], float)
+    n, p = dc_slots(base, drives, samples, steps)
     y0 = np.zeros(K.N_DC_STATE)
     y0[:4] = base.y0
     _, _, breaks, cc, fc, *_ = base.compiled
@@ -350,6 +332,37 @@ def energy_balance(setup: DCSetup, start, end, halved=None) -> dict:
     th = None if halved is None else _terms(setup, *halved)
     out["closure_J"], out["closure_bound_J"] = balance_closure(t, th, _REST, setup.steps * setup.cycles)
     return out
+
+
+def dc_slots(base, drives: DCDrives, samples: int, steps: int | None) -> tuple[int, np.ndarray]:
+    """The RK4 steps a cycle and the dc kernel's parameter slots of a run: ``n`` the most of
+    ``samples``, ``steps`` (16 ... :data:`MAX_DC_STEPS`) and
+    :data:`STEPS_PER_TIME_CONSTANT` steps per the faster armature's ``L / R`` over the
+    cycle; ``p`` the control row's ``q10, q20, n1, n2, J1, J2``, both motors' ``R, L, K_E,
+    K_T``, the supply voltage, the amplifier's gains and voltage limit, the feed-forward flag
+    and the friction constants (the slots of
+    :mod:`hymac.simulation.two_input_dc_kernel`), for the five-bar's and press' model and
+    the differential machine's (:mod:`hymac.simulation.two_input_dc_differential`)."""
+    m1, m2 = drives.constant_motor, drives.servo_motor
+    tau = min(m1.inductance / m1.resistance, m2.inductance / m2.resistance)
+    need = int(math.ceil(STEPS_PER_TIME_CONSTANT * base.period / tau))
+    if steps is not None and (isinstance(steps, bool) or not isinstance(steps, int)
+                              or not 16 <= steps <= MAX_DC_STEPS):
+        raise InputError("steps", steps, f"must be a whole number in [16, {MAX_DC_STEPS}]")
+    n = max(samples, need, steps or 0)
+    if n > MAX_DC_STEPS:
+        raise InputError("steps", n, f"the armature time constant {tau * 1e3:.3g} ms needs "
+                         f"{need} RK4 steps a cycle, more than {MAX_DC_STEPS}")
+    c = dict(zip(CONTROL_FIELDS, base.control.tolist()))
+    vmax = drives.servo_voltage_limit
+    p = np.array([c["q10"], c["q20"], c["n1"], c["n2"], c["J1"], c["J2"],
+                  m1.resistance, m1.inductance, m1.emf_constant, m1.torque_constant,
+                  m2.resistance, m2.inductance, m2.emf_constant, m2.torque_constant,
+                  drives.supply_voltage, drives.proportional_gain, drives.derivative_gain,
+                  1e300 if math.isinf(vmax) else vmax, 1.0 if drives.feed_forward else 0.0,
+                  drives.viscous_constant, drives.coulomb_constant, drives.viscous_servo,
+                  drives.coulomb_servo, drives.coulomb_smoothing_speed], float)
+    return n, p
 
 
 def simulate_two_input_dc(machine, analysis, drives: DCDrives | None = None,

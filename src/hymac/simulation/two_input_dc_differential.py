@@ -27,7 +27,6 @@ command and start and measures the agreement.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -36,8 +35,7 @@ from hymac.errors import InputError
 from hymac.simulation import two_input_dc_kernel as K
 from hymac.simulation.steps import balance_closure
 from hymac.simulation.two_input import SimulationResult, loop_setup
-from hymac.simulation.two_input_dc import (MAX_DC_STEPS, STEPS_PER_TIME_CONSTANT, DCDrives,
-                                           _warnings, design_dc_drives)
+from hymac.simulation.two_input_dc import DCDrives, _warnings, dc_slots, design_dc_drives
 from hymac.simulation.two_input_dc_differential_kernel import (differential_terms,
                                                                run_differential_dc_loop)
 
@@ -142,26 +140,7 @@ def differential_dc_setup(machine, analysis, drives: DCDrives | None = None,
         raise InputError("drives", type(drives).__name__, "must be a DCDrives")
     base = loop_setup(machine, analysis, flywheel_inertia, cycles, 60.0, 0.9, samples, None,
                       max(samples, 16))
-    m1, m2 = drives.constant_motor, drives.servo_motor
-    tau = min(m1.inductance / m1.resistance, m2.inductance / m2.resistance)
-    need = int(math.ceil(STEPS_PER_TIME_CONSTANT * base.period / tau))
-    if steps is not None and (isinstance(steps, bool) or not isinstance(steps, int)
-                              or not 16 <= steps <= MAX_DC_STEPS):
-        raise InputError("steps", steps, f"must be a whole number in [16, {MAX_DC_STEPS}]")
-    n = max(samples, need, steps or 0)
-    if n > MAX_DC_STEPS:
-        raise InputError("steps", n, f"the armature time constant {tau * 1e3:.3g} ms needs "
-                         f"{need} RK4 steps a cycle, more than {MAX_DC_STEPS}")
-    from hymac.simulation.two_input_kernel import CONTROL_FIELDS
-    c = dict(zip(CONTROL_FIELDS, base.control.tolist()))
-    vmax = drives.servo_voltage_limit
-    p = np.array([c["q10"], c["q20"], c["n1"], c["n2"], c["J1"], c["J2"],
-                  m1.resistance, m1.inductance, m1.emf_constant, m1.torque_constant,
-                  m2.resistance, m2.inductance, m2.emf_constant, m2.torque_constant,
-                  drives.supply_voltage, drives.proportional_gain, drives.derivative_gain,
-                  1e300 if math.isinf(vmax) else vmax, 1.0 if drives.feed_forward else 0.0,
-                  drives.viscous_constant, drives.coulomb_constant, drives.viscous_servo,
-                  drives.coulomb_servo, drives.coulomb_smoothing_speed], float)
+    n, p = dc_slots(base, drives, samples, steps)
     fn, kp = link.linkage.kernel()
     start = np.zeros(K.N_DC_STATE)
     keep = np.unique(np.linspace(0, n, samples, endpoint=False).astype(np.int64))
