@@ -111,9 +111,10 @@ def build_drives(setups, rig, servo_drive, constant_drive) -> list:
     return [build_drive_machine(s, rig, servo_drive, constant_drive) for s in setups]
 
 
-def bus_spec(args):
+def bus_spec(args, names: dict | None = None):
     """The :class:`~hymac.simulation.drive_energy.BusSpec` of the options (defaults where
-    none is given)."""
+    none is given); an error names the option (``names``: the spec's field -> the name to
+    give instead, default the command line's)."""
     from hymac.simulation.drive_energy import BusSpec
 
     kw = {k: v for k, v in (("capacitance", getattr(args, "bus_capacitance", None)),
@@ -122,7 +123,8 @@ def bus_spec(args):
     try:
         return BusSpec(**kw)
     except InputError as exc:
-        opt = {"bus.capacitance": "--bus-capacitance", "bus.chopper_ratio": "--chopper-ratio"}
+        opt = names or {"bus.capacitance": "--bus-capacitance",
+                        "bus.chopper_ratio": "--chopper-ratio"}
         raise InputError(opt.get(exc.field, exc.field), exc.value, exc.constraint) from None
 
 

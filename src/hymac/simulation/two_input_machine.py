@@ -185,14 +185,11 @@ def plan_run(machine, cycles: int, drive: str | None = None, *, integrator: str 
 
 
 def _bus(capacitance, chopper_ratio):
-    from hymac.simulation.drive_energy import BusSpec
-    kw = {k: v for k, v in (("capacitance", capacitance), ("chopper_ratio", chopper_ratio))
-          if v is not None}
-    try:
-        return BusSpec(**kw)
-    except InputError as e:
-        names = {"bus.capacitance": "bus_capacitance", "bus.chopper_ratio": "chopper_ratio"}
-        raise InputError(names.get(e.field, e.field), e.value, e.constraint) from None
+    from types import SimpleNamespace
+
+    from hymac.simulation.drive_command import bus_spec
+    return bus_spec(SimpleNamespace(bus_capacitance=capacitance, chopper_ratio=chopper_ratio),
+                    {"bus.capacitance": "bus_capacitance", "bus.chopper_ratio": "chopper_ratio"})
 
 
 def _dc_motors(motors) -> dict:
