@@ -172,7 +172,10 @@ def test_the_fit_reproduces_a_smooth_motion_across_its_core():
     q, w, a = fit.evaluate(core, "q2")
     np.testing.assert_allclose([q, w, a], [np.sin(core), np.cos(core), -np.sin(core)],
                                rtol=0, atol=1e-9)
-    assert fit.smooth and fit.samples == 11 and fit.error["a2"] < 1e-8
+    # the error estimate is here the data-error fit's truncation (degree NOISE_DEGREE = 6:
+    # its acceleration a degree-4 polynomial for -sin over |t - te| <= 0.15, off by about
+    # the Chebyshev remainder 0.15^5 / 5! / 2^4 = 4e-8, times NOISE_FACTOR = 2): < 2e-7
+    assert fit.smooth and fit.samples == 11 and fit.error["a2"] < 2e-7
     # the two sides of a kink (w2 = |t - te|: a jump of the acceleration) do not join
     data["w2"] = np.abs(nodes - te)
     data["q2"] = np.sign(nodes - te) * (nodes - te) ** 2 / 2
@@ -225,3 +228,54 @@ def test_lhopital_limit_of_the_rates_at_a_type_i_passage():
     i = int(np.argmin(np.abs(r.motion.t - float(ts))))
     assert r.motion.w2[i] == pytest.approx(float(want), abs=0.1 * W1 ** 2 * abs(
         r.motion.t[i] - float(ts)) + 1e-9)
+
+
+def _bundled(n):
+    # the bundled example's path (1000 points of the curve traced by q2 = 2 + 0.1 sin(q1 -
+    # 0.3), through the spline): the true servo motion is that closed form, the follower's
+    # error the spline's, amplified near the passages by the Jacobian's conditioning
+    machine = load_two_input(EXAMPLES / "five-bar-path.toml")
+    link = replace(machine.linkage, output_origin=0.0)
+    t = np.arange(n + 1) * (T / n)
+    r = follow_path(link, machine.paths["loop"].path, t, 0.3 + W1 * t, np.full_like(t, W1),
+                    0 * t, 2.0, allow_branch_change=True)
+    return r, t, 0.1 * W1 * np.cos(W1 * t), -0.1 * W1 ** 2 * np.sin(W1 * t)
+
+
+@pytest.mark.parametrize("n", [360, 1440])
+def test_the_passage_error_estimate_bounds_the_true_error_of_the_samples_near_it(n):
+    # issue 14 item 2, an audit: the estimate was the fit's difference to its degree-11
+    # twin (2.1 rad/s^2 at 59.23 ms, the samples there off by 4.19); it is now the larger
+    # of that and NOISE_FACTOR times the node data's error (passage.py).  At every sample
+    # in the core and within 4 delta of each passage (direct samples beside the core carry
+    # the nodes' error) the true error is at most the estimate, and the estimate at most
+    # 10 times the largest of them (acceleration); the speed's at most 15 times (measured
+    # 12.5 at 281.8 ms, where no sample falls in the core and the speed's error bound is
+    # the acceleration's over half the core, delta / 2 = 0.23 ms)
+    r, t, w2, a2 = _bundled(n)
+    m = r.motion
+    assert len(r.passages) == 4 and all(f.smooth for f in r.passages)
+    for f in r.passages:
+        near = np.abs(t - f.te) < 4 * f.delta
+        dw, da = np.abs(m.w2 - w2)[near], np.abs(m.a2 - a2)[near]
+        assert np.all(dw <= f.error["w2"]) and np.all(da <= f.error["a2"]), f.te
+        assert f.error["a2"] <= 10 * da.max() and f.error["w2"] <= 15 * dw.max(), f.te
+        # the fit itself, between the samples: within the estimate over the core
+        g = np.linspace(f.te - f.delta, f.te + f.delta, 201)
+        _, wf, af = f.evaluate(g, "q2")
+        assert np.max(np.abs(wf - 0.1 * W1 * np.cos(W1 * g))) <= f.error["w2"]
+        assert np.max(np.abs(af + 0.1 * W1 ** 2 * np.sin(W1 * g))) <= f.error["a2"]
+
+
+def test_the_passage_error_estimate_bounds_the_fit_on_a_closed_form_path():
+    # the closed-form path (no spline): the node data carry only Newton's tolerance and
+    # round-off amplified by the conditioning; over each core the fit's true error is
+    # within its estimate (measured: 1.4 to 51 times below it; all < 1e-6 rad/s^2)
+    for n in (360, 1440):
+        r, exact = _traced(n)
+        for f in r.passages:
+            g = np.linspace(f.te - f.delta, f.te + f.delta, 201)
+            _, wf, af = f.evaluate(g, "q2")
+            assert np.max(np.abs(wf - 0.1 * W1 * np.cos(W1 * g))) <= f.error["w2"]
+            assert np.max(np.abs(af + 0.1 * W1 ** 2 * np.sin(W1 * g))) <= f.error["a2"]
+            assert f.error["a2"] < 1e-6

@@ -27,8 +27,31 @@ from the systems above, and ``q2(t)`` and ``s(t)`` are each fitted there by one
 polynomial of degree :data:`DEGREE` in ``(t - t*) / (3 delta)`` through the values and
 both derivatives (least squares, 3 equations a node).  The fit replaces the rates and
 accelerations in the core; it is a fixed smooth function of time, so the repaired samples
-(and the peaks) converge with the sample count instead of growing.  Its error is
-estimated by the same fit at degree ``DEGREE - 2`` (:attr:`PassageFit.error`); a passage
+(and the peaks) converge with the sample count instead of growing.
+
+Its error (:attr:`PassageFit.error`) has two parts.  The fit's own truncation is measured
+by the same fit at degree ``DEGREE - 2``.  But the fit carries the error of the node data
+too -- the direct rates' error, which it cannot tell from the solution: Newton's tolerance
+and round-off amplified by the conditioning at the nodes (``rho ~ 0.02 ... 0.06``), and on
+a path from points the interpolation error of its curvature, amplified alike.  That part
+dominates (the truncation is ~1e-19 for a smooth solution) and the difference of the two
+fits sees only a fraction of it (measured, bundled example, against its closed form
+``q2 = 2 + 0.1 sin(q1 - 0.3)``: the fit's true acceleration error in the core 2.2 to 4.6
+times that difference, its speed error up to 5.9 times; on the closed-form path of the
+tests up to 3.1 times).  The node data's error is estimated from the data themselves:
+the residual of the acceleration rows of a fit of low degree :data:`NOISE_DEGREE`, which
+follows the smooth solution over the window (6 ``delta``) but not the data's error, which
+varies from node to node (measured on the bundled example: 0.68 to 1.05 times the true
+error of the node accelerations).  The degree-13 fit passes that error into the core
+amplified by up to 1.23, and the samples within 4 ``delta`` of a passage are off by up to
+1.9 times that residual (measured, 360 to 1440 samples a cycle: the largest at 120 ms,
+1440 samples), so the stated acceleration error is the larger of the
+two fits' difference and :data:`NOISE_FACTOR` times that residual; the speed's the larger
+of their difference and that acceleration error integrated over half the core
+(``NOISE_FACTOR * residual * delta / 2``: the fit is held to the node rates on both sides).
+The bound covers the direct samples just outside the core, which carry the node data's
+error (tests: at every sample within 4 ``delta`` and in the core, the estimate is at least
+the true error and within a few times it).  A passage
 the two sides do not join smoothly (no finite acceleration through it: the fit misses the
 rates at the nodes by more than :data:`JOIN_TOLERANCE`, or leaves the path in the core by
 more than :data:`GAP_TOLERANCE`) is reported, not repaired.
@@ -41,7 +64,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 __all__ = ["conditioning", "core_half_width", "fit_passage", "PassageFit", "RHO_CORE",
-           "NODE_OFFSETS", "DEGREE", "JOIN_TOLERANCE", "GAP_TOLERANCE"]
+           "NODE_OFFSETS", "DEGREE", "NOISE_DEGREE", "NOISE_FACTOR", "JOIN_TOLERANCE",
+           "GAP_TOLERANCE"]
 
 #: The conditioning below which the direct rates are replaced by the fit (tests, a traced
 #: path in closed form: the direct accelerations outside it and the fit's inside agree
@@ -51,6 +75,15 @@ RHO_CORE = 0.02
 NODE_OFFSETS = (1.0, 1.25, 1.5, 1.75, 2.0, 2.25, 2.5, 2.75, 3.0)
 #: Degree of the fitted polynomials.
 DEGREE = 13
+#: Degree of the fit whose acceleration residual estimates the node data's error: low
+#: enough not to follow an error that changes from node to node (18 nodes, 3 rows each),
+#: high enough to follow the smooth solution over the window (its truncation over 6
+#: ``delta`` stays below the data's error; it adds to the estimate, never hides it).
+NOISE_DEGREE = 6
+#: The node data's error (the residual above) times this bounds the fit's acceleration
+#: error in the core and the direct samples' beside it (measured on the bundled example:
+#: their true error up to 1.9 times the residual; module docstring).
+NOISE_FACTOR = 2.0
 #: Largest residual of the fit's rate rows, relative to the largest rate at the nodes,
 #: for a passage to count as smooth (crossed at a finite acceleration).
 JOIN_TOLERANCE = 1e-3
@@ -114,9 +147,9 @@ class PassageFit:
         Largest residual of the fit's rate rows over the largest rate at the nodes [-]
         (a smooth passage: round-off and the path's interpolation error).
     error : dict
-        ``{"w2", "a2", "s_dot", "s_ddot"}``: the largest difference over the core between
-        the fit and the fit of degree ``DEGREE - 2`` (the fit's error estimate).
-        [rad/s, rad/s^2, m/s, m/s^2]
+        ``{"w2", "a2", "s_dot", "s_ddot"}``: the fit's error estimate over the core, the
+        larger of its difference to the fit of degree ``DEGREE - 2`` and the node data's
+        error passed through it (module docstring). [rad/s, rad/s^2, m/s, m/s^2]
     samples : int
         How many samples lie in the core (replaced where the passage is smooth).
     gap : float
@@ -197,7 +230,10 @@ def fit_passage(te, delta, nodes, data, core_times) -> PassageFit:
         grid = np.linspace(te - delta, te + delta, 41)       # the whole core
         _, w_hi, a_hi = _evaluate(c, te, width, grid)
         _, w_lo, a_lo = _evaluate(c_low, te, width, grid)
-        error[ew] = float(np.max(np.abs(w_hi - w_lo)))
-        error[ea] = float(np.max(np.abs(a_hi - a_lo)))
+        c_noise, _ = _fit(x, width, *vals, NOISE_DEGREE)
+        noise = float(np.max(np.abs(_basis(x, NOISE_DEGREE)[2] @ c_noise / width ** 2
+                                    - vals[2])))
+        error[ew] = max(float(np.max(np.abs(w_hi - w_lo))), NOISE_FACTOR * noise * delta / 2)
+        error[ea] = max(float(np.max(np.abs(a_hi - a_lo))), NOISE_FACTOR * noise)
     return PassageFit(float(te), float(delta), coefficients, residual, error,
                       len(core_times), coefficients_low=low)
