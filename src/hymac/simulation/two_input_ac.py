@@ -102,7 +102,7 @@ from hymac.simulation.two_input_ac_energy import ac_drive_results, energy_grid, 
 from hymac.simulation.two_input_kernel import CONTROL_FIELDS
 
 __all__ = ["ACSetup", "ac_setup", "simulate_two_input_ac", "energy_balance", "stored_energy",
-           "MAX_AC_SUBSTEPS",
+           "MAX_AC_SUBSTEPS", "ROTOR_SHARE_LIMIT", "INERTIA_RATIO_BAND", "rotor_fit",
            "MAX_AC_SAMPLES", "MAX_AC_STEPS", "BOUND_FACTOR", "DEFAULT_CATALOGUES"]
 
 #: Most RK4 steps per current-loop sample.
@@ -111,6 +111,21 @@ MAX_AC_SUBSTEPS = 256
 MAX_AC_SAMPLES = 400_000
 #: Most RK4 steps per cycle (samples x substeps).
 MAX_AC_STEPS = 2_000_000
+#: Largest share of the servo's simulated peak torque that may go into accelerating its own
+#: rotor (peak of ``J_R n2 q2''`` over peak of ``k_T i_q``) before the run warns: above one
+#: half the motor spends more of its peak torque turning itself than turning the machine --
+#: it is oversized, and a smaller motor or a higher reduction does the work with less
+#: torque (:func:`rotor_fit`).
+ROTOR_SHARE_LIMIT = 0.5
+#: The band of the inertia ratio ``J_load / J_R`` (the linkage's ``m22 / n2^2`` on the motor
+#: shaft, its mean over the cycle, over the rotor's inertia) outside which the run warns.
+#: Upper edge 10: the servo-sizing rule of thumb that a load inertia up to about ten times
+#: the rotor's keeps a stiff velocity loop (beyond it the loop's bandwidth falls and the
+#: gear's backlash and compliance dominate; vendors' sizing guides quote 5:1 to 10:1).
+#: Lower edge 0.1: its mirror, a rotor more than ten times the load, more than 90 % of the
+#: inertia on the motor shaft the motor's own -- harmless to the loop, but the motor is
+#: bought and powered to accelerate itself.
+INERTIA_RATIO_BAND = (0.1, 10.0)
 
 
 @dataclass(frozen=True, eq=False)
@@ -541,14 +556,82 @@ def _result(setup: ACSetup, out, log, limits, energy) -> SimulationResult:
         te = p[D.KT1] / p[D.N1] * te            # Kt I on the motor shaft [N m]
     else:
         electrical["stator_current1"] = stator_current(setup.induction, te)
+    fit = rotor_fit(b.linkage, setup.pmsm, p[D.N2], q1, q2, w2, tt, t2)
+    drives = _drives(setup, limits)
+    drives["servo"]["rotor_fit"] = fit
     return SimulationResult(tt, q1, w1, q2, w2, u, ud, t2, te,
                             float((w1.max() - w1.min()) / w1.mean()),
                             float(np.max(np.abs(u - ud))), "exact",
                             q2_command=log[:, 0], reductions=(p[D.N1], p[D.N2]),
                             cycles=setup.cycles, steps=setup.n * setup.substeps,
                             period=b.period, model="ac", electrical=electrical, energy=energy,
-                            warnings=_warnings(setup, te, t2, p[D.N2] * w2, limits),
-                            drives=_drives(setup, limits))
+                            warnings=_warnings(setup, te, t2, p[D.N2] * w2, limits)
+                            + _fit_warnings(setup.pmsm.name, fit),
+                            drives=drives)
+
+
+def rotor_fit(linkage, pmsm: PMSM, n2: float, q1, q2, w2, t, t2) -> dict:
+    """How well the servo motor's rotor fits the machine over the simulated cycle.
+
+    ``J_load(t) = m22(q1, q2) / n2^2`` [kg m^2] is the linkage's mass-matrix entry on the
+    servo crank reflected to the motor shaft (the machine's ``[servo_drive].inertia`` on
+    that shaft is not in it); the inertia ratio is ``J_load / J_R`` (``J_R`` the catalogue
+    rotor's inertia), its mean and its maximum over the cycle.  The rotor's own torque is
+    ``T_R = J_R n2 q2''`` [N m] (the part of (A1)'s servo row, ``J2 = n2^2 (J_sv + J_R)``,
+    that turns the rotor, on the motor shaft), ``q2''`` the central differences
+    ``(w2[k+1] - w2[k-1]) / (t[k+1] - t[k-1])`` of the run's crank speed (one-sided at the
+    ends; the samples' spacing may be uneven by a current-loop sample); its share is ``max |T_R| / max |k_T i_q|``.
+
+    Parameters
+    ----------
+    linkage : TwoInputLinkage
+    pmsm : PMSM
+    n2 : float
+        Servo reduction, motor speed / crank speed. [-]
+    q1, q2, w2, t, t2 : ndarray
+        The run's crank angles [rad], servo crank speed [rad/s], times [s] and servo
+        torque ``k_T i_q`` [N m].
+
+    Returns
+    -------
+    dict
+        ``rotor_inertia_kg_m2``, ``load_inertia_mean_kg_m2``, ``load_inertia_max_kg_m2``,
+        ``inertia_ratio_mean``, ``inertia_ratio_max`` (``J_load / J_R``),
+        ``rotor_torque_peak_Nm``, ``servo_torque_peak_Nm``, ``rotor_torque_share`` and the
+        thresholds ``inertia_ratio_band`` (:data:`INERTIA_RATIO_BAND`, on the mean) and
+        ``rotor_share_limit`` (:data:`ROTOR_SHARE_LIMIT`).
+    """
+    jl = np.asarray(linkage.mass_matrix(q1, q2).m22, dtype=float) / n2 ** 2
+    jr = float(pmsm.inertia)
+    w2, t = np.asarray(w2, float), np.asarray(t, float)
+    acc = np.empty_like(w2)
+    acc[1:-1] = (w2[2:] - w2[:-2]) / (t[2:] - t[:-2])
+    acc[0], acc[-1] = (w2[1] - w2[0]) / (t[1] - t[0]), (w2[-1] - w2[-2]) / (t[-1] - t[-2])
+    tr = float(jr * n2 * np.max(np.abs(acc)))
+    tp = float(np.max(np.abs(t2)))
+    return {"rotor_inertia_kg_m2": jr, "load_inertia_mean_kg_m2": float(jl.mean()),
+            "load_inertia_max_kg_m2": float(jl.max()),
+            "inertia_ratio_mean": float(jl.mean()) / jr,
+            "inertia_ratio_max": float(jl.max()) / jr,
+            "rotor_torque_peak_Nm": tr, "servo_torque_peak_Nm": tp,
+            "rotor_torque_share": tr / tp if tp > 0 else 0.0,
+            "inertia_ratio_band": list(INERTIA_RATIO_BAND),
+            "rotor_share_limit": ROTOR_SHARE_LIMIT}
+
+
+def _fit_warnings(name, fit: dict) -> tuple:
+    lo, hi = INERTIA_RATIO_BAND
+    r, share = fit["inertia_ratio_mean"], fit["rotor_torque_share"]
+    if share <= ROTOR_SHARE_LIMIT and lo <= r <= hi:
+        return ()
+    cure = ("a motor with a larger rotor or a higher reduction" if r > hi else
+            "a smaller motor or a higher reduction")
+    return (f"the servo {name} is mismatched to the machine: load/rotor inertia ratio "
+            f"{r:.3g} (mean; max {fit['inertia_ratio_max']:.3g}; band {lo:g} ... {hi:g}); "
+            f"accelerating its own rotor takes {fit['rotor_torque_peak_Nm']:.3g} N m, "
+            f"{share * 100:.3g} % of the simulated peak {fit['servo_torque_peak_Nm']:.3g} N m "
+            f"(limit {ROTOR_SHARE_LIMIT * 100:g} %); cure: {cure} "
+            "(`hymac two-input-size` chooses one)",)
 
 
 def _drives(setup: ACSetup, limits) -> dict:

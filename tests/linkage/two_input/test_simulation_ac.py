@@ -317,3 +317,66 @@ def test_the_python_front_door_takes_the_drives():
     with pytest.raises(InputError, match="^servo_drive"):
         hymac.simulate_machine(press, "drawing", drive="dc",
                                servo_drive=ServoDrive("cascade", PRESS_SERVO))
+
+
+def _hand_fit(link, motor_inertia, n2, s):
+    """The rotor-fit figures by hand from the motor's datasheet inertia and the run's
+    series: ``m22 / n2^2`` at the samples, ``q2''`` the central difference
+    ``(w2[k+1] - w2[k-1]) / (t[k+1] - t[k-1])`` (one-sided at the ends)."""
+    jl = np.array([link.mass_matrix(a, b).m22 for a, b in zip(s.q1, s.q2)], float) / n2 ** 2
+    w, t = s.w2, s.t
+    acc = np.empty_like(w)
+    acc[1:-1] = (w[2:] - w[:-2]) / (t[2:] - t[:-2])
+    acc[0], acc[-1] = (w[1] - w[0]) / (t[1] - t[0]), (w[-1] - w[-2]) / (t[-1] - t[-2])
+    tr = motor_inertia * n2 * np.max(np.abs(acc))
+    return jl.mean() / motor_inertia, jl.max() / motor_inertia, tr, tr / np.max(np.abs(
+        s.servo_torque))
+
+
+# drives-sourced.toml, Siemens 1FK7105-2AC7: inertia = "154 kg cm^2" without brake [S2]
+BIG_ROTOR = 154e-4
+
+
+def test_a_big_servo_on_the_small_path_five_bar_is_flagged_as_mismatched():
+    # the path five-bar's servo crank carries ~5e-4 kg m^2 on the motor shaft (n2 = 3); the
+    # 1FK7105's rotor is 0.0154 kg m^2, thirty times that: most of the servo's simulated
+    # torque accelerates the rotor, which the inverse analysis' torque does not hold
+    mach = load_two_input(EXAMPLES / "five-bar-path.toml")
+    a = next(iter(analyse_two_input(mach, points=180).motions.values()))
+    s = simulate_two_input_ac(mach, a, ServoDrive("cascade", PRESS_SERVO),
+                              ConstantDrive("induction", "mains", INDUCTION), cycles=2,
+                              samples=360, energy_bound=False)
+    fit = s.drives["servo"]["rotor_fit"]
+    n2 = s.reductions[1]
+    assert fit["rotor_inertia_kg_m2"] == BIG_ROTOR
+    mean, top, tr, share = _hand_fit(a.linkage, BIG_ROTOR, n2, s)
+    # the same arithmetic in another order: agreement to rounding (1e-12 relative)
+    assert fit["inertia_ratio_mean"] == pytest.approx(mean, rel=1e-12)
+    assert fit["inertia_ratio_max"] == pytest.approx(top, rel=1e-12)
+    assert fit["rotor_torque_peak_Nm"] == pytest.approx(tr, rel=1e-12)
+    assert fit["rotor_torque_share"] == pytest.approx(share, rel=1e-12)
+    # not an artefact of the differences or of the cascade's overshoot (the run's peak q2''
+    # is 1.29x the designed one, measured): the rotor torque of the designed servo
+    # acceleration alone, J_R n2 max|a2| = 1.14 N m, is above half the simulated peak
+    designed = BIG_ROTOR * n2 * np.max(np.abs(a.motion.a2))
+    assert designed <= tr and designed / np.max(np.abs(s.servo_torque)) > 0.5
+    assert mean < 0.1 and share > 0.5
+    w = [x for x in s.warnings if "mismatched" in x]
+    assert len(w) == 1
+    for text in (PRESS_SERVO, f"{mean:.3g}", f"{share * 100:.3g} %", "smaller motor",
+                 "higher reduction", "hymac two-input-size"):
+        assert text in w[0], text
+
+
+def test_the_press_with_its_intended_servo_is_not_flagged(press):
+    mach, a = press
+    s = simulate_two_input_ac(mach, a, ServoDrive("cascade", PRESS_SERVO),
+                              ConstantDrive("induction", "mains", INDUCTION), cycles=2,
+                              samples=360, energy_bound=False)
+    fit = s.drives["servo"]["rotor_fit"]
+    mean, top, tr, share = _hand_fit(a.linkage, BIG_ROTOR, s.reductions[1], s)
+    assert fit["inertia_ratio_mean"] == pytest.approx(mean, rel=1e-12)
+    assert fit["rotor_torque_share"] == pytest.approx(share, rel=1e-12)
+    # measured: ratio 0.16 (mean), rotor share 26 %: inside the band and the limit
+    assert 0.1 < mean < 10 and share < 0.5
+    assert not [x for x in s.warnings if "mismatched" in x], s.warnings
