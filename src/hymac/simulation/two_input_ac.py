@@ -558,7 +558,8 @@ def _result(setup: ACSetup, out, log, limits, energy) -> SimulationResult:
         electrical["stator_current1"] = stator_current(setup.induction, te)
     fit = rotor_fit(b.linkage, setup.pmsm, p[D.N2], q1, q2, w2, tt, t2)
     drives = _drives(setup, limits)
-    drives["servo"]["rotor_fit"] = fit
+    if fit is not None:
+        drives["servo"]["rotor_fit"] = fit
     return SimulationResult(tt, q1, w1, q2, w2, u, ud, t2, te,
                             float((w1.max() - w1.min()) / w1.mean()),
                             float(np.max(np.abs(u - ud))), "exact",
@@ -594,15 +595,18 @@ def rotor_fit(linkage, pmsm: PMSM, n2: float, q1, q2, w2, t, t2) -> dict:
 
     Returns
     -------
-    dict
-        ``rotor_inertia_kg_m2``, ``load_inertia_mean_kg_m2``, ``load_inertia_max_kg_m2``,
+    dict or None
+        None for a motor without rotor inertia (an idealised motor given directly: there is
+        no ratio to judge and the rotor takes no torque); else ``rotor_inertia_kg_m2``, ``load_inertia_mean_kg_m2``, ``load_inertia_max_kg_m2``,
         ``inertia_ratio_mean``, ``inertia_ratio_max`` (``J_load / J_R``),
         ``rotor_torque_peak_Nm``, ``servo_torque_peak_Nm``, ``rotor_torque_share`` and the
         thresholds ``inertia_ratio_band`` (:data:`INERTIA_RATIO_BAND`, on the mean) and
         ``rotor_share_limit`` (:data:`ROTOR_SHARE_LIMIT`).
     """
-    jl = np.asarray(linkage.mass_matrix(q1, q2).m22, dtype=float) / n2 ** 2
     jr = float(pmsm.inertia)
+    if not jr > 0:
+        return None
+    jl = np.asarray(linkage.mass_matrix(q1, q2).m22, dtype=float) / n2 ** 2
     w2, t = np.asarray(w2, float), np.asarray(t, float)
     acc = np.empty_like(w2)
     acc[1:-1] = (w2[2:] - w2[:-2]) / (t[2:] - t[:-2])
@@ -619,7 +623,9 @@ def rotor_fit(linkage, pmsm: PMSM, n2: float, q1, q2, w2, t, t2) -> dict:
             "rotor_share_limit": ROTOR_SHARE_LIMIT}
 
 
-def _fit_warnings(name, fit: dict) -> tuple:
+def _fit_warnings(name, fit: dict | None) -> tuple:
+    if fit is None:
+        return ()
     lo, hi = INERTIA_RATIO_BAND
     r, share = fit["inertia_ratio_mean"], fit["rotor_torque_share"]
     if share <= ROTOR_SHARE_LIMIT and lo <= r <= hi:
