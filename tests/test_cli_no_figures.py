@@ -22,7 +22,8 @@ DRAWS_NONE = {"export-cam": "writes cam tables and their report, no figure",
               "export-fmu": "writes an FMU",
               "validate": "writes tables of the thesis' results, no figure",
               "design": "draws in the browser",
-              "examples": "copies files"}
+              "examples": "copies files",
+              "two-input-size": "writes the sizing's summary and CSVs, no figure"}
 
 #: Short runs of each command (the options that keep them short).
 RUNS = {
