@@ -146,8 +146,7 @@ def plan_run(machine, cycles: int, drive: str | None = None, *, integrator: str 
             continue
         for key, value in group:
             if value is not None:
-                shown = value if isinstance(value, (str, int, float)) else type(value).__name__
-                raise InputError(key, shown, f"is for drive {model!r} (not {drive!r})")
+                raise InputError(key, _shown(value), f"is for drive {model!r} (not {drive!r})")
     integrator = integrator or "rk4"
     if tolerance is not None and integrator == "rk4":
         raise InputError("tolerance", tolerance, "is for integrator 'dop853' or 'dopri5' (RK4 "
@@ -158,8 +157,7 @@ def plan_run(machine, cycles: int, drive: str | None = None, *, integrator: str 
                              "differential machine runs its rig's dc motors (drive 'dc') or "
                              "torque sources (drive 'ideal')")
         if drive == "dc" and motors is not None:
-            shown = motors if isinstance(motors, str) else type(motors).__name__
-            raise InputError("motors", str(shown), "is for the five-bar and the press: the "
+            raise InputError("motors", _shown(motors), "is for the five-bar and the press: the "
                              "differential machine runs its rig's own motors")
     plan = RunPlan(drive, int(cycles), integrator, tolerance, kernel_table)
     if drive == "dc":
@@ -182,6 +180,14 @@ def plan_run(machine, cycles: int, drive: str | None = None, *, integrator: str 
                        constant_drive=_constant(cd, constant_motor, constant_supply,
                                                 drive_catalogue))
     return plan
+
+
+def _shown(value):
+    """A refused value as the error shows it: as given (a path as its text), else its type."""
+    import os
+    if isinstance(value, os.PathLike):
+        return os.fspath(value)
+    return value if isinstance(value, (str, int, float)) else type(value).__name__
 
 
 def _bus(capacitance, chopper_ratio):
