@@ -1,0 +1,150 @@
+"""The shape of a path's spline against its points: a quintic through sparse or sharply
+turning points can overshoot -- bulge off the polygon of its points, or turn back into a
+loop or a cusp the points do not have -- and the follower would then hold the coupler
+point on a path the user never drew (its curvature, which the servo's acceleration
+takes, included).  :func:`check_shape` refuses such a spline, naming the two points
+between which it goes astray.
+
+Two tests on every interval ``k`` between consecutive points ``p_k -> p_k+1`` (chord
+``c_k``, unit direction ``u_k``; the spline ``X(s)`` in the chord length ``s``, sampled at
+:data:`SHAPE_SAMPLES` points of the interval):
+
+* **It turns back** (a loop or a cusp): the spline's tangent runs against its chord,
+  ``X'(s) . u_k <= 0``, or nearly stops, ``|X'(s)| < CUSP_SPEED`` (in the chord length
+  ``|X'|`` is about 1: the arc is as long as the chord to within the curvature's share).
+  A smooth curve sampled so that it turns by less than 180 deg at each point never does
+  either between two points (its tangent at a point lies between the two chords');
+  a real loop of the path needs points along it.
+* **It leaves the polygon's neighbourhood** (overshoot): its largest distance from the
+  chord's line, ``d_k``, beyond ``OVERSHOOT * d_ref + SLACK * c_k``, where ``d_ref`` is
+  the bulge of a shape-preserving interpolant, the cubic Hermite arc whose end tangents
+  bisect the polygon's turning angles ``theta_k``, ``theta_k+1`` at the two points::
+
+      d_ref = (4/27) c_k (tan(|theta_k| / 2) + tan(|theta_k+1| / 2))
+
+  (``4/27`` the largest value of ``x (1 - x)^2``, the Hermite basis of an end slope; each
+  half angle capped at 60 deg).  A densely sampled smooth curve bulges by its sagitta
+  ``c^2 kappa / 8``, below ``d_ref = (4/27) c^2 kappa`` (``theta ~ c kappa``), so a
+  spline within :data:`OVERSHOOT` times it follows the points' shape; one beyond it
+  draws a bulge or an inflection (a wave on a straight stretch) of its own.
+
+Both are refused (:class:`~hymac.errors.InputError`, field ``"path"``, the value the two
+points as the user names them): the remedy is in the points -- more of them there,
+spaced like their neighbours, or a sharp corner rounded by points along an arc.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from hymac.errors import InputError
+
+__all__ = ["check_shape", "SHAPE_SAMPLES", "CUSP_SPEED", "OVERSHOOT", "SLACK"]
+
+#: Points of the spline sampled in each interval between two path points (both ends
+#: included): a loop or bulge within an interval spans several of them (the quintic's
+#: pieces have at most two inflections).
+SHAPE_SAMPLES = 17
+#: The spline's speed in the chord length below which it counts as a cusp (about 1
+#: elsewhere; the bundled example's lowest 0.9993).
+CUSP_SPEED = 0.2
+#: How many times the shape-preserving bulge ``d_ref`` the spline may leave a chord by.
+OVERSHOOT = 3.0
+#: And by this share of the chord beyond that: the round-off-level waves of a straight
+#: stretch (``d_ref = 0``) are not overshoot; 2 % of the spacing is.
+SLACK = 0.02
+_HALF_ANGLE_CAP = math.radians(60.0)
+
+
+def _names(where, n):
+    return list(where) if where is not None else [f"point {k + 1}" for k in range(n)]
+
+
+def check_shape(path, where=None) -> None:
+    """Refuse a path whose spline turns back or leaves its points' polygon (module
+    docstring).
+
+    Parameters
+    ----------
+    path : ClosedPath
+        The spline through checked points (``points``, ``knots``, ``at``).
+    where : sequence of str, optional
+        How the user names each point (``"path.csv, line 12"``); default ``"point k"``.
+
+    Raises
+    ------
+    InputError
+        Field ``"path"``, the value ``"<point> -> <next point>"`` of the first interval
+        where the spline goes astray, the constraint what it does there and the remedy.
+    """
+    p = np.asarray(path.points, float)
+    n = len(p)
+    where = _names(where, n)
+    s0 = np.asarray(path.knots, float)
+    nxt = np.roll(p, -1, axis=0)
+    chord = nxt - p
+    c = np.hypot(*chord.T)                                   # k -> k+1 (mod n)
+    u = chord / c[:, None]
+    # the polygon's turning angle at each point, from the chord before to the chord after
+    prev = np.roll(u, 1, axis=0)
+    theta = np.arctan2(prev[:, 0] * u[:, 1] - prev[:, 1] * u[:, 0],
+                       np.sum(prev * u, axis=1))
+    half = np.tan(np.minimum(np.abs(theta) / 2.0, _HALF_ANGLE_CAP))
+    d_ref = (4.0 / 27.0) * c * (half + np.roll(half, -1))
+    frac = np.linspace(0.0, 1.0, SHAPE_SAMPLES)
+    bad_turn = np.zeros(n, bool)
+    worst_d = np.zeros(n)
+    speed_min = np.full(n, np.inf)
+    along_min = np.full(n, np.inf)
+    block = 4096                                             # intervals at a time
+    for a in range(0, n, block):
+        b = min(n, a + block)
+        s = s0[a:b, None] + c[a:b, None] * frac[None, :]
+        x = path.at(s)                                       # (2, m, SHAPE_SAMPLES)
+        xd = path.at(s, 1)
+        uu = u[a:b].T[:, :, None]
+        rel = x - p[a:b].T[:, :, None]
+        dist = np.abs(rel[0] * uu[1] - rel[1] * uu[0])
+        along = np.sum(xd * uu, axis=0)
+        speed = np.hypot(xd[0], xd[1])
+        worst_d[a:b] = np.max(dist, axis=1)
+        speed_min[a:b] = np.min(speed, axis=1)
+        along_min[a:b] = np.min(along, axis=1)
+    bad_turn = (along_min <= 0.0) | (speed_min < CUSP_SPEED)
+    allowed = OVERSHOOT * d_ref + SLACK * c
+    bad_bulge = worst_d > allowed
+    if not (np.any(bad_turn) or np.any(bad_bulge)):
+        return
+    spacing = float(np.median(c))
+
+    def span(k):
+        return f"{where[k]} -> {where[(k + 1) % n]}"
+
+    def context(k):
+        return (f"the points are {c[k] * 1e3:.4g} mm apart there, their neighbours "
+                f"{c[k - 1] * 1e3:.4g} and {c[(k + 1) % n] * 1e3:.4g} mm (median "
+                f"{spacing * 1e3:.4g} mm), the polygon turns by "
+                f"{math.degrees(theta[k]):.3g} and {math.degrees(theta[(k + 1) % n]):.3g} "
+                "deg at them")
+
+    hint = ("; the path is a periodic quintic spline through the points (path.PATH_DEGREE), "
+            "which overshoots between points far apart beside close ones and at sharp "
+            "corners: add points there, spaced like their neighbours, or round a sharp "
+            "corner with points along an arc")
+    if np.any(bad_turn):
+        k = int(np.argmax(bad_turn))
+        what = ("turns back against its chord there (a loop or a reversal the points do "
+                "not have)" if along_min[k] <= 0.0 else
+                f"nearly stops there (a cusp the points do not have: its speed in the chord "
+                f"length {speed_min[k]:.2g}, about 1 elsewhere, below {CUSP_SPEED:g})")
+        raise InputError("path", span(k), f"the spline through the points {what}: "
+                         + context(k) + hint)
+    k = int(np.argmax(np.where(bad_bulge, worst_d / allowed, 0.0)))
+    raise InputError("path", span(k), f"the spline through the points leaves their polygon "
+                     f"there: it runs {worst_d[k] * 1e3:.4g} mm off the chord between them, "
+                     f"{worst_d[k] / c[k]:.2g} of its length, where a shape-preserving arc "
+                     f"through them bulges {d_ref[k] * 1e3:.3g} mm (allowed {OVERSHOOT:g} "
+                     f"times that + {SLACK:g} of the chord, {allowed[k] * 1e3:.4g} mm); "
+                     + context(k) + hint)
