@@ -69,7 +69,6 @@ from hymac.linkage.two_input.machine import Drive, TwoInputMachine
 from hymac.linkage.two_input.masses import MASS_MODELS, LinkMass
 from hymac.linkage.two_input.path import (MAX_PATH_POINTS, ClosedPath, PathSpec,
                                           check_spikes, checked_points)
-from hymac.linkage.two_input.path_shape import check_shape
 from hymac.linkage.two_input.seven_link import SevenLinkPress
 from hymac.motion.table import parse_motions
 from hymac.tables import Table, as_written
@@ -259,8 +258,7 @@ def _paths(top: Table, kind: str, motions, base_dir: Path | None, linkage=None) 
             if linkage is not None:
                 _check_reach(linkage, kind, pts, where[:len(pts)], field)
             check_spikes(pts, where[:len(pts)])
-            path = ClosedPath(pts)
-            check_shape(path, where[:len(pts)])
+            path = ClosedPath(pts, tuple(where[:len(pts)]))
         except InputError as e:                 # its own field is "path"
             if e.field != "path":
                 raise

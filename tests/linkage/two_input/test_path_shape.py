@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from scipy.interpolate import make_interp_spline
 
 from hymac.config_two_input import load_two_input
 from hymac.errors import InputError
@@ -50,7 +51,7 @@ def test_a_star_turns_back_and_is_refused_naming_the_points():
     th = np.linspace(0, 2 * np.pi, 11)[:-1]
     r = np.where(np.arange(10) % 2, 0.04, 0.1)
     with pytest.raises(InputError) as e:
-        check_shape(ClosedPath(np.c_[r * np.cos(th), r * np.sin(th)]))
+        ClosedPath(np.c_[r * np.cos(th), r * np.sin(th)])
     assert e.value.field == "path" and e.value.value == "point 1 -> point 2"
     assert "turns back" in e.value.constraint and "add points" in e.value.constraint
 
@@ -58,17 +59,21 @@ def test_a_star_turns_back_and_is_refused_naming_the_points():
 def test_a_long_thin_loop_drawn_by_its_corners_is_refused_as_overshoot():
     # a 3 x 0.1 m strip given by 8 points 1 m apart: the spline swings 0.19 m off its
     # long sides (the strip is 0.1 m wide); the error names the interval and both numbers
-    pts = [[0, 0], [1, 0], [2, 0], [3, 0], [3, 0.1], [2, 0.1], [1, 0.1], [0, 0.1]]
-    path = ClosedPath(np.array(pts, float))
+    pts = np.array([[0, 0], [1, 0], [2, 0], [3, 0], [3, 0.1], [2, 0.1], [1, 0.1], [0, 0.1]],
+                   float)
     with pytest.raises(InputError) as e:
-        check_shape(path, [f"p.csv, line {k + 4}" for k in range(8)])
+        ClosedPath(pts, tuple(f"p.csv, line {k + 4}" for k in range(8)))
     assert e.value.value == "p.csv, line 5 -> p.csv, line 6"
     c = e.value.constraint
     assert "leaves their polygon" in c and "189.8 mm off the chord" in c
     assert f"allowed {OVERSHOOT:g} times" in c and "1000 mm apart" in c
-    # the number is the spline's: its largest distance from the chord's line y = 0
-    s = path.knots[1] + np.linspace(0, 1, 2001)
-    assert np.max(np.abs(path.at(s)[1])) == pytest.approx(0.1898, abs=2e-4)
+    # the number is the spline's: the periodic quintic in the chord length through the
+    # points (scipy's, built here), its largest distance from the chord's line y = 0
+    closed = np.vstack([pts, pts[:1]])
+    s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(closed, axis=0).T))])
+    spline = make_interp_spline(s, closed, k=5, bc_type="periodic")
+    assert np.max(np.abs(spline(np.linspace(1.0, 2.0, 2001))[:, 1])) == pytest.approx(
+        0.1898, abs=2e-4)
 
 
 def test_the_same_strip_with_points_along_it_passes():
@@ -89,7 +94,7 @@ def test_a_straight_stretch_after_a_corner_may_not_wave_beyond_the_slack():
     line = np.linspace(-1, 1, 12)[1:-1]
     pts = np.vstack([np.c_[np.cos(arc), np.sin(arc)], np.c_[line, 0 * line]])
     with pytest.raises(InputError) as e:
-        check_shape(ClosedPath(pts))
+        ClosedPath(pts)
     assert "shape-preserving arc through them bulges 0 mm" in e.value.constraint
     assert SLACK == 0.02
 

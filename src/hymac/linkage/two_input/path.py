@@ -24,7 +24,7 @@ sample count, and a warning names the passage.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.interpolate import PPoly, make_interp_spline
@@ -33,6 +33,7 @@ from hymac.errors import FeasibilityError, InputError
 from hymac.linkage.two_input.motion import TwoInputMotion
 from hymac.linkage.two_input.passage import (NODE_OFFSETS, RHO_CORE, conditioning,
                                             core_half_width, fit_passage)
+from hymac.linkage.two_input.path_shape import check_shape
 from hymac.units import MAX_MAGNITUDE
 
 __all__ = ["ClosedPath", "PathMotion", "PathSpec", "follow_path", "MAX_PATH_POINTS",
@@ -222,12 +223,19 @@ class ClosedPath:
     ``O(h^4)``: 0.016 rad/s^2 over the whole cycle (measured, 360 and 1440 samples,
     tests/linkage/two_input/test_path_rates.py), its third derivative continuous (the torques'
     slopes do not kink at the points).  A degree-7 spline gains nothing more there (0.015:
-    the points' 12 printed digits)."""
+    the points' 12 printed digits).  Between sparse points, or at a sharp turn of their
+    polygon, a quintic overshoots: a spline that turns back between two points (a loop or
+    cusp) or leaves their polygon's neighbourhood is refused naming the two points
+    (:func:`~hymac.linkage.two_input.path_shape.check_shape`)."""
 
     points: np.ndarray
+    #: How the user names each point (``"path.csv, line 12"``), for the errors of
+    #: :func:`checked_points` and :func:`~hymac.linkage.two_input.path_shape.check_shape`;
+    #: None: ``"point k"``.
+    where: tuple | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self):
-        p = checked_points(self.points)
+        p = checked_points(self.points, self.where)
         object.__setattr__(self, "points", p)
         seg = np.hypot(*np.diff(np.vstack([p, p[:1]]), axis=0).T)
         s = np.concatenate([[0.0], np.cumsum(seg)])
@@ -235,6 +243,8 @@ class ClosedPath:
         object.__setattr__(self, "_spline", _periodic_pieces(s, closed))
         object.__setattr__(self, "_s", s)
         object.__setattr__(self, "length", float(s[-1]))
+        # a spline that turns back or leaves its points' polygon is refused (overshoot)
+        check_shape(self, None if self.where is None else list(self.where)[:len(p)])
 
     @property
     def knots(self) -> np.ndarray:
@@ -603,6 +613,14 @@ def _repair(linkage, path, field, t, q1, w1, a1, q2, s, w2, sd, a2, sdd, rho, te
     return fit
 
 
+#: What a passage fit's figures are, said in its warning (:mod:`.passage`, "What is
+#: bounded"): the smooth crossing of the path the points sample, not the spline's own.
+_ASSUMED = ("; these are the figures of the smooth path the points sample, assumed "
+            "crossable here at a finite acceleration (the spline through the points misses "
+            "such a path by its interpolation error, and at a rank loss that turns its own "
+            "crossing into a sharp turn or a fold)")
+
+
 def _passage_text(te, kind, fit) -> str:
     """The warning for one passage through a rank loss (:func:`follow_path`)."""
     head = (f"the path passes through a singular configuration at t = {te * 1e3:.6g} ms "
@@ -628,12 +646,12 @@ def _passage_text(te, kind, fit) -> str:
                 "ill-conditioned (0/0): the samples beside it are well-conditioned, and one "
                 "smooth fit of the solution on both sides (estimated error "
                 f"{fit.error['w2']:.2g} rad/s, {fit.error['a2']:.2g} rad/s^2) joins them: "
-                "it is crossed at a finite acceleration" + branch)
+                "it is crossed at a finite acceleration" + _ASSUMED + branch)
     return (head + f" and the servo passes it at the finite speed the path gives; the rates "
             f"and accelerations of the {fit.samples} samples within "
             f"{fit.delta * 1e3:.3g} ms of it, where the Jacobian is ill-conditioned (0/0), "
             f"are those of one smooth fit of the solution on both sides (estimated error "
-            f"{fit.error['w2']:.2g} rad/s, {fit.error['a2']:.2g} rad/s^2)" + branch)
+            f"{fit.error['w2']:.2g} rad/s, {fit.error['a2']:.2g} rad/s^2)" + _ASSUMED + branch)
 
 
 def follow_path(linkage, path: ClosedPath, t, q1, w1, a1, q2_start: float,

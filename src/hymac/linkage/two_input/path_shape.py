@@ -14,7 +14,11 @@ Two tests on every interval ``k`` between consecutive points ``p_k -> p_k+1`` (c
   ``|X'|`` is about 1: the arc is as long as the chord to within the curvature's share).
   A smooth curve sampled so that it turns by less than 180 deg at each point never does
   either between two points (its tangent at a point lies between the two chords');
-  a real loop of the path needs points along it.
+  a real loop of the path needs points along it.  Next to a point where the polygon
+  itself reverses (turns by more than :data:`REVERSAL`: a cusp the points have, as a
+  traced point that stops and goes back) the turn is the points' own and not refused,
+  over :data:`REVERSAL_REACH` intervals each side (in the chord length a smooth spline
+  cannot reverse at a point: it turns round in a loop about the spacing there wide).
 * **It leaves the polygon's neighbourhood** (overshoot): its largest distance from the
   chord's line, ``d_k``, beyond ``OVERSHOOT * d_ref + SLACK * c_k``, where ``d_ref`` is
   the bulge of a shape-preserving interpolant, the cubic Hermite arc whose end tangents
@@ -41,7 +45,7 @@ import numpy as np
 
 from hymac.errors import InputError
 
-__all__ = ["check_shape", "SHAPE_SAMPLES", "CUSP_SPEED", "OVERSHOOT", "SLACK"]
+__all__ = ["check_shape", "SHAPE_SAMPLES", "CUSP_SPEED", "OVERSHOOT", "SLACK", "REVERSAL"]
 
 #: Points of the spline sampled in each interval between two path points (both ends
 #: included): a loop or bulge within an interval spans several of them (the quintic's
@@ -56,6 +60,12 @@ OVERSHOOT = 3.0
 #: stretch (``d_ref = 0``) are not overshoot; 2 % of the spacing is.
 SLACK = 0.02
 _HALF_ANGLE_CAP = math.radians(60.0)
+#: A turn of the points' polygon beyond this at a point is a reversal of the points
+#: themselves (a cusp they have: 180 deg at a point that stops and goes back), and a
+#: turn of the spline next to it is theirs, not refused. [rad]
+REVERSAL = math.radians(170.0)
+#: Intervals on each side of such a reversal where the spline's turn is the points' own.
+REVERSAL_REACH = 3
 
 
 def _names(where, n):
@@ -112,7 +122,15 @@ def check_shape(path, where=None) -> None:
         worst_d[a:b] = np.max(dist, axis=1)
         speed_min[a:b] = np.min(speed, axis=1)
         along_min[a:b] = np.min(along, axis=1)
-    bad_turn = (along_min <= 0.0) | (speed_min < CUSP_SPEED)
+    # where the polygon itself reverses at a point (a cusp of the points: a traced
+    # point that stops and goes back), the spline's turn there is the points' own
+    # (in the chord length a C^4 spline cannot reverse at a point: it turns round in a
+    # loop of about the spacing there, over the intervals next to the point)
+    reverses = np.abs(theta) > REVERSAL
+    own = np.zeros(n, bool)
+    for j in range(-REVERSAL_REACH + 1, REVERSAL_REACH + 1):   # points k-2 ... k+3
+        own |= np.roll(reverses, -j)
+    bad_turn = ((along_min <= 0.0) | (speed_min < CUSP_SPEED)) & ~own
     allowed = OVERSHOOT * d_ref + SLACK * c
     bad_bulge = worst_d > allowed
     if not (np.any(bad_turn) or np.any(bad_bulge)):
