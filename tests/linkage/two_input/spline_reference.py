@@ -11,15 +11,16 @@ values -- and the spline's from its piecewise polynomials, the coefficients exac
 down to ``1e-6`` of a passage core's width from the rank loss.
 
 What it showed (test_path_bound.py): the spline's own motion is *not* crossable at a
-finite acceleration through the bundled example's type-I passages.  The points (12 digits)
-and the spline (its interpolation error, ~1e-10 m) miss the curve that the servo's smooth
-swing traced by a little, and at a rank loss that little turns the crossing into a sharp
-turn or a fold: at ``1e-2`` of the core's width from the rank loss the acceleration departs
-from the smooth crossing by 33 to 3600 rad/s^2, growing like ``(delta / tau)^3`` (1.2e7 at
-``1e-4`` at 281.76 ms); at ``1e-4`` the angle is 1.3e-6 to 3.4e-6 rad off the fit's (59.23,
-120.12 ms) and at 13.39 ms Newton's method from the fit's finds no solution.  So the passage fits' figures are not those
-of the spline; they are those of the smooth path the points sample, assumed crossable
-there at finite acceleration (:mod:`hymac.linkage.two_input.passage`).
+finite acceleration through the bundled example's passages (two type-I, two where dP/dq
+loses rank).  The points (12 digits) and the spline (its interpolation error, ~1e-10 m)
+miss the curve that the servo's smooth swing traced by a little, and at a rank loss that
+little turns the crossing into a sharp turn or a fold: at ``1e-2`` of the core's width
+from the rank loss the acceleration departs from the smooth crossing by 33 to 3600
+rad/s^2, growing like ``(delta / tau)^3`` (1.2e7 at ``1e-4`` at 281.76 ms); at ``1e-4`` the
+angle is 1.3e-6 to 3.4e-6 rad off the fit's (59.23, 120.12 ms), and at 13.39 ms Newton's
+method from the fit's finds no solution.  So the passage fits' figures are not those of
+the spline; they are those of the smooth path the points sample, assumed crossable there
+at a finite acceleration (:mod:`hymac.linkage.two_input.passage`).
 """
 
 from __future__ import annotations

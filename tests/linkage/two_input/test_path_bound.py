@@ -4,7 +4,7 @@ left open 7a).
 Two candidate assumptions:
 
 * **S: the path is the spline through the points.**  Then every figure is the spline's,
-  and its error the numerics'.  But the spline's own motion through a type-I passage is
+  and its error the numerics'.  But the spline's own motion through a rank-loss passage is
   not smooth: solved at 60 digits (``spline_reference.py``) it departs from the smooth
   crossing by orders of magnitude more than any fit's error next to the rank loss (a
   fold or a sharp turn: the points' and the spline's tiny miss of a crossable curve,
