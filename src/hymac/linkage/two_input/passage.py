@@ -73,23 +73,24 @@ test_path_bound.py):
   motion is not smooth: solved in 60-digit arithmetic
   (tests/linkage/two_input/spline_reference.py) it departs from the fit by 33 to 3600
   rad/s^2 at a hundredth of the core's width from the rank loss on the bundled example
-  (the fit's stated error 0.01 to 0.05), 1.2e7 rad/s^2 within ``1e-4`` of it at 281.76 ms; there its angle is 1.3e-6 to 3.4e-6 rad off the fit's at
-  59.23 and 120.12 ms, and at 13.39 ms Newton's method from the fit's finds none (a fold,
-  or a turn too sharp to start from).  The points (and the spline, by its interpolation
-  error, ~1e-10 m) miss any crossable curve by a little, and a rank loss turns that
-  little into a sharp turn or a fold.  No bound of a fit holds under S; none is claimed.
+  (the fit's stated error 0.01 to 0.05), by 1.2e7 rad/s^2 at ``1e-4`` of it at 281.76 ms;
+  there its angle is 1.3e-6 to 3.4e-6 rad off the fit's at 59.23 and 120.12 ms, and at
+  13.39 ms Newton's method from the fit's finds none (a fold, or a turn too sharp to
+  start from).  The points (and the spline, by its interpolation error, ~1e-10 m) miss
+  any crossable curve by a little, and a rank loss turns that little into a sharp turn
+  or a fold.  No bound of a fit holds under S; none is claimed.
 * *T, the points sample a smooth path that the servo crosses at a finite acceleration*
   (as a curve traced by a smooth servo swing is; the assumption the repair makes).  The
   fit is that path's motion; its stated :attr:`PassageFit.error` is the estimate above
   (the node data's error, the spline's interpolation error included, and the fit's
   truncation), not a proof: it rests on the measured :data:`NOISE_FACTOR`.  Tested on a
-  curve in closed form (a traced coupler curve) sampled at 1000 and 2000 points: each ``"bounded"`` extreme
-  (:func:`hymac.analysis.two_input_path_exact.fit_bound`, this error carried into the
-  quantity) holds the exact extreme within its bound, the bound 1.9 to 6.2 times the
-  true error.  Under T the figures *outside* the cores carry the spline's interpolation
-  error besides (``O(h^4)`` in the accelerations; 0.016 rad/s^2 on the bundled example),
-  which no bound includes: they are ``"exact"`` for the spline (S), as the motion's
-  figures of a path in closed form are.
+  curve in closed form (a traced coupler curve) sampled at 1000 and 2000 points: each
+  ``"bounded"`` extreme (:func:`hymac.analysis.two_input_path_exact.fit_bound`, this
+  error carried into the quantity) holds the exact extreme within its bound, the bound
+  1.9 to 6.2 times the true error.  Under T the figures *outside* the cores carry the
+  spline's interpolation error besides (``O(h^4)`` in the accelerations; 0.016 rad/s^2 on
+  the bundled example), which no bound includes: they are ``"exact"`` for the spline
+  (S), as the motion's figures of a path in closed form are.
 """
 
 from __future__ import annotations
