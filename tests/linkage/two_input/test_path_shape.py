@@ -115,3 +115,14 @@ def test_the_file_route_names_the_lines(tmp_path):
     assert e.value.field == "paths.loop.points_file"
     assert e.value.value == "p.csv, line 4 -> p.csv, line 5"
     assert "turns back" in e.value.constraint
+
+
+@pytest.mark.parametrize("scale", [1e90, 1e-90])
+def test_a_spline_that_is_not_finite_is_refused_not_followed(scale):
+    # within the 1e100 m bound of every value, but the quintic's coefficients overflow
+    # (1e90 m: powers of the spacing to the fifth) or underflow: refused, not NaN
+    th = np.linspace(0, 2 * np.pi, 9)[:-1]
+    with pytest.raises(InputError) as e:
+        ClosedPath(scale * np.c_[np.cos(th), np.sin(th)])
+    assert e.value.field == "path" and "cannot be evaluated in double precision" in \
+        e.value.constraint

@@ -33,7 +33,9 @@ Two tests on every interval ``k`` between consecutive points ``p_k -> p_k+1`` (c
   draws a bulge or an inflection (a wave on a straight stretch) of its own.
 
 Both are refused (:class:`~hymac.errors.InputError`, field ``"path"``, the value the two
-points as the user names them): the remedy is in the points -- more of them there,
+points as the user names them), as is a spline that is not finite there (a path far
+beyond a machine's size or below it: the quintic's coefficients over- or underflow):
+the remedy is in the points -- more of them there,
 spaced like their neighbours, or a sharp corner rounded by points along an arc.
 """
 
@@ -119,6 +121,15 @@ def check_shape(path, where=None) -> None:
         dist = np.abs(rel[0] * uu[1] - rel[1] * uu[0])
         along = np.sum(xd * uu, axis=0)
         speed = np.hypot(xd[0], xd[1])
+        finite = np.all(np.isfinite(x) & np.isfinite(xd), axis=(0, 2))
+        if not np.all(finite):
+            k = a + int(np.argmin(finite))
+            raise InputError("path", f"{where[k]} -> {where[(k + 1) % n]}",
+                             f"the spline through the points cannot be evaluated in double "
+                             f"precision there (not finite: its coefficients, powers of the "
+                             f"points' spacing {c[k]:.3g} m up to the fifth, over- or "
+                             f"underflow); give the points of a path of a machine's size "
+                             f"(this one is {float(path.length):.3g} m long)")
         worst_d[a:b] = np.max(dist, axis=1)
         speed_min[a:b] = np.min(speed, axis=1)
         along_min[a:b] = np.min(along, axis=1)
