@@ -36,6 +36,14 @@ acceleration and jerk smooth across them; the torques' higher derivatives kink) 
 Newton's method on ``s(t) - s_j`` between the samples that bracket them (``s`` monotonic
 between two samples; a turn-round of the point inside one sample step is not resolved)
 and adds the passages' core edges: the breaks of the motion, like a cam's knots.
+
+They stay breaks on purpose (issue 14, left open 7c): no quantity jumps there, so the
+one-sided limits taken at them are one value, but the torques and powers are only
+``C^2`` across them (the acceleration takes ``X''``, continuous to its second derivative),
+and Gauss-Kronrod across such a join loses its order.  Measured on the bundled example
+(360 samples): without the knots as breaks the analysis takes 1.31 s instead of 1.71 s,
+every extreme is the same to 10 digits, and the RMS torques and energies move by 1e-9
+of themselves.
 """
 
 from __future__ import annotations
