@@ -42,7 +42,7 @@ one-sided limits taken at them are one value, but the torques and powers are onl
 ``C^2`` across them (the acceleration takes ``X''``, continuous to its second derivative),
 and Gauss-Kronrod across such a join loses its order.  Measured on the bundled example
 (360 samples): without the knots as breaks the analysis takes 1.31 s instead of 1.71 s,
-every extreme is the same to 10 digits, and the RMS torques and energies move by 1e-9
+every extreme is the same to 10 digits, and the RMS torques and energies move by up to 3e-9
 of themselves.
 """
 
