@@ -258,7 +258,7 @@ def _paths(top: Table, kind: str, motions, base_dir: Path | None, linkage=None) 
             if linkage is not None:
                 _check_reach(linkage, kind, pts, where[:len(pts)], field)
             check_spikes(pts, where[:len(pts)])
-            path = ClosedPath(pts)
+            path = ClosedPath(pts, tuple(where[:len(pts)]))
         except InputError as e:                 # its own field is "path"
             if e.field != "path":
                 raise
