@@ -1,0 +1,441 @@
+"""Whether a two-input run's last cycle has settled, compared per crank turn
+(:func:`settling_of_runs`, called by
+:func:`~hymac.simulation.two_input_machine.run_machine`).
+
+*Cycles are crank turns.*  The commands are functions of the constant-speed crank's angle
+``q1``, so the machine's steady state is periodic in ``q1``, not in time: a crank whose mean
+speed is off the design's (an induction motor's slip, a dc motor on its droop line) ends
+each design period short of or past its turn, by the phase slip ``s = q1(t_n) - q1(t_n-1) -
+2 pi``.  Cycle ``k`` is therefore the crank's turn ``k``, from ``theta_k-1`` to ``theta_k``
+with ``theta_k = q1_start + 2 pi k`` (:func:`crank_turns`).  A run records its last design
+period only; the runs of 1, 2, ... cycles start at the same state and take the same steps,
+so the run of ``c`` cycles records the trajectory over ``[(c - 1) T, c T)`` and the records
+of consecutive runs, put end to end, are one trajectory (:func:`joined`).  The turn's ends
+are located between the samples on the step's cubic Hermite interpolant of ``(t, q1,
+q1')`` (fourth order in the sample spacing), and each turn's figures are taken on it
+(:func:`turn_figures`): the output error ``max |u - u_design|``, the servo's peak torque
+``max |T2|`` and the crank's speed fluctuation ``(max - min) q1' / mean q1'``, the mean
+``2 pi / (turn's duration)`` exactly, each over the turn's samples and its ends'
+interpolated values.  The records are taken at every step of the run (every current-loop
+sample of the ac cascade, whose held voltage keeps the current monotonic between them),
+not at the report's 360 samples, so a peak is the run's own, not a sample's lottery.  A
+phase slip then moves nothing: a state periodic in ``q1`` gives each turn the same figures
+whatever its time.  (Before, the cycles were the design periods, and the sampled peak's
+change was taken less its slope times the slip, a first-order correction that on the ac
+press excused any change of the peak.)
+
+*Periodicity.*  The last turn ``n`` (the run's ``cycles``) is compared with turn ``n - 1``:
+settled when each figure changed by at most :data:`SETTLE_SHARE` of its value, the output
+error by at least :data:`SETTLE_STROKE_SHARE` of the stroke (or the path's extent) in any
+case.  The cranks' speeds at the two turns' starts (the same crank angle) are stated with
+them: the state's change over a turn.  Where the crank lags, turn ``n`` ends after the
+``n``-th design period, and the run one cycle longer supplies its end (none beyond
+:data:`~hymac.simulation.two_input.MAX_CYCLES`: then the last complete turns are compared,
+and the result names them).
+
+*Drift.*  Consecutive turns alone let a slow drift pass.  With three or more cycles turn
+``n - 2`` is cut too, and each figure's two last changes ``d_n = x_n - x_n-1`` and
+``d_n-1`` give its contraction ``rho = |d_n| / |d_n-1|``; if the change keeps contracting
+that fast (a stable periodic orbit whose slowest mode dominates, ``d_k = c lambda^k``), the
+last turn's figure is within the geometric series' rest::
+
+    |x_n - x_inf| <= sum_k>=1 |d_n| rho^k = |d_n| rho / (1 - rho)              (rho < 1)
+
+of the periodic state; ``rho >= 1`` bounds nothing (``inf``).  The last cycle is settled
+only if, besides the consecutive test, every figure's remaining drift is within its limit.
+A change below :data:`DRIFT_FLOOR` of the limit a turn is settled without a ratio
+(round-off).  The bound assumes the dominant mode; two modes of similar rate, an
+oscillating one, or the jitter of a sampled cascade whose clock is not locked to the crank
+(the ac press: its peak wanders 113.1 ... 113.9 N m from turn to turn, 9 turns measured)
+can make two ratios mislead, which more cycles (``--simulate N``) reveal.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+__all__ = ["Settling", "settling_of_runs", "crank_turns", "turn_figures", "joined",
+           "remaining_drift", "TurnFigures", "SETTLE_SHARE", "SETTLE_STROKE_SHARE",
+           "DRIFT_FLOOR"]
+
+#: Largest change of a figure from the turn before, as a share of its value, for a settled
+#: last cycle. [-]
+SETTLE_SHARE = 0.01
+#: The output error's change from the turn before that counts as settled in any case, as
+#: a share of the designed stroke (0.01 mm on a 100 mm stroke). [-]
+SETTLE_STROKE_SHARE = 1e-4
+#: A figure's change a turn below this share of its limit is settled without a fitted
+#: contraction (module docstring, *Drift*). [-]
+DRIFT_FLOOR = 1e-3
+
+
+@dataclass(frozen=True)
+class TurnFigures:
+    """One crank turn's figures (:func:`turn_figures`).
+
+    Attributes
+    ----------
+    turn : int
+        ``k``: the turn from ``q1_start + 2 pi (k - 1)`` to ``q1_start + 2 pi k``.
+    start, end : float
+        The instants the crank passes the turn's ends. [s]
+    output_error : float
+        ``max |u - u_design|`` over the turn. [m]
+    servo_peak_torque : float
+        ``max |T2|`` over the turn. [N m]
+    speed_fluctuation : float
+        ``(max - min) q1' / (2 pi / (end - start))``. [-]
+    start_speeds : tuple of float
+        The cranks' speeds ``(q1', q2')`` at the turn's start. [rad/s]
+    """
+
+    turn: int
+    start: float
+    end: float
+    output_error: float
+    servo_peak_torque: float
+    speed_fluctuation: float
+    start_speeds: tuple
+
+    @property
+    def figures(self) -> tuple:
+        """``(output error [m], servo peak torque [N m], speed fluctuation [-])``."""
+        return (self.output_error, self.servo_peak_torque, self.speed_fluctuation)
+
+
+def joined(runs) -> dict:
+    """The records of runs of consecutive cycle counts (ascending), end to end: arrays
+    ``t, q1, w1, w2, e`` (``u - u_design``) and ``T2`` [s, rad, rad/s, rad/s, m, N m]
+    (module docstring: one trajectory)."""
+    import numpy as np
+
+    keys = (("t", "t"), ("q1", "q1"), ("w1", "w1"), ("w2", "w2"), ("T2", "servo_torque"))
+    out = {k: np.concatenate([np.asarray(getattr(r, a), float) for r in runs])
+           for k, a in keys}
+    out["e"] = np.concatenate([np.asarray(r.u, float) - np.asarray(r.u_design, float)
+                               for r in runs])
+    sw = [float(r.t[0]) + float(e["time_s"]) for r in runs
+          for e in (getattr(getattr(r, "load_switches", None), "events", None) or ())]
+    out["switches"] = np.unique(np.asarray(sw, float))
+    return out
+
+
+def _one_sided(rec, key, lo: int, hi: int):
+    """The one-sided limits of ``rec[key]`` at the located load switches inside the samples
+    ``lo ... hi``, each extrapolated linearly from the two samples on its side (module
+    docstring, *Switches*): a figure's extreme at a jump or a corner of the load, free of
+    where the step grid falls."""
+    import numpy as np
+
+    t, x = rec["t"], rec[key]
+    sw = rec["switches"]
+    sw = sw[(sw > t[lo]) & (sw < t[hi])]
+    if len(sw) == 0:
+        return np.zeros(0)
+    j = np.searchsorted(t, sw, side="right")    # t[j-1] <= s < t[j]
+    out = []
+    for s, k in zip(sw, j):
+        if k - 2 >= lo:                          # the side before: samples k-2, k-1
+            out.append(x[k - 1] + (x[k - 1] - x[k - 2]) * (s - t[k - 1]) / (t[k - 1] - t[k - 2]))
+        if k + 1 <= hi:                          # the side after: samples k, k+1
+            out.append(x[k] + (x[k + 1] - x[k]) * (s - t[k]) / (t[k + 1] - t[k]))
+    return np.asarray(out, float)
+
+
+def _crossing(rec, theta: float):
+    """The instant the crank passes ``theta`` and the index ``i`` of the sample before it
+    (``q1[i] <= theta < q1[i+1]``), on the cubic Hermite interpolant of ``(t, q1, q1')``
+    over that step; None where the record does not bracket it."""
+    import numpy as np
+    from scipy.optimize import brentq
+
+    t, q, w = rec["t"], rec["q1"], rec["w1"]
+    above = np.nonzero(q > theta)[0]
+    if len(above) == 0 or above[0] == 0:
+        return None
+    i = int(above[0]) - 1
+    h = t[i + 1] - t[i]
+
+    def f(x):                    # Hermite basis on x in [0, 1]
+        h00, h10 = 2 * x ** 3 - 3 * x ** 2 + 1, x ** 3 - 2 * x ** 2 + x
+        h01, h11 = -2 * x ** 3 + 3 * x ** 2, x ** 3 - x ** 2
+        return h00 * q[i] + h10 * h * w[i] + h01 * q[i + 1] + h11 * h * w[i + 1] - theta
+    x = 0.0 if f(0.0) == 0.0 else brentq(f, 0.0, 1.0, xtol=1e-15, rtol=4 * np.finfo(float).eps)
+    return float(t[i] + x * h), i
+
+
+def _at(rec, key, tau, i):
+    """``rec[key]`` at ``tau`` in ``[t_i, t_i+1]``, linearly interpolated."""
+    t = rec["t"]
+    a = (tau - t[i]) / (t[i + 1] - t[i])
+    return float((1.0 - a) * rec[key][i] + a * rec[key][i + 1])
+
+
+def turn_figures(rec, q1_start: float, turn: int) -> TurnFigures | None:
+    """The :class:`TurnFigures` of crank turn ``turn`` in the joined record ``rec``
+    (:func:`joined`), or None if the record does not hold the whole turn (module
+    docstring)."""
+    import numpy as np
+
+    a = _crossing(rec, q1_start + 2.0 * math.pi * (turn - 1))
+    b = _crossing(rec, q1_start + 2.0 * math.pi * turn)
+    if a is None or b is None:
+        return None
+    (ta, ia), (tb, ib) = a, b
+    inside = slice(ia + 1, ib + 1)
+    ends = ((ta, ia), (tb, ib))
+
+    def over(key, fn):
+        vals = np.concatenate([rec[key][inside], [_at(rec, key, tau, j) for tau, j in ends],
+                               _one_sided(rec, key, ia, ib + 1)])
+        return fn(vals)
+    e = over("e", lambda v: float(np.max(np.abs(v))))
+    peak = over("T2", lambda v: float(np.max(np.abs(v))))
+    spread = over("w1", lambda v: float(np.max(v) - np.min(v)))
+    mean = 2.0 * math.pi / (tb - ta)
+    speeds = (_at(rec, "w1", ta, ia), _at(rec, "w2", ta, ia))
+    return TurnFigures(int(turn), ta, tb, e, peak, spread / mean, speeds)
+
+
+def crank_turns(run, cycles: int, count: int, q1_start: float, max_cycles: int):
+    """The figures of crank turns ``cycles - count + 1 ... cycles`` (:class:`TurnFigures`,
+    ascending), from the runs ``run(c)`` of ``c`` cycles (memoised by the caller) joined as
+    far as the turns need: earlier runs where the first turn starts before the record, the
+    run one cycle longer where the last ends after it (up to ``max_cycles``).  Where that
+    is not enough (a crank a turn behind, or ``cycles == max_cycles``), the last ``count``
+    complete turns up to ``cycles``; fewer where the record holds fewer.  Returns ``(turns,
+    first run, last run)``."""
+    lo, hi = max(1, cycles - count + 1), cycles
+    while True:
+        rec = joined([run(c) for c in range(lo, hi + 1)])
+        first = q1_start + 2.0 * math.pi * (cycles - count)
+        last = q1_start + 2.0 * math.pi * cycles
+        if lo > 1 and rec["q1"][0] > first:
+            lo -= 1
+            continue
+        if hi < min(cycles + 1, max_cycles) and _crossing(rec, last) is None:
+            hi += 1
+            continue
+        break
+    turns = [f for f in (turn_figures(rec, q1_start, k) for k in range(1, cycles + 1))
+             if f is not None]
+    return turns[-count:], lo, hi
+
+
+@dataclass(frozen=True)
+class Settling:
+    """The last crank turn against the turn before (module docstring).
+
+    Attributes
+    ----------
+    cycles : int
+        Cycles of the run.
+    settled : bool or None
+        Every figure within its limit; None for a run of one cycle (not compared).
+    output_error, output_error_before : float
+        ``max |u - u_design|`` over the last turn compared and over the one before. [m]
+    output_error_limit : float
+        The change allowed. [m]
+    servo_peak_torque, servo_peak_torque_before : float
+        ``max |T2|`` over the two turns. [N m]
+    speed_fluctuation, speed_fluctuation_before : float
+        ``(max - min) / mean`` of the constant-speed crank's speed over the two turns. [-]
+    start_speed_change : tuple of float
+        The constant-speed and servo cranks' speeds at the last turn's start less those at
+        the start of the turn before (the same crank angle): the state's change over a
+        turn. [rad/s]
+    earlier : tuple of float or None
+        ``(output error [m], servo peak torque [N m], speed fluctuation [-])`` of the turn
+        two before the last (None: fewer than three cycles, the drift is not bounded).
+    contraction, remaining_drift : tuple of float or None
+        Per figure (the order of ``earlier``): ``rho = |d_n| / |d_n-1|`` (NaN below the
+        floor) and the bound ``|d_n| rho / (1 - rho)`` on its distance from the periodic
+        state (``inf`` for ``rho >= 1``; 0 below :data:`DRIFT_FLOOR`).
+    limits : tuple of float or None
+        The limits the remaining drifts are held to (the consecutive test's). [m, N m, -]
+    phase_slip : float
+        The constant-speed crank's angle at the last design period's start less that at the
+        period before's, less one turn: its mean speed off the design's. [rad]
+    turns : tuple of int
+        The crank turns compared, ascending (the last is ``cycles`` unless the crank lags
+        past the runs the check may make).
+    turn_time : float
+        The last turn's duration (the design period less the slip's time). [s]
+    note : str
+        Why fewer turns than asked were compared ('' otherwise).
+    """
+
+    cycles: int
+    settled: bool | None
+    output_error: float
+    output_error_before: float = float("nan")
+    output_error_limit: float = float("nan")
+    servo_peak_torque: float = float("nan")
+    servo_peak_torque_before: float = float("nan")
+    speed_fluctuation: float = float("nan")
+    speed_fluctuation_before: float = float("nan")
+    start_speed_change: tuple = (float("nan"), float("nan"))
+    earlier: tuple | None = None
+    contraction: tuple | None = None
+    remaining_drift: tuple | None = None
+    limits: tuple | None = None
+    phase_slip: float = float("nan")
+    turns: tuple = ()
+    turn_time: float = float("nan")
+    note: str = ""
+
+    @property
+    def drift_bounded(self) -> bool:
+        """Every figure's remaining drift finite and within its limit."""
+        return self.remaining_drift is not None and all(
+            r <= lim for r, lim in zip(self.remaining_drift, self.limits))
+
+    def drift_text(self) -> str:
+        if self.remaining_drift is None:
+            return ("drift not bounded (two turns compared; 3 or more cycles bound the drift "
+                    "beyond)")
+        e, t, f = self.remaining_drift
+        re, rt, rf = self.contraction
+
+        def ratio(r):
+            return "below floor" if r != r else f"{r:.3g}"
+        return (f"remaining drift (geometric, turns {self.turns[0]} ... {self.turns[-1]}): "
+                f"output error <= {e * 1e3:.3g} mm (ratio {ratio(re)}), servo peak torque "
+                f"<= {t:.3g} N m (ratio {ratio(rt)}), speed fluctuation <= {100 * f:.3g} % "
+                f"(ratio {ratio(rf)})" + ("" if self.drift_bounded else
+                                           ": beyond the limits"))
+
+    def text(self) -> str:
+        if self.settled is None:
+            return ("one cycle simulated: its figures are not compared with a turn before "
+                    "(simulate 2 or more cycles to know whether it has settled)")
+        if len(self.turns) < 2:
+            return f"NOT settled: {self.note}"
+        last, before = self.turns[-1], self.turns[-2]
+        return (f"crank turn {last} against turn {before} (each cut at q1 = q1_start + "
+                f"2 pi k, taken at every step): output error "
+                f"{self.output_error * 1e3:.4g} mm (before {self.output_error_before * 1e3:.4g},"
+                f" change {(self.output_error - self.output_error_before) * 1e3:+.3g} mm, "
+                f"limit {self.output_error_limit * 1e3:.3g}), servo peak torque "
+                f"{self.servo_peak_torque:.4g} N m (before {self.servo_peak_torque_before:.4g},"
+                f" change {self.servo_peak_torque - self.servo_peak_torque_before:+.3g}, "
+                f"limit {SETTLE_SHARE * self.servo_peak_torque:.3g}), speed fluctuation "
+                f"{100 * self.speed_fluctuation:.4g} % (before "
+                f"{100 * self.speed_fluctuation_before:.4g} %); crank speeds at the turn's "
+                f"start changed {self.start_speed_change[0]:+.3g}, "
+                f"{self.start_speed_change[1]:+.3g} rad/s; the crank slips "
+                f"{self.phase_slip:+.3g} rad a design period (turn {self.turn_time * 1e3:.5g}"
+                " ms); " + (f"{self.note}; " if self.note else "")
+                + self.drift_text() + ": " + ("settled" if self.settled else "NOT settled"))
+
+    def warning(self) -> str:
+        if self.settled is None:
+            return self.text()
+        if self.remaining_drift is not None and not self.drift_bounded and any(
+                r >= 0.5 for r in self.contraction if r == r):
+            return ("the last simulated cycle has not settled: a figure still drifts, its "
+                    "change from turn to turn shrinking slowly or not at all (more cycles "
+                    f"settle it only if its ratio is well below 1): {self.text()}")
+        return ("the last simulated cycle has not settled (its figures are not yet periodic; "
+                f"simulate more cycles): {self.text()}")
+
+    def to_dict(self) -> dict:
+        if self.settled is None:
+            return {"settled": None, "cycles_compared": None, "obtained": self.text()}
+        if len(self.turns) < 2:
+            return {"settled": False, "cycles_compared": list(self.turns),
+                    "obtained": self.text()}
+        return {"settled": bool(self.settled), "cycles_compared": list(self.turns[-2:]),
+                "basis": "crank turn",
+                "output_error_m": {"last": self.output_error, "before": self.output_error_before,
+                                   "limit": self.output_error_limit},
+                "servo_peak_torque_Nm": {"last": self.servo_peak_torque,
+                                         "before": self.servo_peak_torque_before},
+                "constant_speed_fluctuation": {"last": self.speed_fluctuation,
+                                               "before": self.speed_fluctuation_before},
+                "start_speed_change_rad_s": {"constant_speed_crank": self.start_speed_change[0],
+                                             "servo_crank": self.start_speed_change[1]},
+                "phase_slip_rad": self.phase_slip,
+                "turn_time_s": self.turn_time,
+                "drift": self._drift_dict(),
+                "obtained": self.text()}
+
+    def _drift_dict(self):
+        if self.remaining_drift is None:
+            return None
+        names = ("output_error_m", "servo_peak_torque_Nm", "constant_speed_fluctuation")
+
+        def num(x):                     # JSON: inf as None ("bounds nothing")
+            return None if x != x or x == float("inf") else float(x)
+        return {"cycles_compared": list(self.turns[-3:]),
+                "bounded": bool(self.drift_bounded),
+                **{n: {"earlier": float(x), "ratio": num(r), "remaining": num(d),
+                       "limit": float(lim)}
+                   for n, x, r, d, lim in zip(names, self.earlier, self.contraction,
+                                              self.remaining_drift, self.limits)}}
+
+
+def remaining_drift(x, xb, xe, limit) -> tuple:
+    """``(rho, bound)``: a figure's contraction over its last two changes and the bound on
+    its distance from the periodic state (module docstring, *Drift*) from its values in the
+    last turn ``x``, the one before ``xb`` and the one before that ``xe``; ``limit`` sets
+    the floor (:data:`DRIFT_FLOOR`)."""
+    d1, d0 = abs(x - xb), abs(xb - xe)
+    if d1 <= DRIFT_FLOOR * limit and d0 <= DRIFT_FLOOR * limit:
+        return float("nan"), 0.0
+    if d0 == 0.0:
+        return float("inf"), float("inf")
+    rho = d1 / d0
+    return rho, (d1 * rho / (1.0 - rho) if rho < 1.0 else float("inf"))
+
+
+def extent(analysis) -> float:
+    """The designed stroke [m] (a path: the larger side of its bounding box)."""
+    import numpy as np
+    path = getattr(analysis, "path", None)
+    if path is not None:
+        pts = np.asarray(path.points, float)
+        return float(max(np.ptp(pts[:, 0]), np.ptp(pts[:, 1])))
+    return float(np.ptp(np.asarray(analysis.x, float)))
+
+
+def settling_of_runs(run, cycles: int, analysis, q1_start: float,
+                     max_cycles: int) -> Settling:
+    """The :class:`Settling` of a run of ``cycles`` cycles (module docstring): ``run(c)``
+    gives the run of ``c`` cycles recorded at every step (memoised: the check calls it
+    for ``cycles - 2 ... cycles + 1`` as the turns need); ``q1_start`` the crank's start
+    angle [rad]; ``max_cycles`` the longest run allowed."""
+    if cycles == 1:
+        return Settling(1, None, float(run(1).tracking_error))
+    count = 3 if cycles >= 3 else 2
+    turns, lo, hi = crank_turns(run, cycles, count, q1_start, max_cycles)
+    sim, before = run(cycles), run(cycles - 1)
+    slip = float(sim.q1[0] - before.q1[0] - 2.0 * math.pi)
+    if len(turns) < 2:
+        return Settling(int(cycles), False, float(sim.tracking_error), phase_slip=slip,
+                        turns=tuple(f.turn for f in turns),
+                        note=f"the runs of {lo} ... {hi} cycles hold fewer than two whole "
+                             "crank turns (the crank lags the design by a turn or more)")
+    note = ("" if turns[-1].turn == cycles else
+            f"turn {cycles} ends after the runs the check may make ({hi} cycles): the last "
+            "complete turns are compared")
+    last, prev = turns[-1], turns[-2]
+    (e, t2, f), (eb, t2b, fb) = last.figures, prev.figures
+    lim = max(SETTLE_SHARE * e, SETTLE_STROKE_SHARE * extent(analysis))
+    limits = (lim, SETTLE_SHARE * t2, SETTLE_SHARE * f)
+    dw = (last.start_speeds[0] - prev.start_speeds[0],
+          last.start_speeds[1] - prev.start_speeds[1])
+    ok = (abs(e - eb) <= lim and abs(t2 - t2b) <= SETTLE_SHARE * t2
+          and abs(f - fb) <= SETTLE_SHARE * f)
+    s = Settling(int(cycles), bool(ok), e, eb, lim, t2, t2b, f, fb, dw, phase_slip=slip,
+                 turns=tuple(x.turn for x in turns), turn_time=last.end - last.start,
+                 note=note)
+    if len(turns) < 3:
+        return s
+    xe = turns[-3].figures
+    fits = [remaining_drift(x, xb, x0, li)
+            for x, xb, x0, li in zip(last.figures, prev.figures, xe, limits)]
+    s = replace(s, earlier=xe, contraction=tuple(r for r, _ in fits),
+                remaining_drift=tuple(d for _, d in fits), limits=limits)
+    return replace(s, settled=bool(ok and s.drift_bounded))
