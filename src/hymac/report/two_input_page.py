@@ -129,7 +129,7 @@ def simulation_content(s) -> list:
                  ("constant-speed motor peak current", "A", float(abs(e["current1"]).max()))]
     st = getattr(s, "settling", None)
     if st is not None:
-        rows.append(("last cycle settled (against the cycle before)", "-",
+        rows.append(("last cycle settled (its crank turn against the one before)", "-",
                      "not measured (one cycle)" if st.settled is None else
                      f"yes: {st.text()}" if st.settled else "no (the warning below)"))
         if st.settled is not None:

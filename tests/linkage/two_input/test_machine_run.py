@@ -14,8 +14,7 @@ import hymac
 from hymac.analysis.two_input import analyse_two_input
 from hymac.cli import main
 from hymac.errors import InputError
-from hymac.simulation.two_input_machine import (SETTLE_SHARE, SETTLE_STROKE_SHARE, plan_run,
-                                                settling)
+from hymac.simulation.two_input_machine import SETTLE_SHARE, plan_run, run_machine
 
 EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
 PRESS = EXAMPLES / "seven-link-press.toml"
@@ -118,122 +117,12 @@ def test_an_rk4_run_states_its_steps(tmp_path, validator):
     assert "RK4 steps per cycle" in (out / "report.html").read_text()
 
 
-def _sim(e, torque, fluct, w1=10.0, w2=1.0, cycles=2):
-    return SimpleNamespace(tracking_error=e, servo_torque=np.array([0.0, -torque]),
-                           speed_fluctuation=fluct, w1=np.array([w1]), w2=np.array([w2]),
-                           cycles=cycles, q1=np.array([2.0 * np.pi * cycles]))
-
-
-def test_a_geometric_approach_is_bounded_and_a_slow_drift_is_caught():
-    # the drift test (module docstring of two_input_machine, *Drift*): figures approaching
-    # their periodic values as x_n = x_inf + c lambda^n have the remaining drift
-    # |d_n| rho / (1 - rho) = |x_n - x_inf| exactly (rho = lambda); a steady creep passes
-    # the consecutive test but bounds nothing (rho = 1)
-    analysis = SimpleNamespace(x=np.array([0.0, 0.1]), path=None)      # a 100 mm stroke
-    lam, c = 0.4, 4e-4
-
-    def run(n, creep=0.0):
-        if creep:
-            return _sim(5e-3 + creep * n, 100.0, 0.04, cycles=n)
-        return _sim(5e-3 + c * lam ** n, 100.0 + 1e3 * c * lam ** n, 0.04, cycles=n)
-    s = settling(run(5), run(4), analysis, run(3))
-    assert s.settled and s.drift_bounded
-    assert s.contraction[0] == pytest.approx(lam, rel=1e-9)
-    assert s.remaining_drift[0] == pytest.approx(c * lam ** 5, rel=1e-9)
-    assert s.remaining_drift[1] == pytest.approx(1e3 * c * lam ** 5, rel=1e-9)
-    assert s.remaining_drift[2] == 0.0 and s.contraction[2] != s.contraction[2]   # floor
-    d = s.to_dict()["drift"]
-    assert d["cycles_compared"] == [3, 4, 5] and d["bounded"] is True
-    assert d["constant_speed_fluctuation"]["ratio"] is None
-    # a creep of 0.5 of the limit a cycle: consecutive cycles agree, the drift does not
-    creep = 0.5 * SETTLE_STROKE_SHARE * 0.1
-    slow = settling(run(5, creep), run(4, creep), analysis, run(3, creep))
-    assert abs(slow.output_error - slow.output_error_before) < slow.output_error_limit
-    assert slow.settled is False and not slow.drift_bounded
-    assert slow.remaining_drift[0] == float("inf")
-    assert slow.to_dict()["drift"]["output_error_m"]["remaining"] is None
-    assert "still drifts" in slow.warning() and "beyond the limits" in slow.text()
-    # two cycles: not bounded, and said so
-    two = settling(run(6), run(5), analysis)
-    assert two.settled and two.to_dict()["drift"] is None
-    assert "drift not bounded" in two.text()
-
-
-def test_the_press_creep_is_the_window_s_slide_not_a_drift():
-    # the ideal press at 3 cycles: the dwell press' sampled servo peak creeps by ~0.018 N m
-    # a cycle (ratio ~1) because its constant-speed crank slips -2.84e-4 rad a cycle
-    # against the time window (module docstring of two_input_machine, *Window*): the state
-    # is periodic in the crank angle -- the slip and the crank's speed at the window's
-    # start the same cycle after cycle -- and the peak's slope beside it times the slip is
-    # the creep (0.0187 against 0.0182 N m), so the check calls it settled
-    press = hymac.load_machine(PRESS)
-    r = hymac.simulate_machine(press, "drawing", drive="ideal", cycles=3)
-    assert r.settling.settled and r.settling.drift_bounded
-    runs = [hymac.simulate_machine(press, "dwell_press", drive="ideal", cycles=n)
-            for n in (3, 4, 5)]
-    d = runs[0].settling
-    assert d.settled and d.drift_bounded
-    slips = [x.settling.phase_slip for x in runs]
-    assert -3e-4 < slips[0] < -2.7e-4 and np.ptp(slips) < 1e-8
-    assert max(abs(x.settling.start_speed_change[0]) for x in runs) < 1e-6     # rad/s
-    creep = np.diff([float(np.max(np.abs(x.servo_torque))) for x in runs])
-    assert np.all(creep < 0) and np.ptp(creep) < 1e-3
-    for x in runs:
-        slide = x.settling.peak_slide[0]
-        change = abs(x.settling.servo_peak_torque - x.settling.servo_peak_torque_before)
-        assert change <= slide <= 1.1 * change
-
-
-def test_a_change_beyond_the_window_s_slide_is_still_a_drift():
-    # the slide excuses only the slope times the slip: a peak creeping by 1.5x that a cycle
-    # (and a contraction of 1) is caught; 0.9x of it is settled
-    analysis = SimpleNamespace(x=np.array([0.0, 0.1]), path=None)
-    slip, slope = -1e-3, 500.0                   # [rad], [N m/rad]: the slide 0.5 N m
-
-    def run(n, per_cycle):
-        q = 2.0 * np.pi * (n - 1) + n * slip + np.array([0.0, 0.01, 0.02])
-        peak = 100.0 - per_cycle * n
-        return SimpleNamespace(tracking_error=5e-3, speed_fluctuation=0.04,
-                               servo_torque=np.array([0.0, -peak, -peak + slope * 0.01]),
-                               w1=np.array([10.0]), w2=np.array([1.0]), cycles=n, q1=q)
-    ok = settling(run(5, 0.45), run(4, 0.45), analysis, run(3, 0.45))
-    assert ok.peak_slide == pytest.approx((0.5, 0.5), rel=1e-9)
-    assert ok.settled and ok.remaining_drift[1] == 0.0
-    creep = settling(run(5, 0.75), run(4, 0.75), analysis, run(3, 0.75))
-    assert creep.settled is False and creep.contraction[1] == pytest.approx(1.0)
-    assert "window's slide" in creep.text()
-    assert creep.to_dict()["servo_peak_torque_Nm"]["window_slide"] == list(creep.peak_slide)
-
-
-def test_settling_compares_the_last_cycle_with_the_one_before():
-    analysis = SimpleNamespace(x=np.array([0.0, 0.1]), path=None)      # a 100 mm stroke
-    last = _sim(5e-3, 100.0, 0.04)
-    ok = settling(last, _sim(5e-3 * (1 - 0.9 * SETTLE_SHARE), 100.0 * (1 + 0.9 * SETTLE_SHARE),
-                             0.04 * (1 - 0.9 * SETTLE_SHARE), w1=9.9), analysis)
-    assert ok.settled and ok.start_speed_change == pytest.approx((0.1, 0.0))
-    # each figure beyond its limit on its own
-    for before in (_sim(5e-3 * (1 - 1.1 * SETTLE_SHARE), 100.0, 0.04),
-                   _sim(5e-3, 100.0 * (1 + 1.1 * SETTLE_SHARE), 0.04),
-                   _sim(5e-3, 100.0, 0.04 * (1 + 1.1 * SETTLE_SHARE))):
-        assert settling(last, before, analysis).settled is False
-    # a tiny output error: the stroke's share is the floor (0.01 mm on 100 mm)
-    small = _sim(2e-6, 100.0, 0.04)
-    floor = SETTLE_STROKE_SHARE * 0.1
-    assert settling(small, _sim(2e-6 + 0.9 * floor, 100.0, 0.04), analysis).settled
-    assert not settling(small, _sim(2e-6 + 1.1 * floor, 100.0, 0.04), analysis).settled
-    one = settling(_sim(5e-3, 100.0, 0.04, cycles=1), None, analysis)
-    assert one.settled is None and one.to_dict()["cycles_compared"] is None
-
-
 def test_the_press_settles_after_two_cycles_and_says_so(tmp_path, capsys):
     # the audit saw the output error move 6.24 mm (2 cycles) -> 6.76 mm (3): the process
     # load's switches were not located then (the step that held the 20 kN jump erred at
     # first order); located, the last cycle repeats the one before to well within the limit
     r = hymac.simulate_machine(PRESS, "dwell_press", drive="ideal", cycles=2)
-    assert r.settling.settled is True
-    assert r.settling.output_error_before == pytest.approx(
-        hymac.simulate_machine(PRESS, "dwell_press", drive="ideal", cycles=1).tracking_error,
-        rel=0, abs=0)
+    assert r.settling.settled is True and r.settling.turns == (1, 2)
     assert abs(r.settling.output_error - r.settling.output_error_before) \
         <= r.settling.output_error_limit
     assert not any(w.startswith("the last simulated cycle has not settled") for w in r.warnings)
@@ -241,6 +130,7 @@ def test_the_press_settles_after_two_cycles_and_says_so(tmp_path, capsys):
                   "ideal")
     sim = s["motions"]["dwell_press"]["simulation"]
     assert sim["settling"]["settled"] is True and sim["settling"]["cycles_compared"] == [1, 2]
+    assert sim["settling"]["basis"] == "crank turn"
     assert sim["settling"]["output_error_m"]["last"] == r.settling.output_error
     assert "periodicity [dwell_press simulation]" in capsys.readouterr().out
 
@@ -303,18 +193,46 @@ def test_a_load_position_error_shows_the_value_as_written(tmp_path):
     assert e.value.field.endswith("load.position[1]") and e.value.value == "95 mm"
 
 
-def test_a_peak_the_window_s_slide_excuses_is_reported_untested():
-    """The ac press (measured 2026-12-18): the induction motor slips the window 0.196 rad a
-    cycle, the peak sits on the cascade's ringing after the load step (912 N m/rad), so the
-    slide explains 179 N m, more than the 106 N m peak: the comparison excuses any change
-    and says so; a slide within the peak's 1 % limit is a test."""
-    from hymac.simulation.two_input_machine import SETTLE_SHARE, Settling
-    wide = Settling(3, True, 7.6e-6, 7.8e-6, 1e-5, 106.1, 107.5, 0.0438, 0.0439,
-                    (0.008, 1.14), phase_slip=0.196, peak_slide=(179.0,))
-    assert not wide.peak_tested
-    assert "NOT TESTED" in wide.text() and f"{SETTLE_SHARE * 106.1:.3g} N m" in wide.text()
-    assert wide.to_dict()["servo_peak_torque_Nm"]["tested"] is False
-    narrow = Settling(3, True, 7.6e-6, 7.8e-6, 1e-5, 106.1, 106.12, 0.0438, 0.0439,
-                      (0.008, 1.14), phase_slip=-2.8e-4, peak_slide=(0.0187,))
-    assert narrow.peak_tested and "NOT TESTED" not in narrow.text()
-    assert narrow.to_dict()["servo_peak_torque_Nm"]["tested"] is True
+def test_the_press_peak_no_longer_creeps_with_the_crank_s_slip():
+    # the ideal press: its crank slips -2.84e-4 rad a design period for ever (its motor's
+    # droop), and the sampled servo peak of each design period crept -0.0182 N m a cycle
+    # (the step grid sliding along q1 beside the load's 20 kN step; ratio ~1, which the
+    # windows' slide correction took off only to first order).  Per crank turn, with the
+    # one-sided limit at the located step, the peak's change is O(h^2): measured 4e-5 N m
+    press = hymac.load_machine(PRESS)
+    runs = [hymac.simulate_machine(press, "dwell_press", drive="ideal", cycles=n)
+            for n in (3, 5)]
+    for r in runs:
+        s = r.settling
+        assert s.settled and s.drift_bounded
+        assert -3e-4 < s.phase_slip < -2.7e-4
+        assert abs(s.servo_peak_torque - s.servo_peak_torque_before) < 1e-3   # was 0.0182
+        assert s.remaining_drift[1] == 0.0                           # below the drift floor
+        assert abs(s.start_speed_change[0]) < 1e-6                   # rad/s, same crank angle
+        # the turn's peak is the one-sided limit at the step: at or above every sample
+        assert s.servo_peak_torque >= float(np.max(np.abs(r.servo_torque)))
+    assert runs[1].settling.turns == (3, 4, 5)
+
+
+def test_the_ac_press_peak_is_tested_per_crank_turn(tmp_path):
+    """The ac press (measured 2026-12-18): the induction motor's slip moves the crank 0.196
+    rad a design period ahead.  Per design period at 360 samples the peak sat on the
+    cascade's ringing after the load step (12, 89, 106, 62, 94 N m on five samples 1 deg
+    apart), the window's slide was worth 179 N m, and the peak was "NOT TESTED".  Per crank
+    turn at every current-loop sample (9,311 a turn) the peaks of turns 1 ... 3 are 114.63,
+    113.62, 113.49 N m: the last change -0.133 N m against the limit 1.13 N m, tested."""
+    toml = _press_ac(tmp_path)
+    machine = hymac.load_machine(toml)
+    an = analyse_two_input(machine, ["dwell_press"]).motions["dwell_press"]
+    r = run_machine(machine, an, plan_run(machine, 3, "ac"))
+    s = r.settling
+    assert s.turns == (1, 2, 3) and s.settled and s.drift_bounded
+    assert 0.19 < s.phase_slip < 0.2                       # rad a design period, ahead
+    assert s.turn_time < r.period                          # the crank ahead: turns are shorter
+    change = abs(s.servo_peak_torque - s.servo_peak_torque_before)
+    assert change <= SETTLE_SHARE * s.servo_peak_torque
+    assert 0.05 < change < 0.3                             # measured 0.133 N m
+    # the every-sample peak is the run's own: above the report's 360-sample peak
+    assert s.servo_peak_torque > float(np.max(np.abs(r.servo_torque)))
+    d = s.to_dict()
+    assert "NOT TESTED" not in s.text() and "tested" not in d["servo_peak_torque_Nm"]
