@@ -5,7 +5,6 @@ summary and report name, and the last cycle's periodicity."""
 
 import json
 from pathlib import Path
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
