@@ -15,14 +15,25 @@ are located between the samples on the step's cubic Hermite interpolant of ``(t,
 q1')`` (fourth order in the sample spacing), and each turn's figures are taken on it
 (:func:`turn_figures`): the output error ``max |u - u_design|``, the servo's peak torque
 ``max |T2|`` and the crank's speed fluctuation ``(max - min) q1' / mean q1'``, the mean
-``2 pi / (turn's duration)`` exactly, each over the turn's samples and its ends'
-interpolated values.  The records are taken at every step of the run (every current-loop
-sample of the ac cascade, whose held voltage keeps the current monotonic between them),
-not at the report's 360 samples, so a peak is the run's own, not a sample's lottery.  A
-phase slip then moves nothing: a state periodic in ``q1`` gives each turn the same figures
-whatever its time.  (Before, the cycles were the design periods, and the sampled peak's
-change was taken less its slope times the slip, a first-order correction that on the ac
-press excused any change of the peak.)
+``2 pi / (turn's duration)`` exactly.  The records are taken at every step of the run
+(every current-loop sample of the ac cascade), not at the report's 360 samples.
+
+*Extremes.*  A sampled extreme moves with the step grid's place on the crank angle, and a
+phase slip slides that grid along ``q1`` every turn: at a jump or a corner by the slope
+beside it times the slip (first order; the ideal press' peak crept 0.0182 N m a design
+period so), at a smooth extreme by ``f'' x delta x s`` (second order).  So each figure's
+extreme over a turn is taken piece by piece between the process load's located switches
+(where a figure jumps or turns a corner; between them it is smooth): the samples, the
+vertex of the parabola through the largest sample and its neighbours (where it predicts
+the samples two away to within the second difference: a resolved extreme), and at each
+piece's end (a switch, or the turn's end) the parabola through the three samples nearest
+it, extrapolated to the end: a one-sided limit to O(h^3).  A state periodic in ``q1`` then
+gives each turn the same figures to O(h^3), whatever the slip.  The ac cascade's current is
+the exception: its voltage is held between the current-loop samples, so the current is
+monotonic between them and continuous at a load switch, and its sampled extreme is its
+extreme.  (Before, the cycles were the design periods and the sampled peak's change was
+taken less its slope times the slip, a first-order correction; on the ac press, whose
+360-sample peak sat on the cascade's ringing, it excused any change of the peak.)
 
 *Periodicity.*  The last turn ``n`` (the run's ``cycles``) is compared with turn ``n - 1``:
 settled when each figure changed by at most :data:`SETTLE_SHARE` of its value, the output
@@ -118,29 +129,77 @@ def joined(runs) -> dict:
     sw = [float(r.t[0]) + float(e["time_s"]) for r in runs
           for e in (getattr(getattr(r, "load_switches", None), "events", None) or ())]
     out["switches"] = np.unique(np.asarray(sw, float))
+    out["held"] = getattr(runs[0], "model", "ideal") == "ac"
     return out
 
 
-def _one_sided(rec, key, lo: int, hi: int):
-    """The one-sided limits of ``rec[key]`` at the located load switches inside the samples
-    ``lo ... hi``, each extrapolated linearly from the two samples on its side (module
-    docstring, *Switches*): a figure's extreme at a jump or a corner of the load, free of
-    where the step grid falls."""
+def _quadratic(t, y, idx, at: float) -> float:
+    """The parabola through the samples ``idx`` (three, or fewer: a line, a constant; in
+    Newton's form, exact for a constant) at ``at``, and its vertex where that lies between
+    ``at`` and the nearest of them: the piece's largest value beyond its end sample."""
+    tt, yy = t[idx], y[idx]
+    if len(idx) == 1:
+        return float(yy[0])
+    d01 = (yy[1] - yy[0]) / (tt[1] - tt[0])
+    c = 0.0
+    if len(idx) == 3:
+        c = ((yy[2] - yy[1]) / (tt[2] - tt[1]) - d01) / (tt[2] - tt[0])
+
+    def p(x):
+        return yy[0] + d01 * (x - tt[0]) + c * (x - tt[0]) * (x - tt[1])
+    out = [p(at)]
+    near = tt[0] if abs(tt[0] - at) < abs(tt[-1] - at) else tt[-1]
+    if c != 0.0:
+        v = 0.5 * (tt[0] + tt[1]) - d01 / (2.0 * c)
+        if min(at, near) < v < max(at, near):
+            out.append(p(v))
+    return float(max(out))
+
+
+def _piece_max(t, y, i0: int, i1: int, t0: float, t1: float) -> float:
+    """The largest value over ``[t0, t1]`` of a signal smooth there, sampled at ``i0 ...
+    i1 - 1`` (all inside): the samples; the vertex of the parabola through the largest
+    sample and its neighbours, where it predicts the samples two away to within the second
+    difference (a smooth, resolved extreme: not an unlocated jump); and at each end the
+    parabola through the three samples nearest it (module docstring, *Extremes*: O(h^3),
+    wherever the step grid falls)."""
     import numpy as np
 
-    t, x = rec["t"], rec[key]
+    if i1 <= i0:
+        return -np.inf
+    seg = y[i0:i1]
+    k = int(np.argmax(seg))
+    out = [float(seg[k])]
+    i = i0 + k
+    if i0 < i < i1 - 1:
+        h0, h1 = t[i] - t[i - 1], t[i + 1] - t[i]
+        d0, d1 = (y[i] - y[i - 1]) / h0, (y[i + 1] - y[i]) / h1
+        c = (d1 - d0) / (h0 + h1)           # y = y_i + b (t - t_i) + c (t - t_i)^2
+        b = d0 + c * h0
+        sd = abs(y[i + 1] - 2.0 * y[i] + y[i - 1])
+        ok = c < 0.0 and all(abs(y[j] - (y[i] + b * (t[j] - t[i]) + c * (t[j] - t[i]) ** 2))
+                             <= sd for j in (i - 2, i + 2) if i0 <= j < i1)
+        if ok:
+            out.append(float(y[i] - b * b / (4.0 * c)))
+    n = min(3, i1 - i0)
+    out.append(_quadratic(t, y, np.arange(i0, i0 + n), t0))
+    out.append(_quadratic(t, y, np.arange(i1 - n, i1), t1))
+    return max(out)
+
+
+def _largest(rec, y, ta: float, ia: int, tb: float, ib: int) -> float:
+    """The largest value of ``y`` (a series of the record) over the turn ``[ta, tb]``
+    (``t[ia] <= ta < t[ia+1]``, ``t[ib] <= tb < t[ib+1]``): the most of
+    :func:`_piece_max` over the pieces between the located load switches (at a switch a
+    figure jumps or turns a corner; between them it is smooth)."""
+    import numpy as np
+
+    t = rec["t"]
     sw = rec["switches"]
-    sw = sw[(sw > t[lo]) & (sw < t[hi])]
-    if len(sw) == 0:
-        return np.zeros(0)
-    j = np.searchsorted(t, sw, side="right")    # t[j-1] <= s < t[j]
-    out = []
-    for s, k in zip(sw, j):
-        if k - 2 >= lo:                          # the side before: samples k-2, k-1
-            out.append(x[k - 1] + (x[k - 1] - x[k - 2]) * (s - t[k - 1]) / (t[k - 1] - t[k - 2]))
-        if k + 1 <= hi:                          # the side after: samples k, k+1
-            out.append(x[k] + (x[k + 1] - x[k]) * (s - t[k]) / (t[k + 1] - t[k]))
-    return np.asarray(out, float)
+    cuts = [ta, *sw[(sw > ta) & (sw < tb)], tb]
+    first = np.searchsorted(t, cuts, side="right")      # first sample after each cut
+    return max(_piece_max(t, y, int(first[k]), int(first[k + 1]), cuts[k], cuts[k + 1])
+               for k in range(len(cuts) - 1))
 
 
 def _crossing(rec, theta: float):
@@ -184,15 +243,20 @@ def turn_figures(rec, q1_start: float, turn: int) -> TurnFigures | None:
         return None
     (ta, ia), (tb, ib) = a, b
     inside = slice(ia + 1, ib + 1)
-    ends = ((ta, ia), (tb, ib))
 
-    def over(key, fn):
-        vals = np.concatenate([rec[key][inside], [_at(rec, key, tau, j) for tau, j in ends],
-                               _one_sided(rec, key, ia, ib + 1)])
-        return fn(vals)
-    e = over("e", lambda v: float(np.max(np.abs(v))))
-    peak = over("T2", lambda v: float(np.max(np.abs(v))))
-    spread = over("w1", lambda v: float(np.max(v) - np.min(v)))
+    def largest(key, sign=None):
+        """The largest ``|x|`` (``sign`` +-1: of ``sign x``) over the turn; a current held
+        between the ac cascade's samples (``held``) is monotonic between them and
+        continuous at a switch: its sampled extreme is its extreme."""
+        x = rec[key]
+        y = np.abs(x) if sign is None else sign * x
+        if key == "T2" and rec["held"]:
+            ends = [_at(rec, key, tau, j) for tau, j in ((ta, ia), (tb, ib))]
+            return float(max(np.max(y[inside]), *(abs(v) for v in ends)))
+        return _largest(rec, y, ta, ia, tb, ib)
+    e = largest("e")
+    peak = largest("T2")
+    spread = largest("w1", 1.0) + largest("w1", -1.0)
     mean = 2.0 * math.pi / (tb - ta)
     speeds = (_at(rec, "w1", ta, ia), _at(rec, "w2", ta, ia))
     return TurnFigures(int(turn), ta, tb, e, peak, spread / mean, speeds)

@@ -3,9 +3,10 @@ at the constant-speed crank's angle ``q1 = q1_start + 2 pi k`` in the runs' ever
 records, so a phase slip no longer moves a figure, a geometric transient gives its
 contraction and a creep is caught.
 
-The synthetic runs below are a machine whose crank turns at the constant speed
-``Omega = (2 pi + s) / T`` (a phase slip ``s`` a design period ``T``) and whose figures are
-functions of the crank angle ``Phi = q1 - q1_start``; the run of ``c`` cycles records
+The synthetic runs below are a machine whose crank turns at the mean speed
+``Omega = (2 pi + s) / T`` (a phase slip ``s`` a design period ``T``), ``Phi = q1 -
+q1_start = Omega t + A sin(Omega t)`` (a speed fluctuation ``2 A``, periodic in ``Phi``:
+``Phi = 2 pi k`` where ``Omega t = 2 pi k``), and whose figures are functions of ``Phi``; the run of ``c`` cycles records
 ``[(c - 1) T, c T)`` at ``N`` samples, as the models do."""
 
 import math
@@ -17,11 +18,11 @@ import pytest
 from hymac.simulation.two_input_settling import (DRIFT_FLOOR, SETTLE_SHARE, crank_turns,
                                                  joined, settling_of_runs)
 
-T, N, Q0 = 0.6, 2000, 0.75
+T, N, Q0, A = 0.6, 2000, 0.75, 0.01
 ANALYSIS = SimpleNamespace(x=np.array([0.0, 0.1]), path=None)      # a 100 mm stroke
 
 
-def _runs(slip, e_of, t2_of, switches_of=None):
+def _runs(slip, e_of, t2_of, switches_of=None, amp=A):
     """``run(c)`` of the synthetic machine: ``e_of(Phi)`` the output error [m], ``t2_of(Phi)``
     the servo torque [N m], ``switches_of(c)`` the load's switch instants in the run's last
     period (absolute [s]) or None (no located switches)."""
@@ -29,13 +30,15 @@ def _runs(slip, e_of, t2_of, switches_of=None):
 
     def run(c):
         t = (c - 1) * T + np.arange(N) * (T / N)
-        phi = omega * t
+        lin = omega * t
+        phi = lin + amp * np.sin(lin)           # 0 at lin = 2 pi k: the turns' ends
         ev = None
         if switches_of is not None:
             ev = SimpleNamespace(events=tuple({"time_s": float(s - t[0])}
                                               for s in switches_of(c)))
         e = e_of(phi)
-        return SimpleNamespace(t=t, q1=Q0 + phi, w1=np.full(N, omega), w2=np.full(N, 1.0),
+        return SimpleNamespace(t=t, q1=Q0 + phi, w1=omega * (1.0 + amp * np.cos(lin)),
+                               w2=np.full(N, 1.0),
                                u=e, u_design=np.zeros(N), servo_torque=t2_of(phi),
                                tracking_error=float(np.max(np.abs(e))), load_switches=ev,
                                cycles=c)
@@ -55,7 +58,9 @@ def test_a_periodic_state_with_a_phase_slip_is_settled_with_no_drift():
     s = settling_of_runs(_runs(0.2, lambda p: 5e-3 * (0.5 + _bell(p)),
                                lambda p: -100.0 * (0.2 + _bell(p - 1.0))), 5, ANALYSIS, Q0, 50)
     assert s.settled and s.drift_bounded and s.turns == (3, 4, 5)
-    assert s.phase_slip == pytest.approx(0.2, rel=1e-12)
+    w = (2 * math.pi + 0.2) / T          # the design periods' starts at lin = 4 w T, 3 w T
+    assert s.phase_slip == pytest.approx(
+        0.2 + A * (math.sin(4 * w * T) - math.sin(3 * w * T)), rel=1e-12)
     assert s.turn_time == pytest.approx(T * 2 * math.pi / (2 * math.pi + 0.2), rel=1e-12)
     dphi = (2 * math.pi + 0.2) / N
     for x, xb, scale in ((s.servo_peak_torque, s.servo_peak_torque_before, 100.0),
@@ -63,7 +68,10 @@ def test_a_periodic_state_with_a_phase_slip_is_settled_with_no_drift():
         assert abs(x - xb) <= scale * dphi ** 2 / 8
         assert abs(x - xb) < DRIFT_FLOOR * SETTLE_SHARE * x
     assert s.remaining_drift[:2] == (0.0, 0.0)
-    assert s.start_speed_change == pytest.approx((0.0, 0.0), abs=1e-12)
+    # the speeds at the turns' starts, linearly interpolated: |w1''| h^2 / 8 each
+    omega = (2 * math.pi + 0.2) / T
+    assert s.start_speed_change == pytest.approx(
+        (0.0, 0.0), abs=2 * omega * A * (omega * T / N) ** 2 / 8)
 
 
 def test_a_lagging_crank_takes_the_turn_s_end_from_the_run_one_cycle_longer():
@@ -77,9 +85,10 @@ def test_a_lagging_crank_takes_the_turn_s_end_from_the_run_one_cycle_longer():
     turns, lo, hi = crank_turns(run, 3, 3, Q0, 50)
     assert [f.turn for f in turns] == [1, 2, 3] and (lo, hi) == (1, 4)
     assert turns[-1].end > 3 * T
-    # the located ends are the exact crossings (the Hermite interpolant of a line is exact)
+    # the located ends are the crossings, Omega t = 2 pi k, to the Hermite interpolant's
+    # error (h Omega)^4 A max|sin| / 384 = 2.6e-13 rad, 2.5e-14 s at Omega = 10.1 rad/s
     omega = (2 * math.pi - 0.2) / T
-    assert turns[-1].end == pytest.approx(3 * 2 * math.pi / omega, rel=1e-13)
+    assert turns[-1].end == pytest.approx(3 * 2 * math.pi / omega, rel=0, abs=1e-13)
     # at the longest run allowed the last complete turns are compared, and said so
     s = settling_of_runs(base, 3, ANALYSIS, Q0, 3)
     assert s.turns == (1, 2) and "last complete turns" in s.text()
@@ -124,6 +133,7 @@ def test_a_pure_phase_slip_moves_no_peak_at_a_located_jump():
     # first sample after the jump -- the sampled peak -- moves by 60 N m/rad x the slip
     # (what the windows' slide correction took off to first order); the one-sided limit at
     # the located switch, extrapolated along the straight flank, is the same every turn
+    # (the crank at a constant speed here, amp = 0: the flank is straight in time too)
     slip, phj, slope = 2e-3, 2.0, 60.0
     omega = (2.0 * math.pi + slip) / T
 
@@ -136,14 +146,15 @@ def test_a_pure_phase_slip_moves_no_peak_at_a_located_jump():
         s = np.concatenate([(2 * math.pi * k + phj) / omega, (2 * math.pi * k + phj + 1) / omega])
         return s[(s >= (c - 1) * T) & (s < c * T)]
     flat = lambda p: np.full_like(p, 1e-3)       # noqa: E731
-    located = settling_of_runs(_runs(slip, flat, torque, switches), 4, ANALYSIS, Q0, 50)
+    located = settling_of_runs(_runs(slip, flat, torque, switches, amp=0.0), 4, ANALYSIS,
+                               Q0, 50)
     assert located.servo_peak_torque == pytest.approx(110.0, rel=1e-12)
     assert abs(located.servo_peak_torque - located.servo_peak_torque_before) < 1e-9
     assert located.remaining_drift[1] == 0.0 and located.settled
     # unlocated (no switch record), the per-turn sampled peak moves by the slope times the
     # grid's shift along q1 (the slip, or the slip less a sample spacing where the first
     # sample after the jump wraps to the next one)
-    sampled = settling_of_runs(_runs(slip, flat, torque), 4, ANALYSIS, Q0, 50)
+    sampled = settling_of_runs(_runs(slip, flat, torque, amp=0.0), 4, ANALYSIS, Q0, 50)
     change = sampled.servo_peak_torque - sampled.servo_peak_torque_before
     dphi = T * omega / N
     assert min(abs(change + slope * slip), abs(change + slope * (slip - dphi))) < 1e-9
