@@ -422,7 +422,7 @@ def simulate_machine(machine=None, motion: str | None = None, *, drive: str | No
     SimulationResult
         The last cycle's samples, with ``warnings`` (the output leaving the designed
         stroke, a cycle not settled), ``accuracy`` (the ideal RK4 run's output-error bound)
-        and ``settling`` (the last cycle against the one before); :func:`to_dataframe`
+        and ``settling`` (the last crank turn against the one before); :func:`to_dataframe`
         table ``series``.
     """
     from hymac.simulation.two_input_machine import plan_run, run_machine
