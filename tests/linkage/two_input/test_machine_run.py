@@ -13,7 +13,7 @@ import hymac
 from hymac.analysis.two_input import analyse_two_input
 from hymac.cli import main
 from hymac.errors import InputError
-from hymac.simulation.two_input_machine import SETTLE_SHARE, plan_run, run_machine
+from hymac.simulation.two_input_machine import plan_run
 
 EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
 PRESS = EXAMPLES / "seven-link-press.toml"
@@ -213,25 +213,28 @@ def test_the_press_peak_no_longer_creeps_with_the_crank_s_slip():
     assert runs[1].settling.turns == (3, 4, 5)
 
 
-def test_the_ac_press_peak_is_tested_per_crank_turn(tmp_path):
+def test_the_ac_press_peak_is_tested_per_crank_turn(tmp_path, validator):
     """The ac press (measured 2026-12-18): the induction motor's slip moves the crank 0.196
     rad a design period ahead.  Per design period at 360 samples the peak sat on the
     cascade's ringing after the load step (12, 89, 106, 62, 94 N m on five samples 1 deg
     apart), the window's slide was worth 179 N m, and the peak was "NOT TESTED".  Per crank
     turn at every current-loop sample (9,311 a turn) the peaks of turns 1 ... 3 are 114.63,
     113.62, 113.49 N m: the last change -0.133 N m against the limit 1.13 N m, tested."""
-    toml = _press_ac(tmp_path)
-    machine = hymac.load_machine(toml)
-    an = analyse_two_input(machine, ["dwell_press"]).motions["dwell_press"]
-    r = run_machine(machine, an, plan_run(machine, 3, "ac"))
-    s = r.settling
-    assert s.turns == (1, 2, 3) and s.settled and s.drift_bounded
-    assert 0.19 < s.phase_slip < 0.2                       # rad a design period, ahead
-    assert s.turn_time < r.period                          # the crank ahead: turns are shorter
-    change = abs(s.servo_peak_torque - s.servo_peak_torque_before)
-    assert change <= SETTLE_SHARE * s.servo_peak_torque
+    out, summary = _cli(tmp_path, _press_ac(tmp_path), "--motion", "dwell_press",
+                        "--simulate", "3")
+    validator.validate(summary)
+    sim = summary["motions"]["dwell_press"]["simulation"]
+    s = sim["settling"]
+    assert s["settled"] is True and s["basis"] == "crank turn"
+    assert s["cycles_compared"] == [2, 3] and s["drift"]["cycles_compared"] == [1, 2, 3]
+    assert s["drift"]["bounded"] is True
+    assert 0.19 < s["phase_slip_rad"] < 0.2                # rad a design period, ahead
+    assert s["turn_time_s"] < 0.6                          # the crank ahead: shorter turns
+    peak = s["servo_peak_torque_Nm"]
+    change = abs(peak["last"] - peak["before"])
+    assert change <= 0.01 * peak["last"] == s["drift"]["servo_peak_torque_Nm"]["limit"]
     assert 0.05 < change < 0.3                             # measured 0.133 N m
     # the every-sample peak is the run's own: above the report's 360-sample peak
-    assert s.servo_peak_torque > float(np.max(np.abs(r.servo_torque)))
-    d = s.to_dict()
-    assert "NOT TESTED" not in s.text() and "tested" not in d["servo_peak_torque_Nm"]
+    torque = sim["servo"]["torque_Nm"]
+    assert peak["last"] > max(abs(torque["min"]), abs(torque["max"]))
+    assert "NOT TESTED" not in s["obtained"] and "tested" not in peak
