@@ -57,8 +57,9 @@ only if, besides the consecutive test, every figure's remaining drift is within 
 A change below :data:`DRIFT_FLOOR` of the limit a turn is settled without a ratio
 (round-off).  The bound assumes the dominant mode; two modes of similar rate, an
 oscillating one, or the jitter of a sampled cascade whose clock is not locked to the crank
-(the ac press: its peak wanders 113.1 ... 113.9 N m from turn to turn, 9 turns measured)
-can make two ratios mislead, which more cycles (``--simulate N``) reveal.
+(the ac press: its peak wanders 113.1 ... 113.9 N m over turns 2 ... 10, changes of up to
+0.37 N m against the limit 1.13 N m, and two growing changes read as a drift at 4 and 6
+cycles) can make two ratios mislead, which more cycles (``--simulate N``) reveal.
 """
 
 from __future__ import annotations
@@ -118,7 +119,9 @@ class TurnFigures:
 def joined(runs) -> dict:
     """The records of runs of consecutive cycle counts (ascending), end to end: arrays
     ``t, q1, w1, w2, e`` (``u - u_design``) and ``T2`` [s, rad, rad/s, rad/s, m, N m]
-    (module docstring: one trajectory)."""
+    (module docstring: one trajectory), ``switches`` the load's located switch instants
+    [s] (none where a model does not locate them) and ``held`` (the ac cascade: its
+    current held between its samples, module docstring, *Extremes*)."""
     import numpy as np
 
     keys = (("t", "t"), ("q1", "q1"), ("w1", "w1"), ("w2", "w2"), ("T2", "servo_torque"))
