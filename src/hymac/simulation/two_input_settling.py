@@ -276,16 +276,16 @@ def crank_turns(run, cycles: int, count: int, q1_start: float, max_cycles: int):
     lo, hi = max(1, cycles - count + 1), cycles
     while True:
         rec = joined([run(c) for c in range(lo, hi + 1)])
-        first = q1_start + 2.0 * math.pi * (cycles - count)
-        last = q1_start + 2.0 * math.pi * cycles
-        if lo > 1 and rec["q1"][0] > first:
-            lo -= 1
-            continue
-        if hi < min(cycles + 1, max_cycles) and _crossing(rec, last) is None:
+        whole = _crossing(rec, q1_start + 2.0 * math.pi * cycles) is not None
+        if not whole and hi < min(cycles + 1, max_cycles):
             hi += 1
             continue
+        top = cycles if whole else cycles - 1            # the last turn the record holds
+        if lo > 1 and rec["q1"][0] > q1_start + 2.0 * math.pi * (top - count):
+            lo -= 1
+            continue
         break
-    turns = [f for f in (turn_figures(rec, q1_start, k) for k in range(1, cycles + 1))
+    turns = [f for f in (turn_figures(rec, q1_start, k) for k in range(1, top + 1))
              if f is not None]
     return turns[-count:], lo, hi
 

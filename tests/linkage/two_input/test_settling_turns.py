@@ -92,6 +92,8 @@ def test_a_lagging_crank_takes_the_turn_s_end_from_the_run_one_cycle_longer():
     # at the longest run allowed the last complete turns are compared, and said so
     s = settling_of_runs(base, 3, ANALYSIS, Q0, 3)
     assert s.turns == (1, 2) and "last complete turns" in s.text()
+    s = settling_of_runs(base, 5, ANALYSIS, Q0, 5)          # three turns still: 2, 3, 4
+    assert s.turns == (2, 3, 4) and s.remaining_drift is not None
 
 
 def test_a_decaying_transient_gives_its_contraction_and_a_creep_is_caught():
