@@ -42,7 +42,8 @@ case.  The cranks' speeds at the two turns' starts (the same crank angle) are st
 them: the state's change over a turn.  Where the crank lags, turn ``n`` ends after the
 ``n``-th design period, and the run one cycle longer supplies its end (none beyond
 :data:`~hymac.simulation.two_input.MAX_CYCLES`: then the last complete turns are compared,
-and the result names them).
+and the result names them).  A run of one cycle is not compared: the result says so and
+warns.
 
 *Drift.*  Consecutive turns alone let a slow drift pass.  With three or more cycles turn
 ``n - 2`` is cut too, and each figure's two last changes ``d_n = x_n - x_n-1`` and
@@ -59,7 +60,8 @@ A change below :data:`DRIFT_FLOOR` of the limit a turn is settled without a rati
 oscillating one, or the jitter of a sampled cascade whose clock is not locked to the crank
 (the ac press: its peak wanders 113.1 ... 113.9 N m over turns 2 ... 10, changes of up to
 0.37 N m against the limit 1.13 N m, and two growing changes read as a drift at 4 and 6
-cycles) can make two ratios mislead, which more cycles (``--simulate N``) reveal.
+cycles) can make two ratios mislead, which more cycles (``--simulate N``) reveal.  With two cycles
+the drift is not bounded, and the result says so.
 """
 
 from __future__ import annotations
