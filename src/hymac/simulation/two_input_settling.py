@@ -1,0 +1,510 @@
+"""Whether a two-input run's last cycle has settled, compared per crank turn
+(:func:`settling_of_runs`, called by
+:func:`~hymac.simulation.two_input_machine.run_machine`).
+
+*Cycles are crank turns.*  The commands are functions of the constant-speed crank's angle
+``q1``, so the machine's steady state is periodic in ``q1``, not in time: a crank whose mean
+speed is off the design's (an induction motor's slip, a dc motor on its droop line) ends
+each design period short of or past its turn, by the phase slip ``s = q1(t_n) - q1(t_n-1) -
+2 pi``.  Cycle ``k`` is therefore the crank's turn ``k``, from ``theta_k-1`` to ``theta_k``
+with ``theta_k = q1_start + 2 pi k`` (:func:`crank_turns`).  A run records its last design
+period only; the runs of 1, 2, ... cycles start at the same state and take the same steps,
+so the run of ``c`` cycles records the trajectory over ``[(c - 1) T, c T)`` and the records
+of consecutive runs, put end to end, are one trajectory (:func:`joined`).  The turn's ends
+are located between the samples on the step's cubic Hermite interpolant of ``(t, q1,
+q1')`` (fourth order in the sample spacing), and each turn's figures are taken on it
+(:func:`turn_figures`): the output error ``max |u - u_design|``, the servo's peak torque
+``max |T2|`` and the crank's speed fluctuation ``(max - min) q1' / mean q1'``, the mean
+``2 pi / (turn's duration)`` exactly.  The records are taken at every step of the run
+(every current-loop sample of the ac cascade), not at the report's 360 samples.
+
+*Extremes.*  A sampled extreme moves with the step grid's place on the crank angle, and a
+phase slip slides that grid along ``q1`` every turn: at a jump or a corner by the slope
+beside it times the slip (first order; the ideal press' peak crept 0.0182 N m a design
+period so), at a smooth extreme by ``f'' x delta x s`` (second order).  So each figure's
+extreme over a turn is taken piece by piece between the process load's located switches
+(where a figure jumps or turns a corner; between them it is smooth): the samples, the
+vertex of the parabola through the largest sample and its neighbours (where it predicts
+the samples two away to within the second difference: a resolved extreme), and at each
+piece's end (a switch, or the turn's end) the parabola through the three samples nearest
+it, extrapolated to the end: a one-sided limit to O(h^3).  A state periodic in ``q1`` then
+gives each turn the same figures to O(h^3), whatever the slip.  The ac cascade's current is
+the exception: its voltage is held between the current-loop samples, so the current is
+monotonic between them and continuous at a load switch, and its sampled extreme is its
+extreme.  (Before, the cycles were the design periods and the sampled peak's change was
+taken less its slope times the slip, a first-order correction; on the ac press, whose
+360-sample peak sat on the cascade's ringing, it excused any change of the peak.)
+
+*Periodicity.*  The last turn ``n`` (the run's ``cycles``) is compared with turn ``n - 1``:
+settled when each figure changed by at most :data:`SETTLE_SHARE` of its value, the output
+error by at least :data:`SETTLE_STROKE_SHARE` of the stroke (or the path's extent) in any
+case.  The cranks' speeds at the two turns' starts (the same crank angle) are stated with
+them: the state's change over a turn.  Where the crank lags, turn ``n`` ends after the
+``n``-th design period, and the run one cycle longer supplies its end (none beyond
+:data:`~hymac.simulation.two_input.MAX_CYCLES`: then the last complete turns are compared,
+and the result names them).  A run of one cycle is not compared: the result says so and
+warns.
+
+*Drift.*  Consecutive turns alone let a slow drift pass.  With three or more cycles turn
+``n - 2`` is cut too, and each figure's two last changes ``d_n = x_n - x_n-1`` and
+``d_n-1`` give its contraction ``rho = |d_n| / |d_n-1|``; if the change keeps contracting
+that fast (a stable periodic orbit whose slowest mode dominates, ``d_k = c lambda^k``), the
+last turn's figure is within the geometric series' rest::
+
+    |x_n - x_inf| <= sum_k>=1 |d_n| rho^k = |d_n| rho / (1 - rho)              (rho < 1)
+
+of the periodic state; ``rho >= 1`` bounds nothing (``inf``).  The last cycle is settled
+only if, besides the consecutive test, every figure's remaining drift is within its limit.
+A change below :data:`DRIFT_FLOOR` of the limit a turn is settled without a ratio
+(round-off).  The bound assumes the dominant mode; two modes of similar rate, an
+oscillating one, or the jitter of a sampled cascade whose clock is not locked to the crank
+(the ac press: its peak wanders 113.1 ... 113.9 N m over turns 2 ... 10, changes of up to
+0.37 N m against the limit 1.13 N m, and two growing changes read as a drift at 4 and 6
+cycles) can make two ratios mislead, which more cycles (``--simulate N``) reveal.  With two cycles
+the drift is not bounded, and the result says so.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+__all__ = ["Settling", "settling_of_runs", "crank_turns", "turn_figures", "joined",
+           "remaining_drift", "TurnFigures", "SETTLE_SHARE", "SETTLE_STROKE_SHARE",
+           "DRIFT_FLOOR"]
+
+#: Largest change of a figure from the turn before, as a share of its value, for a settled
+#: last cycle. [-]
+SETTLE_SHARE = 0.01
+#: The output error's change from the turn before that counts as settled in any case, as
+#: a share of the designed stroke (0.01 mm on a 100 mm stroke). [-]
+SETTLE_STROKE_SHARE = 1e-4
+#: A figure's change a turn below this share of its limit is settled without a fitted
+#: contraction (module docstring, *Drift*). [-]
+DRIFT_FLOOR = 1e-3
+
+
+@dataclass(frozen=True)
+class TurnFigures:
+    """One crank turn's figures (:func:`turn_figures`).
+
+    Attributes
+    ----------
+    turn : int
+        ``k``: the turn from ``q1_start + 2 pi (k - 1)`` to ``q1_start + 2 pi k``.
+    start, end : float
+        The instants the crank passes the turn's ends. [s]
+    output_error : float
+        ``max |u - u_design|`` over the turn. [m]
+    servo_peak_torque : float
+        ``max |T2|`` over the turn. [N m]
+    speed_fluctuation : float
+        ``(max - min) q1' / (2 pi / (end - start))``. [-]
+    start_speeds : tuple of float
+        The cranks' speeds ``(q1', q2')`` at the turn's start. [rad/s]
+    """
+
+    turn: int
+    start: float
+    end: float
+    output_error: float
+    servo_peak_torque: float
+    speed_fluctuation: float
+    start_speeds: tuple
+
+    @property
+    def figures(self) -> tuple:
+        """``(output error [m], servo peak torque [N m], speed fluctuation [-])``."""
+        return (self.output_error, self.servo_peak_torque, self.speed_fluctuation)
+
+
+def joined(runs) -> dict:
+    """The records of runs of consecutive cycle counts (ascending), end to end: arrays
+    ``t, q1, w1, w2, e`` (``u - u_design``) and ``T2`` [s, rad, rad/s, rad/s, m, N m]
+    (module docstring: one trajectory), ``switches`` the load's located switch instants
+    [s] (none where a model does not locate them) and ``held`` (the ac cascade: its
+    current held between its samples, module docstring, *Extremes*)."""
+    import numpy as np
+
+    keys = (("t", "t"), ("q1", "q1"), ("w1", "w1"), ("w2", "w2"), ("T2", "servo_torque"))
+    out = {k: np.concatenate([np.asarray(getattr(r, a), float) for r in runs])
+           for k, a in keys}
+    out["e"] = np.concatenate([np.asarray(r.u, float) - np.asarray(r.u_design, float)
+                               for r in runs])
+    sw = [float(r.t[0]) + float(e["time_s"]) for r in runs
+          for e in (getattr(getattr(r, "load_switches", None), "events", None) or ())]
+    out["switches"] = np.unique(np.asarray(sw, float))
+    out["held"] = getattr(runs[0], "model", "ideal") == "ac"
+    return out
+
+
+def _quadratic(t, y, idx, at: float) -> float:
+    """The parabola through the samples ``idx`` (three, or fewer: a line, a constant; in
+    Newton's form, exact for a constant) at ``at``, and its vertex where that lies between
+    ``at`` and the nearest of them: the piece's largest value beyond its end sample."""
+    tt, yy = t[idx], y[idx]
+    if len(idx) == 1:
+        return float(yy[0])
+    d01 = (yy[1] - yy[0]) / (tt[1] - tt[0])
+    c = 0.0
+    if len(idx) == 3:
+        c = ((yy[2] - yy[1]) / (tt[2] - tt[1]) - d01) / (tt[2] - tt[0])
+
+    def p(x):
+        return yy[0] + d01 * (x - tt[0]) + c * (x - tt[0]) * (x - tt[1])
+    out = [p(at)]
+    near = tt[0] if abs(tt[0] - at) < abs(tt[-1] - at) else tt[-1]
+    if c != 0.0:
+        v = 0.5 * (tt[0] + tt[1]) - d01 / (2.0 * c)
+        if min(at, near) < v < max(at, near):
+            out.append(p(v))
+    return float(max(out))
+
+
+def _piece_max(t, y, i0: int, i1: int, t0: float, t1: float) -> float:
+    """The largest value over ``[t0, t1]`` of a signal smooth there, sampled at ``i0 ...
+    i1 - 1`` (all inside): the samples; the vertex of the parabola through the largest
+    sample and its neighbours, where it predicts the samples two away to within the second
+    difference (a smooth, resolved extreme: not an unlocated jump); and at each end the
+    parabola through the three samples nearest it (module docstring, *Extremes*: O(h^3),
+    wherever the step grid falls)."""
+    import numpy as np
+
+    if i1 <= i0:
+        return -np.inf
+    seg = y[i0:i1]
+    k = int(np.argmax(seg))
+    out = [float(seg[k])]
+    i = i0 + k
+    if i0 < i < i1 - 1:
+        h0, h1 = t[i] - t[i - 1], t[i + 1] - t[i]
+        d0, d1 = (y[i] - y[i - 1]) / h0, (y[i + 1] - y[i]) / h1
+        c = (d1 - d0) / (h0 + h1)           # y = y_i + b (t - t_i) + c (t - t_i)^2
+        b = d0 + c * h0
+        sd = abs(y[i + 1] - 2.0 * y[i] + y[i - 1])
+        ok = c < 0.0 and all(abs(y[j] - (y[i] + b * (t[j] - t[i]) + c * (t[j] - t[i]) ** 2))
+                             <= sd for j in (i - 2, i + 2) if i0 <= j < i1)
+        if ok:
+            out.append(float(y[i] - b * b / (4.0 * c)))
+    n = min(3, i1 - i0)
+    out.append(_quadratic(t, y, np.arange(i0, i0 + n), t0))
+    out.append(_quadratic(t, y, np.arange(i1 - n, i1), t1))
+    return max(out)
+
+
+def _largest(rec, y, ta: float, ia: int, tb: float, ib: int) -> float:
+    """The largest value of ``y`` (a series of the record) over the turn ``[ta, tb]``
+    (``t[ia] <= ta < t[ia+1]``, ``t[ib] <= tb < t[ib+1]``): the most of
+    :func:`_piece_max` over the pieces between the located load switches (at a switch a
+    figure jumps or turns a corner; between them it is smooth)."""
+    import numpy as np
+
+    t = rec["t"]
+    sw = rec["switches"]
+    cuts = [ta, *sw[(sw > ta) & (sw < tb)], tb]
+    first = np.searchsorted(t, cuts, side="right")      # first sample after each cut
+    return max(_piece_max(t, y, int(first[k]), int(first[k + 1]), cuts[k], cuts[k + 1])
+               for k in range(len(cuts) - 1))
+
+
+def _crossing(rec, theta: float):
+    """The instant the crank passes ``theta`` and the index ``i`` of the sample before it
+    (``q1[i] <= theta < q1[i+1]``), on the cubic Hermite interpolant of ``(t, q1, q1')``
+    over that step; None where the record does not bracket it."""
+    import numpy as np
+    from scipy.optimize import brentq
+
+    t, q, w = rec["t"], rec["q1"], rec["w1"]
+    above = np.nonzero(q > theta)[0]
+    if len(above) == 0 or above[0] == 0:
+        return None
+    i = int(above[0]) - 1
+    h = t[i + 1] - t[i]
+
+    def f(x):                    # Hermite basis on x in [0, 1]
+        h00, h10 = 2 * x ** 3 - 3 * x ** 2 + 1, x ** 3 - 2 * x ** 2 + x
+        h01, h11 = -2 * x ** 3 + 3 * x ** 2, x ** 3 - x ** 2
+        return h00 * q[i] + h10 * h * w[i] + h01 * q[i + 1] + h11 * h * w[i + 1] - theta
+    x = 0.0 if f(0.0) == 0.0 else brentq(f, 0.0, 1.0, xtol=1e-15, rtol=4 * np.finfo(float).eps)
+    return float(t[i] + x * h), i
+
+
+def _at(rec, key, tau, i):
+    """``rec[key]`` at ``tau`` in ``[t_i, t_i+1]``, linearly interpolated."""
+    t = rec["t"]
+    a = (tau - t[i]) / (t[i + 1] - t[i])
+    return float((1.0 - a) * rec[key][i] + a * rec[key][i + 1])
+
+
+def turn_figures(rec, q1_start: float, turn: int) -> TurnFigures | None:
+    """The :class:`TurnFigures` of crank turn ``turn`` in the joined record ``rec``
+    (:func:`joined`), or None if the record does not hold the whole turn (module
+    docstring)."""
+    import numpy as np
+
+    a = _crossing(rec, q1_start + 2.0 * math.pi * (turn - 1))
+    b = _crossing(rec, q1_start + 2.0 * math.pi * turn)
+    if a is None or b is None:
+        return None
+    (ta, ia), (tb, ib) = a, b
+    inside = slice(ia + 1, ib + 1)
+
+    def largest(key, sign=None):
+        """The largest ``|x|`` (``sign`` +-1: of ``sign x``) over the turn; a current held
+        between the ac cascade's samples (``held``) is monotonic between them and
+        continuous at a switch: its sampled extreme is its extreme."""
+        x = rec[key]
+        y = np.abs(x) if sign is None else sign * x
+        if key == "T2" and rec["held"]:
+            ends = [_at(rec, key, tau, j) for tau, j in ((ta, ia), (tb, ib))]
+            return float(max(np.max(y[inside]), *(abs(v) for v in ends)))
+        return _largest(rec, y, ta, ia, tb, ib)
+    e = largest("e")
+    peak = largest("T2")
+    spread = largest("w1", 1.0) + largest("w1", -1.0)
+    mean = 2.0 * math.pi / (tb - ta)
+    speeds = (_at(rec, "w1", ta, ia), _at(rec, "w2", ta, ia))
+    return TurnFigures(int(turn), ta, tb, e, peak, spread / mean, speeds)
+
+
+def crank_turns(run, cycles: int, count: int, q1_start: float, max_cycles: int):
+    """The figures of crank turns ``cycles - count + 1 ... cycles`` (:class:`TurnFigures`,
+    ascending), from the runs ``run(c)`` of ``c`` cycles (memoised by the caller) joined as
+    far as the turns need: earlier runs where the first turn starts before the record, the
+    run one cycle longer where the last ends after it (up to ``max_cycles``).  Where that
+    is not enough (a crank a turn behind, or ``cycles == max_cycles``), the last ``count``
+    complete turns up to ``cycles``; fewer where the record holds fewer.  Returns ``(turns,
+    first run, last run)``."""
+    lo, hi = max(1, cycles - count + 1), cycles
+    while True:
+        rec = joined([run(c) for c in range(lo, hi + 1)])
+        whole = _crossing(rec, q1_start + 2.0 * math.pi * cycles) is not None
+        if not whole and hi < min(cycles + 1, max_cycles):
+            hi += 1
+            continue
+        top = cycles if whole else cycles - 1            # the last turn the record holds
+        if lo > 1 and rec["q1"][0] > q1_start + 2.0 * math.pi * (top - count):
+            lo -= 1
+            continue
+        break
+    turns = [f for f in (turn_figures(rec, q1_start, k) for k in range(1, top + 1))
+             if f is not None]
+    return turns[-count:], lo, hi
+
+
+@dataclass(frozen=True)
+class Settling:
+    """The last crank turn against the turn before (module docstring).
+
+    Attributes
+    ----------
+    cycles : int
+        Cycles of the run.
+    settled : bool or None
+        Every figure within its limit; None for a run of one cycle (not compared).
+    output_error, output_error_before : float
+        ``max |u - u_design|`` over the last turn compared and over the one before. [m]
+    output_error_limit : float
+        The change allowed. [m]
+    servo_peak_torque, servo_peak_torque_before : float
+        ``max |T2|`` over the two turns. [N m]
+    speed_fluctuation, speed_fluctuation_before : float
+        ``(max - min) / mean`` of the constant-speed crank's speed over the two turns. [-]
+    start_speed_change : tuple of float
+        The constant-speed and servo cranks' speeds at the last turn's start less those at
+        the start of the turn before (the same crank angle): the state's change over a
+        turn. [rad/s]
+    earlier : tuple of float or None
+        ``(output error [m], servo peak torque [N m], speed fluctuation [-])`` of the turn
+        two before the last (None: fewer than three cycles, the drift is not bounded).
+    contraction, remaining_drift : tuple of float or None
+        Per figure (the order of ``earlier``): ``rho = |d_n| / |d_n-1|`` (NaN below the
+        floor) and the bound ``|d_n| rho / (1 - rho)`` on its distance from the periodic
+        state (``inf`` for ``rho >= 1``; 0 below :data:`DRIFT_FLOOR`).
+    limits : tuple of float or None
+        The limits the remaining drifts are held to (the consecutive test's). [m, N m, -]
+    phase_slip : float
+        The constant-speed crank's angle at the last design period's start less that at the
+        period before's, less one turn: its mean speed off the design's. [rad]
+    turns : tuple of int
+        The crank turns compared, ascending (the last is ``cycles`` unless the crank lags
+        past the runs the check may make).
+    turn_time : float
+        The last turn's duration (the design period less the slip's time). [s]
+    note : str
+        Why fewer turns than asked were compared ('' otherwise).
+    """
+
+    cycles: int
+    settled: bool | None
+    output_error: float
+    output_error_before: float = float("nan")
+    output_error_limit: float = float("nan")
+    servo_peak_torque: float = float("nan")
+    servo_peak_torque_before: float = float("nan")
+    speed_fluctuation: float = float("nan")
+    speed_fluctuation_before: float = float("nan")
+    start_speed_change: tuple = (float("nan"), float("nan"))
+    earlier: tuple | None = None
+    contraction: tuple | None = None
+    remaining_drift: tuple | None = None
+    limits: tuple | None = None
+    phase_slip: float = float("nan")
+    turns: tuple = ()
+    turn_time: float = float("nan")
+    note: str = ""
+
+    @property
+    def drift_bounded(self) -> bool:
+        """Every figure's remaining drift finite and within its limit."""
+        return self.remaining_drift is not None and all(
+            r <= lim for r, lim in zip(self.remaining_drift, self.limits))
+
+    def drift_text(self) -> str:
+        if self.remaining_drift is None:
+            return ("drift not bounded (two turns compared; 3 or more cycles bound the drift "
+                    "beyond)")
+        e, t, f = self.remaining_drift
+        re, rt, rf = self.contraction
+
+        def ratio(r):
+            return "below floor" if r != r else f"{r:.3g}"
+        return (f"remaining drift (geometric, turns {self.turns[0]} ... {self.turns[-1]}): "
+                f"output error <= {e * 1e3:.3g} mm (ratio {ratio(re)}), servo peak torque "
+                f"<= {t:.3g} N m (ratio {ratio(rt)}), speed fluctuation <= {100 * f:.3g} % "
+                f"(ratio {ratio(rf)})" + ("" if self.drift_bounded else
+                                           ": beyond the limits"))
+
+    def text(self) -> str:
+        if self.settled is None:
+            return ("one cycle simulated: its figures are not compared with a turn before "
+                    "(simulate 2 or more cycles to know whether it has settled)")
+        if len(self.turns) < 2:
+            return f"NOT settled: {self.note}"
+        last, before = self.turns[-1], self.turns[-2]
+        return (f"crank turn {last} against turn {before} (each cut at q1 = q1_start + "
+                f"2 pi k, taken at every step): output error "
+                f"{self.output_error * 1e3:.4g} mm (before {self.output_error_before * 1e3:.4g},"
+                f" change {(self.output_error - self.output_error_before) * 1e3:+.3g} mm, "
+                f"limit {self.output_error_limit * 1e3:.3g}), servo peak torque "
+                f"{self.servo_peak_torque:.4g} N m (before {self.servo_peak_torque_before:.4g},"
+                f" change {self.servo_peak_torque - self.servo_peak_torque_before:+.3g}, "
+                f"limit {SETTLE_SHARE * self.servo_peak_torque:.3g}), speed fluctuation "
+                f"{100 * self.speed_fluctuation:.4g} % (before "
+                f"{100 * self.speed_fluctuation_before:.4g} %); crank speeds at the turn's "
+                f"start changed {self.start_speed_change[0]:+.3g}, "
+                f"{self.start_speed_change[1]:+.3g} rad/s; the crank slips "
+                f"{self.phase_slip:+.3g} rad a design period (turn {self.turn_time * 1e3:.5g}"
+                " ms); " + (f"{self.note}; " if self.note else "")
+                + self.drift_text() + ": " + ("settled" if self.settled else "NOT settled"))
+
+    def warning(self) -> str:
+        if self.settled is None:
+            return self.text()
+        if self.remaining_drift is not None and not self.drift_bounded and any(
+                r >= 0.5 for r in self.contraction if r == r):
+            return ("the last simulated cycle has not settled: a figure still drifts, its "
+                    "change from turn to turn shrinking slowly or not at all (more cycles "
+                    f"settle it only if its ratio is well below 1): {self.text()}")
+        return ("the last simulated cycle has not settled (its figures are not yet periodic; "
+                f"simulate more cycles): {self.text()}")
+
+    def to_dict(self) -> dict:
+        if self.settled is None:
+            return {"settled": None, "cycles_compared": None, "obtained": self.text()}
+        if len(self.turns) < 2:
+            return {"settled": False, "cycles_compared": list(self.turns),
+                    "obtained": self.text()}
+        return {"settled": bool(self.settled), "cycles_compared": list(self.turns[-2:]),
+                "basis": "crank turn",
+                "output_error_m": {"last": self.output_error, "before": self.output_error_before,
+                                   "limit": self.output_error_limit},
+                "servo_peak_torque_Nm": {"last": self.servo_peak_torque,
+                                         "before": self.servo_peak_torque_before},
+                "constant_speed_fluctuation": {"last": self.speed_fluctuation,
+                                               "before": self.speed_fluctuation_before},
+                "start_speed_change_rad_s": {"constant_speed_crank": self.start_speed_change[0],
+                                             "servo_crank": self.start_speed_change[1]},
+                "phase_slip_rad": self.phase_slip,
+                "turn_time_s": self.turn_time,
+                "drift": self._drift_dict(),
+                "obtained": self.text()}
+
+    def _drift_dict(self):
+        if self.remaining_drift is None:
+            return None
+        names = ("output_error_m", "servo_peak_torque_Nm", "constant_speed_fluctuation")
+
+        def num(x):                     # JSON: inf as None ("bounds nothing")
+            return None if x != x or x == float("inf") else float(x)
+        return {"cycles_compared": list(self.turns[-3:]),
+                "bounded": bool(self.drift_bounded),
+                **{n: {"earlier": float(x), "ratio": num(r), "remaining": num(d),
+                       "limit": float(lim)}
+                   for n, x, r, d, lim in zip(names, self.earlier, self.contraction,
+                                              self.remaining_drift, self.limits)}}
+
+
+def remaining_drift(x, xb, xe, limit) -> tuple:
+    """``(rho, bound)``: a figure's contraction over its last two changes and the bound on
+    its distance from the periodic state (module docstring, *Drift*) from its values in the
+    last turn ``x``, the one before ``xb`` and the one before that ``xe``; ``limit`` sets
+    the floor (:data:`DRIFT_FLOOR`)."""
+    d1, d0 = abs(x - xb), abs(xb - xe)
+    if d1 <= DRIFT_FLOOR * limit and d0 <= DRIFT_FLOOR * limit:
+        return float("nan"), 0.0
+    if d0 == 0.0:
+        return float("inf"), float("inf")
+    rho = d1 / d0
+    return rho, (d1 * rho / (1.0 - rho) if rho < 1.0 else float("inf"))
+
+
+def extent(analysis) -> float:
+    """The designed stroke [m] (a path: the larger side of its bounding box)."""
+    import numpy as np
+    path = getattr(analysis, "path", None)
+    if path is not None:
+        pts = np.asarray(path.points, float)
+        return float(max(np.ptp(pts[:, 0]), np.ptp(pts[:, 1])))
+    return float(np.ptp(np.asarray(analysis.x, float)))
+
+
+def settling_of_runs(run, cycles: int, analysis, q1_start: float,
+                     max_cycles: int) -> Settling:
+    """The :class:`Settling` of a run of ``cycles`` cycles (module docstring): ``run(c)``
+    gives the run of ``c`` cycles recorded at every step (memoised: the check calls it
+    for ``cycles - 2 ... cycles + 1`` as the turns need); ``q1_start`` the crank's start
+    angle [rad]; ``max_cycles`` the longest run allowed."""
+    if cycles == 1:
+        return Settling(1, None, float(run(1).tracking_error))
+    count = 3 if cycles >= 3 else 2
+    turns, lo, hi = crank_turns(run, cycles, count, q1_start, max_cycles)
+    sim, before = run(cycles), run(cycles - 1)
+    slip = float(sim.q1[0] - before.q1[0] - 2.0 * math.pi)
+    if len(turns) < 2:
+        return Settling(int(cycles), False, float(sim.tracking_error), phase_slip=slip,
+                        turns=tuple(f.turn for f in turns),
+                        note=f"the runs of {lo} ... {hi} cycles hold fewer than two whole "
+                             "crank turns (the crank lags the design by a turn or more)")
+    note = ("" if turns[-1].turn == cycles else
+            f"turn {cycles} ends after the runs the check may make ({hi} cycles): the last "
+            "complete turns are compared")
+    last, prev = turns[-1], turns[-2]
+    (e, t2, f), (eb, t2b, fb) = last.figures, prev.figures
+    lim = max(SETTLE_SHARE * e, SETTLE_STROKE_SHARE * extent(analysis))
+    limits = (lim, SETTLE_SHARE * t2, SETTLE_SHARE * f)
+    dw = (last.start_speeds[0] - prev.start_speeds[0],
+          last.start_speeds[1] - prev.start_speeds[1])
+    ok = (abs(e - eb) <= lim and abs(t2 - t2b) <= SETTLE_SHARE * t2
+          and abs(f - fb) <= SETTLE_SHARE * f)
+    s = Settling(int(cycles), bool(ok), e, eb, lim, t2, t2b, f, fb, dw, phase_slip=slip,
+                 turns=tuple(x.turn for x in turns), turn_time=last.end - last.start,
+                 note=note)
+    if len(turns) < 3:
+        return s
+    xe = turns[-3].figures
+    fits = [remaining_drift(x, xb, x0, li)
+            for x, xb, x0, li in zip(last.figures, prev.figures, xe, limits)]
+    s = replace(s, earlier=xe, contraction=tuple(r for r, _ in fits),
+                remaining_drift=tuple(d for _, d in fits), limits=limits)
+    return replace(s, settled=bool(ok and s.drift_bounded))
