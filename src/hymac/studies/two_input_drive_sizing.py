@@ -56,7 +56,8 @@ from hymac.studies.drive_sizing import (DriveSizingRules, arrangement_summary,
                                         with_constant)
 
 __all__ = ["TwoInputDriveSizing", "two_input_parts", "size_two_input_arrangement",
-           "size_two_input_drives", "MODEL", "CRITERIA", "MAX_SIZING_CYCLES"]
+           "size_two_input_drives", "check_rules", "MODEL", "CRITERIA", "MAX_SIZING_CYCLES",
+           "RULE_BOUNDS", "MAX_FLYWHEEL"]
 
 #: What the confirmation runs.
 MODEL = "two-input ac (hymac.simulation.two_input_ac): PMSM cascade on crank 2, induction motor on crank 1"
@@ -68,6 +69,57 @@ CRITERIA = ("simulated in the whole machine's ac model (the entry gives R and L)
             "max_speed_fluctuation")
 #: Most cycles a confirmation run simulates.
 MAX_SIZING_CYCLES = 10
+
+#: Largest flywheel tried on the induction motor's shaft [kg m^2]: a solid steel disc 2 m
+#: across and 0.8 m thick (20 t; ``J = rho pi h r^4 / 2 = 7850 pi 0.8 / 2 = 9.9e3``), far
+#: beyond any motor of the catalogues (0.25 ... 30 kW), whose rotors are 1e-4 ... 0.3 kg m^2.
+MAX_FLYWHEEL = 1e4
+
+#: Largest plausible value of the sizing's rules, ``field: (high, why)``; their lower
+#: bounds (> 0 or >= 0) are the dataclasses' own, and every other number of the rules is
+#: bounded by :data:`hymac.units.MAX_MAGNITUDE` in SI.
+RULE_BOUNDS = {
+    "sizing.flywheels": (MAX_FLYWHEEL, "kg m^2: a solid steel disc 2 m across and 0.8 m "
+                                       "thick"),
+    "sizing.torque_margin": (10.0, "a headroom of 10 asks for 11 times the required peak "
+                                   "torque"),
+    "sizing.rms_margin": (10.0, "a headroom of 10 asks for 11 times the RMS torque"),
+    "sizing.speed_margin": (10.0, "a headroom of 10 asks for 11 times the peak speed"),
+    "sizing.temperature_margin": (10.0, "a headroom of 10 asks for 11 times the winding's "
+                                        "rise"),
+    "sizing.max_inertia_ratio": (1000.0, "load over rotor inertia; guides put the limit at "
+                                         "1 ... 30, direct drives ~100"),
+    "sizing.max_following_error": (2 * np.pi, "rad on the servo crank: one turn"),
+    "sizing.max_speed_fluctuation": (2.0, "(w_max - w_min) / w_mean; 2 is a crank that "
+                                          "stops"),
+}
+
+
+def check_rules(rules: DriveSizingRules) -> DriveSizingRules:
+    """``rules`` if every number in it is plausible for a two-input sizing: at most its
+    :data:`RULE_BOUNDS` entry, the others at most :data:`hymac.units.MAX_MAGNITUDE` in SI
+    in magnitude (the dataclasses refuse NaN, inf and values below their lower bounds, not
+    1e200).
+
+    Raises
+    ------
+    hymac.errors.InputError
+        Naming the rule as ``sizing.<field>`` (``sizing.flywheels`` for one of them), its
+        value and the bound.
+    """
+    from hymac.units import MAX_MAGNITUDE
+
+    values = [(f"sizing.{f.name}", getattr(obj, f.name))
+              for obj in (rules, rules.selection) for f in dataclasses.fields(obj)]
+    values += [("sizing.flywheels", f) for f in rules.flywheels]
+    for name, v in values:
+        if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)):
+            continue
+        hi, why = RULE_BOUNDS.get(name, (MAX_MAGNITUDE, "the bound of any physical input "
+                                                        "in SI"))
+        if not abs(v) <= hi:
+            raise InputError(name, v, f"must be at most {hi:g} ({why})")
+    return rules
 
 
 def two_input_parts(machine, analysis, cat: DriveCatalogue, rules: DriveSizingRules,
@@ -375,7 +427,7 @@ def size_two_input_drives(machine, catalogue: DriveCatalogue,
     if not catalogue.inductions:
         raise InputError("catalogue", catalogue.source,
                          "has no [[induction]] entries for the constant-speed crank")
-    rules = DriveSizingRules(belt_efficiency=1.0) if rules is None else rules
+    rules = check_rules(DriveSizingRules(belt_efficiency=1.0) if rules is None else rules)
     result = analyse_two_input(machine, motions, points)
     out = TwoInputDriveSizing(machine, catalogue, rules)
     for name, a in result.motions.items():

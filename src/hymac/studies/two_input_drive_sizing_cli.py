@@ -74,22 +74,38 @@ def add_arguments(parser) -> None:
     console.add_quiet(parser)
 
 
+#: The sizing rule each option sets (an error of the rule is given the option's name).
+OPTIONS = {"sizing.flywheels": "--flywheels", "sizing.torque_margin": "--torque-margin",
+           "sizing.rms_margin": "--rms-margin", "sizing.speed_margin": "--speed-margin",
+           "sizing.max_inertia_ratio": "--max-inertia-ratio",
+           "sizing.max_following_error": "--max-following-error",
+           "sizing.max_confirmation_runs": "--max-confirmation-runs", "sizing.cost": "--cost",
+           "sizing.supply": "--supply"}
+
+
 def _rules(args):
+    """The sizing rules of the options, each within its plausible range
+    (:func:`hymac.studies.two_input_drive_sizing.check_rules`); an error names the option."""
     from hymac.drives.selection import SelectionRules
     from hymac.studies.drive_sizing import DriveSizingRules
     from hymac.studies.drive_sizing_cli import _flywheels
+    from hymac.studies.two_input_drive_sizing import check_rules
 
     if not 1 <= args.max_confirmation_runs <= 50:
         raise InputError("--max-confirmation-runs", args.max_confirmation_runs,
                          "must be an integer in [1, 50]")
-    sel = SelectionRules(torque_margin=args.torque_margin, rms_margin=args.rms_margin,
-                         speed_margin=args.speed_margin,
-                         max_inertia_ratio=args.max_inertia_ratio, cost=args.cost)
-    return DriveSizingRules(selection=sel, flywheels=_flywheels(
-        "0,0.01,0.03,0.1" if args.flywheels is None else args.flywheels),
-        supply=args.supply, belt_efficiency=1.0,
-        max_following_error=args.max_following_error,
-        max_confirmation_runs=args.max_confirmation_runs)
+    try:
+        sel = SelectionRules(torque_margin=args.torque_margin, rms_margin=args.rms_margin,
+                             speed_margin=args.speed_margin,
+                             max_inertia_ratio=args.max_inertia_ratio, cost=args.cost)
+        return check_rules(DriveSizingRules(selection=sel, flywheels=_flywheels(
+            "0,0.01,0.03,0.1" if args.flywheels is None else args.flywheels),
+            supply=args.supply, belt_efficiency=1.0,
+            max_following_error=args.max_following_error,
+            max_confirmation_runs=args.max_confirmation_runs))
+    except InputError as exc:
+        raise InputError(OPTIONS.get(exc.field, exc.field), exc.value,
+                         exc.constraint) from None
 
 
 def _lines(summary: dict) -> list:
