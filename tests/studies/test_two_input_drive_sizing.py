@@ -123,6 +123,22 @@ def test_the_command_writes_a_valid_summary(tmp_path, validator, capsys):
     assert "confirmed in the ac simulation" in text
     s = json.loads((out / "summary.json").read_text())
     validator.validate(s)
+    # audit11 #6: the two speed fluctuations under two names, each the figure it names
+    m = s["motions"]["dwell_press"]
+    k = m["arrangements"]["hybrid"]["constant_speed_motor"]["chosen"]
+    assert (f"speed fluctuation (static estimate, slip model) "
+            f"{k['figures']['fluctuation'] * 100:.2g} %") in text
+    assert (f"speed fluctuation (ac run) "
+            f"{m['simulation']['constant_speed_fluctuation'] * 100:.4g} %") in text
+    # audit11 #5: one statement about the catalogue in the summary, the report (and on
+    # stderr, not shown with -q): the bundled catalogues are mixed, the picks sourced
+    assert s["catalogue_kind"] == "mixed"
+    assert s["catalogue_note"].startswith("the catalogue is mixed (sourced and example "
+                                          "(invented values) entries); every pick is a "
+                                          "sourced entry")
+    import html as _html
+    page = _html.unescape((out / "report.html").read_text())
+    assert s["catalogue_note"] in page and "not products" not in page
     m = s["motions"]["dwell_press"]
     assert m["arrangements"]["hybrid"]["machine_closed_loop"]["verdict"] == "confirmed"
     assert m["simulation"]["model"] == "ac" and "thermal" in m["simulation"]
@@ -152,12 +168,45 @@ def test_the_command_writes_a_valid_summary(tmp_path, validator, capsys):
     (["--motion", "nope"], "--motion"),
     (["--flywheels", "a"], "--flywheels"),
     (["--bus-capacitance", "-1"], "--bus-capacitance"),
+    # audit11 #4: beyond the plausible range (or 1e100 SI), not only NaN / inf / < 0
+    (["--flywheels", "1e200"], "--flywheels = 1e+200: must be at most 10000"),
+    (["--flywheels", "0,0.1,2e4"], "--flywheels = 20000: must be at most 10000"),
+    (["--torque-margin", "1e200"], "--torque-margin = 1e+200: must be at most 10"),
+    (["--rms-margin", "11"], "--rms-margin = 11: must be at most 10"),
+    (["--speed-margin", "inf"], "--speed-margin = inf: must be finite"),
+    (["--max-inertia-ratio", "1e5"], "--max-inertia-ratio = 100000: must be at most 1000"),
+    (["--max-following-error", "7"], "--max-following-error = 7: must be at most 6.28319"),
+    (["--max-following-error", "0"], "--max-following-error = 0: must be > 0"),
+    (["--bus-capacitance", "1e200"], "--bus-capacitance"),
+    (["--chopper-ratio", "1e200"], "--chopper-ratio"),
 ])
 def test_bad_options_are_refused_by_name(tmp_path, capsys, argv, field):
     from hymac.cli import main
     rc = main(["two-input-size", "--out", str(tmp_path / "o"), "-q", *argv])
     assert rc == 2
     assert field in capsys.readouterr().err
+
+
+def test_every_number_of_the_rules_is_bounded(press, catalogue):
+    # the API refuses the same before any analysis: the plausible bounds of RULE_BOUNDS,
+    # the rest at 1e100 in SI (hymac.units.MAX_MAGNITUDE), named as the rules' fields
+    from hymac.drives.selection import SelectionRules
+    from hymac.errors import InputError
+    from hymac.studies.two_input_drive_sizing import MAX_FLYWHEEL, check_rules
+    assert check_rules(RULES) is RULES
+    assert check_rules(dataclasses.replace(RULES, flywheels=(0.0, MAX_FLYWHEEL)))
+    for rules, field in (
+            (dataclasses.replace(RULES, flywheels=(0.1, 1e200)), "sizing.flywheels"),
+            (dataclasses.replace(RULES, duty_period=1e200), "sizing.duty_period"),
+            (dataclasses.replace(RULES, max_speed_fluctuation=3.0),
+             "sizing.max_speed_fluctuation"),
+            (dataclasses.replace(RULES, selection=SelectionRules(capacitor_energy=1e101)),
+             "sizing.capacitor_energy"),
+            (dataclasses.replace(RULES, selection=SelectionRules(temperature_margin=20.0)),
+             "sizing.temperature_margin")):
+        with pytest.raises(InputError) as e:
+            size_two_input_drives(press, catalogue, ["dwell_press"], rules, 16)
+        assert e.value.field == field and "must be at most" in e.value.constraint
 
 
 def test_a_constant_side_the_simulation_refuses_takes_the_next_pick(catalogue):
@@ -324,3 +373,83 @@ def test_a_limit_use_against_a_rule_of_zero():
     from hymac.studies.two_input_drive_sizing import _use
     assert _use(0.005, 0.01) == pytest.approx(0.5) and _use(0.0, 0.0) == 0.0
     assert _use(0.001, 0.0) == float("inf")
+
+
+class _Energy:
+    """A run's last-cycle energy with the figures :func:`settled_run` reads."""
+
+    def __init__(self, change, turnover=100.0):
+        self.kinetic_change_J, self.turnover_J = change, turnover
+        self.periodic = abs(change) <= 0.01 * turnover
+
+
+def test_a_run_is_extended_until_its_last_cycle_is_periodic():
+    # audit11 #6: the cycles doubled from the first run's until the share of the kinetic
+    # energy's change is within 1 %, at most MAX_SETTLE_CYCLES; a run that never settles
+    # is returned as the last made (of MAX_SETTLE_CYCLES cycles), for the caller to refuse
+    from types import SimpleNamespace
+    from hymac.studies.two_input_drive_sizing import MAX_SETTLE_CYCLES, settled_run
+    made = []
+
+    def run(change_at):
+        def f(n):
+            made.append(n)
+            return SimpleNamespace(cycles=n, energy_per_cycle=_Energy(change_at(n)))
+        return f
+    assert settled_run(run(lambda n: 20.0 / n ** 2), 2).cycles == 8 and made == [2, 4, 8]
+    made.clear()
+    assert settled_run(run(lambda n: 0.5), 3).cycles == 3 and made == [3]
+    made.clear()
+    sim = settled_run(run(lambda n: -5.0), 3)
+    assert made == [3, 6, 12, MAX_SETTLE_CYCLES] and not sim.energy_per_cycle.periodic
+
+
+def test_a_set_is_confirmed_only_on_a_periodic_cycle(sized):
+    # audit11 #6: drawing's ac runs are not periodic after the first 2 cycles (kinetic
+    # energy changed by 3.0-3.6 % of the turnover on the audit's 360 points): every run
+    # judged is extended until its last cycle is, and the figures judged are that cycle's
+    from hymac.studies.two_input_drive_sizing import PERIODIC_SHARE, _share
+    for name in ("dwell_press", "drawing"):
+        sim = sized.walks[name]["sim"]
+        be = sim.energy_per_cycle
+        assert be.periodic and _share(be) <= PERIODIC_SHARE
+        assert not any("not yet periodic" in w for w in sim.warnings)
+        ran = [a for a in sized.sizings[name].servo.attempts if "cycles" in a]
+        assert ran and all(a["periodic"] for a in ran)
+        conf = ran[-1]
+        assert conf["result"] == "confirmed" and conf["cycles"] == sim.cycles
+        assert conf["servo_winding_degC"] == sim.heating["servo"].to_dict()[
+            "winding_steady_degC"]
+        mc = sized.summary()["motions"][name]["arrangements"]["hybrid"]["machine_closed_loop"]
+        assert mc["periodic"] is True and mc["cycles"] == sim.cycles
+        assert mc["kinetic_change_share"] == pytest.approx(_share(be), rel=1e-12)
+    assert max(a["cycles"] for a in sized.sizings["drawing"].servo.attempts
+               if "cycles" in a) > 2                      # it did take more cycles
+
+
+def test_a_run_that_does_not_settle_confirms_nothing(press, catalogue, monkeypatch):
+    # the ac run's last cycle reported not periodic (injected into the real run's energy):
+    # extended to MAX_SETTLE_CYCLES (here patched to 4) and still not: not confirmed, the
+    # reason named; the summary has no confirmed machine run
+    import hymac.simulation.two_input_ac as ac
+    import hymac.studies.two_input_drive_sizing as tis
+    real = ac.simulate_two_input_ac
+    seen = []
+
+    def drifting(machine, analysis, sd, cd, **kw):
+        sim = real(machine, analysis, sd, cd, **kw)
+        seen.append(kw["cycles"])
+        be = sim.energy_per_cycle
+        return dataclasses.replace(sim, energy_per_cycle=dataclasses.replace(
+            be, kinetic_change_J=0.05 * be.turnover_J))
+
+    monkeypatch.setattr(ac, "simulate_two_input_ac", drifting)
+    monkeypatch.setattr(tis, "MAX_SETTLE_CYCLES", 4)
+    rules = dataclasses.replace(RULES, max_confirmation_runs=1)
+    r = size_two_input_drives(press, catalogue, ["dwell_press"], rules, 32)
+    assert seen == [2, 4] and not r.confirmed("dwell_press")
+    (a,) = [a for a in r.sizings["dwell_press"].servo.attempts if "cycles" in a]
+    assert a["periodic"] is False and a["cycles"] == 4
+    assert "the last of 4 cycles is not yet periodic" in a["result"]
+    summ = r.summary()["motions"]["dwell_press"]
+    assert "not_run" in summ["arrangements"]["hybrid"]["machine_closed_loop"]

@@ -25,7 +25,10 @@ Requirements (the two-input analysis, :func:`hymac.analysis.two_input.analyse_tw
 Confirmation: the passing servo sets are walked cheapest first (the slider-crank's walk,
 its budget ``max_confirmation_runs``); each is simulated in the whole machine's ac model
 with the chosen induction motor (on its ``supply``, at the belt ratio, with the flywheel on
-its shaft) for ``cycles`` cycles.  A set is confirmed when the run's shares of samples at the
+its shaft) for ``cycles`` cycles, and again with twice the cycles until its last cycle is
+periodic (:func:`settled_run`, at most :data:`MAX_SETTLE_CYCLES`): every figure judged is a
+periodic cycle's, and a run that does not settle confirms nothing.  A set is confirmed when
+its last cycle is periodic, the run's shares of samples at the
 current and voltage limits are within ``max_limited_share``, its peak following error on the
 servo crank within ``max_following_error`` (when set;
 :func:`hymac.studies.drive_sizing.confirmation_failures`), both motors' simulated windings
@@ -57,18 +60,26 @@ from hymac.studies.drive_sizing import (DriveSizingRules, arrangement_summary,
 
 __all__ = ["TwoInputDriveSizing", "two_input_parts", "size_two_input_arrangement",
            "size_two_input_drives", "check_rules", "MODEL", "CRITERIA", "MAX_SIZING_CYCLES",
-           "RULE_BOUNDS", "MAX_FLYWHEEL"]
+           "RULE_BOUNDS", "MAX_FLYWHEEL", "MAX_SETTLE_CYCLES", "PERIODIC_SHARE",
+           "settled_run"]
 
 #: What the confirmation runs.
 MODEL = "two-input ac (hymac.simulation.two_input_ac): PMSM cascade on crank 2, induction motor on crank 1"
 #: The confirmation's rules, in words.
-CRITERIA = ("simulated in the whole machine's ac model (the entry gives R and L): current- "
-            "and voltage-limited shares <= max_limited_share; peak following error on the "
+CRITERIA = ("simulated in the whole machine's ac model (the entry gives R and L) until its "
+            "last cycle is periodic (kinetic energy changed by at most 1 % of the energy "
+            "turned over; the cycles doubled up to 16): current- and voltage-limited shares <= max_limited_share; peak following error on the "
             "servo crank <= max_following_error when set; both windings within their limits "
             "in the thermal steady state; the constant-speed crank's speed fluctuation <= "
             "max_speed_fluctuation")
-#: Most cycles a confirmation run simulates.
+#: Most cycles a confirmation run starts with (``--cycles``).
 MAX_SIZING_CYCLES = 10
+#: Most cycles a confirmation run is extended to until its last cycle is periodic
+#: (:func:`settled_run`; the run is made again with twice the cycles each time).
+MAX_SETTLE_CYCLES = 16
+#: The periodic cycle's limit: its kinetic energy's change over the energy turned over
+#: (:attr:`hymac.simulation.drive_energy.DriveEnergy.periodic`).
+PERIODIC_SHARE = 0.01
 
 #: Largest flywheel tried on the induction motor's shaft [kg m^2]: a solid steel disc 2 m
 #: across and 0.8 m thick (20 t; ``J = rho pi h r^4 / 2 = 7850 pi 0.8 / 2 = 9.9e3``), far
@@ -151,6 +162,31 @@ def two_input_parts(machine, analysis, cat: DriveCatalogue, rules: DriveSizingRu
     return fixed, c
 
 
+def _share(bus_energy) -> float:
+    """|Delta E_kin| / turnover of a run's last cycle
+    (:class:`hymac.simulation.drive_energy.DriveEnergy`). [-]"""
+    return abs(bus_energy.kinetic_change_J) / max(bus_energy.turnover_J, 1e-300)
+
+
+def settled_run(run, cycles: int):
+    """The first periodic run of ``run(n)`` (a :class:`SimulationResult` of ``n`` cycles)
+    for ``n = cycles, 2 cycles, 4 cycles ...`` up to :data:`MAX_SETTLE_CYCLES`: the last
+    cycle's kinetic energy changed by at most :data:`PERIODIC_SHARE` of the energy turned
+    over (``energy_per_cycle.periodic``), so that its heating and bus figures are a
+    periodic cycle's.  Returns the last run made (periodic, or of MAX_SETTLE_CYCLES cycles
+    and not: the caller says so).
+
+    On the bundled press' ``drawing`` (the three sets walked, 360 points) the share is
+    3.0-3.6 % after 2 cycles, 1.0-1.4 % after 4 and 0.6-0.7 % after 8: the induction motor
+    on the mains takes some cycles to settle its slip."""
+    n = cycles
+    while True:
+        sim = run(n)
+        if sim.energy_per_cycle.periodic or n >= MAX_SETTLE_CYCLES:
+            return sim
+        n = min(2 * n, MAX_SETTLE_CYCLES)
+
+
 def _constant_drive(fixed, cat: DriveCatalogue, rules: DriveSizingRules):
     """The :class:`ConstantDrive` of the chosen induction motor x flywheel (or None)."""
     k = fixed.constant
@@ -211,13 +247,16 @@ def _ac_walk(machine, analysis, fixed, cat, rules, cycles, bus, runs_out: dict, 
                 break
             runs_out["runs"] += 1
             motor = dataclasses.replace(entry.motor, name=entry.name)
-            try:
-                sim = simulate_two_input_ac(
+
+            def run(n):
+                return simulate_two_input_ac(
                     machine, analysis, ServoDrive("cascade", entry.name), cd,
                     servo_motor=motor, induction_motor=dataclasses.replace(ind.motor,
                                                                            name=ind.name),
                     servo_thermal=entry.thermal, constant_thermal=ind.thermal,
-                    cycles=cycles, samples=max(16, min(len(analysis.t), 2000)), bus=bus)
+                    cycles=n, samples=max(16, min(len(analysis.t), 2000)), bus=bus)
+            try:
+                sim = settled_run(run, cycles)
             except InputError as exc:
                 attempts.append({**rec, "result": f"not confirmed: the ac simulation failed "
                                  f"({exc})"})
@@ -239,6 +278,15 @@ def _ac_walk(machine, analysis, fixed, cat, rules, cycles, bus, runs_out: dict, 
                        voltage_limited_share=float(sv["voltage_limited_share"]))
             fails = confirmation_failures(rec["current_limited_share"],
                                           rec["voltage_limited_share"], fe, rules)
+            be = sim.energy_per_cycle
+            rec.update(cycles=int(sim.cycles), periodic=bool(be.periodic),
+                       kinetic_change_share=_share(be))
+            if not be.periodic:
+                fails.append(f"the last of {sim.cycles} cycles is not yet periodic (kinetic "
+                             f"energy changed by {be.kinetic_change_J:.3g} J against "
+                             f"{be.turnover_J:.3g} J turned over, limit "
+                             f"{PERIODIC_SHARE * 100:g} %): its heating figures are a "
+                             "transient's")
             const_fails = []
             use = {"current limit": _use(rec["current_limited_share"],
                                          rules.max_limited_share),
@@ -357,13 +405,16 @@ class TwoInputDriveSizing:
         """The content of ``summary.json``: ``motions.<m>.arrangements.hybrid`` the
         slider-crank sizing's entry (schema ``drive_size_arrangement``) with its
         ``machine_closed_loop`` the ac confirmation, ``motions.<m>.simulation`` the
-        confirming run (``two_input_simulation``; ``csv_names[m]`` = (csv name, files))."""
+        confirming run (``two_input_simulation``; ``csv_names[m]`` = (csv name, files));
+        ``catalogue_kind`` and ``catalogue_note`` the one statement about the catalogue
+        (:mod:`hymac.studies.catalogue_note`; no note for a sourced one)."""
         from hymac.simulation.two_input_output import simulation_summary
+
+        from hymac.studies.catalogue_note import catalogue_kind, catalogue_statement
 
         cat = dataclasses.replace(self.catalogue, gearboxes=())
         out = {"rig": self.machine.name, "catalogue": self.catalogue.source,
-               "catalogue_kind": ("generated" if cat.generated else
-                                  "example (invented values)" if cat.example else "sourced"),
+               "catalogue_kind": catalogue_kind(cat),
                "cost": self.rules.selection.cost, "model": MODEL, "motions": {}}
         for name, s in self.sizings.items():
             d = arrangement_summary(cat, s, self.rules)
@@ -388,7 +439,9 @@ class TwoInputDriveSizing:
                     "current_limited_share": sv["current_limited_share"],
                     "following_error_rad": {"max": d["servo"]["closed_loop"][
                         "following_error_crank_rad"]},
-                    "verdict": "confirmed", "model": MODEL,
+                    "verdict": "confirmed", "model": MODEL, "cycles": int(sim.cycles),
+                    "periodic": bool(sim.energy_per_cycle.periodic),
+                    "kinetic_change_share": _share(sim.energy_per_cycle),
                     "walk": {"sets_simulated_on_shaft": 0, "machine_runs": int(walk["runs"]),
                              "max_confirmation_runs": self.rules.max_confirmation_runs}}
             else:
@@ -410,6 +463,9 @@ class TwoInputDriveSizing:
                 csv, files = (csv_names or {}).get(name, (f"{name}-simulation.csv", None))
                 entry["simulation"] = simulation_summary(sim, csv, files)
             out["motions"][name] = entry
+        note = catalogue_statement(out, cat)
+        if note is not None:
+            out["catalogue_note"] = note
         return out
 
 

@@ -40,8 +40,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--points", type=int, default=360,
                         help="samples per cycle of the analysis (16 ... 20000, default 360)")
     parser.add_argument("--cycles", type=int, default=2,
-                        help="cycles of each confirmation run in the ac simulation (1 ... 10, "
-                             "default 2)")
+                        help="cycles each confirmation run in the ac simulation starts with "
+                             "(1 ... 10, default 2); a run whose last cycle is not periodic is "
+                             "made again with twice the cycles, up to 16")
     parser.add_argument("--supply", default="mains", choices=("mains", "inverter"),
                         help="supply of the induction motor (default mains)")
     parser.add_argument("--flywheels", default=None,
@@ -125,13 +126,15 @@ def _lines(summary: dict) -> list:
             c = k[kk]
             out.append(f"{name:12} constant  {'' if kk == 'chosen' else 'NONE passes; closest '}"
                        f"{c['motor']}, flywheel {c['flywheel_kg_m2']:g} kg m^2, belt "
-                       f"{c['belt_ratio']:.4g}, fluctuation {c['figures']['fluctuation'] * 100:.2g} %")
+                       f"{c['belt_ratio']:.4g}, speed fluctuation (static estimate, slip model) "
+                       f"{c['figures']['fluctuation'] * 100:.2g} %")
         conf = s.get("confirmation")
         if conf:
             several = len({a.get("constant") for a in conf["attempts"]}) > 1
             for a in conf["attempts"]:
                 with_c = f" with {a['constant']}" if several and a.get("constant") else ""
-                out.append(f"{name:12} ac run    #{a['rank']} {a['motor']}{with_c}: "
+                run = f" ({a['cycles']} cycles)" if "cycles" in a else ""
+                out.append(f"{name:12} ac run    #{a['rank']} {a['motor']}{with_c}{run}: "
                            f"{a['result']}")
         mc = d.get("machine_closed_loop", {})
         if "not_run" in mc:
@@ -142,9 +145,13 @@ def _lines(summary: dict) -> list:
             temps = ", ".join(f"{side} winding {h['winding_steady_degC']:.1f} degC (limit "
                               f"{h['limit_degC']:.0f})" for side, h in th.items()
                               if isinstance(h, dict) and h["winding_steady_degC"] is not None)
-            out.append(f"{name:12} confirmed in the ac simulation: following error "
-                       f"{mc['following_error_rad']['max']:.3g} rad on the servo crank, "
-                       f"output error {sim['output_error_m']['max'] * 1e3:.3g} mm; {temps}")
+            out.append(f"{name:12} confirmed in the ac simulation (last of {mc['cycles']} "
+                       f"cycles, periodic: kinetic energy change "
+                       f"{mc['kinetic_change_share'] * 100:.2g} % of the turnover): following "
+                       f"error {mc['following_error_rad']['max']:.3g} rad on the servo crank, "
+                       f"output error {sim['output_error_m']['max'] * 1e3:.3g} mm, speed "
+                       f"fluctuation (ac run) {sim['constant_speed_fluctuation'] * 100:.4g} %; "
+                       f"{temps}")
     return out
 
 
@@ -193,10 +200,8 @@ def main_from_args(args) -> int:
         data += [DataFile(f, f"{name}: the run's {k} figures") for k, f in files.items()]
     write_two_input_sizing_report(result, summary, out, figures=not args.no_figures,
                                   reproduce=command_line(args), data=data)
-    from hymac.studies.catalogue_note import catalogue_note
-    note = catalogue_note(summary, result.catalogue)
-    if note:
-        say(note)
+    if "catalogue_note" in summary:         # the summary's and the report's statement
+        say("note: " + summary["catalogue_note"])
     for line in _lines(summary):
         print(line)
     print(f"results: {out}")

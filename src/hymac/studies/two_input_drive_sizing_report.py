@@ -169,10 +169,11 @@ def torque_speed_figure(result, motion: str):
         ax2.set_ylim(min(0.0, 1.15 * float(t_i.min())), 1.1 * im.breakdown_torque)
         ax2.set_xlabel("motor speed [rpm]")
         ax2.set_ylabel("electromagnetic torque [N m]")
-        fl = sim.speed_fluctuation if sim is not None else k.figures["fluctuation"][i, f]
+        fl, how = ((sim.speed_fluctuation, "ac run") if sim is not None else
+                   (k.figures["fluctuation"][i, f], "static estimate"))
         ax2.set_title(f"constant speed: {ind.name}, flywheel {k.flywheels[f]:g} kg m^2,\n"
-                      f"belt {k.belt_ratio[i]:.4g}, speed fluctuation {fl * 100:.2g} %",
-                      fontsize=9)
+                      f"belt {k.belt_ratio[i]:.4g}, speed fluctuation ({how}) "
+                      f"{fl * 100:.4g} %", fontsize=9)
         ax2.grid(alpha=0.3)
     legend_below(fig, list(axes.flat), fontsize=7, rows_by_axes=True)
     fit_layout(fig)
@@ -272,7 +273,7 @@ def _walk_rows(result, motion):
                      else a["voltage_limited_share"] * 100,
                      a.get("following_error_shaft_rad"),
                      None if a.get("constant_speed_fluctuation") is None
-                     else a["constant_speed_fluctuation"] * 100,
+                     else a["constant_speed_fluctuation"] * 100, a.get("cycles"),
                      (f"{lim} ({use * 100:.0f} %)" if use is not None else
                       f"{lim} (runs away)" if lim.endswith("winding") else
                       f"{lim} (over a rule of 0)") if lim else
@@ -315,15 +316,17 @@ def two_input_sizing_report(result, summary: dict, pngs=(), reproduce: str = "",
             _steady(th, "servo"), _steady(th, "constant"),
             mc.get("following_error_rad", {}).get("max"),
             sim["output_error_m"]["max"] * 1e3 if sim else None,
-            sim["constant_speed_fluctuation"] * 100 if sim else None])
+            sim["constant_speed_fluctuation"] * 100 if sim else None,
+            k[kk]["figures"]["fluctuation"] * 100 if kk in k else None,
+            mc.get("cycles")])
         rows = _walk_rows(result, name)
         walk = result.walks[name]
         content = [Table(
             ["#", "servo", "constant-speed pick", "static checks",
              Column("servo winding", "°C"), Column("constant winding", "°C"),
              Column("at current limit", "%"), Column("at voltage limit", "%"),
-             Column("following error", "rad"), Column("speed fluctuation", "%"),
-             "binding limit (use)", "verdict"], rows,
+             Column("following error", "rad"), Column("speed fluctuation (ac run)", "%"),
+             Column("cycles run", "-"), "binding limit (use)", "verdict"], rows,
             title=f"{len(rows)} candidate{'s' if len(rows) != 1 else ''} walked, "
                   f"{walk.get('runs', 0)} ac run{'s' if walk.get('runs', 0) != 1 else ''}",
             note="# = rank among the passing servo sets, cheapest first. The static checks "
@@ -368,9 +371,14 @@ def two_input_sizing_report(result, summary: dict, pngs=(), reproduce: str = "",
             ["motion", "verdict", "servo", "passing statically", "induction motor",
              Column("belt ratio", "-"), Column("servo winding", "°C"),
              Column("constant winding", "°C"), Column("following error", "rad"),
-             Column("output error", "mm"), Column("speed fluctuation", "%")], chosen_rows,
-            note="The figures of the confirming ac run (" + MODEL + "), its windings in the "
-                 "thermal steady state of repeated cycles."),)),
+             Column("output error", "mm"), Column("speed fluctuation (ac run)", "%"),
+             Column("static estimate", "%"), Column("cycles run", "-")], chosen_rows,
+            note="The figures of the confirming ac run (" + MODEL + "), its last cycle, "
+                 "periodic (its kinetic energy changed by at most 1 % of the energy turned "
+                 "over; the run is made again with twice the cycles until it is, up to 16), "
+                 "its windings in the thermal steady state of repeated cycles of it. The "
+                 "static estimate of the speed fluctuation is the selection's (the induction "
+                 "motor's slip model with the crank's torque), beside the run's."),)),
         Section("Candidates walked", tuple(walk_sections) + (Paragraph(
             "Each passing servo set is simulated, cheapest first, in the machine's ac model "
             "with the cheapest passing induction motor x flywheel; a failure on the "
@@ -380,9 +388,8 @@ def two_input_sizing_report(result, summary: dict, pngs=(), reproduce: str = "",
     figs = [Figure(Path(p), _caption(p), alt="Chart: " + _caption(p)) for p in pngs]
     if figs:
         sections.append(Section("Figures", tuple(figs)))
-    if summary["catalogue_kind"] != "sourced":
-        notes.insert(0, Finding(f"the catalogue is {summary['catalogue_kind']}: its entries "
-                                "are not products", "note"))
+    if "catalogue_note" in summary:         # the statement stdout and summary.json make
+        notes.insert(0, Finding(summary["catalogue_note"], "note"))
     if figures_skipped:
         notes.append(skipped_figures_note())
     verdict = Verdict(
