@@ -298,7 +298,7 @@ def test_the_walk_goes_on_to_the_next_constant_speed_pick_and_confirms(press, ca
 def test_the_walk_names_the_limit_that_binds(sized):
     # use = the run's figure over its rule: above 1 exactly where the set failed on it, and
     # the confirmed set's binding use at most 1; a winding's use is its steady rise over the
-    # permitted rise (drawing's rank 1: 149.7 degC against 140 degC)
+    # permitted rise (drawing's rank 1 at 360 points: 150.8 degC against 140 degC)
     att = sized.sizings["drawing"].servo.attempts
     for a in att:
         if a["result"] == "confirmed":

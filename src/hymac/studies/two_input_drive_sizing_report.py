@@ -372,7 +372,8 @@ def two_input_sizing_report(result, summary: dict, pngs=(), reproduce: str = "",
              Column("belt ratio", "-"), Column("servo winding", "°C"),
              Column("constant winding", "°C"), Column("following error", "rad"),
              Column("output error", "mm"), Column("speed fluctuation (ac run)", "%"),
-             Column("static estimate", "%"), Column("cycles run", "-")], chosen_rows,
+             Column("speed fluctuation (static estimate)", "%"),
+             Column("cycles run", "-")], chosen_rows,
             note="The figures of the confirming ac run (" + MODEL + "), its last cycle, "
                  "periodic (its kinetic energy changed by at most 1 % of the energy turned "
                  "over; the run is made again with twice the cycles until it is, up to 16), "
