@@ -40,8 +40,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--points", type=int, default=360,
                         help="samples per cycle of the analysis (16 ... 20000, default 360)")
     parser.add_argument("--cycles", type=int, default=2,
-                        help="cycles of each confirmation run in the ac simulation (1 ... 10, "
-                             "default 2)")
+                        help="cycles each confirmation run in the ac simulation starts with "
+                             "(1 ... 10, default 2); a run whose last cycle is not periodic is "
+                             "made again with twice the cycles, up to 16")
     parser.add_argument("--supply", default="mains", choices=("mains", "inverter"),
                         help="supply of the induction motor (default mains)")
     parser.add_argument("--flywheels", default=None,
@@ -74,22 +75,38 @@ def add_arguments(parser) -> None:
     console.add_quiet(parser)
 
 
+#: The sizing rule each option sets (an error of the rule is given the option's name).
+OPTIONS = {"sizing.flywheels": "--flywheels", "sizing.torque_margin": "--torque-margin",
+           "sizing.rms_margin": "--rms-margin", "sizing.speed_margin": "--speed-margin",
+           "sizing.max_inertia_ratio": "--max-inertia-ratio",
+           "sizing.max_following_error": "--max-following-error",
+           "sizing.max_confirmation_runs": "--max-confirmation-runs", "sizing.cost": "--cost",
+           "sizing.supply": "--supply"}
+
+
 def _rules(args):
+    """The sizing rules of the options, each within its plausible range
+    (:func:`hymac.studies.two_input_drive_sizing.check_rules`); an error names the option."""
     from hymac.drives.selection import SelectionRules
     from hymac.studies.drive_sizing import DriveSizingRules
     from hymac.studies.drive_sizing_cli import _flywheels
+    from hymac.studies.two_input_drive_sizing import check_rules
 
     if not 1 <= args.max_confirmation_runs <= 50:
         raise InputError("--max-confirmation-runs", args.max_confirmation_runs,
                          "must be an integer in [1, 50]")
-    sel = SelectionRules(torque_margin=args.torque_margin, rms_margin=args.rms_margin,
-                         speed_margin=args.speed_margin,
-                         max_inertia_ratio=args.max_inertia_ratio, cost=args.cost)
-    return DriveSizingRules(selection=sel, flywheels=_flywheels(
-        "0,0.01,0.03,0.1" if args.flywheels is None else args.flywheels),
-        supply=args.supply, belt_efficiency=1.0,
-        max_following_error=args.max_following_error,
-        max_confirmation_runs=args.max_confirmation_runs)
+    try:
+        sel = SelectionRules(torque_margin=args.torque_margin, rms_margin=args.rms_margin,
+                             speed_margin=args.speed_margin,
+                             max_inertia_ratio=args.max_inertia_ratio, cost=args.cost)
+        return check_rules(DriveSizingRules(selection=sel, flywheels=_flywheels(
+            "0,0.01,0.03,0.1" if args.flywheels is None else args.flywheels),
+            supply=args.supply, belt_efficiency=1.0,
+            max_following_error=args.max_following_error,
+            max_confirmation_runs=args.max_confirmation_runs))
+    except InputError as exc:
+        raise InputError(OPTIONS.get(exc.field, exc.field), exc.value,
+                         exc.constraint) from None
 
 
 def _lines(summary: dict) -> list:
@@ -109,13 +126,15 @@ def _lines(summary: dict) -> list:
             c = k[kk]
             out.append(f"{name:12} constant  {'' if kk == 'chosen' else 'NONE passes; closest '}"
                        f"{c['motor']}, flywheel {c['flywheel_kg_m2']:g} kg m^2, belt "
-                       f"{c['belt_ratio']:.4g}, fluctuation {c['figures']['fluctuation'] * 100:.2g} %")
+                       f"{c['belt_ratio']:.4g}, speed fluctuation (static estimate, slip model) "
+                       f"{c['figures']['fluctuation'] * 100:.2g} %")
         conf = s.get("confirmation")
         if conf:
             several = len({a.get("constant") for a in conf["attempts"]}) > 1
             for a in conf["attempts"]:
                 with_c = f" with {a['constant']}" if several and a.get("constant") else ""
-                out.append(f"{name:12} ac run    #{a['rank']} {a['motor']}{with_c}: "
+                run = f" ({a['cycles']} cycles)" if "cycles" in a else ""
+                out.append(f"{name:12} ac run    #{a['rank']} {a['motor']}{with_c}{run}: "
                            f"{a['result']}")
         mc = d.get("machine_closed_loop", {})
         if "not_run" in mc:
@@ -126,9 +145,13 @@ def _lines(summary: dict) -> list:
             temps = ", ".join(f"{side} winding {h['winding_steady_degC']:.1f} degC (limit "
                               f"{h['limit_degC']:.0f})" for side, h in th.items()
                               if isinstance(h, dict) and h["winding_steady_degC"] is not None)
-            out.append(f"{name:12} confirmed in the ac simulation: following error "
-                       f"{mc['following_error_rad']['max']:.3g} rad on the servo crank, "
-                       f"output error {sim['output_error_m']['max'] * 1e3:.3g} mm; {temps}")
+            out.append(f"{name:12} confirmed in the ac simulation (last of {mc['cycles']} "
+                       f"cycles, periodic: kinetic energy change "
+                       f"{mc['kinetic_change_share'] * 100:.2g} % of the turnover): following "
+                       f"error {mc['following_error_rad']['max']:.3g} rad on the servo crank, "
+                       f"output error {sim['output_error_m']['max'] * 1e3:.3g} mm, speed "
+                       f"fluctuation (ac run) {sim['constant_speed_fluctuation'] * 100:.4g} %; "
+                       f"{temps}")
     return out
 
 
@@ -177,10 +200,8 @@ def main_from_args(args) -> int:
         data += [DataFile(f, f"{name}: the run's {k} figures") for k, f in files.items()]
     write_two_input_sizing_report(result, summary, out, figures=not args.no_figures,
                                   reproduce=command_line(args), data=data)
-    from hymac.studies.catalogue_note import catalogue_note
-    note = catalogue_note(summary, result.catalogue)
-    if note:
-        say(note)
+    if "catalogue_note" in summary:         # the summary's and the report's statement
+        say("note: " + summary["catalogue_note"])
     for line in _lines(summary):
         print(line)
     print(f"results: {out}")
