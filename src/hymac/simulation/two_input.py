@@ -289,9 +289,9 @@ def simulate_two_input(machine, analysis, flywheel_inertia: float | None = None,
         the sample instants (``k period / steps``, the same as RK4's).
     engine : str
         One of :data:`ENGINES`. ``"numba"``: the whole loop compiled
-        (:mod:`hymac.simulation.two_input_kernel`; a five-bar or a press with a
-        :class:`~hymac.motion.spec.ProcessLoad` or none, anything else runs the Python
-        loop); ``"python"``: the same RK4 steps as a Python loop on the compiled linkage
+        (:mod:`hymac.simulation.two_input_kernel`; a five-bar, a press or the
+        slider-crank behind a differential, with a :class:`~hymac.motion.spec.ProcessLoad`
+        or none, anything else runs the Python loop); ``"python"``: the same RK4 steps as a Python loop on the compiled linkage
         terms (:mod:`hymac.linkage.two_input.compiled`), the reference; ``"numpy"``: the
         Python loop on the linkage's numpy methods.  All three give the same motion to
         round-off (tests).
@@ -590,9 +590,13 @@ def loop_setup(machine, analysis, flywheel_inertia=None, cycles=3, bandwidth=60.
     compiled = _compiled_form(part, load, ff)
     table = None
     if kernel_table is not None:
-        table = (_table(part, kernel_table, table_band) if compiled is not None and engine == "numba"
+        from hymac.linkage.two_input.compiled import is_differential
+        table = (_table(part, kernel_table, table_band)
+                 if compiled is not None and engine == "numba"
+                 and not is_differential(analysis.linkage)
                  else (None, "exact: a table needs the compiled loop (engine 'numba', a "
-                             "five-bar or press, a ProcessLoad or none)"))
+                             "five-bar or press, a ProcessLoad or none; the differential's "
+                             "terms are closed forms)"))
     return LoopSetup(analysis.linkage, control, part.command, ff, part.designed,
                      load, y0, period, period / steps, steps, cycles, keep, compiled, table,
                      part.designed_coef, part.feed_forward)
@@ -836,8 +840,10 @@ def _run_python(setup: LoopSetup, engine: str) -> np.ndarray:
 
 
 def _has_compiled_terms(link) -> bool:
-    from hymac.linkage.two_input.compiled import packable
-    return packable(link)
+    """Whether the compiled loops take ``link``: a five-bar, a press or the slider-crank
+    behind a differential (:func:`hymac.linkage.two_input.compiled.pack`)."""
+    from hymac.linkage.two_input.compiled import is_differential, packable
+    return packable(link) or is_differential(link)
 
 
 def _sample_load_torques(setup: LoopSetup, out, tt, sticks=()) -> np.ndarray | None:

@@ -101,7 +101,7 @@ from hymac.simulation import drive_kernel as D
 from hymac.simulation import two_input_ac_kernel as K
 from hymac.simulation.drive_machine import DEFAULT_CATALOGUES, cascade_slots, drive_motor
 from hymac.simulation.steps import BOUND_FACTOR, balance_closure
-from hymac.simulation.two_input import (MAX_EVENTS, SimulationResult, load_arrays,
+from hymac.simulation.two_input import (MAX_EVENTS, SimulationResult,
                                         load_switches, loop_setup)
 from hymac.simulation.two_input_ac_energy import ac_drive_results, energy_grid, \
     stored_energy
@@ -248,8 +248,6 @@ def ac_setup(machine, analysis, servo_drive: ServoDrive | None = None,
     base = loop_setup(machine, analysis, flywheel_inertia, cycles, 60.0, 0.9, samples, spec,
                       max(samples, 16), load_feedforward=load_feedforward)
     if base.compiled is None:
-        base = _differential_compiled(base)
-    if base.compiled is None:
         raise InputError("linkage", type(analysis.linkage).__name__,
                          "the ac model runs compiled: a five-bar, a seven-link press or the "
                          "slider-crank behind a differential, with a ProcessLoad or none")
@@ -339,27 +337,6 @@ def ac_setup(machine, analysis, servo_drive: ServoDrive | None = None,
     return ACSetup(base, sd, cd, pmsm, gains, induction, p, y0, cmd2, ts, n, cycles, sub, nv,
                    npos, keep, tuple(notes), np.searchsorted(keep, shown), grid,
                    np.searchsorted(keep, grid), s_net, c_net, dc_motor)
-
-
-def _differential_compiled(base):
-    """``base`` with the compiled form of the slider-crank behind a differential (the
-    differential branch of :func:`hymac.linkage.two_input.compiled.direct_terms`, which the
-    ac kernel calls as it calls the planar linkages'), or ``base`` itself for another
-    linkage or a load without a compiled form.  The torque-source loop keeps its own route
-    for the differential (:func:`~hymac.simulation.two_input.loop_setup` packs the planar
-    linkages only), so its results are untouched."""
-    from hymac.linkage.two_input.compiled import is_differential, pack
-
-    if not is_differential(base.linkage):
-        return base
-    arrays = load_arrays(base.load)
-    if arrays is None:
-        return base
-    lpos, lforce, stroke = arrays
-    prm, bodies = pack(base.linkage)
-    arrays = (np.ascontiguousarray(base.command.x), np.ascontiguousarray(base.command.c),
-              np.ascontiguousarray(base.feed_forward.c))
-    return replace(base, compiled=(prm, bodies, *arrays, lpos, lforce, np.int64(stroke)))
 
 
 def _induction_slots(p, cd: ConstantDrive, induction: InductionMotor, c: dict) -> float:

@@ -12,7 +12,7 @@ commit 2f95340, before the location: the samples ``q1, q2, q1', q2'``, both torq
 the energy balance's terms.  Without a load the loops take the former plain RK4 step, so
 the comparison is exact (x86-64, as ``data/adaptive_640dcff.npz``).
 ``data/differential_dc_2f95340.npz`` likewise holds the differential machine's dc runs
-(its loop now shares the dc kernel's armature equations and the RK4 step).
+(its loop is now the dc kernel's on the differential's compiled terms: equal to round-off).
 """
 
 import dataclasses
@@ -287,10 +287,15 @@ def test_without_a_load_the_runs_are_the_former_kernels_bit_for_bit(mach):
 
 @pytest.mark.skipif(platform.machine() not in ("x86_64", "AMD64"),
                     reason="the golden runs were made on x86-64")
-def test_the_differential_dc_loop_is_the_former_bit_for_bit():
-    # its right-hand side now calls the dc kernel's shafts and armature equations and its
-    # step the shared rk4_region: the same operations in the same order, so the rig's rr
-    # and rdr runs (90 points, 2 cycles) are commit 2f95340's to the bit
+def test_the_differential_dc_loop_is_the_former_to_round_off():
+    # the differential now runs the dc kernel itself (run_dc_loop on the differential branch
+    # of compiled.direct_terms_acc, the slider-crank's closed forms under the terms'
+    # fast-math flags) instead of its own loop on the slider-crank's inertia kernel: the
+    # same equations, operations in another order, so the rig's rr and rdr runs (90 points,
+    # 2 cycles) are commit 2f95340's to round-off.  Measured: <= 4.2e-15 on every field
+    # (<= 20 ulps of its scale), <= 3e-14 J on the energy terms; bound 1e-12 of each
+    # field's scale (the damped loop does not amplify a few ulps a step ~100-fold in two
+    # cycles) and 1e-12 of the electrical energy for the balance's terms
     from hymac.config import load_rig
     from hymac.linkage.two_input.differential import differential_machine
     from hymac.simulation.two_input_dc_differential import simulate_differential_dc
@@ -299,10 +304,13 @@ def test_the_differential_dc_loop_is_the_former_bit_for_bit():
     for name, a in analyse_two_input(mach, ["rr", "rdr"], 90).motions.items():
         r = simulate_differential_dc(mach, a, cycles=2, samples=90)
         for f in ("q1", "q2", "w1", "w2", "servo_torque", "motor_torque"):
-            np.testing.assert_array_equal(np.asarray(getattr(r, f)), g[f"{name}_{f}"])
+            ref = g[f"{name}_{f}"]
+            np.testing.assert_allclose(np.asarray(getattr(r, f)), ref, rtol=0,
+                                       atol=1e-12 * np.max(np.abs(ref)))
+        scale = abs(float(g[f"{name}_E_electrical_J"]))
         for k, v in r.energy.items():
             if isinstance(v, float):
-                assert v == float(g[f"{name}_E_{k}"]), (name, k)
+                assert abs(v - float(g[f"{name}_E_{k}"])) <= 1e-12 * scale, (name, k)
 
 
 def test_the_last_cycle_s_switches_are_kept_however_many_came_before(mach):
