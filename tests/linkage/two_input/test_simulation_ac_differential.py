@@ -233,17 +233,21 @@ def test_a_stiff_ideal_like_ac_run_reproduces_the_ideal_run(rig):
 
 # ------------------------------------------------------------------ (d) dc and ideal unchanged
 def test_the_differentials_dc_and_ideal_runs_are_unchanged():
-    """(d) The compiled branch does not reach the differential's dc loop (its own kernel) or
-    its ideal run (the torque-source loop still takes the numpy methods: ``compiled`` None):
-    the figures of the base commit 2f95340, to the last digit on this machine (1e-13)."""
+    """(d) The differential's dc and ideal runs now run compiled on the same branch as the
+    ac loop (``loop_setup`` packs it: the dc kernel, the torque-source kernel) instead of
+    the slider-crank's inertia kernel (dc) and the numpy methods (ideal): the figures of the
+    base commit 2f95340 to round-off.  The torque peaks within 1e-13 relative (measured
+    <= 9e-16); the tracking errors, differences of two positions of the 0.12 m stroke,
+    within 1e-13 of the stroke (measured 4e-17 m)."""
     mach = load_two_input(RIG_TOML)
     a = analyse_two_input(mach, ["rr"], 180).motions["rr"]
-    assert loop_setup(mach, a).compiled is None
+    assert loop_setup(mach, a).compiled[0][0] == 2.0       # the differential's branch
     d = simulate_differential_dc(mach, a, cycles=2)
     i = simulate_two_input(mach, a, cycles=2, steps=360, samples=90)
     for got, want in ((d.tracking_error, 0.0021979397608954607),
-                      (np.max(np.abs(d.servo_torque)), 2.868546417795963),
-                      (i.tracking_error, 8.442898100988888e-05),
+                      (i.tracking_error, 8.442898100988888e-05)):
+        assert abs(float(got) - want) <= 1e-13 * 0.12
+    for got, want in ((np.max(np.abs(d.servo_torque)), 2.868546417795963),
                       (np.max(np.abs(i.servo_torque)), 3.0671456070293335)):
         assert float(got) == pytest.approx(want, rel=1e-13)
 
