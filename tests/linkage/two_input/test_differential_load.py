@@ -1,0 +1,180 @@
+"""A process load on the differential machine's slider (the thesis rig's slider-crank
+behind its differential): the two-input dc loop takes it
+(:mod:`hymac.simulation.two_input_dc_differential`, the dc kernel on the differential's
+compiled terms, the load's switches located), and the ideal run is the compiled
+torque-source kernel, equal to the Python loop.
+
+The thesis models no process load (its chapter 4 model has none; 8.2 names "external forces
+on the slider" as further work); the loads here are of the rig's size: 100 N over 40 ...
+100 mm of the rise (6 N m on the crank at its largest lever, the servo within its 3.2 N m
+continuous rating), once with steps at both ends (the switches the location is for) and
+once with ramps (a continuous force).
+"""
+
+import dataclasses
+import time
+
+import numpy as np
+import pytest
+
+from hymac.analysis.two_input import analyse_two_input
+from hymac.config import load_rig
+from hymac.linkage.two_input.differential import differential_machine
+from hymac.motion.spec import ProcessLoad
+from hymac.simulation import model as M
+from hymac.simulation import two_input_dc_kernel as K
+from hymac.simulation.api import simulate
+from hymac.simulation.cases import motion_setup, process_load_profile
+from hymac.simulation.signals import ServoCommand
+from hymac.simulation.two_input import loop_setup, simulate_two_input
+from hymac.simulation.two_input_dc_differential import (differential_dc_setup,
+                                                        simulate_differential_dc)
+
+#: The loads (positions [m], forces [N]) and their work over one rise, the table's area
+#: (the force is linear between the positions: the trapezoid rule is exact). [J]
+LOADS = {"steps": (ProcessLoad((0.04, 0.10), (100.0, 100.0), "rise"), 6.0),
+         "ramps": (ProcessLoad((0.04, 0.05, 0.09, 0.10), (0.0, 100.0, 100.0, 0.0), "rise"),
+                   5.0)}
+#: RK4's order on the closed loop is 3 at most (the cam's cubic splines:
+#: test_dc_ac_load_switches.ORDER); asked for below.
+ORDER = 2.5
+
+
+def _with_load(rig, name, load):
+    spec = dataclasses.replace(rig.motions[name], load=load)
+    return dataclasses.replace(rig, motions={**rig.motions, name: spec})
+
+
+@pytest.fixture(scope="module")
+def rig():
+    return load_rig()
+
+
+@pytest.fixture(scope="module")
+def loaded(rig):
+    """``{kind: (rig, machine, analysis)}``: the rig's rr with each load."""
+    out = {}
+    for kind, (load, _) in LOADS.items():
+        r = _with_load(rig, "rr", load)
+        m = differential_machine(r, motions=["rr"])
+        out[kind] = (r, m, analyse_two_input(m, ["rr"], 180).motions["rr"])
+    return out
+
+
+@pytest.mark.parametrize("kind", list(LOADS))
+def test_the_load_work_is_the_table_s_and_the_balance_closes_at_rk4_order(loaded, kind):
+    _, mach, a = loaded[kind]
+    runs = [simulate_differential_dc(mach, a, cycles=3, samples=180, steps=n)
+            for n in (3600, 7200)]
+    for r in runs:
+        e = r.energy
+        # the slider rises once over the whole table a cycle: W = integral F du, the
+        # table's area, to the integration error of the quadrature (measured <= 1.4e-12 J)
+        assert e["load_work_J"] == pytest.approx(LOADS[kind][1], abs=1e-9)
+        assert abs(e["closure_J"]) <= e["closure_bound_J"]
+        assert e["closure_bound_J"] < 1e-6 * e["electrical_J"]
+        # four located switches a cycle (both table ends, up and down), no stick
+        assert r.load_switches is not None and r.load_switches.sticks == ()
+        assert r.load_switches.unlocated_steps == 0
+    c0, c1 = (abs(r.energy["closure_J"]) for r in runs)
+    # the residual falls at RK4's order with the switches located (measured 15.8 with the
+    # steps: an unlocated switch costs the order)
+    assert c0 / c1 >= 2 ** ORDER, (c0, c1)
+    # and the load did act: the servo carries more than without it
+    bare = simulate_differential_dc(differential_machine(load_rig(), motions=["rr"]),
+                                    analyse_two_input(differential_machine(load_rig(),
+                                                                           motions=["rr"]),
+                                                      ["rr"], 180).motions["rr"],
+                                    cycles=3, samples=180, steps=3600, energy_bound=False)
+    assert np.max(np.abs(runs[0].servo_torque)) > np.max(np.abs(bare.servo_torque)) + 1.0
+
+
+def _both(rig, mach, a, inner, points=None, cycles=3):
+    """The two-input dc run and ``hymac simulate``'s of the same rig, command and start
+    (as test_simulation_dc_differential's comparison), the load as ``hymac simulate``
+    applies it (:func:`~hymac.simulation.cases.process_load_profile` on ``points``
+    intervals, default its 1440).  Returns ``(two, last, est, c_mis, n1, n2, q10, th30)``."""
+    steps = 180 * inner
+    two = simulate_differential_dc(mach, a, cycles=cycles, samples=180, steps=steps,
+                                   energy_bound=False)
+    st = differential_dc_setup(mach, a, cycles=cycles, samples=180, steps=steps)
+    p = st.p
+    n1, n2, q10, q20 = p[K.N1], p[K.N2], p[K.Q10], p[K.Q20]
+    ms = motion_setup(rig, "rr", "hybrid", cam=True)
+    plant, th30 = ms.plant, ms.plant.crank_angle_offset
+    load = ms.load if points is None else process_load_profile(rig.linkage,
+                                                               rig.motions["rr"].load, points)
+    N = 180 * 64
+    ph = np.linspace(0.0, 2 * np.pi, N + 1)
+    cmd = ServoCommand("master", 0.0, 2 * np.pi * n1 / N,
+                       n2 * (q20 + st.base.command(ph) + q10 - th30),
+                       n2 * st.base.command(ph, 1) / n1)
+    fine = np.linspace(0.0, 2 * np.pi, 200_001)
+    c_mis = float(np.max(np.abs(cmd.evaluate(0.0, fine * n1, 1.0)[0]
+                                - n2 * (q20 + st.base.command(fine) + q10 - th30)))) / n2
+    y = np.zeros(M.N_STATE)
+    y0 = st.y0
+    y[[0, 1, 2]] = n1 * (y0[0] - q10), n1 * y0[2], y0[4]
+    y[[3, 4, 5]] = n2 * (y0[1] + q10 - th30), n2 * y0[3], y0[5]
+    ref = simulate(plant, rig.linkage, cmd, period=a.period, cycles=cycles, y0=y,
+                   inner_steps=inner, error_estimate=True, load=load)
+    assert ref.integration["inner_step"] == pytest.approx(st.h, rel=1e-14)
+    assert np.allclose(ref.time[-181:-1], two.t, rtol=0, atol=1e-12)
+    last = ref.states[-181:-1]
+    dq2 = np.abs(last[:, 3] / n2 - q10 + th30 - two.q2)
+    return two, last, ref.integration["estimated_error"], c_mis, dq2
+
+
+def _table_as_load(rig, load):
+    """``(ProcessLoad, table work [J])``: the crank torque table ``hymac simulate`` makes of
+    ``load`` (:func:`~hymac.simulation.cases.process_load_profile`, 1440 intervals) as the
+    force by position it applies, ``F_k = -tau_k / x'(theta_k)`` at the nodes of the rise
+    that it loads (and their zero neighbours): the load both models then hold, up to
+    linear interpolation in ``theta`` there against in ``x`` here (second order in the
+    4.4 mrad interval)."""
+    prof = process_load_profile(rig.linkage, load)
+    th = np.linspace(0.0, 2.0 * np.pi, len(prof.torque))
+    x, dx = np.asarray(rig.linkage.position(th)), np.asarray(rig.linkage.ratio(th))
+    nz = np.nonzero(prof.torque)[0]
+    k = slice(nz[0] - 1, nz[-1] + 2)
+    assert np.all(dx[k] > 0.0)                   # on the rise: x increases with theta
+    force = np.maximum(-prof.torque[k] / dx[k], 0.0)
+    return ProcessLoad(tuple(x[k]), tuple(force), "rise"), float(-np.trapezoid(prof.torque, th))
+
+
+@pytest.mark.parametrize("kind", list(LOADS))
+def test_agrees_with_hymac_simulate_where_the_models_are_the_same(rig, kind):
+    """``hymac simulate`` (the slider-crank engine, the thesis' path) runs the same rig with
+    the same load as a crank torque table, ``F(x(theta), x'(theta)) x'(theta)`` on 1440
+    intervals, linear between them: a step of the force is spread over one interval, and
+    the table's work is not the load's (``steps``: 6.00208 J against 6 J, +2.1 mJ, two
+    half-intervals' worth).  The two-input loop given the table's own force by position
+    (:func:`_table_as_load`) holds the same load; then the two runs agree within the bound
+    of the load-free comparison (test_simulation_dc_differential: twice the command's
+    interpolation difference plus twice hymac simulate's Richardson estimate of its RK4
+    error, which grows with the load: its steps cross the table's kinks unlocated).
+    Measured on the servo's crank share: 3.3e-6 rad (steps) and 9.2e-8 rad (ramps) against
+    bounds of 7.3e-6 and 2.5e-7 rad; the servo current within 0.95 and 1.5 times hymac
+    simulate's estimate.  With the load's exact force instead, 9.8e-5 and 5.3e-7 rad: the
+    table's interpolation (at 5760 intervals 5.6e-6 and 5.4e-8 rad)."""
+    load, work = LOADS[kind]
+    held, table_work = _table_as_load(rig, load)
+    # the table's work differs from the load's by at most half an interval's worth at each
+    # end of the table and its interpolation error inside (F x' varies slowly there)
+    fmax, dth = max(load.force), 2 * np.pi / 1440
+    xmax = float(np.max(rig.linkage.ratio(np.linspace(0.0, np.pi, 2001))))
+    assert abs(table_work - work) <= 2 * 0.5 * fmax * xmax * dth
+    r_sim = _with_load(rig, "rr", load)
+    r_two = _with_load(rig, "rr", held)
+    mach = differential_machine(r_two, motions=["rr"])
+    a = analyse_two_input(mach, ["rr"], 180).motions["rr"]
+    two, last, est, c_mis, dq2 = _both(r_sim, mach, a, 20)
+    n1, n2 = two.reductions
+    bound = 2 * c_mis + 2 * est["theta2"] / n2
+    assert dq2.max() <= bound, (dq2.max(), bound)
+    di2 = np.max(np.abs(last[:, 5] - two.electrical["current2"]))
+    assert di2 <= 10 * est["current2"], (di2, est["current2"])
+    # the two-input run's load work is its table's area (the table's force, held)
+    assert two.energy["load_work_J"] == pytest.approx(np.trapezoid(held.force, held.position),
+                                                      abs=1e-9)
+    assert two.energy["load_work_J"] == pytest.approx(table_work, abs=1e-4)
