@@ -12,7 +12,6 @@ once with ramps (a continuous force).
 """
 
 import dataclasses
-import time
 
 import numpy as np
 import pytest
@@ -178,3 +177,61 @@ def test_agrees_with_hymac_simulate_where_the_models_are_the_same(rig, kind):
     assert two.energy["load_work_J"] == pytest.approx(np.trapezoid(held.force, held.position),
                                                       abs=1e-9)
     assert two.energy["load_work_J"] == pytest.approx(table_work, abs=1e-4)
+
+
+def test_designed_drives_feed_the_load_forward_at_the_state_by_default(rig):
+    # a motion without [gains.rr] runs the designed drives, which feed forward: the load
+    # by the state's region (the dc default) follows the design closer than by phase
+    # (measured 6.95e-5 against 1.34e-4 m); both balances close, the work is the table's
+    bare = _with_load(dataclasses.replace(rig, gains={}), "rr", LOADS["steps"][0])
+    mach = differential_machine(bare, motions=["rr"])
+    a = analyse_two_input(mach, ["rr"], 180).motions["rr"]
+    assert differential_dc_setup(mach, a).p[K.LFF] == 1.0
+    assert differential_dc_setup(mach, a, load_feedforward="phase").p[K.LFF] == 0.0
+    runs = {law: simulate_differential_dc(mach, a, cycles=3, samples=180,
+                                          load_feedforward=law) for law in ("state", "phase")}
+    for r in runs.values():
+        assert r.drives["feed_forward"] and "designed" in r.drives["law"]
+        assert abs(r.energy["closure_J"]) <= r.energy["closure_bound_J"]
+        assert r.energy["load_work_J"] == pytest.approx(6.0, abs=1e-9)
+    assert runs["state"].tracking_error < 0.7 * runs["phase"].tracking_error
+
+
+# ------------------------------------------------------------------ (b) the ideal run compiled
+@pytest.mark.parametrize("name", ["rr", "rdr"])
+def test_the_ideal_differential_run_is_the_compiled_kernel_equal_to_the_python_loop(rig, name):
+    """The torque-source loop of the differential machine runs the compiled kernel
+    (:func:`hymac.simulation.two_input_kernel.run_loop` on the differential branch of the
+    compiled terms; before, the Python loop on the linkage's numpy methods).  Against the
+    Python loop on the same compiled terms (``engine="python"``): the same operations, so
+    equal to round-off (measured: bit for bit); against the numpy methods, within 1e-12 of
+    each figure's scale (measured <= 5.3e-15 rad/s).  Without a load: with one the compiled
+    loop locates the switches, the Python loop does not (test_load_switches)."""
+    mach = differential_machine(rig, motions=[name])
+    a = analyse_two_input(mach, [name], 180).motions[name]
+    assert loop_setup(mach, a).compiled[0][0] == 2.0
+    kw = dict(cycles=2, samples=90, steps=720)
+    c = simulate_two_input(mach, a, **kw)
+    for engine in ("python", "numpy"):
+        p = simulate_two_input(mach, a, engine=engine, **kw)
+        for f in ("q1", "q2", "w1", "w2", "u", "servo_torque", "motor_torque"):
+            x, y = np.asarray(getattr(c, f)), np.asarray(getattr(p, f))
+            assert np.max(np.abs(x - y)) <= 1e-12 * np.max(np.abs(y)), (engine, f)
+
+
+def test_the_ideal_differential_run_takes_a_process_load_compiled(loaded):
+    # the located switches as the planar machines' (four a cycle, no stick), and RK4's
+    # order kept: against 11520 steps a cycle, 7.1e-9 rad at 720 and 1.9e-10 at 2880
+    # (x36); the Python loop's unlocated run at 720 steps errs 6.4e-5 rad (first order at
+    # the load's two steps), the same motion to that
+    _, mach, a = loaded["steps"]
+    kw = dict(cycles=2, samples=90)
+    runs = {n: simulate_two_input(mach, a, steps=n, **kw) for n in (720, 2880, 11520)}
+    r = runs[720]
+    assert r.load_switches is not None and len(r.load_switches.events) == 4
+    assert r.load_switches.sticks == () and r.load_switches.unlocated_steps == 0
+    e720, e2880 = (np.max(np.abs(runs[n].q2 - runs[11520].q2)) for n in (720, 2880))
+    assert e720 / e2880 >= 2 ** ORDER, (e720, e2880)
+    slow = simulate_two_input(mach, a, steps=720, engine="python", **kw)
+    e_slow = np.max(np.abs(slow.q2 - runs[11520].q2))
+    assert 100 * e720 < e_slow < 1e-3, (e720, e_slow)
