@@ -6,7 +6,8 @@ the armature circuits on the crank shares ``q = (q1, q2)``, ``q_k = k_k theta_k`
 ``k`` at ``n_k q_k'``, ``n_k = 1/k_k``), and so is the loop: the dc kernel
 (:func:`hymac.simulation.two_input_dc_kernel.run_dc_loop`) on the differential branch of
 :func:`hymac.linkage.two_input.compiled.direct_terms_acc` (the slider-crank's closed forms
-at ``theta_3 = theta_0 + k1 q1 + k2 q2``)::
+at ``theta_3 = theta_0 + k1 q1 + k2 q2``; a rig's four-bar, which those terms do not
+cover, runs its own kernel without a load: :mod:`.two_input_dc_differential_linkage`)::
 
     M = diag(n1^2 J_1, n2^2 J_2) + J(theta_3) k k^T,     c = 1/2 J' w_3^2 k,
     u = x(theta_3),  u_i = x' k_i,  u_vv = x'' w_3^2     (w_3 = k1 q1' + k2 q2')
@@ -121,12 +122,16 @@ def differential_dc_setup(machine, analysis, drives: DCDrives | None = None,
                           flywheel_inertia: float = 0.0, cycles: int = 3, samples: int = 360,
                           steps: int | None = None, y0=None, law: str = "",
                           load_feedforward: str = "state") -> DifferentialDCSetup:
-    """Check the arguments of :func:`simulate_differential_dc` and build its set-up.
+    """Check the arguments of :func:`simulate_differential_dc` and build its set-up (for a
+    linkage other than the slider-crank, a rig's four-bar: the
+    :class:`~hymac.simulation.two_input_dc_differential_linkage.LinkageDCSetup` of its own
+    kernel, without a process load).
 
     ``y0``: a start row (:data:`~.two_input_dc_kernel.DC_STATE`, the first six entries
     read) instead of the loop's (the design speed, the servo on its command, the
     armatures steady).
     """
+    from hymac.linkage.two_input.compiled import is_differential
     from hymac.linkage.two_input.differential import DifferentialLinkage
 
     link = analysis.linkage
@@ -134,6 +139,10 @@ def differential_dc_setup(machine, analysis, drives: DCDrives | None = None,
         raise InputError("linkage", type(link).__name__, "must be a DifferentialLinkage")
     if drives is None:
         drives, law = rig_dc_drives(machine, analysis)
+    if not is_differential(link):        # another linkage than the slider-crank: its kernel
+        from hymac.simulation.two_input_dc_differential_linkage import linkage_dc_setup
+        return linkage_dc_setup(machine, analysis, drives, flywheel_inertia, cycles, samples,
+                                steps, y0, law)
     base = dc_setup(machine, analysis, drives, flywheel_inertia, cycles, samples, None, steps,
                     load_feedforward=load_feedforward)
     setup = DifferentialDCSetup(**{f.name: getattr(base, f.name)
@@ -185,6 +194,9 @@ def simulate_differential_dc(machine, analysis, drives: DCDrives | None = None,
     """
     setup = differential_dc_setup(machine, analysis, drives, flywheel_inertia, cycles,
                                   samples, steps, y0, load_feedforward=load_feedforward)
+    if not isinstance(setup, DifferentialDCSetup):       # another linkage (its kernel)
+        from hymac.simulation.two_input_dc_differential_linkage import simulate_linkage_dc
+        return simulate_linkage_dc(setup, energy_bound)
     out, start, end, switches = _run(setup)
     halved = None
     if energy_bound:

@@ -235,3 +235,30 @@ def test_the_ideal_differential_run_takes_a_process_load_compiled(loaded):
     slow = simulate_two_input(mach, a, steps=720, engine="python", **kw)
     e_slow = np.max(np.abs(slow.q2 - runs[11520].q2))
     assert 100 * e720 < e_slow < 1e-3, (e720, e_slow)
+
+
+def test_a_four_bar_rig_keeps_its_own_kernel_and_refuses_a_load():
+    # a rig's [four_bar] crank-rocker behind the differential has no branch in the compiled
+    # two-input terms: its dc run stays on the linkage's own kernel
+    # (two_input_dc_differential_linkage), the figures of the base commit 0ae0f05 to the
+    # last digit (the same code), and a process load is refused naming the field
+    from pathlib import Path
+
+    from hymac.config_two_input import load_two_input
+    from hymac.errors import InputError
+    from hymac.simulation.two_input_dc_differential_linkage import LinkageDCSetup
+
+    toml = Path(__file__).resolve().parents[3] / "examples" / "studies" / "four-bar-rig.toml"
+    mach = load_two_input(toml)
+    a = analyse_two_input(mach, ["swing"], 90).motions["swing"]
+    assert isinstance(differential_dc_setup(mach, a), LinkageDCSetup)
+    r = simulate_differential_dc(mach, a, cycles=2, samples=90)
+    for got, want in ((r.tracking_error, 0.003915143285211697),
+                      (float(np.max(np.abs(r.servo_torque))), 0.4067707300336784),
+                      (r.energy["electrical_J"], 0.07033341007290186)):
+        assert got == pytest.approx(want, rel=1e-13)
+    assert abs(r.energy["closure_J"]) <= r.energy["closure_bound_J"]
+    spec = dataclasses.replace(mach.motions["swing"], load=LOADS["ramps"][0])
+    loaded = dataclasses.replace(mach, motions={**mach.motions, "swing": spec})
+    with pytest.raises(InputError, match=r"motions\.swing\.load.*slider-crank only"):
+        simulate_differential_dc(loaded, a, cycles=1, samples=90)
