@@ -4,10 +4,11 @@ behind its differential): the two-input dc loop takes it
 compiled terms, the load's switches located), and the ideal run is the compiled
 torque-source kernel, equal to the Python loop.
 
-The thesis models no process load (its chapter 4 model has none; 8.2 names "external forces
-on the slider" as further work); the loads here are of the rig's size: 100 N over 40 ...
-100 mm of the rise (6 N m on the crank at its largest lever, the servo within its 3.2 N m
-continuous rating), once with steps at both ends (the switches the location is for) and
+The thesis models no process load (its chapter 4 model has none; its recommendations, 9.3,
+name "external forces on the slider" as further work); the loads here are of the rig's
+size: 100 N over 40 ... 100 mm of the rise (up to 6.3 N m on the crank; the servo's RMS
+torque 2.0 N m within its 3.2 N m continuous rating, its peak 5.75 N m), once with steps
+at both ends (the switches the location is for) and
 once with ramps (a continuous force).
 """
 
