@@ -263,3 +263,17 @@ def test_a_four_bar_rig_keeps_its_own_kernel_and_refuses_a_load():
     loaded = dataclasses.replace(mach, motions={**mach.motions, "swing": spec})
     with pytest.raises(InputError, match=r"motions\.swing\.load.*slider-crank only"):
         simulate_differential_dc(loaded, a, cycles=1, samples=90)
+
+
+@pytest.mark.parametrize("integrator", ["dopri5", "dop853"])
+def test_the_adaptive_kernels_run_the_differential_with_its_load(loaded, integrator):
+    # with the compiled form the adaptive kernels take the differential too, the load's
+    # switches stepped onto: at tolerance 1e-10 within 1e-9 rad of RK4 at 11520 steps a
+    # cycle (whose own error is ~1e-12 rad by the x36 a quartering above; measured
+    # 4.9e-11 and 5.2e-12 rad)
+    _, mach, a = loaded["steps"]
+    kw = dict(cycles=2, samples=90)
+    ref = simulate_two_input(mach, a, steps=11520, **kw)
+    s = simulate_two_input(mach, a, steps=720, integrator=integrator, tolerance=1e-10, **kw)
+    assert s.warnings == () and len(s.load_switches.events) == 4
+    assert np.max(np.abs(s.q2 - ref.q2)) < 1e-9
