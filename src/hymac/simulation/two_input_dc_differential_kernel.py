@@ -1,6 +1,6 @@
-"""The compiled dc closed loop of the differential machine: the RK4 integration of
-:mod:`hymac.simulation.two_input_dc` (its module docstring derives the equations (E1)-(E3))
-with the linkage terms of the differential followed by a one-degree-of-freedom linkage
+"""The compiled dc closed loop of the differential machine on its linkage's own kernel: the
+RK4 integration of :mod:`hymac.simulation.two_input_dc` (its module docstring derives the
+equations (E1)-(E3)) with the linkage terms of the differential followed by a one-degree-of-freedom linkage
 (:class:`~hymac.linkage.two_input.differential.DifferentialLinkage`)::
 
     theta_3 = theta_0 + k1 q1 + k2 q2,      w_3 = k1 w1 + k2 w2
@@ -13,9 +13,12 @@ feed-forward and limit as the planar machines), the RK4 step the shared
 :func:`~hymac.simulation.two_input_switching.rk4_region` (the model's right-hand side by
 the overload of :func:`~hymac.simulation.two_input_switching.model_rhs` here).  The state row and the parameter row are those of
 :mod:`.two_input_dc_kernel` (:data:`~.two_input_dc_kernel.DC_STATE`,
-:data:`~.two_input_dc_kernel.DC_FIELDS`); ``dprm = (k1, k2, theta_0)``.  No process load
-(:func:`hymac.simulation.two_input_dc_differential.differential_dc_setup` refuses one), so
-the load-work quadrature stays 0.
+:data:`~.two_input_dc_kernel.DC_FIELDS`); ``dprm = (k1, k2, theta_0)``.  The loop of a
+linkage other than the slider-crank behind the differential (a rig's four-bar,
+:mod:`hymac.simulation.two_input_dc_differential_linkage`), which the compiled two-input
+terms do not cover; the slider-crank runs the dc kernel itself on those terms
+(:mod:`hymac.simulation.two_input_dc_differential`).  No process load (the set-up refuses
+one), so the load-work quadrature stays 0.
 """
 
 from __future__ import annotations
