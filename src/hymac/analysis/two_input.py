@@ -258,8 +258,10 @@ class TwoInputAnalysis:
             text = (f"supplies a mean {mean:.4g} W" if mean > 0
                     else f"absorbs a mean {-mean:.4g} W")
         if bal["net_energies"]:
-            text += (" (the motion's, by a quadrature graded toward the dwell singularities; "
-                     f"the samples' mean, {p['constant_speed_motor']:.4g} W, is not)")
+            text += " (the motion's, by a quadrature graded toward the dwell singularities"
+            if "mean_power_bound_W" not in self.flywheel:     # the flywheel's the samples'
+                text += f"; the samples' mean, {p['constant_speed_motor']:.4g} W, is not"
+            text += ")"
         if self.velocity_jumps:
             when = ", ".join(f"{j.time * 1e3:.4g}" for j in self.velocity_jumps)
             text += (f" besides the velocity jump at t = {when} ms, whose torque impulses add "

@@ -33,7 +33,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["VelocityJump", "velocity_jumps", "energy_balance"]
+__all__ = ["VelocityJump", "velocity_jumps", "energy_balance", "net_energies",
+           "graded_quadrature", "graded_flywheel"]
 
 
 @dataclass(frozen=True)
@@ -147,15 +148,79 @@ def energy_balance(analysis, jumps) -> dict:
             "net_energies": net_bound is not None, "closes": abs(residual) <= tol}
 
 
-#: The net energies' floor, a share of the gross servo energy: the residual of the thesis
-#: rig's R-R-D, -3.9e-8 J against 0.85 J of gross flow, does not change when the
-#: quadrature is refined (240 -> 960 cells, 40 -> 60 graded levels: within 2e-9 J), so it
-#: is the chain's evaluation near the dead centres, not the quadrature (measured
-#: 2026-12-18); 1e-7 holds it with a margin of 2.
+#: The net energies' floor, a share of the gross servo energy.  It was set to hold the
+#: thesis rig's R-R-D residual of -3.9e-8 J (0.85 J of gross flow), which was the
+#: quadrature's after all: Gauss-Kronrod in ``t`` on the innermost graded cell, 2e-15 s
+#: next to the dwell singularity, where the time holds ``tau`` to ~1e-1.  With the tail
+#: rule (:func:`_singular_tails`) the residual is 7e-12 J (R-D-R: -7e-13 J, measured
+#: 2026-12-18); the floor is kept as a margin for the chain's evaluation near the dead
+#: centres.
 NET_FLOOR = 1e-7
 #: Levels of the mesh graded toward each knot in :func:`net_energies`: pieces
-#: ``h 2^-(m+1) .. h 2^-m`` for m < GRADED_LEVELS, the last ``h 2^-40`` long (~1e-15 s).
-GRADED_LEVELS = 40
+#: ``h 2^-(m+1) .. h 2^-m`` for m < GRADED_LEVELS, the last ``h 2^-24`` long (~1e-10 s on
+#: the rig), integrated by the tail rule of :func:`_singular_tails`.
+GRADED_LEVELS = 24
+
+
+def graded_quadrature(chain, extra=()):
+    """The cycle quadrature of :func:`net_energies` (module docstring there): ``chain``'s
+    smooth pieces (:func:`.two_input_exact`'s breaks, and the times ``extra`` [s]) cut at
+    most :data:`~.two_input_exact.QUADRATURE_CELLS` to the cycle, with a mesh graded
+    geometrically toward every knot (:data:`GRADED_LEVELS`)."""
+    from hymac.analysis.quadrature import cycle_quadrature
+    from hymac.analysis.two_input_exact import QUADRATURE_CELLS, _breaks
+    T = chain.period
+    h = T / QUADRATURE_CELLS
+    base = _breaks(chain, extra)
+    t0, t1 = base[0], base[-1]
+    g = h * 2.0 ** -np.arange(GRADED_LEVELS + 1)
+    more = []
+    for tk in chain.knot_times:
+        for side in (tk - g, tk + g):
+            more.append(t0 + np.mod(side - t0, T))
+    b = np.unique(np.concatenate([base, *more]))
+    b = b[(b >= t0) & (b <= t1)]
+    b = b[np.append(True, np.diff(b) > 0.0)]
+    if b[-1] < t1:
+        b = np.append(b, t1)
+    return _singular_tails(cycle_quadrature(b, h), chain.knot_times, g[-1], T)
+
+
+def _singular_tails(quad, knots, length: float, period: float):
+    """``quad`` with each cell of about ``length`` [s] that ends on a knot replaced by the
+    tail rule of an end singularity ``f = C tau^-1/2 + D + O(tau^1/2)`` (``tau = |t -
+    t_k|``, a dwell singularity; a bounded ``f`` has ``C = 0``)::
+
+        int_0^L f dtau = 2 C sqrt(L) + D L + O(L^3/2) = L f(L/4) + O(L^3/2)
+
+    (``f(L) = C L^-1/2 + D`` and ``f(L/4) = 2 C L^-1/2 + D`` give ``C``, ``D``); the
+    one-term form ``2 L f(L)`` (``D = 0``) is the Gauss weight, so the bound
+    ``|K - G| = L |2 f(L) - f(L/4)| = L |D|`` is the constant term's share, conservative.
+    The chain is not evaluated nearer a knot than ``L / 4``: at ``t`` with ``tau`` of
+    1e-12 s the time itself holds ``tau`` only to ~1e-4 (the rig's R-R-D: Gauss-Kronrod in
+    ``t`` on a 2e-15 s cell erred by 1e-7 J).  The nodes stay in their cells, so
+    :meth:`CycleQuadrature.cumulative` is unchanged."""
+    from dataclasses import replace
+    e = quad.edges
+    t, w, wg = quad.t.copy(), quad.weight.copy(), quad.weight_gauss.copy()
+    knots = np.asarray(knots, float)                 # both ends of the cycle among them
+    tol = 1e-12 * period
+    for c in np.flatnonzero(np.diff(e) <= 2.0 * length):
+        lo, hi = e[c], e[c + 1]
+        L = hi - lo
+        if np.any(np.abs(knots - hi) <= tol):
+            far, quarter = hi - L, hi - 0.25 * L
+        elif np.any(np.abs(knots - lo) <= tol):
+            far, quarter = lo + L, lo + 0.25 * L
+        else:
+            continue
+        k = slice(15 * c, 15 * c + 15)
+        two = sorted([(far, 0.0, 2.0 * L), (quarter, L, 0.0)])   # nodes in time order
+        t[k], w[k], wg[k] = two[1][0], 0.0, 0.0      # the unused nodes: weightless
+        for m, (tn, wn, gn) in enumerate(two):
+            t[15 * c + m], w[15 * c + m], wg[15 * c + m] = tn, wn, gn
+    return replace(quad, t=t, weight=w, weight_gauss=wg)
+    return replace(quad, t=t, weight=w, weight_gauss=wg)
 
 
 def net_energies(chain) -> tuple:
@@ -165,24 +230,9 @@ def net_energies(chain) -> tuple:
     mesh graded geometrically toward every knot: at a dwell met with non-zero jerk the
     crank acceleration grows like ``tau^-1/2`` (``hymac.analysis.feasibility``), an
     integrable end singularity that each graded piece, being scale-alike, integrates to
-    the rule's accuracy; the last piece ``~1e-15 s`` long holds below ``1e-9 J``."""
-    from hymac.analysis.quadrature import cycle_quadrature
-    from hymac.analysis.two_input_exact import QUADRATURE_CELLS, _breaks
-    T = chain.period
-    h = T / QUADRATURE_CELLS
-    base = _breaks(chain)
-    t0, t1 = base[0], base[-1]
-    g = h * 2.0 ** -np.arange(GRADED_LEVELS + 1)
-    extra = []
-    for tk in chain.knot_times:
-        for side in (tk - g, tk + g):
-            extra.append(t0 + np.mod(side - t0, T))
-    b = np.unique(np.concatenate([base, *extra]))
-    b = b[(b >= t0) & (b <= t1)]
-    b = b[np.append(True, np.diff(b) > 0.0)]
-    if b[-1] < t1:
-        b = np.append(b, t1)
-    quad = cycle_quadrature(b, h)
+    the rule's accuracy; the last piece, ``~1e-10 s`` long, by the tail rule of
+    :func:`_singular_tails`."""
+    quad = graded_quadrature(chain)
     vals = chain.evaluate(quad.t)
     cs, b_cs = quad.integral(vals[(("hybrid", "constant_speed_motor"), "power")])
     sv, b_sv = quad.integral(vals[(("hybrid", "servo"), "power")])
@@ -195,3 +245,34 @@ def _bound(text: str) -> float:
     import re
     m = re.search(r"energies ([-+0-9.eE]+) J, ([-+0-9.eE]+) J", text)
     return float(m[1]) + float(m[2]) if m else 0.0
+
+
+def graded_flywheel(chain) -> dict:
+    """The flywheel's figures of a motion with a dwell singularity, the motion's: the
+    constant-speed motor's mean power ``P = int P1 dt / T`` and the energy fluctuation
+    ``max E - min E`` of ``E(t) = int_t0^t (P1 - P) dt``, with their bounds
+    (``mean_power_bound_W``, ``energy_fluctuation_bound_J``), as
+    :func:`~.two_input_exact.exact_figures` gives them, on the graded mesh of
+    :func:`graded_quadrature` (``P1 ~ tau^-1/2`` at the singular knots is integrable).
+    ``E`` is continuous; its extremes lie where ``P1 - P`` changes sign, between two nodes
+    of one piece (found by regula falsi on ``P1 - P`` to ``1e-9 T`` and made breaks of the
+    second pass: ``E`` is then evaluated at its extremes themselves, an extreme misplaced
+    by ``dt`` errs by ``|P1'| dt^2 / 2``) or at a break (a knot), where the pieces end.
+    [W, J]"""
+    from hymac.analysis.quadrature import bracketed_roots, sign_brackets
+    cs = (("hybrid", "constant_speed_motor"), "power")
+    T = chain.period
+    quad = graded_quadrature(chain)
+    p = chain.evaluate(quad.t)[cs]
+    mean = quad.integral(p)[0] / T
+    p = p - mean
+    lo, hi, flo, fhi = sign_brackets(quad, p)
+    roots = bracketed_roots(lambda t: chain.evaluate(t)[cs] - mean, lo, hi, flo, fhi,
+                            1e-9 * T)
+    quad = graded_quadrature(chain, roots)
+    p1 = chain.evaluate(quad.t)[cs]
+    work, b_work = quad.integral(p1)
+    e, b_e = quad.cumulative(p1 - work / T)
+    return {"mean_power_W": work / T, "mean_power_bound_W": b_work / T,
+            "energy_fluctuation_J": float(np.max(e) - np.min(e)),
+            "energy_fluctuation_bound_J": 2.0 * b_e}

@@ -19,7 +19,10 @@ Where the motion rests on a dead centre with non-zero jerk (a dwell singularity,
 :func:`hymac.analysis.feasibility.dwell_singularities`) the crank acceleration is unbounded:
 every quantity that contains it (accelerations, torques, powers) has no exact extreme and
 is reported ``"sampled"`` with its sampling, as ``hymac analyse`` does, and the RMS torque
-(``integral tau^2 dt`` diverges as ``log``) and the energies keep the samples' rule.
+(``integral tau^2 dt`` diverges as ``log``) and the drives' energies keep the samples' rule
+(labelled so); the flywheel's mean power and energy fluctuation, integrals of a power that
+grows only like ``tau^-1/2``, are the motion's (:func:`.two_input_balance.graded_flywheel`,
+with their bounds).
 """
 
 from __future__ import annotations
@@ -29,6 +32,7 @@ import numpy as np
 from hymac.analysis.analyse import _passage_times, exact_gaps
 from hymac.analysis.extremes import _Chain, function_extremes
 from hymac.analysis.feasibility import dwell_singularities
+from hymac.analysis.two_input_balance import graded_flywheel
 from hymac.analysis.two_input_exact import DRIVES, TwoInputChain, _label, exact_figures
 from hymac.linkage.inverse import crank_state
 from hymac.linkage.two_input.base import input_torques
@@ -124,8 +128,9 @@ def differential_figures(chain: DifferentialChain, requirements: dict) -> tuple[
     """The drives' extremes, jumps and cycle integrals of the motion, and the flywheel's, as
     :func:`~hymac.analysis.two_input_exact.exact_figures` returns them; with a dwell
     singularity (module docstring) the quantities that contain the crank acceleration keep
-    their samples' extremes (``"sampled"``) and no jumps, and the integrals and the
-    flywheel are the samples' (``flywheel`` then without bounds)."""
+    their samples' extremes (``"sampled"``) and no jumps, the drives' integrals are the
+    samples' and the flywheel's the motion's, with bounds
+    (:func:`.two_input_balance.graded_flywheel`)."""
     if not chain.singular:
         return exact_figures(chain, requirements)
     from dataclasses import replace
@@ -139,7 +144,4 @@ def differential_figures(chain: DifferentialChain, requirements: dict) -> tuple[
         ext = {q: ranges[(key, q)] for q in ("speed", "acceleration", "torque", "power")}
         jj = [j for q in _WITH_ALPHA for j in jumps[(key, q)]]
         out[key] = replace(r, extremes=ext, jumps=jj)
-    p1 = requirements[("hybrid", "constant_speed_motor")].power
-    mean = float(np.mean(p1))
-    e = np.cumsum(p1 - mean) * (chain.period / p1.size)
-    return out, {"mean_power_W": mean, "energy_fluctuation_J": float(np.max(e) - np.min(e))}
+    return out, graded_flywheel(chain)

@@ -73,8 +73,12 @@ def test_the_verdict_states_the_jump_and_its_sources(rig):
     assert servo == pytest.approx(-cs, rel=1e-6)
     assert f"it regenerates a mean {-cs:.4g} W with its impulse" in v
     assert f"supplying a mean {servo:.4g} W with its impulse" in v
-    # the samples' mean is named as such, not as the motor's
-    assert "the samples' mean, -1.205 W, is not" in v
+    # the flywheel's mean is the motion's (graded quadrature,
+    # two_input_balance.graded_flywheel), the balance's own to their bounds: the samples'
+    # mean (-1.205 W) is neither printed nor used
+    assert "the samples' mean" not in v and "absorbs a mean 1.423 W" in v
+    assert a.flywheel["mean_power_W"] * a.period == pytest.approx(
+        b["constant_speed_motor"], abs=b["tolerance"])
 
 
 def test_an_exact_balance_closes_to_rounding(rig):
