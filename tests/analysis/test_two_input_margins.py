@@ -83,3 +83,26 @@ def test_a_path_design_is_refined_too():
     assert g["refined"]
     sampled = transmission_angles(a.linkage, a.motion.q1, a.motion.q2)
     assert g["transmission"]["couplers"] <= float(np.min(sampled["couplers"]))
+
+
+@pytest.mark.parametrize("motion", ["rr", "rdr", "rrd"])
+def test_the_differential_s_transmission_angle_is_the_motion_s(motion):
+    # the thesis rig's in-line slider-crank (r = 60 mm, l = 200 mm, thesis 1.2.3): its
+    # transmission angle mu, sin mu = cos phi with sin phi = r sin theta / l, is least
+    # where d(sin phi)/d theta = r cos theta / l = 0, at theta = +-90 deg, which each of
+    # the thesis' motions passes between its dead centres: mu_min = acos(r / l) exactly
+    import hymac
+    from hymac.linkage.two_input import differential_machine
+    machine = differential_machine(hymac.load_rig())
+    exact = math.degrees(math.acos(0.060 / 0.200))
+    a = analyse_motion_two_input(machine, machine.motions[motion], 36)
+    lk = a.linkage.linkage
+    assert (lk.crank_radius, lk.rod_length, lk.offset) == (0.060, 0.200, 0.0)
+    sampled = math.degrees(float(np.min(np.arcsin(np.abs(
+        a.linkage.transmission_sine(a.motion.q1, a.motion.q2))))))
+    row = design_row(machine, motion, {}, points=36, leverage_min=0.0)
+    # Brent to 1e-6 T at a smooth minimum: the angle errs by g'' dt^2 / 2 < 1e-10 deg here
+    assert row["transmission_angle_min_deg"] == pytest.approx(exact, abs=1e-9)
+    assert a.margins()["slider_crank"] == pytest.approx(math.radians(exact), abs=1e-11)
+    # the samples' (what the study row printed before) miss it between them
+    assert sampled - exact > 1e-6

@@ -127,3 +127,48 @@ def test_exact_series_places_limits_and_extremes():
     assert tt[-1] == 1.0 and yy[-1] == 7.0 and np.count_nonzero(tt == 1.0) == 1
     tt, yy = exact_series(t, v, closed=False)
     assert np.array_equal(tt, t)
+
+
+def test_the_inputs_figure_draws_the_servo_crank_s_peak_speed(motions):
+    # the inputs figure's servo crank speed passes through the motion's extremes: its
+    # largest magnitude drawn is the table's peak servo speed over the servo's reduction
+    # (the same number divided once: 1e-12 relative), marked there
+    for name, m in motions.items():
+        fig = T.input_motions(m)
+        ax = fig.axes[1]
+        red = [ln for ln in ax.get_lines() if ln.get_color() == "#d62728"
+               and ln.get_linestyle() == "-"]
+        y = np.asarray(red[0].get_ydata(), float)
+        r = m.hybrid["servo"]
+        n = m.chain.drives[("hybrid", "servo")][0] if m.chain is not None else 1.0
+        assert np.max(np.abs(y)) == pytest.approx(peak(r, "speed") / n, rel=1e-12), name
+        marks = [ln for ln in ax.get_lines() if ln.get_marker() == "o"
+                 and len(ln.get_xdata()) and ln.get_label().startswith("_")]
+        if r.range("speed").peak.obtained != "sampled":
+            assert any(np.isclose(abs(float(ln.get_ydata()[0])), np.max(np.abs(y)),
+                                  rtol=1e-12) for ln in marks), name
+        import matplotlib.pyplot as plt
+        plt.close(fig)
+
+
+def test_the_servo_crank_s_peak_speed_is_a_root_of_its_acceleration():
+    # independent of the analysis' Newton refinement: Brent's method on the servo
+    # crank's acceleration (the speed's derivative) between the samples next to the rig's
+    # R-R peak (11.21 rad/s at ~92 ms, an interior maximum), the speed there by the chain
+    from scipy.optimize import brentq
+    path, _, points = CASES["thesis rig"]
+    m = analyse_two_input(load_two_input(path), ["rr"], points=points).motions["rr"]
+    key = ("hybrid", "servo")
+    n = m.chain.drives[key][0]
+    e = m.hybrid["servo"].range("speed").max
+    assert e.obtained == "exact" and e.side is None
+    h = m.period / len(m.t)
+
+    def acc(t):
+        return float(m.chain.evaluate(np.array([t]))[(key, "acceleration")][0])
+    root = brentq(acc, e.time - h, e.time + h, xtol=1e-15)
+    ref = float(m.chain.evaluate(np.array([root]))[(key, "speed")][0])
+    # at a smooth maximum a time off by dt moves the value by |w''| dt^2 / 2: nothing here
+    assert e.value == pytest.approx(ref, rel=1e-13)
+    t, y, _ = T.servo_crank_series(m, "speed")
+    assert np.max(y) == pytest.approx(ref / n, rel=1e-13)

@@ -106,8 +106,8 @@ class TwoInputAnalysis:
         Where the input rates jump (:func:`.two_input_balance.velocity_jumps`): the
         impulsive energy no sampled or integrated torque contains, in :meth:`power_flow`.
     angles_at : callable or None
-        ``angles_at(t) -> (q1, q2)`` at any time, the analysis' chain (None: the
-        differential's slider-crank, or a path kept on its samples): the margins'
+        ``angles_at(t) -> (q1, q2)`` at any time, the analysis' chain (the differential's:
+        its split of the crank angle; None: a path kept on its samples): the margins'
         refinement (:meth:`margins`).
     chain : object or None
         The analysis at any time (:class:`~.two_input_exact.TwoInputChain` or its
@@ -568,7 +568,7 @@ def _requirements(machine, link, name, period, points, margin, motion, t, x, v, 
                 link, spec, m, drives, machine.crank1_start, w1)
             figures = differential_figures if differential else exact_figures
             reqs, flywheel = figures(chain, sampled)
-            angles_at = None if differential else chain.angles
+            angles_at = chain.angles
         else:
             chain = PathChain(link, follower, drives)
 

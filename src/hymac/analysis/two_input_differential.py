@@ -92,10 +92,9 @@ class DifferentialChain(TwoInputChain):
         (it contains the crank acceleration and the motion has a dwell singularity)."""
         return self.singular and key[1] in _WITH_ALPHA
 
-    def evaluate(self, t, near=None) -> dict:
-        """Every drive quantity at times ``t`` (strictly inside smooth pieces):
-        ``{((arrangement, role), quantity): array}``, the crank on the branch of the
-        samples ``near`` (default :meth:`near`)."""
+    def _inputs(self, t, near=None) -> tuple:
+        """``(tw, s, q1, w1, q2, w2, a2)``: the times wrapped into the cycle [s], the split
+        profile there and both cranks' motions [rad, rad/s, rad/s^2] (module docstring)."""
         link, lk = self.link, self.link.linkage
         t0 = self.knot_times[0]
         tw = t0 + np.mod(np.asarray(t, float) - t0, self.period)
@@ -105,10 +104,23 @@ class DifferentialChain(TwoInputChain):
                                      s.v, s.a, s.j, s.snap, self.branch_at(tw, near))
         q1 = self.q10 + self.w1 * (tw - t0)
         w1 = np.full_like(tw, self.w1)
-        zero = np.zeros_like(tw)
         q2 = (th - link.theta0 - link.k1 * q1) / link.k2 + self.q2_shift
         w2 = (w3 - link.k1 * w1) / link.k2
-        a2 = al3 / link.k2
+        return tw, s, q1, w1, q2, w2, al3 / link.k2
+
+    def angles(self, t, near=None) -> tuple:
+        """``(q1, q2)`` at times ``t`` (periodic; the servo angle by the differential's
+        split of the crank angle, module docstring), for the margins' refinement. [rad]"""
+        _, _, q1, _, q2, _, _ = self._inputs(t, near)
+        return q1, q2
+
+    def evaluate(self, t, near=None) -> dict:
+        """Every drive quantity at times ``t`` (strictly inside smooth pieces):
+        ``{((arrangement, role), quantity): array}``, the crank on the branch of the
+        samples ``near`` (default :meth:`near`)."""
+        link = self.link
+        tw, s, q1, w1, q2, w2, a2 = self._inputs(t, near)
+        zero = np.zeros_like(tw)
         mo = TwoInputMotion(tw, q1, w1, zero, q2, w2, a2, np.zeros(tw.shape, bool), [])
         force = zero if self.spec.load is None else np.asarray(self.spec.load(tw, s.x, s.v), float)
         tau = input_torques(link, mo, force)

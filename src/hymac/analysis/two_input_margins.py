@@ -22,6 +22,7 @@ import math
 import numpy as np
 from scipy.optimize import minimize_scalar
 
+from hymac.linkage.slider_crank import SliderCrank
 from hymac.linkage.two_input.singularity import transmission_angles
 
 __all__ = ["refined_minimum", "motion_margins", "REFINED_MINIMA"]
@@ -61,23 +62,44 @@ def motion_margins(link, angles_at, t, q1, q2, period: float) -> dict:
     """The margins of the motion ``(t, q1, q2)`` (samples) on ``link``, refined with
     ``angles_at(t) -> (q1, q2)`` (None: the samples' minima): ``transmission``
     (:func:`~hymac.linkage.two_input.singularity.transmission_angles`' names -> least
-    angle [rad]), ``servo_leverage`` (``min |du/dq2| / max |du/dq2|`` [-]) and
-    ``refined`` (whether they are the motion's)."""
+    angle [rad]), ``servo_leverage`` (``min |du/dq2| / max |du/dq2|`` [-]),
+    ``slider_crank`` (the differential machine's: its slider-crank's least transmission
+    angle [rad]; absent for the planar linkages) and ``refined`` (whether they are the
+    motion's)."""
     sampled = transmission_angles(link, q1, q2)
+    slider = _slider_crank_angle(link)
     u2 = np.abs(link.output_derivatives(q1, q2).u2)
     if angles_at is None:
-        return {"transmission": {k: float(np.min(v)) for k, v in sampled.items()},
-                "servo_leverage": float(np.min(u2) / np.max(u2)) if np.max(u2) > 0 else 0.0,
-                "refined": False}
+        out = {"transmission": {k: float(np.min(v)) for k, v in sampled.items()},
+               "servo_leverage": float(np.min(u2) / np.max(u2)) if np.max(u2) > 0 else 0.0,
+               "refined": False}
+        if slider is not None:
+            out["slider_crank"] = float(np.min(slider(q1, q2)))
+        return out
     out = {}
     for name, v in sampled.items():
         out[name] = refined_minimum(
             lambda s, name=name: transmission_angles(link, *angles_at(s))[name],
             t, v, period)[0]
+    extra = {}
+    if slider is not None:
+        extra["slider_crank"] = refined_minimum(lambda s: slider(*angles_at(s)), t,
+                                                slider(q1, q2), period)[0]
 
     def lever(s):
         return np.abs(link.output_derivatives(*angles_at(s)).u2)
     low = refined_minimum(lever, t, u2, period)[0]
     high = -refined_minimum(lambda s: -lever(s), t, -u2, period)[0]
     return {"transmission": out, "servo_leverage": low / high if high > 0 else 0.0,
-            "refined": True}
+            "refined": True, **extra}
+
+
+def _slider_crank_angle(link):
+    """``(q1, q2) -> asin |sin mu|``, the transmission angle of the slider-crank behind a
+    differential (:meth:`~hymac.linkage.two_input.differential.DifferentialLinkage
+    .transmission_sine`) [rad]; None for a linkage without one."""
+    sine = getattr(link, "transmission_sine", None)
+    inner = getattr(link, "linkage", None)
+    if sine is None or not isinstance(inner, SliderCrank):
+        return None
+    return lambda q1, q2: np.arcsin(np.clip(np.abs(sine(q1, q2)), 0.0, 1.0))

@@ -220,8 +220,25 @@ def output_path(m):
     return fig
 
 
+def servo_crank_series(m, quantity: str):
+    """``(t, y, n)`` of the servo crank's ``"speed"`` or ``"acceleration"`` as the inputs
+    figure draws it: the hybrid servo's curve of :func:`drive_series` (the samples with the
+    motion's extremes and jumps inserted) over its reduction ``n`` (the servo's speed is
+    ``n w2``, :func:`hymac.analysis.two_input._requirement`; ``n`` from the analysis'
+    chain, None where the figures are the samples' and the curve is ``w2``, ``a2``).
+    [s, rad/s or rad/s^2, -]"""
+    chain = getattr(m, "chain", None)
+    if chain is None:
+        return m.t, (m.motion.w2 if quantity == "speed" else m.motion.a2), None
+    n = float(chain.drives[("hybrid", "servo")][0])
+    t, y = drive_series(m, "hybrid", "servo", quantity)
+    return t, y / n, n
+
+
 def input_motions(m):
-    """Crank angles and speeds: the constant-speed crank and the servo crank."""
+    """Crank angles and speeds: the constant-speed crank and the servo crank; the servo
+    crank's speed and acceleration with the motion's extremes and jumps in them, and the
+    peaks the table prints marked (:func:`servo_crank_series`)."""
     fig, axes = _subplots(3, 1, figsize=(7, 7), sharex=True)
     t = m.t * 1e3
     mo = m.motion
@@ -230,9 +247,21 @@ def input_motions(m):
     axes[0].plot(t, np.degrees(mo.q2), label="servo crank: q2, q2', q2''", color="#d62728")
     axes[0].set_ylabel("angle [deg]")
     axes[1].plot(t, mo.w1)
-    axes[1].plot(t, mo.w2, color="#d62728")
+    span = (m.t[0] * 1e3, (m.t[0] + m.period) * 1e3)
+    every = []
+    for ax, q in ((axes[1], "speed"), (axes[2], "acceleration")):
+        ts, y, n = servo_crank_series(m, q)
+        ax.plot(ts * 1e3, y, color="#d62728")
+        if n is not None and q == "speed":       # the table prints the servo's peak speed
+            r = m.hybrid["servo"]
+            pk = peak_point(r.t, r.range(q), _jumps_of(r, q))
+            if pk is not None:
+                lo = min(float(np.min(y)), float(np.min(mo.w1)))
+                hi = max(float(np.max(y)), float(np.max(mo.w1)))
+                _mark_peaks(ax, [(pk, n, "#d62728")], span, (lo, hi))
+                every.append(pk)
+    _peak_legend(axes[-1], every)
     axes[1].set_ylabel("crank speed [rad/s]")
-    axes[2].plot(t, mo.a2, color="#d62728")
     axes[2].set_ylabel("servo crank acc. [rad/s²]")
     axes[2].set_xlabel("t [ms]")
     fig.suptitle(f"{m.name}: input motions")

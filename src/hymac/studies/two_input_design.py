@@ -184,14 +184,13 @@ def design_row(machine, motion: str, values: dict, transmission_min: float = mat
     if bad:
         row["error"] = bad[0]
         return row
-    m = a.motion
     jac = getattr(cand.linkage, "loop_jacobians", None)
     try:       # the motion's minima, refined between the samples (TwoInputAnalysis.margins)
         margins = a.margins()
         if jac is not None:
             sin_min = math.sin(margins["transmission"]["couplers"])
-        else:  # the differential machine: its slider-crank's transmission angle (samples)
-            sin_min = float(np.min(np.abs(cand.linkage.transmission_sine(m.q1, m.q2))))
+        else:  # the differential machine: its slider-crank's transmission angle
+            sin_min = math.sin(margins["slider_crank"])
     except HymacError as exc:
         row["error"] = str(exc)
         return row
