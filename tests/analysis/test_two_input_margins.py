@@ -106,3 +106,35 @@ def test_the_differential_s_transmission_angle_is_the_motion_s(motion):
     assert a.margins()["slider_crank"] == pytest.approx(math.radians(exact), abs=1e-11)
     # the samples' (what the study row printed before) miss it between them
     assert sampled - exact > 1e-6
+
+
+@pytest.mark.parametrize("toml, motion, points", [
+    ("seven-link-press.toml", "dwell_press", 60), ("five-bar.toml", "lift", 60),
+    ("thesis-rig.toml", "rr", 360), ("thesis-rig.toml", "rrd", 360)])
+def test_the_servo_angle_range_is_the_motion_s(toml, motion, points):
+    # summary.json's servo_angle_rad: the extremes of q2 lie where w2 = dq2/dt changes
+    # sign (or at a knot, where w2 may jump through zero: the rig's R-R-D at t = 0);
+    # reference: Brent's method on w2 in the sign changes of a 4,000-point grid, the
+    # angle there by the chain. A root within xtol = 1e-14 s moves q2 by < 1e-13 rad;
+    # the analysis' regula falsi stops at 1e-12 T: < |w2'| (1e-12 T)^2 at a smooth
+    # extreme, so the two agree to 1e-10 rad, and no angle of the grid lies outside
+    from scipy.optimize import brentq
+    from hymac.analysis.two_input_margins import servo_angle_range
+    machine = load_two_input(EXAMPLES / toml)
+    a = analyse_motion_two_input(machine, machine.motions[motion], points)
+    got = servo_angle_range(a)
+    assert got["obtained"] == "exact"
+    key = (("hybrid", "servo"), "speed")
+    tg = a.t[0] + np.arange(4001) * (a.period / 4000)
+    w = a.chain.evaluate(tg)[key]
+    cand = list(np.asarray(a.chain.knot_times, float)[:-1])
+    for i in np.flatnonzero(w[:-1] * w[1:] < 0):
+        cand.append(brentq(lambda s: float(a.chain.evaluate(np.array([s]))[key][0]),
+                           tg[i], tg[i + 1], xtol=1e-14))
+    q = a.angles_at(np.array(cand))[1]
+    q_grid = a.angles_at(tg[:-1])[1]
+    ref_min, ref_max = min(q.min(), q_grid.min()), max(q.max(), q_grid.max())
+    assert got["min"] == pytest.approx(ref_min, abs=1e-10)
+    assert got["max"] == pytest.approx(ref_max, abs=1e-10)
+    s = float(np.min(a.motion.q2)), float(np.max(a.motion.q2))
+    assert got["min"] <= s[0] and got["max"] >= s[1]

@@ -48,7 +48,7 @@ from hymac.analysis.requirements import DriveRequirement, drive_requirement
 from hymac.analysis.two_input_balance import energy_balance, velocity_jumps
 from hymac.analysis.two_input_differential import DifferentialChain, differential_figures
 from hymac.analysis.two_input_exact import TwoInputChain, exact_figures
-from hymac.analysis.two_input_margins import motion_margins
+from hymac.analysis.two_input_margins import motion_margins, servo_angle_range
 from hymac.analysis.two_input_path_exact import PathChain, path_figures
 from hymac.errors import FeasibilityError, InputError
 from hymac.linkage.two_input.base import InputTorques, TwoInputMotion, input_torques
@@ -339,8 +339,7 @@ class TwoInputResult:
             out["motions"][name] = {
                 "period_s": m.period, "points": int(len(m.t)),
                 "output_origin_m": m.output_origin,
-                "servo_angle_rad": {"min": float(np.min(m.motion.q2)),
-                                    "max": float(np.max(m.motion.q2))},
+                "servo_angle_rad": servo_angle_range(m),
                 "arrangements": {"hybrid": hybrid, "two_servo": two},
                 "comparison": m.comparison(), "verdict": m.verdict(),
                 "follows_design": bool(m.follows_design),

@@ -110,8 +110,14 @@ class DifferentialChain(TwoInputChain):
 
     def angles(self, t, near=None) -> tuple:
         """``(q1, q2)`` at times ``t`` (periodic; the servo angle by the differential's
-        split of the crank angle, module docstring), for the margins' refinement. [rad]"""
-        _, _, q1, _, q2, _, _ = self._inputs(t, near)
+        split of the crank angle, module docstring), for the margins' refinement and the
+        servo angle's extremes: the crank angle is known modulo a turn, so ``q2`` is taken
+        on the whole turn ``2 pi / k2`` nearest the sample at or before ``t``'s (the servo
+        moves far less than half a turn in a sample step). [rad]"""
+        tw, _, q1, _, q2, _, _ = self._inputs(t, near)
+        k = self.near(tw) if near is None else np.asarray(near)
+        turn = 2.0 * np.pi / abs(self.link.k2)
+        q2 = q2 + turn * np.round((np.asarray(self.motion.q2)[k] - q2) / turn)
         return q1, q2
 
     def evaluate(self, t, near=None) -> dict:

@@ -25,7 +25,7 @@ from scipy.optimize import minimize_scalar
 from hymac.linkage.slider_crank import SliderCrank
 from hymac.linkage.two_input.singularity import transmission_angles
 
-__all__ = ["refined_minimum", "motion_margins", "REFINED_MINIMA"]
+__all__ = ["refined_minimum", "motion_margins", "REFINED_MINIMA", "servo_angle_range"]
 
 #: The lowest discrete local minima of the samples refined (the motion's least may sit
 #: near a sample minimum other than the lowest).
@@ -103,3 +103,42 @@ def _slider_crank_angle(link):
     if sine is None or not isinstance(inner, SliderCrank):
         return None
     return lambda q1, q2: np.arcsin(np.clip(np.abs(sine(q1, q2)), 0.0, 1.0))
+
+
+def servo_angle_range(analysis) -> dict:
+    """The servo crank angle's least and greatest value over the cycle of ``analysis`` (a
+    :class:`~hymac.analysis.two_input.TwoInputAnalysis`): ``{"min", "max"}`` [rad] and
+    ``"obtained"``.  ``"exact"`` where the analysis has its chain and the servo returns to
+    its start: ``q2`` is continuous (a velocity jump changes the rate, not the angle), so
+    its extremes lie where ``w2`` changes sign -- between two samples, found by regula
+    falsi on ``w2`` at any time (:func:`~.quadrature.bracketed_roots`, to ``1e-12 T``: an
+    extreme misplaced by ``dt`` errs by ``|w2'| dt^2 / 2``, or by ``|w2| dt`` where the
+    sign change is a jump, < 1e-10 rad at ``1e-12 T``) -- or at a knot, where ``w2`` may
+    jump through zero; the angle there by the chain.  Else ``"sampled"``, the samples'."""
+    from hymac.analysis.quadrature import bracketed_roots
+    q2 = np.asarray(analysis.motion.q2, float)
+    chain, angles_at = getattr(analysis, "chain", None), getattr(analysis, "angles_at", None)
+    sampled = {"min": float(np.min(q2)), "max": float(np.max(q2)), "obtained": "sampled"}
+    if chain is None or angles_at is None or not analysis.follows_design:
+        return sampled
+    T, t = analysis.period, np.asarray(analysis.t, float)
+    key = (("hybrid", "servo"), "speed")
+    w = np.asarray(analysis.motion.w2, float)
+    n = t.size
+    tt = np.append(t, t[0] + T)
+    ww = np.append(w, w[0])
+    i = np.flatnonzero(ww[:-1] * ww[1:] < 0)
+    # the rate at any time: the servo's speed over its reduction (the sign is all)
+    roots = bracketed_roots(lambda s: chain.evaluate(s)[key], tt[i], tt[i + 1], ww[i],
+                            ww[i + 1], 1e-12 * T)
+    knots = np.asarray(getattr(chain, "knot_times", ()), float)
+    cand = np.concatenate([roots, knots[(knots >= t[0]) & (knots < t[0] + T)]])
+    if cand.size == 0:
+        values = q2
+    else:
+        _, q2c = angles_at(cand)
+        # the angles at any time are the samples' continued (a whole servo turn kept)
+        values = np.concatenate([q2, np.asarray(q2c, float)])
+    if not np.all(np.isfinite(values)) or n == 0:
+        return sampled
+    return {"min": float(np.min(values)), "max": float(np.max(values)), "obtained": "exact"}
