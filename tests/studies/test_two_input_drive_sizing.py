@@ -47,8 +47,21 @@ def test_the_requirements_are_the_two_input_analysis(press, catalogue):
     assert np.allclose(fixed.load.speed, n2 * a.motion.w2, rtol=1e-12, atol=0)
     assert np.array_equal(fixed.load.torque, req.torque)
     mm = a.linkage.mass_matrix(a.motion.q1, a.motion.q2)
-    assert fixed.load.load_inertia == pytest.approx(
-        float(np.max(press.servo_drive.inertia + mm.m22 / n2 ** 2)), rel=1e-12)
+    # the load inertia J_sv + m22 / n2^2 is the motion's largest, not the 90 samples'
+    # (0.00743812 kg m^2 there; 0.00743825 the motion's): against 40,000 points of the
+    # motion (q1, q2 by the analysis' chain) refined by 4,001 more over two steps about
+    # the largest: a maximum missed by at most |g'| 1e-3 h (~1e-14 kg m^2 here)
+    sampled = float(np.max(press.servo_drive.inertia + mm.m22 / n2 ** 2))
+
+    def j(t):
+        return press.servo_drive.inertia + a.linkage.mass_matrix(*a.angles_at(t)).m22 / n2 ** 2
+    h = a.period / 40_000
+    td = a.t[0] + np.arange(40_000) * h
+    k = int(np.argmax(j(td)))            # then 4,001 points over the two steps about it
+    dense = float(np.max(j(td[k] + np.linspace(-2 * h, 2 * h, 4001))))
+    # (Brent to 1e-6 T: the refined value lies below the maximum by g'' (1e-6 T)^2 / 2)
+    assert fixed.load.load_inertia > sampled
+    assert fixed.load.load_inertia == pytest.approx(dense, abs=1e-13)
     # the constant-speed crank: tau1 at the design speed, the belt ratio at that speed
     k = fixed.constant
     assert np.array_equal(k.load_torque, a.torques.tau1) and k.speed == c["w_nom"]

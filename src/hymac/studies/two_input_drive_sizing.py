@@ -70,6 +70,26 @@ CRITERIA = ("simulated in the whole machine's ac model (the entry gives R and L)
 MAX_SIZING_CYCLES = 10
 
 
+def _load_inertia_max(machine, analysis, m22) -> float:
+    """The servo's largest load inertia over the cycle, ``J_sv + m22(q1, q2) / n2^2``: the
+    motion's (``m22`` of the samples ``m22``, their largest local maxima refined between
+    their neighbours by :func:`~hymac.analysis.two_input_margins.refined_minimum` at the
+    analysis' angles at any time), the samples' where the analysis has none. [kg m^2]"""
+    from hymac.analysis.two_input_margins import refined_minimum
+    sv = machine.servo_drive
+    n2 = sv.reduction
+    values = sv.inertia + m22 / n2 ** 2
+    at = getattr(analysis, "angles_at", None)
+    if at is None:
+        return float(np.max(values))
+    link = analysis.linkage
+
+    def neg(s):
+        q1, q2 = at(s)
+        return -(sv.inertia + np.asarray(link.mass_matrix(q1, q2).m22, float) / n2 ** 2)
+    return -refined_minimum(neg, analysis.t, -values, analysis.period)[0]
+
+
 def two_input_parts(machine, analysis, cat: DriveCatalogue, rules: DriveSizingRules,
                     thermal: bool = True):
     """The servo's shaft load and the constant-speed crank's torque of one analysed motion
@@ -91,7 +111,7 @@ def two_input_parts(machine, analysis, cat: DriveCatalogue, rules: DriveSizingRu
     mo = analysis.motion
     mm = analysis.linkage.mass_matrix(mo.q1, mo.q2)
     n2 = machine.servo_drive.reduction
-    jl = float(np.max(machine.servo_drive.inertia + np.asarray(mm.m22) / n2 ** 2))
+    jl = _load_inertia_max(machine, analysis, np.asarray(mm.m22, float))
     load = servo_load(req, 0.0, jl, analysis.period)
     shaft = c["J1"] + float(np.mean(mm.m11))
     fixed = fixed_parts(load, cat, rules, thermal, np.asarray(analysis.torques.tau1, float),

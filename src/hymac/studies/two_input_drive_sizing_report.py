@@ -227,17 +227,23 @@ def _caption(path: Path) -> str:
 
 def _requirement(result, motion, d):
     """The requirement section's table rows of one motion."""
+    from hymac.analysis.two_input import peak
     s = result.sizings[motion]
     load = s.servo.load
-    t_rms = float(np.sqrt(np.mean(load.torque ** 2)))
-    rows = [[motion, "servo shaft (motor side of n2)", float(np.max(np.abs(load.torque))),
-             t_rms, float(np.max(np.abs(load.speed))) * RPM,
-             float(np.max(np.abs(load.acceleration))), load.load_inertia]]
+    a = result.analyses[motion]
+    # the load is the analysis' servo requirement (no rotor in it: servo_load with 0), so
+    # its peaks and RMS are the analysis' -- the motion's (hymac two-input's table)
+    req = a.hybrid["servo"]
+    rows = [[motion, "servo shaft (motor side of n2)", peak(req, "torque"),
+             float(req.torque_rms), peak(req, "speed") * RPM, peak(req, "acceleration"),
+             load.load_inertia]]
     k = s.constant
     if k is not None:
-        tl = np.asarray(k.load_torque, float)
+        # tau_1 = n1 x the constant-speed motor's torque (its crank turns at constant speed)
+        cs = a.hybrid["constant_speed_motor"]
+        n1 = result.machine.constant_speed_drive.reduction
         rows.append([motion, "constant-speed crank (before the belt)",
-                     float(np.max(np.abs(tl))), float(np.sqrt(np.mean(tl ** 2))),
+                     n1 * peak(cs, "torque"), n1 * float(cs.torque_rms),
                      k.speed * RPM, None, None])
     return rows
 
@@ -354,7 +360,9 @@ def two_input_sizing_report(result, summary: dict, pngs=(), reproduce: str = "",
              Column("speed (servo: peak; crank: design)", "rpm"),
              Column("peak acceleration", "rad/s²"),
              Column("load inertia (max)", "kg m²")], req_rows,
-            note="From the two-input analysis (hymac.analysis.two_input): the servo's torque "
+            note="From the two-input analysis (hymac.analysis.two_input; peaks and RMS "
+                 "the motion's, as hymac two-input prints them, sampled where it says so): "
+                 "the servo's torque "
                  "T_2 on the motor side of the machine's reduction n2 (the catalogue rotor "
                  "not in it; each motor adds its own), its load inertia J_sv + m22 / n2² "
                  "(largest over the cycle); the constant-speed crank's torque tau_1 at the "
