@@ -41,7 +41,8 @@ from hymac.analysis.batch import FIGURES, motion_requirements_batch, servo_requi
 from hymac.errors import HymacError, InputError
 from hymac.studies.study import Study, apply_design, design_column, profile_flags
 
-__all__ = ["evaluate_designs", "route", "DERIVED", "SIMULATION_FIGURES", "figure_names"]
+__all__ = ["evaluate_designs", "route", "DERIVED", "SIMULATION_FIGURES", "figure_names",
+           "NOT_OBJECTIVES", "not_objectives"]
 
 DERIVED = ("servo_peak_torque_Nm", "servo_peak_speed_rad_s", "servo_peak_power_W")
 SIMULATION_FIGURES = ("slider_error_max_m", "slider_error_rms_m", "servo_peak_torque_Nm",
@@ -50,6 +51,37 @@ SIMULATION_FIGURES = ("slider_error_max_m", "slider_error_rms_m", "servo_peak_to
                       "constant_speed_fluctuation")
 _KNOT = re.compile(r"^motions\.([A-Za-z0-9_]+)\.knots\[(\d+)\]\[([0-3])\]$")
 _CACHE: dict = {}
+
+
+_SIGNED = ("a signed extreme: minimising it drives the quantity the other way (a more "
+           "negative least value is a larger magnitude), so it is no cost; minimise the "
+           "magnitude, {peak}")
+#: Figures of a slider-crank study's rows (``hymac optimise`` of the ``analysis`` and
+#: ``drive`` kinds) a study may not minimise, and why: the signed extremes of a quantity
+#: that takes both signs over the cycle (torque, speed; power's least value, the peak
+#: regenerating power), whose cost is the magnitude -- the peaks of :data:`DERIVED`, the
+#: RMS torques, the energies.  ``constant_power_max_W``, the constant-speed motor's peak
+#: motoring power, and ``servo_power_max_W``, the servo's, stay objectives.
+NOT_OBJECTIVES = {
+    "servo_torque_min_Nm": _SIGNED.format(peak="servo_peak_torque_Nm"),
+    "servo_torque_max_Nm": _SIGNED.format(peak="servo_peak_torque_Nm"),
+    "servo_speed_min_rad_s": _SIGNED.format(peak="servo_peak_speed_rad_s"),
+    "servo_speed_max_rad_s": _SIGNED.format(peak="servo_peak_speed_rad_s"),
+    "servo_power_min_W": _SIGNED.format(peak="servo_peak_power_W"),
+    "constant_torque_min_Nm": _SIGNED.format(peak="constant_torque_rms_Nm (its RMS)"),
+    "constant_torque_max_Nm": _SIGNED.format(peak="constant_torque_rms_Nm (its RMS)"),
+}
+
+
+def not_objectives(study: Study) -> dict:
+    """``{figure: why}``: the figures of ``study``'s rows that ``[optimise] objective(s)``
+    refuses (:data:`NOT_OBJECTIVES`; a two-input study's
+    :data:`hymac.studies.two_input_design.NOT_OBJECTIVES`; none for a simulation study,
+    whose figures are peaks, RMS values and errors)."""
+    if study.kind == "two_input":
+        from hymac.studies.two_input_design import NOT_OBJECTIVES as TWO_INPUT
+        return dict(TWO_INPUT)
+    return {} if study.kind == "simulation" else dict(NOT_OBJECTIVES)
 
 
 def figure_names(study: Study) -> tuple:

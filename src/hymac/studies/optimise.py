@@ -84,17 +84,14 @@ def options(study: Study) -> dict:
     if extra:
         raise InputError(f"optimise.{extra[0]}", o[extra[0]],
                          "unknown key; expected one of " + ", ".join(sorted(allowed)))
-    from hymac.studies.evaluate import figure_names
+    from hymac.studies.evaluate import figure_names, not_objectives
     names = figure_names(study)
     objs = o.get("objectives", [o.get("objective", "servo_peak_power_W")])
     if not isinstance(objs, list) or not 1 <= len(objs) <= 2:
         raise InputError("optimise.objectives", objs, "must list one or two figure names")
     field = "optimise.objectives" if "objectives" in o else "optimise.objective"
-    refused = {}
-    if study.kind == "two_input":
-        from hymac.studies.two_input_design import NOT_OBJECTIVES
-        refused = NOT_OBJECTIVES
-        names = tuple(f for f in names if f not in refused)
+    refused = not_objectives(study)          # signed extremes, margins, counts
+    names = tuple(f for f in names if f not in refused)
     for f in objs:
         if f not in names:
             why = (f" ({f} is {refused[f]}; objectives are minimised)"
