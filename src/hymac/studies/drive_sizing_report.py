@@ -33,7 +33,7 @@ from hymac.pages.figures import fit_layout, legend_below
 from hymac.studies.drive_sizing import servo_operation
 
 __all__ = ["write_drive_sizing", "envelope_figure", "thermal_figure", "energy_figure",
-           "following_figure"]
+           "following_figure", "finish_heating_axes"]
 
 RPM = 30.0 / np.pi
 
@@ -132,9 +132,17 @@ def thermal_figure(result, motion: str):
     for lim in sorted(limits):
         ax.axhline(lim, color="C3", lw=0.8, ls=":")
         ax.annotate(f"limit {lim:.0f} degC", (0, lim), fontsize=7, color="C3", va="bottom")
+    return finish_heating_axes(fig, ax, f"{motion}: winding temperature to the thermal "
+                               "steady state")
+
+
+def finish_heating_axes(fig, ax, title: str):
+    """The axes of a winding-temperature figure over repeated cycles (``hymac size``'s and
+    ``hymac two-input-size``'s): labels, ``title``, grid, the legend below; returns
+    ``fig``."""
     ax.set_xlabel("time [min] (repeated cycles)")
     ax.set_ylabel("winding temperature [degC]")
-    ax.set_title(f"{motion}: winding temperature to the thermal steady state", fontsize=9)
+    ax.set_title(title, fontsize=9)
     ax.grid(alpha=0.3)
     legend_below(fig, ax, fontsize=7)
     fit_layout(fig)

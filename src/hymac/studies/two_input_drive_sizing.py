@@ -110,7 +110,6 @@ def two_input_parts(machine, analysis, cat: DriveCatalogue, rules: DriveSizingRu
     req = analysis.hybrid["servo"]
     mo = analysis.motion
     mm = analysis.linkage.mass_matrix(mo.q1, mo.q2)
-    n2 = machine.servo_drive.reduction
     jl = _load_inertia_max(machine, analysis, np.asarray(mm.m22, float))
     load = servo_load(req, 0.0, jl, analysis.period)
     shaft = c["J1"] + float(np.mean(mm.m11))

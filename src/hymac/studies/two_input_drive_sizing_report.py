@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from hymac.pages.figures import fit_layout, legend_below
+from hymac.studies.drive_sizing_report import finish_heating_axes
 
 __all__ = ["write_two_input_sizing_report", "two_input_sizing_report", "torque_speed_figure",
            "heating_figure"]
@@ -203,13 +204,8 @@ def heating_figure(result, motion: str):
             ax.axhline(limit, color=colour, ls=":", lw=1.0)
             ax.annotate(f"{side} limit {limit:.0f} degC", (0, limit), xytext=(2, 2),
                         textcoords="offset points", fontsize=7, color=colour)
-    ax.set_xlabel("time [min] (repeated cycles)")
-    ax.set_ylabel("winding temperature [degC]")
-    ax.set_title(f"{motion}: winding temperatures to the thermal steady state", fontsize=9)
-    ax.grid(alpha=0.3)
-    legend_below(fig, ax, fontsize=7)
-    fit_layout(fig)
-    return fig
+    return finish_heating_axes(fig, ax, f"{motion}: winding temperatures to the thermal "
+                               "steady state")
 
 
 _CAPTIONS = {"torque_speed": "the chosen servo's torque-speed envelopes with the cycle's "
