@@ -164,9 +164,10 @@ GRADED_LEVELS = 24
 
 def graded_quadrature(chain, extra=()):
     """The cycle quadrature of :func:`net_energies` (module docstring there): ``chain``'s
-    smooth pieces (:func:`.two_input_exact`'s breaks, and the times ``extra`` [s]) cut at
-    most :data:`~.two_input_exact.QUADRATURE_CELLS` to the cycle, with a mesh graded
-    geometrically toward every knot (:data:`GRADED_LEVELS`)."""
+    smooth pieces (:func:`.two_input_exact`'s breaks, and the times ``extra`` [s]) in cells
+    no longer than ``T /`` :data:`~.two_input_exact.QUADRATURE_CELLS`, with a mesh graded
+    geometrically toward every knot (:data:`GRADED_LEVELS`) and the innermost cells by the
+    tail rule of :func:`_singular_tails`."""
     from hymac.analysis.quadrature import cycle_quadrature
     from hymac.analysis.two_input_exact import QUADRATURE_CELLS, _breaks
     T = chain.period
@@ -193,7 +194,8 @@ def _singular_tails(quad, knots, length: float, period: float):
 
         int_0^L f dtau = 2 C sqrt(L) + D L + O(L^3/2) = L f(L/4) + O(L^3/2)
 
-    (``f(L) = C L^-1/2 + D`` and ``f(L/4) = 2 C L^-1/2 + D`` give ``C``, ``D``); the
+    (``f`` at ``tau = L`` is ``C L^-1/2 + D``, at ``L/4`` ``2 C L^-1/2 + D``: they give
+    ``C`` and ``D``); the
     one-term form ``2 L f(L)`` (``D = 0``) is the Gauss weight, so the bound
     ``|K - G| = L |2 f(L) - f(L/4)| = L |D|`` is the constant term's share, conservative.
     The chain is not evaluated nearer a knot than ``L / 4``: at ``t`` with ``tau`` of
@@ -219,7 +221,6 @@ def _singular_tails(quad, knots, length: float, period: float):
         t[k], w[k], wg[k] = two[1][0], 0.0, 0.0      # the unused nodes: weightless
         for m, (tn, wn, gn) in enumerate(two):
             t[15 * c + m], w[15 * c + m], wg[15 * c + m] = tn, wn, gn
-    return replace(quad, t=t, weight=w, weight_gauss=wg)
     return replace(quad, t=t, weight=w, weight_gauss=wg)
 
 

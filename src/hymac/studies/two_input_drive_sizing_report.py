@@ -337,7 +337,9 @@ def two_input_sizing_report(result, summary: dict, pngs=(), reproduce: str = "",
                  + (f", the following error over {r.max_following_error:g} rad"
                     if r.max_following_error is not None else
                     " (the following error is reported, not judged: no --max-following-error)")
-                 + "; above 100 % the set fails.")]
+                 + "; above 100 % the set fails. The runs' figures (windings, limited "
+                 "shares, the following error, the speed fluctuation) are the ac run's "
+                 "last cycle at its recorded steps (sampled), not a motion's extremes.")]
         tried = walk.get("constant_tried", ())
         if tried:
             content.append(Finding(
