@@ -252,6 +252,8 @@ def input_motions(m):
     for ax, q in ((axes[1], "speed"), (axes[2], "acceleration")):
         ts, y, n = servo_crank_series(m, q)
         ax.plot(ts * 1e3, y, color="#d62728")
+        if q == "speed":
+            n_speed = n
         if n is not None and q == "speed":       # the table prints the servo's peak speed
             r = m.hybrid["servo"]
             pk = peak_point(r.t, r.range(q), _jumps_of(r, q))
@@ -260,7 +262,12 @@ def input_motions(m):
                 hi = max(float(np.max(y)), float(np.max(mo.w1)))
                 _mark_peaks(ax, [(pk, n, "#d62728")], span, (lo, hi))
                 every.append(pk)
-    _peak_legend(axes[-1], every)
+    if every:                  # the label is the crank's: the table's motor figure over n
+        kinds = {pk.obtained for pk in every}
+        axes[-1].plot([], [], "x" if kinds == {"sampled"} else "o", color="0.3", mec="white",
+                      ms=6.5, label=f"the servo's peak speed (the table's) over its reduction "
+                                    f"n2 = {n_speed:.4g}, value labelled"
+                                    + (" ± bound" if "bounded" in kinds else ""))
     axes[1].set_ylabel("crank speed [rad/s]")
     axes[2].set_ylabel("servo crank acc. [rad/s²]")
     axes[2].set_xlabel("t [ms]")
