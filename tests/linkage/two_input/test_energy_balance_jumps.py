@@ -46,9 +46,10 @@ def test_the_jump_energy_is_the_kinetic_energy_change(rig):
 def test_the_balance_closes_with_the_jump_included(rig, name):
     # with the dwell singularity the drives' figures are the samples' (rrd: -0.723 J and
     # 0.452 J, 0.271 J open), so the balance takes the motion's net energies (graded
-    # Gauss-Kronrod) and, with the jump's dT, closes: measured residuals -3.9e-8 J (rrd,
-    # 0.85 J flowing; unchanged when the quadrature is refined) and 1.6e-9 J (rdr),
-    # within the stated tolerance (quadrature bound + 1e-7 of the gross servo energy)
+    # Gauss-Kronrod, the innermost cells by the tail rule of a tau^-1/2 end) and, with the
+    # jump's dT, closes: measured residuals 7e-12 J (rrd, 0.85 J flowing; -3.9e-8 J before
+    # the tail rule) and -7e-13 J (rdr), within the stated tolerance (quadrature bound +
+    # 1e-7 of the gross servo energy)
     a = analyse_motion_two_input(rig, rig.motions[name], 360)
     b = a.energy_balance()
     assert b["net_energies"] and b["closes"]
