@@ -57,6 +57,11 @@ def test_the_balance_closes_with_the_jump_included(rig, name):
         b["constant_speed_motor"] + b["servo"] + b["process"] + b["jumps"], abs=1e-15)
     gross = a.hybrid["servo"].energy_motoring + a.hybrid["servo"].energy_regenerating
     assert abs(b["residual"]) <= 1e-7 * gross
+    # ... and within the quadrature's own bound alone (|K15 - G7| summed, the tail cells'
+    # L |D|: 1.1e-8 J for R-R-D); before the tail rule the R-R-D residual, -4.0e-8 J,
+    # exceeded that quadrature's own bound (2.5e-8 J, measured)
+    from hymac.analysis.two_input_balance import net_energies
+    assert abs(b["residual"]) <= net_energies(a.chain)[2]
     # and it is the jump that closes it: without dT the rrd balance is open by 0.22 J
     without = b["constant_speed_motor"] + b["servo"]
     assert abs(without) == pytest.approx(b["jumps"], rel=1e-6) if name == "rrd" else \
