@@ -48,7 +48,7 @@ from hymac.analysis.requirements import DriveRequirement, drive_requirement
 from hymac.analysis.two_input_balance import energy_balance, velocity_jumps
 from hymac.analysis.two_input_differential import DifferentialChain, differential_figures
 from hymac.analysis.two_input_exact import TwoInputChain, exact_figures
-from hymac.analysis.two_input_margins import motion_margins
+from hymac.analysis.two_input_margins import motion_margins, servo_angle_range
 from hymac.analysis.two_input_path_exact import PathChain, path_figures
 from hymac.errors import FeasibilityError, InputError
 from hymac.linkage.two_input.base import InputTorques, TwoInputMotion, input_torques
@@ -106,8 +106,8 @@ class TwoInputAnalysis:
         Where the input rates jump (:func:`.two_input_balance.velocity_jumps`): the
         impulsive energy no sampled or integrated torque contains, in :meth:`power_flow`.
     angles_at : callable or None
-        ``angles_at(t) -> (q1, q2)`` at any time, the analysis' chain (None: the
-        differential's slider-crank, or a path kept on its samples): the margins'
+        ``angles_at(t) -> (q1, q2)`` at any time, the analysis' chain (the differential's:
+        its split of the crank angle; None: a path kept on its samples): the margins'
         refinement (:meth:`margins`).
     chain : object or None
         The analysis at any time (:class:`~.two_input_exact.TwoInputChain` or its
@@ -258,8 +258,10 @@ class TwoInputAnalysis:
             text = (f"supplies a mean {mean:.4g} W" if mean > 0
                     else f"absorbs a mean {-mean:.4g} W")
         if bal["net_energies"]:
-            text += (" (the motion's, by a quadrature graded toward the dwell singularities; "
-                     f"the samples' mean, {p['constant_speed_motor']:.4g} W, is not)")
+            text += " (the motion's, by a quadrature graded toward the dwell singularities"
+            if "mean_power_bound_W" not in self.flywheel:     # the flywheel's the samples'
+                text += f"; the samples' mean, {p['constant_speed_motor']:.4g} W, is not"
+            text += ")"
         if self.velocity_jumps:
             when = ", ".join(f"{j.time * 1e3:.4g}" for j in self.velocity_jumps)
             text += (f" besides the velocity jump at t = {when} ms, whose torque impulses add "
@@ -337,8 +339,7 @@ class TwoInputResult:
             out["motions"][name] = {
                 "period_s": m.period, "points": int(len(m.t)),
                 "output_origin_m": m.output_origin,
-                "servo_angle_rad": {"min": float(np.min(m.motion.q2)),
-                                    "max": float(np.max(m.motion.q2))},
+                "servo_angle_rad": servo_angle_range(m),
                 "arrangements": {"hybrid": hybrid, "two_servo": two},
                 "comparison": m.comparison(), "verdict": m.verdict(),
                 "follows_design": bool(m.follows_design),
@@ -566,7 +567,7 @@ def _requirements(machine, link, name, period, points, margin, motion, t, x, v, 
                 link, spec, m, drives, machine.crank1_start, w1)
             figures = differential_figures if differential else exact_figures
             reqs, flywheel = figures(chain, sampled)
-            angles_at = None if differential else chain.angles
+            angles_at = chain.angles
         else:
             chain = PathChain(link, follower, drives)
 

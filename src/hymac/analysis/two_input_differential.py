@@ -19,7 +19,10 @@ Where the motion rests on a dead centre with non-zero jerk (a dwell singularity,
 :func:`hymac.analysis.feasibility.dwell_singularities`) the crank acceleration is unbounded:
 every quantity that contains it (accelerations, torques, powers) has no exact extreme and
 is reported ``"sampled"`` with its sampling, as ``hymac analyse`` does, and the RMS torque
-(``integral tau^2 dt`` diverges as ``log``) and the energies keep the samples' rule.
+(``integral tau^2 dt`` diverges as ``log``) and the drives' energies keep the samples' rule
+(labelled so); the flywheel's mean power and energy fluctuation, integrals of a power that
+grows only like ``tau^-1/2``, are the motion's (:func:`.two_input_balance.graded_flywheel`,
+with their bounds).
 """
 
 from __future__ import annotations
@@ -29,6 +32,7 @@ import numpy as np
 from hymac.analysis.analyse import _passage_times, exact_gaps
 from hymac.analysis.extremes import _Chain, function_extremes
 from hymac.analysis.feasibility import dwell_singularities
+from hymac.analysis.two_input_balance import graded_flywheel
 from hymac.analysis.two_input_exact import DRIVES, TwoInputChain, _label, exact_figures
 from hymac.linkage.inverse import crank_state
 from hymac.linkage.two_input.base import input_torques
@@ -88,10 +92,9 @@ class DifferentialChain(TwoInputChain):
         (it contains the crank acceleration and the motion has a dwell singularity)."""
         return self.singular and key[1] in _WITH_ALPHA
 
-    def evaluate(self, t, near=None) -> dict:
-        """Every drive quantity at times ``t`` (strictly inside smooth pieces):
-        ``{((arrangement, role), quantity): array}``, the crank on the branch of the
-        samples ``near`` (default :meth:`near`)."""
+    def _inputs(self, t, near=None) -> tuple:
+        """``(tw, s, q1, w1, q2, w2, a2)``: the times wrapped into the cycle [s], the split
+        profile there and both cranks' motions [rad, rad/s, rad/s^2] (module docstring)."""
         link, lk = self.link, self.link.linkage
         t0 = self.knot_times[0]
         tw = t0 + np.mod(np.asarray(t, float) - t0, self.period)
@@ -101,10 +104,29 @@ class DifferentialChain(TwoInputChain):
                                      s.v, s.a, s.j, s.snap, self.branch_at(tw, near))
         q1 = self.q10 + self.w1 * (tw - t0)
         w1 = np.full_like(tw, self.w1)
-        zero = np.zeros_like(tw)
         q2 = (th - link.theta0 - link.k1 * q1) / link.k2 + self.q2_shift
         w2 = (w3 - link.k1 * w1) / link.k2
-        a2 = al3 / link.k2
+        return tw, s, q1, w1, q2, w2, al3 / link.k2
+
+    def angles(self, t, near=None) -> tuple:
+        """``(q1, q2)`` at times ``t`` (periodic; the servo angle by the differential's
+        split of the crank angle, module docstring), for the margins' refinement and the
+        servo angle's extremes: the crank angle is known modulo a turn, so ``q2`` is taken
+        on the whole turn ``2 pi / k2`` nearest the sample at or before ``t``'s (the servo
+        moves far less than half a turn in a sample step). [rad]"""
+        tw, _, q1, _, q2, _, _ = self._inputs(t, near)
+        k = self.near(tw) if near is None else np.asarray(near)
+        turn = 2.0 * np.pi / abs(self.link.k2)
+        q2 = q2 + turn * np.round((np.asarray(self.motion.q2)[k] - q2) / turn)
+        return q1, q2
+
+    def evaluate(self, t, near=None) -> dict:
+        """Every drive quantity at times ``t`` (strictly inside smooth pieces):
+        ``{((arrangement, role), quantity): array}``, the crank on the branch of the
+        samples ``near`` (default :meth:`near`)."""
+        link = self.link
+        tw, s, q1, w1, q2, w2, a2 = self._inputs(t, near)
+        zero = np.zeros_like(tw)
         mo = TwoInputMotion(tw, q1, w1, zero, q2, w2, a2, np.zeros(tw.shape, bool), [])
         force = zero if self.spec.load is None else np.asarray(self.spec.load(tw, s.x, s.v), float)
         tau = input_torques(link, mo, force)
@@ -124,8 +146,9 @@ def differential_figures(chain: DifferentialChain, requirements: dict) -> tuple[
     """The drives' extremes, jumps and cycle integrals of the motion, and the flywheel's, as
     :func:`~hymac.analysis.two_input_exact.exact_figures` returns them; with a dwell
     singularity (module docstring) the quantities that contain the crank acceleration keep
-    their samples' extremes (``"sampled"``) and no jumps, and the integrals and the
-    flywheel are the samples' (``flywheel`` then without bounds)."""
+    their samples' extremes (``"sampled"``) and no jumps, the drives' integrals are the
+    samples' and the flywheel's the motion's, with bounds
+    (:func:`.two_input_balance.graded_flywheel`)."""
     if not chain.singular:
         return exact_figures(chain, requirements)
     from dataclasses import replace
@@ -139,7 +162,4 @@ def differential_figures(chain: DifferentialChain, requirements: dict) -> tuple[
         ext = {q: ranges[(key, q)] for q in ("speed", "acceleration", "torque", "power")}
         jj = [j for q in _WITH_ALPHA for j in jumps[(key, q)]]
         out[key] = replace(r, extremes=ext, jumps=jj)
-    p1 = requirements[("hybrid", "constant_speed_motor")].power
-    mean = float(np.mean(p1))
-    e = np.cumsum(p1 - mean) * (chain.period / p1.size)
-    return out, {"mean_power_W": mean, "energy_fluctuation_J": float(np.max(e) - np.min(e))}
+    return out, graded_flywheel(chain)

@@ -46,9 +46,10 @@ def test_the_jump_energy_is_the_kinetic_energy_change(rig):
 def test_the_balance_closes_with_the_jump_included(rig, name):
     # with the dwell singularity the drives' figures are the samples' (rrd: -0.723 J and
     # 0.452 J, 0.271 J open), so the balance takes the motion's net energies (graded
-    # Gauss-Kronrod) and, with the jump's dT, closes: measured residuals -3.9e-8 J (rrd,
-    # 0.85 J flowing; unchanged when the quadrature is refined) and 1.6e-9 J (rdr),
-    # within the stated tolerance (quadrature bound + 1e-7 of the gross servo energy)
+    # Gauss-Kronrod, the innermost cells by the tail rule of a tau^-1/2 end) and, with the
+    # jump's dT, closes: measured residuals 7e-12 J (rrd, 0.85 J flowing; -3.9e-8 J before
+    # the tail rule) and -7e-13 J (rdr), within the stated tolerance (quadrature bound +
+    # 1e-7 of the gross servo energy)
     a = analyse_motion_two_input(rig, rig.motions[name], 360)
     b = a.energy_balance()
     assert b["net_energies"] and b["closes"]
@@ -56,6 +57,11 @@ def test_the_balance_closes_with_the_jump_included(rig, name):
         b["constant_speed_motor"] + b["servo"] + b["process"] + b["jumps"], abs=1e-15)
     gross = a.hybrid["servo"].energy_motoring + a.hybrid["servo"].energy_regenerating
     assert abs(b["residual"]) <= 1e-7 * gross
+    # ... and within the quadrature's own bound alone (|K15 - G7| summed, the tail cells'
+    # L |D|: 1.1e-8 J for R-R-D); before the tail rule the R-R-D residual, -4.0e-8 J,
+    # exceeded that quadrature's own bound (2.5e-8 J, measured)
+    from hymac.analysis.two_input_balance import net_energies
+    assert abs(b["residual"]) <= net_energies(a.chain)[2]
     # and it is the jump that closes it: without dT the rrd balance is open by 0.22 J
     without = b["constant_speed_motor"] + b["servo"]
     assert abs(without) == pytest.approx(b["jumps"], rel=1e-6) if name == "rrd" else \
@@ -73,8 +79,12 @@ def test_the_verdict_states_the_jump_and_its_sources(rig):
     assert servo == pytest.approx(-cs, rel=1e-6)
     assert f"it regenerates a mean {-cs:.4g} W with its impulse" in v
     assert f"supplying a mean {servo:.4g} W with its impulse" in v
-    # the samples' mean is named as such, not as the motor's
-    assert "the samples' mean, -1.205 W, is not" in v
+    # the flywheel's mean is the motion's (graded quadrature,
+    # two_input_balance.graded_flywheel), the balance's own to their bounds: the samples'
+    # mean (-1.205 W) is neither printed nor used
+    assert "the samples' mean" not in v and "absorbs a mean 1.423 W" in v
+    assert a.flywheel["mean_power_W"] * a.period == pytest.approx(
+        b["constant_speed_motor"], abs=b["tolerance"])
 
 
 def test_an_exact_balance_closes_to_rounding(rig):
