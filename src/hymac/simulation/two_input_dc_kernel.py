@@ -42,7 +42,7 @@ from hymac.simulation.two_input_load_feedforward import load_torque
 from hymac.simulation.two_input_switching import (model_load_state, model_rhs, region_force,
                                                   start_region, step_located)
 
-__all__ = ["run_dc_loop", "dc_rhs", "dc_rhs_region", "dc_outputs", "servo_voltage", "DC_FIELDS",
+__all__ = ["FINE_SUBSTEPS", "FINE_TIME_CONSTANTS", "run_dc_loop", "dc_rhs", "dc_rhs_region", "dc_outputs", "servo_voltage", "DC_FIELDS",
            "DC_STATE", "N_DC_STATE"]
 
 #: Slots of the ``p`` row: crank starts [rad], reductions [-], inertias on the cranks
@@ -65,6 +65,24 @@ DC_STATE = ("q1", "q2", "w1", "w2", "current1", "current2", "electrical_energy1"
 N_DC_STATE = len(DC_STATE)
 
 _JIT = dict(error_model="numpy", nogil=True)
+
+#: RK4 sub-steps a step, and the armature time constants ``max(L/R)`` over which the loop
+#: takes them, after a located switch of the load feed-forward at the state (``LFF`` 1).
+#: Why: there the amplifier's voltage steps by ``R2 dT_load / KT2`` (eq. (1) of
+#: :mod:`hymac.simulation.two_input_load_feedforward` changes with the region) and the
+#: step excites the armature's own mode ``exp(-t R/L)``, which the fixed step resolves at
+#: only :data:`~hymac.simulation.two_input_dc.STEPS_PER_TIME_CONSTANT` steps a time
+#: constant: RK4's amplification ``1 + z + z^2/2 + z^3/6 + z^4/24`` against ``e^z`` at
+#: ``z = -h R/L = -1/2`` is off by 4.0e-4 of the mode a step (mpmath), and on the
+#: ``drawing`` press motion those steps carried the energy closure's error (measured: the
+#: cycle's step-halving difference -6.80e-3 J, of it -6.80e-3 J in the 20 steps after the
+#: load's 60 mm edge and the 40 after its 100 mm edge; by phase, whose voltage is
+#: continuous, -1.25e-4 J over the whole cycle).
+#: At ``z = -1/16`` the error is 8.4e-9 of the mode a sub-step (x8 sub-steps: 6.7e-8, a
+#: six-thousandth), and after 10 time constants the mode has decayed to ``e^-10`` = 4.5e-5
+#: of its start.  Without a switch, and by phase, every step is the plain one.
+FINE_SUBSTEPS = 8
+FINE_TIME_CONSTANTS = 10.0
 
 
 @cached_njit(**_JIT)
@@ -229,7 +247,10 @@ def run_dc_loop(y0, h, steps, cycles, keep, p, prm, breaks, cmd, ffc, lpos, lfor
     (:func:`~hymac.simulation.two_input_switching.step_located`, the whole state row
     integrated to each) and records them in
     ``events`` and ``count`` as :func:`hymac.simulation.two_input_kernel.run_loop` does;
-    without one each step is the plain RK4 step (unchanged).
+    with the load fed forward at the state, the steps over :data:`FINE_TIME_CONSTANTS`
+    armature time constants after a switch are taken as :data:`FINE_SUBSTEPS` located
+    sub-steps each (the voltage's step there); without a load each step is the plain RK4
+    step (unchanged).
 
     Returns
     -------
@@ -253,6 +274,9 @@ def run_dc_loop(y0, h, steps, cycles, keep, p, prm, breaks, cmd, ffc, lpos, lfor
         start_region(y, p, prm, drive, lpos, lforce, stroke, reg)
     half = 0.5 * h
     sixth = h / 6.0
+    hf = h / FINE_SUBSTEPS
+    n_fine = int(math.ceil(FINE_TIME_CONSTANTS * max(p[L1] / p[R1], p[L2] / p[R2]) / h))
+    fine = 0
     j = 0
     n_keep = keep.shape[0]
     for c in range(cycles):
@@ -263,8 +287,18 @@ def run_dc_loop(y0, h, steps, cycles, keep, p, prm, breaks, cmd, ffc, lpos, lfor
                     out[j, m] = y[m]
                 j += 1
             if stroke != 0:
-                step_located(y, (c * steps + i) * h, h, p, prm, drive, lpos, lforce, stroke,
-                             reg, events, count, wk)
+                t0 = (c * steps + i) * h
+                before = count[0]
+                if fine > 0:                # the armatures' transient after a voltage step
+                    for r in range(FINE_SUBSTEPS):
+                        step_located(y, t0 + r * hf, hf, p, prm, drive, lpos, lforce,
+                                     stroke, reg, events, count, wk)
+                    fine -= 1
+                else:
+                    step_located(y, t0, h, p, prm, drive, lpos, lforce, stroke, reg, events,
+                                 count, wk)
+                if p[LFF] != 0.0 and count[0] != before:
+                    fine = n_fine
                 for m in range(n):
                     if not math.isfinite(y[m]):
                         return c * steps + i + 1

@@ -110,3 +110,24 @@ def test_a_bad_law_is_refused(press):
         simulate_two_input_dc(m, a, cycles=1, load_feedforward="design")
     with pytest.raises(InputError, match="^load_feedforward = 'design'"):
         simulate_two_input_ac(m, a, *_ac_drives(), cycles=1, load_feedforward="design")
+
+
+def test_the_dc_state_law_closes_its_energy_to_the_phase_laws_order(press):
+    # Left open (issue 14) item 4: with the load fed forward at the state the amplifier's
+    # voltage steps by R2 dT_load / KT2 at each located switch and excites the armature's
+    # mode exp(-t R/L), which the fixed step (h R/L = 1/2) integrates with RK4's 4.0e-4
+    # error a step; the kernel takes the FINE_TIME_CONSTANTS after such a switch in
+    # FINE_SUBSTEPS sub-steps (two_input_dc_kernel).  Measured on `drawing` (360 points, 3
+    # cycles, 5520 steps): before, the state law's bound 2.3e-2 J against the phase law's
+    # 4.3e-4 J; now 4.2e-6 J (closure -1.55e-6 J).  The bound is the step-halving bound
+    # (any order >= 1/2); the state law's must be below the phase law's, which has no
+    # voltage step and is unchanged bit for bit.
+    m, _ = press
+    a = analyse_two_input(m, ["drawing"]).motions["drawing"]
+    new = simulate_two_input_dc(m, a, cycles=3).energy
+    old = simulate_two_input_dc(m, a, cycles=3, load_feedforward="phase").energy
+    assert abs(new["closure_J"]) <= new["closure_bound_J"]
+    assert abs(old["closure_J"]) <= old["closure_bound_J"]
+    assert new["closure_bound_J"] < old["closure_bound_J"]
+    assert new["closure_bound_J"] < 1e-8 * new["electrical_J"]       # 3300 J turned over
+    assert K.FINE_SUBSTEPS >= 2 and K.FINE_TIME_CONSTANTS > 0
