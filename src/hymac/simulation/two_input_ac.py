@@ -101,12 +101,11 @@ from hymac.simulation import drive_kernel as D
 from hymac.simulation import two_input_ac_kernel as K
 from hymac.simulation.drive_machine import DEFAULT_CATALOGUES, cascade_slots, drive_motor
 from hymac.simulation.steps import BOUND_FACTOR, balance_closure
-from hymac.simulation.two_input import (MAX_EVENTS, SimulationResult, load_arrays,
-                                        load_switches, loop_setup)
+from hymac.simulation.two_input import MAX_EVENTS, SimulationResult, load_arrays, loop_setup
 from hymac.simulation.two_input_ac_energy import ac_drive_results, energy_grid, \
     stored_energy
 from hymac.simulation.two_input_kernel import CONTROL_FIELDS, N_EVENT_FIELDS
-from hymac.simulation.two_input_switching import latest_switches
+from hymac.simulation.two_input_dc import run_switches
 
 __all__ = ["ACSetup", "ac_setup", "simulate_two_input_ac", "energy_balance", "stored_energy",
            "MAX_AC_SUBSTEPS", "ROTOR_SHARE_LIMIT", "INERTIA_RATIO_BAND", "rotor_fit",
@@ -452,12 +451,7 @@ def _run(setup: ACSetup, sub: int | None = None):
                          f"the state became non-finite or a crank exceeded {speed_limit:.3g} "
                          f"rad/s at t = {status * setup.ts * 1e3:.6g} ms (the linkage left its "
                          "assembly, or the drives cannot hold the motion)")
-    switches = None
-    if setup.base.compiled[7] != 0:
-        period = setup.base.period
-        switches = load_switches(latest_switches(events, count), count,
-                                 (setup.cycles - 1) * period, setup.cycles * period)
-    return out, log, first, final, limits, switches
+    return out, log, first, final, limits, run_switches(setup.base, setup.cycles, events, count)
 
 
 _REST = ("copper_J", "iron_J", "friction_J", "load_work_J", "constant_mismatch_J",

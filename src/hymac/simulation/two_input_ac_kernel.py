@@ -52,11 +52,12 @@ from hymac.linkage.two_input.compiled import direct_terms
 from hymac.simulation import drive_kernel as D
 from hymac.simulation.drive_kernel import cascade_sample, cascade_start, constant_side, pmsm_side
 from hymac.linkage.two_input.compiled import direct_terms_acc
+from hymac.simulation.two_input_dc_kernel import load_state_of, region_load
 from hymac.simulation.two_input_kernel import ppoly_periodic, process_force
-from hymac.simulation.two_input_load import STICK, segment_of, stick_force
+from hymac.simulation.two_input_load import segment_of
 from hymac.simulation.two_input_load_feedforward import load_torque
-from hymac.simulation.two_input_switching import (model_load_state, model_rhs, region_force,
-                                                  start_region, step_located)
+from hymac.simulation.two_input_switching import (model_load_state, model_rhs, start_region,
+                                                  step_located)
 
 __all__ = ["run_ac_loop", "ac_rhs", "ac_rhs_region", "AC_STATE", "N_AC_STATE", "N_P", "Q10", "Q20", "JR2",
            "LFF", "N_LOG", "servo_command", "sample_load_ff"]
@@ -168,10 +169,7 @@ def ac_rhs_region(y, dy, p, prm, vq, vd, lpos, lforce, stroke, reg):
     f1 = tq1 - c1 - g1
     f2 = tq2 - c2 - g2
     a11, a22 = m11 + p[D.J1], m22 + p[D.J2]
-    feq = 0.0
-    if reg[0] == STICK:
-        feq, _ = stick_force(a11, m12, a22, f1, f2, u1, u2, uvv)
-    F = region_force(u, feq, reg, lpos, lforce, stroke)
+    F = region_load(u, a11, m12, a22, f1, f2, u1, u2, uvv, reg, lpos, lforce, stroke)
     _write(y, dy, a11, m12, a22, f1 + F * u1, f2 + F * u2, F, u1 * w1 + u2 * w2, dx1, dz1,
            dia, did, pel1, prot, pel2, pcu2, pfe2, pmm2)
 
@@ -184,9 +182,8 @@ def _load_state(y, p, prm, vq, vd):
     m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv = direct_terms_acc(y[0], y[1], w1, w2, prm)
     tq1 = constant_side(p, y[4], y[5], w1)[2]
     tq2 = pmsm_side(p, w2, y[6], y[7], vq, vd)[2]
-    a11, a22 = m11 + p[D.J1], m22 + p[D.J2]
-    feq, m = stick_force(a11, m12, a22, tq1 - c1 - g1, tq2 - c2 - g2, u1, u2, uvv)
-    return u, u1 * w1 + u2 * w2, feq, m, u1, u2, a11, m12, a22
+    return load_state_of(w1, w2, m11 + p[D.J1], m12, m22 + p[D.J2], tq1 - c1 - g1,
+                         tq2 - c2 - g2, u, u1, u2, uvv)
 
 
 def _held_voltages(drive):

@@ -86,7 +86,7 @@ from hymac.simulation.two_input_switching import latest_switches
 from hymac.simulation import two_input_dc_kernel as K
 
 __all__ = ["DCDrives", "design_dc_drives", "simulate_two_input_dc", "dc_setup", "DCSetup",
-           "energy_balance", "MAX_DC_STEPS", "STEPS_PER_TIME_CONSTANT"]
+           "run_switches", "energy_balance", "MAX_DC_STEPS", "STEPS_PER_TIME_CONSTANT"]
 
 #: Most RK4 steps per cycle of the dc model.
 MAX_DC_STEPS = 200_000
@@ -292,12 +292,18 @@ def _run(setup: DCSetup, steps: int | None = None):
         raise InputError("simulation", f"cycle {c + 1}",
                          f"the state became non-finite at t = {status * setup.base.period / n * 1e3:.6g} ms "
                          "(the linkage left its assembly)")
-    switches = None
-    if setup.base.compiled[7] != 0:
-        period = setup.base.period
-        switches = load_switches(latest_switches(events, count), count,
-                                 (setup.cycles - 1) * period, setup.cycles * period)
-    return out, out[0].copy(), final, switches
+    return out, out[0].copy(), final, run_switches(setup.base, setup.cycles, events, count)
+
+
+def run_switches(base, cycles: int, events, count):
+    """The process load's located switches in the last of ``cycles`` cycles of a compiled
+    drive loop on the set-up ``base`` (:class:`~hymac.simulation.two_input.LoadSwitches`
+    from the kernel's event ring ``events`` and ``count``; None without a load)."""
+    if base.compiled[7] == 0:
+        return None
+    period = base.period
+    return load_switches(latest_switches(events, count), count, (cycles - 1) * period,
+                         cycles * period)
 
 
 def _stored(setup: DCSetup, y) -> dict:

@@ -42,8 +42,9 @@ from hymac.simulation.two_input_load_feedforward import load_torque
 from hymac.simulation.two_input_switching import (model_load_state, model_rhs, region_force,
                                                   start_region, step_located)
 
-__all__ = ["FINE_SUBSTEPS", "FINE_TIME_CONSTANTS", "run_dc_loop", "dc_rhs", "dc_rhs_region", "dc_outputs", "servo_voltage", "DC_FIELDS",
-           "DC_STATE", "N_DC_STATE"]
+__all__ = ["FINE_SUBSTEPS", "FINE_TIME_CONSTANTS", "region_load", "load_state_of",
+           "run_dc_loop", "dc_rhs", "dc_rhs_region", "dc_outputs", "servo_voltage",
+           "DC_FIELDS", "DC_STATE", "N_DC_STATE"]
 
 #: Slots of the ``p`` row: crank starts [rad], reductions [-], inertias on the cranks
 #: [kg m^2], armatures (R [ohm], L [H], Ke [V s/rad], Kt [N m/A]) of the constant-speed
@@ -67,7 +68,9 @@ N_DC_STATE = len(DC_STATE)
 _JIT = dict(error_model="numpy", nogil=True)
 
 #: RK4 sub-steps a step, and the armature time constants ``max(L/R)`` over which the loop
-#: takes them, after a located switch of the load feed-forward at the state (``LFF`` 1).
+#: takes them, from the step holding a located switch of the load feed-forward at the
+#: state (``LFF`` 1; that step is taken again from its start, the rest after the switch
+#: being where the transient is largest).
 #: Why: there the amplifier's voltage steps by ``R2 dT_load / KT2`` (eq. (1) of
 #: :mod:`hymac.simulation.two_input_load_feedforward` changes with the region) and the
 #: step excites the armature's own mode ``exp(-t R/L)``, which the fixed step resolves at
@@ -80,7 +83,10 @@ _JIT = dict(error_model="numpy", nogil=True)
 #: continuous, -1.25e-4 J over the whole cycle).
 #: At ``z = -1/16`` the error is 8.4e-9 of the mode a sub-step (x8 sub-steps: 6.7e-8, a
 #: six-thousandth), and after 10 time constants the mode has decayed to ``e^-10`` = 4.5e-5
-#: of its start.  Without a switch, and by phase, every step is the plain one.
+#: of its start.  Without a switch, and by phase, every step is the plain one.  On
+#: ``drawing`` (5520 steps) the closure is then -1.43e-6 J, bound 4.6e-6 J, falling 16.3x
+#: and 16.8x a halving (before: -7.2e-3 J, bound 2.3e-2 J; by phase -1.3e-4 J, 4.3e-4 J);
+#: the sub-steps without the step's rest left -1.9e-4 J in that rest on ``dwell_press``.
 FINE_SUBSTEPS = 8
 FINE_TIME_CONSTANTS = 10.0
 
@@ -193,10 +199,7 @@ def dc_rhs_region(y, dy, p, prm, breaks, cmd, ffc, lpos, lforce, stroke, reg):
     force of :func:`~hymac.simulation.two_input_load.stick_force` at rest), smooth inside
     the region."""
     a11, a12, a22, f1, f2, u, u1, u2, uvv, om1, om2, fr1, fr2 = _forces(y, p, prm)
-    feq = 0.0
-    if reg[0] == STICK:
-        feq, _ = stick_force(a11, a12, a22, f1, f2, u1, u2, uvv)
-    F = region_force(u, feq, reg, lpos, lforce, stroke)
+    F = region_load(u, a11, a12, a22, f1, f2, u1, u2, uvv, reg, lpos, lforce, stroke)
     tld = 0.0
     if p[LFF] != 0.0:
         tld = load_torque(u, u2, reg[0], int(reg[1]), p[N2], lpos, lforce, stroke)
@@ -209,8 +212,30 @@ def _load_state(y, p, prm):
     """``(u, v, F_eq, m, u1, u2, a11, a12, a22)`` at the state row ``y``
     (:mod:`hymac.simulation.two_input_switching`'s load state)."""
     a11, a12, a22, f1, f2, u, u1, u2, uvv, _, _, _, _ = _forces(y, p, prm)
+    return load_state_of(y[2], y[3], a11, a12, a22, f1, f2, u, u1, u2, uvv)
+
+
+@cached_njit(forceinline=True, **_JIT)
+def region_load(u, a11, a12, a22, f1, f2, u1, u2, uvv, reg, lpos, lforce, stroke):
+    """The process load [N] of the region ``reg`` at the output ``u`` [m]
+    (:func:`~hymac.simulation.two_input_switching.region_force`), in a stick the force that
+    holds the ram (:func:`~hymac.simulation.two_input_load.stick_force` of the loop's mass
+    matrix ``A`` [kg m^2], the generalised forces without the load ``f`` [N m], the
+    Jacobian [m/rad] and ``u_vv`` [m/s^2]); the dc and ac models' region right-hand
+    sides."""
+    feq = 0.0
+    if reg[0] == STICK:
+        feq, _ = stick_force(a11, a12, a22, f1, f2, u1, u2, uvv)
+    return region_force(u, feq, reg, lpos, lforce, stroke)
+
+
+@cached_njit(forceinline=True, **_JIT)
+def load_state_of(w1, w2, a11, a12, a22, f1, f2, u, u1, u2, uvv):
+    """The switching's load state ``(u, v, F_eq, m, u1, u2, a11, a12, a22)`` from the
+    crank speeds [rad/s] and the terms of :func:`region_load` (the dc and ac models'
+    ``model_load_state``)."""
     feq, m = stick_force(a11, a12, a22, f1, f2, u1, u2, uvv)
-    return u, u1 * y[2] + u2 * y[3], feq, m, u1, u2, a11, a12, a22
+    return u, u1 * w1 + u2 * w2, feq, m, u1, u2, a11, a12, a22
 
 
 @overload(model_rhs, jit_options=_JIT, inline="always")
@@ -247,10 +272,11 @@ def run_dc_loop(y0, h, steps, cycles, keep, p, prm, breaks, cmd, ffc, lpos, lfor
     (:func:`~hymac.simulation.two_input_switching.step_located`, the whole state row
     integrated to each) and records them in
     ``events`` and ``count`` as :func:`hymac.simulation.two_input_kernel.run_loop` does;
-    with the load fed forward at the state, the steps over :data:`FINE_TIME_CONSTANTS`
-    armature time constants after a switch are taken as :data:`FINE_SUBSTEPS` located
-    sub-steps each (the voltage's step there); without a load each step is the plain RK4
-    step (unchanged).
+    with the load fed forward at the state, a step in which a switch was located is taken
+    again from its start, and it and the steps over :data:`FINE_TIME_CONSTANTS` armature
+    time constants after it as :data:`FINE_SUBSTEPS` located sub-steps each (the voltage
+    steps at the switch; the event is recorded once); without a load each step is the
+    plain RK4 step (unchanged).
 
     Returns
     -------
@@ -265,6 +291,7 @@ def run_dc_loop(y0, h, steps, cycles, keep, p, prm, breaks, cmd, ffc, lpos, lfor
     k3 = np.empty(n)
     k4 = np.empty(n)
     wk = np.empty((8, n))
+    ys = np.empty(n)
     reg = np.zeros(2)
     count[0] = 0
     count[1] = 0
@@ -289,14 +316,23 @@ def run_dc_loop(y0, h, steps, cycles, keep, p, prm, breaks, cmd, ffc, lpos, lfor
             if stroke != 0:
                 t0 = (c * steps + i) * h
                 before = count[0]
-                if fine > 0:                # the armatures' transient after a voltage step
+                redo = fine > 0             # the armatures' transient after a voltage step
+                if not redo:
+                    for m in range(n):
+                        ys[m] = y[m]
+                    r0, r1, u0 = reg[0], reg[1], count[1]
+                    step_located(y, t0, h, p, prm, drive, lpos, lforce, stroke, reg, events,
+                                 count, wk)
+                    if p[LFF] != 0.0 and count[0] != before:
+                        redo = True         # the step again, its switch's rest in sub-steps
+                        for m in range(n):
+                            y[m] = ys[m]
+                        reg[0], reg[1], count[0], count[1] = r0, r1, before, u0
+                if redo:
                     for r in range(FINE_SUBSTEPS):
                         step_located(y, t0 + r * hf, hf, p, prm, drive, lpos, lforce,
                                      stroke, reg, events, count, wk)
-                    fine -= 1
-                else:
-                    step_located(y, t0, h, p, prm, drive, lpos, lforce, stroke, reg, events,
-                                 count, wk)
+                    fine = max(fine - 1, 0)
                 if p[LFF] != 0.0 and count[0] != before:
                     fine = n_fine
                 for m in range(n):

@@ -116,12 +116,13 @@ def test_the_dc_state_law_closes_its_energy_to_the_phase_laws_order(press):
     # Left open (issue 14) item 4: with the load fed forward at the state the amplifier's
     # voltage steps by R2 dT_load / KT2 at each located switch and excites the armature's
     # mode exp(-t R/L), which the fixed step (h R/L = 1/2) integrates with RK4's 4.0e-4
-    # error a step; the kernel takes the FINE_TIME_CONSTANTS after such a switch in
-    # FINE_SUBSTEPS sub-steps (two_input_dc_kernel).  Measured on `drawing` (360 points, 3
-    # cycles, 5520 steps): before, the state law's bound 2.3e-2 J against the phase law's
-    # 4.3e-4 J; now 4.2e-6 J (closure -1.55e-6 J).  The bound is the step-halving bound
-    # (any order >= 1/2); the state law's must be below the phase law's, which has no
-    # voltage step and is unchanged bit for bit.
+    # error a step; the kernel takes the step holding such a switch again, it and the
+    # FINE_TIME_CONSTANTS after it in FINE_SUBSTEPS sub-steps (two_input_dc_kernel).
+    # Measured on `drawing` (360 points, 3 cycles, 5520 steps): before, the state law's
+    # closure -7.2e-3 J, bound 2.3e-2 J, against the phase law's -1.3e-4 J, 4.3e-4 J; now
+    # -1.43e-6 J, bound 4.6e-6 J, falling 16.3x and 16.8x a halving (-8.75e-8, -5.2e-9
+    # J).  The bound is the step-halving bound (any order >= 1/2); the state law's must be
+    # below the phase law's, which has no voltage step and is unchanged bit for bit.
     m, _ = press
     a = analyse_two_input(m, ["drawing"]).motions["drawing"]
     new = simulate_two_input_dc(m, a, cycles=3).energy
