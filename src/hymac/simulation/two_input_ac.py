@@ -567,7 +567,12 @@ def simulate_two_input_ac(machine, analysis, servo_drive: ServoDrive | None = No
         induction motor) the ac loop does not overshoot with either (the output's largest
         value 99.9999 mm both), and the state's step of the current feed-forward at the
         20 kN load's 95 mm edge rings the sampled cascade: the servo peak torque 106.4 ->
-        148.4 N m, the output error 0.0064 -> 0.0168 mm.
+        148.4 N m, the output error 0.0064 -> 0.0168 mm.  The cause (measured at every
+        control sample): the current slews at the voltage limit for ~1 ms while the
+        load's step drives the crank ahead, and the velocity PI's proportional part asks
+        for the current limit (150 N m); the phase law's spline brakes before the edge.
+        Ramped, filtered or command-consistent load terms and a velocity integrator held
+        at the voltage limit were no better (README, "Stroke and dwell checks").
 
     Returns
     -------
