@@ -42,8 +42,9 @@ from hymac.simulation.two_input_load_feedforward import load_torque
 from hymac.simulation.two_input_switching import (model_load_state, model_rhs, region_force,
                                                   start_region, step_located)
 
-__all__ = ["run_dc_loop", "dc_rhs", "dc_rhs_region", "dc_outputs", "servo_voltage", "DC_FIELDS",
-           "DC_STATE", "N_DC_STATE"]
+__all__ = ["FINE_SUBSTEPS", "FINE_TIME_CONSTANTS", "region_load", "load_state_of",
+           "run_dc_loop", "dc_rhs", "dc_rhs_region", "dc_outputs", "servo_voltage",
+           "DC_FIELDS", "DC_STATE", "N_DC_STATE"]
 
 #: Slots of the ``p`` row: crank starts [rad], reductions [-], inertias on the cranks
 #: [kg m^2], armatures (R [ohm], L [H], Ke [V s/rad], Kt [N m/A]) of the constant-speed
@@ -65,6 +66,29 @@ DC_STATE = ("q1", "q2", "w1", "w2", "current1", "current2", "electrical_energy1"
 N_DC_STATE = len(DC_STATE)
 
 _JIT = dict(error_model="numpy", nogil=True)
+
+#: RK4 sub-steps a step, and the armature time constants ``max(L/R)`` over which the loop
+#: takes them, from the step holding a located switch of the load feed-forward at the
+#: state (``LFF`` 1; that step is taken again from its start, the rest after the switch
+#: being where the transient is largest).
+#: Why: there the amplifier's voltage steps by ``R2 dT_load / KT2`` (eq. (1) of
+#: :mod:`hymac.simulation.two_input_load_feedforward` changes with the region) and the
+#: step excites the armature's own mode ``exp(-t R/L)``, which the fixed step resolves at
+#: only :data:`~hymac.simulation.two_input_dc.STEPS_PER_TIME_CONSTANT` steps a time
+#: constant: RK4's amplification ``1 + z + z^2/2 + z^3/6 + z^4/24`` against ``e^z`` at
+#: ``z = -h R/L = -1/2`` is off by 4.0e-4 of the mode a step (mpmath), and on the
+#: ``drawing`` press motion those steps carried the energy closure's error (measured: the
+#: cycle's step-halving difference -6.80e-3 J, of it -6.80e-3 J in the 20 steps after the
+#: load's 60 mm edge and the 40 after its 100 mm edge; by phase, whose voltage is
+#: continuous, -1.25e-4 J over the whole cycle).
+#: At ``z = -1/16`` the error is 8.4e-9 of the mode a sub-step (x8 sub-steps: 6.7e-8, a
+#: six-thousandth), and after 10 time constants the mode has decayed to ``e^-10`` = 4.5e-5
+#: of its start.  Without a switch, and by phase, every step is the plain one.  On
+#: ``drawing`` (5520 steps) the closure is then -1.43e-6 J, bound 4.6e-6 J, falling 16.3x
+#: and 16.8x a halving (before: -7.2e-3 J, bound 2.3e-2 J; by phase -1.3e-4 J, 4.3e-4 J);
+#: the sub-steps without the step's rest left -1.9e-4 J in that rest on ``dwell_press``.
+FINE_SUBSTEPS = 8
+FINE_TIME_CONSTANTS = 10.0
 
 
 @cached_njit(**_JIT)
@@ -175,10 +199,7 @@ def dc_rhs_region(y, dy, p, prm, breaks, cmd, ffc, lpos, lforce, stroke, reg):
     force of :func:`~hymac.simulation.two_input_load.stick_force` at rest), smooth inside
     the region."""
     a11, a12, a22, f1, f2, u, u1, u2, uvv, om1, om2, fr1, fr2 = _forces(y, p, prm)
-    feq = 0.0
-    if reg[0] == STICK:
-        feq, _ = stick_force(a11, a12, a22, f1, f2, u1, u2, uvv)
-    F = region_force(u, feq, reg, lpos, lforce, stroke)
+    F = region_load(u, a11, a12, a22, f1, f2, u1, u2, uvv, reg, lpos, lforce, stroke)
     tld = 0.0
     if p[LFF] != 0.0:
         tld = load_torque(u, u2, reg[0], int(reg[1]), p[N2], lpos, lforce, stroke)
@@ -191,8 +212,30 @@ def _load_state(y, p, prm):
     """``(u, v, F_eq, m, u1, u2, a11, a12, a22)`` at the state row ``y``
     (:mod:`hymac.simulation.two_input_switching`'s load state)."""
     a11, a12, a22, f1, f2, u, u1, u2, uvv, _, _, _, _ = _forces(y, p, prm)
+    return load_state_of(y[2], y[3], a11, a12, a22, f1, f2, u, u1, u2, uvv)
+
+
+@cached_njit(forceinline=True, **_JIT)
+def region_load(u, a11, a12, a22, f1, f2, u1, u2, uvv, reg, lpos, lforce, stroke):
+    """The process load [N] of the region ``reg`` at the output ``u`` [m]
+    (:func:`~hymac.simulation.two_input_switching.region_force`), in a stick the force that
+    holds the ram (:func:`~hymac.simulation.two_input_load.stick_force` of the loop's mass
+    matrix ``A`` [kg m^2], the generalised forces without the load ``f`` [N m], the
+    Jacobian [m/rad] and ``u_vv`` [m/s^2]); the dc and ac models' region right-hand
+    sides."""
+    feq = 0.0
+    if reg[0] == STICK:
+        feq, _ = stick_force(a11, a12, a22, f1, f2, u1, u2, uvv)
+    return region_force(u, feq, reg, lpos, lforce, stroke)
+
+
+@cached_njit(forceinline=True, **_JIT)
+def load_state_of(w1, w2, a11, a12, a22, f1, f2, u, u1, u2, uvv):
+    """The switching's load state ``(u, v, F_eq, m, u1, u2, a11, a12, a22)`` from the
+    crank speeds [rad/s] and the terms of :func:`region_load` (the dc and ac models'
+    ``model_load_state``)."""
     feq, m = stick_force(a11, a12, a22, f1, f2, u1, u2, uvv)
-    return u, u1 * y[2] + u2 * y[3], feq, m, u1, u2, a11, a12, a22
+    return u, u1 * w1 + u2 * w2, feq, m, u1, u2, a11, a12, a22
 
 
 @overload(model_rhs, jit_options=_JIT, inline="always")
@@ -229,7 +272,11 @@ def run_dc_loop(y0, h, steps, cycles, keep, p, prm, breaks, cmd, ffc, lpos, lfor
     (:func:`~hymac.simulation.two_input_switching.step_located`, the whole state row
     integrated to each) and records them in
     ``events`` and ``count`` as :func:`hymac.simulation.two_input_kernel.run_loop` does;
-    without one each step is the plain RK4 step (unchanged).
+    with the load fed forward at the state, a step in which a switch was located is taken
+    again from its start, and it and the steps over :data:`FINE_TIME_CONSTANTS` armature
+    time constants after it as :data:`FINE_SUBSTEPS` located sub-steps each (the voltage
+    steps at the switch; the event is recorded once); without a load each step is the
+    plain RK4 step (unchanged).
 
     Returns
     -------
@@ -244,6 +291,7 @@ def run_dc_loop(y0, h, steps, cycles, keep, p, prm, breaks, cmd, ffc, lpos, lfor
     k3 = np.empty(n)
     k4 = np.empty(n)
     wk = np.empty((8, n))
+    ys = np.empty(n)
     reg = np.zeros(2)
     count[0] = 0
     count[1] = 0
@@ -253,6 +301,9 @@ def run_dc_loop(y0, h, steps, cycles, keep, p, prm, breaks, cmd, ffc, lpos, lfor
         start_region(y, p, prm, drive, lpos, lforce, stroke, reg)
     half = 0.5 * h
     sixth = h / 6.0
+    hf = h / FINE_SUBSTEPS
+    n_fine = int(math.ceil(FINE_TIME_CONSTANTS * max(p[L1] / p[R1], p[L2] / p[R2]) / h))
+    fine = 0
     j = 0
     n_keep = keep.shape[0]
     for c in range(cycles):
@@ -263,8 +314,27 @@ def run_dc_loop(y0, h, steps, cycles, keep, p, prm, breaks, cmd, ffc, lpos, lfor
                     out[j, m] = y[m]
                 j += 1
             if stroke != 0:
-                step_located(y, (c * steps + i) * h, h, p, prm, drive, lpos, lforce, stroke,
-                             reg, events, count, wk)
+                t0 = (c * steps + i) * h
+                before = count[0]
+                redo = fine > 0             # the armatures' transient after a voltage step
+                if not redo:
+                    for m in range(n):
+                        ys[m] = y[m]
+                    r0, r1, u0 = reg[0], reg[1], count[1]
+                    step_located(y, t0, h, p, prm, drive, lpos, lforce, stroke, reg, events,
+                                 count, wk)
+                    if p[LFF] != 0.0 and count[0] != before:
+                        redo = True         # the step again, its switch's rest in sub-steps
+                        for m in range(n):
+                            y[m] = ys[m]
+                        reg[0], reg[1], count[0], count[1] = r0, r1, before, u0
+                if redo:
+                    for r in range(FINE_SUBSTEPS):
+                        step_located(y, t0 + r * hf, hf, p, prm, drive, lpos, lforce,
+                                     stroke, reg, events, count, wk)
+                    fine = max(fine - 1, 0)
+                if p[LFF] != 0.0 and count[0] != before:
+                    fine = n_fine
                 for m in range(n):
                     if not math.isfinite(y[m]):
                         return c * steps + i + 1
