@@ -78,8 +78,15 @@ def test_the_load_work_is_the_table_s_and_the_balance_closes_at_rk4_order(loaded
         assert r.load_switches.unlocated_steps == 0
     c0, c1 = (abs(r.energy["closure_J"]) for r in runs)
     # the residual falls at RK4's order with the switches located (measured 15.8 with the
-    # steps: an unlocated switch costs the order)
-    assert c0 / c1 >= 2 ** ORDER, (c0, c1)
+    # steps: an unlocated switch costs the order) -- down to the round-off of the energy
+    # sums: each of the 3 x 7200 steps adds terms of up to the electrical energy, rounded
+    # to eps each (the ramps' state-law run, its switch steps sub-stepped since acff,
+    # closes to 1.8e-12 J at 3600 steps, at that floor, where no order can show)
+    floor = 3 * 7200 * np.finfo(float).eps * runs[0].energy["electrical_J"]
+    if c0 > 100.0 * floor:
+        assert c0 / c1 >= 2 ** ORDER, (c0, c1)
+    else:
+        assert c1 <= 100.0 * floor, (c0, c1, floor)
     # and the load did act: the servo carries more than without it
     bare = simulate_differential_dc(differential_machine(load_rig(), motions=["rr"]),
                                     analyse_two_input(differential_machine(load_rig(),
