@@ -278,7 +278,7 @@ def main_from_args(args) -> int:
               "constant-speed crank speed "
               f"fluctuation {100 * sim.speed_fluctuation:.3g} %, output error "
               f"{sim.tracking_error * 1e3:.3g} mm, servo peak torque "
-              f"{float(abs(sim.servo_torque).max()):.4g} N m"
+              f"{sim.servo_peak_torque:.4g} N m"
               + ("" if args.kernel_table is None else f"; linkage terms: {sim.terms}")
               + ("" if sim.integrator == "rk4" else
                  f"; integrator {sim.integrator} at tolerance {sim.tolerance:g}, "

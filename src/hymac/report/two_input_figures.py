@@ -416,22 +416,37 @@ def simulation(m, sim):
     dc = sim.electrical is not None
     fig, axes = _subplots(5 if dc else 3, 1, figsize=(7, 11 if dc else 7.5), sharex=True)
     t = (sim.t - sim.t[0]) * 1e3
-    axes[0].plot(t, sim.u * 1e3, label="output simulated")
-    axes[0].plot(t, sim.u_design * 1e3, "k--", lw=1, label="output designed (at the crank phase)")
+    # the top panels: the last crank turn at every step, its extremes inserted, where the
+    # run took them (hymac.simulation.two_input_peaks: the printed figures), else the samples
+    pk = getattr(sim, "peaks", None)
+    ser = pk.series if pk is not None else {"t": sim.t, "q1": sim.q1, "u": sim.u,
+                                            "u_design": sim.u_design, "w1": sim.w1,
+                                            "T2": sim.servo_torque}
+    ts = (ser["t"] - sim.t[0]) * 1e3
+    axes[0].plot(ts, ser["u"] * 1e3, label="output simulated")
+    axes[0].plot(ts, ser["u_design"] * 1e3, "k--", lw=1,
+                 label="output designed (at the crank phase)")
     axes[0].set_ylabel("output [mm]")
-    axes[1].plot(t, sim.w1, color="#1f77b4")
+    axes[1].plot(ts, ser["w1"], color="#1f77b4")
     axes[1].set_ylabel("constant-speed crank [rad/s]")
     axes[1].set_title(f"speed fluctuation {100 * sim.speed_fluctuation:.3g} %", fontsize=9)
-    axes[2].plot(t, sim.servo_torque, color="#d62728", label="servo torque simulated")
+    axes[2].plot(ts, ser["T2"], color="#d62728", label="servo torque simulated")
     # the inverse analysis' torque at the simulated crank phase, as the designed output
     # (the run's crank speed is not the design's: an induction motor's slip, the droop)
     two_pi = 2.0 * np.pi
-    axes[2].plot(t, np.interp(np.mod(sim.q1 - m.motion.q1[0], two_pi),
+    axes[2].plot(ts, np.interp(np.mod(ser["q1"] - m.motion.q1[0], two_pi),
                               m.motion.q1 - m.motion.q1[0], m.hybrid["servo"].torque,
                               period=two_pi),
                  "k--", lw=1, label="servo torque, inverse analysis (at the crank phase"
                  + (_ac_rotor_note(m) if sim.model == "ac" else ")"))
     axes[2].set_ylabel("servo torque [N m]")
+    if pk is not None:          # the printed peak, marked and labelled
+        from hymac.report.exact_series import PeakPoint
+        e = pk.servo_torque.peak
+        mark = PeakPoint(e.time - float(sim.t[0]), e.value, e.obtained,
+                         end="max" if e is pk.servo_torque.max else "min")
+        lo, hi = float(np.min(ser["T2"])), float(np.max(ser["T2"]))
+        _mark_peaks(axes[2], [(mark, 1.0, "#d62728")], (float(ts[0]), float(ts[-1])), (lo, hi))
     if dc and sim.model == "ac":
         e = sim.electrical
         axes[3].plot(t, e["iq"], color="#d62728", label="servo i_q (peak)")
@@ -449,7 +464,12 @@ def simulation(m, sim):
         axes[4].plot(t, e["voltage2"], color="#d62728", label="servo amplifier voltage")
         axes[4].plot(t, e["voltage1"], color="#1f77b4", label="constant-speed motor voltage")
         axes[4].set_ylabel("voltage [V]")
-    axes[-1].set_xlabel("t within the cycle [ms]")
+    axes[-1].set_xlabel("t within the cycle [ms]" if pk is None else
+                        f"t from the last cycle's start [ms] (output, crank speed, servo "
+                        f"torque: crank turn {pk.turn} at every step, the peak marked;\n"
+                        "currents, voltages: the cycle's samples)" if dc else
+                        f"t from the last cycle's start [ms] (crank turn {pk.turn} at every "
+                        "step, the peak marked)")
     model = {"ac": "PMSM cascade + induction motor", "dc": "dc motors"}.get(sim.model,
                                                                            "torque sources")
     fig.suptitle(f"{m.name}: closed loop ({model}), output error "

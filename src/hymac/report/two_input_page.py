@@ -84,21 +84,39 @@ def simulation_content(s) -> list:
     n1, n2 = s.reductions
     w2, w1 = n2 * s.w2, n1 * s.w1
     p2 = s.servo_torque * w2
+    pk = getattr(s, "peaks", None)
+
+    def peak(r, y):
+        """``max |y|``: the last turn's at every step (``r`` a Range of ``pk``), else the
+        samples'."""
+        return max(abs(r.min.value), abs(r.max.value)) if pk is not None else \
+            float(abs(y).max())
+
+    def most(r, y, sign):
+        """The largest ``sign y`` (floored at 0), as :func:`peak`."""
+        v = (r.max.value if sign > 0 else -r.min.value) if pk is not None else \
+            float((sign * y).max())
+        return float(max(v, 0.0))
+    got = (sampling_text(s) if pk is None else
+           f"peaks and the output error: {pk.sampling}; RMS, mean power and the electrical "
+           f"rows: {sampling_text(s)}")
     rows = [("model", "-", _MODELS.get(s.model, s.model)),
             ("cycles simulated (last shown)", "-", s.cycles),
             *_integration_rows(s),
-            ("peaks and RMS obtained", "-", sampling_text(s)),
+            ("peaks and RMS obtained", "-", got),
             ("constant-speed crank speed fluctuation", "%", 100 * s.speed_fluctuation),
             ("output error, max", "mm", s.tracking_error * 1e3)]
     if s.q2_command is not None:
         rows.append(("servo following error, max", "mrad (crank)",
                      float(abs(s.q2_command - s.q2).max()) * 1e3))
-    rows += [("servo peak torque", "N m", float(abs(s.servo_torque).max())),
+    r = (lambda name: getattr(pk, name)) if pk is not None else (lambda name: None)
+    rows += [("servo peak torque", "N m", s.servo_peak_torque),
              ("servo RMS torque", "N m", float((s.servo_torque ** 2).mean() ** 0.5)),
-             ("servo peak speed", "rad/s", float(abs(w2).max())),
-             ("servo peak power, motoring", "W", float(max(p2.max(), 0.0))),
-             ("servo peak power, regenerating", "W", float(max(-p2.min(), 0.0))),
-             ("constant-speed motor peak torque", "N m", float(abs(s.motor_torque).max())),
+             ("servo peak speed", "rad/s", peak(r("servo_speed"), w2)),
+             ("servo peak power, motoring", "W", most(r("servo_power"), p2, 1.0)),
+             ("servo peak power, regenerating", "W", most(r("servo_power"), p2, -1.0)),
+             ("constant-speed motor peak torque", "N m",
+              peak(r("motor_torque"), s.motor_torque)),
              ("constant-speed motor mean power", "W", float((s.motor_torque * w1).mean()))]
     if s.model == "ac":
         e, d = s.electrical, s.drives or {}

@@ -150,9 +150,10 @@ class SimulationResult:
     servo_torque, motor_torque : ndarray
         Motor torques of the servo and of the constant-speed motor. [N m]
     speed_fluctuation : float
-        (max - min) / mean of the constant-speed crank's speed in the last cycle. [-]
+        (max - min) / mean of the constant-speed crank's speed in the last cycle (the
+        samples'; after ``run_machine`` its last crank turn's at every step, ``peaks``). [-]
     tracking_error : float
-        max |u - u_design| in the last cycle. [m]
+        max |u - u_design| in the last cycle (the same). [m]
     terms : str
         The linkage terms the loop ran on: ``"exact"``, ``"table"`` (``kernel_table``), or
         ``"exact: ..."`` with the reason a requested table was not used.
@@ -197,7 +198,7 @@ class SimulationResult:
         (:func:`~hymac.simulation.two_input_stroke.output_accuracy`), when
         :func:`~hymac.simulation.two_input_machine.run_machine` measured it.
     settling : Settling or None
-        The last cycle against the cycle before
+        The last crank turn against the turn before, each taken at every step
         (:func:`~hymac.simulation.two_input_machine.settling`), when ``run_machine`` ran.
     heating, energy_per_cycle : dict, DriveEnergy or None
         The ac model's motor heating over repeated cycles and its dc-bus balance of the
@@ -206,6 +207,10 @@ class SimulationResult:
         The process load's located switches in the last cycle (the compiled loops of the
         ideal model, :mod:`hymac.simulation.two_input_load`); None without a load or where
         the switches are not located (the Python loop, the dc and ac models).
+    peaks : TurnPeaks or None
+        The extremes of the last crank turn at every step
+        (:mod:`hymac.simulation.two_input_peaks`), when ``run_machine`` ran: the figures
+        printed of the run.
     """
 
     t: np.ndarray
@@ -239,6 +244,15 @@ class SimulationResult:
     heating: dict | None = None
     energy_per_cycle: object = None
     load_switches: LoadSwitches | None = None
+    peaks: object = None
+
+    @property
+    def servo_peak_torque(self) -> float:
+        """``max |T2|``: the last crank turn's at every step (``peaks``), else the
+        samples'. [N m]"""
+        if self.peaks is not None:
+            return self.peaks.servo_peak_torque
+        return float(np.max(np.abs(self.servo_torque)))
 
     @property
     def servo_speed(self) -> np.ndarray:

@@ -20,6 +20,10 @@ state and is recorded over its last cycle only; its figures are those of a perio
 state only if that cycle has settled.  The runs one and two cycles shorter (and, where the
 crank lags, one longer), recorded at every step, give the last crank turns, compared per
 turn of the constant-speed crank (:func:`settling`).
+
+*Figures* (:mod:`hymac.simulation.two_input_peaks`).  The run's printed extremes are those
+of its last crank turn in the same every-step runs, not of the report's 360 samples: the
+settling check's "last" and the run's figures are one value.
 """
 
 from __future__ import annotations
@@ -295,9 +299,13 @@ def run_machine(machine, analysis, plan: RunPlan):
         The model's result with the stroke warnings, ``accuracy`` (the ideal model at RK4:
         an :class:`~hymac.simulation.two_input_stroke.OutputAccuracy`, else None) and
         ``settling`` (:class:`~hymac.simulation.two_input_settling.Settling`), its warnings
-        added to ``warnings``.
+        added to ``warnings``, and ``peaks``
+        (:class:`~hymac.simulation.two_input_peaks.TurnPeaks`, the last crank turn at every
+        step), whose output error and speed fluctuation replace the samples'
+        ``tracking_error`` and ``speed_fluctuation``.
     """
     from hymac.simulation.two_input import MAX_CYCLES, simulate_two_input
+    from hymac.simulation.two_input_peaks import last_turn_peaks
     from hymac.simulation.two_input_stroke import checked_run, output_accuracy
 
     sim = checked_run(machine, analysis, _simulate(machine, analysis, plan, plan.cycles))
@@ -305,19 +313,21 @@ def run_machine(machine, analysis, plan: RunPlan):
     if plan.drive == "ideal":
         accuracy = output_accuracy(machine, analysis, sim, simulate_two_input,
                                    cycles=plan.cycles, kernel_table=plan.kernel_table)
-    s = settling(machine, analysis, plan, sim, MAX_CYCLES)
+    run, q1_start = _every_step_runs(machine, analysis, plan, sim)
+    s = settling(machine, analysis, plan, sim, MAX_CYCLES, run=run)
+    peaks = last_turn_peaks(run, plan.cycles, q1_start, MAX_CYCLES)
     warn = () if s.settled else (s.warning(),)
-    return replace(sim, accuracy=accuracy, settling=s, warnings=tuple(sim.warnings) + warn)
+    out = replace(sim, accuracy=accuracy, settling=s, warnings=tuple(sim.warnings) + warn)
+    if peaks is None:
+        return out
+    # the printed figures are the last crank turn's at every step (module docstring)
+    return replace(out, peaks=peaks, tracking_error=peaks.output_error_max,
+                   speed_fluctuation=peaks.speed_fluctuation)
 
 
-def settling(machine, analysis, plan: RunPlan, sim, max_cycles: int) -> Settling:
-    """The :class:`~hymac.simulation.two_input_settling.Settling` of ``sim``, the run of
-    ``plan``: its crank turns from the runs of ``plan.cycles - 2 ... plan.cycles + 1``
-    cycles recorded at every step, as the turns need (module docstring)."""
-    from hymac.simulation.two_input_settling import settling_of_runs
-
-    if plan.cycles == 1:
-        return Settling(1, None, float(sim.tracking_error))
+def _every_step_runs(machine, analysis, plan: RunPlan, sim):
+    """``(run, q1_start)``: ``run(c)`` the run of ``plan`` for ``c`` cycles recorded at
+    every step (memoised), the crank's start angle [rad]."""
     samples = _every_step(plan, sim)
     runs = {}
 
@@ -327,4 +337,21 @@ def settling(machine, analysis, plan: RunPlan, sim, max_cycles: int) -> Settling
         return runs[c]
     motion = getattr(analysis, "motion", None)
     q1_start = float(motion.q1[0]) if motion is not None else float(run(1).q1[0])
+    return run, q1_start
+
+
+def settling(machine, analysis, plan: RunPlan, sim, max_cycles: int, run=None) -> Settling:
+    """The :class:`~hymac.simulation.two_input_settling.Settling` of ``sim``, the run of
+    ``plan``: its crank turns from the runs of ``plan.cycles - 2 ... plan.cycles + 1``
+    cycles recorded at every step, as the turns need (module docstring); ``run``: those
+    runs (:func:`_every_step_runs`; None: made here)."""
+    from hymac.simulation.two_input_settling import settling_of_runs
+
+    if plan.cycles == 1:
+        return Settling(1, None, float(sim.tracking_error))
+    if run is None:
+        run, q1_start = _every_step_runs(machine, analysis, plan, sim)
+    else:
+        motion = getattr(analysis, "motion", None)
+        q1_start = float(motion.q1[0]) if motion is not None else float(run(1).q1[0])
     return settling_of_runs(run, plan.cycles, analysis, q1_start, max_cycles)

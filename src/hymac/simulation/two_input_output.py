@@ -109,19 +109,35 @@ def simulation_summary(sim, csv_name: str, files: dict | None = None) -> dict:
     """
     n1, n2 = sim.reductions
     sampling = sampling_text(sim)
+    pk = getattr(sim, "peaks", None)
+    # the extremes: the last crank turn's at every step where run_machine took them
+    # (hymac.simulation.two_input_peaks); RMS, energies and quadrants: the samples'
+    ext = {"servo": {}, "constant_speed_motor": {}}
+    both = sampling
+    if pk is not None:
+        ext = {"servo": {"torque": pk.servo_torque, "speed": pk.servo_speed,
+                         "power": pk.servo_power},
+               "constant_speed_motor": {"torque": pk.motor_torque, "speed": pk.motor_speed,
+                                        "power": pk.motor_power}}
+        both = f"extremes: {pk.sampling}; RMS, energies and quadrants: {sampling}"
     figs = {key: drive_figures(sim.t, torque, n * w, periodic=True, period=sim.period,
-                               sampling=sampling).to_dict()
+                               sampling=both, extremes=ext[key]).to_dict()
             for key, torque, n, w in (("servo", sim.servo_torque, n2, sim.w2),
                                       ("constant_speed_motor", sim.motor_torque, n1, sim.w1))}
     out = {"model": sim.model, "csv": csv_name, "cycles_simulated": int(sim.cycles),
            **integration_summary(sim), "terms": sim.terms, **figs}
     obtained = f"sampled: {sampling}"
+    out["figures_obtained"] = (
+        f"output error, speed fluctuation and the drives' extremes: {pk.sampling}; the "
+        f"following error, currents and voltages: {sampling}" if pk is not None else
+        f"every figure: {sampling}")
     if sim.q2_command is not None:
         fe = sim.q2_command - sim.q2
         out["following_error_rad"] = {"max": float(np.max(np.abs(fe))),
                                       "rms": float(np.sqrt(np.mean(fe * fe))),
                                       "obtained": obtained}
-    out["output_error_m"] = {"max": float(sim.tracking_error), "obtained": obtained}
+    out["output_error_m"] = {"max": float(sim.tracking_error),
+                             "obtained": obtained if pk is None else f"sampled: {pk.sampling}"}
     out["constant_speed_fluctuation"] = float(sim.speed_fluctuation)
     if sim.model == "ac":
         e = sim.electrical

@@ -121,16 +121,21 @@ class TurnFigures:
 def joined(runs) -> dict:
     """The records of runs of consecutive cycle counts (ascending), end to end: arrays
     ``t, q1, w1, w2, e`` (``u - u_design``) and ``T2`` [s, rad, rad/s, rad/s, m, N m]
-    (module docstring: one trajectory), ``switches`` the load's located switch instants
+    (module docstring: one trajectory), ``u``, ``u_design`` [m], the constant-speed
+    motor's torque ``T1`` [N m], both motor shafts' speeds ``S1 = n1 q1'``, ``S2 = n2 q2'``
+    [rad/s] and powers ``P1``, ``P2`` [W], ``switches`` the load's located switch instants
     [s] (none where a model does not locate them) and ``held`` (the ac cascade: its
     current held between its samples, module docstring, *Extremes*)."""
     import numpy as np
 
-    keys = (("t", "t"), ("q1", "q1"), ("w1", "w1"), ("w2", "w2"), ("T2", "servo_torque"))
+    keys = (("t", "t"), ("q1", "q1"), ("w1", "w1"), ("w2", "w2"), ("T2", "servo_torque"),
+            ("T1", "motor_torque"), ("u", "u"), ("u_design", "u_design"))
     out = {k: np.concatenate([np.asarray(getattr(r, a), float) for r in runs])
            for k, a in keys}
-    out["e"] = np.concatenate([np.asarray(r.u, float) - np.asarray(r.u_design, float)
-                               for r in runs])
+    out["e"] = out["u"] - out["u_design"]
+    n1, n2 = (float(n) for n in getattr(runs[0], "reductions", (1.0, 1.0)))
+    out["S1"], out["S2"] = n1 * out["w1"], n2 * out["w2"]
+    out["P1"], out["P2"] = out["T1"] * out["S1"], out["T2"] * out["S2"]
     sw = [float(r.t[0]) + float(e["time_s"]) for r in runs
           for e in (getattr(getattr(r, "load_switches", None), "events", None) or ())]
     out["switches"] = np.unique(np.asarray(sw, float))
@@ -141,10 +146,11 @@ def joined(runs) -> dict:
 def _quadratic(t, y, idx, at: float) -> float:
     """The parabola through the samples ``idx`` (three, or fewer: a line, a constant; in
     Newton's form, exact for a constant) at ``at``, and its vertex where that lies between
-    ``at`` and the nearest of them: the piece's largest value beyond its end sample."""
+    ``at`` and the nearest of them: the piece's largest value beyond its end sample, as
+    ``(value, instant)``."""
     tt, yy = t[idx], y[idx]
     if len(idx) == 1:
-        return float(yy[0])
+        return float(yy[0]), float(at)
     d01 = (yy[1] - yy[0]) / (tt[1] - tt[0])
     c = 0.0
     if len(idx) == 3:
@@ -152,13 +158,13 @@ def _quadratic(t, y, idx, at: float) -> float:
 
     def p(x):
         return yy[0] + d01 * (x - tt[0]) + c * (x - tt[0]) * (x - tt[1])
-    out = [p(at)]
+    out = [(float(p(at)), float(at))]
     near = tt[0] if abs(tt[0] - at) < abs(tt[-1] - at) else tt[-1]
     if c != 0.0:
         v = 0.5 * (tt[0] + tt[1]) - d01 / (2.0 * c)
         if min(at, near) < v < max(at, near):
-            out.append(p(v))
-    return float(max(out))
+            out.append((float(p(v)), float(v)))
+    return max(out)
 
 
 def _piece_max(t, y, i0: int, i1: int, t0: float, t1: float) -> float:
@@ -167,14 +173,14 @@ def _piece_max(t, y, i0: int, i1: int, t0: float, t1: float) -> float:
     sample and its neighbours, where it predicts the samples two away to within the second
     difference (a smooth, resolved extreme: not an unlocated jump); and at each end the
     parabola through the three samples nearest it (module docstring, *Extremes*: O(h^3),
-    wherever the step grid falls)."""
+    wherever the step grid falls).  Returns ``(value, instant)``."""
     import numpy as np
 
     if i1 <= i0:
-        return -np.inf
+        return -np.inf, float("nan")
     seg = y[i0:i1]
     k = int(np.argmax(seg))
-    out = [float(seg[k])]
+    out = [(float(seg[k]), float(t[i0 + k]))]
     i = i0 + k
     if i0 < i < i1 - 1:
         h0, h1 = t[i] - t[i - 1], t[i + 1] - t[i]
@@ -185,7 +191,7 @@ def _piece_max(t, y, i0: int, i1: int, t0: float, t1: float) -> float:
         ok = c < 0.0 and all(abs(y[j] - (y[i] + b * (t[j] - t[i]) + c * (t[j] - t[i]) ** 2))
                              <= sd for j in (i - 2, i + 2) if i0 <= j < i1)
         if ok:
-            out.append(float(y[i] - b * b / (4.0 * c)))
+            out.append((float(y[i] - b * b / (4.0 * c)), float(t[i] - b / (2.0 * c))))
     n = min(3, i1 - i0)
     out.append(_quadratic(t, y, np.arange(i0, i0 + n), t0))
     out.append(_quadratic(t, y, np.arange(i1 - n, i1), t1))
@@ -196,7 +202,7 @@ def _largest(rec, y, ta: float, ia: int, tb: float, ib: int) -> float:
     """The largest value of ``y`` (a series of the record) over the turn ``[ta, tb]``
     (``t[ia] <= ta < t[ia+1]``, ``t[ib] <= tb < t[ib+1]``): the most of
     :func:`_piece_max` over the pieces between the located load switches (at a switch a
-    figure jumps or turns a corner; between them it is smooth)."""
+    figure jumps or turns a corner; between them it is smooth), as ``(value, instant)``."""
     import numpy as np
 
     t = rec["t"]
@@ -247,24 +253,46 @@ def turn_figures(rec, q1_start: float, turn: int) -> TurnFigures | None:
     if a is None or b is None:
         return None
     (ta, ia), (tb, ib) = a, b
-    inside = slice(ia + 1, ib + 1)
+    r = {k: turn_range(rec, k, a, b) for k in ("e", "T2", "w1")}
 
-    def largest(key, sign=None):
-        """The largest ``|x|`` (``sign`` +-1: of ``sign x``) over the turn; a current held
-        between the ac cascade's samples (``held``) is monotonic between them and
-        continuous at a switch: its sampled extreme is its extreme."""
-        x = rec[key]
-        y = np.abs(x) if sign is None else sign * x
-        if key == "T2" and rec["held"]:
-            ends = [_at(rec, key, tau, j) for tau, j in ((ta, ia), (tb, ib))]
-            return float(max(np.max(y[inside]), *(abs(v) for v in ends)))
-        return _largest(rec, y, ta, ia, tb, ib)
-    e = largest("e")
-    peak = largest("T2")
-    spread = largest("w1", 1.0) + largest("w1", -1.0)
+    def peak(key):
+        (lo, _), (hi, _) = r[key]
+        return max(hi, -lo)
+    spread = r["w1"][1][0] - r["w1"][0][0]
     mean = 2.0 * math.pi / (tb - ta)
     speeds = (_at(rec, "w1", ta, ia), _at(rec, "w2", ta, ia))
-    return TurnFigures(int(turn), ta, tb, e, peak, spread / mean, speeds)
+    return TurnFigures(int(turn), ta, tb, peak("e"), peak("T2"), spread / mean, speeds)
+
+
+#: The record's series held between the ac cascade's samples (:func:`turn_range`).
+HELD = ("T2", "P2")
+
+
+def turn_range(rec, key: str, a, b) -> tuple:
+    """``((min, instant), (max, instant))`` of the series ``rec[key]`` of the joined
+    record over the turn from ``a`` to ``b`` (:func:`_crossing`'s ``(instant, index)``),
+    refined between the load's located switches (module docstring, *Extremes*; [SI unit of
+    the series, s]).  The ac cascade's servo current (``held``, the series of :data:`HELD`)
+    is monotonic between its samples and continuous at a switch: its sampled extreme over
+    the turn, or its value interpolated at the turn's end, is its extreme."""
+    import numpy as np
+
+    (ta, ia), (tb, ib) = a, b
+    x = np.asarray(rec[key], float)
+    t = rec["t"]
+    out = []
+    for sign in (-1.0, 1.0):
+        y = sign * x
+        if key in HELD and rec["held"]:
+            inside = np.arange(ia + 1, ib + 1)
+            k = int(inside[np.argmax(y[inside])])
+            cands = [(float(y[k]), float(t[k]))] + [
+                (sign * _at(rec, key, tau, j), tau) for tau, j in ((ta, ia), (tb, ib))]
+            v, at = max(cands)
+        else:
+            v, at = _largest(rec, y, ta, ia, tb, ib)
+        out.append((sign * v, at))
+    return tuple(out)
 
 
 def crank_turns(run, cycles: int, count: int, q1_start: float, max_cycles: int):

@@ -51,9 +51,9 @@ def test_the_api_runs_the_commands_drives_and_gives_its_numbers(tmp_path, valida
     assert cli["model"] == api.model == "ac"
     # the same run: the same numbers, to the JSON's round trip of a float (exact)
     assert cli["output_error_m"]["max"] == api.tracking_error
-    torque = cli["servo"]["torque_Nm"]
-    assert (torque["min"], torque["max"]) == (float(api.servo_torque.min()),
-                                              float(api.servo_torque.max()))
+    torque = cli["servo"]["torque_Nm"]        # the last crank turn's at every step
+    assert (torque["min"], torque["max"]) == (api.peaks.servo_torque.min.value,
+                                              api.peaks.servo_torque.max.value)
     assert cli["constant_speed_fluctuation"] == api.speed_fluctuation
     assert cli.get("warnings", []) == list(api.warnings)
     assert cli["settling"] == json.loads(json.dumps(api.settling.to_dict()))
@@ -234,7 +234,14 @@ def test_the_ac_press_peak_is_tested_per_crank_turn(tmp_path, validator):
     change = abs(peak["last"] - peak["before"])
     assert change <= 0.01 * peak["last"] == s["drift"]["servo_peak_torque_Nm"]["limit"]
     assert 0.05 < change < 0.3                             # measured 0.133 N m
-    # the every-sample peak is the run's own: above the report's 360-sample peak
+    # the every-sample peak is the run's own and the one the summary gives (before: the
+    # report's 360 samples', 106.1 N m): above the CSV's samples
     torque = sim["servo"]["torque_Nm"]
-    assert peak["last"] > max(abs(torque["min"]), abs(torque["max"]))
+    assert peak["last"] == max(abs(torque["min"]), abs(torque["max"]))
+    assert sim["output_error_m"]["max"] == s["output_error_m"]["last"]
+    assert sim["constant_speed_fluctuation"] == s["constant_speed_fluctuation"]["last"]
+    import csv
+    with open(out / "dwell_press-simulation.csv") as f:
+        sampled = max(abs(float(r["servo_torque_Nm"])) for r in csv.DictReader(f))
+    assert peak["last"] > sampled + 5.0                    # measured 113.5 against 106.1
     assert "NOT TESTED" not in s["obtained"] and "tested" not in peak

@@ -40,6 +40,7 @@ def _runs(slip, e_of, t2_of, switches_of=None, amp=A):
         return SimpleNamespace(t=t, q1=Q0 + phi, w1=omega * (1.0 + amp * np.cos(lin)),
                                w2=np.full(N, 1.0),
                                u=e, u_design=np.zeros(N), servo_torque=t2_of(phi),
+                               motor_torque=np.zeros(N),
                                tracking_error=float(np.max(np.abs(e))), load_switches=ev,
                                cycles=c)
     return run

@@ -1,0 +1,114 @@
+"""The printed figures of a two-input run are its last crank turn's at every step
+(:mod:`hymac.simulation.two_input_peaks`): one value for one quantity in the run's line,
+``summary.json``, the report, the figure and the settling check's "last"."""
+
+import math
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+import hymac
+from hymac.simulation.two_input_peaks import last_turn_peaks
+from hymac.simulation.two_input_settling import settling_of_runs
+
+PRESS = Path(__file__).resolve().parents[3] / "examples" / "seven-link-press.toml"
+
+T, Q0, A = 0.6, 0.75, 0.01
+ANALYSIS = SimpleNamespace(x=np.array([0.0, 0.1]), path=None)
+
+
+def _runs(n, slip, width):
+    """The synthetic machine of ``test_settling_turns`` at ``n`` samples a period: ``Phi =
+    Omega t + A sin(Omega t)``, the servo torque a Gaussian ``-100 exp(-((Phi - pi) /
+    width)^2)`` [N m], the output error ``1e-3 sin(Phi)`` [m]."""
+    omega = (2.0 * math.pi + slip) / T
+
+    def run(c):
+        t = (c - 1) * T + np.arange(n) * (T / n)
+        lin = omega * t
+        phi = lin + A * np.sin(lin)
+        t2 = -100.0 * np.exp(-((np.mod(phi, 2 * math.pi) - math.pi) / width) ** 2)
+        e = 1e-3 * np.sin(phi)
+        return SimpleNamespace(t=t, q1=Q0 + phi, w1=omega * (1.0 + A * np.cos(lin)),
+                               w2=np.full(n, 1.0), u=e, u_design=np.zeros(n),
+                               servo_torque=t2, motor_torque=np.zeros(n),
+                               tracking_error=float(np.max(np.abs(e))), load_switches=None,
+                               cycles=c, reductions=(2.0, 5.0))
+    return run
+
+
+def test_the_turn_s_peak_is_refined_between_the_samples_and_is_the_settling_s():
+    width, n = 0.15, 360
+    run = _runs(n, 0.05, width)
+    pk = last_turn_peaks(run, 3, Q0, 50)
+    s = settling_of_runs(run, 3, ANALYSIS, Q0, 50)
+    # one value: the settling check's "last" is the printed figure, bit for bit
+    assert pk.turn == 3 == s.turns[-1]
+    assert pk.servo_peak_torque == s.servo_peak_torque
+    assert pk.output_error_max == s.output_error
+    assert pk.speed_fluctuation == pytest.approx(s.speed_fluctuation, rel=1e-14)
+    # the samples miss the Gaussian's top (grid spacing h = 2 pi / 360 in Phi); the
+    # parabola through the three largest samples errs by the quartic term's order,
+    # 100 (h / width)^4 = 0.018 N m, against the samples' miss of up to 100 (h/2w)^2
+    h = 2 * math.pi / n
+    sampled = max(float(np.max(np.abs(run(c).servo_torque))) for c in (3, 4))
+    assert abs(pk.servo_peak_torque - 100.0) <= 100.0 * (h / width) ** 4
+    assert abs(pk.servo_peak_torque - 100.0) < abs(sampled - 100.0)
+    # the extremes carry their instants: the peak at Phi = pi, mid-turn
+    tp = pk.servo_torque.min.time
+    assert pk.start < tp < pk.end
+    # the drives' shafts: the speeds and powers scaled by the reductions (2, 5)
+    assert pk.servo_speed.max.value == pytest.approx(5.0, rel=1e-12)
+    assert pk.motor_speed.max.value == pytest.approx(2.0 * pk.crank_speed.max.value,
+                                                     rel=1e-12)
+    # the speed fluctuation of q1' = Omega (1 + A cos Omega t) over its mean Omega: 2 A
+    assert pk.speed_fluctuation == pytest.approx(2 * A, rel=1e-6)
+    # the drawn series holds the peak: its extreme is the printed one
+    assert float(np.min(pk.series["T2"])) == pk.servo_torque.min.value
+    assert pk.series["t"][0] == pk.start and pk.series["t"][-1] == pk.end
+    assert np.all(np.diff(pk.series["t"]) >= 0)
+
+
+def test_a_single_cycle_still_prints_its_turn_at_every_step():
+    run = _runs(360, -0.05, 0.15)          # the crank lags: turn 1 ends in the run of 2
+    pk = last_turn_peaks(run, 1, Q0, 50)
+    assert pk.turn == 1 and pk.end > T
+
+
+@pytest.fixture(scope="module")
+def press_run():
+    return hymac.simulate_machine(PRESS, "dwell_press", drive="ideal", cycles=3)
+
+
+def test_the_press_prints_one_peak_everywhere(press_run, tmp_path):
+    """The ideal press, 3 cycles: before, the run's line said 113.6 N m (its 360 samples)
+    and the settling check 114.4 N m (the one-sided limit at the load's located step)."""
+    r = press_run
+    s = r.settling
+    assert r.servo_peak_torque == s.servo_peak_torque
+    assert r.tracking_error == s.output_error
+    assert r.speed_fluctuation == s.speed_fluctuation
+    assert r.servo_peak_torque > float(np.max(np.abs(r.servo_torque))) + 0.5   # 114.4 / 113.6
+    from hymac.simulation.two_input_output import simulation_summary
+    sm = simulation_summary(r, "x.csv")
+    torque = sm["servo"]["torque_Nm"]
+    assert max(abs(torque["min"]), abs(torque["max"])) == r.servo_peak_torque
+    assert sm["output_error_m"]["max"] == r.tracking_error
+    assert "every RK4 step" in sm["figures_obtained"]
+    assert "360 samples" in sm["servo"]["obtained"]["sampling"]      # RMS: the samples'
+
+
+def test_the_figure_draws_the_printed_peak(press_run):
+    """The simulation figure's servo torque curve reaches the printed peak, to 1e-12."""
+    from hymac.analysis.two_input import analyse_two_input
+    from hymac.report.two_input_figures import simulation
+
+    m = analyse_two_input(hymac.load_machine(PRESS), ["dwell_press"]).motions["dwell_press"]
+    fig = simulation(m, press_run)
+    line = fig.axes[2].lines[0]
+    drawn = float(np.max(np.abs(line.get_ydata())))
+    assert drawn == pytest.approx(press_run.servo_peak_torque, rel=0, abs=1e-12)
+    texts = [t.get_text() for t in fig.axes[2].texts]
+    assert any(f"{-press_run.servo_peak_torque:.4g}" in t for t in texts)
