@@ -465,9 +465,9 @@ def simulation(m, sim):
         axes[4].plot(t, e["voltage1"], color="#1f77b4", label="constant-speed motor voltage")
         axes[4].set_ylabel("voltage [V]")
     axes[-1].set_xlabel("t within the cycle [ms]" if pk is None else
-                        f"t from the last cycle's start [ms] (output, crank speed, servo "
-                        f"torque: crank turn {pk.turn} at every step, the peak marked;\n"
-                        "currents, voltages: the cycle's samples)" if dc else
+                        "t from the last cycle's start [ms]\n(output, crank speed, servo "
+                        f"torque: crank turn {pk.turn} at every step, the printed peak "
+                        "marked;\ncurrents and voltages: the cycle's samples)" if dc else
                         f"t from the last cycle's start [ms] (crank turn {pk.turn} at every "
                         "step, the peak marked)")
     model = {"ac": "PMSM cascade + induction motor", "dc": "dc motors"}.get(sim.model,

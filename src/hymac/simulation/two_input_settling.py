@@ -395,13 +395,21 @@ class Settling:
         e, t, f = self.remaining_drift
         re, rt, rf = self.contraction
 
-        def ratio(r):
-            return "below floor" if r != r else f"{r:.3g}"
+        def one(name, d, r, k, unit, digits=".3g"):
+            """A figure's bound, or why there is none: a change that does not contract
+            (``rho >= 1``, tested: the figure drifts) bounds nothing; a change below the
+            floor needs no ratio."""
+            if r != r:
+                return f"{name} <= {d * k:{digits}} {unit} (changes below the floor)"
+            if d == float("inf"):
+                return (f"{name} not bounded (its change does not contract: ratio "
+                        f"{r:.3g} >= 1)")
+            return f"{name} <= {d * k:{digits}} {unit} (ratio {r:.3g})"
         return (f"remaining drift (geometric, turns {self.turns[0]} ... {self.turns[-1]}): "
-                f"output error <= {e * 1e3:.3g} mm (ratio {ratio(re)}), servo peak torque "
-                f"<= {t:.3g} N m (ratio {ratio(rt)}), speed fluctuation <= {100 * f:.3g} % "
-                f"(ratio {ratio(rf)})" + ("" if self.drift_bounded else
-                                           ": beyond the limits"))
+                + ", ".join((one("output error", e, re, 1e3, "mm"),
+                             one("servo peak torque", t, rt, 1.0, "N m"),
+                             one("speed fluctuation", f, rf, 100.0, "%")))
+                + ("" if self.drift_bounded else ": beyond the limits"))
 
     def text(self) -> str:
         if self.settled is None:
