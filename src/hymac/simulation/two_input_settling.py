@@ -62,6 +62,16 @@ oscillating one, or the jitter of a sampled cascade whose clock is not locked to
 0.37 N m against the limit 1.13 N m, and two growing changes read as a drift at 4 and 6
 cycles) can make two ratios mislead, which more cycles (``--simulate N``) reveal.  With two cycles
 the drift is not bounded, and the result says so.
+
+*Jitter.*  The ac cascade samples its current on its own clock, not locked to the crank, so
+the load's step falls at another phase of the current loop every turn and the sampled
+system's peak differs turn to turn although nothing drifts.  Its size is measured from the
+run: a shift of the sampling grid by up to one sample moves the held torque's peak by up to
+its change over one sample beside the peak sample, ``J = max |T2_k - T2_k+-1|`` at the peak
+sample ``k`` (the most of the last three turns).  Two last changes both within ``J`` fit no
+ratio: the servo peak's remaining drift is then ``J`` itself, held to the limit like a
+bound.  (A drift in steps smaller than ``J`` a turn passes this, as it passes the floor;
+more cycles reveal it.)  The other figures and models have no jitter (``J = 0``).
 """
 
 from __future__ import annotations
@@ -102,6 +112,10 @@ class TurnFigures:
         ``(max - min) q1' / (2 pi / (end - start))``. [-]
     start_speeds : tuple of float
         The cranks' speeds ``(q1', q2')`` at the turn's start. [rad/s]
+    servo_peak_jitter : float
+        The ac cascade's held servo torque: its largest change over one current-loop
+        sample beside the peak sample, the most the peak moves when the sampling grid
+        shifts by up to a sample (module docstring, *Jitter*); 0 for the others. [N m]
     """
 
     turn: int
@@ -111,6 +125,7 @@ class TurnFigures:
     servo_peak_torque: float
     speed_fluctuation: float
     start_speeds: tuple
+    servo_peak_jitter: float = 0.0
 
     @property
     def figures(self) -> tuple:
@@ -261,7 +276,13 @@ def turn_figures(rec, q1_start: float, turn: int) -> TurnFigures | None:
     spread = r["w1"][1][0] - r["w1"][0][0]
     mean = 2.0 * math.pi / (tb - ta)
     speeds = (_at(rec, "w1", ta, ia), _at(rec, "w2", ta, ia))
-    return TurnFigures(int(turn), ta, tb, peak("e"), peak("T2"), spread / mean, speeds)
+    jitter = 0.0
+    if rec["held"]:                     # module docstring, *Jitter*
+        y = np.abs(rec["T2"])
+        k = ia + 1 + int(np.argmax(y[ia + 1:ib + 1]))
+        jitter = float(max(abs(y[k] - y[j]) for j in (k - 1, k + 1) if 0 <= j < len(y)))
+    return TurnFigures(int(turn), ta, tb, peak("e"), peak("T2"), spread / mean, speeds,
+                       jitter)
 
 
 #: The record's series held between the ac cascade's samples (:func:`turn_range`).
@@ -361,6 +382,9 @@ class Settling:
         The last turn's duration (the design period less the slip's time). [s]
     note : str
         Why fewer turns than asked were compared ('' otherwise).
+    jitter : tuple of float or None
+        Per figure (the order of ``earlier``): the sampling jitter its changes are allowed
+        before they fit a ratio (module docstring, *Jitter*; 0 but the ac servo peak's).
     """
 
     cycles: int
@@ -381,6 +405,7 @@ class Settling:
     turns: tuple = ()
     turn_time: float = float("nan")
     note: str = ""
+    jitter: tuple | None = None
 
     @property
     def drift_bounded(self) -> bool:
@@ -399,6 +424,9 @@ class Settling:
             """A figure's bound, or why there is none: a change that does not contract
             (``rho >= 1``, tested: the figure drifts) bounds nothing; a change below the
             floor needs no ratio."""
+            if r != r and d > 0.0:
+                return (f"{name} <= {d * k:{digits}} {unit} (changes within the current "
+                        "loop's sampling jitter)")
             if r != r:
                 return f"{name} <= {d * k:{digits}} {unit} (changes below the floor)"
             if d == float("inf"):
@@ -475,20 +503,25 @@ class Settling:
             return None if x != x or x == float("inf") else float(x)
         return {"cycles_compared": list(self.turns[-3:]),
                 "bounded": bool(self.drift_bounded),
+                **({} if self.jitter is None else
+                   {"servo_peak_jitter_Nm": float(self.jitter[1])}),
                 **{n: {"earlier": float(x), "ratio": num(r), "remaining": num(d),
                        "limit": float(lim)}
                    for n, x, r, d, lim in zip(names, self.earlier, self.contraction,
                                               self.remaining_drift, self.limits)}}
 
 
-def remaining_drift(x, xb, xe, limit) -> tuple:
+def remaining_drift(x, xb, xe, limit, jitter: float = 0.0) -> tuple:
     """``(rho, bound)``: a figure's contraction over its last two changes and the bound on
     its distance from the periodic state (module docstring, *Drift*) from its values in the
     last turn ``x``, the one before ``xb`` and the one before that ``xe``; ``limit`` sets
-    the floor (:data:`DRIFT_FLOOR`)."""
+    the floor (:data:`DRIFT_FLOOR`); ``jitter`` the figure's sampling jitter (module
+    docstring, *Jitter*): two changes within it fit no ratio, and bound the figure by it."""
     d1, d0 = abs(x - xb), abs(xb - xe)
     if d1 <= DRIFT_FLOOR * limit and d0 <= DRIFT_FLOOR * limit:
         return float("nan"), 0.0
+    if d1 <= jitter and d0 <= jitter:   # within the sampling jitter: it bounds the figure
+        return float("nan"), float(jitter)
     if d0 == 0.0:
         return float("inf"), float("inf")
     rho = d1 / d0
@@ -539,8 +572,9 @@ def settling_of_runs(run, cycles: int, analysis, q1_start: float,
     if len(turns) < 3:
         return s
     xe = turns[-3].figures
-    fits = [remaining_drift(x, xb, x0, li)
-            for x, xb, x0, li in zip(last.figures, prev.figures, xe, limits)]
+    jit = (0.0, max(f.servo_peak_jitter for f in turns[-3:]), 0.0)
+    fits = [remaining_drift(x, xb, x0, li, j)
+            for x, xb, x0, li, j in zip(last.figures, prev.figures, xe, limits, jit)]
     s = replace(s, earlier=xe, contraction=tuple(r for r, _ in fits),
-                remaining_drift=tuple(d for _, d in fits), limits=limits)
+                remaining_drift=tuple(d for _, d in fits), limits=limits, jitter=jit)
     return replace(s, settled=bool(ok and s.drift_bounded))

@@ -4,6 +4,9 @@ and "<= inf N m (ratio inf)" for a peak the check had NOT TESTED.  Since the che
 crank turns at every step, every figure is tested; the line says what each bound is."""
 
 import math
+from dataclasses import replace
+
+import pytest
 
 from hymac.simulation.two_input_settling import Settling, remaining_drift
 
@@ -31,3 +34,42 @@ def test_changes_below_the_floor_say_so_rather_than_a_ratio():
     text = _settling((0.5, rho, 0.2), (1e-6, bound, 1e-5)).drift_text()
     assert "servo peak torque <= 0 N m (changes below the floor)" in text
     assert "output error <= 0.001 mm (ratio 0.5)" in text
+
+
+def test_changes_within_the_jitter_are_bounded_by_it():
+    """The rule (module docstring, *Jitter*): two last changes both within the measured
+    jitter J fit no ratio and bound the figure by J; one beyond it is fitted as before."""
+    # the ac press's kind: 113.6 -> 113.8 -> 113.5 N m, growing changes 0.2 then 0.3
+    rho, bound = remaining_drift(113.5, 113.8, 113.6, 1.138)     # rho 1.5: "drifts"
+    assert rho == pytest.approx(1.5) and bound == math.inf
+    rho, bound = remaining_drift(113.5, 113.8, 113.6, 1.138, jitter=0.35)
+    assert rho != rho and bound == 0.35                          # within J: bounded by J
+    rho, bound = remaining_drift(113.5, 113.8, 113.6, 1.138, jitter=0.25)
+    assert rho == pytest.approx(1.5) and bound == math.inf        # 0.3 > J: fitted
+    s = _settling((float("nan"), float("nan"), 0.2), (0.0, 0.35, 1e-5),
+                  limits=(1e-5, 1.138, 1e-3))
+    s = replace(s, jitter=(0.0, 0.35, 0.0))
+    assert "servo peak torque <= 0.35 N m (changes within the current loop's sampling " \
+        "jitter)" in s.drift_text()
+    assert s.drift_bounded and s.to_dict()["drift"]["servo_peak_jitter_Nm"] == 0.35
+
+
+def test_the_jitter_is_measured_only_on_a_held_current():
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from hymac.simulation.two_input_settling import joined, turn_figures
+    n = 400
+    t = np.arange(2 * n) * (1.2 / (2 * n))
+    q1 = 2 * math.pi * t / 0.6
+    t2 = np.where(np.arange(2 * n) % n == 100, -50.0, -10.0)    # one sample at -50
+    t2[99], t2[101] = -20.0, -44.0                               # neighbours 30 and 6 off
+    run = SimpleNamespace(t=t, q1=q1, w1=np.full(2 * n, 2 * math.pi / 0.6), w2=np.ones(2 * n),
+                          servo_torque=t2, motor_torque=np.zeros(2 * n), u=np.zeros(2 * n),
+                          u_design=np.zeros(2 * n), load_switches=None, model="ac")
+    rec = joined([run])
+    f = turn_figures(rec, 0.0, 1)
+    assert f.servo_peak_torque == 50.0 and f.servo_peak_jitter == 30.0
+    rec["held"] = False
+    assert turn_figures(rec, 0.0, 1).servo_peak_jitter == 0.0
