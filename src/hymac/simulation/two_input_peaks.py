@@ -90,8 +90,8 @@ class TurnPeaks:
     @property
     def speed_fluctuation(self) -> float:
         """``(max - min) q1' / mean q1'``, the mean ``2 pi / (end - start)``. [-]"""
-        return ((self.crank_speed.max.value - self.crank_speed.min.value)
-                * (self.end - self.start) / (2.0 * math.pi))
+        mean = 2.0 * math.pi / (self.end - self.start)      # as the settling check's
+        return (self.crank_speed.max.value - self.crank_speed.min.value) / mean
 
 
 #: The record's series of each :class:`TurnPeaks` range.

@@ -48,7 +48,7 @@ def test_the_turn_s_peak_is_refined_between_the_samples_and_is_the_settling_s():
     assert pk.turn == 3 == s.turns[-1]
     assert pk.servo_peak_torque == s.servo_peak_torque
     assert pk.output_error_max == s.output_error
-    assert pk.speed_fluctuation == pytest.approx(s.speed_fluctuation, rel=1e-14)
+    assert pk.speed_fluctuation == s.speed_fluctuation
     # the samples miss the Gaussian's top (grid spacing h = 2 pi / 360 in Phi); the
     # parabola through the three largest samples errs by the quartic term's order,
     # 100 (h / width)^4 = 0.018 N m, against the samples' miss of up to 100 (h/2w)^2
