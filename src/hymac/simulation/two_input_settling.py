@@ -68,10 +68,15 @@ the load's step falls at another phase of the current loop every turn and the sa
 system's peak differs turn to turn although nothing drifts.  Its size is measured from the
 run: a shift of the sampling grid by up to one sample moves the held torque's peak by up to
 its change over one sample beside the peak sample, ``J = max |T2_k - T2_k+-1|`` at the peak
-sample ``k`` (the most of the last three turns).  Two last changes both within ``J`` fit no
-ratio: the servo peak's remaining drift is then ``J`` itself, held to the limit like a
-bound.  (A drift in steps smaller than ``J`` a turn passes this, as it passes the floor;
-more cycles reveal it.)  The other figures and models have no jitter (``J = 0``).
+sample ``k`` (the most of the last three turns).  Where the two last changes are both
+within ``J``, they may be that jitter rather than a transient's geometric decay, and the
+servo peak's remaining drift is the smaller of the geometric bound and ``J`` itself, held
+to the limit (either reading bounds it; the jitter never widens a geometric bound).  (A
+drift in steps smaller than ``J`` a turn passes this, as it passes the floor; more cycles
+reveal it.)  The other figures and models have no jitter (``J = 0``).  On the ac press
+``J`` is 4.1 N m against the 1 % limit of 1.13 N m (the ringing moves 4.1 N m in one
+sample beside its peak): the jitter bound cannot settle its peak, and a non-contracting
+pair of changes there still reads "NOT settled".
 """
 
 from __future__ import annotations
@@ -516,16 +521,19 @@ def remaining_drift(x, xb, xe, limit, jitter: float = 0.0) -> tuple:
     its distance from the periodic state (module docstring, *Drift*) from its values in the
     last turn ``x``, the one before ``xb`` and the one before that ``xe``; ``limit`` sets
     the floor (:data:`DRIFT_FLOOR`); ``jitter`` the figure's sampling jitter (module
-    docstring, *Jitter*): two changes within it fit no ratio, and bound the figure by it."""
+    docstring, *Jitter*): two changes within it bound the figure by it where that is the
+    smaller bound (ratio NaN then)."""
     d1, d0 = abs(x - xb), abs(xb - xe)
     if d1 <= DRIFT_FLOOR * limit and d0 <= DRIFT_FLOOR * limit:
         return float("nan"), 0.0
-    if d1 <= jitter and d0 <= jitter:   # within the sampling jitter: it bounds the figure
-        return float("nan"), float(jitter)
     if d0 == 0.0:
-        return float("inf"), float("inf")
-    rho = d1 / d0
-    return rho, (d1 * rho / (1.0 - rho) if rho < 1.0 else float("inf"))
+        rho, bound = float("inf"), float("inf")
+    else:
+        rho = d1 / d0
+        bound = d1 * rho / (1.0 - rho) if rho < 1.0 else float("inf")
+    if d1 <= jitter and d0 <= jitter and jitter < bound:
+        return float("nan"), float(jitter)      # within the sampling jitter: bounded by it
+    return rho, bound
 
 
 def extent(analysis) -> float:

@@ -46,6 +46,10 @@ def test_changes_within_the_jitter_are_bounded_by_it():
     assert rho != rho and bound == 0.35                          # within J: bounded by J
     rho, bound = remaining_drift(113.5, 113.8, 113.6, 1.138, jitter=0.25)
     assert rho == pytest.approx(1.5) and bound == math.inf        # 0.3 > J: fitted
+    # the jitter never widens a geometric bound: 1.0 then 0.133 (the ac press at 3
+    # cycles, rho 0.133, bound 0.0203 N m) stays geometric under J = 4.1 N m
+    rho, bound = remaining_drift(113.49, 113.623, 114.63, 1.135, jitter=4.1)
+    assert rho == pytest.approx(0.133 / 1.007, rel=1e-3) and bound < 0.03
     s = _settling((float("nan"), float("nan"), 0.2), (0.0, 0.35, 1e-5),
                   limits=(1e-5, 1.138, 1e-3))
     s = replace(s, jitter=(0.0, 0.35, 0.0))
