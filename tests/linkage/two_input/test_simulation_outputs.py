@@ -5,6 +5,7 @@ and agrees with the CSV it names."""
 import copy
 import csv
 import json
+from html import unescape
 
 import numpy as np
 import pytest
@@ -49,24 +50,31 @@ def test_the_csv_reads_back_and_the_summary_agrees(run):
             assert k in cols, k
     # the last of 2 cycles of 600 ms
     assert cols["t_s"][0] == pytest.approx(0.6) and cols["t_s"][-1] < 1.2
+    # the extremes are the last crank turn's at every step (hymac.simulation.two_input_peaks),
+    # the settling check's "last", one value; the CSV's samples are the design period's and
+    # miss between them (on `drawing` by under 1 %: measured)
     q = sim["servo"]["torque_Nm"]
-    assert q["max"] == pytest.approx(cols["servo_torque_Nm"].max(), rel=1e-12)
-    assert q["min"] == pytest.approx(cols["servo_torque_Nm"].min(), rel=1e-12)
+    st = sim["settling"]
+    assert max(-q["min"], q["max"]) == st["servo_peak_torque_Nm"]["last"]
+    assert sim["output_error_m"]["max"] == st["output_error_m"]["last"]
+    assert sim["constant_speed_fluctuation"] == st["constant_speed_fluctuation"]["last"]
+    assert "every RK4 step" in sim["output_error_m"]["obtained"]
+    assert q["max"] == pytest.approx(cols["servo_torque_Nm"].max(), rel=1e-2)
+    assert q["min"] == pytest.approx(cols["servo_torque_Nm"].min(), rel=1e-2)
     assert sim["following_error_rad"]["max"] == pytest.approx(
-        np.abs(cols["following_error_rad"]).max(), rel=1e-12)
-    assert sim["output_error_m"]["max"] == pytest.approx(
-        np.abs(cols["u_m"] - cols["u_design_m"]).max(), rel=1e-9)
+        np.abs(cols["following_error_rad"]).max(), rel=1e-12)      # the samples', labelled
+    assert "sampled: " in sim["following_error_rad"]["obtained"]
     np.testing.assert_allclose(cols["servo_power_W"],
                                cols["servo_torque_Nm"] * cols["servo_speed_rad_s"], rtol=1e-12)
     w1 = cols["w1_rad_s"]
     assert sim["constant_speed_fluctuation"] == pytest.approx((w1.max() - w1.min()) / w1.mean(),
-                                                              rel=1e-9)
+                                                              rel=1e-2)
 
 
 def test_the_report_says_how_the_peaks_were_obtained(run):
     _, out, s = run
     sampling = s["motions"]["drawing"]["simulation"]["servo"]["torque_Nm"]["extremes"]["max"]
-    html = (out / "report.html").read_text()
+    html = unescape((out / "report.html").read_text())
     assert "peaks and RMS obtained" in html and sampling["sampling"] in html
 
 
