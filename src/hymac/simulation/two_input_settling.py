@@ -163,7 +163,7 @@ def joined(runs) -> dict:
     return out
 
 
-def _quadratic(t, y, idx, at: float) -> float:
+def _quadratic(t, y, idx, at: float) -> tuple:
     """The parabola through the samples ``idx`` (three, or fewer: a line, a constant; in
     Newton's form, exact for a constant) at ``at``, and its vertex where that lies between
     ``at`` and the nearest of them: the piece's largest value beyond its end sample, as
@@ -187,7 +187,7 @@ def _quadratic(t, y, idx, at: float) -> float:
     return max(out)
 
 
-def _piece_max(t, y, i0: int, i1: int, t0: float, t1: float) -> float:
+def _piece_max(t, y, i0: int, i1: int, t0: float, t1: float) -> tuple:
     """The largest value over ``[t0, t1]`` of a signal smooth there, sampled at ``i0 ...
     i1 - 1`` (all inside): the samples; the vertex of the parabola through the largest
     sample and its neighbours, where it predicts the samples two away to within the second
@@ -218,7 +218,7 @@ def _piece_max(t, y, i0: int, i1: int, t0: float, t1: float) -> float:
     return max(out)
 
 
-def _largest(rec, y, ta: float, ia: int, tb: float, ib: int) -> float:
+def _largest(rec, y, ta: float, ia: int, tb: float, ib: int) -> tuple:
     """The largest value of ``y`` (a series of the record) over the turn ``[ta, tb]``
     (``t[ia] <= ta < t[ia+1]``, ``t[ib] <= tb < t[ib+1]``): the most of
     :func:`_piece_max` over the pieces between the located load switches (at a switch a
