@@ -112,3 +112,26 @@ def test_the_figure_draws_the_printed_peak(press_run):
     assert drawn == pytest.approx(press_run.servo_peak_torque, rel=0, abs=1e-12)
     texts = [t.get_text() for t in fig.axes[2].texts]
     assert any(f"{-press_run.servo_peak_torque:.4g}" in t for t in texts)
+
+
+def test_the_ac_figure_draws_the_every_sample_peak():
+    """The ac cascade (its torque held between current-loop samples, monotonic between
+    them): the printed peak is a sample of the every-step record, above the 64 report
+    samples', and the figure's curve reaches it exactly."""
+    from hymac.analysis.two_input import analyse_two_input
+    from hymac.drives.machine_drives import ConstantDrive, ServoDrive
+    from hymac.report.two_input_figures import simulation
+
+    press = hymac.load_machine()
+    s = hymac.simulate_machine(press, "drawing", drive="ac", cycles=1, points=64,
+                               servo_drive=ServoDrive("cascade", "Siemens 1FK7105-2AC7"),
+                               constant_drive=ConstantDrive("induction", "mains",
+                                                            "EX-IM 1.5 kW 4p (example)"))
+    pk = s.peaks
+    assert pk is not None and pk.turn == 1 and "current-loop sample" in pk.sampling
+    assert s.servo_peak_torque >= float(np.max(np.abs(s.servo_torque)))
+    assert abs(pk.servo_torque.peak.value) in np.abs(pk.series["T2"])
+    m = analyse_two_input(press, ["drawing"], points=64).motions["drawing"]
+    fig = simulation(m, s)
+    drawn = float(np.max(np.abs(fig.axes[2].lines[0].get_ydata())))
+    assert drawn == s.servo_peak_torque
