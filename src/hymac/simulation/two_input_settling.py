@@ -62,6 +62,21 @@ oscillating one, or the jitter of a sampled cascade whose clock is not locked to
 0.37 N m against the limit 1.13 N m, and two growing changes read as a drift at 4 and 6
 cycles) can make two ratios mislead, which more cycles (``--simulate N``) reveal.  With two cycles
 the drift is not bounded, and the result says so.
+
+*Jitter.*  The ac cascade samples its current on its own clock, not locked to the crank, so
+the load's step falls at another phase of the current loop every turn and the sampled
+system's peak differs turn to turn although nothing drifts.  Its size is measured from the
+run: a shift of the sampling grid by up to one sample moves the held torque's peak by up to
+its change over one sample beside the peak sample, ``J = max |T2_k - T2_k+-1|`` at the peak
+sample ``k`` (the most of the last three turns).  Where the two last changes are both
+within ``J``, they may be that jitter rather than a transient's geometric decay, and the
+servo peak's remaining drift is the smaller of the geometric bound and ``J`` itself, held
+to the limit (either reading bounds it; the jitter never widens a geometric bound).  (A
+drift in steps smaller than ``J`` a turn passes this, as it passes the floor; more cycles
+reveal it.)  The other figures and models have no jitter (``J = 0``).  On the ac press
+``J`` is 4.1 N m against the 1 % limit of 1.13 N m (the ringing moves 4.1 N m in one
+sample beside its peak): the jitter bound cannot settle its peak, and a non-contracting
+pair of changes there still reads "NOT settled".
 """
 
 from __future__ import annotations
@@ -102,6 +117,10 @@ class TurnFigures:
         ``(max - min) q1' / (2 pi / (end - start))``. [-]
     start_speeds : tuple of float
         The cranks' speeds ``(q1', q2')`` at the turn's start. [rad/s]
+    servo_peak_jitter : float
+        The ac cascade's held servo torque: its largest change over one current-loop
+        sample beside the peak sample, the most the peak moves when the sampling grid
+        shifts by up to a sample (module docstring, *Jitter*); 0 for the others. [N m]
     """
 
     turn: int
@@ -111,6 +130,7 @@ class TurnFigures:
     servo_peak_torque: float
     speed_fluctuation: float
     start_speeds: tuple
+    servo_peak_jitter: float = 0.0
 
     @property
     def figures(self) -> tuple:
@@ -121,16 +141,21 @@ class TurnFigures:
 def joined(runs) -> dict:
     """The records of runs of consecutive cycle counts (ascending), end to end: arrays
     ``t, q1, w1, w2, e`` (``u - u_design``) and ``T2`` [s, rad, rad/s, rad/s, m, N m]
-    (module docstring: one trajectory), ``switches`` the load's located switch instants
+    (module docstring: one trajectory), ``u``, ``u_design`` [m], the constant-speed
+    motor's torque ``T1`` [N m], both motor shafts' speeds ``S1 = n1 q1'``, ``S2 = n2 q2'``
+    [rad/s] and powers ``P1``, ``P2`` [W], ``switches`` the load's located switch instants
     [s] (none where a model does not locate them) and ``held`` (the ac cascade: its
     current held between its samples, module docstring, *Extremes*)."""
     import numpy as np
 
-    keys = (("t", "t"), ("q1", "q1"), ("w1", "w1"), ("w2", "w2"), ("T2", "servo_torque"))
+    keys = (("t", "t"), ("q1", "q1"), ("w1", "w1"), ("w2", "w2"), ("T2", "servo_torque"),
+            ("T1", "motor_torque"), ("u", "u"), ("u_design", "u_design"))
     out = {k: np.concatenate([np.asarray(getattr(r, a), float) for r in runs])
            for k, a in keys}
-    out["e"] = np.concatenate([np.asarray(r.u, float) - np.asarray(r.u_design, float)
-                               for r in runs])
+    out["e"] = out["u"] - out["u_design"]
+    n1, n2 = (float(n) for n in getattr(runs[0], "reductions", (1.0, 1.0)))
+    out["S1"], out["S2"] = n1 * out["w1"], n2 * out["w2"]
+    out["P1"], out["P2"] = out["T1"] * out["S1"], out["T2"] * out["S2"]
     sw = [float(r.t[0]) + float(e["time_s"]) for r in runs
           for e in (getattr(getattr(r, "load_switches", None), "events", None) or ())]
     out["switches"] = np.unique(np.asarray(sw, float))
@@ -138,13 +163,14 @@ def joined(runs) -> dict:
     return out
 
 
-def _quadratic(t, y, idx, at: float) -> float:
+def _quadratic(t, y, idx, at: float) -> tuple:
     """The parabola through the samples ``idx`` (three, or fewer: a line, a constant; in
     Newton's form, exact for a constant) at ``at``, and its vertex where that lies between
-    ``at`` and the nearest of them: the piece's largest value beyond its end sample."""
+    ``at`` and the nearest of them: the piece's largest value beyond its end sample, as
+    ``(value, instant)``."""
     tt, yy = t[idx], y[idx]
     if len(idx) == 1:
-        return float(yy[0])
+        return float(yy[0]), float(at)
     d01 = (yy[1] - yy[0]) / (tt[1] - tt[0])
     c = 0.0
     if len(idx) == 3:
@@ -152,29 +178,29 @@ def _quadratic(t, y, idx, at: float) -> float:
 
     def p(x):
         return yy[0] + d01 * (x - tt[0]) + c * (x - tt[0]) * (x - tt[1])
-    out = [p(at)]
+    out = [(float(p(at)), float(at))]
     near = tt[0] if abs(tt[0] - at) < abs(tt[-1] - at) else tt[-1]
     if c != 0.0:
         v = 0.5 * (tt[0] + tt[1]) - d01 / (2.0 * c)
         if min(at, near) < v < max(at, near):
-            out.append(p(v))
-    return float(max(out))
+            out.append((float(p(v)), float(v)))
+    return max(out)
 
 
-def _piece_max(t, y, i0: int, i1: int, t0: float, t1: float) -> float:
+def _piece_max(t, y, i0: int, i1: int, t0: float, t1: float) -> tuple:
     """The largest value over ``[t0, t1]`` of a signal smooth there, sampled at ``i0 ...
     i1 - 1`` (all inside): the samples; the vertex of the parabola through the largest
     sample and its neighbours, where it predicts the samples two away to within the second
     difference (a smooth, resolved extreme: not an unlocated jump); and at each end the
     parabola through the three samples nearest it (module docstring, *Extremes*: O(h^3),
-    wherever the step grid falls)."""
+    wherever the step grid falls).  Returns ``(value, instant)``."""
     import numpy as np
 
     if i1 <= i0:
-        return -np.inf
+        return -np.inf, float("nan")
     seg = y[i0:i1]
     k = int(np.argmax(seg))
-    out = [float(seg[k])]
+    out = [(float(seg[k]), float(t[i0 + k]))]
     i = i0 + k
     if i0 < i < i1 - 1:
         h0, h1 = t[i] - t[i - 1], t[i + 1] - t[i]
@@ -185,18 +211,18 @@ def _piece_max(t, y, i0: int, i1: int, t0: float, t1: float) -> float:
         ok = c < 0.0 and all(abs(y[j] - (y[i] + b * (t[j] - t[i]) + c * (t[j] - t[i]) ** 2))
                              <= sd for j in (i - 2, i + 2) if i0 <= j < i1)
         if ok:
-            out.append(float(y[i] - b * b / (4.0 * c)))
+            out.append((float(y[i] - b * b / (4.0 * c)), float(t[i] - b / (2.0 * c))))
     n = min(3, i1 - i0)
     out.append(_quadratic(t, y, np.arange(i0, i0 + n), t0))
     out.append(_quadratic(t, y, np.arange(i1 - n, i1), t1))
     return max(out)
 
 
-def _largest(rec, y, ta: float, ia: int, tb: float, ib: int) -> float:
+def _largest(rec, y, ta: float, ia: int, tb: float, ib: int) -> tuple:
     """The largest value of ``y`` (a series of the record) over the turn ``[ta, tb]``
     (``t[ia] <= ta < t[ia+1]``, ``t[ib] <= tb < t[ib+1]``): the most of
     :func:`_piece_max` over the pieces between the located load switches (at a switch a
-    figure jumps or turns a corner; between them it is smooth)."""
+    figure jumps or turns a corner; between them it is smooth), as ``(value, instant)``."""
     import numpy as np
 
     t = rec["t"]
@@ -247,24 +273,52 @@ def turn_figures(rec, q1_start: float, turn: int) -> TurnFigures | None:
     if a is None or b is None:
         return None
     (ta, ia), (tb, ib) = a, b
-    inside = slice(ia + 1, ib + 1)
+    r = {k: turn_range(rec, k, a, b) for k in ("e", "T2", "w1")}
 
-    def largest(key, sign=None):
-        """The largest ``|x|`` (``sign`` +-1: of ``sign x``) over the turn; a current held
-        between the ac cascade's samples (``held``) is monotonic between them and
-        continuous at a switch: its sampled extreme is its extreme."""
-        x = rec[key]
-        y = np.abs(x) if sign is None else sign * x
-        if key == "T2" and rec["held"]:
-            ends = [_at(rec, key, tau, j) for tau, j in ((ta, ia), (tb, ib))]
-            return float(max(np.max(y[inside]), *(abs(v) for v in ends)))
-        return _largest(rec, y, ta, ia, tb, ib)
-    e = largest("e")
-    peak = largest("T2")
-    spread = largest("w1", 1.0) + largest("w1", -1.0)
+    def peak(key):
+        (lo, _), (hi, _) = r[key]
+        return max(hi, -lo)
+    spread = r["w1"][1][0] - r["w1"][0][0]
     mean = 2.0 * math.pi / (tb - ta)
     speeds = (_at(rec, "w1", ta, ia), _at(rec, "w2", ta, ia))
-    return TurnFigures(int(turn), ta, tb, e, peak, spread / mean, speeds)
+    jitter = 0.0
+    if rec["held"]:                     # module docstring, *Jitter*
+        y = np.abs(rec["T2"])
+        k = ia + 1 + int(np.argmax(y[ia + 1:ib + 1]))
+        jitter = float(max(abs(y[k] - y[j]) for j in (k - 1, k + 1) if 0 <= j < len(y)))
+    return TurnFigures(int(turn), ta, tb, peak("e"), peak("T2"), spread / mean, speeds,
+                       jitter)
+
+
+#: The record's series held between the ac cascade's samples (:func:`turn_range`).
+HELD = ("T2", "P2")
+
+
+def turn_range(rec, key: str, a, b) -> tuple:
+    """``((min, instant), (max, instant))`` of the series ``rec[key]`` of the joined
+    record over the turn from ``a`` to ``b`` (:func:`_crossing`'s ``(instant, index)``),
+    refined between the load's located switches (module docstring, *Extremes*; [SI unit of
+    the series, s]).  The ac cascade's servo current (``held``, the series of :data:`HELD`)
+    is monotonic between its samples and continuous at a switch: its sampled extreme over
+    the turn, or its value interpolated at the turn's end, is its extreme."""
+    import numpy as np
+
+    (ta, ia), (tb, ib) = a, b
+    x = np.asarray(rec[key], float)
+    t = rec["t"]
+    out = []
+    for sign in (-1.0, 1.0):
+        y = sign * x
+        if key in HELD and rec["held"]:
+            inside = np.arange(ia + 1, ib + 1)
+            k = int(inside[np.argmax(y[inside])])
+            cands = [(float(y[k]), float(t[k]))] + [
+                (sign * _at(rec, key, tau, j), tau) for tau, j in ((ta, ia), (tb, ib))]
+            v, at = max(cands)
+        else:
+            v, at = _largest(rec, y, ta, ia, tb, ib)
+        out.append((sign * v, at))
+    return tuple(out)
 
 
 def crank_turns(run, cycles: int, count: int, q1_start: float, max_cycles: int):
@@ -333,6 +387,9 @@ class Settling:
         The last turn's duration (the design period less the slip's time). [s]
     note : str
         Why fewer turns than asked were compared ('' otherwise).
+    jitter : tuple of float or None
+        Per figure (the order of ``earlier``): the sampling jitter its changes are allowed
+        before they fit a ratio (module docstring, *Jitter*; 0 but the ac servo peak's).
     """
 
     cycles: int
@@ -353,6 +410,7 @@ class Settling:
     turns: tuple = ()
     turn_time: float = float("nan")
     note: str = ""
+    jitter: tuple | None = None
 
     @property
     def drift_bounded(self) -> bool:
@@ -367,13 +425,24 @@ class Settling:
         e, t, f = self.remaining_drift
         re, rt, rf = self.contraction
 
-        def ratio(r):
-            return "below floor" if r != r else f"{r:.3g}"
+        def one(name, d, r, k, unit, digits=".3g"):
+            """A figure's bound, or why there is none: a change that does not contract
+            (``rho >= 1``, tested: the figure drifts) bounds nothing; a change below the
+            floor needs no ratio."""
+            if r != r and d > 0.0:
+                return (f"{name} <= {d * k:{digits}} {unit} (changes within the current "
+                        "loop's sampling jitter)")
+            if r != r:
+                return f"{name} <= {d * k:{digits}} {unit} (changes below the floor)"
+            if d == float("inf"):
+                return (f"{name} not bounded (its change does not contract: ratio "
+                        f"{r:.3g} >= 1)")
+            return f"{name} <= {d * k:{digits}} {unit} (ratio {r:.3g})"
         return (f"remaining drift (geometric, turns {self.turns[0]} ... {self.turns[-1]}): "
-                f"output error <= {e * 1e3:.3g} mm (ratio {ratio(re)}), servo peak torque "
-                f"<= {t:.3g} N m (ratio {ratio(rt)}), speed fluctuation <= {100 * f:.3g} % "
-                f"(ratio {ratio(rf)})" + ("" if self.drift_bounded else
-                                           ": beyond the limits"))
+                + ", ".join((one("output error", e, re, 1e3, "mm"),
+                             one("servo peak torque", t, rt, 1.0, "N m"),
+                             one("speed fluctuation", f, rf, 100.0, "%")))
+                + ("" if self.drift_bounded else ": beyond the limits"))
 
     def text(self) -> str:
         if self.settled is None:
@@ -439,24 +508,32 @@ class Settling:
             return None if x != x or x == float("inf") else float(x)
         return {"cycles_compared": list(self.turns[-3:]),
                 "bounded": bool(self.drift_bounded),
+                **({} if self.jitter is None else
+                   {"servo_peak_jitter_Nm": float(self.jitter[1])}),
                 **{n: {"earlier": float(x), "ratio": num(r), "remaining": num(d),
                        "limit": float(lim)}
                    for n, x, r, d, lim in zip(names, self.earlier, self.contraction,
                                               self.remaining_drift, self.limits)}}
 
 
-def remaining_drift(x, xb, xe, limit) -> tuple:
+def remaining_drift(x, xb, xe, limit, jitter: float = 0.0) -> tuple:
     """``(rho, bound)``: a figure's contraction over its last two changes and the bound on
     its distance from the periodic state (module docstring, *Drift*) from its values in the
     last turn ``x``, the one before ``xb`` and the one before that ``xe``; ``limit`` sets
-    the floor (:data:`DRIFT_FLOOR`)."""
+    the floor (:data:`DRIFT_FLOOR`); ``jitter`` the figure's sampling jitter (module
+    docstring, *Jitter*): two changes within it bound the figure by it where that is the
+    smaller bound (ratio NaN then)."""
     d1, d0 = abs(x - xb), abs(xb - xe)
     if d1 <= DRIFT_FLOOR * limit and d0 <= DRIFT_FLOOR * limit:
         return float("nan"), 0.0
     if d0 == 0.0:
-        return float("inf"), float("inf")
-    rho = d1 / d0
-    return rho, (d1 * rho / (1.0 - rho) if rho < 1.0 else float("inf"))
+        rho, bound = float("inf"), float("inf")
+    else:
+        rho = d1 / d0
+        bound = d1 * rho / (1.0 - rho) if rho < 1.0 else float("inf")
+    if d1 <= jitter and d0 <= jitter and jitter < bound:
+        return float("nan"), float(jitter)      # within the sampling jitter: bounded by it
+    return rho, bound
 
 
 def extent(analysis) -> float:
@@ -503,8 +580,9 @@ def settling_of_runs(run, cycles: int, analysis, q1_start: float,
     if len(turns) < 3:
         return s
     xe = turns[-3].figures
-    fits = [remaining_drift(x, xb, x0, li)
-            for x, xb, x0, li in zip(last.figures, prev.figures, xe, limits)]
+    jit = (0.0, max(f.servo_peak_jitter for f in turns[-3:]), 0.0)
+    fits = [remaining_drift(x, xb, x0, li, j)
+            for x, xb, x0, li, j in zip(last.figures, prev.figures, xe, limits, jit)]
     s = replace(s, earlier=xe, contraction=tuple(r for r, _ in fits),
-                remaining_drift=tuple(d for _, d in fits), limits=limits)
+                remaining_drift=tuple(d for _, d in fits), limits=limits, jitter=jit)
     return replace(s, settled=bool(ok and s.drift_bounded))
