@@ -61,6 +61,7 @@ import re
 from pathlib import Path
 from typing import Any, Mapping
 
+from hymac._validate import finite
 from hymac.drives.machine_drives import parse_constant_drive, parse_servo_drive
 from hymac.errors import InputError
 from hymac.io import read_toml
@@ -98,11 +99,58 @@ def _link_mass(sec: Table) -> LinkMass:
     return lm
 
 
+#: Plausible drive ratios (motor speed / crank speed): the slider-crank's servo gear ratio
+#: is bounded to 1000 (:class:`hymac.drives.machine_drives.ServoDrive`), and a reduction
+#: below its reciprocal is a 1:1000 step-up that turns the motor 1000 times slower than its
+#: crank.  Outside them nothing is a machine any more, and the figures overflow: the audit's
+#: ``reduction = 1e-300`` gave an RMS torque of inf and a peak of 5.8e302 N m.
+REDUCTION_RANGE = (1e-3, 1e3)
+#: Most inertia on a motor shaft, rotor plus flywheel [kg m^2]: the flywheels of large
+#: mechanical presses are some 10^3 - 10^4 kg m^2; ten times that is beyond any of them.
+MAX_SHAFT_INERTIA = 1e5
+#: Shortest period of a motion or path [s]: the slider-crank config's plausibility bound
+#: (:func:`hymac.config.implausible`, "motion periods in [10 ms, 100 s]"), refused here.
+#: 10 ms is 6,000 cycles a minute, above the fastest high-speed presses (some 4,000 strokes
+#: a minute); the torques grow as 1/period^2 (the audit's 1e-9 ms printed 3.9e34 W).
+MIN_PERIOD = 0.01
+
+
+def bounded(field: str, value: float, low: float, high: float, why: str) -> float:
+    """``value`` if finite and within ``[low, high]``, else an InputError naming ``field``,
+    the value and the range with ``why``."""
+    v = finite(field, value)
+    if not low <= v <= high:
+        raise InputError(field, value, f"must lie in [{low:g}, {high:g}] ({why})")
+    return v
+
+
 def _drive(sec: Table) -> Drive:
     d = _checked(sec.path, lambda: Drive(sec.quantity("inertia", "inertia", 0.0),
                                          sec.quantity("reduction", "ratio", 1.0)))
     sec.finish()
+    lo, hi = REDUCTION_RANGE
+    bounded(sec.name("reduction"), d.reduction, lo, hi,
+            "motor speed / crank speed: at most the slider-crank servo's gear ratio 1000, "
+            "at least its reciprocal")
+    bounded(sec.name("inertia"), d.inertia, 0.0, MAX_SHAFT_INERTIA,
+            "kg m^2 on the motor shaft: ten times a large press's flywheel")
     return d
+
+
+def _period(field: str, period: float | None, constant_speed: float | None = None,
+            speed_field: str = "", reduction: float = 1.0) -> None:
+    """Refuse a cycle shorter than :data:`MIN_PERIOD` (given as ``period`` [s], or as the
+    constant-speed motor's ``constant_speed`` [rad/s] on a crank at ``reduction``, one
+    crank turn a cycle)."""
+    why = ("the slider-crank config's plausible bound: 6,000 cycles a minute, above the "
+           "fastest presses; the torques grow as 1/period^2")
+    if period is not None and period < MIN_PERIOD:
+        raise InputError(field, period, f"must be >= {MIN_PERIOD * 1e3:g} ms ({why})")
+    most = 2 * math.pi * reduction / MIN_PERIOD
+    if constant_speed is not None and constant_speed > most:
+        raise InputError(speed_field, constant_speed,
+                         f"must be <= {most:.6g} rad/s, one crank turn in {MIN_PERIOD * 1e3:g} "
+                         f"ms at the reduction {reduction:g} ({why})")
 
 
 def _linkage(sec: Table, kind: str):
@@ -385,6 +433,12 @@ def parse_two_input(data: Mapping[str, Any], name: str = "machine",
     motions = parse_motions(top.raw("motions"), "motions") if top.has("motions") or \
         not top.has("paths") else {}
     paths = _paths(top, kind, motions, base_dir, linkage)
+    for key, spec in motions.items():
+        _period(f"motions.{key}.period", spec.profile.period, spec.constant_speed,
+                f"motions.{key}.constant_speed", cs.reduction)
+    for key, spec in paths.items():
+        _period(f"paths.{key}.period", spec.period, spec.constant_speed,
+                f"paths.{key}.constant_speed", cs.reduction)
     servo_spec, constant_spec = _ac_drives(top)
     machine_name = str(top.raw("name", name))
     top.finish()
@@ -418,6 +472,13 @@ def _ac_drives(top: Table):
                              "[servo_drive].reduction for a two-input machine; give it there")
         table = {"kind": kind, **raw}
         out.append(parse_servo_drive(table) if key == "servo" else parse_constant_drive(table))
+    cd = out[1]
+    if cd is not None:          # the slider-crank's parser bounds them > 0 only
+        if cd.gear_ratio is not None:
+            bounded("constant_drive.gear_ratio", cd.gear_ratio, *REDUCTION_RANGE,
+                    "motor speed / crank speed, as [constant_speed_drive].reduction")
+        bounded("constant_drive.flywheel", cd.flywheel, 0.0, MAX_SHAFT_INERTIA,
+                "kg m^2 on the motor shaft: ten times a large press's flywheel")
     return out
 
 

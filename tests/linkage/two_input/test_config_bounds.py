@@ -1,0 +1,99 @@
+"""Drive ratios, shaft inertias and periods of the two-input configuration are bounded to a
+plausible range (audit 11, items 3 and 9b): ``servo_drive.reduction = 1e-300`` printed an
+RMS torque of inf and wrote a summary that failed its schema; ``period = "1e-9 ms"`` printed
+3.9e34 W.  Each is now an InputError naming the field as written, its value and the range."""
+
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import pytest
+
+from hymac.config_two_input import (MAX_SHAFT_INERTIA, MIN_PERIOD, REDUCTION_RANGE,
+                                    parse_two_input)
+from hymac.errors import InputError
+
+EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
+
+
+def _load(name="seven-link-press.toml"):
+    return tomllib.loads((EXAMPLES / name).read_text())
+
+
+@pytest.mark.parametrize("table", ["servo_drive", "constant_speed_drive"])
+@pytest.mark.parametrize("value", [1e-300, 1e-4, 2e3, 1e99])
+def test_a_reduction_out_of_range_is_refused(table, value):
+    d = _load()
+    d[table]["reduction"] = value
+    with pytest.raises(InputError) as e:
+        parse_two_input(d)
+    assert e.value.field == f"{table}.reduction"
+    assert e.value.value == value
+    assert "[0.001, 1000]" in e.value.constraint
+
+
+@pytest.mark.parametrize("value", REDUCTION_RANGE)
+def test_the_range_ends_are_accepted(value):
+    d = _load()
+    d["servo_drive"]["reduction"] = value
+    assert parse_two_input(d).servo_drive.reduction == value
+
+
+def test_a_shaft_inertia_beyond_any_flywheel_is_refused_as_written():
+    d = _load()
+    d["constant_speed_drive"]["inertia"] = "1e90 kg m^2"
+    with pytest.raises(InputError) as e:
+        parse_two_input(d)
+    assert (e.value.field, e.value.value) == ("constant_speed_drive.inertia", "1e90 kg m^2")
+    assert f"{MAX_SHAFT_INERTIA:g}" in e.value.constraint
+
+
+@pytest.mark.parametrize("key, value", [("gear_ratio", 1e-300), ("flywheel", "1e50 kg m^2")])
+def test_the_ac_constant_drive_is_bounded_too(key, value):
+    d = _load()
+    d["constant_drive"] = {"motor": "EX-IM 1.5 kW 4p (example)", key: value}
+    with pytest.raises(InputError) as e:
+        parse_two_input(d)
+    assert e.value.field == f"constant_drive.{key}"
+
+
+def test_a_path_period_below_the_bound_is_refused_with_it():
+    d = _load("five-bar-path.toml")
+    d["paths"]["loop"]["period"] = "1e-9 ms"
+    with pytest.raises(InputError) as e:
+        parse_two_input(d, base_dir=EXAMPLES)
+    assert (e.value.field, e.value.value) == ("paths.loop.period", "1e-9 ms")
+    assert f">= {MIN_PERIOD * 1e3:g} ms" in e.value.constraint
+
+
+def test_a_constant_speed_faster_than_the_bound_is_refused():
+    # the motor at 5:1: one crank turn in 10 ms is 2 pi 5 / 0.01 = 3141.59 rad/s
+    d = _load("five-bar-path.toml")
+    d["paths"]["loop"]["constant_speed"] = "1e9 rpm"
+    with pytest.raises(InputError) as e:
+        parse_two_input(d, base_dir=EXAMPLES)
+    assert e.value.field == "paths.loop.constant_speed"
+    assert "3141.59 rad/s" in e.value.constraint
+
+
+def test_a_motion_period_below_the_bound_is_refused():
+    d = _load()
+    d["motions"] = {"fast": {"period": "2 ms", "segments": [
+        {"law": "cycloidal", "t0": "0 ms", "t1": "1 ms", "x0": "0 mm", "x1": "10 mm"},
+        {"law": "cycloidal", "t0": "1 ms", "t1": "2 ms", "x0": "10 mm", "x1": "0 mm"}]}}
+    with pytest.raises(InputError) as e:
+        parse_two_input(d)
+    assert (e.value.field, e.value.value) == ("motions.fast.period", "2 ms")
+
+
+def test_the_audit_command_exits_2_without_inf(tmp_path):
+    text = (EXAMPLES / "seven-link-press.toml").read_text()
+    assert "\nreduction = 5\n" in text
+    (tmp_path / "r.toml").write_text(text.replace("\nreduction = 5\n", "\nreduction = 1e-300\n"))
+    r = subprocess.run([sys.executable, "-m", "hymac", "two-input", str(tmp_path / "r.toml"),
+                        "--motion", "dwell_press", "--no-figures", "--out", str(tmp_path / "o")],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 2, r.stderr
+    assert "servo_drive.reduction = 1e-300: must lie in [0.001, 1000]" in r.stderr
+    assert "inf" not in r.stdout and not (tmp_path / "o" / "summary.json").exists()
