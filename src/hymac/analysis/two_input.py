@@ -594,9 +594,7 @@ def _requirements(machine, link, name, period, points, margin, motion, t, x, v, 
         knots = np.asarray(chain.knot_times)
         for tk in sorted({j.time for j in every}):
             here = [j for j in every if j.time == tk]
-            where = (getattr(chain, "knot_text", None) or
-                     ("a knot of the motion" if np.any(np.abs(knots - tk) <= 1e-9 * period)
-                      else "the output crosses a breakpoint of the load table"))
+            where = (getattr(chain, "knot_text", None) or _step_cause(spec, tk, knots, period))
             warnings.append(f"at t = {tk * 1e3:.6g} ms ({where}) " + "; ".join(
                 f"the {j.quantity} steps {j.left:.6g} -> {j.right:.6g} {j.unit}" for j in here)
                 + ": the extremes there are one-sided limits (exact)")
@@ -617,6 +615,46 @@ def _requirements(machine, link, name, period, points, margin, motion, t, x, v, 
                             hybrid, two, flywheel, events, warnings, origin, link,
                             follows_design=not problems, repeat_problem="; ".join(problems),
                             angles_at=angles_at, chain=chain)
+
+
+def _step_cause(spec, tk: float, knots, period: float) -> str:
+    """What makes the torque step at ``tk`` [s], for the warning: the process load switching
+    on or off at a stroke's end (the output turns there, ``v`` changes sign, and the load
+    acts on one stroke only) or reversing with the stroke, the output crossing a breakpoint
+    of the load table, else a knot of the motion (its acceleration steps there).  The load's
+    force is compared just before and after ``tk`` (``1e-7`` of the period either side,
+    periodic), so a load step is named even where it falls on a knot, as the five-bar's
+    ``lift`` at t = 0 and 200 ms: a rise load switching on and off at the rise's ends."""
+    load = None if spec is None else spec.load
+    if load is not None:
+        t0 = float(knots[0])
+        tt = t0 + np.mod(np.array([tk - 1e-7 * period, tk + 1e-7 * period]) - t0, period)
+        ev = spec.profile.evaluate(tt)
+        x, v = np.asarray(ev.x, float), np.asarray(ev.v, float)
+        f = np.asarray(load(tt, x, v), float)
+        knot = ""
+        if np.any(np.abs(np.asarray(knots) - tk) <= 1e-9 * period):
+            # the knot's own share: its acceleration step (beyond the O(1e-7) drift of a
+            # continuous one over the two times), against the motion's largest
+            a = np.asarray(ev.a, float)
+            grid = spec.profile.evaluate(t0 + period * np.arange(256) / 256.0)
+            if abs(a[1] - a[0]) > 1e-4 * float(np.max(np.abs(grid.a))):
+                knot = ", at a knot of the motion where its acceleration steps"
+        if f[0] != f[1]:
+            turns = np.sign(v[0]) != np.sign(v[1]) or v[0] == 0.0 or v[1] == 0.0
+            if not turns:
+                return "the output crosses a breakpoint of the load table" + knot
+            at = f"x = {float(spec.profile.evaluate(np.array([tk])).x[0]) * 1e3:.4g} mm"
+            if f[0] != 0.0 and f[1] != 0.0:
+                return (f"the output turns at {at}: the load reverses with the stroke, "
+                        f"{f[0]:.4g} -> {f[1]:.4g} N{knot}")
+            on = f[0] == 0.0
+            return (f"the {load.stroke} stroke {'starts' if on else 'ends'}, the output "
+                    f"turning at {at}: the {abs(f[1] if on else f[0]):.4g} N load switches "
+                    f"{'on' if on else 'off'}{knot}")
+    if np.any(np.abs(np.asarray(knots) - tk) <= 1e-9 * period):
+        return "a knot of the motion"
+    return "the output crosses a breakpoint of the load table"
 
 
 def _cut(m: TwoInputMotion, n: int) -> TwoInputMotion:
