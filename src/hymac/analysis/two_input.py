@@ -535,9 +535,6 @@ def _requirements(machine, link, name, period, points, margin, motion, t, x, v, 
         warnings.append(f"the servo crank does not return to its start after one cycle (it "
                         f"drifts by {drift:.4g} rad): the motion does not repeat; change "
                         "crank2_start, the phase crank1_start or the motion")
-    events = singularity_events(link, _cut(motion, points), margin, periodic=True,
-                                output=output)
-    warnings = event_warnings(events, motion.warnings, True, t[:points]) + warnings
     cut = slice(0, points)
     tt = t[cut]
     m = _cut(motion, points)
@@ -564,8 +561,6 @@ def _requirements(machine, link, name, period, points, margin, motion, t, x, v, 
             # the differential's slider-crank: its crank angle as hymac analyse evaluates it
             chain = (DifferentialChain if differential else TwoInputChain)(
                 link, spec, m, drives, machine.crank1_start, w1)
-            figures = differential_figures if differential else exact_figures
-            reqs, flywheel = figures(chain, sampled)
             angles_at = None if differential else chain.angles
         else:
             chain = PathChain(link, follower, drives)
@@ -573,6 +568,15 @@ def _requirements(machine, link, name, period, points, margin, motion, t, x, v, 
             def angles_at(s, chain=chain):
                 st = chain.state(np.asarray(s, float))
                 return st.q1, st.q2
+    # the singular configurations, located on the motion where its chain evaluates it
+    events = singularity_events(link, m, margin, periodic=True, output=output,
+                                angles_at=chain.angles if differential else angles_at)
+    warnings = event_warnings(events, motion.warnings, True, tt) + warnings
+    if chain is not None:
+        if follower is None:
+            figures = differential_figures if differential else exact_figures
+            reqs, flywheel = figures(chain, sampled)
+        else:
             reqs, flywheel, notes = path_figures(chain, sampled, f"{points} samples")
             for te, note in notes:          # each joined to its passage's warning
                 tag = f"t = {te * 1e3:.6g} ms"

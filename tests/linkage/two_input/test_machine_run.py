@@ -275,7 +275,10 @@ def test_a_passage_at_the_cycles_end_shows_as_its_start():
         0.6).startswith("at t = 319.5 ms")
     a = hymac.analyse_machine(PRESS, "dwell_press").motions["dwell_press"]
     assert not any(w.startswith("at t = 600 ms") for w in a.warnings)
-    assert any(w.startswith("at t = 0 ms (the cycle's end)") for w in a.warnings)
+    # located on the motion (audit 11, item 1) the passage prints to 6 digits, 599.964 ms
+    assert any(w.startswith("at t = 599.964 ms passes through") for w in a.warnings)
+    assert SingularityEvent(0.59999999, "inverse_constant", 0.0, True, obtained="exact").describe(
+        0.6).startswith("at t = 0 ms (the cycle's end) passes through")
 
 
 @pytest.mark.parametrize("value", ['"1e30 deg"', '"361 deg"', '"-7 rad"'])

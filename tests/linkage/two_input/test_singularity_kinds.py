@@ -130,8 +130,9 @@ def test_the_path_example_reports_every_rank_loss_of_dP_dq_once(path_example):
     assert [e["kind"] for e in events] == ["inverse_servo", "point_rank"] * 2
     # one warning per event: the path follower's own text joined to it
     assert len(m.warnings) == 4
-    for e, w in zip(m.events, m.warnings):
-        assert w.startswith(f"at t = {e.time * 1e3:.4g} ms") and "path follower" in w
+    for e, w in zip(m.events, m.warnings):     # (located on the motion: 6 digits)
+        assert e.obtained == "exact"
+        assert w.startswith(f"at t = {e.time * 1e3:.6g} ms") and "path follower" in w
     assert not any("cannot move the output" in w and "crank comes" in w
                    and "coupler 1" in w for w in m.warnings)
 

@@ -103,6 +103,10 @@ KINDS = {
                  "singularity, where the rod pushes the ram across its guide; the ram is not "
                  "held there, the rod force and the input torques grow without bound)",
 }
+#: The wording of :data:`KINDS` at a measure of exactly 0 (a passage located on the motion).
+_AT_ZERO = (("comes within 0 deg of line with", "comes in line with"),
+            ("come within 0 deg of alignment", "come into alignment"),
+            ("comes within 0 deg of perpendicular to", "comes perpendicular to"))
 #: A ``dead_centre`` of the slider-crank behind a differential (:attr:`SingularityEvent.where`
 #: set), in ``hymac analyse``'s words for the slider's dead centres.
 SLIDER_DEAD_CENTRE = ("{verb} the {where} dead centre (crank and rod in line, dx/dtheta_3 = "
@@ -130,12 +134,15 @@ class SingularityEvent:
     Attributes
     ----------
     time : float
-        Sample time of the smallest ``|measure|``; of a passage, the measure's zero,
-        interpolated linearly between the two samples of its sign change. [s]
+        Time of the smallest ``|measure|``; of a passage, the measure's zero.  With the
+        motion's exact kinematics (``obtained = "exact"``) both are located on the motion
+        between the samples (Brent's root of the measure in the sign change's sample step; a
+        bounded minimiser of ``|measure|`` over the two steps beside the smallest sample);
+        without (``"sampled"``), the smallest sample and the zero interpolated linearly. [s]
     kind : str
         A key of :data:`KINDS`.
     measure : float
-        Its value there (signed). [-]
+        Its value there (signed): 0 at a located passage. [-]
     passed : bool
         The measure changed sign within the run.
     servo_speed_rad_s, servo_speed_elsewhere_rad_s : float or None
@@ -144,6 +151,10 @@ class SingularityEvent:
         A ``"dead_centre"`` of a slider-crank behind a differential: which one, as ``hymac
         analyse`` names them (``"bottom (x = 0)"``, ``"top (x = stroke)"``), and the
         event is worded as the slider's dead centre; empty otherwise.
+    obtained : str
+        ``"exact"``: ``time`` and ``measure`` located on the motion between the samples,
+        independent of the sampling to :data:`REFINE_XTOL` of the period; ``"sampled"``:
+        the samples' (the warning says so).
     """
 
     time: float
@@ -153,6 +164,7 @@ class SingularityEvent:
     servo_speed_rad_s: float | None = None
     servo_speed_elsewhere_rad_s: float | None = None
     where: str = ""
+    obtained: str = "sampled"
 
     def _speed(self) -> str:
         w, e = self.servo_speed_rad_s, self.servo_speed_elsewhere_rad_s
@@ -177,6 +189,9 @@ class SingularityEvent:
                   "flips)" if self.passed else "")
         text = KINDS[self.kind].format(deg=math.degrees(math.asin(min(m, 1.0))), pct=100 * m,
                                        speed=self._speed(), branch=branch)
+        if m == 0.0:        # a located passage: the configuration itself, not "within 0 deg"
+            for a, b in _AT_ZERO:
+                text = text.replace(a, b)
         if self.kind == "dead_centre" and self.where:
             # the crank's speed there is the slider-crank's inverse kinematics' (finite, or
             # refused); whether its acceleration is bounded is the dwell findings' to say
@@ -187,15 +202,67 @@ class SingularityEvent:
                     "the slider reaches")
             text = SLIDER_DEAD_CENTRE.format(verb=verb, where=self.where, pct=100 * m,
                                              speed=speed)
-            return f"at t = {self.time * 1e3:.4g} ms {text}"
+            return f"at t = {self._when(period, start)} {text}{self._sampled()}"
         verb = "passes through: " if self.passed else ""
-        when = f"{self.time * 1e3:.4g} ms"
-        if period and when == f"{(start + period) * 1e3:.4g} ms":
+        return f"at t = {self._when(period, start)} {verb}{text}{self._sampled()}"
+
+    def _when(self, period, start) -> str:
+        # a located time to 6 digits (0.036 ms before a 600 ms cycle's end is 599.964 ms);
+        # one that still shows as the cycle's end shows as its start
+        digits = 6 if self.obtained == "exact" else 4
+        when = f"{self.time * 1e3:.{digits}g} ms"
+        if period and when == f"{(start + period) * 1e3:.{digits}g} ms":
             when = f"{start * 1e3:.4g} ms (the cycle's end)"
-        return f"at t = {when} {verb}{text}"
+        return when
+
+    def _sampled(self) -> str:
+        return (" (at the samples: the nearest sample's value, not the motion's closest "
+                "approach)" if self.obtained != "exact" and self.measure != 0.0 else "")
 
 
-def _runs(t, measure, margin, kind, periodic=False, w2=None):
+#: Tolerance on a located time, as a fraction of the sample step (Brent's root; the
+#: bounded minimiser's ``xatol``): a passage's measure at the located time is then within
+#: ~1e-10 of the measure's change over a step, a near miss's minimum within its curvature
+#: times (1e-10 step)^2 -- far below the 4 significant digits a warning prints.
+REFINE_XTOL = 1e-10
+
+
+#: A sampled measure this small is zero (the configuration itself, to round-off: the
+#: thesis rig's R-D-R samples in its top dwell read 1.2e-16). [-]
+ZERO_MEASURE = 1e-12
+
+
+def _locate_zero(f, lo, hi, m_lo, m_hi):
+    """The zero of ``f`` in ``[lo, hi]`` (Brent), ``None`` if ``f`` does not change sign
+    there (the exact measure disagrees with the samples')."""
+    from scipy.optimize import brentq
+    # a sample on the configuration to round-off is the zero: inside a dwell at it (the
+    # differential's slider resting at a dead centre) the measure is zero over an interval
+    # and its sign is round-off, so no root between the samples is better than the sample
+    if abs(m_lo) <= ZERO_MEASURE or abs(m_hi) <= ZERO_MEASURE:
+        return lo if abs(m_lo) <= abs(m_hi) else hi
+    a, b = float(f(lo)), float(f(hi))
+    if not (math.isfinite(a) and math.isfinite(b)) or a * b > 0.0:
+        return None
+    if a == 0.0:
+        return lo
+    if b == 0.0:
+        return hi
+    return brentq(f, lo, hi, xtol=REFINE_XTOL * (hi - lo), rtol=4 * np.finfo(float).eps)
+
+
+def _locate_min(f, lo, hi, tk, mk):
+    """``(time, value)`` of the smallest ``|f|`` in ``[lo, hi]`` (a bounded minimiser),
+    the sample's ``(tk, mk)`` where that is not smaller."""
+    from scipy.optimize import minimize_scalar
+    r = minimize_scalar(lambda s: abs(float(f(s))), bounds=(lo, hi), method="bounded",
+                        options={"xatol": REFINE_XTOL * (hi - lo)})
+    if r.success and math.isfinite(r.fun) and r.fun < abs(mk):
+        return float(r.x), float(f(r.x))
+    return tk, mk
+
+
+def _runs(t, measure, margin, kind, periodic=False, w2=None, exact=None):
     low = np.abs(measure) < margin
     n = len(t)
     shift = 0
@@ -223,20 +290,42 @@ def _runs(t, measure, margin, kind, periodic=False, w2=None):
             k = a + int(np.argmin(np.abs(seg)))
             change = np.nonzero(np.sign(seg[:-1]) * np.sign(seg[1:]) < 0)[0]
             passed = bool(len(change))
-            tk = float(t[k])
+            tk, mk, how = float(t[k]), float(measure[k]), "sampled"
             if passed:   # the zero, linear between the samples of the sign change
                 c = a + int(change[np.argmin(np.abs(a + change - k))])
                 f = abs(measure[c]) / (abs(measure[c]) + abs(measure[c + 1]))
                 # (rolled: past the cycle's last sample comes its first, one period on)
                 dt = t[c + 1] - t[c] if t[c + 1] > t[c] else t0 + span - t[c]
                 tk = float(t[c] + f * dt)
-                if periodic and n > 1 and tk >= t0 + span:
-                    tk -= span
-            out.append(SingularityEvent(tk, kind, float(measure[k]), passed,
+                if exact is not None:
+                    z = _locate_zero(exact, float(t[c]), float(t[c]) + dt, measure[c],
+                                     measure[c + 1])
+                    if z is not None:
+                        tk, mk, how = z, 0.0, "exact"
+                    # (sampled zeros to round-off count as 0: the configuration itself)
+            elif exact is not None and n > 2:
+                # the smallest |measure| between the samples beside the smallest one
+                # (unrolled times: a neighbour across the cycle's end is one period off)
+                lo = float(t[k]) - _step(t, k - 1 if k else n - 1, k, t0, span)
+                hi = float(t[k]) + _step(t, k, (k + 1) % n, t0, span)
+                if not periodic:
+                    lo, hi = max(lo, float(t[0])), min(hi, float(t[-1]))
+                tk, mk = _locate_min(exact, lo, hi, tk, mk)
+                how = "exact"
+            if periodic and n > 1:
+                tk = t0 + (tk - t0) % span
+            out.append(SingularityEvent(tk, kind, mk, passed,
                                         None if speed is None else float(np.max(speed[a:b + 1])),
-                                        elsewhere))
+                                        elsewhere, obtained=how))
         i = j + 1
     return out
+
+
+def _step(t, i, j, t0, span):
+    """The time from sample ``i`` to the next one, ``j`` (rolled samples: past the cycle's
+    last comes its first, one period on). [s]"""
+    d = float(t[j] - t[i])
+    return d if d > 0.0 else d + span
 
 
 def _passages(measure, i, j):
@@ -248,6 +337,19 @@ def _passages(measure, i, j):
     for c0, c1 in zip(cross[:-1], cross[1:]):
         cuts.append(i + int(c0) + 1 + int(np.argmax(np.abs(seg[c0 + 1:c1 + 1]))))
     return [(a, b - 1 if b < j + 1 else b) for a, b in zip(cuts, cuts[1:] + [j + 1])]
+
+
+def _peak(f, t, size, periodic, period, peak):
+    """The largest ``|f|`` over the motion: a bounded maximiser over the two sample steps
+    beside the largest sample ``size`` (``peak``), no smaller than it."""
+    from scipy.optimize import minimize_scalar
+    n = len(t)
+    k = int(np.argmax(size))
+    lo = float(t[k - 1]) if k else (float(t[-1]) - period if periodic else float(t[0]))
+    hi = float(t[k + 1]) if k + 1 < n else (float(t[0]) + period if periodic else float(t[-1]))
+    r = minimize_scalar(lambda s: -abs(f(s)), bounds=(lo, hi), method="bounded",
+                        options={"xatol": REFINE_XTOL * (hi - lo)})
+    return max(peak, -float(r.fun)) if r.success and math.isfinite(r.fun) else peak
 
 
 def _near(a, b, tol, period):
@@ -285,7 +387,8 @@ def _where(name, motion, t, time) -> str:
 
 
 def singularity_events(linkage, motion, margin: float = DEFAULT_MARGIN,
-                       periodic: bool = False, output: str = "coordinate") -> list:
+                       periodic: bool = False, output: str = "coordinate",
+                       angles_at=None) -> list:
     """Events of a :class:`~hymac.linkage.two_input.base.TwoInputMotion` on ``linkage``
     (module docstring), in time order.
 
@@ -303,6 +406,13 @@ def singularity_events(linkage, motion, margin: float = DEFAULT_MARGIN,
     output : str
         ``"coordinate"``: the output is ``u`` (the leverages ``du/dq_k`` are its rank);
         ``"point"``: the output point (``dP/dq``'s rank, path mode).
+    angles_at : callable or None
+        ``angles_at(t) -> (q1, q2)`` of the motion at any times ``t`` [s] (the analysis'
+        exact chain, :meth:`~hymac.analysis.two_input_exact.TwoInputChain.angles`): each
+        event's time and measure are then located on the motion between the samples
+        (:attr:`SingularityEvent.obtained` ``"exact"``), else they are the samples'.  A
+        leverage's peak, its measure's scale, is refined the same way (a bounded maximiser
+        over the two sample steps beside the largest sample).
     """
     if not 0.0 < margin < 1.0:
         raise InputError("singularity_margin", margin, "must lie in (0, 1)")
@@ -314,19 +424,41 @@ def singularity_events(linkage, motion, margin: float = DEFAULT_MARGIN,
     period = (t[-1] - t[0] + step) if periodic and len(t) > 1 else 0.0
     events = []
     type_i = {1: [], 2: []}
+
+    def exact(measure_of):
+        """``measure_of(q1, q2)`` as a function of one time, on the motion (None without
+        ``angles_at``); periodic samples wrap the time into the cycle."""
+        if angles_at is None or len(t) < 2:
+            return None
+
+        def f(s):
+            s = float(s)
+            if period:
+                s = float(t[0]) + (s - float(t[0])) % period
+            q1, q2 = angles_at(np.array([s]))
+            return float(np.asarray(measure_of(q1, q2), float).reshape(-1)[0])
+        return f
+
     loop = getattr(linkage, "loop_jacobians", None)
     if loop is not None:
         j = loop(motion.q1, motion.q2)
-        events += _runs(t, j.direct, margin, "direct", periodic)
-        type_i[2] = _runs(t, j.inverse_servo, margin, "inverse_servo", periodic, motion.w2)
+
+        def part(key):
+            return exact(lambda q1, q2: getattr(loop(q1, q2), key))
+        events += _runs(t, j.direct, margin, "direct", periodic, exact=part("direct"))
+        type_i[2] = _runs(t, j.inverse_servo, margin, "inverse_servo", periodic, motion.w2,
+                          exact=part("inverse_servo"))
         if j.point_at_joint:
-            type_i[1] = _runs(t, j.inverse_constant, margin, "inverse_constant", periodic)
+            type_i[1] = _runs(t, j.inverse_constant, margin, "inverse_constant", periodic,
+                              exact=part("inverse_constant"))
         elif output == "point":
-            events += _runs(t, j.point_line, margin, "point_rank", periodic, motion.w2)
+            events += _runs(t, j.point_line, margin, "point_rank", periodic, motion.w2,
+                            exact=part("point_line"))
         events += type_i[1] + type_i[2]
     rod = getattr(linkage, "rod_sine", None)
     if rod is not None:
-        events += _runs(t, rod(motion.q1, motion.q2), margin, "rod_guide", periodic)
+        events += _runs(t, rod(motion.q1, motion.q2), margin, "rod_guide", periodic,
+                        exact=exact(rod))
     if output == "coordinate":
         d = linkage.output_derivatives(motion.q1, motion.q2)
         lev = {}
@@ -334,13 +466,19 @@ def singularity_events(linkage, motion, margin: float = DEFAULT_MARGIN,
                                   (2, "servo_leverage", d.u2, motion.w2)):
             slope = np.broadcast_to(np.asarray(slope, float), t.shape)
             peak = float(np.max(np.abs(slope))) if len(t) else 0.0
-            lev[k] = (_without(_runs(t, slope / peak, margin, name, periodic, w), type_i[k],
-                               tol, period) if peak > 0.0 else [])
+            key = "u1" if k == 1 else "u2"
+            f = exact(lambda q1, q2, key=key: np.broadcast_to(np.asarray(getattr(
+                linkage.output_derivatives(q1, q2), key), float), np.shape(q1)))
+            if f is not None and peak > 0.0 and np.any(np.abs(slope) < margin * peak):
+                peak = _peak(f, t, np.abs(slope), periodic, period, peak)   # (only if used)
+            g = None if f is None or peak <= 0.0 else (lambda s, f=f, p=peak: f(s) / p)
+            lev[k] = (_without(_runs(t, slope / peak, margin, name, periodic, w, exact=g),
+                               type_i[k], tol, period) if peak > 0.0 else [])
         both = [e for e in lev[2] if any(_near(e.time, c.time, tol, period) for c in lev[1])]
         name = getattr(linkage, "dead_centre_name", None)
         events += [SingularityEvent(e.time, "dead_centre", e.measure, e.passed,
                                     e.servo_speed_rad_s, e.servo_speed_elsewhere_rad_s,
-                                    _where(name, motion, t, e.time))
+                                    _where(name, motion, t, e.time), e.obtained)
                    for e in both]
         events += _without(lev[1], both, tol, period) + _without(lev[2], both, tol, period)
     return sorted(events, key=lambda e: e.time)
