@@ -424,7 +424,8 @@ def _with_extremes(rig, spec, core, results, singular_knots, couplings, method, 
             req = getattr(res, role)
             if req is not None:
                 ranges, jumps = ext.drives[(name, role)]
-                kw[role] = replace(req, extremes=ranges, jumps=jumps)
+                kw[role] = replace(req, extremes=ranges, jumps=jumps,
+                                   integrals=getattr(ext, "integrals", {}).get((name, role), {}))
         out[name] = replace(res, **kw)
     # findings: the crank's jumps and the servo's torque and power jumps, one line per
     # knot (every drive's jumps are in its DriveRequirement.jumps and the report's table)

@@ -38,10 +38,11 @@ it; the one-sided limits agree to ``~1e-12`` where the quantity is continuous).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
+from hymac.analysis.quadrature import drive_integrals
 from hymac.analysis.split import analyse_arrangement
 from hymac.linkage.inverse import crank_state
 from hymac.results.extremes import Extreme, Jump, Range
@@ -71,11 +72,16 @@ class MotionExtremes:
     drives : dict
         ``{(arrangement, role): ({quantity: Range}, [Jump])}``, role ``"servo"`` or
         ``"constant_speed_motor"``.
+    integrals : dict
+        ``{(arrangement, role): integrals}`` of the motion itself
+        (:func:`hymac.analysis.quadrature.drive_integrals`, the two-input analysis' route)
+        for every drive whose torque is bounded; the others' are the samples' (absent).
     """
 
     crank: dict
     crank_jumps: list
     drives: dict
+    integrals: dict = field(default_factory=dict)
 
 
 class _Chain:
@@ -327,7 +333,13 @@ def motion_extremes(rig, spec, core, results, singular_knots, couplings) -> Moti
         r, j = drives.setdefault(owner, ({}, []))
         r[quantity] = ranges[key]
         j.extend(jumps[key])
-    return MotionExtremes(crank=crank, crank_jumps=crank_jumps, drives=drives)
+    # the cycle integrals of the motion (RMS torque, energies): Gauss-Kronrod on the smooth
+    # pieces, as the two-input analysis; not where the torque is unbounded (a dwell
+    # singularity: the samples' trapezoid, labelled so)
+    bounded = [owner for owner in drives if not unbounded((owner, "torque"))]
+    integrals = drive_integrals(chain, bounded)[0] if bounded else {}
+    return MotionExtremes(crank=crank, crank_jumps=crank_jumps, drives=drives,
+                          integrals=integrals)
 
 
 def function_extremes(chain, sampled: dict, sampling: str, label, unbounded=None):

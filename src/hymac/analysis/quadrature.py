@@ -27,7 +27,12 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["CycleQuadrature", "cycle_quadrature", "bracketed_roots", "sign_brackets",
+           "drive_integrals", "chain_breaks", "QUADRATURE_CELLS",
            "GK15_NODES", "GK15_WEIGHTS", "G7_WEIGHTS"]
+
+#: Sub-intervals a cycle of the quadrature (at most; the pieces' ends add more): the bound
+#: of 15-point Gauss-Kronrod on T/240 is ~1e-9 of the energies on the examples.
+QUADRATURE_CELLS = 240
 
 _X = (0.991455371120812639206854697526329, 0.949107912342758524526189684047851,
       0.864864423359769072789712788640926, 0.741531185599394439863864773280788,
@@ -144,3 +149,125 @@ def bracketed_roots(fun, lo, hi, f_lo, f_hi, tol: float, iterations: int = 60) -
         hi, fh = np.where(left, hi, t), np.where(left, fh, ft)
         side = np.where(left, 1, -1)
     return t
+
+
+def chain_breaks(chain, extra=()) -> np.ndarray:
+    """The ends of an analysis chain's smooth pieces over its cycle: its motion's
+    ``knot_times``, the load's ``kinks`` and ``extra`` times, within the cycle, merged
+    closer than ``1e-9`` of the period. [s]"""
+    t0, t1 = chain.knot_times[0], chain.knot_times[-1]
+    period = t1 - t0
+    b = np.unique(np.concatenate([chain.knot_times, chain.kinks, np.asarray(extra, float)]))
+    b = b[(b >= t0) & (b <= t1)]
+    keep = np.append(True, np.diff(b) > 1e-9 * period)
+    b = b[keep]
+    b[-1] = t1
+    return b
+
+
+def _evaluate(chain, t):
+    """``chain.evaluate`` at times ``t`` (inside the smooth pieces), each point continued
+    from a sample of its own piece (a chain with its own ``near`` chooses): the uniform
+    sample ``chain.t_s`` at or before it, or the next one where a piece's end lies from
+    that sample up to the point -- a sample on a knot (a dead centre the slider rests on,
+    where the crank speed steps) holds one side's branch only."""
+    if hasattr(chain, "near"):
+        return chain.evaluate(t)
+    t = np.asarray(t, float)
+    t_s, n = chain.t_s, chain.t_s.size
+    period = chain.knot_times[-1] - chain.knot_times[0]
+    k = np.floor((t - t_s[0]) / (period / n) + 1e-9).astype(int)
+    k = np.clip(k, 0, n - 1)
+    ends = chain_breaks(chain)
+    tol = 1e-12 * period
+    # a piece's end in [t_s[k] - tol, t): the sample is not in the point's piece
+    i = np.searchsorted(ends, t_s[k] - tol, side="left")
+    after = (i < ends.size) & (ends[np.minimum(i, ends.size - 1)] < t)
+    near = np.where(after, (k + 1) % n, k)
+    return chain.evaluate(t, near)
+
+
+def drive_integrals(chain, keys, flywheel=None, between: str | None = None):
+    """Every drive's cycle integrals of the motion itself: RMS torque, motoring and
+    regenerating energy, with their bounds (module docstring), for any analysis chain --
+    ``evaluate(t[, near]) -> {(key, quantity): array}`` with ``"torque"`` and ``"power"``,
+    ``knot_times``, ``kinks`` and ``t_s`` -- the two-input analysis'
+    (:mod:`hymac.analysis.two_input_exact`) and the slider-crank's
+    (:mod:`hymac.analysis.extremes`).
+
+    Two passes: the first quadrature, cut at the pieces' ends (:func:`chain_breaks`), gives
+    the mean of ``flywheel``'s power; the second is cut at every power's zero crossing (the
+    kinks of ``max(P, 0)``) and at ``flywheel``'s ``P = mean`` (its energy's extremes),
+    found by :func:`bracketed_roots` to ``1e-9`` of the period (a kink misplaced by ``dt``
+    errs by ``|P'| dt^2 / 2``).  Sub-intervals: ``T / QUADRATURE_CELLS`` at most.
+
+    Parameters
+    ----------
+    chain
+        The analysis chain.
+    keys : sequence
+        The drives (``key`` of ``(key, quantity)``).
+    flywheel : key or None
+        A drive whose mean power and energy fluctuation are wanted (the constant-speed
+        motor's, for its flywheel).
+    between : str or None
+        The pieces' ends in words, for the rule's text (default the chain's
+        ``breaks_text``, else knots, load breakpoints and zero crossings).
+
+    Returns
+    -------
+    (dict, dict or None)
+        ``{key: {"torque_rms": [N m], "energy_motoring": [J], "energy_regenerating": [J],
+        "integration": rule and bounds}}`` (:attr:`~hymac.analysis.requirements.
+        DriveRequirement.integrals`), and for ``flywheel`` ``mean_power_W``,
+        ``mean_power_bound_W``, ``energy_fluctuation_J``, ``energy_fluctuation_bound_J``.
+    """
+    keys = list(keys)
+    T = float(chain.knot_times[-1] - chain.knot_times[0])
+    step = T / QUADRATURE_CELLS
+    quad = cycle_quadrature(chain_breaks(chain), step)
+    mean = 0.0
+    if flywheel is not None:      # pass 1: the mean power of the flywheel's motor
+        vals = _evaluate(chain, quad.t)
+        mean = quad.integral(vals[(flywheel, "power")])[0] / T
+    else:
+        vals = _evaluate(chain, quad.t)
+    funcs = [(key, 0.0) for key in keys] + ([(flywheel, mean)] if flywheel is not None else [])
+    brackets = [sign_brackets(quad, vals[(key, "power")] - level) for key, level in funcs]
+    which = np.concatenate([np.full(b[0].size, i) for i, b in enumerate(brackets)])
+    levels = np.array([level for _, level in funcs])
+
+    def shifted(t):                     # every bracket's power less its level, one pass
+        v = _evaluate(chain, t)
+        rows = np.stack([v[(key, "power")] for key, _ in funcs])
+        return rows[which, np.arange(which.size)] - levels[which]
+
+    lo, hi, flo, fhi = (np.concatenate([b[k] for b in brackets]) for k in range(4))
+    roots = bracketed_roots(shifted, lo, hi, flo, fhi, 1e-9 * T)
+    quad = cycle_quadrature(chain_breaks(chain, roots), step)
+    vals = _evaluate(chain, quad.t)
+    between = between or getattr(chain, "breaks_text",
+                                 "the knots, the load's breakpoints and the powers' zero "
+                                 "crossings")
+    rule = (f"Gauss-Kronrod (15 points) on {quad.edges.size - 1} sub-intervals of the smooth "
+            f"pieces between {between}")
+    out = {}
+    for key in keys:
+        p, tq = vals[(key, "power")], vals[(key, "torque")]
+        e_mot, b_mot = quad.integral(np.maximum(p, 0.0))
+        e_reg, b_reg = quad.integral(np.maximum(-p, 0.0))
+        sq, b_sq = quad.integral(tq * tq)
+        rms = float(np.sqrt(max(sq, 0.0) / T))
+        b_rms = b_sq / (2.0 * T * rms) if rms > 0 else float(np.sqrt(b_sq / T))
+        out[key] = {"torque_rms": rms, "energy_motoring": e_mot, "energy_regenerating": e_reg,
+                    "integration": f"{rule}; bounds |K15 - G7|: RMS torque {b_rms:.2g} N m, "
+                                   f"energies {b_mot:.2g} J, {b_reg:.2g} J"}
+    fly = None
+    if flywheel is not None:
+        p1 = vals[(flywheel, "power")]
+        work, b_work = quad.integral(p1)
+        e, b_e = quad.cumulative(p1 - work / T)
+        fly = {"mean_power_W": work / T, "mean_power_bound_W": b_work / T,
+               "energy_fluctuation_J": float(np.max(e) - np.min(e)),
+               "energy_fluctuation_bound_J": 2.0 * b_e}
+    return out, fly

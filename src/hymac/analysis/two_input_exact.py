@@ -33,18 +33,18 @@ its extremes are ``hymac analyse``'s.
 
 from __future__ import annotations
 
-import math
 from dataclasses import replace
 
 import numpy as np
 
 from hymac.analysis.extremes import function_extremes, load_kinks
-from hymac.analysis.quadrature import bracketed_roots, cycle_quadrature, sign_brackets
+from hymac.analysis.quadrature import QUADRATURE_CELLS, chain_breaks, drive_integrals
 from hymac.linkage.two_input.base import input_torques
 from hymac.linkage.two_input.inverse import servo_rates
 from hymac.linkage.two_input.motion import TwoInputMotion
 
-__all__ = ["TwoInputChain", "DRIVES", "exact_figures", "drive_quantities"]
+__all__ = ["TwoInputChain", "DRIVES", "exact_figures", "drive_quantities",
+           "QUADRATURE_CELLS"]   # (the quadrature's, re-exported)
 
 #: The drives of the two-input analysis, ``(arrangement, role)``, each driving crank 1 or 2.
 DRIVES = {("hybrid", "constant_speed_motor"): 1, ("hybrid", "servo"): 2,
@@ -53,9 +53,6 @@ _QUANTITIES = {"speed": "rad/s", "acceleration": "rad/s^2", "torque": "N m", "po
 _NAMES = {"constant_speed_motor": "constant-speed motor", "servo": "servo",
           "servo_1": "crank-1 servo"}
 _NEWTON = 30
-#: Sub-intervals a cycle of the quadrature (at most; the pieces' ends add more): the bound
-#: of 15-point Gauss-Kronrod on T/240 is ~1e-9 of the energies on the examples.
-QUADRATURE_CELLS = 240
 
 
 class TwoInputChain:
@@ -182,13 +179,8 @@ def _label(key):
 
 
 def _breaks(chain, extra=()) -> np.ndarray:
-    b = np.unique(np.concatenate([chain.knot_times, chain.kinks, np.asarray(extra, float)]))
-    t0, t1 = chain.knot_times[0], chain.knot_times[-1]
-    b = b[(b >= t0) & (b <= t1)]
-    keep = np.append(True, np.diff(b) > 1e-9 * chain.period)
-    b = b[keep]
-    b[-1] = t1
-    return b
+    """:func:`hymac.analysis.quadrature.chain_breaks` (kept for the path chain)."""
+    return chain_breaks(chain, extra)
 
 
 def exact_figures(chain: TwoInputChain, requirements: dict) -> tuple[dict, dict]:
@@ -214,51 +206,11 @@ def exact_figures(chain: TwoInputChain, requirements: dict) -> tuple[dict, dict]
             sampled[(key, q)] = np.asarray(getattr(r, q), float)
     n = chain.t_s.size
     ranges, jumps = function_extremes(chain, sampled, f"{n} points a cycle", _label)
-    T = chain.period
-    step = T / QUADRATURE_CELLS
-    # pass 1: the mean power of the constant-speed motor (smooth on the pieces)
-    quad = cycle_quadrature(_breaks(chain), step)
-    vals = chain.evaluate(quad.t)
-    cs = ("hybrid", "constant_speed_motor")
-    mean = quad.integral(vals[(cs, "power")])[0] / T
-    # pass 2: cut at every power's zero crossings and at P1 = mean (the flywheel's extremes)
-    funcs = [(key, 0.0) for key in requirements] + [(cs, mean)]
-    brackets = [sign_brackets(quad, vals[(key, "power")] - level) for key, level in funcs]
-    which = np.concatenate([np.full(b[0].size, i) for i, b in enumerate(brackets)])
-    levels = np.array([level for _, level in funcs])
-
-    def shifted(t):                     # every bracket's power less its level, one pass
-        v = chain.evaluate(t)
-        rows = np.stack([v[(key, "power")] for key, _ in funcs])
-        return rows[which, np.arange(which.size)] - levels[which]
-
-    lo, hi, flo, fhi = (np.concatenate([b[k] for b in brackets]) for k in range(4))
-    # a kink of max(P, 0) misplaced by dt errs by ~ |P'| dt^2 / 2: nothing at 1e-9 T
-    roots = bracketed_roots(shifted, lo, hi, flo, fhi, 1e-9 * T)
-    quad = cycle_quadrature(_breaks(chain, roots), step)
-    vals = chain.evaluate(quad.t)
-    between = getattr(chain, "breaks_text",
-                      "the knots, the load's breakpoints and the powers' zero crossings")
-    rule = (f"Gauss-Kronrod (15 points) on {quad.edges.size - 1} sub-intervals of the smooth "
-            f"pieces between {between}")
+    integrals, flywheel = drive_integrals(chain, list(requirements),
+                                          flywheel=("hybrid", "constant_speed_motor"))
     out = {}
     for key, r in requirements.items():
-        p, tq = vals[(key, "power")], vals[(key, "torque")]
-        e_mot, b_mot = quad.integral(np.maximum(p, 0.0))
-        e_reg, b_reg = quad.integral(np.maximum(-p, 0.0))
-        sq, b_sq = quad.integral(tq * tq)
-        rms = math.sqrt(max(sq, 0.0) / T)
-        b_rms = b_sq / (2.0 * T * rms) if rms > 0 else math.sqrt(b_sq / T)
-        integrals = {"torque_rms": rms, "energy_motoring": e_mot, "energy_regenerating": e_reg,
-                     "integration": f"{rule}; bounds |K15 - G7|: RMS torque {b_rms:.2g} N m, "
-                                    f"energies {b_mot:.2g} J, {b_reg:.2g} J"}
         ext = {q: ranges[(key, q)] for q in _QUANTITIES}
         jj = [j for q in ("acceleration", "torque", "power") for j in jumps[(key, q)]]
-        out[key] = replace(r, extremes=ext, jumps=jj, integrals=integrals)
-    p1 = vals[(cs, "power")]
-    work, b_work = quad.integral(p1)
-    e, b_e = quad.cumulative(p1 - work / T)
-    flywheel = {"mean_power_W": work / T, "mean_power_bound_W": b_work / T,
-                "energy_fluctuation_J": float(np.max(e) - np.min(e)),
-                "energy_fluctuation_bound_J": 2.0 * b_e}
+        out[key] = replace(r, extremes=ext, jumps=jj, integrals=integrals[key])
     return out, flywheel
