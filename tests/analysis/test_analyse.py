@@ -78,8 +78,9 @@ def test_energy_per_cycle_sums_to_zero_for_the_smooth_motion(rig):
     # over a periodic cycle with no losses and no load the motors return what they give;
     # the power has steps where the quintic joins step in jerk, so the sampled sum errs by
     # at most the rectangle rule's bound dt x TV(P) and converges at least as the step
-    def residual(points):
-        h = analyse_motion(rig, rig.motions["rr"], points=points).arrangements["hybrid"]
+    def residual(points, exact=False):
+        h = analyse_motion(rig, rig.motions["rr"], points=points,
+                           exact=exact).arrangements["hybrid"]
         net = sum(r.energy_motoring - r.energy_regenerating
                   for r in (h.servo, h.constant_speed_motor))
         scale = sum(r.energy_motoring for r in (h.servo, h.constant_speed_motor))
@@ -87,9 +88,16 @@ def test_energy_per_cycle_sums_to_zero_for_the_smooth_motion(rig):
         bound = (0.3 / points) * float(np.sum(np.abs(np.diff(np.append(p, p[0])))))
         return abs(net) / scale, bound / scale
     # (the crank acceleration steps at the dead centres, where the jerk steps)
+    # (the samples' route, exact=False: the trapezoid over the samples)
     (r1, b1), (r2, b2) = residual(360), residual(36000)
     assert r1 < b1 and r2 < b2
     assert r2 < r1 / 100
+    # the motion's energies (audit 11, item 8: Gauss-Kronrod on the smooth pieces, as hymac
+    # two-input): the balance closes to round-off at any count, the quadrature's bound
+    # |K15 - G7| being ~1e-14 J of the ~4.5 J turned over
+    for n in (360, 1000):
+        r, _ = residual(n, exact=True)
+        assert r < 1e-12
 
 
 def test_dwell_motions_are_flagged_singular_rr_is_not(result):
