@@ -40,7 +40,7 @@ from pathlib import Path
 import numba
 from numba.core.caching import FunctionCache
 
-__all__ = ["cached_njit", "SafeCache", "process_bound", "kernel_sources_digest"]
+__all__ = ["cached_njit", "SafeCache", "process_bound", "kernel_sources_digest", "cache_is_cold"]
 
 _log = logging.getLogger("hymac.jit")
 
@@ -133,3 +133,20 @@ def cached_njit(*args, **options) -> Callable:
     if args and callable(args[0]) and len(args) == 1 and not options:
         return decorate(args[0])
     return decorate
+
+
+def cache_is_cold(dispatcher) -> bool:
+    """True if ``dispatcher`` (a :func:`cached_njit` function) has no machine code on disk
+    for these sources: its numba index is missing, of another numba version, or stamped for
+    other sources (:func:`kernel_sources_digest`; numba's ``_load_index`` returns no
+    overloads then), so its first call compiles -- the cue for a "compiling" message.
+    Cheap: one small pickle read, no compilation.  False for anything without a
+    :class:`SafeCache` (not ours to judge)."""
+    cache = getattr(dispatcher, "_cache", None)
+    if not isinstance(cache, SafeCache):
+        return False
+    try:
+        cache._stamp()
+        return not cache._cache_file._load_index()
+    except Exception:  # noqa: BLE001 - an unreadable index is a miss: it will compile
+        return True

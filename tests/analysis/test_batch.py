@@ -31,7 +31,7 @@ def _scalar(rig, knots, rho, g, js, eta=1.0, load=None, arrangement="hybrid"):
     m = analyse_motion(r, spec, arrangements=[arrangement], step_study=False)
     h = m.arrangements[arrangement]
     # the batch routes state that their figures are sampled: compare with the samples
-    sampled = lambda req: replace(req, extremes={}).metrics()
+    sampled = lambda req: replace(req, extremes={}, integrals={}).metrics()
     if h.constant_speed_motor is None:
         s = sampled(h.servo)
         return m, {"servo_torque_min_Nm": s["torque_Nm"]["min"], "servo_torque_max_Nm": s["torque_Nm"]["max"],

@@ -181,6 +181,33 @@ def _last_of(n: int) -> str:
     return "one cycle" if n == 1 else f"last of {n} cycles"
 
 
+#: The compiled entry kernel of each run (drive, integrator; the differential's dc loop):
+#: its callees are compiled into it, so its cache tells whether the run compiles.
+_ENTRY_KERNELS = {("ideal", "rk4"): ("two_input_kernel", "run_loop"),
+                  ("ideal", "dopri5"): ("two_input_dopri5", "run_adaptive"),
+                  ("ideal", "dop853"): ("two_input_dop853", "run_adaptive"),
+                  ("dc", None): ("two_input_dc_kernel", "run_dc_loop"),
+                  ("dc", "differential"): ("two_input_dc_differential_kernel",
+                                           "run_differential_dc_loop"),
+                  ("ac", None): ("two_input_ac_kernel", "run_ac_loop")}
+
+
+def _kernels_cold(plan, machine) -> bool:
+    """The run's entry kernel has no machine code in the compiler's disk cache
+    (:func:`hymac._jit.cache_is_cold`): its first call compiles for 40-80 s."""
+    import importlib
+    from hymac._jit import cache_is_cold
+    drive = plan.drive
+    key = ((drive, plan.integrator) if drive == "ideal" else
+           (drive, "differential") if drive == "dc" and getattr(machine, "kind", None)
+           == "differential" else (drive, None))
+    entry = _ENTRY_KERNELS.get(key)
+    if entry is None:
+        return False
+    module = importlib.import_module(f"hymac.simulation.{entry[0]}")
+    return cache_is_cold(getattr(module, entry[1]))
+
+
 def main_from_args(args) -> int:
     """Run ``hymac two-input``; returns 0, or 3 when a motion's machine does not repeat its
     cycle (``follows_design`` False: not rated, no flywheel); bad input raises an
@@ -215,6 +242,8 @@ def main_from_args(args) -> int:
         # the drives, the stroke check, the accuracy and the periodicity: the same run as
         # hymac.simulate_machine's (simulation/two_input_machine.py)
         from hymac.simulation.two_input_machine import run_machine
+        if _kernels_cold(plan, machine):
+            progress("compiling the simulation kernels (first run only, ~1 min)")
         for name, m in result.motions.items():
             progress(f"simulating motion {name} for {_cycles(plan.cycles)} ({plan.drive} "
                      "drives)")
