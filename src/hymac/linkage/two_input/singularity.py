@@ -43,7 +43,12 @@ not repeated (type I implies it), and the two leverages vanishing together are o
 ``dead_centre`` event.
 
 A run of samples with ``|measure| < margin`` gives one event at its smallest value; a sign
-change of the measure inside it marks a passage (like a slider-crank dead centre).
+change of the measure inside it marks a passage (like a slider-crank dead centre).  Given
+the motion's exact kinematics (``angles_at``, the analysis chain), the event is located on
+the motion rather than at a sample: a passage at the measure's root (Brent, in the sample
+step of the sign change; measure 0), a near miss at the smallest ``|measure|`` over the two
+sample steps beside the smallest sample (a bounded minimiser), so neither depends on the
+sampling (:attr:`SingularityEvent.obtained`).
 
 Near the servo-side kinds (:data:`SERVO_KINDS`) the servo speed ``w2 = (v - u_1 w1) / u_2``
 (:mod:`.inverse`; in path mode from ``[dP/dq2, -dX/ds]``) is a ratio of two small numbers:
