@@ -334,10 +334,10 @@ def _scalar_row(study: Study, x: np.ndarray) -> dict:
     # the drives' figures, by the one rule (hymac.results.figures), with the extremes of
     # the study.points samples: the batch routes' definition, so that every row of a study
     # means the same whichever route computed it (the exact extremes of one design are
-    # `hymac analyse`'s)
-    s = replace(r.servo, extremes={}).figures()
+    # `hymac analyse`'s, as are its integrals of the motion)
+    s = replace(r.servo, extremes={}, integrals={}).figures()
     c = None if r.constant_speed_motor is None else \
-        replace(r.constant_speed_motor, extremes={}).figures()
+        replace(r.constant_speed_motor, extremes={}, integrals={}).figures()
     row = {"servo_torque_min_Nm": s.torque.min.value, "servo_torque_max_Nm": s.torque.max.value,
            "servo_torque_rms_Nm": s.torque_rms, "servo_speed_min_rad_s": s.speed.min.value,
            "servo_speed_max_rad_s": s.speed.max.value, "servo_power_min_W": s.power.min.value,
