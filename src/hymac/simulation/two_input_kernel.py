@@ -2,7 +2,10 @@
 :mod:`hymac.simulation.two_input` in one numba function.
 
 The same equations as the Python loop there (its module docstring), on the compiled
-linkage terms of :func:`hymac.linkage.two_input.compiled.direct_terms`::
+linkage terms of a five-bar or a press
+(:func:`hymac.linkage.two_input.compiled.planar_terms_acc`, which leaves out the
+differential's flag test of ``direct_terms_acc``: the differential runs the Python loop
+here and the dc/ac kernels; :func:`switch_control` refuses its ``prm``)::
 
     (M(q) + diag(J1, J2)) q'' = (n1 T1, n2 T2) - c(q, q') - dV/dq + F (u_1, u_2)
     T1 = T1_mean + k (w_nom - q1') n1
@@ -57,7 +60,7 @@ import math
 import numpy as np
 
 from hymac._jit import cached_njit
-from hymac.linkage.two_input.compiled import direct_terms, direct_terms_acc
+from hymac.linkage.two_input.compiled import _DIFF_FLAG, planar_terms_acc
 from hymac.simulation.two_input_load_feedforward import load_torque
 from hymac.simulation.two_input_load import (STICK, after_speed_zero, after_stick,
                                              piece_force, segment_of, side_force, side_forces,
@@ -229,10 +232,10 @@ def _accelerations(w1, w2, T1, T2, m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv
 @cached_njit(inline="always", **_JIT)
 def _rhs(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke):
     """(q1', q2', q1'', q2'') of the closed loop at one state on the exact linkage terms
-    (:func:`hymac.linkage.two_input.compiled.direct_terms_acc`)."""
+    (:func:`hymac.linkage.two_input.compiled.planar_terms_acc`)."""
     c, cp, tff = _command(q1, ctrl, breaks, cmd, ff)
     T1, T2 = _laws(c, cp, tff, w1, q2, w2, ctrl)
-    m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv = direct_terms_acc(q1, q2, w1, w2, prm)
+    m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv = planar_terms_acc(q1, q2, w1, w2, prm)
     return _accelerations(w1, w2, T1, T2, m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv, ctrl,
                           lpos, lforce, stroke)
 
@@ -248,7 +251,7 @@ def _rhs_table(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke,
         q1 - ctrl[Q10], q2 - ctrl[Q20] - c, cp, w1, w2, tab, tprm, stroke != 0)
     uvv = 0.0
     if not inside or (stroke != 0 and ctrl[SIDE] == STICK):
-        m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv = direct_terms_acc(q1, q2, w1, w2, prm)
+        m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv = planar_terms_acc(q1, q2, w1, w2, prm)
     return _accelerations(w1, w2, T1, T2, m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv, ctrl,
                           lpos, lforce, stroke)
 
@@ -261,7 +264,7 @@ def _load_state(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff):
     loop's mass matrix [kg m^2]."""
     c, cp, tff = _command(q1, ctrl, breaks, cmd, ff)
     T1, T2 = _laws(c, cp, tff, w1, q2, w2, ctrl)
-    m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv = direct_terms_acc(q1, q2, w1, w2, prm)
+    m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv = planar_terms_acc(q1, q2, w1, w2, prm)
     f1 = ctrl[N1] * T1 - c1 - g1
     f2 = ctrl[N2] * T2 - c2 - g2
     a11, a22 = m11 + ctrl[J1], m22 + ctrl[J2]
@@ -335,7 +338,7 @@ def _rhs_guard(q1, q2, w1, w2, use_tab, prm, ctrl, breaks, cmd, ff, lpos, lforce
     functions give on their own: the same operations on the same operands."""
     c, cp, tff = _command(q1, ctrl, breaks, cmd, ff)
     T1, T2 = _laws(c, cp, tff, w1, q2, w2, ctrl)
-    m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv = direct_terms_acc(q1, q2, w1, w2, prm)
+    m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv = planar_terms_acc(q1, q2, w1, w2, prm)
     # the guard, as _load_state and _guards (the stick force only in a stick, where alone
     # the guards read it)
     feq = 0.0
@@ -411,7 +414,12 @@ def apply_switch(y, t, kind, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke, e
 @cached_njit(**_JIT)
 def switch_control(y0, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke):
     """The control row with the two slots ``SIDE, SEG`` appended: the load's region at the
-    state ``y0`` (a copy; the kernels write the region there at each located switch)."""
+    state ``y0`` (a copy; the kernels write the region there at each located switch).
+    Every run of these kernels starts here: a differential's ``prm`` (flag 2) raises
+    ``ValueError``, as :func:`planar_terms_acc` would read it as a five-bar's."""
+    if prm[0] == _DIFF_FLAG:
+        raise ValueError("the two-input kernels take a five-bar's or a press' terms, "
+                         "not the differential's")
     n = ctrl.shape[0]
     out = np.zeros(n + 2)
     out[:n] = ctrl
@@ -729,7 +737,7 @@ def sample_figures(states, ctrl, breaks, cmd, ff, designed, prm):
     for i in range(n):
         q1, q2, w1, w2 = states[i, 0], states[i, 1], states[i, 2], states[i, 3]
         t1[i], t2[i] = _torques(q1, w1, q2, w2, ctrl, breaks, cmd, ff)
-        u[i] = direct_terms(q1, q2, 0.0, 0.0, prm)[7]
+        u[i] = planar_terms_acc(q1, q2, 0.0, 0.0, prm)[7]
         j, s = _locate(q1 - ctrl[Q10], breaks)
         ud[i] = _cubic(designed, j, s, 0)
         q2c[i] = ctrl[Q20] + _cubic(cmd, j, s, 0)

@@ -75,7 +75,7 @@ from hymac.errors import InputError
 from hymac.linkage._sincos import sincos
 
 __all__ = ["pack", "packable", "dynamics_terms", "dynamics_terms_into", "direct_terms",
-           "direct_terms_acc", "outputs",
+           "direct_terms_acc", "planar_terms_acc", "outputs",
            "velocity_terms_from_slopes",
            "CompiledTerms", "POINTS", "ANGLES", "DIRECT", "DIFFERENTIAL", "is_differential"]
 
@@ -326,8 +326,22 @@ def direct_terms(q1, q2, w1, w2, prm):
 @cached_njit(cache=True, error_model="numpy", fastmath=_FAST, forceinline=True)
 def direct_terms_acc(q1, q2, w1, w2, prm):
     """``(m11, m12, m22, c1, c2, dV/dq1, dV/dq2, u, u1, u2, u_vv)`` at one state, directly
-    (module docstring: the direct route), in scalars; ``prm`` from :func:`pack`. NaN where
-    the mechanism does not assemble. [kg m^2, N m, N m, m, m/rad]
+    (module docstring: the direct route), in scalars; ``prm`` from :func:`pack`: the
+    differential's (:func:`_differential_terms`) or the five-bar's and the press'
+    (:func:`planar_terms_acc`). NaN where the mechanism does not assemble.
+    [kg m^2, N m, N m, m, m/rad, m/s^2]"""
+    if prm[0] == _DIFF_FLAG:
+        return _differential_terms(q1, q2, w1, w2, prm)
+    return planar_terms_acc(q1, q2, w1, w2, prm)
+
+
+@cached_njit(cache=True, error_model="numpy", fastmath=_FAST, forceinline=True)
+def planar_terms_acc(q1, q2, w1, w2, prm):
+    """:func:`direct_terms_acc` of a five-bar or a press (``prm`` of :func:`pack`, not the
+    differential's, which this does not test for): the loops that only ever take these
+    (:mod:`hymac.simulation.two_input_kernel` and its adaptive integrators) call it
+    directly, without the flag's branch in their dependent chain (it cost the press' RK4
+    kernel 1.32 -> 1.47 ms a run, measured A/B at 0ae0f05).
 
     The positions once, with one shared sine/cosine per crank
     (:func:`hymac.linkage._sincos.sincos`); the Jacobian columns from the loop's velocity
@@ -342,8 +356,6 @@ def direct_terms_acc(q1, q2, w1, w2, prm):
     and ``u_vv = n . a_out``, the output's velocity-product acceleration
     ``q'^T (d^2 u / dq^2) q'`` (so that ``u'' = u1 q1'' + u2 q2'' + u_vv``) [m/s^2].
     """
-    if prm[0] == _DIFF_FLAG:
-        return _differential_terms(q1, q2, w1, w2, prm)
     ground, r1, r2, b1, b2, asm = prm[1], prm[2], prm[3], prm[4], prm[5], prm[6]
     p, h = prm[7], prm[8]
     s1q, c1q = sincos(q1)
