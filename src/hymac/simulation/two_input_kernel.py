@@ -225,8 +225,10 @@ def _accelerations(w1, w2, T1, T2, m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv
             F = side_force(u, side, int(ctrl[SEG]), lpos, lforce, stroke)
         f1 = f1 + F * u1
         f2 = f2 + F * u2
-    det = a11 * a22 - a12 * a12
-    return w1, w2, (a22 * f1 - a12 * f2) / det, (a11 * f2 - a12 * f1) / det
+    # one reciprocal of the determinant, from the mass matrix alone: it is ready before
+    # the forces (which wait for the velocity terms), so no division follows them
+    idet = 1.0 / (a11 * a22 - a12 * a12)
+    return w1, w2, (a22 * f1 - a12 * f2) * idet, (a11 * f2 - a12 * f1) * idet
 
 
 @cached_njit(inline="always", **_JIT)

@@ -370,15 +370,20 @@ def planar_terms_acc(q1, q2, w1, w2, prm):
     k = b1 * b1 - b2 * b2 + ss
     disc = 4.0 * b1 * b1 * ss - k * k
     root = math.sqrt(disc) if disc >= 0.0 else np.nan
+    rdisc = 1.0 / disc                              # beside the root, not after it
     w = prm[_N_PRM + 16] / ss                       # 1 / (2 b1 s^2)
     ca, sa = k * w, asm * root * w                  # cos g / s, sigma sin g / s
     e1x = rx * ca - ry * sa
     e1y = ry * ca + rx * sa
     ex, ey = cx + b1 * e1x, cy + b1 * e1y
     gx, gy = ex - dx, ey - dy                       # E - D = b2 e2
-    # the loop's matrix [b1 n1, -b2 n2] (n = e rotated by +90 deg) and its inverse
+    # the loop's matrix [b1 n1, -b2 n2] (n = e rotated by +90 deg) and its inverse: its
+    # determinant b1 (e1y gx - e1x gy) = -b1 sa s^2 = -sigma root / 2 in closed form
+    # (sympy, tests), so ``inv = -2 sigma / root = -2 sigma root / disc`` comes from the
+    # root and ``1 / disc`` side by side, off the chain through e1 and E (and without the
+    # cancellation of the product form near the loop's singularity, root -> 0)
     k1x, k1y, k2x, k2y = -b1 * e1y, b1 * e1x, gy, -gx
-    inv = 1.0 / (k1x * k2y - k2x * k1y)
+    inv = -2.0 * asm * root * rdisc
     # Jacobian columns (q' = e1, e2): C' = r1 n(q1), D' = r2 n(q2), rhs D' - C'
     jc1x, jc1y = -cy, cx
     jd2x, jd2y = -r2 * s2q, r2 * c2q
