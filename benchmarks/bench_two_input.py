@@ -8,7 +8,14 @@ and speed q2' [rad/s] at the 360 samples of the second cycle against scipy's DOP
 rtol = atol = 1e-12.  The process load is left out of the timed comparison (scipy's
 peer does not locate its switches; the compiled loops locate them,
 :mod:`hymac.simulation.two_input_load`): the compiled RK4 loop, dop853 and dopri5 with the
-load are timed for information.
+load are timed for information.  The servo's feed-forward is the default law
+(``load_feedforward="state"``): without the load in the plant, the load-free inverse
+dynamics.  Before that law became the default (the merge of loadff, a6a0cb3) the rows fed
+forward the analysis' servo torque by phase, the designed load's torque included, into a
+plant without the load -- a torque the plant did not have, stepping at the load's edges:
+the peer needed 5,324-5,354 evaluations there against 4,292 now (measured on the same code
+with ``load_feedforward="phase"``: 5,354), so rows before and after that merge are not
+comparable evaluation for evaluation.
 
 Rows:
 1. hymac, compiled loop (:mod:`hymac.simulation.two_input_kernel`), one run of 3,600
@@ -86,8 +93,9 @@ def main() -> None:
     a = analyse_two_input(machine, ["dwell_press"], points=360).motions["dwell_press"]
     spec = dataclasses.replace(machine.motions["dwell_press"], load=None)
     kw = dict(cycles=CYCLES, samples=360, spec=spec)
-    print(f"two-input closed loop, seven-link press, {CYCLES} cycles of {STEPS} RK4 steps "
-          f"(load average {os.getloadavg()[0]:.2f})")
+    print(f"two-input closed loop, seven-link press, {CYCLES} cycles of {STEPS} RK4 steps, "
+          f"no process load, load feed-forward 'state' (load average "
+          f"{os.getloadavg()[0]:.2f})")
 
     # reference and peer on the same right-hand side
     st = loop_setup(machine, a, steps=STEPS, **kw)

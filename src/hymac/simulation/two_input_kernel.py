@@ -62,9 +62,10 @@ import numpy as np
 from hymac._jit import cached_njit
 from hymac.linkage.two_input.compiled import _DIFF_FLAG, planar_terms_acc
 from hymac.simulation.two_input_load_feedforward import load_torque
-from hymac.simulation.two_input_load import (STICK, after_speed_zero, after_stick,
-                                             piece_force, segment_of, side_force, side_forces,
-                                             stick_force)
+from hymac.simulation.two_input_load import (STICK, after_speed_zero, piece_force,
+                                             segment_of, side_force, side_forces, stick_force)
+from hymac.simulation.two_input_switching import (LOCATE_WIDTH, MAX_EVENTS_PER_STEP,
+                                                  switch_rule)
 from hymac.simulation.two_input_table import reduce_period, table_terms
 
 __all__ = ["run_loop", "loop_torques", "sample_figures", "ppoly_periodic", "process_force",
@@ -86,9 +87,6 @@ EVENT_KINDS = {1: "piece down", 2: "piece up", 3: "speed zero", 4: "stick ends (
 #: Columns of an event record: time [s], kind (:data:`EVENT_KINDS`), the side after it,
 #: the output [m] and the stick force or the load there [N].
 N_EVENT_FIELDS = 5
-#: Most switches located in one RK4 step; beyond, the rest of the step runs unlocated
-#: (a Zeno-like chatter; counted).
-MAX_EVENTS_PER_STEP = 8
 #: ``ProcessLoad.stroke`` -> code of :func:`process_force`.
 STROKE_CODES = {"rise": 1, "return": 2, "both": 3}
 
@@ -366,34 +364,14 @@ guard, guards = _guard, _guards
 
 @cached_njit(forceinline=True, **_JIT)
 def _new_side(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke, kind):
-    """``(side, seg, w1, w2, u, F)`` after the switch ``kind`` at a state (the rules of
-    :mod:`hymac.simulation.two_input_load`; the rates projected onto ``u' = 0`` when a
+    """``(side, seg, w1, w2, u, F)`` after the switch ``kind`` at a state: the rules of
+    :func:`hymac.simulation.two_input_switching.switch_rule` (every drive model's) on this
+    model's load state (:func:`_load_state`; the rates projected onto ``u' = 0`` when a
     stick begins; ``F``: the stick force or the side's load there [N])."""
     u, v, feq, m, u1, u2, a11, a12, a22 = _load_state(q1, q2, w1, w2, prm, ctrl, breaks,
                                                       cmd, ff)
-    n = lpos.shape[0]
-    seg = int(ctrl[SEG])
-    side = ctrl[SIDE]
-    if kind == 1:
-        seg -= 1
-    elif kind == 2:
-        seg += 1
-    if kind == 4 or kind == 5:
-        fp, fm = side_forces(piece_force(u, seg, lpos, lforce), stroke)
-        side = after_stick(feq, fp, fm)
-    elif kind == 3 or side == STICK or (0 <= seg <= n - 2 and (kind == 1 or kind == 2)):
-        fp, fm = side_forces(piece_force(u, seg, lpos, lforce), stroke)
-        if kind == 3 or v == 0.0:
-            side = after_speed_zero(side, feq, fp, fm)
-        else:
-            side = 1.0 if v > 0.0 else -1.0
-        if side == STICK:                   # the impulse at the ram that removes v
-            det = a11 * a22 - a12 * a12
-            w1 = w1 - (a22 * u1 - a12 * u2) / det * m * v
-            w2 = w2 - (a11 * u2 - a12 * u1) / det * m * v
-    elif v != 0.0:
-        side = 1.0 if v > 0.0 else -1.0
-    F = feq if side == STICK else side_force(u, side, seg, lpos, lforce, stroke)
+    side, seg, w1, w2, F = switch_rule(kind, u, v, feq, m, u1, u2, a11, a12, a22, w1, w2,
+                                       ctrl[SIDE], int(ctrl[SEG]), lpos, lforce, stroke)
     return side, seg, w1, w2, u, F
 
 
@@ -499,9 +477,6 @@ def _rk4(q1, q2, w1, w2, h, use_tab, prm, ctrl, breaks, cmd, ff, lpos, lforce, s
     return _rk4_fixed(q1, q2, w1, w2, h, 0.5 * h, h / 6.0, use_tab, prm, ctrl, breaks, cmd, ff,
                       lpos, lforce, stroke, tab, tprm)
 
-
-#: Relative width [-] of the step fraction to which a switch is located.
-LOCATE_WIDTH = 1e-12
 
 
 @cached_njit(_nrt=False, **_JIT)

@@ -31,15 +31,20 @@ from __future__ import annotations
 import numpy as np
 
 from hymac._jit import cached_njit
-from hymac.simulation.two_input_kernel import LOCATE_WIDTH, MAX_EVENTS_PER_STEP
 from hymac.simulation.two_input_load import (STICK, after_speed_zero, after_stick,
                                              piece_force, segment_of, side_force, side_forces)
 
 __all__ = ["region_guard", "region_switch", "region_start", "region_force", "record_switch",
            "latest_switches", "illinois_point", "illinois_update", "model_rhs", "model_load_state",
-           "start_region", "guard_at", "rk4_region", "step_located", "LOCATE_WIDTH",
+           "start_region", "guard_at", "rk4_region", "step_located", "switch_rule", "LOCATE_WIDTH",
            "MAX_EVENTS_PER_STEP", "MAX_ITERATIONS"]
 
+#: Relative width [-] of the step fraction to which a switch is located (every model's
+#: location, the ideal kernel's :mod:`.two_input_kernel` too).
+LOCATE_WIDTH = 1e-12
+#: Most switches located in one RK4 step; beyond, the rest of the step runs unlocated
+#: (a Zeno-like chatter; counted).
+MAX_EVENTS_PER_STEP = 8
 #: Most regula falsi iterations of one location (the width is reached in ~10).
 MAX_ITERATIONS = 200
 
@@ -84,15 +89,14 @@ def region_guard(u, v, feq, reg, lpos, lforce, stroke):
 
 
 @cached_njit(forceinline=True, **_JIT)
-def region_switch(kind, u, v, feq, m, u1, u2, a11, a12, a22, w1, w2, reg, lpos, lforce,
-                  stroke):
-    """``(w1, w2, F)`` after the guard ``kind`` fired at a load state, the region ``reg``
-    switched in place (the rules of :mod:`hymac.simulation.two_input_load`); the crank
+def switch_rule(kind, u, v, feq, m, u1, u2, a11, a12, a22, w1, w2, side, seg, lpos, lforce,
+                stroke):
+    """``(side, seg, w1, w2, F)``: the region ``(side, seg)`` after the guard ``kind``
+    fired at a load state (the rules of :mod:`hymac.simulation.two_input_load`); the crank
     rates [rad/s] projected onto ``u' = 0`` by the impulse at the output when a stick
-    begins (``q' -= A^-1 J^T m v``); ``F``: the stick force or the side's load there [N]."""
+    begins (``q' -= A^-1 J^T m v``); ``F``: the stick force or the side's load there [N].
+    In scalars, for the ideal kernel's control row and :func:`region_switch`'s ``reg``."""
     n = lpos.shape[0]
-    seg = int(reg[1])
-    side = reg[0]
     if kind == 1:
         seg -= 1
     elif kind == 2:
@@ -112,8 +116,18 @@ def region_switch(kind, u, v, feq, m, u1, u2, a11, a12, a22, w1, w2, reg, lpos, 
             w2 = w2 - (a11 * u2 - a12 * u1) / det * m * v
     elif v != 0.0:
         side = 1.0 if v > 0.0 else -1.0
-    reg[0], reg[1] = side, seg
     F = feq if side == STICK else side_force(u, side, seg, lpos, lforce, stroke)
+    return side, seg, w1, w2, F
+
+
+@cached_njit(forceinline=True, **_JIT)
+def region_switch(kind, u, v, feq, m, u1, u2, a11, a12, a22, w1, w2, reg, lpos, lforce,
+                  stroke):
+    """``(w1, w2, F)`` after the guard ``kind`` fired at a load state, the region ``reg``
+    switched in place (:func:`switch_rule`)."""
+    side, seg, w1, w2, F = switch_rule(kind, u, v, feq, m, u1, u2, a11, a12, a22, w1, w2,
+                                       reg[0], int(reg[1]), lpos, lforce, stroke)
+    reg[0], reg[1] = side, seg
     return w1, w2, F
 
 

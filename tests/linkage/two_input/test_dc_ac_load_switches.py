@@ -3,7 +3,8 @@
 :mod:`hymac.simulation.two_input_dc_kernel` and :mod:`hymac.simulation.two_input_ac_kernel`):
 the located dc run against DOP853 at 1e-12 stepping onto the same switches, its energy
 balance back at RK4's order, the dc press settling, the switches reported, and the runs
-without a load bit for bit the former kernels'.
+without a load the former kernels' to round-off (bit for bit before the linkage terms'
+closed-form loop inverse).
 
 ``data/dc_ac_noload_2f95340.npz`` holds the dc and ac runs of the bundled press'
 ``dwell_press`` without its load at 72 points (2 cycles, 72 samples; the ac run with the
@@ -265,7 +266,7 @@ def test_the_region_right_hand_sides_are_the_plain_ones_inside_a_region(mach):
 
 @pytest.mark.skipif(platform.machine() not in ("x86_64", "AMD64"),
                     reason="the golden runs were made on x86-64")
-def test_without_a_load_the_runs_are_the_former_kernels_bit_for_bit(mach):
+def test_without_a_load_the_runs_are_the_former_kernels_to_round_off(mach):
     g = np.load(GOLDEN)
     a = _analysis(mach, "dwell_press", 72)
     spec = dataclasses.replace(mach.motions["dwell_press"], load=None)
@@ -276,13 +277,24 @@ def test_without_a_load_the_runs_are_the_former_kernels_bit_for_bit(mach):
     ac = simulate_two_input_ac(mach, a, ServoDrive("cascade", PRESS_SERVO),
                                ConstantDrive("induction", "mains", INDUCTION), cycles=2,
                                samples=72, spec=spec)
+    # Bit for bit until the linkage terms' loop inverse came from its closed-form
+    # determinant (compiled.planar_terms_acc: -2 sigma root / disc instead of 1 / the
+    # product form; the same value, rounded differently): a few ulps a right-hand side,
+    # carried at most linearly by the stable loop, so within 4 stages x the run's steps
+    # x 2.2e-16 of each quantity's size (dc 5,520 steps: 4.9e-12; ac 38,400: 3.4e-11;
+    # measured <= 1.5e-15), the energies within the same fraction of the electrical
+    # input, the largest of their parts (measured <= 7.8e-13 J against 901 J)
     for tag, r in (("dc", d), ("ac", ac)):
         assert r.load_switches is None
+        bound = 4 * r.steps * 2.2e-16
         for f in ("q1", "q2", "w1", "w2", "servo_torque", "motor_torque"):
-            np.testing.assert_array_equal(np.asarray(getattr(r, f)), g[f"{tag}_{f}"])
+            old = g[f"{tag}_{f}"]
+            assert np.max(np.abs(np.asarray(getattr(r, f)) - old)) <= bound * max(
+                1.0, np.max(np.abs(old))), (tag, f)
+        scale = abs(float(g[f"{tag}_electrical_J"]))
         for k in ("electrical_J", "load_work_J", "kinetic_change_J", "closure_J",
                   "closure_bound_J"):
-            assert r.energy[k] == float(g[f"{tag}_{k}"]), (tag, k)
+            assert abs(r.energy[k] - float(g[f"{tag}_{k}"])) <= bound * scale, (tag, k)
 
 
 @pytest.mark.skipif(platform.machine() not in ("x86_64", "AMD64"),

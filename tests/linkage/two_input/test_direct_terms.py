@@ -218,6 +218,11 @@ def test_the_closed_forms_by_sympy():
     assert zero(g.dot(g) - b2 ** 2)
     cross = sp.simplify(rx * e1[1] - ry * e1[0])      # r x e1 = sigma root / (2 b1)
     assert sp.simplify(cross - sig * root / (2 * b1)) == 0
+    # the loop's matrix [b1 n1, -b2 n2] = [(-b1 e1y, b1 e1x), (gy, -gx)] has the
+    # determinant -sigma root / 2, so the kernel's inverse is -2 sigma root / disc
+    det = (-b1 * e1[1]) * (-g[0]) - g[1] * (b1 * e1[0])
+    assert zero(det + sig * root / 2)
+    assert zero(1 / det - (-2 * sig * root / root ** 2))
     c, dxg = sp.symbols("c dx_g", positive=True)
     rho = -sp.sqrt(c ** 2 - dxg ** 2)
     assert sp.simplify(dxg ** 2 + rho ** 2 - c ** 2) == 0

@@ -151,8 +151,16 @@ def test_crossing_the_knots_costs_more_at_the_peers_accuracy():
     # against 1.9e-8), and at the loosest tolerance of 1e-7, 1e-8, 1e-9 where it meets it
     # (1e-8: 5,318 evaluations, the peer's 5,324) it needs more than the aligned loop at
     # 1e-7 (4,778).  Reference: DOP853 at 1e-12, compiled (its own error ~6e-10 rad).
+    # The feed-forward by phase, the law these numbers were measured on: into the plant
+    # without the load it feeds the designed load's torque, which steps at the load's
+    # edges.  With the default state law (the load-free dynamics there, no step) the
+    # comparison degenerates: crossing at 1e-8 is the peer decision for decision, its
+    # error the peer's to round-off (1.4901491e-8 against 1.4901493e-8, measured), and
+    # 4,292 evaluations against the aligned 4,334 (on the knot floor from 1e-3 to 1e-7):
+    # there the knots' alignment neither pays nor costs, and whether "<=" holds is a
+    # matter of the last digits (it flipped with a round-off-level change of the terms).
     mach, a, spec = _load(360)
-    kw = dict(cycles=2, samples=360, spec=spec, steps=1800)
+    kw = dict(cycles=2, samples=360, spec=spec, steps=1800, load_feedforward="phase")
     ref = simulate_two_input(mach, a, integrator="dop853", tolerance=1e-12, **kw)
     st = loop_setup(mach, a, **kw)
     peer = solve_ivp(loop_rhs(st), (0.0, 2 * st.period), st.y0, method="RK45", rtol=1e-8,
