@@ -1,6 +1,8 @@
 """The shared step control of the two adaptive closed loops
 (:mod:`hymac.simulation.two_input_adaptive`): both Dormand-Prince kernels are the former
-hand-written ones bit for bit, and the method-specific pieces are each method's own.
+hand-written ones, the same steps and the samples to round-off (bit for bit before the
+linkage terms' closed-form loop inverse), and the method-specific pieces are each
+method's own.
 
 ``data/adaptive_640dcff.npz`` holds twelve runs of the bundled press at 72 points made by
 the kernels of commit 640dcff (``two_input_dop853._adaptive`` and
@@ -49,7 +51,7 @@ def _cases():
 @pytest.mark.skipif(platform.machine() not in ("x86_64", "AMD64"),
                     reason="the golden runs were made on x86-64")
 @pytest.mark.parametrize("integ, tol, table, load", list(_cases()))
-def test_the_shared_control_is_the_former_kernels_bit_for_bit(press, integ, tol, table, load):
+def test_the_shared_control_is_the_former_kernels_to_round_off(press, integ, tol, table, load):
     mach, a, spec = press
     # (the golden runs fed the analysis' load forward by phase, the former law)
     kw = dict(cycles=2, samples=72, steps=720, integrator=integ, tolerance=tol,
@@ -61,7 +63,16 @@ def test_the_shared_control_is_the_former_kernels_bit_for_bit(press, integ, tol,
     key = f"{integ}-{tol:g}-{'table' if table else 'exact'}-{'load' if load else 'noload'}"
     old = np.load(GOLDEN)[key]
     assert got[-2] == old[-2] and got[-1] == old[-1]      # evaluations, warnings
-    np.testing.assert_array_equal(got, old)
+    # the same steps; bit for bit until the linkage terms' loop inverse came from its
+    # closed-form determinant (compiled.planar_terms_acc: the same value, rounded
+    # differently), since then a few ulps a right-hand side carried at most linearly:
+    # within 2 x the evaluations x 2.2e-16 of each quantity's size (dop853 3,950
+    # evaluations: 1.7e-12; measured <= 1.4e-13, 0.15 ulp an evaluation)
+    n = len(r.q1)
+    bound = 2 * r.evaluations * 2.2e-16
+    for i in range(4):
+        o = old[i * n:(i + 1) * n]
+        assert np.max(np.abs(got[i * n:(i + 1) * n] - o)) <= bound * max(1.0, np.max(np.abs(o)))
 
 
 def test_one_control_loop_serves_both_methods():
