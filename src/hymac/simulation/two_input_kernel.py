@@ -60,7 +60,7 @@ import math
 import numpy as np
 
 from hymac._jit import cached_njit
-from hymac.linkage.two_input.compiled import _DIFF_FLAG, planar_terms_acc
+from hymac.linkage.two_input.compiled import _DIFF_FLAG, direct_terms, planar_terms_acc
 from hymac.simulation.two_input_load_feedforward import load_torque
 from hymac.simulation.two_input_load import (STICK, after_speed_zero, piece_force,
                                              segment_of, side_force, side_forces, stick_force)
@@ -714,7 +714,7 @@ def sample_figures(states, ctrl, breaks, cmd, ff, designed, prm):
     for i in range(n):
         q1, q2, w1, w2 = states[i, 0], states[i, 1], states[i, 2], states[i, 3]
         t1[i], t2[i] = _torques(q1, w1, q2, w2, ctrl, breaks, cmd, ff)
-        u[i] = planar_terms_acc(q1, q2, 0.0, 0.0, prm)[7]
+        u[i] = direct_terms(q1, q2, 0.0, 0.0, prm)[7]
         j, s = _locate(q1 - ctrl[Q10], breaks)
         ud[i] = _cubic(designed, j, s, 0)
         q2c[i] = ctrl[Q20] + _cubic(cmd, j, s, 0)
