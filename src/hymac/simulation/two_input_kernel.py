@@ -2,7 +2,10 @@
 :mod:`hymac.simulation.two_input` in one numba function.
 
 The same equations as the Python loop there (its module docstring), on the compiled
-linkage terms of :func:`hymac.linkage.two_input.compiled.direct_terms`::
+linkage terms of a five-bar or a press
+(:func:`hymac.linkage.two_input.compiled.planar_terms_acc`, which leaves out the
+differential's flag test of ``direct_terms_acc``: the differential runs the Python loop
+here and the dc/ac kernels; :func:`switch_control` refuses its ``prm``)::
 
     (M(q) + diag(J1, J2)) q'' = (n1 T1, n2 T2) - c(q, q') - dV/dq + F (u_1, u_2)
     T1 = T1_mean + k (w_nom - q1') n1
@@ -57,11 +60,12 @@ import math
 import numpy as np
 
 from hymac._jit import cached_njit
-from hymac.linkage.two_input.compiled import direct_terms, direct_terms_acc
+from hymac.linkage.two_input.compiled import _DIFF_FLAG, direct_terms, planar_terms_acc
 from hymac.simulation.two_input_load_feedforward import load_torque
-from hymac.simulation.two_input_load import (STICK, after_speed_zero, after_stick,
-                                             piece_force, segment_of, side_force, side_forces,
-                                             stick_force)
+from hymac.simulation.two_input_load import (STICK, after_speed_zero, piece_force,
+                                             segment_of, side_force, side_forces, stick_force)
+from hymac.simulation.two_input_switching import (LOCATE_WIDTH, MAX_EVENTS_PER_STEP,
+                                                  switch_rule)
 from hymac.simulation.two_input_table import reduce_period, table_terms
 
 __all__ = ["run_loop", "loop_torques", "sample_figures", "ppoly_periodic", "process_force",
@@ -83,9 +87,6 @@ EVENT_KINDS = {1: "piece down", 2: "piece up", 3: "speed zero", 4: "stick ends (
 #: Columns of an event record: time [s], kind (:data:`EVENT_KINDS`), the side after it,
 #: the output [m] and the stick force or the load there [N].
 N_EVENT_FIELDS = 5
-#: Most switches located in one RK4 step; beyond, the rest of the step runs unlocated
-#: (a Zeno-like chatter; counted).
-MAX_EVENTS_PER_STEP = 8
 #: ``ProcessLoad.stroke`` -> code of :func:`process_force`.
 STROKE_CODES = {"rise": 1, "return": 2, "both": 3}
 
@@ -222,17 +223,19 @@ def _accelerations(w1, w2, T1, T2, m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv
             F = side_force(u, side, int(ctrl[SEG]), lpos, lforce, stroke)
         f1 = f1 + F * u1
         f2 = f2 + F * u2
-    det = a11 * a22 - a12 * a12
-    return w1, w2, (a22 * f1 - a12 * f2) / det, (a11 * f2 - a12 * f1) / det
+    # one reciprocal of the determinant, from the mass matrix alone: it is ready before
+    # the forces (which wait for the velocity terms), so no division follows them
+    idet = 1.0 / (a11 * a22 - a12 * a12)
+    return w1, w2, (a22 * f1 - a12 * f2) * idet, (a11 * f2 - a12 * f1) * idet
 
 
 @cached_njit(inline="always", **_JIT)
 def _rhs(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke):
     """(q1', q2', q1'', q2'') of the closed loop at one state on the exact linkage terms
-    (:func:`hymac.linkage.two_input.compiled.direct_terms_acc`)."""
+    (:func:`hymac.linkage.two_input.compiled.planar_terms_acc`)."""
     c, cp, tff = _command(q1, ctrl, breaks, cmd, ff)
     T1, T2 = _laws(c, cp, tff, w1, q2, w2, ctrl)
-    m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv = direct_terms_acc(q1, q2, w1, w2, prm)
+    m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv = planar_terms_acc(q1, q2, w1, w2, prm)
     return _accelerations(w1, w2, T1, T2, m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv, ctrl,
                           lpos, lforce, stroke)
 
@@ -248,7 +251,7 @@ def _rhs_table(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke,
         q1 - ctrl[Q10], q2 - ctrl[Q20] - c, cp, w1, w2, tab, tprm, stroke != 0)
     uvv = 0.0
     if not inside or (stroke != 0 and ctrl[SIDE] == STICK):
-        m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv = direct_terms_acc(q1, q2, w1, w2, prm)
+        m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv = planar_terms_acc(q1, q2, w1, w2, prm)
     return _accelerations(w1, w2, T1, T2, m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv, ctrl,
                           lpos, lforce, stroke)
 
@@ -261,7 +264,7 @@ def _load_state(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff):
     loop's mass matrix [kg m^2]."""
     c, cp, tff = _command(q1, ctrl, breaks, cmd, ff)
     T1, T2 = _laws(c, cp, tff, w1, q2, w2, ctrl)
-    m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv = direct_terms_acc(q1, q2, w1, w2, prm)
+    m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv = planar_terms_acc(q1, q2, w1, w2, prm)
     f1 = ctrl[N1] * T1 - c1 - g1
     f2 = ctrl[N2] * T2 - c2 - g2
     a11, a22 = m11 + ctrl[J1], m22 + ctrl[J2]
@@ -335,7 +338,7 @@ def _rhs_guard(q1, q2, w1, w2, use_tab, prm, ctrl, breaks, cmd, ff, lpos, lforce
     functions give on their own: the same operations on the same operands."""
     c, cp, tff = _command(q1, ctrl, breaks, cmd, ff)
     T1, T2 = _laws(c, cp, tff, w1, q2, w2, ctrl)
-    m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv = direct_terms_acc(q1, q2, w1, w2, prm)
+    m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv = planar_terms_acc(q1, q2, w1, w2, prm)
     # the guard, as _load_state and _guards (the stick force only in a stick, where alone
     # the guards read it)
     feq = 0.0
@@ -361,34 +364,14 @@ guard, guards = _guard, _guards
 
 @cached_njit(forceinline=True, **_JIT)
 def _new_side(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke, kind):
-    """``(side, seg, w1, w2, u, F)`` after the switch ``kind`` at a state (the rules of
-    :mod:`hymac.simulation.two_input_load`; the rates projected onto ``u' = 0`` when a
+    """``(side, seg, w1, w2, u, F)`` after the switch ``kind`` at a state: the rules of
+    :func:`hymac.simulation.two_input_switching.switch_rule` (every drive model's) on this
+    model's load state (:func:`_load_state`; the rates projected onto ``u' = 0`` when a
     stick begins; ``F``: the stick force or the side's load there [N])."""
     u, v, feq, m, u1, u2, a11, a12, a22 = _load_state(q1, q2, w1, w2, prm, ctrl, breaks,
                                                       cmd, ff)
-    n = lpos.shape[0]
-    seg = int(ctrl[SEG])
-    side = ctrl[SIDE]
-    if kind == 1:
-        seg -= 1
-    elif kind == 2:
-        seg += 1
-    if kind == 4 or kind == 5:
-        fp, fm = side_forces(piece_force(u, seg, lpos, lforce), stroke)
-        side = after_stick(feq, fp, fm)
-    elif kind == 3 or side == STICK or (0 <= seg <= n - 2 and (kind == 1 or kind == 2)):
-        fp, fm = side_forces(piece_force(u, seg, lpos, lforce), stroke)
-        if kind == 3 or v == 0.0:
-            side = after_speed_zero(side, feq, fp, fm)
-        else:
-            side = 1.0 if v > 0.0 else -1.0
-        if side == STICK:                   # the impulse at the ram that removes v
-            det = a11 * a22 - a12 * a12
-            w1 = w1 - (a22 * u1 - a12 * u2) / det * m * v
-            w2 = w2 - (a11 * u2 - a12 * u1) / det * m * v
-    elif v != 0.0:
-        side = 1.0 if v > 0.0 else -1.0
-    F = feq if side == STICK else side_force(u, side, seg, lpos, lforce, stroke)
+    side, seg, w1, w2, F = switch_rule(kind, u, v, feq, m, u1, u2, a11, a12, a22, w1, w2,
+                                       ctrl[SIDE], int(ctrl[SEG]), lpos, lforce, stroke)
     return side, seg, w1, w2, u, F
 
 
@@ -411,7 +394,12 @@ def apply_switch(y, t, kind, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke, e
 @cached_njit(**_JIT)
 def switch_control(y0, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke):
     """The control row with the two slots ``SIDE, SEG`` appended: the load's region at the
-    state ``y0`` (a copy; the kernels write the region there at each located switch)."""
+    state ``y0`` (a copy; the kernels write the region there at each located switch).
+    Every run of these kernels starts here: a differential's ``prm`` (flag 2) raises
+    ``ValueError``, as :func:`planar_terms_acc` would read it as a five-bar's."""
+    if prm[0] == _DIFF_FLAG:
+        raise ValueError("the two-input kernels take a five-bar's or a press' terms, "
+                         "not the differential's")
     n = ctrl.shape[0]
     out = np.zeros(n + 2)
     out[:n] = ctrl
@@ -489,9 +477,6 @@ def _rk4(q1, q2, w1, w2, h, use_tab, prm, ctrl, breaks, cmd, ff, lpos, lforce, s
     return _rk4_fixed(q1, q2, w1, w2, h, 0.5 * h, h / 6.0, use_tab, prm, ctrl, breaks, cmd, ff,
                       lpos, lforce, stroke, tab, tprm)
 
-
-#: Relative width [-] of the step fraction to which a switch is located.
-LOCATE_WIDTH = 1e-12
 
 
 @cached_njit(_nrt=False, **_JIT)

@@ -75,7 +75,7 @@ from hymac.errors import InputError
 from hymac.linkage._sincos import sincos
 
 __all__ = ["pack", "packable", "dynamics_terms", "dynamics_terms_into", "direct_terms",
-           "direct_terms_acc", "outputs",
+           "direct_terms_acc", "planar_terms_acc", "outputs",
            "velocity_terms_from_slopes",
            "CompiledTerms", "POINTS", "ANGLES", "DIRECT", "DIFFERENTIAL", "is_differential"]
 
@@ -326,8 +326,22 @@ def direct_terms(q1, q2, w1, w2, prm):
 @cached_njit(cache=True, error_model="numpy", fastmath=_FAST, forceinline=True)
 def direct_terms_acc(q1, q2, w1, w2, prm):
     """``(m11, m12, m22, c1, c2, dV/dq1, dV/dq2, u, u1, u2, u_vv)`` at one state, directly
-    (module docstring: the direct route), in scalars; ``prm`` from :func:`pack`. NaN where
-    the mechanism does not assemble. [kg m^2, N m, N m, m, m/rad]
+    (module docstring: the direct route), in scalars; ``prm`` from :func:`pack`: the
+    differential's (:func:`_differential_terms`) or the five-bar's and the press'
+    (:func:`planar_terms_acc`). NaN where the mechanism does not assemble.
+    [kg m^2, N m, N m, m, m/rad, m/s^2]"""
+    if prm[0] == _DIFF_FLAG:
+        return _differential_terms(q1, q2, w1, w2, prm)
+    return planar_terms_acc(q1, q2, w1, w2, prm)
+
+
+@cached_njit(cache=True, error_model="numpy", fastmath=_FAST, forceinline=True)
+def planar_terms_acc(q1, q2, w1, w2, prm):
+    """:func:`direct_terms_acc` of a five-bar or a press (``prm`` of :func:`pack`, not the
+    differential's, which this does not test for): the loops that only ever take these
+    (:mod:`hymac.simulation.two_input_kernel` and its adaptive integrators) call it
+    directly, without the flag's branch in their dependent chain (it cost the press' RK4
+    kernel 1.32 -> 1.47 ms a run, measured A/B at 0ae0f05).
 
     The positions once, with one shared sine/cosine per crank
     (:func:`hymac.linkage._sincos.sincos`); the Jacobian columns from the loop's velocity
@@ -342,8 +356,6 @@ def direct_terms_acc(q1, q2, w1, w2, prm):
     and ``u_vv = n . a_out``, the output's velocity-product acceleration
     ``q'^T (d^2 u / dq^2) q'`` (so that ``u'' = u1 q1'' + u2 q2'' + u_vv``) [m/s^2].
     """
-    if prm[0] == _DIFF_FLAG:
-        return _differential_terms(q1, q2, w1, w2, prm)
     ground, r1, r2, b1, b2, asm = prm[1], prm[2], prm[3], prm[4], prm[5], prm[6]
     p, h = prm[7], prm[8]
     s1q, c1q = sincos(q1)
@@ -358,15 +370,20 @@ def direct_terms_acc(q1, q2, w1, w2, prm):
     k = b1 * b1 - b2 * b2 + ss
     disc = 4.0 * b1 * b1 * ss - k * k
     root = math.sqrt(disc) if disc >= 0.0 else np.nan
+    rdisc = 1.0 / disc                              # beside the root, not after it
     w = prm[_N_PRM + 16] / ss                       # 1 / (2 b1 s^2)
     ca, sa = k * w, asm * root * w                  # cos g / s, sigma sin g / s
     e1x = rx * ca - ry * sa
     e1y = ry * ca + rx * sa
     ex, ey = cx + b1 * e1x, cy + b1 * e1y
     gx, gy = ex - dx, ey - dy                       # E - D = b2 e2
-    # the loop's matrix [b1 n1, -b2 n2] (n = e rotated by +90 deg) and its inverse
+    # the loop's matrix [b1 n1, -b2 n2] (n = e rotated by +90 deg) and its inverse: its
+    # determinant b1 (e1y gx - e1x gy) = -b1 sa s^2 = -sigma root / 2 in closed form
+    # (sympy, tests), so ``inv = -2 sigma / root = -2 sigma root / disc`` comes from the
+    # root and ``1 / disc`` side by side, off the chain through e1 and E (and without the
+    # cancellation of the product form near the loop's singularity, root -> 0)
     k1x, k1y, k2x, k2y = -b1 * e1y, b1 * e1x, gy, -gx
-    inv = 1.0 / (k1x * k2y - k2x * k1y)
+    inv = -2.0 * asm * root * rdisc
     # Jacobian columns (q' = e1, e2): C' = r1 n(q1), D' = r2 n(q2), rhs D' - C'
     jc1x, jc1y = -cy, cx
     jd2x, jd2y = -r2 * s2q, r2 * c2q
