@@ -562,7 +562,7 @@ def _requirements(machine, link, name, period, points, margin, motion, t, x, v, 
             # the differential's slider-crank: its crank angle as hymac analyse evaluates it
             chain = (DifferentialChain if differential else TwoInputChain)(
                 link, spec, m, drives, machine.crank1_start, w1)
-            angles_at = None if differential else chain.angles
+            angles_at = chain.angles
         else:
             chain = PathChain(link, follower, drives)
 
@@ -571,7 +571,7 @@ def _requirements(machine, link, name, period, points, margin, motion, t, x, v, 
                 return st.q1, st.q2
     # the singular configurations, located on the motion where its chain evaluates it
     events = singularity_events(link, m, margin, periodic=True, output=output,
-                                angles_at=chain.angles if differential else angles_at)
+                                angles_at=angles_at)
     warnings = event_warnings(events, motion.warnings, True, tt) + warnings
     if chain is not None:
         if follower is None:
