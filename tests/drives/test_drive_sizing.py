@@ -436,3 +436,36 @@ def test_cli_states_the_duty(tmp_path, capsys):
         "arrangements"]["hybrid"]["duty_type"]["type"] == "S3"
     assert main(["size", "--motion", "rr", "--duty", "S3:40%", "-q",
                  "--out", str(tmp_path / "dc")]) == 2
+
+
+def test_a_mixed_catalogue_makes_one_statement(tmp_path, capsys):
+    """audit11 #5 for ``hymac size``: with the sourced and the example catalogue given
+    together it wrote ``catalogue_kind: "example (invented values)"`` (the merged file flag)
+    and "its entries are not products" on stderr and in the report although every pick was
+    sourced; now the kind is the entries' (mixed) and summary.json, stderr and report.html
+    make the one statement of :func:`hymac.studies.catalogue_note.catalogue_statement`."""
+    import html
+
+    from hymac.cli import main
+    from hymac.results.figures import summary_schema
+    rc = main(["size", "--catalogue", "drives-sourced.toml,drives-example.toml", "--motion",
+               "rr", "--no-figures", "--out", str(tmp_path)])
+    assert rc == 0
+    err = capsys.readouterr().err
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["catalogue_kind"] == "mixed"
+    note = summary["catalogue_note"]
+    assert note.startswith("the catalogue is mixed (sourced and example (invented values) "
+                           "entries); ")
+    cat = load_drive_catalogue("drives-sourced.toml", "drives-example.toml")
+    example = {e.name for e in (*cat.servos, *cat.inductions) if e.example}
+    chosen = [a["servo"]["chosen"]["motor"] for a in
+              summary["motions"]["rr"]["arrangements"].values()]
+    assert chosen and all(f"servo {m}: " in note for m in chosen)
+    # "not products" exactly when a pick is an example entry
+    assert ("not products" in note) == any(m in example for m in chosen)
+    assert "note: " + note in err and "the catalogue is example" not in err
+    report = html.unescape((tmp_path / "report.html").read_text())
+    assert note in report and "the catalogue is example" not in report
+    jsonschema = pytest.importorskip("jsonschema")
+    jsonschema.Draft202012Validator(summary_schema()).validate(summary)

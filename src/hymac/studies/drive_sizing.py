@@ -47,6 +47,7 @@ from hymac.drives.selection import (CHECKS, SelectionRules, ShaftLoad, check_com
 from hymac.drives.thermal import (cycles_to_steady_state, s3_peak_rise, simulate_cycles,
                                   steady_state)
 from hymac.errors import InputError
+from hymac.studies.catalogue_note import catalogue_kind, catalogue_statement
 from hymac.studies.sizing import load_inertia
 
 __all__ = ["DriveSizingRules", "ServoChoice", "ConstantSpeedChoice", "ArrangementSizing",
@@ -287,11 +288,12 @@ class DriveSizingResult:
     machine_checks: dict = field(default_factory=dict)
 
     def summary(self) -> dict:
-        """The content of ``summary.json``."""
+        """The content of ``summary.json``: ``catalogue_kind`` and ``catalogue_note`` the one
+        statement about the catalogue, its kind from its entries' own flags and the kind
+        each pick came from (:mod:`hymac.studies.catalogue_note`; no note for a sourced
+        one), which stderr and the report make too."""
         out = {"rig": self.rig.name, "catalogue": self.catalogue.source,
-               "catalogue_kind": ("generated" if self.catalogue.generated else
-                                  "example (invented values)" if self.catalogue.example
-                                  else "sourced"),
+               "catalogue_kind": catalogue_kind(self.catalogue),
                "cost": self.rules.selection.cost, "motions": {},
                "differential": check_basic_ratio(self.rig.differential.basic_ratio,
                                                  self.rules.tooth_limits).as_dict()}
@@ -301,6 +303,9 @@ class DriveSizingResult:
             for a, check in self.machine_checks.get(name, {}).items():
                 keyed[a]["machine_closed_loop"] = check
             out["motions"][name] = {"arrangements": keyed}
+        note = catalogue_statement(out, self.catalogue)
+        if note is not None:
+            out["catalogue_note"] = note
         return out
 
 

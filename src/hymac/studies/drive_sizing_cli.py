@@ -136,9 +136,8 @@ def main_drive_size(args) -> int:
     written = write_drive_sizing(result, Path(args.out), figures=not args.no_figures,
                                  reproduce=command_line(args))
     summ = result.summary()
-    if summ["catalogue_kind"] != "sourced":
-        print(f"note: the catalogue is {summ['catalogue_kind']}; its entries are not products",
-              file=sys.stderr)
+    if "catalogue_note" in summ:            # the summary's and the report's statement
+        print("note: " + summ["catalogue_note"], file=sys.stderr)
     d = summ["differential"]
     print(("differential: " if d["buildable"] else "WARNING differential: ") + d["reason"])
     print(f"duty: {duty_text(rules.duty_factor, rules.duty_period)} (IEC 60034-1); the "

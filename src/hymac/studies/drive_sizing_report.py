@@ -402,9 +402,8 @@ def drive_sizing_report(result, pngs=(), reproduce: str = "", figures_skipped: b
     if machine_failed:
         notes.append(Finding("confirmed on its own shaft but not in the whole machine (at its "
                              "limits there): " + ", ".join(machine_failed), "warning"))
-    if summ["catalogue_kind"] != "sourced":
-        notes.append(Finding(f"the catalogue is {summ['catalogue_kind']}: its entries are not "
-                             "products", "note"))
+    if "catalogue_note" in summ:            # the statement stderr and summary.json make
+        notes.append(Finding(summ["catalogue_note"], "note"))
     if figures_skipped:
         notes.append(skipped_figures_note())
     verdict = Verdict(
