@@ -129,6 +129,8 @@ class PeakPoint:
         A ``"bounded"`` peak's bound. [SI unit]
     end : str
         ``"max"`` or ``"min"``: which end of the range the peak is.
+    sampling : str or None
+        A ``"sampled"`` peak's sampling (:attr:`hymac.results.extremes.Extreme.sampling`).
     """
 
     time: float
@@ -139,6 +141,7 @@ class PeakPoint:
     other_time: float | None = None
     bound: float | None = None
     end: str = "max"
+    sampling: str | None = None
 
 
 def peak_point(t, rng, jumps=()) -> PeakPoint | None:
@@ -162,4 +165,5 @@ def peak_point(t, rng, jumps=()) -> PeakPoint | None:
                                      period)
                 break
     return PeakPoint(float(time), float(e.value), e.obtained, e.side, other, other_time,
-                     getattr(e, "bound", None), "max" if e is rng.max else "min")
+                     getattr(e, "bound", None), "max" if e is rng.max else "min",
+                     getattr(e, "sampling", None))

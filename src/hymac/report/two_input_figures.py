@@ -23,6 +23,7 @@ from matplotlib.transforms import offset_copy  # noqa: E402
 from hymac.pages.figures import fit_layout, legend_below  # noqa: E402
 from hymac.analysis.two_input import peak  # noqa: E402
 from hymac.report.exact_series import exact_series, peak_point  # noqa: E402
+from hymac.simulation.two_input_peaks import recorded_at  # noqa: E402
 from hymac.report.figure_cache import encode_png  # noqa: E402
 from hymac.report.figure_canvas import CachingCanvas  # noqa: E402
 
@@ -303,12 +304,15 @@ _LABEL_BOX = dict(boxstyle="square,pad=0.12", fc="white", ec="none", alpha=0.75)
 
 def _peak_text(pk, k: float) -> str:
     """The label of a peak in the axes' unit (``k`` SI units a unit): the table's four
-    significant digits; a bounded peak with its bound, a sampled one said so."""
+    significant digits; a bounded peak with its bound, a sampled one said so: with what it
+    was taken at where that is a closed-loop run's every step or current-loop sample
+    (:func:`hymac.simulation.two_input_peaks.recorded_at`, the words of its
+    ``sampling`` in summary.json)."""
     text = f"{pk.value / k:.4g}"
     if pk.obtained == "bounded" and pk.bound is not None:
         text += f" ± {pk.bound / k:.2g}"
     elif pk.obtained == "sampled":
-        text += " (sampled)"
+        text += f" ({recorded_at(pk.sampling) or 'sampled'})"
     return text
 
 
@@ -480,7 +484,8 @@ def simulation(m, sim):
         from hymac.report.exact_series import PeakPoint
         e = pk.servo_torque.peak
         mark = PeakPoint(e.time - float(sim.t[0]), e.value, e.obtained,
-                         end="max" if e is pk.servo_torque.max else "min")
+                         end="max" if e is pk.servo_torque.max else "min",
+                         sampling=e.sampling)
         lo, hi = float(np.min(ser["T2"])), float(np.max(ser["T2"]))
         _mark_peaks(axes[2], [(mark, 1.0, "#d62728")], (float(ts[0]), float(ts[-1])), (lo, hi))
     if dc and sim.model == "ac":
@@ -500,12 +505,13 @@ def simulation(m, sim):
         axes[4].plot(t, e["voltage2"], color="#d62728", label="servo amplifier voltage")
         axes[4].plot(t, e["voltage1"], color="#1f77b4", label="constant-speed motor voltage")
         axes[4].set_ylabel("voltage [V]")
+    at = None if pk is None else recorded_at(pk.servo_torque.peak.sampling) or "every step"
     axes[-1].set_xlabel("t within the cycle [ms]" if pk is None else
                         "t from the last cycle's start [ms]\n(output, crank speed, servo "
-                        f"torque: crank turn {pk.turn} at every step, the printed peak "
-                        "marked;\ncurrents and voltages: the cycle's samples)" if dc else
-                        f"t from the last cycle's start [ms] (crank turn {pk.turn} at every "
-                        "step, the peak marked)")
+                        f"torque: crank turn {pk.turn} at {at},\nthe printed peak "
+                        "marked; currents and voltages: the cycle's samples)" if dc else
+                        f"t from the last cycle's start [ms] (crank turn {pk.turn} at {at}, "
+                        "the peak marked)")
     model = {"ac": "PMSM cascade + induction motor", "dc": "dc motors"}.get(sim.model,
                                                                            "torque sources")
     fig.suptitle(f"{m.name}: closed loop ({model}), output error "

@@ -32,7 +32,23 @@ import numpy as np
 
 from hymac.results.extremes import Extreme, Range
 
-__all__ = ["TurnPeaks", "last_turn_peaks"]
+__all__ = ["TurnPeaks", "last_turn_peaks", "EVERY_STEP", "EVERY_SAMPLE", "recorded_at"]
+
+#: What the last turn is recorded at: the ideal and dc runs at every RK4 step, the ac run at
+#: every current-loop sample (its voltages held between them); the extremes' ``sampling``
+#: names the one it is.
+EVERY_STEP = "every RK4 step"
+EVERY_SAMPLE = "every current-loop sample"
+
+
+def recorded_at(sampling: str | None) -> str | None:
+    """:data:`EVERY_STEP` or :data:`EVERY_SAMPLE`, the one an extreme's ``sampling`` of
+    :func:`last_turn_peaks` names (the short form a figure labels it with); None for
+    another sampling (report samples, ``"360 points a cycle"``)."""
+    for what in (EVERY_SAMPLE, EVERY_STEP):
+        if sampling is not None and f" at {what} " in sampling:
+            return what
+    return None
 
 
 @dataclass(frozen=True)
@@ -136,7 +152,7 @@ def last_turn_peaks(run, cycles: int, q1_start: float, max_cycles: int) -> TurnP
         a = _crossing(rec, q1_start + 2.0 * math.pi * (k - 1))
         b = _crossing(rec, q1_start + 2.0 * math.pi * k)
     n = len(run(cycles).t)
-    what = ("every current-loop sample" if rec["held"] else "every RK4 step")
+    what = EVERY_SAMPLE if rec["held"] else EVERY_STEP
     sampling = (f"the last crank turn ({k}) at {what} ({n} a cycle), refined between the "
                 "load's located switches (parabolas, O(h^3))" +
                 ("; the servo torque and power as sampled (the current is monotonic "

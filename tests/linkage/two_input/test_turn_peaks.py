@@ -112,6 +112,9 @@ def test_the_figure_draws_the_printed_peak(press_run):
     assert drawn == pytest.approx(press_run.servo_peak_torque, rel=0, abs=1e-12)
     texts = [t.get_text() for t in fig.axes[2].texts]
     assert any(f"{-press_run.servo_peak_torque:.4g}" in t for t in texts)
+    # labelled with what it was taken at, in summary.json's words (was "(sampled)")
+    assert f"{-press_run.servo_peak_torque:.4g} (every RK4 step)" in texts
+    assert "crank turn 3 at every RK4 step" in fig.axes[-1].get_xlabel()
 
 
 def test_the_ac_figure_draws_the_every_sample_peak():
@@ -135,3 +138,16 @@ def test_the_ac_figure_draws_the_every_sample_peak():
     fig = simulation(m, s)
     drawn = float(np.max(np.abs(fig.axes[2].lines[0].get_ydata())))
     assert drawn == s.servo_peak_torque
+    texts = [t.get_text() for t in fig.axes[2].texts]
+    assert texts == [f"{pk.servo_torque.peak.value:.4g} (every current-loop sample)"]
+    assert "crank turn 1 at every current-loop sample" in fig.axes[-1].get_xlabel()
+
+
+def test_the_recording_is_named_from_the_extreme_s_sampling():
+    from hymac.simulation.two_input_peaks import EVERY_SAMPLE, EVERY_STEP, recorded_at
+    pk = last_turn_peaks(_runs(360, 0.05, 0.15), 3, Q0, 50)
+    assert recorded_at(pk.servo_torque.peak.sampling) == EVERY_STEP
+    assert recorded_at(pk.sampling) == EVERY_STEP
+    assert recorded_at("the last crank turn (2) at every current-loop sample (9600 a "
+                       "cycle)") == EVERY_SAMPLE
+    assert recorded_at("360 points a cycle") is None and recorded_at(None) is None
