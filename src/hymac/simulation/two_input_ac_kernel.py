@@ -56,8 +56,8 @@ from hymac.simulation.two_input_dc_kernel import load_state_of, region_load
 from hymac.simulation.two_input_kernel import ppoly_periodic, process_force
 from hymac.simulation.two_input_load import segment_of
 from hymac.simulation.two_input_load_feedforward import load_torque
-from hymac.simulation.two_input_switching import (model_load_state, model_rhs, start_region,
-                                                  step_located)
+from hymac.simulation.two_input_switching import (model_load_state, model_rhs, rk4_region,
+                                                  start_region, step_located)
 
 __all__ = ["run_ac_loop", "ac_rhs", "ac_rhs_region", "AC_STATE", "N_AC_STATE", "N_P", "Q10", "Q20", "JR2",
            "LFF", "N_LOG", "servo_command", "sample_load_ff"]
@@ -194,7 +194,12 @@ def _held_voltages(drive):
 @overload(model_rhs, jit_options=_JIT, inline="always")
 def _model_rhs(y, dy, p, prm, drive, lpos, lforce, stroke, reg):
     """:func:`~.two_input_switching.model_rhs` of the ac model: ``drive = (vq, vd)``, the
-    cascade's held voltages (:func:`ac_rhs_region`)."""
+    cascade's held voltages (:func:`ac_rhs_region`; ``reg`` None: no region, the plain
+    :func:`ac_rhs`, the loop's step without a load)."""
+    if _held_voltages(drive) and isinstance(reg, types.NoneType):
+        def plain(y, dy, p, prm, drive, lpos, lforce, stroke, reg):
+            ac_rhs(y, dy, p, prm, drive[0], drive[1], lpos, lforce, stroke)
+        return plain
     if _held_voltages(drive):
         def impl(y, dy, p, prm, drive, lpos, lforce, stroke, reg):
             ac_rhs_region(y, dy, p, prm, drive[0], drive[1], lpos, lforce, stroke, reg)
@@ -239,19 +244,12 @@ def run_ac_loop(y0, ts, n, cycles, sub, nv, npos, keep, p, prm, breaks, cmd, cmd
     """
     m = y0.shape[0]
     y = y0.copy()
-    yt = np.empty(m)
-    k1 = np.empty(m)
-    k2 = np.empty(m)
-    k3 = np.empty(m)
-    k4 = np.empty(m)
     wk = np.empty((8, m))
     reg = np.zeros(2)
     count[0] = 0
     count[1] = 0
     count[2] = 0
     h = ts / sub
-    half = 0.5 * h
-    sixth = h / 6.0
     st = cascade_start(p, y[1], y[3])
     j = 0
     n_keep = keep.shape[0]
@@ -287,26 +285,10 @@ def run_ac_loop(y0, ts, n, cycles, sub, nv, npos, keep, p, prm, breaks, cmd, cmd
                 if stroke != 0:
                     step_located(y, (step * sub + r) * h, h, p, prm, (vq, vd), lpos, lforce,
                                  stroke, reg, events, count, wk)
-                    ok = True
-                    for i in range(m):
-                        if not math.isfinite(y[i]):
-                            ok = False
-                    if not ok or abs(y[2]) > speed_limit or abs(y[3]) > speed_limit:
-                        return step + 1
-                    continue
-                ac_rhs(y, k1, p, prm, vq, vd, lpos, lforce, stroke)
-                for i in range(m):
-                    yt[i] = y[i] + half * k1[i]
-                ac_rhs(yt, k2, p, prm, vq, vd, lpos, lforce, stroke)
-                for i in range(m):
-                    yt[i] = y[i] + half * k2[i]
-                ac_rhs(yt, k3, p, prm, vq, vd, lpos, lforce, stroke)
-                for i in range(m):
-                    yt[i] = y[i] + h * k3[i]
-                ac_rhs(yt, k4, p, prm, vq, vd, lpos, lforce, stroke)
+                else:                     # the plain RK4 step in place (region None)
+                    rk4_region(y, h, y, wk, p, prm, (vq, vd), lpos, lforce, stroke, None)
                 ok = True
                 for i in range(m):
-                    y[i] = y[i] + sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
                     if not math.isfinite(y[i]):
                         ok = False
                 if not ok or abs(y[2]) > speed_limit or abs(y[3]) > speed_limit:

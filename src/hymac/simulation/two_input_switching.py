@@ -218,8 +218,10 @@ def guard_at(y, p, prm, drive, lpos, lforce, stroke, reg):
 
 @cached_njit(forceinline=True, **_JIT)
 def rk4_region(y, h, res, wk, p, prm, drive, lpos, lforce, stroke, reg):
-    """One classical RK4 step of ``h`` [s] of a drive model from ``y`` into ``res`` in the
-    region ``reg`` (:func:`model_rhs`; ``wk`` rows 0 ... 4: the stages, the stage state)."""
+    """One classical RK4 step of ``h`` [s] of a drive model from ``y`` into ``res`` (``y``
+    itself for a step in place) in the region ``reg`` (:func:`model_rhs`; a model may take
+    ``reg`` None for its plain right-hand side, the ac loop without a load; ``wk`` rows
+    0 ... 4: the stages, the stage state)."""
     n = y.shape[0]
     k1, k2, k3, k4, yt = wk[0], wk[1], wk[2], wk[3], wk[4]
     half = 0.5 * h
