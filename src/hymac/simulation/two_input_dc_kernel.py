@@ -40,7 +40,7 @@ from hymac.simulation.two_input_kernel import ppoly_periodic, process_force
 from hymac.simulation.two_input_load import STICK, stick_force
 from hymac.simulation.two_input_load_feedforward import load_torque
 from hymac.simulation.two_input_switching import (model_load_state, model_rhs, region_force,
-                                                  start_region, step_located)
+                                                  rk4_region, start_region, step_located)
 
 __all__ = ["FINE_SUBSTEPS", "FINE_TIME_CONSTANTS", "region_load", "load_state_of",
            "run_dc_loop", "dc_rhs", "dc_rhs_region", "dc_outputs", "servo_voltage",
@@ -241,7 +241,13 @@ def load_state_of(w1, w2, a11, a12, a22, f1, f2, u, u1, u2, uvv):
 @overload(model_rhs, jit_options=_JIT, inline="always")
 def _model_rhs(y, dy, p, prm, drive, lpos, lforce, stroke, reg):
     """:func:`~.two_input_switching.model_rhs` of the dc model: ``drive = (breaks, cmd,
-    ffc)``, the amplifier's splines (:func:`dc_rhs_region`)."""
+    ffc)``, the amplifier's splines (:func:`dc_rhs_region`; ``reg`` None: no region, the
+    plain :func:`dc_rhs`, the loop's step without a load)."""
+    if isinstance(drive, types.BaseTuple) and len(drive) == 3 and isinstance(reg,
+                                                                             types.NoneType):
+        def plain(y, dy, p, prm, drive, lpos, lforce, stroke, reg):
+            dc_rhs(y, dy, p, prm, drive[0], drive[1], drive[2], lpos, lforce, stroke)
+        return plain
     if isinstance(drive, types.BaseTuple) and len(drive) == 3:
         def impl(y, dy, p, prm, drive, lpos, lforce, stroke, reg):
             dc_rhs_region(y, dy, p, prm, drive[0], drive[1], drive[2], lpos, lforce, stroke,
@@ -285,11 +291,6 @@ def run_dc_loop(y0, h, steps, cycles, keep, p, prm, breaks, cmd, ffc, lpos, lfor
     """
     n = y0.shape[0]
     y = y0.copy()
-    yt = np.empty(n)
-    k1 = np.empty(n)
-    k2 = np.empty(n)
-    k3 = np.empty(n)
-    k4 = np.empty(n)
     wk = np.empty((8, n))
     ys = np.empty(n)
     reg = np.zeros(2)
@@ -299,8 +300,6 @@ def run_dc_loop(y0, h, steps, cycles, keep, p, prm, breaks, cmd, ffc, lpos, lfor
     drive = (breaks, cmd, ffc)
     if stroke != 0:
         start_region(y, p, prm, drive, lpos, lforce, stroke, reg)
-    half = 0.5 * h
-    sixth = h / 6.0
     hf = h / FINE_SUBSTEPS
     n_fine = int(math.ceil(FINE_TIME_CONSTANTS * max(p[L1] / p[R1], p[L2] / p[R2]) / h))
     fine = 0
@@ -339,23 +338,10 @@ def run_dc_loop(y0, h, steps, cycles, keep, p, prm, breaks, cmd, ffc, lpos, lfor
                     if not math.isfinite(y[m]):
                         return c * steps + i + 1
                 continue
-            dc_rhs(y, k1, p, prm, breaks, cmd, ffc, lpos, lforce, stroke)
+            rk4_region(y, h, y, wk, p, prm, drive, lpos, lforce, stroke, None)   # plain, in place
             for m in range(n):
-                yt[m] = y[m] + half * k1[m]
-            dc_rhs(yt, k2, p, prm, breaks, cmd, ffc, lpos, lforce, stroke)
-            for m in range(n):
-                yt[m] = y[m] + half * k2[m]
-            dc_rhs(yt, k3, p, prm, breaks, cmd, ffc, lpos, lforce, stroke)
-            for m in range(n):
-                yt[m] = y[m] + h * k3[m]
-            dc_rhs(yt, k4, p, prm, breaks, cmd, ffc, lpos, lforce, stroke)
-            ok = True
-            for m in range(n):
-                y[m] = y[m] + sixth * (k1[m] + 2.0 * k2[m] + 2.0 * k3[m] + k4[m])
                 if not math.isfinite(y[m]):
-                    ok = False
-            if not ok:
-                return c * steps + i + 1
+                    return c * steps + i + 1
     for m in range(n):
         final[m] = y[m]
     return 0
