@@ -71,6 +71,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hymac.errors import InputError
+from hymac.linkage.two_input.batch_search import brent_minimum, brent_root, run_together
 
 __all__ = ["SingularityEvent", "singularity_events", "event_warnings", "transmission_angles",
            "DEFAULT_MARGIN", "KINDS", "SERVO_KINDS", "OUTPUTS"]
@@ -237,37 +238,61 @@ REFINE_XTOL = 1e-10
 ZERO_MEASURE = 1e-12
 
 
-def _locate_zero(f, lo, hi, m_lo, m_hi):
-    """The zero of ``f`` in ``[lo, hi]`` (Brent), ``None`` if ``f`` does not change sign
-    there (the exact measure disagrees with the samples')."""
-    from scipy.optimize import brentq
+def _zero_search(lo, hi, m_lo, m_hi):
+    """Search (:func:`.batch_search.brent_root`): the zero of the exact measure in
+    ``[lo, hi]``, ``None`` if it does not change sign there (the exact measure disagrees
+    with the samples')."""
     # a sample on the configuration to round-off is the zero: inside a dwell at it (the
     # differential's slider resting at a dead centre) the measure is zero over an interval
     # and its sign is round-off, so no root between the samples is better than the sample
     if abs(m_lo) <= ZERO_MEASURE or abs(m_hi) <= ZERO_MEASURE:
         return lo if abs(m_lo) <= abs(m_hi) else hi
-    a, b = float(f(lo)), float(f(hi))
-    if not (math.isfinite(a) and math.isfinite(b)) or a * b > 0.0:
-        return None
-    if a == 0.0:
-        return lo
-    if b == 0.0:
-        return hi
-    return brentq(f, lo, hi, xtol=REFINE_XTOL * (hi - lo), rtol=4 * np.finfo(float).eps)
+    return (yield from brent_root(lo, hi, REFINE_XTOL * (hi - lo)))
 
 
-def _locate_min(f, lo, hi, tk, mk):
-    """``(time, value)`` of the smallest ``|f|`` in ``[lo, hi]`` (a bounded minimiser),
-    the sample's ``(tk, mk)`` where that is not smaller."""
-    from scipy.optimize import minimize_scalar
-    r = minimize_scalar(lambda s: abs(float(f(s))), bounds=(lo, hi), method="bounded",
-                        options={"xatol": REFINE_XTOL * (hi - lo)})
-    if r.success and math.isfinite(r.fun) and r.fun < abs(mk):
-        return float(r.x), float(f(r.x))
+def _min_search(lo, hi, tk, mk):
+    """Search (:func:`.batch_search.brent_minimum`): ``(time, value)`` of the smallest
+    ``|measure|`` in ``[lo, hi]``, the sample's ``(tk, mk)`` where that is not smaller."""
+    x, raw, fun, ok = yield from brent_minimum(lo, hi, REFINE_XTOL * (hi - lo), abs)
+    if ok and math.isfinite(fun) and fun < abs(mk):
+        return x, raw
     return tk, mk
 
 
+@dataclass
+class _Pending:
+    """An event whose time and measure a search (``search``: ``(key, generator)`` of
+    :func:`.batch_search.run_together`, or None) may still locate on the motion."""
+
+    time: float
+    kind: str
+    measure: float
+    passed: bool
+    speed: float | None
+    elsewhere: float | None
+    obtained: str
+    search: tuple | None
+    wrap: tuple | None            # (t0, period) of periodic samples
+
+    def settle(self, found) -> SingularityEvent:
+        """The event, with the search's result ``found``."""
+        tk, mk, how = self.time, self.measure, self.obtained
+        if self.search is not None:
+            if self.passed:
+                if found is not None:
+                    tk, mk, how = float(found), 0.0, "exact"
+            else:
+                (tk, mk), how = found, "exact"
+        if self.wrap is not None:
+            t0, span = self.wrap
+            tk = t0 + (tk - t0) % span
+        return SingularityEvent(tk, self.kind, float(mk), self.passed, self.speed,
+                                self.elsewhere, obtained=how)
+
+
 def _runs(t, measure, margin, kind, periodic=False, w2=None, exact=None):
+    """The events of one kind, as :class:`_Pending` (``exact``: the key of the exact
+    measure for the searches, or None: the samples')."""
     low = np.abs(measure) < margin
     n = len(t)
     shift = 0
@@ -295,7 +320,8 @@ def _runs(t, measure, margin, kind, periodic=False, w2=None, exact=None):
             k = a + int(np.argmin(np.abs(seg)))
             change = np.nonzero(np.sign(seg[:-1]) * np.sign(seg[1:]) < 0)[0]
             passed = bool(len(change))
-            tk, mk, how = float(t[k]), float(measure[k]), "sampled"
+            tk, mk = float(t[k]), float(measure[k])
+            search = None
             if passed:   # the zero, linear between the samples of the sign change
                 c = a + int(change[np.argmin(np.abs(a + change - k))])
                 f = abs(measure[c]) / (abs(measure[c]) + abs(measure[c + 1]))
@@ -303,11 +329,9 @@ def _runs(t, measure, margin, kind, periodic=False, w2=None, exact=None):
                 dt = t[c + 1] - t[c] if t[c + 1] > t[c] else t0 + span - t[c]
                 tk = float(t[c] + f * dt)
                 if exact is not None:
-                    z = _locate_zero(exact, float(t[c]), float(t[c]) + dt, measure[c],
-                                     measure[c + 1])
-                    if z is not None:
-                        tk, mk, how = z, 0.0, "exact"
                     # (sampled zeros to round-off count as 0: the configuration itself)
+                    search = (exact, _zero_search(float(t[c]), float(t[c]) + dt,
+                                                  measure[c], measure[c + 1]))
             elif exact is not None and n > 2:
                 # the smallest |measure| between the samples beside the smallest one
                 # (unrolled times: a neighbour across the cycle's end is one period off)
@@ -315,13 +339,11 @@ def _runs(t, measure, margin, kind, periodic=False, w2=None, exact=None):
                 hi = float(t[k]) + _step(t, k, (k + 1) % n, t0, span)
                 if not periodic:
                     lo, hi = max(lo, float(t[0])), min(hi, float(t[-1]))
-                tk, mk = _locate_min(exact, lo, hi, tk, mk)
-                how = "exact"
-            if periodic and n > 1:
-                tk = t0 + (tk - t0) % span
-            out.append(SingularityEvent(tk, kind, mk, passed,
-                                        None if speed is None else float(np.max(speed[a:b + 1])),
-                                        elsewhere, obtained=how))
+                search = (exact, _min_search(lo, hi, tk, mk))
+            out.append(_Pending(tk, kind, mk, passed,
+                                None if speed is None else float(np.max(speed[a:b + 1])),
+                                elsewhere, "sampled", search,
+                                (t0, span) if periodic and n > 1 else None))
         i = j + 1
     return out
 
@@ -344,17 +366,17 @@ def _passages(measure, i, j):
     return [(a, b - 1 if b < j + 1 else b) for a, b in zip(cuts, cuts[1:] + [j + 1])]
 
 
-def _peak(f, t, size, periodic, period, peak):
-    """The largest ``|f|`` over the motion: a bounded maximiser over the two sample steps
-    beside the largest sample ``size`` (``peak``), no smaller than it."""
-    from scipy.optimize import minimize_scalar
+def _peak_search(t, size, periodic, period, peak):
+    """Search (:func:`.batch_search.brent_minimum` of ``-|f|``): the largest ``|f|`` over
+    the motion, a bounded maximiser over the two sample steps beside the largest sample
+    ``size`` (``peak``), no smaller than it."""
     n = len(t)
     k = int(np.argmax(size))
     lo = float(t[k - 1]) if k else (float(t[-1]) - period if periodic else float(t[0]))
     hi = float(t[k + 1]) if k + 1 < n else (float(t[0]) + period if periodic else float(t[-1]))
-    r = minimize_scalar(lambda s: -abs(f(s)), bounds=(lo, hi), method="bounded",
-                        options={"xatol": REFINE_XTOL * (hi - lo)})
-    return max(peak, -float(r.fun)) if r.success and math.isfinite(r.fun) else peak
+    _, _, fun, ok = yield from brent_minimum(lo, hi, REFINE_XTOL * (hi - lo),
+                                             lambda v: -abs(v))
+    return max(peak, -fun) if ok and math.isfinite(fun) else peak
 
 
 def _near(a, b, tol, period):
@@ -427,58 +449,90 @@ def singularity_events(linkage, motion, margin: float = DEFAULT_MARGIN,
     step = float(np.max(np.diff(t))) if len(t) > 1 else 0.0
     tol = 1.5 * step
     period = (t[-1] - t[0] + step) if periodic and len(t) > 1 else 0.0
-    events = []
-    type_i = {1: [], 2: []}
-
-    def exact(measure_of):
-        """``measure_of(q1, q2)`` as a function of one time, on the motion (None without
-        ``angles_at``); periodic samples wrap the time into the cycle."""
-        if angles_at is None or len(t) < 2:
-            return None
-
-        def f(s):
-            s = float(s)
-            if period:
-                s = float(t[0]) + (s - float(t[0])) % period
-            q1, q2 = angles_at(np.array([s]))
-            return float(np.asarray(measure_of(q1, q2), float).reshape(-1)[0])
-        return f
-
+    t0 = float(t[0]) if len(t) else 0.0
+    exact = angles_at is not None and len(t) >= 2
     loop = getattr(linkage, "loop_jacobians", None)
+    rod = getattr(linkage, "rod_sine", None)
+    # the exact measures: (source, attribute or None, scale) of the sources' values at
+    # (q1, q2) on the motion, which every round of the searches evaluates together
+    sources = {"loop": loop, "rod": rod, "derivatives": linkage.output_derivatives}
+
+    def key(source, attr=None, scale=1.0):
+        return (source, attr, scale) if exact else None
+
+    def evaluate(keys, s):
+        """The exact measures ``keys[i]`` at the times ``s[i]`` [s], one chain evaluation
+        for all (periodic samples: the times wrapped into the cycle)."""
+        if period:
+            s = t0 + np.mod(s - t0, period)
+        q1, q2 = (np.asarray(q, float) for q in angles_at(s))
+        out = np.empty(s.shape)
+        for src in dict.fromkeys(k[0] for k in keys):
+            idx = np.array([i for i, k in enumerate(keys) if k[0] == src])
+            res = sources[src](q1[idx], q2[idx])
+            values = {}
+            for j, i in enumerate(idx):
+                _, attr, scale = keys[i]
+                if attr not in values:
+                    values[attr] = np.broadcast_to(np.asarray(
+                        res if attr is None else getattr(res, attr), float), idx.shape)
+                out[i] = values[attr][j] / scale
+        return out
+
+    def located(pending, extra=()):
+        """The pending events settled, and the results of the ``extra`` searches: all
+        searches run together (:func:`.batch_search.run_together`)."""
+        searches = [p.search for p in pending if p.search is not None] + list(extra)
+        found = iter(run_together(searches, evaluate) if searches else [])
+        return ([p.settle(next(found) if p.search is not None else None) for p in pending],
+                list(found))
+
+    # first the loop's and the rod's events and the leverages' peaks, then (scaled by
+    # their peaks) the leverages' events
+    pending = {}
     if loop is not None:
         j = loop(motion.q1, motion.q2)
-
-        def part(key):
-            return exact(lambda q1, q2: getattr(loop(q1, q2), key))
-        events += _runs(t, j.direct, margin, "direct", periodic, exact=part("direct"))
-        type_i[2] = _runs(t, j.inverse_servo, margin, "inverse_servo", periodic, motion.w2,
-                          exact=part("inverse_servo"))
+        pending["direct"] = _runs(t, j.direct, margin, "direct", periodic,
+                                  exact=key("loop", "direct"))
+        if not j.point_at_joint and output == "point":
+            pending["point_rank"] = _runs(t, j.point_line, margin, "point_rank", periodic,
+                                          motion.w2, exact=key("loop", "point_line"))
         if j.point_at_joint:
-            type_i[1] = _runs(t, j.inverse_constant, margin, "inverse_constant", periodic,
-                              exact=part("inverse_constant"))
-        elif output == "point":
-            events += _runs(t, j.point_line, margin, "point_rank", periodic, motion.w2,
-                            exact=part("point_line"))
-        events += type_i[1] + type_i[2]
-    rod = getattr(linkage, "rod_sine", None)
+            pending["inverse_constant"] = _runs(t, j.inverse_constant, margin,
+                                                "inverse_constant", periodic,
+                                                exact=key("loop", "inverse_constant"))
+        pending["inverse_servo"] = _runs(t, j.inverse_servo, margin, "inverse_servo",
+                                         periodic, motion.w2, exact=key("loop", "inverse_servo"))
     if rod is not None:
-        events += _runs(t, rod(motion.q1, motion.q2), margin, "rod_guide", periodic,
-                        exact=exact(rod))
+        pending["rod_guide"] = _runs(t, rod(motion.q1, motion.q2), margin, "rod_guide",
+                                     periodic, exact=key("rod"))
+    slopes, peaks, refine = {}, {}, []
     if output == "coordinate":
         d = linkage.output_derivatives(motion.q1, motion.q2)
-        lev = {}
-        for k, name, slope, w in ((1, "constant_leverage", d.u1, None),
-                                  (2, "servo_leverage", d.u2, motion.w2)):
-            slope = np.broadcast_to(np.asarray(slope, float), t.shape)
-            peak = float(np.max(np.abs(slope))) if len(t) else 0.0
-            key = "u1" if k == 1 else "u2"
-            f = exact(lambda q1, q2, key=key: np.broadcast_to(np.asarray(getattr(
-                linkage.output_derivatives(q1, q2), key), float), np.shape(q1)))
-            if f is not None and peak > 0.0 and np.any(np.abs(slope) < margin * peak):
-                peak = _peak(f, t, np.abs(slope), periodic, period, peak)   # (only if used)
-            g = None if f is None or peak <= 0.0 else (lambda s, f=f, p=peak: f(s) / p)
-            lev[k] = (_without(_runs(t, slope / peak, margin, name, periodic, w, exact=g),
-                               type_i[k], tol, period) if peak > 0.0 else [])
+        for k, slope in ((1, d.u1), (2, d.u2)):
+            slopes[k] = np.broadcast_to(np.asarray(slope, float), t.shape)
+            peaks[k] = float(np.max(np.abs(slopes[k]))) if len(t) else 0.0
+            if exact and peaks[k] > 0.0 and np.any(np.abs(slopes[k]) < margin * peaks[k]):
+                refine.append(k)                   # (the peak only where it is used)
+    flat, refined = located([p for g in pending.values() for p in g],
+                            [(key("derivatives", f"u{k}"),
+                              _peak_search(t, np.abs(slopes[k]), periodic, period, peaks[k]))
+                             for k in refine])
+    peaks.update(zip(refine, refined))
+    found = iter(flat)
+    kinds = {name: [next(found) for _ in g] for name, g in pending.items()}
+    type_i = {1: kinds.get("inverse_constant", []), 2: kinds.get("inverse_servo", [])}
+    events = (kinds.get("direct", []) + kinds.get("point_rank", []) + type_i[1] + type_i[2]
+              + kinds.get("rod_guide", []))
+    if output == "coordinate":
+        names = {1: ("constant_leverage", None), 2: ("servo_leverage", motion.w2)}
+        runs = {k: _runs(t, slopes[k] / peaks[k], margin, names[k][0], periodic, names[k][1],
+                         exact=key("derivatives", f"u{k}", peaks[k]))
+                for k in (1, 2) if peaks[k] > 0.0}
+        flat, _ = located([p for k in sorted(runs) for p in runs[k]])
+        found = iter(flat)
+        lev = {k: (_without([next(found) for _ in runs[k]], type_i[k], tol, period)
+                   if k in runs else []) for k in (1, 2)}
         both = [e for e in lev[2] if any(_near(e.time, c.time, tol, period) for c in lev[1])]
         name = getattr(linkage, "dead_centre_name", None)
         events += [SingularityEvent(e.time, "dead_centre", e.measure, e.passed,
