@@ -45,10 +45,17 @@ not repeated (type I implies it), and the two leverages vanishing together are o
 A run of samples with ``|measure| < margin`` gives one event at its smallest value; a sign
 change of the measure inside it marks a passage (like a slider-crank dead centre).  Given
 the motion's exact kinematics (``angles_at``, the analysis chain), the event is located on
-the motion rather than at a sample: a passage at the measure's root (Brent, in the sample
-step of the sign change; measure 0), a near miss at the smallest ``|measure|`` over the two
-sample steps beside the smallest sample (a bounded minimiser), so neither depends on the
-sampling (:attr:`SingularityEvent.obtained`).
+the motion rather than at a sample: a passage at the measure's root (in the sample step of
+the sign change; measure 0), a near miss at the smallest ``|measure|`` over the two sample
+steps beside the smallest sample, so neither depends on the sampling
+(:attr:`SingularityEvent.obtained`).  The searches
+(:func:`~hymac.linkage.two_input.batch_search.interpolated_root`, ``interpolated_minimum``:
+a Chebyshev interpolant of 9 points, then probes that prove the root's bracket or settle
+the minimum's parabola, Brent's method where the measure is not smooth) of all events run
+together, one evaluation of the chain a round for all (:func:`~hymac.linkage.two_input
+.batch_search.run_together`): two rounds for the loop's and rod's events and the
+leverages' peaks, two for the leverages' events, where one chain evaluation costs about as
+much for 30 times as for one.
 
 Near the servo-side kinds (:data:`SERVO_KINDS`) the servo speed ``w2 = (v - u_1 w1) / u_2``
 (:mod:`.inverse`; in path mode from ``[dP/dq2, -dX/ds]``) is a ratio of two small numbers:
@@ -71,7 +78,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from hymac.errors import InputError
-from hymac.linkage.two_input.batch_search import brent_minimum, brent_root, run_together
+from hymac.linkage.two_input.batch_search import (interpolated_minimum, interpolated_root,
+                                                  run_together)
 
 __all__ = ["SingularityEvent", "singularity_events", "event_warnings", "transmission_angles",
            "DEFAULT_MARGIN", "KINDS", "SERVO_KINDS", "OUTPUTS"]
@@ -142,8 +150,8 @@ class SingularityEvent:
     time : float
         Time of the smallest ``|measure|``; of a passage, the measure's zero.  With the
         motion's exact kinematics (``obtained = "exact"``) both are located on the motion
-        between the samples (Brent's root of the measure in the sign change's sample step; a
-        bounded minimiser of ``|measure|`` over the two steps beside the smallest sample);
+        between the samples (the measure's root in the sign change's sample step; the
+        smallest ``|measure|`` over the two steps beside the smallest sample);
         without (``"sampled"``), the smallest sample and the zero interpolated linearly. [s]
     kind : str
         A key of :data:`KINDS`.
@@ -226,10 +234,11 @@ class SingularityEvent:
                 "approach)" if self.obtained != "exact" and self.measure != 0.0 else "")
 
 
-#: Tolerance on a located time, as a fraction of the sample step (Brent's root; the
-#: bounded minimiser's ``xatol``): a passage's measure at the located time is then within
-#: ~1e-10 of the measure's change over a step, a near miss's minimum within its curvature
-#: times (1e-10 step)^2 -- far below the 4 significant digits a warning prints.
+#: Tolerance on a located time, as a fraction of the sample step (a root's ``xtol``, the
+#: minimum's ``xatol``, as Brent's method's): a passage's measure at the located time is
+#: then within ~1e-10 of the measure's change over a step, a near miss's minimum within its
+#: curvature times (1e-7 step)^2 (:data:`~hymac.linkage.two_input.batch_search.SETTLED`)
+#: -- far below the 4 significant digits a warning prints.
 REFINE_XTOL = 1e-10
 
 
@@ -239,7 +248,7 @@ ZERO_MEASURE = 1e-12
 
 
 def _zero_search(lo, hi, m_lo, m_hi):
-    """Search (:func:`.batch_search.brent_root`): the zero of the exact measure in
+    """Search (:func:`.batch_search.interpolated_root`): the zero of the exact measure in
     ``[lo, hi]``, ``None`` if it does not change sign there (the exact measure disagrees
     with the samples')."""
     # a sample on the configuration to round-off is the zero: inside a dwell at it (the
@@ -247,13 +256,13 @@ def _zero_search(lo, hi, m_lo, m_hi):
     # and its sign is round-off, so no root between the samples is better than the sample
     if abs(m_lo) <= ZERO_MEASURE or abs(m_hi) <= ZERO_MEASURE:
         return lo if abs(m_lo) <= abs(m_hi) else hi
-    return (yield from brent_root(lo, hi, REFINE_XTOL * (hi - lo)))
+    return (yield from interpolated_root(lo, hi, REFINE_XTOL * (hi - lo)))
 
 
 def _min_search(lo, hi, tk, mk):
-    """Search (:func:`.batch_search.brent_minimum`): ``(time, value)`` of the smallest
+    """Search (:func:`.batch_search.interpolated_minimum`): ``(time, value)`` of the smallest
     ``|measure|`` in ``[lo, hi]``, the sample's ``(tk, mk)`` where that is not smaller."""
-    x, raw, fun, ok = yield from brent_minimum(lo, hi, REFINE_XTOL * (hi - lo), abs)
+    x, raw, fun, ok = yield from interpolated_minimum(lo, hi, REFINE_XTOL * (hi - lo), abs)
     if ok and math.isfinite(fun) and fun < abs(mk):
         return x, raw
     return tk, mk
@@ -367,14 +376,14 @@ def _passages(measure, i, j):
 
 
 def _peak_search(t, size, periodic, period, peak):
-    """Search (:func:`.batch_search.brent_minimum` of ``-|f|``): the largest ``|f|`` over
+    """Search (:func:`.batch_search.interpolated_minimum` of ``-|f|``): the largest ``|f|`` over
     the motion, a bounded maximiser over the two sample steps beside the largest sample
     ``size`` (``peak``), no smaller than it."""
     n = len(t)
     k = int(np.argmax(size))
     lo = float(t[k - 1]) if k else (float(t[-1]) - period if periodic else float(t[0]))
     hi = float(t[k + 1]) if k + 1 < n else (float(t[0]) + period if periodic else float(t[-1]))
-    _, _, fun, ok = yield from brent_minimum(lo, hi, REFINE_XTOL * (hi - lo),
+    _, _, fun, ok = yield from interpolated_minimum(lo, hi, REFINE_XTOL * (hi - lo),
                                              lambda v: -abs(v))
     return max(peak, -fun) if ok and math.isfinite(fun) else peak
 
