@@ -259,13 +259,11 @@ def _zero_search(lo, hi, m_lo, m_hi):
     return (yield from interpolated_root(lo, hi, REFINE_XTOL * (hi - lo)))
 
 
-def _min_search(lo, hi, tk, mk):
-    """Search (:func:`.batch_search.interpolated_minimum`): ``(time, value)`` of the smallest
-    ``|measure|`` in ``[lo, hi]``, the sample's ``(tk, mk)`` where that is not smaller."""
-    x, raw, fun, ok = yield from interpolated_minimum(lo, hi, REFINE_XTOL * (hi - lo), abs)
-    if ok and math.isfinite(fun) and fun < abs(mk):
-        return x, raw
-    return tk, mk
+def _min_search(lo, hi):
+    """Search (:func:`.batch_search.interpolated_minimum`): ``(time, value, success)`` of
+    the smallest ``|measure|`` in ``[lo, hi]``."""
+    x, raw, _, ok = yield from interpolated_minimum(lo, hi, REFINE_XTOL * (hi - lo), abs)
+    return x, raw, ok
 
 
 @dataclass
@@ -282,16 +280,22 @@ class _Pending:
     obtained: str
     search: tuple | None
     wrap: tuple | None            # (t0, period) of periodic samples
+    bracket: tuple = ()           # the search's interval [s]
+    scale: float = 1.0            # of the searched function: the measure times it
 
     def settle(self, found) -> SingularityEvent:
-        """The event, with the search's result ``found``."""
+        """The event, with the search's result ``found`` (a near miss: the sample's where
+        the search's is not smaller)."""
         tk, mk, how = self.time, self.measure, self.obtained
         if self.search is not None:
             if self.passed:
                 if found is not None:
                     tk, mk, how = float(found), 0.0, "exact"
             else:
-                (tk, mk), how = found, "exact"
+                x, raw, ok = found
+                if ok and math.isfinite(raw) and abs(raw) / self.scale < abs(mk):
+                    tk, mk = x, raw / self.scale
+                how = "exact"
         if self.wrap is not None:
             t0, span = self.wrap
             tk = t0 + (tk - t0) % span
@@ -299,9 +303,10 @@ class _Pending:
                                 self.elsewhere, obtained=how)
 
 
-def _runs(t, measure, margin, kind, periodic=False, w2=None, exact=None):
+def _runs(t, measure, margin, kind, periodic=False, w2=None, exact=None, scale=1.0):
     """The events of one kind, as :class:`_Pending` (``exact``: the key of the exact
-    measure for the searches, or None: the samples')."""
+    measure for the searches, or None: the samples'; ``scale``: of the searched function,
+    the measure times it)."""
     low = np.abs(measure) < margin
     n = len(t)
     shift = 0
@@ -330,7 +335,7 @@ def _runs(t, measure, margin, kind, periodic=False, w2=None, exact=None):
             change = np.nonzero(np.sign(seg[:-1]) * np.sign(seg[1:]) < 0)[0]
             passed = bool(len(change))
             tk, mk = float(t[k]), float(measure[k])
-            search = None
+            search, bracket = None, ()
             if passed:   # the zero, linear between the samples of the sign change
                 c = a + int(change[np.argmin(np.abs(a + change - k))])
                 f = abs(measure[c]) / (abs(measure[c]) + abs(measure[c + 1]))
@@ -339,8 +344,10 @@ def _runs(t, measure, margin, kind, periodic=False, w2=None, exact=None):
                 tk = float(t[c] + f * dt)
                 if exact is not None:
                     # (sampled zeros to round-off count as 0: the configuration itself)
-                    search = (exact, _zero_search(float(t[c]), float(t[c]) + dt,
-                                                  measure[c], measure[c + 1]))
+                    lo, hi = float(t[c]), float(t[c]) + dt
+                    search = (exact, _zero_search(lo, hi, measure[c], measure[c + 1]))
+                    bracket = (lo, hi, bool(min(abs(measure[c]), abs(measure[c + 1]))
+                                            <= ZERO_MEASURE))
             elif exact is not None and n > 2:
                 # the smallest |measure| between the samples beside the smallest one
                 # (unrolled times: a neighbour across the cycle's end is one period off)
@@ -348,11 +355,12 @@ def _runs(t, measure, margin, kind, periodic=False, w2=None, exact=None):
                 hi = float(t[k]) + _step(t, k, (k + 1) % n, t0, span)
                 if not periodic:
                     lo, hi = max(lo, float(t[0])), min(hi, float(t[-1]))
-                search = (exact, _min_search(lo, hi, tk, mk))
+                bracket = (lo, hi)
+                search = (exact, _min_search(lo, hi))
             out.append(_Pending(tk, kind, mk, passed,
                                 None if speed is None else float(np.max(speed[a:b + 1])),
                                 elsewhere, "sampled", search,
-                                (t0, span) if periodic and n > 1 else None))
+                                (t0, span) if periodic and n > 1 else None, bracket, scale))
         i = j + 1
     return out
 
@@ -488,16 +496,13 @@ def singularity_events(linkage, motion, margin: float = DEFAULT_MARGIN,
                 out[i] = values[attr][j] / scale
         return out
 
-    def located(pending, extra=()):
-        """The pending events settled, and the results of the ``extra`` searches: all
-        searches run together (:func:`.batch_search.run_together`)."""
+    def searched(pending, extra=()):
+        """The results of the pending events' searches (None where they have none) and of
+        the ``extra`` searches, all run together (:func:`.batch_search.run_together`)."""
         searches = [p.search for p in pending if p.search is not None] + list(extra)
         found = iter(run_together(searches, evaluate) if searches else [])
-        return ([p.settle(next(found) if p.search is not None else None) for p in pending],
-                list(found))
+        return [next(found) if p.search is not None else None for p in pending], list(found)
 
-    # first the loop's and the rod's events and the leverages' peaks, then (scaled by
-    # their peaks) the leverages' events
     pending = {}
     if loop is not None:
         j = loop(motion.q1, motion.q2)
@@ -516,6 +521,7 @@ def singularity_events(linkage, motion, margin: float = DEFAULT_MARGIN,
         pending["rod_guide"] = _runs(t, rod(motion.q1, motion.q2), margin, "rod_guide",
                                      periodic, exact=key("rod"))
     slopes, peaks, refine = {}, {}, []
+    names = {1: ("constant_leverage", None), 2: ("servo_leverage", motion.w2)}
     if output == "coordinate":
         d = linkage.output_derivatives(motion.q1, motion.q2)
         for k, slope in ((1, d.u1), (2, d.u2)):
@@ -523,25 +529,40 @@ def singularity_events(linkage, motion, margin: float = DEFAULT_MARGIN,
             peaks[k] = float(np.max(np.abs(slopes[k]))) if len(t) else 0.0
             if exact and peaks[k] > 0.0 and np.any(np.abs(slopes[k]) < margin * peaks[k]):
                 refine.append(k)                   # (the peak only where it is used)
-    flat, refined = located([p for g in pending.values() for p in g],
-                            [(key("derivatives", f"u{k}"),
-                              _peak_search(t, np.abs(slopes[k]), periodic, period, peaks[k]))
-                             for k in refine])
+
+    def leverage_runs(k):
+        # a leverage's measure is du/dq_k over its peak; its searches are of du/dq_k itself
+        return _runs(t, slopes[k] / peaks[k], margin, names[k][0], periodic, names[k][1],
+                     exact=key("derivatives", f"u{k}"), scale=peaks[k])
+
+    # the leverages' runs depend on their peaks, which are refined on the motion too: their
+    # searches (independent of the peak) run together with the loop's, the rod's and the
+    # peaks' on the runs of the samples' peaks, and a run the refined peak changes (a
+    # sample at the margin) is searched again
+    guess = {k: leverage_runs(k) for k in sorted(peaks) if peaks[k] > 0.0}
+    first = [p for g in pending.values() for p in g] + [p for g in guess.values() for p in g]
+    results, refined = searched(first, [(key("derivatives", f"u{k}"), _peak_search(
+        t, np.abs(slopes[k]), periodic, period, peaks[k])) for k in refine])
     peaks.update(zip(refine, refined))
-    found = iter(flat)
-    kinds = {name: [next(found) for _ in g] for name, g in pending.items()}
+    found = iter(zip(first, results))
+    kinds = {name: [p.settle(r) for p, r in (next(found) for _ in g)]
+             for name, g in pending.items()}
     type_i = {1: kinds.get("inverse_constant", []), 2: kinds.get("inverse_servo", [])}
     events = (kinds.get("direct", []) + kinds.get("point_rank", []) + type_i[1] + type_i[2]
               + kinds.get("rod_guide", []))
     if output == "coordinate":
-        names = {1: ("constant_leverage", None), 2: ("servo_leverage", motion.w2)}
-        runs = {k: _runs(t, slopes[k] / peaks[k], margin, names[k][0], periodic, names[k][1],
-                         exact=key("derivatives", f"u{k}", peaks[k]))
-                for k in (1, 2) if peaks[k] > 0.0}
-        flat, _ = located([p for k in sorted(runs) for p in runs[k]])
-        found = iter(flat)
-        lev = {k: (_without([next(found) for _ in runs[k]], type_i[k], tol, period)
-                   if k in runs else []) for k in (1, 2)}
+        lev = {}
+        for k in (1, 2):
+            if k not in guess:
+                lev[k] = []
+                continue
+            first_k = [r for _, r in (next(found) for _ in guess[k])]
+            final = leverage_runs(k) if k in refine else guess[k]
+            if [(p.kind, p.passed, p.bracket) for p in final] != [
+                    (p.kind, p.passed, p.bracket) for p in guess[k]]:
+                first_k = searched(final)[0]
+            lev[k] = _without([p.settle(r) for p, r in zip(final, first_k)], type_i[k], tol,
+                              period)
         both = [e for e in lev[2] if any(_near(e.time, c.time, tol, period) for c in lev[1])]
         name = getattr(linkage, "dead_centre_name", None)
         events += [SingularityEvent(e.time, "dead_centre", e.measure, e.passed,
