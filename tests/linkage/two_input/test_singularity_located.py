@@ -104,3 +104,30 @@ def test_without_the_kinematics_the_sample_is_labelled():
     assert e.obtained == "sampled"
     assert e.describe(0.6).endswith("(at the samples: the nearest sample's value, not the "
                                     "motion's closest approach)")
+
+
+@pytest.mark.parametrize("name, motion, margin, most", [
+    ("five-bar.toml", "lift", None, 2), ("five-bar.toml", "lift", 0.9, 2),
+    ("seven-link-press.toml", "dwell_press", 0.7, 2), ("thesis-rig.toml", "rr", None, 4)])
+def test_the_events_are_located_together_in_few_chain_evaluations(name, motion, margin, most):
+    # each round of the searches is one chain evaluation for all events (batch_search):
+    # where the measures are smooth, two (the interpolant's nodes, then the probes) -- the
+    # scalar searches before took ~8 evaluations a passage and 10-25 a near miss, each.  The
+    # R-R's top dead centre lies on a knot of its motion law (t = 112 ms), where the slider's
+    # inverse resolves the crank to ~sqrt(eps) only: its probes fall back to Brent's method
+    from hymac.linkage.two_input.singularity import DEFAULT_MARGIN, singularity_events
+    m = load_two_input(EXAMPLES / name)
+    a = analyse_two_input(m, [motion], 360,
+                          **({} if margin is None else {"margin": margin})).motions[motion]
+    calls = []
+
+    def angles_at(s):
+        calls.append(len(s))
+        return a.chain.angles(s)
+
+    ev = singularity_events(a.linkage, a.motion, margin or DEFAULT_MARGIN, periodic=True,
+                            angles_at=angles_at)
+    assert [(e.kind, e.time, e.measure) for e in ev] == [(e.kind, e.time, e.measure)
+                                                         for e in a.events]
+    assert len(ev) >= 2 and all(e.obtained == "exact" for e in ev)
+    assert len(calls) <= most

@@ -53,9 +53,10 @@ steps beside the smallest sample, so neither depends on the sampling
 a Chebyshev interpolant of 9 points, then probes that prove the root's bracket or settle
 the minimum's parabola, Brent's method where the measure is not smooth) of all events run
 together, one evaluation of the chain a round for all (:func:`~hymac.linkage.two_input
-.batch_search.run_together`): two rounds for the loop's and rod's events and the
-leverages' peaks, two for the leverages' events, where one chain evaluation costs about as
-much for 30 times as for one.
+.batch_search.run_together`; one chain evaluation costs about as much for 50 times as for
+one): two rounds a motion where the measures are smooth -- the leverages' searches, of
+``du/dq_k`` itself, run with the others on the runs of the samples' peaks, and only a
+run that the refined peak changes is searched again.
 
 Near the servo-side kinds (:data:`SERVO_KINDS`) the servo speed ``w2 = (v - u_1 w1) / u_2``
 (:mod:`.inverse`; in path mode from ``[dP/dq2, -dX/ds]``) is a ratio of two small numbers:
