@@ -167,3 +167,10 @@ def test_interpolated_minimum_of_a_kink():
     (x, raw, fun, ok), _ = _rounds(interpolated_minimum(0.2, 0.5, 1e-10), f)
     (xb, _, fb, _), _ = _rounds(brent_minimum(0.2, 0.5, 1e-10), f)
     assert ok and fun <= fb and abs(x - 0.37) <= abs(xb - 0.37) + 1e-15
+
+
+def test_a_non_finite_iterate_is_no_root():
+    # scipy raises there; the event keeps its samples' linear zero (singularity._Pending)
+    f = lambda x: math.nan if 0.45 < x < 0.55 else x - 0.5       # noqa: E731
+    assert _scalar(brent_root(0.0, 1.0, 1e-12), f)[0] is None
+    assert _scalar(interpolated_root(0.0, 1.0, 1e-12), f)[0] is None

@@ -56,7 +56,7 @@ def brent_root(xa: float, xb: float, xtol: float, rtol: float = 4 * np.finfo(flo
 
     Yields a tuple of abscissae, is sent a sequence of their values; returns (as
     ``StopIteration.value``) the root, or ``None`` when ``f`` has the same sign (or a
-    non-finite value) at both ends.  ``fa``, ``fb``: the end values, when known (then
+    non-finite value) at both ends or a non-finite value at an iterate.  ``fa``, ``fb``: the end values, when known (then
     nothing is yielded for them).  Units: those of ``xa``.
     """
     xpre, xcur = float(xa), float(xb)
@@ -103,6 +103,8 @@ def brent_root(xa: float, xb: float, xtol: float, rtol: float = 4 * np.finfo(flo
         xcur += scur if abs(scur) > delta else (delta if sbis > 0 else -delta)
         v = yield (xcur,)
         fcur = float(v[0])
+        if not math.isfinite(fcur):
+            return None      # (scipy raises: f is not a measure there)
     return xcur
 
 
