@@ -54,6 +54,7 @@ from scipy.interpolate import CubicSpline
 from hymac._validate import COMMAND_LIMITS
 from hymac.errors import InputError
 from hymac.linkage.two_input.base import velocity_terms
+from hymac.linkage.two_input.compiled import loop_prm
 from hymac.simulation.two_input_kernel import (CONTROL_FIELDS, N_EVENT_FIELDS, STROKE_CODES,
                                                run_loop, sample_figures)
 from hymac.simulation.two_input_table import DEFAULT_BAND
@@ -393,6 +394,7 @@ def _simulate_dop853(setup: LoopSetup, engine: str, tolerance: float,
         else:
             from hymac.simulation.two_input_dop853 import FLOOR, max_attempts, run_adaptive
         prm, bodies, breaks, cc, fc, lpos, lforce, stroke = setup.compiled
+        prm = loop_prm(prm)
         tab, tprm = _NO_TABLE
         if setup.table is not None and setup.table[0] is not None:
             tab, tprm = setup.table[0], setup.table[1]
@@ -771,6 +773,7 @@ def _run_compiled_events(setup: LoopSetup) -> tuple:
     columns, ``count[0]`` switches, the first :data:`MAX_EVENTS` recorded) and the steps
     whose rest ran unlocated (``count[1]``)."""
     prm, bodies, breaks, cc, fc, lpos, lforce, stroke = setup.compiled
+    prm = loop_prm(prm)
     tab, tprm = _NO_TABLE
     if setup.table is not None and setup.table[0] is not None:
         tab, tprm = setup.table[0], setup.table[1]

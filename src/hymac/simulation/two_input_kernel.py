@@ -2,10 +2,10 @@
 :mod:`hymac.simulation.two_input` in one numba function.
 
 The same equations as the Python loop there (its module docstring), on the compiled
-linkage terms of a five-bar or a press
-(:func:`hymac.linkage.two_input.compiled.planar_terms_acc`, which leaves out the
-differential's flag test of ``direct_terms_acc``: the differential runs the Python loop
-here and the dc/ac kernels; :func:`switch_control` refuses its ``prm``)::
+linkage terms (:func:`hymac.linkage.two_input.compiled.loop_terms_acc`: a five-bar's or a
+press' ``prm`` row, the planar terms; the differential's as a ``(1, n)`` array,
+:func:`~hymac.linkage.two_input.compiled.loop_prm`, its own -- numba compiles each kernel
+once per rank, so the planar right-hand side carries no test of the differential's flag)::
 
     (M(q) + diag(J1, J2)) q'' = (n1 T1, n2 T2) - c(q, q') - dV/dq + F (u_1, u_2)
     T1 = T1_mean + k (w_nom - q1') n1
@@ -60,7 +60,7 @@ import math
 import numpy as np
 
 from hymac._jit import cached_njit
-from hymac.linkage.two_input.compiled import _DIFF_FLAG, direct_terms, planar_terms_acc
+from hymac.linkage.two_input.compiled import direct_terms, loop_terms_acc
 from hymac.simulation.two_input_load_feedforward import load_torque
 from hymac.simulation.two_input_load import (STICK, after_speed_zero, piece_force,
                                              segment_of, side_force, side_forces, stick_force)
@@ -232,10 +232,10 @@ def _accelerations(w1, w2, T1, T2, m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv
 @cached_njit(inline="always", **_JIT)
 def _rhs(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke):
     """(q1', q2', q1'', q2'') of the closed loop at one state on the exact linkage terms
-    (:func:`hymac.linkage.two_input.compiled.planar_terms_acc`)."""
+    (:func:`hymac.linkage.two_input.compiled.loop_terms_acc`)."""
     c, cp, tff = _command(q1, ctrl, breaks, cmd, ff)
     T1, T2 = _laws(c, cp, tff, w1, q2, w2, ctrl)
-    m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv = planar_terms_acc(q1, q2, w1, w2, prm)
+    m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv = loop_terms_acc(q1, q2, w1, w2, prm)
     return _accelerations(w1, w2, T1, T2, m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv, ctrl,
                           lpos, lforce, stroke)
 
@@ -251,7 +251,7 @@ def _rhs_table(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke,
         q1 - ctrl[Q10], q2 - ctrl[Q20] - c, cp, w1, w2, tab, tprm, stroke != 0)
     uvv = 0.0
     if not inside or (stroke != 0 and ctrl[SIDE] == STICK):
-        m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv = planar_terms_acc(q1, q2, w1, w2, prm)
+        m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv = loop_terms_acc(q1, q2, w1, w2, prm)
     return _accelerations(w1, w2, T1, T2, m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv, ctrl,
                           lpos, lforce, stroke)
 
@@ -264,7 +264,7 @@ def _load_state(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff):
     loop's mass matrix [kg m^2]."""
     c, cp, tff = _command(q1, ctrl, breaks, cmd, ff)
     T1, T2 = _laws(c, cp, tff, w1, q2, w2, ctrl)
-    m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv = planar_terms_acc(q1, q2, w1, w2, prm)
+    m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv = loop_terms_acc(q1, q2, w1, w2, prm)
     f1 = ctrl[N1] * T1 - c1 - g1
     f2 = ctrl[N2] * T2 - c2 - g2
     a11, a22 = m11 + ctrl[J1], m22 + ctrl[J2]
@@ -338,7 +338,7 @@ def _rhs_guard(q1, q2, w1, w2, use_tab, prm, ctrl, breaks, cmd, ff, lpos, lforce
     functions give on their own: the same operations on the same operands."""
     c, cp, tff = _command(q1, ctrl, breaks, cmd, ff)
     T1, T2 = _laws(c, cp, tff, w1, q2, w2, ctrl)
-    m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv = planar_terms_acc(q1, q2, w1, w2, prm)
+    m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv = loop_terms_acc(q1, q2, w1, w2, prm)
     # the guard, as _load_state and _guards (the stick force only in a stick, where alone
     # the guards read it)
     feq = 0.0
@@ -395,11 +395,8 @@ def apply_switch(y, t, kind, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke, e
 def switch_control(y0, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke):
     """The control row with the two slots ``SIDE, SEG`` appended: the load's region at the
     state ``y0`` (a copy; the kernels write the region there at each located switch).
-    Every run of these kernels starts here: a differential's ``prm`` (flag 2) raises
-    ``ValueError``, as :func:`planar_terms_acc` would read it as a five-bar's."""
-    if prm[0] == _DIFF_FLAG:
-        raise ValueError("the two-input kernels take a five-bar's or a press' terms, "
-                         "not the differential's")
+    Every run of these kernels starts here; ``prm`` as
+    :func:`~hymac.linkage.two_input.compiled.loop_prm` gives it."""
     n = ctrl.shape[0]
     out = np.zeros(n + 2)
     out[:n] = ctrl
@@ -631,9 +628,10 @@ def _loop(y0, h, steps, cycles, keep, use_tab, prm, ctrl, breaks, cmd, ff, lpos,
 @cached_njit(_nrt=False, **_JIT)
 def _loop_exact(y0, h, steps, cycles, keep, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke,
                 out, events, count, yw):
-    """:func:`run_loop` on the exact terms (:func:`_loop` compiled for them)."""
+    """:func:`run_loop` on the exact terms (:func:`_loop` compiled for them; the table's
+    unused arguments are ``breaks``, a row as the table's are, whatever ``prm``'s rank)."""
     return _loop(y0, h, steps, cycles, keep, False, prm, ctrl, breaks, cmd, ff, lpos, lforce,
-                 stroke, prm, prm, out, events, count, yw)
+                 stroke, breaks, breaks, out, events, count, yw)
 
 
 @cached_njit(_nrt=False, **_JIT)

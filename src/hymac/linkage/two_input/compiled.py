@@ -69,13 +69,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba.extending import overload
 
 from hymac._jit import cached_njit
 from hymac.errors import InputError
 from hymac.linkage._sincos import sincos
 
 __all__ = ["pack", "packable", "dynamics_terms", "dynamics_terms_into", "direct_terms",
-           "direct_terms_acc", "planar_terms_acc", "outputs",
+           "direct_terms_acc", "planar_terms_acc", "loop_terms_acc", "loop_prm", "outputs",
            "velocity_terms_from_slopes",
            "CompiledTerms", "POINTS", "ANGLES", "DIRECT", "DIFFERENTIAL", "is_differential"]
 
@@ -333,6 +334,38 @@ def direct_terms_acc(q1, q2, w1, w2, prm):
     if prm[0] == _DIFF_FLAG:
         return _differential_terms(q1, q2, w1, w2, prm)
     return planar_terms_acc(q1, q2, w1, w2, prm)
+
+
+def loop_prm(prm: np.ndarray) -> np.ndarray:
+    """``prm`` (from :func:`pack`) as the ideal loop's kernels take it
+    (:func:`loop_terms_acc`): a five-bar's or a press' row as it is, the differential's as
+    a ``(1, n)`` view, so that its rank, a type, selects its terms at compile time."""
+    return prm[None, :] if prm[0] == _DIFF_FLAG else prm
+
+
+def loop_terms_acc(q1, q2, w1, w2, prm):
+    """The eleven terms of :func:`direct_terms_acc` for the ideal loop's kernels, ``prm``
+    from :func:`loop_prm`: one row, a five-bar's or a press' (:func:`planar_terms_acc`);
+    a ``(1, n)`` array, the differential's (:func:`_differential_terms` of its row).
+
+    Numba compiles the kernels once per rank of ``prm``, each with one of the two, so the
+    planar machines' right-hand side carries no test of the differential's flag (which
+    cost the RK4 kernel ~10 %: 1.33 -> 1.47 ms, README).  In Python: the dispatching
+    :func:`direct_terms_acc` on the row."""
+    return direct_terms_acc(q1, q2, w1, w2, np.asarray(prm).reshape(-1))
+
+
+@overload(loop_terms_acc, jit_options={"error_model": "numpy", "fastmath": _FAST},
+          inline="always")
+def _loop_terms_acc(q1, q2, w1, w2, prm):
+    if prm.ndim == 1:
+        def planar(q1, q2, w1, w2, prm):
+            return planar_terms_acc(q1, q2, w1, w2, prm)
+        return planar
+
+    def differential(q1, q2, w1, w2, prm):
+        return _differential_terms(q1, q2, w1, w2, prm[0])
+    return differential
 
 
 @cached_njit(cache=True, error_model="numpy", fastmath=_FAST, forceinline=True)
