@@ -86,7 +86,8 @@ from hymac.simulation.two_input_switching import latest_switches
 from hymac.simulation import two_input_dc_kernel as K
 
 __all__ = ["DCDrives", "design_dc_drives", "simulate_two_input_dc", "dc_setup", "DCSetup",
-           "run_switches", "energy_balance", "MAX_DC_STEPS", "STEPS_PER_TIME_CONSTANT"]
+           "run_switches", "dc_result", "energy_balance", "MAX_DC_STEPS",
+           "STEPS_PER_TIME_CONSTANT"]
 
 #: Most RK4 steps per cycle of the dc model.
 MAX_DC_STEPS = 200_000
@@ -458,13 +459,26 @@ def simulate_two_input_dc(machine, analysis, drives: DCDrives | None = None,
 def _result(setup: DCSetup, out, energy, switches=None) -> SimulationResult:
     from hymac.linkage.two_input.compiled import outputs
     b, p = setup.base, setup.p
-    q1, q2, w1, w2, i1, i2 = (np.ascontiguousarray(out[:, k]) for k in range(6))
     tt = (setup.cycles - 1) * b.period + setup.keep * setup.h
-    u = outputs(q1, q2, b.compiled[0])
-    ud = b.designed(q1 - p[K.Q10])
+    u = outputs(np.ascontiguousarray(out[:, 0]), np.ascontiguousarray(out[:, 1]),
+                b.compiled[0])
     _, _, breaks, cc, fc, *_ = b.compiled
     v2, q2c, _ = K.dc_outputs(np.ascontiguousarray(out), p, breaks, cc, fc,
                               _load_ff(b, out[:, :4], tt, switches))
+    return dc_result(setup, out, tt, u, v2, q2c, energy, setup.drives.to_dict(), switches)
+
+
+def dc_result(setup, out, tt, u, v2, q2c, energy, drives: dict,
+              switches=None) -> SimulationResult:
+    """The :class:`SimulationResult` of a dc run (this module's and the differential's own
+    linkage loop, :mod:`hymac.simulation.two_input_dc_differential_linkage`) from its
+    samples ``out`` (rows ``q1, q2, q1', q2', i1, i2``) at the times ``tt`` [s], the
+    output ``u`` [m] there, the servo amplifier's voltage ``v2`` [V] and the command
+    ``q2c`` [rad] (:func:`~hymac.simulation.two_input_dc_kernel.dc_outputs`), the energy
+    balance, the drives' record and the load's located switches."""
+    b, p = setup.base, setup.p
+    q1, q2, w1, w2, i1, i2 = (np.ascontiguousarray(out[:, k]) for k in range(6))
+    ud = b.designed(q1 - p[K.Q10])
     t1, t2 = p[K.KT1] * i1, p[K.KT2] * i2
     electrical = {"current1": i1, "current2": i2, "voltage1": np.full(len(q1), p[K.V1]),
                   "voltage2": v2}
@@ -475,7 +489,7 @@ def _result(setup: DCSetup, out, energy, switches=None) -> SimulationResult:
                             cycles=setup.cycles, steps=setup.steps, period=b.period,
                             model="dc", electrical=electrical, energy=energy,
                             warnings=_warnings(setup.drives, t2, p[K.N2] * w2, v2),
-                            drives=setup.drives.to_dict(), load_switches=switches)
+                            drives=drives, load_switches=switches)
 
 
 def _warnings(drives: DCDrives, torque, speed, voltage) -> tuple:

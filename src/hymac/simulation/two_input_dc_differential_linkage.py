@@ -20,7 +20,7 @@ from hymac.errors import InputError
 from hymac.simulation import two_input_dc_kernel as K
 from hymac.simulation.steps import balance_closure
 from hymac.simulation.two_input import SimulationResult, loop_setup
-from hymac.simulation.two_input_dc import DCDrives, _warnings, dc_slots
+from hymac.simulation.two_input_dc import DCDrives, dc_result, dc_slots
 from hymac.simulation.two_input_dc_differential_kernel import (differential_terms,
                                                                run_differential_dc_loop)
 
@@ -165,22 +165,11 @@ def simulate_linkage_dc(setup: LinkageDCSetup, energy_bound: bool = True) -> Sim
         halved = (s2, e2)
     energy = linkage_energy_balance(setup, start, end, halved)
     b, p = setup.base, setup.p
-    q1, q2, w1, w2, i1, i2 = (np.ascontiguousarray(out[:, k]) for k in range(6))
     tt = (setup.cycles - 1) * b.period + setup.keep * setup.h
-    u = np.asarray(b.linkage.output(q1, q2), float)
-    ud = b.designed(q1 - p[K.Q10])
+    u = np.asarray(b.linkage.output(np.ascontiguousarray(out[:, 0]),
+                                    np.ascontiguousarray(out[:, 1])), float)
     v2, q2c, _ = K.dc_outputs(np.ascontiguousarray(out), p, *setup.splines,
                               np.zeros(len(out)))
-    t1, t2 = p[K.KT1] * i1, p[K.KT2] * i2
-    electrical = {"current1": i1, "current2": i2, "voltage1": np.full(len(q1), p[K.V1]),
-                  "voltage2": v2}
     drives = setup.drives.to_dict()
     drives["law"] = setup.law
-    return SimulationResult(tt, q1, w1, q2, w2, u, ud, t2, t1,
-                            float((w1.max() - w1.min()) / w1.mean()),
-                            float(np.max(np.abs(u - ud))), "exact",
-                            q2_command=q2c, reductions=(p[K.N1], p[K.N2]),
-                            cycles=setup.cycles, steps=setup.steps, period=b.period,
-                            model="dc", electrical=electrical, energy=energy,
-                            warnings=_warnings(setup.drives, t2, p[K.N2] * w2, v2),
-                            drives=drives)
+    return dc_result(setup, out, tt, u, v2, q2c, energy, drives)
