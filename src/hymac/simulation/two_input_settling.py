@@ -54,29 +54,53 @@ last turn's figure is within the geometric series' rest::
     |x_n - x_inf| <= sum_k>=1 |d_n| rho^k = |d_n| rho / (1 - rho)              (rho < 1)
 
 of the periodic state; ``rho >= 1`` bounds nothing (``inf``).  The last cycle is settled
-only if, besides the consecutive test, every figure's remaining drift is within its limit.
-A change below :data:`DRIFT_FLOOR` of the limit a turn is settled without a ratio
-(round-off).  The bound assumes the dominant mode; two modes of similar rate, an
-oscillating one, or the jitter of a sampled cascade whose clock is not locked to the crank
-(the ac press: its peak wanders 113.1 ... 113.9 N m over turns 2 ... 10, changes of up to
-0.37 N m against the limit 1.13 N m, and two growing changes read as a drift at 4 and 6
-cycles) can make two ratios mislead, which more cycles (``--simulate N``) reveal.  With two cycles
-the drift is not bounded, and the result says so.
+only if, besides the consecutive test, every figure's remaining drift is within its limit
+(or its jitter, *Jitter*).  A change below :data:`DRIFT_FLOOR` of the limit a turn is
+settled without a ratio (round-off).  The bound assumes the dominant mode; two modes of
+similar rate or an oscillating one can make two ratios mislead, which more cycles
+(``--simulate N``) reveal; the jitter of a sampled cascade whose clocks are not locked to
+the crank is taken as its own floor (*Jitter*).  With two cycles the drift is not bounded,
+and the result says so.
 
-*Jitter.*  The ac cascade samples its current on its own clock, not locked to the crank, so
-the load's step falls at another phase of the current loop every turn and the sampled
-system's peak differs turn to turn although nothing drifts.  Its size is measured from the
-run: a shift of the sampling grid by up to one sample moves the held torque's peak by up to
-its change over one sample beside the peak sample, ``J = max |T2_k - T2_k+-1|`` at the peak
-sample ``k`` (the most of the last three turns).  Where the two last changes are both
-within ``J``, they may be that jitter rather than a transient's geometric decay, and the
-servo peak's remaining drift is the smaller of the geometric bound and ``J`` itself, held
-to the limit (either reading bounds it; the jitter never widens a geometric bound).  (A
-drift in steps smaller than ``J`` a turn passes this, as it passes the floor; more cycles
-reveal it.)  The other figures and models have no jitter (``J = 0``).  On the ac press
-``J`` is 4.1 N m against the 1 % limit of 1.13 N m (the ringing moves 4.1 N m in one
-sample beside its peak): the jitter bound cannot settle its peak, and a non-contracting
-pair of changes there still reads "NOT settled".
+*Jitter.*  The ac cascade runs on its own clocks (current loop, velocity loop, position
+loop), not locked to the crank, so every turn its samples fall at another phase of the
+crank's angle and the sampled system's figures differ turn to turn although nothing
+drifts.  Each figure's floor ``J`` is measured from the run, at the figure's own extreme
+(the most of the last two turns: an earlier turn may still hold the start's transient,
+whose slopes are not the clock's), as the most that extreme moves when the clock behind it
+shifts by up to one of its periods against the crank (first order in the shift):
+
+- the servo peak: the held torque is sampled by the current loop, so a shift of that grid
+  by up to a sample moves its sampled peak by up to its change over one sample beside the
+  peak sample, ``J = max |T2_k - T2_k+-1|`` at the peak sample ``k``;
+- the output error and the speed fluctuation (states, continuous between the samples, whose
+  extremes :func:`turn_range` resolves to O(h^3)): the servo answers an error, the load's
+  step above all, at the position loop's next sample, 0 ... one position period ``m``
+  samples later (the drive's ``rates_Hz``), so its answer sits up to that period apart in
+  crank angle from turn to turn, and the figure's extreme moves by up to its change over
+  ``m`` samples beside its largest sample: ``J = max ||e|_k - |e|_k+-m|`` for the output
+  error, the two such changes of ``q1'`` at its largest and smallest samples, summed, over
+  the mean speed for the speed fluctuation.
+
+It is an estimate of the jitter's size from the run's own slopes, not a proof: checked on
+the two ac examples (the press, turns 2 ... 11; the five-bar with a 1FK7034-2AK7 and the
+0.37 kW induction motor, turns 2 ... 9), where every turn-to-turn change of every figure
+lay within the floor of its two turns: the largest change was 0.025, 0.27 and 0.004 of its
+floor on the press (output error, servo peak, speed fluctuation) and 0.90, 0.77 and 0.15 on
+the five-bar (README).  A change within ``J`` may be jitter, so each
+figure is held to the larger of its limit and ``J`` (:attr:`Settling.held_to`): the
+consecutive test allows a change up to it, and where the two last changes are both within
+``J`` (and ``J`` is below the geometric bound) the remaining drift is ``J`` itself (either
+reading bounds it; the jitter never widens a geometric bound).  A figure held to its
+jitter is only resolved to it: the line states each ``J`` beside its limit.  A real
+transient, a geometric decay whose changes exceed ``J``, is fitted as before and reads "NOT
+settled" while its bound is beyond the limit and ``J``; a non-contracting change beyond
+``J`` bounds nothing and reads "NOT settled"; a drift in steps smaller than ``J`` a turn
+passes, as it passes the floor, and more cycles reveal it.  The other models have no
+unlocked clock (``J = 0``).  On the ac press ``J`` is 1.8 ... 2.3 um for the output error
+(limit 10 um), 2.3 ... 5.1 N m for the servo peak (limit 1.14 N m: its ringing after the
+load's step moves that much in one sample; the peak wanders 112.6 ... 114.6 N m over turns
+1 ... 11) and 0.080 ... 0.088 % for the speed fluctuation (limit 0.044 %).
 """
 
 from __future__ import annotations
@@ -85,8 +109,8 @@ import math
 from dataclasses import dataclass, replace
 
 __all__ = ["Settling", "settling_of_runs", "crank_turns", "turn_figures", "joined",
-           "remaining_drift", "TurnFigures", "SETTLE_SHARE", "SETTLE_STROKE_SHARE",
-           "DRIFT_FLOOR"]
+           "remaining_drift", "sample_jitter", "TurnFigures", "SETTLE_SHARE",
+           "SETTLE_STROKE_SHARE", "DRIFT_FLOOR"]
 
 #: Largest change of a figure from the turn before, as a share of its value, for a settled
 #: last cycle. [-]
@@ -121,6 +145,13 @@ class TurnFigures:
         The ac cascade's held servo torque: its largest change over one current-loop
         sample beside the peak sample, the most the peak moves when the sampling grid
         shifts by up to a sample (module docstring, *Jitter*); 0 for the others. [N m]
+    output_error_jitter : float
+        The ac cascade's ``|u - u_design|``: its largest change over one position-loop
+        period beside its largest sample (module docstring, *Jitter*); 0 for the others. [m]
+    speed_fluctuation_jitter : float
+        The ac cascade's ``q1'``: its largest changes over one position-loop period beside
+        its largest and its smallest sample, summed, over the turn's mean speed (module
+        docstring, *Jitter*); 0 for the others. [-]
     """
 
     turn: int
@@ -131,11 +162,20 @@ class TurnFigures:
     speed_fluctuation: float
     start_speeds: tuple
     servo_peak_jitter: float = 0.0
+    output_error_jitter: float = 0.0
+    speed_fluctuation_jitter: float = 0.0
 
     @property
     def figures(self) -> tuple:
         """``(output error [m], servo peak torque [N m], speed fluctuation [-])``."""
         return (self.output_error, self.servo_peak_torque, self.speed_fluctuation)
+
+    @property
+    def jitters(self) -> tuple:
+        """The figures' sampling jitters, in the order of :attr:`figures` (module
+        docstring, *Jitter*)."""
+        return (self.output_error_jitter, self.servo_peak_jitter,
+                self.speed_fluctuation_jitter)
 
 
 def joined(runs) -> dict:
@@ -145,7 +185,8 @@ def joined(runs) -> dict:
     motor's torque ``T1`` [N m], both motor shafts' speeds ``S1 = n1 q1'``, ``S2 = n2 q2'``
     [rad/s] and powers ``P1``, ``P2`` [W], ``switches`` the load's located switch instants
     [s] (none where a model does not locate them) and ``held`` (the ac cascade: its
-    current held between its samples, module docstring, *Extremes*)."""
+    current held between its samples, module docstring, *Extremes*) and ``clock`` (its
+    position loop's period in samples, *Jitter*; 1 for the other models)."""
     import numpy as np
 
     keys = (("t", "t"), ("q1", "q1"), ("w1", "w1"), ("w2", "w2"), ("T2", "servo_torque"),
@@ -160,7 +201,21 @@ def joined(runs) -> dict:
           for e in (getattr(getattr(r, "load_switches", None), "events", None) or ())]
     out["switches"] = np.unique(np.asarray(sw, float))
     out["held"] = getattr(runs[0], "model", "ideal") == "ac"
+    out["clock"] = _position_clock(runs[0], out["t"]) if out["held"] else 1
     return out
+
+
+def _position_clock(run, t) -> int:
+    """Samples of the record in one period of the ac cascade's position loop, its slowest
+    clock (the drive's ``rates_Hz``: current, velocity, position; module docstring,
+    *Jitter*); 1 where the run does not state its rates."""
+    import numpy as np
+
+    rates = (getattr(run, "drives", None) or {}).get("servo", {}).get("gains", {}).get(
+        "rates_Hz")
+    if not rates or len(t) < 2:
+        return 1
+    return max(1, int(round(1.0 / (float(rates[-1]) * float(np.median(np.diff(t)))))))
 
 
 def _quadratic(t, y, idx, at: float) -> tuple:
@@ -281,13 +336,28 @@ def turn_figures(rec, q1_start: float, turn: int) -> TurnFigures | None:
     spread = r["w1"][1][0] - r["w1"][0][0]
     mean = 2.0 * math.pi / (tb - ta)
     speeds = (_at(rec, "w1", ta, ia), _at(rec, "w2", ta, ia))
-    jitter = 0.0
+    jitter = (0.0, 0.0, 0.0)
     if rec["held"]:                     # module docstring, *Jitter*
-        y = np.abs(rec["T2"])
-        k = ia + 1 + int(np.argmax(y[ia + 1:ib + 1]))
-        jitter = float(max(abs(y[k] - y[j]) for j in (k - 1, k + 1) if 0 <= j < len(y)))
+        m = int(rec.get("clock", 1))
+        w1 = np.asarray(rec["w1"], float)
+        jitter = (sample_jitter(np.abs(rec["T2"]), ia, ib, 1),
+                  sample_jitter(np.abs(rec["e"]), ia, ib, m),
+                  (sample_jitter(w1, ia, ib, m) + sample_jitter(-w1, ia, ib, m)) / mean)
     return TurnFigures(int(turn), ta, tb, peak("e"), peak("T2"), spread / mean, speeds,
-                       jitter)
+                       *jitter)
+
+
+def sample_jitter(y, ia: int, ib: int, m: int) -> float:
+    """The largest change of the series ``y`` over ``m`` samples beside its largest sample
+    ``k`` among ``ia + 1 ... ib`` (a turn's samples), ``max |y_k - y_k+-m|`` (module
+    docstring, *Jitter*: the most its extreme moves when the clock whose period is ``m``
+    samples shifts by up to a period against the crank). [unit of ``y``]"""
+    import numpy as np
+
+    y = np.asarray(y, float)
+    k = ia + 1 + int(np.argmax(y[ia + 1:ib + 1]))
+    return float(max((abs(y[k] - y[j]) for j in (k - m, k + m) if 0 <= j < len(y)),
+                     default=0.0))
 
 
 #: The record's series held between the ac cascade's samples (:func:`turn_range`).
@@ -388,8 +458,10 @@ class Settling:
     note : str
         Why fewer turns than asked were compared ('' otherwise).
     jitter : tuple of float or None
-        Per figure (the order of ``earlier``): the sampling jitter its changes are allowed
-        before they fit a ratio (module docstring, *Jitter*; 0 but the ac servo peak's).
+        Per figure (the order of ``earlier``): the ac cascade's sampling jitter, the most of
+        the last two turns (module docstring, *Jitter*; 0 for the other models): a change
+        within it is allowed by the consecutive test, two within it fit no ratio, and a
+        figure is held to the larger of its limit and its jitter. [m, N m, -]
     """
 
     cycles: int
@@ -414,9 +486,19 @@ class Settling:
 
     @property
     def drift_bounded(self) -> bool:
-        """Every figure's remaining drift finite and within its limit."""
+        """Every figure's remaining drift finite and within the larger of its limit and its
+        jitter (module docstring, *Jitter*)."""
         return self.remaining_drift is not None and all(
-            r <= lim for r, lim in zip(self.remaining_drift, self.limits))
+            r <= held for r, held in zip(self.remaining_drift, self.held_to))
+
+    @property
+    def held_to(self) -> tuple:
+        """Per figure: the larger of its limit and its sampling jitter, what its change and
+        its remaining drift are held to (module docstring, *Jitter*)."""
+        limits = self.limits or (self.output_error_limit,
+                                 SETTLE_SHARE * self.servo_peak_torque,
+                                 SETTLE_SHARE * self.speed_fluctuation)
+        return tuple(max(lim, j) for lim, j in zip(limits, self.jitter or (0.0,) * 3))
 
     def drift_text(self) -> str:
         if self.remaining_drift is None:
@@ -430,8 +512,8 @@ class Settling:
             (``rho >= 1``, tested: the figure drifts) bounds nothing; a change below the
             floor needs no ratio."""
             if r != r and d > 0.0:
-                return (f"{name} <= {d * k:{digits}} {unit} (changes within the current "
-                        "loop's sampling jitter)")
+                return (f"{name} <= {d * k:{digits}} {unit} (changes within the cascade's "
+                        "sampling jitter)")
             if r != r:
                 return f"{name} <= {d * k:{digits}} {unit} (changes below the floor)"
             if d == float("inf"):
@@ -451,16 +533,26 @@ class Settling:
         if len(self.turns) < 2:
             return f"NOT settled: {self.note}"
         last, before = self.turns[-1], self.turns[-2]
+        je, jt, jf = self.jitter or (0.0, 0.0, 0.0)
+
+        def jit(j, k, digits=".3g"):
+            """The cascade's jitter beside the limit (module docstring, *Jitter*)."""
+            return f", jitter {j * k:{digits}}" if j > 0.0 else ""
         return (f"crank turn {last} against turn {before} (each cut at q1 = q1_start + "
                 f"2 pi k, taken at every step): output error "
                 f"{self.output_error * 1e3:.4g} mm (before {self.output_error_before * 1e3:.4g},"
                 f" change {(self.output_error - self.output_error_before) * 1e3:+.3g} mm, "
-                f"limit {self.output_error_limit * 1e3:.3g}), servo peak torque "
+                f"limit {self.output_error_limit * 1e3:.3g}{jit(je, 1e3)}), servo peak torque "
                 f"{self.servo_peak_torque:.4g} N m (before {self.servo_peak_torque_before:.4g},"
                 f" change {self.servo_peak_torque - self.servo_peak_torque_before:+.3g}, "
-                f"limit {SETTLE_SHARE * self.servo_peak_torque:.3g}), speed fluctuation "
-                f"{100 * self.speed_fluctuation:.4g} % (before "
-                f"{100 * self.speed_fluctuation_before:.4g} %); crank speeds at the turn's "
+                f"limit {SETTLE_SHARE * self.servo_peak_torque:.3g}{jit(jt, 1.0)}), speed "
+                f"fluctuation {100 * self.speed_fluctuation:.4g} % (before "
+                f"{100 * self.speed_fluctuation_before:.4g} %, change "
+                f"{100 * (self.speed_fluctuation - self.speed_fluctuation_before):+.3g} %, "
+                f"limit {100 * SETTLE_SHARE * self.speed_fluctuation:.3g}{jit(jf, 100.0)})"
+                + ("; each figure held to the larger of its limit and the cascade's sampling "
+                   "jitter" if self.jitter and any(self.jitter) else "")
+                + "; crank speeds at the turn's "
                 f"start changed {self.start_speed_change[0]:+.3g}, "
                 f"{self.start_speed_change[1]:+.3g} rad/s; the crank slips "
                 f"{self.phase_slip:+.3g} rad a design period (turn {self.turn_time * 1e3:.5g}"
@@ -496,6 +588,10 @@ class Settling:
                                              "servo_crank": self.start_speed_change[1]},
                 "phase_slip_rad": self.phase_slip,
                 "turn_time_s": self.turn_time,
+                **({} if self.jitter is None else
+                   {"output_error_jitter_m": float(self.jitter[0]),
+                    "servo_peak_jitter_Nm": float(self.jitter[1]),
+                    "constant_speed_fluctuation_jitter": float(self.jitter[2])}),
                 "drift": self._drift_dict(),
                 "obtained": self.text()}
 
@@ -508,12 +604,11 @@ class Settling:
             return None if x != x or x == float("inf") else float(x)
         return {"cycles_compared": list(self.turns[-3:]),
                 "bounded": bool(self.drift_bounded),
-                **({} if self.jitter is None else
-                   {"servo_peak_jitter_Nm": float(self.jitter[1])}),
                 **{n: {"earlier": float(x), "ratio": num(r), "remaining": num(d),
-                       "limit": float(lim)}
-                   for n, x, r, d, lim in zip(names, self.earlier, self.contraction,
-                                              self.remaining_drift, self.limits)}}
+                       "limit": float(lim), "held_to": float(held)}
+                   for n, x, r, d, lim, held in zip(names, self.earlier, self.contraction,
+                                                    self.remaining_drift, self.limits,
+                                                    self.held_to)}}
 
 
 def remaining_drift(x, xb, xe, limit, jitter: float = 0.0) -> tuple:
@@ -572,17 +667,18 @@ def settling_of_runs(run, cycles: int, analysis, q1_start: float,
     limits = (lim, SETTLE_SHARE * t2, SETTLE_SHARE * f)
     dw = (last.start_speeds[0] - prev.start_speeds[0],
           last.start_speeds[1] - prev.start_speeds[1])
-    ok = (abs(e - eb) <= lim and abs(t2 - t2b) <= SETTLE_SHARE * t2
-          and abs(f - fb) <= SETTLE_SHARE * f)
-    s = Settling(int(cycles), bool(ok), e, eb, lim, t2, t2b, f, fb, dw, phase_slip=slip,
+    jit = tuple(max(js) for js in zip(last.jitters, prev.jitters))    # *Jitter*
+    s = Settling(int(cycles), False, e, eb, lim, t2, t2b, f, fb, dw, phase_slip=slip,
                  turns=tuple(x.turn for x in turns), turn_time=last.end - last.start,
-                 note=note)
+                 note=note, jitter=jit)
+    ok = all(abs(x - xb) <= held
+             for x, xb, held in zip(last.figures, prev.figures, s.held_to))
+    s = replace(s, settled=bool(ok))
     if len(turns) < 3:
         return s
     xe = turns[-3].figures
-    jit = (0.0, max(f.servo_peak_jitter for f in turns[-3:]), 0.0)
     fits = [remaining_drift(x, xb, x0, li, j)
             for x, xb, x0, li, j in zip(last.figures, prev.figures, xe, limits, jit)]
     s = replace(s, earlier=xe, contraction=tuple(r for r, _ in fits),
-                remaining_drift=tuple(d for _, d in fits), limits=limits, jitter=jit)
+                remaining_drift=tuple(d for _, d in fits), limits=limits)
     return replace(s, settled=bool(ok and s.drift_bounded))

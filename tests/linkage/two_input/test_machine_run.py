@@ -241,7 +241,14 @@ def test_the_ac_press_peak_is_tested_per_crank_turn(tmp_path, validator):
     # crank, so the peak jitters from turn to turn (113.1 ... 113.9 N m over turns 2-10),
     # by no more than the run's own jitter floor, the held torque's largest change over a
     # current-loop sample beside its peak sample (measured 4.1 N m)
-    assert 0.0 < change <= s["drift"]["servo_peak_jitter_Nm"]
+    assert 0.0 < change <= s["servo_peak_jitter_Nm"]
+    # every figure has its jitter floor (the output error's and the fluctuation's over one
+    # position-loop period), held to the larger of it and the limit
+    for key, fig in (("output_error_jitter_m", "output_error_m"),
+                     ("servo_peak_jitter_Nm", "servo_peak_torque_Nm"),
+                     ("constant_speed_fluctuation_jitter", "constant_speed_fluctuation")):
+        d = s["drift"][fig]
+        assert s[key] > 0.0 and d["held_to"] == max(d["limit"], s[key])
     # the every-sample peak is the run's own and the one the summary gives (before: the
     # report's 360 samples', 106.1 N m): above the CSV's samples
     torque = sim["servo"]["torque_Nm"]
