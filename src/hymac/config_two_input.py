@@ -68,8 +68,9 @@ from hymac.io import read_toml
 from hymac.linkage.two_input.five_bar import FiveBar
 from hymac.linkage.two_input.machine import Drive, TwoInputMachine
 from hymac.linkage.two_input.masses import MASS_MODELS, LinkMass
-from hymac.linkage.two_input.path import (MAX_PATH_POINTS, ClosedPath, PathSpec,
-                                          check_spikes, checked_points)
+from hymac.linkage.two_input.path import (MAX_PATH_POINTS, PATH_DEGREE, ClosedPath,
+                                          PathSpec, check_spikes, checked_degree,
+                                          checked_points)
 from hymac.linkage.two_input.seven_link import SevenLinkPress
 from hymac.motion.table import parse_motions
 from hymac.tables import Table, as_written
@@ -301,12 +302,13 @@ def _paths(top: Table, kind: str, motions, base_dir: Path | None, linkage=None) 
         sec = Table(ps.raw(key), ps.name(key))
         pts, where = _path_points(sec, base_dir)
         field = sec.name("points_file" if sec.has("points_file") else "points")
+        degree = checked_degree(sec.raw("degree", PATH_DEGREE), sec.name("degree"))
         try:
             pts = checked_points(pts, where)
             if linkage is not None:
                 _check_reach(linkage, kind, pts, where[:len(pts)], field)
             check_spikes(pts, where[:len(pts)])
-            path = ClosedPath(pts, tuple(where[:len(pts)]))
+            path = ClosedPath(pts, tuple(where[:len(pts)]), degree)
         except InputError as e:                 # its own field is "path"
             if e.field != "path":
                 raise

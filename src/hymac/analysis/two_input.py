@@ -50,10 +50,11 @@ from hymac.analysis.two_input_differential import DifferentialChain, differentia
 from hymac.analysis.two_input_exact import TwoInputChain, exact_figures
 from hymac.analysis.two_input_margins import motion_margins, servo_angle_range
 from hymac.analysis.two_input_path_exact import PathChain, path_figures
+from hymac.analysis.two_input_path_interpolation import interpolation_bound
 from hymac.errors import FeasibilityError, InputError
 from hymac.linkage.two_input.base import InputTorques, TwoInputMotion, input_torques
 from hymac.linkage.two_input.machine import TwoInputMachine
-from hymac.linkage.two_input.path import follow_path
+from hymac.linkage.two_input.path import ClosedPath, follow_path
 from hymac.linkage.two_input.path_follower import PathFollower
 from hymac.linkage.two_input.singularity import (DEFAULT_MARGIN, event_warnings,
                                                  singularity_events)
@@ -113,6 +114,10 @@ class TwoInputAnalysis:
         The analysis at any time (:class:`~.two_input_exact.TwoInputChain` or its
         differential and path kinds; None: the samples only): the energy balance's net
         energies where the figures are the samples' (:meth:`energy_balance`).
+    interpolation : dict or None
+        Path mode: the bound of the points' interpolation error's effect on the figures
+        (:func:`~.two_input_path_interpolation.interpolation_bound`); None: no path of
+        points, or not asked for.
     """
 
     name: str
@@ -136,6 +141,7 @@ class TwoInputAnalysis:
     velocity_jumps: tuple = ()
     angles_at: object = None
     chain: object = None
+    interpolation: dict | None = None
 
     @property
     def period(self) -> float:
@@ -344,6 +350,8 @@ class TwoInputResult:
                 "comparison": m.comparison(), "verdict": m.verdict(),
                 "follows_design": bool(m.follows_design),
                 **({} if m.follows_design else {"repeat_problem": m.repeat_problem}),
+                **({} if m.interpolation is None
+                   else {"path_interpolation_bound": m.interpolation}),
                 "singularities": [e.__dict__ for e in m.events],
                 "transmission_angle_min_deg": {
                     k: math.degrees(v) for k, v in m.margins()["transmission"].items()},
@@ -463,10 +471,14 @@ def _named(e: FeasibilityError, machine: TwoInputMachine, name: str) -> Feasibil
 
 
 def analyse_path_two_input(machine: TwoInputMachine, spec, points: int = 360,
-                           margin: float = DEFAULT_MARGIN) -> TwoInputAnalysis:
+                           margin: float = DEFAULT_MARGIN,
+                           interpolation: bool = True) -> TwoInputAnalysis:
     """Analyse one :class:`~hymac.linkage.two_input.path.PathSpec` on ``machine`` (path mode
     of the module docstring): the servo motion that keeps the output point on the path, and
-    the same requirements as :func:`analyse_motion_two_input`."""
+    the same requirements as :func:`analyse_motion_two_input`; with ``interpolation`` and a
+    path of points whose figures are the motion's, the bound of the points' interpolation
+    error's effect on them (:func:`~.two_input_path_interpolation.interpolation_bound`,
+    the analysis' ``interpolation``; False: None, about twice as fast)."""
     if isinstance(points, bool) or not isinstance(points, (int, np.integer)) \
             or not 16 <= points <= MAX_POINTS:
         raise InputError("points", points, f"must be a whole number in [16, {MAX_POINTS}]")
@@ -486,7 +498,8 @@ def analyse_path_two_input(machine: TwoInputMachine, spec, points: int = 360,
                      name=spec.name, allow_branch_change=spec.allow_branch_change)
     motion = pm.motion
     laps = (pm.s[-1] - pm.s[0]) / spec.path.length
-    warnings, problems = [], []
+    # a moderate overshoot of the spline beyond its points' polygon (path_shape)
+    warnings, problems = list(getattr(spec.path, "shape_warnings", ())), []
     if abs(laps - round(laps)) > 1e-6 or round(laps) == 0:
         warnings.append(f"the point goes {laps:.4g} times round the path in a cycle (not a whole "
                         "number of laps, or back and forth): the path is not run as designed")
@@ -511,7 +524,11 @@ def analyse_path_two_input(machine: TwoInputMachine, spec, points: int = 360,
     a = _requirements(machine, link, spec.name, period, points, margin, motion, t, x,
                       pm.s_dot, pm.s_ddot, np.zeros_like(t), 0.0, w1, warnings, "point",
                       follower=follower, problems=problems)
-    return replace(a, path=spec.path)
+    bound = None
+    if interpolation and follower is not None and isinstance(spec.path, ClosedPath):
+        bound = interpolation_bound(a.chain, spec.path,
+                                    (t, q1, w1, q2s, spec.allow_branch_change))
+    return replace(a, path=spec.path, interpolation=bound)
 
 
 def _requirements(machine, link, name, period, points, margin, motion, t, x, v, a, force,

@@ -122,6 +122,9 @@ def _table(result) -> str:
         lines.append("  ratio: the hybrid's servo / the two servos' total, for the figures that "
                      "add; servo 2 is the hybrid's servo itself")
         lines.append("  " + obtained_note(m))
+        if m.interpolation is not None:
+            from hymac.analysis.two_input_path_interpolation import interpolation_text
+            lines.append("  " + interpolation_text(m.interpolation))
         lines.append("  verdict: " + m.verdict())
         for w in m.warnings:
             lines.append("  warning: " + w)

@@ -231,6 +231,8 @@ def two_input_report(result, figures=(), sims=None, reproduce: str = "",
                                   "crank 2); the hybrid's constant-speed motor with its "
                                   "flywheel replaces servo 1. The ratio is "
                                   + RATIO_DEFINITION + ". " + obtained_note(m)))
+        if m.interpolation is not None:
+            content.append(_interpolation_content(m.interpolation))
         if name in sims:
             content += simulation_content(sims[name])
         content += [Figure(Path(p), _caption(p), alt="Chart: " + _caption(p))
@@ -265,3 +267,23 @@ def write_two_input_report(out, result, figures=(), sims=None, reproduce: str = 
     ``figures_skipped``: without figures (``--no-figures``), saying so."""
     return write_report(two_input_report(result, figures, sims, reproduce, figures_skipped),
                         out)
+
+
+def _interpolation_content(bound: dict):
+    """Path mode: the bound of the points' interpolation error's effect on each drive's
+    figures (:mod:`hymac.analysis.two_input_path_interpolation`), a table, or the reason
+    there is none."""
+    from hymac.analysis.two_input_path_interpolation import interpolation_text
+    if not bound.get("estimated"):
+        return Finding(interpolation_text(bound))
+    cols = (("speed_rad_s", "peak speed", "rad/s"),
+            ("acceleration_rad_s2", "acceleration", "rad/s^2"),
+            ("torque_Nm", "peak torque", "N m"), ("power_W", "peak power", "W"),
+            ("torque_rms_Nm", "RMS torque", "N m"), ("energy_motoring_J", "energies", "J"))
+    rows = [(drive.replace(".", ": ").replace("_", " "),
+             *(f"{v[k]:.2g}" for k, _, _ in cols)) for drive, v in bound["drives"].items()]
+    return Table(("drive", *(Column(label, unit) for _, label, unit in cols)), rows,
+                 title="Path interpolation bound",
+                 note=(f"The figures are the spline's through the {bound['points']} points; "
+                       "the path the points sample may move each by up to these (estimated "
+                       f"from {bound['method']}; summary.json path_interpolation_bound)."))

@@ -173,7 +173,8 @@ def design_row(machine, motion: str, values: dict, transmission_min: float = mat
     try:
         cand = _with(machine, values)
         paths = getattr(cand, "paths", {}) or {}
-        a = (analyse_path_two_input(cand, paths[motion], points) if motion in paths
+        a = (analyse_path_two_input(cand, paths[motion], points, interpolation=False)
+             if motion in paths
              else analyse_motion_two_input(cand, cand.motions[motion], points))
     except HymacError as exc:
         row["error"] = str(exc)

@@ -212,3 +212,54 @@ def test_the_toml_route_is_checked_for_reach_too():
         parse_two_input(d)
     assert e.value.field == "paths.loop.points" and e.value.value == "points[7]"
     assert "out of the five_bar's reach" in e.value.constraint
+
+
+def _with_degree(tmp_path, value):
+    """The example with ``degree = value`` (TOML text) next to its points file."""
+    text = (EXAMPLES / "five-bar-path.toml").read_text()
+    (tmp_path / "five-bar-path.csv").write_text("\n".join(CSV) + "\n")
+    (tmp_path / "m.toml").write_text(text.replace(
+        'points_file = "five-bar-path.csv"',
+        f'points_file = "five-bar-path.csv"\ndegree = {value}'))
+    return tmp_path / "m.toml"
+
+
+@pytest.mark.parametrize("value", ["4", "7", "1", "3.0", '"5"', "true", "-5"])
+def test_a_degree_other_than_3_or_5_is_refused_naming_the_field(tmp_path, value):
+    with pytest.raises(InputError) as e:
+        load_two_input(_with_degree(tmp_path, value))
+    assert e.value.field == "paths.loop.degree"
+    assert str(e.value.value) in (value.strip('"'), "True") or e.value.value == float(value)
+    assert "must be 3 (a cubic spline) or 5 (a quintic, the default)" in e.value.constraint
+
+
+def test_the_cli_exits_2_on_a_bad_degree(tmp_path, capsys):
+    from hymac.cli import main
+    f = _with_degree(tmp_path, "4")
+    assert main(["two-input", str(f), "--no-figures", "-q", "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert "paths.loop.degree" in err and "internal" not in err
+
+
+@pytest.mark.parametrize("degree", [3, 5])
+def test_the_degree_sets_the_spline(tmp_path, original, degree):
+    from scipy.interpolate import make_interp_spline
+    path = load_two_input(_with_degree(tmp_path, degree)).paths["loop"].path
+    assert path.degree == degree and original.degree == 5        # the default: quintic
+    assert path._spline.c.shape[0] == degree + 1                  # its pieces' coefficients
+    # the periodic spline of that degree in the chord length through the points
+    closed = np.vstack([path.points, path.points[:1]])
+    s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(closed, axis=0).T))])
+    ref = make_interp_spline(s, closed, k=degree, bc_type="periodic")
+    q = np.linspace(0.0, s[-1], 777)
+    for order in (0, 2):
+        assert np.allclose(path.at(q, order).T, ref(q, order), rtol=1e-7,
+                           atol=1e-9 * np.max(np.abs(ref(q, order))))
+
+
+def test_the_closed_path_checks_its_degree():
+    from hymac.linkage.two_input.path import ClosedPath
+    th = np.linspace(0, 2 * np.pi, 9)[:-1]
+    with pytest.raises(InputError) as e:
+        ClosedPath(np.c_[np.cos(th), np.sin(th)] * 0.1, degree=4)
+    assert e.value.field == "degree" and e.value.value == 4

@@ -13,7 +13,7 @@ from scipy.interpolate import make_interp_spline
 from hymac.config_two_input import load_two_input
 from hymac.errors import InputError
 from hymac.linkage.two_input.path import ClosedPath
-from hymac.linkage.two_input.path_shape import OVERSHOOT, SLACK, check_shape
+from hymac.linkage.two_input.path_shape import OVERSHOOT, SLACK, WARN_OVERSHOOT, check_shape
 
 EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
 
@@ -38,11 +38,80 @@ SMOOTH = {
 @pytest.mark.parametrize("name", sorted(SMOOTH))
 def test_smooth_shapes_pass_sparse_ones_too(name):
     n = int(name.split(", ")[-1].split()[0])
-    check_shape(ClosedPath(_ring(n, SMOOTH[name])))
+    for degree in (3, 5):
+        path = ClosedPath(_ring(n, SMOOTH[name]), degree=degree)
+        # not refused; but where the points are too sparse to pin the spline's bulge it
+        # is warned of (the 5:1 ellipse's long sides: 6.6 mm off the chord for the quintic
+        # where the ellipse itself is 2.7 mm off it and a shape-preserving arc 5.0 mm; the
+        # rose's 15 points straddle its petals); the circle's and limacon's bulge below
+        # the shape-preserving arc (a smooth curve resolved by its points)
+        warned = bool(path.shape_warnings)
+        assert warned == (name in ("ellipse 5:1, 6 points", "five-petal rose, 15 points"))
+        assert check_shape(path) == list(path.shape_warnings)
 
 
 def test_the_bundled_path_passes():
-    check_shape(load_two_input(EXAMPLES / "five-bar-path.toml").paths["loop"].path)
+    path = load_two_input(EXAMPLES / "five-bar-path.toml").paths["loop"].path
+    assert check_shape(path) == [] and path.shape_warnings == ()
+
+
+def _sparse_stretch(degree=5):
+    # a three-lobed ring, 30 points on its first half and 15 on its second: at the change
+    # of spacing (points 31 -> 32 -> 33) the spline bulges beyond the shape-preserving arc
+    a = np.concatenate([np.linspace(0, np.pi, 30, endpoint=False),
+                        np.linspace(np.pi, 2 * np.pi, 15, endpoint=False)])
+    r = 0.05 + 0.01 * np.cos(3 * a)
+    pts = np.c_[r * np.cos(a), r * np.sin(a)]
+    return pts, ClosedPath(pts, tuple(f"p.csv, line {k + 2}" for k in range(len(pts))),
+                           degree)
+
+
+def test_a_moderate_overshoot_is_warned_of_naming_the_lines():
+    pts, path = _sparse_stretch()
+    (w,) = path.shape_warnings
+    assert w.startswith("the path's quintic spline overshoots the polygon of its points")
+    assert "p.csv, line 32 -> p.csv, line 33" in w and f"{WARN_OVERSHOOT * 100:g} %" in w
+    assert "add points there" in w
+    # the number it names is the spline's: its largest distance from the chord's line
+    # (17 samples an interval: within 0.2 % of a 4001-sample maximum), beyond the
+    # shape-preserving bulge by more than WARN_OVERSHOOT of the chord (and within the
+    # refusal's limit: the path was not refused)
+    import re
+    k = 30
+    p0, p1 = pts[k], pts[k + 1]
+    c = float(np.hypot(*(p1 - p0)))
+    u = (p1 - p0) / c
+    xy = path.at(np.linspace(path.knots[k], path.knots[k] + c, 4001))
+    d = float(np.max(np.abs((xy[0] - p0[0]) * u[1] - (xy[1] - p0[1]) * u[0])))
+    got = re.search(r"line 33: ([0-9.]+) mm off the chord of ([0-9.]+) mm, [0-9.]+ % of it "
+                    r"beyond the shape-preserving arc's ([0-9.]+) mm", w)
+    assert float(got[1]) * 1e-3 == pytest.approx(d, rel=2e-3)
+    assert float(got[2]) * 1e-3 == pytest.approx(c, rel=1e-3)
+    assert d - float(got[3]) * 1e-3 > WARN_OVERSHOOT * c
+    # the same ring evenly spaced: no warning
+    a = np.linspace(0, 2 * np.pi, 45, endpoint=False)
+    r = 0.05 + 0.01 * np.cos(3 * a)
+    assert ClosedPath(np.c_[r * np.cos(a), r * np.sin(a)]).shape_warnings == ()
+
+
+def test_the_cubic_is_warned_of_by_its_name():
+    _, path = _sparse_stretch(3)
+    (w,) = path.shape_warnings
+    assert w.startswith("the path's cubic spline overshoots")
+
+
+def test_the_overshoot_warning_reaches_the_analysis():
+    import dataclasses
+
+    from hymac.analysis.two_input import analyse_path_two_input
+    machine = load_two_input(EXAMPLES / "five-bar-path.toml")
+    spec = machine.paths["loop"]
+    path = dataclasses.replace(spec.path)
+    object.__setattr__(path, "shape_warnings", ("the path's quintic spline overshoots X",))
+    a = analyse_path_two_input(machine, dataclasses.replace(spec, path=path), 90,
+                               interpolation=False)
+    assert "the path's quintic spline overshoots X" in a.warnings
+    assert a.interpolation is None
 
 
 def test_a_star_turns_back_and_is_refused_naming_the_points():

@@ -38,7 +38,7 @@ from hymac.units import MAX_MAGNITUDE
 
 __all__ = ["ClosedPath", "PathMotion", "PathSpec", "follow_path", "MAX_PATH_POINTS",
            "PATH_DEGREE", "MAX_HALVINGS", "JUMP", "S_JUMP", "checked_points", "OPEN_GAP",
-           "SPIKE", "check_spikes"]
+           "SPIKE", "check_spikes", "PATH_DEGREES", "checked_degree"]
 
 MAX_PATH_POINTS = 100000
 #: Newton iterations per point.
@@ -187,19 +187,40 @@ def check_spikes(points, where=None) -> None:
                          f"{SPIKE:g} times both); correct or drop it")
 
 
-#: Degree of the path's spline (:class:`ClosedPath`).
+#: Degree of the path's spline by default (:class:`ClosedPath`).
 PATH_DEGREE = 5
+#: The degrees a path's spline may have: odd (a periodic interpolating spline of even
+#: degree has its knots between the points), at least cubic (the servo's acceleration takes
+#: the path's second derivative, continuous only from degree 3), at most quintic (a degree-7
+#: spline gains nothing on the bundled example: its points' 12 printed digits).
+PATH_DEGREES = (3, 5)
 
 
-def _periodic_pieces(s, closed):
-    """The periodic interpolating spline of degree :data:`PATH_DEGREE` through ``closed``
+def checked_degree(value, field: str = "degree") -> int:
+    """The degree of a path's spline, checked: a whole number in :data:`PATH_DEGREES`.
+
+    Raises
+    ------
+    InputError
+        Field ``field``, the value as given.
+    """
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) \
+            or int(value) not in PATH_DEGREES:
+        raise InputError(field, value, "must be 3 (a cubic spline) or 5 (a quintic, the "
+                         "default): the degree of the periodic spline through the path's "
+                         "points, a whole number")
+    return int(value)
+
+
+def _periodic_pieces(s, closed, degree: int = PATH_DEGREE):
+    """The periodic interpolating spline of degree ``degree`` through ``closed``
     (rows, the last repeating the first) at ``s``, as piecewise polynomials on the
     intervals of ``s``, periodic outside ``[s_0, s_n]``.  Local polynomials rather than
     the B-spline form: a B-spline's second derivative sums terms ``~ 1/h^2`` that cancel,
     its round-off ``~1e-10`` of the curvature, which the rates near a rank loss amplify
     (measured: the servo's acceleration off by 2e-9 of its peak from one re-evaluation
     to the next, 15 ms from a passage); the pieces' own coefficients keep it at ``1e-16``."""
-    spline = make_interp_spline(s, closed, k=PATH_DEGREE, bc_type="periodic")
+    spline = make_interp_spline(s, closed, k=degree, bc_type="periodic")
     pieces = [PPoly.from_spline((spline.t, spline.c[:, j], spline.k)) for j in range(2)]
     x = pieces[0].x
     keep = np.nonzero((x[:-1] >= s[0]) & (x[:-1] < s[-1]))[0]
@@ -211,7 +232,8 @@ def _periodic_pieces(s, closed):
 class ClosedPath:
     """A closed path through ``points`` (shape ``(n, 2)``, n >= 4; a last point repeating
     the first is dropped, :func:`checked_points`), as a periodic spline of degree
-    :data:`PATH_DEGREE` (quintic) in the chord length. [m]
+    ``degree`` (default :data:`PATH_DEGREE`, quintic; 3, a cubic, is the other of
+    :data:`PATH_DEGREES`) in the chord length. [m]
 
     Why quintic: the servo's acceleration takes the path's second derivative ``X''`` (the
     acceleration equations of the module docstring), and near a rank loss of ``[P_2, -X']``
@@ -233,18 +255,23 @@ class ClosedPath:
     #: :func:`checked_points` and :func:`~hymac.linkage.two_input.path_shape.check_shape`;
     #: None: ``"point k"``.
     where: tuple | None = field(default=None, compare=False, repr=False)
+    #: The spline's degree (:data:`PATH_DEGREES`; :func:`checked_degree`).
+    degree: int = PATH_DEGREE
 
     def __post_init__(self):
+        object.__setattr__(self, "degree", checked_degree(self.degree))
         p = checked_points(self.points, self.where)
         object.__setattr__(self, "points", p)
         seg = np.hypot(*np.diff(np.vstack([p, p[:1]]), axis=0).T)
         s = np.concatenate([[0.0], np.cumsum(seg)])
         closed = np.vstack([p, p[:1]])
-        object.__setattr__(self, "_spline", _periodic_pieces(s, closed))
+        object.__setattr__(self, "_spline", _periodic_pieces(s, closed, self.degree))
         object.__setattr__(self, "_s", s)
         object.__setattr__(self, "length", float(s[-1]))
-        # a spline that turns back or leaves its points' polygon is refused (overshoot)
-        check_shape(self, None if self.where is None else list(self.where)[:len(p)])
+        # a spline that turns back or leaves its points' polygon is refused (overshoot),
+        # a moderate overshoot warned of (the analysis' warnings)
+        object.__setattr__(self, "shape_warnings", tuple(check_shape(
+            self, None if self.where is None else list(self.where)[:len(p)])))
 
     @property
     def knots(self) -> np.ndarray:

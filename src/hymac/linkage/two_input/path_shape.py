@@ -37,6 +37,15 @@ points as the user names them), as is a spline that is not finite there (a path 
 beyond a machine's size or below it: the quintic's coefficients over- or underflow):
 the remedy is in the points -- more of them there,
 spaced like their neighbours, or a sharp corner rounded by points along an arc.
+
+**Moderate overshoot** is warned of, not refused: where the spline runs off the chord by
+more than the shape-preserving bulge plus :data:`WARN_OVERSHOOT` of the chord (but within
+the refusal's limit), ``d_k > d_ref + WARN_OVERSHOOT c_k``, :func:`check_shape` returns a
+warning naming the two points (the worst intervals, as the user names them), how far and
+the limit: the path the follower holds the point on bulges there beyond what the points
+draw, by a share of their spacing that the figures take (the servo's acceleration takes
+the bulge's curvature).  A densely sampled smooth curve bulges by its sagitta ``c^2 kappa /
+8``, below ``d_ref`` (above), so it is never warned of.
 """
 
 from __future__ import annotations
@@ -47,7 +56,8 @@ import numpy as np
 
 from hymac.errors import InputError
 
-__all__ = ["check_shape", "SHAPE_SAMPLES", "CUSP_SPEED", "OVERSHOOT", "SLACK", "REVERSAL"]
+__all__ = ["check_shape", "SHAPE_SAMPLES", "CUSP_SPEED", "OVERSHOOT", "SLACK", "REVERSAL",
+           "WARN_OVERSHOOT", "WARN_NAMED"]
 
 #: Points of the spline sampled in each interval between two path points (both ends
 #: included): a loop or bulge within an interval spans several of them (the quintic's
@@ -68,15 +78,21 @@ _HALF_ANGLE_CAP = math.radians(60.0)
 REVERSAL = math.radians(170.0)
 #: Intervals on each side of such a reversal where the spline's turn is the points' own.
 REVERSAL_REACH = 3
+#: The share of the chord by which the spline may run off it beyond the shape-preserving
+#: bulge ``d_ref`` before a warning: 0.5 % of the local spacing (a quarter of the refusal's
+#: :data:`SLACK`).
+WARN_OVERSHOOT = 0.005
+#: The intervals a warning names at most (the worst first; the count of the rest said).
+WARN_NAMED = 5
 
 
 def _names(where, n):
     return list(where) if where is not None else [f"point {k + 1}" for k in range(n)]
 
 
-def check_shape(path, where=None) -> None:
-    """Refuse a path whose spline turns back or leaves its points' polygon (module
-    docstring).
+def check_shape(path, where=None) -> list:
+    """Refuse a path whose spline turns back or leaves its points' polygon, and warn of one
+    that overshoots it moderately (module docstring).
 
     Parameters
     ----------
@@ -84,6 +100,12 @@ def check_shape(path, where=None) -> None:
         The spline through checked points (``points``, ``knots``, ``at``).
     where : sequence of str, optional
         How the user names each point (``"path.csv, line 12"``); default ``"point k"``.
+
+    Returns
+    -------
+    list of str
+        The warning of a moderate overshoot (:data:`WARN_OVERSHOOT`), naming the intervals
+        as the user names the points; empty if there is none.
 
     Raises
     ------
@@ -144,12 +166,14 @@ def check_shape(path, where=None) -> None:
     bad_turn = ((along_min <= 0.0) | (speed_min < CUSP_SPEED)) & ~own
     allowed = OVERSHOOT * d_ref + SLACK * c
     bad_bulge = worst_d > allowed
-    if not (np.any(bad_turn) or np.any(bad_bulge)):
-        return
     spacing = float(np.median(c))
 
     def span(k):
         return f"{where[k]} -> {where[(k + 1) % n]}"
+
+    degree = getattr(path, "degree", 5)
+    if not (np.any(bad_turn) or np.any(bad_bulge)):
+        return _overshoot_warning(worst_d, d_ref, c, span, degree)
 
     def context(k):
         return (f"the points are {c[k] * 1e3:.4g} mm apart there, their neighbours "
@@ -158,8 +182,8 @@ def check_shape(path, where=None) -> None:
                 f"{math.degrees(theta[k]):.3g} and {math.degrees(theta[(k + 1) % n]):.3g} "
                 "deg at them")
 
-    hint = ("; the path is a periodic quintic spline through the points (path.PATH_DEGREE), "
-            "which overshoots between points far apart beside close ones and at sharp "
+    hint = (f"; the path is a periodic {_DEGREE_NAMES.get(degree, f'degree-{degree}')} "
+            "spline through the points (the path's degree), which overshoots between points far apart beside close ones and at sharp "
             "corners: add points there, spaced like their neighbours, or round a sharp "
             "corner with points along an arc")
     if np.any(bad_turn):
@@ -177,3 +201,29 @@ def check_shape(path, where=None) -> None:
                      f"through them bulges {d_ref[k] * 1e3:.3g} mm (allowed {OVERSHOOT:g} "
                      f"times that + {SLACK:g} of the chord, {allowed[k] * 1e3:.4g} mm); "
                      + context(k) + hint)
+
+
+_DEGREE_NAMES = {3: "cubic", 5: "quintic"}
+
+
+def _overshoot_warning(worst_d, d_ref, c, span, degree) -> list:
+    """The warning of the intervals where the spline runs off its chord by more than the
+    shape-preserving bulge ``d_ref`` plus :data:`WARN_OVERSHOOT` of the chord (module
+    docstring), the worst :data:`WARN_NAMED` named; ``[]`` if none."""
+    excess = (worst_d - d_ref) / c
+    over = np.flatnonzero(excess > WARN_OVERSHOOT)
+    if over.size == 0:
+        return []
+    worst = over[np.argsort(-excess[over])][:WARN_NAMED]
+    named = "; ".join(f"{span(k)}: {worst_d[k] * 1e3:.4g} mm off the chord of "
+                      f"{c[k] * 1e3:.4g} mm, {excess[k] * 100:.2g} % of it beyond the "
+                      f"shape-preserving arc's {d_ref[k] * 1e3:.3g} mm" for k in worst)
+    rest = (f" (and {over.size - worst.size} more intervals)"
+            if over.size > worst.size else "")
+    name = _DEGREE_NAMES.get(degree, f"degree-{degree}")
+    return [f"the path's {name} spline overshoots the polygon of its points between "
+            f"{over.size} pair(s) of consecutive points, by more than "
+            f"{WARN_OVERSHOOT * 100:g} % of their spacing beyond the bulge of a "
+            f"shape-preserving arc through them: {named}{rest}; the point is held on the "
+            "spline there, bulge included (its curvature is in the servo's acceleration): "
+            "if the path should not bulge, add points there, spaced like their neighbours"]
