@@ -94,7 +94,7 @@ def test_the_bound_holds_on_the_whole_cycle_and_is_the_errors_size(runs, degree)
     assert ratio <= 25
 
 
-def test_the_bound_is_reported_beside_the_figures(runs):
+def test_the_bound_is_reported_beside_the_figures(runs, validator):
     # stdout's line and summary.json's key (the report's table is written from the same)
     exact, by = runs
     a = by[5]
@@ -104,8 +104,11 @@ def test_the_bound_is_reported_beside_the_figures(runs):
     assert "path_interpolation_bound" in text and "400 points" in text
     from hymac.analysis.two_input import TwoInputResult
     machine = load_two_input(EXAMPLES / "five-bar-path.toml")
-    summary = TwoInputResult(machine, {"p": a}).summary()["motions"]["p"]
+    whole = TwoInputResult(machine, {"p": a}).summary()
+    summary = whole["motions"]["p"]
     assert summary["path_interpolation_bound"] is a.interpolation
+    import json
+    validator.validate(json.loads(json.dumps(whole)))
     # a closed-form path has no points: no bound, no key
     assert exact.interpolation is None
     assert "path_interpolation_bound" not in TwoInputResult(

@@ -21,6 +21,8 @@ import math
 import mpmath as mp
 import numpy as np
 
+from tests.linkage.two_input.mp_path import path_newton, path_rates, point_mp
+
 #: Digits of the reference: the tests that use it set them for their own duration
 #: (``with mp.workdps(DPS)``, the fixture of test_path_passage); set globally at import they
 #: would lower the 80 digits of ``tests/linkage/mp_reference.py`` for the whole session.
@@ -48,22 +50,6 @@ class TracedPath:
         return float(s[np.argmin(np.hypot(*d))])
 
 
-def point_mp(fb, q1, q2):
-    """The five-bar's point P in mpmath (the circle intersection of :mod:`.five_bar`)."""
-    r1, r2, b1, b2 = (mp.mpf(float(v)) for v in (fb.crank1, fb.crank2, fb.coupler1,
-                                                 fb.coupler2))
-    g = mp.mpf(float(fb.ground))
-    p, h = (mp.mpf(float(v)) for v in fb.point_offsets)
-    cx, cy = r1 * mp.cos(q1), r1 * mp.sin(q1)
-    dx, dy = g + r2 * mp.cos(q2), r2 * mp.sin(q2)
-    rx, ry = dx - cx, dy - cy
-    s = mp.sqrt(rx ** 2 + ry ** 2)
-    cg = (b1 ** 2 + s ** 2 - b2 ** 2) / (2 * b1 * s)
-    sg = fb.assembly * mp.sqrt(1 - cg ** 2)
-    e1x, e1y = (rx * cg - sg * ry) / s, (ry * cg + sg * rx) / s
-    return cx + p * e1x - h * e1y, cy + p * e1y + h * e1x
-
-
 class Reference:
     """The 40-digit solution along the traced path at a constant crank speed ``w1``."""
 
@@ -85,34 +71,23 @@ class Reference:
     def solve(self, t, guess):
         """``(q2, s)`` at ``t`` by Newton's method from ``guess`` (40 digits)."""
         q1 = self.q10 + self.w1 * (t if isinstance(t, mp.mpf) else mp.mpf(float(t)))
-        x, s = guess
-        for _ in range(60):
-            r = self.P(q1, x) - self.X(s)
-            j = mp.matrix(2, 2)
-            p2, xd = self._d(self.P, (q1, x), (0, 1)), self._d(self.X, (s,), (1,))
-            j[:, 0], j[:, 1] = p2, -xd
-            step = mp.lu_solve(j, -r)
-            x, s = x + step[0], s + step[1]
-            if mp.norm(step) < mp.mpf(10) ** -36:
-                break
+        x, s, _ = path_newton(self.P, lambda a, b: self._d(self.P, (a, b), (0, 1)), self.X,
+                              lambda v: self._d(self.X, (v,), (1,)), q1, *guess,
+                              mp.mpf(10) ** -36, 60)
         return x, s
 
     def rates(self, t, x, s):
         """``(q2', s', q2'', s'')`` at a solved point (the systems of :mod:`.path`)."""
         q1 = self.q10 + self.w1 * (t if isinstance(t, mp.mpf) else mp.mpf(float(t)))
         w1 = self.w1
-        p1 = self._d(self.P, (q1, x), (1, 0))
-        p2 = self._d(self.P, (q1, x), (0, 1))
-        xd, xdd = self._d(self.X, (s,), (1,)), self._d(self.X, (s,), (2,))
-        j = mp.matrix(2, 2)
-        j[:, 0], j[:, 1] = p2, -xd
-        z = mp.lu_solve(j, -p1 * w1)
-        w2, sd = z[0], z[1]
-        b = (self._d(self.P, (q1, x), (2, 0)) * w1 ** 2
-             + 2 * self._d(self.P, (q1, x), (1, 1)) * w1 * w2
-             + self._d(self.P, (q1, x), (0, 2)) * w2 ** 2)
-        zz = mp.lu_solve(j, xdd * sd ** 2 - b)
-        return w2, sd, zz[0], zz[1]
+
+        def second(w2):
+            return (self._d(self.P, (q1, x), (2, 0)) * w1 ** 2
+                    + 2 * self._d(self.P, (q1, x), (1, 1)) * w1 * w2
+                    + self._d(self.P, (q1, x), (0, 2)) * w2 ** 2)
+        return path_rates(self._d(self.P, (q1, x), (1, 0)), self._d(self.P, (q1, x), (0, 1)),
+                          self._d(self.X, (s,), (1,)), self._d(self.X, (s,), (2,)), second,
+                          w1, 0)
 
     def along(self, t0, times, x0, s0, steps=8):
         """The solution at ``times`` (increasing, from ``t0`` where ``(x0, s0)`` is close),

@@ -30,6 +30,8 @@ import math
 import mpmath
 import numpy as np
 
+from tests.linkage.two_input.mp_path import path_newton, path_rates, point_mp
+
 __all__ = ["point_mp", "spline_mp", "true_solution", "DPS"]
 
 #: Digits of the verification's arithmetic.
@@ -41,26 +43,6 @@ _NEWTON = 40
 
 def _mp():
     return mpmath
-
-
-def point_mp(fb, q1, q2):
-    """The five-bar's point P in mpmath: the circle intersection of :mod:`.five_bar`
-    (``phi1 = atan2(D - C) + sigma g``, ``P = C + p e(phi1) + h n(phi1)``). [m]"""
-    mp = _mp()
-    r1, r2, b1, b2 = (mp.mpf(float(v)) for v in (fb.crank1, fb.crank2, fb.coupler1,
-                                                 fb.coupler2))
-    g = mp.mpf(float(fb.ground))
-    p, h = (mp.mpf(float(v)) for v in fb.point_offsets)
-    cx, cy = r1 * mp.cos(q1), r1 * mp.sin(q1)
-    dx, dy = g + r2 * mp.cos(q2), r2 * mp.sin(q2)
-    rx, ry = dx - cx, dy - cy
-    s = mp.sqrt(rx ** 2 + ry ** 2)
-    cg = (b1 ** 2 + s ** 2 - b2 ** 2) / (2 * b1 * s)
-    if abs(cg) > 1:
-        raise ValueError("the five-bar does not assemble")
-    sg = fb.assembly * mp.sqrt(1 - cg ** 2)
-    e1x, e1y = (rx * cg - sg * ry) / s, (ry * cg + sg * rx) / s
-    return cx + p * e1x - h * e1y, cy + p * e1y + h * e1x
 
 
 def spline_mp(path, s, order: int = 0):
@@ -117,37 +99,18 @@ class _Equations:
             self.P(q1 - h * w1, q2 - h * w2)
         return [(a[k] - 2 * m[k] + b[k]) / h ** 2 for k in range(2)]
 
-    @staticmethod
-    def solve(a, b, rhs):
-        det = a[0] * b[1] - a[1] * b[0]
-        return (rhs[0] * b[1] - rhs[1] * b[0]) / det, (a[0] * rhs[1] - a[1] * rhs[0]) / det
-
     def point(self, q1, x, s):
         """``(q2, s)`` on the path by Newton's method from ``(x, s)``, or None."""
-        mp = self.mp
-        tol = mp.mpf(10) ** -(DPS - 8)
-        for _ in range(_NEWTON):
-            p = self.P(q1, x)
-            xs = spline_mp(self.path, s)
-            r = [p[0] - xs[0], p[1] - xs[1]]
-            p2 = self.d_servo(q1, x)
-            t = spline_mp(self.path, s, 1)
-            dx, ds = self.solve(p2, [-t[0], -t[1]], [-r[0], -r[1]])
-            x, s = x + dx, s + ds
-            if abs(dx) < tol and abs(ds) < tol:
-                return x, s
-        return None
+        x, s, ok = path_newton(self.P, self.d_servo, lambda v: spline_mp(self.path, v),
+                               lambda v: spline_mp(self.path, v, 1), q1, x, s,
+                               self.mp.mpf(10) ** -(DPS - 8), _NEWTON)
+        return (x, s) if ok else None
 
     def rates(self, q1, w1, a1, x, s):
         """``(q2', s', q2'', s'')`` from the systems of :mod:`.path`."""
-        p1, p2 = self.d_crank(q1, x), self.d_servo(q1, x)
-        t, tt = spline_mp(self.path, s, 1), spline_mp(self.path, s, 2)
-        nt = [-t[0], -t[1]]
-        w2, sd = self.solve(p2, nt, [-p1[0] * w1, -p1[1] * w1])
-        b = self.second(q1, x, w1, w2)
-        rhs = [tt[k] * sd ** 2 - p1[k] * a1 - b[k] for k in range(2)]
-        a2, sdd = self.solve(p2, nt, rhs)
-        return w2, sd, a2, sdd
+        return path_rates(self.d_crank(q1, x), self.d_servo(q1, x),
+                          spline_mp(self.path, s, 1), spline_mp(self.path, s, 2),
+                          lambda w2: self.second(q1, x, w1, w2), w1, a1)
 
 
 def true_solution(linkage, path, times, crank, start):
