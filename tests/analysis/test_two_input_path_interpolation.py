@@ -118,3 +118,17 @@ def test_the_bound_is_reported_beside_the_figures(runs, validator):
 def test_no_bound_is_the_reason_said():
     text = interpolation_text({"estimated": False, "reason": "the points are too sparse"})
     assert "no bound of the points' interpolation error: the points are too sparse" in text
+
+
+def test_the_bundled_points_as_a_cubic_get_no_bound_and_the_reason():
+    # at 1000 points the cubic's own passages are fitted, but its halves' (500 points) are
+    # not joined by a smooth fit: no bound, and the reason, rather than a number
+    from hymac.analysis.two_input import analyse_path_two_input
+    machine = load_two_input(EXAMPLES / "five-bar-path.toml")
+    spec = machine.paths["loop"]
+    cubic = replace(spec, path=ClosedPath(spec.path.points, spec.path.where, 3))
+    b = analyse_path_two_input(machine, cubic, 360).interpolation
+    assert b["estimated"] is False and "drives" not in b
+    assert "spline of degree 3 through every other point is not usable" in b["reason"]
+    assert "no smooth fit joins" in b["reason"]
+    assert interpolation_text(b).endswith("at this degree")

@@ -106,8 +106,9 @@ def interpolation_bound(chain, path, run) -> dict:
     except (InputError, FeasibilityError, ValueError) as e:
         why = getattr(e, "constraint", None) or str(e)
         return {"estimated": False, "method": method,
-                "reason": f"the spline through every other point is not usable ({why}): the "
-                          "points are too sparse for an estimate of their interpolation error"}
+                "reason": f"the spline of degree {path.degree} through every other point is "
+                          f"not usable ({why}): the points are too sparse for an estimate of "
+                          "their interpolation error at this degree"}
     period = chain.period
     out = {"estimated": True, "method": method, "points": n, "half_points": n // 2,
            "degree": int(path.degree), "drives": {}}
