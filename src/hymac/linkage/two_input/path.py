@@ -1,10 +1,10 @@
 """Path following: the output point of a planar two-input linkage kept on a prescribed
 closed path, the timing along the path set by the constant-speed crank.
 
-The path is a closed curve ``X(s)``, a periodic quintic spline through the given points,
-parametrised by the cumulative chord length ``s`` [m] (:class:`ClosedPath`: quintic, not
-cubic, because the servo's acceleration takes the path's curvature, which the rank losses
-amplify).  With ``q1(t)`` prescribed the
+The path is a closed curve ``X(s)``, a periodic quintic spline through the given points
+(a cubic with ``degree = 3``), parametrised by the cumulative chord length ``s`` [m]
+(:class:`ClosedPath`: quintic by default, not cubic, because the servo's acceleration
+takes the path's curvature, which the rank losses amplify).  With ``q1(t)`` prescribed the
 unknowns at each sample are the servo angle ``q2`` and the path position ``s``::
 
     P(q1, q2) = X(s)                                               (2 equations)
