@@ -109,10 +109,26 @@ def test_the_bound_is_reported_beside_the_figures(runs, validator):
     assert summary["path_interpolation_bound"] is a.interpolation
     import json
     validator.validate(json.loads(json.dumps(whole)))
+    from hymac.cli.two_input import _table              # the stdout table's line
+    assert "  " + text in _table(TwoInputResult(machine, {"p": a})).splitlines()
     # a closed-form path has no points: no bound, no key
     assert exact.interpolation is None
     assert "path_interpolation_bound" not in TwoInputResult(
         machine, {"t": exact}).summary()["motions"]["t"]
+
+
+def test_the_report_has_the_bounds_table(runs, tmp_path):
+    from hymac.analysis.two_input import TwoInputResult
+    from hymac.report.two_input_page import write_two_input_report
+    _, by = runs
+    a = by[5]
+    machine = load_two_input(EXAMPLES / "five-bar-path.toml")
+    html = write_two_input_report(tmp_path, TwoInputResult(machine, {"p": a})).read_text()
+    s = a.interpolation["drives"]["hybrid.servo"]
+    assert "Path interpolation bound" in html and "hybrid: servo" in html
+    assert "two servos: servo 1" in html and "hybrid: constant-speed motor" in html
+    i = html.index("Path interpolation bound")
+    assert f"{s['acceleration_rad_s2']:.2g}" in html[i:] and "400 points" in html[i:]
 
 
 def test_no_bound_is_the_reason_said():

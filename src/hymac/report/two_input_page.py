@@ -280,8 +280,11 @@ def _interpolation_content(bound: dict):
             ("acceleration_rad_s2", "acceleration", "rad/s^2"),
             ("torque_Nm", "peak torque", "N m"), ("power_W", "peak power", "W"),
             ("torque_rms_Nm", "RMS torque", "N m"), ("energy_motoring_J", "energies", "J"))
-    rows = [(drive.replace(".", ": ").replace("_", " "),
-             *(f"{v[k]:.2g}" for k, _, _ in cols)) for drive, v in bound["drives"].items()]
+    names = {"hybrid.servo": "hybrid: servo",
+             "hybrid.constant_speed_motor": "hybrid: constant-speed motor",
+             "two_servo.servo_1": "two servos: servo 1"}
+    rows = [(names.get(drive, drive), *(f"{v[k]:.2g}" for k, _, _ in cols))
+            for drive, v in sorted(bound["drives"].items())]
     return Table(("drive", *(Column(label, unit) for _, label, unit in cols)), rows,
                  title="Path interpolation bound",
                  note=(f"The figures are the spline's through the {bound['points']} points; "
