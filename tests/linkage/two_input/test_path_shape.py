@@ -195,3 +195,18 @@ def test_a_spline_that_is_not_finite_is_refused_not_followed(scale):
         ClosedPath(scale * np.c_[np.cos(th), np.sin(th)])
     assert e.value.field == "path" and "cannot be evaluated in double precision" in \
         e.value.constraint
+
+
+def test_the_overshoot_warning_names_the_files_lines(tmp_path):
+    # the sparse stretch of test_a_moderate_overshoot... scaled to 10 mm around the bundled
+    # path's centre (within the five-bar's reach), written as a CSV after its header
+    head = (EXAMPLES / "five-bar-path.csv").read_text().splitlines()[:3]
+    base = load_two_input(EXAMPLES / "five-bar-path.toml").paths["loop"].path.points
+    pts, _ = _sparse_stretch()
+    rows = (base.mean(axis=0) + 0.2 * pts).tolist()
+    (tmp_path / "p.csv").write_text("\n".join(head + [f"{x!r},{y!r}" for x, y in rows]) + "\n")
+    text = (EXAMPLES / "five-bar-path.toml").read_text()
+    (tmp_path / "m.toml").write_text(text.replace('"five-bar-path.csv"', '"p.csv"'))
+    (w,) = load_two_input(tmp_path / "m.toml").paths["loop"].path.shape_warnings
+    # the file's line of point k (from 0) is k + 4 (two comments and the header first)
+    assert "p.csv, line 34 -> p.csv, line 35" in w and "overshoots the polygon" in w
