@@ -138,3 +138,33 @@ def test_the_servo_angle_range_is_the_motion_s(toml, motion, points):
     assert got["max"] == pytest.approx(ref_max, abs=1e-10)
     s = float(np.min(a.motion.q2)), float(np.max(a.motion.q2))
     assert got["min"] <= s[0] and got["max"] >= s[1]
+
+
+@pytest.mark.parametrize("toml, motion", [("seven-link-press.toml", "dwell_press"),
+                                          ("seven-link-press.toml", "drawing"),
+                                          ("five-bar.toml", "lift")])
+def test_the_batched_minima_are_the_scalar_minimiser_s(toml, motion):
+    # reference: scipy's bounded scalar minimiser (the refinement's route before it was
+    # batched) on every sampled local minimum's bracket, to xatol = 1e-11 T, its own
+    # error then g'' (1e-11 T)^2 / 2, nothing. The batched searches stop at 1e-6 T: at a
+    # smooth minimum their value is above the motion's by at most g'' (1e-6 T)^2 / 2,
+    # g'' bounded by the samples' second difference over h^2 (times 2: the curvature
+    # varies over the bracket), plus the chain's round-off (1e-12 rad)
+    from scipy.optimize import minimize_scalar
+    m = load_two_input(EXAMPLES / toml)
+    a = analyse_motion_two_input(m, m.motions[motion], 60)
+    got = a.margins()
+    T, t = a.period, a.t
+    h = T / t.size
+
+    def angles(s):
+        return transmission_angles(a.linkage, *a.angles_at(np.array([s])))
+    for name, v in transmission_angles(a.linkage, a.motion.q1, a.motion.q2).items():
+        left, right = np.roll(v, 1), np.roll(v, -1)
+        local = np.flatnonzero((v <= left) & (v <= right))
+        ref = min(minimize_scalar(lambda s: float(angles(s)[name][0]),
+                                  bounds=(t[k] - h, t[k] + h), method="bounded",
+                                  options={"xatol": 1e-11 * T}).fun for k in local)
+        curv = 2.0 * float(np.max(np.abs(left - 2 * v + right)[local])) / h ** 2
+        bound = curv * (1e-6 * T) ** 2 / 2 + 1e-12
+        assert ref - 1e-12 <= got["transmission"][name] <= ref + bound, name

@@ -9,10 +9,16 @@ a function ``g(t)`` of the crank angles at any time (the analysis' chain:
 state); the lowest discrete local minima of its samples are each bracketed by their
 neighbours ``[t_k - h, t_k + h]`` (a local minimum of the motion lies there when the
 samples resolve it; those whose sample exceeds the least sample by more than their second
-difference cannot hold the minimum and are skipped) and refined by scipy's bounded scalar minimiser (Brent's method with
-golden sections) to ``xatol = 1e-6`` of the period (a smooth minimum's value then errs by
-``g'' (1e-6 T)^2 / 2``: below 1e-10 rad on the examples); the result is never above the
-samples' minimum.
+difference cannot hold the minimum and are skipped) and refined by
+:func:`~hymac.linkage.two_input.batch_search.interpolated_minimum` (a Chebyshev
+interpolant of 9 points, then parabolas through probes until the vertex settles; scipy's
+bounded scalar minimiser, Brent's method with golden sections, where the margin is not
+smooth there) to ``xatol = 1e-6`` of the period: a smooth minimum's value then errs by
+``g'' (1e-6 T)^2 / 2``, below 1e-10 rad on the examples; the result is never above the
+samples' minimum.  All the margins' searches run together
+(:func:`~hymac.linkage.two_input.batch_search.run_together`): each round is one
+evaluation of the angles at any time for every margin and bracket -- three rounds where
+the margins are smooth, where the scalar minimiser took 8 to 25 evaluations a minimum.
 """
 
 from __future__ import annotations
@@ -20,12 +26,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.optimize import minimize_scalar
 
 from hymac.linkage.slider_crank import SliderCrank
+from hymac.linkage.two_input.batch_search import interpolated_minimum, run_together
 from hymac.linkage.two_input.singularity import transmission_angles
 
-__all__ = ["refined_minimum", "motion_margins", "REFINED_MINIMA", "servo_angle_range"]
+__all__ = ["refined_minimum", "refined_minima", "motion_margins", "REFINED_MINIMA", "servo_angle_range"]
 
 #: The lowest discrete local minima of the samples refined (the motion's least may sit
 #: near a sample minimum other than the lowest).
@@ -35,27 +41,54 @@ REFINED_MINIMA = 3
 def refined_minimum(g, t, values, period: float, count: int = REFINED_MINIMA) -> tuple:
     """``(minimum, time)`` of ``g`` over one period: the samples ``values`` of ``g`` at the
     periodic times ``t`` (equally spaced, end point excluded), their ``count`` lowest
-    local minima refined between their neighbours (module docstring). [unit of g, s]"""
+    local minima refined between their neighbours (module docstring; one margin of
+    :func:`refined_minima`). [unit of g, s]"""
+    return refined_minima(lambda s: {"g": g(s)}, t, {"g": values}, period, count)["g"]
+
+
+def refined_minima(evaluate, t, samples: dict, period: float,
+                   count: int = REFINED_MINIMA) -> dict:
+    """``{name: (minimum, time)}`` of several margins over one period, their searches run
+    together (module docstring).
+
+    Parameters
+    ----------
+    evaluate : callable
+        ``evaluate(s) -> {name: values}``: every margin at the times ``s`` [s] (an array),
+        one call a round for all the margins' searches.
+    t : array_like
+        The periodic sample times (equally spaced, end point excluded) [s].
+    samples : dict
+        ``{name: values}``: each margin's samples at ``t``.
+    period : float
+        The cycle's period [s].
+    count : int
+        The lowest discrete local minima of each margin refined.
+    """
     t = np.asarray(t, float)
-    values = np.asarray(values, float)
-    n = values.size
-    h = period / n
-    k0 = int(np.argmin(values))
-    best, t_best = float(values[k0]), float(t[k0])
-    left, right = np.roll(values, 1), np.roll(values, -1)
-    local = np.flatnonzero((values <= left) & (values <= right))
-    # a local minimum resolved by its samples lies below its sample by at most about its
-    # second difference (a parabola's: h^2 g'' / 8 <= |g_-1 - 2 g_0 + g_+1|): the others
-    # cannot hold the least value
-    dd = np.abs(left - 2.0 * values + right)[local]
-    local = local[values[local] - dd <= best]
-    for k in local[np.argsort(values[local])][:count]:
-        r = minimize_scalar(lambda s: float(np.asarray(g(np.array([s])), float)[0]),
-                            bounds=(t[k] - h, t[k] + h), method="bounded",
-                            options={"xatol": 1e-6 * period})
-        if math.isfinite(r.fun) and r.fun < best:
-            best, t_best = float(r.fun), float(r.x)
-    return best, t_best
+    best, searches = {}, []
+    for name, values in samples.items():
+        values = np.asarray(values, float)
+        h = period / values.size
+        k0 = int(np.argmin(values))
+        best[name] = (float(values[k0]), float(t[k0]))
+        left, right = np.roll(values, 1), np.roll(values, -1)
+        local = np.flatnonzero((values <= left) & (values <= right))
+        # a local minimum resolved by its samples lies below its sample by at most about
+        # its second difference (a parabola's: h^2 g'' / 8 <= |g_-1 - 2 g_0 + g_+1|): the
+        # others cannot hold the least value
+        dd = np.abs(left - 2.0 * values + right)[local]
+        local = local[values[local] - dd <= best[name][0]]
+        searches += [(name, interpolated_minimum(t[k] - h, t[k] + h, 1e-6 * period))
+                     for k in local[np.argsort(values[local])][:count]]
+
+    def values_at(keys, s):
+        got = evaluate(s)
+        return [float(np.asarray(got[name], float)[i]) for i, name in enumerate(keys)]
+    for (name, _), (x, raw, _, _) in zip(searches, run_together(searches, values_at)):
+        if math.isfinite(raw) and raw < best[name][0]:
+            best[name] = (float(raw), float(x))
+    return best
 
 
 def motion_margins(link, angles_at, t, q1, q2, period: float) -> dict:
@@ -66,32 +99,30 @@ def motion_margins(link, angles_at, t, q1, q2, period: float) -> dict:
     ``slider_crank`` (the differential machine's: its slider-crank's least transmission
     angle [rad]; absent for the planar linkages) and ``refined`` (whether they are the
     motion's)."""
-    sampled = transmission_angles(link, q1, q2)
     slider = _slider_crank_angle(link)
-    u2 = np.abs(link.output_derivatives(q1, q2).u2)
-    if angles_at is None:
-        out = {"transmission": {k: float(np.min(v)) for k, v in sampled.items()},
-               "servo_leverage": float(np.min(u2) / np.max(u2)) if np.max(u2) > 0 else 0.0,
-               "refined": False}
-        if slider is not None:
-            out["slider_crank"] = float(np.min(slider(q1, q2)))
-        return out
-    out = {}
-    for name, v in sampled.items():
-        out[name] = refined_minimum(
-            lambda s, name=name: transmission_angles(link, *angles_at(s))[name],
-            t, v, period)[0]
-    extra = {}
-    if slider is not None:
-        extra["slider_crank"] = refined_minimum(lambda s: slider(*angles_at(s)), t,
-                                                slider(q1, q2), period)[0]
 
-    def lever(s):
-        return np.abs(link.output_derivatives(*angles_at(s)).u2)
-    low = refined_minimum(lever, t, u2, period)[0]
-    high = -refined_minimum(lambda s: -lever(s), t, -u2, period)[0]
-    return {"transmission": out, "servo_leverage": low / high if high > 0 else 0.0,
-            "refined": True, **extra}
+    def margins(q1, q2):
+        """Every margin at the angles ``(q1, q2)``, to be minimised: the transmission
+        angles by name, ``slider_crank``, and ``|du/dq2|`` and its negative."""
+        out = {("transmission", k): v for k, v in transmission_angles(link, q1, q2).items()}
+        if slider is not None:
+            out["slider_crank"] = slider(q1, q2)
+        u2 = np.abs(np.broadcast_to(link.output_derivatives(q1, q2).u2, np.shape(q1)))
+        out["lever_low"], out["lever_high"] = u2, -u2
+        return out
+    sampled = margins(q1, q2)
+    if angles_at is None:
+        least = {k: float(np.min(v)) for k, v in sampled.items()}
+    else:
+        least = {k: v[0] for k, v in refined_minima(lambda s: margins(*angles_at(s)), t,
+                                                    sampled, period).items()}
+    low, high = least.pop("lever_low"), -least.pop("lever_high")
+    out = {"transmission": {k[1]: least.pop(k) for k in list(least)
+                            if isinstance(k, tuple)},
+           "servo_leverage": low / high if high > 0 else 0.0,
+           "refined": angles_at is not None}
+    out.update(least)
+    return out
 
 
 def _slider_crank_angle(link):
