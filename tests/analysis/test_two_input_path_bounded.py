@@ -11,54 +11,38 @@ Jacobian) at 5.72 ms, and the servo's largest speed, ``n A w1`` at ``t = 0`` of 
 tracing motion (6.37 ms of the analysis' clock), lies in that passage's core
 (4.18 to 7.26 ms), as does the servo torque's maximum."""
 
-import math
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from hymac.analysis.two_input import TwoInputResult, analyse_two_input
 from hymac.analysis.two_input_obtained import bounded_peaks, comparison_obtained, obtained_note
-from hymac.config_two_input import load_two_input
-from hymac.linkage.two_input import TwoInputMotion, input_torques
 from hymac.linkage.two_input.path import PathSpec
 from hymac.results.extremes import Extreme
+from tests.linkage.two_input.helpers import (PATH_PERIOD, PATH_W1, five_bar_path,
+                                             traced_servo)
 from tests.linkage.two_input.path_reference import TracedPath
 
-EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
-T = 0.4
-W1 = 2 * math.pi / T
+W1 = PATH_W1
 Q10, Q20, AMP = 0.4, 2.05, 0.1
 
 
 @pytest.fixture(scope="module")
 def traced():
-    mach = load_two_input(EXAMPLES / "five-bar-path.toml")
+    mach = five_bar_path()
     link = replace(mach.linkage, output_origin=0.0)
-    spec = PathSpec("traced", TracedPath(link, Q10, Q20, AMP), T, allow_branch_change=True)
+    spec = PathSpec("traced", TracedPath(link, Q10, Q20, AMP), PATH_PERIOD,
+                    allow_branch_change=True)
     mach = replace(mach, paths={"traced": spec})
     return mach, link, analyse_two_input(mach, ["traced"], points=360)
-
-
-def _dense(mach, link):
-    """The exact tracing motion on 2^16 points of its own clock (``t = 0`` at ``q1 = q10``),
-    the servo's torque and speed: :func:`input_torques` on the closed form."""
-    td = np.arange(2 ** 16) * (T / 2 ** 16)
-    dense = TwoInputMotion(td, Q10 + W1 * td, np.full_like(td, W1), 0 * td,
-                           Q20 + AMP * np.sin(W1 * td), AMP * W1 * np.cos(W1 * td),
-                           -AMP * W1 ** 2 * np.sin(W1 * td), np.zeros(td.size, bool))
-    tau = input_torques(link, dense, 0.0)
-    sv = mach.servo_drive
-    n = sv.reduction
-    return {"torque": sv.inertia * n * dense.a2 + tau.tau2 / n, "speed": n * dense.w2}, \
-        T / 2 ** 16
 
 
 def test_an_extreme_in_a_core_is_bounded_and_its_bound_holds(traced):
     mach, link, res = traced
     servo = res.motions["traced"].hybrid["servo"]
-    f, h = _dense(mach, link)
+    # the exact tracing motion on 2^16 points of its own clock (t = 0 at q1 = q10)
+    f, h, _ = traced_servo(mach, link, Q10, Q20, AMP)
     for q in ("speed", "torque"):
         e = servo.extremes[q].max
         assert e.obtained == "bounded" and e.bound > 0, q

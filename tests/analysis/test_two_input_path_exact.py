@@ -4,29 +4,24 @@ five-bar's coupler point kept on a path, followed at any time
 machinery and the Gauss-Kronrod quadrature of motion mode
 (:mod:`hymac.analysis.two_input_path_exact`)."""
 
-import math
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 import hymac.analysis.two_input as two_input_module
 from hymac.analysis.two_input import analyse_two_input, peak
-from hymac.config_two_input import load_two_input
-from hymac.linkage.two_input import TwoInputMotion, input_torques
 from hymac.linkage.two_input.path import PathSpec
+from tests.linkage.two_input.helpers import PATH_PERIOD, five_bar_path, traced_servo
 from tests.linkage.two_input.path_reference import TracedPath
 
-EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 DRIVES = (("hybrid", "constant_speed_motor"), ("hybrid", "servo"), ("two_servo", "servo_1"))
-T = 0.4
-W1 = 2 * math.pi / T
+T = PATH_PERIOD
 
 
 @pytest.fixture(scope="module")
 def machine():
-    return load_two_input(EXAMPLES / "five-bar-path.toml")
+    return five_bar_path()
 
 
 @pytest.fixture(scope="module")
@@ -107,7 +102,7 @@ def test_the_summary_says_exact_and_validates(runs):
     from hymac.analysis.two_input import TwoInputResult
     from hymac.results.figures import summary_schema
     a = runs[360]
-    s = TwoInputResult(load_two_input(EXAMPLES / "five-bar-path.toml"), {"loop": a}).summary()
+    s = TwoInputResult(five_bar_path(), {"loop": a}).summary()
     jsonschema.validate(s, summary_schema())
     servo = s["motions"]["loop"]["arrangements"]["hybrid"]["servo"]
     for k in ("torque_Nm", "power_W", "speed_rad_s"):
@@ -122,21 +117,14 @@ def test_on_a_path_in_closed_form_the_peaks_are_the_exact_motions():
     # motion's extremes within max|f''| (h/2)^2 / 2 (the parabola through an extreme);
     # the analysis' peaks at 360 points lie in that bracket (to 1e-7 of the peak: the
     # rates' accuracy through the passages, 1e-6 rad/s^2 in 24.7)
-    mach = load_two_input(EXAMPLES / "five-bar-path.toml")
+    mach = five_bar_path()
     link = replace(mach.linkage, output_origin=0.0)
     spec = PathSpec("traced", TracedPath(link, 0.3, 2.0, 0.1), T, allow_branch_change=True)
     mach = replace(mach, paths={"traced": spec})
     a = analyse_two_input(mach, ["traced"], points=360).motions["traced"]
-    td = np.arange(2 ** 16) * (T / 2 ** 16)
-    dense = TwoInputMotion(td, 0.3 + W1 * td, np.full_like(td, W1), 0 * td,
-                           2.0 + 0.1 * np.sin(W1 * td), 0.1 * W1 * np.cos(W1 * td),
-                           -0.1 * W1 ** 2 * np.sin(W1 * td), np.zeros(td.size, bool))
-    tau = input_torques(link, dense, 0.0)
-    sv = mach.servo_drive
-    n = sv.reduction
-    torque = sv.inertia * n * dense.a2 + tau.tau2 / n
-    power = torque * n * dense.w2
-    h = T / 2 ** 16
+    f, h, _ = traced_servo(mach, link, 0.3, 2.0, 0.1)
+    torque = f["torque"]
+    power = torque * f["speed"]
     servo = a.hybrid["servo"]
     for q, f in (("torque", torque), ("power", power)):
         curv = np.max(np.abs(np.diff(np.concatenate([f[-1:], f, f[:1]]), 2))) / h ** 2

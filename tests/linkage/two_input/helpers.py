@@ -1,8 +1,53 @@
-"""Shared checks for two-input linkages on a smooth synthetic trajectory."""
+"""Shared checks for two-input linkages on a smooth synthetic trajectory, the closed-form
+tracing motion of the five-bar path example, and the dc differential machine's run
+beside ``hymac simulate``'s."""
+
+import math
+from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
+import pytest
 
+from hymac.config_two_input import load_two_input
 from hymac.linkage.two_input import TwoInputMotion, input_torques, kinetic_energy
+from hymac.simulation import model as M
+from hymac.simulation import two_input_dc_kernel as K
+from hymac.simulation.api import simulate
+from hymac.simulation.cases import motion_setup
+from hymac.simulation.signals import ServoCommand
+from hymac.simulation.two_input_dc_differential import (differential_dc_setup,
+                                                        simulate_differential_dc)
+
+
+EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
+#: examples/five-bar-path.toml's period [s] and its constant-speed crank's speed [rad/s].
+PATH_PERIOD = 0.4
+PATH_W1 = 2 * math.pi / PATH_PERIOD
+
+
+def five_bar_path():
+    """The five-bar path example (examples/five-bar-path.toml)."""
+    return load_two_input(EXAMPLES / "five-bar-path.toml")
+
+
+def traced_servo(mach, link, q10, q20, amp, n=2 ** 16):
+    """The closed-form tracing motion ``q1 = q10 + w1 t``, ``q2 = q20 + amp sin(w1 t)``
+    (``tests/linkage/two_input/path_reference.py``'s ``TracedPath``) on ``n`` points of
+    one period of its own clock, and the servo's torque and speed on ``link`` with
+    ``mach``'s servo drive (:func:`input_torques` on the closed form, no load).
+
+    Returns ``({"torque": [N m], "speed": [rad/s]}, step [s], motion)``."""
+    td = np.arange(n) * (PATH_PERIOD / n)
+    w1 = PATH_W1
+    dense = TwoInputMotion(td, q10 + w1 * td, np.full_like(td, w1), 0 * td,
+                           q20 + amp * np.sin(w1 * td), amp * w1 * np.cos(w1 * td),
+                           -amp * w1 ** 2 * np.sin(w1 * td), np.zeros(td.size, bool))
+    tau = input_torques(link, dense, 0.0)
+    sv = mach.servo_drive
+    r = sv.reduction
+    return ({"torque": sv.inertia * r * dense.a2 + tau.tau2 / r, "speed": r * dense.w2},
+            PATH_PERIOD / n, dense)
 
 
 def smooth_motion(t, q10, w1, q20, amp, freq):
@@ -32,3 +77,51 @@ def energy_residual(linkage, motion_at, t, force=0.0, h=1e-6):
     d = linkage.output_derivatives(m.q1, m.q2)
     v = d.u1 * m.w1 + d.u2 * m.w2
     return np.max(np.abs(p_in - dT - (-force) * v)), np.max(np.abs(p_in))
+
+
+def dc_differential_against_simulate(rig, mach, a, name, inner, cycles=3,
+                                     with_load=False):
+    """The two-input dc run of the differential machine ``mach`` on its analysed motion
+    ``a`` and ``hymac simulate``'s of the same rig, motion ``name``, command and start,
+    with the same RK4 step (``inner`` a sample step) and sample instants.
+
+    ``hymac simulate``'s cam is on the constant-speed motor's angle ``theta_1 = n1 (q1 -
+    q10)``, the servo's ``theta_2 = n2 (q2 + q10 - theta_30)`` (``theta_3`` the same crank
+    angle), as a dense table of the two-input command spline: its linear look-up is the one
+    difference between the commands, ``c_mis`` (the servo crank's largest [rad]).
+    ``with_load``: ``hymac simulate`` applies the rig's process load of the motion (as
+    ``hymac simulate`` does, :func:`~hymac.simulation.cases.motion_setup`).  Returns a
+    namespace: ``two`` (the two-input result), ``last`` (``hymac simulate``'s states at the
+    last cycle's samples, ``t = k period / 180``), ``est`` (its Richardson error estimate),
+    ``c_mis``, ``dq2`` (the servo cranks' difference at each sample [rad]) and ``dq1``
+    (the constant-speed cranks' largest [rad])."""
+    steps = 180 * inner
+    two = simulate_differential_dc(mach, a, cycles=cycles, samples=180, steps=steps,
+                                   energy_bound=False)
+    st = differential_dc_setup(mach, a, cycles=cycles, samples=180, steps=steps)
+    p = st.p
+    n1, n2, q10, q20 = p[K.N1], p[K.N2], p[K.Q10], p[K.Q20]
+    ms = motion_setup(rig, name, "hybrid", cam=True)
+    plant, th30 = ms.plant, ms.plant.crank_angle_offset
+    N = 180 * 64
+    ph = np.linspace(0.0, 2 * np.pi, N + 1)
+    cmd = ServoCommand("master", 0.0, 2 * np.pi * n1 / N,
+                       n2 * (q20 + st.base.command(ph) + q10 - th30),
+                       n2 * st.base.command(ph, 1) / n1)
+    fine = np.linspace(0.0, 2 * np.pi, 200_001)
+    c_mis = float(np.max(np.abs(cmd.evaluate(0.0, fine * n1, 1.0)[0]
+                                - n2 * (q20 + st.base.command(fine) + q10 - th30)))) / n2
+    y = np.zeros(M.N_STATE)
+    y0 = st.y0
+    y[[0, 1, 2]] = n1 * (y0[0] - q10), n1 * y0[2], y0[4]
+    y[[3, 4, 5]] = n2 * (y0[1] + q10 - th30), n2 * y0[3], y0[5]
+    ref = simulate(plant, rig.linkage, cmd, period=a.period, cycles=cycles, y0=y,
+                   inner_steps=inner, error_estimate=True,
+                   load=ms.load if with_load else None)
+    assert ref.integration["inner_step"] == pytest.approx(st.h, rel=1e-14)
+    last = ref.states[-181:-1]
+    assert np.allclose(ref.time[-181:-1], two.t, rtol=0, atol=1e-12)
+    return SimpleNamespace(
+        two=two, last=last, est=ref.integration["estimated_error"], c_mis=c_mis,
+        dq2=np.abs(last[:, 3] / n2 - q10 + th30 - two.q2),
+        dq1=float(np.max(np.abs(last[:, 0] / n1 + q10 - two.q1))))

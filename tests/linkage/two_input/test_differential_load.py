@@ -21,14 +21,12 @@ from hymac.analysis.two_input import analyse_two_input
 from hymac.config import load_rig
 from hymac.linkage.two_input.differential import differential_machine
 from hymac.motion.spec import ProcessLoad
-from hymac.simulation import model as M
 from hymac.simulation import two_input_dc_kernel as K
-from hymac.simulation.api import simulate
-from hymac.simulation.cases import motion_setup, process_load_profile
-from hymac.simulation.signals import ServoCommand
+from hymac.simulation.cases import process_load_profile
 from hymac.simulation.two_input import loop_setup, simulate_two_input
 from hymac.simulation.two_input_dc_differential import (differential_dc_setup,
                                                         simulate_differential_dc)
+from tests.linkage.two_input.helpers import dc_differential_against_simulate
 
 #: The loads (positions [m], forces [N]) and their work over one rise, the table's area
 #: (the force is linear between the positions: the trapezoid rule is exact). [J]
@@ -96,42 +94,6 @@ def test_the_load_work_is_the_table_s_and_the_balance_closes_at_rk4_order(loaded
     assert np.max(np.abs(runs[0].servo_torque)) > np.max(np.abs(bare.servo_torque)) + 1.0
 
 
-def _both(rig, mach, a, inner, points=None, cycles=3):
-    """The two-input dc run and ``hymac simulate``'s of the same rig, command and start
-    (as test_simulation_dc_differential's comparison), the load as ``hymac simulate``
-    applies it (:func:`~hymac.simulation.cases.process_load_profile` on ``points``
-    intervals, default its 1440).  Returns ``(two, last, est, c_mis, n1, n2, q10, th30)``."""
-    steps = 180 * inner
-    two = simulate_differential_dc(mach, a, cycles=cycles, samples=180, steps=steps,
-                                   energy_bound=False)
-    st = differential_dc_setup(mach, a, cycles=cycles, samples=180, steps=steps)
-    p = st.p
-    n1, n2, q10, q20 = p[K.N1], p[K.N2], p[K.Q10], p[K.Q20]
-    ms = motion_setup(rig, "rr", "hybrid", cam=True)
-    plant, th30 = ms.plant, ms.plant.crank_angle_offset
-    load = ms.load if points is None else process_load_profile(rig.linkage,
-                                                               rig.motions["rr"].load, points)
-    N = 180 * 64
-    ph = np.linspace(0.0, 2 * np.pi, N + 1)
-    cmd = ServoCommand("master", 0.0, 2 * np.pi * n1 / N,
-                       n2 * (q20 + st.base.command(ph) + q10 - th30),
-                       n2 * st.base.command(ph, 1) / n1)
-    fine = np.linspace(0.0, 2 * np.pi, 200_001)
-    c_mis = float(np.max(np.abs(cmd.evaluate(0.0, fine * n1, 1.0)[0]
-                                - n2 * (q20 + st.base.command(fine) + q10 - th30)))) / n2
-    y = np.zeros(M.N_STATE)
-    y0 = st.y0
-    y[[0, 1, 2]] = n1 * (y0[0] - q10), n1 * y0[2], y0[4]
-    y[[3, 4, 5]] = n2 * (y0[1] + q10 - th30), n2 * y0[3], y0[5]
-    ref = simulate(plant, rig.linkage, cmd, period=a.period, cycles=cycles, y0=y,
-                   inner_steps=inner, error_estimate=True, load=load)
-    assert ref.integration["inner_step"] == pytest.approx(st.h, rel=1e-14)
-    assert np.allclose(ref.time[-181:-1], two.t, rtol=0, atol=1e-12)
-    last = ref.states[-181:-1]
-    dq2 = np.abs(last[:, 3] / n2 - q10 + th30 - two.q2)
-    return two, last, ref.integration["estimated_error"], c_mis, dq2
-
-
 def _table_as_load(rig, load):
     """``(ProcessLoad, table work [J])``: the crank torque table ``hymac simulate`` makes of
     ``load`` (:func:`~hymac.simulation.cases.process_load_profile`, 1440 intervals) as the
@@ -175,11 +137,15 @@ def test_agrees_with_hymac_simulate_where_the_models_are_the_same(rig, kind):
     r_two = _with_load(rig, "rr", held)
     mach = differential_machine(r_two, motions=["rr"])
     a = analyse_two_input(mach, ["rr"], 180).motions["rr"]
-    two, last, est, c_mis, dq2 = _both(r_sim, mach, a, 20)
+    # the two-input dc run and hymac simulate's of the same rig, command and start (as
+    # test_simulation_dc_differential's comparison), the load as hymac simulate applies it
+    # (process_load_profile on its 1440 intervals)
+    both = dc_differential_against_simulate(r_sim, mach, a, "rr", 20, with_load=True)
+    two, est = both.two, both.est
     n1, n2 = two.reductions
-    bound = 2 * c_mis + 2 * est["theta2"] / n2
-    assert dq2.max() <= bound, (dq2.max(), bound)
-    di2 = np.max(np.abs(last[:, 5] - two.electrical["current2"]))
+    bound = 2 * both.c_mis + 2 * est["theta2"] / n2
+    assert both.dq2.max() <= bound, (both.dq2.max(), bound)
+    di2 = np.max(np.abs(both.last[:, 5] - two.electrical["current2"]))
     assert di2 <= 10 * est["current2"], (di2, est["current2"])
     # the two-input run's load work is its table's area (the table's force, held)
     assert two.energy["load_work_J"] == pytest.approx(np.trapezoid(held.force, held.position),

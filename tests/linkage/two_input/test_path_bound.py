@@ -20,29 +20,25 @@ Two candidate assumptions:
   points, 14 at 4000).
 """
 
-import math
 from dataclasses import replace
-from pathlib import Path
 
 import mpmath as mp
 import numpy as np
 import pytest
 
 from hymac.analysis.two_input import analyse_two_input
-from hymac.config_two_input import load_two_input
-from hymac.linkage.two_input import TwoInputMotion, input_torques
 from hymac.linkage.two_input.path import ClosedPath, PathSpec, _crank_at, follow_path
+from tests.linkage.two_input.helpers import (PATH_PERIOD, PATH_W1, five_bar_path,
+                                             traced_servo)
 from tests.linkage.two_input.path_reference import TracedPath
 from tests.linkage.two_input.spline_reference import point_mp, spline_mp, true_solution
 
-EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
-T = 0.4
-W1 = 2 * math.pi / T
+T, W1 = PATH_PERIOD, PATH_W1
 
 
 @pytest.fixture(scope="module")
 def machine():
-    return load_two_input(EXAMPLES / "five-bar-path.toml")
+    return five_bar_path()
 
 
 @pytest.fixture(scope="module")
@@ -103,19 +99,6 @@ def test_under_s_the_splines_own_motion_is_not_the_smooth_crossing(bundled):
 Q10, Q20, AMP = 0.4, 2.05, 0.1
 
 
-def _truth(mach, link):
-    """The traced curve's own servo speed and torque, dense (2^16 points of a cycle)."""
-    td = np.arange(2 ** 16) * (T / 2 ** 16)
-    dense = TwoInputMotion(td, Q10 + W1 * td, np.full_like(td, W1), 0 * td,
-                           Q20 + AMP * np.sin(W1 * td), AMP * W1 * np.cos(W1 * td),
-                           -AMP * W1 ** 2 * np.sin(W1 * td), np.zeros(td.size, bool))
-    tau = input_torques(link, dense, 0.0)
-    sv = mach.servo_drive
-    n = sv.reduction
-    return {"torque": sv.inertia * n * dense.a2 + tau.tau2 / n, "speed": n * dense.w2}, \
-        T / 2 ** 16
-
-
 @pytest.mark.parametrize("n_points", [1000, 2000])
 def test_under_t_the_bounded_extremes_hold_a_closed_form_curve_sampled_at_n_points(
         machine, n_points):
@@ -132,7 +115,7 @@ def test_under_t_the_bounded_extremes_hold_a_closed_form_curve_sampled_at_n_poin
     spec = PathSpec("pts", ClosedPath(pts), T, allow_branch_change=True)
     res = analyse_two_input(replace(machine, paths={"pts": spec}), ["pts"], points=360)
     servo = res.motions["pts"].hybrid["servo"]
-    truth, h = _truth(machine, link)
+    truth, h, _ = traced_servo(machine, link, Q10, Q20, AMP)
     bounded = 0
     for q in ("speed", "torque"):
         y = truth[q]

@@ -19,13 +19,10 @@ from hymac.config import load_rig
 from hymac.config_two_input import load_two_input
 from hymac.errors import InputError
 from hymac.linkage.two_input.differential import differential_machine
-from hymac.simulation import model as M
-from hymac.simulation import two_input_dc_kernel as K
-from hymac.simulation.api import simulate
 from hymac.simulation.cases import motion_setup
-from hymac.simulation.signals import ServoCommand
 from hymac.simulation.two_input_dc_differential import (differential_dc_setup, rig_dc_drives,
                                                         simulate_differential_dc)
+from tests.linkage.two_input.helpers import dc_differential_against_simulate
 
 RIG_TOML = Path(__file__).resolve().parents[3] / "src" / "hymac" / "data" / "thesis-rig.toml"
 
@@ -41,41 +38,16 @@ def rig_machine():
 def test_agrees_with_hymac_simulate_on_the_same_command_and_start(rig_machine, name, inner):
     rig, mach, motions = rig_machine
     a = motions[name]
-    cycles, steps = 3, 180 * inner           # the same RK4 step and sample instants in both
-    two = simulate_differential_dc(mach, a, cycles=cycles, samples=180, steps=steps,
-                                   energy_bound=False)
-    st = differential_dc_setup(mach, a, cycles=cycles, samples=180, steps=steps)
-    p = st.p
-    n1, n2, q10, q20 = p[K.N1], p[K.N2], p[K.Q10], p[K.Q20]
-    plant = motion_setup(rig, name, "hybrid", cam=True).plant
-    th30 = plant.crank_angle_offset
-    # hymac simulate's cam on the constant-speed motor's angle theta_1 = n1 (q1 - q10),
-    # the servo's theta_2 = n2 (q2 + q10 - theta_30) (theta_3 the same crank angle), as a
-    # dense table of the two-input command spline (its linear look-up is the one difference)
-    N = 180 * 64
-    ph = np.linspace(0.0, 2 * np.pi, N + 1)
-    cmd = ServoCommand("master", 0.0, 2 * np.pi * n1 / N,
-                       n2 * (q20 + st.base.command(ph) + q10 - th30),
-                       n2 * st.base.command(ph, 1) / n1)
-    fine = np.linspace(0.0, 2 * np.pi, 200_001)
-    c_mis = float(np.max(np.abs(cmd.evaluate(0.0, fine * n1, 1.0)[0]
-                                - n2 * (q20 + st.base.command(fine) + q10 - th30)))) / n2
-    y = np.zeros(M.N_STATE)
-    y0 = st.y0
-    y[[0, 1, 2]] = n1 * (y0[0] - q10), n1 * y0[2], y0[4]
-    y[[3, 4, 5]] = n2 * (y0[1] + q10 - th30), n2 * y0[3], y0[5]
-    ref = simulate(plant, rig.linkage, cmd, period=a.period, cycles=cycles, y0=y,
-                   inner_steps=inner, error_estimate=True)
-    assert ref.integration["inner_step"] == pytest.approx(st.h, rel=1e-14)
-    last = ref.states[-181:-1]               # the last cycle at t = k period / 180
-    assert np.allclose(ref.time[-181:-1], two.t, rtol=0, atol=1e-12)
-    est = ref.integration["estimated_error"]
+    # the same RK4 step and sample instants in both; hymac simulate's command a dense
+    # table of the two-input command spline (its linear look-up the one difference, c_mis)
+    both = dc_differential_against_simulate(rig, mach, a, name, inner)
+    two, last, est, c_mis = both.two, both.last, both.est, both.c_mis
+    n2 = two.reductions[1]
     # bound: the servo loop follows a command difference c_mis with a gain below 2 (its
     # damped closed loop; measured 0.6 and 0.35), plus both runs' RK4 errors (each about
     # hymac simulate's Richardson estimate: the same step on the same equations)
     bq2 = 2 * c_mis + 2 * est["theta2"] / n2
-    dq2 = np.max(np.abs(last[:, 3] / n2 - q10 + th30 - two.q2))
-    dq1 = np.max(np.abs(last[:, 0] / n1 + q10 - two.q1))
+    dq2, dq1 = float(np.max(both.dq2)), both.dq1
     assert dq2 <= bq2, (dq2, bq2)
     assert dq1 <= bq2 / 10
     # the servo's current, the stiff state (h R2/L2 = 0.38 and 0.48): within ten times
