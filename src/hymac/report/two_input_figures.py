@@ -449,27 +449,31 @@ def _peak_legend(ax, peaks):
 
 
 def simulation(m, sim):
-    """Closed loop (last simulated cycle): output against the design at the same crank
+    """Closed loop, every panel over the last crank turn at every step (the span of the
+    printed peaks, :class:`~hymac.simulation.two_input_peaks.TurnPeaks`; the last cycle's
+    samples where the run has none): output against the design at the same crank
     phase, the constant-speed crank's speed, the servo torque against the inverse analysis;
     for the dc model also both armatures' currents and voltages, for the ac model the PMSM's
     dq current (and its command) and voltages and the induction motor's stator current."""
     dc = sim.electrical is not None
     fig, axes = _subplots(5 if dc else 3, 1, figsize=(7, 11 if dc else 7.5), sharex=True)
-    t = (sim.t - sim.t[0]) * 1e3
-    # the top panels: the last crank turn at every step, its extremes inserted, where the
-    # run took them (hymac.simulation.two_input_peaks: the printed figures), else the samples
+    # every panel on one time axis: the last crank turn at every step, its extremes
+    # inserted, where the run took them (hymac.simulation.two_input_peaks: the span the
+    # printed figures are taken over), else the cycle's samples
     pk = getattr(sim, "peaks", None)
     ser = pk.series if pk is not None else {"t": sim.t, "q1": sim.q1, "u": sim.u,
                                             "u_design": sim.u_design, "w1": sim.w1,
-                                            "T2": sim.servo_torque}
+                                            "T2": sim.servo_torque, **(sim.electrical or {})}
     ts = (ser["t"] - sim.t[0]) * 1e3
     axes[0].plot(ts, ser["u"] * 1e3, label="output simulated")
     axes[0].plot(ts, ser["u_design"] * 1e3, "k--", lw=1,
                  label="output designed (at the crank phase)")
     axes[0].set_ylabel("output [mm]")
     axes[1].plot(ts, ser["w1"], color="#1f77b4")
-    axes[1].set_ylabel("constant-speed crank [rad/s]")
-    axes[1].set_title(f"speed fluctuation {100 * sim.speed_fluctuation:.3g} %", fontsize=9)
+    # the y labels in two lines: in one, taller than a panel, they ran into each other
+    axes[1].set_ylabel("crank speed\n[rad/s]")
+    axes[1].set_title(f"constant-speed crank: speed fluctuation "
+                      f"{100 * sim.speed_fluctuation:.3g} %", fontsize=9)
     axes[2].plot(ts, ser["T2"], color="#d62728", label="servo torque simulated")
     # the inverse analysis' torque at the simulated crank phase, as the designed output
     # (the run's crank speed is not the design's: an induction motor's slip, the droop)
@@ -479,7 +483,7 @@ def simulation(m, sim):
                               period=two_pi),
                  "k--", lw=1, label="servo torque, inverse analysis (at the crank phase"
                  + (_ac_rotor_note(m) if sim.model == "ac" else ")"))
-    axes[2].set_ylabel("servo torque [N m]")
+    axes[2].set_ylabel("servo torque\n[N m]")
     if pk is not None:          # the printed peak, marked and labelled
         from hymac.report.exact_series import PeakPoint
         e = pk.servo_torque.peak
@@ -488,30 +492,42 @@ def simulation(m, sim):
                          sampling=e.sampling)
         lo, hi = float(np.min(ser["T2"])), float(np.max(ser["T2"]))
         _mark_peaks(axes[2], [(mark, 1.0, "#d62728")], (float(ts[0]), float(ts[-1])), (lo, hi))
+    # the electrical panels: the same turn's where the series hold them, else the cycle's
+    # samples (drawn where they fall in the turn)
+    turn = dc and all(k in ser for k in sim.electrical)
+    el, te = (ser, ts) if turn else (sim.electrical, (sim.t - sim.t[0]) * 1e3)
     if dc and sim.model == "ac":
-        e = sim.electrical
-        axes[3].plot(t, e["iq"], color="#d62728", label="servo i_q (peak)")
-        axes[3].plot(t, e["iq_command"], "k:", lw=1, label="i_q command")
-        axes[3].plot(t, e["stator_current1"], color="#1f77b4", label="induction stator (RMS)")
+        # the command under the current, thin: at every current-loop sample its ripple (the
+        # velocity feed-forward held over the position clock) would hide the current
+        axes[3].plot(te, el["iq_command"], ":", color="0.35", lw=0.8, label="i_q command",
+                     zorder=1.9)
+        axes[3].plot(te, el["iq"], color="#d62728", label="servo i_q (peak)")
+        axes[3].plot(te, el["stator_current1"], color="#1f77b4", label="induction stator (RMS)")
         axes[3].set_ylabel("current [A]")
-        axes[4].plot(t, e["vq"], color="#d62728", label="servo v_q (peak)")
-        axes[4].plot(t, e["vd"], color="#ff7f0e", label="servo v_d (peak)")
+        axes[4].plot(te, el["vq"], color="#d62728", label="servo v_q (peak)")
+        axes[4].plot(te, el["vd"], color="#ff7f0e", label="servo v_d (peak)")
         axes[4].set_ylabel("voltage [V]")
     elif dc:
-        e = sim.electrical
-        axes[3].plot(t, e["current2"], color="#d62728", label="servo armature current")
-        axes[3].plot(t, e["current1"], color="#1f77b4", label="constant-speed motor armature current")
+        axes[3].plot(te, el["current2"], color="#d62728", label="servo armature current")
+        axes[3].plot(te, el["current1"], color="#1f77b4", label="constant-speed motor armature current")
         axes[3].set_ylabel("current [A]")
-        axes[4].plot(t, e["voltage2"], color="#d62728", label="servo amplifier voltage")
-        axes[4].plot(t, e["voltage1"], color="#1f77b4", label="constant-speed motor voltage")
+        axes[4].plot(te, el["voltage2"], color="#d62728", label="servo amplifier voltage")
+        axes[4].plot(te, el["voltage1"], color="#1f77b4", label="constant-speed motor voltage")
         axes[4].set_ylabel("voltage [V]")
+    axes[0].set_xlim(float(ts[0]), float(ts[-1]))      # shared: the span of the top panels
     at = None if pk is None else recorded_at(pk.servo_torque.peak.sampling) or "every step"
-    axes[-1].set_xlabel("t within the cycle [ms]" if pk is None else
-                        "t from the last cycle's start [ms]\n(output, crank speed, servo "
-                        f"torque: crank turn {pk.turn} at {at},\nthe printed peak "
-                        "marked; currents and voltages: the cycle's samples)" if dc else
-                        f"t from the last cycle's start [ms] (crank turn {pk.turn} at {at}, "
-                        "the peak marked)")
+    span = (None if pk is None else
+            f"crank turn {pk.turn} at {at} ({(pk.end - pk.start) * 1e3:.1f} ms)")
+    if pk is None:
+        axes[-1].set_xlabel("t within the cycle [ms] (every panel: the cycle's samples)")
+    elif dc:
+        axes[-1].set_xlabel("t from the last cycle's start [ms]\n(every panel: " + span +
+                            ",\nthe span of the printed peaks; the printed peak marked"
+                            + (")" if turn else "; currents and voltages: the cycle's "
+                               "samples)"))
+    else:
+        axes[-1].set_xlabel(f"t from the last cycle's start [ms]\n(every panel: {span}, "
+                            "the span of the printed peaks; the peak marked)")
     model = {"ac": "PMSM cascade + induction motor", "dc": "dc motors"}.get(sim.model,
                                                                            "torque sources")
     fig.suptitle(f"{m.name}: closed loop ({model}), output error "

@@ -29,7 +29,7 @@ FIGURE_CAPTIONS = {"positions": "the mechanism at positions through the cycle",
                    "path": "the output point's path",
                    "inputs": "the two input cranks' motions",
                    "torques": "torques and powers: hybrid against two servos",
-                   "simulation": "closed-loop simulation, last cycle",
+                   "simulation": "closed-loop simulation, last crank turn",
                    "temperatures": "ac drives: the motors' winding and housing temperatures "
                                    "over repeated cycles",
                    "power-flows": "ac drives: electrical powers and dc-bus flows, last cycle"}

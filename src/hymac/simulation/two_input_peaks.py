@@ -76,7 +76,9 @@ class TurnPeaks:
     series : dict
         The turn's record at every step as the figure draws it, the servo torque's and the
         crank speed's extremes inserted: ``t`` [s], ``q1`` [rad], ``u``, ``u_design`` [m],
-        ``w1`` [rad/s], ``T2`` [N m].
+        ``w1`` [rad/s], ``T2`` [N m]; and the dc and ac models' ``electrical`` series by
+        their names there (currents [A], voltages [V]), so that every panel of the
+        simulation figure spans the same turn.
     """
 
     turn: int
@@ -132,6 +134,18 @@ def _inserted(cut: dict, points) -> dict:
     return out
 
 
+def _electrical(runs) -> dict:
+    """The runs' ``electrical`` series (the dc and ac models': currents, voltages) end to
+    end, as :func:`~hymac.simulation.two_input_settling.joined` puts their records; empty
+    where a run has none (the ideal model) or a series is not one value a record sample."""
+    first = getattr(runs[0], "electrical", None) or {}
+    names = [k for k in first
+             if all(np.shape((getattr(r, "electrical", None) or {}).get(k)) == np.shape(r.t)
+                    for r in runs)]
+    return {k: np.concatenate([np.asarray(r.electrical[k], float) for r in runs])
+            for k in names}
+
+
 def last_turn_peaks(run, cycles: int, q1_start: float, max_cycles: int) -> TurnPeaks | None:
     """The :class:`TurnPeaks` of the last crank turn of ``run(cycles)`` (module docstring):
     ``run(c)`` the run of ``c`` cycles recorded at every step (memoised by the caller, the
@@ -144,13 +158,17 @@ def last_turn_peaks(run, cycles: int, q1_start: float, max_cycles: int) -> TurnP
     if not turns:
         return None
     k = turns[-1].turn
-    rec = joined([run(c) for c in range(lo, hi + 1)])
+    runs = [run(c) for c in range(lo, hi + 1)]
+    rec = joined(runs)
     a = _crossing(rec, q1_start + 2.0 * math.pi * (k - 1))
     b = _crossing(rec, q1_start + 2.0 * math.pi * k)
     if a is None or b is None:          # the first turn starts before the record
-        rec = joined([run(c) for c in range(1, hi + 1)])
+        runs = [run(c) for c in range(1, hi + 1)]
+        rec = joined(runs)
         a = _crossing(rec, q1_start + 2.0 * math.pi * (k - 1))
         b = _crossing(rec, q1_start + 2.0 * math.pi * k)
+    elec = _electrical(runs)
+    rec = {**rec, **elec}
     n = len(run(cycles).t)
     what = EVERY_SAMPLE if rec["held"] else EVERY_STEP
     sampling = (f"the last crank turn ({k}) at {what} ({n} a cycle), refined between the "
@@ -163,7 +181,7 @@ def last_turn_peaks(run, cycles: int, q1_start: float, max_cycles: int) -> TurnP
         ranges[name] = Range(Extreme(vlo, tlo, "sampled", sampling=sampling),
                              Extreme(vhi, thi, "sampled", sampling=sampling))
     (ta, ia), (tb, ib) = a, b
-    names = ("t", "q1", "u", "u_design", "w1", "T2")
+    names = ("t", "q1", "u", "u_design", "w1", "T2") + tuple(elec)
     inside = slice(ia + 1, ib + 1)           # the samples in the turn, its ends interpolated
     cut = {k2: np.concatenate(([np.interp(ta, rec["t"], rec[k2])], rec[k2][inside],
                                [np.interp(tb, rec["t"], rec[k2])])) for k2 in names}

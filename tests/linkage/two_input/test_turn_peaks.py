@@ -138,9 +138,58 @@ def test_the_ac_figure_draws_the_every_sample_peak():
     fig = simulation(m, s)
     drawn = float(np.max(np.abs(fig.axes[2].lines[0].get_ydata())))
     assert drawn == s.servo_peak_torque
+    # the currents and voltages too are the turn's at every current-loop sample
+    _every_panel_spans_the_turn(fig, s)
+    iq = next(ln for ln in fig.axes[3].lines if ln.get_label() == "servo i_q (peak)").get_ydata()
+    assert len(iq) == len(pk.series["t"]) > 4 * len(s.t)
     texts = [t.get_text() for t in fig.axes[2].texts]
     assert texts == [f"{pk.servo_torque.peak.value:.4g} (every current-loop sample)"]
     assert "crank turn 1 at every current-loop sample" in fig.axes[-1].get_xlabel()
+
+
+def _every_panel_spans_the_turn(fig, sim):
+    """Every panel of the simulation figure shows the last crank turn: one x range, the
+    turn's ``[start, end]`` from the last cycle's start [ms], and each curve drawn over
+    all of it (none over the cycle's samples)."""
+    pk = sim.peaks
+    span = ((pk.start - sim.t[0]) * 1e3, (pk.end - sim.t[0]) * 1e3)
+    assert len(fig.axes) == (5 if sim.electrical is not None else 3)
+    for ax in fig.axes:
+        assert ax.get_xlim() == pytest.approx(span, rel=0, abs=1e-9)
+        for line in ax.lines:
+            x = np.asarray(line.get_xdata(), float)
+            if x.size > 2:                 # the curves (not the peak's marker)
+                assert (x[0], x[-1]) == pytest.approx(span, rel=0, abs=1e-9)
+    assert "every panel: crank turn" in fig.axes[-1].get_xlabel()
+    # and each panel's y label stays beside its panel (the crank speed's and the servo
+    # torque's, taller than their panels, ran into each other)
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    for ax in fig.axes:
+        box, panel = ax.yaxis.label.get_window_extent(r), ax.get_window_extent(r)
+        assert panel.y0 - 1 <= box.y0 and box.y1 <= panel.y1 + 1, ax.get_ylabel()
+
+
+def test_every_panel_spans_the_last_crank_turn(press_run):
+    """The ideal run's three panels, and the dc run's five: its currents and voltages the
+    turn's at every RK4 step (before, the cycle's samples over the design period beside
+    the top panels' turn)."""
+    from hymac.analysis.two_input import analyse_two_input
+    from hymac.report.two_input_figures import simulation
+
+    m = analyse_two_input(hymac.load_machine(PRESS), ["dwell_press"]).motions["dwell_press"]
+    _every_panel_spans_the_turn(simulation(m, press_run), press_run)
+    s = hymac.simulate_machine(PRESS, "dwell_press", drive="dc", cycles=1, points=64)
+    assert s.peaks is not None and s.electrical is not None
+    fig = simulation(m, s)
+    _every_panel_spans_the_turn(fig, s)
+    i2 = fig.axes[3].lines[0].get_ydata()
+    assert len(i2) == len(s.peaks.series["t"]) > 4 * len(s.t)
+    # the drawn current is the every-step record's over the turn, which holds the samples
+    # in it: its largest |i2| is at least theirs
+    t = s.t
+    inside = (t >= s.peaks.start) & (t <= s.peaks.end)
+    assert np.max(np.abs(i2)) >= np.max(np.abs(s.electrical["current2"][inside]))
 
 
 def test_the_recording_is_named_from_the_extreme_s_sampling():
