@@ -101,7 +101,7 @@ def test_the_differential_s_transmission_angle_is_the_motion_s(motion):
     sampled = math.degrees(float(np.min(np.arcsin(np.abs(
         a.linkage.transmission_sine(a.motion.q1, a.motion.q2))))))
     row = design_row(machine, motion, {}, points=36, leverage_min=0.0)
-    # Brent to 1e-6 T at a smooth minimum: the angle errs by g'' dt^2 / 2 < 1e-10 deg here
+    # the refinement to 1e-6 T at a smooth minimum: the angle errs by g'' dt^2 / 2 < 1e-10 deg here
     assert row["transmission_angle_min_deg"] == pytest.approx(exact, abs=1e-9)
     assert a.margins()["slider_crank"] == pytest.approx(math.radians(exact), abs=1e-11)
     # the samples' (what the study row printed before) miss it between them

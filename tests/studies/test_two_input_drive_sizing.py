@@ -59,7 +59,8 @@ def test_the_requirements_are_the_two_input_analysis(press, catalogue):
     td = a.t[0] + np.arange(40_000) * h
     k = int(np.argmax(j(td)))            # then 4,001 points over the two steps about it
     dense = float(np.max(j(td[k] + np.linspace(-2 * h, 2 * h, 4001))))
-    # (Brent to 1e-6 T: the refined value lies below the maximum by g'' (1e-6 T)^2 / 2)
+    # (the refinement to 1e-6 T, two_input_margins: the refined value lies below the
+    # maximum by g'' (1e-6 T)^2 / 2)
     assert fixed.load.load_inertia > sampled
     assert fixed.load.load_inertia == pytest.approx(dense, abs=1e-13)
     # the constant-speed crank: tau1 at the design speed, the belt ratio at that speed
