@@ -308,6 +308,12 @@ def main_from_args(args) -> int:
               f"fluctuation {100 * sim.speed_fluctuation:.3g} %, output error "
               f"{sim.tracking_error * 1e3:.3g} mm, servo peak torque "
               f"{sim.servo_peak_torque:.4g} N m"
+              + ("" if sim.integrals is None else
+                 f", servo RMS torque {sim.integrals.servo.torque_rms:.4g} N m (+- "
+                 f"{sim.integrals.servo.torque_rms_bound:.2g}, crank turn "
+                 f"{sim.integrals.turn} at every step), servo energy "
+                 f"{sim.integrals.servo.energy_motoring:.4g} J motoring / "
+                 f"{sim.integrals.servo.energy_regenerating:.4g} J regenerated")
               + ("" if args.kernel_table is None else f"; linkage terms: {sim.terms}")
               + ("" if sim.integrator == "rk4" else
                  f"; integrator {sim.integrator} at tolerance {sim.tolerance:g}, "

@@ -480,6 +480,11 @@ def simulation(m, sim):
                  "k--", lw=1, label="servo torque, inverse analysis (at the crank phase"
                  + (_ac_rotor_note(m) if sim.model == "ac" else ")"))
     axes[2].set_ylabel("servo torque [N m]")
+    ig = getattr(sim, "integrals", None)
+    if ig is not None:          # the printed RMS (hymac.simulation.two_input_integrals)
+        at = recorded_at(pk.servo_torque.peak.sampling) or "every step"
+        axes[2].set_title(f"RMS {ig.servo.torque_rms:.4g} N m (crank turn {ig.turn} at "
+                          f"{at}, +- {ig.servo.torque_rms_bound:.2g})", fontsize=9)
     if pk is not None:          # the printed peak, marked and labelled
         from hymac.report.exact_series import PeakPoint
         e = pk.servo_torque.peak

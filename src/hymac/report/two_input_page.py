@@ -12,6 +12,7 @@ from hymac.pages import (Column, DataFile, Figure, Finding, Report, Section, Tab
                          skipped_figures_note)
 from hymac.pages.render import write_report
 from hymac.analysis.two_input import RATIO_DEFINITION
+from hymac.results.figures import drive_figures
 from hymac.simulation.two_input_output import integration_summary, sampling_text
 
 __all__ = ["two_input_report", "write_two_input_report", "FIGURE_CAPTIONS", "simulation_content"]
@@ -97,9 +98,11 @@ def simulation_content(s) -> list:
         v = (r.max.value if sign > 0 else -r.min.value) if pk is not None else \
             float((sign * y).max())
         return float(max(v, 0.0))
+    ig = getattr(s, "integrals", None)
     got = (sampling_text(s) if pk is None else
            f"peaks and the output error: {pk.sampling}; RMS, mean power and the electrical "
-           f"rows: {sampling_text(s)}")
+           "rows: " + (f"{ig.obtained} ({ig.servo.rule})" if ig is not None else
+                       sampling_text(s)))
     rows = [("model", "-", _MODELS.get(s.model, s.model)),
             ("cycles simulated (last shown)", "-", s.cycles),
             *_integration_rows(s),
@@ -110,21 +113,34 @@ def simulation_content(s) -> list:
         rows.append(("servo following error, max", "mrad (crank)",
                      float(abs(s.q2_command - s.q2).max()) * 1e3))
     r = (lambda name: getattr(pk, name)) if pk is not None else (lambda name: None)
+    # the RMS and mean power: the turn's integrals (summary.json's), else the samples'
+    # trapezoid of drive_figures over the design period
+    rms2 = ig.servo.torque_rms if ig is not None else \
+        drive_figures(s.t, s.servo_torque, w2, periodic=True, period=s.period).torque_rms
+    mean1 = ig.mean_power("motor") if ig is not None else \
+        drive_figures(s.t, s.motor_torque, w1, periodic=True, period=s.period).mean_power
     rows += [("servo peak torque", "N m", s.servo_peak_torque),
-             ("servo RMS torque", "N m", float((s.servo_torque ** 2).mean() ** 0.5)),
+             ("servo RMS torque", "N m", rms2),
              ("servo peak speed", "rad/s", peak(r("servo_speed"), w2)),
              ("servo peak power, motoring", "W", most(r("servo_power"), p2, 1.0)),
              ("servo peak power, regenerating", "W", most(r("servo_power"), p2, -1.0)),
              ("constant-speed motor peak torque", "N m",
               peak(r("motor_torque"), s.motor_torque)),
-             ("constant-speed motor mean power", "W", float((s.motor_torque * w1).mean()))]
+             ("constant-speed motor mean power", "W", mean1)]
+    cur = (ig.currents if ig is not None else {}) or {}
+
+    def top(side, y):
+        """``max |i|`` of a motor's current: the turn's (``cur``), else the samples'."""
+        c = cur.get(side)
+        return max(abs(c["min"]), abs(c["max"])) if c is not None else float(abs(y).max())
     if s.model == "ac":
         e, d = s.electrical, s.drives or {}
         sv, cs = d.get("servo", {}), d.get("constant_speed_motor", {})
+        vdq = (ig.servo_voltage_peak if ig is not None and ig.servo_voltage_peak is not None
+               else float(((e["vq"] ** 2 + e["vd"] ** 2) ** 0.5).max()))
         rows += [("servo motor", "-", f"{sv.get('motor')} (reduction {sv.get('reduction', n2):g})"),
-                 ("servo peak current i_q", "A (peak)", float(abs(e["iq"]).max())),
-                 ("servo peak voltage |v_dq|", "V (peak)",
-                  float(((e["vq"] ** 2 + e["vd"] ** 2) ** 0.5).max())),
+                 ("servo peak current i_q", "A (peak)", top("servo", e["iq"])),
+                 ("servo peak voltage |v_dq|", "V (peak)", vdq),
                  ("servo at its voltage limit", "% of samples",
                   100 * sv.get("voltage_limited_share", 0.0)),
                  ("servo at its current limit", "% of velocity samples",
@@ -132,19 +148,24 @@ def simulation_content(s) -> list:
                  ("constant-speed motor", "-", f"{cs.get('motor')} on the {cs.get('supply')} "
                   f"(gear ratio {cs.get('gear_ratio', n1):.4g})"),
                  ("constant-speed motor peak stator current", "A (RMS)",
-                  float(e["stator_current1"].max())) if "stator_current1" in e else
+                  top("constant_speed_motor", e["stator_current1"]))
+                 if "stator_current1" in e else
                  ("constant-speed motor peak armature current", "A",
-                  float(abs(e["current1"]).max()))]
+                  top("constant_speed_motor", e["current1"]))]
         if (s.drives or {}).get("law"):     # the differential: what replaced the rig's motors
             rows.append(("drives", "-", s.drives["law"]))
     elif s.electrical is not None:
         e = s.electrical
+        vol = (ig.voltages if ig is not None else {}) or {}
+        v2 = vol.get("servo")
         if (s.drives or {}).get("law"):
             rows.append(("drives", "-", s.drives["law"]))
-        rows += [("servo peak current", "A", float(abs(e["current2"]).max())),
-                 ("servo peak voltage", "V", float(abs(e["voltage2"]).max())),
+        rows += [("servo peak current", "A", top("servo", e["current2"])),
+                 ("servo peak voltage", "V", max(abs(v2["min"]), abs(v2["max"])) if v2
+                  else float(abs(e["voltage2"]).max())),
                  ("constant-speed motor armature voltage", "V", float(e["voltage1"].mean())),
-                 ("constant-speed motor peak current", "A", float(abs(e["current1"]).max()))]
+                 ("constant-speed motor peak current", "A",
+                  top("constant_speed_motor", e["current1"]))]
     st = getattr(s, "settling", None)
     if st is not None:
         rows.append(("last cycle settled (its crank turn against the one before)", "-",

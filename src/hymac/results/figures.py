@@ -227,8 +227,8 @@ def drive_figures(t, torque, speed, acceleration=None, *, periodic: bool,
     integrals : dict or None
         The RMS torque and the energies where the caller integrated the motion itself
         (``torque_rms``, ``energy_motoring``, ``energy_regenerating``, ``integration``: the
-        rule and its bound); None = the trapezoid over the samples (the quadrant shares
-        are the samples' either way).
+        rule and its bound; optionally ``quadrants``, the shares so integrated); None = the
+        trapezoid over the samples (the quadrant shares: the samples' unless given).
 
     Returns
     -------
@@ -267,6 +267,8 @@ def drive_figures(t, torque, speed, acceleration=None, *, periodic: bool,
         rms, e_mot, e_reg = (float(integrals[k]) for k in
                              ("torque_rms", "energy_motoring", "energy_regenerating"))
         integration = str(integrals["integration"])
+        if "quadrants" in integrals:
+            shares = {k: float(integrals["quadrants"][k]) for k in QUADRANTS}
     ex = dict(extremes or {})
     unknown = set(ex) - {"torque", "speed", "acceleration", "power"}
     if unknown:

@@ -212,6 +212,10 @@ class SimulationResult:
         The extremes of the last crank turn at every step
         (:mod:`hymac.simulation.two_input_peaks`), when ``run_machine`` ran: the figures
         printed of the run.
+    integrals : TurnIntegrals or None
+        The RMS torques, energies, quadrant shares, currents and voltages of the same turn
+        at every step (:mod:`hymac.simulation.two_input_integrals`), when ``run_machine``
+        ran: the figures printed of the run.
     """
 
     t: np.ndarray
@@ -246,6 +250,7 @@ class SimulationResult:
     energy_per_cycle: object = None
     load_switches: LoadSwitches | None = None
     peaks: object = None
+    integrals: object = None
 
     @property
     def servo_peak_torque(self) -> float:

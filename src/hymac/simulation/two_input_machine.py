@@ -21,9 +21,12 @@ state only if that cycle has settled.  The runs one and two cycles shorter (and,
 crank lags, one longer), recorded at every step, give the last crank turns, compared per
 turn of the constant-speed crank (:func:`settling`).
 
-*Figures* (:mod:`hymac.simulation.two_input_peaks`).  The run's printed extremes are those
-of its last crank turn in the same every-step runs, not of the report's 360 samples: the
-settling check's "last" and the run's figures are one value.
+*Figures* (:mod:`hymac.simulation.two_input_peaks`,
+:mod:`hymac.simulation.two_input_integrals`).  The run's printed extremes, RMS torques,
+energies, quadrant shares, currents and voltages are those of its last crank turn in the
+same every-step runs, not of the report's 360 samples: the settling check's "last" and the
+run's figures are one value.  The output error's step-halving bound compares the last
+turn's output error at every step of the run and of the run at half the step.
 """
 
 from __future__ import annotations
@@ -302,27 +305,44 @@ def run_machine(machine, analysis, plan: RunPlan):
         added to ``warnings``, and ``peaks``
         (:class:`~hymac.simulation.two_input_peaks.TurnPeaks`, the last crank turn at every
         step), whose output error and speed fluctuation replace the samples'
-        ``tracking_error`` and ``speed_fluctuation``.
+        ``tracking_error`` and ``speed_fluctuation``, and ``integrals``
+        (:class:`~hymac.simulation.two_input_integrals.TurnIntegrals`, the same turn's).
     """
     from hymac.simulation.two_input import MAX_CYCLES, simulate_two_input
+    from hymac.simulation.two_input_integrals import last_turn_integrals
     from hymac.simulation.two_input_peaks import last_turn_peaks
     from hymac.simulation.two_input_stroke import checked_run, output_accuracy
 
     sim = checked_run(machine, analysis, _simulate(machine, analysis, plan, plan.cycles))
-    accuracy = None
-    if plan.drive == "ideal":
-        accuracy = output_accuracy(machine, analysis, sim, simulate_two_input,
-                                   cycles=plan.cycles, kernel_table=plan.kernel_table)
     run, q1_start = _every_step_runs(machine, analysis, plan, sim)
     s = settling(machine, analysis, plan, sim, MAX_CYCLES, run=run)
     peaks = last_turn_peaks(run, plan.cycles, q1_start, MAX_CYCLES)
+    accuracy = None
+    if plan.drive == "ideal":
+        # both output errors the last crank turn's at every step, as the printed one
+        def halved(machine_, analysis_, steps, **options):
+            runs = {}
+
+            def run_h(c):
+                if c not in runs:
+                    runs[c] = simulate_two_input(machine_, analysis_, cycles=c, steps=steps,
+                                                 samples=min(steps, _MOST_SAMPLES),
+                                                 kernel_table=plan.kernel_table)
+                return runs[c]
+            pk = last_turn_peaks(run_h, plan.cycles, q1_start, MAX_CYCLES)
+            half = run_h(plan.cycles)
+            return half if pk is None else replace(half, tracking_error=pk.output_error_max)
+        at = sim if peaks is None else replace(sim, tracking_error=peaks.output_error_max)
+        accuracy = output_accuracy(machine, analysis, at, halved,
+                                   every_step=peaks is not None)
     warn = () if s.settled else (s.warning(),)
     out = replace(sim, accuracy=accuracy, settling=s, warnings=tuple(sim.warnings) + warn)
     if peaks is None:
         return out
     # the printed figures are the last crank turn's at every step (module docstring)
     return replace(out, peaks=peaks, tracking_error=peaks.output_error_max,
-                   speed_fluctuation=peaks.speed_fluctuation)
+                   speed_fluctuation=peaks.speed_fluctuation,
+                   integrals=last_turn_integrals(run, plan.cycles, q1_start, MAX_CYCLES))
 
 
 def _every_step_runs(machine, analysis, plan: RunPlan, sim):

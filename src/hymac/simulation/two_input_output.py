@@ -30,7 +30,7 @@ import numpy as np
 from hymac.results.figures import drive_figures
 
 __all__ = ["simulation_columns", "simulation_summary", "sampling_text", "integration_summary",
-           "drive_columns"]
+           "drive_columns", "electrical_rule"]
 
 
 def sampling_text(sim) -> str:
@@ -110,8 +110,10 @@ def simulation_summary(sim, csv_name: str, files: dict | None = None) -> dict:
     n1, n2 = sim.reductions
     sampling = sampling_text(sim)
     pk = getattr(sim, "peaks", None)
+    ig = getattr(sim, "integrals", None)
     # the extremes: the last crank turn's at every step where run_machine took them
-    # (hymac.simulation.two_input_peaks); RMS, energies and quadrants: the samples'
+    # (hymac.simulation.two_input_peaks); RMS, energies and quadrants: the same turn's
+    # (hymac.simulation.two_input_integrals), else the samples'
     ext = {"servo": {}, "constant_speed_motor": {}}
     both = sampling
     if pk is not None:
@@ -119,18 +121,27 @@ def simulation_summary(sim, csv_name: str, files: dict | None = None) -> dict:
                          "power": pk.servo_power},
                "constant_speed_motor": {"torque": pk.motor_torque, "speed": pk.motor_speed,
                                         "power": pk.motor_power}}
-        both = f"extremes: {pk.sampling}; RMS, energies and quadrants: {sampling}"
+        both = (f"extremes: {pk.sampling}; RMS, energies and quadrants: "
+                f"{ig.obtained if ig is not None else sampling}")
+    whole = {} if ig is None else {"servo": ig.servo, "constant_speed_motor": ig.motor}
     figs = {key: drive_figures(sim.t, torque, n * w, periodic=True, period=sim.period,
-                               sampling=both, extremes=ext[key]).to_dict()
+                               sampling=both, extremes=ext[key],
+                               integrals=(whole[key].to_integrals(ig.obtained)
+                                          if key in whole else None)).to_dict()
             for key, torque, n, w in (("servo", sim.servo_torque, n2, sim.w2),
                                       ("constant_speed_motor", sim.motor_torque, n1, sim.w1))}
+    if ig is not None:
+        for key in figs:
+            figs[key]["obtained"]["duration_s"] = float(ig.duration)
     out = {"model": sim.model, "csv": csv_name, "cycles_simulated": int(sim.cycles),
            **integration_summary(sim), "terms": sim.terms, **figs}
     obtained = f"sampled: {sampling}"
     out["figures_obtained"] = (
-        f"output error, speed fluctuation and the drives' extremes: {pk.sampling}; the "
-        f"following error, currents and voltages: {sampling}" if pk is not None else
-        f"every figure: {sampling}")
+        f"output error, speed fluctuation and the drives' extremes: {pk.sampling}; "
+        + (f"RMS torques, energies, quadrant shares, currents and voltages: {ig.obtained}"
+           f" ({electrical_rule(ig)}); the following error: {sampling}" if ig is not None
+           else f"the following error, currents and voltages: {sampling}")
+        if pk is not None else f"every figure: {sampling}")
     if sim.q2_command is not None:
         fe = sim.q2_command - sim.q2
         out["following_error_rad"] = {"max": float(np.max(np.abs(fe))),
@@ -139,7 +150,13 @@ def simulation_summary(sim, csv_name: str, files: dict | None = None) -> dict:
     out["output_error_m"] = {"max": float(sim.tracking_error),
                              "obtained": obtained if pk is None else f"sampled: {pk.sampling}"}
     out["constant_speed_fluctuation"] = float(sim.speed_fluctuation)
-    if sim.model == "ac":
+    if ig is not None and ig.currents:
+        out["currents_A"] = {side: {k: float(c[k]) for k in ("min", "max", "rms")}
+                             for side, c in ig.currents.items()}
+        if ig.voltages:
+            out["voltages_V"] = {side: {k: float(v[k]) for k in ("min", "max")}
+                                 for side, v in ig.voltages.items()}
+    elif sim.model == "ac":
         e = sim.electrical
         iq, i1 = e["iq"], e.get("stator_current1", e.get("current1"))
         out["currents_A"] = {
@@ -177,6 +194,18 @@ def simulation_summary(sim, csv_name: str, files: dict | None = None) -> dict:
     if sim.warnings:
         out["warnings"] = list(sim.warnings)
     return out
+
+
+def electrical_rule(ig) -> str:
+    """How the currents' and voltages' figures of ``ig`` (a
+    :class:`~hymac.simulation.two_input_integrals.TurnIntegrals`) were taken: the extremes
+    as the peaks', the RMS by the integrals' rule with its bound."""
+    if not ig.currents:
+        return "no electrical states"
+    b = ", ".join(f"{side.replace('_', ' ')} {c['rms_bound']:.2g} A"
+                  for side, c in ig.currents.items())
+    return (f"extremes refined between the located switches as the peaks; RMS by "
+            f"{ig.servo.rule}, quadrature error <= {b}")
 
 
 def integration_summary(sim) -> dict:

@@ -19,8 +19,8 @@ check's "last" give one value for one quantity:
   is monotonic between them);
 * the speed fluctuation ``(max - min) q1' / (2 pi / turn's duration)``.
 
-The RMS torques, energies and quadrant shares stay the report samples' (their trapezoid
-over the last design period), and are labelled so where they are shown.
+The RMS torques, energies, quadrant shares and the electrical figures are the same turn's
+at every step too (:mod:`hymac.simulation.two_input_integrals`).
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ import numpy as np
 
 from hymac.results.extremes import Extreme, Range
 
-__all__ = ["TurnPeaks", "last_turn_peaks", "EVERY_STEP", "EVERY_SAMPLE", "recorded_at"]
+__all__ = ["TurnPeaks", "last_turn_peaks", "last_turn_record", "EVERY_STEP", "EVERY_SAMPLE", "recorded_at"]
 
 #: What the last turn is recorded at: the ideal and dc runs at every RK4 step, the ac run at
 #: every current-loop sample (its voltages held between them); the extremes' ``sampling``
@@ -132,25 +132,39 @@ def _inserted(cut: dict, points) -> dict:
     return out
 
 
-def last_turn_peaks(run, cycles: int, q1_start: float, max_cycles: int) -> TurnPeaks | None:
-    """The :class:`TurnPeaks` of the last crank turn of ``run(cycles)`` (module docstring):
-    ``run(c)`` the run of ``c`` cycles recorded at every step (memoised by the caller, the
-    settling check's), ``q1_start`` the crank's start angle [rad], ``max_cycles`` the
-    longest run allowed.  None where the runs hold no whole turn."""
-    from hymac.simulation.two_input_settling import (_crossing, crank_turns, joined,
-                                                     turn_range)
+def last_turn_record(run, cycles: int, q1_start: float, max_cycles: int):
+    """The last crank turn of ``run(cycles)`` in the joined every-step record:
+    ``(turn, record, a, b, runs)``, ``a`` and ``b`` the ``(instant, index)`` of its ends
+    (:func:`~hymac.simulation.two_input_settling._crossing`), ``runs`` the runs joined;
+    None where the runs hold no whole turn.  The peaks' and the integrals'
+    (:mod:`hymac.simulation.two_input_integrals`) turn."""
+    from hymac.simulation.two_input_settling import _crossing, crank_turns, joined
 
     turns, lo, hi = crank_turns(run, cycles, 1, q1_start, max_cycles)
     if not turns:
         return None
     k = turns[-1].turn
-    rec = joined([run(c) for c in range(lo, hi + 1)])
-    a = _crossing(rec, q1_start + 2.0 * math.pi * (k - 1))
-    b = _crossing(rec, q1_start + 2.0 * math.pi * k)
-    if a is None or b is None:          # the first turn starts before the record
-        rec = joined([run(c) for c in range(1, hi + 1)])
+    for first in (lo, 1):               # 1: the first turn starts before the record
+        runs = [run(c) for c in range(first, hi + 1)]
+        rec = joined(runs)
         a = _crossing(rec, q1_start + 2.0 * math.pi * (k - 1))
         b = _crossing(rec, q1_start + 2.0 * math.pi * k)
+        if a is not None and b is not None:
+            return int(k), rec, a, b, runs
+    return None
+
+
+def last_turn_peaks(run, cycles: int, q1_start: float, max_cycles: int) -> TurnPeaks | None:
+    """The :class:`TurnPeaks` of the last crank turn of ``run(cycles)`` (module docstring):
+    ``run(c)`` the run of ``c`` cycles recorded at every step (memoised by the caller, the
+    settling check's), ``q1_start`` the crank's start angle [rad], ``max_cycles`` the
+    longest run allowed.  None where the runs hold no whole turn."""
+    from hymac.simulation.two_input_settling import turn_range
+
+    found = last_turn_record(run, cycles, q1_start, max_cycles)
+    if found is None:
+        return None
+    k, rec, a, b, _ = found
     n = len(run(cycles).t)
     what = EVERY_SAMPLE if rec["held"] else EVERY_STEP
     sampling = (f"the last crank turn ({k}) at {what} ({n} a cycle), refined between the "

@@ -290,8 +290,9 @@ def turn_figures(rec, q1_start: float, turn: int) -> TurnFigures | None:
                        jitter)
 
 
-#: The record's series held between the ac cascade's samples (:func:`turn_range`).
-HELD = ("T2", "P2")
+#: The record's series held between the ac cascade's samples (:func:`turn_range`): the
+#: servo's torque, power and ``i_q`` (:mod:`hymac.simulation.two_input_integrals`).
+HELD = ("T2", "P2", "iq")
 
 
 def turn_range(rec, key: str, a, b) -> tuple:

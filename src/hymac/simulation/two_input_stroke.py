@@ -220,6 +220,9 @@ class OutputAccuracy:
         A position-triggered process load acts and its switches were not located (the
         Python loop, the dc and ac models: the bound is an estimate); the compiled ideal
         loop locates them (:mod:`hymac.simulation.two_input_load`) and keeps RK4's order.
+    every_step : bool
+        Both errors are their runs' last crank turn's at every step (the printed output
+        error, :mod:`hymac.simulation.two_input_peaks`); False: the report samples'.
     """
 
     error: float
@@ -227,9 +230,12 @@ class OutputAccuracy:
     bound: float
     steps: int
     load_switches: bool
+    every_step: bool = False
 
     def text(self) -> str:
-        return (f"RK4 at {self.steps} steps a cycle; at {2 * self.steps} it is "
+        return (("the last crank turn's at every RK4 step, " if self.every_step else
+                 "at the report's samples, ") +
+                f"RK4 at {self.steps} steps a cycle; at {2 * self.steps} it is "
                 f"{self.error_halved * 1e3:.4g} mm: integration error <= 3.41 x the change = "
                 f"{self.bound * 1e3:.3g} mm"
                 + (" (an estimate: the process load switches at positions inside the fixed "
@@ -241,9 +247,11 @@ class OutputAccuracy:
                 "estimate": bool(self.load_switches), "obtained": self.text()}
 
 
-def output_accuracy(machine, analysis, sim, simulate, **options) -> OutputAccuracy | None:
+def output_accuracy(machine, analysis, sim, simulate, every_step: bool = False,
+                    **options) -> OutputAccuracy | None:
     """The :class:`OutputAccuracy` of ``sim``: ``simulate(machine, analysis, steps=2 steps,
-    **options)`` repeats the run at half the step (None when ``2 steps`` exceeds the
+    **options)`` repeats the run at half the step (``every_step``: both results'
+    ``tracking_error`` are their last crank turn's at every step; None when ``2 steps`` exceeds the
     simulation's limit of 20000 steps a cycle, and for a run of the adaptive integrator,
     ``integrator="dop853"``, whose step is not the run's ``steps``: its error is held to its
     tolerance by its own step control)."""
@@ -257,7 +265,7 @@ def output_accuracy(machine, analysis, sim, simulate, **options) -> OutputAccura
                 and getattr(sim, "load_switches", None) is None)   # None: not located
     return OutputAccuracy(float(sim.tracking_error), float(half.tracking_error),
                           BOUND_FACTOR * abs(float(sim.tracking_error) - float(half.tracking_error)),
-                          steps, switches)
+                          steps, switches, bool(every_step))
 
 
 def checked_run(machine, analysis, sim, tolerance: float = STROKE_TOLERANCE):
