@@ -22,7 +22,9 @@ the load at the designed state by more than :data:`LOAD_MISMATCH` of the load's 
 of the cycle up to the excursion; otherwise it names the loop's tracking.
 
 *Accuracy.*  The run is repeated at half the RK4 step: ``bound = F |e(h) - e(h/2)|`` on the
-output error ``e = max |u - u_design|``, ``F = 1 / (1 - 2^-1/2)`` (about 3.41,
+output error ``e = max |u - u_design|`` (under
+:func:`~hymac.simulation.two_input_machine.run_machine` both the last crank turn's at
+every step, the printed one, :mod:`hymac.simulation.two_input_peaks`), ``F = 1 / (1 - 2^-1/2)`` (about 3.41,
 :data:`hymac.simulation.steps.BOUND_FACTOR`) -- the error of ``e(h)`` for a method converging
 at order ``p >= 1/2`` is ``|e(h) - e(h/2)| 2^p / (2^p - 1) <= F |e(h) - e(h/2)|`` (the dc and
 ac models' energy-closure bounds are built the same way).  A position-triggered load switches
@@ -233,9 +235,10 @@ class OutputAccuracy:
     every_step: bool = False
 
     def text(self) -> str:
-        return (("the last crank turn's at every RK4 step, " if self.every_step else
-                 "at the report's samples, ") +
-                f"RK4 at {self.steps} steps a cycle; at {2 * self.steps} it is "
+        return (f"RK4 at {self.steps} steps a cycle" +
+                (" (max |u - u_design| over the last crank turn at every RK4 step)"
+                 if self.every_step else " (max |u - u_design| at the report's samples)") +
+                f"; at {2 * self.steps} it is "
                 f"{self.error_halved * 1e3:.4g} mm: integration error <= 3.41 x the change = "
                 f"{self.bound * 1e3:.3g} mm"
                 + (" (an estimate: the process load switches at positions inside the fixed "

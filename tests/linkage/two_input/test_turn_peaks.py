@@ -97,7 +97,8 @@ def test_the_press_prints_one_peak_everywhere(press_run, tmp_path):
     assert max(abs(torque["min"]), abs(torque["max"])) == r.servo_peak_torque
     assert sm["output_error_m"]["max"] == r.tracking_error
     assert "every RK4 step" in sm["figures_obtained"]
-    assert "360 samples" in sm["servo"]["obtained"]["sampling"]      # RMS: the samples'
+    assert "360 samples" not in sm["servo"]["obtained"]["sampling"]   # RMS: the turn's too
+    assert "every RK4 step" in sm["servo"]["obtained"]["integration"]
 
 
 def test_the_figure_draws_the_printed_peak(press_run):
