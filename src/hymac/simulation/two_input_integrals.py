@@ -39,6 +39,7 @@ carried through the square root: ``d(rms) = d(int T^2) / (2 rms duration)``.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -47,7 +48,8 @@ from hymac.results.figures import QUADRANTS
 from hymac.simulation.steps import BOUND_FACTOR
 
 __all__ = ["TurnIntegrals", "DriveIntegrals", "last_turn_integrals", "turn_integrals",
-           "piece_integral", "RULE", "HELD_RULE", "electrical_record"]
+           "piece_integral", "turn_integral", "RULE", "HELD_RULE", "electrical_record",
+           "restated_warnings"]
 
 #: How the integrals are obtained on a smooth piece, and on the ac cascade's held series.
 RULE = ("not-a-knot cubic spline through every step of each piece between the load's "
@@ -366,3 +368,26 @@ def last_turn_integrals(run, cycles: int, q1_start: float,
     what = EVERY_SAMPLE if rec["held"] else EVERY_STEP
     obtained = f"the last crank turn ({k}) at {what} ({len(run(cycles).t)} a cycle)"
     return turn_integrals(rec, a, b, k, obtained)
+
+
+#: The dc and ac models' rating warning (``two_input_dc._warnings``,
+#: ``two_input_ac._warnings``): the servo's RMS torque above its rated (continuous) torque.
+_RMS_WARNING = re.compile(r"runs at an RMS torque of (?P<rms>\S+) N m, above its "
+                          r"(?P<what>rated|continuous \(S1\)) (?P<limit>\S+) N m")
+
+
+def restated_warnings(warnings, integrals) -> tuple:
+    """The run's ``warnings`` with the servo's RMS-torque rating warning (made by the model
+    from the report samples) restated with the turn's RMS of ``integrals``, and dropped
+    where that is within the rating: one RMS in every line the run prints."""
+    out = []
+    rms = integrals.servo.torque_rms
+    for w in warnings:
+        m = _RMS_WARNING.search(w)
+        if m is None:
+            out.append(w)
+            continue
+        if rms <= float(m.group("limit")):
+            continue
+        out.append(w[:m.start("rms")] + f"{rms:.3g}" + w[m.end("rms"):])
+    return tuple(out)

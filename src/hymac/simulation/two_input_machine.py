@@ -309,7 +309,7 @@ def run_machine(machine, analysis, plan: RunPlan):
         (:class:`~hymac.simulation.two_input_integrals.TurnIntegrals`, the same turn's).
     """
     from hymac.simulation.two_input import MAX_CYCLES, simulate_two_input
-    from hymac.simulation.two_input_integrals import last_turn_integrals
+    from hymac.simulation.two_input_integrals import last_turn_integrals, restated_warnings
     from hymac.simulation.two_input_peaks import last_turn_peaks
     from hymac.simulation.two_input_stroke import checked_run, output_accuracy
 
@@ -340,9 +340,11 @@ def run_machine(machine, analysis, plan: RunPlan):
     if peaks is None:
         return out
     # the printed figures are the last crank turn's at every step (module docstring)
+    ig = last_turn_integrals(run, plan.cycles, q1_start, MAX_CYCLES)
     return replace(out, peaks=peaks, tracking_error=peaks.output_error_max,
-                   speed_fluctuation=peaks.speed_fluctuation,
-                   integrals=last_turn_integrals(run, plan.cycles, q1_start, MAX_CYCLES))
+                   speed_fluctuation=peaks.speed_fluctuation, integrals=ig,
+                   warnings=out.warnings if ig is None else
+                   restated_warnings(out.warnings, ig))
 
 
 def _every_step_runs(machine, analysis, plan: RunPlan, sim):

@@ -237,3 +237,17 @@ def test_stdout_summary_and_report_print_one_rms(tmp_path, capsys):
     html = (out / "report.html").read_text()
     row = re.search(r"servo RMS torque</td><td>N m</td><td[^>]*>([^<]+)<", html)
     assert row is not None and float(row.group(1)) == pytest.approx(rms, rel=1e-3)
+
+
+def test_the_rating_warning_states_the_turn_s_rms():
+    """The models' RMS warning (from the report samples) is restated with the turn's RMS,
+    and dropped where that is within the rating."""
+    from hymac.simulation.two_input_integrals import restated_warnings
+
+    w = ("the servo (servo_motor) runs at an RMS torque of 24.3 N m, above its rated "
+         "3.2 N m: it would overheat (a larger motor or reduction)", "other")
+    ig = SimpleNamespace(servo=SimpleNamespace(torque_rms=24.3896))
+    assert restated_warnings(w, ig) == (w[0].replace("24.3 N m", "24.4 N m"), "other")
+    ac = ("the servo (X) runs at an RMS torque of 3.31 N m, above its continuous (S1) "
+          "3.3 N m at the cycle's mean speed 100 rpm: it would overheat",)
+    assert restated_warnings(ac, SimpleNamespace(servo=SimpleNamespace(torque_rms=3.29))) == ()
