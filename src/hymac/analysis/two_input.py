@@ -45,7 +45,7 @@ import numpy as np
 
 from hymac._validate import COMMAND_LIMITS
 from hymac.analysis.requirements import DriveRequirement, drive_requirement
-from hymac.analysis.two_input_balance import energy_balance, velocity_jumps
+from hymac.analysis.two_input_balance import energy_balance, graded_flywheel, velocity_jumps
 from hymac.analysis.two_input_differential import DifferentialChain, differential_figures
 from hymac.analysis.two_input_exact import TwoInputChain, exact_figures
 from hymac.analysis.two_input_margins import motion_margins, servo_angle_range
@@ -222,7 +222,9 @@ class TwoInputAnalysis:
         repeating cycle: kinetic and potential energy (gravity) return to their start, so
         ``P_cs + P_servo + P_process = 0``; ``process`` is taken from that balance (exact
         to the drives' figures), 0 when no process force acts. [W]"""
-        p_cs = float(self.flywheel["mean_power_W"])
+        # the smooth motion's: the velocity jumps' impulses apart (energy_balance)
+        p_cs = float(self.flywheel["mean_power_W"]) - \
+            float(self.flywheel.get("jump_work_J", 0.0)) / self.period
         sv = self.hybrid["servo"]
         p_sv = float(sv.energy_motoring - sv.energy_regenerating) / self.period
         loaded = bool(np.any(np.asarray(self.force) != 0.0))
@@ -445,7 +447,16 @@ def analyse_motion_two_input(machine: TwoInputMachine, spec, points: int = 360,
     a = _requirements(machine, link, spec.name, period, points, margin, motion, s.t, s.x,
                       s.v, s.a, force, origin, w1, warnings=findings, spec=spec,
                       differential=exact)
-    return replace(a, velocity_jumps=tuple(velocity_jumps(a, spec, machine)))
+    jumps = tuple(velocity_jumps(a, spec, machine))
+    if jumps and a.chain is not None and a.follows_design:
+        # the constant-speed crank's impulse at each jump comes out of its flywheel: its
+        # mean power and energy fluctuation hold the impulse's work (graded_flywheel)
+        fly = graded_flywheel(a.chain, [(j.time, j.work_constant) for j in jumps])
+        wm = float(a.flywheel["motor_speed_rad_s"])
+        fly.update(inertia_kg_m2=fly["energy_fluctuation_J"] / (SPEED_FLUCTUATION * wm * wm),
+                   motor_speed_rad_s=wm)
+        a = replace(a, flywheel=fly)
+    return replace(a, velocity_jumps=jumps)
 
 
 def _named(e: FeasibilityError, machine: TwoInputMachine, name: str) -> FeasibilityError:

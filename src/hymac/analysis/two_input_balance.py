@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["VelocityJump", "velocity_jumps", "energy_balance", "net_energies",
-           "graded_quadrature", "graded_flywheel"]
+           "graded_quadrature", "graded_flywheel", "graded_figures"]
 
 
 @dataclass(frozen=True)
@@ -112,14 +112,17 @@ def energy_balance(analysis, jumps) -> dict:
     construction), ``jumps`` (the kinetic energy the velocity jumps add, with each input's
     share ``jumps_constant``, ``jumps_servo``), ``residual`` (their sum, 0 for a closed
     balance), ``tolerance`` (the figures' error: the quadrature's bound where the figures
-    have one, else a millionth of the largest term), ``bounded`` (the energies are the
+    have one, else a millionth of the largest term; ``constant_speed_motor`` is the smooth
+    motion's, the flywheel's mean less its ``jump_work_J``), ``bounded`` (the energies are the
     quadrature's, with bounds, not the samples'), ``net_energies`` (the drives' figures
     are the samples', so the balance takes the motion's net energies instead:
     :func:`net_energies`) and ``closes``."""
     T = analysis.period
     fly = analysis.flywheel
     sv = analysis.hybrid["servo"]
-    e_cs = float(fly["mean_power_W"]) * T
+    # the flywheel's mean holds the constant-speed crank's impulse work (graded_flywheel's
+    # jump_work_J): the balance counts the jumps apart
+    e_cs = float(fly["mean_power_W"]) * T - float(fly.get("jump_work_J", 0.0))
     e_sv = float(sv.energy_motoring - sv.energy_regenerating)
     bounded = bool(sv.integrals) and "mean_power_bound_W" in fly
     net_bound = None
@@ -248,32 +251,75 @@ def _bound(text: str) -> float:
     return float(m[1]) + float(m[2]) if m else 0.0
 
 
-def graded_flywheel(chain) -> dict:
+def graded_flywheel(chain, jumps=()) -> dict:
     """The flywheel's figures of a motion with a dwell singularity, the motion's: the
-    constant-speed motor's mean power ``P = int P1 dt / T`` and the energy fluctuation
-    ``max E - min E`` of ``E(t) = int_t0^t (P1 - P) dt``, with their bounds
-    (``mean_power_bound_W``, ``energy_fluctuation_bound_J``), as
+    constant-speed motor's mean power ``P = (int P1 dt + sum W1) / T`` and the energy
+    fluctuation ``max E - min E`` of ``E(t) = int_t0^t (P1 - P) dt + sum_j W1_j H(t -
+    t_j)``, with their bounds (``mean_power_bound_W``, ``energy_fluctuation_bound_J``), as
     :func:`~.two_input_exact.exact_figures` gives them, on the graded mesh of
     :func:`graded_quadrature` (``P1 ~ tau^-1/2`` at the singular knots is integrable).
-    ``E`` is continuous; its extremes lie where ``P1 - P`` changes sign, between two nodes
-    of one piece (found by regula falsi on ``P1 - P`` to ``1e-9 T`` and made breaks of the
-    second pass: ``E`` is then evaluated at its extremes themselves, an extreme misplaced
-    by ``dt`` errs by ``|P1'| dt^2 / 2``) or at a break (a knot), where the pieces end.
-    [W, J]"""
+    ``jumps``: ``(t_j, W1_j)``, the instants [s] of the velocity jumps and the work [J] of
+    the constant-speed crank's impulse there (:attr:`VelocityJump.work_constant`): the
+    crank keeps its speed through a jump, so its motor (the flywheel) delivers ``W1`` at
+    that instant, a step of ``E``; ``jump_work_J`` is their sum (0 without jumps).  ``E``
+    is continuous between the jumps; its extremes lie where ``P1 - P`` changes sign,
+    between two nodes of one piece (found by regula falsi on ``P1 - P`` to ``1e-9 T`` and
+    made breaks of the second pass: ``E`` is then evaluated at its extremes themselves, an
+    extreme misplaced by ``dt`` errs by ``|P1'| dt^2 / 2``), at a break (a knot), where the
+    pieces end, or either side of a jump (a knot). [W, J]"""
+    return graded_figures(chain, (), jumps)[1]
+
+
+def graded_figures(chain, keys, jumps=()) -> tuple:
+    """``(integrals, flywheel)``: each drive ``key``'s motoring and regenerating energy
+    ``int max(+-P, 0) dt`` of the motion, on the graded mesh of :func:`graded_quadrature`
+    cut at every power's zero crossing (the kinks of ``max(P, 0)``; ``P ~ tau^-1/2`` at a
+    dwell singularity is integrable, the tail rule takes the innermost cells), as
+    ``{key: {"energy_motoring", "energy_motoring_bound", "energy_regenerating",
+    "energy_regenerating_bound"}}`` [J], and :func:`graded_flywheel`'s figures of
+    ``jumps``.  One root search and one second pass for all: the powers' zero crossings
+    and the flywheel's ``P1 = P``."""
     from hymac.analysis.quadrature import bracketed_roots, sign_brackets
     cs = (("hybrid", "constant_speed_motor"), "power")
     T = chain.period
     quad = graded_quadrature(chain)
-    p = chain.evaluate(quad.t)[cs]
-    mean = quad.integral(p)[0] / T
-    p = p - mean
-    lo, hi, flo, fhi = sign_brackets(quad, p)
-    roots = bracketed_roots(lambda t: chain.evaluate(t)[cs] - mean, lo, hi, flo, fhi,
-                            1e-9 * T)
+    vals = chain.evaluate(quad.t)
+    w_jump = float(sum(w for _, w in jumps))
+    mean = (quad.integral(vals[cs])[0] + w_jump) / T
+    funcs = [(cs, mean)] + [((key, "power"), 0.0) for key in keys]
+    brackets = [sign_brackets(quad, vals[q] - level) for q, level in funcs]
+    which = np.concatenate([np.full(b[0].size, i) for i, b in enumerate(brackets)])
+    levels = np.array([level for _, level in funcs])
+
+    def shifted(t):                     # every bracket's function less its level, one pass
+        v = chain.evaluate(t)
+        rows = np.stack([v[q] for q, _ in funcs])
+        return rows[which, np.arange(which.size)] - levels[which]
+    lo, hi, flo, fhi = (np.concatenate([b[k] for b in brackets]) for k in range(4))
+    roots = bracketed_roots(shifted, lo, hi, flo, fhi, 1e-9 * T)
     quad = graded_quadrature(chain, roots)
-    p1 = chain.evaluate(quad.t)[cs]
+    vals = chain.evaluate(quad.t)
+    p1 = vals[cs]
     work, b_work = quad.integral(p1)
-    e, b_e = quad.cumulative(p1 - work / T)
-    return {"mean_power_W": work / T, "mean_power_bound_W": b_work / T,
-            "energy_fluctuation_J": float(np.max(e) - np.min(e)),
-            "energy_fluctuation_bound_J": 2.0 * b_e}
+    mean = (work + w_jump) / T
+    e, b_e = quad.cumulative(p1 - mean)
+    edges = quad.edges
+    left, right = e.copy(), e.copy()
+    t0 = edges[0]
+    for tj, wj in jumps:                # each jump's step of E, both one-sided values
+        tj = t0 + float(np.mod(tj - t0, T))
+        at = np.abs(edges - tj) <= 1e-12 * T
+        left += wj * ((edges > tj) & ~at)
+        right += wj * ((edges > tj) | at)
+    fly = {"mean_power_W": mean, "mean_power_bound_W": b_work / T,
+           "energy_fluctuation_J": float(max(np.max(left), np.max(right))
+                                         - min(np.min(left), np.min(right))),
+           "energy_fluctuation_bound_J": 2.0 * b_e, "jump_work_J": w_jump}
+    out = {}
+    for key in keys:
+        p = vals[(key, "power")]
+        e_mot, b_mot = quad.integral(np.maximum(p, 0.0))
+        e_reg, b_reg = quad.integral(np.maximum(-p, 0.0))
+        out[key] = {"energy_motoring": e_mot, "energy_motoring_bound": b_mot,
+                    "energy_regenerating": e_reg, "energy_regenerating_bound": b_reg}
+    return out, fly

@@ -18,11 +18,20 @@ arrangement's to round-off.
 Where the motion rests on a dead centre with non-zero jerk (a dwell singularity,
 :func:`hymac.analysis.feasibility.dwell_singularities`) the crank acceleration is unbounded:
 every quantity that contains it (accelerations, torques, powers) has no exact extreme and
-is reported ``"sampled"`` with its sampling, as ``hymac analyse`` does, and the RMS torque
-(``integral tau^2 dt`` diverges as ``log``) and the drives' energies keep the samples' rule
-(labelled so); the flywheel's mean power and energy fluctuation, integrals of a power that
-grows only like ``tau^-1/2``, are the motion's (:func:`.two_input_balance.graded_flywheel`,
-with their bounds).
+is reported ``"sampled"`` with its sampling, as ``hymac analyse`` does.  Near such a knot
+``t_k`` the crank acceleration is ``alpha_3 = C tau^-1/2 + O(1)`` (``tau = |t - t_k|``),
+and every drive torque is the mass matrix (finite and non-singular there: the crank's and
+the rotors' inertia) times the input accelerations plus bounded terms, so ``T = c
+tau^-1/2 + O(1)`` and the power ``P = T w`` likewise:
+
+* the drives' energies ``int max(+-P, 0) dt`` and the flywheel's mean power and energy
+  fluctuation are integrals of ``tau^-1/2``, finite, and are the motion's
+  (:func:`.two_input_balance.graded_figures`: Gauss-Kronrod graded toward the knots, the
+  tail rule ``int_0^L f = L f(L/4)`` at the innermost cells, with their bounds);
+* the RMS torque is not: ``int T^2 dt = int c^2 / tau dtau + ...`` diverges like ``c^2
+  log(1 / tau)``, so the motion's RMS torque is infinite and the figure stays the
+  samples' trapezoid (which grows like ``sqrt(log n)`` with the samples ``n``), labelled
+  so (:data:`RMS_DIVERGES`, ``integrals["torque_rms_obtained"] = "sampled"``).
 """
 
 from __future__ import annotations
@@ -32,13 +41,17 @@ import numpy as np
 from hymac.analysis.analyse import _passage_times, exact_gaps
 from hymac.analysis.extremes import _Chain, function_extremes
 from hymac.analysis.feasibility import dwell_singularities
-from hymac.analysis.two_input_balance import graded_flywheel
+from hymac.analysis.two_input_balance import graded_figures
 from hymac.analysis.two_input_exact import DRIVES, TwoInputChain, _label, exact_figures
 from hymac.linkage.inverse import crank_state
 from hymac.linkage.two_input.base import input_torques
 from hymac.linkage.two_input.motion import TwoInputMotion
 
-__all__ = ["DifferentialChain", "differential_figures"]
+__all__ = ["DifferentialChain", "differential_figures", "RMS_DIVERGES"]
+
+#: Why a motion with a dwell singularity has no RMS torque (module docstring).
+RMS_DIVERGES = ("RMS torque: the samples', the motion's diverges (the torque grows like "
+                "tau^-1/2 at a dwell singularity, int T^2 dt like log)")
 
 #: Quantities that contain the crank acceleration (unbounded at a dwell singularity).
 _WITH_ALPHA = ("acceleration", "torque", "power")
@@ -146,9 +159,9 @@ def differential_figures(chain: DifferentialChain, requirements: dict) -> tuple[
     """The drives' extremes, jumps and cycle integrals of the motion, and the flywheel's, as
     :func:`~hymac.analysis.two_input_exact.exact_figures` returns them; with a dwell
     singularity (module docstring) the quantities that contain the crank acceleration keep
-    their samples' extremes (``"sampled"``) and no jumps, the drives' integrals are the
-    samples' and the flywheel's the motion's, with bounds
-    (:func:`.two_input_balance.graded_flywheel`)."""
+    their samples' extremes (``"sampled"``) and no jumps, the drives' energies and the
+    flywheel are the motion's, with bounds (:func:`.two_input_balance.graded_figures`), and
+    the RMS torques the samples' (the motion's diverges)."""
     if not chain.singular:
         return exact_figures(chain, requirements)
     from dataclasses import replace
@@ -157,9 +170,23 @@ def differential_figures(chain: DifferentialChain, requirements: dict) -> tuple[
                for q in ("speed", "acceleration", "torque", "power")}
     ranges, jumps = function_extremes(chain, sampled, f"{chain.t_s.size} points a cycle",
                                       _label, chain.unbounded)
+    energies, flywheel = graded_figures(chain, list(requirements))
+    rule = ("energies: Gauss-Kronrod (15 points) on the smooth pieces, graded toward the "
+            "dwell singularities' knots (tail rule at the innermost cells, "
+            "two_input_balance.graded_quadrature)")
     out = {}
     for key, r in requirements.items():
         ext = {q: ranges[(key, q)] for q in ("speed", "acceleration", "torque", "power")}
         jj = [j for q in _WITH_ALPHA for j in jumps[(key, q)]]
-        out[key] = replace(r, extremes=ext, jumps=jj)
-    return out, graded_flywheel(chain)
+        g = energies[key]
+        integrals = {
+            "torque_rms": r.torque_rms,         # the samples': the motion's diverges
+            "torque_rms_obtained": "sampled",
+            "energy_motoring": g["energy_motoring"],
+            "energy_regenerating": g["energy_regenerating"],
+            "integration": (f"{rule}; bounds |K15 - G7|: energies "
+                            f"{g['energy_motoring_bound']:.2g} J, "
+                            f"{g['energy_regenerating_bound']:.2g} J; {RMS_DIVERGES} "
+                            f"(the trapezoid over {chain.t_s.size} samples)")}
+        out[key] = replace(r, extremes=ext, jumps=jj, integrals=integrals)
+    return out, flywheel

@@ -14,7 +14,9 @@ same from here:
 * an **integral** (RMS torque, energies) is exact when every servo's
   :attr:`~hymac.analysis.requirements.DriveRequirement.integrals` holds the quadrature's
   (Gauss-Kronrod with its bound, :mod:`.two_input_exact`), else it is the samples'
-  trapezoid rule.
+  trapezoid rule; a motion with a dwell singularity has its energies so, but its RMS
+  torque is the samples' (``torque_rms_obtained``: the motion's diverges,
+  :mod:`.two_input_differential`).
 """
 
 from __future__ import annotations
@@ -45,7 +47,11 @@ def figure_obtained(requirements, key: str) -> str:
             return "sampled"
         return "bounded" if "bounded" in kinds else "exact"
     elif key in INTEGRALS:
-        ok = all(bool(r.integrals) for r in requirements)
+        # a dwell singularity's RMS torque stays the samples' (it diverges for the motion)
+        what = "torque_rms_obtained" if key == "rms_torque_Nm" else None
+        ok = all(bool(r.integrals) and (what is None or
+                                        r.integrals.get(what, "exact") == "exact")
+                 for r in requirements)
     else:
         raise KeyError(key)
     return "exact" if ok else "sampled"

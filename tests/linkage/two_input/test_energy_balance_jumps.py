@@ -44,15 +44,15 @@ def test_the_jump_energy_is_the_kinetic_energy_change(rig):
 
 @pytest.mark.parametrize("name", ["rrd", "rdr"])
 def test_the_balance_closes_with_the_jump_included(rig, name):
-    # with the dwell singularity the drives' figures are the samples' (rrd: -0.723 J and
-    # 0.452 J, 0.271 J open), so the balance takes the motion's net energies (graded
-    # Gauss-Kronrod, the innermost cells by the tail rule of a tau^-1/2 end) and, with the
-    # jump's dT, closes: measured residuals 7e-12 J (rrd, 0.85 J flowing; -3.9e-8 J before
-    # the tail rule) and -7e-13 J (rdr), within the stated tolerance (quadrature bound +
-    # 1e-7 of the gross servo energy)
+    # with the dwell singularity the drives' energies are the motion's (graded
+    # Gauss-Kronrod, the innermost cells by the tail rule of a tau^-1/2 end,
+    # two_input_balance.graded_figures; the samples' were rrd -0.723 J and 0.452 J, 0.271 J
+    # open) and, with the jump's dT, the balance closes: measured residuals 7e-12 J (rrd,
+    # 0.85 J flowing; -3.9e-8 J before the tail rule) and -7e-13 J (rdr), within the
+    # stated tolerance (the quadrature's bounds)
     a = analyse_motion_two_input(rig, rig.motions[name], 360)
     b = a.energy_balance()
-    assert b["net_energies"] and b["closes"]
+    assert b["bounded"] and not b["net_energies"] and b["closes"]
     assert b["residual"] == pytest.approx(
         b["constant_speed_motor"] + b["servo"] + b["process"] + b["jumps"], abs=1e-15)
     gross = a.hybrid["servo"].energy_motoring + a.hybrid["servo"].energy_regenerating
@@ -83,8 +83,10 @@ def test_the_verdict_states_the_jump_and_its_sources(rig):
     # two_input_balance.graded_flywheel), the balance's own to their bounds: the samples'
     # mean (-1.205 W) is neither printed nor used
     assert "the samples' mean" not in v and "absorbs a mean 1.423 W" in v
+    # the flywheel's mean holds the constant-speed crank's impulse work (graded_flywheel)
+    assert a.flywheel["jump_work_J"] == b["jumps_constant"]
     assert a.flywheel["mean_power_W"] * a.period == pytest.approx(
-        b["constant_speed_motor"], abs=b["tolerance"])
+        b["constant_speed_motor"] + b["jumps_constant"], abs=b["tolerance"])
 
 
 def test_an_exact_balance_closes_to_rounding(rig):
