@@ -270,7 +270,8 @@ class TwoInputAnalysis:
                      f"{bal['jumps']:.4g} J a cycle to the kinetic energy (the constant-speed "
                      f"motor's {bal['jumps_constant']:.4g} J, the servo's "
                      f"{bal['jumps_servo']:.4g} J; no sampled or integrated torque contains "
-                     "them)")
+                     "them; the flywheel's mean power and energy fluctuation hold the "
+                     "constant-speed motor's)")
         if not bal["closes"]:
             return (text + "; the energy balance of these figures (drives, process"
                     + (", velocity jumps" if self.velocity_jumps else "")
