@@ -115,19 +115,23 @@ def test_the_integrals_are_the_motion_s(rig, runs):
 def test_a_dwell_singularity_leaves_the_sampled_figures_marked(runs, name):
     # R-D-R and R-R-D rest on a dead centre with non-zero jerk (thesis ch. 2 laws): the
     # crank acceleration is unbounded there, so torque, power and acceleration keep the
-    # samples' extremes, the RMS (integral of tau^2 diverges as log) and energies the
-    # samples' rule -- and stdout, report and summary say so
+    # samples' extremes, the RMS (integral of tau^2 diverges as log) the samples' rule; the
+    # energies (of tau^-1/2) are the motion's, by the graded quadrature
+    # (test_singular_integrals) -- and stdout, report and summary say so
     a = runs["hybrid"].motions[name]
     sv = a.hybrid["servo"]
     assert sv.range("speed").obtained == "exact"
     assert all(sv.range(q).obtained == "sampled" for q in ("acceleration", "torque", "power"))
-    assert not sv.integrals
+    assert sv.integrals["torque_rms_obtained"] == "sampled"
     ob = comparison_obtained(a)
     assert ob["peak_speed_rad_s"]["hybrid"] == "exact"
     assert ob["peak_torque_Nm"] == {"hybrid": "sampled", "two_servo": "sampled"}
+    assert ob["rms_torque_Nm"]["hybrid"] == "sampled"
+    assert ob["energy_motoring_J"]["hybrid"] == "exact"
     note = obtained_note(a)
     assert note.startswith("figures sampled at 360 points a cycle") and "peak servo torque" in note
-    assert "Gauss-Kronrod" not in note
+    assert "RMS servo torque" in note and "RMS and energies: Gauss-Kronrod" not in note
+    assert "energies: Gauss-Kronrod quadrature graded toward the dwell" in note
 
 
 def test_stdout_report_and_summary_agree(tmp_path, capsys):
@@ -146,7 +150,8 @@ def test_stdout_report_and_summary_agree(tmp_path, capsys):
     assert math.isclose(rr["torque_Nm"]["min"], -3.415019, abs_tol=1e-6)
     assert rr["obtained"]["integration"].startswith("Gauss-Kronrod")
     assert rdr["torque_Nm"]["obtained"] == "sampled"
-    assert rdr["obtained"]["integration"].startswith("time-weighted")
+    assert rdr["obtained"]["integration"].startswith("energies: Gauss-Kronrod")
+    assert "RMS torque: the samples', the motion's diverges" in rdr["obtained"]["integration"]
     html = (out / "report.html").read_text()
     assert "<th>obtained</th>" in html or ">obtained<" in html
     assert "figures: all the motion" in html and "figures sampled at 360 points" in html

@@ -49,14 +49,20 @@ def _integral(chain, a, b, shift=0.0):
     return out
 
 
-@pytest.mark.parametrize("name, fluctuation", [("rdr", 1.1246), ("rrd", 1.4085)])
+@pytest.mark.parametrize("name, fluctuation", [("rdr", 1.1246), ("rrd", 1.5516)])
 def test_the_flywheel_is_the_motion_s(rig, name, fluctuation):
+    # R-R-D: its velocity jump at t = 0 (the cycle's start) is a step W1 of E, the
+    # constant-speed crank's impulse work (two_input_balance.graded_flywheel); without it
+    # the fluctuation was 1.4085 J and the mean -1.4229 W
     a = analyse_motion_two_input(rig, rig.motions[name], 360)
     chain, fly, T = a.chain, a.flywheel, a.period
     assert chain.singular
     knots = np.asarray(chain.knot_times, float)
-    mean = sum(_integral(chain, knots[i], knots[i + 1])
-               for i in range(knots.size - 1)) / T
+    w1 = sum(j.work_constant for j in a.velocity_jumps)
+    assert all(j.time == knots[0] for j in a.velocity_jumps)
+    assert (w1 > 0.6) == (name == "rrd")
+    mean = (sum(_integral(chain, knots[i], knots[i + 1])
+                for i in range(knots.size - 1)) + w1) / T
     tol_mean = fly["mean_power_bound_W"] + 2 * knots.size * 1e-11 / T
     assert abs(fly["mean_power_W"] - mean) <= tol_mean
     # E(t) = int (P1 - mean): its extremes at the roots of P1 - mean and at the knots
@@ -70,8 +76,8 @@ def test_the_flywheel_is_the_motion_s(rig, name, fluctuation):
             continue
         cand.append(brentq(lambda t: _p1(chain, t) - mean, lo, hi, xtol=1e-14))
     cand = np.unique(cand)
-    e = np.concatenate([[0.0], np.cumsum([_integral(chain, cand[i], cand[i + 1], mean)
-                                          for i in range(cand.size - 1)])])
+    e = np.concatenate([[0.0], w1 + np.cumsum([_integral(chain, cand[i], cand[i + 1], mean)
+                                               for i in range(cand.size - 1)])])
     ref = float(np.max(e) - np.min(e))
     tol = fly["energy_fluctuation_bound_J"] + 2 * cand.size * 1e-11 + 2 * tol_mean * T
     assert abs(fly["energy_fluctuation_J"] - ref) <= tol
@@ -88,5 +94,7 @@ def test_the_summary_carries_the_bounds(rig):
     from hymac.analysis.two_input import analyse_two_input
     s = analyse_two_input(rig, ["rrd"], 360).summary()
     fly = s["motions"]["rrd"]["arrangements"]["hybrid"]["flywheel"]
-    assert fly["mean_power_W"] == pytest.approx(-1.42292, abs=1e-5)
+    # the constant-speed crank's impulse work at the jump included: -1.42292 W + 0.68003 J
+    # / 0.6 s
+    assert fly["mean_power_W"] == pytest.approx(-0.289541, abs=1e-5)
     assert 0 < fly["mean_power_bound_W"] < 1e-7 and 0 < fly["energy_fluctuation_bound_J"] < 1e-7

@@ -80,8 +80,12 @@ def obtained_note(analysis) -> str:
     kinds = []
     if any(ob[k][a] != "sampled" for k in PEAKS for a in ob[k]):
         kinds.append("peaks: one-sided limits at the knots and refined interior extrema")
-    if any(ob[k][a] == "exact" for k in INTEGRALS for a in ob[k]):
+    if any(ob["rms_torque_Nm"][a] == "exact" for a in ob["rms_torque_Nm"]):
         kinds.append("RMS and energies: Gauss-Kronrod quadrature, bounds in summary.json")
+    elif any(ob[k][a] == "exact" for k in INTEGRALS for a in ob[k]):
+        # a dwell singularity: the energies the motion's, its RMS torque diverges
+        kinds.append("energies: Gauss-Kronrod quadrature graded toward the dwell "
+                     "singularities, bounds in summary.json")
     exact = "the motion's (" + "; ".join(kinds) + ")"
     bounded = bounded_peaks(analysis)
     tail = "" if not bounded else (
