@@ -19,11 +19,18 @@ process's and the jumps' add to zero::
 
 :func:`energy_balance` gives every term and the residual; the verdict states the jumps'
 share and, when the residual exceeds the figures' error, says the balance is open by it.
-Where the drives' figures are the samples' (a dwell met with non-zero jerk: the thesis
-rig's R-R-D and R-D-R, whose sampled energies err by 0.05 J and 3 mJ a cycle) and the
-analysis has its chain, the balance takes the motion's net energies instead
-(:func:`net_energies`); a path kept on its samples has none, and its balance stays the
-samples'.
+A dwell met with non-zero jerk (the thesis rig's R-R-D and R-D-R) makes the torques and
+powers grow like ``tau^-1/2`` at its knot: the drives' energies and the flywheel are then
+integrals a mesh graded toward the knots takes (:func:`graded_figures`,
+:func:`graded_flywheel`), and the balance takes them; where a chain's drives have no
+integrals the balance takes the motion's net energies (:func:`net_energies`); a path kept
+on its samples has none, and its balance stays the samples'.
+
+*The flywheel and the jumps.*  The constant-speed crank keeps its speed through a jump, so
+its impulse's work ``W_1`` comes out of its flywheel at that instant: the flywheel's mean
+power ``(int P1 dt + sum W_1) / T`` and its energy ``E(t)``, a step ``W_1`` at the jump,
+hold it (:func:`graded_flywheel`, ``jump_work_J``); ``E_cs`` above is the smooth motion's,
+the flywheel's mean times ``T`` less ``jump_work_J``.
 """
 
 from __future__ import annotations

@@ -116,6 +116,10 @@ def test_the_figure_draws_the_printed_peak(press_run):
     # labelled with what it was taken at, in summary.json's words (was "(sampled)")
     assert f"{-press_run.servo_peak_torque:.4g} (every RK4 step)" in texts
     assert "crank turn 3 at every RK4 step" in fig.axes[-1].get_xlabel()
+    # the printed RMS (two_input_integrals), the summary's, in the torque panel's title
+    ig = press_run.integrals
+    assert f"RMS {ig.servo.torque_rms:.4g} N m (crank turn 3 at every RK4 step" in \
+        fig.axes[2].get_title()
 
 
 def test_the_ac_figure_draws_the_every_sample_peak():
