@@ -334,10 +334,18 @@ def motion_extremes(rig, spec, core, results, singular_knots, couplings) -> Moti
         r[quantity] = ranges[key]
         j.extend(jumps[key])
     # the cycle integrals of the motion (RMS torque, energies): Gauss-Kronrod on the smooth
-    # pieces, as the two-input analysis; not where the torque is unbounded (a dwell
-    # singularity: the samples' trapezoid, labelled so)
+    # pieces, as the two-input analysis; where the torque is unbounded (a dwell
+    # singularity, T ~ tau^-1/2) the energies on the graded mesh, as the two-input
+    # analysis' (two_input_balance.graded_figures), the RMS the samples' (it diverges)
     bounded = [owner for owner in drives if not unbounded((owner, "torque"))]
     integrals = drive_integrals(chain, bounded)[0] if bounded else {}
+    singular_owners = [owner for owner in drives if owner not in bounded]
+    if singular_owners:
+        from hymac.analysis.two_input_balance import graded_figures, singular_integrals
+        energies = graded_figures(chain, singular_owners, flywheel=None)[0]
+        rms = {o: float(np.sqrt(np.mean(np.asarray(sampled[(o, "torque")], float) ** 2)))
+               for o in singular_owners}      # the periodic trapezoid of equal steps
+        integrals.update(singular_integrals(energies, rms, core["t"].size))
     return MotionExtremes(crank=crank, crank_jumps=crank_jumps, drives=drives,
                           integrals=integrals)
 

@@ -41,7 +41,8 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["VelocityJump", "velocity_jumps", "energy_balance", "net_energies",
-           "graded_quadrature", "graded_flywheel", "graded_figures"]
+           "graded_quadrature", "graded_flywheel", "graded_figures", "singular_integrals",
+           "RMS_DIVERGES", "FLYWHEEL_DRIVE"]
 
 
 @dataclass(frozen=True)
@@ -178,11 +179,10 @@ def graded_quadrature(chain, extra=()):
     no longer than ``T /`` :data:`~.two_input_exact.QUADRATURE_CELLS`, with a mesh graded
     geometrically toward every knot (:data:`GRADED_LEVELS`) and the innermost cells by the
     tail rule of :func:`_singular_tails`."""
-    from hymac.analysis.quadrature import cycle_quadrature
-    from hymac.analysis.two_input_exact import QUADRATURE_CELLS, _breaks
-    T = chain.period
+    from hymac.analysis.quadrature import QUADRATURE_CELLS, chain_breaks, cycle_quadrature
+    T = float(chain.knot_times[-1] - chain.knot_times[0])
     h = T / QUADRATURE_CELLS
-    base = _breaks(chain, extra)
+    base = chain_breaks(chain, extra)
     t0, t1 = base[0], base[-1]
     g = h * 2.0 ** -np.arange(GRADED_LEVELS + 1)
     more = []
@@ -277,35 +277,50 @@ def graded_flywheel(chain, jumps=()) -> dict:
     return graded_figures(chain, (), jumps)[1]
 
 
-def graded_figures(chain, keys, jumps=()) -> tuple:
+#: The two-input analysis' constant-speed motor, whose flywheel :func:`graded_figures` gives.
+FLYWHEEL_DRIVE = ("hybrid", "constant_speed_motor")
+
+
+def graded_figures(chain, keys, jumps=(), flywheel=FLYWHEEL_DRIVE) -> tuple:
     """``(integrals, flywheel)``: each drive ``key``'s motoring and regenerating energy
     ``int max(+-P, 0) dt`` of the motion, on the graded mesh of :func:`graded_quadrature`
     cut at every power's zero crossing (the kinks of ``max(P, 0)``; ``P ~ tau^-1/2`` at a
     dwell singularity is integrable, the tail rule takes the innermost cells), as
     ``{key: {"energy_motoring", "energy_motoring_bound", "energy_regenerating",
     "energy_regenerating_bound"}}`` [J], and :func:`graded_flywheel`'s figures of
-    ``jumps``.  One root search and one second pass for all: the powers' zero crossings
-    and the flywheel's ``P1 = P``."""
-    from hymac.analysis.quadrature import bracketed_roots, sign_brackets
-    cs = (("hybrid", "constant_speed_motor"), "power")
-    T = chain.period
+    ``jumps`` for the drive ``flywheel`` (None: none, ``{}``).  One root search and one
+    second pass for all: the powers' zero crossings and the flywheel's ``P1 = P``.  Any
+    analysis chain (:func:`hymac.analysis.quadrature.drive_integrals`'): the two-input
+    analysis' and the slider-crank's (:mod:`hymac.analysis.extremes`)."""
+    from hymac.analysis.quadrature import _evaluate, bracketed_roots, sign_brackets
+    cs = None if flywheel is None else (flywheel, "power")
+    T = float(chain.knot_times[-1] - chain.knot_times[0])
     quad = graded_quadrature(chain)
-    vals = chain.evaluate(quad.t)
+    vals = _evaluate(chain, quad.t)
     w_jump = float(sum(w for _, w in jumps))
-    mean = (quad.integral(vals[cs])[0] + w_jump) / T
-    funcs = [(cs, mean)] + [((key, "power"), 0.0) for key in keys]
+    mean = 0.0 if cs is None else (quad.integral(vals[cs])[0] + w_jump) / T
+    funcs = ([] if cs is None else [(cs, mean)]) + [((key, "power"), 0.0) for key in keys]
     brackets = [sign_brackets(quad, vals[q] - level) for q, level in funcs]
     which = np.concatenate([np.full(b[0].size, i) for i, b in enumerate(brackets)])
     levels = np.array([level for _, level in funcs])
 
     def shifted(t):                     # every bracket's function less its level, one pass
-        v = chain.evaluate(t)
+        v = _evaluate(chain, t)
         rows = np.stack([v[q] for q, _ in funcs])
         return rows[which, np.arange(which.size)] - levels[which]
     lo, hi, flo, fhi = (np.concatenate([b[k] for b in brackets]) for k in range(4))
     roots = bracketed_roots(shifted, lo, hi, flo, fhi, 1e-9 * T)
     quad = graded_quadrature(chain, roots)
-    vals = chain.evaluate(quad.t)
+    vals = _evaluate(chain, quad.t)
+    out = {}
+    for key in keys:
+        p = vals[(key, "power")]
+        e_mot, b_mot = quad.integral(np.maximum(p, 0.0))
+        e_reg, b_reg = quad.integral(np.maximum(-p, 0.0))
+        out[key] = {"energy_motoring": e_mot, "energy_motoring_bound": b_mot,
+                    "energy_regenerating": e_reg, "energy_regenerating_bound": b_reg}
+    if cs is None:
+        return out, {}
     p1 = vals[cs]
     work, b_work = quad.integral(p1)
     mean = (work + w_jump) / T
@@ -322,11 +337,31 @@ def graded_figures(chain, keys, jumps=()) -> tuple:
            "energy_fluctuation_J": float(max(np.max(left), np.max(right))
                                          - min(np.min(left), np.min(right))),
            "energy_fluctuation_bound_J": 2.0 * b_e, "jump_work_J": w_jump}
-    out = {}
-    for key in keys:
-        p = vals[(key, "power")]
-        e_mot, b_mot = quad.integral(np.maximum(p, 0.0))
-        e_reg, b_reg = quad.integral(np.maximum(-p, 0.0))
-        out[key] = {"energy_motoring": e_mot, "energy_motoring_bound": b_mot,
-                    "energy_regenerating": e_reg, "energy_regenerating_bound": b_reg}
     return out, fly
+
+
+#: Why a motion with a dwell singularity has no RMS torque
+#: (:mod:`hymac.analysis.two_input_differential`'s docstring derives it).
+RMS_DIVERGES = ("RMS torque: the samples', the motion's diverges (the torque grows like "
+                "tau^-1/2 at a dwell singularity, int T^2 dt like log)")
+
+
+def singular_integrals(energies: dict, rms: dict, samples: int) -> dict:
+    """The ``integrals`` of :class:`~hymac.analysis.requirements.DriveRequirement` for
+    drives whose torque grows like ``tau^-1/2`` at a dwell singularity: the energies of
+    :func:`graded_figures` (``energies``) with their bounds, the RMS torque the samples'
+    (``rms[key]``, the trapezoid over ``samples`` points: the motion's diverges, so
+    ``torque_rms_obtained`` is ``"sampled"``)."""
+    rule = ("energies: Gauss-Kronrod (15 points) on the smooth pieces, graded toward the "
+            "dwell singularities' knots (tail rule at the innermost cells, "
+            "two_input_balance.graded_quadrature)")
+    out = {}
+    for key, g in energies.items():
+        out[key] = {"torque_rms": float(rms[key]), "torque_rms_obtained": "sampled",
+                    "energy_motoring": g["energy_motoring"],
+                    "energy_regenerating": g["energy_regenerating"],
+                    "integration": (f"{rule}; bounds |K15 - G7|: energies "
+                                    f"{g['energy_motoring_bound']:.2g} J, "
+                                    f"{g['energy_regenerating_bound']:.2g} J; {RMS_DIVERGES} "
+                                    f"(the trapezoid over {samples} samples)")}
+    return out

@@ -41,17 +41,13 @@ import numpy as np
 from hymac.analysis.analyse import _passage_times, exact_gaps
 from hymac.analysis.extremes import _Chain, function_extremes
 from hymac.analysis.feasibility import dwell_singularities
-from hymac.analysis.two_input_balance import graded_figures
+from hymac.analysis.two_input_balance import RMS_DIVERGES, graded_figures, singular_integrals
 from hymac.analysis.two_input_exact import DRIVES, TwoInputChain, _label, exact_figures
 from hymac.linkage.inverse import crank_state
 from hymac.linkage.two_input.base import input_torques
 from hymac.linkage.two_input.motion import TwoInputMotion
 
 __all__ = ["DifferentialChain", "differential_figures", "RMS_DIVERGES"]
-
-#: Why a motion with a dwell singularity has no RMS torque (module docstring).
-RMS_DIVERGES = ("RMS torque: the samples', the motion's diverges (the torque grows like "
-                "tau^-1/2 at a dwell singularity, int T^2 dt like log)")
 
 #: Quantities that contain the crank acceleration (unbounded at a dwell singularity).
 _WITH_ALPHA = ("acceleration", "torque", "power")
@@ -171,22 +167,11 @@ def differential_figures(chain: DifferentialChain, requirements: dict) -> tuple[
     ranges, jumps = function_extremes(chain, sampled, f"{chain.t_s.size} points a cycle",
                                       _label, chain.unbounded)
     energies, flywheel = graded_figures(chain, list(requirements))
-    rule = ("energies: Gauss-Kronrod (15 points) on the smooth pieces, graded toward the "
-            "dwell singularities' knots (tail rule at the innermost cells, "
-            "two_input_balance.graded_quadrature)")
+    integrals = singular_integrals(energies, {k: r.torque_rms for k, r in requirements.items()},
+                                   chain.t_s.size)
     out = {}
     for key, r in requirements.items():
         ext = {q: ranges[(key, q)] for q in ("speed", "acceleration", "torque", "power")}
         jj = [j for q in _WITH_ALPHA for j in jumps[(key, q)]]
-        g = energies[key]
-        integrals = {
-            "torque_rms": r.torque_rms,         # the samples': the motion's diverges
-            "torque_rms_obtained": "sampled",
-            "energy_motoring": g["energy_motoring"],
-            "energy_regenerating": g["energy_regenerating"],
-            "integration": (f"{rule}; bounds |K15 - G7|: energies "
-                            f"{g['energy_motoring_bound']:.2g} J, "
-                            f"{g['energy_regenerating_bound']:.2g} J; {RMS_DIVERGES} "
-                            f"(the trapezoid over {chain.t_s.size} samples)")}
-        out[key] = replace(r, extremes=ext, jumps=jj, integrals=integrals)
+        out[key] = replace(r, extremes=ext, jumps=jj, integrals=integrals[key])
     return out, flywheel
