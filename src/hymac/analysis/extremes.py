@@ -75,7 +75,9 @@ class MotionExtremes:
     integrals : dict
         ``{(arrangement, role): integrals}`` of the motion itself
         (:func:`hymac.analysis.quadrature.drive_integrals`, the two-input analysis' route)
-        for every drive whose torque is bounded; the others' are the samples' (absent).
+        for every drive whose torque is bounded; for the others (a dwell singularity,
+        ``T ~ tau^-1/2``) the energies on the graded mesh and the samples' RMS, whose
+        motion's value diverges (:func:`hymac.analysis.two_input_balance.singular_integrals`).
     """
 
     crank: dict
