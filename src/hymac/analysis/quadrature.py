@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["CycleQuadrature", "cycle_quadrature", "bracketed_roots", "sign_brackets",
+           "level_crossings",
            "drive_integrals", "chain_breaks", "QUADRATURE_CELLS",
            "GK15_NODES", "GK15_WEIGHTS", "G7_WEIGHTS"]
 
@@ -151,6 +152,26 @@ def bracketed_roots(fun, lo, hi, f_lo, f_hi, tol: float, iterations: int = 60) -
     return t
 
 
+def level_crossings(chain, quad: CycleQuadrature, vals: dict, funcs, tol: float) -> np.ndarray:
+    """Where each series ``vals[q]`` of ``funcs``' ``(q, level)`` (``chain``'s values at
+    ``quad.t``) crosses its level inside a smooth piece: :func:`sign_brackets` of every
+    one, then :func:`bracketed_roots` on the chain itself, all brackets in one vectorised
+    search (one chain evaluation a round), to ``tol``. [s]"""
+    if not funcs:
+        return np.array([])
+    brackets = [sign_brackets(quad, vals[q] - level) for q, level in funcs]
+    which = np.concatenate([np.full(b[0].size, i) for i, b in enumerate(brackets)])
+    levels = np.array([level for _, level in funcs])
+
+    def shifted(t):                     # every bracket's series less its level, one pass
+        v = _evaluate(chain, t)
+        rows = np.stack([v[q] for q, _ in funcs])
+        return rows[which, np.arange(which.size)] - levels[which]
+
+    lo, hi, flo, fhi = (np.concatenate([b[k] for b in brackets]) for k in range(4))
+    return bracketed_roots(shifted, lo, hi, flo, fhi, tol)
+
+
 def chain_breaks(chain, extra=()) -> np.ndarray:
     """The ends of an analysis chain's smooth pieces over its cycle: its motion's
     ``knot_times``, the load's ``kinks`` and ``extra`` times, within the cycle, merged
@@ -233,17 +254,8 @@ def drive_integrals(chain, keys, flywheel=None, between: str | None = None):
     else:
         vals = _evaluate(chain, quad.t)
     funcs = [(key, 0.0) for key in keys] + ([(flywheel, mean)] if flywheel is not None else [])
-    brackets = [sign_brackets(quad, vals[(key, "power")] - level) for key, level in funcs]
-    which = np.concatenate([np.full(b[0].size, i) for i, b in enumerate(brackets)])
-    levels = np.array([level for _, level in funcs])
-
-    def shifted(t):                     # every bracket's power less its level, one pass
-        v = _evaluate(chain, t)
-        rows = np.stack([v[(key, "power")] for key, _ in funcs])
-        return rows[which, np.arange(which.size)] - levels[which]
-
-    lo, hi, flo, fhi = (np.concatenate([b[k] for b in brackets]) for k in range(4))
-    roots = bracketed_roots(shifted, lo, hi, flo, fhi, 1e-9 * T)
+    roots = level_crossings(chain, quad, vals, [((key, "power"), level)
+                                                for key, level in funcs], 1e-9 * T)
     quad = cycle_quadrature(chain_breaks(chain, roots), step)
     vals = _evaluate(chain, quad.t)
     between = between or getattr(chain, "breaks_text",

@@ -292,7 +292,7 @@ def graded_figures(chain, keys, jumps=(), flywheel=FLYWHEEL_DRIVE) -> tuple:
     second pass for all: the powers' zero crossings and the flywheel's ``P1 = P``.  Any
     analysis chain (:func:`hymac.analysis.quadrature.drive_integrals`'): the two-input
     analysis' and the slider-crank's (:mod:`hymac.analysis.extremes`)."""
-    from hymac.analysis.quadrature import _evaluate, bracketed_roots, sign_brackets
+    from hymac.analysis.quadrature import _evaluate, level_crossings
     cs = None if flywheel is None else (flywheel, "power")
     T = float(chain.knot_times[-1] - chain.knot_times[0])
     quad = graded_quadrature(chain)
@@ -300,17 +300,7 @@ def graded_figures(chain, keys, jumps=(), flywheel=FLYWHEEL_DRIVE) -> tuple:
     w_jump = float(sum(w for _, w in jumps))
     mean = 0.0 if cs is None else (quad.integral(vals[cs])[0] + w_jump) / T
     funcs = ([] if cs is None else [(cs, mean)]) + [((key, "power"), 0.0) for key in keys]
-    brackets = [sign_brackets(quad, vals[q] - level) for q, level in funcs]
-    which = np.concatenate([np.full(b[0].size, i) for i, b in enumerate(brackets)])
-    levels = np.array([level for _, level in funcs])
-
-    def shifted(t):                     # every bracket's function less its level, one pass
-        v = _evaluate(chain, t)
-        rows = np.stack([v[q] for q, _ in funcs])
-        return rows[which, np.arange(which.size)] - levels[which]
-    lo, hi, flo, fhi = (np.concatenate([b[k] for b in brackets]) for k in range(4))
-    roots = bracketed_roots(shifted, lo, hi, flo, fhi, 1e-9 * T)
-    quad = graded_quadrature(chain, roots)
+    quad = graded_quadrature(chain, level_crossings(chain, quad, vals, funcs, 1e-9 * T))
     vals = _evaluate(chain, quad.t)
     out = {}
     for key in keys:
