@@ -19,11 +19,18 @@ process's and the jumps' add to zero::
 
 :func:`energy_balance` gives every term and the residual; the verdict states the jumps'
 share and, when the residual exceeds the figures' error, says the balance is open by it.
-Where the drives' figures are the samples' (a dwell met with non-zero jerk: the thesis
-rig's R-R-D and R-D-R, whose sampled energies err by 0.05 J and 3 mJ a cycle) and the
-analysis has its chain, the balance takes the motion's net energies instead
-(:func:`net_energies`); a path kept on its samples has none, and its balance stays the
-samples'.
+A dwell met with non-zero jerk (the thesis rig's R-R-D and R-D-R) makes the torques and
+powers grow like ``tau^-1/2`` at its knot: the drives' energies and the flywheel are then
+integrals a mesh graded toward the knots takes (:func:`graded_figures`,
+:func:`graded_flywheel`), and the balance takes them; where a chain's drives have no
+integrals the balance takes the motion's net energies (:func:`net_energies`); a path kept
+on its samples has none, and its balance stays the samples'.
+
+*The flywheel and the jumps.*  The constant-speed crank keeps its speed through a jump, so
+its impulse's work ``W_1`` comes out of its flywheel at that instant: the flywheel's mean
+power ``(int P1 dt + sum W_1) / T`` and its energy ``E(t)``, a step ``W_1`` at the jump,
+hold it (:func:`graded_flywheel`, ``jump_work_J``); ``E_cs`` above is the smooth motion's,
+the flywheel's mean times ``T`` less ``jump_work_J``.
 """
 
 from __future__ import annotations
@@ -34,7 +41,8 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["VelocityJump", "velocity_jumps", "energy_balance", "net_energies",
-           "graded_quadrature", "graded_flywheel"]
+           "graded_quadrature", "graded_flywheel", "graded_figures", "singular_integrals",
+           "RMS_DIVERGES", "FLYWHEEL_DRIVE"]
 
 
 @dataclass(frozen=True)
@@ -112,14 +120,17 @@ def energy_balance(analysis, jumps) -> dict:
     construction), ``jumps`` (the kinetic energy the velocity jumps add, with each input's
     share ``jumps_constant``, ``jumps_servo``), ``residual`` (their sum, 0 for a closed
     balance), ``tolerance`` (the figures' error: the quadrature's bound where the figures
-    have one, else a millionth of the largest term), ``bounded`` (the energies are the
+    have one, else a millionth of the largest term; ``constant_speed_motor`` is the smooth
+    motion's, the flywheel's mean less its ``jump_work_J``), ``bounded`` (the energies are the
     quadrature's, with bounds, not the samples'), ``net_energies`` (the drives' figures
     are the samples', so the balance takes the motion's net energies instead:
     :func:`net_energies`) and ``closes``."""
     T = analysis.period
     fly = analysis.flywheel
     sv = analysis.hybrid["servo"]
-    e_cs = float(fly["mean_power_W"]) * T
+    # the flywheel's mean holds the constant-speed crank's impulse work (graded_flywheel's
+    # jump_work_J): the balance counts the jumps apart
+    e_cs = float(fly["mean_power_W"]) * T - float(fly.get("jump_work_J", 0.0))
     e_sv = float(sv.energy_motoring - sv.energy_regenerating)
     bounded = bool(sv.integrals) and "mean_power_bound_W" in fly
     net_bound = None
@@ -168,11 +179,10 @@ def graded_quadrature(chain, extra=()):
     no longer than ``T /`` :data:`~.two_input_exact.QUADRATURE_CELLS`, with a mesh graded
     geometrically toward every knot (:data:`GRADED_LEVELS`) and the innermost cells by the
     tail rule of :func:`_singular_tails`."""
-    from hymac.analysis.quadrature import cycle_quadrature
-    from hymac.analysis.two_input_exact import QUADRATURE_CELLS, _breaks
-    T = chain.period
+    from hymac.analysis.quadrature import QUADRATURE_CELLS, chain_breaks, cycle_quadrature
+    T = float(chain.knot_times[-1] - chain.knot_times[0])
     h = T / QUADRATURE_CELLS
-    base = _breaks(chain, extra)
+    base = chain_breaks(chain, extra)
     t0, t1 = base[0], base[-1]
     g = h * 2.0 ** -np.arange(GRADED_LEVELS + 1)
     more = []
@@ -248,32 +258,100 @@ def _bound(text: str) -> float:
     return float(m[1]) + float(m[2]) if m else 0.0
 
 
-def graded_flywheel(chain) -> dict:
+def graded_flywheel(chain, jumps=()) -> dict:
     """The flywheel's figures of a motion with a dwell singularity, the motion's: the
-    constant-speed motor's mean power ``P = int P1 dt / T`` and the energy fluctuation
-    ``max E - min E`` of ``E(t) = int_t0^t (P1 - P) dt``, with their bounds
-    (``mean_power_bound_W``, ``energy_fluctuation_bound_J``), as
+    constant-speed motor's mean power ``P = (int P1 dt + sum W1) / T`` and the energy
+    fluctuation ``max E - min E`` of ``E(t) = int_t0^t (P1 - P) dt + sum_j W1_j H(t -
+    t_j)``, with their bounds (``mean_power_bound_W``, ``energy_fluctuation_bound_J``), as
     :func:`~.two_input_exact.exact_figures` gives them, on the graded mesh of
     :func:`graded_quadrature` (``P1 ~ tau^-1/2`` at the singular knots is integrable).
-    ``E`` is continuous; its extremes lie where ``P1 - P`` changes sign, between two nodes
-    of one piece (found by regula falsi on ``P1 - P`` to ``1e-9 T`` and made breaks of the
-    second pass: ``E`` is then evaluated at its extremes themselves, an extreme misplaced
-    by ``dt`` errs by ``|P1'| dt^2 / 2``) or at a break (a knot), where the pieces end.
-    [W, J]"""
-    from hymac.analysis.quadrature import bracketed_roots, sign_brackets
-    cs = (("hybrid", "constant_speed_motor"), "power")
-    T = chain.period
+    ``jumps``: ``(t_j, W1_j)``, the instants [s] of the velocity jumps and the work [J] of
+    the constant-speed crank's impulse there (:attr:`VelocityJump.work_constant`): the
+    crank keeps its speed through a jump, so its motor (the flywheel) delivers ``W1`` at
+    that instant, a step of ``E``; ``jump_work_J`` is their sum (0 without jumps).  ``E``
+    is continuous between the jumps; its extremes lie where ``P1 - P`` changes sign,
+    between two nodes of one piece (found by regula falsi on ``P1 - P`` to ``1e-9 T`` and
+    made breaks of the second pass: ``E`` is then evaluated at its extremes themselves, an
+    extreme misplaced by ``dt`` errs by ``|P1'| dt^2 / 2``), at a break (a knot), where the
+    pieces end, or either side of a jump (a knot). [W, J]"""
+    return graded_figures(chain, (), jumps)[1]
+
+
+#: The two-input analysis' constant-speed motor, whose flywheel :func:`graded_figures` gives.
+FLYWHEEL_DRIVE = ("hybrid", "constant_speed_motor")
+
+
+def graded_figures(chain, keys, jumps=(), flywheel=FLYWHEEL_DRIVE) -> tuple:
+    """``(integrals, flywheel)``: each drive ``key``'s motoring and regenerating energy
+    ``int max(+-P, 0) dt`` of the motion, on the graded mesh of :func:`graded_quadrature`
+    cut at every power's zero crossing (the kinks of ``max(P, 0)``; ``P ~ tau^-1/2`` at a
+    dwell singularity is integrable, the tail rule takes the innermost cells), as
+    ``{key: {"energy_motoring", "energy_motoring_bound", "energy_regenerating",
+    "energy_regenerating_bound"}}`` [J], and :func:`graded_flywheel`'s figures of
+    ``jumps`` for the drive ``flywheel`` (None: none, ``{}``).  One root search and one
+    second pass for all: the powers' zero crossings and the flywheel's ``P1 = P``.  Any
+    analysis chain (:func:`hymac.analysis.quadrature.drive_integrals`'): the two-input
+    analysis' and the slider-crank's (:mod:`hymac.analysis.extremes`)."""
+    from hymac.analysis.quadrature import _evaluate, level_crossings
+    cs = None if flywheel is None else (flywheel, "power")
+    T = float(chain.knot_times[-1] - chain.knot_times[0])
     quad = graded_quadrature(chain)
-    p = chain.evaluate(quad.t)[cs]
-    mean = quad.integral(p)[0] / T
-    p = p - mean
-    lo, hi, flo, fhi = sign_brackets(quad, p)
-    roots = bracketed_roots(lambda t: chain.evaluate(t)[cs] - mean, lo, hi, flo, fhi,
-                            1e-9 * T)
-    quad = graded_quadrature(chain, roots)
-    p1 = chain.evaluate(quad.t)[cs]
+    vals = _evaluate(chain, quad.t)
+    w_jump = float(sum(w for _, w in jumps))
+    mean = 0.0 if cs is None else (quad.integral(vals[cs])[0] + w_jump) / T
+    funcs = ([] if cs is None else [(cs, mean)]) + [((key, "power"), 0.0) for key in keys]
+    quad = graded_quadrature(chain, level_crossings(chain, quad, vals, funcs, 1e-9 * T))
+    vals = _evaluate(chain, quad.t)
+    out = {}
+    for key in keys:
+        p = vals[(key, "power")]
+        e_mot, b_mot = quad.integral(np.maximum(p, 0.0))
+        e_reg, b_reg = quad.integral(np.maximum(-p, 0.0))
+        out[key] = {"energy_motoring": e_mot, "energy_motoring_bound": b_mot,
+                    "energy_regenerating": e_reg, "energy_regenerating_bound": b_reg}
+    if cs is None:
+        return out, {}
+    p1 = vals[cs]
     work, b_work = quad.integral(p1)
-    e, b_e = quad.cumulative(p1 - work / T)
-    return {"mean_power_W": work / T, "mean_power_bound_W": b_work / T,
-            "energy_fluctuation_J": float(np.max(e) - np.min(e)),
-            "energy_fluctuation_bound_J": 2.0 * b_e}
+    mean = (work + w_jump) / T
+    e, b_e = quad.cumulative(p1 - mean)
+    edges = quad.edges
+    left, right = e.copy(), e.copy()
+    t0 = edges[0]
+    for tj, wj in jumps:                # each jump's step of E, both one-sided values
+        tj = t0 + float(np.mod(tj - t0, T))
+        at = np.abs(edges - tj) <= 1e-12 * T
+        left += wj * ((edges > tj) & ~at)
+        right += wj * ((edges > tj) | at)
+    fly = {"mean_power_W": mean, "mean_power_bound_W": b_work / T,
+           "energy_fluctuation_J": float(max(np.max(left), np.max(right))
+                                         - min(np.min(left), np.min(right))),
+           "energy_fluctuation_bound_J": 2.0 * b_e, "jump_work_J": w_jump}
+    return out, fly
+
+
+#: Why a motion with a dwell singularity has no RMS torque
+#: (:mod:`hymac.analysis.two_input_differential`'s docstring derives it).
+RMS_DIVERGES = ("RMS torque: the samples', the motion's diverges (the torque grows like "
+                "tau^-1/2 at a dwell singularity, int T^2 dt like log)")
+
+
+def singular_integrals(energies: dict, rms: dict, samples: int) -> dict:
+    """The ``integrals`` of :class:`~hymac.analysis.requirements.DriveRequirement` for
+    drives whose torque grows like ``tau^-1/2`` at a dwell singularity: the energies of
+    :func:`graded_figures` (``energies``) with their bounds, the RMS torque the samples'
+    (``rms[key]``, the trapezoid over ``samples`` points: the motion's diverges, so
+    ``torque_rms_obtained`` is ``"sampled"``)."""
+    rule = ("energies: Gauss-Kronrod (15 points) on the smooth pieces, graded toward the "
+            "dwell singularities' knots (tail rule at the innermost cells, "
+            "two_input_balance.graded_quadrature)")
+    out = {}
+    for key, g in energies.items():
+        out[key] = {"torque_rms": float(rms[key]), "torque_rms_obtained": "sampled",
+                    "energy_motoring": g["energy_motoring"],
+                    "energy_regenerating": g["energy_regenerating"],
+                    "integration": (f"{rule}; bounds |K15 - G7|: energies "
+                                    f"{g['energy_motoring_bound']:.2g} J, "
+                                    f"{g['energy_regenerating_bound']:.2g} J; {RMS_DIVERGES} "
+                                    f"(the trapezoid over {samples} samples)")}
+    return out

@@ -14,7 +14,9 @@ same from here:
 * an **integral** (RMS torque, energies) is exact when every servo's
   :attr:`~hymac.analysis.requirements.DriveRequirement.integrals` holds the quadrature's
   (Gauss-Kronrod with its bound, :mod:`.two_input_exact`), else it is the samples'
-  trapezoid rule.
+  trapezoid rule; a motion with a dwell singularity has its energies so, but its RMS
+  torque is the samples' (``torque_rms_obtained``: the motion's diverges,
+  :mod:`.two_input_differential`).
 """
 
 from __future__ import annotations
@@ -45,7 +47,11 @@ def figure_obtained(requirements, key: str) -> str:
             return "sampled"
         return "bounded" if "bounded" in kinds else "exact"
     elif key in INTEGRALS:
-        ok = all(bool(r.integrals) for r in requirements)
+        # a dwell singularity's RMS torque stays the samples' (it diverges for the motion)
+        what = "torque_rms_obtained" if key == "rms_torque_Nm" else None
+        ok = all(bool(r.integrals) and (what is None or
+                                        r.integrals.get(what, "exact") == "exact")
+                 for r in requirements)
     else:
         raise KeyError(key)
     return "exact" if ok else "sampled"
@@ -74,8 +80,12 @@ def obtained_note(analysis) -> str:
     kinds = []
     if any(ob[k][a] != "sampled" for k in PEAKS for a in ob[k]):
         kinds.append("peaks: one-sided limits at the knots and refined interior extrema")
-    if any(ob[k][a] == "exact" for k in INTEGRALS for a in ob[k]):
+    if any(ob["rms_torque_Nm"][a] == "exact" for a in ob["rms_torque_Nm"]):
         kinds.append("RMS and energies: Gauss-Kronrod quadrature, bounds in summary.json")
+    elif any(ob[k][a] == "exact" for k in INTEGRALS for a in ob[k]):
+        # a dwell singularity: the energies the motion's, its RMS torque diverges
+        kinds.append("energies: Gauss-Kronrod quadrature graded toward the dwell "
+                     "singularities, bounds in summary.json")
     exact = "the motion's (" + "; ".join(kinds) + ")"
     bounded = bounded_peaks(analysis)
     tail = "" if not bounded else (

@@ -360,8 +360,9 @@ def sample_jitter(y, ia: int, ib: int, m: int) -> float:
                      default=0.0))
 
 
-#: The record's series held between the ac cascade's samples (:func:`turn_range`).
-HELD = ("T2", "P2")
+#: The record's series held between the ac cascade's samples (:func:`turn_range`): the
+#: servo's torque, power and ``i_q`` (:mod:`hymac.simulation.two_input_integrals`).
+HELD = ("T2", "P2", "iq")
 
 
 def turn_range(rec, key: str, a, b) -> tuple:

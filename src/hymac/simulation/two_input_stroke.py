@@ -22,7 +22,9 @@ the load at the designed state by more than :data:`LOAD_MISMATCH` of the load's 
 of the cycle up to the excursion; otherwise it names the loop's tracking.
 
 *Accuracy.*  The run is repeated at half the RK4 step: ``bound = F |e(h) - e(h/2)|`` on the
-output error ``e = max |u - u_design|``, ``F = 1 / (1 - 2^-1/2)`` (about 3.41,
+output error ``e = max |u - u_design|`` (under
+:func:`~hymac.simulation.two_input_machine.run_machine` both the last crank turn's at
+every step, the printed one, :mod:`hymac.simulation.two_input_peaks`), ``F = 1 / (1 - 2^-1/2)`` (about 3.41,
 :data:`hymac.simulation.steps.BOUND_FACTOR`) -- the error of ``e(h)`` for a method converging
 at order ``p >= 1/2`` is ``|e(h) - e(h/2)| 2^p / (2^p - 1) <= F |e(h) - e(h/2)|`` (the dc and
 ac models' energy-closure bounds are built the same way).  A position-triggered load switches
@@ -220,6 +222,9 @@ class OutputAccuracy:
         A position-triggered process load acts and its switches were not located (the
         Python loop, the dc and ac models: the bound is an estimate); the compiled ideal
         loop locates them (:mod:`hymac.simulation.two_input_load`) and keeps RK4's order.
+    every_step : bool
+        Both errors are their runs' last crank turn's at every step (the printed output
+        error, :mod:`hymac.simulation.two_input_peaks`); False: the report samples'.
     """
 
     error: float
@@ -227,9 +232,13 @@ class OutputAccuracy:
     bound: float
     steps: int
     load_switches: bool
+    every_step: bool = False
 
     def text(self) -> str:
-        return (f"RK4 at {self.steps} steps a cycle; at {2 * self.steps} it is "
+        return (f"RK4 at {self.steps} steps a cycle" +
+                (" (max |u - u_design| over the last crank turn at every RK4 step)"
+                 if self.every_step else " (max |u - u_design| at the report's samples)") +
+                f"; at {2 * self.steps} it is "
                 f"{self.error_halved * 1e3:.4g} mm: integration error <= 3.41 x the change = "
                 f"{self.bound * 1e3:.3g} mm"
                 + (" (an estimate: the process load switches at positions inside the fixed "
@@ -241,9 +250,11 @@ class OutputAccuracy:
                 "estimate": bool(self.load_switches), "obtained": self.text()}
 
 
-def output_accuracy(machine, analysis, sim, simulate, **options) -> OutputAccuracy | None:
+def output_accuracy(machine, analysis, sim, simulate, every_step: bool = False,
+                    **options) -> OutputAccuracy | None:
     """The :class:`OutputAccuracy` of ``sim``: ``simulate(machine, analysis, steps=2 steps,
-    **options)`` repeats the run at half the step (None when ``2 steps`` exceeds the
+    **options)`` repeats the run at half the step (``every_step``: both results'
+    ``tracking_error`` are their last crank turn's at every step; None when ``2 steps`` exceeds the
     simulation's limit of 20000 steps a cycle, and for a run of the adaptive integrator,
     ``integrator="dop853"``, whose step is not the run's ``steps``: its error is held to its
     tolerance by its own step control)."""
@@ -257,7 +268,7 @@ def output_accuracy(machine, analysis, sim, simulate, **options) -> OutputAccura
                 and getattr(sim, "load_switches", None) is None)   # None: not located
     return OutputAccuracy(float(sim.tracking_error), float(half.tracking_error),
                           BOUND_FACTOR * abs(float(sim.tracking_error) - float(half.tracking_error)),
-                          steps, switches)
+                          steps, switches, bool(every_step))
 
 
 def checked_run(machine, analysis, sim, tolerance: float = STROKE_TOLERANCE):
