@@ -22,7 +22,7 @@ import numpy as np
 
 from hymac.analysis.extremes import motion_extremes, sampled_extremes
 from hymac.analysis.feasibility import (cure_text, dead_centre_speed_steps,
-                                        dwell_singularities, step_dependence)
+                                        dwell_singularities, jump_findings, step_dependence)
 from hymac.analysis.split import analyse_arrangement
 from hymac.rig import MotionSpec, Rig
 from hymac.drivetrain.arrangement import ARRANGEMENTS, coupling
@@ -469,8 +469,8 @@ def _crank_side(rig: Rig, spec: MotionSpec, points: int, method: str, slider_for
     if abs(revolutions - round(revolutions)) > 1e-6:
         warnings.append(f"the crank turns {revolutions:.6g} revolutions per cycle (not a whole "
                         "number): the motion does not repeat on the linkage")
-    for d in _discontinuities(profile) if findings else ():
-        warnings.append(d)
+    if findings:
+        warnings += jump_findings(profile, unit=getattr(linkage, "output_unit", "m"))
     for event in crank.dead_centres:
         if event.kind == "reversed":
             warnings.append(f"at t = {event.time * 1e3:.4g} ms the slider turns back "
@@ -516,19 +516,6 @@ def exact_gaps(linkage, s) -> dict:
     if "x_ref" not in inspect.signature(linkage.inverse_kinematics).parameters:
         return {}
     return {"x_ref": s.ref, "dx": s.dx, "snap": s.snap}
-
-
-def _discontinuities(profile) -> list[str]:
-    out = []
-    for d in profile.discontinuities():
-        if d.order > 2:
-            continue
-        what = ("position", "velocity", "acceleration")[d.order]
-        out.append(f"the designed slider {what} jumps at t = {d.time * 1e3:.4g} ms "
-                   f"(knot {d.knot_index}): {d.left:.6g} -> {d.right:.6g}"
-                   + (" — the crank torque steps there" if d.order == 2 else
-                      " — the motion is not realisable (infinite acceleration)"))
-    return out
 
 
 def _step_study(rig, spec, points, slider_force) -> dict:

@@ -10,7 +10,11 @@ The checks, each with the thesis passage it answers:
   delta ~ tau^1.5, the crank speed ~ tau^0.5 and the crank acceleration ~ tau^-0.5: it is
   unbounded, the required torque has no finite peak, and any finite figure is set by the
   sampling step (the thesis' "numerical problem", 6.3.3, and its "step change" remark in
-  2.3.2).  The cure is a law with zero jerk at the dwell (a septic through x, v, a, j).
+  2.3.2).  The cure is a law with zero jerk at the dwell (a septic through x, v, a, j);
+* the designed motion jumps at a knot (:func:`jump_findings`): a position jump needs an
+  infinite output velocity, a velocity jump an infinite acceleration (neither is
+  realisable; the figures either side are one-sided limits), an acceleration jump a torque
+  step.
 """
 
 from __future__ import annotations
@@ -20,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["DwellSingularity", "dwell_singularities", "SpeedStep", "dead_centre_speed_steps",
-           "step_dependence", "cure_text"]
+           "step_dependence", "cure_text", "jump_findings"]
 
 
 @dataclass(frozen=True)
@@ -197,3 +201,32 @@ def cure_text() -> str:
             "septic segments through (t, x, v, a, j) with j = 0 there (knot rows of 5 values "
             "in the config) or a 4-5-6-7 polynomial cam law (cycloidal and modified-sine laws "
             "have non-zero end jerk); see dwell-cure.toml from `hymac examples`")
+
+
+def jump_findings(profile, output: str = "slider", unit: str = "m",
+                  torque: str = "crank") -> list[str]:
+    """The designed motion's jumps at its knots (:meth:`MotionProfile.discontinuities
+    <hymac.motion.profile.MotionProfile.discontinuities>`, the periodic wrap at knot 0), one
+    warning each, worded for the linkage: ``output`` names what moves (``"slider"``, the
+    two-input machines' ``"output"``), ``unit`` its position unit and ``torque`` the drive
+    whose torque steps with the acceleration.
+
+    Returns
+    -------
+    list of str
+        ``"the designed slider position jumps at t = ... ms (knot k): a -> b m -- the motion
+        is not realisable (infinite velocity)"``; a velocity jump: ``(infinite
+        acceleration)``; an acceleration jump: the torque steps there.
+    """
+    out = []
+    for d in profile.discontinuities():
+        if d.order > 2:
+            continue
+        what = ("position", "velocity", "acceleration")[d.order]
+        units = (unit, f"{unit}/s", f"{unit}/s^2")[d.order]
+        out.append(f"the designed {output} {what} jumps at t = {d.time * 1e3:.4g} ms "
+                   f"(knot {d.knot_index}): {d.left:.6g} -> {d.right:.6g} {units}"
+                   + (f" — the {torque} torque steps there" if d.order == 2 else
+                      " — the motion is not realisable (infinite "
+                      + ("velocity)" if d.order == 0 else "acceleration)")))
+    return out

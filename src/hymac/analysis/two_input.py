@@ -402,6 +402,33 @@ def _dwell_findings(link, spec, motion, step):
     return out + (["cure: " + cure_text()] if knots else []), motion
 
 
+#: The inverse's branch-change warning (:func:`hymac.linkage.two_input.inverse.solve_servo`),
+#: which a designed position jump at the same time explains instead.
+_BRANCH = re.compile(r"the servo angle jumps by \S+ rad at t = (?P<t>[-+0-9.eE]+) ms: the "
+                     r"solution changed branch")
+
+
+def _jump_findings(link, spec, motion, step):
+    """``(findings, motion)``: the designed output's jumps at the knots
+    (:func:`.feasibility.jump_findings`, the slider-crank's findings), and ``motion``
+    without the inverse's branch-change warning within 1.5 sample ``step`` [s] of a position
+    jump (periodically): the servo angle jumps there because the output does."""
+    from hymac.analysis.feasibility import jump_findings
+    prof = spec.profile
+    found = jump_findings(prof, "output", getattr(link, "output_unit", "m"), "servo")
+    at = [d.time for d in prof.discontinuities() if d.order == 0]
+
+    def said(w):
+        m = _BRANCH.match(w)
+        return m is not None and any(
+            abs(math.remainder(float(m["t"]) * 1e-3 - tk, prof.period)) <= 1.5 * step
+            for tk in at)
+
+    kept = [w for w in motion.warnings if not said(w)]
+    return found, (motion if len(kept) == len(motion.warnings)
+                   else replace(motion, warnings=kept))
+
+
 def analyse_motion_two_input(machine: TwoInputMachine, spec, points: int = 360,
                              margin: float = DEFAULT_MARGIN) -> TwoInputAnalysis:
     """Analyse one :class:`~hymac.motion.spec.MotionSpec` on ``machine`` (module docstring)."""
@@ -441,7 +468,9 @@ def analyse_motion_two_input(machine: TwoInputMachine, spec, points: int = 360,
     # servo angle at any time) for the planar linkages; the differential's servo angle,
     # singular for that solve at the slider-crank's dead centres (du/dq2 = 0), by its
     # linear split of the crank angle hymac analyse evaluates (.two_input_differential)
+    jumps, motion = _jump_findings(link, spec, motion, period / points)
     findings, motion = _dwell_findings(link, spec, motion, period / points)
+    findings = jumps + findings
     a = _requirements(machine, link, spec.name, period, points, margin, motion, s.t, s.x,
                       s.v, s.a, force, origin, w1, warnings=findings, spec=spec,
                       differential=exact)

@@ -5,7 +5,9 @@ Variables are named fields of the machine: the loop's ``ground``, ``crank1``, ``
 ``coupler1``, ``coupler2``, the press' ``rod`` and ``guide``, and the start angles
 ``crank1_start`` (the phase between the cranks) and ``crank2_start``, each within bounds.
 A candidate is feasible when the linkage assembles over the whole cycle, the servo returns
-to its start, and the margins hold::
+to its start, the designed output neither jumps nor steps its velocity at a knot (not
+realisable: :func:`hymac.analysis.feasibility.jump_findings`, a slider-crank study's
+``discontinuous``), and the margins hold::
 
     min |sin(phi2 - phi1)| >= sin(transmission_min)        (type II, transmission angle)
     min |du/dq2| / max |du/dq2| >= leverage_min             (the servo's dead centre)
@@ -178,7 +180,10 @@ def design_row(machine, motion: str, values: dict, transmission_min: float = mat
     except HymacError as exc:
         row["error"] = str(exc)
         return row
-    bad = [w for w in a.warnings if "does not return" in w or "jumps" in w]
+    # refused: the servo not returning, its angle jumping, or a designed position or
+    # velocity jump (not realisable: a slider-crank study's ``discontinuous``)
+    bad = [w for w in a.warnings if "does not return" in w or "the servo angle jumps" in w
+           or "the motion is not realisable" in w]
     if not a.follows_design and not bad:     # a path not run a whole number of times
         bad = [a.repeat_problem]
     if bad:
