@@ -57,6 +57,7 @@ from hymac.linkage.two_input.base import velocity_terms
 from hymac.linkage.two_input.compiled import loop_prm
 from hymac.simulation.two_input_kernel import (CONTROL_FIELDS, N_EVENT_FIELDS, STROKE_CODES,
                                                run_loop, sample_figures)
+from hymac.simulation.two_input_switching import latest_switches
 from hymac.simulation.two_input_table import DEFAULT_BAND
 
 __all__ = ["SimulationResult", "LoadSwitches", "load_switches", "simulate_two_input", "loop_setup", "loop_rhs", "LoopSetup", "DROOP",
@@ -104,16 +105,22 @@ class LoadSwitches:
     unlocated_steps : int
         RK4 steps whose rest ran unlocated after
         :data:`~hymac.simulation.two_input_kernel.MAX_EVENTS_PER_STEP` switches (0 normally).
+    dropped : int or None
+        The last cycle's switches that the record (a ring of :data:`MAX_EVENTS` rows, the
+        latest kept) had no room for, the earliest of them: 0 when it holds the whole last
+        cycle; None when it does not and the run did not count its switches before the last
+        cycle (the adaptive, dc and ac runs; the ideal RK4 run counts them).
     """
 
     events: tuple
     sticks: tuple
     total: int
     unlocated_steps: int = 0
+    dropped: int | None = 0
 
     def to_dict(self) -> dict:
         return {"located": True, "total": int(self.total),
-                "unlocated_steps": int(self.unlocated_steps),
+                "unlocated_steps": int(self.unlocated_steps), "dropped": self.dropped,
                 "events": [dict(e) for e in self.events],
                 "sticks": [dict(k) for k in self.sticks]}
 
@@ -121,11 +128,22 @@ class LoadSwitches:
 _SIDES = {1.0: "down", -1.0: "up", 0.0: "stick"}
 
 
-def load_switches(events, count, t0: float, t_end: float) -> LoadSwitches:
+def load_switches(events, count, t0: float, t_end: float, before=None) -> LoadSwitches:
     """:class:`LoadSwitches` of the rows ``(t, kind, side, u, F)`` of a run's event record
-    in ``[t0, t_end)`` (the last cycle; times relative to ``t0``)."""
+    in ``[t0, t_end)`` (the last cycle; times relative to ``t0``), the record the latest
+    ``count[0]`` switches' (in time order, :func:`~.two_input_switching.latest_switches`);
+    ``before``: the switches located before ``t0``, if the run counted them (then
+    :attr:`LoadSwitches.dropped` is exact)."""
     from hymac.simulation.two_input_kernel import EVENT_KINDS
-    rows = [e for e in np.asarray(events, float) if t0 <= e[0] < t_end]
+    events = np.asarray(events, float)
+    rows = [e for e in events if t0 <= e[0] < t_end]
+    if before is not None:
+        dropped = int(count[0]) - int(before) - len(rows)
+    elif len(events) == int(count[0]) or (len(events) and events[0, 0] < t0):
+        dropped = 0                     # the record holds every switch, or reaches back
+    else:
+        dropped = None
+    
     ev = tuple({"time_s": float(e[0] - t0), "kind": EVENT_KINDS[int(e[1])],
                 "side": _SIDES[float(e[2])], "position_m": float(e[3]),
                 "force_N": float(e[4])} for e in rows)
@@ -135,7 +153,7 @@ def load_switches(events, count, t0: float, t_end: float) -> LoadSwitches:
             end = ev[i + 1]["time_s"] if i + 1 < len(ev) else float(t_end - t0)
             sticks.append({"start_s": e["time_s"], "end_s": end, "position_m": e["position_m"],
                            "entry_force_N": e["force_N"]})
-    return LoadSwitches(ev, tuple(sticks), int(count[0]), int(count[1]))
+    return LoadSwitches(ev, tuple(sticks), int(count[0]), int(count[1]), dropped)
 
 
 @dataclass(frozen=True)
@@ -363,7 +381,7 @@ def simulate_two_input(machine, analysis, flywheel_inertia: float | None = None,
         T1 = T2 = None                 # from one compiled call in _result
         if setup.compiled[7] != 0:
             switches = load_switches(events, count, (setup.cycles - 1) * setup.period,
-                                     setup.cycles * setup.period)
+                                     setup.cycles * setup.period, before=int(count[3]))
     else:
         out = _run_python(setup, engine)
         T = np.array([setup.torques(*z) for z in zip(out[:, 0], out[:, 2], out[:, 1],
@@ -420,7 +438,7 @@ def _simulate_dop853(setup: LoopSetup, engine: str, tolerance: float,
                     "steps crawled: a stiff or non-smooth stretch the step control could not "
                     "resolve); the motion there is accurate to the floor step's first "
                     "order",)
-        events = events[:min(int(count[0]), MAX_EVENTS)]
+        events = latest_switches(events, count)
         switches = (load_switches(events, count, (setup.cycles - 1) * setup.period, t_end)
                     if stroke != 0 else None)
         return _result(setup, out, None, None, integrator, int(stats[0]) + int(count[2]),
@@ -770,8 +788,9 @@ def _run_compiled(setup: LoopSetup) -> np.ndarray:
 def _run_compiled_events(setup: LoopSetup) -> tuple:
     """``(samples, events, count)`` of the compiled RK4 loop: the samples, the records of
     the load's located switches (:data:`~hymac.simulation.two_input_kernel.N_EVENT_FIELDS`
-    columns, ``count[0]`` switches, the first :data:`MAX_EVENTS` recorded) and the steps
-    whose rest ran unlocated (``count[1]``)."""
+    columns, ``count[0]`` switches, the latest :data:`MAX_EVENTS` kept in time order,
+    :func:`~hymac.simulation.two_input_switching.latest_switches`), the steps whose rest ran
+    unlocated (``count[1]``) and the switches before the last cycle (``count[3]``)."""
     prm, bodies, breaks, cc, fc, lpos, lforce, stroke = setup.compiled
     prm = loop_prm(prm)
     tab, tprm = _NO_TABLE
@@ -779,7 +798,7 @@ def _run_compiled_events(setup: LoopSetup) -> tuple:
         tab, tprm = setup.table[0], setup.table[1]
     out = np.empty((len(setup.keep), 4))
     events = np.empty((MAX_EVENTS, N_EVENT_FIELDS))
-    count = np.zeros(3, np.int64)
+    count = np.zeros(4, np.int64)
     status = run_loop(setup.y0, setup.h, np.int64(setup.steps), np.int64(setup.cycles),
                       setup.keep, prm, bodies, setup.control, breaks, cc, fc, lpos, lforce,
                       stroke, tab, tprm, out, events, count)
@@ -788,7 +807,7 @@ def _run_compiled_events(setup: LoopSetup) -> tuple:
         raise InputError("simulation", f"cycle {c + 1}",
                          f"the state became non-finite at t = {status * setup.h * 1e3:.6g} ms "
                          "(the linkage left its assembly)")
-    return out, events[:min(int(count[0]), MAX_EVENTS)], count
+    return out, latest_switches(events, count), count
 
 
 def loop_rhs(setup: LoopSetup, engine: str = "python"):
@@ -874,16 +893,48 @@ def _sample_load_torques(setup: LoopSetup, out, tt, sticks=()) -> np.ndarray | N
     if setup.compiled is not None:
         from hymac.simulation.two_input_load_feedforward import load_torques
         prm, _, _, _, _, lpos, lforce, stroke = setup.compiled
-        t_rel = np.asarray(tt, float) - (setup.cycles - 1) * setup.period
-        held = np.zeros(len(out))
-        for k in sticks:
-            held[(t_rel >= k["start_s"]) & (t_rel < k["end_s"])] = 1.0
+        held = _held(setup, tt, sticks)
         return load_torques(np.ascontiguousarray(out), prm, n2, lpos, lforce, stroke, held)
     q1, q2, w1, w2 = out.T
     d = setup.linkage.output_derivatives(q1, q2)
     u = np.asarray(setup.linkage.output(q1, q2), float)
     v = d.u1 * w1 + d.u2 * w2
     return np.array([setup.load_torque(t, a, b, c) for t, a, b, c in zip(tt, u, v, d.u2)])
+
+
+def _held(setup: LoopSetup, tt, sticks) -> np.ndarray:
+    """1.0 at the sample instants ``tt`` [s] inside the ``sticks`` (``LoadSwitches.sticks``),
+    else 0.0."""
+    t_rel = np.asarray(tt, float) - (setup.cycles - 1) * setup.period
+    held = np.zeros(len(t_rel))
+    for k in sticks:
+        held[(t_rel >= k["start_s"]) & (t_rel < k["end_s"])] = 1.0
+    return held
+
+
+def _stick_feed(setup: LoopSetup, out, tt, sticks) -> tuple:
+    """``(T_load, warnings)``: the ideal compiled loops' load feed-forward [N m] in the
+    sticks at the samples ``out`` (times ``tt``), ``-F_s u_2 / n2``
+    (:func:`~hymac.simulation.two_input_kernel.stick_load_torques`), and a warning naming
+    the samples where a stick had no leverage to feed (``1 / m_s <= 0``: held by eq. (2)
+    without a load term, :mod:`hymac.simulation.two_input_load`); ``(None, ())`` without
+    a stick or a compiled loop."""
+    if not sticks or setup.compiled is None:
+        return None, ()
+    from hymac.linkage.two_input.compiled import loop_prm
+    from hymac.simulation.two_input_kernel import stick_load_torques
+    prm, _, breaks, cc, fc = setup.compiled[:5]
+    held = _held(setup, tt, sticks)
+    tld, fed = stick_load_torques(np.ascontiguousarray(out), held, loop_prm(prm),
+                                  setup.control, breaks, cc, fc)
+    bad = (held != 0.0) & (fed == 0.0)
+    if not bad.any():
+        return tld, ()
+    t_rel = np.asarray(tt, float)[bad] - (setup.cycles - 1) * setup.period
+    return tld, (f"load: at {int(bad.sum())} samples of a stick ({t_rel[0] * 1e3:.6g} ... "
+                 f"{t_rel[-1] * 1e3:.6g} ms) the constant-speed crank had no leverage on the "
+                 "output (u1 (A^-1 J^T)_1 <= 0): the stick held the output without the "
+                 "servo's load feed-forward",)
 
 
 def _result(setup: LoopSetup, out, T1, T2, integrator="rk4", evaluations=None,
@@ -918,6 +969,9 @@ def _result(setup: LoopSetup, out, T1, T2, integrator="rk4", evaluations=None,
     extra = _sample_load_torques(setup, out, tt, sticks)
     if extra is not None:
         T2 = T2 + extra
+        held, warn = _stick_feed(setup, out, tt, sticks)
+        if held is not None:
+            T2, warnings = T2 + held, tuple(warnings) + warn
     terms, err = "exact", None
     if setup.table is not None:
         if setup.table[0] is not None:

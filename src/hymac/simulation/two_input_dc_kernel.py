@@ -225,7 +225,9 @@ def region_load(u, a11, a12, a22, f1, f2, u1, u2, uvv, reg, lpos, lforce, stroke
     sides."""
     feq = 0.0
     if reg[0] == STICK:
-        feq, _ = stick_force(a11, a12, a22, f1, f2, u1, u2, uvv)
+        feq, m = stick_force(a11, a12, a22, f1, f2, u1, u2, uvv)
+        if not m < np.inf:                  # a dead centre: F J = 0 (two_input_load)
+            feq = 0.0
     return region_force(u, feq, reg, lpos, lforce, stroke)
 
 

@@ -62,13 +62,14 @@ import numpy as np
 from hymac._jit import cached_njit
 from hymac.linkage.two_input.compiled import direct_terms, loop_terms_acc
 from hymac.simulation.two_input_load_feedforward import load_torque
-from hymac.simulation.two_input_load import (STICK, after_speed_zero, piece_force,
-                                             segment_of, side_force, side_forces, stick_force)
+from hymac.simulation.two_input_load import (STICK, after_speed_zero, fed_stick_force,
+                                             piece_force, segment_of, side_force, side_forces,
+                                             stick_force)
 from hymac.simulation.two_input_switching import (LOCATE_WIDTH, MAX_EVENTS_PER_STEP,
-                                                  switch_rule)
+                                                  record_switch, switch_rule)
 from hymac.simulation.two_input_table import reduce_period, table_terms
 
-__all__ = ["run_loop", "loop_torques", "sample_figures", "ppoly_periodic", "process_force",
+__all__ = ["run_loop", "loop_torques", "stick_load_torques", "sample_figures", "ppoly_periodic", "process_force",
            "rhs_exact", "rhs_table", "CONTROL_FIELDS", "STROKE_CODES", "switch_control", "guard",
            "guards", "apply_switch", "N_EVENT_FIELDS", "EVENT_KINDS", "MAX_EVENTS_PER_STEP"]
 
@@ -203,13 +204,33 @@ def _torques(q1, w1, q2, w2, ctrl, breaks, cmd, ff):
     return _laws(c, cp, tff, w1, q2, w2, ctrl)
 
 
+@cached_njit(forceinline=True, **_JIT)
+def _stick_load(a11, a12, a22, f1, f2, u1, u2, uvv, ctrl):
+    """``(F, m, fed)``: the stick force [N] the loop holds the output with, the mass at the
+    output [kg] (:func:`~hymac.simulation.two_input_load.stick_force`) and whether the
+    servo feeds the force forward.  With the state law (``ctrl[LOADFF]``) the stick is
+    Filippov's combination of the two sides' fields, each with its feed-forward, so ``F``
+    is eq. (4) of :mod:`hymac.simulation.two_input_load`
+    (:func:`~hymac.simulation.two_input_load.fed_stick_force`) and the servo's torque
+    carries ``-F u_2 / n2``; where that stick has no leverage (``1 / m_s <= 0``) and with
+    the phase law, eq. (2) without a load term (``fed`` False: the Python side reports the
+    former, :func:`stick_leverage`)."""
+    F, m = stick_force(a11, a12, a22, f1, f2, u1, u2, uvv)
+    if ctrl[LOADFF] != 0.0:
+        fs, ims = fed_stick_force(a11, a12, a22, f1, f2, u1, u2, uvv)
+        if ims > 0.0:
+            return fs, m, True
+    return F, m, False
+
+
 @cached_njit(inline="always", **_JIT)
 def _accelerations(w1, w2, T1, T2, m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv, ctrl, lpos,
                    lforce, stroke):
     """(q1', q2', q1'', q2''): the equations of motion (module docstring) solved for the
     accelerations, from the torques and the linkage terms at one state; the load by the
     region ``ctrl[SIDE], ctrl[SEG]`` (:mod:`hymac.simulation.two_input_load`: the piece's
-    force on a side, eq. (2)'s stick force at rest)."""
+    force on a side, the stick force at rest, :func:`_stick_load`: with the state law the
+    servo's feed-forward of it balances its share ``F u_2``, so only ``F u_1`` remains)."""
     if stroke != 0 and ctrl[LOADFF] != 0.0:     # the load feed-forward at the state
         T2 = T2 + load_torque(u, u2, ctrl[SIDE], int(ctrl[SEG]), ctrl[N2], lpos, lforce, stroke)
     f1 = ctrl[N1] * T1 - c1 - g1
@@ -217,12 +238,16 @@ def _accelerations(w1, w2, T1, T2, m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv
     a11, a12, a22 = m11 + ctrl[J1], m12, m22 + ctrl[J2]
     if stroke != 0:
         side = ctrl[SIDE]
+        fed = False
         if side == STICK:
-            F, _ = stick_force(a11, a12, a22, f1, f2, u1, u2, uvv)
+            F, m, fed = _stick_load(a11, a12, a22, f1, f2, u1, u2, uvv, ctrl)
+            if not m < np.inf:              # a dead centre: F J = 0 (two_input_load)
+                F = 0.0
         else:
             F = side_force(u, side, int(ctrl[SEG]), lpos, lforce, stroke)
         f1 = f1 + F * u1
-        f2 = f2 + F * u2
+        if not fed:
+            f2 = f2 + F * u2
     # one reciprocal of the determinant, from the mass matrix alone: it is ready before
     # the forces (which wait for the velocity terms), so no division follows them
     idet = 1.0 / (a11 * a22 - a12 * a12)
@@ -257,19 +282,47 @@ def _rhs_table(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke,
 
 
 @cached_njit(forceinline=True, **_JIT)
-def _load_state(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff):
-    """``(u, v, F_eq, m, u1, u2, a11, a12, a22)`` at one state on the exact terms: the
-    output [m], its speed [m/s], the stick force [N] and the mass at the output [kg]
-    (:func:`hymac.simulation.two_input_load.stick_force`), the Jacobian [m/rad] and the
-    loop's mass matrix [kg m^2]."""
+def _stick_state(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff):
+    """:func:`_load_state` and the ``fed`` flag of :func:`_stick_load`."""
     c, cp, tff = _command(q1, ctrl, breaks, cmd, ff)
     T1, T2 = _laws(c, cp, tff, w1, q2, w2, ctrl)
     m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv = loop_terms_acc(q1, q2, w1, w2, prm)
     f1 = ctrl[N1] * T1 - c1 - g1
     f2 = ctrl[N2] * T2 - c2 - g2
     a11, a22 = m11 + ctrl[J1], m22 + ctrl[J2]
-    feq, m = stick_force(a11, m12, a22, f1, f2, u1, u2, uvv)
-    return u, u1 * w1 + u2 * w2, feq, m, u1, u2, a11, m12, a22
+    feq, m, fed = _stick_load(a11, m12, a22, f1, f2, u1, u2, uvv, ctrl)
+    return u, u1 * w1 + u2 * w2, feq, m, u1, u2, a11, m12, a22, fed
+
+
+@cached_njit(forceinline=True, **_JIT)
+def _load_state(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff):
+    """``(u, v, F_eq, m, u1, u2, a11, a12, a22)`` at one state on the exact terms: the
+    output [m], its speed [m/s], the stick force [N] and the mass at the output [kg]
+    (:func:`_stick_load`), the Jacobian [m/rad] and the loop's mass matrix [kg m^2]."""
+    u, v, feq, m, u1, u2, a11, a12, a22, _ = _stick_state(q1, q2, w1, w2, prm, ctrl, breaks,
+                                                          cmd, ff)
+    return u, v, feq, m, u1, u2, a11, a12, a22
+
+
+@cached_njit(**_JIT)
+def stick_load_torques(states, held, prm, ctrl, breaks, cmd, ff):
+    """``(T_load, fed)`` at the rows ``(q1, q2, q1', q2')`` of ``states`` where ``held`` is
+    not 0 (the sticks; 0 elsewhere): the state law's load term ``-F_s u_2 / n2`` [N m] of the
+    stick (:func:`_stick_load`) and 1.0 where the servo fed it forward (0.0 where the stick
+    had no leverage, ``1 / m_s <= 0``, or with the phase law).  ``prm`` as
+    :func:`~hymac.linkage.two_input.compiled.loop_prm` gives it."""
+    n = states.shape[0]
+    out = np.zeros(n)
+    fed = np.zeros(n)
+    for i in range(n):
+        if held[i] != 0.0:
+            _, _, feq, _, _, u2, _, _, _, ok = _stick_state(
+                states[i, 0], states[i, 1], states[i, 2], states[i, 3], prm, ctrl, breaks,
+                cmd, ff)
+            if ok:
+                out[i] = -feq * u2 / ctrl[N2]
+                fed[i] = 1.0
+    return out, fed
 
 
 @cached_njit(forceinline=True, **_JIT)
@@ -345,7 +398,8 @@ def _rhs_guard(q1, q2, w1, w2, use_tab, prm, ctrl, breaks, cmd, ff, lpos, lforce
     if ctrl[SIDE] == STICK:
         f1 = ctrl[N1] * T1 - c1 - g1
         f2 = ctrl[N2] * T2 - c2 - g2
-        feq, _ = stick_force(m11 + ctrl[J1], m12, m22 + ctrl[J2], f1, f2, u1, u2, uvv)
+        feq, _, _ = _stick_load(m11 + ctrl[J1], m12, m22 + ctrl[J2], f1, f2, u1, u2, uvv,
+                                ctrl)
     g, kind = _smallest(*_region_guards(u, u1 * w1 + u2 * w2, feq, ctrl, lpos, lforce, stroke))
     if use_tab:
         inside, t11, t12, t22, tc1, tc2, tg1, tg2, tu, tu1, tu2 = table_terms(
@@ -379,16 +433,13 @@ def _new_side(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke, 
 def apply_switch(y, t, kind, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke, events, count):
     """Switch the load's region in ``ctrl`` after the guard ``kind`` fired at the state
     ``y`` (rates projected in place when a stick begins) at time ``t`` [s]; record it in
-    ``events[count[0]]`` while there is room and count it."""
+    the ring ``events`` and count it (:func:`~hymac.simulation.two_input_switching.record_switch`,
+    every drive model's: the latest switches kept)."""
     side, seg, w1, w2, u, F = _new_side(y[0], y[1], y[2], y[3], prm, ctrl, breaks, cmd, ff,
                                         lpos, lforce, stroke, kind)
     y[2], y[3] = w1, w2
     ctrl[SIDE], ctrl[SEG] = side, seg
-    k = count[0]
-    if k < events.shape[0]:
-        events[k, 0], events[k, 1], events[k, 2], events[k, 3], events[k, 4] = (
-            t, kind, side, u, F)
-    count[0] = k + 1
+    record_switch(events, count, t, kind, (side, float(seg)), u, F)
 
 
 @cached_njit(**_JIT)
@@ -587,6 +638,8 @@ def _loop_located(y0, h, steps, cycles, keep, use_tab, prm, ctrl, breaks, cmd, f
     n_keep = keep.shape[0]
     for c in range(cycles):
         last = c == cycles - 1
+        if last and count.shape[0] > 3:
+            count[3] = count[0]             # the switches before the last cycle
         for i in range(steps):
             if last and j < n_keep and keep[j] == i:
                 out[j, 0], out[j, 1], out[j, 2], out[j, 3] = q1, q2, w1, w2
@@ -652,11 +705,13 @@ def run_loop(y0, h, steps, cycles, keep, prm, bodies, ctrl, breaks, cmd, ff, lpo
     terms everywhere (``bodies``, the body rows of
     :func:`hymac.linkage.two_input.compiled.pack`, is not read: ``prm`` holds what the
     exact terms need).  With a process load (``stroke`` > 0) each step locates the load's
-    switches (:func:`_step_located`) and records them in ``events`` (rows of
-    :data:`N_EVENT_FIELDS`, while there is room); ``count``: [switches located, steps
-    whose rest ran unlocated after :data:`MAX_EVENTS_PER_STEP` switches, right-hand sides
-    beyond the ``4 steps cycles`` of the plain steps (the guards, counted as one each, and
-    the location's sub-steps)].  Each step of the plain RK4 loop (no load) is unchanged.
+    switches (:func:`_step_located`) and records them in the ring ``events`` (rows of
+    :data:`N_EVENT_FIELDS`, row ``k mod len(events)`` for the ``k``-th: the latest kept,
+    :func:`~hymac.simulation.two_input_switching.latest_switches` orders them); ``count``:
+    [switches located, steps whose rest ran unlocated after :data:`MAX_EVENTS_PER_STEP`
+    switches, right-hand sides beyond the ``4 steps cycles`` of the plain steps (the guards,
+    counted as one each, and the location's sub-steps), and, if it has a fourth slot, the
+    switches located before the last cycle].  Each step of the plain RK4 loop (no load) is unchanged.
 
     Returns
     -------
@@ -666,9 +721,8 @@ def run_loop(y0, h, steps, cycles, keep, prm, bodies, ctrl, breaks, cmd, ff, lpo
     """
     c = switch_control(y0, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke)
     yw = np.empty(4)
-    count[0] = 0
-    count[1] = 0
-    count[2] = 0
+    for k in range(count.shape[0]):
+        count[k] = 0
     if tab.shape[0] > 0:
         return _loop_table(y0, h, steps, cycles, keep, prm, c, breaks, cmd, ff, lpos,
                            lforce, stroke, tab, tprm, out, events, count, yw)

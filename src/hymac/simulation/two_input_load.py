@@ -41,6 +41,25 @@ is impossible, since ``F+ <= F-``.  Switching rules (:func:`after_speed_zero`,
 from zero) or ``F-`` (it lifts off).  The sliding force does no work (``F u' = 0``), so
 the energy balance is that of the smooth system.
 
+The stick with the servo's load feed-forward (the state law of
+:mod:`hymac.simulation.two_input_load_feedforward`, whose term ``-F u_2 / n2`` balances the
+servo crank's share of the plant's load ``F``).  On each side the loop's field carries the
+side force and its feed-forward, ``A q'' = f + F (u_1, 0)``, and the sliding field is
+Filippov's convex combination of the two sides, which is linear in ``F``: the same equation
+with ``F`` in ``[F+, F-]``, the feed-forward of that ``F`` included (a zero load term in the
+stick is no such combination: it drops the servo's share of the holding force, and the
+position loop must wind up an error before the ram can lift off).  So::
+
+    u'' = J A^-1 f + u_vv + F / m_s,     1 / m_s = u_1 (A^-1 J^T)_1
+                                                 = u_1 (a22 u_1 - a12 u_2) / det A   (3)
+    F_s = -m_s (J A^-1 f + u_vv)                                                      (4)
+
+(:func:`fed_stick_force`; ``f`` without the load and its feed-forward).  The stick is
+attractive while ``F+ < F_s < F-`` if ``1 / m_s > 0``; the servo's feed-forward cancels the
+load on the servo crank, so only the constant-speed crank's share ``u_1`` holds the ram:
+where ``1 / m_s <= 0`` (``u_1 = 0``, or ``a12 u_2 >= a22 u_1`` on ``u_1 > 0``) no stick
+force holds it that way, and the kernels report it instead of using one.
+
 Entering the stick, the rates are projected onto ``J q' = 0`` by the impulse at the ram
 that removes the located speed's residual ``s = J q'`` (``q' -= A^-1 J^T m s``, the
 kinetic energy's least change), so the surface is kept to round-off rather than to the
@@ -55,9 +74,11 @@ up to the located switch.
 
 from __future__ import annotations
 
+import numpy as np
+
 from hymac._jit import cached_njit
 
-__all__ = ["segment_of", "piece_force", "side_forces", "side_force", "stick_force",
+__all__ = ["segment_of", "piece_force", "side_forces", "side_force", "stick_force", "fed_stick_force",
            "after_speed_zero", "after_stick", "STICK", "UP", "DOWN"]
 
 #: Side codes: ``u' > 0`` (the working stroke of a press), ``u' < 0``, at rest.
@@ -111,13 +132,45 @@ def stick_force(a11, a12, a22, f1, f2, u1, u2, uvv):
     """``(F_eq, m)``: the force [N] that holds ``u'' = 0`` (eq. (2) of the module
     docstring) and the mass seen at the output [kg], from the loop's mass matrix ``A``
     [kg m^2], the generalised forces without the load ``f`` [N m], the output's Jacobian
-    [m/rad] and its velocity-product acceleration ``u_vv`` [m/s^2]."""
+    [m/rad] and its velocity-product acceleration ``u_vv`` [m/s^2].
+
+    At a dead centre (``u_1 = u_2 = 0``, so ``1 / m = J A^-1 J^T = 0``) the load has no
+    leverage: its force does no work on the cranks and ``u'' = J A^-1 f + u_vv`` whatever
+    it is.  Then ``m`` is ``inf`` and ``F_eq`` the limit of eq. (2): 0 where ``u'' = 0``
+    (the output at rest in the dead centre, ``u_vv = 0``: every force in ``[F+, F-]``
+    holds it, the load-free one is taken), else ``-inf`` / ``+inf`` by the sign of ``u''``
+    (the output passes through the dead centre: no force holds it, the rules turn it) --
+    never a division by the zero leverage nor a NaN; the kernels apply no force there
+    (``F J = 0``) and the guards and rules read the limit."""
     det = a11 * a22 - a12 * a12
     x1 = (a22 * f1 - a12 * f2) / det        # A^-1 f
     x2 = (a11 * f2 - a12 * f1) / det
     inv_m = (a22 * u1 * u1 - 2.0 * a12 * u1 * u2 + a11 * u2 * u2) / det
+    acc = u1 * x1 + u2 * x2 + uvv
+    if not inv_m > 0.0:                     # a dead centre: no leverage (docstring)
+        if acc == 0.0:
+            return 0.0, np.inf
+        return (-np.inf if acc > 0.0 else np.inf), np.inf
     m = 1.0 / inv_m
-    return -m * (u1 * x1 + u2 * x2 + uvv), m
+    return -m * acc, m
+
+
+@cached_njit(forceinline=True, **_JIT)
+def fed_stick_force(a11, a12, a22, f1, f2, u1, u2, uvv):
+    """``(F_s, 1 / m_s)``: the force [N] that holds ``u'' = 0`` when the servo feeds the
+    load forward (eq. (4) of the module docstring: the load's generalised force
+    ``F (u_1, u_2)`` plus the feed-forward's ``-F u_2`` on the servo crank leave ``F u_1``)
+    and the inverse of the mass it acts through [1/kg], eq. (3), from the terms of
+    :func:`stick_force` (``f`` without the load and its feed-forward).  ``F_s`` is NaN
+    where ``1 / m_s <= 0`` (no fed stick force holds the ram, module docstring): the
+    callers test ``1 / m_s`` and report it."""
+    det = a11 * a22 - a12 * a12
+    x1 = (a22 * f1 - a12 * f2) / det        # A^-1 f
+    x2 = (a11 * f2 - a12 * f1) / det
+    inv_ms = u1 * (a22 * u1 - a12 * u2) / det
+    if not inv_ms > 0.0:
+        return np.nan, inv_ms
+    return -(u1 * x1 + u2 * x2 + uvv) / inv_ms, inv_ms
 
 
 @cached_njit(forceinline=True, **_JIT)

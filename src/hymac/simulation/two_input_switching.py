@@ -94,7 +94,8 @@ def switch_rule(kind, u, v, feq, m, u1, u2, a11, a12, a22, w1, w2, side, seg, lp
     """``(side, seg, w1, w2, F)``: the region ``(side, seg)`` after the guard ``kind``
     fired at a load state (the rules of :mod:`hymac.simulation.two_input_load`); the crank
     rates [rad/s] projected onto ``u' = 0`` by the impulse at the output when a stick
-    begins (``q' -= A^-1 J^T m v``); ``F``: the stick force or the side's load there [N].
+    begins (``q' -= A^-1 J^T m v``; none where ``v`` is 0, as at a dead centre, where ``m``
+    is inf: nothing to remove); ``F``: the stick force or the side's load there [N].
     In scalars, for the ideal kernel's control row and :func:`region_switch`'s ``reg``."""
     n = lpos.shape[0]
     if kind == 1:
@@ -110,7 +111,7 @@ def switch_rule(kind, u, v, feq, m, u1, u2, a11, a12, a22, w1, w2, side, seg, lp
             side = after_speed_zero(side, feq, fp, fm)
         else:
             side = 1.0 if v > 0.0 else -1.0
-        if side == STICK:
+        if side == STICK and v != 0.0:      # (v = J q' = 0 at a dead centre: m = inf)
             det = a11 * a22 - a12 * a12
             w1 = w1 - (a22 * u1 - a12 * u2) / det * m * v
             w2 = w2 - (a11 * u2 - a12 * u1) / det * m * v

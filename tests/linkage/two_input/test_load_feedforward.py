@@ -22,7 +22,7 @@ from hymac.linkage.two_input.seven_link import SevenLinkPress
 from hymac.simulation.two_input import loop_setup, simulate_two_input
 from hymac.simulation.two_input_load_feedforward import load_torque, load_torques
 from hymac.simulation.two_input_stroke import output_excursions
-from tests.linkage.two_input.helpers import smooth_motion
+from tests.linkage.two_input.helpers import both_strokes_drawing, smooth_motion
 
 EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
 LOOP = dict(ground=0.30, crank1=0.08, crank2=0.05, coupler1=0.32, coupler2=0.26)
@@ -154,25 +154,21 @@ def test_the_press_no_longer_overshoots(press):
         assert abs(float(np.max(np.abs(new.servo_torque))) - peak) <= 0.01 * peak
 
 
-def test_in_a_stick_the_load_term_is_zero_and_the_figures_say_so(press):
+def test_beside_a_stick_the_load_term_is_eq_1_and_the_figures_say_so(press):
     # a load on both strokes past the bottom dwell holds the drawing's ram at rest there
-    # (F+ = -8 kN < F_eq < F- = +8 kN); the state law's load term is zero in the stick,
-    # so the reported servo torque there is the law without it, and eq. (1) on the sides
+    # (F+ = -8 kN < F_s < F- = +8 kN); on the sides the reported servo torque is the law
+    # plus eq. (1) of the side's force, in the stick the law plus the holding force's
+    # (test_stick_feedforward)
     m, _ = press
-    spec = m.motions["drawing"]
-    spec = dataclasses.replace(spec, load=dataclasses.replace(
-        spec.load, position=(0.06, 0.101), force=(8000.0, 8000.0), stroke="both"))
-    m2 = dataclasses.replace(m, motions={"drawing": spec})
-    a = analyse_two_input(m2, ["drawing"]).motions["drawing"]
+    m2, a = both_strokes_drawing(m)
     r = simulate_two_input(m2, a, cycles=2, samples=1440, steps=1440)
     st = loop_setup(m2, a, cycles=2, samples=1440, steps=1440)
     sticks = r.load_switches.sticks
-    assert len(sticks) == 1 and sticks[0]["end_s"] - sticks[0]["start_s"] > 0.02
+    assert len(sticks) == 1 and sticks[0]["end_s"] - sticks[0]["start_s"] > 0.01
     t_rel = r.t - r.t[0]
     inside = (t_rel > sticks[0]["start_s"] + 1e-9) & (t_rel < sticks[0]["end_s"])
     assert inside.sum() > 20 and np.ptp(r.u[inside]) <= 1e-10
     law = np.array([st.torques(*z)[1] for z in zip(r.q1, r.w1, r.q2, r.w2)])
-    np.testing.assert_array_equal(r.servo_torque[inside], law[inside])
     d = a.linkage.output_derivatives(r.q1, r.q2)
     v = d.u1 * r.w1 + d.u2 * r.w2
     loaded = ~inside & (r.u > 0.0605) & (r.u < 0.1005) & (np.abs(v) > 1e-3)
