@@ -943,7 +943,8 @@ def _result(setup: LoopSetup, out, T1, T2, integrator="rk4", evaluations=None,
     T2`` the torques there, or None with the compiled form (then the torques, the output,
     the designed output and the command come from one compiled call,
     :func:`~hymac.simulation.two_input_kernel.sample_figures`); ``sticks``: the load's
-    stick intervals (``LoadSwitches.sticks``, no load feed-forward there); ``fields``:
+    stick intervals (``LoadSwitches.sticks``, the holding force's feed-forward there,
+    :func:`_stick_feed`); ``fields``:
     further fields of the result (``tolerance``, ``load_switches``)."""
     q1, q2, w1, w2 = out.T
     tt = _sample_times(setup)

@@ -35,9 +35,12 @@ The force ``F`` is the plant's: in the compiled loops the load's region (table p
 speed side, :mod:`hymac.simulation.two_input_load`) the integrator is in, so the
 feed-forward switches exactly where the located load switches, and is smooth between;
 ``u``, ``u_2`` the exact terms' (:func:`hymac.linkage.two_input.compiled.direct_terms_acc`).
-In a stick (the ram held at rest by the part) the part does no work and the feed-forward's
-load term is zero, as ``process_force`` at zero speed: the position loop alone decides when
-the drive overcomes the part.
+In a stick (the ram held at rest by the part) :func:`load_torque` is zero, as
+``process_force`` at zero speed; the ideal loop adds the holding force's term there itself
+(the stick as the combination of the two fed sides, eq. (3)-(4) of
+:mod:`hymac.simulation.two_input_load`, ``two_input_kernel._stick_load``: a zero term made
+the position loop wind up the part's force before the ram could lift off), the dc and ac
+loops' amplifiers keep it zero.
 
 The constant-speed crank's share ``-F u_1`` is not fed forward (its motor runs on its droop
 line and the flywheel, as in the design).
