@@ -91,6 +91,19 @@ def test_the_ram_lifts_off_where_the_constrained_force_balance_says(drawing):
     assert r.tracking_error < 1e-4                # the stick no longer holds the ram late
 
 
+@pytest.mark.parametrize("integrator", ["dop853", "dopri5"])
+def test_the_adaptive_kernels_lift_off_at_the_same_time(drawing, integrator):
+    # their right-hand side and guards are the RK4 kernel's (the fed stick included):
+    # at 1e-10 the lift-off is within the RK4 run's step-halving change of it (2.4e-9 s
+    # at 1440 steps; measured 4.1e-10 s from 2880 steps)
+    m2, a = drawing
+    rk4 = simulate_two_input(m2, a, cycles=2, samples=720, steps=2880)
+    r = simulate_two_input(m2, a, cycles=2, samples=720, integrator=integrator,
+                           tolerance=1e-10)
+    assert len(r.load_switches.sticks) == 1
+    assert abs(_lift_off(r)[0] - _lift_off(rk4)[0]) <= 2.4e-9
+
+
 def test_in_a_stick_the_servo_feeds_the_holding_force_forward(drawing):
     # the reported servo torque in the stick is the law plus -F u2 / n2 with the holding
     # force F of the bordered solve at each sample (compiled against numpy terms: to
