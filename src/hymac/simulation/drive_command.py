@@ -166,7 +166,8 @@ def run_drives(machines, out: Path, *, cycles: int, start: str, say=None,
         if not energy.periodic:
             entry.setdefault("warnings", []).append(
                 f"the last cycle is not yet periodic (kinetic energy changed by "
-                f"{energy.kinetic_change_J:.3g} J against {energy.turnover_J:.3g} J turned over): "
+                f"{energy.periodicity_change_J:.3g} J against {energy.turnover_J:.3g} J "
+                "turned over): "
                 "its heating and bus figures are those of a transient; run more --cycles or "
                 "--start running")
         files = {}

@@ -51,7 +51,8 @@ from hymac.errors import InputError
 from hymac.simulation import drive_kernel as K
 from hymac.simulation.drive_thermal import stator_side_loss
 
-__all__ = ["BusSpec", "MotorEnergy", "DriveEnergy", "drive_energy", "energy_columns",
+__all__ = ["BusSpec", "MotorEnergy", "DriveEnergy", "PERIODIC_SHARE", "drive_energy",
+           "energy_columns",
            "induction_energy", "rectifier_voltages", "bus_balance"]
 
 
@@ -147,6 +148,12 @@ class MotorEnergy:
                 "peak_regenerating_W": float(max(-np.min(self.power), 0.0))}
 
 
+#: The periodic state's limit (:attr:`DriveEnergy.periodic`, one rule for every run and
+#: for ``hymac two-input-size``'s confirmation): the kinetic energy's change over one cycle
+#: of the machine, over the energy turned over. [-]
+PERIODIC_SHARE = 0.01
+
+
 @dataclass(frozen=True)
 class DriveEnergy:
     """Energy and bus balance of the last period of a run (module docstring).
@@ -173,6 +180,13 @@ class DriveEnergy:
     potential_change_J : float
         Change of the linkage's potential energy (gravity; the two-input machine's
         :func:`hymac.simulation.two_input_ac.energy_balance`; 0 for the slider-crank). [J]
+    turn_kinetic_change_J : float or None
+        The change of kinetic energy over the last turn of the constant-speed crank, between
+        two instants at the same crank angle (the two-input ac run,
+        :func:`hymac.simulation.two_input_ac_energy.turn_kinetic_change`: its induction
+        motor slips, so the crank's turn is not the design period and the periodic state
+        repeats per turn); None: the period is the machine's cycle (the slider-crank's
+        runs, whose records are the crank's turns) or the record holds no whole turn. [J]
     """
 
     time: np.ndarray
@@ -188,6 +202,7 @@ class DriveEnergy:
     kinetic_change_J: float
     notes: tuple = field(default_factory=tuple)
     potential_change_J: float = 0.0
+    turn_kinetic_change_J: float | None = None
 
     @property
     def duration(self) -> float:
@@ -199,10 +214,25 @@ class DriveEnergy:
         return sum(m.motoring_J + m.regenerated_J for m in self.motors.values())
 
     @property
+    def periodicity_change_J(self) -> float:
+        """The kinetic energy's change over one cycle of the machine: over the crank's last
+        turn where known (:attr:`turn_kinetic_change_J`), else over the period. [J]"""
+        return (self.kinetic_change_J if self.turn_kinetic_change_J is None
+                else self.turn_kinetic_change_J)
+
+    @property
+    def periodicity_basis(self) -> str:
+        """What :attr:`periodicity_change_J` is taken over, in words."""
+        return ("the design period" if self.turn_kinetic_change_J is None else
+                "the last crank turn (at equal crank angles)")
+
+    @property
     def periodic(self) -> bool:
-        """The period is (nearly) periodic: its kinetic energy changed by at most 1 % of the
-        energy turned over (else the figures are those of a transient)."""
-        return abs(self.kinetic_change_J) <= 0.01 * max(self.turnover_J, 1e-300)
+        """The run is (nearly) periodic: its kinetic energy changed by at most
+        :data:`PERIODIC_SHARE` of the period's energy turned over in one cycle of the
+        machine (:attr:`periodicity_change_J`; else the figures are those of a
+        transient)."""
+        return abs(self.periodicity_change_J) <= PERIODIC_SHARE * max(self.turnover_J, 1e-300)
 
     def _out(self) -> float:
         return (self.load_work_J + self.friction_J + self.kinetic_change_J
@@ -249,6 +279,8 @@ class DriveEnergy:
                 if self.potential_change_J != 0.0 else {}),
              "separate_drives": {s: bus(b, self.rectifier_voltage[s], c)
                                  for s, b in self.separate.items()},
+             **({"turn_kinetic_change_J": self.turn_kinetic_change_J}
+                if self.turn_kinetic_change_J is not None else {}),
              "closure_J": self.closure_J, "periodic": self.periodic,
              "turnover_J": self.turnover_J, "notes": list(self.notes)}
         if self.shared is not None:

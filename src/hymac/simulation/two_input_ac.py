@@ -109,6 +109,7 @@ from hymac.simulation.two_input_dc import run_switches
 
 __all__ = ["ACSetup", "ac_setup", "simulate_two_input_ac", "energy_balance", "stored_energy",
            "MAX_AC_SUBSTEPS", "ROTOR_SHARE_LIMIT", "INERTIA_RATIO_BAND", "rotor_fit",
+           "turn_rotor_fit",
            "MAX_AC_SAMPLES", "MAX_AC_STEPS", "BOUND_FACTOR", "DEFAULT_CATALOGUES"]
 
 #: Most RK4 steps per current-loop sample.
@@ -459,10 +460,15 @@ def energy_balance(setup: ACSetup, start, end, halved=None) -> dict:
         PMSM's copper loss), ``iron_J`` (the PMSM's), ``friction_J`` (0: no bearing
         friction in this model), ``load_work_J``, the changes of kinetic, potential and
         magnetic energy, ``constant_mismatch_J`` (the PMSM's back-EMF energy less its shaft
-        energy, zero when Kt = sqrt 3 Ke), ``shaft_work_by_motor_J`` (the motors'
-        air-gap torques' work on their rotors, ``int T_e w_m1 dt`` and ``int k_T i_q w_m2
-        dt``, the PMSM's from its terminals less copper loss, mismatch and magnetic change:
-        exact quadratures, free of the samples' aliasing of the cascade's torque ripple),
+        energy, zero when Kt = sqrt 3 Ke), ``electromagnetic_work_by_motor_J`` (the
+        motors' electromagnetic torques' work on their rotors, ``int T_e w_m1 dt`` and
+        ``int k_T i_q w_m2 dt``, the PMSM's from its terminals less copper loss, mismatch
+        and magnetic change: exact quadratures, free of the samples' aliasing of the
+        cascade's torque ripple), ``shaft_work_by_motor_J`` (the work the motors' shafts
+        deliver to the machine: the electromagnetic work less the PMSM's iron loss, its
+        drag torque on the rotor; the induction motor's model has none; the same quantity
+        as ``energy_per_cycle``'s ``motors.*.mechanical_J``,
+        :attr:`hymac.simulation.drive_energy.MotorEnergy.mechanical_J`),
         ``closure_J`` and ``closure_bound_J`` (:func:`hymac.simulation.steps.halving_bound`:
         :data:`BOUND_FACTOR` times the residual's change on halving the step plus a round-off floor: for a residual ``e(h) = C h^k``
         of order ``k >= 1/2``, ``|e(h)| <= |e(h) - e(h/2)| / (1 - 2^-k)``; NaN without
@@ -474,9 +480,11 @@ def energy_balance(setup: ACSetup, start, end, halved=None) -> dict:
     out = {"duration_s": float(setup.base.period), **{k: float(v) for k, v in t.items()}}
     out["electrical_by_motor_J"] = {"constant_speed_motor": float(e1), "servo": float(e2)}
     d = end - start
-    out["shaft_work_by_motor_J"] = {
-        "constant_speed_motor": float(d[8] - d[9] - mag1),
-        "servo": float(d[10] - d[11] - d[13] - (t["magnetic_change_J"] - mag1))}
+    em = {"constant_speed_motor": float(d[8] - d[9] - mag1),
+          "servo": float(d[10] - d[11] - d[13] - (t["magnetic_change_J"] - mag1))}
+    out["electromagnetic_work_by_motor_J"] = em
+    out["shaft_work_by_motor_J"] = {"constant_speed_motor": em["constant_speed_motor"],
+                                    "servo": float(em["servo"] - d[12])}
     th = None if halved is None else _terms(setup, *halved)
     if th is not None:
         del th["_el"], th["_mag1"]
@@ -576,8 +584,9 @@ def simulate_two_input_ac(machine, analysis, servo_drive: ServoDrive | None = No
                   energy_balance(setup, start, end, halved))
     more = () if bus_energy.periodic else (
         f"the last cycle is not yet periodic (kinetic energy changed by "
-        f"{bus_energy.kinetic_change_J:.3g} J against {bus_energy.turnover_J:.3g} J turned "
-        "over): its heating and bus figures are those of a transient; simulate more cycles",)
+        f"{bus_energy.periodicity_change_J:.3g} J over {bus_energy.periodicity_basis} "
+        f"against {bus_energy.turnover_J:.3g} J turned over): its heating and bus figures "
+        "are those of a transient; simulate more cycles",)
     return replace(res, heating=heating, energy_per_cycle=bus_energy,
                    warnings=res.warnings + more, load_switches=switches)
 
@@ -613,7 +622,8 @@ def _result(setup: ACSetup, out, log, limits, energy) -> SimulationResult:
                             drives=drives)
 
 
-def rotor_fit(linkage, pmsm: PMSM, n2: float, q1, q2, w2, t, t2) -> dict:
+def rotor_fit(linkage, pmsm: PMSM, n2: float, q1, q2, w2, t, t2,
+              servo_peak: float | None = None) -> dict:
     """How well the servo motor's rotor fits the machine over the simulated cycle.
 
     ``J_load(t) = m22(q1, q2) / n2^2`` [kg m^2] is the linkage's mass-matrix entry on the
@@ -623,7 +633,8 @@ def rotor_fit(linkage, pmsm: PMSM, n2: float, q1, q2, w2, t, t2) -> dict:
     ``T_R = J_R n2 q2''`` [N m] (the part of (A1)'s servo row, ``J2 = n2^2 (J_sv + J_R)``,
     that turns the rotor, on the motor shaft), ``q2''`` the central differences
     ``(w2[k+1] - w2[k-1]) / (t[k+1] - t[k-1])`` of the run's crank speed (one-sided at the
-    ends; the samples' spacing may be uneven by a current-loop sample); its share is ``max |T_R| / max |k_T i_q|``.
+    ends; the samples' spacing may be uneven by a current-loop sample); its share is
+    ``max |T_R| / max |k_T i_q|``.
 
     Parameters
     ----------
@@ -634,6 +645,9 @@ def rotor_fit(linkage, pmsm: PMSM, n2: float, q1, q2, w2, t, t2) -> dict:
     q1, q2, w2, t, t2 : ndarray
         The run's crank angles [rad], servo crank speed [rad/s], times [s] and servo
         torque ``k_T i_q`` [N m].
+    servo_peak : float or None
+        The servo's peak torque ``max |k_T i_q|`` the run prints (:func:`turn_rotor_fit`:
+        the last crank turn's at every current-loop sample); None: ``max |t2|``. [N m]
 
     Returns
     -------
@@ -654,7 +668,7 @@ def rotor_fit(linkage, pmsm: PMSM, n2: float, q1, q2, w2, t, t2) -> dict:
     acc[1:-1] = (w2[2:] - w2[:-2]) / (t[2:] - t[:-2])
     acc[0], acc[-1] = (w2[1] - w2[0]) / (t[1] - t[0]), (w2[-1] - w2[-2]) / (t[-1] - t[-2])
     tr = float(jr * n2 * np.max(np.abs(acc)))
-    tp = float(np.max(np.abs(t2)))
+    tp = float(np.max(np.abs(t2)) if servo_peak is None else abs(servo_peak))
     return {"rotor_inertia_kg_m2": jr, "load_inertia_mean_kg_m2": float(jl.mean()),
             "load_inertia_max_kg_m2": float(jl.max()),
             "inertia_ratio_mean": float(jl.mean()) / jr,
@@ -663,6 +677,36 @@ def rotor_fit(linkage, pmsm: PMSM, n2: float, q1, q2, w2, t, t2) -> dict:
             "rotor_torque_share": tr / tp if tp > 0 else 0.0,
             "inertia_ratio_band": list(INERTIA_RATIO_BAND),
             "rotor_share_limit": ROTOR_SHARE_LIMIT}
+
+
+def turn_rotor_fit(sim, peaks, run, linkage):
+    """``sim`` (an ac run) with its servo's :func:`rotor_fit` taken over the last crank
+    turn of ``peaks`` (:class:`~hymac.simulation.two_input_peaks.TurnPeaks`) at every
+    current-loop sample, as every printed extreme: the runs ``run(c)`` recorded at every
+    sample (:func:`hymac.simulation.two_input_machine.run_machine`'s), cut to the turn
+    ``peaks.start ... peaks.end`` (with the two samples bracketing its ends), the servo's peak ``peaks.servo_peak_torque`` (the one
+    stdout, ``summary.json`` and the report print).  The fit's warning is replaced.
+    ``sim`` unchanged where it has no fit (a model without one, a motor without rotor
+    inertia)."""
+    from types import SimpleNamespace
+    old = (getattr(sim, "drives", None) or {}).get("servo", {}).get("rotor_fit")
+    if old is None or peaks is None:
+        return sim
+    recs = [run(c) for c in range(max(1, int(sim.cycles) - 1), int(sim.cycles) + 1)]
+    col = {k: np.concatenate([np.asarray(getattr(r, k), float) for r in recs])
+           for k in ("t", "q1", "q2", "w2")}
+    inside = np.flatnonzero((col["t"] >= peaks.start) & (col["t"] <= peaks.end))
+    if inside.size < 3:
+        return sim
+    cut = slice(max(int(inside[0]) - 1, 0), int(inside[-1]) + 2)   # the ends' neighbours
+    sv = sim.drives["servo"]
+    fit = rotor_fit(linkage, SimpleNamespace(inertia=old["rotor_inertia_kg_m2"]),
+                    float(sim.reductions[1]), col["q1"][cut], col["q2"][cut],
+                    col["w2"][cut], col["t"][cut], None, servo_peak=peaks.servo_peak_torque)
+    stale = set(_fit_warnings(sv["motor"], old))
+    drives = {**sim.drives, "servo": {**sv, "rotor_fit": fit}}
+    warnings = tuple(w for w in sim.warnings if w not in stale)
+    return replace(sim, drives=drives, warnings=warnings + _fit_warnings(sv["motor"], fit))
 
 
 def _fit_warnings(name, fit: dict | None) -> tuple:

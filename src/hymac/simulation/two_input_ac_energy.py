@@ -31,6 +31,8 @@ catalogue thermal network (:mod:`hymac.drives.thermal`) over repeated cycles.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from hymac.simulation import drive_kernel as D
@@ -38,8 +40,8 @@ from hymac.simulation.drive_energy import BusSpec, MotorEnergy, bus_balance, ind
     rectifier_voltages
 from hymac.simulation.drive_thermal import INDUCTION_BASIS, PMSM_BASIS, motor_heating
 
-__all__ = ["MAX_ENERGY_INTERVALS", "energy_grid", "stored_energy", "ac_bus_energy",
-           "ac_heating", "ac_drive_results"]
+__all__ = ["MAX_ENERGY_INTERVALS", "energy_grid", "stored_energy", "turn_kinetic_change",
+           "ac_bus_energy", "ac_heating", "ac_drive_results"]
 
 #: Most intervals of the last cycle's energy bookkeeping.
 MAX_ENERGY_INTERVALS = 20_000
@@ -88,6 +90,34 @@ def _uniform(setup, rows, end):
     return period / m, np.column_stack([np.interp(tu, t, y[:, j]) for j in range(y.shape[1])])
 
 
+def turn_kinetic_change(setup, rows, end) -> float | None:
+    """The kinetic energy's change over the last turn of the constant-speed crank [J]: at
+    the period's end less at the instant the crank stood one turn (``2 pi``) before, both
+    at the same crank angle; None when that instant is not in the last period's record (the
+    crank lags: its turn is longer than the period).
+
+    The induction motor's slip makes the crank's turn differ from the design period (the
+    bundled ac press: 0.196 rad a period ahead, turns of 581.9 ms against 600 ms), and the
+    cascade follows the crank, so the machine's steady state repeats per crank turn, as
+    :mod:`hymac.simulation.two_input_settling` compares it; over a design period the
+    kinetic energy changes even in that state (its ends lie at crank angles 0.196 rad
+    apart).  The instant is located on the energy grid's state rows ``rows`` (one each
+    position-loop period) and ``end``: the kinetic energy of the four rows around it
+    interpolated by the cubic through them in ``q1`` (error ``O(h^4)``, ``h`` the rows'
+    spacing in crank angle, ~0.3 mrad)."""
+    y = np.vstack([rows, end])
+    q1 = y[:, 0] if y[-1, 0] >= y[0, 0] else -y[:, 0]
+    at = q1[-1] - 2.0 * np.pi
+    if not q1[0] <= at or np.any(np.diff(q1) <= 0.0):
+        return None
+    i = int(np.searchsorted(q1, at))
+    idx = np.arange(max(i - 2, 0), min(i + 2, len(q1)))
+    ke = np.array([stored_energy(setup, y[j])["kinetic"] for j in idx])
+    x = q1[idx] - at
+    before = float(np.polyval(np.polyfit(x, ke, len(idx) - 1), 0.0))
+    return float(stored_energy(setup, y[-1])["kinetic"]) - before
+
+
 def ac_bus_energy(setup, rows, end, spec: BusSpec = BusSpec()):
     """The :class:`~hymac.simulation.drive_energy.DriveEnergy` of the last cycle of an ac
     run (module docstring).
@@ -132,10 +162,15 @@ def ac_bus_energy(setup, rows, end, spec: BusSpec = BusSpec()):
         notes.append(f"the cycle's {setup.n} control samples do not divide into the "
                      f"{len(setup.grid)} intervals: the cumulative energies are interpolated "
                      "linearly onto them (their totals exact)")
-    return bus_balance(np.arange(len(dy)) * dt, dt, motors,
-                       rectifier_voltages(sup, setup.pmsm, setup.induction), spec,
-                       float(np.sum(dy[:, 14])), 0.0, b["kinetic"] - a["kinetic"],
-                       b["potential"] - a["potential"], notes)
+    turn = turn_kinetic_change(setup, rows, end)
+    if turn is None:
+        notes.append("the constant-speed crank lags: the last period holds no whole crank "
+                     "turn, so its periodicity is judged over the design period")
+    return replace(bus_balance(np.arange(len(dy)) * dt, dt, motors,
+                               rectifier_voltages(sup, setup.pmsm, setup.induction), spec,
+                               float(np.sum(dy[:, 14])), 0.0, b["kinetic"] - a["kinetic"],
+                               b["potential"] - a["potential"], notes),
+                   turn_kinetic_change_J=turn)
 
 
 def ac_heating(setup, energy, fraction: float = 0.99) -> dict:

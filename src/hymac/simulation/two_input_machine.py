@@ -321,8 +321,12 @@ def run_machine(machine, analysis, plan: RunPlan):
     if peaks is None:
         return out
     # the printed figures are the last crank turn's at every step (module docstring)
-    return replace(out, peaks=peaks, tracking_error=peaks.output_error_max,
-                   speed_fluctuation=peaks.speed_fluctuation)
+    out = replace(out, peaks=peaks, tracking_error=peaks.output_error_max,
+                  speed_fluctuation=peaks.speed_fluctuation)
+    if getattr(out, "model", None) == "ac":     # the servo's rotor fit over the same turn
+        from hymac.simulation.two_input_ac import turn_rotor_fit
+        out = turn_rotor_fit(out, peaks, run, analysis.linkage)
+    return out
 
 
 def _every_step_runs(machine, analysis, plan: RunPlan, sim):

@@ -53,6 +53,9 @@ import numpy as np
 from hymac.drives.drive_catalogue import DriveCatalogue
 from hymac.drives.machine_drives import ConstantDrive, ServoDrive
 from hymac.errors import InputError
+#: The periodic cycle's limit (one rule: :data:`hymac.simulation.drive_energy.PERIODIC_SHARE`,
+#: :attr:`~hymac.simulation.drive_energy.DriveEnergy.periodic`).
+from hymac.simulation.drive_energy import PERIODIC_SHARE
 from hymac.studies.drive_sizing import (DriveSizingRules, arrangement_summary,
                                         confirmation_failures, constant_order, fixed_parts,
                                         servo_load, size_with_parts, skip_unconfirmable,
@@ -77,9 +80,6 @@ MAX_SIZING_CYCLES = 10
 #: Most cycles a confirmation run is extended to until its last cycle is periodic
 #: (:func:`settled_run`; the run is made again with twice the cycles each time).
 MAX_SETTLE_CYCLES = 16
-#: The periodic cycle's limit: its kinetic energy's change over the energy turned over
-#: (:attr:`hymac.simulation.drive_energy.DriveEnergy.periodic`).
-PERIODIC_SHARE = 0.01
 
 #: Largest flywheel tried on the induction motor's shaft [kg m^2]: a solid steel disc 2 m
 #: across and 0.8 m thick (20 t; ``J = rho pi h r^4 / 2 = 7850 pi 0.8 / 2 = 9.9e3``), far
@@ -184,7 +184,7 @@ def two_input_parts(machine, analysis, cat: DriveCatalogue, rules: DriveSizingRu
 def _share(bus_energy) -> float:
     """|Delta E_kin| / turnover of a run's last cycle
     (:class:`hymac.simulation.drive_energy.DriveEnergy`). [-]"""
-    return abs(bus_energy.kinetic_change_J) / max(bus_energy.turnover_J, 1e-300)
+    return abs(bus_energy.periodicity_change_J) / max(bus_energy.turnover_J, 1e-300)
 
 
 def settled_run(run, cycles: int):
@@ -302,7 +302,8 @@ def _ac_walk(machine, analysis, fixed, cat, rules, cycles, bus, runs_out: dict, 
                        kinetic_change_share=_share(be))
             if not be.periodic:
                 fails.append(f"the last of {sim.cycles} cycles is not yet periodic (kinetic "
-                             f"energy changed by {be.kinetic_change_J:.3g} J against "
+                             f"energy changed by {be.periodicity_change_J:.3g} J over "
+                             f"{be.periodicity_basis} against "
                              f"{be.turnover_J:.3g} J turned over, limit "
                              f"{PERIODIC_SHARE * 100:g} %): its heating figures are a "
                              "transient's")
