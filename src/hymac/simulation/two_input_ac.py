@@ -685,12 +685,18 @@ def turn_rotor_fit(sim, peaks, run, linkage):
     current-loop sample, as every printed extreme: the runs ``run(c)`` recorded at every
     sample (:func:`hymac.simulation.two_input_machine.run_machine`'s), cut to the turn
     ``peaks.start ... peaks.end`` (with the two samples bracketing its ends), the servo's peak ``peaks.servo_peak_torque`` (the one
-    stdout, ``summary.json`` and the report print).  The fit's warning is replaced.
+    stdout, ``summary.json`` and the report print).  The fit's warning is replaced, and so
+    are the warnings on the servo's speed and the induction motor's torque peaks
+    (:func:`_peak_warnings`, judged at the turn's peaks ``peaks.servo_speed``,
+    ``peaks.motor_torque`` instead of the samples').
     ``sim`` unchanged where it has no fit (a model without one, a motor without rotor
     inertia)."""
     from types import SimpleNamespace
-    old = (getattr(sim, "drives", None) or {}).get("servo", {}).get("rotor_fit")
-    if old is None or peaks is None:
+    if peaks is None or not getattr(sim, "drives", None):
+        return sim
+    sim = _turn_peak_warnings(sim, peaks)
+    old = sim.drives.get("servo", {}).get("rotor_fit")
+    if old is None:
         return sim
     recs = [run(c) for c in range(max(1, int(sim.cycles) - 1), int(sim.cycles) + 1)]
     col = {k: np.concatenate([np.asarray(getattr(r, k), float) for r in recs])
@@ -707,6 +713,22 @@ def turn_rotor_fit(sim, peaks, run, linkage):
     drives = {**sim.drives, "servo": {**sv, "rotor_fit": fit}}
     warnings = tuple(w for w in sim.warnings if w not in stale)
     return replace(sim, drives=drives, warnings=warnings + _fit_warnings(sv["motor"], fit))
+
+
+def _turn_peak_warnings(sim, peaks):
+    """``sim`` with :func:`_peak_warnings` judged at the last crank turn's peaks of
+    ``peaks`` (the printed servo speed and motor torque) instead of the samples'."""
+    sv, cs = sim.drives["servo"], sim.drives.get("constant_speed_motor", {})
+    if "max_speed_rad_s" not in sv:
+        return sim
+    lim = {"servo": sv["motor"], "max_speed": sv["max_speed_rad_s"],
+           "constant": cs.get("motor"), "breakdown": cs.get("breakdown_torque_Nm")}
+    kinds = (f"the servo ({lim['servo']}) reaches ", f"{lim['constant']} reaches ")
+    kept = tuple(w for w in sim.warnings if not any(
+        w.startswith(k) for k in kinds[:1 if lim["breakdown"] is None else 2]))
+    new = _peak_warnings(lim, abs(peaks.servo_speed.peak.value),
+                         abs(peaks.motor_torque.peak.value))
+    return replace(sim, warnings=kept + new)
 
 
 def _fit_warnings(name, fit: dict | None) -> tuple:
@@ -738,10 +760,13 @@ def _drives(setup: ACSetup, limits) -> dict:
                                 "encoder_counts": g.counts},
                       "control_sample_s": setup.ts, "rk4_substeps": setup.substeps,
                       "voltage_limited_share": float(limits[0]),
-                      "current_limited_share": float(limits[1])},
+                      "current_limited_share": float(limits[1]),
+                      "max_speed_rad_s": float(setup.pmsm.max_speed)},
             "constant_speed_motor": (
                 {"kind": cd.kind, "motor": setup.induction.name, "supply": cd.supply,
-                 "gear_ratio": float(setup.p[D.N1])} if setup.induction is not None else
+                 "gear_ratio": float(setup.p[D.N1]),
+                 "breakdown_torque_Nm": float(setup.induction.breakdown_torque)}
+                if setup.induction is not None else
                 {"kind": "dc", "motor": setup.dc_motor.name or "dc shunt motor",
                  "supply": "armature voltage", "armature_voltage_V": float(setup.p[D.V1]),
                  "gear_ratio": float(setup.p[D.N1])}),
@@ -755,7 +780,7 @@ def _warnings(setup: ACSetup, te, t2, speed, limits) -> tuple:
     rated torque holds at the rated speed only), its speed ``speed`` [rad/s] above its
     maximum, the induction motor's torque ``te`` [N m] near its breakdown torque."""
     out = []
-    m, im = setup.pmsm, setup.induction
+    m = setup.pmsm
     for share, what in ((limits[1], "current limit (velocity-loop samples)"),
                         (limits[0], "voltage limit (current-loop samples)")):
         if share > 0.01:
@@ -768,12 +793,28 @@ def _warnings(setup: ACSetup, te, t2, speed, limits) -> tuple:
         out.append(f"the servo ({m.name}) runs at an RMS torque of {rms:.3g} N m, above its "
                    f"continuous (S1) {s1:.3g} N m at the cycle's mean speed "
                    f"{w_mean * 30 / np.pi:.4g} rpm: it would overheat")
-    top = float(np.max(np.abs(speed)))
-    if top > m.max_speed:
-        out.append(f"the servo ({m.name}) reaches {top:.4g} rad/s, above its maximum "
-                   f"{m.max_speed:.4g} rad/s")
-    peak = float(np.max(np.abs(te)))
-    if im is not None and peak > 0.9 * im.breakdown_torque:
-        out.append(f"{im.name} reaches {peak:.3g} N m, within 10 % of its breakdown torque "
-                   f"{im.breakdown_torque:.3g} N m")
+    return tuple(out) + _peak_warnings(_drives_limits(setup), float(np.max(np.abs(speed))),
+                                       float(np.max(np.abs(te))))
+
+
+def _drives_limits(setup: ACSetup) -> dict:
+    """The motors' names and the limits :func:`_peak_warnings` judges their peaks at
+    (``drives`` entries ``servo.max_speed_rad_s``, ``constant_speed_motor.breakdown_torque_Nm``)."""
+    im = setup.induction
+    return {"servo": setup.pmsm.name, "max_speed": float(setup.pmsm.max_speed),
+            "constant": None if im is None else im.name,
+            "breakdown": None if im is None else float(im.breakdown_torque)}
+
+
+def _peak_warnings(lim: dict, top: float, peak: float) -> tuple:
+    """The warnings on the servo's speed peak ``top`` [rad/s] above its maximum and the
+    induction motor's torque peak ``peak`` [N m] within 10 % of its breakdown torque, by the
+    limits ``lim`` of :func:`_drives_limits`."""
+    out = []
+    if top > lim["max_speed"]:
+        out.append(f"the servo ({lim['servo']}) reaches {top:.4g} rad/s, above its maximum "
+                   f"{lim['max_speed']:.4g} rad/s")
+    if lim["breakdown"] is not None and peak > 0.9 * lim["breakdown"]:
+        out.append(f"{lim['constant']} reaches {peak:.3g} N m, within 10 % of its breakdown "
+                   f"torque {lim['breakdown']:.3g} N m")
     return tuple(out)

@@ -142,3 +142,33 @@ def test_the_turn_s_kinetic_energy_is_taken_at_equal_crank_angles(monkeypatch):
                - kinetic(setup, rows(q[:1])[0])["kinetic"]) > 0.1     # 0.196 J
     q = np.linspace(0.3, 0.3 + 2.0 * math.pi - 0.196, 1201)       # lags: no whole turn
     assert turn_kinetic_change(setup, rows(q[:-1]), rows(q[-1:])[0]) is None
+
+
+def test_the_peak_warnings_are_judged_at_the_turn_s_peaks():
+    """The servo's speed and the induction motor's torque warnings state the last crank
+    turn's peaks (the printed ones), not the samples': a sampled warning is replaced, and
+    a peak the samples missed is warned of."""
+    from dataclasses import dataclass
+    from types import SimpleNamespace
+
+    from hymac.simulation.two_input_ac import _turn_peak_warnings
+
+    @dataclass(frozen=True)
+    class Run:
+        drives: dict
+        warnings: tuple
+
+    def peak(v):
+        return SimpleNamespace(peak=SimpleNamespace(value=v))
+    drives = {"servo": {"motor": "S", "max_speed_rad_s": 100.0},
+              "constant_speed_motor": {"motor": "IM", "breakdown_torque_Nm": 50.0}}
+    sampled = ("the servo (S) reaches 101 rad/s, above its maximum 100 rad/s",
+               "the servo (S) runs at an RMS torque of 9 N m, above ...", "other")
+    r = _turn_peak_warnings(Run(drives, sampled), SimpleNamespace(
+        servo_speed=peak(-104.5), motor_torque=peak(46.0)))
+    assert r.warnings == (sampled[1], sampled[2],
+                          "the servo (S) reaches 104.5 rad/s, above its maximum 100 rad/s",
+                          "IM reaches 46 N m, within 10 % of its breakdown torque 50 N m")
+    r = _turn_peak_warnings(Run(drives, sampled), SimpleNamespace(
+        servo_speed=peak(99.0), motor_torque=peak(44.0)))
+    assert r.warnings == sampled[1:]
