@@ -393,6 +393,7 @@ class _Energy:
 
     def __init__(self, change, turnover=100.0):
         self.kinetic_change_J, self.turnover_J = change, turnover
+        self.periodicity_change_J = change          # over one cycle of the machine
         self.periodic = abs(change) <= 0.01 * turnover
 
 
