@@ -455,7 +455,7 @@ def test_a_run_that_does_not_settle_confirms_nothing(press, catalogue, monkeypat
         seen.append(kw["cycles"])
         be = sim.energy_per_cycle
         return dataclasses.replace(sim, energy_per_cycle=dataclasses.replace(
-            be, kinetic_change_J=0.05 * be.turnover_J))
+            be, turn_kinetic_change_J=0.05 * be.turnover_J))   # the figure the rule reads
 
     monkeypatch.setattr(ac, "simulate_two_input_ac", drifting)
     monkeypatch.setattr(tis, "MAX_SETTLE_CYCLES", 4)
