@@ -23,6 +23,12 @@ then closes to the run's own energy residual (:func:`hymac.simulation.two_input_
 energy_balance`: the same quadratures, the linkage's potential energy included) plus the
 bus's periodic state (``Delta E_capacitor`` within 1e-12 of its clamp energy).
 
+Periodicity (:attr:`hymac.simulation.drive_energy.DriveEnergy.periodic`): the kinetic
+energy's change over the last crank turn, at equal crank angles
+(:func:`turn_kinetic_change`), not over the period: the induction motor's slip makes the
+crank's turn differ from the design period, and the run repeats per turn.  The intervals,
+the heating and the buses above stay the design period's.
+
 Heating: the cycle-mean losses are those of the balance, ``P_w20 = E_cu2 / D``,
 ``P_h = E_fe2 / D`` (PMSM, copper at 20 degC as the kernel's resistance) and
 ``P_w = (E_rotor + E_stator) / D`` (induction), ``D`` the period, through each motor's
