@@ -613,9 +613,44 @@ def loop_setup(machine, analysis, flywheel_inertia=None, cycles=3, bandwidth=60.
                  else (None, "exact: a table needs the compiled loop (engine 'numba', a "
                              "five-bar or press, a ProcessLoad or none; the differential's "
                              "terms are closed forms)"))
-    return LoopSetup(analysis.linkage, control, part.command, ff, part.designed,
-                     load, y0, period, period / steps, steps, cycles, keep, compiled, table,
-                     part.designed_coef, part.feed_forward)
+    return _build(LoopSetup, _SETUP_FIELDS, dict(
+        linkage=analysis.linkage, control=control, command=part.command, feed_forward=ff,
+        designed=part.designed, load=load, y0=y0, period=period, h=period / steps,
+        steps=steps, cycles=cycles, keep=keep, compiled=compiled, table=table,
+        designed_coef=part.designed_coef, design_feed_forward=part.feed_forward))
+
+
+def _fields_of(cls) -> dict:
+    """The fields of the frozen dataclass ``cls`` in their order, each at its default
+    (None where it has none): :func:`_build`'s start."""
+    out = {}
+    for f in dataclasses.fields(cls):
+        if f.default_factory is not dataclasses.MISSING:
+            raise TypeError(f"{cls.__name__}.{f.name}: a default factory")
+        out[f.name] = None if f.default is dataclasses.MISSING else f.default
+    return out
+
+
+def _build(cls, template: dict, fields: dict):
+    """``cls(**fields)`` of a frozen dataclass without a ``__post_init__``, its instance
+    dictionary filled at once: the generated ``__init__`` sets each field through
+    ``object.__setattr__`` (~3 us for :class:`LoopSetup`, ~5 us for the 32 fields of
+    :class:`SimulationResult`: part of a run's fixed cost, README "Speed").  The same
+    object: its fields in their order, the others at their defaults, ``==``,
+    ``dataclasses.replace`` and pickling unchanged (tests).  ``template``: the class'
+    :func:`_fields_of`; ``fields`` must hold every field without a default (the callers
+    here do) and no other name (a TypeError)."""
+    d = template.copy()
+    d.update(fields)
+    if len(d) != len(template):
+        raise TypeError(f"{cls.__name__}: unknown fields {sorted(set(d) - set(template))}")
+    obj = object.__new__(cls)
+    obj.__dict__.update(d)
+    return obj
+
+
+_SETUP_FIELDS = _fields_of(LoopSetup)
+_RESULT_FIELDS = _fields_of(SimulationResult)
 
 
 @functools.lru_cache(maxsize=64)
@@ -729,13 +764,18 @@ def _load_free(part, link, n2: float) -> CubicSpline:
     return hit
 
 
+#: :func:`load_arrays` without a load: built once (the kernels only read them).
+_NO_LOAD = (np.zeros(2), np.zeros(2), 0)
+
+
 def load_arrays(load):
     """The compiled loops' load arrays ``(lpos, lforce, stroke)`` of ``load``: positions
-    [m], forces [N] and the stroke code (:data:`STROKE_CODES`); zeros without a load, None
-    for a load the kernels cannot take (not a :class:`~hymac.motion.spec.ProcessLoad`)."""
-    from hymac.motion.spec import ProcessLoad
+    [m], forces [N] and the stroke code (:data:`STROKE_CODES`); zeros without a load (one
+    shared pair, which no kernel writes), None for a load the kernels cannot take (not a
+    :class:`~hymac.motion.spec.ProcessLoad`)."""
     if load is None:
-        return np.zeros(2), np.zeros(2), 0
+        return _NO_LOAD
+    from hymac.motion.spec import ProcessLoad
     if isinstance(load, ProcessLoad):
         return (np.array(load.position, float), np.array(load.force, float),
                 STROKE_CODES[load.stroke])
@@ -924,10 +964,14 @@ def _result(setup: LoopSetup, out, T1, T2, integrator="rk4", evaluations=None,
             terms, err = "table", dict(setup.table[2])
         else:
             terms = setup.table[1]
-    return SimulationResult(tt, q1, w1, q2, w2, u, ud, np.asarray(T2, float),
-                            np.asarray(T1, float),
-                            float((w_hi - w_lo) / w1.mean()), float(track), terms, err,
-                            q2_command=q2c, reductions=(float(ctrl[3]), float(ctrl[4])),
-                            cycles=setup.cycles, steps=setup.steps, period=setup.period,
-                            integrator=integrator, evaluations=evaluations,
-                            warnings=warnings, **fields)
+    # the mean as ndarray.mean takes it (the same pairwise sum over the count), without
+    # its Python wrapper
+    mean = np.add.reduce(w1) / w1.shape[0]
+    fields.update(t=tt, q1=q1, w1=w1, q2=q2, w2=w2, u=u, u_design=ud, servo_torque=T2,
+                  motor_torque=np.asarray(T1, float),
+                  speed_fluctuation=float((w_hi - w_lo) / mean), tracking_error=float(track),
+                  terms=terms, table_error=err, q2_command=q2c,
+                  reductions=(float(ctrl[3]), float(ctrl[4])), cycles=setup.cycles,
+                  steps=setup.steps, period=setup.period, integrator=integrator,
+                  evaluations=evaluations, warnings=warnings)
+    return _build(SimulationResult, _RESULT_FIELDS, fields)

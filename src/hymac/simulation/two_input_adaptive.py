@@ -232,6 +232,25 @@ def _root(eight, err):
 
 
 @cached_njit(forceinline=True, **_JIT)
+def _below(eight, err, h_abs, proposal):
+    """Whether the grown step ``h_abs * 0.9 err^(-1/(q+1))`` (before the factor's caps,
+    which only lower it) is surely below ``proposal``: ``err proposal^(q+1) > (0.9
+    h_abs)^(q+1) (1 + 1e-9)``, by multiplications (the margin is far above the rounding of
+    both sides and of :func:`_root`).  After a step cut short at a knot or a switch the
+    controller then resumes ``proposal`` whatever the root, so it need not be taken: the
+    same steps, bit for bit (on the press' knot floor most steps; the root cost ~25 ns of
+    the chain a step)."""
+    x = _SAFETY * h_abs
+    x2 = x * x
+    p2 = proposal * proposal
+    if eight:
+        x4 = x2 * x2
+        p4 = p2 * p2
+        return err * (p4 * p4) > (x4 * x4) * (1.0 + 1e-9)
+    return err * (p2 * p2 * proposal) > (x2 * x2 * x) * (1.0 + 1e-9)
+
+
+@cached_njit(forceinline=True, **_JIT)
 def _dense8(K, y, yn, h, t, t_new, ts, j, out):
     """Write the samples ``ts[j:]`` inside the step ``(t, t + h]`` from DOP853's 7th-order
     dense output (scipy's ``Dop853DenseOutput``; the 3 extra stages already in ``K``);
@@ -411,13 +430,16 @@ def adaptive(eight, y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, al
             nfev += ns
             err = _error(eight, K, y, yn, h, h_abs, rtol, atol)
             if err < 1.0:
-                factor = _MAX_FACTOR if err == 0.0 else min(_MAX_FACTOR,
-                                                             _SAFETY * _root(eight, err))
-                if step_rejected:
-                    factor = min(1.0, factor)
-                h_abs *= factor
-                if (capped or ecap) and h_abs < proposal:   # a short step to a knot
-                    h_abs = proposal                # or a switch: resume the controller's
+                if (capped or ecap) and _below(eight, err, h_abs, proposal):
+                    h_abs = proposal                # (the same, without the root)
+                else:
+                    factor = _MAX_FACTOR if err == 0.0 else min(_MAX_FACTOR,
+                                                                 _SAFETY * _root(eight, err))
+                    if step_rejected:
+                        factor = min(1.0, factor)
+                    h_abs *= factor
+                    if (capped or ecap) and h_abs < proposal:   # a short step to a knot
+                        h_abs = proposal            # or a switch: resume the controller's
                 if stroke != 0:
                     count[2] += EVAL_CROSSED
                     if event_crossed(t, t_new, yn, ev, prm, ctrl, breaks, cmd, ff, lpos,

@@ -711,11 +711,14 @@ def sample_figures(states, ctrl, breaks, cmd, ff, designed, prm):
     nan_u = False
     for i in range(n):
         q1, q2, w1, w2 = states[i, 0], states[i, 1], states[i, 2], states[i, 3]
-        t1[i], t2[i] = _torques(q1, w1, q2, w2, ctrl, breaks, cmd, ff)
-        u[i] = direct_terms(q1, q2, 0.0, 0.0, prm)[7]
+        # one interval for the three splines (:func:`_torques`' operations, its locate
+        # shared with the designed output's and the command's)
         j, s = _locate(q1 - ctrl[Q10], breaks)
+        c = _cubic(cmd, j, s, 0)
+        t1[i], t2[i] = _laws(c, _cubic(cmd, j, s, 1), _cubic(ff, j, s, 0), w1, q2, w2, ctrl)
+        u[i] = direct_terms(q1, q2, 0.0, 0.0, prm)[7]
         ud[i] = _cubic(designed, j, s, 0)
-        q2c[i] = ctrl[Q20] + _cubic(cmd, j, s, 0)
+        q2c[i] = ctrl[Q20] + c
         if w1 != w1:
             nan_w = True
         else:

@@ -96,3 +96,29 @@ def test_the_method_pieces():
         assert ad._root(False, e) == e ** -0.2
     np.testing.assert_allclose(ad.A5.sum(axis=1), ad.C5, atol=1e-15)
     assert ad.NS8 == 12 and ad.NS8_DENSE == 16 and ad.NS5 == 6
+
+
+def test_the_root_is_skipped_only_where_it_cannot_matter():
+    # after a step cut short at a knot the controller resumes ``proposal`` unless the
+    # grown step ``h 0.9 err^(-1/(q+1))`` reaches it; ``_below`` says it cannot, without
+    # the root: wherever it says so, the grown step (before the factor's caps, which only
+    # lower it) is below the proposal, and near the boundary it declines (so the root is
+    # taken and decides); a test that fails if the margin or the powers are wrong
+    rng = np.random.default_rng(14)
+    for eight in (True, False):
+        q1 = 8.0 if eight else 5.0
+        said = 0
+        for _ in range(20000):
+            err = 10.0 ** rng.uniform(-14, 0)
+            h = 10.0 ** rng.uniform(-7, -1)
+            proposal = h * 10.0 ** rng.uniform(-0.5, 2.0)
+            if ad._below(eight, err, h, proposal):
+                said += 1
+                assert h * ad._SAFETY * ad._root(eight, err) < proposal
+        assert 1000 < said < 19000
+        # at the boundary itself (err = (0.9 h / proposal)^(q+1)) it declines
+        h, proposal = 1e-3, 4e-3
+        err = (ad._SAFETY * h / proposal) ** q1
+        for e in (err, err * (1 + 1e-12), err * (1 - 1e-12)):
+            assert not ad._below(eight, e, h, proposal)
+        assert ad._below(eight, err * (1 + 1e-6), h, proposal)

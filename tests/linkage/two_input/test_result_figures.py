@@ -13,7 +13,8 @@ import pytest
 from hymac.analysis.two_input import analyse_two_input
 from hymac.config_two_input import load_two_input
 from hymac.linkage.two_input.compiled import outputs
-from hymac.simulation.two_input import _result, _run_compiled, loop_setup, simulate_two_input
+from hymac.simulation.two_input import (SimulationResult, _build, _fields_of, _result,
+                                        _run_compiled, loop_setup, simulate_two_input)
 from hymac.simulation.two_input_kernel import loop_torques, sample_figures
 
 EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
@@ -90,3 +91,19 @@ def test_designed_coefficients_need_the_commands_knots(press):
     st = loop_setup(mach, a, cycles=1, samples=72, steps=720)
     assert st.designed_coef is not None
     np.testing.assert_array_equal(st.designed.x, st.command.x)
+
+
+def test_the_result_built_at_once_is_the_dataclass(press):
+    # _build fills the frozen result's dictionary at once: the same fields in the same
+    # order as the dataclass' own __init__, replace() and a wrong name refused
+    mach, a = press
+    res = simulate_two_input(mach, a, cycles=1, samples=72, steps=720)
+    names = [f.name for f in dataclasses.fields(SimulationResult)]
+    again = SimulationResult(**{k: getattr(res, k) for k in names})
+    assert list(vars(res)) == list(vars(again)) == names
+    assert all(getattr(res, k) is getattr(again, k) for k in names)
+    assert dataclasses.replace(res, steps=1).steps == 1
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        res.steps = 2
+    with pytest.raises(TypeError, match="stepz"):
+        _build(SimulationResult, _fields_of(SimulationResult), {"stepz": 1})
