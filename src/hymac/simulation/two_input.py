@@ -425,7 +425,7 @@ def _simulate_dop853(setup: LoopSetup, engine: str, tolerance: float,
                     if stroke != 0 else None)
         return _result(setup, out, None, None, integrator, int(stats[0]) + int(count[2]),
                        warn, () if switches is None else switches.sticks,
-                       load_switches=switches, tolerance=tolerance)
+                       load_switches=switches, tolerance=tolerance, times=ts)
     from scipy.integrate import solve_ivp
     rhs = loop_rhs(setup, engine if engine != "numba" else "python")
     method = "RK45" if integrator == "dopri5" else "DOP853"
@@ -603,7 +603,8 @@ def loop_setup(machine, analysis, flywheel_inertia=None, cycles=3, bandwidth=60.
     keep = _keep(steps, samples)
     y0 = np.array([part.q10, part.q20, part.w_nom, part.w20])
     ff = _load_free(part, analysis.linkage, float(n2)) if state_ff else part.feed_forward
-    compiled = _compiled_form(part, load, ff)
+    compiled = _compiled_form(part, load, ff, part.free_coef.get(float(n2)) if state_ff
+                              else None)
     table = None
     if kernel_table is not None:
         from hymac.linkage.two_input.compiled import is_differential
@@ -684,6 +685,7 @@ class _AnalysisPart:
     #: a process force (None: none), for :func:`_load_free`.
     design: tuple | None = None
     free: dict = field(default_factory=dict)       # n2 -> :func:`_load_free`'s spline
+    free_coef: dict = field(default_factory=dict)  # n2 -> its coefficients, contiguous
 
     @functools.cached_property
     def designed_coef(self) -> np.ndarray | None:
@@ -761,6 +763,7 @@ def _load_free(part, link, n2: float) -> CubicSpline:
         else:
             lt = -force * np.asarray(link.output_derivatives(q1, q2).u2, float) / n2
         hit = part.free[n2] = _periodic(phase, torque - lt)
+        part.free_coef[n2] = np.ascontiguousarray(hit.c)
     return hit
 
 
@@ -782,9 +785,11 @@ def load_arrays(load):
     return None
 
 
-def _compiled_form(part, load, ff=None):
+def _compiled_form(part, load, ff=None, ff_coef=None):
     """The compiled loop's arrays (:attr:`LoopSetup.compiled`), the feed-forward ``ff``
-    (default the analysis' spline)."""
+    (default the analysis' spline; ``ff_coef`` its coefficients as a contiguous array when
+    they are at hand: :func:`_load_free`'s, kept with its spline, since taking them again
+    cost ~5 us a run)."""
     if part.packed is None:
         return None
     arrays = load_arrays(load)
@@ -794,7 +799,7 @@ def _compiled_form(part, load, ff=None):
     prm, bodies = part.packed
     breaks, cc, fc = part.spline_arrays
     if ff is not None and ff is not part.feed_forward:
-        fc = np.ascontiguousarray(ff.c)
+        fc = ff_coef if ff_coef is not None else np.ascontiguousarray(ff.c)
     return (prm, bodies, breaks, cc, fc, lpos, lforce, np.int64(stroke))
 
 
@@ -927,15 +932,16 @@ def _sample_load_torques(setup: LoopSetup, out, tt, sticks=()) -> np.ndarray | N
 
 
 def _result(setup: LoopSetup, out, T1, T2, integrator="rk4", evaluations=None,
-            warnings=(), sticks=(), **fields) -> SimulationResult:
+            warnings=(), sticks=(), times=None, **fields) -> SimulationResult:
     """The :class:`SimulationResult` of the states ``out`` at the sample instants; ``T1,
     T2`` the torques there, or None with the compiled form (then the torques, the output,
     the designed output and the command come from one compiled call,
     :func:`~hymac.simulation.two_input_kernel.sample_figures`); ``sticks``: the load's
     stick intervals (``LoadSwitches.sticks``, no load feed-forward there); ``fields``:
-    further fields of the result (``tolerance``, ``load_switches``)."""
+    further fields of the result (``tolerance``, ``load_switches``); ``times``: the
+    sample instants when the caller has them (:func:`_sample_times`)."""
     q1, q2, w1, w2 = out.T
-    tt = _sample_times(setup)
+    tt = _sample_times(setup) if times is None else times
     ctrl = setup.control
     if setup.compiled is not None and T1 is None and setup.designed_coef is not None:
         prm, _, breaks, cc, fc = setup.compiled[:5]

@@ -238,8 +238,9 @@ def _below(eight, err, h_abs, proposal):
     h_abs)^(q+1) (1 + 1e-9)``, by multiplications (the margin is far above the rounding of
     both sides and of :func:`_root`).  After a step cut short at a knot or a switch the
     controller then resumes ``proposal`` whatever the root, so it need not be taken: the
-    same steps, bit for bit (on the press' knot floor most steps; the root cost ~25 ns of
-    the chain a step)."""
+    same steps, bit for bit (the root, a ``pow`` call, is in the step's dependent chain:
+    the press' dopri5 kernel at 1e-7, 722 steps, took 477 us against 498 us with it,
+    README "Speed")."""
     x = _SAFETY * h_abs
     x2 = x * x
     p2 = proposal * proposal
