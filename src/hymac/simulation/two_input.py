@@ -635,8 +635,9 @@ def _fields_of(cls) -> dict:
 def _build(cls, template: dict, fields: dict):
     """``cls(**fields)`` of a frozen dataclass without a ``__post_init__``, its instance
     dictionary filled at once: the generated ``__init__`` sets each field through
-    ``object.__setattr__`` (~3 us for :class:`LoopSetup`, ~5 us for the 32 fields of
-    :class:`SimulationResult`: part of a run's fixed cost, README "Speed").  The same
+    ``object.__setattr__`` (:class:`LoopSetup` 2.8 us against 1.0 us here, the 32 fields
+    of :class:`SimulationResult` 5.8 against 1.5 us: part of a run's fixed cost, README
+    "Speed").  The same
     object: its fields in their order, the others at their defaults, ``==``,
     ``dataclasses.replace`` and pickling unchanged (tests).  ``template``: the class'
     :func:`_fields_of`; ``fields`` must hold every field without a default (the callers
