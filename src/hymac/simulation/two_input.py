@@ -448,7 +448,7 @@ def _simulate_dop853(setup: LoopSetup, engine: str, tolerance: float,
                     if stroke != 0 else None)
         return _result(setup, out, None, None, integrator, int(stats[0]) + int(count[2]),
                        warn, () if switches is None else switches.sticks,
-                       load_switches=switches, tolerance=tolerance)
+                       load_switches=switches, tolerance=tolerance, times=ts)
     from scipy.integrate import solve_ivp
     rhs = loop_rhs(setup, engine if engine != "numba" else "python")
     method = "RK45" if integrator == "dopri5" else "DOP853"
@@ -626,7 +626,8 @@ def loop_setup(machine, analysis, flywheel_inertia=None, cycles=3, bandwidth=60.
     keep = _keep(steps, samples)
     y0 = np.array([part.q10, part.q20, part.w_nom, part.w20])
     ff = _load_free(part, analysis.linkage, float(n2)) if state_ff else part.feed_forward
-    compiled = _compiled_form(part, load, ff)
+    compiled = _compiled_form(part, load, ff, part.free_coef.get(float(n2)) if state_ff
+                              else None)
     table = None
     if kernel_table is not None:
         from hymac.linkage.two_input.compiled import is_differential
@@ -636,9 +637,45 @@ def loop_setup(machine, analysis, flywheel_inertia=None, cycles=3, bandwidth=60.
                  else (None, "exact: a table needs the compiled loop (engine 'numba', a "
                              "five-bar or press, a ProcessLoad or none; the differential's "
                              "terms are closed forms)"))
-    return LoopSetup(analysis.linkage, control, part.command, ff, part.designed,
-                     load, y0, period, period / steps, steps, cycles, keep, compiled, table,
-                     part.designed_coef, part.feed_forward)
+    return _build(LoopSetup, _SETUP_FIELDS, dict(
+        linkage=analysis.linkage, control=control, command=part.command, feed_forward=ff,
+        designed=part.designed, load=load, y0=y0, period=period, h=period / steps,
+        steps=steps, cycles=cycles, keep=keep, compiled=compiled, table=table,
+        designed_coef=part.designed_coef, design_feed_forward=part.feed_forward))
+
+
+def _fields_of(cls) -> dict:
+    """The fields of the frozen dataclass ``cls`` in their order, each at its default
+    (None where it has none): :func:`_build`'s start."""
+    out = {}
+    for f in dataclasses.fields(cls):
+        if f.default_factory is not dataclasses.MISSING:
+            raise TypeError(f"{cls.__name__}.{f.name}: a default factory")
+        out[f.name] = None if f.default is dataclasses.MISSING else f.default
+    return out
+
+
+def _build(cls, template: dict, fields: dict):
+    """``cls(**fields)`` of a frozen dataclass without a ``__post_init__``, its instance
+    dictionary filled at once: the generated ``__init__`` sets each field through
+    ``object.__setattr__`` (:class:`LoopSetup` 2.8 us against 1.0 us here, the 32 fields
+    of :class:`SimulationResult` 5.8 against 1.5 us: part of a run's fixed cost, README
+    "Speed").  The same
+    object: its fields in their order, the others at their defaults, ``==``,
+    ``dataclasses.replace`` and pickling unchanged (tests).  ``template``: the class'
+    :func:`_fields_of`; ``fields`` must hold every field without a default (the callers
+    here do) and no other name (a TypeError)."""
+    d = template.copy()
+    d.update(fields)
+    if len(d) != len(template):
+        raise TypeError(f"{cls.__name__}: unknown fields {sorted(set(d) - set(template))}")
+    obj = object.__new__(cls)
+    obj.__dict__.update(d)
+    return obj
+
+
+_SETUP_FIELDS = _fields_of(LoopSetup)
+_RESULT_FIELDS = _fields_of(SimulationResult)
 
 
 @functools.lru_cache(maxsize=64)
@@ -672,6 +709,7 @@ class _AnalysisPart:
     #: a process force (None: none), for :func:`_load_free`.
     design: tuple | None = None
     free: dict = field(default_factory=dict)       # n2 -> :func:`_load_free`'s spline
+    free_coef: dict = field(default_factory=dict)  # n2 -> its coefficients, contiguous
 
     @functools.cached_property
     def designed_coef(self) -> np.ndarray | None:
@@ -749,25 +787,33 @@ def _load_free(part, link, n2: float) -> CubicSpline:
         else:
             lt = -force * np.asarray(link.output_derivatives(q1, q2).u2, float) / n2
         hit = part.free[n2] = _periodic(phase, torque - lt)
+        part.free_coef[n2] = np.ascontiguousarray(hit.c)
     return hit
+
+
+#: :func:`load_arrays` without a load: built once (the kernels only read them).
+_NO_LOAD = (np.zeros(2), np.zeros(2), 0)
 
 
 def load_arrays(load):
     """The compiled loops' load arrays ``(lpos, lforce, stroke)`` of ``load``: positions
-    [m], forces [N] and the stroke code (:data:`STROKE_CODES`); zeros without a load, None
-    for a load the kernels cannot take (not a :class:`~hymac.motion.spec.ProcessLoad`)."""
-    from hymac.motion.spec import ProcessLoad
+    [m], forces [N] and the stroke code (:data:`STROKE_CODES`); zeros without a load (one
+    shared pair, which no kernel writes), None for a load the kernels cannot take (not a
+    :class:`~hymac.motion.spec.ProcessLoad`)."""
     if load is None:
-        return np.zeros(2), np.zeros(2), 0
+        return _NO_LOAD
+    from hymac.motion.spec import ProcessLoad
     if isinstance(load, ProcessLoad):
         return (np.array(load.position, float), np.array(load.force, float),
                 STROKE_CODES[load.stroke])
     return None
 
 
-def _compiled_form(part, load, ff=None):
+def _compiled_form(part, load, ff=None, ff_coef=None):
     """The compiled loop's arrays (:attr:`LoopSetup.compiled`), the feed-forward ``ff``
-    (default the analysis' spline)."""
+    (default the analysis' spline; ``ff_coef`` its coefficients as a contiguous array when
+    they are at hand: :func:`_load_free`'s, kept with its spline, since taking them again
+    cost ~5 us a run)."""
     if part.packed is None:
         return None
     arrays = load_arrays(load)
@@ -777,7 +823,7 @@ def _compiled_form(part, load, ff=None):
     prm, bodies = part.packed
     breaks, cc, fc = part.spline_arrays
     if ff is not None and ff is not part.feed_forward:
-        fc = np.ascontiguousarray(ff.c)
+        fc = ff_coef if ff_coef is not None else np.ascontiguousarray(ff.c)
     return (prm, bodies, breaks, cc, fc, lpos, lforce, np.int64(stroke))
 
 
@@ -943,16 +989,17 @@ def _stick_feed(setup: LoopSetup, out, tt, sticks) -> tuple:
 
 
 def _result(setup: LoopSetup, out, T1, T2, integrator="rk4", evaluations=None,
-            warnings=(), sticks=(), **fields) -> SimulationResult:
+            warnings=(), sticks=(), times=None, **fields) -> SimulationResult:
     """The :class:`SimulationResult` of the states ``out`` at the sample instants; ``T1,
     T2`` the torques there, or None with the compiled form (then the torques, the output,
     the designed output and the command come from one compiled call,
     :func:`~hymac.simulation.two_input_kernel.sample_figures`); ``sticks``: the load's
     stick intervals (``LoadSwitches.sticks``, the holding force's feed-forward there,
     :func:`_stick_feed`); ``fields``:
-    further fields of the result (``tolerance``, ``load_switches``)."""
+    further fields of the result (``tolerance``, ``load_switches``); ``times``: the
+    sample instants when the caller has them (:func:`_sample_times`)."""
     q1, q2, w1, w2 = out.T
-    tt = _sample_times(setup)
+    tt = _sample_times(setup) if times is None else times
     ctrl = setup.control
     if setup.compiled is not None and T1 is None and setup.designed_coef is not None:
         prm, _, breaks, cc, fc = setup.compiled[:5]
@@ -984,10 +1031,14 @@ def _result(setup: LoopSetup, out, T1, T2, integrator="rk4", evaluations=None,
             terms, err = "table", dict(setup.table[2])
         else:
             terms = setup.table[1]
-    return SimulationResult(tt, q1, w1, q2, w2, u, ud, np.asarray(T2, float),
-                            np.asarray(T1, float),
-                            float((w_hi - w_lo) / w1.mean()), float(track), terms, err,
-                            q2_command=q2c, reductions=(float(ctrl[3]), float(ctrl[4])),
-                            cycles=setup.cycles, steps=setup.steps, period=setup.period,
-                            integrator=integrator, evaluations=evaluations,
-                            warnings=warnings, **fields)
+    # the mean as ndarray.mean takes it (the same pairwise sum over the count), without
+    # its Python wrapper
+    mean = np.add.reduce(w1) / w1.shape[0]
+    fields.update(t=tt, q1=q1, w1=w1, q2=q2, w2=w2, u=u, u_design=ud, servo_torque=T2,
+                  motor_torque=np.asarray(T1, float),
+                  speed_fluctuation=float((w_hi - w_lo) / mean), tracking_error=float(track),
+                  terms=terms, table_error=err, q2_command=q2c,
+                  reductions=(float(ctrl[3]), float(ctrl[4])), cycles=setup.cycles,
+                  steps=setup.steps, period=setup.period, integrator=integrator,
+                  evaluations=evaluations, warnings=warnings)
+    return _build(SimulationResult, _RESULT_FIELDS, fields)
