@@ -393,6 +393,7 @@ def analyse_motion(rig: Rig, spec: MotionSpec, arrangements: Sequence[str] = ARR
             period, core["revolutions"])
     crank_ext, crank_jumps, results = _with_extremes(rig, spec, core, results, singular_knots,
                                                      couplings, method, warnings, exact)
+    results = _with_speed_steps(linkage, spec, core, results)
     basis = results.pop("reversed-programmable", None)
     return MotionAnalysis(
         name=spec.name, spec=spec, t=core["t"], x=core["x"], v=core["v"], a=core["a"],
@@ -438,6 +439,48 @@ def _with_extremes(rig, spec, core, results, singular_knots, couplings, method, 
             f"the {j.quantity} jumps {j.left:.6g} -> {j.right:.6g} {j.unit}" for j in here)
             + ": the extremes there are one-sided limits (exact)")
     return ext.crank, list(ext.crank_jumps), out
+
+
+def _speed_steps(linkage, spec, core) -> list:
+    """``[(w3-, w3+, J)]``: the crank's speed jumps at the slider-crank's dead centres
+    (:func:`~hymac.analysis.feasibility.dead_centre_speed_steps`), signed by the sampled
+    crank speed either side, with the crank's effective inertia ``J`` there. [rad/s,
+    kg m^2]"""
+    steps = dead_centre_speed_steps(spec.profile, linkage)
+    t, omega = np.asarray(core["t"]), np.asarray(core["omega"])
+    n, out = len(t), []
+    dt = spec.profile.period / n
+    for s in steps:
+        k = int(round((s.time - t[0]) / dt)) % n
+        sign_b = math.copysign(1.0, omega[(k - 1) % n] or 1.0)
+        sign_a = math.copysign(1.0, omega[(k + 1) % n] or 1.0)
+        theta = linkage.dead_centres[0 if s.dead_centre == "outer" else 1]
+        J = float(np.asarray(linkage.effective_inertia(np.array([theta]))[0]).ravel()[0])
+        out.append((sign_b * s.speed_before, sign_a * s.speed_after, J))
+    return out
+
+
+def _with_speed_steps(linkage, spec, core, results) -> dict:
+    """``results`` with each drive's energies holding its impulse work at the crank's
+    speed jumps (:func:`.two_input_balance.crank_jump_energies`, the same shares as
+    ``hymac two-input``'s 2-DOF impulse); the motion's energies only (drives with
+    ``integrals``), the samples' stay as they are (labelled so)."""
+    steps = _speed_steps(linkage, spec, core)
+    if not steps:
+        return results
+    from hymac.analysis.two_input_balance import crank_jump_energies, with_jump_energies
+    out = {}
+    for name, res in results.items():
+        total = {}
+        for before, after, J in steps:
+            for role, (m, r) in crank_jump_energies(res.coupling, J, res.constant_speed,
+                                                    before, after).items():
+                a, b = total.get(role, (0.0, 0.0))
+                total[role] = (a + m, b + r)
+        kw = {role: with_jump_energies(getattr(res, role), *mr) for role, mr in total.items()
+              if getattr(res, role) is not None}
+        out[name] = replace(res, **kw) if kw else res
+    return out
 
 
 def _crank_side(rig: Rig, spec: MotionSpec, points: int, method: str, slider_force,

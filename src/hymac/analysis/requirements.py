@@ -104,8 +104,17 @@ class DriveRequirement:
 
     def metrics(self) -> dict:
         """The figures of ``summary.json`` (units in the key names): :meth:`figures` (min/max
-        from :attr:`extremes`, each with how it was obtained) and the :attr:`jumps`."""
-        return {**self.figures().to_dict(), "jumps": [j.to_dict() for j in self.jumps]}
+        from :attr:`extremes`, each with how it was obtained) and the :attr:`jumps`; where
+        the energies hold the impulse work at velocity jumps
+        (:func:`hymac.analysis.two_input_balance.with_jump_energies`), ``energy_J``'s
+        ``at_velocity_jumps`` gives that part of them."""
+        out = {**self.figures().to_dict(), "jumps": [j.to_dict() for j in self.jumps]}
+        g = self.integrals or {}
+        if "jump_energy_motoring" in g:
+            out["energy_J"]["at_velocity_jumps"] = {
+                "motoring": float(g["jump_energy_motoring"]),
+                "regenerating": float(g["jump_energy_regenerating"])}
+        return out
 
 
 def drive_requirement(name, t, angle, speed, acceleration, member_torque, inertia,

@@ -45,7 +45,8 @@ import numpy as np
 
 from hymac._validate import COMMAND_LIMITS
 from hymac.analysis.requirements import DriveRequirement, drive_requirement
-from hymac.analysis.two_input_balance import energy_balance, graded_flywheel, velocity_jumps
+from hymac.analysis.two_input_balance import (energy_balance, graded_flywheel, jump_energies,
+                                              velocity_jumps, with_jump_energies)
 from hymac.analysis.two_input_differential import DifferentialChain, differential_figures
 from hymac.analysis.two_input_exact import TwoInputChain, exact_figures
 from hymac.analysis.two_input_margins import motion_margins, servo_angle_range
@@ -228,9 +229,9 @@ class TwoInputAnalysis:
         repeating cycle: kinetic and potential energy (gravity) return to their start, so
         ``P_cs + P_servo + P_process = 0``; ``process`` is taken from that balance (exact
         to the drives' figures), 0 when no process force acts. [W]"""
-        # the smooth motion's: the velocity jumps' impulses apart (energy_balance)
-        p_cs = float(self.flywheel["mean_power_W"]) - \
-            float(self.flywheel.get("jump_work_J", 0.0)) / self.period
+        # the velocity jumps' impulse work included (the flywheel's mean holds the motor's,
+        # the servo's energies its own: two_input_balance.with_jump_energies)
+        p_cs = float(self.flywheel["mean_power_W"])
         sv = self.hybrid["servo"]
         p_sv = float(sv.energy_motoring - sv.energy_regenerating) / self.period
         loaded = bool(np.any(np.asarray(self.force) != 0.0))
@@ -272,12 +273,11 @@ class TwoInputAnalysis:
             text += ")"
         if self.velocity_jumps:
             when = ", ".join(f"{j.time * 1e3:.4g}" for j in self.velocity_jumps)
-            text += (f" besides the velocity jump at t = {when} ms, whose torque impulses add "
-                     f"{bal['jumps']:.4g} J a cycle to the kinetic energy (the constant-speed "
-                     f"motor's {bal['jumps_constant']:.4g} J, the servo's "
-                     f"{bal['jumps_servo']:.4g} J; no sampled or integrated torque contains "
-                     "them; the flywheel's mean power and energy fluctuation hold the "
-                     "constant-speed motor's)")
+            text += (f", the work of its torque impulse at the velocity jump at t = {when} ms "
+                     f"included ({bal['jumps_constant']:.4g} J a cycle; the servo's impulse, "
+                     f"{bal['jumps_servo']:.4g} J, is in the servo's energies; together they "
+                     f"add {bal['jumps']:.4g} J to the kinetic energy; no sampled torque "
+                     "contains them)")
         if not bal["closes"]:
             return (text + "; the energy balance of these figures (drives, process"
                     + (", velocity jumps" if self.velocity_jumps else "")
@@ -285,23 +285,19 @@ class TwoInputAnalysis:
                     + (f"more than their error, {tol:.2g} J" if bal["bounded"]
                        else "the energies are the samples', without an error bound")
                     + "), so no flow between the drives is named")
-        cs = bal["constant_speed_motor"] + bal["jumps_constant"]
-        if cs >= -tol:
+        if bal["constant_speed_motor"] >= -tol:
             return text
-        # the sources, each with its share of the jumps: a source within the balance's
-        # error is not a flow
-        servo = bal["servo"] + bal["jumps_servo"]
-        imp = " with its impulse" if self.velocity_jumps else ""
+        # the sources, each with its impulse work: a source within the balance's error is
+        # not a flow
         by = []
-        if servo > tol:
+        if bal["servo"] > tol:
             by.append(f"the servo drives it through the linkage, supplying a mean "
-                      f"{servo / T:.4g} W{imp}")
+                      f"{bal['servo'] / T:.4g} W")
         if bal["process"] > tol:
             by.append(f"the process drives the output, delivering a mean "
                       f"{bal['process'] / T:.4g} W")
-        return (text + f"; it regenerates a mean {-cs / T:.4g} W{imp}: "
-                + (" and ".join(by) if by else "the power it takes back has no source in "
-                   "the figures"))
+        return (text + ": " + (" and ".join(by) if by else "the power it takes back has no "
+                               "source in the figures"))
 
 
 #: What ``comparison()["ratio"]`` means (the summary carries it beside the ratios).
@@ -335,6 +331,7 @@ class TwoInputResult:
                       "constant_speed_motor": m.hybrid["constant_speed_motor"].metrics()}
             if m.follows_design:      # a cycle that does not repeat has no mean or flywheel
                 hybrid["flywheel"] = {"mean_power_W": float(fly["mean_power_W"]),
+                                   "jump_work_J": float(fly.get("jump_work_J", 0.0)),
                                    "energy_fluctuation_J": float(fly["energy_fluctuation_J"]),
                                    "inertia_kg_m2": float(fly["inertia_kg_m2"]),
                                    "speed_fluctuation": SPEED_FLUCTUATION,
@@ -494,6 +491,19 @@ def analyse_motion_two_input(machine: TwoInputMachine, spec, points: int = 360,
         fly.update(inertia_kg_m2=fly["energy_fluctuation_J"] / (SPEED_FLUCTUATION * wm * wm),
                    motor_speed_rad_s=wm)
         a = replace(a, flywheel=fly)
+    if jumps:
+        # each input's energies hold its impulse work (two_input_balance.jump_energies):
+        # the hybrid's motor and servo, and the two-servo machine's servos on the same
+        # cranks with the same motion (servo 1 held at the motor's speed)
+        share = jump_energies(jumps)
+        cs, sv = share["constant_speed_motor"], share["servo"]
+        a = replace(a, hybrid={**a.hybrid,
+                               "servo": with_jump_energies(a.hybrid["servo"], *sv),
+                               "constant_speed_motor": with_jump_energies(
+                                   a.hybrid["constant_speed_motor"], *cs)},
+                    two_servo={**a.two_servo,
+                               "servo_1": with_jump_energies(a.two_servo["servo_1"], *cs),
+                               "servo_2": with_jump_energies(a.two_servo["servo_2"], *sv)})
     return replace(a, velocity_jumps=jumps)
 
 

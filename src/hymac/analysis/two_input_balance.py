@@ -10,12 +10,24 @@ input rates jump from ``w-`` to ``w+``; the impulses the inputs supply are
 
     dT = 1/2 (w+^T M w+ - w-^T M w-) = ((w+ + w-) / 2)^T I
 
-Input ``i`` does the work ``W_i = I_i (w_i+ + w_i-) / 2`` of that sum (the constant-speed
-crank keeps its speed, so ``W_1 = I_1 w1``).  Over a repeating cycle the kinetic and
-potential energies return to their start, so the drives' smooth cycle energies, the
-process's and the jumps' add to zero::
+Input ``i`` does the work ``W_i = I_i (w_i+ + w_i-) / 2`` of that sum.  *Derivation*: smooth
+the jump over a time ``eps`` (the servo's prescribed rate ramps monotonically from ``w2-``
+to ``w2+``; the constant-speed crank is held at ``w1`` by its motor, ``w1' = 0``).  Over
+``eps`` the configuration moves by ``O(eps)``, so ``M`` is constant to ``O(eps)`` and the
+torques are ``tau = M w' + O(1)``: ``tau_1 = M12 w2'``, ``tau_2 = M22 w2'``.  Their works
+are ``W_1 = int tau_1 w1 dt = M12 (w2+ - w2-) w1 = I_1 w1`` and ``W_2 = int M22 w2 w2' dt =
+M22 (w2+^2 - w2-^2) / 2 = I_2 (w2+ + w2-) / 2``, ``+ O(eps)``: they add to ``dT``.  The
+constant-speed motor's power ``M12 w2' w1`` keeps one sign, so ``W_1`` is motoring (> 0)
+or regenerating; the servo's ``M22 w2 w2'`` changes sign where ``w2`` passes 0, so a jump
+across ``w2 = 0`` is regenerating ``M22 w2-^2 / 2`` and then motoring ``M22 w2+^2 / 2``
+(:func:`impulse_split`; a non-monotone smoothing adds equal motoring and regenerating
+energy, the net ``W_2`` is the same).  Each drive's cycle energies hold its share
+(:func:`with_jump_energies`): over a repeating cycle the kinetic and potential energies
+return to their start, so with the shares included the drives' and the process's energies
+add to zero, and without them the drives' smooth energies, the process's and the jumps'
+``dT``::
 
-    E_cs + E_servo + E_process + sum(dT) = 0
+    E_cs + E_servo + E_process = (E_cs,smooth + E_servo,smooth) + sum(dT) + E_process = 0
 
 :func:`energy_balance` gives every term and the residual; the verdict states the jumps'
 share and, when the residual exceeds the figures' error, says the balance is open by it.
@@ -29,8 +41,8 @@ on its samples has none, and its balance stays the samples'.
 *The flywheel and the jumps.*  The constant-speed crank keeps its speed through a jump, so
 its impulse's work ``W_1`` comes out of its flywheel at that instant: the flywheel's mean
 power ``(int P1 dt + sum W_1) / T`` and its energy ``E(t)``, a step ``W_1`` at the jump,
-hold it (:func:`graded_flywheel`, ``jump_work_J``); ``E_cs`` above is the smooth motion's,
-the flywheel's mean times ``T`` less ``jump_work_J``.
+hold it (:func:`graded_flywheel`, ``jump_work_J``); ``E_cs`` above is the flywheel's mean
+times ``T``, the jumps' work included, as every printed mean power and energy of a drive.
 """
 
 from __future__ import annotations
@@ -40,7 +52,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["VelocityJump", "velocity_jumps", "energy_balance", "net_energies",
+__all__ = ["VelocityJump", "velocity_jumps", "impulse_split", "jump_energies",
+           "crank_jump_energies",
+           "with_jump_energies", "energy_balance", "net_energies",
            "graded_quadrature", "graded_flywheel", "graded_figures", "singular_integrals",
            "RMS_DIVERGES", "FLYWHEEL_DRIVE"]
 
@@ -59,6 +73,9 @@ class VelocityJump:
     work_constant, work_servo : float
         The work of the constant-speed crank's and of the servo crank's impulse; they add
         to ``energy``. [J]
+    servo_inertia : float
+        ``M22``, the servo crank's inertia of the mass matrix at the jump (its rotor's ``J
+        n^2`` included): ``I_2 / (w2+ - w2-)``, for :func:`impulse_split`. [kg m^2]
     """
 
     time: float
@@ -67,6 +84,7 @@ class VelocityJump:
     energy: float
     work_constant: float
     work_servo: float
+    servo_inertia: float = 0.0
 
 
 def velocity_jumps(analysis, spec, machine) -> list:
@@ -109,28 +127,100 @@ def velocity_jumps(analysis, spec, machine) -> list:
         work1 = i1 * w1
         work2 = i2 * 0.5 * (w2[0] + w2[1])
         out.append(VelocityJump(float(s.time), (w1, w2[0]), (w1, w2[1]), work1 + work2,
-                                work1, work2))
+                                work1, work2, m22))
     return out
+
+
+def impulse_split(inertia: float, before: float, after: float) -> tuple:
+    """``(motoring, regenerating)`` [J], both >= 0: the work ``int max(+-P, 0) dt`` a drive
+    does at a jump of its speed ``before -> after`` [rad/s] against the inertia ``inertia``
+    [kg m^2] of its impulse (``I = inertia (after - before)``; the module docstring derives
+    it): ``P = inertia w w'`` on a monotone smoothing, so the work is ``inertia (after^2 -
+    before^2) / 2``, of one sign unless the speed passes 0, where it is regenerating
+    ``inertia before^2 / 2`` and then motoring ``inertia after^2 / 2``."""
+    if before * after < 0.0:
+        return 0.5 * inertia * after * after, 0.5 * inertia * before * before
+    w = 0.5 * inertia * (after * after - before * before)
+    return max(w, 0.0), max(-w, 0.0)
+
+
+def jump_energies(jumps) -> dict:
+    """``{"constant_speed_motor": (motoring, regenerating), "servo": (...)}`` [J]: the two
+    inputs' shares of the velocity ``jumps`` (:class:`VelocityJump`), summed: the
+    constant-speed crank's ``W_1`` (its power keeps one sign through a jump) and the
+    servo's :func:`impulse_split`."""
+    cs, sv = [0.0, 0.0], [0.0, 0.0]
+    for j in jumps:
+        cs[0 if j.work_constant > 0.0 else 1] += abs(j.work_constant)
+        m, r = impulse_split(j.servo_inertia, j.before[1], j.after[1])
+        sv[0] += m
+        sv[1] += r
+    return {"constant_speed_motor": tuple(cs), "servo": tuple(sv)}
+
+
+def crank_jump_energies(coupling, inertia: float, w1: float, before: float,
+                        after: float) -> dict:
+    """:func:`jump_energies` of a crank-speed jump ``before -> after`` [rad/s] behind a
+    differential (the 1-DOF route of ``hymac analyse``): the crank of inertia ``inertia``
+    [kg m^2] at the dead centre (its effective inertia there) driven as ``w3 = k_c w1 + k_s
+    w2`` (``coupling``, :class:`~hymac.drivetrain.arrangement.Coupling`), the constant-speed
+    motor held at ``w1``.  This is the 2-DOF impulse of the module docstring with ``M12 =
+    k_c k_s J`` and ``M22 = k_s^2 J + J_s`` (``J_s`` the servo shaft's
+    ``coupling.inertia_servo``): ``W_1 = k_c J (w3+ - w3-) w1`` and the servo's
+    :func:`impulse_split` of ``w2 = (w3 - k_c w1) / k_s``.  ``{}`` without a servo."""
+    if not coupling.servo_present or coupling.k_servo == 0.0:
+        return {}
+    kc, ks = coupling.k_constant, coupling.k_servo
+    d3 = after - before
+    w_1 = kc * inertia * d3 * w1 if coupling.constant_present else 0.0
+    m22 = ks * ks * inertia + coupling.inertia_servo
+    out = {"servo": impulse_split(m22, (before - kc * w1) / ks, (after - kc * w1) / ks)}
+    if coupling.constant_present:
+        out["constant_speed_motor"] = (max(w_1, 0.0), max(-w_1, 0.0))
+    return out
+
+
+def with_jump_energies(req, motoring: float, regenerating: float):
+    """``req`` (a :class:`~hymac.analysis.requirements.DriveRequirement` with the motion's
+    ``integrals``) with its cycle energies holding its impulse work at the velocity jumps,
+    ``motoring`` and ``regenerating`` [J] (:func:`jump_energies`), which its ``integrals``
+    keep apart too (``jump_energy_motoring``, ``jump_energy_regenerating``, summary
+    ``energy_J.at_velocity_jumps``).  ``req`` unchanged without integrals (its energies are
+    the samples', labelled so) or without impulse work."""
+    from dataclasses import replace
+    g = dict(req.integrals or {})
+    if not g or (motoring == 0.0 and regenerating == 0.0):
+        return req
+    g["energy_motoring"] = float(g["energy_motoring"]) + motoring
+    g["energy_regenerating"] = float(g["energy_regenerating"]) + regenerating
+    g["jump_energy_motoring"], g["jump_energy_regenerating"] = motoring, regenerating
+    g["integration"] = (f"{g['integration']}; the energies hold the impulse work at the "
+                        f"velocity jumps ({motoring:.4g} J motoring, {regenerating:.4g} J "
+                        "regenerating, two_input_balance.impulse_split)")
+    return replace(req, integrals=g)
 
 
 def energy_balance(analysis, jumps) -> dict:
     """The cycle's energy balance of the hybrid drive [J]: ``constant_speed_motor``,
-    ``servo`` (each drive's figures: its mean power times the period), ``process`` (0
-    unloaded; a loaded motion's is taken from the balance, which then closes by
-    construction), ``jumps`` (the kinetic energy the velocity jumps add, with each input's
-    share ``jumps_constant``, ``jumps_servo``), ``residual`` (their sum, 0 for a closed
-    balance), ``tolerance`` (the figures' error: the quadrature's bound where the figures
-    have one, else a millionth of the largest term; ``constant_speed_motor`` is the smooth
-    motion's, the flywheel's mean less its ``jump_work_J``), ``bounded`` (the energies are the
-    quadrature's, with bounds, not the samples'), ``net_energies`` (the drives' figures
-    are the samples', so the balance takes the motion's net energies instead:
-    :func:`net_energies`) and ``closes``."""
+    ``servo`` (each drive's figures: its mean power times the period, its impulse work at
+    the velocity jumps included), ``process`` (0 unloaded; a loaded motion's is taken from
+    the balance, which then closes by construction), ``jumps`` (the kinetic energy ``dT``
+    the velocity jumps add, with each input's share ``jumps_constant``, ``jumps_servo``,
+    which the drives' figures hold), ``residual`` (``constant_speed_motor + servo +
+    process``, 0 for a closed balance: the drives' smooth energies and ``dT`` with the
+    process's), ``tolerance`` (the figures' error: the quadrature's bound where the figures
+    have one, else a millionth of the largest term), ``bounded`` (the energies are the
+    quadrature's, with bounds, not the samples'), ``net_energies`` (the drives' figures are
+    the samples', so the balance takes the motion's net energies instead, with the jumps'
+    shares: :func:`net_energies`) and ``closes``."""
     T = analysis.period
     fly = analysis.flywheel
     sv = analysis.hybrid["servo"]
+    j = float(sum(x.energy for x in jumps))
+    j1 = float(sum(x.work_constant for x in jumps))
     # the flywheel's mean holds the constant-speed crank's impulse work (graded_flywheel's
-    # jump_work_J): the balance counts the jumps apart
-    e_cs = float(fly["mean_power_W"]) * T - float(fly.get("jump_work_J", 0.0))
+    # jump_work_J), the servo's energies its own (with_jump_energies)
+    e_cs = float(fly["mean_power_W"]) * T
     e_sv = float(sv.energy_motoring - sv.energy_regenerating)
     bounded = bool(sv.integrals) and "mean_power_bound_W" in fly
     net_bound = None
@@ -138,11 +228,10 @@ def energy_balance(analysis, jumps) -> dict:
     if not bounded and chain is not None:
         # the figures are the samples' (a dwell singularity): the motion's net energies
         e_cs, e_sv, net_bound = net_energies(chain)
-    j = float(sum(x.energy for x in jumps))
-    j1 = float(sum(x.work_constant for x in jumps))
+        e_cs, e_sv = e_cs + j1, e_sv + (j - j1)
     loaded = bool(np.any(np.asarray(analysis.force) != 0.0))
-    e_pr = -(e_cs + e_sv + j) if loaded else 0.0
-    residual = e_cs + e_sv + e_pr + j
+    e_pr = -(e_cs + e_sv) if loaded else 0.0
+    residual = e_cs + e_sv + e_pr
     scale = max(abs(e_cs), abs(e_sv), abs(e_pr), abs(j), 1e-300)
     if net_bound is not None:
         # the quadrature's bound and the chain's evaluation floor: :data:`NET_FLOOR` of

@@ -53,8 +53,13 @@ def test_the_balance_closes_with_the_jump_included(rig, name):
     a = analyse_motion_two_input(rig, rig.motions[name], 360)
     b = a.energy_balance()
     assert b["bounded"] and not b["net_energies"] and b["closes"]
+    # the drives' energies hold their impulse shares (which add to dT), so the residual is
+    # their sum with the process's
     assert b["residual"] == pytest.approx(
-        b["constant_speed_motor"] + b["servo"] + b["process"] + b["jumps"], abs=1e-15)
+        b["constant_speed_motor"] + b["servo"] + b["process"], abs=1e-15)
+    sv = a.hybrid["servo"]
+    assert b["servo"] == sv.energy_motoring - sv.energy_regenerating
+    assert b["constant_speed_motor"] == a.flywheel["mean_power_W"] * a.period
     gross = a.hybrid["servo"].energy_motoring + a.hybrid["servo"].energy_regenerating
     assert abs(b["residual"]) <= 1e-7 * gross
     # ... and within the quadrature's own bound alone (|K15 - G7| summed, the tail cells'
@@ -62,8 +67,9 @@ def test_the_balance_closes_with_the_jump_included(rig, name):
     # exceeded that quadrature's own bound (2.5e-8 J, measured)
     from hymac.analysis.two_input_balance import net_energies
     assert abs(b["residual"]) <= net_energies(a.chain)[2]
-    # and it is the jump that closes it: without dT the rrd balance is open by 0.22 J
-    without = b["constant_speed_motor"] + b["servo"]
+    # and it is the jump that closes it: without the shares (dT) the rrd balance is open
+    # by 0.22 J
+    without = b["constant_speed_motor"] + b["servo"] - b["jumps"]
     assert abs(without) == pytest.approx(b["jumps"], rel=1e-6) if name == "rrd" else \
         abs(without) <= 1e-7 * gross
 
@@ -71,22 +77,68 @@ def test_the_balance_closes_with_the_jump_included(rig, name):
 def test_the_verdict_states_the_jump_and_its_sources(rig):
     a = analyse_motion_two_input(rig, rig.motions["rrd"], 360)
     v = a.verdict()
-    assert "velocity jump at t = 0 ms" in v and "0.2198 J a cycle" in v
+    assert "velocity jump at t = 0 ms" in v and "add 0.2198 J to the kinetic energy" in v
     b = a.energy_balance()
-    servo = (b["servo"] + b["jumps_servo"]) / a.period
-    cs = (b["constant_speed_motor"] + b["jumps_constant"]) / a.period
+    servo, cs = b["servo"] / a.period, b["constant_speed_motor"] / a.period
     # the motion's flows balance: what the servo supplies the motor takes back
     assert servo == pytest.approx(-cs, rel=1e-6)
-    assert f"it regenerates a mean {-cs:.4g} W with its impulse" in v
-    assert f"supplying a mean {servo:.4g} W with its impulse" in v
-    # the flywheel's mean is the motion's (graded quadrature,
-    # two_input_balance.graded_flywheel), the balance's own to their bounds: the samples'
-    # mean (-1.205 W) is neither printed nor used
-    assert "the samples' mean" not in v and "absorbs a mean 1.423 W" in v
-    # the flywheel's mean holds the constant-speed crank's impulse work (graded_flywheel)
+    # one constant-speed motor mean power in the run: the flywheel's, the impulse work
+    # included (-0.2895 W); the smooth motion's 1.423 W is no longer printed
+    assert cs == a.flywheel["mean_power_W"] == a.mean_powers()["constant_speed_motor"]
+    assert f"absorbs a mean {-cs:.4g} W, the work of its torque impulse" in v
+    assert f"supplying a mean {servo:.4g} W" in v
+    assert "1.423" not in v and v.count(f"{-cs:.4g} W") == 2
+    # the samples' mean (-1.205 W) is neither printed nor used
+    assert "the samples' mean" not in v
     assert a.flywheel["jump_work_J"] == b["jumps_constant"]
-    assert a.flywheel["mean_power_W"] * a.period == pytest.approx(
-        b["constant_speed_motor"] + b["jumps_constant"], abs=b["tolerance"])
+
+
+def test_each_input_s_energies_hold_its_impulse_share(rig):
+    """Both inputs' cycle energies, in every place they are printed, are the smooth
+    motion's plus the work of their torque impulses at the jump: the constant-speed
+    motor's ``W1 = I1 w1`` (motoring, its power keeps one sign) and the servo's, whose
+    speed passes 0 at the R-R-D jump (-10.47 -> 0.0039 rad/s at its crank), so
+    ``M22 w2-^2 / 2`` regenerating and ``M22 w2+^2 / 2`` motoring; the mean powers are the
+    energies' net over the period."""
+    from hymac.analysis.two_input_balance import graded_figures
+    a = analyse_motion_two_input(rig, rig.motions["rrd"], 360)
+    (j,) = a.velocity_jumps
+    assert j.before[1] < 0.0 < j.after[1]
+    smooth, _ = graded_figures(a.chain, [("hybrid", "servo"), ("hybrid", "constant_speed_motor")])
+    m22 = j.servo_inertia
+    shares = {"servo": (0.5 * m22 * j.after[1] ** 2, 0.5 * m22 * j.before[1] ** 2),
+              "constant_speed_motor": (j.work_constant, 0.0)}
+    assert j.work_constant > 0.0
+    assert shares["servo"][0] - shares["servo"][1] == pytest.approx(j.work_servo, rel=1e-12)
+    for role, (mot, reg) in shares.items():
+        req = a.hybrid[role]
+        g = smooth[("hybrid", role)]
+        assert req.energy_motoring == pytest.approx(g["energy_motoring"] + mot, abs=1e-15)
+        assert req.energy_regenerating == pytest.approx(g["energy_regenerating"] + reg,
+                                                        abs=1e-15)
+        e = req.metrics()["energy_J"]
+        assert e["at_velocity_jumps"]["motoring"] == pytest.approx(mot, rel=1e-12)
+        assert e["at_velocity_jumps"]["regenerating"] == pytest.approx(reg, rel=1e-12)
+    # the two-servo machine's servos on the same cranks with the same motion: the same
+    # shares (servo 1 held at the motor's speed)
+    for one, two in (("servo_1", "constant_speed_motor"), ("servo_2", "servo")):
+        assert a.two_servo[one].energy_motoring == a.hybrid[two].energy_motoring
+        assert a.two_servo[one].energy_regenerating == a.hybrid[two].energy_regenerating
+    cs = a.hybrid["constant_speed_motor"]
+    assert (cs.energy_motoring - cs.energy_regenerating) / a.period == pytest.approx(
+        a.flywheel["mean_power_W"], abs=a.flywheel["mean_power_bound_W"] + 1e-9)
+    # the summary: one key per quantity, what is included named
+    s = a_summary = _summary(rig, a)
+    fly = s["arrangements"]["hybrid"]["flywheel"]
+    assert fly["mean_power_W"] == a.flywheel["mean_power_W"]
+    assert fly["jump_work_J"] == j.work_constant
+    assert a_summary["comparison"]["hybrid"]["servo"]["energy_regenerating_J"] == \
+        a.hybrid["servo"].energy_regenerating
+
+
+def _summary(rig, a):
+    from hymac.analysis.two_input import TwoInputResult
+    return TwoInputResult(machine=rig, motions={"rrd": a}).summary()["motions"]["rrd"]
 
 
 def test_an_exact_balance_closes_to_rounding(rig):

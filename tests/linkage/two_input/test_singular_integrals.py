@@ -82,15 +82,21 @@ def test_the_singular_energies_are_mpmath_s_within_the_bound(analyses, name):
         assert abs(g["energy_motoring"] - e_mot) <= g["energy_motoring_bound"] + 1e-10, key
         assert abs(g["energy_regenerating"] - e_reg) <= \
             g["energy_regenerating_bound"] + 1e-10, key
+        # the analysis reports them with the drive's impulse work at a velocity jump
+        # (R-R-D), which its integrals name apart (two_input_balance.with_jump_energies)
         req = a.hybrid[key[1]]
-        assert req.energy_motoring == g["energy_motoring"]
-        assert req.energy_regenerating == g["energy_regenerating"]
+        jm = req.integrals.get("jump_energy_motoring", 0.0)
+        jr = req.integrals.get("jump_energy_regenerating", 0.0)
+        assert (jm > 0.0) == (name == "rrd")
+        assert req.energy_motoring == g["energy_motoring"] + jm
+        assert req.energy_regenerating == g["energy_regenerating"] + jr
     # the samples' trapezoid was far off (graded 1.054 J against 0.8716 J on R-R-D)
     from hymac.results.figures import drive_figures
     sv = a.hybrid["servo"]
     sampled = drive_figures(sv.t, sv.torque, sv.speed, periodic=True,
                             period=len(sv.t) * sv.step)
-    assert abs(sampled.energy_motoring - sv.energy_motoring) > 0.1 * sv.energy_motoring
+    assert abs(sampled.energy_motoring - got[SERVO]["energy_motoring"]) > \
+        0.1 * got[SERVO]["energy_motoring"]
 
 
 def test_the_flywheel_holds_the_jump_s_impulse(analyses):
