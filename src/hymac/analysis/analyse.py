@@ -443,20 +443,14 @@ def _with_extremes(rig, spec, core, results, singular_knots, couplings, method, 
 
 def _speed_steps(linkage, spec, core) -> list:
     """``[(w3-, w3+, J)]``: the crank's speed jumps at the slider-crank's dead centres
-    (:func:`~hymac.analysis.feasibility.dead_centre_speed_steps`), signed by the sampled
-    crank speed either side, with the crank's effective inertia ``J`` there. [rad/s,
-    kg m^2]"""
-    steps = dead_centre_speed_steps(spec.profile, linkage)
-    t, omega = np.asarray(core["t"]), np.asarray(core["omega"])
-    n, out = len(t), []
-    dt = spec.profile.period / n
-    for s in steps:
-        k = int(round((s.time - t[0]) / dt)) % n
-        sign_b = math.copysign(1.0, omega[(k - 1) % n] or 1.0)
-        sign_a = math.copysign(1.0, omega[(k + 1) % n] or 1.0)
-        theta = linkage.dead_centres[0 if s.dead_centre == "outer" else 1]
+    (:func:`.two_input_balance.signed_speed_steps`) with the crank's effective inertia
+    ``J`` there. [rad/s, kg m^2]"""
+    from hymac.analysis.two_input_balance import signed_speed_steps
+    out = []
+    for _, (before, after), theta in signed_speed_steps(spec.profile, linkage, core["t"],
+                                                        core["omega"]):
         J = float(np.asarray(linkage.effective_inertia(np.array([theta]))[0]).ravel()[0])
-        out.append((sign_b * s.speed_before, sign_a * s.speed_after, J))
+        out.append((before, after, J))
     return out
 
 

@@ -86,12 +86,15 @@ class TwoInputAnalysis:
     torques : InputTorques
         Crank torques. [N m]
     hybrid : dict
-        ``"constant_speed_motor"``, ``"servo"``: :class:`DriveRequirement`.
+        ``"constant_speed_motor"``, ``"servo"``: :class:`DriveRequirement`; their energies
+        hold their impulse work at :attr:`velocity_jumps`
+        (:func:`.two_input_balance.with_jump_energies`).
     two_servo : dict
-        ``"servo_1"`` (crank 1), ``"servo_2"`` (crank 2).
+        ``"servo_1"`` (crank 1), ``"servo_2"`` (crank 2), with the same impulse shares.
     flywheel : dict
         ``energy_fluctuation_J``, ``inertia_kg_m2`` (on the motor shaft for
-        :data:`SPEED_FLUCTUATION`), ``mean_power_W``.
+        :data:`SPEED_FLUCTUATION`), ``mean_power_W`` (a velocity jump's impulse work
+        included, ``jump_work_J`` of it).
     events : list of SingularityEvent
     warnings : list of str
     output_origin : float
@@ -106,7 +109,8 @@ class TwoInputAnalysis:
         Why the cycle does not repeat ('' when it does).
     velocity_jumps : tuple of VelocityJump
         Where the input rates jump (:func:`.two_input_balance.velocity_jumps`): the
-        impulsive energy no sampled or integrated torque contains, in :meth:`power_flow`.
+        impulsive energy no sampled or integrated torque contains, each input's share in
+        its energies and mean power, stated in :meth:`power_flow`.
     angles_at : callable or None
         ``angles_at(t) -> (q1, q2)`` at any time, the analysis' chain (the differential's:
         its split of the crank angle; None: a path kept on its samples): the margins'

@@ -52,7 +52,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["VelocityJump", "velocity_jumps", "impulse_split", "jump_energies",
+__all__ = ["VelocityJump", "velocity_jumps", "signed_speed_steps", "impulse_split", "jump_energies",
            "crank_jump_energies",
            "with_jump_energies", "energy_balance", "net_energies",
            "graded_quadrature", "graded_flywheel", "graded_figures", "singular_integrals",
@@ -93,31 +93,20 @@ def velocity_jumps(analysis, spec, machine) -> list:
     the crank-speed steps at the slider-crank's dead centres behind a differential (the
     only way the analysed motions jump: the planar linkages' inverse refuses the servo's
     dead centre, and a motion law's speed is continuous).  ``[]`` for other linkages."""
-    from hymac.analysis.feasibility import dead_centre_speed_steps
     from hymac.linkage.slider_crank import SliderCrank
     from hymac.linkage.two_input.differential import DifferentialLinkage
     link = analysis.linkage
     if spec is None or not isinstance(link, DifferentialLinkage) \
             or not isinstance(link.linkage, SliderCrank):
         return []
-    steps = dead_centre_speed_steps(spec.profile, link.linkage)
-    if not steps:
-        return []
-    mo, t, n = analysis.motion, analysis.t, len(analysis.t)
-    dt = analysis.period / n
+    mo, t = analysis.motion, analysis.t
     w1 = float(mo.w1[0])
     crank_rate = link.k1 * np.asarray(mo.w1) + link.k2 * np.asarray(mo.w2)
     sv = machine.servo_drive
     out = []
-    for s in steps:
-        k = int(round((s.time - t[0]) / dt)) % n
-        # the crank's direction either side: its sampled rate next to the knot
-        sign_b = math.copysign(1.0, crank_rate[(k - 1) % n] or 1.0)
-        sign_a = math.copysign(1.0, crank_rate[(k + 1) % n] or 1.0)
-        th = [sign_b * s.speed_before, sign_a * s.speed_after]
+    for s, th, theta in signed_speed_steps(spec.profile, link.linkage, t, crank_rate):
         w2 = [(w - link.k1 * w1) / link.k2 for w in th]
         q1 = machine.crank1_start + w1 * (s.time - t[0])
-        theta = link.linkage.dead_centres[0 if s.dead_centre == "outer" else 1]
         q2 = (theta - link.theta0 - link.k1 * q1) / link.k2
         m = link.mass_matrix(np.array([q1]), np.array([q2]))
         m12 = float(np.asarray(m.m12).ravel()[0])
@@ -128,6 +117,27 @@ def velocity_jumps(analysis, spec, machine) -> list:
         work2 = i2 * 0.5 * (w2[0] + w2[1])
         out.append(VelocityJump(float(s.time), (w1, w2[0]), (w1, w2[1]), work1 + work2,
                                 work1, work2, m22))
+    return out
+
+
+def signed_speed_steps(profile, linkage, t, crank_rate) -> list:
+    """``[(step, (w3-, w3+), theta)]``: the crank-speed steps of ``profile`` at the
+    slider-crank ``linkage``'s dead centres
+    (:func:`~hymac.analysis.feasibility.dead_centre_speed_steps`), each with the crank
+    speeds either side signed by the sampled ``crank_rate`` next to the knot (on the
+    periodic grid ``t`` [s]) and the dead centre's crank angle ``theta`` [rad]."""
+    from hymac.analysis.feasibility import dead_centre_speed_steps
+    steps = dead_centre_speed_steps(profile, linkage)
+    t, rate = np.asarray(t, float), np.asarray(crank_rate, float)
+    n = len(t)
+    dt = profile.period / n
+    out = []
+    for s in steps:
+        k = int(round((s.time - t[0]) / dt)) % n
+        sign_b = math.copysign(1.0, rate[(k - 1) % n] or 1.0)
+        sign_a = math.copysign(1.0, rate[(k + 1) % n] or 1.0)
+        theta = linkage.dead_centres[0 if s.dead_centre == "outer" else 1]
+        out.append((s, (sign_b * s.speed_before, sign_a * s.speed_after), theta))
     return out
 
 

@@ -85,7 +85,10 @@ def obtained_note(analysis) -> str:
     elif any(ob[k][a] == "exact" for k in INTEGRALS for a in ob[k]):
         # a dwell singularity: the energies the motion's, its RMS torque diverges
         kinds.append("energies: Gauss-Kronrod quadrature graded toward the dwell "
-                     "singularities, bounds in summary.json")
+                     "singularities, bounds in summary.json"
+                     + (", the velocity jumps' impulse work included "
+                        "(energy_J.at_velocity_jumps)"
+                        if getattr(analysis, "velocity_jumps", ()) else ""))
     exact = "the motion's (" + "; ".join(kinds) + ")"
     bounded = bounded_peaks(analysis)
     tail = "" if not bounded else (

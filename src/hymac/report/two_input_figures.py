@@ -402,8 +402,11 @@ def torques_and_powers(m):
                 marks.append((pk, kq, colour))
             if q == "power" and role == "constant_speed_motor" and m.follows_design:
                 # a cycle that does not repeat has no mean duty
+                # the verdict's mean: a velocity jump's impulse work included
                 ax.axhline(m.flywheel["mean_power_W"] / k, color=colour, ls="--", lw=1,
-                           label="its mean (what it supplies with the flywheel)")
+                           label="its mean (what it supplies with the flywheel"
+                           + (", the jump's impulse included)"
+                              if getattr(m, "velocity_jumps", ()) else ")"))
         _mark_peaks(ax, marks, span, (ylo, yhi))
         every += [pk for pk, *_ in marks]
         ax.margins(y=0.12)

@@ -128,11 +128,11 @@ def test_each_input_s_energies_hold_its_impulse_share(rig):
     assert (cs.energy_motoring - cs.energy_regenerating) / a.period == pytest.approx(
         a.flywheel["mean_power_W"], abs=a.flywheel["mean_power_bound_W"] + 1e-9)
     # the summary: one key per quantity, what is included named
-    s = a_summary = _summary(rig, a)
+    s = _summary(rig, a)
     fly = s["arrangements"]["hybrid"]["flywheel"]
     assert fly["mean_power_W"] == a.flywheel["mean_power_W"]
     assert fly["jump_work_J"] == j.work_constant
-    assert a_summary["comparison"]["hybrid"]["servo"]["energy_regenerating_J"] == \
+    assert s["comparison"]["hybrid"]["servo"]["energy_regenerating_J"] == \
         a.hybrid["servo"].energy_regenerating
 
 
