@@ -123,3 +123,9 @@ def test_both_commands_give_each_input_the_same_energies(rrd):
         assert x.energy_regenerating == pytest.approx(y.energy_regenerating, abs=1e-12), role
         assert x.integrals["jump_energy_motoring"] == pytest.approx(
             y.integrals["jump_energy_motoring"], rel=1e-12)
+    # the constant-speed motor's mean power: hymac analyse's net energy over the period is
+    # hymac two-input's flywheel mean (-0.2895 W), the verdict's one figure
+    cs = h.constant_speed_motor
+    assert (cs.energy_motoring - cs.energy_regenerating) / a.period == pytest.approx(
+        a.flywheel["mean_power_W"], abs=a.flywheel["mean_power_bound_W"] + 1e-12)
+    assert a.flywheel["mean_power_W"] == pytest.approx(-0.2895, abs=5e-5)
