@@ -70,6 +70,17 @@ def test_the_one_sided_rule_does_not_smear_the_jump():
     assert abs(one_sided - ref) < 1e-8 < 1e-4 < abs(across - ref)
 
 
+@pytest.mark.parametrize("linear", [False, True])
+def test_a_piece_of_one_sample_is_its_constant(linear):
+    """A piece between two located switches that holds one sample (the ac press at 4
+    cycles: two switches 73 us apart) integrates as that constant, linear (the held
+    current) or not: scipy's linear spline through one point gave 1e264."""
+    got = piece_integral([2.0], [-3.0], 1.99, 2.01, linear, want=("int", "pos", "neg"))
+    assert got["int"] == pytest.approx(-0.06, rel=1e-12)
+    assert got["neg"] == pytest.approx(0.06, rel=1e-12) and got["pos"] == 0.0
+    assert all(math.isfinite(v) for v in got.values())
+
+
 T, Q0, A = 0.6, 0.75, 0.01
 
 
