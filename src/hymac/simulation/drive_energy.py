@@ -187,6 +187,13 @@ class DriveEnergy:
         motor slips, so the crank's turn is not the design period and the periodic state
         repeats per turn); None: the period is the machine's cycle (the slider-crank's
         runs, whose records are the crank's turns) or the record holds no whole turn. [J]
+    obtained : str
+        The span the figures cover (summary.json ``energy_per_cycle.obtained``).
+    record : tuple or None
+        ``(t, y)``: the two-input ac run's energy-grid state rows ``y`` (the cumulative
+        energies included) at their times ``t`` on the run's clock, the period's end
+        included (:func:`hymac.simulation.two_input_ac_energy.turn_drive_results` cuts the
+        crank's turn from them); None for the others. [s, state]
     """
 
     time: np.ndarray
@@ -203,6 +210,8 @@ class DriveEnergy:
     notes: tuple = field(default_factory=tuple)
     potential_change_J: float = 0.0
     turn_kinetic_change_J: float | None = None
+    obtained: str = "the last design period"
+    record: tuple | None = field(default=None, repr=False, compare=False)
 
     @property
     def duration(self) -> float:
@@ -271,7 +280,7 @@ class DriveEnergy:
                     "voltage_min_V": float(b.voltage_min), "voltage_max_V": float(b.voltage_max),
                     "voltage_ripple_V": float(b.voltage_ripple)}
         c = self.spec.capacitance
-        d = {"duration_s": self.duration, "interval_s": self.dt,
+        d = {"obtained": self.obtained, "duration_s": self.duration, "interval_s": self.dt,
              "motors": {s: m.to_dict() for s, m in self.motors.items()},
              "load_work_J": self.load_work_J, "friction_J": self.friction_J,
              "kinetic_change_J": self.kinetic_change_J,

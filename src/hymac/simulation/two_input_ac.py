@@ -102,7 +102,7 @@ from hymac.simulation import two_input_ac_kernel as K
 from hymac.simulation.drive_machine import DEFAULT_CATALOGUES, cascade_slots, drive_motor
 from hymac.simulation.steps import BOUND_FACTOR, balance_closure
 from hymac.simulation.two_input import MAX_EVENTS, SimulationResult, loop_setup
-from hymac.simulation.two_input_ac_energy import ac_drive_results, energy_grid, \
+from hymac.simulation.two_input_ac_energy import ac_drive_results, energy_grid, periodic_warning, \
     stored_energy
 from hymac.simulation.two_input_kernel import CONTROL_FIELDS, N_EVENT_FIELDS
 from hymac.simulation.two_input_dc import run_switches
@@ -582,11 +582,7 @@ def simulate_two_input_ac(machine, analysis, servo_drive: ServoDrive | None = No
     heating, bus_energy = ac_drive_results(setup, out[setup.grid_rows], end, bus)
     res = _result(setup, out[setup.rows], log[setup.rows], limits,
                   energy_balance(setup, start, end, halved))
-    more = () if bus_energy.periodic else (
-        f"the last cycle is not yet periodic (kinetic energy changed by "
-        f"{bus_energy.periodicity_change_J:.3g} J over {bus_energy.periodicity_basis} "
-        f"against {bus_energy.turnover_J:.3g} J turned over): its heating and bus figures "
-        "are those of a transient; simulate more cycles",)
+    more = periodic_warning(bus_energy)
     return replace(res, heating=heating, energy_per_cycle=bus_energy,
                    warnings=res.warnings + more, load_switches=switches)
 
@@ -718,16 +714,17 @@ def turn_rotor_fit(sim, peaks, run, linkage):
 def _turn_peak_warnings(sim, peaks):
     """``sim`` with :func:`_peak_warnings` judged at the last crank turn's peaks of
     ``peaks`` (the printed servo speed and motor torque) instead of the samples'."""
+    from hymac.simulation.two_input_ratings import TURN, speed_prefix
     sv, cs = sim.drives["servo"], sim.drives.get("constant_speed_motor", {})
     if "max_speed_rad_s" not in sv:
         return sim
     lim = {"servo": sv["motor"], "max_speed": sv["max_speed_rad_s"],
            "constant": cs.get("motor"), "breakdown": cs.get("breakdown_torque_Nm")}
-    kinds = (f"the servo ({lim['servo']}) reaches ", f"{lim['constant']} reaches ")
+    kinds = (speed_prefix(lim["servo"]), f"{lim['constant']} reaches ")
     kept = tuple(w for w in sim.warnings if not any(
         w.startswith(k) for k in kinds[:1 if lim["breakdown"] is None else 2]))
     new = _peak_warnings(lim, abs(peaks.servo_speed.peak.value),
-                         abs(peaks.motor_torque.peak.value))
+                         abs(peaks.motor_torque.peak.value), TURN)
     return replace(sim, warnings=kept + new)
 
 
@@ -779,6 +776,7 @@ def _warnings(setup: ACSetup, te, t2, speed, limits) -> tuple:
     (:meth:`~hymac.drives.pmsm.PMSM.continuous_envelope`, the thermally derated current: the
     rated torque holds at the rated speed only), its speed ``speed`` [rad/s] above its
     maximum, the induction motor's torque ``te`` [N m] near its breakdown torque."""
+    from hymac.simulation.two_input_ratings import SAMPLED, rms_warning
     out = []
     m = setup.pmsm
     for share, what in ((limits[1], "current limit (velocity-loop samples)"),
@@ -786,15 +784,12 @@ def _warnings(setup: ACSetup, te, t2, speed, limits) -> tuple:
         if share > 0.01:
             out.append(f"{m.name} at its {what} {share * 100:.3g} % of the last cycle: the "
                        "motor (or the reduction) is too small for this motion")
-    rms = float(np.sqrt(np.mean(t2 ** 2)))
     w_mean = float(np.mean(np.abs(speed)))
     s1 = float(m.continuous_envelope(np.array([w_mean]))[0])
-    if rms > s1:
-        out.append(f"the servo ({m.name}) runs at an RMS torque of {rms:.3g} N m, above its "
-                   f"continuous (S1) {s1:.3g} N m at the cycle's mean speed "
-                   f"{w_mean * 30 / np.pi:.4g} rpm: it would overheat")
+    out += rms_warning(m.name, float(np.sqrt(np.mean(t2 ** 2))), s1, "continuous (S1)",
+                       f"{SAMPLED}; S1 at their mean speed {w_mean * 30 / np.pi:.4g} rpm")
     return tuple(out) + _peak_warnings(_drives_limits(setup), float(np.max(np.abs(speed))),
-                                       float(np.max(np.abs(te))))
+                                       float(np.max(np.abs(te))), SAMPLED)
 
 
 def _drives_limits(setup: ACSetup) -> dict:
@@ -806,15 +801,14 @@ def _drives_limits(setup: ACSetup) -> dict:
             "breakdown": None if im is None else float(im.breakdown_torque)}
 
 
-def _peak_warnings(lim: dict, top: float, peak: float) -> tuple:
-    """The warnings on the servo's speed peak ``top`` [rad/s] above its maximum and the
-    induction motor's torque peak ``peak`` [N m] within 10 % of its breakdown torque, by the
-    limits ``lim`` of :func:`_drives_limits`."""
-    out = []
-    if top > lim["max_speed"]:
-        out.append(f"the servo ({lim['servo']}) reaches {top:.4g} rad/s, above its maximum "
-                   f"{lim['max_speed']:.4g} rad/s")
+def _peak_warnings(lim: dict, top: float, peak: float, basis: str) -> tuple:
+    """The warnings on the servo's speed peak ``top`` [rad/s] above its maximum
+    (:func:`~hymac.simulation.two_input_ratings.speed_warning`) and the induction motor's
+    torque peak ``peak`` [N m] within 10 % of its breakdown torque, by the limits ``lim`` of
+    :func:`_drives_limits`, over ``basis``."""
+    from hymac.simulation.two_input_ratings import speed_warning
+    out = list(speed_warning(lim["servo"], top, lim["max_speed"], "maximum", basis))
     if lim["breakdown"] is not None and peak > 0.9 * lim["breakdown"]:
-        out.append(f"{lim['constant']} reaches {peak:.3g} N m, within 10 % of its breakdown "
-                   f"torque {lim['breakdown']:.3g} N m")
+        out.append(f"{lim['constant']} reaches {peak:.3g} N m ({basis}), within 10 % of its "
+                   f"breakdown torque {lim['breakdown']:.3g} N m")
     return tuple(out)

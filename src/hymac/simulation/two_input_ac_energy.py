@@ -47,7 +47,8 @@ from hymac.simulation.drive_energy import BusSpec, MotorEnergy, bus_balance, ind
 from hymac.simulation.drive_thermal import INDUCTION_BASIS, PMSM_BASIS, motor_heating
 
 __all__ = ["MAX_ENERGY_INTERVALS", "energy_grid", "stored_energy", "turn_kinetic_change",
-           "ac_bus_energy", "ac_heating", "ac_drive_results"]
+           "ac_bus_energy", "ac_heating", "ac_drive_results", "turn_rows", "turn_drive_results",
+           "periodic_warning", "PERIODIC_PREFIX", "DESIGN_PERIOD", "turn_energy"]
 
 #: Most intervals of the last cycle's energy bookkeeping.
 MAX_ENERGY_INTERVALS = 20_000
@@ -124,21 +125,10 @@ def turn_kinetic_change(setup, rows, end) -> float | None:
     return float(stored_energy(setup, y[-1])["kinetic"]) - before
 
 
-def ac_bus_energy(setup, rows, end, spec: BusSpec = BusSpec()):
-    """The :class:`~hymac.simulation.drive_energy.DriveEnergy` of the last cycle of an ac
-    run (module docstring).
-
-    Parameters
-    ----------
-    setup : ACSetup
-    rows : ndarray
-        The kernel's state rows at the samples ``setup.grid`` of the last cycle.
-    end : ndarray
-        The state row at the cycle's end.
-    spec : BusSpec
-    """
+def _bus_energy(setup, dt: float, y, spec: BusSpec, notes=()):
+    """The :class:`~hymac.simulation.drive_energy.DriveEnergy` of the state rows ``y`` on
+    equal intervals ``dt`` [s] (module docstring), ``notes`` added."""
     from hymac.drives.induction import stator_current
-    dt, y = _uniform(setup, rows, end)
     dy = np.diff(y, axis=0)
     a, b = stored_energy(setup, y[0]), stored_energy(setup, y[-1])
     dc = setup.induction is None
@@ -155,15 +145,36 @@ def ac_bus_energy(setup, rows, end, spec: BusSpec = BusSpec()):
                                          dy[:, 8] / dt, copper_J=float(np.sum(dy[:, 9])),
                                          magnetic_change_J=b["magnetic1"] - a["magnetic1"],
                                          dt=dt)
-        notes = ["the dc shunt motor exchanges its energy with its armature supply directly "
-                 "(no dc bus, no shared bus)"]
+        out = ["the dc shunt motor exchanges its energy with its armature supply directly "
+               "(no dc bus, no shared bus)"]
     else:
         motors["constant"] = induction_energy(setup.induction, sup["constant"], dy[:, 8] / dt,
                                               float(np.sum(dy[:, 9])),
                                               stator_current(setup.induction, y[:, 4]), dt)
-        notes = [f"{setup.induction.name} on the mains: its energy is exchanged with the "
-                 "supply directly (no dc bus, no shared bus)"] if sup["constant"] == "mains" \
+        out = [f"{setup.induction.name} on the mains: its energy is exchanged with the "
+               "supply directly (no dc bus, no shared bus)"] if sup["constant"] == "mains" \
             else []
+    return bus_balance(np.arange(len(dy)) * dt, dt, motors,
+                       rectifier_voltages(sup, setup.pmsm, setup.induction), spec,
+                       float(np.sum(dy[:, 14])), 0.0, b["kinetic"] - a["kinetic"],
+                       b["potential"] - a["potential"], out + list(notes))
+
+
+def ac_bus_energy(setup, rows, end, spec: BusSpec = BusSpec()):
+    """The :class:`~hymac.simulation.drive_energy.DriveEnergy` of the last design period of
+    an ac run (module docstring), its ``record`` the rows (for :func:`turn_drive_results`).
+
+    Parameters
+    ----------
+    setup : ACSetup
+    rows : ndarray
+        The kernel's state rows at the samples ``setup.grid`` of the last cycle.
+    end : ndarray
+        The state row at the cycle's end.
+    spec : BusSpec
+    """
+    dt, y = _uniform(setup, rows, end)
+    notes = []
     if not _divides(setup):
         notes.append(f"the cycle's {setup.n} control samples do not divide into the "
                      f"{len(setup.grid)} intervals: the cumulative energies are interpolated "
@@ -172,16 +183,121 @@ def ac_bus_energy(setup, rows, end, spec: BusSpec = BusSpec()):
     if turn is None:
         notes.append("the constant-speed crank lags: the last period holds no whole crank "
                      "turn, so its periodicity is judged over the design period")
-    return replace(bus_balance(np.arange(len(dy)) * dt, dt, motors,
-                               rectifier_voltages(sup, setup.pmsm, setup.induction), spec,
-                               float(np.sum(dy[:, 14])), 0.0, b["kinetic"] - a["kinetic"],
-                               b["potential"] - a["potential"], notes),
-                   turn_kinetic_change_J=turn)
+    period = float(setup.base.period)
+    t = (int(setup.cycles) - 1) * period + np.append(setup.grid * setup.ts, period)
+    return replace(_bus_energy(setup, dt, y, spec, notes), turn_kinetic_change_J=turn,
+                   obtained=DESIGN_PERIOD, record=(t, np.vstack([rows, end]), setup))
+
+
+#: The span of :func:`ac_bus_energy`'s figures.
+DESIGN_PERIOD = "the last design period (the model's own record)"
+
+#: The kernel's cumulative energy columns (``E_el1`` ... the load's work). [J]
+_CUMULATIVE = slice(8, None)
+
+
+def _joined_rows(records):
+    """The energy-grid rows ``(t, y)`` of runs of consecutive cycle counts end to end: each
+    run's first row is the state at its last cycle's start, the previous run's end (one
+    instant, kept once); its cumulative energies, counted from that start, are carried on
+    from the previous run's."""
+    ts, ys = [], []
+    for t, y in records:
+        y = np.array(y, float)
+        if ys:
+            y[:, _CUMULATIVE] += ys[-1][-1, _CUMULATIVE] - y[0, _CUMULATIVE]
+            t, y = t[1:], y[1:]
+        ts.append(np.asarray(t, float))
+        ys.append(y)
+    return np.concatenate(ts), np.vstack(ys)
+
+
+def _row_at(t, y, at: float):
+    """The state row at instant ``at``: each column's cubic through the four rows around it
+    (error ``O(h^4)`` where the columns are smooth, ``h`` the rows' spacing)."""
+    i = int(np.clip(np.searchsorted(t, at), 2, len(t) - 2))
+    idx = np.arange(i - 2, i + 2)
+    x = t[idx] - at
+    return np.array([np.polyval(np.polyfit(x, y[idx, j], 3), 0.0) for j in range(y.shape[1])])
+
+
+def turn_rows(records, ta: float, tb: float):
+    """``(dt, y)``: the state rows on equal intervals of the crank's turn ``[ta, tb]`` (the
+    run's clock) [s] from the energy-grid rows ``records`` (:attr:`~hymac.simulation.
+    drive_energy.DriveEnergy.record` ``(t, y)`` of runs of consecutive cycle counts): the
+    ends by :func:`_row_at`, the rows between interpolated linearly onto as many equal
+    intervals as the grid has in the turn (the totals exact, as the design period's when
+    its stride does not divide it; module docstring)."""
+    t, y = _joined_rows(records)
+    inside = (t > ta) & (t < tb)
+    tt = np.concatenate(([ta], t[inside], [tb]))
+    yy = np.vstack([_row_at(t, y, ta), y[inside], _row_at(t, y, tb)])
+    m = max(int(round((tb - ta) / float(np.median(np.diff(t))))), 1)
+    tu = np.linspace(ta, tb, m + 1)
+    return (tb - ta) / m, np.column_stack([np.interp(tu, tt, yy[:, j])
+                                           for j in range(yy.shape[1])])
+
+
+def turn_drive_results(runs, ta: float, tb: float, turn: int,
+                       spec: BusSpec | None = None):
+    """``(heating, energy)`` of the crank's turn ``turn`` from ``ta`` to ``tb`` [s] (the
+    run's clock; :func:`~hymac.simulation.two_input_peaks.last_turn_record`'s turn) of the
+    ac runs ``runs`` of consecutive cycle counts recorded with their energy grid
+    (:func:`ac_bus_energy`'s ``record``): :func:`ac_heating` and the bus balance over the
+    turn, its duration the cycle time of the heating; the kinetic energy's change between
+    the turn's ends (equal crank angles) its periodicity.  None where a run has no record."""
+    recs = [getattr(getattr(r, "energy_per_cycle", None), "record", None) for r in runs]
+    if any(r is None for r in recs):
+        return None
+    setup = recs[-1][2]
+    dt, y = turn_rows([r[:2] for r in recs], ta, tb)
+    energy = _bus_energy(setup, dt, y, BusSpec() if spec is None else spec)
+    energy = replace(energy, turn_kinetic_change_J=energy.kinetic_change_J,
+                     obtained=f"the last crank turn ({turn}): {ta:.6g} ... {tb:.6g} s "
+                     f"({(tb - ta) * 1e3:.6g} ms), its ends interpolated by cubics through "
+                     "the energy grid's rows")
+    return ac_heating(setup, energy), energy
+
+
+def periodic_warning(energy) -> tuple:
+    """The warning of an ac run whose ``energy`` (a :class:`~hymac.simulation.
+    drive_energy.DriveEnergy`) is not periodic (``()`` when it is)."""
+    if energy.periodic:
+        return ()
+    return (f"{PERIODIC_PREFIX}(kinetic energy changed by "
+            f"{energy.periodicity_change_J:.3g} J over {energy.periodicity_basis} "
+            f"against {energy.turnover_J:.3g} J turned over): its heating and bus figures "
+            "are those of a transient; simulate more cycles",)
+
+
+#: The start of :func:`periodic_warning`'s text.
+PERIODIC_PREFIX = "the last cycle is not yet periodic "
+
+
+def turn_energy(sim, run, integrals):
+    """``sim`` (an ac run) with its ``heating`` and ``energy_per_cycle`` those of the last
+    crank turn of ``integrals`` (:class:`~hymac.simulation.two_input_integrals.
+    TurnIntegrals`: the turn :func:`~hymac.simulation.two_input_machine.run_machine`
+    prints), by :func:`turn_drive_results` on the runs ``run(c)`` holding it, and its
+    periodicity warning restated; ``sim`` unchanged where the runs hold no energy record."""
+    import math
+    period = float(sim.period)
+    lo = max(int(integrals.start // period), 1)
+    hi = max(int(math.ceil(integrals.end / period)), lo)
+    found = turn_drive_results([run(c) for c in range(lo, hi + 1)], integrals.start,
+                               integrals.end, integrals.turn)
+    if found is None:
+        return sim
+    heating, energy = found
+    kept = tuple(w for w in sim.warnings if not w.startswith(PERIODIC_PREFIX))
+    return replace(sim, heating=heating, energy_per_cycle=energy,
+                   warnings=kept + periodic_warning(energy))
 
 
 def ac_heating(setup, energy, fraction: float = 0.99) -> dict:
-    """Heating of the ac run's motors over repeated cycles of the last cycle's losses
-    (module docstring), from its :func:`ac_bus_energy` ``energy``.
+    """Heating of the ac run's motors over repeated cycles of the losses of ``energy`` (the
+    :func:`ac_bus_energy` of the design period or :func:`turn_drive_results`' of the crank's
+    turn), the cycle time its duration (module docstring).
 
     Returns
     -------
@@ -198,7 +314,7 @@ def ac_heating(setup, energy, fraction: float = 0.99) -> dict:
         losses["constant"] = (setup.induction.name, setup.constant_thermal,
                               (cs.rotor_J + cs.stator_J) / dur, 0.0, INDUCTION_BASIS)
     todo = {s: v for s, v in losses.items() if v[1] is not None}
-    heated = motor_heating(todo, float(setup.base.period), fraction)
+    heated = motor_heating(todo, float(dur), fraction)
     out = {s: heated.get(s, f"{v[0]}: no thermal network given") for s, v in losses.items()}
     if setup.induction is None:
         out["constant"] = "the thesis' dc motor: no thermal data"

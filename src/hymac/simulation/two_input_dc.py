@@ -493,19 +493,17 @@ def dc_result(setup, out, tt, u, v2, q2c, energy, drives: dict,
 
 
 def _warnings(drives: DCDrives, torque, speed, voltage) -> tuple:
+    """The dc run's rating warnings on its report samples (:mod:`hymac.simulation.
+    two_input_ratings`' rules, basis :data:`~hymac.simulation.two_input_ratings.SAMPLED`;
+    :func:`~hymac.simulation.two_input_machine.run_machine` judges them on the last crank
+    turn): the servo's RMS ``torque`` [N m] above its rated torque, its ``speed`` [rad/s]
+    above its rated speed, the amplifier's ``voltage`` [V] at its limit."""
+    from hymac.simulation.two_input_ratings import (SAMPLED, rms_warning, speed_warning,
+                                                    voltage_limit_warning)
     m = drives.servo_motor
-    out = []
-    rms = float(np.sqrt(np.mean(torque ** 2)))
-    if m.rated_torque is not None and rms > m.rated_torque:
-        out.append(f"the servo ({m.name}) runs at an RMS torque of {rms:.3g} N m, above its "
-                   f"rated {m.rated_torque:.3g} N m: it would overheat (a larger motor or "
-                   "reduction)")
-    top = float(np.max(np.abs(speed)))
-    if m.rated_speed is not None and top > m.rated_speed:
-        out.append(f"the servo ({m.name}) reaches {top:.4g} rad/s, above its rated "
-                   f"{m.rated_speed:.4g} rad/s")
-    if np.any(np.abs(voltage) >= drives.servo_voltage_limit * (1 - 1e-12)):
-        share = float(np.mean(np.abs(voltage) >= drives.servo_voltage_limit * (1 - 1e-12)))
-        out.append(f"the servo amplifier is at its voltage limit {100 * share:.3g} % of the "
-                   "cycle")
-    return tuple(out)
+    at = np.abs(voltage) >= drives.servo_voltage_limit * (1 - 1e-12)
+    return (rms_warning(m.name, float(np.sqrt(np.mean(torque ** 2))), m.rated_torque, "rated",
+                        SAMPLED, " (a larger motor or reduction)")
+            + speed_warning(m.name, float(np.max(np.abs(speed))), m.rated_speed, "rated",
+                            SAMPLED)
+            + voltage_limit_warning(float(np.mean(at)), SAMPLED))

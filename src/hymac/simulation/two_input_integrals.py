@@ -39,7 +39,6 @@ carried through the square root: ``d(rms) = d(int T^2) / (2 rms duration)``.
 from __future__ import annotations
 
 import math
-import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -48,8 +47,7 @@ from hymac.results.figures import QUADRANTS
 from hymac.simulation.steps import BOUND_FACTOR
 
 __all__ = ["TurnIntegrals", "DriveIntegrals", "last_turn_integrals", "turn_integrals",
-           "piece_integral", "turn_integral", "RULE", "HELD_RULE", "electrical_record",
-           "restated_warnings"]
+           "piece_integral", "turn_integral", "RULE", "HELD_RULE", "electrical_record"]
 
 #: How the integrals are obtained on a smooth piece, and on the ac cascade's held series.
 RULE = ("not-a-knot cubic spline through every step of each piece between the load's "
@@ -209,6 +207,9 @@ class DriveIntegrals:
         bound. [-]
     rule : str
         The rule (:data:`RULE`, or with :data:`HELD_RULE` for the ac servo).
+    speed_mean : float
+        ``int |w| dt / duration``, the shaft's mean speed (the servo's continuous-torque
+        rating's speed, :mod:`hymac.simulation.two_input_ratings`). [rad/s]
     """
 
     torque_rms: float
@@ -220,6 +221,7 @@ class DriveIntegrals:
     quadrants: dict
     quadrants_bound: dict
     rule: str
+    speed_mean: float = math.nan
 
     def integration(self, obtained: str) -> str:
         """The ``integration`` label of the drive's figures: how and their bounds."""
@@ -245,10 +247,12 @@ def _drive(rec, torque, power, speed, ta, tb, held: bool, duration: float) -> Dr
         math.sqrt(sq["int_bound"] / duration)
     times, tbound = _quadrant_times(rec, speed, torque, ta, tb, held)
     total = sum(times.values())
+    sp = turn_integral(rec, speed, ta, tb, False, want=("pos", "neg"))
     return DriveIntegrals(rms, rms_b, en["pos"], en["pos_bound"], en["neg"], en["neg_bound"],
                           {k: v / total for k, v in times.items()},
                           {k: v / total for k, v in tbound.items()},
-                          RULE + ("; " + HELD_RULE if held else ""))
+                          RULE + ("; " + HELD_RULE if held else ""),
+                          (sp["pos"] + sp["neg"]) / duration)
 
 
 @dataclass(frozen=True)
@@ -275,6 +279,10 @@ class TurnIntegrals:
         others.
     obtained : str
         What the figures were taken over and at.
+    voltage_limited_share : float
+        The dc servo amplifier's time share of the turn at its voltage limit, ``|v_2| >=
+        V_max (1 - 1e-12)`` (the clamped voltage held over the steps it starts; 0 for the
+        others and without a limit). [-]
     """
 
     turn: int
@@ -286,6 +294,7 @@ class TurnIntegrals:
     voltages: dict
     servo_voltage_peak: float | None
     obtained: str
+    voltage_limited_share: float = 0.0
 
     @property
     def duration(self) -> float:
@@ -317,10 +326,11 @@ def electrical_record(runs, model: str) -> dict:
     return out
 
 
-def turn_integrals(rec, a, b, turn: int, obtained: str) -> TurnIntegrals:
+def turn_integrals(rec, a, b, turn: int, obtained: str,
+                   voltage_limit: float | None = None) -> TurnIntegrals:
     """The :class:`TurnIntegrals` of the joined record ``rec`` (with
     :func:`electrical_record`'s series) over the turn from ``a`` to ``b`` (``(instant,
-    index)`` of its ends)."""
+    index)`` of its ends); ``voltage_limit``: the dc servo amplifier's [V] (None: none)."""
     from hymac.simulation.two_input_settling import turn_range
 
     (ta, ia), (tb, ib) = a, b
@@ -345,19 +355,33 @@ def turn_integrals(rec, a, b, turn: int, obtained: str) -> TurnIntegrals:
             for side, key in (("constant_speed_motor", "voltage1"), ("servo", "voltage2")):
                 (lo, _), (hi, _) = turn_range(rec, key, a, b)
                 voltages[side] = {"min": lo, "max": hi}
+    share = 0.0
+    if voltage_limit is not None and math.isfinite(voltage_limit) and "voltage2" in rec:
+        share = _limited_share(rec, abs(voltage_limit), ta, tb)
     vpk = None
     if held and "vq" in rec:        # the voltage held over [t_i, t_i+1): samples ia ... ib
         v = np.hypot(rec["vq"][ia:ib + 1], rec["vd"][ia:ib + 1])
         vpk = float(np.max(v))
     return TurnIntegrals(int(turn), float(ta), float(tb), servo, motor, currents, voltages,
-                         vpk, obtained)
+                         vpk, obtained, share)
 
 
-def last_turn_integrals(run, cycles: int, q1_start: float,
-                        max_cycles: int) -> TurnIntegrals | None:
+def _limited_share(rec, limit: float, ta: float, tb: float) -> float:
+    """The time share of ``[ta, tb]`` with the dc amplifier's ``voltage2`` at ``limit``:
+    each step's interval ``[t_i, t_i+1)`` counted by its start's value (the record's
+    steps), clipped to the turn. [-]"""
+    t = rec["t"]
+    at = np.abs(rec["voltage2"]) >= limit * (1 - 1e-12)
+    lo, hi = np.clip(t[:-1], ta, tb), np.clip(t[1:], ta, tb)
+    return float(np.sum((hi - lo)[at[:-1]]) / (tb - ta))
+
+
+def last_turn_integrals(run, cycles: int, q1_start: float, max_cycles: int,
+                        voltage_limit: float | None = None) -> TurnIntegrals | None:
     """The :class:`TurnIntegrals` of the last crank turn of ``run(cycles)``, the turn of
     :func:`~hymac.simulation.two_input_peaks.last_turn_peaks`, from the same memoised
-    every-step runs ``run(c)``; None where the runs hold no whole turn."""
+    every-step runs ``run(c)`` (``voltage_limit``: the dc servo amplifier's [V]); None
+    where the runs hold no whole turn."""
     from hymac.simulation.two_input_peaks import EVERY_SAMPLE, EVERY_STEP, last_turn_record
 
     found = last_turn_record(run, cycles, q1_start, max_cycles)
@@ -367,27 +391,4 @@ def last_turn_integrals(run, cycles: int, q1_start: float,
     rec.update(electrical_record(runs, getattr(runs[0], "model", "ideal")))
     what = EVERY_SAMPLE if rec["held"] else EVERY_STEP
     obtained = f"the last crank turn ({k}) at {what} ({len(run(cycles).t)} a cycle)"
-    return turn_integrals(rec, a, b, k, obtained)
-
-
-#: The dc and ac models' rating warning (``two_input_dc._warnings``,
-#: ``two_input_ac._warnings``): the servo's RMS torque above its rated (continuous) torque.
-_RMS_WARNING = re.compile(r"runs at an RMS torque of (?P<rms>\S+) N m, above its "
-                          r"(?P<what>rated|continuous \(S1\)) (?P<limit>\S+) N m")
-
-
-def restated_warnings(warnings, integrals) -> tuple:
-    """The run's ``warnings`` with the servo's RMS-torque rating warning (made by the model
-    from the report samples) restated with the turn's RMS of ``integrals``, and dropped
-    where that is within the rating: one RMS in every line the run prints."""
-    out = []
-    rms = integrals.servo.torque_rms
-    for w in warnings:
-        m = _RMS_WARNING.search(w)
-        if m is None:
-            out.append(w)
-            continue
-        if rms <= float(m.group("limit")):
-            continue
-        out.append(w[:m.start("rms")] + f"{rms:.3g}" + w[m.end("rms"):])
-    return tuple(out)
+    return turn_integrals(rec, a, b, k, obtained, voltage_limit)

@@ -309,7 +309,7 @@ def run_machine(machine, analysis, plan: RunPlan):
         (:class:`~hymac.simulation.two_input_integrals.TurnIntegrals`, the same turn's).
     """
     from hymac.simulation.two_input import MAX_CYCLES, simulate_two_input
-    from hymac.simulation.two_input_integrals import last_turn_integrals, restated_warnings
+    from hymac.simulation.two_input_integrals import last_turn_integrals
     from hymac.simulation.two_input_peaks import last_turn_peaks
     from hymac.simulation.two_input_stroke import checked_run, output_accuracy
 
@@ -340,14 +340,20 @@ def run_machine(machine, analysis, plan: RunPlan):
     if peaks is None:
         return out
     # the printed figures are the last crank turn's at every step (module docstring)
-    ig = last_turn_integrals(run, plan.cycles, q1_start, MAX_CYCLES)
+    vmax = (getattr(sim, "drives", None) or {}).get("servo_voltage_limit_V")
+    ig = last_turn_integrals(run, plan.cycles, q1_start, MAX_CYCLES, vmax)
     out = replace(out, peaks=peaks, tracking_error=peaks.output_error_max,
-                  speed_fluctuation=peaks.speed_fluctuation, integrals=ig,
-                  warnings=out.warnings if ig is None else
-                  restated_warnings(out.warnings, ig))
+                  speed_fluctuation=peaks.speed_fluctuation, integrals=ig)
+    if ig is not None:      # the rating warnings on the turn's figures (two_input_ratings)
+        from hymac.simulation.two_input_ratings import turn_rating_warnings
+        out = turn_rating_warnings(out, plan, peaks, ig)
     if getattr(out, "model", None) == "ac":     # the servo's rotor fit over the same turn
         from hymac.simulation.two_input_ac import turn_rotor_fit
         out = turn_rotor_fit(out, peaks, run, analysis.linkage)
+        if ig is not None and getattr(out, "energy_per_cycle", None) is not None:
+            # the heating and bus figures over the same turn (two_input_ac_energy)
+            from hymac.simulation.two_input_ac_energy import turn_energy
+            out = turn_energy(out, run, ig)
     return out
 
 

@@ -152,6 +152,7 @@ def test_the_peak_warnings_are_judged_at_the_turn_s_peaks():
     from types import SimpleNamespace
 
     from hymac.simulation.two_input_ac import _turn_peak_warnings
+    from hymac.simulation.two_input_ratings import TURN
 
     @dataclass(frozen=True)
     class Run:
@@ -167,8 +168,10 @@ def test_the_peak_warnings_are_judged_at_the_turn_s_peaks():
     r = _turn_peak_warnings(Run(drives, sampled), SimpleNamespace(
         servo_speed=peak(-104.5), motor_torque=peak(46.0)))
     assert r.warnings == (sampled[1], sampled[2],
-                          "the servo (S) reaches 104.5 rad/s, above its maximum 100 rad/s",
-                          "IM reaches 46 N m, within 10 % of its breakdown torque 50 N m")
+                          f"the servo (S) reaches 104.5 rad/s ({TURN}), above its maximum "
+                          "100 rad/s",
+                          f"IM reaches 46 N m ({TURN}), within 10 % of its breakdown torque "
+                          "50 N m")
     r = _turn_peak_warnings(Run(drives, sampled), SimpleNamespace(
         servo_speed=peak(99.0), motor_torque=peak(44.0)))
     assert r.warnings == sampled[1:]

@@ -239,15 +239,37 @@ def test_stdout_summary_and_report_print_one_rms(tmp_path, capsys):
     assert row is not None and float(row.group(1)) == pytest.approx(rms, rel=1e-3)
 
 
-def test_the_rating_warning_states_the_turn_s_rms():
-    """The models' RMS warning (from the report samples) is restated with the turn's RMS,
-    and dropped where that is within the rating."""
-    from hymac.simulation.two_input_integrals import restated_warnings
+def test_the_rating_warnings_are_the_turn_s():
+    """The dc model's rating warnings (from its report samples, saying so) are replaced by
+    the same rules judged on the turn's RMS, top speed and voltage-limit share: restated,
+    dropped within the rating, added where only the turn exceeds it."""
+    from dataclasses import dataclass
 
-    w = ("the servo (servo_motor) runs at an RMS torque of 24.3 N m, above its rated "
-         "3.2 N m: it would overheat (a larger motor or reduction)", "other")
-    ig = SimpleNamespace(servo=SimpleNamespace(torque_rms=24.3896))
-    assert restated_warnings(w, ig) == (w[0].replace("24.3 N m", "24.4 N m"), "other")
-    ac = ("the servo (X) runs at an RMS torque of 3.31 N m, above its continuous (S1) "
-          "3.3 N m at the cycle's mean speed 100 rpm: it would overheat",)
-    assert restated_warnings(ac, SimpleNamespace(servo=SimpleNamespace(torque_rms=3.29))) == ()
+    from hymac.drives.dc_motor import DCMotor
+    from hymac.simulation.two_input_dc import DCDrives, _warnings
+    from hymac.simulation.two_input_ratings import SAMPLED, TURN, turn_rating_warnings
+
+    motor = DCMotor(resistance=1.0, inductance=1e-3, emf_constant=0.1, torque_constant=0.1,
+                    inertia=1e-4, rated_torque=3.2, rated_speed=100.0, name="m")
+    drives = DCDrives(motor, motor, 48.0, 1.0, 0.1, servo_voltage_limit=40.0)
+    sampled = _warnings(drives, np.full(10, 24.3), np.full(10, 90.0), np.full(10, 40.0))
+    assert len(sampled) == 2 and all(SAMPLED in w for w in sampled)
+
+    @dataclass(frozen=True)
+    class Sim:
+        warnings: tuple
+        drives: dict
+        model: str = "dc"
+    sim = Sim(sampled + ("other",), drives.to_dict())
+    ig = SimpleNamespace(servo=SimpleNamespace(torque_rms=24.3896, torque_rms_bound=1e-6,
+                                               speed_mean=50.0), voltage_limited_share=0.0)
+    peaks = SimpleNamespace(servo_speed=SimpleNamespace(peak=SimpleNamespace(value=-101.0)))
+    out = turn_rating_warnings(sim, None, peaks, ig).warnings
+    assert out[0] == "other" and len(out) == 3
+    assert "24.4 N m" in out[1] and TURN in out[1] and SAMPLED not in out[1]
+    assert "101 rad/s" in out[2] and TURN in out[2]
+    within = SimpleNamespace(servo=SimpleNamespace(torque_rms=3.1, torque_rms_bound=1e-6,
+                                                   speed_mean=50.0), voltage_limited_share=0.0)
+    slow = SimpleNamespace(servo_speed=SimpleNamespace(peak=SimpleNamespace(value=99.0)))
+    assert turn_rating_warnings(sim, None, slow, within).warnings == ("other",)
+
