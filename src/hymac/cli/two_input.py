@@ -215,6 +215,7 @@ def main_from_args(args) -> int:
     """Run ``hymac two-input``; returns 0, or 3 when a motion's machine does not repeat its
     cycle (``follows_design`` False: not rated, no flywheel); bad input raises an
     :class:`~hymac.errors.InputError`: the CLI exits 2."""
+    from hymac.simulation.two_input_output import ENERGY_SPAN
     import math
 
     from hymac.analysis.two_input import analyse_two_input, motion_selection
@@ -323,7 +324,7 @@ def main_from_args(args) -> int:
                  f"{sim.evaluations} evaluations")
               + ("" if sim.energy is None else
                  f"; energy residual {sim.energy['closure_J']:.3g} J (bound "
-                 f"{sim.energy['closure_bound_J']:.3g} J)"))
+                 f"{sim.energy['closure_bound_J']:.3g} J, {ENERGY_SPAN})"))
         if sim.accuracy is not None:
             print(f"  output error [{name} simulation]: {sim.accuracy.text()}")
         if sim.settling is not None and sim.settling.settled:     # else: its warning says
@@ -333,7 +334,8 @@ def main_from_args(args) -> int:
         if sim.energy_per_cycle is not None:
             from hymac.simulation.drive_command import heating_and_bus_line
             print(f"  drives [{name} simulation]: "
-                  + heating_and_bus_line(summary["motions"][name]["simulation"]))
+                  + heating_and_bus_line(summary["motions"][name]["simulation"])
+                  + f" (over {sim.energy_per_cycle.obtained})")
         for w in sim.warnings:
             print(f"  warning [{name} simulation]: {w}")
     progress(f"wrote {out}")

@@ -125,12 +125,14 @@ def turn_kinetic_change(setup, rows, end) -> float | None:
     return float(stored_energy(setup, y[-1])["kinetic"]) - before
 
 
-def _bus_energy(setup, dt: float, y, spec: BusSpec, notes=()):
+def _bus_energy(setup, dt: float, y, spec: BusSpec, notes=(), stored=None):
     """The :class:`~hymac.simulation.drive_energy.DriveEnergy` of the state rows ``y`` on
-    equal intervals ``dt`` [s] (module docstring), ``notes`` added."""
+    equal intervals ``dt`` [s] (module docstring), ``notes`` added; ``stored``: the stored
+    energies ``(start, end)`` (:func:`stored_energy`'s dicts; None: of ``y``'s ends)."""
     from hymac.drives.induction import stator_current
     dy = np.diff(y, axis=0)
-    a, b = stored_energy(setup, y[0]), stored_energy(setup, y[-1])
+    a, b = stored if stored is not None else (stored_energy(setup, y[0]),
+                                              stored_energy(setup, y[-1]))
     dc = setup.induction is None
     sup = {"servo": "drive",
            "constant": "supply" if dc else
@@ -212,30 +214,50 @@ def _joined_rows(records):
     return np.concatenate(ts), np.vstack(ys)
 
 
-def _row_at(t, y, at: float):
-    """The state row at instant ``at``: each column's cubic through the four rows around it
-    (error ``O(h^4)`` where the columns are smooth, ``h`` the rows' spacing)."""
-    i = int(np.clip(np.searchsorted(t, at), 2, len(t) - 2))
+def _row_at(setup, t, y, at: float, shift: int = 0):
+    """``(row, stored)``: the state row at instant ``at`` and its stored energies
+    (:func:`stored_energy`), each column and each energy the cubic through the four rows
+    around ``at`` (``shift``: the stencil moved by rows; error ``O(h^4)`` where they are
+    smooth, ``h`` the rows' spacing).  The stored energies are interpolated as the
+    cumulative energies are, not taken of the interpolated state: the balance that holds at
+    every row then holds at ``at`` to the run's own residual."""
+    i = int(np.clip(np.searchsorted(t, at) + shift, 2, len(t) - 2))
     idx = np.arange(i - 2, i + 2)
     x = t[idx] - at
-    return np.array([np.polyval(np.polyfit(x, y[idx, j], 3), 0.0) for j in range(y.shape[1])])
+
+    def cubic(v):
+        return float(np.polyval(np.polyfit(x, v, 3), 0.0))
+    rows = [stored_energy(setup, y[j]) for j in idx]
+    row = np.array([cubic(y[idx, j]) for j in range(y.shape[1])])
+    return row, {k: cubic(np.array([r[k] for r in rows])) for k in rows[0]}
 
 
-def turn_rows(records, ta: float, tb: float):
-    """``(dt, y)``: the state rows on equal intervals of the crank's turn ``[ta, tb]`` (the
-    run's clock) [s] from the energy-grid rows ``records`` (:attr:`~hymac.simulation.
-    drive_energy.DriveEnergy.record` ``(t, y)`` of runs of consecutive cycle counts): the
-    ends by :func:`_row_at`, the rows between interpolated linearly onto as many equal
-    intervals as the grid has in the turn (the totals exact, as the design period's when
-    its stride does not divide it; module docstring)."""
+def turn_rows(setup, records, ta: float, tb: float):
+    """``(dt, y, stored, spread)``: the state rows on equal intervals of the crank's turn
+    ``[ta, tb]`` (the run's clock) [s] from the energy-grid rows ``records``
+    (:attr:`~hymac.simulation.drive_energy.DriveEnergy.record` ``(t, y)`` of runs of
+    consecutive cycle counts): the ends by :func:`_row_at` (``stored`` their stored
+    energies), the rows between interpolated linearly onto as many equal intervals as the
+    grid has in the turn (the totals exact, as the design period's when its stride does
+    not divide it; module docstring); ``spread`` [J] the largest change of a cumulative or
+    stored energy at either end when the stencil moves one row either way (the ends'
+    interpolation error's estimate)."""
     t, y = _joined_rows(records)
+    ends = [_row_at(setup, t, y, at) for at in (ta, tb)]
+    spread = 0.0
+    for at, (row, st) in zip((ta, tb), ends):
+        for shift in (-1, 1):
+            r2, s2 = _row_at(setup, t, y, at, shift)
+            spread = max(spread, float(np.max(np.abs(r2[_CUMULATIVE] - row[_CUMULATIVE]))),
+                         max(abs(s2[k] - st[k]) for k in st))
     inside = (t > ta) & (t < tb)
     tt = np.concatenate(([ta], t[inside], [tb]))
-    yy = np.vstack([_row_at(t, y, ta), y[inside], _row_at(t, y, tb)])
+    yy = np.vstack([ends[0][0], y[inside], ends[1][0]])
     m = max(int(round((tb - ta) / float(np.median(np.diff(t))))), 1)
     tu = np.linspace(ta, tb, m + 1)
-    return (tb - ta) / m, np.column_stack([np.interp(tu, tt, yy[:, j])
-                                           for j in range(yy.shape[1])])
+    return ((tb - ta) / m, np.column_stack([np.interp(tu, tt, yy[:, j])
+                                            for j in range(yy.shape[1])]),
+            (ends[0][1], ends[1][1]), spread)
 
 
 def turn_drive_results(runs, ta: float, tb: float, turn: int,
@@ -250,12 +272,14 @@ def turn_drive_results(runs, ta: float, tb: float, turn: int,
     if any(r is None for r in recs):
         return None
     setup = recs[-1][2]
-    dt, y = turn_rows([r[:2] for r in recs], ta, tb)
-    energy = _bus_energy(setup, dt, y, BusSpec() if spec is None else spec)
+    dt, y, stored, spread = turn_rows(setup, [r[:2] for r in recs], ta, tb)
+    note = (f"the turn's ends lie between the energy grid's rows: there every cumulative "
+            f"and stored energy is the cubic through the four rows around it (a stencil one "
+            f"row over changes one by <= {spread:.2g} J)")
+    energy = _bus_energy(setup, dt, y, BusSpec() if spec is None else spec, (note,), stored)
     energy = replace(energy, turn_kinetic_change_J=energy.kinetic_change_J,
-                     obtained=f"the last crank turn ({turn}): {ta:.6g} ... {tb:.6g} s "
-                     f"({(tb - ta) * 1e3:.6g} ms), its ends interpolated by cubics through "
-                     "the energy grid's rows")
+                     obtained=f"the last crank turn ({turn}), {ta:.6g} ... {tb:.6g} s "
+                     f"({(tb - ta) * 1e3:.6g} ms)")
     return ac_heating(setup, energy), energy
 
 
@@ -308,11 +332,13 @@ def ac_heating(setup, energy, fraction: float = 0.99) -> dict:
     """
     dur = energy.duration
     sv, cs = energy.motors["servo"], energy.motors["constant"]
+    span = f"; cycle: {energy.obtained}, its {dur * 1e3:.6g} ms the cycle time"
     losses = {"servo": (setup.pmsm.name, setup.servo_thermal, sv.copper_J / dur,
-                        sv.iron_J / dur, PMSM_BASIS)}
+                        sv.iron_J / dur, PMSM_BASIS.replace(", from the simulated last period",
+                                                            "") + span)}
     if setup.induction is not None:
         losses["constant"] = (setup.induction.name, setup.constant_thermal,
-                              (cs.rotor_J + cs.stator_J) / dur, 0.0, INDUCTION_BASIS)
+                              (cs.rotor_J + cs.stator_J) / dur, 0.0, INDUCTION_BASIS + span)
     todo = {s: v for s, v in losses.items() if v[1] is not None}
     heated = motor_heating(todo, float(dur), fraction)
     out = {s: heated.get(s, f"{v[0]}: no thermal network given") for s, v in losses.items()}

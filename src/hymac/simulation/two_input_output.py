@@ -29,6 +29,10 @@ import numpy as np
 
 from hymac.results.figures import drive_figures
 
+#: The span of a run's energy balance (``energy``; its residual's step-halving bound needs
+#: the model's own run at half the step, which the crank turn's every-step runs are not).
+ENERGY_SPAN = "the last design period (the model's own record)"
+
 __all__ = ["simulation_columns", "simulation_summary", "sampling_text", "integration_summary",
            "drive_columns", "electrical_rule"]
 
@@ -142,6 +146,12 @@ def simulation_summary(sim, csv_name: str, files: dict | None = None) -> dict:
            f" ({electrical_rule(ig)}); the following error: {sampling}" if ig is not None
            else f"the following error, currents and voltages: {sampling}")
         if pk is not None else f"every figure: {sampling}")
+    ep = getattr(sim, "energy_per_cycle", None)
+    if ep is not None:
+        out["figures_obtained"] += (f"; heating and bus figures (thermal, energy_per_cycle): "
+                                    f"{ep.obtained}")
+    if sim.energy is not None:
+        out["figures_obtained"] += f"; energy balance (energy): {ENERGY_SPAN}"
     if sim.q2_command is not None:
         fe = sim.q2_command - sim.q2
         out["following_error_rad"] = {"max": float(np.max(np.abs(fe))),
@@ -178,6 +188,7 @@ def simulation_summary(sim, csv_name: str, files: dict | None = None) -> dict:
     if sim.energy is not None:
         out["energy"] = {k: (float(v) if isinstance(v, (int, float, np.floating)) else v)
                          for k, v in sim.energy.items()}
+        out["energy"]["obtained"] = ENERGY_SPAN
     if getattr(sim, "accuracy", None) is not None:
         out["output_error_accuracy_m"] = sim.accuracy.to_dict()
     if getattr(sim, "settling", None) is not None:
