@@ -302,14 +302,14 @@ def turn_energy(sim, run, integrals):
     """``sim`` (an ac run) with its ``heating`` and ``energy_per_cycle`` those of the last
     crank turn of ``integrals`` (:class:`~hymac.simulation.two_input_integrals.
     TurnIntegrals`: the turn :func:`~hymac.simulation.two_input_machine.run_machine`
-    prints), by :func:`turn_drive_results` on the runs ``run(c)`` holding it, and its
-    periodicity warning restated; ``sim`` unchanged where the runs hold no energy record."""
+    prints), by :func:`turn_drive_results` on the runs ``run(c)`` holding it (the run's bus
+    spec), and its periodicity warning restated; ``sim`` unchanged where the runs hold no energy record."""
     import math
     period = float(sim.period)
     lo = max(int(integrals.start // period), 1)
     hi = max(int(math.ceil(integrals.end / period)), lo)
     found = turn_drive_results([run(c) for c in range(lo, hi + 1)], integrals.start,
-                               integrals.end, integrals.turn)
+                               integrals.end, integrals.turn, sim.energy_per_cycle.spec)
     if found is None:
         return sim
     heating, energy = found

@@ -63,10 +63,17 @@ def test_the_rotor_fit_takes_the_printed_peak(press_ac, validator):
         assert f"{fit['servo_torque_peak_Nm']:.3g} N m" in said[0]
 
 
-def test_the_shaft_work_is_one_value_and_the_electromagnetic_work_differs_by_iron(press_ac):
+def test_the_shaft_work_is_one_value_and_the_electromagnetic_work_differs_by_iron(press,
+                                                                                  press_ac):
     # before: energy.shaft_work_by_motor_J.servo -134.17 J (the electromagnetic work)
-    # against energy_per_cycle.motors.servo.mechanical_J -144.17 J: the iron loss, 10.00 J
-    _, _, sim = press_ac
+    # against energy_per_cycle.motors.servo.mechanical_J -144.17 J: the iron loss, 10.00 J.
+    # Over one span: the model's own run (both the design period's); run_machine's
+    # energy_per_cycle is the crank turn's, and summary.json says which is which
+    _, _, summary = press_ac
+    assert summary["energy"]["obtained"].startswith("the last design period")
+    assert summary["energy_per_cycle"]["obtained"].startswith("the last crank turn")
+    run = _run(press, 3)
+    sim = {"energy": run.energy, "energy_per_cycle": run.energy_per_cycle.to_dict()}
     e, bus = sim["energy"], sim["energy_per_cycle"]
     shaft, em = e["shaft_work_by_motor_J"], e["electromagnetic_work_by_motor_J"]
     for side, motor in (("servo", "servo"), ("constant_speed_motor", "constant")):
