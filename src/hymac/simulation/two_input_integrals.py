@@ -61,10 +61,12 @@ _ROUNDOFF = 64.0 * np.finfo(float).eps
 
 def _poly(tt, yy, linear: bool):
     """The interpolant of one piece's samples as a scipy ``PPoly``: the not-a-knot cubic
-    spline (fewer samples: the polynomial through them), linear for ``linear``."""
+    spline (fewer samples: the polynomial through them), linear for ``linear``; one sample:
+    the constant (for ``linear`` too: ``make_interp_spline(k=1)`` of one sample returned
+    uninitialised coefficients, a random RMS up to 1e+119 N m)."""
     from scipy.interpolate import PPoly, make_interp_spline
 
-    k = 1 if linear else min(3, len(tt) - 1)
+    k = min(1 if linear else 3, len(tt) - 1)
     if k == 0:
         return PPoly(np.array([[float(yy[0])]]), np.array([tt[0], tt[0] + 1.0]))
     return PPoly.from_spline(make_interp_spline(tt, yy, k=k))

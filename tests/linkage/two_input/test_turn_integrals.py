@@ -273,3 +273,15 @@ def test_the_rating_warnings_are_the_turn_s():
     slow = SimpleNamespace(servo_speed=SimpleNamespace(peak=SimpleNamespace(value=99.0)))
     assert turn_rating_warnings(sim, None, slow, within).warnings == ("other",)
 
+
+
+def test_a_one_sample_piece_is_its_constant_on_either_rule():
+    """A piece with one sample (two switches one step apart) is its constant, on the held
+    (linear) rule too: ``make_interp_spline(k=1)`` of one sample returned uninitialised
+    coefficients, a random servo RMS on the ac press (measured up to 1e+119 N m)."""
+    for linear in (False, True):
+        for _ in range(20):
+            r = piece_integral(np.array([1.0]), np.array([2.5]), 0.9, 1.3, linear,
+                               want=("int", "pos", "neg"))
+            assert r["int"] == pytest.approx(2.5 * 0.4, rel=1e-14)
+            assert r["pos"] == pytest.approx(1.0, rel=1e-14) and r["neg"] == 0.0
