@@ -63,10 +63,13 @@ _ROUNDOFF = 64.0 * np.finfo(float).eps
 
 def _poly(tt, yy, linear: bool):
     """The interpolant of one piece's samples as a scipy ``PPoly``: the not-a-knot cubic
-    spline (fewer samples: the polynomial through them), linear for ``linear``."""
+    spline, linear for ``linear`` (fewer samples than the degree needs: the polynomial
+    through them -- a piece between two close switches may hold one sample, its
+    interpolant the constant; scipy's ``make_interp_spline`` of one point at ``k = 1``
+    raises nothing and returns a spline of uninitialised coefficients)."""
     from scipy.interpolate import PPoly, make_interp_spline
 
-    k = 1 if linear else min(3, len(tt) - 1)
+    k = min(1 if linear else 3, len(tt) - 1)
     if k == 0:
         return PPoly(np.array([[float(yy[0])]]), np.array([tt[0], tt[0] + 1.0]))
     return PPoly.from_spline(make_interp_spline(tt, yy, k=k))

@@ -251,3 +251,33 @@ def test_the_rating_warning_states_the_turn_s_rms():
     ac = ("the servo (X) runs at an RMS torque of 3.31 N m, above its continuous (S1) "
           "3.3 N m at the cycle's mean speed 100 rpm: it would overheat",)
     assert restated_warnings(ac, SimpleNamespace(servo=SimpleNamespace(torque_rms=3.29))) == ()
+
+
+def test_a_piece_holding_one_sample_is_its_constant_every_time():
+    """Two located switches closer together than two samples leave a piece holding one
+    sample (the ac press' stick-slip chatter: the piece 1.418314 ... 1.418409 s holds the
+    one current-loop sample at 1.418375 s).  The held (linear) rule there is the polynomial
+    through that sample, the constant.  Before, scipy's ``make_interp_spline`` of one point
+    at ``k = 1`` gave a spline of uninitialised coefficients: the press' servo RMS current
+    differed from one process to the next, or was NaN.  The piece's integral is the
+    sample's value times the piece's width, the same on every call (the allocator churned
+    between them); the stretch's other pieces are their linear rule's (trapezoids, the
+    end segment extrapolated to a switch)."""
+    t = np.arange(10) * 0.1
+    y = 1.0 + t ** 2
+    values = set()
+    for seed in range(50):
+        junk = np.random.default_rng(seed).random(64) * 1e300   # churn the allocator
+        got = piece_integral(t[4:5], y[4:5], 0.35, 0.45, True)
+        values.add((got["int"], got["int_bound"]))
+        del junk
+    assert len(values) == 1
+    (value, bound), = values
+    assert value == pytest.approx(y[4] * 0.1, rel=1e-14)
+    assert math.isfinite(bound) and bound >= abs(value)   # the constant's rule: O(h), generous
+    rec = {"t": t, "switches": np.array([0.35, 0.45])}      # (0.35, 0.45) holds t = 0.4 only
+    whole = turn_integral(rec, y, 0.0, 0.9, linear=True)
+    left = np.trapezoid(np.append(y[:4], y[3] + (y[3] - y[2]) * 0.5), np.append(t[:4], 0.35))
+    right = np.trapezoid(np.concatenate(([y[5] - (y[6] - y[5]) * 0.5], y[5:])),
+                     np.concatenate(([0.45], t[5:])))
+    assert whole["int"] == pytest.approx(left + value + right, rel=1e-12)
