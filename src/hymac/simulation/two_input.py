@@ -932,14 +932,21 @@ def _stick_feed(setup: LoopSetup, out, tt, sticks) -> tuple:
     held = _held(setup, tt, sticks)
     tld, fed = stick_load_torques(np.ascontiguousarray(out), held, loop_prm(prm),
                                   setup.control, breaks, cc, fc)
-    bad = (held != 0.0) & (fed == 0.0)
+    return tld, leverage_warning(setup, tt, held, fed)
+
+
+def leverage_warning(setup: LoopSetup, tt, held, fed) -> tuple:
+    """``()``, or the warning naming the samples ``tt`` [s] of a stick (``held`` not 0)
+    where the servo fed no holding force forward (``fed`` 0: ``1 / m_s <= 0``, eq. (3) of
+    :mod:`hymac.simulation.two_input_load`); the ideal, dc and ac loops'."""
+    bad = (np.asarray(held) != 0.0) & (np.asarray(fed) == 0.0)
     if not bad.any():
-        return tld, ()
+        return ()
     t_rel = np.asarray(tt, float)[bad] - (setup.cycles - 1) * setup.period
-    return tld, (f"load: at {int(bad.sum())} samples of a stick ({t_rel[0] * 1e3:.6g} ... "
-                 f"{t_rel[-1] * 1e3:.6g} ms) the constant-speed crank had no leverage on the "
-                 "output (u1 (A^-1 J^T)_1 <= 0): the stick held the output without the "
-                 "servo's load feed-forward",)
+    return (f"load: at {int(bad.sum())} samples of a stick ({t_rel[0] * 1e3:.6g} ... "
+            f"{t_rel[-1] * 1e3:.6g} ms) the constant-speed crank had no leverage on the "
+            "output (u1 (A^-1 J^T)_1 <= 0): the stick held the output without the "
+            "servo's load feed-forward",)
 
 
 def _result(setup: LoopSetup, out, T1, T2, integrator="rk4", evaluations=None,

@@ -52,9 +52,9 @@ from hymac.linkage.two_input.compiled import direct_terms
 from hymac.simulation import drive_kernel as D
 from hymac.simulation.drive_kernel import cascade_sample, cascade_start, constant_side, pmsm_side
 from hymac.linkage.two_input.compiled import direct_terms_acc
-from hymac.simulation.two_input_dc_kernel import load_state_of, region_load
+from hymac.simulation.two_input_dc_kernel import load_state_of, region_load, stick_feed
 from hymac.simulation.two_input_kernel import ppoly_periodic, process_force
-from hymac.simulation.two_input_load import segment_of
+from hymac.simulation.two_input_load import STICK, segment_of
 from hymac.simulation.two_input_load_feedforward import load_torque
 from hymac.simulation.two_input_switching import (model_load_state, model_rhs, rk4_region,
                                                   start_region, step_located)
@@ -99,7 +99,14 @@ def sample_load_ff(y, p, prm, reg, fresh, lpos, lforce, stroke):
     """The load feed-forward [N m] of a control sample at the state row ``y``: eq. (1) of
     :mod:`hymac.simulation.two_input_load_feedforward` in the loop's load region ``reg``
     (``fresh``: none located yet, the region of the output and the sign of its speed, as
-    :func:`~hymac.simulation.two_input_load_feedforward.load_torques`)."""
+    :func:`~hymac.simulation.two_input_load_feedforward.load_torques`); in a stick
+    ``-F_eq u_2 / n2`` of the holding force at the sample's state
+    (:func:`~hymac.simulation.two_input_dc_kernel.stick_feed`; the currents hold the
+    torque, so the voltages do not enter ``F_eq``)."""
+    if not fresh and reg[0] == STICK:
+        a11, a12, a22, f1, f2, u, u1, u2, uvv = _stick_terms(y, p, prm)
+        feq = region_load(u, a11, a12, a22, f1, f2, u1, u2, uvv, reg, lpos, lforce, stroke)
+        return stick_feed(a11, a12, a22, f1, f2, u1, u2, uvv, feq, p[D.N2])[0]
     t = direct_terms(y[0], y[1], y[2], y[3], prm)
     u, u1, u2 = t[7], t[8], t[9]
     if fresh:
@@ -175,15 +182,24 @@ def ac_rhs_region(y, dy, p, prm, vq, vd, lpos, lforce, stroke, reg):
 
 
 @cached_njit(forceinline=True, **_JIT)
-def _load_state(y, p, prm, vq, vd):
-    """``(u, v, F_eq, m, u1, u2, a11, a12, a22)`` at the state row ``y`` with the held
-    voltages (:mod:`hymac.simulation.two_input_switching`'s load state)."""
+def _stick_terms(y, p, prm, vq=0.0, vd=0.0):
+    """``(a11, a12, a22, f1, f2, u, u1, u2, u_vv)`` at the state row ``y``: the loop's mass
+    matrix [kg m^2], the generalised forces without the load [N m] (the drives' torques,
+    their currents' and the induction motor's state: the held voltages ``vq``, ``vd`` do
+    not enter them), the output [m], its Jacobian [m/rad] and ``u_vv`` [m/s^2]."""
     w1, w2 = y[2], y[3]
     m11, m12, m22, c1, c2, g1, g2, u, u1, u2, uvv = direct_terms_acc(y[0], y[1], w1, w2, prm)
     tq1 = constant_side(p, y[4], y[5], w1)[2]
     tq2 = pmsm_side(p, w2, y[6], y[7], vq, vd)[2]
-    return load_state_of(w1, w2, m11 + p[D.J1], m12, m22 + p[D.J2], tq1 - c1 - g1,
-                         tq2 - c2 - g2, u, u1, u2, uvv)
+    return m11 + p[D.J1], m12, m22 + p[D.J2], tq1 - c1 - g1, tq2 - c2 - g2, u, u1, u2, uvv
+
+
+@cached_njit(forceinline=True, **_JIT)
+def _load_state(y, p, prm, vq, vd):
+    """``(u, v, F_eq, m, u1, u2, a11, a12, a22)`` at the state row ``y`` with the held
+    voltages (:mod:`hymac.simulation.two_input_switching`'s load state)."""
+    a11, a12, a22, f1, f2, u, u1, u2, uvv = _stick_terms(y, p, prm, vq, vd)
+    return load_state_of(y[2], y[3], a11, a12, a22, f1, f2, u, u1, u2, uvv)
 
 
 def _held_voltages(drive):

@@ -79,7 +79,8 @@ import numpy as np
 from hymac.drives.dc_motor import DCMotor
 from hymac.errors import InputError
 from hymac.simulation.steps import balance_closure
-from hymac.simulation.two_input import (MAX_EVENTS, SimulationResult, _sample_load_torques,
+from hymac.simulation.two_input import (MAX_EVENTS, SimulationResult, _held,
+                                        _sample_load_torques, leverage_warning,
                                         load_switches, loop_setup)
 from hymac.simulation.two_input_kernel import CONTROL_FIELDS, N_EVENT_FIELDS
 from hymac.simulation.two_input_switching import latest_switches
@@ -394,8 +395,9 @@ def dc_slots(base, drives: DCDrives, samples: int, steps: int | None) -> tuple[i
 
 def _load_ff(base, states, tt, switches=None) -> np.ndarray:
     """The load feed-forward [N m] the amplifier added at the rows ``(q1, q2, q1', q2')``
-    of ``states`` (times ``tt`` [s]; zero in the ``switches``' sticks, without a load and
-    with ``load_feedforward="phase"``), eq. (1) of
+    of ``states`` (times ``tt`` [s]; zero in the ``switches``' sticks -- :func:`_stick_ff`
+    adds the holding force's there --, without a load and with
+    ``load_feedforward="phase"``), eq. (1) of
     :mod:`hymac.simulation.two_input_load_feedforward`."""
     tld = _sample_load_torques(base, np.ascontiguousarray(states), tt,
                                () if switches is None else switches.sticks)
@@ -463,19 +465,34 @@ def _result(setup: DCSetup, out, energy, switches=None) -> SimulationResult:
     u = outputs(np.ascontiguousarray(out[:, 0]), np.ascontiguousarray(out[:, 1]),
                 b.compiled[0])
     _, _, breaks, cc, fc, *_ = b.compiled
-    v2, q2c, _ = K.dc_outputs(np.ascontiguousarray(out), p, breaks, cc, fc,
-                              _load_ff(b, out[:, :4], tt, switches))
-    return dc_result(setup, out, tt, u, v2, q2c, energy, setup.drives.to_dict(), switches)
+    tld, extra = _load_ff(b, out[:, :4], tt, switches), ()
+    if switches is not None and switches.sticks and p[K.LFF] != 0.0:
+        tld, extra = _stick_ff(setup, out, tt, switches.sticks, tld)
+    v2, q2c, _ = K.dc_outputs(np.ascontiguousarray(out), p, breaks, cc, fc, tld)
+    return dc_result(setup, out, tt, u, v2, q2c, energy, setup.drives.to_dict(), switches,
+                     extra)
+
+
+def _stick_ff(setup: DCSetup, out, tt, sticks, tld) -> tuple:
+    """``(T_load, warnings)``: ``tld`` [N m] with the amplifier's feed-forward of the
+    holding force at the samples ``out`` (times ``tt``) in the ``sticks``
+    (:func:`~hymac.simulation.two_input_dc_kernel.stick_load_ffs`), and the warning where a
+    stick had no leverage to feed (:func:`~hymac.simulation.two_input.leverage_warning`)."""
+    held = _held(setup.base, tt, sticks)
+    ts, fed = K.stick_load_ffs(np.ascontiguousarray(out), held, setup.p, setup.args()[0])
+    return (np.where(held != 0.0, ts, tld),
+            leverage_warning(setup.base, tt, held, np.where(held != 0.0, fed, 1.0)))
 
 
 def dc_result(setup, out, tt, u, v2, q2c, energy, drives: dict,
-              switches=None) -> SimulationResult:
+              switches=None, extra_warnings=()) -> SimulationResult:
     """The :class:`SimulationResult` of a dc run (this module's and the differential's own
     linkage loop, :mod:`hymac.simulation.two_input_dc_differential_linkage`) from its
     samples ``out`` (rows ``q1, q2, q1', q2', i1, i2``) at the times ``tt`` [s], the
     output ``u`` [m] there, the servo amplifier's voltage ``v2`` [V] and the command
     ``q2c`` [rad] (:func:`~hymac.simulation.two_input_dc_kernel.dc_outputs`), the energy
-    balance, the drives' record and the load's located switches."""
+    balance, the drives' record, the load's located switches and further warnings (a
+    stick without leverage, :func:`_stick_ff`)."""
     b, p = setup.base, setup.p
     q1, q2, w1, w2, i1, i2 = (np.ascontiguousarray(out[:, k]) for k in range(6))
     ud = b.designed(q1 - p[K.Q10])
@@ -488,7 +505,8 @@ def dc_result(setup, out, tt, u, v2, q2c, energy, drives: dict,
                             q2_command=q2c, reductions=(p[K.N1], p[K.N2]),
                             cycles=setup.cycles, steps=setup.steps, period=b.period,
                             model="dc", electrical=electrical, energy=energy,
-                            warnings=_warnings(setup.drives, t2, p[K.N2] * w2, v2),
+                            warnings=_warnings(setup.drives, t2, p[K.N2] * w2, v2)
+                            + tuple(extra_warnings),
                             drives=drives, load_switches=switches)
 
 

@@ -37,12 +37,13 @@ from numba.extending import overload
 from hymac._jit import cached_njit
 from hymac.linkage.two_input.compiled import direct_terms, direct_terms_acc
 from hymac.simulation.two_input_kernel import ppoly_periodic, process_force
-from hymac.simulation.two_input_load import STICK, stick_force
+from hymac.simulation.two_input_load import STICK, fed_stick_force, stick_force
 from hymac.simulation.two_input_load_feedforward import load_torque
 from hymac.simulation.two_input_switching import (model_load_state, model_rhs, region_force,
                                                   rk4_region, start_region, step_located)
 
-__all__ = ["FINE_SUBSTEPS", "FINE_TIME_CONSTANTS", "region_load", "load_state_of",
+__all__ = ["FINE_SUBSTEPS", "FINE_TIME_CONSTANTS", "region_load", "stick_feed", "stick_load_ffs",
+           "load_state_of",
            "run_dc_loop", "dc_rhs", "dc_rhs_region", "dc_outputs", "servo_voltage",
            "DC_FIELDS", "DC_STATE", "N_DC_STATE"]
 
@@ -202,7 +203,10 @@ def dc_rhs_region(y, dy, p, prm, breaks, cmd, ffc, lpos, lforce, stroke, reg):
     F = region_load(u, a11, a12, a22, f1, f2, u1, u2, uvv, reg, lpos, lforce, stroke)
     tld = 0.0
     if p[LFF] != 0.0:
-        tld = load_torque(u, u2, reg[0], int(reg[1]), p[N2], lpos, lforce, stroke)
+        if reg[0] == STICK:                 # the holding force's, fed (stick_feed)
+            tld, _ = stick_feed(a11, a12, a22, f1, f2, u1, u2, uvv, F, p[N2])
+        else:
+            tld = load_torque(u, u2, reg[0], int(reg[1]), p[N2], lpos, lforce, stroke)
     _derivatives(y, dy, p, breaks, cmd, ffc, a11, a12, a22, f1 + F * u1, f2 + F * u2, F,
                  u1 * y[2] + u2 * y[3], om1, om2, fr1, fr2, tld)
 
@@ -229,6 +233,31 @@ def region_load(u, a11, a12, a22, f1, f2, u1, u2, uvv, reg, lpos, lforce, stroke
         if not m < np.inf:                  # a dead centre: F J = 0 (two_input_load)
             feq = 0.0
     return region_force(u, feq, reg, lpos, lforce, stroke)
+
+
+@cached_njit(forceinline=True, **_JIT)
+def stick_feed(a11, a12, a22, f1, f2, u1, u2, uvv, feq, n2):
+    """``(T_load, fed)``: the load feed-forward [N m] on the servo motor's shaft in a stick,
+    ``-F_eq u_2 / n2`` of the holding force ``feq`` [N] (:func:`region_load`, from the
+    terms of :func:`~hymac.simulation.two_input_load.stick_force`), and whether it is fed
+    (``fed`` False, ``T_load`` 0: no leverage, ``1 / m_s <= 0`` of
+    :func:`~hymac.simulation.two_input_load.fed_stick_force`).
+
+    Why the holding force of eq. (2) of :mod:`hymac.simulation.two_input_load`, not the
+    ideal loop's eq. (4): the dc and ac drives' torques are their currents', states, so the
+    feed-forward acts on the currents' rates, not on ``q''``.  Each side's field carries
+    its force in the mechanics and its feed-forward in the amplifier (cascade), both linear
+    in ``F``; Filippov's combination that holds ``u'' = 0`` has ``F = F_eq`` in the
+    mechanics, so ``-F_eq u_2 / n2`` in the feed-forward (exact while the voltage is not
+    clipped).  ``F_eq`` moves with the servo's torque ``T2`` by ``dF_eq/dT2 = -m n2
+    (A^-1 J^T)_2``, so the term feeds ``T2`` back with the gain ``g = 1 - m / m_s``: the
+    currents settle on ``T2 = T_law / (1 - g)``, the ideal loop's fed stick (eq. (4)), for
+    ``1 / m_s > 0`` (``g < 1``); for ``1 / m_s <= 0`` the loop would run away, and the
+    stick keeps the zero term (as the ideal loop keeps eq. (2) there)."""
+    _, ims = fed_stick_force(a11, a12, a22, f1, f2, u1, u2, uvv)
+    if ims > 0.0:
+        return -feq * u2 / n2, True
+    return 0.0, False
 
 
 @cached_njit(forceinline=True, **_JIT)
@@ -347,6 +376,26 @@ def run_dc_loop(y0, h, steps, cycles, keep, p, prm, breaks, cmd, ffc, lpos, lfor
     for m in range(n):
         final[m] = y[m]
     return 0
+
+
+@cached_njit(**_JIT)
+def stick_load_ffs(states, held, p, prm):
+    """``(T_load, fed)`` at the state rows of ``states`` where ``held`` is not 0 (the
+    sticks; 0 elsewhere): the amplifier's load feed-forward [N m] of the stick,
+    ``-F_eq u_2 / n2`` (:func:`stick_feed`), and 1.0 where it was fed (0.0 where the stick
+    had no leverage, ``1 / m_s <= 0``)."""
+    n = states.shape[0]
+    out = np.zeros(n)
+    fed = np.zeros(n)
+    for i in range(n):
+        if held[i] != 0.0:
+            a11, a12, a22, f1, f2, _, u1, u2, uvv, _, _, _, _ = _forces(states[i], p, prm)
+            feq, m = stick_force(a11, a12, a22, f1, f2, u1, u2, uvv)
+            if not m < np.inf:              # a dead centre: F J = 0 (two_input_load)
+                feq = 0.0
+            out[i], ok = stick_feed(a11, a12, a22, f1, f2, u1, u2, uvv, feq, p[N2])
+            fed[i] = 1.0 if ok else 0.0
+    return out, fed
 
 
 @cached_njit(**_JIT)

@@ -169,3 +169,43 @@ def constrained_stick(setup, y):
                     -uvv])
     x = np.linalg.solve(K, rhs)
     return np.array([w1, w2, x[0], x[1]]), float(x[2])
+
+
+def constrained_dc_stick(setup, y, fed=True):
+    """``(y', F)``: the dc loop of ``setup`` (a :class:`~hymac.simulation.two_input_dc.DCSetup`)
+    at the state ``y = (q1, q2, q1', q2', I1, I2)`` with the output held (``u'' = 0``): the
+    accelerations and the holding force ``F`` [N] from the bordered system of the 2-DOF
+    equations (the armatures' torques ``Kt I``, the shafts' friction) and the constraint::
+
+        A q'' - F (u_1, u_2) = f(I),   u_1 q1'' + u_2 q2'' = -u_vv
+
+    and the armatures' ``L I' = V - R I - Ke n w``, the servo amplifier's voltage with the
+    load feed-forward ``-F u_2 / n2`` (``fed``; 0 otherwise) -- the linkage's numpy methods,
+    none of the kernels' terms or stick formulas (the amplifier's law is
+    :func:`~hymac.simulation.two_input_dc_kernel.servo_voltage`)."""
+    from hymac.linkage.two_input.base import velocity_terms
+    p, link = setup.p, setup.base.linkage
+    _, breaks, cc, fc, *_ = setup.args()
+    q1, q2, w1, w2, i1, i2 = (float(v) for v in y[:6])
+    M = link.mass_matrix(q1, q2)
+    c1, c2 = velocity_terms(link, q1, q2, w1, w2)
+    grad = getattr(link, "potential_gradient", None)
+    g1, g2 = grad(q1, q2) if grad is not None else (0.0, 0.0)
+    d = link.output_derivatives(q1, q2)
+    u1, u2 = float(d.u1), float(d.u2)
+    uvv = float(d.u11 * w1 ** 2 + 2 * d.u12 * w1 * w2 + d.u22 * w2 ** 2)
+    om1, om2 = p[K.N1] * w1, p[K.N2] * w2
+    fr1 = p[K.B1] * om1 + p[K.C1] * math.tanh(om1 / p[K.WS])
+    fr2 = p[K.B2] * om2 + p[K.C2] * math.tanh(om2 / p[K.WS])
+    A = np.array([[float(M.m11) + p[K.J1], float(M.m12), -u1],
+                  [float(M.m12), float(M.m22) + p[K.J2], -u2],
+                  [u1, u2, 0.0]])
+    rhs = np.array([p[K.N1] * (p[K.KT1] * i1 - fr1) - float(c1) - float(g1),
+                    p[K.N2] * (p[K.KT2] * i2 - fr2) - float(c2) - float(g2), -uvv])
+    x = np.linalg.solve(A, rhs)
+    F = float(x[2])
+    v2, _, _ = K.servo_voltage(q1, q2, w1, w2, p, breaks, cc, fc,
+                               -F * u2 / p[K.N2] if fed else 0.0)
+    di1 = (p[K.V1] - p[K.R1] * i1 - p[K.KE1] * om1) / p[K.L1]
+    di2 = (v2 - p[K.R2] * i2 - p[K.KE2] * om2) / p[K.L2]
+    return np.array([w1, w2, x[0], x[1], di1, di2]), F
