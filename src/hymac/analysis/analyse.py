@@ -31,7 +31,7 @@ from hymac._validate import COUNT_LIMITS
 from hymac.results.figures import drive_figures
 
 __all__ = ["MotionAnalysis", "AnalysisResult", "analyse", "analyse_motion", "METHODS",
-           "comparison", "reversed_comparison", "REVERSED_RATIOS"]
+           "comparison", "reversed_comparison", "REVERSED_RATIOS", "motion_energies"]
 
 METHODS = ("analytic", "forward", "backward", "central", "five-point")
 
@@ -359,7 +359,6 @@ def analyse_motion(rig: Rig, spec: MotionSpec, arrangements: Sequence[str] = ARR
         if step_study:
             study = _step_study(rig, spec, points, slider_force)
             warnings.append(_study_text(study))
-    results, couplings = {}, {}
     turning = abs(core["revolutions"]) > 0.5
     if not turning:
         warnings.append("the crank swings back and forth (no net turn per cycle): a periodic "
@@ -369,6 +368,31 @@ def analyse_motion(rig: Rig, spec: MotionSpec, arrangements: Sequence[str] = ARR
                         "servo command then drifts every cycle)"
                         + ("; the constant arrangement cannot make such a motion and is left "
                            "out" if "constant" in arrangements else ""))
+    results, couplings = _arrangement_results(rig, spec, core, arrangements)
+    crank_ext, crank_jumps, results = _with_extremes(rig, spec, core, results, singular_knots,
+                                                     couplings, method, warnings, exact)
+    results = _with_speed_steps(linkage, spec, core, results)
+    basis = results.pop("reversed-programmable", None)
+    return MotionAnalysis(
+        name=spec.name, spec=spec, t=core["t"], x=core["x"], v=core["v"], a=core["a"],
+        j=core["j"], theta=core["theta"], omega=core["omega"], alpha=core["alpha"],
+        singular=core["singular"], inertia=core["J"], inertia_slope=core["dJ"],
+        crank_torque=core["torque"], revolutions=core["revolutions"], arrangements=results,
+        uniform=core["uniform"], warnings=warnings, singularities=singular_knots,
+        step_study=study, method=method,
+        output_unit=getattr(rig.linkage, "output_unit", "m"), extremes=crank_ext,
+        jumps=crank_jumps, reversed_programmable=basis)
+
+
+def _arrangement_results(rig, spec, core, arrangements) -> tuple:
+    """``(results, couplings)``: every arrangement's :class:`ArrangementResult` on the
+    samples ``core`` (:func:`_crank_side`) and its coupling, keyed by name; the constant
+    arrangement left out of a crank that does not turn, the reversed arrangement's
+    programmable basis (``"reversed-programmable"``) added to a reversed one with a
+    servo."""
+    results, couplings = {}, {}
+    period = spec.profile.period
+    turning = abs(core["revolutions"]) > 0.5
     for name in arrangements:
         c = coupling(rig.differential, rig.constant_speed_motor.inertia,
                      rig.servo_motor.inertia, name)
@@ -391,19 +415,36 @@ def analyse_motion(rig: Rig, spec: MotionSpec, arrangements: Sequence[str] = ARR
         results[c.arrangement] = analyse_arrangement(
             c, core["t"], core["theta"], core["omega"], core["alpha"], core["torque"],
             period, core["revolutions"])
-    crank_ext, crank_jumps, results = _with_extremes(rig, spec, core, results, singular_knots,
-                                                     couplings, method, warnings, exact)
-    results = _with_speed_steps(linkage, spec, core, results)
-    basis = results.pop("reversed-programmable", None)
-    return MotionAnalysis(
-        name=spec.name, spec=spec, t=core["t"], x=core["x"], v=core["v"], a=core["a"],
-        j=core["j"], theta=core["theta"], omega=core["omega"], alpha=core["alpha"],
-        singular=core["singular"], inertia=core["J"], inertia_slope=core["dJ"],
-        crank_torque=core["torque"], revolutions=core["revolutions"], arrangements=results,
-        uniform=core["uniform"], warnings=warnings, singularities=singular_knots,
-        step_study=study, method=method,
-        output_unit=getattr(rig.linkage, "output_unit", "m"), extremes=crank_ext,
-        jumps=crank_jumps, reversed_programmable=basis)
+    return results, couplings
+
+
+def motion_energies(rig: Rig, spec: MotionSpec, arrangement: str, points: int = 360) -> dict:
+    """``{role: (motoring, regenerating)}`` [J]: the cycle energies of the drives of
+    ``arrangement`` that :func:`analyse_motion` (``hymac analyse``) gives for ``spec`` on
+    ``rig`` with ``points`` samples, the motion's integrals
+    (:func:`.extremes.motion_integrals`; the graded quadrature at a dwell singularity) with
+    each drive's impulse work at the crank's speed jumps (:func:`_with_speed_steps`),
+    without the extremes' search: the same functions on the same samples, so the same
+    values; the study batch routes' energies of a design with a speed jump
+    (:mod:`hymac.studies.evaluate`)."""
+    from hymac.analysis.extremes import motion_integrals
+    core = _crank_side(rig, spec, points, "analytic", spec.load, True, False)
+    results, couplings = _arrangement_results(rig, spec, core, [arrangement])
+    singular = dwell_singularities(spec.profile, rig.linkage.stroke)
+    integrals = motion_integrals(rig, spec, core, results, singular, couplings)
+    results = {name: replace(res, **{role: replace(getattr(res, role),
+                                                   integrals=integrals.get((name, role), {}))
+                                     for role in ("servo", "constant_speed_motor")
+                                     if getattr(res, role) is not None})
+               for name, res in results.items()}
+    res = _with_speed_steps(rig.linkage, spec, core, results)[arrangement]
+    out = {}
+    for role in ("servo", "constant_speed_motor"):
+        req = getattr(res, role)
+        if req is not None:
+            f = req.figures()
+            out[role] = (f.energy_motoring, f.energy_regenerating)
+    return out
 
 
 def _with_extremes(rig, spec, core, results, singular_knots, couplings, method, warnings,

@@ -48,7 +48,7 @@ from hymac.linkage.inverse import crank_state
 from hymac.results.extremes import Extreme, Jump, Range
 from hymac.results.figures import sampled_range
 
-__all__ = ["QUANTITIES", "MotionExtremes", "motion_extremes", "sampled_extremes",
+__all__ = ["QUANTITIES", "MotionExtremes", "motion_extremes", "motion_integrals", "sampled_extremes",
            "function_extremes", "load_kinks"]
 
 #: Reported quantities and their units.
@@ -311,12 +311,7 @@ def motion_extremes(rig, spec, core, results, singular_knots, couplings) -> Moti
     """
     chain = _Chain(rig, spec, core, couplings, spec.constant_speed)
     sampled = _samples(core, results)
-    singular = bool(singular_knots)
-
-    def unbounded(key):
-        owner, quantity = key
-        return singular and quantity in _WITH_ALPHA and not (
-            owner != "crank" and owner[0] == "constant")
+    unbounded = _unbounded(bool(singular_knots))
 
     def label(key):
         owner, quantity = key
@@ -335,21 +330,50 @@ def motion_extremes(rig, spec, core, results, singular_knots, couplings) -> Moti
         r, j = drives.setdefault(owner, ({}, []))
         r[quantity] = ranges[key]
         j.extend(jumps[key])
-    # the cycle integrals of the motion (RMS torque, energies): Gauss-Kronrod on the smooth
-    # pieces, as the two-input analysis; where the torque is unbounded (a dwell
-    # singularity, T ~ tau^-1/2) the energies on the graded mesh, as the two-input
-    # analysis' (two_input_balance.graded_figures), the RMS the samples' (it diverges)
-    bounded = [owner for owner in drives if not unbounded((owner, "torque"))]
+    return MotionExtremes(crank=crank, crank_jumps=crank_jumps, drives=drives,
+                          integrals=_integrals(chain, list(drives), unbounded, sampled))
+
+
+def _unbounded(singular: bool):
+    """``unbounded(key)``: a quantity ``(owner, quantity)`` with no exact extreme, one that
+    holds the crank acceleration at a dwell singularity (``singular``), but for the
+    constant arrangement's drives (the crank at its mean speed)."""
+    def unbounded(key):
+        owner, quantity = key
+        return singular and quantity in _WITH_ALPHA and not (
+            owner != "crank" and owner[0] == "constant")
+    return unbounded
+
+
+def _integrals(chain, owners, unbounded, sampled) -> dict:
+    """``{owner: integrals}`` of the drives ``owners`` (the ``integrals`` of
+    :class:`~hymac.analysis.requirements.DriveRequirement`): the cycle integrals of the
+    motion (RMS torque, energies), Gauss-Kronrod on the smooth pieces, as the two-input
+    analysis; where the torque is ``unbounded`` (a dwell singularity, ``T ~ tau^-1/2``) the
+    energies on the graded mesh, as the two-input analysis'
+    (:func:`.two_input_balance.graded_figures`), the RMS the samples' (``sampled``, it
+    diverges)."""
+    bounded = [owner for owner in owners if not unbounded((owner, "torque"))]
     integrals = drive_integrals(chain, bounded)[0] if bounded else {}
-    singular_owners = [owner for owner in drives if owner not in bounded]
+    singular_owners = [owner for owner in owners if owner not in bounded]
     if singular_owners:
         from hymac.analysis.two_input_balance import graded_figures, singular_integrals
         energies = graded_figures(chain, singular_owners, flywheel=None)[0]
         rms = {o: float(np.sqrt(np.mean(np.asarray(sampled[(o, "torque")], float) ** 2)))
                for o in singular_owners}      # the periodic trapezoid of equal steps
-        integrals.update(singular_integrals(energies, rms, core["t"].size))
-    return MotionExtremes(crank=crank, crank_jumps=crank_jumps, drives=drives,
-                          integrals=integrals)
+        integrals.update(singular_integrals(energies, rms, chain.t_s.size))
+    return integrals
+
+
+def motion_integrals(rig, spec, core, results, singular_knots, couplings) -> dict:
+    """The ``integrals`` of :func:`motion_extremes` alone, ``{(arrangement, role):
+    integrals}`` (same arguments; the same values, without the extremes' search): the
+    motion's RMS torques and energies of every drive of ``results``."""
+    chain = _Chain(rig, spec, core, couplings, spec.constant_speed)
+    sampled = _samples(core, results)
+    owners = [(name, role) for name, res in results.items() for role in _ROLES
+              if getattr(res, role) is not None]
+    return _integrals(chain, owners, _unbounded(bool(singular_knots)), sampled)
 
 
 def function_extremes(chain, sampled: dict, sampling: str, label, unbounded=None):

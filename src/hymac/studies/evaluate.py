@@ -220,6 +220,8 @@ def _fast(study: Study, X: np.ndarray, kind: str, out: dict) -> np.ndarray:
             flags = profile_flags(_base(study)["rig"], study)
             out["speed_step"][idx], out["discontinuous"][idx] = flags
             out["route"][idx] = "drive"
+            if flags[0]:
+                _jump_energies(study, X, idx, out)
         return ~ok
     knots0 = np.asarray(study.base["motions"][study.motion]["knots"], float)
     knots = np.repeat(knots0[None], n, axis=0)
@@ -259,9 +261,26 @@ def _fast(study: Study, X: np.ndarray, kind: str, out: dict) -> np.ndarray:
         out["singular"][idx] = knot_dwell_singular(knots[idx], rig.linkage.stroke)
         out["speed_step"][idx], out["discontinuous"][idx] = knot_wrap_flags(knots[idx], rig.linkage)
         out["route"][idx[good]] = "motion"
+        _jump_energies(study, X, idx[good & out["speed_step"][idx]], out)
         ok[idx[~good]] = False          # turns short of a dead centre, or a sampling doubt
     ok |= outside                       # recorded as refused: done
     return ~ok
+
+
+def _jump_energies(study: Study, X: np.ndarray, rows, out: dict) -> None:
+    """The servo energies of the designs ``rows`` whose crank speed jumps at a dead centre
+    (``speed_step``), replaced by ``hymac analyse``'s (:func:`hymac.analysis.analyse.
+    motion_energies`: the motion's integrals, graded at a dwell singularity, with the
+    servo's share of the jump's impulse work, :func:`hymac.analysis.two_input_balance.
+    impulse_split`), which the samples cannot hold; one design at a time, parsed as the
+    scalar route parses it."""
+    from hymac.analysis.analyse import motion_energies
+    from hymac.config import parse_rig
+    for i in rows:
+        rig = parse_rig(apply_design(study, X[i]), source=study.config_source)
+        e = motion_energies(rig, rig.motions[study.motion], study.arrangement,
+                            study.points)["servo"]
+        out["servo_energy_motoring_J"][i], out["servo_energy_regenerating_J"][i] = e
 
 
 def knot_position_range(knots: np.ndarray, grid: int = 64) -> tuple[np.ndarray, np.ndarray]:
@@ -368,6 +387,11 @@ def _scalar_row(study: Study, x: np.ndarray) -> dict:
     # means the same whichever route computed it (the exact extremes of one design are
     # `hymac analyse`'s, as are its integrals of the motion)
     s = replace(r.servo, extremes={}, integrals={}).figures()
+    speed_step, discontinuous = profile_flags(rig, study)
+    if speed_step:          # the energies `hymac analyse`'s, as the batch routes' (_jump_energies)
+        f = r.servo.figures()
+        s = replace(s, energy_motoring=f.energy_motoring,
+                    energy_regenerating=f.energy_regenerating)
     c = None if r.constant_speed_motor is None else \
         replace(r.constant_speed_motor, extremes={}, integrals={}).figures()
     row = {"servo_torque_min_Nm": s.torque.min.value, "servo_torque_max_Nm": s.torque.max.value,
@@ -387,7 +411,7 @@ def _scalar_row(study: Study, x: np.ndarray) -> dict:
     row = {k: np.array([v], float) for k, v in row.items()}
     row = _finish(row, study, 1)
     row["singular"] = bool(m.singularities)
-    row["speed_step"], row["discontinuous"] = profile_flags(rig, study)
+    row["speed_step"], row["discontinuous"] = speed_step, discontinuous
     return row
 
 
