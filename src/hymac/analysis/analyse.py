@@ -343,7 +343,7 @@ def analyse_motion(rig: Rig, spec: MotionSpec, arrangements: Sequence[str] = ARR
     if slider_force is None:
         slider_force = spec.load
     core = _crank_side(rig, spec, points, method, slider_force, exact, findings)
-    linkage, period = rig.linkage, spec.profile.period
+    linkage = rig.linkage
     warnings = list(core["warnings"])
     # the exact extremes need the dwell singularities (their one-sided limits) either way
     singular_knots = (dwell_singularities(spec.profile, linkage.stroke)

@@ -1,0 +1,88 @@
+"""A study row of a design whose crank speed jumps (the thesis rig's R-R-D) carries
+``hymac analyse``'s servo energies, the jump's impulse share included, on every route;
+a design without a jump keeps the samples' energies, bit for bit."""
+
+import numpy as np
+import pytest
+
+from hymac.analysis.analyse import analyse_motion
+from hymac.analysis.batch import servo_requirements_batch
+from hymac.config import parse_rig
+from hymac.studies.evaluate import evaluate_designs
+from hymac.studies.study import apply_design, design_matrix, parse_study
+
+ENERGIES = ("servo_energy_motoring_J", "servo_energy_regenerating_J")
+
+
+def _study(motion, params, **st):
+    data = {"study": {"name": "t", "motion": motion, "chunk_size": 4, **st},
+            "sampling": {"method": "grid"}, "parameter": list(params)}
+    return parse_study(data)
+
+
+def _analysed(study, x):
+    """The servo energies `hymac analyse` prints for design ``x`` of ``study``."""
+    rig = parse_rig(apply_design(study, x), source=study.config_source)
+    m = analyse_motion(rig, rig.motions[study.motion], [study.arrangement],
+                       points=study.points, step_study=False)
+    f = m.arrangements[study.arrangement].servo.figures()
+    return f.energy_motoring, f.energy_regenerating
+
+
+DRIVE = [{"field": "differential.belt_ratio", "values": [0.45, 0.6]},
+         {"field": "servo_motor.inertia", "values": [0.0008, 0.002]}]
+KNOTS = [{"field": "motions.rrd.knots[3][3]", "values": [-16.0, -12.0]},
+         {"field": "motions.rrd.knots[0][3]", "values": [8.0, 9.0]}]
+SCALAR = [{"field": "slider_crank.rod_length", "values": [0.20, 0.24]}]
+
+
+@pytest.mark.parametrize("params, route, arrangement", [
+    (DRIVE, "drive", "hybrid"), (DRIVE, "drive", "reversed"), (KNOTS, "motion", "hybrid"),
+    (KNOTS, "motion", "programmable"), (SCALAR, "scalar", "hybrid")])
+def test_a_jump_designs_energies_are_hymac_analyses(params, route, arrangement):
+    s = _study("rrd", params, arrangement=arrangement, points=180)
+    X = design_matrix(s)
+    out = evaluate_designs(s, np.arange(len(X)), X)
+    assert set(out["route"]) == {route} and out["speed_step"].all()
+    for i, x in enumerate(X):
+        want = _analysed(s, x)
+        # the same functions on the same samples: equal to round-off (here bit for bit)
+        for k, w in zip(ENERGIES, want):
+            assert out[k][i] == pytest.approx(w, rel=1e-12, abs=1e-15), (k, x)
+
+
+def test_the_thesis_rrd_design_prints_hymac_analyses_energies():
+    """The base design of the rig: 1.054 J motoring, 0.8802 J regenerating (hymac analyse
+    examples/thesis-rig.toml --motion rrd), not the samples' energies without the
+    impulse (which differ by more than the figures' error)."""
+    s = _study("rrd", [{"field": "servo_motor.inertia", "values": [0.0012]}])
+    x = design_matrix(s)
+    out = evaluate_designs(s, [0], x)
+    want = _analysed(s, x[0])
+    assert (out[ENERGIES[0]][0], out[ENERGIES[1]][0]) == want
+    assert round(want[0], 3) == 1.054 and round(want[1], 4) == 0.8802
+    rig = parse_rig(apply_design(s, x[0]), source=s.config_source)
+    m = analyse_motion(rig, rig.motions["rrd"], ["hybrid"], points=s.points, step_study=False)
+    d = rig.differential
+    sampled = servo_requirements_batch(m.omega, m.alpha, m.crank_torque, m.period,
+                                       m.revolutions, basic_ratio=d.basic_ratio,
+                                       belt_ratio=d.belt_ratio,
+                                       servo_inertia=rig.servo_motor.inertia)
+    assert abs(sampled[ENERGIES[0]][0] - want[0]) > 1e-2
+
+
+def test_designs_without_a_jump_keep_the_samples_energies():
+    """R-R has no speed jump: the drive route's energies are the batch kernel's, bit for
+    bit (the kernel on the base motion's samples)."""
+    s = _study("rr", DRIVE, points=180)
+    X = design_matrix(s)
+    out = evaluate_designs(s, np.arange(len(X)), X)
+    assert not out["speed_step"].any()
+    rig = parse_rig(apply_design(s, X[0]), source=s.config_source)
+    m = analyse_motion(rig, rig.motions["rr"], ["hybrid"], points=180, step_study=False)
+    d = rig.differential
+    ref = servo_requirements_batch(m.omega, m.alpha, m.crank_torque, m.period, m.revolutions,
+                                   basic_ratio=d.basic_ratio, belt_ratio=X[:, 0],
+                                   servo_inertia=X[:, 1])
+    for k in ENERGIES:
+        assert np.array_equal(out[k], ref[k]), k
