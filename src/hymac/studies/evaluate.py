@@ -14,6 +14,11 @@ taken for each design:
   message in ``error`` (it names the field) and ``feasible = False``; figures are NaN
   only in such rows.
 
+A design whose crank speed jumps at a dead centre (R-R-D) gets ``hymac analyse``'s servo
+energies on every route (:func:`hymac.analysis.analyse.motion_energies`: the motion's
+integrals with the servo's share of the jump's impulse work); its other figures, and every
+figure of a design without a jump, are the samples'.
+
 Both batch routes carry the differential's basic efficiency (swept or fixed) and the
 motion's process load on the slider.  The programmable arrangement goes through the hybrid
 batch kernels with w_1 = 0; the reversed one through their reversed form (servo on the
@@ -441,7 +446,8 @@ def evaluate_designs(study: Study, ids, X) -> dict:
         Columns ``design`` (id), one per parameter (its field path), the figures
         (:func:`figure_names`), ``feasible``, ``singular`` (dwell singularity: the peaks
         depend on the sampling), ``speed_step`` (a crank speed step at a dead-centre rest:
-        a torque impulse no figure shows), ``discontinuous`` (position or velocity jumps:
+        a torque impulse no sampled figure shows; the row's servo energies are then
+        ``hymac analyse``'s, its share of the impulse's work included, :func:`_jump_energies`), ``discontinuous`` (position or velocity jumps:
         not realisable), ``route`` and ``error`` (empty when feasible).
     """
     X = np.atleast_2d(np.asarray(X, float))
