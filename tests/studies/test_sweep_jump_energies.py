@@ -61,7 +61,13 @@ def test_the_thesis_rrd_design_prints_hymac_analyses_energies():
     want = _analysed(s, x[0])
     assert (out[ENERGIES[0]][0], out[ENERGIES[1]][0]) == want
     assert round(want[0], 3) == 1.054 and round(want[1], 4) == 0.8802
+    # `hymac analyse` analyses every arrangement: its mesh is also cut at their powers'
+    # zero crossings, so it agrees to round-off (3e-16 J measured), not bit for bit
     rig = parse_rig(apply_design(s, x[0]), source=s.config_source)
+    every = analyse_motion(rig, rig.motions["rrd"], points=s.points,
+                           step_study=False).arrangements["hybrid"].servo.figures()
+    assert out[ENERGIES[0]][0] == pytest.approx(every.energy_motoring, rel=1e-13)
+    assert out[ENERGIES[1]][0] == pytest.approx(every.energy_regenerating, rel=1e-13)
     m = analyse_motion(rig, rig.motions["rrd"], ["hybrid"], points=s.points, step_study=False)
     d = rig.differential
     sampled = servo_requirements_batch(m.omega, m.alpha, m.crank_torque, m.period,
