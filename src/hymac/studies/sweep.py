@@ -449,10 +449,14 @@ def summarise(study: Study, table, seconds: float, computed: int, skipped: int) 
                             "parameters": {f: float(cols[f][i]) for f in study.fields}}
     # how each route's figures were obtained (issue 10, item 6)
     sampled = f"sampled at {study.points} points a cycle" if study.points else "sampled"
-    how = {"drive": f"batch drive-train route: extremes {sampled}; integrals by the one rule",
-           "motion": f"batch motion route: extremes {sampled}; integrals by the one rule",
+    jumps = ("; the servo energies of a design whose crank speed jumps (speed_step) hymac "
+             "analyse's: the motion's integrals with the servo's share of the jump's impulse "
+             "work (hymac.analysis.analyse.motion_energies)")
+    how = {"drive": f"batch drive-train route: extremes {sampled}; integrals by the one "
+                    f"rule{jumps}",
+           "motion": f"batch motion route: extremes {sampled}; integrals by the one rule{jumps}",
            "scalar": "the inverse analysis' drive figures (exact extremes where it has them, "
-                     f"else {sampled})",
+                     f"else {sampled}){jumps}",
            "simulation": "closed-loop batch simulation: extremes sampled at the outer steps "
                          "of the last cycle; integrals by the one rule",
            "two_input": f"two-input inverse analysis (Lagrange torques), extremes {sampled}; "
