@@ -425,7 +425,7 @@ def motion_energies(rig: Rig, spec: MotionSpec, arrangement: str, points: int = 
     (:func:`.extremes.motion_integrals`; the graded quadrature at a dwell singularity) with
     each drive's impulse work at the crank's speed jumps (:func:`_with_speed_steps`),
     without the extremes' search: the same functions on the same samples, so the same
-    values; the study batch routes' energies of a design with a speed jump
+    values; the study routes' energies of a design with a speed jump or a dwell singularity
     (:mod:`hymac.studies.evaluate`)."""
     from hymac.analysis.extremes import motion_integrals
     core = _crank_side(rig, spec, points, "analytic", spec.load, True, False)

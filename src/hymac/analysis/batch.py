@@ -183,8 +183,9 @@ def motion_requirements_batch(linkage, knots, *, points: int = 360, basic_ratio,
         analysis; figures NaN) and ``"singular"`` (a dwell singularity: peaks depend on the
         step), and ``"sampling"`` (``"points points a cycle"``: the figures are those of the
         samples, as for :func:`servo_requirements_batch`; the energies hold no impulse work
-        of a crank speed jump at a dead centre, which a study row of such a design takes
-        from :func:`hymac.analysis.analyse.motion_energies`).
+        of a crank speed jump at a dead centre and miss the energy near a dwell
+        singularity, so a study row of such a design takes them from
+        :func:`hymac.analysis.analyse.motion_energies`).
     """
     from hymac.linkage import SliderCrank
     from hymac.motion.laws import quintic_coefficients

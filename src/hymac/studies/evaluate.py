@@ -14,10 +14,15 @@ taken for each design:
   message in ``error`` (it names the field) and ``feasible = False``; figures are NaN
   only in such rows.
 
-A design whose crank speed jumps at a dead centre (R-R-D) gets ``hymac analyse``'s servo
-energies on every route (:func:`hymac.analysis.analyse.motion_energies`: the motion's
-integrals with the servo's share of the jump's impulse work); its other figures, and every
-figure of a design without a jump, are the samples'.
+A design whose crank speed jumps at a dead centre (R-R-D, ``speed_step``) or whose slider
+meets a dwell at a dead centre with non-zero jerk (R-D-R, ``singular``: the crank
+acceleration is unbounded there and the samples miss the energy near the knot) gets
+``hymac analyse``'s servo energies on every route
+(:func:`hymac.analysis.analyse.motion_energies`: the motion's integrals, the graded
+quadrature at a dwell singularity, with the servo's share of a jump's impulse work); its
+other figures, and every figure of a smooth design, are the samples'.  The test costs
+nothing extra: both flags are in the row anyway (once for a shared motion, vectorised over
+the knot designs, from the scalar analysis).
 
 Both batch routes carry the differential's basic efficiency (swept or fixed) and the
 motion's process load on the slider.  The programmable arrangement goes through the hybrid
@@ -225,8 +230,8 @@ def _fast(study: Study, X: np.ndarray, kind: str, out: dict) -> np.ndarray:
             flags = profile_flags(_base(study)["rig"], study)
             out["speed_step"][idx], out["discontinuous"][idx] = flags
             out["route"][idx] = "drive"
-            if flags[0]:
-                _jump_energies(study, X, idx, out)
+            if flags[0] or m.singularities:
+                _exact_energies(study, X, idx, out)
         return ~ok
     knots0 = np.asarray(study.base["motions"][study.motion]["knots"], float)
     knots = np.repeat(knots0[None], n, axis=0)
@@ -266,19 +271,22 @@ def _fast(study: Study, X: np.ndarray, kind: str, out: dict) -> np.ndarray:
         out["singular"][idx] = knot_dwell_singular(knots[idx], rig.linkage.stroke)
         out["speed_step"][idx], out["discontinuous"][idx] = knot_wrap_flags(knots[idx], rig.linkage)
         out["route"][idx[good]] = "motion"
-        _jump_energies(study, X, idx[good & out["speed_step"][idx]], out)
+        _exact_energies(study, X, idx[good & (out["speed_step"][idx] | out["singular"][idx])],
+                        out)
         ok[idx[~good]] = False          # turns short of a dead centre, or a sampling doubt
     ok |= outside                       # recorded as refused: done
     return ~ok
 
 
-def _jump_energies(study: Study, X: np.ndarray, rows, out: dict) -> None:
+def _exact_energies(study: Study, X: np.ndarray, rows, out: dict) -> None:
     """The servo energies of the designs ``rows`` whose crank speed jumps at a dead centre
-    (``speed_step``), replaced by ``hymac analyse``'s (:func:`hymac.analysis.analyse.
-    motion_energies`: the motion's integrals, graded at a dwell singularity, with the
-    servo's share of the jump's impulse work, :func:`hymac.analysis.two_input_balance.
-    impulse_split`), which the samples cannot hold; one design at a time, parsed as the
-    scalar route parses it."""
+    (``speed_step``) or that meet a dwell singularity (``singular``), replaced by ``hymac
+    analyse``'s (:func:`hymac.analysis.analyse.motion_energies`: the motion's integrals,
+    the graded quadrature at a dwell singularity, :func:`hymac.analysis.two_input_balance.
+    graded_figures`, with the servo's share of a jump's impulse work,
+    :func:`hymac.analysis.two_input_balance.impulse_split`), which the samples cannot hold
+    (they miss the energy near a singular knot, where the crank acceleration grows as
+    1/sqrt|t - t_k|); one design at a time, parsed as the scalar route parses it.  [J]"""
     from hymac.analysis.analyse import motion_energies
     from hymac.config import parse_rig
     for i in rows:
@@ -393,7 +401,7 @@ def _scalar_row(study: Study, x: np.ndarray) -> dict:
     # `hymac analyse`'s, as are its integrals of the motion)
     s = replace(r.servo, extremes={}, integrals={}).figures()
     speed_step, discontinuous = profile_flags(rig, study)
-    if speed_step:          # the energies `hymac analyse`'s, as the batch routes' (_jump_energies)
+    if speed_step or m.singularities:   # `hymac analyse`'s energies, as the batch routes' (_exact_energies)
         f = r.servo.figures()
         s = replace(s, energy_motoring=f.energy_motoring,
                     energy_regenerating=f.energy_regenerating)
@@ -447,7 +455,8 @@ def evaluate_designs(study: Study, ids, X) -> dict:
         (:func:`figure_names`), ``feasible``, ``singular`` (dwell singularity: the peaks
         depend on the sampling), ``speed_step`` (a crank speed step at a dead-centre rest:
         a torque impulse no sampled figure shows; the row's servo energies are then
-        ``hymac analyse``'s, its share of the impulse's work included, :func:`_jump_energies`), ``discontinuous`` (position or velocity jumps:
+        ``hymac analyse``'s, its share of the impulse's work included, as they are for a
+        ``singular`` design, :func:`_exact_energies`), ``discontinuous`` (position or velocity jumps:
         not realisable), ``route`` and ``error`` (empty when feasible).
     """
     X = np.atleast_2d(np.asarray(X, float))

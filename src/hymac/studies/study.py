@@ -89,8 +89,9 @@ __all__ = ["Parameter", "Tie", "Study", "load_study", "parse_study", "design_mat
 KINDS = ("inverse", "simulation", "two_input")
 #: Version of the rows a study produces (their columns and meaning); part of the fingerprint,
 #: so chunks written by an older hymac are never mixed with new ones on a resume.  4: a
-#: slider-crank design with a crank speed jump carries ``hymac analyse``'s servo energies.
-ROW_VERSION = 4
+#: slider-crank design with a crank speed jump carries ``hymac analyse``'s servo energies;
+#: 5: so does a design with a dwell singularity.
+ROW_VERSION = 5
 SAMPLING = ("grid", "random", "lhs")
 ARRANGEMENTS = ("hybrid", "programmable", "reversed")
 _PART = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)$")

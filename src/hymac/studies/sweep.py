@@ -449,9 +449,10 @@ def summarise(study: Study, table, seconds: float, computed: int, skipped: int) 
                             "parameters": {f: float(cols[f][i]) for f in study.fields}}
     # how each route's figures were obtained (issue 10, item 6)
     sampled = f"sampled at {study.points} points a cycle" if study.points else "sampled"
-    jumps = ("; the servo energies of a design whose crank speed jumps (speed_step) hymac "
-             "analyse's: the motion's integrals with the servo's share of the jump's impulse "
-             "work (hymac.analysis.analyse.motion_energies)")
+    jumps = ("; the servo energies of a design whose crank speed jumps (speed_step) or that "
+             "meets a dwell singularity (singular) hymac analyse's: the motion's integrals, "
+             "the graded quadrature at a dwell singularity, with the servo's share of a jump's "
+             "impulse work (hymac.analysis.analyse.motion_energies)")
     how = {"drive": f"batch drive-train route: extremes {sampled}; integrals by the one "
                     f"rule{jumps}",
            "motion": f"batch motion route: extremes {sampled}; integrals by the one rule{jumps}",
