@@ -384,13 +384,13 @@ def last_turn_integrals(run, cycles: int, q1_start: float, max_cycles: int,
     :func:`~hymac.simulation.two_input_peaks.last_turn_peaks`, from the same memoised
     every-step runs ``run(c)`` (``voltage_limit``: the dc servo amplifier's [V]); None
     where the runs hold no whole turn."""
-    from hymac.simulation.two_input_peaks import EVERY_SAMPLE, EVERY_STEP, last_turn_record
+    from hymac.simulation.two_input_peaks import last_turn_record, recorded
 
     found = last_turn_record(run, cycles, q1_start, max_cycles)
     if found is None:
         return None
     k, rec, a, b, runs = found
     rec.update(electrical_record(runs, getattr(runs[0], "model", "ideal")))
-    what = EVERY_SAMPLE if rec["held"] else EVERY_STEP
+    what = recorded(run(cycles), rec["held"])
     obtained = f"the last crank turn ({k}) at {what} ({len(run(cycles).t)} a cycle)"
     return turn_integrals(rec, a, b, k, obtained, voltage_limit)

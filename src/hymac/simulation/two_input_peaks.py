@@ -26,29 +26,51 @@ at every step too (:mod:`hymac.simulation.two_input_integrals`).
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 
 import numpy as np
 
 from hymac.results.extremes import Extreme, Range
 
-__all__ = ["TurnPeaks", "last_turn_peaks", "last_turn_record", "EVERY_STEP", "EVERY_SAMPLE", "recorded_at"]
+__all__ = ["TurnPeaks", "last_turn_peaks", "last_turn_record", "EVERY_STEP", "EVERY_SAMPLE", "recorded",
+           "recorded_at"]
 
-#: What the last turn is recorded at: the ideal and dc runs at every RK4 step, the ac run at
-#: every current-loop sample (its voltages held between them); the extremes' ``sampling``
-#: names the one it is.
+#: What the last turn is recorded at: the ideal and dc runs at every RK4 step (an adaptive
+#: run: every sample of its dense output, :func:`recorded`), the ac run at every
+#: current-loop sample (its voltages held between them); the extremes' ``sampling`` names
+#: the one it is.
 EVERY_STEP = "every RK4 step"
 EVERY_SAMPLE = "every current-loop sample"
+_DENSE = re.compile(r"every sample of the \w+ solution's dense output")
+
+
+def recorded(run, held: bool) -> str:
+    """What ``run`` (an every-step run of :mod:`hymac.simulation.two_input_machine`) is
+    recorded at: :data:`EVERY_SAMPLE` for a ``held`` record (the ac cascade),
+    :data:`EVERY_STEP` for RK4, and for an adaptive integrator (``dop853``, ``dopri5``)
+    "every sample of the DOP853 solution's dense output" (its steps are not uniform: the
+    record is its dense output at the samples)."""
+    if held:
+        return EVERY_SAMPLE
+    name = (getattr(run, "integrator", None) or "rk4").split()[0]
+    if name.startswith(("dop853", "dopri5")):
+        return f"every sample of the {name.upper()} solution's dense output"
+    return EVERY_STEP
 
 
 def recorded_at(sampling: str | None) -> str | None:
-    """:data:`EVERY_STEP` or :data:`EVERY_SAMPLE`, the one an extreme's ``sampling`` of
-    :func:`last_turn_peaks` names (the short form a figure labels it with); None for
-    another sampling (report samples, ``"360 points a cycle"``)."""
+    """:data:`EVERY_STEP`, :data:`EVERY_SAMPLE` or an adaptive run's dense output
+    (:func:`recorded`), the one an extreme's ``sampling`` of :func:`last_turn_peaks` names
+    (the short form a figure labels it with); None for another sampling (report samples,
+    ``"360 points a cycle"``)."""
+    if sampling is None:
+        return None
     for what in (EVERY_SAMPLE, EVERY_STEP):
-        if sampling is not None and f" at {what} " in sampling:
+        if f" at {what} " in sampling:
             return what
-    return None
+    m = _DENSE.search(sampling)
+    return None if m is None else m.group(0)
 
 
 @dataclass(frozen=True)
@@ -182,7 +204,7 @@ def last_turn_peaks(run, cycles: int, q1_start: float, max_cycles: int) -> TurnP
     elec = _electrical(runs)
     rec = {**rec, **elec}
     n = len(run(cycles).t)
-    what = EVERY_SAMPLE if rec["held"] else EVERY_STEP
+    what = recorded(run(cycles), rec["held"])
     sampling = (f"the last crank turn ({k}) at {what} ({n} a cycle), refined between the "
                 "load's located switches (parabolas, O(h^3))" +
                 ("; the servo torque and power as sampled (the current is monotonic "

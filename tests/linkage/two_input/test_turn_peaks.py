@@ -205,3 +205,20 @@ def test_the_recording_is_named_from_the_extreme_s_sampling():
     assert recorded_at("the last crank turn (2) at every current-loop sample (9600 a "
                        "cycle)") == EVERY_SAMPLE
     assert recorded_at("360 points a cycle") is None and recorded_at(None) is None
+
+
+def test_an_adaptive_run_s_record_is_named_its_dense_output():
+    """An every-step run of dop853 / dopri5 is its dense output at the samples, not RK4
+    steps: the peaks and integrals name it so (the summary said "every RK4 step")."""
+    from types import SimpleNamespace
+
+    from hymac.simulation.two_input_peaks import (EVERY_SAMPLE, EVERY_STEP, recorded,
+                                                  recorded_at)
+    dense = recorded(SimpleNamespace(integrator="dop853 (tol 1e-09)"), False)
+    assert dense == "every sample of the DOP853 solution's dense output"
+    assert recorded(SimpleNamespace(integrator="dopri5"), False).startswith(
+        "every sample of the DOPRI5")
+    assert recorded(SimpleNamespace(integrator="rk4"), False) == EVERY_STEP
+    assert recorded(SimpleNamespace(), False) == EVERY_STEP
+    assert recorded(SimpleNamespace(integrator="rk4"), True) == EVERY_SAMPLE
+    assert recorded_at(f"the last crank turn (1) at {dense} (720 a cycle)") == dense
