@@ -175,3 +175,24 @@ def test_matplotlib_only_in_the_figure_modules():
 def test_one_toml_parser():
     """Every file kind is parsed by hymac.io.parse_toml (the one reader)."""
     assert _importers_of("tomllib") == {"hymac.io"}
+
+
+def test_no_test_module_sets_mpmath_s_precision_at_import():
+    """mpmath's working precision is process-wide, and test modules are all imported at
+    collection, before any test runs: a module-level ``mp.dps = 30`` in one of them lowered
+    the 80-digit dead-centre references (``tests/linkage/mp_reference.py``, the one module
+    that sets it at import) for the whole run.  A module sets its digits per test
+    (``mpmath.workdps`` in a fixture); ``tests/conftest.py`` restores them after each."""
+    tests = Path(__file__).parent
+    offenders = []
+    for path in sorted(tests.rglob("*.py")):
+        if path.name == "mp_reference.py":
+            continue
+        tree = ast.parse(path.read_text())
+        for node in tree.body:                       # module level only
+            if isinstance(node, (ast.Assign, ast.AugAssign)):
+                targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+                for t in targets:
+                    if isinstance(t, ast.Attribute) and t.attr in ("dps", "prec"):
+                        offenders.append(f"{path.relative_to(tests)}:{node.lineno}")
+    assert not offenders, offenders

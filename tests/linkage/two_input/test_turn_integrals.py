@@ -18,7 +18,15 @@ from hymac.simulation.two_input_integrals import (last_turn_integrals, piece_int
                                                   turn_integral)
 
 PRESS = Path(__file__).resolve().parents[3] / "examples" / "seven-link-press.toml"
-mpmath.mp.dps = 30
+
+
+@pytest.fixture(autouse=True)
+def _digits():
+    """30 digits for this module's references, set per test: a module-level ``mp.dps = 30``
+    ran at collection and lowered the 80-digit dead-centre references of
+    ``tests/linkage/mp_reference.py`` for the whole run (4 failures there)."""
+    with mpmath.workdps(30):
+        yield
 
 
 def _f(x):
