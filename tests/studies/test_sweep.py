@@ -395,3 +395,29 @@ def test_four_bar_study_routes_agree():
     assert set(a["route"]) == {"motion"} and set(b["route"]) == {"scalar"}
     for k in figure_names(s):
         assert np.allclose(a[k], b[k], rtol=1e-7, atol=1e-9), k
+
+
+def test_the_scalar_route_says_its_extremes_are_the_samples():
+    """The scalar route's ``obtained`` text names what its rows hold: the extremes of the
+    study's samples (as the batch routes', so that every row of a study means the same),
+    not the exact extremes ``hymac analyse`` prints, which lie beyond the samples'."""
+    import pyarrow as pa
+
+    from hymac.analysis.analyse import analyse_motion
+    from hymac.config import parse_rig
+    from hymac.studies.study import apply_design
+    from hymac.studies.sweep import summarise
+
+    s = _study([{"field": "slider_crank.rod_length", "values": [0.22]}], points=36)
+    X = design_matrix(s)
+    row = evaluate_designs(s, np.arange(len(X)), X)
+    assert list(row["route"]) == ["scalar"]
+    rig = parse_rig(apply_design(s, X[0]), source=s.config_source)
+    sv = analyse_motion(rig, rig.motions["rr"], ["hybrid"], points=36,
+                        step_study=False).arrangements["hybrid"].servo
+    exact = sv.figures().torque.max
+    assert exact.obtained == "exact"
+    assert row["servo_torque_max_Nm"][0] == float(np.max(sv.torque))       # the samples'
+    assert exact.value > row["servo_torque_max_Nm"][0] * (1 + 1e-6)     # not the exact one
+    text = summarise(s, pa.table(row), 0.0, 1, 0)["obtained"]["scalar"]
+    assert "extremes sampled at 36 points a cycle" in text and "exact" not in text

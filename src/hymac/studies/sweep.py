@@ -456,8 +456,8 @@ def summarise(study: Study, table, seconds: float, computed: int, skipped: int) 
     how = {"drive": f"batch drive-train route: extremes {sampled}; integrals by the one "
                     f"rule{jumps}",
            "motion": f"batch motion route: extremes {sampled}; integrals by the one rule{jumps}",
-           "scalar": "the inverse analysis' drive figures (exact extremes where it has them, "
-                     f"else {sampled}){jumps}",
+           "scalar": "the inverse analysis of each design, its drive figures as the batch "
+                     f"routes': extremes {sampled}; integrals by the one rule{jumps}",
            "simulation": "closed-loop batch simulation: extremes sampled at the outer steps "
                          "of the last cycle; integrals by the one rule",
            "two_input": f"two-input inverse analysis (Lagrange torques), extremes {sampled}; "
