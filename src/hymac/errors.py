@@ -1,4 +1,4 @@
-"""The exception hierarchy of hymac.
+"""The exception hierarchy of hymac, and the warnings a result carries.
 
 Every error a user can cause by giving bad input is an :class:`InputError` whose message
 names the field, the value and the constraint it broke, e.g.::
@@ -7,12 +7,17 @@ names the field, the value and the constraint it broke, e.g.::
     (the linkage cannot assemble)
 
 The CLI prints such messages without a traceback and exits with status 2.
+
+A value that is valid but implausible is a :class:`HymacWarning` (Python's ``warnings``).
+A result's own warnings (a simulation's ``warnings`` tuple, printed and written to
+``summary.json`` as text) are strings; one that a later, better-founded judgement of the
+same rule may replace is a :class:`RuleWarning`, its text with the rule's id.
 """
 
 from __future__ import annotations
 
 __all__ = ["HymacError", "InputError", "FeasibilityError", "SingularityError", "DivergenceError",
-           "LoopDivergence", "HymacWarning"]
+           "LoopDivergence", "HymacWarning", "RuleWarning", "without_rules"]
 
 
 class HymacError(Exception):
@@ -66,6 +71,39 @@ class LoopDivergence(DivergenceError):
 class HymacWarning(UserWarning):
     """A value that is valid but physically implausible (e.g. a rod barely longer than the
     crank); the CLI prints it as one line ``hymac: warning: ...``."""
+
+
+class RuleWarning(str):
+    """A result's warning: its text (the ``str`` itself, so printed, compared and written
+    to JSON as the plain text) and ``rule``, the id of the rule that made it, e.g.
+    ``"servo.rms_torque"``.  A caller that judges the same rule again on better figures
+    drops the old one by its id (:func:`without_rules`), whatever its wording.
+
+    Parameters
+    ----------
+    text : str
+        The warning as the user reads it.
+    rule : str
+        The rule's id, unique among the rules of one result.
+    """
+
+    __slots__ = ("rule",)
+
+    def __new__(cls, text: str, rule: str):
+        self = super().__new__(cls, text)
+        self.rule = rule
+        return self
+
+    def __reduce__(self):
+        # copied or sent to a worker process with its rule (str's own reduce drops it)
+        return type(self), (str(self), self.rule)
+
+
+def without_rules(warnings, rules) -> tuple:
+    """``warnings`` without those of a rule in ``rules`` (a :class:`RuleWarning`'s
+    ``rule``); a plain-text warning, which names no rule, is kept."""
+    rules = frozenset(rules)
+    return tuple(w for w in warnings if getattr(w, "rule", None) not in rules)
 
 
 def _rebuild(cls, field, value, constraint, args):

@@ -199,7 +199,8 @@ class SimulationResult:
         The dc model's energy balance over the last cycle
         (:func:`hymac.simulation.two_input_dc.energy_balance`) [J]; None for the ideal model.
     warnings : tuple of str
-        What the run's figures say a designer must know (e.g. a motor above its rating).
+        What the run's figures say a designer must know (e.g. a motor above its rating); a
+        rating warning is a :class:`~hymac.errors.RuleWarning`, the text with its rule's id.
     drives : dict or None
         The dc model's motors, voltage and gains (:meth:`~hymac.simulation.two_input_dc.DCDrives.to_dict`).
     integrator : str

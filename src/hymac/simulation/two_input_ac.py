@@ -96,7 +96,7 @@ from hymac.drives.cascade import CascadeGains
 from hymac.drives.induction import InductionMotor, stator_current
 from hymac.drives.machine_drives import ConstantDrive, ServoDrive
 from hymac.drives.pmsm import PMSM
-from hymac.errors import InputError
+from hymac.errors import InputError, RuleWarning, without_rules
 from hymac.simulation import drive_kernel as D
 from hymac.simulation import two_input_ac_kernel as K
 from hymac.simulation.drive_machine import DEFAULT_CATALOGUES, cascade_slots, drive_motor
@@ -109,7 +109,7 @@ from hymac.simulation.two_input_dc import run_switches
 
 __all__ = ["ACSetup", "ac_setup", "simulate_two_input_ac", "energy_balance", "stored_energy",
            "MAX_AC_SUBSTEPS", "ROTOR_SHARE_LIMIT", "INERTIA_RATIO_BAND", "rotor_fit",
-           "turn_rotor_fit",
+           "turn_rotor_fit", "BREAKDOWN_RULE", "ROTOR_FIT_RULE",
            "MAX_AC_SAMPLES", "MAX_AC_STEPS", "BOUND_FACTOR", "DEFAULT_CATALOGUES"]
 
 #: Most RK4 steps per current-loop sample.
@@ -146,6 +146,12 @@ ROTOR_SHARE_LIMIT = 0.5
 #: and the peak under the voltage limit and names no ratio in the pages read; no Yaskawa
 #: figure was found.)
 INERTIA_RATIO_BAND = (0.0, 10.0)
+#: The rule id of the induction motor's warning near its breakdown torque
+#: (:func:`_peak_warnings`; the servo's speed is
+#: :data:`~hymac.simulation.two_input_ratings.SPEED_RULE`).
+BREAKDOWN_RULE = "constant_speed_motor.breakdown_torque"
+#: The rule id of the servo's rotor-fit warning (:func:`_fit_warnings`).
+ROTOR_FIT_RULE = "servo.rotor_fit"
 
 
 @dataclass(frozen=True, eq=False)
@@ -705,24 +711,22 @@ def turn_rotor_fit(sim, peaks, run, linkage):
     fit = rotor_fit(linkage, SimpleNamespace(inertia=old["rotor_inertia_kg_m2"]),
                     float(sim.reductions[1]), col["q1"][cut], col["q2"][cut],
                     col["w2"][cut], col["t"][cut], None, servo_peak=peaks.servo_peak_torque)
-    stale = set(_fit_warnings(sv["motor"], old))
     drives = {**sim.drives, "servo": {**sv, "rotor_fit": fit}}
-    warnings = tuple(w for w in sim.warnings if w not in stale)
+    warnings = without_rules(sim.warnings, (ROTOR_FIT_RULE,))
     return replace(sim, drives=drives, warnings=warnings + _fit_warnings(sv["motor"], fit))
 
 
 def _turn_peak_warnings(sim, peaks):
     """``sim`` with :func:`_peak_warnings` judged at the last crank turn's peaks of
-    ``peaks`` (the printed servo speed and motor torque) instead of the samples'."""
-    from hymac.simulation.two_input_ratings import TURN, speed_prefix
+    ``peaks`` (the printed servo speed and motor torque) instead of the samples' (the
+    samples' warnings of the two rules dropped by their rule ids)."""
+    from hymac.simulation.two_input_ratings import SPEED_RULE, TURN
     sv, cs = sim.drives["servo"], sim.drives.get("constant_speed_motor", {})
     if "max_speed_rad_s" not in sv:
         return sim
     lim = {"servo": sv["motor"], "max_speed": sv["max_speed_rad_s"],
            "constant": cs.get("motor"), "breakdown": cs.get("breakdown_torque_Nm")}
-    kinds = (speed_prefix(lim["servo"]), f"{lim['constant']} reaches ")
-    kept = tuple(w for w in sim.warnings if not any(
-        w.startswith(k) for k in kinds[:1 if lim["breakdown"] is None else 2]))
+    kept = without_rules(sim.warnings, (SPEED_RULE, BREAKDOWN_RULE))
     new = _peak_warnings(lim, abs(peaks.servo_speed.peak.value),
                          abs(peaks.motor_torque.peak.value), TURN)
     return replace(sim, warnings=kept + new)
@@ -738,12 +742,13 @@ def _fit_warnings(name, fit: dict | None) -> tuple:
     cure = ("a motor with a larger rotor or a higher reduction" if r > hi else
             "a smaller motor or a higher reduction")
     band = f"at most {hi:g}" if lo <= 0 else f"band {lo:g} ... {hi:g}"
-    return (f"the servo {name} is mismatched to the machine: load/rotor inertia ratio "
-            f"{r:.3g} (mean; max {fit['inertia_ratio_max']:.3g}; {band}); "
-            f"accelerating its own rotor takes {fit['rotor_torque_peak_Nm']:.3g} N m, "
-            f"{share * 100:.3g} % of the simulated peak {fit['servo_torque_peak_Nm']:.3g} N m "
-            f"(limit {ROTOR_SHARE_LIMIT * 100:g} %); cure: {cure} "
-            "(`hymac two-input-size` chooses one)",)
+    return (RuleWarning(
+        f"the servo {name} is mismatched to the machine: load/rotor inertia ratio "
+        f"{r:.3g} (mean; max {fit['inertia_ratio_max']:.3g}; {band}); "
+        f"accelerating its own rotor takes {fit['rotor_torque_peak_Nm']:.3g} N m, "
+        f"{share * 100:.3g} % of the simulated peak {fit['servo_torque_peak_Nm']:.3g} N m "
+        f"(limit {ROTOR_SHARE_LIMIT * 100:g} %); cure: {cure} "
+        "(`hymac two-input-size` chooses one)", ROTOR_FIT_RULE),)
 
 
 def _drives(setup: ACSetup, limits) -> dict:
@@ -809,6 +814,7 @@ def _peak_warnings(lim: dict, top: float, peak: float, basis: str) -> tuple:
     from hymac.simulation.two_input_ratings import speed_warning
     out = list(speed_warning(lim["servo"], top, lim["max_speed"], "maximum", basis))
     if lim["breakdown"] is not None and peak > 0.9 * lim["breakdown"]:
-        out.append(f"{lim['constant']} reaches {peak:.3g} N m ({basis}), within 10 % of its "
-                   f"breakdown torque {lim['breakdown']:.3g} N m")
+        out.append(RuleWarning(f"{lim['constant']} reaches {peak:.3g} N m ({basis}), within "
+                               f"10 % of its breakdown torque {lim['breakdown']:.3g} N m",
+                               BREAKDOWN_RULE))
     return tuple(out)

@@ -16,9 +16,10 @@ on the last crank turn's figures at every step (:func:`turn_rating_warnings`: th
 RMS torque and mean speed of :mod:`hymac.simulation.two_input_integrals`, its top speed of
 :mod:`hymac.simulation.two_input_peaks`, its voltage-limit share), the figures it prints;
 a direct call of the models (``simulate_two_input_dc`` / ``_ac``) judges them on its report
-samples and says so in the text (:data:`SAMPLED`).  Each rule's text starts with its own
-prefix (:func:`rms_prefix` ...), by which :func:`turn_rating_warnings` replaces the
-samples' warning of that rule.
+samples and says so in the text (:data:`SAMPLED`).  Each rule's warning is a
+:class:`~hymac.errors.RuleWarning` carrying the rule's id (:data:`RMS_RULE`,
+:data:`SPEED_RULE`, :data:`VOLTAGE_RULE`), by which :func:`turn_rating_warnings` replaces
+the samples' warning of that rule, whatever its wording.
 """
 
 from __future__ import annotations
@@ -26,20 +27,21 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
-__all__ = ["SAMPLED", "TURN", "rms_prefix", "rms_warning", "speed_prefix", "speed_warning",
-           "VOLTAGE_PREFIX", "voltage_limit_warning", "turn_rating_warnings"]
+from hymac.errors import RuleWarning, without_rules
+
+__all__ = ["SAMPLED", "TURN", "RMS_RULE", "rms_warning", "SPEED_RULE", "speed_warning",
+           "VOLTAGE_RULE", "voltage_limit_warning", "turn_rating_warnings"]
 
 #: The basis a direct model call's rating warnings name.
 SAMPLED = "sampled: the report's samples of the last design period"
 #: The basis of :func:`turn_rating_warnings`' figures.
 TURN = "the last crank turn at every step"
-#: The start of :func:`voltage_limit_warning`'s text.
-VOLTAGE_PREFIX = "the servo amplifier is at its voltage limit "
-
-
-def rms_prefix(name: str) -> str:
-    """The start of :func:`rms_warning`'s text for servo ``name``."""
-    return f"the servo ({name}) runs at an RMS torque of "
+#: The rule id of :func:`rms_warning`.
+RMS_RULE = "servo.rms_torque"
+#: The rule id of :func:`speed_warning`.
+SPEED_RULE = "servo.top_speed"
+#: The rule id of :func:`voltage_limit_warning`.
+VOLTAGE_RULE = "servo.voltage_limit"
 
 
 def rms_warning(name: str, rms: float, limit: float | None, what: str, basis: str,
@@ -49,13 +51,9 @@ def rms_warning(name: str, rms: float, limit: float | None, what: str, basis: st
     [N m]"""
     if limit is None or not rms > limit:
         return ()
-    return (f"{rms_prefix(name)}{rms:.3g} N m ({basis}), above its {what} {limit:.3g} N m: "
-            f"it would overheat{cure}",)
-
-
-def speed_prefix(name: str) -> str:
-    """The start of :func:`speed_warning`'s text for servo ``name``."""
-    return f"the servo ({name}) reaches "
+    return (RuleWarning(f"the servo ({name}) runs at an RMS torque of {rms:.3g} N m ({basis}), "
+                        f"above its {what} {limit:.3g} N m: it would overheat{cure}",
+                        RMS_RULE),)
 
 
 def speed_warning(name: str, top: float, limit: float | None, what: str,
@@ -64,8 +62,8 @@ def speed_warning(name: str, top: float, limit: float | None, what: str,
     over ``basis``; ``()`` within it or without a limit. [rad/s]"""
     if limit is None or not top > limit:
         return ()
-    return (f"{speed_prefix(name)}{top:.4g} rad/s ({basis}), above its {what} {limit:.4g} "
-            "rad/s",)
+    return (RuleWarning(f"the servo ({name}) reaches {top:.4g} rad/s ({basis}), above its "
+                        f"{what} {limit:.4g} rad/s", SPEED_RULE),)
 
 
 def voltage_limit_warning(share: float, basis: str) -> tuple:
@@ -73,7 +71,8 @@ def voltage_limit_warning(share: float, basis: str) -> tuple:
     (``()`` at none). [-]"""
     if not share > 0.0:
         return ()
-    return (f"{VOLTAGE_PREFIX}{100 * share:.3g} % of the cycle ({basis})",)
+    return (RuleWarning(f"the servo amplifier is at its voltage limit {100 * share:.3g} % of "
+                        f"the cycle ({basis})", VOLTAGE_RULE),)
 
 
 def _s1_torque(plan, mean_speed: float) -> float | None:
@@ -92,7 +91,7 @@ def turn_rating_warnings(sim, plan, peaks, integrals):
     """``sim`` (a dc or ac run of ``plan``) with the rules of the module docstring judged on
     the last crank turn's figures: ``integrals`` (the servo's RMS torque and mean speed, the
     dc amplifier's voltage-limit share) and ``peaks`` (the servo's top speed) replace the
-    samples' warnings of the same rules.  The ac induction motor's breakdown warning and
+    samples' warnings of the same rules (by their rule ids).  The ac induction motor's breakdown warning and
     the servo's top speed on ac are :func:`hymac.simulation.two_input_ac.turn_rotor_fit`'s.
     ``sim`` unchanged for a model without ratings (the ideal one)."""
     model = getattr(sim, "model", None)
@@ -108,7 +107,7 @@ def turn_rating_warnings(sim, plan, peaks, integrals):
                            " (a larger motor or reduction)")
                + speed_warning(name, top, m.get("rated_speed_rad_s"), "rated", TURN)
                + voltage_limit_warning(integrals.voltage_limited_share, TURN))
-        stale = (rms_prefix(name), speed_prefix(name), VOLTAGE_PREFIX)
+        stale = (RMS_RULE, SPEED_RULE, VOLTAGE_RULE)
     elif model == "ac" and "servo" in drives and "max_speed_rad_s" in drives["servo"]:
         name = drives["servo"]["motor"]
         s1 = _s1_torque(plan, mean)
@@ -116,8 +115,7 @@ def turn_rating_warnings(sim, plan, peaks, integrals):
             return sim
         new = rms_warning(name, rms, s1, "continuous (S1)",
                           f"{basis}; S1 at the turn's mean speed {mean * 30 / math.pi:.4g} rpm")
-        stale = (rms_prefix(name),)
+        stale = (RMS_RULE,)
     else:
         return sim
-    kept = tuple(w for w in sim.warnings if not w.startswith(stale))
-    return replace(sim, warnings=kept + new)
+    return replace(sim, warnings=without_rules(sim.warnings, stale) + new)

@@ -159,7 +159,7 @@ def test_the_peak_warnings_are_judged_at_the_turn_s_peaks():
     from types import SimpleNamespace
 
     from hymac.simulation.two_input_ac import _turn_peak_warnings
-    from hymac.simulation.two_input_ratings import TURN
+    from hymac.simulation.two_input_ratings import SAMPLED, TURN, rms_warning, speed_warning
 
     @dataclass(frozen=True)
     class Run:
@@ -170,8 +170,9 @@ def test_the_peak_warnings_are_judged_at_the_turn_s_peaks():
         return SimpleNamespace(peak=SimpleNamespace(value=v))
     drives = {"servo": {"motor": "S", "max_speed_rad_s": 100.0},
               "constant_speed_motor": {"motor": "IM", "breakdown_torque_Nm": 50.0}}
-    sampled = ("the servo (S) reaches 101 rad/s, above its maximum 100 rad/s",
-               "the servo (S) runs at an RMS torque of 9 N m, above ...", "other")
+    sampled = (speed_warning("S", 101.0, 100.0, "maximum", SAMPLED)
+               + rms_warning("S", 9.0, 8.0, "continuous (S1)", SAMPLED) + ("other",))
+    assert sampled[0] == f"the servo (S) reaches 101 rad/s ({SAMPLED}), above its maximum 100 rad/s"
     r = _turn_peak_warnings(Run(drives, sampled), SimpleNamespace(
         servo_speed=peak(-104.5), motor_torque=peak(46.0)))
     assert r.warnings == (sampled[1], sampled[2],
