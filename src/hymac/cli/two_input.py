@@ -215,7 +215,7 @@ def main_from_args(args) -> int:
     """Run ``hymac two-input``; returns 0, or 3 when a motion's machine does not repeat its
     cycle (``follows_design`` False: not rated, no flywheel); bad input raises an
     :class:`~hymac.errors.InputError`: the CLI exits 2."""
-    from hymac.simulation.two_input_output import ENERGY_SPAN
+    from hymac.simulation.two_input_output import energy_span
     import math
 
     from hymac.analysis.two_input import analyse_two_input, motion_selection
@@ -324,7 +324,7 @@ def main_from_args(args) -> int:
                  f"{sim.evaluations} evaluations")
               + ("" if sim.energy is None else
                  f"; energy residual {sim.energy['closure_J']:.3g} J (bound "
-                 f"{sim.energy['closure_bound_J']:.3g} J, {ENERGY_SPAN})"))
+                 f"{sim.energy['closure_bound_J']:.3g} J, {energy_span(sim)})"))
         if sim.accuracy is not None:
             print(f"  output error [{name} simulation]: {sim.accuracy.text()}")
         if sim.settling is not None and sim.settling.settled:     # else: its warning says

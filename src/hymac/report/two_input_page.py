@@ -195,7 +195,8 @@ def simulation_content(s) -> list:
                    else "Ke/Kt mismatch, integral (Ke - Kt) w I"),
                   ("closure_J", "residual: electrical in - all the rest"),
                   ("closure_bound_J", "its bound from the RK4 step halving"))
-        out.append(Table(("energy over the last cycle", "unit", "value"),
+        from hymac.simulation.two_input_output import energy_span
+        out.append(Table((f"energy over {energy_span(s)}", "unit", "value"),
                          [(label, "J", g[k]) for k, label in labels],
                          title=f"Energy balance of the {s.model} model"))
         if abs(g["closure_J"]) > g["closure_bound_J"]:

@@ -100,14 +100,15 @@ from hymac.errors import InputError
 from hymac.simulation import drive_kernel as D
 from hymac.simulation import two_input_ac_kernel as K
 from hymac.simulation.drive_machine import DEFAULT_CATALOGUES, cascade_slots, drive_motor
-from hymac.simulation.steps import BOUND_FACTOR, balance_closure
+from hymac.simulation.steps import BOUND_FACTOR
 from hymac.simulation.two_input import MAX_EVENTS, SimulationResult, loop_setup
-from hymac.simulation.two_input_ac_energy import ac_drive_results, energy_grid, periodic_warning, \
-    stored_energy
+from hymac.simulation.two_input_ac_energy import DESIGN_PERIOD, ac_balance, ac_drive_results, \
+    energy_grid, periodic_warning, stored_energy
 from hymac.simulation.two_input_kernel import CONTROL_FIELDS, N_EVENT_FIELDS
 from hymac.simulation.two_input_dc import run_switches
 
 __all__ = ["ACSetup", "ac_setup", "simulate_two_input_ac", "energy_balance", "stored_energy",
+           "halved_records", "period_bound",
            "MAX_AC_SUBSTEPS", "ROTOR_SHARE_LIMIT", "INERTIA_RATIO_BAND", "rotor_fit",
            "turn_rotor_fit",
            "MAX_AC_SAMPLES", "MAX_AC_STEPS", "BOUND_FACTOR", "DEFAULT_CATALOGUES"]
@@ -405,12 +406,21 @@ def _dc_slots(p, cd: ConstantDrive, motor, machine, analysis, c: dict, flywheel_
     return motor, motor.inductance / motor.resistance
 
 
-def _run(setup: ACSetup, sub: int | None = None):
+def _run(setup: ACSetup, sub: int | None = None, keep=None):
     """``(samples, log, start, end, limits, switches)`` of the last cycle at ``sub`` RK4
     steps a sample (default the set-up's); ``switches`` the process load's located switches
-    (:class:`~hymac.simulation.two_input.LoadSwitches`, None without a load)."""
+    (:class:`~hymac.simulation.two_input.LoadSwitches`, None without a load).  ``keep``:
+    the samples to record counted from the run's start, over all its cycles (the kernel
+    then runs the ``cycles`` as one stretch of ``cycles n`` samples: the same steps, as its
+    cascade and load count the steps from the run's start, ``c n + s``; ``start`` is then
+    the run's first state and ``limits`` are not the last cycle's)."""
     sub = setup.substeps if sub is None else sub
-    keep = setup.keep if sub == setup.substeps else np.zeros(1, np.int64)
+    n, cycles = np.int64(setup.n), np.int64(setup.cycles)
+    if keep is not None:
+        n, cycles = n * cycles, np.int64(1)
+        keep = np.ascontiguousarray(keep, np.int64)
+    else:
+        keep = setup.keep if sub == setup.substeps else np.zeros(1, np.int64)
     out = np.empty((len(keep), K.N_AC_STATE))
     log = np.empty((len(keep), K.N_LOG))
     first = np.empty(K.N_AC_STATE)
@@ -420,8 +430,7 @@ def _run(setup: ACSetup, sub: int | None = None):
     count = np.zeros(3, np.int64)
     w = abs(setup.y0[2]) + abs(setup.y0[3])
     speed_limit = 50.0 * w + 100.0
-    status = K.run_ac_loop(setup.y0, setup.ts, np.int64(setup.n), np.int64(setup.cycles),
-                           np.int64(sub), np.int64(setup.nv), np.int64(setup.npos), keep,
+    status = K.run_ac_loop(setup.y0, setup.ts, n, cycles, np.int64(sub), np.int64(setup.nv), np.int64(setup.npos), keep,
                            setup.p, *setup.args(), speed_limit, out, log, first, final, limits,
                            events, count)
     if status:
@@ -432,19 +441,36 @@ def _run(setup: ACSetup, sub: int | None = None):
     return out, log, first, final, limits, run_switches(setup.base, setup.cycles, events, count)
 
 
-_REST = ("copper_J", "iron_J", "friction_J", "load_work_J", "constant_mismatch_J",
-         "kinetic_change_J", "potential_change_J", "magnetic_change_J")
+def halved_records(setup: ACSetup, first: int) -> list:
+    """The energy-grid records of cycles ``first`` ... ``setup.cycles`` (1-based) of the run
+    at half the RK4 step, one ``(t, y)`` a cycle in the form of
+    :attr:`~hymac.simulation.drive_energy.DriveEnergy.record` (``t`` the same instants on
+    the run's clock [s], ``y`` the state rows at the samples ``setup.grid`` and at the
+    cycle's end): what :func:`~hymac.simulation.two_input_ac_energy.turn_energy` cuts the
+    crank's turn from for the balance's step-halving bound.  One run of ``setup.cycles``
+    cycles records them all (:func:`_run`'s ``keep``), the cost of the design period's
+    half-step run."""
+    n, last = int(setup.n), int(setup.cycles)
+    cycles = range(max(int(first), 1), last + 1)
+    keep = np.concatenate([(c - 1) * n + setup.grid for c in cycles])
+    out, _, _, final, _, _ = _run(setup, 2 * setup.substeps, keep)
+    m, period = len(setup.grid), float(setup.base.period)
+    recs = []
+    for k, c in enumerate(cycles):
+        end = out[(k + 1) * m] if c < last else final
+        recs.append(((c - 1) * period + np.append(setup.grid * setup.ts, period),
+                     np.vstack([out[k * m:(k + 1) * m], end])))
+    return recs
 
 
-def _terms(setup, start, end) -> dict:
-    a, b = stored_energy(setup, start), stored_energy(setup, end)
-    d = end - start
-    return {"electrical_J": d[8] + d[10], "copper_J": d[9] + d[11], "iron_J": d[12],
-            "friction_J": 0.0, "load_work_J": d[14], "constant_mismatch_J": d[13],
-            "kinetic_change_J": b["kinetic"] - a["kinetic"],
-            "potential_change_J": b["potential"] - a["potential"],
-            "magnetic_change_J": b["magnetic"] - a["magnetic"], "_el": (d[8], d[10]),
-            "_mag1": b["magnetic1"] - a["magnetic1"]}
+def period_bound(sim):
+    """``sim`` (an ac run made with ``energy_bound=False``) with its design period's balance
+    bounded: :func:`energy_balance` of its record's ends (the period's first and last state
+    rows, :attr:`~hymac.simulation.drive_energy.DriveEnergy.record`) and of the half-step
+    run's (:func:`halved_records`) -- where no crank turn takes the balance over."""
+    _, y, setup = sim.energy_per_cycle.record
+    yh = halved_records(setup, setup.cycles)[-1][1]
+    return replace(sim, energy=energy_balance(setup, y[0], y[-1], (yh[0], yh[-1])))
 
 
 def energy_balance(setup: ACSetup, start, end, halved=None) -> dict:
@@ -454,7 +480,12 @@ def energy_balance(setup: ACSetup, start, end, halved=None) -> dict:
     Returns
     -------
     dict
-        As :func:`hymac.simulation.two_input_dc.energy_balance`: ``electrical_J`` (the
+        As :func:`hymac.simulation.two_input_dc.energy_balance` (built by
+        :func:`~hymac.simulation.two_input_ac_energy.ac_balance`): ``obtained`` the span,
+        :data:`~hymac.simulation.two_input_ac_energy.DESIGN_PERIOD` (through
+        :func:`~hymac.simulation.two_input_machine.run_machine` the last crank turn's
+        balance replaces it, :func:`~hymac.simulation.two_input_ac_energy.turn_energy`),
+        ``duration_s``, ``electrical_J`` (the
         induction motor's air-gap energy plus the PMSM's electrical energy; by motor in
         ``electrical_by_motor_J``), ``copper_J`` (the induction rotor's slip loss plus the
         PMSM's copper loss), ``iron_J`` (the PMSM's), ``friction_J`` (0: no bearing
@@ -474,22 +505,11 @@ def energy_balance(setup: ACSetup, start, end, halved=None) -> dict:
         of order ``k >= 1/2``, ``|e(h)| <= |e(h) - e(h/2)| / (1 - 2^-k)``; NaN without
         ``halved``).
     """
-    t = _terms(setup, start, end)
-    e1, e2 = t.pop("_el")
-    mag1 = t.pop("_mag1")
-    out = {"duration_s": float(setup.base.period), **{k: float(v) for k, v in t.items()}}
-    out["electrical_by_motor_J"] = {"constant_speed_motor": float(e1), "servo": float(e2)}
-    d = end - start
-    em = {"constant_speed_motor": float(d[8] - d[9] - mag1),
-          "servo": float(d[10] - d[11] - d[13] - (t["magnetic_change_J"] - mag1))}
-    out["electromagnetic_work_by_motor_J"] = em
-    out["shaft_work_by_motor_J"] = {"constant_speed_motor": em["constant_speed_motor"],
-                                    "servo": float(em["servo"] - d[12])}
-    th = None if halved is None else _terms(setup, *halved)
-    if th is not None:
-        del th["_el"], th["_mag1"]
-    out["closure_J"], out["closure_bound_J"] = balance_closure(t, th, _REST, setup.n * setup.substeps * setup.cycles)
-    return out
+    def ends(a, b):
+        return a, b, (stored_energy(setup, a), stored_energy(setup, b))
+    return ac_balance(ends(start, end), None if halved is None else ends(*halved),
+                      float(setup.base.period), setup.n * setup.substeps * setup.cycles,
+                      DESIGN_PERIOD)
 
 
 def simulate_two_input_ac(machine, analysis, servo_drive: ServoDrive | None = None,

@@ -48,7 +48,8 @@ from hymac.simulation.drive_thermal import INDUCTION_BASIS, PMSM_BASIS, motor_he
 
 __all__ = ["MAX_ENERGY_INTERVALS", "energy_grid", "stored_energy", "turn_kinetic_change",
            "ac_bus_energy", "ac_heating", "ac_drive_results", "turn_rows", "turn_drive_results",
-           "periodic_warning", "PERIODIC_PREFIX", "DESIGN_PERIOD", "turn_energy"]
+           "periodic_warning", "PERIODIC_PREFIX", "DESIGN_PERIOD", "turn_energy",
+           "BALANCE_REST", "balance_terms", "ac_balance"]
 
 #: Most intervals of the last cycle's energy bookkeeping.
 MAX_ENERGY_INTERVALS = 20_000
@@ -76,6 +77,56 @@ def stored_energy(setup, y) -> dict:
     mag2 = 0.75 * p[D.LS] * (float(y[6]) ** 2 + float(y[7]) ** 2)
     return {"kinetic": kin, "potential": float(pot(q1, q2)) if pot is not None else 0.0,
             "magnetic": mag1 + mag2, "magnetic1": mag1, "magnetic2": mag2}
+
+
+#: The energy balance's terms besides the electrical input (:func:`ac_balance`).
+BALANCE_REST = ("copper_J", "iron_J", "friction_J", "load_work_J", "constant_mismatch_J",
+                "kinetic_change_J", "potential_change_J", "magnetic_change_J")
+
+
+def balance_terms(start, end, stored) -> dict:
+    """The terms of the ac run's energy balance (:func:`ac_balance`) between the state rows
+    ``start`` and ``end`` (their cumulative energies, :mod:`hymac.simulation.
+    two_input_ac_kernel`'s columns 8 ... 14) with ``stored`` the stored energies ``(at
+    start, at end)`` (:func:`stored_energy`'s dicts). [J]"""
+    a, b = stored
+    d = np.asarray(end, float) - np.asarray(start, float)
+    return {"electrical_J": d[8] + d[10], "copper_J": d[9] + d[11], "iron_J": d[12],
+            "friction_J": 0.0, "load_work_J": d[14], "constant_mismatch_J": d[13],
+            "kinetic_change_J": b["kinetic"] - a["kinetic"],
+            "potential_change_J": b["potential"] - a["potential"],
+            "magnetic_change_J": b["magnetic"] - a["magnetic"], "_el": (d[8], d[10]),
+            "_mag1": b["magnetic1"] - a["magnetic1"], "_d": d}
+
+
+def ac_balance(ends, halved, duration: float, steps: int, obtained: str) -> dict:
+    """The ac run's energy balance over one span (:func:`hymac.simulation.two_input_ac.
+    energy_balance` gives the keys and the equation): ``ends`` ``(start, end, stored)`` the
+    state rows at the span's ends and their stored energies (:func:`balance_terms`);
+    ``halved`` the same of the run at half the RK4 step cut at the same instants (None: no
+    bound, NaN); ``duration`` [s]; ``steps`` the run's RK4 steps (the bound's round-off
+    floor); ``obtained`` the span in words.  Because every term is a difference of the same
+    two rows, the balance's electrical input less all its other terms is the kernel's
+    quadrature residual over the span, and each motor's shaft work is its
+    :attr:`~hymac.simulation.drive_energy.MotorEnergy.mechanical_J` over the same ends."""
+    from hymac.simulation.steps import balance_closure
+    t = balance_terms(*ends)
+    e1, e2 = t.pop("_el")
+    mag1, d = t.pop("_mag1"), t.pop("_d")
+    out = {"obtained": obtained, "duration_s": float(duration),
+           **{k: float(v) for k, v in t.items()}}
+    out["electrical_by_motor_J"] = {"constant_speed_motor": float(e1), "servo": float(e2)}
+    em = {"constant_speed_motor": float(d[8] - d[9] - mag1),
+          "servo": float(d[10] - d[11] - d[13] - (t["magnetic_change_J"] - mag1))}
+    out["electromagnetic_work_by_motor_J"] = em
+    out["shaft_work_by_motor_J"] = {"constant_speed_motor": em["constant_speed_motor"],
+                                    "servo": float(em["servo"] - d[12])}
+    th = None
+    if halved is not None:
+        th = balance_terms(*halved)
+        del th["_el"], th["_mag1"], th["_d"]
+    out["closure_J"], out["closure_bound_J"] = balance_closure(t, th, BALANCE_REST, steps)
+    return out
 
 
 def _divides(setup) -> bool:
@@ -261,13 +312,21 @@ def turn_rows(setup, records, ta: float, tb: float):
 
 
 def turn_drive_results(runs, ta: float, tb: float, turn: int,
-                       spec: BusSpec | None = None):
-    """``(heating, energy)`` of the crank's turn ``turn`` from ``ta`` to ``tb`` [s] (the
-    run's clock; :func:`~hymac.simulation.two_input_peaks.last_turn_record`'s turn) of the
-    ac runs ``runs`` of consecutive cycle counts recorded with their energy grid
+                       spec: BusSpec | None = None, halved=None):
+    """``(heating, energy, balance)`` of the crank's turn ``turn`` from ``ta`` to ``tb`` [s]
+    (the run's clock; :func:`~hymac.simulation.two_input_peaks.last_turn_record`'s turn) of
+    the ac runs ``runs`` of consecutive cycle counts recorded with their energy grid
     (:func:`ac_bus_energy`'s ``record``): :func:`ac_heating` and the bus balance over the
     turn, its duration the cycle time of the heating; the kinetic energy's change between
-    the turn's ends (equal crank angles) its periodicity.  None where a run has no record."""
+    the turn's ends (equal crank angles) its periodicity; ``balance`` the energy balance
+    (:func:`ac_balance`) between the same two end rows, so that each motor's shaft work is
+    the bus balance's ``mechanical_J`` to round-off, with ``ends_interpolation_J`` the ends'
+    interpolation estimate (:func:`turn_rows`' ``spread``: it moves single terms, not the
+    closure, a linear combination of the rows' residuals).  ``halved(setup, first)``: the
+    same records of the run at half the RK4 step from cycle ``first`` on
+    (:func:`hymac.simulation.two_input_ac.halved_records`), cut at the same instants ``ta``,
+    ``tb`` for the closure's step-halving bound (None: no bound, NaN).  None where a run
+    has no record."""
     recs = [getattr(getattr(r, "energy_per_cycle", None), "record", None) for r in runs]
     if any(r is None for r in recs):
         return None
@@ -280,7 +339,16 @@ def turn_drive_results(runs, ta: float, tb: float, turn: int,
     energy = replace(energy, turn_kinetic_change_J=energy.kinetic_change_J,
                      obtained=f"the last crank turn ({turn}), {ta:.6g} ... {tb:.6g} s "
                      f"({(tb - ta) * 1e3:.6g} ms)")
-    return ac_heating(setup, energy), energy
+    half = None
+    if halved is not None:
+        # the runs' last cycles are cycles setup.cycles - len(recs) + 1 ... setup.cycles
+        _, yh, sh, _ = turn_rows(setup, halved(setup, int(setup.cycles) - len(recs) + 1),
+                                 ta, tb)
+        half = (yh[0], yh[-1], sh)
+    balance = ac_balance((y[0], y[-1], stored), half, tb - ta,
+                         setup.n * setup.substeps * setup.cycles, energy.obtained)
+    balance["ends_interpolation_J"] = float(spread)
+    return ac_heating(setup, energy), energy, balance
 
 
 def periodic_warning(energy) -> tuple:
@@ -298,23 +366,27 @@ def periodic_warning(energy) -> tuple:
 PERIODIC_PREFIX = "the last cycle is not yet periodic "
 
 
-def turn_energy(sim, run, integrals):
-    """``sim`` (an ac run) with its ``heating`` and ``energy_per_cycle`` those of the last
-    crank turn of ``integrals`` (:class:`~hymac.simulation.two_input_integrals.
-    TurnIntegrals`: the turn :func:`~hymac.simulation.two_input_machine.run_machine`
-    prints), by :func:`turn_drive_results` on the runs ``run(c)`` holding it (the run's bus
-    spec), and its periodicity warning restated; ``sim`` unchanged where the runs hold no energy record."""
+def turn_energy(sim, run, integrals, halved=None):
+    """``sim`` (an ac run) with its ``heating``, ``energy_per_cycle`` and ``energy`` (the
+    energy balance) those of the last crank turn of ``integrals``
+    (:class:`~hymac.simulation.two_input_integrals.TurnIntegrals`: the turn
+    :func:`~hymac.simulation.two_input_machine.run_machine` prints), by
+    :func:`turn_drive_results` on the runs ``run(c)`` holding it (the run's bus spec;
+    ``halved`` its half-step records, for the balance's bound), and its periodicity warning
+    restated: one span for every figure.  ``sim`` unchanged where the runs hold no energy
+    record."""
     import math
     period = float(sim.period)
     lo = max(int(integrals.start // period), 1)
     hi = max(int(math.ceil(integrals.end / period)), lo)
     found = turn_drive_results([run(c) for c in range(lo, hi + 1)], integrals.start,
-                               integrals.end, integrals.turn, sim.energy_per_cycle.spec)
+                               integrals.end, integrals.turn, sim.energy_per_cycle.spec,
+                               halved)
     if found is None:
         return sim
-    heating, energy = found
+    heating, energy, balance = found
     kept = tuple(w for w in sim.warnings if not w.startswith(PERIODIC_PREFIX))
-    return replace(sim, heating=heating, energy_per_cycle=energy,
+    return replace(sim, heating=heating, energy_per_cycle=energy, energy=balance,
                    warnings=kept + periodic_warning(energy))
 
 

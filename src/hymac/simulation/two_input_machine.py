@@ -31,6 +31,7 @@ turn's output error at every step of the run and of the run at half the step.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 
 from hymac.errors import InputError       # numpy on first use: hymac.api imports this module
@@ -247,12 +248,15 @@ def _constant(cd, motor, supply, catalogue):
                    **({} if supply is None else {"supply": supply}))
 
 
-def _simulate(machine, analysis, plan: RunPlan, cycles: int, samples: int | None = None):
+def _simulate(machine, analysis, plan: RunPlan, cycles: int, samples: int | None = None,
+              energy_bound: bool = True):
     """The model's run of ``plan`` for ``cycles`` cycles (no checks added); ``samples``:
     the record's samples (None: the models' default, 360; the settling check's runs ask
-    for every step, :func:`_every_step`, without the energy balance's half-step run)."""
+    for every step, :func:`_every_step`, without the energy balance's half-step run);
+    ``energy_bound=False``: without it too (the ac run's balance is bounded over its
+    crank turn, :func:`run_machine`)."""
     kw = {} if samples is None else {"samples": samples}
-    bound = {} if samples is None else {"energy_bound": False}
+    bound = {} if samples is None and energy_bound else {"energy_bound": False}
     if plan.drive == "dc" and getattr(machine, "kind", None) == "differential":
         # the rig's own motors and gains, as hymac simulate runs them
         from hymac.simulation.two_input_dc_differential import simulate_differential_dc
@@ -313,7 +317,9 @@ def run_machine(machine, analysis, plan: RunPlan):
     from hymac.simulation.two_input_peaks import last_turn_peaks
     from hymac.simulation.two_input_stroke import checked_run, output_accuracy
 
-    sim = checked_run(machine, analysis, _simulate(machine, analysis, plan, plan.cycles))
+    # the ac balance's half-step run is cut at the last crank turn below (_ac_energy)
+    sim = checked_run(machine, analysis, _simulate(machine, analysis, plan, plan.cycles,
+                                                   energy_bound=plan.drive != "ac"))
     run, q1_start = _every_step_runs(machine, analysis, plan, sim)
     s = settling(machine, analysis, plan, sim, MAX_CYCLES, run=run)
     peaks = last_turn_peaks(run, plan.cycles, q1_start, MAX_CYCLES)
@@ -338,7 +344,7 @@ def run_machine(machine, analysis, plan: RunPlan):
     warn = () if s.settled else (s.warning(),)
     out = replace(sim, accuracy=accuracy, settling=s, warnings=tuple(sim.warnings) + warn)
     if peaks is None:
-        return out
+        return _ac_energy(out, run, None)
     # the printed figures are the last crank turn's at every step (module docstring)
     vmax = (getattr(sim, "drives", None) or {}).get("servo_voltage_limit_V")
     ig = last_turn_integrals(run, plan.cycles, q1_start, MAX_CYCLES, vmax)
@@ -350,11 +356,27 @@ def run_machine(machine, analysis, plan: RunPlan):
     if getattr(out, "model", None) == "ac":     # the servo's rotor fit over the same turn
         from hymac.simulation.two_input_ac import turn_rotor_fit
         out = turn_rotor_fit(out, peaks, run, analysis.linkage)
-        if ig is not None and getattr(out, "energy_per_cycle", None) is not None:
-            # the heating and bus figures over the same turn (two_input_ac_energy)
-            from hymac.simulation.two_input_ac_energy import turn_energy
-            out = turn_energy(out, run, ig)
-    return out
+    return _ac_energy(out, run, ig)
+
+
+def _ac_energy(sim, run, integrals):
+    """An ac run ``sim`` (made without its balance's half-step run) with its heating, bus
+    figures and energy balance over the last crank turn of ``integrals``
+    (:func:`~hymac.simulation.two_input_ac_energy.turn_energy`, the balance bounded by the
+    half-step run cut at the same instants); where no turn takes them (``integrals``
+    None, or no energy record) the balance stays the design period's, bounded by the
+    half-step run's ends (:func:`~hymac.simulation.two_input_ac.period_bound`).  Other
+    models: ``sim``."""
+    if getattr(sim, "model", None) != "ac" or getattr(sim, "energy_per_cycle", None) is None:
+        return sim
+    from hymac.simulation.two_input_ac import halved_records, period_bound
+    if integrals is not None:
+        from hymac.simulation.two_input_ac_energy import turn_energy
+        sim = turn_energy(sim, run, integrals, halved_records)
+    if sim.energy is not None and math.isnan(sim.energy["closure_bound_J"]) \
+            and sim.energy_per_cycle.record is not None:
+        sim = period_bound(sim)
+    return sim
 
 
 def _every_step_runs(machine, analysis, plan: RunPlan, sim):

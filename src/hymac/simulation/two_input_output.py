@@ -29,12 +29,14 @@ import numpy as np
 
 from hymac.results.figures import drive_figures
 
-#: The span of a run's energy balance (``energy``; its residual's step-halving bound needs
-#: the model's own run at half the step, which the crank turn's every-step runs are not).
+#: The span of a run's energy balance (``energy``) where the balance does not name its own
+#: (``energy["obtained"]``: the ac run through
+#: :func:`~hymac.simulation.two_input_machine.run_machine` takes it over the last crank
+#: turn, :func:`~hymac.simulation.two_input_ac_energy.turn_energy`).
 ENERGY_SPAN = "the last design period (the model's own record)"
 
 __all__ = ["simulation_columns", "simulation_summary", "sampling_text", "integration_summary",
-           "drive_columns", "electrical_rule"]
+           "drive_columns", "electrical_rule", "energy_span"]
 
 
 def sampling_text(sim) -> str:
@@ -151,7 +153,7 @@ def simulation_summary(sim, csv_name: str, files: dict | None = None) -> dict:
         out["figures_obtained"] += (f"; heating and bus figures (thermal, energy_per_cycle): "
                                     f"{ep.obtained}")
     if sim.energy is not None:
-        out["figures_obtained"] += f"; energy balance (energy): {ENERGY_SPAN}"
+        out["figures_obtained"] += f"; energy balance (energy): {energy_span(sim)}"
     if sim.q2_command is not None:
         fe = sim.q2_command - sim.q2
         out["following_error_rad"] = {"max": float(np.max(np.abs(fe))),
@@ -188,7 +190,7 @@ def simulation_summary(sim, csv_name: str, files: dict | None = None) -> dict:
     if sim.energy is not None:
         out["energy"] = {k: (float(v) if isinstance(v, (int, float, np.floating)) else v)
                          for k, v in sim.energy.items()}
-        out["energy"]["obtained"] = ENERGY_SPAN
+        out["energy"]["obtained"] = energy_span(sim)
     if getattr(sim, "accuracy", None) is not None:
         out["output_error_accuracy_m"] = sim.accuracy.to_dict()
     if getattr(sim, "settling", None) is not None:
@@ -205,6 +207,12 @@ def simulation_summary(sim, csv_name: str, files: dict | None = None) -> dict:
     if sim.warnings:
         out["warnings"] = list(sim.warnings)
     return out
+
+
+def energy_span(sim) -> str:
+    """The span of ``sim``'s energy balance: its own ``obtained``, else
+    :data:`ENERGY_SPAN`."""
+    return sim.energy.get("obtained", ENERGY_SPAN)
 
 
 def electrical_rule(ig) -> str:
