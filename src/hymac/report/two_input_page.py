@@ -208,7 +208,9 @@ def simulation_content(s) -> list:
         e = s.energy_per_cycle.to_dict()
         entry = {"thermal": {k: (h if isinstance(h, str) else h.to_dict())
                              for k, h in (s.heating or {}).items()}, "energy_per_cycle": e}
-        out += drive_tables({"last cycle": entry})
+        span = "last crank turn" if e["obtained"].startswith("the last crank turn") \
+            else "last cycle"           # the span of energy_per_cycle (and of energy)
+        out += drive_tables({span: entry})
         worst = max(abs(v) for v in e["closure_J"].values())
         if worst > s.energy["closure_bound_J"] + 1e-9 * e["turnover_J"]:   # + round-off
             out.append(Finding(f"the dc-bus balance leaves {worst:.3g} J, more than the run's "

@@ -60,7 +60,9 @@ rotor speed plus the Kloss slip of the torque) and ``T_e (w_field - w_m1)`` the 
 kernel (:mod:`.two_input_ac_kernel`) carries every power as a quadrature;
 :func:`energy_balance` closes the balance over the last cycle and bounds its residual by the
 change on halving the RK4 step (the control samples kept: the sampled-data system's exact
-solution has no residual).
+solution has no residual); through :func:`~hymac.simulation.two_input_machine.run_machine`
+the balance is the last crank turn's, the half-step run cut at the same instants
+(:func:`halved_records`, :func:`hymac.simulation.two_input_ac_energy.turn_energy`).
 
 Mixed kinds (``constant_drive.kind = "dc"``): the thesis' dc shunt motor on crank 1 instead
 of the induction motor, with the PMSM cascade on crank 2.  Its armature is the dc model's

@@ -26,12 +26,26 @@ bus's periodic state (``Delta E_capacitor`` within 1e-12 of its clamp energy).
 Periodicity (:attr:`hymac.simulation.drive_energy.DriveEnergy.periodic`): the kinetic
 energy's change over the last crank turn, at equal crank angles
 (:func:`turn_kinetic_change`), not over the period: the induction motor's slip makes the
-crank's turn differ from the design period, and the run repeats per turn.  The intervals,
-the heating and the buses above stay the design period's.
+crank's turn differ from the design period, and the run repeats per turn.
+
+Span (:func:`turn_energy`): :func:`ac_bus_energy` takes the design period (the model's own
+record, :data:`DESIGN_PERIOD`); through :func:`~hymac.simulation.two_input_machine.
+run_machine` the heating, the buses and the energy balance (:func:`ac_balance`) are the
+last crank turn's, all between the same two end rows cut from the energy grid
+(:func:`turn_rows`), the balance's step-halving bound from the half-step run cut at the
+same instants: one span for every figure of the summary's ``energy``, ``energy_per_cycle``
+and ``thermal``.  The balance's closure::
+
+    E_el1 + E_el2 = E_cu + E_fe + W_load + E_mm + dT + dV + dW_mag + r            [J]
+
+with every term a difference of the two rows (or of their stored energies), so ``r`` is
+the kernel's quadrature residual over the span (the cubic at the ends, linear in the
+rows, takes ``r`` of the rows around them); each motor's shaft work
+``E_el - E_cu - E_mm - dW_mag - E_fe`` is then its bus balance's ``mechanical_J``.
 
 Heating: the cycle-mean losses are those of the balance, ``P_w20 = E_cu2 / D``,
 ``P_h = E_fe2 / D`` (PMSM, copper at 20 degC as the kernel's resistance) and
-``P_w = (E_rotor + E_stator) / D`` (induction), ``D`` the period, through each motor's
+``P_w = (E_rotor + E_stator) / D`` (induction), ``D`` the span's duration, through each motor's
 catalogue thermal network (:mod:`hymac.drives.thermal`) over repeated cycles.
 """
 

@@ -26,7 +26,10 @@ turn of the constant-speed crank (:func:`settling`).
 energies, quadrant shares, currents and voltages are those of its last crank turn in the
 same every-step runs, not of the report's 360 samples: the settling check's "last" and the
 run's figures are one value.  The output error's step-halving bound compares the last
-turn's output error at every step of the run and of the run at half the step.
+turn's output error at every step of the run and of the run at half the step.  The ac
+model's heating, dc buses and energy balance are the same turn's
+(:func:`~hymac.simulation.two_input_ac_energy.turn_energy`), the balance's step-halving
+bound from the run at half the step cut at the turn's instants.
 """
 
 from __future__ import annotations

@@ -67,11 +67,11 @@ def test_the_shaft_work_is_one_value_and_the_electromagnetic_work_differs_by_iro
                                                                                   press_ac):
     # before: energy.shaft_work_by_motor_J.servo -134.17 J (the electromagnetic work)
     # against energy_per_cycle.motors.servo.mechanical_J -144.17 J: the iron loss, 10.00 J.
-    # Over one span: the model's own run (both the design period's); run_machine's
-    # energy_per_cycle is the crank turn's, and summary.json says which is which
+    # Over one span: the model's own run (both the design period's) and run_machine's
+    # summary (both the last crank turn's, test_turn_energy.py)
     _, _, summary = press_ac
-    assert summary["energy"]["obtained"].startswith("the last design period")
-    assert summary["energy_per_cycle"]["obtained"].startswith("the last crank turn")
+    assert summary["energy"]["obtained"] == summary["energy_per_cycle"]["obtained"]
+    assert summary["energy"]["obtained"].startswith("the last crank turn")
     run = _run(press, 3)
     sim = {"energy": run.energy, "energy_per_cycle": run.energy_per_cycle.to_dict()}
     e, bus = sim["energy"], sim["energy_per_cycle"]
