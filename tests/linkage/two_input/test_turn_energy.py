@@ -153,12 +153,30 @@ def test_the_half_step_records_are_the_half_step_runs(press_runs):
     _, direct = press_runs[4]
     setup = direct.energy_per_cycle.record[2]
     got = halved_records(setup, 3)
-    m = load_machine("examples/seven-link-press.toml")
-    an = analyse_machine(m, ["dwell_press"]).motions["dwell_press"]
-    plan = plan_run(m, 4, "ac", servo_motor=SERVO, constant_motor=INDUCTION)
     for (t, y), c in zip(got, (3, 4)):
-        own = simulate_two_input_ac(m, an, plan.servo_drive, plan.constant_drive, cycles=c,
-                                    bus=plan.bus, substeps=2 * setup.substeps,
-                                    energy_bound=False).energy_per_cycle.record
+        own = _model_run(c, substeps=2 * setup.substeps).energy_per_cycle.record
         assert own[2].substeps == 2 * setup.substeps
         assert np.array_equal(t, own[0]) and np.array_equal(y, own[1]), c
+
+
+def test_without_a_turn_the_period_s_balance_keeps_its_bound(press_runs):
+    """Where no crank turn takes the balance (run_machine's fallback,
+    :func:`~hymac.simulation.two_input_ac.period_bound`), the design period's balance of a
+    run made without its half-step run is bounded from the half-step records: the same
+    dict, bit for bit, as the model's own run with ``energy_bound``."""
+    from hymac.simulation.two_input_ac import period_bound
+    _, direct = press_runs[3]
+    bare = _model_run(3)
+    assert bare.energy["closure_bound_J"] != bare.energy["closure_bound_J"]      # NaN
+    assert period_bound(bare).energy == direct.energy
+    assert direct.energy["obtained"] == DESIGN_PERIOD
+
+
+def _model_run(cycles, **options):
+    """The bundled ac press' own run (``simulate_two_input_ac``) without its half-step
+    run, ``options`` passed on."""
+    m = load_machine("examples/seven-link-press.toml")
+    an = analyse_machine(m, ["dwell_press"]).motions["dwell_press"]
+    plan = plan_run(m, cycles, "ac", servo_motor=SERVO, constant_motor=INDUCTION)
+    return simulate_two_input_ac(m, an, plan.servo_drive, plan.constant_drive, cycles=cycles,
+                                 bus=plan.bus, energy_bound=False, **options)
