@@ -432,9 +432,9 @@ def _run(setup: ACSetup, sub: int | None = None, keep=None):
     count = np.zeros(3, np.int64)
     w = abs(setup.y0[2]) + abs(setup.y0[3])
     speed_limit = 50.0 * w + 100.0
-    status = K.run_ac_loop(setup.y0, setup.ts, n, cycles, np.int64(sub), np.int64(setup.nv), np.int64(setup.npos), keep,
-                           setup.p, *setup.args(), speed_limit, out, log, first, final, limits,
-                           events, count)
+    status = K.run_ac_loop(setup.y0, setup.ts, n, cycles, np.int64(sub), np.int64(setup.nv),
+                           np.int64(setup.npos), keep, setup.p, *setup.args(), speed_limit,
+                           out, log, first, final, limits, events, count)
     if status:
         raise InputError("simulation", f"cycle {(status - 1) // setup.n + 1}",
                          f"the state became non-finite or a crank exceeded {speed_limit:.3g} "
