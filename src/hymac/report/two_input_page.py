@@ -195,7 +195,8 @@ def simulation_content(s) -> list:
                    else "Ke/Kt mismatch, integral (Ke - Kt) w I"),
                   ("closure_J", "residual: electrical in - all the rest"),
                   ("closure_bound_J", "its bound from the RK4 step halving"))
-        out.append(Table(("energy over the last cycle", "unit", "value"),
+        from hymac.simulation.two_input_output import energy_span
+        out.append(Table((f"energy over {energy_span(s)}", "unit", "value"),
                          [(label, "J", g[k]) for k, label in labels],
                          title=f"Energy balance of the {s.model} model"))
         if abs(g["closure_J"]) > g["closure_bound_J"]:
@@ -207,7 +208,9 @@ def simulation_content(s) -> list:
         e = s.energy_per_cycle.to_dict()
         entry = {"thermal": {k: (h if isinstance(h, str) else h.to_dict())
                              for k, h in (s.heating or {}).items()}, "energy_per_cycle": e}
-        out += drive_tables({"last cycle": entry})
+        span = "last crank turn" if e["obtained"].startswith("the last crank turn") \
+            else "last cycle"           # the span of energy_per_cycle (and of energy)
+        out += drive_tables({span: entry})
         worst = max(abs(v) for v in e["closure_J"].values())
         if worst > s.energy["closure_bound_J"] + 1e-9 * e["turnover_J"]:   # + round-off
             out.append(Finding(f"the dc-bus balance leaves {worst:.3g} J, more than the run's "
