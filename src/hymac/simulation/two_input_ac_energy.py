@@ -55,6 +55,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from hymac.errors import RuleWarning, without_rules
 from hymac.simulation import drive_kernel as D
 from hymac.simulation.drive_energy import BusSpec, MotorEnergy, bus_balance, induction_energy, \
     rectifier_voltages
@@ -62,7 +63,7 @@ from hymac.simulation.drive_thermal import INDUCTION_BASIS, PMSM_BASIS, motor_he
 
 __all__ = ["MAX_ENERGY_INTERVALS", "energy_grid", "stored_energy", "turn_kinetic_change",
            "ac_bus_energy", "ac_heating", "ac_drive_results", "turn_rows", "turn_drive_results",
-           "periodic_warning", "PERIODIC_PREFIX", "DESIGN_PERIOD", "turn_energy",
+           "periodic_warning", "PERIODIC_RULE", "DESIGN_PERIOD", "turn_energy",
            "BALANCE_REST", "balance_terms", "ac_balance"]
 
 #: Most intervals of the last cycle's energy bookkeeping.
@@ -370,14 +371,15 @@ def periodic_warning(energy) -> tuple:
     drive_energy.DriveEnergy`) is not periodic (``()`` when it is)."""
     if energy.periodic:
         return ()
-    return (f"{PERIODIC_PREFIX}(kinetic energy changed by "
-            f"{energy.periodicity_change_J:.3g} J over {energy.periodicity_basis} "
-            f"against {energy.turnover_J:.3g} J turned over): its heating and bus figures "
-            "are those of a transient; simulate more cycles",)
+    return (RuleWarning(
+        f"the last cycle is not yet periodic (kinetic energy changed by "
+        f"{energy.periodicity_change_J:.3g} J over {energy.periodicity_basis} "
+        f"against {energy.turnover_J:.3g} J turned over): its heating and bus figures "
+        "are those of a transient; simulate more cycles", PERIODIC_RULE),)
 
 
-#: The start of :func:`periodic_warning`'s text.
-PERIODIC_PREFIX = "the last cycle is not yet periodic "
+#: The rule id of :func:`periodic_warning` (:class:`hymac.errors.RuleWarning`).
+PERIODIC_RULE = "energy.periodicity"
 
 
 def turn_energy(sim, run, integrals, halved=None):
@@ -399,7 +401,7 @@ def turn_energy(sim, run, integrals, halved=None):
     if found is None:
         return sim
     heating, energy, balance = found
-    kept = tuple(w for w in sim.warnings if not w.startswith(PERIODIC_PREFIX))
+    kept = without_rules(sim.warnings, (PERIODIC_RULE,))
     return replace(sim, heating=heating, energy_per_cycle=energy, energy=balance,
                    warnings=kept + periodic_warning(energy))
 
