@@ -152,3 +152,95 @@ def test_json_never_holds_nan(tmp_path):
     import math
     path = write_json(tmp_path / "s.json", {"a": math.inf, "b": [1.0, math.nan]})
     assert json.loads(path.read_text()) == {"a": None, "b": [1.0, None]}
+
+
+# ------------------------------------------------------------------ names that name files
+# audit 13, item 1: a motion or path name (a TOML key) became a file name as written, so
+# [motions."/tmp/x/ABSOLUTE"] wrote ABSOLUTE.csv/.png/.gif into /tmp/x (exit 0, not in the
+# manifest) and "../../x" escaped the staging folder.  Names are checked when parsed
+# (hymac._validate.file_name) and every writer builds its path with hymac.io.output_file.
+EXAMPLES = ROOT / "examples"
+_HOSTILE_NAMES = ["/tmp/hymac-audit/ABSOLUTE", "../../../../tmp/hymac-audit/UP", "a/b", "..",
+                  ".hidden", "a..b", "<b>x</b>", "x" * 65, "", "caf\u00e9", "-lead"]
+
+
+@pytest.mark.parametrize("name", _HOSTILE_NAMES)
+def test_a_name_that_is_not_a_plain_file_name_is_refused(name):
+    from hymac._validate import NAME_RULE, file_name
+    with pytest.raises(InputError) as info:
+        file_name("[motions] key", name)
+    assert info.value.field == "[motions] key" and info.value.value == name
+    assert info.value.constraint == NAME_RULE
+
+
+def test_every_bundled_and_example_name_is_a_file_name():
+    import tomllib
+    from hymac._validate import file_name
+    files = [*EXAMPLES.glob("*.toml"), *(ROOT / "src/hymac/data").glob("*.toml")]
+    seen = set()
+    for f in files:
+        data = tomllib.loads(f.read_text())
+        for table in ("motions", "paths"):
+            for key in data.get(table, {}):
+                seen.add(file_name(f"{f.name} [{table}]", key))
+    assert {"rr", "rdr", "lift", "press", "loop"} <= seen
+
+
+def _example_with_key(tmp_path, example, table, old, new):
+    text = (EXAMPLES / example).read_text()
+    assert f"[{table}.{old}]" in text
+    p = tmp_path / example
+    p.write_text(text.replace(f"[{table}.{old}]", f'[{table}."{new}"]')
+                 .replace(f"[{table}.{old}.", f'[{table}."{new}".'))
+    for extra in EXAMPLES.glob("*.csv"):                  # a path's points_file
+        (tmp_path / extra.name).write_bytes(extra.read_bytes())
+    return p
+
+
+@pytest.mark.parametrize("example,table,old", [("five-bar.toml", "motions", "lift"),
+                                               ("five-bar-path.toml", "paths", "loop")])
+@pytest.mark.parametrize("name", ["ABSOLUTE", "../../../../UP"])
+def test_two_input_writes_nothing_outside_out_for_a_hostile_name(tmp_path, capsys, example,
+                                                                  table, old, name):
+    target = tmp_path / "elsewhere"
+    target.mkdir()
+    name = str(target / name) if name == "ABSOLUTE" else name
+    p = _example_with_key(tmp_path, example, table, old, name)
+    out = tmp_path / "deep" / "o"
+    assert main(["two-input", str(p), "-q", "--frames", "2", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert f"[{table}] key = {name!r}: must be a name of letters" in err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1
+    assert list(target.iterdir()) == [] and not (tmp_path / "UP.csv").exists()
+    assert not any(tmp_path.glob("**/*UP*")) and not out.exists()
+
+
+def test_analyse_refuses_an_absolute_motion_name_of_a_rig(tmp_path, capsys):
+    target = tmp_path / "elsewhere"
+    target.mkdir()
+    p = tmp_path / "rig.toml"
+    text = RIG.decode()
+    assert "[motions.rr]" in text
+    p.write_text(text.replace("[motions.rr]", f'[motions."{target}/ANALYSE_ABS"]')
+                 .replace("[motions.rr.", f'[motions."{target}/ANALYSE_ABS".'))
+    assert main(["analyse", str(p), "-q", "--no-figures", "--out", str(tmp_path / "o")]) == 2
+    assert "[motions] key = " in capsys.readouterr().err
+    assert list(target.iterdir()) == []
+
+
+@pytest.mark.parametrize("name", ["../x.csv", "/tmp/x.csv", "a/b.csv", "..", ".", ""])
+def test_the_writer_refuses_a_file_outside_its_folder(tmp_path, name):
+    from hymac.io import output_file
+    with pytest.raises(InputError, match="must stay inside the output folder"):
+        output_file(tmp_path, name)
+    assert output_file(tmp_path, "lift-positions") == tmp_path / "lift-positions"
+
+
+def test_the_writer_refuses_a_symbolic_link_out_of_its_folder(tmp_path):
+    from hymac.io import output_file
+    out, elsewhere = tmp_path / "o", tmp_path / "elsewhere"
+    out.mkdir()
+    elsewhere.mkdir()
+    (out / "lift.csv").symlink_to(elsewhere / "lift.csv")
+    with pytest.raises(InputError, match="must stay inside the output folder"):
+        output_file(out, "lift.csv")

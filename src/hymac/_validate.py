@@ -4,11 +4,13 @@
 from __future__ import annotations
 
 import math
+import re
 
 from hymac.errors import InputError
 
 __all__ = ["finite", "positive", "non_negative", "in_open_interval", "in_closed_interval",
-           "COUNT_LIMITS", "COMMAND_LIMITS", "MAX_DESIGNS", "count"]
+           "COUNT_LIMITS", "COMMAND_LIMITS", "MAX_DESIGNS", "count", "file_name",
+           "MAX_NAME_LENGTH", "NAME_RULE"]
 
 
 def finite(field: str, value: float) -> float:
@@ -118,4 +120,36 @@ def count(field: str, value: object, command: str | None = None) -> int:
         raise InputError(field, value, f"must be >= {lo}")
     if value > hi:
         raise InputError(field, value, f"must be <= {hi:,} ({why})")
+    return value
+
+
+# ------------------------------------------------------------------------ file names
+MAX_NAME_LENGTH = 64
+"""Longest name a user gives that becomes part of an output file's name (a motion, a
+path): the longest file name is 255 bytes, and a name carries suffixes such as
+``-cascade-speed-step-large.csv``."""
+
+_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]*")
+
+NAME_RULE = (f"must be a name of letters A-Z a-z, digits, '_', '.' and '-', starting with "
+             f"a letter or a digit, without '..', at most {MAX_NAME_LENGTH} characters (it "
+             "names the output files in --out)")
+"""The constraint of :func:`file_name`, in the words of its error."""
+
+
+def file_name(field: str, value: object) -> str:
+    """``value`` if it may become part of an output file's name: ASCII letters, digits,
+    ``_ . -``, starting with a letter or digit, no ``..``, at most :data:`MAX_NAME_LENGTH`
+    characters (so no path separator, no absolute path, no hidden file, no ``..``: a name
+    cannot write outside the output folder).  The one check of every name that the user
+    gives and hymac writes a file under (the keys of ``[motions]`` and ``[paths]``).
+
+    Raises
+    ------
+    hymac.errors.InputError
+        ``field = value: must be a name of ...`` (:data:`NAME_RULE`).
+    """
+    if (not isinstance(value, str) or len(value) > MAX_NAME_LENGTH
+            or not _NAME.fullmatch(value) or ".." in value):
+        raise InputError(field, value, NAME_RULE)
     return value

@@ -61,7 +61,7 @@ import re
 from pathlib import Path
 from typing import Any, Mapping
 
-from hymac._validate import finite
+from hymac._validate import file_name, finite
 from hymac.drives.machine_drives import parse_constant_drive, parse_servo_drive
 from hymac.errors import InputError
 from hymac.io import read_toml
@@ -297,6 +297,7 @@ def _paths(top: Table, kind: str, motions, base_dir: Path | None, linkage=None) 
                          "(the press' ram moves on its guide: give it a motion)")
     out = {}
     for key in list(ps.data):
+        file_name("[paths] key", key)         # it names the path's output files
         if key in motions:
             raise InputError(ps.name(key), key, "is also the name of a motion: rename one")
         sec = Table(ps.raw(key), ps.name(key))

@@ -31,7 +31,8 @@ from hymac.errors import InputError
 __all__ = ["read_text", "read_toml", "parse_toml", "read_bundled_text", "read_bundled_toml",
            "check_output_dir", "atomic_write_text",
            "atomic_writer", "output_lock", "finish_outputs", "staged_outputs", "recover_outputs",
-           "Staging", "write_error", "write_json", "json_safe", "MAX_INPUT_BYTES", "MANIFEST"]
+           "Staging", "write_error", "write_json", "json_safe", "output_file", "MAX_INPUT_BYTES",
+           "MANIFEST"]
 
 MAX_INPUT_BYTES = 16 * 2**20
 """Largest input file read [bytes] (16 MiB: the bundled rig is 12 kB, a 10,000-motor
@@ -236,6 +237,33 @@ def atomic_writer(path: str | Path, newline: str | None = ""):
         except OSError:
             pass
         raise
+
+
+def output_file(folder: str | Path, name: str, field: str = "output file") -> Path:
+    """``folder / name`` for a file a command writes, refused unless it stays inside
+    ``folder``: ``name`` must be one path component (no separator, not ``.`` or ``..``,
+    not absolute) and the resolved path (symbolic links followed) must lie in the resolved
+    ``folder``.  The writer's own check behind the names' validation at parsing
+    (:func:`hymac._validate.file_name`): a name that got past it still cannot write
+    outside ``--out``.
+
+    Raises
+    ------
+    hymac.errors.InputError
+        ``output file = 'name': must stay inside the output folder ...``.
+    """
+    folder = Path(folder)
+    text = str(name)
+    inside = (text not in ("", ".", "..") and "/" not in text and os.sep not in text
+              and (os.altsep is None or os.altsep not in text) and "\x00" not in text)
+    if inside:
+        base = folder.resolve()
+        target = (folder / text).resolve()
+        inside = target.parent == base
+    if not inside:
+        raise InputError(field, text, f"must stay inside the output folder {folder} (a "
+                                      "single file name, no path)")
+    return folder / text
 
 
 def write_error(path: str | Path, exc: OSError) -> InputError:

@@ -86,7 +86,7 @@ def _cmd_motion(args) -> int:
     import numpy as np
 
     from hymac.analysis.feasibility import dwell_singularities
-    from hymac.io import write_csv
+    from hymac.io import output_file, write_csv
 
     _check_points(args.points)
     say = console.progress(args.hymac_command, args.quiet)
@@ -108,7 +108,7 @@ def _cmd_motion(args) -> int:
             print(f"  {what} jumps at t = {d.time * 1e3:.4g} ms: {d.left:.6g} -> {d.right:.6g}")
         for sing in dwell_singularities(prof, rig.linkage.stroke):
             print("  warning: " + sing.describe())
-        path = write_csv(out / f"{name}-motion.csv",
+        path = write_csv(output_file(out, f"{name}-motion.csv"),
                          {"t_s": s.t, "x_m": s.x, "v_m_s": s.v, "a_m_s2": s.a, "jerk_m_s3": s.j})
         say(f"wrote {path}")
         if not args.no_figures:

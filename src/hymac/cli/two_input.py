@@ -219,7 +219,7 @@ def main_from_args(args) -> int:
     import math
 
     from hymac.analysis.two_input import analyse_two_input, motion_selection
-    from hymac.io import write_csv, write_json
+    from hymac.io import output_file, write_csv, write_json
 
     progress = console.progress("two-input", args.quiet)
     machine = _load(args.config)
@@ -257,19 +257,23 @@ def main_from_args(args) -> int:
                 raise _option_error(e, args) from None
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+
+    def put(file: str) -> Path:             # a motion's file: refused unless inside out
+        return output_file(out, file)
+
     summary = result.summary()
     # --simulate: the last cycle's time series and the summary's simulation entry per motion
     from hymac.simulation.two_input_output import drive_columns, simulation_columns, \
         simulation_summary
     for name, sim in sims.items():
-        write_csv(out / f"{name}-simulation.csv", simulation_columns(sim))
-        files = {k: write_csv(out / f"{name}-{k}.csv", c).name
+        write_csv(put(f"{name}-simulation.csv"), simulation_columns(sim))
+        files = {k: write_csv(put(f"{name}-{k}.csv"), c).name
                  for k, c in drive_columns(sim).items()}
         summary["motions"][name]["simulation"] = simulation_summary(
             sim, f"{name}-simulation.csv", files)
     write_json(out / "summary.json", summary)
     for name, m in result.motions.items():
-        write_csv(out / f"{name}.csv", m.columns())
+        write_csv(put(f"{name}.csv"), m.columns())
     pngs = []
     if not args.no_figures:
         from hymac.report import two_input_figures as fig
@@ -277,30 +281,30 @@ def main_from_args(args) -> int:
             progress(f"drawing motion {name}")
             planar = hasattr(m.linkage, "state")    # else the differential's slider-crank
             if planar:
-                pngs.append(fig.save(fig.mechanism_positions(m), out / f"{name}-positions"))
-                pngs.append(fig.save(fig.output_path(m), out / f"{name}-path"))
+                pngs.append(fig.save(fig.mechanism_positions(m), put(f"{name}-positions")))
+                pngs.append(fig.save(fig.output_path(m), put(f"{name}-path")))
             else:
                 from hymac.report import differential_figures as dfig
                 pngs.append(fig.save(dfig.differential_positions(m, machine),
-                                     out / f"{name}-positions"))
-            pngs.append(fig.save(fig.input_motions(m), out / f"{name}-inputs"))
-            pngs.append(fig.save(fig.torques_and_powers(m), out / f"{name}-torques"))
+                                     put(f"{name}-positions")))
+            pngs.append(fig.save(fig.input_motions(m), put(f"{name}-inputs")))
+            pngs.append(fig.save(fig.torques_and_powers(m), put(f"{name}-torques")))
             if args.frames and planar:
-                fig.animation(m, out / f"{name}-animation.gif", frames=args.frames)
+                fig.animation(m, put(f"{name}-animation.gif"), frames=args.frames)
             elif args.frames:
-                dfig.differential_animation(m, out / f"{name}-animation.gif", machine,
+                dfig.differential_animation(m, put(f"{name}-animation.gif"), machine,
                                             frames=args.frames)
             if name in sims:
-                pngs.append(fig.save(fig.simulation(m, sims[name]), out / f"{name}-simulation"))
+                pngs.append(fig.save(fig.simulation(m, sims[name]), put(f"{name}-simulation")))
             if name in sims and sims[name].energy_per_cycle is not None:
                 # the ac run's temperatures over cycles and power flows (hymac simulate's)
                 from hymac.simulation.drive_plotting import drive_energy_figure, \
                     drive_thermal_figure
                 pngs += [f for f in (
-                    drive_thermal_figure(sims[name].heating, out / f"{name}-temperatures.png",
+                    drive_thermal_figure(sims[name].heating, put(f"{name}-temperatures.png"),
                                          name),
                     drive_energy_figure(sims[name].energy_per_cycle,
-                                        out / f"{name}-power-flows.png", name)) if f is not None]
+                                        put(f"{name}-power-flows.png"), name)) if f is not None]
     from hymac.pages.render import command_line
     from hymac.report.two_input_page import write_two_input_report
     write_two_input_report(out, result, pngs, sims, command_line(args),

@@ -170,7 +170,7 @@ def main_control(args: argparse.Namespace) -> int:
     """
     from hymac.config import load_rig
     from hymac.control import api
-    from hymac.io import write_csv
+    from hymac.io import output_file, write_csv
     if args.cycles < 1:
         raise InputError("--cycles", args.cycles, "must be >= 1")
     say = _say(args)
@@ -201,7 +201,7 @@ def main_control(args: argparse.Namespace) -> int:
             cols["slider_adc_codes"] = r.slider_adc
         if st.continuous:
             cols["continuous_error_counts"] = st.continuous["error_counts"]
-        write_csv(out / f"{name}-sampled-loop.csv", cols)
+        write_csv(output_file(out, f"{name}-sampled-loop.csv"), cols)
         if cascade_drive is not None:
             say(f"{name}: AC servo cascade")
             from hymac.control.cascade_study import cascade_study
@@ -216,9 +216,9 @@ def main_control(args: argparse.Namespace) -> int:
                 ccols[f"{loop_name}_frequency_Hz"] = w / (2 * np.pi)
                 ccols[f"{loop_name}_open_loop_dB"] = 20 * np.log10(np.abs(L))
                 ccols[f"{loop_name}_open_loop_phase_deg"] = np.degrees(np.unwrap(np.angle(L)))
-            write_csv(out / f"{name}-cascade-loops.csv", ccols)
+            write_csv(output_file(out, f"{name}-cascade-loops.csv"), ccols)
             for c in cs.time_domain:
-                write_csv(out / f"{name}-cascade-{c.loop}-step-{c.size}.csv",
+                write_csv(output_file(out, f"{name}-cascade-{c.loop}-step-{c.size}.csv"),
                           {"time_s": c.t, "response": c.response, "linear": c.linear})
             if not args.no_figures:
                 from hymac.control import figures as F
@@ -233,9 +233,10 @@ def main_control(args: argparse.Namespace) -> int:
                                        "and voltage limits and the encoder, against the "
                                        "linear prediction"))
         h = st.sampling.harmonics
-        write_csv(out / f"{name}-harmonics.csv", {"order": h.orders, "frequency_Hz": h.frequencies,
-                                                  "amplitude_counts": h.amplitude,
-                                                  "normalised": h.normalised, "phase_rad": h.phase})
+        write_csv(output_file(out, f"{name}-harmonics.csv"),
+                  {"order": h.orders, "frequency_Hz": h.frequencies,
+                   "amplitude_counts": h.amplitude, "normalised": h.normalised,
+                   "phase_rad": h.phase})
         if not args.no_figures:
             from hymac.control import figures as F
             p = F.save(F.harmonic_spectrum(st), out / "figures", f"{name}-harmonics")
@@ -296,7 +297,7 @@ def main_tune(args: argparse.Namespace) -> int:
     """
     from hymac.config import load_rig
     from hymac.control import api
-    from hymac.io import write_csv
+    from hymac.io import output_file, write_csv
     if args.cycles < 1:
         raise InputError("--cycles", args.cycles, "must be >= 1")
     say = _say(args)
@@ -315,7 +316,7 @@ def main_tune(args: argparse.Namespace) -> int:
         for law, r in st.results.items():
             cols[f"peak_error_counts[{law}]"] = r.peak_error
             cols[f"rms_error_counts[{law}]"] = r.rms_error
-        write_csv(out / f"{name}-tuning.csv", cols)
+        write_csv(output_file(out, f"{name}-tuning.csv"), cols)
         if not args.no_figures:
             from hymac.control import figures as F
             p = F.save(F.tuning_errors(st), out / "figures", f"{name}-tuning-errors")

@@ -14,7 +14,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from hymac.errors import InputError
-from hymac._validate import COUNT_LIMITS
+from hymac._validate import COUNT_LIMITS, file_name
 from hymac.motion.cam_laws import CAM_LAWS
 from hymac.motion.profile import MotionProfile
 from hymac.motion.segments import CamSegment, ConstantVelocity, Dwell
@@ -146,8 +146,12 @@ def _motion(sec: Table, key: str) -> MotionSpec:
 
 
 def parse_motions(data: Mapping[str, Any], path: str = "motions") -> dict[str, MotionSpec]:
-    """Parse a ``[motions]`` table (one sub-table per motion) into :class:`MotionSpec`."""
+    """Parse a ``[motions]`` table (one sub-table per motion) into :class:`MotionSpec`;
+    each key names the motion's output files, so it must be a
+    :func:`~hymac._validate.file_name` (``[motions] key = '../x': must be a name ...``)."""
     sec = Table(data, path)
+    for key in sec.data:
+        file_name(f"[{path}] key", key)
     motions = {key: _motion(sec.sub(key), key) for key in list(sec.data)}
     if not motions:
         raise InputError(path, {}, "must define at least one motion")

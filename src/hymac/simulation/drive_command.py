@@ -25,7 +25,7 @@ from pathlib import Path
 
 from hymac.drives.machine_drives import CONSTANT_KINDS, SERVO_KINDS, SUPPLIES
 from hymac.errors import InputError
-from hymac.io import write_csv
+from hymac.io import output_file, write_csv
 
 __all__ = ["add_drive_arguments", "drive_specs", "build_drives", "run_drives", "refuse_with_drives",
            "bus_spec", "heating_and_bus_line"]
@@ -156,7 +156,7 @@ def run_drives(machines, out: Path, *, cycles: int, start: str, say=None,
         except DriveDivergence as exc:
             failures[machine.name] = str(exc)
             continue
-        path = write_csv(out / f"{machine.name}.csv", run.series)
+        path = write_csv(output_file(out, f"{machine.name}.csv"), run.series)
         entry = {"csv": path.name, **run.summary()}
         heating = drive_heating(run)
         energy = drive_energy(run, bus)
@@ -173,8 +173,9 @@ def run_drives(machines, out: Path, *, cycles: int, start: str, say=None,
         files = {}
         cols = heating_columns(heating)
         if cols:
-            files["thermal"] = write_csv(out / f"{machine.name}-thermal.csv", cols).name
-        files["energy"] = write_csv(out / f"{machine.name}-energy.csv",
+            files["thermal"] = write_csv(output_file(out, f"{machine.name}-thermal.csv"),
+                                         cols).name
+        files["energy"] = write_csv(output_file(out, f"{machine.name}-energy.csv"),
                                     energy_columns(energy)).name
         entry["files"] = files
         if figures:

@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from hymac.io import output_file
 from hymac.pages.figures import fit_layout, legend_below
 
 __all__ = ["motor_response", "servo_response", "crank_response", "torques", "powers",
@@ -192,5 +193,5 @@ def write_figures(results, directory) -> list[Path]:
     out = []
     for r in results:
         for fn in (motor_response, servo_response, crank_response, torques, powers):
-            out.append(fn(r, d / f"{r.name}-{fn.__name__.replace('_', '-')}.png"))
+            out.append(fn(r, output_file(d, f"{r.name}-{fn.__name__.replace('_', '-')}.png")))
     return out

@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from hymac.io import output_file
 from hymac.results.extremes import Extreme, Range
 from hymac.results.figures import positive_part_integral as _pos_part
 from hymac.results.figures import drive_figures
@@ -371,7 +372,7 @@ def write_outputs(results, directory) -> dict[str, Path]:
     summary = {"motions": {}}
     for r in results:
         keys = ["time"] + [k for k in SERIES_UNITS if k in r.series and k != "time"]
-        path = out / f"{r.name}.csv"
+        path = output_file(out, f"{r.name}.csv")
         with path.open("w", newline="") as fh:
             w = csv.writer(fh)
             w.writerow([f"{k} [{series_unit(k, r.output_unit)}]" for k in keys])

@@ -160,7 +160,7 @@ def main_from_args(args) -> int:
     from hymac.analysis.two_input import motion_selection
     from hymac.config_two_input import load_two_input
     from hymac.drives.drive_catalogue import load_drive_catalogue
-    from hymac.io import write_csv, write_json
+    from hymac.io import output_file, write_csv, write_json
     from hymac.simulation.drive_command import bus_spec
     from hymac.simulation.two_input_output import drive_columns, simulation_columns
     from hymac.studies.two_input_drive_sizing import size_two_input_drives
@@ -185,8 +185,8 @@ def main_from_args(args) -> int:
         sim = walk.get("sim")
         if sim is None:
             continue
-        write_csv(out / f"{name}-simulation.csv", simulation_columns(sim))
-        files = {k: write_csv(out / f"{name}-{k}.csv", c).name
+        write_csv(output_file(out, f"{name}-simulation.csv"), simulation_columns(sim))
+        files = {k: write_csv(output_file(out, f"{name}-{k}.csv"), c).name
                  for k, c in drive_columns(sim).items()}
         csv[name] = (f"{name}-simulation.csv", files)
     summary = result.summary(csv)
