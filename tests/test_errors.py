@@ -14,3 +14,28 @@ def test_divergences_are_one_family_defined_once():
     # the old import paths are the same classes, not copies
     assert api.DivergenceError is errors.DivergenceError
     assert sampled_loop.LoopDivergence is errors.LoopDivergence
+
+
+def test_a_long_value_is_cut_with_its_length_and_the_object_keeps_it():
+    # audit 13: an unknown key holding a 3 MB string gave a 3 MB one-line error
+    big = "B" * 3_000_000
+    e = errors.InputError("motions.lift.zzz", big, "unknown key")
+    assert len(str(e)) < 2 * errors.MAX_SHOWN + 100
+    assert "'... (3,000,000 characters): unknown key" in str(e)
+    assert e.value is big
+    short = errors.InputError("five_bar.ground", "-200 mm", "must be > 0 m")
+    assert str(short) == "five_bar.ground = '-200 mm': must be > 0 m"
+    assert str(errors.InputError("x", 10 ** 44, "c")) == f"x = {10 ** 44}: c"
+
+
+def test_a_deeply_nested_value_is_shown_in_brief_without_recursion():
+    # audit 13: 20,000 nested tables gave "RecursionError ... while getting the repr"
+    deep = {}
+    inner = deep
+    for _ in range(20_000):
+        inner["a"] = {}
+        inner = inner["a"]
+    text = str(errors.InputError("a.a", deep, "unknown key"))
+    assert text.startswith("a.a = {'a': {'a': {") and "..." in text and len(text) < 300
+    assert "(5,000 items)" in str(errors.InputError("x", list(range(5000)), "c"))
+    assert str(errors.InputError("x", [1, {"b": 2, "a": 1}], "c")) == "x = [1, {'b': 2, 'a': 1}]: c"

@@ -11,6 +11,8 @@ The CLI prints such messages without a traceback and exits with status 2.
 
 from __future__ import annotations
 
+import reprlib
+
 __all__ = ["HymacError", "InputError", "FeasibilityError", "SingularityError", "DivergenceError",
            "LoopDivergence", "HymacWarning"]
 
@@ -36,7 +38,7 @@ class InputError(HymacError, ValueError):
         self.field = field
         self.value = value
         self.constraint = constraint
-        super().__init__(f"{field} = {_show(value)}: {constraint}")
+        super().__init__(f"{_cut(str(field))} = {_show(value)}: {constraint}")
 
     def __reduce__(self):
         # raised in a worker process (figures, Dask) and re-raised in the parent: rebuilt
@@ -74,7 +76,64 @@ def _rebuild(cls, field, value, constraint, args):
     return exc
 
 
+#: Most characters of a value (and of a field name) shown in an error message: a file path
+#: of a few folders fits; a longer value is cut there, marked and its length stated (the
+#: audit's unknown key holding a 3 MB string printed a 3 MB line).  The error object keeps
+#: the whole value (``InputError.value``).
+MAX_SHOWN = 120
+
+#: Most items and levels of a container shown in full (a larger one is shown in brief
+#: by :mod:`reprlib`, whose depth is bounded: 20,000 nested tables gave a RecursionError
+#: in ``repr``).
+_SMALL_ITEMS, _SMALL_LEVELS = 1000, 8
+
+_BRIEF = reprlib.Repr()
+_BRIEF.maxlevel, _BRIEF.maxdict, _BRIEF.maxlist, _BRIEF.maxtuple = 3, 4, 4, 4
+_BRIEF.maxstring = _BRIEF.maxother = _BRIEF.maxlong = MAX_SHOWN
+
+
+def _small(value: object) -> bool:
+    """Whether ``value`` holds at most :data:`_SMALL_ITEMS` items over at most
+    :data:`_SMALL_LEVELS` levels of containers (walked without recursion)."""
+    stack, items = [(value, 0)], 0
+    while stack:
+        v, level = stack.pop()
+        if isinstance(v, dict):
+            children = list(v.keys()) + list(v.values())
+        elif isinstance(v, (list, tuple, set, frozenset)):
+            children = list(v)
+        else:
+            continue
+        items += len(children)
+        if level >= _SMALL_LEVELS or items > _SMALL_ITEMS:
+            return False
+        stack.extend((c, level + 1) for c in children)
+    return True
+
+
+def _cut(text: str) -> str:
+    """``text`` if at most :data:`MAX_SHOWN` characters, else its start, ``...`` and its
+    length."""
+    if len(text) <= MAX_SHOWN:
+        return text
+    return f"{text[:MAX_SHOWN]}... ({len(text):,} characters)"
+
+
 def _show(value: object) -> str:
+    """``value`` as an error message shows it: a float to 6 digits, a string quoted and cut
+    at :data:`MAX_SHOWN` characters (``'AAAA...'... (3,000,000 characters)``), anything
+    else by its ``repr`` (in brief, bounded in depth, if large), cut likewise."""
     if isinstance(value, float):
         return f"{value:.6g}"
-    return repr(value)
+    if isinstance(value, str):
+        if len(value) <= MAX_SHOWN:
+            return repr(value)
+        return f"{value[:MAX_SHOWN]!r}... ({len(value):,} characters)"
+    try:
+        if _small(value):
+            return _cut(repr(value))
+        text = _BRIEF.repr(value)
+    except RecursionError:                  # a user object whose repr recurses
+        return f"<a {type(value).__name__}>"
+    size = len(value) if isinstance(value, (dict, list, tuple, set, frozenset)) else None
+    return _cut(text) + ("" if size is None else f" ({size:,} items)")

@@ -32,11 +32,16 @@ __all__ = ["read_text", "read_toml", "parse_toml", "read_bundled_text", "read_bu
            "check_output_dir", "atomic_write_text",
            "atomic_writer", "output_lock", "finish_outputs", "staged_outputs", "recover_outputs",
            "Staging", "write_error", "write_json", "json_safe", "output_file", "MAX_INPUT_BYTES",
-           "MANIFEST"]
+           "MAX_NESTING", "MANIFEST"]
 
 MAX_INPUT_BYTES = 16 * 2**20
 """Largest input file read [bytes] (16 MiB: the bundled rig is 12 kB, a 10,000-motor
 catalogue about 2 MB)."""
+
+MAX_NESTING = 32
+"""Most levels of tables and arrays a TOML input may nest (the bundled files nest 5, a
+study's rig overrides a few more); deeper is refused before any code walks it (20,000
+nested tables ``[a.a.a...]`` overflowed the stack of the error's ``repr``)."""
 
 _BOMS = ((b"\xff\xfe\x00\x00", "UTF-32"), (b"\x00\x00\xfe\xff", "UTF-32"),
          (b"\xff\xfe", "UTF-16"), (b"\xfe\xff", "UTF-16"))
@@ -103,14 +108,38 @@ def parse_toml(field: str, source: str, text: str) -> dict:
     Raises
     ------
     hymac.errors.InputError
-        ``field = 'source': is not valid TOML: <line, column, reason>``.
+        ``field = 'source': is not valid TOML: <line, column, reason>``, or nests tables
+        or arrays more than :data:`MAX_NESTING` levels deep.
     """
+    deep = f"must nest tables and arrays at most {MAX_NESTING} levels deep"
     try:
-        return tomllib.loads(text)
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise InputError(field, source, f"is not valid TOML: {exc}") from None
-    except RecursionError:
-        raise InputError(field, source, "is not valid TOML: nested too deeply") from None
+    except RecursionError:                  # the parser recurses per level of [ and {
+        raise InputError(field, source, deep) from None
+    if _nesting(data, MAX_NESTING) > MAX_NESTING:
+        raise InputError(field, source, deep)
+    return data
+
+
+def _nesting(data, most: int) -> int:
+    """Levels of tables and arrays in ``data`` (its top level is 1), walked without
+    recursion and stopped at the first deeper than ``most``."""
+    deepest, stack = 0, [(data, 1)]
+    while stack:
+        value, level = stack.pop()
+        if isinstance(value, dict):
+            children = value.values()
+        elif isinstance(value, list):
+            children = value
+        else:
+            continue
+        deepest = max(deepest, level)
+        if deepest > most:
+            break
+        stack.extend((c, level + 1) for c in children)
+    return deepest
 
 
 def read_bundled_text(name: str) -> str:
