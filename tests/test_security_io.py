@@ -244,3 +244,46 @@ def test_the_writer_refuses_a_symbolic_link_out_of_its_folder(tmp_path):
     (out / "lift.csv").symlink_to(elsewhere / "lift.csv")
     with pytest.raises(InputError, match="must stay inside the output folder"):
         output_file(out, "lift.csv")
+
+
+# ------------------------------------------------------------- files that are not files
+# audit 13, item 3: points_file naming a FIFO hung for ever; --drive-catalogue /dev/zero
+# said "no such file".  read_text opens without blocking and refuses anything but a
+# regular file, naming what it is.
+def test_a_fifo_is_refused_at_once_not_waited_on(tmp_path):
+    fifo = tmp_path / "points.csv"
+    os.mkfifo(fifo)
+    code = ("import sys\nfrom hymac.io import read_text\nfrom hymac.errors import InputError\n"
+            "try:\n    read_text('paths.loop.points_file', sys.argv[1])\n"
+            "except InputError as e:\n    print(e)\n")
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
+    p = subprocess.run([sys.executable, "-c", code, str(fifo)], env=env, capture_output=True,
+                       text=True, timeout=60)
+    assert p.stdout.strip() == (f"paths.loop.points_file = {str(fifo)!r}: is a named pipe "
+                                "(FIFO), not a regular file")
+
+
+def test_a_fifo_as_a_path_points_file_exits_2(tmp_path):
+    text = (ROOT / "examples/five-bar-path.toml").read_text()
+    assert '"five-bar-path.csv"' in text
+    os.mkfifo(tmp_path / "fifo.csv")
+    (tmp_path / "m.toml").write_text(text.replace('"five-bar-path.csv"', '"fifo.csv"'))
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
+    p = subprocess.run([sys.executable, "-m", "hymac", "two-input", str(tmp_path / "m.toml"),
+                        "-q", "--no-figures", "--out", str(tmp_path / "o")], env=env,
+                       capture_output=True, text=True, timeout=120)     # it used to hang
+    assert p.returncode == 2
+    assert p.stderr.strip().endswith("fifo.csv': is a named pipe (FIFO), not a regular file")
+
+
+@pytest.mark.parametrize("path,what", [("/dev/zero", "a character device"),
+                                       ("/dev/null", "a character device")])
+def test_a_device_is_named_as_one(path, what):
+    from hymac.drives.drive_catalogue import load_drive_catalogue
+    with pytest.raises(InputError) as info:
+        read_text("config", path)
+    assert info.value.constraint == f"is {what}, not a regular file"
+    with pytest.raises(InputError) as info:
+        load_drive_catalogue(path)
+    assert (info.value.field, info.value.constraint) == ("catalogue",
+                                                         f"is {what}, not a regular file")

@@ -242,11 +242,11 @@ def _path_points(sec: Table, base_dir: Path | None):
             if not rows and factors is None:     # one header line before the numbers
                 factors = _header_factors(field, at, cells)
                 continue
-            raise InputError(field, at, f"must hold two numbers x, y a line (read "
-                             f"{line.strip()!r})") from None
+            raise InputError(field, at, "must hold two numbers x, y a line"
+                             + _excerpt(line)) from None
         if len(row) != 2 or not all(math.isfinite(v) for v in row):
             raise InputError(field, at, "must hold two finite numbers x, y a line"
-                             f" (read {line.strip()!r})")
+                             + _excerpt(line))
         scale = factors or (1.0, 1.0)
         row = [v * f for v, f in zip(row, scale)]
         for axis, v, cell in zip("xy", row, cells):
@@ -267,6 +267,24 @@ _HEADER_CELL = re.compile(r"^\s*([xy])\s*(?:_\s*(?P<u1>[^\s\[\]()]+)|\[\s*(?P<u2
                           r"|\(\s*(?P<u3>[^)]+?)\s*\))?\s*$", re.IGNORECASE)
 
 
+#: Most characters of a points file's line quoted in its error, and the characters a
+#: quoted line may hold (those of numbers, units and header names): a line of anything else
+#: is not shown, so that a file that is not the expected CSV (``points_file =
+#: "/etc/shadow"``) is never echoed.
+EXCERPT_CHARS = 40
+_EXCERPT = re.compile(r"[A-Za-z0-9 _,.+\-\[\]()/^]*")
+
+
+def _excerpt(line: str) -> str:
+    """`` (read 'line')`` for a short line of a points CSV made of the characters of
+    numbers, units and headers, else ``(the line is not shown: not x, y numbers or a
+    header)``."""
+    text = line.strip()
+    if len(text) <= EXCERPT_CHARS and _EXCERPT.fullmatch(text):
+        return f" (read {text!r})"
+    return " (the line is not shown: it is not x, y numbers or a header)"
+
+
 def _header_factors(field: str, at: str, cells: list[str]) -> tuple[float, float]:
     """The SI factors of the x and y columns of a path CSV from its header line (one of
     :data:`HEADER_FORMS`: ``x_mm,y_mm``, ``x [mm],y [mm]``, ``x (in),y (in)``, ``x,y`` in
@@ -276,9 +294,10 @@ def _header_factors(field: str, at: str, cells: list[str]) -> tuple[float, float
     cols = [c.strip().strip('"').strip("'") for c in cells]
     matches = [_HEADER_CELL.match(c) for c in cols]
     if len(cols) != 2 or not all(matches) or [m.group(1).lower() for m in matches] != ["x", "y"]:
-        raise InputError(field, f"{at}: {','.join(cells)!r}", "is not a header this reader "
-                         f"knows: a header line names the columns x then y with their length "
-                         f"unit, one of {forms} (no header, or 'x,y': metres)")
+        raise InputError(field, at, "is not a header this reader knows: a header line names "
+                         f"the columns x then y with their length unit, one of {forms} (no "
+                         "header, or 'x,y': metres); the file should be a CSV of x, y "
+                         "points" + _excerpt(",".join(cells)))
     out = []
     for c, m in zip(cols, matches):
         unit = m.group("u1") or m.group("u2") or m.group("u3")

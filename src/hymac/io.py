@@ -1,7 +1,8 @@
 """Every file hymac reads or writes goes through here.
 
-Reading (:func:`read_text`, :func:`read_toml`): a path that is missing, a directory,
-unreadable, larger than :data:`MAX_INPUT_BYTES`, binary, UTF-16/32 or otherwise not UTF-8 is
+Reading (:func:`read_text`, :func:`read_toml`): a path that is missing, a directory or
+anything else that is not a regular file (a FIFO, a device: refused before reading, never
+waited on), unreadable, larger than :data:`MAX_INPUT_BYTES`, binary, UTF-16/32 or otherwise not UTF-8 is
 an :class:`~hymac.errors.InputError` naming the field, the path and the reason (exit 2 at
 the command line), never a ``UnicodeDecodeError``.  A UTF-8 byte-order mark is accepted
 (editors on Windows write one) and removed.
@@ -20,6 +21,7 @@ import json
 import math
 import os
 import shutil
+import stat
 import tempfile
 import tomllib
 from pathlib import Path
@@ -53,7 +55,8 @@ def read_text(field: str, path: str | Path) -> str:
     Raises
     ------
     hymac.errors.InputError
-        ``field = 'path': <reason>`` for a missing file, a directory, a file that cannot be
+        ``field = 'path': <reason>`` for a missing file, a directory, anything else that is
+        not a regular file (a FIFO, a device, a socket), a file that cannot be
         read, one larger than :data:`MAX_INPUT_BYTES`, or one that is not UTF-8 text.
     """
     p = Path(path)
@@ -63,11 +66,17 @@ def read_text(field: str, path: str | Path) -> str:
             raise InputError(field, shown, "is a directory, not a file")
         if not p.exists():
             raise InputError(field, shown, "no such file")
-        size = p.stat().st_size
-        if size > MAX_INPUT_BYTES:
-            raise InputError(field, shown, f"is {size / 2**20:.1f} MiB, larger than the "
-                                           f"{MAX_INPUT_BYTES // 2**20} MiB an input file may be")
-        with open(p, "rb") as fh:
+        # opened without blocking (a FIFO would wait for a writer for ever) and checked on
+        # the open descriptor, so the file read is the file checked
+        fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+        with os.fdopen(fd, "rb") as fh:
+            st = os.fstat(fh.fileno())
+            if not stat.S_ISREG(st.st_mode):
+                raise InputError(field, shown, f"is {_kind(st.st_mode)}, not a regular file")
+            if st.st_size > MAX_INPUT_BYTES:
+                raise InputError(field, shown, f"is {st.st_size / 2**20:.1f} MiB, larger than "
+                                               f"the {MAX_INPUT_BYTES // 2**20} MiB an input "
+                                               "file may be")
             data = fh.read(MAX_INPUT_BYTES + 1)
     except PermissionError:
         raise InputError(field, shown, "cannot be read (permission denied)") from None
@@ -87,6 +96,16 @@ def read_text(field: str, path: str | Path) -> str:
         raise InputError(field, shown, f"is not UTF-8 text (byte 0x{data[exc.start]:02x} on line {line}); "
                                        "save it as UTF-8") from None
     return text
+
+
+def _kind(mode: int) -> str:
+    """What a file of ``os.stat`` mode ``mode`` that is not a regular file is."""
+    for test, what in ((stat.S_ISFIFO, "a named pipe (FIFO)"),
+                       (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
+                       (stat.S_ISSOCK, "a socket"), (stat.S_ISDIR, "a directory")):
+        if test(mode):
+            return what
+    return "not a regular file"
 
 
 def read_toml(field: str, path: str | Path) -> tuple[dict, str]:

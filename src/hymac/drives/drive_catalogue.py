@@ -566,7 +566,7 @@ def load_drive_catalogue(*paths, generated: bool | None = None) -> DriveCatalogu
     cats = []
     for path in paths:
         p = Path(path)
-        if not p.is_file():
+        if not p.exists():                  # a device or a FIFO: read_text says what it is
             bundled = resources.files("hymac.data").joinpath(str(path))
             if p.parent == Path(".") and bundled.is_file():
                 text, src = read_bundled_text(str(path)), f"(bundled) {path}"

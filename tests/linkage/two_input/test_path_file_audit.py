@@ -97,8 +97,25 @@ def test_an_unknown_header_is_refused_naming_the_accepted_forms(tmp_path, header
     with pytest.raises(InputError) as e:
         load_two_input(_machine(tmp_path, [header] + CSV[3:]))
     assert e.value.field == "paths.loop.points_file"
-    assert e.value.value == f"p.csv, line 1: {header!r}"
+    assert e.value.value == "p.csv, line 1"
+    assert e.value.constraint.endswith(f" (read {header!r})")      # a short header: shown
     assert all(repr(f) in e.value.constraint for f in HEADER_FORMS)
+
+
+@pytest.mark.parametrize("line", ["root:*:20228:0:99999:7:::", "x" * 41,
+                                  "\x1b[2J\x1b[31mred", "<script>alert(1)</script>"])
+def test_a_file_that_is_not_a_points_csv_is_not_echoed(tmp_path, line):
+    # audit 13: points_file = "/etc/shadow" printed the file's first line in the error
+    with pytest.raises(InputError) as e:
+        load_two_input(_machine(tmp_path, [line] + CSV[3:]))
+    assert e.value.value == "p.csv, line 1"
+    assert line not in str(e.value) and line[:8] not in str(e.value)
+    assert "the line is not shown" in e.value.constraint
+    assert "should be a CSV of x, y points" in e.value.constraint
+    with pytest.raises(InputError) as e:                  # a bad line after the numbers
+        load_two_input(_machine(tmp_path, CSV[:10] + [line] + CSV[11:]))
+    assert e.value.value == "p.csv, line 10" or e.value.value == "p.csv, line 11"
+    assert line not in str(e.value) and "the line is not shown" in e.value.constraint
 
 
 # ------------------------------------------------------------------ reach and spikes
