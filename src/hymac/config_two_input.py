@@ -97,6 +97,9 @@ def _link_mass(sec: Table) -> LinkMass:
                                              sec.quantity("centre", "ratio", 0.5),
                                              sec.quantity("inertia", "inertia", None)))
     sec.finish()
+    bounded(sec.name("mass"), lm.mass, 0.0, MAX_MASS, _WHY_MASS)
+    if lm.inertia is not None:
+        bounded(sec.name("inertia"), lm.inertia, 0.0, MAX_LINK_INERTIA, _WHY_LINK_INERTIA)
     return lm
 
 
@@ -114,6 +117,28 @@ MAX_SHAFT_INERTIA = 1e5
 #: 10 ms is 6,000 cycles a minute, above the fastest high-speed presses (some 4,000 strokes
 #: a minute); the torques grow as 1/period^2 (the audit's 1e-9 ms printed 3.9e34 W).
 MIN_PERIOD = 0.01
+#: Longest period of a motion or path [s]: the other end of the slider-crank config's
+#: plausible range ("motion periods in [10 ms, 100 s]"), refused here.  100 s is 0.6
+#: cycles a minute, slower than any cyclic machine; the closed-loop simulation takes at
+#: most 20,000 RK4 steps a cycle (:mod:`hymac.simulation.two_input`), 5 ms steps at 100 s,
+#: and the dc model's 200,000 steps at half its armature time constant (0.22 ms for the
+#: thesis' motors) reach only some 20 s.
+MAX_PERIOD = 100.0
+#: Heaviest link or ram [kg]: 100 t, above the slides of the largest mechanical presses
+#: (some tens of tonnes); the audit's ``mass = "1e30 kg"`` ran with exit 0.
+MAX_MASS = 1e5
+_WHY_MASS = "kg: 100 t, above the slide of the largest mechanical press"
+#: Largest centroidal inertia of a link [kg m^2]: as :data:`MAX_SHAFT_INERTIA`, a link
+#: carrying a flywheel can be no more than the largest flywheels (the audit gave 1e100).
+MAX_LINK_INERTIA = MAX_SHAFT_INERTIA
+_WHY_LINK_INERTIA = "kg m^2 about the link's centroid: ten times a large press's flywheel"
+#: Strongest gravity [m/s^2]: about 10 g; a machine on Earth sees 9.81 m/s^2 at most
+#: (tilted: its component along -y), ten times that covers a machine on a moving vehicle.
+#: The audit's ``gravity = "1e30 m/s^2"`` ran with exit 0.
+MAX_GRAVITY = 100.0
+#: Largest process force [N]: 1 GN, above the largest presses ever built (800 MN, a die
+#: forging press); the audit's ``force = ["1e15 N", ...]`` ran with exit 0.
+MAX_FORCE = 1e9
 
 
 def bounded(field: str, value: float, low: float, high: float, why: str) -> float:
@@ -145,13 +170,34 @@ def _period(field: str, period: float | None, constant_speed: float | None = Non
     crank turn a cycle)."""
     why = ("the slider-crank config's plausible bound: 6,000 cycles a minute, above the "
            "fastest presses; the torques grow as 1/period^2")
+    slow = ("the slider-crank config's plausible bound: 0.6 cycles a minute, slower than any "
+            "cyclic machine; the simulation's steps a cycle are bounded")
     if period is not None and period < MIN_PERIOD:
         raise InputError(field, period, f"must be >= {MIN_PERIOD * 1e3:g} ms ({why})")
+    if period is not None and period > MAX_PERIOD:
+        raise InputError(field, period, f"must be <= {MAX_PERIOD:g} s ({slow})")
     most = 2 * math.pi * reduction / MIN_PERIOD
+    least = 2 * math.pi * reduction / MAX_PERIOD
     if constant_speed is not None and constant_speed > most:
         raise InputError(speed_field, constant_speed,
                          f"must be <= {most:.6g} rad/s, one crank turn in {MIN_PERIOD * 1e3:g} "
                          f"ms at the reduction {reduction:g} ({why})")
+    if constant_speed is not None and constant_speed < least:
+        raise InputError(speed_field, constant_speed,
+                         f"must be >= {least:.6g} rad/s, one crank turn in {MAX_PERIOD:g} s at "
+                         f"the reduction {reduction:g} ({slow})")
+
+
+def _load_bound(field: str, load, table: Mapping) -> None:
+    """Refuse a process force beyond :data:`MAX_FORCE` (``field[i]`` as written in
+    ``table``, the motion's table)."""
+    if load is None:
+        return
+    for i, f in enumerate(load.force):
+        if f > MAX_FORCE:
+            raise InputError(f"{field}[{i}]", table["load"]["force"][i],
+                             f"must be <= {MAX_FORCE:g} N (1 GN, above the largest press "
+                             "ever built, 800 MN)")
 
 
 def _linkage(sec: Table, kind: str):
@@ -189,6 +235,8 @@ def _linkage(sec: Table, kind: str):
     gravity = sec.quantity("gravity", "acceleration", 0.0)
     if gravity < 0:
         raise InputError(sec.name("gravity"), gravity, "must be >= 0 m/s^2 (it acts along -y)")
+    bounded(sec.name("gravity"), gravity, 0.0, MAX_GRAVITY,
+            "m/s^2 along -y: about 10 g, ten times the Earth's")
     loop = _checked(sec.path, lambda: FiveBar(**geo, point=point, assembly=assembly,
                                               output_angle=angle, masses=masses,
                                               mass_model=model, gravity=gravity))
@@ -196,6 +244,8 @@ def _linkage(sec: Table, kind: str):
         return loop
     rod, guide = sec.quantity("rod", "length"), sec.quantity("guide", "length", 0.0)
     ram = sec.quantity("ram_mass", "mass", 0.0)
+    if ram >= 0:                            # a negative one: the press' own error
+        bounded(sec.name("ram_mass"), ram, 0.0, MAX_MASS, _WHY_MASS)
     return _checked(sec.path, lambda: SevenLinkPress(loop, rod, guide,
                                                      rod_mass or LinkMass(), ram))
 
@@ -458,6 +508,7 @@ def parse_two_input(data: Mapping[str, Any], name: str = "machine",
     for key, spec in motions.items():
         _period(f"motions.{key}.period", spec.profile.period, spec.constant_speed,
                 f"motions.{key}.constant_speed", cs.reduction)
+        _load_bound(f"motions.{key}.load.force", spec.load, top.raw("motions")[key])
     for key, spec in paths.items():
         _period(f"paths.{key}.period", spec.period, spec.constant_speed,
                 f"paths.{key}.constant_speed", cs.reduction)

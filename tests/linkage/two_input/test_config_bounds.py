@@ -10,8 +10,9 @@ from pathlib import Path
 
 import pytest
 
-from hymac.config_two_input import (MAX_SHAFT_INERTIA, MIN_PERIOD, REDUCTION_RANGE,
-                                    parse_two_input)
+from hymac.config_two_input import (MAX_FORCE, MAX_GRAVITY, MAX_LINK_INERTIA, MAX_MASS,
+                                    MAX_PERIOD, MAX_SHAFT_INERTIA, MIN_PERIOD,
+                                    REDUCTION_RANGE, parse_two_input)
 from hymac.errors import InputError
 
 EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
@@ -58,13 +59,19 @@ def test_the_ac_constant_drive_is_bounded_too(key, value):
     assert e.value.field == f"constant_drive.{key}"
 
 
-def test_a_path_period_below_the_bound_is_refused_with_it():
+def _path_error(**loop) -> InputError:
+    """The error of the path example with its ``[paths.loop]`` keys set to ``loop``."""
     d = _load("five-bar-path.toml")
-    d["paths"]["loop"]["period"] = "1e-9 ms"
+    d["paths"]["loop"].update(loop)
     with pytest.raises(InputError) as e:
         parse_two_input(d, base_dir=EXAMPLES)
-    assert (e.value.field, e.value.value) == ("paths.loop.period", "1e-9 ms")
-    assert f">= {MIN_PERIOD * 1e3:g} ms" in e.value.constraint
+    return e.value
+
+
+def test_a_path_period_below_the_bound_is_refused_with_it():
+    e = _path_error(period="1e-9 ms")
+    assert (e.field, e.value) == ("paths.loop.period", "1e-9 ms")
+    assert f">= {MIN_PERIOD * 1e3:g} ms" in e.constraint
 
 
 def test_a_constant_speed_faster_than_the_bound_is_refused():
@@ -97,3 +104,60 @@ def test_the_audit_command_exits_2_without_inf(tmp_path):
     assert r.returncode == 2, r.stderr
     assert "servo_drive.reduction = 1e-300: must lie in [0.001, 1000]" in r.stderr
     assert "inf" not in r.stdout and not (tmp_path / "o" / "summary.json").exists()
+
+
+def _set(example, where, key, value) -> dict:
+    """The example ``example`` with ``key`` of the table at the keys ``where`` set."""
+    d = _load(example)
+    table = d
+    for k in where:
+        table = table[k]
+    table[key] = value
+    return d
+
+
+# audit 13, item 4: gravity 1e30 m/s^2, a link mass of 1e30 kg, a load of 1e15 N, a link
+# inertia of 1e100 kg m^2 and a period of 1e5 s were analysed with exit 0
+@pytest.mark.parametrize("example,where,key,value,bound", [
+    ("five-bar.toml", ("five_bar",), "gravity", "1e30 m/s^2", MAX_GRAVITY),
+    ("five-bar.toml", ("five_bar",), "gravity", "101 m/s^2", MAX_GRAVITY),
+    ("five-bar.toml", ("five_bar", "masses", "coupler1"), "mass", "1e30 kg", MAX_MASS),
+    ("five-bar.toml", ("five_bar", "masses", "crank1"), "inertia", "1e100 kg m^2",
+     MAX_LINK_INERTIA),
+    ("seven-link-press.toml", ("seven_link",), "ram_mass", "2e5 kg", MAX_MASS),
+])
+def test_absurd_physical_inputs_are_refused_as_written(example, where, key, value, bound):
+    d = _set(example, where, key, value)
+    with pytest.raises(InputError) as e:
+        parse_two_input(d)
+    assert (e.value.field, e.value.value) == (".".join(where + (key,)), value)
+    assert f"must lie in [0, {bound:g}]" in e.value.constraint
+
+
+@pytest.mark.parametrize("example,where,key,value", [
+    ("five-bar.toml", ("five_bar",), "gravity", f"{MAX_GRAVITY} m/s^2"),
+    ("five-bar.toml", ("five_bar", "masses", "coupler1"), "mass", f"{MAX_MASS} kg"),
+    ("five-bar.toml", ("five_bar", "masses", "crank1"), "inertia", "0.01 kg m^2"),
+])
+def test_the_physical_bounds_accept_their_ends(example, where, key, value):
+    parse_two_input(_set(example, where, key, value))
+
+
+def test_a_load_force_beyond_any_press_is_refused_as_written():
+    d = _load("five-bar.toml")
+    d["motions"]["lift"]["load"]["force"] = ["49 N", "1e15 N"]
+    with pytest.raises(InputError) as e:
+        parse_two_input(d)
+    assert (e.value.field, e.value.value) == ("motions.lift.load.force[1]", "1e15 N")
+    assert f"<= {MAX_FORCE:g} N" in e.value.constraint
+    d["motions"]["lift"]["load"]["force"] = ["49 N", f"{MAX_FORCE:g} N"]
+    parse_two_input(d)
+
+
+def test_a_period_beyond_the_slow_bound_is_refused():
+    e = _path_error(period="1e5 s")
+    assert (e.field, e.value) == ("paths.loop.period", "1e5 s")
+    assert f"<= {MAX_PERIOD:g} s" in e.constraint
+    e = _path_error(constant_speed="0.01 rpm")         # a crank turn in 500 min at 5:1
+    assert e.field == "paths.loop.constant_speed"
+    assert "one crank turn in 100 s" in e.constraint
