@@ -10,7 +10,22 @@ from hymac.errors import InputError
 
 __all__ = ["finite", "positive", "non_negative", "in_open_interval", "in_closed_interval",
            "COUNT_LIMITS", "COMMAND_LIMITS", "MAX_DESIGNS", "count", "file_name",
-           "MAX_NAME_LENGTH", "NAME_RULE"]
+           "MAX_NAME_LENGTH", "NAME_RULE", "foreign_character", "title", "MAX_TITLE_LENGTH"]
+
+
+_PRINTABLE_ASCII = re.compile(r"[\x20-\x7e\t]*")
+
+
+def foreign_character(text: str, extra: str = "") -> str | None:
+    """The first character of ``text`` that is neither printable ASCII (or a tab) nor one
+    of ``extra``, else None: the one character whitelist of the text hymac reads as numbers,
+    units and formulas (:mod:`hymac.units`, :mod:`hymac.expressions`).  Unicode look-alikes
+    are refused rather than folded: ``float("６０")`` is 60 and Python's parser reads
+    ``ｓｉｎ`` as ``sin``."""
+    if _PRINTABLE_ASCII.fullmatch(text):
+        return None
+    return next((c for c in text if not _PRINTABLE_ASCII.fullmatch(c) and c not in extra),
+                None)
 
 
 def finite(field: str, value: float) -> float:
@@ -152,4 +167,27 @@ def file_name(field: str, value: object) -> str:
     if (not isinstance(value, str) or len(value) > MAX_NAME_LENGTH
             or not _NAME.fullmatch(value) or ".." in value):
         raise InputError(field, value, NAME_RULE)
+    return value
+
+
+MAX_TITLE_LENGTH = 200
+"""Longest machine name (``name = "..."`` of a rig or a two-input TOML): it is the title
+of the report and of the printed tables, one line."""
+
+
+def title(field: str, value: object) -> str:
+    """``value`` if it is a machine's name: a string of 1 to :data:`MAX_TITLE_LENGTH`
+    characters, not blank, without control characters (it is printed and titles the
+    report); ``name = {a = 1}`` used to title a report "{'a': 1}".
+
+    Raises
+    ------
+    hymac.errors.InputError
+        Naming ``field``, the value and the rule.
+    """
+    if (not isinstance(value, str) or not value.strip() or len(value) > MAX_TITLE_LENGTH
+            or any(ord(c) < 0x20 or 0x7f <= ord(c) < 0xa0 for c in value)):
+        raise InputError(field, value, f"must be a string of 1 to {MAX_TITLE_LENGTH} "
+                                       "characters without control characters (the "
+                                       "machine's name, the report's title)")
     return value

@@ -20,7 +20,7 @@ import warnings
 from pathlib import Path
 from typing import Any, Mapping
 
-from hymac._validate import positive
+from hymac._validate import positive, title
 from hymac.drives.dc_motor import DCMotor
 from hymac.drives.machine_drives import parse_constant_drive, parse_servo_drive
 from hymac.drivetrain.differential import Differential
@@ -256,9 +256,10 @@ def parse_rig(data: Mapping[str, Any], name: str = "rig", source: str = "") -> R
                              f"the {kind} (x ranges over [{lo:.6g}, {hi:.6g}] {unit})")
     servo_drive = parse_servo_drive(top.raw("servo", None))
     constant_drive = parse_constant_drive(top.raw("constant_drive", None))
-    top.raw("name", None)
+    given = top.raw("name", None)               # default: the file's stem
+    rig_name = name if given is None else title("name", given)
     top.finish()
-    rig = Rig(name=str(data.get("name", name)), linkage=linkage, differential=differential,
+    rig = Rig(name=rig_name, linkage=linkage, differential=differential,
               constant_speed_motor=cs_motor, servo_motor=servo, controller=controller,
               gains=gains, motions=motions, test_signal_gains=test, source=source,
               servo_drive=servo_drive, constant_drive=constant_drive)

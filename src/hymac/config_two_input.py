@@ -61,7 +61,7 @@ import re
 from pathlib import Path
 from typing import Any, Mapping
 
-from hymac._validate import file_name, finite
+from hymac._validate import file_name, finite, foreign_character, title
 from hymac.drives.machine_drives import parse_constant_drive, parse_servo_drive
 from hymac.errors import InputError
 from hymac.io import read_toml
@@ -74,7 +74,7 @@ from hymac.linkage.two_input.path import (MAX_PATH_POINTS, PATH_DEGREE, ClosedPa
 from hymac.linkage.two_input.seven_link import SevenLinkPress
 from hymac.motion.table import parse_motions
 from hymac.tables import Table, as_written
-from hymac.units import MAX_MAGNITUDE, to_si
+from hymac.units import MAX_MAGNITUDE, UNIT_SIGNS, to_si
 
 __all__ = ["parse_two_input", "load_two_input", "KINDS"]
 
@@ -286,6 +286,10 @@ def _path_points(sec: Table, base_dir: Path | None):
             continue
         cells = [c.strip() for c in line.split(",")]
         at = f"{p.name}, line {k + 1}"
+        bad = foreign_character(line, UNIT_SIGNS)
+        if bad is not None:                   # float() reads full-width digits as digits
+            raise InputError(field, at, f"contains the character {bad!r} (U+{ord(bad):04X}): "
+                             "a points CSV is ASCII (digits 0-9)")
         try:
             row = [float(c) for c in cells]
         except ValueError:
@@ -513,7 +517,8 @@ def parse_two_input(data: Mapping[str, Any], name: str = "machine",
         _period(f"paths.{key}.period", spec.period, spec.constant_speed,
                 f"paths.{key}.constant_speed", cs.reduction)
     servo_spec, constant_spec = _ac_drives(top)
-    machine_name = str(top.raw("name", name))
+    given = top.raw("name", None)               # default: the file's stem
+    machine_name = name if given is None else title("name", given)
     top.finish()
     if not bool(linkage.assembles(q1s, q2s)):
         raise _not_assembled(linkage, kind, q1s, q2s)

@@ -37,6 +37,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
+from hymac._validate import foreign_character
 from hymac.errors import InputError
 
 __all__ = ["parse_expression", "as_sympy", "FUNCTIONS", "CONSTANTS", "MAX_LENGTH", "MAX_DEPTH",
@@ -105,7 +106,6 @@ CONSTANTS: dict[str, tuple[sp.Expr, float]] = {"pi": (sp.pi, math.pi)}
 """Named constants: sympy value and float value."""
 
 _SAFE_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
-_PRINTABLE = re.compile(r"^[\x20-\x7e\t]*$")
 _ALLOWED = ("numbers, declared names, + - * / ** , unary -, parentheses and the functions "
             + ", ".join(sorted(set(FUNCTIONS) - {"abs", "min", "max"})))
 _BINOPS = {ast.Add: "+", ast.Sub: "-", ast.Mult: "*", ast.Div: "/", ast.Pow: "**"}
@@ -345,8 +345,8 @@ def parse_expression(field: str, text: str, symbols: Symbols) -> sp.Expr:
     stripped = text.strip()
     if not stripped:
         raise InputError(field, shown, "must not be empty")
-    if not _PRINTABLE.fullmatch(stripped):
-        bad = next(c for c in stripped if not _PRINTABLE.fullmatch(c))
+    bad = foreign_character(stripped)
+    if bad is not None:
         raise InputError(field, shown, f"contains the character {bad!r} (U+{ord(bad):04X}); "
                                       "expressions are printable ASCII")
     if _paren_depth(stripped) > MAX_DEPTH:

@@ -16,9 +16,10 @@ from __future__ import annotations
 import math
 import re
 
+from hymac._validate import foreign_character
 from hymac.errors import InputError
 
-__all__ = ["DIMENSIONS", "to_si", "RPM", "UNIT_NAMES"]
+__all__ = ["DIMENSIONS", "to_si", "RPM", "UNIT_NAMES", "UNIT_SIGNS"]
 
 RPM = 2.0 * math.pi / 60.0   # rad/s per rev/min
 
@@ -60,6 +61,9 @@ UNIT_NAMES = frozenset({
     "g", "kg", "mg", "N", "kN", "mN", "lbf", "ozf", "W", "kW", "mW", "hp", "V", "kV", "mV",
     "A", "mA", "kA", "ohm", "mohm", "kohm", "H", "mH", "uH", "Hz", "kHz", "MHz", "percent",
     *_ANGLES})
+#: The characters beyond ASCII a quantity's unit may hold (datasheet spellings: ``N·m``,
+#: ``kg·cm²``, ``µm``, ``Ω``); any other is refused (:func:`hymac._validate.foreign_character`).
+UNIT_SIGNS = "·⋅×⁰¹²³⁴⁵⁶⁷⁸⁹⁻µμΩ"
 _SUPERSCRIPT = str.maketrans("⁰¹²³⁴⁵⁶⁷⁸⁹⁻", "0123456789-")
 _WORDS = {"RPM": "rpm", "Rpm": "rpm", "rpm": "rpm", "krpm": "(1000*rpm)", "Nm": "N*m",
           "mNm": "mN*m", "kNm": "kN*m", "Ncm": "N*cm", "Nmm": "N*mm", "Ohm": "ohm", "Ω": "ohm",
@@ -136,7 +140,7 @@ def _pint_factor(unit: str, dimension: str) -> float | None:
     return factor
 
 
-_NUMBER_UNIT = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
+_NUMBER_UNIT = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$", re.ASCII)
 
 
 MAX_MAGNITUDE = 1e100
@@ -167,6 +171,12 @@ def to_si(field: str, value: object, dimension: str) -> float:
     if isinstance(value, (int, float)):
         v = float(value)
     elif isinstance(value, str):
+        bad = foreign_character(value, UNIT_SIGNS)
+        if bad is not None:
+            raise InputError(field, value, f"contains the character {bad!r} "
+                                           f"(U+{ord(bad):04X}); a quantity is written in "
+                                           "ASCII (digits 0-9), its unit also with "
+                                           f"{' '.join(UNIT_SIGNS)}")
         m = _NUMBER_UNIT.match(value)
         if not m:
             raise InputError(field, value, f"must be a number or '<number> <unit>' with unit "

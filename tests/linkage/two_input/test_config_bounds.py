@@ -161,3 +161,41 @@ def test_a_period_beyond_the_slow_bound_is_refused():
     e = _path_error(constant_speed="0.01 rpm")         # a crank turn in 500 min at 5:1
     assert e.field == "paths.loop.constant_speed"
     assert "one crank turn in 100 s" in e.constraint
+
+
+# audit 13, item 5: name = {a = 1} titled the report "{'a': 1}"
+@pytest.mark.parametrize("value", [{"a": 1}, 3, ["x"], "", "   ", "A" * 201, "a\x1b[2Jb"])
+def test_the_machine_name_must_be_a_one_line_string(value):
+    d = _load("five-bar.toml")
+    d["name"] = value
+    with pytest.raises(InputError) as e:
+        parse_two_input(d)
+    assert (e.value.field, e.value.value) == ("name", value)
+    assert "must be a string of 1 to 200 characters" in e.value.constraint
+    d["name"] = "Kire\u00e7ci's five-bar"
+    assert parse_two_input(d).name == "Kire\u00e7ci's five-bar"
+    del d["name"]
+    assert parse_two_input(d, name="five-bar").name == "five-bar"
+
+
+def test_a_full_width_length_is_refused_not_read():
+    d = _load("five-bar.toml")
+    d["five_bar"]["crank1"] = "\uff16\uff10 mm"
+    with pytest.raises(InputError) as e:
+        parse_two_input(d)
+    assert (e.value.field, e.value.value) == ("five_bar.crank1", "\uff16\uff10 mm")
+    assert "U+FF16" in e.value.constraint
+
+
+def test_a_full_width_number_in_a_points_file_is_refused(tmp_path):
+    csv = (EXAMPLES / "five-bar-path.csv").read_text().splitlines()
+    i = next(k for k, line in enumerate(csv) if line[:1].isdigit() or line[:1] == "-")
+    x, y = csv[i].split(",")
+    csv[i] = x.replace("0", "\uff10", 1) + "," + y
+    assert "\uff10" in csv[i]
+    (tmp_path / "five-bar-path.csv").write_text("\n".join(csv) + "\n")
+    with pytest.raises(InputError) as e:
+        parse_two_input(_load("five-bar-path.toml"), base_dir=tmp_path)
+    assert e.value.field == "paths.loop.points_file"
+    assert e.value.value == f"five-bar-path.csv, line {i + 1}"
+    assert "U+FF10" in e.value.constraint
