@@ -66,8 +66,11 @@ def read_text(field: str, path: str | Path) -> str:
             raise InputError(field, shown, "is a directory, not a file")
         if not p.exists():
             raise InputError(field, shown, "no such file")
-        # opened without blocking (a FIFO would wait for a writer for ever) and checked on
-        # the open descriptor, so the file read is the file checked
+        mode = p.stat().st_mode             # not opened at all unless a regular file (a
+        if not stat.S_ISREG(mode):          # device's open may act; a FIFO's blocks)
+            raise InputError(field, shown, f"is {_kind(mode)}, not a regular file")
+        # opened without blocking and checked again on the open descriptor (the path may
+        # have been replaced meanwhile), so the file read is the file checked
         fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
         with os.fdopen(fd, "rb") as fh:
             st = os.fstat(fh.fileno())
