@@ -26,6 +26,9 @@ def test_a_long_value_is_cut_with_its_length_and_the_object_keeps_it():
     short = errors.InputError("five_bar.ground", "-200 mm", "must be > 0 m")
     assert str(short) == "five_bar.ground = '-200 mm': must be > 0 m"
     assert str(errors.InputError("x", 10 ** 44, "c")) == f"x = {10 ** 44}: c"
+    key = "motions.lift." + "k" * 3_000                     # an unknown key's own name
+    assert str(errors.InputError(key, 1, "unknown key")).endswith(
+        "... (3,013 characters) = 1: unknown key")
 
 
 def test_a_deeply_nested_value_is_shown_in_brief_without_recursion():
