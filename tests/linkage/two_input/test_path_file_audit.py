@@ -103,7 +103,8 @@ def test_an_unknown_header_is_refused_naming_the_accepted_forms(tmp_path, header
 
 
 @pytest.mark.parametrize("line", ["root:*:20228:0:99999:7:::", "x" * 41,
-                                  "\x1b[2J\x1b[31mred", "<script>alert(1)</script>"])
+                                  "ssh-ed25519 AAAAC3NzaC1lZDI1NTE5 me@host",
+                                  "<script>alert(1)</script>"])
 def test_a_file_that_is_not_a_points_csv_is_not_echoed(tmp_path, line):
     # audit 13: points_file = "/etc/shadow" printed the file's first line in the error
     with pytest.raises(InputError) as e:
@@ -116,6 +117,15 @@ def test_a_file_that_is_not_a_points_csv_is_not_echoed(tmp_path, line):
         load_two_input(_machine(tmp_path, CSV[:10] + [line] + CSV[11:]))
     assert e.value.value == "p.csv, line 10" or e.value.value == "p.csv, line 11"
     assert line not in str(e.value) and "the line is not shown" in e.value.constraint
+
+
+def test_a_control_character_in_a_points_file_is_named_not_echoed(tmp_path):
+    line = "\x1b[2J\x1b[31m0.1,0.2"                  # a terminal escape sequence
+    with pytest.raises(InputError) as e:
+        load_two_input(_machine(tmp_path, [line] + CSV[3:]))
+    assert e.value.value == "p.csv, line 1"
+    assert "the character '\\x1b' (U+001B)" in e.value.constraint
+    assert "[2J" not in str(e.value)
 
 
 # ------------------------------------------------------------------ reach and spikes
