@@ -61,7 +61,7 @@ import re
 from pathlib import Path
 from typing import Any, Mapping
 
-from hymac._validate import finite
+from hymac._validate import file_name, finite, foreign_character, title
 from hymac.drives.machine_drives import parse_constant_drive, parse_servo_drive
 from hymac.errors import InputError
 from hymac.io import read_toml
@@ -74,7 +74,7 @@ from hymac.linkage.two_input.path import (MAX_PATH_POINTS, PATH_DEGREE, ClosedPa
 from hymac.linkage.two_input.seven_link import SevenLinkPress
 from hymac.motion.table import parse_motions
 from hymac.tables import Table, as_written
-from hymac.units import MAX_MAGNITUDE, to_si
+from hymac.units import MAX_MAGNITUDE, UNIT_SIGNS, to_si
 
 __all__ = ["parse_two_input", "load_two_input", "KINDS"]
 
@@ -97,6 +97,9 @@ def _link_mass(sec: Table) -> LinkMass:
                                              sec.quantity("centre", "ratio", 0.5),
                                              sec.quantity("inertia", "inertia", None)))
     sec.finish()
+    bounded(sec.name("mass"), lm.mass, 0.0, MAX_MASS, _WHY_MASS)
+    if lm.inertia is not None:
+        bounded(sec.name("inertia"), lm.inertia, 0.0, MAX_LINK_INERTIA, _WHY_LINK_INERTIA)
     return lm
 
 
@@ -114,6 +117,28 @@ MAX_SHAFT_INERTIA = 1e5
 #: 10 ms is 6,000 cycles a minute, above the fastest high-speed presses (some 4,000 strokes
 #: a minute); the torques grow as 1/period^2 (the audit's 1e-9 ms printed 3.9e34 W).
 MIN_PERIOD = 0.01
+#: Longest period of a motion or path [s]: the other end of the slider-crank config's
+#: plausible range ("motion periods in [10 ms, 100 s]"), refused here.  100 s is 0.6
+#: cycles a minute, slower than any cyclic machine; the closed-loop simulation takes at
+#: most 20,000 RK4 steps a cycle (:mod:`hymac.simulation.two_input`), 5 ms steps at 100 s,
+#: and the dc model's 200,000 steps at half its armature time constant (0.22 ms for the
+#: thesis' motors) reach only some 20 s.
+MAX_PERIOD = 100.0
+#: Heaviest link or ram [kg]: 100 t, above the slides of the largest mechanical presses
+#: (some tens of tonnes); the audit's ``mass = "1e30 kg"`` ran with exit 0.
+MAX_MASS = 1e5
+_WHY_MASS = "kg: 100 t, above the slide of the largest mechanical press"
+#: Largest centroidal inertia of a link [kg m^2]: as :data:`MAX_SHAFT_INERTIA`, a link
+#: carrying a flywheel can be no more than the largest flywheels (the audit gave 1e100).
+MAX_LINK_INERTIA = MAX_SHAFT_INERTIA
+_WHY_LINK_INERTIA = "kg m^2 about the link's centroid: ten times a large press's flywheel"
+#: Strongest gravity [m/s^2]: about 10 g; a machine on Earth sees 9.81 m/s^2 at most
+#: (tilted: its component along -y), ten times that covers a machine on a moving vehicle.
+#: The audit's ``gravity = "1e30 m/s^2"`` ran with exit 0.
+MAX_GRAVITY = 100.0
+#: Largest process force [N]: 1 GN, above the largest presses ever built (800 MN, a die
+#: forging press); the audit's ``force = ["1e15 N", ...]`` ran with exit 0.
+MAX_FORCE = 1e9
 
 
 def bounded(field: str, value: float, low: float, high: float, why: str) -> float:
@@ -145,13 +170,34 @@ def _period(field: str, period: float | None, constant_speed: float | None = Non
     crank turn a cycle)."""
     why = ("the slider-crank config's plausible bound: 6,000 cycles a minute, above the "
            "fastest presses; the torques grow as 1/period^2")
+    slow = ("the slider-crank config's plausible bound: 0.6 cycles a minute, slower than any "
+            "cyclic machine; the simulation's steps a cycle are bounded")
     if period is not None and period < MIN_PERIOD:
         raise InputError(field, period, f"must be >= {MIN_PERIOD * 1e3:g} ms ({why})")
+    if period is not None and period > MAX_PERIOD:
+        raise InputError(field, period, f"must be <= {MAX_PERIOD:g} s ({slow})")
     most = 2 * math.pi * reduction / MIN_PERIOD
+    least = 2 * math.pi * reduction / MAX_PERIOD
     if constant_speed is not None and constant_speed > most:
         raise InputError(speed_field, constant_speed,
                          f"must be <= {most:.6g} rad/s, one crank turn in {MIN_PERIOD * 1e3:g} "
                          f"ms at the reduction {reduction:g} ({why})")
+    if constant_speed is not None and constant_speed < least:
+        raise InputError(speed_field, constant_speed,
+                         f"must be >= {least:.6g} rad/s, one crank turn in {MAX_PERIOD:g} s at "
+                         f"the reduction {reduction:g} ({slow})")
+
+
+def _load_bound(field: str, load, table: Mapping) -> None:
+    """Refuse a process force beyond :data:`MAX_FORCE` (``field[i]`` as written in
+    ``table``, the motion's table)."""
+    if load is None:
+        return
+    for i, f in enumerate(load.force):
+        if f > MAX_FORCE:
+            raise InputError(f"{field}[{i}]", table["load"]["force"][i],
+                             f"must be <= {MAX_FORCE:g} N (1 GN, above the largest press "
+                             "ever built, 800 MN)")
 
 
 def _linkage(sec: Table, kind: str):
@@ -189,6 +235,8 @@ def _linkage(sec: Table, kind: str):
     gravity = sec.quantity("gravity", "acceleration", 0.0)
     if gravity < 0:
         raise InputError(sec.name("gravity"), gravity, "must be >= 0 m/s^2 (it acts along -y)")
+    bounded(sec.name("gravity"), gravity, 0.0, MAX_GRAVITY,
+            "m/s^2 along -y: about 10 g, ten times the Earth's")
     loop = _checked(sec.path, lambda: FiveBar(**geo, point=point, assembly=assembly,
                                               output_angle=angle, masses=masses,
                                               mass_model=model, gravity=gravity))
@@ -196,6 +244,8 @@ def _linkage(sec: Table, kind: str):
         return loop
     rod, guide = sec.quantity("rod", "length"), sec.quantity("guide", "length", 0.0)
     ram = sec.quantity("ram_mass", "mass", 0.0)
+    if ram >= 0:                            # a negative one: the press' own error
+        bounded(sec.name("ram_mass"), ram, 0.0, MAX_MASS, _WHY_MASS)
     return _checked(sec.path, lambda: SevenLinkPress(loop, rod, guide,
                                                      rod_mass or LinkMass(), ram))
 
@@ -236,17 +286,21 @@ def _path_points(sec: Table, base_dir: Path | None):
             continue
         cells = [c.strip() for c in line.split(",")]
         at = f"{p.name}, line {k + 1}"
+        bad = foreign_character(line, UNIT_SIGNS)
+        if bad is not None:                   # float() reads full-width digits as digits
+            raise InputError(field, at, f"contains the character {bad!r} (U+{ord(bad):04X}): "
+                             "a points CSV is ASCII (digits 0-9)")
         try:
             row = [float(c) for c in cells]
         except ValueError:
             if not rows and factors is None:     # one header line before the numbers
                 factors = _header_factors(field, at, cells)
                 continue
-            raise InputError(field, at, f"must hold two numbers x, y a line (read "
-                             f"{line.strip()!r})") from None
+            raise InputError(field, at, "must hold two numbers x, y a line"
+                             + _excerpt(line)) from None
         if len(row) != 2 or not all(math.isfinite(v) for v in row):
             raise InputError(field, at, "must hold two finite numbers x, y a line"
-                             f" (read {line.strip()!r})")
+                             + _excerpt(line))
         scale = factors or (1.0, 1.0)
         row = [v * f for v, f in zip(row, scale)]
         for axis, v, cell in zip("xy", row, cells):
@@ -267,6 +321,24 @@ _HEADER_CELL = re.compile(r"^\s*([xy])\s*(?:_\s*(?P<u1>[^\s\[\]()]+)|\[\s*(?P<u2
                           r"|\(\s*(?P<u3>[^)]+?)\s*\))?\s*$", re.IGNORECASE)
 
 
+#: Most characters of a points file's line quoted in its error, and the characters a
+#: quoted line may hold (those of numbers, units and header names): a line of anything else
+#: is not shown, so that a file that is not the expected CSV (``points_file =
+#: "/etc/shadow"``) is never echoed.
+EXCERPT_CHARS = 40
+_EXCERPT = re.compile(r"[A-Za-z0-9 _,.+\-\[\]()/^]*")
+
+
+def _excerpt(line: str) -> str:
+    """`` (read 'line')`` for a short line of a points CSV made of the characters of
+    numbers, units and headers, else ``(the line is not shown: not x, y numbers or a
+    header)``."""
+    text = line.strip()
+    if len(text) <= EXCERPT_CHARS and _EXCERPT.fullmatch(text):
+        return f" (read {text!r})"
+    return " (the line is not shown: it is not x, y numbers or a header)"
+
+
 def _header_factors(field: str, at: str, cells: list[str]) -> tuple[float, float]:
     """The SI factors of the x and y columns of a path CSV from its header line (one of
     :data:`HEADER_FORMS`: ``x_mm,y_mm``, ``x [mm],y [mm]``, ``x (in),y (in)``, ``x,y`` in
@@ -276,9 +348,10 @@ def _header_factors(field: str, at: str, cells: list[str]) -> tuple[float, float
     cols = [c.strip().strip('"').strip("'") for c in cells]
     matches = [_HEADER_CELL.match(c) for c in cols]
     if len(cols) != 2 or not all(matches) or [m.group(1).lower() for m in matches] != ["x", "y"]:
-        raise InputError(field, f"{at}: {','.join(cells)!r}", "is not a header this reader "
-                         f"knows: a header line names the columns x then y with their length "
-                         f"unit, one of {forms} (no header, or 'x,y': metres)")
+        raise InputError(field, at, "is not a header this reader knows: a header line names "
+                         f"the columns x then y with their length unit, one of {forms} (no "
+                         "header, or 'x,y': metres); the file should be a CSV of x, y "
+                         "points" + _excerpt(",".join(cells)))
     out = []
     for c, m in zip(cols, matches):
         unit = m.group("u1") or m.group("u2") or m.group("u3")
@@ -297,6 +370,7 @@ def _paths(top: Table, kind: str, motions, base_dir: Path | None, linkage=None) 
                          "(the press' ram moves on its guide: give it a motion)")
     out = {}
     for key in list(ps.data):
+        file_name("[paths] key", key)         # it names the path's output files
         if key in motions:
             raise InputError(ps.name(key), key, "is also the name of a motion: rename one")
         sec = Table(ps.raw(key), ps.name(key))
@@ -438,11 +512,13 @@ def parse_two_input(data: Mapping[str, Any], name: str = "machine",
     for key, spec in motions.items():
         _period(f"motions.{key}.period", spec.profile.period, spec.constant_speed,
                 f"motions.{key}.constant_speed", cs.reduction)
+        _load_bound(f"motions.{key}.load.force", spec.load, top.raw("motions")[key])
     for key, spec in paths.items():
         _period(f"paths.{key}.period", spec.period, spec.constant_speed,
                 f"paths.{key}.constant_speed", cs.reduction)
     servo_spec, constant_spec = _ac_drives(top)
-    machine_name = str(top.raw("name", name))
+    given = top.raw("name", None)               # default: the file's stem
+    machine_name = name if given is None else title("name", given)
     top.finish()
     if not bool(linkage.assembles(q1s, q2s)):
         raise _not_assembled(linkage, kind, q1s, q2s)

@@ -1,7 +1,8 @@
 """Every file hymac reads or writes goes through here.
 
-Reading (:func:`read_text`, :func:`read_toml`): a path that is missing, a directory,
-unreadable, larger than :data:`MAX_INPUT_BYTES`, binary, UTF-16/32 or otherwise not UTF-8 is
+Reading (:func:`read_text`, :func:`read_toml`): a path that is missing, a directory or
+anything else that is not a regular file (a FIFO, a device: refused before reading, never
+waited on), unreadable, larger than :data:`MAX_INPUT_BYTES`, binary, UTF-16/32 or otherwise not UTF-8 is
 an :class:`~hymac.errors.InputError` naming the field, the path and the reason (exit 2 at
 the command line), never a ``UnicodeDecodeError``.  A UTF-8 byte-order mark is accepted
 (editors on Windows write one) and removed.
@@ -20,6 +21,7 @@ import json
 import math
 import os
 import shutil
+import stat
 import tempfile
 import tomllib
 from pathlib import Path
@@ -31,11 +33,17 @@ from hymac.errors import InputError
 __all__ = ["read_text", "read_toml", "parse_toml", "read_bundled_text", "read_bundled_toml",
            "check_output_dir", "atomic_write_text",
            "atomic_writer", "output_lock", "finish_outputs", "staged_outputs", "recover_outputs",
-           "Staging", "write_error", "write_json", "json_safe", "MAX_INPUT_BYTES", "MANIFEST"]
+           "Staging", "write_error", "write_json", "json_safe", "output_file", "MAX_INPUT_BYTES",
+           "MAX_NESTING", "MANIFEST"]
 
 MAX_INPUT_BYTES = 16 * 2**20
 """Largest input file read [bytes] (16 MiB: the bundled rig is 12 kB, a 10,000-motor
 catalogue about 2 MB)."""
+
+MAX_NESTING = 32
+"""Most levels of tables and arrays a TOML input may nest (the bundled files nest 5, a
+study's rig overrides a few more); deeper is refused before any code walks it (20,000
+nested tables ``[a.a.a...]`` overflowed the stack of the error's ``repr``)."""
 
 _BOMS = ((b"\xff\xfe\x00\x00", "UTF-32"), (b"\x00\x00\xfe\xff", "UTF-32"),
          (b"\xff\xfe", "UTF-16"), (b"\xfe\xff", "UTF-16"))
@@ -47,7 +55,8 @@ def read_text(field: str, path: str | Path) -> str:
     Raises
     ------
     hymac.errors.InputError
-        ``field = 'path': <reason>`` for a missing file, a directory, a file that cannot be
+        ``field = 'path': <reason>`` for a missing file, a directory, anything else that is
+        not a regular file (a FIFO, a device, a socket), a file that cannot be
         read, one larger than :data:`MAX_INPUT_BYTES`, or one that is not UTF-8 text.
     """
     p = Path(path)
@@ -57,11 +66,20 @@ def read_text(field: str, path: str | Path) -> str:
             raise InputError(field, shown, "is a directory, not a file")
         if not p.exists():
             raise InputError(field, shown, "no such file")
-        size = p.stat().st_size
-        if size > MAX_INPUT_BYTES:
-            raise InputError(field, shown, f"is {size / 2**20:.1f} MiB, larger than the "
-                                           f"{MAX_INPUT_BYTES // 2**20} MiB an input file may be")
-        with open(p, "rb") as fh:
+        mode = p.stat().st_mode             # not opened at all unless a regular file (a
+        if not stat.S_ISREG(mode):          # device's open may act; a FIFO's blocks)
+            raise InputError(field, shown, f"is {_kind(mode)}, not a regular file")
+        # opened without blocking and checked again on the open descriptor (the path may
+        # have been replaced meanwhile), so the file read is the file checked
+        fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+        with os.fdopen(fd, "rb") as fh:
+            st = os.fstat(fh.fileno())
+            if not stat.S_ISREG(st.st_mode):
+                raise InputError(field, shown, f"is {_kind(st.st_mode)}, not a regular file")
+            if st.st_size > MAX_INPUT_BYTES:
+                raise InputError(field, shown, f"is {st.st_size / 2**20:.1f} MiB, larger than "
+                                               f"the {MAX_INPUT_BYTES // 2**20} MiB an input "
+                                               "file may be")
             data = fh.read(MAX_INPUT_BYTES + 1)
     except PermissionError:
         raise InputError(field, shown, "cannot be read (permission denied)") from None
@@ -83,6 +101,16 @@ def read_text(field: str, path: str | Path) -> str:
     return text
 
 
+def _kind(mode: int) -> str:
+    """What a file of ``os.stat`` mode ``mode`` that is not a regular file is."""
+    for test, what in ((stat.S_ISFIFO, "a named pipe (FIFO)"),
+                       (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
+                       (stat.S_ISSOCK, "a socket"), (stat.S_ISDIR, "a directory")):
+        if test(mode):
+            return what
+    return "not a regular file"
+
+
 def read_toml(field: str, path: str | Path) -> tuple[dict, str]:
     """``(data, text)`` of the TOML file ``path`` (read by :func:`read_text`).
 
@@ -102,14 +130,38 @@ def parse_toml(field: str, source: str, text: str) -> dict:
     Raises
     ------
     hymac.errors.InputError
-        ``field = 'source': is not valid TOML: <line, column, reason>``.
+        ``field = 'source': is not valid TOML: <line, column, reason>``, or nests tables
+        or arrays more than :data:`MAX_NESTING` levels deep.
     """
+    deep = f"must nest tables and arrays at most {MAX_NESTING} levels deep"
     try:
-        return tomllib.loads(text)
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise InputError(field, source, f"is not valid TOML: {exc}") from None
-    except RecursionError:
-        raise InputError(field, source, "is not valid TOML: nested too deeply") from None
+    except RecursionError:                  # the parser recurses per level of [ and {
+        raise InputError(field, source, deep) from None
+    if _nesting(data, MAX_NESTING) > MAX_NESTING:
+        raise InputError(field, source, deep)
+    return data
+
+
+def _nesting(data, most: int) -> int:
+    """Levels of tables and arrays in ``data`` (its top level is 1), walked without
+    recursion and stopped at the first deeper than ``most``."""
+    deepest, stack = 0, [(data, 1)]
+    while stack:
+        value, level = stack.pop()
+        if isinstance(value, dict):
+            children = value.values()
+        elif isinstance(value, list):
+            children = value
+        else:
+            continue
+        deepest = max(deepest, level)
+        if deepest > most:
+            break
+        stack.extend((c, level + 1) for c in children)
+    return deepest
 
 
 def read_bundled_text(name: str) -> str:
@@ -236,6 +288,33 @@ def atomic_writer(path: str | Path, newline: str | None = ""):
         except OSError:
             pass
         raise
+
+
+def output_file(folder: str | Path, name: str, field: str = "output file") -> Path:
+    """``folder / name`` for a file a command writes, refused unless it stays inside
+    ``folder``: ``name`` must be one path component (no separator, not ``.`` or ``..``,
+    not absolute) and the resolved path (symbolic links followed) must lie in the resolved
+    ``folder``.  The writer's own check behind the names' validation at parsing
+    (:func:`hymac._validate.file_name`): a name that got past it still cannot write
+    outside ``--out``.
+
+    Raises
+    ------
+    hymac.errors.InputError
+        ``output file = 'name': must stay inside the output folder ...``.
+    """
+    folder = Path(folder)
+    text = str(name)
+    inside = (text not in ("", ".", "..") and "/" not in text and os.sep not in text
+              and (os.altsep is None or os.altsep not in text) and "\x00" not in text)
+    if inside:
+        base = folder.resolve()
+        target = (folder / text).resolve()
+        inside = target.parent == base
+    if not inside:
+        raise InputError(field, text, f"must stay inside the output folder {folder} (a "
+                                      "single file name, no path)")
+    return folder / text
 
 
 def write_error(path: str | Path, exc: OSError) -> InputError:
