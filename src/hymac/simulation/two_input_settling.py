@@ -92,15 +92,35 @@ figure is held to the larger of its limit and ``J`` (:attr:`Settling.held_to`): 
 consecutive test allows a change up to it, and where the two last changes are both within
 ``J`` (and ``J`` is below the geometric bound) the remaining drift is ``J`` itself (either
 reading bounds it; the jitter never widens a geometric bound).  A figure held to its
-jitter is only resolved to it: the line states each ``J`` beside its limit.  A real
-transient, a geometric decay whose changes exceed ``J``, is fitted as before and reads "NOT
-settled" while its bound is beyond the limit and ``J``; a non-contracting change beyond
-``J`` bounds nothing and reads "NOT settled"; a drift in steps smaller than ``J`` a turn
-passes, as it passes the floor, and more cycles reveal it.  The other models have no
-unlocked clock (``J = 0``).  On the ac press ``J`` is 1.8 ... 2.3 um for the output error
-(limit 10 um), 2.3 ... 5.1 N m for the servo peak (limit 1.14 N m: its ringing after the
-load's step moves that much in one sample; the peak wanders 112.6 ... 114.6 N m over turns
-1 ... 11) and 0.080 ... 0.088 % for the speed fluctuation (limit 0.044 %).
+jitter is only resolved to it: the line states each ``J`` beside its limit.
+
+A real transient, a geometric decay whose changes exceed ``J``, is fitted as before and
+reads "NOT settled" while its bound is beyond the limit and ``J``; a non-contracting change
+beyond ``J`` bounds nothing and reads "NOT settled"; a drift in steps smaller than ``J`` a
+turn passes, as it passes the floor, and more cycles reveal it.  The ideal model has no
+unlocked clock (``J = 0``); the dc model's servo peak has its own floor (below).  On the
+ac press ``J`` is 1.8 ... 2.3 um for the output error (limit 10 um), 2.3 ... 5.1 N m for
+the servo peak (limit 1.14 N m: its ringing after the load's step moves that much in one
+sample; the peak wanders 112.6 ... 114.6 N m over turns 1 ... 11) and 0.080 ... 0.088 %
+for the speed fluctuation (limit 0.044 %).  The verdict "NOT settled" names each test that
+failed (:meth:`Settling.failures`).
+
+*The dc model's servo peak.*  The dc servo's torque ``Kt I2`` is a state (the armature
+current), continuous at the load's switches, where its slope breaks: the press' peak is
+the corner at a load switch, a one-sided limit of :func:`_piece_max`.  After the switch
+the current moves on the armature's time constant ``L/R``, two RK4 steps
+(:data:`~hymac.simulation.two_input_dc.STEPS_PER_TIME_CONSTANT`), which the parabola
+through three samples resolves poorly, and the step grid's place at the switch changes
+every turn with the slip.  Both one-sided limits estimate the one value at the switch, so
+their difference ``J = |y_left - y_right|`` is the located peak's interpolation bound
+(:func:`located_bound`; a peak not at a switch: its change over one recorded step), the
+figure's floor as the cascade's jitter is the ac one's.  On the dc press (``dwell_press``,
+turns 1 ... 6, measured 2026-12-18) ``J`` is 0.0008 ... 0.105 N m against a limit of
+1.16 N m, and 0.0002 ... 0.0125 N m at half the step (``O(h^3)``); the smooth side's
+limit, 115.660, 115.590, 115.564, 115.553, 115.549, 115.548 N m, converges with the ratio
+0.38 of the output error (and to 1e-5 N m the same at half the step), while the larger
+one-sided limit, the printed peak, wandered by up to 0.07 N m a turn (changes of ratio
+1.63 and 6.56 at 3 and 6 cycles read "not bounded" before this floor).
 """
 
 from __future__ import annotations
@@ -109,7 +129,7 @@ import math
 from dataclasses import dataclass, replace
 
 __all__ = ["Settling", "settling_of_runs", "crank_turns", "turn_figures", "joined",
-           "remaining_drift", "sample_jitter", "TurnFigures", "SETTLE_SHARE",
+           "remaining_drift", "sample_jitter", "located_bound", "TurnFigures", "SETTLE_SHARE",
            "SETTLE_STROKE_SHARE", "DRIFT_FLOOR"]
 
 #: Largest change of a figure from the turn before, as a share of its value, for a settled
@@ -186,7 +206,9 @@ def joined(runs) -> dict:
     [rad/s] and powers ``P1``, ``P2`` [W], ``switches`` the load's located switch instants
     [s] (none where a model does not locate them) and ``held`` (the ac cascade: its
     current held between its samples, module docstring, *Extremes*) and ``clock`` (its
-    position loop's period in samples, *Jitter*; 1 for the other models)."""
+    position loop's period in samples, *Jitter*; 1 for the other models) and
+    ``state_torque`` (the dc model: the servo torque ``Kt I2`` a state, continuous at the
+    load's switches, *Jitter*)."""
     import numpy as np
 
     keys = (("t", "t"), ("q1", "q1"), ("w1", "w1"), ("w2", "w2"), ("T2", "servo_torque"),
@@ -202,6 +224,7 @@ def joined(runs) -> dict:
     out["switches"] = np.unique(np.asarray(sw, float))
     out["held"] = getattr(runs[0], "model", "ideal") == "ac"
     out["clock"] = _position_clock(runs[0], out["t"]) if out["held"] else 1
+    out["state_torque"] = getattr(runs[0], "model", "ideal") == "dc"
     return out
 
 
@@ -343,6 +366,10 @@ def turn_figures(rec, q1_start: float, turn: int) -> TurnFigures | None:
         jitter = (sample_jitter(np.abs(rec["T2"]), ia, ib, 1),
                   sample_jitter(np.abs(rec["e"]), ia, ib, m),
                   (sample_jitter(w1, ia, ib, m) + sample_jitter(-w1, ia, ib, m)) / mean)
+    elif rec.get("state_torque"):       # the dc current: *Jitter*, the located peak's bound
+        (lo, tlo), (hi, thi) = r["T2"]
+        jitter = (located_bound(rec, np.abs(rec["T2"]), thi if hi >= -lo else tlo, a, b),
+                  0.0, 0.0)
     return TurnFigures(int(turn), ta, tb, peak("e"), peak("T2"), spread / mean, speeds,
                        *jitter)
 
@@ -358,6 +385,33 @@ def sample_jitter(y, ia: int, ib: int, m: int) -> float:
     k = ia + 1 + int(np.argmax(y[ia + 1:ib + 1]))
     return float(max((abs(y[k] - y[j]) for j in (k - m, k + m) if 0 <= j < len(y)),
                      default=0.0))
+
+
+def located_bound(rec, y, at: float, a, b) -> float:
+    """The interpolation bound of the extreme of the series ``y`` (continuous at the load's
+    switches: the dc model's ``|T2|``) located at ``at`` in the turn from ``a`` to ``b``
+    (:func:`_crossing`'s ``(instant, index)``; module docstring, *Jitter*): at a located
+    switch or within one recorded step of one (where :func:`_piece_max` took a one-sided
+    limit, or a sample beside it), ``|y_left - y_right|``, the two one-sided limits there
+    (the parabolas through the three samples nearest the switch on each side, extrapolated
+    to it), which estimate one value; elsewhere (a sample, a vertex) the series' change over
+    one recorded step beside its largest sample (:func:`sample_jitter`). [unit of ``y``]"""
+    import numpy as np
+
+    (ta, ia), (tb, ib) = a, b
+    t, sw = rec["t"], rec["switches"]
+    cuts = np.array([ta, *sw[(sw > ta) & (sw < tb)], tb], float)
+    step = float(t[ib + 1] - t[ib])                     # the turn's end is bracketed
+    near = np.abs(cuts[1:-1] - at)
+    if len(near) == 0 or near.min() > step:
+        return sample_jitter(y, ia, ib, 1)
+    j = int(np.argmin(near)) + 1
+    first = np.searchsorted(t, cuts, side="right")      # first sample after each cut
+    left = np.arange(max(first[j - 1], first[j] - 3), first[j])
+    right = np.arange(first[j], min(first[j] + 3, first[j + 1]))
+    if len(left) == 0 or len(right) == 0:
+        return sample_jitter(y, ia, ib, 1)
+    return abs(_quadratic(t, y, left, cuts[j])[0] - _quadratic(t, y, right, cuts[j])[0])
 
 
 #: The record's series held between the ac cascade's samples (:func:`turn_range`): the
@@ -462,7 +516,10 @@ class Settling:
         Per figure (the order of ``earlier``): the ac cascade's sampling jitter, the most of
         the last two turns (module docstring, *Jitter*; 0 for the other models): a change
         within it is allowed by the consecutive test, two within it fit no ratio, and a
-        figure is held to the larger of its limit and its jitter. [m, N m, -]
+        figure is held to the larger of its limit and its jitter; the dc model's servo peak:
+        its located peak's interpolation bound. [m, N m, -]
+    jitter_basis : str
+        What :attr:`jitter` is, as the text names it.
     """
 
     cycles: int
@@ -484,6 +541,7 @@ class Settling:
     turn_time: float = float("nan")
     note: str = ""
     jitter: tuple | None = None
+    jitter_basis: str = "the cascade's sampling jitter"
 
     @property
     def drift_bounded(self) -> bool:
@@ -513,8 +571,8 @@ class Settling:
             (``rho >= 1``, tested: the figure drifts) bounds nothing; a change below the
             floor needs no ratio."""
             if r != r and d > 0.0:
-                return (f"{name} <= {d * k:{digits}} {unit} (changes within the cascade's "
-                        "sampling jitter)")
+                return (f"{name} <= {d * k:{digits}} {unit} (changes within "
+                        f"{self.jitter_basis})")
             if r != r:
                 return f"{name} <= {d * k:{digits}} {unit} (changes below the floor)"
             if d == float("inf"):
@@ -524,8 +582,36 @@ class Settling:
         return (f"remaining drift (geometric, turns {self.turns[0]} ... {self.turns[-1]}): "
                 + ", ".join((one("output error", e, re, 1e3, "mm"),
                              one("servo peak torque", t, rt, 1.0, "N m"),
-                             one("speed fluctuation", f, rf, 100.0, "%")))
-                + ("" if self.drift_bounded else ": beyond the limits"))
+                             one("speed fluctuation", f, rf, 100.0, "%"))))
+
+    def failures(self) -> tuple:
+        """Each test the last cycle failed, in words (module docstring, *Periodicity*,
+        *Drift*): a figure's change beyond what it is held to (:attr:`held_to`), a change
+        that does not contract, a remaining drift beyond what it is held to; empty when
+        settled."""
+        if self.settled is None or len(self.turns) < 2:
+            return ()
+        names = (("output error", 1e3, "mm"), ("servo peak torque", 1.0, "N m"),
+                 ("speed fluctuation", 100.0, "%"))
+        now = (self.output_error, self.servo_peak_torque, self.speed_fluctuation)
+        before = (self.output_error_before, self.servo_peak_torque_before,
+                  self.speed_fluctuation_before)
+        out = [f"the {n}'s change {abs(x - xb) * k:.3g} {u} exceeds {held * k:.3g} {u}"
+               for (n, k, u), x, xb, held in zip(names, now, before, self.held_to)
+               if not abs(x - xb) <= held]
+        if self.remaining_drift is not None:
+            for (n, k, u), x, xb, xe, d, r, held, j in zip(
+                    names, now, before, self.earlier, self.remaining_drift, self.contraction,
+                    self.held_to, self.jitter or (0.0,) * 3):
+                if d == float("inf"):
+                    floor = (f"; {self.jitter_basis} {j * k:.3g} {u}" if j > 0.0 else "")
+                    out.append(f"the {n}'s change does not contract (changes "
+                               f"{abs(xb - xe) * k:.3g} then {abs(x - xb) * k:.3g} {u}, ratio "
+                               f"{r:.3g} >= 1{floor})")
+                elif not d <= held:
+                    out.append(f"the {n}'s remaining drift {d * k:.3g} {u} exceeds "
+                               f"{held * k:.3g} {u}")
+        return tuple(out)
 
     def text(self) -> str:
         if self.settled is None:
@@ -536,9 +622,11 @@ class Settling:
         last, before = self.turns[-1], self.turns[-2]
         je, jt, jf = self.jitter or (0.0, 0.0, 0.0)
 
+        word = "jitter" if "jitter" in self.jitter_basis else "interpolation bound"
+
         def jit(j, k, digits=".3g"):
-            """The cascade's jitter beside the limit (module docstring, *Jitter*)."""
-            return f", jitter {j * k:{digits}}" if j > 0.0 else ""
+            """The figure's floor beside the limit (module docstring, *Jitter*)."""
+            return f", {word} {j * k:{digits}}" if j > 0.0 else ""
         return (f"crank turn {last} against turn {before} (each cut at q1 = q1_start + "
                 f"2 pi k, taken at every step): output error "
                 f"{self.output_error * 1e3:.4g} mm (before {self.output_error_before * 1e3:.4g},"
@@ -551,14 +639,15 @@ class Settling:
                 f"{100 * self.speed_fluctuation_before:.4g} %, change "
                 f"{100 * (self.speed_fluctuation - self.speed_fluctuation_before):+.3g} %, "
                 f"limit {100 * SETTLE_SHARE * self.speed_fluctuation:.3g}{jit(jf, 100.0)})"
-                + ("; each figure held to the larger of its limit and the cascade's sampling "
-                   "jitter" if self.jitter and any(self.jitter) else "")
+                + (f"; each figure held to the larger of its limit and {self.jitter_basis}"
+                   if self.jitter and any(self.jitter) else "")
                 + "; crank speeds at the turn's "
                 f"start changed {self.start_speed_change[0]:+.3g}, "
                 f"{self.start_speed_change[1]:+.3g} rad/s; the crank slips "
                 f"{self.phase_slip:+.3g} rad a design period (turn {self.turn_time * 1e3:.5g}"
                 " ms); " + (f"{self.note}; " if self.note else "")
-                + self.drift_text() + ": " + ("settled" if self.settled else "NOT settled"))
+                + self.drift_text() + ": " + ("settled" if self.settled else
+                                              "NOT settled: " + "; ".join(self.failures())))
 
     def warning(self) -> str:
         if self.settled is None:
@@ -669,9 +758,11 @@ def settling_of_runs(run, cycles: int, analysis, q1_start: float,
     dw = (last.start_speeds[0] - prev.start_speeds[0],
           last.start_speeds[1] - prev.start_speeds[1])
     jit = tuple(max(js) for js in zip(last.jitters, prev.jitters))    # *Jitter*
+    basis = ("the located peak's interpolation bound" if getattr(sim, "model", None) == "dc"
+             else "the cascade's sampling jitter")
     s = Settling(int(cycles), False, e, eb, lim, t2, t2b, f, fb, dw, phase_slip=slip,
                  turns=tuple(x.turn for x in turns), turn_time=last.end - last.start,
-                 note=note, jitter=jit)
+                 note=note, jitter=jit, jitter_basis=basis)
     ok = all(abs(x - xb) <= held
              for x, xb, held in zip(last.figures, prev.figures, s.held_to))
     s = replace(s, settled=bool(ok))

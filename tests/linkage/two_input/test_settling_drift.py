@@ -24,7 +24,7 @@ def test_a_change_that_does_not_contract_is_named_not_bounded():
     s = _settling((float("nan"), rho, 0.2), (0.0, bound, 1e-5))
     text = s.drift_text()
     assert "inf" not in text and "servo peak torque not bounded" in text
-    assert "ratio 1.67 >= 1" in text and text.endswith("beyond the limits")
+    assert "ratio 1.67 >= 1" in text and "beyond the limits" not in text
     assert s.to_dict()["drift"]["servo_peak_torque_Nm"]["remaining"] is None
 
 
@@ -156,7 +156,7 @@ def test_output_error_changes_within_its_jitter_are_settled_beyond_it_not():
     assert s.settled and s.remaining_drift[0] == pytest.approx(j, rel=0.2)
     assert "changes within the cascade's sampling jitter" in s.drift_text()
     assert s.to_dict()["output_error_jitter_m"] == s.jitter[0] > 0.0
-    same = _settle(_ac_runs(off, model="dc"))    # the same figures, no unlocked clock
+    same = _settle(_ac_runs(off, model="ideal"))    # the same figures, no unlocked clock
     assert same.jitter == (0.0, 0.0, 0.0) and same.settled is False
     assert same.remaining_drift[0] == math.inf
 
@@ -193,7 +193,7 @@ def test_a_peak_change_beyond_its_limit_within_its_jitter_is_settled_beyond_it_n
     assert SETTLE_SHARE * s.servo_peak_torque < change < s.jitter[1]
     assert s.settled and s.held_to[1] == s.jitter[1]
     assert "jitter 4" in s.text()
-    assert _settle(_ac_runs(flat, t_off=[0.0, 0.0, 0.0, 2.0, -1.0, 0.0, 0.0, 0.0], model="dc"),
+    assert _settle(_ac_runs(flat, t_off=[0.0, 0.0, 0.0, 2.0, -1.0, 0.0, 0.0, 0.0], model="ideal"),
                    ).settled is False
     # a change beyond the jitter: the consecutive test fails
     s = _settle(_ac_runs(flat, t_off=[0.0, 0.0, 0.0, 0.0, 5.0, 0.0, 0.0, 0.0]))
