@@ -482,7 +482,8 @@ def analyse_motion_two_input(machine: TwoInputMachine, spec, points: int = 360,
     # linear split of the crank angle hymac analyse evaluates (.two_input_differential)
     jumps, motion = _jump_findings(link, spec, motion, period / points)
     findings, motion = _dwell_findings(link, spec, motion, period / points)
-    findings = jumps + findings
+    from hymac.analysis.load_band import band_findings
+    findings = jumps + findings + band_findings(spec)
     a = _requirements(machine, link, spec.name, period, points, margin, motion, s.t, s.x,
                       s.v, s.a, force, origin, w1, warnings=findings, spec=spec,
                       differential=exact)

@@ -21,6 +21,11 @@ state only if that cycle has settled.  The runs one and two cycles shorter (and,
 crank lags, one longer), recorded at every step, give the last crank turns, compared per
 turn of the constant-speed crank (:func:`settling`).
 
+*The load's engagement* (:mod:`hymac.simulation.two_input_load_engaged`).  A process load
+that stays engaged where the design has it released (the output resting inside the band
+the design leaves at a dwell) is a warning, with the servo's RMS torque against the
+design's.
+
 *Figures* (:mod:`hymac.simulation.two_input_peaks`,
 :mod:`hymac.simulation.two_input_integrals`).  The run's printed extremes, RMS torques,
 energies, quadrant shares, currents and voltages are those of its last crank turn in the
@@ -338,7 +343,7 @@ def run_machine(machine, analysis, plan: RunPlan):
     warn = () if s.settled else (s.warning(),)
     out = replace(sim, accuracy=accuracy, settling=s, warnings=tuple(sim.warnings) + warn)
     if peaks is None:
-        return out
+        return _load_engaged(machine, analysis, out)
     # the printed figures are the last crank turn's at every step (module docstring)
     vmax = (getattr(sim, "drives", None) or {}).get("servo_voltage_limit_V")
     ig = last_turn_integrals(run, plan.cycles, q1_start, MAX_CYCLES, vmax)
@@ -347,6 +352,7 @@ def run_machine(machine, analysis, plan: RunPlan):
     if ig is not None:      # the rating warnings on the turn's figures (two_input_ratings)
         from hymac.simulation.two_input_ratings import turn_rating_warnings
         out = turn_rating_warnings(out, plan, peaks, ig)
+    out = _load_engaged(machine, analysis, out)
     if getattr(out, "model", None) == "ac":     # the servo's rotor fit over the same turn
         from hymac.simulation.two_input_ac import turn_rotor_fit
         out = turn_rotor_fit(out, peaks, run, analysis.linkage)
@@ -355,6 +361,18 @@ def run_machine(machine, analysis, plan: RunPlan):
             from hymac.simulation.two_input_ac_energy import turn_energy
             out = turn_energy(out, run, ig)
     return out
+
+
+def _load_engaged(machine, analysis, out):
+    """``out`` with the warning of a process load engaged where the design has it released
+    (:func:`~hymac.simulation.two_input_load_engaged.engaged_warning`; the motion's spec
+    from ``machine.motions``, none for a path)."""
+    spec = (getattr(machine, "motions", None) or {}).get(getattr(analysis, "name", None))
+    if spec is None or getattr(spec, "load", None) is None:
+        return out
+    from hymac.simulation.two_input_load_engaged import engaged_warning
+    warn = engaged_warning(out, analysis, spec)
+    return replace(out, warnings=tuple(out.warnings) + warn) if warn else out
 
 
 def _every_step_runs(machine, analysis, plan: RunPlan, sim):

@@ -1,0 +1,121 @@
+"""Whether a two-input run's process load stays engaged where the design has it released
+(:func:`engaged_warning`, added by
+:func:`~hymac.simulation.two_input_machine.run_machine`), and the load band that invites it
+(:func:`~hymac.analysis.load_band.band_findings`, an analysis finding).
+
+*The load's engagement.*  The process load (:class:`~hymac.motion.spec.ProcessLoad`) acts
+on the output ``u`` while ``u`` is inside its band ``[position[0], position[-1])`` and
+moves on its stroke, and holds the output at rest inside the band with Filippov's sliding
+force ``F_s`` in ``[F+, F-]`` (:mod:`hymac.simulation.two_input_load`).  The design's load
+is ``F(t) = load(t, x(t), v(t))`` on the designed motion; it is *engaged* where ``F != 0``.
+The simulated load is engaged between the located switches after which its force
+(``LoadSwitches.events[...]["force_N"]``, in a stick the holding force at its entry) is not
+zero, the state before the cycle's first switch that after its last (the cycle is
+periodic).  Both are compared on the grid of :data:`~hymac.analysis.load_band.GRID`
+cells a cycle (the cells' mid instants; the simulation's clock from its last cycle's start,
+the design's from the profile's first knot): the spans where the simulated load is
+engaged and the design's released, together longer than :data:`ENGAGED_SHARE` of the
+period, are a warning naming the motion, the spans, the output's place there against the
+band's end, and the servo's RMS torque over the last crank turn against the inverse
+analysis' (the load the servo holds in those spans is not in the design's).
+
+*The cause it names.*  A band whose end is the height of a dwell: the design comes to rest
+exactly at the end, where its stroke's force stops (``v = 0``); a closed loop that lags by
+any amount, however small, comes to rest inside the band, and the part holds the output
+there with up to the band's force (the stick) until the loop moves it away.  The five-bar
+example (``lift``, band ``[0, 60] mm`` of 49 N on the rise, dwell at 60 mm, 200 ... 280 ms):
+the dc output creeps to 59.9956 mm and the stick ends at 284.7 ms, the load held 84.7 ms
+longer than the design; the servo's RMS torque is 0.675 N m against the design's
+0.522 N m.  :func:`~hymac.analysis.load_band.band_findings` names such a band before any
+simulation: a band end at a dwell's height (to
+:data:`~hymac.analysis.load_band.HEIGHT_SHARE` of the stroke) with a force there.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hymac.analysis.load_band import GRID, designed, grid, spans
+
+__all__ = ["ENGAGED_SHARE", "simulated_engaged", "engaged_warning"]
+
+#: The simulated load engaged where the design's is released, summed over the cycle, beyond
+#: this share of the period is a warning (5 ms on the five-bar's 500 ms). [-]
+ENGAGED_SHARE = 0.01
+
+
+def simulated_engaged(switches, period: float, n: int = GRID) -> np.ndarray | None:
+    """The grid's cells where the simulated load is engaged (module docstring), from the
+    run's :class:`~hymac.simulation.two_input.LoadSwitches`; None without a switch in the
+    cycle (the record does not say which region the cycle runs in). [bool]"""
+    events = sorted(getattr(switches, "events", None) or (), key=lambda e: e["time_s"])
+    if not events:
+        return None
+    times = np.array([e["time_s"] for e in events], float)
+    on = np.array([e["force_N"] != 0.0 for e in events], bool)
+    k = np.searchsorted(times, grid(period, n), side="right") - 1     # -1: before the first
+    return on[k]                     # on[-1]: the state after the last switch (periodic)
+
+
+def _position_in(sim, start: float, end: float):
+    """``(lowest, highest)`` output [m] of the run's samples in the span (the last cycle's
+    clock), or None without a sample there."""
+    t = np.asarray(sim.t, float) - float(sim.t[0])
+    u = np.asarray(sim.u, float)
+    inside = ((t >= start) & (t < end)) | ((t + sim.period >= start) & (t + sim.period < end))
+    if not inside.any():
+        return None
+    return float(u[inside].min()), float(u[inside].max())
+
+
+def engaged_warning(sim, analysis, spec) -> tuple:
+    """``()`` or the warning of the module docstring for the run ``sim`` (a
+    :class:`~hymac.simulation.two_input.SimulationResult` with ``load_switches``) of the
+    analysed motion ``analysis`` (its ``spec``, a :class:`~hymac.motion.spec.MotionSpec`
+    with the load): the spans where the simulated load is engaged and the design's
+    released, if together longer than :data:`ENGAGED_SHARE` of the period."""
+    if spec is None or spec.load is None or not sim.period > 0:
+        return ()
+    period = float(sim.period)
+    got = simulated_engaged(getattr(sim, "load_switches", None), period)
+    if got is None:
+        return ()
+    x, _, force = designed(spec, period)
+    design_on = force != 0.0
+    extra = got & ~design_on
+    h = period / GRID
+    if extra.sum() * h <= ENGAGED_SHARE * period:
+        return ()
+    band = np.asarray(spec.load.position, float)
+    parts = []
+    for a, b in spans(extra, period):
+        if b - a < 1e-3 * period:
+            continue
+        text = f"{a * 1e3:.4g} ... {b * 1e3:.4g} ms"
+        at = _position_in(sim, a, b)
+        cell = min(int(a / h), GRID - 1)
+        if at is not None:
+            end = band[np.argmin(np.abs(band[[0, -1]] - x[cell])) * (len(band) - 1)]
+            gap = min(abs(at[0] - end), abs(at[1] - end))
+            text += (f" (the output at {at[0] * 1e3:.6g} ... {at[1] * 1e3:.6g} mm, "
+                     f"{gap * 1e6:.3g} um from the band's end {end * 1e3:.4g} mm; the design "
+                     f"at {x[cell] * 1e3:.4g} mm with the load released)")
+        parts.append(text)
+    on_sim, on_design = got.sum() * h, design_on.sum() * h
+    ig = getattr(sim, "integrals", None)
+    rms = (ig.servo.torque_rms if ig is not None
+           else float(np.sqrt(np.mean(np.asarray(sim.servo_torque, float) ** 2))))
+    hybrid = getattr(analysis, "hybrid", None) or {}
+    design_rms = getattr(hybrid.get("servo"), "torque_rms", None)
+    effect = (f"; the servo's RMS torque is {rms:.4g} N m against the inverse analysis' "
+              f"{design_rms:.4g} N m" if design_rms is not None else "")
+    return (f"load [{analysis.name}]: the process load stays engaged where the design has it "
+            f"released, {extra.sum() * h * 1e3:.4g} ms of the {period * 1e3:.4g} ms cycle "
+            f"(more than {ENGAGED_SHARE:.0%}): {'; '.join(parts) or 'short spans'}; engaged "
+            f"{on_sim * 1e3:.4g} ms a cycle against the design's {on_design * 1e3:.4g} ms: "
+            "the output lags the design and stays inside the load's band, and the part "
+            f"holds it there (a stick) or keeps resisting its creep{effect}, the servo "
+            "holding the load the design's figures do not have; end the band short of where "
+            "the output rests, or ramp its force to zero there",)
+
+

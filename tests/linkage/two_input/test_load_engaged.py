@@ -1,0 +1,103 @@
+"""A process load engaged where the design has it released
+(:mod:`hymac.simulation.two_input_load_engaged`) and the load band ending at a dwell's height
+(:mod:`hymac.analysis.load_band`).
+
+The audit (session 13): the five-bar's dc loop creeps to 59.9956 mm in the dwell at 60 mm,
+inside the load band ``[0, 60] mm`` (49 N on the rise), so the load stays on -- the output
+creeping, then the part holding it (a stick) until 284.7 ms -- where the design released it
+at 200 ms; the servo's RMS torque was 0.675 N m against the inverse analysis' 0.522 N m,
+and nothing said so."""
+
+import json
+from dataclasses import replace
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from hymac.analysis.load_band import band_findings, dwells, spans
+from hymac.cli import main
+from hymac.config_two_input import load_two_input
+from hymac.simulation.two_input_load_engaged import (ENGAGED_SHARE, engaged_warning,
+                                                     simulated_engaged)
+
+from .helpers import EXAMPLES
+
+FIVE_BAR = EXAMPLES / "five-bar.toml"
+PRESS = EXAMPLES / "seven-link-press.toml"
+
+
+@pytest.fixture(scope="module")
+def lift():
+    return load_two_input(FIVE_BAR).motions["lift"]
+
+
+def test_a_band_ending_at_a_dwell_height_with_a_force_is_a_finding(lift):
+    assert dwells(lift, 0.5) == [pytest.approx((0.2, 0.28, 0.06), abs=1e-9)]
+    (f,) = band_findings(lift)
+    assert f.startswith("load: the load band ends at x = 60 mm with 49 N, the height of "
+                        "the dwell at 200 ... 280 ms")
+    # ended short of the dwell, or ramped to zero there: nothing to say
+    short = replace(lift, load=replace(lift.load, position=(0.0, 0.059)))
+    ramp = replace(lift, load=replace(lift.load, position=(0.0, 0.059, 0.06),
+                                      force=(49.0, 49.0, 0.0)))
+    assert band_findings(short) == [] and band_findings(ramp) == []
+    press = load_two_input(PRESS).motions
+    assert band_findings(press["dwell_press"]) == []          # 20 kN ramped to 0 at 100 mm
+    assert "8000 N" in band_findings(press["drawing"])[0]     # 8 kN up to the dwell's 100 mm
+
+
+def test_the_engaged_cells_follow_the_switches_periodically():
+    t = (np.arange(100) + 0.5) * 0.005
+    events = ({"time_s": 0.1, "force_N": -49.0}, {"time_s": 0.3, "force_N": 0.0},
+              {"time_s": 0.45, "force_N": -6.5})
+    # before the first switch the state after the last (-6.5 N: a stick) holds
+    on = simulated_engaged(SimpleNamespace(events=events), 0.5, n=100)
+    assert np.array_equal(on, (t < 0.3) | (t > 0.45))
+    assert spans(on, 0.5) == [pytest.approx((0.45, 0.8))]       # across the cycle's end
+    on = simulated_engaged(SimpleNamespace(events=events[:2]), 0.5, n=100)
+    assert np.array_equal(on, (t > 0.1) & (t < 0.3))
+    assert spans(on, 0.5) == [pytest.approx((0.1, 0.3))]
+    assert simulated_engaged(SimpleNamespace(events=()), 0.5) is None
+
+
+def _sim(off: float):
+    """A run of the lift whose load is engaged from its start to ``off`` [s] (the output at
+    59.9956 mm after 200 ms), the rest released."""
+    t = 1.0 + np.arange(500) * 1e-3
+    u = np.where(t - 1.0 < 0.2, 0.3 * (t - 1.0), 0.0599956)
+    events = ({"time_s": 0.0, "force_N": -49.0}, {"time_s": off, "force_N": 0.0})
+    return SimpleNamespace(period=0.5, t=t, u=u, servo_torque=np.full(500, 0.6752),
+                           integrals=None, load_switches=SimpleNamespace(events=events))
+
+
+def test_the_warning_names_the_span_the_position_and_the_servo_rms(lift):
+    analysis = SimpleNamespace(name="lift",
+                               hybrid={"servo": SimpleNamespace(torque_rms=0.5217)})
+    assert engaged_warning(_sim(0.2), analysis, lift) == ()           # as designed
+    assert engaged_warning(_sim(0.2 + 0.9 * ENGAGED_SHARE * 0.5), analysis, lift) == ()
+    (w,) = engaged_warning(_sim(0.2847), analysis, lift)
+    assert w.startswith("load [lift]: the process load stays engaged where the design has "
+                        "it released, 84.7 ms of the 500 ms cycle")
+    assert "200 ... 284.7 ms (the output at 59.9956 ... 59.9956 mm, 4.4 um from the band's " \
+        "end 60 mm" in w
+    assert "engaged 284.7 ms a cycle against the design's 200 ms" in w
+    assert "the servo's RMS torque is 0.6752 N m against the inverse analysis' 0.5217 N m" in w
+    no_load = replace(lift, load=None)
+    assert engaged_warning(_sim(0.2847), analysis, no_load) == ()
+
+
+def test_the_five_bar_dc_run_warns_in_stdout_summary_and_report(tmp_path, capsys):
+    out = tmp_path / "fb"
+    assert main(["two-input", str(FIVE_BAR), "--simulate", "3", "--drive", "dc",
+                 "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "load [lift]: the process load stays engaged where the design has it released" \
+        in text
+    assert "warning: load: the load band ends at x = 60 mm with 49 N" in text
+    m = json.loads((out / "summary.json").read_text())["motions"]["lift"]
+    (w,) = [w for w in m["simulation"]["warnings"] if w.startswith("load [lift]")]
+    assert "200 ... 284." in w and "from the band's end 60 mm" in w
+    assert any(f.startswith("load: the load band ends at x = 60 mm") for f in m["warnings"])
+    assert "the process load stays engaged where the design has it released" in (
+        out / "report.html").read_text()
