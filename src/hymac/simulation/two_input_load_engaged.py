@@ -109,8 +109,8 @@ def engaged_warning(sim, analysis, spec) -> tuple:
     design_rms = getattr(hybrid.get("servo"), "torque_rms", None)
     effect = (f"; the servo's RMS torque is {rms:.4g} N m against the inverse analysis' "
               f"{design_rms:.4g} N m" if design_rms is not None else "")
-    return (f"load [{analysis.name}]: the process load stays engaged where the design has it "
-            f"released, {extra.sum() * h * 1e3:.4g} ms of the {period * 1e3:.4g} ms cycle "
+    return (f"load: the process load of motion {analysis.name} stays engaged where the "
+            f"design has it released, {extra.sum() * h * 1e3:.4g} ms of the {period * 1e3:.4g} ms cycle "
             f"(more than {ENGAGED_SHARE:.0%}): {'; '.join(parts) or 'short spans'}; engaged "
             f"{on_sim * 1e3:.4g} ms a cycle against the design's {on_design * 1e3:.4g} ms: "
             "the output lags the design and stays inside the load's band, and the part "

@@ -77,8 +77,8 @@ def test_the_warning_names_the_span_the_position_and_the_servo_rms(lift):
     assert engaged_warning(_sim(0.2), analysis, lift) == ()           # as designed
     assert engaged_warning(_sim(0.2 + 0.9 * ENGAGED_SHARE * 0.5), analysis, lift) == ()
     (w,) = engaged_warning(_sim(0.2847), analysis, lift)
-    assert w.startswith("load [lift]: the process load stays engaged where the design has "
-                        "it released, 84.7 ms of the 500 ms cycle")
+    assert w.startswith("load: the process load of motion lift stays engaged where the "
+                        "design has it released, 84.7 ms of the 500 ms cycle")
     assert "200 ... 284.7 ms (the output at 59.9956 ... 59.9956 mm, 4.4 um from the band's " \
         "end 60 mm" in w
     assert "engaged 284.7 ms a cycle against the design's 200 ms" in w
@@ -92,12 +92,13 @@ def test_the_five_bar_dc_run_warns_in_stdout_summary_and_report(tmp_path, capsys
     assert main(["two-input", str(FIVE_BAR), "--simulate", "3", "--drive", "dc",
                  "--out", str(out)]) == 0
     text = capsys.readouterr().out
-    assert "load [lift]: the process load stays engaged where the design has it released" \
-        in text
+    assert "load: the process load of motion lift stays engaged where the design has it " \
+        "released" in text
     assert "warning: load: the load band ends at x = 60 mm with 49 N" in text
     m = json.loads((out / "summary.json").read_text())["motions"]["lift"]
-    (w,) = [w for w in m["simulation"]["warnings"] if w.startswith("load [lift]")]
+    (w,) = [w for w in m["simulation"]["warnings"]
+            if w.startswith("load: the process load of motion lift")]
     assert "200 ... 284." in w and "from the band's end 60 mm" in w
     assert any(f.startswith("load: the load band ends at x = 60 mm") for f in m["warnings"])
-    assert "the process load stays engaged where the design has it released" in (
-        out / "report.html").read_text()
+    assert "the process load of motion lift stays engaged where the design has it " \
+        "released" in (out / "report.html").read_text()
