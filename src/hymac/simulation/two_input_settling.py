@@ -164,7 +164,8 @@ class TurnFigures:
     servo_peak_jitter : float
         The ac cascade's held servo torque: its largest change over one current-loop
         sample beside the peak sample, the most the peak moves when the sampling grid
-        shifts by up to a sample (module docstring, *Jitter*); 0 for the others. [N m]
+        shifts by up to a sample (module docstring, *Jitter*); the dc model's: the located
+        peak's interpolation bound (:func:`located_bound`); 0 for the ideal model. [N m]
     output_error_jitter : float
         The ac cascade's ``|u - u_design|``: its largest change over one position-loop
         period beside its largest sample (module docstring, *Jitter*); 0 for the others. [m]
