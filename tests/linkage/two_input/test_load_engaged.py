@@ -102,3 +102,14 @@ def test_the_five_bar_dc_run_warns_in_stdout_summary_and_report(tmp_path, capsys
     assert any(f.startswith("load: the load band ends at x = 60 mm") for f in m["warnings"])
     assert "the process load of motion lift stays engaged where the design has it " \
         "released" in (out / "report.html").read_text()
+
+
+def test_the_ideal_five_bar_reaches_the_band_s_end_and_does_not_warn():
+    """The ideal torque sources lead the design: the output reaches 60 mm at 194.8 ms and
+    the load is released there (audit13's summary) -- no warning, and the same run's
+    switches say why."""
+    import hymac
+    r = hymac.simulate_machine(FIVE_BAR, "lift", drive="ideal", cycles=3)
+    assert not [w for w in r.warnings if w.startswith("load: the process load of motion")]
+    ends = [e for e in r.load_switches.events if e["force_N"] == 0.0]
+    assert ends and ends[0]["position_m"] == pytest.approx(0.06, abs=1e-12)
