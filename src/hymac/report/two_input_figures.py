@@ -467,7 +467,11 @@ def simulation(m, sim):
     ser = pk.series if pk is not None else {"t": sim.t, "q1": sim.q1, "u": sim.u,
                                             "u_design": sim.u_design, "w1": sim.w1,
                                             "T2": sim.servo_torque, **(sim.electrical or {})}
-    ts = (ser["t"] - sim.t[0]) * 1e3
+    # the time axis from the turn's start, as the power-flow figure's (the ac energy
+    # balance's span); the cycle's start where the run has no turn (an ac run's crank
+    # slips ahead of the design period: from the cycle's start the turn began at < 0)
+    t0 = float(sim.t[0]) if pk is None else float(pk.start)
+    ts = (ser["t"] - t0) * 1e3
     axes[0].plot(ts, ser["u"] * 1e3, label="output simulated")
     axes[0].plot(ts, ser["u_design"] * 1e3, "k--", lw=1,
                  label="output designed (at the crank phase)")
@@ -495,7 +499,7 @@ def simulation(m, sim):
     if pk is not None:          # the printed peak, marked and labelled
         from hymac.report.exact_series import PeakPoint
         e = pk.servo_torque.peak
-        mark = PeakPoint(e.time - float(sim.t[0]), e.value, e.obtained,
+        mark = PeakPoint(e.time - t0, e.value, e.obtained,
                          end="max" if e is pk.servo_torque.max else "min",
                          sampling=e.sampling)
         lo, hi = float(np.min(ser["T2"])), float(np.max(ser["T2"]))
@@ -503,7 +507,7 @@ def simulation(m, sim):
     # the electrical panels: the same turn's where the series hold them, else the cycle's
     # samples (drawn where they fall in the turn)
     turn = dc and all(k in ser for k in sim.electrical)
-    el, te = (ser, ts) if turn else (sim.electrical, (sim.t - sim.t[0]) * 1e3)
+    el, te = (ser, ts) if turn else (sim.electrical, (sim.t - t0) * 1e3)
     if dc and sim.model == "ac":
         # the command under the current, thin: at every current-loop sample its ripple (the
         # velocity feed-forward held over the position clock) would hide the current
@@ -526,16 +530,15 @@ def simulation(m, sim):
     at = None if pk is None else recorded_at(pk.servo_torque.peak.sampling) or "every step"
     span = (None if pk is None else
             f"crank turn {pk.turn} at {at} ({(pk.end - pk.start) * 1e3:.1f} ms)")
+    # the label in lines that fit the figure's width (in one, the ideal run's ran off it)
     if pk is None:
-        axes[-1].set_xlabel("t within the cycle [ms] (every panel: the cycle's samples)")
-    elif dc:
-        axes[-1].set_xlabel("t from the last cycle's start [ms]\n(every panel: " + span +
-                            ",\nthe span of the printed peaks; the printed peak marked"
-                            + (")" if turn else "; currents and voltages: the cycle's "
-                               "samples)"))
+        axes[-1].set_xlabel("t from the last cycle's start [ms]\n(every panel: the cycle's "
+                            "samples)")
     else:
-        axes[-1].set_xlabel(f"t from the last cycle's start [ms]\n(every panel: {span}, "
-                            "the span of the printed peaks; the peak marked)")
+        axes[-1].set_xlabel("t from the last crank turn's start [ms]\n(every panel: " + span
+                            + ",\nthe span of the printed peaks; the printed peak marked"
+                            + (")" if turn or not dc else
+                               ";\ncurrents and voltages: the cycle's samples)"))
     model = {"ac": "PMSM cascade + induction motor", "dc": "dc motors"}.get(sim.model,
                                                                            "torque sources")
     fig.suptitle(f"{m.name}: closed loop ({model}), output error "

@@ -154,10 +154,10 @@ def test_the_ac_figure_draws_the_every_sample_peak():
 
 def _every_panel_spans_the_turn(fig, sim):
     """Every panel of the simulation figure shows the last crank turn: one x range, the
-    turn's ``[start, end]`` from the last cycle's start [ms], and each curve drawn over
-    all of it (none over the cycle's samples)."""
+    turn's ``[0, end - start]`` from the turn's start [ms] (as the power-flow figure's),
+    and each curve drawn over all of it (none over the cycle's samples)."""
     pk = sim.peaks
-    span = ((pk.start - sim.t[0]) * 1e3, (pk.end - sim.t[0]) * 1e3)
+    span = (0.0, (pk.end - pk.start) * 1e3)
     assert len(fig.axes) == (5 if sim.electrical is not None else 3)
     for ax in fig.axes:
         assert ax.get_xlim() == pytest.approx(span, rel=0, abs=1e-9)
