@@ -259,14 +259,14 @@ def main_from_args(args) -> int:
     out.mkdir(parents=True, exist_ok=True)
     summary = result.summary()
     # --simulate: the last cycle's time series and the summary's simulation entry per motion
-    from hymac.simulation.two_input_output import drive_columns, simulation_columns, \
-        simulation_summary
+    # the run's files: written here, named in the summary and listed in the report, one list
+    from hymac.simulation.two_input_output import simulation_files, simulation_summary
+    sim_files = {name: simulation_files(name, sim) for name, sim in sims.items()}
     for name, sim in sims.items():
-        write_csv(out / f"{name}-simulation.csv", simulation_columns(sim))
-        files = {k: write_csv(out / f"{name}-{k}.csv", c).name
-                 for k, c in drive_columns(sim).items()}
-        summary["motions"][name]["simulation"] = simulation_summary(
-            sim, f"{name}-simulation.csv", files)
+        files = {k: write_csv(out / f.name, f.columns).name
+                 for k, f in sim_files[name].items()}
+        csv = files.pop("simulation")
+        summary["motions"][name]["simulation"] = simulation_summary(sim, csv, files)
     write_json(out / "summary.json", summary)
     for name, m in result.motions.items():
         write_csv(out / f"{name}.csv", m.columns())
@@ -304,7 +304,7 @@ def main_from_args(args) -> int:
     from hymac.pages.render import command_line
     from hymac.report.two_input_page import write_two_input_report
     write_two_input_report(out, result, pngs, sims, command_line(args),
-                           figures_skipped=args.no_figures)
+                           figures_skipped=args.no_figures, files=sim_files)
     print(_table(result))
     for name, sim in sims.items():
         print(f"simulated {name} ({sim.model} drives, {_last_of(sim.cycles)}): "

@@ -13,7 +13,8 @@ from hymac.pages import (Column, DataFile, Figure, Finding, Report, Section, Tab
 from hymac.pages.render import write_report
 from hymac.analysis.two_input import RATIO_DEFINITION
 from hymac.results.figures import drive_figures
-from hymac.simulation.two_input_output import integration_summary, sampling_text
+from hymac.simulation.two_input_output import integration_summary, sampling_text, \
+    simulation_files
 
 __all__ = ["two_input_report", "write_two_input_report", "FIGURE_CAPTIONS", "simulation_content"]
 
@@ -217,7 +218,7 @@ def simulation_content(s) -> list:
 
 
 def two_input_report(result, figures=(), sims=None, reproduce: str = "",
-                     figures_skipped: bool = False) -> Report:
+                     figures_skipped: bool = False, files=None) -> Report:
     """The report of a :func:`hymac.analysis.two_input.analyse_two_input` result.
 
     Parameters
@@ -230,8 +231,14 @@ def two_input_report(result, figures=(), sims=None, reproduce: str = "",
         The command line that reproduces the run.
     figures_skipped : bool
         Written without figures or animations (``--no-figures``): the report says so.
+    files : dict or None
+        ``{motion: simulation_files(motion, sim)}`` of the CSV files the runs wrote
+        (:func:`~hymac.simulation.two_input_output.simulation_files`, the list the command
+        writes and ``summary.json`` names); None: that function's of ``sims``.
     """
     sims = sims or {}
+    files = files if files is not None else {n: simulation_files(n, s)
+                                             for n, s in sims.items()}
     sections, verdicts, ratios = [], [], []
     for name, m in result.motions.items():
         c = m.comparison()
@@ -275,19 +282,20 @@ def two_input_report(result, figures=(), sims=None, reproduce: str = "",
     data += [DataFile(f"{n}.csv", f"{n}: time histories, the unit in the column name")
              for n in result.motions]
     data += [DataFile(f"{n}-animation.gif", f"{n}: the mechanism animated") for n in result.motions]
-    data += [DataFile(f"{n}-simulation.csv", f"{n}: the closed loop's last simulated cycle, "
-                                             "the unit in the column name") for n in sims]
+    data += [DataFile(f.name, f"{n}: {f.description}") for n, fs in files.items()
+             for f in fs.values()]
     return Report("two-input", machine.name, reproduce=reproduce, config=machine.source,
                   verdict=verdict, findings=[skipped_figures_note()] if figures_skipped else [],
                   sections=sections, data=data)
 
 
 def write_two_input_report(out, result, figures=(), sims=None, reproduce: str = "",
-                           figures_skipped: bool = False) -> Path:
+                           figures_skipped: bool = False, files=None) -> Path:
     """Write ``report.html`` of ``hymac two-input`` into ``out`` (and refresh the indexes);
-    ``figures_skipped``: without figures (``--no-figures``), saying so."""
-    return write_report(two_input_report(result, figures, sims, reproduce, figures_skipped),
-                        out)
+    ``figures_skipped``: without figures (``--no-figures``), saying so; ``files``: the
+    runs' CSV files (:func:`two_input_report`)."""
+    return write_report(two_input_report(result, figures, sims, reproduce, figures_skipped,
+                                         files), out)
 
 
 def _interpolation_content(bound: dict):

@@ -25,6 +25,8 @@ schema, or why a motor has none), ``energy_per_cycle`` (``drive_energy``) and ``
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from hymac.results.figures import drive_figures
@@ -34,7 +36,16 @@ from hymac.results.figures import drive_figures
 ENERGY_SPAN = "the last design period (the model's own record)"
 
 __all__ = ["simulation_columns", "simulation_summary", "sampling_text", "integration_summary",
-           "drive_columns", "electrical_rule"]
+           "drive_columns", "electrical_rule", "simulation_files", "SimulationFile",
+           "FILE_CONTENTS"]
+
+#: What each CSV file of a run holds, by its kind (the name's suffix ``<motion>-<kind>.csv``).
+FILE_CONTENTS = {"simulation": "the closed loop's last simulated cycle, the unit in the "
+                               "column name",
+                 "thermal": "the ac drives' winding and housing temperatures at the end of "
+                            "each recorded cycle",
+                 "energy": "the ac drives' electrical powers, dc-bus flows and voltages "
+                           "over the last cycle"}
 
 
 def sampling_text(sim) -> str:
@@ -97,6 +108,29 @@ def drive_columns(sim) -> dict:
             out["thermal"] = cols
     if getattr(sim, "energy_per_cycle", None) is not None:
         out["energy"] = energy_columns(sim.energy_per_cycle)
+    return out
+
+
+class SimulationFile(NamedTuple):
+    """One CSV file of a run: its ``name`` (in the output folder), what it holds
+    (``description``, :data:`FILE_CONTENTS`) and its ``columns`` (units in the names)."""
+
+    name: str
+    description: str
+    columns: dict
+
+
+def simulation_files(motion: str, sim) -> dict:
+    """``{kind: SimulationFile}`` of every CSV file the run ``sim`` of ``motion`` writes:
+    ``simulation`` (:func:`simulation_columns`) and, the ac model, ``thermal`` and
+    ``energy`` (:func:`drive_columns`).  The one list of a run's files: ``hymac two-input``
+    writes them (the manifest lists what was written), ``summary.json`` names them
+    (``csv``, ``files``: :func:`simulation_summary`) and the report's "Data of this run"
+    shows them."""
+    out = {"simulation": SimulationFile(f"{motion}-simulation.csv",
+                                        FILE_CONTENTS["simulation"], simulation_columns(sim))}
+    for kind, cols in drive_columns(sim).items():
+        out[kind] = SimulationFile(f"{motion}-{kind}.csv", FILE_CONTENTS[kind], cols)
     return out
 
 
