@@ -234,6 +234,11 @@ class SimulationResult:
         The RMS torques, energies, quadrant shares, currents and voltages of the same turn
         at every step (:mod:`hymac.simulation.two_input_integrals`), when ``run_machine``
         ran: the figures printed of the run.
+    inertias : tuple of float or None
+        ``(J1, J2)``, the inertias the run's equations of motion add on the two cranks
+        (``J n^2`` of each drive: the machine's drive inertia, on crank 1 with the
+        flywheel, on an ac run with the catalogue motors' rotors); on the motor shafts
+        ``J / n^2``. [kg m^2]
     """
 
     t: np.ndarray
@@ -269,6 +274,7 @@ class SimulationResult:
     load_switches: LoadSwitches | None = None
     peaks: object = None
     integrals: object = None
+    inertias: tuple | None = None
 
     @property
     def servo_peak_torque(self) -> float:
@@ -1045,7 +1051,8 @@ def _result(setup: LoopSetup, out, T1, T2, integrator="rk4", evaluations=None,
                   motor_torque=np.asarray(T1, float),
                   speed_fluctuation=float((w_hi - w_lo) / mean), tracking_error=float(track),
                   terms=terms, table_error=err, q2_command=q2c,
-                  reductions=(float(ctrl[3]), float(ctrl[4])), cycles=setup.cycles,
+                  reductions=(float(ctrl[3]), float(ctrl[4])),
+                  inertias=(float(ctrl[5]), float(ctrl[6])), cycles=setup.cycles,
                   steps=setup.steps, period=setup.period, integrator=integrator,
                   evaluations=evaluations, warnings=warnings)
     return _build(SimulationResult, _RESULT_FIELDS, fields)

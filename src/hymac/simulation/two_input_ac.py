@@ -611,6 +611,7 @@ def _result(setup: ACSetup, out, log, limits, energy) -> SimulationResult:
                             float((w1.max() - w1.min()) / w1.mean()),
                             float(np.max(np.abs(u - ud))), "exact",
                             q2_command=log[:, 0], reductions=(p[D.N1], p[D.N2]),
+                            inertias=(float(p[D.J1]), float(p[D.J2])),
                             cycles=setup.cycles, steps=setup.n * setup.substeps,
                             period=b.period, model="ac", electrical=electrical, energy=energy,
                             warnings=_warnings(setup, te, t2, p[D.N2] * w2, limits)

@@ -503,6 +503,7 @@ def dc_result(setup, out, tt, u, v2, q2c, energy, drives: dict,
                             float((w1.max() - w1.min()) / w1.mean()),
                             float(np.max(np.abs(u - ud))), "exact",
                             q2_command=q2c, reductions=(p[K.N1], p[K.N2]),
+                            inertias=(float(p[K.J1]), float(p[K.J2])),
                             cycles=setup.cycles, steps=setup.steps, period=b.period,
                             model="dc", electrical=electrical, energy=energy,
                             warnings=_warnings(setup.drives, t2, p[K.N2] * w2, v2)

@@ -10,10 +10,11 @@ against its command, ``constant_speed_fluctuation`` ``(max - min) / mean`` of th
 constant-speed crank's speed (the name of the closed-loop studies), and for the dc model the
 energy balance with the names of the drives' (``electrical_J``, ``copper_J``,
 ``friction_J``, ``load_work_J``, ``kinetic_change_J``, ``magnetic_change_J``,
-``closure_J``; the ac model adds ``iron_J``).  The ac model's ``currents_A``: the servo's
-``i_q`` in dq peak values (min, max) with the phase current's RMS
-``sqrt(mean(i_q^2 + i_d^2) / 2)``, the induction motor's stator RMS current of the slip
-model.  The output error is ``output_error_m`` (``hymac simulate`` says
+``closure_J``; the ac model adds ``iron_J``).  ``currents_A`` names each figure's quantity
+(:data:`CURRENT_KEYS`): the ac servo's ``i_q`` in dq peak values (``iq_min_A``,
+``iq_max_A``) with the phase current's RMS ``sqrt(mean(i_q^2 + i_d^2) / 2)``
+(``phase_rms_A``), the induction motor's stator RMS current of the slip model
+(``stator_*``), a dc motor's armature current (``armature_*``).  The output error is ``output_error_m`` (``hymac simulate`` says
 ``slider_error_m`` for its slider and ``output_error_rad`` for a rocker: the output's error
 in the output's unit).
 
@@ -37,7 +38,7 @@ ENERGY_SPAN = "the last design period (the model's own record)"
 
 __all__ = ["simulation_columns", "simulation_summary", "sampling_text", "integration_summary",
            "drive_columns", "electrical_rule", "simulation_files", "SimulationFile",
-           "FILE_CONTENTS"]
+           "FILE_CONTENTS", "CURRENT_KEYS"]
 
 #: What each CSV file of a run holds, by its kind (the name's suffix ``<motion>-<kind>.csv``).
 FILE_CONTENTS = {"simulation": "the closed loop's last simulated cycle, the unit in the "
@@ -111,6 +112,19 @@ def drive_columns(sim) -> dict:
     return out
 
 
+#: What the simulated inertia on each motor's shaft holds, by model (``inertia_obtained``):
+#: the run's own, ``J / n^2`` of the inertia its equations of motion carry on the crank.
+_SIMULATED = "as simulated (the run's inertia on the crank / reduction^2): "
+_INERTIA = {m: {"servo": _SIMULATED + "[servo_drive].inertia" + rotor,
+                "constant_speed_motor": _SIMULATED + "[constant_speed_drive].inertia + the "
+                                                     "flywheel" + other}
+            for m, rotor, other in (
+                ("ideal", "", ""), ("dc", "", ""),
+                ("ac", " + the catalogue PMSM's rotor", " (at its reduction) + an induction "
+                                                         "motor's catalogue rotor + "
+                                                         "[constant_drive].flywheel"))}
+
+
 class SimulationFile(NamedTuple):
     """One CSV file of a run: its ``name`` (in the output folder), what it holds
     (``description``, :data:`FILE_CONTENTS`) and its ``columns`` (units in the names)."""
@@ -162,12 +176,17 @@ def simulation_summary(sim, csv_name: str, files: dict | None = None) -> dict:
         both = (f"extremes: {pk.sampling}; RMS, energies and quadrants: "
                 f"{ig.obtained if ig is not None else sampling}")
     whole = {} if ig is None else {"servo": ig.servo, "constant_speed_motor": ig.motor}
+    # the inertia the run carried on each crank, on the motor's shaft (J / n^2)
+    j1, j2 = getattr(sim, "inertias", None) or (None, None)
     figs = {key: drive_figures(sim.t, torque, n * w, periodic=True, period=sim.period,
                                sampling=both, extremes=ext[key],
+                               inertia=None if j is None else j / (n * n),
+                               inertia_obtained=None if j is None else _INERTIA[sim.model][key],
                                integrals=(whole[key].to_integrals(ig.obtained)
                                           if key in whole else None)).to_dict()
-            for key, torque, n, w in (("servo", sim.servo_torque, n2, sim.w2),
-                                      ("constant_speed_motor", sim.motor_torque, n1, sim.w1))}
+            for key, torque, n, w, j in (("servo", sim.servo_torque, n2, sim.w2, j2),
+                                         ("constant_speed_motor", sim.motor_torque, n1,
+                                          sim.w1, j1))}
     if ig is not None:
         for key in figs:
             figs[key]["obtained"]["duration_s"] = float(ig.duration)
@@ -195,25 +214,23 @@ def simulation_summary(sim, csv_name: str, files: dict | None = None) -> dict:
                              "obtained": obtained if pk is None else f"sampled: {pk.sampling}"}
     out["constant_speed_fluctuation"] = float(sim.speed_fluctuation)
     if ig is not None and ig.currents:
-        out["currents_A"] = {side: {k: float(c[k]) for k in ("min", "max", "rms")}
-                             for side, c in ig.currents.items()}
+        out["currents_A"] = _named_currents(sim, ig.currents)
         if ig.voltages:
             out["voltages_V"] = {side: {k: float(v[k]) for k in ("min", "max")}
                                  for side, v in ig.voltages.items()}
     elif sim.model == "ac":
         e = sim.electrical
         iq, i1 = e["iq"], e.get("stator_current1", e.get("current1"))
-        out["currents_A"] = {
-            "constant_speed_motor": {"min": float(i1.min()), "max": float(i1.max()),
-                                     "rms": float(np.sqrt(np.mean(i1 ** 2)))},
-            "servo": {"min": float(iq.min()), "max": float(iq.max()),
-                      "rms": float(np.sqrt(np.mean((iq ** 2 + e["id"] ** 2) / 2.0)))}}
+        out["currents_A"] = _named_currents(sim, {
+            "constant_speed_motor": {"min": i1.min(), "max": i1.max(),
+                                     "rms": np.sqrt(np.mean(i1 ** 2))},
+            "servo": {"min": iq.min(), "max": iq.max(),
+                      "rms": np.sqrt(np.mean((iq ** 2 + e["id"] ** 2) / 2.0))}})
     elif sim.electrical is not None:
         e = sim.electrical
-        out["currents_A"] = {k: {"min": float(np.min(e[c])), "max": float(np.max(e[c])),
-                                 "rms": float(np.sqrt(np.mean(e[c] ** 2)))}
-                             for k, c in (("constant_speed_motor", "current1"),
-                                          ("servo", "current2"))}
+        out["currents_A"] = _named_currents(sim, {
+            k: {"min": np.min(e[c]), "max": np.max(e[c]), "rms": np.sqrt(np.mean(e[c] ** 2))}
+            for k, c in (("constant_speed_motor", "current1"), ("servo", "current2"))})
         out["voltages_V"] = {k: {"min": float(np.min(e[c])), "max": float(np.max(e[c]))}
                              for k, c in (("constant_speed_motor", "voltage1"),
                                           ("servo", "voltage2"))}
@@ -239,6 +256,26 @@ def simulation_summary(sim, csv_name: str, files: dict | None = None) -> dict:
     if sim.warnings:
         out["warnings"] = list(sim.warnings)
     return out
+
+
+#: The summary's names of a motor's current figures, each saying its quantity: the
+#: PMSM's ``i_q`` [A peak, dq] extremes and its phase current's RMS
+#: ``sqrt(mean(i_q^2 + i_d^2) / 2)``; the induction motor's stator current [A RMS] (the
+#: slip model's), its extremes and its RMS over the turn; a dc motor's armature current.
+CURRENT_KEYS = {"pmsm": ("iq_min_A", "iq_max_A", "phase_rms_A"),
+                "induction": ("stator_min_A", "stator_max_A", "stator_rms_A"),
+                "armature": ("armature_min_A", "armature_max_A", "armature_rms_A")}
+
+
+def _named_currents(sim, currents: dict) -> dict:
+    """``currents_A`` of the summary: ``{side: {"min", "max", "rms"}}`` under the names of
+    :data:`CURRENT_KEYS` for each side's motor."""
+    e = sim.electrical or {}
+    kind = {"servo": "pmsm" if sim.model == "ac" else "armature",
+            "constant_speed_motor": "induction" if "stator_current1" in e else "armature"}
+    return {side: {name: float(c[k]) for name, k in zip(CURRENT_KEYS[kind[side]],
+                                                         ("min", "max", "rms"))}
+            for side, c in currents.items()}
 
 
 def electrical_rule(ig) -> str:
