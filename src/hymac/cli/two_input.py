@@ -159,7 +159,37 @@ def _plan(args, machine):
                         bus_capacitance=args.bus_capacitance,
                         chopper_ratio=args.chopper_ratio)
     except InputError as e:
+        if e.field in _MISSING_MOTOR and e.value is None:
+            raise _missing_motor(e.field, args, machine) from None
         raise _option_error(e, args) from None
+
+
+#: An ac run without a motor for a side: (option, TOML table and key, what it is, the
+#: key of :func:`~hymac.studies.two_input_drive_sizing.suggested_ac_motors`).
+_MISSING_MOTOR = {"servo_drive": ("--servo-motor", "[servo] motor", "the servo's PMSM",
+                                  "servo"),
+                  "constant_drive": ("--constant-motor", "[constant_drive] motor",
+                                     "the constant-speed crank's induction motor",
+                                     "constant")}
+
+
+def _missing_motor(field, args, machine):
+    """The user's error of ``--drive ac`` without a motor for one side: the option or the
+    TOML key to give, with a motor of the bundled catalogue that passes the sizing's
+    static checks on the machine's first motion (none named where the check fails)."""
+    option, key, what, side = _MISSING_MOTOR[field]
+    try:
+        from hymac.studies.two_input_drive_sizing import suggested_ac_motors
+        console.progress("two-input", args.quiet)("choosing an example motor for the message")
+        name = suggested_ac_motors(machine)[side]
+    except InputError:
+        name = None
+    example = (f'; e.g. {option} "{name}" (of the bundled catalogue, it passes the sizing\'s '
+               "static checks on this machine)" if name else "")
+    return InputError(option, None, f"--drive ac needs {what} by its catalogue name: give "
+                      f"{option} NAME or {key} = NAME in the machine's TOML{example}; "
+                      "`hymac two-input-size` chooses both motors and confirms them in the "
+                      "ac simulation")
 
 
 def _option_error(e, args):

@@ -515,3 +515,26 @@ def size_two_input_drives(machine, catalogue: DriveCatalogue,
         out.sizings[name], out.walks[name] = size_two_input_arrangement(
             machine, a, catalogue, rules, cycles, bus)
     return out
+
+
+def suggested_ac_motors(machine, motion: str | None = None, points: int = 120) -> dict:
+    """A catalogue motor for each side of an ac run of ``machine`` that passes the
+    sizing's static checks (:func:`two_input_parts`, no simulation): ``{"servo": the
+    cheapest passing PMSM directly on the [servo_drive].reduction's shaft, "constant":
+    the induction motor chosen for the constant-speed crank}``, either None where none
+    passes.  ``motion``: the one analysed (None: the machine's first); ``points``: its
+    points.  For an error's example (``hymac two-input --drive ac`` without motors); the
+    run's own choice is ``hymac two-input-size``'s (it confirms in the ac simulation)."""
+    from hymac.analysis.two_input import analyse_two_input
+    from hymac.drives.drive_catalogue import load_drive_catalogue
+
+    cat = load_drive_catalogue()
+    name = motion or next(iter(machine.motions))
+    a = analyse_two_input(machine, [name], points).motions[name]
+    fixed, _ = two_input_parts(machine, a, cat, check_rules(DriveSizingRules(
+        belt_efficiency=1.0)), thermal=False)
+    direct = [int(m) for m, g in fixed.combos.order if int(g) == 0]
+    k = fixed.constant
+    return {"servo": fixed.combos.servos[direct[0]] if direct else None,
+            "constant": (cat.inductions[int(k.chosen[0])].name
+                         if k is not None and k.chosen is not None else None)}
