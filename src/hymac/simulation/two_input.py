@@ -995,8 +995,10 @@ def leverage_warning(setup: LoopSetup, tt, held, fed) -> tuple:
     if not bad.any():
         return ()
     t_rel = np.asarray(tt, float)[bad] - (setup.cycles - 1) * setup.period
-    return (f"load: at {int(bad.sum())} samples of a stick ({t_rel[0] * 1e3:.6g} ... "
-            f"{t_rel[-1] * 1e3:.6g} ms) the constant-speed crank had no leverage on the "
+    n = int(bad.sum())
+    where = (f"at 1 sample of a stick ({t_rel[0] * 1e3:.6g} ms)" if n == 1 else
+             f"at {n} samples of a stick ({t_rel[0] * 1e3:.6g} ... {t_rel[-1] * 1e3:.6g} ms)")
+    return (f"load: {where} the constant-speed crank had no leverage on the "
             "output (u1 (A^-1 J^T)_1 <= 0): the stick held the output without the "
             "servo's load feed-forward",)
 
