@@ -46,7 +46,8 @@ FILE_CONTENTS = {"simulation": "the closed loop's last simulated cycle, the unit
                  "thermal": "the ac drives' winding and housing temperatures at the end of "
                             "each recorded cycle",
                  "energy": "the ac drives' electrical powers, dc-bus flows and voltages "
-                           "over the last cycle"}
+                           "over the span of summary.json's energy_per_cycle (its "
+                           "obtained)"}
 
 
 def sampling_text(sim) -> str:
