@@ -235,6 +235,11 @@ class SimulationResult:
         The RMS torques, energies, quadrant shares, currents and voltages of the same turn
         at every step (:mod:`hymac.simulation.two_input_integrals`), when ``run_machine``
         ran: the figures printed of the run.
+    inertias : tuple of float or None
+        ``(J1, J2)``, the inertias the run's equations of motion add on the two cranks
+        (``J n^2`` of each drive: the machine's drive inertia, on crank 1 with the
+        flywheel, on an ac run with the catalogue motors' rotors); on the motor shafts
+        ``J / n^2``. [kg m^2]
     """
 
     t: np.ndarray
@@ -270,6 +275,7 @@ class SimulationResult:
     load_switches: LoadSwitches | None = None
     peaks: object = None
     integrals: object = None
+    inertias: tuple | None = None
 
     @property
     def servo_peak_torque(self) -> float:
@@ -990,8 +996,10 @@ def leverage_warning(setup: LoopSetup, tt, held, fed) -> tuple:
     if not bad.any():
         return ()
     t_rel = np.asarray(tt, float)[bad] - (setup.cycles - 1) * setup.period
-    return (f"load: at {int(bad.sum())} samples of a stick ({t_rel[0] * 1e3:.6g} ... "
-            f"{t_rel[-1] * 1e3:.6g} ms) the constant-speed crank had no leverage on the "
+    n = int(bad.sum())
+    where = (f"at 1 sample of a stick ({t_rel[0] * 1e3:.6g} ms)" if n == 1 else
+             f"at {n} samples of a stick ({t_rel[0] * 1e3:.6g} ... {t_rel[-1] * 1e3:.6g} ms)")
+    return (f"load: {where} the constant-speed crank had no leverage on the "
             "output (u1 (A^-1 J^T)_1 <= 0): the stick held the output without the "
             "servo's load feed-forward",)
 
@@ -1046,7 +1054,8 @@ def _result(setup: LoopSetup, out, T1, T2, integrator="rk4", evaluations=None,
                   motor_torque=np.asarray(T1, float),
                   speed_fluctuation=float((w_hi - w_lo) / mean), tracking_error=float(track),
                   terms=terms, table_error=err, q2_command=q2c,
-                  reductions=(float(ctrl[3]), float(ctrl[4])), cycles=setup.cycles,
+                  reductions=(float(ctrl[3]), float(ctrl[4])),
+                  inertias=(float(ctrl[5]), float(ctrl[6])), cycles=setup.cycles,
                   steps=setup.steps, period=setup.period, integrator=integrator,
                   evaluations=evaluations, warnings=warnings)
     return _build(SimulationResult, _RESULT_FIELDS, fields)
