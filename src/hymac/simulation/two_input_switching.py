@@ -160,8 +160,12 @@ def record_switch(events, count, t, kind, reg, u, F):
 
 
 def latest_switches(events, count):
-    """The rows of a ring written by :func:`record_switch`, in time order."""
+    """The rows of a ring written by :func:`record_switch`, in time order (a view of
+    ``events`` when it holds at most one: nothing to order, and the stable sort of a run
+    without a load's switches cost ~4 us of its fixed cost, README "Speed")."""
     rows = np.asarray(events)[:min(int(count[0]), len(events))]
+    if rows.shape[0] <= 1:
+        return rows
     return rows[np.argsort(rows[:, 0], kind="stable")]
 
 
