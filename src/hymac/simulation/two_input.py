@@ -399,8 +399,22 @@ def simulate_two_input(machine, analysis, flywheel_inertia: float | None = None,
 
 
 def _sample_times(setup: LoopSetup) -> np.ndarray:
-    """The instants [s] of the last cycle's samples (RK4's step ends ``keep``)."""
-    return (setup.cycles - 1) * setup.period + setup.keep * setup.h
+    """The instants [s] of the last cycle's samples (RK4's step ends ``keep``), a new
+    array each call: a copy of :func:`_times` when ``keep`` is :func:`_keep`'s own array
+    (then the instants depend only on the numbers in the key; the copy 0.4 us against
+    2.5 us for the two array operations, README "Speed")."""
+    keep = setup.keep
+    if keep is _keep(setup.steps, len(keep)):
+        return _times(setup.steps, len(keep), setup.cycles, setup.period, setup.h).copy()
+    return (setup.cycles - 1) * setup.period + keep * setup.h
+
+
+@functools.lru_cache(maxsize=64)
+def _times(steps: int, samples: int, cycles: int, period: float, h: float) -> np.ndarray:
+    """:func:`_sample_times` of the steps ``_keep(steps, samples)`` (read-only: copied)."""
+    t = (cycles - 1) * period + _keep(steps, samples) * h
+    t.flags.writeable = False
+    return t
 
 
 def _simulate_dop853(setup: LoopSetup, engine: str, tolerance: float,
@@ -412,10 +426,7 @@ def _simulate_dop853(setup: LoopSetup, engine: str, tolerance: float,
     ts = _sample_times(setup)
     t_end = setup.cycles * setup.period
     if engine == "numba" and setup.compiled is not None:
-        if integrator == "dopri5":
-            from hymac.simulation.two_input_dopri5 import FLOOR, max_attempts, run_adaptive
-        else:
-            from hymac.simulation.two_input_dop853 import FLOOR, max_attempts, run_adaptive
+        FLOOR, max_attempts, run_adaptive = _adaptive_kernel(integrator)
         prm, bodies, breaks, cc, fc, lpos, lforce, stroke = setup.compiled
         prm = loop_prm(prm)
         tab, tprm = _NO_TABLE
@@ -461,6 +472,25 @@ def _simulate_dop853(setup: LoopSetup, engine: str, tolerance: float,
     T = np.array([setup.torques(*z) for z in zip(out[:, 0], out[:, 2], out[:, 1], out[:, 3])])
     return _result(setup, out, T[:, 0], T[:, 1], f"{integrator} (scipy)", int(sol.nfev),
                    tolerance=tolerance)
+
+
+#: :func:`_adaptive_kernel`'s modules' ``(FLOOR, max_attempts, run_adaptive)`` by integrator.
+_ADAPTIVE: dict = {}
+
+
+def _adaptive_kernel(integrator: str) -> tuple:
+    """``(FLOOR, max_attempts, run_adaptive)`` of the compiled ``"dopri5"``
+    (:mod:`~hymac.simulation.two_input_dopri5`) or ``"dop853"``
+    (:mod:`~hymac.simulation.two_input_dop853`), imported at the first run that needs them
+    (the import statement of a loaded module cost ~1 us a run)."""
+    hit = _ADAPTIVE.get(integrator)
+    if hit is None:
+        if integrator == "dopri5":
+            from hymac.simulation import two_input_dopri5 as mod
+        else:
+            from hymac.simulation import two_input_dop853 as mod
+        hit = _ADAPTIVE[integrator] = (mod.FLOOR, mod.max_attempts, mod.run_adaptive)
+    return hit
 
 
 def _table(part, kernel_table, band):
