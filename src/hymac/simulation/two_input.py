@@ -645,7 +645,7 @@ def loop_setup(machine, analysis, flywheel_inertia=None, cycles=3, bandwidth=60.
     if not jf >= 0:
         raise InputError("flywheel_inertia", jf, "must be >= 0 kg m^2")
     J1, J2 = (cs.inertia + jf) * n1 * n1, sv.inertia * n2 * n2      # on the cranks
-    period = analysis.period
+    period = part.period
     k = part.t1_peak / (DROOP * part.w_nom * n1)    # [N m s/rad] motor
     jeff = part.m22_mean + J2
     kp, kd = jeff * bandwidth ** 2, 2.0 * damping * jeff * bandwidth    # on the crank
@@ -654,10 +654,13 @@ def loop_setup(machine, analysis, flywheel_inertia=None, cycles=3, bandwidth=60.
     control = np.array([part.q10, part.q20, part.w_nom, n1, n2, J1, J2, part.t1_mean, k, kp,
                         kd, 1.0 if state_ff else 0.0], float)
     keep = _keep(steps, samples)
-    y0 = np.array([part.q10, part.q20, part.w_nom, part.w20])
+    y0 = part.y0.copy()
     ff = _load_free(part, analysis.linkage, float(n2)) if state_ff else part.feed_forward
-    compiled = _compiled_form(part, load, ff, part.free_coef.get(float(n2)) if state_ff
-                              else None)
+    if load is None:
+        compiled = _no_load_form(part, ff, float(n2) if state_ff else None)
+    else:
+        compiled = _compiled_form(part, load, ff, part.free_coef.get(float(n2)) if state_ff
+                                  else None)
     table = None
     if kernel_table is not None:
         from hymac.linkage.two_input.compiled import is_differential
@@ -740,6 +743,19 @@ class _AnalysisPart:
     design: tuple | None = None
     free: dict = field(default_factory=dict)       # n2 -> :func:`_load_free`'s spline
     free_coef: dict = field(default_factory=dict)  # n2 -> its coefficients, contiguous
+    #: The analysis' cycle [s] (``analysis.period``, computed from its time column).
+    period: float = 0.0
+    #: ``(state law, n2 or None) ->`` :func:`_compiled_form` without a load (its arrays
+    #: all the part's or shared, :func:`_no_load_form`).
+    no_load: dict = field(default_factory=dict)
+
+    @functools.cached_property
+    def y0(self) -> np.ndarray:
+        """``(q1, q2, q1', q2')`` at the start [rad, rad/s] (read-only: each set-up takes
+        a copy)."""
+        y0 = np.array([self.q10, self.q20, self.w_nom, self.w20])
+        y0.flags.writeable = False
+        return y0
 
     @functools.cached_property
     def designed_coef(self) -> np.ndarray | None:
@@ -794,7 +810,7 @@ def _analysis_part(analysis) -> _AnalysisPart:
                          float(m.q2[0]), float(m.w1[0]), float(m.w2[0]), float(np.mean(t1)),
                          max(float(np.max(np.abs(t1))), 1e-9),
                          float(np.mean(link.mass_matrix(m.q1, m.q2).m22)), packed,
-                         design=design)
+                         design=design, period=analysis.period)
     while len(_PARTS) >= _PARTS_SIZE:
         _PARTS.pop(next(iter(_PARTS)))
     _PARTS[key] = (weakref.ref(analysis), part)
@@ -855,6 +871,19 @@ def _compiled_form(part, load, ff=None, ff_coef=None):
     if ff is not None and ff is not part.feed_forward:
         fc = ff_coef if ff_coef is not None else np.ascontiguousarray(ff.c)
     return (prm, bodies, breaks, cc, fc, lpos, lforce, np.int64(stroke))
+
+
+def _no_load_form(part, ff, n2):
+    """:func:`_compiled_form` of ``part`` without a load, built once per feed-forward: the
+    analysis' (``n2`` None) or the load-free one of :func:`_load_free` for the servo
+    reduction ``n2`` (``ff``, which the part keeps); every array in it is the part's or
+    :data:`_NO_LOAD`'s, which no kernel writes (the tuple ~1 us a run)."""
+    key = n2 is not None, n2
+    hit = part.no_load.get(key)
+    if hit is None:
+        hit = part.no_load[key] = _compiled_form(part, None, ff, None if n2 is None
+                                                 else part.free_coef.get(n2))
+    return hit
 
 
 #: The empty table arguments of :func:`run_loop`: the exact terms.
