@@ -107,3 +107,53 @@ def test_the_result_built_at_once_is_the_dataclass(press):
         res.steps = 2
     with pytest.raises(TypeError, match="stepz"):
         _build(SimulationResult, _fields_of(SimulationResult), {"stepz": 1})
+
+
+def test_the_cached_sample_times_are_the_formula_in_a_new_array(press):
+    # _sample_times copies a cache keyed on the numbers it depends on: the same bits as the
+    # formula, a new writeable array each call, and a set-up with its own keep or another
+    # period takes the formula, never the cache of another set-up
+    from hymac.simulation.two_input import _sample_times
+    mach, a = press
+    st = loop_setup(mach, a, cycles=2, samples=72, steps=720)
+    for s in (st, dataclasses.replace(st, keep=st.keep[1:].copy()),
+              dataclasses.replace(st, period=st.period * 1.5, h=st.h * 1.5),
+              dataclasses.replace(st, cycles=3)):
+        want = (s.cycles - 1) * s.period + s.keep * s.h
+        t1, t2 = _sample_times(s), _sample_times(s)
+        assert t1.tobytes() == want.tobytes() and t1 is not t2 and t1.flags.writeable
+        t1[0] = -1.0                                      # the caller's to write
+        assert _sample_times(s).tobytes() == want.tobytes()
+
+
+def test_the_set_up_caches_follow_the_drives_on_one_analysis(press):
+    # the analysis part keeps the no-load compiled forms per feed-forward law and servo
+    # reduction: runs with other drives on the same analysis object give the results of a
+    # new analysis object each (its part built afresh for that run) bit for bit, in any order
+    mach, a = press
+    spec = dataclasses.replace(mach.motions["dwell_press"], load=None)
+    sv = mach.servo_drive
+    kw = dict(cycles=1, samples=72, steps=720, spec=spec)
+    runs = [(1.0, "state"), (2.0, "state"), (2.0, "phase"), (1.0, "phase"), (0.5, "state")]
+    for f, law in runs:
+        m = dataclasses.replace(mach, servo_drive=dataclasses.replace(sv, reduction=sv.reduction * f))
+        r = simulate_two_input(m, a, load_feedforward=law, flywheel_inertia=0.1 * f, **kw)
+        fresh = analyse_two_input(mach, ["dwell_press"], points=72).motions["dwell_press"]
+        ref = simulate_two_input(m, fresh, load_feedforward=law, flywheel_inertia=0.1 * f, **kw)
+        for k in ("q1", "q2", "w1", "w2", "u", "servo_torque", "motor_torque"):
+            assert getattr(r, k).tobytes() == getattr(ref, k).tobytes(), (f, law, k)
+    s1, s2 = loop_setup(mach, a, **kw), loop_setup(mach, a, **kw)
+    assert s1.y0 is not s2.y0 and s1.y0.flags.writeable
+    assert s1.y0.tolist() == [a.motion.q1[0], a.motion.q2[0], a.motion.w1[0], a.motion.w2[0]]
+
+
+def test_latest_switches_orders_the_ring_and_passes_one_row_or_none():
+    from hymac.simulation.two_input_switching import latest_switches
+    events = np.zeros((4, 5))
+    events[:, 0] = [0.4, 0.5, 0.2, 0.3]                  # a ring that wrapped: 6 written
+    got = latest_switches(events, np.array([6, 0, 0, 0]))
+    assert got[:, 0].tolist() == [0.2, 0.3, 0.4, 0.5]
+    assert latest_switches(events, np.array([0, 0, 0, 0])).shape == (0, 5)
+    one = latest_switches(events, np.array([1, 0, 0, 0]))
+    assert one.shape == (1, 5) and one[0, 0] == 0.4
+    assert latest_switches(events, np.array([3, 0, 0, 0]))[:, 0].tolist() == [0.2, 0.4, 0.5]
