@@ -393,9 +393,10 @@ def simulate_two_input(machine, analysis, flywheel_inertia: float | None = None,
                                                     out[:, 3])])
         T1, T2 = T[:, 0], T[:, 1]
     extra = 0 if switches is None else int(count[2])
-    res = _result(setup, out, T1, T2, "rk4", 4 * setup.steps * setup.cycles + extra,
-                  sticks=() if switches is None else switches.sticks)
-    return res if switches is None else dataclasses.replace(res, load_switches=switches)
+    # the switches built into the result at once (a ``dataclasses.replace`` of it cost
+    # ~12 us, :func:`_simulate_dop853`)
+    return _result(setup, out, T1, T2, "rk4", 4 * setup.steps * setup.cycles + extra,
+                   sticks=() if switches is None else switches.sticks, load_switches=switches)
 
 
 def _sample_times(setup: LoopSetup) -> np.ndarray:
