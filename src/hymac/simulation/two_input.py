@@ -55,8 +55,8 @@ from hymac._validate import COMMAND_LIMITS
 from hymac.errors import InputError
 from hymac.linkage.two_input.base import velocity_terms
 from hymac.linkage.two_input.compiled import loop_prm
-from hymac.simulation.two_input_kernel import (CONTROL_FIELDS, N_EVENT_FIELDS, STROKE_CODES,
-                                               run_loop, sample_figures)
+from hymac.simulation.two_input_kernel import (CONTROL_FIELDS, EVENT_KINDS, N_EVENT_FIELDS,
+                                               STROKE_CODES, run_loop, sample_figures)
 from hymac.simulation.two_input_switching import latest_switches
 from hymac.simulation.two_input_table import DEFAULT_BAND
 
@@ -134,9 +134,10 @@ def load_switches(events, count, t0: float, t_end: float, before=None) -> LoadSw
     ``count[0]`` switches' (in time order, :func:`~.two_input_switching.latest_switches`);
     ``before``: the switches located before ``t0``, if the run counted them (then
     :attr:`LoadSwitches.dropped` is exact)."""
-    from hymac.simulation.two_input_kernel import EVENT_KINDS
     events = np.asarray(events, float)
-    rows = [e for e in events if t0 <= e[0] < t_end]
+    # the rows as Python floats at once (the same numbers; iterating the array's rows and
+    # converting each entry cost ~25 us for a run's few switches)
+    rows = [e for e in events.tolist() if t0 <= e[0] < t_end]
     if before is not None:
         dropped = int(count[0]) - int(before) - len(rows)
     elif len(events) == int(count[0]) or (len(events) and events[0, 0] < t0):
@@ -145,8 +146,7 @@ def load_switches(events, count, t0: float, t_end: float, before=None) -> LoadSw
         dropped = None
     
     ev = tuple({"time_s": float(e[0] - t0), "kind": EVENT_KINDS[int(e[1])],
-                "side": _SIDES[float(e[2])], "position_m": float(e[3]),
-                "force_N": float(e[4])} for e in rows)
+                "side": _SIDES[e[2]], "position_m": e[3], "force_N": e[4]} for e in rows)
     sticks = []
     for i, e in enumerate(ev):
         if e["side"] == "stick":
