@@ -55,8 +55,8 @@ from hymac._validate import COMMAND_LIMITS
 from hymac.errors import InputError
 from hymac.linkage.two_input.base import velocity_terms
 from hymac.linkage.two_input.compiled import loop_prm
-from hymac.simulation.two_input_kernel import (CONTROL_FIELDS, N_EVENT_FIELDS, STROKE_CODES,
-                                               run_loop, sample_figures)
+from hymac.simulation.two_input_kernel import (CONTROL_FIELDS, EVENT_KINDS, N_EVENT_FIELDS,
+                                               STROKE_CODES, run_loop, sample_figures)
 from hymac.simulation.two_input_switching import latest_switches
 from hymac.simulation.two_input_table import DEFAULT_BAND
 
@@ -134,9 +134,10 @@ def load_switches(events, count, t0: float, t_end: float, before=None) -> LoadSw
     ``count[0]`` switches' (in time order, :func:`~.two_input_switching.latest_switches`);
     ``before``: the switches located before ``t0``, if the run counted them (then
     :attr:`LoadSwitches.dropped` is exact)."""
-    from hymac.simulation.two_input_kernel import EVENT_KINDS
     events = np.asarray(events, float)
-    rows = [e for e in events if t0 <= e[0] < t_end]
+    # the rows as Python floats at once (the same numbers; iterating the array's rows and
+    # converting each entry cost ~25 us for a run's few switches)
+    rows = [e for e in events.tolist() if t0 <= e[0] < t_end]
     if before is not None:
         dropped = int(count[0]) - int(before) - len(rows)
     elif len(events) == int(count[0]) or (len(events) and events[0, 0] < t0):
@@ -145,8 +146,7 @@ def load_switches(events, count, t0: float, t_end: float, before=None) -> LoadSw
         dropped = None
     
     ev = tuple({"time_s": float(e[0] - t0), "kind": EVENT_KINDS[int(e[1])],
-                "side": _SIDES[float(e[2])], "position_m": float(e[3]),
-                "force_N": float(e[4])} for e in rows)
+                "side": _SIDES[e[2]], "position_m": e[3], "force_N": e[4]} for e in rows)
     sticks = []
     for i, e in enumerate(ev):
         if e["side"] == "stick":
@@ -400,14 +400,29 @@ def simulate_two_input(machine, analysis, flywheel_inertia: float | None = None,
                                                     out[:, 3])])
         T1, T2 = T[:, 0], T[:, 1]
     extra = 0 if switches is None else int(count[2])
-    res = _result(setup, out, T1, T2, "rk4", 4 * setup.steps * setup.cycles + extra,
-                  sticks=() if switches is None else switches.sticks)
-    return res if switches is None else dataclasses.replace(res, load_switches=switches)
+    # the switches built into the result at once (a ``dataclasses.replace`` of it cost
+    # ~12 us, :func:`_simulate_dop853`)
+    return _result(setup, out, T1, T2, "rk4", 4 * setup.steps * setup.cycles + extra,
+                   sticks=() if switches is None else switches.sticks, load_switches=switches)
 
 
 def _sample_times(setup: LoopSetup) -> np.ndarray:
-    """The instants [s] of the last cycle's samples (RK4's step ends ``keep``)."""
-    return (setup.cycles - 1) * setup.period + setup.keep * setup.h
+    """The instants [s] of the last cycle's samples (RK4's step ends ``keep``), a new
+    array each call: a copy of :func:`_times` when ``keep`` is :func:`_keep`'s own array
+    (then the instants depend only on the numbers in the key; the copy 0.4 us against
+    2.5 us for the two array operations, README "Speed")."""
+    keep = setup.keep
+    if keep is _keep(setup.steps, len(keep)):
+        return _times(setup.steps, len(keep), setup.cycles, setup.period, setup.h).copy()
+    return (setup.cycles - 1) * setup.period + keep * setup.h
+
+
+@functools.lru_cache(maxsize=64)
+def _times(steps: int, samples: int, cycles: int, period: float, h: float) -> np.ndarray:
+    """:func:`_sample_times` of the steps ``_keep(steps, samples)`` (read-only: copied)."""
+    t = (cycles - 1) * period + _keep(steps, samples) * h
+    t.flags.writeable = False
+    return t
 
 
 def _simulate_dop853(setup: LoopSetup, engine: str, tolerance: float,
@@ -419,10 +434,7 @@ def _simulate_dop853(setup: LoopSetup, engine: str, tolerance: float,
     ts = _sample_times(setup)
     t_end = setup.cycles * setup.period
     if engine == "numba" and setup.compiled is not None:
-        if integrator == "dopri5":
-            from hymac.simulation.two_input_dopri5 import FLOOR, max_attempts, run_adaptive
-        else:
-            from hymac.simulation.two_input_dop853 import FLOOR, max_attempts, run_adaptive
+        FLOOR, max_attempts, run_adaptive = _adaptive_kernel(integrator)
         prm, bodies, breaks, cc, fc, lpos, lforce, stroke = setup.compiled
         prm = loop_prm(prm)
         tab, tprm = _NO_TABLE
@@ -468,6 +480,25 @@ def _simulate_dop853(setup: LoopSetup, engine: str, tolerance: float,
     T = np.array([setup.torques(*z) for z in zip(out[:, 0], out[:, 2], out[:, 1], out[:, 3])])
     return _result(setup, out, T[:, 0], T[:, 1], f"{integrator} (scipy)", int(sol.nfev),
                    tolerance=tolerance)
+
+
+#: :func:`_adaptive_kernel`'s modules' ``(FLOOR, max_attempts, run_adaptive)`` by integrator.
+_ADAPTIVE: dict = {}
+
+
+def _adaptive_kernel(integrator: str) -> tuple:
+    """``(FLOOR, max_attempts, run_adaptive)`` of the compiled ``"dopri5"``
+    (:mod:`~hymac.simulation.two_input_dopri5`) or ``"dop853"``
+    (:mod:`~hymac.simulation.two_input_dop853`), imported at the first run that needs them
+    (the import statement of a loaded module cost ~1 us a run)."""
+    hit = _ADAPTIVE.get(integrator)
+    if hit is None:
+        if integrator == "dopri5":
+            from hymac.simulation import two_input_dopri5 as mod
+        else:
+            from hymac.simulation import two_input_dop853 as mod
+        hit = _ADAPTIVE[integrator] = (mod.FLOOR, mod.max_attempts, mod.run_adaptive)
+    return hit
 
 
 def _table(part, kernel_table, band):
@@ -622,7 +653,7 @@ def loop_setup(machine, analysis, flywheel_inertia=None, cycles=3, bandwidth=60.
     if not jf >= 0:
         raise InputError("flywheel_inertia", jf, "must be >= 0 kg m^2")
     J1, J2 = (cs.inertia + jf) * n1 * n1, sv.inertia * n2 * n2      # on the cranks
-    period = analysis.period
+    period = part.period
     k = part.t1_peak / (DROOP * part.w_nom * n1)    # [N m s/rad] motor
     jeff = part.m22_mean + J2
     kp, kd = jeff * bandwidth ** 2, 2.0 * damping * jeff * bandwidth    # on the crank
@@ -631,10 +662,13 @@ def loop_setup(machine, analysis, flywheel_inertia=None, cycles=3, bandwidth=60.
     control = np.array([part.q10, part.q20, part.w_nom, n1, n2, J1, J2, part.t1_mean, k, kp,
                         kd, 1.0 if state_ff else 0.0], float)
     keep = _keep(steps, samples)
-    y0 = np.array([part.q10, part.q20, part.w_nom, part.w20])
+    y0 = part.y0.copy()
     ff = _load_free(part, analysis.linkage, float(n2)) if state_ff else part.feed_forward
-    compiled = _compiled_form(part, load, ff, part.free_coef.get(float(n2)) if state_ff
-                              else None)
+    if load is None:
+        compiled = _no_load_form(part, ff, float(n2) if state_ff else None)
+    else:
+        compiled = _compiled_form(part, load, ff, part.free_coef.get(float(n2)) if state_ff
+                                  else None)
     table = None
     if kernel_table is not None:
         from hymac.linkage.two_input.compiled import is_differential
@@ -717,6 +751,19 @@ class _AnalysisPart:
     design: tuple | None = None
     free: dict = field(default_factory=dict)       # n2 -> :func:`_load_free`'s spline
     free_coef: dict = field(default_factory=dict)  # n2 -> its coefficients, contiguous
+    #: The analysis' cycle [s] (``analysis.period``, computed from its time column).
+    period: float = 0.0
+    #: ``(state law, n2 or None) ->`` :func:`_compiled_form` without a load (its arrays
+    #: all the part's or shared, :func:`_no_load_form`).
+    no_load: dict = field(default_factory=dict)
+
+    @functools.cached_property
+    def y0(self) -> np.ndarray:
+        """``(q1, q2, q1', q2')`` at the start [rad, rad/s] (read-only: each set-up takes
+        a copy)."""
+        y0 = np.array([self.q10, self.q20, self.w_nom, self.w20])
+        y0.flags.writeable = False
+        return y0
 
     @functools.cached_property
     def designed_coef(self) -> np.ndarray | None:
@@ -771,7 +818,7 @@ def _analysis_part(analysis) -> _AnalysisPart:
                          float(m.q2[0]), float(m.w1[0]), float(m.w2[0]), float(np.mean(t1)),
                          max(float(np.max(np.abs(t1))), 1e-9),
                          float(np.mean(link.mass_matrix(m.q1, m.q2).m22)), packed,
-                         design=design)
+                         design=design, period=analysis.period)
     while len(_PARTS) >= _PARTS_SIZE:
         _PARTS.pop(next(iter(_PARTS)))
     _PARTS[key] = (weakref.ref(analysis), part)
@@ -832,6 +879,19 @@ def _compiled_form(part, load, ff=None, ff_coef=None):
     if ff is not None and ff is not part.feed_forward:
         fc = ff_coef if ff_coef is not None else np.ascontiguousarray(ff.c)
     return (prm, bodies, breaks, cc, fc, lpos, lforce, np.int64(stroke))
+
+
+def _no_load_form(part, ff, n2):
+    """:func:`_compiled_form` of ``part`` without a load, built once per feed-forward: the
+    analysis' (``n2`` None) or the load-free one of :func:`_load_free` for the servo
+    reduction ``n2`` (``ff``, which the part keeps); every array in it is the part's or
+    :data:`_NO_LOAD`'s, which no kernel writes (the tuple ~1 us a run)."""
+    key = n2 is not None, n2
+    hit = part.no_load.get(key)
+    if hit is None:
+        hit = part.no_load[key] = _compiled_form(part, None, ff, None if n2 is None
+                                                 else part.free_coef.get(n2))
+    return hit
 
 
 #: The empty table arguments of :func:`run_loop`: the exact terms.
