@@ -120,10 +120,19 @@ _CRAWL, _CRAWL_END = 50, 100      # steps in a row that turn the floor on; floor
 @cached_njit(inline="always", **_JIT)
 def _f(z, use_tab, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke, tab, tprm):
     """The right-hand side at the state ``z = (q1, q2, q1', q2')``."""
+    return _fs(z[0], z[1], z[2], z[3], use_tab, prm, ctrl, breaks, cmd, ff, lpos, lforce,
+               stroke, tab, tprm)
+
+
+@cached_njit(inline="always", **_JIT)
+def _fs(q1, q2, w1, w2, use_tab, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke, tab, tprm):
+    """:func:`_f` at the state given as four scalars (a stage's, from :func:`_stage_state`,
+    kept in registers rather than written to a work row and read back on the step's
+    dependent chain)."""
     if use_tab:
-        return rhs_table(z[0], z[1], z[2], z[3], prm, ctrl, breaks, cmd, ff, lpos, lforce,
-                         stroke, tab, tprm)
-    return rhs_exact(z[0], z[1], z[2], z[3], prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke)
+        return rhs_table(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke,
+                         tab, tprm)
+    return rhs_exact(q1, q2, w1, w2, prm, ctrl, breaks, cmd, ff, lpos, lforce, stroke)
 
 
 @cached_njit(forceinline=True, **_JIT)
@@ -143,9 +152,9 @@ def _inv_root8(x):
 
 
 @cached_njit(forceinline=True, **_JIT)
-def _combine(a, s, K, y, h, z):
-    """``z = y + h sum_i<s a_i K_i`` (a stage's state; the four components side by side,
-    independent sums that the processor runs in parallel)."""
+def _stage_state(a, s, K, y, h):
+    """``y + h sum_i<s a_i K_i`` (a stage's state) as four scalars (the four components
+    side by side, independent sums that the processor runs in parallel)."""
     z0 = 0.0
     z1 = 0.0
     z2 = 0.0
@@ -156,10 +165,13 @@ def _combine(a, s, K, y, h, z):
         z1 += c * K[i, 1]
         z2 += c * K[i, 2]
         z3 += c * K[i, 3]
-    z[0] = y[0] + z0 * h
-    z[1] = y[1] + z1 * h
-    z[2] = y[2] + z2 * h
-    z[3] = y[3] + z3 * h
+    return y[0] + z0 * h, y[1] + z1 * h, y[2] + z2 * h, y[3] + z3 * h
+
+
+@cached_njit(forceinline=True, **_JIT)
+def _combine(a, s, K, y, h, z):
+    """``z = y + h sum_i<s a_i K_i`` written into ``z`` (:func:`_stage_state`)."""
+    z[0], z[1], z[2], z[3] = _stage_state(a, s, K, y, h)
 
 
 @cached_njit(forceinline=True, **_JIT)
@@ -417,11 +429,12 @@ def adaptive(eight, y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, al
             h_abs = abs(h)
             for s in range(1, ns):
                 if eight:
-                    _combine(A8[s], s, K, y, h, z)
+                    z0, z1, z2, z3 = _stage_state(A8[s], s, K, y, h)
                 else:
-                    _combine(A5[s], s, K, y, h, z)
-                K[s, 0], K[s, 1], K[s, 2], K[s, 3] = _f(z, use_tab, prm, ctrl, breaks, cmd,
-                                                        ff, lpos, lforce, stroke, tab, tprm)
+                    z0, z1, z2, z3 = _stage_state(A5[s], s, K, y, h)
+                K[s, 0], K[s, 1], K[s, 2], K[s, 3] = _fs(z0, z1, z2, z3, use_tab, prm, ctrl,
+                                                         breaks, cmd, ff, lpos, lforce,
+                                                         stroke, tab, tprm)
             if eight:
                 _combine(B8, ns, K, y, h, yn)
             else:
@@ -482,10 +495,10 @@ def adaptive(eight, y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, al
         if j < n_out and ts[j] <= t_new:
             if eight:
                 for s in range(NS8 + 1, NS8_DENSE):
-                    _combine(A8[s], s, K, y, h, z)
-                    K[s, 0], K[s, 1], K[s, 2], K[s, 3] = _f(z, use_tab, prm, ctrl, breaks,
-                                                            cmd, ff, lpos, lforce, stroke,
-                                                            tab, tprm)
+                    z0, z1, z2, z3 = _stage_state(A8[s], s, K, y, h)
+                    K[s, 0], K[s, 1], K[s, 2], K[s, 3] = _fs(z0, z1, z2, z3, use_tab, prm,
+                                                             ctrl, breaks, cmd, ff, lpos,
+                                                             lforce, stroke, tab, tprm)
                 nfev += NS8_DENSE - NS8 - 1
                 j = _dense8(K, y, yn, h, t, t_new, ts, j, out)
             else:
