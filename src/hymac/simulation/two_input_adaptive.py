@@ -152,6 +152,22 @@ def _inv_root8(x):
 
 
 @cached_njit(forceinline=True, **_JIT)
+def _min_step(t):
+    """scipy's smallest step at ``t``: ``10 |nextafter(t, inf) - t|`` [s]."""
+    return 10.0 * abs(np.nextafter(t, np.inf) - t)
+
+
+@cached_njit(forceinline=True, **_JIT)
+def _surely_above_min(h_abs, t):
+    """Whether ``h_abs >= 2.3e-15 |t| + 1e-300``, which implies ``h_abs >= _min_step(t)``
+    (a float's spacing at ``t`` is at most ``2^-52 |t|``, or ``2^-1074`` below the normal
+    range, so ten of them are below the bound): the step's test without the library call
+    ``nextafter`` in every step (a call, which spills the stages' registers around it),
+    the same decisions, bit for bit."""
+    return h_abs >= 2.3e-15 * abs(t) + 1e-300
+
+
+@cached_njit(forceinline=True, **_JIT)
 def _stage_state(a, s, K, y, h):
     """``y + h sum_i<s a_i K_i`` (a stage's state) as four scalars (the four components
     side by side, independent sums that the processor runs in parallel)."""
@@ -392,15 +408,14 @@ def adaptive(eight, y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, al
     attempts = 0
     status = 0
     while t < t_end:
-        min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
         if h_abs > max_step:
             h_abs = max_step
-        elif h_abs < min_step:
-            h_abs = min_step
+        elif not _surely_above_min(h_abs, t) and h_abs < _min_step(t):
+            h_abs = _min_step(t)
         step_rejected = False
         at_floor = False
         while True:
-            if h_abs < min_step:
+            if not _surely_above_min(h_abs, t) and h_abs < _min_step(t):
                 status = 1
                 break
             if attempts >= limit:
