@@ -352,6 +352,9 @@ def main_from_args(args) -> int:
                  f"{sim.integrals.turn} at every step), servo energy "
                  f"{sim.integrals.servo.energy_motoring:.4g} J motoring / "
                  f"{sim.integrals.servo.energy_regenerating:.4g} J regenerated")
+              + ("" if sim.model != "ac" else
+                 " (the servo's electromagnetic torque k_T i_q; its shaft's less the iron "
+                 "loss)")
               + ("" if args.kernel_table is None else f"; linkage terms: {sim.terms}")
               + ("" if sim.integrator == "rk4" else
                  f"; integrator {sim.integrator} at tolerance {sim.tolerance:g}, "

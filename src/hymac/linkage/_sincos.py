@@ -34,8 +34,12 @@ inlined RK4 stages are compiled).  ``k = rint(x / s)`` is one rounding instructi
 table's index comes from ``k`` beside ``d`` (an earlier form, ``floor(x / s + 1/2)`` with
 the index test on the converted integer, made LLVM convert ``k`` to an integer and back on
 the way to ``d``); the polynomials are evaluated in Estrin's form (``z^2`` beside the first
-coefficients), two multiplications shorter than Horner's.  Speed: the press' RK4 kernel
-(two cycles, 3,600 steps) ~7 % faster than with the former reduction (README, Speed).
+coefficients), its dependent chain two steps shorter than Horner's.  Speed, with the
+factored radicands of :mod:`hymac.linkage.two_input.compiled` (session 13, the press' RK4
+loop of two cycles, 3,600 steps): 4-7 % faster than the former form in alternating rounds
+in one process, the kernel 1.33-1.37 ms against 1.38 ms in the whole benchmark on a quiet
+machine (README, Speed); the dopri5 kernel's cost an evaluation is unchanged within the
+noise.
 """
 
 from __future__ import annotations

@@ -40,7 +40,14 @@ ENERGY_SPAN = "the last design period (the model's own record)"
 
 __all__ = ["simulation_columns", "simulation_summary", "sampling_text", "integration_summary",
            "drive_columns", "electrical_rule", "energy_span", "simulation_files",
-           "SimulationFile", "FILE_CONTENTS", "CURRENT_KEYS"]
+           "SimulationFile", "FILE_CONTENTS", "CURRENT_KEYS", "AC_SERVO_TORQUE"]
+
+#: What an ac run's servo torque is (its figures, the CSV column and the printed line): the
+#: PMSM's electromagnetic torque, not its shaft's (:mod:`hymac.simulation.two_input_ac`,
+#: eq. (A1): the shaft carries ``k_T i_q - T_fe``).
+AC_SERVO_TORQUE = ("the ac servo's torque, power and energies: the PMSM's electromagnetic "
+                   "torque k_T i_q (its shaft's is that less the iron-loss torque T_fe; the "
+                   "shaft's work: energy_per_cycle.motors.servo.mechanical_J)")
 
 #: What each CSV file of a run holds, by its kind (the name's suffix ``<motion>-<kind>.csv``).
 FILE_CONTENTS = {"simulation": "the closed loop's last simulated cycle, the unit in the "
@@ -208,6 +215,8 @@ def simulation_summary(sim, csv_name: str, files: dict | None = None) -> dict:
                                     f"{ep.obtained}")
     if sim.energy is not None:
         out["figures_obtained"] += f"; energy balance (energy): {energy_span(sim)}"
+    if sim.model == "ac":
+        out["figures_obtained"] += f"; {AC_SERVO_TORQUE}"
     if sim.q2_command is not None:
         fe = sim.q2_command - sim.q2
         out["following_error_rad"] = {"max": float(np.max(np.abs(fe))),

@@ -12,7 +12,7 @@ from hymac.api import analyse_machine, load_machine
 from hymac.simulation.two_input_ac import simulate_two_input_ac
 from hymac.simulation.two_input_ac_energy import DESIGN_PERIOD
 from hymac.simulation.two_input_machine import SETTLE_SHARE, plan_run, run_machine
-from hymac.simulation.two_input_output import ENERGY_SPAN, simulation_summary
+from hymac.simulation.two_input_output import AC_SERVO_TORQUE, ENERGY_SPAN, simulation_summary
 
 SERVO, INDUCTION = "Siemens 1FK7105-2AC7", "EX-IM 1.5 kW 4p (example)"
 CYCLES = (3, 4, 6)
@@ -79,6 +79,8 @@ def test_the_summary_states_each_span(press_runs):
     assert f"heating and bus figures (thermal, energy_per_cycle): " \
            f"{sim.energy_per_cycle.obtained}" in s["figures_obtained"]
     assert f"energy balance (energy): {sim.energy_per_cycle.obtained}" in s["figures_obtained"]
+    # the servo's torque of an ac run is the PMSM's electromagnetic one, and says so
+    assert AC_SERVO_TORQUE in s["figures_obtained"] and "k_T i_q" in AC_SERVO_TORQUE
     assert direct.energy_per_cycle.obtained == DESIGN_PERIOD == ENERGY_SPAN
     assert simulation_summary(direct, "x.csv")["energy"]["obtained"] == DESIGN_PERIOD
 
