@@ -108,7 +108,7 @@ def _kind(mode: int) -> str:
                        (stat.S_ISSOCK, "a socket"), (stat.S_ISDIR, "a directory")):
         if test(mode):
             return what
-    return "not a regular file"
+    return "a special file"
 
 
 def read_toml(field: str, path: str | Path) -> tuple[dict, str]:
