@@ -36,8 +36,12 @@ from __future__ import annotations
 import numpy as np
 
 from hymac.analysis.load_band import GRID, designed, grid, spans
+from hymac.errors import RuleWarning
 
-__all__ = ["ENGAGED_SHARE", "simulated_engaged", "engaged_warning"]
+__all__ = ["ENGAGED_SHARE", "ENGAGED_RULE", "simulated_engaged", "engaged_warning"]
+
+#: The rule id of :func:`engaged_warning` (:class:`hymac.errors.RuleWarning`).
+ENGAGED_RULE = "load.engaged"
 
 #: The simulated load engaged where the design's is released, summed over the cycle, beyond
 #: this share of the period is a warning (5 ms on the five-bar's 500 ms). [-]
@@ -109,13 +113,14 @@ def engaged_warning(sim, analysis, spec) -> tuple:
     design_rms = getattr(hybrid.get("servo"), "torque_rms", None)
     effect = (f"; the servo's RMS torque is {rms:.4g} N m against the inverse analysis' "
               f"{design_rms:.4g} N m" if design_rms is not None else "")
-    return (f"load: the process load of motion {analysis.name} stays engaged where the "
+    return (RuleWarning(
+            f"load: the process load of motion {analysis.name} stays engaged where the "
             f"design has it released, {extra.sum() * h * 1e3:.4g} ms of the {period * 1e3:.4g} ms cycle "
             f"(more than {ENGAGED_SHARE:.0%}): {'; '.join(parts) or 'short spans'}; engaged "
             f"{on_sim * 1e3:.4g} ms a cycle against the design's {on_design * 1e3:.4g} ms: "
             "the output lags the design and stays inside the load's band, and the part "
             f"holds it there (a stick) or keeps resisting its creep{effect}, the servo "
             "holding the load the design's figures do not have; end the band short of where "
-            "the output rests, or ramp its force to zero there",)
+            "the output rests, or ramp its force to zero there", ENGAGED_RULE),)
 
 
