@@ -42,3 +42,27 @@ def test_a_deeply_nested_value_is_shown_in_brief_without_recursion():
     assert text.startswith("a.a = {'a': {'a': {") and "..." in text and len(text) < 300
     assert "(5,000 items)" in str(errors.InputError("x", list(range(5000)), "c"))
     assert str(errors.InputError("x", [1, {"b": 2, "a": 1}], "c")) == "x = [1, {'b': 2, 'a': 1}]: c"
+
+
+def test_one_container_walk_measures_error_values_and_parsed_input():
+    # the walk of errors._small and of io.parse_toml's nesting limit (formerly two twins)
+    from hymac import io
+
+    value = [1, [2, {"a": [], ("k",): 3}]]          # 4 levels; 2 + 2 + 4 + 0 + 1 items
+    assert errors.container_extent(value, 10) == (4, 9)
+    assert errors.container_extent(7, 10) == (0, 0)
+    assert errors.container_extent([], 0) == (1, 0)      # over a limit of 0 levels
+    deep = inner = []
+    for _ in range(50_000):                             # far beyond the recursion limit
+        inner.append([])
+        inner = inner[0]
+    depth, _ = errors.container_extent(deep, io.MAX_NESTING)
+    assert depth == io.MAX_NESTING + 1                  # stopped at the first level beyond
+    assert errors.container_extent(list(range(5000)), 8, 1000)[1] > 1000
+    # the error's "in brief" threshold: 8 levels shown in full, 9 in brief
+    eight = nine = 0
+    for _ in range(8):
+        eight = [eight]
+    nine = [eight]
+    assert str(errors.InputError("x", eight, "c")) == f"x = {eight!r}: c"
+    assert str(errors.InputError("x", nine, "c")) != f"x = {nine!r}: c"

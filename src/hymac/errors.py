@@ -19,7 +19,7 @@ from __future__ import annotations
 import reprlib
 
 __all__ = ["HymacError", "InputError", "FeasibilityError", "SingularityError", "DivergenceError",
-           "LoopDivergence", "HymacWarning", "RuleWarning", "without_rules"]
+           "LoopDivergence", "HymacWarning", "RuleWarning", "without_rules", "container_extent"]
 
 
 class HymacError(Exception):
@@ -130,23 +130,37 @@ _BRIEF.maxlevel, _BRIEF.maxdict, _BRIEF.maxlist, _BRIEF.maxtuple = 3, 4, 4, 4
 _BRIEF.maxstring = _BRIEF.maxother = _BRIEF.maxlong = MAX_SHOWN
 
 
-def _small(value: object) -> bool:
-    """Whether ``value`` holds at most :data:`_SMALL_ITEMS` items over at most
-    :data:`_SMALL_LEVELS` levels of containers (walked without recursion)."""
-    stack, items = [(value, 0)], 0
+def container_extent(value: object, levels: int, items: float = float("inf")) -> tuple[int, int]:
+    """``(depth, count)`` of the containers in ``value``, walked without recursion (a
+    value nested 20,000 deep overflows the stack of a recursive walk, of ``repr`` too).
+
+    ``depth`` is the most levels of nested dicts, lists, tuples and sets (``value`` itself
+    is level 1; a non-container has depth 0); ``count`` the items met (a dict's keys and
+    values, a sequence's elements).  The walk stops as soon as ``depth > levels`` or
+    ``count > items``, so the figures it returns then are only known to exceed the limit.
+    The one walk of the error messages' values (:data:`_SMALL_LEVELS`,
+    :data:`_SMALL_ITEMS`) and of parsed input (:data:`hymac.io.MAX_NESTING`)."""
+    stack, depth, count = [(value, 1)], 0, 0
     while stack:
         v, level = stack.pop()
         if isinstance(v, dict):
-            children = list(v.keys()) + list(v.values())
+            children = [*v.keys(), *v.values()]
         elif isinstance(v, (list, tuple, set, frozenset)):
             children = list(v)
         else:
             continue
-        items += len(children)
-        if level >= _SMALL_LEVELS or items > _SMALL_ITEMS:
-            return False
+        depth, count = max(depth, level), count + len(children)
+        if depth > levels or count > items:
+            break
         stack.extend((c, level + 1) for c in children)
-    return True
+    return depth, count
+
+
+def _small(value: object) -> bool:
+    """Whether ``value`` holds at most :data:`_SMALL_ITEMS` items over at most
+    :data:`_SMALL_LEVELS` levels of containers (:func:`container_extent`)."""
+    depth, count = container_extent(value, _SMALL_LEVELS, _SMALL_ITEMS)
+    return depth <= _SMALL_LEVELS and count <= _SMALL_ITEMS
 
 
 def _cut(text: str) -> str:

@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hymac.errors import InputError
+from hymac.errors import InputError, container_extent
 
 __all__ = ["read_text", "read_toml", "parse_toml", "read_bundled_text", "read_bundled_toml",
            "check_output_dir", "atomic_write_text",
@@ -140,28 +140,9 @@ def parse_toml(field: str, source: str, text: str) -> dict:
         raise InputError(field, source, f"is not valid TOML: {exc}") from None
     except RecursionError:                  # the parser recurses per level of [ and {
         raise InputError(field, source, deep) from None
-    if _nesting(data, MAX_NESTING) > MAX_NESTING:
+    if container_extent(data, MAX_NESTING)[0] > MAX_NESTING:
         raise InputError(field, source, deep)
     return data
-
-
-def _nesting(data, most: int) -> int:
-    """Levels of tables and arrays in ``data`` (its top level is 1), walked without
-    recursion and stopped at the first deeper than ``most``."""
-    deepest, stack = 0, [(data, 1)]
-    while stack:
-        value, level = stack.pop()
-        if isinstance(value, dict):
-            children = value.values()
-        elif isinstance(value, list):
-            children = value
-        else:
-            continue
-        deepest = max(deepest, level)
-        if deepest > most:
-            break
-        stack.extend((c, level + 1) for c in children)
-    return deepest
 
 
 def read_bundled_text(name: str) -> str:
