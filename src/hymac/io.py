@@ -30,7 +30,7 @@ import numpy as np
 
 from hymac.errors import InputError, container_extent
 
-__all__ = ["read_text", "read_toml", "parse_toml", "read_bundled_text", "read_bundled_toml",
+__all__ = ["read_text", "read_toml", "parse_toml", "parse_json", "read_bundled_text", "read_bundled_toml",
            "check_output_dir", "atomic_write_text",
            "atomic_writer", "output_lock", "finish_outputs", "staged_outputs", "recover_outputs",
            "Staging", "write_error", "write_json", "json_safe", "output_file", "MAX_INPUT_BYTES",
@@ -142,6 +142,46 @@ def parse_toml(field: str, source: str, text: str) -> dict:
         raise InputError(field, source, deep) from None
     if container_extent(data, MAX_NESTING)[0] > MAX_NESTING:
         raise InputError(field, source, deep)
+    return data
+
+
+def parse_json(field: str, text: str | bytes) -> object:
+    """Parse JSON ``text`` given as ``field`` (the design app's request bodies) within the
+    limits of TOML input: at most :data:`MAX_NESTING` levels of objects and arrays, and
+    only finite numbers (Python's parser takes ``NaN``, ``Infinity`` and ``1e999``).
+
+    Raises
+    ------
+    hymac.errors.InputError
+        ``field = <what>: is not valid JSON ...``, ``must hold only finite numbers``, or
+        ``must nest objects and arrays at most 32 levels deep``.
+    """
+    deep = f"must nest objects and arrays at most {MAX_NESTING} levels deep"
+
+    def finite_number(token: str) -> float:
+        value = float(token)
+        if not math.isfinite(value):
+            raise InputError(field, token, "must hold only finite numbers (JSON has no "
+                                           "NaN or infinity)")
+        return value
+
+    unit = "byte" if isinstance(text, bytes) else "character"
+    size = f"{len(text):,} {unit}{'' if len(text) == 1 else 's'}"
+    try:
+        data = json.loads(text, parse_float=finite_number, parse_constant=finite_number)
+    except InputError:
+        raise
+    except RecursionError:                  # the parser recurses per level of [ and {
+        raise InputError(field, size, deep) from None
+    except UnicodeDecodeError:
+        raise InputError(field, size, "must be UTF-8 text") from None
+    except json.JSONDecodeError as exc:
+        raise InputError(field, size, f"is not valid JSON: {exc}") from None
+    except ValueError:                      # an integer of more than 4,300 digits
+        raise InputError(field, size, "is not valid JSON: an integer of more than 4,300 "
+                                      "digits") from None
+    if container_extent(data, MAX_NESTING)[0] > MAX_NESTING:
+        raise InputError(field, size, deep)
     return data
 
 

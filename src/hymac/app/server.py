@@ -32,7 +32,10 @@ Routes::
 
 The server binds 127.0.0.1 only, answers only requests whose Host is that address (a
 DNS-rebinding guard) and takes JSON bodies only with ``Content-Type: application/json``
-(a cross-site form cannot send one without the browser asking first).
+(a cross-site form cannot send one without the browser asking first), of at most
+1 MiB, nested at most as deep as TOML input (:data:`hymac.io.MAX_NESTING`) and holding
+finite numbers only; any other body is answered 4xx naming the field, the value and the
+constraint (:func:`hymac.io.parse_json`).
 """
 
 from __future__ import annotations
@@ -52,6 +55,7 @@ import numpy as np
 from hymac.app.samples import Samples
 from hymac.app.session import DesignSession, EditRejected
 from hymac.errors import HymacError, InputError
+from hymac.io import parse_json
 
 __all__ = ["DesignServer", "make_server"]
 
@@ -105,6 +109,8 @@ class _Handler(BaseHTTPRequestHandler):
         self.send_header("Content-Type", ctype)
         if timing:
             self.send_header("Server-Timing", timing)
+        if self.close_connection:
+            self.send_header("Connection", "close")
         self.send_header("Content-Length", str(len(body)))
         self.send_header("Cache-Control", "no-store")
         self.send_header("X-Content-Type-Options", "nosniff")
@@ -143,25 +149,40 @@ class _Handler(BaseHTTPRequestHandler):
         return host in self.server.allowed_hosts
 
     def _body(self) -> dict | None:
+        """The request's JSON object, or None once a 4xx answer naming the field, the value
+        and the constraint is sent: a body of another type (415), without a whole-number
+        Content-Length (411) or larger than :data:`_MAX_BODY` (413; not read), not JSON,
+        nested deeper than :data:`hymac.io.MAX_NESTING`, holding NaN or infinity, or not
+        an object (400; :func:`hymac.io.parse_json`)."""
         if self.headers.get("Content-Type", "").split(";")[0].strip() != "application/json":
             self._json({"ok": False, "error": {"message": "a JSON body is required"}}, 415)
             return None
+        length = self.headers.get("Content-Length", "0")
+        if not re.fullmatch(r"[0-9]{1,20}", length.strip()):
+            return self._refuse(411, InputError("Content-Length", length,
+                                                "must be the body's size in bytes, 0-9"))
+        n = int(length)
+        if n > _MAX_BODY:
+            return self._refuse(413, InputError("body", f"{n:,} bytes", f"must be at most "
+                                                f"{_MAX_BODY:,} bytes (1 MiB, far above any "
+                                                "knot table)"))
         try:
-            n = int(self.headers.get("Content-Length", "0"))
-        except ValueError:
-            n = -1
-        if not 0 <= n <= _MAX_BODY:
-            self._json({"ok": False, "error": {"message": "body too large"}}, 413)
-            return None
-        try:
-            body = json.loads(self.rfile.read(n) or b"{}")
-        except (ValueError, UnicodeDecodeError):
-            self._json({"ok": False, "error": {"message": "the body is not JSON"}}, 400)
-            return None
+            body = parse_json("body", self.rfile.read(n) or b"{}")
+        except InputError as exc:
+            return self._refuse(400, exc, read=True)
         if not isinstance(body, dict):
-            self._json({"ok": False, "error": {"message": "the body must be a JSON object"}}, 400)
-            return None
+            return self._refuse(400, InputError("body", type(body).__name__,
+                                                "must be a JSON object"), read=True)
         return body
+
+    def _refuse(self, status: int, exc: InputError, read: bool = False) -> None:
+        """A 4xx answer with ``exc``'s field, value and constraint; the connection is
+        closed after it unless the body was ``read`` (else its unread bytes would be taken
+        for the next request)."""
+        if not read:
+            self.close_connection = True
+        self._json({"ok": False, "error": _error_json(exc)}, status)
+        return None
 
     # -------------------------------------------------------------- routes
     def do_GET(self) -> None:  # noqa: N802 - http.server's name
