@@ -59,11 +59,18 @@ def test_every_command_refuses_the_same_rig(tmp_path, capsys):
     (["analyse", "--motion", ",,"], "--motion"),
     (["analyse", "--motion", "rr,rr"], "twice"),
     (["simulate", "--efficiency", "2"], "--efficiency = 2"),
-    (["simulate", "--efficiency", "nan"], "--efficiency"),
 ])
 def test_options_are_named_as_written(tmp_path, capsys, argv, needle):
     assert main([*argv, "--out", str(tmp_path / "o"), "-q"]) == 2
     assert needle in capsys.readouterr().err
+
+
+def test_a_number_option_that_is_not_a_number_is_a_usage_error(tmp_path, capsys):
+    # refused while parsing (the one number grammar, tests/test_cli_numbers.py), exit 2
+    with pytest.raises(SystemExit) as exit_:
+        main(["simulate", "--efficiency", "nan", "--out", str(tmp_path / "o"), "-q"])
+    assert exit_.value.code == 2
+    assert "argument --efficiency: 'nan': must be a number" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("old,new,needle", [

@@ -10,7 +10,8 @@ from hymac.errors import InputError
 
 __all__ = ["finite", "positive", "non_negative", "in_open_interval", "in_closed_interval",
            "COUNT_LIMITS", "COMMAND_LIMITS", "MAX_DESIGNS", "count", "file_name",
-           "MAX_NAME_LENGTH", "NAME_RULE", "foreign_character", "title", "MAX_TITLE_LENGTH"]
+           "MAX_NAME_LENGTH", "NAME_RULE", "foreign_character", "title", "MAX_TITLE_LENGTH",
+           "NUMBER", "WHOLE", "NUMBER_RULE", "WHOLE_RULE", "number"]
 
 
 _PRINTABLE_ASCII = re.compile(r"[\x20-\x7e\t]*")
@@ -26,6 +27,54 @@ def foreign_character(text: str, extra: str = "") -> str | None:
         return None
     return next((c for c in text if not _PRINTABLE_ASCII.fullmatch(c) and c not in extra),
                 None)
+
+
+NUMBER = r"[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?"
+"""The one grammar of a number hymac reads from text (a command-line option, the number
+of a quantity ``"60 mm"``, a cell of the design page): ASCII digits with an optional sign,
+decimal point and exponent.  Python's ``float()`` also takes ``"６０"`` and other Unicode
+digits, ``"1_000"``, surrounding spaces, ``"nan"`` and ``"inf"``; none is a number here."""
+
+WHOLE = r"[-+]?[0-9]+"
+"""The grammar of a whole number (a count, a port): ASCII digits with an optional sign."""
+
+NUMBER_RULE = ("must be a number written in ASCII digits 0-9, with an optional sign, "
+               "decimal point and exponent (60, -1.5, 2e-3; not nan, inf or 1_000)")
+"""The constraint of :func:`number`, in the words of its error."""
+
+WHOLE_RULE = "must be a whole number written in ASCII digits 0-9 (60, -2; not 1_000 or 1e3)"
+"""The constraint of :func:`number` with ``whole=True``."""
+
+
+def number(field: str, text: str, whole: bool = False) -> float | int:
+    """``text`` read as a number by the grammar :data:`NUMBER` (or :data:`WHOLE`), after
+    the character whitelist (:func:`foreign_character`): the one reader of the numbers of
+    the command line.
+
+    Raises
+    ------
+    hymac.errors.InputError
+        ``field = 'text': must be a number written in ASCII digits ...`` (naming a foreign
+        character and its code point, if one is the cause), or ``must be finite`` for a
+        number beyond the largest double (``1e999``).
+    """
+    rule = WHOLE_RULE if whole else NUMBER_RULE
+    bad = foreign_character(text)
+    if bad is not None:
+        raise InputError(field, text, f"{rule}; {bad!r} (U+{ord(bad):04X}) is not an "
+                                      "ASCII character")
+    if not re.fullmatch(WHOLE if whole else NUMBER, text):
+        raise InputError(field, text, rule)
+    if whole:
+        try:
+            return int(text)
+        except ValueError:                  # more digits than int() converts (4,300)
+            raise InputError(field, f"{len(text):,} digits", "must have at most 4,300 "
+                                                             "digits") from None
+    value = float(text)
+    if not math.isfinite(value):
+        raise InputError(field, text, "must be finite (at most 1.8e308 in magnitude)")
+    return value
 
 
 def finite(field: str, value: float) -> float:

@@ -23,8 +23,13 @@ status  cause
 130     interrupted (Ctrl-C)
 ======  ==================================================================================
 
-This module imports only the standard library and :mod:`hymac.errors`, so that
-``hymac --help`` stays fast.
+Every number option of every command reads its text through the one number grammar and
+character whitelist of :func:`hymac._validate.number` (:func:`read_numbers_strictly`):
+``--margin-deg ６０``, ``1_000``, ``nan`` and ``inf`` are usage errors naming the option,
+the value and the rule, where ``float()`` took them.
+
+This module imports only the standard library, :mod:`hymac.errors` and
+:mod:`hymac._validate`, so that ``hymac --help`` stays fast.
 """
 
 from __future__ import annotations
@@ -36,11 +41,12 @@ import warnings
 from pathlib import Path
 from typing import Callable
 
-from hymac.errors import HymacError, HymacWarning, InputError
+from hymac._validate import number
+from hymac.errors import HymacError, HymacWarning, InputError, shown
 
 __all__ = ["progress", "error", "finished_with", "exit_status", "describe", "DIVERGENCE",
            "add_config", "add_out", "add_quiet", "add_no_figures", "add_deprecated",
-           "resolve_aliases",
+           "resolve_aliases", "real_option", "whole_option", "read_numbers_strictly",
            "default_out", "OUT_ROOT", "OK", "INTERNAL", "BAD_INPUT", "DIVERGED", "NO_ANSWER", "INTERRUPTED"]
 
 #: Every command's results go into ``OUT_ROOT/<command>`` unless ``--out`` says otherwise.
@@ -165,6 +171,43 @@ def add_no_figures(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-figures", action="store_true",
                         help="draw no figures: the data and report.html are written all the "
                              "same (the report says the figures were skipped)")
+
+
+def _number_option(whole: bool) -> Callable[[str], float | int]:
+    def read(text: str) -> float | int:
+        try:
+            return number("", text, whole)
+        except InputError as exc:           # argparse prefixes "argument --option: "
+            raise argparse.ArgumentTypeError(f"{shown(exc.value)}: {exc.constraint}") from None
+    read.__name__ = "whole number" if whole else "number"
+    return read
+
+
+real_option = _number_option(whole=False)
+"""The ``type`` of a real-valued option: :func:`hymac._validate.number`; its error reads
+``argument --margin-deg: '６０': must be a number written in ASCII digits 0-9, ...``."""
+
+whole_option = _number_option(whole=True)
+"""The ``type`` of a whole-number option (a count, a port): :func:`hymac._validate.number`
+with ``whole=True``."""
+
+
+def read_numbers_strictly(parser: argparse.ArgumentParser) -> None:
+    """Give every option of ``parser`` and of its sub-commands declared ``type=float`` or
+    ``type=int`` the strict reader :data:`real_option` or :data:`whole_option` (walked
+    without recursion), so that no command reads a number with ``float()`` or ``int()``,
+    which take Unicode digits, ``_`` separators, spaces, ``nan`` and ``inf``."""
+    strict = {float: real_option, int: whole_option}
+    stack, seen = [parser], set()
+    while stack:
+        p = stack.pop()
+        if id(p) in seen:                  # an alias is the same parser (analyse, analyze)
+            continue
+        seen.add(id(p))
+        for action in p._actions:
+            action.type = strict.get(action.type, action.type)
+            if isinstance(action, argparse._SubParsersAction):
+                stack.extend(action.choices.values())
 
 
 class _Deprecated(argparse.Action):

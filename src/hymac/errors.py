@@ -19,7 +19,7 @@ from __future__ import annotations
 import reprlib
 
 __all__ = ["HymacError", "InputError", "FeasibilityError", "SingularityError", "DivergenceError",
-           "LoopDivergence", "HymacWarning", "RuleWarning", "without_rules", "container_extent"]
+           "LoopDivergence", "HymacWarning", "RuleWarning", "without_rules", "container_extent", "shown"]
 
 
 class HymacError(Exception):
@@ -43,7 +43,7 @@ class InputError(HymacError, ValueError):
         self.field = field
         self.value = value
         self.constraint = constraint
-        super().__init__(f"{_cut(str(field))} = {_show(value)}: {constraint}")
+        super().__init__(f"{_cut(str(field))} = {shown(value)}: {constraint}")
 
     def __reduce__(self):
         # raised in a worker process (figures, Dask) and re-raised in the parent: rebuilt
@@ -171,7 +171,7 @@ def _cut(text: str) -> str:
     return f"{text[:MAX_SHOWN]}... ({len(text):,} characters)"
 
 
-def _show(value: object) -> str:
+def shown(value: object) -> str:
     """``value`` as an error message shows it: a float to 6 digits, a string quoted and cut
     at :data:`MAX_SHOWN` characters (``'AAAA...'... (3,000,000 characters)``), anything
     else by its ``repr`` (in brief, bounded in depth, if large), cut likewise."""

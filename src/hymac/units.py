@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 import re
 
-from hymac._validate import foreign_character
+from hymac._validate import NUMBER, foreign_character
 from hymac.errors import InputError
 
 __all__ = ["DIMENSIONS", "to_si", "RPM", "UNIT_NAMES", "UNIT_SIGNS"]
@@ -140,7 +140,7 @@ def _pint_factor(unit: str, dimension: str) -> float | None:
     return factor
 
 
-_NUMBER_UNIT = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$", re.ASCII)
+_NUMBER_UNIT = re.compile(rf"^\s*({NUMBER})\s*(.*?)\s*$", re.ASCII)
 
 
 MAX_MAGNITUDE = 1e100

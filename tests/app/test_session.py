@@ -24,6 +24,16 @@ def test_parse_cell_keeps_numbers_and_unit_strings():
     assert parse_cell("0.112") == 0.112 and isinstance(parse_cell("3"), int)
     assert parse_cell(" 112 ms ") == "112 ms" and parse_cell("1e-3") == 1e-3
     assert parse_cell("nan") == "nan"      # left for the unit parser to refuse
+    # Unicode digits are not a number (float("６０") is 60): left to the character whitelist
+    assert parse_cell("６０") == "６０" and parse_cell("٣") == "٣" and parse_cell("1_0") == "1_0"
+
+
+def test_an_edit_in_unicode_digits_is_refused_naming_the_character(rig_copy):
+    s = DesignSession.from_file(rig_copy)
+    with pytest.raises(EditRejected) as info:
+        s.evaluate("rr", {"period": "６００"})
+    assert info.value.error.field == "motions.rr.period"
+    assert "'６' (U+FF16)" in info.value.error.constraint
 
 
 def test_an_edit_gives_the_figures_of_the_edited_config(rig_copy):

@@ -187,7 +187,9 @@ def test_the_command_writes_a_valid_summary(tmp_path, validator, capsys):
     (["--flywheels", "0,0.1,2e4"], "--flywheels = 20000: must be at most 10000"),
     (["--torque-margin", "1e200"], "--torque-margin = 1e+200: must be at most 10"),
     (["--rms-margin", "11"], "--rms-margin = 11: must be at most 10"),
-    (["--speed-margin", "inf"], "--speed-margin = inf: must be finite"),
+    (["--speed-margin", "inf"], "argument --speed-margin: 'inf': must be a number written"),
+    (["--flywheels", "0,０.1"], "--flywheels = '０.1': must be a number written in ASCII"),
+    (["--flywheels", "0,nan"], "--flywheels = 'nan': must be a number written in ASCII"),
     (["--max-inertia-ratio", "1e5"], "--max-inertia-ratio = 100000: must be at most 1000"),
     (["--max-following-error", "7"], "--max-following-error = 7: must be at most 6.28319"),
     (["--max-following-error", "0"], "--max-following-error = 0: must be > 0"),
@@ -196,7 +198,10 @@ def test_the_command_writes_a_valid_summary(tmp_path, validator, capsys):
 ])
 def test_bad_options_are_refused_by_name(tmp_path, capsys, argv, field):
     from hymac.cli import main
-    rc = main(["two-input-size", "--out", str(tmp_path / "o"), "-q", *argv])
+    try:
+        rc = main(["two-input-size", "--out", str(tmp_path / "o"), "-q", *argv])
+    except SystemExit as exit_:           # refused while parsing: a usage error
+        rc = exit_.code
     assert rc == 2
     assert field in capsys.readouterr().err
 

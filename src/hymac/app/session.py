@@ -27,6 +27,7 @@ from hymac.app.samples import jsonable
 from hymac.app.toml_write import dumps
 from hymac.config import THESIS_RIG, parse_rig
 from hymac.rig import Rig
+from hymac._validate import NUMBER, WHOLE
 from hymac.errors import HymacError, InputError
 from hymac.io import atomic_write_text, parse_toml, read_bundled_toml, read_text
 from hymac.motion import CAM_LAWS
@@ -41,7 +42,9 @@ _SI_UNITS = ("s", "m", "m/s", "m/s^2", "m/s^3")
 _ANGLE_UNITS = ("s", "rad", "rad/s", "rad/s^2", "rad/s^3")
 #: Servo arrangements the page plots (the constant arrangement has no servo).
 SERVO_ARRANGEMENTS = ("hybrid", "programmable", "reversed")
-_NUMBER = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
+#: a cell that is a plain number (:data:`hymac._validate.NUMBER`: ASCII digits only; "６０"
+#: stays text, for the unit parser to refuse by its character whitelist)
+_NUMBER = re.compile(rf"^{NUMBER}$")
 _MAX_KNOTS = 200            # a count from the page has a limit
 _EDIT_KEYS = ("knots", "segments", "period", "constant_speed", "stretch", "insert_after",
               "remove", "split_segment", "remove_segment", "to_segments", "knot_units",
@@ -49,7 +52,7 @@ _EDIT_KEYS = ("knots", "segments", "period", "constant_speed", "stretch", "inser
 #: the cam law a knot segment between two rests is: the quintic of eq. (2.13) with
 #: v = a = 0 at both ends is the 3-4-5 polynomial, the septic with v = a = j = 0 the 4-5-6-7
 _REST_LAW = {4: "polynomial_345", 5: "polynomial_4567"}
-_NUMBER_UNIT = re.compile(r"^\s*[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?\s*(.*?)\s*$")
+_NUMBER_UNIT = re.compile(rf"^\s*{NUMBER}\s*(.*?)\s*$")
 
 
 class EditRejected(HymacError):
@@ -71,7 +74,7 @@ def parse_cell(text: object) -> object:
         return text
     s = str(text).strip()
     if _NUMBER.match(s):
-        return int(s) if re.match(r"^[+-]?\d+$", s) else float(s)
+        return int(s) if re.fullmatch(WHOLE, s) else float(s)
     return s
 
 
@@ -82,7 +85,7 @@ def _scaled(cell: object, factor: float) -> object:
         return cell
     if isinstance(cell, (int, float)):
         return float(f"{cell * factor:.12g}")
-    m = re.match(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$", str(cell))
+    m = re.match(rf"^\s*({NUMBER})\s*(.*?)\s*$", str(cell))
     if not m:
         return cell                        # left to the validation to refuse
     return f"{float(m[1]) * factor:.12g} {m[2]}".strip()

@@ -254,6 +254,7 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
             if hasattr(mod, add) and hasattr(mod, main_fn):
                 getattr(mod, add)(e)
                 e.set_defaults(func=getattr(mod, main_fn))
+    console.read_numbers_strictly(p)       # no option reads '６０' or 'nan' with float()
     return p
 
 

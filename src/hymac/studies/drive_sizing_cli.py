@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 from hymac import console
+from hymac._validate import number
 from hymac.errors import InputError
 
 __all__ = ["main_drive_size", "wants_drive_sizing", "refuse_other_options", "MAX_FLYWHEELS",
@@ -66,13 +67,8 @@ def _flywheels(text: str) -> tuple:
     parts = [p for p in str(text).split(",") if p.strip()]
     if not 1 <= len(parts) <= MAX_FLYWHEELS:
         raise InputError("--flywheels", text, f"must list 1 to {MAX_FLYWHEELS} inertias")
-    out = []
-    for p in parts:
-        try:
-            out.append(float(p))
-        except ValueError:
-            raise InputError("--flywheels", p, "must be a number [kg m^2]") from None
-    return tuple(out)
+    # each by the one number grammar (float() took '６０', '1_000' and 'nan')
+    return tuple(number("--flywheels", p.strip()) for p in parts)
 
 
 def unconfirmed_motions(summary: dict) -> list:
