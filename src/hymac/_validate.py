@@ -11,7 +11,9 @@ from hymac.errors import InputError
 __all__ = ["finite", "positive", "non_negative", "in_open_interval", "in_closed_interval",
            "COUNT_LIMITS", "COMMAND_LIMITS", "MAX_DESIGNS", "count", "file_name",
            "MAX_NAME_LENGTH", "NAME_RULE", "foreign_character", "title", "MAX_TITLE_LENGTH",
-           "NUMBER", "WHOLE", "NUMBER_RULE", "WHOLE_RULE", "number"]
+           "NUMBER", "WHOLE", "NUMBER_RULE", "WHOLE_RULE", "number", "bounded", "physical",
+           "PHYSICAL_BOUNDS", "REDUCTION_RANGE", "MAX_SHAFT_INERTIA", "MIN_PERIOD",
+           "MAX_PERIOD", "MAX_MASS", "MAX_LINK_INERTIA", "MAX_GRAVITY", "MAX_FORCE"]
 
 
 _PRINTABLE_ASCII = re.compile(r"[\x20-\x7e\t]*")
@@ -240,3 +242,81 @@ def title(field: str, value: object) -> str:
                                        "characters without control characters (the "
                                        "machine's name, the report's title)")
     return value
+
+
+# ----------------------------------------------------------------- physical bounds
+# Bounds of the physical inputs of every machine file (a slider-crank or four-bar rig,
+# :mod:`hymac.config`; a two-input machine, :mod:`hymac.config_two_input`), each with its
+# reason: beyond them nothing is a machine any more, and the figures overflow (audit 13,
+# item 4: gravity 1e30 m/s^2, a mass of 1e30 kg, a load of 1e15 N, a link inertia of
+# 1e100 kg m^2 and a period of 1e5 s were analysed with exit 0).
+
+#: Plausible drive ratios (motor speed / crank speed): the slider-crank's servo gear ratio
+#: is bounded to 1000 (:class:`hymac.drives.machine_drives.ServoDrive`), and a reduction
+#: below its reciprocal is a 1:1000 step-up that turns the motor 1000 times slower than its
+#: crank.  Outside them nothing is a machine any more, and the figures overflow: the audit's
+#: ``reduction = 1e-300`` gave an RMS torque of inf and a peak of 5.8e302 N m.
+REDUCTION_RANGE = (1e-3, 1e3)
+#: Most inertia on a motor or drive shaft, rotor plus flywheel [kg m^2]: the flywheels of
+#: large mechanical presses are some 10^3 - 10^4 kg m^2; ten times that is beyond any of them.
+MAX_SHAFT_INERTIA = 1e5
+#: Shortest period of a motion or path [s]: the slider-crank config's plausibility bound
+#: (:func:`hymac.config.implausible`, "motion periods in [10 ms, 100 s]"), refused for a
+#: two-input machine.  10 ms is 6,000 cycles a minute, above the fastest high-speed presses
+#: (some 4,000 strokes a minute); the torques grow as 1/period^2 (the audit's 1e-9 ms
+#: printed 3.9e34 W).
+MIN_PERIOD = 0.01
+#: Longest period of a motion or path [s], refused for every machine.  100 s is 0.6 cycles a
+#: minute, slower than any cyclic machine; the two-input closed-loop simulation takes at most
+#: 20,000 RK4 steps a cycle (:mod:`hymac.simulation.two_input`), 5 ms steps at 100 s, and the
+#: dc model's 200,000 steps at half its armature time constant (0.22 ms for the thesis'
+#: motors) reach only some 20 s; the slider-crank's steps a cycle grow with the period too
+#: (:mod:`hymac.simulation.steps`).
+MAX_PERIOD = 100.0
+#: Heaviest link, slider or ram [kg]: 100 t, above the slides of the largest mechanical
+#: presses (some tens of tonnes); the audit's ``mass = "1e30 kg"`` ran with exit 0.
+MAX_MASS = 1e5
+#: Largest inertia of a link [kg m^2]: as :data:`MAX_SHAFT_INERTIA`, a link carrying a
+#: flywheel can be no more than the largest flywheels (the audit gave 1e100).
+MAX_LINK_INERTIA = MAX_SHAFT_INERTIA
+#: Strongest gravity [m/s^2]: about 10 g; a machine on Earth sees 9.81 m/s^2 at most
+#: (tilted: its component along -y), ten times that covers a machine on a moving vehicle.
+#: The audit's ``gravity = "1e30 m/s^2"`` ran with exit 0.
+MAX_GRAVITY = 100.0
+#: Largest process force [N]: 1 GN, above the largest presses ever built (800 MN, a die
+#: forging press); the audit's ``force = ["1e15 N", ...]`` ran with exit 0.
+MAX_FORCE = 1e9
+
+PHYSICAL_BOUNDS: dict[str, tuple[float, str]] = {
+    "mass": (MAX_MASS, "kg: 100 t, above the slide of the largest mechanical press"),
+    "link_inertia": (MAX_LINK_INERTIA, "kg m^2 of a link: ten times a large press's "
+                                       "flywheel"),
+    "shaft_inertia": (MAX_SHAFT_INERTIA, "kg m^2 on a motor or drive shaft: ten times a "
+                                         "large press's flywheel"),
+    "gravity": (MAX_GRAVITY, "m/s^2 along -y: about 10 g, ten times the Earth's"),
+    "force": (MAX_FORCE, "N: 1 GN, above the largest press ever built, 800 MN"),
+}
+"""The upper bound of each kind of non-negative physical input and why (the lower bound
+is 0), for :func:`physical`."""
+
+
+def bounded(field: str, value: float, low: float, high: float, why: str) -> float:
+    """``value`` if finite and within ``[low, high]``, else an InputError naming ``field``,
+    the value and the range with ``why``."""
+    v = finite(field, value)
+    if not low <= v <= high:
+        raise InputError(field, value, f"must lie in [{low:g}, {high:g}] ({why})")
+    return v
+
+
+def physical(field: str, value: float, kind: str, written: object = None) -> float:
+    """``value`` [SI] if it lies in ``[0, high]``, the bound of ``kind`` (a key of
+    :data:`PHYSICAL_BOUNDS`: ``[0, 1e5]`` kg for a mass ...); else an InputError naming
+    ``field``, the value (``written``, the value as the user wrote it, if given) and the
+    range with its reason."""
+    high, why = PHYSICAL_BOUNDS[kind]
+    v = finite(field, value)
+    if not 0.0 <= v <= high:
+        raise InputError(field, value if written is None else written,
+                         f"must lie in [0, {high:g}] ({why})")
+    return v

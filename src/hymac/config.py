@@ -20,7 +20,7 @@ import warnings
 from pathlib import Path
 from typing import Any, Mapping
 
-from hymac._validate import positive, title
+from hymac._validate import MAX_PERIOD, MIN_PERIOD, physical, positive, title
 from hymac.drives.dc_motor import DCMotor
 from hymac.drives.machine_drives import parse_constant_drive, parse_servo_drive
 from hymac.drivetrain.differential import Differential
@@ -47,6 +47,27 @@ MAX_POLL_RATE_HZ = 1e6
 
 
 # ---------------------------------------------------------------- loading helpers
+def _physical(sec: Table, kinds: Mapping[str, str]) -> None:
+    """Refuse each key of ``kinds`` given in ``sec`` beyond the physical bound of its kind
+    (:data:`hymac._validate.PHYSICAL_BOUNDS`: masses <= 1e5 kg, inertias <= 1e5 kg m^2, the
+    two-input machine's bounds), after the linkage's own checks (a negative mass is refused
+    there, in its words); the audit's ``lumped_mass_slider = 1e30`` ran with exit 0."""
+    for key, kind in kinds.items():
+        if sec.has(key):
+            dimension = "inertia" if kind.endswith("inertia") else kind
+            physical(sec.name(key), sec.quantity(key, dimension), kind)
+
+
+def _slow_bound(field: str, period: float | None) -> None:
+    """Refuse a motion period beyond :data:`hymac._validate.MAX_PERIOD` (100 s, 0.6 cycles a
+    minute); a short one stays a warning (:func:`implausible`): it is a fast machine, whose
+    torques the analysis states, not an unphysical one."""
+    if period is not None and period > MAX_PERIOD:
+        raise InputError(field, period, f"must be <= {MAX_PERIOD:g} s (0.6 cycles a minute, "
+                                        "slower than any cyclic machine; a simulation's "
+                                        "steps a cycle grow with the period)")
+
+
 def _motor(sec: Table) -> DCMotor:
     rated_speed = sec.quantity("rated_speed", "angular_speed", None)
     if sec.has("rated_speed_rpm"):
@@ -59,6 +80,7 @@ def _motor(sec: Table) -> DCMotor:
     for key in ("inductance", "inertia"):    # every command simulates or sizes with them
         if sec.has(key):
             positive(sec.name(key), sec.quantity(key, key), {"inductance": "H", "inertia": "kg m^2"}[key])
+    _physical(sec, {"inertia": "shaft_inertia"})
     motor = DCMotor(
         resistance=sec.quantity("resistance", "resistance"),
         inductance=sec.quantity("inductance", "inductance"),
@@ -86,6 +108,8 @@ def _linkage(sec: Table) -> SliderCrank:
             crank_centroid=links.quantity("r1", "length"),
             rod_centroid=links.quantity("l1", "length"))
         links.finish()
+        _physical(links, {"m2": "mass", "m3": "mass", "m4": "mass", "J2": "link_inertia",
+                          "J3": "link_inertia"})
         for key in ("lumped_mass_crank_pin", "lumped_mass_slider", "crankshaft_inertia"):
             sec.raw(key, None)
     else:
@@ -93,6 +117,8 @@ def _linkage(sec: Table) -> SliderCrank:
             crank_pin_mass=sec.quantity("lumped_mass_crank_pin", "mass"),
             slider_mass=sec.quantity("lumped_mass_slider", "mass"),
             crankshaft_inertia=sec.quantity("crankshaft_inertia", "inertia"))
+        _physical(sec, {"lumped_mass_crank_pin": "mass", "lumped_mass_slider": "mass",
+                        "crankshaft_inertia": "shaft_inertia"})
     linkage = SliderCrank(crank_radius=r, rod_length=l, offset=y, inertia=inertia)
     stroke = sec.quantity("stroke", "length", None)
     if stroke is not None and abs(stroke - linkage.stroke) > 1e-9 + 1e-6 * linkage.stroke:
@@ -131,6 +157,8 @@ def _four_bar(sec: Table) -> FourBar:
             coupler_inertia=links.quantity("J3", "inertia"),
             rocker_inertia=links.quantity("J4", "inertia"))
         links.finish()
+        _physical(links, {"J2": "link_inertia", "m3": "mass", "J3": "link_inertia",
+                          "J4": "link_inertia"})
     fb = FourBar(crank=sec.quantity("crank", "length"), coupler=sec.quantity("coupler", "length"),
                  rocker=sec.quantity("rocker", "length"), ground=sec.quantity("ground", "length"),
                  branch=sec.raw("branch", 1), inertia=inertia)
@@ -155,6 +183,7 @@ def _differential(sec: Table) -> Differential:
     else:
         d = Differential(basic_ratio=sec.quantity("basic_ratio", "ratio"), **kwargs)
     sec.finish()
+    _physical(sec, {"annulus_inertia": "shaft_inertia"})
     return d
 
 
@@ -247,6 +276,7 @@ def parse_rig(data: Mapping[str, Any], name: str = "rig", source: str = "") -> R
     gains, test = _gains(top.sub("gains", {}))
     motions = parse_motions(top.raw("motions"), "motions")
     for key, spec in motions.items():
+        _slow_bound(f"motions.{key}.period", spec.profile.period)
         lo, hi = spec.profile.position_range()
         tol = 1e-9 + 1e-7 * linkage.stroke
         if lo < -tol or hi > linkage.stroke + tol:
@@ -273,7 +303,8 @@ def implausible(rig: Rig) -> list[str]:
 
     Bounds: crank/rod ratio r/l <= 0.9 (at 0.99998 the thesis rig's peak servo torque is
     48,400 N m), basic ratio rho in [0.02, 0.98] (rho -> 0 drives the servo at 1/rho times
-    the crank speed), motion periods in [10 ms, 100 s] (a 1 ms period needs 216 kN m).
+    the crank speed), motion periods at least 10 ms (a 1 ms period needs 216 kN m; beyond
+    100 s a period is refused at load).
     """
     out = []
     lk = rig.linkage
@@ -287,7 +318,7 @@ def implausible(rig: Rig) -> list[str]:
                    f"{1 / min(rho, 1 - rho):.3g} times the crank's share (thesis rig: 0.739)")
     for key, spec in rig.motions.items():
         period = spec.profile.period
-        if period is not None and not 0.01 <= period <= 100.0:
+        if period is not None and period < MIN_PERIOD:
             out.append(f"motions.{key}.period = {period:.6g} s is outside 10 ms .. 100 s: "
                        "peak torques scale with 1/period^2")
     return out

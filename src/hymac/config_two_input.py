@@ -61,7 +61,8 @@ import re
 from pathlib import Path
 from typing import Any, Mapping
 
-from hymac._validate import file_name, finite, foreign_character, title
+from hymac._validate import (MAX_PERIOD, MIN_PERIOD, REDUCTION_RANGE, bounded, file_name,
+                             foreign_character, physical, title)
 from hymac.drives.machine_drives import parse_constant_drive, parse_servo_drive
 from hymac.errors import InputError
 from hymac.io import read_toml
@@ -97,57 +98,10 @@ def _link_mass(sec: Table) -> LinkMass:
                                              sec.quantity("centre", "ratio", 0.5),
                                              sec.quantity("inertia", "inertia", None)))
     sec.finish()
-    bounded(sec.name("mass"), lm.mass, 0.0, MAX_MASS, _WHY_MASS)
+    physical(sec.name("mass"), lm.mass, "mass")
     if lm.inertia is not None:
-        bounded(sec.name("inertia"), lm.inertia, 0.0, MAX_LINK_INERTIA, _WHY_LINK_INERTIA)
+        physical(sec.name("inertia"), lm.inertia, "link_inertia")
     return lm
-
-
-#: Plausible drive ratios (motor speed / crank speed): the slider-crank's servo gear ratio
-#: is bounded to 1000 (:class:`hymac.drives.machine_drives.ServoDrive`), and a reduction
-#: below its reciprocal is a 1:1000 step-up that turns the motor 1000 times slower than its
-#: crank.  Outside them nothing is a machine any more, and the figures overflow: the audit's
-#: ``reduction = 1e-300`` gave an RMS torque of inf and a peak of 5.8e302 N m.
-REDUCTION_RANGE = (1e-3, 1e3)
-#: Most inertia on a motor shaft, rotor plus flywheel [kg m^2]: the flywheels of large
-#: mechanical presses are some 10^3 - 10^4 kg m^2; ten times that is beyond any of them.
-MAX_SHAFT_INERTIA = 1e5
-#: Shortest period of a motion or path [s]: the slider-crank config's plausibility bound
-#: (:func:`hymac.config.implausible`, "motion periods in [10 ms, 100 s]"), refused here.
-#: 10 ms is 6,000 cycles a minute, above the fastest high-speed presses (some 4,000 strokes
-#: a minute); the torques grow as 1/period^2 (the audit's 1e-9 ms printed 3.9e34 W).
-MIN_PERIOD = 0.01
-#: Longest period of a motion or path [s]: the other end of the slider-crank config's
-#: plausible range ("motion periods in [10 ms, 100 s]"), refused here.  100 s is 0.6
-#: cycles a minute, slower than any cyclic machine; the closed-loop simulation takes at
-#: most 20,000 RK4 steps a cycle (:mod:`hymac.simulation.two_input`), 5 ms steps at 100 s,
-#: and the dc model's 200,000 steps at half its armature time constant (0.22 ms for the
-#: thesis' motors) reach only some 20 s.
-MAX_PERIOD = 100.0
-#: Heaviest link or ram [kg]: 100 t, above the slides of the largest mechanical presses
-#: (some tens of tonnes); the audit's ``mass = "1e30 kg"`` ran with exit 0.
-MAX_MASS = 1e5
-_WHY_MASS = "kg: 100 t, above the slide of the largest mechanical press"
-#: Largest centroidal inertia of a link [kg m^2]: as :data:`MAX_SHAFT_INERTIA`, a link
-#: carrying a flywheel can be no more than the largest flywheels (the audit gave 1e100).
-MAX_LINK_INERTIA = MAX_SHAFT_INERTIA
-_WHY_LINK_INERTIA = "kg m^2 about the link's centroid: ten times a large press's flywheel"
-#: Strongest gravity [m/s^2]: about 10 g; a machine on Earth sees 9.81 m/s^2 at most
-#: (tilted: its component along -y), ten times that covers a machine on a moving vehicle.
-#: The audit's ``gravity = "1e30 m/s^2"`` ran with exit 0.
-MAX_GRAVITY = 100.0
-#: Largest process force [N]: 1 GN, above the largest presses ever built (800 MN, a die
-#: forging press); the audit's ``force = ["1e15 N", ...]`` ran with exit 0.
-MAX_FORCE = 1e9
-
-
-def bounded(field: str, value: float, low: float, high: float, why: str) -> float:
-    """``value`` if finite and within ``[low, high]``, else an InputError naming ``field``,
-    the value and the range with ``why``."""
-    v = finite(field, value)
-    if not low <= v <= high:
-        raise InputError(field, value, f"must lie in [{low:g}, {high:g}] ({why})")
-    return v
 
 
 def _drive(sec: Table) -> Drive:
@@ -158,8 +112,7 @@ def _drive(sec: Table) -> Drive:
     bounded(sec.name("reduction"), d.reduction, lo, hi,
             "motor speed / crank speed: at most the slider-crank servo's gear ratio 1000, "
             "at least its reciprocal")
-    bounded(sec.name("inertia"), d.inertia, 0.0, MAX_SHAFT_INERTIA,
-            "kg m^2 on the motor shaft: ten times a large press's flywheel")
+    physical(sec.name("inertia"), d.inertia, "shaft_inertia")
     return d
 
 
@@ -186,18 +139,6 @@ def _period(field: str, period: float | None, constant_speed: float | None = Non
         raise InputError(speed_field, constant_speed,
                          f"must be >= {least:.6g} rad/s, one crank turn in {MAX_PERIOD:g} s at "
                          f"the reduction {reduction:g} ({slow})")
-
-
-def _load_bound(field: str, load, table: Mapping) -> None:
-    """Refuse a process force beyond :data:`MAX_FORCE` (``field[i]`` as written in
-    ``table``, the motion's table)."""
-    if load is None:
-        return
-    for i, f in enumerate(load.force):
-        if f > MAX_FORCE:
-            raise InputError(f"{field}[{i}]", table["load"]["force"][i],
-                             f"must be <= {MAX_FORCE:g} N (1 GN, above the largest press "
-                             "ever built, 800 MN)")
 
 
 def _linkage(sec: Table, kind: str):
@@ -235,8 +176,7 @@ def _linkage(sec: Table, kind: str):
     gravity = sec.quantity("gravity", "acceleration", 0.0)
     if gravity < 0:
         raise InputError(sec.name("gravity"), gravity, "must be >= 0 m/s^2 (it acts along -y)")
-    bounded(sec.name("gravity"), gravity, 0.0, MAX_GRAVITY,
-            "m/s^2 along -y: about 10 g, ten times the Earth's")
+    physical(sec.name("gravity"), gravity, "gravity")
     loop = _checked(sec.path, lambda: FiveBar(**geo, point=point, assembly=assembly,
                                               output_angle=angle, masses=masses,
                                               mass_model=model, gravity=gravity))
@@ -245,7 +185,7 @@ def _linkage(sec: Table, kind: str):
     rod, guide = sec.quantity("rod", "length"), sec.quantity("guide", "length", 0.0)
     ram = sec.quantity("ram_mass", "mass", 0.0)
     if ram >= 0:                            # a negative one: the press' own error
-        bounded(sec.name("ram_mass"), ram, 0.0, MAX_MASS, _WHY_MASS)
+        physical(sec.name("ram_mass"), ram, "mass")
     return _checked(sec.path, lambda: SevenLinkPress(loop, rod, guide,
                                                      rod_mass or LinkMass(), ram))
 
@@ -512,7 +452,6 @@ def parse_two_input(data: Mapping[str, Any], name: str = "machine",
     for key, spec in motions.items():
         _period(f"motions.{key}.period", spec.profile.period, spec.constant_speed,
                 f"motions.{key}.constant_speed", cs.reduction)
-        _load_bound(f"motions.{key}.load.force", spec.load, top.raw("motions")[key])
     for key, spec in paths.items():
         _period(f"paths.{key}.period", spec.period, spec.constant_speed,
                 f"paths.{key}.constant_speed", cs.reduction)
@@ -550,14 +489,7 @@ def _ac_drives(top: Table):
                              "[servo_drive].reduction for a two-input machine; give it there")
         table = {"kind": kind, **raw}
         out.append(parse_servo_drive(table) if key == "servo" else parse_constant_drive(table))
-    cd = out[1]
-    if cd is not None:          # the slider-crank's parser bounds them > 0 only
-        if cd.gear_ratio is not None:
-            bounded("constant_drive.gear_ratio", cd.gear_ratio, *REDUCTION_RANGE,
-                    "motor speed / crank speed, as [constant_speed_drive].reduction")
-        bounded("constant_drive.flywheel", cd.flywheel, 0.0, MAX_SHAFT_INERTIA,
-                "kg m^2 on the motor shaft: ten times a large press's flywheel")
-    return out
+    return out                  # ConstantDrive bounds its gear ratio and flywheel
 
 
 def _differential_machine(data: Mapping[str, Any], name: str, source: str) -> TwoInputMachine:

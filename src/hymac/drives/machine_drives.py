@@ -35,7 +35,7 @@ import math
 from dataclasses import dataclass, fields
 from typing import Any, Mapping
 
-from hymac._validate import non_negative, positive
+from hymac._validate import REDUCTION_RANGE, bounded, non_negative, physical, positive
 from hymac.errors import InputError
 
 __all__ = ["ServoDrive", "ConstantDrive", "parse_servo_drive", "parse_constant_drive",
@@ -111,6 +111,9 @@ class ConstantDrive:
                              "an induction drive needs a catalogue motor (constant_drive.motor = NAME)")
         if self.gear_ratio is not None:
             positive("constant_drive.gear_ratio", self.gear_ratio)
+            bounded("constant_drive.gear_ratio", self.gear_ratio, *REDUCTION_RANGE,
+                    "motor speed / constant-speed shaft speed: at most the servo's gear "
+                    "ratio 1000, at least its reciprocal")
         positive("constant_drive.bandwidth", self.bandwidth, "rad/s")
         positive("constant_drive.torque_lag", self.torque_lag, "s")
         if self.bandwidth * self.torque_lag > 0.25:
@@ -118,8 +121,7 @@ class ConstantDrive:
                              f"must be <= 0.25 / torque_lag = {0.25 / self.torque_lag:g} rad/s "
                              "for a well-damped speed loop")
         non_negative("constant_drive.flywheel", self.flywheel, "kg m^2")
-        if not math.isfinite(self.flywheel):
-            raise InputError("constant_drive.flywheel", self.flywheel, "must be finite")
+        physical("constant_drive.flywheel", self.flywheel, "shaft_inertia")
 
     @property
     def is_thesis(self) -> bool:

@@ -14,7 +14,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from hymac.errors import InputError
-from hymac._validate import COUNT_LIMITS, file_name
+from hymac._validate import COUNT_LIMITS, file_name, physical
 from hymac.motion.cam_laws import CAM_LAWS
 from hymac.motion.profile import MotionProfile
 from hymac.motion.segments import CamSegment, ConstantVelocity, Dwell
@@ -106,6 +106,7 @@ def _load(sec: Table) -> ProcessLoad:
         if v < 0:
             raise InputError(f"{sec.name('force')}[{i}]", force[i],
                              "must be >= 0 N (a magnitude; the load always resists the motion)")
+        physical(f"{sec.name('force')}[{i}]", v, "force", force[i])     # any machine's
     stroke = sec.raw("stroke", "rise")
     if stroke not in ("rise", "return", "both"):
         raise InputError(sec.name("stroke"), stroke, "must be 'rise', 'return' or 'both'")

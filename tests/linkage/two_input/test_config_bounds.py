@@ -10,9 +10,9 @@ from pathlib import Path
 
 import pytest
 
-from hymac.config_two_input import (MAX_FORCE, MAX_GRAVITY, MAX_LINK_INERTIA, MAX_MASS,
-                                    MAX_PERIOD, MAX_SHAFT_INERTIA, MIN_PERIOD,
-                                    REDUCTION_RANGE, parse_two_input)
+from hymac._validate import (MAX_FORCE, MAX_GRAVITY, MAX_LINK_INERTIA, MAX_MASS, MAX_PERIOD,
+                             MAX_SHAFT_INERTIA, MIN_PERIOD, REDUCTION_RANGE)
+from hymac.config_two_input import parse_two_input
 from hymac.errors import InputError
 
 EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
@@ -149,7 +149,7 @@ def test_a_load_force_beyond_any_press_is_refused_as_written():
     with pytest.raises(InputError) as e:
         parse_two_input(d)
     assert (e.value.field, e.value.value) == ("motions.lift.load.force[1]", "1e15 N")
-    assert f"<= {MAX_FORCE:g} N" in e.value.constraint
+    assert f"must lie in [0, {MAX_FORCE:g}] (N: 1 GN" in e.value.constraint
     d["motions"]["lift"]["load"]["force"] = ["49 N", f"{MAX_FORCE:g} N"]
     parse_two_input(d)
 
