@@ -19,7 +19,7 @@ from __future__ import annotations
 import reprlib
 
 __all__ = ["HymacError", "InputError", "FeasibilityError", "SingularityError", "DivergenceError",
-           "LoopDivergence", "HymacWarning", "RuleWarning", "without_rules"]
+           "LoopDivergence", "HymacWarning", "RuleWarning", "without_rules", "container_extent", "shown"]
 
 
 class HymacError(Exception):
@@ -43,7 +43,7 @@ class InputError(HymacError, ValueError):
         self.field = field
         self.value = value
         self.constraint = constraint
-        super().__init__(f"{_cut(str(field))} = {_show(value)}: {constraint}")
+        super().__init__(f"{_cut(str(field))} = {shown(value)}: {constraint}")
 
     def __reduce__(self):
         # raised in a worker process (figures, Dask) and re-raised in the parent: rebuilt
@@ -130,23 +130,37 @@ _BRIEF.maxlevel, _BRIEF.maxdict, _BRIEF.maxlist, _BRIEF.maxtuple = 3, 4, 4, 4
 _BRIEF.maxstring = _BRIEF.maxother = _BRIEF.maxlong = MAX_SHOWN
 
 
-def _small(value: object) -> bool:
-    """Whether ``value`` holds at most :data:`_SMALL_ITEMS` items over at most
-    :data:`_SMALL_LEVELS` levels of containers (walked without recursion)."""
-    stack, items = [(value, 0)], 0
+def container_extent(value: object, levels: int, items: float = float("inf")) -> tuple[int, int]:
+    """``(depth, count)`` of the containers in ``value``, walked without recursion (a
+    value nested 20,000 deep overflows the stack of a recursive walk, of ``repr`` too).
+
+    ``depth`` is the most levels of nested dicts, lists, tuples and sets (``value`` itself
+    is level 1; a non-container has depth 0); ``count`` the items met (a dict's keys and
+    values, a sequence's elements).  The walk stops as soon as ``depth > levels`` or
+    ``count > items``, so the figures it returns then are only known to exceed the limit.
+    The one walk of the error messages' values (:data:`_SMALL_LEVELS`,
+    :data:`_SMALL_ITEMS`) and of parsed input (:data:`hymac.io.MAX_NESTING`)."""
+    stack, depth, count = [(value, 1)], 0, 0
     while stack:
         v, level = stack.pop()
         if isinstance(v, dict):
-            children = list(v.keys()) + list(v.values())
+            children = [*v.keys(), *v.values()]
         elif isinstance(v, (list, tuple, set, frozenset)):
             children = list(v)
         else:
             continue
-        items += len(children)
-        if level >= _SMALL_LEVELS or items > _SMALL_ITEMS:
-            return False
+        depth, count = max(depth, level), count + len(children)
+        if depth > levels or count > items:
+            break
         stack.extend((c, level + 1) for c in children)
-    return True
+    return depth, count
+
+
+def _small(value: object) -> bool:
+    """Whether ``value`` holds at most :data:`_SMALL_ITEMS` items over at most
+    :data:`_SMALL_LEVELS` levels of containers (:func:`container_extent`)."""
+    depth, count = container_extent(value, _SMALL_LEVELS, _SMALL_ITEMS)
+    return depth <= _SMALL_LEVELS and count <= _SMALL_ITEMS
 
 
 def _cut(text: str) -> str:
@@ -157,7 +171,7 @@ def _cut(text: str) -> str:
     return f"{text[:MAX_SHOWN]}... ({len(text):,} characters)"
 
 
-def _show(value: object) -> str:
+def shown(value: object) -> str:
     """``value`` as an error message shows it: a float to 6 digits, a string quoted and cut
     at :data:`MAX_SHOWN` characters (``'AAAA...'... (3,000,000 characters)``), anything
     else by its ``repr`` (in brief, bounded in depth, if large), cut likewise."""
