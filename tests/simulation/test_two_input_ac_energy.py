@@ -145,6 +145,30 @@ def test_the_heating_is_the_networks_on_the_balances_losses(runs, supply):
         assert m.to_dict()["within_limit"]
 
 
+def test_the_power_flow_figure_names_its_span(runs, monkeypatch):
+    """The power-flow figure's title and time axis name the span its data covers
+    (``energy.obtained``: the last design period of a direct run, the last crank turn of
+    run_machine's), not "the last cycle" (audit13 #9)."""
+    from hymac.simulation import drive_plotting as D
+    drawn = []
+    monkeypatch.setattr(D, "_save", lambda plt, fig, path: drawn.append(fig) or fig)
+    e = runs["mains"].energy_per_cycle
+    turn = "the last crank turn (3), 1.16765 ... 1.74957 s (581.917 ms)"
+    for energy in (e, dataclasses.replace(e, obtained=turn)):
+        fig = D.drive_energy_figure(energy, "unused", "dwell_press")
+        def text(s):                    # fit_layout may wrap a line to the width
+            return " ".join(s.split())
+        assert text(fig._suptitle.get_text()) == ("dwell_press: power flows and dc bus over "
+                                                  + energy.obtained)
+        assert text(fig.axes[1].get_xlabel()) == f"t from the start of {energy.obtained} [ms]"
+        assert "last cycle" not in fig._suptitle.get_text() + fig.axes[1].get_xlabel()
+        # the axis' data: the span's interval starts, from 0 to its duration
+        t = fig.axes[1].lines[0].get_xdata()
+        assert t[0] == 0.0 and t[-1] < e.duration * 1e3
+        import matplotlib.pyplot as plt
+        plt.close(fig)
+
+
 def _first_order_case(net: ThermalNetwork, p_w: float):
     """The housing loss that cancels the network's fast mode from the winding's step
     response, and the response's slow rate and final rise, in mpmath (50 digits).

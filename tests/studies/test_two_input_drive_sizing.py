@@ -158,6 +158,15 @@ def test_the_command_writes_a_valid_summary(tmp_path, validator, capsys):
     assert m["simulation"]["model"] == "ac" and "thermal" in m["simulation"]
     for f in ("dwell_press-simulation.csv", "dwell_press-thermal.csv", "dwell_press-energy.csv"):
         assert (out / f).is_file()
+    # the confirming run's files are hymac two-input's one list (simulation_files): the
+    # names summary.json gives, each file's columns and the report's description of it
+    from hymac.simulation.two_input_output import FILE_CONTENTS
+    assert m["simulation"]["csv"] == "dwell_press-simulation.csv"
+    assert m["simulation"]["files"] == {"thermal": "dwell_press-thermal.csv",
+                                        "energy": "dwell_press-energy.csv"}
+    page = _html.unescape((out / "report.html").read_text())
+    for kind, text in FILE_CONTENTS.items():
+        assert f"dwell_press: the confirming ac run: {text}" in page, kind
     # the report: the requirement, the walk, the chosen set and both figures, embedded
     html = (out / "report.html").read_text()
     for text in ("Requirement", "Candidates walked", "Chosen set", "binding limit (use)",
@@ -171,6 +180,41 @@ def test_the_command_writes_a_valid_summary(tmp_path, validator, capsys):
                  "--max-following-error", "1e-9", "--max-confirmation-runs", "1", "--out",
                  str(out3), "-q"]) == 3
     validator.validate(json.loads((out3 / "summary.json").read_text()))
+
+
+def test_the_summary_names_the_files_of_the_one_list(sized):
+    """Without the command's names the summary names the files of ``simulation_files``
+    (formerly a hard-coded simulation CSV and no thermal or energy file)."""
+    from hymac.simulation.two_input_output import simulation_files
+    for name, entry in sized.summary()["motions"].items():
+        sim = sized.walks[name].get("sim")
+        if sim is None:
+            continue
+        files = {k: f.name for k, f in simulation_files(name, sim).items()}
+        assert entry["simulation"]["csv"] == files.pop("simulation")
+        assert entry["simulation"]["files"] == files and set(files) == {"thermal", "energy"}
+
+
+def test_the_writer_goes_through_output_file(tmp_path, monkeypatch):
+    """Every file of the one list is written through ``io.output_file``, which refuses a
+    name outside the folder."""
+    import hymac.io
+    from hymac.errors import InputError
+    from hymac.simulation.two_input_output import SimulationFile, write_simulation_files
+    seen = []
+    real = hymac.io.output_file
+    monkeypatch.setattr(hymac.io, "output_file", lambda out, f: seen.append(f) or real(out, f))
+    cols = {"t_s": np.array([0.0, 1.0])}
+    files = {"simulation": SimulationFile("m-simulation.csv", "", cols),
+             "energy": SimulationFile("m-energy.csv", "", cols)}
+    assert write_simulation_files(tmp_path, files) == ("m-simulation.csv",
+                                                        {"energy": "m-energy.csv"})
+    assert seen == ["m-simulation.csv", "m-energy.csv"]
+    assert (tmp_path / "m-energy.csv").read_text().splitlines()[0] == "t_s"
+    with pytest.raises(InputError):
+        write_simulation_files(tmp_path / "o", {"simulation": SimulationFile(
+            "../escaped.csv", "", cols)})
+    assert not (tmp_path / "escaped.csv").exists()
 
 
 @pytest.mark.parametrize("argv,field", [

@@ -294,12 +294,11 @@ def main_from_args(args) -> int:
     summary = result.summary()
     # --simulate: the last cycle's time series and the summary's simulation entry per motion
     # the run's files: written here, named in the summary and listed in the report, one list
-    from hymac.simulation.two_input_output import simulation_files, simulation_summary
+    from hymac.simulation.two_input_output import (simulation_files, simulation_summary,
+                                                   write_simulation_files)
     sim_files = {name: simulation_files(name, sim) for name, sim in sims.items()}
     for name, sim in sims.items():
-        files = {k: write_csv(put(f.name), f.columns).name
-                 for k, f in sim_files[name].items()}
-        csv = files.pop("simulation")
+        csv, files = write_simulation_files(out, sim_files[name])
         summary["motions"][name]["simulation"] = simulation_summary(sim, csv, files)
     write_json(out / "summary.json", summary)
     for name, m in result.motions.items():

@@ -139,9 +139,11 @@ def drive_thermal_figure(heating: dict, path, title: str = "") -> Path | None:
 
 
 def drive_energy_figure(energy, path, title: str = "") -> Path:
-    """Power flows of the last period (each motor's electrical power, the mains' and the
-    braking resistor's on each bus) and the bus voltages, of ``energy``
-    (:func:`hymac.simulation.drive_energy.drive_energy`)."""
+    """Power flows (each motor's electrical power, the mains' and the braking resistor's on
+    each bus) and the bus voltages of ``energy``
+    (:func:`hymac.simulation.drive_energy.drive_energy`) over its span, which the title and
+    the time axis name (``energy.obtained``: the last design period, or the two-input ac
+    run's last crank turn, :func:`hymac.simulation.two_input_ac_energy.turn_energy`)."""
     plt = _pyplot()
 
     from hymac.simulation.drive_energy import energy_columns
@@ -150,8 +152,9 @@ def drive_energy_figure(energy, path, title: str = "") -> Path:
     t = cols["time_s"] * 1e3
     with plt.rc_context({"axes.titlesize": 9}):
         fig, ax = plt.subplots(2, 1, figsize=(9.0, 6.4), sharex=True)
-        fig.suptitle(f"{title}: power flows and dc bus over the last cycle" if title
-                     else "power flows and dc bus over the last cycle")
+        span = energy.obtained
+        fig.suptitle(f"{title}: power flows and dc bus over {span}" if title
+                     else f"power flows and dc bus over {span}")
         a = ax[0]
         for s, me in energy.motors.items():
             a.step(t, me.power, where="post", lw=1,
@@ -176,7 +179,7 @@ def drive_energy_figure(energy, path, title: str = "") -> Path:
         for s, v0 in energy.rectifier_voltage.items():
             if s in energy.separate or s == "shared":
                 a.axhline(v0 * energy.spec.chopper_ratio, color="r", lw=0.8, ls=":")
-        a.set(xlabel="t in the last cycle [ms]", ylabel="bus voltage [V]",
+        a.set(xlabel=f"t from the start of {span} [ms]", ylabel="bus voltage [V]",
               title="dc-bus voltage (dotted: braking-chopper threshold)")
         if not energy.separate and energy.shared is None:
             a.text(0.5, 0.5, "no motor on a drive's dc bus", transform=a.transAxes,

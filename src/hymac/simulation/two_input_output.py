@@ -40,6 +40,7 @@ ENERGY_SPAN = "the last design period (the model's own record)"
 
 __all__ = ["simulation_columns", "simulation_summary", "sampling_text", "integration_summary",
            "drive_columns", "electrical_rule", "energy_span", "simulation_files",
+           "write_simulation_files",
            "SimulationFile", "FILE_CONTENTS", "CURRENT_KEYS", "AC_SERVO_TORQUE"]
 
 #: What an ac run's servo torque is (its figures, the CSV column and the printed line): the
@@ -156,6 +157,18 @@ def simulation_files(motion: str, sim) -> dict:
     for kind, cols in drive_columns(sim).items():
         out[kind] = SimulationFile(f"{motion}-{kind}.csv", FILE_CONTENTS[kind], cols)
     return out
+
+
+def write_simulation_files(out, files: dict) -> tuple[str, dict]:
+    """Write the files ``files`` (:func:`simulation_files` of one run) into the folder
+    ``out``, each through :func:`hymac.io.output_file` (a name that would land outside
+    ``out`` is refused); returns ``(csv, names)``, what :func:`simulation_summary` takes:
+    the ``simulation`` file's name and ``{kind: name}`` of the others.  The writer of
+    ``hymac two-input --simulate`` and of ``hymac two-input-size``'s confirming runs."""
+    from hymac.io import output_file, write_csv
+
+    names = {k: write_csv(output_file(out, f.name), f.columns).name for k, f in files.items()}
+    return names.pop("simulation"), names
 
 
 def simulation_summary(sim, csv_name: str, files: dict | None = None) -> dict:

@@ -181,6 +181,16 @@ def two_input_parts(machine, analysis, cat: DriveCatalogue, rules: DriveSizingRu
     return fixed, c
 
 
+def _file_names(motion: str, sim) -> tuple[str, dict]:
+    """``(csv, files)`` of the run ``sim`` of ``motion`` as the command writes them
+    (:func:`~hymac.simulation.two_input_output.simulation_files`): the ``simulation``
+    file's name and ``{kind: name}`` of the others."""
+    from hymac.simulation.two_input_output import simulation_files
+
+    names = {k: f.name for k, f in simulation_files(motion, sim).items()}
+    return names.pop("simulation"), names
+
+
 def _share(bus_energy) -> float:
     """|Delta E_kin| / turnover of a run's last cycle
     (:class:`hymac.simulation.drive_energy.DriveEnergy`). [-]"""
@@ -425,7 +435,10 @@ class TwoInputDriveSizing:
         """The content of ``summary.json``: ``motions.<m>.arrangements.hybrid`` the
         slider-crank sizing's entry (schema ``drive_size_arrangement``) with its
         ``machine_closed_loop`` the ac confirmation, ``motions.<m>.simulation`` the
-        confirming run (``two_input_simulation``; ``csv_names[m]`` = (csv name, files));
+        confirming run (``two_input_simulation``; ``csv_names[m]`` = (csv name, files) as
+        :func:`~hymac.simulation.two_input_output.write_simulation_files` returns them;
+        a motion not in it: the names of
+        :func:`~hymac.simulation.two_input_output.simulation_files`);
         ``catalogue_kind`` and ``catalogue_note`` the one statement about the catalogue
         (:mod:`hymac.studies.catalogue_note`; no note for a sourced one)."""
         from hymac.simulation.two_input_output import simulation_summary
@@ -480,7 +493,7 @@ class TwoInputDriveSizing:
                     d["servo"]["closed_loop"] = {"not_run": d["machine_closed_loop"]["not_run"]}
             entry = {"arrangements": {"hybrid": d}}
             if sim is not None:
-                csv, files = (csv_names or {}).get(name, (f"{name}-simulation.csv", None))
+                csv, files = (csv_names or {}).get(name) or _file_names(name, sim)
                 entry["simulation"] = simulation_summary(sim, csv, files)
             out["motions"][name] = entry
         note = catalogue_statement(out, cat)

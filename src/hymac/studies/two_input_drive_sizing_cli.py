@@ -160,9 +160,9 @@ def main_from_args(args) -> int:
     from hymac.analysis.two_input import motion_selection
     from hymac.config_two_input import load_two_input
     from hymac.drives.drive_catalogue import load_drive_catalogue
-    from hymac.io import output_file, write_csv, write_json
+    from hymac.io import output_file, write_json
     from hymac.simulation.drive_command import bus_spec
-    from hymac.simulation.two_input_output import drive_columns, simulation_columns
+    from hymac.simulation.two_input_output import simulation_files, write_simulation_files
     from hymac.studies.two_input_drive_sizing import size_two_input_drives
 
     say = console.progress("two-input-size", args.quiet)
@@ -180,24 +180,19 @@ def main_from_args(args) -> int:
                                    say)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    csv = {}
-    for name, walk in result.walks.items():
-        sim = walk.get("sim")
-        if sim is None:
-            continue
-        write_csv(output_file(out, f"{name}-simulation.csv"), simulation_columns(sim))
-        files = {k: write_csv(output_file(out, f"{name}-{k}.csv"), c).name
-                 for k, c in drive_columns(sim).items()}
-        csv[name] = (f"{name}-simulation.csv", files)
+    # the confirming runs' files: one list (two_input_output.simulation_files) written into
+    # --out, named in summary.json and listed in the report, as hymac two-input --simulate's
+    files = {name: simulation_files(name, walk["sim"]) for name, walk in result.walks.items()
+             if walk.get("sim") is not None}
+    csv = {name: write_simulation_files(out, f) for name, f in files.items()}
     summary = result.summary(csv)
-    write_json(out / "summary.json", summary)
+    write_json(output_file(out, "summary.json"), summary)
     from hymac.pages import DataFile
     from hymac.pages.render import command_line
     from hymac.studies.two_input_drive_sizing_report import write_two_input_sizing_report
     data = [DataFile("summary.json", "the sizing, the walk and the confirming ac runs")]
-    for name, (sim_csv, files) in csv.items():
-        data.append(DataFile(sim_csv, f"{name}: the confirming ac run's last cycle"))
-        data += [DataFile(f, f"{name}: the run's {k} figures") for k, f in files.items()]
+    data += [DataFile(f.name, f"{name}: the confirming ac run: {f.description}")
+             for name, fs in files.items() for f in fs.values()]
     write_two_input_sizing_report(result, summary, out, figures=not args.no_figures,
                                   reproduce=command_line(args), data=data)
     if "catalogue_note" in summary:         # the summary's and the report's statement
