@@ -642,7 +642,8 @@ def _result(setup: ACSetup, out, log, limits, energy) -> SimulationResult:
                             inertias=(float(p[D.J1]), float(p[D.J2])),
                             cycles=setup.cycles, steps=setup.n * setup.substeps,
                             period=b.period, model="ac", electrical=electrical, energy=energy,
-                            warnings=_warnings(setup, te, t2, p[D.N2] * w2, limits)
+                            warnings=_warnings(setup, te, t2, p[D.N2] * w2, limits,
+                                               electrical)
                             + _fit_warnings(setup.pmsm.name, fit),
                             drives=drives)
 
@@ -798,13 +799,16 @@ def _drives(setup: ACSetup, limits) -> dict:
             "notes": list(setup.notes)}
 
 
-def _warnings(setup: ACSetup, te, t2, speed, limits) -> tuple:
+def _warnings(setup: ACSetup, te, t2, speed, limits, electrical) -> tuple:
     """The ac run's warnings: the PMSM at its current or voltage limit, its RMS torque
     ``t2`` [N m] above its continuous (S1) torque at the cycle's mean speed
     (:meth:`~hymac.drives.pmsm.PMSM.continuous_envelope`, the thermally derated current: the
     rated torque holds at the rated speed only), its speed ``speed`` [rad/s] above its
-    maximum, the induction motor's torque ``te`` [N m] near its breakdown torque."""
-    from hymac.simulation.two_input_ratings import SAMPLED, rms_warning
+    maximum, the induction motor's torque ``te`` [N m] near its breakdown torque, the
+    ``electrical`` record's peak ``|i_q|`` [A] and ``|v_dq|`` [V] above the drive's
+    (:func:`~hymac.simulation.two_input_ratings.ac_limits`)."""
+    from hymac.simulation.two_input_ratings import (SAMPLED, ac_limits, peak_current_warning,
+                                                    peak_voltage_warning, rms_warning)
     out = []
     m = setup.pmsm
     for share, what in ((limits[1], "current limit (velocity-loop samples)"),
@@ -816,6 +820,12 @@ def _warnings(setup: ACSetup, te, t2, speed, limits) -> tuple:
     s1 = float(m.continuous_envelope(np.array([w_mean]))[0])
     out += rms_warning(m.name, float(np.sqrt(np.mean(t2 ** 2))), s1, "continuous (S1)",
                        f"{SAMPLED}; S1 at their mean speed {w_mean * 30 / np.pi:.4g} rpm")
+    limit_i, limit_v = ac_limits(m)
+    out += peak_current_warning(m.name, float(np.max(np.abs(electrical["iq"]))), limit_i,
+                                SAMPLED)
+    out += peak_voltage_warning(m.name, float(np.max(np.hypot(electrical["vq"],
+                                                              electrical["vd"]))), limit_v,
+                                SAMPLED)
     return tuple(out) + _peak_warnings(_drives_limits(setup), float(np.max(np.abs(speed))),
                                        float(np.max(np.abs(te))), SAMPLED)
 

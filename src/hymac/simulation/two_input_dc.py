@@ -506,23 +506,29 @@ def dc_result(setup, out, tt, u, v2, q2c, energy, drives: dict,
                             inertias=(float(p[K.J1]), float(p[K.J2])),
                             cycles=setup.cycles, steps=setup.steps, period=b.period,
                             model="dc", electrical=electrical, energy=energy,
-                            warnings=_warnings(setup.drives, t2, p[K.N2] * w2, v2)
+                            warnings=_warnings(setup.drives, t2, p[K.N2] * w2, v2, i2)
                             + tuple(extra_warnings),
                             drives=drives, load_switches=switches)
 
 
-def _warnings(drives: DCDrives, torque, speed, voltage) -> tuple:
+def _warnings(drives: DCDrives, torque, speed, voltage, current) -> tuple:
     """The dc run's rating warnings on its report samples (:mod:`hymac.simulation.
     two_input_ratings`' rules, basis :data:`~hymac.simulation.two_input_ratings.SAMPLED`;
     :func:`~hymac.simulation.two_input_machine.run_machine` judges them on the last crank
     turn): the servo's RMS ``torque`` [N m] above its rated torque, its ``speed`` [rad/s]
-    above its rated speed, the amplifier's ``voltage`` [V] at its limit."""
-    from hymac.simulation.two_input_ratings import (SAMPLED, rms_warning, speed_warning,
-                                                    voltage_limit_warning)
+    above its rated speed, the amplifier's ``voltage`` [V] at its limit, the peaks of the
+    armature ``current`` [A] and of the ``voltage`` above their ratings
+    (:func:`~hymac.simulation.two_input_ratings.dc_limits`)."""
+    from hymac.simulation.two_input_ratings import (SAMPLED, dc_limits, peak_current_warning,
+                                                    peak_voltage_warning, rms_warning,
+                                                    speed_warning, voltage_limit_warning)
     m = drives.servo_motor
     at = np.abs(voltage) >= drives.servo_voltage_limit * (1 - 1e-12)
+    limit_i, limit_v = dc_limits(drives.to_dict()["servo_motor"])
     return (rms_warning(m.name, float(np.sqrt(np.mean(torque ** 2))), m.rated_torque, "rated",
                         SAMPLED, " (a larger motor or reduction)")
             + speed_warning(m.name, float(np.max(np.abs(speed))), m.rated_speed, "rated",
                             SAMPLED)
-            + voltage_limit_warning(float(np.mean(at)), SAMPLED))
+            + voltage_limit_warning(float(np.mean(at)), SAMPLED)
+            + peak_current_warning(m.name, float(np.max(np.abs(current))), limit_i, SAMPLED)
+            + peak_voltage_warning(m.name, float(np.max(np.abs(voltage))), limit_v, SAMPLED))

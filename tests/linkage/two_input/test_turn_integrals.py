@@ -271,7 +271,8 @@ def test_the_rating_warnings_are_the_turn_s():
     motor = DCMotor(resistance=1.0, inductance=1e-3, emf_constant=0.1, torque_constant=0.1,
                     inertia=1e-4, rated_torque=3.2, rated_speed=100.0, name="m")
     drives = DCDrives(motor, motor, 48.0, 1.0, 0.1, servo_voltage_limit=40.0)
-    sampled = _warnings(drives, np.full(10, 24.3), np.full(10, 90.0), np.full(10, 40.0))
+    sampled = _warnings(drives, np.full(10, 24.3), np.full(10, 90.0), np.full(10, 40.0),
+                        np.full(10, 30.0))        # within its continuous 3.2 / 0.1 A
     assert len(sampled) == 2 and all(SAMPLED in w for w in sampled)
 
     @dataclass(frozen=True)
