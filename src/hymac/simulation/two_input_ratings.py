@@ -56,7 +56,7 @@ from hymac.errors import RuleWarning, without_rules
 
 __all__ = ["SAMPLED", "TURN", "RMS_RULE", "rms_warning", "SPEED_RULE", "speed_warning",
            "VOLTAGE_RULE", "voltage_limit_warning", "PEAK_CURRENT_RULE", "PEAK_VOLTAGE_RULE",
-           "Limit", "peak_current_warning", "peak_voltage_warning", "dc_limits", "ac_limits",
+           "ROUND_OFF", "Limit", "peak_current_warning", "peak_voltage_warning", "dc_limits", "ac_limits",
            "turn_rating_warnings"]
 
 #: The basis a direct model call's rating warnings name.
@@ -106,6 +106,13 @@ def voltage_limit_warning(share: float, basis: str) -> tuple:
                         f"the cycle ({basis})", VOLTAGE_RULE),)
 
 
+#: A peak above its limit by less than this share is at it, not above (the ac cascade's
+#: clamps hold ``|v_dq| <= V_max`` exactly but for the round-off of ``sqrt(V_max^2 -
+#: v_d^2)`` and of ``hypot``, a few 1e-16 relative; the dc amplifier's limit share uses the
+#: same margin). [-]
+ROUND_OFF = 1e-12
+
+
 class Limit(NamedTuple):
     """A rating a peak is judged at: its ``value`` [A or V], what it is (``what``, e.g.
     ``"peak current"``) and where it comes from (``source``: the data's fields, their
@@ -118,9 +125,10 @@ class Limit(NamedTuple):
 
 def _peak_warning(name: str, what: str, peak: float, unit: str, limit: Limit | None,
                   basis: str, rule: str) -> tuple:
-    """The warning of ``rule`` on the servo's ``what`` ``peak`` [``unit``] above ``limit``,
-    over ``basis``; ``()`` within it or without a limit (NaN: no figure)."""
-    if limit is None or not peak > limit.value:
+    """The warning of ``rule`` on the servo's ``what`` ``peak`` [``unit``] above ``limit``
+    by more than :data:`ROUND_OFF`, over ``basis``; ``()`` within it or without a limit
+    (NaN: no figure)."""
+    if limit is None or not peak > limit.value * (1.0 + ROUND_OFF):
         return ()
     return (RuleWarning(f"the servo ({name}) reaches a {what} of {peak:.4g} {unit} ({basis}), "
                         f"{peak / limit.value:.3g} x its {limit.what} {limit.value:.4g} {unit} "

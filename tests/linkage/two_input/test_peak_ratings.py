@@ -165,6 +165,8 @@ def test_the_ac_turn_judges_the_turn_s_current_and_voltage():
 def test_a_peak_within_its_limit_or_without_one_is_no_warning():
     lim = Limit(10.0, "peak current", "a field")
     assert peak_current_warning("m", 10.0, lim, SAMPLED) == ()
+    # at a clamp up to round-off (the ac cascade's |v_dq| at V_dc / sqrt 3): at it, not above
+    assert peak_voltage_warning("m", 10.0 * (1 + 1e-13), lim, SAMPLED) == ()
     assert peak_current_warning("m", math.nan, lim, SAMPLED) == ()
     assert peak_voltage_warning("m", 1e9, None, SAMPLED) == ()
     (w,) = peak_current_warning("m", 10.5, lim, SAMPLED)

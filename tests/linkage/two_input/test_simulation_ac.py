@@ -446,7 +446,10 @@ def test_the_rms_warning_compares_with_the_continuous_torque_at_the_cycle_s_spee
     speed = np.full(100, slow)
     limits = (0.0, 0.0)
     between = np.full(100, 0.5 * (pm.rated_torque + s1))
-    assert not any("overheat" in w for w in _warnings(setup, np.zeros(100), between, speed, limits))
+    idle = {k: np.zeros(100) for k in ("iq", "vq", "vd")}     # no current, no voltage
+    assert not any("overheat" in w for w in _warnings(setup, np.zeros(100), between, speed,
+                                                      limits, idle))
     above = np.full(100, 1.01 * s1)
-    (w,) = [w for w in _warnings(setup, np.zeros(100), above, speed, limits) if "overheat" in w]
+    (w,) = [w for w in _warnings(setup, np.zeros(100), above, speed, limits, idle)
+            if "overheat" in w]
     assert f"{s1:.3g} N m" in w and f"{slow * 30 / np.pi:.4g} rpm" in w
