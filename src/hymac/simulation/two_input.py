@@ -240,6 +240,14 @@ class SimulationResult:
         (``J n^2`` of each drive: the machine's drive inertia, on crank 1 with the
         flywheel, on an ac run with the catalogue motors' rotors); on the motor shafts
         ``J / n^2``. [kg m^2]
+    energy_record : tuple or None
+        The dc model's ``(t, rows, setup)``: its state rows
+        (:data:`~hymac.simulation.two_input_dc_kernel.DC_STATE`, with the kernel's
+        cumulative energies) at the record's instants ``t`` [s] and at the last cycle's
+        end, and its :class:`~hymac.simulation.two_input_dc.DCSetup`: what the energy
+        balance over the last crank turn is cut from
+        (:func:`~hymac.simulation.two_input_dc_energy.turn_balance`); None for the
+        others (the ac model's is ``energy_per_cycle.record``).
     """
 
     t: np.ndarray
@@ -276,6 +284,7 @@ class SimulationResult:
     peaks: object = None
     integrals: object = None
     inertias: tuple | None = None
+    energy_record: tuple | None = None
 
     @property
     def servo_peak_torque(self) -> float:

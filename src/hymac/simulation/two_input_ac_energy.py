@@ -60,6 +60,7 @@ from hymac.simulation import drive_kernel as D
 from hymac.simulation.drive_energy import BusSpec, MotorEnergy, bus_balance, induction_energy, \
     rectifier_voltages
 from hymac.simulation.drive_thermal import INDUCTION_BASIS, PMSM_BASIS, motor_heating
+from hymac.simulation.two_input_turn_ends import joined_rows, turn_ends, turn_span
 
 __all__ = ["MAX_ENERGY_INTERVALS", "energy_grid", "stored_energy", "turn_kinetic_change",
            "ac_bus_energy", "ac_heating", "ac_drive_results", "turn_rows", "turn_drive_results",
@@ -264,58 +265,19 @@ DESIGN_PERIOD = "the last design period (the model's own record)"
 _CUMULATIVE = slice(8, None)
 
 
-def _joined_rows(records):
-    """The energy-grid rows ``(t, y)`` of runs of consecutive cycle counts end to end: each
-    run's first row is the state at its last cycle's start, the previous run's end (one
-    instant, kept once); its cumulative energies, counted from that start, are carried on
-    from the previous run's."""
-    ts, ys = [], []
-    for t, y in records:
-        y = np.array(y, float)
-        if ys:
-            y[:, _CUMULATIVE] += ys[-1][-1, _CUMULATIVE] - y[0, _CUMULATIVE]
-            t, y = t[1:], y[1:]
-        ts.append(np.asarray(t, float))
-        ys.append(y)
-    return np.concatenate(ts), np.vstack(ys)
-
-
-def _row_at(setup, t, y, at: float, shift: int = 0):
-    """``(row, stored)``: the state row at instant ``at`` and its stored energies
-    (:func:`stored_energy`), each column and each energy the cubic through the four rows
-    around ``at`` (``shift``: the stencil moved by rows; error ``O(h^4)`` where they are
-    smooth, ``h`` the rows' spacing).  The stored energies are interpolated as the
-    cumulative energies are, not taken of the interpolated state: the balance that holds at
-    every row then holds at ``at`` to the run's own residual."""
-    i = int(np.clip(np.searchsorted(t, at) + shift, 2, len(t) - 2))
-    idx = np.arange(i - 2, i + 2)
-    x = t[idx] - at
-
-    def cubic(v):
-        return float(np.polyval(np.polyfit(x, v, 3), 0.0))
-    rows = [stored_energy(setup, y[j]) for j in idx]
-    row = np.array([cubic(y[idx, j]) for j in range(y.shape[1])])
-    return row, {k: cubic(np.array([r[k] for r in rows])) for k in rows[0]}
-
-
 def turn_rows(setup, records, ta: float, tb: float):
     """``(dt, y, stored, spread)``: the state rows on equal intervals of the crank's turn
     ``[ta, tb]`` (the run's clock) [s] from the energy-grid rows ``records``
     (:attr:`~hymac.simulation.drive_energy.DriveEnergy.record` ``(t, y)`` of runs of
-    consecutive cycle counts): the ends by :func:`_row_at` (``stored`` their stored
+    consecutive cycle counts): the ends by
+    :func:`~hymac.simulation.two_input_turn_ends.turn_ends` (``stored`` their stored
     energies), the rows between interpolated linearly onto as many equal intervals as the
     grid has in the turn (the totals exact, as the design period's when its stride does
     not divide it; module docstring); ``spread`` [J] the largest change of a cumulative or
     stored energy at either end when the stencil moves one row either way (the ends'
     interpolation error's estimate)."""
-    t, y = _joined_rows(records)
-    ends = [_row_at(setup, t, y, at) for at in (ta, tb)]
-    spread = 0.0
-    for at, (row, st) in zip((ta, tb), ends):
-        for shift in (-1, 1):
-            r2, s2 = _row_at(setup, t, y, at, shift)
-            spread = max(spread, float(np.max(np.abs(r2[_CUMULATIVE] - row[_CUMULATIVE]))),
-                         max(abs(s2[k] - st[k]) for k in st))
+    t, y = joined_rows(records, _CUMULATIVE)
+    ends, spread = turn_ends(t, y, ta, tb, lambda row: stored_energy(setup, row), _CUMULATIVE)
     inside = (t > ta) & (t < tb)
     tt = np.concatenate(([ta], t[inside], [tb]))
     yy = np.vstack([ends[0][0], y[inside], ends[1][0]])
@@ -352,8 +314,7 @@ def turn_drive_results(runs, ta: float, tb: float, turn: int,
             f"row over changes one by <= {spread:.2g} J)")
     energy = _bus_energy(setup, dt, y, BusSpec() if spec is None else spec, (note,), stored)
     energy = replace(energy, turn_kinetic_change_J=energy.kinetic_change_J,
-                     obtained=f"the last crank turn ({turn}), {ta:.6g} ... {tb:.6g} s "
-                     f"({(tb - ta) * 1e3:.6g} ms)")
+                     obtained=turn_span(turn, ta, tb))
     half = None
     if halved is not None:
         # the runs' last cycles are cycles setup.cycles - len(recs) + 1 ... setup.cycles

@@ -321,8 +321,11 @@ def _stored(setup: DCSetup, y) -> dict:
             "magnetic": 0.5 * (p[K.L1] * i1 * i1 + p[K.L2] * i2 * i2)}
 
 
-def _terms(setup, start, end) -> dict:
-    a, b = _stored(setup, start), _stored(setup, end)
+def _terms(start, end, stored) -> dict:
+    """The balance's terms between state rows ``start`` and ``end``, ``stored`` their
+    stored energies (:func:`_stored`, or interpolated as the rows,
+    :mod:`hymac.simulation.two_input_turn_ends`). [J]"""
+    a, b = stored
     d = end - start
     return {"electrical_J": d[6] + d[7], "copper_J": d[8], "friction_J": d[9],
             "load_work_J": d[10], "constant_mismatch_J": d[11],
@@ -334,6 +337,10 @@ def _terms(setup, start, end) -> dict:
 
 _REST = ("copper_J", "friction_J", "load_work_J", "constant_mismatch_J", "kinetic_change_J",
          "potential_change_J", "magnetic_change_J")
+
+#: The state row's cumulative energy columns (``E_el1`` ... ``E_mis``,
+#: :data:`~hymac.simulation.two_input_dc_kernel.DC_STATE`). [J]
+CUMULATIVE = slice(6, 12)
 
 
 def energy_balance(setup: DCSetup, start, end, halved=None) -> dict:
@@ -349,15 +356,52 @@ def energy_balance(setup: DCSetup, start, end, halved=None) -> dict:
         all the others) and ``closure_bound_J``: the bound from the change of the
         residual on halving the step, for any order ``k >= 1/2`` of its convergence (RK4:
         4, the load's switches located), plus a round-off floor
-        (:func:`hymac.simulation.steps.halving_bound`).  NaN without ``halved``.
+        (:func:`hymac.simulation.steps.halving_bound`).  NaN without ``halved``.  The
+        span is the design period (through
+        :func:`~hymac.simulation.two_input_machine.run_machine` the last crank turn's
+        balance replaces it, :func:`hymac.simulation.two_input_dc_energy.turn_balance`).
     """
-    t = _terms(setup, start, end)
+    def ends(a, b):
+        return a, b, (_stored(setup, a), _stored(setup, b))
+    return dc_balance(ends(start, end), None if halved is None else ends(*halved),
+                      float(setup.base.period), setup.steps * setup.cycles)
+
+
+def dc_balance(ends, halved, duration: float, steps: int) -> dict:
+    """:func:`energy_balance` over one span: ``ends`` ``(start, end, stored)`` the state
+    rows at the span's ends and their stored energies; ``halved`` the same of the run at
+    half the step at the same instants (None: no bound, NaN); ``duration`` [s]; ``steps``
+    the run's RK4 steps (the bound's round-off floor).  Every term is a difference of the
+    same two rows, so the closure is the kernel's quadrature residual over the span."""
+    t = _terms(*ends)
     e1, e2 = t.pop("_el")
-    out = {"duration_s": float(setup.base.period), **{k: float(v) for k, v in t.items()}}
+    out = {"duration_s": float(duration), **{k: float(v) for k, v in t.items()}}
     out["electrical_by_motor_J"] = {"constant_speed_motor": float(e1), "servo": float(e2)}
-    th = None if halved is None else _terms(setup, *halved)
-    out["closure_J"], out["closure_bound_J"] = balance_closure(t, th, _REST, setup.steps * setup.cycles)
+    th = None if halved is None else _terms(*halved)
+    out["closure_J"], out["closure_bound_J"] = balance_closure(t, th, _REST, steps)
     return out
+
+
+def stretch_rows(setup: DCSetup, steps: int, cycles: int, keep):
+    """``(rows, final)``: the run of ``setup`` at ``steps`` RK4 steps a cycle over
+    ``cycles`` cycles as one stretch of the kernel (``cycles steps`` steps: the same steps
+    as the run of ``cycles`` cycles, the kernel's load and feed-forward keyed to the step
+    counted from the run's start, ``c steps + i``), recording the state before each step
+    ``keep`` counted from the run's start (ascending) and the end."""
+    keep = np.ascontiguousarray(keep, np.int64)
+    out = np.empty((len(keep), K.N_DC_STATE))
+    final = np.empty(K.N_DC_STATE)
+    events = np.empty((MAX_EVENTS, N_EVENT_FIELDS))
+    count = np.zeros(3, np.int64)
+    status = K.run_dc_loop(setup.y0, setup.base.period / steps, np.int64(steps * cycles),
+                           np.int64(1), keep, setup.p, *setup.args(), out, final, events,
+                           count)
+    if status:
+        raise InputError("simulation", f"cycle {(status - 1) // steps + 1}",
+                         f"the state became non-finite at t = "
+                         f"{status * setup.base.period / steps * 1e3:.6g} ms (the linkage "
+                         "left its assembly)")
+    return out, final
 
 
 def dc_slots(base, drives: DCDrives, samples: int, steps: int | None) -> tuple[int, np.ndarray]:
@@ -455,13 +499,18 @@ def simulate_two_input_dc(machine, analysis, drives: DCDrives | None = None,
         _, s2, e2, _ = _run(setup, 2 * setup.steps)
         halved = (s2, e2)
     energy = energy_balance(setup, start, end, halved)
-    return _result(setup, out, energy, switches)
+    return _result(setup, out, energy, switches, end)
 
 
-def _result(setup: DCSetup, out, energy, switches=None) -> SimulationResult:
+def _result(setup: DCSetup, out, energy, switches=None, end=None) -> SimulationResult:
+    """The :class:`SimulationResult` of the dc kernel's run of ``setup``: its recorded rows
+    ``out``, the ``energy`` balance, the load's ``switches`` and the state ``end`` at the
+    last cycle's end (with it the result's ``energy_record``)."""
     from hymac.linkage.two_input.compiled import outputs
     b, p = setup.base, setup.p
     tt = (setup.cycles - 1) * b.period + setup.keep * setup.h
+    record = None if end is None else (np.append(tt, setup.cycles * b.period),
+                                       np.vstack([out, end]), setup)
     u = outputs(np.ascontiguousarray(out[:, 0]), np.ascontiguousarray(out[:, 1]),
                 b.compiled[0])
     _, _, breaks, cc, fc, *_ = b.compiled
@@ -470,7 +519,7 @@ def _result(setup: DCSetup, out, energy, switches=None) -> SimulationResult:
         tld, extra = _stick_ff(setup, out, tt, switches.sticks, tld)
     v2, q2c, _ = K.dc_outputs(np.ascontiguousarray(out), p, breaks, cc, fc, tld)
     return dc_result(setup, out, tt, u, v2, q2c, energy, setup.drives.to_dict(), switches,
-                     extra)
+                     extra, record)
 
 
 def _stick_ff(setup: DCSetup, out, tt, sticks, tld) -> tuple:
@@ -485,14 +534,15 @@ def _stick_ff(setup: DCSetup, out, tt, sticks, tld) -> tuple:
 
 
 def dc_result(setup, out, tt, u, v2, q2c, energy, drives: dict,
-              switches=None, extra_warnings=()) -> SimulationResult:
+              switches=None, extra_warnings=(), record=None) -> SimulationResult:
     """The :class:`SimulationResult` of a dc run (this module's and the differential's own
     linkage loop, :mod:`hymac.simulation.two_input_dc_differential_linkage`) from its
     samples ``out`` (rows ``q1, q2, q1', q2', i1, i2``) at the times ``tt`` [s], the
     output ``u`` [m] there, the servo amplifier's voltage ``v2`` [V] and the command
     ``q2c`` [rad] (:func:`~hymac.simulation.two_input_dc_kernel.dc_outputs`), the energy
-    balance, the drives' record, the load's located switches and further warnings (a
-    stick without leverage, :func:`_stick_ff`)."""
+    balance, the drives' record, the load's located switches, further warnings (a
+    stick without leverage, :func:`_stick_ff`) and the ``energy_record`` (the rows with
+    their cumulative energies, :attr:`SimulationResult.energy_record`; None: none)."""
     b, p = setup.base, setup.p
     q1, q2, w1, w2, i1, i2 = (np.ascontiguousarray(out[:, k]) for k in range(6))
     ud = b.designed(q1 - p[K.Q10])
@@ -508,7 +558,7 @@ def dc_result(setup, out, tt, u, v2, q2c, energy, drives: dict,
                             model="dc", electrical=electrical, energy=energy,
                             warnings=_warnings(setup.drives, t2, p[K.N2] * w2, v2)
                             + tuple(extra_warnings),
-                            drives=drives, load_switches=switches)
+                            drives=drives, load_switches=switches, energy_record=record)
 
 
 def _warnings(drives: DCDrives, torque, speed, voltage) -> tuple:

@@ -202,5 +202,5 @@ def simulate_differential_dc(machine, analysis, drives: DCDrives | None = None,
     if energy_bound:
         _, s2, e2, _ = _run(setup, 2 * setup.steps)
         halved = (s2, e2)
-    res = _result(setup, out, energy_balance(setup, start, end, halved), switches)
+    res = _result(setup, out, energy_balance(setup, start, end, halved), switches, end)
     return dataclasses.replace(res, drives={**res.drives, "law": setup.law})

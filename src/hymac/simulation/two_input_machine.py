@@ -33,8 +33,9 @@ same every-step runs, not of the report's 360 samples: the settling check's "las
 run's figures are one value.  The output error's step-halving bound compares the last
 turn's output error at every step of the run and of the run at half the step.  The ac
 model's heating, dc buses and energy balance are the same turn's
-(:func:`~hymac.simulation.two_input_ac_energy.turn_energy`), the balance's step-halving
-bound from the run at half the step cut at the turn's instants.
+(:func:`~hymac.simulation.two_input_ac_energy.turn_energy`), and so is the dc model's
+energy balance (:func:`~hymac.simulation.two_input_dc_energy.turn_balance`), each
+balance's step-halving bound from the run at half the step cut at the turn's instants.
 """
 
 from __future__ import annotations
@@ -325,9 +326,9 @@ def run_machine(machine, analysis, plan: RunPlan):
     from hymac.simulation.two_input_peaks import last_turn_peaks
     from hymac.simulation.two_input_stroke import checked_run, output_accuracy
 
-    # the ac balance's half-step run is cut at the last crank turn below (_ac_energy)
+    # the dc and ac balances' half-step runs are cut at the last crank turn below (_energy)
     sim = checked_run(machine, analysis, _simulate(machine, analysis, plan, plan.cycles,
-                                                   energy_bound=plan.drive != "ac"))
+                                                   energy_bound=False))
     run, q1_start = _every_step_runs(machine, analysis, plan, sim)
     s = settling(machine, analysis, plan, sim, MAX_CYCLES, run=run)
     peaks = last_turn_peaks(run, plan.cycles, q1_start, MAX_CYCLES)
@@ -352,7 +353,8 @@ def run_machine(machine, analysis, plan: RunPlan):
     warn = () if s.settled else (s.warning(),)
     out = replace(sim, accuracy=accuracy, settling=s, warnings=tuple(sim.warnings) + warn)
     if peaks is None:
-        return _ac_energy(_load_engaged(machine, analysis, out), run, None)
+        return _energy(_load_engaged(machine, analysis, out), run, None,
+                       lambda: _simulate(machine, analysis, plan, plan.cycles))
     # the printed figures are the last crank turn's at every step (module docstring)
     vmax = (getattr(sim, "drives", None) or {}).get("servo_voltage_limit_V")
     ig = last_turn_integrals(run, plan.cycles, q1_start, MAX_CYCLES, vmax)
@@ -365,17 +367,30 @@ def run_machine(machine, analysis, plan: RunPlan):
     if getattr(out, "model", None) == "ac":     # the servo's rotor fit over the same turn
         from hymac.simulation.two_input_ac import turn_rotor_fit
         out = turn_rotor_fit(out, peaks, run, analysis.linkage)
-    return _ac_energy(out, run, ig)
+    return _energy(out, run, ig, lambda: _simulate(machine, analysis, plan, plan.cycles))
 
 
-def _ac_energy(sim, run, integrals):
-    """An ac run ``sim`` (made without its balance's half-step run) with its heating, bus
-    figures and energy balance over the last crank turn of ``integrals``
-    (:func:`~hymac.simulation.two_input_ac_energy.turn_energy`, the balance bounded by the
-    half-step run cut at the same instants); where no turn takes them (``integrals``
-    None, or no energy record) the balance stays the design period's, bounded by the
-    half-step run's ends (:func:`~hymac.simulation.two_input_ac.period_bound`).  Other
-    models: ``sim``."""
+def _energy(sim, run, integrals, bounded):
+    """``sim`` (made without its balance's half-step run) with its energy figures over
+    the last crank turn of ``integrals``: the dc run's balance
+    (:func:`~hymac.simulation.two_input_dc_energy.turn_balance`), the ac run's heating,
+    bus figures and balance (:func:`~hymac.simulation.two_input_ac_energy.turn_energy`),
+    each balance bounded by the half-step run cut at the same instants.  Where no turn
+    takes them (``integrals`` None, or no energy record) the balance stays the design
+    period's, bounded by the half-step run's ends
+    (:func:`~hymac.simulation.two_input_dc_energy.period_bound`,
+    :func:`~hymac.simulation.two_input_ac.period_bound`), or a dc model without a record
+    its own run's (``bounded()``, the run with its half-step run).  The ideal model:
+    ``sim``."""
+    if getattr(sim, "model", None) == "dc" and sim.energy is not None:
+        from hymac.simulation.two_input_dc_energy import period_bound, turn_balance
+        if integrals is not None:
+            sim = turn_balance(sim, run, integrals)
+        if math.isnan(sim.energy["closure_bound_J"]):
+            sim = period_bound(sim)
+        if math.isnan(sim.energy["closure_bound_J"]):
+            sim = replace(sim, energy=bounded().energy)
+        return sim
     if getattr(sim, "model", None) != "ac" or getattr(sim, "energy_per_cycle", None) is None:
         return sim
     from hymac.simulation.two_input_ac import halved_records, period_bound

@@ -33,9 +33,10 @@ import numpy as np
 from hymac.results.figures import drive_figures
 
 #: The span of a run's energy balance (``energy``) where the balance does not name its own
-#: (``energy["obtained"]``: the ac run through
-#: :func:`~hymac.simulation.two_input_machine.run_machine` takes it over the last crank
-#: turn, :func:`~hymac.simulation.two_input_ac_energy.turn_energy`).
+#: (``energy["obtained"]``: the ac and dc runs through
+#: :func:`~hymac.simulation.two_input_machine.run_machine` take it over the last crank
+#: turn, :func:`~hymac.simulation.two_input_ac_energy.turn_energy`,
+#: :func:`~hymac.simulation.two_input_dc_energy.turn_balance`).
 ENERGY_SPAN = "the last design period (the model's own record)"
 
 __all__ = ["simulation_columns", "simulation_summary", "sampling_text", "integration_summary",
