@@ -1,5 +1,5 @@
-"""Whether a two-input run's process load stays engaged where the design has it released
-(:func:`engaged_warning`, added by
+"""Whether a two-input run's process load stays engaged where the design has it released, or
+is released where the design has it engaged (:func:`engaged_warning`, added by
 :func:`~hymac.simulation.two_input_machine.run_machine`), and the load band that invites it
 (:func:`~hymac.analysis.load_band.band_findings`, an analysis finding).
 
@@ -13,11 +13,18 @@ The simulated load is engaged between the located switches after which its force
 zero, the state before the cycle's first switch that after its last (the cycle is
 periodic).  Both are compared on the grid of :data:`~hymac.analysis.load_band.GRID`
 cells a cycle (the cells' mid instants; the simulation's clock from its last cycle's start,
-the design's from the profile's first knot): the spans where the simulated load is
-engaged and the design's released, together longer than :data:`ENGAGED_SHARE` of the
-period, are a warning naming the motion, the spans, the output's place there against the
-band's end, and the servo's RMS torque over the last crank turn against the inverse
-analysis' (the load the servo holds in those spans is not in the design's).
+the design's from the profile's first knot).  Each way is a warning where its spans
+together are longer than :data:`ENGAGED_SHARE` of the period: the spans where the
+simulated load is engaged and the design's released, and those where the design's is
+engaged and the simulated released.  A warning names the motion, the spans, the output's
+place there against the band's end, and what the engagement changes, apart from every
+other difference of the run from the design: the time the load acts a cycle, the run's
+against the design's, and the work it takes, the run's energy balance's ``W_ld = int -F u'
+dt`` over its span (through :func:`~hymac.simulation.two_input_machine.run_machine` the
+last crank turn) against the design's ``-sum F v dt`` on the grid (:func:`design_work`; a
+model without an energy balance, the ideal one, states the times only).  A servo's RMS
+torque against the inverse analysis' is not that comparison: it moves with every
+difference of the run from the design (the drives' dynamics, the tracking error).
 
 *The cause it names.*  A band whose end is the height of a dwell: the design comes to rest
 exactly at the end, where its stroke's force stops (``v = 0``); a closed loop that lags by
@@ -25,8 +32,7 @@ any amount, however small, comes to rest inside the band, and the part holds the
 there with up to the band's force (the stick) until the loop moves it away.  The five-bar
 example (``lift``, band ``[0, 60] mm`` of 49 N on the rise, dwell at 60 mm, 200 ... 280 ms):
 the dc output creeps to 59.9956 mm and the stick ends at 284.7 ms, the load held 84.7 ms
-longer than the design; the servo's RMS torque is 0.675 N m against the design's
-0.522 N m.  :func:`~hymac.analysis.load_band.band_findings` names such a band before any
+longer than the design, while it takes the design's work (the stick does none).  :func:`~hymac.analysis.load_band.band_findings` names such a band before any
 simulation: a band end at a dwell's height (to
 :data:`~hymac.analysis.load_band.HEIGHT_SHARE` of the stroke) with a force there.
 """
@@ -38,7 +44,7 @@ import numpy as np
 from hymac.analysis.load_band import GRID, designed, grid, spans
 from hymac.errors import RuleWarning
 
-__all__ = ["ENGAGED_SHARE", "ENGAGED_RULE", "simulated_engaged", "engaged_warning"]
+__all__ = ["ENGAGED_SHARE", "ENGAGED_RULE", "simulated_engaged", "design_work", "engaged_warning"]
 
 #: The rule id of :func:`engaged_warning` (:class:`hymac.errors.RuleWarning`).
 ENGAGED_RULE = "load.engaged"
@@ -72,12 +78,72 @@ def _position_in(sim, start: float, end: float):
     return float(u[inside].min()), float(u[inside].max())
 
 
+#: The two ways the simulated load's engagement departs from the design's: ``(key, what
+#: the run does, the design's state there, why and what to do)``.
+_WAYS = (
+    ("stays engaged", "stays engaged where the design has it released", "released",
+     "the output lags the design and stays inside the load's band, and the part holds it "
+     "there (a stick) or keeps resisting its creep: the servo holds a load the design's "
+     "figures do not have; end the band short of where the output rests, or ramp its "
+     "force to zero there"),
+    ("released", "is released where the design has it engaged", "engaged",
+     "the output is out of the band, or off the load's stroke, where the design is on it "
+     "(it leads the design out of the band or lags it into it): the design's figures hold "
+     "a load the run does not meet; ramp the band's force in and out where the output's "
+     "timing is uncertain, or tighten the tracking"),
+)
+
+
+def _spans_text(sim, cells, period, band, x, state: str) -> str:
+    """The spans of ``cells`` [bool, the grid's] with the output's place there against the
+    band's nearer end and the design's (its load ``state``)."""
+    h = period / len(cells)
+    parts = []
+    for a, b in sorted(spans(cells, period)):
+        if b - a < 1e-3 * period:
+            continue
+        text = f"{a * 1e3:.4g} ... {b * 1e3:.4g} ms"
+        at = _position_in(sim, a, b)
+        cell = min(int(a / h), len(cells) - 1)
+        if at is not None:
+            end = band[np.argmin(np.abs(band[[0, -1]] - x[cell])) * (len(band) - 1)]
+            gap = min(abs(at[0] - end), abs(at[1] - end))
+            text += (f" (the output at {at[0] * 1e3:.6g} ... {at[1] * 1e3:.6g} mm, "
+                     f"{gap * 1e6:.3g} um from the band's end {end * 1e3:.4g} mm; the design "
+                     f"at {x[cell] * 1e3:.4g} mm with the load {state})")
+        parts.append(text)
+    return "; ".join(parts) or "short spans"
+
+
+def design_work(spec, period: float, n: int = GRID) -> float:
+    """The work the design's load takes a cycle, ``-sum F v dt`` over the grid's ``n``
+    cells (midpoints; as :attr:`hymac.analysis.analyse.MotionAnalysis.process_load_work`,
+    the kernel's ``W_ld = int -F u' dt``). [J]"""
+    _, v, force = designed(spec, period, n)
+    return -float(np.sum(force * v)) * period / n
+
+
+def _effect(sim, spec, period: float, on_sim: float, on_design: float) -> str:
+    """What the load's engagement changes, without the run's other differences: the time
+    the load acts a cycle and the work it takes, the run's against the design's."""
+    text = (f"engaged {on_sim * 1e3:.4g} ms a cycle ({on_sim / period:.1%}) against the "
+            f"design's {on_design * 1e3:.4g} ms ({on_design / period:.1%})")
+    energy = getattr(sim, "energy", None) or {}
+    if "load_work_J" in energy:
+        from hymac.simulation.two_input_output import energy_span
+        text += (f"; the load takes {energy['load_work_J']:.4g} J over "
+                 f"{energy_span(sim)} against the design's {design_work(spec, period):.4g} J "
+                 f"a cycle (-sum F v dt on {GRID} cells)")
+    return text
+
+
 def engaged_warning(sim, analysis, spec) -> tuple:
-    """``()`` or the warning of the module docstring for the run ``sim`` (a
+    """``()`` or the warnings of the module docstring for the run ``sim`` (a
     :class:`~hymac.simulation.two_input.SimulationResult` with ``load_switches``) of the
     analysed motion ``analysis`` (its ``spec``, a :class:`~hymac.motion.spec.MotionSpec`
-    with the load): the spans where the simulated load is engaged and the design's
-    released, if together longer than :data:`ENGAGED_SHARE` of the period."""
+    with the load): one for the spans where the simulated load is engaged and the
+    design's released, one for the spans where the design's is engaged and the simulated
+    released, each if together longer than :data:`ENGAGED_SHARE` of the period."""
     if spec is None or spec.load is None or not sim.period > 0:
         return ()
     period = float(sim.period)
@@ -86,41 +152,16 @@ def engaged_warning(sim, analysis, spec) -> tuple:
         return ()
     x, _, force = designed(spec, period)
     design_on = force != 0.0
-    extra = got & ~design_on
     h = period / GRID
-    if extra.sum() * h <= ENGAGED_SHARE * period:
-        return ()
     band = np.asarray(spec.load.position, float)
-    parts = []
-    for a, b in spans(extra, period):
-        if b - a < 1e-3 * period:
+    effect = _effect(sim, spec, period, got.sum() * h, design_on.sum() * h)
+    out = ()
+    for (_, does, state, why), cells in zip(_WAYS, (got & ~design_on, design_on & ~got)):
+        if cells.sum() * h <= ENGAGED_SHARE * period:
             continue
-        text = f"{a * 1e3:.4g} ... {b * 1e3:.4g} ms"
-        at = _position_in(sim, a, b)
-        cell = min(int(a / h), GRID - 1)
-        if at is not None:
-            end = band[np.argmin(np.abs(band[[0, -1]] - x[cell])) * (len(band) - 1)]
-            gap = min(abs(at[0] - end), abs(at[1] - end))
-            text += (f" (the output at {at[0] * 1e3:.6g} ... {at[1] * 1e3:.6g} mm, "
-                     f"{gap * 1e6:.3g} um from the band's end {end * 1e3:.4g} mm; the design "
-                     f"at {x[cell] * 1e3:.4g} mm with the load released)")
-        parts.append(text)
-    on_sim, on_design = got.sum() * h, design_on.sum() * h
-    ig = getattr(sim, "integrals", None)
-    rms = (ig.servo.torque_rms if ig is not None
-           else float(np.sqrt(np.mean(np.asarray(sim.servo_torque, float) ** 2))))
-    hybrid = getattr(analysis, "hybrid", None) or {}
-    design_rms = getattr(hybrid.get("servo"), "torque_rms", None)
-    effect = (f"; the servo's RMS torque is {rms:.4g} N m against the inverse analysis' "
-              f"{design_rms:.4g} N m" if design_rms is not None else "")
-    return (RuleWarning(
-            f"load: the process load of motion {analysis.name} stays engaged where the "
-            f"design has it released, {extra.sum() * h * 1e3:.4g} ms of the {period * 1e3:.4g} ms cycle "
-            f"(more than {ENGAGED_SHARE:.0%}): {'; '.join(parts) or 'short spans'}; engaged "
-            f"{on_sim * 1e3:.4g} ms a cycle against the design's {on_design * 1e3:.4g} ms: "
-            "the output lags the design and stays inside the load's band, and the part "
-            f"holds it there (a stick) or keeps resisting its creep{effect}, the servo "
-            "holding the load the design's figures do not have; end the band short of where "
-            "the output rests, or ramp its force to zero there", ENGAGED_RULE),)
-
-
+        out += (RuleWarning(
+            f"load: the process load of motion {analysis.name} {does}, "
+            f"{cells.sum() * h * 1e3:.4g} ms of the {period * 1e3:.4g} ms cycle (more than "
+            f"{ENGAGED_SHARE:.0%}): {_spans_text(sim, cells, period, band, x, state)}; "
+            f"{effect}: {why}", ENGAGED_RULE),)
+    return out

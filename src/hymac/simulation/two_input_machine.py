@@ -23,8 +23,9 @@ turn of the constant-speed crank (:func:`settling`).
 
 *The load's engagement* (:mod:`hymac.simulation.two_input_load_engaged`).  A process load
 that stays engaged where the design has it released (the output resting inside the band
-the design leaves at a dwell) is a warning, with the servo's RMS torque against the
-design's.
+the design leaves at a dwell), or is released where the design has it engaged, is a
+warning, with the time the load acts and the work it takes against the design's (the
+work over the energy balance's span, the last crank turn).
 
 *Figures* (:mod:`hymac.simulation.two_input_peaks`,
 :mod:`hymac.simulation.two_input_integrals`).  The run's printed extremes, RMS torques,
@@ -353,8 +354,8 @@ def run_machine(machine, analysis, plan: RunPlan):
     warn = () if s.settled else (s.warning(),)
     out = replace(sim, accuracy=accuracy, settling=s, warnings=tuple(sim.warnings) + warn)
     if peaks is None:
-        return _energy(_load_engaged(machine, analysis, out), run, None,
-                       lambda: _simulate(machine, analysis, plan, plan.cycles))
+        return _load_engaged(machine, analysis, _energy(
+            out, run, None, lambda: _simulate(machine, analysis, plan, plan.cycles)))
     # the printed figures are the last crank turn's at every step (module docstring)
     vmax = (getattr(sim, "drives", None) or {}).get("servo_voltage_limit_V")
     ig = last_turn_integrals(run, plan.cycles, q1_start, MAX_CYCLES, vmax)
@@ -363,11 +364,12 @@ def run_machine(machine, analysis, plan: RunPlan):
     if ig is not None:      # the rating warnings on the turn's figures (two_input_ratings)
         from hymac.simulation.two_input_ratings import turn_rating_warnings
         out = turn_rating_warnings(out, plan, peaks, ig)
-    out = _load_engaged(machine, analysis, out)
     if getattr(out, "model", None) == "ac":     # the servo's rotor fit over the same turn
         from hymac.simulation.two_input_ac import turn_rotor_fit
         out = turn_rotor_fit(out, peaks, run, analysis.linkage)
-    return _energy(out, run, ig, lambda: _simulate(machine, analysis, plan, plan.cycles))
+    # the load's engagement with the load's work over the balance's span (the turn's)
+    out = _energy(out, run, ig, lambda: _simulate(machine, analysis, plan, plan.cycles))
+    return _load_engaged(machine, analysis, out)
 
 
 def _energy(sim, run, integrals, bounded):
@@ -404,7 +406,8 @@ def _energy(sim, run, integrals, bounded):
 
 
 def _load_engaged(machine, analysis, out):
-    """``out`` with the warning of a process load engaged where the design has it released
+    """``out`` with the warnings of a process load engaged where the design has it
+    released, or released where the design has it engaged
     (:func:`~hymac.simulation.two_input_load_engaged.engaged_warning`; the motion's spec
     from ``machine.motions``, none for a path)."""
     spec = (getattr(machine, "motions", None) or {}).get(getattr(analysis, "name", None))

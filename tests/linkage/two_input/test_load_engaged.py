@@ -6,7 +6,8 @@ The audit (session 13): the five-bar's dc loop creeps to 59.9956 mm in the dwell
 inside the load band ``[0, 60] mm`` (49 N on the rise), so the load stays on -- the output
 creeping, then the part holding it (a stick) until 284.7 ms -- where the design released it
 at 200 ms; the servo's RMS torque was 0.675 N m against the inverse analysis' 0.522 N m,
-and nothing said so."""
+and nothing said so.  The warning now also says the other way (the design's load engaged,
+the simulated released) and compares the load's time and work, not the servo's RMS."""
 
 import json
 from dataclasses import replace
@@ -18,7 +19,8 @@ import pytest
 from hymac.analysis.load_band import band_findings, dwells, spans
 from hymac.cli import main
 from hymac.config_two_input import load_two_input
-from hymac.simulation.two_input_load_engaged import (ENGAGED_SHARE, engaged_warning,
+from hymac.simulation.two_input_load_engaged import (ENGAGED_RULE, ENGAGED_SHARE,
+                                                     design_work, engaged_warning,
                                                      simulated_engaged)
 
 from .helpers import EXAMPLES
@@ -61,30 +63,71 @@ def test_the_engaged_cells_follow_the_switches_periodically():
     assert simulated_engaged(SimpleNamespace(events=()), 0.5) is None
 
 
-def _sim(off: float):
-    """A run of the lift whose load is engaged from its start to ``off`` [s] (the output at
-    59.9956 mm after 200 ms), the rest released."""
+def _sim(off: float, on: float = 0.0, work: float | None = 2.9396):
+    """A run of the lift whose load is engaged from ``on`` to ``off`` [s] (the output at
+    59.9956 mm after 200 ms), the rest released; ``work``: its energy balance's load work
+    over the last crank turn [J] (None: a model without a balance)."""
     t = 1.0 + np.arange(500) * 1e-3
     u = np.where(t - 1.0 < 0.2, 0.3 * (t - 1.0), 0.0599956)
-    events = ({"time_s": 0.0, "force_N": -49.0}, {"time_s": off, "force_N": 0.0})
+    events = ({"time_s": on, "force_N": -49.0}, {"time_s": off, "force_N": 0.0})
+    energy = None if work is None else {
+        "load_work_J": work, "obtained": "the last crank turn (3), 1 ... 1.5 s (500 ms)"}
     return SimpleNamespace(period=0.5, t=t, u=u, servo_torque=np.full(500, 0.6752),
-                           integrals=None, load_switches=SimpleNamespace(events=events))
+                           integrals=None, load_switches=SimpleNamespace(events=events),
+                           energy=energy)
 
 
-def test_the_warning_names_the_span_the_position_and_the_servo_rms(lift):
-    analysis = SimpleNamespace(name="lift",
-                               hybrid={"servo": SimpleNamespace(torque_rms=0.5217)})
+@pytest.fixture
+def analysis():
+    return SimpleNamespace(name="lift", hybrid={"servo": SimpleNamespace(torque_rms=0.5217)})
+
+
+def test_the_warning_names_the_span_the_position_and_what_the_engagement_changes(
+        lift, analysis):
+    """The warning compares what the load's engagement changes -- the time the load acts
+    and the work it takes, the run's against the design's -- not the servo's RMS torque,
+    which moves with every difference of the run from the design."""
     assert engaged_warning(_sim(0.2), analysis, lift) == ()           # as designed
     assert engaged_warning(_sim(0.2 + 0.9 * ENGAGED_SHARE * 0.5), analysis, lift) == ()
     (w,) = engaged_warning(_sim(0.2847), analysis, lift)
+    assert w.rule == ENGAGED_RULE
     assert w.startswith("load: the process load of motion lift stays engaged where the "
                         "design has it released, 84.7 ms of the 500 ms cycle")
     assert "200 ... 284.7 ms (the output at 59.9956 ... 59.9956 mm, 4.4 um from the band's " \
         "end 60 mm" in w
-    assert "engaged 284.7 ms a cycle against the design's 200 ms" in w
-    assert "the servo's RMS torque is 0.6752 N m against the inverse analysis' 0.5217 N m" in w
+    assert "engaged 284.7 ms a cycle (56.9%) against the design's 200 ms (40.0%)" in w
+    assert ("the load takes 2.94 J over the last crank turn (3), 1 ... 1.5 s (500 ms) "
+            "against the design's 2.94 J a cycle") in w
+    assert "RMS" not in w
+    # without an energy balance (the ideal model) the times only
+    (w,) = engaged_warning(_sim(0.2847, work=None), analysis, lift)
+    assert "(40.0%): the output lags" in w and "the load takes" not in w
     no_load = replace(lift, load=None)
     assert engaged_warning(_sim(0.2847), analysis, no_load) == ()
+
+
+def test_the_design_s_work_is_the_band_s_force_over_its_stroke(lift):
+    """-sum F v dt of the design on the grid: 49 N over the rise 0 ... 60 mm, 2.94 J (the
+    grid's midpoint sum, its error below 1e-6 of it where the motion starts and ends at
+    rest)."""
+    assert design_work(lift, float(lift.profile.period)) == pytest.approx(49 * 0.06, rel=1e-6)
+
+
+def test_a_load_released_where_the_design_has_it_engaged_warns(lift, analysis):
+    """The other way: the simulated load released at 150 ms where the design's acts until
+    200 ms (the output out of the band, or off its stroke, early) is a warning too, of the
+    same rule; a run that does both gets both."""
+    (w,) = engaged_warning(_sim(0.15), analysis, lift)
+    assert w.rule == ENGAGED_RULE
+    assert w.startswith("load: the process load of motion lift is released where the "
+                        "design has it engaged, 50 ms of the 500 ms cycle")
+    assert "150 ... 200 ms (the output at " in w and "with the load engaged)" in w
+    assert "engaged 150 ms a cycle (30.0%) against the design's 200 ms (40.0%)" in w
+    assert engaged_warning(_sim(0.2 - 0.9 * ENGAGED_SHARE * 0.5), analysis, lift) == ()
+    late, early = engaged_warning(_sim(0.2847, on=0.03), analysis, lift)
+    assert "stays engaged where the design has it released, 84.7 ms" in late
+    assert "is released where the design has it engaged, 30 ms" in early
+    assert "0 ... 30 ms" in early
 
 
 def test_the_five_bar_dc_run_warns_in_stdout_summary_and_report(tmp_path, capsys):
@@ -104,12 +147,18 @@ def test_the_five_bar_dc_run_warns_in_stdout_summary_and_report(tmp_path, capsys
         "released" in (out / "report.html").read_text()
 
 
-def test_the_ideal_five_bar_reaches_the_band_s_end_and_does_not_warn():
+def test_the_ideal_five_bar_leads_the_design_out_of_the_band_and_says_so():
     """The ideal torque sources lead the design: the output reaches 60 mm at 194.8 ms and
-    the load is released there (audit13's summary) -- no warning, and the same run's
-    switches say why."""
+    the load is released there (audit13's summary), where the design's acts until 200 ms,
+    and the output enters the band 3.7 ms late: the load acts 8.85 ms (1.8 %) less a
+    cycle than the design's, which is the warning's other way (before it was silent);
+    it does not stay engaged.  The same run's switches say why."""
     import hymac
     r = hymac.simulate_machine(FIVE_BAR, "lift", drive="ideal", cycles=3)
-    assert not [w for w in r.warnings if w.startswith("load: the process load of motion")]
     ends = [e for e in r.load_switches.events if e["force_N"] == 0.0]
     assert ends and ends[0]["position_m"] == pytest.approx(0.06, abs=1e-12)
+    (w,) = [w for w in r.warnings if w.startswith("load: the process load of motion")]
+    assert w.startswith("load: the process load of motion lift is released where the design "
+                        "has it engaged, 8.85 ms")
+    assert f"{ends[0]['time_s'] * 1e3:.4g} ... 200 ms" in w
+    assert "stays engaged" not in w
