@@ -100,17 +100,21 @@ def simulation_content(s) -> list:
             float((sign * y).max())
         return float(max(v, 0.0))
     ig = getattr(s, "integrals", None)
+    fe_too = ", the following error" if getattr(ig, "following_error", None) else ""
     got = (sampling_text(s) if pk is None else
-           f"peaks and the output error: {pk.sampling}; RMS, mean power and the electrical "
-           "rows: " + (f"{ig.obtained} ({ig.servo.rule})" if ig is not None else
-                       sampling_text(s)))
+           f"peaks and the output error: {pk.sampling}; RMS, mean power{fe_too} and the "
+           "electrical rows: " + (f"{ig.obtained} ({ig.servo.rule})" if ig is not None else
+                                  sampling_text(s)))
     rows = [("model", "-", _MODELS.get(s.model, s.model)),
             ("cycles simulated (last shown)", "-", s.cycles),
             *_integration_rows(s),
             ("peaks and RMS obtained", "-", got),
             ("constant-speed crank speed fluctuation", "%", 100 * s.speed_fluctuation),
             ("output error, max", "mm", s.tracking_error * 1e3)]
-    if s.q2_command is not None:
+    fe = getattr(ig, "following_error", None)
+    if fe is not None:          # the turn's, summary.json's following_error_rad
+        rows.append(("servo following error, max", "mrad (crank)", fe["max"] * 1e3))
+    elif s.q2_command is not None:
         rows.append(("servo following error, max", "mrad (crank)",
                      float(abs(s.q2_command - s.q2).max()) * 1e3))
     r = (lambda name: getattr(pk, name)) if pk is not None else (lambda name: None)

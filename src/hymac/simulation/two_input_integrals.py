@@ -1,5 +1,6 @@
 """The integral figures a two-input closed-loop run prints -- RMS torques, energies,
-quadrant shares, the currents' RMS and the currents' and voltages' extremes -- taken over
+quadrant shares, the currents' RMS and the currents' and voltages' extremes, the servo's
+following error -- taken over
 its last crank turn at every step (:func:`last_turn_integrals`, called by
 :func:`~hymac.simulation.two_input_machine.run_machine`), beside the extremes of
 :mod:`hymac.simulation.two_input_peaks`.
@@ -285,6 +286,11 @@ class TurnIntegrals:
         The dc servo amplifier's time share of the turn at its voltage limit, ``|v_2| >=
         V_max (1 - 1e-12)`` (the clamped voltage held over the steps it starts; 0 for the
         others and without a limit). [-]
+    following_error : dict or None
+        The servo's following error ``q2* - q2`` on the crank over the turn: ``{"max"
+        (of |q2* - q2|, refined between the switches as the peaks), "rms", "rms_bound"}``
+        [rad] (the RMS by the module docstring's rule, linear between the ac cascade's
+        samples); None where the runs record no command.
     """
 
     turn: int
@@ -297,6 +303,7 @@ class TurnIntegrals:
     servo_voltage_peak: float | None
     obtained: str
     voltage_limited_share: float = 0.0
+    following_error: dict | None = None
 
     @property
     def duration(self) -> float:
@@ -348,11 +355,7 @@ def turn_integrals(rec, a, b, turn: int, obtained: str,
                  (rec["iq"] ** 2 + rec["id"] ** 2) / 2.0 if held else rec["current2"] ** 2,
                  held)):
             (lo, _), (hi, _) = turn_range(rec, key, a, b)
-            s = turn_integral(rec, sq, ta, tb, lin)
-            rms = math.sqrt(max(s["int"], 0.0) / dur)
-            currents[side] = {"min": lo, "max": hi, "rms": rms,
-                              "rms_bound": float(s["int_bound"] / (2.0 * rms * dur) if rms > 0
-                                                 else math.sqrt(s["int_bound"] / dur))}
+            currents[side] = {"min": lo, "max": hi, **_rms(rec, sq, ta, tb, lin)}
         if not held:
             for side, key in (("constant_speed_motor", "voltage1"), ("servo", "voltage2")):
                 (lo, _), (hi, _) = turn_range(rec, key, a, b)
@@ -360,12 +363,27 @@ def turn_integrals(rec, a, b, turn: int, obtained: str,
     share = 0.0
     if voltage_limit is not None and math.isfinite(voltage_limit) and "voltage2" in rec:
         share = _limited_share(rec, abs(voltage_limit), ta, tb)
+    fe = None
+    if "fe" in rec:             # the servo's following error, as the currents' figures
+        (lo, _), (hi, _) = turn_range(rec, "fe", a, b)
+        fe = {"max": max(abs(lo), abs(hi)), **_rms(rec, rec["fe"] ** 2, ta, tb, held)}
     vpk = None
     if held and "vq" in rec:        # the voltage held over [t_i, t_i+1): samples ia ... ib
         v = np.hypot(rec["vq"][ia:ib + 1], rec["vd"][ia:ib + 1])
         vpk = float(np.max(v))
     return TurnIntegrals(int(turn), float(ta), float(tb), servo, motor, currents, voltages,
-                         vpk, obtained, share)
+                         vpk, obtained, share, fe)
+
+
+def _rms(rec, square, ta: float, tb: float, linear: bool) -> dict:
+    """``{"rms", "rms_bound"}`` over ``[ta, tb]`` of the series whose square is ``square``
+    (on ``rec["t"]``): ``sqrt(int y^2 dt / duration)`` by :func:`turn_integral`, its bound
+    carried through the square root (module docstring)."""
+    dur = tb - ta
+    s = turn_integral(rec, square, ta, tb, linear)
+    rms = math.sqrt(max(s["int"], 0.0) / dur)
+    return {"rms": rms, "rms_bound": float(s["int_bound"] / (2.0 * rms * dur) if rms > 0
+                                           else math.sqrt(s["int_bound"] / dur))}
 
 
 def _limited_share(rec, limit: float, ta: float, tb: float) -> float:

@@ -40,7 +40,8 @@ from hymac.results.figures import drive_figures
 ENERGY_SPAN = "the last design period (the model's own record)"
 
 __all__ = ["simulation_columns", "simulation_summary", "sampling_text", "integration_summary",
-           "drive_columns", "electrical_rule", "energy_span", "simulation_files",
+           "drive_columns", "electrical_rule", "following_rule", "energy_span",
+           "simulation_files",
            "SimulationFile", "FILE_CONTENTS", "CURRENT_KEYS", "AC_SERVO_TORQUE"]
 
 #: What an ac run's servo torque is (its figures, the CSV column and the printed line): the
@@ -207,8 +208,9 @@ def simulation_summary(sim, csv_name: str, files: dict | None = None) -> dict:
     out["figures_obtained"] = (
         f"output error, speed fluctuation and the drives' extremes: {pk.sampling}; "
         + (f"RMS torques, energies, quadrant shares, currents and voltages: {ig.obtained}"
-           f" ({electrical_rule(ig)}); the following error: {sampling}" if ig is not None
-           else f"the following error, currents and voltages: {sampling}")
+           f" ({electrical_rule(ig)}); the following error: "
+           + (following_rule(ig) if ig.following_error is not None else sampling)
+           if ig is not None else f"the following error, currents and voltages: {sampling}")
         if pk is not None else f"every figure: {sampling}")
     ep = getattr(sim, "energy_per_cycle", None)
     if ep is not None:
@@ -218,7 +220,11 @@ def simulation_summary(sim, csv_name: str, files: dict | None = None) -> dict:
         out["figures_obtained"] += f"; energy balance (energy): {energy_span(sim)}"
     if sim.model == "ac":
         out["figures_obtained"] += f"; {AC_SERVO_TORQUE}"
-    if sim.q2_command is not None:
+    if ig is not None and ig.following_error is not None:
+        out["following_error_rad"] = {"max": float(ig.following_error["max"]),
+                                      "rms": float(ig.following_error["rms"]),
+                                      "obtained": following_rule(ig)}
+    elif sim.q2_command is not None:
         fe = sim.q2_command - sim.q2
         out["following_error_rad"] = {"max": float(np.max(np.abs(fe))),
                                       "rms": float(np.sqrt(np.mean(fe * fe))),
@@ -307,6 +313,16 @@ def electrical_rule(ig) -> str:
                   for side, c in ig.currents.items())
     return (f"extremes refined between the located switches as the peaks; RMS by "
             f"{ig.servo.rule}, quadrature error <= {b}")
+
+
+def following_rule(ig) -> str:
+    """How the following error's figures of ``ig`` (a
+    :class:`~hymac.simulation.two_input_integrals.TurnIntegrals` with its
+    ``following_error``) were taken: over its turn, the maximum refined between the
+    located switches as the peaks, the RMS by the integrals' rule with its bound."""
+    return (f"{ig.obtained}: the maximum refined between the located switches as the "
+            f"peaks; RMS by {ig.servo.rule}, quadrature error <= "
+            f"{ig.following_error['rms_bound']:.2g} rad")
 
 
 def integration_summary(sim) -> dict:

@@ -204,7 +204,8 @@ def joined(runs) -> dict:
     ``t, q1, w1, w2, e`` (``u - u_design``) and ``T2`` [s, rad, rad/s, rad/s, m, N m]
     (module docstring: one trajectory), ``u``, ``u_design`` [m], the constant-speed
     motor's torque ``T1`` [N m], both motor shafts' speeds ``S1 = n1 q1'``, ``S2 = n2 q2'``
-    [rad/s] and powers ``P1``, ``P2`` [W], ``switches`` the load's located switch instants
+    [rad/s] and powers ``P1``, ``P2`` [W], the servo's following error ``fe = q2* - q2``
+    [rad] (where every run records its command ``q2_command``), ``switches`` the load's located switch instants
     [s] (none where a model does not locate them) and ``held`` (the ac cascade: its
     current held between its samples, module docstring, *Extremes*) and ``clock`` (its
     position loop's period in samples, *Jitter*; 1 for the other models) and
@@ -217,6 +218,9 @@ def joined(runs) -> dict:
     out = {k: np.concatenate([np.asarray(getattr(r, a), float) for r in runs])
            for k, a in keys}
     out["e"] = out["u"] - out["u_design"]
+    if all(getattr(r, "q2_command", None) is not None for r in runs):
+        out["fe"] = np.concatenate([np.asarray(r.q2_command, float) - np.asarray(r.q2, float)
+                                    for r in runs])
     n1, n2 = (float(n) for n in getattr(runs[0], "reductions", (1.0, 1.0)))
     out["S1"], out["S2"] = n1 * out["w1"], n2 * out["w2"]
     out["P1"], out["P2"] = out["T1"] * out["S1"], out["T2"] * out["S2"]

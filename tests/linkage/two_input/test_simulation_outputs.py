@@ -61,9 +61,11 @@ def test_the_csv_reads_back_and_the_summary_agrees(run):
     assert "every RK4 step" in sim["output_error_m"]["obtained"]
     assert q["max"] == pytest.approx(cols["servo_torque_Nm"].max(), rel=1e-2)
     assert q["min"] == pytest.approx(cols["servo_torque_Nm"].min(), rel=1e-2)
+    # the following error too is the turn's at every step (the CSV's samples within 1 %)
     assert sim["following_error_rad"]["max"] == pytest.approx(
-        np.abs(cols["following_error_rad"]).max(), rel=1e-12)      # the samples', labelled
-    assert "sampled: " in sim["following_error_rad"]["obtained"]
+        np.abs(cols["following_error_rad"]).max(), rel=1e-2)
+    assert sim["following_error_rad"]["obtained"].startswith("the last crank turn (2) at "
+                                                             "every RK4 step")
     np.testing.assert_allclose(cols["servo_power_W"],
                                cols["servo_torque_Nm"] * cols["servo_speed_rad_s"], rtol=1e-12)
     w1 = cols["w1_rad_s"]
