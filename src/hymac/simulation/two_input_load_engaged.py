@@ -13,10 +13,18 @@ The simulated load is engaged between the located switches after which its force
 zero, the state before the cycle's first switch that after its last (the cycle is
 periodic).  Both are compared on the grid of :data:`~hymac.analysis.load_band.GRID`
 cells a cycle (the cells' mid instants; the simulation's clock from its last cycle's start,
-the design's from the profile's first knot).  Each way is a warning where its spans
-together are longer than :data:`ENGAGED_SHARE` of the period: the spans where the
-simulated load is engaged and the design's released, and those where the design's is
-engaged and the simulated released.  A warning names the motion, the spans, the output's
+the design's from the profile's first knot).  Each way is a warning where the load's
+impulse ``sum |F| dt`` over its cells exceeds :data:`ENGAGED_SHARE` of the period at the
+band's largest force: the cells where the simulated load is engaged and the design's
+released, its force the band's at the run's output there (the last cycle's samples; exact
+while it slides, an upper bound in a stick), and those where the design's is engaged and
+the simulated released, the design's force there.  The impulse, not the time: a band whose
+force is ramped to zero at its end (the cure this warning names) has the design engaged,
+at a vanishing force, for as long as the design takes to creep into its dwell, and a run
+that gets there first releases its load early without a load's difference worth a warning
+(the press' ``dwell_press`` on dc: released 14.7 ms early, the design's impulse there
+9.4 N s against the 120 N s of 1 % of the cycle at the band's 20 kN).  A
+warning names the motion, the spans, the output's
 place there against the band's end, and what the engagement changes, apart from every
 other difference of the run from the design: the time the load acts a cycle, the run's
 against the design's, and the work it takes, the run's energy balance's ``W_ld = int -F u'
@@ -49,8 +57,9 @@ __all__ = ["ENGAGED_SHARE", "ENGAGED_RULE", "simulated_engaged", "design_work", 
 #: The rule id of :func:`engaged_warning` (:class:`hymac.errors.RuleWarning`).
 ENGAGED_RULE = "load.engaged"
 
-#: The simulated load engaged where the design's is released, summed over the cycle, beyond
-#: this share of the period is a warning (5 ms on the five-bar's 500 ms). [-]
+#: The load's impulse where the simulated and the design's engagement differ (each way
+#: summed over the cycle) beyond this share of the period at the band's largest force is a
+#: warning (5 ms at 49 N, 0.245 N s, on the five-bar's 500 ms). [-]
 ENGAGED_SHARE = 0.01
 
 
@@ -78,15 +87,15 @@ def _position_in(sim, start: float, end: float):
     return float(u[inside].min()), float(u[inside].max())
 
 
-#: The two ways the simulated load's engagement departs from the design's: ``(key, what
-#: the run does, the design's state there, why and what to do)``.
+#: The two ways the simulated load's engagement departs from the design's: ``(whose load
+#: acts there, what the run does, the design's state there, why and what to do)``.
 _WAYS = (
-    ("stays engaged", "stays engaged where the design has it released", "released",
+    ("the run's", "stays engaged where the design has it released", "released",
      "the output lags the design and stays inside the load's band, and the part holds it "
      "there (a stick) or keeps resisting its creep: the servo holds a load the design's "
      "figures do not have; end the band short of where the output rests, or ramp its "
      "force to zero there"),
-    ("released", "is released where the design has it engaged", "engaged",
+    ("the design's", "is released where the design has it engaged", "engaged",
      "the output is out of the band, or off the load's stroke, where the design is on it "
      "(it leads the design out of the band or lags it into it): the design's figures hold "
      "a load the run does not meet; ramp the band's force in and out where the output's "
@@ -137,13 +146,25 @@ def _effect(sim, spec, period: float, on_sim: float, on_design: float) -> str:
     return text
 
 
+def _band_force(sim, spec, period: float, n: int = GRID) -> np.ndarray:
+    """The band's force magnitude ``|F(u)|`` [N] at the run's output at the grid's cells
+    (the last cycle's samples interpolated periodically; zero outside the band): the
+    simulated load's force where it is engaged while sliding, an upper bound of it in a
+    stick (the holding force lies in ``[F+, F-]``)."""
+    t = np.asarray(sim.t, float) - float(sim.t[0])
+    u = np.interp(grid(period, n), t, np.asarray(sim.u, float), period=period)
+    load = spec.load
+    return np.abs(np.interp(u, load.position, load.force, left=0.0, right=0.0))
+
+
 def engaged_warning(sim, analysis, spec) -> tuple:
     """``()`` or the warnings of the module docstring for the run ``sim`` (a
     :class:`~hymac.simulation.two_input.SimulationResult` with ``load_switches``) of the
     analysed motion ``analysis`` (its ``spec``, a :class:`~hymac.motion.spec.MotionSpec`
     with the load): one for the spans where the simulated load is engaged and the
     design's released, one for the spans where the design's is engaged and the simulated
-    released, each if together longer than :data:`ENGAGED_SHARE` of the period."""
+    released, each where the load's impulse there exceeds :data:`ENGAGED_SHARE` of the
+    period at the band's largest force."""
     if spec is None or spec.load is None or not sim.period > 0:
         return ()
     period = float(sim.period)
@@ -154,14 +175,21 @@ def engaged_warning(sim, analysis, spec) -> tuple:
     design_on = force != 0.0
     h = period / GRID
     band = np.asarray(spec.load.position, float)
+    largest = float(np.max(np.abs(spec.load.force)))
     effect = _effect(sim, spec, period, got.sum() * h, design_on.sum() * h)
+    design_impulse = float(np.sum(np.abs(force))) * h
     out = ()
-    for (_, does, state, why), cells in zip(_WAYS, (got & ~design_on, design_on & ~got)):
-        if cells.sum() * h <= ENGAGED_SHARE * period:
+    for (whose, does, state, why), cells, acting in zip(
+            _WAYS, (got & ~design_on, design_on & ~got),
+            (_band_force(sim, spec, period), np.abs(force))):
+        impulse = float(np.sum(acting[cells])) * h
+        if not impulse > ENGAGED_SHARE * period * largest:
             continue
         out += (RuleWarning(
             f"load: the process load of motion {analysis.name} {does}, "
-            f"{cells.sum() * h * 1e3:.4g} ms of the {period * 1e3:.4g} ms cycle (more than "
-            f"{ENGAGED_SHARE:.0%}): {_spans_text(sim, cells, period, band, x, state)}; "
+            f"{cells.sum() * h * 1e3:.4g} ms of the {period * 1e3:.4g} ms cycle, {whose} "
+            f"load's impulse there {impulse:.3g} N s (more than {ENGAGED_SHARE:.0%} of the "
+            f"cycle at the band's {largest:.4g} N; the design's a cycle "
+            f"{design_impulse:.3g} N s): {_spans_text(sim, cells, period, band, x, state)}; "
             f"{effect}: {why}", ENGAGED_RULE),)
     return out

@@ -92,7 +92,9 @@ def test_the_warning_names_the_span_the_position_and_what_the_engagement_changes
     (w,) = engaged_warning(_sim(0.2847), analysis, lift)
     assert w.rule == ENGAGED_RULE
     assert w.startswith("load: the process load of motion lift stays engaged where the "
-                        "design has it released, 84.7 ms of the 500 ms cycle")
+                        "design has it released, 84.7 ms of the 500 ms cycle, the run's "
+                        "load's impulse there 4.15 N s (more than 1% of the cycle at the "
+                        "band's 49 N; the design's a cycle 9.8 N s)")
     assert "200 ... 284.7 ms (the output at 59.9956 ... 59.9956 mm, 4.4 um from the band's " \
         "end 60 mm" in w
     assert "engaged 284.7 ms a cycle (56.9%) against the design's 200 ms (40.0%)" in w
@@ -120,7 +122,8 @@ def test_a_load_released_where_the_design_has_it_engaged_warns(lift, analysis):
     (w,) = engaged_warning(_sim(0.15), analysis, lift)
     assert w.rule == ENGAGED_RULE
     assert w.startswith("load: the process load of motion lift is released where the "
-                        "design has it engaged, 50 ms of the 500 ms cycle")
+                        "design has it engaged, 50 ms of the 500 ms cycle, the design's "
+                        "load's impulse there 2.45 N s")
     assert "150 ... 200 ms (the output at " in w and "with the load engaged)" in w
     assert "engaged 150 ms a cycle (30.0%) against the design's 200 ms (40.0%)" in w
     assert engaged_warning(_sim(0.2 - 0.9 * ENGAGED_SHARE * 0.5), analysis, lift) == ()
@@ -128,6 +131,25 @@ def test_a_load_released_where_the_design_has_it_engaged_warns(lift, analysis):
     assert "stays engaged where the design has it released, 84.7 ms" in late
     assert "is released where the design has it engaged, 30 ms" in early
     assert "0 ... 30 ms" in early
+
+
+def test_a_ramped_band_end_reached_early_is_not_a_warning(lift, analysis):
+    """The impulse, not the time: with the band's force ramped to zero at its end (the
+    cure the warning names), the design stays engaged at a vanishing force while it creeps
+    into the dwell; a run that is there 16 ms early releases the load at almost no
+    impulse, no warning (the time alone, 16 ms, is over the 1 %).  The bundled press'
+    dc dwell_press: released 14.7 ms early where the design's force is ramped to 0 at
+    100 mm, silent (it warned by the time)."""
+    import hymac
+    ramp = replace(lift, load=replace(lift.load, position=(0.0, 0.059, 0.06),
+                                      force=(49.0, 49.0, 0.0)))
+    assert engaged_warning(_sim(0.184), analysis, ramp) == ()
+    assert engaged_warning(_sim(0.184), analysis, lift)            # a flat band: warned
+    r = hymac.simulate_machine(PRESS, "dwell_press", drive="dc", cycles=3)
+    assert not [w for w in r.warnings if w.startswith("load: the process load of motion")]
+    ends = [e for e in r.load_switches.events if e["force_N"] == 0.0]
+    # released at 245.7 ms, the design's (ramped) load engaged until 260 ms: over 1 % early
+    assert ends[0]["time_s"] < 0.26 - 0.01 * r.period
 
 
 def test_the_five_bar_dc_run_warns_in_stdout_summary_and_report(tmp_path, capsys):
