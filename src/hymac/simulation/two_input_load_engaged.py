@@ -11,28 +11,28 @@ is ``F(t) = load(t, x(t), v(t))`` on the designed motion; it is *engaged* where 
 The simulated load is engaged between the located switches after which its force
 (``LoadSwitches.events[...]["force_N"]``, in a stick the holding force at its entry) is not
 zero, the state before the cycle's first switch that after its last (the cycle is
-periodic).  Both are compared on the grid of :data:`~hymac.analysis.load_band.GRID`
-cells a cycle (the cells' mid instants; the simulation's clock from its last cycle's start,
-the design's from the profile's first knot).  Each way is a warning where the load's
-impulse ``sum |F| dt`` over its cells exceeds :data:`ENGAGED_SHARE` of the period at the
-band's largest force: the cells where the simulated load is engaged and the design's
-released, its force the band's at the run's output there (the last cycle's samples; exact
-while it slides, an upper bound in a stick), and those where the design's is engaged and
-the simulated released, the design's force there.  The impulse, not the time: a band whose
-force is ramped to zero at its end (the cure this warning names) has the design engaged,
-at a vanishing force, for as long as the design takes to creep into its dwell, and a run
-that gets there first releases its load early without a load's difference worth a warning
-(the press' ``dwell_press`` on dc: released 14.7 ms early, the design's impulse there
-9.4 N s against the 120 N s of 1 % of the cycle at the band's 20 kN).  A
-warning names the motion, the spans, the output's
-place there against the band's end, and what the engagement changes, apart from every
-other difference of the run from the design: the time the load acts a cycle, the run's
-against the design's, and the work it takes, the run's energy balance's ``W_ld = int -F u'
-dt`` over its span (through :func:`~hymac.simulation.two_input_machine.run_machine` the
-last crank turn) against the design's ``-sum F v dt`` on the grid (:func:`design_work`; a
-model without an energy balance, the ideal one, states the times only).  A servo's RMS
-torque against the inverse analysis' is not that comparison: it moves with every
-difference of the run from the design (the drives' dynamics, the tracking error).
+periodic). Both are compared on the grid of :data:`~hymac.analysis.load_band.GRID` cells a
+cycle (the cells' mid instants; the simulation's clock from its last cycle's start, the
+design's from the profile's first knot). Each way is a warning where the load's impulse
+``sum |F| dt`` over its cells exceeds :data:`ENGAGED_SHARE` of the period at the band's
+largest force: the cells where the simulated load is engaged and the design's released, its
+force the band's at the run's output there (the last cycle's samples interpolated: the
+sliding force to that interpolation, an upper bound in a stick), and those where the
+design's is engaged and the simulated released, the design's force there. The impulse, not
+the time: a band whose force is ramped to zero at its end (the cure this warning names) has
+the design engaged, at a vanishing force, for as long as the design takes to creep into its
+dwell, and a run that gets there first releases its load early without a load's difference
+worth a warning (the press' ``dwell_press`` on dc: released 14.7 ms early, the design's
+impulse there 9.4 N s against the 120 N s of 1 % of the cycle at the band's 20 kN). A
+warning names the motion, the spans, the output's place there against the band's end, and
+what the engagement changes, apart from every other difference of the run from the design:
+the time the load acts a cycle, the run's against the design's, and the work it takes, the
+run's energy balance's ``W_ld = int -F u' dt`` over its span (through
+:func:`~hymac.simulation.two_input_machine.run_machine` the last crank turn) against the
+design's ``-sum F v dt`` on the grid (:func:`design_work`; a model without an energy
+balance, the ideal one, states the times only). A servo's RMS torque against the inverse
+analysis' is not that comparison: it moves with every difference of the run from the design
+(the drives' dynamics, the tracking error).
 
 *The cause it names.*  A band whose end is the height of a dwell: the design comes to rest
 exactly at the end, where its stroke's force stops (``v = 0``); a closed loop that lags by
@@ -40,8 +40,9 @@ any amount, however small, comes to rest inside the band, and the part holds the
 there with up to the band's force (the stick) until the loop moves it away.  The five-bar
 example (``lift``, band ``[0, 60] mm`` of 49 N on the rise, dwell at 60 mm, 200 ... 280 ms):
 the dc output creeps to 59.9956 mm and the stick ends at 284.7 ms, the load held 84.7 ms
-longer than the design, while it takes the design's work (the stick does none).  :func:`~hymac.analysis.load_band.band_findings` names such a band before any
-simulation: a band end at a dwell's height (to
+longer than the design, while it takes the design's work (the stick does none).
+:func:`~hymac.analysis.load_band.band_findings` names such a band before any simulation: a
+band end at a dwell's height (to
 :data:`~hymac.analysis.load_band.HEIGHT_SHARE` of the stroke) with a force there.
 """
 
@@ -52,7 +53,8 @@ import numpy as np
 from hymac.analysis.load_band import GRID, designed, grid, spans
 from hymac.errors import RuleWarning
 
-__all__ = ["ENGAGED_SHARE", "ENGAGED_RULE", "simulated_engaged", "design_work", "engaged_warning"]
+__all__ = ["ENGAGED_SHARE", "ENGAGED_RULE", "simulated_engaged", "design_work",
+           "engaged_warning"]
 
 #: The rule id of :func:`engaged_warning` (:class:`hymac.errors.RuleWarning`).
 ENGAGED_RULE = "load.engaged"
