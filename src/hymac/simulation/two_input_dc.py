@@ -385,9 +385,10 @@ def dc_balance(ends, halved, duration: float, steps: int) -> dict:
 def stretch_rows(setup: DCSetup, steps: int, cycles: int, keep):
     """``(rows, final)``: the run of ``setup`` at ``steps`` RK4 steps a cycle over
     ``cycles`` cycles as one stretch of the kernel (``cycles steps`` steps: the same steps
-    as the run of ``cycles`` cycles, the kernel's load and feed-forward keyed to the step
-    counted from the run's start, ``c steps + i``), recording the state before each step
-    ``keep`` counted from the run's start (ascending) and the end."""
+    as the run of ``cycles`` cycles, bit for bit -- the kernel's loop sees the cycle only
+    through the step's count from the run's start, ``c steps + i``, its events' times),
+    recording the state before each step ``keep`` counted from the run's start (ascending)
+    and the end."""
     keep = np.ascontiguousarray(keep, np.int64)
     out = np.empty((len(keep), K.N_DC_STATE))
     final = np.empty(K.N_DC_STATE)

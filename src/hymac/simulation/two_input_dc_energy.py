@@ -20,9 +20,10 @@ term's interpolation error).  Its step-halving bound comes from the run at half 
 cut at the same instants: the kernel run as one stretch of ``c 2n`` steps (``c`` the
 cycles up to the turn's end, ``n`` the steps a cycle), recording only the steps around
 ``ta`` and ``tb`` (:func:`~hymac.simulation.two_input_dc.stretch_rows`: the same steps as
-the ``c``-cycle run, as the kernel's load counts the steps from the run's start; no change
-of the kernel).  The cost is that of the design period's half-step run, which it
-replaces.
+the ``c``-cycle run, bit for bit, the kernel's loop seeing the cycle only through the
+step's count from the run's start; no change of the kernel).  It takes the steps of the design period's half-step run, which it
+replaces (``2n`` a cycle over the run's cycles; one cycle more where the turn ends after
+the last design period).
 
 Where the runs hold no turn, or a model keeps no record (a rig's four-bar differential,
 :mod:`hymac.simulation.two_input_dc_differential_linkage`), the balance stays the design
