@@ -196,7 +196,7 @@ def test_two_input_machines_have_their_front_door(tmp_path):
     with pytest.raises(InputError, match="^drive = 'hydraulic'"):
         hymac.simulate_machine(press, "drawing", drive="hydraulic")
     # the ac drives need their motors: the bundled press has no [servo] table
-    with pytest.raises(InputError, match="^servo_drive = None"):
+    with pytest.raises(InputError, match="^servo_drive = not given"):
         hymac.simulate_machine(press, "drawing", drive="ac")
     with pytest.raises(InputError, match="^cycles"):
         hymac.simulate_machine(press, "drawing", cycles=0)

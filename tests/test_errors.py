@@ -42,3 +42,10 @@ def test_a_deeply_nested_value_is_shown_in_brief_without_recursion():
     assert text.startswith("a.a = {'a': {'a': {") and "..." in text and len(text) < 300
     assert "(5,000 items)" in str(errors.InputError("x", list(range(5000)), "c"))
     assert str(errors.InputError("x", [1, {"b": 2, "a": 1}], "c")) == "x = [1, {'b': 2, 'a': 1}]: c"
+
+
+def test_a_value_not_given_reads_as_such():
+    # audit 14, item 4: "--servo-motor = None" read as if the user had typed None
+    assert str(errors.InputError("--servo-motor", None, "is needed")) == \
+        "--servo-motor = not given: is needed"
+    assert str(errors.InputError("x", "None", "y")) == "x = 'None': y"     # typed: quoted

@@ -228,6 +228,79 @@ def test_analyse_refuses_an_absolute_motion_name_of_a_rig(tmp_path, capsys):
     assert list(target.iterdir()) == []
 
 
+# audit 14, item 1: a study's [study] name became the folder under hymac-out/<command>/
+# unchecked: name = "/tmp/x/EVIL" wrote the report there, "../../../../tmp/x/EVIL" climbed
+# out of hymac-out.  It is a file name as the keys of [motions], and the default folder is
+# built by output_file.
+_STUDY = """
+[study]
+name = {name!r}
+motion = "rr"
+points = 90
+{extra}
+[[parameter]]
+field = "differential.basic_ratio"
+{bounds}
+"""
+
+
+@pytest.mark.parametrize("command", ["sweep", "optimise"])
+@pytest.mark.parametrize("name", ["ABSOLUTE", "../../../../UP", "a/b", ".."])
+def test_a_study_name_writes_nothing_outside_hymac_out(tmp_path, monkeypatch, capsys, command,
+                                                       name):
+    target = tmp_path / "elsewhere"
+    target.mkdir()
+    name = str(target / "EVIL") if name == "ABSOLUTE" else name
+    work = tmp_path / "a" / "b" / "c" / "d"
+    work.mkdir(parents=True)
+    extra, bounds = (("[sampling]\nmethod = 'grid'", "values = [0.7]") if command == "sweep"
+                     else ("", "low = 0.6\nhigh = 0.8\n[optimise]\nmaxiter = 1"))
+    (work / "s.toml").write_text(_STUDY.format(name=name, extra=extra, bounds=bounds))
+    monkeypatch.chdir(work)
+    argv = [command, "s.toml", "-q", "--no-figures"]
+    assert main(argv + (["--scheduler", "synchronous"] if command == "sweep" else [])) == 2
+    err = capsys.readouterr().err
+    assert f"study.name = {name!r}: must be a name of letters" in err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1
+    assert list(target.iterdir()) == [] and not any(tmp_path.glob("**/UP"))
+    assert not (work / "hymac-out").exists()
+
+
+def test_the_default_study_folder_is_built_by_the_writers_check():
+    # a Study built without parse_study (the API) cannot leave hymac-out either
+    from types import SimpleNamespace
+    from hymac.studies.command import _default_out
+    with pytest.raises(InputError) as info:
+        _default_out("sweep", SimpleNamespace(name="../../../../tmp/UP"))
+    assert info.value.field == "study.name" and "must stay inside" in info.value.constraint
+    assert _default_out("optimise", SimpleNamespace(name="ok")) == Path("hymac-out/optimise/ok")
+
+
+@pytest.mark.parametrize("name", ["ABSOLUTE", "../../../../UP"])
+def test_a_bond_graph_name_writes_nothing_outside_out(tmp_path, capsys, name):
+    # [graph] name = ... names <name>.toml, <name>_causal.svg ... in --out
+    target = tmp_path / "elsewhere"
+    target.mkdir()
+    name = str(target / "EVIL") if name == "ABSOLUTE" else name
+    text = (EXAMPLES / "bondgraph/dc_motor_position.toml").read_text()
+    assert 'name = "dc-motor-position"' in text
+    model = tmp_path / "g.toml"
+    model.write_text(text.replace('name = "dc-motor-position"', f"name = {name!r}", 1))
+    out = tmp_path / "a" / "b" / "o"
+    assert main(["bondgraph", "--model", str(model), "--out", str(out), "-q",
+                 "--no-figures"]) == 2
+    err = capsys.readouterr().err
+    assert f"graph.name = {name!r}: must be a name of letters" in err
+    assert list(target.iterdir()) == [] and not any(tmp_path.glob("**/UP*"))
+
+
+def test_every_example_study_name_is_a_file_name():
+    import tomllib
+    from hymac._validate import file_name
+    studies = [tomllib.loads(f.read_text()) for f in (EXAMPLES / "studies").glob("*.toml")]
+    names = [file_name("study.name", s["study"]["name"]) for s in studies if "study" in s]
+    assert len(names) >= 10
+
 @pytest.mark.parametrize("name", ["../x.csv", "/tmp/x.csv", "a/b.csv", "..", ".", ""])
 def test_the_writer_refuses_a_file_outside_its_folder(tmp_path, name):
     from hymac.io import output_file

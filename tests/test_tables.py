@@ -15,7 +15,7 @@ def test_a_table_names_fields_converts_units_and_refuses_what_it_did_not_read():
         motor.finish()
     assert info.value.field == "servo_motor.colour"
     assert info.value.constraint == "unknown key; expected one of resistance"
-    with pytest.raises(InputError, match=r"^servo_motor.inertia = None: is required"):
+    with pytest.raises(InputError, match=r"^servo_motor.inertia = not given: is required"):
         motor.quantity("inertia", "inertia")
 
 

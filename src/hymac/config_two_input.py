@@ -321,22 +321,14 @@ _HEADER_CELL = re.compile(r"^\s*([xy])\s*(?:_\s*(?P<u1>[^\s\[\]()]+)|\[\s*(?P<u2
                           r"|\(\s*(?P<u3>[^)]+?)\s*\))?\s*$", re.IGNORECASE)
 
 
-#: Most characters of a points file's line quoted in its error, and the characters a
-#: quoted line may hold (those of numbers, units and header names): a line of anything else
-#: is not shown, so that a file that is not the expected CSV (``points_file =
-#: "/etc/shadow"``) is never echoed.
-EXCERPT_CHARS = 40
-_EXCERPT = re.compile(r"[A-Za-z0-9 _,.+\-\[\]()/^]*")
-
-
 def _excerpt(line: str) -> str:
-    """`` (read 'line')`` for a short line of a points CSV made of the characters of
-    numbers, units and headers, else ``(the line is not shown: not x, y numbers or a
-    header)``."""
-    text = line.strip()
-    if len(text) <= EXCERPT_CHARS and _EXCERPT.fullmatch(text):
-        return f" (read {text!r})"
-    return " (the line is not shown: it is not x, y numbers or a header)"
+    """What an error says of a points-CSV line that is neither x, y numbers nor a known
+    header: its number of comma-separated cells, never its content -- a file that did not
+    parse as points is not echoed (``points_file = "/etc/hostname"`` printed the host's
+    name; ``"/etc/shadow"`` would print a hash), whatever its characters."""
+    n = len(line.split(","))
+    return (f" (the line is not shown: a points file's content is never echoed; it has "
+            f"{n} comma-separated cell{'' if n == 1 else 's'})")
 
 
 def _header_factors(field: str, at: str, cells: list[str]) -> tuple[float, float]:

@@ -160,7 +160,11 @@ def _cut(text: str) -> str:
 def _show(value: object) -> str:
     """``value`` as an error message shows it: a float to 6 digits, a string quoted and cut
     at :data:`MAX_SHOWN` characters (``'AAAA...'... (3,000,000 characters)``), anything
-    else by its ``repr`` (in brief, bounded in depth, if large), cut likewise."""
+    else by its ``repr`` (in brief, bounded in depth, if large), cut likewise; None as
+    ``not given`` (TOML has no null and an option's None is its absence: ``--servo-motor =
+    None`` read as if the user had typed None)."""
+    if value is None:
+        return "not given"
     if isinstance(value, float):
         return f"{value:.6g}"
     if isinstance(value, str):

@@ -177,7 +177,7 @@ def test_inertia_validation_names_fields():
         LinkInertia(float("nan"), 0.7, 1.1, 0.003, 0.002, 0.01, 0.08)
     with pytest.raises(InputError, match=r"slider_crank\.inertia\.rod_centroid = 0\.3: must not exceed rod_length"):
         SliderCrank(0.06, 0.2, 0.0, LinkInertia(0.4, 0.7, 1.1, 0.003, 0.002, 0.01, 0.3))
-    with pytest.raises(InputError, match=r"slider_crank\.inertia = None: must be given"):
+    with pytest.raises(InputError, match=r"slider_crank\.inertia = not given: must be given"):
         SliderCrank(0.06, 0.2).effective_inertia(0.0)
 
 

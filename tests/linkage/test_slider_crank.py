@@ -141,7 +141,7 @@ def test_torque_input_errors():
         sc.crank_torque(m, slider_force=[1.0, 2.0, 3.0])
     with pytest.raises(InputError, match=r"motion = 'dict': must be a CrankMotion"):
         sc.crank_torque({})
-    with pytest.raises(InputError, match=r"slider_crank\.inertia = None"):
+    with pytest.raises(InputError, match=r"slider_crank\.inertia = not given"):
         SliderCrank(0.06, 0.2).crank_torque(m)
 
 

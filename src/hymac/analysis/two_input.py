@@ -473,7 +473,7 @@ def analyse_motion_two_input(machine: TwoInputMachine, spec, points: int = 360,
     except FeasibilityError as e:
         if e.field != "motion":
             raise
-        raise _named(e, machine, spec.name) from None
+        raise _named(e, machine, spec.name, spec.profile) from None
     force = (np.zeros_like(s.t) if spec.load is None
              else np.asarray(spec.load(s.t, s.x, s.v), float))
     # the motion's extremes and integrals by the two-input chain (a Newton solve of the
@@ -512,15 +512,46 @@ def analyse_motion_two_input(machine: TwoInputMachine, spec, points: int = 360,
     return replace(a, velocity_jumps=jumps)
 
 
-def _named(e: FeasibilityError, machine: TwoInputMachine, name: str) -> FeasibilityError:
+def _segment_field(e: FeasibilityError, profile, unit: str):
+    """``(field, value)`` of the segment value that puts the output out of reach where the
+    inverse kinematics failed (``e.time``, ``e.reach``): the end position (``x0``, ``x1``,
+    a dwell's ``x``) of the segment at that time lying outside the output's range, e.g.
+    ``("motions.lift.segments[0].x1", "600 mm")``; None when unknown (no segment there, no
+    range, or both ends inside it: the segment's path leaves the range between them)."""
+    t, reach = getattr(e, "time", None), getattr(e, "reach", (None, None))
+    segments = getattr(profile, "segments", None)
+    if t is None or reach[0] is None or not segments:
+        return None
+    t0 = segments[0].t0
+    t = t0 + (t - t0) % profile.period
+    seg = next((g for g in segments if g.t0 <= t <= g.t1), None)
+    if seg is None:
+        return None
+    lo, hi = reach
+    tol = 1e-9 * max(abs(lo), abs(hi), 1e-9)
+    for key in ("x1", "x0", "x"):
+        v = getattr(seg, key, None)
+        if isinstance(v, float) and not lo - tol <= v <= hi + tol:
+            shown = f"{v * 1e3:.6g} mm" if unit == "m" else f"{v:.6g} {unit}"
+            return f"{seg.name}.{key}", shown
+    return None
+
+
+def _named(e: FeasibilityError, machine: TwoInputMachine, name: str,
+           profile=None) -> FeasibilityError:
     """The inverse kinematics' refusal of ``motion`` under the fields the user wrote: the
-    motion's table ``motions.NAME`` (the time where it fails as the value) and the machine's
-    fields that decide what the output can reach."""
+    segment value that puts the output out of its range (:func:`_segment_field`:
+    ``motions.lift.segments[0].x1 = '600 mm'``, the time in the message) or else the
+    motion's table ``motions.NAME`` (the time where it fails as the value), and the
+    machine's fields that decide what the output can reach."""
     loop = getattr(machine.linkage, "loop", machine.linkage)
     kind = machine.kind
+    named = _segment_field(e, profile, getattr(machine.linkage, "output_unit", "m"))
+    field, value, constraint = ((f"motions.{name}", e.value, e.constraint) if named is None
+                                else (*named, f"at {e.value} {e.constraint}"))
     return FeasibilityError(
-        f"motions.{name}", e.value,
-        f"{e.constraint} [with {kind}.assembly = {getattr(loop, 'assembly', '?')}, "
+        field, value,
+        f"{constraint} [with {kind}.assembly = {getattr(loop, 'assembly', '?')}, "
         f"{kind}.crank1_start = {math.degrees(machine.crank1_start):.6g} deg and "
         f"{kind}.crank2_start = {math.degrees(machine.crank2_start):.6g} deg as given: the "
         f"other assembly mode, the link lengths or the motion may change this]")

@@ -34,6 +34,7 @@ import numpy as np
 from hymac import console
 from hymac._validate import COUNT_LIMITS
 from hymac.errors import HymacError, InputError
+from hymac.io import output_file
 
 from . import draw as _draw
 from .causality import assign_causality
@@ -108,14 +109,14 @@ class _Job:
         self.res.summary["files"].append(path.name)
 
     def text(self, name: str, text: str) -> None:
-        self.note(_atomic_text(self.res.out / name, text))
+        self.note(_atomic_text(output_file(self.res.out, name), text))   # a graph's name
 
     def figure(self, draw: Callable[[], object], stem: str) -> None:
         """Draw (``draw()`` returns the figure) and save ``stem``.svg/.png, unless the job
         draws no figures (``--no-figures``)."""
         if not self.figures:
             return
-        for p in _draw.save_figure(draw(), self.res.out / stem):
+        for p in _draw.save_figure(draw(), output_file(self.res.out, stem)):
             self.note(p)
 
     def flush(self) -> None:

@@ -51,6 +51,7 @@ from pathlib import Path
 import sympy as sp
 from sympy.printing.str import StrPrinter
 
+from hymac._validate import file_name
 from hymac.errors import InputError
 from hymac.io import parse_toml, read_text
 from hymac.tables import refuse_unknown
@@ -121,7 +122,9 @@ def loads(text: str) -> BondGraph:
     params = d.get("parameters", {})
     if not isinstance(params, dict):
         raise InputError("parameters", params, "must be a table of name = number")
-    return _build("graph", BondGraph, els, bonds, sigs, params, name=str(meta.get("name", "bondgraph")),
+    # the graph's name names its output files (<name>.toml, <name>_causal.svg ...)
+    name = file_name("graph.name", meta.get("name", "bondgraph"))
+    return _build("graph", BondGraph, els, bonds, sigs, params, name=name,
                   description=str(meta.get("description", "")))
 
 

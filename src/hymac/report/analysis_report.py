@@ -28,7 +28,7 @@ from pathlib import Path
 from typing import Callable
 
 from hymac.errors import HymacError
-from hymac.io import write_csv, write_json
+from hymac.io import output_file, write_csv, write_json
 from hymac.report.data import motion_table
 from hymac.report.figure_pool import die_with_parent
 
@@ -357,7 +357,7 @@ def write_analysis(result, out: Path, command: str = "hymac analyse",
         written["summary"] = write_json(out / "summary.json", result.summary())
         counts = result.rig.controller.servo_encoder_counts_per_rev
         for name, m in result.motions.items():
-            written["csv"].append(write_csv(out / f"{name}.csv", motion_table(m, counts)))
+            written["csv"].append(write_csv(output_file(out, f"{name}.csv"), motion_table(m, counts)))
 
     if not figures:                     # the page still, with a note; no matplotlib
         def write_page():

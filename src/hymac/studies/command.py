@@ -14,7 +14,7 @@ from pathlib import Path
 from types import SimpleNamespace
 
 from hymac import console
-from hymac.io import check_output_dir, output_lock
+from hymac.io import check_output_dir, output_file, output_lock
 
 __all__ = ["add_size_arguments", "add_sweep_arguments", "add_optimise_arguments",
            "main_size", "main_sweep", "main_optimise"]
@@ -159,7 +159,7 @@ def main_sweep(args) -> int:
 
     console.resolve_aliases(args)           # --no-progress, when called without hymac.cli
     study = load_study(args.study)
-    out = Path(args.out) if args.out else console.default_out("sweep") / study.name
+    out = Path(args.out) if args.out else _default_out("sweep", study)
     check_output_dir(out)                 # before computing (the CLI did it for --out)
     with contextlib.nullcontext() if args.out else output_lock(out):
         r = run_sweep(study, out, scheduler=args.scheduler, workers=args.workers,
@@ -175,6 +175,13 @@ def main_sweep(args) -> int:
               + ", ".join(f"{k} = {v:.5g}" for k, v in b["parameters"].items()) + ")")
     print(f"results: {out}")
     return 0
+
+
+def _default_out(command: str, study) -> Path:
+    """``hymac-out/<command>/<study name>``, the default ``--out`` of a study: the name
+    (validated at parsing, :func:`hymac._validate.file_name`) through the writers' own
+    check (:func:`hymac.io.output_file`), so that it cannot leave ``hymac-out``."""
+    return output_file(console.default_out(command), study.name, "study.name")
 
 
 # -------------------------------------------------------------------------- optimise
@@ -197,7 +204,7 @@ def main_optimise(args) -> int:
 
     say = console.progress("optimise", getattr(args, "quiet", False))
     study = load_study(args.study, optimiser=True)
-    out = Path(args.out) if args.out else console.default_out("optimise") / study.name
+    out = Path(args.out) if args.out else _default_out("optimise", study)
     check_output_dir(out)                 # before computing (the CLI did it for --out)
     with contextlib.nullcontext() if args.out else output_lock(out):
         say(f"optimising {study.name}")
@@ -227,8 +234,10 @@ def _report_optimum(result, out: Path) -> int:
             print(f"  {name}: base {xb:.6g}, closest {xo:.6g}")
     else:
         label = "best so far" if result.interrupted else "optimum"
+        where = " (the config as written, outside the bounds)" if result.outside else ""
         for f in result.objectives:
-            print(f"{f}: base {_value(result.base[f])} -> {label} {_value(result.best[f])}")
+            print(f"{f}: base {_value(result.base[f])}{where} -> {label} "
+                  f"{_value(result.best[f])}")
         for name, xb, xo in zip(result.fields, result.base["x"], result.best["x"]):
             print(f"  {name}: {xb:.6g} -> {xo:.6g}")
     feasible = bool(result.best.get("feasible")) and all(
@@ -238,7 +247,8 @@ def _report_optimum(result, out: Path) -> int:
     verdict = optimisation_verdict(SimpleNamespace(
         success=ok, converged=getattr(result, "converged", None),
         interrupted=result.interrupted, message=result.message, archive=result.archive,
-        infeasibility=inf))
+        infeasibility=inf, outside=result.outside, at_bounds=result.at_bounds,
+        base=result.base, best=result.best, objectives=result.objectives))
     print(verdict.headline)
     for detail in verdict.details:
         print(f"  {detail}")

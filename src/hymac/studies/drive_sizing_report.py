@@ -28,7 +28,7 @@ import numpy as np
 
 from hymac.drives.gearbox import DIRECT
 from hymac.drives.selection import CHECKS
-from hymac.io import atomic_write_text, write_json
+from hymac.io import atomic_write_text, output_file, write_json
 from hymac.pages.figures import fit_layout, legend_below
 from hymac.studies.drive_sizing import servo_operation
 
@@ -48,7 +48,7 @@ def _plt():
 
 
 def _save(fig, out_dir: Path, stem: str) -> Path:
-    path = Path(out_dir) / f"{stem}.png"
+    path = output_file(out_dir, f"{stem}.png")
     tmp = path.with_name(f".{path.name}.tmp.png")
     fig.savefig(tmp, dpi=110)                 # laid out when drawn: the size as made
     _plt().close(fig)

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from hymac.io import output_file
 from hymac.pages.figures import fit_layout, legend_below
 
 __all__ = ["torque_speed_envelope", "parameter_map", "pareto_front", "pareto_mask", "save",
@@ -170,10 +171,11 @@ def pareto_front(f1, f2, *, xlabel: str, ylabel: str, title: str = "", highlight
 
 
 def save(fig, out_dir: Path, stem: str) -> Path:
-    """Write ``fig`` as ``out_dir/stem.png`` through a temporary file and close it."""
+    """Write ``fig`` as ``out_dir/stem.png`` through a temporary file and close it (the
+    name through :func:`hymac.io.output_file`: it stays in ``out_dir``)."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    path = out_dir / f"{stem}.png"
+    path = output_file(out_dir, f"{stem}.png")
     tmp = out_dir / f".{stem}.png.tmp"
     fig.savefig(tmp, format="png", dpi=110)
     _plt().close(fig)

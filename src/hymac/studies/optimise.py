@@ -43,16 +43,17 @@ penalised by its ``margin`` shortfall so that the search is led back into the fe
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from hymac.errors import HymacError, InputError
+from hymac.errors import HymacError, HymacWarning, InputError
 from hymac.tables import Table
-from hymac.studies.study import Study, apply_design
+from hymac.studies.study import Study, apply_design, parse_design
 
 __all__ = ["OptimisationResult", "optimise", "Problem", "METHODS", "options", "knot_features",
-           "feature_violation", "dwell_measure"]
+           "feature_violation", "dwell_measure", "check_bounds"]
 
 METHODS = ("differential_evolution", "slsqp", "cobyla", "nelder-mead")
 _INFEASIBLE = 1e6
@@ -282,6 +283,15 @@ class OptimisationResult:
         When no design evaluated meets the constraints (:func:`infeasibility`): how many
         were evaluated, which constraints bind and how often, and the closest design's
         violations; None when a feasible design was found.
+    bounds : tuple of (float, float)
+        The box ``(low, high)`` of each parameter.
+    outside : tuple of dict
+        The parameters whose base value (the config as written) lies outside the box:
+        ``{"field", "value", "low", "high", "start"}``; ``base`` is that design all the
+        same (its figures, the improvement's reference) and the search starts from it
+        clamped into the box (``start``).
+    start : dict or None
+        The record of the clamped start when ``outside`` is not empty, else None.
     """
 
     fields: list
@@ -297,6 +307,21 @@ class OptimisationResult:
     interrupted: bool = False
     converged: bool | None = None
     infeasibility: dict | None = None
+    bounds: tuple = ()
+    outside: tuple = ()
+    start: dict | None = None
+
+    def at_bounds(self) -> list:
+        """The parameters of ``best`` that sit on a bound of the box, as
+        ``{"field", "bound" ("lower"/"upper"), "value"}``: the optimum may lie beyond it
+        (widen the bounds).  On a bound: within 1e-9 of the parameter's range."""
+        out = []
+        for name, v, (low, high) in zip(self.fields, self.best["x"], self.bounds):
+            tol = 1e-9 * (high - low)
+            for bound, b in (("lower", low), ("upper", high)):
+                if abs(float(v) - b) <= tol:
+                    out.append({"field": name, "bound": bound, "value": float(b)})
+        return out
 
     def summary(self) -> dict:
         def clean(r):
@@ -312,6 +337,11 @@ class OptimisationResult:
             out["improvement"] = 1.0 - self.best[f] / self.base[f]
         if self.infeasibility is not None:
             out["infeasibility"] = self.infeasibility
+        if self.outside:            # the base design as written lies outside the bounds
+            out["base_outside_bounds"] = list(self.outside)
+            out["start"] = clean(self.start) if self.start is not None else None
+        if self.success:
+            out["at_bounds"] = self.at_bounds()
         if self.front:
             out["pareto_front"] = [clean(r) for r in self.front]
             out["weighted_optima"] = [clean(r) for r in self.weighted]
@@ -347,6 +377,11 @@ def _scalar_objective(problem: Problem, opts: dict, weights=None, scales=None):
     return f
 
 
+def _text(res) -> str:
+    """scipy's message without its closing full stop (hymac's sentences add their own)."""
+    return str(res.message).rstrip(". ")
+
+
 def _solve(problem: Problem, opts: dict, x0, bounds, f):
     from scipy.optimize import NonlinearConstraint, differential_evolution, minimize
 
@@ -372,7 +407,7 @@ def _solve(problem: Problem, opts: dict, x0, bounds, f):
                                      maxiter=opts["maxiter"], popsize=opts["popsize"],
                                      tol=opts["tol"], polish=False, init="latinhypercube", x0=x0,
                                      vectorized=True, updating="deferred")
-        x, msg, converged = res.x, f"differential_evolution: {res.message}", bool(res.success)
+        x, msg, converged = res.x, f"differential_evolution: {_text(res)}", bool(res.success)
         if opts["polish"]:
             # SLSQP from the best few designs seen (least violation, then objective): the
             # stroke limit makes the objective a cliff, so one start may land outside it
@@ -389,7 +424,7 @@ def _solve(problem: Problem, opts: dict, x0, bounds, f):
                                constraints=cons, options={"maxiter": 40, "ftol": 1e-10})
                 if _better(problem.evaluate(np.clip(loc.x, lo, hi)), problem.evaluate(x), f, opts):
                     x = np.clip(loc.x, lo, hi)
-                    msg = f"differential_evolution: {res.message}; polished by SLSQP: {loc.message}"
+                    msg = f"differential_evolution: {_text(res)}; polished by SLSQP: {_text(loc)}"
                     converged = bool(loc.success)
         return np.clip(x, lo, hi), msg, converged
     if method in ("slsqp", "cobyla"):
@@ -398,10 +433,10 @@ def _solve(problem: Problem, opts: dict, x0, bounds, f):
             cons.append({"type": "ineq", "fun": lambda z: 0.1 * dwell_ub - cons_fun(z)[1]})
         res = minimize(f, x0, method=method.upper(), bounds=bounds, constraints=cons,
                        options={"maxiter": opts["maxiter"] * 10})
-        return np.clip(res.x, lo, hi), f"{method}: {res.message}", bool(res.success)
+        return np.clip(res.x, lo, hi), f"{method}: {_text(res)}", bool(res.success)
     res = minimize(f, x0, method="Nelder-Mead", bounds=bounds,
                    options={"maxiter": opts["maxiter"] * 20, "xatol": 1e-9, "fatol": 1e-12})
-    return np.clip(res.x, lo, hi), f"nelder-mead: {res.message}", bool(res.success)
+    return np.clip(res.x, lo, hi), f"nelder-mead: {_text(res)}", bool(res.success)
 
 
 def _ok(rec, opts) -> bool:
@@ -434,17 +469,32 @@ def optimise(study: Study) -> OptimisationResult:
         if p.values is not None or p.low is None:
             raise InputError(f"parameter[{i}].low", None, "the optimiser needs low and high bounds")
         bounds.append((p.low, p.high))
-    x0 = []
+    written = []
     for i, p in enumerate(study.parameters):
         v = get_field(study.base, p.field, f"parameter[{i}].field")
         if isinstance(v, bool) or not isinstance(v, (int, float)):
             raise InputError(f"parameter[{i}].field", p.field,
                              "must address a plain number (SI) of the base config to start from")
-        x0.append(min(max(float(v), p.low), p.high))
-    x0 = np.array(x0)
+        written.append(float(v))
+    written = np.array(written)
+    x0 = np.clip(written, [b[0] for b in bounds], [b[1] for b in bounds])
+    check_bounds(study, x0)
+    outside = tuple({"field": p.field, "value": float(v), "low": p.low, "high": p.high,
+                     "start": float(s)}
+                    for p, v, s in zip(study.parameters, written, x0) if v != s)
+    for o in outside:
+        warnings.warn(HymacWarning(
+            f"{o['field']} = {o['value']:g} of the base config lies outside the bounds "
+            f"[{o['low']:g}, {o['high']:g}]: the base design is evaluated as written (the "
+            f"improvement is against it) and the search starts from {o['start']:g}"),
+            stacklevel=2)
     problem = Problem(study, opts["objectives"])
-    base = problem.evaluate(x0)
-    scales = [abs(base[f]) if np.isfinite(base[f]) and base[f] != 0 else 1.0 for f in opts["objectives"]]
+    start = problem.evaluate(x0)
+    # the base as written: evaluated apart, so that the archive (the search, the front)
+    # holds only designs inside the bounds
+    base = Problem(study, opts["objectives"]).evaluate(written) if outside else start
+    refs = [(f, base if np.isfinite(base[f]) else start) for f in opts["objectives"]]
+    scales = [abs(r[f]) if np.isfinite(r[f]) and r[f] != 0 else 1.0 for f, r in refs]
     weighted = []
     interrupted = False
     try:
@@ -452,7 +502,7 @@ def optimise(study: Study) -> OptimisationResult:
             f = _scalar_objective(problem, opts, None, scales)
             x, msg, converged = _solve(problem, opts, x0, bounds, f)
             best = problem.evaluate(x)
-            if _ok(base, opts) and not _better(best, base, f, opts):
+            if not outside and _ok(base, opts) and not _better(best, base, f, opts):
                 best, msg = base, msg + "; no better design than the base one was found"
         else:
             msgs, converged = [], True
@@ -484,7 +534,35 @@ def optimise(study: Study) -> OptimisationResult:
     return OptimisationResult(study.fields, opts["objectives"], base, best,
                               _ok(best, opts) and not interrupted, msg, front, weighted,
                               len(problem.archive), problem.archive, interrupted, converged,
-                              infeasibility(study, problem.archive, opts) if none else None)
+                              infeasibility(study, problem.archive, opts) if none else None,
+                              tuple(bounds), outside, start if outside else None)
+
+
+def check_bounds(study: Study, x0) -> None:
+    """Refuse a bound that breaks its field's own constraint (a length <= 0, a ratio out of
+    its range ...): each bound is set into the design ``x0`` (the start, inside the box)
+    and the config parsed; an error the parser raises for that very field is the bound's.
+    A constraint of the whole machine (it does not assemble, the motion leaves the
+    stroke) is the search's to meet, not refused here.
+
+    Raises
+    ------
+    hymac.errors.InputError
+        ``parameter[i].low = -0.085: five_bar.crank2 must be > 0 m ...``.
+    """
+    for i, p in enumerate(study.parameters):
+        for key, v in (("low", p.low), ("high", p.high)):
+            x = np.array(x0, float)
+            x[i] = v
+            try:
+                parse_design(study, apply_design(study, x))
+            except InputError as exc:
+                if type(exc) is InputError and exc.field == p.field:
+                    raise InputError(f"parameter[{i}].{key}", v, f"{p.field} {exc.constraint}: "
+                                     "the bounds must lie inside the values the field may "
+                                     "take") from None
+            except HymacError:
+                pass
 
 
 #: What each constraint of a study's records requires, as the verdict names it.

@@ -13,7 +13,7 @@ from hymac.pages import DataFile, Paragraph, Report, Section, Table, Verdict, sk
 from hymac.pages.render import write_report
 from hymac.studies.outputs import figure_blocks
 
-__all__ = ["write_optimisation"]
+__all__ = ["write_optimisation", "optimisation_verdict", "bound_notes"]
 
 
 def _analysis(study, x):
@@ -153,7 +153,7 @@ def _write_evaluations(path: Path, cols: dict) -> Path:
 
 
 def _cell(v):
-    return str(v) if isinstance(v, bool) else v
+    return ("yes" if v else "no") if isinstance(v, bool) else v
 
 
 def _two_input_constraints(study) -> dict:
@@ -218,9 +218,48 @@ def infeasibility_details(inf: dict) -> list:
     return out
 
 
+def bound_notes(result) -> tuple:
+    """What the bounds say about the result: a base value outside them (the base design is
+    the config as written, the search started clamped into the box), a base better than
+    every design found inside them, and an optimum on a bound (the optimum may lie beyond
+    it).  ``result``: an :class:`~hymac.studies.optimise.OptimisationResult` or an object
+    with its ``outside``, ``at_bounds()``, ``base``, ``best``, ``objectives`` and
+    ``success``."""
+    notes = []
+    for o in getattr(result, "outside", ()):
+        notes.append(f"the base design (the config as written) has {o['field']} = "
+                     f"{o['value']:g}, outside the bounds [{o['low']:g}, {o['high']:g}]: its "
+                     f"figures are the base ones; the search started from {o['field']} = "
+                     f"{o['start']:g}")
+    if not result.success:
+        return tuple(notes)
+    f = result.objectives[0]
+    b, o = result.base.get(f, np.nan), result.best.get(f, np.nan)
+    if getattr(result, "outside", ()) and np.isfinite(b) and np.isfinite(o) and b < o:
+        notes.append(f"the base design, outside the bounds, is better than every design "
+                     f"found inside them ({f} {b:.5g} against {o:.5g}, {o / b:.3g}x "
+                     "the base): widen the bounds to include it")
+    at = getattr(result, "at_bounds", None)
+    for a in (at() if at is not None else ()):
+        notes.append(f"the optimum is at the {a['bound']} bound of {a['field']} "
+                     f"({a['value']:g}): widen the bounds")
+    return tuple(notes)
+
+
 def optimisation_verdict(result) -> Verdict:
     """The verdict, from both statuses: hymac's check of the design reported (``success``:
-    feasible, inside the stroke, the dwell met) and the optimiser's own (``converged``)."""
+    feasible, inside the stroke, the dwell met) and the optimiser's own (``converged``),
+    with the notes on the bounds (:func:`bound_notes`)."""
+    v = _verdict(result)
+    notes = bound_notes(result)
+    if not notes:
+        return v
+    worse = any(n.startswith("the base design, outside the bounds, is better") for n in notes)
+    return Verdict(v.headline, "warn" if worse and v.status == "pass" else v.status,
+                   tuple(v.details) + notes)
+
+
+def _verdict(result) -> Verdict:
     if result.interrupted:
         return Verdict("Interrupted: the design shown is the best evaluated so far"
                        + ("" if result.success else ", and it does not meet the constraints")

@@ -5,7 +5,8 @@ and how designs are drawn (thesis 2.3: boundary values "changed manually with gu
 Schema (TOML; examples in ``studies/`` of what ``hymac examples`` copies)::
 
     [study]
-    name = "rr-gear-ratios"      # label of outputs
+    name = "rr-gear-ratios"      # label of outputs and the folder under hymac-out/<command>/
+                                 # without --out: letters, digits, _ . - (no path, no '..')
     config = "rig.toml"          # rig TOML, relative to the study file; omit = bundled thesis rig
     motion = "rr"                # key of [motions] (two-input: or of a five-bar's [paths])
     arrangement = "hybrid"       # hybrid | programmable | reversed
@@ -77,12 +78,12 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from hymac._validate import COMMAND_LIMITS, COUNT_LIMITS, MAX_DESIGNS
+from hymac._validate import COMMAND_LIMITS, COUNT_LIMITS, MAX_DESIGNS, file_name
 from hymac.errors import InputError
 from hymac.io import parse_toml, read_bundled_text, read_text, read_toml
 from hymac.tables import refuse_unknown
 
-__all__ = ["Parameter", "Tie", "Study", "load_study", "parse_study", "design_matrix",
+__all__ = ["Parameter", "Tie", "Study", "load_study", "parse_study", "parse_design", "design_matrix",
            "get_field", "set_field", "apply_design", "design_column", "base_number",
            "profile_flags", "KINDS", "SAMPLING", "ARRANGEMENTS"]
 
@@ -310,6 +311,21 @@ def _parser(kind: str):
     return parse_rig
 
 
+def parse_design(study: "Study", mapping: Mapping):
+    """The machine of one design's config ``mapping`` (:func:`apply_design`), parsed by the
+    study kind's own config parser (a two-input machine's files read beside its TOML).
+
+    Raises
+    ------
+    hymac.errors.InputError
+        Every check of the config, naming the field, the value and the constraint.
+    """
+    if study.kind == "two_input":
+        return _parser(study.kind)(mapping, source=study.config_source,
+                                   base_dir=study.config_dir)
+    return _parser(study.kind)(mapping, source=study.config_source)
+
+
 def _known_key(base: Mapping, path: str, where: str, kind: str = "inverse",
                base_dir: Path | None = None) -> None:
     """Refuse an absent key the config would refuse as unknown (a trial parse with it set;
@@ -342,6 +358,9 @@ def parse_study(data: Mapping, base_dir: Path | None = None, text: str = "",
     _check_keys(st, ("name", "config", "motion", "arrangement", "kind", "points", "chunk_size",
                      "cycles", "command", "transmission_min", "leverage_min",
                      "rod_transmission_min"), "study")
+    # the name titles the report and, without --out, is the output folder under
+    # hymac-out/<command>/: one file name, as the keys of [motions] (no path, no '..')
+    name = file_name("study.name", st.get("name", "study"))
     kind = st.get("kind", "inverse")
     if kind not in KINDS:
         raise InputError("study.kind", kind, f"must be one of {', '.join(KINDS)}")
@@ -437,7 +456,7 @@ def parse_study(data: Mapping, base_dir: Path | None = None, text: str = "",
     pareto = _pairs(outs, "pareto")
     if kind == "two_input":
         base = _si_fields(base, names + [t.field for t in ties] + [t.follows for t in ties])
-    return Study(name=str(st.get("name", "study")), base=base, config_source=source,
+    return Study(name=name, base=base, config_source=source,
                  motion=motion, arrangement=arrangement, kind=kind,
                  points=int(_number(st, "points", "study", 360, 16, integer=True,
                                     maximum=_MAX_POINTS[kind == "two_input"])),

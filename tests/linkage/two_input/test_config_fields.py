@@ -64,8 +64,23 @@ def test_a_motion_refusal_gives_the_output_with_its_unit():
     with pytest.raises(HymacError) as e:
         analyse_two_input(m, ["dwell_press"], 32)
     text = str(e.value)
-    assert e.value.field == "motions.dwell_press"
+    # the segment end beyond the output's range is named (audit 14, item 4), in mm
+    assert e.value.field == "motions.dwell_press.segments[0].x1"
+    assert e.value.value.endswith(" mm") and "the link lengths" in text
     assert " mm cannot be reached" in text and "ranges over [" in text and "mm]" in text
+
+
+def test_a_segment_end_out_of_reach_is_named_with_its_value(tmp_path):
+    # audit 14, item 4: x1 = "600 mm" (for 60 mm) said "motions.lift = 't = 37.5 ms'"
+    text = (EXAMPLES / "five-bar.toml").read_text()
+    typo = text.replace('x0 = "0 mm", x1 = "60 mm"}', 'x0 = "0 mm", x1 = "600 mm"}', 1)
+    assert typo != text
+    (tmp_path / "m.toml").write_text(typo)
+    with pytest.raises(HymacError) as e:
+        analyse_two_input(load_two_input(tmp_path / "m.toml"), ["lift"], 64)
+    assert (e.value.field, e.value.value) == ("motions.lift.segments[0].x1", "600 mm")
+    assert e.value.constraint.startswith("at t = ") and "cannot be reached" in str(e.value)
+    assert "ranges over [" in str(e.value)
 
 
 @pytest.mark.parametrize("bad", ["nan,0.2", "0.1,inf", "0.1"])

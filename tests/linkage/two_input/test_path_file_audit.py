@@ -98,8 +98,30 @@ def test_an_unknown_header_is_refused_naming_the_accepted_forms(tmp_path, header
         load_two_input(_machine(tmp_path, [header] + CSV[3:]))
     assert e.value.field == "paths.loop.points_file"
     assert e.value.value == "p.csv, line 1"
-    assert e.value.constraint.endswith(f" (read {header!r})")      # a short header: shown
+    # audit 14: not even a short header is echoed ("(read 'vm')" showed /etc/hostname)
+    assert header not in str(e.value) and "(read" not in str(e.value)
+    n = header.count(",") + 1
+    assert e.value.constraint.endswith(f"never echoed; it has {n} comma-separated cells)")
     assert all(repr(f) in e.value.constraint for f in HEADER_FORMS)
+
+
+@pytest.mark.parametrize("content", ["vm", "db-primary-7", "1.5"])
+def test_a_file_elsewhere_that_is_no_points_csv_is_named_not_echoed(tmp_path, content):
+    # audit 14, item 3: points_file = "../../../../etc/hostname" was read (any readable
+    # regular file may hold a point table) and its first word echoed: "(read 'vm')"
+    elsewhere = tmp_path / "etc"
+    elsewhere.mkdir()
+    (elsewhere / "hostname").write_text(content + "\n")
+    machine = tmp_path / "deep" / "er"
+    machine.mkdir(parents=True)
+    text = (EXAMPLES / "five-bar-path.toml").read_text()
+    (machine / "m.toml").write_text(text.replace('"five-bar-path.csv"',
+                                                 '"../../etc/hostname"'))
+    with pytest.raises(InputError) as e:
+        load_two_input(machine / "m.toml")
+    assert e.value.field == "paths.loop.points_file" and e.value.value == "hostname, line 1"
+    assert content not in str(e.value).replace("hostname", "")
+    assert "the line is not shown" in e.value.constraint
 
 
 @pytest.mark.parametrize("line", ["root:*:20228:0:99999:7:::", "x" * 41,

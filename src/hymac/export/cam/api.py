@@ -10,6 +10,7 @@ from pathlib import Path
 
 from hymac.rig import Rig
 from hymac.errors import InputError
+from hymac.io import output_file
 from hymac.export.cam.registry import resolve
 from hymac.export.cam.motion import cam_motion
 from hymac.export.cam.table import CamTable, build_table
@@ -108,5 +109,6 @@ def export_cam(rig: Rig, motion: str, fmt: str, out, *, master: str | None = Non
     table = build_table(cm, f.interpolation, tolerance=tol, slope_share=velocity_tolerance,
                         limit=f.limit, points=points, whole_counts=whole_counts, fmt=f.name)
     stem = f"{motion}-{slave}-cam-{f.name}"
+    output_file(out, stem, "motion")         # the motion's name stays one file name
     files = f.write(table, Path(out), stem)
     return CamExport(f.name, table, files)

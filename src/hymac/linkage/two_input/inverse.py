@@ -148,10 +148,13 @@ def _unreachable(s, i, reach, unit="m"):
             return f"{v:.6g} {unit}"
     span = ("the linkage does not assemble" if lo is None else
             f"over a servo turn the output ranges over [{out(lo)}, {out(hi)}]")
-    return FeasibilityError(
+    err = FeasibilityError(
         "motion", f"t = {s['t'][i] * 1e3:.6g} ms",
         f"the output {out(s['u'][i])} cannot be reached with the constant-speed "
         f"input at {s['q1'][i]:.6g} rad ({math.degrees(s['q1'][i]):.6g} deg; {span})")
+    # where and what, for the caller that knows the motion's fields (the segment to name)
+    err.time, err.reach = float(s["t"][i]), (lo, hi)
+    return err
 
 
 def _continue_python(linkage, s, q2, q2_start, tol):
