@@ -66,3 +66,10 @@ def test_one_container_walk_measures_error_values_and_parsed_input():
     nine = [eight]
     assert str(errors.InputError("x", eight, "c")) == f"x = {eight!r}: c"
     assert str(errors.InputError("x", nine, "c")) != f"x = {nine!r}: c"
+
+
+def test_a_value_not_given_reads_as_such():
+    # audit 14, item 4: "--servo-motor = None" read as if the user had typed None
+    assert str(errors.InputError("--servo-motor", None, "is needed")) == \
+        "--servo-motor = not given: is needed"
+    assert str(errors.InputError("x", "None", "y")) == "x = 'None': y"     # typed: quoted
