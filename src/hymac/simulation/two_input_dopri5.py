@@ -73,6 +73,16 @@ def _adaptive(y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, align, l
                     tprm, K, W, out, stats, where, ev, events, count)
 
 
+@cached_njit(_nrt=False, **_JIT)
+def _adaptive_plain(y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, align, limit,
+                    prm, ctrl, breaks, cmd, ff, lpos, lforce, K, W, out, stats, where, ev,
+                    events, count):
+    """:func:`_adaptive` on the exact terms without a process load, compiled for them."""
+    return adaptive(False, y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, align,
+                    limit, False, prm, ctrl, breaks, cmd, ff, lpos, lforce, 0, breaks,
+                    breaks, K, W, out, stats, where, ev, events, count)
+
+
 @cached_njit(**_JIT)
 def run_adaptive(y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, align, limit, prm,
                  ctrl, breaks, cmd, ff, lpos, lforce, stroke, tab, tprm, out, stats, where, events,
@@ -87,6 +97,10 @@ def run_adaptive(y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, align
     count[0] = 0
     count[1] = 0
     count[2] = 1 if stroke != 0 else 0       # switch_control's evaluation of the load
+    if stroke == 0 and tab.shape[0] == 0:
+        return _adaptive_plain(y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, align,
+                               limit, prm, c, breaks, cmd, ff, lpos, lforce, K, W, out, stats,
+                               where, ev, events, count)
     return _adaptive(y0, t_end, ts, rtol, atol, max_step, first_step, h_floor, align, limit,
                      tab.shape[0] > 0, prm, c, breaks, cmd, ff, lpos, lforce, stroke,
                      tab, tprm, K, W, out, stats, where, ev, events, count)

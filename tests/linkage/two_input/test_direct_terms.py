@@ -228,6 +228,66 @@ def test_the_closed_forms_by_sympy():
     assert sp.simplify(dxg ** 2 + rho ** 2 - c ** 2) == 0
 
 
+def test_the_loops_bodies_in_the_coupler_frame_by_sympy():
+    # planar_terms_acc forms the loop's M and c from six dot products in the coupler's
+    # frame (e1, n1) and the constants of _frame_coefficients; here they are the vector
+    # forms sum K_ab J_a,i . J_b,j + I W_i W_j and sum K_ab J_a,i . a_b + I W_i (W' q')
+    # for any crank pins C, D - B, coupler angle, Jacobians p_ij and accelerations: the
+    # identities use only |e1| = 1, n1 = perp(e1), J_C,1 = perp(C), J_D,2 = perp(D - B)
+    import sympy as sp
+    cx, cy, dx, dy, al, p, h, b1 = sp.symbols("c_x c_y d_x d_y alpha p h b1", real=True)
+    p11, p12, p21, p22, f1, f1d, f2d, w1, w2 = sp.symbols(
+        "p11 p12 p21 p22 f1 f1dd f2dd w1 w2", real=True)
+    kee, kce2, kde2, kpp, kcc, i1, i2, m0, m20 = sp.symbols(
+        "k_ee k_ce2 k_de2 k_pp k_cc i1 i2 m0 m20", real=True)
+    V = sp.Matrix
+    perp = lambda v: V([-v[1], v[0]])
+    C, D2 = V([cx, cy]), V([dx, dy])
+    e1 = V([sp.cos(al), sp.sin(al)])
+    n1 = perp(e1)
+    k1, t, u1v = b1 * n1, p * n1 - h * e1, p * e1 + h * n1
+    jc, jd = (perp(C), V([0, 0])), (V([0, 0]), perp(D2))
+    pp1, pp2 = (p11, p12), (p21, p22)
+    je = [jc[i] + k1 * pp1[i] for i in range(2)]
+    jp = [jc[i] + t * pp1[i] for i in range(2)]
+    ac, ad = -w1 ** 2 * C, -w2 ** 2 * D2
+    ae = ac + k1 * f1d - b1 * f1 ** 2 * e1
+    ap = ac + t * f1d - f1 ** 2 * u1v
+    r1sq = cx ** 2 + cy ** 2                     # |C|^2 = r1^2
+
+    def vec_m(i, j):
+        # m0, m20: the crank pins' own and the cranks' terms, m11_0 and m22_0 of DIRECT
+        const = (m0 - kcc * r1sq) if i == j == 0 else (m20 if i == j == 1 else 0)
+        return (const + kcc * jc[i].dot(jc[j]) + kee * je[i].dot(je[j])
+                + kce2 / 2 * (jc[i].dot(je[j]) + je[i].dot(jc[j]))
+                + kde2 / 2 * (jd[i].dot(je[j]) + je[i].dot(jd[j]))
+                + kpp * jp[i].dot(jp[j]) + i1 * pp1[i] * pp1[j] + i2 * pp2[i] * pp2[j])
+
+    def vec_c(i):
+        return (kee * je[i].dot(ae) + kce2 / 2 * (jc[i].dot(ae) + je[i].dot(ac))
+                + kde2 / 2 * (jd[i].dot(ae) + je[i].dot(ad)) + kpp * jp[i].dot(ap)
+                + kcc * jc[i].dot(ac) + i1 * pp1[i] * f1d + i2 * pp2[i] * f2d)
+
+    # the kernel's forms (compiled.planar_terms_acc, the slots of _frame_coefficients)
+    m11_r = m0 + (kee + kce2 + kpp) * r1sq
+    a2 = kee * b1 ** 2 + kpp * (p ** 2 + h ** 2) + i1
+    bc1, bc2, kdh, kdb = (kee + kce2 / 2) * b1 + kpp * p, kpp * h, kde2 / 2, kde2 / 2 * b1
+    ce, cn = C.dot(e1), C.dot(n1)
+    de, dn = D2.dot(e1), D2.dot(n1)
+    cd, cxd = C.dot(D2), cx * dy - cy * dx
+    l1, l2 = bc1 * ce + bc2 * cn, bc1 * cn - bc2 * ce
+    ww1, ww2, ff = w1 ** 2, w2 ** 2, f1 ** 2
+    m11 = m11_r + p11 * (2 * l1 + a2 * p11) + i2 * p21 ** 2
+    m12 = p12 * (l1 + a2 * p11) + kdh * cd + kdb * p11 * de + i2 * p21 * p22
+    m22 = m20 + p12 * (a2 * p12 + 2 * kdb * de) + i2 * p22 ** 2
+    z = a2 * f1d - ww1 * l2 - kdb * ww2 * dn
+    c1 = p11 * z + l1 * f1d + l2 * ff - kdh * ww2 * cxd + i2 * p21 * f2d
+    c2 = p12 * z + kdh * ww1 * cxd + kdb * (f1d * de + ff * dn) + i2 * p22 * f2d
+    for got, want in ((m11, vec_m(0, 0)), (m12, vec_m(0, 1)), (m22, vec_m(1, 1)),
+                      (c1, vec_c(0)), (c2, vec_c(1))):
+        assert sp.simplify(sp.trigsimp(sp.expand(got - want))) == 0
+
+
 # ------------------------------------------ mpmath: Lagrange's equations, full mechanism
 def _mp_positions(link, q1, q2):
     """Points and angles of ``link`` in mpmath at ``(q1, q2)``: the circle intersection

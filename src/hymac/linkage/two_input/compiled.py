@@ -27,6 +27,29 @@ route and to the numpy reference within 1e-13 and 1e-12 of each term's scale, an
 Lagrange's textbook equations from 40-digit derivatives of the closed-form positions; the
 identity for ``c`` and the closed forms below checked by sympy.
 
+**The loop's bodies in the coupler's frame** (:func:`planar_terms_acc`).  Every Jacobian
+and velocity-product acceleration of the loop's points is a combination of the crank pins
+``C`` and ``D - B``, their normals and the coupler's unit vector ``e1`` (C -> E) with its
+normal ``n1``: ``J_E,i = J_C,i + p1i b1 n1``, ``J_P,i = J_C,i + p1i t`` with ``t = p n1 -
+h e1``, ``J_C,1 = perp(C)``, ``J_D,2 = perp(D - B)``, ``a_C = -q1'^2 C``, ``a_D = -q2'^2
+(D - B)``.  With ``|e1| = 1`` the pairs' dot products reduce to six, ``C.e1, C.n1, (D -
+B).e1, (D - B).n1, C.(D - B), C x (D - B)``, and constants (:func:`_frame_coefficients`:
+``A2 = K_EE b1^2 + K_PP (p^2 + h^2) + I_1``, ``l1 = L_e C.e1 + L_n C.n1``, ``l2 = L_e
+C.n1 - L_n C.e1`` with ``L_e = (K_EE + K_CE) b1 + K_PP p``, ``L_n = K_PP h``)::
+
+    m11 = m11_r + p11 (2 l1 + A2 p11) + I_2 p21^2
+    m12 = p12 (l1 + A2 p11) + K_DE (C.(D-B) + b1 p11 (D-B).e1) + I_2 p21 p22
+    m22 = m22_0 + p12 (A2 p12 + 2 K_DE b1 (D-B).e1) + I_2 p22^2
+    z   = A2 phi1'' - q1'^2 l2 - K_DE b1 q2'^2 (D-B).n1
+    c1  = p11 z + l1 phi1'' + l2 phi1'^2 - K_DE q2'^2 C x (D-B) + I_2 p21 phi2''
+    c2  = p12 z + K_DE (q1'^2 C x (D-B) + b1 (phi1'' (D-B).e1 + phi1'^2 (D-B).n1))
+          + I_2 p22 phi2''
+
+(``K_CE``, ``K_DE`` the pairs' masses, ``m11_r = m11_0 + (K_EE + 2 K_CE + K_PP) r1^2``;
+sympy checks these against the vector sums, tests).  Against the vector sums they take
+half the operations and keep a third of the values live (the press' RK4 kernel 1.19-1.22
+against 1.36 ms, README "Speed").
+
 **The polarisation route** (:func:`dynamics_terms_into`, for the tabulated terms'
 nodes, which need ``dM/dq``): the loop's second-order kinematics (:meth:`FiveBar.loop_state`,
 the slider dyad of :meth:`SevenLinkPress.state`) at three rate sets, the Jacobians and
@@ -88,9 +111,13 @@ _N_PRM = 17
 #: constant parts of ``M_11`` and ``M_22`` [kg m^2], the point-pair masses ``K_EE``,
 #: ``2 K_CE``, ``2 K_DE``, ``K_PP``, ``2 K_PG``, ``K_GG`` [kg], the couplers' and the rod's
 #: centroidal inertias [kg m^2] and the gravity-weighted point masses ``g mu`` [N] of C, D,
-#: E, P, G, and ``1 / (2 b1)`` [1/m] (:func:`_direct_coefficients`).
+#: E, P, G, ``1 / (2 b1)`` [1/m], and the loop's constants in the coupler's frame
+#: (:func:`_direct_coefficients`): ``m11_0 + (K_EE + 2 K_CE + K_PP) r1^2`` [kg m^2],
+#: ``A2 = K_EE b1^2 + K_PP (p^2 + h^2) + I_coupler1`` [kg m^2], ``(2 K_EE + 2 K_CE) b1 / 2
+#: + K_PP p`` and ``K_PP h`` [kg m], ``K_DE`` [kg] and ``K_DE b1`` [kg m].
 DIRECT = ("m11_0", "m22_0", "k_ee", "k_ce2", "k_de2", "k_pp", "k_pg2", "k_gg", "i_coupler1",
-          "i_coupler2", "i_rod", "gmu_c", "gmu_d", "gmu_e", "gmu_p", "gmu_g", "half_inv_b1")
+          "i_coupler2", "i_rod", "gmu_c", "gmu_d", "gmu_e", "gmu_p", "gmu_g", "half_inv_b1",
+          "m11_r", "a2", "l1_ce", "l1_cn", "kde_half", "kde_b1_half")
 #: The fast-math flags of the terms: contraction to FMA, reassociation, reciprocals,
 #: signed zeros -- not ``nnan``/``ninf``: a mechanism that does not assemble gives NaN,
 #: which the closed loop detects (a change of the terms at round-off, tests: 1e-12 of
@@ -224,7 +251,21 @@ def _direct_coefficients(prm, bodies) -> np.ndarray:
                      K[E, E], 2.0 * K[C, E], 2.0 * K[D, E], K[P, P], 2.0 * K[P, G], K[G, G],
                      inertia[2], inertia[3], inertia[4],
                      grav * mu[C], grav * mu[D], grav * mu[E], grav * mu[P], grav * mu[G],
-                     0.5 / prm[4]])
+                     0.5 / prm[4]] + _frame_coefficients(prm, K, inertia))
+
+
+def _frame_coefficients(prm, K, inertia) -> list:
+    """The last six slots of :data:`DIRECT`: the loop's mass-matrix and velocity-term
+    constants in the coupler's frame (module docstring).  With ``e1`` the unit vector
+    C -> E, ``n1`` its normal, ``k1 = b1 n1``, ``t = p n1 - h e1`` (dP/dphi1), the loop's
+    Jacobians are ``J_E,i = J_C,i + p1i k1`` and ``J_P,i = J_C,i + p1i t``, and
+    ``|k1|^2 = b1^2``, ``|t|^2 = p^2 + h^2``, ``k1 . t = b1 p`` are constants."""
+    A, B, C, D, E, P, G = range(len(POINTS))
+    r1, b1, p, h = prm[2], prm[4], prm[7], prm[8]
+    kee, kce2, kde2, kpp = K[E, E], 2.0 * K[C, E], 2.0 * K[D, E], K[P, P]
+    return [K[C, C] * r1 * r1 + inertia[0] + (kee + kce2 + kpp) * r1 * r1,
+            kee * b1 * b1 + kpp * (p * p + h * h) + inertia[2],
+            (kee + 0.5 * kce2) * b1 + kpp * p, kpp * h, 0.5 * kde2, 0.5 * kde2 * b1]
 
 
 @cached_njit(cache=True, error_model="numpy", fastmath=_FAST)
@@ -424,45 +465,44 @@ def planar_terms_acc(q1, q2, w1, w2, prm):
     p21 = (-k1x * jc1y + jc1x * k1y) * inv          # phi2 by q1
     p12 = (jd2x * k2y - k2x * jd2y) * inv           # phi1 by q2
     p22 = (k1x * jd2y - jd2x * k1y) * inv           # phi2 by q2
-    je1x, je1y = jc1x + k1x * p11, jc1y + k1y * p11
-    je2x, je2y = k1x * p12, k1y * p12
     tx, ty = -p * e1y - h * e1x, p * e1x - h * e1y  # dP/dphi1 = p n1 - h e1
     jp1x, jp1y = jc1x + tx * p11, jc1y + ty * p11
     jp2x, jp2y = tx * p12, ty * p12
     # velocity-product accelerations at the rates (w1, w2), q'' = 0
     f1 = w1 * p11 + w2 * p12                        # phi1'
     f2 = w1 * p21 + w2 * p22                        # phi2'
-    acx, acy = -cx * (w1 * w1), -cy * (w1 * w1)
-    adx, ady = -r2 * c2q * (w2 * w2), -r2 * s2q * (w2 * w2)
-    b1f, f22 = b1 * f1 * f1, f2 * f2
+    ww1, ww2 = w1 * w1, w2 * w2
+    acx, acy = -cx * ww1, -cy * ww1
+    d2x, d2y = r2 * c2q, r2 * s2q                   # D - B
+    adx, ady = -d2x * ww2, -d2y * ww2
+    ff = f1 * f1
+    b1f, f22 = b1 * ff, f2 * f2
     rhx = adx - acx + e1x * b1f - gx * f22
     rhy = ady - acy + e1y * b1f - gy * f22
     f1d = (rhx * k2y - k2x * rhy) * inv             # phi1''
     f2d = (k1x * rhy - rhx * k1y) * inv             # phi2''
-    aex = acx + k1x * f1d - e1x * b1f
-    aey = acy + k1y * f1d - e1y * b1f
-    ff = f1 * f1
     apx = acx + tx * f1d - (p * e1x - h * e1y) * ff
     apy = acy + ty * f1d - (p * e1y + h * e1x) * ff
     px, py = cx + p * e1x - h * e1y, cy + p * e1y + h * e1x
-    # the loop's bodies (prm[_N_PRM:], :data:`DIRECT`)
+    # the loop's bodies (prm[_N_PRM:], :data:`DIRECT`) in the coupler's frame (e1, n1):
+    # every loop Jacobian and velocity-product acceleration is a combination of the crank
+    # pins C, D - B, their normals and (e1, n1), so M and c take six dot products of
+    # them and the constants of :func:`_direct_coefficients` (module docstring, "the
+    # loop's bodies in the coupler's frame"; sympy, tests)
     o = _N_PRM
-    kee, kce, kde, kpp = prm[o + 2], prm[o + 3], prm[o + 4], prm[o + 5]
-    i1, i2 = prm[o + 8], prm[o + 9]
-    m11 = (prm[o] + kee * (je1x * je1x + je1y * je1y) + kce * (jc1x * je1x + jc1y * je1y)
-           + kpp * (jp1x * jp1x + jp1y * jp1y) + i1 * p11 * p11 + i2 * p21 * p21)
-    m12 = (kee * (je1x * je2x + je1y * je2y) + 0.5 * kce * (jc1x * je2x + jc1y * je2y)
-           + 0.5 * kde * (jd2x * je1x + jd2y * je1y) + kpp * (jp1x * jp2x + jp1y * jp2y)
-           + i1 * p11 * p12 + i2 * p21 * p22)
-    m22 = (prm[o + 1] + kee * (je2x * je2x + je2y * je2y) + kde * (jd2x * je2x + jd2y * je2y)
-           + kpp * (jp2x * jp2x + jp2y * jp2y) + i1 * p12 * p12 + i2 * p22 * p22)
-    c1 = (kee * (je1x * aex + je1y * aey)
-          + 0.5 * kce * ((jc1x * aex + jc1y * aey) + (je1x * acx + je1y * acy))
-          + 0.5 * kde * (je1x * adx + je1y * ady) + kpp * (jp1x * apx + jp1y * apy)
-          + i1 * p11 * f1d + i2 * p21 * f2d)
-    c2 = (kee * (je2x * aex + je2y * aey) + 0.5 * kce * (je2x * acx + je2y * acy)
-          + 0.5 * kde * ((jd2x * aex + jd2y * aey) + (je2x * adx + je2y * ady))
-          + kpp * (jp2x * apx + jp2y * apy) + i1 * p12 * f1d + i2 * p22 * f2d)
+    ce, cn = cx * e1x + cy * e1y, cy * e1x - cx * e1y          # C . e1, C . n1
+    de, dn = d2x * e1x + d2y * e1y, d2y * e1x - d2x * e1y      # (D - B) . e1, . n1
+    cd, cxd = cx * d2x + cy * d2y, cx * d2y - cy * d2x          # C . (D - B), C x (D - B)
+    a2, kdh, kdb, i2 = prm[o + 18], prm[o + 21], prm[o + 22], prm[o + 9]
+    l1 = prm[o + 19] * ce + prm[o + 20] * cn
+    l2 = prm[o + 19] * cn - prm[o + 20] * ce
+    m11 = prm[o + 17] + p11 * (2.0 * l1 + a2 * p11) + i2 * (p21 * p21)
+    m12 = p12 * (l1 + a2 * p11) + kdh * cd + kdb * (p11 * de) + i2 * (p21 * p22)
+    m22 = prm[o + 1] + p12 * (a2 * p12 + 2.0 * kdb * de) + i2 * (p22 * p22)
+    z = a2 * f1d - ww1 * l2 - kdb * (ww2 * dn)
+    c1 = p11 * z + l1 * f1d + l2 * ff - kdh * (ww2 * cxd) + i2 * (p21 * f2d)
+    c2 = p12 * z + kdh * (ww1 * cxd) + kdb * (f1d * de + ff * dn) + i2 * (p22 * f2d)
+    je1y, je2y = cx + k1y * p11, k1y * p12          # dE_y/dq (gravity)
     g1 = prm[o + 11] * cx + prm[o + 13] * je1y + prm[o + 14] * jp1y
     g2 = prm[o + 12] * r2 * c2q + prm[o + 13] * je2y + prm[o + 14] * jp2y
     nx, ny = prm[9], prm[10]
