@@ -122,7 +122,17 @@ def test_the_bus_spec_is_used(press, runs):
     small = runs["mains"].energy_per_cycle.separate["servo"]
     b = big.energy_per_cycle.separate["servo"]
     assert b.capacitor_limit_J == pytest.approx(small.capacitor_limit_J * 20e-3 / 470e-6)
-    assert b.resistor_J < small.resistor_J and b.voltage_ripple < small.voltage_ripple
+    # eq. (B) of drives.dc_bus: over the periodic cycle the resistor's energy less the
+    # mains' is the bus's net regenerated energy, the same for both capacitors (the bus
+    # does not act on the motion); a larger capacitor sends no more to the resistor and
+    # draws no more from the mains, and less of both only if the smaller one runs empty
+    # (e = 0) within the cycle.  The press' servo is a net generator (~94 J a cycle) whose
+    # 470 uF bus may never run empty: then both resistors take the same energy, so the
+    # resistor's comparison is not strict (it flipped with round-off changes of the terms)
+    tol = _round_off(big.energy_per_cycle) + _round_off(runs["mains"].energy_per_cycle)
+    assert b.resistor_J - b.mains_J == pytest.approx(small.resistor_J - small.mains_J, abs=tol)
+    assert b.resistor_J <= small.resistor_J + tol and b.mains_J <= small.mains_J + tol
+    assert b.voltage_ripple < small.voltage_ripple
 
 
 @pytest.mark.parametrize("supply", ["mains", "inverter"])

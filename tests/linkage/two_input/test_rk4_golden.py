@@ -67,7 +67,8 @@ def test_the_rk4_loop_is_the_former_kernels(motion, table, load):
     r = simulate_two_input(mach, a, **kw)
     assert r.terms == ("table" if table else "exact")
     key = f"{a.name}-{'table' if table else 'exact'}-{'load' if load else 'noload'}"
-    gold = np.load(GOLDEN)
+    with np.load(GOLDEN) as npz:             # closed at once (an open file warned at GC)
+        gold = {k: npz[k] for k in npz.files}
     got = np.stack([r.q1, r.q2, r.w1, r.w2])
     n_steps = 720 * 2
     sw = r.load_switches
