@@ -46,9 +46,10 @@ C.n1 - L_n C.e1`` with ``L_e = (K_EE + K_CE) b1 + K_PP p``, ``L_n = K_PP h``)::
           + I_2 p22 phi2''
 
 (``K_CE``, ``K_DE`` the pairs' masses, ``m11_r = m11_0 + (K_EE + 2 K_CE + K_PP) r1^2``;
-sympy checks these against the vector sums, tests).  Against the vector sums they take
-half the operations and keep a third of the values live (the press' RK4 kernel 1.19-1.22
-against 1.36 ms, README "Speed").
+sympy checks these against the vector sums, tests).  Against the vector sums (the
+points' Jacobians and accelerations built and dotted pair by pair) they take about half
+the loop bodies' operations: the press' RK4 kernel 1.16-1.17 against 1.33-1.39 ms a run
+(README "Speed").
 
 **The polarisation route** (:func:`dynamics_terms_into`, for the tabulated terms'
 nodes, which need ``dM/dq``): the loop's second-order kinematics (:meth:`FiveBar.loop_state`,
