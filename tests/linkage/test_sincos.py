@@ -23,7 +23,7 @@ def _ulp_errors(xs):
     return worst
 
 
-@pytest.mark.parametrize("span", [1.0, 2 * math.pi, 100.0, 1e4, 1.3e7])
+@pytest.mark.parametrize("span", [1.0, 2 * math.pi, 100.0, 1e4, 1.3e7, 1e10, 9e13])
 def test_within_two_ulp_of_the_exact_values(span):
     xs = np.random.default_rng(7).uniform(-span, span, 3000)
     assert _ulp_errors(xs) <= 2.0
@@ -37,15 +37,6 @@ def test_table_points_quadrants_and_interval_edges():
     assert sincos(0.0) == (0.0, 1.0)
 
 
-def test_beyond_the_exact_reduction_the_error_is_the_angle_resolution():
-    for x in np.random.default_rng(5).uniform(1.3e7, 1e13, 2000) * np.sign(np.random.default_rng(6).uniform(-1, 1, 2000)):
-        s, c = sincos(float(x))
-        with mpmath.workdps(50):
-            es, ec = mpmath.sin(mpmath.mpf(float(x))), mpmath.cos(mpmath.mpf(float(x)))
-            bound = 2 * math.ulp(float(x)) + 4 * math.ulp(1.0)
-            assert abs(mpmath.mpf(s) - es) <= bound and abs(mpmath.mpf(c) - ec) <= bound
-
-
 def test_non_finite_and_unresolvable_angles_give_nan():
     for x in (math.inf, -math.inf, math.nan, 2e14, -1e300):
         s, c = sincos(x)
@@ -56,3 +47,30 @@ def test_python_and_compiled_give_the_same_bits():
     """The numpy twin of the engine calls the kernels' Python functions."""
     for x in np.random.default_rng(3).uniform(-50.0, 50.0, 500):
         assert sincos.py_func(float(x)) == sincos(float(x))
+
+
+def test_the_reduction_survives_a_fast_math_caller():
+    """The kernels inline sincos into code compiled with fast-math reassociation, which once
+    folded the three-part reduction into one product (an error of |k| half-units of the
+    step: ~700 ulp at 1e4 rad); the reduction is now emitted with its own flags."""
+    import numba
+
+    from hymac.linkage.two_input.compiled import _FAST
+
+    @numba.njit(fastmath=_FAST, error_model="numpy")
+    def fast(xs):
+        out = np.empty((xs.shape[0], 2))
+        for i in range(xs.shape[0]):
+            out[i, 0], out[i, 1] = sincos(xs[i])
+        return out
+
+    xs = np.random.default_rng(11).uniform(-1e4, 1e4, 2000)
+    got = fast(xs)
+    worst = 0.0
+    for x, (s, c) in zip(xs, got):
+        with mpmath.workdps(50):
+            es, ec = mpmath.sin(mpmath.mpf(float(x))), mpmath.cos(mpmath.mpf(float(x)))
+        for v, exact in ((s, es), (c, ec)):
+            scale = math.ulp(max(abs(float(exact)), 2.0 ** -10))
+            worst = max(worst, float(abs(mpmath.mpf(v) - exact)) / scale)
+    assert worst <= 2.0          # (the polynomial may be reassociated: not bit for bit)

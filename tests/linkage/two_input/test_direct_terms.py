@@ -223,9 +223,14 @@ def test_the_closed_forms_by_sympy():
     det = (-b1 * e1[1]) * (-g[0]) - g[1] * (b1 * e1[0])
     assert zero(det + sig * root / 2)
     assert zero(1 / det - (-2 * sig * root / root ** 2))
+    # the radicands as the kernel factors them (one subtraction from s^2 each, the
+    # product: no cancellation of the expanded form near a singularity, disc -> 0)
+    assert sp.expand(4 * b1 ** 2 * ss - k ** 2
+                     - ((b1 + b2) ** 2 - ss) * (ss - (b1 - b2) ** 2)) == 0
     c, dxg = sp.symbols("c dx_g", positive=True)
     rho = -sp.sqrt(c ** 2 - dxg ** 2)
     assert sp.simplify(dxg ** 2 + rho ** 2 - c ** 2) == 0
+    assert sp.expand(c ** 2 - dxg ** 2 - (c - dxg) * (c + dxg)) == 0
 
 
 # ------------------------------------------ mpmath: Lagrange's equations, full mechanism

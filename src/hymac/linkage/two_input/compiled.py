@@ -395,13 +395,16 @@ def planar_terms_acc(q1, q2, w1, w2, prm):
     s2q, c2q = sincos(q2)
     # positions: the circle intersection of the loop with ``k = b1^2 - b2^2 + s^2``,
     # ``cos g / s = k / (2 b1 s^2)`` and ``sin g / s = sqrt(4 b1^2 s^2 - k^2) / (2 b1 s^2)``
-    # (one division and one square root side by side, not in a row)
+    # (one division and one square root side by side, not in a row); the radicand as
+    # ``((b1 + b2)^2 - s^2) (s^2 - (b1 - b2)^2)`` (sympy, tests): one subtraction from
+    # ``s^2`` each, beside ``k``, and no cancellation where it vanishes (the loop's
+    # singularity)
     cx, cy = r1 * c1q, r1 * s1q
     dx, dy = ground + r2 * c2q, r2 * s2q
     rx, ry = dx - cx, dy - cy
     ss = rx * rx + ry * ry
     k = b1 * b1 - b2 * b2 + ss
-    disc = 4.0 * b1 * b1 * ss - k * k
+    disc = ((b1 + b2) * (b1 + b2) - ss) * (ss - (b1 - b2) * (b1 - b2))
     root = math.sqrt(disc) if disc >= 0.0 else np.nan
     rdisc = 1.0 / disc                              # beside the root, not after it
     w = prm[_N_PRM + 16] / ss                       # 1 / (2 b1 s^2)
@@ -471,7 +474,7 @@ def planar_terms_acc(q1, q2, w1, w2, prm):
         # rod c cos psi = x_g - P_x, rod c sin psi = -sqrt(c^2 - (x_g - P_x)^2) = rho, and
         # 1 / rho = -sqrt(.) / (.) (the root and the division side by side)
         rc = guide - px
-        dd = rod * rod - rc * rc
+        dd = (rod - rc) * (rod + rc)                      # c^2 - rc^2, factored (sympy)
         root = math.sqrt(dd) if dd > 0.0 else np.nan
         rho = -root
         inv_rs = -root * (1.0 / dd)
