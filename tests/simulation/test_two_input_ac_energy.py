@@ -115,14 +115,41 @@ def test_a_cycle_that_does_not_divide_into_the_intervals_keeps_its_totals(press)
 
 
 def test_the_bus_spec_is_used(press, runs):
+    """The capacitance reaches the bus balance (eq. B of hymac.drives.dc_bus), not the
+    dynamics (the current loop sees the nominal bus): the same servo power on each bus.
+
+    The press' servo regenerates more than it draws in a cycle (E_el < 0), and its
+    capacitor's swing (56.8 J) fits the default 470 uF (81.7 J between V_0 and the
+    chopper's threshold): the bus never empties, the mains supply nothing, and over the
+    periodic cycle ``E_mains - E_resistor = E_el`` (closure) makes the resistor take the
+    net regenerated energy ``-E_el`` whatever the capacitance -- at 470 uF and at 20 mF
+    alike, up to the bus cycle's periodicity (1e-12 of its clamp energy) and the rounding
+    of its sums.  (The test once asked for less at 20 mF: it held by 5e-12 J of rounding
+    and failed when the kernels' rounding changed.)  A capacitor smaller than the swing
+    (100 uF: 17.4 J) empties each cycle: the mains supply, and the resistor takes that
+    energy on top of ``-E_el``."""
     mach, a = press
-    big = simulate_two_input_ac(mach, a, ServoDrive("cascade", PRESS_SERVO),
-                                ConstantDrive("induction", "mains", INDUCTION), cycles=2,
-                                samples=90, bus=BusSpec(capacitance=20e-3), energy_bound=False)
-    small = runs["mains"].energy_per_cycle.separate["servo"]
-    b = big.energy_per_cycle.separate["servo"]
-    assert b.capacitor_limit_J == pytest.approx(small.capacitor_limit_J * 20e-3 / 470e-6)
-    assert b.resistor_J < small.resistor_J and b.voltage_ripple < small.voltage_ripple
+
+    def servo_bus(capacitance):
+        r = simulate_two_input_ac(mach, a, ServoDrive("cascade", PRESS_SERVO),
+                                  ConstantDrive("induction", "mains", INDUCTION), cycles=2,
+                                  samples=90, bus=BusSpec(capacitance=capacitance),
+                                  energy_bound=False)
+        return r.energy_per_cycle.separate["servo"]
+
+    e = runs["mains"].energy_per_cycle
+    small = e.separate["servo"]
+    big, tiny = servo_bus(20e-3), servo_bus(100e-6)
+    net = -e.motors["servo"].electrical_J                    # regenerated net [J]
+    assert net > 0
+    for c, b in ((20e-3, big), (100e-6, tiny)):
+        assert b.capacitor_limit_J == pytest.approx(small.capacitor_limit_J * c / 470e-6)
+    assert tiny.capacitor_limit_J < small.capacitor_swing_J < small.capacitor_limit_J
+    for b in (small, big, tiny):
+        tol = _round_off(e) + 1e-12 * b.capacitor_limit_J
+        assert b.resistor_J - b.mains_J == pytest.approx(net, rel=0, abs=tol)
+    assert small.mains_J == 0.0 and big.mains_J == 0.0 and tiny.mains_J > 1.0
+    assert big.voltage_ripple < small.voltage_ripple < tiny.voltage_ripple
 
 
 @pytest.mark.parametrize("supply", ["mains", "inverter"])
