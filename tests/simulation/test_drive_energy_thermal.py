@@ -322,9 +322,22 @@ def test_a_motor_too_small_runs_away_and_is_said_so(rig, tmp_path, capsys):
 def test_torque_from_kt_back_emf_from_ke_and_their_mismatch(hybrid_runs):
     """The simulated 1FT7044 makes its torque with the datasheet kT and its back-EMF with
     kE (hymac.drives.pmsm): the shaft torque per peak q ampere is Kt / sqrt 2 exactly, and
-    the mismatch energy is the quadrature of 3/2 p (psi - psi_T) w_m i_q over the run's
-    samples (trapezoid on the 0.5 ms logging grid: the 2nd-order quadrature error of a
-    current that ripples at the loop rates, measured 0.6 %; asserted 2 %)."""
+    the mismatch energy is ``int 3/2 p (psi - psi_T) w_m i_q dt``.
+
+    By the dq equations (drive_kernel.pmsm_side), ``p_el - p_cu = dW_mag/dt + 3/2 w_e psi
+    i_q`` with ``W_mag = 3/4 L (i_q^2 + i_d^2)`` (the iron loss is a drag on the rotor, not
+    on the windings), so the run's integrals obey::
+
+        E_mm2 = (1 - psi_T / psi) (E_el2 - E_cu2 - Delta W_mag) + R
+
+    with ``R`` RK4's error of the quadrature of ``dW_mag/dt`` (4th order: measured 3.7e-11,
+    2.3e-12, 1.4e-13 J at 2, 4, 8 substeps).  Asserted: ``|R(h/2)| <= 2 |R(h) - R(h/2)| /
+    15`` (Richardson at h/2, with a factor 2) plus the rounding of the three running sums,
+    ``N u (|E_mm2| + (1 - psi_T / psi)(|E_el2| + |E_cu2|))`` at most over ``N`` RK4 steps
+    (u = 2^-53).  (The former check against the trapezoid of the logged ``w_m i_q`` on the
+    0.5 ms grid has no such bound: the current ripples at the loop rates between the
+    samples; measured -7.8 %, +0.6 %, -8.9 % at 2, 4, 8 substeps, and 2 % held at 4 by
+    chance -- a change of the kernels' rounding moved it to 2.1 %.)"""
     from hymac.simulation import drive_kernel as K
 
     run = hybrid_runs[max(hybrid_runs)]
@@ -335,9 +348,20 @@ def test_torque_from_kt_back_emf_from_ke_and_their_mismatch(hybrid_runs):
     assert m.params[K.PSI] / m.params[K.PSIT] == pytest.approx(
         math.sqrt(3) * mot.emf_constant / mot.torque_constant, rel=1e-14)
     assert mot.torque_per_peak_current == pytest.approx(mot.torque_constant / math.sqrt(2))
-    s = run.series
-    p_mm = mot.constant_mismatch_power(s["servo_motor_speed_rad_s"], s["servo_iq_A"])
-    quad = float(np.sum(0.5 * (p_mm[1:] + p_mm[:-1]) * np.diff(run.time)))
-    e_mm = float(s["E_mm2_J"][-1] - s["E_mm2_J"][0])
-    assert e_mm == pytest.approx(quad, rel=0.02)
-    assert e_mm != 0.0
+    share = 1.0 - m.params[K.PSIT] / m.params[K.PSI]
+
+    def residual(r):
+        y = r.states
+        d = y[-1] - y[0]
+        mag = r.machine.magnetic_energy(y[-1]) - r.machine.magnetic_energy(y[0])
+        return d[15] - share * (d[10] - d[11] - mag)
+
+    (_, coarse), (_, fine) = sorted(hybrid_runs.items())
+    y = fine.states
+    steps = round((fine.time[-1] - fine.time[0]) / m.ts) * m.substeps
+    rounding = steps * 2.0 ** -53 * (np.max(np.abs(y[:, 15] - y[0, 15])) + share * (
+        np.max(np.abs(y[:, 10] - y[0, 10])) + np.max(np.abs(y[:, 11] - y[0, 11]))))
+    r_fine = residual(fine)
+    assert abs(r_fine) <= 2.0 * abs(residual(coarse) - r_fine) / 15.0 + rounding
+    e_mm = float(y[-1, 15] - y[0, 15])
+    assert e_mm != 0.0 and abs(e_mm) > 1e6 * abs(r_fine)
