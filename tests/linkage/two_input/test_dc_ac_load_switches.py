@@ -113,11 +113,18 @@ def test_the_located_dc_run_is_dop853_stepping_onto_the_switches(mach, case, law
     # dwell_press (180 points): in at 95 mm, the ram comes to rest at 98.78 mm held by the
     # part (speed zero -> stick), lifts off (F-), leaves the table; the drawing with its
     # table to 110 mm: two sticks at the bottom dwell.  RK4 at h/2 is within
-    # |q(h) - q(h/2)| / (2^ORDER - 1) of the reference (order >= ORDER; measured on
-    # dwell_press 8.1e-11 rad against a bound of 3.4e-10) plus the reference's own error
-    # (1e-12 against 1e-10: 7.8e-12 rad; 2e-11 allowed); the same switches, at the same
-    # instants to the same bound on their times (plus 1e-10 s; measured 2.5e-11 s on
-    # dwell_press, 1.5e-9 s on the drawing, whose stick ends as F_eq creeps up to F- = 0).
+    # |q(h) - q(h/2)| / (2^ORDER - 1) of the exact solution (order >= ORDER; measured on
+    # dwell_press 8.1e-11 rad against a bound of 3.4e-10), plus its rounding (at most
+    # N u max|q| over its N steps, u = 2^-53: 9e-12 rad); the reference DOP853 at
+    # tol = 1e-13 is within 2 |ref(1e-12) - ref(1e-13)| / 9 of it (its global error
+    # proportional to tol, with a factor 2).  The reference's error is measured, not
+    # assumed: on drawing_extended its stick ends as F_eq creeps up to F- = 0, a crossing
+    # so shallow that the event's instant moves by the dense output's error over the
+    # guard's slope -- at 1e-12 it was 5e-14 s off with one rounding of the terms and
+    # 3.6e-11 s (5.1e-11 rad) off with another, the RK4 runs equal to 1e-13 s in both
+    # and within 4.7e-13 rad of DOP853 at 1e-13.  The same switches, at the same instants
+    # to the same bound on their times (plus 1e-10 s; measured 2.5e-11 s on dwell_press,
+    # 1.5e-9 s on the drawing).
     # The sticks are the phase law's (load_feedforward="phase", the load's torque at the
     # designed phase drives the ram on); with the load at the state the dwell_press' ram
     # does not come to rest on the part (no stick), and the same location holds.
@@ -128,10 +135,14 @@ def test_the_located_dc_run_is_dop853_stepping_onto_the_switches(mach, case, law
     r1 = simulate_two_input_dc(mach, a, steps=5760, energy_bound=False, **kw)
     r2 = simulate_two_input_dc(mach, a, steps=11520, energy_bound=False, **kw)
     assert np.array_equal(r1.t, r2.t)
-    ref, switches = _reference(dc_setup(mach, a, steps=5760, **kw), r2.t)
-    bound = np.max(np.abs(r1.q2 - r2.q2)) / (2.0 ** ORDER - 1.0) + 2e-11
-    assert np.max(np.abs(r2.q2 - ref[:, 1])) <= bound
-    assert np.max(np.abs(r2.q1 - ref[:, 0])) <= np.max(np.abs(r1.q1 - r2.q1)) + 2e-11
+    setup = dc_setup(mach, a, steps=5760, **kw)
+    ref, switches = _reference(setup, r2.t, tol=1e-13)
+    coarse, _ = _reference(setup, r2.t, tol=1e-12)
+    for j, q, q_h in ((1, r2.q2, r1.q2), (0, r2.q1, r1.q1)):
+        own = 2.0 * np.max(np.abs(coarse[:, j] - ref[:, j])) / 9.0
+        rounding = 11520 * 2.0 ** -53 * np.max(np.abs(q))
+        bound = np.max(np.abs(q_h - q)) / (2.0 ** ORDER - 1.0) + rounding + own
+        assert np.max(np.abs(q - ref[:, j])) <= bound
     ev = r2.load_switches.events
     assert [(e["kind"], e["side"]) for e in ev] == [(EVENT_KINDS[k], _SIDES[s])
                                                      for _, k, s in switches]
