@@ -9,17 +9,19 @@ import pytest
 from hymac.linkage._sincos import TABLE_SIZE, sincos
 
 
-def _ulp_errors(xs):
+def _ulp_errors(xs, pairs=None):
+    """The largest error of ``pairs`` (default ``sincos`` at ``xs``) in units of the last
+    place."""
+    pairs = [sincos(float(x)) for x in xs] if pairs is None else pairs
     worst = 0.0
-    for x in xs:
-        s, c = sincos(float(x))
+    for x, (s, c) in zip(xs, pairs):
         with mpmath.workdps(50):
             es, ec = mpmath.sin(mpmath.mpf(float(x))), mpmath.cos(mpmath.mpf(float(x)))
         for got, exact in ((s, es), (c, ec)):
             # error in units of the last place of a result of magnitude max(|exact|, 2^-10)
             # (near a zero of sin or cos the absolute error is what matters)
             scale = math.ulp(max(abs(float(exact)), 2.0 ** -10))
-            worst = max(worst, float(abs(mpmath.mpf(got) - exact)) / scale)
+            worst = max(worst, float(abs(mpmath.mpf(float(got)) - exact)) / scale)
     return worst
 
 
@@ -49,10 +51,15 @@ def test_python_and_compiled_give_the_same_bits():
         assert sincos.py_func(float(x)) == sincos(float(x))
 
 
-def test_the_reduction_survives_a_fast_math_caller():
-    """The kernels inline sincos into code compiled with fast-math reassociation, which once
-    folded the three-part reduction into one product (an error of |k| half-units of the
-    step: ~700 ulp at 1e4 rad); the reduction is now emitted with its own flags."""
+@pytest.mark.parametrize("span", [20.0, 1e4, 9e13])
+def test_the_reduction_survives_a_fast_math_caller(span):
+    """The kernels inline sincos into code compiled with fast-math reassociation
+    (``compiled._FAST``), which folded the former three-part reduction into one product:
+    an absolute error of up to |k| half-units of the step's last place (1.4e-15 at 20 rad,
+    the cranks' angles after three turns); on that form this test measured 2.5e3, 1.5e6
+    and 1.3e16 units (at 20, 1e4, 9e13 rad; the units of a result of at least 2^-10, so
+    more near a zero).  The reduction is emitted with its own flags: within 2 units in
+    such a caller too."""
     import numba
 
     from hymac.linkage.two_input.compiled import _FAST
@@ -64,13 +71,5 @@ def test_the_reduction_survives_a_fast_math_caller():
             out[i, 0], out[i, 1] = sincos(xs[i])
         return out
 
-    xs = np.random.default_rng(11).uniform(-1e4, 1e4, 2000)
-    got = fast(xs)
-    worst = 0.0
-    for x, (s, c) in zip(xs, got):
-        with mpmath.workdps(50):
-            es, ec = mpmath.sin(mpmath.mpf(float(x))), mpmath.cos(mpmath.mpf(float(x)))
-        for v, exact in ((s, es), (c, ec)):
-            scale = math.ulp(max(abs(float(exact)), 2.0 ** -10))
-            worst = max(worst, float(abs(mpmath.mpf(v) - exact)) / scale)
-    assert worst <= 2.0          # (the polynomial may be reassociated: not bit for bit)
+    xs = np.random.default_rng(11).uniform(-span, span, 2000)
+    assert _ulp_errors(xs, fast(xs)) <= 2.0   # (the polynomial may be reassociated)

@@ -20,9 +20,10 @@ spacing of floats at ``x`` exceeds 0.01 rad) and for a non-finite ``x``.
 
 The reduction runs under its own floating-point rules (:func:`_reduction`): the kernels
 that inline :func:`sincos` are compiled with fast-math reassociation, which folded the
-former three-part reduction into one product ``k (s_hi + s_mid + s_lo)`` -- an error of
-``|k|`` times half a unit of ``s``, ~700 units in the last place at 1e4 rad (the test of a
-fast-math caller, ``tests/linkage/test_sincos.py``, fails on that form).  The reduction is
+former three-part reduction into one product ``k (s_hi + s_mid + s_lo)`` -- an absolute
+error of up to ``|k|`` times half a unit of ``s``: 1.4e-15 at 20 rad (the cranks after
+three turns; ~6 units of a result near 1), 7e-13 at 1e4 rad (the test of a fast-math
+caller, ``tests/linkage/test_sincos.py``, fails on that form).  The reduction is
 emitted as LLVM instructions with a flag of their own (``nsz``), which numba's fast-math
 pass leaves alone and which does not permit reassociation, so it is the one written in any
 caller; its Python twin performs the same IEEE operations (``round`` is ``rint``'s
@@ -34,8 +35,9 @@ inlined RK4 stages are compiled).  ``k = rint(x / s)`` is one rounding instructi
 table's index comes from ``k`` beside ``d`` (an earlier form, ``floor(x / s + 1/2)`` with
 the index test on the converted integer, made LLVM convert ``k`` to an integer and back on
 the way to ``d``); the polynomials are evaluated in Estrin's form (``z^2`` beside the first
-coefficients), two multiplications shorter than Horner's.  Speed: the press' RK4 kernel
-(two cycles, 3,600 steps) ~7 % faster than with the former reduction (README, Speed).
+coefficients), two multiplications shorter than Horner's.  Speed: with the radicands of
+:mod:`hymac.linkage.two_input.compiled` factored, 4-7 % faster RK4 loops than the former
+form (README, Speed).
 """
 
 from __future__ import annotations
