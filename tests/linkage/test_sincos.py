@@ -9,21 +9,23 @@ import pytest
 from hymac.linkage._sincos import TABLE_SIZE, sincos
 
 
-def _ulp_errors(xs):
+def _ulp_errors(xs, pairs=None):
+    """The largest error of ``pairs`` (default ``sincos`` at ``xs``) in units of the last
+    place."""
+    pairs = [sincos(float(x)) for x in xs] if pairs is None else pairs
     worst = 0.0
-    for x in xs:
-        s, c = sincos(float(x))
+    for x, (s, c) in zip(xs, pairs):
         with mpmath.workdps(50):
             es, ec = mpmath.sin(mpmath.mpf(float(x))), mpmath.cos(mpmath.mpf(float(x)))
         for got, exact in ((s, es), (c, ec)):
             # error in units of the last place of a result of magnitude max(|exact|, 2^-10)
             # (near a zero of sin or cos the absolute error is what matters)
             scale = math.ulp(max(abs(float(exact)), 2.0 ** -10))
-            worst = max(worst, float(abs(mpmath.mpf(got) - exact)) / scale)
+            worst = max(worst, float(abs(mpmath.mpf(float(got)) - exact)) / scale)
     return worst
 
 
-@pytest.mark.parametrize("span", [1.0, 2 * math.pi, 100.0, 1e4, 1.3e7])
+@pytest.mark.parametrize("span", [1.0, 2 * math.pi, 100.0, 1e4, 1.3e7, 1e10, 9e13])
 def test_within_two_ulp_of_the_exact_values(span):
     xs = np.random.default_rng(7).uniform(-span, span, 3000)
     assert _ulp_errors(xs) <= 2.0
@@ -37,15 +39,6 @@ def test_table_points_quadrants_and_interval_edges():
     assert sincos(0.0) == (0.0, 1.0)
 
 
-def test_beyond_the_exact_reduction_the_error_is_the_angle_resolution():
-    for x in np.random.default_rng(5).uniform(1.3e7, 1e13, 2000) * np.sign(np.random.default_rng(6).uniform(-1, 1, 2000)):
-        s, c = sincos(float(x))
-        with mpmath.workdps(50):
-            es, ec = mpmath.sin(mpmath.mpf(float(x))), mpmath.cos(mpmath.mpf(float(x)))
-            bound = 2 * math.ulp(float(x)) + 4 * math.ulp(1.0)
-            assert abs(mpmath.mpf(s) - es) <= bound and abs(mpmath.mpf(c) - ec) <= bound
-
-
 def test_non_finite_and_unresolvable_angles_give_nan():
     for x in (math.inf, -math.inf, math.nan, 2e14, -1e300):
         s, c = sincos(x)
@@ -56,3 +49,27 @@ def test_python_and_compiled_give_the_same_bits():
     """The numpy twin of the engine calls the kernels' Python functions."""
     for x in np.random.default_rng(3).uniform(-50.0, 50.0, 500):
         assert sincos.py_func(float(x)) == sincos(float(x))
+
+
+@pytest.mark.parametrize("span", [20.0, 1e4, 9e13])
+def test_the_reduction_survives_a_fast_math_caller(span):
+    """The kernels inline sincos into code compiled with fast-math reassociation
+    (``compiled._FAST``), which folded the former three-part reduction into one product:
+    an absolute error of up to |k| half-units of the step's last place (1.4e-15 at 20 rad,
+    the cranks' angles after three turns); on that form this test measured 2.5e3, 1.5e6
+    and 1.3e16 units (at 20, 1e4, 9e13 rad; the units of a result of at least 2^-10, so
+    more near a zero).  The reduction is emitted with its own flags: within 2 units in
+    such a caller too."""
+    import numba
+
+    from hymac.linkage.two_input.compiled import _FAST
+
+    @numba.njit(fastmath=_FAST, error_model="numpy")
+    def fast(xs):
+        out = np.empty((xs.shape[0], 2))
+        for i in range(xs.shape[0]):
+            out[i, 0], out[i, 1] = sincos(xs[i])
+        return out
+
+    xs = np.random.default_rng(11).uniform(-span, span, 2000)
+    assert _ulp_errors(xs, fast(xs)) <= 2.0   # (the polynomial may be reassociated)

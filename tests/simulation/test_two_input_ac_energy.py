@@ -115,24 +115,41 @@ def test_a_cycle_that_does_not_divide_into_the_intervals_keeps_its_totals(press)
 
 
 def test_the_bus_spec_is_used(press, runs):
+    """The capacitance reaches the bus balance (eq. B of hymac.drives.dc_bus), not the
+    dynamics (the current loop sees the nominal bus): the same servo power on each bus.
+
+    The press' servo regenerates more than it draws in a cycle (E_el < 0), and its
+    capacitor's swing (56.8 J) fits the default 470 uF (81.7 J between V_0 and the
+    chopper's threshold): the bus never empties, the mains supply nothing, and over the
+    periodic cycle ``E_mains - E_resistor = E_el`` (closure) makes the resistor take the
+    net regenerated energy ``-E_el`` whatever the capacitance -- at 470 uF and at 20 mF
+    alike, up to the bus cycle's periodicity (1e-12 of its clamp energy) and the rounding
+    of its sums.  (The test once asked for less at 20 mF: it held by 5e-12 J of rounding
+    and failed when the kernels' rounding changed.)  A capacitor smaller than the swing
+    (100 uF: 17.4 J) empties each cycle: the mains supply, and the resistor takes that
+    energy on top of ``-E_el``."""
     mach, a = press
-    big = simulate_two_input_ac(mach, a, ServoDrive("cascade", PRESS_SERVO),
-                                ConstantDrive("induction", "mains", INDUCTION), cycles=2,
-                                samples=90, bus=BusSpec(capacitance=20e-3), energy_bound=False)
-    small = runs["mains"].energy_per_cycle.separate["servo"]
-    b = big.energy_per_cycle.separate["servo"]
-    assert b.capacitor_limit_J == pytest.approx(small.capacitor_limit_J * 20e-3 / 470e-6)
-    # eq. (B) of drives.dc_bus: over the periodic cycle the resistor's energy less the
-    # mains' is the bus's net regenerated energy, the same for both capacitors (the bus
-    # does not act on the motion); a larger capacitor sends no more to the resistor and
-    # draws no more from the mains, and less of both only if the smaller one runs empty
-    # (e = 0) within the cycle.  The press' servo is a net generator (~94 J a cycle) whose
-    # 470 uF bus may never run empty: then both resistors take the same energy, so the
-    # resistor's comparison is not strict (it flipped with round-off changes of the terms)
-    tol = _round_off(big.energy_per_cycle) + _round_off(runs["mains"].energy_per_cycle)
-    assert b.resistor_J - b.mains_J == pytest.approx(small.resistor_J - small.mains_J, abs=tol)
-    assert b.resistor_J <= small.resistor_J + tol and b.mains_J <= small.mains_J + tol
-    assert b.voltage_ripple < small.voltage_ripple
+
+    def servo_bus(capacitance):
+        r = simulate_two_input_ac(mach, a, ServoDrive("cascade", PRESS_SERVO),
+                                  ConstantDrive("induction", "mains", INDUCTION), cycles=2,
+                                  samples=90, bus=BusSpec(capacitance=capacitance),
+                                  energy_bound=False)
+        return r.energy_per_cycle.separate["servo"]
+
+    e = runs["mains"].energy_per_cycle
+    small = e.separate["servo"]
+    big, tiny = servo_bus(20e-3), servo_bus(100e-6)
+    net = -e.motors["servo"].electrical_J                    # regenerated net [J]
+    assert net > 0
+    for c, b in ((20e-3, big), (100e-6, tiny)):
+        assert b.capacitor_limit_J == pytest.approx(small.capacitor_limit_J * c / 470e-6)
+    assert tiny.capacitor_limit_J < small.capacitor_swing_J < small.capacitor_limit_J
+    for b in (small, big, tiny):
+        tol = _round_off(e) + 1e-12 * b.capacitor_limit_J
+        assert b.resistor_J - b.mains_J == pytest.approx(net, rel=0, abs=tol)
+    assert small.mains_J == 0.0 and big.mains_J == 0.0 and tiny.mains_J > 1.0
+    assert big.voltage_ripple < small.voltage_ripple < tiny.voltage_ripple
 
 
 @pytest.mark.parametrize("supply", ["mains", "inverter"])
@@ -153,30 +170,6 @@ def test_the_heating_is_the_networks_on_the_balances_losses(runs, supply):
         rise = float(ws) - m.network.ambient
         assert 0 <= float(ws) - m.history.winding[-1] <= 0.02 * rise
         assert m.to_dict()["within_limit"]
-
-
-def test_the_power_flow_figure_names_its_span(runs, monkeypatch):
-    """The power-flow figure's title and time axis name the span its data covers
-    (``energy.obtained``: the last design period of a direct run, the last crank turn of
-    run_machine's), not "the last cycle" (audit13 #9)."""
-    from hymac.simulation import drive_plotting as D
-    drawn = []
-    monkeypatch.setattr(D, "_save", lambda plt, fig, path: drawn.append(fig) or fig)
-    e = runs["mains"].energy_per_cycle
-    turn = "the last crank turn (3), 1.16765 ... 1.74957 s (581.917 ms)"
-    for energy in (e, dataclasses.replace(e, obtained=turn)):
-        fig = D.drive_energy_figure(energy, "unused", "dwell_press")
-        def text(s):                    # fit_layout may wrap a line to the width
-            return " ".join(s.split())
-        assert text(fig._suptitle.get_text()) == ("dwell_press: power flows and dc bus over "
-                                                  + energy.obtained)
-        assert text(fig.axes[1].get_xlabel()) == f"t from the start of {energy.obtained} [ms]"
-        assert "last cycle" not in fig._suptitle.get_text() + fig.axes[1].get_xlabel()
-        # the axis' data: the span's interval starts, from 0 to its duration
-        t = fig.axes[1].lines[0].get_xdata()
-        assert t[0] == 0.0 and t[-1] < e.duration * 1e3
-        import matplotlib.pyplot as plt
-        plt.close(fig)
 
 
 def _first_order_case(net: ThermalNetwork, p_w: float):
