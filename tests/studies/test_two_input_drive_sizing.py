@@ -272,42 +272,84 @@ def test_every_number_of_the_rules_is_bounded(press, catalogue):
         assert e.value.field == field and "must be at most" in e.value.constraint
 
 
-def test_a_constant_side_the_simulation_refuses_takes_the_next_pick(catalogue):
-    # the five-bar's path: crank 1's mean torque is nearly zero (slightly generating), so
-    # the belt ratio puts every induction motor on the mains at its synchronous speed, where
-    # it would not motor: no servo set mends that, so the walk takes the next passing
-    # induction motor (cheapest first; a refused motor's other flywheels passed over: the
-    # belt ratio is the motor's) with the same servo set, one run each, until the budget;
-    # on an inverter the speed loop holds it and the first set is confirmed
+def test_a_net_generating_constant_side_runs_above_synchronous_speed(catalogue):
+    # the five-bar's path: crank 1's mean torque is slightly generating (the linkage gives
+    # the motor ~0.1 W), so the belt ratio puts the induction motor's steady speed just above
+    # its synchronous speed, where on the mains it runs as a generator (negative slip, the
+    # odd Kloss curve): the ac model accepts it, and the cheapest pick is confirmed with the
+    # first servo set, the mean motor speed simulated above synchronous (before, every motor
+    # was refused as "would not motor" and the walk ended unconfirmed)
     from pathlib import Path
     from hymac.config_two_input import load_two_input
-    from hymac.studies.drive_sizing import constant_order
     mach = load_two_input(Path(__file__).resolve().parents[2] / "examples" / "five-bar-path.toml")
-    rules = dataclasses.replace(RULES, max_confirmation_runs=3)
-    mains = size_two_input_drives(mach, catalogue, None, rules, 64)
+    mains = size_two_input_drives(mach, catalogue, None, RULES, 64)
     (name,) = mains.sizings
     s, walk = mains.sizings[name], mains.walks[name]
-    assert not mains.confirmed(name) and walk["runs"] == 3
-    assert "synchronous speed" in walk["constant_failed"]
-    cat = dataclasses.replace(catalogue, gearboxes=())
-    order = constant_order(cat, s.constant, rules)
-    firsts = [p for k, p in enumerate(order) if p[0] not in {q[0] for q in order[:k]}]
-    want = [f"{cat.inductions[i].name}, flywheel {s.constant.flywheels[f]:g} kg m^2"
-            for i, f in firsts[:3]]
-    assert len({w.split(",")[0] for w in want}) == 3      # three motors
-    assert [t["constant"] for t in walk["constant_tried"]] == want
-    assert all("synchronous speed" in t["result"] for t in walk["constant_tried"])
-    # the same servo set each time (rank 1), each with its own constant-speed pick
-    ran = [a for a in s.servo.attempts if a["result"].startswith("not confirmed")]
-    assert [a["rank"] for a in ran] == [1, 1, 1] and [a["constant"] for a in ran] == want
-    assert s.constant.chosen == firsts[2]           # the sizing reports the last pick
-    summ = mains.summary()["motions"][name]["arrangements"]["hybrid"]
-    assert summ["machine_closed_loop"]["not_run"].startswith(
-        "the constant-speed side fails in the ac simulation (3 induction motor x flywheel "
-        "picks tried")
-    inv = size_two_input_drives(mach, catalogue, None, dataclasses.replace(
-        RULES, supply="inverter"), 64)
-    assert inv.confirmed(name) and inv.walks[name]["constant_tried"] == []
+    assert mains.confirmed(name) and walk["constant_tried"] == [] and walk["runs"] == 1
+    assert float(np.mean(mains.analyses[name].torques.tau1)) < 0     # net generating
+    i, _ = s.constant.chosen
+    ind = catalogue.inductions[i].motor
+    assert s.constant.belt_ratio[i] * s.constant.speed > ind.synchronous_speed
+    sim = walk["sim"]
+    wm = sim.reductions[0] * np.asarray(sim.w1, float)
+    assert np.mean(wm) > ind.synchronous_speed
+    assert float(np.mean(sim.motor_torque)) < 0           # generating on the mains
+
+
+def test_the_mains_slip_takes_the_sign_of_the_mean_torque():
+    # the design speed's slip must lie on the stable branch |s| < s_k, on the side of the
+    # synchronous speed the mean torque puts the steady speed (odd Kloss curve)
+    from hymac.drives.induction import InductionMotor
+    from hymac.errors import InputError
+    from hymac.simulation.two_input_ac import default_gear_ratio, mains_slip_check
+    m = InductionMotor(1500.0, 2 * np.pi * 1440 / 60, 9.95, 2, 50.0, 3.4, 0.8, 0.85, 2.5,
+                       0.004, name="m")
+    ws, sk = m.synchronous_speed, m.breakdown_slip
+    assert mains_slip_check(m, 1.0, ws * (1 - 0.5 * sk), 3.0) == pytest.approx(0.5 * sk)
+    assert mains_slip_check(m, 1.0, ws * (1 + 0.5 * sk), -3.0) == pytest.approx(-0.5 * sk)
+    assert mains_slip_check(m, 1.0, ws, 0.0) == 0.0
+    for wm, t, field, words in ((ws * (1 + 1e-6), 3.0, "constant_drive.gear_ratio",
+                                 "would not motor"),
+                                (ws * (1 - 1e-6), -3.0, "constant_drive.gear_ratio",
+                                 "as a generator"),
+                                (ws * (1 - 1.01 * sk), 3.0, "constant_drive.gear_ratio",
+                                 "breakdown slip"),
+                                (ws * (1 - 0.5 * sk), 1.01 * m.breakdown_torque,
+                                 "constant_drive.motor", "no steady speed")):
+        with pytest.raises(InputError) as e:
+            mains_slip_check(m, 1.0, wm, t)
+        assert e.value.field == field and words in e.value.constraint
+    # the default ratio: the rated slip, mirrored for a generating mean load on the mains
+    c = {"w_nom": 15.0, "t1_mean": 2.0}
+    assert default_gear_ratio(m, c) == pytest.approx(m.rated_speed / 15.0)
+    gen = default_gear_ratio(m, {**c, "t1_mean": -2.0})
+    assert 1 - gen * 15.0 / ws == pytest.approx(-m.rated_slip)
+    assert default_gear_ratio(m, {**c, "t1_mean": -2.0}, "inverter") == \
+        pytest.approx(m.rated_speed / 15.0)
+
+
+def test_a_walk_whose_every_pick_fails_chooses_none(press, catalogue, monkeypatch, validator):
+    # every constant-speed pick refused by the ac run's set-up: the summary's and the
+    # printed line's constant-speed choice is none, with the reason -- not the last pick
+    # tried presented as the choice
+    import hymac.simulation.two_input_ac as ac
+    from hymac.errors import InputError
+    from hymac.studies.two_input_drive_sizing_cli import _lines
+
+    def refusing(machine, analysis, sd, cd, **kw):
+        raise InputError("constant_drive.motor", cd.motor, "refused by the test")
+
+    monkeypatch.setattr(ac, "simulate_two_input_ac", refusing)
+    rules = dataclasses.replace(RULES, max_confirmation_runs=2)
+    r = size_two_input_drives(press, catalogue, ["dwell_press"], rules, 16)
+    assert not r.confirmed("dwell_press")
+    summ = r.summary()
+    cs = summ["motions"]["dwell_press"]["arrangements"]["hybrid"]["constant_speed_motor"]
+    assert cs["chosen"] is None and "refused by the test" in cs["not_chosen"]
+    assert cs["not_chosen"].startswith("the constant-speed side fails in the ac simulation")
+    lines = [x for x in _lines(summ) if " constant  " in x]
+    assert len(lines) == 1 and "NONE chosen" in lines[0]
+    validator.validate(json.loads(json.dumps(summ)))
 
 
 def test_the_walk_goes_on_to_the_next_constant_speed_pick_and_confirms(press, catalogue,

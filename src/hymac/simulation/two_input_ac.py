@@ -46,7 +46,10 @@ motor torque (an exact inverse-dynamics feed-forward where the slider-crank's dr
 ``T*`` the Kloss torque of the slip ``(w_syn - w_m1) / w_syn`` on the mains (``tau`` the rotor
 time constant), or on an inverter ``T* = Kp (n1 w_nom - w_m1) + Ki z``, ``z' = n1 w_nom -
 w_m1``, limited to 0.9 T_k (``tau`` the current loop's lag, ``Kp = J_m w_c``, ``Ki = Kp
-w_c / 4``, ``J_m = J1 / n1^2``).
+w_c / 4``, ``J_m = J1 / n1^2``).  On the mains the design speed's slip must lie on the
+stable branch on the side of ``w_syn`` its mean torque puts it (:func:`mains_slip_check`):
+below for a crank that takes power on average, above for a net-generating one, which the
+odd Kloss curve runs as a generator on the mains (``s < 0``).
 
 Energy: ``q'^T`` (A1), ``3/2 i^T`` (A2), ``q'^T (M q'' + c) = d/dt 1/2 q'^T M q'``::
 
@@ -95,7 +98,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from hymac.drives.cascade import CascadeGains
-from hymac.drives.induction import InductionMotor, stator_current
+from hymac.drives.induction import InductionMotor, kloss_torque, stator_current
 from hymac.drives.machine_drives import ConstantDrive, ServoDrive
 from hymac.drives.pmsm import PMSM
 from hymac.errors import InputError, RuleWarning, without_rules
@@ -110,7 +113,7 @@ from hymac.simulation.two_input_kernel import CONTROL_FIELDS, N_EVENT_FIELDS
 from hymac.simulation.two_input_dc import run_switches
 
 __all__ = ["ACSetup", "ac_setup", "simulate_two_input_ac", "energy_balance", "stored_energy",
-           "halved_records", "period_bound",
+           "halved_records", "period_bound", "mains_slip_check", "default_gear_ratio",
            "MAX_AC_SUBSTEPS", "ROTOR_SHARE_LIMIT", "INERTIA_RATIO_BAND", "rotor_fit",
            "turn_rotor_fit", "BREAKDOWN_RULE", "ROTOR_FIT_RULE",
            "MAX_AC_SAMPLES", "MAX_AC_STEPS", "BOUND_FACTOR", "DEFAULT_CATALOGUES"]
@@ -288,7 +291,10 @@ def ac_setup(machine, analysis, servo_drive: ServoDrive | None = None,
         fastest = _induction_slots(p, cd, induction, c)
         notes.append(f"constant-speed side = {induction.name} on the {cd.supply}, gear ratio "
                      f"{p[D.N1]:.4g} (motor/crank)" + ("" if cd.gear_ratio is not None
-                                                       else " = rated speed / design crank speed"))
+                                                       else " = rated speed / design crank speed"
+                                                       " (its rated slip; mirrored above the "
+                                                       "synchronous speed for a generating "
+                                                       "mean load)"))
     # ---------------------------------------------------------------- servo side
     j2 = c["J2"] + n2 ** 2 * pmsm.inertia
     link, mo = analysis.linkage, analysis.motion
@@ -330,7 +336,7 @@ def ac_setup(machine, analysis, servo_drive: ServoDrive | None = None,
         y0[4] = (p[D.V1] - p[D.KE1] * y0[2]) / p[D.R1]
     elif cd.supply == "mains":
         s = (induction.synchronous_speed - n1 * y0[2]) / induction.synchronous_speed
-        y0[4] = 2.0 * p[D.TK] / (s / p[D.SK] + p[D.SK] / s)
+        y0[4] = float(kloss_torque(s, p[D.TK], p[D.SK]))      # 0 at s = 0
     else:                                   # the mean torque of the analysis, held by z
         y0[4] = c["t1_mean"] * c["n1"] / n1
         y0[5] = y0[4] / p[D.KI1]
@@ -352,7 +358,8 @@ def _induction_slots(p, cd: ConstantDrive, induction: InductionMotor, c: dict) -
     """Fill the constant side's slots of ``p`` for the induction motor (module docstring);
     returns its fastest time constant. [s]"""
     w_nom = c["w_nom"]
-    n1 = cd.gear_ratio if cd.gear_ratio is not None else induction.rated_speed / w_nom
+    n1 = (cd.gear_ratio if cd.gear_ratio is not None
+          else default_gear_ratio(induction, c, cd.supply))
     j1 = c["J1"] + n1 ** 2 * (induction.inertia + cd.flywheel)
     wm = n1 * w_nom
     p[D.CKIND] = 1.0 if cd.supply == "mains" else 2.0
@@ -361,11 +368,7 @@ def _induction_slots(p, cd: ConstantDrive, induction: InductionMotor, c: dict) -
     p[D.TMAX1] = 0.9 * induction.breakdown_torque
     j_m = j1 / n1 ** 2
     if cd.supply == "mains":
-        if not wm < induction.synchronous_speed:
-            raise InputError("constant_drive.gear_ratio", n1,
-                             f"puts {induction.name} at {wm:.4g} rad/s, not below its "
-                             f"synchronous speed {induction.synchronous_speed:.4g} rad/s: on "
-                             "the mains it would not motor")
+        mains_slip_check(induction, n1, wm, c["t1_mean"] * c["n1"] / n1)
         p[D.TAU1] = induction.rotor_time_constant
         slope = 2.0 * induction.breakdown_torque / (induction.breakdown_slip
                                                      * induction.synchronous_speed)
@@ -378,6 +381,65 @@ def _induction_slots(p, cd: ConstantDrive, induction: InductionMotor, c: dict) -
         fastest = min(cd.torque_lag, 1.0 / cd.bandwidth)
     p[D.J1] = j1
     return fastest
+
+
+def default_gear_ratio(induction: InductionMotor, c: dict, supply: str = "mains") -> float:
+    """The gear ratio (motor/crank) of an ac run given none: the rated speed over the design
+    crank speed ``w_N / w_nom``, the rated slip ``s_N``; for a net-generating constant side
+    on the mains (the analysis' mean torque ``t1_mean < 0``) the rated slip mirrored,
+    ``(2 w_s - w_N) / w_nom`` (slip ``-s_N``: the generator's side of
+    :func:`mains_slip_check`; the inverter holds the speed either way). [-]"""
+    wn = induction.rated_speed
+    if supply == "mains" and c["t1_mean"] < 0:
+        wn = 2.0 * induction.synchronous_speed - wn
+    return wn / c["w_nom"]
+
+
+def mains_slip_check(induction: InductionMotor, n1: float, wm: float, t_mean: float) -> float:
+    """The slip ``s = 1 - w_m / w_s`` of the induction motor on the mains at the design
+    speed ``wm = n1 w_nom`` [rad/s], checked against its mean torque ``t_mean`` [N m] on the
+    motor shaft (the analysis' mean crank torque through the belt).
+
+    The Kloss torque ``2 T_k / (s / s_k + s_k / s)`` is odd in ``s``: a motor whose crank
+    takes energy on average (``t_mean > 0``) runs below its synchronous speed (``s > 0``), one
+    the linkage drives on average (``t_mean < 0``, a net-generating constant side) above it
+    as a generator on the mains (``s < 0``, the slip loss ``T (w_s - w_m)`` still >= 0).  The
+    steady state at the mean torque exists on the stable branch only: ``|t_mean| < T_k`` and
+    ``|s| < s_k``.  A design slip of the other sign than the mean torque puts the steady speed
+    on the other side of ``w_s`` than the design speed (the crank could not reach it).
+
+    Raises
+    ------
+    hymac.errors.InputError
+        ``constant_drive.gear_ratio`` (``n1``) where the design speed is past the breakdown
+        slip or on the wrong side of the synchronous speed for the mean torque;
+        ``constant_drive.motor`` where the mean torque exceeds the breakdown torque.
+    """
+    ws, sk, tk = induction.synchronous_speed, induction.breakdown_slip, induction.breakdown_torque
+    s = 1.0 - wm / ws
+    if not abs(t_mean) < tk:
+        raise InputError("constant_drive.motor", induction.name,
+                         f"its breakdown torque {tk:.4g} N m is below the mean load "
+                         f"{abs(t_mean):.4g} N m on its shaft: on the mains it has no steady "
+                         "speed")
+    if not abs(s) < sk:
+        raise InputError("constant_drive.gear_ratio", n1,
+                         f"puts {induction.name} at {wm:.4g} rad/s, a slip {s:.4g} beyond its "
+                         f"breakdown slip +-{sk:.4g} (synchronous speed {ws:.4g} rad/s): on "
+                         "the mains it has no stable speed there")
+    if t_mean > 0 and not s > 0:
+        raise InputError("constant_drive.gear_ratio", n1,
+                         f"puts {induction.name} at {wm:.4g} rad/s, not below its "
+                         f"synchronous speed {ws:.4g} rad/s, while its mean load "
+                         f"{t_mean:.4g} N m takes power: on the mains it would not motor "
+                         "there")
+    if t_mean < 0 and not s < 0:
+        raise InputError("constant_drive.gear_ratio", n1,
+                         f"puts {induction.name} at {wm:.4g} rad/s, not above its "
+                         f"synchronous speed {ws:.4g} rad/s, while its mean load "
+                         f"{t_mean:.4g} N m gives power: on the mains a net-generating "
+                         "constant side runs above the synchronous speed as a generator")
+    return s
 
 
 def _dc_slots(p, cd: ConstantDrive, motor, machine, analysis, c: dict, flywheel_inertia):

@@ -491,6 +491,12 @@ class TwoInputDriveSizing:
                     "(servo.confirmation)")}
                 if "closed_loop" in d["servo"]:
                     d["servo"]["closed_loop"] = {"not_run": d["machine_closed_loop"]["not_run"]}
+                cs = d.get("constant_speed_motor", {})
+                if why and cs.get("chosen") is not None:
+                    # the walk's last pick failed too: none is chosen (its table entry was
+                    # only the last tried)
+                    cs["chosen"] = None
+                    cs["not_chosen"] = d["machine_closed_loop"]["not_run"]
             entry = {"arrangements": {"hybrid": d}}
             if sim is not None:
                 csv, files = (csv_names or {}).get(name) or _file_names(name, sim)

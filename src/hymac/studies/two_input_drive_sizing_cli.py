@@ -122,7 +122,9 @@ def _lines(summary: dict) -> list:
                    f"margin {c['margins'][least]:.3g}, rule {c['required_margins'][least]:.3g})")
         k = d.get("constant_speed_motor", {})
         kk = "chosen" if "chosen" in k else "closest (none passes)"
-        if kk in k:
+        if kk in k and k[kk] is None:
+            out.append(f"{name:12} constant  NONE chosen: {k['not_chosen']}")
+        elif kk in k:
             c = k[kk]
             out.append(f"{name:12} constant  {'' if kk == 'chosen' else 'NONE passes; closest '}"
                        f"{c['motor']}, flywheel {c['flywheel_kg_m2']:g} kg m^2, belt "

@@ -302,6 +302,8 @@ def two_input_sizing_report(result, summary: dict, pngs=(), reproduce: str = "",
         key = "chosen" if "chosen" in sv else "closest (none passes)"
         c = sv[key]
         kk = "chosen" if "chosen" in k else "closest (none passes)"
+        if k.get(kk, False) is None:
+            kk = None                      # every pick tried failed in the ac run
         mc = d.get("machine_closed_loop", {})
         sim = m.get("simulation", {})
         th = sim.get("thermal", {})
@@ -313,7 +315,8 @@ def two_input_sizing_report(result, summary: dict, pngs=(), reproduce: str = "",
             f"{sv['passing']} of {sv['combinations']}",
             f"{k[kk]['motor']}, flywheel {k[kk]['flywheel_kg_m2']:g} kg m²"
             + (" (the last tried)" if not confirmed and _tried(result, name) else "")
-            if kk in k else "none",
+            if kk in k else "none chosen (every pick tried failed in the ac run)"
+            if kk is None else "none",
             k[kk]["belt_ratio"] if kk in k else None,
             _steady(th, "servo"), _steady(th, "constant"),
             mc.get("following_error_rad", {}).get("max"),
