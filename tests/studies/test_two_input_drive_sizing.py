@@ -373,7 +373,8 @@ def test_the_walk_goes_on_to_the_next_constant_speed_pick_and_confirms(press, ca
     monkeypatch.setattr(ac, "simulate_two_input_ac", refusing)
     r = size_two_input_drives(press, catalogue, ["dwell_press"], RULES, 64)
     s, walk = r.sizings["dwell_press"], r.walks["dwell_press"]
-    assert r.confirmed("dwell_press") and walk["runs"] == 2 and "constant_failed" not in walk
+    assert r.confirmed("dwell_press") and "constant_failed" not in walk
+    assert walk["runs"] == len(s.servo.attempts)         # the refused one, then the walk
     cat = dataclasses.replace(catalogue, gearboxes=())
     order = constant_order(cat, s.constant, RULES)
     # refused at its set-up: the motor is passed over with its other flywheels
@@ -383,9 +384,14 @@ def test_the_walk_goes_on_to_the_next_constant_speed_pick_and_confirms(press, ca
     assert s.constant.chosen == (i1, f1)
     assert [t["constant"] for t in walk["constant_tried"]] == [
         f"{cat.inductions[i0].name}, flywheel {s.constant.flywheels[f0]:g} kg m^2"]
-    a0, a1 = s.servo.attempts
+    a0, a1, *more = s.servo.attempts
     assert a0["rank"] == a1["rank"] == 1 and "refused by the test" in a0["result"]
-    assert a1["result"] == "confirmed"
+    # the same servo set with the next pick, then (a servo's own failure: the rotor-fit
+    # rule, say) the next sets with that pick, until one is confirmed
+    *failed, last = [a1, *more]
+    assert last["result"] == "confirmed"
+    assert all(a["result"].startswith("not confirmed") and "refused" not in a["result"]
+               and a["constant"] == a1["constant"] for a in failed)
     assert walk["sim"].drives["constant_speed_motor"]["motor"] == cat.inductions[i1].name
     # the constant side's power and heating are the new pick's (with_constant recomputes
     # them): the same as the first pick's parts moved on to it
@@ -398,6 +404,30 @@ def test_the_walk_goes_on_to_the_next_constant_speed_pick_and_confirms(press, ca
     summ = r.summary()["motions"]["dwell_press"]["arrangements"]["hybrid"]
     assert summ["constant_speed_motor"]["chosen"]["flywheel_kg_m2"] == s.constant.flywheels[f1]
     assert summ["machine_closed_loop"]["verdict"] == "confirmed"
+
+
+def test_the_choice_passes_the_two_input_runs_rotor_fit_rule(sized):
+    # one rule: a set whose simulated rotor takes more than ROTOR_SHARE_LIMIT of the peak
+    # torque (what `hymac two-input` warns of as "mismatched to the machine") is not
+    # confirmed; the confirming run carries no such warning
+    from hymac.simulation.two_input_ac import ROTOR_FIT_RULE, ROTOR_SHARE_LIMIT, rotor_mismatch
+    judged = over = 0
+    for name, walk in sized.walks.items():
+        for a in sized.sizings[name].servo.attempts:
+            if "rotor_torque_share" not in a:
+                continue
+            judged += 1
+            if a["rotor_torque_share"] > ROTOR_SHARE_LIMIT:
+                over += 1
+                assert a["result"].startswith("not confirmed")
+                assert "mismatched to the machine" in a["result"]
+        sim = walk.get("sim")
+        if sim is not None:
+            sv = sim.drives["servo"]
+            assert sv["rotor_fit"]["rotor_torque_share"] <= ROTOR_SHARE_LIMIT
+            assert rotor_mismatch(sv["motor"], sv["rotor_fit"]) is None
+            assert ROTOR_FIT_RULE not in {getattr(w, "rule", None) for w in sim.warnings}
+    assert judged and over and sized.confirmed("dwell_press")
 
 
 def test_the_walk_names_the_limit_that_binds(sized):
@@ -463,10 +493,15 @@ def test_a_constant_speed_limit_broken_in_the_run_takes_the_next_pair(press, cat
     s, walk = r.sizings["dwell_press"], r.walks["dwell_press"]
     cat = dataclasses.replace(catalogue, gearboxes=())
     order = constant_order(cat, s.constant, RULES)
-    assert r.confirmed("dwell_press") and walk["runs"] == 2 and s.constant.chosen == order[1]
-    assert seen == [(cat.inductions[i].name, s.constant.flywheels[f]) for i, f in order[:2]]
-    a0, a1 = s.servo.attempts
+    assert r.confirmed("dwell_press") and s.constant.chosen == order[1]
+    assert walk["runs"] == len(seen) == len(s.servo.attempts)
+    # the first pair, then the next with the same servo set and every further set (the
+    # rotor-fit rule may refuse the first set) with it
+    names = [(cat.inductions[i].name, s.constant.flywheels[f]) for i, f in order[:2]]
+    assert seen[:2] == names and set(seen[1:]) == {names[1]}
+    a0, a1, *_ = s.servo.attempts
     assert a0["rank"] == a1["rank"] == 1 and "speed fluctuation 50 %" in a0["result"]
+    assert s.servo.attempts[-1]["result"] == "confirmed"
     assert a0["binding_limit"] == "speed fluctuation" and a0["binding_use"] == pytest.approx(
         0.5 / RULES.max_speed_fluctuation)
     assert "speed fluctuation" in walk["constant_tried"][0]["result"]

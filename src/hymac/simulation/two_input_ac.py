@@ -115,7 +115,7 @@ from hymac.simulation.two_input_dc import run_switches
 __all__ = ["ACSetup", "ac_setup", "simulate_two_input_ac", "energy_balance", "stored_energy",
            "halved_records", "period_bound", "mains_slip_check", "default_gear_ratio",
            "MAX_AC_SUBSTEPS", "ROTOR_SHARE_LIMIT", "INERTIA_RATIO_BAND", "rotor_fit",
-           "turn_rotor_fit", "BREAKDOWN_RULE", "ROTOR_FIT_RULE",
+           "turn_rotor_fit", "rotor_mismatch", "BREAKDOWN_RULE", "ROTOR_FIT_RULE",
            "MAX_AC_SAMPLES", "MAX_AC_STEPS", "BOUND_FACTOR", "DEFAULT_CATALOGUES"]
 
 #: Most RK4 steps per current-loop sample.
@@ -818,23 +818,35 @@ def _turn_peak_warnings(sim, peaks):
     return replace(sim, warnings=kept + new)
 
 
-def _fit_warnings(name, fit: dict | None) -> tuple:
+def rotor_mismatch(name, fit: dict | None) -> str | None:
+    """The rotor-fit rule (:data:`ROTOR_FIT_RULE`) on a :func:`rotor_fit`: None where the
+    servo ``name`` fits (the rotor's share of the peak torque at most
+    :data:`ROTOR_SHARE_LIMIT`, the mean load/rotor inertia ratio within
+    :data:`INERTIA_RATIO_BAND`; a motor without a fit is not judged), else why not.  The one
+    rule of the ac run's warning and of ``hymac two-input-size``'s confirmation."""
     if fit is None:
-        return ()
+        return None
     lo, hi = INERTIA_RATIO_BAND
     r, share = fit["inertia_ratio_mean"], fit["rotor_torque_share"]
     if share <= ROTOR_SHARE_LIMIT and lo <= r <= hi:
-        return ()
-    cure = ("a motor with a larger rotor or a higher reduction" if r > hi else
-            "a smaller motor or a higher reduction")
+        return None
     band = f"at most {hi:g}" if lo <= 0 else f"band {lo:g} ... {hi:g}"
-    return (RuleWarning(
-        f"the servo {name} is mismatched to the machine: load/rotor inertia ratio "
-        f"{r:.3g} (mean; max {fit['inertia_ratio_max']:.3g}; {band}); "
-        f"accelerating its own rotor takes {fit['rotor_torque_peak_Nm']:.3g} N m, "
-        f"{share * 100:.3g} % of the simulated peak {fit['servo_torque_peak_Nm']:.3g} N m "
-        f"(limit {ROTOR_SHARE_LIMIT * 100:g} %); cure: {cure} "
-        "(`hymac two-input-size` chooses one)", ROTOR_FIT_RULE),)
+    return (f"the servo {name} is mismatched to the machine: load/rotor inertia ratio "
+            f"{r:.3g} (mean; max {fit['inertia_ratio_max']:.3g}; {band}); "
+            f"accelerating its own rotor takes {fit['rotor_torque_peak_Nm']:.3g} N m, "
+            f"{share * 100:.3g} % of the simulated peak {fit['servo_torque_peak_Nm']:.3g} N m "
+            f"(limit {ROTOR_SHARE_LIMIT * 100:g} %)")
+
+
+def _fit_warnings(name, fit: dict | None) -> tuple:
+    why = rotor_mismatch(name, fit)
+    if why is None:
+        return ()
+    cure = ("a motor with a larger rotor or a higher reduction"
+            if fit["inertia_ratio_mean"] > INERTIA_RATIO_BAND[1] else
+            "a smaller motor or a higher reduction")
+    return (RuleWarning(f"{why}; cure: {cure} (`hymac two-input-size` chooses one)",
+                        ROTOR_FIT_RULE),)
 
 
 def _drives(setup: ACSetup, limits) -> dict:

@@ -31,7 +31,11 @@ periodic cycle's, and a run that does not settle confirms nothing.  A set is con
 its last cycle is periodic, the run's shares of samples at the
 current and voltage limits are within ``max_limited_share``, its peak following error on the
 servo crank within ``max_following_error`` (when set;
-:func:`hymac.studies.drive_sizing.confirmation_failures`), both motors' simulated windings
+:func:`hymac.studies.drive_sizing.confirmation_failures`), the servo fits the machine by the
+ac run's rotor-fit rule (:func:`hymac.simulation.two_input_ac.rotor_mismatch`, the rule of
+``hymac two-input``'s warning: its rotor's share of the simulated peak torque at most
+:data:`~hymac.simulation.two_input_ac.ROTOR_SHARE_LIMIT`, the mean inertia ratio within
+:data:`~hymac.simulation.two_input_ac.INERTIA_RATIO_BAND`), both motors' simulated windings
 stay within their limits in the thermal steady state (:mod:`hymac.simulation.two_input_ac_energy`),
 and the constant-speed crank's simulated speed fluctuation is within
 ``max_speed_fluctuation``.  A failure of the constant-speed side (its set-up refused, its
@@ -72,7 +76,10 @@ MODEL = "two-input ac (hymac.simulation.two_input_ac): PMSM cascade on crank 2, 
 CRITERIA = ("simulated in the whole machine's ac model (the entry gives R and L) until its "
             "last cycle is periodic (kinetic energy changed by at most 1 % of the energy "
             "turned over; the cycles doubled up to 16): current- and voltage-limited shares <= max_limited_share; peak following error on the "
-            "servo crank <= max_following_error when set; both windings within their limits "
+            "servo crank <= max_following_error when set; the servo's rotor fit by the ac "
+            "run's rule (its rotor's share of the simulated peak torque, the mean "
+            "load/rotor inertia ratio: hymac two-input's servo.rotor_fit warning); both "
+            "windings within their limits "
             "in the thermal steady state; the constant-speed crank's speed fluctuation <= "
             "max_speed_fluctuation")
 #: Most cycles a confirmation run starts with (``--cycles``).
@@ -249,7 +256,8 @@ def _ac_walk(machine, analysis, fixed, cat, rules, cycles, bus, runs_out: dict, 
     servo ranking to go on from, ``skipped`` the motors listed without R and L, and on
     return ``constant_failed`` (this pick failed in the simulation: the reason).
     ``runs_out`` receives ``{"sim": the confirming SimulationResult, "runs": count}``."""
-    from hymac.simulation.two_input_ac import simulate_two_input_ac
+    from hymac.simulation.two_input_ac import (ROTOR_SHARE_LIMIT, rotor_mismatch,
+                                               simulate_two_input_ac)
 
     cd, ind = _constant_drive(fixed, cat, rules)
 
@@ -307,6 +315,12 @@ def _ac_walk(machine, analysis, fixed, cat, rules, cycles, bus, runs_out: dict, 
                        voltage_limited_share=float(sv["voltage_limited_share"]))
             fails = confirmation_failures(rec["current_limited_share"],
                                           rec["voltage_limited_share"], fe, rules)
+            fit = sv.get("rotor_fit")
+            mismatch = rotor_mismatch(entry.name, fit)
+            if fit is not None:
+                rec["rotor_torque_share"] = float(fit["rotor_torque_share"])
+            if mismatch is not None:        # the two-input run's rotor-fit rule, one rule
+                fails.append(mismatch)
             be = sim.energy_per_cycle
             rec.update(cycles=int(sim.cycles), periodic=bool(be.periodic),
                        kinetic_change_share=_share(be))
@@ -326,6 +340,8 @@ def _ac_walk(machine, analysis, fixed, cat, rules, cycles, bus, runs_out: dict, 
                    / rules.max_speed_fluctuation}
             if rules.max_following_error is not None:
                 use["following error"] = fe / rules.max_following_error
+            if fit is not None:
+                use["rotor share"] = fit["rotor_torque_share"] / ROTOR_SHARE_LIMIT
             for side, h in sim.heating.items():
                 if isinstance(h, str):
                     continue
