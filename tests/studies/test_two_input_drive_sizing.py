@@ -430,6 +430,33 @@ def test_the_choice_passes_the_two_input_runs_rotor_fit_rule(sized):
     assert judged and over and sized.confirmed("dwell_press")
 
 
+def test_the_constant_side_is_stated_as_simulated(sized, catalogue):
+    # the ac run carries the analysis' flywheel and the [constant_speed_drive] inertia at the
+    # machine's reduction besides the induction motor and its flywheel at the belt ratio:
+    # summary.json, the printed line and the report's table say so (not "flywheel 0" alone),
+    # and the crank inertia they add up to is the run's
+    from hymac.studies.two_input_drive_sizing_cli import _lines
+    summ = sized.summary()
+    lines = _lines(summ)
+    for name, walk in sized.walks.items():
+        cs = summ["motions"][name]["arrangements"]["hybrid"]["constant_speed_motor"]
+        shaft = cs["machine_shaft"]
+        a, drive = sized.analyses[name], sized.machine.constant_speed_drive
+        assert shaft["flywheel_kg_m2"] == a.flywheel["inertia_kg_m2"] > 0
+        assert shaft["reduction"] == drive.reduction
+        line = next(x for x in lines if x.startswith(f"{name:12} constant"))
+        assert f"the analysis' flywheel {shaft['flywheel_kg_m2']:.4g} kg m^2" in line
+        assert f"replaces [constant_speed_drive].reduction {drive.reduction:g}" in line
+        sim = walk.get("sim")
+        if sim is None:
+            continue
+        c = cs["chosen"]
+        ind = next(e for e in catalogue.inductions if e.name == c["motor"]).motor
+        assert sim.inertias[0] == pytest.approx(
+            shaft["inertia_on_crank_kg_m2"]
+            + c["belt_ratio"] ** 2 * (ind.inertia + c["flywheel_kg_m2"]), rel=1e-12)
+
+
 def test_the_walk_names_the_limit_that_binds(sized):
     # use = the run's figure over its rule: above 1 exactly where the set failed on it, and
     # the confirmed set's binding use at most 1; a winding's use is its steady rise over the

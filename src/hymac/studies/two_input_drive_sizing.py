@@ -68,7 +68,7 @@ from hymac.studies.drive_sizing import (DriveSizingRules, arrangement_summary,
 __all__ = ["TwoInputDriveSizing", "two_input_parts", "size_two_input_arrangement",
            "size_two_input_drives", "check_rules", "MODEL", "CRITERIA", "MAX_SIZING_CYCLES",
            "RULE_BOUNDS", "MAX_FLYWHEEL", "MAX_SETTLE_CYCLES", "PERIODIC_SHARE",
-           "settled_run"]
+           "settled_run", "constant_shaft_text"]
 
 #: What the confirmation runs.
 MODEL = "two-input ac (hymac.simulation.two_input_ac): PMSM cascade on crank 2, induction motor on crank 1"
@@ -432,6 +432,36 @@ def size_two_input_arrangement(machine, analysis, cat: DriveCatalogue,
     return sizing, walk
 
 
+def _machine_shaft(machine, analysis) -> dict:
+    """What the ac run carries on crank 1 besides the induction motor and its flywheel: the
+    machine's ``[constant_speed_drive]`` inertia ``J_cs`` and the analysis' flywheel ``J_fw``
+    on their shaft at its reduction ``n1m``, ``n1m^2 (J_cs + J_fw)`` on the crank
+    (:func:`~hymac.simulation.two_input.loop_setup`'s ``J1``); the motor turns at the belt
+    ratio, which replaces ``n1m`` for it (``summary.json``
+    ``constant_speed_motor.machine_shaft``). [kg m^2], [-]"""
+    cs = machine.constant_speed_drive
+    jf = float(analysis.flywheel["inertia_kg_m2"])
+    return {"flywheel_kg_m2": jf, "drive_inertia_kg_m2": float(cs.inertia),
+            "reduction": float(cs.reduction),
+            "inertia_on_crank_kg_m2": float((cs.inertia + jf) * cs.reduction ** 2)}
+
+
+def constant_shaft_text(c: dict, shaft: dict | None) -> str:
+    """The constant-speed pick ``c`` (``summary.json``'s ``constant_speed_motor.chosen``)
+    as simulated: its flywheel on the motor, the analysis' flywheel at the machine's
+    reduction beside it, and the belt ratio that replaces that reduction for the motor
+    (``shaft``: ``constant_speed_motor.machine_shaft``; None: not stated)."""
+    text = f"flywheel {c['flywheel_kg_m2']:g} kg m^2 on the motor"
+    if shaft is not None:
+        text += (f" + the analysis' flywheel {shaft['flywheel_kg_m2']:.4g} kg m^2 at the "
+                 f"machine's reduction {shaft['reduction']:g}")
+    text += f", belt {c['belt_ratio']:.4g}"
+    if shaft is not None:
+        text += (f" (replaces [constant_speed_drive].reduction {shaft['reduction']:g} for "
+                 "the motor)")
+    return text
+
+
 @dataclass(frozen=True)
 class TwoInputDriveSizing:
     """Result of :func:`size_two_input_drives`: per motion its analysis, sizing and walk."""
@@ -469,6 +499,9 @@ class TwoInputDriveSizing:
             d = arrangement_summary(cat, s, self.rules)
             walk = self.walks[name]
             sim = walk.get("sim")
+            if "constant_speed_motor" in d and name in self.analyses:
+                d["constant_speed_motor"]["machine_shaft"] = _machine_shaft(
+                    self.machine, self.analyses[name])
             conf = d["servo"].get("confirmation")
             if conf is not None:
                 conf["criteria"] = CRITERIA

@@ -110,6 +110,7 @@ def _rules(args):
 
 
 def _lines(summary: dict) -> list:
+    from hymac.studies.two_input_drive_sizing import constant_shaft_text
     out = []
     for name, m in summary["motions"].items():
         d = m["arrangements"]["hybrid"]
@@ -127,8 +128,8 @@ def _lines(summary: dict) -> list:
         elif kk in k:
             c = k[kk]
             out.append(f"{name:12} constant  {'' if kk == 'chosen' else 'NONE passes; closest '}"
-                       f"{c['motor']}, flywheel {c['flywheel_kg_m2']:g} kg m^2, belt "
-                       f"{c['belt_ratio']:.4g}, speed fluctuation (static estimate, slip model) "
+                       f"{c['motor']}, {constant_shaft_text(c, k.get('machine_shaft'))}, "
+                       "speed fluctuation (static estimate, slip model) "
                        f"{c['figures']['fluctuation'] * 100:.2g} %")
         conf = s.get("confirmation")
         if conf:

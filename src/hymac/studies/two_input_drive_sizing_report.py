@@ -166,13 +166,15 @@ def torque_speed_figure(result, motion: str):
         ax2.plot(w_i * RPM, t_i, "k-", lw=0.9, label=lab)
         span = max(float(np.ptp(w_i)), im.rated_slip * im.synchronous_speed)
         ax2.set_xlim((min(float(w_i.min()), im.rated_speed) - 0.6 * span) * RPM,
-                     im.synchronous_speed * 1.005 * RPM)
+                     max(im.synchronous_speed * 1.005, float(w_i.max()) + 0.1 * span) * RPM)
+        # (a net-generating crank runs the motor above its synchronous speed)
         ax2.set_ylim(min(0.0, 1.15 * float(t_i.min())), 1.1 * im.breakdown_torque)
         ax2.set_xlabel("motor speed [rpm]")
         ax2.set_ylabel("electromagnetic torque [N m]")
         fl, how = ((sim.speed_fluctuation, "ac run") if sim is not None else
                    (k.figures["fluctuation"][i, f], "static estimate"))
-        ax2.set_title(f"constant speed: {ind.name}, flywheel {k.flywheels[f]:g} kg m^2,\n"
+        ax2.set_title(f"constant speed: {ind.name}, flywheel {k.flywheels[f]:g} kg m^2 on "
+                      "the motor,\n"
                       f"belt {k.belt_ratio[i]:.4g}, speed fluctuation ({how}) "
                       f"{fl * 100:.4g} %", fontsize=9)
         ax2.grid(alpha=0.3)
@@ -291,7 +293,7 @@ def two_input_sizing_report(result, summary: dict, pngs=(), reproduce: str = "",
     (:class:`hymac.pages.DataFile`)."""
     from hymac.pages import (Column, Figure, Finding, Paragraph, Report, Section, Table,
                              Verdict, skipped_figures_note)
-    from hymac.studies.two_input_drive_sizing import CRITERIA, MODEL
+    from hymac.studies.two_input_drive_sizing import CRITERIA, MODEL, constant_shaft_text
 
     r = result.rules
     req_rows, walk_sections, chosen_rows, notes, missing = [], [], [], [], []
@@ -313,7 +315,8 @@ def two_input_sizing_report(result, summary: dict, pngs=(), reproduce: str = "",
         chosen_rows.append([
             name, "confirmed" if confirmed else "NOT confirmed", c["motor"],
             f"{sv['passing']} of {sv['combinations']}",
-            f"{k[kk]['motor']}, flywheel {k[kk]['flywheel_kg_m2']:g} kg m²"
+            f"{k[kk]['motor']}, "
+            + constant_shaft_text(k[kk], k.get("machine_shaft")).replace("kg m^2", "kg m²")
             + (" (the last tried)" if not confirmed and _tried(result, name) else "")
             if kk in k else "none chosen (every pick tried failed in the ac run)"
             if kk is None else "none",
