@@ -510,8 +510,12 @@ def test_a_constant_speed_limit_broken_in_the_run_takes_the_next_pair(press, cat
     real = ac.simulate_two_input_ac
     seen = []
 
+    from hymac.simulation.two_input_machine import EVERY_STEP_SAMPLES
+
     def fluctuating(machine, analysis, sd, cd, **kw):
         sim = real(machine, analysis, sd, cd, **kw)
+        if kw.get("samples") == EVERY_STEP_SAMPLES:
+            return sim                     # the settling test's records
         seen.append((cd.motor, cd.flywheel))
         return dataclasses.replace(sim, speed_fluctuation=0.5) if len(seen) == 1 else sim
 
@@ -542,82 +546,74 @@ def test_a_limit_use_against_a_rule_of_zero():
     assert _use(0.001, 0.0) == float("inf")
 
 
-class _Energy:
-    """A run's last-cycle energy with the figures :func:`settled_run` reads."""
-
-    def __init__(self, change, turnover=100.0):
-        self.kinetic_change_J, self.turnover_J = change, turnover
-        self.periodicity_change_J = change          # over one cycle of the machine
-        self.periodic = abs(change) <= 0.01 * turnover
-
-
-def test_a_run_is_extended_until_its_last_cycle_is_periodic():
-    # audit11 #6: the cycles doubled from the first run's until the share of the kinetic
-    # energy's change is within 1 %, at most MAX_SETTLE_CYCLES; a run that never settles
-    # is returned as the last made (of MAX_SETTLE_CYCLES cycles), for the caller to refuse
+def test_a_run_is_extended_until_its_last_cycle_has_settled():
+    # the cycles doubled from the first run's until the simulation's settling test says
+    # settled, at most MAX_SETTLE_CYCLES; a run of one cycle (not compared: None) is
+    # extended; a run that never settles is returned as the last made, for the caller
     from types import SimpleNamespace
     from hymac.studies.two_input_drive_sizing import MAX_SETTLE_CYCLES, settled_run
-    made = []
+    made, judged = [], []
 
-    def run(change_at):
+    def run(n):
+        made.append(n)
+        return SimpleNamespace(cycles=n)
+
+    def settle(when):
         def f(n):
-            made.append(n)
-            return SimpleNamespace(cycles=n, energy_per_cycle=_Energy(change_at(n)))
+            judged.append(n)
+            return SimpleNamespace(settled=None if n == 1 else when(n))
         return f
-    assert settled_run(run(lambda n: 20.0 / n ** 2), 2).cycles == 8 and made == [2, 4, 8]
+    sim, st = settled_run(run, 2, settle(lambda n: n >= 8))
+    assert sim.cycles == 8 and made == judged == [2, 4, 8] and st.settled
+    made.clear(), judged.clear()
+    assert settled_run(run, 1, settle(lambda n: True))[0].cycles == 2 and made == [1, 2]
     made.clear()
-    assert settled_run(run(lambda n: 0.5), 3).cycles == 3 and made == [3]
-    made.clear()
-    sim = settled_run(run(lambda n: -5.0), 3)
-    assert made == [3, 6, 12, MAX_SETTLE_CYCLES] and not sim.energy_per_cycle.periodic
+    sim, st = settled_run(run, 3, settle(lambda n: False))
+    assert made == [3, 6, 12, MAX_SETTLE_CYCLES] and st.settled is False
 
 
-def test_a_set_is_confirmed_only_on_a_periodic_cycle(sized):
-    # audit11 #6: drawing's ac runs are not periodic after the first 2 cycles (kinetic
-    # energy changed by 3.0-3.6 % of the turnover on the audit's 360 points): every run
-    # judged is extended until its last cycle is, and the figures judged are that cycle's
-    from hymac.studies.two_input_drive_sizing import PERIODIC_SHARE, _share
-    for name in ("dwell_press", "drawing"):
-        sim = sized.walks[name]["sim"]
-        be = sim.energy_per_cycle
-        assert be.periodic and _share(be) <= PERIODIC_SHARE
-        assert not any("not yet periodic" in w for w in sim.warnings)
+def test_a_set_is_confirmed_only_on_a_settled_cycle(sized):
+    # the confirming run's last cycle has settled by the simulation's own test (the one
+    # `hymac two-input --simulate` prints), which summary.json carries
+    for name, walk in sized.walks.items():
+        sim = walk.get("sim")
         ran = [a for a in sized.sizings[name].servo.attempts if "cycles" in a]
-        assert ran and all(a["periodic"] for a in ran)
+        assert ran
+        if sim is None:
+            continue
+        st = walk["settling"]
+        assert st.settled is True and st.cycles == sim.cycles and len(st.turns) >= 2
         conf = ran[-1]
         assert conf["result"] == "confirmed" and conf["cycles"] == sim.cycles
+        assert conf["periodic"] is True and conf["settling"] == st.text()
         assert conf["servo_winding_degC"] == sim.heating["servo"].to_dict()[
             "winding_steady_degC"]
         mc = sized.summary()["motions"][name]["arrangements"]["hybrid"]["machine_closed_loop"]
         assert mc["periodic"] is True and mc["cycles"] == sim.cycles
-        assert mc["kinetic_change_share"] == pytest.approx(_share(be), rel=1e-12)
-    assert max(a["cycles"] for a in sized.sizings["drawing"].servo.attempts
-               if "cycles" in a) > 2                      # it did take more cycles
+        assert mc["settling"] == st.to_dict()
 
 
 def test_a_run_that_does_not_settle_confirms_nothing(press, catalogue, monkeypatch):
-    # the ac run's last cycle reported not periodic (injected into the real run's energy):
-    # extended to MAX_SETTLE_CYCLES (here patched to 4) and still not: not confirmed, the
-    # reason named; the summary has no confirmed machine run
-    import hymac.simulation.two_input_ac as ac
+    # the simulation's settling test reporting not settled (patched in its module, which
+    # `hymac two-input --simulate` uses too): extended to MAX_SETTLE_CYCLES (here 4) and
+    # still not: not confirmed, the test's words named; the summary has no confirmed run
+    # (before, the sizing judged by its own kinetic-energy share and confirmed it)
+    import hymac.simulation.two_input_settling as settling
     import hymac.studies.two_input_drive_sizing as tis
-    real = ac.simulate_two_input_ac
     seen = []
 
-    def drifting(machine, analysis, sd, cd, **kw):
-        sim = real(machine, analysis, sd, cd, **kw)
-        seen.append(kw["cycles"])
-        be = sim.energy_per_cycle
-        return dataclasses.replace(sim, energy_per_cycle=dataclasses.replace(
-            be, turn_kinetic_change_J=0.05 * be.turnover_J))   # the figure the rule reads
+    def never(run, cycles, analysis, q1_start, max_cycles):
+        seen.append(cycles)
+        return settling.Settling(int(cycles), False, 0.0, note="patched by the test")
 
-    monkeypatch.setattr(ac, "simulate_two_input_ac", drifting)
+    monkeypatch.setattr(settling, "settling_of_runs", never)
     monkeypatch.setattr(tis, "MAX_SETTLE_CYCLES", 4)
     rules = dataclasses.replace(RULES, max_confirmation_runs=1)
     r = size_two_input_drives(press, catalogue, ["dwell_press"], rules, 32)
     assert seen == [2, 4] and not r.confirmed("dwell_press")
     (a,) = [a for a in r.sizings["dwell_press"].servo.attempts if "cycles" in a]
     assert a["periodic"] is False and a["cycles"] == 4
-    assert "the last of 4 cycles is not yet periodic" in a["result"]
+    assert "the last of 4 cycles has not settled" in a["result"]
+    assert "patched by the test" in a["result"]
     summ = r.summary()["motions"]["dwell_press"]
     assert "not_run" in summ["arrangements"]["hybrid"]["machine_closed_loop"]

@@ -47,7 +47,7 @@ from hymac.simulation.two_input_settling import (DRIFT_FLOOR, SETTLE_SHARE,
                                                  SETTLE_STROKE_SHARE, Settling)
 
 __all__ = ["MACHINE_DRIVES", "RunPlan", "plan_run", "run_machine", "settling", "Settling",
-           "SETTLE_SHARE", "SETTLE_STROKE_SHARE", "DRIFT_FLOOR"]
+           "SETTLE_SHARE", "SETTLE_STROKE_SHARE", "DRIFT_FLOOR", "EVERY_STEP_SAMPLES"]
 
 #: Drive models of a two-input run.
 MACHINE_DRIVES = ("dc", "ac", "ideal")
@@ -291,8 +291,9 @@ def _simulate(machine, analysis, plan: RunPlan, cycles: int, samples: int | None
                               integrator=plan.integrator, **tol, **kw)
 
 
-#: Most samples a model records a cycle (their ``samples`` limit). [-]
-_MOST_SAMPLES = 20000
+#: Most samples a model records a cycle (their ``samples`` limit): the ac models' record
+#: at every current-loop sample, which the settling check reads. [-]
+EVERY_STEP_SAMPLES = _MOST_SAMPLES = 20000
 
 
 def _every_step(plan: RunPlan, sim) -> int:

@@ -25,10 +25,13 @@ Requirements (the two-input analysis, :func:`hymac.analysis.two_input.analyse_tw
 Confirmation: the passing servo sets are walked cheapest first (the slider-crank's walk,
 its budget ``max_confirmation_runs``); each is simulated in the whole machine's ac model
 with the chosen induction motor (on its ``supply``, at the belt ratio, with the flywheel on
-its shaft) for ``cycles`` cycles, and again with twice the cycles until its last cycle is
-periodic (:func:`settled_run`, at most :data:`MAX_SETTLE_CYCLES`): every figure judged is a
-periodic cycle's, and a run that does not settle confirms nothing.  A set is confirmed when
-its last cycle is periodic, the run's shares of samples at the
+its shaft) for ``cycles`` cycles, and again with twice the cycles until its last cycle has
+settled (:func:`settled_run`, at most :data:`MAX_SETTLE_CYCLES`) by the simulation's own
+test, the one ``hymac two-input --simulate`` prints
+(:func:`hymac.simulation.two_input_settling.settling_of_runs`: the last crank turn against
+the turns before, recorded at every current-loop sample): every figure judged is a settled
+cycle's, and a run that does not settle confirms nothing.  A set is confirmed when its last
+cycle has settled, the run's shares of samples at the
 current and voltage limits are within ``max_limited_share``, its peak following error on the
 servo crank within ``max_following_error`` (when set;
 :func:`hymac.studies.drive_sizing.confirmation_failures`), the servo fits the machine by the
@@ -74,8 +77,9 @@ __all__ = ["TwoInputDriveSizing", "two_input_parts", "size_two_input_arrangement
 MODEL = "two-input ac (hymac.simulation.two_input_ac): PMSM cascade on crank 2, induction motor on crank 1"
 #: The confirmation's rules, in words.
 CRITERIA = ("simulated in the whole machine's ac model (the entry gives R and L) until its "
-            "last cycle is periodic (kinetic energy changed by at most 1 % of the energy "
-            "turned over; the cycles doubled up to 16): current- and voltage-limited shares <= max_limited_share; peak following error on the "
+            "last cycle has settled by the simulation's test (hymac two-input --simulate's: "
+            "the last crank turn against the turns before; the cycles doubled up to 16): "
+            "current- and voltage-limited shares <= max_limited_share; peak following error on the "
             "servo crank <= max_following_error when set; the servo's rotor fit by the ac "
             "run's rule (its rotor's share of the simulated peak torque, the mean "
             "load/rotor inertia ratio: hymac two-input's servo.rotor_fit warning); both "
@@ -84,7 +88,7 @@ CRITERIA = ("simulated in the whole machine's ac model (the entry gives R and L)
             "max_speed_fluctuation")
 #: Most cycles a confirmation run starts with (``--cycles``).
 MAX_SIZING_CYCLES = 10
-#: Most cycles a confirmation run is extended to until its last cycle is periodic
+#: Most cycles a confirmation run is extended to until its last cycle has settled
 #: (:func:`settled_run`; the run is made again with twice the cycles each time).
 MAX_SETTLE_CYCLES = 16
 
@@ -204,23 +208,41 @@ def _share(bus_energy) -> float:
     return abs(bus_energy.periodicity_change_J) / max(bus_energy.turnover_J, 1e-300)
 
 
-def settled_run(run, cycles: int):
-    """The first periodic run of ``run(n)`` (a :class:`SimulationResult` of ``n`` cycles)
-    for ``n = cycles, 2 cycles, 4 cycles ...`` up to :data:`MAX_SETTLE_CYCLES`: the last
-    cycle's kinetic energy changed by at most :data:`PERIODIC_SHARE` of the energy turned
-    over (``energy_per_cycle.periodic``), so that its heating and bus figures are a
-    periodic cycle's.  Returns the last run made (periodic, or of MAX_SETTLE_CYCLES cycles
-    and not: the caller says so).
-
-    On the bundled press' ``drawing`` (the three sets walked, 360 points) the share is
-    3.0-3.6 % after 2 cycles, 1.0-1.4 % after 4 and 0.6-0.7 % after 8: the induction motor
-    on the mains takes some cycles to settle its slip."""
+def settled_run(run, cycles: int, settle):
+    """The first settled run of ``run(n)`` (a :class:`SimulationResult` of ``n`` cycles)
+    for ``n = cycles, 2 cycles, 4 cycles ...`` up to :data:`MAX_SETTLE_CYCLES`, judged by
+    the simulation's own settling test, ``settle(n)`` (a
+    :class:`~hymac.simulation.two_input_settling.Settling`: the last crank turn against
+    the turns before, at every current-loop sample, as ``hymac two-input --simulate``
+    judges its runs; a run of one cycle is not compared and is extended).  Returns ``(sim,
+    settling)`` of the last run made (settled, or of MAX_SETTLE_CYCLES cycles and not: the
+    caller says so)."""
     n = cycles
     while True:
-        sim = run(n)
-        if sim.energy_per_cycle.periodic or n >= MAX_SETTLE_CYCLES:
-            return sim
+        sim, s = run(n), settle(n)
+        if s.settled or n >= MAX_SETTLE_CYCLES:
+            return sim, s
         n = min(2 * n, MAX_SETTLE_CYCLES)
+
+
+def _settle(machine, analysis, simulate):
+    """``settle(n)`` for :func:`settled_run`: the
+    :func:`~hymac.simulation.two_input_settling.settling_of_runs` of ``simulate(c,
+    samples)``'s runs recorded at every current-loop sample (memoised over the doublings)."""
+    from hymac.simulation.two_input import MAX_CYCLES
+    from hymac.simulation.two_input_machine import EVERY_STEP_SAMPLES
+    from hymac.simulation.two_input_settling import settling_of_runs
+
+    runs = {}
+
+    def every(c):
+        if c not in runs:
+            runs[c] = simulate(c, EVERY_STEP_SAMPLES)
+        return runs[c]
+
+    def settle(n):
+        return settling_of_runs(every, n, analysis, float(analysis.motion.q1[0]), MAX_CYCLES)
+    return settle
 
 
 def _constant_drive(fixed, cat: DriveCatalogue, rules: DriveSizingRules):
@@ -285,15 +307,19 @@ def _ac_walk(machine, analysis, fixed, cat, rules, cycles, bus, runs_out: dict, 
             runs_out["runs"] += 1
             motor = dataclasses.replace(entry.motor, name=entry.name)
 
-            def run(n):
+            def simulate(n, samples, bound=True):
                 return simulate_two_input_ac(
                     machine, analysis, ServoDrive("cascade", entry.name), cd,
                     servo_motor=motor, induction_motor=dataclasses.replace(ind.motor,
                                                                            name=ind.name),
                     servo_thermal=entry.thermal, constant_thermal=ind.thermal,
-                    cycles=n, samples=max(16, min(len(analysis.t), 2000)), bus=bus)
+                    cycles=n, samples=samples, bus=bus, energy_bound=bound)
+
+            def run(n):
+                return simulate(n, max(16, min(len(analysis.t), 2000)))
             try:
-                sim = settled_run(run, cycles)
+                sim, settling = settled_run(run, cycles, _settle(
+                    machine, analysis, lambda c, samples: simulate(c, samples, False)))
             except InputError as exc:
                 attempts.append({**rec, "result": f"not confirmed: the ac simulation failed "
                                  f"({exc})"})
@@ -322,14 +348,11 @@ def _ac_walk(machine, analysis, fixed, cat, rules, cycles, bus, runs_out: dict, 
             if mismatch is not None:        # the two-input run's rotor-fit rule, one rule
                 fails.append(mismatch)
             be = sim.energy_per_cycle
-            rec.update(cycles=int(sim.cycles), periodic=bool(be.periodic),
-                       kinetic_change_share=_share(be))
-            if not be.periodic:
-                fails.append(f"the last of {sim.cycles} cycles is not yet periodic (kinetic "
-                             f"energy changed by {be.periodicity_change_J:.3g} J over "
-                             f"{be.periodicity_basis} against "
-                             f"{be.turnover_J:.3g} J turned over, limit "
-                             f"{PERIODIC_SHARE * 100:g} %): its heating figures are a "
+            rec.update(cycles=int(sim.cycles), periodic=bool(settling.settled),
+                       kinetic_change_share=_share(be), settling=settling.text())
+            if not settling.settled:
+                fails.append(f"the last of {sim.cycles} cycles has not settled (the "
+                             f"simulation's test: {settling.text()}): its figures are a "
                              "transient's")
             const_fails = []
             use = {"current limit": _use(rec["current_limited_share"],
@@ -373,7 +396,7 @@ def _ac_walk(machine, analysis, fixed, cat, rules, cycles, bus, runs_out: dict, 
                              else "confirmed")
             attempts.append(rec)
             if not all_fails:
-                runs_out["sim"] = sim
+                runs_out["sim"], runs_out["settling"] = sim, settling
                 return tuple(attempts), (m, g), None, {}
             if const_fails:
                 # the constant-speed side's own limits: the next pick, this servo set again
@@ -522,7 +545,8 @@ class TwoInputDriveSizing:
                     "following_error_rad": {"max": d["servo"]["closed_loop"][
                         "following_error_crank_rad"]},
                     "verdict": "confirmed", "model": MODEL, "cycles": int(sim.cycles),
-                    "periodic": bool(sim.energy_per_cycle.periodic),
+                    "periodic": bool(walk["settling"].settled),
+                    "settling": walk["settling"].to_dict(),
                     "kinetic_change_share": _share(sim.energy_per_cycle),
                     "walk": {"sets_simulated_on_shaft": 0, "machine_runs": int(walk["runs"]),
                              "max_confirmation_runs": self.rules.max_confirmation_runs}}

@@ -148,9 +148,10 @@ def _lines(summary: dict) -> list:
             temps = ", ".join(f"{side} winding {h['winding_steady_degC']:.1f} degC (limit "
                               f"{h['limit_degC']:.0f})" for side, h in th.items()
                               if isinstance(h, dict) and h["winding_steady_degC"] is not None)
+            turns = mc["settling"]["cycles_compared"]
             out.append(f"{name:12} confirmed in the ac simulation (last of {mc['cycles']} "
-                       f"cycles, periodic: kinetic energy change "
-                       f"{mc['kinetic_change_share'] * 100:.2g} % of the turnover): following "
+                       f"cycles, settled by two-input's test: crank turn {turns[-1]} against "
+                       f"turn {turns[0]}): following "
                        f"error {mc['following_error_rad']['max']:.3g} rad on the servo crank, "
                        f"output error {sim['output_error_m']['max'] * 1e3:.3g} mm, speed "
                        f"fluctuation (ac run) {sim['constant_speed_fluctuation'] * 100:.4g} %; "

@@ -387,8 +387,9 @@ def two_input_sizing_report(result, summary: dict, pngs=(), reproduce: str = "",
              Column("speed fluctuation (static estimate)", "%"),
              Column("cycles run", "-")], chosen_rows,
             note="The figures of the confirming ac run (" + MODEL + "), its last cycle, "
-                 "periodic (its kinetic energy changed by at most 1 % of the energy turned "
-                 "over; the run is made again with twice the cycles until it is, up to 16), "
+                 "settled by the simulation's test (hymac two-input --simulate's: the last "
+                 "crank turn against the turns before, at every current-loop sample; the run "
+                 "is made again with twice the cycles until it is, up to 16), "
                  "its windings in the thermal steady state of repeated cycles of it. The "
                  "static estimate of the speed fluctuation is the selection's (the induction "
                  "motor's slip model with the crank's torque), beside the run's."),)),
