@@ -60,9 +60,6 @@ import numpy as np
 from hymac.drives.drive_catalogue import DriveCatalogue
 from hymac.drives.machine_drives import ConstantDrive, ServoDrive
 from hymac.errors import InputError
-#: The periodic cycle's limit (one rule: :data:`hymac.simulation.drive_energy.PERIODIC_SHARE`,
-#: :attr:`~hymac.simulation.drive_energy.DriveEnergy.periodic`).
-from hymac.simulation.drive_energy import PERIODIC_SHARE
 from hymac.studies.drive_sizing import (DriveSizingRules, arrangement_summary,
                                         confirmation_failures, constant_order, fixed_parts,
                                         servo_load, size_with_parts, skip_unconfirmable,
@@ -70,7 +67,7 @@ from hymac.studies.drive_sizing import (DriveSizingRules, arrangement_summary,
 
 __all__ = ["TwoInputDriveSizing", "two_input_parts", "size_two_input_arrangement",
            "size_two_input_drives", "check_rules", "MODEL", "CRITERIA", "MAX_SIZING_CYCLES",
-           "RULE_BOUNDS", "MAX_FLYWHEEL", "MAX_SETTLE_CYCLES", "PERIODIC_SHARE",
+           "RULE_BOUNDS", "MAX_FLYWHEEL", "MAX_SETTLE_CYCLES",
            "settled_run", "constant_shaft_text"]
 
 #: What the confirmation runs.
