@@ -272,42 +272,84 @@ def test_every_number_of_the_rules_is_bounded(press, catalogue):
         assert e.value.field == field and "must be at most" in e.value.constraint
 
 
-def test_a_constant_side_the_simulation_refuses_takes_the_next_pick(catalogue):
-    # the five-bar's path: crank 1's mean torque is nearly zero (slightly generating), so
-    # the belt ratio puts every induction motor on the mains at its synchronous speed, where
-    # it would not motor: no servo set mends that, so the walk takes the next passing
-    # induction motor (cheapest first; a refused motor's other flywheels passed over: the
-    # belt ratio is the motor's) with the same servo set, one run each, until the budget;
-    # on an inverter the speed loop holds it and the first set is confirmed
+def test_a_net_generating_constant_side_runs_above_synchronous_speed(catalogue):
+    # the five-bar's path: crank 1's mean torque is slightly generating (the linkage gives
+    # the motor ~0.1 W), so the belt ratio puts the induction motor's steady speed just above
+    # its synchronous speed, where on the mains it runs as a generator (negative slip, the
+    # odd Kloss curve): the ac model accepts it, and the cheapest pick is confirmed with the
+    # first servo set, the mean motor speed simulated above synchronous (before, every motor
+    # was refused as "would not motor" and the walk ended unconfirmed)
     from pathlib import Path
     from hymac.config_two_input import load_two_input
-    from hymac.studies.drive_sizing import constant_order
     mach = load_two_input(Path(__file__).resolve().parents[2] / "examples" / "five-bar-path.toml")
-    rules = dataclasses.replace(RULES, max_confirmation_runs=3)
-    mains = size_two_input_drives(mach, catalogue, None, rules, 64)
+    mains = size_two_input_drives(mach, catalogue, None, RULES, 64)
     (name,) = mains.sizings
     s, walk = mains.sizings[name], mains.walks[name]
-    assert not mains.confirmed(name) and walk["runs"] == 3
-    assert "synchronous speed" in walk["constant_failed"]
-    cat = dataclasses.replace(catalogue, gearboxes=())
-    order = constant_order(cat, s.constant, rules)
-    firsts = [p for k, p in enumerate(order) if p[0] not in {q[0] for q in order[:k]}]
-    want = [f"{cat.inductions[i].name}, flywheel {s.constant.flywheels[f]:g} kg m^2"
-            for i, f in firsts[:3]]
-    assert len({w.split(",")[0] for w in want}) == 3      # three motors
-    assert [t["constant"] for t in walk["constant_tried"]] == want
-    assert all("synchronous speed" in t["result"] for t in walk["constant_tried"])
-    # the same servo set each time (rank 1), each with its own constant-speed pick
-    ran = [a for a in s.servo.attempts if a["result"].startswith("not confirmed")]
-    assert [a["rank"] for a in ran] == [1, 1, 1] and [a["constant"] for a in ran] == want
-    assert s.constant.chosen == firsts[2]           # the sizing reports the last pick
-    summ = mains.summary()["motions"][name]["arrangements"]["hybrid"]
-    assert summ["machine_closed_loop"]["not_run"].startswith(
-        "the constant-speed side fails in the ac simulation (3 induction motor x flywheel "
-        "picks tried")
-    inv = size_two_input_drives(mach, catalogue, None, dataclasses.replace(
-        RULES, supply="inverter"), 64)
-    assert inv.confirmed(name) and inv.walks[name]["constant_tried"] == []
+    assert mains.confirmed(name) and walk["constant_tried"] == [] and walk["runs"] == 1
+    assert float(np.mean(mains.analyses[name].torques.tau1)) < 0     # net generating
+    i, _ = s.constant.chosen
+    ind = catalogue.inductions[i].motor
+    assert s.constant.belt_ratio[i] * s.constant.speed > ind.synchronous_speed
+    sim = walk["sim"]
+    wm = sim.reductions[0] * np.asarray(sim.w1, float)
+    assert np.mean(wm) > ind.synchronous_speed
+    assert float(np.mean(sim.motor_torque)) < 0           # generating on the mains
+
+
+def test_the_mains_slip_takes_the_sign_of_the_mean_torque():
+    # the design speed's slip must lie on the stable branch |s| < s_k, on the side of the
+    # synchronous speed the mean torque puts the steady speed (odd Kloss curve)
+    from hymac.drives.induction import InductionMotor
+    from hymac.errors import InputError
+    from hymac.simulation.two_input_ac import default_gear_ratio, mains_slip_check
+    m = InductionMotor(1500.0, 2 * np.pi * 1440 / 60, 9.95, 2, 50.0, 3.4, 0.8, 0.85, 2.5,
+                       0.004, name="m")
+    ws, sk = m.synchronous_speed, m.breakdown_slip
+    assert mains_slip_check(m, 1.0, ws * (1 - 0.5 * sk), 3.0) == pytest.approx(0.5 * sk)
+    assert mains_slip_check(m, 1.0, ws * (1 + 0.5 * sk), -3.0) == pytest.approx(-0.5 * sk)
+    assert mains_slip_check(m, 1.0, ws, 0.0) == 0.0
+    for wm, t, field, words in ((ws * (1 + 1e-6), 3.0, "constant_drive.gear_ratio",
+                                 "would not motor"),
+                                (ws * (1 - 1e-6), -3.0, "constant_drive.gear_ratio",
+                                 "as a generator"),
+                                (ws * (1 - 1.01 * sk), 3.0, "constant_drive.gear_ratio",
+                                 "breakdown slip"),
+                                (ws * (1 - 0.5 * sk), 1.01 * m.breakdown_torque,
+                                 "constant_drive.motor", "no steady speed")):
+        with pytest.raises(InputError) as e:
+            mains_slip_check(m, 1.0, wm, t)
+        assert e.value.field == field and words in e.value.constraint
+    # the default ratio: the rated slip, mirrored for a generating mean load on the mains
+    c = {"w_nom": 15.0, "t1_mean": 2.0}
+    assert default_gear_ratio(m, c) == pytest.approx(m.rated_speed / 15.0)
+    gen = default_gear_ratio(m, {**c, "t1_mean": -2.0})
+    assert 1 - gen * 15.0 / ws == pytest.approx(-m.rated_slip)
+    assert default_gear_ratio(m, {**c, "t1_mean": -2.0}, "inverter") == \
+        pytest.approx(m.rated_speed / 15.0)
+
+
+def test_a_walk_whose_every_pick_fails_chooses_none(press, catalogue, monkeypatch, validator):
+    # every constant-speed pick refused by the ac run's set-up: the summary's and the
+    # printed line's constant-speed choice is none, with the reason -- not the last pick
+    # tried presented as the choice
+    import hymac.simulation.two_input_ac as ac
+    from hymac.errors import InputError
+    from hymac.studies.two_input_drive_sizing_cli import _lines
+
+    def refusing(machine, analysis, sd, cd, **kw):
+        raise InputError("constant_drive.motor", cd.motor, "refused by the test")
+
+    monkeypatch.setattr(ac, "simulate_two_input_ac", refusing)
+    rules = dataclasses.replace(RULES, max_confirmation_runs=2)
+    r = size_two_input_drives(press, catalogue, ["dwell_press"], rules, 16)
+    assert not r.confirmed("dwell_press")
+    summ = r.summary()
+    cs = summ["motions"]["dwell_press"]["arrangements"]["hybrid"]["constant_speed_motor"]
+    assert cs["chosen"] is None and "refused by the test" in cs["not_chosen"]
+    assert cs["not_chosen"].startswith("the constant-speed side fails in the ac simulation")
+    lines = [x for x in _lines(summ) if " constant  " in x]
+    assert len(lines) == 1 and "NONE chosen" in lines[0]
+    validator.validate(json.loads(json.dumps(summ)))
 
 
 def test_the_walk_goes_on_to_the_next_constant_speed_pick_and_confirms(press, catalogue,
@@ -331,7 +373,8 @@ def test_the_walk_goes_on_to_the_next_constant_speed_pick_and_confirms(press, ca
     monkeypatch.setattr(ac, "simulate_two_input_ac", refusing)
     r = size_two_input_drives(press, catalogue, ["dwell_press"], RULES, 64)
     s, walk = r.sizings["dwell_press"], r.walks["dwell_press"]
-    assert r.confirmed("dwell_press") and walk["runs"] == 2 and "constant_failed" not in walk
+    assert r.confirmed("dwell_press") and "constant_failed" not in walk
+    assert walk["runs"] == len(s.servo.attempts)         # the refused one, then the walk
     cat = dataclasses.replace(catalogue, gearboxes=())
     order = constant_order(cat, s.constant, RULES)
     # refused at its set-up: the motor is passed over with its other flywheels
@@ -341,9 +384,14 @@ def test_the_walk_goes_on_to_the_next_constant_speed_pick_and_confirms(press, ca
     assert s.constant.chosen == (i1, f1)
     assert [t["constant"] for t in walk["constant_tried"]] == [
         f"{cat.inductions[i0].name}, flywheel {s.constant.flywheels[f0]:g} kg m^2"]
-    a0, a1 = s.servo.attempts
+    a0, a1, *more = s.servo.attempts
     assert a0["rank"] == a1["rank"] == 1 and "refused by the test" in a0["result"]
-    assert a1["result"] == "confirmed"
+    # the same servo set with the next pick, then (a servo's own failure: the rotor-fit
+    # rule, say) the next sets with that pick, until one is confirmed
+    *failed, last = [a1, *more]
+    assert last["result"] == "confirmed"
+    assert all(a["result"].startswith("not confirmed") and "refused" not in a["result"]
+               and a["constant"] == a1["constant"] for a in failed)
     assert walk["sim"].drives["constant_speed_motor"]["motor"] == cat.inductions[i1].name
     # the constant side's power and heating are the new pick's (with_constant recomputes
     # them): the same as the first pick's parts moved on to it
@@ -356,6 +404,57 @@ def test_the_walk_goes_on_to_the_next_constant_speed_pick_and_confirms(press, ca
     summ = r.summary()["motions"]["dwell_press"]["arrangements"]["hybrid"]
     assert summ["constant_speed_motor"]["chosen"]["flywheel_kg_m2"] == s.constant.flywheels[f1]
     assert summ["machine_closed_loop"]["verdict"] == "confirmed"
+
+
+def test_the_choice_passes_the_two_input_runs_rotor_fit_rule(sized):
+    # one rule: a set whose simulated rotor takes more than ROTOR_SHARE_LIMIT of the peak
+    # torque (what `hymac two-input` warns of as "mismatched to the machine") is not
+    # confirmed; the confirming run carries no such warning
+    from hymac.simulation.two_input_ac import ROTOR_FIT_RULE, ROTOR_SHARE_LIMIT, rotor_mismatch
+    judged = over = 0
+    for name, walk in sized.walks.items():
+        for a in sized.sizings[name].servo.attempts:
+            if "rotor_torque_share" not in a:
+                continue
+            judged += 1
+            if a["rotor_torque_share"] > ROTOR_SHARE_LIMIT:
+                over += 1
+                assert a["result"].startswith("not confirmed")
+                assert "mismatched to the machine" in a["result"]
+        sim = walk.get("sim")
+        if sim is not None:
+            sv = sim.drives["servo"]
+            assert sv["rotor_fit"]["rotor_torque_share"] <= ROTOR_SHARE_LIMIT
+            assert rotor_mismatch(sv["motor"], sv["rotor_fit"]) is None
+            assert ROTOR_FIT_RULE not in {getattr(w, "rule", None) for w in sim.warnings}
+    assert judged and over and sized.confirmed("dwell_press")
+
+
+def test_the_constant_side_is_stated_as_simulated(sized, catalogue):
+    # the ac run carries the analysis' flywheel and the [constant_speed_drive] inertia at the
+    # machine's reduction besides the induction motor and its flywheel at the belt ratio:
+    # summary.json, the printed line and the report's table say so (not "flywheel 0" alone),
+    # and the crank inertia they add up to is the run's
+    from hymac.studies.two_input_drive_sizing_cli import _lines
+    summ = sized.summary()
+    lines = _lines(summ)
+    for name, walk in sized.walks.items():
+        cs = summ["motions"][name]["arrangements"]["hybrid"]["constant_speed_motor"]
+        shaft = cs["machine_shaft"]
+        a, drive = sized.analyses[name], sized.machine.constant_speed_drive
+        assert shaft["flywheel_kg_m2"] == a.flywheel["inertia_kg_m2"] > 0
+        assert shaft["reduction"] == drive.reduction
+        line = next(x for x in lines if x.startswith(f"{name:12} constant"))
+        assert f"the analysis' flywheel {shaft['flywheel_kg_m2']:.4g} kg m^2" in line
+        assert f"replaces [constant_speed_drive].reduction {drive.reduction:g}" in line
+        sim = walk.get("sim")
+        if sim is None:
+            continue
+        c = cs["chosen"]
+        ind = next(e for e in catalogue.inductions if e.name == c["motor"]).motor
+        assert sim.inertias[0] == pytest.approx(
+            shaft["inertia_on_crank_kg_m2"]
+            + c["belt_ratio"] ** 2 * (ind.inertia + c["flywheel_kg_m2"]), rel=1e-12)
 
 
 def test_the_walk_names_the_limit_that_binds(sized):
@@ -411,8 +510,12 @@ def test_a_constant_speed_limit_broken_in_the_run_takes_the_next_pair(press, cat
     real = ac.simulate_two_input_ac
     seen = []
 
+    from hymac.simulation.two_input_machine import EVERY_STEP_SAMPLES
+
     def fluctuating(machine, analysis, sd, cd, **kw):
         sim = real(machine, analysis, sd, cd, **kw)
+        if kw.get("samples") == EVERY_STEP_SAMPLES:
+            return sim                     # the settling test's records
         seen.append((cd.motor, cd.flywheel))
         return dataclasses.replace(sim, speed_fluctuation=0.5) if len(seen) == 1 else sim
 
@@ -421,10 +524,15 @@ def test_a_constant_speed_limit_broken_in_the_run_takes_the_next_pair(press, cat
     s, walk = r.sizings["dwell_press"], r.walks["dwell_press"]
     cat = dataclasses.replace(catalogue, gearboxes=())
     order = constant_order(cat, s.constant, RULES)
-    assert r.confirmed("dwell_press") and walk["runs"] == 2 and s.constant.chosen == order[1]
-    assert seen == [(cat.inductions[i].name, s.constant.flywheels[f]) for i, f in order[:2]]
-    a0, a1 = s.servo.attempts
+    assert r.confirmed("dwell_press") and s.constant.chosen == order[1]
+    assert walk["runs"] == len(seen) == len(s.servo.attempts)
+    # the first pair, then the next with the same servo set and every further set (the
+    # rotor-fit rule may refuse the first set) with it
+    names = [(cat.inductions[i].name, s.constant.flywheels[f]) for i, f in order[:2]]
+    assert seen[:2] == names and set(seen[1:]) == {names[1]}
+    a0, a1, *_ = s.servo.attempts
     assert a0["rank"] == a1["rank"] == 1 and "speed fluctuation 50 %" in a0["result"]
+    assert s.servo.attempts[-1]["result"] == "confirmed"
     assert a0["binding_limit"] == "speed fluctuation" and a0["binding_use"] == pytest.approx(
         0.5 / RULES.max_speed_fluctuation)
     assert "speed fluctuation" in walk["constant_tried"][0]["result"]
@@ -438,82 +546,74 @@ def test_a_limit_use_against_a_rule_of_zero():
     assert _use(0.001, 0.0) == float("inf")
 
 
-class _Energy:
-    """A run's last-cycle energy with the figures :func:`settled_run` reads."""
-
-    def __init__(self, change, turnover=100.0):
-        self.kinetic_change_J, self.turnover_J = change, turnover
-        self.periodicity_change_J = change          # over one cycle of the machine
-        self.periodic = abs(change) <= 0.01 * turnover
-
-
-def test_a_run_is_extended_until_its_last_cycle_is_periodic():
-    # audit11 #6: the cycles doubled from the first run's until the share of the kinetic
-    # energy's change is within 1 %, at most MAX_SETTLE_CYCLES; a run that never settles
-    # is returned as the last made (of MAX_SETTLE_CYCLES cycles), for the caller to refuse
+def test_a_run_is_extended_until_its_last_cycle_has_settled():
+    # the cycles doubled from the first run's until the simulation's settling test says
+    # settled, at most MAX_SETTLE_CYCLES; a run of one cycle (not compared: None) is
+    # extended; a run that never settles is returned as the last made, for the caller
     from types import SimpleNamespace
     from hymac.studies.two_input_drive_sizing import MAX_SETTLE_CYCLES, settled_run
-    made = []
+    made, judged = [], []
 
-    def run(change_at):
+    def run(n):
+        made.append(n)
+        return SimpleNamespace(cycles=n)
+
+    def settle(when):
         def f(n):
-            made.append(n)
-            return SimpleNamespace(cycles=n, energy_per_cycle=_Energy(change_at(n)))
+            judged.append(n)
+            return SimpleNamespace(settled=None if n == 1 else when(n))
         return f
-    assert settled_run(run(lambda n: 20.0 / n ** 2), 2).cycles == 8 and made == [2, 4, 8]
+    sim, st = settled_run(run, 2, settle(lambda n: n >= 8))
+    assert sim.cycles == 8 and made == judged == [2, 4, 8] and st.settled
+    made.clear(), judged.clear()
+    assert settled_run(run, 1, settle(lambda n: True))[0].cycles == 2 and made == [1, 2]
     made.clear()
-    assert settled_run(run(lambda n: 0.5), 3).cycles == 3 and made == [3]
-    made.clear()
-    sim = settled_run(run(lambda n: -5.0), 3)
-    assert made == [3, 6, 12, MAX_SETTLE_CYCLES] and not sim.energy_per_cycle.periodic
+    sim, st = settled_run(run, 3, settle(lambda n: False))
+    assert made == [3, 6, 12, MAX_SETTLE_CYCLES] and st.settled is False
 
 
-def test_a_set_is_confirmed_only_on_a_periodic_cycle(sized):
-    # audit11 #6: drawing's ac runs are not periodic after the first 2 cycles (kinetic
-    # energy changed by 3.0-3.6 % of the turnover on the audit's 360 points): every run
-    # judged is extended until its last cycle is, and the figures judged are that cycle's
-    from hymac.studies.two_input_drive_sizing import PERIODIC_SHARE, _share
-    for name in ("dwell_press", "drawing"):
-        sim = sized.walks[name]["sim"]
-        be = sim.energy_per_cycle
-        assert be.periodic and _share(be) <= PERIODIC_SHARE
-        assert not any("not yet periodic" in w for w in sim.warnings)
+def test_a_set_is_confirmed_only_on_a_settled_cycle(sized):
+    # the confirming run's last cycle has settled by the simulation's own test (the one
+    # `hymac two-input --simulate` prints), which summary.json carries
+    for name, walk in sized.walks.items():
+        sim = walk.get("sim")
         ran = [a for a in sized.sizings[name].servo.attempts if "cycles" in a]
-        assert ran and all(a["periodic"] for a in ran)
+        assert ran
+        if sim is None:
+            continue
+        st = walk["settling"]
+        assert st.settled is True and st.cycles == sim.cycles and len(st.turns) >= 2
         conf = ran[-1]
         assert conf["result"] == "confirmed" and conf["cycles"] == sim.cycles
+        assert conf["periodic"] is True and conf["settling"] == st.text()
         assert conf["servo_winding_degC"] == sim.heating["servo"].to_dict()[
             "winding_steady_degC"]
         mc = sized.summary()["motions"][name]["arrangements"]["hybrid"]["machine_closed_loop"]
         assert mc["periodic"] is True and mc["cycles"] == sim.cycles
-        assert mc["kinetic_change_share"] == pytest.approx(_share(be), rel=1e-12)
-    assert max(a["cycles"] for a in sized.sizings["drawing"].servo.attempts
-               if "cycles" in a) > 2                      # it did take more cycles
+        assert mc["settling"] == st.to_dict()
 
 
 def test_a_run_that_does_not_settle_confirms_nothing(press, catalogue, monkeypatch):
-    # the ac run's last cycle reported not periodic (injected into the real run's energy):
-    # extended to MAX_SETTLE_CYCLES (here patched to 4) and still not: not confirmed, the
-    # reason named; the summary has no confirmed machine run
-    import hymac.simulation.two_input_ac as ac
+    # the simulation's settling test reporting not settled (patched in its module, which
+    # `hymac two-input --simulate` uses too): extended to MAX_SETTLE_CYCLES (here 4) and
+    # still not: not confirmed, the test's words named; the summary has no confirmed run
+    # (before, the sizing judged by its own kinetic-energy share and confirmed it)
+    import hymac.simulation.two_input_settling as settling
     import hymac.studies.two_input_drive_sizing as tis
-    real = ac.simulate_two_input_ac
     seen = []
 
-    def drifting(machine, analysis, sd, cd, **kw):
-        sim = real(machine, analysis, sd, cd, **kw)
-        seen.append(kw["cycles"])
-        be = sim.energy_per_cycle
-        return dataclasses.replace(sim, energy_per_cycle=dataclasses.replace(
-            be, turn_kinetic_change_J=0.05 * be.turnover_J))   # the figure the rule reads
+    def never(run, cycles, analysis, q1_start, max_cycles):
+        seen.append(cycles)
+        return settling.Settling(int(cycles), False, 0.0, note="patched by the test")
 
-    monkeypatch.setattr(ac, "simulate_two_input_ac", drifting)
+    monkeypatch.setattr(settling, "settling_of_runs", never)
     monkeypatch.setattr(tis, "MAX_SETTLE_CYCLES", 4)
     rules = dataclasses.replace(RULES, max_confirmation_runs=1)
     r = size_two_input_drives(press, catalogue, ["dwell_press"], rules, 32)
     assert seen == [2, 4] and not r.confirmed("dwell_press")
     (a,) = [a for a in r.sizings["dwell_press"].servo.attempts if "cycles" in a]
     assert a["periodic"] is False and a["cycles"] == 4
-    assert "the last of 4 cycles is not yet periodic" in a["result"]
+    assert "the last of 4 cycles has not settled" in a["result"]
+    assert "patched by the test" in a["result"]
     summ = r.summary()["motions"]["dwell_press"]
     assert "not_run" in summ["arrangements"]["hybrid"]["machine_closed_loop"]

@@ -110,6 +110,7 @@ def _rules(args):
 
 
 def _lines(summary: dict) -> list:
+    from hymac.studies.two_input_drive_sizing import constant_shaft_text
     out = []
     for name, m in summary["motions"].items():
         d = m["arrangements"]["hybrid"]
@@ -122,11 +123,13 @@ def _lines(summary: dict) -> list:
                    f"margin {c['margins'][least]:.3g}, rule {c['required_margins'][least]:.3g})")
         k = d.get("constant_speed_motor", {})
         kk = "chosen" if "chosen" in k else "closest (none passes)"
-        if kk in k:
+        if kk in k and k[kk] is None:
+            out.append(f"{name:12} constant  NONE chosen: {k['not_chosen']}")
+        elif kk in k:
             c = k[kk]
             out.append(f"{name:12} constant  {'' if kk == 'chosen' else 'NONE passes; closest '}"
-                       f"{c['motor']}, flywheel {c['flywheel_kg_m2']:g} kg m^2, belt "
-                       f"{c['belt_ratio']:.4g}, speed fluctuation (static estimate, slip model) "
+                       f"{c['motor']}, {constant_shaft_text(c, k.get('machine_shaft'))}, "
+                       "speed fluctuation (static estimate, slip model) "
                        f"{c['figures']['fluctuation'] * 100:.2g} %")
         conf = s.get("confirmation")
         if conf:
@@ -145,9 +148,10 @@ def _lines(summary: dict) -> list:
             temps = ", ".join(f"{side} winding {h['winding_steady_degC']:.1f} degC (limit "
                               f"{h['limit_degC']:.0f})" for side, h in th.items()
                               if isinstance(h, dict) and h["winding_steady_degC"] is not None)
+            turns = mc["settling"]["cycles_compared"]
             out.append(f"{name:12} confirmed in the ac simulation (last of {mc['cycles']} "
-                       f"cycles, periodic: kinetic energy change "
-                       f"{mc['kinetic_change_share'] * 100:.2g} % of the turnover): following "
+                       f"cycles, settled by two-input's test: crank turn {turns[-1]} against "
+                       f"turn {turns[0]}): following "
                        f"error {mc['following_error_rad']['max']:.3g} rad on the servo crank, "
                        f"output error {sim['output_error_m']['max'] * 1e3:.3g} mm, speed "
                        f"fluctuation (ac run) {sim['constant_speed_fluctuation'] * 100:.4g} %; "

@@ -166,13 +166,15 @@ def torque_speed_figure(result, motion: str):
         ax2.plot(w_i * RPM, t_i, "k-", lw=0.9, label=lab)
         span = max(float(np.ptp(w_i)), im.rated_slip * im.synchronous_speed)
         ax2.set_xlim((min(float(w_i.min()), im.rated_speed) - 0.6 * span) * RPM,
-                     im.synchronous_speed * 1.005 * RPM)
+                     max(im.synchronous_speed * 1.005, float(w_i.max()) + 0.1 * span) * RPM)
+        # (a net-generating crank runs the motor above its synchronous speed)
         ax2.set_ylim(min(0.0, 1.15 * float(t_i.min())), 1.1 * im.breakdown_torque)
         ax2.set_xlabel("motor speed [rpm]")
         ax2.set_ylabel("electromagnetic torque [N m]")
         fl, how = ((sim.speed_fluctuation, "ac run") if sim is not None else
                    (k.figures["fluctuation"][i, f], "static estimate"))
-        ax2.set_title(f"constant speed: {ind.name}, flywheel {k.flywheels[f]:g} kg m^2,\n"
+        ax2.set_title(f"constant speed: {ind.name}, flywheel {k.flywheels[f]:g} kg m^2 on "
+                      "the motor,\n"
                       f"belt {k.belt_ratio[i]:.4g}, speed fluctuation ({how}) "
                       f"{fl * 100:.4g} %", fontsize=9)
         ax2.grid(alpha=0.3)
@@ -291,7 +293,7 @@ def two_input_sizing_report(result, summary: dict, pngs=(), reproduce: str = "",
     (:class:`hymac.pages.DataFile`)."""
     from hymac.pages import (Column, Figure, Finding, Paragraph, Report, Section, Table,
                              Verdict, skipped_figures_note)
-    from hymac.studies.two_input_drive_sizing import CRITERIA, MODEL
+    from hymac.studies.two_input_drive_sizing import CRITERIA, MODEL, constant_shaft_text
 
     r = result.rules
     req_rows, walk_sections, chosen_rows, notes, missing = [], [], [], [], []
@@ -302,6 +304,8 @@ def two_input_sizing_report(result, summary: dict, pngs=(), reproduce: str = "",
         key = "chosen" if "chosen" in sv else "closest (none passes)"
         c = sv[key]
         kk = "chosen" if "chosen" in k else "closest (none passes)"
+        if k.get(kk, False) is None:
+            kk = None                      # every pick tried failed in the ac run
         mc = d.get("machine_closed_loop", {})
         sim = m.get("simulation", {})
         th = sim.get("thermal", {})
@@ -311,9 +315,11 @@ def two_input_sizing_report(result, summary: dict, pngs=(), reproduce: str = "",
         chosen_rows.append([
             name, "confirmed" if confirmed else "NOT confirmed", c["motor"],
             f"{sv['passing']} of {sv['combinations']}",
-            f"{k[kk]['motor']}, flywheel {k[kk]['flywheel_kg_m2']:g} kg m²"
+            f"{k[kk]['motor']}, "
+            + constant_shaft_text(k[kk], k.get("machine_shaft")).replace("kg m^2", "kg m²")
             + (" (the last tried)" if not confirmed and _tried(result, name) else "")
-            if kk in k else "none",
+            if kk in k else "none chosen (every pick tried failed in the ac run)"
+            if kk is None else "none",
             k[kk]["belt_ratio"] if kk in k else None,
             _steady(th, "servo"), _steady(th, "constant"),
             mc.get("following_error_rad", {}).get("max"),
@@ -381,8 +387,9 @@ def two_input_sizing_report(result, summary: dict, pngs=(), reproduce: str = "",
              Column("speed fluctuation (static estimate)", "%"),
              Column("cycles run", "-")], chosen_rows,
             note="The figures of the confirming ac run (" + MODEL + "), its last cycle, "
-                 "periodic (its kinetic energy changed by at most 1 % of the energy turned "
-                 "over; the run is made again with twice the cycles until it is, up to 16), "
+                 "settled by the simulation's test (hymac two-input --simulate's: the last "
+                 "crank turn against the turns before, at every current-loop sample; the run "
+                 "is made again with twice the cycles until it is, up to 16), "
                  "its windings in the thermal steady state of repeated cycles of it. The "
                  "static estimate of the speed fluctuation is the selection's (the induction "
                  "motor's slip model with the crank's torque), beside the run's."),)),
