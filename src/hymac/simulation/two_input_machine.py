@@ -324,7 +324,7 @@ def run_machine(machine, analysis, plan: RunPlan):
     """
     from hymac.simulation.two_input import MAX_CYCLES, simulate_two_input
     from hymac.simulation.two_input_integrals import last_turn_integrals
-    from hymac.simulation.two_input_peaks import last_turn_peaks
+    from hymac.simulation.two_input_peaks import last_turn_peaks, last_turn_record
     from hymac.simulation.two_input_stroke import checked_run, output_accuracy
 
     # the dc and ac balances' half-step runs are cut at the last crank turn below (_energy)
@@ -369,7 +369,8 @@ def run_machine(machine, analysis, plan: RunPlan):
         out = turn_rotor_fit(out, peaks, run, analysis.linkage)
     # the load's engagement with the load's work over the balance's span (the turn's)
     out = _energy(out, run, ig, lambda: _simulate(machine, analysis, plan, plan.cycles))
-    return _load_engaged(machine, analysis, out)
+    return _load_engaged(machine, analysis, out, lambda: last_turn_record(
+        run, plan.cycles, q1_start, MAX_CYCLES))
 
 
 def _energy(sim, run, integrals, bounded):
@@ -405,16 +406,20 @@ def _energy(sim, run, integrals, bounded):
     return sim
 
 
-def _load_engaged(machine, analysis, out):
+def _load_engaged(machine, analysis, out, last_turn=None):
     """``out`` with the warnings of a process load engaged where the design has it
     released, or released where the design has it engaged
     (:func:`~hymac.simulation.two_input_load_engaged.engaged_warning`; the motion's spec
-    from ``machine.motions``, none for a path)."""
+    from ``machine.motions``, none for a path), at the crank's phase over the last crank
+    turn ``last_turn()`` (:func:`~hymac.simulation.two_input_peaks.last_turn_record`;
+    None, or no whole turn: over the run's last cycle)."""
     spec = (getattr(machine, "motions", None) or {}).get(getattr(analysis, "name", None))
     if spec is None or getattr(spec, "load", None) is None:
         return out
-    from hymac.simulation.two_input_load_engaged import engaged_warning
-    warn = engaged_warning(out, analysis, spec)
+    from hymac.simulation.two_input_load_engaged import engaged_warning, turn_record
+    found = None if last_turn is None else last_turn()
+    warn = engaged_warning(out, analysis, spec,
+                           None if found is None else turn_record(found))
     return replace(out, warnings=tuple(out.warnings) + warn) if warn else out
 
 
