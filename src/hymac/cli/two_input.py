@@ -245,6 +245,7 @@ def main_from_args(args) -> int:
     """Run ``hymac two-input``; returns 0, or 3 when a motion's machine does not repeat its
     cycle (``follows_design`` False: not rated, no flywheel); bad input raises an
     :class:`~hymac.errors.InputError`: the CLI exits 2."""
+    from hymac.results.energy_words import ELECTRICAL, MECHANICAL
     from hymac.simulation.two_input_output import energy_span
     import math
 
@@ -348,12 +349,12 @@ def main_from_args(args) -> int:
               + ("" if sim.integrals is None else
                  f", servo RMS torque {sim.integrals.servo.torque_rms:.4g} N m (+- "
                  f"{sim.integrals.servo.torque_rms_bound:.2g}, crank turn "
-                 f"{sim.integrals.turn} at every step), servo energy "
-                 f"{sim.integrals.servo.energy_motoring:.4g} J motoring / "
+                 f"{sim.integrals.turn} at every step), servo energy, "
+                 f"{MECHANICAL}, {sim.integrals.servo.energy_motoring:.4g} J motoring / "
                  f"{sim.integrals.servo.energy_regenerating:.4g} J regenerated")
               + ("" if sim.model != "ac" else
                  " (the servo's electromagnetic torque k_T i_q; its shaft's less the iron "
-                 "loss)")
+                 f"loss; {ELECTRICAL}: energy_per_cycle, the report's energy per cycle)")
               + ("" if args.kernel_table is None else f"; linkage terms: {sim.terms}")
               + ("" if sim.integrator == "rk4" else
                  f"; integrator {sim.integrator} at tolerance {sim.tolerance:g}, "

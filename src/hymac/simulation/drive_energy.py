@@ -48,11 +48,12 @@ import numpy as np
 from hymac._validate import positive
 from hymac.drives.dc_bus import BusCycle, bus_cycle, bus_flows, recirculated_energy
 from hymac.errors import InputError
+from hymac.results.energy_words import ELECTRICAL, MECHANICAL
 from hymac.simulation import drive_kernel as K
 from hymac.simulation.drive_thermal import stator_side_loss
 
-__all__ = ["BusSpec", "MotorEnergy", "DriveEnergy", "PERIODIC_SHARE", "drive_energy",
-           "energy_columns",
+__all__ = ["BusSpec", "MotorEnergy", "DriveEnergy", "PERIODIC_SHARE", "ENERGIES",
+           "drive_energy", "energy_columns",
            "induction_energy", "rectifier_voltages", "bus_balance"]
 
 
@@ -146,6 +147,12 @@ class MotorEnergy:
                 "constant_mismatch_J": self.mismatch_J,
                 "peak_motoring_W": float(max(np.max(self.power), 0.0)),
                 "peak_regenerating_W": float(max(-np.min(self.power), 0.0))}
+
+
+#: What each energy of a motor in ``energy_per_cycle`` is (its ``energies``).
+ENERGIES = (f"motoring_J, regenerated_J, electrical_J and the peak powers: {ELECTRICAL}, the "
+            f"interval means of the motor's electrical power; mechanical_J: {MECHANICAL}, "
+            "electrical less the losses, the Kt/Ke mismatch and the change of winding energy")
 
 
 #: The periodic state's limit (:attr:`DriveEnergy.periodic`, one rule for every run and
@@ -291,7 +298,7 @@ class DriveEnergy:
              **({"turn_kinetic_change_J": self.turn_kinetic_change_J}
                 if self.turn_kinetic_change_J is not None else {}),
              "closure_J": self.closure_J, "periodic": self.periodic,
-             "turnover_J": self.turnover_J, "notes": list(self.notes)}
+             "turnover_J": self.turnover_J, "energies": ENERGIES, "notes": list(self.notes)}
         if self.shared is not None:
             d["shared_bus"] = {**bus(self.shared, self.rectifier_voltage["shared"],
                                      c * len(self.separate)),

@@ -173,13 +173,19 @@ def drive_tables(drives: dict) -> list:
                                   "scaled with the winding temperature where the network has "
                                   "R(T)); margin = (limit - ambient) / (steady rise) - 1."))
     if energy:
-        content.append(Table(("run", "motor", "model", "supply", Column("motoring", "J"),
-                              Column("regenerated", "J"), Column("mechanical", "J"),
+        from hymac.results.energy_words import ELECTRICAL, MECHANICAL
+        content.append(Table(("run", "motor", "model", "supply",
+                              Column(f"motoring, {ELECTRICAL}", "J"),
+                              Column(f"regenerated, {ELECTRICAL}", "J"),
+                              Column(MECHANICAL, "J"),
                               Column("copper", "J"), Column("iron, rotor, stator", "J"),
                               Column("Kt/Ke mismatch", "J")),
                              energy, title="Energy per cycle of each motor",
-                             note="Electrical power as interval means of the run's energy "
-                                  "quadratures; mechanical = electrical - losses - Kt/Ke "
+                             note="Motoring and regenerated: the electrical energy at the "
+                                  "motor's terminals, its power as interval means of the "
+                                  "run's energy quadratures (a run's printed and summary "
+                                  "servo energy_J is mechanical, at the shaft); "
+                                  "mechanical = electrical - losses - Kt/Ke "
                                   "mismatch - change of winding energy. The mismatch is the "
                                   "power between a PMSM's back-EMF (from its datasheet Ke) and "
                                   "its torque (from its datasheet Kt): not a loss, it changes "

@@ -31,6 +31,7 @@ from typing import NamedTuple
 import numpy as np
 
 from hymac.results.figures import drive_figures
+from hymac.results.energy_words import ELECTRICAL, MECHANICAL
 
 #: The span of a run's energy balance (``energy``) where the balance does not name its own
 #: (``energy["obtained"]``: the ac and dc runs through
@@ -47,9 +48,11 @@ __all__ = ["simulation_columns", "simulation_summary", "sampling_text", "integra
 #: What an ac run's servo torque is (its figures, the CSV column and the printed line): the
 #: PMSM's electromagnetic torque, not its shaft's (:mod:`hymac.simulation.two_input_ac`,
 #: eq. (A1): the shaft carries ``k_T i_q - T_fe``).
-AC_SERVO_TORQUE = ("the ac servo's torque, power and energies: the PMSM's electromagnetic "
-                   "torque k_T i_q (its shaft's is that less the iron-loss torque T_fe; the "
-                   "shaft's work: energy_per_cycle.motors.servo.mechanical_J)")
+AC_SERVO_TORQUE = (f"the ac servo's torque, power and energies, the energies {MECHANICAL}: "
+                   "the PMSM's electromagnetic torque k_T i_q (its shaft's is that less the "
+                   "iron-loss torque T_fe; the shaft's work: "
+                   f"energy_per_cycle.motors.servo.mechanical_J; its energies {ELECTRICAL}: "
+                   "energy_per_cycle.motors.servo.motoring_J, regenerated_J)")
 
 #: What each CSV file of a run holds, by its kind (the name's suffix ``<motion>-<kind>.csv``).
 FILE_CONTENTS = {"simulation": "the closed loop's last simulated cycle, the unit in the "

@@ -244,7 +244,8 @@ def test_stdout_summary_and_report_print_one_rms(tmp_path, capsys):
     line = [x for x in capsys.readouterr().out.splitlines()
             if x.startswith("simulated dwell_press")][0]
     rms = float(re.search(r"servo RMS torque ([\d.]+) N m", line).group(1))
-    mot = float(re.search(r"servo energy ([\d.]+) J motoring", line).group(1))
+    mot = float(re.search(r"servo energy, mechanical \(at the shaft\), ([\d.]+) J motoring",
+                          line).group(1))
     sim = json.loads((out / "summary.json").read_text())["motions"]["dwell_press"]["simulation"]
     servo = sim["servo"]
     assert f"{servo['torque_Nm']['rms']:.4g}" == f"{rms:.4g}"
