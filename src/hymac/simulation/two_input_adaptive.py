@@ -323,22 +323,28 @@ def _dense8(K, y, yn, h, t, t_new, ts, j, out):
 @cached_njit(forceinline=True, **_JIT)
 def _dense5(K, y, h, t, t_new, ts, j, out):
     """As :func:`_dense8` from DOPRI5's free 4th-order dense output (scipy's
-    ``RkDenseOutput``, ``y_old + h Q (x, x^2, x^3, x^4)``)."""
+    ``RkDenseOutput``, ``y_old + h Q (x, x^2, x^3, x^4)`` with ``Q = K^T P``), summed the
+    other way round: ``y_old + h sum_i K_i b_i(x)`` with the stage weights ``b_i(x) =
+    sum_k P_ik x^(k+1)`` at the sample (Horner), once for the four components -- 28 + 28
+    multiply-adds a sample instead of 4 x (28 + 4); the same polynomial, rounded
+    differently (tests: scipy's samples within 1e-10 of each quantity's size)."""
     n_out = ts.shape[0]
     while j < n_out and ts[j] <= t_new:
         x = (ts[j] - t) / h
-        for m in range(4):
-            q0 = 0.0
-            q1 = 0.0
-            q2 = 0.0
-            q3 = 0.0
-            for i in range(NS5 + 1):
-                q0 += K[i, m] * P5[i, 0]
-                q1 += K[i, m] * P5[i, 1]
-                q2 += K[i, m] * P5[i, 2]
-                q3 += K[i, m] * P5[i, 3]
-            x2 = x * x
-            out[j, m] = y[m] + h * (q0 * x + q1 * x2 + q2 * (x2 * x) + q3 * (x2 * x2))
+        a0 = 0.0
+        a1 = 0.0
+        a2 = 0.0
+        a3 = 0.0
+        for i in range(NS5 + 1):
+            b = x * (P5[i, 0] + x * (P5[i, 1] + x * (P5[i, 2] + x * P5[i, 3])))
+            a0 += K[i, 0] * b
+            a1 += K[i, 1] * b
+            a2 += K[i, 2] * b
+            a3 += K[i, 3] * b
+        out[j, 0] = y[0] + h * a0
+        out[j, 1] = y[1] + h * a1
+        out[j, 2] = y[2] + h * a2
+        out[j, 3] = y[3] + h * a3
         j += 1
     return j
 
