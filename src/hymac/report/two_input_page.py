@@ -183,7 +183,8 @@ def simulation_content(s) -> list:
     if acc is not None:
         rows.append(("output error's integration error (step halving)", "mm",
                      acc.bound * 1e3))
-    out = [Table(("simulated (last cycle)", "unit", "value"), rows, title="Closed-loop simulation")]
+    out = [Table(("simulated (the last cycle; each span in the row 'peaks and RMS obtained')",
+                  "unit", "value"), rows, title="Closed-loop simulation")]
     if s.energy is not None:
         g = s.energy
         ac = s.model == "ac"
