@@ -160,7 +160,8 @@ def _plan(args, machine):
                         chopper_ratio=args.chopper_ratio)
     except InputError as e:
         if e.field in _MISSING_MOTOR and e.value is None:
-            raise _missing_motor(e.field, args, machine) from None
+            raise _missing_motor(_missing_sides(e.field, args, machine), args,
+                                 machine) from None
         raise _option_error(e, args) from None
 
 
@@ -173,22 +174,43 @@ _MISSING_MOTOR = {"servo_drive": ("--servo-motor", "[servo] motor", "the servo's
                                      "constant")}
 
 
-def _missing_motor(field, args, machine):
-    """The user's error of ``--drive ac`` without a motor for one side: the option or the
-    TOML key to give, with a motor of the bundled catalogue that passes the sizing's
-    static checks on the machine's first motion (none named where the check fails)."""
-    option, key, what, side = _MISSING_MOTOR[field]
+def _missing_sides(field, args, machine) -> list:
+    """The fields of :data:`_MISSING_MOTOR` an ac run lacks: ``field`` (the one
+    :func:`~hymac.simulation.two_input_machine.plan_run` refused first) and, where it is the
+    servo's, the constant-speed side too when neither ``--constant-motor`` nor the TOML's
+    ``[constant_drive]`` names an induction motor (a dc ``[constant_drive]`` needs none)."""
+    if field != "servo_drive" or args.constant_motor:
+        return [field]
+    cd = machine.constant_drive_spec
+    constant_given = cd is not None and (getattr(cd, "kind", None) == "dc"
+                                         or bool(getattr(cd, "motor", None)))
+    return [field] if constant_given else ["servo_drive", "constant_drive"]
+
+
+def _missing_motor(fields, args, machine):
+    """The user's error of ``--drive ac`` without a motor for one side or both (``fields``,
+    keys of :data:`_MISSING_MOTOR`), all named in one message: the option or the TOML key
+    to give, with a motor of the bundled catalogue that passes the sizing's static checks
+    on the machine's first motion (none named where the check fails)."""
     try:
         from hymac.studies.two_input_drive_sizing import suggested_ac_motors
-        console.progress("two-input", args.quiet)("choosing an example motor for the message")
-        name = suggested_ac_motors(machine)[side]
+        console.progress("two-input", args.quiet)("choosing example motors for the message"
+                                                  if len(fields) > 1 else
+                                                  "choosing an example motor for the message")
+        names = suggested_ac_motors(machine)
     except InputError:
-        name = None
-    example = (f'; e.g. {option} "{name}" (of the bundled catalogue, it passes the sizing\'s '
-               "static checks on this machine)" if name else "")
-    return InputError(option, None, f"--drive ac needs {what} by its catalogue name: give "
-                      f"{option} NAME or {key} = NAME in the machine's TOML{example}; "
-                      "`hymac two-input-size` chooses both motors and confirms them in the "
+        names = {}
+    needs = []
+    for field in fields:
+        option, key, what, side = _MISSING_MOTOR[field]
+        name = names.get(side)
+        example = (f' (e.g. {option} "{name}": of the bundled catalogue, it passes the '
+                   "sizing's static checks on this machine)" if name else "")
+        needs.append(f"{what} by its catalogue name: give {option} NAME or {key} = NAME in "
+                     f"the machine's TOML{example}")
+    options = " and ".join(_MISSING_MOTOR[f][0] for f in fields)
+    return InputError(options, None, "--drive ac needs " + "; and ".join(needs) +
+                      "; `hymac two-input-size` chooses both motors and confirms them in the "
                       "ac simulation")
 
 

@@ -38,3 +38,19 @@ def test_the_missing_induction_motor_likewise(tmp_path, capsys):
     assert "ConstantDrive" not in err
     names = {e.name for e in load_drive_catalogue().inductions}
     assert any(f'--constant-motor "{n}"' in err for n in names)
+
+
+def test_both_missing_motors_are_named_in_one_error(tmp_path, capsys):
+    # neither --servo-motor nor --constant-motor (nor TOML tables): one run names both,
+    # each with its suggested catalogue motor (it took two runs, one motor at a time)
+    rc = main(["two-input", str(FIVE_BAR), "--simulate", "2", "--drive", "ac", "-q",
+               "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert rc == 2
+    assert "--servo-motor NAME or [servo] motor = NAME" in err
+    assert "--constant-motor NAME or [constant_drive] motor = NAME" in err
+    from hymac.studies.two_input_drive_sizing import suggested_ac_motors
+    got = suggested_ac_motors(hymac.load_machine(FIVE_BAR))
+    assert f'--servo-motor "{got["servo"]}"' in err
+    assert f'--constant-motor "{got["constant"]}"' in err
+    assert not (tmp_path / "o").exists()
