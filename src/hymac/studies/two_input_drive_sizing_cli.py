@@ -170,16 +170,18 @@ def main_from_args(args) -> int:
     from hymac.studies.two_input_drive_sizing import size_two_input_drives
 
     say = console.progress("two-input-size", args.quiet)
-    machine = load_two_input(args.config)
+    # every option's value first, in well under a second: the machine's and the
+    # catalogue's loading and the analysis (seconds) come after
     parts = [p.strip() for p in str(args.catalogue).split(",") if p.strip()]
     if not 1 <= len(parts) <= 20:
         raise InputError("--catalogue", args.catalogue, "must name 1 to 20 files")
-    cat = load_drive_catalogue(*parts)
     rules = _rules(args)
     if not 1 <= args.cycles <= 10:
         raise InputError("--cycles", args.cycles, "must be a whole number in [1, 10]")
     bus = bus_spec(args)
+    machine = load_two_input(args.config)
     names = motion_selection(machine, args.motion, "--motion")
+    cat = load_drive_catalogue(*parts)
     result = size_two_input_drives(machine, cat, names, rules, args.points, args.cycles, bus,
                                    say)
     out = Path(args.out)
