@@ -11,6 +11,7 @@ from hymac.errors import InputError
 __all__ = ["finite", "positive", "non_negative", "in_open_interval", "in_closed_interval",
            "COUNT_LIMITS", "COMMAND_LIMITS", "MAX_DESIGNS", "count", "file_name",
            "MAX_NAME_LENGTH", "NAME_RULE", "foreign_character", "title", "MAX_TITLE_LENGTH",
+           "TITLE_RULE", "TITLE_REFUSED",
            "NUMBER", "WHOLE", "NUMBER_RULE", "WHOLE_RULE", "number", "bounded", "physical",
            "PHYSICAL_BOUNDS", "REDUCTION_RANGE", "MAX_SHAFT_INERTIA", "MIN_PERIOD",
            "MAX_PERIOD", "MAX_MASS", "MAX_LINK_INERTIA", "MAX_GRAVITY", "MAX_FORCE"]
@@ -226,21 +227,44 @@ MAX_TITLE_LENGTH = 200
 of the report and of the printed tables, one line."""
 
 
+#: Unicode categories a machine's name may not hold (:func:`title`), with what they are:
+#: control characters (C0, DEL, C1: a terminal's escapes), format characters (the bidi
+#: controls U+202A-U+202E and U+2066-U+2069 reverse the text shown, zero-width ones hide),
+#: and the line and paragraph separators (a name is one line).
+TITLE_REFUSED = {"Cc": "a control character", "Cf": "a Unicode format character (bidi "
+                 "controls such as U+202E reverse the text shown, zero-width ones hide)",
+                 "Zl": "a line separator", "Zp": "a paragraph separator"}
+
+TITLE_RULE = (f"must be a string of 1 to {MAX_TITLE_LENGTH} characters without control or "
+              "format characters (the machine's name, the report's title)")
+"""The constraint of :func:`title`, in the words of its error."""
+
+
 def title(field: str, value: object) -> str:
     """``value`` if it is a machine's name: a string of 1 to :data:`MAX_TITLE_LENGTH`
-    characters, not blank, without control characters (it is printed and titles the
-    report); ``name = {a = 1}`` used to title a report "{'a': 1}".
+    characters, not blank, without a character of the Unicode categories of
+    :data:`TITLE_REFUSED` (control and format characters, line and paragraph separators:
+    it is printed and titles the report, where a U+202E right-to-left override, escaped
+    or not, shows the title reversed); ``name = {a = 1}`` used to title a report
+    "{'a': 1}".
 
     Raises
     ------
     hymac.errors.InputError
-        Naming ``field``, the value and the rule.
+        Naming ``field``, the value and the rule (:data:`TITLE_RULE`), with the first
+        refused character's code point, name, category and place.
     """
-    if (not isinstance(value, str) or not value.strip() or len(value) > MAX_TITLE_LENGTH
-            or any(ord(c) < 0x20 or 0x7f <= ord(c) < 0xa0 for c in value)):
-        raise InputError(field, value, f"must be a string of 1 to {MAX_TITLE_LENGTH} "
-                                       "characters without control characters (the "
-                                       "machine's name, the report's title)")
+    import unicodedata
+
+    if not isinstance(value, str) or not value.strip() or len(value) > MAX_TITLE_LENGTH:
+        raise InputError(field, value, TITLE_RULE)
+    for i, c in enumerate(value):
+        category = unicodedata.category(c)
+        if category in TITLE_REFUSED:
+            name = unicodedata.name(c, "")
+            raise InputError(field, value, f"{TITLE_RULE}: character {i + 1} is U+"
+                             f"{ord(c):04X}{' ' + name if name else ''}, "
+                             f"{TITLE_REFUSED[category]}, category {category}")
     return value
 
 

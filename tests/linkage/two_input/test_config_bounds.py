@@ -199,3 +199,31 @@ def test_a_full_width_number_in_a_points_file_is_refused(tmp_path):
     assert e.value.field == "paths.loop.points_file"
     assert e.value.value == f"five-bar-path.csv, line {i + 1}"
     assert "U+FF10" in e.value.constraint
+
+
+# audit 14: a U+202E right-to-left override in the name reached the report's title
+# (escaped, yet shown reversed); every bidi control, format and control character is refused
+@pytest.mark.parametrize("char, category", [("\u202e", "Cf"), ("\u2066", "Cf"),
+                                            ("\u200b", "Cf"), ("\u200f", "Cf"),
+                                            ("\ufeff", "Cf"), ("\x85", "Cc"),
+                                            ("\x07", "Cc"), ("\u2028", "Zl")])
+def test_a_format_or_control_character_in_the_name_is_refused_by_code_point(char, category):
+    d = _load("five-bar.toml")
+    d["name"] = f"five{char}bar"
+    with pytest.raises(InputError) as e:
+        parse_two_input(d)
+    assert (e.value.field, e.value.value) == ("name", d["name"])
+    assert "must be a string of 1 to 200 characters" in e.value.constraint
+    assert f"character 5 is U+{ord(char):04X}" in e.value.constraint
+    assert f"category {category}" in e.value.constraint
+    assert char not in str(e.value)                     # the message shows it escaped
+
+
+def test_the_rig_name_is_held_to_the_same_rule():
+    # the one check of both machine files' names (config.py and config_two_input.py)
+    from hymac._validate import title
+    with pytest.raises(InputError) as e:
+        title("name", "rig\u202eoops")
+    assert e.value.field == "name" and "U+202E RIGHT-TO-LEFT OVERRIDE" in e.value.constraint
+    assert title("name", "Kire\u00e7ci \u0627\u0644\u0622\u0644\u0629") == \
+        "Kire\u00e7ci \u0627\u0644\u0622\u0644\u0629"    # right-to-left letters are fine
