@@ -306,12 +306,19 @@ def _descendants() -> list:
         return []
 
 
+#: The local scheduler's HTTP server (its health and metrics routes; distributed starts
+#: it even without a dashboard) on a free port of the loopback interface: at its default
+#: port 8787 a second sweep, or any Dask cluster running, made distributed warn "Port 8787
+#: is already in use. Perhaps you already have a cluster running?" on stderr, under -q too.
+LOCAL_SCHEDULER_HTTP = {"dashboard": False, "dashboard_address": "127.0.0.1:0"}
+
+
 def _client(scheduler: str, workers: int):
     from distributed import Client, LocalCluster
     if scheduler == "local":
         cluster = _start_local_cluster(lambda: LocalCluster(
             n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
-            silence_logs=50))
+            scheduler_kwargs=LOCAL_SCHEDULER_HTTP, silence_logs=50))
         # CRITICAL only: a task's failure reaches us through its future; the nannies'
         # shutdown chatter after Ctrl-C (CancelledError tracebacks) is not the user's concern
         return Client(cluster), cluster
