@@ -1,9 +1,10 @@
 """The time labels of the two-input positions figure do not run into one another (the
 press' ram moves on one vertical line and rests in its dwells: its labels were drawn on top
-of each other, "0 ms / 75 ms / 525 ms")."""
+of each other, "0 ms / 75 ms / 525 ms") nor cover a joint's marker."""
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 pytest.importorskip("matplotlib")
@@ -19,7 +20,7 @@ EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
                                           ("seven-link-press.toml", "drawing"),
                                           ("five-bar.toml", "lift"),
                                           ("five-bar-path.toml", "loop")])
-def test_time_labels_do_not_overlap(file, motion):
+def test_time_labels_do_not_overlap_nor_cover_a_joint(file, motion):
     import matplotlib.pyplot as plt
     m = analyse_two_input(load_two_input(EXAMPLES / file), [motion], 120).motions[motion]
     fig = T.mechanism_positions(m)
@@ -37,5 +38,12 @@ def test_time_labels_do_not_overlap(file, motion):
                 labels[i].get_text()
             for j in range(i):
                 assert not a.overlaps(boxes[j]), (labels[i].get_text(), labels[j].get_text())
+        # audit 14: the five-bar lift's "188 ms" was drawn over the 250 ms instant's joint
+        markers = np.concatenate([ax.transData.transform(ln.get_xydata()) for ln in ax.lines
+                                  if ln.get_marker() in ("o", "^")])
+        for t, box in zip(labels, boxes):
+            inside = ((markers[:, 0] > box.x0) & (markers[:, 0] < box.x1)
+                      & (markers[:, 1] > box.y0) & (markers[:, 1] < box.y1))
+            assert not inside.any(), (t.get_text(), markers[inside])
     finally:
         plt.close(fig)

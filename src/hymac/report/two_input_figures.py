@@ -126,13 +126,15 @@ def mechanism_positions(m, positions: int = 8):
     _frame(ax, m)
     n = len(m.t)
     idx = np.linspace(0, n, positions, endpoint=False).astype(int)
-    anchors = []
+    anchors, joints = [], []
     for k, i in enumerate(idx):
         pts = _points(m, i)
         _draw(ax, pts, alpha=0.25 + 0.75 * (k + 1) / positions, label=(k == positions - 1))
         slider = "G" in pts
         anchors.append((pts["G"] if slider else pts["P"]) * 1e3)
-    _time_labels(ax, np.array(anchors), [f"{m.t[i] * 1e3:.0f} ms" for i in idx], slider)
+        joints += [pts[j] * 1e3 for j in _JOINTS if j in pts]
+    _time_labels(ax, np.array(anchors), [f"{m.t[i] * 1e3:.0f} ms" for i in idx], slider,
+                 np.array(joints))
     fig.suptitle(f"{m.name}: the mechanism at {positions} instants of the cycle")
     legend_below(fig, ax, fontsize=7)
     fit_layout(fig)
@@ -157,11 +159,59 @@ def _spread(y, gap):
     return res
 
 
-def _time_labels(ax, anchors, texts, slider: bool):
+#: The joints :func:`_draw` marks with a circle (and the ground pivots A, B): a time label
+#: is kept off them (:func:`_clear_of`).
+_JOINTS = ("A", "B", "C", "D", "E", "P")
+#: A 7 pt label's box in points, per character and its height, rounded up (DejaVu Sans'
+#: digits and "ms" are 0.55-0.9 em wide), and a joint marker's radius with its edge (ms=4).
+_CHAR_PT, _LABEL_H_PT, _MARKER_PT = 4.8, 8.5, 3.0
+
+
+def _clear_of(ax, xs, ys, anchors, texts, joints):
+    """The label positions ``xs, ys`` (left end, centre height) moved where a label's box
+    would cover a joint marker of ``joints`` or a label placed before it: to the first free
+    one of below, above, left of its point and past the markers (in the axes' scale of
+    points per mm, after its aspect; the figure's layout changes it by a few per cent).
+    Returns the new ``xs, ys``."""
+    ax.apply_aspect()
+    bb = ax.get_window_extent()
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    # points per mm (72 pt an inch; the window extent is in pixels)
+    k = min(bb.width / (x1 - x0), bb.height / (y1 - y0)) * 72.0 / ax.figure.dpi
+    r, h = _MARKER_PT / k, _LABEL_H_PT / k
+    placed = []
+
+    def free(x, y, w):
+        if not (x0 <= x and x + w <= x1 and y0 <= y - h / 2 and y + h / 2 <= y1):
+            return False
+        hit = ((joints[:, 0] > x - r) & (joints[:, 0] < x + w + r)
+               & (np.abs(joints[:, 1] - y) < h / 2 + r))
+        return not hit.any() and not any(x < bx + bw and bx < x + w and abs(y - by) < h
+                                         for bx, by, bw in placed)
+
+    xs, ys = np.array(xs, float), np.array(ys, float)
+    for n, ((ax_, ay), text) in enumerate(zip(anchors, texts)):
+        w = len(text) * _CHAR_PT / k
+        x, y = xs[n], ys[n]
+        if not free(x, y, w):
+            # below or above it first (a label beside another instant's marker reads as
+            # that one's), then left of its point, then past the markers in its way
+            near = joints[np.abs(joints[:, 1] - y) < h / 2 + r]
+            beyond = [j[0] + r * 1.5 for j in near if j[0] >= x - r]
+            tries = [(x, y + dy * h) for dy in (-1.2, 1.2, -2.4, 2.4)]
+            tries += [(ax_ - 3 * r - w, ay)] + [(b, y) for b in sorted(beyond)]
+            x, y = next(((tx, ty) for tx, ty in tries if free(tx, ty, w)), (x, y))
+        xs[n], ys[n] = x, y
+        placed.append((x, y, w))
+    return xs, ys
+
+
+def _time_labels(ax, anchors, texts, slider: bool, joints=None):
     """Label the output point of each drawn instant with its time: labels that would run
     into one another (a ram moving on one vertical line, instants at one position in a
     dwell) are set apart in a column, a thin line leading to their point; a slider's labels
-    go right of its guide."""
+    go right of its guide; a label that would cover a joint marker of ``joints`` [mm] (or
+    an earlier label) is moved off it (:func:`_clear_of`)."""
     x0, x1 = ax.get_xlim()
     y0, y1 = ax.get_ylim()
     gap, width = _LABEL_GAP * (y1 - y0), 0.12 * (x1 - x0)
@@ -179,8 +229,12 @@ def _time_labels(ax, anchors, texts, slider: bool):
             group = np.flatnonzero(~done & (np.abs(anchors[:, 0] - anchors[i, 0]) < width))
             done[group] = True
             ys[group] = _spread(anchors[group, 1], gap)
-    for (ax_, ay), x, y, text in zip(anchors, xs, ys, texts):
-        moved = abs(y - ay) > 1e-9 or slider
+    spread = np.abs(ys - anchors[:, 1]) > 1e-9
+    if joints is not None and len(joints):
+        xs, ys = _clear_of(ax, xs, ys, anchors, texts, joints)
+    for (ax_, ay), x, y, text, was in zip(anchors, xs, ys, texts, spread):
+        moved = was or abs(y - ay) > 1e-9 or slider or \
+            abs(x - ax_ - 0.015 * (x1 - x0)) > 1e-9
         ax.annotate(text, (ax_, ay), xytext=(x, y), textcoords="data", fontsize=7,
                     va="center", arrowprops=dict(arrowstyle="-", lw=0.5, color="0.45",
                                                  shrinkA=1, shrinkB=2) if moved else None)
@@ -270,7 +324,7 @@ def input_motions(m):
                                     f"n2 = {n_speed:.4g}, value labelled"
                                     + (" ± bound" if "bounded" in kinds else ""))
     axes[1].set_ylabel("crank speed [rad/s]")
-    axes[2].set_ylabel("servo crank acc. [rad/s²]")
+    axes[2].set_ylabel("servo crank acc. [rad/s^2]")
     axes[2].set_xlabel("t [ms]")
     fig.suptitle(f"{m.name}: input motions")
     legend_below(fig, axes)
@@ -418,9 +472,9 @@ def torques_and_powers(m):
     s_inst = c["two_servo"]["total"]["installed_peak_power_W"]
     kt, ut = power_unit(s_inst)
     fig.suptitle(f"{m.name}: installed servo peak power: hybrid {h_inst / kt:.3g} {ut}, two "
-                 f"servos {s_inst / kt:.3g} {ut} (servo 1 "
-                 f"{c['two_servo']['servo_1']['peak_power_W'] / kt:.3g} + servo 2 "
-                 f"{c['two_servo']['servo_2']['peak_power_W'] / kt:.3g})", fontsize=10)
+                 f"servos {s_inst / kt:.3g} {ut}\n(servo 1 "
+                 f"{c['two_servo']['servo_1']['peak_power_W'] / kt:.3g} {ut} + servo 2 "
+                 f"{c['two_servo']['servo_2']['peak_power_W'] / kt:.3g} {ut})", fontsize=10)
     legend_below(fig, axes, fontsize=8)        # the entries of all axes, each once
     fit_layout(fig)
     return fig

@@ -365,7 +365,7 @@ def two_input_sizing_report(result, summary: dict, pngs=(), reproduce: str = "",
         Section("Requirement", (Table(
             ["motion", "shaft", Column("peak torque", "N m"), Column("RMS torque", "N m"),
              Column("speed (servo: peak; crank: design)", "rpm"),
-             Column("peak acceleration", "rad/s²"),
+             Column("peak acceleration", "rad/s^2"),
              Column("load inertia (max)", "kg m²")], req_rows,
             note="From the two-input analysis (hymac.analysis.two_input; peaks and RMS "
                  "the motion's, as hymac two-input prints them, sampled where it says so): "
