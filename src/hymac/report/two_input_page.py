@@ -13,6 +13,7 @@ from hymac.pages import (Column, DataFile, Figure, Finding, Report, Section, Tab
 from hymac.pages.render import write_report
 from hymac.analysis.two_input import RATIO_DEFINITION
 from hymac.results.figures import drive_figures
+from hymac.simulation.two_input_settling import DRIFT_TURNS
 from hymac.simulation.two_input_output import integration_summary, sampling_text, \
     simulation_files
 
@@ -173,10 +174,15 @@ def simulation_content(s) -> list:
                   top("constant_speed_motor", e["current1"]))]
     st = getattr(s, "settling", None)
     if st is not None:
+        v = st.verdict
         rows.append(("last cycle settled (its crank turn against the one before)", "-",
-                     "not measured (one cycle)" if st.settled is None else
-                     f"yes: {st.text()}" if st.settled else "no (the warning below)"))
-        if st.settled is not None:
+                     "not measured (one cycle)" if v == "not compared" else
+                     f"yes: {st.text()}" if v == "settled" else
+                     "not judged: settled between the last two turns; drift not bounded "
+                     f"(needs {DRIFT_TURNS} turns; the warning below)"
+                     if v == "drift not bounded" else
+                     "no (the warning below)"))
+        if v != "not compared":
             rows.append(("drift beyond the last cycle (geometric bound)", "-",
                          st.drift_text()))
     acc = getattr(s, "accuracy", None)

@@ -59,8 +59,12 @@ only if, besides the consecutive test, every figure's remaining drift is within 
 settled without a ratio (round-off).  The bound assumes the dominant mode; two modes of
 similar rate or an oscillating one can make two ratios mislead, which more cycles
 (``--simulate N``) reveal; the jitter of a sampled cascade whose clocks are not locked to
-the crank is taken as its own floor (*Jitter*).  With two cycles the drift is not bounded,
-and the result says so.
+the crank is taken as its own floor (*Jitter*).  With two cycles (or two whole turns) the
+drift is not bounded (:data:`DRIFT_TURNS`), so the last cycle is not judged settled: the
+verdict (:attr:`Settling.verdict`) is "drift not bounded", ``settled`` None, and the text
+says "settled between the last two turns; drift not bounded (needs 3 turns)" where the
+consecutive test passed (:attr:`Settling.consecutive`); a change beyond its limit is "NOT
+settled" with two turns as with more.
 
 *Jitter.*  The ac cascade runs on its own clocks (current loop, velocity loop, position
 loop), not locked to the crank, so every turn its samples fall at another phase of the
@@ -130,11 +134,14 @@ from dataclasses import dataclass, replace
 
 __all__ = ["Settling", "settling_of_runs", "crank_turns", "turn_figures", "joined",
            "remaining_drift", "sample_jitter", "located_bound", "TurnFigures", "SETTLE_SHARE",
-           "SETTLE_STROKE_SHARE", "DRIFT_FLOOR"]
+           "SETTLE_STROKE_SHARE", "DRIFT_FLOOR", "DRIFT_TURNS"]
 
 #: Largest change of a figure from the turn before, as a share of its value, for a settled
 #: last cycle. [-]
 SETTLE_SHARE = 0.01
+#: Crank turns the drift's geometric bound needs (two changes; module docstring, *Drift*):
+#: with fewer a last cycle is not judged settled. [-]
+DRIFT_TURNS = 3
 #: The output error's change from the turn before that counts as settled in any case, as
 #: a share of the designed stroke (0.01 mm on a 100 mm stroke). [-]
 SETTLE_STROKE_SHARE = 1e-4
@@ -485,7 +492,13 @@ class Settling:
     cycles : int
         Cycles of the run.
     settled : bool or None
-        Every figure within its limit; None for a run of one cycle (not compared).
+        The verdict (:attr:`verdict`): True when every figure's change from the turn before
+        is within what it is held to *and* its remaining drift is bounded within it (three
+        or more turns compared); False when a test failed (a change, a non-contracting
+        change, a drift beyond it, or fewer than two whole turns); None when not decided:
+        a run of one cycle (not compared), or two turns whose changes are within the limits
+        but whose drift is not bounded (:attr:`consecutive` True; the geometric bound needs
+        :data:`DRIFT_TURNS` turns).
     output_error, output_error_before : float
         ``max |u - u_design|`` over the last turn compared and over the one before. [m]
     output_error_limit : float
@@ -549,6 +562,28 @@ class Settling:
     jitter_basis: str = "the cascade's sampling jitter"
 
     @property
+    def consecutive(self) -> bool | None:
+        """The consecutive test alone (module docstring, *Periodicity*): every figure's
+        change from the turn before within what it is held to (:attr:`held_to`); None
+        where fewer than two turns were compared."""
+        if len(self.turns) < 2:
+            return None
+        now = (self.output_error, self.servo_peak_torque, self.speed_fluctuation)
+        before = (self.output_error_before, self.servo_peak_torque_before,
+                  self.speed_fluctuation_before)
+        return all(abs(x - xb) <= held for x, xb, held in zip(now, before, self.held_to))
+
+    @property
+    def verdict(self) -> str:
+        """``"settled"`` (the changes within their limits and the drift bounded within
+        them), ``"not settled"`` (a test failed), ``"drift not bounded"`` (two turns whose
+        changes are within the limits, too few to bound the drift: not decided) or ``"not
+        compared"`` (one cycle)."""
+        if self.settled is not None:
+            return "settled" if self.settled else "not settled"
+        return "drift not bounded" if self.consecutive else "not compared"
+
+    @property
     def drift_bounded(self) -> bool:
         """Every figure's remaining drift finite and within the larger of its limit and its
         jitter (module docstring, *Jitter*)."""
@@ -565,9 +600,10 @@ class Settling:
         return tuple(max(lim, j) for lim, j in zip(limits, self.jitter or (0.0,) * 3))
 
     def drift_text(self) -> str:
+        """The remaining drift's bound per figure, or that it is not bounded."""
         if self.remaining_drift is None:
-            return ("drift not bounded (two turns compared; 3 or more cycles bound the drift "
-                    "beyond)")
+            return (f"drift not bounded (needs {DRIFT_TURNS} turns: two compared; "
+                    f"{DRIFT_TURNS} or more cycles bound the drift beyond)")
         e, t, f = self.remaining_drift
         re, rt, rf = self.contraction
 
@@ -594,7 +630,7 @@ class Settling:
         *Drift*): a figure's change beyond what it is held to (:attr:`held_to`), a change
         that does not contract, a remaining drift beyond what it is held to; empty when
         settled."""
-        if self.settled is None or len(self.turns) < 2:
+        if self.consecutive is None:
             return ()
         names = (("output error", 1e3, "mm"), ("servo peak torque", 1.0, "N m"),
                  ("speed fluctuation", 100.0, "%"))
@@ -619,7 +655,8 @@ class Settling:
         return tuple(out)
 
     def text(self) -> str:
-        if self.settled is None:
+        """The verdict in words, with each figure, its change, limit and floor."""
+        if self.verdict == "not compared":
             return ("one cycle simulated: its figures are not compared with a turn before "
                     "(simulate 2 or more cycles to know whether it has settled)")
         if len(self.turns) < 2:
@@ -651,12 +688,24 @@ class Settling:
                 f"{self.start_speed_change[1]:+.3g} rad/s; the crank slips "
                 f"{self.phase_slip:+.3g} rad a design period (turn {self.turn_time * 1e3:.5g}"
                 " ms); " + (f"{self.note}; " if self.note else "")
-                + self.drift_text() + ": " + ("settled" if self.settled else
-                                              "NOT settled: " + "; ".join(self.failures())))
+                + self.drift_text() + ": " + self._verdict_words())
+
+    def _verdict_words(self) -> str:
+        """The verdict closing :meth:`text`: ``settled``, ``NOT settled: <each failure>``
+        or, two turns within the limits, that only they were measured (*Drift*)."""
+        if self.verdict == "drift not bounded":
+            return (f"settled between the last two turns; drift not bounded (needs "
+                    f"{DRIFT_TURNS} turns), so not judged settled")
+        return "settled" if self.settled else "NOT settled: " + "; ".join(self.failures())
 
     def warning(self) -> str:
-        if self.settled is None:
+        """The warning of a run whose last cycle is not judged settled."""
+        if self.verdict == "not compared":
             return self.text()
+        if self.verdict == "drift not bounded":
+            return ("the last simulated cycle is not judged settled: its crank turn repeats "
+                    "the one before within the limits, but two turns cannot bound the drift "
+                    f"beyond (simulate {DRIFT_TURNS} or more cycles): {self.text()}")
         if self.remaining_drift is not None and not self.drift_bounded and any(
                 r >= 0.5 for r in self.contraction if r == r):
             return ("the last simulated cycle has not settled: a figure still drifts, its "
@@ -666,12 +715,16 @@ class Settling:
                 f"simulate more cycles): {self.text()}")
 
     def to_dict(self) -> dict:
-        if self.settled is None:
-            return {"settled": None, "cycles_compared": None, "obtained": self.text()}
-        if len(self.turns) < 2:
-            return {"settled": False, "cycles_compared": list(self.turns),
+        """``summary.json``'s ``settling`` (its schema's description)."""
+        if self.verdict == "not compared":
+            return {"settled": None, "verdict": self.verdict, "cycles_compared": None,
                     "obtained": self.text()}
-        return {"settled": bool(self.settled), "cycles_compared": list(self.turns[-2:]),
+        if self.consecutive is None:
+            return {"settled": False, "verdict": self.verdict,
+                    "cycles_compared": list(self.turns), "obtained": self.text()}
+        return {"settled": self.settled if self.settled is None else bool(self.settled),
+                "verdict": self.verdict, "consecutive_settled": bool(self.consecutive),
+                "cycles_compared": list(self.turns[-2:]),
                 "basis": "crank turn",
                 "output_error_m": {"last": self.output_error, "before": self.output_error_before,
                                    "limit": self.output_error_limit},
@@ -744,7 +797,7 @@ def settling_of_runs(run, cycles: int, analysis, q1_start: float,
     angle [rad]; ``max_cycles`` the longest run allowed."""
     if cycles == 1:
         return Settling(1, None, float(run(1).tracking_error))
-    count = 3 if cycles >= 3 else 2
+    count = DRIFT_TURNS if cycles >= DRIFT_TURNS else 2
     turns, lo, hi = crank_turns(run, cycles, count, q1_start, max_cycles)
     sim, before = run(cycles), run(cycles - 1)
     slip = float(sim.q1[0] - before.q1[0] - 2.0 * math.pi)
@@ -768,11 +821,10 @@ def settling_of_runs(run, cycles: int, analysis, q1_start: float,
     s = Settling(int(cycles), False, e, eb, lim, t2, t2b, f, fb, dw, phase_slip=slip,
                  turns=tuple(x.turn for x in turns), turn_time=last.end - last.start,
                  note=note, jitter=jit, jitter_basis=basis)
-    ok = all(abs(x - xb) <= held
-             for x, xb, held in zip(last.figures, prev.figures, s.held_to))
-    s = replace(s, settled=bool(ok))
-    if len(turns) < 3:
-        return s
+    ok = s.consecutive
+    s = replace(s, settled=False if not ok else None)
+    if len(turns) < DRIFT_TURNS:
+        return s                            # the drift not bounded: undecided unless failed
     xe = turns[-3].figures
     fits = [remaining_drift(x, xb, x0, li, j)
             for x, xb, x0, li, j in zip(last.figures, prev.figures, xe, limits, jit)]

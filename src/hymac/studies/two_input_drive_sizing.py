@@ -25,12 +25,15 @@ Requirements (the two-input analysis, :func:`hymac.analysis.two_input.analyse_tw
 Confirmation: the passing servo sets are walked cheapest first (the slider-crank's walk,
 its budget ``max_confirmation_runs``); each is simulated in the whole machine's ac model
 with the chosen induction motor (on its ``supply``, at the belt ratio, with the flywheel on
-its shaft) for ``cycles`` cycles, and again with twice the cycles until its last cycle has
-settled (:func:`settled_run`, at most :data:`MAX_SETTLE_CYCLES`) by the simulation's own
-test, the one ``hymac two-input --simulate`` prints
+its shaft) for ``cycles`` cycles (at least
+:data:`~hymac.simulation.two_input_settling.DRIFT_TURNS`, 3: the turns the drift's bound
+needs), and again with twice the cycles until its last cycle has settled
+(:func:`settled_run`, at most :data:`MAX_SETTLE_CYCLES`) by the simulation's own test, the
+one ``hymac two-input --simulate`` prints
 (:func:`hymac.simulation.two_input_settling.settling_of_runs`: the last crank turn against
-the turns before, recorded at every current-loop sample): every figure judged is a settled
-cycle's, and a run that does not settle confirms nothing.  A set is confirmed when its last
+the turns before, recorded at every current-loop sample, its remaining drift bounded):
+every figure judged is a settled cycle's, and a run that does not settle, or whose drift
+is not bounded, confirms nothing.  A set is confirmed when its last
 cycle has settled, the run's shares of samples at the
 current and voltage limits are within ``max_limited_share``, its peak following error on the
 servo crank within ``max_following_error`` (when set;
@@ -75,7 +78,8 @@ MODEL = "two-input ac (hymac.simulation.two_input_ac): PMSM cascade on crank 2, 
 #: The confirmation's rules, in words.
 CRITERIA = ("simulated in the whole machine's ac model (the entry gives R and L) until its "
             "last cycle has settled by the simulation's test (hymac two-input --simulate's: "
-            "the last crank turn against the turns before; the cycles doubled up to 16): "
+            "the last crank turn against the turns before, the drift bounded; from 3 cycles, "
+            "doubled up to 16): "
             "current- and voltage-limited shares <= max_limited_share; peak following error on the "
             "servo crank <= max_following_error when set; the servo's rotor fit by the ac "
             "run's rule (its rotor's share of the simulated peak torque, the mean "
@@ -207,17 +211,20 @@ def _share(bus_energy) -> float:
 
 def settled_run(run, cycles: int, settle):
     """The first settled run of ``run(n)`` (a :class:`SimulationResult` of ``n`` cycles)
-    for ``n = cycles, 2 cycles, 4 cycles ...`` up to :data:`MAX_SETTLE_CYCLES`, judged by
-    the simulation's own settling test, ``settle(n)`` (a
+    for ``n = c, 2 c, 4 c ...`` up to :data:`MAX_SETTLE_CYCLES`, ``c`` the larger of
+    ``cycles`` and :data:`~hymac.simulation.two_input_settling.DRIFT_TURNS` (3: fewer turns
+    bound no drift), judged by the simulation's own settling test, ``settle(n)`` (a
     :class:`~hymac.simulation.two_input_settling.Settling`: the last crank turn against
     the turns before, at every current-loop sample, as ``hymac two-input --simulate``
-    judges its runs; a run of one cycle is not compared and is extended).  Returns ``(sim,
-    settling)`` of the last run made (settled, or of MAX_SETTLE_CYCLES cycles and not: the
-    caller says so)."""
-    n = cycles
+    judges its runs): only ``settled is True``, the drift bounded, ends the doubling.
+    Returns ``(sim, settling)`` of the last run made (settled, or of MAX_SETTLE_CYCLES
+    cycles and not: the caller says so)."""
+    from hymac.simulation.two_input_settling import DRIFT_TURNS
+
+    n = max(int(cycles), DRIFT_TURNS)
     while True:
         sim, s = run(n), settle(n)
-        if s.settled or n >= MAX_SETTLE_CYCLES:
+        if s.settled is True or n >= MAX_SETTLE_CYCLES:
             return sim, s
         n = min(2 * n, MAX_SETTLE_CYCLES)
 
@@ -348,7 +355,7 @@ def _ac_walk(machine, analysis, fixed, cat, rules, cycles, bus, runs_out: dict, 
             rec.update(cycles=int(sim.cycles), periodic=bool(settling.settled),
                        kinetic_change_share=_share(be), settling=settling.text())
             if not settling.settled:
-                fails.append(f"the last of {sim.cycles} cycles has not settled (the "
+                fails.append(f"the last of {sim.cycles} cycles {'is not judged settled' if settling.settled is None else 'has not settled'} (the "
                              f"simulation's test: {settling.text()}): its figures are a "
                              "transient's")
             const_fails = []
@@ -405,7 +412,7 @@ def _ac_walk(machine, analysis, fixed, cat, rules, cycles, bus, runs_out: dict, 
 
 
 def size_two_input_arrangement(machine, analysis, cat: DriveCatalogue,
-                               rules: DriveSizingRules, cycles: int = 2, bus=None):
+                               rules: DriveSizingRules, cycles: int = 3, bus=None):
     """Size and confirm the drives of one analysed motion (module docstring).
 
     The walk goes over the passing induction motor x flywheel pairs cheapest first
@@ -581,7 +588,7 @@ class TwoInputDriveSizing:
 def size_two_input_drives(machine, catalogue: DriveCatalogue,
                           motions: Sequence[str] | None = None,
                           rules: DriveSizingRules | None = None, points: int = 360,
-                          cycles: int = 2, bus=None, say=None) -> TwoInputDriveSizing:
+                          cycles: int = 3, bus=None, say=None) -> TwoInputDriveSizing:
     """Analyse every motion (default: all of the machine's) and size and confirm its
     drives against ``catalogue`` (module docstring).  ``rules`` default: the slider-crank
     sizing's with a lossless belt."""

@@ -39,10 +39,11 @@ def add_arguments(parser) -> None:
                         help="motion key ([motions]), comma list or 'all'")
     parser.add_argument("--points", type=int, default=360,
                         help="samples per cycle of the analysis (16 ... 20000, default 360)")
-    parser.add_argument("--cycles", type=int, default=2,
+    parser.add_argument("--cycles", type=int, default=3,
                         help="cycles each confirmation run in the ac simulation starts with "
-                             "(1 ... 10, default 2); a run whose last cycle is not periodic is "
-                             "made again with twice the cycles, up to 16")
+                             "(1 ... 10, default 3; at least 3 are run, the turns that bound "
+                             "the drift); a run whose last cycle has not settled is made "
+                             "again with twice the cycles, up to 16")
     parser.add_argument("--supply", default="mains", choices=("mains", "inverter"),
                         help="supply of the induction motor (default mains)")
     parser.add_argument("--flywheels", default=None,

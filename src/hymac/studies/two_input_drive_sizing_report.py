@@ -388,8 +388,9 @@ def two_input_sizing_report(result, summary: dict, pngs=(), reproduce: str = "",
              Column("cycles run", "-")], chosen_rows,
             note="The figures of the confirming ac run (" + MODEL + "), its last cycle, "
                  "settled by the simulation's test (hymac two-input --simulate's: the last "
-                 "crank turn against the turns before, at every current-loop sample; the run "
-                 "is made again with twice the cycles until it is, up to 16), "
+                 "crank turn against the turns before, at every current-loop sample, its drift "
+                 "bounded; the run starts at 3 cycles at least and is made again with twice "
+                 "the cycles until it is, up to 16), "
                  "its windings in the thermal steady state of repeated cycles of it. The "
                  "static estimate of the speed fluctuation is the selection's (the induction "
                  "motor's slip model with the crank's torque), beside the run's."),)),

@@ -172,7 +172,8 @@ def test_each_figure_beyond_its_limit_is_not_settled():
         s = settling_of_runs(run_of(lambda p: 0.015 * (p >= 2 * math.pi)), 2, ANALYSIS, Q0, 50)
         assert s.settled is False, scale
         s = settling_of_runs(run_of(lambda p: 0.005 * (p >= 2 * math.pi)), 2, ANALYSIS, Q0, 50)
-        assert s.settled is True, scale
+        # within the limit between the two turns, but two turns bound no drift: undecided
+        assert s.consecutive is True and s.settled is None, scale
 
 
 def test_the_joined_record_is_one_trajectory():
