@@ -548,8 +548,8 @@ def test_a_limit_use_against_a_rule_of_zero():
 
 def test_a_run_is_extended_until_its_last_cycle_has_settled():
     # the cycles doubled from the first run's until the simulation's settling test says
-    # settled, at most MAX_SETTLE_CYCLES; a run of one cycle (not compared: None) is
-    # extended; a run that never settles is returned as the last made, for the caller
+    # settled, at most MAX_SETTLE_CYCLES, from 3 cycles at least (the drift's bound needs
+    # three turns); a run that never settles is returned as the last made, for the caller
     from types import SimpleNamespace
     from hymac.studies.two_input_drive_sizing import MAX_SETTLE_CYCLES, settled_run
     made, judged = [], []
@@ -563,10 +563,11 @@ def test_a_run_is_extended_until_its_last_cycle_has_settled():
             judged.append(n)
             return SimpleNamespace(settled=None if n == 1 else when(n))
         return f
-    sim, st = settled_run(run, 2, settle(lambda n: n >= 8))
-    assert sim.cycles == 8 and made == judged == [2, 4, 8] and st.settled
+    sim, st = settled_run(run, 3, settle(lambda n: n >= 12))
+    assert sim.cycles == 12 and made == judged == [3, 6, 12] and st.settled
     made.clear(), judged.clear()
-    assert settled_run(run, 1, settle(lambda n: True))[0].cycles == 2 and made == [1, 2]
+    # fewer than 3 cycles bound no drift (DRIFT_TURNS): the run starts at 3
+    assert settled_run(run, 1, settle(lambda n: True))[0].cycles == 3 and made == [3]
     made.clear()
     sim, st = settled_run(run, 3, settle(lambda n: False))
     assert made == [3, 6, 12, MAX_SETTLE_CYCLES] and st.settled is False
@@ -595,7 +596,7 @@ def test_a_set_is_confirmed_only_on_a_settled_cycle(sized):
 
 def test_a_run_that_does_not_settle_confirms_nothing(press, catalogue, monkeypatch):
     # the simulation's settling test reporting not settled (patched in its module, which
-    # `hymac two-input --simulate` uses too): extended to MAX_SETTLE_CYCLES (here 4) and
+    # `hymac two-input --simulate` uses too): from 3 cycles, extended to MAX_SETTLE_CYCLES (here 4) and
     # still not: not confirmed, the test's words named; the summary has no confirmed run
     # (before, the sizing judged by its own kinetic-energy share and confirmed it)
     import hymac.simulation.two_input_settling as settling
@@ -610,7 +611,7 @@ def test_a_run_that_does_not_settle_confirms_nothing(press, catalogue, monkeypat
     monkeypatch.setattr(tis, "MAX_SETTLE_CYCLES", 4)
     rules = dataclasses.replace(RULES, max_confirmation_runs=1)
     r = size_two_input_drives(press, catalogue, ["dwell_press"], rules, 32)
-    assert seen == [2, 4] and not r.confirmed("dwell_press")
+    assert seen == [3, 4] and not r.confirmed("dwell_press")
     (a,) = [a for a in r.sizings["dwell_press"].servo.attempts if "cycles" in a]
     assert a["periodic"] is False and a["cycles"] == 4
     assert "the last of 4 cycles has not settled" in a["result"]

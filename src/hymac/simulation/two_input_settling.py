@@ -688,7 +688,8 @@ class Settling:
                 f"{self.start_speed_change[1]:+.3g} rad/s; the crank slips "
                 f"{self.phase_slip:+.3g} rad a design period (turn {self.turn_time * 1e3:.5g}"
                 " ms); " + (f"{self.note}; " if self.note else "")
-                + self.drift_text() + ": " + self._verdict_words())
+                + ("" if self.verdict == "drift not bounded" else self.drift_text() + ": ")
+                + self._verdict_words())
 
     def _verdict_words(self) -> str:
         """The verdict closing :meth:`text`: ``settled``, ``NOT settled: <each failure>``

@@ -116,22 +116,36 @@ def test_an_rk4_run_states_its_steps(tmp_path, validator):
     assert "RK4 steps per cycle" in (out / "report.html").read_text()
 
 
-def test_the_press_settles_after_two_cycles_and_says_so(tmp_path, capsys):
+def test_the_press_settles_after_three_cycles_and_two_are_not_judged(tmp_path, capsys,
+                                                                      validator):
     # the audit saw the output error move 6.24 mm (2 cycles) -> 6.76 mm (3): the process
     # load's switches were not located then (the step that held the 20 kN jump erred at
     # first order); located, the last cycle repeats the one before to well within the limit
-    r = hymac.simulate_machine(PRESS, "dwell_press", drive="ideal", cycles=2)
-    assert r.settling.settled is True and r.settling.turns == (1, 2)
+    r = hymac.simulate_machine(PRESS, "dwell_press", drive="ideal", cycles=3)
+    assert r.settling.settled is True and r.settling.turns == (1, 2, 3)
+    assert r.settling.drift_bounded and r.settling.verdict == "settled"
     assert abs(r.settling.output_error - r.settling.output_error_before) \
         <= r.settling.output_error_limit
-    assert not any(w.startswith("the last simulated cycle has not settled") for w in r.warnings)
+    assert not any(w.startswith("the last simulated cycle") for w in r.warnings)
+    # two cycles: turn 2 repeats turn 1 within the limits, but two turns bound no drift
+    # (before: "settled"); the verdict says what was measured, and warns
+    two = hymac.simulate_machine(PRESS, "dwell_press", drive="ideal", cycles=2)
+    assert two.settling.consecutive is True and two.settling.settled is None
+    assert two.settling.verdict == "drift not bounded"
+    assert any(w.startswith("the last simulated cycle is not judged settled")
+               for w in two.warnings)
     out, s = _cli(tmp_path, PRESS, "--motion", "dwell_press", "--simulate", "2", "--drive",
                   "ideal")
+    validator.validate(s)
     sim = s["motions"]["dwell_press"]["simulation"]
-    assert sim["settling"]["settled"] is True and sim["settling"]["cycles_compared"] == [1, 2]
+    assert sim["settling"]["settled"] is None and sim["settling"]["cycles_compared"] == [1, 2]
+    assert sim["settling"]["verdict"] == "drift not bounded"
+    assert sim["settling"]["consecutive_settled"] is True
     assert sim["settling"]["basis"] == "crank turn"
-    assert sim["settling"]["output_error_m"]["last"] == r.settling.output_error
-    assert "periodicity [dwell_press simulation]" in capsys.readouterr().out
+    assert sim["settling"]["output_error_m"]["last"] == two.settling.output_error
+    assert "periodicity [dwell_press simulation]" not in capsys.readouterr().out
+    assert "not judged: settled between the last two turns; drift not bounded" in \
+        (out / "report.html").read_text()
 
 
 def test_the_drive_is_decided_once():
