@@ -568,10 +568,15 @@ class Settling:
         where fewer than two turns were compared."""
         if len(self.turns) < 2:
             return None
-        now = (self.output_error, self.servo_peak_torque, self.speed_fluctuation)
-        before = (self.output_error_before, self.servo_peak_torque_before,
-                  self.speed_fluctuation_before)
+        now, before = self._last_two()
         return all(abs(x - xb) <= held for x, xb, held in zip(now, before, self.held_to))
+
+    def _last_two(self) -> tuple:
+        """``(last, before)``: the figures of the last turn and of the one before, in the
+        order of :attr:`earlier`."""
+        return ((self.output_error, self.servo_peak_torque, self.speed_fluctuation),
+                (self.output_error_before, self.servo_peak_torque_before,
+                 self.speed_fluctuation_before))
 
     @property
     def verdict(self) -> str:
@@ -634,9 +639,7 @@ class Settling:
             return ()
         names = (("output error", 1e3, "mm"), ("servo peak torque", 1.0, "N m"),
                  ("speed fluctuation", 100.0, "%"))
-        now = (self.output_error, self.servo_peak_torque, self.speed_fluctuation)
-        before = (self.output_error_before, self.servo_peak_torque_before,
-                  self.speed_fluctuation_before)
+        now, before = self._last_two()
         out = [f"the {n}'s change {abs(x - xb) * k:.3g} {u} exceeds {held * k:.3g} {u}"
                for (n, k, u), x, xb, held in zip(names, now, before, self.held_to)
                if not abs(x - xb) <= held]
