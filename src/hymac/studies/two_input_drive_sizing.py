@@ -355,7 +355,9 @@ def _ac_walk(machine, analysis, fixed, cat, rules, cycles, bus, runs_out: dict, 
             rec.update(cycles=int(sim.cycles), periodic=bool(settling.settled),
                        kinetic_change_share=_share(be), settling=settling.text())
             if not settling.settled:
-                fails.append(f"the last of {sim.cycles} cycles {'is not judged settled' if settling.settled is None else 'has not settled'} (the "
+                how = ("is not judged settled" if settling.settled is None
+                       else "has not settled")
+                fails.append(f"the last of {sim.cycles} cycles {how} (the "
                              f"simulation's test: {settling.text()}): its figures are a "
                              "transient's")
             const_fails = []
