@@ -93,27 +93,30 @@ def test_the_selection_is_the_slider_cranks_rules(sized, catalogue):
         assert combos.margin[k][m, g] >= need - 1e-12, k
 
 
-def test_every_choice_is_confirmed_in_the_ac_simulation(sized):
-    for name in ("dwell_press", "drawing"):
-        s, walk = sized.sizings[name], sized.walks[name]
-        assert s.servo.confirmed is True and sized.confirmed(name)
-        sim = walk["sim"]
-        assert sim.model == "ac"
-        assert sim.drives["servo"]["motor"] == s.servo.combinations.servos[s.servo.chosen[0]]
-        assert sim.drives["servo"]["current_limited_share"] <= RULES.max_limited_share
-        assert sim.drives["servo"]["voltage_limited_share"] <= RULES.max_limited_share
-        assert all(h.to_dict()["within_limit"] for h in sim.heating.values())
-        assert sim.speed_fluctuation <= RULES.max_speed_fluctuation
-        assert abs(sim.energy["closure_J"]) <= sim.energy["closure_bound_J"]
-    # drawing: the static checks pass the two cheapest sets, whose simulated windings run
-    # above their limit (the static winding check takes the mean losses of the inverse
-    # analysis; the run's cascade adds the ripple of its current): the walk goes on
+def test_each_choice_is_confirmed_in_the_ac_simulation_or_says_why(sized):
+    # dwell_press: a set confirmed by the ac run on every rule
+    s, walk = sized.sizings["dwell_press"], sized.walks["dwell_press"]
+    assert s.servo.confirmed is True and sized.confirmed("dwell_press")
+    sim = walk["sim"]
+    assert sim.model == "ac"
+    assert sim.drives["servo"]["motor"] == s.servo.combinations.servos[s.servo.chosen[0]]
+    assert sim.drives["servo"]["current_limited_share"] <= RULES.max_limited_share
+    assert sim.drives["servo"]["voltage_limited_share"] <= RULES.max_limited_share
+    assert all(h.to_dict()["within_limit"] for h in sim.heating.values())
+    assert sim.speed_fluctuation <= RULES.max_speed_fluctuation
+    assert abs(sim.energy["closure_J"]) <= sim.energy["closure_bound_J"]
+    # drawing (90 points, runs judged from 3 cycles, the drift bounded): the static checks
+    # pass nine sets; the two cheapest run their windings above the limit (the static
+    # winding check takes the inverse analysis' mean losses, the run's cascade adds its
+    # current ripple), the others fail the rotor-fit rule `hymac two-input` warns on
+    # (their own rotors take over half the simulated peak torque) or the voltage limit:
+    # none is confirmed, and each attempt names the rule it failed, over 1 in its use
     s = sized.sizings["drawing"]
     att = s.servo.attempts
-    assert s.servo.chosen != s.servo.ranked
-    assert [a["result"] for a in att[:-1]] and all(
-        "servo winding" in a["result"] for a in att[:-1])
-    assert att[-1]["result"] == "confirmed"
+    assert s.servo.confirmed is False and not sized.confirmed("drawing")
+    assert att and all(a["result"].startswith("not confirmed") for a in att)
+    assert all("servo winding" in a["result"] for a in att[:2])
+    assert all(a["binding_use"] > 1.0 for a in att)
 
 
 def test_a_rule_no_set_meets_leaves_the_motion_unconfirmed(press, catalogue):
@@ -461,13 +464,18 @@ def test_the_walk_names_the_limit_that_binds(sized):
     # use = the run's figure over its rule: above 1 exactly where the set failed on it, and
     # the confirmed set's binding use at most 1; a winding's use is its steady rise over the
     # permitted rise (drawing's rank 1 at 360 points: 150.8 degC against 140 degC)
-    att = sized.sizings["drawing"].servo.attempts
+    att = sized.sizings["drawing"].servo.attempts + sized.sizings["dwell_press"].servo.attempts
     for a in att:
         if a["result"] == "confirmed":
             assert a["binding_use"] <= 1.0
         else:
-            assert a["binding_limit"] == "servo winding" and a["binding_use"] > 1.0
-            assert a["binding_limit"] in a["result"]
+            assert a["binding_use"] > 1.0
+            if a["binding_limit"] == "servo winding":
+                assert a["binding_limit"] in a["result"]
+            else:
+                assert a["binding_limit"] in ("rotor share", "voltage limit"), a
+    att = sized.sizings["drawing"].servo.attempts
+    assert att[0]["binding_limit"] == "servo winding"
     a = att[0]
     from hymac.drives.drive_catalogue import load_drive_catalogue
     net = next(e for e in load_drive_catalogue("drives-sourced.toml", "drives-example.toml"
