@@ -50,7 +50,7 @@ def _result(feasible: bool, success: bool, interrupted: bool = False, value: flo
     return SimpleNamespace(objectives=["servo_peak_power_W"], fields=["a"], base=rec, best=rec,
                            success=success, interrupted=interrupted, converged=converged,
                            message="The solution does not satisfy the constraints",
-                           archive=[dict(rec, error="")])
+                           archive=[dict(rec, error="")], outside=(), at_bounds=lambda: ())
 
 
 @pytest.mark.parametrize("feasible,success,interrupted,converged,status,verdict", [

@@ -12,8 +12,11 @@ MAXCV = "differential_evolution: The solution does not satisfy the constraints, 
 
 
 def _result(success, converged, interrupted=False, message=MAXCV, archive=()):
+    # the interface of OptimisationResult the verdict reads (its bound notes: no base
+    # outside the bounds, no optimum at a bound)
     return SimpleNamespace(success=success, converged=converged, interrupted=interrupted,
-                           message=message, archive=list(archive))
+                           message=message, archive=list(archive), objectives=["f"],
+                           base={"f": 2.0}, best={"f": 1.0}, outside=(), at_bounds=lambda: ())
 
 
 @pytest.mark.parametrize("success, converged, interrupted, status, words", [

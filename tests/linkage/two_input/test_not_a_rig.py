@@ -51,5 +51,7 @@ def test_an_unreachable_motion_names_the_fields_the_user_wrote(tmp_path, capsys,
     assert main(["two-input", str(f), "--points", "120", "--frames", "0", "--no-figures",
                  "--out", str(tmp_path / "o"), "-q"]) == 2
     err = capsys.readouterr().err
-    assert f"motions.{motion} = 't = " in err and "motion = 't" not in err
+    # the field named: the segment end the output cannot reach (study14), with the time
+    assert f"motions.{motion}.segments[" in err and " at t = " in err
+    assert "motion = 't" not in err
     assert f"{table}.assembly = -1" in err and "Traceback" not in err
